@@ -1,0 +1,7 @@
+"""``python -m shearband`` is the ``shearband`` command."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

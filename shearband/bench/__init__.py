@@ -1,0 +1,1 @@
+"""Benchmark programs behind ``shearband bench ...`` (scripts, not timed tests)."""

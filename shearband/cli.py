@@ -1,0 +1,92 @@
+"""The ``shearband`` command line.
+
+Sub-commands live next to the code they drive: every module listed in
+:data:`COMMAND_MODULES` defines ``register(subparsers)`` adding its commands,
+and every module in :data:`BENCH_MODULES` adds a ``shearband bench NAME``
+program.  Command modules import their heavy dependencies (numba, py-pde)
+inside the command function, so ``shearband --help`` stays fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+from collections.abc import Sequence
+
+COMMAND_MODULES: tuple[str, ...] = (
+    "shearband.dem.commands",
+    "shearband.coarse.commands",
+    "shearband.theory.commands",
+    "shearband.tdgl.commands",
+    "shearband.scenes.commands",
+    "shearband.lammps.commands",
+    "shearband.sweep.commands",
+)
+
+BENCH_MODULES: tuple[str, ...] = (
+    "shearband.bench.dem",
+    "shearband.bench.coarse",
+    "shearband.bench.tdgl",
+)
+
+
+def _optional_module(name: str):
+    """Import ``name`` if that module exists; other import errors propagate."""
+    try:
+        return importlib.import_module(name)
+    except ModuleNotFoundError as exc:
+        if exc.name is not None and name.startswith(exc.name):
+            return None
+        raise
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Build the full argument parser of the ``shearband`` command."""
+    from . import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="shearband",
+        description="DEM, coarse graining and hybrid TDGL for sheared granular flow "
+        "(paper units: mass m, length d, time 2d/U).",
+    )
+    parser.add_argument("--version", action="version", version=f"shearband {__version__}")
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMAND_MODULES:
+        mod = _optional_module(name)
+        if mod is not None:
+            mod.register(sub)
+    bench = sub.add_parser("bench", help="benchmark programs (run time against error)")
+    bench_sub = bench.add_subparsers(dest="bench", metavar="NAME")
+    for name in BENCH_MODULES:
+        mod = _optional_module(name)
+        if mod is not None:
+            mod.register(bench_sub)
+    bench.set_defaults(func=lambda args: bench.print_help() or 2)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``shearband`` command; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(
+        level=logging.WARNING - 10 * min(args.verbose, 2),
+        format="%(levelname)s %(name)s: %(message)s",
+    )
+    func = getattr(args, "func", None)
+    if func is None:
+        parser.print_help()
+        return 2
+    try:
+        status = func(args)
+    except (ValueError, TypeError, FileNotFoundError) as exc:
+        print(f"shearband {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    return int(status or 0)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

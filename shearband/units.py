@@ -1,0 +1,125 @@
+"""The one unit system of shearband and its conversions.
+
+Inside the package every quantity is expressed in the paper's units (Sec. II A):
+
+* mass in ``m`` (the disk mass),
+* length in ``d`` (the disk diameter),
+* time in ``2d/U`` (``U`` is the relative speed of the Lees-Edwards images).
+
+Consequently velocities are in ``U/2`` (the images move at +-1), forces in
+``m U^2 / (4 d)``, spring constants in ``m U^2 / (4 d^2)``, damping constants in
+``m U / (2 d)`` and the granular temperature ``theta`` in ``U^2/4``.  The shear
+rate is ``eps = 2 d / L``, the slow time ``tau = eps^2 t`` and the slow lengths
+``(xi, zeta) = eps (x, y)``.
+
+The paper quotes its contact law in the "U units" ``m U^2/d^2`` (spring) and
+``m U/d`` (dashpot); :func:`spring_from_u_units` and :func:`damping_from_u_units`
+convert once, here.  The restitution coefficient
+``e = exp(-pi / sqrt(2 m k_n / eta_n^2 - 1))`` (Eq. (e)) is invariant under the
+conversion because ``m k_n / eta_n^2`` is dimensionless.
+"""
+
+from __future__ import annotations
+
+import math
+
+#: Shear velocity ``U`` (relative speed of the upper and lower images) in paper units ``U/2``.
+SHEAR_VELOCITY: float = 2.0
+
+#: Time unit of the paper (``2d/U``) expressed in ``d/U``.
+TIME_UNIT_IN_D_OVER_U: float = 2.0
+
+
+def spring_from_u_units(k_n: float) -> float:
+    """Convert a spring constant from ``m U^2/d^2`` to paper units ``m U^2/(4 d^2)``.
+
+    Parameters
+    ----------
+    k_n : float
+        Spring constant in ``m U^2 / d^2`` (paper Sec. III A: 500).
+
+    Returns
+    -------
+    float
+        The same spring constant in ``m / (2d/U)^2`` (i.e. ``4 k_n``).
+    """
+    return 4.0 * k_n
+
+
+def damping_from_u_units(eta_n: float) -> float:
+    """Convert a dashpot constant from ``m U/d`` to paper units ``m U/(2 d)``.
+
+    Parameters
+    ----------
+    eta_n : float
+        Damping constant in ``m U / d`` (paper Sec. III A: 1.0).
+
+    Returns
+    -------
+    float
+        The same constant in ``m / (2d/U)`` (i.e. ``2 eta_n``).
+    """
+    return 2.0 * eta_n
+
+
+def spring_to_u_units(k: float) -> float:
+    """Inverse of :func:`spring_from_u_units` (paper units -> ``m U^2/d^2``)."""
+    return k / 4.0
+
+
+def damping_to_u_units(eta: float) -> float:
+    """Inverse of :func:`damping_from_u_units` (paper units -> ``m U/d``)."""
+    return eta / 2.0
+
+
+def time_to_d_over_u(t: float) -> float:
+    """Convert a time in paper units ``2d/U`` to ``d/U``."""
+    return TIME_UNIT_IN_D_OVER_U * t
+
+
+def time_from_d_over_u(t: float) -> float:
+    """Convert a time in ``d/U`` to paper units ``2d/U``."""
+    return t / TIME_UNIT_IN_D_OVER_U
+
+
+def shear_rate(box_length: float) -> float:
+    """Dimensionless shear rate ``eps = 2 d / L`` for a box of side ``box_length`` (in ``d``)."""
+    return 2.0 / box_length
+
+
+def tau_from_t(t: float, eps: float) -> float:
+    """Slow time ``tau = eps^2 t`` (``t`` in ``2d/U``)."""
+    return eps * eps * t
+
+
+def t_from_tau(tau: float, eps: float) -> float:
+    """Time ``t = tau / eps^2`` in ``2d/U`` for the slow time ``tau``."""
+    return tau / (eps * eps)
+
+
+def temperature_to_u2(theta: float) -> float:
+    """Convert the paper's ``theta`` (units ``U^2/4``) to ``U^2``.
+
+    Note that ``theta`` is the full mean square fluctuation ``<|V|^2>`` (two
+    degrees of freedom), so ``<|V|^2>/2`` in ``U^2`` is ``theta / 8``.
+    """
+    return theta / 4.0
+
+
+def restitution_coefficient(k: float, eta: float, mass: float = 1.0) -> float:
+    """Normal restitution coefficient of the linear spring-dashpot law, Eq. (e).
+
+    ``e = exp(-pi / sqrt(2 m k / eta^2 - 1))`` for a pair of equal disks of mass
+    ``m`` (reduced mass ``m/2``); valid in any consistent unit system.
+    """
+    if eta == 0.0:
+        return 1.0
+    return math.exp(-math.pi / math.sqrt(2.0 * mass * k / eta**2 - 1.0))
+
+
+def contact_time(k: float, eta: float, mass: float = 1.0) -> float:
+    """Duration ``t_c = pi / sqrt(2 k / m - (eta / m)^2)`` of a binary contact.
+
+    In the time unit implied by ``k`` and ``eta`` (paper units if they are).
+    """
+    return math.pi / math.sqrt(2.0 * k / mass - (eta / mass) ** 2)
