@@ -1,0 +1,21 @@
+"""Bridge to LAMMPS: input decks that run the same DEM, and a reader for its dump files.
+
+``write_deck`` writes a LAMMPS input script and data file reproducing a shearband DEM
+state (same contact law, Lees-Edwards shear via a triclinic box); ``read_dump`` reads
+LAMMPS custom dumps (``id x y vx vy``) into frames in shearband's conventions, so the
+coarse graining can use data from far larger LAMMPS runs.
+"""
+
+from .deck import LammpsDeck, parse_deck, write_deck
+from .dump import DumpFrame, read_dump
+from .runner import lammps_available, run_lammps
+
+__all__ = [
+    "DumpFrame",
+    "LammpsDeck",
+    "lammps_available",
+    "parse_deck",
+    "read_dump",
+    "run_lammps",
+    "write_deck",
+]

@@ -1,0 +1,145 @@
+"""Reader for LAMMPS custom dump files (``id x y vx vy``) of a sheared triclinic box.
+
+Hand-written because the format is a few lines of text per frame and no maintained
+reader (e.g. MDAnalysis, ovito) is a dependency of shearband; it converts each frame
+to shearband's conventions: positions in ``[0, L)^2``, the Lees-Edwards offset
+``s = xy mod L`` (the tilt of the triclinic box is the x-shift of the upper image),
+lab-frame velocities in ``U/2``.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+REQUIRED_COLUMNS = ("id", "x", "y", "vx", "vy")
+
+
+@dataclass(frozen=True)
+class DumpFrame:
+    """One frame of a LAMMPS dump in shearband's conventions.
+
+    Attributes
+    ----------
+    step : int
+        LAMMPS time step.
+    ids : ndarray of int, shape (N,)
+        Atom ids (sorted ascending).
+    positions, velocities : ndarray, shape (N, 2)
+        Positions in ``[0, L)`` (d) and lab-frame velocities (U/2), rows in id order.
+    box_length : float
+        Side ``L`` of the square box (d).
+    offset : float
+        Lees-Edwards offset ``s`` in ``[0, L)`` (d).
+    """
+
+    step: int
+    ids: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    box_length: float
+    offset: float
+
+
+def _parse_frame(lines: list[str], i: int, path: str) -> tuple[DumpFrame, int]:
+    def expect(tag: str) -> None:
+        if i >= len(lines) or not lines[i].startswith(tag):
+            raise ValueError(f"{path}: expected {tag!r} at line {i + 1}")
+
+    expect("ITEM: TIMESTEP")
+    step = int(lines[i + 1])
+    i += 2
+    expect("ITEM: NUMBER OF ATOMS")
+    n = int(lines[i + 1])
+    i += 2
+    expect("ITEM: BOX BOUNDS")
+    header = lines[i].split()
+    triclinic = "xy" in header
+    bx = [float(v) for v in lines[i + 1].split()]
+    by = [float(v) for v in lines[i + 2].split()]
+    xy = bx[2] if triclinic else 0.0
+    yz = by[2] if triclinic and len(by) > 2 else 0.0
+    # LAMMPS writes the bounding box of the tilted cell; undo it (xz = 0 in 2D)
+    xlo = bx[0] - min(0.0, xy)
+    xhi = bx[1] - max(0.0, xy)
+    ylo = by[0] - min(0.0, yz)
+    yhi = by[1] - max(0.0, yz)
+    i += 4
+    expect("ITEM: ATOMS")
+    cols = lines[i].split()[2:]
+    missing = [c for c in REQUIRED_COLUMNS if c not in cols]
+    if missing:
+        raise ValueError(f"{path}: dump lacks columns {missing} (need {REQUIRED_COLUMNS})")
+    i += 1
+    if i + n > len(lines):
+        raise ValueError(f"{path}: frame at step {step} is truncated")
+    data = np.array([ln.split() for ln in lines[i : i + n]], dtype=float).reshape(n, len(cols))
+    i += n
+    Lx, Ly = xhi - xlo, yhi - ylo
+    if abs(Lx - Ly) > 1e-9 * Lx:
+        raise ValueError(f"{path}: box is not square ({Lx} x {Ly})")
+    ids = data[:, cols.index("id")].astype(np.int64)
+    order = np.argsort(ids)
+    x = data[order, cols.index("x")] - xlo
+    y = data[order, cols.index("y")] - ylo
+    vel = np.stack([data[order, cols.index("vx")], data[order, cols.index("vy")]], axis=1)
+    # atoms may sit slightly outside between re-neighbourings: wrap with Lees-Edwards
+    s = xy % Lx
+    up = y >= Ly
+    down = y < 0.0
+    y = np.where(up, y - Ly, np.where(down, y + Ly, y))
+    x = np.where(up, x - s, np.where(down, x + s, x))
+    vel[:, 0] = np.where(up, vel[:, 0] - 2.0, np.where(down, vel[:, 0] + 2.0, vel[:, 0]))
+    x = np.mod(x, Lx)
+    x[x >= Lx] = 0.0
+    frame = DumpFrame(
+        step=step,
+        ids=ids[order],
+        positions=np.stack([x, y], axis=1),
+        velocities=vel,
+        box_length=Lx,
+        offset=s,
+    )
+    return frame, i
+
+
+def read_dump(path: str | os.PathLike) -> list[DumpFrame]:
+    """Read every frame of a LAMMPS custom dump (columns ``id x y vx vy``).
+
+    Parameters
+    ----------
+    path : path
+        The dump file.
+
+    Returns
+    -------
+    list of DumpFrame
+        In file order.  A trailing frame cut off by a killed run is dropped.
+
+    Raises
+    ------
+    FileNotFoundError
+        If ``path`` does not exist.
+    ValueError
+        If the file is not a custom dump with the required columns.
+    """
+    p = Path(path)
+    if not p.exists():
+        raise FileNotFoundError(f"LAMMPS dump {p} does not exist")
+    lines = p.read_text().splitlines()
+    frames = []
+    i = 0
+    while i < len(lines):
+        try:
+            frame, i = _parse_frame(lines, i, str(p))
+        except ValueError as exc:
+            if frames and "truncated" in str(exc):
+                break
+            raise
+        frames.append(frame)
+    if not frames:
+        raise ValueError(f"{p}: no frame found")
+    return frames

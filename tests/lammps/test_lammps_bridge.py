@@ -1,0 +1,155 @@
+"""LAMMPS bridge: the deck encodes the same contact law and Lees-Edwards shear as our DEM,
+and LAMMPS dumps read back into shearband's conventions."""
+
+import math
+
+import numpy as np
+import pytest
+
+from shearband.lammps import lammps_available, parse_deck, read_dump, run_lammps, write_deck
+from shearband.lammps.deck import read_data_file
+from shearband.params import ContactLaw, ShearBox
+
+needs_lammps = pytest.mark.skipif(not lammps_available(), reason="lammps not installed")
+
+
+def lattice_state(box, seed=0, noise=0.05):
+    rng = np.random.default_rng(seed)
+    m = int(np.ceil(np.sqrt(box.n)))
+    a = box.L / m
+    grid = (np.array([(i + 0.5, j + 0.5) for i in range(m) for j in range(m)])[: box.n]) * a
+    pos = grid + rng.uniform(-0.1, 0.1, grid.shape) * (a - 1.0)
+    vel = noise * rng.standard_normal(pos.shape)
+    vel[:, 0] += box.eps * (pos[:, 1] - box.L / 2)
+    return pos, vel
+
+
+def test_deck_round_trips_through_our_parser(tmp_path):
+    box = ShearBox(100, area_fraction=0.2)
+    contact = ContactLaw()
+    pos, vel = lattice_state(box)
+    deck = write_deck(tmp_path, box, contact, pos, vel, n_steps=1234, dump_every=100)
+    got = parse_deck(deck.input_path)
+    assert got["units"] == "lj" and got["dimension"] == 2
+    assert got["k_n"] == contact.k_n and got["eta_n"] == contact.eta_n
+    assert got["damping"] == "velocity"
+    assert got["dt"] == pytest.approx(contact.contact_time / 20, rel=1e-15)
+    # Lees-Edwards: the upper image moves at U = 2 (paper units), LAMMPS' own flip is off
+    assert got["tilt_velocity"] == 2.0 and got["flip"] == "no" and got["remap"] == "v"
+    assert got["n_steps"] == 1234 and got["dump_every"] == 100
+    L, p2, v2 = read_data_file(deck.data_path)
+    assert L == box.L
+    np.testing.assert_array_equal(p2, pos)
+    np.testing.assert_array_equal(v2, vel)
+
+
+def test_deck_contact_law_gives_our_restitution_by_formula(tmp_path):
+    box = ShearBox(2, box_length=20.0)
+    for e in (0.5, 0.9053844735147347, 0.99):
+        contact = ContactLaw.from_restitution(e)
+        deck = write_deck(
+            tmp_path, box, contact, np.array([[5.0, 5.0], [7.0, 5.0]]), np.zeros((2, 2)), n_steps=1
+        )
+        got = parse_deck(deck.input_path)
+        # LAMMPS' hooke + damping velocity: m_eff x'' = -k x - eta x', m_eff = 1/2
+        e_lmp = math.exp(-math.pi / math.sqrt(2 * got["k_n"] / got["eta_n"] ** 2 - 1))
+        assert e_lmp == pytest.approx(e, rel=1e-12)
+
+
+def test_bad_deck_input_is_refused(tmp_path):
+    box = ShearBox(4, box_length=10.0)
+    c = ContactLaw()
+    pos = np.array([[1.0, 1.0], [3.0, 3.0], [5.0, 5.0], [7.0, 7.0]])
+    with pytest.raises(ValueError, match="shape"):
+        write_deck(tmp_path, box, c, pos[:3], np.zeros((3, 2)), n_steps=1)
+    with pytest.raises(ValueError, match=r"\[0, L\)"):
+        write_deck(tmp_path, box, c, pos + 5.0, np.zeros((4, 2)), n_steps=1)
+    with pytest.raises(ValueError, match="dt"):
+        write_deck(tmp_path, box, c, pos, np.zeros((4, 2)), n_steps=1, dt=1.0)
+    with pytest.raises(ValueError, match="n_steps"):
+        write_deck(tmp_path, box, c, pos, np.zeros((4, 2)), n_steps=-1)
+
+
+def write_dump(path, frames):
+    with open(path, "w") as fh:
+        for step, L, xy, ids, x, v in frames:
+            fh.write(f"ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{len(ids)}\n")
+            fh.write("ITEM: BOX BOUNDS xy xz yz pp pp pp\n")
+            fh.write(f"{min(0.0, xy)} {L + max(0.0, xy)} {xy}\n0 {L} 0\n-0.5 0.5 0\n")
+            fh.write("ITEM: ATOMS id x y vx vy\n")
+            for i, (a, b) in zip(ids, zip(x, v)):
+                fh.write(f"{i} {a[0]!r} {a[1]!r} {b[0]!r} {b[1]!r}\n")
+
+
+def test_dump_reader_undoes_triclinic_bounds_and_wraps_with_lees_edwards(tmp_path):
+    L, xy = 10.0, -3.0
+    ids = [3, 1, 2]
+    x = [(1.0, 2.0), (9.5, 10.2), (-2.5, 5.0)]  # atom 1 just above the top; atom 2 tilted cell
+    v = [(0.1, 0.0), (1.5, 0.2), (-0.3, 0.1)]
+    write_dump(tmp_path / "d.txt", [(7, L, xy, ids, x, v)])
+    (f,) = read_dump(tmp_path / "d.txt")
+    s = xy % L
+    assert f.step == 7 and f.box_length == L and f.offset == pytest.approx(s)
+    np.testing.assert_array_equal(f.ids, [1, 2, 3])
+    # atom 1 leaves through the top: y -= L, x -= s, vx -= 2 (the Lees-Edwards jump)
+    np.testing.assert_allclose(f.positions[0], [(9.5 - s) % L, 10.2 - L])
+    np.testing.assert_allclose(f.velocities[0], [1.5 - 2.0, 0.2])
+    np.testing.assert_allclose(f.positions[1], [-2.5 % L, 5.0])
+    assert (f.positions >= 0).all() and (f.positions < L).all()
+
+
+def test_truncated_dump_drops_the_partial_frame(tmp_path):
+    ids = [1, 2]
+    x = [(1.0, 2.0), (3.0, 4.0)]
+    v = [(0.0, 0.0), (0.0, 0.0)]
+    p = tmp_path / "d.txt"
+    write_dump(p, [(0, 10.0, 0.0, ids, x, v), (10, 10.0, 0.5, ids, x, v)])
+    lines = p.read_text().splitlines()
+    p.write_text("\n".join(lines[:-1]) + "\n")
+    frames = read_dump(p)
+    assert [f.step for f in frames] == [0]
+    with pytest.raises(FileNotFoundError):
+        read_dump(tmp_path / "missing")
+
+
+@needs_lammps
+def test_lammps_two_disk_collision_reproduces_our_restitution(tmp_path):
+    contact = ContactLaw()
+    box = ShearBox(2, box_length=20.0)
+    dt = contact.contact_time / 100
+    pos = np.array([[9.0, 10.0], [10.2, 10.0]])
+    vel = np.array([[0.5, 0.0], [-0.5, 0.0]])
+    deck = write_deck(tmp_path, box, contact, pos, vel, dt=dt, n_steps=1000, dump_every=1000)
+    run_lammps(deck.input_path)
+    last = read_dump(deck.dump_path)[-1]
+    e = (last.velocities[1, 0] - last.velocities[0, 0]) / 1.0
+    assert e == pytest.approx(contact.restitution, rel=0.01)
+    assert e == pytest.approx(contact.restitution, rel=2e-3)
+
+
+@needs_lammps
+def test_lammps_shear_run_flips_by_hand_and_keeps_lees_edwards_offset(tmp_path):
+    box = ShearBox(200, area_fraction=0.2)
+    contact = ContactLaw()
+    pos, vel = lattice_state(box, seed=3)
+    n = 6000  # the tilt passes +L/2 at least once
+    deck = write_deck(tmp_path, box, contact, pos, vel, n_steps=n, dump_every=500)
+    out = run_lammps(deck.input_path)
+    assert out["step"] == n
+    assert 2.0 * n * deck.dt > box.L / 2
+    frames = read_dump(deck.dump_path)
+    assert frames[0].step == 0 and frames[-1].step == n
+    np.testing.assert_allclose(frames[0].positions, pos, atol=1e-12)
+    for f in frames:
+        assert f.offset == pytest.approx((2.0 * f.step * deck.dt) % box.L, abs=1e-9)
+        assert (f.positions >= 0).all() and (f.positions < box.L).all()
+    # no energy injection at the flips: the fluctuation energy (still heating up towards
+    # the sheared steady state) grows smoothly; a 13 % kick at a flip (LAMMPS' own flip)
+    # would add ~0.12 to one increment of log T
+    temps = []
+    for f in frames:
+        V = f.velocities.copy()
+        V[:, 0] -= box.eps * (f.positions[:, 1] - box.L / 2)
+        temps.append((V**2).sum(axis=1).mean())
+    increments = np.diff(np.log(temps))
+    assert np.abs(np.diff(increments)).max() < 0.06
