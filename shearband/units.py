@@ -111,6 +111,16 @@ def restitution_coefficient(k: float, eta: float, mass: float = 1.0) -> float:
 
     ``e = exp(-pi / sqrt(2 m k / eta^2 - 1))`` for a pair of equal disks of mass
     ``m`` (reduced mass ``m/2``); valid in any consistent unit system.
+
+    Examples
+    --------
+    The paper's contact law in either unit system:
+
+    >>> from shearband.units import damping_from_u_units, spring_from_u_units
+    >>> round(restitution_coefficient(500.0, 1.0), 6)
+    0.905384
+    >>> round(restitution_coefficient(spring_from_u_units(500.0), damping_from_u_units(1.0)), 6)
+    0.905384
     """
     if eta == 0.0:
         return 1.0
