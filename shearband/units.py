@@ -116,7 +116,8 @@ def restitution_coefficient(k: float, eta: float, mass: float = 1.0) -> float:
     --------
     The paper's contact law in either unit system:
 
-    >>> from shearband.units import damping_from_u_units, spring_from_u_units
+    >>> from shearband.units import (damping_from_u_units, restitution_coefficient,
+    ...     spring_from_u_units)
     >>> round(restitution_coefficient(500.0, 1.0), 6)
     0.905384
     >>> round(restitution_coefficient(spring_from_u_units(500.0), damping_from_u_units(1.0)), 6)
