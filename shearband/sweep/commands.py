@@ -1,0 +1,72 @@
+"""``shearband sweep SCENE --vary key=start:stop:step --seeds K``."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def _schema_sections() -> dict[str, tuple[str, ...]]:
+    from shearband.scenes.schema import SCHEMA
+
+    return {sec.name: sec.names for sec in SCHEMA}
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .runner import plot_sweep, run_sweep
+    from .variants import expand_variants, parse_vary, resolve_key
+
+    sections = _schema_sections()
+    vary = []
+    for spec in args.vary or []:
+        key, values = parse_vary(spec)
+        vary.append((resolve_key(key, sections), values))
+    variants = expand_variants(vary, args.seeds)
+    print(f"sweep of {len(variants)} variants of scene {args.scene!r} -> {args.out}")
+    rows = run_sweep(
+        args.scene,
+        variants,
+        args.out,
+        workers=args.workers,
+        dask=args.dask,
+        progress=not args.no_progress,
+    )
+    for r in rows:
+        print(
+            f"  {r['label']:40s} {r['status']:7s} {r['seconds']:8.1f} s"
+            + (f"  {r['error']}" if r["error"] else "")
+        )
+    if vary and args.plot:
+        ys = args.plot.split(",")
+        p = plot_sweep(rows, vary[0][0], ys, f"{args.out}/sweep.png")
+        print(f"plot: {p}")
+    return 0 if all(r["status"] == "ok" for r in rows) else 1
+
+
+def register(subparsers) -> None:
+    """Add ``shearband sweep``."""
+    p = subparsers.add_parser(
+        "sweep",
+        help="run scene variants in parallel and collect their reports",
+        description="Run independent variants of a scene (Cartesian product of --vary values "
+        "and --seeds) on a local process pool or a Dask cluster; writes sweep.json, "
+        "sweep.csv and an optional plot in --out.",
+    )
+    p.add_argument("scene", help="packaged scene name or scene file")
+    p.add_argument(
+        "--vary",
+        action="append",
+        metavar="KEY=START:STOP:STEP",
+        help="scene key to vary (dotted or bare), stop included; or KEY=v1,v2,... (repeatable)",
+    )
+    p.add_argument("--seeds", type=int, default=1, help="seeds per variant (default 1)")
+    p.add_argument("--out", default="shearband-sweep", help="sweep directory")
+    p.add_argument("--workers", type=int, default=None, help="local worker processes")
+    p.add_argument("--dask", default=None, metavar="ADDRESS", help="Dask scheduler address")
+    p.add_argument(
+        "--plot",
+        default="",
+        metavar="KEYS",
+        help="comma-separated report keys to plot against the first varied key",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_sweep)
