@@ -1,0 +1,59 @@
+"""Gaussian coarse graining of particle data onto py-pde grids, and the paper's profiles.
+
+Public names (imported lazily, so ``shearband --help`` does not load numba/py-pde):
+
+* :func:`coarse_grain`, :func:`coarse_grain_arrays`, :func:`coarse_grain_snapshot`,
+  :func:`make_grid`, :func:`parse_fields`, :data:`FIELD_NAMES` (:mod:`.fields`)
+* :class:`GaussianKernel` (:mod:`.kernel`)
+* :class:`Snapshot`, :class:`H5MDTrajectory`, :func:`open_trajectory`,
+  :func:`register_reader`, :func:`select_frames` (:mod:`.io`)
+* :func:`x_average`, :func:`symmetrise`, :func:`symmetrise_collection`,
+  :func:`sample_average`, :func:`paper_profiles`, :class:`ProfileStats`, :data:`PARITY`,
+  :func:`zeta_grid` (:mod:`.profiles`)
+* :func:`reference_coarse_grain` (:mod:`.reference`, brute-force numpy check)
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_EXPORTS: dict[str, str] = {
+    "FIELD_NAMES": "fields",
+    "coarse_grain": "fields",
+    "coarse_grain_arrays": "fields",
+    "coarse_grain_snapshot": "fields",
+    "make_grid": "fields",
+    "parse_fields": "fields",
+    "GaussianKernel": "kernel",
+    "Snapshot": "io",
+    "H5MDTrajectory": "io",
+    "TrajectoryReader": "io",
+    "open_trajectory": "io",
+    "register_reader": "io",
+    "select_frames": "io",
+    "PARITY": "profiles",
+    "ProfileStats": "profiles",
+    "paper_profiles": "profiles",
+    "sample_average": "profiles",
+    "symmetrise": "profiles",
+    "symmetrise_collection": "profiles",
+    "x_average": "profiles",
+    "zeta_grid": "profiles",
+    "reference_coarse_grain": "reference",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    mod = _EXPORTS.get(name)
+    if mod is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{mod}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__

@@ -1,0 +1,349 @@
+"""Gaussian coarse graining of particle data onto py-pde grids, Eqs. (cgdn), (cgvv), (cgtm).
+
+For disks at ``z_i`` with velocities ``v_i`` (paper units: ``d``, ``U/2``) and the kernel
+``psi_w`` of :mod:`shearband.coarse.kernel`,
+
+* ``nu(z) = (pi/4) sum_i psi(z - z_i)``                                  Eq. (cgdn)
+* ``(u, w)(z) = sum_i v_i psi(z - z_i) / sum_i psi(z - z_i)``            Eq. (cgvv)
+* ``theta(z) = sum_i |V_i|^2 psi(z - z_i) / (2 sum_i psi(z - z_i))``     Eq. (cgtm)
+
+with ``V_i = v_i - u_DEM(z_i)``.  ``theta`` is the paper's Eq. (cgtm) literally, i.e.
+``<|V|^2>/2``; the hydrodynamic temperature of Eqs. (hy4), (chi) and Table I is
+``<|V|^2>``, twice this value (docs/theory, THEORY.md second finding): convert explicitly.
+
+Choice for ``u_DEM(z_i)``: it is evaluated *exactly at the particle*, by the same kernel
+sum over all particles (self term included) and Lees-Edwards images
+(:func:`shearband.coarse.scatter.particle_velocity`), not interpolated from the grid.  Its
+only error is the kernel truncation (relative weight ``<= 3.1e-8`` for ``cutoff = 4``); a
+bilinear interpolation from the grid would instead err by ``~ h^2 |u''| / 8``.
+
+Lees-Edwards images: the kernel of a particle near ``y = L`` reaching over the top is
+deposited at the bottom with the lower image ``(x - s, y - L)``, ``v_x - 2``; near ``y = 0``
+with the upper image ``(x + s, y + L)``, ``v_x + 2``.  The fields are therefore continuous
+across the sheared boundary: ``f(x + s, y + L) = f(x, y)`` (``u`` gains ``+2``).
+
+Cells that no particle's truncated kernel reaches have ``nu = 0`` and ``u = w = theta =
+NaN`` (undefined).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..params import check_range, check_real
+from .kernel import NORMALISATIONS, GaussianKernel
+
+if TYPE_CHECKING:
+    import pde
+
+    from .io import Snapshot
+
+logger = logging.getLogger(__name__)
+
+#: Field labels, in their canonical order.
+FIELD_NAMES: tuple[str, ...] = ("nu", "u", "w", "theta")
+
+#: Relative speed of the Lees-Edwards images, ``U`` in paper units ``U/2``.
+IMAGE_VELOCITY: float = 2.0
+
+
+def parse_fields(fields: str | Iterable[str]) -> tuple[str, ...]:
+    """Validate field names (a comma-separated string or an iterable).
+
+    Returns
+    -------
+    tuple of str
+        The requested names without duplicates, in the given order.
+    """
+    if isinstance(fields, str):
+        names = [f.strip() for f in fields.split(",") if f.strip()]
+    else:
+        try:
+            names = [str(f).strip() for f in fields]
+        except TypeError:
+            raise TypeError(
+                f"fields must be a comma-separated string or a sequence of names, got {fields!r}"
+            ) from None
+    if not names:
+        raise ValueError(f"fields = {fields!r} is empty; valid names are {', '.join(FIELD_NAMES)}")
+    out: list[str] = []
+    for name in names:
+        if name not in FIELD_NAMES:
+            raise ValueError(
+                f"fields: unknown field {name!r}; valid names are {', '.join(FIELD_NAMES)}"
+            )
+        if name not in out:
+            out.append(name)
+    return tuple(out)
+
+
+def make_grid(box_length: float, shape: int | Sequence[int] = 128) -> pde.CartesianGrid:
+    """The periodic py-pde grid ``[[0, L], [0, L]]`` of the shear box.
+
+    Parameters
+    ----------
+    box_length : float
+        ``L`` in ``d``.
+    shape : int or (int, int)
+        Cells per axis.
+    """
+    import pde
+
+    L = check_range("box_length", box_length, 0.0, None, low_open=True)
+    if isinstance(shape, (int, np.integer)) and not isinstance(shape, bool):
+        shape = (int(shape), int(shape))
+    try:
+        nx, ny = (int(s) for s in shape)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        raise TypeError(f"grid must be an int or a pair of ints, got {shape!r}") from None
+    for name, n in (("grid[0]", nx), ("grid[1]", ny)):
+        if n < 2:
+            raise ValueError(f"{name} = {n} cells is outside the valid range [2, inf)")
+    return pde.CartesianGrid([[0.0, L], [0.0, L]], [nx, ny], periodic=[True, True])
+
+
+def _check_grid(grid, box_length: float):
+    """Return a grid matching the box or raise naming ``grid``."""
+    import pde
+
+    if not isinstance(grid, pde.CartesianGrid):
+        if isinstance(grid, (int, np.integer, tuple, list)) and not isinstance(grid, bool):
+            return make_grid(box_length, grid)
+        raise TypeError(f"grid must be a pde.CartesianGrid or a number of cells, got {grid!r}")
+    bounds = np.asarray(grid.axes_bounds, dtype=float)
+    want = np.array([[0.0, box_length], [0.0, box_length]])
+    if (
+        grid.dim != 2
+        or bounds.shape != (2, 2)
+        or not np.allclose(bounds, want, rtol=0.0, atol=1e-12 * box_length)
+    ):
+        raise ValueError(
+            f"grid covers {grid.axes_bounds} but the box is [[0, {box_length}], "
+            f"[0, {box_length}]] (box_length = {box_length})"
+        )
+    if not all(grid.periodic):
+        raise ValueError(f"grid must be periodic in x and y, got periodic = {grid.periodic}")
+    return grid
+
+
+def _check_particles(positions, velocities, box_length: float, need_velocities: bool):
+    """Validate and convert particle arrays to contiguous float64 SoA columns."""
+    pos = np.asarray(positions, dtype=float)
+    if pos.ndim != 2 or pos.shape[1] != 2:
+        raise ValueError(f"positions must have shape (N, 2), got {pos.shape}")
+    if pos.shape[0] == 0:
+        raise ValueError("positions is empty (N = 0): nothing to coarse-grain")
+    if not np.all(np.isfinite(pos)):
+        raise ValueError("positions contains non-finite values")
+    lo, hi = float(pos.min()), float(pos.max())
+    if lo < 0.0 or hi >= box_length:
+        bad = int(np.argmax((pos < 0.0).any(axis=1) | (pos >= box_length).any(axis=1)))
+        raise ValueError(
+            f"positions outside the box [0, {box_length}) (box_length = {box_length}): "
+            f"particle {bad} at {pos[bad].tolist()}"
+        )
+    x = np.ascontiguousarray(pos[:, 0])
+    y = np.ascontiguousarray(pos[:, 1])
+    if not need_velocities:
+        return x, y, None, None
+    if velocities is None:
+        raise ValueError("velocities is required for the fields u, w and theta")
+    vel = np.asarray(velocities, dtype=float)
+    if vel.shape != pos.shape:
+        raise ValueError(f"velocities must have shape {pos.shape} like positions, got {vel.shape}")
+    if not np.all(np.isfinite(vel)):
+        raise ValueError("velocities contains non-finite values")
+    return x, y, np.ascontiguousarray(vel[:, 0]), np.ascontiguousarray(vel[:, 1])
+
+
+def coarse_grain_arrays(
+    positions: np.ndarray,
+    velocities: np.ndarray | None = None,
+    *,
+    box_length: float,
+    offset: float = 0.0,
+    fields: str | Iterable[str] = FIELD_NAMES,
+    grid: int | Sequence[int] | pde.CartesianGrid = 128,
+    width: float = 1.0,
+    cutoff: float = 4.0,
+    normalisation: str = "grid",
+    n_threads: int | None = None,
+) -> tuple[pde.CartesianGrid, dict[str, np.ndarray]]:
+    """Coarse-grained fields as plain arrays; see :func:`coarse_grain` for the parameters.
+
+    Returns
+    -------
+    grid : pde.CartesianGrid
+        The grid the arrays live on.
+    data : dict of str to ndarray (nx, ny)
+        One array per requested field.
+    """
+    import numba
+
+    from . import scatter
+
+    L = check_range("box_length", box_length, 0.0, None, low_open=True)
+    s = check_real("offset", offset) % L
+    names = parse_fields(fields)
+    kernel = GaussianKernel(width, cutoff)
+    if normalisation not in NORMALISATIONS:
+        raise ValueError(
+            f"normalisation = {normalisation!r} is not one of {', '.join(NORMALISATIONS)}"
+        )
+    if 2.0 * kernel.radius >= L:
+        raise ValueError(
+            f"width = {kernel.width} gives a truncation radius {kernel.radius} (cutoff "
+            f"{kernel.cutoff} w) >= box_length / 2 = {L / 2}; valid range: "
+            f"width < {L / (2 * kernel.cutoff):.6g}"
+        )
+    g = _check_grid(grid, L)
+    nx, ny = g.shape
+    h = max(L / nx, L / ny)
+    if h > kernel.radius / 2:
+        raise ValueError(
+            f"grid spacing {h:.6g} d exceeds half the truncation radius {kernel.radius:.6g} d "
+            f"(width = {kernel.width}): use a grid of at least "
+            f"{math.ceil(2 * L / kernel.radius)} cells per axis"
+        )
+    alias = kernel.aliasing_error(h)
+    if alias > 1e-6:
+        logger.info(
+            "grid spacing %.3g d under-resolves the kernel (width %.3g d): sampled weights vary "
+            "by up to %.2g relative (%s normalisation)",
+            h,
+            kernel.width,
+            alias,
+            normalisation,
+        )
+    need_v = any(f != "nu" for f in names)
+    x, y, vx, vy = _check_particles(positions, velocities, L, need_v)
+    threads = numba.get_num_threads() if n_threads is None else int(n_threads)
+    if threads < 1:
+        raise ValueError(f"n_threads = {n_threads} is outside the valid range [1, inf)")
+
+    cols = [np.ones_like(x)]
+    jump = [0.0]
+    where: dict[str, int] = {}
+    if "u" in names:
+        where["u"] = len(cols)
+        cols.append(vx)
+        jump.append(IMAGE_VELOCITY)
+    if "w" in names:
+        where["w"] = len(cols)
+        cols.append(vy)
+        jump.append(0.0)
+    if "theta" in names:
+        uv = scatter.particle_velocity(x, y, vx, vy, L, s, kernel.radius, kernel.width)
+        where["theta"] = len(cols)
+        cols.append(0.5 * ((vx - uv[:, 0]) ** 2 + (vy - uv[:, 1]) ** 2))
+        jump.append(0.0)
+    q = np.ascontiguousarray(np.stack(cols, axis=1))
+    sums = scatter.scatter(
+        x,
+        y,
+        q,
+        np.asarray(jump),
+        L,
+        s,
+        nx,
+        ny,
+        kernel.radius,
+        kernel.width,
+        normalisation == "grid",
+        threads,
+    )
+    data: dict[str, np.ndarray] = {}
+    for name in names:
+        if name == "nu":
+            data[name] = (math.pi / 4.0) * sums[:, :, 0]
+        else:
+            out = np.empty((nx, ny))
+            scatter.ratios(sums, 0, where[name], out)
+            data[name] = out
+    return g, data
+
+
+def coarse_grain(
+    positions: np.ndarray,
+    velocities: np.ndarray | None = None,
+    *,
+    box_length: float,
+    offset: float = 0.0,
+    fields: str | Iterable[str] = FIELD_NAMES,
+    grid: int | Sequence[int] | pde.CartesianGrid = 128,
+    width: float = 1.0,
+    cutoff: float = 4.0,
+    normalisation: str = "grid",
+    n_threads: int | None = None,
+) -> pde.FieldCollection:
+    """Coarse-grain one snapshot onto a periodic py-pde grid (Eqs. cgdn, cgvv, cgtm).
+
+    Parameters
+    ----------
+    positions : array (N, 2)
+        Disk centres ``(x, y)`` in ``[0, L)`` (units ``d``).
+    velocities : array (N, 2), optional
+        Lab-frame velocities in ``U/2``; required unless ``fields == "nu"``.
+    box_length : float
+        Box side ``L`` in ``d``.
+    offset : float
+        Lees-Edwards offset ``s`` (x-shift of the upper image, ``d``); taken mod ``L``.
+    fields : str or iterable of str
+        Any of ``"nu", "u", "w", "theta"`` (comma-separated string allowed).  Only what is
+        asked for is computed: ``nu`` alone needs no velocities, ``theta`` alone does
+        the particle-velocity gather but no ``u``/``w`` grids.
+    grid : int, (int, int) or pde.CartesianGrid
+        Cells per axis, or a periodic grid ``[[0, L], [0, L]]``; the spacing must be at
+        most half the truncation radius.
+    width : float
+        Kernel width ``w`` in ``d`` (> 0); the paper's kernel is ``w = 1``.
+    cutoff : float
+        Truncation half-width in units of ``w`` (>= 2); neglected mass
+        ``1 - erf(cutoff)^2`` (``3.1e-8`` at the default 4).
+    normalisation : {"grid", "continuous"}
+        ``"grid"``: every particle's sampled kernel sums to 1 on the grid, so the grid
+        integral of ``nu`` is ``N pi/4`` to round-off; ``"continuous"``: the literal
+        ``1/(pi w^2)`` (see :mod:`shearband.coarse.kernel` for the size of the difference).
+    n_threads : int, optional
+        Private accumulation grids / threads (default: numba's thread count).
+
+    Returns
+    -------
+    pde.FieldCollection
+        ScalarFields labelled as requested: ``nu`` (area fraction), ``u``, ``w``
+        (velocity components in ``U/2``), ``theta`` (Eq. (cgtm), ``<|V|^2>/2`` in
+        ``U^2/4``; half the hydrodynamic temperature).
+    """
+    import pde
+
+    g, data = coarse_grain_arrays(
+        positions,
+        velocities,
+        box_length=box_length,
+        offset=offset,
+        fields=fields,
+        grid=grid,
+        width=width,
+        cutoff=cutoff,
+        normalisation=normalisation,
+        n_threads=n_threads,
+    )
+    return pde.FieldCollection(
+        [pde.ScalarField(g, arr, label=name) for name, arr in data.items()], copy_fields=False
+    )
+
+
+def coarse_grain_snapshot(snapshot: Snapshot, **kwargs) -> pde.FieldCollection:
+    """:func:`coarse_grain` of a :class:`shearband.coarse.io.Snapshot` (same keywords)."""
+    return coarse_grain(
+        snapshot.positions,
+        snapshot.velocities,
+        box_length=snapshot.box_length,
+        offset=snapshot.offset,
+        **kwargs,
+    )

@@ -1,0 +1,102 @@
+"""The Gaussian coarse-graining function of the paper and its truncation.
+
+The paper (Sec. III B) uses ``psi(z) = exp(-z^2) / pi`` with ``z`` in units of ``d``.
+:class:`GaussianKernel` generalises it to a width ``w`` (in ``d``),
+
+    psi_w(z) = exp(-|z|^2 / w^2) / (pi w^2),        int psi_w d^2z = 1,
+
+so ``w = 1`` is the paper's kernel.  The kernel is separable,
+``psi_w(x, y) = g(x) g(y)`` with ``g(s) = exp(-s^2/w^2) / (sqrt(pi) w)``, and it is
+truncated on the *square* ``|x| <= r_c, |y| <= r_c`` with ``r_c = cutoff * w``
+(default ``cutoff = 4``), which is what makes the scatter cost ``O(N (2 r_c / h)^2)``.
+
+Truncation error
+----------------
+The neglected mass of the square truncation is ``1 - erf(cutoff)^2 ~ 2 erfc(cutoff)``:
+``3.1e-8`` for ``cutoff = 4`` (a disk of radius ``r_c`` would neglect ``exp(-cutoff^2) =
+1.1e-7``).  A field value is changed by at most that fraction of the local kernel sum.
+
+Normalisation on a grid
+-----------------------
+Two normalisations are offered (``normalisation=`` of :func:`shearband.coarse.coarse_grain`):
+
+* ``"grid"`` (default): each particle's sampled weights are divided by their own grid sum,
+  so every particle deposits exactly its area ``pi/4`` and the grid integral of ``nu``
+  equals ``N pi / 4`` to round-off, on any grid.  A sampled Gaussian sums to
+  ``sqrt(pi) w [1 + 2 sum_m exp(-pi^2 m^2 w^2/h^2) cos(2 pi m p/h)]`` per axis (Poisson
+  summation; ``p`` the particle's position in its cell), so relative to the continuous
+  kernel a particle's weight varies with its sub-cell position by at most
+  :meth:`GaussianKernel.aliasing_error` ``~ 4 exp(-pi^2 w^2 / h^2)`` (2D): ``5.6e-8`` for
+  ``L = 189`` on ``256^2`` (``h = 0.74 d``), but ``4.4e-2`` on ``128^2`` (``h = 1.48 d``,
+  an under-resolved kernel).
+* ``"continuous"``: the literal ``1 / (pi w^2)``; the point values are then exactly the
+  paper's Eq. (cgdn) (up to truncation), and the grid integral carries the aliasing
+  error above instead.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..params import check_range
+
+NORMALISATIONS: tuple[str, ...] = ("grid", "continuous")
+
+
+@dataclass(frozen=True)
+class GaussianKernel:
+    """Truncated Gaussian coarse-graining function ``psi_w`` (paper: ``w = 1``).
+
+    Parameters
+    ----------
+    width : float
+        Kernel width ``w`` in ``d`` (> 0); ``psi_w(z) = exp(-z^2/w^2) / (pi w^2)``.
+    cutoff : float
+        Truncation half-width in units of ``w`` (>= 2): the kernel is zero outside the
+        square ``|x|, |y| <= cutoff * w``.
+
+    Attributes
+    ----------
+    radius : float
+        Truncation half-width ``r_c = cutoff * width`` in ``d``.
+    """
+
+    width: float = 1.0
+    cutoff: float = 4.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(
+            self, "width", check_range("width", self.width, 0.0, None, low_open=True)
+        )
+        object.__setattr__(self, "cutoff", check_range("cutoff", self.cutoff, 2.0, None))
+
+    @property
+    def radius(self) -> float:
+        """Truncation half-width ``r_c`` in ``d``."""
+        return self.cutoff * self.width
+
+    @property
+    def truncation_error(self) -> float:
+        """Mass fraction the square truncation neglects, ``1 - erf(cutoff)^2``."""
+        t = math.erfc(self.cutoff)
+        return 2.0 * t - t * t
+
+    def aliasing_error(self, spacing: float) -> float:
+        """Bound on the relative grid-sampling error of one particle's weight (2D).
+
+        Parameters
+        ----------
+        spacing : float
+            Grid spacing ``h`` in ``d``.
+
+        Returns
+        -------
+        float
+            ``(1 + a)^2 - 1`` with ``a = 2 sum_{m>=1} exp(-pi^2 m^2 w^2 / h^2)``: the largest
+            relative deviation of a sampled kernel's grid sum from its integral.
+        """
+        h = check_range("spacing", spacing, 0.0, None, low_open=True)
+        r = (math.pi * self.width / h) ** 2
+        a = 2.0 * sum(math.exp(-r * m * m) for m in range(1, 6))
+        return (1.0 + a) ** 2 - 1.0

@@ -1,0 +1,332 @@
+"""Numba kernels of the Gaussian coarse graining (scatter to the grid, gather at particles).
+
+Written by hand (not with a library) because the Lees-Edwards images need a per-row choice
+of the x-shift, which no generic scatter/convolution routine offers; the cost is
+``O(N (2 r_c/h)^2)``, independent of the number of grid cells beyond the output itself.
+
+Conventions: box ``[0, L)^2``; a grid of ``nx x ny`` cells with centres ``(k + 1/2) h``;
+the Lees-Edwards upper image of a particle is at ``(x + s, y + L)`` with ``v_x + 2`` and
+the lower one at ``(x - s, y - L)`` with ``v_x - 2`` (``s`` the offset, velocities in
+``U/2``).  Arrays are structure-of-arrays float64.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+
+@nb.njit(cache=True, inline="always")
+def _weights_1d(p, h, n, radius, width, out):
+    """Sampled 1D Gaussian weights of a particle at ``p`` on cells of spacing ``h``.
+
+    Fills ``out[:count]`` with ``exp(-d^2/w^2)`` for the (unwrapped) cells ``k0 ..
+    k0 + count - 1`` with ``|d| <= radius``, ``d = (k + 1/2) h - p`` (the same test as
+    the numpy reference, so both pick the same support).  Returns
+    ``(k0, count, sum of weights)``.
+    """
+    k0 = int(math.floor((p - radius) / h - 0.5))
+    k1 = int(math.floor((p + radius) / h - 0.5)) + 1
+    start = k0
+    count = 0
+    total = 0.0
+    inv_w = 1.0 / width
+    for k in range(k0, k1 + 1):
+        d = (k + 0.5) * h - p
+        if abs(d) <= radius:
+            if count == 0:
+                start = k
+            g = math.exp(-((d * inv_w) ** 2))
+            out[count] = g
+            total += g
+            count += 1
+    return start, count, total
+
+
+@nb.njit(cache=True)
+def _deposit(acc, wx, kx, cx, wy, b0, b1, ky, ny, qc, nq):
+    """Add ``wx[a] wy[b] qc[c]`` to ``acc[(kx + a) mod nx, (ky + b) mod ny, c]``."""
+    nx = acc.shape[0]
+    for a in range(cx):
+        wa = wx[a]
+        if wa == 0.0:
+            continue
+        ii = (kx + a) % nx
+        for b in range(b0, b1):
+            wab = wa * wy[b]
+            jj = (ky + b) % ny
+            for c in range(nq):
+                acc[ii, jj, c] += wab * qc[c]
+
+
+@nb.njit(cache=True, parallel=True)
+def scatter(x, y, q, jump, box_length, offset, nx, ny, radius, width, grid_norm, n_threads):
+    """Deposit particle quantities with the truncated Gaussian onto a periodic LE grid.
+
+    Parameters
+    ----------
+    x, y : ndarray (N,)
+        Positions in ``[0, L)`` (``d``).
+    q : ndarray (N, nq)
+        Quantity carried by each particle (column 0 is conventionally 1, the mass).
+    jump : ndarray (nq,)
+        Change of each quantity for the upper Lees-Edwards image (the lower gets
+        ``-jump``); ``2`` for the ``v_x`` column, 0 elsewhere.
+    box_length, offset : float
+        ``L`` and the Lees-Edwards offset ``s`` in ``[0, L)``.
+    nx, ny : int
+        Grid cells per axis.
+    radius, width : float
+        Truncation half-width ``r_c`` and kernel width ``w`` (``d``).
+    grid_norm : bool
+        True: divide each particle's weights by their grid sum (exact mass); False: by
+        ``sqrt(pi) w`` per axis (the continuous normalisation).
+    n_threads : int
+        Number of private accumulation grids (one per thread; race-free).
+
+    Returns
+    -------
+    ndarray (nx, ny, nq)
+        ``sum_i q_ic psi(z_cell - z_i)`` in ``1/d^2`` times the units of ``q``.
+    """
+    n = x.shape[0]
+    nq = q.shape[1]
+    hx = box_length / nx
+    hy = box_length / ny
+    cmax_x = int(2.0 * radius / hx) + 4
+    cmax_y = int(2.0 * radius / hy) + 4
+    cont = math.sqrt(math.pi) * width
+    acc = np.zeros((n_threads, nx, ny, nq))
+    for t in nb.prange(n_threads):
+        i0 = (n * t) // n_threads
+        i1 = (n * (t + 1)) // n_threads
+        wx0 = np.empty(cmax_x)
+        wxp = np.empty(cmax_x)
+        wxm = np.empty(cmax_x)
+        wy = np.empty(cmax_y)
+        qc = np.empty(nq)
+        local = acc[t]
+        for i in range(i0, i1):
+            ky, cy, sy = _weights_1d(y[i], hy, ny, radius, width, wy)
+            norm_y = sy * hy if grid_norm else cont
+            for b in range(cy):
+                wy[b] /= norm_y
+            kx, cx, sx = _weights_1d(x[i], hx, nx, radius, width, wx0)
+            norm_x = sx * hx if grid_norm else cont
+            for a in range(cx):
+                wx0[a] /= norm_x
+            # rows of the support inside the box, below it (j < 0) and above it (j >= ny)
+            b_lo = min(max(-ky, 0), cy)
+            b_hi = max(min(ny - ky, cy), b_lo)
+            for c in range(nq):
+                qc[c] = q[i, c]
+            _deposit(local, wx0, kx, cx, wy, b_lo, b_hi, ky, ny, qc, nq)
+            if b_lo > 0:
+                # rows below the box see the particle's upper image (x + s, y + L), v_x + 2
+                xs = x[i] + offset
+                if xs >= box_length:
+                    xs -= box_length
+                kxp, cxp, sxp = _weights_1d(xs, hx, nx, radius, width, wxp)
+                norm_x = sxp * hx if grid_norm else cont
+                for a in range(cxp):
+                    wxp[a] /= norm_x
+                for c in range(nq):
+                    qc[c] = q[i, c] + jump[c]
+                _deposit(local, wxp, kxp, cxp, wy, 0, b_lo, ky, ny, qc, nq)
+            if b_hi < cy:
+                # rows above the box see the lower image (x - s, y - L), v_x - 2
+                xs = x[i] - offset
+                if xs < 0.0:
+                    xs += box_length
+                kxm, cxm, sxm = _weights_1d(xs, hx, nx, radius, width, wxm)
+                norm_x = sxm * hx if grid_norm else cont
+                for a in range(cxm):
+                    wxm[a] /= norm_x
+                for c in range(nq):
+                    qc[c] = q[i, c] - jump[c]
+                _deposit(local, wxm, kxm, cxm, wy, b_hi, cy, ky, ny, qc, nq)
+    out = np.empty((nx, ny, nq))
+    for ii in nb.prange(nx):
+        for jj in range(ny):
+            for c in range(nq):
+                s = 0.0
+                for t in range(n_threads):
+                    s += acc[t, ii, jj, c]
+                out[ii, jj, c] = s
+    return out
+
+
+@nb.njit(cache=True)
+def _cell_list(x, y, box_length, nc):
+    """Counting sort of particles into ``nc x nc`` cells: ``(start, order)``."""
+    n = x.shape[0]
+    a = box_length / nc
+    cell = np.empty(n, np.int64)
+    counts = np.zeros(nc * nc + 1, np.int64)
+    for i in range(n):
+        cxi = min(int(x[i] / a), nc - 1)
+        cyi = min(int(y[i] / a), nc - 1)
+        cell[i] = cxi * nc + cyi
+        counts[cell[i] + 1] += 1
+    for k in range(nc * nc):
+        counts[k + 1] += counts[k]
+    fill = counts[:-1].copy()
+    order = np.empty(n, np.int64)
+    for i in range(n):
+        order[fill[cell[i]]] = i
+        fill[cell[i]] += 1
+    return counts, order
+
+
+@nb.njit(cache=True, inline="always")
+def _pair(xi, yi, xj, yj, vxj, vyj, shift, yoff, vjump, box_length, radius, inv_w2, acc):
+    """Add particle j's image (x_j + shift, y_j + yoff, v_x + vjump) to i's kernel sums."""
+    dx = xi - (xj + shift)
+    dx -= box_length * math.floor(dx / box_length + 0.5)
+    dy = yi - (yj + yoff)
+    if abs(dx) <= radius and abs(dy) <= radius:
+        g = math.exp(-(dx * dx + dy * dy) * inv_w2)
+        acc[0] += g
+        acc[1] += g * (vxj + vjump)
+        acc[2] += g * vyj
+
+
+@nb.njit(cache=True, parallel=True)
+def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
+    """Coarse-grained velocity ``u_DEM(z_i)`` at every particle, Eq. (cgvv) at ``z = z_i``.
+
+    ``u(z_i) = sum_j v_j psi(z_i - z_j) / sum_j psi(z_i - z_j)`` over all particles ``j``
+    (including ``i``) and their Lees-Edwards images, with the same square truncation as
+    the grid kernel.  Uses a cell list of cell side ``>= r_c`` (all pairs if the box has
+    fewer than three such cells per side); cost ``O(N n (2 r_c)^2)`` for number density
+    ``n``.  Requires ``r_c < L / 2`` so that at most one image of each ``j`` is in range.
+
+    Returns
+    -------
+    ndarray (N, 2)
+        ``(u, w)`` at each particle in ``U/2``.
+    """
+    n = x.shape[0]
+    inv_w2 = 1.0 / (width * width)
+    half = 0.5 * box_length
+    out = np.empty((n, 2))
+    nc = int(box_length / radius)
+    if nc >= 3:
+        start, order = _cell_list(x, y, box_length, nc)
+        a = box_length / nc
+    else:
+        start = np.zeros(2, np.int64)
+        order = np.empty(0, np.int64)
+        a = box_length
+    for i in nb.prange(n):
+        acc = np.zeros(3)
+        xi = x[i]
+        yi = y[i]
+        if nc < 3:
+            for j in range(n):
+                dy = yi - y[j]
+                if dy > half:  # j seen through its upper image
+                    _pair(
+                        xi,
+                        yi,
+                        x[j],
+                        y[j],
+                        vx[j],
+                        vy[j],
+                        offset,
+                        box_length,
+                        2.0,
+                        box_length,
+                        radius,
+                        inv_w2,
+                        acc,
+                    )
+                elif dy < -half:  # j seen through its lower image
+                    _pair(
+                        xi,
+                        yi,
+                        x[j],
+                        y[j],
+                        vx[j],
+                        vy[j],
+                        -offset,
+                        -box_length,
+                        -2.0,
+                        box_length,
+                        radius,
+                        inv_w2,
+                        acc,
+                    )
+                else:
+                    _pair(
+                        xi,
+                        yi,
+                        x[j],
+                        y[j],
+                        vx[j],
+                        vy[j],
+                        0.0,
+                        0.0,
+                        0.0,
+                        box_length,
+                        radius,
+                        inv_w2,
+                        acc,
+                    )
+        else:
+            cyi = min(int(yi / a), nc - 1)
+            for dcy in range(-1, 2):
+                cy = cyi + dcy
+                shift = 0.0
+                yoff = 0.0
+                vjump = 0.0
+                xc = xi
+                if cy < 0:  # cells at the top, seen through their lower image
+                    cy += nc
+                    shift = -offset
+                    yoff = -box_length
+                    vjump = -2.0
+                    xc = xi + offset
+                elif cy >= nc:  # cells at the bottom, seen through their upper image
+                    cy -= nc
+                    shift = offset
+                    yoff = box_length
+                    vjump = 2.0
+                    xc = xi - offset
+                xc -= box_length * math.floor(xc / box_length)
+                cxi = min(int(xc / a), nc - 1)
+                for dcx in range(-1, 2):
+                    cx = (cxi + dcx) % nc
+                    k = cx * nc + cy
+                    for m in range(start[k], start[k + 1]):
+                        j = order[m]
+                        _pair(
+                            xi,
+                            yi,
+                            x[j],
+                            y[j],
+                            vx[j],
+                            vy[j],
+                            shift,
+                            yoff,
+                            vjump,
+                            box_length,
+                            radius,
+                            inv_w2,
+                            acc,
+                        )
+        out[i, 0] = acc[1] / acc[0]
+        out[i, 1] = acc[2] / acc[0]
+    return out
+
+
+@nb.njit(cache=True, parallel=True)
+def ratios(sums, mass_col, num_col, out):
+    """``out = sums[..., num_col] / sums[..., mass_col]``, NaN where the mass is 0."""
+    nx, ny = out.shape
+    for ii in nb.prange(nx):
+        for jj in range(ny):
+            m = sums[ii, jj, mass_col]
+            out[ii, jj] = sums[ii, jj, num_col] / m if m > 0.0 else np.nan
