@@ -22,6 +22,16 @@ deposited at the bottom with the lower image ``(x - s, y - L)``, ``v_x - 2``; ne
 with the upper image ``(x + s, y + L)``, ``v_x + 2``.  The fields are therefore continuous
 across the sheared boundary: ``f(x + s, y + L) = f(x, y)`` (``u`` gains ``+2``).
 
+Bias of Eq. (cgtm): because ``u_DEM(z_i)`` contains particle ``i`` itself and only a few
+neighbours, the estimator is biased low.  For velocities ``v_i = u_0(z_i) + c_i`` with
+independent thermal parts of variance ``T`` per component (and ``u_0`` smooth),
+``E[theta(z)] = T b(z)`` with ``b(z) = sum_i psi_i(z) b_i / sum_i psi_i(z)`` and
+``b_i = sum_j (delta_ij - a_ij)^2 = 1 - 2 a_ii + sum_j a_ij^2``,
+``a_ij = psi(z_i - z_j) / sum_k psi(z_i - z_k)``.  The optional field ``"theta_bias"``
+is this ``b(z)``.  For uniform random disks and ``w = 1`` it is about 0.25 at
+``nu = 0.18``, 0.33 at 0.26 and 0.5 at 0.5 (0.6 / 0.8 for ``w = 2 / 3`` at 0.18): the
+paper's kernel recovers only a fraction of the kinetic temperature.
+
 Cells that no particle's truncated kernel reaches have ``nu = 0`` and ``u = w = theta =
 NaN`` (undefined).
 """
@@ -45,8 +55,11 @@ if TYPE_CHECKING:
 
 logger = logging.getLogger(__name__)
 
-#: Field labels, in their canonical order.
+#: Field labels of the shared convention, in their canonical order.
 FIELD_NAMES: tuple[str, ...] = ("nu", "u", "w", "theta")
+
+#: Optional diagnostic fields (not computed unless asked for).
+EXTRA_FIELD_NAMES: tuple[str, ...] = ("theta_bias",)
 
 #: Relative speed of the Lees-Edwards images, ``U`` in paper units ``U/2``.
 IMAGE_VELOCITY: float = 2.0
@@ -73,9 +86,10 @@ def parse_fields(fields: str | Iterable[str]) -> tuple[str, ...]:
         raise ValueError(f"fields = {fields!r} is empty; valid names are {', '.join(FIELD_NAMES)}")
     out: list[str] = []
     for name in names:
-        if name not in FIELD_NAMES:
+        if name not in FIELD_NAMES + EXTRA_FIELD_NAMES:
             raise ValueError(
-                f"fields: unknown field {name!r}; valid names are {', '.join(FIELD_NAMES)}"
+                f"fields: unknown field {name!r}; valid names are "
+                f"{', '.join(FIELD_NAMES + EXTRA_FIELD_NAMES)}"
             )
         if name not in out:
             out.append(name)
@@ -237,10 +251,15 @@ def coarse_grain_arrays(
         where["w"] = len(cols)
         cols.append(vy)
         jump.append(0.0)
-    if "theta" in names:
+    if "theta" in names or "theta_bias" in names:
         uv = scatter.particle_velocity(x, y, vx, vy, L, s, kernel.radius, kernel.width)
+    if "theta" in names:
         where["theta"] = len(cols)
         cols.append(0.5 * ((vx - uv[:, 0]) ** 2 + (vy - uv[:, 1]) ** 2))
+        jump.append(0.0)
+    if "theta_bias" in names:
+        where["theta_bias"] = len(cols)
+        cols.append(1.0 - 2.0 / uv[:, 2] + uv[:, 3] / uv[:, 2] ** 2)
         jump.append(0.0)
     q = np.ascontiguousarray(np.stack(cols, axis=1))
     sums = scatter.scatter(
@@ -294,7 +313,8 @@ def coarse_grain(
     offset : float
         Lees-Edwards offset ``s`` (x-shift of the upper image, ``d``); taken mod ``L``.
     fields : str or iterable of str
-        Any of ``"nu", "u", "w", "theta"`` (comma-separated string allowed).  Only what is
+        Any of ``"nu", "u", "w", "theta"`` and the diagnostic ``"theta_bias"``
+        (comma-separated string allowed).  Only what is
         asked for is computed: ``nu`` alone needs no velocities, ``theta`` alone does
         the particle-velocity gather but no ``u``/``w`` grids.
     grid : int, (int, int) or pde.CartesianGrid
@@ -317,7 +337,8 @@ def coarse_grain(
     pde.FieldCollection
         ScalarFields labelled as requested: ``nu`` (area fraction), ``u``, ``w``
         (velocity components in ``U/2``), ``theta`` (Eq. (cgtm), ``<|V|^2>/2`` in
-        ``U^2/4``; half the hydrodynamic temperature).
+        ``U^2/4``; half the hydrodynamic temperature); optionally ``theta_bias``, the
+        expected ratio of ``theta`` to the true thermal temperature (module docstring).
     """
     import pde
 

@@ -14,7 +14,10 @@ Truncation error
 ----------------
 The neglected mass of the square truncation is ``1 - erf(cutoff)^2 ~ 2 erfc(cutoff)``:
 ``3.1e-8`` for ``cutoff = 4`` (a disk of radius ``r_c`` would neglect ``exp(-cutoff^2) =
-1.1e-7``).  A field value is changed by at most that fraction of the local kernel sum.
+1.1e-7``).  Sampled on a grid of spacing ``h`` the neglected tail can be larger by up to
+``4 h exp(-cutoff^2) / (sqrt(pi) w)`` (the first sample beyond ``r_c`` may lie as close as
+``r_c``; :meth:`GaussianKernel.sampled_truncation_error`): ``1.6e-7`` for ``h = 0.5 w``.
+A field value is changed by at most that fraction of the local kernel sum.
 
 Normalisation on a grid
 -----------------------
@@ -81,6 +84,18 @@ class GaussianKernel:
         """Mass fraction the square truncation neglects, ``1 - erf(cutoff)^2``."""
         t = math.erfc(self.cutoff)
         return 2.0 * t - t * t
+
+    def sampled_truncation_error(self, spacing: float) -> float:
+        """Bound on the mass fraction the truncation removes from a sampled kernel.
+
+        ``1 - erf(c)^2 + 4 h exp(-c^2) / (sqrt(pi) w)`` for spacing ``h`` (``d``): per side
+        and axis the sampled tail is at most the continuous tail plus ``h g(r_c)``.
+        """
+        h = check_range("spacing", spacing, 0.0, None, low_open=True)
+        c = self.cutoff
+        return self.truncation_error + 4.0 * h * math.exp(-c * c) / (
+            math.sqrt(math.pi) * self.width
+        )
 
     def aliasing_error(self, spacing: float) -> float:
         """Bound on the relative grid-sampling error of one particle's weight (2D).

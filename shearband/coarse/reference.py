@@ -29,22 +29,36 @@ def reference_particle_velocity(
     box_length: float,
     offset: float,
     kernel: GaussianKernel,
+    rows: np.ndarray | None = None,
+    chunk: int = 256,
 ) -> np.ndarray:
-    """``u_DEM(z_i)`` at every particle by an all-pairs, all-images sum, shape (N, 2)."""
+    """``u_DEM(z_i)``, ``S1``, ``S2`` by an all-pairs, all-images sum, shape (len(rows), 4).
+
+    ``rows``: indices ``i`` to evaluate (default all); ``chunk`` rows per block.
+    """
     x, y = positions[:, 0], positions[:, 1]
     L, s, r = box_length, offset, kernel.radius
-    num = np.zeros((len(x), 2))
-    den = np.zeros(len(x))
-    for k in _IMAGES:
-        for m in _X_IMAGES:
-            dx = x[:, None] - (x[None, :] + k * s + m * L)
-            dy = y[:, None] - (y[None, :] + k * L)
-            g = np.exp(-(dx**2 + dy**2) / kernel.width**2)
-            g *= (np.abs(dx) <= r) & (np.abs(dy) <= r)
-            den += g.sum(axis=1)
-            num[:, 0] += g @ (velocities[:, 0] + IMAGE_VELOCITY * k)
-            num[:, 1] += g @ velocities[:, 1]
-    return num / den[:, None]
+    rows = np.arange(len(x)) if rows is None else np.asarray(rows)
+    out = np.empty((len(rows), 4))
+    for c0 in range(0, len(rows), chunk):
+        idx = rows[c0 : c0 + chunk]
+        num = np.zeros((len(idx), 2))
+        den = np.zeros(len(idx))
+        den2 = np.zeros(len(idx))
+        for k in _IMAGES:
+            for m in _X_IMAGES:
+                dx = x[idx, None] - (x[None, :] + k * s + m * L)
+                dy = y[idx, None] - (y[None, :] + k * L)
+                g = np.exp(-(dx**2 + dy**2) / kernel.width**2)
+                g *= (np.abs(dx) <= r) & (np.abs(dy) <= r)
+                den += g.sum(axis=1)
+                den2 += (g * g).sum(axis=1)
+                num[:, 0] += g @ (velocities[:, 0] + IMAGE_VELOCITY * k)
+                num[:, 1] += g @ velocities[:, 1]
+        out[c0 : c0 + chunk, :2] = num / den[:, None]
+        out[c0 : c0 + chunk, 2] = den
+        out[c0 : c0 + chunk, 3] = den2
+    return out
 
 
 def reference_coarse_grain(
@@ -84,21 +98,23 @@ def reference_coarse_grain(
     yc = (np.arange(ny) + 0.5) * hy
     r, w = kernel.radius, kernel.width
     cont = math.sqrt(math.pi) * w
-    cols = [np.ones(len(pos))]
+    sel = np.arange(len(pos))[particles if particles is not None else slice(None)]
+    cols = [np.ones(len(sel))]
     jumps = [0.0]
-    if "u" in names or "w" in names or "theta" in names:
-        cols += [vel[:, 0], vel[:, 1]]
+    if any(n != "nu" for n in names):
+        cols += [vel[sel, 0], vel[sel, 1]]
         jumps += [IMAGE_VELOCITY, 0.0]
-    if "theta" in names:
-        uv = reference_particle_velocity(pos, vel, L, s, kernel)
-        cols.append(0.5 * ((vel[:, 0] - uv[:, 0]) ** 2 + (vel[:, 1] - uv[:, 1]) ** 2))
-        jumps.append(0.0)
+    if "theta" in names or "theta_bias" in names:
+        uv = reference_particle_velocity(pos, vel, L, s, kernel, rows=sel)
+        cols.append(0.5 * ((vel[sel, 0] - uv[:, 0]) ** 2 + (vel[sel, 1] - uv[:, 1]) ** 2))
+        cols.append(1.0 - 2.0 / uv[:, 2] + uv[:, 3] / uv[:, 2] ** 2)
+        jumps += [0.0, 0.0]
     q = np.stack(cols, axis=1)
     jump = np.asarray(jumps)
-    sel = np.arange(len(pos))[particles if particles is not None else slice(None)]
     sums = np.zeros((len(jump), nx, ny))
     for c0 in range(0, len(sel), chunk):
         idx = sel[c0 : c0 + chunk]
+        qi = q[c0 : c0 + chunk]
         px, py = pos[idx, 0], pos[idx, 1]
         gys, gxs = [], []
         for k in _IMAGES:
@@ -117,10 +133,10 @@ def reference_coarse_grain(
             zx = [zy] * 3
         for k, gy, gx, z in zip(_IMAGES, gys, gxs, zx, strict=True):
             weight = (gx / z[:, None])[:, :, None] * (gy / zy[:, None])[:, None, :]
-            qk = q[idx] + k * jump[None, :]
+            qk = qi + k * jump[None, :]
             sums += np.tensordot(qk.T, weight, axes=(1, 0))
     out: dict[str, np.ndarray] = {}
-    col = {"u": 1, "w": 2, "theta": 3}
+    col = {"u": 1, "w": 2, "theta": 3, "theta_bias": 4}
     with np.errstate(invalid="ignore", divide="ignore"):
         for name in names:
             if name == "nu":

@@ -191,6 +191,7 @@ def _pair(xi, yi, xj, yj, vxj, vyj, shift, yoff, vjump, box_length, radius, inv_
         acc[0] += g
         acc[1] += g * (vxj + vjump)
         acc[2] += g * vyj
+        acc[3] += g * g
 
 
 @nb.njit(cache=True, parallel=True)
@@ -205,13 +206,15 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
 
     Returns
     -------
-    ndarray (N, 2)
-        ``(u, w)`` at each particle in ``U/2``.
+    ndarray (N, 4)
+        ``(u, w)`` at each particle in ``U/2``, then ``S1 = sum_j g_ij`` and
+        ``S2 = sum_j g_ij^2`` with ``g_ij = exp(-|z_i - z_j|^2/w^2)`` (``g_ii = 1``), which
+        give the self weight ``a_ii = 1/S1`` and ``sum_j a_ij^2 = S2/S1^2``.
     """
     n = x.shape[0]
     inv_w2 = 1.0 / (width * width)
     half = 0.5 * box_length
-    out = np.empty((n, 2))
+    out = np.empty((n, 4))
     nc = int(box_length / radius)
     if nc >= 3:
         start, order = _cell_list(x, y, box_length, nc)
@@ -221,7 +224,7 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
         order = np.empty(0, np.int64)
         a = box_length
     for i in nb.prange(n):
-        acc = np.zeros(3)
+        acc = np.zeros(4)
         xi = x[i]
         yi = y[i]
         if nc < 3:
@@ -319,6 +322,8 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
                         )
         out[i, 0] = acc[1] / acc[0]
         out[i, 1] = acc[2] / acc[0]
+        out[i, 2] = acc[0]
+        out[i, 3] = acc[3]
     return out
 
 

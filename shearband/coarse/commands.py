@@ -1,0 +1,175 @@
+"""``shearband coarse``: coarse-grain a trajectory into a py-pde storage file.
+
+Heavy imports (numba, py-pde, h5py) happen inside the command function.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+from pathlib import Path
+
+logger = logging.getLogger(__name__)
+
+
+def _float_list(text: str) -> list[float]:
+    try:
+        return [float(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--taus must be comma-separated numbers, got {text!r}"
+        ) from None
+
+
+def register(subparsers) -> None:
+    """Add the ``coarse`` command."""
+    p = subparsers.add_parser(
+        "coarse",
+        help="coarse-grain a DEM trajectory into fields (py-pde FileStorage)",
+        description=(
+            "Gaussian coarse graining (paper Eqs. cgdn, cgvv, cgtm) of the K frames around "
+            "each requested tau, averaged over the samples; one FieldCollection per tau "
+            "(storage time = tau). theta is Eq. (cgtm), <|V|^2>/2: half the hydrodynamic "
+            "temperature of Eqs. (hy4)/(chi)."
+        ),
+    )
+    p.add_argument("trajectory", type=Path, help="trajectory file (H5MD .h5)")
+    p.add_argument(
+        "--fields", default="nu,u,w,theta", help="comma-separated subset of nu,u,w,theta"
+    )
+    p.add_argument(
+        "--taus",
+        type=_float_list,
+        default=None,
+        help="snapshot times tau = eps^2 t (default: the file's snapshot_taus)",
+    )
+    p.add_argument(
+        "--samples",
+        type=int,
+        default=None,
+        help="snapshots K averaged per tau (default: the file's samples, else 100)",
+    )
+    p.add_argument("--out", type=Path, required=True, help="output py-pde storage (.h5)")
+    p.add_argument("--width", type=float, default=1.0, help="kernel width w in d (paper: 1)")
+    p.add_argument("--cutoff", type=float, default=4.0, help="truncation half-width in w")
+    p.add_argument("--grid", type=int, default=128, help="cells per axis")
+    p.add_argument(
+        "--normalisation",
+        choices=("grid", "continuous"),
+        default="grid",
+        help="kernel normalisation (grid: exact mass on the grid)",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run_coarse)
+
+
+def run_coarse(args: argparse.Namespace) -> int:
+    """Execute ``shearband coarse``; returns the exit status."""
+    import numpy as np
+    import pde
+    from tqdm.auto import tqdm
+
+    from .fields import coarse_grain, make_grid, parse_fields
+    from .io import open_trajectory, select_frames
+    from .kernel import GaussianKernel
+
+    names = parse_fields(args.fields)
+    kernel = GaussianKernel(args.width, args.cutoff)
+    with open_trajectory(args.trajectory) as traj:
+        L = traj.box_length
+        params = dict(traj.parameters)
+        taus = args.taus
+        if taus is None:
+            taus = [float(t) for t in np.atleast_1d(params.get("snapshot_taus", []))]
+            if not taus:
+                raise ValueError(
+                    f"--taus is required: {str(args.trajectory)!r} stores no snapshot_taus"
+                )
+        if not taus:
+            raise ValueError("--taus is empty")
+        samples = args.samples if args.samples is not None else int(params.get("samples", 100))
+        grid = make_grid(L, args.grid)
+        alias = kernel.aliasing_error(L / args.grid)
+        if alias > 1e-3:
+            logger.warning(
+                "grid %d in L = %g (h = %.3g d) under-resolves the kernel (w = %g d): "
+                "sampled weights vary by up to %.2g relative; use --grid %d or more for < 1e-6",
+                args.grid,
+                L,
+                L / args.grid,
+                kernel.width,
+                alias,
+                int(np.ceil(L / (kernel.width * 0.7))),
+            )
+        selections = [select_frames(traj, tau, samples) for tau in taus]
+        need_v = any(n != "nu" for n in names)
+        out = Path(args.out)
+        tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
+        info = {
+            "source": str(args.trajectory),
+            "fields": list(names),
+            "taus": [float(t) for t in taus],
+            "kernel": {
+                "width": kernel.width,
+                "cutoff": kernel.cutoff,
+                "radius": kernel.radius,
+                "truncation_error": kernel.truncation_error,
+                "normalisation": args.normalisation,
+                "aliasing_error": alias,
+            },
+            "grid": [int(args.grid), int(args.grid)],
+            "box_length": L,
+            "parameters": params,
+            "theta_convention": "Eq. (cgtm): <|V|^2>/2; hydrodynamic theta = 2 x this",
+            "units": "lengths d, velocities U/2, theta U^2/4, time tau = eps^2 t",
+        }
+        frame_taus, counts, frames_used = [], [], []
+        total = sum(len(s) for s in selections)
+        try:
+            storage = pde.FileStorage(tmp, info=info, write_mode="truncate")
+            with tqdm(total=total, disable=args.no_progress, desc="coarse", unit="frame") as bar:
+                for tau, sel in zip(taus, selections, strict=True):
+                    acc = None
+                    used_taus = []
+                    for i in sel:
+                        snap = traj.frame(i, velocities=need_v)
+                        fc = coarse_grain(
+                            snap.positions,
+                            snap.velocities,
+                            box_length=L,
+                            offset=snap.offset,
+                            fields=names,
+                            grid=grid,
+                            width=kernel.width,
+                            cutoff=kernel.cutoff,
+                            normalisation=args.normalisation,
+                        )
+                        data = np.stack([f.data for f in fc])
+                        acc = data if acc is None else acc + data
+                        used_taus.append(snap.tau)
+                        bar.update()
+                    mean = acc / len(sel)
+                    fields = pde.FieldCollection(
+                        [pde.ScalarField(grid, mean[k], label=name) for k, name in enumerate(names)]
+                    )
+                    if len(counts) == 0:
+                        storage.start_writing(fields)
+                    storage.append(fields, time=float(tau))
+                    frame_taus.append(float(np.mean(used_taus)))
+                    counts.append(len(sel))
+                    frames_used.append([int(sel[0]), int(sel[-1])])
+            storage.info.update(
+                {"mean_frame_taus": frame_taus, "samples": counts, "frame_ranges": frames_used}
+            )
+            storage.end_writing()
+            storage.close()
+            os.replace(tmp, out)
+        finally:
+            if tmp.exists():
+                tmp.unlink()
+    print(
+        f"wrote {out}: {len(taus)} FieldCollection(s) [{', '.join(names)}] on "
+        f"{args.grid}^2, samples {counts}"
+    )
+    return 0

@@ -1,0 +1,124 @@
+"""The ``shearband coarse`` command and bad-input errors naming the argument."""
+
+from __future__ import annotations
+
+import numpy as np
+import pde
+import pytest
+
+from shearband.cli import main
+from shearband.coarse import coarse_grain, coarse_grain_arrays, paper_profiles
+
+
+@pytest.fixture
+def run_file(tmp_path, trajectory_writer, frame_maker):
+    rng = np.random.default_rng(5)
+    frames = frame_maker(rng, 50, 12.0, [4.8, 11.2], 3)
+    path = trajectory_writer(
+        tmp_path / "run.h5",
+        12.0,
+        frames,
+        parameters={"snapshot_taus": np.array([4.8, 11.2]), "samples": 3},
+    )
+    return path, frames
+
+
+def test_coarse_command_writes_one_collection_per_tau(run_file, tmp_path):
+    path, frames = run_file
+    out = tmp_path / "fields.h5"
+    argv = [str(path), "--fields", "nu,theta", "--taus", "4.8,11.2", "--samples", "3"]
+    status = main(["coarse", *argv, "--out", str(out), "--grid", "24", "--no-progress"])
+    assert status == 0
+    st = pde.FileStorage(out, write_mode="readonly")
+    assert len(st) == 2 and list(st.times) == [4.8, 11.2]
+    assert st.info["kernel"]["width"] == 1.0 and st.info["fields"] == ["nu", "theta"]
+    assert st.info["parameters"]["samples"] == 3 and st.info["samples"] == [3, 3]
+    fc = st[1]
+    assert [f.label for f in fc] == ["nu", "theta"]
+    want = np.mean(
+        [
+            coarse_grain(
+                fr["positions"],
+                fr["velocities"],
+                box_length=12.0,
+                offset=fr["offset"],
+                fields="nu,theta",
+                grid=24,
+            )["theta"].data
+            for fr in frames[3:6]
+        ],
+        axis=0,
+    )
+    np.testing.assert_allclose(fc["theta"].data, want, rtol=1e-13)
+    assert not list(tmp_path.glob(".fields.h5.tmp*"))
+    st.close()
+
+
+def test_coarse_command_error_leaves_no_output(run_file, tmp_path, capsys):
+    path, _ = run_file
+    out = tmp_path / "f.h5"
+    status = main(["coarse", str(path), "--taus", "3.0", "--out", str(out), "--no-progress"])
+    assert status == 1 and not out.exists()
+    assert "taus" in capsys.readouterr().err
+    status = main(["coarse", str(path), "--fields", "rho", "--out", str(out)])
+    assert status == 1 and not out.exists()
+    assert "fields" in capsys.readouterr().err
+
+
+def _pos(n=30, L=12.0):
+    rng = np.random.default_rng(0)
+    return rng.uniform(0, L, (n, 2)), rng.normal(size=(n, 2))
+
+
+@pytest.mark.parametrize(
+    "kwargs,match",
+    [
+        ({"width": -1.0}, "width"),
+        ({"width": 0.0}, "width"),
+        ({"width": 2.0}, "width"),  # truncation radius beyond half the box
+        ({"grid": pde.CartesianGrid([[0, 10], [0, 12]], 24, periodic=True)}, "grid"),
+        ({"grid": pde.CartesianGrid([[0, 12], [0, 12]], 24, periodic=False)}, "periodic"),
+        ({"grid": 4}, "grid"),  # spacing 3 d too coarse for the kernel
+        ({"fields": "nu,rho"}, "fields"),
+        ({"fields": ""}, "fields"),
+        ({"normalisation": "none"}, "normalisation"),
+        ({"box_length": -3.0}, "box_length"),
+        ({"offset": float("nan")}, "offset"),
+        ({"cutoff": 1.0}, "cutoff"),
+    ],
+)
+def test_bad_input_raises_naming_the_argument(kwargs, match):
+    pos, vel = _pos()
+    kw = {"box_length": 12.0, "grid": 24, **kwargs}
+    with pytest.raises(ValueError, match=match):
+        coarse_grain(pos, vel, **kw)
+
+
+def test_bad_particle_arrays_raise_naming_the_argument():
+    pos, vel = _pos()
+    with pytest.raises(ValueError, match="positions outside the box"):
+        coarse_grain(pos + [0, 12.0], vel, box_length=12.0, grid=24)
+    with pytest.raises(ValueError, match="positions outside the box"):
+        coarse_grain(pos - [13.0, 0], vel, box_length=12.0, grid=24)
+    with pytest.raises(ValueError, match="positions is empty"):
+        coarse_grain(np.empty((0, 2)), None, box_length=12.0, fields="nu", grid=24)
+    with pytest.raises(ValueError, match="positions must have shape"):
+        coarse_grain(pos[:, :1], vel, box_length=12.0, grid=24)
+    with pytest.raises(ValueError, match="velocities is required"):
+        coarse_grain(pos, None, box_length=12.0, fields="u", grid=24)
+    with pytest.raises(ValueError, match="velocities must have shape"):
+        coarse_grain(pos, vel[:5], box_length=12.0, grid=24)
+    with pytest.raises(TypeError, match="grid"):
+        coarse_grain_arrays(pos, vel, box_length=12.0, grid="fine")
+
+
+def test_profiles_from_command_output_are_consistent(run_file, tmp_path):
+    path, frames = run_file
+    snaps = [
+        coarse_grain(
+            fr["positions"], fr["velocities"], box_length=12.0, offset=fr["offset"], grid=24
+        )
+        for fr in frames[:3]
+    ]
+    stats = paper_profiles(snaps)
+    assert stats.n_samples == 3 and stats.mean["nu"].data.shape == (12,)
