@@ -279,7 +279,7 @@ def coarse_grain_arrays(
     data: dict[str, np.ndarray] = {}
     for name in names:
         if name == "nu":
-            data[name] = (math.pi / 4.0) * sums[:, :, 0]
+            data[name] = (math.pi / 4.0) * sums[0]
         else:
             out = np.empty((nx, ny))
             scatter.ratios(sums, 0, where[name], out)

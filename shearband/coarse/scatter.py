@@ -19,46 +19,50 @@ import numpy as np
 
 
 @nb.njit(cache=True, inline="always")
-def _weights_1d(p, h, n, radius, width, out):
+def _weights_1d(p, h, radius, width, out):
     """Sampled 1D Gaussian weights of a particle at ``p`` on cells of spacing ``h``.
 
-    Fills ``out[:count]`` with ``exp(-d^2/w^2)`` for the (unwrapped) cells ``k0 ..
-    k0 + count - 1`` with ``|d| <= radius``, ``d = (k + 1/2) h - p`` (the same test as
-    the numpy reference, so both pick the same support).  Returns
-    ``(k0, count, sum of weights)``.
+    Fills ``out[:count]`` with ``exp(-d^2/w^2)`` for the consecutive (unwrapped) cells
+    ``k0 .. k0 + count - 1`` with ``|d| <= radius``, ``d = (k + 1/2) h - p`` (the same test
+    as the numpy reference, so both pick the same support).  Two exponentials per call:
+    ``g(d + h) = g(d) r(d)`` with ``r(d + h) = r(d) exp(-2 h^2/w^2)`` (relative round-off
+    ``~ count * 1e-16``).  Returns ``(k0, count, sum of weights)``.
     """
-    k0 = int(math.floor((p - radius) / h - 0.5))
-    k1 = int(math.floor((p + radius) / h - 0.5)) + 1
-    start = k0
-    count = 0
+    k = int(math.floor((p - radius) / h - 0.5))
+    k_end = int(math.floor((p + radius) / h - 0.5)) + 1
+    while k <= k_end and abs((k + 0.5) * h - p) > radius:
+        k += 1
+    while k_end >= k and abs((k_end + 0.5) * h - p) > radius:
+        k_end -= 1
+    count = k_end - k + 1
+    inv_w2 = 1.0 / (width * width)
+    d = (k + 0.5) * h - p
+    g = math.exp(-d * d * inv_w2)
+    r = math.exp(-(2.0 * d * h + h * h) * inv_w2)
+    c = math.exp(-2.0 * h * h * inv_w2)
     total = 0.0
-    inv_w = 1.0 / width
-    for k in range(k0, k1 + 1):
-        d = (k + 0.5) * h - p
-        if abs(d) <= radius:
-            if count == 0:
-                start = k
-            g = math.exp(-((d * inv_w) ** 2))
-            out[count] = g
-            total += g
-            count += 1
-    return start, count, total
+    for a in range(count):
+        out[a] = g
+        total += g
+        g *= r
+        r *= c
+    return k, count, total
 
 
-@nb.njit(cache=True)
-def _deposit(acc, wx, kx, cx, wy, b0, b1, ky, ny, qc, nq):
-    """Add ``wx[a] wy[b] qc[c]`` to ``acc[(kx + a) mod nx, (ky + b) mod ny, c]``."""
-    nx = acc.shape[0]
+@nb.njit(cache=True, inline="always")
+def _deposit(acc, wx, kx, cx, wy, b0, b1, jj0, qc, nq):
+    """Add ``wx[a] wy[b] qc[c]`` to ``acc[c, (kx + a) mod nx, jj0 + b - b0]``.
+
+    The rows ``b0 .. b1 - 1`` of a segment map to the consecutive grid rows from ``jj0``.
+    """
+    nx = acc.shape[1]
     for a in range(cx):
-        wa = wx[a]
-        if wa == 0.0:
-            continue
         ii = (kx + a) % nx
-        for b in range(b0, b1):
-            wab = wa * wy[b]
-            jj = (ky + b) % ny
-            for c in range(nq):
-                acc[ii, jj, c] += wab * qc[c]
+        for c in range(nq):
+            wa = wx[a] * qc[c]
+            row = acc[c, ii]
+            for b in range(b0, b1):
+                row[jj0 + b - b0] += wa * wy[b]
 
 
 @nb.njit(cache=True, parallel=True)
@@ -84,11 +88,12 @@ def scatter(x, y, q, jump, box_length, offset, nx, ny, radius, width, grid_norm,
         True: divide each particle's weights by their grid sum (exact mass); False: by
         ``sqrt(pi) w`` per axis (the continuous normalisation).
     n_threads : int
-        Number of private accumulation grids (one per thread; race-free).
+        Number of private accumulation grids (one per thread; race-free); particles are
+        split into ``n_threads`` contiguous blocks.
 
     Returns
     -------
-    ndarray (nx, ny, nq)
+    ndarray (nq, nx, ny)
         ``sum_i q_ic psi(z_cell - z_i)`` in ``1/d^2`` times the units of ``q``.
     """
     n = x.shape[0]
@@ -98,22 +103,21 @@ def scatter(x, y, q, jump, box_length, offset, nx, ny, radius, width, grid_norm,
     cmax_x = int(2.0 * radius / hx) + 4
     cmax_y = int(2.0 * radius / hy) + 4
     cont = math.sqrt(math.pi) * width
-    acc = np.zeros((n_threads, nx, ny, nq))
+    acc = np.zeros((n_threads, nq, nx, ny))
     for t in nb.prange(n_threads):
         i0 = (n * t) // n_threads
         i1 = (n * (t + 1)) // n_threads
         wx0 = np.empty(cmax_x)
-        wxp = np.empty(cmax_x)
-        wxm = np.empty(cmax_x)
+        wxi = np.empty(cmax_x)
         wy = np.empty(cmax_y)
         qc = np.empty(nq)
         local = acc[t]
         for i in range(i0, i1):
-            ky, cy, sy = _weights_1d(y[i], hy, ny, radius, width, wy)
+            ky, cy, sy = _weights_1d(y[i], hy, radius, width, wy)
             norm_y = sy * hy if grid_norm else cont
             for b in range(cy):
                 wy[b] /= norm_y
-            kx, cx, sx = _weights_1d(x[i], hx, nx, radius, width, wx0)
+            kx, cx, sx = _weights_1d(x[i], hx, radius, width, wx0)
             norm_x = sx * hx if grid_norm else cont
             for a in range(cx):
                 wx0[a] /= norm_x
@@ -122,39 +126,42 @@ def scatter(x, y, q, jump, box_length, offset, nx, ny, radius, width, grid_norm,
             b_hi = max(min(ny - ky, cy), b_lo)
             for c in range(nq):
                 qc[c] = q[i, c]
-            _deposit(local, wx0, kx, cx, wy, b_lo, b_hi, ky, ny, qc, nq)
+            if b_hi > b_lo:
+                _deposit(local, wx0, kx, cx, wy, b_lo, b_hi, ky + b_lo, qc, nq)
             if b_lo > 0:
                 # rows below the box see the particle's upper image (x + s, y + L), v_x + 2
                 xs = x[i] + offset
                 if xs >= box_length:
                     xs -= box_length
-                kxp, cxp, sxp = _weights_1d(xs, hx, nx, radius, width, wxp)
-                norm_x = sxp * hx if grid_norm else cont
-                for a in range(cxp):
-                    wxp[a] /= norm_x
+                kxi, cxi, sxi = _weights_1d(xs, hx, radius, width, wxi)
+                norm_x = sxi * hx if grid_norm else cont
+                for a in range(cxi):
+                    wxi[a] /= norm_x
                 for c in range(nq):
                     qc[c] = q[i, c] + jump[c]
-                _deposit(local, wxp, kxp, cxp, wy, 0, b_lo, ky, ny, qc, nq)
+                _deposit(local, wxi, kxi, cxi, wy, 0, b_lo, ky + ny, qc, nq)
             if b_hi < cy:
                 # rows above the box see the lower image (x - s, y - L), v_x - 2
                 xs = x[i] - offset
                 if xs < 0.0:
                     xs += box_length
-                kxm, cxm, sxm = _weights_1d(xs, hx, nx, radius, width, wxm)
-                norm_x = sxm * hx if grid_norm else cont
-                for a in range(cxm):
-                    wxm[a] /= norm_x
+                kxi, cxi, sxi = _weights_1d(xs, hx, radius, width, wxi)
+                norm_x = sxi * hx if grid_norm else cont
+                for a in range(cxi):
+                    wxi[a] /= norm_x
                 for c in range(nq):
                     qc[c] = q[i, c] - jump[c]
-                _deposit(local, wxm, kxm, cxm, wy, b_hi, cy, ky, ny, qc, nq)
-    out = np.empty((nx, ny, nq))
+                _deposit(local, wxi, kxi, cxi, wy, b_hi, cy, ky + b_hi - ny, qc, nq)
+    if n_threads == 1:
+        return acc[0]
+    out = np.empty((nq, nx, ny))
     for ii in nb.prange(nx):
-        for jj in range(ny):
-            for c in range(nq):
+        for c in range(nq):
+            for jj in range(ny):
                 s = 0.0
                 for t in range(n_threads):
-                    s += acc[t, ii, jj, c]
-                out[ii, jj, c] = s
+                    s += acc[t, c, ii, jj]
+                out[c, ii, jj] = s
     return out
 
 
@@ -181,17 +188,14 @@ def _cell_list(x, y, box_length, nc):
 
 
 @nb.njit(cache=True, inline="always")
-def _pair(xi, yi, xj, yj, vxj, vyj, shift, yoff, vjump, box_length, radius, inv_w2, acc):
-    """Add particle j's image (x_j + shift, y_j + yoff, v_x + vjump) to i's kernel sums."""
+def _pair(xi, yi, xj, yj, shift, yoff, box_length, inv_l, radius, inv_w2):
+    """Kernel weight ``g_ij`` of particle j's image ``(x_j + shift, y_j + yoff)`` (0 if cut)."""
     dx = xi - (xj + shift)
-    dx -= box_length * math.floor(dx / box_length + 0.5)
+    dx -= box_length * math.floor(dx * inv_l + 0.5)
     dy = yi - (yj + yoff)
     if abs(dx) <= radius and abs(dy) <= radius:
-        g = math.exp(-(dx * dx + dy * dy) * inv_w2)
-        acc[0] += g
-        acc[1] += g * (vxj + vjump)
-        acc[2] += g * vyj
-        acc[3] += g * g
+        return math.exp(-(dx * dx + dy * dy) * inv_w2)
+    return 0.0
 
 
 @nb.njit(cache=True, parallel=True)
@@ -213,6 +217,7 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
     """
     n = x.shape[0]
     inv_w2 = 1.0 / (width * width)
+    inv_l = 1.0 / box_length
     half = 0.5 * box_length
     out = np.empty((n, 4))
     nc = int(box_length / radius)
@@ -221,63 +226,40 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
         a = box_length / nc
     else:
         start = np.zeros(2, np.int64)
-        order = np.empty(0, np.int64)
+        order = np.arange(n)
         a = box_length
-    for i in nb.prange(n):
-        acc = np.zeros(4)
+    # cell-ordered copies: neighbour cells are contiguous, and consecutive i share them
+    xs = x[order]
+    ys = y[order]
+    vxs = vx[order]
+    vys = vy[order]
+    for m_i in nb.prange(n):
+        i = order[m_i]
         xi = x[i]
         yi = y[i]
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        s3 = 0.0
         if nc < 3:
             for j in range(n):
                 dy = yi - y[j]
+                shift = 0.0
+                yoff = 0.0
+                vjump = 0.0
                 if dy > half:  # j seen through its upper image
-                    _pair(
-                        xi,
-                        yi,
-                        x[j],
-                        y[j],
-                        vx[j],
-                        vy[j],
-                        offset,
-                        box_length,
-                        2.0,
-                        box_length,
-                        radius,
-                        inv_w2,
-                        acc,
-                    )
+                    shift = offset
+                    yoff = box_length
+                    vjump = 2.0
                 elif dy < -half:  # j seen through its lower image
-                    _pair(
-                        xi,
-                        yi,
-                        x[j],
-                        y[j],
-                        vx[j],
-                        vy[j],
-                        -offset,
-                        -box_length,
-                        -2.0,
-                        box_length,
-                        radius,
-                        inv_w2,
-                        acc,
-                    )
-                else:
-                    _pair(
-                        xi,
-                        yi,
-                        x[j],
-                        y[j],
-                        vx[j],
-                        vy[j],
-                        0.0,
-                        0.0,
-                        0.0,
-                        box_length,
-                        radius,
-                        inv_w2,
-                        acc,
-                    )
+                    shift = -offset
+                    yoff = -box_length
+                    vjump = -2.0
+                g = _pair(xi, yi, x[j], y[j], shift, yoff, box_length, inv_l, radius, inv_w2)
+                s0 += g
+                s1 += g * (vx[j] + vjump)
+                s2 += g * vy[j]
+                s3 += g * g
         else:
             cyi = min(int(yi / a), nc - 1)
             for dcy in range(-1, 2):
@@ -304,34 +286,25 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
                     cx = (cxi + dcx) % nc
                     k = cx * nc + cy
                     for m in range(start[k], start[k + 1]):
-                        j = order[m]
-                        _pair(
-                            xi,
-                            yi,
-                            x[j],
-                            y[j],
-                            vx[j],
-                            vy[j],
-                            shift,
-                            yoff,
-                            vjump,
-                            box_length,
-                            radius,
-                            inv_w2,
-                            acc,
+                        g = _pair(
+                            xi, yi, xs[m], ys[m], shift, yoff, box_length, inv_l, radius, inv_w2
                         )
-        out[i, 0] = acc[1] / acc[0]
-        out[i, 1] = acc[2] / acc[0]
-        out[i, 2] = acc[0]
-        out[i, 3] = acc[3]
+                        s0 += g
+                        s1 += g * (vxs[m] + vjump)
+                        s2 += g * vys[m]
+                        s3 += g * g
+        out[i, 0] = s1 / s0
+        out[i, 1] = s2 / s0
+        out[i, 2] = s0
+        out[i, 3] = s3
     return out
 
 
 @nb.njit(cache=True, parallel=True)
 def ratios(sums, mass_col, num_col, out):
-    """``out = sums[..., num_col] / sums[..., mass_col]``, NaN where the mass is 0."""
+    """``out = sums[num_col] / sums[mass_col]``, NaN where the mass is 0."""
     nx, ny = out.shape
     for ii in nb.prange(nx):
         for jj in range(ny):
-            m = sums[ii, jj, mass_col]
-            out[ii, jj] = sums[ii, jj, num_col] / m if m > 0.0 else np.nan
+            m = sums[mass_col, ii, jj]
+            out[ii, jj] = sums[num_col, ii, jj] / m if m > 0.0 else np.nan
