@@ -122,3 +122,17 @@ def test_profiles_from_command_output_are_consistent(run_file, tmp_path):
     ]
     stats = paper_profiles(snaps)
     assert stats.n_samples == 3 and stats.mean["nu"].data.shape == (12,)
+
+
+def test_bench_coarse_json_has_the_documented_keys(capsys):
+    import json
+
+    argv = ["bench", "coarse", "--json", "--n", "200", "--grids", "32", "--repeat", "1"]
+    assert main([*argv, "--reference-particles", "20"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    recs = out["records"]
+    assert [r["fields"] for r in recs] == ["nu", "nu,u,w,theta"]
+    for r in recs:
+        assert {"grid", "fields", "seconds", "reference_seconds"} <= set(r)
+        assert r["grid"] == 32 and r["seconds"] > 0 and r["reference_seconds"] > 0
+        assert r["reference_extrapolated_from"] == 20
