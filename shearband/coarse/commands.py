@@ -22,6 +22,30 @@ def _float_list(text: str) -> list[float]:
         ) from None
 
 
+def _write_json(path: Path, obj: dict) -> None:
+    """Write JSON via a temporary file and ``os.replace`` (NaN written as null)."""
+    import json
+    import math
+
+    def clean(v):
+        if isinstance(v, float) and not math.isfinite(v):
+            return None
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items()}
+        if isinstance(v, list):
+            return [clean(x) for x in v]
+        return v
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        tmp.write_text(json.dumps(clean(obj), indent=1))
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
 def register(subparsers) -> None:
     """Add the ``coarse`` command."""
     p = subparsers.add_parser(
@@ -60,6 +84,13 @@ def register(subparsers) -> None:
         default="grid",
         help="kernel normalisation (grid: exact mass on the grid)",
     )
+    p.add_argument(
+        "--profiles",
+        type=Path,
+        default=None,
+        help="also write the paper's profiles (x-averaged, (anti)symmetrised on 0 < zeta < 1, "
+        "sample mean and standard error per tau; Eqs. barnu-baruy) to this JSON file",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_coarse)
 
@@ -73,6 +104,7 @@ def run_coarse(args: argparse.Namespace) -> int:
     from .fields import coarse_grain, make_grid, parse_fields
     from .io import open_trajectory, select_frames
     from .kernel import GaussianKernel
+    from .profiles import sample_average, symmetrise_collection, x_average
 
     names = parse_fields(args.fields)
     kernel = GaussianKernel(args.width, args.cutoff)
@@ -124,7 +156,7 @@ def run_coarse(args: argparse.Namespace) -> int:
             "theta_convention": "Eq. (cgtm): <|V|^2>/2; hydrodynamic theta = 2 x this",
             "units": "lengths d, velocities U/2, theta U^2/4, time tau = eps^2 t",
         }
-        frame_taus, counts, frames_used = [], [], []
+        frame_taus, counts, frames_used, profiles = [], [], [], []
         total = sum(len(s) for s in selections)
         try:
             storage = pde.FileStorage(tmp, info=info, write_mode="truncate")
@@ -132,6 +164,7 @@ def run_coarse(args: argparse.Namespace) -> int:
                 for tau, sel in zip(taus, selections, strict=True):
                     acc = None
                     used_taus = []
+                    per_frame = []
                     for i in sel:
                         snap = traj.frame(i, velocities=need_v)
                         fc = coarse_grain(
@@ -147,6 +180,8 @@ def run_coarse(args: argparse.Namespace) -> int:
                         )
                         data = np.stack([f.data for f in fc])
                         acc = data if acc is None else acc + data
+                        if args.profiles is not None:
+                            per_frame.append(symmetrise_collection(x_average(fc)))
                         used_taus.append(snap.tau)
                         bar.update()
                     mean = acc / len(sel)
@@ -159,11 +194,35 @@ def run_coarse(args: argparse.Namespace) -> int:
                     frame_taus.append(float(np.mean(used_taus)))
                     counts.append(len(sel))
                     frames_used.append([int(sel[0]), int(sel[-1])])
+                    if args.profiles is not None:
+                        stats = sample_average(per_frame)
+                        profiles.append(
+                            {
+                                "tau": float(tau),
+                                "mean_frame_tau": frame_taus[-1],
+                                "samples": stats.n_samples,
+                                "zeta": stats.mean[0].grid.axes_coords[0].tolist(),
+                                "mean": {f.label: f.data.tolist() for f in stats.mean},
+                                "stderr": {f.label: f.data.tolist() for f in stats.stderr},
+                            }
+                        )
             storage.info.update(
                 {"mean_frame_taus": frame_taus, "samples": counts, "frame_ranges": frames_used}
             )
             storage.end_writing()
             storage.close()
+            if args.profiles is not None:
+                _write_json(
+                    args.profiles,
+                    {
+                        "description": "x-averaged, sample-averaged profiles; nu, theta "
+                        "symmetrised (Eqs. barnu, barth), u, w antisymmetrised (Eqs. barux, "
+                        "baruy) about the box centre on 0 < zeta < 1, zeta = eps (y - L/2); "
+                        "stderr = std(ddof=1)/sqrt(K) over the K snapshots",
+                        **{k: info[k] for k in ("source", "kernel", "theta_convention", "units")},
+                        "profiles": profiles,
+                    },
+                )
             os.replace(tmp, out)
         finally:
             if tmp.exists():
@@ -171,5 +230,6 @@ def run_coarse(args: argparse.Namespace) -> int:
     print(
         f"wrote {out}: {len(taus)} FieldCollection(s) [{', '.join(names)}] on "
         f"{args.grid}^2, samples {counts}"
+        + (f"; profiles in {args.profiles}" if args.profiles is not None else "")
     )
     return 0

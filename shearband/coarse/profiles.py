@@ -31,7 +31,7 @@ import numpy as np
 import pde
 
 #: Parity of each field under ``zeta -> -zeta``: +1 symmetrised, -1 antisymmetrised.
-PARITY: dict[str, int] = {"nu": 1, "theta": 1, "u": -1, "w": -1}
+PARITY: dict[str, int] = {"nu": 1, "theta": 1, "u": -1, "w": -1, "theta_bias": 1}
 
 
 @dataclass(frozen=True)

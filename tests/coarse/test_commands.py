@@ -54,6 +54,29 @@ def test_coarse_command_writes_one_collection_per_tau(run_file, tmp_path):
     st.close()
 
 
+def test_coarse_command_profiles_json_matches_paper_profiles(run_file, tmp_path):
+    import json
+
+    from shearband.coarse import paper_profiles
+
+    path, frames = run_file
+    out, prof = tmp_path / "f.h5", tmp_path / "p.json"
+    argv = ["coarse", str(path), "--taus", "11.2", "--out", str(out), "--grid", "24"]
+    assert main([*argv, "--profiles", str(prof), "--no-progress"]) == 0
+    rec = json.loads(prof.read_text())["profiles"][0]
+    assert rec["tau"] == 11.2 and rec["samples"] == 3
+    snaps = [
+        coarse_grain(
+            fr["positions"], fr["velocities"], box_length=12.0, offset=fr["offset"], grid=24
+        )
+        for fr in frames[3:6]
+    ]
+    stats = paper_profiles(snaps)
+    np.testing.assert_allclose(rec["mean"]["u"], stats.mean["u"].data, rtol=1e-13)
+    np.testing.assert_allclose(rec["stderr"]["nu"], stats.stderr["nu"].data, rtol=1e-12)
+    np.testing.assert_allclose(rec["zeta"], stats.mean["nu"].grid.axes_coords[0])
+
+
 def test_coarse_command_error_leaves_no_output(run_file, tmp_path, capsys):
     path, _ = run_file
     out = tmp_path / "f.h5"
