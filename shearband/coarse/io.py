@@ -146,8 +146,21 @@ class H5MDTrajectory:
             if "parameters" in f
             else {}
         )
-        frame_sets = [self._pos, self._vel, self._tau, self._offset, self._group, self._time]
-        lengths = [d.shape[0] for d in frame_sets if d is not None]
+        # every per-frame dataset present (the writer resizes them one after another, so a
+        # killed writer leaves the later ones shorter)
+        lengths = []
+        for group in (
+            "particles/all/position",
+            "particles/all/velocity",
+            "particles/all/id",
+            "observables/tau",
+            "observables/lees_edwards_offset",
+            "observables/sample_group",
+        ):
+            for name in ("value", "step", "time"):
+                ds = f.get(f"{group}/{name}")
+                if ds is not None:
+                    lengths.append(ds.shape[0])
         self._n = int(min(lengths))
         if len(set(lengths)) > 1:
             logger.warning(

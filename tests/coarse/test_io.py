@@ -113,3 +113,22 @@ def test_registered_reader_is_used_for_its_suffix(tmp_path):
     register_reader([".fake"], One)
     reader = open_trajectory(tmp_path / "a.fake")
     assert reader.frame(0).positions.shape == (3, 2)
+
+
+def test_reads_files_of_the_dem_trajectory_writer(tmp_path):
+    dem = pytest.importorskip("shearband.dem.trajectory")
+    rng = np.random.default_rng(3)
+    L, n = 12.0, 20
+    path = tmp_path / "dem.h5"
+    frames = []
+    with dem.TrajectoryWriter(path, n, L, {"snapshot_taus": [0.5], "samples": 2}) as w:
+        for k in range(2):
+            pos, vel = rng.uniform(0, L, (n, 2)), rng.normal(size=(n, 2))
+            w.append(10 * k, 0.1 * k, pos, vel, np.arange(n), 0.5, 0.2 * k, 0)
+            frames.append((pos, vel))
+    with open_trajectory(path) as traj:
+        assert traj.n_frames == 2
+        assert select_frames(traj, 0.5, 2) == [0, 1]
+        snap = traj.frame(1)
+        np.testing.assert_array_equal(snap.positions, frames[1][0])
+        assert snap.offset == pytest.approx(0.2) and snap.step == 10
