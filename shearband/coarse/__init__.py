@@ -11,6 +11,8 @@ Public names (imported lazily, so ``shearband --help`` does not load numba/py-pd
   :func:`sample_average`, :func:`paper_profiles`, :class:`ProfileStats`, :data:`PARITY`,
   :func:`zeta_grid` (:mod:`.profiles`)
 * :func:`reference_coarse_grain` (:mod:`.reference`, brute-force numpy check)
+* :func:`average_snapshots`, :class:`SnapshotAverage` (:mod:`.averaging`: trajectory ->
+  sample-averaged fields and profiles per snapshot time)
 """
 
 from __future__ import annotations
@@ -41,6 +43,8 @@ _EXPORTS: dict[str, str] = {
     "x_average": "profiles",
     "zeta_grid": "profiles",
     "reference_coarse_grain": "reference",
+    "SnapshotAverage": "averaging",
+    "average_snapshots": "averaging",
 }
 
 __all__ = sorted(_EXPORTS)

@@ -99,29 +99,19 @@ def run_coarse(args: argparse.Namespace) -> int:
     """Execute ``shearband coarse``; returns the exit status."""
     import numpy as np
     import pde
-    from tqdm.auto import tqdm
 
-    from .fields import coarse_grain, make_grid, parse_fields
-    from .io import open_trajectory, select_frames
+    from .averaging import average_snapshots
+    from .fields import parse_fields
+    from .io import open_trajectory
     from .kernel import GaussianKernel
-    from .profiles import sample_average, symmetrise_collection, x_average
 
     names = parse_fields(args.fields)
     kernel = GaussianKernel(args.width, args.cutoff)
+    if args.taus is not None and not args.taus:
+        raise ValueError("--taus is empty")
+    out = Path(args.out)
     with open_trajectory(args.trajectory) as traj:
         L = traj.box_length
-        params = dict(traj.parameters)
-        taus = args.taus
-        if taus is None:
-            taus = [float(t) for t in np.atleast_1d(params.get("snapshot_taus", []))]
-            if not taus:
-                raise ValueError(
-                    f"--taus is required: {str(args.trajectory)!r} stores no snapshot_taus"
-                )
-        if not taus:
-            raise ValueError("--taus is empty")
-        samples = args.samples if args.samples is not None else int(params.get("samples", 100))
-        grid = make_grid(L, args.grid)
         alias = kernel.aliasing_error(L / args.grid)
         if alias > 1e-3:
             logger.warning(
@@ -134,102 +124,77 @@ def run_coarse(args: argparse.Namespace) -> int:
                 alias,
                 int(np.ceil(L / (kernel.width * 0.7))),
             )
-        selections = [select_frames(traj, tau, samples) for tau in taus]
-        need_v = any(n != "nu" for n in names)
-        out = Path(args.out)
-        tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-        info = {
-            "source": str(args.trajectory),
-            "fields": list(names),
-            "taus": [float(t) for t in taus],
-            "kernel": {
-                "width": kernel.width,
-                "cutoff": kernel.cutoff,
-                "radius": kernel.radius,
-                "truncation_error": kernel.truncation_error,
-                "normalisation": args.normalisation,
-                "aliasing_error": alias,
-            },
-            "grid": [int(args.grid), int(args.grid)],
-            "box_length": L,
-            "parameters": params,
-            "theta_convention": "Eq. (cgtm): <|V|^2>/2; hydrodynamic theta = 2 x this",
-            "units": "lengths d, velocities U/2, theta U^2/4, time tau = eps^2 t",
-        }
-        frame_taus, counts, frames_used, profiles = [], [], [], []
-        total = sum(len(s) for s in selections)
-        try:
-            storage = pde.FileStorage(tmp, info=info, write_mode="truncate")
-            with tqdm(total=total, disable=args.no_progress, desc="coarse", unit="frame") as bar:
-                for tau, sel in zip(taus, selections, strict=True):
-                    acc = None
-                    used_taus = []
-                    per_frame = []
-                    for i in sel:
-                        snap = traj.frame(i, velocities=need_v)
-                        fc = coarse_grain(
-                            snap.positions,
-                            snap.velocities,
-                            box_length=L,
-                            offset=snap.offset,
-                            fields=names,
-                            grid=grid,
-                            width=kernel.width,
-                            cutoff=kernel.cutoff,
-                            normalisation=args.normalisation,
-                        )
-                        data = np.stack([f.data for f in fc])
-                        acc = data if acc is None else acc + data
-                        if args.profiles is not None:
-                            per_frame.append(symmetrise_collection(x_average(fc)))
-                        used_taus.append(snap.tau)
-                        bar.update()
-                    mean = acc / len(sel)
-                    fields = pde.FieldCollection(
-                        [pde.ScalarField(grid, mean[k], label=name) for k, name in enumerate(names)]
-                    )
-                    if len(counts) == 0:
-                        storage.start_writing(fields)
-                    storage.append(fields, time=float(tau))
-                    frame_taus.append(float(np.mean(used_taus)))
-                    counts.append(len(sel))
-                    frames_used.append([int(sel[0]), int(sel[-1])])
-                    if args.profiles is not None:
-                        stats = sample_average(per_frame)
-                        profiles.append(
-                            {
-                                "tau": float(tau),
-                                "mean_frame_tau": frame_taus[-1],
-                                "samples": stats.n_samples,
-                                "zeta": stats.mean[0].grid.axes_coords[0].tolist(),
-                                "mean": {f.label: f.data.tolist() for f in stats.mean},
-                                "stderr": {f.label: f.data.tolist() for f in stats.stderr},
-                            }
-                        )
-            storage.info.update(
-                {"mean_frame_taus": frame_taus, "samples": counts, "frame_ranges": frames_used}
+        results = average_snapshots(
+            traj,
+            args.taus,
+            args.samples,
+            fields=names,
+            grid=args.grid,
+            width=kernel.width,
+            cutoff=kernel.cutoff,
+            normalisation=args.normalisation,
+            profiles=args.profiles is not None,
+            progress=not args.no_progress,
+        )
+        params = dict(traj.parameters)
+    info = {
+        "source": str(args.trajectory),
+        "fields": list(names),
+        "taus": [r.tau for r in results],
+        "mean_frame_taus": [r.mean_frame_tau for r in results],
+        "samples": [len(r.frames) for r in results],
+        "frame_ranges": [[r.frames[0], r.frames[-1]] for r in results],
+        "kernel": {
+            "width": kernel.width,
+            "cutoff": kernel.cutoff,
+            "radius": kernel.radius,
+            "truncation_error": kernel.truncation_error,
+            "normalisation": args.normalisation,
+            "aliasing_error": alias,
+        },
+        "grid": [int(args.grid), int(args.grid)],
+        "box_length": L,
+        "parameters": params,
+        "theta_convention": "Eq. (cgtm): <|V|^2>/2; hydrodynamic theta = 2 x this",
+        "units": "lengths d, velocities U/2, theta U^2/4, time tau = eps^2 t",
+    }
+    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
+    try:
+        storage = pde.FileStorage(tmp, info=info, write_mode="truncate")
+        storage.start_writing(results[0].fields)
+        for r in results:
+            storage.append(r.fields, time=r.tau)
+        storage.end_writing()
+        storage.close()
+        if args.profiles is not None:
+            _write_json(
+                args.profiles,
+                {
+                    "description": "x-averaged, sample-averaged profiles; nu, theta "
+                    "symmetrised (Eqs. barnu, barth), u, w antisymmetrised (Eqs. barux, "
+                    "baruy) about the box centre on 0 < zeta < 1, zeta = eps (y - L/2); "
+                    "stderr = std(ddof=1)/sqrt(K) over the K snapshots",
+                    **{k: info[k] for k in ("source", "kernel", "theta_convention", "units")},
+                    "profiles": [
+                        {
+                            "tau": r.tau,
+                            "mean_frame_tau": r.mean_frame_tau,
+                            "samples": r.profiles.n_samples,
+                            "zeta": r.profiles.mean[0].grid.axes_coords[0].tolist(),
+                            "mean": {f.label: f.data.tolist() for f in r.profiles.mean},
+                            "stderr": {f.label: f.data.tolist() for f in r.profiles.stderr},
+                        }
+                        for r in results
+                    ],
+                },
             )
-            storage.end_writing()
-            storage.close()
-            if args.profiles is not None:
-                _write_json(
-                    args.profiles,
-                    {
-                        "description": "x-averaged, sample-averaged profiles; nu, theta "
-                        "symmetrised (Eqs. barnu, barth), u, w antisymmetrised (Eqs. barux, "
-                        "baruy) about the box centre on 0 < zeta < 1, zeta = eps (y - L/2); "
-                        "stderr = std(ddof=1)/sqrt(K) over the K snapshots",
-                        **{k: info[k] for k in ("source", "kernel", "theta_convention", "units")},
-                        "profiles": profiles,
-                    },
-                )
-            os.replace(tmp, out)
-        finally:
-            if tmp.exists():
-                tmp.unlink()
+        os.replace(tmp, out)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
     print(
-        f"wrote {out}: {len(taus)} FieldCollection(s) [{', '.join(names)}] on "
-        f"{args.grid}^2, samples {counts}"
+        f"wrote {out}: {len(results)} FieldCollection(s) [{', '.join(names)}] on "
+        f"{args.grid}^2, samples {info['samples']}"
         + (f"; profiles in {args.profiles}" if args.profiles is not None else "")
     )
     return 0

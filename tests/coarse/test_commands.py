@@ -159,3 +159,14 @@ def test_bench_coarse_json_has_the_documented_keys(capsys):
         assert {"grid", "fields", "seconds", "reference_seconds"} <= set(r)
         assert r["grid"] == 32 and r["seconds"] > 0 and r["reference_seconds"] > 0
         assert r["reference_extrapolated_from"] == 20
+
+
+def test_average_snapshots_defaults_to_the_files_snapshot_times(run_file):
+    from shearband.coarse import average_snapshots
+
+    path, _ = run_file
+    res = average_snapshots(path, fields="nu", grid=24, progress=False)
+    assert [r.tau for r in res] == [4.8, 11.2]
+    assert [r.frames for r in res] == [[0, 1, 2], [3, 4, 5]]
+    assert res[0].profiles.n_samples == 3
+    assert res[1].mean_frame_tau == pytest.approx(11.2, abs=1e-6)

@@ -1,0 +1,156 @@
+"""Coarse-grained fields of a trajectory, averaged over the K samples of each snapshot time.
+
+The paper (Sec. III D) takes, for every time shown, the fields of 100 consecutive time
+steps and averages them.  :func:`average_snapshots` does this for a trajectory file (or an
+open reader): for each requested ``tau`` it selects the frames
+(:func:`shearband.coarse.io.select_frames`), coarse-grains each
+(:func:`shearband.coarse.coarse_grain`), and returns the sample mean of the 2D fields and,
+optionally, the paper's profiles with standard errors
+(:func:`shearband.coarse.profiles.paper_profiles`, computed frame by frame so that only 1D
+profiles are kept in memory).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pde
+
+from .fields import FIELD_NAMES, coarse_grain, make_grid, parse_fields
+from .io import TrajectoryReader, open_trajectory, select_frames
+from .kernel import GaussianKernel
+from .profiles import ProfileStats, sample_average, symmetrise_collection, x_average
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class SnapshotAverage:
+    """Sample-averaged coarse-grained fields around one snapshot time.
+
+    Attributes
+    ----------
+    tau : float
+        Requested time ``tau = eps^2 t``.
+    mean_frame_tau : float
+        Mean ``tau`` of the frames used.
+    frames : list of int
+        Trajectory frame indices averaged (K = ``len(frames)``).
+    fields : pde.FieldCollection
+        Sample mean of the 2D fields on the box grid.
+    profiles : ProfileStats or None
+        x-averaged, (anti)symmetrised profiles on ``0 < zeta < 1`` with the standard error
+        of the sample mean (Eqs. barnu-baruy), if requested.
+    """
+
+    tau: float
+    mean_frame_tau: float
+    frames: list[int]
+    fields: pde.FieldCollection
+    profiles: ProfileStats | None
+
+
+def average_snapshots(
+    trajectory: str | Path | TrajectoryReader,
+    taus: Sequence[float] | None = None,
+    samples: int | None = None,
+    *,
+    fields: str | Iterable[str] = FIELD_NAMES,
+    grid: int = 128,
+    width: float = 1.0,
+    cutoff: float = 4.0,
+    normalisation: str = "grid",
+    profiles: bool = True,
+    progress: bool = True,
+) -> list[SnapshotAverage]:
+    """Coarse-grain and sample-average a trajectory around each requested time.
+
+    Parameters
+    ----------
+    trajectory : path or reader
+        A trajectory file (opened with :func:`shearband.coarse.io.open_trajectory`) or an
+        open reader.
+    taus : sequence of float, optional
+        Snapshot times ``tau``; default: the file's ``parameters["snapshot_taus"]``.
+    samples : int, optional
+        Frames K per time; default: the file's ``parameters["samples"]``, else 100.
+    fields, grid, width, cutoff, normalisation
+        As for :func:`shearband.coarse.coarse_grain`.
+    profiles : bool
+        Also compute the paper's profiles with standard errors.
+    progress : bool
+        Show a tqdm progress bar.
+
+    Returns
+    -------
+    list of SnapshotAverage
+        One per requested time, in the given order.
+    """
+    from tqdm.auto import tqdm
+
+    names = parse_fields(fields)
+    kernel = GaussianKernel(width, cutoff)
+    own = not hasattr(trajectory, "frame")
+    traj = open_trajectory(trajectory) if own else trajectory
+    try:
+        L = traj.box_length
+        params = traj.parameters
+        if taus is None:
+            taus = [float(t) for t in np.atleast_1d(params.get("snapshot_taus", []))]
+            if not taus:
+                raise ValueError(f"taus is required: {str(traj.path)!r} stores no snapshot_taus")
+        taus = [float(t) for t in taus]
+        if not taus:
+            raise ValueError("taus is empty")
+        if samples is None:
+            samples = int(params.get("samples", 100))
+        g = make_grid(L, grid)
+        selections = [select_frames(traj, tau, samples) for tau in taus]
+        need_v = any(n != "nu" for n in names)
+        results = []
+        total = sum(len(s) for s in selections)
+        with tqdm(total=total, disable=not progress, desc="coarse", unit="frame") as bar:
+            for tau, sel in zip(taus, selections, strict=True):
+                acc = None
+                frame_taus = []
+                per_frame = []
+                for i in sel:
+                    snap = traj.frame(i, velocities=need_v)
+                    fc = coarse_grain(
+                        snap.positions,
+                        snap.velocities,
+                        box_length=L,
+                        offset=snap.offset,
+                        fields=names,
+                        grid=g,
+                        width=kernel.width,
+                        cutoff=kernel.cutoff,
+                        normalisation=normalisation,
+                    )
+                    data = np.stack([f.data for f in fc])
+                    acc = data if acc is None else acc + data
+                    frame_taus.append(snap.tau)
+                    if profiles:
+                        per_frame.append(symmetrise_collection(x_average(fc)))
+                    bar.update()
+                mean = acc / len(sel)
+                fc_mean = pde.FieldCollection(
+                    [pde.ScalarField(g, mean[k], label=n) for k, n in enumerate(names)]
+                )
+                results.append(
+                    SnapshotAverage(
+                        tau=tau,
+                        mean_frame_tau=float(np.mean(frame_taus)),
+                        frames=list(sel),
+                        fields=fc_mean,
+                        profiles=sample_average(per_frame) if profiles else None,
+                    )
+                )
+        return results
+    finally:
+        if own:
+            traj.close()
