@@ -167,7 +167,7 @@ def scatter(x, y, q, jump, box_length, offset, nx, ny, radius, width, grid_norm,
 
 @nb.njit(cache=True)
 def _cell_list(x, y, box_length, nc):
-    """Counting sort of particles into ``nc x nc`` cells: ``(start, order)``."""
+    """Counting sort of particles into ``nc x nc`` cells ``cy * nc + cx``: ``(start, order)``."""
     n = x.shape[0]
     a = box_length / nc
     cell = np.empty(n, np.int64)
@@ -175,7 +175,7 @@ def _cell_list(x, y, box_length, nc):
     for i in range(n):
         cxi = min(int(x[i] / a), nc - 1)
         cyi = min(int(y[i] / a), nc - 1)
-        cell[i] = cxi * nc + cyi
+        cell[i] = cyi * nc + cxi  # row-major in y: the cells of one row are contiguous
         counts[cell[i] + 1] += 1
     for k in range(nc * nc):
         counts[k + 1] += counts[k]
@@ -282,17 +282,29 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
                     xc = xi - offset
                 xc -= box_length * math.floor(xc / box_length)
                 cxi = min(int(xc / a), nc - 1)
-                for dcx in range(-1, 2):
-                    cx = (cxi + dcx) % nc
-                    k = cx * nc + cy
-                    for m in range(start[k], start[k + 1]):
+                row = cy * nc
+                # the three cells cxi - 1 .. cxi + 1 of this row, as contiguous runs
+                if 1 <= cxi <= nc - 2:
+                    lo0, hi0 = start[row + cxi - 1], start[row + cxi + 2]
+                    lo1, hi1 = 0, 0
+                elif cxi == 0:
+                    lo0, hi0 = start[row], start[row + 2]
+                    lo1, hi1 = start[row + nc - 1], start[row + nc]
+                else:
+                    lo0, hi0 = start[row + nc - 2], start[row + nc]
+                    lo1, hi1 = start[row], start[row + 1]
+                for run in range(2):
+                    lo = lo0 if run == 0 else lo1
+                    hi = hi0 if run == 0 else hi1
+                    for m in range(lo, hi):
                         g = _pair(
                             xi, yi, xs[m], ys[m], shift, yoff, box_length, inv_l, radius, inv_w2
                         )
-                        s0 += g
-                        s1 += g * (vxs[m] + vjump)
-                        s2 += g * vys[m]
-                        s3 += g * g
+                        if g > 0.0:
+                            s0 += g
+                            s1 += g * (vxs[m] + vjump)
+                            s2 += g * vys[m]
+                            s3 += g * g
         out[i, 0] = s1 / s0
         out[i, 1] = s2 / s0
         out[i, 2] = s0
