@@ -204,8 +204,8 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
 
     ``u(z_i) = sum_j v_j psi(z_i - z_j) / sum_j psi(z_i - z_j)`` over all particles ``j``
     (including ``i``) and their Lees-Edwards images, with the same square truncation as
-    the grid kernel.  Uses a cell list of cell side ``>= r_c`` (all pairs if the box has
-    fewer than three such cells per side); cost ``O(N n (2 r_c)^2)`` for number density
+    the grid kernel.  Uses a cell list of cell side ``>= r_c / 2`` and a 5 x 5 cell stencil
+    (all pairs if the box has fewer than five such cells per side); cost ``O(N n (2 r_c)^2)`` for number density
     ``n``.  Requires ``r_c < L / 2`` so that at most one image of each ``j`` is in range.
 
     Returns
@@ -220,8 +220,11 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
     inv_l = 1.0 / box_length
     half = 0.5 * box_length
     out = np.empty((n, 4))
-    nc = int(box_length / radius)
-    if nc >= 3:
+    # cells of side >= r_c / 2, stencil of 2 cells either side (fewer candidates than 3x3
+    # cells of side r_c: (5/2)^2 r_c^2 against 9 r_c^2)
+    nc = int(box_length / (0.5 * radius))
+    reach = 2
+    if nc >= 2 * reach + 1:
         start, order = _cell_list(x, y, box_length, nc)
         a = box_length / nc
     else:
@@ -241,7 +244,7 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
         s1 = 0.0
         s2 = 0.0
         s3 = 0.0
-        if nc < 3:
+        if nc < 2 * reach + 1:
             for j in range(n):
                 dy = yi - y[j]
                 shift = 0.0
@@ -262,7 +265,7 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
                 s3 += g * g
         else:
             cyi = min(int(yi / a), nc - 1)
-            for dcy in range(-1, 2):
+            for dcy in range(-reach, reach + 1):
                 cy = cyi + dcy
                 shift = 0.0
                 yoff = 0.0
@@ -283,16 +286,18 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
                 xc -= box_length * math.floor(xc / box_length)
                 cxi = min(int(xc / a), nc - 1)
                 row = cy * nc
-                # the three cells cxi - 1 .. cxi + 1 of this row, as contiguous runs
-                if 1 <= cxi <= nc - 2:
-                    lo0, hi0 = start[row + cxi - 1], start[row + cxi + 2]
-                    lo1, hi1 = 0, 0
-                elif cxi == 0:
-                    lo0, hi0 = start[row], start[row + 2]
-                    lo1, hi1 = start[row + nc - 1], start[row + nc]
+                # the cells cxi - reach .. cxi + reach of this row, as <= 2 contiguous runs
+                c0 = cxi - reach
+                c1 = cxi + reach
+                if c0 < 0:
+                    lo0, hi0 = start[row], start[row + c1 + 1]
+                    lo1, hi1 = start[row + nc + c0], start[row + nc]
+                elif c1 >= nc:
+                    lo0, hi0 = start[row + c0], start[row + nc]
+                    lo1, hi1 = start[row], start[row + c1 - nc + 1]
                 else:
-                    lo0, hi0 = start[row + nc - 2], start[row + nc]
-                    lo1, hi1 = start[row], start[row + 1]
+                    lo0, hi0 = start[row + c0], start[row + c1 + 1]
+                    lo1, hi1 = 0, 0
                 for run in range(2):
                     lo = lo0 if run == 0 else lo1
                     hi = hi0 if run == 0 else hi1
