@@ -206,7 +206,8 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
     (including ``i``) and their Lees-Edwards images, with the same square truncation as
     the grid kernel.  Uses a cell list of cell side ``>= r_c / 2`` and a 5 x 5 cell
     stencil (all pairs if the box has fewer than five such cells per side); cost
-    ``O(N n (2 r_c)^2)`` for number density ``n``.  Requires ``r_c < L / 2`` so that at most one image of each ``j`` is in range.
+    ``O(N n (2 r_c)^2)`` for number density ``n``.  Requires ``r_c < L / 2`` so that at
+    most one image of each ``j`` is in range.
 
     Returns
     -------
