@@ -237,3 +237,19 @@ def test_thread_count_does_not_change_the_result():
     _, b = coarse_grain_arrays(pos, vel, box_length=20.0, grid=40, n_threads=3)
     for name in FIELD_NAMES:
         np.testing.assert_allclose(a[name], b[name], rtol=1e-13, atol=1e-15)
+
+
+@pytest.mark.slow
+def test_paper_density_system_equals_bruteforce_reference():
+    """nu_0 = 0.18 at N = 1500 (L = 81) on 128^2: all fields equal the dense reference."""
+    rng = np.random.default_rng(13)
+    n = 1500
+    L = math.sqrt(n * math.pi / (4 * 0.18))
+    pos, vel = _gas(rng, n, L, temperature=0.003)
+    kw = dict(box_length=L, offset=0.3 * L, fields=ALL)
+    _, got = coarse_grain_arrays(pos, vel, grid=128, **kw)
+    ref = reference_coarse_grain(pos, vel, shape=(128, 128), chunk=32, **kw)
+    for name in ALL.split(","):
+        ok = np.isfinite(ref[name])
+        assert np.array_equal(ok, np.isfinite(got[name]))
+        np.testing.assert_allclose(got[name][ok], ref[name][ok], rtol=0, atol=1e-12)
