@@ -236,6 +236,11 @@ def coarse_grain_arrays(
         )
     need_v = any(f != "nu" for f in names)
     x, y, vx, vy = _check_particles(positions, velocities, L, need_v)
+    # deposit in spatial order (cache locality; the sums do not depend on the order)
+    order = scatter.spatial_order(x, y, L, kernel.radius)
+    x, y = x[order], y[order]
+    if need_v:
+        vx, vy = vx[order], vy[order]
     threads = numba.get_num_threads() if n_threads is None else int(n_threads)
     if threads < 1:
         raise ValueError(f"n_threads = {n_threads} is outside the valid range [1, inf)")

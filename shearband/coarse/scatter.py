@@ -152,16 +152,15 @@ def scatter(x, y, q, jump, box_length, offset, nx, ny, radius, width, grid_norm,
                 for c in range(nq):
                     qc[c] = q[i, c] - jump[c]
                 _deposit(local, wxi, kxi, cxi, wy, b_hi, cy, ky + b_hi - ny, qc, nq)
-    if n_threads == 1:
-        return acc[0]
-    out = np.empty((nq, nx, ny))
-    for ii in nb.prange(nx):
+    # serial reduction (memory bound, ~0.1 ms per channel at 256^2): one parallel region
+    # per call, since each region costs a thread wake-up on a loaded machine
+    out = acc[0]
+    for t in range(1, n_threads):
+        other = acc[t]
         for c in range(nq):
-            for jj in range(ny):
-                s = 0.0
-                for t in range(n_threads):
-                    s += acc[t, c, ii, jj]
-                out[c, ii, jj] = s
+            for ii in range(nx):
+                for jj in range(ny):
+                    out[c, ii, jj] += other[c, ii, jj]
     return out
 
 
@@ -185,6 +184,18 @@ def _cell_list(x, y, box_length, nc):
         order[fill[cell[i]]] = i
         fill[cell[i]] += 1
     return counts, order
+
+
+@nb.njit(cache=True)
+def spatial_order(x, y, box_length, cell):
+    """Permutation sorting particles by cells of side ``>= cell``, row by row in y.
+
+    Depositing particles in this order keeps the grid rows a thread touches in cache (a
+    sweep along one row of cells touches a strip ``cell + 2 r_c`` high), and splits the
+    particles of different threads into different y-strips.
+    """
+    nc = max(int(box_length / cell), 1)
+    return _cell_list(x, y, box_length, nc)[1]
 
 
 @nb.njit(cache=True, inline="always")
@@ -318,11 +329,11 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
     return out
 
 
-@nb.njit(cache=True, parallel=True)
+@nb.njit(cache=True)
 def ratios(sums, mass_col, num_col, out):
     """``out = sums[num_col] / sums[mass_col]``, NaN where the mass is 0."""
     nx, ny = out.shape
-    for ii in nb.prange(nx):
+    for ii in range(nx):
         for jj in range(ny):
             m = sums[mass_col, ii, jj]
             out[ii, jj] = sums[num_col, ii, jj] / m if m > 0.0 else np.nan
