@@ -13,7 +13,7 @@ with ``V_i = v_i - u_DEM(z_i)``.  ``theta`` is the paper's Eq. (cgtm) literally,
 
 Choice for ``u_DEM(z_i)``: it is evaluated *exactly at the particle*, by the same kernel
 sum over all particles (self term included) and Lees-Edwards images
-(:func:`shearband.coarse.scatter.particle_velocity`), not interpolated from the grid.  Its
+(the gather of :mod:`shearband.coarse.scatter`), not interpolated from the grid.  Its
 only error is the kernel truncation (relative weight ``<= 3.1e-8`` for ``cutoff = 4``); a
 bilinear interpolation from the grid would instead err by ``~ h^2 |u''| / 8``.
 
@@ -236,11 +236,14 @@ def coarse_grain_arrays(
         )
     need_v = any(f != "nu" for f in names)
     x, y, vx, vy = _check_particles(positions, velocities, L, need_v)
-    # deposit in spatial order (cache locality; the sums do not depend on the order)
-    order = scatter.spatial_order(x, y, L, kernel.radius)
+    # cell order: needed by the gather, and a cache-friendly order for the deposit (the
+    # sums do not depend on the order)
+    nc, start, order = scatter.cell_sort(x, y, L, kernel.radius)
     x, y = x[order], y[order]
     if need_v:
         vx, vy = vx[order], vy[order]
+    else:
+        vx = vy = np.empty(0)
     threads = numba.get_num_threads() if n_threads is None else int(n_threads)
     if threads < 1:
         raise ValueError(f"n_threads = {n_threads} is outside the valid range [1, inf)")
@@ -256,16 +259,11 @@ def coarse_grain_arrays(
         where["w"] = len(cols)
         cols.append(vy)
         jump.append(0.0)
-    if "theta" in names or "theta_bias" in names:
-        uv = scatter.particle_velocity(x, y, vx, vy, L, s, kernel.radius, kernel.width)
-    if "theta" in names:
-        where["theta"] = len(cols)
-        cols.append(0.5 * ((vx - uv[:, 0]) ** 2 + (vy - uv[:, 1]) ** 2))
-        jump.append(0.0)
-    if "theta_bias" in names:
-        where["theta_bias"] = len(cols)
-        cols.append(1.0 - 2.0 / uv[:, 2] + uv[:, 3] / uv[:, 2] ** 2)
-        jump.append(0.0)
+    for name in ("theta", "theta_bias"):  # filled per particle inside the kernel
+        if name in names:
+            where[name] = len(cols)
+            cols.append(np.zeros_like(x))
+            jump.append(0.0)
     q = np.ascontiguousarray(np.stack(cols, axis=1))
     sums = scatter.scatter(
         x,
@@ -280,6 +278,12 @@ def coarse_grain_arrays(
         kernel.width,
         normalisation == "grid",
         threads,
+        vx,
+        vy,
+        nc,
+        start,
+        where.get("theta", -1),
+        where.get("theta_bias", -1),
     )
     data: dict[str, np.ndarray] = {}
     for name in names:

@@ -66,7 +66,26 @@ def _deposit(acc, wx, kx, cx, wy, b0, b1, jj0, qc, nq):
 
 
 @nb.njit(cache=True, parallel=True)
-def scatter(x, y, q, jump, box_length, offset, nx, ny, radius, width, grid_norm, n_threads):
+def scatter(
+    x,
+    y,
+    q,
+    jump,
+    box_length,
+    offset,
+    nx,
+    ny,
+    radius,
+    width,
+    grid_norm,
+    n_threads,
+    vx,
+    vy,
+    nc,
+    start,
+    theta_col,
+    bias_col,
+):
     """Deposit particle quantities with the truncated Gaussian onto a periodic LE grid.
 
     Parameters
@@ -90,6 +109,14 @@ def scatter(x, y, q, jump, box_length, offset, nx, ny, radius, width, grid_norm,
     n_threads : int
         Number of private accumulation grids (one per thread; race-free); particles are
         split into ``n_threads`` contiguous blocks.
+    vx, vy, nc, start : arrays, int, array
+        Velocities and the cell list of :func:`cell_sort` (particles in its order), used
+        when ``theta_col`` or ``bias_col`` >= 0.
+    theta_col, bias_col : int
+        Columns of ``q`` filled here, per particle, with ``|v_i - u_DEM(z_i)|^2 / 2`` and
+        the bias factor ``b_i = 1 - 2 a_ii + sum_j a_ij^2`` (-1: not wanted).  The gather
+        of ``u_DEM(z_i)`` runs inside the same parallel region as the deposit (one thread
+        wake-up per call).
 
     Returns
     -------
@@ -103,6 +130,7 @@ def scatter(x, y, q, jump, box_length, offset, nx, ny, radius, width, grid_norm,
     cmax_x = int(2.0 * radius / hx) + 4
     cmax_y = int(2.0 * radius / hy) + 4
     cont = math.sqrt(math.pi) * width
+    inv_w2 = 1.0 / (width * width)
     acc = np.zeros((n_threads, nq, nx, ny))
     for t in nb.prange(n_threads):
         i0 = (n * t) // n_threads
@@ -111,8 +139,21 @@ def scatter(x, y, q, jump, box_length, offset, nx, ny, radius, width, grid_norm,
         wxi = np.empty(cmax_x)
         wy = np.empty(cmax_y)
         qc = np.empty(nq)
+        qb = np.empty(nq)
         local = acc[t]
         for i in range(i0, i1):
+            for c in range(nq):
+                qb[c] = q[i, c]
+            if theta_col >= 0 or bias_col >= 0:
+                s0, s1, s2, s3 = _gather(
+                    i, x, y, vx, vy, nc, start, box_length, offset, radius, inv_w2
+                )
+                if theta_col >= 0:
+                    du = vx[i] - s1 / s0
+                    dw = vy[i] - s2 / s0
+                    qb[theta_col] = 0.5 * (du * du + dw * dw)
+                if bias_col >= 0:
+                    qb[bias_col] = 1.0 - 2.0 / s0 + s3 / (s0 * s0)
             ky, cy, sy = _weights_1d(y[i], hy, radius, width, wy)
             norm_y = sy * hy if grid_norm else cont
             for b in range(cy):
@@ -125,7 +166,7 @@ def scatter(x, y, q, jump, box_length, offset, nx, ny, radius, width, grid_norm,
             b_lo = min(max(-ky, 0), cy)
             b_hi = max(min(ny - ky, cy), b_lo)
             for c in range(nq):
-                qc[c] = q[i, c]
+                qc[c] = qb[c]
             if b_hi > b_lo:
                 _deposit(local, wx0, kx, cx, wy, b_lo, b_hi, ky + b_lo, qc, nq)
             if b_lo > 0:
@@ -138,7 +179,7 @@ def scatter(x, y, q, jump, box_length, offset, nx, ny, radius, width, grid_norm,
                 for a in range(cxi):
                     wxi[a] /= norm_x
                 for c in range(nq):
-                    qc[c] = q[i, c] + jump[c]
+                    qc[c] = qb[c] + jump[c]
                 _deposit(local, wxi, kxi, cxi, wy, 0, b_lo, ky + ny, qc, nq)
             if b_hi < cy:
                 # rows above the box see the lower image (x - s, y - L), v_x - 2
@@ -150,7 +191,7 @@ def scatter(x, y, q, jump, box_length, offset, nx, ny, radius, width, grid_norm,
                 for a in range(cxi):
                     wxi[a] /= norm_x
                 for c in range(nq):
-                    qc[c] = q[i, c] - jump[c]
+                    qc[c] = qb[c] - jump[c]
                 _deposit(local, wxi, kxi, cxi, wy, b_hi, cy, ky + b_hi - ny, qc, nq)
     # serial reduction (memory bound, ~0.1 ms per channel at 256^2): one parallel region
     # per call, since each region costs a thread wake-up on a loaded machine
@@ -186,18 +227,6 @@ def _cell_list(x, y, box_length, nc):
     return counts, order
 
 
-@nb.njit(cache=True)
-def spatial_order(x, y, box_length, cell):
-    """Permutation sorting particles by cells of side ``>= cell``, row by row in y.
-
-    Depositing particles in this order keeps the grid rows a thread touches in cache (a
-    sweep along one row of cells touches a strip ``cell + 2 r_c`` high), and splits the
-    particles of different threads into different y-strips.
-    """
-    nc = max(int(box_length / cell), 1)
-    return _cell_list(x, y, box_length, nc)[1]
-
-
 @nb.njit(cache=True, inline="always")
 def _pair(xi, yi, xj, yj, shift, yoff, box_length, inv_l, radius, inv_w2):
     """Kernel weight ``g_ij`` of particle j's image ``(x_j + shift, y_j + yoff)`` (0 if cut)."""
@@ -209,16 +238,122 @@ def _pair(xi, yi, xj, yj, shift, yoff, box_length, inv_l, radius, inv_w2):
     return 0.0
 
 
+#: Cell-list stencil half-width of the gather, in cells of side >= r_c / 2.
+GATHER_REACH: int = 2
+
+
+@nb.njit(cache=True)
+def cell_sort(x, y, box_length, radius):
+    """Cell list of the gather: ``(nc, start, order)``.
+
+    Cells of side ``>= r_c / 2`` (``nc`` per side, row-major in y), so a 5 x 5 stencil
+    covers the kernel support; ``nc = 1`` (all pairs) if the box holds fewer than five.
+    ``order`` sorts the particles by cell (also a good spatial order for the deposit:
+    consecutive particles touch the same grid rows, and each thread's contiguous block is
+    a y-strip); cell ``k`` of the sorted arrays is ``start[k] .. start[k + 1] - 1``.
+    """
+    nc = int(box_length / (0.5 * radius))
+    if nc < 2 * GATHER_REACH + 1:
+        nc = 1
+    start, order = _cell_list(x, y, box_length, nc)
+    return nc, start, order
+
+
+@nb.njit(cache=True, inline="always")
+def _gather(i, x, y, vx, vy, nc, start, box_length, offset, radius, inv_w2):
+    """Kernel sums at particle ``i`` over all particles and Lees-Edwards images.
+
+    Returns ``(S1, sum g v_x, sum g v_y, S2)`` with ``g_ij = exp(-|z_i - z_j|^2/w^2)``,
+    ``S1 = sum_j g_ij``, ``S2 = sum_j g_ij^2``.  Particles must be in :func:`cell_sort`
+    order.
+    """
+    n = x.shape[0]
+    inv_l = 1.0 / box_length
+    half = 0.5 * box_length
+    xi = x[i]
+    yi = y[i]
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    s3 = 0.0
+    reach = GATHER_REACH
+    if nc == 1:
+        for j in range(n):
+            dy = yi - y[j]
+            shift = 0.0
+            yoff = 0.0
+            vjump = 0.0
+            if dy > half:  # j seen through its upper image
+                shift = offset
+                yoff = box_length
+                vjump = 2.0
+            elif dy < -half:  # j seen through its lower image
+                shift = -offset
+                yoff = -box_length
+                vjump = -2.0
+            g = _pair(xi, yi, x[j], y[j], shift, yoff, box_length, inv_l, radius, inv_w2)
+            s0 += g
+            s1 += g * (vx[j] + vjump)
+            s2 += g * vy[j]
+            s3 += g * g
+        return s0, s1, s2, s3
+    a = box_length / nc
+    cyi = min(int(yi / a), nc - 1)
+    for dcy in range(-reach, reach + 1):
+        cy = cyi + dcy
+        shift = 0.0
+        yoff = 0.0
+        vjump = 0.0
+        xc = xi
+        if cy < 0:  # cells at the top, seen through their lower image
+            cy += nc
+            shift = -offset
+            yoff = -box_length
+            vjump = -2.0
+            xc = xi + offset
+        elif cy >= nc:  # cells at the bottom, seen through their upper image
+            cy -= nc
+            shift = offset
+            yoff = box_length
+            vjump = 2.0
+            xc = xi - offset
+        xc -= box_length * math.floor(xc * inv_l)
+        cxi = min(int(xc / a), nc - 1)
+        row = cy * nc
+        # the cells cxi - reach .. cxi + reach of this row, as <= 2 contiguous runs
+        c0 = cxi - reach
+        c1 = cxi + reach
+        if c0 < 0:
+            lo0, hi0 = start[row], start[row + c1 + 1]
+            lo1, hi1 = start[row + nc + c0], start[row + nc]
+        elif c1 >= nc:
+            lo0, hi0 = start[row + c0], start[row + nc]
+            lo1, hi1 = start[row], start[row + c1 - nc + 1]
+        else:
+            lo0, hi0 = start[row + c0], start[row + c1 + 1]
+            lo1, hi1 = 0, 0
+        for run in range(2):
+            lo = lo0 if run == 0 else lo1
+            hi = hi0 if run == 0 else hi1
+            for m in range(lo, hi):
+                g = _pair(xi, yi, x[m], y[m], shift, yoff, box_length, inv_l, radius, inv_w2)
+                if g > 0.0:
+                    s0 += g
+                    s1 += g * (vx[m] + vjump)
+                    s2 += g * vy[m]
+                    s3 += g * g
+    return s0, s1, s2, s3
+
+
 @nb.njit(cache=True, parallel=True)
 def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
     """Coarse-grained velocity ``u_DEM(z_i)`` at every particle, Eq. (cgvv) at ``z = z_i``.
 
     ``u(z_i) = sum_j v_j psi(z_i - z_j) / sum_j psi(z_i - z_j)`` over all particles ``j``
     (including ``i``) and their Lees-Edwards images, with the same square truncation as
-    the grid kernel.  Uses a cell list of cell side ``>= r_c / 2`` and a 5 x 5 cell
-    stencil (all pairs if the box has fewer than five such cells per side); cost
-    ``O(N n (2 r_c)^2)`` for number density ``n``.  Requires ``r_c < L / 2`` so that at
-    most one image of each ``j`` is in range.
+    the grid kernel (the gather :func:`scatter` fuses with its deposit).  Cell list of
+    :func:`cell_sort`; cost ``O(N n (5 r_c / 2)^2)`` for number density ``n``.  Requires
+    ``r_c < L / 2`` so that at most one image of each ``j`` is in range.
 
     Returns
     -------
@@ -229,99 +364,15 @@ def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
     """
     n = x.shape[0]
     inv_w2 = 1.0 / (width * width)
-    inv_l = 1.0 / box_length
-    half = 0.5 * box_length
-    out = np.empty((n, 4))
-    # cells of side >= r_c / 2, stencil of 2 cells either side (fewer candidates than 3x3
-    # cells of side r_c: (5/2)^2 r_c^2 against 9 r_c^2)
-    nc = int(box_length / (0.5 * radius))
-    reach = 2
-    if nc >= 2 * reach + 1:
-        start, order = _cell_list(x, y, box_length, nc)
-        a = box_length / nc
-    else:
-        start = np.zeros(2, np.int64)
-        order = np.arange(n)
-        a = box_length
-    # cell-ordered copies: neighbour cells are contiguous, and consecutive i share them
+    nc, start, order = cell_sort(x, y, box_length, radius)
     xs = x[order]
     ys = y[order]
     vxs = vx[order]
     vys = vy[order]
-    for m_i in nb.prange(n):
-        i = order[m_i]
-        xi = x[i]
-        yi = y[i]
-        s0 = 0.0
-        s1 = 0.0
-        s2 = 0.0
-        s3 = 0.0
-        if nc < 2 * reach + 1:
-            for j in range(n):
-                dy = yi - y[j]
-                shift = 0.0
-                yoff = 0.0
-                vjump = 0.0
-                if dy > half:  # j seen through its upper image
-                    shift = offset
-                    yoff = box_length
-                    vjump = 2.0
-                elif dy < -half:  # j seen through its lower image
-                    shift = -offset
-                    yoff = -box_length
-                    vjump = -2.0
-                g = _pair(xi, yi, x[j], y[j], shift, yoff, box_length, inv_l, radius, inv_w2)
-                s0 += g
-                s1 += g * (vx[j] + vjump)
-                s2 += g * vy[j]
-                s3 += g * g
-        else:
-            cyi = min(int(yi / a), nc - 1)
-            for dcy in range(-reach, reach + 1):
-                cy = cyi + dcy
-                shift = 0.0
-                yoff = 0.0
-                vjump = 0.0
-                xc = xi
-                if cy < 0:  # cells at the top, seen through their lower image
-                    cy += nc
-                    shift = -offset
-                    yoff = -box_length
-                    vjump = -2.0
-                    xc = xi + offset
-                elif cy >= nc:  # cells at the bottom, seen through their upper image
-                    cy -= nc
-                    shift = offset
-                    yoff = box_length
-                    vjump = 2.0
-                    xc = xi - offset
-                xc -= box_length * math.floor(xc / box_length)
-                cxi = min(int(xc / a), nc - 1)
-                row = cy * nc
-                # the cells cxi - reach .. cxi + reach of this row, as <= 2 contiguous runs
-                c0 = cxi - reach
-                c1 = cxi + reach
-                if c0 < 0:
-                    lo0, hi0 = start[row], start[row + c1 + 1]
-                    lo1, hi1 = start[row + nc + c0], start[row + nc]
-                elif c1 >= nc:
-                    lo0, hi0 = start[row + c0], start[row + nc]
-                    lo1, hi1 = start[row], start[row + c1 - nc + 1]
-                else:
-                    lo0, hi0 = start[row + c0], start[row + c1 + 1]
-                    lo1, hi1 = 0, 0
-                for run in range(2):
-                    lo = lo0 if run == 0 else lo1
-                    hi = hi0 if run == 0 else hi1
-                    for m in range(lo, hi):
-                        g = _pair(
-                            xi, yi, xs[m], ys[m], shift, yoff, box_length, inv_l, radius, inv_w2
-                        )
-                        if g > 0.0:
-                            s0 += g
-                            s1 += g * (vxs[m] + vjump)
-                            s2 += g * vys[m]
-                            s3 += g * g
+    out = np.empty((n, 4))
+    for m in nb.prange(n):
+        s0, s1, s2, s3 = _gather(m, xs, ys, vxs, vys, nc, start, box_length, offset, radius, inv_w2)
+        i = order[m]
         out[i, 0] = s1 / s0
         out[i, 1] = s2 / s0
         out[i, 2] = s0
