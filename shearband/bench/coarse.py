@@ -39,14 +39,17 @@ def register(bench_subparsers) -> None:
     p.set_defaults(func=run_bench)
 
 
-def _best(fn, repeat: int) -> float:
-    fn()  # compile / warm up
-    best = float("inf")
-    for _ in range(repeat):
+def _timings(fn, repeat: int) -> tuple[float, float]:
+    """Best and median wall time of ``repeat`` calls after a warm-up (compiling) call."""
+    import statistics
+
+    fn()
+    times = []
+    for _ in range(max(repeat, 1)):
         t0 = time.perf_counter()
         fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
+        times.append(time.perf_counter() - t0)
+    return min(times), statistics.median(times)
 
 
 def run_bench(args: argparse.Namespace) -> int:
@@ -75,11 +78,12 @@ def run_bench(args: argparse.Namespace) -> int:
             def run(cells=cells, fields=fields, v=v):
                 return coarse_grain(pos, v, box_length=L, offset=offset, fields=fields, grid=cells)
 
-            seconds = _best(run, args.repeat)
+            seconds, median = _timings(run, args.repeat)
             rec = {
                 "grid": cells,
                 "fields": fields,
                 "seconds": seconds,
+                "median_seconds": median,
                 "n": args.n,
                 "box_length": L,
                 "threads": numba.get_num_threads(),
@@ -108,11 +112,15 @@ def run_bench(args: argparse.Namespace) -> int:
         f"coarse graining, N = {args.n}, L = {L:.4g}, threads = {numba.get_num_threads()}, "
         f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}"
     )
-    print(f"{'grid':>6} {'fields':>14} {'seconds':>10} {'reference_seconds':>18}")
+    print(f"{'grid':>6} {'fields':>14} {'seconds':>10} {'median':>10} {'reference_seconds':>18}")
     for r in records:
         ref = r["reference_seconds"]
         ref_s = "-" if ref is None else f"{ref:.3g}"
-        print(f"{r['grid']:>5}^2 {r['fields']:>14} {r['seconds']:>10.4f} {ref_s:>18}")
+        print(
+            f"{r['grid']:>5}^2 {r['fields']:>14} {r['seconds']:>10.4f} "
+            f"{r['median_seconds']:>10.4f} {ref_s:>18}"
+        )
+    print("seconds: best of --repeat calls after compilation; median alongside")
     if chunk > 0:
         print(
             f"reference: brute-force numpy, all particles x all cells x 3 Lees-Edwards "
