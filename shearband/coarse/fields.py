@@ -28,9 +28,10 @@ independent thermal parts of variance ``T`` per component (and ``u_0`` smooth),
 ``E[theta(z)] = T b(z)`` with ``b(z) = sum_i psi_i(z) b_i / sum_i psi_i(z)`` and
 ``b_i = sum_j (delta_ij - a_ij)^2 = 1 - 2 a_ii + sum_j a_ij^2``,
 ``a_ij = psi(z_i - z_j) / sum_k psi(z_i - z_k)``.  The optional field ``"theta_bias"``
-is this ``b(z)``.  For uniform random disks and ``w = 1`` it is about 0.25 at
-``nu = 0.18``, 0.33 at 0.26 and 0.5 at 0.5 (0.6 / 0.8 for ``w = 2 / 3`` at 0.18): the
-paper's kernel recovers only a fraction of the kinetic temperature.
+is this ``b(z)``.  Its grid average for uniformly random positions (N = 8192, 256^2) is
+0.18 at ``nu = 0.18``, 0.27 at 0.26 and 0.46 at 0.5 for ``w = 1`` (0.58 / 0.79 for
+``w = 2 / 3`` at 0.18): the paper's kernel recovers only a fraction of the kinetic
+temperature.
 
 Cells that no particle's truncated kernel reaches have ``nu = 0`` and ``u = w = theta =
 NaN`` (undefined).
