@@ -110,7 +110,8 @@ def run_coarse(args: argparse.Namespace) -> int:
     if args.taus is not None and not args.taus:
         raise ValueError("--taus is empty")
     out = Path(args.out)
-    with open_trajectory(args.trajectory) as traj:
+    traj = open_trajectory(args.trajectory)
+    try:
         L = traj.box_length
         alias = kernel.aliasing_error(L / args.grid)
         if alias > 1e-3:
@@ -137,6 +138,8 @@ def run_coarse(args: argparse.Namespace) -> int:
             progress=not args.no_progress,
         )
         params = dict(traj.parameters)
+    finally:
+        traj.close()
     info = {
         "source": str(args.trajectory),
         "fields": list(names),

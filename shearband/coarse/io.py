@@ -59,7 +59,12 @@ class Snapshot:
 
 
 class TrajectoryReader(Protocol):
-    """What the coarse-graining commands need from a trajectory reader."""
+    """What the coarse-graining code needs from a trajectory reader.
+
+    A reader for another format (e.g. LAMMPS dump files) provides these members and is
+    registered with :func:`register_reader`; ``frame`` must return particles in a fixed
+    order, positions wrapped into ``[0, L)`` and the Lees-Edwards offset in ``[0, L)``.
+    """
 
     path: Path
     box_length: float
