@@ -41,7 +41,8 @@ class SnapshotAverage:
     frames : list of int
         Trajectory frame indices averaged (K = ``len(frames)``).
     fields : pde.FieldCollection
-        Sample mean of the 2D fields on the box grid.
+        Sample mean of the 2D fields on the box grid (a ratio field's mean at a cell is over
+        the samples where it is defined; NaN if none).
     profiles : ProfileStats or None
         x-averaged, (anti)symmetrised profiles on ``0 < zeta < 1`` with the standard error
         of the sample mean (Eqs. barnu-baruy), if requested.
@@ -132,12 +133,18 @@ def average_snapshots(
                         normalisation=normalisation,
                     )
                     data = np.stack([f.data for f in fc])
-                    acc = data if acc is None else acc + data
+                    ok = np.isfinite(data)
+                    if acc is None:
+                        acc = np.zeros_like(data)
+                        count = np.zeros(data.shape, dtype=np.int64)
+                    acc += np.where(ok, data, 0.0)
+                    count += ok
                     frame_taus.append(snap.tau)
                     if profiles:
                         per_frame.append(symmetrise_collection(x_average(fc)))
                     bar.update()
-                mean = acc / len(sel)
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    mean = np.where(count > 0, acc / np.maximum(count, 1), np.nan)
                 fc_mean = pde.FieldCollection(
                     [pde.ScalarField(g, mean[k], label=n) for k, n in enumerate(names)]
                 )

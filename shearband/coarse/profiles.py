@@ -24,6 +24,7 @@ uncertainty of the mean by ``sqrt(2 tau_corr / dt_frame)`` for correlated frames
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -85,15 +86,23 @@ def x_average(fields: pde.FieldCollection | pde.ScalarField) -> pde.FieldCollect
     Returns
     -------
     pde.FieldCollection
-        ``<f>_x(zeta)`` with ``zeta = eps (y - L/2)``, labels kept.  NaN cells (no
-        particle in reach) propagate.
+        ``<f>_x(zeta)`` with ``zeta = eps (y - L/2)``, labels kept.  Cells where a ratio
+        field is undefined (NaN: no particle within the kernel's reach, i.e. ``nu = 0``
+        there) are left out of the average; a row without any defined cell gives NaN.
     """
     out = []
     for f in _fields_of(fields):
         if f.grid.dim != 2:
             raise ValueError(f"x_average needs 2D fields, got a {f.grid.dim}D field {f.label!r}")
         g = zeta_grid(f.grid.shape[1])
-        out.append(pde.ScalarField(g, f.data.mean(axis=0), label=f.label))
+        data = f.data
+        if np.isnan(data).any():
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN rows stay NaN
+                mean = np.nanmean(data, axis=0)
+        else:
+            mean = data.mean(axis=0)
+        out.append(pde.ScalarField(g, mean, label=f.label))
     return pde.FieldCollection(out, copy_fields=False)
 
 
@@ -138,7 +147,9 @@ def symmetrise_collection(
 def sample_average(collections: Sequence[pde.FieldCollection]) -> ProfileStats:
     """Mean and standard error of the mean over K field collections on one grid.
 
-    The standard error is ``std(ddof=1) / sqrt(K)`` (NaN for K = 1).
+    The standard error is ``std(ddof=1) / sqrt(K)`` (NaN for K = 1).  Undefined (NaN)
+    values are left out, per point: the mean and error there use the K' < K samples where
+    the value is defined.
     """
     items = list(collections)
     if not items:
@@ -152,8 +163,11 @@ def sample_average(collections: Sequence[pde.FieldCollection]) -> ProfileStats:
     mean_f, err_f = [], []
     for j, label in enumerate(labels):
         stack = np.stack([c[j].data for c in items])
-        mean = stack.mean(axis=0)
-        err = stack.std(axis=0, ddof=1) / np.sqrt(k) if k > 1 else np.full_like(mean, np.nan)
+        count = np.isfinite(stack).sum(axis=0)
+        with warnings.catch_warnings(), np.errstate(invalid="ignore", divide="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN / single samples
+            mean = np.nanmean(stack, axis=0)
+            err = np.where(count > 1, np.nanstd(stack, axis=0, ddof=1) / np.sqrt(count), np.nan)
         mean_f.append(pde.ScalarField(first[j].grid, mean, label=label))
         err_f.append(pde.ScalarField(first[j].grid, err, label=label))
     return ProfileStats(

@@ -117,3 +117,12 @@ def test_bad_profile_input_names_the_argument():
         symmetrise(fc["u"], 1)
     with pytest.raises(ValueError, match="collections is empty"):
         sample_average([])
+
+
+def test_x_average_skips_undefined_cells():
+    L = 8.0
+    fc = _synthetic(L, 4, 8, lambda k, x, z: 1.0 + 0 * x)
+    fc["u"].data[1, 3] = np.nan
+    fc["u"].data[:, 5] = np.nan
+    prof = x_average(fc)["u"].data
+    assert prof[3] == 1.0 and np.isnan(prof[5]) and np.all(prof[[0, 1, 2, 4, 6, 7]] == 1.0)
