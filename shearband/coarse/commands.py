@@ -1,0 +1,203 @@
+"""``shearband coarse``: coarse-grain a trajectory into a py-pde storage file.
+
+Heavy imports (numba, py-pde, h5py) happen inside the command function.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+from pathlib import Path
+
+logger = logging.getLogger(__name__)
+
+
+def _float_list(text: str) -> list[float]:
+    try:
+        return [float(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--taus must be comma-separated numbers, got {text!r}"
+        ) from None
+
+
+def _write_json(path: Path, obj: dict) -> None:
+    """Write JSON via a temporary file and ``os.replace`` (NaN written as null)."""
+    import json
+    import math
+
+    def clean(v):
+        if isinstance(v, float) and not math.isfinite(v):
+            return None
+        if isinstance(v, dict):
+            return {k: clean(x) for k, x in v.items()}
+        if isinstance(v, list):
+            return [clean(x) for x in v]
+        return v
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        tmp.write_text(json.dumps(clean(obj), indent=1))
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def register(subparsers) -> None:
+    """Add the ``coarse`` command."""
+    p = subparsers.add_parser(
+        "coarse",
+        help="coarse-grain a DEM trajectory into fields (py-pde FileStorage)",
+        description=(
+            "Gaussian coarse graining (paper Eqs. cgdn, cgvv, cgtm) of the K frames around "
+            "each requested tau, averaged over the samples; one FieldCollection per tau "
+            "(storage time = tau). theta is Eq. (cgtm), <|V|^2>/2: half the hydrodynamic "
+            "temperature of Eqs. (hy4)/(chi)."
+        ),
+    )
+    p.add_argument("trajectory", type=Path, help="trajectory file (H5MD .h5)")
+    p.add_argument(
+        "--fields", default="nu,u,w,theta", help="comma-separated subset of nu,u,w,theta"
+    )
+    p.add_argument(
+        "--taus",
+        type=_float_list,
+        default=None,
+        help="snapshot times tau = eps^2 t (default: the file's snapshot_taus)",
+    )
+    p.add_argument(
+        "--samples",
+        type=int,
+        default=None,
+        help="snapshots K averaged per tau (default: the file's samples, else 100)",
+    )
+    p.add_argument("--out", type=Path, required=True, help="output py-pde storage (.h5)")
+    p.add_argument("--width", type=float, default=1.0, help="kernel width w in d (paper: 1)")
+    p.add_argument("--cutoff", type=float, default=4.0, help="truncation half-width in w")
+    p.add_argument("--grid", type=int, default=128, help="cells per axis")
+    p.add_argument(
+        "--normalisation",
+        choices=("grid", "continuous"),
+        default="grid",
+        help="kernel normalisation (grid: exact mass on the grid)",
+    )
+    p.add_argument(
+        "--profiles",
+        type=Path,
+        default=None,
+        help="also write the paper's profiles (x-averaged, (anti)symmetrised on 0 < zeta < 1, "
+        "sample mean and standard error per tau; Eqs. barnu-baruy) to this JSON file",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run_coarse)
+
+
+def run_coarse(args: argparse.Namespace) -> int:
+    """Execute ``shearband coarse``; returns the exit status."""
+    import numpy as np
+    import pde
+
+    from .averaging import average_snapshots
+    from .fields import parse_fields
+    from .io import open_trajectory
+    from .kernel import GaussianKernel
+
+    names = parse_fields(args.fields)
+    kernel = GaussianKernel(args.width, args.cutoff)
+    if args.taus is not None and not args.taus:
+        raise ValueError("--taus is empty")
+    out = Path(args.out)
+    traj = open_trajectory(args.trajectory)
+    try:
+        L = traj.box_length
+        alias = kernel.aliasing_error(L / args.grid)
+        if alias > 1e-3:
+            logger.warning(
+                "grid %d in L = %g (h = %.3g d) under-resolves the kernel (w = %g d): "
+                "sampled weights vary by up to %.2g relative; use --grid %d or more for < 1e-6",
+                args.grid,
+                L,
+                L / args.grid,
+                kernel.width,
+                alias,
+                int(np.ceil(L / (kernel.width * 0.7))),
+            )
+        results = average_snapshots(
+            traj,
+            args.taus,
+            args.samples,
+            fields=names,
+            grid=args.grid,
+            width=kernel.width,
+            cutoff=kernel.cutoff,
+            normalisation=args.normalisation,
+            profiles=args.profiles is not None,
+            progress=not args.no_progress,
+        )
+        params = dict(traj.parameters)
+    finally:
+        traj.close()
+    info = {
+        "source": str(args.trajectory),
+        "fields": list(names),
+        "taus": [r.tau for r in results],
+        "mean_frame_taus": [r.mean_frame_tau for r in results],
+        "samples": [len(r.frames) for r in results],
+        "frame_ranges": [[r.frames[0], r.frames[-1]] for r in results],
+        "kernel": {
+            "width": kernel.width,
+            "cutoff": kernel.cutoff,
+            "radius": kernel.radius,
+            "truncation_error": kernel.truncation_error,
+            "normalisation": args.normalisation,
+            "aliasing_error": alias,
+        },
+        "grid": [int(args.grid), int(args.grid)],
+        "box_length": L,
+        "parameters": params,
+        "theta_convention": "Eq. (cgtm): <|V|^2>/2; hydrodynamic theta = 2 x this",
+        "units": "lengths d, velocities U/2, theta U^2/4, time tau = eps^2 t",
+    }
+    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
+    try:
+        storage = pde.FileStorage(tmp, info=info, write_mode="truncate")
+        storage.start_writing(results[0].fields)
+        for r in results:
+            storage.append(r.fields, time=r.tau)
+        storage.end_writing()
+        storage.close()
+        if args.profiles is not None:
+            _write_json(
+                args.profiles,
+                {
+                    "description": "x-averaged, sample-averaged profiles; nu, theta "
+                    "symmetrised (Eqs. barnu, barth), u, w antisymmetrised (Eqs. barux, "
+                    "baruy) about the box centre on 0 < zeta < 1, zeta = eps (y - L/2); "
+                    "stderr = std(ddof=1)/sqrt(K) over the K snapshots",
+                    **{k: info[k] for k in ("source", "kernel", "theta_convention", "units")},
+                    "profiles": [
+                        {
+                            "tau": r.tau,
+                            "mean_frame_tau": r.mean_frame_tau,
+                            "samples": r.profiles.n_samples,
+                            "zeta": r.profiles.mean[0].grid.axes_coords[0].tolist(),
+                            "mean": {f.label: f.data.tolist() for f in r.profiles.mean},
+                            "stderr": {f.label: f.data.tolist() for f in r.profiles.stderr},
+                        }
+                        for r in results
+                    ],
+                },
+            )
+        os.replace(tmp, out)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    print(
+        f"wrote {out}: {len(results)} FieldCollection(s) [{', '.join(names)}] on "
+        f"{args.grid}^2, samples {info['samples']}"
+        + (f"; profiles in {args.profiles}" if args.profiles is not None else "")
+    )
+    return 0
