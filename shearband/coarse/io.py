@@ -252,10 +252,19 @@ class H5MDTrajectory:
         self.close()
 
 
+def _lammps_dump(path: Path) -> TrajectoryReader:
+    """LAMMPS custom dumps (``id x y vx vy``), see :mod:`shearband.lammps.dump`."""
+    from ..lammps.dump import LammpsDumpTrajectory
+
+    return LammpsDumpTrajectory(path)
+
+
 _READERS: dict[str, Callable[[Path], TrajectoryReader]] = {
     ".h5": H5MDTrajectory,
     ".hdf5": H5MDTrajectory,
     ".h5md": H5MDTrajectory,
+    ".dump": _lammps_dump,
+    ".lammpstrj": _lammps_dump,
 }
 
 

@@ -7,12 +7,13 @@ coarse graining can use data from far larger LAMMPS runs.
 """
 
 from .deck import LammpsDeck, parse_deck, write_deck
-from .dump import DumpFrame, read_dump
+from .dump import DumpFrame, LammpsDumpTrajectory, read_dump
 from .runner import lammps_available, run_lammps
 
 __all__ = [
     "DumpFrame",
     "LammpsDeck",
+    "LammpsDumpTrajectory",
     "lammps_available",
     "parse_deck",
     "read_dump",

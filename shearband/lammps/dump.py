@@ -143,3 +143,73 @@ def read_dump(path: str | os.PathLike) -> list[DumpFrame]:
     if not frames:
         raise ValueError(f"{p}: no frame found")
     return frames
+
+
+class LammpsDumpTrajectory:
+    """A LAMMPS custom dump as a :class:`shearband.coarse.io.TrajectoryReader`.
+
+    Parameters
+    ----------
+    path : path
+        The dump file.
+    dt : float, optional
+        Time step in ``2d/U``; by default read from the ``in.shear`` deck written by
+        :func:`shearband.lammps.write_deck` next to the dump (needed for ``t`` and
+        ``tau = eps^2 t``; without it they are NaN).
+    """
+
+    def __init__(self, path: str | os.PathLike, dt: float | None = None):
+        self.path = Path(path)
+        self._frames = read_dump(self.path)
+        self.box_length = self._frames[0].box_length
+        if dt is None:
+            deck = self.path.parent / "in.shear"
+            if deck.exists():
+                from .deck import parse_deck
+
+                dt = parse_deck(deck).get("dt")
+        self.dt = dt
+        eps = 2.0 / self.box_length
+        self.parameters = {
+            "n": int(self._frames[0].ids.size),
+            "box_length": self.box_length,
+            "eps": eps,
+            "dt": dt,
+            "source": "lammps",
+        }
+        t = np.array([f.step * dt if dt else np.nan for f in self._frames], dtype=float)
+        self._times = t
+        self._taus = eps * eps * t
+
+    @property
+    def n_frames(self) -> int:
+        """Number of complete frames."""
+        return len(self._frames)
+
+    @property
+    def taus(self) -> np.ndarray:
+        """``tau`` of each frame (NaN without a time step)."""
+        return self._taus
+
+    @property
+    def sample_groups(self) -> None:
+        """LAMMPS dumps carry no sample groups."""
+        return None
+
+    def frame(self, index: int, velocities: bool = True):
+        """Frame ``index`` as a :class:`shearband.coarse.io.Snapshot`."""
+        from ..coarse.io import Snapshot
+
+        f = self._frames[index]
+        return Snapshot(
+            positions=f.positions,
+            velocities=f.velocities if velocities else None,
+            box_length=f.box_length,
+            offset=f.offset,
+            tau=float(self._taus[index]),
+            time=float(self._times[index]),
+            step=f.step,
+        )
+
+    def close(self) -> None:
+        """Nothing to release (the dump is read at once)."""
