@@ -38,7 +38,7 @@ DEFAULT_NOISE: float = 0.05
 @njit(cache=True)
 def _insert_disks(n, L, strip_of_disk, strip_lo, strip_hi, amp, mode, seed, max_attempts):
     """Random sequential insertion of ``n`` unit disks; returns (x, y, number placed)."""
-    np.random.seed(seed)
+    np.random.seed(seed)  # noqa: NPY002 - numba's own, seeded, per-call stream
     nc = max(int(math.floor(L)), 1)
     h = L / nc
     inv_h = 1.0 / h
@@ -55,11 +55,11 @@ def _insert_disks(n, L, strip_of_disk, strip_lo, strip_hi, amp, mode, seed, max_
         width = strip_hi[b] - lo
         placed = False
         for _attempt in range(max_attempts):
-            xi = np.random.random() * L
-            yi = lo + np.random.random() * width
+            xi = np.random.random() * L  # noqa: NPY002
+            yi = lo + np.random.random() * width  # noqa: NPY002
             if amp != 0.0:
                 w = 1.0 + amp * math.cos(twopi_m * (yi - half))
-                if np.random.random() * bound > w:
+                if np.random.random() * bound > w:  # noqa: NPY002
                     continue
             if yi >= L:
                 yi = np.nextafter(L, 0.0)
