@@ -1,0 +1,106 @@
+"""The Verlet pair list with its rebuild rule misses no contact (also across the boundary)."""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from shearband import ShearBox
+from shearband.dem import Simulation
+from shearband.dem.kernels import brute_force_accelerations, lees_edwards_offset
+
+
+@njit(cache=True)
+def _brute_force_run(x, y, vx, vy, fx, fy, nsteps, step0, dt, L, U, k, eta, m):
+    """All-pairs reference integrator with the engine's exact arithmetic (velocity Verlet,
+    predicted dashpot velocity, Lees-Edwards crossing); returns cross-boundary contact count.
+
+    Forces are stored as ``m * a`` (exact for the unit mass used here)."""
+    n = x.size
+    hdt = 0.5 * dt
+    inv_L = 1.0 / L
+    y_top = np.nextafter(L, 0.0)
+    wx = np.empty(n)
+    wy = np.empty(n)
+    cross_contacts = 0
+    for it in range(nsteps):
+        step = step0 + it
+        s_new = lees_edwards_offset(step + 1, dt, U, L)
+        for i in range(n):
+            axi = fx[i] * (1.0 / m)
+            ayi = fy[i] * (1.0 / m)
+            vxh = (vx[i] + hdt * axi) + hdt * axi
+            vyh = (vy[i] + hdt * ayi) + hdt * ayi
+            xi = x[i] + dt * vxh
+            yi = y[i] + dt * vyh
+            cross = np.floor(yi * inv_L)
+            yi -= cross * L
+            xi -= cross * s_new
+            vxh -= cross * U
+            yi = min(max(yi, 0.0), y_top)
+            xi -= L * np.floor(xi * inv_L)
+            xi = min(max(xi, 0.0), y_top)
+            x[i] = xi
+            y[i] = yi
+            vx[i] = vxh
+            vy[i] = vyh
+            wx[i] = vxh + hdt * axi
+            wy[i] = vyh + hdt * ayi
+        ax, ay = brute_force_accelerations(x, y, wx, wy, L, s_new, U, k, eta, m)
+        for i in range(n):
+            fx[i] = ax[i] * m
+            fy[i] = ay[i] * m
+            for j in range(i + 1, n):
+                dy = y[i] - y[j]
+                if abs(dy) > 0.5 * L:
+                    dx = x[i] - x[j] - math.copysign(s_new, dy)
+                    dx -= L * np.round(dx / L)
+                    dyy = abs(dy) - L
+                    if dx * dx + dyy * dyy < 1.0:
+                        cross_contacts += 1
+    return cross_contacts
+
+
+def _dense_sheared(reorder_every=0, skin=0.2):
+    return Simulation(
+        ShearBox(512, area_fraction=0.45),
+        seed=11,
+        threads=1,
+        noise=0.3,
+        reorder_every=reorder_every,
+        skin=skin,
+    )
+
+
+def test_pair_list_trajectory_equals_all_pairs_reference_over_1000_sheared_steps():
+    sim = _dense_sheared()
+    ref = [a.copy() for a in (sim.x, sim.y, sim.vx, sim.vy, sim.fx, sim.fy)]
+    c = sim.contact
+    crossings = _brute_force_run(*ref, 1000, 0, sim.dt, sim.box.L, 2.0, c.k_n, c.eta_n, c.mass)
+    sim.advance(1000)
+    assert crossings > 0  # contacts across the sheared boundary were exercised
+    assert sim.diagnostics()["n_list_builds"] > 3  # the list was rebuilt on the way
+    for a, b in zip((sim.x, sim.y, sim.vx, sim.vy), ref[:4], strict=True):
+        assert np.max(np.abs(a - b)) <= 1e-12
+
+
+def test_small_and_large_skin_give_bit_identical_trajectories():
+    # the force sum is canonical, so any list that holds every contact gives the same bits
+    a = _dense_sheared(reorder_every=500, skin=0.02)
+    b = _dense_sheared(reorder_every=500, skin=0.6)
+    a.advance(2000)
+    b.advance(2000)
+    assert a.diagnostics()["n_list_builds"] > 5 * b.diagnostics()["n_list_builds"]
+    sa, sb = a.state(), b.state()
+    assert np.array_equal(sa["position"], sb["position"])
+    assert np.array_equal(sa["velocity"], sb["velocity"])
+
+
+def test_reordering_changes_memory_order_but_not_the_physics():
+    a = _dense_sheared(reorder_every=100)
+    b = _dense_sheared(reorder_every=0)
+    a.advance(300)
+    b.advance(300)
+    assert not np.array_equal(a.ids, b.ids)
+    # summation order differs after a reorder, so agreement is to round-off, not bitwise
+    assert np.max(np.abs(a.state()["position"] - b.state()["position"])) < 1e-9
