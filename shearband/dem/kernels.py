@@ -27,22 +27,34 @@ because the image offset grows at ``ds/dt = U_le = eps L``, exactly the affine f
 heights differing by ``L``: the offset change of cross-boundary pairs (``2 dt`` per step) is
 the ``gamma sep_y`` term.  ``|M v| >= sigma(gamma) |v|`` with the smallest singular value
 ``sigma = sqrt(1 + gamma^2/4) - gamma/2``.  An unlisted pair has ``|sep(t_b)| >= r_c`` for
-every image, hence ``|sep(t)| >= sigma r_c - 2 max_i |A_i|``.  The list therefore contains every
-contact (``|sep| < 1``) as long as ``2 max|A| < sigma(gamma) r_c - 1``; the kernel checks this
-after every drift (fused into the position update) and rebuilds otherwise.  ``A_i`` is
-computed from the wrapped positions by undoing a boundary crossing (``|y - y_b| > L/2``) with
-the current offset and folding ``A_x`` into ``[-L/2, L/2]``; a disk cannot move ``L/2``
-between builds because the rule fires long before.  A non-finite ``A`` forces a rebuild, and
-the build reports non-finite or out-of-box positions as a blow-up.
+every image, hence ``|sep(t)| >= sigma r_c - 2 max_i |A_i|``: the list holds every contact
+(``|sep| < 1``) while ``2 max|A| < sigma(gamma) r_c - 1``.
+
+``max|A|`` is bounded without storing reference positions: a drift moves disk ``i`` by
+``dt v_i`` (unfolded), and ``v_i - (eps (y_i(t_b) - L/2), 0) = V_i + (eps A_y,i, 0)`` with the
+peculiar (streaming-frame) velocity ``V_i = v_i - (eps (y_i - L/2), 0)``, which is the same in
+every image.  Hence ``|A_i(k+1)| <= |A_i(k)| + dt (|V_i| + eps |A_i(k)|)``.  At a build the
+kernel fixes a speed cap ``V_cap`` (``1.25 max|V| + 0.02``) and advances the scalar bound
+``B <- B + dt (V_cap + eps B)``, ``B = 0`` at the build, so ``max|A| <= B`` as long as every
+``|V_i| <= V_cap``.  It rebuilds before a step whose bound would violate the rule, and
+immediately when any drifted disk exceeds the cap (counted in the fused drift loop; a
+non-finite speed counts too).  So the rule is ``2 B + (1 - sigma(gamma)) r_c < skin``, the
+sheared-boundary term being ``(1 - sigma) r_c ~ gamma r_c / 2``.  The build reports
+non-finite or out-of-box positions as a blow-up.
 
 Canonical arithmetic (bit reproducibility)
 ------------------------------------------
-Each disk's neighbours are sorted by index and only contacting pairs contribute, so the force
-on a disk is a sum over its contacts in increasing partner index, independent of when the
-list was built.  Particles are reordered (cell order) only at steps ``n`` with
-``n % reorder_every == 0``.  Hence a run split into arbitrary chunks, or resumed from a
-checkpoint (``x, v, a`` and the particle order at a step boundary), is bit-identical to an
-uninterrupted one, whatever the number of threads.
+The particles are split by index into two blocks ``[0, N/2)`` and ``[N/2, N)``.  The half
+list holds pairs ``i < j``, sorted by ``(i, j)`` and partitioned into (0) pairs inside block 0,
+(1) pairs inside block 1, (2) pairs across the blocks; classes 0 and 1 touch disjoint disks
+(so they run concurrently, race-free), class 2 runs after them.  Only contacting pairs
+contribute.  So the force on a disk is its within-block contacts in increasing partner index
+followed by its cross-block contacts in increasing partner index: an order fixed by the
+indices alone, independent of when the list was built and of the number of threads.
+Particles are reordered (cell order) only at steps ``n`` with ``n % reorder_every == 0``.
+Hence a run split into arbitrary chunks, or resumed from a checkpoint (positions, half-step
+velocities, forces and the particle order at a step boundary), is bit-identical to an
+uninterrupted one.
 
 Integrator
 ----------
@@ -71,7 +83,14 @@ META_LAST_REORDER = 1  # step at which the last reorder happened (-1: none)
 META_N_BUILDS = 2  # number of list builds (diagnostics)
 META_FAIL_STEP = 3  # step at which a blow-up was detected
 META_NPAIRS = 4  # number of listed pairs
-META_SIZE = 5
+META_SEG1 = 5  # end of the block-0 pairs
+META_SEG2 = 6  # end of the block-1 pairs (cross-block pairs follow)
+META_SIZE = 7
+
+# indices into the float64 ``fmeta`` array
+FMETA_VCAP = 0  # speed cap V_cap fixed at the last build (units U/2)
+FMETA_BOUND = 1  # bound B on the non-affine displacement since the last build (units d)
+FMETA_SIZE = 2
 
 
 @njit(cache=True)
@@ -225,25 +244,67 @@ def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
 
 
 @njit(cache=True)
-def build_with_growth(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
-    """:func:`build_pair_list`, reallocating the pair arrays when they are too small.
+def build_list(x, y, vx, vy, step, L, s, U, rc, pair_i, pair_j, cell_count, cell_members, meta,
+               fmeta):
+    """Build the block-partitioned half list and reset the displacement bound.
+
+    Grows the pair arrays if needed (returned), partitions the pairs into the classes of the
+    module docstring (stable, so each class stays sorted by ``(i, j)``), records the segment
+    ends, the build step and the speed cap ``1.25 max|V| + 0.02`` (``V`` the peculiar
+    velocity from ``vx, vy``) in ``meta``/``fmeta``.
 
     Returns
     -------
     status : int
         ``STATUS_OK`` or ``STATUS_NONFINITE``.
-    npairs : int
-        Number of listed pairs.
     pair_i, pair_j : ndarray of int32
-        The (possibly new, larger) pair arrays.
     """
+    n = x.size
     while True:
         status, total = build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members)
-        if status != STATUS_LIST_FULL:
-            return status, total, pair_i, pair_j
-        size = total + total // 4 + 64
-        pair_i = np.empty(size, dtype=np.int32)
-        pair_j = np.empty(size, dtype=np.int32)
+        if status == STATUS_LIST_FULL:
+            size = total + total // 4 + 64
+            pair_i = np.empty(size, dtype=np.int32)
+            pair_j = np.empty(size, dtype=np.int32)
+            continue
+        break
+    if status != STATUS_OK:
+        return status, pair_i, pair_j
+    split = n // 2
+    ti = np.empty(total, dtype=np.int32)
+    tj = np.empty(total, dtype=np.int32)
+    k = 0
+    for cls in range(3):
+        for p in range(total):
+            i = pair_i[p]
+            j = pair_j[p]
+            c = 0 if j < split else (1 if i >= split else 2)
+            if c == cls:
+                ti[k] = i
+                tj[k] = j
+                k += 1
+        if cls == 0:
+            meta[META_SEG1] = k
+        elif cls == 1:
+            meta[META_SEG2] = k
+    for p in range(total):
+        pair_i[p] = ti[p]
+        pair_j[p] = tj[p]
+    eps = U / L
+    vmax2 = 0.0
+    for i in range(n):
+        vxp = vx[i] - eps * (y[i] - 0.5 * L)
+        v2 = vxp * vxp + vy[i] * vy[i]
+        if not (v2 <= vmax2):
+            vmax2 = v2
+    if not (vmax2 < 1e300):
+        return STATUS_NONFINITE, pair_i, pair_j
+    meta[META_NPAIRS] = total
+    meta[META_BUILD_STEP] = step
+    meta[META_N_BUILDS] += 1
+    fmeta[FMETA_VCAP] = 1.25 * math.sqrt(vmax2) + 0.02
+    fmeta[FMETA_BOUND] = 0.0
+    return STATUS_OK, pair_i, pair_j
 
 
 @njit(cache=True)
@@ -280,53 +341,58 @@ def reorder_by_cell(x, y, vx, vy, fx, fy, ids, L, rc):
 
 
 @njit(cache=True)
-def rebuild_threshold(gamma: float, rc: float) -> float:
-    """Largest allowed ``|A_i|^2``: the list holds every contact while all ``|A_i|^2`` are below.
-
-    From the rule ``2 max|A| < sigma(gamma) r_c - 1`` (module docstring); negative when a
-    rebuild is due whatever the displacements.
-    """
+def list_still_valid(bound: float, gamma: float, rc: float) -> bool:
+    """The rebuild rule ``2 B < sigma(gamma) r_c - 1`` (module docstring)."""
     sigma = math.sqrt(1.0 + 0.25 * gamma * gamma) - 0.5 * gamma
-    margin = sigma * rc - 1.0
-    if margin <= 0.0:
-        return -1.0
-    return 0.25 * margin * margin
+    return 2.0 * bound < sigma * rc - 1.0
 
 
-@njit(cache=True)
-def pair_forces(x, y, wx, wy, fx, fy, pair_i, pair_j, npairs, L, s, U, k_n, eta_n):
-    """Add the spring-dashpot contact forces of the listed pairs to ``fx, fy``.
+@njit(cache=True, inline="always")
+def _pair_segment(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, p0, p1, L, s, U,
+                  k_n, eta_n, hdt_inv_m):
+    """Contact forces of pairs ``p0 .. p1-1`` added to ``fn``; returns the largest overlap.
 
     ``f_n = k_n delta - eta_n delta_dot`` along the centre line (``delta = 1 - r``, paper
-    Sec. III A), using the velocities ``wx, wy``.  Pairs are visited in ``(i, j)`` order, so
-    each disk's force is summed over its contacts in increasing partner index.
-
-    Returns
-    -------
-    float
-        The largest overlap ``delta`` (units ``d``).
+    Sec. III A) with the predicted velocities ``w = v_half + (dt/2) f_old / m``.
     """
     half = 0.5 * L
     omax = 0.0
-    for p in range(npairs):
+    for p in range(p0, p1):
         i = pair_i[p]
         j = pair_j[p]
-        dx, dy, dvx = _min_image(x[i] - x[j], y[i] - y[j], wx[i] - wx[j], L, half, s, U)
+        dx = x[i] - x[j]
+        dy = y[i] - y[j]
+        dx, dy, sh = _min_image(dx, dy, 0.0, L, half, s, U)
         r2 = dx * dx + dy * dy
         if r2 < 1.0:
+            dvx = (vx[i] + hdt_inv_m * fo_x[i]) - (vx[j] + hdt_inv_m * fo_x[j]) + sh
+            dvy = (vy[i] + hdt_inv_m * fo_y[i]) - (vy[j] + hdt_inv_m * fo_y[j])
             r = math.sqrt(r2)
             delta = 1.0 - r
-            vn = (dvx * dx + (wy[i] - wy[j]) * dy) / r
+            vn = (dvx * dx + dvy * dy) / r
             fn = (k_n * delta - eta_n * vn) / r
             cx = fn * dx
             cy = fn * dy
-            fx[i] += cx
-            fy[i] += cy
-            fx[j] -= cx
-            fy[j] -= cy
+            fn_x[i] += cx
+            fn_y[i] += cy
+            fn_x[j] -= cx
+            fn_y[j] -= cy
             if delta > omax:
                 omax = delta
     return omax
+
+
+@njit(cache=True)
+def pair_forces(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, meta, L, s, U, k_n, eta_n,
+                hdt_inv_m):
+    """All contact forces in the canonical order (serial); returns the largest overlap."""
+    o0 = _pair_segment(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, 0,
+                       meta[META_SEG1], L, s, U, k_n, eta_n, hdt_inv_m)
+    o1 = _pair_segment(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, meta[META_SEG1],
+                       meta[META_SEG2], L, s, U, k_n, eta_n, hdt_inv_m)
+    o2 = _pair_segment(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, meta[META_SEG2],
+                       meta[META_NPAIRS], L, s, U, k_n, eta_n, hdt_inv_m)
+    return max(o0, max(o1, o2))
 
 
 def _advance_impl(
@@ -336,16 +402,15 @@ def _advance_impl(
     vy,
     fx,
     fy,
-    wx,
-    wy,
-    xb,
-    yb,
+    gx,
+    gy,
     ids,
     pair_i,
     pair_j,
     cell_count,
     cell_members,
     meta,
+    fmeta,
     step0,
     nsteps,
     dt,
@@ -363,9 +428,9 @@ def _advance_impl(
     State convention at a step boundary ``n``: ``x, y`` positions, ``vx, vy`` the half-step
     velocities ``v(t_n - dt/2)``, ``fx, fy`` the contact forces at ``t_n``; the velocity at
     ``t_n`` is *defined* as ``v = vx + (dt/2) fx / m`` (this is what snapshots store).  Arrays
-    are modified in place.  ``wx, wy`` (predicted velocities), ``xb, yb`` (positions at the
-    last build), the pair list and ``meta`` (``META_*``; set ``meta[META_BUILD_STEP] = -1`` to
-    force a build) persist between calls.
+    are modified in place; ``gx, gy`` are a second force buffer.  The pair list, ``meta`` and
+    ``fmeta`` (``META_*``, ``FMETA_*``; set ``meta[META_BUILD_STEP] = -1`` to force a build)
+    persist between calls.
 
     Returns
     -------
@@ -376,8 +441,6 @@ def _advance_impl(
         The step reached.
     max_overlap : float
         Largest overlap at the last force evaluation (units ``d``).
-    npairs : int
-        Number of listed pairs.
     pair_i, pair_j : ndarray of int32
         The pair arrays (new, larger ones if the list outgrew the old ones).
     """
@@ -385,45 +448,57 @@ def _advance_impl(
     half = 0.5 * L
     hdt = 0.5 * dt
     inv_m = 1.0 / mass
+    hdt_inv_m = hdt * inv_m
     inv_L = 1.0 / L
     y_top = np.nextafter(L, 0.0)
     eps = U / L
     step = step0
     omax = 0.0
-    npairs = meta[META_NPAIRS]
+    fo_x, fo_y, fn_x, fn_y = fx, fy, gx, gy
+    swapped = False
+    status = STATUS_OK
     for _it in range(nsteps):
         # -- step-count-determined reordering (canonical, hence reproducible)
         if reorder_every > 0 and step % reorder_every == 0 and meta[META_LAST_REORDER] != step:
-            reorder_by_cell(x, y, vx, vy, fx, fy, ids, L, rc)
+            reorder_by_cell(x, y, vx, vy, fo_x, fo_y, ids, L, rc)
             meta[META_LAST_REORDER] = step
             meta[META_BUILD_STEP] = -1
-        if meta[META_BUILD_STEP] < 0:
+        # -- rebuild if the bound after this step could break the rule (or no list)
+        vcap = fmeta[FMETA_VCAP]
+        bound_next = fmeta[FMETA_BOUND] + dt * (vcap + eps * fmeta[FMETA_BOUND])
+        gamma_next = eps * ((step + 1 - meta[META_BUILD_STEP]) * dt)
+        if meta[META_BUILD_STEP] < 0 or not list_still_valid(bound_next, gamma_next, rc):
             s_now = lees_edwards_offset(step, dt, U, L)
-            status, npairs, pair_i, pair_j = build_with_growth(
-                x, y, L, s_now, rc, pair_i, pair_j, cell_count, cell_members
+            vxn = np.empty(n)
+            vyn = np.empty(n)
+            for i in range(n):  # peculiar speeds of the coming drift (v_{n+1/2})
+                vxn[i] = vx[i] + dt * (fo_x[i] * inv_m)
+                vyn[i] = vy[i] + dt * (fo_y[i] * inv_m)
+            status, pair_i, pair_j = build_list(
+                x, y, vxn, vyn, step, L, s_now, U, rc, pair_i, pair_j, cell_count,
+                cell_members, meta, fmeta,
             )
             if status != STATUS_OK:
                 meta[META_FAIL_STEP] = step
-                return status, step, omax, npairs, pair_i, pair_j
-            for i in range(n):
-                xb[i] = x[i]
-                yb[i] = y[i]
-            meta[META_BUILD_STEP] = step
-            meta[META_NPAIRS] = npairs
-            meta[META_N_BUILDS] += 1
+                break
+            vcap = fmeta[FMETA_VCAP]
+            bound_next = dt * vcap
+        vcap2 = vcap * vcap
 
-        # -- kick (completing step n) + kick + drift + boundary crossing + list check, fused
+        # -- kick (completing step n) + kick + drift + crossing + speed-cap check, fused
         s_new = lees_edwards_offset(step + 1, dt, U, L)
-        gamma = eps * ((step + 1 - meta[META_BUILD_STEP]) * dt)
-        thr2 = rebuild_threshold(gamma, rc)
-        violations = 0
+        over_cap = 0
         for i in prange(n):
-            axi = fx[i] * inv_m
-            ayi = fy[i] * inv_m
+            axi = fo_x[i] * inv_m
+            ayi = fo_y[i] * inv_m
             vxh = (vx[i] + hdt * axi) + hdt * axi
             vyh = (vy[i] + hdt * ayi) + hdt * ayi
+            yi = y[i]
+            vp = vxh - eps * (yi - half)
+            if not (vp * vp + vyh * vyh <= vcap2):
+                over_cap += 1
             xi = x[i] + dt * vxh
-            yi = y[i] + dt * vyh
+            yi = yi + dt * vyh
             cross = np.floor(yi * inv_L)  # +1 left through the top, -1 through the bottom
             yi -= cross * L
             xi -= cross * s_new
@@ -435,43 +510,45 @@ def _advance_impl(
             y[i] = yi
             vx[i] = vxh
             vy[i] = vyh
-            wx[i] = vxh + hdt * axi
-            wy[i] = vyh + hdt * ayi
-            fx[i] = 0.0
-            fy[i] = 0.0
-            # non-affine displacement since the last build (unfold a boundary crossing)
-            ybi = yb[i]
-            ddy = yi - ybi
-            back = np.floor(ddy * inv_L + 0.5)  # -1: crossed the top, +1: the bottom
-            ddy -= back * L
-            ddx = xi - xb[i] - back * s_new - gamma * (ybi - half)
-            ddx -= L * np.floor(ddx * inv_L + 0.5)
-            a2 = ddx * ddx + ddy * ddy
-            if not (a2 < thr2):
-                violations += 1
+            fn_x[i] = 0.0
+            fn_y[i] = 0.0
         step += 1
+        fmeta[FMETA_BOUND] = bound_next
 
-        if violations > 0:
-            status, npairs, pair_i, pair_j = build_with_growth(
-                x, y, L, s_new, rc, pair_i, pair_j, cell_count, cell_members
+        if over_cap > 0:  # the bound does not hold: rebuild at the new positions
+            status, pair_i, pair_j = build_list(
+                x, y, vx, vy, step, L, s_new, U, rc, pair_i, pair_j, cell_count,
+                cell_members, meta, fmeta,
             )
             if status != STATUS_OK:
                 meta[META_BUILD_STEP] = -1
                 meta[META_FAIL_STEP] = step
-                return status, step, omax, npairs, pair_i, pair_j
-            for i in range(n):
-                xb[i] = x[i]
-                yb[i] = y[i]
-            meta[META_BUILD_STEP] = step
-            meta[META_NPAIRS] = npairs
-            meta[META_N_BUILDS] += 1
+                break
 
-        # -- contact forces at the new positions (serial pair loop, canonical order)
-        omax = pair_forces(x, y, wx, wy, fx, fy, pair_i, pair_j, npairs, L, s_new, U, k_n, eta_n)
+        # -- contact forces at the new positions: two blocks concurrently, then cross pairs
+        seg1 = meta[META_SEG1]
+        seg2 = meta[META_SEG2]
+        o01 = 0.0
+        for blk in prange(2):
+            p0 = 0 if blk == 0 else seg1
+            p1 = seg1 if blk == 0 else seg2
+            o = _pair_segment(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, p0, p1,
+                              L, s_new, U, k_n, eta_n, hdt_inv_m)
+            o01 = max(o01, o)
+        o2 = _pair_segment(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, seg2,
+                           meta[META_NPAIRS], L, s_new, U, k_n, eta_n, hdt_inv_m)
+        omax = max(o01, o2)
+        fo_x, fo_y, fn_x, fn_y = fn_x, fn_y, fo_x, fo_y
+        swapped = not swapped
         if not (omax <= overlap_bound):
             meta[META_FAIL_STEP] = step
-            return STATUS_OVERLAP, step, omax, npairs, pair_i, pair_j
-    return STATUS_OK, step, omax, npairs, pair_i, pair_j
+            status = STATUS_OVERLAP
+            break
+    if swapped:  # the current forces live in the second buffer
+        for i in range(n):
+            fx[i] = fo_x[i]
+            fy[i] = fo_y[i]
+    return status, step, omax, pair_i, pair_j
 
 
 def _clone(func, suffix: str):
@@ -509,33 +586,38 @@ def contact_statistics(x, y, pair_i, pair_j, npairs, L, s):
 
 
 @njit(cache=True)
-def brute_force_accelerations(x, y, vx, vy, L, s, U, k_n, eta_n, mass):
-    """All-pairs reference for the contact accelerations (O(N^2); tests only).
+def brute_force_forces(x, y, wx, wy, L, s, U, k_n, eta_n):
+    """All-pairs reference for the contact forces (O(N^2); tests only).
 
-    Sums each disk's contacts in increasing partner index, like the listed kernel.
+    Sums each disk's contacts in the kernel's canonical order: partners in its own index block
+    ascending, then partners in the other block ascending (module docstring).
     """
     n = x.size
     half = 0.5 * L
-    ax = np.zeros(n)
-    ay = np.zeros(n)
+    split = n // 2
+    fx = np.zeros(n)
+    fy = np.zeros(n)
     for i in range(n):
-        fx = 0.0
-        fy = 0.0
-        for j in range(n):
-            if j == i:
-                continue
-            dx, dy, dvx = _min_image(x[i] - x[j], y[i] - y[j], vx[i] - vx[j], L, half, s, U)
-            r2 = dx * dx + dy * dy
-            if r2 < 1.0:
-                r = math.sqrt(r2)
-                delta = 1.0 - r
-                vn = (dvx * dx + (vy[i] - vy[j]) * dy) / r
-                fn = (k_n * delta - eta_n * vn) / r
-                fx += fn * dx
-                fy += fn * dy
-        ax[i] = fx / mass
-        ay[i] = fy / mass
-    return ax, ay
+        own0 = 0 if i < split else split
+        own1 = split if i < split else n
+        oth0 = split if i < split else 0
+        oth1 = n if i < split else split
+        for part in range(2):
+            j0 = own0 if part == 0 else oth0
+            j1 = own1 if part == 0 else oth1
+            for j in range(j0, j1):
+                if j == i:
+                    continue
+                dx, dy, dvx = _min_image(x[i] - x[j], y[i] - y[j], wx[i] - wx[j], L, half, s, U)
+                r2 = dx * dx + dy * dy
+                if r2 < 1.0:
+                    r = math.sqrt(r2)
+                    delta = 1.0 - r
+                    vn = (dvx * dx + (wy[i] - wy[j]) * dy) / r
+                    fn = (k_n * delta - eta_n * vn) / r
+                    fx[i] += fn * dx
+                    fy[i] += fn * dy
+    return fx, fy
 
 
 @njit(cache=True)

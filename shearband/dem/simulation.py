@@ -152,30 +152,33 @@ class Simulation:
         )
         vx, vy = initial_velocities(y, L, self.shear_velocity, self.noise, self.seed)
         self._set_state(x, y, vx, vy, np.zeros_like(x), np.zeros_like(x), None, 0)
-        # forces at t = 0 from the velocities at t = 0, then the half-step convention
+        # forces at t = 0 from the velocities at t = 0 (zero "old" forces: w = v), then the
+        # half-step convention v_half = v - (dt/2) f / m
         self._ensure_list()
-        fx, fy = self.fx, self.fy
-        fx[:] = 0.0
-        fy[:] = 0.0
+        zero = np.zeros_like(x)
         kernels.pair_forces(
             self.x,
             self.y,
-            vx,
-            vy,
-            fx,
-            fy,
+            self.vx,
+            self.vy,
+            zero,
+            zero,
+            self.fx,
+            self.fy,
             self._pair_i,
             self._pair_j,
-            int(self._meta[kernels.META_NPAIRS]),
+            self._meta,
             L,
             0.0,
             self.shear_velocity,
             self.contact.k_n,
             self.contact.eta_n,
+            0.5 * self.dt / self.contact.mass,
         )
         hdt = 0.5 * self.dt
-        self.vx[:] = vx - hdt * (fx / self.contact.mass)
-        self.vy[:] = vy - hdt * (fy / self.contact.mass)
+        self.vx[:] = vx - hdt * (self.fx / self.contact.mass)
+        self.vy[:] = vy - hdt * (self.fy / self.contact.mass)
+        self._meta[kernels.META_BUILD_STEP] = -1  # velocities changed: rebuild at the start
         self._plan: dict[str, Any] | None = None
 
     # ------------------------------------------------------------------ setup
@@ -248,16 +251,15 @@ class Simulation:
             np.arange(n, dtype=np.int64) if ids is None else np.asarray(ids, dtype=np.int64).copy()
         )
         self.step = int(step)
-        self._wx = np.zeros(n)
-        self._wy = np.zeros(n)
-        self._xb = np.zeros(n)
-        self._yb = np.zeros(n)
+        self._gx = np.zeros(n)
+        self._gy = np.zeros(n)
         nc = kernels.cell_grid_size(self.box.L, 1.0 + self.skin)
         self._cell_count = np.zeros(nc * nc + 1, dtype=np.int32)
         self._cell_members = np.zeros(n, dtype=np.int32)
         self._pair_i = np.zeros(max(64, n), dtype=np.int32)
         self._pair_j = np.zeros(max(64, n), dtype=np.int32)
         self._meta = np.zeros(kernels.META_SIZE, dtype=np.int64)
+        self._fmeta = np.zeros(kernels.FMETA_SIZE, dtype=np.float64)
         self._meta[kernels.META_BUILD_STEP] = -1
         self._meta[kernels.META_LAST_REORDER] = -1
 
@@ -265,26 +267,27 @@ class Simulation:
         """Build the pair list for the current positions if there is no valid one."""
         if self._meta[kernels.META_BUILD_STEP] >= 0:
             return
-        status, npairs, self._pair_i, self._pair_j = kernels.build_with_growth(
+        status, self._pair_i, self._pair_j = kernels.build_list(
             self.x,
             self.y,
+            self.vx,
+            self.vy,
+            self.step,
             self.box.L,
             self.offset,
+            self.shear_velocity,
             1.0 + self.skin,
             self._pair_i,
             self._pair_j,
             self._cell_count,
             self._cell_members,
+            self._meta,
+            self._fmeta,
         )
         if status != kernels.STATUS_OK:
             raise DEMBlowUpError(
                 f"DEM state at step {self.step} has non-finite or out-of-box positions"
             )
-        self._xb[:] = self.x
-        self._yb[:] = self.y
-        self._meta[kernels.META_BUILD_STEP] = self.step
-        self._meta[kernels.META_NPAIRS] = npairs
-        self._meta[kernels.META_N_BUILDS] += 1
 
     def state_changed(self) -> None:
         """Declare that ``x, y, vx, vy`` were modified from outside (forces a list rebuild).
@@ -412,23 +415,22 @@ class Simulation:
         if nsteps == 0:
             return
         c = self.contact
-        status, step, omax, npairs, self._pair_i, self._pair_j = self._kernel()(
+        status, step, omax, self._pair_i, self._pair_j = self._kernel()(
             self.x,
             self.y,
             self.vx,
             self.vy,
             self.fx,
             self.fy,
-            self._wx,
-            self._wy,
-            self._xb,
-            self._yb,
+            self._gx,
+            self._gy,
             self.ids,
             self._pair_i,
             self._pair_j,
             self._cell_count,
             self._cell_members,
             self._meta,
+            self._fmeta,
             self.step,
             nsteps,
             self.dt,

@@ -7,15 +7,13 @@ from numba import njit
 
 from shearband import ShearBox
 from shearband.dem import Simulation
-from shearband.dem.kernels import brute_force_accelerations, lees_edwards_offset
+from shearband.dem.kernels import brute_force_forces, lees_edwards_offset
 
 
 @njit(cache=True)
 def _brute_force_run(x, y, vx, vy, fx, fy, nsteps, step0, dt, L, U, k, eta, m):
     """All-pairs reference integrator with the engine's exact arithmetic (velocity Verlet,
-    predicted dashpot velocity, Lees-Edwards crossing); returns cross-boundary contact count.
-
-    Forces are stored as ``m * a`` (exact for the unit mass used here)."""
+    predicted dashpot velocity, Lees-Edwards crossing); returns cross-boundary contact count."""
     n = x.size
     hdt = 0.5 * dt
     inv_L = 1.0 / L
@@ -46,10 +44,10 @@ def _brute_force_run(x, y, vx, vy, fx, fy, nsteps, step0, dt, L, U, k, eta, m):
             vy[i] = vyh
             wx[i] = vxh + hdt * axi
             wy[i] = vyh + hdt * ayi
-        ax, ay = brute_force_accelerations(x, y, wx, wy, L, s_new, U, k, eta, m)
+        fnx, fny = brute_force_forces(x, y, wx, wy, L, s_new, U, k, eta)
         for i in range(n):
-            fx[i] = ax[i] * m
-            fy[i] = ay[i] * m
+            fx[i] = fnx[i]
+            fy[i] = fny[i]
             for j in range(i + 1, n):
                 dy = y[i] - y[j]
                 if abs(dy) > 0.5 * L:

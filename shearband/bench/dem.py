@@ -1,0 +1,93 @@
+"""``shearband bench dem``: DEM throughput (particle-steps/s) and integrator accuracy.
+
+Throughput: N = 8192 at the paper's two boxes (L = 189 d, nu_0 = 0.18; L = 155 d,
+nu_0 = 0.268), dt = t_c/20, with 1 and 2 threads, after a warm-up (compilation, first
+reordering).  Wall time and process CPU time are both reported because the machine may be
+shared; ``cpu_particle_steps_per_s`` is the rate per CPU-second used.  ``--accuracy``:
+measured restitution and contact duration against the exact spring-dashpot values for
+dt = t_c/10 ... t_c/100 with the run time of each.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+
+def register(bench_subparsers) -> None:
+    """Add ``shearband bench dem``."""
+    p = bench_subparsers.add_parser("dem", help="DEM particle-steps per second / accuracy")
+    p.add_argument("--quick", action="store_true", help="short timing runs")
+    p.add_argument("--json", action="store_true", help="print a JSON list of records")
+    p.add_argument("--accuracy", action="store_true", help="restitution/contact time vs dt")
+    p.set_defaults(func=run_bench)
+
+
+def throughput(box_length: float, threads: int, steps: int, n: int = 8192) -> dict:
+    """Measure one throughput record (see module docstring)."""
+    from ..params import ShearBox
+    from ..dem import Simulation
+
+    sim = Simulation(ShearBox(n, box_length=box_length), seed=0, threads=threads)
+    sim.advance(max(steps // 10, 200))  # warm-up: compile / load cache, reorder, settle
+    b0 = sim.diagnostics()["n_list_builds"]
+    w0, c0 = time.perf_counter(), time.process_time()
+    sim.advance(steps)
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    return {
+        "area_fraction": sim.box.nu0,
+        "box_length": box_length,
+        "n": n,
+        "threads": threads,
+        "dt": sim.dt,
+        "steps": steps,
+        "particle_steps_per_s": n * steps / wall,
+        "cpu_particle_steps_per_s": n * steps / cpu,
+        "list_builds": sim.diagnostics()["n_list_builds"] - b0,
+        "load_average_1min": os.getloadavg()[0],
+    }
+
+
+def run_bench(args: argparse.Namespace) -> int:
+    """Run the benchmark and print a table or JSON."""
+    if args.accuracy:
+        from ..dem.collision import accuracy_table
+
+        rows = accuracy_table()
+        if args.json:
+            print(json.dumps(rows, indent=1))
+            return 0
+        print(f"{'dt/t_c':>8} {'e':>10} {'e err':>10} {'t_c meas':>10} {'t_c err':>10} {'s':>7}")
+        for r in rows:
+            print(
+                f"{r['dt_over_tc']:8.3f} {r['restitution']:10.6f} "
+                f"{r['restitution_rel_error']:10.2e} {r['contact_time']:10.6f} "
+                f"{r['contact_time_rel_error']:10.2e} {r['seconds']:7.3f}"
+            )
+        return 0
+    import numba
+
+    steps = 2000 if args.quick else 20000
+    records = []
+    for L in (189.0, 155.0):
+        for threads in (1, 2):
+            if threads > numba.config.NUMBA_NUM_THREADS:
+                continue
+            records.append(throughput(L, threads, steps))
+    if args.json:
+        print(json.dumps(records, indent=1))
+        return 0
+    print(
+        f"{'L':>6} {'nu0':>6} {'N':>6} {'thr':>4} {'dt':>9} {'steps':>6} "
+        f"{'p-steps/s':>10} {'per cpu-s':>10} {'builds':>6} {'load':>5}"
+    )
+    for r in records:
+        print(
+            f"{r['box_length']:6.0f} {r['area_fraction']:6.3f} {r['n']:6d} {r['threads']:4d} "
+            f"{r['dt']:9.3e} {r['steps']:6d} {r['particle_steps_per_s']:10.3e} "
+            f"{r['cpu_particle_steps_per_s']:10.3e} {r['list_builds']:6d} "
+            f"{r['load_average_1min']:5.2f}"
+        )
+    return 0
