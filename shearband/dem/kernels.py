@@ -244,8 +244,9 @@ def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
 
 
 @njit(cache=True)
-def build_list(x, y, vx, vy, step, L, s, U, rc, pair_i, pair_j, cell_count, cell_members, meta,
-               fmeta):
+def build_list(
+    x, y, vx, vy, step, L, s, U, rc, pair_i, pair_j, cell_count, cell_members, meta, fmeta
+):
     """Build the block-partitioned half list and reset the displacement bound.
 
     Grows the pair arrays if needed (returned), partitions the pairs into the classes of the
@@ -348,12 +349,48 @@ def list_still_valid(bound: float, gamma: float, rc: float) -> bool:
 
 
 @njit(cache=True, inline="always")
-def _pair_segment(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, p0, p1, L, s, U,
-                  k_n, eta_n, hdt_inv_m):
+def _touch(i, flag, tl, tc, split):
+    """Record disk ``i`` in its block's list of disks with contact forces (once)."""
+    if flag[i] == 0:
+        flag[i] = 1
+        if i < split:
+            tl[tc[0]] = i
+            tc[0] += 1
+        else:
+            tl[split + tc[1]] = i
+            tc[1] += 1
+
+
+@njit(cache=True, inline="always")
+def _pair_segment(
+    x,
+    y,
+    vx,
+    vy,
+    fo_x,
+    fo_y,
+    fn_x,
+    fn_y,
+    flag,
+    tl,
+    tc,
+    split,
+    pair_i,
+    pair_j,
+    p0,
+    p1,
+    L,
+    s,
+    U,
+    k_n,
+    eta_n,
+    hdt_inv_m,
+):
     """Contact forces of pairs ``p0 .. p1-1`` added to ``fn``; returns the largest overlap.
 
     ``f_n = k_n delta - eta_n delta_dot`` along the centre line (``delta = 1 - r``, paper
-    Sec. III A) with the predicted velocities ``w = v_half + (dt/2) f_old / m``.
+    Sec. III A) with the predicted velocities ``w = v_half + (dt/2) f_old / m``.  Disks that
+    get a force are recorded (``flag``, ``tl``, ``tc``) so kicks and clearing stay sparse.
     """
     half = 0.5 * L
     omax = 0.0
@@ -377,22 +414,65 @@ def _pair_segment(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, p0, p1, 
             fn_y[i] += cy
             fn_x[j] -= cx
             fn_y[j] -= cy
+            _touch(i, flag, tl, tc, split)
+            _touch(j, flag, tl, tc, split)
             if delta > omax:
                 omax = delta
     return omax
 
 
 @njit(cache=True)
-def pair_forces(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, meta, L, s, U, k_n, eta_n,
-                hdt_inv_m):
+def pair_forces(
+    x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, meta, L, s, U, k_n, eta_n, hdt_inv_m
+):
     """All contact forces in the canonical order (serial); returns the largest overlap."""
-    o0 = _pair_segment(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, 0,
-                       meta[META_SEG1], L, s, U, k_n, eta_n, hdt_inv_m)
-    o1 = _pair_segment(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, meta[META_SEG1],
-                       meta[META_SEG2], L, s, U, k_n, eta_n, hdt_inv_m)
-    o2 = _pair_segment(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, meta[META_SEG2],
-                       meta[META_NPAIRS], L, s, U, k_n, eta_n, hdt_inv_m)
-    return max(o0, max(o1, o2))
+    n = x.size
+    split = n // 2
+    flag = np.zeros(n, dtype=np.int8)
+    tl = np.empty(n, dtype=np.int32)
+    tc = np.zeros(2, dtype=np.int64)
+    omax = 0.0
+    for seg in range(3):
+        p0 = 0 if seg == 0 else meta[META_SEG1 + seg - 1]
+        p1 = meta[META_SEG1 + seg] if seg < 2 else meta[META_NPAIRS]
+        o = _pair_segment(
+            x,
+            y,
+            vx,
+            vy,
+            fo_x,
+            fo_y,
+            fn_x,
+            fn_y,
+            flag,
+            tl,
+            tc,
+            split,
+            pair_i,
+            pair_j,
+            p0,
+            p1,
+            L,
+            s,
+            U,
+            k_n,
+            eta_n,
+            hdt_inv_m,
+        )
+        omax = max(omax, o)
+    return omax
+
+
+@njit(cache=True)
+def _list_forced(fx, fy, flag, tl, tc, split):
+    """Rebuild the sparse list of disks with a non-zero force (ascending, per block)."""
+    n = fx.size
+    tc[0] = 0
+    tc[1] = 0
+    for i in range(n):
+        flag[i] = 0
+        if fx[i] != 0.0 or fy[i] != 0.0:
+            _touch(i, flag, tl, tc, split)
 
 
 def _advance_impl(
@@ -428,9 +508,12 @@ def _advance_impl(
     State convention at a step boundary ``n``: ``x, y`` positions, ``vx, vy`` the half-step
     velocities ``v(t_n - dt/2)``, ``fx, fy`` the contact forces at ``t_n``; the velocity at
     ``t_n`` is *defined* as ``v = vx + (dt/2) fx / m`` (this is what snapshots store).  Arrays
-    are modified in place; ``gx, gy`` are a second force buffer.  The pair list, ``meta`` and
-    ``fmeta`` (``META_*``, ``FMETA_*``; set ``meta[META_BUILD_STEP] = -1`` to force a build)
-    persist between calls.
+    are modified in place; ``gx, gy`` are a second force buffer, zero on entry and on return.
+    The pair list, ``meta`` and ``fmeta`` (``META_*``, ``FMETA_*``; set
+    ``meta[META_BUILD_STEP] = -1`` to force a build) persist between calls.
+
+    Contacts are rare in a granular gas, so the kicks and the clearing of force buffers run
+    over the sparse list of disks that have a force; the dense per-step work is the drift.
 
     Returns
     -------
@@ -445,6 +528,7 @@ def _advance_impl(
         The pair arrays (new, larger ones if the list outgrew the old ones).
     """
     n = x.size
+    split = n // 2
     half = 0.5 * L
     hdt = 0.5 * dt
     inv_m = 1.0 / mass
@@ -455,28 +539,53 @@ def _advance_impl(
     step = step0
     omax = 0.0
     fo_x, fo_y, fn_x, fn_y = fx, fy, gx, gy
+    flag_o = np.zeros(n, dtype=np.int8)
+    flag_n = np.zeros(n, dtype=np.int8)
+    tl_o = np.empty(n, dtype=np.int32)
+    tl_n = np.empty(n, dtype=np.int32)
+    tc_o = np.zeros(2, dtype=np.int64)
+    tc_n = np.zeros(2, dtype=np.int64)
+    _list_forced(fo_x, fo_y, flag_o, tl_o, tc_o, split)
     swapped = False
     status = STATUS_OK
     for _it in range(nsteps):
         # -- step-count-determined reordering (canonical, hence reproducible)
         if reorder_every > 0 and step % reorder_every == 0 and meta[META_LAST_REORDER] != step:
             reorder_by_cell(x, y, vx, vy, fo_x, fo_y, ids, L, rc)
+            _list_forced(fo_x, fo_y, flag_o, tl_o, tc_o, split)
             meta[META_LAST_REORDER] = step
             meta[META_BUILD_STEP] = -1
+        # -- sparse kicks of the disks with a force: v(n+1/2) = (v(n-1/2) + dt/2 a) + dt/2 a
+        for blk in range(2):
+            base = blk * split
+            for q in range(tc_o[blk]):
+                i = tl_o[base + q]
+                axi = fo_x[i] * inv_m
+                ayi = fo_y[i] * inv_m
+                vx[i] = (vx[i] + hdt * axi) + hdt * axi
+                vy[i] = (vy[i] + hdt * ayi) + hdt * ayi
         # -- rebuild if the bound after this step could break the rule (or no list)
         vcap = fmeta[FMETA_VCAP]
         bound_next = fmeta[FMETA_BOUND] + dt * (vcap + eps * fmeta[FMETA_BOUND])
         gamma_next = eps * ((step + 1 - meta[META_BUILD_STEP]) * dt)
         if meta[META_BUILD_STEP] < 0 or not list_still_valid(bound_next, gamma_next, rc):
             s_now = lees_edwards_offset(step, dt, U, L)
-            vxn = np.empty(n)
-            vyn = np.empty(n)
-            for i in range(n):  # peculiar speeds of the coming drift (v_{n+1/2})
-                vxn[i] = vx[i] + dt * (fo_x[i] * inv_m)
-                vyn[i] = vy[i] + dt * (fo_y[i] * inv_m)
             status, pair_i, pair_j = build_list(
-                x, y, vxn, vyn, step, L, s_now, U, rc, pair_i, pair_j, cell_count,
-                cell_members, meta, fmeta,
+                x,
+                y,
+                vx,
+                vy,
+                step,
+                L,
+                s_now,
+                U,
+                rc,
+                pair_i,
+                pair_j,
+                cell_count,
+                cell_members,
+                meta,
+                fmeta,
             )
             if status != STATUS_OK:
                 meta[META_FAIL_STEP] = step
@@ -485,14 +594,12 @@ def _advance_impl(
             bound_next = dt * vcap
         vcap2 = vcap * vcap
 
-        # -- kick (completing step n) + kick + drift + crossing + speed-cap check, fused
+        # -- dense drift + boundary crossing + speed-cap check, fused
         s_new = lees_edwards_offset(step + 1, dt, U, L)
         over_cap = 0
         for i in prange(n):
-            axi = fo_x[i] * inv_m
-            ayi = fo_y[i] * inv_m
-            vxh = (vx[i] + hdt * axi) + hdt * axi
-            vyh = (vy[i] + hdt * ayi) + hdt * ayi
+            vxh = vx[i]
+            vyh = vy[i]
             yi = y[i]
             vp = vxh - eps * (yi - half)
             if not (vp * vp + vyh * vyh <= vcap2):
@@ -502,23 +609,32 @@ def _advance_impl(
             cross = np.floor(yi * inv_L)  # +1 left through the top, -1 through the bottom
             yi -= cross * L
             xi -= cross * s_new
-            vxh -= cross * U
             yi = min(max(yi, 0.0), y_top)
             xi -= L * np.floor(xi * inv_L)
             xi = min(max(xi, 0.0), y_top)
             x[i] = xi
             y[i] = yi
-            vx[i] = vxh
-            vy[i] = vyh
-            fn_x[i] = 0.0
-            fn_y[i] = 0.0
+            vx[i] = vxh - cross * U
         step += 1
         fmeta[FMETA_BOUND] = bound_next
 
         if over_cap > 0:  # the bound does not hold: rebuild at the new positions
             status, pair_i, pair_j = build_list(
-                x, y, vx, vy, step, L, s_new, U, rc, pair_i, pair_j, cell_count,
-                cell_members, meta, fmeta,
+                x,
+                y,
+                vx,
+                vy,
+                step,
+                L,
+                s_new,
+                U,
+                rc,
+                pair_i,
+                pair_j,
+                cell_count,
+                cell_members,
+                meta,
+                fmeta,
             )
             if status != STATUS_OK:
                 meta[META_BUILD_STEP] = -1
@@ -528,26 +644,85 @@ def _advance_impl(
         # -- contact forces at the new positions: two blocks concurrently, then cross pairs
         seg1 = meta[META_SEG1]
         seg2 = meta[META_SEG2]
+        tc_n[0] = 0
+        tc_n[1] = 0
         o01 = 0.0
         for blk in prange(2):
             p0 = 0 if blk == 0 else seg1
             p1 = seg1 if blk == 0 else seg2
-            o = _pair_segment(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, p0, p1,
-                              L, s_new, U, k_n, eta_n, hdt_inv_m)
+            o = _pair_segment(
+                x,
+                y,
+                vx,
+                vy,
+                fo_x,
+                fo_y,
+                fn_x,
+                fn_y,
+                flag_n,
+                tl_n,
+                tc_n,
+                split,
+                pair_i,
+                pair_j,
+                p0,
+                p1,
+                L,
+                s_new,
+                U,
+                k_n,
+                eta_n,
+                hdt_inv_m,
+            )
             o01 = max(o01, o)
-        o2 = _pair_segment(x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, seg2,
-                           meta[META_NPAIRS], L, s_new, U, k_n, eta_n, hdt_inv_m)
+        o2 = _pair_segment(
+            x,
+            y,
+            vx,
+            vy,
+            fo_x,
+            fo_y,
+            fn_x,
+            fn_y,
+            flag_n,
+            tl_n,
+            tc_n,
+            split,
+            pair_i,
+            pair_j,
+            seg2,
+            meta[META_NPAIRS],
+            L,
+            s_new,
+            U,
+            k_n,
+            eta_n,
+            hdt_inv_m,
+        )
         omax = max(o01, o2)
+        # -- clear the old buffer sparsely, then swap old and new
+        for blk in range(2):
+            base = blk * split
+            for q in range(tc_o[blk]):
+                i = tl_o[base + q]
+                fo_x[i] = 0.0
+                fo_y[i] = 0.0
+                flag_o[i] = 0
         fo_x, fo_y, fn_x, fn_y = fn_x, fn_y, fo_x, fo_y
+        flag_o, flag_n = flag_n, flag_o
+        tl_o, tl_n = tl_n, tl_o
+        tc_o, tc_n = tc_n, tc_o
         swapped = not swapped
         if not (omax <= overlap_bound):
             meta[META_FAIL_STEP] = step
             status = STATUS_OVERLAP
             break
-    if swapped:  # the current forces live in the second buffer
+    if swapped:  # the current forces live in the second buffer: copy back, clear it
         for i in range(n):
             fx[i] = fo_x[i]
             fy[i] = fo_y[i]
+            fo_x[i] = 0.0
+            fo_y[i] = 0.0
     return status, step, omax, pair_i, pair_j
 
 

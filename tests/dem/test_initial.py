@@ -42,8 +42,12 @@ def test_initial_velocities_are_linear_profile_plus_mean_free_noise():
 def test_seeded_state_follows_the_cosine_density_profile():
     a, m = 0.4, 2
     sim = Simulation(
-        ShearBox(4000, area_fraction=0.25), seed=3, threads=1, initial="seeded",
-        seed_amplitude=a, seed_mode=m,
+        ShearBox(4000, area_fraction=0.25),
+        seed=3,
+        threads=1,
+        initial="seeded",
+        seed_amplitude=a,
+        seed_mode=m,
     )
     L = sim.box.L
     assert _min_distance(sim.x, sim.y, L) >= 1.0
