@@ -27,8 +27,8 @@ def register(bench_subparsers) -> None:
 
 def throughput(box_length: float, threads: int, steps: int, n: int = 8192) -> dict:
     """Measure one throughput record (see module docstring)."""
-    from ..params import ShearBox
     from ..dem import Simulation
+    from ..params import ShearBox
 
     sim = Simulation(ShearBox(n, box_length=box_length), seed=0, threads=threads)
     sim.advance(max(steps // 10, 200))  # warm-up: compile / load cache, reorder, settle

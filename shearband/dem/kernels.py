@@ -34,7 +34,7 @@ every image, hence ``|sep(t)| >= sigma r_c - 2 max_i |A_i|``: the list holds eve
 ``dt v_i`` (unfolded), and ``v_i - (eps (y_i(t_b) - L/2), 0) = V_i + (eps A_y,i, 0)`` with the
 peculiar (streaming-frame) velocity ``V_i = v_i - (eps (y_i - L/2), 0)``, which is the same in
 every image.  Hence ``|A_i(k+1)| <= |A_i(k)| + dt (|V_i| + eps |A_i(k)|)``.  At a build the
-kernel fixes a speed cap ``V_cap`` (``1.25 max|V| + 0.02``) and advances the scalar bound
+kernel fixes a speed cap ``V_cap`` (``1.1 max|V| + 0.01``) and advances the scalar bound
 ``B <- B + dt (V_cap + eps B)``, ``B = 0`` at the build, so ``max|A| <= B`` as long as every
 ``|V_i| <= V_cap``.  It rebuilds before a step whose bound would violate the rule, and
 immediately when any drifted disk exceeds the cap (counted in the fused drift loop; a
@@ -162,7 +162,6 @@ def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
         Number of pairs (the required capacity if full).
     """
     n = x.size
-    half = 0.5 * L
     nc = cell_grid_size(L, rc)
     inv_h = nc / L
     ncell = nc * nc
@@ -192,53 +191,84 @@ def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
     rc2 = rc * rc
     cap = pair_i.size
     total = 0
+    lo = np.empty(6, dtype=np.int64)
+    hi = np.empty(6, dtype=np.int64)
+    ox = np.empty(6)
+    oy = np.empty(6)
     for i in range(n):
         xi = x[i]
         yi = y[i]
         cy = min(int(yi * inv_h), nc - 1)
-        first = total
+        # up to 6 contiguous candidate ranges, each with the exact image offset (ox, oy)
+        nr = 0
+        ncand = 0
         for dyc in range(-1, 2):
             row = cy + dyc
             shift = 0.0
-            if row == nc:  # upper image of the bottom row, shifted by +s
+            ysh = 0.0
+            if row == nc:  # upper image of the bottom row: (x + s, y + L)
                 row = 0
                 shift = s
-            elif row < 0:  # lower image of the top row, shifted by -s
+                ysh = L
+            elif row < 0:  # lower image of the top row: (x - s, y - L)
                 row = nc - 1
                 shift = -s
+                ysh = -L
             c0 = int(math.floor((xi - shift - rc) * inv_h))
             c1 = int(math.floor((xi - shift + rc) * inv_h))
             c0m = c0  # fold into [0, nc) without an integer division
+            kx = 0
             while c0m < 0:
                 c0m += nc
+                kx -= 1
             while c0m >= nc:
                 c0m -= nc
+                kx += 1
             c1m = c0m + (c1 - c0)
             base = row * nc
-            for part in range(2):
-                if part == 0:
-                    lo = cell_count[base + c0m]
-                    hi = cell_count[base + min(c1m, nc - 1) + 1]
-                else:
-                    if c1m < nc:
-                        break
-                    lo = cell_count[base]
-                    hi = cell_count[base + c1m - nc + 1]
-                for m in range(lo, hi):
+            lo[nr] = cell_count[base + c0m]
+            hi[nr] = cell_count[base + min(c1m, nc - 1) + 1]
+            ox[nr] = shift + kx * L
+            oy[nr] = ysh
+            ncand += hi[nr] - lo[nr]
+            nr += 1
+            if c1m >= nc:
+                lo[nr] = cell_count[base]
+                hi[nr] = cell_count[base + c1m - nc + 1]
+                ox[nr] = shift + (kx + 1) * L
+                oy[nr] = ysh
+                ncand += hi[nr] - lo[nr]
+                nr += 1
+        first = total
+        if total + ncand <= cap:
+            # branch-free append of every candidate j > i within rc, then sort the block
+            for r in range(nr):
+                xo = xi - ox[r]
+                yo = yi - oy[r]
+                for m in range(lo[r], hi[r]):
                     j = cell_members[m]
-                    if j <= i:
-                        continue
-                    dx, dy, _ = _min_image(xi - x[j], yi - y[j], 0.0, L, half, s, 0.0)
-                    if dx * dx + dy * dy < rc2:
-                        if total < cap:
-                            p = total  # insertion sort into this particle's block
-                            while p > first and pair_j[p - 1] > j:
-                                pair_j[p] = pair_j[p - 1]
-                                p -= 1
-                            pair_j[p] = j
-                            pair_i[total] = i
+                    dx = xo - x[j]
+                    dy = yo - y[j]
+                    pair_j[total] = j
+                    pair_i[total] = i
+                    total += (j > i) & (dx * dx + dy * dy < rc2)
+            for p in range(first + 1, total):  # insertion sort by j (blocks are tiny)
+                jj = pair_j[p]
+                q = p
+                while q > first and pair_j[q - 1] > jj:
+                    pair_j[q] = pair_j[q - 1]
+                    q -= 1
+                pair_j[q] = jj
+        else:  # out of capacity: only count, the caller grows the arrays
+            for r in range(nr):
+                for m in range(lo[r], hi[r]):
+                    j = cell_members[m]
+                    dx = xi - ox[r] - x[j]
+                    dy = yi - oy[r] - y[j]
+                    if j > i and dx * dx + dy * dy < rc2:
                         total += 1
-    if total > cap:
+            cap = 0  # everything after an overflow is counted only
+    if cap == 0 or total > pair_i.size:
         return STATUS_LIST_FULL, total
     return STATUS_OK, total
 
@@ -251,7 +281,7 @@ def build_list(
 
     Grows the pair arrays if needed (returned), partitions the pairs into the classes of the
     module docstring (stable, so each class stays sorted by ``(i, j)``), records the segment
-    ends, the build step and the speed cap ``1.25 max|V| + 0.02`` (``V`` the peculiar
+    ends, the build step and the speed cap ``1.1 max|V| + 0.01`` (``V`` the peculiar
     velocity from ``vx, vy``) in ``meta``/``fmeta``.
 
     Returns
@@ -303,7 +333,7 @@ def build_list(
     meta[META_NPAIRS] = total
     meta[META_BUILD_STEP] = step
     meta[META_N_BUILDS] += 1
-    fmeta[FMETA_VCAP] = 1.25 * math.sqrt(vmax2) + 0.02
+    fmeta[FMETA_VCAP] = 1.05 * math.sqrt(vmax2) + 0.005
     fmeta[FMETA_BOUND] = 0.0
     return STATUS_OK, pair_i, pair_j
 
