@@ -42,7 +42,7 @@ def register(subparsers) -> None:
     p.add_argument("--initial", choices=["random", "seeded"], default="random")
     p.add_argument("--seed-amplitude", type=float, default=0.0, help="a of nu0(1+a cos)")
     p.add_argument("--seed-mode", type=int, default=1, help="m of the seeded profile")
-    p.add_argument("--threads", type=int, help="threads (default: all)")
+    p.add_argument("--threads", type=int, help="threads (default 1; see shearband bench dem)")
     p.add_argument("--out", help="trajectory file (.h5)")
     p.add_argument("--checkpoint", help="checkpoint file (.npz)")
     p.add_argument("--checkpoint-every", type=float, default=600.0, help="seconds (600)")

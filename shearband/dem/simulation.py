@@ -92,7 +92,10 @@ class Simulation:
     noise : float
         Standard deviation of the initial velocity noise per component (units ``U/2``).
     threads : int, optional
-        Number of threads (default: numba's thread count); 1 uses the serial kernel.
+        Number of threads (default 1, the serial kernel).  More threads split the drift and
+        the block forces; that pays only on an otherwise idle machine (every step has two
+        parallel regions, which stall when a thread is descheduled): measure with
+        ``shearband bench dem``.  Results are bit-identical for any thread count.
     skin : float, keyword-only
         Verlet skin (units ``d``), in ``(0, 1]``.
     reorder_every : int, keyword-only
@@ -220,11 +223,10 @@ class Simulation:
             )
         self.seed_mode = _check_int("seed_mode", seed_mode, 1, max(1, int(box.L // 4)))
         self.noise = check_range("noise", noise, 0.0, None)
-        if threads is None:
-            import numba
-
-            threads = numba.get_num_threads()
         import numba
+
+        if threads is None:
+            threads = 1
 
         self.threads = _check_int("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
         self.skin = check_range("skin", skin, 0.0, 1.0, low_open=True)
