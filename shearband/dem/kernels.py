@@ -199,7 +199,50 @@ def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
         xi = x[i]
         yi = y[i]
         cy = min(int(yi * inv_h), nc - 1)
-        # up to 6 contiguous candidate ranges, each with the exact image offset (ox, oy)
+        cx = min(int(xi * inv_h), nc - 1)
+        if 0 < cx < nc - 1 and 0 < cy < nc - 1:
+            # fast path (most disks): three unshifted rows, one column range, no images
+            c0 = int(math.floor((xi - rc) * inv_h))
+            c1 = int(math.floor((xi + rc) * inv_h))
+            b0 = (cy - 1) * nc
+            ncand = (
+                cell_count[b0 + c1 + 1]
+                - cell_count[b0 + c0]
+                + cell_count[b0 + nc + c1 + 1]
+                - cell_count[b0 + nc + c0]
+                + cell_count[b0 + 2 * nc + c1 + 1]
+                - cell_count[b0 + 2 * nc + c0]
+            )
+            first = total
+            if total + ncand <= cap:
+                for r in range(3):
+                    base = b0 + r * nc
+                    for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
+                        j = cell_members[m]
+                        dx = xi - x[j]
+                        dy = yi - y[j]
+                        pair_j[total] = j
+                        pair_i[total] = i
+                        total += (j > i) & (dx * dx + dy * dy < rc2)
+                for p in range(first + 1, total):
+                    jj = pair_j[p]
+                    q = p
+                    while q > first and pair_j[q - 1] > jj:
+                        pair_j[q] = pair_j[q - 1]
+                        q -= 1
+                    pair_j[q] = jj
+            else:
+                for r in range(3):
+                    base = b0 + r * nc
+                    for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
+                        j = cell_members[m]
+                        dx = xi - x[j]
+                        dy = yi - y[j]
+                        if j > i and dx * dx + dy * dy < rc2:
+                            total += 1
+                cap = 0
+            continue
+        # general path: up to 6 contiguous candidate ranges with exact image offsets (ox, oy)
         nr = 0
         ncand = 0
         for dyc in range(-1, 2):
