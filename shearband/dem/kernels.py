@@ -1,9 +1,11 @@
 """Compiled DEM kernels: Lees-Edwards geometry, neighbour list, forces, velocity Verlet.
 
 Everything here is numba-compiled (``cache=True``) and works on structure-of-arrays float64
-state (``x, y, vx, vy, ax, ay``) in the paper's units (length ``d``, time ``2d/U``, velocity
-``U/2``; the disk diameter is 1).  :func:`advance` runs many time steps inside one compiled
-call; Python only regains control for snapshots, checkpoints and progress.
+state (``x, y, vx, vy, fx, fy``) in the paper's units (length ``d``, time ``2d/U``, velocity
+``U/2``; the disk diameter and mass set the scales).  :data:`advance_serial` /
+:data:`advance_parallel` run many time steps inside one compiled call; Python only regains
+control for snapshots, checkpoints and progress.  The engine is hand-written (no library
+offers a numba Lees-Edwards DEM with canonical, resumable arithmetic).
 
 Geometry (shared convention of the package)
 -------------------------------------------
@@ -71,7 +73,7 @@ import types
 import numpy as np
 from numba import njit, prange
 
-#: Kernel status codes returned by :func:`advance` and :func:`build_neighbour_list`.
+#: Kernel status codes returned by the advance kernels and :func:`build_pair_list`.
 STATUS_OK = 0
 STATUS_LIST_FULL = 1
 STATUS_NONFINITE = 2

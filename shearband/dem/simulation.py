@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__, units
-from ..params import ContactLaw, ShearBox, check_range, check_real
+from ..params import ContactLaw, ShearBox, check_range
 from . import kernels
 from .initial import DEFAULT_NOISE, initial_velocities, insert_positions
 from .trajectory import TrajectoryWriter
@@ -847,11 +847,6 @@ def _max_threads() -> int:
     import numba
 
     return int(numba.config.NUMBA_NUM_THREADS)
-
-
-def steps_for(t: float, dt: float) -> int:
-    """Number of steps ``round(t / dt)`` for a time ``t`` (``2d/U``)."""
-    return int(round(check_real("t", t) / dt))
 
 
 __all__ = ["DEFAULT_OVERLAP_BOUND", "DEFAULT_SKIN", "DEMBlowUpError", "Simulation"]
