@@ -3,7 +3,9 @@
 Throughput: N = 8192 at the paper's two boxes (L = 189 d, nu_0 = 0.18; L = 155 d,
 nu_0 = 0.268), dt = t_c/20, with 1 and 2 threads, after a warm-up (compilation, first
 reordering).  Wall time and process CPU time are both reported because the machine may be
-shared; ``cpu_particle_steps_per_s`` is the rate per CPU-second used.  ``--accuracy``:
+shared; ``cpu_particle_steps_per_s`` is the rate per CPU-second used (summed over threads).
+On a loaded machine the 2-thread kernel stalls (each step has two parallel regions);
+``OMP_WAIT_POLICY=passive`` softens that.  ``--accuracy``:
 measured restitution and contact duration against the exact spring-dashpot values for
 dt = t_c/10 ... t_c/100 with the run time of each.
 """
@@ -25,16 +27,27 @@ def register(bench_subparsers) -> None:
     p.set_defaults(func=run_bench)
 
 
-def throughput(box_length: float, threads: int, steps: int, n: int = 8192) -> dict:
-    """Measure one throughput record (see module docstring)."""
+def throughput(
+    box_length: float, threads: int, steps: int, n: int = 8192, max_seconds: float = 30.0
+) -> dict:
+    """Measure one throughput record (see module docstring).
+
+    Runs ``steps`` steps in chunks of 500, stopping early once ``max_seconds`` of wall time
+    have passed (a loaded machine can stall the multi-threaded kernel); ``steps`` in the
+    record is the number actually timed.
+    """
     from ..dem import Simulation
     from ..params import ShearBox
 
     sim = Simulation(ShearBox(n, box_length=box_length), seed=0, threads=threads)
-    sim.advance(max(steps // 10, 200))  # warm-up: compile / load cache, reorder, settle
+    sim.advance(200)  # warm-up: compile / load the cache, first reorder
     b0 = sim.diagnostics()["n_list_builds"]
+    done = 0
     w0, c0 = time.perf_counter(), time.process_time()
-    sim.advance(steps)
+    while done < steps and time.perf_counter() - w0 < max_seconds:
+        k = min(500, steps - done)
+        sim.advance(k)
+        done += k
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     return {
         "area_fraction": sim.box.nu0,
@@ -42,9 +55,9 @@ def throughput(box_length: float, threads: int, steps: int, n: int = 8192) -> di
         "n": n,
         "threads": threads,
         "dt": sim.dt,
-        "steps": steps,
-        "particle_steps_per_s": n * steps / wall,
-        "cpu_particle_steps_per_s": n * steps / cpu,
+        "steps": done,
+        "particle_steps_per_s": n * done / wall,
+        "cpu_particle_steps_per_s": n * done / cpu,
         "list_builds": sim.diagnostics()["n_list_builds"] - b0,
         "load_average_1min": os.getloadavg()[0],
     }
@@ -75,7 +88,7 @@ def run_bench(args: argparse.Namespace) -> int:
         for threads in (1, 2):
             if threads > numba.config.NUMBA_NUM_THREADS:
                 continue
-            records.append(throughput(L, threads, steps))
+            records.append(throughput(L, threads, steps, max_seconds=5.0 if args.quick else 30.0))
     if args.json:
         print(json.dumps(records, indent=1))
         return 0

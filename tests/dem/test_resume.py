@@ -120,3 +120,22 @@ def test_checkpoint_round_trip_restores_state_exactly(tmp_path):
     b.advance(2000)
     assert np.array_equal(a.state()["position"], b.state()["position"])
     assert not any(f.name.startswith("c.npz.tmp") for f in os.scandir(tmp_path))
+
+
+def test_two_threads_give_the_same_bits_as_one():
+    import numba
+
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs 2 numba threads")
+    a = _make()
+    b = Simulation(
+        ShearBox(SETUP["n"], area_fraction=SETUP["area_fraction"]),
+        seed=SETUP["seed"],
+        noise=SETUP["noise"],
+        threads=2,
+        reorder_every=SETUP["reorder_every"],
+    )
+    a.advance(150)
+    b.advance(150)
+    assert np.array_equal(a.state()["position"], b.state()["position"])
+    assert np.array_equal(a.state()["velocity"], b.state()["velocity"])
