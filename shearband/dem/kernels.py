@@ -49,7 +49,10 @@ Canonical arithmetic (bit reproducibility)
 The particles are split by index into two blocks ``[0, N/2)`` and ``[N/2, N)``.  The half
 list holds pairs ``i < j``, sorted by ``(i, j)`` and partitioned into (0) pairs inside block 0,
 (1) pairs inside block 1, (2) pairs across the blocks; classes 0 and 1 touch disjoint disks
-(so they run concurrently, race-free), class 2 runs after them.  Only contacting pairs
+(so they can run concurrently, race-free), class 2 runs after them.  At the paper's densities
+the pair loop is ~10 % of a step and a second parallel region per step costs more than it
+saves (measured), so all classes currently run serially; the partition keeps that option
+open without changing any bit.  Only contacting pairs
 contribute.  So the force on a disk is its within-block contacts in increasing partner index
 followed by its cross-block contacts in increasing partner index: an order fixed by the
 indices alone, independent of when the list was built and of the number of threads.
@@ -68,7 +71,14 @@ restitution error at ``dt = t_c/100`` below 1e-4 (``shearband bench dem --accura
 from __future__ import annotations
 
 import math
+import os
 import types
+
+# The parallel kernel has one OpenMP region per step.  Spinning worker threads (the GNU
+# OpenMP default) stall for whole time slices on a shared machine (measured: 30x slower at
+# load 5 on 2 cores); passive waiting keeps 2 threads on par with 1 there.  Only a default:
+# export OMP_WAIT_POLICY=ACTIVE on an idle machine to compare.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 import numpy as np
 from numba import njit, prange
@@ -716,13 +726,13 @@ def _advance_impl(
                 meta[META_FAIL_STEP] = step
                 break
 
-        # -- contact forces at the new positions: two blocks concurrently, then cross pairs
+        # -- contact forces at the new positions: block 0, block 1, then cross-block pairs
         seg1 = meta[META_SEG1]
         seg2 = meta[META_SEG2]
         tc_n[0] = 0
         tc_n[1] = 0
         o01 = 0.0
-        for blk in prange(2):
+        for blk in range(2):  # serial: a second parallel region per step costs more
             p0 = 0 if blk == 0 else seg1
             p1 = seg1 if blk == 0 else seg2
             o = _pair_segment(

@@ -92,10 +92,10 @@ class Simulation:
     noise : float
         Standard deviation of the initial velocity noise per component (units ``U/2``).
     threads : int, optional
-        Number of threads (default 1, the serial kernel).  More threads split the drift and
-        the block forces; that pays only on an otherwise idle machine (every step has two
-        parallel regions, which stall when a thread is descheduled): measure with
-        ``shearband bench dem``.  Results are bit-identical for any thread count.
+        Number of threads (default 1, the serial kernel).  More threads split the drift
+        (one parallel region per step); that pays only on an otherwise idle machine:
+        measure with ``shearband bench dem``.  Results are bit-identical for any thread
+        count.
     skin : float, keyword-only
         Verlet skin (units ``d``), in ``(0, 1]``.
     reorder_every : int, keyword-only
