@@ -679,9 +679,11 @@ def _advance_impl(
             bound_next = dt * vcap
         vcap2 = vcap * vcap
 
-        # -- dense drift + boundary crossing + speed-cap check, fused
+        # -- dense drift + speed-cap check + out-of-box count (vectorised), then a rare
+        #    serial pass applying the boundary maps to the disks that left the box
         s_new = lees_edwards_offset(step + 1, dt, U, L)
         over_cap = 0
+        outside = 0
         for i in prange(n):
             vxh = vx[i]
             vyh = vy[i]
@@ -691,15 +693,29 @@ def _advance_impl(
                 over_cap += 1
             xi = x[i] + dt * vxh
             yi = yi + dt * vyh
-            cross = np.floor(yi * inv_L)  # +1 left through the top, -1 through the bottom
-            yi -= cross * L
-            xi -= cross * s_new
-            yi = min(max(yi, 0.0), y_top)
-            xi -= L * np.floor(xi * inv_L)
-            xi = min(max(xi, 0.0), y_top)
+            u = yi * inv_L
+            w = xi * inv_L
+            if not (u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0):
+                outside += 1
             x[i] = xi
             y[i] = yi
-            vx[i] = vxh - cross * U
+        if outside > 0:
+            for i in range(n):
+                xi = x[i]
+                yi = y[i]
+                u = yi * inv_L
+                w = xi * inv_L
+                if u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0:
+                    continue
+                cross = np.floor(u)  # +1 left through the top, -1 through the bottom
+                yi -= cross * L
+                xi -= cross * s_new
+                yi = min(max(yi, 0.0), y_top)
+                xi -= L * np.floor(xi * inv_L)
+                xi = min(max(xi, 0.0), y_top)
+                x[i] = xi
+                y[i] = yi
+                vx[i] -= cross * U
         step += 1
         fmeta[FMETA_BOUND] = bound_next
 
