@@ -42,6 +42,7 @@ def register(subparsers) -> None:
     p.add_argument("--initial", choices=["random", "seeded"], default="random")
     p.add_argument("--seed-amplitude", type=float, default=0.0, help="a of nu0(1+a cos)")
     p.add_argument("--seed-mode", type=int, default=1, help="m of the seeded profile")
+    p.add_argument("--noise", type=float, default=0.05, help="initial velocity noise (U/2)")
     p.add_argument("--threads", type=int, help="threads (default 1; see shearband bench dem)")
     p.add_argument("--out", help="trajectory file (.h5)")
     p.add_argument("--checkpoint", help="checkpoint file (.npz)")
@@ -81,6 +82,7 @@ def run_command(args: argparse.Namespace) -> int:
             initial=args.initial,
             seed_amplitude=args.seed_amplitude,
             seed_mode=args.seed_mode,
+            noise=args.noise,
             threads=args.threads,
         )
         sim.run(
