@@ -40,7 +40,8 @@ kernel fixes a speed cap ``V_cap`` (``1.1 max|V| + 0.01``) and advances the scal
 ``B <- B + dt (V_cap + eps B)``, ``B = 0`` at the build, so ``max|A| <= B`` as long as every
 ``|V_i| <= V_cap``.  It rebuilds before a step whose bound would violate the rule, and
 immediately when any drifted disk exceeds the cap (counted in the fused drift loop; a
-non-finite speed counts too).  So the rule is ``2 B + (1 - sigma(gamma)) r_c < skin``, the
+non-finite speed counts too), or when even a fresh list cannot cover one step
+(``2 dt V_cap`` above the margin).  So the rule is ``2 B + (1 - sigma(gamma)) r_c < skin``, the
 sheared-boundary term being ``(1 - sigma) r_c ~ gamma r_c / 2``.  The build reports
 non-finite or out-of-box positions as a blow-up.
 
@@ -653,6 +654,7 @@ def _advance_impl(
         vcap = fmeta[FMETA_VCAP]
         bound_next = fmeta[FMETA_BOUND] + dt * (vcap + eps * fmeta[FMETA_BOUND])
         gamma_next = eps * ((step + 1 - meta[META_BUILD_STEP]) * dt)
+        force_post = False
         if meta[META_BUILD_STEP] < 0 or not list_still_valid(bound_next, gamma_next, rc):
             s_now = lees_edwards_offset(step, dt, U, L)
             status, pair_i, pair_j = build_list(
@@ -677,6 +679,8 @@ def _advance_impl(
                 break
             vcap = fmeta[FMETA_VCAP]
             bound_next = dt * vcap
+            # a disk so fast that even a fresh list cannot cover one step: rebuild after it
+            force_post = not list_still_valid(bound_next, eps * dt, rc)
         vcap2 = vcap * vcap
 
         # -- dense drift + speed-cap check + out-of-box count (vectorised), then a rare
@@ -719,7 +723,7 @@ def _advance_impl(
         step += 1
         fmeta[FMETA_BOUND] = bound_next
 
-        if over_cap > 0:  # the bound does not hold: rebuild at the new positions
+        if over_cap > 0 or force_post:  # the bound does not hold: rebuild at the new positions
             status, pair_i, pair_j = build_list(
                 x,
                 y,

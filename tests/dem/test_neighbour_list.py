@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 from numba import njit
 
 from shearband import ShearBox
@@ -102,3 +103,27 @@ def test_reordering_changes_memory_order_but_not_the_physics():
     assert not np.array_equal(a.ids, b.ids)
     # summation order differs after a reorder, so agreement is to round-off, not bitwise
     assert np.max(np.abs(a.state()["position"] - b.state()["position"])) < 1e-9
+
+
+def test_disk_faster_than_the_skin_per_step_still_collides():
+    # relative speed 10 U/2: one step moves 0.025 d, more than the skin 0.01
+    sim = Simulation(
+        ShearBox(2, box_length=10.0),
+        threads=1,
+        noise=0.0,
+        shear_velocity=0.0,
+        skin=0.01,
+        reorder_every=0,
+    )
+    sim.x[:] = [2.0, 5.0]
+    sim.y[:] = [5.0, 5.0]
+    sim.vx[:] = [10.0, 0.0]
+    sim.vy[:] = 0.0
+    sim.fx[:] = 0.0
+    sim.fy[:] = 0.0
+    sim.state_changed()
+    sim.advance(200)  # 5 d of travel: without the collision disk 0 would pass through
+    vx, _ = sim.velocities_now()
+    e = sim.contact.restitution
+    assert vx[1] == pytest.approx(10.0 * (1 + e) / 2, rel=0.02)
+    assert vx[0] == pytest.approx(10.0 * (1 - e) / 2, rel=0.1)
