@@ -139,3 +139,49 @@ def test_two_threads_give_the_same_bits_as_one():
     b.advance(150)
     assert np.array_equal(a.state()["position"], b.state()["position"])
     assert np.array_equal(a.state()["velocity"], b.state()["velocity"])
+
+
+def test_reopened_writer_drops_a_partial_frame_written_after_the_checkpoint(tmp_path):
+    import h5py
+
+    from shearband.dem.trajectory import TrajectoryWriter
+
+    sim = _make()
+    traj = tmp_path / "k.h5"
+    sim.run(until_t=30.0, snapshot_ts=[0.0, 10.0, 20.0], path=traj, progress=False)
+    first = read_trajectory(traj)[0].position
+    with h5py.File(traj, "r+") as f:  # as if killed while appending frame 1
+        for g in ("particles/all/position", "particles/all/velocity", "particles/all/id"):
+            for ds in ("value", "step", "time"):
+                f[f"{g}/{ds}"].resize(2, axis=0)
+        for g in ("observables/tau", "observables/lees_edwards_offset"):
+            for ds in ("value", "step", "time"):
+                f[f"{g}/{ds}"].resize(1, axis=0)
+    assert len(read_trajectory(traj)) == 1  # the reader sees the last complete frame
+    w = TrajectoryWriter(traj, 512, sim.box.L, {}, append_frames=1)  # what resume does
+    w.close()
+    with h5py.File(traj, "r") as f:
+        assert f["particles/all/position/value"].shape[0] == 1
+        assert f["observables/sample_group/value"].shape[0] == 1
+    assert np.array_equal(read_trajectory(traj)[0].position, first)
+
+
+def test_resume_with_missing_trajectory_is_a_clear_error(tmp_path):
+    sim = _make()
+    ckpt = tmp_path / "c.npz"
+    sim.run(
+        until_t=5.0,
+        snapshot_ts=[0.0, 4.0],
+        path=tmp_path / "t.h5",
+        progress=False,
+        checkpoint_path=ckpt,
+        checkpoint_every_s=0.0,
+    )
+    # pretend the run was killed after the first frame: reopen the plan as unfinished
+    s = Simulation.load_checkpoint(ckpt)
+    s._plan["finished"] = False
+    s._plan["frames_written"] = 1
+    s.save_checkpoint(ckpt)
+    (tmp_path / "t.h5").unlink()
+    with pytest.raises(FileNotFoundError, match="is missing"):
+        Simulation.resume(ckpt, progress=False)
