@@ -65,8 +65,12 @@ def _atomic_write(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def _data_file(box: ShearBox, positions: np.ndarray, velocities: np.ndarray) -> str:
+def _data_file(
+    box: ShearBox, positions: np.ndarray, velocities: np.ndarray, offset: float = 0.0
+) -> str:
     L = box.L
+    # the tilt is the Lees-Edwards offset, taken into LAMMPS' range [-L/2, L/2)
+    tilt = (offset + 0.5 * L) % L - 0.5 * L
     n = positions.shape[0]
     lines = [
         "shearband initial state (paper units: m, d, 2d/U)",
@@ -77,7 +81,7 @@ def _data_file(box: ShearBox, positions: np.ndarray, velocities: np.ndarray) -> 
         f"0.0 {L!r} xlo xhi",
         f"0.0 {L!r} ylo yhi",
         "-0.5 0.5 zlo zhi",
-        "0.0 0.0 0.0 xy xz yz",
+        f"{tilt!r} 0.0 0.0 xy xz yz",
         "",
         "Atoms # sphere",
         "",
@@ -173,7 +177,8 @@ def write_deck(
     dt: float | None = None,
     n_steps: int,
     dump_every: int = 0,
-    dump_name: str = "dump.shear",
+    dump_name: str = "dump.lammpstrj",
+    offset: float = 0.0,
     skin: float = 0.3,
     thermo_every: int = 10000,
 ) -> LammpsDeck:
@@ -198,6 +203,8 @@ def write_deck(
         Dump file name, relative to LAMMPS' working directory.
     skin : float
         Neighbour skin in d.
+    offset : float
+        Lees-Edwards offset ``s`` of the state (d); it becomes the initial tilt.
 
     Returns
     -------
@@ -224,7 +231,7 @@ def write_deck(
     out.mkdir(parents=True, exist_ok=True)
     data_path = out / DATA_NAME
     input_path = out / INPUT_NAME
-    _atomic_write(data_path, _data_file(box, pos, vel))
+    _atomic_write(data_path, _data_file(box, pos, vel, check_range("offset", offset)))
     name = dump_name if dump_every > 0 else None
     _atomic_write(
         input_path, _input_script(box, contact, dt, n_steps, dump_every, name, skin, thermo_every)

@@ -153,3 +153,36 @@ def test_lammps_shear_run_flips_by_hand_and_keeps_lees_edwards_offset(tmp_path):
         temps.append((V**2).sum(axis=1).mean())
     increments = np.diff(np.log(temps))
     assert np.abs(np.diff(increments)).max() < 0.06
+
+
+@needs_lammps
+def test_lammps_dump_coarse_grains_like_our_trajectory_of_the_same_state(tmp_path):
+    from shearband.coarse import coarse_grain_snapshot, open_trajectory
+    from shearband.dem import Simulation
+
+    box = ShearBox(300, area_fraction=0.25)
+    sim = Simulation(box, seed=4)
+    sim.advance(3000)  # a sheared state with a non-zero Lees-Edwards offset
+    ours = tmp_path / "ours.h5"
+    sim.run(until_t=sim.t, snapshot_ts=[sim.t], path=ours, progress=False)
+    st = sim.state()
+    assert st["offset"] > 1.0
+    deck = write_deck(
+        tmp_path / "lmp",
+        box,
+        sim.contact,
+        st["position"],
+        st["velocity"],
+        n_steps=0,
+        dump_every=1,
+        offset=st["offset"],
+    )
+    run_lammps(deck.input_path)
+    a = open_trajectory(ours)
+    b = open_trajectory(deck.dump_path)
+    sa, sb = a.frame(a.n_frames - 1), b.frame(0)
+    assert sb.offset == pytest.approx(sa.offset, abs=1e-12)
+    fa = coarse_grain_snapshot(sa, grid=32)
+    fb = coarse_grain_snapshot(sb, grid=32)
+    for name in ("nu", "u", "w", "theta"):
+        np.testing.assert_allclose(fb[name].data, fa[name].data, rtol=0, atol=1e-12)
