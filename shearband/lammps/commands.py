@@ -1,0 +1,67 @@
+"""``shearband export-lammps SCENE --out in.shear``: the scene's DEM as a LAMMPS deck."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from ..dem import Simulation
+    from ..scenes import load_scene
+    from ..units import t_from_tau
+    from .deck import INPUT_NAME, write_deck
+
+    scene = load_scene(args.scene)
+    box, contact, dt = scene.box, scene.contact_law, scene.time_step
+    dem = scene.dem
+    seeded = dem.initial == "seeded"
+    sim = Simulation(
+        box,
+        contact,
+        dt,
+        seed=dem.seed,
+        initial=dem.initial,
+        seed_amplitude=dem.seed_amplitude if seeded else 0.0,
+        seed_mode=dem.seed_mode,
+    )
+    st = sim.state()
+    n_steps = int(round(t_from_tau(scene.until_tau, box.eps) / dt))
+    dump_every = args.dump_every or max(1, n_steps // 100)
+    out = Path(args.out)
+    if out.name != INPUT_NAME and out.suffix:
+        raise ValueError(f"--out {args.out!r}: give a directory or a path ending in {INPUT_NAME}")
+    directory = out.parent if out.name == INPUT_NAME else out
+    deck = write_deck(
+        directory,
+        box,
+        contact,
+        st["position"],
+        st["velocity"],
+        dt=dt,
+        n_steps=n_steps,
+        dump_every=dump_every,
+        offset=st["offset"],
+    )
+    print(
+        f"wrote {deck.input_path} and {deck.data_path}: N = {box.n}, L = {box.L:.6g} d, "
+        f"e = {contact.restitution:.6f}, dt = {dt:.6g}, {n_steps} steps "
+        f"(tau = {scene.until_tau:g}), dump every {dump_every} steps to {deck.dump_path.name}"
+    )
+    print(f"run it with: cd {directory} && mpirun -np 4 lmp -in {INPUT_NAME}")
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add ``shearband export-lammps``."""
+    p = subparsers.add_parser(
+        "export-lammps",
+        help="write a LAMMPS input deck running a scene's DEM",
+        description="Write in.shear and data.shear that run the scene's DEM (same initial "
+        "state, contact law and Lees-Edwards shear) in LAMMPS; read the dump back with "
+        "`shearband coarse DIR/dump.lammpstrj`.",
+    )
+    p.add_argument("scene", help="packaged scene name or scene file")
+    p.add_argument("--out", default="lammps/in.shear", help="deck path or directory")
+    p.add_argument("--dump-every", type=int, default=0, help="dump interval in steps")
+    p.set_defaults(func=_cmd_export)
