@@ -1,0 +1,1 @@
+"""Jenkins-Richman hydrodynamics: closures, base state, linear stability, amplitude coefficients."""

@@ -1,0 +1,93 @@
+"""The uniform simple-shear state of the Jenkins-Richman equations.
+
+``nu = nu_0``, ``u = eps y`` (in the DEM box ``eps (y - L/2)``: a Galilean shift),
+``w = 0`` and a uniform ``theta_0`` fixed by the balance of viscous heating and
+collisional dissipation in Eq. (hy4):
+
+    eta theta^{1/2} eps^2 / 2 = C nu^2 g theta^{3/2}
+    =>  theta_0 = eps^2 T_0,   T_0 = eta(nu_0) / (2 C nu_0^2 g(nu_0)),
+
+with ``C = (1 - e^2)/sqrt(2 pi)`` (Eq. (chi) as printed) or twice that
+(``dissipation="enskog"``).  The heating is ``-P:grad v = eta theta^{1/2} e_xy
+du/dy = eta theta^{1/2} eps^2/2`` because ``e_xy = eps/2``.  ``theta_0/eps^2`` is
+independent of ``eps`` exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..params import check_range
+from .closures import NU_MAX, Closures, nu2g
+
+
+def check_nu0(nu0: float) -> float:
+    """Validate a mean area fraction: ``0 < nu0 < 0.7`` (Eq. (radial))."""
+    return check_range("nu0", nu0, 0.0, NU_MAX, low_open=True, high_open=True)
+
+
+def check_eps(eps: float) -> float:
+    """Validate the dimensionless shear rate: ``eps > 0``."""
+    return check_range("eps", eps, 0.0, None, low_open=True)
+
+
+@dataclass(frozen=True)
+class BaseState:
+    """Uniform shear state ``phi_0 = (nu_0, eps y, 0, theta_0)`` (paper units).
+
+    Parameters
+    ----------
+    nu0 : float
+        Mean area fraction in (0, 0.7).
+    restitution : float
+        Restitution coefficient ``e`` in (0, 1).
+    eps : float
+        Shear rate ``2d/L`` (> 0).
+    dissipation : {"paper", "enskog"}
+        Dissipation model of :class:`~shearband.theory.closures.Closures`.
+    """
+
+    nu0: float
+    restitution: float
+    eps: float
+    dissipation: str = "paper"
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "nu0", check_nu0(self.nu0))
+        object.__setattr__(self, "eps", check_eps(self.eps))
+        # validates restitution and dissipation
+        object.__setattr__(self, "restitution", Closures(self.restitution, self.dissipation).restitution)
+
+    @property
+    def closures(self) -> Closures:
+        """The constitutive functions for this ``e`` and dissipation model."""
+        return Closures(self.restitution, self.dissipation)
+
+    @property
+    def T0(self) -> float:  # noqa: N802 - the paper's symbol
+        """Reduced temperature ``theta_0 / eps^2 = eta / (2 C nu_0^2 g)``."""
+        c = self.closures
+        return float(c.shear_viscosity(self.nu0) / (2.0 * c.chi_theta_coefficient * nu2g(self.nu0)))
+
+    @property
+    def theta0(self) -> float:
+        """Base temperature ``theta_0 = eps^2 T_0`` (units ``U^2/4``; ``<|V|^2>``)."""
+        return self.eps**2 * self.T0
+
+    @property
+    def theta0_cg(self) -> float:
+        """The same temperature in the convention of Eq. (cgtm), ``<|V|^2>/2 = theta_0/2``."""
+        return 0.5 * self.theta0
+
+    @property
+    def box_length(self) -> float:
+        """``L = 2/eps`` in ``d``."""
+        return 2.0 / self.eps
+
+    def energy_residual(self) -> float:
+        """Relative residual of the energy balance, ``(heating - chi) / heating``."""
+        c = self.closures
+        th = self.theta0
+        heating = c.shear_viscosity(self.nu0) * th**0.5 * self.eps**2 / 2.0
+        chi = c.dissipation_rate(self.nu0, th)
+        return float((heating - chi) / heating)

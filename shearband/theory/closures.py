@@ -1,0 +1,222 @@
+"""Constitutive functions of the Jenkins-Richman hydrodynamics (Table I of the paper).
+
+All functions are vectorised: they accept floats or NumPy arrays (real or complex;
+complex arguments are needed by :mod:`shearband.theory.amplitude`, which extracts
+Taylor coefficients of the nonlinear equations on a complex contour).  Derivatives
+are exact (hand-differentiated), never finite differences.
+
+Units: the paper's (mass ``m``, length ``d``, time ``2d/U``); ``theta`` is the
+hydrodynamic temperature ``<|V|^2>`` of Eqs. (hy4), (stress), (chi) (see THEORY.md,
+second finding: it is twice the coarse-grained Eq. (cgtm) value).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..params import check_range
+
+#: Upper limit of the radial distribution function's validity, Eq. (radial).
+NU_MAX: float = 0.7
+
+#: Dissipation models: the paper's Eq. (chi) as printed, and twice it (Enskog).
+DISSIPATION_MODELS: tuple[str, ...] = ("paper", "enskog")
+
+_SQ2PI = math.sqrt(2.0 * math.pi)
+_SQPI2 = math.sqrt(math.pi / 2.0)
+
+
+def _check_nu(nu):
+    """Refuse area fractions outside [0, 0.7) (real part for complex input)."""
+    arr = np.asarray(nu)
+    re = arr.real
+    if np.any(~np.isfinite(re)) or np.any(re >= NU_MAX) or np.any(re < 0.0):
+        bad = re[(re >= NU_MAX) | (re < 0.0) | ~np.isfinite(re)].ravel()[0]
+        raise ValueError(
+            f"nu = {float(bad)!r} is outside the valid range [0, {NU_MAX}) of the radial "
+            "distribution function g(nu), Eq. (radial)"
+        )
+    return nu
+
+
+def radial_distribution(nu):
+    """Radial distribution at contact ``g(nu) = (1 - 7 nu/16) / (1 - nu)^2``, Eq. (radial).
+
+    Raises
+    ------
+    ValueError
+        If ``nu >= 0.7`` (the formula's stated range) or ``nu < 0``.
+    """
+    _check_nu(nu)
+    return (1.0 - 7.0 * nu / 16.0) / (1.0 - nu) ** 2
+
+
+def radial_distribution_derivative(nu):
+    """``dg/dnu = (25/16 - 7 nu/16) / (1 - nu)^3`` (exact)."""
+    _check_nu(nu)
+    return (25.0 / 16.0 - 7.0 * nu / 16.0) / (1.0 - nu) ** 3
+
+
+def nu2g(nu):
+    """``nu^2 g(nu)``."""
+    return nu * nu * radial_distribution(nu)
+
+
+def nu2g_derivative(nu):
+    """``d(nu^2 g)/dnu = 2 nu g + nu^2 g'`` (exact)."""
+    return 2.0 * nu * radial_distribution(nu) + nu * nu * radial_distribution_derivative(nu)
+
+
+@dataclass(frozen=True)
+class Closures:
+    """Table I of the paper for a restitution coefficient ``e``.
+
+    Parameters
+    ----------
+    restitution : float
+        Normal restitution coefficient ``e`` in (0, 1).
+    dissipation : {"paper", "enskog"}
+        ``"paper"``: Eq. (chi) as printed.  ``"enskog"``: twice Eq. (chi), both its
+        ``theta^{3/2}`` term and its ``div v`` term (the Enskog cooling rate of
+        inelastic disks with ``theta = <|V|^2>`` is ``sqrt(2/pi)(1-e^2) nu^2 g
+        theta^{3/2}``, twice the printed leading term; we scale the whole of
+        Eq. (chi) so that the ratio of its two terms stays as printed).
+
+    Notes
+    -----
+    ``chi = C nu^2 g theta^{3/2} - C' nu^2 g theta div(v)`` with
+    ``C = (1-e^2)/sqrt(2 pi)`` and ``C' = 3 (1-e^2)/8`` (paper), both doubled for
+    ``"enskog"``.
+    """
+
+    restitution: float
+    dissipation: str = "paper"
+
+    def __post_init__(self) -> None:
+        e = check_range("restitution", self.restitution, 0.0, 1.0, low_open=True, high_open=True)
+        object.__setattr__(self, "restitution", e)
+        if self.dissipation not in DISSIPATION_MODELS:
+            raise ValueError(
+                f"dissipation = {self.dissipation!r} is not one of {DISSIPATION_MODELS}"
+            )
+
+    # ---- dissipation constants -------------------------------------------------
+    @property
+    def dissipation_factor(self) -> float:
+        """1 for ``"paper"``, 2 for ``"enskog"``."""
+        return 1.0 if self.dissipation == "paper" else 2.0
+
+    @property
+    def chi_theta_coefficient(self) -> float:
+        """``C`` in ``chi = C nu^2 g theta^{3/2} - ...``."""
+        e = self.restitution
+        return self.dissipation_factor * (1.0 - e * e) / _SQ2PI
+
+    @property
+    def chi_div_coefficient(self) -> float:
+        """``C'`` in ``chi = ... - C' nu^2 g theta div(v)``."""
+        e = self.restitution
+        return self.dissipation_factor * 3.0 * (1.0 - e * e) / 8.0
+
+    # ---- Table I ---------------------------------------------------------------
+    def pressure(self, nu):
+        """``p(nu) = nu [1 + (1+e) nu g] / 2`` (static pressure ``p theta``)."""
+        e = self.restitution
+        return 0.5 * nu * (1.0 + (1.0 + e) * nu * radial_distribution(nu))
+
+    def pressure_derivative(self, nu):
+        """``dp/dnu = [1 + (1+e) d(nu^2 g)/dnu] / 2``."""
+        e = self.restitution
+        return 0.5 * (1.0 + (1.0 + e) * nu2g_derivative(nu))
+
+    def bulk_viscosity(self, nu):
+        """``xi(nu) = (1+e) nu^2 g / sqrt(2 pi)``."""
+        return (1.0 + self.restitution) * nu2g(nu) / _SQ2PI
+
+    def bulk_viscosity_derivative(self, nu):
+        """``dxi/dnu``."""
+        return (1.0 + self.restitution) * nu2g_derivative(nu) / _SQ2PI
+
+    def _eta_coeffs(self):
+        e = self.restitution
+        a = 1.0 / (7.0 - 3.0 * e)
+        b = (1.0 + e) * (3.0 * e + 1.0) / (4.0 * (7.0 - 3.0 * e))
+        c = ((1.0 + e) * (3.0 * e - 1.0) / (8.0 * (7.0 - 3.0 * e)) + 1.0 / math.pi) * (1.0 + e)
+        return a, b, c
+
+    def shear_viscosity(self, nu):
+        """``eta(nu)`` of Table I (``eta theta^{1/2}`` multiplies ``e_ij`` in Eq. (stress))."""
+        a, b, c = self._eta_coeffs()
+        g = radial_distribution(nu)
+        return _SQPI2 * (a / g + b * nu + c * nu * nu * g)
+
+    def shear_viscosity_derivative(self, nu):
+        """``deta/dnu``."""
+        a, b, c = self._eta_coeffs()
+        g = radial_distribution(nu)
+        gp = radial_distribution_derivative(nu)
+        return _SQPI2 * (-a * gp / (g * g) + b + c * nu2g_derivative(nu))
+
+    def _kappa_coeffs(self):
+        e = self.restitution
+        a = 1.0 / ((1.0 + e) * (19.0 - 15.0 * e))
+        b = 3.0 * (2.0 * e * e + e + 1.0) / (8.0 * (19.0 - 15.0 * e))
+        c = (9.0 * (1.0 + e) * (2.0 * e - 1.0) / (32.0 * (19.0 - 15.0 * e)) + 0.25 / math.pi) * (
+            1.0 + e
+        )
+        return a, b, c
+
+    def heat_conductivity(self, nu):
+        """``kappa(nu)`` of Table I."""
+        a, b, c = self._kappa_coeffs()
+        g = radial_distribution(nu)
+        return _SQ2PI * (a / g + b * nu + c * nu * nu * g)
+
+    def heat_conductivity_derivative(self, nu):
+        """``dkappa/dnu``."""
+        a, b, c = self._kappa_coeffs()
+        g = radial_distribution(nu)
+        gp = radial_distribution_derivative(nu)
+        return _SQ2PI * (-a * gp / (g * g) + b + c * nu2g_derivative(nu))
+
+    def density_heat_coefficient(self, nu):
+        """``lambda(nu)`` of Table I (``q = ... - lambda theta^{3/2} grad nu``)."""
+        e = self.restitution
+        pref = -_SQPI2 * 3.0 * e * (1.0 - e) / (16.0 * (19.0 - 15.0 * e))
+        g = radial_distribution(nu)
+        return pref * (4.0 / (nu * g) + 3.0 * (1.0 + e)) * nu2g_derivative(nu)
+
+    def transport(self, nu):
+        """All of Table I at once, evaluating ``g`` a single time (for hot loops).
+
+        Returns
+        -------
+        tuple
+            ``(p, xi, eta, kappa, lambda, nu^2 g)`` at ``nu``.
+        """
+        _check_nu(nu)
+        e = self.restitution
+        g = (1.0 - 7.0 * nu / 16.0) / (1.0 - nu) ** 2
+        gp = (25.0 / 16.0 - 7.0 * nu / 16.0) / (1.0 - nu) ** 3
+        n2g = nu * nu * g
+        dn2g = 2.0 * nu * g + nu * nu * gp
+        p = 0.5 * nu * (1.0 + (1.0 + e) * nu * g)
+        xi = (1.0 + e) * n2g / _SQ2PI
+        a, b, c = self._eta_coeffs()
+        eta = _SQPI2 * (a / g + b * nu + c * n2g)
+        a, b, c = self._kappa_coeffs()
+        kap = _SQ2PI * (a / g + b * nu + c * n2g)
+        pref = -_SQPI2 * 3.0 * e * (1.0 - e) / (16.0 * (19.0 - 15.0 * e))
+        lam = pref * (4.0 / (nu * g) + 3.0 * (1.0 + e)) * dn2g
+        return p, xi, eta, kap, lam, n2g
+
+    def dissipation_rate(self, nu, theta, div_v=0.0):
+        """Energy dissipation rate ``chi``, Eq. (chi) (times 2 for ``"enskog"``)."""
+        n2g = nu2g(nu)
+        return (
+            self.chi_theta_coefficient * n2g * theta**1.5
+            - self.chi_div_coefficient * n2g * theta * div_v
+        )

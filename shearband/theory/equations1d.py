@@ -1,0 +1,84 @@
+"""Right-hand side of the 1D layering equations (Eqs. (hy1)-(hy4) with ``d/dx = 0``).
+
+Shared by :mod:`shearband.theory.amplitude` (nonlinear terms of the weakly nonlinear
+expansion, evaluated on complex fields) and :mod:`shearband.theory.hydro1d` (the
+py-pde PDE).  Fields are the raw ones of the paper: ``nu``, ``u_d = u - eps y`` (the
+deviation from the base shear, periodic), ``w`` and ``theta`` (units ``U/2`` and
+``U^2/4``); time ``2d/U``, length ``d``.  With ``u_y = eps + du_d/dy``:
+
+* ``d nu/dt = -d(nu w)/dy``                                         Eq. (hy1)
+* ``d u_d/dt = -w u_y - (1/nu) dP_xy/dy``, ``P_xy = -eta theta^{1/2} u_y/2``  Eq. (hy2)
+* ``d w/dt = -w w_y - (1/nu) dP_yy/dy``, ``P_yy = p theta - (xi + eta/2) theta^{1/2} w_y``
+* ``(nu/2)(d theta/dt + w theta_y) = -P_xy u_y - P_yy w_y - dq_y/dy - chi``  Eq. (hy4)
+  with ``q_y = -kappa theta^{1/2} theta_y - lambda theta^{3/2} nu_y``.
+
+Spatial derivatives are spectral (FFT) on a uniform periodic grid: the fields are
+smooth and periodic, spectral accuracy lets the amplitude expansion extract exact
+Taylor coefficients, and NumPy's FFT is faster here than py-pde's finite-difference
+stencils would be accurate.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .closures import Closures
+
+
+class SpectralDerivative:
+    """``d/dy`` on a periodic grid of ``n`` points and period ``length`` (FFT based)."""
+
+    def __init__(self, n: int, length: float) -> None:
+        if n < 4:
+            raise ValueError(f"n = {n} is outside the valid range [4, inf)")
+        k = 2.0 * np.pi * np.fft.fftfreq(n, d=length / n)
+        if n % 2 == 0:
+            k[n // 2] = 0.0  # Nyquist mode: no antisymmetric derivative
+        self.ik = 1j * k
+        self.n = n
+        self.length = length
+
+    def __call__(self, f: np.ndarray) -> np.ndarray:
+        out = np.fft.ifft(self.ik * np.fft.fft(f, axis=-1), axis=-1)
+        if np.isrealobj(f):
+            return out.real
+        return out
+
+
+def layering_rate(
+    fields: np.ndarray, closures: Closures, eps: float, ddy: SpectralDerivative
+) -> np.ndarray:
+    """Time derivative of ``(nu, u_d, w, theta)`` for layering (x-independent) flow.
+
+    Parameters
+    ----------
+    fields : array (4, n)
+        ``nu, u_d, w, theta`` on the periodic grid (real or complex).
+    closures : Closures
+        Table I and Eq. (chi) for the chosen ``e`` and dissipation model.
+    eps : float
+        Base shear rate ``2d/L``.
+    ddy : SpectralDerivative
+        ``d/dy`` on the grid (``y`` in ``d``).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``d fields / dt`` (time ``2d/U``), same shape and dtype kind as ``fields``.
+    """
+    nu, ud, w, th = fields
+    c = closures
+    s = np.sqrt(th)
+    uy = eps + ddy(ud)
+    wy = ddy(w)
+    p, xi, eta, kap, lam, n2g = c.transport(nu)
+    pxy = -0.5 * eta * s * uy
+    pyy = p * th - (xi + 0.5 * eta) * s * wy
+    qy = -kap * s * ddy(th) - lam * th * s * ddy(nu)
+    chi = c.chi_theta_coefficient * n2g * th * s - c.chi_div_coefficient * n2g * th * wy
+    out = np.empty_like(fields)
+    out[0] = -ddy(nu * w)
+    out[1] = -w * uy - ddy(pxy) / nu
+    out[2] = -w * wy - ddy(pyy) / nu
+    out[3] = -w * ddy(th) + (2.0 / nu) * (-pxy * uy - pyy * wy - ddy(qy) - chi)
+    return out

@@ -1,0 +1,220 @@
+"""Weakly nonlinear (Stuart-Watson / centre-manifold) expansion of the 1D layering equations.
+
+The layering solution near the least stable mode ``k = eps q`` is written as a
+power series in the complex amplitude ``A`` (``t`` time, raw fields)::
+
+    U = U_0 + sum_{p,q} A^p conj(A)^q h_pq exp(i (p - q) k y),   h_10 = phi, h_01 = conj(phi)
+    dA/dt = s A + beta_t A |A|^2 + gamma_t A |A|^4 + ...
+
+with ``phi`` the right eigenvector normalised to ``dnu = 1`` (so ``dnu = A e^{iky} +
+c.c.`` at first order) and ``s = eps^2 sigma``.  Substituting into
+``dU/dt = N(U)`` and collecting ``A^p conj(A)^q`` gives, for each ``(p, q)``::
+
+    [(p s + q conj(s)) - L_n] h_pq = F_pq - sum_{j>=1} [(p-j) c_j + (q-j) conj(c_j)] h_{p-j,q-j}
+
+(``n = p - q``, ``L_n`` the linear matrix at wavenumber ``n k``, ``c_0 = s, c_1 =
+beta_t, c_2 = gamma_t``; ``F_pq`` the nonlinear part of ``N`` at that monomial).
+At the resonant harmonic ``n = 1`` the unknown ``c_j`` is fixed by solvability with
+the adjoint ``psi`` under the gauge ``psi^H h_{j+1,j} = 0``: ``beta_t = psi^H F_21``,
+``gamma_t = psi^H F_32``.  This is the amplitude expansion of Stuart and Watson with
+the frequency shifts ``p s + q conj(s)`` kept (exact for the amplitude dynamics at
+the actual parameters; it reduces to the centre-manifold normal form at ``s = 0``).
+
+Mean (``n = 0``) corrections: ``L_0`` is singular (mass, ``x``- and ``y``-momentum are
+conserved), so the ``nu``, ``u``, ``w`` means of ``h_pp`` are fixed by the invariants
+``<nu> = nu_0``, ``<nu w> = 0`` and ``<nu u_d> = 0`` (``d<nu u_d>/dt = -eps <nu w>``),
+the ``theta`` mean by the energy equation.
+
+The nonlinear terms ``F_pq`` are computed numerically, without symbolic algebra:
+with ``A = r`` real the phase of ``A`` is a translation in ``y``, so the monomial
+``A^p conj(A)^q`` is the unique term of order ``r^(p+q)`` in harmonic ``p-q``.  The
+full nonlinear right-hand side (:func:`~shearband.theory.equations1d.layering_rate`)
+is evaluated on a pseudo-spectral grid for complex ``r`` on a circle, and the Taylor
+coefficients in ``r`` are extracted by a discrete Cauchy integral (FFT over the
+circle; aliasing ``O((rho/R)^M)``), then projected on the harmonics by an FFT in ``y``.
+The harmonic truncation ``n_harm`` drops ``h_pq`` with ``p - q > n_harm``: the
+quintic coefficient needs ``n_harm >= 3``; larger values change nothing.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .base_state import BaseState
+from .equations1d import SpectralDerivative, layering_rate
+from .linear import critical_mode, linear_matrix
+
+logger = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class LandauExpansion:
+    """Result of :func:`landau_expansion` (time ``t`` in ``2d/U``, raw fields).
+
+    Attributes
+    ----------
+    s : complex
+        Linear rate ``eps^2 sigma`` of the mode.
+    beta_t, gamma_t : complex
+        Cubic and quintic coefficients of ``dA/dt`` with ``dnu = A e^{iky} + c.c.``
+        at first order.
+    h : dict
+        The harmonic corrections ``h_pq`` (4-vectors, ``p >= q``).
+    mean_residual : float
+        Largest residual of the mean-``u``/``w`` dynamics under the invariant
+        constraints (a self-check of the conservation structure; ~0 when ``Re s != 0``).
+    """
+
+    s: complex
+    beta_t: complex
+    gamma_t: complex
+    h: dict = field(repr=False)
+    mean_residual: float = 0.0
+
+
+def _contour_taylor(func, order: int, rho: float, n_contour: int) -> np.ndarray:
+    """Taylor coefficient of ``r^order`` of the array-valued analytic ``func(r)``."""
+    j = np.arange(n_contour)
+    z = np.exp(2j * np.pi * j / n_contour)
+    acc = 0.0
+    for zj in z:
+        acc = acc + func(rho * zj) * zj ** (-order)
+    return acc / (n_contour * rho**order)
+
+
+def landau_expansion(
+    base: BaseState,
+    q: float,
+    n_harm: int = 3,
+    n_grid: int = 32,
+    n_contour: int = 32,
+    rho_rel: float = 0.05,
+    max_order: int = 5,
+) -> LandauExpansion:
+    """Stuart-Watson expansion of the layering equations about the mode at ``q``.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    q : float
+        Scaled wavenumber of the mode (``zeta`` units; the box allows ``pi n``).
+    n_harm : int
+        Highest harmonic ``n q`` kept in the expansion (>= 2 for beta, >= 3 for gamma).
+    n_grid : int
+        Pseudo-spectral points per wavelength ``2 pi/(eps q)``.
+    n_contour : int
+        Points on the Cauchy circle.
+    rho_rel : float
+        Radius of the circle relative to the amplitude at which the first-order
+        perturbation would reach ``nu_0``, ``0.7 - nu_0`` or ``theta_0``.
+    max_order : int
+        3 (beta only) or 5 (beta and gamma).
+
+    Returns
+    -------
+    LandauExpansion
+    """
+    if n_harm < 1:
+        raise ValueError(f"n_harm = {n_harm} is outside the valid range [1, inf)")
+    if max_order not in (3, 5):
+        raise ValueError(f"max_order = {max_order} is not one of (3, 5)")
+    eps = base.eps
+    clo = base.closures
+    k = eps * q
+    length = 2.0 * math.pi / k
+    ddy = SpectralDerivative(n_grid, length)
+    y = np.arange(n_grid) * length / n_grid
+    mode = critical_mode(base, q)
+    s = mode.sigma * eps**2
+    phi, psi = mode.phi, mode.psi
+    u0 = np.array([base.nu0, 0.0, 0.0, base.theta0])[:, None]
+    harm = {n: np.exp(1j * n * k * y) for n in range(-max_order, max_order + 1)}
+    h: dict[tuple[int, int], np.ndarray] = {(1, 0): phi.astype(complex)}
+    c = {0: s}
+    scale = min(base.nu0, 0.7 - base.nu0, base.theta0 / max(abs(phi[3]), 1e-300))
+    rho = rho_rel * scale / max(abs(phi[0]), 1.0)
+
+    def field_of(r):
+        f = np.zeros((4, n_grid), dtype=complex)
+        for (p, qq), v in h.items():
+            m = p + qq
+            n = p - qq
+            f += r**m * v[:, None] * harm[n]
+            if n != 0:
+                f += r**m * np.conj(v)[:, None] * harm[-n]
+        return f
+
+    def harmonic(arr, n):
+        return np.mean(arr * np.conj(harm[n]), axis=-1)
+
+    L0 = linear_matrix(base, 0.0, 0.0)
+    mean_res = 0.0
+    for m in range(2, max_order + 1):
+        rate_m = _contour_taylor(
+            lambda r: layering_rate(u0 + field_of(r), clo, eps, ddy), m, rho, n_contour
+        )
+        new = {}
+        for n in range(m, -1, -2):
+            p, qq = (m + n) // 2, (m - n) // 2
+            if n > n_harm:
+                continue
+            F = harmonic(rate_m, n)
+            known = np.zeros(4, dtype=complex)
+            unknown_c = None
+            for j in range(1, qq + 1):
+                key = (p - j, qq - j)
+                if key == (1, 0):
+                    unknown_c = j
+                    continue
+                if key not in h:  # (0, 0) or a truncated harmonic
+                    continue
+                cj = c[j]
+                known += ((p - j) * cj + (qq - j) * np.conj(cj)) * h[key]
+            shift = p * s + qq * np.conj(s)
+            Ln = linear_matrix(base, 0.0, n * k)
+            rhs = F - known
+            if unknown_c is not None:
+                # bordered system: [(shift - L) h + c phi = rhs, psi^H h = 0]
+                B = np.zeros((5, 5), dtype=complex)
+                B[:4, :4] = shift * np.eye(4) - Ln
+                B[:4, 4] = phi
+                B[4, :4] = np.conj(psi)
+                sol = np.linalg.solve(B, np.concatenate([rhs, [0.0]]))
+                c[unknown_c] = sol[4]
+                new[(p, qq)] = sol[:4]
+            elif n == 0:
+                # invariants fix the nu, u, w means; energy row gives theta
+                prod_nw = _contour_taylor(
+                    lambda r: harmonic(
+                        field_of(r)[0] * field_of(r)[2], 0
+                    ), m, rho, n_contour
+                )
+                prod_nu = _contour_taylor(
+                    lambda r: harmonic(
+                        field_of(r)[0] * field_of(r)[1], 0
+                    ), m, rho, n_contour
+                )
+                hv = np.zeros(4, dtype=complex)
+                hv[2] = -prod_nw / base.nu0
+                hv[1] = -prod_nu / base.nu0
+                hv[3] = (rhs[3] + L0[3, :3] @ hv[:3]) / (shift - L0[3, 3])
+                res = (shift * np.eye(4) - L0) @ hv - rhs
+                scale_r = max(abs(rhs).max(), abs(L0[1, 2] * hv[2]), 1e-300)
+                if abs(s.real) > 0:
+                    mean_res = max(mean_res, float(abs(res[1:3]).max() / scale_r))
+                new[(p, qq)] = hv.real.astype(complex)
+            else:
+                new[(p, qq)] = np.linalg.solve(shift * np.eye(4) - Ln, rhs)
+        if m == max_order:
+            break
+        h.update(new)
+    beta = c.get(1, np.nan)
+    gamma = c.get(2, np.nan) if max_order >= 5 else np.nan
+    return LandauExpansion(
+        s=complex(s), beta_t=complex(beta), gamma_t=complex(gamma), h=h, mean_residual=mean_res
+    )

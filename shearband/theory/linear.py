@@ -1,0 +1,304 @@
+"""Exact linearisation of Eqs. (hy1)-(hy4) about the uniform shear state.
+
+A perturbation ``(dnu, du, dw, dtheta) exp(i k_x x + i k_y y)`` of the base state
+``(nu_0, eps y, 0, theta_0)`` obeys, in the frame that streams with the base flow
+(``d/dt = partial_t + eps y partial_x``), ``d a/dt = M(k_x, k_y) a`` with the 4x4
+matrix of :func:`linear_matrix` (paper units, time ``2d/U``).  The streaming makes
+the wavevector of a non-layering mode time dependent, ``k_y(t) = k_y0 - eps k_x t``
+(Kelvin modes, :func:`kelvin_evolution`); layering modes (``k_x = 0``) have a
+constant matrix and an exponential spectrum (:func:`layering_spectrum`).
+
+Scaled quantities follow the paper: ``q = k/eps`` (wavenumber in ``zeta = eps y``),
+``sigma = s/eps^2`` (growth rate in ``tau = eps^2 t``).  In a box of side ``L =
+2/eps`` the periodic layering wavenumbers are ``q = pi n`` (``zeta`` in [-1, 1)).
+
+Eigenvector convention (:class:`CriticalMode`): the paper's form
+``phi_qc = (nu_qc, i u_qc, i w_qc, theta_qc)`` in the *raw* fields (``nu``, ``u``
+and ``w`` in ``U/2``, ``theta`` in ``U^2/4``), normalised to ``nu_qc = 1``.  For a
+real critical eigenvalue the reflection symmetry ``y -> -y, u -> -u, w -> -w``
+makes ``nu_qc, u_qc, w_qc, theta_qc`` real.  The adjoint ``psi`` satisfies
+``psi^H M = s psi^H`` and ``psi^H phi = 1``.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import minimize_scalar
+
+from ..params import check_range
+from .base_state import BaseState
+from .closures import nu2g, nu2g_derivative
+
+logger = logging.getLogger(__name__)
+
+FIELDS: tuple[str, ...] = ("nu", "u", "w", "theta")
+
+
+def linear_matrix(base: BaseState, kx: float, ky: float) -> np.ndarray:
+    """The 4x4 matrix of the linearised Eqs. (hy1)-(hy4) at wavevector ``(kx, ky)``.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    kx, ky : float
+        Wavevector in ``1/d`` (unscaled); ``kx = 0`` gives the layering modes.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex ``(4, 4)`` matrix ``M`` with ``d(dnu, du, dw, dtheta)/dt = M a`` in
+        the streaming frame (time ``2d/U``).
+
+    Notes
+    -----
+    With ``D = i(kx du + ky dw)``, ``de_xx = -de_yy = i(kx du - ky dw)/2``,
+    ``de_xy = i(ky du + kx dw)/2`` and ``s0 = theta_0^{1/2}``:
+
+    * ``dP_ii = p' theta_0 dnu + p dtheta - xi s0 D - eta s0 de_ii``,
+    * ``dP_xy = -(eta' s0 dnu + eta dtheta/(2 s0)) eps/2 - eta s0 de_xy``,
+    * ``nu0 (du' + eps dw) = -i(kx dP_xx + ky dP_xy)``, ``nu0 dw' = -i(kx dP_xy + ky dP_yy)``,
+    * ``(nu0/2) dtheta' = -eps dP_xy - p theta_0 D + eta s0 (eps/2) i (ky du + kx dw)
+      - k^2 (kappa s0 dtheta + lambda s0^3 dnu) - dchi``,
+    * ``dchi = C [(nu^2 g)' s0^3 dnu + 1.5 nu^2 g s0 dtheta] - C' nu^2 g theta_0 D``.
+    """
+    c = base.closures
+    nu0, eps, th = base.nu0, base.eps, base.theta0
+    s0 = math.sqrt(th)
+    p, dp = c.pressure(nu0), c.pressure_derivative(nu0)
+    xi = c.bulk_viscosity(nu0)
+    eta, deta = c.shear_viscosity(nu0), c.shear_viscosity_derivative(nu0)
+    kap = c.heat_conductivity(nu0)
+    lam = c.density_heat_coefficient(nu0)
+    n2g, dn2g = nu2g(nu0), nu2g_derivative(nu0)
+    C, Cd = c.chi_theta_coefficient, c.chi_div_coefficient
+    k2 = kx * kx + ky * ky
+    i = 1j
+    # rows: linear forms in a = (dnu, du, dw, dth)
+    Dv = np.array([0, i * kx, i * ky, 0], dtype=complex)  # div v
+    exx = np.array([0, i * kx / 2, -i * ky / 2, 0], dtype=complex)
+    exy = np.array([0, i * ky / 2, i * kx / 2, 0], dtype=complex)
+    Pbase = np.array([dp * th, 0, 0, p], dtype=complex)
+    Pxx = Pbase - xi * s0 * Dv - eta * s0 * exx
+    Pyy = Pbase - xi * s0 * Dv + eta * s0 * exx
+    Pxy = -np.array([deta * s0, 0, 0, eta / (2 * s0)], dtype=complex) * eps / 2 - eta * s0 * exy
+    M = np.zeros((4, 4), dtype=complex)
+    M[0] = -nu0 * Dv
+    M[1] = (-i * (kx * Pxx + ky * Pxy)) / nu0
+    M[1, 2] -= eps
+    M[2] = (-i * (kx * Pxy + ky * Pyy)) / nu0
+    heat = (
+        -eps * Pxy
+        - p * th * Dv
+        + eta * s0 * eps * exy
+        - k2 * np.array([lam * s0**3, 0, 0, kap * s0], dtype=complex)
+        - np.array([C * dn2g * s0**3, 0, 0, 1.5 * C * n2g * s0], dtype=complex)
+        + Cd * n2g * th * Dv
+    )
+    M[3] = heat * 2.0 / nu0
+    return M
+
+
+def layering_matrix(base: BaseState, q: float) -> np.ndarray:
+    """Layering matrix (``k_x = 0``) at scaled wavenumber ``q = k/eps``, in ``tau`` units.
+
+    Returns ``M(0, eps q) / eps^2`` (so its eigenvalues are the paper's ``sigma``).
+    """
+    return linear_matrix(base, 0.0, base.eps * q) / base.eps**2
+
+
+def layering_spectrum(base: BaseState, q) -> np.ndarray:
+    """Eigenvalues ``sigma(q)`` (scaled by ``eps^2``) of the layering modes.
+
+    Parameters
+    ----------
+    base : BaseState
+    q : float or array
+        Scaled wavenumbers (``zeta`` units); the box allows ``q = pi n``.
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``q.shape + (4,)``, sorted by decreasing real part.
+    """
+    qa = np.atleast_1d(np.asarray(q, dtype=float))
+    out = np.empty(qa.shape + (4,), dtype=complex)
+    for idx, qq in np.ndenumerate(qa):
+        ev = np.linalg.eigvals(layering_matrix(base, qq))
+        out[idx] = ev[np.argsort(-ev.real, kind="stable")]
+    return out.reshape(np.shape(q) + (4,))
+
+
+def leading_growth_rate(base: BaseState, q: float) -> float:
+    """``max Re sigma(q)`` over the four layering branches."""
+    return float(layering_spectrum(base, q)[..., 0].real)
+
+
+def check_q_grid(q_grid: np.ndarray, rates: np.ndarray) -> int:
+    """Index of the maximum of ``rates`` on ``q_grid``; error if it sits on an end.
+
+    Raises
+    ------
+    ValueError
+        If the maximum lies at the first or last grid point (the grid misses it).
+    """
+    q_grid = np.asarray(q_grid, dtype=float)
+    if q_grid.ndim != 1 or q_grid.size < 3 or np.any(np.diff(q_grid) <= 0):
+        raise ValueError(
+            f"q_grid must be an increasing 1D array of >= 3 wavenumbers, got shape "
+            f"{q_grid.shape}"
+        )
+    if q_grid[0] <= 0:
+        raise ValueError(f"q_grid[0] = {q_grid[0]!r} is outside the valid range (0, inf)")
+    j = int(np.argmax(rates))
+    if j == 0 or j == q_grid.size - 1:
+        raise ValueError(
+            f"q_grid [{q_grid[0]:g}, {q_grid[-1]:g}] misses the maximum of the layering "
+            f"growth rate: it lies at the grid end q = {q_grid[j]:g}; widen the grid"
+        )
+    return j
+
+
+def continuous_maximum(base: BaseState, q_grid: np.ndarray | None = None) -> tuple[float, float]:
+    """The wavenumber ``q_c`` maximising ``Re sigma(q)`` and ``sigma_c`` (continuous ``q``).
+
+    Parameters
+    ----------
+    base : BaseState
+    q_grid : array, optional
+        Scan grid (default: 400 log-spaced points from ``pi/8`` to ``pi/eps``, i.e.
+        wavelengths from 16 box lengths down to 2 d); the maximum must lie inside.
+
+    Returns
+    -------
+    (q_c, sigma_c) : tuple of float
+        ``sigma_c`` is the real part of the leading eigenvalue.
+    """
+    if q_grid is None:
+        q_grid = np.geomspace(math.pi / 8, math.pi / base.eps, 400)
+    rates = np.array([leading_growth_rate(base, q) for q in q_grid])
+    j = check_q_grid(q_grid, rates)
+    res = minimize_scalar(
+        lambda lq: -leading_growth_rate(base, math.exp(lq)),
+        bracket=(math.log(q_grid[j - 1]), math.log(q_grid[j]), math.log(q_grid[j + 1])),
+        tol=1e-12,
+    )
+    qc = math.exp(res.x)
+    return qc, leading_growth_rate(base, qc)
+
+
+def discrete_maximum(base: BaseState, n_max: int | None = None) -> tuple[float, float, int]:
+    """``q_c = pi n`` maximising ``Re sigma`` over the box's allowed wavenumbers.
+
+    Returns ``(q_c, sigma_c, n)``; ``n`` ranges over ``1 .. n_max`` (default ``L/4``:
+    wavelengths down to 4 d).
+    """
+    L = base.box_length
+    if n_max is None:
+        n_max = max(2, int(L / 4))
+    n = np.arange(1, n_max + 1)
+    rates = np.array([leading_growth_rate(base, math.pi * k) for k in n])
+    j = int(np.argmax(rates))
+    return float(math.pi * n[j]), float(rates[j]), int(n[j])
+
+
+@dataclass(frozen=True)
+class CriticalMode:
+    """Leading layering eigenmode at ``q`` (scaled units).
+
+    Attributes
+    ----------
+    q : float
+        Scaled wavenumber (``zeta`` units).
+    sigma : complex
+        Eigenvalue scaled by ``eps^2``.
+    phi : numpy.ndarray
+        Right eigenvector of the raw fields ``(dnu, du, dw, dtheta)``, ``dnu = 1``.
+    psi : numpy.ndarray
+        Adjoint (left) eigenvector with ``psi^H phi = 1``.
+    """
+
+    q: float
+    sigma: complex
+    phi: np.ndarray
+    psi: np.ndarray
+
+    @property
+    def paper_components(self) -> dict[str, complex]:
+        """``(nu_qc, u_qc, w_qc, theta_qc)`` with ``phi = (nu_qc, i u_qc, i w_qc, theta_qc)``."""
+        return {
+            "nu": complex(self.phi[0]),
+            "u": complex(self.phi[1] / 1j),
+            "w": complex(self.phi[2] / 1j),
+            "theta": complex(self.phi[3]),
+        }
+
+
+def critical_mode(base: BaseState, q: float) -> CriticalMode:
+    """Leading eigenpair of the layering matrix at ``q`` with the documented normalisation."""
+    M = layering_matrix(base, q)
+    ev, vr = np.linalg.eig(M)
+    j = int(np.argmax(ev.real))
+    # among a complex pair pick the one with non-negative imaginary part
+    close = np.flatnonzero(np.abs(ev.real - ev[j].real) < 1e-12 * max(1.0, abs(ev[j])))
+    if close.size > 1:
+        j = int(close[np.argmax(ev[close].imag)])
+    s = ev[j]
+    phi = vr[:, j] / vr[0, j]
+    evl, vl = np.linalg.eig(M.conj().T)
+    jl = int(np.argmin(np.abs(evl - np.conj(s))))
+    psi = vl[:, jl]
+    psi = psi / np.conj(np.vdot(psi, phi))  # psi^H phi = 1
+    return CriticalMode(q=float(q), sigma=complex(s), phi=phi, psi=psi)
+
+
+def kelvin_evolution(
+    base: BaseState,
+    kx: float,
+    ky0: float,
+    t_eval: np.ndarray,
+    a0: np.ndarray,
+    rtol: float = 1e-10,
+    atol: float = 1e-14,
+) -> np.ndarray:
+    """Integrate a sheared (Kelvin) mode, ``k_y(t) = ky0 - eps kx t``.
+
+    Parameters
+    ----------
+    base : BaseState
+    kx, ky0 : float
+        Wavevector at ``t = 0`` in ``1/d`` (unscaled).
+    t_eval : array
+        Output times in ``2d/U`` (increasing, starting at 0).
+    a0 : array (4,)
+        Initial amplitudes ``(dnu, du, dw, dtheta)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(len(t_eval), 4)`` complex amplitudes.
+    """
+    eps = base.eps
+
+    def rhs(t, y):
+        a = y[:4] + 1j * y[4:]
+        da = linear_matrix(base, kx, ky0 - eps * kx * t) @ a
+        return np.concatenate([da.real, da.imag])
+
+    y0 = np.concatenate([np.real(a0), np.imag(a0)]).astype(float)
+    sol = solve_ivp(
+        rhs, (t_eval[0], t_eval[-1]), y0, t_eval=t_eval, method="DOP853", rtol=rtol, atol=atol
+    )
+    if not sol.success:  # pragma: no cover - integration failure is exceptional
+        raise RuntimeError(f"Kelvin-mode integration failed: {sol.message}")
+    return (sol.y[:4] + 1j * sol.y[4:]).T
+
+
+def check_restitution(e: float) -> float:
+    """Validate ``0 < e < 1``."""
+    return check_range("restitution", e, 0.0, 1.0, low_open=True, high_open=True)
