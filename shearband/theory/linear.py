@@ -257,46 +257,87 @@ def critical_mode(base: BaseState, q: float) -> CriticalMode:
     return CriticalMode(q=float(q), sigma=complex(s), phi=phi, psi=psi)
 
 
+def matrix_coefficients(base: BaseState) -> dict[str, np.ndarray]:
+    """Exact polynomial form ``M = A0 + kx Ax + ky Ay + kx^2 Axx + kx ky Axy + ky^2 Ayy``.
+
+    :func:`linear_matrix` is a polynomial of degree 2 in ``(kx, ky)``; the six
+    coefficient matrices follow exactly from its values at six points.
+    """
+    f = lambda a, b: linear_matrix(base, a, b)  # noqa: E731
+    a0 = f(0.0, 0.0)
+    ax = 0.5 * (f(1.0, 0.0) - f(-1.0, 0.0))
+    axx = 0.5 * (f(1.0, 0.0) + f(-1.0, 0.0)) - a0
+    ay = 0.5 * (f(0.0, 1.0) - f(0.0, -1.0))
+    ayy = 0.5 * (f(0.0, 1.0) + f(0.0, -1.0)) - a0
+    axy = f(1.0, 1.0) - a0 - ax - ay - axx - ayy
+    return {"A0": a0, "Ax": ax, "Ay": ay, "Axx": axx, "Axy": axy, "Ayy": ayy}
+
+
+def batched_matrix(coef: dict[str, np.ndarray], kx, ky) -> np.ndarray:
+    """``M(kx, ky)`` for arrays of wavevectors, shape ``kx.shape + (4, 4)``."""
+    kx = np.asarray(kx, dtype=float)[..., None, None]
+    ky = np.asarray(ky, dtype=float)[..., None, None]
+    return (
+        coef["A0"]
+        + kx * coef["Ax"]
+        + ky * coef["Ay"]
+        + kx * kx * coef["Axx"]
+        + kx * ky * coef["Axy"]
+        + ky * ky * coef["Ayy"]
+    )
+
+
 def kelvin_evolution(
     base: BaseState,
-    kx: float,
-    ky0: float,
+    kx,
+    ky0,
     t_eval: np.ndarray,
     a0: np.ndarray,
-    rtol: float = 1e-10,
-    atol: float = 1e-14,
+    rtol: float = 1e-11,
+    atol: float = 1e-15,
 ) -> np.ndarray:
-    """Integrate a sheared (Kelvin) mode, ``k_y(t) = ky0 - eps kx t``.
+    """Integrate sheared (Kelvin) modes, ``k_y(t) = ky0 - eps kx t``, all at once.
 
     Parameters
     ----------
     base : BaseState
-    kx, ky0 : float
-        Wavevector at ``t = 0`` in ``1/d`` (unscaled).
+    kx, ky0 : float or arrays (broadcast)
+        Wavevectors at ``t = 0`` in ``1/d`` (unscaled).
     t_eval : array
         Output times in ``2d/U`` (increasing, starting at 0).
     a0 : array (4,)
-        Initial amplitudes ``(dnu, du, dw, dtheta)``.
+        Initial amplitudes ``(dnu, du, dw, dtheta)`` (the same for every mode).
 
     Returns
     -------
     numpy.ndarray
-        ``(len(t_eval), 4)`` complex amplitudes.
+        ``kx.shape + (len(t_eval), 4)`` complex amplitudes.  Integrated with scipy's
+        DOP853 on the stacked real system (the matrix is evaluated from its exact
+        polynomial form, :func:`matrix_coefficients`).
     """
     eps = base.eps
+    kx, ky0 = np.broadcast_arrays(np.asarray(kx, dtype=float), np.asarray(ky0, dtype=float))
+    shape = kx.shape
+    kxf, kyf = kx.ravel(), ky0.ravel()
+    n = kxf.size
+    coef = matrix_coefficients(base)
+    t_eval = np.asarray(t_eval, dtype=float)
 
     def rhs(t, y):
-        a = y[:4] + 1j * y[4:]
-        da = linear_matrix(base, kx, ky0 - eps * kx * t) @ a
+        a = (y[: 4 * n] + 1j * y[4 * n :]).reshape(n, 4)
+        M = batched_matrix(coef, kxf, kyf - eps * kxf * t)
+        da = np.einsum("nij,nj->ni", M, a).ravel()
         return np.concatenate([da.real, da.imag])
 
-    y0 = np.concatenate([np.real(a0), np.imag(a0)]).astype(float)
+    a_init = np.tile(np.asarray(a0, dtype=complex), n)
+    y0 = np.concatenate([a_init.real, a_init.imag])
     sol = solve_ivp(
         rhs, (t_eval[0], t_eval[-1]), y0, t_eval=t_eval, method="DOP853", rtol=rtol, atol=atol
     )
     if not sol.success:  # pragma: no cover - integration failure is exceptional
         raise RuntimeError(f"Kelvin-mode integration failed: {sol.message}")
-    return (sol.y[:4] + 1j * sol.y[4:]).T
+    a = (sol.y[: 4 * n] + 1j * sol.y[4 * n :]).T.reshape(t_eval.size, n, 4)
+    return np.moveaxis(a, 0, 1).reshape(shape + (t_eval.size, 4))
 
 
 def check_restitution(e: float) -> float:

@@ -1,0 +1,375 @@
+"""Amplitude-equation coefficients of the layering mode and the hybrid TDGL record.
+
+:func:`compute_coefficients` returns an :class:`AmplitudeCoefficients` record whose
+:meth:`~AmplitudeCoefficients.to_tdgl_dict` is the theory -> tdgl dict of the
+project conventions.  Definitions (all derived in docs/theory.md):
+
+* ``sigma_c``, ``q_c``: the leading layering eigenvalue (real part) and its wavenumber,
+  scaled (``tau = eps^2 t``, ``zeta = eps y``).  ``q_choice="discrete"`` (default)
+  maximises over the box's wavenumbers ``q = pi n``; ``"continuous"`` over real
+  ``q`` (an error if the maximum is not interior: in the linearly stable regime the
+  supremum sits at ``q -> 0``, the conserved long-wave limit).
+* ``D = -sigma''(q_c)/2`` from exact eigenvalue perturbation theory (the layering
+  matrix is exactly quadratic in ``q``).
+* ``beta_bar``, ``gamma_bar``: with the eigenvector normalised to ``nu_qc = 1`` and the
+  Stuart-Watson coefficients ``beta_t``, ``gamma_t`` of ``dA/dt`` (time ``2d/U``,
+  :mod:`~shearband.theory.landau`), the paper's ``A`` obeys ``dA/dtau = sigma_c A +
+  (beta_t/eps^2) A|A|^2 + (gamma_t/eps^2) A|A|^4``.  With ``A = eps^{1/2} Abar``
+  (the paper's ``Abar = eps^{1/2} A_1`` with ``A = eps A_1``):
+  ``dAbar/dtau = sigma_c Abar + beta_bar Abar|Abar|^2 + eps gamma_bar Abar|Abar|^4``,
+  ``beta_bar = beta_t/eps``, ``gamma_bar = gamma_t/eps``; the paper's ``beta =
+  eps beta_bar = beta_t``.  The physical perturbation is ``Abar phi_rec e^{i q zeta}
+  + c.c.`` with the record's eigenvector ``phi_rec = eps^{1/2} (1, i u_q, i w_q,
+  theta_q)`` (raw fields).
+* ``D1(tau)``, ``D2(tau)``: from sheared (Kelvin) modes started at ``tau = 0`` in
+  the critical eigenvector with scaled wavevector ``(k_xi, q_c + dq)``.  Their
+  amplitude ``A_K = psi^H a`` grows at the instantaneous rate
+  ``r(tau) = d ln A_K/dtau``; ``D1 = -(1/2) d^2 Re r/dk_xi^2``, ``D2 = -d^2 Re r/
+  dk_xi d dq`` at zero offset (central differences in the offset with Richardson
+  extrapolation).  The first-order terms ``V1 = d Re r/dk_xi`` and ``V2 = d Re r/d dq``
+  and the ``dq`` curvature ``Dzeta(tau)`` are kept in the record's extras: the
+  paper's hybrid form has no first-order terms and a constant ``D``.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .base_state import BaseState, check_eps, check_nu0
+from .landau import landau_expansion
+from .linear import (
+    check_restitution,
+    continuous_maximum,
+    critical_mode,
+    discrete_maximum,
+    batched_matrix,
+    kelvin_evolution,
+    layering_matrix,
+    matrix_coefficients,
+)
+
+logger = logging.getLogger(__name__)
+
+REGIMES: tuple[str, ...] = ("supercritical", "subcritical", "neither")
+Q_CHOICES: tuple[str, ...] = ("discrete", "continuous")
+
+#: Default output times of the D1(tau), D2(tau) tables.
+DEFAULT_TAUS: tuple[float, ...] = (0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0)
+
+
+def classify_regime(beta_bar: float, gamma_bar: float | None) -> str:
+    """Supercritical (``beta_bar < 0``), subcritical (``beta_bar > 0, gamma_bar < 0``), neither."""
+    if beta_bar < 0:
+        return "supercritical"
+    if gamma_bar is not None and beta_bar > 0 and gamma_bar < 0:
+        return "subcritical"
+    return "neither"
+
+
+def eigenvalue_derivatives(base: BaseState, q: float) -> tuple[complex, complex, complex]:
+    """``sigma``, ``dsigma/dq``, ``d^2 sigma/dq^2`` of the leading layering branch (exact).
+
+    The scaled layering matrix is ``M(q) = M0 + q M1 + q^2 M2`` exactly; with the
+    adjoint normalised ``psi^H phi = 1``: ``sigma' = psi^H M' phi``, ``sigma'' =
+    psi^H M'' phi + 2 psi^H M' phi'``, where ``phi'`` solves the bordered system
+    ``(M - sigma) phi' = (sigma' - M') phi``, ``psi^H phi' = 0``.
+    """
+    m0 = layering_matrix(base, 0.0)
+    mp = layering_matrix(base, 1.0)
+    mm = layering_matrix(base, -1.0)
+    m2 = 0.5 * (mp + mm) - m0
+    m1 = 0.5 * (mp - mm)
+    mode = critical_mode(base, q)
+    phi, psi, s = mode.phi, mode.psi, mode.sigma
+    M = m0 + q * m1 + q * q * m2
+    dM = m1 + 2 * q * m2
+    ddM = 2 * m2
+    ph = np.conj(psi)
+    s1 = ph @ dM @ phi
+    B = np.zeros((5, 5), dtype=complex)
+    B[:4, :4] = M - s * np.eye(4)
+    B[:4, 4] = phi
+    B[4, :4] = ph
+    sol = np.linalg.solve(B, np.concatenate([(s1 * np.eye(4) - dM) @ phi, [0.0]]))
+    dphi = sol[:4]
+    s2 = ph @ ddM @ phi + 2 * ph @ dM @ dphi
+    return complex(s), complex(s1), complex(s2)
+
+
+def kelvin_rate(base: BaseState, q_c: float, kxi, dq, taus) -> np.ndarray:
+    """Instantaneous growth rate ``d ln(psi^H a)/dtau`` of Kelvin modes (scaled units).
+
+    Each mode starts at ``tau = 0`` as the critical layering eigenvector with scaled
+    wavevector ``(kxi, q_c + dq)`` and is sheared: ``q_zeta(tau) = q_c + dq - kxi
+    tau/eps``.  ``kxi`` and ``dq`` broadcast; the result has shape
+    ``broadcast(kxi, dq).shape + (len(taus),)``.
+    """
+    eps = base.eps
+    taus = np.asarray(taus, dtype=float)
+    kxi, dq = np.broadcast_arrays(np.asarray(kxi, dtype=float), np.asarray(dq, dtype=float))
+    mode = critical_mode(base, q_c)
+    kx, ky0 = eps * kxi, eps * (q_c + dq)
+    a = kelvin_evolution(base, kx, ky0, taus / eps**2, mode.phi)
+    coef = matrix_coefficients(base)
+    ky = ky0[..., None] - kxi[..., None] * taus  # eps kx t = kxi tau
+    M = batched_matrix(coef, np.broadcast_to(kx[..., None], ky.shape), ky)
+    ph = np.conj(mode.psi)
+    num = np.einsum("i,...ij,...j->...", ph, M, a)
+    den = a @ ph
+    return num / den / eps**2
+
+
+def hybrid_linear_tables(
+    base: BaseState, q_c: float, taus=DEFAULT_TAUS, h: float = 2e-3
+) -> dict[str, np.ndarray]:
+    """Tables of ``D1, D2`` (and ``V1, V2, Dzeta``) against ``tau`` from Kelvin modes.
+
+    Central second differences in the offset ``(k_xi, dq)`` with steps ``h`` and
+    ``h/2``, Richardson-extrapolated (error ``O(h^4)``); all 17 modes are integrated
+    in one call.
+    """
+    taus = np.asarray(taus, dtype=float)
+    ii, jj = np.meshgrid([-1.0, 0.0, 1.0], [-1.0, 0.0, 1.0], indexing="ij")
+    steps = np.array([h, h / 2])[:, None, None]
+    rates = kelvin_rate(base, q_c, steps * ii, steps * jj, taus).real  # (2, 3, 3, ntau)
+
+    def coeffs(r, hh):
+        d1 = -(r[2, 1] + r[0, 1] - 2 * r[1, 1]) / (2 * hh * hh)
+        dz = -(r[1, 2] + r[1, 0] - 2 * r[1, 1]) / (2 * hh * hh)
+        d2 = -(r[2, 2] - r[2, 0] - r[0, 2] + r[0, 0]) / (4 * hh * hh)
+        v1 = (r[2, 1] - r[0, 1]) / (2 * hh)
+        v2 = (r[1, 2] - r[1, 0]) / (2 * hh)
+        return np.array([d1, d2, dz, v1, v2])
+
+    c1 = coeffs(rates[0], h)
+    c2 = coeffs(rates[1], h / 2)
+    c = (4 * c2 - c1) / 3
+    return {
+        "tau": taus,
+        "D1": c[0],
+        "D2": c[1],
+        "Dzeta": c[2],
+        "V1": c[3],
+        "V2": c[4],
+        "rate": rates[0, 1, 1],
+    }
+
+
+def _cplx(z: complex) -> list[float]:
+    return [float(np.real(z)), float(np.imag(z))]
+
+
+@dataclass(frozen=True)
+class AmplitudeCoefficients:
+    """Coefficients of the hybrid TDGL equations derived from the hydrodynamics.
+
+    All in the paper's scaled units (``tau = eps^2 t``, ``(xi, zeta) = eps (x, y)``,
+    ``zeta in [-1, 1)``); see the module docstring for every definition.
+    """
+
+    sigma_c: float
+    q_c: float
+    D: float
+    beta_bar: float
+    gamma_bar: float | None
+    eps: float
+    nu0: float
+    restitution: float
+    regime: str
+    tau_table: tuple[float, ...]
+    D1_table: tuple[float, ...]
+    D2_table: tuple[float, ...]
+    eigenvector: dict[str, complex]
+    dissipation: str = "paper"
+    source: str = "theory"
+    # extras (not part of the tdgl record)
+    q_choice: str = "discrete"
+    mode_number: int | None = None
+    sigma_c_imag: float = 0.0
+    sigma_prime: float = 0.0
+    q_c_continuous: float | None = None
+    sigma_c_continuous: float | None = None
+    beta_t: float = float("nan")
+    gamma_t: float = float("nan")
+    theta0: float = float("nan")
+    eigenvector_unit: dict[str, complex] = field(default_factory=dict)
+    adjoint: dict[str, complex] = field(default_factory=dict)
+    V1_table: tuple[float, ...] = ()
+    V2_table: tuple[float, ...] = ()
+    Dzeta_table: tuple[float, ...] = ()
+    n_harm: int = 3
+
+    @property
+    def linearly_stable(self) -> bool:
+        """``sigma_c < 0``: the Landau constants are then formal (least stable mode)."""
+        return self.sigma_c < 0
+
+    @property
+    def beta(self) -> float:
+        """The paper's ``beta = eps beta_bar`` (equal to ``beta_t``)."""
+        return self.eps * self.beta_bar
+
+    @property
+    def saturated_amplitude(self) -> float | None:
+        """``|Abar|`` of the stable cubic fixed point ``sqrt(-sigma_c/beta_bar)`` (if any)."""
+        if self.sigma_c > 0 and self.beta_bar < 0:
+            return math.sqrt(-self.sigma_c / self.beta_bar)
+        return None
+
+    def to_tdgl_dict(self) -> dict:
+        """The theory -> tdgl record (JSON-safe; complex numbers as ``[re, im]``)."""
+        return {
+            "sigma_c": float(self.sigma_c),
+            "q_c": float(self.q_c),
+            "D": float(self.D),
+            "beta_bar": float(self.beta_bar),
+            "gamma_bar": None if self.gamma_bar is None else float(self.gamma_bar),
+            "eps": float(self.eps),
+            "nu0": float(self.nu0),
+            "restitution": float(self.restitution),
+            "regime": self.regime,
+            "tau_table": [float(x) for x in self.tau_table],
+            "D1_table": [float(x) for x in self.D1_table],
+            "D2_table": [float(x) for x in self.D2_table],
+            "eigenvector": {k: _cplx(v) for k, v in self.eigenvector.items()},
+            "source": self.source,
+            "dissipation": self.dissipation,
+        }
+
+    def to_dict(self) -> dict:
+        """Everything (record plus extras), JSON-safe."""
+        d = self.to_tdgl_dict()
+        extra = asdict(self)
+        for k, v in extra.items():
+            if k in d:
+                continue
+            if isinstance(v, dict):
+                v = {kk: _cplx(vv) for kk, vv in v.items()}
+            elif isinstance(v, tuple):
+                v = [float(x) for x in v]
+            elif isinstance(v, float) and not math.isfinite(v):
+                v = None
+            d[k] = v
+        d["linearly_stable"] = self.linearly_stable
+        d["beta"] = self.beta
+        d["formal_landau_constant"] = self.linearly_stable
+        return d
+
+
+def compute_coefficients(
+    nu0: float,
+    restitution: float,
+    eps: float,
+    dissipation: str = "paper",
+    q_choice: str = "discrete",
+    q_grid=None,
+    n_harm: int = 3,
+    n_grid: int = 32,
+    taus=DEFAULT_TAUS,
+    kelvin: bool = True,
+) -> AmplitudeCoefficients:
+    """Compute the hybrid-TDGL coefficients from the Jenkins-Richman equations.
+
+    Parameters
+    ----------
+    nu0 : float
+        Mean area fraction, in (0, 0.7).
+    restitution : float
+        Restitution coefficient ``e`` in (0, 1).
+    eps : float
+        Shear rate ``2d/L`` (> 0).
+    dissipation : {"paper", "enskog"}
+        Eq. (chi) as printed, or twice it.
+    q_choice : {"discrete", "continuous"}
+        ``q_c`` on the box's ``pi n`` or the interior maximum over real ``q``.
+    q_grid : array, optional
+        Scan grid for the continuous maximum (must contain it in its interior).
+    n_harm : int
+        Harmonic truncation of the weakly nonlinear expansion (>= 3 is exact to
+        quintic order).
+    n_grid : int
+        Pseudo-spectral points per wavelength.
+    taus : sequence of float
+        Output times of the ``D1, D2`` tables.
+    kelvin : bool
+        Compute the Kelvin-mode tables (set False for fast scans).
+
+    Returns
+    -------
+    AmplitudeCoefficients
+    """
+    nu0 = check_nu0(nu0)
+    restitution = check_restitution(restitution)
+    eps = check_eps(eps)
+    if q_choice not in Q_CHOICES:
+        raise ValueError(f"q_choice = {q_choice!r} is not one of {Q_CHOICES}")
+    base = BaseState(nu0, restitution, eps, dissipation)
+    q_cont = s_cont = None
+    n_mode = None
+    if q_choice == "continuous":
+        q_c, _ = continuous_maximum(base, q_grid)
+        q_cont = q_c
+    else:
+        q_c, _, n_mode = discrete_maximum(base)
+        try:
+            q_cont, s_cont = continuous_maximum(base, q_grid)
+        except ValueError:
+            if q_grid is not None:
+                raise
+            q_cont = s_cont = None
+    s, s1, s2 = eigenvalue_derivatives(base, q_c)
+    if q_choice == "continuous":
+        s_cont = s.real
+    mode = critical_mode(base, q_c)
+    exp = landau_expansion(base, q_c, n_harm=n_harm, n_grid=n_grid)
+    beta_t = exp.beta_t.real
+    gamma_t = exp.gamma_t.real
+    beta_bar = beta_t / eps
+    gamma_bar = gamma_t / eps
+    if abs(s.imag) > 1e-9 * max(1.0, abs(s)):
+        logger.warning(
+            "the leading layering mode is oscillatory (sigma = %s): the real TDGL record "
+            "keeps Re parts only",
+            s,
+        )
+    unit = mode.paper_components
+    rec_vec = {k: math.sqrt(eps) * v for k, v in unit.items()}
+    if kelvin:
+        tab = hybrid_linear_tables(base, q_c, taus)
+    else:
+        tab = {k: np.array([]) for k in ("tau", "D1", "D2", "Dzeta", "V1", "V2")}
+    return AmplitudeCoefficients(
+        sigma_c=float(s.real),
+        q_c=float(q_c),
+        D=float(-0.5 * s2.real),
+        beta_bar=float(beta_bar),
+        gamma_bar=float(gamma_bar),
+        eps=eps,
+        nu0=nu0,
+        restitution=restitution,
+        regime=classify_regime(beta_bar, gamma_bar),
+        tau_table=tuple(float(x) for x in tab["tau"]),
+        D1_table=tuple(float(x) for x in tab["D1"]),
+        D2_table=tuple(float(x) for x in tab["D2"]),
+        eigenvector=rec_vec,
+        dissipation=dissipation,
+        q_choice=q_choice,
+        mode_number=n_mode,
+        sigma_c_imag=float(s.imag),
+        sigma_prime=float(s1.real),
+        q_c_continuous=None if q_cont is None else float(q_cont),
+        sigma_c_continuous=None if s_cont is None else float(s_cont),
+        beta_t=float(beta_t),
+        gamma_t=float(gamma_t),
+        theta0=base.theta0,
+        eigenvector_unit=unit,
+        adjoint={k: complex(v) for k, v in zip(("nu", "u", "w", "theta"), mode.psi, strict=True)},
+        V1_table=tuple(float(x) for x in tab["V1"]),
+        V2_table=tuple(float(x) for x in tab["V2"]),
+        Dzeta_table=tuple(float(x) for x in tab["Dzeta"]),
+        n_harm=n_harm,
+    )
