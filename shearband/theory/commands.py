@@ -1,0 +1,230 @@
+"""``shearband coeffs``: hybrid-TDGL coefficients from the Jenkins-Richman equations."""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import tempfile
+
+logger = logging.getLogger(__name__)
+
+PAPER_THRESHOLDS: tuple[float, float] = (0.245, 0.275)
+
+
+def _parse_scan(text: str) -> tuple[float, float, int]:
+    parts = text.split(":")
+    if len(parts) not in (2, 3):
+        raise ValueError(f"--scan = {text!r} must be LO:HI or LO:HI:N")
+    lo, hi = float(parts[0]), float(parts[1])
+    n = int(parts[2]) if len(parts) == 3 else 56
+    if not (0 < lo < hi < 0.7):
+        raise ValueError(f"--scan = {text!r}: need 0 < LO < HI < 0.7")
+    if n < 3:
+        raise ValueError(f"--scan = {text!r}: N = {n} is outside the valid range [3, inf)")
+    return lo, hi, n
+
+
+def register(subparsers) -> None:
+    """Add the ``coeffs`` command."""
+    p = subparsers.add_parser(
+        "coeffs",
+        help="linear stability and amplitude-equation coefficients of the layering mode",
+        description="Compute sigma_c, q_c, D, beta_bar, gamma_bar, D1(tau), D2(tau) and the "
+        "critical eigenvector from the Jenkins-Richman equations of the paper (scaled "
+        "units: tau = eps^2 t, zeta = eps y in [-1, 1)). Definitions: docs/theory.md.",
+    )
+    p.add_argument("--area-fraction", type=float, default=0.18, help="nu_0 in (0, 0.7)")
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--restitution", type=float, default=None, help="e in (0, 1)")
+    g.add_argument(
+        "--contact-law",
+        nargs=2,
+        type=float,
+        metavar=("K_N", "ETA_N"),
+        default=None,
+        help="spring-dashpot constants in m U^2/d^2 and m U/d (default 500 1.0: e = 0.9054)",
+    )
+    p.add_argument("--eps", type=float, default=None, help="shear rate 2d/L (default: from L)")
+    p.add_argument("--box-length", type=float, default=189.0, help="L in d (default 189)")
+    p.add_argument("--dissipation", choices=("paper", "enskog"), default="paper")
+    p.add_argument(
+        "--q-choice",
+        choices=("discrete", "continuous"),
+        default="discrete",
+        help="q_c on the box's q = pi n (default) or the interior maximum over real q",
+    )
+    p.add_argument("--n-harm", type=int, default=3, help="harmonic truncation (>= 3)")
+    p.add_argument("--json", action="store_true", help="print the record as JSON")
+    p.add_argument(
+        "--scan",
+        default=None,
+        metavar="LO:HI[:N]",
+        help="scan nu_0 and write a plot of sigma_c, beta_bar, gamma_bar (PNG)",
+    )
+    p.add_argument("--output", default="coeffs_scan.png", help="plot file for --scan")
+    p.set_defaults(func=run_coeffs)
+
+
+def _restitution(args) -> float:
+    from ..params import ContactLaw
+
+    if args.restitution is not None:
+        return float(args.restitution)
+    if args.contact_law is not None:
+        return ContactLaw.from_u_units(*args.contact_law).restitution
+    return ContactLaw.from_u_units().restitution
+
+
+def _eps(args) -> float:
+    from ..params import check_range
+
+    if args.eps is not None:
+        return check_range("eps", args.eps, 0.0, None, low_open=True)
+    L = check_range("box_length", args.box_length, 0.0, None, low_open=True)
+    return 2.0 / L
+
+
+def run_coeffs(args) -> int:
+    """Entry point of ``shearband coeffs``."""
+    from .amplitude import compute_coefficients
+
+    e = _restitution(args)
+    eps = _eps(args)
+    if args.scan is not None:
+        return _run_scan(args, e, eps)
+    rec = compute_coefficients(
+        args.area_fraction,
+        e,
+        eps,
+        dissipation=args.dissipation,
+        q_choice=args.q_choice,
+        n_harm=args.n_harm,
+    )
+    if args.json:
+        print(json.dumps(rec.to_dict(), indent=2))
+        return 0
+    print(format_record(rec))
+    return 0
+
+
+def format_record(rec) -> str:
+    """Human-readable summary of an :class:`~.amplitude.AmplitudeCoefficients`."""
+    lines = [
+        f"nu0 = {rec.nu0:.6g}, e = {rec.restitution:.6g}, eps = {rec.eps:.6g} "
+        f"(L = {2 / rec.eps:.6g} d), dissipation = {rec.dissipation}",
+        f"theta0 = {rec.theta0:.6g} (U^2/4; <|V|^2>), <|V|^2>/2 = {rec.theta0 / 8:.6g} U^2",
+        f"q_c = {rec.q_c:.6g} ({rec.q_choice}"
+        + (f", n = {rec.mode_number}" if rec.mode_number else "")
+        + ")",
+        f"sigma_c = {rec.sigma_c:.6g}  (scaled by eps^2; Im = {rec.sigma_c_imag:.3g}; "
+        f"dsigma/dq at q_c = {rec.sigma_prime:.3g})",
+    ]
+    if rec.q_c_continuous is None:
+        lines.append("continuous maximum: none in the interior (sup of Re sigma at q -> 0)")
+    else:
+        lines.append(
+            f"continuous maximum: q = {rec.q_c_continuous:.6g}, "
+            f"sigma = {rec.sigma_c_continuous:.6g}"
+        )
+    if rec.sigma_c < 0:
+        lines.append(
+            "LINEARLY STABLE: no growing layering mode; beta_bar, gamma_bar below are the "
+            "formal Landau constants of the least stable mode"
+        )
+    lines += [
+        f"D = {rec.D:.6g}",
+        f"beta_bar = {rec.beta_bar:.6g}   (beta = eps beta_bar = {rec.beta:.6g})",
+        f"gamma_bar = {rec.gamma_bar:.6g}",
+        f"regime = {rec.regime}",
+        "tau      D1(tau)       D2(tau)",
+    ]
+    for t, d1, d2 in zip(rec.tau_table, rec.D1_table, rec.D2_table, strict=True):
+        lines.append(f"{t:<8.4g} {d1:<13.5g} {d2:<13.5g}")
+    ev = rec.eigenvector_unit
+    lines.append(
+        "eigenvector phi = (nu_q, i u_q, i w_q, theta_q), nu_q = 1: "
+        + ", ".join(f"{k}_q = {v.real:.6g}{v.imag:+.2g}j" for k, v in ev.items())
+    )
+    lines.append(f"record eigenvector = eps^(1/2) phi (eps^(1/2) = {math.sqrt(rec.eps):.6g})")
+    return "\n".join(lines)
+
+
+def scan_coefficients(nu_values, e: float, eps: float, dissipation: str = "paper") -> dict:
+    """``sigma_c``, ``q_c``, ``beta_bar``, ``gamma_bar``, regime for each ``nu_0`` (no Kelvin)."""
+    from .amplitude import compute_coefficients
+
+    out = {"nu0": [], "sigma_c": [], "q_c": [], "beta_bar": [], "gamma_bar": [], "regime": []}
+    for nu in nu_values:
+        r = compute_coefficients(float(nu), e, eps, dissipation=dissipation, kelvin=False)
+        out["nu0"].append(float(nu))
+        out["sigma_c"].append(r.sigma_c)
+        out["q_c"].append(r.q_c)
+        out["beta_bar"].append(r.beta_bar)
+        out["gamma_bar"].append(r.gamma_bar)
+        out["regime"].append(r.regime)
+    return out
+
+
+def regime_boundaries(scan: dict) -> list[tuple[float, str, str]]:
+    """Linearly interpolated ``nu_0`` where the regime (or the sign of ``sigma_c``) changes."""
+    res = []
+    nu = scan["nu0"]
+    for key in ("sigma_c", "beta_bar", "gamma_bar"):
+        v = scan[key]
+        for i in range(len(nu) - 1):
+            if v[i] == 0 or v[i] * v[i + 1] < 0:
+                x = nu[i] + (nu[i + 1] - nu[i]) * v[i] / (v[i] - v[i + 1])
+                res.append((x, key, "- to +" if v[i + 1] > v[i] else "+ to -"))
+    return sorted(res)
+
+
+def _run_scan(args, e: float, eps: float) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    lo, hi, n = _parse_scan(args.scan)
+    nus = np.linspace(lo, hi, n)
+    scan = scan_coefficients(nus, e, eps, args.dissipation)
+    colors = {"supercritical": "tab:blue", "subcritical": "tab:orange", "neither": "0.85"}
+    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 8))
+    keys = ("sigma_c", "beta_bar", "gamma_bar")
+    for ax, key in zip(axes, keys, strict=True):
+        for i in range(n):
+            left = nus[i] - 0.5 * (nus[1] - nus[0])
+            ax.axvspan(left, left + (nus[1] - nus[0]), color=colors[scan["regime"][i]], alpha=0.25,
+                       lw=0)
+        ax.plot(nus, scan[key], "k.-", ms=3)
+        ax.axhline(0, color="k", lw=0.5)
+        for t in PAPER_THRESHOLDS:
+            ax.axvline(t, color="r", ls="--", lw=1)
+        ax.set_ylabel(key)
+        ax.set_yscale("symlog", linthresh=1e-3)
+    axes[0].set_title(
+        f"e = {e:.4f}, eps = {eps:.4g}, dissipation = {args.dissipation}; "
+        "shading: blue super-, orange subcritical, grey neither; red: paper 0.245 / 0.275",
+        fontsize=8,
+    )
+    axes[-1].set_xlabel("nu_0")
+    fig.tight_layout()
+    out = os.path.abspath(args.output)
+    fd, tmp = tempfile.mkstemp(suffix=".png", dir=os.path.dirname(out))
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=120)
+        os.replace(tmp, out)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    if args.json:
+        print(json.dumps({"scan": scan, "boundaries": regime_boundaries(scan), "plot": out}))
+    else:
+        for x, key, how in regime_boundaries(scan):
+            print(f"{key} changes sign ({how}) at nu0 ~ {x:.4f}")
+        print(f"plot written to {out}")
+    return 0
