@@ -42,11 +42,11 @@ import numpy as np
 from .base_state import BaseState, check_eps, check_nu0
 from .landau import landau_expansion
 from .linear import (
+    batched_matrix,
     check_restitution,
     continuous_maximum,
     critical_mode,
     discrete_maximum,
-    batched_matrix,
     kelvin_evolution,
     layering_matrix,
     matrix_coefficients,

@@ -14,7 +14,7 @@ cannot compile, and it is shared with the complex-valued amplitude expansion.  A
 the grid sizes used here (32-128 points) one evaluation takes ~0.1-0.3 ms, far less
 than the 15-30 s a numba compilation would cost per run.  The equations are stiff
 (temperature relaxes at a rate ``~1/eps`` in ``tau``): use ``solver="scipy"`` with
-an implicit method (``method="LSODA"`` or ``"BDF"``), see :func:`run_layering`.
+an implicit method; :func:`run_layering` does that efficiently.
 """
 
 from __future__ import annotations
@@ -106,28 +106,56 @@ def run_layering(
     state: FieldCollection,
     tau_end: float,
     n_out: int = 50,
-    method: str = "LSODA",
+    method: str = "BDF",
     rtol: float = 1e-8,
     atol: float = 1e-12,
 ) -> tuple[np.ndarray, list[FieldCollection]]:
-    """Integrate :class:`LayeringHydro1D` with py-pde's scipy solver.
+    """Integrate the layering equations from ``state`` to ``tau_end``.
 
-    Returns the output times ``tau`` and the states (copies) at those times.
+    Uses :func:`scipy.integrate.solve_ivp` (implicit ``BDF`` by default) on
+    :meth:`LayeringHydro1D.evolution_rate`'s kernel with ``vectorized=True``, so that
+    the finite-difference Jacobian costs one batched evaluation; py-pde's own
+    ``ScipySolver`` cannot pass that option through (it reshapes the state), and
+    without it the stiff runs are several times slower.  ``LayeringHydro1D`` can of
+    course also be run with any py-pde solver (``eq.solve(state, ...)``).
+
+    Returns
+    -------
+    (times, states)
+        ``n_out + 1`` output times in ``tau`` and copies of the state at those times.
     """
-    from pde.trackers.base import TrackerBase  # noqa: F401  (import check)
-    from pde import MemoryStorage
+    from scipy.integrate import solve_ivp
 
-    eq = LayeringHydro1D(base)
-    storage = MemoryStorage()
-    eq.solve(
-        state,
-        t_range=tau_end,
-        solver="scipy",
+    n = state.data.shape[-1]
+    ddy = SpectralDerivative(n, base.box_length)
+    clo, eps = base.closures, base.eps
+
+    def rhs(t, y):
+        batch = y.ndim == 2
+        f = y.reshape(4, n, -1) if batch else y.reshape(4, n)
+        if batch:
+            f = np.moveaxis(f, -1, 1)  # (4, k, n)
+        r = layering_rate(f, clo, eps, ddy) / eps**2
+        if batch:
+            return np.moveaxis(r, 1, -1).reshape(4 * n, -1)
+        return r.ravel()
+
+    t_eval = np.linspace(0.0, tau_end, n_out + 1)
+    sol = solve_ivp(
+        rhs,
+        (0.0, tau_end),
+        state.data.ravel(),
         method=method,
         rtol=rtol,
         atol=atol,
-        backend="numpy",
-        tracker=[storage.tracker(tau_end / n_out)],
+        t_eval=t_eval,
+        vectorized=True,
     )
-    times = np.array(storage.times)
-    return times, [f.copy() for f in storage]
+    if not sol.success:
+        raise RuntimeError(f"layering integration failed: {sol.message}")
+    states = []
+    for i in range(sol.t.size):
+        st = state.copy()
+        st.data[:] = sol.y[:, i].reshape(4, n)
+        states.append(st)
+    return sol.t, states

@@ -36,7 +36,8 @@ def test_closures_match_table_one_at_hand_computed_points():
     assert c.pressure(nu) == pytest.approx(0.1 * (1 + 0.541796875), rel=1e-14)
     # xi = (1+e) nu^2 g / sqrt(2 pi) = 1.9 * 0.04 * 1.42578125 / 2.5066282746
     assert c.bulk_viscosity(nu) == pytest.approx(0.108359375 / 2.5066282746310002, rel=1e-12)
-    # eta: sqrt(pi/2) [1/(g (7-3e)) + (1+e)(3e+1)/(4(7-3e)) nu + ((1+e)(3e-1)/(8(7-3e)) + 1/pi)(1+e) nu^2 g]
+    # eta: sqrt(pi/2) [1/(g (7-3e)) + (1+e)(3e+1)/(4(7-3e)) nu
+    #                  + ((1+e)(3e-1)/(8(7-3e)) + 1/pi)(1+e) nu^2 g]
     a = 1 / (g * 4.3)
     b = 1.9 * 3.7 / (4 * 4.3) * 0.2
     cc = (1.9 * 1.7 / (8 * 4.3) + 1 / math.pi) * 1.9 * 0.04 * g
@@ -54,8 +55,13 @@ def test_closures_match_table_one_at_hand_computed_points():
     assert c.density_heat_coefficient(nu) == pytest.approx(lam, rel=1e-12)
     # chi = (1-e^2)/(4 sqrt(2 pi)) nu^2 g theta^(1/2) [4 theta - 3 sqrt(pi/2) theta^(1/2) div v]
     th, dv = 0.004, 0.01
-    chi = 0.19 / (4 * 2.5066282746310002) * 0.04 * g * th**0.5 * (
-        4 * th - 3 * 1.2533141373155 * th**0.5 * dv
+    chi = (
+        0.19
+        / (4 * 2.5066282746310002)
+        * 0.04
+        * g
+        * th**0.5
+        * (4 * th - 3 * 1.2533141373155 * th**0.5 * dv)
     )
     assert c.dissipation_rate(nu, th, dv) == pytest.approx(chi, rel=1e-12)
 
