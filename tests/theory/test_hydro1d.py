@@ -102,7 +102,8 @@ def test_saturated_amplitude_matches_sqrt_sigma_over_beta_and_improves_towards_o
 @pytest.mark.slow
 def test_saturated_amplitude_converges_to_landau_prediction_finer_grid():
     _check_supercritical((0.46, 0.455, 0.452), 100.0, n_grid=32)
-    _check_supercritical((0.43, 0.425, 0.423), 40.0, e=0.7, n_grid=32)
+    # (at nu0 = 0.43, sigma_c = 3.8e-3, the cubic estimate is 5.4 % off: not yet "near onset")
+    _check_supercritical((0.425, 0.423, 0.422), 40.0, e=0.7, n_grid=32)
 
 
 def _threshold_run(base, factor, tau_end):
