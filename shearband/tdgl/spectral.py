@@ -1,0 +1,378 @@
+"""Exponential pseudo-spectral time stepper (ETDRK4) registered with py-pde.
+
+The hybrid TDGL equations split into a linear part that is diagonal in Fourier
+space and a local nonlinearity,
+
+    dA_k/dtau = L_k(tau) A_k + N_k(A, tau),
+    L_k(tau) = sigma_c + D1(tau) S_xixi(k) + D2(tau) S_xizeta(k) + D S_zetazeta(k),
+
+with the symbols ``S`` of :meth:`HybridTDGLBase.fourier_symbols` (spectral, or
+those of py-pde's second-order finite differences so that results compare with
+the built-in solvers on the same discretisation).
+
+Scheme
+------
+Cox-Matthews ETDRK4 in the Kassam-Trefethen form.  ``L`` depends on time
+through ``D1``, ``D2``; its exact integral over a step is known
+(:meth:`TimeCoefficient.integral`: exact for constants, tables and closed-form
+expressions, 12-point Gauss-Legendre otherwise).  With
+``Lambda_k(s) = int_t^{t+s} L_k`` and the step average ``Lbar = Lambda(h)/h``
+the substitution ``A(t+s) = G(s) y(s)``, ``G(s) = exp(Lambda(s) - s Lbar)``
+turns the step into ``y' = Lbar y + N(G y)/G`` with constant ``Lbar`` and
+``G(0) = G(h) = 1``, so standard ETDRK4 applies with one extra factor
+``G(h/2)`` at the half-step stages.  The scheme is exact for the linear problem
+(each Fourier mode is multiplied by ``exp(Lambda_k(h))``) and fourth order in
+``h`` otherwise.  For constant ``D1``, ``D2``, ``G = 1`` and this is plain ETDRK4.
+
+The ETDRK4 weights ``f1 = h(phi1 - 3 phi2 + 4 phi3)``, ``f2 = h(phi2 - 2 phi3)``,
+``f3 = h(4 phi3 - phi2)``, ``Q = (h/2) phi1(z/2)`` are computed per mode by a
+cached numba kernel: a 30-term Taylor series for ``|z| < 1`` and the closed
+forms otherwise (relative error ~1e-15 everywhere, checked in the tests against
+the Kassam-Trefethen contour integral :func:`etdrk4_weights_contour`).  That is
+cheaper than the contour integral (one exponential per mode instead of 32),
+which matters because time-dependent ``D1``, ``D2`` need new weights every step.
+
+FFTs use :mod:`scipy.fft` (``workers`` threads): numba has no FFT in nopython
+mode (``numpy.fft`` is not supported there; rocket-fft would be an extra
+dependency), and pocketfft through scipy is as fast as it gets without FFTW.
+The stepping loop is Python calling scipy.fft and small cached numba kernels,
+so a second solve in a new process needs no compilation beyond loading the cache.
+
+Adaptive step control (``adaptive=True``) uses step doubling: a step of ``h`` and
+two of ``h/2``; the maximal absolute difference is compared with ``tolerance``
+(as py-pde's own adaptive solvers do) and the two-half-step result is kept.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+import numba as nb
+import numpy as np
+import scipy.fft
+from pde.solvers.base import SolverBase
+
+from .pdes import HybridTDGLBase, check_state
+
+_logger = logging.getLogger(__name__)
+
+__all__ = ["ETDRK4Solver", "etdrk4_weights", "etdrk4_weights_contour"]
+
+_TAYLOR_TERMS = 30
+
+
+@nb.njit(cache=True)
+def _phi123(z):
+    """phi_1, phi_2, phi_3 of a scalar (real or complex) argument."""
+    if abs(z) < 1.0:
+        # Taylor: phi_k(z) = sum_n z^n / (n+k)!
+        p1 = 0.0 * z
+        p2 = 0.0 * z
+        p3 = 0.0 * z
+        term = 1.0 + 0.0 * z  # z^n
+        fact = 1.0  # n!
+        for n in range(_TAYLOR_TERMS):
+            f1 = fact * (n + 1)
+            f2 = f1 * (n + 2)
+            f3 = f2 * (n + 3)
+            p1 += term / f1
+            p2 += term / f2
+            p3 += term / f3
+            term = term * z
+            fact *= n + 1
+        return p1, p2, p3
+    ez = np.exp(z)
+    p1 = (ez - 1.0) / z
+    p2 = (ez - 1.0 - z) / (z * z)
+    p3 = (ez - 1.0 - z - 0.5 * z * z) / (z * z * z)
+    return p1, p2, p3
+
+
+@nb.njit(cache=True)
+def _weights_kernel(zh, h, e, e2, q, f1, f2, f3):
+    """Fill ETDRK4 weights for ``zh = h * L`` (flat arrays)."""
+    for i in range(zh.size):
+        z = zh[i]
+        p1, p2, p3 = _phi123(z)
+        e[i] = np.exp(z)
+        e2[i] = np.exp(0.5 * z)
+        q1, _, _ = _phi123(0.5 * z)
+        q[i] = 0.5 * h * q1
+        f1[i] = h * (p1 - 3.0 * p2 + 4.0 * p3)
+        f2[i] = h * (p2 - 2.0 * p3)
+        f3[i] = h * (4.0 * p3 - p2)
+
+
+def etdrk4_weights(lin: np.ndarray, h: float) -> tuple[np.ndarray, ...]:
+    """ETDRK4 weights ``(E, E2, Q, f1, f2, f3)`` for the diagonal operator ``lin``.
+
+    Parameters
+    ----------
+    lin : ndarray (real or complex)
+        Eigenvalues ``L_k`` of the linear operator (units ``1/tau``).
+    h : float
+        Time step (units ``tau``).
+    """
+    zh = np.ascontiguousarray(h * lin).ravel()
+    out = [np.empty_like(zh) for _ in range(6)]
+    _weights_kernel(zh, float(h), *out)
+    return tuple(o.reshape(lin.shape) for o in out)
+
+
+def etdrk4_weights_contour(lin: np.ndarray, h: float, m: int = 64) -> tuple[np.ndarray, ...]:
+    """Reference weights from the Kassam-Trefethen contour integral (``m`` points on a
+    unit circle around each ``h L_k``); used to test :func:`etdrk4_weights`."""
+    lin = np.asarray(lin, dtype=complex)
+    r = np.exp(2j * np.pi * (np.arange(1, m + 1) - 0.5) / m)  # full circle: complex L
+    lr = h * lin[..., None] + r
+    lr2 = 0.5 * h * lin[..., None] + r
+    q = 0.5 * h * np.mean((np.exp(lr2) - 1) / lr2, axis=-1)
+    f1 = h * np.mean((-4 - lr + np.exp(lr) * (4 - 3 * lr + lr**2)) / lr**3, axis=-1)
+    f2 = h * np.mean((2 + lr + np.exp(lr) * (-2 + lr)) / lr**3, axis=-1)
+    f3 = h * np.mean((-4 - 3 * lr - lr**2 + np.exp(lr) * (4 - lr)) / lr**3, axis=-1)
+    return np.exp(h * lin), np.exp(0.5 * h * lin), q, f1, f2, f3
+
+
+@nb.njit(cache=True)
+def _nonlinear_cubic(a, beta, out):
+    for i in range(a.size):
+        x = a[i]
+        out[i] = beta * x * (x.real * x.real + x.imag * x.imag)
+
+
+@nb.njit(cache=True)
+def _nonlinear_quintic(a, beta, g5, out):
+    for i in range(a.size):
+        x = a[i]
+        a2 = x.real * x.real + x.imag * x.imag
+        out[i] = x * a2 * (beta + g5 * a2)
+
+
+class ETDRK4Solver(SolverBase):
+    """Exponential time differencing RK4 pseudo-spectral solver for the hybrid TDGL.
+
+    Use through py-pde: ``eq.solve(state, t_range=..., dt=..., solver="etdrk4")``;
+    trackers and storages work as with the built-in solvers.
+
+    Parameters
+    ----------
+    pde : HybridTDGL3 or HybridTDGL5
+        The equation (the solver needs its linear/nonlinear split).
+    backend : str
+        Accepted for py-pde compatibility; FFTs run on scipy.fft, kernels on numba.
+    symbols : {"spectral", "finite-difference"}
+        Fourier symbols of the derivatives (see :meth:`HybridTDGLBase.fourier_symbols`).
+    adaptive : bool
+        Step-doubling step-size control with absolute ``tolerance``.
+    tolerance : float
+        Error tolerance of the adaptive control (units of ``A``).
+    dt_min, dt_max : float
+        Bounds of the adaptive step (units ``tau``).
+    workers : int
+        Threads used by scipy.fft.
+    """
+
+    name = "etdrk4"
+    dt_default = 1e-2
+
+    def __init__(
+        self,
+        pde: HybridTDGLBase,
+        *,
+        backend: str = "auto",
+        symbols: str = "spectral",
+        adaptive: bool = False,
+        tolerance: float = 1e-6,
+        dt_min: float = 1e-10,
+        dt_max: float = 1.0,
+        workers: int = 1,
+    ):
+        if not isinstance(pde, HybridTDGLBase):
+            raise TypeError(
+                f"the etdrk4 solver needs a HybridTDGL3/HybridTDGL5 equation, got "
+                f"{type(pde).__name__}"
+            )
+        if symbols not in ("spectral", "finite-difference"):
+            raise ValueError(f"symbols = {symbols!r} must be 'spectral' or 'finite-difference'")
+        for name, v in (("tolerance", tolerance), ("dt_min", dt_min), ("dt_max", dt_max)):
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f"{name} = {v!r} is outside the valid range (0, inf)")
+        if dt_min >= dt_max:
+            raise ValueError(f"dt_min = {dt_min!r} must be < dt_max = {dt_max!r}")
+        super().__init__(pde, backend=backend)
+        self.symbols = symbols
+        self.adaptive = bool(adaptive)
+        self.tolerance = float(tolerance)
+        self.dt_min = float(dt_min)
+        self.dt_max = float(dt_max)
+        self.workers = int(workers)
+
+    # ---------------------------------------------------------------------------
+    def make_stepper(self, state, dt: float | None = None):
+        """Return ``stepper(state, t_start, t_end) -> t`` advancing ``state`` in place."""
+        check_state(state)
+        if dt is None:
+            dt = self.dt_default
+            if not self.adaptive:
+                _logger.warning("etdrk4: no dt given, using dt=%g", dt)
+        if not (np.isfinite(dt) and dt > 0):
+            raise ValueError(f"dt = {dt!r} is outside the valid range (0, inf)")
+        self.info["dt"] = float(dt)
+        self.info["steps"] = 0
+        self.info["dt_adaptive"] = self.adaptive
+        self.info["stochastic"] = False
+        self.info["symbols"] = self.symbols
+        self.info["backend"] = "scipy.fft + numba"
+        self.info["max_log_correction"] = 0.0
+        if self.adaptive:
+            self.info["rejected_steps"] = 0
+        step = _ETDRK4Step(self.pde, state.grid, self.symbols, self.workers, self.info)
+
+        if not self.adaptive:
+            h = float(dt)
+
+            def fixed_stepper(field, t_start: float, t_end: float) -> float:
+                steps = max(1, round((t_end - t_start) / h))
+                u_hat = step.fft(field.data)
+                for i in range(steps):
+                    u_hat = step.advance(u_hat, t_start + i * h, h)
+                field.data[...] = step.ifft(u_hat)
+                self.info["steps"] += steps
+                return t_start + steps * h
+
+            return fixed_stepper
+
+        tol, dt_min, dt_max = self.tolerance, self.dt_min, self.dt_max
+
+        def adaptive_stepper(field, t_start: float, t_end: float) -> float:
+            h_opt = min(self.info["dt"], dt_max)
+            t = t_start
+            u_hat = step.fft(field.data)
+            steps = 0
+            while t < t_end - 1e-12 * max(1.0, abs(t_end)):
+                h = max(min(h_opt, t_end - t), dt_min)
+                big = step.advance(u_hat, t, h)
+                half = step.advance(u_hat, t, 0.5 * h)
+                small = step.advance(half, t + 0.5 * h, 0.5 * h)
+                err = float(np.max(np.abs(step.ifft(big - small)))) / tol
+                if err <= 1.0 or h <= dt_min:
+                    u_hat = small
+                    t += h
+                    steps += 1
+                else:
+                    self.info["rejected_steps"] += 1
+                if not np.isfinite(err):
+                    h_opt = 0.25 * h
+                elif err < 1e-4:
+                    h_opt = 4.0 * h
+                else:
+                    h_opt = h * min(4.0, max(0.1, 0.9 * err ** (-0.2)))
+                h_opt = min(max(h_opt, dt_min), dt_max)
+                if h <= dt_min and err > 1.0:
+                    raise RuntimeError(
+                        f"etdrk4: error {err * tol:g} above tolerance {tol:g} at dt_min={dt_min:g}"
+                    )
+            field.data[...] = step.ifft(u_hat)
+            self.info["dt"] = h_opt
+            self.info["steps"] += steps
+            return t
+
+        return adaptive_stepper
+
+
+class _ETDRK4Step:
+    """One ETDRK4 step on Fourier coefficients (see the module docstring)."""
+
+    def __init__(self, eq: HybridTDGLBase, grid, symbols: str, workers: int, info: dict):
+        self.eq = eq
+        self.info = info
+        self.workers = workers
+        c = eq.coefficients
+        act = eq.active_terms(grid)
+        s_xx, s_xz, s_zz = eq.fourier_symbols(grid, symbols)
+        self.s_xx = s_xx if act["xi2"] else None
+        self.s_xz = s_xz if act["mixed"] else None
+        base = complex(c.sigma_c) + complex(c.D) * s_zz if act["zeta2"] else complex(c.sigma_c)
+        base = np.broadcast_to(base, grid.shape).copy()
+        if np.all(base.imag == 0):
+            base = np.ascontiguousarray(base.real)
+        self.base = base
+        self.d1, self.d2 = c.D1, c.D2
+        self.time_dependent = (self.s_xx is not None and not c.D1.is_constant) or (
+            self.s_xz is not None and not c.D2.is_constant
+        )
+        self.beta = complex(c.beta_bar)
+        self.g5 = complex(eq.quintic_coefficient)
+        self.has_nonlinear = act["cubic"] or act["quintic"]
+        self._cache_key: Any = None
+        self._weights: tuple[np.ndarray, ...] = ()
+        self._nl_buf = np.empty(grid.shape, dtype=complex)
+
+    def fft(self, a: np.ndarray) -> np.ndarray:
+        return scipy.fft.fftn(a, workers=self.workers)
+
+    def ifft(self, a: np.ndarray) -> np.ndarray:
+        return scipy.fft.ifftn(a, workers=self.workers)
+
+    def _nonlinear_hat(self, u_hat: np.ndarray) -> np.ndarray:
+        a = np.ascontiguousarray(self.ifft(u_hat))
+        out = self._nl_buf
+        if self.g5 != 0:
+            _nonlinear_quintic(a.ravel(), self.beta, self.g5, out.ravel())
+        else:
+            _nonlinear_cubic(a.ravel(), self.beta, out.ravel())
+        return self.fft(out)
+
+    def _linear_parts(self, t: float, h: float) -> tuple[np.ndarray, np.ndarray | None]:
+        """Step-averaged operator ``Lbar`` and log of the mid-step correction G(h/2)."""
+        lbar = self.base
+        log_g = None
+        for sym, coef in ((self.s_xx, self.d1), (self.s_xz, self.d2)):
+            if sym is None:
+                continue
+            if coef.is_constant:
+                lbar = lbar + float(coef(t)) * sym
+                continue
+            full = coef.integral(t, t + h)
+            first = coef.integral(t, t + 0.5 * h)
+            lbar = lbar + (full / h) * sym
+            corr = (first - 0.5 * full) * sym
+            log_g = corr if log_g is None else log_g + corr
+        return lbar, log_g
+
+    def weights(self, t: float, h: float):
+        key = h if not self.time_dependent else (t, h)
+        if key != self._cache_key:
+            lbar, log_g = self._linear_parts(t, h)
+            w = etdrk4_weights(np.asarray(lbar), h)
+            if log_g is not None:
+                m = float(np.max(np.abs(log_g)))
+                if m > self.info.get("max_log_correction", 0.0):
+                    self.info["max_log_correction"] = m
+                g = np.exp(log_g)
+                w = (*w, g, 1.0 / g)
+            else:
+                w = (*w, None, None)
+            self._cache_key, self._weights = key, w
+        return self._weights
+
+    def advance(self, u_hat: np.ndarray, t: float, h: float) -> np.ndarray:
+        """Return the Fourier coefficients one step ``h`` after ``t``."""
+        e, e2, q, f1, f2, f3, g, ginv = self.weights(t, h)
+        if not self.has_nonlinear:
+            return e * u_hat
+        n0 = self._nonlinear_hat(u_hat)
+        a = e2 * u_hat + q * n0
+        if g is None:
+            na = self._nonlinear_hat(a)
+            b = e2 * u_hat + q * na
+            nb_ = self._nonlinear_hat(b)
+            c = e2 * a + q * (2.0 * nb_ - n0)
+        else:
+            na = ginv * self._nonlinear_hat(g * a)
+            b = e2 * u_hat + q * na
+            nb_ = ginv * self._nonlinear_hat(g * b)
+            c = e2 * a + q * (2.0 * nb_ - n0)
+        nc = self._nonlinear_hat(c)
+        return e * u_hat + f1 * n0 + 2.0 * f2 * (na + nb_) + f3 * nc
