@@ -235,7 +235,7 @@ class TimeCoefficient:
             return float(anti(t1) - anti(t0))
         f = self._math_func if k == "expression" else self._data["func"]
         mid, half = 0.5 * (t0 + t1), 0.5 * (t1 - t0)
-        return float(half * sum(w * f(mid + half * x) for x, w in zip(_GL_X, _GL_W)))
+        return float(half * sum(w * f(mid + half * x) for x, w in zip(_GL_X, _GL_W, strict=False)))
 
     @property
     def is_zero(self) -> bool:

@@ -230,7 +230,7 @@ class HybridTDGLBase(PDEBase):
         if kind not in ("spectral", "finite-difference"):
             raise ValueError(f"kind = {kind!r} must be 'spectral' or 'finite-difference'")
         ks, hs = [], []
-        for n, h in zip(grid.shape, grid.discretization):
+        for n, h in zip(grid.shape, grid.discretization, strict=False):
             ks.append(2 * np.pi * np.fft.fftfreq(n, d=h))
             hs.append(h)
         mesh = np.meshgrid(*ks, indexing="ij")

@@ -160,7 +160,8 @@ class AmplitudeStatisticsTracker(TrackerBase):
         self._zeta = grid.axes_coords[-1].copy()
         self._vol = float(np.prod(grid.discretization))
         self._ks = [
-            2 * np.pi * np.fft.fftfreq(n, d=h) for n, h in zip(grid.shape, grid.discretization)
+            2 * np.pi * np.fft.fftfreq(n, d=h)
+            for n, h in zip(grid.shape, grid.discretization, strict=False)
         ]
         self._pending = list(self.projection_times)
         return super().initialize(field, info)
@@ -313,7 +314,7 @@ class GuardTracker(TrackerBase):
     def initialize(self, field, info=None) -> float:
         grid = field.grid
         masks = []
-        for ax, (n, h) in enumerate(zip(grid.shape, grid.discretization)):
+        for ax, (n, h) in enumerate(zip(grid.shape, grid.discretization, strict=False)):
             k = np.abs(np.fft.fftfreq(n, d=h)) * 2 * np.pi
             m = k > self.shell * np.pi / h
             shape = [1] * grid.num_axes
@@ -372,7 +373,7 @@ class GuardTracker(TrackerBase):
         self.history.append((float(t), frac))
         if frac > self.floor and len(self.history) > self.patience:
             recent = [h[1] for h in self.history[-self.patience - 1 :]]
-            if all(b > self.growth * a_ for a_, b in zip(recent[:-1], recent[1:])):
+            if all(b > self.growth * a_ for a_, b in zip(recent[:-1], recent[1:], strict=False)):
                 self._fail(
                     field,
                     t,
