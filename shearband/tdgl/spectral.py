@@ -26,8 +26,8 @@ turns the step into ``y' = Lbar y + N(G y)/G`` with constant ``Lbar`` and
 
 The ETDRK4 weights ``f1 = h(phi1 - 3 phi2 + 4 phi3)``, ``f2 = h(phi2 - 2 phi3)``,
 ``f3 = h(4 phi3 - phi2)``, ``Q = (h/2) phi1(z/2)`` are computed per mode by a
-cached numba kernel: a 30-term Taylor series for ``|z| < 1`` and the closed
-forms otherwise (relative error ~1e-15 everywhere, checked in the tests against
+cached numba kernel: a 30-term Taylor series for ``|z| < 1`` and the
+Kassam-Trefethen closed forms otherwise (relative error ~1e-15 everywhere, checked in the tests against
 the Kassam-Trefethen contour integral :func:`etdrk4_weights_contour`).  That is
 cheaper than the contour integral (one exponential per mode instead of 32),
 which matters because time-dependent ``D1``, ``D2`` need new weights every step.
@@ -65,8 +65,7 @@ _TAYLOR_TERMS = 30
 @nb.njit(cache=True)
 def _phi123(z):
     """phi_1, phi_2, phi_3 of a scalar (real or complex) argument."""
-    if abs(z) < 1.0:
-        # Taylor: phi_k(z) = sum_n z^n / (n+k)!
+    if abs(z) < 1.0:  # Taylor: phi_k(z) = sum_n z^n / (n+k)!
         p1 = 0.0 * z
         p2 = 0.0 * z
         p3 = 0.0 * z
@@ -91,17 +90,28 @@ def _phi123(z):
 
 @nb.njit(cache=True)
 def _weights_kernel(zh, h, e, e2, q, f1, f2, f3):
-    """Fill ETDRK4 weights for ``zh = h * L`` (flat arrays)."""
+    """Fill ETDRK4 weights for ``zh = h * L`` (flat arrays).
+
+    ``|z| < 1``: Taylor series of phi_1..phi_3; otherwise the Kassam-Trefethen closed
+    forms, whose numerators do not cancel for large ``|z|`` (unlike phi_2 - 2 phi_3).
+    """
     for i in range(zh.size):
         z = zh[i]
-        p1, p2, p3 = _phi123(z)
-        e[i] = np.exp(z)
+        ez = np.exp(z)
+        e[i] = ez
         e2[i] = np.exp(0.5 * z)
+        if abs(z) < 1.0:
+            p1, p2, p3 = _phi123(z)
+            f1[i] = h * (p1 - 3.0 * p2 + 4.0 * p3)
+            f2[i] = h * (p2 - 2.0 * p3)
+            f3[i] = h * (4.0 * p3 - p2)
+        else:
+            z3 = z * z * z
+            f1[i] = h * (-4.0 - z + ez * (4.0 - 3.0 * z + z * z)) / z3
+            f2[i] = h * (2.0 + z + ez * (z - 2.0)) / z3
+            f3[i] = h * (-4.0 - 3.0 * z - z * z + ez * (4.0 - z)) / z3
         q1, _, _ = _phi123(0.5 * z)
         q[i] = 0.5 * h * q1
-        f1[i] = h * (p1 - 3.0 * p2 + 4.0 * p3)
-        f2[i] = h * (p2 - 2.0 * p3)
-        f3[i] = h * (4.0 * p3 - p2)
 
 
 def etdrk4_weights(lin: np.ndarray, h: float) -> tuple[np.ndarray, ...]:

@@ -113,9 +113,10 @@ class _MergedInterrupts(InterruptsBase):
         return float(min(self._next_base, t_fixed))
 
     def next(self, t: float) -> float:
-        while self._next_base <= t:
-            self._next_base = self.base.next(t)
-        return self._pick(t, inclusive=False)
+        tol = 1e-9 * (1.0 + abs(t))  # the solver may stop a rounding error short
+        while self._next_base <= t + tol:
+            self._next_base = self.base.next(t + tol)
+        return self._pick(t + tol, inclusive=False)
 
 
 class AmplitudeStatisticsTracker(TrackerBase):
