@@ -203,7 +203,11 @@ class HybridTDGLBase(PDEBase):
                 f"via evolution_rate), not for `{name}` (the fused stencil is not MPI-safe)"
             )
         check_state(state)
-        return make_fused_rhs(self, state.grid)
+        # the coefficients are immutable, so the compiled kernel can be reused safely
+        key = ("fused_rhs", state.grid.state_serialized)
+        if key not in self._cache:
+            self._cache[key] = make_fused_rhs(self, state.grid)
+        return self._cache[key]
 
     # ---- helpers for solvers -----------------------------------------------------
     def fourier_symbols(
@@ -268,6 +272,7 @@ class HybridTDGLBase(PDEBase):
         check_state(state)
         if dt is not None and not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt = {dt!r} is outside the valid range (0, inf)")
+        from . import spectral  # noqa: F401  (registers the "etdrk4" solver with py-pde)
         from .trackers import GuardTracker
 
         tracker = kwargs.get("tracker", "auto")

@@ -27,8 +27,9 @@ turns the step into ``y' = Lbar y + N(G y)/G`` with constant ``Lbar`` and
 The ETDRK4 weights ``f1 = h(phi1 - 3 phi2 + 4 phi3)``, ``f2 = h(phi2 - 2 phi3)``,
 ``f3 = h(4 phi3 - phi2)``, ``Q = (h/2) phi1(z/2)`` are computed per mode by a
 cached numba kernel: a 30-term Taylor series for ``|z| < 1`` and the
-Kassam-Trefethen closed forms otherwise (relative error ~1e-15 everywhere, checked in the tests against
-the Kassam-Trefethen contour integral :func:`etdrk4_weights_contour`).  That is
+Kassam-Trefethen closed forms otherwise (relative error <= 1e-13, checked in
+the tests against 50-digit values and the contour integral
+:func:`etdrk4_weights_contour`).  That is
 cheaper than the contour integral (one exponential per mode instead of 32),
 which matters because time-dependent ``D1``, ``D2`` need new weights every step.
 

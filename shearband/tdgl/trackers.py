@@ -14,9 +14,11 @@ by a factor per check for several checks).  It raises a ``StopIteration``
 subclass inside the run, so py-pde finalises trackers and storage normally, and
 :meth:`HybridTDGLBase.solve <shearband.tdgl.pdes.HybridTDGLBase.solve>` then
 raises :class:`TDGLInstabilityError` naming time, cause and a stable ``dt``
-estimate.  Put the guard **before** the storage tracker (same or finer
-interval): states that fail the check are then never written, so the storage
-ends with the last clean state (also kept as ``guard.last_clean_state``).
+estimate.  Write states through ``guard.storage_tracker(storage, interval)``
+listed after the guard: states that fail the check are then never written, so
+the storage ends with the last clean state (also kept as
+``guard.last_clean_state``).  py-pde hands every tracker the state even after one
+of them stopped the run, so a plain ``storage.tracker`` would store the bad state.
 """
 
 from __future__ import annotations
@@ -270,7 +272,10 @@ class GuardTracker(TrackerBase):
     growth : float
         Factor by which the shell fraction must grow per check ...
     patience : int
-        ... for this many consecutive checks to count as grid-scale growth.
+        ... for this many consecutive checks to count as grid-scale growth.  An
+        explicit solver at 1.1x its bound grows the shell energy by >= 1.2 per step,
+        so checking every step (or every few) catches it while the shell still holds
+        ~1e-10 of the energy; resolved runs keep the shell at round-off (< floor).
     eq : HybridTDGL3 or HybridTDGL5, optional
         Used for the stable ``dt`` estimate (:func:`explicit_stability_limit`).
     solver : str, optional
@@ -288,8 +293,8 @@ class GuardTracker(TrackerBase):
         bound: float = 1e3,
         shell: float = 2.0 / 3.0,
         floor: float = 1e-12,
-        growth: float = 2.0,
-        patience: int = 3,
+        growth: float = 1.2,
+        patience: int = 5,
         eq: Any = None,
         solver: str | None = None,
         dt: float | None = None,
@@ -327,6 +332,7 @@ class GuardTracker(TrackerBase):
         self._mask = np.broadcast_to(mask, grid.shape)
         self.failure = None
         self.history = []
+        self._amp0 = float(np.max(np.abs(field.data)))
         if info is not None and self.dt is None:
             self.dt = info.get("solver", {}).get("dt")
         self._info = info
@@ -388,7 +394,35 @@ class GuardTracker(TrackerBase):
         if info is not None and self.failure is not None:
             info["guard"] = dict(self.failure)
 
+    def storage_tracker(self, storage: Any, interrupts: Any = 1) -> TrackerBase:
+        """A storage tracker that writes only states passing this guard.
+
+        Use it instead of ``storage.tracker(...)`` so that a state which makes the guard
+        stop the run is never written: the storage then ends with the last clean state.
+        List the guard before it (py-pde handles trackers in list order).
+        """
+        return _GuardedStorageTracker(self, storage.tracker(interrupts))
+
     def raise_if_failed(self) -> None:
         """Raise :class:`TDGLInstabilityError` if the guard stopped the run."""
         if self.failure is not None:
             raise TDGLInstabilityError(self.failure["message"])
+
+
+class _GuardedStorageTracker(TrackerBase):
+    """Forward to a storage tracker unless the guard failed or the state is not finite."""
+
+    def __init__(self, guard: GuardTracker, inner: TrackerBase):
+        super().__init__(interrupts=1)
+        self.guard, self.inner = guard, inner
+        self.interrupt = inner.interrupt
+
+    def initialize(self, field, info=None) -> float:
+        return self.inner.initialize(field, info)
+
+    def handle(self, field, t: float) -> None:
+        if self.guard.failure is None and np.all(np.isfinite(field.data)):
+            self.inner.handle(field, t)
+
+    def finalize(self, info=None) -> None:
+        self.inner.finalize(info)

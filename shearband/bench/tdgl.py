@@ -1,0 +1,434 @@
+"""``shearband bench tdgl``: work-precision of TDGL solvers and explicit-solver stability.
+
+Work-precision: the hybrid cubic TDGL (Eq. (hybrid_GL3_red)) with time-dependent
+``D1(tau)``, ``D2(tau)`` on 128^2 and 256^2 periodic grids over ``[-1, 1)^2`` is
+solved to ``tau_end`` by py-pde's euler, runge-kutta (fixed and adaptive),
+crank-nicolson, implicit and scipy solvers and by the ETDRK4 solver with
+finite-difference symbols (the same discretisation).  Each run reports its relative
+L2 error at ``tau_end`` against a converged ETDRK4 reference, the solver wall time
+and the compilation time separately (py-pde's profiler).
+
+Stability (``--stability``): for each explicit py-pde solver the largest ``dt``
+that stays clean (no NaN, no spurious grid-scale growth seen by the
+:class:`~shearband.tdgl.trackers.GuardTracker`, final grid-scale energy fraction
+below ``1e-10``) is found by bisection on a grid of ``(D1, D, dx)`` and compared
+with the linear bound :func:`~shearband.tdgl.trackers.explicit_stability_limit`;
+then the guard is shown to stop a run at 1.2x that ``dt`` before its stored output
+is garbage.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import math
+import os
+import subprocess
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+_logger = logging.getLogger(__name__)
+
+#: Coefficients of the benchmark problem (scaled units): the layering mode q = (0, pi)
+#: grows (sigma_c - D pi^2 = 2.1) and saturates at |A|^2 ~ sigma_c/|beta_bar| ~ 1.
+BENCH_COEFFS: dict[str, Any] = {
+    "sigma_c": 12.0,
+    "D": 1.0,
+    "beta_bar": -12.0,
+    "eps": 2.0 / 189.0,
+    "D1": "0.5 + 0.5*exp(-4*tau)",
+    "D2": "0.4*exp(-4*tau)",
+    "source": "user",
+}
+
+
+def bench_problem(n: int, tau_end: float = 0.1):
+    """Equation, initial state and end time of the benchmark on an ``n x n`` grid."""
+    import pde
+
+    from ..tdgl import HybridTDGL3, TDGLCoefficients, default_grid
+
+    eq = HybridTDGL3(TDGLCoefficients.from_dict(BENCH_COEFFS))
+    grid = default_grid((n, n))
+    x, z = grid.cell_coords[..., 0], grid.cell_coords[..., 1]
+    a = 0.3 * np.exp(1j * np.pi * z) * (1 + 0.4 * np.cos(np.pi * x + 0.3))
+    a = a + 0.1 * np.exp(1j * np.pi * (x - 2 * z)) + 0.05 * np.exp(-2j * np.pi * (x + z))
+    return eq, pde.ScalarField(grid, a, dtype=complex), tau_end
+
+
+def _fit_dt(dt: float | None, tau_end: float) -> float | None:
+    """Largest dt <= ``dt`` dividing ``tau_end`` (fixed steppers round the step count)."""
+    return None if dt is None else tau_end / math.ceil(tau_end / dt - 1e-9)
+
+
+def _run(eq, state, tau_end, solver: str, dt: float | None, **kw) -> dict[str, Any]:
+    if solver == "scipy":  # compile the (cached) numba rhs outside the timed solve
+        eq.make_pde_rhs(state, backend="numba")(state.data, 0.0)
+    if not kw.get("adaptive") and solver != "scipy":
+        dt = _fit_dt(dt, tau_end)
+    t0 = time.perf_counter()
+    try:
+        res, info = eq.solve(
+            state, t_range=tau_end, dt=dt, solver=solver, tracker=None, ret_info=True, **kw
+        )
+    except Exception as exc:  # a solver failing is a result of the benchmark
+        return {"failed": f"{type(exc).__name__}: {exc}", "wall": time.perf_counter() - t0}
+    prof = info["controller"]["profiler"]
+    return {
+        "data": res.data,
+        "seconds": float(prof["solver"]),
+        "compile_seconds": float(prof["compilation"]),
+        "wall": time.perf_counter() - t0,
+        "steps": int(info["solver"].get("steps") or 0),
+    }
+
+
+def work_precision(
+    grids=(128, 256),
+    tau_end: float = 0.1,
+    fractions=(1.0, 0.5),
+    quick: bool = False,
+) -> list[dict[str, Any]]:
+    """Run the work-precision benchmark; return JSON-safe records.
+
+    Records have keys ``solver, grid, dt, error, seconds, compile_seconds`` (plus
+    ``steps``, ``options`` and ``failed`` when a run failed).
+    """
+    from ..tdgl import explicit_stability_limit
+
+    records: list[dict[str, Any]] = []
+    for n in grids:
+        eq, state, t_end = bench_problem(n, tau_end)
+        ref_dt = t_end / 1024
+        ref = _run(eq, state, t_end, "etdrk4", ref_dt, symbols="finite-difference")
+        ref2 = _run(eq, state, t_end, "etdrk4", 2 * ref_dt, symbols="finite-difference")
+        norm = float(np.linalg.norm(ref["data"]))
+        ref_err = float(np.linalg.norm(ref2["data"] - ref["data"]) / norm)
+        _logger.warning("grid %d: reference self-check (dt vs 2dt) %.2e", n, ref_err)
+        records.append(
+            {
+                "solver": "reference-check",
+                "grid": f"{n}x{n}",
+                "dt": 2 * ref_dt,
+                "error": ref_err,
+                "seconds": ref2["seconds"],
+                "compile_seconds": 0.0,
+            }
+        )
+        lim_euler = explicit_stability_limit(eq, state.grid, "euler", 0.0, amplitude=1.0)
+        lim_rk = explicit_stability_limit(eq, state.grid, "runge-kutta", 0.0, amplitude=1.0)
+        runs: list[tuple[str, float | None, dict]] = []
+        for f in fractions:
+            runs.append(("euler", 0.95 * f * lim_euler, {}))
+            runs.append(("runge-kutta", 0.95 * f * lim_rk, {"adaptive": False}))
+            runs.append(("crank-nicolson", 0.95 * f * lim_euler, {"maxerror": 1e-10}))
+            runs.append(("implicit", 0.95 * f * lim_euler, {"maxerror": 1e-10}))
+        for tol in (1e-6, 1e-8):
+            runs.append(("runge-kutta", 0.5 * lim_rk, {"adaptive": True, "tolerance": tol}))
+            runs.append(("scipy", None, {"rtol": tol, "atol": 1e-3 * tol}))
+        for m in (5, 10, 20, 40) if not quick else (10, 20):
+            runs.append(("etdrk4", t_end / m, {"symbols": "finite-difference"}))
+        for solver, dt, kw in runs:
+            if quick and solver in ("crank-nicolson", "implicit") and n > 128:
+                continue
+            r = _run(eq, state, t_end, solver, dt, **kw)
+            rec = {
+                "solver": solver + ("-adaptive" if kw.get("adaptive") else ""),
+                "grid": f"{n}x{n}",
+                "dt": dt,
+                "options": {k: v for k, v in kw.items()},
+            }
+            if "failed" in r:
+                rec.update(error=None, seconds=None, compile_seconds=None, failed=r["failed"])
+            else:
+                err = float(np.linalg.norm(r["data"] - ref["data"]) / norm)
+                rec.update(
+                    error=err if np.isfinite(err) else None,
+                    seconds=r["seconds"],
+                    compile_seconds=r["compile_seconds"],
+                    steps=r["steps"],
+                )
+            _logger.warning("%s", {k: v for k, v in rec.items() if k != "options"})
+            records.append(rec)
+    return records
+
+
+def speedup_at(records: list[dict[str, Any]], grid: str, target: float = 1e-6) -> dict[str, Any]:
+    """Fastest ETDRK4 and fastest built-in run reaching ``error <= target`` on ``grid``."""
+    ok = [
+        r
+        for r in records
+        if r["grid"] == grid
+        and r.get("error") is not None
+        and r["error"] <= target
+        and r["solver"] != "reference-check"
+    ]
+    ours = [r for r in ok if r["solver"] == "etdrk4"]
+    builtin = [r for r in ok if r["solver"] != "etdrk4"]
+    out: dict[str, Any] = {"grid": grid, "target": target}
+    if ours:
+        out["etdrk4"] = min(ours, key=lambda r: r["seconds"])
+    if builtin:
+        out["builtin"] = min(builtin, key=lambda r: r["seconds"])
+    if ours and builtin:
+        out["speedup"] = out["builtin"]["seconds"] / out["etdrk4"]["seconds"]
+    return out
+
+
+def cached_start_seconds() -> list[dict[str, float]]:
+    """Time ``solve()`` (and the whole process) of an ETDRK4 run in two new processes."""
+    code = (
+        "import time; t0=time.perf_counter();"
+        "from shearband.bench.tdgl import bench_problem;"
+        "eq, st, _ = bench_problem(256); t1=time.perf_counter();"
+        "eq.solve(st, t_range=0.01, dt=0.01, solver='etdrk4', tracker=None,"
+        " symbols='finite-difference');"
+        "t2=time.perf_counter(); print(t1-t0, t2-t1)"
+    )
+    out = []
+    for _ in range(2):
+        t0 = time.perf_counter()
+        r = subprocess.run(
+            [sys.executable, "-c", code],
+            capture_output=True,
+            text=True,
+            check=True,
+            cwd=os.getcwd(),
+        )
+        imp, solve = map(float, r.stdout.split())
+        out.append(
+            {
+                "import_seconds": imp,
+                "solve_seconds": solve,
+                "process_seconds": time.perf_counter() - t0,
+            }
+        )
+    return out
+
+
+# --------------------------------------------------------------------------------------
+# stability stress test
+# --------------------------------------------------------------------------------------
+def _clean_run(eq, state, solver: str, dt: float, t_end: float, guard_every: int = 20):
+    """Run with a guard; return (clean, guard, final_fraction)."""
+    from ..tdgl import GuardTracker
+    from ..tdgl.trackers import TDGLInstabilityError
+
+    guard = GuardTracker(guard_every * dt, eq=eq, solver=solver, dt=dt)
+    try:
+        res = eq.solve(
+            state,
+            t_range=t_end,
+            dt=dt,
+            solver=solver,
+            backend="numpy",
+            tracker=[guard],
+            adaptive=False,
+        )
+    except TDGLInstabilityError:
+        return False, guard, None
+    p = np.abs(np.fft.fftn(res.data)) ** 2
+    frac = float(p[guard._mask].sum() / p.sum())
+    return frac < 1e-10, guard, frac
+
+
+def largest_clean_dt(eq, state, solver: str, t_end: float, rel: float = 0.002) -> float:
+    """Bisection for the largest clean ``dt`` (relative resolution ``rel``)."""
+    from ..tdgl import explicit_stability_limit
+
+    lim = explicit_stability_limit(eq, state.grid, solver, 0.0, amplitude=0.0)
+    lo, hi = 0.5 * lim, 2.0 * lim
+    if not _clean_run(eq, state, solver, lo, t_end)[0]:
+        raise RuntimeError(f"{solver}: not clean even at dt = {lo:g}")
+    while hi / lo > 1 + rel:
+        mid = np.sqrt(lo * hi)
+        if _clean_run(eq, state, solver, mid, t_end)[0]:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+def stability_stress(
+    d1_values=(0.05, 0.2), d_values=(0.05, 0.2), sizes=(16, 32), steps_at_bound: int = 2000
+) -> list[dict[str, Any]]:
+    """Largest clean dt of euler and runge-kutta versus the linear bound; guard check.
+
+    The run length is ``steps_at_bound`` steps of the linear bound of each case (so
+    the result depends on it: a marginally unstable dt needs many steps to grow
+    from round-off).  Runs use py-pde's numpy backend (same arithmetic as numba, no
+    compile time).
+    """
+    import pde
+
+    from ..tdgl import GuardTracker, HybridTDGL3, TDGLCoefficients, default_grid
+    from ..tdgl import explicit_stability_limit as esl
+    from ..tdgl.trackers import TDGLInstabilityError
+
+    out = []
+    for n in sizes:
+        for d1 in d1_values:
+            for d in d_values:
+                c = TDGLCoefficients(sigma_c=1.0, D=d, beta_bar=-1.0, D1=d1, D2=0.0)
+                eq = HybridTDGL3(c)
+                grid = default_grid((n, n))
+                x, z = grid.cell_coords[..., 0], grid.cell_coords[..., 1]
+                rng = np.random.default_rng(0)
+                a = 0.3 * np.exp(1j * np.pi * z) * (1 + 0.2 * np.cos(np.pi * x))
+                a = a + 1e-8 * (rng.normal(size=a.shape) + 1j * rng.normal(size=a.shape))
+                state = pde.ScalarField(grid, a, dtype=complex)
+                for solver in ("euler", "runge-kutta"):
+                    bound = esl(eq, grid, solver, 0.0)
+                    t_end = steps_at_bound * bound
+                    dt_clean = largest_clean_dt(eq, state, solver, t_end)
+                    # guard at 1.2x: must stop the run and keep clean output in storage
+                    storage = pde.MemoryStorage()
+                    dt_bad = 1.2 * dt_clean
+                    guard = GuardTracker(dt_bad, eq=eq, solver=solver, dt=dt_bad)  # every step
+                    caught, msg = False, ""
+                    trackers = [guard, guard.storage_tracker(storage, 20 * dt_bad)]
+                    try:
+                        eq.solve(
+                            state,
+                            t_range=t_end,
+                            dt=dt_bad,
+                            solver=solver,
+                            backend="numpy",
+                            tracker=trackers,
+                            adaptive=False,
+                        )
+                    except TDGLInstabilityError as exc:
+                        caught, msg = True, str(exc)
+                    last = storage[-1].data if len(storage) else None
+                    p = np.abs(np.fft.fftn(last)) ** 2 if last is not None else None
+                    last_frac = float(p[guard._mask].sum() / p.sum()) if p is not None else None
+                    rec = {
+                        "solver": solver,
+                        "n": n,
+                        "dx": 2.0 / n,
+                        "D1": d1,
+                        "D": d,
+                        "linear_bound": bound,
+                        "bound_with_nonlinear_stiffness": esl(
+                            eq, grid, solver, 0.0, float(np.abs(a).max())
+                        ),
+                        "guard_tau": guard.failure["tau"] if guard.failure else None,
+                        "dt_clean": dt_clean,
+                        "ratio": dt_clean / bound,
+                        "guard_caught_1.2x": caught,
+                        "last_stored_tau": float(storage.times[-1]) if len(storage) else None,
+                        "last_stored_finite": bool(last is not None and np.all(np.isfinite(last))),
+                        "last_stored_gridscale_fraction": last_frac,
+                        "message": msg,
+                    }
+                    _logger.warning("%s", rec)
+                    out.append(rec)
+    return out
+
+
+def _format_table(records: list[dict[str, Any]]) -> str:
+    lines = [f"{'solver':<22}{'grid':>9}{'dt':>11}{'error':>11}{'seconds':>10}{'compile':>9}"]
+    for r in records:
+        dt = "auto" if r.get("dt") is None else f"{r['dt']:.3g}"
+        err = "FAILED" if r.get("error") is None else f"{r['error']:.2e}"
+        sec = "-" if r.get("seconds") is None else f"{r['seconds']:.2f}"
+        com = "-" if r.get("compile_seconds") is None else f"{r['compile_seconds']:.2f}"
+        lines.append(f"{r['solver']:<22}{r['grid']:>9}{dt:>11}{err:>11}{sec:>10}{com:>9}")
+    return "\n".join(lines)
+
+
+def _plot(records: list[dict[str, Any]], path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    grids = sorted({r["grid"] for r in records}, key=lambda g: int(g.split("x")[0]))
+    fig, axes = plt.subplots(1, len(grids), figsize=(6 * len(grids), 4.5), squeeze=False)
+    for ax, g in zip(axes[0], grids, strict=True):
+        by: dict[str, list] = {}
+        for r in records:
+            if r["grid"] == g and r.get("error") and r["solver"] != "reference-check":
+                by.setdefault(r["solver"], []).append((r["error"], r["seconds"]))
+        for name, pts in sorted(by.items()):
+            pts.sort()
+            ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=name)
+        ax.axvline(1e-6, color="grey", ls=":")
+        ax.set(xlabel="relative L2 error at tau_end", ylabel="solver wall time [s]", title=g)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    tmp = path + ".tmp.png"
+    fig.savefig(tmp, dpi=120)
+    os.replace(tmp, path)
+
+
+def _command(args) -> int:
+    load = os.getloadavg()
+    result: dict[str, Any] = {"load_average": load, "cpu_count": os.cpu_count()}
+    if args.stability:
+        result["stability"] = stability_stress(steps_at_bound=args.steps_at_bound)
+    else:
+        grids = tuple(int(g) for g in args.grids.split(","))
+        recs = work_precision(grids, tau_end=args.tau_end, quick=args.quick)
+        result["records"] = recs
+        result["speedup"] = [speedup_at(recs, f"{n}x{n}") for n in grids]
+        if not args.no_cache_check:
+            result["cached_start"] = cached_start_seconds()
+        if args.plot:
+            _plot(recs, args.plot)
+    result["load_average_end"] = os.getloadavg()
+    if args.json:
+        text = json.dumps(result, indent=1, default=float)
+        if args.json == "-":
+            print(text)
+        else:
+            tmp = args.json + ".tmp"
+            with open(tmp, "w") as fh:
+                fh.write(text)
+            os.replace(tmp, args.json)
+    if "records" in result:
+        print(_format_table(result["records"]))
+        for s in result["speedup"]:
+            if "speedup" in s:
+                print(
+                    f"{s['grid']}: at error <= 1e-6 etdrk4 {s['etdrk4']['seconds']:.2f} s vs "
+                    f"{s['builtin']['solver']} {s['builtin']['seconds']:.2f} s: "
+                    f"speed-up {s['speedup']:.1f}x"
+                )
+            else:
+                print(f"{s['grid']}: no comparison possible at 1e-6: {s}")
+        for c in result.get("cached_start", []):
+            print(
+                f"new process: import {c['import_seconds']:.2f} s, solve() "
+                f"{c['solve_seconds']:.2f} s, process {c['process_seconds']:.2f} s"
+            )
+    for r in result.get("stability", []):
+        print(
+            f"{r['solver']:<12} n={r['n']:<3} D1={r['D1']:<5} D={r['D']:<5} bound="
+            f"{r['linear_bound']:.3e} clean={r['dt_clean']:.3e} ratio={r['ratio']:.3f} "
+            f"guard@1.2x={r['guard_caught_1.2x']} last_ok={r['last_stored_finite']}"
+        )
+    print(f"load average start {load}, end {result['load_average_end']}")
+    return 0
+
+
+def register(bench_subparsers) -> None:
+    """Add ``shearband bench tdgl``."""
+    p = bench_subparsers.add_parser("tdgl", help="TDGL solver work-precision and stability")
+    p.add_argument("--json", metavar="PATH", help="write JSON records ('-' for stdout)")
+    p.add_argument("--plot", metavar="PNG", help="write the work-precision plot")
+    p.add_argument("--grids", default="128,256", help="comma-separated grid sizes n (n x n)")
+    p.add_argument("--tau-end", type=float, default=0.1, help="end time (tau)")
+    p.add_argument("--quick", action="store_true", help="fewer runs")
+    p.add_argument("--no-cache-check", action="store_true", help="skip the new-process timing")
+    p.add_argument("--stability", action="store_true", help="run the stability stress test")
+    p.add_argument(
+        "--steps-at-bound",
+        type=int,
+        default=2000,
+        help="stability runs last this many steps of the linear bound",
+    )
+    p.set_defaults(func=_command)
