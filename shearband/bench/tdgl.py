@@ -253,7 +253,7 @@ def largest_clean_dt(eq, state, solver: str, t_end: float, rel: float = 0.002) -
 
 
 def stability_stress(
-    d1_values=(0.05, 0.2), d_values=(0.05, 0.2), sizes=(16, 32), steps_at_bound: int = 2000
+    d1_values=(0.05, 0.2), d_values=(0.05, 0.2), sizes=(16, 32), steps_at_bound: int = 1000
 ) -> list[dict[str, Any]]:
     """Largest clean dt of euler and runge-kutta versus the linear bound; guard check.
 
@@ -283,7 +283,20 @@ def stability_stress(
                 for solver in ("euler", "runge-kutta"):
                     bound = esl(eq, grid, solver, 0.0)
                     t_end = steps_at_bound * bound
-                    dt_clean = largest_clean_dt(eq, state, solver, t_end)
+                    try:
+                        dt_clean = largest_clean_dt(eq, state, solver, t_end)
+                    except RuntimeError as exc:
+                        out.append(
+                            {
+                                "solver": solver,
+                                "n": n,
+                                "D1": d1,
+                                "D": d,
+                                "linear_bound": bound,
+                                "failed": str(exc),
+                            }
+                        )
+                        continue
                     # guard at 1.2x: must stop the run and keep clean output in storage
                     storage = pde.MemoryStorage()
                     dt_bad = 1.2 * dt_clean
@@ -406,6 +419,9 @@ def _command(args) -> int:
                 f"{c['solve_seconds']:.2f} s, process {c['process_seconds']:.2f} s"
             )
     for r in result.get("stability", []):
+        if "failed" in r:
+            print(f"{r['solver']:<12} n={r['n']:<3} D1={r['D1']:<5} D={r['D']:<5} {r['failed']}")
+            continue
         print(
             f"{r['solver']:<12} n={r['n']:<3} D1={r['D1']:<5} D={r['D']:<5} bound="
             f"{r['linear_bound']:.3e} clean={r['dt_clean']:.3e} ratio={r['ratio']:.3f} "

@@ -385,7 +385,9 @@ class GuardTracker(TrackerBase):
                     field,
                     t,
                     f"spurious grid-scale growth: energy fraction in the highest wavenumbers "
-                    f"rose {recent[0]:.2e} -> {recent[-1]:.2e} over {self.patience} checks",
+                    f"rose {recent[0]:.2e} -> {recent[-1]:.2e} over {self.patience} checks "
+                    "(numerical instability; an under-resolved transient if it recurs at the "
+                    "same tau with a smaller dt)",
                 )
         self.last_clean_state = field.copy()
         self.last_clean_time = float(t)
