@@ -146,6 +146,68 @@ def etdrk4_weights_contour(lin: np.ndarray, h: float, m: int = 64) -> tuple[np.n
 
 
 @nb.njit(cache=True)
+def _step_weights_kernel(base, sxx, sxz, c1, c2, g1, g2, h, e, e2, q, f1, f2, f3, g, ginv):
+    """Weights for the time-dependent operator ``Lbar = base + c1 sxx + c2 sxz`` and the
+    mid-step correction ``G = exp(g1 sxx + g2 sxz)`` in one pass (flat arrays)."""
+    for i in range(base.size):
+        z = h * (base[i] + c1 * sxx[i] + c2 * sxz[i])
+        hz = 0.5 * z
+        eh = np.exp(hz)
+        ez = eh * eh
+        e[i] = ez
+        e2[i] = eh
+        if abs(z) < 1.0:
+            p1, p2, p3 = _phi123(z)
+            f1[i] = h * (p1 - 3.0 * p2 + 4.0 * p3)
+            f2[i] = h * (p2 - 2.0 * p3)
+            f3[i] = h * (4.0 * p3 - p2)
+        else:
+            z3 = z * z * z
+            f1[i] = h * (-4.0 - z + ez * (4.0 - 3.0 * z + z * z)) / z3
+            f2[i] = h * (2.0 + z + ez * (z - 2.0)) / z3
+            f3[i] = h * (-4.0 - 3.0 * z - z * z + ez * (4.0 - z)) / z3
+        if abs(hz) < 1.0:
+            q1, _, _ = _phi123(hz)
+            q[i] = 0.5 * h * q1
+        else:
+            q[i] = 0.5 * h * (eh - 1.0) / hz
+        lg = g1 * sxx[i] + g2 * sxz[i]
+        gi = np.exp(lg)
+        g[i] = gi
+        ginv[i] = 1.0 / gi
+
+
+@nb.njit(cache=True)
+def _stage_ab(e2, u, q, n, g, out, out_g):
+    """``out = e2 u + q n`` and ``out_g = g out`` (``g`` may be empty: then skipped)."""
+    use_g = g.size > 0
+    for i in range(u.size):
+        v = e2[i] * u[i] + q[i] * n[i]
+        out[i] = v
+        if use_g:
+            out_g[i] = g[i] * v
+
+
+@nb.njit(cache=True)
+def _stage_c(e2, a, q, nb_, n0, out):
+    for i in range(a.size):
+        out[i] = e2[i] * a[i] + q[i] * (2.0 * nb_[i] - n0[i])
+
+
+@nb.njit(cache=True)
+def _scale_inplace(x, g):
+    if g.size > 0:
+        for i in range(x.size):
+            x[i] *= g[i]
+
+
+@nb.njit(cache=True)
+def _final(e, u, f1, n0, f2, na, nb_, f3, nc, out):
+    for i in range(u.size):
+        out[i] = e[i] * u[i] + f1[i] * n0[i] + 2.0 * f2[i] * (na[i] + nb_[i]) + f3[i] * nc[i]
+
+
+@nb.njit(cache=True)
 def _nonlinear_cubic(a, beta, out):
     for i in range(a.size):
         x = a[i]
@@ -317,8 +379,23 @@ class _ETDRK4Step:
         self.g5 = complex(eq.quintic_coefficient)
         self.has_nonlinear = act["cubic"] or act["quintic"]
         self._cache_key: Any = None
+        self._const_cache: dict[float, tuple] = {}
         self._weights: tuple[np.ndarray, ...] = ()
         self._nl_buf = np.empty(grid.shape, dtype=complex)
+        self.shape = grid.shape
+        self._empty = np.empty(0)
+        zeros = np.zeros(self.base.size)
+        self._sxx_flat = zeros if self.s_xx is None else np.ascontiguousarray(self.s_xx).ravel()
+        self._sxz_flat = zeros if self.s_xz is None else np.ascontiguousarray(self.s_xz).ravel()
+        self._max_sxx = float(np.max(np.abs(self._sxx_flat)))
+        self._max_sxz = float(np.max(np.abs(self._sxz_flat)))
+        if self.time_dependent:  # constant D1/D2 enter the base operator
+            for sym, coef, attr in ((self.s_xx, c.D1, "_sxx_flat"), (self.s_xz, c.D2, "_sxz_flat")):
+                if sym is not None and coef.is_constant:
+                    self.base = self.base + float(coef(0.0)) * sym
+                    setattr(self, attr, zeros)
+            if np.iscomplexobj(self.base):
+                self.base = np.ascontiguousarray(self.base)
 
     def fft(self, a: np.ndarray) -> np.ndarray:
         return scipy.fft.fftn(a, workers=self.workers)
@@ -335,55 +412,67 @@ class _ETDRK4Step:
             _nonlinear_cubic(a.ravel(), self.beta, out.ravel())
         return self.fft(out)
 
-    def _linear_parts(self, t: float, h: float) -> tuple[np.ndarray, np.ndarray | None]:
-        """Step-averaged operator ``Lbar`` and log of the mid-step correction G(h/2)."""
-        lbar = self.base
-        log_g = None
-        for sym, coef in ((self.s_xx, self.d1), (self.s_xz, self.d2)):
-            if sym is None:
-                continue
-            if coef.is_constant:
-                lbar = lbar + float(coef(t)) * sym
-                continue
-            full = coef.integral(t, t + h)
-            first = coef.integral(t, t + 0.5 * h)
-            lbar = lbar + (full / h) * sym
-            corr = (first - 0.5 * full) * sym
-            log_g = corr if log_g is None else log_g + corr
-        return lbar, log_g
-
     def weights(self, t: float, h: float):
-        key = h if not self.time_dependent else (t, h)
-        if key != self._cache_key:
-            lbar, log_g = self._linear_parts(t, h)
-            w = etdrk4_weights(np.asarray(lbar), h)
-            if log_g is not None:
-                m = float(np.max(np.abs(log_g)))
-                if m > self.info.get("max_log_correction", 0.0):
-                    self.info["max_log_correction"] = m
-                g = np.exp(log_g)
-                w = (*w, g, 1.0 / g)
-            else:
-                w = (*w, None, None)
-            self._cache_key, self._weights = key, w
-        return self._weights
+        """ETDRK4 weights (flat arrays) for the step ``[t, t + h]``, cached if constant."""
+        if not self.time_dependent and h in self._const_cache:
+            return self._const_cache[h]
+        key = (t, h)
+        if key == self._cache_key:
+            return self._weights
+        n = self.base.size
+        if not self.time_dependent:
+            lbar = self.base.ravel().copy()
+            for sym, coef in ((self.s_xx, self.d1), (self.s_xz, self.d2)):
+                if sym is not None:
+                    lbar = lbar + float(coef(t)) * sym.ravel()
+            w = tuple(x.ravel() for x in etdrk4_weights(lbar, h)) + (self._empty, self._empty)
+        else:
+            c = [0.0, 0.0]
+            gl = [0.0, 0.0]
+            for j, coef in enumerate((self.d1, self.d2)):
+                full = coef.integral(t, t + h)
+                c[j] = full / h
+                gl[j] = coef.integral(t, t + 0.5 * h) - 0.5 * full
+            base = self.base.ravel()
+            dtype = np.result_type(base.dtype, np.float64)
+            w = tuple(np.empty(n, dtype=dtype) for _ in range(8))
+            _step_weights_kernel(
+                base, self._sxx_flat, self._sxz_flat, c[0], c[1], gl[0], gl[1], float(h), *w
+            )
+            m = max(abs(gl[0]) * self._max_sxx, abs(gl[1]) * self._max_sxz)
+            if m > self.info.get("max_log_correction", 0.0):
+                self.info["max_log_correction"] = m
+        if not self.time_dependent:
+            if len(self._const_cache) > 8:
+                self._const_cache.clear()
+            self._const_cache[h] = w
+        self._cache_key, self._weights = key, w
+        return w
 
     def advance(self, u_hat: np.ndarray, t: float, h: float) -> np.ndarray:
         """Return the Fourier coefficients one step ``h`` after ``t``."""
         e, e2, q, f1, f2, f3, g, ginv = self.weights(t, h)
+        shape = u_hat.shape
+        u = np.ascontiguousarray(u_hat).ravel()
         if not self.has_nonlinear:
-            return e * u_hat
-        n0 = self._nonlinear_hat(u_hat)
-        a = e2 * u_hat + q * n0
-        if g is None:
-            na = self._nonlinear_hat(a)
-            b = e2 * u_hat + q * na
-            nb_ = self._nonlinear_hat(b)
-            c = e2 * a + q * (2.0 * nb_ - n0)
-        else:
-            na = ginv * self._nonlinear_hat(g * a)
-            b = e2 * u_hat + q * na
-            nb_ = ginv * self._nonlinear_hat(g * b)
-            c = e2 * a + q * (2.0 * nb_ - n0)
-        nc = self._nonlinear_hat(c)
-        return e * u_hat + f1 * n0 + 2.0 * f2 * (na + nb_) + f3 * nc
+            return (e * u).reshape(shape)
+        n0 = self._nl(u)
+        a = np.empty_like(u)
+        ga = np.empty_like(u) if g.size else a
+        _stage_ab(e2, u, q, n0, g, a, ga)
+        na = self._nl(ga)
+        _scale_inplace(na, ginv)
+        b = np.empty_like(u)
+        gb = np.empty_like(u) if g.size else b
+        _stage_ab(e2, u, q, na, g, b, gb)
+        nb_ = self._nl(gb)
+        _scale_inplace(nb_, ginv)
+        c = np.empty_like(u)
+        _stage_c(e2, a, q, nb_, n0, c)
+        nc = self._nl(c)
+        out = np.empty_like(u)
+        _final(e, u, f1, n0, f2, na, nb_, f3, nc, out)
+        return out.reshape(shape)
+
+    def _nl(self, flat_hat: np.ndarray) -> np.ndarray:
+        return self._nonlinear_hat(flat_hat.reshape(self.shape)).ravel()

@@ -74,3 +74,15 @@ def test_bad_input_gives_clear_errors(coeffs):
             eq.solve(ok, t_range=0.1, dt=dt, solver="etdrk4", tracker=None)
     with pytest.raises(TypeError, match="TDGLCoefficients"):
         HybridTDGL3({"sigma_c": 1})
+
+
+def test_builtin_solver_runs_the_compiled_rhs(coeffs, state2d):
+    eq = HybridTDGL3(coeffs)
+    res, info = eq.solve(
+        state2d, t_range=0.05, dt=1e-3, solver="runge-kutta", tracker=None, ret_info=True
+    )
+    assert info["solver"]["backend"]["name"] == "numba"
+    ref = eq.solve(
+        state2d, t_range=0.05, dt=1e-3, solver="runge-kutta", backend="numpy", tracker=None
+    )
+    np.testing.assert_allclose(res.data, ref.data, rtol=1e-12, atol=1e-14)

@@ -1,0 +1,116 @@
+"""Amplitude statistics and the stability guard."""
+
+import h5py
+import numpy as np
+import pde
+import pytest
+
+from shearband.tdgl import (
+    AmplitudeStatisticsTracker,
+    GuardTracker,
+    HybridTDGL3,
+    TDGLCoefficients,
+    TDGLInstabilityError,
+    default_grid,
+    explicit_stability_limit,
+)
+
+
+def _plane_wave(grid, kx=1, kz=2, amp=0.5):
+    x, z = grid.cell_coords[..., 0], grid.cell_coords[..., 1]
+    return pde.ScalarField(grid, amp * np.exp(1j * np.pi * (kx * x + kz * z)), dtype=complex)
+
+
+def test_statistics_of_a_plane_wave_are_exact(tmp_path):
+    c = TDGLCoefficients(sigma_c=0.0, D=0.0, beta_bar=0.0)  # A stays put
+    grid = default_grid((8, 16))
+    state = _plane_wave(grid)
+    stats = AmplitudeStatisticsTracker(0.5, projection_times=[0.3])
+    HybridTDGL3(c).solve(state, t_range=1.0, dt=0.1, solver="etdrk4", tracker=[stats])
+    tab = stats.table
+    np.testing.assert_allclose(tab["tau"], [0.0, 0.3, 0.5, 1.0], atol=1e-9)
+    np.testing.assert_allclose(tab["mean_abs"], 0.5)
+    np.testing.assert_allclose(tab["max_abs"], 0.5)
+    np.testing.assert_allclose(tab["mean_abs2"], 0.25)
+    np.testing.assert_allclose(tab["l2_norm"], np.sqrt(0.25 * 4.0))  # box area 4
+    np.testing.assert_allclose(tab["k_xi"], np.pi)
+    np.testing.assert_allclose(tab["k_zeta"], 2 * np.pi)
+    proj = stats.projections
+    assert proj["abarbar"].shape == (1, 16)
+    np.testing.assert_allclose(proj["abarbar"], 0.0, atol=1e-15)  # xi-mean of e^{i pi xi} = 0
+    stats.to_hdf5(tmp_path / "s.h5")
+    with h5py.File(tmp_path / "s.h5") as fh:
+        np.testing.assert_allclose(fh["tdgl_statistics/max_abs"][:], 0.5)
+        assert fh["tdgl_statistics/projections/abarbar"].shape == (1, 16)
+    info = stats.to_info()
+    assert info["projections"]["abarbar"][0][0] == pytest.approx([0.0, 0.0], abs=1e-15)
+
+
+def test_projection_is_the_xi_average():
+    c = TDGLCoefficients(sigma_c=0.0, D=0.0, beta_bar=0.0)
+    grid = default_grid((8, 8))
+    x, z = grid.cell_coords[..., 0], grid.cell_coords[..., 1]
+    a = np.exp(1j * np.pi * z) * (0.7 + 0.2 * np.cos(np.pi * x))
+    stats = AmplitudeStatisticsTracker(1.0, projection_times=[0.0])
+    HybridTDGL3(c).solve(
+        pde.ScalarField(grid, a, dtype=complex),
+        t_range=0.1,
+        dt=0.1,
+        solver="etdrk4",
+        tracker=[stats],
+    )
+    np.testing.assert_allclose(stats.projections["abarbar"][0], 0.7 * np.exp(1j * np.pi * z[0]))
+
+
+def test_guard_stops_on_nan_and_on_the_amplitude_bound():
+    c = TDGLCoefficients(sigma_c=50.0, D=0.0, beta_bar=0.0)  # exponential growth, e^50
+    grid = default_grid((4, 4))
+    state = pde.ScalarField(grid, 1.0, dtype=complex)
+    guard = GuardTracker(0.1, bound=100.0)
+    with pytest.raises(TDGLInstabilityError, match=r"tau = 0\.1.*exceeds the bound 100"):
+        HybridTDGL3(c).solve(state, t_range=1.0, dt=0.01, solver="etdrk4", tracker=[guard])
+    state.data[0, 0] = np.nan
+    guard = GuardTracker(0.1)
+    with pytest.raises(TDGLInstabilityError, match="non-finite"):
+        HybridTDGL3(c).solve(state, t_range=1.0, dt=0.01, solver="etdrk4", tracker=[guard])
+
+
+def test_guard_catches_euler_above_its_bound_before_the_stored_output_is_garbage():
+    c = TDGLCoefficients(sigma_c=1.0, D=0.2, beta_bar=-1.0, D1=0.2)
+    eq = HybridTDGL3(c)
+    grid = default_grid((16, 16))
+    rng = np.random.default_rng(1)
+    state = _plane_wave(grid, 0, 1, 0.3)
+    state.data += 1e-8 * (rng.normal(size=grid.shape) + 1j * rng.normal(size=grid.shape))
+    bound = explicit_stability_limit(eq, grid, "euler")
+    t_end = 300 * bound
+    kw = dict(t_range=t_end, solver="euler", backend="numpy", adaptive=False)
+    # below the bound: clean
+    guard = GuardTracker(0.9 * bound, eq=eq, solver="euler")
+    eq.solve(state, dt=0.9 * bound, tracker=[guard], **kw)
+    assert guard.failure is None
+    # 1.2x the bound: stopped, with a stable dt in the message and clean stored states
+    dt = 1.2 * bound
+    storage = pde.MemoryStorage()
+    guard = GuardTracker(dt, eq=eq, solver="euler", dt=dt)
+    with pytest.raises(TDGLInstabilityError, match="grid-scale growth.*stable dt estimate") as e:
+        eq.solve(state, dt=dt, tracker=[guard, guard.storage_tracker(storage, 10 * dt)], **kw)
+    assert f"{bound:.3g}" in str(e.value)
+    assert guard.failure["tau"] < t_end
+    last = storage[-1]
+    ref = eq.solve(
+        state,
+        t_range=storage.times[-1],
+        dt=0.01,
+        solver="etdrk4",
+        tracker=None,
+        symbols="finite-difference",
+    )
+    assert np.max(np.abs(last.data - ref.data)) < 1e-4  # the stored output is not garbage
+
+
+def test_guard_rejects_bad_parameters():
+    with pytest.raises(ValueError, match="shell"):
+        GuardTracker(shell=1.5)
+    with pytest.raises(ValueError, match="growth"):
+        GuardTracker(growth=1.0)
