@@ -91,6 +91,7 @@ def work_precision(
     tau_end: float = 0.1,
     fractions=(1.0, 0.5),
     quick: bool = False,
+    scipy_large: bool = False,
 ) -> list[dict[str, Any]]:
     """Run the work-precision benchmark; return JSON-safe records.
 
@@ -128,7 +129,10 @@ def work_precision(
             runs.append(("implicit", 0.95 * f * lim_euler, {"maxerror": 1e-10}))
         for tol in (1e-6, 1e-8):
             runs.append(("runge-kutta", 0.5 * lim_rk, {"adaptive": True, "tolerance": tol}))
-            runs.append(("scipy", None, {"rtol": tol, "atol": 1e-3 * tol}))
+        # scipy (solve_ivp, RK45) is slow (Python per step, ~9 ms per step at 128^2 on the
+        # shared machine): one tolerance reaching 1e-6, on 256^2 only if asked for
+        if n <= 128 or scipy_large:
+            runs.append(("scipy", None, {"rtol": 1e-7, "atol": 1e-10}))
         for m in (5, 10, 20, 40) if not quick else (10, 20):
             runs.append(("etdrk4", t_end / m, {"symbols": "finite-difference"}))
         for solver, dt, kw in runs:
@@ -302,7 +306,7 @@ def stability_stress(
                     dt_bad = 1.2 * dt_clean
                     guard = GuardTracker(dt_bad, eq=eq, solver=solver, dt=dt_bad)  # every step
                     caught, msg = False, ""
-                    trackers = [guard, guard.storage_tracker(storage, 20 * dt_bad)]
+                    trackers = [guard, guard.storage_tracker(storage, 5 * dt_bad)]
                     try:
                         eq.solve(
                             state,
@@ -385,7 +389,9 @@ def _command(args) -> int:
         result["stability"] = stability_stress(steps_at_bound=args.steps_at_bound)
     else:
         grids = tuple(int(g) for g in args.grids.split(","))
-        recs = work_precision(grids, tau_end=args.tau_end, quick=args.quick)
+        recs = work_precision(
+            grids, tau_end=args.tau_end, quick=args.quick, scipy_large=args.scipy_large
+        )
         result["records"] = recs
         result["speedup"] = [speedup_at(recs, f"{n}x{n}") for n in grids]
         if not args.no_cache_check:
@@ -424,10 +430,18 @@ def _command(args) -> int:
             continue
         print(
             f"{r['solver']:<12} n={r['n']:<3} D1={r['D1']:<5} D={r['D']:<5} bound="
-            f"{r['linear_bound']:.3e} clean={r['dt_clean']:.3e} ratio={r['ratio']:.3f} "
-            f"guard@1.2x={r['guard_caught_1.2x']} last_ok={r['last_stored_finite']}"
+            f"{r['linear_bound']:.3e} sat={r['bound_at_saturation']:.3e} clean="
+            f"{r['dt_clean']:.3e} ratio={r['ratio']:.3f} clean/sat="
+            f"{r['dt_clean'] / r['bound_at_saturation']:.3f} guard@1.2x={r['guard_caught_1.2x']} "
+            f"at tau={r['guard_tau']} last stored tau={r['last_stored_tau']} "
+            f"frac={r['last_stored_gridscale_fraction']:.1e}"
         )
     print(f"load average start {load}, end {result['load_average_end']}")
+    if "stability" in result:
+        print(
+            "ratio = dt_clean / linear bound; the clean dt sits near the bound that includes "
+            "the nonlinear stiffness at the saturated amplitude (bound_at_saturation)"
+        )
     return 0
 
 
@@ -439,6 +453,11 @@ def register(bench_subparsers) -> None:
     p.add_argument("--grids", default="128,256", help="comma-separated grid sizes n (n x n)")
     p.add_argument("--tau-end", type=float, default=0.1, help="end time (tau)")
     p.add_argument("--quick", action="store_true", help="fewer runs")
+    p.add_argument(
+        "--scipy-large",
+        action="store_true",
+        help="also run the (very slow) scipy solver on grids above 128^2",
+    )
     p.add_argument("--no-cache-check", action="store_true", help="skip the new-process timing")
     p.add_argument("--stability", action="store_true", help="run the stability stress test")
     p.add_argument(
