@@ -332,6 +332,8 @@ def stability_stress(
                         "bound_with_nonlinear_stiffness": esl(
                             eq, grid, solver, 0.0, float(np.abs(a).max())
                         ),
+                        # |A| = 1 is the saturated uniform state sqrt(sigma_c/|beta_bar|)
+                        "bound_at_saturation": esl(eq, grid, solver, 0.0, 1.0),
                         "guard_tau": guard.failure["tau"] if guard.failure else None,
                         "dt_clean": dt_clean,
                         "ratio": dt_clean / bound,
