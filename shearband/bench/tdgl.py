@@ -257,7 +257,7 @@ def largest_clean_dt(eq, state, solver: str, t_end: float, rel: float = 0.002) -
 
 
 def stability_stress(
-    d1_values=(0.05, 0.2), d_values=(0.05, 0.2), sizes=(16, 32), steps_at_bound: int = 1000
+    d1_values=(0.05, 0.2), d_values=(0.05, 0.2), sizes=(16, 32), steps_at_bound: int = 2000
 ) -> list[dict[str, Any]]:
     """Largest clean dt of euler and runge-kutta versus the linear bound; guard check.
 

@@ -7,7 +7,9 @@ from shearband.bench.tdgl import stability_stress
 
 @pytest.mark.slow
 def test_largest_clean_dt_lies_between_the_linear_bounds_and_the_guard_catches_1_2x():
-    for rec in stability_stress(d1_values=(0.2,), d_values=(0.05,), sizes=(16,)):
+    for rec in stability_stress(
+        d1_values=(0.2,), d_values=(0.05,), sizes=(16,), steps_at_bound=1000
+    ):
         assert "failed" not in rec, rec
         # the clean dt is bracketed by the linear bound without and with the nonlinear
         # stiffness of the saturated state (|A| = 1)
