@@ -68,7 +68,8 @@ def explicit_stability_limit(
     Uses the finite-difference Fourier symbols (py-pde's discretisation): ``dt_max =
     c / max_k(-Re L_k)`` with the solver's real stability interval ``c``
     (:data:`STABILITY_INTERVALS`).  ``amplitude > 0`` adds the nonlinear stiffness
-    ``|beta_bar| 2 a^2 + eps |gamma_bar| 4 a^4`` of the linearisation about ``|A| = a``.
+    ``3 |beta_bar| a^2 + 5 eps |gamma_bar| a^4`` (largest Jacobian eigenvalues of the
+    nonlinear terms about ``|A| = a``).
 
     Returns
     -------
@@ -89,8 +90,10 @@ def explicit_stability_limit(
     rate = float(np.max(-lin))
     if amplitude > 0:
         coeffs = eq.coefficients
-        rate += 2 * abs(coeffs.beta_bar) * amplitude**2
-        rate += 4 * abs(eq.quintic_coefficient) * amplitude**4
+        # Jacobians of beta A|A|^2 and g A|A|^4 on (dA, dA*) have eigenvalues
+        # beta |A|^2 (2 +- 1) and g |A|^4 (3 +- 2)
+        rate += 3 * abs(coeffs.beta_bar) * amplitude**2
+        rate += 5 * abs(eq.quintic_coefficient) * amplitude**4
     return math.inf if rate <= 0 else c / rate
 
 
