@@ -86,3 +86,16 @@ def test_builtin_solver_runs_the_compiled_rhs(coeffs, state2d):
         state2d, t_range=0.05, dt=1e-3, solver="runge-kutta", backend="numpy", tracker=None
     )
     np.testing.assert_allclose(res.data, ref.data, rtol=1e-12, atol=1e-14)
+
+
+def test_python_callable_coefficients_are_compiled_for_the_numba_rhs(state2d):
+    import math
+
+    c = TDGLCoefficients(
+        sigma_c=1.0, D=0.1, beta_bar=-1.0, D1=lambda t: 0.1 + 0.05 * math.exp(-t), D2=0.02
+    )
+    eq = HybridTDGL3(c)
+    rhs = eq.make_pde_rhs(state2d, backend="numba")
+    eq.check_rhs_consistency(rhs, state2d, t=0.7, tol=1e-12)
+    with pytest.raises(ValueError, match="callable cannot be written to JSON"):
+        c.to_json()
