@@ -312,6 +312,7 @@ class ETDRK4Solver(SolverBase):
                     u_hat = step.advance(u_hat, t_start + i * h, h)
                 field.data[...] = step.ifft(u_hat)
                 self.info["steps"] += steps
+                step.warn_large_correction()
                 return t_start + steps * h
 
             return fixed_stepper
@@ -329,7 +330,11 @@ class ETDRK4Solver(SolverBase):
                 half = step.advance(u_hat, t, 0.5 * h)
                 small = step.advance(half, t + 0.5 * h, 0.5 * h)
                 err = float(np.max(np.abs(step.ifft(big - small)))) / tol
-                if err <= 1.0 or h <= dt_min:
+                if h <= dt_min and not err <= 1.0:
+                    raise RuntimeError(
+                        f"etdrk4: error {err * tol:g} above tolerance {tol:g} at dt_min={dt_min:g}"
+                    )
+                if err <= 1.0:
                     u_hat = small
                     t += h
                     steps += 1
@@ -342,10 +347,6 @@ class ETDRK4Solver(SolverBase):
                 else:
                     h_opt = h * min(4.0, max(0.1, 0.9 * err ** (-0.2)))
                 h_opt = min(max(h_opt, dt_min), dt_max)
-                if h <= dt_min and err > 1.0:
-                    raise RuntimeError(
-                        f"etdrk4: error {err * tol:g} above tolerance {tol:g} at dt_min={dt_min:g}"
-                    )
             field.data[...] = step.ifft(u_hat)
             self.info["dt"] = h_opt
             self.info["steps"] += steps
@@ -396,6 +397,17 @@ class _ETDRK4Step:
                     setattr(self, attr, zeros)
             if np.iscomplexobj(self.base):
                 self.base = np.ascontiguousarray(self.base)
+
+    def warn_large_correction(self) -> None:
+        """Log once if ``max |log G(h/2)| > 5`` (D1/D2 vary strongly within a step)."""
+        m = self.info.get("max_log_correction", 0.0)
+        if m > 5.0 and not getattr(self, "_warned", False):
+            self._warned = True
+            _logger.warning(
+                "etdrk4: max |log G(h/2)| = %.3g: D1/D2 change strongly within one step at the "
+                "highest wavenumbers; consider a smaller dt",
+                m,
+            )
 
     def fft(self, a: np.ndarray) -> np.ndarray:
         return scipy.fft.fftn(a, workers=self.workers)
