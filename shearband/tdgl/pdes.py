@@ -194,13 +194,20 @@ class HybridTDGLBase(PDEBase):
         :meth:`evolution_rate`).  The fused loop wraps indices periodically on the
         array it is given, so it is **not MPI-safe**: under ``explicit_mpi`` each
         node holds a sub-domain whose neighbours live on other nodes, and the
-        wrap-around would couple the wrong cells; the numba_mpi backend is refused.
+        wrap-around would couple the wrong cells.  For the ``numba_mpi`` backend
+        (py-pde's ``explicit_mpi`` solver) the right-hand side is instead composed of
+        py-pde's grid operators (:func:`make_operator_rhs`), which exchange ghost cells
+        between the nodes.
         """
         name = getattr(backend, "name", str(backend))
+        if name == "numba_mpi":
+            # a node's sub-grid is not periodic along split axes: its sides are MPI
+            # boundaries (the full grid was checked by solve())
+            return make_operator_rhs(self, state.grid, backend)
         if name != "numba":
             raise NotImplementedError(
-                f"HybridTDGL right-hand side is implemented for the numba backend (and numpy "
-                f"via evolution_rate), not for `{name}` (the fused stencil is not MPI-safe)"
+                f"HybridTDGL right-hand side is implemented for the numba and numba_mpi "
+                f"backends (and numpy via evolution_rate), not for `{name}`"
             )
         check_state(state)
         # the coefficients are immutable, so the compiled kernel can be reused safely
@@ -441,3 +448,62 @@ def make_fused_rhs(eq: HybridTDGLBase, grid: CartesianGrid) -> Callable:
         return out
 
     return rhs_2d_mixed
+
+
+def make_operator_rhs(eq: HybridTDGLBase, grid: CartesianGrid, backend: Any) -> Callable:
+    """Right-hand side of ``eq`` composed of py-pde's grid operators (MPI-safe).
+
+    Used for py-pde's ``numba_mpi`` backend (the ``explicit_mpi`` solver), where every
+    node holds a sub-domain: each operator call sets its ghost cells, across node
+    boundaries by MPI messages.  Those messages carry the faces of a sub-domain only,
+    not its corners, so the fused mixed-derivative stencil of :func:`make_fused_rhs`
+    (which reads the corner neighbours) is **not** safe under domain decomposition; here
+    the mixed derivative is ``d_dy(d_dx(A))``, two operator calls with a ghost-cell
+    exchange of the intermediate field in between.  On a periodic grid this composition
+    equals the fused central stencil ``(a[i+1,j+1] - a[i+1,j-1] - a[i-1,j+1] +
+    a[i-1,j-1]) / (4 hx hz)`` exactly, so serial and MPI runs agree to round-off.
+    """
+    c = eq.coefficients
+    act = eq.active_terms(grid)
+    sigma = complex(c.sigma_c)
+    dz = complex(c.D)
+    beta = complex(c.beta_bar)
+    g5 = complex(eq.quintic_coefficient)
+    cubic, quintic = act["cubic"], act["quintic"]
+    # periodic on the full grid; on a node's sub-grid py-pde replaces the sides it
+    # shares with other nodes by MPI boundaries
+    bc = "auto_periodic_neumann"
+    kw = {"bc": bc, "backend": backend, "dtype": complex}
+    if grid.num_axes == 1:
+        d2z = grid.make_operator("laplace", **kw)
+
+        def rhs_1d(a, t=0.0):
+            a2 = a.real * a.real + a.imag * a.imag
+            nonlin = a * a2 * (beta + g5 * a2) if quintic else beta * a * a2 if cubic else 0j
+            return sigma * a + dz * d2z(a) + nonlin
+
+        return rhs_1d
+
+    import numba as nb
+
+    d2x = grid.make_operator("d2_dx2", **kw)
+    d2y = grid.make_operator("d2_dy2", **kw)
+    dx = grid.make_operator("d_dx", **kw)
+    dy = grid.make_operator("d_dy", **kw)
+    zero = nb.njit(lambda t: 0.0)
+    f_d1 = c.D1.make_numba() if act["xi2"] else zero
+    f_d2 = c.D2.make_numba() if act["mixed"] else zero
+    with_xi, with_mixed = bool(act["xi2"]), bool(act["mixed"])
+    b_cubic = beta if cubic else 0j
+    b_quintic = g5 if quintic else 0j
+
+    def rhs_2d(a, t=0.0):
+        a2 = a.real * a.real + a.imag * a.imag
+        out = sigma * a + dz * d2y(a) + a * a2 * (b_cubic + b_quintic * a2)
+        if with_xi:
+            out = out + f_d1(t) * d2x(a)
+        if with_mixed:
+            out = out + f_d2(t) * dy(dx(a))
+        return out
+
+    return rhs_2d
