@@ -21,3 +21,11 @@ def test_dem_to_fields_tutorial_conserves_the_area_fraction(tmp_path):
     assert out["mean_nu"] == pytest.approx(out["nu0"], rel=1e-9)
     assert out["frames"] == 10
     assert (tmp_path / "profiles.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_coefficients_to_tdgl_tutorial_decays_at_the_linear_rate(tmp_path):
+    out = load("coefficients_to_tdgl").main(tmp_path, tau_end=2.0)
+    # a uniform small amplitude evolves as dA/dtau = (sigma_c + beta |A|^2 + ...) A
+    assert out["sigma_c"] < 0
+    assert out["rate"] == pytest.approx(out["sigma_c"], abs=0.01)
+    assert out["n_stored"] >= 4
