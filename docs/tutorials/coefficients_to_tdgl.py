@@ -15,7 +15,6 @@ import numpy as np
 import pde
 
 from shearband import ContactLaw, ShearBox
-from shearband.theory import compute_coefficients
 from shearband.tdgl import (
     AmplitudeStatisticsTracker,
     HybridTDGL3,
@@ -23,6 +22,7 @@ from shearband.tdgl import (
     TDGLCoefficients,
     default_grid,
 )
+from shearband.theory import compute_coefficients
 
 
 def main(out: Path, tau_end: float = 2.0) -> dict:
