@@ -1,0 +1,399 @@
+"""Load and validate scene files (TOML) against :data:`shearband.scenes.schema.SCHEMA`.
+
+Every error is a :class:`SceneError` (a ``ValueError``) naming the dotted key
+(``dem.area_fraction``) and the file, for unknown keys, wrong types, missing values,
+values outside the valid range and inconsistent combinations.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import hashlib
+import json
+import math
+import sys
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from ..params import ContactLaw, ShearBox
+from .schema import REQUIRED, SCHEMA, Key, Section
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+PACKAGE = "shearband.scenes"
+
+
+class SceneError(ValueError):
+    """A scene file is invalid; ``key`` and ``path`` say where."""
+
+    def __init__(self, message: str, key: str | None = None, path: str | None = None):
+        self.key = key
+        self.path = path
+        where = f" in {path}" if path else ""
+        name = f"{key}: " if key else ""
+        super().__init__(f"{name}{message}{where}")
+
+
+class SceneSection(Mapping):
+    """Read-only view of one validated section; keys are also attributes."""
+
+    def __init__(self, name: str, values: dict[str, Any]):
+        self._name = name
+        self._values = values
+
+    def __getitem__(self, key: str) -> Any:
+        return self._values[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._values)
+
+    def __len__(self) -> int:
+        return len(self._values)
+
+    def __getattr__(self, key: str) -> Any:
+        try:
+            return self._values[key]
+        except KeyError:
+            raise AttributeError(f"scene section [{self._name}] has no key {key!r}") from None
+
+    def __repr__(self) -> str:
+        return f"SceneSection({self._name!r}, {self._values!r})"
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene: every key of :data:`SCHEMA` resolved (defaults filled in).
+
+    Sections are attributes (``scene.dem.n``); the sub-table ``[tdgl.explicit]`` is
+    ``scene.section("tdgl.explicit")``.
+
+    Attributes
+    ----------
+    data : dict
+        ``{section: {key: value}}`` with dotted section names.
+    path : str or None
+        File the scene came from (for messages).
+    raw : dict
+        The parsed TOML as given (for overrides).
+    """
+
+    data: dict[str, dict[str, Any]]
+    path: str | None = None
+    raw: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+
+    def section(self, name: str) -> SceneSection:
+        """The validated section ``name`` (dotted for sub-tables)."""
+        return SceneSection(name, self.data[name])
+
+    def __getattr__(self, name: str) -> SceneSection:
+        if name.startswith("_") or name not in self.data:
+            raise AttributeError(name)
+        return self.section(name)
+
+    @property
+    def name(self) -> str:
+        """Scene name (``[scene] name``)."""
+        return self.data["scene"]["name"]
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """A deep copy of the resolved values (JSON-safe)."""
+        return copy.deepcopy(self.data)
+
+    def content_hash(self) -> str:
+        """SHA-256 of the resolved values (canonical JSON), hex."""
+        text = json.dumps(self.data, sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()
+
+    # -- derived physical objects -------------------------------------------------------
+    def box(self) -> ShearBox:
+        """The :class:`~shearband.params.ShearBox` of ``[dem]``."""
+        d = self.data["dem"]
+        return ShearBox(n=d["n"], box_length=d["box_length"], area_fraction=d["area_fraction"])
+
+    def contact_law(self) -> ContactLaw:
+        """The :class:`~shearband.params.ContactLaw` of ``[dem]`` (paper units inside)."""
+        d = self.data["dem"]
+        law0 = ContactLaw.from_u_units(d["k_n"], 1.0)
+        if d["restitution"] is not None:
+            return ContactLaw.from_restitution(d["restitution"], k_n=law0.k_n)
+        eta = 1.0 if d["eta_n"] is None else d["eta_n"]
+        return ContactLaw.from_u_units(d["k_n"], eta)
+
+    def time_step(self) -> float:
+        """DEM time step in ``2d/U`` (``[dem] dt`` or ``t_c/20``)."""
+        law = self.contact_law()
+        dt = self.data["dem"]["dt"]
+        return law.default_time_step() if dt is None else law.check_time_step(dt)
+
+    def until_tau(self) -> float:
+        """End of the DEM run in ``tau``."""
+        u = self.data["dem"]["until_tau"]
+        return max(self.data["compare"]["taus"]) if u is None else u
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> Scene:
+        """A new validated scene with dotted keys replaced (``{"dem.area_fraction": 0.2}``).
+
+        Setting one of the exclusive pairs (``box_length``/``area_fraction``,
+        ``eta_n``/``restitution``) removes the other.
+        """
+        raw = copy.deepcopy(self.raw)
+        exclusive = {
+            "dem.box_length": "dem.area_fraction",
+            "dem.area_fraction": "dem.box_length",
+            "dem.eta_n": "dem.restitution",
+            "dem.restitution": "dem.eta_n",
+        }
+        for key, value in overrides.items():
+            *secs, name = key.split(".")
+            if not secs:
+                raise SceneError("override keys must be dotted (section.key)", key, self.path)
+            table = raw
+            for s in secs:
+                table = table.setdefault(s, {})
+            table[name] = value
+            if key in exclusive:
+                *osecs, oname = exclusive[key].split(".")
+                otable = raw
+                for s in osecs:
+                    otable = otable.get(s, {})
+                otable.pop(oname, None)
+        return validate(raw, self.path)
+
+
+# ---------------------------------------------------------------------------------------
+def _type_name(value: Any) -> str:
+    return type(value).__name__
+
+
+def _check_scalar(k: Key, dotted: str, value: Any, path: str | None, kind: str) -> Any:
+    if kind == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise SceneError(
+                f"must be an integer, got {value!r} ({_type_name(value)})", dotted, path
+            )
+    elif kind == "float":
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise SceneError(f"must be a number, got {value!r} ({_type_name(value)})", dotted, path)
+        value = float(value)
+        if not math.isfinite(value):
+            raise SceneError(f"must be finite, got {value!r}", dotted, path)
+    elif kind == "str":
+        if not isinstance(value, str):
+            raise SceneError(f"must be a string, got {value!r} ({_type_name(value)})", dotted, path)
+    elif kind == "bool":
+        if not isinstance(value, bool):
+            raise SceneError(
+                f"must be true or false, got {value!r} ({_type_name(value)})", dotted, path
+            )
+    if kind in ("int", "float"):
+        bad = (k.low is not None and (value < k.low or (k.low_open and value == k.low))) or (
+            k.high is not None and (value > k.high or (k.high_open and value == k.high))
+        )
+        if bad:
+            raise SceneError(
+                f"= {value!r} is outside the valid range {k.range_text()}", dotted, path
+            )
+    if kind == "str" and k.choices is not None and value not in k.choices:
+        raise SceneError(f"= {value!r} is not {k.range_text()}", dotted, path)
+    return value
+
+
+def _check_value(k: Key, dotted: str, value: Any, path: str | None) -> Any:
+    if k.type.startswith("list["):
+        item = k.type[5:-1]
+        if not isinstance(value, list):
+            raise SceneError(
+                f"must be a list of {item}, got {value!r} ({_type_name(value)})", dotted, path
+            )
+        n = len(value)
+        if (k.min_items is not None and n < k.min_items) or (
+            k.max_items is not None and n > k.max_items
+        ):
+            raise SceneError(f"has {n} items, valid: {k.range_text()}", dotted, path)
+        return [_check_scalar(k, f"{dotted}[{i}]", v, path, item) for i, v in enumerate(value)]
+    return _check_scalar(k, dotted, value, path, k.type)
+
+
+def _unknown(dotted: str, known: tuple[str, ...], path: str | None, what: str) -> SceneError:
+    close = difflib.get_close_matches(dotted.rsplit(".", 1)[-1], known, n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    return SceneError(f"unknown {what}{hint}; known: {', '.join(known)}", dotted, path)
+
+
+def _validate_section(sec: Section, table: Any, path: str | None) -> dict[str, Any]:
+    if not isinstance(table, dict):
+        raise SceneError(f"must be a table, got {_type_name(table)}", sec.name, path)
+    sub_tables = tuple(s.name.split(".")[-1] for s in SCHEMA if s.name.startswith(sec.name + "."))
+    out: dict[str, Any] = {}
+    for name, value in table.items():
+        if name in sub_tables:
+            continue
+        if name not in sec.names:
+            raise _unknown(f"{sec.name}.{name}", sec.names + sub_tables, path, "key")
+        out[name] = _check_value(sec.key(name), f"{sec.name}.{name}", value, path)
+    for k in sec.keys:
+        if k.name not in out:
+            if k.required:
+                raise SceneError("is required but missing", f"{sec.name}.{k.name}", path)
+            out[k.name] = None if k.default is REQUIRED else copy.deepcopy(k.default)
+    return out
+
+
+def _lookup(raw: dict, dotted: str) -> Any:
+    table: Any = raw
+    for part in dotted.split("."):
+        if not isinstance(table, dict) or part not in table:
+            return None
+        table = table[part]
+    return table
+
+
+def validate(raw: Mapping[str, Any], path: str | None = None) -> Scene:
+    """Validate a parsed scene table and resolve defaults.
+
+    Parameters
+    ----------
+    raw : mapping
+        The parsed TOML (``{section: {key: value}}``).
+    path : str, optional
+        The file name used in error messages.
+
+    Returns
+    -------
+    Scene
+
+    Raises
+    ------
+    SceneError
+        Naming the key and the file.
+    """
+    raw = copy.deepcopy(dict(raw))
+    top = tuple(s.name for s in SCHEMA if "." not in s.name)
+    for name in raw:
+        if name not in top:
+            raise _unknown(name, top, path, "section")
+    if "scene" not in raw or "dem" not in raw:
+        missing = "scene" if "scene" not in raw else "dem"
+        raise SceneError("section is required but missing", missing, path)
+    data: dict[str, dict[str, Any]] = {}
+    for sec in SCHEMA:
+        table = _lookup(raw, sec.name)
+        data[sec.name] = _validate_section(sec, {} if table is None else table, path)
+    _cross_check(data, path)
+    scene = Scene(data=data, path=path, raw=raw)
+    try:
+        scene.box()
+    except (ValueError, TypeError) as exc:
+        raise SceneError(str(exc), "dem", path) from None
+    try:
+        scene.contact_law()
+    except (ValueError, TypeError) as exc:
+        raise SceneError(str(exc), "dem", path) from None
+    try:
+        scene.time_step()
+    except (ValueError, TypeError) as exc:
+        raise SceneError(str(exc), "dem.dt", path) from None
+    return scene
+
+
+def _cross_check(data: dict[str, dict[str, Any]], path: str | None) -> None:
+    dem = data["dem"]
+    if (dem["box_length"] is None) == (dem["area_fraction"] is None):
+        raise SceneError("give exactly one of box_length and area_fraction", "dem", path)
+    if dem["restitution"] is not None and dem["eta_n"] is not None:
+        raise SceneError("give restitution or eta_n, not both", "dem", path)
+    if dem["initial"] == "seeded" and dem["seed_amplitude"] <= 0.0:
+        raise SceneError("must be > 0 when dem.initial = 'seeded'", "dem.seed_amplitude", path)
+    taus = data["compare"]["taus"]
+    if sorted(taus) != taus or len(set(taus)) != len(taus):
+        raise SceneError(f"must be strictly increasing, got {taus}", "compare.taus", path)
+    if dem["until_tau"] is not None and dem["until_tau"] < max(taus):
+        raise SceneError(
+            f"= {dem['until_tau']} is before the last compare tau {max(taus)}",
+            "dem.until_tau",
+            path,
+        )
+    if data["tdgl"]["order"] not in (3, 5):
+        raise SceneError(f"= {data['tdgl']['order']} is not 3 or 5", "tdgl.order", path)
+    sources = data["tdgl"]["sources"]
+    if len(set(sources)) != len(sources):
+        raise SceneError(f"lists a source twice: {sources}", "tdgl.sources", path)
+    if "explicit" in sources:
+        ex = data["tdgl.explicit"]
+        need = ["sigma_c", "q_c", "D", "beta_bar"] + (
+            ["gamma_bar"] if data["tdgl"]["order"] == 5 else []
+        )
+        for key in need:
+            if ex[key] is None:
+                raise SceneError(
+                    "is required when 'explicit' is in tdgl.sources", f"tdgl.explicit.{key}", path
+                )
+    if "gamma_bar" in data["calibration"]["fit"] and data["tdgl"]["order"] != 5:
+        raise SceneError(
+            "lists gamma_bar, which only the quintic equation has (tdgl.order = 5)",
+            "calibration.fit",
+            path,
+        )
+
+
+def packaged_scenes() -> list[str]:
+    """Names of the scenes shipped with the package."""
+    files = resources.files(PACKAGE)
+    return sorted(p.name[:-5] for p in files.iterdir() if p.name.endswith(".toml"))
+
+
+def _read_toml(text: str, path: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneError(f"is not valid TOML: {exc}", None, path) from None
+
+
+def load_scene(scene: str | Path, overrides: Mapping[str, Any] | None = None) -> Scene:
+    """Load a packaged scene by name or a scene file by path, and validate it.
+
+    Parameters
+    ----------
+    scene : str or Path
+        A packaged scene name (see :func:`packaged_scenes`) or a path to a ``.toml``.
+    overrides : mapping, optional
+        Dotted keys to replace (see :meth:`Scene.with_overrides`).
+
+    Returns
+    -------
+    Scene
+
+    Examples
+    --------
+    >>> load_scene("quick").dem.initial
+    'seeded'
+    """
+    text_path = str(scene)
+    p = Path(text_path)
+    if p.suffix == ".toml" or p.exists() or "/" in text_path:
+        if not p.is_file():
+            raise FileNotFoundError(f"scene file {text_path} does not exist")
+        raw = _read_toml(p.read_text(), str(p))
+        result = validate(raw, str(p))
+    else:
+        names = packaged_scenes()
+        if text_path not in names:
+            raise SceneError(
+                f"unknown scene {text_path!r}: packaged scenes are {', '.join(names)}; "
+                "or give a path to a .toml file",
+                None,
+                None,
+            )
+        res = resources.files(PACKAGE) / f"{text_path}.toml"
+        raw = _read_toml(res.read_text(), f"<packaged scene {text_path}.toml>")
+        result = validate(raw, f"<packaged scene {text_path}.toml>")
+    if overrides:
+        result = result.with_overrides(overrides)
+    return result

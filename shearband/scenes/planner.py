@@ -1,0 +1,285 @@
+"""Stage graph, planning and the content-hashed stage cache of a run directory.
+
+A run is a graph of :class:`Stage` s.  Each stage is a plain function of its own
+configuration (the part of the scene it reads) and of its inputs' results; its
+content hash is the SHA-256 of (stage name, its configuration, its inputs' hashes,
+the shearband version).  :func:`plan` keeps only the stages the requested outputs
+need; :func:`run_plan` executes them in order, storing each result in
+``DIR/stages/<name>-<hash12>/`` and marking it finished by an atomically written
+``stage.json`` (the stage's JSON result, its hash and its wall time).  A stage whose
+``stage.json`` exists with the same hash is not run again, so re-running an
+unchanged scene does no work and changing only a plot option reruns only the
+plotting stage (and the report, which embeds the figures).
+
+A stage that was interrupted leaves its directory without ``stage.json``; the next
+run calls the stage function again with the same directory, so a stage that writes
+checkpoints (the DEM) resumes from them.
+
+The run directory holds ``run.json``, naming the scene and the shearband version that
+made it.  :func:`open_run_dir` refuses a directory made by another scene (unless
+``force``), and says plainly when the shearband version or the scene's content
+differs (stages then rerun where their hashes changed; old stage directories are
+kept, never overwritten, since they are keyed by hash).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+import tempfile
+import time
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .. import __version__
+
+logger = logging.getLogger(__name__)
+
+#: A stage function: ``func(config, inputs, workdir) -> JSON-safe dict``.
+StageFunc = Callable[[Mapping[str, Any], Mapping[str, "StageResult"], Path], dict]
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One node of the stage graph.
+
+    Parameters
+    ----------
+    name : str
+        Stage name (unique in a graph).
+    func : callable
+        ``func(config, inputs, workdir) -> dict``: ``config`` is this stage's own
+        configuration, ``inputs`` maps each dependency's name to its
+        :class:`StageResult`, ``workdir`` is the stage's own directory (files it
+        writes go there).  Returns a JSON-safe dict.
+    deps : tuple of str
+        Names of the stages whose results it reads.
+    config : dict
+        JSON-safe configuration; part of the content hash.
+    """
+
+    name: str
+    func: StageFunc
+    deps: tuple[str, ...] = ()
+    config: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class StageResult:
+    """A finished stage: its JSON result, directory, hash and wall time (s)."""
+
+    name: str
+    result: dict
+    workdir: Path
+    hash: str
+    seconds: float
+    cached: bool
+
+    def path(self, key: str) -> Path:
+        """Absolute path of a file the stage named in ``result[key]`` (relative to workdir)."""
+        return self.workdir / self.result[key]
+
+
+def _canonical(obj: Any) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str)
+
+
+def stage_hashes(stages: Mapping[str, Stage], version: str = __version__) -> dict[str, str]:
+    """Content hash of every stage (depends on config, inputs' hashes and version)."""
+    out: dict[str, str] = {}
+
+    def visit(name: str, trail: tuple[str, ...]) -> str:
+        if name in out:
+            return out[name]
+        if name in trail:
+            raise ValueError(f"stage graph has a cycle: {' -> '.join(trail + (name,))}")
+        if name not in stages:
+            raise ValueError(f"stage {trail[-1]!r} depends on unknown stage {name!r}")
+        st = stages[name]
+        dep_hashes = [visit(d, trail + (name,)) for d in st.deps]
+        text = _canonical([st.name, dict(st.config), dep_hashes, version])
+        out[name] = hashlib.sha256(text.encode()).hexdigest()
+        return out[name]
+
+    for n in stages:
+        visit(n, ())
+    return out
+
+
+def plan(stages: Mapping[str, Stage], targets: Iterable[str]) -> list[str]:
+    """The stages needed for ``targets``, in an order that respects dependencies.
+
+    Parameters
+    ----------
+    stages : mapping of name to Stage
+        The full graph.
+    targets : iterable of str
+        Stages whose results are wanted (e.g. the outputs' stages).
+
+    Returns
+    -------
+    list of str
+        Topologically ordered names; stages no target needs are left out.
+    """
+    order: list[str] = []
+    seen: set[str] = set()
+
+    def visit(name: str, trail: tuple[str, ...]) -> None:
+        if name in seen:
+            return
+        if name in trail:
+            raise ValueError(f"stage graph has a cycle: {' -> '.join(trail + (name,))}")
+        if name not in stages:
+            raise ValueError(f"unknown stage {name!r}; stages: {', '.join(stages)}")
+        for d in stages[name].deps:
+            visit(d, trail + (name,))
+        seen.add(name)
+        order.append(name)
+
+    for t in targets:
+        visit(t, ())
+    return order
+
+
+def _write_json_atomic(path: Path, obj: Any) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as fh:
+            json.dump(obj, fh, indent=1, sort_keys=True)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def stage_dir(run_dir: Path, name: str, digest: str) -> Path:
+    """Directory of stage ``name`` with content hash ``digest`` inside ``run_dir``."""
+    return Path(run_dir) / "stages" / f"{name}-{digest[:12]}"
+
+
+def load_finished(run_dir: Path, name: str, digest: str) -> StageResult | None:
+    """The finished result of a stage with this hash, or None."""
+    wd = stage_dir(run_dir, name, digest)
+    marker = wd / "stage.json"
+    if not marker.is_file():
+        return None
+    rec = json.loads(marker.read_text())
+    if rec.get("hash") != digest:
+        return None
+    return StageResult(name, rec["result"], wd, digest, float(rec["seconds"]), True)
+
+
+def run_plan(
+    stages: Mapping[str, Stage],
+    order: Iterable[str],
+    run_dir: Path,
+    *,
+    progress: Callable[[str], None] | None = None,
+    version: str = __version__,
+) -> dict[str, StageResult]:
+    """Run the planned stages, reusing finished ones with the same hash.
+
+    Parameters
+    ----------
+    stages : mapping of name to Stage
+    order : iterable of str
+        Output of :func:`plan`.
+    run_dir : Path
+        Run directory.
+    progress : callable, optional
+        Called with one line of text per stage (start, reuse, finish).
+    version : str
+        Version string that enters the hashes (default: the package's).
+
+    Returns
+    -------
+    dict of name to StageResult
+    """
+    say = progress or (lambda msg: logger.info(msg))
+    hashes = stage_hashes(stages, version)
+    results: dict[str, StageResult] = {}
+    order = list(order)
+    for i, name in enumerate(order, 1):
+        st = stages[name]
+        digest = hashes[name]
+        done = load_finished(run_dir, name, digest)
+        if done is not None:
+            say(f"[{i}/{len(order)}] {name}: cached ({digest[:12]}, took {done.seconds:.1f} s)")
+            results[name] = done
+            continue
+        wd = stage_dir(run_dir, name, digest)
+        resumed = wd.exists()
+        wd.mkdir(parents=True, exist_ok=True)
+        say(f"[{i}/{len(order)}] {name}: {'resuming' if resumed else 'running'} ...")
+        t0 = time.perf_counter()
+        inputs = {d: results[d] for d in st.deps}
+        res = st.func(dict(st.config), inputs, wd)
+        if not isinstance(res, dict):
+            raise TypeError(f"stage {name!r} returned {type(res).__name__}, expected dict")
+        seconds = time.perf_counter() - t0
+        record = {"name": name, "hash": digest, "seconds": seconds, "result": res}
+        _write_json_atomic(wd / "stage.json", json.loads(_canonical(record)))
+        results[name] = StageResult(name, record["result"], wd, digest, seconds, False)
+        say(f"[{i}/{len(order)}] {name}: done in {seconds:.1f} s")
+    return results
+
+
+def open_run_dir(
+    run_dir: Path,
+    scene_name: str,
+    scene_data: Mapping[str, Any],
+    *,
+    force: bool = False,
+    version: str = __version__,
+) -> list[str]:
+    """Create or check a run directory; return notes to show the user.
+
+    Raises
+    ------
+    ValueError
+        If ``run_dir`` holds a run of another scene (and ``force`` is False), or
+        exists and is not a run directory.
+    """
+    run_dir = Path(run_dir)
+    manifest = run_dir / "run.json"
+    notes: list[str] = []
+    if run_dir.exists() and not manifest.is_file():
+        if any(run_dir.iterdir()):
+            raise ValueError(
+                f"--out {run_dir} exists, is not empty and is not a shearband run directory "
+                "(no run.json); choose another directory"
+            )
+    if manifest.is_file():
+        old = json.loads(manifest.read_text())
+        if old.get("scene") != scene_name and not force:
+            raise ValueError(
+                f"--out {run_dir} holds a run of scene {old.get('scene')!r}, not "
+                f"{scene_name!r}; choose another directory or pass --force to share it"
+            )
+        if old.get("version") != version:
+            notes.append(
+                f"{run_dir} was made by shearband {old.get('version')}; this is {version}: "
+                "no stage is reused across versions (old stage directories are kept)"
+            )
+        changed = sorted(
+            f"{sec}.{k}"
+            for sec, table in scene_data.items()
+            for k, v in table.items()
+            if old.get("data", {}).get(sec, {}).get(k, v) != v
+        )
+        if changed:
+            notes.append(
+                f"scene {scene_name!r} changed since the last run in {run_dir} "
+                f"({', '.join(changed)}): stages that depend on these rerun, the others are reused"
+            )
+    _write_json_atomic(
+        manifest,
+        {"scene": scene_name, "version": version, "data": json.loads(_canonical(scene_data))},
+    )
+    return notes

@@ -1,0 +1,459 @@
+"""The scene schema: the one declarative source of truth for scene files.
+
+A scene is a TOML file with the sections listed in :data:`SCHEMA`.  Every key is
+declared once here, with its type, default, valid range and documentation;
+:mod:`shearband.scenes.loader` validates against it and :func:`scene_reference`
+renders the scene-file reference (Markdown) from it, so the docs are never written
+twice.  Units are the paper's (mass ``m``, length ``d``, time ``2d/U``, slow time
+``tau = eps^2 t``) except where a key says otherwise (the contact law is quoted in
+the paper's ``m U^2/d^2`` and ``m U/d``, like Sec. III A).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+#: Marker of a key without default (it must be given).
+REQUIRED: Any = object()
+
+#: Names of the coarse-grained fields (Eqs. cgdn, cgvv, cgtm).
+FIELD_NAMES: tuple[str, ...] = ("nu", "u", "w", "theta")
+
+#: Figures the plotting stage can produce (paper Figs. 1-4 and diagnostics).
+FIGURE_NAMES: tuple[str, ...] = (
+    "fig1_density",
+    "fig2_fields",
+    "fig3_profiles",
+    "fig4_errors",
+    "amplitude_history",
+    "spectrum",
+)
+
+#: Coefficient sources of a TDGL run.
+COEFFICIENT_SOURCES: tuple[str, ...] = ("theory", "calibrated", "explicit")
+
+
+@dataclass(frozen=True)
+class Key:
+    """One scene key.
+
+    Parameters
+    ----------
+    name : str
+        Key name inside its section.
+    type : str
+        One of ``"int"``, ``"float"``, ``"str"``, ``"bool"``, ``"list[float]"``,
+        ``"list[int]"``, ``"list[str]"``.
+    doc : str
+        One-line documentation (units included).
+    default : object
+        Default value, or :data:`REQUIRED`.
+    nullable : bool
+        Whether the key may be absent with no value (``None``; TOML has no null,
+        so "null" means "not given").
+    low, high : float, optional
+        Valid range of numbers (of every item for lists).
+    low_open, high_open : bool
+        Whether the bound itself is excluded.
+    choices : tuple of str, optional
+        Allowed values of strings (of every item for lists).
+    min_items, max_items : int, optional
+        Length limits of lists.
+    """
+
+    name: str
+    type: str
+    doc: str
+    default: Any = REQUIRED
+    nullable: bool = False
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    high_open: bool = False
+    choices: tuple[str, ...] | None = None
+    min_items: int | None = None
+    max_items: int | None = None
+
+    @property
+    def required(self) -> bool:
+        """Whether the key has no default and is not nullable."""
+        return self.default is REQUIRED and not self.nullable
+
+    def range_text(self) -> str:
+        """Human-readable valid range ("" when unrestricted)."""
+        parts = []
+        if self.low is not None or self.high is not None:
+            lo = "-inf" if self.low is None else f"{self.low:g}"
+            hi = "inf" if self.high is None else f"{self.high:g}"
+            left = "(" if self.low_open or self.low is None else "["
+            right = ")" if self.high_open or self.high is None else "]"
+            parts.append(f"{left}{lo}, {hi}{right}")
+        if self.choices is not None:
+            parts.append("one of " + ", ".join(repr(c) for c in self.choices))
+        if self.min_items is not None or self.max_items is not None:
+            lo = self.min_items if self.min_items is not None else 0
+            hi = self.max_items if self.max_items is not None else "inf"
+            parts.append(f"{lo}..{hi} items")
+        return "; ".join(parts)
+
+
+@dataclass(frozen=True)
+class Section:
+    """A TOML table of the scene file."""
+
+    name: str
+    doc: str
+    keys: tuple[Key, ...] = field(default_factory=tuple)
+
+    def key(self, name: str) -> Key:
+        """The key called ``name`` (KeyError if undeclared)."""
+        for k in self.keys:
+            if k.name == name:
+                return k
+        raise KeyError(name)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Declared key names in order."""
+        return tuple(k.name for k in self.keys)
+
+
+_POS = {"low": 0.0, "low_open": True}
+
+SCHEMA: tuple[Section, ...] = (
+    Section(
+        "scene",
+        "Identity of the scene.",
+        (
+            Key("name", "str", "Scene name; names the default output directory."),
+            Key("description", "str", "Free text shown in the report.", default=""),
+        ),
+    ),
+    Section(
+        "dem",
+        "The DEM system (paper Sec. III A). Give exactly one of box_length and area_fraction; "
+        "give restitution or eta_n, not both.",
+        (
+            Key("n", "int", "Number of disks N.", low=2),
+            Key("box_length", "float", "Box side L in d.", nullable=True, default=None, **_POS),
+            Key(
+                "area_fraction",
+                "float",
+                "Mean area fraction nu_0 = N pi / (4 L^2) (sets L).",
+                nullable=True,
+                default=None,
+                low=0.0,
+                high=0.9069,
+                low_open=True,
+                high_open=True,
+            ),
+            Key(
+                "k_n", "float", "Spring constant in m U^2/d^2 (paper: 500).", default=500.0, **_POS
+            ),
+            Key(
+                "eta_n",
+                "float",
+                "Dashpot constant in m U/d (paper: 1.0); ignored if restitution is given.",
+                nullable=True,
+                default=None,
+                low=0.0,
+            ),
+            Key(
+                "restitution",
+                "float",
+                "Normal restitution coefficient e (sets eta_n from k_n, Eq. (e)).",
+                nullable=True,
+                default=None,
+                low=0.0,
+                high=1.0,
+                low_open=True,
+            ),
+            Key(
+                "dt",
+                "float",
+                "Time step in 2d/U (default t_c/20; at most t_c/10).",
+                nullable=True,
+                default=None,
+                **_POS,
+            ),
+            Key("seed", "int", "Random seed of the initial state.", default=0, low=0),
+            Key(
+                "initial",
+                "str",
+                "Initial state: 'random' (paper: random positions, linear shear + noise) or "
+                "'seeded' (imposed layer nu(y) = nu_0 (1 + a cos(2 pi m y / L))).",
+                default="random",
+                choices=("random", "seeded"),
+            ),
+            Key(
+                "seed_amplitude",
+                "float",
+                "Relative amplitude a of the seeded layer.",
+                default=0.0,
+                low=0.0,
+                high=1.0,
+                high_open=True,
+            ),
+            Key("seed_mode", "int", "Mode number m of the seeded layer.", default=1, low=1),
+            Key(
+                "until_tau",
+                "float",
+                "End of the run in tau = eps^2 t (default: the largest compare tau).",
+                nullable=True,
+                default=None,
+                **_POS,
+            ),
+            Key(
+                "checkpoint_seconds",
+                "float",
+                "Wall-clock interval between checkpoints in s.",
+                default=120.0,
+                **_POS,
+            ),
+        ),
+    ),
+    Section(
+        "compare",
+        "Times and sampling of the DEM-vs-TDGL comparison (paper Sec. III D).",
+        (
+            Key(
+                "taus",
+                "list[float]",
+                "Times tau of the comparison (paper: 0, 4.8, 11.2, 20).",
+                default=[0.0, 4.8, 11.2, 20.0],
+                low=0.0,
+                min_items=1,
+            ),
+            Key(
+                "samples",
+                "int",
+                "Snapshots averaged per time (paper: 100).",
+                default=100,
+                low=1,
+            ),
+            Key(
+                "sample_every",
+                "int",
+                "Steps between the samples of one time.",
+                default=20,
+                low=1,
+            ),
+            Key(
+                "error_mean",
+                "str",
+                "What the bar of Eq. (err) averages: 'ratio_of_means' = sqrt(<(X_DEM - "
+                "X_TDGL)^2> / <X_TDGL^2>) or 'mean_of_ratios' = sqrt(<(X_DEM - X_TDGL)^2 / "
+                "X_TDGL^2>), <.> over zeta points and times.",
+                default="ratio_of_means",
+                choices=("ratio_of_means", "mean_of_ratios"),
+            ),
+            Key(
+                "scaling",
+                "str",
+                "Scaling factors of Eq. (scaling): 'per_time' (zeta*_X(tau) per time, as the "
+                "paper) or 'global' (one zeta*_X for all times).",
+                default="per_time",
+                choices=("per_time", "global"),
+            ),
+            Key(
+                "wavenumber_drift",
+                "str",
+                "q_zeta(tau) of Eq. (Abarbar): 'paper' (q_c - tau, literal) or 'none' (q_c).",
+                default="paper",
+                choices=("paper", "none"),
+            ),
+            Key(
+                "amplitude_scaling",
+                "str",
+                "Perturbation per amplitude: 'physical' (eps^(1/2) Abar, since A = eps A_1 "
+                "and Abar = eps^(1/2) A_1) or 'literal' (Abar, Eqs. tdgl_nu-tdgl_th as printed).",
+                default="physical",
+                choices=("physical", "literal"),
+            ),
+            Key(
+                "history_points",
+                "int",
+                "Times (evenly spaced in tau) at which the DEM band amplitude is recorded.",
+                default=20,
+                low=2,
+            ),
+        ),
+    ),
+    Section(
+        "coarse",
+        "Coarse graining (paper Eqs. cgdn, cgvv, cgtm).",
+        (
+            Key(
+                "width",
+                "float",
+                "Kernel width w in d: psi(z) = exp(-(z/w)^2) / (pi w^2) (paper: 1).",
+                default=1.0,
+                **_POS,
+            ),
+            Key("grid", "int", "Grid cells per box side.", default=128, low=8),
+            Key(
+                "fields",
+                "list[str]",
+                "Fields wanted.",
+                default=list(FIELD_NAMES),
+                choices=FIELD_NAMES,
+                min_items=1,
+            ),
+        ),
+    ),
+    Section(
+        "theory",
+        "Theory-derived coefficients (Jenkins-Richman model, paper Sec. II).",
+        (
+            Key(
+                "dissipation",
+                "str",
+                "Dissipation rate: 'paper' (Eq. (chi) as printed) or 'enskog' (twice that).",
+                default="paper",
+                choices=("paper", "enskog"),
+            ),
+        ),
+    ),
+    Section(
+        "tdgl",
+        "The hybrid TDGL run (Eqs. hybrid_GL3_red, hybrid_GL5_red).",
+        (
+            Key("order", "int", "3 (cubic) or 5 (quintic).", default=3, low=3, high=5),
+            Key(
+                "grid",
+                "list[int]",
+                "Grid cells (n_xi, n_zeta) on the periodic [-1, 1)^2 domain.",
+                default=[64, 64],
+                low=4,
+                min_items=2,
+                max_items=2,
+            ),
+            Key("dt", "float", "Time step in tau.", default=0.005, **_POS),
+            Key(
+                "sources",
+                "list[str]",
+                "Coefficient sources, the first is the primary one of the figures and Err "
+                "table: 'theory', 'calibrated' (fitted to this scene's DEM), 'explicit' "
+                "([tdgl.explicit]).",
+                default=["theory", "calibrated"],
+                choices=COEFFICIENT_SOURCES,
+                min_items=1,
+            ),
+            Key(
+                "initial",
+                "str",
+                "Initial amplitude: 'dem' (demodulated from the DEM profile at the first "
+                "compare time) or 'noise' (random, tdgl.noise).",
+                default="dem",
+                choices=("dem", "noise"),
+            ),
+            Key("noise", "float", "Amplitude of the random initial state.", default=1e-3, low=0),
+            Key("seed", "int", "Random seed of the TDGL initial state.", default=0, low=0),
+        ),
+    ),
+    Section(
+        "tdgl.explicit",
+        "User-given TDGL coefficients (used when 'explicit' is in tdgl.sources), in the "
+        "paper's scaled units.",
+        (
+            Key("sigma_c", "float", "Growth rate sigma_c (scaled by eps^2).", nullable=True),
+            Key("q_c", "float", "Critical wavenumber q_c in zeta units.", nullable=True),
+            Key("D", "float", "Diffusion coefficient Dbar.", nullable=True),
+            Key("beta_bar", "float", "Cubic coefficient betabar.", nullable=True),
+            Key("gamma_bar", "float", "Quintic coefficient gammabar.", nullable=True),
+            Key(
+                "eigenvector",
+                "list[float]",
+                "(nu_qc, u_qc, w_qc, theta_qc), real, paper's form (nu, i u, i w, theta).",
+                nullable=True,
+                min_items=4,
+                max_items=4,
+            ),
+        ),
+    ),
+    Section(
+        "calibration",
+        "Fit of TDGL coefficients to the DEM band amplitude history.",
+        (
+            Key(
+                "fit",
+                "list[str]",
+                "Coefficients to fit (the others are taken from theory).",
+                default=["sigma_c", "D", "beta_bar"],
+                choices=("sigma_c", "D", "beta_bar", "gamma_bar"),
+                min_items=1,
+            ),
+            Key("modes", "int", "Fourier modes of the 1D amplitude model.", default=16, low=4),
+        ),
+    ),
+    Section(
+        "outputs",
+        "What the run produces.",
+        (
+            Key(
+                "figures",
+                "list[str]",
+                "Figures (PNG).",
+                default=list(FIGURE_NAMES),
+                choices=FIGURE_NAMES,
+            ),
+            Key("report", "bool", "Write report.md and report.json.", default=True),
+            Key("dpi", "int", "Figure resolution.", default=110, low=30, high=600),
+        ),
+    ),
+)
+
+
+def section(name: str) -> Section:
+    """The schema section called ``name`` (``KeyError`` if undeclared)."""
+    for s in SCHEMA:
+        if s.name == name:
+            return s
+    raise KeyError(name)
+
+
+def _format_default(k: Key) -> str:
+    if k.default is REQUIRED:
+        return "(none)" if k.nullable else "**required**"
+    if k.default is None:
+        return "(not set)"
+    if isinstance(k.default, bool):
+        return "true" if k.default else "false"
+    if isinstance(k.default, str):
+        return f'"{k.default}"'
+    if isinstance(k.default, list):
+        return "[" + ", ".join(f'"{v}"' if isinstance(v, str) else f"{v}" for v in k.default) + "]"
+    return f"{k.default}"
+
+
+def scene_reference() -> str:
+    """The scene-file reference as Markdown, generated from :data:`SCHEMA`.
+
+    Returns
+    -------
+    str
+        One table per section with key, type, default, valid range and meaning.
+
+    Examples
+    --------
+    >>> text = scene_reference()
+    >>> "[dem]" in text and "area_fraction" in text
+    True
+    """
+    out = [
+        "# Scene file reference",
+        "",
+        "A scene is a TOML file; unknown keys, wrong types, missing required values and",
+        "values outside the valid range are errors naming the key and the file.",
+        "",
+    ]
+    for s in SCHEMA:
+        out += [f"## [{s.name}]", "", s.doc, ""]
+        out += ["| key | type | default | valid | meaning |", "| --- | --- | --- | --- | --- |"]
+        for k in s.keys:
+            out.append(
+                f"| `{k.name}` | {k.type} | {_format_default(k)} | {k.range_text()} | {k.doc} |"
+            )
+        out.append("")
+    return "\n".join(out)

@@ -1,0 +1,131 @@
+"""Planner and stage cache with stand-in stage functions (test scaffolding)."""
+
+import json
+
+import pytest
+
+from shearband.scenes import Stage, open_run_dir, plan, run_plan, stage_hashes
+
+CALLS: list[str] = []
+
+
+def make(name, deps=(), **config):
+    def func(cfg, inputs, wd):
+        CALLS.append(name)
+        total = cfg.get("value", 0) + sum(r.result["total"] for r in inputs.values())
+        (wd / "out.txt").write_text(str(total))
+        return {"total": total, "file": "out.txt"}
+
+    return Stage(name, func, tuple(deps), config)
+
+
+def graph(plot_dpi=100, dem_n=10):
+    stages = [
+        make("dem", value=dem_n),
+        make("coarse", ["dem"], value=1),
+        make("profiles", ["coarse"], value=2),
+        make("theory", value=3),
+        make("tdgl", ["theory"], value=4),
+        make("reconstruction", ["tdgl"], value=5),
+        make("compare", ["profiles", "reconstruction"], value=6),
+        make("plots", ["compare"], value=7, dpi=plot_dpi),
+        make("report", ["compare", "plots"], value=8),
+    ]
+    return {s.name: s for s in stages}
+
+
+def test_plan_keeps_only_needed_stages_in_dependency_order():
+    g = graph()
+    assert plan(g, ["tdgl"]) == ["theory", "tdgl"]
+    order = plan(g, ["report"])
+    assert set(order) == set(g)
+    for name, st in g.items():
+        for d in st.deps:
+            assert order.index(d) < order.index(name)
+
+
+def test_plan_rejects_unknown_stage_and_cycles():
+    g = graph()
+    with pytest.raises(ValueError, match="unknown stage"):
+        plan(g, ["nope"])
+    g["dem"] = Stage("dem", g["dem"].func, ("report",), {})
+    with pytest.raises(ValueError, match="cycle"):
+        plan(g, ["report"])
+
+
+def test_rerun_of_unchanged_graph_does_no_work(tmp_path):
+    CALLS.clear()
+    g = graph()
+    r1 = run_plan(g, plan(g, ["report"]), tmp_path)
+    assert len(CALLS) == len(g)
+    CALLS.clear()
+    r2 = run_plan(g, plan(g, ["report"]), tmp_path)
+    assert CALLS == []
+    assert all(r.cached for r in r2.values())
+    assert r2["report"].result == r1["report"].result
+    assert r2["report"].path("file").read_text() == str(r1["report"].result["total"])
+
+
+def test_changing_a_plot_option_reruns_only_plotting(tmp_path):
+    CALLS.clear()
+    run_plan(graph(), plan(graph(), ["report"]), tmp_path)
+    CALLS.clear()
+    g = graph(plot_dpi=50)
+    run_plan(g, plan(g, ["report"]), tmp_path)
+    assert CALLS == ["plots", "report"]
+
+
+def test_changing_dem_reruns_its_descendants_only(tmp_path):
+    CALLS.clear()
+    run_plan(graph(), plan(graph(), ["report"]), tmp_path)
+    CALLS.clear()
+    g = graph(dem_n=11)
+    run_plan(g, plan(g, ["report"]), tmp_path)
+    assert set(CALLS) == {"dem", "coarse", "profiles", "compare", "plots", "report"}
+
+
+def test_hash_depends_on_version():
+    g = graph()
+    assert stage_hashes(g, "1")["dem"] != stage_hashes(g, "2")["dem"]
+    assert stage_hashes(g, "1")["report"] != stage_hashes(g, "2")["report"]
+
+
+def test_interrupted_stage_is_called_again_in_its_directory(tmp_path):
+    seen = []
+
+    def flaky(cfg, inputs, wd):
+        ck = wd / "checkpoint"
+        seen.append(ck.exists())
+        if not ck.exists():
+            ck.write_text("half")
+            raise KeyboardInterrupt
+        return {"resumed_from": ck.read_text()}
+
+    g = {"dem": Stage("dem", flaky)}
+    with pytest.raises(KeyboardInterrupt):
+        run_plan(g, ["dem"], tmp_path)
+    res = run_plan(g, ["dem"], tmp_path)
+    assert seen == [False, True]
+    assert res["dem"].result == {"resumed_from": "half"}
+
+
+def test_run_dir_of_another_scene_is_refused(tmp_path):
+    open_run_dir(tmp_path / "run", "quick", {"dem": {"n": 1}})
+    with pytest.raises(ValueError, match="holds a run of scene 'quick'"):
+        open_run_dir(tmp_path / "run", "banding", {"dem": {"n": 1}})
+    notes = open_run_dir(tmp_path / "run", "banding", {"dem": {"n": 1}}, force=True)
+    assert isinstance(notes, list)
+
+
+def test_run_dir_notes_version_and_scene_changes(tmp_path):
+    open_run_dir(tmp_path, "quick", {"dem": {"n": 1}}, version="0.0")
+    notes = open_run_dir(tmp_path, "quick", {"dem": {"n": 2}}, version="0.1")
+    text = " ".join(notes)
+    assert "0.0" in text and "dem.n" in text
+    assert json.loads((tmp_path / "run.json").read_text())["version"] == "0.1"
+
+
+def test_non_run_directory_is_refused(tmp_path):
+    (tmp_path / "x.txt").write_text("mine")
+    with pytest.raises(ValueError, match="not a shearband run directory"):
+        open_run_dir(tmp_path, "quick", {})
