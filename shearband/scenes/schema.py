@@ -24,8 +24,8 @@ FIELD_NAMES: tuple[str, ...] = ("nu", "u", "w", "theta")
 FIGURE_NAMES: tuple[str, ...] = (
     "fig1_density",
     "fig2_fields",
-    "fig3_profiles",
-    "fig4_errors",
+    "profiles",
+    "errors",
     "amplitude_history",
     "spectrum",
 )

@@ -1,0 +1,129 @@
+"""Band amplitudes: density Fourier modes of the DEM, (de)modulation, growth-rate fits.
+
+Conventions.  ``zeta = eps (y - L/2) = 2 y / L - 1`` in ``[-1, 1)``.  The relative
+density modes are ``c_m = (1/N) sum_j exp(-i pi m zeta_j)`` (exact for point
+particles, no coarse graining), equal to ``(1/2) int rho(zeta) exp(-i pi m zeta)
+dzeta`` of the relative density ``rho = nu / nu_0``; a layer ``nu = nu_0 (1 + a cos(2 pi
+m y / L))`` has ``|c_m| = a / 2``, so ``2 |c_m|`` is its relative amplitude ``a``.
+
+The TDGL amplitude ``Abar(zeta)`` is the envelope of the carrier ``exp(i q zeta)``:
+``delta nu / nu_0 = (2 / nu_0) Re[s Abar c_nu exp(i q zeta)]`` (see
+:mod:`~shearband.compare.reconstruction` for ``s`` and ``c_nu``).  With
+``Abar = sum_j alpha_j exp(i pi j zeta)`` and the carrier mode ``q = pi m_b`` the
+density mode ``m >= 1`` is ``(s / nu_0) [alpha_{m - m_b} c_nu + conj(alpha_{-m - m_b}
+c_nu)]``; demodulation assumes the envelope has no modes ``j < -m_b`` (the analytic
+signal), so ``alpha_{m - m_b} = nu_0 c_m / (s c_nu)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def density_modes(y: np.ndarray, box_length: float, modes: int) -> np.ndarray:
+    """Relative density modes ``c_m``, ``m = 0..modes``, from particle heights.
+
+    Parameters
+    ----------
+    y : array (N,) or (frames, N)
+        Particle y in ``[0, L)`` (d).
+    box_length : float
+        ``L`` in d.
+    modes : int
+        Highest mode.
+
+    Returns
+    -------
+    ndarray (modes + 1,) or (frames, modes + 1), complex
+        ``c_0 = 1``; ``2 |c_m|`` is the relative layer amplitude of mode m.
+    """
+    y = np.asarray(y, dtype=float)
+    zeta = 2.0 * y / box_length - 1.0
+    m = np.arange(modes + 1)
+    return np.exp(-1j * np.pi * zeta[..., None] * m).mean(axis=-2)
+
+
+def profile_modes(zeta: np.ndarray, rho: np.ndarray, modes: int) -> np.ndarray:
+    """``c_m`` of a relative profile ``rho(zeta)`` on a uniform periodic grid of [-1, 1)."""
+    zeta = np.asarray(zeta, dtype=float)
+    rho = np.asarray(rho)
+    m = np.arange(modes + 1)
+    return (rho[..., None] * np.exp(-1j * np.pi * zeta[:, None] * m)).mean(axis=-2)
+
+
+def envelope_to_modes(
+    abar: np.ndarray, *, carrier_mode: int, scale: complex, modes: int
+) -> np.ndarray:
+    """Density modes ``c_m`` (m = 0..modes) of ``delta nu/nu_0`` from an envelope on a grid.
+
+    ``abar`` is sampled on the uniform grid ``zeta_k = -1 + 2 k / n`` (last axis);
+    ``scale = s c_nu / nu_0``.  Returns complex ``(..., modes + 1)`` with ``c_0 = 1``.
+    """
+    abar = np.asarray(abar)
+    n = abar.shape[-1]
+    alpha = np.fft.fft(abar, axis=-1) / n  # alpha_j on exp(i pi j (zeta + 1)) basis
+    # grid zeta_k = -1 + 2k/n: exp(i pi j zeta_k) = (-1)^j exp(2 pi i j k / n)
+    j = np.fft.fftfreq(n, 1.0 / n).astype(int)
+    alpha = alpha * np.where(j % 2 == 0, 1.0, -1.0)
+    out = np.zeros(abar.shape[:-1] + (modes + 1,), dtype=complex)
+    out[..., 0] = 1.0
+    lookup = {int(jj): i for i, jj in enumerate(j)}
+    for m in range(1, modes + 1):
+        jp, jm = m - carrier_mode, -m - carrier_mode
+        val = 0.0
+        if jp in lookup:
+            val = val + scale * alpha[..., lookup[jp]]
+        if jm in lookup:
+            val = val + np.conj(scale * alpha[..., lookup[jm]])
+        out[..., m] = val
+    return out
+
+
+def modes_to_envelope(c: np.ndarray, *, carrier_mode: int, scale: complex, n: int) -> np.ndarray:
+    """Envelope ``Abar`` on the grid ``zeta_k = -1 + 2k/n`` from density modes (demodulation).
+
+    Inverse of :func:`envelope_to_modes` under the analytic-signal assumption (see the
+    module docstring); envelope modes that no density mode fixes are zero.
+    """
+    c = np.asarray(c)
+    modes = c.shape[-1] - 1
+    j = np.fft.fftfreq(n, 1.0 / n).astype(int)
+    alpha = np.zeros(c.shape[:-1] + (n,), dtype=complex)
+    for i, jj in enumerate(j):
+        m = int(jj) + carrier_mode
+        if 1 <= m <= modes and -(n // 2) < jj < n // 2:
+            alpha[..., i] = c[..., m] / scale
+    alpha = alpha * np.where(j % 2 == 0, 1.0, -1.0)
+    return np.fft.ifft(alpha, axis=-1) * n
+
+
+@dataclass(frozen=True)
+class GrowthFit:
+    """Exponential fit ``|amp| ~ exp(rate tau)``: rate (per unit tau) and its std. error."""
+
+    rate: float
+    stderr: float
+    n_points: int
+
+
+def fit_growth_rate(tau: np.ndarray, amplitude: np.ndarray, *, floor: float = 0.0) -> GrowthFit:
+    """Least-squares rate of ``log |amplitude|`` against ``tau``.
+
+    Points with ``|amplitude| <= floor`` (e.g. three times the noise level
+    ``1/sqrt(N)`` of a density mode) are left out.  Returns NaN rates with fewer than
+    three points.
+    """
+    tau = np.asarray(tau, dtype=float)
+    amp = np.abs(np.asarray(amplitude))
+    keep = (amp > floor) & np.isfinite(amp) & (amp > 0)
+    t, la = tau[keep], np.log(amp[keep])
+    if t.size < 3:
+        return GrowthFit(float("nan"), float("nan"), int(t.size))
+    A = np.vstack([t, np.ones_like(t)]).T
+    coef, res, *_ = np.linalg.lstsq(A, la, rcond=None)
+    resid = la - A @ coef
+    s2 = float(resid @ resid) / max(t.size - 2, 1)
+    cov = s2 * np.linalg.inv(A.T @ A)
+    return GrowthFit(float(coef[0]), float(np.sqrt(cov[0, 0])), int(t.size))

@@ -1,0 +1,212 @@
+"""Least-squares fit of the scaling functions of Eq. (scaling).
+
+``Xbar_TDGL(zeta, tau) = a*_X X_TDGL(zeta / zeta*_X(tau), tau / tau*)`` with one
+amplitude factor ``a*_X`` per field, one length factor ``zeta*_X(tau)`` per field and
+time (``per_time=True``, as in the paper's captions) or per field (``per_time=False``,
+a single global set), and one time factor ``tau*`` common to all fields.  The fit
+minimises the sum of squared differences to the DEM profiles over all fields, times
+and zeta points with ``scipy.optimize.least_squares`` (trust-region reflective, with
+``tau* > 0`` and ``zeta* > 0``); uncertainties are the square roots of the diagonal
+of ``s^2 (J^T J)^-1``, ``s^2`` the residual variance.  Fields enter with weight
+``1 / <X_DEM^2>`` (each field's residuals are divided by its RMS) so the fit is not
+dominated by the field of largest magnitude; pass ``weights`` to change that.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import least_squares
+
+#: A model profile ``X_TDGL(zeta, tau)``: array of zeta points and a time -> array.
+Model = Callable[[np.ndarray, float], np.ndarray]
+
+
+@dataclass
+class ScalingFit:
+    """Result of :func:`fit_scaling`.
+
+    Attributes
+    ----------
+    tau_star : float
+    a : dict of field -> float
+    zeta_star : dict of field -> dict of tau -> float
+    stderr : dict with the same layout (keys ``tau_star``, ``a``, ``zeta_star``)
+    success : bool
+    rms : float
+        Weighted RMS residual.
+    """
+
+    tau_star: float
+    a: dict[str, float]
+    zeta_star: dict[str, dict[float, float]]
+    stderr: dict = field(default_factory=dict)
+    success: bool = True
+    rms: float = 0.0
+    models: Mapping[str, Model] = field(default_factory=dict, repr=False)
+
+    def evaluate(self, name: str, zeta: np.ndarray, tau: float) -> np.ndarray:
+        """The scaled model ``a* X_TDGL(zeta / zeta*(tau), tau / tau*)``."""
+        return scaled(
+            self.models[name], zeta, tau, self.a[name], self.zeta_star[name][tau], self.tau_star
+        )
+
+    def to_dict(self) -> dict:
+        """JSON-safe summary (times as strings)."""
+        return {
+            "tau_star": self.tau_star,
+            "a": dict(self.a),
+            "zeta_star": {
+                k: {f"{t:g}": z for t, z in v.items()} for k, v in self.zeta_star.items()
+            },
+            "stderr": {
+                "tau_star": self.stderr.get("tau_star"),
+                "a": dict(self.stderr.get("a", {})),
+                "zeta_star": {
+                    k: {f"{t:g}": z for t, z in v.items()}
+                    for k, v in self.stderr.get("zeta_star", {}).items()
+                },
+            },
+            "success": self.success,
+            "rms": self.rms,
+        }
+
+
+def scaled(
+    model: Model, zeta: np.ndarray, tau: float, a: float, zeta_star: float, tau_star: float
+) -> np.ndarray:
+    """Eq. (scaling): ``a X(zeta / zeta_star, tau / tau_star)``."""
+    return a * np.asarray(model(np.asarray(zeta, dtype=float) / zeta_star, tau / tau_star))
+
+
+def fit_scaling(
+    models: Mapping[str, Model],
+    data: Mapping[str, Mapping[float, tuple[np.ndarray, np.ndarray]]],
+    *,
+    per_time: bool = True,
+    fit_tau_star: bool = True,
+    initial: Mapping[str, object] | None = None,
+    weights: Mapping[str, float] | None = None,
+) -> ScalingFit:
+    """Fit ``a*_X``, ``zeta*_X(tau)`` and ``tau*`` of Eq. (scaling) to DEM profiles.
+
+    Parameters
+    ----------
+    models : mapping field -> callable
+        ``X_TDGL(zeta, tau)`` for each field (e.g. an interpolant of the
+        reconstructed TDGL profiles, :mod:`shearband.compare.reconstruction`).
+    data : mapping field -> {tau: (zeta, X_DEM)}
+        The (anti)symmetrised DEM profiles.
+    per_time : bool
+        One ``zeta*`` per field and time (paper) or one per field.
+    fit_tau_star : bool
+        Fit ``tau*`` (else keep ``initial["tau_star"]``, default 1).
+    initial : mapping, optional
+        Start values: ``tau_star`` (float), ``a`` ({field: float}), ``zeta_star``
+        ({field: float or {tau: float}}); default 1 for all.
+    weights : mapping field -> float, optional
+        Residual weights (default ``1 / RMS(X_DEM)`` per field).
+
+    Returns
+    -------
+    ScalingFit
+    """
+    names = [n for n in data if n in models]
+    if not names:
+        raise ValueError("no field is in both models and data")
+    initial = dict(initial or {})
+    taus = {n: sorted(data[n]) for n in names}
+    w = {}
+    for n in names:
+        if weights and n in weights:
+            w[n] = float(weights[n])
+        else:
+            allv = np.concatenate([np.asarray(data[n][t][1], float) for t in taus[n]])
+            rms = float(np.sqrt(np.mean(allv**2)))
+            w[n] = 1.0 / rms if rms > 0 else 1.0
+
+    # parameter vector layout
+    labels: list[tuple] = []
+    x0: list[float] = []
+    lo: list[float] = []
+    if fit_tau_star:
+        labels.append(("tau_star",))
+        x0.append(float(initial.get("tau_star", 1.0)))
+        lo.append(1e-9)
+    a0 = dict(initial.get("a", {}))  # type: ignore[arg-type]
+    z0 = dict(initial.get("zeta_star", {}))  # type: ignore[arg-type]
+    for n in names:
+        labels.append(("a", n))
+        x0.append(float(a0.get(n, 1.0)))
+        lo.append(-np.inf)
+        zn = z0.get(n, 1.0)
+        for t in taus[n] if per_time else [None]:
+            labels.append(("zeta_star", n, t))
+            if isinstance(zn, Mapping):
+                x0.append(
+                    float(zn.get(t, 1.0)) if t is not None else float(np.mean(list(zn.values())))
+                )
+            else:
+                x0.append(float(zn))
+            lo.append(1e-9)
+    tau_star_fixed = float(initial.get("tau_star", 1.0))
+
+    def unpack(x):
+        ts = tau_star_fixed
+        a: dict[str, float] = {}
+        zs: dict[str, dict] = {n: {} for n in names}
+        for lab, v in zip(labels, x, strict=True):
+            if lab[0] == "tau_star":
+                ts = v
+            elif lab[0] == "a":
+                a[lab[1]] = v
+            else:
+                if lab[2] is None:
+                    for t in taus[lab[1]]:
+                        zs[lab[1]][t] = v
+                else:
+                    zs[lab[1]][lab[2]] = v
+        return ts, a, zs
+
+    def residuals(x):
+        ts, a, zs = unpack(x)
+        res = []
+        for n in names:
+            for t in taus[n]:
+                z, v = data[n][t]
+                model = scaled(models[n], z, t, a[n], zs[n][t], ts)
+                res.append(w[n] * (model - np.asarray(v, float)))
+        r = np.concatenate(res)
+        return np.where(np.isfinite(r), r, 1e6)
+
+    sol = least_squares(
+        residuals,
+        np.array(x0),
+        bounds=(np.array(lo), np.inf),
+        x_scale="jac",
+        xtol=1e-14,
+        ftol=1e-14,
+        gtol=1e-14,
+        max_nfev=20000,
+    )
+    ts, a, zs = unpack(sol.x)
+    dof = max(sol.fun.size - sol.x.size, 1)
+    s2 = float(sol.fun @ sol.fun) / dof
+    try:
+        cov = np.linalg.pinv(sol.jac.T @ sol.jac) * s2
+        err = np.sqrt(np.clip(np.diag(cov), 0, None))
+    except np.linalg.LinAlgError:  # pragma: no cover
+        err = np.full(sol.x.size, np.nan)
+    _, ea, ez = unpack(err)
+    stderr = {"tau_star": float(err[0]) if fit_tau_star else 0.0, "a": ea, "zeta_star": ez}
+    return ScalingFit(
+        tau_star=float(ts),
+        a={k: float(v) for k, v in a.items()},
+        zeta_star={k: {t: float(z) for t, z in v.items()} for k, v in zs.items()},
+        stderr=stderr,
+        success=bool(sol.success),
+        rms=float(np.sqrt(np.mean(sol.fun**2))),
+        models=dict(models),
+    )
