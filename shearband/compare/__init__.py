@@ -10,6 +10,7 @@ Public names::
     fit_growth_rate, GrowthFit                   (band amplitudes)
     integrate_amplitude, calibrate_amplitude, Calibration   (coefficient calibration)
     PAPER_FACTORS, PAPER_ERRORS, PAPER_ZETA_STAR (the paper's numbers, for display)
+    write_report, render_markdown, REPORT_KEYS   (report.md / report.json)
 """
 
 from .amplitude import (
@@ -31,6 +32,7 @@ from .reconstruction import (
     symmetrise,
     wavenumber,
 )
+from .report import REPORT_KEYS, render_markdown, write_report
 from .scaling import ScalingFit, fit_scaling, scaled
 
 __all__ = [
@@ -39,6 +41,7 @@ __all__ = [
     "PAPER_FACTORS",
     "PAPER_PROFILE_TAUS",
     "PAPER_ZETA_STAR",
+    "REPORT_KEYS",
     "Calibration",
     "GrowthFit",
     "ScalingFit",
@@ -56,7 +59,9 @@ __all__ = [
     "project_amplitude",
     "reconstruct_fields",
     "relative_error",
+    "render_markdown",
     "scaled",
     "symmetrise",
     "wavenumber",
+    "write_report",
 ]
