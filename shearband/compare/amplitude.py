@@ -54,11 +54,12 @@ def profile_modes(zeta: np.ndarray, rho: np.ndarray, modes: int) -> np.ndarray:
 
 
 def envelope_to_modes(
-    abar: np.ndarray, *, carrier_mode: int, scale: complex, modes: int
+    abar: np.ndarray, *, carrier_mode: int, scale: complex, modes: int, zeta0: float = -1.0
 ) -> np.ndarray:
     """Density modes ``c_m`` (m = 0..modes) of ``delta nu/nu_0`` from an envelope on a grid.
 
-    ``abar`` is sampled on the uniform grid ``zeta_k = -1 + 2 k / n`` (last axis);
+    ``abar`` is sampled on the uniform grid ``zeta_k = zeta0 + 2 k / n`` (last axis;
+    ``zeta0 = -1`` for nodes, ``-1 + 1/n`` for the cell centres of py-pde's grid);
     ``scale = s c_nu / nu_0``.  Returns complex ``(..., modes + 1)`` with ``c_0 = 1``.
     """
     abar = np.asarray(abar)
@@ -66,7 +67,7 @@ def envelope_to_modes(
     alpha = np.fft.fft(abar, axis=-1) / n  # alpha_j on exp(i pi j (zeta + 1)) basis
     # grid zeta_k = -1 + 2k/n: exp(i pi j zeta_k) = (-1)^j exp(2 pi i j k / n)
     j = np.fft.fftfreq(n, 1.0 / n).astype(int)
-    alpha = alpha * np.where(j % 2 == 0, 1.0, -1.0)
+    alpha = alpha * np.exp(-1j * np.pi * j * zeta0)
     out = np.zeros(abar.shape[:-1] + (modes + 1,), dtype=complex)
     out[..., 0] = 1.0
     lookup = {int(jj): i for i, jj in enumerate(j)}
@@ -81,8 +82,10 @@ def envelope_to_modes(
     return out
 
 
-def modes_to_envelope(c: np.ndarray, *, carrier_mode: int, scale: complex, n: int) -> np.ndarray:
-    """Envelope ``Abar`` on the grid ``zeta_k = -1 + 2k/n`` from density modes (demodulation).
+def modes_to_envelope(
+    c: np.ndarray, *, carrier_mode: int, scale: complex, n: int, zeta0: float = -1.0
+) -> np.ndarray:
+    """Envelope ``Abar`` on the grid ``zeta_k = zeta0 + 2k/n`` from density modes (demodulation).
 
     Inverse of :func:`envelope_to_modes` under the analytic-signal assumption (see the
     module docstring); envelope modes that no density mode fixes are zero.
@@ -95,7 +98,7 @@ def modes_to_envelope(c: np.ndarray, *, carrier_mode: int, scale: complex, n: in
         m = int(jj) + carrier_mode
         if 1 <= m <= modes and -(n // 2) < jj < n // 2:
             alpha[..., i] = c[..., m] / scale
-    alpha = alpha * np.where(j % 2 == 0, 1.0, -1.0)
+    alpha = alpha * np.exp(1j * np.pi * j * zeta0)
     return np.fft.ifft(alpha, axis=-1) * n
 
 

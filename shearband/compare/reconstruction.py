@@ -23,9 +23,13 @@ What this module takes, and the alternatives it offers:
   (``q_xi = 0``) has no drift, ``drift="none"``: ``q_zeta = q_c``.  ``drift="kelvin"``
   takes ``q_xi`` explicitly.
 * **Amplitude scale s.**  ``A = eps A_1 + ...`` and ``Abar_1 = eps^(1/2) A_1``, so the
-  physical perturbation is ``eps^(1/2) Abar`` (``amplitude_scaling="physical"``, default,
-  ``s = eps^(1/2)``); Eqs. (tdgl_nu)-(tdgl_th) as printed put ``Abarbar`` in directly
-  (``"literal"``, ``s = 1``), a factor the paper's ``a*_X`` may absorb.
+  physical perturbation is ``eps^(1/2) Abar`` times the unit-normalised eigenvector
+  (``nu_qc = 1``).  The coefficient record's ``eigenvector`` already carries that
+  factor (:mod:`shearband.theory.amplitude`: ``phi_rec = eps^(1/2) (1, i u_q, i w_q,
+  theta_q)``), so ``amplitude_scaling="physical"`` (default) uses ``s = 1`` with the
+  record; Eqs. (tdgl_nu)-(tdgl_th) as printed put ``Abarbar`` times the unit eigenvector
+  (``"literal"``, ``s = eps^(-1/2)`` with the record), a factor the paper's ``a*_X`` may
+  absorb.
 * **theta.**  ``theta_0`` and ``theta_qc`` are the hydrodynamic temperature
   ``<|V|^2>`` of Eqs. (hy4), (chi) and Table I; the DEM's Eq. (cgtm) gives
   ``<|V|^2>/2`` (THEORY.md, second finding).  :func:`reconstruct_fields` returns the
@@ -74,11 +78,11 @@ def wavenumber(
 
 
 def amplitude_scale(eps: float, amplitude_scaling: str = "physical") -> float:
-    """Factor ``s`` between ``Abarbar`` and the physical perturbation."""
+    """Factor ``s`` applied to ``Abarbar`` times the record's eigenvector (module docstring)."""
     if amplitude_scaling == "physical":
-        return float(np.sqrt(eps))
-    if amplitude_scaling == "literal":
         return 1.0
+    if amplitude_scaling == "literal":
+        return float(1.0 / np.sqrt(eps))
     raise ValueError(
         f"amplitude_scaling = {amplitude_scaling!r} is not one of {AMPLITUDE_SCALINGS}"
     )

@@ -89,6 +89,7 @@ def fit_scaling(
     fit_tau_star: bool = True,
     initial: Mapping[str, object] | None = None,
     weights: Mapping[str, float] | None = None,
+    tau_star_bounds: tuple[float, float] = (1e-9, np.inf),
 ) -> ScalingFit:
     """Fit ``a*_X``, ``zeta*_X(tau)`` and ``tau*`` of Eq. (scaling) to DEM profiles.
 
@@ -108,6 +109,9 @@ def fit_scaling(
         ({field: float or {tau: float}}); default 1 for all.
     weights : mapping field -> float, optional
         Residual weights (default ``1 / RMS(X_DEM)`` per field).
+    tau_star_bounds : (float, float)
+        Range of ``tau*`` (e.g. ``tau*`` >= last DEM time / end of the TDGL run, so
+        that ``X_TDGL`` is never evaluated beyond the computed times).
 
     Returns
     -------
@@ -134,7 +138,7 @@ def fit_scaling(
     if fit_tau_star:
         labels.append(("tau_star",))
         x0.append(float(initial.get("tau_star", 1.0)))
-        lo.append(1e-9)
+        lo.append(float(tau_star_bounds[0]))
     a0 = dict(initial.get("a", {}))  # type: ignore[arg-type]
     z0 = dict(initial.get("zeta_star", {}))  # type: ignore[arg-type]
     for n in names:
@@ -181,10 +185,16 @@ def fit_scaling(
         r = np.concatenate(res)
         return np.where(np.isfinite(r), r, 1e6)
 
+    hi = np.full(len(x0), np.inf)
+    if fit_tau_star:
+        hi[0] = float(tau_star_bounds[1])
+        x0[0] = float(np.clip(x0[0], lo[0], hi[0]))
+        if not lo[0] < x0[0] < hi[0]:
+            x0[0] = lo[0] * 1.01 if np.isinf(hi[0]) else 0.5 * (lo[0] + hi[0])
     sol = least_squares(
         residuals,
         np.array(x0),
-        bounds=(np.array(lo), np.inf),
+        bounds=(np.array(lo), hi),
         x_scale="jac",
         xtol=1e-14,
         ftol=1e-14,

@@ -320,6 +320,19 @@ def _cross_check(data: dict[str, dict[str, Any]], path: str | None) -> None:
             "dem.until_tau",
             path,
         )
+    if data["coarse"]["grid"] % 2:
+        raise SceneError(
+            f"= {data['coarse']['grid']} must be even (profiles reflect the cell centres about "
+            "zeta = 0)",
+            "coarse.grid",
+            path,
+        )
+    if data["tdgl"]["until_tau"] is not None and data["tdgl"]["until_tau"] < max(taus):
+        raise SceneError(
+            f"= {data['tdgl']['until_tau']} is before the last compare tau {max(taus)}",
+            "tdgl.until_tau",
+            path,
+        )
     if data["tdgl"]["order"] not in (3, 5):
         raise SceneError(f"= {data['tdgl']['order']} is not 3 or 5", "tdgl.order", path)
     sources = data["tdgl"]["sources"]

@@ -266,8 +266,9 @@ SCHEMA: tuple[Section, ...] = (
             Key(
                 "amplitude_scaling",
                 "str",
-                "Perturbation per amplitude: 'physical' (eps^(1/2) Abar, since A = eps A_1 "
-                "and Abar = eps^(1/2) A_1) or 'literal' (Abar, Eqs. tdgl_nu-tdgl_th as printed).",
+                "Perturbation per amplitude: 'physical' (Abar times the record's eigenvector, "
+                "which carries eps^(1/2) since A = eps A_1 = eps^(1/2) Abar) or 'literal' "
+                "(Abar times the unit eigenvector, Eqs. tdgl_nu-tdgl_th as printed).",
                 default="physical",
                 choices=("physical", "literal"),
             ),
@@ -350,6 +351,30 @@ SCHEMA: tuple[Section, ...] = (
             ),
             Key("noise", "float", "Amplitude of the random initial state.", default=1e-3, low=0),
             Key("seed", "int", "Random seed of the TDGL initial state.", default=0, low=0),
+            Key(
+                "until_tau",
+                "float",
+                "End of the TDGL run in tau (default: 4 x the DEM's; the scaling fit of Eq. "
+                "(scaling) evaluates X_TDGL at tau / tau*, so tau* >= DEM end / this).",
+                nullable=True,
+                default=None,
+                **_POS,
+            ),
+            Key(
+                "projections",
+                "int",
+                "Times (evenly spaced) at which the zeta-projection Abarbar is stored.",
+                default=201,
+                low=2,
+            ),
+            Key(
+                "allow_unbounded",
+                "bool",
+                "Run coefficients whose equation has no bounded solution (cubic with "
+                "betabar > 0, ...) anyway, stopped by a guard if |A| exceeds 1e3; a small "
+                "band can still decay below the threshold sqrt(-sigma_c/betabar).",
+                default=False,
+            ),
         ),
     ),
     Section(
@@ -365,7 +390,9 @@ SCHEMA: tuple[Section, ...] = (
             Key(
                 "eigenvector",
                 "list[float]",
-                "(nu_qc, u_qc, w_qc, theta_qc), real, paper's form (nu, i u, i w, theta).",
+                "(nu_qc, u_qc, w_qc, theta_qc), real, paper's form (nu, i u, i w, theta), "
+                "normalised like the theory module (nu_qc = 1); the record carries "
+                "eps^(1/2) times it (physical perturbation = Abar phi e^(i q zeta) + c.c.).",
                 nullable=True,
                 min_items=4,
                 max_items=4,
@@ -384,7 +411,19 @@ SCHEMA: tuple[Section, ...] = (
                 choices=("sigma_c", "D", "beta_bar", "gamma_bar"),
                 min_items=1,
             ),
-            Key("modes", "int", "Fourier modes of the 1D amplitude model.", default=16, low=4),
+            Key(
+                "modes",
+                "int",
+                "Density modes c_1..c_M of the DEM fitted (the band mode and its neighbours).",
+                default=4,
+                low=1,
+            ),
+            Key(
+                "fit_initial",
+                "bool",
+                "Also fit the initial envelope (else demodulated from the first DEM time).",
+                default=True,
+            ),
         ),
     ),
     Section(

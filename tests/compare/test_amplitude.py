@@ -50,3 +50,14 @@ def test_growth_rate_fit_recovers_rate_and_drops_noise_floor():
     fit = fit_growth_rate(t, amp, floor=0.015)
     assert fit.rate == pytest.approx(-0.7, rel=1e-10)
     assert fit.n_points < 30
+
+
+def test_cell_centred_grid_offset_is_handled():
+    n = 16
+    z = -1 + (np.arange(n) + 0.5) * 2 / n
+    env = 0.2 * np.exp(1j * np.pi * z)
+    c = envelope_to_modes(env, carrier_mode=1, scale=1.0, modes=4, zeta0=-1 + 1 / n)
+    # delta rho = 2 Re[0.2 exp(2 i pi zeta)]: only mode 2, coefficient 0.2
+    assert c[2] == pytest.approx(0.2) and abs(c[1]) < 1e-14
+    back = modes_to_envelope(c, carrier_mode=1, scale=1.0, n=n, zeta0=-1 + 1 / n)
+    assert np.allclose(back, env, atol=1e-14)

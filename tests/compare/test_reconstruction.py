@@ -23,7 +23,7 @@ def test_real_amplitude_gives_the_printed_equations():
     z = np.linspace(-1, 1, 41)[:-1]
     A = 0.7 * np.exp(-(z**2))
     tau = 1.5
-    out = reconstruct_fields(A, z, tau, REC, theta0=0.004, amplitude_scaling="literal")
+    out = reconstruct_fields(A, z, tau, REC, theta0=0.004)
     q = 3.0 - 1.5
     assert np.allclose(out["nu"], 0.18 + 2 * 0.5 * A * np.cos(q * z), atol=1e-15)
     assert np.allclose(out["u"], z - 2 * 0.2 * A * np.sin(q * z), atol=1e-15)
@@ -31,13 +31,14 @@ def test_real_amplitude_gives_the_printed_equations():
     assert np.allclose(out["theta"], 0.004 + 2 * 0.3 * A * np.cos(q * z), atol=1e-15)
 
 
-def test_physical_scaling_is_sqrt_eps_and_cgtm_halves_theta():
+def test_literal_scaling_undoes_sqrt_eps_and_cgtm_halves_theta():
     z = np.zeros(1)
     lit = reconstruct_fields(1.0, z, 0.0, REC, theta0=0.004, amplitude_scaling="literal")
     phy = reconstruct_fields(1.0, z, 0.0, REC, theta0=0.004, theta_convention="cgtm")
     assert phy["nu"][0] - 0.18 == pytest.approx(0.1 * (lit["nu"][0] - 0.18))
-    assert phy["theta"][0] == pytest.approx(0.5 * (0.004 + 0.1 * 0.6))
-    assert amplitude_scale(0.04) == pytest.approx(0.2)
+    assert phy["theta"][0] == pytest.approx(0.5 * (0.004 + 0.6))
+    assert amplitude_scale(0.04, "literal") == pytest.approx(5.0)
+    assert amplitude_scale(0.04) == 1.0
 
 
 def test_wavenumber_drifts():
@@ -50,7 +51,7 @@ def test_wavenumber_drifts():
 
 def test_complex_phase_shifts_the_profile():
     z = np.linspace(-1, 1, 9)
-    a = reconstruct_fields(1j, z, 0.0, REC, theta0=0.0, amplitude_scaling="literal")
+    a = reconstruct_fields(1j, z, 0.0, REC, theta0=0.0)
     assert np.allclose(a["nu"], 0.18 - 2 * 0.5 * np.sin(3.0 * z))
 
 
