@@ -56,9 +56,7 @@ class BaseState:
         object.__setattr__(self, "nu0", check_nu0(self.nu0))
         object.__setattr__(self, "eps", check_eps(self.eps))
         # validates restitution and dissipation
-        object.__setattr__(
-            self, "restitution", Closures(self.restitution, self.dissipation).restitution
-        )
+        object.__setattr__(self, "restitution", Closures(self.restitution, self.dissipation).restitution)
 
     @property
     def closures(self) -> Closures:

@@ -196,9 +196,8 @@ def _run_scan(args, e: float, eps: float) -> int:
     for ax, key in zip(axes, keys, strict=True):
         for i in range(n):
             left = nus[i] - 0.5 * (nus[1] - nus[0])
-            ax.axvspan(
-                left, left + (nus[1] - nus[0]), color=colors[scan["regime"][i]], alpha=0.25, lw=0
-            )
+            ax.axvspan(left, left + (nus[1] - nus[0]), color=colors[scan["regime"][i]], alpha=0.25,
+                       lw=0)
         ax.plot(nus, scan[key], "k.-", ms=3)
         ax.axhline(0, color="k", lw=0.5)
         for t in PAPER_THRESHOLDS:

@@ -190,10 +190,14 @@ def landau_expansion(
             elif n == 0:
                 # invariants fix the nu, u, w means; energy row gives theta
                 prod_nw = _contour_taylor(
-                    lambda r: harmonic(field_of(r)[0] * field_of(r)[2], 0), m, rho, n_contour
+                    lambda r: harmonic(
+                        field_of(r)[0] * field_of(r)[2], 0
+                    ), m, rho, n_contour
                 )
                 prod_nu = _contour_taylor(
-                    lambda r: harmonic(field_of(r)[0] * field_of(r)[1], 0), m, rho, n_contour
+                    lambda r: harmonic(
+                        field_of(r)[0] * field_of(r)[1], 0
+                    ), m, rho, n_contour
                 )
                 hv = np.zeros(4, dtype=complex)
                 hv[2] = -prod_nw / base.nu0

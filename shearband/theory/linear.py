@@ -150,7 +150,8 @@ def check_q_grid(q_grid: np.ndarray, rates: np.ndarray) -> int:
     q_grid = np.asarray(q_grid, dtype=float)
     if q_grid.ndim != 1 or q_grid.size < 3 or np.any(np.diff(q_grid) <= 0):
         raise ValueError(
-            f"q_grid must be an increasing 1D array of >= 3 wavenumbers, got shape {q_grid.shape}"
+            f"q_grid must be an increasing 1D array of >= 3 wavenumbers, got shape "
+            f"{q_grid.shape}"
         )
     if q_grid[0] <= 0:
         raise ValueError(f"q_grid[0] = {q_grid[0]!r} is outside the valid range (0, inf)")

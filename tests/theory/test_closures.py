@@ -54,13 +54,8 @@ def test_closures_match_table_one_at_hand_computed_points():
     assert c.density_heat_coefficient(nu) == pytest.approx(lam, rel=1e-12)
     # chi = (1-e^2)/(4 sqrt(2 pi)) nu^2 g theta^(1/2) [4 theta - 3 sqrt(pi/2) theta^(1/2) div v]
     th, dv = 0.004, 0.01
-    chi = (
-        0.19
-        / (4 * 2.5066282746310002)
-        * 0.04
-        * g
-        * th**0.5
-        * (4 * th - 3 * 1.2533141373155 * th**0.5 * dv)
+    chi = 0.19 / (4 * 2.5066282746310002) * 0.04 * g * th**0.5 * (
+        4 * th - 3 * 1.2533141373155 * th**0.5 * dv
     )
     assert c.dissipation_rate(nu, th, dv) == pytest.approx(chi, rel=1e-12)
 

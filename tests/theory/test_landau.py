@@ -11,11 +11,8 @@ from shearband.theory.equations1d import SpectralDerivative, layering_rate
 from shearband.theory.landau import landau_expansion
 
 E_DEM = ContactLaw.from_u_units(500.0, 1.0).restitution
-CASES = [
-    (0.18, E_DEM, 2 / 189, "paper"),
-    (0.268, E_DEM, 2 / 155, "enskog"),
-    (0.46, E_DEM, 0.02, "paper"),
-]
+CASES = [(0.18, E_DEM, 2 / 189, "paper"), (0.268, E_DEM, 2 / 155, "enskog"), (0.46, E_DEM, 0.02,
+                                                                              "paper")]
 
 
 @pytest.mark.parametrize(("nu0", "e", "eps", "dis"), CASES)

@@ -122,6 +122,5 @@ def test_kelvin_wavevector_is_advected_by_the_shear():
     kx = np.array([0.0, 1e-3, 5e-3])
     many = kelvin_evolution(base, kx, 0.05, t, a0)
     for i, k in enumerate(kx):
-        np.testing.assert_allclose(
-            many[i], kelvin_evolution(base, k, 0.05, t, a0), rtol=1e-8, atol=1e-12
-        )
+        np.testing.assert_allclose(many[i], kelvin_evolution(base, k, 0.05, t, a0), rtol=1e-8,
+                                   atol=1e-12)
