@@ -6,7 +6,9 @@ time (``per_time=True``, as in the paper's captions) or per field (``per_time=Fa
 a single global set), and one time factor ``tau*`` common to all fields.  The fit
 minimises the sum of squared differences to the DEM profiles over all fields, times
 and zeta points with ``scipy.optimize.least_squares`` (trust-region reflective, with
-``tau* > 0`` and ``zeta* > 0``); uncertainties are the square roots of the diagonal
+``tau* > 0`` and ``zeta* > 0``), first by variable projection (the ``a*_X`` enter
+linearly and are eliminated in closed form, leaving only ``tau*`` and the ``zeta*``),
+then polishing all parameters together; uncertainties are the square roots of the diagonal
 of ``s^2 (J^T J)^-1``, ``s^2`` the residual variance.  Fields enter with weight
 ``1 / <X_DEM^2>`` (each field's residuals are divided by its RMS) so the fit is not
 dominated by the field of largest magnitude; pass ``weights`` to change that.
@@ -90,6 +92,8 @@ def fit_scaling(
     initial: Mapping[str, object] | None = None,
     weights: Mapping[str, float] | None = None,
     tau_star_bounds: tuple[float, float] = (1e-9, np.inf),
+    xtol: float = 1e-12,
+    max_nfev: int | None = None,
 ) -> ScalingFit:
     """Fit ``a*_X``, ``zeta*_X(tau)`` and ``tau*`` of Eq. (scaling) to DEM profiles.
 
@@ -112,6 +116,11 @@ def fit_scaling(
     tau_star_bounds : (float, float)
         Range of ``tau*`` (e.g. ``tau*`` >= last DEM time / end of the TDGL run, so
         that ``X_TDGL`` is never evaluated beyond the computed times).
+    xtol : float
+        Tolerance (``xtol = ftol = gtol`` of ``least_squares``).
+    max_nfev : int, optional
+        Cap on function evaluations (default ``100 (n_parameters + 1)``); a fit that
+        hits it is reported with ``success = False``.
 
     Returns
     -------
@@ -191,16 +200,47 @@ def fit_scaling(
         x0[0] = float(np.clip(x0[0], lo[0], hi[0]))
         if not lo[0] < x0[0] < hi[0]:
             x0[0] = lo[0] * 1.01 if np.isinf(hi[0]) else 0.5 * (lo[0] + hi[0])
+    x0a, lo_a = np.array(x0, float), np.array(lo, float)
+    a_idx = {lab[1]: k for k, lab in enumerate(labels) if lab[0] == "a"}
+    nl = np.array([k for k, lab in enumerate(labels) if lab[0] != "a"])
+
+    def full_x(xn):
+        """Variable projection: the a*_X minimising the residual for given zeta*, tau*."""
+        x = x0a.copy()
+        x[nl] = xn
+        ts, _, zs = unpack(x)
+        for n in names:
+            num = den = 0.0
+            for t in taus[n]:
+                z, v = data[n][t]
+                m = scaled(models[n], z, t, 1.0, zs[n][t], ts)
+                ok = np.isfinite(m)
+                num += float(np.dot(m[ok], np.asarray(v, float)[ok]))
+                den += float(np.dot(m[ok], m[ok]))
+            x[a_idx[n]] = num / den if den > 0 else 0.0
+        return x
+
+    cap = max_nfev or 100 * (len(x0) + 1)
+    sol_nl = least_squares(
+        lambda xn: residuals(full_x(xn)),
+        x0a[nl],
+        bounds=(lo_a[nl], hi[nl]),
+        xtol=xtol,
+        ftol=xtol,
+        gtol=xtol,
+        max_nfev=cap,
+    )
+    # polish all parameters together (also gives the Jacobian for the covariance)
     sol = least_squares(
         residuals,
-        np.array(x0),
-        bounds=(np.array(lo), hi),
-        x_scale="jac",
-        xtol=1e-14,
-        ftol=1e-14,
-        gtol=1e-14,
-        max_nfev=20000,
+        full_x(sol_nl.x),
+        bounds=(lo_a, hi),
+        xtol=xtol,
+        ftol=xtol,
+        gtol=xtol,
+        max_nfev=max(10, cap // 4),
     )
+    sol.success = bool(sol_nl.success)
     ts, a, zs = unpack(sol.x)
     dof = max(sol.fun.size - sol.x.size, 1)
     s2 = float(sol.fun @ sol.fun) / dof

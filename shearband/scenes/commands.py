@@ -1,0 +1,144 @@
+"""``shearband run [SCENE | path.toml] --out DIR``: run a scene end to end.
+
+Default scene ``quick``; default output directory ``./shearband-runs/<scene>`` in the
+current working directory (outside the repository when run from elsewhere; pass
+``--out`` to choose).  Only the stages the scene's outputs need run; finished stages
+are reused (content-hashed, see :mod:`shearband.scenes.planner`); an interrupted DEM
+resumes from its checkpoint.  The report (``report.md``, ``report.json``) and the
+figures (``figures/*.png``) are copied to the top of the output directory.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import time
+from pathlib import Path
+
+
+def register(subparsers) -> None:
+    """Add the ``run`` and ``scenes`` commands."""
+    p = subparsers.add_parser(
+        "run",
+        help="run a scene end to end (DEM, coarse graining, theory, TDGL, comparison, report)",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "scene",
+        nargs="?",
+        default="quick",
+        help="packaged scene name or path to a .toml (default: quick)",
+    )
+    p.add_argument(
+        "--out", default=None, help="output directory (default: ./shearband-runs/<scene>)"
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scene key, e.g. --set dem.until_tau=2 (TOML value)",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="share an output directory that holds another scene's run",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bars")
+    p.add_argument("--plan", action="store_true", help="print the planned stages and exit")
+    p.set_defaults(func=run_command)
+    q = subparsers.add_parser("scenes", help="list the packaged scenes or print the reference")
+    q.add_argument(
+        "--reference", action="store_true", help="print the scene-file reference (Markdown)"
+    )
+    q.set_defaults(func=scenes_command)
+
+
+def _parse_overrides(items: list[str]) -> dict:
+    from .loader import tomllib
+
+    out = {}
+    for item in items:
+        if "=" not in item:
+            raise ValueError(f"--set {item!r}: expected KEY=VALUE (e.g. dem.until_tau=2)")
+        key, value = item.split("=", 1)
+        try:
+            out[key.strip()] = tomllib.loads(f"v = {value}")["v"]
+        except tomllib.TOMLDecodeError:
+            out[key.strip()] = value
+    return out
+
+
+def scenes_command(args) -> int:
+    from .loader import load_scene, packaged_scenes
+    from .schema import scene_reference
+
+    if args.reference:
+        print(scene_reference())
+        return 0
+    for name in packaged_scenes():
+        s = load_scene(name)
+        b = s.box()
+        print(
+            f"{name:14s} N = {b.n:5d}  L = {b.L:7.2f}  nu_0 = {b.nu0:.3f}  "
+            f"{s.dem.initial:7s} until tau = {s.until_tau():g}  "
+            f"{s.section('scene').description}"
+        )
+    return 0
+
+
+def run_scene(scene, out: Path, *, force: bool = False, progress: bool = True, say=print) -> dict:
+    """Run ``scene`` into ``out``; return ``{stage: StageResult}``."""
+    from .planner import open_run_dir, plan, run_plan
+    from .stages import build_stages, targets
+
+    stages = build_stages(scene, progress=progress)
+    order = plan(stages, targets(scene))
+    for note in open_run_dir(out, scene.name, scene.to_dict(), force=force):
+        say(f"note: {note}")
+    t0 = time.perf_counter()
+    results = run_plan(stages, order, out, progress=say)
+    total = time.perf_counter() - t0
+    # publish: report and figures at the top of the run directory
+    if "plots" in results:
+        figdir = out / "figures"
+        figdir.mkdir(exist_ok=True)
+        for rel in results["plots"].result["figures"]:
+            src = results["plots"].workdir / rel
+            shutil.copyfile(src, figdir / Path(rel).name)
+    if "report" in results:
+        for key in ("report_md", "report_json"):
+            src = results["report"].path(key)
+            shutil.copyfile(src, out / src.name)
+    summary = {
+        "scene": scene.name,
+        "stages": {
+            k: {"seconds": r.seconds, "cached": r.cached, "hash": r.hash}
+            for k, r in results.items()
+        },
+        "wall_seconds_this_run": total,
+    }
+    (out / "stages.json").write_text(json.dumps(summary, indent=1))
+    return results
+
+
+def run_command(args) -> int:
+    from .loader import load_scene
+    from .planner import plan
+    from .stages import build_stages, targets
+
+    scene = load_scene(args.scene, _parse_overrides(args.set))
+    out = Path(args.out) if args.out else Path.cwd() / "shearband-runs" / scene.name
+    if args.plan:
+        print("\n".join(plan(build_stages(scene), targets(scene))))
+        return 0
+    print(f"shearband run: scene {scene.name!r} -> {out}")
+    results = run_scene(scene, out, force=args.force, progress=not args.no_progress)
+    ran = [k for k, r in results.items() if not r.cached]
+    print(
+        f"done: {len(ran)} stage(s) ran, {len(results) - len(ran)} reused; "
+        f"report: {out / 'report.md'}"
+    )
+    return 0
