@@ -13,7 +13,7 @@ with ``V_i = v_i - u_DEM(z_i)``.  ``theta`` is the paper's Eq. (cgtm) literally,
 
 Choice for ``u_DEM(z_i)``: it is evaluated *exactly at the particle*, by the same kernel
 sum over all particles (self term included) and Lees-Edwards images
-(:func:`shearband.coarse.scatter.particle_velocity`), not interpolated from the grid.  Its
+(the gather of :mod:`shearband.coarse.scatter`), not interpolated from the grid.  Its
 only error is the kernel truncation (relative weight ``<= 3.1e-8`` for ``cutoff = 4``); a
 bilinear interpolation from the grid would instead err by ``~ h^2 |u''| / 8``.
 
@@ -28,9 +28,10 @@ independent thermal parts of variance ``T`` per component (and ``u_0`` smooth),
 ``E[theta(z)] = T b(z)`` with ``b(z) = sum_i psi_i(z) b_i / sum_i psi_i(z)`` and
 ``b_i = sum_j (delta_ij - a_ij)^2 = 1 - 2 a_ii + sum_j a_ij^2``,
 ``a_ij = psi(z_i - z_j) / sum_k psi(z_i - z_k)``.  The optional field ``"theta_bias"``
-is this ``b(z)``.  For uniform random disks and ``w = 1`` it is about 0.25 at
-``nu = 0.18``, 0.33 at 0.26 and 0.5 at 0.5 (0.6 / 0.8 for ``w = 2 / 3`` at 0.18): the
-paper's kernel recovers only a fraction of the kinetic temperature.
+is this ``b(z)``.  Its grid average for uniformly random positions (N = 8192, 256^2) is
+0.18 at ``nu = 0.18``, 0.27 at 0.26 and 0.46 at 0.5 for ``w = 1`` (0.58 / 0.79 for
+``w = 2 / 3`` at 0.18): the paper's kernel recovers only a fraction of the kinetic
+temperature.
 
 Cells that no particle's truncated kernel reaches have ``nu = 0`` and ``u = w = theta =
 NaN`` (undefined).
@@ -236,6 +237,14 @@ def coarse_grain_arrays(
         )
     need_v = any(f != "nu" for f in names)
     x, y, vx, vy = _check_particles(positions, velocities, L, need_v)
+    # cell order: needed by the gather, and a cache-friendly order for the deposit (the
+    # sums do not depend on the order)
+    nc, start, order = scatter.cell_sort(x, y, L, kernel.radius)
+    x, y = x[order], y[order]
+    if need_v:
+        vx, vy = vx[order], vy[order]
+    else:
+        vx = vy = np.empty(0)
     threads = numba.get_num_threads() if n_threads is None else int(n_threads)
     if threads < 1:
         raise ValueError(f"n_threads = {n_threads} is outside the valid range [1, inf)")
@@ -251,16 +260,11 @@ def coarse_grain_arrays(
         where["w"] = len(cols)
         cols.append(vy)
         jump.append(0.0)
-    if "theta" in names or "theta_bias" in names:
-        uv = scatter.particle_velocity(x, y, vx, vy, L, s, kernel.radius, kernel.width)
-    if "theta" in names:
-        where["theta"] = len(cols)
-        cols.append(0.5 * ((vx - uv[:, 0]) ** 2 + (vy - uv[:, 1]) ** 2))
-        jump.append(0.0)
-    if "theta_bias" in names:
-        where["theta_bias"] = len(cols)
-        cols.append(1.0 - 2.0 / uv[:, 2] + uv[:, 3] / uv[:, 2] ** 2)
-        jump.append(0.0)
+    for name in ("theta", "theta_bias"):  # filled per particle inside the kernel
+        if name in names:
+            where[name] = len(cols)
+            cols.append(np.zeros_like(x))
+            jump.append(0.0)
     q = np.ascontiguousarray(np.stack(cols, axis=1))
     sums = scatter.scatter(
         x,
@@ -275,6 +279,12 @@ def coarse_grain_arrays(
         kernel.width,
         normalisation == "grid",
         threads,
+        vx,
+        vy,
+        nc,
+        start,
+        where.get("theta", -1),
+        where.get("theta_bias", -1),
     )
     data: dict[str, np.ndarray] = {}
     for name in names:

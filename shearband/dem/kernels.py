@@ -1,9 +1,11 @@
 """Compiled DEM kernels: Lees-Edwards geometry, neighbour list, forces, velocity Verlet.
 
 Everything here is numba-compiled (``cache=True``) and works on structure-of-arrays float64
-state (``x, y, vx, vy, ax, ay``) in the paper's units (length ``d``, time ``2d/U``, velocity
-``U/2``; the disk diameter is 1).  :func:`advance` runs many time steps inside one compiled
-call; Python only regains control for snapshots, checkpoints and progress.
+state (``x, y, vx, vy, fx, fy``) in the paper's units (length ``d``, time ``2d/U``, velocity
+``U/2``; the disk diameter and mass set the scales).  :data:`advance_serial` /
+:data:`advance_parallel` run many time steps inside one compiled call; Python only regains
+control for snapshots, checkpoints and progress.  The engine is hand-written (no library
+offers a numba Lees-Edwards DEM with canonical, resumable arithmetic).
 
 Geometry (shared convention of the package)
 -------------------------------------------
@@ -34,11 +36,12 @@ every image, hence ``|sep(t)| >= sigma r_c - 2 max_i |A_i|``: the list holds eve
 ``dt v_i`` (unfolded), and ``v_i - (eps (y_i(t_b) - L/2), 0) = V_i + (eps A_y,i, 0)`` with the
 peculiar (streaming-frame) velocity ``V_i = v_i - (eps (y_i - L/2), 0)``, which is the same in
 every image.  Hence ``|A_i(k+1)| <= |A_i(k)| + dt (|V_i| + eps |A_i(k)|)``.  At a build the
-kernel fixes a speed cap ``V_cap`` (``1.25 max|V| + 0.02``) and advances the scalar bound
+kernel fixes a speed cap ``V_cap`` (``1.1 max|V| + 0.01``) and advances the scalar bound
 ``B <- B + dt (V_cap + eps B)``, ``B = 0`` at the build, so ``max|A| <= B`` as long as every
 ``|V_i| <= V_cap``.  It rebuilds before a step whose bound would violate the rule, and
 immediately when any drifted disk exceeds the cap (counted in the fused drift loop; a
-non-finite speed counts too).  So the rule is ``2 B + (1 - sigma(gamma)) r_c < skin``, the
+non-finite speed counts too), or when even a fresh list cannot cover one step
+(``2 dt V_cap`` above the margin).  So the rule is ``2 B + (1 - sigma(gamma)) r_c < skin``, the
 sheared-boundary term being ``(1 - sigma) r_c ~ gamma r_c / 2``.  The build reports
 non-finite or out-of-box positions as a blow-up.
 
@@ -47,7 +50,10 @@ Canonical arithmetic (bit reproducibility)
 The particles are split by index into two blocks ``[0, N/2)`` and ``[N/2, N)``.  The half
 list holds pairs ``i < j``, sorted by ``(i, j)`` and partitioned into (0) pairs inside block 0,
 (1) pairs inside block 1, (2) pairs across the blocks; classes 0 and 1 touch disjoint disks
-(so they run concurrently, race-free), class 2 runs after them.  Only contacting pairs
+(so they can run concurrently, race-free), class 2 runs after them.  At the paper's densities
+the pair loop is ~10 % of a step and a second parallel region per step costs more than it
+saves (measured), so all classes currently run serially; the partition keeps that option
+open without changing any bit.  Only contacting pairs
 contribute.  So the force on a disk is its within-block contacts in increasing partner index
 followed by its cross-block contacts in increasing partner index: an order fixed by the
 indices alone, independent of when the list was built and of the number of threads.
@@ -66,12 +72,19 @@ restitution error at ``dt = t_c/100`` below 1e-4 (``shearband bench dem --accura
 from __future__ import annotations
 
 import math
+import os
 import types
+
+# The parallel kernel has one OpenMP region per step.  Spinning worker threads (the GNU
+# OpenMP default) stall for whole time slices on a shared machine (measured: 30x slower at
+# load 5 on 2 cores); passive waiting keeps 2 threads on par with 1 there.  Only a default:
+# export OMP_WAIT_POLICY=ACTIVE on an idle machine to compare.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 import numpy as np
 from numba import njit, prange
 
-#: Kernel status codes returned by :func:`advance` and :func:`build_neighbour_list`.
+#: Kernel status codes returned by the advance kernels and :func:`build_pair_list`.
 STATUS_OK = 0
 STATUS_LIST_FULL = 1
 STATUS_NONFINITE = 2
@@ -162,7 +175,6 @@ def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
         Number of pairs (the required capacity if full).
     """
     n = x.size
-    half = 0.5 * L
     nc = cell_grid_size(L, rc)
     inv_h = nc / L
     ncell = nc * nc
@@ -192,53 +204,127 @@ def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
     rc2 = rc * rc
     cap = pair_i.size
     total = 0
+    lo = np.empty(6, dtype=np.int64)
+    hi = np.empty(6, dtype=np.int64)
+    ox = np.empty(6)
+    oy = np.empty(6)
     for i in range(n):
         xi = x[i]
         yi = y[i]
         cy = min(int(yi * inv_h), nc - 1)
-        first = total
+        cx = min(int(xi * inv_h), nc - 1)
+        if 0 < cx < nc - 1 and 0 < cy < nc - 1:
+            # fast path (most disks): three unshifted rows, one column range, no images
+            c0 = int(math.floor((xi - rc) * inv_h))
+            c1 = int(math.floor((xi + rc) * inv_h))
+            b0 = (cy - 1) * nc
+            ncand = (
+                cell_count[b0 + c1 + 1]
+                - cell_count[b0 + c0]
+                + cell_count[b0 + nc + c1 + 1]
+                - cell_count[b0 + nc + c0]
+                + cell_count[b0 + 2 * nc + c1 + 1]
+                - cell_count[b0 + 2 * nc + c0]
+            )
+            first = total
+            if total + ncand <= cap:
+                for r in range(3):
+                    base = b0 + r * nc
+                    for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
+                        j = cell_members[m]
+                        dx = xi - x[j]
+                        dy = yi - y[j]
+                        pair_j[total] = j
+                        pair_i[total] = i
+                        total += (j > i) & (dx * dx + dy * dy < rc2)
+                for p in range(first + 1, total):
+                    jj = pair_j[p]
+                    q = p
+                    while q > first and pair_j[q - 1] > jj:
+                        pair_j[q] = pair_j[q - 1]
+                        q -= 1
+                    pair_j[q] = jj
+            else:
+                for r in range(3):
+                    base = b0 + r * nc
+                    for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
+                        j = cell_members[m]
+                        dx = xi - x[j]
+                        dy = yi - y[j]
+                        if j > i and dx * dx + dy * dy < rc2:
+                            total += 1
+                cap = 0
+            continue
+        # general path: up to 6 contiguous candidate ranges with exact image offsets (ox, oy)
+        nr = 0
+        ncand = 0
         for dyc in range(-1, 2):
             row = cy + dyc
             shift = 0.0
-            if row == nc:  # upper image of the bottom row, shifted by +s
+            ysh = 0.0
+            if row == nc:  # upper image of the bottom row: (x + s, y + L)
                 row = 0
                 shift = s
-            elif row < 0:  # lower image of the top row, shifted by -s
+                ysh = L
+            elif row < 0:  # lower image of the top row: (x - s, y - L)
                 row = nc - 1
                 shift = -s
+                ysh = -L
             c0 = int(math.floor((xi - shift - rc) * inv_h))
             c1 = int(math.floor((xi - shift + rc) * inv_h))
             c0m = c0  # fold into [0, nc) without an integer division
+            kx = 0
             while c0m < 0:
                 c0m += nc
+                kx -= 1
             while c0m >= nc:
                 c0m -= nc
+                kx += 1
             c1m = c0m + (c1 - c0)
             base = row * nc
-            for part in range(2):
-                if part == 0:
-                    lo = cell_count[base + c0m]
-                    hi = cell_count[base + min(c1m, nc - 1) + 1]
-                else:
-                    if c1m < nc:
-                        break
-                    lo = cell_count[base]
-                    hi = cell_count[base + c1m - nc + 1]
-                for m in range(lo, hi):
+            lo[nr] = cell_count[base + c0m]
+            hi[nr] = cell_count[base + min(c1m, nc - 1) + 1]
+            ox[nr] = shift + kx * L
+            oy[nr] = ysh
+            ncand += hi[nr] - lo[nr]
+            nr += 1
+            if c1m >= nc:
+                lo[nr] = cell_count[base]
+                hi[nr] = cell_count[base + c1m - nc + 1]
+                ox[nr] = shift + (kx + 1) * L
+                oy[nr] = ysh
+                ncand += hi[nr] - lo[nr]
+                nr += 1
+        first = total
+        if total + ncand <= cap:
+            # branch-free append of every candidate j > i within rc, then sort the block
+            for r in range(nr):
+                xo = xi - ox[r]
+                yo = yi - oy[r]
+                for m in range(lo[r], hi[r]):
                     j = cell_members[m]
-                    if j <= i:
-                        continue
-                    dx, dy, _ = _min_image(xi - x[j], yi - y[j], 0.0, L, half, s, 0.0)
-                    if dx * dx + dy * dy < rc2:
-                        if total < cap:
-                            p = total  # insertion sort into this particle's block
-                            while p > first and pair_j[p - 1] > j:
-                                pair_j[p] = pair_j[p - 1]
-                                p -= 1
-                            pair_j[p] = j
-                            pair_i[total] = i
+                    dx = xo - x[j]
+                    dy = yo - y[j]
+                    pair_j[total] = j
+                    pair_i[total] = i
+                    total += (j > i) & (dx * dx + dy * dy < rc2)
+            for p in range(first + 1, total):  # insertion sort by j (blocks are tiny)
+                jj = pair_j[p]
+                q = p
+                while q > first and pair_j[q - 1] > jj:
+                    pair_j[q] = pair_j[q - 1]
+                    q -= 1
+                pair_j[q] = jj
+        else:  # out of capacity: only count, the caller grows the arrays
+            for r in range(nr):
+                for m in range(lo[r], hi[r]):
+                    j = cell_members[m]
+                    dx = xi - ox[r] - x[j]
+                    dy = yi - oy[r] - y[j]
+                    if j > i and dx * dx + dy * dy < rc2:
                         total += 1
-    if total > cap:
+            cap = 0  # everything after an overflow is counted only
+    if cap == 0 or total > pair_i.size:
         return STATUS_LIST_FULL, total
     return STATUS_OK, total
 
@@ -251,7 +337,7 @@ def build_list(
 
     Grows the pair arrays if needed (returned), partitions the pairs into the classes of the
     module docstring (stable, so each class stays sorted by ``(i, j)``), records the segment
-    ends, the build step and the speed cap ``1.25 max|V| + 0.02`` (``V`` the peculiar
+    ends, the build step and the speed cap ``1.1 max|V| + 0.01`` (``V`` the peculiar
     velocity from ``vx, vy``) in ``meta``/``fmeta``.
 
     Returns
@@ -303,7 +389,7 @@ def build_list(
     meta[META_NPAIRS] = total
     meta[META_BUILD_STEP] = step
     meta[META_N_BUILDS] += 1
-    fmeta[FMETA_VCAP] = 1.25 * math.sqrt(vmax2) + 0.02
+    fmeta[FMETA_VCAP] = 1.05 * math.sqrt(vmax2) + 0.005
     fmeta[FMETA_BOUND] = 0.0
     return STATUS_OK, pair_i, pair_j
 
@@ -568,6 +654,7 @@ def _advance_impl(
         vcap = fmeta[FMETA_VCAP]
         bound_next = fmeta[FMETA_BOUND] + dt * (vcap + eps * fmeta[FMETA_BOUND])
         gamma_next = eps * ((step + 1 - meta[META_BUILD_STEP]) * dt)
+        force_post = False
         if meta[META_BUILD_STEP] < 0 or not list_still_valid(bound_next, gamma_next, rc):
             s_now = lees_edwards_offset(step, dt, U, L)
             status, pair_i, pair_j = build_list(
@@ -592,11 +679,15 @@ def _advance_impl(
                 break
             vcap = fmeta[FMETA_VCAP]
             bound_next = dt * vcap
+            # a disk so fast that even a fresh list cannot cover one step: rebuild after it
+            force_post = not list_still_valid(bound_next, eps * dt, rc)
         vcap2 = vcap * vcap
 
-        # -- dense drift + boundary crossing + speed-cap check, fused
+        # -- dense drift + speed-cap check + out-of-box count (vectorised), then a rare
+        #    serial pass applying the boundary maps to the disks that left the box
         s_new = lees_edwards_offset(step + 1, dt, U, L)
         over_cap = 0
+        outside = 0
         for i in prange(n):
             vxh = vx[i]
             vyh = vy[i]
@@ -606,19 +697,33 @@ def _advance_impl(
                 over_cap += 1
             xi = x[i] + dt * vxh
             yi = yi + dt * vyh
-            cross = np.floor(yi * inv_L)  # +1 left through the top, -1 through the bottom
-            yi -= cross * L
-            xi -= cross * s_new
-            yi = min(max(yi, 0.0), y_top)
-            xi -= L * np.floor(xi * inv_L)
-            xi = min(max(xi, 0.0), y_top)
+            u = yi * inv_L
+            w = xi * inv_L
+            if not (u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0):
+                outside += 1
             x[i] = xi
             y[i] = yi
-            vx[i] = vxh - cross * U
+        if outside > 0:
+            for i in range(n):
+                xi = x[i]
+                yi = y[i]
+                u = yi * inv_L
+                w = xi * inv_L
+                if u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0:
+                    continue
+                cross = np.floor(u)  # +1 left through the top, -1 through the bottom
+                yi -= cross * L
+                xi -= cross * s_new
+                yi = min(max(yi, 0.0), y_top)
+                xi -= L * np.floor(xi * inv_L)
+                xi = min(max(xi, 0.0), y_top)
+                x[i] = xi
+                y[i] = yi
+                vx[i] -= cross * U
         step += 1
         fmeta[FMETA_BOUND] = bound_next
 
-        if over_cap > 0:  # the bound does not hold: rebuild at the new positions
+        if over_cap > 0 or force_post:  # the bound does not hold: rebuild at the new positions
             status, pair_i, pair_j = build_list(
                 x,
                 y,
@@ -641,13 +746,13 @@ def _advance_impl(
                 meta[META_FAIL_STEP] = step
                 break
 
-        # -- contact forces at the new positions: two blocks concurrently, then cross pairs
+        # -- contact forces at the new positions: block 0, block 1, then cross-block pairs
         seg1 = meta[META_SEG1]
         seg2 = meta[META_SEG2]
         tc_n[0] = 0
         tc_n[1] = 0
         o01 = 0.0
-        for blk in prange(2):
+        for blk in range(2):  # serial: a second parallel region per step costs more
             p0 = 0 if blk == 0 else seg1
             p1 = seg1 if blk == 0 else seg2
             o = _pair_segment(

@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__, units
-from ..params import ContactLaw, ShearBox, check_range, check_real
+from ..params import ContactLaw, ShearBox, check_range
 from . import kernels
 from .initial import DEFAULT_NOISE, initial_velocities, insert_positions
 from .trajectory import TrajectoryWriter
@@ -37,7 +37,7 @@ from .trajectory import TrajectoryWriter
 logger = logging.getLogger(__name__)
 
 #: Default Verlet skin (units ``d``): list cutoff ``1 + skin``.
-DEFAULT_SKIN: float = 0.2
+DEFAULT_SKIN: float = 0.1
 #: Default interval (steps) of the memory-locality reordering.
 DEFAULT_REORDER_EVERY: int = 2000
 #: Blow-up bound on the overlap (units ``d``).  A head-on collision at the largest
@@ -92,7 +92,10 @@ class Simulation:
     noise : float
         Standard deviation of the initial velocity noise per component (units ``U/2``).
     threads : int, optional
-        Number of threads (default: numba's thread count); 1 uses the serial kernel.
+        Number of threads (default 1, the serial kernel).  More threads split the drift
+        (one parallel region per step); that pays only on an otherwise idle machine:
+        measure with ``shearband bench dem``.  Results are bit-identical for any thread
+        count.
     skin : float, keyword-only
         Verlet skin (units ``d``), in ``(0, 1]``.
     reorder_every : int, keyword-only
@@ -220,11 +223,10 @@ class Simulation:
             )
         self.seed_mode = _check_int("seed_mode", seed_mode, 1, max(1, int(box.L // 4)))
         self.noise = check_range("noise", noise, 0.0, None)
-        if threads is None:
-            import numba
-
-            threads = numba.get_num_threads()
         import numba
+
+        if threads is None:
+            threads = 1
 
         self.threads = _check_int("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
         self.skin = check_range("skin", skin, 0.0, 1.0, low_open=True)
@@ -845,11 +847,6 @@ def _max_threads() -> int:
     import numba
 
     return int(numba.config.NUMBA_NUM_THREADS)
-
-
-def steps_for(t: float, dt: float) -> int:
-    """Number of steps ``round(t / dt)`` for a time ``t`` (``2d/U``)."""
-    return int(round(check_real("t", t) / dt))
 
 
 __all__ = ["DEFAULT_OVERLAP_BOUND", "DEFAULT_SKIN", "DEMBlowUpError", "Simulation"]
