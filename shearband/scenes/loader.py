@@ -296,6 +296,15 @@ def validate(raw: Mapping[str, Any], path: str | None = None) -> Scene:
         scene.contact_law()
     except (ValueError, TypeError) as exc:
         raise SceneError(str(exc), "dem", path) from None
+    spacing = scene.box().L / data["coarse"]["grid"]
+    if spacing > 2.0 * data["coarse"]["width"]:
+        raise SceneError(
+            f"= {data['coarse']['grid']} gives a grid spacing {spacing:.4g} d above twice the "
+            f"kernel width {data['coarse']['width']} d (half the truncation radius): use at "
+            f"least {math.ceil(scene.box().L / (2.0 * data['coarse']['width']))} cells",
+            "coarse.grid",
+            path,
+        )
     try:
         scene.time_step()
     except (ValueError, TypeError) as exc:

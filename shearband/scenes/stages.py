@@ -41,6 +41,10 @@ from .planner import Stage, StageResult
 
 logger = logging.getLogger(__name__)
 
+#: Threads of the DEM kernel: the serial kernel was measured faster than two threads on the
+#: shared 2-core machine (docs/dem.md); results do not depend on it (fixed summation order).
+DEM_THREADS = 1
+
 #: Highest density mode kept in the band-mode history.
 HISTORY_MODES = 8
 
@@ -120,7 +124,7 @@ def _dem(cfg: Mapping[str, Any], inputs: Mapping[str, StageResult], wd: Path, pr
     traj, ck = wd / "trajectory.h5", wd / "checkpoint.npz"
     if ck.exists():
         logger.info("resuming the DEM from %s", ck)
-        sim = Simulation.resume(ck, progress=progress)
+        sim = Simulation.resume(ck, progress=progress, threads=DEM_THREADS)
     else:
         box = ShearBox(cfg["n"], box_length=cfg["box_length"])
         law = ContactLaw(k_n=cfg["k_n"], eta_n=cfg["eta_n"])
@@ -133,6 +137,7 @@ def _dem(cfg: Mapping[str, Any], inputs: Mapping[str, StageResult], wd: Path, pr
             initial=cfg["initial"],
             seed_amplitude=cfg["seed_amplitude"] if seeded else 0.0,
             seed_mode=cfg["seed_mode"],
+            threads=DEM_THREADS,
         )
         sim.run(
             until_tau=cfg["until_tau"],

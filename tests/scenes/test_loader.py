@@ -73,6 +73,8 @@ def test_defaults_fill_every_schema_key(tmp_path):
             "[dem]\nn = 100\narea_fraction = 0.2\n[tdgl.explicit]\nsigma = 1.0\n",
             "tdgl.explicit.sigma",
         ),
+        ("[dem]\nn = 100\narea_fraction = 0.2\n[coarse]\ngrid = 8\n", "coarse.grid"),
+        ("[dem]\nn = 1000\narea_fraction = 0.2\n[coarse]\ngrid = 17\n", "coarse.grid"),
     ],
 )
 def test_bad_scene_error_names_key_and_file(tmp_path, extra, key):
