@@ -242,10 +242,14 @@ def _theory(cfg, inputs, wd, progress):
     base = BaseState(cfg["nu0"], cfg["restitution"], cfg["eps"], cfg["dissipation"])
     q = np.linspace(0.05, 8 * math.pi, 240)
     _save_npz(wd / "spectrum.npz", q=q, sigma=layering_spectrum(base, q))
+    other = "enskog" if cfg["dissipation"] == "paper" else "paper"
+    theta_other = BaseState(cfg["nu0"], cfg["restitution"], cfg["eps"], other).theta0
     extras = {
         k: full.get(k)
         for k in ("theta0", "beta_t", "gamma_t", "mode_number", "sigma_c_imag", "linearly_stable")
     }
+    extras[f"theta0_{other}"] = float(theta_other)
+    extras["dissipation"] = cfg["dissipation"]
     return {
         "record": rec.to_tdgl_dict(),
         "extras": extras,
@@ -757,6 +761,22 @@ def _statement_dem(h: Mapping[str, Any], noise: float, seeded: bool) -> str:
     return txt + "."
 
 
+def _statement_temperature(diag: Mapping[str, Any], extras: Mapping[str, Any]) -> str:
+    dem = 2.0 * float(diag["temperature"])  # <|V|^2> about the linear profile, end of run
+    th = {
+        k[7:] or extras.get("dissipation", "paper"): v
+        for k, v in extras.items()
+        if k.startswith("theta0") and v is not None
+    }
+    parts = ", ".join(f"{k} {v:.4g} (DEM/theory {dem / v:.3g})" for k, v in th.items())
+    return (
+        f"base-state temperature: the DEM's <|V|^2> about the linear profile at the end of the "
+        f"run is {dem:.4g} (paper units); theory theta_0: {parts}. The coarse-grained "
+        "Eq. (cgtm) temperature with w = 1 is biased low by the self-term factor b (docs/"
+        "coarse.md), which the fitted a*_theta absorbs."
+    )
+
+
 def _report(cfg, inputs, wd, progress):
     from ..compare import write_report
 
@@ -780,6 +800,7 @@ def _report(cfg, inputs, wd, progress):
         r = inputs.get(f"tdgl_{s}")
         if r is not None and r.result.get("note"):
             notes.append(f"TDGL ({s}): {r.result['note']}")
+    notes.append(_statement_temperature(inputs["dem"].result["diagnostics"], th["extras"]))
     rep = {
         "scene": cfg["scene"],
         "description": cfg["description"],
@@ -797,9 +818,7 @@ def _report(cfg, inputs, wd, progress):
         "err_table": cmp["err_table"],
         "err_table_other_mean": cmp["err_table_other_mean"],
         "err_table_global": cmp["err_table_global"],
-        "paper_err": {cfg["paper_case"]: cmp["paper_err"][cfg["paper_case"]]}
-        if cfg["paper_case"] in cmp["paper_err"]
-        else cmp["paper_err"],
+        "paper_err": cmp["paper_err"],
         "error_mean": cfg["error_mean"],
         "scaling_factors": cmp["scaling_factors"],
         "global_scaling_factors": cmp["global_scaling_factors"],
