@@ -149,7 +149,23 @@ def render_markdown(rep: Mapping[str, Any]) -> str:
         lines += [f"## Err, Eq. (err) ({rep.get('error_mean')})", ""]
         lines += ["| source | " + " | ".join(FIELDS) + " |", "| --- |" + " --- |" * len(FIELDS)]
         for src, e in err.items():
-            lines.append(f"| {src} | " + " | ".join(_fmt((e or {}).get(f)) for f in FIELDS) + " |")
+            lines.append(
+                f"| {src} (per-time factors) | "
+                + " | ".join(_fmt((e or {}).get(f)) for f in FIELDS)
+                + " |"
+            )
+        for src, e in (rep.get("err_table_global") or {}).items():
+            lines.append(
+                f"| {src} (one global set) | "
+                + " | ".join(_fmt((e or {}).get(f)) for f in FIELDS)
+                + " |"
+            )
+        for src, e in (rep.get("err_table_other_mean") or {}).items():
+            lines.append(
+                f"| {src} (per-time, other mean) | "
+                + " | ".join(_fmt((e or {}).get(f)) for f in FIELDS)
+                + " |"
+            )
         for src, e in paper.items():
             lines.append(f"| paper ({src}) | " + " | ".join(_fmt(e.get(f)) for f in FIELDS) + " |")
         lines.append("")
@@ -158,7 +174,9 @@ def render_markdown(rep: Mapping[str, Any]) -> str:
     if sf or pf:
         lines += ["## Scaling factors, Eq. (scaling)", ""]
         lines += ["| source | tau* | a*_nu | a*_u | a*_w | a*_theta |", "| --- |" + " --- |" * 5]
-        for src, f in sf.items():
+        rows = [(f"{k} (per-time)", v) for k, v in sf.items()]
+        rows += [(f"{k} (global)", v) for k, v in (rep.get("global_scaling_factors") or {}).items()]
+        for src, f in rows:
             if not f:
                 continue
             a = f.get("a", {})

@@ -547,19 +547,27 @@ def _compare(cfg, inputs, wd, progress):
             for f in data
         }
         bounds = (until_dem / tt.max(), np.inf)
+        start = {"tau_star": max(1.0, bounds[0])}
+        # the global fit first; the per-time fit starts from it (more freedom, same optimum
+        # basin), so its Err cannot come out worse through a poor start
         for per_time, fdict, edict in (
-            (cfg["per_time"], fits, errs),
             (False, global_fits, global_errs),
+            (cfg["per_time"], fits, errs),
         ):
             fit = fit_scaling(
                 models,
                 data,
                 per_time=per_time,
                 tau_star_bounds=bounds,
-                initial={"tau_star": max(1.0, bounds[0])},
+                initial=start,
                 xtol=1e-10,
                 max_nfev=120,
             )
+            start = {
+                "tau_star": fit.tau_star,
+                "a": dict(fit.a),
+                "zeta_star": {f: dict(v) for f, v in fit.zeta_star.items()},
+            }
             fdict[src] = fit.to_dict()
             e1, e2 = {}, {}
             for f in data:
