@@ -25,7 +25,8 @@ def amplitude_history_figure(
     ----------
     series : mapping label -> (tau, amplitude)
         E.g. ``{"DEM": ..., "TDGL (theory)": ..., "TDGL (calibrated)": ...}``; the
-        amplitude is the relative layer amplitude ``2 |c_m|``.
+        amplitude is the relative layer amplitude ``2 |c_m|``.  The first series sets
+        the time range; the others are cut at 1.1 times its last time.
     rates : mapping label -> float, optional
         Fitted exponential rates (per unit tau), shown in the legend.
     sigma_c : float, optional
@@ -36,7 +37,13 @@ def amplitude_history_figure(
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     first = None
+    t_end = None
     for i, (label, (t, a)) in enumerate(series.items()):
+        if i == 0 and len(t):
+            t_end = float(np.max(t))
+        if t_end is not None and i > 0:
+            keep = np.asarray(t, float) <= 1.1 * t_end
+            t, a = np.asarray(t)[keep], np.asarray(a)[keep]
         t, a = np.asarray(t, float), np.abs(np.asarray(a))
         lab = label
         if rates and label in rates and np.isfinite(rates[label]):

@@ -64,7 +64,7 @@ def fig1_density(
             ax.scatter(
                 2 * p[:, 0] / box_length - 1,
                 2 * p[:, 1] / box_length - 1,
-                s=0.3,
+                s=0.6 * (2.6 * 72 / box_length) ** 2,
                 c="k",
                 linewidths=0,
             )
@@ -80,7 +80,14 @@ def fig1_density(
         r += 1
         if nu_tdgl is not None:
             ax = axes[r, j]
-            ax.imshow(as_array(nu_tdgl[j]).T, origin="lower", extent=ext, cmap="viridis")
+            ax.imshow(
+                as_array(nu_tdgl[j]).T,
+                origin="lower",
+                extent=ext,
+                vmin=vmin,
+                vmax=vmax,
+                cmap="viridis",
+            )
     for ax in axes.ravel():
         ax.set_xticks([])
         ax.set_yticks([])

@@ -362,7 +362,7 @@ def _tdgl(cfg, inputs, wd, progress):
     tau0 = 0.0
     if cfg["initial"] == "dem":
         h = np.load(inputs["history"].path("file"))
-        tau0 = float(h["tau"][0])
+        tau0 = 0.0  # the first snapshot group starts at tau = 0 (its K samples follow it)
         env = modes_to_envelope(h["modes"][0], carrier_mode=mb, scale=scale, n=nz, zeta0=zeta0)
         data = np.broadcast_to(env[None, :], (nxi, nz)).astype(complex)
     else:
@@ -631,7 +631,7 @@ def _plots(cfg, inputs, wd, progress):
             tdgl_nu = []
             for t in ctaus:
                 k = int(np.argmin(np.abs(np.asarray(st) - t))) if st else None
-                if k is None or abs(st[k] - t) > 1e-6:
+                if k is None or abs(st[k] - t) > 1e-3 * max(1.0, t):
                     tdgl_nu = None
                     break
                 A = d[f"snapshot_{k}"]
