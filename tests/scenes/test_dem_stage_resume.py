@@ -14,10 +14,10 @@ name = "resume"
 [dem]
 n = 400
 area_fraction = 0.3
-until_tau = 3.0
+until_tau = 60.0
 checkpoint_seconds = 1.0
 [compare]
-taus = [0.0, 3.0]
+taus = [0.0, 60.0]
 samples = 2
 history_points = 4
 [coarse]

@@ -1,0 +1,58 @@
+"""The real stage graph: planning by outputs, snapshot schedule, hashes of the config."""
+
+import numpy as np
+
+from shearband.scenes import load_scene, plan, stage_hashes
+from shearband.scenes.stages import build_stages, group_taus, targets
+
+
+def test_spectrum_only_scene_plans_theory_and_plots():
+    s = load_scene("quick", {"outputs.figures": ["spectrum"], "outputs.report": False})
+    assert plan(build_stages(s), targets(s)) == ["theory", "plots"]
+
+
+def test_field_figure_needs_only_dem_and_coarse():
+    s = load_scene("quick", {"outputs.figures": ["fig2_fields"], "outputs.report": False})
+    assert plan(build_stages(s), targets(s)) == ["dem", "coarse", "plots"]
+
+
+def test_full_scene_plans_every_source():
+    s = load_scene("quick")
+    order = plan(build_stages(s), targets(s))
+    for name in (
+        "dem",
+        "history",
+        "coarse",
+        "theory",
+        "calibrate",
+        "tdgl_theory",
+        "tdgl_calibrated",
+        "reconstruction_theory",
+        "compare",
+        "plots",
+        "report",
+    ):
+        assert name in order
+    assert order.index("calibrate") < order.index("tdgl_calibrated")
+
+
+def test_snapshot_groups_contain_the_compare_times_and_do_not_overlap():
+    s = load_scene("quick")
+    g = np.array(group_taus(s))
+    for t in s.compare.taus:
+        assert np.min(np.abs(g - t)) < 1e-12
+    span = s.compare.samples * s.compare.sample_every * s.time_step() * s.box().eps ** 2
+    assert np.all(np.diff(g) > span)
+
+
+def test_plot_option_changes_only_the_plots_hash():
+    a = stage_hashes(build_stages(load_scene("quick")))
+    b = stage_hashes(build_stages(load_scene("quick", {"outputs.dpi": 50})))
+    assert {k for k in a if a[k] != b[k]} == {"plots"}
+
+
+def test_dem_option_changes_every_dependent_hash():
+    a = stage_hashes(build_stages(load_scene("quick")))
+    b = stage_hashes(build_stages(load_scene("quick", {"dem.seed": 7})))
+    changed = {k for k in a if a[k] != b[k]}
+    assert "dem" in changed and "theory" not in changed and "report" in changed
