@@ -809,6 +809,19 @@ def _report(cfg, inputs, wd, progress):
         if r is not None and r.result.get("note"):
             notes.append(f"TDGL ({s}): {r.result['note']}")
     notes.append(_statement_temperature(inputs["dem"].result["diagnostics"], th["extras"]))
+    if cal:
+        loose = [
+            k
+            for k in cal["fitted"]
+            if not (abs(cal["stderr"].get(k, 0.0)) < 0.5 * abs(cal["values"].get(k) or 0.0))
+        ]
+        if loose:
+            notes.append(
+                "calibration: the DEM history does not determine "
+                + ", ".join(loose)
+                + " (standard error above half the value); read those calibrated values as "
+                "unconstrained"
+            )
     rep = {
         "scene": cfg["scene"],
         "description": cfg["description"],
