@@ -189,6 +189,8 @@ def calibrate_amplitude(
     n_grid: int = 32,
     fit_initial: bool = False,
     rtol: float = 1e-8,
+    d_max: float = 2.0,
+    max_nfev: int = 100,
 ) -> Calibration:
     """Fit the amplitude equation's coefficients to density-mode histories.
 
@@ -217,6 +219,13 @@ def calibrate_amplitude(
         from the first data row).
     rtol : float
         Relative tolerance of the forward integrations.
+    d_max : float
+        Upper bound of a fitted ``D`` (keeps the explicit integration non-stiff; the
+        diffusive rate ``D (pi M)^2`` of the highest data mode is then at most
+        ``2 (pi M)^2``).
+    max_nfev : int
+        Cap on residual evaluations (each one integration); a fit that hits it has
+        ``success = False``.
 
     Returns
     -------
@@ -248,6 +257,8 @@ def calibrate_amplitude(
     known = (jj >= 1 - carrier_mode) & (jj <= modes - carrier_mode)
     free_init = np.flatnonzero(known) if fit_initial else np.array([], int)
     lo = [0.0 if n == "D" else -np.inf for n in fit] + [-np.inf] * (2 * free_init.size)
+    # an upper bound on D keeps the explicit forward integration non-stiff
+    hi = [d_max if n == "D" else np.inf for n in fit] + [np.inf] * (2 * free_init.size)
     x0 = [start[n] for n in fit] + list(alpha0[free_init].real) + list(alpha0[free_init].imag)
     n_fit = len(fit)
 
@@ -277,12 +288,12 @@ def calibrate_amplitude(
     sol = least_squares(
         residuals,
         np.array(x0, float),
-        bounds=(np.array(lo), np.inf),
+        bounds=(np.array(lo), np.array(hi)),
         x_scale="jac",
         xtol=1e-12,
         ftol=1e-12,
         gtol=1e-12,
-        max_nfev=2000,
+        max_nfev=max_nfev,
     )
     c, env = unpack(sol.x)
     dof = max(sol.fun.size - sol.x.size, 1)

@@ -128,14 +128,25 @@ def render_markdown(rep: Mapping[str, Any]) -> str:
     hist = rep.get("amplitude_history") or {}
     if hist:
         lines += ["## Band-mode amplitude history", ""]
-        lines += ["| run | fitted rate (per tau) | std. error | first | last |"]
-        lines += ["| --- | --- | --- | --- | --- |"]
+        lines += [
+            "| run | fitted rate (per tau) | std. error | rate after the transient | std. error "
+            "| first | last |"
+        ]
+        lines += ["| --- | --- | --- | --- | --- | --- | --- |"]
         for label, h in hist.items():
             amp = h.get("amplitude") or []
             lines.append(
                 f"| {label} | {_fmt(h.get('rate'))} | {_fmt(h.get('rate_stderr'), 2)} | "
+                f"{_fmt(h.get('late_rate'))} | {_fmt(h.get('late_rate_stderr'), 2)} | "
                 f"{_fmt(amp[0] if amp else None)} | {_fmt(amp[-1] if amp else None)} |"
             )
+        late_from = (hist.get("DEM") or {}).get("late_from")
+        if late_from is not None:
+            lines += [
+                "",
+                f"Rates after the transient: from tau = {_fmt(late_from)} "
+                "(calibration.start_tau) on.",
+            ]
         if rep.get("coefficients", {}).get("theory"):
             lines += [
                 "",

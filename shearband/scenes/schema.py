@@ -424,6 +424,15 @@ SCHEMA: tuple[Section, ...] = (
                 "Also fit the initial envelope (else demodulated from the first DEM time).",
                 default=True,
             ),
+            Key(
+                "start_tau",
+                "float",
+                "First DEM time of the fit: a seeded layer is not the critical eigenvector, "
+                "its other (sound-like) components decay in a fast transient the amplitude "
+                "equation does not describe; later rates are also reported from this time.",
+                default=0.0,
+                low=0.0,
+            ),
         ),
     ),
     Section(

@@ -264,7 +264,8 @@ def _calibrate(cfg, inputs, wd, progress):
 
     theory = inputs["theory"].result["record"]
     h = np.load(inputs["history"].path("file"))
-    taus, modes = h["tau"], h["modes"][:, : cfg["modes"] + 1]
+    keep = h["tau"] >= cfg["start_tau"] - 1e-12
+    taus, modes = h["tau"][keep], h["modes"][keep, : cfg["modes"] + 1]
     fixed = {k: theory[k] for k in ("sigma_c", "D", "beta_bar")}
     fixed["gamma_bar"] = theory["gamma_bar"] if cfg["order"] == 5 else None
     start = dict(fixed)
@@ -520,6 +521,9 @@ def _compare(cfg, inputs, wd, progress):
     amp = {"DEM": {"tau": hist_tau.tolist(), "amplitude": hist_amp.tolist()}}
     g = fit_growth_rate(hist_tau, hist_amp, floor=2 * noise)
     amp["DEM"].update(rate=g.rate, rate_stderr=g.stderr, n_points=g.n_points)
+    late = hist_tau >= cfg["start_tau"] - 1e-12
+    gl = fit_growth_rate(hist_tau[late], hist_amp[late], floor=2 * noise)
+    amp["DEM"].update(late_rate=gl.rate, late_rate_stderr=gl.stderr, late_from=cfg["start_tau"])
     fits, errs, errs_other, global_fits, global_errs = {}, {}, {}, {}, {}
     skipped = {}
     until_dem = max(ctaus)
@@ -531,11 +535,15 @@ def _compare(cfg, inputs, wd, progress):
         tt, ta = np.asarray(tres["tau"]), np.asarray(tres["band_amplitude"])
         inside = tt <= hist_tau.max() + 1e-12
         gt = fit_growth_rate(tt[inside], ta[inside])
+        lt = inside & (tt >= cfg["start_tau"] - 1e-12)
+        gtl = fit_growth_rate(tt[lt], ta[lt])
         amp[f"TDGL ({src})"] = {
             "tau": tt.tolist(),
             "amplitude": ta.tolist(),
             "rate": gt.rate,
             "rate_stderr": gt.stderr,
+            "late_rate": gtl.rate,
+            "late_rate_stderr": gtl.stderr,
             "stopped": tres.get("stopped"),
         }
         if not data or not tt.size or tt.max() < until_dem:
@@ -922,6 +930,7 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
         ("history", "theory"),
         {
             "fit": list(cal.fit),
+            "start_tau": cal.start_tau,
             "modes": cal.modes,
             "fit_initial": cal.fit_initial,
             "order": t.order,
@@ -986,6 +995,7 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
             "amplitude_scaling": c.amplitude_scaling,
             "per_time": c.scaling == "per_time",
             "error_mean": c.error_mean,
+            "start_tau": cal.start_tau,
         },
     )
     paper_case = "supercritical" if box.nu0 < 0.245 else "subcritical"
