@@ -40,11 +40,16 @@ doctest_global_setup = "import numpy as np\nimport shearband"
 
 def _generate_pages(app):
     """Write the pages generated from code (the scene-file reference)."""
-    try:
-        from shearband.scenes.reference import write_reference
-    except ImportError:
-        return
-    write_reference(os.path.join(app.srcdir, "scenes.md"))
+    from shearband.scenes.schema import scene_reference
+
+    text = scene_reference()
+    if not text.lstrip().startswith("#"):
+        text = "# Scene-file reference\n\n" + text
+    path = os.path.join(app.srcdir, "scenes.md")
+    old = open(path).read() if os.path.exists(path) else None
+    if old != text:  # rewrite only on change, so Sphinx does not rebuild needlessly
+        with open(path, "w") as fh:
+            fh.write(text)
 
 
 def setup(app):
