@@ -142,3 +142,18 @@ def run_command(args) -> int:
         f"report: {out / 'report.md'}"
     )
     return 0
+
+
+def run_scene_variant(scene: str, overrides: dict, out_dir: str) -> dict:
+    """Run one sweep variant: ``scene`` with dotted-key ``overrides`` into ``out_dir``.
+
+    The default runner of :func:`shearband.sweep.run_sweep`; returns the variant's
+    ``report.json`` content (empty if the scene asks for no report).
+    """
+    from .loader import load_scene
+
+    sc = load_scene(scene, overrides)
+    out = Path(out_dir)
+    run_scene(sc, out, progress=False, say=lambda *a, **k: None)
+    rep = out / "report.json"
+    return json.loads(rep.read_text()) if rep.exists() else {}

@@ -26,7 +26,7 @@ from .variants import Variant
 logger = logging.getLogger(__name__)
 
 #: Default scene runner, ``module:function`` taking (scene, overrides, out_dir).
-DEFAULT_RUNNER = "shearband.scenes.runner:run_scene_variant"
+DEFAULT_RUNNER = "shearband.scenes.commands:run_scene_variant"
 
 
 def _resolve(runner: str | Callable) -> Callable:

@@ -186,3 +186,27 @@ def test_lammps_dump_coarse_grains_like_our_trajectory_of_the_same_state(tmp_pat
     fb = coarse_grain_snapshot(sb, grid=32)
     for name in ("nu", "u", "w", "theta"):
         np.testing.assert_allclose(fb[name].data, fa[name].data, rtol=0, atol=1e-12)
+
+
+def test_export_lammps_command_writes_the_scenes_deck(tmp_path):
+    import importlib.util
+    from pathlib import Path
+
+    from shearband.cli import main
+    from shearband.scenes import load_scene
+
+    spec = importlib.util.spec_from_file_location(
+        "e2e", Path(__file__).resolve().parents[1] / "scenes" / "test_run_end_to_end.py"
+    )
+    e2e = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(e2e)
+    scene_path = tmp_path / "tiny.toml"
+    scene_path.write_text(e2e.TINY)
+    assert main(["export-lammps", str(scene_path), "--out", str(tmp_path / "deck")]) == 0
+    scene = load_scene(scene_path)
+    got = parse_deck(tmp_path / "deck" / "in.shear")
+    assert got["k_n"] == scene.contact_law.k_n and got["eta_n"] == scene.contact_law.eta_n
+    assert got["dt"] == scene.time_step
+    assert got["n_steps"] == round(scene.until_tau / scene.box.eps**2 / scene.time_step)
+    L, pos, _ = read_data_file(tmp_path / "deck" / "data.shear")
+    assert L == scene.box.L and pos.shape == (scene.box.n, 2)
