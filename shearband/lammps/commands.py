@@ -13,7 +13,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
     from .deck import INPUT_NAME, write_deck
 
     scene = load_scene(args.scene)
-    box, contact, dt = scene.box, scene.contact_law, scene.time_step
+    box, contact, dt = scene.box(), scene.contact_law(), scene.time_step()
     dem = scene.dem
     seeded = dem.initial == "seeded"
     sim = Simulation(
@@ -26,7 +26,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
         seed_mode=dem.seed_mode,
     )
     st = sim.state()
-    n_steps = int(round(t_from_tau(scene.until_tau, box.eps) / dt))
+    n_steps = int(round(t_from_tau(scene.until_tau(), box.eps) / dt))
     dump_every = args.dump_every or max(1, n_steps // 100)
     out = Path(args.out)
     if out.name != INPUT_NAME and out.suffix:
@@ -46,7 +46,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
     print(
         f"wrote {deck.input_path} and {deck.data_path}: N = {box.n}, L = {box.L:.6g} d, "
         f"e = {contact.restitution:.6f}, dt = {dt:.6g}, {n_steps} steps "
-        f"(tau = {scene.until_tau:g}), dump every {dump_every} steps to {deck.dump_path.name}"
+        f"(tau = {scene.until_tau():g}), dump every {dump_every} steps to {deck.dump_path.name}"
     )
     print(f"run it with: cd {directory} && mpirun -np 4 lmp -in {INPUT_NAME}")
     return 0

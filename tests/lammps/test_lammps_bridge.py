@@ -205,8 +205,9 @@ def test_export_lammps_command_writes_the_scenes_deck(tmp_path):
     assert main(["export-lammps", str(scene_path), "--out", str(tmp_path / "deck")]) == 0
     scene = load_scene(scene_path)
     got = parse_deck(tmp_path / "deck" / "in.shear")
-    assert got["k_n"] == scene.contact_law.k_n and got["eta_n"] == scene.contact_law.eta_n
-    assert got["dt"] == scene.time_step
-    assert got["n_steps"] == round(scene.until_tau / scene.box.eps**2 / scene.time_step)
+    law, box = scene.contact_law(), scene.box()
+    assert got["k_n"] == law.k_n and got["eta_n"] == law.eta_n
+    assert got["dt"] == scene.time_step()
+    assert got["n_steps"] == round(scene.until_tau() / box.eps**2 / scene.time_step())
     L, pos, _ = read_data_file(tmp_path / "deck" / "data.shear")
-    assert L == scene.box.L and pos.shape == (scene.box.n, 2)
+    assert L == box.L and pos.shape == (box.n, 2)
