@@ -1,6 +1,6 @@
 """Calibration of TDGL coefficients against a band amplitude history.
 
-The forward model is the 1D amplitude equation (Eqs. red_TDGL3_layer, GL5_red)
+The forward model is the 1D amplitude equation (Eqs. red_TDGL3_layer, GL5_red)::
 
     d Abar / d tau = sigma_c Abar + D d^2 Abar / d zeta^2 + betabar Abar |Abar|^2
                      + eps gammabar Abar |Abar|^4

@@ -54,6 +54,8 @@ def relative_error(
 
     Examples
     --------
+    >>> import numpy as np
+    >>> from shearband.compare import relative_error
     >>> relative_error(np.array([1.0, 3.0]), np.array([1.0, 2.0]))
     0.4472135954999579
     """

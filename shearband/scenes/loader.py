@@ -394,6 +394,7 @@ def load_scene(scene: str | Path, overrides: Mapping[str, Any] | None = None) ->
 
     Examples
     --------
+    >>> from shearband.scenes import load_scene
     >>> load_scene("quick").dem.initial
     'seeded'
     """
