@@ -188,20 +188,11 @@ def test_lammps_dump_coarse_grains_like_our_trajectory_of_the_same_state(tmp_pat
         np.testing.assert_allclose(fb[name].data, fa[name].data, rtol=0, atol=1e-12)
 
 
-def test_export_lammps_command_writes_the_scenes_deck(tmp_path):
-    import importlib.util
-    from pathlib import Path
-
+def test_export_lammps_command_writes_the_scenes_deck(tmp_path, tiny_scene_file):
     from shearband.cli import main
     from shearband.scenes import load_scene
 
-    spec = importlib.util.spec_from_file_location(
-        "e2e", Path(__file__).resolve().parents[1] / "scenes" / "test_run_end_to_end.py"
-    )
-    e2e = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(e2e)
-    scene_path = tmp_path / "tiny.toml"
-    scene_path.write_text(e2e.TINY)
+    scene_path = tiny_scene_file
     assert main(["export-lammps", str(scene_path), "--out", str(tmp_path / "deck")]) == 0
     scene = load_scene(scene_path)
     got = parse_deck(tmp_path / "deck" / "in.shear")

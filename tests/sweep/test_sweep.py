@@ -79,18 +79,9 @@ def test_dask_local_cluster_runs_the_sweep(tmp_path):
     assert [r["report"]["dem"]["band_amplitude"] for r in rows] == [0.2, 0.4]
 
 
-def test_sweep_of_two_real_scene_variants_runs_locally(tmp_path):
+def test_sweep_of_two_real_scene_variants_runs_locally(tmp_path, tiny_scene_file):
     """Two seeds of a CI-sized seeded scene through the real scene runner, two processes."""
-    import importlib.util
-    from pathlib import Path
-
-    spec = importlib.util.spec_from_file_location(
-        "e2e", Path(__file__).resolve().parents[1] / "scenes" / "test_run_end_to_end.py"
-    )
-    e2e = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(e2e)
-    scene = tmp_path / "tiny.toml"
-    scene.write_text(e2e.TINY)
+    scene = tiny_scene_file
     vs = expand_variants([], seeds=2)
     rows = run_sweep(str(scene), vs, tmp_path / "sweep", workers=2, progress=False)
     assert [r["status"] for r in rows] == ["ok", "ok"], [r["error"] for r in rows]
