@@ -75,6 +75,7 @@ def run_sweep(
     workers: int | None = None,
     dask: str | Any | None = None,
     progress: bool = True,
+    mp_context: str = "spawn",
 ) -> list[dict]:
     """Run every variant and write the collected table.
 
@@ -96,6 +97,11 @@ def run_sweep(
         Scheduler address (``tcp://host:8786``) or a client: run on that cluster instead.
     progress : bool
         Show a tqdm bar over variants.
+    mp_context : {"spawn", "forkserver", "fork"}
+        Start method of the local workers.  The default ``spawn`` is the safe one: numba's
+        OpenMP threading layer aborts a child forked from a process that has run parallel
+        kernels ("fork() called from a process already using GNU OpenMP"); ``fork`` is only
+        safe for runners that never run parallel numba code.
 
     Returns
     -------
@@ -133,7 +139,10 @@ def run_sweep(
         n = min(workers or os.cpu_count() or 1, len(variants))
         if n < 1:
             raise ValueError(f"workers = {workers!r} must be >= 1")
-        with cf.ProcessPoolExecutor(max_workers=n) as pool:
+        import multiprocessing
+
+        ctx = multiprocessing.get_context(mp_context)
+        with cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:
             futs = {
                 pool.submit(_run_one, runner, scene, v, d): i
                 for i, (v, d) in enumerate(zip(variants, dirs))

@@ -50,7 +50,9 @@ def test_variants_are_the_product_of_values_and_seeds():
 
 def test_local_sweep_of_two_variants_collects_reports(tmp_path):
     vs = expand_variants([("dem.area_fraction", [0.1, 0.2])])
-    rows = run_sweep("quick", vs, tmp_path, runner=fake_runner, workers=2, progress=False)
+    rows = run_sweep(
+        "quick", vs, tmp_path, runner=fake_runner, workers=2, progress=False, mp_context="fork"
+    )
     assert [r["status"] for r in rows] == ["ok", "ok"]
     assert [r["report"]["dem"]["band_amplitude"] for r in rows] == [0.2, 0.4]
     table = json.loads((tmp_path / "sweep.json").read_text())
@@ -61,7 +63,9 @@ def test_local_sweep_of_two_variants_collects_reports(tmp_path):
 
 def test_a_failing_variant_is_reported_not_fatal(tmp_path):
     vs = expand_variants([("dem.area_fraction", [0.1, 0.99])])
-    rows = run_sweep("quick", vs, tmp_path, runner=fake_runner, workers=1, progress=False)
+    rows = run_sweep(
+        "quick", vs, tmp_path, runner=fake_runner, workers=1, progress=False, mp_context="fork"
+    )
     assert [r["status"] for r in rows] == ["ok", "failed"]
     assert "area_fraction" in rows[1]["error"]
 
@@ -83,6 +87,14 @@ def test_sweep_of_two_real_scene_variants_runs_locally(tmp_path, tiny_scene_file
     """Two seeds of a CI-sized seeded scene through the real scene runner, two processes."""
     scene = tiny_scene_file
     vs = expand_variants([], seeds=2)
+    # run parallel numba code in this process first: workers must not be forked from it
+    import numpy as np
+
+    from shearband.coarse import coarse_grain
+
+    coarse_grain(
+        np.array([[1.0, 1.0], [3.0, 2.0]]), box_length=10.0, fields=("nu",), grid=8, n_threads=2
+    )
     rows = run_sweep(str(scene), vs, tmp_path / "sweep", workers=2, progress=False)
     assert [r["status"] for r in rows] == ["ok", "ok"], [r["error"] for r in rows]
     assert [r["overrides"]["dem.seed"] for r in rows] == [1, 2]
