@@ -1,8 +1,8 @@
 """``shearband run [SCENE | path.toml] --out DIR``: run a scene end to end.
 
-Default scene ``quick``; default output directory ``./shearband-runs/<scene>`` in the
-current working directory (outside the repository when run from elsewhere; pass
-``--out`` to choose).  Only the stages the scene's outputs need run; finished stages
+Default scene ``quick``; default output directory ``~/shearband-runs/<scene>`` (or
+``$SHEARBAND_RUNS/<scene>``), outside the repository wherever the command is started;
+pass ``--out`` to choose.  Only the stages the scene's outputs need run; finished stages
 are reused (content-hashed, see :mod:`shearband.scenes.planner`); an interrupted DEM
 resumes from its checkpoint.  The report (``report.md``, ``report.json``) and the
 figures (``figures/*.png``) are copied to the top of the output directory.
@@ -32,7 +32,9 @@ def register(subparsers) -> None:
         help="packaged scene name or path to a .toml (default: quick)",
     )
     p.add_argument(
-        "--out", default=None, help="output directory (default: ./shearband-runs/<scene>)"
+        "--out",
+        default=None,
+        help="output directory (default: $SHEARBAND_RUNS/<scene>, else ~/shearband-runs/<scene>)",
     )
     p.add_argument(
         "--set",
@@ -89,6 +91,16 @@ def scenes_command(args) -> int:
     return 0
 
 
+def default_run_dir(scene_name: str) -> Path:
+    """Default output directory of a scene: ``$SHEARBAND_RUNS/<scene>`` if that variable
+    is set, else ``~/shearband-runs/<scene>``: outside the repository, wherever the
+    command is started."""
+    import os
+
+    base = os.environ.get("SHEARBAND_RUNS")
+    return (Path(base) if base else Path.home() / "shearband-runs") / scene_name
+
+
 def run_scene(scene, out: Path, *, force: bool = False, progress: bool = True, say=print) -> dict:
     """Run ``scene`` into ``out``; return ``{stage: StageResult}``."""
     from .planner import open_run_dir, plan, run_plan
@@ -130,7 +142,7 @@ def run_command(args) -> int:
     from .stages import build_stages, targets
 
     scene = load_scene(args.scene, _parse_overrides(args.set))
-    out = Path(args.out) if args.out else Path.cwd() / "shearband-runs" / scene.name
+    out = Path(args.out) if args.out else default_run_dir(scene.name)
     if args.plan:
         print("\n".join(plan(build_stages(scene), targets(scene))))
         return 0
