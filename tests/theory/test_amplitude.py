@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from shearband.params import ContactLaw
+from shearband.tdgl import TDGLCoefficients
 from shearband.theory.amplitude import (
     classify_regime,
     compute_coefficients,
@@ -18,23 +19,8 @@ from shearband.theory.base_state import BaseState
 from shearband.theory.linear import layering_spectrum
 
 E_DEM = ContactLaw.from_u_units(500.0, 1.0).restitution
-TDGL_KEYS = {
-    "sigma_c",
-    "q_c",
-    "D",
-    "beta_bar",
-    "gamma_bar",
-    "eps",
-    "nu0",
-    "restitution",
-    "regime",
-    "tau_table",
-    "D1_table",
-    "D2_table",
-    "eigenvector",
-    "source",
-    "dissipation",
-}
+# the record must carry exactly the keys the TDGL consumer reads (COMMON layout)
+TDGL_KEYS = set(TDGLCoefficients._RECORD_KEYS)
 
 
 @pytest.fixture(scope="module")
