@@ -15,6 +15,15 @@ reached +L/2, it changes the tilt by -L (``change_box`` without ``remap``: the s
 periodic lattice, so no atom changes its y image and no velocity shift is owed) and
 the next ``run`` rebuilds the neighbour lists before any force is computed.
 
+Why the initial tilt leads the offset by ``U dt``: ``fix deform`` changes the box at the end
+of each step, so the forces of step ``n`` see the tilt of step ``n - 1``, one step (``U dt``
+= 0.005 d at ``t_c/20``) behind shearband's offset ``s(t_n)``.  That is a valid Lees-Edwards
+system (the offset shifted in time by ``dt``), but not the *same* trajectory: a
+cross-boundary collision then has a different impact parameter (measured: outgoing
+velocities differ by 1.6e-3 at ``t_c/20``).  With the tilt started ``U dt`` ahead they
+agree to 2e-5 (``tests/lammps``).  The deck records the lead (``variable tilt_lead``);
+:func:`shearband.lammps.read_dump` subtracts it, so a dump's offset is shearband's.
+
 Hand-written (not a LAMMPS Python API call) so that a deck can be generated and
 inspected on machines without LAMMPS; :func:`parse_deck` reads it back.
 """
@@ -50,6 +59,9 @@ class LammpsDeck:
         Total number of time steps the deck runs.
     dt : float
         Time step in ``2d/U``.
+    tilt_lead : float
+        Lead ``U dt`` of the box tilt over the Lees-Edwards offset (d); pass it to
+        :func:`shearband.lammps.read_dump`.
     """
 
     input_path: Path
@@ -57,6 +69,7 @@ class LammpsDeck:
     dump_path: Path | None
     n_steps: int
     dt: float
+    tilt_lead: float
 
 
 def _atomic_write(path: Path, text: str) -> None:
@@ -66,11 +79,15 @@ def _atomic_write(path: Path, text: str) -> None:
 
 
 def _data_file(
-    box: ShearBox, positions: np.ndarray, velocities: np.ndarray, offset: float = 0.0
+    box: ShearBox,
+    positions: np.ndarray,
+    velocities: np.ndarray,
+    offset: float = 0.0,
+    lead: float = 0.0,
 ) -> str:
     L = box.L
-    # the tilt is the Lees-Edwards offset, taken into LAMMPS' range [-L/2, L/2)
-    tilt = (offset + 0.5 * L) % L - 0.5 * L
+    # the tilt is the Lees-Edwards offset plus the lead, in LAMMPS' range [-L/2, L/2)
+    tilt = (offset + lead + 0.5 * L) % L - 0.5 * L
     n = positions.shape[0]
     lines = [
         "shearband initial state (paper units: m, d, 2d/U)",
@@ -110,6 +127,7 @@ def _input_script(
     dump_name: str | None,
     skin: float,
     thermo_every: int,
+    lead: float,
 ) -> str:
     L = box.L
     dump = (
@@ -145,6 +163,9 @@ def _input_script(
             "# 'flip no' on purpose: LAMMPS' own flip (flip yes) wraps atoms without the",
             "# Lees-Edwards velocity shift and injects energy; we flip by hand below.",
             f"fix shear all deform 1 xy vel {SHEAR_VELOCITY!r} remap v flip no",
+            "# fix deform moves the tilt at the end of a step, so forces see the tilt of the",
+            "# previous step; the data file's tilt leads shearband's offset by U dt to match.",
+            f"variable tilt_lead equal {lead!r}",
             f"timestep {dt!r}",
             f"thermo {thermo_every}",
             "thermo_style custom step time xy ke press",
@@ -204,7 +225,8 @@ def write_deck(
     skin : float
         Neighbour skin in d.
     offset : float
-        Lees-Edwards offset ``s`` of the state (d); it becomes the initial tilt.
+        Lees-Edwards offset ``s`` of the state (d); the initial tilt is ``s + U dt``
+        (the lead explained in the module docstring).
 
     Returns
     -------
@@ -231,10 +253,12 @@ def write_deck(
     out.mkdir(parents=True, exist_ok=True)
     data_path = out / DATA_NAME
     input_path = out / INPUT_NAME
-    _atomic_write(data_path, _data_file(box, pos, vel, check_range("offset", offset)))
+    lead = SHEAR_VELOCITY * dt
+    _atomic_write(data_path, _data_file(box, pos, vel, check_range("offset", offset), lead))
     name = dump_name if dump_every > 0 else None
     _atomic_write(
-        input_path, _input_script(box, contact, dt, n_steps, dump_every, name, skin, thermo_every)
+        input_path,
+        _input_script(box, contact, dt, n_steps, dump_every, name, skin, thermo_every, lead),
     )
     return LammpsDeck(
         input_path=input_path,
@@ -242,6 +266,7 @@ def write_deck(
         dump_path=(out / dump_name) if name else None,
         n_steps=n_steps,
         dt=dt,
+        tilt_lead=lead,
     )
 
 
@@ -258,7 +283,7 @@ def parse_deck(path: str | os.PathLike) -> dict:
     dict
         ``commands`` (list of (name, args) in order), and the settings ``k_n``,
         ``eta_n``, ``dt``, ``tilt_velocity``, ``flip``, ``n_steps``, ``units``,
-        ``dimension``, ``damping``, ``dump_every``, ``data_file``.
+        ``dimension``, ``damping``, ``dump_every``, ``data_file``, ``tilt_lead``.
     """
     commands: list[tuple[str, list[str]]] = []
     for raw in Path(path).read_text().splitlines():
@@ -290,6 +315,8 @@ def parse_deck(path: str | os.PathLike) -> dict:
             out["remap"] = args[args.index("remap") + 1]
         elif name == "variable" and args[0] == "total":
             out["n_steps"] = int(args[2])
+        elif name == "variable" and args[0] == "tilt_lead":
+            out["tilt_lead"] = float(args[2])
         elif name == "dump":
             out["dump_every"] = int(args[3])
     return out

@@ -3,8 +3,15 @@
 Hand-written because the format is a few lines of text per frame and no maintained
 reader (e.g. MDAnalysis, ovito) is a dependency of shearband; it converts each frame
 to shearband's conventions: positions in ``[0, L)^2``, the Lees-Edwards offset
-``s = xy mod L`` (the tilt of the triclinic box is the x-shift of the upper image),
+``s = (xy - lead) mod L`` (the tilt of the triclinic box is the x-shift of the upper image),
 lab-frame velocities in ``U/2``.
+
+The tilt lead: ``fix deform`` changes the box at the end of a step, so the tilt that a dump
+written at step ``n`` shows is one step ahead of the one the forces of step ``n`` used
+(:mod:`shearband.lammps.deck`).  A deck written by :func:`shearband.lammps.write_deck`
+starts its tilt ``lead = U dt`` ahead of the shearband offset (so that LAMMPS' forces see
+shearband's offset) and records ``lead``; subtracting it gives back the offset of the
+shearband trajectory at that step.
 """
 
 from __future__ import annotations
@@ -44,7 +51,9 @@ class DumpFrame:
     offset: float
 
 
-def _parse_frame(lines: list[str], i: int, path: str) -> tuple[DumpFrame, int]:
+def _parse_frame(
+    lines: list[str], i: int, path: str, tilt_lead: float = 0.0
+) -> tuple[DumpFrame, int]:
     def expect(tag: str) -> None:
         if i >= len(lines) or not lines[i].startswith(tag):
             raise ValueError(f"{path}: expected {tag!r} at line {i + 1}")
@@ -87,7 +96,7 @@ def _parse_frame(lines: list[str], i: int, path: str) -> tuple[DumpFrame, int]:
     y = data[order, cols.index("y")] - ylo
     vel = np.stack([data[order, cols.index("vx")], data[order, cols.index("vy")]], axis=1)
     # atoms may sit slightly outside between re-neighbourings: wrap with Lees-Edwards
-    s = xy % Lx
+    s = (xy - tilt_lead) % Lx
     up = y >= Ly
     down = y < 0.0
     y = np.where(up, y - Ly, np.where(down, y + Ly, y))
@@ -106,13 +115,17 @@ def _parse_frame(lines: list[str], i: int, path: str) -> tuple[DumpFrame, int]:
     return frame, i
 
 
-def read_dump(path: str | os.PathLike) -> list[DumpFrame]:
+def read_dump(path: str | os.PathLike, tilt_lead: float = 0.0) -> list[DumpFrame]:
     """Read every frame of a LAMMPS custom dump (columns ``id x y vx vy``).
 
     Parameters
     ----------
     path : path
         The dump file.
+    tilt_lead : float
+        Amount (d) by which the box tilt leads the Lees-Edwards offset of the trajectory
+        (``LammpsDeck.tilt_lead`` for a deck of :func:`shearband.lammps.write_deck`;
+        0 for a dump of any other deck, whose offset is then the tilt itself).
 
     Returns
     -------
@@ -134,7 +147,7 @@ def read_dump(path: str | os.PathLike) -> list[DumpFrame]:
     i = 0
     while i < len(lines):
         try:
-            frame, i = _parse_frame(lines, i, str(p))
+            frame, i = _parse_frame(lines, i, str(p), tilt_lead)
         except ValueError as exc:
             if frames and "truncated" in str(exc):
                 break
@@ -156,18 +169,28 @@ class LammpsDumpTrajectory:
         Time step in ``2d/U``; by default read from the ``in.shear`` deck written by
         :func:`shearband.lammps.write_deck` next to the dump (needed for ``t`` and
         ``tau = eps^2 t``; without it they are NaN).
+    tilt_lead : float, optional
+        Lead of the tilt over the Lees-Edwards offset (d, :func:`read_dump`); by default
+        read from that deck, else 0.
     """
 
-    def __init__(self, path: str | os.PathLike, dt: float | None = None):
+    def __init__(
+        self, path: str | os.PathLike, dt: float | None = None, tilt_lead: float | None = None
+    ):
         self.path = Path(path)
-        self._frames = read_dump(self.path)
-        self.box_length = self._frames[0].box_length
-        if dt is None:
-            deck = self.path.parent / "in.shear"
-            if deck.exists():
-                from .deck import parse_deck
+        deck = self.path.parent / "in.shear"
+        settings: dict = {}
+        if (dt is None or tilt_lead is None) and deck.exists():
+            from .deck import parse_deck
 
-                dt = parse_deck(deck).get("dt")
+            settings = parse_deck(deck)
+        if dt is None:
+            dt = settings.get("dt")
+        if tilt_lead is None:
+            tilt_lead = settings.get("tilt_lead", 0.0)
+        self.tilt_lead = float(tilt_lead)
+        self._frames = read_dump(self.path, self.tilt_lead)
+        self.box_length = self._frames[0].box_length
         self.dt = dt
         eps = 2.0 / self.box_length
         self.parameters = {

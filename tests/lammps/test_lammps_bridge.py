@@ -128,6 +128,64 @@ def test_lammps_two_disk_collision_reproduces_our_restitution(tmp_path):
 
 
 @needs_lammps
+def _our_run(box, contact, dt, pos, vel, nsteps):
+    """Our DEM from a given full-step state (offset 0), advanced nsteps; final velocities."""
+    from shearband.dem import Simulation, kernels
+
+    sim = Simulation(box, contact, dt, seed=0)
+    zero = np.zeros(box.n)
+    sim._set_state(pos[:, 0], pos[:, 1], vel[:, 0], vel[:, 1], zero, zero, None, 0)
+    sim._ensure_list()
+    kernels.pair_forces(
+        sim.x,
+        sim.y,
+        sim.vx,
+        sim.vy,
+        zero,
+        zero,
+        sim.fx,
+        sim.fy,
+        sim._pair_i,
+        sim._pair_j,
+        sim._meta,
+        box.L,
+        0.0,
+        sim.shear_velocity,
+        contact.k_n,
+        contact.eta_n,
+        0.5 * dt / contact.mass,
+    )
+    sim.vx -= 0.5 * dt * sim.fx / contact.mass
+    sim.vy -= 0.5 * dt * sim.fy / contact.mass
+    sim.state_changed()
+    sim.advance(nsteps)
+    return sim.state()["velocity"]
+
+
+@needs_lammps
+@pytest.mark.parametrize("frac", [20, 100])
+def test_lammps_cross_boundary_collision_matches_our_dem(tmp_path, frac):
+    """A collision through the Lees-Edwards boundary (disk 1 near the top, disk 2's upper
+    image moving at +U): LAMMPS and our DEM give the same outgoing velocities.  Without the
+    deck's tilt lead (LAMMPS' forces see the previous step's tilt) they differ by 1.6e-3 at
+    t_c/20, first order in dt; with it only the integrators' dashpot velocities differ."""
+    contact = ContactLaw()
+    box = ShearBox(2, box_length=20.0)
+    dt = contact.contact_time / frac
+    n = int(round(3.0 / dt))
+    pos = np.array([[5.0, 19.3], [5.2, 0.45]])
+    vel = np.array([[0.94, 0.2], [-0.98, -0.2]])
+    ours = _our_run(box, contact, dt, pos, vel, n)
+    assert np.abs(ours - vel).max() > 0.05  # they did collide
+    deck = write_deck(tmp_path, box, contact, pos, vel, dt=dt, n_steps=n, dump_every=n)
+    run_lammps(deck.input_path)
+    theirs = read_dump(deck.dump_path, deck.tilt_lead)[-1].velocities
+    np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-4)
+    # momentum: the pair's total x-momentum changes by U per crossing only, here none
+    np.testing.assert_allclose(theirs.sum(axis=0), vel.sum(axis=0), atol=1e-12)
+
+
+@needs_lammps
 def test_lammps_shear_run_flips_by_hand_and_keeps_lees_edwards_offset(tmp_path):
     box = ShearBox(200, area_fraction=0.2)
     contact = ContactLaw()
@@ -137,7 +195,7 @@ def test_lammps_shear_run_flips_by_hand_and_keeps_lees_edwards_offset(tmp_path):
     out = run_lammps(deck.input_path)
     assert out["step"] == n
     assert 2.0 * n * deck.dt > box.L / 2
-    frames = read_dump(deck.dump_path)
+    frames = read_dump(deck.dump_path, deck.tilt_lead)
     assert frames[0].step == 0 and frames[-1].step == n
     np.testing.assert_allclose(frames[0].positions, pos, atol=1e-12)
     for f in frames:
