@@ -154,11 +154,15 @@ class Simulation:
             stratified=self.initial == "seeded",
         )
         vx, vy = initial_velocities(y, L, self.shear_velocity, self.noise, self.seed)
+        self._start(x, y, vx, vy)
+
+    def _start(self, x, y, vx, vy) -> None:
+        """Set a full-step state at step 0 (offset 0) and its forces."""
         self._set_state(x, y, vx, vy, np.zeros_like(x), np.zeros_like(x), None, 0)
         # forces at t = 0 from the velocities at t = 0 (zero "old" forces: w = v), then the
         # half-step convention v_half = v - (dt/2) f / m
         self._ensure_list()
-        zero = np.zeros_like(x)
+        zero = np.zeros_like(self.x)
         kernels.pair_forces(
             self.x,
             self.y,
@@ -171,7 +175,7 @@ class Simulation:
             self._pair_i,
             self._pair_j,
             self._meta,
-            L,
+            self.box.L,
             0.0,
             self.shear_velocity,
             self.contact.k_n,
@@ -179,10 +183,93 @@ class Simulation:
             0.5 * self.dt / self.contact.mass,
         )
         hdt = 0.5 * self.dt
-        self.vx[:] = vx - hdt * (self.fx / self.contact.mass)
-        self.vy[:] = vy - hdt * (self.fy / self.contact.mass)
+        self.vx -= hdt * (self.fx / self.contact.mass)
+        self.vy -= hdt * (self.fy / self.contact.mass)
         self._meta[kernels.META_BUILD_STEP] = -1  # velocities changed: rebuild at the start
         self._plan: dict[str, Any] | None = None
+
+    @classmethod
+    def from_state(
+        cls,
+        box: ShearBox,
+        positions: np.ndarray,
+        velocities: np.ndarray,
+        contact: ContactLaw | None = None,
+        dt: float | None = None,
+        threads: int | None = None,
+        *,
+        skin: float = DEFAULT_SKIN,
+        reorder_every: int = DEFAULT_REORDER_EVERY,
+        shear_velocity: float = units.SHEAR_VELOCITY,
+        overlap_bound: float = DEFAULT_OVERLAP_BOUND,
+    ) -> Simulation:
+        """A simulation that starts from a given state at ``t = 0`` (Lees-Edwards offset 0).
+
+        For hand-made configurations (tests, collision set-ups) and states taken from another
+        code, e.g. a LAMMPS dump frame whose offset is 0.  ``initial`` is then ``"given"``
+        and ``seed`` 0; everything else is as in :class:`Simulation`.
+
+        Parameters
+        ----------
+        box : ShearBox
+            Number of disks and box side.
+        positions : ndarray, shape (N, 2)
+            Positions in ``[0, L)`` (d), row ``i`` is disk id ``i``.
+        velocities : ndarray, shape (N, 2)
+            Full-step lab-frame velocities (U/2), streaming profile included.
+        contact, dt, threads, skin, reorder_every, shear_velocity, overlap_bound
+            As in :class:`Simulation`.
+
+        Raises
+        ------
+        ValueError
+            For wrong shapes, non-finite values or positions outside ``[0, L)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from shearband import ShearBox
+        >>> box = ShearBox(2, box_length=20.0)
+        >>> sim = Simulation.from_state(
+        ...     box, np.array([[9.0, 10.0], [10.5, 10.0]]), np.array([[0.5, 0.0], [-0.5, 0.0]])
+        ... )
+        >>> sim.advance(1000)
+        >>> v = sim.state()["velocity"]
+        >>> round(float(v[1, 0] - v[0, 0]), 3)  # restitution of the head-on collision
+        0.904
+        """
+        pos = np.asarray(positions, dtype=float)
+        vel = np.asarray(velocities, dtype=float)
+        if not isinstance(box, ShearBox):
+            raise TypeError(f"box must be a ShearBox, got {box!r}")
+        if pos.shape != (box.n, 2) or vel.shape != (box.n, 2):
+            raise ValueError(
+                f"positions and velocities must have shape ({box.n}, 2), got {pos.shape} and "
+                f"{vel.shape}"
+            )
+        if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
+            raise ValueError("positions and velocities must be finite")
+        if pos.min() < 0.0 or pos.max() >= box.L:
+            raise ValueError(f"positions must lie in [0, L) = [0, {box.L!r})")
+        sim = cls.__new__(cls)
+        sim._configure(
+            box,
+            contact,
+            dt,
+            0,
+            "random",
+            0.0,
+            1,
+            0.0,
+            threads,
+            skin,
+            reorder_every,
+            shear_velocity,
+            overlap_bound,
+        )
+        sim.initial = "given"
+        sim._start(pos[:, 0].copy(), pos[:, 1].copy(), vel[:, 0].copy(), vel[:, 1].copy())
+        return sim
 
     # ------------------------------------------------------------------ setup
     def _configure(
@@ -200,6 +287,7 @@ class Simulation:
         reorder_every,
         shear_velocity,
         overlap_bound,
+        given_ok: bool = False,
     ) -> None:
         if not isinstance(box, ShearBox):
             raise TypeError(f"box must be a ShearBox, got {box!r}")
@@ -210,7 +298,9 @@ class Simulation:
         self.contact = contact
         self.dt = contact.default_time_step() if dt is None else contact.check_time_step(dt)
         self.seed = _check_int("seed", seed, 0)
-        if initial not in ("random", "seeded"):
+        if initial not in ("random", "seeded", "given"):
+            raise ValueError(f"initial = {initial!r} is not one of 'random', 'seeded'")
+        if initial == "given" and not given_ok:  # only from_state / checkpoints set it
             raise ValueError(f"initial = {initial!r} is not one of 'random', 'seeded'")
         self.initial = initial
         self.seed_amplitude = check_range(
@@ -773,6 +863,7 @@ class Simulation:
             config["reorder_every"],
             config["shear_velocity"],
             config["overlap_bound"],
+            given_ok=True,
         )
         sim._set_state(
             arrays["x"],

@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from shearband import ShearBox
 from shearband.dem import Simulation
@@ -57,3 +58,57 @@ def test_seeded_state_follows_the_cosine_density_profile():
     s = np.sin(k * (sim.y - L / 2)).mean()
     assert abs(c - a / 2) < 0.02
     assert abs(s) < 0.02
+
+
+def test_from_state_starts_a_given_state_like_the_constructor():
+    """A state handed to ``from_state`` evolves exactly as the same state built by the
+    constructor (same forces at t = 0, same half-step convention), and survives a
+    checkpoint round trip with ``initial = 'given'``."""
+    box = ShearBox(64, area_fraction=0.2)
+    ref = Simulation(box, seed=3)
+    st = ref.state()
+    sim = Simulation.from_state(box, st["position"], st["velocity"])
+    assert sim.initial == "given"
+    ref.advance(500)
+    sim.advance(500)
+    a, b = ref.state(), sim.state()
+    np.testing.assert_array_equal(a["position"], b["position"])
+    np.testing.assert_array_equal(a["velocity"], b["velocity"])
+
+
+def test_from_state_checkpoint_round_trip(tmp_path):
+    box = ShearBox(64, area_fraction=0.2)
+    st = Simulation(box, seed=5).state()
+    sim = Simulation.from_state(box, st["position"], st["velocity"])
+    sim.advance(10)
+    back = Simulation.load_checkpoint(sim.save_checkpoint(tmp_path / "ck.npz"))
+    assert back.initial == "given"
+    sim.advance(100)
+    back.advance(100)
+    np.testing.assert_array_equal(sim.state()["velocity"], back.state()["velocity"])
+
+
+@pytest.mark.parametrize(
+    "pos_shape, bad, match",
+    [
+        ((63, 2), None, "shape"),
+        ((64, 2), "nan", "finite"),
+        ((64, 2), "outside", r"\[0, L\)"),
+    ],
+)
+def test_from_state_refuses_bad_states(pos_shape, bad, match):
+    box = ShearBox(64, area_fraction=0.2)
+    st = Simulation(box, seed=3).state()
+    pos = st["position"][: pos_shape[0]].copy()
+    vel = st["velocity"].copy()
+    if bad == "nan":
+        vel[0, 0] = np.nan
+    elif bad == "outside":
+        pos[0, 1] = box.L
+    with pytest.raises(ValueError, match=match):
+        Simulation.from_state(box, pos, vel)
+
+
+def test_given_initial_is_not_a_constructor_option():
+    with pytest.raises(ValueError, match="initial"):
+        Simulation(ShearBox(64, area_fraction=0.2), initial="given")

@@ -130,34 +130,9 @@ def test_lammps_two_disk_collision_reproduces_our_restitution(tmp_path):
 @needs_lammps
 def _our_run(box, contact, dt, pos, vel, nsteps):
     """Our DEM from a given full-step state (offset 0), advanced nsteps; final velocities."""
-    from shearband.dem import Simulation, kernels
+    from shearband.dem import Simulation
 
-    sim = Simulation(box, contact, dt, seed=0)
-    zero = np.zeros(box.n)
-    sim._set_state(pos[:, 0], pos[:, 1], vel[:, 0], vel[:, 1], zero, zero, None, 0)
-    sim._ensure_list()
-    kernels.pair_forces(
-        sim.x,
-        sim.y,
-        sim.vx,
-        sim.vy,
-        zero,
-        zero,
-        sim.fx,
-        sim.fy,
-        sim._pair_i,
-        sim._pair_j,
-        sim._meta,
-        box.L,
-        0.0,
-        sim.shear_velocity,
-        contact.k_n,
-        contact.eta_n,
-        0.5 * dt / contact.mass,
-    )
-    sim.vx -= 0.5 * dt * sim.fx / contact.mass
-    sim.vy -= 0.5 * dt * sim.fy / contact.mass
-    sim.state_changed()
+    sim = Simulation.from_state(box, pos, vel, contact, dt)
     sim.advance(nsteps)
     return sim.state()["velocity"]
 
