@@ -817,6 +817,11 @@ def _report(cfg, inputs, wd, progress):
         if r is not None and r.result.get("note"):
             notes.append(f"TDGL ({s}): {r.result['note']}")
     notes.append(_statement_temperature(inputs["dem"].result["diagnostics"], th["extras"]))
+    if cal and not cal.get("success", True):
+        notes.append(
+            f"calibration: the least-squares fit did not converge ({cal.get('message')}); "
+            "its values are where it stopped, not a fit result"
+        )
     if cal:
         loose = [
             k
