@@ -6,7 +6,7 @@ findings recorded in the package documentation (docs/theory).  Units are the
 paper's throughout (mass m, length d, time 2d/U); see :mod:`shearband.units`.
 """
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 from .params import ContactLaw, ShearBox  # noqa: E402
 

@@ -72,13 +72,18 @@ def run_bench(args: argparse.Namespace) -> int:
         if args.json:
             print(json.dumps(rows, indent=1))
             return 0
-        print(f"{'dt/t_c':>8} {'e':>10} {'e err':>10} {'t_c meas':>10} {'t_c err':>10} {'s':>7}")
+        print(
+            f"{'dt/t_c':>8} {'e':>10} {'e err':>10} {'t_c meas':>10} {'t_c err':>10} "
+            f"{'loss err':>10} {'(no corr)':>10} {'s':>7}"
+        )
         for r in rows:
             print(
                 f"{r['dt_over_tc']:8.3f} {r['restitution']:10.6f} "
                 f"{r['restitution_rel_error']:10.2e} {r['contact_time']:10.6f} "
-                f"{r['contact_time_rel_error']:10.2e} {r['seconds']:7.3f}"
+                f"{r['contact_time_rel_error']:10.2e} {r['oblique_loss_rel_error']:10.2e} "
+                f"{r['oblique_loss_rel_error_no_corrector']:10.2e} {r['seconds']:7.3f}"
             )
+        print("loss err: mean oblique-collision energy loss against dt = t_c/400")
         return 0
     import numba
 

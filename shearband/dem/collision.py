@@ -102,10 +102,14 @@ def accuracy_table(
     -------
     list of dict
         Per divisor: ``dt``, ``restitution``, ``restitution_exact``, ``restitution_rel_error``,
-        ``contact_time``, ``contact_time_exact``, ``contact_time_rel_error``, ``seconds``.
+        ``contact_time``, ``contact_time_exact``, ``contact_time_rel_error``, ``seconds``,
+        and the relative error of the mean oblique-collision loss (:func:`oblique_loss`)
+        against ``dt = t_c / 400``, with and without the dashpot corrector:
+        ``oblique_loss_rel_error``, ``oblique_loss_rel_error_no_corrector``.
     """
     contact = ContactLaw() if contact is None else contact
     e0, tc = contact.restitution, contact.contact_time
+    loss_ref = oblique_loss(contact, tc / 400)
     rows = []
     for k in divisors:
         dt = tc / k
@@ -124,6 +128,67 @@ def accuracy_table(
                 "contact_time_exact": tc,
                 "contact_time_rel_error": d / tc - 1.0,
                 "seconds": float(sum(r.seconds for r in res)),
+                "oblique_loss_rel_error": oblique_loss(contact, dt) / loss_ref - 1.0,
+                "oblique_loss_rel_error_no_corrector": (
+                    oblique_loss(contact, dt, corrector=False) / loss_ref - 1.0
+                ),
             }
         )
     return rows
+
+
+def oblique_loss(
+    contact: ContactLaw,
+    dt: float,
+    *,
+    samples: int = 200,
+    corrector: bool = True,
+    seed: int = 1,
+) -> float:
+    """Mean fractional loss of relative kinetic energy in oblique two-disk collisions.
+
+    Impact parameters ``b`` are stratified over ``[0, 1)`` (uniform: the weight of ``b`` in
+    the collision rate of a 2D gas) and the phase of the first contact within a step is
+    random, so the mean is the per-collision dissipation a sheared gas sees.  A frictionless
+    spring-dashpot collision has no closed form once the normal turns during the contact;
+    compare with the same function at a small ``dt`` (the tests use ``t_c / 400``).
+
+    Parameters
+    ----------
+    contact : ContactLaw
+        Contact law (paper units).
+    dt : float
+        Time step (``2d/U``).
+    samples : int
+        Number of collisions (>= 1).
+    corrector : bool
+        The engine's dashpot corrector (:class:`~shearband.dem.Simulation`).
+    seed : int
+        Seed of the impact parameters and phases.
+
+    Returns
+    -------
+    float
+        ``< 1 - |v_rel'|^2 / |v_rel|^2 >`` over the collisions.
+    """
+    from .simulation import Simulation
+
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 1:
+        raise ValueError(f"samples = {samples!r} must be an integer in [1, inf)")
+    rng = np.random.default_rng(seed)
+    b = (np.arange(samples) + rng.uniform(size=samples)) / samples
+    phase = rng.uniform(size=samples)
+    box = ShearBox(2, box_length=20.0)
+    steps = int(round(1.0 / dt))  # 1 time unit: approach over 0.2 d + contact at speed 1
+    losses = np.empty(samples)
+    for k in range(samples):
+        gap = np.sqrt(1.0 - b[k] ** 2) + 0.2 + phase[k] * dt
+        pos = np.array([[9.0, 10.0], [9.0 + gap, 10.0 + b[k]]])
+        vel = np.array([[0.5, 0.0], [-0.5, 0.0]])
+        sim = Simulation.from_state(
+            box, pos, vel, contact, dt, shear_velocity=0.0, reorder_every=0, corrector=corrector
+        )
+        sim.advance(steps)
+        dv = np.diff(sim.state()["velocity"], axis=0)[0]
+        losses[k] = 1.0 - float(dv @ dv)
+    return float(losses.mean())

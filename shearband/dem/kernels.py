@@ -471,12 +471,15 @@ def _pair_segment(
     k_n,
     eta_n,
     hdt_inv_m,
+    cp,
+    ncp,
 ):
     """Contact forces of pairs ``p0 .. p1-1`` added to ``fn``; returns the largest overlap.
 
     ``f_n = k_n delta - eta_n delta_dot`` along the centre line (``delta = 1 - r``, paper
     Sec. III A) with the predicted velocities ``w = v_half + (dt/2) f_old / m``.  Disks that
-    get a force are recorded (``flag``, ``tl``, ``tc``) so kicks and clearing stay sparse.
+    get a force are recorded (``flag``, ``tl``, ``tc``) so kicks and clearing stay sparse;
+    the contacting pairs are appended to ``cp`` (count ``ncp[0]``) for the corrector.
     """
     half = 0.5 * L
     omax = 0.0
@@ -502,9 +505,41 @@ def _pair_segment(
             fn_y[j] -= cy
             _touch(i, flag, tl, tc, split)
             _touch(j, flag, tl, tc, split)
+            cp[ncp[0]] = p
+            ncp[0] += 1
             if delta > omax:
                 omax = delta
     return omax
+
+
+@njit(cache=True, inline="always")
+def _correct_contacts(
+    x, y, vx, vy, fp_x, fp_y, fc_x, fc_y, cp, ncp, pair_i, pair_j, L, s, U, k_n, eta_n, hdt_inv_m
+):
+    """Corrector pass: the contacts ``cp[:ncp]`` again, with ``w = v_half + (dt/2) f_pred / m``.
+
+    Same pairs in the same (canonical) order as the predictor pass, so the sums per disk keep
+    their order; forces go to ``fc``.
+    """
+    half = 0.5 * L
+    for q in range(ncp):
+        p = cp[q]
+        i = pair_i[p]
+        j = pair_j[p]
+        dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
+        r2 = dx * dx + dy * dy
+        dvx = (vx[i] + hdt_inv_m * fp_x[i]) - (vx[j] + hdt_inv_m * fp_x[j]) + sh
+        dvy = (vy[i] + hdt_inv_m * fp_y[i]) - (vy[j] + hdt_inv_m * fp_y[j])
+        r = math.sqrt(r2)
+        delta = 1.0 - r
+        vn = (dvx * dx + dvy * dy) / r
+        fn = (k_n * delta - eta_n * vn) / r
+        cx = fn * dx
+        cy = fn * dy
+        fc_x[i] += cx
+        fc_y[i] += cy
+        fc_x[j] -= cx
+        fc_y[j] -= cy
 
 
 @njit(cache=True)
@@ -517,6 +552,8 @@ def pair_forces(
     flag = np.zeros(n, dtype=np.int8)
     tl = np.empty(n, dtype=np.int32)
     tc = np.zeros(2, dtype=np.int64)
+    cp = np.empty(max(pair_i.size, 1), dtype=np.int64)
+    ncp = np.zeros(1, dtype=np.int64)
     omax = 0.0
     for seg in range(3):
         p0 = 0 if seg == 0 else meta[META_SEG1 + seg - 1]
@@ -544,6 +581,8 @@ def pair_forces(
             k_n,
             eta_n,
             hdt_inv_m,
+            cp,
+            ncp,
         )
         omax = max(omax, o)
     return omax
@@ -588,6 +627,7 @@ def _advance_impl(
     rc,
     overlap_bound,
     reorder_every,
+    corrector,
 ):
     """Advance the state by ``nsteps`` velocity-Verlet steps starting at step ``step0``.
 
@@ -600,6 +640,12 @@ def _advance_impl(
 
     Contacts are rare in a granular gas, so the kicks and the clearing of force buffers run
     over the sparse list of disks that have a force; the dense per-step work is the drift.
+
+    The dashpot needs the velocity at ``t_{n+1}``, which velocity Verlet only knows after the
+    forces.  The predictor ``w = v(n+1/2) + (dt/2) f(n) / m`` leaves a dissipation error of
+    +1.0 % per collision at ``t_c/20`` (mean over impact parameters); with ``corrector`` the
+    forces are evaluated a second time with ``w = v(n+1/2) + (dt/2) f_pred(n+1) / m`` (same
+    contacts, same canonical order), which brings it to -0.1 % (docs/dem.md).
 
     Returns
     -------
@@ -631,6 +677,10 @@ def _advance_impl(
     tl_n = np.empty(n, dtype=np.int32)
     tc_o = np.zeros(2, dtype=np.int64)
     tc_n = np.zeros(2, dtype=np.int64)
+    hx = np.zeros(n)
+    hy = np.zeros(n)
+    cp = np.empty(max(pair_i.size, 1), dtype=np.int64)
+    ncp = np.zeros(1, dtype=np.int64)
     _list_forced(fo_x, fo_y, flag_o, tl_o, tc_o, split)
     swapped = False
     status = STATUS_OK
@@ -751,6 +801,9 @@ def _advance_impl(
         seg2 = meta[META_SEG2]
         tc_n[0] = 0
         tc_n[1] = 0
+        ncp[0] = 0
+        if cp.size < pair_i.size:  # the list grew at a rebuild
+            cp = np.empty(pair_i.size, dtype=np.int64)
         o01 = 0.0
         for blk in range(2):  # serial: a second parallel region per step costs more
             p0 = 0 if blk == 0 else seg1
@@ -778,6 +831,8 @@ def _advance_impl(
                 k_n,
                 eta_n,
                 hdt_inv_m,
+                cp,
+                ncp,
             )
             o01 = max(o01, o)
         o2 = _pair_segment(
@@ -803,8 +858,41 @@ def _advance_impl(
             k_n,
             eta_n,
             hdt_inv_m,
+            cp,
+            ncp,
         )
         omax = max(o01, o2)
+        # -- corrector: the dashpot again, with the velocities predicted from the new forces
+        #    (w = v_half + dt/2 f_pred / m); same contacts (positions unchanged), same order
+        if corrector:
+            _correct_contacts(
+                x,
+                y,
+                vx,
+                vy,
+                fn_x,
+                fn_y,
+                hx,
+                hy,
+                cp,
+                ncp[0],
+                pair_i,
+                pair_j,
+                L,
+                s_new,
+                U,
+                k_n,
+                eta_n,
+                hdt_inv_m,
+            )
+            for blk in range(2):
+                base = blk * split
+                for q in range(tc_n[blk]):
+                    i = tl_n[base + q]
+                    fn_x[i] = hx[i]
+                    fn_y[i] = hy[i]
+                    hx[i] = 0.0
+                    hy[i] = 0.0
         # -- clear the old buffer sparsely, then swap old and new
         for blk in range(2):
             base = blk * split

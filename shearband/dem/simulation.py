@@ -45,6 +45,8 @@ DEFAULT_REORDER_EVERY: int = 2000
 #: overlaps by ``~ 4 t_c / pi ~ 0.06 d``; an overlap of a quarter diameter means the time
 #: step or the state is broken.
 DEFAULT_OVERLAP_BOUND: float = 0.25
+#: Dashpot predictor-corrector on by default (see the ``corrector`` parameter).
+DEFAULT_CORRECTOR: bool = True
 
 _CHECKPOINT_FORMAT = 1
 
@@ -105,6 +107,12 @@ class Simulation:
         periodic box, used for tests).
     overlap_bound : float, keyword-only
         Blow-up bound on the overlap (units ``d``), in ``(0, 1)``.
+    corrector : bool, keyword-only
+        Evaluate the dashpot twice per step, the second time with the velocities predicted
+        from the first pass's forces (default True).  Without it the mean kinetic-energy loss
+        per collision is 1.0 % too large at ``t_c/20`` (0.2 % at ``t_c/50``) and the steady
+        sheared temperature about 1.5 % too low; with it the loss error is -0.1 % at
+        ``t_c/20`` for about 10 % more run time (docs/dem.md).
 
     Raises
     ------
@@ -128,6 +136,7 @@ class Simulation:
         reorder_every: int = DEFAULT_REORDER_EVERY,
         shear_velocity: float = units.SHEAR_VELOCITY,
         overlap_bound: float = DEFAULT_OVERLAP_BOUND,
+        corrector: bool = DEFAULT_CORRECTOR,
     ) -> None:
         self._configure(
             box,
@@ -143,6 +152,7 @@ class Simulation:
             reorder_every,
             shear_velocity,
             overlap_bound,
+            corrector,
         )
         L = self.box.L
         x, y = insert_positions(
@@ -163,6 +173,7 @@ class Simulation:
         # half-step convention v_half = v - (dt/2) f / m
         self._ensure_list()
         zero = np.zeros_like(self.x)
+        # (the velocities are full-step here, so the dashpot needs no corrector pass)
         kernels.pair_forces(
             self.x,
             self.y,
@@ -202,6 +213,7 @@ class Simulation:
         reorder_every: int = DEFAULT_REORDER_EVERY,
         shear_velocity: float = units.SHEAR_VELOCITY,
         overlap_bound: float = DEFAULT_OVERLAP_BOUND,
+        corrector: bool = DEFAULT_CORRECTOR,
     ) -> Simulation:
         """A simulation that starts from a given state at ``t = 0`` (Lees-Edwards offset 0).
 
@@ -217,7 +229,7 @@ class Simulation:
             Positions in ``[0, L)`` (d), row ``i`` is disk id ``i``.
         velocities : ndarray, shape (N, 2)
             Full-step lab-frame velocities (U/2), streaming profile included.
-        contact, dt, threads, skin, reorder_every, shear_velocity, overlap_bound
+        contact, dt, threads, skin, reorder_every, shear_velocity, overlap_bound, corrector
             As in :class:`Simulation`.
 
         Raises
@@ -266,6 +278,7 @@ class Simulation:
             reorder_every,
             shear_velocity,
             overlap_bound,
+            corrector,
         )
         sim.initial = "given"
         sim._start(pos[:, 0].copy(), pos[:, 1].copy(), vel[:, 0].copy(), vel[:, 1].copy())
@@ -287,6 +300,7 @@ class Simulation:
         reorder_every,
         shear_velocity,
         overlap_bound,
+        corrector=DEFAULT_CORRECTOR,
         given_ok: bool = False,
     ) -> None:
         if not isinstance(box, ShearBox):
@@ -330,6 +344,9 @@ class Simulation:
         self.overlap_bound = check_range(
             "overlap_bound", overlap_bound, 0.0, 1.0, low_open=True, high_open=True
         )
+        if not isinstance(corrector, (bool, np.bool_)):
+            raise TypeError(f"corrector = {corrector!r} must be True or False")
+        self.corrector = bool(corrector)
 
     def _set_state(self, x, y, vx, vy, fx, fy, ids, step) -> None:
         n = self.box.n
@@ -534,6 +551,7 @@ class Simulation:
             1.0 + self.skin,
             self.overlap_bound,
             self.reorder_every,
+            self.corrector,
         )
         self.step = int(step)
         if status != kernels.STATUS_OK:
@@ -713,6 +731,7 @@ class Simulation:
             "skin": self.skin,
             "reorder_every": self.reorder_every,
             "overlap_bound": self.overlap_bound,
+            "corrector": self.corrector,
             "shearband_version": __version__,
         }
 
@@ -815,6 +834,7 @@ class Simulation:
             "reorder_every": self.reorder_every,
             "shear_velocity": self.shear_velocity,
             "overlap_bound": self.overlap_bound,
+            "corrector": self.corrector,
             "step": self.step,
             "last_reorder": int(self._meta[kernels.META_LAST_REORDER]),
             "plan": self._plan,
@@ -863,6 +883,7 @@ class Simulation:
             config["reorder_every"],
             config["shear_velocity"],
             config["overlap_bound"],
+            config.get("corrector", False),  # checkpoints from before the corrector
             given_ok=True,
         )
         sim._set_state(

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from shearband.dem.collision import head_on_collision
+from shearband.dem.collision import head_on_collision, oblique_loss
 from shearband.params import ContactLaw
 
 
@@ -30,3 +30,24 @@ def test_restitution_error_shrinks_with_the_time_step():
         for k in (10, 100)
     ]
     assert errs[1] < errs[0]
+
+
+def test_dashpot_corrector_makes_the_default_step_accurate_for_oblique_collisions():
+    """Mean energy loss over impact parameters (what a sheared gas dissipates): at the
+    default dt = t_c/20 the corrected dashpot is within 0.3 % of the converged value
+    (t_c/400), the bare predictor over-dissipates by ~1 % (measured +1.0 %), which made the
+    steady sheared temperature ~1.5 % low."""
+    c = ContactLaw()
+    ref = oblique_loss(c, c.contact_time / 400, samples=100)
+    with_corr = oblique_loss(c, c.contact_time / 20, samples=100)
+    without = oblique_loss(c, c.contact_time / 20, samples=100, corrector=False)
+    assert abs(with_corr / ref - 1) < 3e-3
+    assert without / ref - 1 > 5e-3
+    # the head-on restitution at t_c/20 is 20x closer to Eq. (e) with the corrector
+    e_corr = head_on_collision(c, c.contact_time / 20).restitution
+    assert abs(e_corr / c.restitution - 1) < 2e-4
+
+
+def test_oblique_loss_refuses_bad_samples():
+    with pytest.raises(ValueError, match="samples"):
+        oblique_loss(ContactLaw(), 0.001, samples=0)

@@ -12,9 +12,10 @@ from shearband.dem.kernels import brute_force_forces, lees_edwards_offset
 
 
 @njit(cache=True)
-def _brute_force_run(x, y, vx, vy, fx, fy, nsteps, step0, dt, L, U, k, eta, m):
+def _brute_force_run(x, y, vx, vy, fx, fy, nsteps, step0, dt, L, U, k, eta, m, corrector):
     """All-pairs reference integrator with the engine's exact arithmetic (velocity Verlet,
-    predicted dashpot velocity, Lees-Edwards crossing); returns cross-boundary contact count."""
+    predicted dashpot velocity and, with ``corrector``, the second dashpot pass; Lees-Edwards
+    crossing); returns cross-boundary contact count."""
     n = x.size
     hdt = 0.5 * dt
     inv_L = 1.0 / L
@@ -46,6 +47,11 @@ def _brute_force_run(x, y, vx, vy, fx, fy, nsteps, step0, dt, L, U, k, eta, m):
             wx[i] = vxh + hdt * axi
             wy[i] = vyh + hdt * ayi
         fnx, fny = brute_force_forces(x, y, wx, wy, L, s_new, U, k, eta)
+        if corrector:  # the dashpot again with w from the predicted forces
+            for i in range(n):
+                wx[i] = vx[i] + hdt * (fnx[i] * (1.0 / m))
+                wy[i] = vy[i] + hdt * (fny[i] * (1.0 / m))
+            fnx, fny = brute_force_forces(x, y, wx, wy, L, s_new, U, k, eta)
         for i in range(n):
             fx[i] = fnx[i]
             fy[i] = fny[i]
@@ -60,7 +66,7 @@ def _brute_force_run(x, y, vx, vy, fx, fy, nsteps, step0, dt, L, U, k, eta, m):
     return cross_contacts
 
 
-def _dense_sheared(reorder_every=0, skin=0.2):
+def _dense_sheared(reorder_every=0, skin=0.2, corrector=True):
     return Simulation(
         ShearBox(512, area_fraction=0.45),
         seed=11,
@@ -68,14 +74,18 @@ def _dense_sheared(reorder_every=0, skin=0.2):
         noise=0.3,
         reorder_every=reorder_every,
         skin=skin,
+        corrector=corrector,
     )
 
 
-def test_pair_list_trajectory_equals_all_pairs_reference_over_1000_sheared_steps():
-    sim = _dense_sheared()
+@pytest.mark.parametrize("corrector", [True, False])
+def test_pair_list_trajectory_equals_all_pairs_reference_over_1000_sheared_steps(corrector):
+    sim = _dense_sheared(corrector=corrector)
     ref = [a.copy() for a in (sim.x, sim.y, sim.vx, sim.vy, sim.fx, sim.fy)]
     c = sim.contact
-    crossings = _brute_force_run(*ref, 1000, 0, sim.dt, sim.box.L, 2.0, c.k_n, c.eta_n, c.mass)
+    crossings = _brute_force_run(
+        *ref, 1000, 0, sim.dt, sim.box.L, 2.0, c.k_n, c.eta_n, c.mass, corrector
+    )
     sim.advance(1000)
     assert crossings > 0  # contacts across the sheared boundary were exercised
     assert sim.diagnostics()["n_list_builds"] > 3  # the list was rebuilt on the way
