@@ -21,7 +21,8 @@ of each step, so the forces of step ``n`` see the tilt of step ``n - 1``, one st
 system (the offset shifted in time by ``dt``), but not the *same* trajectory: a
 cross-boundary collision then has a different impact parameter (measured: outgoing
 velocities differ by 1.6e-3 at ``t_c/20``).  With the tilt started ``U dt`` ahead they
-agree to 2e-5 (``tests/lammps``).  The deck records the lead (``variable tilt_lead``);
+differ by 1.8e-4 at ``t_c/20`` and 2.7e-5 at ``t_c/100``, LAMMPS' half-step dashpot
+velocity (``tests/lammps``).  The deck records the lead (``variable tilt_lead``);
 :func:`shearband.lammps.read_dump` subtracts it, so a dump's offset is shearband's.
 
 Hand-written (not a LAMMPS Python API call) so that a deck can be generated and

@@ -138,12 +138,13 @@ def _our_run(box, contact, dt, pos, vel, nsteps):
 
 
 @needs_lammps
-@pytest.mark.parametrize("frac", [20, 100])
-def test_lammps_cross_boundary_collision_matches_our_dem(tmp_path, frac):
+@pytest.mark.parametrize("frac, tol", [(20, 3e-4), (100, 1e-4)])
+def test_lammps_cross_boundary_collision_matches_our_dem(tmp_path, frac, tol):
     """A collision through the Lees-Edwards boundary (disk 1 near the top, disk 2's upper
-    image moving at +U): LAMMPS and our DEM give the same outgoing velocities.  Without the
-    deck's tilt lead (LAMMPS' forces see the previous step's tilt) they differ by 1.6e-3 at
-    t_c/20, first order in dt; with it only the integrators' dashpot velocities differ."""
+    image moving at +U): LAMMPS and our DEM give the same outgoing velocities.  What is left
+    is LAMMPS' half-step dashpot velocity, first order in dt (1.8e-4 at t_c/20, 2e-5 at
+    t_c/100).  Without the deck's tilt lead (LAMMPS' forces see the previous step's tilt) the
+    impact parameter differs by U dt and the velocities by 1.6e-3 at t_c/20."""
     contact = ContactLaw()
     box = ShearBox(2, box_length=20.0)
     dt = contact.contact_time / frac
@@ -152,12 +153,27 @@ def test_lammps_cross_boundary_collision_matches_our_dem(tmp_path, frac):
     vel = np.array([[0.94, 0.2], [-0.98, -0.2]])
     ours = _our_run(box, contact, dt, pos, vel, n)
     assert np.abs(ours - vel).max() > 0.05  # they did collide
-    deck = write_deck(tmp_path, box, contact, pos, vel, dt=dt, n_steps=n, dump_every=n)
+    deck = write_deck(tmp_path / "lead", box, contact, pos, vel, dt=dt, n_steps=n, dump_every=n)
     run_lammps(deck.input_path)
     theirs = read_dump(deck.dump_path, deck.tilt_lead)[-1].velocities
-    np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-4)
+    np.testing.assert_allclose(theirs, ours, rtol=0, atol=tol)
     # momentum: the pair's total x-momentum changes by U per crossing only, here none
     np.testing.assert_allclose(theirs.sum(axis=0), vel.sum(axis=0), atol=1e-12)
+    if frac == 20:  # the same deck without the lead (initial tilt 0) is clearly worse
+        lag = write_deck(
+            tmp_path / "lag",
+            box,
+            contact,
+            pos,
+            vel,
+            dt=dt,
+            n_steps=n,
+            dump_every=n,
+            offset=box.L - deck.tilt_lead,
+        )
+        run_lammps(lag.input_path)
+        lagged = read_dump(lag.dump_path)[-1].velocities
+        assert np.abs(lagged - ours).max() > 5 * np.abs(theirs - ours).max()
 
 
 @needs_lammps
