@@ -243,3 +243,35 @@ class ShearBox:
     def eps(self) -> float:
         """Dimensionless shear rate ``eps = 2 d / L``."""
         return units.shear_rate(self.L)
+
+    def check_state(self, positions, velocities):
+        """Validate a particle state of this box; return it as float arrays.
+
+        Parameters
+        ----------
+        positions, velocities : array_like, shape (n, 2)
+            Positions in ``[0, L)`` (d) and velocities (U/2).
+
+        Returns
+        -------
+        (ndarray, ndarray)
+
+        Raises
+        ------
+        ValueError
+            For a wrong shape, non-finite values or positions outside ``[0, L)``.
+        """
+        import numpy as np
+
+        pos = np.asarray(positions, dtype=float)
+        vel = np.asarray(velocities, dtype=float)
+        if pos.shape != (self.n, 2) or vel.shape != (self.n, 2):
+            raise ValueError(
+                f"positions and velocities must have shape ({self.n}, 2), got {pos.shape} and "
+                f"{vel.shape}"
+            )
+        if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
+            raise ValueError("positions and velocities must be finite")
+        if pos.min() < 0.0 or pos.max() >= self.L:
+            raise ValueError(f"positions must lie in [0, L) = [0, {self.L!r})")
+        return pos, vel

@@ -448,6 +448,22 @@ def _touch(i, flag, tl, tc, split):
 
 
 @njit(cache=True, inline="always")
+def _contact_force(vx, vy, fo_x, fo_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m):
+    """Force on ``i`` from ``j`` in contact (``r2 < 1``): ``(f_x, f_y, delta)``.
+
+    ``f_n = k_n delta - eta_n delta_dot`` along the centre line (``delta = 1 - r``), the
+    dashpot with ``w = v_half + (dt/2) f_o / m``; ``sh`` is the image's velocity shift.
+    """
+    dvx = (vx[i] + hdt_inv_m * fo_x[i]) - (vx[j] + hdt_inv_m * fo_x[j]) + sh
+    dvy = (vy[i] + hdt_inv_m * fo_y[i]) - (vy[j] + hdt_inv_m * fo_y[j])
+    r = math.sqrt(r2)
+    delta = 1.0 - r
+    vn = (dvx * dx + dvy * dy) / r
+    fn = (k_n * delta - eta_n * vn) / r
+    return fn * dx, fn * dy, delta
+
+
+@njit(cache=True, inline="always")
 def _pair_segment(
     x,
     y,
@@ -491,14 +507,9 @@ def _pair_segment(
         dx, dy, sh = _min_image(dx, dy, 0.0, L, half, s, U)
         r2 = dx * dx + dy * dy
         if r2 < 1.0:
-            dvx = (vx[i] + hdt_inv_m * fo_x[i]) - (vx[j] + hdt_inv_m * fo_x[j]) + sh
-            dvy = (vy[i] + hdt_inv_m * fo_y[i]) - (vy[j] + hdt_inv_m * fo_y[j])
-            r = math.sqrt(r2)
-            delta = 1.0 - r
-            vn = (dvx * dx + dvy * dy) / r
-            fn = (k_n * delta - eta_n * vn) / r
-            cx = fn * dx
-            cy = fn * dy
+            cx, cy, delta = _contact_force(
+                vx, vy, fo_x, fo_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m
+            )
             fn_x[i] += cx
             fn_y[i] += cy
             fn_x[j] -= cx
@@ -528,14 +539,7 @@ def _correct_contacts(
         j = pair_j[p]
         dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
         r2 = dx * dx + dy * dy
-        dvx = (vx[i] + hdt_inv_m * fp_x[i]) - (vx[j] + hdt_inv_m * fp_x[j]) + sh
-        dvy = (vy[i] + hdt_inv_m * fp_y[i]) - (vy[j] + hdt_inv_m * fp_y[j])
-        r = math.sqrt(r2)
-        delta = 1.0 - r
-        vn = (dvx * dx + dvy * dy) / r
-        fn = (k_n * delta - eta_n * vn) / r
-        cx = fn * dx
-        cy = fn * dy
+        cx, cy, _ = _contact_force(vx, vy, fp_x, fp_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m)
         fc_x[i] += cx
         fc_y[i] += cy
         fc_x[j] -= cx

@@ -250,19 +250,9 @@ class Simulation:
         >>> round(float(v[1, 0] - v[0, 0]), 3)  # restitution of the head-on collision
         0.904
         """
-        pos = np.asarray(positions, dtype=float)
-        vel = np.asarray(velocities, dtype=float)
         if not isinstance(box, ShearBox):
             raise TypeError(f"box must be a ShearBox, got {box!r}")
-        if pos.shape != (box.n, 2) or vel.shape != (box.n, 2):
-            raise ValueError(
-                f"positions and velocities must have shape ({box.n}, 2), got {pos.shape} and "
-                f"{vel.shape}"
-            )
-        if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
-            raise ValueError("positions and velocities must be finite")
-        if pos.min() < 0.0 or pos.max() >= box.L:
-            raise ValueError(f"positions must lie in [0, L) = [0, {box.L!r})")
+        pos, vel = box.check_state(positions, velocities)
         sim = cls.__new__(cls)
         sim._configure(
             box,

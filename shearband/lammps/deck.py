@@ -233,17 +233,7 @@ def write_deck(
     -------
     LammpsDeck
     """
-    pos = np.asarray(positions, dtype=float)
-    vel = np.asarray(velocities, dtype=float)
-    if pos.shape != (box.n, 2) or vel.shape != (box.n, 2):
-        raise ValueError(
-            f"positions and velocities must have shape ({box.n}, 2), got {pos.shape} and "
-            f"{vel.shape}"
-        )
-    if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
-        raise ValueError("positions and velocities must be finite")
-    if pos.min() < 0.0 or pos.max() >= box.L:
-        raise ValueError(f"positions must lie in [0, L) = [0, {box.L!r})")
+    pos, vel = box.check_state(positions, velocities)
     dt = contact.default_time_step() if dt is None else contact.check_time_step(dt)
     if isinstance(n_steps, bool) or not isinstance(n_steps, int) or n_steps < 0:
         raise ValueError(f"n_steps = {n_steps!r} must be an integer in [0, inf)")
