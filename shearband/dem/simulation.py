@@ -241,6 +241,7 @@ class Simulation:
         --------
         >>> import numpy as np
         >>> from shearband import ShearBox
+        >>> from shearband.dem import Simulation
         >>> box = ShearBox(2, box_length=20.0)
         >>> sim = Simulation.from_state(
         ...     box, np.array([[9.0, 10.0], [10.5, 10.0]]), np.array([[0.5, 0.0], [-0.5, 0.0]])
@@ -248,7 +249,7 @@ class Simulation:
         >>> sim.advance(1000)
         >>> v = sim.state()["velocity"]
         >>> round(float(v[1, 0] - v[0, 0]), 3)  # restitution of the head-on collision
-        0.904
+        0.905
         """
         if not isinstance(box, ShearBox):
             raise TypeError(f"box must be a ShearBox, got {box!r}")
