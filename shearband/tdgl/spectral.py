@@ -89,28 +89,33 @@ def _phi123(z):
     return p1, p2, p3
 
 
-@nb.njit(cache=True)
-def _weights_kernel(zh, h, e, e2, q, f1, f2, f3):
-    """Fill ETDRK4 weights for ``zh = h * L`` (flat arrays).
+@nb.njit(cache=True, inline="always")
+def _f123(z, ez, h):
+    """ETDRK4 weights ``f1, f2, f3`` of ``z = h L`` (``ez = exp(z)``).
 
     ``|z| < 1``: Taylor series of phi_1..phi_3; otherwise the Kassam-Trefethen closed
     forms, whose numerators do not cancel for large ``|z|`` (unlike phi_2 - 2 phi_3).
     """
+    if abs(z) < 1.0:
+        p1, p2, p3 = _phi123(z)
+        return h * (p1 - 3.0 * p2 + 4.0 * p3), h * (p2 - 2.0 * p3), h * (4.0 * p3 - p2)
+    z3 = z * z * z
+    return (
+        h * (-4.0 - z + ez * (4.0 - 3.0 * z + z * z)) / z3,
+        h * (2.0 + z + ez * (z - 2.0)) / z3,
+        h * (-4.0 - 3.0 * z - z * z + ez * (4.0 - z)) / z3,
+    )
+
+
+@nb.njit(cache=True)
+def _weights_kernel(zh, h, e, e2, q, f1, f2, f3):
+    """Fill ETDRK4 weights for ``zh = h * L`` (flat arrays; the f's from :func:`_f123`)."""
     for i in range(zh.size):
         z = zh[i]
         ez = np.exp(z)
         e[i] = ez
         e2[i] = np.exp(0.5 * z)
-        if abs(z) < 1.0:
-            p1, p2, p3 = _phi123(z)
-            f1[i] = h * (p1 - 3.0 * p2 + 4.0 * p3)
-            f2[i] = h * (p2 - 2.0 * p3)
-            f3[i] = h * (4.0 * p3 - p2)
-        else:
-            z3 = z * z * z
-            f1[i] = h * (-4.0 - z + ez * (4.0 - 3.0 * z + z * z)) / z3
-            f2[i] = h * (2.0 + z + ez * (z - 2.0)) / z3
-            f3[i] = h * (-4.0 - 3.0 * z - z * z + ez * (4.0 - z)) / z3
+        f1[i], f2[i], f3[i] = _f123(z, ez, h)
         q1, _, _ = _phi123(0.5 * z)
         q[i] = 0.5 * h * q1
 
@@ -156,16 +161,7 @@ def _step_weights_kernel(base, sxx, sxz, c1, c2, g1, g2, h, e, e2, q, f1, f2, f3
         ez = eh * eh
         e[i] = ez
         e2[i] = eh
-        if abs(z) < 1.0:
-            p1, p2, p3 = _phi123(z)
-            f1[i] = h * (p1 - 3.0 * p2 + 4.0 * p3)
-            f2[i] = h * (p2 - 2.0 * p3)
-            f3[i] = h * (4.0 * p3 - p2)
-        else:
-            z3 = z * z * z
-            f1[i] = h * (-4.0 - z + ez * (4.0 - 3.0 * z + z * z)) / z3
-            f2[i] = h * (2.0 + z + ez * (z - 2.0)) / z3
-            f3[i] = h * (-4.0 - 3.0 * z - z * z + ez * (4.0 - z)) / z3
+        f1[i], f2[i], f3[i] = _f123(z, ez, h)
         if abs(hz) < 1.0:
             q1, _, _ = _phi123(hz)
             q[i] = 0.5 * h * q1
