@@ -1,0 +1,79 @@
+"""Output guards: nothing is overwritten silently, and no output ever lands on an input.
+
+Every command calls :func:`check_output` for each file it is about to write, before it does
+any work: an existing output is refused unless the user passed ``--force``; an output that is
+one of the command's inputs (same resolved path, or same file by device and inode, e.g. a
+hard link) is refused always, ``--force`` or not.  The error names the option and the path.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable
+from pathlib import Path
+
+__all__ = ["OutputError", "check_output", "same_file"]
+
+
+class OutputError(ValueError):
+    """An output path that must not be written (exists, is an input, or is a directory)."""
+
+
+def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:
+    """True if ``a`` and ``b`` name the same file (resolved path, or device and inode)."""
+    pa, pb = Path(a), Path(b)
+    if pa.resolve() == pb.resolve():
+        return True
+    try:
+        sa, sb = pa.stat(), pb.stat()
+    except OSError:
+        return False
+    return (sa.st_dev, sa.st_ino) == (sb.st_dev, sb.st_ino)
+
+
+def check_output(
+    path: str | os.PathLike,
+    *,
+    inputs: Iterable[str | os.PathLike | None] = (),
+    force: bool = False,
+    option: str = "--out",
+    directory: bool = False,
+) -> Path:
+    """Refuse an output path that would overwrite something; return it as a Path.
+
+    Parameters
+    ----------
+    path : str or Path
+        The output the command will write.
+    inputs : iterable of paths
+        Every file the command reads (``None`` entries are skipped); the output may be
+        none of them, whatever ``force`` says.
+    force : bool
+        Allow replacing an existing output (the user's ``--force``).
+    option : str
+        The option that named the output, for the message.
+    directory : bool
+        The output is a directory (then an existing *file* of that name is refused, and an
+        existing directory is the caller's business, e.g. a run directory it resumes).
+
+    Raises
+    ------
+    OutputError
+        With one line naming the option and the path.
+    """
+    p = Path(path)
+    for src in inputs:
+        if src is not None and same_file(p, src):
+            raise OutputError(
+                f"{option} {p} is also an input of this command ({src}); "
+                "an output never replaces an input, choose another name"
+            )
+    if directory:
+        if p.exists() and not p.is_dir():
+            raise OutputError(f"{option} {p} exists and is not a directory")
+        return p
+    if p.is_dir():
+        raise OutputError(f"{option} {p} is a directory; give a file name")
+    if p.exists() and not force:
+        raise OutputError(f"{option} {p} exists; pass --force to replace it")
+    return p
