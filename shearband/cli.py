@@ -82,10 +82,29 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     try:
         status = func(args)
-    except (ValueError, TypeError, FileNotFoundError) as exc:
-        print(f"shearband {args.command}: error: {exc}", file=sys.stderr)
+    except KeyboardInterrupt:
+        print(f"shearband {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except USER_ERRORS as exc:
+        if args.verbose >= 2:
+            raise
+        print(f"shearband {args.command}: error: {one_line(exc)}", file=sys.stderr)
         return 1
     return int(status or 0)
+
+
+#: Exceptions that mean "bad input or a refused run", reported as one line on stderr (a
+#: traceback with ``-vv``).  Anything else is a bug in shearband and keeps its traceback.
+USER_ERRORS: tuple[type[BaseException], ...] = (ValueError, TypeError, OSError, MemoryError)
+
+
+def one_line(exc: BaseException) -> str:
+    """The message of ``exc`` on one line (file errors name their file)."""
+    if isinstance(exc, OSError) and exc.filename is not None and exc.strerror:
+        text = f"{exc.filename}: {exc.strerror}"
+    else:
+        text = str(exc) or type(exc).__name__
+    return " ".join(part.strip() for part in text.splitlines() if part.strip())
 
 
 if __name__ == "__main__":  # pragma: no cover
