@@ -59,7 +59,88 @@ TDGL_CASES: list[tuple[list[str], str]] = []
 # --------------------------------------------------------------------------------------
 SCENE_CASES: list[tuple[list[str], str]] = [
     (["run", "no-such-scene", "--out", "r"], "no-such-scene"),
+    (["run", "quick", "--out", "existing.txt"], r"--out existing\.txt exists and is not a dir"),
+    (["run", "quick", "--set", "dem.n=-5", "--out", "r"], r"dem\.n"),
+    (["sweep", "no-such-scene", "--out", "s", "--no-progress"], "no-such-scene"),
+    (["sweep", "quick", "--out", "existing.txt"], r"--out existing\.txt exists and is not a dir"),
+    (["sweep", "quick", "--vary", "dem.n=-5,1024", "--out", "s"], r"dem\.n.*-5"),
+    (["sweep", "quick", "--seeds", "0", "--out", "s"], r"seeds"),
 ]
+
+
+def test_sweep_refusals_leave_no_sweep_directory(workdir, capsys, monkeypatch):
+    """An unknown scene or a bad variant is rejected before any variant runs."""
+    for argv in (
+        ["sweep", "no-such-scene", "--out", "s", "--no-progress"],
+        ["sweep", "quick", "--vary", "dem.n=-5,1024", "--out", "s"],
+    ):
+        refused(argv, "sweep", workdir, capsys, monkeypatch)
+        assert not (workdir / "s").exists()
+
+
+def test_sweep_refuses_to_overwrite_an_earlier_sweep(workdir, capsys, monkeypatch):
+    (workdir / "s").mkdir()
+    (workdir / "s" / "sweep.json").write_text("[]\n")
+    refused(
+        ["sweep", "quick", "--out", "s", "--no-progress"],
+        r"--out s.*sweep\.json exists; pass --force",
+        workdir,
+        capsys,
+        monkeypatch,
+    )
+
+
+def test_sweep_on_dask_without_distributed_names_the_extra(workdir, capsys, monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed -> error
+    refused(
+        ["sweep", "quick", "--dask", "tcp://127.0.0.1:8786", "--out", "s", "--no-progress"],
+        r"--dask needs .*distributed.*shearband\[dask\]",
+        workdir,
+        capsys,
+        monkeypatch,
+    )
+    assert not (workdir / "s").exists()
+
+
+def test_run_into_a_directory_in_use_is_refused_naming_the_holder(workdir, capsys, monkeypatch):
+    """A second `shearband run --out D` while another process holds D (here a stand-in
+    holder process; tests/scenes/test_run_lock.py races two real runs)."""
+    import subprocess
+    import sys
+    import time
+
+    run_dir = workdir / "r"
+    run_dir.mkdir()
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys, time\n"
+            "from shearband.io import ExclusiveLock\n"
+            "with ExclusiveLock(sys.argv[1], 'run directory'):\n"
+            "    print('locked', flush=True)\n"
+            "    time.sleep(60)\n",
+            str(run_dir),
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        t0 = time.perf_counter()
+        refused(
+            ["run", "quick", "--out", "r", "--no-progress"],
+            rf"run directory r is in use by another shearband process \(pid {holder.pid}\)",
+            workdir,
+            capsys,
+            monkeypatch,
+        )
+        assert time.perf_counter() - t0 < 10.0
+    finally:
+        holder.kill()
+        holder.wait()
 
 
 @pytest.fixture

@@ -11,10 +11,11 @@ figures (``figures/*.png``) are copied to the top of the output directory.
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import time
 from pathlib import Path
+
+from ..io import atomic_output, read_json, write_json
 
 
 def register(subparsers) -> None:
@@ -103,37 +104,46 @@ def default_run_dir(scene_name: str) -> Path:
 
 def run_scene(scene, out: Path, *, force: bool = False, progress: bool = True, say=print) -> dict:
     """Run ``scene`` into ``out``; return ``{stage: StageResult}``."""
-    from .planner import open_run_dir, plan, run_plan
+    from .planner import check_run_dir, open_run_dir, plan, run_lock, run_plan
     from .stages import build_stages, targets
 
+    out = Path(out)
     stages = build_stages(scene, progress=progress)
     order = plan(stages, targets(scene))
-    for note in open_run_dir(out, scene.name, scene.to_dict(), force=force):
-        say(f"note: {note}")
-    t0 = time.perf_counter()
-    results = run_plan(stages, order, out, progress=say)
-    total = time.perf_counter() - t0
-    # publish: report and figures at the top of the run directory
+    check_run_dir(out, scene.name, force=force)  # before the lock creates anything in it
+    with run_lock(out):
+        for note in open_run_dir(out, scene.name, scene.to_dict(), force=force):
+            say(f"note: {note}")
+        t0 = time.perf_counter()
+        results = run_plan(stages, order, out, progress=say)
+        total = time.perf_counter() - t0
+        _publish(out, results, scene.name, total)
+    return results
+
+
+def _publish(out: Path, results: dict, scene_name: str, total: float) -> None:
+    """Copy the report and figures to the top of the run directory; write stages.json."""
     if "plots" in results:
-        figdir = out / "figures"
-        figdir.mkdir(exist_ok=True)
         for rel in results["plots"].result["figures"]:
-            src = results["plots"].workdir / rel
-            shutil.copyfile(src, figdir / Path(rel).name)
+            _copy(results["plots"].workdir / rel, out / "figures" / Path(rel).name)
     if "report" in results:
         for key in ("report_md", "report_json"):
             src = results["report"].path(key)
-            shutil.copyfile(src, out / src.name)
+            _copy(src, out / src.name)
     summary = {
-        "scene": scene.name,
+        "scene": scene_name,
         "stages": {
             k: {"seconds": r.seconds, "cached": r.cached, "hash": r.hash}
             for k, r in results.items()
         },
         "wall_seconds_this_run": total,
     }
-    (out / "stages.json").write_text(json.dumps(summary, indent=1))
-    return results
+    write_json(out / "stages.json", summary)
+
+
+def _copy(src: Path, dst: Path) -> None:
+    with atomic_output(dst) as tmp:
+        shutil.copyfile(src, tmp)
 
 
 def run_command(args) -> int:
@@ -168,4 +178,4 @@ def run_scene_variant(scene: str, overrides: dict, out_dir: str) -> dict:
     out = Path(out_dir)
     run_scene(sc, out, progress=False, say=lambda *a, **k: None)
     rep = out / "report.json"
-    return json.loads(rep.read_text()) if rep.exists() else {}
+    return read_json(rep, "report") if rep.exists() else {}

@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
+from ..io import ExclusiveLock, check_output, read_json, write_json
 
 logger = logging.getLogger(__name__)
 
@@ -230,6 +231,47 @@ def run_plan(
     return results
 
 
+#: Entries of a run directory that are not results (the lock file of :func:`run_lock`).
+_HOUSEKEEPING = (".lock",)
+
+
+def check_run_dir(run_dir: Path, scene_name: str, *, force: bool = False) -> None:
+    """Refuse ``run_dir`` if it cannot hold a run of ``scene_name``; writes nothing.
+
+    Raises
+    ------
+    ValueError
+        If ``run_dir`` is a file, a non-empty directory that is not a run directory, or holds
+        a run of another scene (and ``force`` is False).
+    """
+    run_dir = Path(run_dir)
+    check_output(run_dir, directory=True, option="--out")
+    manifest = run_dir / "run.json"
+    if run_dir.is_dir() and not manifest.is_file():
+        if any(p.name not in _HOUSEKEEPING for p in run_dir.iterdir()):
+            raise ValueError(
+                f"--out {run_dir} exists, is not empty and is not a shearband run directory "
+                "(no run.json); choose another directory"
+            )
+    if manifest.is_file():
+        old = read_json(manifest, "run manifest")
+        if old.get("scene") != scene_name and not force:
+            raise ValueError(
+                f"--out {run_dir} holds a run of scene {old.get('scene')!r}, not "
+                f"{scene_name!r}; choose another directory or pass --force to share it"
+            )
+
+
+def run_lock(run_dir: Path) -> ExclusiveLock:
+    """The exclusive lock of a run directory (one process per run directory).
+
+    A second process that asks for it while the first holds it gets a one-line
+    :class:`~shearband.io.LockedError` naming the directory and the holder's pid.
+    """
+    Path(run_dir).mkdir(parents=True, exist_ok=True)
+    return ExclusiveLock(run_dir, "run directory")
+
+
 def open_run_dir(
     run_dir: Path,
     scene_name: str,
@@ -240,28 +282,19 @@ def open_run_dir(
 ) -> list[str]:
     """Create or check a run directory; return notes to show the user.
 
+    Call it holding :func:`run_lock` of the directory.
+
     Raises
     ------
     ValueError
-        If ``run_dir`` holds a run of another scene (and ``force`` is False), or
-        exists and is not a run directory.
+        See :func:`check_run_dir`.
     """
     run_dir = Path(run_dir)
+    check_run_dir(run_dir, scene_name, force=force)
     manifest = run_dir / "run.json"
     notes: list[str] = []
-    if run_dir.exists() and not manifest.is_file():
-        if any(run_dir.iterdir()):
-            raise ValueError(
-                f"--out {run_dir} exists, is not empty and is not a shearband run directory "
-                "(no run.json); choose another directory"
-            )
     if manifest.is_file():
-        old = json.loads(manifest.read_text())
-        if old.get("scene") != scene_name and not force:
-            raise ValueError(
-                f"--out {run_dir} holds a run of scene {old.get('scene')!r}, not "
-                f"{scene_name!r}; choose another directory or pass --force to share it"
-            )
+        old = read_json(manifest, "run manifest")
         if old.get("version") != version:
             notes.append(
                 f"{run_dir} was made by shearband {old.get('version')}; this is {version}: "
@@ -278,8 +311,9 @@ def open_run_dir(
                 f"scene {scene_name!r} changed since the last run in {run_dir} "
                 f"({', '.join(changed)}): stages that depend on these rerun, the others are reused"
             )
-    _write_json_atomic(
+    write_json(
         manifest,
         {"scene": scene_name, "version": version, "data": json.loads(_canonical(scene_data))},
+        sort_keys=True,
     )
     return notes

@@ -1,10 +1,11 @@
 """Sweeps: independent scene variants on a local process pool or a Dask cluster."""
 
 from .runner import plot_sweep, run_sweep, write_table
-from .variants import Variant, expand_variants, parse_vary, resolve_key
+from .variants import Variant, check_variants, expand_variants, parse_vary, resolve_key
 
 __all__ = [
     "Variant",
+    "check_variants",
     "expand_variants",
     "parse_vary",
     "plot_sweep",

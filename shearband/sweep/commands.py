@@ -12,8 +12,9 @@ def _schema_sections() -> dict[str, tuple[str, ...]]:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    from ..io import check_output
     from .runner import plot_sweep, run_sweep
-    from .variants import expand_variants, parse_vary, resolve_key
+    from .variants import check_variants, expand_variants, parse_vary, resolve_key
 
     sections = _schema_sections()
     vary = []
@@ -21,6 +22,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         key, values = parse_vary(spec)
         vary.append((resolve_key(key, sections), values))
     variants = expand_variants(vary, args.seeds)
+    check_variants(args.scene, variants)  # an unknown scene or a bad value: before any run
+    plot = f"{args.out}/sweep.png" if vary and args.plot else None
+    if plot is not None:
+        check_output(plot, force=args.force, option="--out")
     print(f"sweep of {len(variants)} variants of scene {args.scene!r} -> {args.out}")
     rows = run_sweep(
         args.scene,
@@ -29,15 +34,15 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         workers=args.workers,
         dask=args.dask,
         progress=not args.no_progress,
+        force=args.force,
     )
     for r in rows:
         print(
             f"  {r['label']:40s} {r['status']:7s} {r['seconds']:8.1f} s"
             + (f"  {r['error']}" if r["error"] else "")
         )
-    if vary and args.plot:
-        ys = args.plot.split(",")
-        p = plot_sweep(rows, vary[0][0], ys, f"{args.out}/sweep.png")
+    if plot is not None:
+        p = plot_sweep(rows, vary[0][0], args.plot.split(","), plot)
         print(f"plot: {p}")
     return 0 if all(r["status"] == "ok" for r in rows) else 1
 
@@ -67,6 +72,11 @@ def register(subparsers) -> None:
         default="",
         metavar="KEYS",
         help="comma-separated report keys to plot against the first varied key",
+    )
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="replace the tables (sweep.json, sweep.csv, sweep.png) of an earlier sweep in --out",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_sweep)

@@ -13,7 +13,6 @@ from __future__ import annotations
 import concurrent.futures as cf
 import csv
 import importlib
-import json
 import logging
 import os
 import time
@@ -21,12 +20,16 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from ..io import atomic_output, check_output, write_json
 from .variants import Variant
 
 logger = logging.getLogger(__name__)
 
 #: Default scene runner, ``module:function`` taking (scene, overrides, out_dir).
 DEFAULT_RUNNER = "shearband.scenes.commands:run_scene_variant"
+
+#: The tables a sweep writes into its directory.
+TABLE_FILES: tuple[str, ...] = ("sweep.json", "sweep.csv")
 
 
 def _resolve(runner: str | Callable) -> Callable:
@@ -76,6 +79,7 @@ def run_sweep(
     dask: str | Any | None = None,
     progress: bool = True,
     mp_context: str = "spawn",
+    force: bool = False,
 ) -> list[dict]:
     """Run every variant and write the collected table.
 
@@ -102,6 +106,10 @@ def run_sweep(
         OpenMP threading layer aborts a child forked from a process that has run parallel
         kernels ("fork() called from a process already using GNU OpenMP"); ``fork`` is only
         safe for runners that never run parallel numba code.
+    force : bool
+        Replace the tables of an earlier sweep in ``out_dir`` (else they are refused before
+        any variant runs).  Variant directories are run directories: finished stages in
+        them are reused either way.
 
     Returns
     -------
@@ -113,7 +121,11 @@ def run_sweep(
     labels = [v.label for v in variants]
     if len(set(labels)) != len(labels):
         raise ValueError(f"variant labels repeat: {labels}")
-    out = Path(out_dir)
+    if dask is not None:
+        require_distributed()
+    out = check_output(out_dir, directory=True, option="--out")
+    for name in TABLE_FILES:
+        check_output(out / name, force=force, option="--out")
     out.mkdir(parents=True, exist_ok=True)
     dirs = [str(out / v.label) for v in variants]
     from tqdm.auto import tqdm
@@ -161,10 +173,7 @@ def run_sweep(
 
 def write_table(rows: list[dict], out_dir: Path) -> tuple[Path, Path]:
     """Write ``sweep.json`` (full rows) and ``sweep.csv`` (scalar columns) atomically."""
-    js = out_dir / "sweep.json"
-    tmp = js.with_suffix(".json.tmp")
-    tmp.write_text(json.dumps(rows, indent=2, default=str))
-    os.replace(tmp, js)
+    js = write_json(Path(out_dir) / "sweep.json", rows, indent=2)
     flat = []
     for r in rows:
         row = {"label": r["label"], "status": r["status"], "seconds": r["seconds"]}
@@ -174,13 +183,11 @@ def write_table(rows: list[dict], out_dir: Path) -> tuple[Path, Path]:
     cols: list[str] = []
     for row in flat:
         cols += [c for c in row if c not in cols]
-    cs = out_dir / "sweep.csv"
-    tmp = cs.with_suffix(".csv.tmp")
-    with open(tmp, "w", newline="") as fh:
+    cs = Path(out_dir) / "sweep.csv"
+    with atomic_output(cs) as tmp, open(tmp, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=cols)
         w.writeheader()
         w.writerows(flat)
-    os.replace(tmp, cs)
     return js, cs
 
 
@@ -223,8 +230,20 @@ def plot_sweep(rows: list[dict], x: str, ys: Sequence[str], path: str | os.PathL
     ax.legend(fontsize=7)
     fig.tight_layout()
     p = Path(path)
-    tmp = p.with_name(p.stem + ".tmp.png")
-    fig.savefig(tmp, dpi=100)
-    plt.close(fig)
-    os.replace(tmp, p)
+    try:
+        with atomic_output(p) as tmp:
+            fig.savefig(tmp, dpi=100)
+    finally:
+        plt.close(fig)
     return p
+
+
+def require_distributed() -> None:
+    """Refuse a Dask sweep, in one line naming the extra, when ``distributed`` is missing."""
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise ValueError(
+            "--dask needs the 'distributed' package, which is not installed: "
+            "pip install 'shearband[dask]'"
+        ) from None

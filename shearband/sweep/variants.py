@@ -150,3 +150,22 @@ def expand_variants(
                 parts.append(f"seed={s}")
             out.append(Variant(label="_".join(parts) or "base", overrides=ov))
     return out
+
+
+def check_variants(scene: str, variants: Sequence[Variant]) -> None:
+    """Load ``scene`` with each variant's overrides; the first invalid one raises.
+
+    A sweep calls this before any variant runs, so an unknown scene or an override out of
+    range is one error, not a sweep of failed variants.
+
+    Raises
+    ------
+    SceneError
+        Naming the scene or the key (a ``ValueError``), or FileNotFoundError for a missing
+        scene file.
+    """
+    from ..scenes.loader import load_scene
+
+    base = load_scene(scene)
+    for v in variants:
+        base.with_overrides(v.overrides)

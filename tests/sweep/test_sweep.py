@@ -101,3 +101,27 @@ def test_sweep_of_two_real_scene_variants_runs_locally(tmp_path, tiny_scene_file
     # different seeds give different DEM runs, each with its own report
     assert all(r["report"]["scene"] == "tiny" for r in rows)
     assert rows[0]["report"] != rows[1]["report"]
+
+
+def test_a_second_sweep_into_the_same_directory_needs_force(tmp_path):
+    vs = expand_variants([("dem.area_fraction", [0.1])])
+    kw = dict(runner=fake_runner, workers=1, progress=False, mp_context="fork")
+    run_sweep("quick", vs, tmp_path, **kw)
+    before = (tmp_path / "sweep.json").read_text()
+    with pytest.raises(ValueError, match=r"sweep\.json exists; pass --force"):
+        run_sweep("quick", expand_variants([("dem.area_fraction", [0.2])]), tmp_path, **kw)
+    assert (tmp_path / "sweep.json").read_text() == before
+    rows = run_sweep(
+        "quick", expand_variants([("dem.area_fraction", [0.2])]), tmp_path, force=True, **kw
+    )
+    assert json.loads((tmp_path / "sweep.json").read_text())[0]["label"] == rows[0]["label"]
+
+
+def test_variants_are_checked_against_the_scene_before_any_run():
+    from shearband.sweep import check_variants
+
+    check_variants("quick", expand_variants([("dem.seed", [1, 2])]))
+    with pytest.raises(ValueError, match=r"dem\.n"):
+        check_variants("quick", expand_variants([("dem.n", [1024, -5])]))
+    with pytest.raises(ValueError, match="unknown scene"):
+        check_variants("no-such-scene", expand_variants([]))
