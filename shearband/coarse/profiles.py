@@ -106,6 +106,16 @@ def x_average(fields: pde.FieldCollection | pde.ScalarField) -> pde.FieldCollect
     return pde.FieldCollection(out, copy_fields=False)
 
 
+def symmetric_part(at_plus: np.ndarray, at_minus: np.ndarray, parity: int) -> np.ndarray:
+    """``[X(zeta) + parity X(-zeta)] / 2`` from the values at ``+zeta`` and ``-zeta``.
+
+    The one formula of Eqs. (barnu)-(baruy): :func:`symmetrise` applies it to a profile on
+    the zeta grid (by reflecting the cell centres), the TDGL profile model of the comparison
+    (:class:`shearband.compare.reconstruction.ProfileModel`) to a function of zeta.
+    """
+    return 0.5 * (at_plus + parity * at_minus)
+
+
 def symmetrise(field: pde.ScalarField, parity: int) -> pde.ScalarField:
     """``[f(zeta) + parity f(-zeta)] / 2`` on ``0 < zeta < 1``, Eqs. (barnu)-(baruy).
 
@@ -126,7 +136,7 @@ def symmetrise(field: pde.ScalarField, parity: int) -> pde.ScalarField:
     half = zeta_grid(n, half=True)
     d = field.data
     m = n // 2
-    data = 0.5 * (d[m:] + parity * d[m - 1 :: -1])
+    data = symmetric_part(d[m:], d[m - 1 :: -1], parity)
     return pde.ScalarField(half, data, label=field.label)
 
 

@@ -1,53 +1,96 @@
-"""DEM-vs-TDGL comparison: reconstruction, scaling fits, Eq. (err), calibration.
+"""DEM-vs-TDGL comparison: band histories, reconstruction, scaling fits, Eq. (err), report.
 
 Public names::
 
-    reconstruct_fields, wavenumber, amplitude_scale, mode_vector, project_amplitude,
-    symmetrise                                   (Eqs. Abarbar, tdgl_nu ... tdgl_th)
+    reconstruct_fields, ProfileModel, wavenumber, amplitude_scale, mode_vector,
+    project_amplitude                            (Eqs. Abarbar, tdgl_nu ... tdgl_th)
     fit_scaling, ScalingFit, scaled              (Eq. scaling)
     relative_error                               (Eq. err)
-    density_modes, profile_modes, envelope_to_modes, modes_to_envelope,
-    fit_growth_rate, GrowthFit                   (band amplitudes)
+    density_modes, profile_modes, envelope_to_modes, modes_to_envelope, carrier_mode,
+    density_scale, fit_growth_rate, GrowthFit    (band amplitudes)
+    BandHistory, band_history, noise_level       (the DEM's band-mode history)
     integrate_amplitude, calibrate_amplitude, Calibration   (coefficient calibration)
-    PAPER_FACTORS, PAPER_ERRORS, PAPER_ZETA_STAR (the paper's numbers, for display)
+    compare_runs, Comparison, TDGLBand           (a scene's comparison)
+    PAPER_FACTORS, PAPER_ERRORS, PAPER_ZETA_STAR, paper_case (the paper's numbers, for display)
+    theory_statement, dem_statement, ...         (the report's statements)
     write_report, render_markdown, REPORT_KEYS   (report.md / report.json)
+
+The (anti)symmetrisation of Eqs. (barnu)-(baruy) is :func:`shearband.coarse.profiles.symmetrise`.
 """
 
 from .amplitude import (
     GrowthFit,
+    carrier_mode,
     density_modes,
+    density_scale,
     envelope_to_modes,
     fit_growth_rate,
     modes_to_envelope,
     profile_modes,
 )
 from .calibration import Calibration, calibrate_amplitude, integrate_amplitude, model_modes
+from .comparison import (
+    Comparison,
+    TDGLBand,
+    compare_runs,
+    dem_amplitude_history,
+    tdgl_amplitude_history,
+    usable_profiles,
+)
 from .error import ERROR_MEANS, relative_error
-from .paper import PAPER_ERRORS, PAPER_FACTORS, PAPER_PROFILE_TAUS, PAPER_ZETA_STAR
+from .history import BandHistory, band_history, noise_level
+from .paper import (
+    PAPER_ERRORS,
+    PAPER_FACTORS,
+    PAPER_PROFILE_TAUS,
+    PAPER_SUPERCRITICAL_BELOW,
+    PAPER_ZETA_STAR,
+    paper_case,
+)
 from .reconstruction import (
+    ProfileModel,
     amplitude_scale,
     mode_vector,
     project_amplitude,
     reconstruct_fields,
-    symmetrise,
     wavenumber,
 )
 from .report import REPORT_KEYS, render_markdown, write_report
 from .scaling import ScalingFit, fit_scaling, scaled
+from .statements import (
+    calibration_notes,
+    convention_notes,
+    dem_statement,
+    temperature_statement,
+    theory_statement,
+)
 
 __all__ = [
     "ERROR_MEANS",
     "PAPER_ERRORS",
     "PAPER_FACTORS",
     "PAPER_PROFILE_TAUS",
+    "PAPER_SUPERCRITICAL_BELOW",
     "PAPER_ZETA_STAR",
     "REPORT_KEYS",
+    "BandHistory",
     "Calibration",
+    "Comparison",
     "GrowthFit",
+    "ProfileModel",
     "ScalingFit",
+    "TDGLBand",
     "amplitude_scale",
+    "band_history",
     "calibrate_amplitude",
+    "calibration_notes",
+    "carrier_mode",
+    "compare_runs",
+    "convention_notes",
+    "dem_amplitude_history",
+    "dem_statement",
     "density_modes",
+    "density_scale",
     "envelope_to_modes",
     "fit_growth_rate",
     "fit_scaling",
@@ -55,13 +98,18 @@ __all__ = [
     "mode_vector",
     "model_modes",
     "modes_to_envelope",
+    "noise_level",
+    "paper_case",
     "profile_modes",
     "project_amplitude",
     "reconstruct_fields",
     "relative_error",
     "render_markdown",
     "scaled",
-    "symmetrise",
+    "tdgl_amplitude_history",
+    "temperature_statement",
+    "theory_statement",
+    "usable_profiles",
     "wavenumber",
     "write_report",
 ]

@@ -17,9 +17,16 @@ signal), so ``alpha_{m - m_b} = nu_0 c_m / (s c_nu)``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from .reconstruction import amplitude_scale, mode_vector
+
+if TYPE_CHECKING:
+    from ..tdgl.coefficients import TDGLCoefficients
 
 
 def density_modes(y: np.ndarray, box_length: float, modes: int) -> np.ndarray:
@@ -51,6 +58,25 @@ def profile_modes(zeta: np.ndarray, rho: np.ndarray, modes: int) -> np.ndarray:
     rho = np.asarray(rho)
     m = np.arange(modes + 1)
     return (rho[..., None] * np.exp(-1j * np.pi * zeta[:, None] * m)).mean(axis=-2)
+
+
+def carrier_mode(coefficients: TDGLCoefficients) -> int:
+    """Box mode ``m_b`` of the TDGL carrier: ``q_c = pi m_b`` rounded, at least 1."""
+    if coefficients.q_c is None:
+        raise ValueError("the coefficients have no q_c: the carrier mode is undefined")
+    return max(1, int(round(float(coefficients.q_c) / math.pi)))
+
+
+def density_scale(coefficients: TDGLCoefficients, amplitude_scaling: str = "physical") -> complex:
+    """``s c_nu / nu_0``: the factor that turns the envelope ``Abar`` into ``delta nu / nu_0``.
+
+    ``s`` is :func:`~shearband.compare.reconstruction.amplitude_scale`, ``c_nu`` the density
+    entry of the coefficients' eigenvector (module docstring).
+    """
+    if coefficients.eigenvector is None or coefficients.nu0 is None:
+        raise ValueError("the coefficients need an eigenvector and nu0 for the density scale")
+    c = mode_vector(coefficients.eigenvector)
+    return amplitude_scale(coefficients.eps, amplitude_scaling) * c["nu"] / coefficients.nu0
 
 
 def envelope_to_modes(

@@ -31,3 +31,17 @@ PAPER_ERRORS: dict[str, dict[str, float]] = {
 
 #: Times of the paper's profile comparison (Figs. 3-4); theta is not shown at 4.8.
 PAPER_PROFILE_TAUS: tuple[float, ...] = (4.8, 11.2, 20.0)
+
+#: The paper's regime boundary below Eq. (hybrid_GL5_red): ``beta_bar < 0`` (supercritical)
+#: for ``nu_0 < 0.245``, ``beta_bar > 0`` (subcritical, quintic) above it.
+PAPER_SUPERCRITICAL_BELOW: float = 0.245
+
+
+def paper_case(nu0: float) -> str:
+    """Which of the paper's Err tables a scene at ``nu0`` is shown beside.
+
+    ``"supercritical"`` (Fig. 3) below :data:`PAPER_SUPERCRITICAL_BELOW`, else
+    ``"subcritical"`` (Fig. 4): the paper's regime by density, for display only (the
+    package's own regime comes from its theory, which may disagree).
+    """
+    return "supercritical" if nu0 < PAPER_SUPERCRITICAL_BELOW else "subcritical"

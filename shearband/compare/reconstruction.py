@@ -42,11 +42,15 @@ What this module takes, and the alternatives it offers:
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from ..tdgl.coefficients import TDGLCoefficients
+
 DRIFTS = ("paper", "none", "kelvin")
+FIELDS: tuple[str, ...] = ("nu", "u", "w", "theta")
 AMPLITUDE_SCALINGS = ("physical", "literal")
 
 
@@ -121,11 +125,38 @@ def project_amplitude(A: np.ndarray, xi_axis: int = 0) -> np.ndarray:
     return A.mean(axis=xi_axis) if A.ndim == 2 else A
 
 
+def _profile(
+    abarbar: np.ndarray, zeta: np.ndarray, q: float, c: complex, base: Any, half: float
+) -> np.ndarray:
+    """``half (X_0 + 2 Re[Abarbar c exp(i q zeta)])``: the one formula of this module."""
+    pert = 2.0 * np.real(abarbar * c * np.exp(1j * q * zeta))
+    return half * (base + pert)
+
+
+def _base(field: str, coefficients: TDGLCoefficients, theta0: float, nu0: float | None) -> Any:
+    """``X_0`` of a field (None for u: the base profile is ``zeta`` itself)."""
+    if field == "nu":
+        return float(coefficients.nu0) if nu0 is None else float(nu0)  # type: ignore[arg-type]
+    if field == "u":
+        return None
+    if field == "w":
+        return 0.0
+    if field == "theta":
+        return theta0
+    raise ValueError(f"field {field!r} is not one of nu, u, w, theta")
+
+
+def _half(field: str, theta_convention: str) -> float:
+    if theta_convention not in ("hydro", "cgtm"):
+        raise ValueError(f"theta_convention = {theta_convention!r} is not 'hydro' or 'cgtm'")
+    return 0.5 if field == "theta" and theta_convention == "cgtm" else 1.0
+
+
 def reconstruct_fields(
-    abarbar: np.ndarray,
+    abarbar: np.ndarray | complex,
     zeta: np.ndarray,
     tau: float,
-    coefficients: Mapping[str, Any],
+    coefficients: TDGLCoefficients,
     *,
     theta0: float,
     nu0: float | None = None,
@@ -134,7 +165,7 @@ def reconstruct_fields(
     eigenvector_form: str = "paper",
     theta_convention: str = "hydro",
     q_xi: float = 0.0,
-    fields: tuple[str, ...] = ("nu", "u", "w", "theta"),
+    fields: tuple[str, ...] = FIELDS,
 ) -> dict[str, np.ndarray]:
     """``phi_TDGL(zeta, tau) = phi_0 + phi_h``, Eqs. (tdgl_nu)-(tdgl_th).
 
@@ -146,12 +177,12 @@ def reconstruct_fields(
         Points in ``[-1, 1)`` (zeta = eps (y - L/2)).
     tau : float
         Slow time (enters ``q_zeta(tau)``).
-    coefficients : mapping
-        TDGL coefficient record (keys ``q_c``, ``eps``, ``nu0``, ``eigenvector``).
+    coefficients : TDGLCoefficients
+        The TDGL's coefficients (uses ``q_c``, ``eps``, ``nu0`` and ``eigenvector``).
     theta0 : float
         Base temperature in the hydrodynamic convention ``<|V|^2>`` (paper units).
     nu0 : float, optional
-        Base area fraction (default ``coefficients["nu0"]``).
+        Base area fraction (default ``coefficients.nu0``).
     drift, amplitude_scaling, eigenvector_form, q_xi
         See the module docstring.
     theta_convention : {"hydro", "cgtm"}
@@ -165,43 +196,116 @@ def reconstruct_fields(
         Real profiles, velocities in ``U/2`` (``u`` includes the base ``zeta``).
     """
     zeta = np.asarray(zeta, dtype=float)
-    eps = float(coefficients["eps"])
-    nu0 = float(coefficients["nu0"]) if nu0 is None else float(nu0)
-    q = wavenumber(float(coefficients["q_c"]), tau, drift, q_xi=q_xi, eps=eps)
+    eps = float(coefficients.eps)
+    q = wavenumber(_q_c(coefficients), tau, drift, q_xi=q_xi, eps=eps)
     s = amplitude_scale(eps, amplitude_scaling)
-    c = mode_vector(coefficients["eigenvector"], eigenvector_form)
-    carrier = s * np.asarray(abarbar) * np.exp(1j * q * zeta)
-    base = {"nu": nu0 + 0 * zeta, "u": zeta.copy(), "w": 0 * zeta, "theta": theta0 + 0 * zeta}
+    c = mode_vector(_eigenvector(coefficients), eigenvector_form)
+    a = np.asarray(abarbar)
     out = {}
     for f in fields:
-        if f not in base:
-            raise ValueError(f"field {f!r} is not one of nu, u, w, theta")
-        out[f] = base[f] + 2.0 * np.real(carrier * c[f])
-    if "theta" in out:
-        if theta_convention == "cgtm":
-            out["theta"] = 0.5 * out["theta"]
-        elif theta_convention != "hydro":
-            raise ValueError(f"theta_convention = {theta_convention!r} is not 'hydro' or 'cgtm'")
+        base = _base(f, coefficients, theta0, nu0)
+        half = _half(f, theta_convention)
+        out[f] = _profile(a, zeta, q, s * c[f], zeta if base is None else base, half)
     return out
 
 
-def symmetrise(
-    zeta: np.ndarray,
-    values: np.ndarray,
-    antisymmetric: bool = False,
-) -> tuple[np.ndarray, np.ndarray]:
-    """(Anti)symmetrised half profile on ``0 < zeta < 1`` (Eqs. barnu-baruy).
+def _q_c(coefficients: TDGLCoefficients) -> float:
+    if coefficients.q_c is None:
+        raise ValueError("the coefficients have no q_c: the carrier wavenumber is undefined")
+    return float(coefficients.q_c)
 
-    ``zeta`` must be a uniform periodic grid on ``[-1, 1)`` symmetric about 0 (cell
-    centres ``-1 + (j + 1/2) h``, or nodes ``-1 + j h`` with an even count).  Returns
-    the positive points and ``(X(zeta) +- X(-zeta)) / 2`` there.
+
+def _eigenvector(coefficients: TDGLCoefficients) -> Mapping[str, Any]:
+    if coefficients.eigenvector is None:
+        raise ValueError("the coefficients have no eigenvector: the fields cannot be rebuilt")
+    return coefficients.eigenvector
+
+
+class ProfileModel:
+    """``X_TDGL(zeta, tau)`` of one field from the stored projections, (anti)symmetrised.
+
+    The model of the scaling fit (Eq. scaling): :func:`reconstruct_fields` with the theta of
+    Eq. (cgtm) (halved), its projected amplitude ``Abarbar`` interpolated linearly in tau
+    and periodically in zeta, then (anti)symmetrised about ``zeta = 0`` like the DEM
+    profiles of Eqs. (barnu)-(baruy) (:func:`shearband.coarse.profiles.symmetric_part`
+    with the field's :data:`~shearband.coarse.profiles.PARITY`).  The fit evaluates it
+    thousands of times, so the interpolation works on the stored arrays directly.
+
+    Parameters
+    ----------
+    tau : array (T,)
+        Increasing times of the projections (at least two).
+    zeta : array (n,)
+        The uniform periodic zeta grid of the projections (cell centres on [-1, 1)).
+    abarbar : complex array (T, n)
+        ``Abarbar(zeta, tau)``.
+    coefficients : TDGLCoefficients
+        The coefficients the TDGL ran with.
+    theta0 : float
+        Hydrodynamic base temperature ``<|V|^2>``.
+    field : {"nu", "u", "w", "theta"}
+    drift, amplitude_scaling
+        See the module docstring.
     """
-    zeta = np.asarray(zeta, dtype=float)
-    values = np.asarray(values, dtype=float)
-    idx = np.argsort(zeta)
-    z, v = zeta[idx], values[idx]
-    pos = z > 1e-12
-    zp = z[pos]
-    vm = np.interp(-zp, z, v, period=2.0)
-    vp = v[pos]
-    return zp, 0.5 * (vp - vm) if antisymmetric else 0.5 * (vp + vm)
+
+    def __init__(
+        self,
+        tau: np.ndarray,
+        zeta: np.ndarray,
+        abarbar: np.ndarray,
+        coefficients: TDGLCoefficients,
+        *,
+        theta0: float,
+        field: str,
+        drift: str = "paper",
+        amplitude_scaling: str = "physical",
+    ) -> None:
+        from ..coarse.profiles import PARITY
+
+        A = np.asarray(abarbar)
+        self.tau = np.asarray(tau, dtype=float)
+        zeta = np.asarray(zeta, dtype=float)
+        if self.tau.size < 2 or A.shape != (self.tau.size, zeta.size):
+            raise ValueError(
+                f"abarbar has shape {A.shape}; expected ({self.tau.size}, {zeta.size}) with at "
+                "least two times"
+            )
+        self.z0 = float(zeta[0])
+        self.zz = np.concatenate([zeta, [zeta[0] + 2.0]])
+        self.Ar = np.concatenate([A.real, A.real[:, :1]], axis=1)
+        self.Ai = np.concatenate([A.imag, A.imag[:, :1]], axis=1)
+        self.field = field
+        self.parity = PARITY[field]
+        self.eps = float(coefficients.eps)
+        self.q_c = _q_c(coefficients)
+        self.drift = drift
+        self.c = (
+            amplitude_scale(self.eps, amplitude_scaling)
+            * mode_vector(_eigenvector(coefficients))[field]
+        )
+        self.base = _base(field, coefficients, theta0, None)
+        self.half = _half(field, "cgtm")
+
+    def raw(self, z: np.ndarray, tau: float) -> np.ndarray:
+        """The reconstructed field at ``z`` (not symmetrised)."""
+        k = int(np.clip(np.searchsorted(self.tau, tau) - 1, 0, len(self.tau) - 2))
+        t0, t1 = self.tau[k], self.tau[k + 1]
+        w = float(np.clip((tau - t0) / (t1 - t0), 0.0, 1.0))
+        zw = (z - self.z0) % 2.0 + self.z0
+        ar = (1 - w) * np.interp(zw, self.zz, self.Ar[k]) + w * np.interp(
+            zw, self.zz, self.Ar[k + 1]
+        )
+        ai = (1 - w) * np.interp(zw, self.zz, self.Ai[k]) + w * np.interp(
+            zw, self.zz, self.Ai[k + 1]
+        )
+        q = wavenumber(self.q_c, tau, self.drift, eps=self.eps)
+        return _profile(
+            ar + 1j * ai, z, q, self.c, z if self.base is None else self.base, self.half
+        )
+
+    def __call__(self, z: np.ndarray, tau: float) -> np.ndarray:
+        """The (anti)symmetrised field at ``z`` and ``tau``."""
+        from ..coarse.profiles import symmetric_part
+
+        z = np.asarray(z, float)
+        return symmetric_part(self.raw(z, tau), self.raw(-z, tau), self.parity)

@@ -4,18 +4,19 @@
 and writes both files atomically.  The Markdown states plainly the regime, whether
 the theory-derived TDGL grows a band at this nu_0, whether the DEM band grew or
 decayed, the Err table beside the paper's, the scaling factors beside the paper's,
-the calibrated coefficients with uncertainties, and the stage wall times.
+the calibrated coefficients with uncertainties, and the stage wall times.  Numbers that do
+not exist (NaN) are ``null`` in ``report.json`` (the package's JSON policy,
+:mod:`shearband.io.jsonfile`) and ``-`` in ``report.md``.
 """
 
 from __future__ import annotations
 
-import json
 import math
-import os
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
+
+from ..io import to_jsonable, write_json, write_text_atomic
 
 #: Keys every report has (values may be None where a stage did not run).
 REPORT_KEYS: tuple[str, ...] = (
@@ -51,32 +52,6 @@ def _fmt(v: Any, digits: int = 3) -> str:
             return str(v)
         return f"{v:.{digits}g}"
     return str(v)
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def _json_safe(obj: Any) -> Any:
-    if isinstance(obj, Mapping):
-        return {str(k): _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_safe(v) for v in obj]
-    if isinstance(obj, complex):
-        return [obj.real, obj.imag]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return str(obj)
-    if hasattr(obj, "tolist"):
-        return _json_safe(obj.tolist())
-    return obj
 
 
 def render_markdown(rep: Mapping[str, Any]) -> str:
@@ -242,8 +217,8 @@ def write_report(out_dir: str | Path, report: Mapping[str, Any]) -> tuple[Path, 
         raise ValueError(f"report is missing keys {missing}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    safe = _json_safe(report)
+    safe = to_jsonable(report)  # the package's JSON policy: NaN is null, complex [re, im]
     jp, mp = out / "report.json", out / "report.md"
-    _atomic_write(jp, json.dumps(safe, indent=1, sort_keys=False) + "\n")
-    _atomic_write(mp, render_markdown(safe))
+    write_json(jp, safe)
+    write_text_atomic(mp, render_markdown(safe))
     return mp, jp

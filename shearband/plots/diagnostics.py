@@ -13,7 +13,7 @@ from ._common import pyplot, save
 def amplitude_history_figure(
     path: str | Path,
     series: Mapping[str, tuple[np.ndarray, np.ndarray]],
-    rates: Mapping[str, float] | None = None,
+    rates: Mapping[str, float | None] | None = None,
     *,
     sigma_c: float | None = None,
     noise_floor: float | None = None,
@@ -27,8 +27,8 @@ def amplitude_history_figure(
         E.g. ``{"DEM": ..., "TDGL (theory)": ..., "TDGL (calibrated)": ...}``; the
         amplitude is the relative layer amplitude ``2 |c_m|``.  The first series sets
         the time range; the others are cut at 1.1 times its last time.
-    rates : mapping label -> float, optional
-        Fitted exponential rates (per unit tau), shown in the legend.
+    rates : mapping label -> float or None, optional
+        Fitted exponential rates (per unit tau), shown in the legend (None or NaN: none).
     sigma_c : float, optional
         Theory growth rate, drawn as a slope from the first DEM point.
     noise_floor : float, optional
@@ -46,8 +46,9 @@ def amplitude_history_figure(
             t, a = np.asarray(t)[keep], np.asarray(a)[keep]
         t, a = np.asarray(t, float), np.abs(np.asarray(a))
         lab = label
-        if rates and label in rates and np.isfinite(rates[label]):
-            lab += f" (rate {rates[label]:.3g})"
+        rate = (rates or {}).get(label)
+        if rate is not None and np.isfinite(rate):
+            lab += f" (rate {rate:.3g})"
         style = "o" if i == 0 else "-"
         ax.plot(t, a, style, ms=3, label=lab, color=f"C{i}")
         if first is None and t.size:

@@ -104,8 +104,8 @@ def default_run_dir(scene_name: str) -> Path:
 
 def run_scene(scene, out: Path, *, force: bool = False, progress: bool = True, say=print) -> dict:
     """Run ``scene`` into ``out``; return ``{stage: StageResult}``."""
+    from .graph import build_stages, targets
     from .planner import check_run_dir, open_run_dir, plan, run_lock, run_plan
-    from .stages import build_stages, targets
 
     out = Path(out)
     stages = build_stages(scene, progress=progress)
@@ -124,11 +124,11 @@ def run_scene(scene, out: Path, *, force: bool = False, progress: bool = True, s
 def _publish(out: Path, results: dict, scene_name: str, total: float) -> None:
     """Copy the report and figures to the top of the run directory; write stages.json."""
     if "plots" in results:
-        for rel in results["plots"].result["figures"]:
+        for rel in results["plots"].value.figures:
             _copy(results["plots"].workdir / rel, out / "figures" / Path(rel).name)
     if "report" in results:
-        for key in ("report_md", "report_json"):
-            src = results["report"].path(key)
+        rep = results["report"].value
+        for src in (rep.report_md, rep.report_json):
             _copy(src, out / src.name)
     summary = {
         "scene": scene_name,
@@ -147,9 +147,9 @@ def _copy(src: Path, dst: Path) -> None:
 
 
 def run_command(args) -> int:
+    from .graph import build_stages, targets
     from .loader import load_scene
     from .planner import plan
-    from .stages import build_stages, targets
 
     scene = load_scene(args.scene, _parse_overrides(args.set))
     out = Path(args.out) if args.out else default_run_dir(scene.name)

@@ -1,25 +1,34 @@
-"""Stage graph, planning and the content-hashed stage cache of a run directory.
+"""Planning and the content-hashed stage cache of a run directory.
 
-A run is a graph of :class:`Stage` s.  Each stage is a plain function of its own
-configuration (the part of the scene it reads) and of its inputs' results; its
-content hash is the SHA-256 of (stage name, its configuration, its inputs' hashes,
-the shearband version).  :func:`plan` keeps only the stages the requested outputs
-need; :func:`run_plan` executes them in order, storing each result in
+A run is a graph of :class:`Stage` s (:mod:`shearband.scenes.graph`).  Each stage is a plain
+function of its own configuration (the part of the scene it reads) and of its inputs'
+results; its content hash is the SHA-256 of (stage name, its configuration, its inputs'
+hashes, the shearband version, and the code identity of its function,
+:func:`shearband.scenes.fingerprint.code_fingerprint`), so a stage whose code changed is
+never reused.  :func:`plan` keeps only the stages the requested outputs need;
+:func:`run_plan` executes them in order, storing each result in
 ``DIR/stages/<name>-<hash12>/`` and marking it finished by an atomically written
-``stage.json`` (the stage's JSON result, its hash and its wall time).  A stage whose
-``stage.json`` exists with the same hash is not run again, so re-running an
-unchanged scene does no work and changing only a plot option reruns only the
-plotting stage (and the report, which embeds the figures).
+``stage.json`` (the stage's record, its hash and its wall time).  A stage whose
+``stage.json`` exists with the same hash is not run again, so re-running an unchanged scene
+does no work and changing only a plot option reruns only the plotting stage (and the
+report, which embeds the figures).
+
+A stage's result is a typed object (its :attr:`Stage.output` class, with
+``to_record()`` and ``from_record(record, workdir)``; its fields live in py-pde storage
+files in the stage directory) or, for a stage without an output class, a JSON-safe dict.
+A finished stage's value is always rebuilt from its record, so a later stage sees the same
+inputs whether its inputs ran now or were reused.
 
 A stage that was interrupted leaves its directory without ``stage.json``; the next
 run calls the stage function again with the same directory, so a stage that writes
 checkpoints (the DEM) resumes from them.
 
 The run directory holds ``run.json``, naming the scene and the shearband version that
-made it.  :func:`open_run_dir` refuses a directory made by another scene (unless
-``force``), and says plainly when the shearband version or the scene's content
-differs (stages then rerun where their hashes changed; old stage directories are
-kept, never overwritten, since they are keyed by hash).
+made it.  :func:`check_run_dir` refuses a directory made by another scene (unless
+``force``); :func:`open_run_dir` says plainly when the shearband version or the scene's
+content differs (stages then rerun where their hashes changed; old stage directories are
+kept, never overwritten, since they are keyed by hash).  One process at a time works in a
+run directory (:func:`run_lock`).
 """
 
 from __future__ import annotations
@@ -27,21 +36,28 @@ from __future__ import annotations
 import hashlib
 import json
 import logging
-import os
-import tempfile
 import time
 from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 from .. import __version__
-from ..io import ExclusiveLock, check_output, read_json, write_json
+from ..io import ExclusiveLock, check_output, dumps, read_json, write_json
+from .fingerprint import code_fingerprint
 
 logger = logging.getLogger(__name__)
 
-#: A stage function: ``func(config, inputs, workdir) -> JSON-safe dict``.
-StageFunc = Callable[[Mapping[str, Any], Mapping[str, "StageResult"], Path], dict]
+#: A stage function: ``func(config, inputs, workdir) -> value`` (typed output or dict).
+StageFunc = Callable[[Mapping[str, Any], Mapping[str, "StageResult"], Path], Any]
+
+
+class StageOutput(Protocol):
+    """What a typed stage result provides: a JSON-safe record and the way back."""
+
+    def to_record(self) -> dict[str, Any]:
+        """JSON-safe record (files named relative to the stage directory)."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -53,36 +69,57 @@ class Stage:
     name : str
         Stage name (unique in a graph).
     func : callable
-        ``func(config, inputs, workdir) -> dict``: ``config`` is this stage's own
+        ``func(config, inputs, workdir) -> value``: ``config`` is this stage's own
         configuration, ``inputs`` maps each dependency's name to its
         :class:`StageResult`, ``workdir`` is the stage's own directory (files it
-        writes go there).  Returns a JSON-safe dict.
+        writes go there).
     deps : tuple of str
         Names of the stages whose results it reads.
     config : dict
         JSON-safe configuration; part of the content hash.
+    output : class, optional
+        The type of the value ``func`` returns: it has ``to_record()`` and a classmethod
+        ``from_record(record, workdir)``.  None: ``func`` returns a JSON-safe dict.
     """
 
     name: str
     func: StageFunc
     deps: tuple[str, ...] = ()
     config: Mapping[str, Any] = field(default_factory=dict)
+    output: Any = None
+
+    def record_of(self, value: Any) -> dict[str, Any]:
+        """The JSON-safe record of a value this stage returned."""
+        if self.output is None:
+            if not isinstance(value, dict):
+                raise TypeError(
+                    f"stage {self.name!r} returned {type(value).__name__}, expected dict"
+                )
+            return json.loads(dumps(value))
+        if not isinstance(value, self.output):
+            raise TypeError(
+                f"stage {self.name!r} returned {type(value).__name__}, "
+                f"expected {self.output.__name__}"
+            )
+        return json.loads(dumps(value.to_record()))
+
+    def value_of(self, record: Mapping[str, Any], workdir: Path) -> Any:
+        """The stage's value rebuilt from its record."""
+        if self.output is None:
+            return dict(record)
+        return self.output.from_record(record, Path(workdir))
 
 
 @dataclass(frozen=True)
 class StageResult:
-    """A finished stage: its JSON result, directory, hash and wall time (s)."""
+    """A finished stage: its value, directory, hash and wall time (s)."""
 
     name: str
-    result: dict
+    value: Any
     workdir: Path
     hash: str
     seconds: float
     cached: bool
-
-    def path(self, key: str) -> Path:
-        """Absolute path of a file the stage named in ``result[key]`` (relative to workdir)."""
-        return self.workdir / self.result[key]
 
 
 def _canonical(obj: Any) -> str:
@@ -90,7 +127,7 @@ def _canonical(obj: Any) -> str:
 
 
 def stage_hashes(stages: Mapping[str, Stage], version: str = __version__) -> dict[str, str]:
-    """Content hash of every stage (depends on config, inputs' hashes and version)."""
+    """Content hash of every stage (config, inputs' hashes, version and code identity)."""
     out: dict[str, str] = {}
 
     def visit(name: str, trail: tuple[str, ...]) -> str:
@@ -102,7 +139,8 @@ def stage_hashes(stages: Mapping[str, Stage], version: str = __version__) -> dic
             raise ValueError(f"stage {trail[-1]!r} depends on unknown stage {name!r}")
         st = stages[name]
         dep_hashes = [visit(d, trail + (name,)) for d in st.deps]
-        text = _canonical([st.name, dict(st.config), dep_hashes, version])
+        code = code_fingerprint(st.func)
+        text = _canonical([st.name, dict(st.config), dep_hashes, version, code])
         out[name] = hashlib.sha256(text.encode()).hexdigest()
         return out[name]
 
@@ -146,34 +184,22 @@ def plan(stages: Mapping[str, Stage], targets: Iterable[str]) -> list[str]:
     return order
 
 
-def _write_json_atomic(path: Path, obj: Any) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as fh:
-            json.dump(obj, fh, indent=1, sort_keys=True)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def stage_dir(run_dir: Path, name: str, digest: str) -> Path:
     """Directory of stage ``name`` with content hash ``digest`` inside ``run_dir``."""
     return Path(run_dir) / "stages" / f"{name}-{digest[:12]}"
 
 
-def load_finished(run_dir: Path, name: str, digest: str) -> StageResult | None:
-    """The finished result of a stage with this hash, or None."""
-    wd = stage_dir(run_dir, name, digest)
+def load_finished(run_dir: Path, stage: Stage, digest: str) -> StageResult | None:
+    """The finished result of ``stage`` with this hash, or None."""
+    wd = stage_dir(run_dir, stage.name, digest)
     marker = wd / "stage.json"
     if not marker.is_file():
         return None
-    rec = json.loads(marker.read_text())
+    rec = read_json(marker, "stage record")
     if rec.get("hash") != digest:
         return None
-    return StageResult(name, rec["result"], wd, digest, float(rec["seconds"]), True)
+    value = stage.value_of(rec["result"], wd)
+    return StageResult(stage.name, value, wd, digest, float(rec["seconds"]), True)
 
 
 def run_plan(
@@ -209,7 +235,7 @@ def run_plan(
     for i, name in enumerate(order, 1):
         st = stages[name]
         digest = hashes[name]
-        done = load_finished(run_dir, name, digest)
+        done = load_finished(run_dir, st, digest)
         if done is not None:
             say(f"[{i}/{len(order)}] {name}: cached ({digest[:12]}, took {done.seconds:.1f} s)")
             results[name] = done
@@ -220,13 +246,15 @@ def run_plan(
         say(f"[{i}/{len(order)}] {name}: {'resuming' if resumed else 'running'} ...")
         t0 = time.perf_counter()
         inputs = {d: results[d] for d in st.deps}
-        res = st.func(dict(st.config), inputs, wd)
-        if not isinstance(res, dict):
-            raise TypeError(f"stage {name!r} returned {type(res).__name__}, expected dict")
+        record = st.record_of(st.func(dict(st.config), inputs, wd))
         seconds = time.perf_counter() - t0
-        record = {"name": name, "hash": digest, "seconds": seconds, "result": res}
-        _write_json_atomic(wd / "stage.json", json.loads(_canonical(record)))
-        results[name] = StageResult(name, record["result"], wd, digest, seconds, False)
+        write_json(
+            wd / "stage.json",
+            {"name": name, "hash": digest, "seconds": seconds, "result": record},
+            sort_keys=True,
+        )
+        value = st.value_of(record, wd)  # as a later run will see it
+        results[name] = StageResult(name, value, wd, digest, seconds, False)
         say(f"[{i}/{len(order)}] {name}: done in {seconds:.1f} s")
     return results
 

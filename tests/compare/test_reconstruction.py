@@ -1,22 +1,26 @@
-"""Eqs. (tdgl_nu)-(tdgl_th) and the symmetrisation of Eqs. (barnu)-(baruy)."""
+"""Eqs. (tdgl_nu)-(tdgl_th), and the profile model of the scaling fit built on them."""
 
 import numpy as np
 import pytest
 
 from shearband.compare import (
+    ProfileModel,
     amplitude_scale,
     project_amplitude,
     reconstruct_fields,
-    symmetrise,
     wavenumber,
 )
+from shearband.tdgl import TDGLCoefficients
 
-REC = {
-    "q_c": 3.0,
-    "eps": 0.01,
-    "nu0": 0.18,
-    "eigenvector": {"nu": [0.5, 0.0], "u": [0.2, 0.0], "w": [0.1, 0.0], "theta": [0.3, 0.0]},
-}
+REC = TDGLCoefficients(
+    sigma_c=-0.1,
+    D=0.1,
+    beta_bar=-1.0,
+    q_c=3.0,
+    eps=0.01,
+    nu0=0.18,
+    eigenvector={"nu": 0.5, "u": 0.2, "w": 0.1, "theta": 0.3},
+)
 
 
 def test_real_amplitude_gives_the_printed_equations():
@@ -60,12 +64,35 @@ def test_projection_is_xi_mean():
     assert np.allclose(project_amplitude(A), A.mean(axis=0))
 
 
-def test_symmetrisation_is_exact_on_synthetic_input():
-    n = 64
-    z = -1 + (np.arange(n) + 0.5) * 2 / n
-    even, odd = np.cos(np.pi * z), np.sin(2 * np.pi * z)
-    zp, s = symmetrise(z, even + odd)
-    assert np.allclose(s, np.cos(np.pi * zp), atol=1e-14)
-    zp, a = symmetrise(z, even + odd, antisymmetric=True)
-    assert np.allclose(a, np.sin(2 * np.pi * zp), atol=1e-14)
-    assert zp.min() > 0 and zp.size == n // 2
+def _grid(n=32):
+    return -1 + (np.arange(n) + 0.5) * 2 / n
+
+
+def test_profile_model_is_the_symmetrised_reconstruction_at_the_stored_times():
+    z = _grid()
+    tau = np.array([0.0, 0.5, 1.0])
+    A = np.array([(0.2 + 0.1j) * np.exp(-t) * (1 + 0.3 * np.cos(np.pi * z)) for t in tau])
+    zp = z[z > 0]
+    for field, parity in (("nu", 1), ("u", -1), ("w", -1), ("theta", 1)):
+        m = ProfileModel(tau, z, A, REC, theta0=0.004, field=field, drift="none")
+        for k, t in enumerate(tau):
+            full = reconstruct_fields(
+                A[k], z, t, REC, theta0=0.004, drift="none", theta_convention="cgtm"
+            )[field]
+            plus, minus = full[z > 0], full[z < 0][::-1]
+            np.testing.assert_allclose(m(zp, t), 0.5 * (plus + parity * minus), atol=1e-14)
+
+
+def test_profile_model_interpolates_the_amplitude_linearly_in_tau():
+    z = _grid()
+    tau = np.array([0.0, 1.0])
+    A = np.array([0.1 * np.ones_like(z), 0.3 * np.ones_like(z)], dtype=complex)
+    m = ProfileModel(tau, z, A, REC, theta0=0.0, field="nu", drift="none")
+    half = reconstruct_fields(0.2, np.array([0.25]), 0.5, REC, theta0=0.0, drift="none")["nu"]
+    assert m(np.array([0.25]), 0.5)[0] == pytest.approx(half[0], abs=1e-15)
+
+
+def test_profile_model_needs_two_times():
+    z = _grid(8)
+    with pytest.raises(ValueError, match="two times"):
+        ProfileModel(np.array([0.0]), z, np.zeros((1, 8)), REC, theta0=0.0, field="nu")

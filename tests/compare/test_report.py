@@ -50,7 +50,8 @@ def test_report_files_hold_every_key_and_state_findings(tmp_path):
     md, js = write_report(tmp_path, sample())
     data = json.loads(js.read_text())
     assert set(REPORT_KEYS) <= set(data)
-    assert data["err_table"]["theory"]["u"] == "nan"
+    assert data["err_table"]["theory"]["u"] is None  # NaN is null (the package's JSON policy)
+    assert "NaN" not in js.read_text()
     text = md.read_text()
     for s in ("does not grow a band", "seeded band decays", "0.09", "0.24", "dem", "sigma_c"):
         assert s in text

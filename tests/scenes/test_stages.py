@@ -3,7 +3,7 @@
 import numpy as np
 
 from shearband.scenes import load_scene, plan, stage_hashes
-from shearband.scenes.stages import build_stages, group_taus, targets
+from shearband.scenes.graph import build_stages, group_taus, targets
 
 
 def test_spectrum_only_scene_plans_theory_and_plots():
@@ -56,3 +56,23 @@ def test_dem_option_changes_every_dependent_hash():
     b = stage_hashes(build_stages(load_scene("quick", {"dem.seed": 7})))
     changed = {k for k in a if a[k] != b[k]}
     assert "dem" in changed and "theory" not in changed and "report" in changed
+
+
+def test_stage_hashes_follow_the_code_each_stage_runs():
+    """The DEM's hash covers its kernels but not the comparison (an edit of the scaling fit
+    must not rerun a 30-minute DEM); the comparison's covers the scaling fit."""
+    from shearband.scenes.fingerprint import code_modules
+
+    st = build_stages(load_scene("quick"))
+    dem = set(code_modules(st["dem"].func))
+    assert {
+        "shearband.dem.kernels",
+        "shearband.dem.simulation",
+        "shearband.scenes.stages.dem",
+    } <= dem
+    assert not any(m.startswith(("shearband.compare", "shearband.tdgl")) for m in dem)
+    cmp = set(code_modules(st["compare"].func))
+    assert {"shearband.compare.scaling", "shearband.compare.comparison"} <= cmp
+    assert not any(m.startswith("shearband.dem") for m in cmp)
+    tdgl = set(code_modules(st["tdgl_theory"].func))
+    assert {"shearband.tdgl.spectral", "shearband.tdgl.pdes"} <= tdgl

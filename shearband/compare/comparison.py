@@ -1,0 +1,288 @@
+"""The DEM-vs-TDGL comparison of a scene: band growth rates, scaling fits and Err tables.
+
+:func:`compare_runs` lays every TDGL run (one per coefficient source) beside the DEM:
+
+* the band-mode amplitude histories with exponential rates (:func:`dem_amplitude_history`,
+  :func:`tdgl_amplitude_history`; :func:`~shearband.compare.amplitude.fit_growth_rate`), over
+  the whole history and after the transient (from ``start_tau``);
+* the scaling fit of Eq. (scaling) of the TDGL profile models to the DEM's profiles
+  (:func:`~shearband.compare.scaling.fit_scaling`), first one global set of factors, then the
+  per-time ``zeta*`` (the paper's reading) started from it, so the per-time Err cannot come
+  out worse through a poor start;
+* Eq. (err) of both fits (:func:`~shearband.compare.error.relative_error`), in the scene's
+  reading of the bar and in the other one.
+
+A TDGL run that did not run, or ended before the last DEM time, is listed under
+``skipped`` with the reason.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .amplitude import fit_growth_rate
+from .error import relative_error
+from .paper import PAPER_ERRORS, PAPER_FACTORS
+from .scaling import Model, fit_scaling
+
+__all__ = [
+    "Comparison",
+    "TDGLBand",
+    "compare_runs",
+    "dem_amplitude_history",
+    "tdgl_amplitude_history",
+    "usable_profiles",
+]
+
+#: DEM profiles: ``{field: {tau: (zeta, X_DEM)}}`` on ``0 < zeta < 1``.
+Profiles = Mapping[str, Mapping[float, tuple[np.ndarray, np.ndarray]]]
+
+#: Scaled model profiles of a fit: ``{field: {tau: X}}`` at the DEM's zeta points.
+ModelProfiles = dict[str, dict[float, np.ndarray]]
+
+
+def usable_profiles(
+    taus: list[float], zeta: np.ndarray, values: Mapping[str, list[np.ndarray]]
+) -> dict[str, dict[float, tuple[np.ndarray, np.ndarray]]]:
+    """The DEM profiles the comparison uses: times ``tau > 0`` with finite values only.
+
+    ``values[field][k]`` is the profile of ``field`` at ``taus[k]`` on the points ``zeta``.
+    """
+    data = {f: {t: (zeta, v[k]) for k, t in enumerate(taus) if t > 0} for f, v in values.items()}
+    return {
+        f: {t: (z, v) for t, (z, v) in d.items() if np.all(np.isfinite(v))} for f, d in data.items()
+    }
+
+
+def dem_amplitude_history(
+    tau: np.ndarray, amplitude: np.ndarray, *, noise: float, start_tau: float
+) -> dict[str, Any]:
+    """The DEM band's history with its rates (points below twice the noise are left out)."""
+    tau, amplitude = np.asarray(tau), np.asarray(amplitude)
+    out: dict[str, Any] = {"tau": tau.tolist(), "amplitude": amplitude.tolist()}
+    g = fit_growth_rate(tau, amplitude, floor=2 * noise)
+    out.update(rate=g.rate, rate_stderr=g.stderr, n_points=g.n_points)
+    late = tau >= start_tau - 1e-12
+    gl = fit_growth_rate(tau[late], amplitude[late], floor=2 * noise)
+    out.update(late_rate=gl.rate, late_rate_stderr=gl.stderr, late_from=start_tau)
+    return out
+
+
+def tdgl_amplitude_history(
+    tau: np.ndarray,
+    amplitude: np.ndarray,
+    *,
+    until: float,
+    start_tau: float,
+    stopped: str | None = None,
+) -> dict[str, Any]:
+    """A TDGL band's history with its rates fitted over the DEM's times (``tau <= until``)."""
+    tt, ta = np.asarray(tau), np.asarray(amplitude)
+    inside = tt <= until + 1e-12
+    g = fit_growth_rate(tt[inside], ta[inside])
+    late = inside & (tt >= start_tau - 1e-12)
+    gl = fit_growth_rate(tt[late], ta[late])
+    return {
+        "tau": tt.tolist(),
+        "amplitude": ta.tolist(),
+        "rate": g.rate,
+        "rate_stderr": g.stderr,
+        "late_rate": gl.rate,
+        "late_rate_stderr": gl.stderr,
+        "stopped": stopped,
+    }
+
+
+@dataclass(frozen=True)
+class TDGLBand:
+    """What the comparison needs of one TDGL run.
+
+    Attributes
+    ----------
+    tau, amplitude : ndarray
+        The band mode's ``2 |c_m|`` of the TDGL (from its projections) and its times.
+    model : callable
+        ``model(field)`` is the field's (anti)symmetrised profile model ``X_TDGL(zeta, tau)``
+        (:class:`~shearband.compare.reconstruction.ProfileModel`); called only when the run
+        is long enough to compare.
+    stopped : str or None
+        Why the run stopped early (its guard), if it did.
+    """
+
+    tau: np.ndarray
+    amplitude: np.ndarray
+    model: Callable[[str], Model]
+    stopped: str | None = None
+
+
+@dataclass
+class Comparison:
+    """Result of :func:`compare_runs` (the keys of ``report.json`` it fills).
+
+    ``scaling_factors``/``err_table`` are the fits with the scene's ``zeta*`` choice
+    (per time or global), ``global_*`` the single global set; ``models`` holds the scaled
+    model profiles of every fit, ``{source: {"global" | "per_time": ModelProfiles}}``.
+    """
+
+    amplitude_history: dict[str, dict[str, Any]]
+    noise_level: float
+    scaling_factors: dict[str, Any] = field(default_factory=dict)
+    global_scaling_factors: dict[str, Any] = field(default_factory=dict)
+    err_table: dict[str, dict[str, float]] = field(default_factory=dict)
+    err_table_other_mean: dict[str, dict[str, float]] = field(default_factory=dict)
+    err_table_global: dict[str, dict[str, float]] = field(default_factory=dict)
+    skipped: dict[str, str] = field(default_factory=dict)
+    profile_taus: list[float] = field(default_factory=list)
+    models: dict[str, dict[str, ModelProfiles]] = field(default_factory=dict, repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON-safe summary (without the model profiles), with the paper's numbers."""
+        return {
+            "amplitude_history": self.amplitude_history,
+            "noise_level": self.noise_level,
+            "scaling_factors": self.scaling_factors,
+            "global_scaling_factors": self.global_scaling_factors,
+            "err_table": self.err_table,
+            "err_table_other_mean": self.err_table_other_mean,
+            "err_table_global": self.err_table_global,
+            "skipped": self.skipped,
+            "paper_err": PAPER_ERRORS,
+            "paper_factors": PAPER_FACTORS,
+            "profile_taus": self.profile_taus,
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Comparison:
+        """Inverse of :meth:`to_dict` (the model profiles are not part of it)."""
+        keys = (
+            "amplitude_history",
+            "noise_level",
+            "scaling_factors",
+            "global_scaling_factors",
+            "err_table",
+            "err_table_other_mean",
+            "err_table_global",
+            "skipped",
+            "profile_taus",
+        )
+        out = cls(**{k: d[k] for k in keys})
+        # JSON holds no NaN (null instead): give the numbers back their float form
+        out.amplitude_history = {
+            label: {k: _floats(v) if k in _NUMERIC else v for k, v in h.items()}
+            for label, h in out.amplitude_history.items()
+        }
+        for table in (out.err_table, out.err_table_other_mean, out.err_table_global):
+            for src, errs in table.items():
+                table[src] = {f: _floats(e) for f, e in errs.items()}
+        return out
+
+
+#: Entries of an amplitude history that hold numbers (or lists of numbers).
+_NUMERIC = ("tau", "amplitude", "rate", "rate_stderr", "late_rate", "late_rate_stderr")
+
+
+def _floats(v: Any) -> Any:
+    """``null`` (None) back to NaN, in a number or a list of numbers."""
+    if isinstance(v, list):
+        return [math.nan if x is None else float(x) for x in v]
+    return math.nan if v is None else float(v)
+
+
+def _other_mean(error_mean: str) -> str:
+    return "mean_of_ratios" if error_mean == "ratio_of_means" else "ratio_of_means"
+
+
+def compare_runs(
+    profiles: Profiles,
+    dem_history: Mapping[str, Any],
+    runs: Mapping[str, TDGLBand | str],
+    *,
+    noise: float,
+    until_dem: float,
+    start_tau: float,
+    per_time: bool = True,
+    error_mean: str = "ratio_of_means",
+    max_nfev: int = 120,
+) -> Comparison:
+    """Compare every TDGL run with the DEM.
+
+    Parameters
+    ----------
+    profiles : mapping
+        The DEM profiles (:func:`usable_profiles`).
+    dem_history : mapping
+        :func:`dem_amplitude_history` of the DEM band.
+    runs : mapping
+        ``{source: TDGLBand}``, or ``{source: reason}`` for a run that did not happen.
+    noise : float
+        Noise level of the band amplitude, ``sqrt(pi / N)``.
+    until_dem : float
+        The last DEM time of the profiles (the TDGL must reach it, up to ``tau*``).
+    start_tau : float
+        End of the transient (start of the "late" rates).
+    per_time : bool
+        ``zeta*`` per field and time (the paper) or per field only, for ``err_table``.
+    error_mean : str
+        The reading of Eq. (err) (:data:`~shearband.compare.error.ERROR_MEANS`).
+    max_nfev : int
+        Cap on the evaluations of each scaling fit.
+    """
+    amp: dict[str, dict[str, Any]] = {"DEM": dict(dem_history)}
+    hist_tau = np.asarray(dem_history["tau"])
+    out = Comparison(amplitude_history=amp, noise_level=noise)
+    data = profiles
+    for src, run in runs.items():
+        if isinstance(run, str):
+            out.skipped[src] = run
+            continue
+        tt = np.asarray(run.tau)
+        amp[f"TDGL ({src})"] = tdgl_amplitude_history(
+            tt, run.amplitude, until=float(hist_tau.max()), start_tau=start_tau, stopped=run.stopped
+        )
+        if not data or not tt.size or tt.max() < until_dem:
+            out.skipped[src] = "TDGL run too short for the comparison"
+            continue
+        models = {f: run.model(f) for f in data}
+        bounds = (until_dem / tt.max(), np.inf)
+        start: dict[str, Any] = {"tau_star": max(1.0, bounds[0])}
+        out.models[src] = {}
+        # the global fit first; the per-time fit starts from it (more freedom, same optimum
+        # basin), so its Err cannot come out worse through a poor start
+        for this_per_time, fits, errs in (
+            (False, out.global_scaling_factors, out.err_table_global),
+            (per_time, out.scaling_factors, out.err_table),
+        ):
+            fit = fit_scaling(
+                models,
+                data,
+                per_time=this_per_time,
+                tau_star_bounds=bounds,
+                initial=start,
+                xtol=1e-10,
+                max_nfev=max_nfev,
+            )
+            start = {
+                "tau_star": fit.tau_star,
+                "a": dict(fit.a),
+                "zeta_star": {f: dict(v) for f, v in fit.zeta_star.items()},
+            }
+            fits[src] = fit.to_dict()
+            e1, e2 = {}, {}
+            for f in data:
+                dem_l = [data[f][t][1] for t in sorted(data[f])]
+                mod_l = [fit.evaluate(f, data[f][t][0], t) for t in sorted(data[f])]
+                e1[f] = relative_error(dem_l, mod_l, error_mean)
+                e2[f] = relative_error(dem_l, mod_l, _other_mean(error_mean))
+            errs[src] = e1
+            if fits is out.scaling_factors:
+                out.err_table_other_mean[src] = e2
+            out.models[src]["per_time" if this_per_time else "global"] = {
+                f: {t: fit.evaluate(f, data[f][t][0], t) for t in data[f]} for f in data
+            }
+    out.profile_taus = sorted({t for d in data.values() for t in d})
+    return out

@@ -1,0 +1,140 @@
+"""Band-mode amplitude history of a DEM run: the density modes of every snapshot group.
+
+The DEM writes its snapshots in groups (K consecutive samples around each time, see
+:func:`shearband.scenes.graph.group_taus`).  For each group the relative density modes
+``c_m = (1/N) sum_j exp(-i pi m zeta_j)`` of every frame (:func:`density_modes`, from the
+particle heights, no coarse graining) are averaged; ``2 |c_m|`` is the relative amplitude of
+a layer of mode ``m`` (:mod:`shearband.compare.amplitude`), and its standard error is the
+spread over the group's samples.  A random arrangement of N disks has
+``2 |c_m| ~ sqrt(pi / N)`` (:func:`noise_level`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..io import atomic_output
+from .amplitude import density_modes
+
+__all__ = ["BandHistory", "band_history", "noise_level"]
+
+
+def noise_level(n: int) -> float:
+    """Expected ``2 |c_m|`` of N uniformly random disks, ``sqrt(pi / N)``."""
+    return math.sqrt(math.pi / n)
+
+
+@dataclass(frozen=True)
+class BandHistory:
+    """Density modes of the DEM's snapshot groups.
+
+    Attributes
+    ----------
+    tau : ndarray (G,)
+        Mean slow time ``tau = eps^2 t`` of each group's frames.
+    modes : complex ndarray (G, M + 1)
+        Group mean of the relative density modes ``c_m``, ``m = 0..M``.
+    amplitude : ndarray (G, M + 1)
+        Group mean of ``2 |c_m|`` (the relative layer amplitude of mode m).
+    stderr : ndarray (G, M + 1)
+        Standard error of that mean over the group's samples (0 for a one-frame group).
+    n_particles : int
+        N, which fixes the noise level ``sqrt(pi / N)``.
+    """
+
+    tau: np.ndarray
+    modes: np.ndarray
+    amplitude: np.ndarray
+    stderr: np.ndarray
+    n_particles: int
+
+    @property
+    def noise_level(self) -> float:
+        """``sqrt(pi / N)``: ``2 |c_m|`` of a random arrangement."""
+        return noise_level(self.n_particles)
+
+    def band(self, mode: int) -> np.ndarray:
+        """``2 |c_m|`` of mode ``m`` in every group (shape (G,))."""
+        return self.amplitude[:, mode]
+
+    def save(self, path: str | Path) -> Path:
+        """Write the history to an ``.npz`` file atomically; return its path."""
+        with atomic_output(path) as tmp, open(tmp, "wb") as fh:
+            np.savez(
+                fh,
+                tau=self.tau,
+                modes=self.modes,
+                amplitude=self.amplitude,
+                stderr=self.stderr,
+                n_particles=np.int64(self.n_particles),
+            )
+        return Path(path)
+
+    @classmethod
+    def load(cls, path: str | Path) -> BandHistory:
+        """Read a history written by :meth:`save`."""
+        with np.load(path) as d:
+            return cls(
+                tau=d["tau"],
+                modes=d["modes"],
+                amplitude=d["amplitude"],
+                stderr=d["stderr"],
+                n_particles=int(d["n_particles"]),
+            )
+
+
+def band_history(
+    heights: Callable[[int], np.ndarray],
+    groups: np.ndarray,
+    taus: np.ndarray,
+    *,
+    box_length: float,
+    modes: int,
+    n_particles: int,
+) -> BandHistory:
+    """Average the density modes of every snapshot group.
+
+    Parameters
+    ----------
+    heights : callable
+        ``heights(k)`` is the array of particle heights ``y`` (d) of frame k (read lazily,
+        one frame at a time).
+    groups : int array (F,)
+        Snapshot group of every frame.
+    taus : array (F,)
+        Slow time of every frame.
+    box_length : float
+        ``L`` in d.
+    modes : int
+        Highest mode M.
+    n_particles : int
+        N.
+
+    Returns
+    -------
+    BandHistory
+        One row per group, in increasing group number.
+    """
+    groups = np.asarray(groups)
+    taus = np.asarray(taus)
+    out_t, out_c, out_a, out_e = [], [], [], []
+    for grp in np.unique(groups):
+        idx = np.flatnonzero(groups == grp)
+        c = np.stack([density_modes(heights(int(k)), box_length, modes) for k in idx])
+        out_t.append(float(taus[idx].mean()))
+        out_c.append(c.mean(axis=0))
+        a = 2 * np.abs(c)
+        out_a.append(a.mean(axis=0))
+        out_e.append(a.std(axis=0, ddof=1) / np.sqrt(len(idx)) if len(idx) > 1 else a[0] * 0)
+    return BandHistory(
+        tau=np.array(out_t),
+        modes=np.array(out_c),
+        amplitude=np.array(out_a),
+        stderr=np.array(out_e),
+        n_particles=int(n_particles),
+    )

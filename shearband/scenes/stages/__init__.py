@@ -1,0 +1,22 @@
+"""The stage bodies of ``shearband run``, one small module per stage family.
+
+Each stage is a thin adapter: it reads its inputs' typed results, calls library functions
+and stores a typed result (fields as py-pde storage files, :mod:`shearband.scenes.storage`).
+The graph that wires them is :mod:`shearband.scenes.graph`.
+
+================  ==========================================================================
+module            stages
+================  ==========================================================================
+:mod:`.dem`       ``dem`` (the particle run), ``history`` (band-mode history of its groups)
+:mod:`.coarse`    ``coarse`` (sample-averaged fields and the profiles of Eqs. barnu-baruy)
+:mod:`.theory`    ``theory``, ``calibrate``, ``explicit`` (the TDGL coefficient sources)
+:mod:`.tdgl`      ``tdgl_<source>`` (the hybrid TDGL), ``reconstruction_<source>``
+:mod:`.compare`   ``compare`` (rates, scaling fits, Eq. err)
+:mod:`.plots`     ``plots`` (the figures)
+:mod:`.report`    ``report`` (report.md, report.json)
+================  ==========================================================================
+
+Every stage function has the signature ``func(config, inputs, workdir, *, progress,
+scene)``; ``progress`` (bars on or off) and ``scene`` (the name written into the files'
+info) are not part of any hash.
+"""

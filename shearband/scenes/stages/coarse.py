@@ -1,0 +1,150 @@
+"""The ``coarse`` stage: sample-averaged coarse-grained fields and the paper's profiles.
+
+Calls :func:`shearband.coarse.average_snapshots` on the DEM trajectory and stores three
+py-pde storage files (one entry per compare time ``tau``):
+
+* ``fields.h5``: the sample mean of the 2D fields (``FieldCollection`` nu, u, w, theta on
+  the box grid ``[0, L]^2`` in d);
+* ``profiles.h5``: the x-averaged, (anti)symmetrised profiles of Eqs. (barnu)-(baruy) on the
+  half zeta grid ``[0, 1]``;
+* ``profiles_stderr.h5``: their standard errors over the K samples.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..planner import StageResult
+from ..storage import UNITS, FieldSeries, read_fields, write_fields
+
+__all__ = ["CoarseOutput", "coarse_stage"]
+
+
+@dataclass(frozen=True)
+class CoarseOutput:
+    """The coarse stage's files and the times and frames they hold.
+
+    Attributes
+    ----------
+    taus : list of float
+        The compare times.
+    mean_frame_taus : list of float
+        Mean tau of the K frames averaged at each time.
+    fields : list of str
+        Field names.
+    frames : list of int
+        First trajectory frame of each time (the particles of Fig. 1).
+    fields_file, profiles_file, stderr_file : Path
+        The py-pde storage files (module docstring).
+    """
+
+    taus: list[float]
+    mean_frame_taus: list[float]
+    fields: list[str]
+    frames: list[int]
+    fields_file: Path
+    profiles_file: Path
+    stderr_file: Path
+
+    def field_series(self) -> FieldSeries:
+        """The sample-averaged 2D fields."""
+        return read_fields(self.fields_file)
+
+    def profiles(self) -> FieldSeries:
+        """The profiles of Eqs. (barnu)-(baruy) on ``0 < zeta < 1``."""
+        return read_fields(self.profiles_file)
+
+    def profile_errors(self) -> FieldSeries:
+        """The standard errors of :meth:`profiles`."""
+        return read_fields(self.stderr_file)
+
+    def to_record(self) -> dict[str, Any]:
+        return {
+            "taus": self.taus,
+            "mean_frame_taus": self.mean_frame_taus,
+            "fields": self.fields,
+            "frames": self.frames,
+            "fields_file": self.fields_file.name,
+            "profiles_file": self.profiles_file.name,
+            "stderr_file": self.stderr_file.name,
+        }
+
+    @classmethod
+    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> CoarseOutput:
+        return cls(
+            taus=[float(t) for t in record["taus"]],
+            mean_frame_taus=[float(t) for t in record["mean_frame_taus"]],
+            fields=list(record["fields"]),
+            frames=[int(k) for k in record["frames"]],
+            fields_file=workdir / record["fields_file"],
+            profiles_file=workdir / record["profiles_file"],
+            stderr_file=workdir / record["stderr_file"],
+        )
+
+
+def coarse_stage(
+    cfg: Mapping[str, Any],
+    inputs: Mapping[str, StageResult],
+    wd: Path,
+    *,
+    progress: bool = True,
+    scene: str = "",
+) -> CoarseOutput:
+    """Coarse-grain and sample-average the DEM trajectory around each compare time."""
+    from ...coarse.averaging import average_snapshots
+
+    res = average_snapshots(
+        inputs["dem"].value.trajectory,
+        taus=cfg["taus"],
+        samples=cfg["samples"],
+        fields=cfg["fields"],
+        grid=cfg["grid"],
+        width=cfg["width"],
+        profiles=True,
+        progress=progress,
+    )
+    taus = [r.tau for r in res]
+    info = {
+        "scene": scene,
+        "units": UNITS,
+        "tau": taus,
+        "mean_frame_tau": [r.mean_frame_tau for r in res],
+        "samples": cfg["samples"],
+        "kernel_width": cfg["width"],
+    }
+    fields = write_fields(
+        wd / "fields.h5",
+        [r.fields for r in res],
+        taus,
+        dict(info, quantity="sample mean of the coarse-grained fields on the box grid [0, L]^2"),
+    )
+    profiles, stderr = [], []
+    for r in res:
+        if r.profiles is None:  # pragma: no cover - profiles=True above
+            raise RuntimeError("average_snapshots returned no profiles")
+        profiles.append(r.profiles.mean)
+        stderr.append(r.profiles.stderr)
+    prof = write_fields(
+        wd / "profiles.h5",
+        profiles,
+        taus,
+        dict(info, quantity="x-averaged, (anti)symmetrised profiles, Eqs. (barnu)-(baruy)"),
+    )
+    err = write_fields(
+        wd / "profiles_stderr.h5",
+        stderr,
+        taus,
+        dict(info, quantity="standard error of the profiles over the samples"),
+    )
+    return CoarseOutput(
+        taus=taus,
+        mean_frame_taus=[r.mean_frame_tau for r in res],
+        fields=list(cfg["fields"]),
+        frames=[int(r.frames[0]) for r in res],
+        fields_file=fields,
+        profiles_file=prof,
+        stderr_file=err,
+    )

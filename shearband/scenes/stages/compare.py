@@ -1,0 +1,165 @@
+"""The ``compare`` stage: every TDGL run beside the DEM (:func:`shearband.compare.compare_runs`).
+
+Reads the DEM profiles (the coarse stage's storage), the band-mode history and each TDGL
+run's projections, and stores the comparison (``compare.json``) and, per source and fit, the
+scaled model profiles as py-pde storage on the half zeta grid
+(``model_<source>_<global|per_time>.h5``, one entry per compare time; NaN where a field has
+no DEM profile at that time).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ...compare.comparison import (
+    Comparison,
+    TDGLBand,
+    compare_runs,
+    dem_amplitude_history,
+    usable_profiles,
+)
+from ...compare.reconstruction import FIELDS, ProfileModel
+from ...io import write_json
+from ..planner import StageResult
+from ..storage import UNITS, FieldSeries, read_fields, write_fields
+
+__all__ = ["CompareOutput", "compare_stage"]
+
+
+@dataclass(frozen=True)
+class CompareOutput:
+    """The comparison and its model-profile files ``{source: {"global"|"per_time": Path}}``."""
+
+    comparison: Comparison
+    model_files: dict[str, dict[str, Path]]
+
+    def model_profiles(self, source: str, kind: str = "per_time") -> FieldSeries | None:
+        """The scaled model profiles of one fit (None if that fit was not made)."""
+        path = self.model_files.get(source, {}).get(kind)
+        return None if path is None else read_fields(path)
+
+    def to_record(self) -> dict[str, Any]:
+        return {
+            "summary": self.comparison.to_dict(),
+            "model_files": {
+                s: {k: p.name for k, p in d.items()} for s, d in self.model_files.items()
+            },
+        }
+
+    @classmethod
+    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> CompareOutput:
+        return cls(
+            Comparison.from_dict(record["summary"]),
+            {s: {k: workdir / p for k, p in d.items()} for s, d in record["model_files"].items()},
+        )
+
+
+def compare_stage(
+    cfg: Mapping[str, Any],
+    inputs: Mapping[str, StageResult],
+    wd: Path,
+    *,
+    progress: bool = True,
+    scene: str = "",
+) -> CompareOutput:
+    """Rates, scaling fits and Eq. (err) of every TDGL source against the DEM."""
+    coarse = inputs["coarse"].value
+    profiles = coarse.profiles()
+    fields = [f for f in FIELDS if f in coarse.fields]
+    zgrid = profiles.fields[0].grid
+    zh = zgrid.axes_coords[0]
+    data = usable_profiles(
+        coarse.taus, zh, {f: [fc[f].data for fc in profiles.fields] for f in fields}
+    )
+    theta0 = inputs["theory"].value.theta0
+    history = inputs["history"].value
+    noise = history.noise_level
+    dem = dem_amplitude_history(
+        history.history.tau, history.band, noise=noise, start_tau=cfg["start_tau"]
+    )
+    runs: dict[str, TDGLBand | str] = {}
+    for src in cfg["sources"]:
+        t = inputs[f"tdgl_{src}"].value
+        if t.skipped:
+            runs[src] = t.skipped
+            continue
+        runs[src] = TDGLBand(
+            tau=np.asarray(t.band_tau),
+            amplitude=np.asarray(t.band_amplitude),
+            model=_models(t, theta0, cfg),
+            stopped=t.stopped,
+        )
+    comparison = compare_runs(
+        data,
+        dem,
+        runs,
+        noise=noise,
+        until_dem=max(coarse.taus),
+        start_tau=cfg["start_tau"],
+        per_time=cfg["per_time"],
+        error_mean=cfg["error_mean"],
+    )
+    write_json(wd / "compare.json", comparison.to_dict())
+    files: dict[str, dict[str, Path]] = {}
+    for src, fits in comparison.models.items():
+        for kind, prof in fits.items():
+            files.setdefault(src, {})[kind] = _write_models(
+                wd / f"model_{src}_{kind}.h5", prof, zgrid, scene, src, kind
+            )
+    return CompareOutput(comparison, files)
+
+
+def _models(t: Any, theta0: float, cfg: Mapping[str, Any]) -> Any:
+    """``field -> ProfileModel`` of one TDGL run (projections read on first use)."""
+    cache: dict[str, Any] = {}
+
+    def model(field: str) -> ProfileModel:
+        if not cache:
+            cache["proj"] = t.projections()
+            cache["coeffs"] = t.coefficients()
+        tau, zeta, abarbar = cache["proj"]
+        return ProfileModel(
+            tau,
+            zeta,
+            abarbar,
+            cache["coeffs"],
+            theta0=theta0,
+            field=field,
+            drift=cfg["drift"],
+            amplitude_scaling=cfg["amplitude_scaling"],
+        )
+
+    return model
+
+
+def _write_models(
+    path: Path,
+    profiles: Mapping[str, Mapping[float, np.ndarray]],
+    grid: Any,
+    scene: str,
+    source: str,
+    kind: str,
+) -> Path:
+    import pde
+
+    taus = sorted({t for d in profiles.values() for t in d})
+    n = grid.shape[0]
+    nan = np.full(n, np.nan)
+    series = [
+        pde.FieldCollection(
+            [pde.ScalarField(grid, profiles[f].get(t, nan), label=f) for f in profiles]
+        )
+        for t in taus
+    ]
+    info = {
+        "scene": scene,
+        "units": UNITS,
+        "quantity": f"scaled TDGL profiles of Eq. (scaling), {source}, {kind} zeta*",
+        "tau": taus,
+    }
+    return write_fields(path, series, taus, info)

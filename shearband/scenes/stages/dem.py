@@ -1,0 +1,166 @@
+"""DEM stages: the particle run (``dem``) and the band-mode history of its snapshot groups.
+
+``dem`` runs :class:`shearband.dem.Simulation` (or resumes it from the checkpoint an
+interrupted run left in the stage directory) and writes the H5MD trajectory;
+``history`` averages the density modes of every snapshot group
+(:func:`shearband.compare.history.band_history`).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ...compare.history import BandHistory, band_history
+from ..planner import StageResult
+from .records import number
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["DEM_THREADS", "DemOutput", "HistoryOutput", "dem_stage", "history_stage"]
+
+#: Threads of the DEM kernel: the serial kernel was measured faster than two threads on the
+#: shared 2-core machine (docs/dem.md); results do not depend on it (fixed summation order).
+DEM_THREADS = 1
+
+
+@dataclass(frozen=True)
+class DemOutput:
+    """The DEM run: its trajectory (H5MD), snapshot-group times and end-of-run diagnostics."""
+
+    trajectory: Path
+    group_taus: list[float]
+    diagnostics: dict[str, float]
+
+    def to_record(self) -> dict[str, Any]:
+        return {
+            "trajectory": self.trajectory.name,
+            "group_taus": self.group_taus,
+            "diagnostics": self.diagnostics,
+        }
+
+    @classmethod
+    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> DemOutput:
+        return cls(
+            trajectory=workdir / record["trajectory"],
+            group_taus=[float(t) for t in record["group_taus"]],
+            diagnostics={k: number(v) for k, v in record["diagnostics"].items()},
+        )
+
+
+def dem_stage(
+    cfg: Mapping[str, Any],
+    inputs: Mapping[str, StageResult],
+    wd: Path,
+    *,
+    progress: bool = True,
+    scene: str = "",
+) -> DemOutput:
+    """Run (or resume) the scene's DEM; snapshots in groups of ``samples`` frames."""
+    from ...dem import Simulation
+    from ...params import ContactLaw, ShearBox
+
+    traj, ck = wd / "trajectory.h5", wd / "checkpoint.npz"
+    if ck.exists():
+        logger.info("resuming the DEM from %s", ck)
+        sim = Simulation.resume(ck, progress=progress, threads=DEM_THREADS)
+    else:
+        box = ShearBox(cfg["n"], box_length=cfg["box_length"])
+        law = ContactLaw(k_n=cfg["k_n"], eta_n=cfg["eta_n"])
+        seeded = cfg["initial"] == "seeded"
+        sim = Simulation(
+            box,
+            law,
+            cfg["dt"],
+            seed=cfg["seed"],
+            initial=cfg["initial"],
+            seed_amplitude=cfg["seed_amplitude"] if seeded else 0.0,
+            seed_mode=cfg["seed_mode"],
+            threads=DEM_THREADS,
+        )
+        sim.run(
+            until_tau=cfg["until_tau"],
+            snapshot_taus=cfg["group_taus"],
+            samples=cfg["samples"],
+            sample_every=cfg["sample_every"],
+            path=traj,
+            progress=progress,
+            checkpoint_path=ck,
+            checkpoint_every_s=cfg["checkpoint_seconds"],
+        )
+    diag = {k: float(v) for k, v in sim.diagnostics().items()}
+    return DemOutput(traj, list(cfg["group_taus"]), diag)
+
+
+@dataclass(frozen=True)
+class HistoryOutput:
+    """The DEM's band-mode history (stored as ``history.npz``) and the band mode."""
+
+    history: BandHistory
+    band_mode: int
+    file: Path
+
+    @property
+    def band(self) -> np.ndarray:
+        """``2 |c_m|`` of the band mode in every snapshot group."""
+        return self.history.band(self.band_mode)
+
+    @property
+    def noise_level(self) -> float:
+        """``sqrt(pi / N)``."""
+        return self.history.noise_level
+
+    def to_record(self) -> dict[str, Any]:
+        return {"file": self.file.name, "band_mode": self.band_mode}
+
+    @classmethod
+    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> HistoryOutput:
+        path = workdir / record["file"]
+        return cls(BandHistory.load(path), int(record["band_mode"]), path)
+
+
+def history_stage(
+    cfg: Mapping[str, Any],
+    inputs: Mapping[str, StageResult],
+    wd: Path,
+    *,
+    progress: bool = True,
+    scene: str = "",
+) -> HistoryOutput:
+    """Density modes ``c_0..c_M`` of every snapshot group of the DEM trajectory."""
+    with _band_frames(inputs["dem"].value.trajectory) as (heights, groups, taus, L, n):
+        hist = band_history(heights, groups, taus, box_length=L, modes=cfg["modes"], n_particles=n)
+    path = hist.save(wd / "history.npz")
+    return HistoryOutput(hist, int(cfg["band_mode"]), path)
+
+
+@contextlib.contextmanager
+def _band_frames(
+    path: Path,
+) -> Iterator[tuple[Callable[[int], np.ndarray], np.ndarray, np.ndarray, float, int]]:
+    """The trajectory read of the history: ``(heights(k), groups, taus, L, N)``.
+
+    ``heights(k)`` reads the particle heights of frame k from the open file.  (This is the
+    one place the stage reads the H5MD file itself.)
+    """
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        pos = f["particles/all/position/value"]
+        groups = f["observables/sample_group/value"]
+        taus = f["observables/tau/value"]
+        n_frames = min(pos.shape[0], groups.shape[0], taus.shape[0])
+        L = float(np.asarray(f["particles/all/box/edges"])[0])
+        yield (
+            lambda k: pos[k, :, 1],
+            np.asarray(groups[:n_frames]),
+            np.asarray(taus[:n_frames]),
+            L,
+            int(pos.shape[1]),
+        )

@@ -1,0 +1,123 @@
+"""The ``report`` stage: ``report.md`` and ``report.json`` (:func:`shearband.compare.write_report`).
+
+Collects the coefficient records, the comparison and the statements of
+:mod:`shearband.compare.statements`; every number comes from an earlier stage.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ... import __version__
+from ...compare.paper import PAPER_ERRORS, PAPER_FACTORS
+from ...compare.report import write_report
+from ...compare.statements import (
+    calibration_notes,
+    dem_statement,
+    temperature_statement,
+    theory_statement,
+)
+from ..planner import StageResult
+from .coefficients import coefficients_of
+
+__all__ = ["ReportOutput", "report_stage"]
+
+
+@dataclass(frozen=True)
+class ReportOutput:
+    """The report files."""
+
+    report_md: Path
+    report_json: Path
+
+    def to_record(self) -> dict[str, Any]:
+        return {"report_md": self.report_md.name, "report_json": self.report_json.name}
+
+    @classmethod
+    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> ReportOutput:
+        return cls(workdir / record["report_md"], workdir / record["report_json"])
+
+
+def report_stage(
+    cfg: Mapping[str, Any],
+    inputs: Mapping[str, StageResult],
+    wd: Path,
+    *,
+    progress: bool = True,
+    scene: str = "",
+) -> ReportOutput:
+    """Write the scene's report from the results of the other stages."""
+    cmp = inputs["compare"].value.comparison
+    th = inputs["theory"].value
+    coeffs: dict[str, Any] = {"theory": th.record}
+    cal = None
+    if "calibrate" in inputs:
+        coeffs["calibrated"] = inputs["calibrate"].value.record
+        cal = inputs["calibrate"].value.calibration
+    if "explicit" in inputs:
+        coeffs["explicit"] = inputs["explicit"].value.record
+    notes = list(cfg["notes"])
+    for src, why in cmp.skipped.items():
+        notes.append(f"TDGL ({src}): {why}")
+    ah = cmp.amplitude_history
+    for k, v in ah.items():
+        if v.get("stopped"):
+            notes.append(f"{k} was stopped: {v['stopped']}")
+    for s in cfg["sources"]:
+        r = inputs.get(f"tdgl_{s}")
+        if r is not None and r.value.note:
+            notes.append(f"TDGL ({s}): {r.value.note}")
+    notes.append(
+        temperature_statement(
+            inputs["dem"].value.diagnostics["temperature"],
+            th.theta0_by_dissipation(),
+            (th.extras or {}).get("dissipation") or "paper",
+        )
+    )
+    notes += calibration_notes(cal)
+    try:
+        theory_coeffs = coefficients_of(th.record)[0] if th.record is not None else None
+        theory_text = theory_statement(
+            theory_coeffs,
+            cfg["system"]["nu0"],
+            (ah.get("TDGL (theory)") or {}).get("amplitude"),
+        )
+    except ValueError as exc:
+        theory_text = f"the theory's coefficients are not usable: {exc}"
+    dem = ah["DEM"]
+    rep = {
+        "scene": cfg["scene"],
+        "description": cfg["description"],
+        "version": __version__,
+        "system": cfg["system"],
+        "regime": th.record["regime"] if th.record else None,
+        "coefficient_sources": list(cfg["sources"]),
+        "coefficients": coeffs,
+        "theory_band_statement": theory_text,
+        "dem_band_statement": dem_statement(
+            dem["tau"],
+            dem["amplitude"],
+            noise=cmp.noise_level,
+            seeded=cfg["seeded"],
+            rate=dem.get("rate"),
+            rate_stderr=dem.get("rate_stderr"),
+        ),
+        "amplitude_history": ah,
+        "calibration": cal,
+        "err_table": cmp.err_table,
+        "err_table_other_mean": cmp.err_table_other_mean,
+        "err_table_global": cmp.err_table_global,
+        "paper_err": PAPER_ERRORS,
+        "error_mean": cfg["error_mean"],
+        "scaling_factors": cmp.scaling_factors,
+        "global_scaling_factors": cmp.global_scaling_factors,
+        "paper_factors": PAPER_FACTORS,
+        "stage_seconds": {k: {"seconds": r.seconds, "cached": r.cached} for k, r in inputs.items()},
+        "figures": [f"figures/{n}.png" for n in cfg["figures"]],
+        "notes": notes,
+    }
+    md, js = write_report(wd, rep)
+    return ReportOutput(md, js)

@@ -1,0 +1,350 @@
+"""The TDGL stages: ``tdgl_<source>`` (the hybrid TDGL run) and ``reconstruction_<source>``.
+
+``tdgl_<source>`` runs Eq. (hybrid_GL3_red) or (hybrid_GL5_red) with the coefficients of one
+source, started from the DEM's band (demodulated from the density modes of its first snapshot
+group) or from noise, and stores two py-pde storage files:
+
+* ``projections.h5``: ``Abarbar(zeta, tau)`` (Eq. Abarbar, the xi-mean of the amplitude), a
+  complex ``ScalarField`` on the zeta grid ``[-1, 1)`` at ``projections`` times;
+* ``snapshots.h5``: the amplitude ``A(xi, zeta)`` at the compare times.
+
+``reconstruction_<source>`` turns the projections into ``phi_TDGL(zeta, tau)``, Eqs.
+(tdgl_nu)-(tdgl_th) (``reconstruction.h5``: nu, u, w, theta on the zeta grid, theta in the
+Eq. (cgtm) convention).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..planner import StageResult
+from ..storage import UNITS, FieldSeries, read_fields, write_fields
+from .coefficients import coefficients_of
+from .records import number
+
+if TYPE_CHECKING:
+    import pde
+
+    from ...tdgl.coefficients import TDGLCoefficients
+
+__all__ = ["ReconstructionOutput", "TDGLOutput", "reconstruction_stage", "tdgl_stage"]
+
+
+@dataclass(frozen=True)
+class TDGLOutput:
+    """One TDGL run (or why it did not run).
+
+    Attributes
+    ----------
+    record : dict or None
+        The coefficient record the run used (None if its source gave none).
+    skipped : str or None
+        Why the TDGL did not run.
+    stopped : str or None
+        Why it stopped before ``until_tau`` (its guard), if it did.
+    note : str or None
+        What was changed to run it (e.g. ill-posed D1/D2 tables dropped).
+    carrier_mode : int or None
+        ``m_b`` of the carrier ``exp(i pi m_b zeta)``.
+    band_tau, band_amplitude : list of float
+        The band mode's ``2 |c_m|`` at the projection times.
+    projections_file, snapshots_file : Path or None
+        The storage files of the module docstring (None where there is nothing to store).
+    """
+
+    record: dict[str, Any] | None
+    skipped: str | None = None
+    stopped: str | None = None
+    note: str | None = None
+    carrier_mode: int | None = None
+    band_tau: list[float] | None = None
+    band_amplitude: list[float] | None = None
+    projections_file: Path | None = None
+    snapshots_file: Path | None = None
+
+    def coefficients(self) -> TDGLCoefficients:
+        """The coefficients the run used."""
+        if self.record is None:
+            raise ValueError(f"the TDGL did not run: {self.skipped}")
+        return coefficients_of(self.record)[0]
+
+    def projections(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(tau, zeta, abarbar)``: times, zeta grid and ``Abarbar`` (shape (T, n))."""
+        if self.projections_file is None:
+            raise ValueError("this TDGL run stored no projections")
+        s = read_fields(self.projections_file)
+        zeta = s.fields[0].grid.axes_coords[0]
+        return s.times, zeta, np.stack([f.data for f in s.fields])
+
+    def snapshots(self) -> FieldSeries | None:
+        """The stored amplitudes ``A(xi, zeta)`` (None if none were stored)."""
+        return None if self.snapshots_file is None else read_fields(self.snapshots_file)
+
+    def to_record(self) -> dict[str, Any]:
+        files = {
+            k: None if v is None else v.name
+            for k, v in (
+                ("projections_file", self.projections_file),
+                ("snapshots_file", self.snapshots_file),
+            )
+        }
+        return {
+            "record": self.record,
+            "skipped": self.skipped,
+            "stopped": self.stopped,
+            "note": self.note,
+            "carrier_mode": self.carrier_mode,
+            "band_tau": self.band_tau,
+            "band_amplitude": self.band_amplitude,
+            **files,
+        }
+
+    @classmethod
+    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> TDGLOutput:
+        def path(key: str) -> Path | None:
+            return None if record[key] is None else workdir / record[key]
+
+        return cls(
+            record=record["record"],
+            skipped=record["skipped"],
+            stopped=record["stopped"],
+            note=record["note"],
+            carrier_mode=record["carrier_mode"],
+            band_tau=_numbers(record["band_tau"]),
+            band_amplitude=_numbers(record["band_amplitude"]),
+            projections_file=path("projections_file"),
+            snapshots_file=path("snapshots_file"),
+        )
+
+
+def _numbers(values: list[Any] | None) -> list[float] | None:
+    return None if values is None else [number(v) for v in values]
+
+
+def tdgl_stage(
+    cfg: Mapping[str, Any],
+    inputs: Mapping[str, StageResult],
+    wd: Path,
+    *,
+    progress: bool = True,
+    scene: str = "",
+) -> TDGLOutput:
+    """Run the hybrid TDGL with the coefficients of ``cfg["coefficients_stage"]``."""
+    from ...compare.amplitude import carrier_mode, density_scale, envelope_to_modes
+    from ...tdgl import HybridTDGL3, HybridTDGL5, default_grid
+
+    src = inputs[cfg["coefficients_stage"]].value
+    record = src.record
+    if record is None:
+        return TDGLOutput(None, skipped=src.skipped or "no coefficients")
+    try:
+        coeffs, record, note = coefficients_of(record)
+    except ValueError as exc:
+        return TDGLOutput(record, skipped=f"not run: {exc}")
+    cls = HybridTDGL3 if cfg["order"] == 3 else HybridTDGL5
+    try:
+        eq = cls(coeffs, allow_unbounded=cfg["allow_unbounded"])
+    except ValueError as exc:
+        return TDGLOutput(record, skipped=f"not run: {exc}", note=note)
+    nxi, nz = cfg["grid"]
+    grid = default_grid((nxi, nz))
+    zeta0 = float(grid.axes_coords[1][0])
+    mb = carrier_mode(coeffs)
+    scale = density_scale(coeffs, cfg["amplitude_scaling"])
+    tau0 = 0.0  # the first snapshot group starts at tau = 0 (its K samples follow it)
+    dem_modes = inputs["history"].value.history.modes[0] if cfg["initial"] == "dem" else None
+    state = _initial_state(grid, cfg, dem_modes, carrier_mode=mb, scale=scale)
+    until = cfg["until_tau"]
+    proj = np.linspace(tau0, until, cfg["projections"])
+    snap_times = [t for t in cfg["snapshot_taus"] if tau0 <= t <= until]
+    stats, storage, stopped = _solve(eq, state, cfg, (tau0, until), list(proj), snap_times)
+    p = stats.projections
+    abarbar = np.asarray(p["abarbar"]) if len(p.get("tau", [])) else np.zeros((0, nz))
+    ptau = np.asarray(p.get("tau", []), float)
+    c = (
+        envelope_to_modes(abarbar, carrier_mode=mb, scale=scale, modes=cfg["modes"], zeta0=zeta0)
+        if abarbar.size
+        else np.zeros((0, cfg["modes"] + 1))
+    )
+    info = {
+        "scene": scene,
+        "units": UNITS + "; xi = eps x",
+        "coefficients": record,
+        "order": cfg["order"],
+        "equation": f"Eq. (hybrid_GL{cfg['order']}_red)",
+    }
+    projections = None
+    if ptau.size:
+        import pde
+
+        zgrid = default_grid((nz,))
+        projections = write_fields(
+            wd / "projections.h5",
+            [pde.ScalarField(zgrid, a, dtype=complex, label="abarbar") for a in abarbar],
+            ptau,
+            dict(info, quantity="Abarbar(zeta, tau), Eq. (Abarbar): xi-mean of A", tau=ptau),
+        )
+    snapshots = None
+    if len(storage):
+        times = np.asarray(storage.times, float)
+        snapshots = write_fields(
+            wd / "snapshots.h5",
+            [storage[k] for k in range(len(storage))],
+            times,
+            dict(info, quantity="TDGL amplitude A(xi, zeta) at the compare times", tau=times),
+        )
+    band = cfg["band_mode"]
+    return TDGLOutput(
+        record,
+        stopped=stopped,
+        note=note,
+        carrier_mode=mb,
+        band_tau=ptau.tolist(),
+        band_amplitude=(2 * np.abs(c[:, band])).tolist() if c.size else [],
+        projections_file=projections,
+        snapshots_file=snapshots,
+    )
+
+
+def _initial_state(
+    grid: Any,
+    cfg: Mapping[str, Any],
+    dem_modes: np.ndarray | None,
+    *,
+    carrier_mode: int,
+    scale: complex,
+) -> pde.ScalarField:
+    """The start of the run: the DEM's demodulated band (xi-uniform) or complex noise."""
+    import pde
+
+    from ...compare.amplitude import modes_to_envelope
+
+    nxi, nz = grid.shape
+    if dem_modes is not None:
+        zeta0 = float(grid.axes_coords[1][0])
+        env = modes_to_envelope(
+            dem_modes, carrier_mode=carrier_mode, scale=scale, n=nz, zeta0=zeta0
+        )
+        data = np.broadcast_to(env[None, :], (nxi, nz)).astype(complex)
+    else:
+        rng = np.random.default_rng(cfg["seed"])
+        data = cfg["noise"] * (rng.standard_normal((nxi, nz)) + 1j * rng.standard_normal((nxi, nz)))
+    return pde.ScalarField(grid, data, dtype=complex)
+
+
+def _solve(
+    eq: Any,
+    state: pde.ScalarField,
+    cfg: Mapping[str, Any],
+    t_range: tuple[float, float],
+    projection_times: list[float],
+    snapshot_times: list[float],
+) -> tuple[Any, pde.MemoryStorage, str | None]:
+    """The TDGL run set-up of the stage: trackers, the etdrk4 solve, the guard's verdict.
+
+    Returns the statistics tracker, the snapshots (a py-pde ``MemoryStorage``) and why the
+    guard stopped the run (None if it ran to the end).
+    """
+    import pde
+
+    from ...tdgl import AmplitudeStatisticsTracker, GuardTracker, TDGLInstabilityError
+
+    tau0, until = t_range
+    stats = AmplitudeStatisticsTracker(
+        interrupts=(until - tau0) / 50, projection_times=projection_times
+    )
+    guard = GuardTracker(interrupts=cfg["dt"] * 10, bound=1e3)
+    storage = pde.MemoryStorage()
+    stopped = None
+    try:
+        eq.solve(
+            state,
+            t_range=(tau0, until),
+            dt=cfg["dt"],
+            solver="etdrk4",
+            tracker=[guard, stats, guard.storage_tracker(storage, snapshot_times or until - tau0)],
+        )
+    except TDGLInstabilityError as exc:
+        stopped = str(exc)
+    return stats, storage, stopped
+
+
+@dataclass(frozen=True)
+class ReconstructionOutput:
+    """``phi_TDGL(zeta, tau)`` of one TDGL run (or why there is none)."""
+
+    file: Path | None
+    theta0_cgtm: float | None = None
+    skipped: str | None = None
+
+    def fields(self) -> FieldSeries:
+        """nu, u, w, theta on the zeta grid at the projection times."""
+        if self.file is None:
+            raise ValueError(f"no reconstruction: {self.skipped}")
+        return read_fields(self.file)
+
+    def to_record(self) -> dict[str, Any]:
+        return {
+            "file": None if self.file is None else self.file.name,
+            "theta0_cgtm": self.theta0_cgtm,
+            "skipped": self.skipped,
+        }
+
+    @classmethod
+    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> ReconstructionOutput:
+        f = record["file"]
+        return cls(None if f is None else workdir / f, record["theta0_cgtm"], record["skipped"])
+
+
+def reconstruction_stage(
+    cfg: Mapping[str, Any],
+    inputs: Mapping[str, StageResult],
+    wd: Path,
+    *,
+    progress: bool = True,
+    scene: str = "",
+) -> ReconstructionOutput:
+    """Eqs. (tdgl_nu)-(tdgl_th) from the TDGL run's projections."""
+    import pde
+
+    from ...compare.reconstruction import FIELDS, reconstruct_fields
+
+    t: TDGLOutput = inputs[cfg["tdgl_stage"]].value
+    if t.skipped or t.projections_file is None:
+        return ReconstructionOutput(None, skipped=t.skipped or "no TDGL projections")
+    tau, zeta, abarbar = t.projections()
+    coeffs = t.coefficients()
+    theta0 = inputs["theory"].value.theta0
+    zgrid = read_fields(t.projections_file).fields[0].grid
+    out = []
+    for k, tk in enumerate(tau):
+        prof = reconstruct_fields(
+            abarbar[k],
+            zeta,
+            float(tk),
+            coeffs,
+            theta0=theta0,
+            drift=cfg["drift"],
+            amplitude_scaling=cfg["amplitude_scaling"],
+            theta_convention="cgtm",
+        )
+        out.append(pde.FieldCollection([pde.ScalarField(zgrid, prof[f], label=f) for f in FIELDS]))
+    path = write_fields(
+        wd / "reconstruction.h5",
+        out,
+        tau,
+        {
+            "scene": scene,
+            "units": UNITS,
+            "quantity": "phi_TDGL(zeta, tau), Eqs. (tdgl_nu)-(tdgl_th); theta as Eq. (cgtm)",
+            "tau": tau,
+            "drift": cfg["drift"],
+            "amplitude_scaling": cfg["amplitude_scaling"],
+        },
+    )
+    return ReconstructionOutput(path, theta0_cgtm=0.5 * theta0)
