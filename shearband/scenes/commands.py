@@ -139,6 +139,32 @@ def _publish(out: Path, results: dict, scene_name: str, total: float) -> None:
         "wall_seconds_this_run": total,
     }
     write_json(out / "stages.json", summary)
+    write_json(out / "fields.json", field_index(out, results))
+
+
+def field_index(out: Path, results: dict) -> dict:
+    """The index of the run's field files (``DIR/fields.json``): every py-pde storage file.
+
+    Each entry names the stage, the file (relative to the run directory) and the quantity
+    its info states; ``pde.FileStorage(DIR / path)`` opens it.
+    """
+    from .storage import UNITS, read_info
+
+    files = []
+    for name, res in results.items():
+        field_files = getattr(res.value, "field_files", None)
+        if field_files is None:
+            continue
+        for key, path in field_files().items():
+            files.append(
+                {
+                    "stage": name,
+                    "name": key,
+                    "path": str(Path(path).relative_to(out)),
+                    "quantity": read_info(path).get("quantity"),
+                }
+            )
+    return {"units": UNITS, "open_with": "pde.FileStorage(path)", "files": files}
 
 
 def _copy(src: Path, dst: Path) -> None:

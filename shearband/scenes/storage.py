@@ -23,7 +23,7 @@ import pde
 
 from ..io import atomic_output, to_jsonable
 
-__all__ = ["FieldSeries", "read_fields", "write_fields"]
+__all__ = ["UNITS", "FieldSeries", "read_fields", "read_info", "write_fields"]
 
 #: The paper's units, stated in every field file of a run.
 UNITS = (
@@ -91,6 +91,15 @@ def write_fields(
         finally:
             storage.close()
     return Path(path)
+
+
+def read_info(path: str | Path) -> dict[str, Any]:
+    """The info of a storage file (without py-pde's own bookkeeping entries)."""
+    with pde.FileStorage(path, write_mode="read_only") as storage:
+        info = dict(storage.info)
+    info.pop("field_attributes", None)
+    info.pop("data_length", None)
+    return info
 
 
 def read_fields(path: str | Path) -> FieldSeries:

@@ -1,6 +1,7 @@
 """`shearband run` end to end on a CI-sized seeded scene (real stages, ~1 min cold)."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,35 +10,8 @@ from shearband.compare import REPORT_KEYS
 from shearband.scenes import load_scene
 from shearband.scenes.commands import run_scene
 
-TINY = """
-[scene]
-name = "tiny"
-description = "CI-sized seeded scene"
-[dem]
-n = 200
-area_fraction = 0.3
-seed = 2
-initial = "seeded"
-seed_amplitude = 0.3
-until_tau = 0.5
-[compare]
-taus = [0.0, 0.25, 0.5]
-samples = 3
-sample_every = 20
-history_points = 6
-[coarse]
-grid = 16
-[tdgl]
-grid = [4, 16]
-dt = 0.01
-until_tau = 2.0
-projections = 41
-allow_unbounded = true
-[calibration]
-modes = 2
-[outputs]
-dpi = 40
-"""
+TINY_SCENE = Path(__file__).with_name("tiny.toml")
+
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -45,9 +19,7 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 @pytest.fixture(scope="module")
 def first_run(tmp_path_factory):
     base = tmp_path_factory.mktemp("tiny")
-    path = base / "tiny.toml"
-    path.write_text(TINY)
-    scene = load_scene(path)
+    scene = load_scene(TINY_SCENE)
     out = base / "run"
     results = run_scene(scene, out, progress=False, say=lambda msg: None)
     return scene, out, results
@@ -90,3 +62,32 @@ def test_other_scene_in_same_directory_is_refused(first_run):
     other = scene.with_overrides({"scene.name": "other"})
     with pytest.raises(ValueError, match="holds a run of scene 'tiny'"):
         run_scene(other, out, progress=False, say=lambda msg: None)
+
+
+def test_every_field_file_of_the_run_opens_with_py_pde(first_run):
+    """Every field result of a scene is a py-pde storage file, indexed in fields.json."""
+    import pde
+
+    scene, out, results = first_run
+    index = json.loads((out / "fields.json").read_text())
+    listed = {out / e["path"] for e in index["files"]}
+    wanted = {results[s].workdir for s in ("coarse", "tdgl_theory", "compare")}
+    on_disk = {p for d in wanted for p in d.glob("*.h5") if p.name != "trajectory.h5"}
+    assert on_disk <= listed
+    kinds = {e["name"] for e in index["files"]}
+    assert {"fields", "profiles", "profiles_stderr", "projections", "reconstruction"} <= kinds
+    for path in listed:
+        with pde.FileStorage(path, write_mode="read_only") as storage:
+            assert len(storage) >= 1
+            first = storage[0]
+            assert isinstance(first.grid, pde.CartesianGrid)
+            info = storage.info
+            assert info["scene"] == "tiny" and "paper units" in info["units"]
+            assert len(info["tau"]) == len(storage)
+            np.testing.assert_allclose(np.asarray(storage.times), info["tau"])
+    profiles = out / next(e["path"] for e in index["files"] if e["name"] == "profiles")
+    with pde.FileStorage(profiles, write_mode="read_only") as storage:
+        fc = storage[len(storage) - 1]
+    assert [f.label for f in fc] == list(scene.coarse.fields)
+    assert fc.grid.axes_bounds[0] == (0.0, 1.0)  # the half zeta grid of Eqs. barnu-baruy
+    fc.plot(action="close")  # py-pde draws it

@@ -61,6 +61,14 @@ class CoarseOutput:
         """The standard errors of :meth:`profiles`."""
         return read_fields(self.stderr_file)
 
+    def field_files(self) -> dict[str, Path]:
+        """The py-pde storage files of this result."""
+        return {
+            "fields": self.fields_file,
+            "profiles": self.profiles_file,
+            "profiles_stderr": self.stderr_file,
+        }
+
     def to_record(self) -> dict[str, Any]:
         return {
             "taus": self.taus,

@@ -43,6 +43,10 @@ class CompareOutput:
         path = self.model_files.get(source, {}).get(kind)
         return None if path is None else read_fields(path)
 
+    def field_files(self) -> dict[str, Path]:
+        """The py-pde storage files of this result."""
+        return {f"model_{s}_{k}": p for s, d in self.model_files.items() for k, p in d.items()}
+
     def to_record(self) -> dict[str, Any]:
         return {
             "summary": self.comparison.to_dict(),

@@ -85,6 +85,11 @@ class TDGLOutput:
         """The stored amplitudes ``A(xi, zeta)`` (None if none were stored)."""
         return None if self.snapshots_file is None else read_fields(self.snapshots_file)
 
+    def field_files(self) -> dict[str, Path]:
+        """The py-pde storage files of this result."""
+        files = {"projections": self.projections_file, "snapshots": self.snapshots_file}
+        return {k: v for k, v in files.items() if v is not None}
+
     def to_record(self) -> dict[str, Any]:
         files = {
             k: None if v is None else v.name
@@ -287,6 +292,10 @@ class ReconstructionOutput:
         if self.file is None:
             raise ValueError(f"no reconstruction: {self.skipped}")
         return read_fields(self.file)
+
+    def field_files(self) -> dict[str, Path]:
+        """The py-pde storage files of this result."""
+        return {} if self.file is None else {"reconstruction": self.file}
 
     def to_record(self) -> dict[str, Any]:
         return {

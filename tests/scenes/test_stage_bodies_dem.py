@@ -1,0 +1,113 @@
+"""The DEM-side stage bodies on a CI-sized DEM run: dem, history, coarse (and their records)."""
+
+from pathlib import Path
+
+import numpy as np
+import pde
+import pytest
+
+from shearband.compare import density_modes
+from shearband.scenes import StageResult, load_scene
+from shearband.scenes.graph import build_stages
+from shearband.scenes.stages.coarse import CoarseOutput, coarse_stage
+from shearband.scenes.stages.dem import dem_stage, history_stage
+
+TINY = Path(__file__).with_name("tiny.toml")
+
+
+def result(name, value, wd):
+    """A finished stage's result, as the planner hands it to the next stage."""
+    return StageResult(name, value, Path(wd), "0" * 64, 0.0, False)
+
+
+def round_trip(output, wd):
+    """The value a later run sees: rebuilt from its JSON record."""
+    import json
+
+    from shearband.io import dumps
+
+    return type(output).from_record(json.loads(dumps(output.to_record())), Path(wd))
+
+
+@pytest.fixture(scope="module")
+def tiny():
+    scene = load_scene(TINY)
+    return scene, build_stages(scene, progress=False)
+
+
+@pytest.fixture(scope="module")
+def dem_run(tiny, tmp_path_factory):
+    scene, st = tiny
+    wd = tmp_path_factory.mktemp("dem")
+    out = dem_stage(st["dem"].config, {}, wd, progress=False)
+    return out, wd
+
+
+def test_dem_stage_writes_every_snapshot_group_of_its_schedule(tiny, dem_run):
+    import h5py
+
+    scene, st = tiny
+    out, wd = dem_run
+    cfg = st["dem"].config
+    assert out.trajectory == wd / "trajectory.h5" and out.group_taus == cfg["group_taus"]
+    with h5py.File(out.trajectory, "r") as f:
+        groups = np.asarray(f["observables/sample_group/value"])
+        taus = np.asarray(f["observables/tau/value"])
+        n = f["particles/all/position/value"].shape[1]
+    assert n == scene.dem.n
+    # one group of K = samples frames per scheduled time, starting at the step nearest to it
+    assert np.bincount(groups).tolist() == [cfg["samples"]] * len(cfg["group_taus"])
+    dtau = cfg["dt"] * scene.box().eps ** 2
+    for g, t in enumerate(cfg["group_taus"]):
+        assert abs(taus[groups == g].min() - t) <= dtau * (1 + 1e-9)
+    # the end-of-run temperature is a positive number in U^2/4
+    assert out.diagnostics["temperature"] > 0
+    assert round_trip(out, wd) == out
+
+
+def test_history_stage_averages_the_density_modes_of_each_group(tiny, dem_run, tmp_path):
+    import h5py
+
+    scene, st = tiny
+    dem, dem_wd = dem_run
+    out = history_stage(st["history"].config, {"dem": result("dem", dem, dem_wd)}, tmp_path)
+    h = out.history
+    assert h.tau.size == len(dem.group_taus)
+    assert h.modes.shape == (h.tau.size, st["history"].config["modes"] + 1)
+    assert np.allclose(h.modes[:, 0], 1.0)
+    # group 0 by hand: the mean of 2|c_m| over its frames
+    with h5py.File(dem.trajectory, "r") as f:
+        groups = np.asarray(f["observables/sample_group/value"])
+        pos = np.asarray(f["particles/all/position/value"])[groups == 0]
+    c = np.stack([density_modes(p[:, 1], scene.box().L, 8) for p in pos])
+    np.testing.assert_allclose(h.amplitude[0], (2 * np.abs(c)).mean(axis=0), rtol=1e-12)
+    # the seeded layer (2|c_1| = 0.3 at the start) stands out of the noise sqrt(pi/N)
+    assert out.band_mode == 1 and out.noise_level == pytest.approx(np.sqrt(np.pi / 200))
+    assert abs(out.band[0] - scene.dem.seed_amplitude) < 3 * out.noise_level
+    again = round_trip(out, tmp_path)
+    np.testing.assert_array_equal(again.history.modes, h.modes)
+
+
+def test_coarse_stage_stores_py_pde_fields_that_conserve_the_area_fraction(tiny, dem_run, tmp_path):
+    scene, st = tiny
+    dem, dem_wd = dem_run
+    out = coarse_stage(
+        st["coarse"].config, {"dem": result("dem", dem, dem_wd)}, tmp_path, scene="tiny"
+    )
+    assert isinstance(out, CoarseOutput) and out.taus == list(scene.compare.taus)
+    L, n = scene.box().L, scene.dem.n
+    fields = out.field_series()
+    assert len(fields) == len(out.taus)
+    np.testing.assert_allclose(fields.times, out.taus)
+    for fc in fields.fields:
+        assert fc.grid.axes_bounds == ((0.0, L), (0.0, L))
+        # the grid integral of the coarse-grained nu is N pi / 4 (grid normalisation)
+        assert fc["nu"].integral == pytest.approx(n * np.pi / 4, rel=1e-9)
+    prof, err = out.profiles(), out.profile_errors()
+    assert prof.fields[0].grid.axes_bounds == ((0.0, 1.0),)
+    assert [f.label for f in prof.fields[0]] == list(scene.coarse.fields)
+    assert np.all(err.fields[1]["nu"].data >= 0)
+    assert prof.info["scene"] == "tiny" and prof.info["tau"] == out.taus
+    with pde.FileStorage(out.profiles_file, write_mode="read_only") as s:
+        assert len(s) == len(out.taus)
+    assert round_trip(out, tmp_path) == out
