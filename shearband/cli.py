@@ -4,7 +4,10 @@ Sub-commands live next to the code they drive: every module listed in
 :data:`COMMAND_MODULES` defines ``register(subparsers)`` adding its commands,
 and every module in :data:`BENCH_MODULES` adds a ``shearband bench NAME``
 program.  Command modules import their heavy dependencies (numba, py-pde)
-inside the command function, so ``shearband --help`` stays fast.
+inside the command function, so ``shearband --help`` stays fast.  Every listed module is
+imported as it is: one that fails to import is an error, never a command silently missing
+(optional third-party packages are imported where a command needs them, with a message that
+names the extra to install).
 """
 
 from __future__ import annotations
@@ -32,16 +35,6 @@ BENCH_MODULES: tuple[str, ...] = (
 )
 
 
-def _optional_module(name: str):
-    """Import ``name`` if that module exists; other import errors propagate."""
-    try:
-        return importlib.import_module(name)
-    except ModuleNotFoundError as exc:
-        if exc.name is not None and name.startswith(exc.name):
-            return None
-        raise
-
-
 def build_parser() -> argparse.ArgumentParser:
     """Build the full argument parser of the ``shearband`` command."""
     from . import __version__
@@ -55,16 +48,17 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMAND_MODULES:
-        mod = _optional_module(name)
-        if mod is not None:
-            mod.register(sub)
+        importlib.import_module(name).register(sub)
     bench = sub.add_parser("bench", help="benchmark programs (run time against error)")
     bench_sub = bench.add_subparsers(dest="bench", metavar="NAME")
     for name in BENCH_MODULES:
-        mod = _optional_module(name)
-        if mod is not None:
-            mod.register(bench_sub)
-    bench.set_defaults(func=lambda args: bench.print_help() or 2)
+        importlib.import_module(name).register(bench_sub)
+
+    def bench_help(args: argparse.Namespace) -> int:
+        bench.print_help()
+        return 2
+
+    bench.set_defaults(func=bench_help)
     return parser
 
 

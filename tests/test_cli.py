@@ -20,3 +20,78 @@ def test_module_entry_point_runs():
         [sys.executable, "-m", "shearband", "--version"], capture_output=True, text=True
     )
     assert r.returncode == 0 and "shearband" in r.stdout
+
+
+def test_every_command_module_registers_its_commands():
+    """No command can go missing silently: each listed module imports and adds commands."""
+    import argparse
+    import importlib
+
+    from shearband.cli import BENCH_MODULES, COMMAND_MODULES
+
+    for name in COMMAND_MODULES + BENCH_MODULES:
+        sub = argparse.ArgumentParser().add_subparsers()
+        importlib.import_module(name).register(sub)
+        assert sub.choices, f"{name} registered no command"
+
+
+def test_every_commands_module_of_the_package_is_listed():
+    from pathlib import Path
+
+    import shearband
+    from shearband.cli import BENCH_MODULES, COMMAND_MODULES
+
+    root = Path(shearband.__file__).parent
+    found = {
+        "shearband." + ".".join(p.relative_to(root).with_suffix("").parts)
+        for p in root.glob("*/commands.py")
+    }
+    assert found == set(COMMAND_MODULES)
+    bench = {f"shearband.bench.{p.stem}" for p in (root / "bench").glob("*.py")}
+    assert bench - {"shearband.bench.__init__"} == set(BENCH_MODULES)
+
+
+def test_the_full_command_set_is_there(capsys):
+    from shearband.cli import build_parser
+
+    parser = build_parser()
+    choices = next(a for a in parser._actions if a.dest == "command").choices
+    want = {"dem", "coarse", "coeffs", "tdgl", "run", "scenes", "export-lammps", "sweep", "bench"}
+    assert want <= set(choices)
+
+
+def test_a_command_module_that_fails_to_import_is_an_error(monkeypatch):
+    import pytest
+
+    from shearband import cli
+
+    monkeypatch.setattr(
+        cli, "COMMAND_MODULES", cli.COMMAND_MODULES + ("shearband.nothing.commands",)
+    )
+    with pytest.raises(ModuleNotFoundError, match="shearband.nothing"):
+        cli.build_parser()
+
+
+def test_version_has_one_source():
+    """``--version``, the installed metadata and the package attribute agree; pyproject.toml
+    takes the version from the attribute instead of repeating it."""
+    import importlib.metadata
+    import sys
+    from pathlib import Path
+
+    import shearband
+
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+
+    assert importlib.metadata.version("shearband") == shearband.__version__
+    project = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text())
+    assert "version" not in project["project"] and "version" in project["project"]["dynamic"]
+    attr = project["tool"]["setuptools"]["dynamic"]["version"]["attr"]
+    assert attr == "shearband.__version__"
+    r = subprocess.run(
+        [sys.executable, "-m", "shearband", "--version"], capture_output=True, text=True
+    )
+    assert r.stdout.strip() == f"shearband {shearband.__version__}"

@@ -73,7 +73,7 @@ def integrate_amplitude(
     """
     a0 = np.asarray(abar0, dtype=complex)
     n = a0.size
-    taus = np.asarray(taus, dtype=float)
+    t_out = np.asarray(taus, dtype=float)
     k = np.pi * np.fft.fftfreq(n, 1.0 / n)
     lin = sigma_c - D * k**2
     g5 = 0.0 if gamma_bar is None else eps * gamma_bar
@@ -88,17 +88,17 @@ def integrate_amplitude(
     def blowup(_t, a):
         return 1e6 - np.max(np.abs(a))
 
-    blowup.terminal = True
-    out = np.full((taus.size, n), np.nan, dtype=complex)
+    blowup.terminal = True  # type: ignore[attr-defined]  # solve_ivp's event protocol
+    out = np.full((t_out.size, n), np.nan, dtype=np.complex128)
     out[0] = a0
-    if taus.size == 1:
+    if t_out.size == 1:
         return out
     sol = solve_ivp(
         rhs,
-        (taus[0], taus[-1]),
+        (t_out[0], t_out[-1]),
         a0,
         method="DOP853",
-        t_eval=taus,
+        t_eval=t_out,
         rtol=rtol,
         atol=atol,
         events=blowup,
@@ -165,9 +165,9 @@ def model_modes(
     traj = integrate_amplitude(
         abar0,
         taus,
-        sigma_c=coeffs["sigma_c"],
-        D=coeffs["D"],
-        beta_bar=coeffs["beta_bar"],
+        sigma_c=float(coeffs["sigma_c"]),  # type: ignore[arg-type]
+        D=float(coeffs["D"]),  # type: ignore[arg-type]
+        beta_bar=float(coeffs["beta_bar"]),  # type: ignore[arg-type]
         gamma_bar=coeffs.get("gamma_bar"),
         eps=eps,
         rtol=rtol,
@@ -235,12 +235,12 @@ def calibrate_amplitude(
     for name in fit:
         if name not in COEFFICIENT_NAMES:
             raise ValueError(f"fit contains {name!r}; valid: {COEFFICIENT_NAMES}")
-    taus = np.asarray(taus, dtype=float)
+    t_data = np.asarray(taus, dtype=float)
     data = np.asarray(data_modes, dtype=complex)
-    if data.ndim != 2 or data.shape[0] != taus.size:
-        raise ValueError(f"data_modes has shape {data.shape}, expected ({taus.size}, M + 1)")
-    if taus.size < len(fit) + 1:
-        raise ValueError(f"{taus.size} times cannot fix {len(fit)} coefficients")
+    if data.ndim != 2 or data.shape[0] != t_data.size:
+        raise ValueError(f"data_modes has shape {data.shape}, expected ({t_data.size}, M + 1)")
+    if t_data.size < len(fit) + 1:
+        raise ValueError(f"{t_data.size} times cannot fix {len(fit)} coefficients")
     modes = data.shape[1] - 1
     if n_grid < 2 * (modes + carrier_mode) + 2:
         raise ValueError(
@@ -279,7 +279,7 @@ def calibrate_amplitude(
     def residuals(x):
         c, env = unpack(x)
         pred = model_modes(
-            env, taus, c, carrier_mode=carrier_mode, scale=scale, modes=modes, eps=eps, rtol=rtol
+            env, t_data, c, carrier_mode=carrier_mode, scale=scale, modes=modes, eps=eps, rtol=rtol
         )
         d = (pred[rows, 1:] - data[rows, 1:]).ravel()
         r = np.concatenate([d.real, d.imag])

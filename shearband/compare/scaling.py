@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -129,7 +130,7 @@ def fit_scaling(
     names = [n for n in data if n in models]
     if not names:
         raise ValueError("no field is in both models and data")
-    initial = dict(initial or {})
+    start: dict[str, Any] = dict(initial or {})
     taus = {n: sorted(data[n]) for n in names}
     w = {}
     for n in names:
@@ -146,10 +147,10 @@ def fit_scaling(
     lo: list[float] = []
     if fit_tau_star:
         labels.append(("tau_star",))
-        x0.append(float(initial.get("tau_star", 1.0)))
+        x0.append(float(start.get("tau_star", 1.0)))
         lo.append(float(tau_star_bounds[0]))
-    a0 = dict(initial.get("a", {}))  # type: ignore[arg-type]
-    z0 = dict(initial.get("zeta_star", {}))  # type: ignore[arg-type]
+    a0 = dict(start.get("a", {}))
+    z0 = dict(start.get("zeta_star", {}))
     for n in names:
         labels.append(("a", n))
         x0.append(float(a0.get(n, 1.0)))
@@ -164,9 +165,9 @@ def fit_scaling(
             else:
                 x0.append(float(zn))
             lo.append(1e-9)
-    tau_star_fixed = float(initial.get("tau_star", 1.0))
+    tau_star_fixed = float(start.get("tau_star", 1.0))
 
-    def unpack(x):
+    def unpack(x: np.ndarray) -> tuple[float, dict[str, float], dict[str, dict]]:
         ts = tau_star_fixed
         a: dict[str, float] = {}
         zs: dict[str, dict] = {n: {} for n in names}

@@ -91,12 +91,13 @@ def fig1_density(
     for ax in axes.ravel():
         ax.set_xticks([])
         ax.set_yticks([])
-    for i, r in enumerate(rows):
-        axes[i, 0].set_ylabel(
-            {"particles": "DEM particles", "dem": r"$\nu_{\rm DEM}$", "tdgl": r"$\nu_{\rm TDGL}$"}[
-                r
-            ]
-        )
+    row_labels = {
+        "particles": "DEM particles",
+        "dem": r"$\nu_{\rm DEM}$",
+        "tdgl": r"$\nu_{\rm TDGL}$",
+    }
+    for i, row in enumerate(rows):
+        axes[i, 0].set_ylabel(row_labels[row])
     fig.colorbar(im, ax=axes[1 if positions is not None else 0, :].tolist(), shrink=0.8)
     return save(fig, path, dpi)
 

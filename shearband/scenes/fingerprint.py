@@ -113,7 +113,7 @@ def _imports(tree: ast.AST) -> Iterator[tuple[int, str, str]]:
             for alias in node.names:
                 yield node.level, node.module or "", alias.name
         for child in ast.iter_child_nodes(node):
-            if _type_checking_only(child):
+            if isinstance(child, ast.If) and _type_checking_only(child):
                 todo.extend(child.orelse)
             else:
                 todo.append(child)

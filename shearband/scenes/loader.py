@@ -274,7 +274,8 @@ def validate(raw: Mapping[str, Any], path: str | None = None) -> Scene:
     SceneError
         Naming the key and the file.
     """
-    raw = copy.deepcopy(dict(raw))
+    raw_table: dict[str, Any] = copy.deepcopy(dict(raw))
+    raw = raw_table
     top = tuple(s.name for s in SCHEMA if "." not in s.name)
     for name in raw:
         if name not in top:
@@ -284,10 +285,10 @@ def validate(raw: Mapping[str, Any], path: str | None = None) -> Scene:
         raise SceneError("section is required but missing", missing, path)
     data: dict[str, dict[str, Any]] = {}
     for sec in SCHEMA:
-        table = _lookup(raw, sec.name)
+        table = _lookup(raw_table, sec.name)
         data[sec.name] = _validate_section(sec, {} if table is None else table, path)
     _cross_check(data, path)
-    scene = Scene(data=data, path=path, raw=raw)
+    scene = Scene(data=data, path=path, raw=raw_table)
     try:
         scene.box()
     except (ValueError, TypeError) as exc:

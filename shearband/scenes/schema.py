@@ -92,9 +92,9 @@ class Key:
         if self.choices is not None:
             parts.append("one of " + ", ".join(repr(c) for c in self.choices))
         if self.min_items is not None or self.max_items is not None:
-            lo = self.min_items if self.min_items is not None else 0
-            hi = self.max_items if self.max_items is not None else "inf"
-            parts.append(f"{lo}..{hi} items")
+            n_lo = self.min_items if self.min_items is not None else 0
+            n_hi = self.max_items if self.max_items is not None else "inf"
+            parts.append(f"{n_lo}..{n_hi} items")
         return "; ".join(parts)
 
 
@@ -119,7 +119,7 @@ class Section:
         return tuple(k.name for k in self.keys)
 
 
-_POS = {"low": 0.0, "low_open": True}
+_POS: dict[str, Any] = {"low": 0.0, "low_open": True}
 
 SCHEMA: tuple[Section, ...] = (
     Section(

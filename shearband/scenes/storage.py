@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 import pde
+from pde.fields.base import FieldBase
 
 from ..io import atomic_output, to_jsonable
 
@@ -40,14 +41,14 @@ class FieldSeries:
     ----------
     times : ndarray
         The times (``tau``) of the entries.
-    fields : list of pde.FieldBase
+    fields : list of FieldBase
         One field (or collection) per time, all on one grid.
     info : dict
         The file's info (quantity, units, scene, ...).
     """
 
     times: np.ndarray
-    fields: list[pde.FieldBase]
+    fields: list[FieldBase]
     info: dict[str, Any]
 
     def __len__(self) -> int:
@@ -56,8 +57,8 @@ class FieldSeries:
 
 def write_fields(
     path: str | Path,
-    fields: Sequence[pde.FieldBase],
-    times: Sequence[float],
+    fields: Sequence[FieldBase],
+    times: Sequence[float] | np.ndarray,
     info: Mapping[str, Any],
 ) -> Path:
     """Write ``fields`` at ``times`` as a py-pde ``FileStorage`` (atomically).
@@ -66,7 +67,7 @@ def write_fields(
     ----------
     path : str or Path
         The ``.h5`` file.
-    fields : sequence of pde.FieldBase
+    fields : sequence of FieldBase
         At least one field; all of one kind, on one grid.
     times : sequence of float
         The time of each field (``tau``), increasing.
@@ -95,7 +96,7 @@ def write_fields(
 
 def read_info(path: str | Path) -> dict[str, Any]:
     """The info of a storage file (without py-pde's own bookkeeping entries)."""
-    with pde.FileStorage(path, write_mode="read_only") as storage:
+    with pde.FileStorage(path, write_mode="readonly") as storage:
         info = dict(storage.info)
     info.pop("field_attributes", None)
     info.pop("data_length", None)
@@ -104,8 +105,8 @@ def read_info(path: str | Path) -> dict[str, Any]:
 
 def read_fields(path: str | Path) -> FieldSeries:
     """Read a file written by :func:`write_fields` (or any py-pde ``FileStorage``)."""
-    with pde.FileStorage(path, write_mode="read_only") as storage:
-        fields = [storage[k].copy() for k in range(len(storage))]
+    with pde.FileStorage(path, write_mode="readonly") as storage:
+        fields: list[FieldBase] = [storage[k].copy() for k in range(len(storage))]  # type: ignore[misc]
         times = np.array(storage.times, dtype=float)
         info = dict(storage.info)
     info.pop("field_attributes", None)

@@ -137,7 +137,7 @@ def run_sweep(
 
         client = dask if isinstance(dask, Client) else Client(dask)
         try:
-            futs = {
+            futs: dict[Any, int] = {
                 client.submit(_run_one, runner, scene, v, d, pure=False): i
                 for i, (v, d) in enumerate(zip(variants, dirs))
             }
@@ -155,12 +155,12 @@ def run_sweep(
 
         ctx = multiprocessing.get_context(mp_context)
         with cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:
-            futs = {
+            pool_futs = {
                 pool.submit(_run_one, runner, scene, v, d): i
                 for i, (v, d) in enumerate(zip(variants, dirs))
             }
-            for fut in cf.as_completed(futs):
-                rows[futs[fut]] = fut.result()
+            for pfut in cf.as_completed(pool_futs):
+                rows[pool_futs[pfut]] = pfut.result()
                 bar.update()
     bar.close()
     table = [r for r in rows if r is not None]

@@ -27,6 +27,7 @@ class Variant:
 
 
 def _number(text: str, spec: str) -> float | int:
+    v: float | int
     try:
         v = int(text)
     except ValueError:

@@ -37,7 +37,8 @@ def test_fig1_with_particles_and_tdgl(tmp_path):
 
 
 def test_fig1_accepts_py_pde_fields(tmp_path):
-    pde = pytest.importorskip("pde")
+    import pde  # a dependency of the package, never optional
+
     grid = pde.CartesianGrid([[0, 30], [0, 30]], 16, periodic=True)
     fs = [
         pde.ScalarField.random_uniform(grid, 0.1, 0.3, rng=np.random.default_rng(i))

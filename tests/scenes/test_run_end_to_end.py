@@ -77,7 +77,7 @@ def test_every_field_file_of_the_run_opens_with_py_pde(first_run):
     kinds = {e["name"] for e in index["files"]}
     assert {"fields", "profiles", "profiles_stderr", "projections", "reconstruction"} <= kinds
     for path in listed:
-        with pde.FileStorage(path, write_mode="read_only") as storage:
+        with pde.FileStorage(path, write_mode="readonly") as storage:
             assert len(storage) >= 1
             first = storage[0]
             assert isinstance(first.grid, pde.CartesianGrid)
@@ -86,7 +86,7 @@ def test_every_field_file_of_the_run_opens_with_py_pde(first_run):
             assert len(info["tau"]) == len(storage)
             np.testing.assert_allclose(np.asarray(storage.times), info["tau"])
     profiles = out / next(e["path"] for e in index["files"] if e["name"] == "profiles")
-    with pde.FileStorage(profiles, write_mode="read_only") as storage:
+    with pde.FileStorage(profiles, write_mode="readonly") as storage:
         fc = storage[len(storage) - 1]
     assert [f.label for f in fc] == list(scene.coarse.fields)
     assert fc.grid.axes_bounds[0] == (0.0, 1.0)  # the half zeta grid of Eqs. barnu-baruy

@@ -108,6 +108,6 @@ def test_coarse_stage_stores_py_pde_fields_that_conserve_the_area_fraction(tiny,
     assert [f.label for f in prof.fields[0]] == list(scene.coarse.fields)
     assert np.all(err.fields[1]["nu"].data >= 0)
     assert prof.info["scene"] == "tiny" and prof.info["tau"] == out.taus
-    with pde.FileStorage(out.profiles_file, write_mode="read_only") as s:
+    with pde.FileStorage(out.profiles_file, write_mode="readonly") as s:
         assert len(s) == len(out.taus)
     assert round_trip(out, tmp_path) == out

@@ -49,7 +49,7 @@ def test_tdgl_command_writes_storage_with_coefficients_and_statistics(tmp_path, 
         ]
     )
     assert rc == 0
-    st = pde.FileStorage(out, write_mode="read_only")
+    st = pde.FileStorage(out, write_mode="readonly")
     assert len(st) == 5 and np.iscomplexobj(st[-1].data)
     assert TDGLCoefficients.from_dict(st.info["coefficients"]) == TDGLCoefficients.from_dict(
         _COEFFS

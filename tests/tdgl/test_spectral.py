@@ -186,7 +186,7 @@ def test_pypde_trackers_and_storage_work_with_the_solver(coeffs, tmp_path, smoot
     storage = pde.FileStorage(tmp_path / "a.h5")
     stats = AmplitudeStatisticsTracker(0.1, projection_times=[0.25])
     eq.solve(state, t_range=0.5, dt=0.01, solver="etdrk4", tracker=[stats, storage.tracker(0.1)])
-    read = pde.FileStorage(tmp_path / "a.h5", write_mode="read_only")
+    read = pde.FileStorage(tmp_path / "a.h5", write_mode="readonly")
     assert len(read) == 6 and np.iscomplexobj(read[-1].data)
     np.testing.assert_allclose(read.times, np.arange(6) * 0.1, atol=1e-9)
     assert stats.table["tau"].size == 7  # 6 regular + the projection time

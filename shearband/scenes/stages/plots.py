@@ -56,24 +56,25 @@ def plots_stage(
     ctaus = coarse.taus if coarse is not None else []
     fields = coarse.field_series() if coarse is not None else None
     if "fig1_density" in want and coarse is not None and fields is not None:
-        tdgl_nu = None
+        tdgl_nu: list[np.ndarray] | None = None
         tk = inputs.get(f"tdgl_{cfg['primary']}")
         snaps = tk.value.snapshots() if tk is not None and not tk.value.skipped else None
         if snaps is not None:
             coeffs = tk.value.coefficients()  # type: ignore[union-attr]
             st = list(snaps.times)
-            tdgl_nu = []
+            rows: list[np.ndarray] = []
             for t in ctaus:
                 k = int(np.argmin(np.abs(np.asarray(st) - t))) if st else None
                 if k is None or abs(st[k] - t) > 1e-3 * max(1.0, t):
-                    tdgl_nu = None
                     break
                 A = snaps.fields[k]
                 zeta = A.grid.axes_coords[1]
                 rec = reconstruct_fields(
                     A.data, zeta[None, :], t, coeffs, theta0=0.0, drift="none", fields=("nu",)
                 )
-                tdgl_nu.append(rec["nu"])
+                rows.append(rec["nu"])
+            else:  # every compare time has its TDGL snapshot
+                tdgl_nu = rows
         pos = _frame_positions(inputs["dem"].value.trajectory, coarse.frames)
         nu = [fc["nu"].data for fc in fields.fields]
         made.append(

@@ -199,7 +199,7 @@ def tdgl_stage(
         times = np.asarray(storage.times, float)
         snapshots = write_fields(
             wd / "snapshots.h5",
-            [storage[k] for k in range(len(storage))],
+            [storage[k] for k in range(len(storage))],  # type: ignore[misc]
             times,
             dict(info, quantity="TDGL amplitude A(xi, zeta) at the compare times", tau=times),
         )
