@@ -2,15 +2,15 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..io import atomic_output
 
-def pyplot():
+
+def pyplot() -> Any:
     """``matplotlib.pyplot`` on the non-interactive Agg backend."""
     import matplotlib
 
@@ -26,17 +26,12 @@ def as_array(field: Any) -> np.ndarray:
     return np.asarray(data)
 
 
-def save(fig, path: str | Path, dpi: int = 110) -> Path:
-    """Save ``fig`` as PNG to ``path`` atomically (temp file + rename) and close it."""
+def save(fig: Any, path: str | Path, dpi: int = 110) -> Path:
+    """Save ``fig`` as PNG to ``path`` atomically (:func:`shearband.io.atomic_output`), close it."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.stem, suffix=".png.tmp")
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight")
-        os.replace(tmp, path)
+        with atomic_output(path) as tmp:
+            fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight")
     finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
         pyplot().close(fig)
     return path

@@ -13,12 +13,18 @@ from __future__ import annotations
 import argparse
 import shutil
 import time
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ..io import atomic_output, read_json, write_json
 
+if TYPE_CHECKING:
+    from .loader import Scene
+    from .planner import StageResult
 
-def register(subparsers) -> None:
+
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``run`` and ``scenes`` commands."""
     p = subparsers.add_parser(
         "run",
@@ -74,7 +80,7 @@ def _parse_overrides(items: list[str]) -> dict:
     return out
 
 
-def scenes_command(args) -> int:
+def scenes_command(args: argparse.Namespace) -> int:
     from .loader import load_scene, packaged_scenes
     from .schema import scene_reference
 
@@ -102,8 +108,20 @@ def default_run_dir(scene_name: str) -> Path:
     return (Path(base) if base else Path.home() / "shearband-runs") / scene_name
 
 
-def run_scene(scene, out: Path, *, force: bool = False, progress: bool = True, say=print) -> dict:
-    """Run ``scene`` into ``out``; return ``{stage: StageResult}``."""
+def run_scene(
+    scene: Scene,
+    out: str | Path,
+    *,
+    force: bool = False,
+    progress: bool = True,
+    say: Callable[[str], object] = print,
+) -> dict[str, StageResult]:
+    """Run ``scene`` into the run directory ``out``; return ``{stage: StageResult}``.
+
+    The directory is locked for the whole run (:func:`~shearband.scenes.planner.run_lock`):
+    a second process that asks for it is refused at once, naming the holder's pid.
+    ``say`` receives one line per stage (and the notes about the directory).
+    """
     from .graph import build_stages, targets
     from .planner import check_run_dir, open_run_dir, plan, run_lock, run_plan
 
@@ -121,7 +139,7 @@ def run_scene(scene, out: Path, *, force: bool = False, progress: bool = True, s
     return results
 
 
-def _publish(out: Path, results: dict, scene_name: str, total: float) -> None:
+def _publish(out: Path, results: Mapping[str, StageResult], scene_name: str, total: float) -> None:
     """Copy the report and figures to the top of the run directory; write stages.json."""
     if "plots" in results:
         for rel in results["plots"].value.figures:
@@ -142,7 +160,7 @@ def _publish(out: Path, results: dict, scene_name: str, total: float) -> None:
     write_json(out / "fields.json", field_index(out, results))
 
 
-def field_index(out: Path, results: dict) -> dict:
+def field_index(out: Path, results: Mapping[str, StageResult]) -> dict[str, Any]:
     """The index of the run's field files (``DIR/fields.json``): every py-pde storage file.
 
     Each entry names the stage, the file (relative to the run directory) and the quantity
@@ -172,7 +190,7 @@ def _copy(src: Path, dst: Path) -> None:
         shutil.copyfile(src, tmp)
 
 
-def run_command(args) -> int:
+def run_command(args: argparse.Namespace) -> int:
     from .graph import build_stages, targets
     from .loader import load_scene
     from .planner import plan
@@ -192,7 +210,7 @@ def run_command(args) -> int:
     return 0
 
 
-def run_scene_variant(scene: str, overrides: dict, out_dir: str) -> dict:
+def run_scene_variant(scene: str, overrides: Mapping[str, Any], out_dir: str) -> dict[str, Any]:
     """Run one sweep variant: ``scene`` with dotted-key ``overrides`` into ``out_dir``.
 
     The default runner of :func:`shearband.sweep.run_sweep`; returns the variant's

@@ -207,7 +207,7 @@ def run_plan(
     order: Iterable[str],
     run_dir: Path,
     *,
-    progress: Callable[[str], None] | None = None,
+    progress: Callable[[str], object] | None = None,
     version: str = __version__,
 ) -> dict[str, StageResult]:
     """Run the planned stages, reusing finished ones with the same hash.

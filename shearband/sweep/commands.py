@@ -47,7 +47,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0 if all(r["status"] == "ok" for r in rows) else 1
 
 
-def register(subparsers) -> None:
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``shearband sweep``."""
     p = subparsers.add_parser(
         "sweep",
