@@ -15,6 +15,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -64,15 +65,10 @@ class BandHistory:
 
     def save(self, path: str | Path) -> Path:
         """Write the history to an ``.npz`` file atomically; return its path."""
+        arrays: dict[str, Any] = {"tau": self.tau, "modes": self.modes, "amplitude": self.amplitude}
+        arrays.update(stderr=self.stderr, n_particles=np.int64(self.n_particles))
         with atomic_output(path) as tmp, open(tmp, "wb") as fh:
-            np.savez(
-                fh,
-                tau=self.tau,
-                modes=self.modes,
-                amplitude=self.amplitude,
-                stderr=self.stderr,
-                n_particles=np.int64(self.n_particles),
-            )
+            np.savez(fh, **arrays)
         return Path(path)
 
     @classmethod

@@ -50,11 +50,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="KEY=VALUE",
         help="override a scene key, e.g. --set dem.until_tau=2 (TOML value)",
     )
-    p.add_argument(
-        "--force",
-        action="store_true",
-        help="share an output directory that holds another scene's run",
-    )
+    force_help = "share an output directory that holds another scene's run"
+    p.add_argument("--force", action="store_true", help=force_help)
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.add_argument("--plan", action="store_true", help="print the planned stages and exit")
     p.set_defaults(func=run_command)

@@ -38,19 +38,14 @@ from ..compare.paper import paper_case
 from ..compare.statements import convention_notes
 from .loader import Scene
 from .planner import Stage
-from .stages.coarse import CoarseOutput, coarse_stage
-from .stages.compare import CompareOutput, compare_stage
-from .stages.dem import DemOutput, HistoryOutput, dem_stage, history_stage
-from .stages.plots import PlotsOutput, plots_stage
-from .stages.report import ReportOutput, report_stage
-from .stages.tdgl import ReconstructionOutput, TDGLOutput, reconstruction_stage, tdgl_stage
-from .stages.theory import (
-    CoefficientSource,
-    TheoryOutput,
-    calibrate_stage,
-    explicit_stage,
-    theory_stage,
-)
+from .results import StageContext
+from .stages.coarse import coarse_stage
+from .stages.compare import compare_stage
+from .stages.dem import dem_stage, history_stage
+from .stages.plots import plots_stage
+from .stages.report import report_stage
+from .stages.tdgl import reconstruction_stage, tdgl_stage
+from .stages.theory import calibrate_stage, explicit_stage, theory_stage
 
 __all__ = ["HISTORY_MODES", "build_stages", "group_taus", "targets"]
 
@@ -99,127 +94,67 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
     seeded = d.initial == "seeded"
     cal = scene.calibration
 
-    def stage(name: str, func: Any, output: type, deps: tuple[str, ...], **cfg: Any) -> Stage:
-        body = functools.partial(func, progress=progress, scene=scene.name)
-        return Stage(name, body, deps, cfg, output=output)
+    ctx = StageContext(progress=progress, scene=scene.name)
+
+    def stage(name: str, func: Any, deps: tuple[str, ...], **cfg: Any) -> Stage:
+        ann = func.__annotations__["return"]  # the stage's output class, by its annotation
+        output = func.__globals__[ann] if isinstance(ann, str) else ann
+        return Stage(name, functools.partial(func, ctx=ctx), deps, cfg, output=output)
 
     st: dict[str, Stage] = {}
+    dem_keys = ("seed", "initial", "seed_amplitude", "seed_mode", "checkpoint_seconds")
     st["dem"] = stage(
         "dem",
         dem_stage,
-        DemOutput,
         (),
-        n=box.n,
-        box_length=box.L,
-        k_n=law.k_n,
-        eta_n=law.eta_n,
-        dt=scene.time_step(),
-        seed=d.seed,
-        initial=d.initial,
-        seed_amplitude=d.seed_amplitude,
-        seed_mode=d.seed_mode,
-        until_tau=until,
-        group_taus=group_taus(scene),
-        samples=c.samples,
-        sample_every=c.sample_every,
-        checkpoint_seconds=d.checkpoint_seconds,
+        **{k: d[k] for k in dem_keys},
+        **dict(n=box.n, box_length=box.L, k_n=law.k_n, eta_n=law.eta_n, dt=scene.time_step()),
+        **dict(until_tau=until, group_taus=group_taus(scene)),
+        **dict(samples=c.samples, sample_every=c.sample_every),
     )
     st["history"] = stage(
-        "history",
-        history_stage,
-        HistoryOutput,
-        ("dem",),
-        band_mode=d.seed_mode,
-        modes=HISTORY_MODES,
+        "history", history_stage, ("dem",), band_mode=d.seed_mode, modes=HISTORY_MODES
     )
+    coarse = {k: scene.coarse[k] for k in ("grid", "width")}
     st["coarse"] = stage(
-        "coarse",
-        coarse_stage,
-        CoarseOutput,
-        ("dem",),
-        taus=list(c.taus),
-        samples=c.samples,
-        fields=list(scene.coarse.fields),
-        grid=scene.coarse.grid,
-        width=scene.coarse.width,
-    )
+        "coarse", coarse_stage, ("dem",), taus=list(c.taus), samples=c.samples,
+        fields=list(scene.coarse.fields), **coarse,
+    )  # fmt: skip
+    physics = dict(nu0=box.nu0, restitution=law.restitution, eps=box.eps)
     st["theory"] = stage(
-        "theory",
-        theory_stage,
-        TheoryOutput,
-        (),
-        nu0=box.nu0,
-        restitution=law.restitution,
-        eps=box.eps,
-        dissipation=scene.theory.dissipation,
+        "theory", theory_stage, (), dissipation=scene.theory.dissipation, **physics
     )
+    cal_keys = ("fit", "start_tau", "modes", "fit_initial")
     st["calibrate"] = stage(
-        "calibrate",
-        calibrate_stage,
-        CoefficientSource,
-        ("history", "theory"),
-        fit=list(cal.fit),
-        start_tau=cal.start_tau,
-        modes=cal.modes,
-        fit_initial=cal.fit_initial,
-        order=t.order,
-        amplitude_scaling=c.amplitude_scaling,
-    )
-    st["explicit"] = stage(
-        "explicit",
-        explicit_stage,
-        CoefficientSource,
-        (),
-        explicit=dict(scene.section("tdgl.explicit")),
-        eps=box.eps,
-        nu0=box.nu0,
-        restitution=law.restitution,
-    )
+        "calibrate", calibrate_stage, ("history", "theory"), order=t.order,
+        amplitude_scaling=c.amplitude_scaling, **{k: cal[k] for k in cal_keys},
+    )  # fmt: skip
+    explicit = dict(scene.section("tdgl.explicit"))
+    st["explicit"] = stage("explicit", explicit_stage, (), explicit=explicit, **physics)
     tdgl_until = t.until_tau if t.until_tau is not None else 4.0 * until
     coeff_stage = {"theory": "theory", "calibrated": "calibrate", "explicit": "explicit"}
+    tdgl_keys = ("order", "dt", "initial", "noise", "seed", "projections", "allow_unbounded")
+    tdgl = {k: t[k] for k in tdgl_keys}
+    tdgl.update(grid=list(t.grid), until_tau=tdgl_until, snapshot_taus=list(c.taus))
+    tdgl.update(amplitude_scaling=c.amplitude_scaling, band_mode=d.seed_mode, modes=HISTORY_MODES)
+    drift = dict(drift=c.wavenumber_drift, amplitude_scaling=c.amplitude_scaling)
     for src in t.sources:
         deps = (coeff_stage[src],) + (("history",) if t.initial == "dem" else ())
-        st[f"tdgl_{src}"] = stage(
-            f"tdgl_{src}",
-            tdgl_stage,
-            TDGLOutput,
-            deps,
-            coefficients_stage=coeff_stage[src],
-            order=t.order,
-            grid=list(t.grid),
-            dt=t.dt,
-            initial=t.initial,
-            noise=t.noise,
-            seed=t.seed,
-            until_tau=tdgl_until,
-            projections=t.projections,
-            allow_unbounded=t.allow_unbounded,
-            amplitude_scaling=c.amplitude_scaling,
-            snapshot_taus=list(c.taus),
-            band_mode=d.seed_mode,
-            modes=HISTORY_MODES,
-        )
+        name = f"tdgl_{src}"
+        st[name] = stage(name, tdgl_stage, deps, coefficients_stage=coeff_stage[src], **tdgl)
         st[f"reconstruction_{src}"] = stage(
             f"reconstruction_{src}",
             reconstruction_stage,
-            ReconstructionOutput,
-            (f"tdgl_{src}", "theory"),
-            tdgl_stage=f"tdgl_{src}",
-            drift=c.wavenumber_drift,
-            amplitude_scaling=c.amplitude_scaling,
+            (name, "theory"),
+            tdgl_stage=name,
+            **drift,
         )
     st["compare"] = stage(
-        "compare",
-        compare_stage,
-        CompareOutput,
+        "compare", compare_stage,
         ("coarse", "history", "theory") + tuple(f"tdgl_{s}" for s in t.sources),
-        sources=list(t.sources),
-        drift=c.wavenumber_drift,
-        amplitude_scaling=c.amplitude_scaling,
-        per_time=c.scaling == "per_time",
-        error_mean=c.error_mean,
-        start_tau=cal.start_tau,
-    )
+        sources=list(t.sources), per_time=c.scaling == "per_time", error_mean=c.error_mean,
+        start_tau=cal.start_tau, **drift,
+    )  # fmt: skip
     figs = list(scene.outputs.figures)
     pdeps: list[str] = []
     for f in figs:
@@ -228,16 +163,9 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
             if dep not in pdeps:
                 pdeps.append(dep)
     st["plots"] = stage(
-        "plots",
-        plots_stage,
-        PlotsOutput,
-        tuple(pdeps),
-        figures=figs,
-        dpi=scene.outputs.dpi,
-        primary=t.sources[0],
-        box_length=box.L,
-        paper_case=paper_case(box.nu0),
-    )
+        "plots", plots_stage, tuple(pdeps), figures=figs, dpi=scene.outputs.dpi,
+        primary=t.sources[0], box_length=box.L, paper_case=paper_case(box.nu0),
+    )  # fmt: skip
     # the report also waits for the reconstructions: their fields are results of the run
     rdeps = ["compare", "theory", "dem", "history", "coarse"]
     rdeps += [f"tdgl_{s}" for s in t.sources] + [f"reconstruction_{s}" for s in t.sources]
@@ -245,31 +173,16 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
         rdeps.append("calibrate")
     if "explicit" in t.sources:
         rdeps.append("explicit")
+    system = dict(n=box.n, L=box.L, nu0=box.nu0, eps=box.eps, restitution=law.restitution)
+    system.update(dt=scene.time_step(), until_tau=until, initial=d.initial)
+    system.update(seed_amplitude=d.seed_amplitude if seeded else 0.0)
+    notes = convention_notes(c.wavenumber_drift, c.amplitude_scaling, c.error_mean)
     st["report"] = stage(
-        "report",
-        report_stage,
-        ReportOutput,
-        tuple(rdeps),
-        scene=scene.name,
-        description=scene.section("scene").description,
-        system={
-            "n": box.n,
-            "L": box.L,
-            "nu0": box.nu0,
-            "eps": box.eps,
-            "restitution": law.restitution,
-            "dt": scene.time_step(),
-            "until_tau": until,
-            "initial": d.initial,
-            "seed_amplitude": d.seed_amplitude if seeded else 0.0,
-        },
-        sources=list(t.sources),
-        seeded=seeded,
-        paper_case=paper_case(box.nu0),
-        error_mean=c.error_mean,
-        figures=figs,
-        notes=convention_notes(c.wavenumber_drift, c.amplitude_scaling, c.error_mean),
-    )
+        "report", report_stage, tuple(rdeps), scene=scene.name,
+        description=scene.section("scene").description, system=system,
+        sources=list(t.sources), seeded=seeded, paper_case=paper_case(box.nu0),
+        error_mean=c.error_mean, figures=figs, notes=notes,
+    )  # fmt: skip
     return st
 
 

@@ -73,10 +73,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="KEYS",
         help="comma-separated report keys to plot against the first varied key",
     )
-    p.add_argument(
-        "--force",
-        action="store_true",
-        help="replace the tables (sweep.json, sweep.csv, sweep.png) of an earlier sweep in --out",
-    )
+    force_help = "replace the tables (sweep.json, sweep.csv, sweep.png) of an earlier sweep"
+    p.add_argument("--force", action="store_true", help=force_help)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_cmd_sweep)

@@ -9,6 +9,7 @@ import pytest
 from shearband.compare import density_modes
 from shearband.scenes import StageResult, load_scene
 from shearband.scenes.graph import build_stages
+from shearband.scenes.results import StageContext
 from shearband.scenes.stages.coarse import CoarseOutput, coarse_stage
 from shearband.scenes.stages.dem import dem_stage, history_stage
 
@@ -39,7 +40,7 @@ def tiny():
 def dem_run(tiny, tmp_path_factory):
     scene, st = tiny
     wd = tmp_path_factory.mktemp("dem")
-    out = dem_stage(st["dem"].config, {}, wd, progress=False)
+    out = dem_stage(st["dem"].config, {}, wd, ctx=StageContext(progress=False))
     return out, wd
 
 
@@ -92,7 +93,10 @@ def test_coarse_stage_stores_py_pde_fields_that_conserve_the_area_fraction(tiny,
     scene, st = tiny
     dem, dem_wd = dem_run
     out = coarse_stage(
-        st["coarse"].config, {"dem": result("dem", dem, dem_wd)}, tmp_path, scene="tiny"
+        st["coarse"].config,
+        {"dem": result("dem", dem, dem_wd)},
+        tmp_path,
+        ctx=StageContext(scene="tiny"),
     )
     assert isinstance(out, CoarseOutput) and out.taus == list(scene.compare.taus)
     L, n = scene.box().L, scene.dem.n

@@ -18,6 +18,7 @@ from shearband.compare.history import band_history
 from shearband.io import dumps
 from shearband.scenes import StageResult, load_scene
 from shearband.scenes.graph import build_stages
+from shearband.scenes.results import StageContext
 from shearband.scenes.stages.coarse import CoarseOutput
 from shearband.scenes.stages.compare import compare_stage
 from shearband.scenes.stages.dem import DemOutput, HistoryOutput
@@ -80,7 +81,7 @@ def history(tmp, c1=0.05, taus=(0.0, 0.25, 0.5, 0.75, 1.0), rate=-0.4, n=100_000
     modes[:, 0] = 1.0
     modes[:, 1] = c1 * np.exp(rate * np.asarray(taus))
     h = BandHistory(np.asarray(taus), modes, 2 * np.abs(modes), np.zeros(modes.shape), n)
-    return HistoryOutput(h, 1, h.save(Path(tmp) / "history.npz"))
+    return HistoryOutput(h.save(Path(tmp) / "history.npz"), 1)
 
 
 def theory(tmp, record=RECORD):
@@ -128,7 +129,7 @@ def test_calibrate_stage_recovers_the_coefficients_that_made_the_history(configs
     scale = density_scale(coeffs)
     modes = model_modes(env0, taus, truth, carrier_mode=carrier_mode(coeffs), scale=scale, modes=8)
     h = BandHistory(taus, modes, 2 * np.abs(modes), np.zeros(modes.shape), 1000)
-    hist = HistoryOutput(h, 1, h.save(tmp_path / "history.npz"))
+    hist = HistoryOutput(h.save(tmp_path / "history.npz"), 1)
     cfg = dict(configs["calibrate"], start_tau=0.0, modes=3)
     inputs = {
         "theory": result("theory", theory(tmp_path), tmp_path),
@@ -180,7 +181,7 @@ def tdgl_run(configs, tmp_path_factory):
         "theory": result("theory", theory(wd), wd),
         "history": result("history", history(wd), wd),
     }
-    return cfg, inputs, tdgl_stage(cfg, inputs, wd, scene="synthetic"), wd
+    return cfg, inputs, tdgl_stage(cfg, inputs, wd, ctx=StageContext(scene="synthetic")), wd
 
 
 def test_tdgl_stage_follows_the_stuart_landau_solution_from_the_dem_band(tdgl_run):
@@ -301,7 +302,14 @@ def comparison(configs, tdgl_run, tmp_path_factory):
         "theory": inputs["theory"],
         "tdgl_theory": result("tdgl_theory", tdgl, wd),
     }
-    return cfg, ins, compare_stage(cfg, ins, cwd, scene="synthetic"), a_true, tau_true, cwd
+    return (
+        cfg,
+        ins,
+        compare_stage(cfg, ins, cwd, ctx=StageContext(scene="synthetic")),
+        a_true,
+        tau_true,
+        cwd,
+    )
 
 
 def test_compare_stage_finds_the_scaling_factors_the_dem_profiles_were_made_with(comparison):

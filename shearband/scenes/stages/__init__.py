@@ -16,7 +16,7 @@ module            stages
 :mod:`.report`    ``report`` (report.md, report.json)
 ================  ==========================================================================
 
-Every stage function has the signature ``func(config, inputs, workdir, *, progress,
-scene)``; ``progress`` (bars on or off) and ``scene`` (the name written into the files'
-info) are not part of any hash.
+Every stage function has the signature ``func(cfg, inputs, wd, ctx) -> Output``
+(:mod:`shearband.scenes.results`): ``ctx`` (progress bars, the scene's name written into the
+files' info) is not part of any hash; ``Output`` is the function's return annotation.
 """

@@ -12,19 +12,18 @@ py-pde storage files (one entry per compare time ``tau``):
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..planner import StageResult
+from ..results import CTX, Config, Inputs, StageContext, StageOutput
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
 
 __all__ = ["CoarseOutput", "coarse_stage"]
 
 
 @dataclass(frozen=True)
-class CoarseOutput:
+class CoarseOutput(StageOutput):
     """The coarse stage's files and the times and frames they hold.
 
     Attributes
@@ -69,54 +68,21 @@ class CoarseOutput:
             "profiles_stderr": self.stderr_file,
         }
 
-    def to_record(self) -> dict[str, Any]:
-        return {
-            "taus": self.taus,
-            "mean_frame_taus": self.mean_frame_taus,
-            "fields": self.fields,
-            "frames": self.frames,
-            "fields_file": self.fields_file.name,
-            "profiles_file": self.profiles_file.name,
-            "stderr_file": self.stderr_file.name,
-        }
 
-    @classmethod
-    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> CoarseOutput:
-        return cls(
-            taus=[float(t) for t in record["taus"]],
-            mean_frame_taus=[float(t) for t in record["mean_frame_taus"]],
-            fields=list(record["fields"]),
-            frames=[int(k) for k in record["frames"]],
-            fields_file=workdir / record["fields_file"],
-            profiles_file=workdir / record["profiles_file"],
-            stderr_file=workdir / record["stderr_file"],
-        )
+def _pick(cfg: Config, keys: tuple[str, ...]) -> dict[str, Any]:
+    return {k: cfg[k] for k in keys}
 
 
-def coarse_stage(
-    cfg: Mapping[str, Any],
-    inputs: Mapping[str, StageResult],
-    wd: Path,
-    *,
-    progress: bool = True,
-    scene: str = "",
-) -> CoarseOutput:
+def coarse_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> CoarseOutput:
     """Coarse-grain and sample-average the DEM trajectory around each compare time."""
     from ...coarse.averaging import average_snapshots
 
-    res = average_snapshots(
-        inputs["dem"].value.trajectory,
-        taus=cfg["taus"],
-        samples=cfg["samples"],
-        fields=cfg["fields"],
-        grid=cfg["grid"],
-        width=cfg["width"],
-        profiles=True,
-        progress=progress,
-    )
+    keys = ("taus", "samples", "fields", "grid", "width")
+    trajectory = inputs["dem"].value.trajectory
+    res = average_snapshots(trajectory, profiles=True, progress=ctx.progress, **_pick(cfg, keys))
     taus = [r.tau for r in res]
     info = {
-        "scene": scene,
+        "scene": ctx.scene,
         "units": UNITS,
         "tau": taus,
         "mean_frame_tau": [r.mean_frame_tau for r in res],

@@ -25,14 +25,14 @@ from ...compare.comparison import (
 )
 from ...compare.reconstruction import FIELDS, ProfileModel
 from ...io import write_json
-from ..planner import StageResult
+from ..results import CTX, Config, Inputs, StageContext, StageOutput
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
 
 __all__ = ["CompareOutput", "compare_stage"]
 
 
 @dataclass(frozen=True)
-class CompareOutput:
+class CompareOutput(StageOutput):
     """The comparison and its model-profile files ``{source: {"global"|"per_time": Path}}``."""
 
     comparison: Comparison
@@ -47,30 +47,8 @@ class CompareOutput:
         """The py-pde storage files of this result."""
         return {f"model_{s}_{k}": p for s, d in self.model_files.items() for k, p in d.items()}
 
-    def to_record(self) -> dict[str, Any]:
-        return {
-            "summary": self.comparison.to_dict(),
-            "model_files": {
-                s: {k: p.name for k, p in d.items()} for s, d in self.model_files.items()
-            },
-        }
 
-    @classmethod
-    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> CompareOutput:
-        return cls(
-            Comparison.from_dict(record["summary"]),
-            {s: {k: workdir / p for k, p in d.items()} for s, d in record["model_files"].items()},
-        )
-
-
-def compare_stage(
-    cfg: Mapping[str, Any],
-    inputs: Mapping[str, StageResult],
-    wd: Path,
-    *,
-    progress: bool = True,
-    scene: str = "",
-) -> CompareOutput:
+def compare_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> CompareOutput:
     """Rates, scaling fits and Eq. (err) of every TDGL source against the DEM."""
     coarse = inputs["coarse"].value
     profiles = coarse.profiles()
@@ -113,12 +91,12 @@ def compare_stage(
     for src, fits in comparison.models.items():
         for kind, prof in fits.items():
             files.setdefault(src, {})[kind] = _write_models(
-                wd / f"model_{src}_{kind}.h5", prof, zgrid, scene, src, kind
+                wd / f"model_{src}_{kind}.h5", prof, zgrid, ctx.scene, src, kind
             )
     return CompareOutput(comparison, files)
 
 
-def _models(t: Any, theta0: float, cfg: Mapping[str, Any]) -> Any:
+def _models(t: Any, theta0: float, cfg: Config) -> Any:
     """``field -> ProfileModel`` of one TDGL run (projections read on first use)."""
     cache: dict[str, Any] = {}
 

@@ -9,17 +9,16 @@ interrupted run left in the stage directory) and writes the H5MD trajectory;
 from __future__ import annotations
 
 import contextlib
+import functools
 import logging
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from ...compare.history import BandHistory, band_history
-from ..planner import StageResult
-from .records import number
+from ..results import CTX, Config, Inputs, StageContext, StageOutput
 
 logger = logging.getLogger(__name__)
 
@@ -31,37 +30,15 @@ DEM_THREADS = 1
 
 
 @dataclass(frozen=True)
-class DemOutput:
+class DemOutput(StageOutput):
     """The DEM run: its trajectory (H5MD), snapshot-group times and end-of-run diagnostics."""
 
     trajectory: Path
     group_taus: list[float]
     diagnostics: dict[str, float]
 
-    def to_record(self) -> dict[str, Any]:
-        return {
-            "trajectory": self.trajectory.name,
-            "group_taus": self.group_taus,
-            "diagnostics": self.diagnostics,
-        }
 
-    @classmethod
-    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> DemOutput:
-        return cls(
-            trajectory=workdir / record["trajectory"],
-            group_taus=[float(t) for t in record["group_taus"]],
-            diagnostics={k: number(v) for k, v in record["diagnostics"].items()},
-        )
-
-
-def dem_stage(
-    cfg: Mapping[str, Any],
-    inputs: Mapping[str, StageResult],
-    wd: Path,
-    *,
-    progress: bool = True,
-    scene: str = "",
-) -> DemOutput:
+def dem_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> DemOutput:
     """Run (or resume) the scene's DEM; snapshots in groups of ``samples`` frames."""
     from ...dem import Simulation
     from ...params import ContactLaw, ShearBox
@@ -69,7 +46,7 @@ def dem_stage(
     traj, ck = wd / "trajectory.h5", wd / "checkpoint.npz"
     if ck.exists():
         logger.info("resuming the DEM from %s", ck)
-        sim = Simulation.resume(ck, progress=progress, threads=DEM_THREADS)
+        sim = Simulation.resume(ck, progress=ctx.progress, threads=DEM_THREADS)
     else:
         box = ShearBox(cfg["n"], box_length=cfg["box_length"])
         law = ContactLaw(k_n=cfg["k_n"], eta_n=cfg["eta_n"])
@@ -90,7 +67,7 @@ def dem_stage(
             samples=cfg["samples"],
             sample_every=cfg["sample_every"],
             path=traj,
-            progress=progress,
+            progress=ctx.progress,
             checkpoint_path=ck,
             checkpoint_every_s=cfg["checkpoint_seconds"],
         )
@@ -99,12 +76,16 @@ def dem_stage(
 
 
 @dataclass(frozen=True)
-class HistoryOutput:
-    """The DEM's band-mode history (stored as ``history.npz``) and the band mode."""
+class HistoryOutput(StageOutput):
+    """The DEM's band-mode history (``history.npz``) and the band mode."""
 
-    history: BandHistory
-    band_mode: int
     file: Path
+    band_mode: int
+
+    @functools.cached_property
+    def history(self) -> BandHistory:
+        """The density modes of every snapshot group (read from the file once)."""
+        return BandHistory.load(self.file)
 
     @property
     def band(self) -> np.ndarray:
@@ -116,28 +97,12 @@ class HistoryOutput:
         """``sqrt(pi / N)``."""
         return self.history.noise_level
 
-    def to_record(self) -> dict[str, Any]:
-        return {"file": self.file.name, "band_mode": self.band_mode}
 
-    @classmethod
-    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> HistoryOutput:
-        path = workdir / record["file"]
-        return cls(BandHistory.load(path), int(record["band_mode"]), path)
-
-
-def history_stage(
-    cfg: Mapping[str, Any],
-    inputs: Mapping[str, StageResult],
-    wd: Path,
-    *,
-    progress: bool = True,
-    scene: str = "",
-) -> HistoryOutput:
+def history_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> HistoryOutput:
     """Density modes ``c_0..c_M`` of every snapshot group of the DEM trajectory."""
     with _band_frames(inputs["dem"].value.trajectory) as (heights, groups, taus, L, n):
         hist = band_history(heights, groups, taus, box_length=L, modes=cfg["modes"], n_particles=n)
-    path = hist.save(wd / "history.npz")
-    return HistoryOutput(hist, int(cfg["band_mode"]), path)
+    return HistoryOutput(hist.save(wd / "history.npz"), int(cfg["band_mode"]))
 
 
 @contextlib.contextmanager

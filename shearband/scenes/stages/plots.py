@@ -8,40 +8,25 @@ Figures: ``fig1_density`` (particles, DEM and TDGL density), ``fig2_fields`` (u,
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
-from ..planner import StageResult
+from ..results import CTX, Config, Inputs, StageContext, StageOutput
 
 __all__ = ["PlotsOutput", "plots_stage"]
 
 
 @dataclass(frozen=True)
-class PlotsOutput:
+class PlotsOutput(StageOutput):
     """The figures written (paths relative to the stage directory)."""
 
     figures: list[str]
 
-    def to_record(self) -> dict[str, Any]:
-        return {"figures": self.figures}
 
-    @classmethod
-    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> PlotsOutput:
-        return cls(list(record["figures"]))
-
-
-def plots_stage(
-    cfg: Mapping[str, Any],
-    inputs: Mapping[str, StageResult],
-    wd: Path,
-    *,
-    progress: bool = True,
-    scene: str = "",
-) -> PlotsOutput:
+def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> PlotsOutput:
     """Draw the figures listed in ``cfg["figures"]``."""
     from ... import plots
     from ...compare.paper import PAPER_ERRORS

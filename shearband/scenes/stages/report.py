@@ -6,49 +6,29 @@ Collects the coefficient records, the comparison and the statements of
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from ... import __version__
+from ...compare import statements
 from ...compare.paper import PAPER_ERRORS, PAPER_FACTORS
 from ...compare.report import write_report
-from ...compare.statements import (
-    calibration_notes,
-    dem_statement,
-    temperature_statement,
-    theory_statement,
-)
-from ..planner import StageResult
+from ..results import CTX, Config, Inputs, StageContext, StageOutput
 from .coefficients import coefficients_of
 
 __all__ = ["ReportOutput", "report_stage"]
 
 
 @dataclass(frozen=True)
-class ReportOutput:
+class ReportOutput(StageOutput):
     """The report files."""
 
     report_md: Path
     report_json: Path
 
-    def to_record(self) -> dict[str, Any]:
-        return {"report_md": self.report_md.name, "report_json": self.report_json.name}
 
-    @classmethod
-    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> ReportOutput:
-        return cls(workdir / record["report_md"], workdir / record["report_json"])
-
-
-def report_stage(
-    cfg: Mapping[str, Any],
-    inputs: Mapping[str, StageResult],
-    wd: Path,
-    *,
-    progress: bool = True,
-    scene: str = "",
-) -> ReportOutput:
+def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> ReportOutput:
     """Write the scene's report from the results of the other stages."""
     cmp = inputs["compare"].value.comparison
     th = inputs["theory"].value
@@ -71,16 +51,16 @@ def report_stage(
         if r is not None and r.value.note:
             notes.append(f"TDGL ({s}): {r.value.note}")
     notes.append(
-        temperature_statement(
+        statements.temperature_statement(
             inputs["dem"].value.diagnostics["temperature"],
             th.theta0_by_dissipation(),
             (th.extras or {}).get("dissipation") or "paper",
         )
     )
-    notes += calibration_notes(cal)
+    notes += statements.calibration_notes(cal)
     try:
         theory_coeffs = coefficients_of(th.record)[0] if th.record is not None else None
-        theory_text = theory_statement(
+        theory_text = statements.theory_statement(
             theory_coeffs,
             cfg["system"]["nu0"],
             (ah.get("TDGL (theory)") or {}).get("amplitude"),
@@ -97,7 +77,7 @@ def report_stage(
         "coefficient_sources": list(cfg["sources"]),
         "coefficients": coeffs,
         "theory_band_statement": theory_text,
-        "dem_band_statement": dem_statement(
+        "dem_band_statement": statements.dem_statement(
             dem["tau"],
             dem["amplitude"],
             noise=cmp.noise_level,

@@ -22,10 +22,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..planner import StageResult
+from ..results import CTX, Config, Inputs, StageContext, StageOutput
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
 from .coefficients import coefficients_of
-from .records import number
 
 if TYPE_CHECKING:
     import pde
@@ -36,7 +35,7 @@ __all__ = ["ReconstructionOutput", "TDGLOutput", "reconstruction_stage", "tdgl_s
 
 
 @dataclass(frozen=True)
-class TDGLOutput:
+class TDGLOutput(StageOutput):
     """One TDGL run (or why it did not run).
 
     Attributes
@@ -90,55 +89,8 @@ class TDGLOutput:
         files = {"projections": self.projections_file, "snapshots": self.snapshots_file}
         return {k: v for k, v in files.items() if v is not None}
 
-    def to_record(self) -> dict[str, Any]:
-        files = {
-            k: None if v is None else v.name
-            for k, v in (
-                ("projections_file", self.projections_file),
-                ("snapshots_file", self.snapshots_file),
-            )
-        }
-        return {
-            "record": self.record,
-            "skipped": self.skipped,
-            "stopped": self.stopped,
-            "note": self.note,
-            "carrier_mode": self.carrier_mode,
-            "band_tau": self.band_tau,
-            "band_amplitude": self.band_amplitude,
-            **files,
-        }
 
-    @classmethod
-    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> TDGLOutput:
-        def path(key: str) -> Path | None:
-            return None if record[key] is None else workdir / record[key]
-
-        return cls(
-            record=record["record"],
-            skipped=record["skipped"],
-            stopped=record["stopped"],
-            note=record["note"],
-            carrier_mode=record["carrier_mode"],
-            band_tau=_numbers(record["band_tau"]),
-            band_amplitude=_numbers(record["band_amplitude"]),
-            projections_file=path("projections_file"),
-            snapshots_file=path("snapshots_file"),
-        )
-
-
-def _numbers(values: list[Any] | None) -> list[float] | None:
-    return None if values is None else [number(v) for v in values]
-
-
-def tdgl_stage(
-    cfg: Mapping[str, Any],
-    inputs: Mapping[str, StageResult],
-    wd: Path,
-    *,
-    progress: bool = True,
-    scene: str = "",
-) -> TDGLOutput:
+def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> TDGLOutput:
     """Run the hybrid TDGL with the coefficients of ``cfg["coefficients_stage"]``."""
     from ...compare.amplitude import carrier_mode, density_scale, envelope_to_modes
     from ...tdgl import HybridTDGL3, HybridTDGL5, default_grid
@@ -177,7 +129,7 @@ def tdgl_stage(
         else np.zeros((0, cfg["modes"] + 1))
     )
     info = {
-        "scene": scene,
+        "scene": ctx.scene,
         "units": UNITS + "; xi = eps x",
         "coefficients": record,
         "order": cfg["order"],
@@ -280,7 +232,7 @@ def _solve(
 
 
 @dataclass(frozen=True)
-class ReconstructionOutput:
+class ReconstructionOutput(StageOutput):
     """``phi_TDGL(zeta, tau)`` of one TDGL run (or why there is none)."""
 
     file: Path | None
@@ -297,26 +249,9 @@ class ReconstructionOutput:
         """The py-pde storage files of this result."""
         return {} if self.file is None else {"reconstruction": self.file}
 
-    def to_record(self) -> dict[str, Any]:
-        return {
-            "file": None if self.file is None else self.file.name,
-            "theta0_cgtm": self.theta0_cgtm,
-            "skipped": self.skipped,
-        }
-
-    @classmethod
-    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> ReconstructionOutput:
-        f = record["file"]
-        return cls(None if f is None else workdir / f, record["theta0_cgtm"], record["skipped"])
-
 
 def reconstruction_stage(
-    cfg: Mapping[str, Any],
-    inputs: Mapping[str, StageResult],
-    wd: Path,
-    *,
-    progress: bool = True,
-    scene: str = "",
+    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ReconstructionOutput:
     """Eqs. (tdgl_nu)-(tdgl_th) from the TDGL run's projections."""
     import pde
@@ -348,7 +283,7 @@ def reconstruction_stage(
         out,
         tau,
         {
-            "scene": scene,
+            "scene": ctx.scene,
             "units": UNITS,
             "quantity": "phi_TDGL(zeta, tau), Eqs. (tdgl_nu)-(tdgl_th); theta as Eq. (cgtm)",
             "tau": tau,

@@ -13,7 +13,6 @@ Each writes a coefficient record (the JSON form that
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -21,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from ...io import write_json
-from ..planner import StageResult
+from ..results import CTX, Config, Inputs, StageContext, StageOutput
 from .coefficients import coefficients_of
 
 __all__ = [
@@ -41,7 +40,7 @@ FIELDS = ("nu", "u", "w", "theta")
 
 
 @dataclass(frozen=True)
-class CoefficientSource:
+class CoefficientSource(StageOutput):
     """A coefficient record (None if the source gave none, with the reason in ``skipped``).
 
     ``calibration`` is the calibration's summary (:meth:`Calibration.to_dict`) for the
@@ -51,13 +50,6 @@ class CoefficientSource:
     record: dict[str, Any] | None
     skipped: str | None = None
     calibration: dict[str, Any] | None = None
-
-    def to_record(self) -> dict[str, Any]:
-        return {"record": self.record, "skipped": self.skipped, "calibration": self.calibration}
-
-    @classmethod
-    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> CoefficientSource:
-        return cls(record["record"], record["skipped"], record["calibration"])
 
 
 @dataclass(frozen=True)
@@ -96,31 +88,8 @@ class TheoryOutput(CoefficientSource):
         with np.load(self.spectrum_file) as s:
             return s["q"], s["sigma"]
 
-    def to_record(self) -> dict[str, Any]:
-        return {
-            "record": self.record,
-            "extras": self.extras,
-            "spectrum_file": None if self.spectrum_file is None else self.spectrum_file.name,
-        }
 
-    @classmethod
-    def from_record(cls, record: Mapping[str, Any], workdir: Path) -> TheoryOutput:
-        spec = record.get("spectrum_file")
-        return cls(
-            record=record["record"],
-            extras=record["extras"],
-            spectrum_file=None if spec is None else workdir / spec,
-        )
-
-
-def theory_stage(
-    cfg: Mapping[str, Any],
-    inputs: Mapping[str, StageResult],
-    wd: Path,
-    *,
-    progress: bool = True,
-    scene: str = "",
-) -> TheoryOutput:
+def theory_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> TheoryOutput:
     """Coefficients, base temperatures and layering spectrum of the stated model."""
     from ...io import atomic_output
     from ...theory.amplitude import compute_coefficients
@@ -146,12 +115,7 @@ def theory_stage(
 
 
 def calibrate_stage(
-    cfg: Mapping[str, Any],
-    inputs: Mapping[str, StageResult],
-    wd: Path,
-    *,
-    progress: bool = True,
-    scene: str = "",
+    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CoefficientSource:
     """Fit the TDGL coefficients named in ``cfg["fit"]`` to the DEM band-mode history."""
     from ...compare.amplitude import carrier_mode, density_scale
@@ -193,12 +157,7 @@ def calibrate_stage(
 
 
 def explicit_stage(
-    cfg: Mapping[str, Any],
-    inputs: Mapping[str, StageResult],
-    wd: Path,
-    *,
-    progress: bool = True,
-    scene: str = "",
+    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CoefficientSource:
     """The scene's own coefficients (``[tdgl.explicit]``) as a record."""
     from ...theory.amplitude import classify_regime

@@ -1,0 +1,104 @@
+"""What a stage body receives and returns: its context and its typed, recordable result.
+
+A stage body is ``func(cfg, inputs, wd, ctx) -> Output``: ``cfg`` its configuration (the
+part of the scene it reads, hashed), ``inputs`` the finished results of the stages it depends
+on, ``wd`` its own directory, ``ctx`` a :class:`StageContext` (progress bars, the scene's
+name; not hashed).  ``Output`` is a frozen dataclass deriving from :class:`StageOutput`: its
+JSON record (``stage.json``) is its fields, files by their name in the stage directory, and
+it is rebuilt from that record by the field types (a ``Path`` is the file in the directory, a
+``float`` turns the JSON ``null`` back into NaN, a class with ``from_dict`` reads its dict).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, TypeVar
+
+if TYPE_CHECKING:
+    from .planner import StageResult
+
+__all__ = ["CTX", "Config", "Inputs", "StageContext", "StageOutput"]
+
+#: A stage's configuration (JSON-safe; its content hash covers it).
+Config = Mapping[str, Any]
+
+#: The finished results of a stage's dependencies, by stage name.
+Inputs = Mapping[str, "StageResult"]
+
+T = TypeVar("T", bound="StageOutput")
+
+
+@dataclass(frozen=True)
+class StageContext:
+    """What a stage body may know besides its configuration; part of no hash."""
+
+    progress: bool = True  #: show progress bars
+    scene: str = ""  #: the scene's name, written into the info of the field files
+
+
+#: The default context (progress bars on, no scene name).
+CTX = StageContext()
+
+
+@dataclass(frozen=True)
+class StageOutput:
+    """Base of the typed stage results (see the module docstring)."""
+
+    def to_record(self) -> dict[str, Any]:
+        """The JSON-safe record: every field, files by name."""
+        return {f.name: _encode(getattr(self, f.name)) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_record(cls: type[T], record: Mapping[str, Any], workdir: Path) -> T:
+        """The result rebuilt from its record; files are in ``workdir``."""
+        hints = typing.get_type_hints(cls)
+        wd = Path(workdir)
+        return cls(
+            **{
+                f.name: _decode(hints[f.name], record[f.name], wd)
+                for f in dataclasses.fields(cls)
+                if f.init
+            }
+        )
+
+
+def _encode(value: Any) -> Any:
+    if isinstance(value, Path):
+        return value.name
+    to_dict = getattr(value, "to_dict", None)
+    if callable(to_dict):
+        return to_dict()
+    if isinstance(value, Mapping):
+        return {k: _encode(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_encode(v) for v in value]
+    return value
+
+
+def _decode(hint: Any, value: Any, wd: Path) -> Any:
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin in (typing.Union, types.UnionType):
+        if value is None:
+            return None
+        kinds = [a for a in args if a is not type(None)]
+        return _decode(kinds[0], value, wd) if len(kinds) == 1 else value
+    if hint is Path:
+        return wd / value
+    if hint is float:
+        return math.nan if value is None else float(value)
+    if hint is int:
+        return int(value)
+    if origin is list:
+        return [_decode(args[0], v, wd) for v in value]
+    if origin is dict:
+        return {k: _decode(args[1], v, wd) for k, v in value.items()}
+    from_dict = getattr(hint, "from_dict", None)
+    if isinstance(hint, type) and callable(from_dict):
+        return from_dict(value)
+    return value
