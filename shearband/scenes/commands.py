@@ -11,13 +11,20 @@ figures (``figures/*.png``) are copied to the top of the output directory.
 from __future__ import annotations
 
 import argparse
-import json
 import shutil
 import time
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from ..io import atomic_output, read_json, write_json
+
+if TYPE_CHECKING:
+    from .loader import Scene
+    from .planner import StageResult
 
 
-def register(subparsers) -> None:
+def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``run`` and ``scenes`` commands."""
     p = subparsers.add_parser(
         "run",
@@ -43,11 +50,8 @@ def register(subparsers) -> None:
         metavar="KEY=VALUE",
         help="override a scene key, e.g. --set dem.until_tau=2 (TOML value)",
     )
-    p.add_argument(
-        "--force",
-        action="store_true",
-        help="share an output directory that holds another scene's run",
-    )
+    force_help = "share an output directory that holds another scene's run"
+    p.add_argument("--force", action="store_true", help=force_help)
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
     p.add_argument("--plan", action="store_true", help="print the planned stages and exit")
     p.set_defaults(func=run_command)
@@ -73,7 +77,7 @@ def _parse_overrides(items: list[str]) -> dict:
     return out
 
 
-def scenes_command(args) -> int:
+def scenes_command(args: argparse.Namespace) -> int:
     from .loader import load_scene, packaged_scenes
     from .schema import scene_reference
 
@@ -101,45 +105,92 @@ def default_run_dir(scene_name: str) -> Path:
     return (Path(base) if base else Path.home() / "shearband-runs") / scene_name
 
 
-def run_scene(scene, out: Path, *, force: bool = False, progress: bool = True, say=print) -> dict:
-    """Run ``scene`` into ``out``; return ``{stage: StageResult}``."""
-    from .planner import open_run_dir, plan, run_plan
-    from .stages import build_stages, targets
+def run_scene(
+    scene: Scene,
+    out: str | Path,
+    *,
+    force: bool = False,
+    progress: bool = True,
+    say: Callable[[str], object] = print,
+) -> dict[str, StageResult]:
+    """Run ``scene`` into the run directory ``out``; return ``{stage: StageResult}``.
 
+    The directory is locked for the whole run (:func:`~shearband.scenes.planner.run_lock`):
+    a second process that asks for it is refused at once, naming the holder's pid.
+    ``say`` receives one line per stage (and the notes about the directory).
+    """
+    from .graph import build_stages, targets
+    from .planner import check_run_dir, open_run_dir, plan, run_lock, run_plan
+
+    out = Path(out)
     stages = build_stages(scene, progress=progress)
     order = plan(stages, targets(scene))
-    for note in open_run_dir(out, scene.name, scene.to_dict(), force=force):
-        say(f"note: {note}")
-    t0 = time.perf_counter()
-    results = run_plan(stages, order, out, progress=say)
-    total = time.perf_counter() - t0
-    # publish: report and figures at the top of the run directory
+    check_run_dir(out, scene.name, force=force)  # before the lock creates anything in it
+    with run_lock(out):
+        for note in open_run_dir(out, scene.name, scene.to_dict(), force=force):
+            say(f"note: {note}")
+        t0 = time.perf_counter()
+        results = run_plan(stages, order, out, progress=say)
+        total = time.perf_counter() - t0
+        _publish(out, results, scene.name, total)
+    return results
+
+
+def _publish(out: Path, results: Mapping[str, StageResult], scene_name: str, total: float) -> None:
+    """Copy the report and figures to the top of the run directory; write stages.json."""
     if "plots" in results:
-        figdir = out / "figures"
-        figdir.mkdir(exist_ok=True)
-        for rel in results["plots"].result["figures"]:
-            src = results["plots"].workdir / rel
-            shutil.copyfile(src, figdir / Path(rel).name)
+        for rel in results["plots"].value.figures:
+            _copy(results["plots"].workdir / rel, out / "figures" / Path(rel).name)
     if "report" in results:
-        for key in ("report_md", "report_json"):
-            src = results["report"].path(key)
-            shutil.copyfile(src, out / src.name)
+        rep = results["report"].value
+        for src in (rep.report_md, rep.report_json):
+            _copy(src, out / src.name)
     summary = {
-        "scene": scene.name,
+        "scene": scene_name,
         "stages": {
             k: {"seconds": r.seconds, "cached": r.cached, "hash": r.hash}
             for k, r in results.items()
         },
         "wall_seconds_this_run": total,
     }
-    (out / "stages.json").write_text(json.dumps(summary, indent=1))
-    return results
+    write_json(out / "stages.json", summary)
+    write_json(out / "fields.json", field_index(out, results))
 
 
-def run_command(args) -> int:
+def field_index(out: Path, results: Mapping[str, StageResult]) -> dict[str, Any]:
+    """The index of the run's field files (``DIR/fields.json``): every py-pde storage file.
+
+    Each entry names the stage, the file (relative to the run directory) and the quantity
+    its info states; ``pde.FileStorage(DIR / path)`` opens it.
+    """
+    from .storage import UNITS, read_info
+
+    files = []
+    for name, res in results.items():
+        field_files = getattr(res.value, "field_files", None)
+        if field_files is None:
+            continue
+        for key, path in field_files().items():
+            files.append(
+                {
+                    "stage": name,
+                    "name": key,
+                    "path": str(Path(path).relative_to(out)),
+                    "quantity": read_info(path).get("quantity"),
+                }
+            )
+    return {"units": UNITS, "open_with": "pde.FileStorage(path)", "files": files}
+
+
+def _copy(src: Path, dst: Path) -> None:
+    with atomic_output(dst) as tmp:
+        shutil.copyfile(src, tmp)
+
+
+def run_command(args: argparse.Namespace) -> int:
+    from .graph import build_stages, targets
     from .loader import load_scene
     from .planner import plan
-    from .stages import build_stages, targets
 
     scene = load_scene(args.scene, _parse_overrides(args.set))
     out = Path(args.out) if args.out else default_run_dir(scene.name)
@@ -156,7 +207,7 @@ def run_command(args) -> int:
     return 0
 
 
-def run_scene_variant(scene: str, overrides: dict, out_dir: str) -> dict:
+def run_scene_variant(scene: str, overrides: Mapping[str, Any], out_dir: str) -> dict[str, Any]:
     """Run one sweep variant: ``scene`` with dotted-key ``overrides`` into ``out_dir``.
 
     The default runner of :func:`shearband.sweep.run_sweep`; returns the variant's
@@ -168,4 +219,4 @@ def run_scene_variant(scene: str, overrides: dict, out_dir: str) -> dict:
     out = Path(out_dir)
     run_scene(sc, out, progress=False, say=lambda *a, **k: None)
     rep = out / "report.json"
-    return json.loads(rep.read_text()) if rep.exists() else {}
+    return read_json(rep, "report") if rep.exists() else {}
