@@ -5,8 +5,10 @@ Public names (imported lazily, so ``shearband --help`` does not load numba/py-pd
 * :func:`coarse_grain`, :func:`coarse_grain_arrays`, :func:`coarse_grain_snapshot`,
   :func:`make_grid`, :func:`parse_fields`, :data:`FIELD_NAMES` (:mod:`.fields`)
 * :class:`GaussianKernel` (:mod:`.kernel`)
-* :class:`Snapshot`, :class:`H5MDTrajectory`, :func:`open_trajectory`,
-  :func:`register_reader`, :func:`select_frames` (:mod:`.io`)
+* :func:`select_frames` (:mod:`.selection`); the trajectory layer's :func:`open_trajectory`,
+  :func:`register_reader`, :class:`TrajectoryReader`, and under their shearband 0.2 names
+  :class:`Snapshot` (:class:`shearband.io.Frame`) and :class:`H5MDTrajectory`
+  (:class:`shearband.io.H5MDReader`), from :mod:`shearband.io`
 * :func:`x_average`, :func:`symmetrise`, :func:`symmetrise_collection`,
   :func:`sample_average`, :func:`paper_profiles`, :class:`ProfileStats`, :data:`PARITY`,
   :func:`zeta_grid` (:mod:`.profiles`)
@@ -20,6 +22,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+#: name -> module of this package (or "module:attribute" elsewhere)
 _EXPORTS: dict[str, str] = {
     "FIELD_NAMES": "fields",
     "coarse_grain": "fields",
@@ -28,12 +31,13 @@ _EXPORTS: dict[str, str] = {
     "make_grid": "fields",
     "parse_fields": "fields",
     "GaussianKernel": "kernel",
-    "Snapshot": "io",
-    "H5MDTrajectory": "io",
-    "TrajectoryReader": "io",
-    "open_trajectory": "io",
-    "register_reader": "io",
-    "select_frames": "io",
+    "Frame": "shearband.io:Frame",
+    "Snapshot": "shearband.io:Frame",
+    "H5MDTrajectory": "shearband.io:H5MDReader",
+    "TrajectoryReader": "shearband.io:TrajectoryReader",
+    "open_trajectory": "shearband.io:open_trajectory",
+    "register_reader": "shearband.io:register_reader",
+    "select_frames": "selection",
     "PARITY": "profiles",
     "ProfileStats": "profiles",
     "paper_profiles": "profiles",
@@ -54,7 +58,11 @@ def __getattr__(name: str) -> Any:
     mod = _EXPORTS.get(name)
     if mod is None:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{mod}", __name__), name)
+    if ":" in mod:
+        module, attr = mod.split(":")
+        value = getattr(importlib.import_module(module), attr)
+    else:
+        value = getattr(importlib.import_module(f".{mod}", __name__), name)
     globals()[name] = value
     return value
 

@@ -20,10 +20,11 @@ from pathlib import Path
 import numpy as np
 import pde
 
+from ..io import TrajectoryReader, open_trajectory
 from .fields import FIELD_NAMES, coarse_grain, make_grid, parse_fields
-from .io import TrajectoryReader, open_trajectory, select_frames
 from .kernel import GaussianKernel
 from .profiles import ProfileStats, sample_average, symmetrise_collection, x_average
+from .selection import select_frames
 
 logger = logging.getLogger(__name__)
 

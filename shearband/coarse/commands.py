@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import os
 from pathlib import Path
 
 logger = logging.getLogger(__name__)
@@ -20,30 +19,6 @@ def _float_list(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(
             f"--taus must be comma-separated numbers, got {text!r}"
         ) from None
-
-
-def _write_json(path: Path, obj: dict) -> None:
-    """Write JSON via a temporary file and ``os.replace`` (NaN written as null)."""
-    import json
-    import math
-
-    def clean(v):
-        if isinstance(v, float) and not math.isfinite(v):
-            return None
-        if isinstance(v, dict):
-            return {k: clean(x) for k, x in v.items()}
-        if isinstance(v, list):
-            return [clean(x) for x in v]
-        return v
-
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        tmp.write_text(json.dumps(clean(obj), indent=1))
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
 
 
 def register(subparsers) -> None:
@@ -77,7 +52,12 @@ def register(subparsers) -> None:
     p.add_argument("--out", type=Path, required=True, help="output py-pde storage (.h5)")
     p.add_argument("--width", type=float, default=1.0, help="kernel width w in d (paper: 1)")
     p.add_argument("--cutoff", type=float, default=4.0, help="truncation half-width in w")
-    p.add_argument("--grid", type=int, default=128, help="cells per axis")
+    p.add_argument(
+        "--grid",
+        type=int,
+        default=128,
+        help="cells per axis (>= 2; grids over a 2 GiB working set are refused)",
+    )
     p.add_argument(
         "--normalisation",
         choices=("grid", "continuous"),
@@ -91,6 +71,7 @@ def register(subparsers) -> None:
         help="also write the paper's profiles (x-averaged, (anti)symmetrised on 0 < zeta < 1, "
         "sample mean and standard error per tau; Eqs. barnu-baruy) to this JSON file",
     )
+    p.add_argument("--force", action="store_true", help="replace existing output files")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_coarse)
 
@@ -100,16 +81,23 @@ def run_coarse(args: argparse.Namespace) -> int:
     import numpy as np
     import pde
 
+    from ..io import atomic_output, check_output, open_trajectory, write_json
     from .averaging import average_snapshots
-    from .fields import parse_fields
-    from .io import open_trajectory
+    from .fields import check_grid_budget, parse_fields
     from .kernel import GaussianKernel
 
     names = parse_fields(args.fields)
     kernel = GaussianKernel(args.width, args.cutoff)
     if args.taus is not None and not args.taus:
         raise ValueError("--taus is empty")
-    out = Path(args.out)
+    if args.grid < 2:
+        raise ValueError(f"--grid {args.grid} is outside the valid range [2, inf) (cells per axis)")
+    check_grid_budget((args.grid, args.grid), n_fields=len(names), name="--grid")
+    out = check_output(args.out, inputs=[args.trajectory], force=args.force, option="--out")
+    if args.profiles is not None:
+        check_output(
+            args.profiles, inputs=[args.trajectory, out], force=args.force, option="--profiles"
+        )
     traj = open_trajectory(args.trajectory)
     try:
         L = traj.box_length
@@ -161,8 +149,9 @@ def run_coarse(args: argparse.Namespace) -> int:
         "theta_convention": "Eq. (cgtm): <|V|^2>/2; hydrodynamic theta = 2 x this",
         "units": "lengths d, velocities U/2, theta U^2/4, time tau = eps^2 t",
     }
-    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-    try:
+    # both outputs are complete or neither replaces an existing file: the storage is
+    # renamed onto --out only after the profiles file was written
+    with atomic_output(out) as tmp:
         storage = pde.FileStorage(tmp, info=info, write_mode="truncate")
         storage.start_writing(results[0].fields)
         for r in results:
@@ -170,7 +159,7 @@ def run_coarse(args: argparse.Namespace) -> int:
         storage.end_writing()
         storage.close()
         if args.profiles is not None:
-            _write_json(
+            write_json(
                 args.profiles,
                 {
                     "description": "x-averaged, sample-averaged profiles; nu, theta "
@@ -188,13 +177,10 @@ def run_coarse(args: argparse.Namespace) -> int:
                             "stderr": {f.label: f.data.tolist() for f in r.profiles.stderr},
                         }
                         for r in results
+                        if r.profiles is not None
                     ],
                 },
             )
-        os.replace(tmp, out)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     print(
         f"wrote {out}: {len(results)} FieldCollection(s) [{', '.join(names)}] on "
         f"{args.grid}^2, samples {info['samples']}"

@@ -35,24 +35,29 @@ temperature.
 
 Cells that no particle's truncated kernel reaches have ``nu = 0`` and ``u = w = theta =
 NaN`` (undefined).
+
+The Lees-Edwards offset belongs to the frame: pass a :class:`shearband.io.Frame` and it is
+taken from there; with bare arrays it must be given (``offset=``).  Grids are refused up front
+when their working set would exceed :data:`GRID_MEMORY_BUDGET` (:func:`grid_memory_bytes`).
 """
 
 from __future__ import annotations
 
 import logging
 import math
+import warnings
 from collections.abc import Iterable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..io import Frame
 from ..params import check_range, check_real
+from ..units import SHEAR_VELOCITY
 from .kernel import NORMALISATIONS, GaussianKernel
 
 if TYPE_CHECKING:
     import pde
-
-    from .io import Snapshot
 
 logger = logging.getLogger(__name__)
 
@@ -63,7 +68,48 @@ FIELD_NAMES: tuple[str, ...] = ("nu", "u", "w", "theta")
 EXTRA_FIELD_NAMES: tuple[str, ...] = ("theta_bias",)
 
 #: Relative speed of the Lees-Edwards images, ``U`` in paper units ``U/2``.
-IMAGE_VELOCITY: float = 2.0
+IMAGE_VELOCITY: float = SHEAR_VELOCITY
+
+#: Largest working set (bytes) a coarse graining may need; larger grids are refused up front.
+GRID_MEMORY_BUDGET: int = 2 * 1024**3
+
+
+def grid_memory_bytes(n_cells: int, n_fields: int = 4, n_threads: int = 1) -> int:
+    """Upper estimate of the memory a coarse graining onto ``n_cells`` cells needs (bytes).
+
+    Per cell: the private accumulation grids of the scatter (``n_threads`` copies of up to
+    ``n_fields + 1`` float64 channels) and the result, the sample sums, counts and mean of
+    the averaging (about 8 float64 arrays per field).
+    """
+    return 8 * int(n_cells) * (int(n_threads) * (int(n_fields) + 1) + 8 * int(n_fields))
+
+
+def max_grid_cells(n_fields: int = 4, n_threads: int = 1) -> int:
+    """Largest number of cells per axis of a square grid within :data:`GRID_MEMORY_BUDGET`."""
+    per_cell = grid_memory_bytes(1, n_fields, n_threads)
+    return int(math.isqrt(GRID_MEMORY_BUDGET // per_cell))
+
+
+def check_grid_budget(
+    shape: Sequence[int], n_fields: int = 4, n_threads: int = 1, name: str = "grid"
+) -> None:
+    """Refuse a grid whose :func:`grid_memory_bytes` exceeds :data:`GRID_MEMORY_BUDGET`.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``, the estimate and the largest square grid within the budget.
+    """
+    cells = 1
+    for n in shape:
+        cells *= int(n)
+    need = grid_memory_bytes(cells, n_fields, n_threads)
+    if need > GRID_MEMORY_BUDGET:
+        raise ValueError(
+            f"{name} = {'x'.join(str(int(n)) for n in shape)} needs about {need / 1024**3:.3g} "
+            f"GiB, over the memory budget of {GRID_MEMORY_BUDGET / 1024**3:.3g} GiB; the valid "
+            f"range is up to {max_grid_cells(n_fields, n_threads)} cells per axis"
+        )
 
 
 def parse_fields(fields: str | Iterable[str]) -> tuple[str, ...]:
@@ -119,6 +165,7 @@ def make_grid(box_length: float, shape: int | Sequence[int] = 128) -> pde.Cartes
     for name, n in (("grid[0]", nx), ("grid[1]", ny)):
         if n < 2:
             raise ValueError(f"{name} = {n} cells is outside the valid range [2, inf)")
+    check_grid_budget((nx, ny), n_fields=len(FIELD_NAMES))
     return pde.CartesianGrid([[0.0, L], [0.0, L]], [nx, ny], periodic=[True, True])
 
 
@@ -176,12 +223,42 @@ def _check_particles(positions, velocities, box_length: float, need_velocities: 
     return x, y, np.ascontiguousarray(vel[:, 0]), np.ascontiguousarray(vel[:, 1])
 
 
+def _frame_or_arrays(
+    positions: Any, velocities: Any, box_length: Any, offset: Any, stacklevel: int = 3
+) -> tuple[Any, Any, Any, Any]:
+    """``(positions, velocities, box_length, offset)`` from a Frame or from the arrays."""
+    if isinstance(positions, Frame):
+        given = [
+            k
+            for k, v in (("velocities", velocities), ("box_length", box_length), ("offset", offset))
+            if v is not None
+        ]
+        if given:
+            raise TypeError(
+                f"{', '.join(given)} must not be given with a Frame: the frame carries them"
+            )
+        f = positions
+        return f.positions, f.velocities, f.box_length, f.offset
+    if box_length is None:
+        raise TypeError("box_length is required with position arrays (or pass a Frame)")
+    if offset is None:
+        warnings.warn(
+            "coarse_grain without offset= assumes the Lees-Edwards offset s = 0, which gives "
+            "wrong fields near the sheared boundary of any other frame: pass offset= (units d) "
+            "or a shearband.io.Frame; this will become an error",
+            FutureWarning,
+            stacklevel=stacklevel,
+        )
+        offset = 0.0
+    return positions, velocities, box_length, offset
+
+
 def coarse_grain_arrays(
-    positions: np.ndarray,
+    positions: np.ndarray | Frame,
     velocities: np.ndarray | None = None,
     *,
-    box_length: float,
-    offset: float = 0.0,
+    box_length: float | None = None,
+    offset: float | None = None,
     fields: str | Iterable[str] = FIELD_NAMES,
     grid: int | Sequence[int] | pde.CartesianGrid = 128,
     width: float = 1.0,
@@ -202,6 +279,9 @@ def coarse_grain_arrays(
 
     from . import scatter
 
+    positions, velocities, box_length, offset = _frame_or_arrays(
+        positions, velocities, box_length, offset
+    )
     L = check_range("box_length", box_length, 0.0, None, low_open=True)
     s = check_real("offset", offset) % L
     names = parse_fields(fields)
@@ -248,6 +328,7 @@ def coarse_grain_arrays(
     threads = numba.get_num_threads() if n_threads is None else int(n_threads)
     if threads < 1:
         raise ValueError(f"n_threads = {n_threads} is outside the valid range [1, inf)")
+    check_grid_budget((nx, ny), n_fields=len(names), n_threads=threads)
 
     cols = [np.ones_like(x)]
     jump = [0.0]
@@ -298,11 +379,11 @@ def coarse_grain_arrays(
 
 
 def coarse_grain(
-    positions: np.ndarray,
+    positions: np.ndarray | Frame,
     velocities: np.ndarray | None = None,
     *,
-    box_length: float,
-    offset: float = 0.0,
+    box_length: float | None = None,
+    offset: float | None = None,
     fields: str | Iterable[str] = FIELD_NAMES,
     grid: int | Sequence[int] | pde.CartesianGrid = 128,
     width: float = 1.0,
@@ -314,14 +395,18 @@ def coarse_grain(
 
     Parameters
     ----------
-    positions : array (N, 2)
-        Disk centres ``(x, y)`` in ``[0, L)`` (units ``d``).
+    positions : array (N, 2) or Frame
+        Disk centres ``(x, y)`` in ``[0, L)`` (units ``d``), or a
+        :class:`shearband.io.Frame`, whose velocities, box length and Lees-Edwards offset are
+        then used (and must not be given again).
     velocities : array (N, 2), optional
         Lab-frame velocities in ``U/2``; required unless ``fields == "nu"``.
     box_length : float
-        Box side ``L`` in ``d``.
+        Box side ``L`` in ``d`` (required with arrays).
     offset : float
-        Lees-Edwards offset ``s`` (x-shift of the upper image, ``d``); taken mod ``L``.
+        Lees-Edwards offset ``s`` of the frame (x-shift of the upper image, ``d``); taken mod
+        ``L``.  Required with arrays: omitting it warns (``FutureWarning``) and assumes 0,
+        which is right only for a frame at ``t = 0``.
     fields : str or iterable of str
         Any of ``"nu", "u", "w", "theta"`` and the diagnostic ``"theta_bias"``
         (comma-separated string allowed).  Only what is
@@ -342,6 +427,12 @@ def coarse_grain(
     n_threads : int, optional
         Private accumulation grids / threads (default: numba's thread count).
 
+    Raises
+    ------
+    ValueError
+        For invalid particles, kernel or grid, and for a grid over
+        :data:`GRID_MEMORY_BUDGET` (refused before anything is allocated).
+
     Returns
     -------
     pde.FieldCollection
@@ -352,6 +443,9 @@ def coarse_grain(
     """
     import pde
 
+    positions, velocities, box_length, offset = _frame_or_arrays(
+        positions, velocities, box_length, offset
+    )
     g, data = coarse_grain_arrays(
         positions,
         velocities,
@@ -369,12 +463,9 @@ def coarse_grain(
     )
 
 
-def coarse_grain_snapshot(snapshot: Snapshot, **kwargs) -> pde.FieldCollection:
-    """:func:`coarse_grain` of a :class:`shearband.coarse.io.Snapshot` (same keywords)."""
-    return coarse_grain(
-        snapshot.positions,
-        snapshot.velocities,
-        box_length=snapshot.box_length,
-        offset=snapshot.offset,
-        **kwargs,
-    )
+def coarse_grain_snapshot(snapshot: Frame, **kwargs: Any) -> pde.FieldCollection:
+    """:func:`coarse_grain` of a :class:`shearband.io.Frame` (same keywords).
+
+    The same as ``coarse_grain(frame, ...)``; kept under its shearband 0.2 name.
+    """
+    return coarse_grain(snapshot, **kwargs)

@@ -66,7 +66,7 @@ def reference_coarse_grain(
     velocities: np.ndarray | None,
     *,
     box_length: float,
-    offset: float = 0.0,
+    offset: float,
     fields: str | Iterable[str] = FIELD_NAMES,
     shape: tuple[int, int] = (32, 32),
     width: float = 1.0,
@@ -77,10 +77,11 @@ def reference_coarse_grain(
 ) -> dict[str, np.ndarray]:
     """Dense numpy evaluation of Eqs. (cgdn), (cgvv), (cgtm) on cell centres.
 
-    Parameters are those of :func:`shearband.coarse.coarse_grain` (``shape`` the number of
-    cells per axis) plus ``chunk`` (particles per broadcast block) and ``particles`` (a
-    slice: deposit only these particles, for timing a part of a large system; the
-    particle velocities for ``theta`` are then still computed from all particles).
+    Parameters are those of :func:`shearband.coarse.coarse_grain` with arrays (``offset``
+    required, ``shape`` the number of cells per axis) plus ``chunk`` (particles per broadcast
+    block) and ``particles`` (a slice: deposit only these particles, for timing a part of a
+    large system; the particle velocities for ``theta`` are then still computed from all
+    particles).
 
     Returns
     -------

@@ -5,9 +5,9 @@ of the x-shift, which no generic scatter/convolution routine offers; the cost is
 ``O(N (2 r_c/h)^2)``, independent of the number of grid cells beyond the output itself.
 
 Conventions: box ``[0, L)^2``; a grid of ``nx x ny`` cells with centres ``(k + 1/2) h``;
-the Lees-Edwards upper image of a particle is at ``(x + s, y + L)`` with ``v_x + 2`` and
-the lower one at ``(x - s, y - L)`` with ``v_x - 2`` (``s`` the offset, velocities in
-``U/2``).  Arrays are structure-of-arrays float64.
+the Lees-Edwards upper image of a particle is at ``(x + s, y + L)`` with ``v_x + U`` and
+the lower one at ``(x - s, y - L)`` with ``v_x - U`` (``s`` the offset, velocities in ``U/2``,
+``U = 2`` the shear velocity, :data:`IMAGE_VELOCITY`).  Arrays are structure-of-arrays float64.
 """
 
 from __future__ import annotations
@@ -16,6 +16,11 @@ import math
 
 import numba as nb
 import numpy as np
+
+from ..units import SHEAR_VELOCITY
+
+#: Velocity jump of the Lees-Edwards images (``U`` in ``U/2``; a compile-time constant).
+IMAGE_VELOCITY: float = SHEAR_VELOCITY
 
 
 @nb.njit(cache=True, inline="always")
@@ -170,7 +175,7 @@ def scatter(
             if b_hi > b_lo:
                 _deposit(local, wx0, kx, cx, wy, b_lo, b_hi, ky + b_lo, qc, nq)
             if b_lo > 0:
-                # rows below the box see the particle's upper image (x + s, y + L), v_x + 2
+                # rows below the box see the particle's upper image (x + s, y + L), v_x + U
                 xs = x[i] + offset
                 if xs >= box_length:
                     xs -= box_length
@@ -182,7 +187,7 @@ def scatter(
                     qc[c] = qb[c] + jump[c]
                 _deposit(local, wxi, kxi, cxi, wy, 0, b_lo, ky + ny, qc, nq)
             if b_hi < cy:
-                # rows above the box see the lower image (x - s, y - L), v_x - 2
+                # rows above the box see the lower image (x - s, y - L), v_x - U
                 xs = x[i] - offset
                 if xs < 0.0:
                     xs += box_length
@@ -286,11 +291,11 @@ def _gather(i, x, y, vx, vy, nc, start, box_length, offset, radius, inv_w2):
             if dy > half:  # j seen through its upper image
                 shift = offset
                 yoff = box_length
-                vjump = 2.0
+                vjump = IMAGE_VELOCITY
             elif dy < -half:  # j seen through its lower image
                 shift = -offset
                 yoff = -box_length
-                vjump = -2.0
+                vjump = -IMAGE_VELOCITY
             g = _pair(xi, yi, x[j], y[j], shift, yoff, box_length, inv_l, radius, inv_w2)
             s0 += g
             s1 += g * (vx[j] + vjump)
@@ -309,13 +314,13 @@ def _gather(i, x, y, vx, vy, nc, start, box_length, offset, radius, inv_w2):
             cy += nc
             shift = -offset
             yoff = -box_length
-            vjump = -2.0
+            vjump = -IMAGE_VELOCITY
             xc = xi + offset
         elif cy >= nc:  # cells at the bottom, seen through their upper image
             cy -= nc
             shift = offset
             yoff = box_length
-            vjump = 2.0
+            vjump = IMAGE_VELOCITY
             xc = xi - offset
         xc -= box_length * math.floor(xc * inv_l)
         cxi = min(int(xc / a), nc - 1)

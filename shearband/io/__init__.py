@@ -1,5 +1,12 @@
 """Files in and out: the one layer every other package reads and writes through.
 
+* :mod:`.frame` — :class:`Frame`, the one frame type (positions, velocities, ids, box,
+  Lees-Edwards offset, step, time, tau, sample group);
+* :mod:`.trajectory` — :class:`TrajectoryReader` (base class, registry by file suffix),
+  :func:`open_trajectory`, :class:`TimeSeries`, the errors :class:`TrajectoryError` and
+  :class:`FrameNotFoundError`;
+* :mod:`.h5md` — shearband's H5MD trajectory layout: :class:`H5MDWriter` (frames and
+  observables time series) and :class:`H5MDReader` (loaded on first use: it imports h5py);
 * :mod:`.atomic` — atomic outputs (complete under their name, or not at all);
 * :mod:`.jsonfile` — the package's one JSON convention (complex as ``[re, im]``, non-finite
   as ``null``);
@@ -7,22 +14,61 @@
 * :mod:`.lock` — exclusive locks (one process per run directory).
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
 from .atomic import atomic_output, partial_name, write_text_atomic
+from .frame import Frame
 from .jsonfile import dumps, read_json, to_jsonable, write_json
 from .lock import ExclusiveLock, LockedError
 from .outputs import OutputError, check_output, same_file
+from .trajectory import (
+    FrameNotFoundError,
+    TimeSeries,
+    TrajectoryError,
+    TrajectoryReader,
+    open_trajectory,
+    register_reader,
+)
+
+_LAZY = {"H5MDReader": "h5md", "H5MDWriter": "h5md", "new_run_id": "h5md"}
 
 __all__ = [
     "ExclusiveLock",
+    "Frame",
+    "FrameNotFoundError",
+    "H5MDReader",
+    "H5MDWriter",
     "LockedError",
     "OutputError",
+    "TimeSeries",
+    "TrajectoryError",
+    "TrajectoryReader",
     "atomic_output",
     "check_output",
     "dumps",
+    "new_run_id",
+    "open_trajectory",
     "partial_name",
     "read_json",
+    "register_reader",
     "same_file",
     "to_jsonable",
     "write_json",
     "write_text_atomic",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    mod = _LAZY.get(name)
+    if mod is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{mod}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__

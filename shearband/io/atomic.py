@@ -26,10 +26,15 @@ logger = logging.getLogger(__name__)
 __all__ = ["atomic_output", "partial_name", "write_text_atomic"]
 
 
-def partial_name(path: str | os.PathLike) -> Path:
-    """The temporary name :func:`atomic_output` writes ``path`` under (same directory)."""
+def partial_name(path: str | os.PathLike, tag: str | None = None) -> Path:
+    """The temporary name ``path`` is written under (same directory, same suffix).
+
+    ``.NAME.partial-TAG.SUFFIX`` with ``TAG`` the process id by default (what
+    :func:`atomic_output` uses); an output written over several processes (a resumable DEM
+    trajectory) passes a tag of its own, e.g. its run id.
+    """
     p = Path(path)
-    return p.with_name(f".{p.stem}.partial-{os.getpid()}{p.suffix}")
+    return p.with_name(f".{p.stem}.partial-{os.getpid() if tag is None else tag}{p.suffix}")
 
 
 def _fsync_file(path: Path) -> None:

@@ -1,10 +1,11 @@
 """Reader for LAMMPS custom dump files (``id x y vx vy``) of a sheared triclinic box.
 
 Hand-written because the format is a few lines of text per frame and no maintained
-reader (e.g. MDAnalysis, ovito) is a dependency of shearband; it converts each frame
-to shearband's conventions: positions in ``[0, L)^2``, the Lees-Edwards offset
-``s = (xy - lead) mod L`` (the tilt of the triclinic box is the x-shift of the upper image),
-lab-frame velocities in ``U/2``.
+reader (e.g. MDAnalysis, ovito) is a dependency of shearband.  It depends only on
+:mod:`shearband.io` (and this package's deck parser) and converts each frame to a
+:class:`shearband.io.Frame` in shearband's conventions: positions in ``[0, L)^2``, the
+Lees-Edwards offset ``s = (xy - lead) mod L`` (the tilt of the triclinic box is the x-shift
+of the upper image), lab-frame velocities in ``U/2``.
 
 The tilt lead: ``fix deform`` changes the box at the end of a step, so the tilt that a dump
 written at step ``n`` shows is one step ahead of the one the forces of step ``n`` used
@@ -17,46 +18,30 @@ shearband trajectory at that step.
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from ..io import Frame, TrajectoryError, TrajectoryReader
+from ..units import SHEAR_VELOCITY, shear_rate, tau_from_t
+
+__all__ = ["REQUIRED_COLUMNS", "DumpFrame", "LammpsDumpTrajectory", "read_dump"]
+
 REQUIRED_COLUMNS = ("id", "x", "y", "vx", "vy")
 
-
-@dataclass(frozen=True)
-class DumpFrame:
-    """One frame of a LAMMPS dump in shearband's conventions.
-
-    Attributes
-    ----------
-    step : int
-        LAMMPS time step.
-    ids : ndarray of int, shape (N,)
-        Atom ids (sorted ascending).
-    positions, velocities : ndarray, shape (N, 2)
-        Positions in ``[0, L)`` (d) and lab-frame velocities (U/2), rows in id order.
-    box_length : float
-        Side ``L`` of the square box (d).
-    offset : float
-        Lees-Edwards offset ``s`` in ``[0, L)`` (d).
-    """
-
-    step: int
-    ids: np.ndarray
-    positions: np.ndarray
-    velocities: np.ndarray
-    box_length: float
-    offset: float
+#: The frames of a dump are :class:`shearband.io.Frame` objects (name of shearband 0.2).
+DumpFrame = Frame
 
 
-def _parse_frame(
-    lines: list[str], i: int, path: str, tilt_lead: float = 0.0
-) -> tuple[DumpFrame, int]:
+class _Truncated(TrajectoryError):
+    """The last frame of a dump is cut off (a killed run)."""
+
+
+def _parse_frame(lines: list[str], i: int, path: str, tilt_lead: float = 0.0) -> tuple[Frame, int]:
     def expect(tag: str) -> None:
         if i >= len(lines) or not lines[i].startswith(tag):
-            raise ValueError(f"{path}: expected {tag!r} at line {i + 1}")
+            raise TrajectoryError(f"{path}: expected {tag!r} at line {i + 1}")
 
     expect("ITEM: TIMESTEP")
     step = int(lines[i + 1])
@@ -81,15 +66,15 @@ def _parse_frame(
     cols = lines[i].split()[2:]
     missing = [c for c in REQUIRED_COLUMNS if c not in cols]
     if missing:
-        raise ValueError(f"{path}: dump lacks columns {missing} (need {REQUIRED_COLUMNS})")
+        raise TrajectoryError(f"{path}: dump lacks columns {missing} (need {REQUIRED_COLUMNS})")
     i += 1
     if i + n > len(lines):
-        raise ValueError(f"{path}: frame at step {step} is truncated")
+        raise _Truncated(f"{path}: frame at step {step} is truncated")
     data = np.array([ln.split() for ln in lines[i : i + n]], dtype=float).reshape(n, len(cols))
     i += n
     Lx, Ly = xhi - xlo, yhi - ylo
     if abs(Lx - Ly) > 1e-9 * Lx:
-        raise ValueError(f"{path}: box is not square ({Lx} x {Ly})")
+        raise TrajectoryError(f"{path}: box is not square ({Lx} x {Ly})")
     ids = data[:, cols.index("id")].astype(np.int64)
     order = np.argsort(ids)
     x = data[order, cols.index("x")] - xlo
@@ -101,21 +86,22 @@ def _parse_frame(
     down = y < 0.0
     y = np.where(up, y - Ly, np.where(down, y + Ly, y))
     x = np.where(up, x - s, np.where(down, x + s, x))
-    vel[:, 0] = np.where(up, vel[:, 0] - 2.0, np.where(down, vel[:, 0] + 2.0, vel[:, 0]))
+    U = SHEAR_VELOCITY
+    vel[:, 0] = np.where(up, vel[:, 0] - U, np.where(down, vel[:, 0] + U, vel[:, 0]))
     x = np.mod(x, Lx)
     x[x >= Lx] = 0.0
-    frame = DumpFrame(
-        step=step,
-        ids=ids[order],
+    frame = Frame(
         positions=np.stack([x, y], axis=1),
         velocities=vel,
         box_length=Lx,
         offset=s,
+        step=step,
+        ids=ids[order],
     )
     return frame, i
 
 
-def read_dump(path: str | os.PathLike, tilt_lead: float = 0.0) -> list[DumpFrame]:
+def read_dump(path: str | os.PathLike, tilt_lead: float = 0.0) -> list[Frame]:
     """Read every frame of a LAMMPS custom dump (columns ``id x y vx vy``).
 
     Parameters
@@ -129,37 +115,45 @@ def read_dump(path: str | os.PathLike, tilt_lead: float = 0.0) -> list[DumpFrame
 
     Returns
     -------
-    list of DumpFrame
-        In file order.  A trailing frame cut off by a killed run is dropped.
+    list of Frame
+        In file order (``step`` set, ``time``/``tau`` unknown: a dump holds no time step).
+        A trailing frame cut off by a killed run is dropped.
 
     Raises
     ------
     FileNotFoundError
         If ``path`` does not exist.
-    ValueError
+    TrajectoryError
         If the file is not a custom dump with the required columns.
     """
     p = Path(path)
     if not p.exists():
         raise FileNotFoundError(f"LAMMPS dump {p} does not exist")
-    lines = p.read_text().splitlines()
-    frames = []
+    try:
+        lines = p.read_text().splitlines()
+    except UnicodeDecodeError:
+        raise TrajectoryError(f"{p} is not a LAMMPS dump (not a text file)") from None
+    frames: list[Frame] = []
     i = 0
     while i < len(lines):
         try:
             frame, i = _parse_frame(lines, i, str(p), tilt_lead)
-        except ValueError as exc:
-            if frames and "truncated" in str(exc):
+        except _Truncated:
+            if frames:
                 break
             raise
+        except (ValueError, IndexError) as exc:
+            if isinstance(exc, TrajectoryError):
+                raise
+            raise TrajectoryError(f"{p}: not a LAMMPS custom dump near line {i + 1}") from None
         frames.append(frame)
     if not frames:
-        raise ValueError(f"{p}: no frame found")
+        raise TrajectoryError(f"{p}: no frame found")
     return frames
 
 
-class LammpsDumpTrajectory:
-    """A LAMMPS custom dump as a :class:`shearband.coarse.io.TrajectoryReader`.
+class LammpsDumpTrajectory(TrajectoryReader):
+    """A LAMMPS custom dump as a :class:`shearband.io.TrajectoryReader` (read at once).
 
     Parameters
     ----------
@@ -174,12 +168,15 @@ class LammpsDumpTrajectory:
         read from that deck, else 0.
     """
 
+    suffixes = (".dump", ".lammpstrj")
+    format = "LAMMPS dump"
+
     def __init__(
         self, path: str | os.PathLike, dt: float | None = None, tilt_lead: float | None = None
-    ):
+    ) -> None:
         self.path = Path(path)
         deck = self.path.parent / "in.shear"
-        settings: dict = {}
+        settings: dict[str, Any] = {}
         if (dt is None or tilt_lead is None) and deck.exists():
             from .deck import parse_deck
 
@@ -192,17 +189,17 @@ class LammpsDumpTrajectory:
         self._frames = read_dump(self.path, self.tilt_lead)
         self.box_length = self._frames[0].box_length
         self.dt = dt
-        eps = 2.0 / self.box_length
+        eps = shear_rate(self.box_length)
         self.parameters = {
-            "n": int(self._frames[0].ids.size),
+            "n": int(self._frames[0].n),
             "box_length": self.box_length,
             "eps": eps,
             "dt": dt,
             "source": "lammps",
         }
-        t = np.array([f.step * dt if dt else np.nan for f in self._frames], dtype=float)
-        self._times = t
-        self._taus = eps * eps * t
+        self._steps = np.array([f.step for f in self._frames], dtype=np.int64)
+        self._times = self._steps * dt if dt else np.full(len(self._frames), np.nan)
+        self._taus = tau_from_t(self._times, eps)
 
     @property
     def n_frames(self) -> int:
@@ -210,21 +207,28 @@ class LammpsDumpTrajectory:
         return len(self._frames)
 
     @property
+    def steps(self) -> np.ndarray:
+        """LAMMPS time step of each frame."""
+        return self._steps
+
+    @property
+    def times(self) -> np.ndarray:
+        """``t`` of each frame (``2d/U``; NaN without a time step)."""
+        return self._times
+
+    @property
     def taus(self) -> np.ndarray:
         """``tau`` of each frame (NaN without a time step)."""
         return self._taus
 
     @property
-    def sample_groups(self) -> None:
-        """LAMMPS dumps carry no sample groups."""
-        return None
+    def offsets(self) -> np.ndarray:
+        """Lees-Edwards offset of each frame (``d``)."""
+        return np.array([f.offset for f in self._frames])
 
-    def frame(self, index: int, velocities: bool = True):
-        """Frame ``index`` as a :class:`shearband.coarse.io.Snapshot`."""
-        from ..coarse.io import Snapshot
-
+    def _read_frame(self, index: int, velocities: bool) -> Frame:
         f = self._frames[index]
-        return Snapshot(
+        return Frame(
             positions=f.positions,
             velocities=f.velocities if velocities else None,
             box_length=f.box_length,
@@ -232,7 +236,5 @@ class LammpsDumpTrajectory:
             tau=float(self._taus[index]),
             time=float(self._times[index]),
             step=f.step,
+            ids=f.ids,
         )
-
-    def close(self) -> None:
-        """Nothing to release (the dump is read at once)."""

@@ -9,6 +9,8 @@ import h5py
 import numpy as np
 import pytest
 
+from shearband.io import Frame, H5MDWriter
+
 
 def write_h5md(
     path: Path,
@@ -17,76 +19,51 @@ def write_h5md(
     parameters: dict | None = None,
     truncate: dict[str, int] | None = None,
 ) -> Path:
-    """Write frames in the shearband trajectory layout (COMMON.md), like shearband.dem.
+    """Write frames with the package's H5MD writer (:class:`shearband.io.H5MDWriter`).
 
     Each frame is a dict with ``positions`` (N, 2), ``velocities`` (N, 2), ``offset``,
     ``tau``, ``time``, ``step``, ``group``.  ``truncate`` maps a frame dataset name
     (``position``, ``velocity``, ``tau``, ``offset``, ``group``) to the number of frames to
     keep, imitating a writer killed between the datasets of one frame.
     """
-    truncate = truncate or {}
-    n = len(frames)
+    n = len(frames[0]["positions"])
     L = float(box_length)
-
-    def length(name: str) -> int:
-        return truncate.get(name, n)
-
-    with h5py.File(path, "w") as f:
-        h5 = f.create_group("h5md")
-        h5.attrs["version"] = [1, 1]
-        h5.create_group("author").attrs["name"] = "test"
-        cr = h5.create_group("creator")
-        cr.attrs["name"] = "shearband"
-        cr.attrs["version"] = "0.1.0"
-        part = f.create_group("particles/all")
-        box = part.create_group("box")
-        box.attrs["dimension"] = 2
-        box.attrs["boundary"] = ["periodic", "periodic"]
-        box.create_dataset("edges", data=np.array([L, L]))
-
-        def series(group, name, key, dtype=float):
-            m = length(name)
-            g = group.create_group(key) if key not in group else group[key]
-            vals = [np.asarray(fr[_SRC[name]], dtype=dtype) for fr in frames[:m]]
-            shape = vals[0].shape if vals else ()
-            g.create_dataset(
-                "value",
-                data=np.array(vals, dtype=dtype).reshape((m, *shape)),
-                maxshape=(None, *shape),
+    base = {
+        "n": n,
+        "box_length": L,
+        "area_fraction": n * np.pi / (4 * L * L),
+        "eps": 2.0 / L,
+        "shear_velocity": 2.0,
+        "initial": "random",
+    }
+    base.update(parameters or {})
+    with H5MDWriter(path, n, L, base) as w:
+        for fr in frames:
+            w.append_frame(
+                Frame(
+                    positions=fr["positions"],
+                    velocities=fr["velocities"],
+                    box_length=L,
+                    offset=fr["offset"],
+                    tau=fr["tau"],
+                    time=fr["time"],
+                    step=fr["step"],
+                    sample_group=fr["group"],
+                )
             )
-            g.create_dataset("step", data=np.array([fr["step"] for fr in frames[:m]], np.int64))
-            g.create_dataset("time", data=np.array([fr["time"] for fr in frames[:m]], float))
-
-        series(part, "position", "position")
-        series(part, "velocity", "velocity")
-        nmin = min(length("position"), length("velocity"))
-        ids = np.tile(np.arange(len(frames[0]["positions"]), dtype=np.int64), (nmin, 1))
-        part.create_group("id").create_dataset("value", data=ids)
-        obs = f.create_group("observables")
-        series(obs, "tau", "tau")
-        series(obs, "offset", "lees_edwards_offset")
-        series(obs, "group", "sample_group", dtype=np.int64)
-        p = f.create_group("parameters")
-        base = {
-            "n": len(frames[0]["positions"]),
-            "box_length": L,
-            "area_fraction": len(frames[0]["positions"]) * np.pi / (4 * L * L),
-            "eps": 2.0 / L,
-            "shear_velocity": 2.0,
-            "initial": "random",
-        }
-        base.update(parameters or {})
-        for k, v in base.items():
-            p.attrs[k] = v
+    with h5py.File(path, "r+") as f:
+        for name, keep in (truncate or {}).items():
+            for ds in ("value", "step", "time"):
+                f[f"{_GROUPS[name]}/{ds}"].resize(keep, axis=0)
     return path
 
 
-_SRC = {
-    "position": "positions",
-    "velocity": "velocities",
-    "tau": "tau",
-    "offset": "offset",
-    "group": "group",
+_GROUPS = {
+    "position": "particles/all/position",
+    "velocity": "particles/all/velocity",
+    "tau": "observables/tau",
+    "offset": "observables/lees_edwards_offset",
+    "group": "observables/sample_group",
 }
 
 

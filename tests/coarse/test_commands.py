@@ -112,7 +112,7 @@ def _pos(n=30, L=12.0):
 )
 def test_bad_input_raises_naming_the_argument(kwargs, match):
     pos, vel = _pos()
-    kw = {"box_length": 12.0, "grid": 24, **kwargs}
+    kw = {"box_length": 12.0, "offset": 0.0, "grid": 24, **kwargs}
     with pytest.raises(ValueError, match=match):
         coarse_grain(pos, vel, **kw)
 
@@ -120,19 +120,19 @@ def test_bad_input_raises_naming_the_argument(kwargs, match):
 def test_bad_particle_arrays_raise_naming_the_argument():
     pos, vel = _pos()
     with pytest.raises(ValueError, match="positions outside the box"):
-        coarse_grain(pos + [0, 12.0], vel, box_length=12.0, grid=24)
+        coarse_grain(pos + [0, 12.0], vel, box_length=12.0, offset=0.0, grid=24)
     with pytest.raises(ValueError, match="positions outside the box"):
-        coarse_grain(pos - [13.0, 0], vel, box_length=12.0, grid=24)
+        coarse_grain(pos - [13.0, 0], vel, box_length=12.0, offset=0.0, grid=24)
     with pytest.raises(ValueError, match="positions is empty"):
-        coarse_grain(np.empty((0, 2)), None, box_length=12.0, fields="nu", grid=24)
+        coarse_grain(np.empty((0, 2)), None, box_length=12.0, offset=0.0, fields="nu", grid=24)
     with pytest.raises(ValueError, match="positions must have shape"):
-        coarse_grain(pos[:, :1], vel, box_length=12.0, grid=24)
+        coarse_grain(pos[:, :1], vel, box_length=12.0, offset=0.0, grid=24)
     with pytest.raises(ValueError, match="velocities is required"):
-        coarse_grain(pos, None, box_length=12.0, fields="u", grid=24)
+        coarse_grain(pos, None, box_length=12.0, offset=0.0, fields="u", grid=24)
     with pytest.raises(ValueError, match="velocities must have shape"):
-        coarse_grain(pos, vel[:5], box_length=12.0, grid=24)
+        coarse_grain(pos, vel[:5], box_length=12.0, offset=0.0, grid=24)
     with pytest.raises(TypeError, match="grid"):
-        coarse_grain_arrays(pos, vel, box_length=12.0, grid="fine")
+        coarse_grain_arrays(pos, vel, box_length=12.0, offset=0.0, grid="fine")
 
 
 def test_profiles_from_command_output_are_consistent(run_file, tmp_path):

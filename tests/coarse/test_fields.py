@@ -56,19 +56,21 @@ def test_continuous_normalisation_integral_error_within_stated_bound():
 def test_returns_field_collection_of_requested_scalar_fields_on_box_grid():
     rng = np.random.default_rng(3)
     pos, vel = _gas(rng, 60, 12.0)
-    fc = coarse_grain(pos, vel, box_length=12.0, fields="theta,nu", grid=24)
+    fc = coarse_grain(pos, vel, box_length=12.0, offset=0.0, fields="theta,nu", grid=24)
     assert isinstance(fc, pde.FieldCollection)
     assert [f.label for f in fc] == ["theta", "nu"]
     assert all(isinstance(f, pde.ScalarField) for f in fc)
     assert fc.grid == make_grid(12.0, 24)
     assert fc.grid.periodic == [True, True]
-    assert [f.label for f in coarse_grain(pos, vel, box_length=12.0, grid=24)] == list(FIELD_NAMES)
+    assert [f.label for f in coarse_grain(pos, vel, box_length=12.0, offset=0.0, grid=24)] == list(
+        FIELD_NAMES
+    )
 
 
 def test_nu_alone_needs_no_velocities():
     rng = np.random.default_rng(4)
     pos, _ = _gas(rng, 60, 12.0)
-    fc = coarse_grain(pos, None, box_length=12.0, fields="nu", grid=24)
+    fc = coarse_grain(pos, None, box_length=12.0, offset=0.0, fields="nu", grid=24)
     assert [f.label for f in fc] == ["nu"]
 
 
@@ -189,9 +191,9 @@ def test_theta_bias_tends_to_one_for_wide_kernel():
     pos, vel = _gas(rng, n, L)
     b = [
         np.nanmean(
-            coarse_grain_arrays(pos, vel, box_length=L, grid=80, fields="theta_bias", width=w)[1][
-                "theta_bias"
-            ]
+            coarse_grain_arrays(
+                pos, vel, box_length=L, offset=0.0, grid=80, fields="theta_bias", width=w
+            )[1]["theta_bias"]
         )
         for w in (1.0, 2.0, 4.0)
     ]
@@ -208,7 +210,7 @@ def test_dense_triangular_lattice_gives_nu0():
     pts = [((i + 0.5 * (j % 2)) * a, (j + 0.5) * dy) for j in range(ny) for i in range(nx)]
     pos = np.array(pts)
     nu0 = len(pos) * math.pi / (4 * L * L)
-    _, d = coarse_grain_arrays(pos, box_length=L, fields="nu", grid=64)
+    _, d = coarse_grain_arrays(pos, box_length=L, offset=0.0, fields="nu", grid=64)
     np.testing.assert_allclose(d["nu"], nu0, rtol=1e-3)
     assert nu0 > 0.8
 
@@ -233,8 +235,8 @@ def test_all_fields_equal_bruteforce_reference(normalisation, box_length, shape)
 def test_thread_count_does_not_change_the_result():
     rng = np.random.default_rng(12)
     pos, vel = _gas(rng, 200, 20.0)
-    _, a = coarse_grain_arrays(pos, vel, box_length=20.0, grid=40, n_threads=1)
-    _, b = coarse_grain_arrays(pos, vel, box_length=20.0, grid=40, n_threads=3)
+    _, a = coarse_grain_arrays(pos, vel, box_length=20.0, offset=0.0, grid=40, n_threads=1)
+    _, b = coarse_grain_arrays(pos, vel, box_length=20.0, offset=0.0, grid=40, n_threads=3)
     for name in FIELD_NAMES:
         np.testing.assert_allclose(a[name], b[name], rtol=1e-13, atol=1e-15)
 
