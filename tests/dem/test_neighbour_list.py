@@ -8,7 +8,8 @@ from numba import njit
 
 from shearband import ShearBox
 from shearband.dem import Simulation
-from shearband.dem.kernels import brute_force_forces, lees_edwards_offset
+from shearband.dem.kernels import lees_edwards_offset
+from shearband.dem.reference import brute_force_forces
 
 
 @njit(cache=True)

@@ -1,0 +1,88 @@
+"""Compiled DEM kernels: Lees-Edwards geometry, neighbour list, forces, integrator, measurements.
+
+Everything here is numba-compiled (``cache=True``, cached by :mod:`.cache` under a key of
+these sources) and works on structure-of-arrays float64 state (``x, y, vx, vy, fx, fy``) in
+the paper's units (length ``d``, time ``2d/U``, velocity ``U/2``; the disk diameter and mass
+set the scales).  The engine is hand-written (no library offers a numba Lees-Edwards DEM
+with canonical, resumable arithmetic).
+
+* :mod:`.meta` — status codes and the layout of the ``meta``/``fmeta`` bookkeeping arrays;
+* :mod:`.geometry` — Lees-Edwards offset and minimum image (the package's convention);
+* :mod:`.neighbours` — half Verlet list from a cell list, the rebuild rule and its proof,
+  the locality reordering;
+* :mod:`.forces` — spring-dashpot contact forces in the canonical summation order (why runs
+  are bit-reproducible);
+* :mod:`.integrator` — velocity Verlet over many steps per call (:data:`advance_serial`,
+  :data:`advance_parallel`);
+* :mod:`.observables` — compiled measurements of the state (streaming temperature).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+# The parallel kernel has one OpenMP region per step.  Spinning worker threads (the GNU
+# OpenMP default) stall for whole time slices on a shared machine (measured: 30x slower at
+# load 5 on 2 cores); passive waiting keeps 2 threads on par with 1 there.  Only a default:
+# export OMP_WAIT_POLICY=ACTIVE on an idle machine to compare.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+from ... import __version__  # noqa: E402
+from . import cache  # noqa: E402
+
+#: Where numba caches these kernels (None: numba's default locators).
+CACHE_DIR = cache.install(__name__, Path(__file__).parent, __version__)
+
+from .forces import contact_statistics, pair_forces  # noqa: E402
+from .geometry import cell_grid_size, lees_edwards_offset  # noqa: E402
+from .integrator import advance_parallel, advance_serial  # noqa: E402
+from .meta import (  # noqa: E402
+    FMETA_BOUND,
+    FMETA_SIZE,
+    FMETA_VCAP,
+    META_BUILD_STEP,
+    META_FAIL_STEP,
+    META_LAST_REORDER,
+    META_N_BUILDS,
+    META_NPAIRS,
+    META_SEG1,
+    META_SEG2,
+    META_SIZE,
+    STATUS_LIST_FULL,
+    STATUS_NONFINITE,
+    STATUS_OK,
+    STATUS_OVERLAP,
+)
+from .neighbours import build_list, build_pair_list, list_still_valid, reorder_by_cell  # noqa: E402
+from .observables import streaming_temperature  # noqa: E402
+
+__all__ = [
+    "CACHE_DIR",
+    "FMETA_BOUND",
+    "FMETA_SIZE",
+    "FMETA_VCAP",
+    "META_BUILD_STEP",
+    "META_FAIL_STEP",
+    "META_LAST_REORDER",
+    "META_N_BUILDS",
+    "META_NPAIRS",
+    "META_SEG1",
+    "META_SEG2",
+    "META_SIZE",
+    "STATUS_LIST_FULL",
+    "STATUS_NONFINITE",
+    "STATUS_OK",
+    "STATUS_OVERLAP",
+    "advance_parallel",
+    "advance_serial",
+    "build_list",
+    "build_pair_list",
+    "cell_grid_size",
+    "contact_statistics",
+    "lees_edwards_offset",
+    "list_still_valid",
+    "pair_forces",
+    "reorder_by_cell",
+    "streaming_temperature",
+]

@@ -1,0 +1,220 @@
+"""Contact forces of the linear spring-dashpot law, in a canonical summation order.
+
+``f_n = k_n delta - eta_n delta_dot`` along the centre line (``delta = 1 - r``, paper
+Sec. III A), frictionless.
+
+Canonical arithmetic (bit reproducibility)
+------------------------------------------
+The particles are split by index into two blocks ``[0, N/2)`` and ``[N/2, N)``.  The half
+list holds pairs ``i < j``, sorted by ``(i, j)`` and partitioned into (0) pairs inside block 0,
+(1) pairs inside block 1, (2) pairs across the blocks; classes 0 and 1 touch disjoint disks
+(so they can run concurrently, race-free), class 2 runs after them.  At the paper's densities
+the pair loop is ~10 % of a step and a second parallel region per step costs more than it
+saves (measured), so all classes currently run serially; the partition keeps that option
+open without changing any bit.  Only contacting pairs contribute.  So the force on a disk is
+its within-block contacts in increasing partner index followed by its cross-block contacts in
+increasing partner index: an order fixed by the indices alone, independent of when the list
+was built and of the number of threads.  Hence a run split into arbitrary chunks, or resumed
+from a checkpoint (positions, half-step velocities, forces and the particle order at a step
+boundary), is bit-identical to an uninterrupted one.
+
+Contacts are rare in a granular gas, so the disks that get a force are recorded in sparse
+per-block lists (``flag``, ``tl``, ``tc``) for the kicks and the clearing of the buffers.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .geometry import _min_image
+from .meta import META_NPAIRS, META_SEG1
+
+
+@njit(cache=True, inline="always")
+def _touch(i, flag, tl, tc, split):
+    """Record disk ``i`` in its block's list of disks with contact forces (once)."""
+    if flag[i] == 0:
+        flag[i] = 1
+        if i < split:
+            tl[tc[0]] = i
+            tc[0] += 1
+        else:
+            tl[split + tc[1]] = i
+            tc[1] += 1
+
+
+@njit(cache=True, inline="always")
+def _contact_force(vx, vy, fo_x, fo_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m):
+    """Force on ``i`` from ``j`` in contact (``r2 < 1``): ``(f_x, f_y, delta)``.
+
+    ``f_n = k_n delta - eta_n delta_dot`` along the centre line (``delta = 1 - r``), the
+    dashpot with ``w = v_half + (dt/2) f_o / m``; ``sh`` is the image's velocity shift.
+    """
+    dvx = (vx[i] + hdt_inv_m * fo_x[i]) - (vx[j] + hdt_inv_m * fo_x[j]) + sh
+    dvy = (vy[i] + hdt_inv_m * fo_y[i]) - (vy[j] + hdt_inv_m * fo_y[j])
+    r = math.sqrt(r2)
+    delta = 1.0 - r
+    vn = (dvx * dx + dvy * dy) / r
+    fn = (k_n * delta - eta_n * vn) / r
+    return fn * dx, fn * dy, delta
+
+
+@njit(cache=True, inline="always")
+def _pair_segment(
+    x,
+    y,
+    vx,
+    vy,
+    fo_x,
+    fo_y,
+    fn_x,
+    fn_y,
+    flag,
+    tl,
+    tc,
+    split,
+    pair_i,
+    pair_j,
+    p0,
+    p1,
+    L,
+    s,
+    U,
+    k_n,
+    eta_n,
+    hdt_inv_m,
+    cp,
+    ncp,
+):
+    """Contact forces of pairs ``p0 .. p1-1`` added to ``fn``; returns the largest overlap.
+
+    ``f_n = k_n delta - eta_n delta_dot`` along the centre line (``delta = 1 - r``, paper
+    Sec. III A) with the predicted velocities ``w = v_half + (dt/2) f_old / m``.  Disks that
+    get a force are recorded (``flag``, ``tl``, ``tc``) so kicks and clearing stay sparse;
+    the contacting pairs are appended to ``cp`` (count ``ncp[0]``) for the corrector.
+    """
+    half = 0.5 * L
+    omax = 0.0
+    for p in range(p0, p1):
+        i = pair_i[p]
+        j = pair_j[p]
+        dx = x[i] - x[j]
+        dy = y[i] - y[j]
+        dx, dy, sh = _min_image(dx, dy, 0.0, L, half, s, U)
+        r2 = dx * dx + dy * dy
+        if r2 < 1.0:
+            cx, cy, delta = _contact_force(
+                vx, vy, fo_x, fo_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m
+            )
+            fn_x[i] += cx
+            fn_y[i] += cy
+            fn_x[j] -= cx
+            fn_y[j] -= cy
+            _touch(i, flag, tl, tc, split)
+            _touch(j, flag, tl, tc, split)
+            cp[ncp[0]] = p
+            ncp[0] += 1
+            if delta > omax:
+                omax = delta
+    return omax
+
+
+@njit(cache=True, inline="always")
+def _correct_contacts(
+    x, y, vx, vy, fp_x, fp_y, fc_x, fc_y, cp, ncp, pair_i, pair_j, L, s, U, k_n, eta_n, hdt_inv_m
+):
+    """Corrector pass: the contacts ``cp[:ncp]`` again, with ``w = v_half + (dt/2) f_pred / m``.
+
+    Same pairs in the same (canonical) order as the predictor pass, so the sums per disk keep
+    their order; forces go to ``fc``.
+    """
+    half = 0.5 * L
+    for q in range(ncp):
+        p = cp[q]
+        i = pair_i[p]
+        j = pair_j[p]
+        dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
+        r2 = dx * dx + dy * dy
+        cx, cy, _ = _contact_force(vx, vy, fp_x, fp_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m)
+        fc_x[i] += cx
+        fc_y[i] += cy
+        fc_x[j] -= cx
+        fc_y[j] -= cy
+
+
+@njit(cache=True)
+def pair_forces(
+    x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, meta, L, s, U, k_n, eta_n, hdt_inv_m
+):
+    """All contact forces in the canonical order (serial); returns the largest overlap."""
+    n = x.size
+    split = n // 2
+    flag = np.zeros(n, dtype=np.int8)
+    tl = np.empty(n, dtype=np.int32)
+    tc = np.zeros(2, dtype=np.int64)
+    cp = np.empty(max(pair_i.size, 1), dtype=np.int64)
+    ncp = np.zeros(1, dtype=np.int64)
+    omax = 0.0
+    for seg in range(3):
+        p0 = 0 if seg == 0 else meta[META_SEG1 + seg - 1]
+        p1 = meta[META_SEG1 + seg] if seg < 2 else meta[META_NPAIRS]
+        o = _pair_segment(
+            x,
+            y,
+            vx,
+            vy,
+            fo_x,
+            fo_y,
+            fn_x,
+            fn_y,
+            flag,
+            tl,
+            tc,
+            split,
+            pair_i,
+            pair_j,
+            p0,
+            p1,
+            L,
+            s,
+            U,
+            k_n,
+            eta_n,
+            hdt_inv_m,
+            cp,
+            ncp,
+        )
+        omax = max(omax, o)
+    return omax
+
+
+@njit(cache=True)
+def _list_forced(fx, fy, flag, tl, tc, split):
+    """Rebuild the sparse list of disks with a non-zero force (ascending, per block)."""
+    n = fx.size
+    tc[0] = 0
+    tc[1] = 0
+    for i in range(n):
+        flag[i] = 0
+        if fx[i] != 0.0 or fy[i] != 0.0:
+            _touch(i, flag, tl, tc, split)
+
+
+@njit(cache=True)
+def contact_statistics(x, y, pair_i, pair_j, npairs, L, s):
+    """Number of contacts (pairs with overlap > 0) and the largest overlap (units ``d``)."""
+    half = 0.5 * L
+    count = 0
+    omax = 0.0
+    for p in range(npairs):
+        i = pair_i[p]
+        j = pair_j[p]
+        dx, dy, _ = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, 0.0)
+        r2 = dx * dx + dy * dy
+        if r2 < 1.0:
+            count += 1
+            omax = max(omax, 1.0 - math.sqrt(r2))
+    return count, omax

@@ -1,0 +1,372 @@
+"""The velocity-Verlet integrator: many time steps inside one compiled call.
+
+:data:`advance_serial` / :data:`advance_parallel` run ``nsteps`` steps (kicks, list rebuilds
+by the rule of :mod:`.neighbours`, drift with the Lees-Edwards boundary maps of
+:mod:`.geometry`, forces of :mod:`.forces`, the dashpot corrector); Python only regains control
+for snapshots, observables, checkpoints and progress.
+
+Integrator
+----------
+Velocity Verlet; the dashpot needs the velocity at the new time, which is predicted as
+``w = v(t) + dt a(t)`` (equivalently ``v(t + dt/2) + dt/2 a(t)``) and corrected once with the
+predicted forces (``corrector``).  This keeps the restitution error at ``dt = t_c/100``
+below 1e-4 (``shearband bench dem --accuracy``).
+"""
+
+from __future__ import annotations
+
+import types
+
+import numpy as np
+from numba import njit, prange
+
+from .forces import _correct_contacts, _list_forced, _pair_segment
+from .geometry import lees_edwards_offset
+from .meta import (
+    FMETA_BOUND,
+    FMETA_VCAP,
+    META_BUILD_STEP,
+    META_FAIL_STEP,
+    META_LAST_REORDER,
+    META_NPAIRS,
+    META_SEG1,
+    META_SEG2,
+    STATUS_OK,
+    STATUS_OVERLAP,
+)
+from .neighbours import build_list, list_still_valid, reorder_by_cell
+
+
+def _advance_impl(
+    x,
+    y,
+    vx,
+    vy,
+    fx,
+    fy,
+    gx,
+    gy,
+    ids,
+    pair_i,
+    pair_j,
+    cell_count,
+    cell_members,
+    meta,
+    fmeta,
+    step0,
+    nsteps,
+    dt,
+    L,
+    U,
+    k_n,
+    eta_n,
+    mass,
+    rc,
+    overlap_bound,
+    reorder_every,
+    corrector,
+):
+    """Advance the state by ``nsteps`` velocity-Verlet steps starting at step ``step0``.
+
+    State convention at a step boundary ``n``: ``x, y`` positions, ``vx, vy`` the half-step
+    velocities ``v(t_n - dt/2)``, ``fx, fy`` the contact forces at ``t_n``; the velocity at
+    ``t_n`` is *defined* as ``v = vx + (dt/2) fx / m`` (this is what snapshots store).  Arrays
+    are modified in place; ``gx, gy`` are a second force buffer, zero on entry and on return.
+    The pair list, ``meta`` and ``fmeta`` (``META_*``, ``FMETA_*``; set
+    ``meta[META_BUILD_STEP] = -1`` to force a build) persist between calls.
+
+    Contacts are rare in a granular gas, so the kicks and the clearing of force buffers run
+    over the sparse list of disks that have a force; the dense per-step work is the drift.
+
+    The dashpot needs the velocity at ``t_{n+1}``, which velocity Verlet only knows after the
+    forces.  The predictor ``w = v(n+1/2) + (dt/2) f(n) / m`` leaves a dissipation error of
+    +1.0 % per collision at ``t_c/20`` (mean over impact parameters); with ``corrector`` the
+    forces are evaluated a second time with ``w = v(n+1/2) + (dt/2) f_pred(n+1) / m`` (same
+    contacts, same canonical order), which brings it to -0.1 % (docs/dem.md).
+
+    Returns
+    -------
+    status : int
+        ``STATUS_OK``, or ``STATUS_NONFINITE`` / ``STATUS_OVERLAP`` (blow-up at
+        ``meta[META_FAIL_STEP]``; the state is then invalid).
+    step : int
+        The step reached.
+    max_overlap : float
+        Largest overlap at the last force evaluation (units ``d``).
+    pair_i, pair_j : ndarray of int32
+        The pair arrays (new, larger ones if the list outgrew the old ones).
+    """
+    n = x.size
+    split = n // 2
+    half = 0.5 * L
+    hdt = 0.5 * dt
+    inv_m = 1.0 / mass
+    hdt_inv_m = hdt * inv_m
+    inv_L = 1.0 / L
+    y_top = np.nextafter(L, 0.0)
+    eps = U / L
+    step = step0
+    omax = 0.0
+    fo_x, fo_y, fn_x, fn_y = fx, fy, gx, gy
+    flag_o = np.zeros(n, dtype=np.int8)
+    flag_n = np.zeros(n, dtype=np.int8)
+    tl_o = np.empty(n, dtype=np.int32)
+    tl_n = np.empty(n, dtype=np.int32)
+    tc_o = np.zeros(2, dtype=np.int64)
+    tc_n = np.zeros(2, dtype=np.int64)
+    hx = np.zeros(n)
+    hy = np.zeros(n)
+    cp = np.empty(max(pair_i.size, 1), dtype=np.int64)
+    ncp = np.zeros(1, dtype=np.int64)
+    _list_forced(fo_x, fo_y, flag_o, tl_o, tc_o, split)
+    swapped = False
+    status = STATUS_OK
+    for _it in range(nsteps):
+        # -- step-count-determined reordering (canonical, hence reproducible)
+        if reorder_every > 0 and step % reorder_every == 0 and meta[META_LAST_REORDER] != step:
+            reorder_by_cell(x, y, vx, vy, fo_x, fo_y, ids, L, rc)
+            _list_forced(fo_x, fo_y, flag_o, tl_o, tc_o, split)
+            meta[META_LAST_REORDER] = step
+            meta[META_BUILD_STEP] = -1
+        # -- sparse kicks of the disks with a force: v(n+1/2) = (v(n-1/2) + dt/2 a) + dt/2 a
+        for blk in range(2):
+            base = blk * split
+            for q in range(tc_o[blk]):
+                i = tl_o[base + q]
+                axi = fo_x[i] * inv_m
+                ayi = fo_y[i] * inv_m
+                vx[i] = (vx[i] + hdt * axi) + hdt * axi
+                vy[i] = (vy[i] + hdt * ayi) + hdt * ayi
+        # -- rebuild if the bound after this step could break the rule (or no list)
+        vcap = fmeta[FMETA_VCAP]
+        bound_next = fmeta[FMETA_BOUND] + dt * (vcap + eps * fmeta[FMETA_BOUND])
+        gamma_next = eps * ((step + 1 - meta[META_BUILD_STEP]) * dt)
+        force_post = False
+        if meta[META_BUILD_STEP] < 0 or not list_still_valid(bound_next, gamma_next, rc):
+            s_now = lees_edwards_offset(step, dt, U, L)
+            status, pair_i, pair_j = build_list(
+                x,
+                y,
+                vx,
+                vy,
+                step,
+                L,
+                s_now,
+                U,
+                rc,
+                pair_i,
+                pair_j,
+                cell_count,
+                cell_members,
+                meta,
+                fmeta,
+            )
+            if status != STATUS_OK:
+                meta[META_FAIL_STEP] = step
+                break
+            vcap = fmeta[FMETA_VCAP]
+            bound_next = dt * vcap
+            # a disk so fast that even a fresh list cannot cover one step: rebuild after it
+            force_post = not list_still_valid(bound_next, eps * dt, rc)
+        vcap2 = vcap * vcap
+
+        # -- dense drift + speed-cap check + out-of-box count (vectorised), then a rare
+        #    serial pass applying the boundary maps to the disks that left the box
+        s_new = lees_edwards_offset(step + 1, dt, U, L)
+        over_cap = 0
+        outside = 0
+        for i in prange(n):
+            vxh = vx[i]
+            vyh = vy[i]
+            yi = y[i]
+            vp = vxh - eps * (yi - half)
+            if not (vp * vp + vyh * vyh <= vcap2):
+                over_cap += 1
+            xi = x[i] + dt * vxh
+            yi = yi + dt * vyh
+            u = yi * inv_L
+            w = xi * inv_L
+            if not (u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0):
+                outside += 1
+            x[i] = xi
+            y[i] = yi
+        if outside > 0:
+            for i in range(n):
+                xi = x[i]
+                yi = y[i]
+                u = yi * inv_L
+                w = xi * inv_L
+                if u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0:
+                    continue
+                cross = np.floor(u)  # +1 left through the top, -1 through the bottom
+                yi -= cross * L
+                xi -= cross * s_new
+                yi = min(max(yi, 0.0), y_top)
+                xi -= L * np.floor(xi * inv_L)
+                xi = min(max(xi, 0.0), y_top)
+                x[i] = xi
+                y[i] = yi
+                vx[i] -= cross * U
+        step += 1
+        fmeta[FMETA_BOUND] = bound_next
+
+        if over_cap > 0 or force_post:  # the bound does not hold: rebuild at the new positions
+            status, pair_i, pair_j = build_list(
+                x,
+                y,
+                vx,
+                vy,
+                step,
+                L,
+                s_new,
+                U,
+                rc,
+                pair_i,
+                pair_j,
+                cell_count,
+                cell_members,
+                meta,
+                fmeta,
+            )
+            if status != STATUS_OK:
+                meta[META_BUILD_STEP] = -1
+                meta[META_FAIL_STEP] = step
+                break
+
+        # -- contact forces at the new positions: block 0, block 1, then cross-block pairs
+        seg1 = meta[META_SEG1]
+        seg2 = meta[META_SEG2]
+        tc_n[0] = 0
+        tc_n[1] = 0
+        ncp[0] = 0
+        if cp.size < pair_i.size:  # the list grew at a rebuild
+            cp = np.empty(pair_i.size, dtype=np.int64)
+        o01 = 0.0
+        for blk in range(2):  # serial: a second parallel region per step costs more
+            p0 = 0 if blk == 0 else seg1
+            p1 = seg1 if blk == 0 else seg2
+            o = _pair_segment(
+                x,
+                y,
+                vx,
+                vy,
+                fo_x,
+                fo_y,
+                fn_x,
+                fn_y,
+                flag_n,
+                tl_n,
+                tc_n,
+                split,
+                pair_i,
+                pair_j,
+                p0,
+                p1,
+                L,
+                s_new,
+                U,
+                k_n,
+                eta_n,
+                hdt_inv_m,
+                cp,
+                ncp,
+            )
+            o01 = max(o01, o)
+        o2 = _pair_segment(
+            x,
+            y,
+            vx,
+            vy,
+            fo_x,
+            fo_y,
+            fn_x,
+            fn_y,
+            flag_n,
+            tl_n,
+            tc_n,
+            split,
+            pair_i,
+            pair_j,
+            seg2,
+            meta[META_NPAIRS],
+            L,
+            s_new,
+            U,
+            k_n,
+            eta_n,
+            hdt_inv_m,
+            cp,
+            ncp,
+        )
+        omax = max(o01, o2)
+        # -- corrector: the dashpot again, with the velocities predicted from the new forces
+        #    (w = v_half + dt/2 f_pred / m); same contacts (positions unchanged), same order
+        if corrector:
+            _correct_contacts(
+                x,
+                y,
+                vx,
+                vy,
+                fn_x,
+                fn_y,
+                hx,
+                hy,
+                cp,
+                ncp[0],
+                pair_i,
+                pair_j,
+                L,
+                s_new,
+                U,
+                k_n,
+                eta_n,
+                hdt_inv_m,
+            )
+            for blk in range(2):
+                base = blk * split
+                for q in range(tc_n[blk]):
+                    i = tl_n[base + q]
+                    fn_x[i] = hx[i]
+                    fn_y[i] = hy[i]
+                    hx[i] = 0.0
+                    hy[i] = 0.0
+        # -- clear the old buffer sparsely, then swap old and new
+        for blk in range(2):
+            base = blk * split
+            for q in range(tc_o[blk]):
+                i = tl_o[base + q]
+                fo_x[i] = 0.0
+                fo_y[i] = 0.0
+                flag_o[i] = 0
+        fo_x, fo_y, fn_x, fn_y = fn_x, fn_y, fo_x, fo_y
+        flag_o, flag_n = flag_n, flag_o
+        tl_o, tl_n = tl_n, tl_o
+        tc_o, tc_n = tc_n, tc_o
+        swapped = not swapped
+        if not (omax <= overlap_bound):
+            meta[META_FAIL_STEP] = step
+            status = STATUS_OVERLAP
+            break
+    if swapped:  # the current forces live in the second buffer: copy back, clear it
+        for i in range(n):
+            fx[i] = fo_x[i]
+            fy[i] = fo_y[i]
+            fo_x[i] = 0.0
+            fo_y[i] = 0.0
+    return status, step, omax, pair_i, pair_j
+
+
+def _clone(func, suffix: str):
+    """Copy of ``func`` under another qualified name (so both jit variants get own caches)."""
+    f = types.FunctionType(
+        func.__code__, func.__globals__, func.__name__ + suffix, func.__defaults__
+    )
+    f.__qualname__ = func.__qualname__ + suffix
+    f.__module__ = func.__module__
+    f.__doc__ = func.__doc__
+    return f
+
+
+advance_parallel = njit(cache=True, parallel=True)(_clone(_advance_impl, "_parallel"))
+
+advance_serial = njit(cache=True)(_clone(_advance_impl, "_serial"))

@@ -1,0 +1,340 @@
+"""The half Verlet list (cell list, Lees-Edwards images) and the locality reordering.
+
+Neighbour-list rebuild rule (proof that no contact is missed)
+-------------------------------------------------------------
+At a build at time ``t_b`` every pair whose minimum-image separation is below
+``r_c = 1 + skin`` is listed.  For each disk define its *non-affine displacement* since the
+build, ``A_i = r_i(t) - r_i(t_b) - (eps (y_i(t_b) - L/2) (t - t_b), 0)``, with ``r_i(t)`` the
+continuous (unfolded) trajectory and ``eps = U_le / L``.  For any fixed image of a pair, whose
+image vector is ``(k_y s(t) + k_x L, k_y L)``, the separation obeys exactly::
+
+    sep(t) = M(gamma) sep(t_b) + A_i - A_j,   M = [[1, gamma], [0, 1]],  gamma = eps (t - t_b)
+
+because the image offset grows at ``ds/dt = U_le = eps L``, exactly the affine flow between
+heights differing by ``L``: the offset change of cross-boundary pairs (``2 dt`` per step) is
+the ``gamma sep_y`` term.  ``|M v| >= sigma(gamma) |v|`` with the smallest singular value
+``sigma = sqrt(1 + gamma^2/4) - gamma/2``.  An unlisted pair has ``|sep(t_b)| >= r_c`` for
+every image, hence ``|sep(t)| >= sigma r_c - 2 max_i |A_i|``: the list holds every contact
+(``|sep| < 1``) while ``2 max|A| < sigma(gamma) r_c - 1``.
+
+``max|A|`` is bounded without storing reference positions: a drift moves disk ``i`` by
+``dt v_i`` (unfolded), and ``v_i - (eps (y_i(t_b) - L/2), 0) = V_i + (eps A_y,i, 0)`` with the
+peculiar (streaming-frame) velocity ``V_i = v_i - (eps (y_i - L/2), 0)``, which is the same in
+every image.  Hence ``|A_i(k+1)| <= |A_i(k)| + dt (|V_i| + eps |A_i(k)|)``.  At a build the
+kernel fixes a speed cap ``V_cap`` (``1.05 max|V| + 0.005``) and advances the scalar bound
+``B <- B + dt (V_cap + eps B)``, ``B = 0`` at the build, so ``max|A| <= B`` as long as every
+``|V_i| <= V_cap``.  It rebuilds before a step whose bound would violate the rule, and
+immediately when any drifted disk exceeds the cap (counted in the fused drift loop of
+:mod:`.integrator`; a non-finite speed counts too), or when even a fresh list cannot cover one
+step (``2 dt V_cap`` above the margin).  So the rule is ``2 B + (1 - sigma(gamma)) r_c < skin``,
+the sheared-boundary term being ``(1 - sigma) r_c ~ gamma r_c / 2``.  The build reports
+non-finite or out-of-box positions as a blow-up.
+
+The list is partitioned into the pair classes of :mod:`.forces` (canonical summation order).
+Particles are reordered (cell order) only at steps ``n`` with ``n % reorder_every == 0``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .geometry import cell_grid_size
+from .meta import (
+    FMETA_BOUND,
+    FMETA_VCAP,
+    META_BUILD_STEP,
+    META_N_BUILDS,
+    META_NPAIRS,
+    META_SEG1,
+    META_SEG2,
+    STATUS_LIST_FULL,
+    STATUS_NONFINITE,
+    STATUS_OK,
+)
+
+
+@njit(cache=True)
+def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
+    """Build the half Verlet list: all pairs ``i < j`` closer than ``rc``, sorted by ``(i, j)``.
+
+    Parameters
+    ----------
+    x, y : ndarray
+        Positions in ``[0, L)`` (units ``d``).
+    L, s : float
+        Box side and current Lees-Edwards offset (units ``d``).
+    rc : float
+        List cutoff ``1 + skin`` (units ``d``); the cell side is ``>= rc``.
+    pair_i, pair_j : ndarray of int32
+        Output pair arrays (capacity ``len(pair_i)``).
+    cell_count, cell_members : ndarray of int32
+        Work arrays of sizes ``nc * nc + 1`` and ``N``.
+
+    Returns
+    -------
+    status : int
+        ``STATUS_OK``, ``STATUS_LIST_FULL`` (capacity exceeded) or ``STATUS_NONFINITE``.
+    total : int
+        Number of pairs (the required capacity if full).
+    """
+    n = x.size
+    nc = cell_grid_size(L, rc)
+    inv_h = nc / L
+    ncell = nc * nc
+    for c in range(ncell + 1):
+        cell_count[c] = 0
+    for i in range(n):
+        xi = x[i]
+        yi = y[i]
+        if not (xi >= 0.0 and xi < L and yi >= 0.0 and yi < L):
+            return STATUS_NONFINITE, 0
+        cx = min(int(xi * inv_h), nc - 1)
+        cy = min(int(yi * inv_h), nc - 1)
+        cell_count[cy * nc + cx + 1] += 1
+    for c in range(ncell):
+        cell_count[c + 1] += cell_count[c]
+    # counting sort (cell_count[c] is the insertion pointer, restored afterwards)
+    for i in range(n):
+        cx = min(int(x[i] * inv_h), nc - 1)
+        cy = min(int(y[i] * inv_h), nc - 1)
+        c = cy * nc + cx
+        cell_members[cell_count[c]] = i
+        cell_count[c] += 1
+    for c in range(ncell, 0, -1):
+        cell_count[c] = cell_count[c - 1]
+    cell_count[0] = 0
+
+    rc2 = rc * rc
+    cap = pair_i.size
+    total = 0
+    lo = np.empty(6, dtype=np.int64)
+    hi = np.empty(6, dtype=np.int64)
+    ox = np.empty(6)
+    oy = np.empty(6)
+    for i in range(n):
+        xi = x[i]
+        yi = y[i]
+        cy = min(int(yi * inv_h), nc - 1)
+        cx = min(int(xi * inv_h), nc - 1)
+        if 0 < cx < nc - 1 and 0 < cy < nc - 1:
+            # fast path (most disks): three unshifted rows, one column range, no images
+            c0 = int(math.floor((xi - rc) * inv_h))
+            c1 = int(math.floor((xi + rc) * inv_h))
+            b0 = (cy - 1) * nc
+            ncand = (
+                cell_count[b0 + c1 + 1]
+                - cell_count[b0 + c0]
+                + cell_count[b0 + nc + c1 + 1]
+                - cell_count[b0 + nc + c0]
+                + cell_count[b0 + 2 * nc + c1 + 1]
+                - cell_count[b0 + 2 * nc + c0]
+            )
+            first = total
+            if total + ncand <= cap:
+                for r in range(3):
+                    base = b0 + r * nc
+                    for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
+                        j = cell_members[m]
+                        dx = xi - x[j]
+                        dy = yi - y[j]
+                        pair_j[total] = j
+                        pair_i[total] = i
+                        total += (j > i) & (dx * dx + dy * dy < rc2)
+                for p in range(first + 1, total):
+                    jj = pair_j[p]
+                    q = p
+                    while q > first and pair_j[q - 1] > jj:
+                        pair_j[q] = pair_j[q - 1]
+                        q -= 1
+                    pair_j[q] = jj
+            else:
+                for r in range(3):
+                    base = b0 + r * nc
+                    for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
+                        j = cell_members[m]
+                        dx = xi - x[j]
+                        dy = yi - y[j]
+                        if j > i and dx * dx + dy * dy < rc2:
+                            total += 1
+                cap = 0
+            continue
+        # general path: up to 6 contiguous candidate ranges with exact image offsets (ox, oy)
+        nr = 0
+        ncand = 0
+        for dyc in range(-1, 2):
+            row = cy + dyc
+            shift = 0.0
+            ysh = 0.0
+            if row == nc:  # upper image of the bottom row: (x + s, y + L)
+                row = 0
+                shift = s
+                ysh = L
+            elif row < 0:  # lower image of the top row: (x - s, y - L)
+                row = nc - 1
+                shift = -s
+                ysh = -L
+            c0 = int(math.floor((xi - shift - rc) * inv_h))
+            c1 = int(math.floor((xi - shift + rc) * inv_h))
+            c0m = c0  # fold into [0, nc) without an integer division
+            kx = 0
+            while c0m < 0:
+                c0m += nc
+                kx -= 1
+            while c0m >= nc:
+                c0m -= nc
+                kx += 1
+            c1m = c0m + (c1 - c0)
+            base = row * nc
+            lo[nr] = cell_count[base + c0m]
+            hi[nr] = cell_count[base + min(c1m, nc - 1) + 1]
+            ox[nr] = shift + kx * L
+            oy[nr] = ysh
+            ncand += hi[nr] - lo[nr]
+            nr += 1
+            if c1m >= nc:
+                lo[nr] = cell_count[base]
+                hi[nr] = cell_count[base + c1m - nc + 1]
+                ox[nr] = shift + (kx + 1) * L
+                oy[nr] = ysh
+                ncand += hi[nr] - lo[nr]
+                nr += 1
+        first = total
+        if total + ncand <= cap:
+            # branch-free append of every candidate j > i within rc, then sort the block
+            for r in range(nr):
+                xo = xi - ox[r]
+                yo = yi - oy[r]
+                for m in range(lo[r], hi[r]):
+                    j = cell_members[m]
+                    dx = xo - x[j]
+                    dy = yo - y[j]
+                    pair_j[total] = j
+                    pair_i[total] = i
+                    total += (j > i) & (dx * dx + dy * dy < rc2)
+            for p in range(first + 1, total):  # insertion sort by j (blocks are tiny)
+                jj = pair_j[p]
+                q = p
+                while q > first and pair_j[q - 1] > jj:
+                    pair_j[q] = pair_j[q - 1]
+                    q -= 1
+                pair_j[q] = jj
+        else:  # out of capacity: only count, the caller grows the arrays
+            for r in range(nr):
+                for m in range(lo[r], hi[r]):
+                    j = cell_members[m]
+                    dx = xi - ox[r] - x[j]
+                    dy = yi - oy[r] - y[j]
+                    if j > i and dx * dx + dy * dy < rc2:
+                        total += 1
+            cap = 0  # everything after an overflow is counted only
+    if cap == 0 or total > pair_i.size:
+        return STATUS_LIST_FULL, total
+    return STATUS_OK, total
+
+
+@njit(cache=True)
+def build_list(
+    x, y, vx, vy, step, L, s, U, rc, pair_i, pair_j, cell_count, cell_members, meta, fmeta
+):
+    """Build the block-partitioned half list and reset the displacement bound.
+
+    Grows the pair arrays if needed (returned), partitions the pairs into the classes of the
+    module docstring (stable, so each class stays sorted by ``(i, j)``), records the segment
+    ends, the build step and the speed cap ``1.05 max|V| + 0.005`` (``V`` the peculiar
+    velocity from ``vx, vy``) in ``meta``/``fmeta``.
+
+    Returns
+    -------
+    status : int
+        ``STATUS_OK`` or ``STATUS_NONFINITE``.
+    pair_i, pair_j : ndarray of int32
+    """
+    n = x.size
+    while True:
+        status, total = build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members)
+        if status == STATUS_LIST_FULL:
+            size = total + total // 4 + 64
+            pair_i = np.empty(size, dtype=np.int32)
+            pair_j = np.empty(size, dtype=np.int32)
+            continue
+        break
+    if status != STATUS_OK:
+        return status, pair_i, pair_j
+    split = n // 2
+    ti = np.empty(total, dtype=np.int32)
+    tj = np.empty(total, dtype=np.int32)
+    k = 0
+    for cls in range(3):
+        for p in range(total):
+            i = pair_i[p]
+            j = pair_j[p]
+            c = 0 if j < split else (1 if i >= split else 2)
+            if c == cls:
+                ti[k] = i
+                tj[k] = j
+                k += 1
+        if cls == 0:
+            meta[META_SEG1] = k
+        elif cls == 1:
+            meta[META_SEG2] = k
+    for p in range(total):
+        pair_i[p] = ti[p]
+        pair_j[p] = tj[p]
+    eps = U / L
+    vmax2 = 0.0
+    for i in range(n):
+        vxp = vx[i] - eps * (y[i] - 0.5 * L)
+        v2 = vxp * vxp + vy[i] * vy[i]
+        if not (v2 <= vmax2):
+            vmax2 = v2
+    if not (vmax2 < 1e300):
+        return STATUS_NONFINITE, pair_i, pair_j
+    meta[META_NPAIRS] = total
+    meta[META_BUILD_STEP] = step
+    meta[META_N_BUILDS] += 1
+    fmeta[FMETA_VCAP] = 1.05 * math.sqrt(vmax2) + 0.005
+    fmeta[FMETA_BOUND] = 0.0
+    return STATUS_OK, pair_i, pair_j
+
+
+@njit(cache=True)
+def reorder_by_cell(x, y, vx, vy, fx, fy, ids, L, rc):
+    """Permute all particle arrays in place into cell order (row-major cells, stable).
+
+    Improves memory locality of the neighbour gathers; changes nothing physical.
+    """
+    n = x.size
+    nc = cell_grid_size(L, rc)
+    inv_h = nc / L
+    count = np.zeros(nc * nc + 1, dtype=np.int64)
+    key = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        cx = min(max(int(x[i] * inv_h), 0), nc - 1)
+        cy = min(max(int(y[i] * inv_h), 0), nc - 1)
+        key[i] = cy * nc + cx
+        count[key[i] + 1] += 1
+    for c in range(nc * nc):
+        count[c + 1] += count[c]
+    perm = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        perm[count[key[i]]] = i
+        count[key[i]] += 1
+    tmp = np.empty(n)
+    for arr in (x, y, vx, vy, fx, fy):
+        for i in range(n):
+            tmp[i] = arr[perm[i]]
+        arr[:] = tmp
+    itmp = np.empty(n, dtype=ids.dtype)
+    for i in range(n):
+        itmp[i] = ids[perm[i]]
+    ids[:] = itmp
+
+
+@njit(cache=True)
+def list_still_valid(bound: float, gamma: float, rc: float) -> bool:
+    """The rebuild rule ``2 B < sigma(gamma) r_c - 1`` (module docstring)."""
+    sigma = math.sqrt(1.0 + 0.25 * gamma * gamma) - 0.5 * gamma
+    return 2.0 * bound < sigma * rc - 1.0
