@@ -36,7 +36,13 @@ CACHE_DIR = cache.install(__name__, Path(__file__).parent, __version__)
 
 from .forces import contact_statistics, pair_forces  # noqa: E402
 from .geometry import cell_grid_size, lees_edwards_offset  # noqa: E402
-from .integrator import advance_parallel, advance_serial  # noqa: E402
+from .integrator import (  # noqa: E402
+    ListArrays,
+    ParticleArrays,
+    StepParameters,
+    advance_parallel,
+    advance_serial,
+)
 from .meta import (  # noqa: E402
     FMETA_BOUND,
     FMETA_SIZE,
@@ -62,6 +68,7 @@ __all__ = [
     "FMETA_BOUND",
     "FMETA_SIZE",
     "FMETA_VCAP",
+    "ListArrays",
     "META_BUILD_STEP",
     "META_FAIL_STEP",
     "META_LAST_REORDER",
@@ -70,10 +77,12 @@ __all__ = [
     "META_SEG1",
     "META_SEG2",
     "META_SIZE",
+    "ParticleArrays",
     "STATUS_LIST_FULL",
     "STATUS_NONFINITE",
     "STATUS_OK",
     "STATUS_OVERLAP",
+    "StepParameters",
     "advance_parallel",
     "advance_serial",
     "build_list",

@@ -16,6 +16,7 @@ below 1e-4 (``shearband bench dem --accuracy``).
 from __future__ import annotations
 
 import types
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
@@ -37,36 +38,66 @@ from .meta import (
 from .neighbours import build_list, list_still_valid, reorder_by_cell
 
 
-def _advance_impl(
-    x,
-    y,
-    vx,
-    vy,
-    fx,
-    fy,
-    gx,
-    gy,
-    ids,
-    pair_i,
-    pair_j,
-    cell_count,
-    cell_members,
-    meta,
-    fmeta,
-    step0,
-    nsteps,
-    dt,
-    L,
-    U,
-    k_n,
-    eta_n,
-    mass,
-    rc,
-    overlap_bound,
-    reorder_every,
-    corrector,
-):
+class ParticleArrays(NamedTuple):
+    """The particle state the kernels change in place (float64, ``ids`` int64, length N).
+
+    ``x, y`` positions (``d``), ``vx, vy`` half-step velocities (``U/2``), ``fx, fy`` the
+    contact forces at the current step, ``gx, gy`` a second force buffer (zero between
+    calls), ``ids`` the particle id of each row (rows are reordered for locality).
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    fx: np.ndarray
+    fy: np.ndarray
+    gx: np.ndarray
+    gy: np.ndarray
+    ids: np.ndarray
+
+
+class ListArrays(NamedTuple):
+    """The neighbour list and the bookkeeping kept between calls (:mod:`.meta`).
+
+    ``pair_i, pair_j`` (int32, a capacity that may grow: the kernel returns the arrays in
+    use), ``cell_count`` (int32, ``nc^2 + 1``), ``cell_members`` (int32, N), ``meta``
+    (int64, ``META_SIZE``), ``fmeta`` (float64, ``FMETA_SIZE``).
+    """
+
+    pair_i: np.ndarray
+    pair_j: np.ndarray
+    cell_count: np.ndarray
+    cell_members: np.ndarray
+    meta: np.ndarray
+    fmeta: np.ndarray
+
+
+class StepParameters(NamedTuple):
+    """The fixed parameters of a run in the paper's units.
+
+    ``dt`` (``2d/U``), ``box_length`` (``d``), ``shear_velocity`` (``U/2``), ``k_n``,
+    ``eta_n`` and ``mass`` of the contact law, ``cutoff`` the list radius ``1 + skin``
+    (``d``), ``overlap_bound`` (``d``), ``reorder_every`` (steps, 0: never), ``corrector``.
+    """
+
+    dt: float
+    box_length: float
+    shear_velocity: float
+    k_n: float
+    eta_n: float
+    mass: float
+    cutoff: float
+    overlap_bound: float
+    reorder_every: int
+    corrector: bool
+
+
+def _advance_impl(particles, lists, params, step0, nsteps):
     """Advance the state by ``nsteps`` velocity-Verlet steps starting at step ``step0``.
+
+    Arguments: ``particles`` (:class:`ParticleArrays`), ``lists`` (:class:`ListArrays`),
+    ``params`` (:class:`StepParameters`), the step number ``step0`` and ``nsteps``.
 
     State convention at a step boundary ``n``: ``x, y`` positions, ``vx, vy`` the half-step
     velocities ``v(t_n - dt/2)``, ``fx, fy`` the contact forces at ``t_n``; the velocity at
@@ -96,6 +127,9 @@ def _advance_impl(
     pair_i, pair_j : ndarray of int32
         The pair arrays (new, larger ones if the list outgrew the old ones).
     """
+    x, y, vx, vy, fx, fy, gx, gy, ids = particles
+    pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
+    dt, L, U, k_n, eta_n, mass, rc, overlap_bound, reorder_every, corrector = params
     n = x.size
     split = n // 2
     half = 0.5 * L
