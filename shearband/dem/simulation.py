@@ -1,71 +1,59 @@
-"""The :class:`Simulation` API: set up, run (snapshots, checkpoints), resume, diagnose.
+"""The :class:`Simulation` API: set up, advance, diagnose; run, checkpoint and resume.
 
-Times are in the paper's unit ``2d/U`` (``t``) or the slow time ``tau = eps^2 t`` with
-``eps = 2d/L``; a time is turned into a step number by ``round(t / dt)``.  A run writes only
-the requested snapshot frames to an H5MD trajectory (:mod:`shearband.dem.trajectory`).
-
-Snapshot sampling: every requested time ``t_g`` gets ``samples`` frames at the steps
-``round(t_g / dt) + k * sample_every`` for ``k = 0 .. samples - 1``, i.e. the group *starts*
-at the requested time (so ``tau = 0`` works); the run is extended past ``until`` if the last
-group needs it.  All frames of group ``g`` carry ``sample_group = g``.
-
-Checkpoints are written at step boundaries, at a wall-clock interval, atomically (temporary
-file + ``os.replace``), and hold the full state (positions, half-step velocities, forces,
-particle order), the parameters and the remaining run plan, so :meth:`Simulation.resume`
-continues bit-identically (see :mod:`shearband.dem.kernels` for why the arithmetic is
-canonical).  No random numbers are drawn after the initial state.
+The state lives here (structure-of-arrays in the kernels' particle order, see
+:mod:`shearband.dem.kernels`); the parameters are one frozen
+:class:`~shearband.dem.config.SimulationConfig`; :meth:`Simulation.run` turns its arguments
+into a :class:`~shearband.dem.plan.RunPlan` which :mod:`shearband.dem.runner` carries out
+(frames, observables, checkpoints, locks, the trajectory under its partial name);
+checkpoints are :mod:`shearband.dem.checkpoint` files.  Times are in the paper's unit
+``2d/U`` (``t``) or the slow time ``tau = eps^2 t`` with ``eps = 2d/L``.  No random numbers
+are drawn after the initial state, and the arithmetic is canonical, so a resumed run
+continues bit-identically.
 """
 
 from __future__ import annotations
 
-import json
+import dataclasses
 import logging
 import os
-import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .. import __version__, units
-from ..params import ContactLaw, ShearBox, check_range
-from . import kernels
+from .. import units
+from ..io import Frame, new_run_id
+from ..params import ContactLaw, ShearBox
+from . import kernels, runner
+from .checkpoint import Checkpoint, read_checkpoint
+from .config import (
+    DEFAULT_CORRECTOR,
+    DEFAULT_OVERLAP_BOUND,
+    DEFAULT_REORDER_EVERY,
+    DEFAULT_SKIN,
+    INITIAL_STATES,
+    SimulationConfig,
+    check_int,
+)
 from .initial import DEFAULT_NOISE, initial_velocities, insert_positions
-from .trajectory import TrajectoryWriter
+from .observables import make_observables, registered_observables
+from .plan import RunPlan, RunProgress
 
 logger = logging.getLogger(__name__)
 
-#: Default Verlet skin (units ``d``): list cutoff ``1 + skin``.
-DEFAULT_SKIN: float = 0.1
-#: Default interval (steps) of the memory-locality reordering.
-DEFAULT_REORDER_EVERY: int = 2000
-#: Blow-up bound on the overlap (units ``d``).  A head-on collision at the largest
-#: relative speed of the sheared box (``2 U`` = 4 in ``U/2``) with the paper's contact law
-#: overlaps by ``~ 4 t_c / pi ~ 0.06 d``; an overlap of a quarter diameter means the time
-#: step or the state is broken.
-DEFAULT_OVERLAP_BOUND: float = 0.25
-#: Dashpot predictor-corrector on by default (see the ``corrector`` parameter).
-DEFAULT_CORRECTOR: bool = True
-
-_CHECKPOINT_FORMAT = 1
+__all__ = [
+    "DEFAULT_CORRECTOR",
+    "DEFAULT_OVERLAP_BOUND",
+    "DEFAULT_REORDER_EVERY",
+    "DEFAULT_SKIN",
+    "DEMBlowUpError",
+    "Simulation",
+]
 
 
 class DEMBlowUpError(RuntimeError):
     """The integration produced non-finite numbers or an overlap above the bound."""
-
-
-def _check_int(name: str, value: object, low: int, high: int | None = None) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        if isinstance(value, float) and value.is_integer():
-            value = int(value)
-        else:
-            raise TypeError(f"{name} must be an integer, got {value!r}")
-    v = int(value)
-    if v < low or (high is not None and v > high):
-        hi = "inf)" if high is None else f"{high}]"
-        raise ValueError(f"{name} = {v} is outside the valid range [{low}, {hi}")
-    return v
 
 
 class Simulation:
@@ -73,52 +61,33 @@ class Simulation:
 
     Parameters
     ----------
-    box : ShearBox
-        Number of disks and box side (``L`` in ``d``).
-    contact : ContactLaw
-        Normal contact law (paper units; default: the paper's ``k_n = 500 m U^2/d^2``,
-        ``eta_n = 1 m U/d``, ``e = 0.905``).
-    dt : float, optional
-        Time step in ``2d/U``; default ``t_c / 20``; must satisfy ``0 < dt <= t_c/10``.
-    seed : int
-        Seed of the initial state (bit-reproducible for a given seed), >= 0.
-    initial : {"random", "seeded"}
-        ``"random"``: uniformly random non-overlapping positions (the paper's start);
-        ``"seeded"``: positions drawn from ``nu(y) = nu_0 [1 + a cos(2 pi m (y - L/2)/L)]``
-        (dense at the box centre for ``a > 0``; :mod:`shearband.dem.initial`).  Velocities
-        are always the linear shear profile plus Gaussian noise.
-    seed_amplitude : float
-        ``a`` of the seeded profile, in ``(-1, 1)``; must be 0 for ``"random"``.
-    seed_mode : int
-        ``m`` of the seeded profile, in ``[1, L/4]``.
-    noise : float
-        Standard deviation of the initial velocity noise per component (units ``U/2``).
-    threads : int, optional
-        Number of threads (default 1, the serial kernel).  More threads split the drift
-        (one parallel region per step); that pays only on an otherwise idle machine:
-        measure with ``shearband bench dem``.  Results are bit-identical for any thread
-        count.
-    skin : float, keyword-only
-        Verlet skin (units ``d``), in ``(0, 1]``.
-    reorder_every : int, keyword-only
-        Steps between memory-locality reorderings (0: never).
-    shear_velocity : float, keyword-only
-        Speed of the upper Lees-Edwards image in ``U/2`` (2, i.e. ``U``; 0 gives a plain
-        periodic box, used for tests).
-    overlap_bound : float, keyword-only
-        Blow-up bound on the overlap (units ``d``), in ``(0, 1)``.
-    corrector : bool, keyword-only
-        Evaluate the dashpot twice per step, the second time with the velocities predicted
-        from the first pass's forces (default True).  Without it the mean kinetic-energy loss
-        per collision is 1.0 % too large at ``t_c/20`` (0.2 % at ``t_c/50``) and the steady
-        sheared temperature about 1.5 % too low; with it the loss error is -0.1 % at
-        ``t_c/20`` for about 10 % more run time (docs/dem.md).
+    box, contact, dt, seed, initial, seed_amplitude, seed_mode, noise, threads
+        As in :class:`~shearband.dem.config.SimulationConfig` (``initial`` is "random" or
+        "seeded"; ``threads`` default 1, the serial kernel: more threads pay only on an
+        otherwise idle machine, measure with ``shearband bench dem``).
+    skin, reorder_every, shear_velocity, overlap_bound, corrector : keyword-only
+        As in :class:`~shearband.dem.config.SimulationConfig`.
+
+    Attributes
+    ----------
+    config : SimulationConfig
+        All parameters (``box``, ``contact``, ``dt``, ... are also attributes).
+    step : int
+        The current step (time ``t = step * dt``).
+    x, y, vx, vy, fx, fy, ids : ndarray
+        The state in the kernels' particle order: positions (``d``), half-step velocities
+        (``U/2``), forces, particle ids (use :meth:`frame` for the state sorted by id).
+    plan, progress : RunPlan, RunProgress or None
+        The run under way or last run.
 
     Raises
     ------
     ValueError, TypeError
         For any invalid parameter (naming it, its value and the valid range).
     """
+
+    plan: RunPlan | None
+    progress: RunProgress | None
 
     def __init__(
         self,
@@ -138,16 +107,18 @@ class Simulation:
         overlap_bound: float = DEFAULT_OVERLAP_BOUND,
         corrector: bool = DEFAULT_CORRECTOR,
     ) -> None:
-        self._configure(
+        if initial not in INITIAL_STATES:
+            raise ValueError(f"initial = {initial!r} is not one of 'random', 'seeded'")
+        self.config = SimulationConfig(
             box,
-            contact,
-            dt,
+            contact,  # type: ignore[arg-type]  # None: the default law
+            dt,  # type: ignore[arg-type]  # None: t_c / 20
             seed,
             initial,
             seed_amplitude,
             seed_mode,
             noise,
-            threads,
+            threads,  # type: ignore[arg-type]  # None: 1
             skin,
             reorder_every,
             shear_velocity,
@@ -165,39 +136,6 @@ class Simulation:
         )
         vx, vy = initial_velocities(y, L, self.shear_velocity, self.noise, self.seed)
         self._start(x, y, vx, vy)
-
-    def _start(self, x, y, vx, vy) -> None:
-        """Set a full-step state at step 0 (offset 0) and its forces."""
-        self._set_state(x, y, vx, vy, np.zeros_like(x), np.zeros_like(x), None, 0)
-        # forces at t = 0 from the velocities at t = 0 (zero "old" forces: w = v), then the
-        # half-step convention v_half = v - (dt/2) f / m
-        self._ensure_list()
-        zero = np.zeros_like(self.x)
-        # (the velocities are full-step here, so the dashpot needs no corrector pass)
-        kernels.pair_forces(
-            self.x,
-            self.y,
-            self.vx,
-            self.vy,
-            zero,
-            zero,
-            self.fx,
-            self.fy,
-            self._pair_i,
-            self._pair_j,
-            self._meta,
-            self.box.L,
-            0.0,
-            self.shear_velocity,
-            self.contact.k_n,
-            self.contact.eta_n,
-            0.5 * self.dt / self.contact.mass,
-        )
-        hdt = 0.5 * self.dt
-        self.vx -= hdt * (self.fx / self.contact.mass)
-        self.vy -= hdt * (self.fy / self.contact.mass)
-        self._meta[kernels.META_BUILD_STEP] = -1  # velocities changed: rebuild at the start
-        self._plan: dict[str, Any] | None = None
 
     @classmethod
     def from_state(
@@ -235,7 +173,9 @@ class Simulation:
         Raises
         ------
         ValueError
-            For wrong shapes, non-finite values or positions outside ``[0, L)``.
+            For wrong shapes, non-finite values, positions outside ``[0, L)``, and disks
+            that overlap by more than ``overlap_bound`` (coincident disks included; the
+            error names the pair).
 
         Examples
         --------
@@ -247,7 +187,7 @@ class Simulation:
         ...     box, np.array([[9.0, 10.0], [10.5, 10.0]]), np.array([[0.5, 0.0], [-0.5, 0.0]])
         ... )
         >>> sim.advance(1000)
-        >>> v = sim.state()["velocity"]
+        >>> v = sim.frame().velocities
         >>> round(float(v[1, 0] - v[0, 0]), 3)  # restitution of the head-on collision
         0.905
         """
@@ -255,91 +195,93 @@ class Simulation:
             raise TypeError(f"box must be a ShearBox, got {box!r}")
         pos, vel = box.check_state(positions, velocities)
         sim = cls.__new__(cls)
-        sim._configure(
+        sim.config = SimulationConfig(
             box,
-            contact,
-            dt,
+            contact,  # type: ignore[arg-type]
+            dt,  # type: ignore[arg-type]
             0,
-            "random",
+            "given",
             0.0,
             1,
             0.0,
-            threads,
+            threads,  # type: ignore[arg-type]
             skin,
             reorder_every,
             shear_velocity,
             overlap_bound,
             corrector,
         )
-        sim.initial = "given"
         sim._start(pos[:, 0].copy(), pos[:, 1].copy(), vel[:, 0].copy(), vel[:, 1].copy())
         return sim
 
     # ------------------------------------------------------------------ setup
-    def _configure(
+    def _start(self, x: np.ndarray, y: np.ndarray, vx: np.ndarray, vy: np.ndarray) -> None:
+        """Set a full-step state at step 0 (offset 0) and its forces."""
+        self._set_state(x, y, vx, vy, np.zeros_like(x), np.zeros_like(x), None, 0)
+        # forces at t = 0 from the velocities at t = 0 (zero "old" forces: w = v), then the
+        # half-step convention v_half = v - (dt/2) f / m
+        self._ensure_list()
+        self._check_overlaps()
+        zero = np.zeros_like(self.x)
+        # (the velocities are full-step here, so the dashpot needs no corrector pass)
+        kernels.pair_forces(
+            self.x,
+            self.y,
+            self.vx,
+            self.vy,
+            zero,
+            zero,
+            self.fx,
+            self.fy,
+            self._pair_i,
+            self._pair_j,
+            self._meta,
+            self.box.L,
+            0.0,
+            self.shear_velocity,
+            self.contact.k_n,
+            self.contact.eta_n,
+            0.5 * self.dt / self.contact.mass,
+        )
+        hdt = 0.5 * self.dt
+        self.vx -= hdt * (self.fx / self.contact.mass)
+        self.vy -= hdt * (self.fy / self.contact.mass)
+        self._meta[kernels.META_BUILD_STEP] = -1  # velocities changed: rebuild at the start
+
+    def _check_overlaps(self) -> None:
+        """Refuse a start with disks overlapping by more than ``overlap_bound`` (name them)."""
+        npairs = int(self._meta[kernels.META_NPAIRS])
+        if npairs == 0:
+            return
+        i = self._pair_i[:npairs].astype(np.int64)
+        j = self._pair_j[:npairs].astype(np.int64)
+        L = self.box.L
+        dx = self.x[i] - self.x[j]
+        dy = self.y[i] - self.y[j]
+        dx -= L * np.round(dx / L)  # offset 0 at the start: a plain periodic minimum image
+        dy -= L * np.round(dy / L)
+        r = np.hypot(dx, dy)
+        worst = int(np.argmin(r))
+        if 1.0 - r[worst] <= self.overlap_bound:
+            return
+        a, b = sorted((int(self.ids[i[worst]]), int(self.ids[j[worst]])))
+        what = "coincide" if r[worst] == 0.0 else f"overlap by {1.0 - r[worst]:.4g} d"
+        raise ValueError(
+            f"positions: disks {a} and {b} {what} (centre distance {r[worst]:.4g} d); the "
+            f"valid range is an overlap of at most overlap_bound = {self.overlap_bound:g} d"
+        )
+
+    def _set_state(
         self,
-        box,
-        contact,
-        dt,
-        seed,
-        initial,
-        seed_amplitude,
-        seed_mode,
-        noise,
-        threads,
-        skin,
-        reorder_every,
-        shear_velocity,
-        overlap_bound,
-        corrector=DEFAULT_CORRECTOR,
-        given_ok: bool = False,
+        x: np.ndarray,
+        y: np.ndarray,
+        vx: np.ndarray,
+        vy: np.ndarray,
+        fx: np.ndarray,
+        fy: np.ndarray,
+        ids: np.ndarray | None,
+        step: int,
     ) -> None:
-        if not isinstance(box, ShearBox):
-            raise TypeError(f"box must be a ShearBox, got {box!r}")
-        contact = ContactLaw() if contact is None else contact
-        if not isinstance(contact, ContactLaw):
-            raise TypeError(f"contact must be a ContactLaw, got {contact!r}")
-        self.box = box
-        self.contact = contact
-        self.dt = contact.default_time_step() if dt is None else contact.check_time_step(dt)
-        self.seed = _check_int("seed", seed, 0)
-        if initial not in ("random", "seeded", "given"):
-            raise ValueError(f"initial = {initial!r} is not one of 'random', 'seeded'")
-        if initial == "given" and not given_ok:  # only from_state / checkpoints set it
-            raise ValueError(f"initial = {initial!r} is not one of 'random', 'seeded'")
-        self.initial = initial
-        self.seed_amplitude = check_range(
-            "seed_amplitude", seed_amplitude, -1.0, 1.0, low_open=True, high_open=True
-        )
-        if initial == "random" and self.seed_amplitude != 0.0:
-            raise ValueError(
-                f"seed_amplitude = {self.seed_amplitude!r} needs initial='seeded' "
-                "(the valid range for initial='random' is [0, 0])"
-            )
-        self.seed_mode = _check_int("seed_mode", seed_mode, 1, max(1, int(box.L // 4)))
-        self.noise = check_range("noise", noise, 0.0, None)
-        import numba
-
-        if threads is None:
-            threads = 1
-
-        self.threads = _check_int("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
-        self.skin = check_range("skin", skin, 0.0, 1.0, low_open=True)
-        if kernels.cell_grid_size(box.L, 1.0 + self.skin) < 3:
-            raise ValueError(
-                f"skin = {self.skin!r} is too large for box_length = {box.L!r}: the valid range "
-                f"is (0, {box.L / 3 - 1:.4g}] (the cell list needs 3 cells of side 1 + skin)"
-            )
-        self.reorder_every = _check_int("reorder_every", reorder_every, 0)
-        self.shear_velocity = check_range("shear_velocity", shear_velocity, 0.0, None)
-        self.overlap_bound = check_range(
-            "overlap_bound", overlap_bound, 0.0, 1.0, low_open=True, high_open=True
-        )
-        if not isinstance(corrector, (bool, np.bool_)):
-            raise TypeError(f"corrector = {corrector!r} must be True or False")
-        self.corrector = bool(corrector)
-
-    def _set_state(self, x, y, vx, vy, fx, fy, ids, step) -> None:
         n = self.box.n
         self.x = np.ascontiguousarray(x, dtype=np.float64)
         self.y = np.ascontiguousarray(y, dtype=np.float64)
@@ -362,6 +304,9 @@ class Simulation:
         self._fmeta = np.zeros(kernels.FMETA_SIZE, dtype=np.float64)
         self._meta[kernels.META_BUILD_STEP] = -1
         self._meta[kernels.META_LAST_REORDER] = -1
+        self._blown_up = False
+        self.plan = None
+        self.progress = None
 
     def _ensure_list(self) -> None:
         """Build the pair list for the current positions if there is no valid one."""
@@ -397,6 +342,77 @@ class Simulation:
         self._meta[kernels.META_BUILD_STEP] = -1
         self._blown_up = False
 
+    # ------------------------------------------------------------ parameters
+    @property
+    def box(self) -> ShearBox:
+        """Number of disks and box side."""
+        return self.config.box
+
+    @property
+    def contact(self) -> ContactLaw:
+        """The contact law."""
+        return self.config.contact
+
+    @property
+    def dt(self) -> float:
+        """Time step in ``2d/U``."""
+        return self.config.dt
+
+    @property
+    def seed(self) -> int:
+        """Seed of the initial state."""
+        return self.config.seed
+
+    @property
+    def initial(self) -> str:
+        """Initial state ("random", "seeded" or "given")."""
+        return self.config.initial
+
+    @property
+    def seed_amplitude(self) -> float:
+        """``a`` of the seeded profile."""
+        return self.config.seed_amplitude
+
+    @property
+    def seed_mode(self) -> int:
+        """``m`` of the seeded profile."""
+        return self.config.seed_mode
+
+    @property
+    def noise(self) -> float:
+        """Initial velocity noise (``U/2``)."""
+        return self.config.noise
+
+    @property
+    def threads(self) -> int:
+        """Number of threads of the kernel."""
+        return self.config.threads
+
+    @property
+    def skin(self) -> float:
+        """Verlet skin (``d``)."""
+        return self.config.skin
+
+    @property
+    def reorder_every(self) -> int:
+        """Steps between locality reorderings."""
+        return self.config.reorder_every
+
+    @property
+    def shear_velocity(self) -> float:
+        """Speed of the upper Lees-Edwards image (``U/2``)."""
+        return self.config.shear_velocity
+
+    @property
+    def overlap_bound(self) -> float:
+        """Blow-up bound on the overlap (``d``)."""
+        return self.config.overlap_bound
+
+    @property
+    def corrector(self) -> bool:
+        """Dashpot predictor-corrector on."""
+        return self.config.corrector
+
     # ------------------------------------------------------------ properties
     @property
     def n(self) -> int:
@@ -426,14 +442,11 @@ class Simulation:
         inv_m = 1.0 / self.contact.mass
         return self.vx + hdt * (self.fx * inv_m), self.vy + hdt * (self.fy * inv_m)
 
-    def state(self) -> dict[str, np.ndarray]:
-        """Current state sorted by particle id.
+    def frame(self, sample_group: int = -1) -> Frame:
+        """The current state as a :class:`shearband.io.Frame`, rows sorted by particle id.
 
-        Returns
-        -------
-        dict
-            ``position`` (N, 2) in ``d``, ``velocity`` (N, 2) lab frame in ``U/2``,
-            ``id`` (N,), and scalars ``step``, ``time``, ``tau``, ``offset``.
+        Positions in ``[0, L)`` (``d``), full-step lab-frame velocities (``U/2``), the
+        Lees-Edwards offset, step, ``t``, ``tau``; ``sample_group`` as given.
         """
         vx, vy = self.velocities_now()
         pos = np.empty((self.n, 2))
@@ -442,14 +455,36 @@ class Simulation:
         pos[self.ids, 1] = self.y
         vel[self.ids, 0] = vx
         vel[self.ids, 1] = vy
+        return Frame(
+            positions=pos,
+            velocities=vel,
+            box_length=self.box.L,
+            offset=self.offset,
+            tau=self.tau,
+            time=self.t,
+            step=self.step,
+            sample_group=int(sample_group),
+            ids=np.arange(self.n, dtype=np.int64),
+        )
+
+    def state(self) -> dict[str, Any]:
+        """The current state as a dict (shearband 0.2's form of :meth:`frame`).
+
+        Returns
+        -------
+        dict
+            ``position`` (N, 2) in ``d``, ``velocity`` (N, 2) lab frame in ``U/2``,
+            ``id`` (N,), and scalars ``step``, ``time``, ``tau``, ``offset``.
+        """
+        f = self.frame()
         return {
-            "position": pos,
-            "velocity": vel,
-            "id": np.arange(self.n, dtype=np.int64),
-            "step": self.step,
-            "time": self.t,
-            "tau": self.tau,
-            "offset": self.offset,
+            "position": f.positions,
+            "velocity": f.velocities,
+            "id": f.id,
+            "step": f.step,
+            "time": f.time,
+            "tau": f.tau,
+            "offset": f.offset,
         }
 
     def diagnostics(self) -> dict[str, float]:
@@ -460,7 +495,8 @@ class Simulation:
         dict
             ``step``, ``time`` (``2d/U``), ``tau``; ``temperature``: ``<|V|^2>/2`` in the
             streaming frame ``V = v - (eps' (y - L/2), 0)``, ``eps' = U_le/L`` (units
-            ``U^2/4``; the Eq. (cgtm) normalisation, half the hydrodynamic theta);
+            ``U^2/4``; the Eq. (cgtm) normalisation, half the hydrodynamic theta; the
+            observable :class:`~shearband.dem.observables.Temperature`);
             ``momentum_x``, ``momentum_y`` (lab frame, ``m U/2``); ``peculiar_momentum_x``
             (streaming frame); ``kinetic_energy``; ``n_contacts``; ``max_overlap`` (``d``).
         """
@@ -495,7 +531,7 @@ class Simulation:
         }
 
     # --------------------------------------------------------------- stepping
-    def _kernel(self):
+    def _kernel(self) -> Any:
         if self.threads == 1:
             return kernels.advance_serial
         import numba
@@ -511,7 +547,7 @@ class Simulation:
         DEMBlowUpError
             On non-finite numbers or an overlap above ``overlap_bound``.
         """
-        nsteps = _check_int("nsteps", nsteps, 0)
+        nsteps = check_int("nsteps", nsteps, 0)
         if nsteps == 0:
             return
         c = self.contact
@@ -568,7 +604,7 @@ class Simulation:
             )
 
     def _check_sane(self) -> None:
-        if getattr(self, "_blown_up", False):
+        if self._blown_up:
             raise DEMBlowUpError("this Simulation has blown up; resume from a checkpoint")
         arrays = (self.x, self.y, self.vx, self.vy, self.fx, self.fy)
         if not all(np.isfinite(a).all() for a in arrays):
@@ -581,10 +617,6 @@ class Simulation:
             )
 
     # -------------------------------------------------------------------- run
-    def _time_to_step(self, name: str, t: float) -> int:
-        t = check_range(name, t, 0.0, None)
-        return int(round(t / self.dt))
-
     def run(
         self,
         until_tau: float | None = None,
@@ -597,8 +629,17 @@ class Simulation:
         progress: bool = True,
         checkpoint_path: str | os.PathLike | None = None,
         checkpoint_every_s: float = 600.0,
+        *,
+        observables_every: int = 0,
+        observables: Sequence[str] | None = None,
     ) -> Path | None:
-        """Run to a final time, writing snapshot frames and checkpoints.
+        """Run to a final time, writing snapshot frames, observables and checkpoints.
+
+        The schedule is a :class:`~shearband.dem.plan.RunPlan` (see
+        :mod:`shearband.dem.plan` for how times become steps and snapshot groups), carried
+        out by :func:`shearband.dem.runner.execute`: the trajectory is written under a
+        partial name beside ``path`` and renamed onto ``path`` (replacing a file there) when
+        the run ends; both files are locked against a second process.
 
         Parameters
         ----------
@@ -612,7 +653,7 @@ class Simulation:
         sample_every : int
             Steps between the frames of one group (>= 1); a group starts at its time.
         path : str or Path, optional
-            Trajectory file (H5MD); required if there are snapshots.
+            Trajectory file (H5MD); required if there are snapshots or observables.
         progress : bool
             Show a tqdm progress bar.
         checkpoint_path : str or Path, optional
@@ -620,6 +661,12 @@ class Simulation:
             seconds of wall time (at a step boundary) and at the end.
         checkpoint_every_s : float
             Wall-clock interval between checkpoints (>= 0).
+        observables_every : int, keyword-only
+            Steps between rows of the observables time series (0: none); rows are taken at
+            the steps divisible by it.
+        observables : sequence of str, keyword-only
+            Observables to record (default: every registered one,
+            :func:`~shearband.dem.observables.registered_observables`).
 
         Returns
         -------
@@ -629,272 +676,88 @@ class Simulation:
         Raises
         ------
         DEMBlowUpError
-            On a blow-up; the last checkpoint is left untouched.
+            On a blow-up; the last checkpoint is left untouched and the partial trajectory
+            kept (the exception's notes say where).
         """
-        if until_tau is not None and until_t is not None:
-            raise ValueError("give at most one of until_tau and until_t")
-        if len(snapshot_taus) and len(snapshot_ts):
-            raise ValueError("give at most one of snapshot_taus and snapshot_ts")
-        eps2 = self.box.eps**2
-        if len(snapshot_taus):
-            times = [check_range("snapshot_taus", v, 0.0, None) / eps2 for v in snapshot_taus]
-        else:
-            times = [check_range("snapshot_ts", v, 0.0, None) for v in snapshot_ts]
-        samples = _check_int("samples", samples, 1)
-        sample_every = _check_int("sample_every", sample_every, 1)
-        checkpoint_every_s = check_range("checkpoint_every_s", checkpoint_every_s, 0.0, None)
-        order = np.argsort(times, kind="stable")
-        times = [times[k] for k in order]
-        bases = [int(round(t / self.dt)) for t in times]
-        frame_steps: list[int] = []
-        frame_groups: list[int] = []
-        for g, b in enumerate(bases):
-            if b < self.step:
-                raise ValueError(
-                    f"snapshot time t = {times[g]:.6g} (step {b}) lies before the current "
-                    f"step {self.step}"
-                )
-            if frame_steps and b <= frame_steps[-1]:
-                raise ValueError(
-                    f"snapshot groups overlap: the group at t = {times[g]:.6g} starts at step "
-                    f"{b}, before the previous group ends at step {frame_steps[-1]} "
-                    f"(samples = {samples}, sample_every = {sample_every})"
-                )
-            for k in range(samples):
-                frame_steps.append(b + k * sample_every)
-                frame_groups.append(g)
-        if until_tau is not None:
-            end = self._time_to_step(
-                "until_tau", check_range("until_tau", until_tau, 0.0, None) / eps2
-            )
-        elif until_t is not None:
-            end = self._time_to_step("until_t", until_t)
-        elif frame_steps:
-            end = frame_steps[-1]
-        else:
-            raise ValueError("give until_tau, until_t or snapshot times")
-        if frame_steps and frame_steps[-1] > end:
-            logger.info("run extended to step %d for the last snapshot group", frame_steps[-1])
-            end = frame_steps[-1]
-        if end < self.step:
-            raise ValueError(f"the final step {end} lies before the current step {self.step}")
-        if frame_steps and path is None:
-            raise ValueError("path is required when snapshots are requested")
-        self._plan = {
-            "end_step": int(end),
-            "frame_steps": [int(s) for s in frame_steps],
-            "frame_groups": [int(g) for g in frame_groups],
-            "snapshot_taus": [float(t * eps2) for t in times],
-            "samples": samples,
-            "sample_every": sample_every,
-            "path": None if path is None else str(Path(path).resolve()),
-            "frames_written": 0,
-            "checkpoint_path": (
-                None if checkpoint_path is None else str(Path(checkpoint_path).resolve())
-            ),
-            "checkpoint_every_s": checkpoint_every_s,
-            "finished": False,
-        }
+        names = registered_observables() if observables is None else tuple(observables)
+        make_observables(names)  # unknown names are refused before anything runs
+        plan = RunPlan.build(
+            step=self.step,
+            dt=self.dt,
+            eps=self.box.eps,
+            run_id=new_run_id(),
+            until_tau=until_tau,
+            until_t=until_t,
+            snapshot_taus=snapshot_taus,
+            snapshot_ts=snapshot_ts,
+            samples=samples,
+            sample_every=sample_every,
+            path=path,
+            checkpoint_path=checkpoint_path,
+            checkpoint_every_s=checkpoint_every_s,
+            observables=names,
+            observables_every=observables_every,
+        )
         self._check_sane()
-        writer = None
-        if path is not None:
-            writer = TrajectoryWriter(path, self.n, self.box.L, self.parameters())
-        return self._execute(writer, progress)
+        self.plan, self.progress = plan, RunProgress()
+        return runner.execute(self, resume=False, show_progress=progress)
 
     def parameters(self) -> dict[str, Any]:
         """All parameters (stored as ``/parameters`` attributes of the trajectory)."""
-        c = self.contact
-        plan = self._plan or {}
+        plan = self.plan
         return {
-            "n": self.n,
-            "box_length": self.box.L,
-            "area_fraction": self.box.nu0,
-            "eps": self.box.eps,
-            "k_n": c.k_n,
-            "eta_n": c.eta_n,
-            "mass": c.mass,
-            "restitution": c.restitution,
-            "contact_time": c.contact_time,
-            "dt": self.dt,
-            "seed": self.seed,
-            "shear_velocity": self.shear_velocity,
-            "snapshot_taus": list(plan.get("snapshot_taus", [])),
-            "samples": int(plan.get("samples", 1)),
-            "sample_every": int(plan.get("sample_every", 1)),
-            "initial": self.initial,
-            "seed_amplitude": self.seed_amplitude,
-            "seed_mode": self.seed_mode,
-            "noise": self.noise,
-            "skin": self.skin,
-            "reorder_every": self.reorder_every,
-            "overlap_bound": self.overlap_bound,
-            "corrector": self.corrector,
-            "shearband_version": __version__,
+            **self.config.parameters(),
+            "snapshot_taus": [] if plan is None else list(plan.snapshot_taus),
+            "samples": 1 if plan is None else plan.samples,
+            "sample_every": 1 if plan is None else plan.sample_every,
+            "observables": [] if plan is None else list(plan.observables),
+            "observables_every": 0 if plan is None else plan.observables_every,
         }
-
-    def _write_frame(self, writer: TrajectoryWriter, group: int) -> None:
-        st = self.state()
-        writer.append(
-            step=self.step,
-            time=self.t,
-            position=st["position"],
-            velocity=st["velocity"],
-            ids=st["id"],
-            tau=self.tau,
-            offset=self.offset,
-            sample_group=group,
-        )
-
-    def _execute(self, writer: TrajectoryWriter | None, progress: bool) -> Path | None:
-        from tqdm.auto import tqdm
-
-        plan = self._plan
-        assert plan is not None
-        frames = plan["frame_steps"]
-        groups = plan["frame_groups"]
-        ckpt = plan["checkpoint_path"]
-        end = plan["end_step"]
-        try:
-            if ckpt is not None:
-                self.save_checkpoint(ckpt)
-            last_ckpt = time.monotonic()
-            bar = tqdm(
-                total=end - self.step,
-                disable=not progress,
-                unit="step",
-                unit_scale=True,
-                desc="DEM",
-                dynamic_ncols=True,
-            )
-            chunk = 200
-            with bar:
-                while True:
-                    k = plan["frames_written"]
-                    while k < len(frames) and frames[k] == self.step:
-                        assert writer is not None
-                        self._write_frame(writer, groups[k])
-                        k += 1
-                        plan["frames_written"] = k
-                    if self.step >= end:
-                        break
-                    target = min(end, frames[k]) if k < len(frames) else end
-                    n = min(target - self.step, chunk)
-                    t0 = time.perf_counter()
-                    self.advance(n)
-                    elapsed = time.perf_counter() - t0
-                    # aim at ~0.5 s per compiled call (progress / checkpoint granularity)
-                    rate = n / max(elapsed, 1e-6)
-                    chunk = int(min(max(0.5 * rate, 10), 1_000_000))
-                    bar.update(n)
-                    bar.set_postfix(tau=f"{self.tau:.4g}", refresh=False)
-                    if (
-                        ckpt is not None
-                        and time.monotonic() - last_ckpt >= plan["checkpoint_every_s"]
-                    ):
-                        self.save_checkpoint(ckpt)
-                        last_ckpt = time.monotonic()
-            plan["finished"] = True
-            if ckpt is not None:
-                self.save_checkpoint(ckpt)
-        finally:
-            if writer is not None:
-                writer.close()
-        return None if plan["path"] is None else Path(plan["path"])
 
     # ------------------------------------------------------------- checkpoint
     def save_checkpoint(self, path: str | os.PathLike) -> Path:
-        """Write the full state and run plan atomically (temp file + ``os.replace``).
+        """Write the full state, the run plan and its progress atomically.
 
         Returns
         -------
         Path
             The checkpoint path.
         """
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        config = {
-            "format": _CHECKPOINT_FORMAT,
-            "version": __version__,
-            "n": self.n,
-            "box_length": self.box.L,
-            "k_n": self.contact.k_n,
-            "eta_n": self.contact.eta_n,
-            "mass": self.contact.mass,
-            "dt": self.dt,
-            "seed": self.seed,
-            "initial": self.initial,
-            "seed_amplitude": self.seed_amplitude,
-            "seed_mode": self.seed_mode,
-            "noise": self.noise,
-            "threads": self.threads,
-            "skin": self.skin,
-            "reorder_every": self.reorder_every,
-            "shear_velocity": self.shear_velocity,
-            "overlap_bound": self.overlap_bound,
-            "corrector": self.corrector,
-            "step": self.step,
-            "last_reorder": int(self._meta[kernels.META_LAST_REORDER]),
-            "plan": self._plan,
-        }
-        tmp = path.with_name(path.name + f".tmp{os.getpid()}")
-        with open(tmp, "wb") as fh:
-            np.savez(
-                fh,
-                x=self.x,
-                y=self.y,
-                vx=self.vx,
-                vy=self.vy,
-                fx=self.fx,
-                fy=self.fy,
-                ids=self.ids,
-                config=np.array(json.dumps(config)),
-            )
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-        return path
+        return Checkpoint(
+            config=self.config,
+            step=self.step,
+            last_reorder=int(self._meta[kernels.META_LAST_REORDER]),
+            arrays={
+                "x": self.x,
+                "y": self.y,
+                "vx": self.vx,
+                "vy": self.vy,
+                "fx": self.fx,
+                "fy": self.fy,
+                "ids": self.ids,
+            },
+            plan=self.plan,
+            progress=self.progress,
+        ).write(path)
 
     @classmethod
     def load_checkpoint(cls, checkpoint_path: str | os.PathLike) -> Simulation:
-        """Restore a Simulation from a checkpoint without continuing its run."""
-        p = Path(checkpoint_path)
-        if not p.exists():
-            raise FileNotFoundError(f"checkpoint {p} does not exist")
-        with np.load(p, allow_pickle=False) as data:
-            config = json.loads(str(data["config"]))
-            arrays = {k: np.array(data[k]) for k in ("x", "y", "vx", "vy", "fx", "fy", "ids")}
-        if config.get("format") != _CHECKPOINT_FORMAT:
-            raise ValueError(f"checkpoint {p} has unknown format {config.get('format')!r}")
+        """Restore a Simulation from a checkpoint without continuing its run.
+
+        Raises
+        ------
+        FileNotFoundError
+            If the file does not exist.
+        CheckpointError
+            If it is damaged or not a checkpoint (one line naming the file).
+        """
+        ck = read_checkpoint(checkpoint_path)
         sim = cls.__new__(cls)
-        sim._configure(
-            ShearBox(int(config["n"]), box_length=config["box_length"]),
-            ContactLaw(k_n=config["k_n"], eta_n=config["eta_n"], mass=config["mass"]),
-            config["dt"],
-            config["seed"],
-            config["initial"],
-            config["seed_amplitude"],
-            config["seed_mode"],
-            config["noise"],
-            min(config["threads"], _max_threads()),
-            config["skin"],
-            config["reorder_every"],
-            config["shear_velocity"],
-            config["overlap_bound"],
-            config.get("corrector", False),  # checkpoints from before the corrector
-            given_ok=True,
-        )
-        sim._set_state(
-            arrays["x"],
-            arrays["y"],
-            arrays["vx"],
-            arrays["vy"],
-            arrays["fx"],
-            arrays["fy"],
-            arrays["ids"],
-            config["step"],
-        )
-        sim._meta[kernels.META_LAST_REORDER] = config["last_reorder"]
-        sim._plan = config["plan"]
+        sim.config = ck.config
+        a = ck.arrays
+        sim._set_state(a["x"], a["y"], a["vx"], a["vy"], a["fx"], a["fy"], a["ids"], ck.step)
+        sim._meta[kernels.META_LAST_REORDER] = ck.last_reorder
+        sim.plan, sim.progress = ck.plan, ck.progress
         return sim
 
     @classmethod
@@ -908,8 +771,9 @@ class Simulation:
     ) -> Simulation:
         """Restore a run from its checkpoint and (by default) continue it to its end.
 
-        The trajectory file named in the checkpoint is reopened in append mode and frames
-        written after the checkpoint are dropped (they are rewritten identically).
+        The partial trajectory named in the checkpoint is reopened if it carries the run's
+        identity; frames and observable rows written after the checkpoint are dropped (they
+        are rewritten identically); at the end it is renamed onto its final name.
 
         Parameters
         ----------
@@ -925,37 +789,26 @@ class Simulation:
         Returns
         -------
         Simulation
+
+        Raises
+        ------
+        CheckpointError, TrajectoryError, FileNotFoundError
+            For a damaged checkpoint or trajectory, a trajectory of another run, a missing
+            one (one line each).
+        LockedError
+            If another process is running this trajectory or checkpoint.
         """
         sim = cls.load_checkpoint(checkpoint_path)
         if threads is not None:
-            import numba
-
-            sim.threads = _check_int("threads", threads, 1, numba.config.NUMBA_NUM_THREADS)
-        plan = sim._plan
-        if finish and plan is not None and not plan["finished"]:
-            plan["checkpoint_path"] = str(Path(checkpoint_path).resolve())
-            sim._check_sane()
-            writer = None
-            if plan["path"] is not None:
-                if Path(plan["path"]).exists():
-                    writer = TrajectoryWriter(
-                        plan["path"], sim.n, sim.box.L, {}, append_frames=plan["frames_written"]
-                    )
-                elif plan["frames_written"] == 0:
-                    writer = TrajectoryWriter(plan["path"], sim.n, sim.box.L, sim.parameters())
-                else:
-                    raise FileNotFoundError(
-                        f"trajectory {plan['path']} named by checkpoint {checkpoint_path} "
-                        "is missing"
-                    )
-            sim._execute(writer, progress)
+            sim.config = sim.config.replace(threads=threads)
+        plan, prog = sim.plan, sim.progress
+        if finish and plan is not None and prog is not None:
+            sim.plan = dataclasses.replace(
+                plan, checkpoint_path=str(Path(checkpoint_path).resolve())
+            )
+            if prog.finished:
+                runner.finalize(sim)
+            else:
+                sim._check_sane()
+                runner.execute(sim, resume=True, show_progress=progress)
         return sim
-
-
-def _max_threads() -> int:
-    import numba
-
-    return int(numba.config.NUMBA_NUM_THREADS)
-
-
-__all__ = ["DEFAULT_OVERLAP_BOUND", "DEFAULT_SKIN", "DEMBlowUpError", "Simulation"]

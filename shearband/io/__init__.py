@@ -19,7 +19,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from .atomic import atomic_output, partial_name, write_text_atomic
+from .atomic import atomic_output, commit_partial, partial_name, write_text_atomic
 from .frame import Frame
 from .jsonfile import dumps, read_json, to_jsonable, write_json
 from .lock import ExclusiveLock, LockedError
@@ -48,6 +48,7 @@ __all__ = [
     "TrajectoryReader",
     "atomic_output",
     "check_output",
+    "commit_partial",
     "dumps",
     "new_run_id",
     "open_trajectory",

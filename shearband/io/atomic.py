@@ -23,7 +23,7 @@ from pathlib import Path
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["atomic_output", "partial_name", "write_text_atomic"]
+__all__ = ["atomic_output", "commit_partial", "partial_name", "write_text_atomic"]
 
 
 def partial_name(path: str | os.PathLike, tag: str | None = None) -> Path:
@@ -46,6 +46,13 @@ def _fsync_file(path: Path) -> None:
         os.fsync(fd)
     finally:
         os.close(fd)
+
+
+def commit_partial(partial: str | os.PathLike, final: str | os.PathLike) -> Path:
+    """Move a complete partial output onto its final name (``fsync``, then ``os.replace``)."""
+    _fsync_file(Path(partial))
+    os.replace(partial, final)
+    return Path(final)
 
 
 @contextlib.contextmanager
@@ -83,8 +90,7 @@ def atomic_output(path: str | os.PathLike, *, keep_partial: bool = False) -> Ite
         yield tmp
         if not tmp.exists():
             raise FileNotFoundError(f"the writer of {final} produced no file")
-        _fsync_file(tmp)
-        os.replace(tmp, final)
+        commit_partial(tmp, final)
     except BaseException as exc:
         if tmp.exists():
             if keep_partial:

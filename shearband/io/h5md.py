@@ -77,10 +77,13 @@ def _series(group: h5py.Group, name: str, shape: tuple[int, ...], dtype: Any) ->
 
 
 def _attr_value(v: Any) -> Any:
-    """A parameter value as an HDF5 attribute (lists as float arrays, None as "none")."""
+    """A parameter value as an HDF5 attribute (lists of numbers as float arrays, lists of
+    strings as string arrays, None as "none")."""
     if isinstance(v, str):
         return v
     if isinstance(v, (list, tuple)):
+        if v and all(isinstance(x, str) for x in v):
+            return np.array(v, dtype=h5py.string_dtype())
         return np.asarray(v, dtype=np.float64)
     if v is None:
         return "none"

@@ -42,10 +42,11 @@ def test_disk_crossing_boundary_gets_offset_shift_and_velocity_jump(direction):
 
 
 def test_collision_across_sheared_boundary_conserves_momentum_and_restitution():
-    sim = _two_disks(L=20.0)
+    from shearband import ContactLaw
+
+    c = ContactLaw()
+    sim = _two_disks(L=20.0, dt=c.contact_time / 100)
     L = sim.box.L
-    c = sim.contact
-    sim.dt = c.contact_time / 100
     # A just below the top, B just above the bottom; B's upper image sits at (x_B + s, y_B + L)
     s0 = lees_edwards_offset(0, sim.dt, 2.0, L)
     xa, ya = 5.0, L - 0.05

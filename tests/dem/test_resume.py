@@ -18,7 +18,13 @@ from shearband.dem import Simulation, read_trajectory
 ROOT = Path(__file__).resolve().parents[2]
 
 SETUP = dict(n=512, area_fraction=0.35, seed=4, noise=0.2, reorder_every=700)
-RUN = dict(until_t=600.0, snapshot_ts=[0.0, 100.0, 300.0, 590.0], samples=3, sample_every=50)
+RUN = dict(
+    until_t=600.0,
+    snapshot_ts=[0.0, 100.0, 300.0, 590.0],
+    samples=3,
+    sample_every=50,
+    observables_every=50,
+)
 
 
 def _make():
@@ -77,27 +83,35 @@ def test_sigkill_and_resume_equals_uninterrupted_run(tmp_path):
         pytest.fail("the subprocess finished before it could be killed mid-way")
     assert proc.returncode == -signal.SIGKILL
 
-    # the killed writer's file is readable and holds the frames written so far
-    partial = read_trajectory(traj)
-    assert 1 <= len(partial) < 12
-    assert partial[0].position.shape == (512, 2)
+    # the trajectory grows under its partial name: the final name appears only at the end
+    assert not traj.exists()
+    (partial,) = tmp_path.glob(".killed.partial-*.h5")
+    with read_trajectory(partial) as tr:  # the killed writer's file is readable
+        assert 1 <= len(tr) < 12
+        assert tr[0].positions.shape == (512, 2)
+        assert len(tr.observable("temperature")) >= 1
 
     resumed = Simulation.resume(ckpt, progress=False)
     assert resumed.step == end_step
+    assert traj.exists() and not partial.exists()
 
     reference = _make()
     ref_path = reference.run(**RUN, path=tmp_path / "ref.h5", progress=False)
-    a, b = resumed.state(), reference.state()
-    assert np.max(np.abs(a["position"] - b["position"])) <= 1e-12
-    assert np.max(np.abs(a["velocity"] - b["velocity"])) <= 1e-12
+    a, b = resumed.frame(), reference.frame()
+    assert np.array_equal(a.positions, b.positions)
+    assert np.array_equal(a.velocities, b.velocities)
 
-    ta, tb = read_trajectory(traj), read_trajectory(ref_path)
-    assert len(ta) == len(tb) == 12
-    assert np.array_equal(ta.steps, tb.steps)
-    assert np.array_equal(ta.sample_groups, tb.sample_groups)
-    for k in range(len(ta)):
-        assert np.max(np.abs(ta[k].position - tb[k].position)) <= 1e-12
-        assert np.max(np.abs(ta[k].velocity - tb[k].velocity)) <= 1e-12
+    with read_trajectory(traj) as ta, read_trajectory(ref_path) as tb:
+        assert len(ta) == len(tb) == 12
+        assert np.array_equal(ta.steps, tb.steps)
+        assert np.array_equal(ta.sample_groups, tb.sample_groups)
+        for k in range(len(ta)):
+            assert np.array_equal(ta[k].positions, tb[k].positions)
+            assert np.array_equal(ta[k].velocities, tb[k].velocities)
+        oa, ob = ta.observable("temperature"), tb.observable("temperature")
+        assert np.array_equal(oa.step, ob.step) and len(oa) == end_step // 50 + 1
+        assert np.array_equal(oa.value, ob.value)
+        assert ta.run_id != tb.run_id
 
 
 def test_split_run_is_bit_identical_to_one_call(tmp_path):
@@ -106,9 +120,9 @@ def test_split_run_is_bit_identical_to_one_call(tmp_path):
     a.advance(3000)
     for n in (1, 699, 700, 1, 1599):
         b.advance(n)
-    sa, sb = a.state(), b.state()
-    assert np.array_equal(sa["position"], sb["position"])
-    assert np.array_equal(sa["velocity"], sb["velocity"])
+    sa, sb = a.frame(), b.frame()
+    assert np.array_equal(sa.positions, sb.positions)
+    assert np.array_equal(sa.velocities, sb.velocities)
 
 
 def test_checkpoint_round_trip_restores_state_exactly(tmp_path):
@@ -116,10 +130,12 @@ def test_checkpoint_round_trip_restores_state_exactly(tmp_path):
     a.advance(1234)
     p = a.save_checkpoint(tmp_path / "c.npz")
     b = Simulation.load_checkpoint(p)
+    assert b.config == a.config
     a.advance(2000)
     b.advance(2000)
-    assert np.array_equal(a.state()["position"], b.state()["position"])
-    assert not any(f.name.startswith("c.npz.tmp") for f in os.scandir(tmp_path))
+    assert np.array_equal(a.frame().positions, b.frame().positions)
+    assert np.array_equal(a.frame().velocities, b.frame().velocities)
+    assert [f.name for f in os.scandir(tmp_path)] == ["c.npz"]  # no temporary left
 
 
 def test_two_threads_give_the_same_bits_as_one():
@@ -137,51 +153,5 @@ def test_two_threads_give_the_same_bits_as_one():
     )
     a.advance(150)
     b.advance(150)
-    assert np.array_equal(a.state()["position"], b.state()["position"])
-    assert np.array_equal(a.state()["velocity"], b.state()["velocity"])
-
-
-def test_reopened_writer_drops_a_partial_frame_written_after_the_checkpoint(tmp_path):
-    import h5py
-
-    from shearband.dem.trajectory import TrajectoryWriter
-
-    sim = _make()
-    traj = tmp_path / "k.h5"
-    sim.run(until_t=30.0, snapshot_ts=[0.0, 10.0, 20.0], path=traj, progress=False)
-    first = read_trajectory(traj)[0].position
-    with h5py.File(traj, "r+") as f:  # as if killed while appending frame 1
-        for g in ("particles/all/position", "particles/all/velocity", "particles/all/id"):
-            for ds in ("value", "step", "time"):
-                f[f"{g}/{ds}"].resize(2, axis=0)
-        for g in ("observables/tau", "observables/lees_edwards_offset"):
-            for ds in ("value", "step", "time"):
-                f[f"{g}/{ds}"].resize(1, axis=0)
-    assert len(read_trajectory(traj)) == 1  # the reader sees the last complete frame
-    w = TrajectoryWriter(traj, 512, sim.box.L, {}, append_frames=1)  # what resume does
-    w.close()
-    with h5py.File(traj, "r") as f:
-        assert f["particles/all/position/value"].shape[0] == 1
-        assert f["observables/sample_group/value"].shape[0] == 1
-    assert np.array_equal(read_trajectory(traj)[0].position, first)
-
-
-def test_resume_with_missing_trajectory_is_a_clear_error(tmp_path):
-    sim = _make()
-    ckpt = tmp_path / "c.npz"
-    sim.run(
-        until_t=5.0,
-        snapshot_ts=[0.0, 4.0],
-        path=tmp_path / "t.h5",
-        progress=False,
-        checkpoint_path=ckpt,
-        checkpoint_every_s=0.0,
-    )
-    # pretend the run was killed after the first frame: reopen the plan as unfinished
-    s = Simulation.load_checkpoint(ckpt)
-    s._plan["finished"] = False
-    s._plan["frames_written"] = 1
-    s.save_checkpoint(ckpt)
-    (tmp_path / "t.h5").unlink()
-    with pytest.raises(FileNotFoundError, match="is missing"):
-        Simulation.resume(ckpt, progress=False)
+    assert np.array_equal(a.frame().positions, b.frame().positions)
+    assert np.array_equal(a.frame().velocities, b.frame().velocities)

@@ -1,0 +1,131 @@
+"""Observables of a DEM run: time series recorded every ``observables_every`` steps.
+
+An observable is a subclass of :class:`ObservableBase` with a unique class attribute
+``name`` (defining the class registers it, the way py-pde registers its solvers); its
+:meth:`~ObservableBase.compute` reads the state of a :class:`shearband.dem.Simulation` and
+returns a scalar or an array of fixed shape (complex allowed), which the run loop appends to
+the trajectory's ``/observables/NAME`` (:meth:`shearband.io.H5MDWriter.append_observable`).
+Observables only read the state, so a run records the same trajectory bits with or without
+them.  Their compiled parts live in :mod:`shearband.dem.kernels.observables`.
+
+Registered here: ``temperature`` (:class:`Temperature`).  Planned: ``modes/...`` (Fourier
+mode sums of the x-averaged densities), ``pressure_tensor``, ``dissipation``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any, ClassVar, Protocol
+
+import numpy as np
+
+from ..params import ShearBox
+from .kernels import streaming_temperature
+
+__all__ = [
+    "DEMState",
+    "ObservableBase",
+    "Temperature",
+    "make_observables",
+    "registered_observables",
+]
+
+
+class DEMState(Protocol):
+    """What an observable may read of a simulation (a :class:`shearband.dem.Simulation`).
+
+    ``x, y`` positions in ``[0, L)`` (``d``, kernel order), ``box``, ``shear_velocity``
+    (``U/2``), ``step``, ``t`` (``2d/U``), ``offset`` (``d``) and the full-step velocities.
+    """
+
+    x: np.ndarray
+    y: np.ndarray
+    box: ShearBox
+    step: int
+
+    @property
+    def shear_velocity(self) -> float: ...
+
+    @property
+    def t(self) -> float: ...
+
+    @property
+    def offset(self) -> float: ...
+
+    def velocities_now(self) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+class ObservableBase:
+    """Base class of the observables (registry by the class attribute :attr:`name`).
+
+    Subclasses set :attr:`name` (a series name: letters, digits, ``_``, ``/`` between parts),
+    :attr:`units` and :attr:`description`, and implement :meth:`compute`.
+    """
+
+    #: Name of the time series (and of the observable in ``--observables``).
+    name: ClassVar[str] = ""
+    #: Units of the recorded values (paper units).
+    units: ClassVar[str] = ""
+    #: One line on what is measured.
+    description: ClassVar[str] = ""
+
+    _registry: ClassVar[dict[str, type[ObservableBase]]] = {}
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if cls.name:
+            if cls.name in ObservableBase._registry:
+                raise TypeError(f"an observable named {cls.name!r} is already registered")
+            ObservableBase._registry[cls.name] = cls
+
+    def compute(self, sim: DEMState) -> float | np.ndarray:
+        """The value of the observable for the current state of ``sim`` (read only)."""
+        raise NotImplementedError
+
+
+class Temperature(ObservableBase):
+    """Granular temperature ``<|V|^2>/2`` per particle (units ``U^2/4``).
+
+    .. math:: T = \\frac{1}{2N} \\sum_i |v_i - u(y_i) e_x|^2, \\qquad
+              u(y) = \\frac{U}{L} \\left(y - \\frac{L}{2}\\right)
+
+    with the full-step lab-frame velocities ``v_i`` and the linear streaming profile ``u``
+    (not the measured mean flow).  ``V_i`` is the same in every Lees-Edwards image (an image
+    at ``y + L`` moves at ``+U``, which is ``u(y + L) - u(y)``), so the positions folded into
+    ``[0, L)`` give it directly.  The Eq. (cgtm) normalisation: the hydrodynamic ``theta``
+    of Table I is twice this.  The same number as ``Simulation.diagnostics()["temperature"]``.
+    """
+
+    name = "temperature"
+    units = "U^2/4"
+    description = "<|V|^2>/2 per particle, V the velocity relative to the linear shear profile"
+
+    def compute(self, sim: DEMState) -> float:
+        """``<|V|^2>/2`` of the current state (units ``U^2/4``)."""
+        vx, vy = sim.velocities_now()
+        return float(streaming_temperature(sim.x, sim.y, vx, vy, sim.box.L, sim.shear_velocity))
+
+
+def registered_observables() -> tuple[str, ...]:
+    """Names of every registered observable."""
+    return tuple(sorted(ObservableBase._registry))
+
+
+def make_observables(names: Iterable[str]) -> list[ObservableBase]:
+    """Instances of the observables ``names``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name (naming the registered ones).
+    """
+    out: list[ObservableBase] = []
+    for name in names:
+        cls = ObservableBase._registry.get(name)
+        if cls is None:
+            raise ValueError(
+                f"observables: unknown observable {name!r}; valid names are "
+                f"{', '.join(registered_observables())}"
+            )
+        out.append(cls())
+    return out
