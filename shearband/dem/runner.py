@@ -44,10 +44,10 @@ from .plan import RunPlan, RunProgress, file_identity
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["Engine", "execute", "finalize"]
+__all__ = ["Runnable", "execute", "finalize", "where_is_the_output"]
 
 
-class Engine(Protocol):
+class Runnable(Protocol):
     """What the run loop needs of a simulation (a :class:`shearband.dem.Simulation`)."""
 
     step: int
@@ -105,7 +105,7 @@ def _check_final(plan: RunPlan) -> None:
     )
 
 
-def _open_writer(sim: Engine, plan: RunPlan, progress: RunProgress, resume: bool) -> Any:
+def _open_writer(sim: Runnable, plan: RunPlan, progress: RunProgress, resume: bool) -> Any:
     if plan.path is None or plan.partial_path is None:
         return None
     partial = Path(plan.partial_path)
@@ -125,7 +125,7 @@ def _open_writer(sim: Engine, plan: RunPlan, progress: RunProgress, resume: bool
     return H5MDWriter(partial, n, L, sim.parameters(), run_id=plan.run_id)
 
 
-def _save(sim: Engine, writer: Any, plan: RunPlan, progress: RunProgress) -> None:
+def _save(sim: Runnable, writer: Any, plan: RunPlan, progress: RunProgress) -> None:
     if plan.checkpoint_path is None:
         return
     if writer is not None:
@@ -154,7 +154,7 @@ def _commit(plan: RunPlan) -> None:
 
 
 def _loop(
-    sim: Engine,
+    sim: Runnable,
     plan: RunPlan,
     progress: RunProgress,
     writer: Any,
@@ -215,7 +215,7 @@ def _loop(
                 last_ckpt = time.monotonic()
 
 
-def execute(sim: Engine, *, resume: bool, show_progress: bool = True) -> Path | None:
+def execute(sim: Runnable, *, resume: bool, show_progress: bool = True) -> Path | None:
     """Carry out ``sim.plan`` from ``sim.progress`` (module docstring).
 
     Parameters
@@ -270,7 +270,7 @@ def execute(sim: Engine, *, resume: bool, show_progress: bool = True) -> Path | 
     return None if plan.path is None else Path(plan.path)
 
 
-def finalize(sim: Engine) -> Path | None:
+def finalize(sim: Runnable) -> Path | None:
     """Complete a finished run whose trajectory was not yet renamed (killed in between)."""
     plan = sim.plan
     if plan is None:
@@ -287,7 +287,7 @@ def finalize(sim: Engine) -> Path | None:
     return None if plan.path is None else Path(plan.path)
 
 
-def where_is_the_output(sim: Engine) -> str:
+def where_is_the_output(sim: Runnable) -> str:
     """One sentence on where a stopped run's partial output is (for error messages)."""
     plan = sim.plan
     return "" if plan is None else _where(plan, sim.step)

@@ -1,14 +1,13 @@
-"""The :class:`Simulation` API: set up, advance, diagnose; run, checkpoint and resume.
+"""The :class:`Simulation` API: set up, run (frames, observables, checkpoints), resume.
 
-The state lives here (structure-of-arrays in the kernels' particle order, see
-:mod:`shearband.dem.kernels`); the parameters are one frozen
-:class:`~shearband.dem.config.SimulationConfig`; :meth:`Simulation.run` turns its arguments
-into a :class:`~shearband.dem.plan.RunPlan` which :mod:`shearband.dem.runner` carries out
-(frames, observables, checkpoints, locks, the trajectory under its partial name);
-checkpoints are :mod:`shearband.dem.checkpoint` files.  Times are in the paper's unit
-``2d/U`` (``t``) or the slow time ``tau = eps^2 t`` with ``eps = 2d/L``.  No random numbers
-are drawn after the initial state, and the arithmetic is canonical, so a resumed run
-continues bit-identically.
+The state, its stepping and diagnostics are :class:`~shearband.dem.engine.Engine`'s (the
+base class); the parameters are one frozen :class:`~shearband.dem.config.SimulationConfig`;
+:meth:`Simulation.run` turns its arguments into a :class:`~shearband.dem.plan.RunPlan` which
+:mod:`shearband.dem.runner` carries out (frames, observables, checkpoints, locks, the
+trajectory under its partial name); checkpoints are :mod:`shearband.dem.checkpoint` files.
+Times are in the paper's unit ``2d/U`` (``t``) or the slow time ``tau = eps^2 t`` with
+``eps = 2d/L``.  No random numbers are drawn after the initial state, and the arithmetic is
+canonical, so a resumed run continues bit-identically.
 """
 
 from __future__ import annotations
@@ -23,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from .. import units
-from ..io import Frame, new_run_id
+from ..io import new_run_id
 from ..params import ContactLaw, ShearBox
 from . import kernels, runner
 from .checkpoint import Checkpoint, read_checkpoint
@@ -34,8 +33,8 @@ from .config import (
     DEFAULT_SKIN,
     INITIAL_STATES,
     SimulationConfig,
-    check_int,
 )
+from .engine import DEMBlowUpError, Engine
 from .initial import DEFAULT_NOISE, initial_velocities, insert_positions
 from .observables import make_observables, registered_observables
 from .plan import RunPlan, RunProgress
@@ -52,11 +51,7 @@ __all__ = [
 ]
 
 
-class DEMBlowUpError(RuntimeError):
-    """The integration produced non-finite numbers or an overlap above the bound."""
-
-
-class Simulation:
+class Simulation(Engine):
     """2D frictionless spring-dashpot disks under Lees-Edwards shear (paper Sec. III A).
 
     Parameters
@@ -68,26 +63,14 @@ class Simulation:
     skin, reorder_every, shear_velocity, overlap_bound, corrector : keyword-only
         As in :class:`~shearband.dem.config.SimulationConfig`.
 
-    Attributes
-    ----------
-    config : SimulationConfig
-        All parameters (``box``, ``contact``, ``dt``, ... are also attributes).
-    step : int
-        The current step (time ``t = step * dt``).
-    x, y, vx, vy, fx, fy, ids : ndarray
-        The state in the kernels' particle order: positions (``d``), half-step velocities
-        (``U/2``), forces, particle ids (use :meth:`frame` for the state sorted by id).
-    plan, progress : RunPlan, RunProgress or None
-        The run under way or last run.
+    The state, :meth:`advance`, :meth:`frame`, :meth:`diagnostics` and the parameters as
+    attributes (``sim.dt``, ``sim.box``, ...) come from :class:`~shearband.dem.engine.Engine`.
 
     Raises
     ------
     ValueError, TypeError
         For any invalid parameter (naming it, its value and the valid range).
     """
-
-    plan: RunPlan | None
-    progress: RunProgress | None
 
     def __init__(
         self,
@@ -215,408 +198,6 @@ class Simulation:
         return sim
 
     # ------------------------------------------------------------------ setup
-    def _start(self, x: np.ndarray, y: np.ndarray, vx: np.ndarray, vy: np.ndarray) -> None:
-        """Set a full-step state at step 0 (offset 0) and its forces."""
-        self._set_state(x, y, vx, vy, np.zeros_like(x), np.zeros_like(x), None, 0)
-        # forces at t = 0 from the velocities at t = 0 (zero "old" forces: w = v), then the
-        # half-step convention v_half = v - (dt/2) f / m
-        self._ensure_list()
-        self._check_overlaps()
-        zero = np.zeros_like(self.x)
-        # (the velocities are full-step here, so the dashpot needs no corrector pass)
-        kernels.pair_forces(
-            self.x,
-            self.y,
-            self.vx,
-            self.vy,
-            zero,
-            zero,
-            self.fx,
-            self.fy,
-            self._pair_i,
-            self._pair_j,
-            self._meta,
-            self.box.L,
-            0.0,
-            self.shear_velocity,
-            self.contact.k_n,
-            self.contact.eta_n,
-            0.5 * self.dt / self.contact.mass,
-        )
-        hdt = 0.5 * self.dt
-        self.vx -= hdt * (self.fx / self.contact.mass)
-        self.vy -= hdt * (self.fy / self.contact.mass)
-        self._meta[kernels.META_BUILD_STEP] = -1  # velocities changed: rebuild at the start
-
-    def _check_overlaps(self) -> None:
-        """Refuse a start with disks overlapping by more than ``overlap_bound`` (name them)."""
-        npairs = int(self._meta[kernels.META_NPAIRS])
-        if npairs == 0:
-            return
-        i = self._pair_i[:npairs].astype(np.int64)
-        j = self._pair_j[:npairs].astype(np.int64)
-        L = self.box.L
-        dx = self.x[i] - self.x[j]
-        dy = self.y[i] - self.y[j]
-        dx -= L * np.round(dx / L)  # offset 0 at the start: a plain periodic minimum image
-        dy -= L * np.round(dy / L)
-        r = np.hypot(dx, dy)
-        worst = int(np.argmin(r))
-        if 1.0 - r[worst] <= self.overlap_bound:
-            return
-        a, b = sorted((int(self.ids[i[worst]]), int(self.ids[j[worst]])))
-        what = "coincide" if r[worst] == 0.0 else f"overlap by {1.0 - r[worst]:.4g} d"
-        raise ValueError(
-            f"positions: disks {a} and {b} {what} (centre distance {r[worst]:.4g} d); the "
-            f"valid range is an overlap of at most overlap_bound = {self.overlap_bound:g} d"
-        )
-
-    def _set_state(
-        self,
-        x: np.ndarray,
-        y: np.ndarray,
-        vx: np.ndarray,
-        vy: np.ndarray,
-        fx: np.ndarray,
-        fy: np.ndarray,
-        ids: np.ndarray | None,
-        step: int,
-    ) -> None:
-        n = self.box.n
-        self.x = np.ascontiguousarray(x, dtype=np.float64)
-        self.y = np.ascontiguousarray(y, dtype=np.float64)
-        self.vx = np.ascontiguousarray(vx, dtype=np.float64).copy()
-        self.vy = np.ascontiguousarray(vy, dtype=np.float64).copy()
-        self.fx = np.ascontiguousarray(fx, dtype=np.float64).copy()
-        self.fy = np.ascontiguousarray(fy, dtype=np.float64).copy()
-        self.ids = (
-            np.arange(n, dtype=np.int64) if ids is None else np.asarray(ids, dtype=np.int64).copy()
-        )
-        self.step = int(step)
-        self._gx = np.zeros(n)
-        self._gy = np.zeros(n)
-        nc = kernels.cell_grid_size(self.box.L, 1.0 + self.skin)
-        self._cell_count = np.zeros(nc * nc + 1, dtype=np.int32)
-        self._cell_members = np.zeros(n, dtype=np.int32)
-        self._pair_i = np.zeros(max(64, n), dtype=np.int32)
-        self._pair_j = np.zeros(max(64, n), dtype=np.int32)
-        self._meta = np.zeros(kernels.META_SIZE, dtype=np.int64)
-        self._fmeta = np.zeros(kernels.FMETA_SIZE, dtype=np.float64)
-        self._meta[kernels.META_BUILD_STEP] = -1
-        self._meta[kernels.META_LAST_REORDER] = -1
-        self._blown_up = False
-        self.plan = None
-        self.progress = None
-
-    def _ensure_list(self) -> None:
-        """Build the pair list for the current positions if there is no valid one."""
-        if self._meta[kernels.META_BUILD_STEP] >= 0:
-            return
-        status, self._pair_i, self._pair_j = kernels.build_list(
-            self.x,
-            self.y,
-            self.vx,
-            self.vy,
-            self.step,
-            self.box.L,
-            self.offset,
-            self.shear_velocity,
-            1.0 + self.skin,
-            self._pair_i,
-            self._pair_j,
-            self._cell_count,
-            self._cell_members,
-            self._meta,
-            self._fmeta,
-        )
-        if status != kernels.STATUS_OK:
-            raise DEMBlowUpError(
-                f"DEM state at step {self.step} has non-finite or out-of-box positions"
-            )
-
-    def state_changed(self) -> None:
-        """Declare that ``x, y, vx, vy`` were modified from outside (forces a list rebuild).
-
-        The forces ``fx, fy`` are kept; they are those of the old state until the next step.
-        """
-        self._meta[kernels.META_BUILD_STEP] = -1
-        self._blown_up = False
-
-    # ------------------------------------------------------------ parameters
-    @property
-    def box(self) -> ShearBox:
-        """Number of disks and box side."""
-        return self.config.box
-
-    @property
-    def contact(self) -> ContactLaw:
-        """The contact law."""
-        return self.config.contact
-
-    @property
-    def dt(self) -> float:
-        """Time step in ``2d/U``."""
-        return self.config.dt
-
-    @property
-    def seed(self) -> int:
-        """Seed of the initial state."""
-        return self.config.seed
-
-    @property
-    def initial(self) -> str:
-        """Initial state ("random", "seeded" or "given")."""
-        return self.config.initial
-
-    @property
-    def seed_amplitude(self) -> float:
-        """``a`` of the seeded profile."""
-        return self.config.seed_amplitude
-
-    @property
-    def seed_mode(self) -> int:
-        """``m`` of the seeded profile."""
-        return self.config.seed_mode
-
-    @property
-    def noise(self) -> float:
-        """Initial velocity noise (``U/2``)."""
-        return self.config.noise
-
-    @property
-    def threads(self) -> int:
-        """Number of threads of the kernel."""
-        return self.config.threads
-
-    @property
-    def skin(self) -> float:
-        """Verlet skin (``d``)."""
-        return self.config.skin
-
-    @property
-    def reorder_every(self) -> int:
-        """Steps between locality reorderings."""
-        return self.config.reorder_every
-
-    @property
-    def shear_velocity(self) -> float:
-        """Speed of the upper Lees-Edwards image (``U/2``)."""
-        return self.config.shear_velocity
-
-    @property
-    def overlap_bound(self) -> float:
-        """Blow-up bound on the overlap (``d``)."""
-        return self.config.overlap_bound
-
-    @property
-    def corrector(self) -> bool:
-        """Dashpot predictor-corrector on."""
-        return self.config.corrector
-
-    # ------------------------------------------------------------ properties
-    @property
-    def n(self) -> int:
-        """Number of disks."""
-        return self.box.n
-
-    @property
-    def t(self) -> float:
-        """Current time ``t = step * dt`` in ``2d/U``."""
-        return self.step * self.dt
-
-    @property
-    def tau(self) -> float:
-        """Current slow time ``tau = eps^2 t``."""
-        return units.tau_from_t(self.t, self.box.eps)
-
-    @property
-    def offset(self) -> float:
-        """Current Lees-Edwards offset ``s`` in ``[0, L)`` (units ``d``)."""
-        return float(
-            kernels.lees_edwards_offset(self.step, self.dt, self.shear_velocity, self.box.L)
-        )
-
-    def velocities_now(self) -> tuple[np.ndarray, np.ndarray]:
-        """Full-step lab-frame velocities ``v = v_half + (dt/2) f / m`` in internal order."""
-        hdt = 0.5 * self.dt
-        inv_m = 1.0 / self.contact.mass
-        return self.vx + hdt * (self.fx * inv_m), self.vy + hdt * (self.fy * inv_m)
-
-    def frame(self, sample_group: int = -1) -> Frame:
-        """The current state as a :class:`shearband.io.Frame`, rows sorted by particle id.
-
-        Positions in ``[0, L)`` (``d``), full-step lab-frame velocities (``U/2``), the
-        Lees-Edwards offset, step, ``t``, ``tau``; ``sample_group`` as given.
-        """
-        vx, vy = self.velocities_now()
-        pos = np.empty((self.n, 2))
-        vel = np.empty((self.n, 2))
-        pos[self.ids, 0] = self.x
-        pos[self.ids, 1] = self.y
-        vel[self.ids, 0] = vx
-        vel[self.ids, 1] = vy
-        return Frame(
-            positions=pos,
-            velocities=vel,
-            box_length=self.box.L,
-            offset=self.offset,
-            tau=self.tau,
-            time=self.t,
-            step=self.step,
-            sample_group=int(sample_group),
-            ids=np.arange(self.n, dtype=np.int64),
-        )
-
-    def state(self) -> dict[str, Any]:
-        """The current state as a dict (shearband 0.2's form of :meth:`frame`).
-
-        Returns
-        -------
-        dict
-            ``position`` (N, 2) in ``d``, ``velocity`` (N, 2) lab frame in ``U/2``,
-            ``id`` (N,), and scalars ``step``, ``time``, ``tau``, ``offset``.
-        """
-        f = self.frame()
-        return {
-            "position": f.positions,
-            "velocity": f.velocities,
-            "id": f.id,
-            "step": f.step,
-            "time": f.time,
-            "tau": f.tau,
-            "offset": f.offset,
-        }
-
-    def diagnostics(self) -> dict[str, float]:
-        """Cheap global diagnostics of the current state.
-
-        Returns
-        -------
-        dict
-            ``step``, ``time`` (``2d/U``), ``tau``; ``temperature``: ``<|V|^2>/2`` in the
-            streaming frame ``V = v - (eps' (y - L/2), 0)``, ``eps' = U_le/L`` (units
-            ``U^2/4``; the Eq. (cgtm) normalisation, half the hydrodynamic theta; the
-            observable :class:`~shearband.dem.observables.Temperature`);
-            ``momentum_x``, ``momentum_y`` (lab frame, ``m U/2``); ``peculiar_momentum_x``
-            (streaming frame); ``kinetic_energy``; ``n_contacts``; ``max_overlap`` (``d``).
-        """
-        self._ensure_list()
-        vx, vy = self.velocities_now()
-        m = self.contact.mass
-        L = self.box.L
-        u = self.shear_velocity / L * (self.y - 0.5 * L)
-        count, omax = kernels.contact_statistics(
-            self.x,
-            self.y,
-            self._pair_i,
-            self._pair_j,
-            int(self._meta[kernels.META_NPAIRS]),
-            L,
-            self.offset,
-        )
-        return {
-            "step": self.step,
-            "time": self.t,
-            "tau": self.tau,
-            "temperature": float(
-                kernels.streaming_temperature(self.x, self.y, vx, vy, L, self.shear_velocity)
-            ),
-            "momentum_x": float(m * vx.sum()),
-            "momentum_y": float(m * vy.sum()),
-            "peculiar_momentum_x": float(m * (vx - u).sum()),
-            "kinetic_energy": float(0.5 * m * (vx @ vx + vy @ vy)),
-            "n_contacts": int(count),
-            "max_overlap": float(omax),
-            "n_list_builds": int(self._meta[kernels.META_N_BUILDS]),
-        }
-
-    # --------------------------------------------------------------- stepping
-    def _kernel(self) -> Any:
-        if self.threads == 1:
-            return kernels.advance_serial
-        import numba
-
-        numba.set_num_threads(self.threads)
-        return kernels.advance_parallel
-
-    def advance(self, nsteps: int) -> None:
-        """Advance by ``nsteps`` steps (no output).
-
-        Raises
-        ------
-        DEMBlowUpError
-            On non-finite numbers or an overlap above ``overlap_bound``.
-        """
-        nsteps = check_int("nsteps", nsteps, 0)
-        if nsteps == 0:
-            return
-        c = self.contact
-        status, step, omax, self._pair_i, self._pair_j = self._kernel()(
-            kernels.ParticleArrays(
-                self.x,
-                self.y,
-                self.vx,
-                self.vy,
-                self.fx,
-                self.fy,
-                self._gx,
-                self._gy,
-                self.ids,
-            ),
-            kernels.ListArrays(
-                self._pair_i,
-                self._pair_j,
-                self._cell_count,
-                self._cell_members,
-                self._meta,
-                self._fmeta,
-            ),
-            kernels.StepParameters(
-                self.dt,
-                self.box.L,
-                self.shear_velocity,
-                c.k_n,
-                c.eta_n,
-                c.mass,
-                1.0 + self.skin,
-                self.overlap_bound,
-                self.reorder_every,
-                self.corrector,
-            ),
-            self.step,
-            nsteps,
-        )
-        self.step = int(step)
-        if status != kernels.STATUS_OK:
-            self._blown_up = True
-            t = self.step * self.dt
-            where = f"at step {self.step} (t = {t:.6g} 2d/U, tau = {self.box.eps**2 * t:.6g})"
-            if status == kernels.STATUS_OVERLAP:
-                what = (
-                    f"an overlap of {omax:.4g} d exceeds the bound overlap_bound = "
-                    f"{self.overlap_bound:g} d"
-                )
-            else:
-                what = "positions or velocities became non-finite or left the box"
-            raise DEMBlowUpError(
-                f"DEM blow-up {where}: {what}; dt = {self.dt:.4g} (t_c = "
-                f"{c.contact_time:.4g}). The last checkpoint, if any, is left untouched."
-            )
-
-    def _check_sane(self) -> None:
-        if self._blown_up:
-            raise DEMBlowUpError("this Simulation has blown up; resume from a checkpoint")
-        arrays = (self.x, self.y, self.vx, self.vy, self.fx, self.fy)
-        if not all(np.isfinite(a).all() for a in arrays):
-            raise DEMBlowUpError(f"DEM state at step {self.step} holds non-finite numbers")
-        omax = self.diagnostics()["max_overlap"]
-        if omax > self.overlap_bound:
-            raise DEMBlowUpError(
-                f"DEM state at step {self.step} has an overlap of {omax:.4g} d above "
-                f"overlap_bound = {self.overlap_bound:g} d"
-            )
-
-    # -------------------------------------------------------------------- run
     def run(
         self,
         until_tau: float | None = None,
