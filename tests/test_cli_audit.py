@@ -47,7 +47,52 @@ def refused(argv: list[str], expect: str, cwd: Path, capsys, monkeypatch) -> str
 # --------------------------------------------------------------------------------------
 # group: dem, coarse, lammps (trajectory I/O)   -- cases: (argv, expect)
 # --------------------------------------------------------------------------------------
-DEM_CASES: list[tuple[list[str], str]] = []
+_DEM = ["dem", "--area-fraction", "0.2", "--n", "64", "--until-tau", "0.001", "--no-progress"]
+DEM_CASES: list[tuple[list[str], str]] = [
+    # a blow-up is one line naming the step, the bound and where the partial output is
+    (
+        ["dem", "--n", "1024", "--area-fraction", "0.3", "--until-tau", "0.01", "--noise", "1000"]
+        + ["--out", "blow.h5", "--no-progress"],
+        r"DEM blow-up at step \d+ .*partial trajectory is kept in .*\.blow\.partial-",
+    ),
+    ([*_DEM, "--out", "existing.txt"], r"--out existing.txt exists; pass --force"),
+    ([*_DEM, "--out", "x.h5", "--checkpoint", "existing.txt"], r"--checkpoint existing.txt exists"),
+    (
+        [*_DEM, "--out", "same.h5", "--checkpoint", "same.h5"],
+        r"--checkpoint same.h5 is the same file as --out",
+    ),
+    (
+        [*_DEM, "--out", "same.h5", "--checkpoint", "./same.h5", "--force"],
+        r"--checkpoint ./same.h5 is the same file as --out",
+    ),
+    (["dem", "--n", "64", "--until-tau", "1", "--out", "x.h5"], "give --area-fraction"),
+    (["dem", "--area-fraction", "0.2", "--n", "64", "--out", "x.h5"], "give --until-tau"),
+    ([*_DEM[:-1]], r"--out is required"),
+    ([*_DEM, "--out", "x.h5", "--dt", "1.0"], r"dt = 1.0 is outside the valid range"),
+    ([*_DEM, "--out", "x.h5", "--observables-every", "-1"], r"--observables-every -1 is outside"),
+    ([*_DEM, "--out", "x.h5", "--samples", "0"], r"samples = 0 is outside"),
+    (["dem", "--resume", "missing.npz"], r"checkpoint missing.npz does not exist"),
+    (["dem", "--resume", "fake.h5"], r"fake.h5 is damaged or not a shearband checkpoint"),
+    (["dem", "--resume", "not_json.json"], r"not_json.json is damaged or not a shearband"),
+    (["dem", "--resume", "c.npz", "--out", "x.h5"], r"--out cannot be given with --resume"),
+    # coarse
+    (["coarse", "fake.h5", "--out", "fake.h5"], r"--out fake.h5 is also an input"),
+    (["coarse", "fake.h5", "--out", "./fake.h5", "--force"], r"--out fake.h5 is also an input"),
+    (["coarse", "fake.h5", "--out", "existing.txt"], r"--out existing.txt exists; pass --force"),
+    (["coarse", "fake.h5", "--out", "o.h5", "--profiles", "fake.h5"], r"--profiles fake.h5 is"),
+    (["coarse", "fake.h5", "--out", "o.h5", "--grid", "0"], r"--grid 0 is outside the valid range"),
+    (
+        ["coarse", "fake.h5", "--out", "o.h5", "--grid", "100000"],
+        r"--grid = 100000x100000 needs about .* GiB, over the memory budget",
+    ),
+    (["coarse", "fake.h5", "--out", "o.h5"], r"fake.h5 is not a readable HDF5 file"),
+    (["coarse", "missing.h5", "--out", "o.h5"], r"trajectory missing.h5 does not exist"),
+    (["coarse", "t.xyz", "--out", "o.h5"], r"t.xyz: unknown format '.xyz'"),
+    (["coarse", "fake.h5", "--out", "o.h5", "--fields", "rho"], r"unknown field 'rho'"),
+    # export-lammps
+    (["export-lammps", "quick", "--out", "existing.txt"], r"give a directory or a path ending"),
+    (["export-lammps", "quick", "--dump-every", "-1"], r"--dump-every -1 is outside"),
+]
 
 # --------------------------------------------------------------------------------------
 # group: tdgl, theory (coefficients, solver)
@@ -83,3 +128,116 @@ def test_bad_input_is_refused_with_one_line(argv, expect, workdir, capsys, monke
 def test_the_harness_would_catch_a_silent_success(workdir, capsys, monkeypatch):
     with pytest.raises(AssertionError, match="exit status 0"):
         refused(["coeffs", "--area-fraction", "0.3"], "x", workdir, capsys, monkeypatch)
+
+
+# --------------------------------------------------------------------------------------
+# group dem, coarse, lammps: cases that need set-up
+# --------------------------------------------------------------------------------------
+def _finished_dem_run(workdir, name="m"):
+    from shearband import ShearBox
+    from shearband.dem import Simulation
+
+    sim = Simulation(ShearBox(64, area_fraction=0.2), threads=1)
+    sim.run(
+        until_t=2.0,
+        snapshot_ts=[0.0, 1.0],
+        path=workdir / f"{name}.h5",
+        checkpoint_path=workdir / f"{name}.npz",
+        progress=False,
+    )
+    return sim
+
+
+def _as_if_killed(workdir, sim, name="m"):
+    """Turn a finished run's files into those of a run killed after its first frame."""
+    import shutil
+
+    from shearband.dem import Simulation
+
+    ck = workdir / f"{name}.npz"
+    s = Simulation.load_checkpoint(ck)
+    s.progress.finished = False
+    s.progress.frames_written = 1
+    s.save_checkpoint(ck)
+    shutil.move(workdir / f"{name}.h5", s.plan.partial_path)
+    return s.plan.partial_path
+
+
+def test_dem_resume_refuses_a_trajectory_another_run_wrote_meanwhile(workdir, capsys, monkeypatch):
+    monkeypatch.chdir(workdir)
+    _as_if_killed(workdir, _finished_dem_run(workdir))
+    assert main([*_DEM, "--out", "m.h5", "--seed", "5"]) == 0  # another run, same --out
+    refused(
+        ["dem", "--resume", "m.npz"],
+        r"m.h5 was written after this run started",
+        workdir,
+        capsys,
+        monkeypatch,
+    )
+
+
+def test_dem_resume_refuses_a_damaged_trajectory(workdir, capsys, monkeypatch):
+    from pathlib import Path
+
+    monkeypatch.chdir(workdir)
+    partial = Path(_as_if_killed(workdir, _finished_dem_run(workdir)))
+    partial.write_bytes(partial.read_bytes()[:2000])
+    refused(
+        ["dem", "--resume", "m.npz"],
+        r"cannot be reopened \(damaged or truncated",
+        workdir,
+        capsys,
+        monkeypatch,
+    )
+    partial.unlink()
+    refused(
+        ["dem", "--resume", "m.npz"],
+        r"named by checkpoint .*m.npz is missing",
+        workdir,
+        capsys,
+        monkeypatch,
+    )
+
+
+def test_dem_resume_refuses_a_truncated_checkpoint(workdir, capsys, monkeypatch):
+    monkeypatch.chdir(workdir)
+    _finished_dem_run(workdir)
+    ck = workdir / "m.npz"
+    ck.write_bytes(ck.read_bytes()[:300])
+    refused(
+        ["dem", "--resume", "m.npz"],
+        r"m.npz is damaged or not a shearband checkpoint",
+        workdir,
+        capsys,
+        monkeypatch,
+    )
+
+
+def test_dem_refuses_an_output_another_process_is_writing(workdir, capsys, monkeypatch):
+    from shearband.io import ExclusiveLock
+
+    with ExclusiveLock(workdir / "busy.h5", "DEM trajectory"):
+        refused(
+            [*_DEM, "--out", "busy.h5"],
+            r"DEM trajectory .*busy.h5 is in use by another "
+            r"shearband process \(pid \d+\)",
+            workdir,
+            capsys,
+            monkeypatch,
+        )
+
+
+def test_export_lammps_refuses_an_existing_deck_without_force(workdir, capsys, monkeypatch):
+    deck = workdir / "lmp"
+    deck.mkdir()
+    (deck / "in.shear").write_text("# an earlier deck\n")
+    refused(
+        ["export-lammps", "quick", "--out", "lmp"],
+        r"--out lmp/in.shear exists; pass "
+        "--force",
+        workdir,
+        capsys,
+        monkeypatch,
+    )
+    assert main(["export-lammps", "quick", "--out", "lmp", "--force"]) == 0
+    assert "shearband DEM in LAMMPS" in (deck / "in.shear").read_text()

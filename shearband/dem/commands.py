@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 import logging
+import sys
+from typing import Any
 
 logger = logging.getLogger(__name__)
 
@@ -16,23 +17,36 @@ def _floats(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from exc
 
 
-def register(subparsers) -> None:
+def register(subparsers: Any) -> None:
     """Add the ``dem`` command."""
     p = subparsers.add_parser(
         "dem",
         help="run a sheared DEM simulation and write an H5MD trajectory",
         description="Frictionless spring-dashpot disks under Lees-Edwards shear (paper "
         "Sec. III A). Times in tau = eps^2 t (eps = 2d/L), t in 2d/U; contact law in the "
-        "paper's U units (k_n in m U^2/d^2, eta_n in m U/d).",
+        "paper's U units (k_n in m U^2/d^2, eta_n in m U/d). The trajectory is written as "
+        ".NAME.partial-RUNID.h5 beside --out and renamed onto --out when the run ends.",
     )
     size = p.add_mutually_exclusive_group()
     size.add_argument("--area-fraction", type=float, help="nu_0 = N pi / (4 L^2)")
     size.add_argument("--box-length", type=float, help="box side L in d")
     p.add_argument("--n", type=int, default=8192, help="number of disks (default 8192)")
     p.add_argument("--until-tau", type=float, help="final tau (default: last snapshot)")
-    p.add_argument("--snapshots", type=_floats, default=[], help="snapshot taus, e.g. 0,4.8")
+    p.add_argument(
+        "--snapshots",
+        type=_floats,
+        default=[],
+        help="snapshot taus, e.g. 0,4.8 (default: one frame at --until-tau)",
+    )
     p.add_argument("--samples", type=int, default=1, help="frames per snapshot time")
     p.add_argument("--sample-every", type=int, default=1, help="steps between samples")
+    p.add_argument(
+        "--observables-every",
+        type=int,
+        default=0,
+        metavar="STEPS",
+        help="record the observables (temperature) every STEPS steps (default 0: none)",
+    )
     law = p.add_mutually_exclusive_group()
     law.add_argument("--restitution", type=float, help="restitution e (k_n stays the paper's)")
     law.add_argument("--kn", type=float, help="spring constant in m U^2/d^2 (default 500)")
@@ -48,52 +62,130 @@ def register(subparsers) -> None:
     p.add_argument("--checkpoint", help="checkpoint file (.npz)")
     p.add_argument("--checkpoint-every", type=float, default=600.0, help="seconds (600)")
     p.add_argument("--resume", metavar="CHECKPOINT", help="continue a killed run")
+    p.add_argument("--force", action="store_true", help="replace an existing --out/--checkpoint")
+    p.add_argument("--json", action="store_true", help="print the diagnostics as JSON")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_command)
 
 
-def run_command(args: argparse.Namespace) -> int:
-    """Execute ``shearband dem``."""
+def _new_simulation(args: argparse.Namespace) -> Any:
     from ..params import ContactLaw, ShearBox
     from .simulation import Simulation
 
-    progress = not args.no_progress
-    if args.resume:
-        sim = Simulation.resume(args.resume, progress=progress, threads=args.threads)
+    if args.etan is not None and args.kn is None:
+        contact = ContactLaw.from_u_units(eta_n=args.etan)
+    elif args.kn is not None:
+        contact = ContactLaw.from_u_units(args.kn, 1.0 if args.etan is None else args.etan)
+    elif args.restitution is not None:
+        contact = ContactLaw.from_restitution(args.restitution)
     else:
-        if args.area_fraction is None and args.box_length is None:
-            raise ValueError("give --area-fraction or --box-length")
-        if args.out is None:
-            raise ValueError("--out is required (or --resume CHECKPOINT)")
-        if args.etan is not None and args.kn is None:
-            contact = ContactLaw.from_u_units(eta_n=args.etan)
-        elif args.kn is not None:
-            contact = ContactLaw.from_u_units(args.kn, 1.0 if args.etan is None else args.etan)
-        elif args.restitution is not None:
-            contact = ContactLaw.from_restitution(args.restitution)
+        contact = ContactLaw()
+    box = ShearBox(args.n, box_length=args.box_length, area_fraction=args.area_fraction)
+    return Simulation(
+        box,
+        contact,
+        dt=args.dt,
+        seed=args.seed,
+        initial=args.initial,
+        seed_amplitude=args.seed_amplitude,
+        seed_mode=args.seed_mode,
+        noise=args.noise,
+        threads=args.threads,
+    )
+
+
+def _check_new_run(args: argparse.Namespace) -> None:
+    """Refuse a bad command line before any work (names the option)."""
+    from ..io import OutputError, check_output, same_file
+
+    if args.area_fraction is None and args.box_length is None:
+        raise ValueError("give --area-fraction or --box-length")
+    if args.out is None:
+        raise ValueError("--out is required (or --resume CHECKPOINT)")
+    if args.until_tau is None and not args.snapshots:
+        raise ValueError("give --until-tau or --snapshots")
+    if args.observables_every < 0:
+        raise ValueError(
+            f"--observables-every {args.observables_every} is outside the valid range [0, inf)"
+        )
+    if args.checkpoint is not None and same_file(args.out, args.checkpoint):
+        raise OutputError(
+            f"--checkpoint {args.checkpoint} is the same file as --out {args.out}; "
+            "give two different names"
+        )
+    check_output(args.out, force=args.force, option="--out")
+    if args.checkpoint is not None:
+        check_output(args.checkpoint, inputs=[args.out], force=args.force, option="--checkpoint")
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """Execute ``shearband dem``."""
+    from .engine import DEMBlowUpError
+    from .runner import where_is_the_output
+    from .simulation import Simulation
+
+    progress = not args.no_progress
+    sim = None
+    try:
+        if args.resume:
+            given = [o for o, v in (("--out", args.out), ("--checkpoint", args.checkpoint)) if v]
+            if given:
+                raise ValueError(
+                    f"{' and '.join(given)} cannot be given with --resume: a resumed run writes "
+                    "the files its checkpoint names"
+                )
+            sim = Simulation.resume(args.resume, progress=progress, threads=args.threads)
         else:
-            contact = ContactLaw()
-        box = ShearBox(args.n, box_length=args.box_length, area_fraction=args.area_fraction)
-        sim = Simulation(
-            box,
-            contact,
-            dt=args.dt,
-            seed=args.seed,
-            initial=args.initial,
-            seed_amplitude=args.seed_amplitude,
-            seed_mode=args.seed_mode,
-            noise=args.noise,
-            threads=args.threads,
-        )
-        sim.run(
-            until_tau=args.until_tau,
-            snapshot_taus=args.snapshots,
-            samples=args.samples,
-            sample_every=args.sample_every,
-            path=args.out,
-            progress=progress,
-            checkpoint_path=args.checkpoint,
-            checkpoint_every_s=args.checkpoint_every,
-        )
-    print(json.dumps(sim.diagnostics()))
+            _check_new_run(args)
+            sim = _new_simulation(args)
+            sim.run(
+                until_tau=args.until_tau,
+                snapshot_taus=args.snapshots or [args.until_tau],
+                samples=args.samples,
+                sample_every=args.sample_every,
+                path=args.out,
+                progress=progress,
+                checkpoint_path=args.checkpoint,
+                checkpoint_every_s=args.checkpoint_every,
+                observables_every=args.observables_every,
+            )
+    except DEMBlowUpError as exc:
+        where = "" if sim is None else where_is_the_output(sim)
+        raise ValueError(f"{exc} {where[:1].upper()}{where[1:]}".rstrip()) from exc
+    except KeyboardInterrupt:
+        if sim is not None and sim.plan is not None:
+            print(f"shearband dem: {where_is_the_output(sim)}", file=sys.stderr)
+        raise
+    if args.json:
+        from ..io import dumps
+
+        print(dumps(sim.diagnostics(), indent=None))
+    else:
+        print(summary(sim))
     return 0
+
+
+def summary(sim: Any) -> str:
+    """A few readable lines on a finished (or restored) run: system, state, files."""
+    d = sim.diagnostics()
+    c, box = sim.contact, sim.box
+    lines = [
+        f"DEM: N = {box.n}, L = {box.L:.6g} d, nu0 = {box.nu0:.4g}, e = {c.restitution:.4f}, "
+        f"dt = {sim.dt:.4g} 2d/U (t_c/{c.contact_time / sim.dt:.3g})",
+        f"  reached step {d['step']}, t = {d['time']:.6g} 2d/U, tau = {d['tau']:.6g}",
+        f"  temperature <|V|^2>/2 = {d['temperature']:.4e} U^2/4, contacts {d['n_contacts']}, "
+        f"max overlap {d['max_overlap']:.3g} d, momentum ({d['momentum_x']:.2e}, "
+        f"{d['momentum_y']:.2e}) m U/2",
+    ]
+    plan, prog = sim.plan, sim.progress
+    if plan is not None and prog is not None:
+        if plan.path is not None:
+            groups = len(set(plan.frame_groups))
+            obs = ", ".join(f"{k} ({v} rows)" for k, v in sorted(prog.observable_rows.items()))
+            lines.append(
+                f"  trajectory {plan.path}: {prog.frames_written} frame(s) in {groups} "
+                f"group(s)" + (f"; observables {obs}" if obs else "")
+            )
+        if plan.checkpoint_path is not None:
+            lines.append(f"  checkpoint {plan.checkpoint_path}")
+    return "\n".join(lines)

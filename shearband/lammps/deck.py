@@ -39,6 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..io import write_text_atomic
 from ..params import ContactLaw, ShearBox, check_range
 from ..units import SHEAR_VELOCITY
 
@@ -71,12 +72,6 @@ class LammpsDeck:
     n_steps: int
     dt: float
     tilt_lead: float
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 def _data_file(
@@ -245,9 +240,9 @@ def write_deck(
     data_path = out / DATA_NAME
     input_path = out / INPUT_NAME
     lead = SHEAR_VELOCITY * dt
-    _atomic_write(data_path, _data_file(box, pos, vel, check_range("offset", offset), lead))
+    write_text_atomic(data_path, _data_file(box, pos, vel, check_range("offset", offset), lead))
     name = dump_name if dump_every > 0 else None
-    _atomic_write(
+    write_text_atomic(
         input_path,
         _input_script(box, contact, dt, n_steps, dump_every, name, skin, thermo_every, lead),
     )

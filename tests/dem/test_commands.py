@@ -2,6 +2,8 @@
 
 import json
 
+import numpy as np
+
 from shearband.cli import main
 from shearband.dem import read_trajectory
 
@@ -13,16 +15,33 @@ def test_dem_command_writes_trajectory_and_resumes(tmp_path, capsys):
     args = ["dem", "--box-length", "20", "--n", "64", "--until-tau", "0.05"]
     args += ["--snapshots", "0,0.02", "--samples", "2", "--sample-every", "3"]
     args += ["--out", str(out), "--checkpoint", str(ckpt), "--no-progress", "--seed", "3"]
-    assert main(args) == 0
-    diag = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert main([*args, "--json"]) == 0
+    diag = json.loads(capsys.readouterr().out)
     assert abs(diag["tau"] - 0.05) < 1e-5 and abs(diag["time"] - 5.0) < 1e-2
-    tr = read_trajectory(out)
-    assert len(tr) == 4 and list(tr.sample_groups) == [0, 0, 1, 1]
-    assert tr.parameters["n"] == 64 and tr.parameters["seed"] == 3
+    with read_trajectory(out) as tr:
+        assert len(tr) == 4 and list(tr.sample_groups) == [0, 0, 1, 1]
+        assert tr.parameters["n"] == 64 and tr.parameters["seed"] == 3
     # resuming a finished run does nothing and reports the same state
-    assert main(["dem", "--resume", str(ckpt), "--no-progress"]) == 0
-    again = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert main(["dem", "--resume", str(ckpt), "--no-progress", "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)
     assert again["step"] == diag["step"] and again["temperature"] == diag["temperature"]
+    # the default output is a readable summary naming the files
+    assert main(["dem", "--resume", str(ckpt), "--no-progress"]) == 0
+    text = capsys.readouterr().out
+    assert "reached step 2012" in text and f"trajectory {out}: 4 frame(s)" in text
+    assert f"checkpoint {ckpt}" in text
+
+
+def test_dem_command_without_snapshots_writes_the_final_frame(tmp_path, capsys):
+    out = tmp_path / "last.h5"
+    args = ["dem", "--box-length", "20", "--n", "64", "--until-tau", "0.01", "--no-progress"]
+    assert main([*args, "--out", str(out), "--observables-every", "100"]) == 0
+    assert "trajectory" in capsys.readouterr().out
+    with read_trajectory(out) as tr:
+        assert len(tr) == 1 and tr.steps[0] == int(round(1.0 / tr.parameters["dt"]))
+        t = tr.observable("temperature")
+        assert list(t.step) == list(range(0, tr.steps[0] + 1, 100))
+        assert np.all(t.value > 0)
 
 
 def test_dem_command_contact_law_options(tmp_path, capsys):
@@ -34,7 +53,9 @@ def test_dem_command_contact_law_options(tmp_path, capsys):
     assert abs(read_trajectory(out).parameters["restitution"] - 0.7) < 1e-12
     args = ["dem", "--area-fraction", "0.2", "--n", "32", "--until-tau", "0.001"]
     args += ["--kn", "400", "--etan", "0.5", "--out", str(out), "--no-progress"]
-    assert main(args) == 0
+    assert main(args) == 1  # the output exists
+    assert "pass --force to replace it" in capsys.readouterr().err
+    assert main([*args, "--force"]) == 0
     capsys.readouterr()
     assert read_trajectory(out).parameters["k_n"] == 1600.0
 

@@ -127,3 +127,19 @@ def test_snapshot_before_current_time_is_refused(tmp_path):
     sim.advance(100)
     with pytest.raises(ValueError, match="lies before the current step 100"):
         sim.run(snapshot_ts=[0.0], path=tmp_path / "t.h5", progress=False)
+
+
+def test_coincident_disks_in_a_given_state_are_refused_naming_the_pair():
+    # used to be a ZeroDivisionError inside the force kernel
+    box = ShearBox(10, box_length=20.0)
+    rng = np.random.default_rng(0)
+    pos = np.column_stack([np.arange(10) * 2.0 + 0.5, rng.uniform(0, 20.0, 10)])
+    pos[7] = pos[3]
+    vel = np.zeros((10, 2))
+    with pytest.raises(ValueError, match="disks 3 and 7 coincide"):
+        Simulation.from_state(box, pos, vel)
+    pos[7, 0] += 0.5  # a deep overlap is refused as well, naming the pair
+    with pytest.raises(ValueError, match=r"disks 3 and 7 overlap by 0.5 d .*overlap_bound"):
+        Simulation.from_state(box, pos, vel)
+    pos[7, 0] += 0.3  # overlap 0.2 < overlap_bound: a valid (if violent) start
+    assert Simulation.from_state(box, pos, vel).diagnostics()["n_contacts"] == 1
