@@ -7,7 +7,10 @@ shared; ``cpu_particle_steps_per_s`` is the rate per CPU-second used (summed ove
 On a loaded machine the 2-thread kernel stalls (each step has two parallel regions);
 ``OMP_WAIT_POLICY=passive`` softens that.  ``--accuracy``:
 measured restitution and contact duration against the exact spring-dashpot values for
-dt = t_c/10 ... t_c/100 with the run time of each.
+dt = t_c/10 ... t_c/100 with the run time of each.  ``--observables``: the cost of recording
+the observables (:mod:`shearband.dem.observables`) every 1000, 100 and 10 steps, as the
+throughput of the whole run loop (``Simulation.run`` writing a trajectory) against the same
+run without observables.
 """
 
 from __future__ import annotations
@@ -15,21 +18,27 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import tempfile
 import time
+from pathlib import Path
+from typing import Any
 
 
-def register(bench_subparsers) -> None:
+def register(bench_subparsers: Any) -> None:
     """Add ``shearband bench dem``."""
     p = bench_subparsers.add_parser("dem", help="DEM particle-steps per second / accuracy")
     p.add_argument("--quick", action="store_true", help="short timing runs")
     p.add_argument("--json", action="store_true", help="print a JSON list of records")
     p.add_argument("--accuracy", action="store_true", help="restitution/contact time vs dt")
+    p.add_argument(
+        "--observables", action="store_true", help="cost of recording observables in a run"
+    )
     p.set_defaults(func=run_bench)
 
 
 def throughput(
     box_length: float, threads: int, steps: int, n: int = 8192, max_seconds: float = 30.0
-) -> dict:
+) -> dict[str, Any]:
     """Measure one throughput record (see module docstring).
 
     Runs ``steps`` steps in chunks of 500, stopping early once ``max_seconds`` of wall time
@@ -63,8 +72,68 @@ def throughput(
     }
 
 
+def observables_cost(
+    box_length: float, every: int, steps: int, n: int = 8192, repeat: int = 3
+) -> dict[str, Any]:
+    """Throughput of ``Simulation.run`` with observables every ``every`` steps (0: none).
+
+    One warmed-up simulation per call; ``repeat`` runs of ``steps`` steps each, the best
+    (least disturbed by other load) is reported with the CPU time it took.
+    """
+    from ..dem import Simulation
+    from ..params import ShearBox
+
+    sim = Simulation(ShearBox(n, box_length=box_length), seed=0, threads=1)
+    sim.advance(200)
+    best = None
+    with tempfile.TemporaryDirectory() as d:
+        for k in range(repeat):
+            path = Path(d) / f"obs{k}.h5"
+            c0 = time.process_time()
+            w0 = time.perf_counter()
+            sim.run(
+                until_t=(sim.step + steps) * sim.dt,
+                path=path,
+                progress=False,
+                observables_every=every,
+            )
+            wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+            if best is None or cpu < best[1]:
+                best = (wall, cpu)
+    assert best is not None
+    return {
+        "box_length": box_length,
+        "n": n,
+        "observables_every": every,
+        "steps": steps,
+        "particle_steps_per_s": n * steps / best[0],
+        "cpu_particle_steps_per_s": n * steps / best[1],
+        "load_average_1min": os.getloadavg()[0],
+    }
+
+
 def run_bench(args: argparse.Namespace) -> int:
     """Run the benchmark and print a table or JSON."""
+    if args.observables:
+        steps = 2000 if args.quick else 20000
+        rows = [observables_cost(189.0, every, steps) for every in (0, 1000, 100, 10)]
+        base = rows[0]["cpu_particle_steps_per_s"]
+        for r in rows:
+            r["relative_to_none"] = r["cpu_particle_steps_per_s"] / base
+        if args.json:
+            print(json.dumps(rows, indent=1))
+            return 0
+        print(
+            f"{'every':>6} {'steps':>6} {'p-steps/s':>10} {'per cpu-s':>10} {'rel':>6} {'load':>5}"
+        )
+        for r in rows:
+            print(
+                f"{r['observables_every']:6d} {r['steps']:6d} {r['particle_steps_per_s']:10.3e} "
+                f"{r['cpu_particle_steps_per_s']:10.3e} {r['relative_to_none']:6.3f} "
+                f"{r['load_average_1min']:5.2f}"
+            )
+        print("every 0: no observables; rel: CPU throughput relative to it (L = 189, N = 8192)")
+        return 0
     if args.accuracy:
         from ..dem.collision import accuracy_table
 

@@ -19,8 +19,8 @@ from typing import Any, ClassVar, Protocol
 
 import numpy as np
 
-from ..params import ShearBox
-from .kernels import streaming_temperature
+from ..params import ContactLaw, ShearBox
+from .kernels import streaming_temperature_of_state
 
 __all__ = [
     "DEMState",
@@ -34,17 +34,29 @@ __all__ = [
 class DEMState(Protocol):
     """What an observable may read of a simulation (a :class:`shearband.dem.Simulation`).
 
-    ``x, y`` positions in ``[0, L)`` (``d``, kernel order), ``box``, ``shear_velocity``
-    (``U/2``), ``step``, ``t`` (``2d/U``), ``offset`` (``d``) and the full-step velocities.
+    In the kernels' particle order: ``x, y`` positions in ``[0, L)`` (``d``), ``vx, vy``
+    half-step velocities (``U/2``), ``fx, fy`` forces; the full-step velocities
+    (``velocities_now()``); ``box``, ``contact``, ``dt``, ``shear_velocity`` (``U/2``),
+    ``step``, ``t`` (``2d/U``), ``offset`` (``d``).
     """
 
     x: np.ndarray
     y: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    fx: np.ndarray
+    fy: np.ndarray
     box: ShearBox
     step: int
 
     @property
     def shear_velocity(self) -> float: ...
+
+    @property
+    def dt(self) -> float: ...
+
+    @property
+    def contact(self) -> ContactLaw: ...
 
     @property
     def t(self) -> float: ...
@@ -102,8 +114,21 @@ class Temperature(ObservableBase):
 
     def compute(self, sim: DEMState) -> float:
         """``<|V|^2>/2`` of the current state (units ``U^2/4``)."""
-        vx, vy = sim.velocities_now()
-        return float(streaming_temperature(sim.x, sim.y, vx, vy, sim.box.L, sim.shear_velocity))
+        hdt, inv_m = 0.5 * sim.dt, 1.0 / sim.contact.mass
+        return float(
+            streaming_temperature_of_state(
+                sim.x,
+                sim.y,
+                sim.vx,
+                sim.vy,
+                sim.fx,
+                sim.fy,
+                hdt,
+                inv_m,
+                sim.box.L,
+                sim.shear_velocity,
+            )
+        )
 
 
 def registered_observables() -> tuple[str, ...]:

@@ -61,7 +61,7 @@ from .meta import (  # noqa: E402
     STATUS_OVERLAP,
 )
 from .neighbours import build_list, build_pair_list, list_still_valid, reorder_by_cell  # noqa: E402
-from .observables import streaming_temperature  # noqa: E402
+from .observables import streaming_temperature, streaming_temperature_of_state  # noqa: E402
 
 __all__ = [
     "CACHE_DIR",
@@ -94,4 +94,5 @@ __all__ = [
     "pair_forces",
     "reorder_by_cell",
     "streaming_temperature",
+    "streaming_temperature_of_state",
 ]

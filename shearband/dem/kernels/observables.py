@@ -23,3 +23,22 @@ def streaming_temperature(x, y, vx, vy, L, U):
         dvx = vx[i] - eps * (y[i] - 0.5 * L)
         acc += dvx * dvx + vy[i] * vy[i]
     return 0.5 * acc / n
+
+
+@njit(cache=True)
+def streaming_temperature_of_state(x, y, vx, vy, fx, fy, hdt, inv_m, L, U):
+    """:func:`streaming_temperature` of the full-step velocities ``v = v_half + hdt f / m``.
+
+    Takes the kernels' half-step velocities and forces directly (no temporary arrays), with
+    the same floating-point operations as ``Simulation.velocities_now`` followed by
+    :func:`streaming_temperature`, hence the same bits.
+    """
+    n = x.size
+    eps = U / L
+    acc = 0.0
+    for i in range(n):
+        wx = vx[i] + hdt * (fx[i] * inv_m)
+        wy = vy[i] + hdt * (fy[i] * inv_m)
+        dvx = wx - eps * (y[i] - 0.5 * L)
+        acc += dvx * dvx + wy * wy
+    return 0.5 * acc / n
