@@ -29,7 +29,7 @@ def check_real(name: str, value: object) -> float:
         and not hasattr(value, "__float__")
     ):
         raise TypeError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
-    x = float(value)  # type: ignore[arg-type]
+    x = float(value)
     if not math.isfinite(x):
         raise ValueError(f"{name} must be finite, got {x!r}")
     return x
@@ -197,11 +197,12 @@ class ShearBox:
     area_fraction: float | None = None
 
     def __post_init__(self) -> None:
-        if isinstance(self.n, bool) or not isinstance(self.n, int):
-            if isinstance(self.n, float) and self.n.is_integer():
-                object.__setattr__(self, "n", int(self.n))
+        n: object = self.n
+        if isinstance(n, bool) or not isinstance(n, int):
+            if isinstance(n, float) and n.is_integer():
+                object.__setattr__(self, "n", int(n))
             else:
-                raise TypeError(f"n must be an integer, got {self.n!r}")
+                raise TypeError(f"n must be an integer, got {n!r}")
         if self.n < 2:
             raise ValueError(f"n = {self.n} is outside the valid range [2, inf)")
         if (self.box_length is None) == (self.area_fraction is None):

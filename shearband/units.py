@@ -22,6 +22,12 @@ conversion because ``m k_n / eta_n^2`` is dimensionless.
 from __future__ import annotations
 
 import math
+from typing import TypeVar
+
+import numpy as np
+
+#: A time or an array of times.
+TimeLike = TypeVar("TimeLike", float, np.ndarray)
 
 #: Shear velocity ``U`` (relative speed of the upper and lower images) in paper units ``U/2``.
 SHEAR_VELOCITY: float = 2.0
@@ -87,13 +93,13 @@ def shear_rate(box_length: float) -> float:
     return 2.0 / box_length
 
 
-def tau_from_t(t: float, eps: float) -> float:
-    """Slow time ``tau = eps^2 t`` (``t`` in ``2d/U``)."""
+def tau_from_t(t: TimeLike, eps: float) -> TimeLike:
+    """Slow time ``tau = eps^2 t`` (``t`` in ``2d/U``; a number or an array)."""
     return eps * eps * t
 
 
-def t_from_tau(tau: float, eps: float) -> float:
-    """Time ``t = tau / eps^2`` in ``2d/U`` for the slow time ``tau``."""
+def t_from_tau(tau: TimeLike, eps: float) -> TimeLike:
+    """Time ``t = tau / eps^2`` in ``2d/U`` for the slow time ``tau`` (a number or an array)."""
     return tau / (eps * eps)
 
 

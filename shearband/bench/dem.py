@@ -154,13 +154,13 @@ def run_bench(args: argparse.Namespace) -> int:
             )
         print("loss err: mean oblique-collision energy loss against dt = t_c/400")
         return 0
-    import numba
+    from ..dem.config import max_threads
 
     steps = 2000 if args.quick else 20000
     records = []
     for L in (189.0, 155.0):
         for threads in (1, 2):
-            if threads > numba.config.NUMBA_NUM_THREADS:
+            if threads > max_threads():
                 continue
             records.append(throughput(L, threads, steps, max_seconds=5.0 if args.quick else 30.0))
     if args.json:

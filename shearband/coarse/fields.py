@@ -166,16 +166,16 @@ def make_grid(box_length: float, shape: int | Sequence[int] = 128) -> pde.Cartes
         if n < 2:
             raise ValueError(f"{name} = {n} cells is outside the valid range [2, inf)")
     check_grid_budget((nx, ny), n_fields=len(FIELD_NAMES))
-    return pde.CartesianGrid([[0.0, L], [0.0, L]], [nx, ny], periodic=[True, True])
+    return pde.CartesianGrid([(0.0, L), (0.0, L)], [nx, ny], periodic=[True, True])
 
 
-def _check_grid(grid, box_length: float):
+def _check_grid(grid: Any, box_length: float) -> pde.CartesianGrid:
     """Return a grid matching the box or raise naming ``grid``."""
     import pde
 
     if not isinstance(grid, pde.CartesianGrid):
         if isinstance(grid, (int, np.integer, tuple, list)) and not isinstance(grid, bool):
-            return make_grid(box_length, grid)
+            return make_grid(box_length, grid)  # type: ignore[arg-type]  # checked there
         raise TypeError(f"grid must be a pde.CartesianGrid or a number of cells, got {grid!r}")
     bounds = np.asarray(grid.axes_bounds, dtype=float)
     want = np.array([[0.0, box_length], [0.0, box_length]])

@@ -103,9 +103,12 @@ def reference_coarse_grain(
     cols = [np.ones(len(sel))]
     jumps = [0.0]
     if any(n != "nu" for n in names):
+        if vel is None:
+            raise ValueError("velocities is required for the fields u, w and theta")
         cols += [vel[sel, 0], vel[sel, 1]]
         jumps += [IMAGE_VELOCITY, 0.0]
     if "theta" in names or "theta_bias" in names:
+        assert vel is not None  # needed (and checked) above
         uv = reference_particle_velocity(pos, vel, L, s, kernel, rows=sel)
         cols.append(0.5 * ((vel[sel, 0] - uv[:, 0]) ** 2 + (vel[sel, 1] - uv[:, 1]) ** 2))
         cols.append(1.0 - 2.0 / uv[:, 2] + uv[:, 3] / uv[:, 2] ** 2)

@@ -83,9 +83,10 @@ class Checkpoint:
             "plan": None if self.plan is None else self.plan.to_dict(),
             "progress": None if self.progress is None else self.progress.to_dict(),
         }
+        payload: dict[str, Any] = {**self.arrays, "config": np.array(dumps(doc, indent=None))}
         with atomic_output(path) as tmp, open(tmp, "wb") as fh:
             # a file object, so that numpy adds no ".npz" to a name without it
-            np.savez(fh, **self.arrays, config=np.array(dumps(doc, indent=None)))
+            np.savez(fh, **payload)
         return Path(path)
 
 

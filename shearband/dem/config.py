@@ -51,7 +51,7 @@ def check_int(name: str, value: object, low: int, high: int | None = None) -> in
             value = int(value)
         else:
             raise TypeError(f"{name} must be an integer, got {value!r}")
-    v = int(value)  # type: ignore[arg-type]
+    v = int(value)
     if v < low or (high is not None and v > high):
         hi = "inf)" if high is None else f"{high}]"
         raise ValueError(f"{name} = {v} is outside the valid range [{low}, {hi}")
@@ -62,7 +62,7 @@ def max_threads() -> int:
     """The largest thread count numba offers here."""
     import numba
 
-    return int(numba.config.NUMBA_NUM_THREADS)
+    return int(numba.config.NUMBA_NUM_THREADS)  # type: ignore[attr-defined]  # set at import
 
 
 @dataclass(frozen=True)

@@ -38,8 +38,7 @@ from ..io import (
     open_trajectory,
 )
 from ..io.h5md import H5MDWriter
-from ..params import ShearBox
-from .observables import ObservableBase, make_observables
+from .observables import DEMState, ObservableBase, make_observables
 from .plan import RunPlan, RunProgress, file_identity
 
 logger = logging.getLogger(__name__)
@@ -47,11 +46,9 @@ logger = logging.getLogger(__name__)
 __all__ = ["Runnable", "execute", "finalize", "where_is_the_output"]
 
 
-class Runnable(Protocol):
+class Runnable(DEMState, Protocol):
     """What the run loop needs of a simulation (a :class:`shearband.dem.Simulation`)."""
 
-    step: int
-    box: ShearBox
     plan: RunPlan | None
     progress: RunProgress | None
 

@@ -37,6 +37,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
         seed_mode=dem.seed_mode,
     )
     start = sim.frame()
+    assert start.velocities is not None  # a DEM frame always has them
     n_steps = int(round(t_from_tau(scene.until_tau(), box.eps) / dt))
     dump_every = args.dump_every or max(1, n_steps // 100)
     deck = write_deck(

@@ -67,8 +67,9 @@ def install(package: str, directory: Path, version: str) -> Path | None:
     """
     key = f"{package.replace('.', '-')}-{cache_key(directory, version)}"
     roots = []
-    if config.CACHE_DIR:
-        roots.append(Path(config.CACHE_DIR))
+    user_dir = getattr(config, "CACHE_DIR", "")  # numba sets its config attributes at import
+    if user_dir:
+        roots.append(Path(user_dir))
     roots.append(directory / "__pycache__")
     roots.append(Path(caching.AppDirs(appname="numba", appauthor=False).user_cache_dir))
     target = next((root / key for root in roots if _writable(root / key)), None)
