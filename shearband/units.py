@@ -26,8 +26,8 @@ from typing import TypeVar
 
 import numpy as np
 
-#: A time or an array of times.
-TimeLike = TypeVar("TimeLike", float, np.ndarray)
+# a time or an array of times
+_TimeLike = TypeVar("_TimeLike", float, np.ndarray)
 
 #: Shear velocity ``U`` (relative speed of the upper and lower images) in paper units ``U/2``.
 SHEAR_VELOCITY: float = 2.0
@@ -93,12 +93,12 @@ def shear_rate(box_length: float) -> float:
     return 2.0 / box_length
 
 
-def tau_from_t(t: TimeLike, eps: float) -> TimeLike:
+def tau_from_t(t: _TimeLike, eps: float) -> _TimeLike:
     """Slow time ``tau = eps^2 t`` (``t`` in ``2d/U``; a number or an array)."""
     return eps * eps * t
 
 
-def t_from_tau(tau: TimeLike, eps: float) -> TimeLike:
+def t_from_tau(tau: _TimeLike, eps: float) -> _TimeLike:
     """Time ``t = tau / eps^2`` in ``2d/U`` for the slow time ``tau`` (a number or an array)."""
     return tau / (eps * eps)
 

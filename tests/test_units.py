@@ -36,3 +36,13 @@ def test_slow_time_round_trip():
 def test_spring_and_damping_inverse_conversions():
     assert units.spring_to_u_units(units.spring_from_u_units(123.0)) == 123.0
     assert units.damping_to_u_units(units.damping_from_u_units(0.7)) == 0.7
+
+
+def test_slow_time_conversions_take_arrays_too():
+    import numpy as np
+
+    from shearband.units import t_from_tau, tau_from_t
+
+    t = np.array([0.0, 100.0, 2500.0])
+    np.testing.assert_allclose(tau_from_t(t, 0.02), [0.0, 0.04, 1.0], rtol=1e-15)
+    np.testing.assert_allclose(t_from_tau(tau_from_t(t, 0.02), 0.02), t, rtol=1e-15)

@@ -51,6 +51,7 @@ class Frame:
     Examples
     --------
     >>> import numpy as np
+    >>> from shearband.io import Frame
     >>> f = Frame(np.zeros((3, 2)), None, box_length=10.0, offset=2.5)
     >>> f.n, f.offset
     (3, 2.5)

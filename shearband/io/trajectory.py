@@ -219,12 +219,12 @@ class TrajectoryReader:
         for k in range(self.n_frames):
             yield self.frame(k)
 
-    def group(self, group: int) -> list[Frame]:
+    def group(self, group: int, velocities: bool = True) -> list[Frame]:
         """All frames of snapshot group ``group`` (the samples around one requested time)."""
         groups = self.sample_groups
         if groups is None:
             raise TrajectoryError(f"{self.format} file {self.path} has no sample groups")
-        return [self.frame(int(k)) for k in np.flatnonzero(groups == group)]
+        return [self.frame(int(k), velocities) for k in np.flatnonzero(groups == group)]
 
     def __enter__(self) -> TrajectoryReader:
         return self

@@ -63,6 +63,7 @@ def test_frames_round_trip_bit_for_bit_with_their_times_and_offsets(tmp_path, fr
             )
         assert list(tr.sample_groups) == [0, 0, 1, 1, 2]
         assert [fr.step for fr in tr.group(1)] == [20, 30]
+        assert all(fr.velocities is None for fr in tr.group(1, velocities=False))
         assert tr.frame(2, velocities=False).velocities is None
         assert tr.parameters["samples"] == 2 and tr.parameters["snapshot_taus"] == [0.0, 1.0]
         assert tr.run_id is not None and len(tr.run_id) == 32
