@@ -460,20 +460,22 @@ class H5MDReader(TrajectoryReader):
             return None if ds is None else np.asarray(ds[:n], dtype=dtype)
 
         time = column(f"{PARTICLES}/position/time", float)
-        self._times = np.full(n, math.nan) if time is None else time
+        times = np.full(n, math.nan) if time is None else time
         step = column(f"{PARTICLES}/position/step", np.int64)
-        self._steps = np.full(n, -1, dtype=np.int64) if step is None else step
         tau = column("observables/tau/value", float)
-        eps = units.shear_rate(self.box_length)
-        self._taus = units.tau_from_t(self._times, eps) if tau is None else tau
         offset = column("observables/lees_edwards_offset/value", float)
         if offset is None:
             logger.warning(
                 "trajectory %s has no lees_edwards_offset: using s = (U t) mod L", self.path
             )
-            offset = np.mod(units.SHEAR_VELOCITY * self._times, self.box_length)
-        self._offsets = offset
-        self._groups = column("observables/sample_group/value", np.int64)
+            offset = np.mod(units.SHEAR_VELOCITY * times, self.box_length)
+        self._set_frame_arrays(
+            steps=np.full(n, -1, dtype=np.int64) if step is None else step,
+            times=times,
+            taus=units.tau_from_t(times, units.shear_rate(self.box_length)) if tau is None else tau,
+            offsets=offset,
+            groups=column("observables/sample_group/value", np.int64),
+        )
 
     # -- reader interface -----------------------------------------------------------------
     @property
@@ -485,31 +487,6 @@ class H5MDReader(TrajectoryReader):
     def n(self) -> int:
         """Number of particles."""
         return int(self._pos.shape[1])
-
-    @property
-    def steps(self) -> np.ndarray:
-        """Integration step of every complete frame."""
-        return self._steps
-
-    @property
-    def times(self) -> np.ndarray:
-        """Time ``t`` (``2d/U``) of every complete frame."""
-        return self._times
-
-    @property
-    def taus(self) -> np.ndarray:
-        """``tau`` of every complete frame (``/observables/tau``, else ``eps^2 t``)."""
-        return self._taus
-
-    @property
-    def offsets(self) -> np.ndarray:
-        """Lees-Edwards offset of every complete frame (``d``)."""
-        return self._offsets
-
-    @property
-    def sample_groups(self) -> np.ndarray | None:
-        """Snapshot-group index of every complete frame (``None`` if not stored)."""
-        return self._groups
 
     def _read_frame(self, index: int, velocities: bool) -> Frame:
         if self._file is None:
@@ -525,15 +502,16 @@ class H5MDReader(TrajectoryReader):
             order = np.argsort(ids, kind="stable")
             pos, ids = pos[order], ids[order]
             vel = None if vel is None else vel[order]
+        groups = self.sample_groups
         return Frame(
             positions=pos,
             velocities=vel,
             box_length=self.box_length,
-            offset=float(self._offsets[index]),
-            tau=float(self._taus[index]),
-            time=float(self._times[index]),
-            step=int(self._steps[index]),
-            sample_group=-1 if self._groups is None else int(self._groups[index]),
+            offset=float(self.offsets[index]),
+            tau=float(self.taus[index]),
+            time=float(self.times[index]),
+            step=int(self.steps[index]),
+            sample_group=-1 if groups is None else int(groups[index]),
             ids=ids,
         )
 

@@ -94,9 +94,9 @@ class TrajectoryReader:
 
     A subclass sets ``suffixes`` (registered on definition), fills :attr:`path`,
     :attr:`box_length` and :attr:`parameters` in its ``__init__``, and implements
-    :attr:`n_frames` and :meth:`_read_frame`; it overrides the per-frame arrays it knows
-    (:attr:`taus`, :attr:`times`, :attr:`steps`, :attr:`offsets`, :attr:`sample_groups`) and,
-    if the format has them, :attr:`observable_names` and :meth:`observable`.
+    :attr:`n_frames` and :meth:`_read_frame`; it passes the per-frame arrays it knows to
+    :meth:`_set_frame_arrays` and, if the format has them, implements
+    :attr:`observable_names` and :meth:`observable`.
 
     Readers open their file once (in ``__init__``) and keep it open until :meth:`close`
     (also a context manager).
@@ -110,6 +110,11 @@ class TrajectoryReader:
     path: Path
     box_length: float
     parameters: dict[str, Any]
+    _steps: np.ndarray | None = None
+    _times: np.ndarray | None = None
+    _taus: np.ndarray | None = None
+    _offsets: np.ndarray | None = None
+    _groups: np.ndarray | None = None
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
@@ -131,30 +136,47 @@ class TrajectoryReader:
         """Number of particles."""
         return self.frame(0, velocities=False).n
 
+    def _set_frame_arrays(
+        self,
+        *,
+        steps: np.ndarray | None = None,
+        times: np.ndarray | None = None,
+        taus: np.ndarray | None = None,
+        offsets: np.ndarray | None = None,
+        groups: np.ndarray | None = None,
+    ) -> None:
+        """Store the per-frame arrays (one entry per complete frame; None: unknown)."""
+        self._steps, self._times, self._taus = steps, times, taus
+        self._offsets, self._groups = offsets, groups
+
     @property
     def steps(self) -> np.ndarray:
         """Integration step of every complete frame (-1 if unknown)."""
-        return np.full(self.n_frames, -1, dtype=np.int64)
+        if self._steps is None:
+            return np.full(self.n_frames, -1, dtype=np.int64)
+        return self._steps
 
     @property
     def times(self) -> np.ndarray:
         """Time ``t`` (``2d/U``) of every complete frame (NaN if unknown)."""
-        return np.full(self.n_frames, np.nan)
+        return np.full(self.n_frames, np.nan) if self._times is None else self._times
 
     @property
     def taus(self) -> np.ndarray:
         """Slow time ``tau = eps^2 t`` of every complete frame (NaN if unknown)."""
-        return np.full(self.n_frames, np.nan)
+        return np.full(self.n_frames, np.nan) if self._taus is None else self._taus
 
     @property
     def offsets(self) -> np.ndarray:
         """Lees-Edwards offset (``d``) of every complete frame."""
-        return np.array([self.frame(k, velocities=False).offset for k in range(self.n_frames)])
+        if self._offsets is None:
+            return np.array([self.frame(k, velocities=False).offset for k in range(len(self))])
+        return self._offsets
 
     @property
     def sample_groups(self) -> np.ndarray | None:
         """Snapshot-group index of every complete frame (``None`` if the format has none)."""
-        return None
+        return self._groups
 
     @property
     def run_id(self) -> str | None:

@@ -197,34 +197,19 @@ class LammpsDumpTrajectory(TrajectoryReader):
             "dt": dt,
             "source": "lammps",
         }
-        self._steps = np.array([f.step for f in self._frames], dtype=np.int64)
-        self._times = self._steps * dt if dt else np.full(len(self._frames), np.nan)
-        self._taus = tau_from_t(self._times, eps)
+        steps = np.array([f.step for f in self._frames], dtype=np.int64)
+        times = steps * dt if dt else np.full(len(self._frames), np.nan)
+        self._set_frame_arrays(
+            steps=steps,
+            times=times,
+            taus=tau_from_t(times, eps),
+            offsets=np.array([f.offset for f in self._frames]),
+        )
 
     @property
     def n_frames(self) -> int:
         """Number of complete frames."""
         return len(self._frames)
-
-    @property
-    def steps(self) -> np.ndarray:
-        """LAMMPS time step of each frame."""
-        return self._steps
-
-    @property
-    def times(self) -> np.ndarray:
-        """``t`` of each frame (``2d/U``; NaN without a time step)."""
-        return self._times
-
-    @property
-    def taus(self) -> np.ndarray:
-        """``tau`` of each frame (NaN without a time step)."""
-        return self._taus
-
-    @property
-    def offsets(self) -> np.ndarray:
-        """Lees-Edwards offset of each frame (``d``)."""
-        return np.array([f.offset for f in self._frames])
 
     def _read_frame(self, index: int, velocities: bool) -> Frame:
         f = self._frames[index]
@@ -233,8 +218,8 @@ class LammpsDumpTrajectory(TrajectoryReader):
             velocities=f.velocities if velocities else None,
             box_length=f.box_length,
             offset=f.offset,
-            tau=float(self._taus[index]),
-            time=float(self._times[index]),
+            tau=float(self.taus[index]),
+            time=float(self.times[index]),
             step=f.step,
             ids=f.ids,
         )
