@@ -185,26 +185,45 @@ class Engine:
         self.plan = None
         self.progress = None
 
-    def _ensure_list(self) -> None:
-        """Build the pair list for the current positions if there is no valid one."""
-        if self._meta[kernels.META_BUILD_STEP] >= 0:
-            return
-        status, self._pair_i, self._pair_j = kernels.build_list(
-            self.x,
-            self.y,
-            self.vx,
-            self.vy,
-            self.step,
-            self.box.L,
-            self.offset,
-            self.shear_velocity,
-            1.0 + self.skin,
+    def _particles(self) -> kernels.ParticleArrays:
+        return kernels.ParticleArrays(
+            self.x, self.y, self.vx, self.vy, self.fx, self.fy, self._gx, self._gy, self.ids
+        )
+
+    def _lists(self) -> kernels.ListArrays:
+        return kernels.ListArrays(
             self._pair_i,
             self._pair_j,
             self._cell_count,
             self._cell_members,
             self._meta,
             self._fmeta,
+        )
+
+    def _step_parameters(self) -> kernels.StepParameters:
+        c = self.contact
+        return kernels.StepParameters(
+            self.dt,
+            self.box.L,
+            self.shear_velocity,
+            c.k_n,
+            c.eta_n,
+            c.mass,
+            1.0 + self.skin,
+            self.overlap_bound,
+            self.reorder_every,
+            self.corrector,
+        )
+
+    def _ensure_list(self) -> None:
+        """Build the pair list for the current positions if there is no valid one."""
+        if self._meta[kernels.META_BUILD_STEP] >= 0:
+            return
+        status, self._pair_i, self._pair_j = kernels.build_list(
+            (self.x, self.y, self.vx, self.vy),
+            self.step,
+            (self.box.L, self.offset, self.shear_velocity, 1.0 + self.skin),
+            tuple(self._lists()),
         )
         if status != kernels.STATUS_OK:
             raise DEMBlowUpError(
@@ -359,39 +378,7 @@ class Engine:
             return
         c = self.contact
         status, step, omax, self._pair_i, self._pair_j = self._kernel()(
-            kernels.ParticleArrays(
-                self.x,
-                self.y,
-                self.vx,
-                self.vy,
-                self.fx,
-                self.fy,
-                self._gx,
-                self._gy,
-                self.ids,
-            ),
-            kernels.ListArrays(
-                self._pair_i,
-                self._pair_j,
-                self._cell_count,
-                self._cell_members,
-                self._meta,
-                self._fmeta,
-            ),
-            kernels.StepParameters(
-                self.dt,
-                self.box.L,
-                self.shear_velocity,
-                c.k_n,
-                c.eta_n,
-                c.mass,
-                1.0 + self.skin,
-                self.overlap_bound,
-                self.reorder_every,
-                self.corrector,
-            ),
-            self.step,
-            nsteps,
+            self._particles(), self._lists(), self._step_parameters(), self.step, nsteps
         )
         self.step = int(step)
         if status != kernels.STATUS_OK:

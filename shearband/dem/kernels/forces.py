@@ -63,39 +63,25 @@ def _contact_force(vx, vy, fo_x, fo_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv
 
 
 @njit(cache=True, inline="always")
-def _pair_segment(
-    x,
-    y,
-    vx,
-    vy,
-    fo_x,
-    fo_y,
-    fn_x,
-    fn_y,
-    flag,
-    tl,
-    tc,
-    split,
-    pair_i,
-    pair_j,
-    p0,
-    p1,
-    L,
-    s,
-    U,
-    k_n,
-    eta_n,
-    hdt_inv_m,
-    cp,
-    ncp,
-):
+def _pair_segment(state, forces, touched, pairs, law, cp, ncp):
     """Contact forces of pairs ``p0 .. p1-1`` added to ``fn``; returns the largest overlap.
+
+    Arguments (tuples, unpacked at once): ``state = (x, y, vx, vy)``, ``forces = (fo_x, fo_y,
+    fn_x, fn_y)`` (the old forces, for the predicted velocities, and the buffer summed into),
+    ``touched = (flag, tl, tc, split)`` (the sparse list of disks with a force),
+    ``pairs = (pair_i, pair_j, p0, p1)``, ``law = (L, s, U, k_n, eta_n, hdt_inv_m)``; ``cp``
+    and ``ncp`` collect the contacting pairs.
 
     ``f_n = k_n delta - eta_n delta_dot`` along the centre line (``delta = 1 - r``, paper
     Sec. III A) with the predicted velocities ``w = v_half + (dt/2) f_old / m``.  Disks that
     get a force are recorded (``flag``, ``tl``, ``tc``) so kicks and clearing stay sparse;
     the contacting pairs are appended to ``cp`` (count ``ncp[0]``) for the corrector.
     """
+    x, y, vx, vy = state
+    fo_x, fo_y, fn_x, fn_y = forces
+    flag, tl, tc, split = touched
+    pair_i, pair_j, p0, p1 = pairs
+    L, s, U, k_n, eta_n, hdt_inv_m = law
     half = 0.5 * L
     omax = 0.0
     for p in range(p0, p1):
@@ -123,14 +109,16 @@ def _pair_segment(
 
 
 @njit(cache=True, inline="always")
-def _correct_contacts(
-    x, y, vx, vy, fp_x, fp_y, fc_x, fc_y, cp, ncp, pair_i, pair_j, L, s, U, k_n, eta_n, hdt_inv_m
-):
+def _correct_contacts(state, forces, cp, ncp, pair_i, pair_j, law):
     """Corrector pass: the contacts ``cp[:ncp]`` again, with ``w = v_half + (dt/2) f_pred / m``.
 
-    Same pairs in the same (canonical) order as the predictor pass, so the sums per disk keep
-    their order; forces go to ``fc``.
+    ``state``, ``law`` as for :func:`_pair_segment`, ``forces = (fp_x, fp_y, fc_x, fc_y)``:
+    the predicted forces and the buffer the corrected ones go to.  Same pairs in the same
+    (canonical) order as the predictor pass, so the sums per disk keep their order.
     """
+    x, y, vx, vy = state
+    fp_x, fp_y, fc_x, fc_y = forces
+    L, s, U, k_n, eta_n, hdt_inv_m = law
     half = 0.5 * L
     for q in range(ncp):
         p = cp[q]
@@ -162,28 +150,11 @@ def pair_forces(
         p0 = 0 if seg == 0 else meta[META_SEG1 + seg - 1]
         p1 = meta[META_SEG1 + seg] if seg < 2 else meta[META_NPAIRS]
         o = _pair_segment(
-            x,
-            y,
-            vx,
-            vy,
-            fo_x,
-            fo_y,
-            fn_x,
-            fn_y,
-            flag,
-            tl,
-            tc,
-            split,
-            pair_i,
-            pair_j,
-            p0,
-            p1,
-            L,
-            s,
-            U,
-            k_n,
-            eta_n,
-            hdt_inv_m,
+            (x, y, vx, vy),
+            (fo_x, fo_y, fn_x, fn_y),
+            (flag, tl, tc, split),
+            (pair_i, pair_j, p0, p1),
+            (L, s, U, k_n, eta_n, hdt_inv_m),
             cp,
             ncp,
         )

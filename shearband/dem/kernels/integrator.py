@@ -130,6 +130,7 @@ def _advance_impl(particles, lists, params, step0, nsteps):
     x, y, vx, vy, fx, fy, gx, gy, ids = particles
     pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
     dt, L, U, k_n, eta_n, mass, rc, overlap_bound, reorder_every, corrector = params
+    state = (x, y, vx, vy)
     n = x.size
     split = n // 2
     half = 0.5 * L
@@ -179,21 +180,10 @@ def _advance_impl(particles, lists, params, step0, nsteps):
         if meta[META_BUILD_STEP] < 0 or not list_still_valid(bound_next, gamma_next, rc):
             s_now = lees_edwards_offset(step, dt, U, L)
             status, pair_i, pair_j = build_list(
-                x,
-                y,
-                vx,
-                vy,
+                state,
                 step,
-                L,
-                s_now,
-                U,
-                rc,
-                pair_i,
-                pair_j,
-                cell_count,
-                cell_members,
-                meta,
-                fmeta,
+                (L, s_now, U, rc),
+                (pair_i, pair_j, cell_count, cell_members, meta, fmeta),
             )
             if status != STATUS_OK:
                 meta[META_FAIL_STEP] = step
@@ -246,21 +236,10 @@ def _advance_impl(particles, lists, params, step0, nsteps):
 
         if over_cap > 0 or force_post:  # the bound does not hold: rebuild at the new positions
             status, pair_i, pair_j = build_list(
-                x,
-                y,
-                vx,
-                vy,
+                state,
                 step,
-                L,
-                s_new,
-                U,
-                rc,
-                pair_i,
-                pair_j,
-                cell_count,
-                cell_members,
-                meta,
-                fmeta,
+                (L, s_new, U, rc),
+                (pair_i, pair_j, cell_count, cell_members, meta, fmeta),
             )
             if status != STATUS_OK:
                 meta[META_BUILD_STEP] = -1
@@ -275,87 +254,23 @@ def _advance_impl(particles, lists, params, step0, nsteps):
         ncp[0] = 0
         if cp.size < pair_i.size:  # the list grew at a rebuild
             cp = np.empty(pair_i.size, dtype=np.int64)
+        forces = (fo_x, fo_y, fn_x, fn_y)
+        touched = (flag_n, tl_n, tc_n, split)
+        law = (L, s_new, U, k_n, eta_n, hdt_inv_m)
         o01 = 0.0
         for blk in range(2):  # serial: a second parallel region per step costs more
             p0 = 0 if blk == 0 else seg1
             p1 = seg1 if blk == 0 else seg2
-            o = _pair_segment(
-                x,
-                y,
-                vx,
-                vy,
-                fo_x,
-                fo_y,
-                fn_x,
-                fn_y,
-                flag_n,
-                tl_n,
-                tc_n,
-                split,
-                pair_i,
-                pair_j,
-                p0,
-                p1,
-                L,
-                s_new,
-                U,
-                k_n,
-                eta_n,
-                hdt_inv_m,
-                cp,
-                ncp,
-            )
+            o = _pair_segment(state, forces, touched, (pair_i, pair_j, p0, p1), law, cp, ncp)
             o01 = max(o01, o)
         o2 = _pair_segment(
-            x,
-            y,
-            vx,
-            vy,
-            fo_x,
-            fo_y,
-            fn_x,
-            fn_y,
-            flag_n,
-            tl_n,
-            tc_n,
-            split,
-            pair_i,
-            pair_j,
-            seg2,
-            meta[META_NPAIRS],
-            L,
-            s_new,
-            U,
-            k_n,
-            eta_n,
-            hdt_inv_m,
-            cp,
-            ncp,
+            state, forces, touched, (pair_i, pair_j, seg2, meta[META_NPAIRS]), law, cp, ncp
         )
         omax = max(o01, o2)
         # -- corrector: the dashpot again, with the velocities predicted from the new forces
         #    (w = v_half + dt/2 f_pred / m); same contacts (positions unchanged), same order
         if corrector:
-            _correct_contacts(
-                x,
-                y,
-                vx,
-                vy,
-                fn_x,
-                fn_y,
-                hx,
-                hy,
-                cp,
-                ncp[0],
-                pair_i,
-                pair_j,
-                L,
-                s_new,
-                U,
-                k_n,
-                eta_n,
-                hdt_inv_m,
-            )
+            _correct_contacts(state, (fn_x, fn_y, hx, hy), cp, ncp[0], pair_i, pair_j, law)
             for blk in range(2):
                 base = blk * split
                 for q in range(tc_n[blk]):

@@ -236,10 +236,12 @@ def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
 
 
 @njit(cache=True)
-def build_list(
-    x, y, vx, vy, step, L, s, U, rc, pair_i, pair_j, cell_count, cell_members, meta, fmeta
-):
+def build_list(state, step, geometry, lists):
     """Build the block-partitioned half list and reset the displacement bound.
+
+    Arguments: ``state = (x, y, vx, vy)``, the current ``step``, ``geometry = (L, s, U, rc)``
+    (box side, Lees-Edwards offset, shear velocity, list cutoff) and ``lists = (pair_i,
+    pair_j, cell_count, cell_members, meta, fmeta)`` (:class:`.integrator.ListArrays`).
 
     Grows the pair arrays if needed (returned), partitions the pairs into the classes of the
     module docstring (stable, so each class stays sorted by ``(i, j)``), records the segment
@@ -252,6 +254,9 @@ def build_list(
         ``STATUS_OK`` or ``STATUS_NONFINITE``.
     pair_i, pair_j : ndarray of int32
     """
+    x, y, vx, vy = state
+    L, s, U, rc = geometry
+    pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
     n = x.size
     while True:
         status, total = build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members)
