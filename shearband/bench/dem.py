@@ -112,69 +112,77 @@ def observables_cost(
     }
 
 
+#: Columns of the printed tables: (header, record key, format).
+_ACCURACY_COLUMNS = [
+    ("dt/t_c", "dt_over_tc", "8.3f"),
+    ("e", "restitution", "10.6f"),
+    ("e err", "restitution_rel_error", "10.2e"),
+    ("t_c meas", "contact_time", "10.6f"),
+    ("t_c err", "contact_time_rel_error", "10.2e"),
+    ("loss err", "oblique_loss_rel_error", "10.2e"),
+    ("(no corr)", "oblique_loss_rel_error_no_corrector", "10.2e"),
+    ("s", "seconds", "7.3f"),
+]
+_THROUGHPUT_COLUMNS = [
+    ("L", "box_length", "6.0f"),
+    ("nu0", "area_fraction", "6.3f"),
+    ("N", "n", "6d"),
+    ("thr", "threads", "4d"),
+    ("dt", "dt", "9.3e"),
+    ("steps", "steps", "6d"),
+    ("p-steps/s", "particle_steps_per_s", "10.3e"),
+    ("per cpu-s", "cpu_particle_steps_per_s", "10.3e"),
+    ("builds", "list_builds", "6d"),
+    ("load", "load_average_1min", "5.2f"),
+]
+_OBSERVABLES_COLUMNS = [
+    ("every", "observables_every", "6d"),
+    ("steps", "steps", "6d"),
+    ("p-steps/s", "particle_steps_per_s", "10.3e"),
+    ("per cpu-s", "cpu_particle_steps_per_s", "10.3e"),
+    ("rel", "relative_to_none", "6.3f"),
+    ("load", "load_average_1min", "5.2f"),
+]
+
+
+def _print(rows: list[dict[str, Any]], columns: list[tuple[str, str, str]], json_out: bool) -> None:
+    """Print ``rows`` as JSON or as a table of ``columns``."""
+    if json_out:
+        print(json.dumps(rows, indent=1))
+        return
+    print(" ".join(f"{head:>{fmt.split('.')[0].rstrip('dfe')}}" for head, _, fmt in columns))
+    for r in rows:
+        print(" ".join(f"{r[key]:{fmt}}" for _, key, fmt in columns))
+
+
 def run_bench(args: argparse.Namespace) -> int:
     """Run the benchmark and print a table or JSON."""
     if args.observables:
         steps = 2000 if args.quick else 20000
         rows = [observables_cost(189.0, every, steps) for every in (0, 1000, 100, 10)]
-        base = rows[0]["cpu_particle_steps_per_s"]
         for r in rows:
-            r["relative_to_none"] = r["cpu_particle_steps_per_s"] / base
-        if args.json:
-            print(json.dumps(rows, indent=1))
-            return 0
-        print(
-            f"{'every':>6} {'steps':>6} {'p-steps/s':>10} {'per cpu-s':>10} {'rel':>6} {'load':>5}"
-        )
-        for r in rows:
-            print(
-                f"{r['observables_every']:6d} {r['steps']:6d} {r['particle_steps_per_s']:10.3e} "
-                f"{r['cpu_particle_steps_per_s']:10.3e} {r['relative_to_none']:6.3f} "
-                f"{r['load_average_1min']:5.2f}"
+            r["relative_to_none"] = (
+                r["cpu_particle_steps_per_s"] / rows[0]["cpu_particle_steps_per_s"]
             )
-        print("every 0: no observables; rel: CPU throughput relative to it (L = 189, N = 8192)")
+        _print(rows, _OBSERVABLES_COLUMNS, args.json)
+        if not args.json:
+            print("every 0: no observables; rel: CPU throughput relative to it (L = 189, N = 8192)")
         return 0
     if args.accuracy:
         from ..dem.collision import accuracy_table
 
-        rows = accuracy_table()
-        if args.json:
-            print(json.dumps(rows, indent=1))
-            return 0
-        print(
-            f"{'dt/t_c':>8} {'e':>10} {'e err':>10} {'t_c meas':>10} {'t_c err':>10} "
-            f"{'loss err':>10} {'(no corr)':>10} {'s':>7}"
-        )
-        for r in rows:
-            print(
-                f"{r['dt_over_tc']:8.3f} {r['restitution']:10.6f} "
-                f"{r['restitution_rel_error']:10.2e} {r['contact_time']:10.6f} "
-                f"{r['contact_time_rel_error']:10.2e} {r['oblique_loss_rel_error']:10.2e} "
-                f"{r['oblique_loss_rel_error_no_corrector']:10.2e} {r['seconds']:7.3f}"
-            )
-        print("loss err: mean oblique-collision energy loss against dt = t_c/400")
+        _print(accuracy_table(), _ACCURACY_COLUMNS, args.json)
+        if not args.json:
+            print("loss err: mean oblique-collision energy loss against dt = t_c/400")
         return 0
     from ..dem.config import max_threads
 
     steps = 2000 if args.quick else 20000
-    records = []
-    for L in (189.0, 155.0):
-        for threads in (1, 2):
-            if threads > max_threads():
-                continue
-            records.append(throughput(L, threads, steps, max_seconds=5.0 if args.quick else 30.0))
-    if args.json:
-        print(json.dumps(records, indent=1))
-        return 0
-    print(
-        f"{'L':>6} {'nu0':>6} {'N':>6} {'thr':>4} {'dt':>9} {'steps':>6} "
-        f"{'p-steps/s':>10} {'per cpu-s':>10} {'builds':>6} {'load':>5}"
-    )
-    for r in records:
-        print(
-            f"{r['box_length']:6.0f} {r['area_fraction']:6.3f} {r['n']:6d} {r['threads']:4d} "
-            f"{r['dt']:9.3e} {r['steps']:6d} {r['particle_steps_per_s']:10.3e} "
-            f"{r['cpu_particle_steps_per_s']:10.3e} {r['list_builds']:6d} "
-            f"{r['load_average_1min']:5.2f}"
-        )
+    records = [
+        throughput(L, threads, steps, max_seconds=5.0 if args.quick else 30.0)
+        for L in (189.0, 155.0)
+        for threads in (1, 2)
+        if threads <= max_threads()
+    ]
+    _print(records, _THROUGHPUT_COLUMNS, args.json)
     return 0

@@ -40,13 +40,8 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--samples", type=int, default=1, help="frames per snapshot time")
     p.add_argument("--sample-every", type=int, default=1, help="steps between samples")
-    p.add_argument(
-        "--observables-every",
-        type=int,
-        default=0,
-        metavar="STEPS",
-        help="record the observables (temperature) every STEPS steps (default 0: none)",
-    )
+    every = "record the observables (temperature) every STEPS steps (default 0: none)"
+    p.add_argument("--observables-every", type=int, default=0, metavar="STEPS", help=every)
     law = p.add_mutually_exclusive_group()
     law.add_argument("--restitution", type=float, help="restitution e (k_n stays the paper's)")
     law.add_argument("--kn", type=float, help="spring constant in m U^2/d^2 (default 500)")

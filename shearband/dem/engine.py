@@ -185,7 +185,8 @@ class Engine:
         self.plan = None
         self.progress = None
 
-    def _particles(self) -> kernels.ParticleArrays:
+    def particle_arrays(self) -> kernels.ParticleArrays:
+        """The state arrays in the kernels' order (views, not copies: do not modify)."""
         return kernels.ParticleArrays(
             self.x, self.y, self.vx, self.vy, self.fx, self.fy, self._gx, self._gy, self.ids
         )
@@ -378,7 +379,7 @@ class Engine:
             return
         c = self.contact
         status, step, omax, self._pair_i, self._pair_j = self._kernel()(
-            self._particles(), self._lists(), self._step_parameters(), self.step, nsteps
+            self.particle_arrays(), self._lists(), self._step_parameters(), self.step, nsteps
         )
         self.step = int(step)
         if status != kernels.STATUS_OK:

@@ -20,7 +20,7 @@ from typing import Any, ClassVar, Protocol
 import numpy as np
 
 from ..params import ContactLaw, ShearBox
-from .kernels import streaming_temperature_of_state
+from .kernels import ParticleArrays, streaming_temperature_of_state
 
 __all__ = [
     "DEMState",
@@ -34,18 +34,12 @@ __all__ = [
 class DEMState(Protocol):
     """What an observable may read of a simulation (a :class:`shearband.dem.Simulation`).
 
-    In the kernels' particle order: ``x, y`` positions in ``[0, L)`` (``d``), ``vx, vy``
-    half-step velocities (``U/2``), ``fx, fy`` forces; the full-step velocities
-    (``velocities_now()``); ``box``, ``contact``, ``dt``, ``shear_velocity`` (``U/2``),
-    ``step``, ``t`` (``2d/U``), ``offset`` (``d``).
+    The state in the kernels' particle order (``particle_arrays()``: positions in ``[0, L)``,
+    half-step velocities, forces; :class:`~shearband.dem.kernels.integrator.ParticleArrays`),
+    the full-step velocities (``velocities_now()``), ``box``, ``contact``, ``dt``,
+    ``shear_velocity`` (``U/2``), ``step``, ``t`` (``2d/U``), ``offset`` (``d``).
     """
 
-    x: np.ndarray
-    y: np.ndarray
-    vx: np.ndarray
-    vy: np.ndarray
-    fx: np.ndarray
-    fy: np.ndarray
     box: ShearBox
     step: int
 
@@ -65,6 +59,8 @@ class DEMState(Protocol):
     def offset(self) -> float: ...
 
     def velocities_now(self) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def particle_arrays(self) -> ParticleArrays: ...
 
 
 class ObservableBase:
@@ -114,21 +110,9 @@ class Temperature(ObservableBase):
 
     def compute(self, sim: DEMState) -> float:
         """``<|V|^2>/2`` of the current state (units ``U^2/4``)."""
-        hdt, inv_m = 0.5 * sim.dt, 1.0 / sim.contact.mass
-        return float(
-            streaming_temperature_of_state(
-                sim.x,
-                sim.y,
-                sim.vx,
-                sim.vy,
-                sim.fx,
-                sim.fy,
-                hdt,
-                inv_m,
-                sim.box.L,
-                sim.shear_velocity,
-            )
-        )
+        p, hdt, inv_m = sim.particle_arrays(), 0.5 * sim.dt, 1.0 / sim.contact.mass
+        args = (p.x, p.y, p.vx, p.vy, p.fx, p.fy, hdt, inv_m, sim.box.L, sim.shear_velocity)
+        return float(streaming_temperature_of_state(*args))
 
 
 def registered_observables() -> tuple[str, ...]:
