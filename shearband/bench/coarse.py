@@ -14,7 +14,6 @@ kernel and reference (to 1e-12) is tested in tests/coarse, not here.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import time
 
@@ -106,7 +105,9 @@ def run_bench(args: argparse.Namespace) -> int:
             records.append(rec)
     load = os.getloadavg()
     if args.json:
-        print(json.dumps({"records": records, "load_average": list(load)}, indent=1))
+        from ..io import dumps
+
+        print(dumps({"records": records, "load_average": list(load)}, indent=1))
         return 0
     print(
         f"coarse graining, N = {args.n}, L = {L:.4g}, threads = {numba.get_num_threads()}, "

@@ -16,7 +16,6 @@ run without observables.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import tempfile
 import time
@@ -147,8 +146,10 @@ _OBSERVABLES_COLUMNS = [
 
 def _print(rows: list[dict[str, Any]], columns: list[tuple[str, str, str]], json_out: bool) -> None:
     """Print ``rows`` as JSON or as a table of ``columns``."""
+    from ..io import dumps
+
     if json_out:
-        print(json.dumps(rows, indent=1))
+        print(dumps(rows, indent=1))
         return
     print(" ".join(f"{head:>{fmt.split('.')[0].rstrip('dfe')}}" for head, _, fmt in columns))
     for r in rows:
