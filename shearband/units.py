@@ -22,12 +22,13 @@ conversion because ``m k_n / eta_n^2`` is dimensionless.
 from __future__ import annotations
 
 import math
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
-import numpy as np
+if TYPE_CHECKING:  # numpy only for the annotations: importing shearband stays light
+    import numpy as np
 
-# a time or an array of times
-_TimeLike = TypeVar("_TimeLike", float, np.ndarray)
+    # a time or an array of times
+    _TimeLike = TypeVar("_TimeLike", float, np.ndarray)
 
 #: Shear velocity ``U`` (relative speed of the upper and lower images) in paper units ``U/2``.
 SHEAR_VELOCITY: float = 2.0

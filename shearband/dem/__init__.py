@@ -21,19 +21,30 @@ written by :mod:`shearband.io`.
 
 from __future__ import annotations
 
+import importlib
 import os
+from typing import TYPE_CHECKING, Any
 
-from ..io import Frame, TrajectoryReader, open_trajectory
-from ..io.h5md import H5MDReader
-from .checkpoint import CheckpointError
-from .config import SimulationConfig
-from .observables import ObservableBase, Temperature, registered_observables
-from .plan import RunPlan, RunProgress
-from .simulation import DEFAULT_OVERLAP_BOUND, DEFAULT_SKIN, DEMBlowUpError, Simulation
+if TYPE_CHECKING:
+    from ..io import TrajectoryReader
 
-#: Reader of the DEM's trajectory files (shearband 0.2's name of
-#: :class:`shearband.io.H5MDReader`).
-Trajectory = H5MDReader
+#: name -> module it lives in (imported on first use: ``shearband --help`` loads no numba)
+_EXPORTS: dict[str, str] = {
+    "DEFAULT_OVERLAP_BOUND": "shearband.dem.config",
+    "DEFAULT_SKIN": "shearband.dem.config",
+    "CheckpointError": "shearband.dem.checkpoint",
+    "DEMBlowUpError": "shearband.dem.engine",
+    "Frame": "shearband.io",
+    "ObservableBase": "shearband.dem.observables",
+    "RunPlan": "shearband.dem.plan",
+    "RunProgress": "shearband.dem.plan",
+    "Simulation": "shearband.dem.simulation",
+    "SimulationConfig": "shearband.dem.config",
+    "Temperature": "shearband.dem.observables",
+    "registered_observables": "shearband.dem.observables",
+}
+
+__all__ = sorted([*_EXPORTS, "Trajectory", "read_trajectory"])
 
 
 def read_trajectory(path: str | os.PathLike) -> TrajectoryReader:
@@ -50,22 +61,23 @@ def read_trajectory(path: str | os.PathLike) -> TrajectoryReader:
         Frames ``tr[k]`` (:class:`shearband.io.Frame`), ``len(tr)``, per-frame arrays
         ``steps, times, taus, offsets, sample_groups``, ``parameters``, observables.
     """
+    from ..io import open_trajectory
+
     return open_trajectory(path)
 
 
-__all__ = [
-    "DEFAULT_OVERLAP_BOUND",
-    "DEFAULT_SKIN",
-    "CheckpointError",
-    "DEMBlowUpError",
-    "Frame",
-    "ObservableBase",
-    "RunPlan",
-    "RunProgress",
-    "Simulation",
-    "SimulationConfig",
-    "Temperature",
-    "Trajectory",
-    "read_trajectory",
-    "registered_observables",
-]
+def __getattr__(name: str) -> Any:
+    if name == "Trajectory":  # shearband 0.2's name of the H5MD reader
+        from ..io.h5md import H5MDReader
+
+        value: Any = H5MDReader
+    elif name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__
