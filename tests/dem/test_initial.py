@@ -24,18 +24,18 @@ def test_random_initial_state_is_non_overlapping_and_reproducible():
     b = Simulation(ShearBox(400, area_fraction=0.4), seed=9, threads=1)
     c = Simulation(ShearBox(400, area_fraction=0.4), seed=10, threads=1)
     assert _min_distance(a.x, a.y, a.box.L) >= 1.0
-    assert np.array_equal(a.state()["position"], b.state()["position"])
-    assert np.array_equal(a.state()["velocity"], b.state()["velocity"])
-    assert not np.array_equal(a.state()["position"], c.state()["position"])
+    assert np.array_equal(a.frame().positions, b.frame().positions)
+    assert np.array_equal(a.frame().velocities, b.frame().velocities)
+    assert not np.array_equal(a.frame().positions, c.frame().positions)
 
 
 def test_initial_velocities_are_linear_profile_plus_mean_free_noise():
     sim = Simulation(ShearBox(2000, area_fraction=0.2), seed=1, threads=1, noise=0.05)
-    st = sim.state()
-    y = st["position"][:, 1]
+    st = sim.frame()
+    y = st.positions[:, 1]
     L = sim.box.L
-    V = st["velocity"][:, 0] - 2.0 / L * (y - L / 2)
-    assert abs(V.mean()) < 1e-14 and abs(st["velocity"][:, 1].mean()) < 1e-14
+    V = st.velocities[:, 0] - 2.0 / L * (y - L / 2)
+    assert abs(V.mean()) < 1e-14 and abs(st.velocities[:, 1].mean()) < 1e-14
     assert abs(V.std() / 0.05 - 1) < 0.05
     assert abs(sim.diagnostics()["temperature"] / 0.05**2 - 1) < 0.06
 
@@ -66,26 +66,26 @@ def test_from_state_starts_a_given_state_like_the_constructor():
     checkpoint round trip with ``initial = 'given'``."""
     box = ShearBox(64, area_fraction=0.2)
     ref = Simulation(box, seed=3)
-    st = ref.state()
-    sim = Simulation.from_state(box, st["position"], st["velocity"])
+    st = ref.frame()
+    sim = Simulation.from_state(box, st.positions, st.velocities)
     assert sim.initial == "given"
     ref.advance(500)
     sim.advance(500)
-    a, b = ref.state(), sim.state()
-    np.testing.assert_array_equal(a["position"], b["position"])
-    np.testing.assert_array_equal(a["velocity"], b["velocity"])
+    a, b = ref.frame(), sim.frame()
+    np.testing.assert_array_equal(a.positions, b.positions)
+    np.testing.assert_array_equal(a.velocities, b.velocities)
 
 
 def test_from_state_checkpoint_round_trip(tmp_path):
     box = ShearBox(64, area_fraction=0.2)
-    st = Simulation(box, seed=5).state()
-    sim = Simulation.from_state(box, st["position"], st["velocity"])
+    st = Simulation(box, seed=5).frame()
+    sim = Simulation.from_state(box, st.positions, st.velocities)
     sim.advance(10)
     back = Simulation.load_checkpoint(sim.save_checkpoint(tmp_path / "ck.npz"))
     assert back.initial == "given"
     sim.advance(100)
     back.advance(100)
-    np.testing.assert_array_equal(sim.state()["velocity"], back.state()["velocity"])
+    np.testing.assert_array_equal(sim.frame().velocities, back.frame().velocities)
 
 
 @pytest.mark.parametrize(
@@ -98,9 +98,9 @@ def test_from_state_checkpoint_round_trip(tmp_path):
 )
 def test_from_state_refuses_bad_states(pos_shape, bad, match):
     box = ShearBox(64, area_fraction=0.2)
-    st = Simulation(box, seed=3).state()
-    pos = st["position"][: pos_shape[0]].copy()
-    vel = st["velocity"].copy()
+    st = Simulation(box, seed=3).frame()
+    pos = st.positions[: pos_shape[0]].copy()
+    vel = st.velocities.copy()
     if bad == "nan":
         vel[0, 0] = np.nan
     elif bad == "outside":

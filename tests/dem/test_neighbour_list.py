@@ -101,9 +101,9 @@ def test_small_and_large_skin_give_bit_identical_trajectories():
     a.advance(2000)
     b.advance(2000)
     assert a.diagnostics()["n_list_builds"] > 5 * b.diagnostics()["n_list_builds"]
-    sa, sb = a.state(), b.state()
-    assert np.array_equal(sa["position"], sb["position"])
-    assert np.array_equal(sa["velocity"], sb["velocity"])
+    sa, sb = a.frame(), b.frame()
+    assert np.array_equal(sa.positions, sb.positions)
+    assert np.array_equal(sa.velocities, sb.velocities)
 
 
 def test_reordering_changes_memory_order_but_not_the_physics():
@@ -113,7 +113,7 @@ def test_reordering_changes_memory_order_but_not_the_physics():
     b.advance(300)
     assert not np.array_equal(a.ids, b.ids)
     # summation order differs after a reorder, so agreement is to round-off, not bitwise
-    assert np.max(np.abs(a.state()["position"] - b.state()["position"])) < 1e-9
+    assert np.max(np.abs(a.frame().positions - b.frame().positions)) < 1e-9
 
 
 def test_disk_faster_than_the_skin_per_step_still_collides():

@@ -64,8 +64,8 @@ def test_frames_are_sorted_by_id_grouped_and_timed(run_file):
     assert np.allclose(tr.taus, sim.box.eps**2 * tr.times)
     assert np.allclose(tr.offsets, np.mod(2.0 * tr.times, sim.box.L))
     fr = tr[-1]
-    assert np.array_equal(fr.id, np.arange(128))
-    assert np.all((fr.position >= 0) & (fr.position < sim.box.L))
+    assert np.array_equal(fr.ids, np.arange(128))
+    assert np.all((fr.positions >= 0) & (fr.positions < sim.box.L))
     assert len(tr.group(1)) == 4
     # the run went on to until_tau after the last frame
     assert sim.step == int(round(30 / sim.dt)) > fr.step

@@ -134,7 +134,7 @@ def _our_run(box, contact, dt, pos, vel, nsteps):
 
     sim = Simulation.from_state(box, pos, vel, contact, dt)
     sim.advance(nsteps)
-    return sim.state()["velocity"]
+    return sim.frame().velocities
 
 
 @needs_lammps
@@ -214,17 +214,17 @@ def test_lammps_dump_coarse_grains_like_our_trajectory_of_the_same_state(tmp_pat
     sim.advance(3000)  # a sheared state with a non-zero Lees-Edwards offset
     ours = tmp_path / "ours.h5"
     sim.run(until_t=sim.t, snapshot_ts=[sim.t], path=ours, progress=False)
-    st = sim.state()
-    assert st["offset"] > 1.0
+    st = sim.frame()
+    assert st.offset > 1.0
     deck = write_deck(
         tmp_path / "lmp",
         box,
         sim.contact,
-        st["position"],
-        st["velocity"],
+        st.positions,
+        st.velocities,
         n_steps=0,
         dump_every=1,
-        offset=st["offset"],
+        offset=st.offset,
     )
     run_lammps(deck.input_path)
     a = open_trajectory(ours)
