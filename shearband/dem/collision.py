@@ -189,6 +189,8 @@ def oblique_loss(
             box, pos, vel, contact, dt, shear_velocity=0.0, reorder_every=0, corrector=corrector
         )
         sim.advance(steps)
-        dv = np.diff(sim.frame().velocities, axis=0)[0]
+        v = sim.frame().velocities
+        assert v is not None  # a DEM frame always carries velocities
+        dv = np.diff(v, axis=0)[0]
         losses[k] = 1.0 - float(dv @ dv)
     return float(losses.mean())
