@@ -4,7 +4,8 @@ numba's own cache (``cache=True``) checks only the modification time of the file
 defines a compiled function.  The advance kernel of :mod:`.integrator` inlines functions of
 :mod:`.forces`, :mod:`.geometry` and :mod:`.neighbours`; after an edit of one of those files
 numba would load the stale machine code of the old callees.  This module installs a cache
-locator (numba's documented extension point, ``numba.core.caching``) for the functions of
+locator (numba's extension point ``numba.core.caching``, a private API: if a numba version
+lacks it, numba's own locators apply) for the functions of
 this subpackage whose directory name carries a hash of every source file here, the package
 version and the numba version: any change gives a fresh cache directory.
 
@@ -71,12 +72,17 @@ def install(package: str, directory: Path, version: str) -> Path | None:
     if user_dir:
         roots.append(Path(user_dir))
     roots.append(directory / "__pycache__")
-    roots.append(Path(caching.AppDirs(appname="numba", appauthor=False).user_cache_dir))
+    appdirs = getattr(caching, "AppDirs", None)
+    if appdirs is not None:
+        roots.append(Path(appdirs(appname="numba", appauthor=False).user_cache_dir))
     target = next((root / key for root in roots if _writable(root / key)), None)
-    if target is None:
-        return None
+    base = getattr(caching, "_CacheLocator", None)
+    mixin = getattr(caching, "_SourceFileBackedLocatorMixin", None)
+    impl = getattr(caching, "CacheImpl", None)
+    if target is None or base is None or mixin is None or impl is None:
+        return None  # no writable directory, or a numba without these hooks: its defaults
 
-    class SourceKeyedCacheLocator(caching._SourceFileBackedLocatorMixin, caching._CacheLocator):
+    class SourceKeyedCacheLocator(mixin, base):  # type: ignore[misc, valid-type]
         """Cache of ``package``'s functions in ``target``; stale when any source changes."""
 
         def __init__(self, py_func: Any, py_file: str) -> None:
@@ -99,7 +105,7 @@ def install(package: str, directory: Path, version: str) -> Path | None:
             return cls(py_func, py_file)
 
     SourceKeyedCacheLocator.__qualname__ = "SourceKeyedCacheLocator"
-    locators = caching.CacheImpl._locator_classes
+    locators = impl._locator_classes
     locators[:] = [c for c in locators if getattr(c, "__name__", "") != "SourceKeyedCacheLocator"]
     locators.insert(0, SourceKeyedCacheLocator)
     return target
