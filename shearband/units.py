@@ -22,6 +22,13 @@ conversion because ``m k_n / eta_n^2`` is dimensionless.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, TypeVar
+
+if TYPE_CHECKING:  # numpy only for the annotations: importing shearband stays light
+    import numpy as np
+
+    # a time or an array of times
+    _TimeLike = TypeVar("_TimeLike", float, np.ndarray)
 
 #: Shear velocity ``U`` (relative speed of the upper and lower images) in paper units ``U/2``.
 SHEAR_VELOCITY: float = 2.0
@@ -87,13 +94,13 @@ def shear_rate(box_length: float) -> float:
     return 2.0 / box_length
 
 
-def tau_from_t(t: float, eps: float) -> float:
-    """Slow time ``tau = eps^2 t`` (``t`` in ``2d/U``)."""
+def tau_from_t(t: _TimeLike, eps: float) -> _TimeLike:
+    """Slow time ``tau = eps^2 t`` (``t`` in ``2d/U``; a number or an array)."""
     return eps * eps * t
 
 
-def t_from_tau(tau: float, eps: float) -> float:
-    """Time ``t = tau / eps^2`` in ``2d/U`` for the slow time ``tau``."""
+def t_from_tau(tau: _TimeLike, eps: float) -> _TimeLike:
+    """Time ``t = tau / eps^2`` in ``2d/U`` for the slow time ``tau`` (a number or an array)."""
     return tau / (eps * eps)
 
 

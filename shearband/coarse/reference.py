@@ -66,7 +66,7 @@ def reference_coarse_grain(
     velocities: np.ndarray | None,
     *,
     box_length: float,
-    offset: float = 0.0,
+    offset: float,
     fields: str | Iterable[str] = FIELD_NAMES,
     shape: tuple[int, int] = (32, 32),
     width: float = 1.0,
@@ -77,10 +77,11 @@ def reference_coarse_grain(
 ) -> dict[str, np.ndarray]:
     """Dense numpy evaluation of Eqs. (cgdn), (cgvv), (cgtm) on cell centres.
 
-    Parameters are those of :func:`shearband.coarse.coarse_grain` (``shape`` the number of
-    cells per axis) plus ``chunk`` (particles per broadcast block) and ``particles`` (a
-    slice: deposit only these particles, for timing a part of a large system; the
-    particle velocities for ``theta`` are then still computed from all particles).
+    Parameters are those of :func:`shearband.coarse.coarse_grain` with arrays (``offset``
+    required, ``shape`` the number of cells per axis) plus ``chunk`` (particles per broadcast
+    block) and ``particles`` (a slice: deposit only these particles, for timing a part of a
+    large system; the particle velocities for ``theta`` are then still computed from all
+    particles).
 
     Returns
     -------
@@ -102,9 +103,12 @@ def reference_coarse_grain(
     cols = [np.ones(len(sel))]
     jumps = [0.0]
     if any(n != "nu" for n in names):
+        if vel is None:
+            raise ValueError("velocities is required for the fields u, w and theta")
         cols += [vel[sel, 0], vel[sel, 1]]
         jumps += [IMAGE_VELOCITY, 0.0]
     if "theta" in names or "theta_bias" in names:
+        assert vel is not None  # needed (and checked) above
         uv = reference_particle_velocity(pos, vel, L, s, kernel, rows=sel)
         cols.append(0.5 * ((vel[sel, 0] - uv[:, 0]) ** 2 + (vel[sel, 1] - uv[:, 1]) ** 2))
         cols.append(1.0 - 2.0 / uv[:, 2] + uv[:, 3] / uv[:, 2] ** 2)

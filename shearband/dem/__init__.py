@@ -4,23 +4,80 @@ Public API::
 
     from shearband.dem import Simulation, read_trajectory
     sim = Simulation(ShearBox(8192, area_fraction=0.18))
-    sim.run(until_tau=20, snapshot_taus=[0, 4.8, 11.2, 20], path="run.h5")
+    sim.run(until_tau=20, snapshot_taus=[0, 4.8, 11.2, 20], path="run.h5",
+            checkpoint_path="run.npz", observables_every=100)
+    tr = read_trajectory("run.h5")        # frames: tr[k] -> shearband.io.Frame
+    tr.observable("temperature")          # time series: value, step, time
 
-Modules: :mod:`.kernels` (compiled geometry, neighbour list, forces, integrator),
-:mod:`.initial` (initial states), :mod:`.simulation` (run, checkpoint, resume,
-diagnostics), :mod:`.trajectory` (H5MD files), :mod:`.collision` (two-disk collisions).
+Modules: :mod:`.config` (:class:`SimulationConfig`, the parameters), :mod:`.simulation`
+(:class:`Simulation`: state, stepping, diagnostics), :mod:`.plan` (:class:`RunPlan`, the
+schedule of a run), :mod:`.runner` (the run loop: frames, observables, checkpoints, locks,
+partial trajectory), :mod:`.checkpoint` (checkpoint files), :mod:`.observables` (registry of
+recorded observables), :mod:`.kernels` (compiled geometry, neighbour list, forces,
+integrator, measurements), :mod:`.initial` (initial states), :mod:`.collision` (two-disk
+collisions), :mod:`.reference` (all-pairs forces for tests).  Trajectory files are read and
+written by :mod:`shearband.io`.
 """
 
-from .simulation import DEFAULT_OVERLAP_BOUND, DEFAULT_SKIN, DEMBlowUpError, Simulation
-from .trajectory import Frame, Trajectory, TrajectoryWriter, read_trajectory
+from __future__ import annotations
 
-__all__ = [
-    "DEFAULT_OVERLAP_BOUND",
-    "DEFAULT_SKIN",
-    "DEMBlowUpError",
-    "Frame",
-    "Simulation",
-    "Trajectory",
-    "TrajectoryWriter",
-    "read_trajectory",
-]
+import importlib
+import os
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from ..io import TrajectoryReader
+
+#: name -> module it lives in (imported on first use: ``shearband --help`` loads no numba)
+_EXPORTS: dict[str, str] = {
+    "DEFAULT_OVERLAP_BOUND": "shearband.dem.config",
+    "DEFAULT_SKIN": "shearband.dem.config",
+    "CheckpointError": "shearband.dem.checkpoint",
+    "DEMBlowUpError": "shearband.dem.engine",
+    "Frame": "shearband.io",
+    "ObservableBase": "shearband.dem.observables",
+    "RunPlan": "shearband.dem.plan",
+    "RunProgress": "shearband.dem.plan",
+    "Simulation": "shearband.dem.simulation",
+    "SimulationConfig": "shearband.dem.config",
+    "Temperature": "shearband.dem.observables",
+    "registered_observables": "shearband.dem.observables",
+}
+
+__all__ = sorted([*_EXPORTS, "Trajectory", "read_trajectory"])
+
+
+def read_trajectory(path: str | os.PathLike) -> TrajectoryReader:
+    """Open a trajectory file for reading (:func:`shearband.io.open_trajectory`).
+
+    Parameters
+    ----------
+    path : str or Path
+        An H5MD trajectory (or any format :func:`shearband.io.open_trajectory` reads).
+
+    Returns
+    -------
+    shearband.io.TrajectoryReader
+        Frames ``tr[k]`` (:class:`shearband.io.Frame`), ``len(tr)``, per-frame arrays
+        ``steps, times, taus, offsets, sample_groups``, ``parameters``, observables.
+    """
+    from ..io import open_trajectory
+
+    return open_trajectory(path)
+
+
+def __getattr__(name: str) -> Any:
+    if name == "Trajectory":  # shearband 0.2's name of the H5MD reader
+        from ..io.h5md import H5MDReader
+
+        value: Any = H5MDReader
+    elif name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__

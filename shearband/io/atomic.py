@@ -23,13 +23,18 @@ from pathlib import Path
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["atomic_output", "partial_name", "write_text_atomic"]
+__all__ = ["atomic_output", "commit_partial", "partial_name", "write_text_atomic"]
 
 
-def partial_name(path: str | os.PathLike) -> Path:
-    """The temporary name :func:`atomic_output` writes ``path`` under (same directory)."""
+def partial_name(path: str | os.PathLike, tag: str | None = None) -> Path:
+    """The temporary name ``path`` is written under (same directory, same suffix).
+
+    ``.NAME.partial-TAG.SUFFIX`` with ``TAG`` the process id by default (what
+    :func:`atomic_output` uses); an output written over several processes (a resumable DEM
+    trajectory) passes a tag of its own, e.g. its run id.
+    """
     p = Path(path)
-    return p.with_name(f".{p.stem}.partial-{os.getpid()}{p.suffix}")
+    return p.with_name(f".{p.stem}.partial-{os.getpid() if tag is None else tag}{p.suffix}")
 
 
 def _fsync_file(path: Path) -> None:
@@ -41,6 +46,13 @@ def _fsync_file(path: Path) -> None:
         os.fsync(fd)
     finally:
         os.close(fd)
+
+
+def commit_partial(partial: str | os.PathLike, final: str | os.PathLike) -> Path:
+    """Move a complete partial output onto its final name (``fsync``, then ``os.replace``)."""
+    _fsync_file(Path(partial))
+    os.replace(partial, final)
+    return Path(final)
 
 
 @contextlib.contextmanager
@@ -78,8 +90,7 @@ def atomic_output(path: str | os.PathLike, *, keep_partial: bool = False) -> Ite
         yield tmp
         if not tmp.exists():
             raise FileNotFoundError(f"the writer of {final} produced no file")
-        _fsync_file(tmp)
-        os.replace(tmp, final)
+        commit_partial(tmp, final)
     except BaseException as exc:
         if tmp.exists():
             if keep_partial:
