@@ -40,7 +40,7 @@ def test_every_logger_is_named_after_its_module():
 
 #: Test modules that still skip on a module of the package itself, to be fixed by their
 #: owners (the check below fails once an entry is fixed, so the list only shrinks).
-KNOWN_OWN_MODULE_SKIPS = {"coarse/test_io.py"}
+KNOWN_OWN_MODULE_SKIPS: set[str] = set()
 
 
 def test_tests_skip_only_for_optional_third_party_packages():

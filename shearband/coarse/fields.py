@@ -45,7 +45,6 @@ from __future__ import annotations
 
 import logging
 import math
-import warnings
 from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -242,14 +241,11 @@ def _frame_or_arrays(
     if box_length is None:
         raise TypeError("box_length is required with position arrays (or pass a Frame)")
     if offset is None:
-        warnings.warn(
-            "coarse_grain without offset= assumes the Lees-Edwards offset s = 0, which gives "
-            "wrong fields near the sheared boundary of any other frame: pass offset= (units d) "
-            "or a shearband.io.Frame; this will become an error",
-            FutureWarning,
-            stacklevel=stacklevel,
+        raise TypeError(
+            "offset (the Lees-Edwards offset s of the frame, units d) is required with position "
+            "arrays: a default of 0 gives wrong fields near the sheared boundary of any frame "
+            "after t = 0; pass offset= or a shearband.io.Frame, which carries it"
         )
-        offset = 0.0
     return positions, velocities, box_length, offset
 
 
@@ -405,8 +401,8 @@ def coarse_grain(
         Box side ``L`` in ``d`` (required with arrays).
     offset : float
         Lees-Edwards offset ``s`` of the frame (x-shift of the upper image, ``d``); taken mod
-        ``L``.  Required with arrays: omitting it warns (``FutureWarning``) and assumes 0,
-        which is right only for a frame at ``t = 0``.
+        ``L``.  Required with arrays (a ``TypeError`` without it: 0 would be right only for a
+        frame at ``t = 0``).
     fields : str or iterable of str
         Any of ``"nu", "u", "w", "theta"`` and the diagnostic ``"theta_bias"``
         (comma-separated string allowed).  Only what is

@@ -67,13 +67,11 @@ def test_a_frame_carries_its_offset_so_it_cannot_be_given_twice(run_file):
         coarse_grain(frame, box_length=12.0, offset=1.0, grid=24)
 
 
-def test_arrays_without_an_offset_warn_that_zero_is_assumed():
+def test_arrays_without_an_offset_are_refused_because_zero_would_be_wrong():
     rng = np.random.default_rng(5)
     pos = rng.uniform(0, 12.0, (30, 2))
-    with pytest.warns(FutureWarning, match="offset"):
-        fc = coarse_grain(pos, box_length=12.0, fields="nu", grid=24)
-    ref = coarse_grain(pos, box_length=12.0, offset=0.0, fields="nu", grid=24)
-    np.testing.assert_array_equal(fc[0].data, ref[0].data)
+    with pytest.raises(TypeError, match="offset .* is required"):
+        coarse_grain(pos, box_length=12.0, fields="nu", grid=24)
     # the offset changes the fields of particles near the sheared boundary
     pos[0] = [6.0, 0.2]
     a = coarse_grain(Frame(pos, None, 12.0, offset=0.0), fields="nu", grid=24)

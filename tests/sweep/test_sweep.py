@@ -93,7 +93,12 @@ def test_sweep_of_two_real_scene_variants_runs_locally(tmp_path, tiny_scene_file
     from shearband.coarse import coarse_grain
 
     coarse_grain(
-        np.array([[1.0, 1.0], [3.0, 2.0]]), box_length=10.0, fields=("nu",), grid=8, n_threads=2
+        np.array([[1.0, 1.0], [3.0, 2.0]]),
+        box_length=10.0,
+        offset=0.0,
+        fields=("nu",),
+        grid=8,
+        n_threads=2,
     )
     rows = run_sweep(str(scene), vs, tmp_path / "sweep", workers=2, progress=False)
     assert [r["status"] for r in rows] == ["ok", "ok"], [r["error"] for r in rows]

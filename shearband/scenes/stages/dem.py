@@ -111,21 +111,15 @@ def _band_frames(
 ) -> Iterator[tuple[Callable[[int], np.ndarray], np.ndarray, np.ndarray, float, int]]:
     """The trajectory read of the history: ``(heights(k), groups, taus, L, N)``.
 
-    ``heights(k)`` reads the particle heights of frame k from the open file.  (This is the
-    one place the stage reads the H5MD file itself.)
+    ``heights(k)`` reads the particle heights (d) of frame k from the open trajectory.
     """
-    import h5py
+    from ...io import open_trajectory
 
-    with h5py.File(path, "r") as f:
-        pos = f["particles/all/position/value"]
-        groups = f["observables/sample_group/value"]
-        taus = f["observables/tau/value"]
-        n_frames = min(pos.shape[0], groups.shape[0], taus.shape[0])
-        L = float(np.asarray(f["particles/all/box/edges"])[0])
+    with open_trajectory(path) as tr:
         yield (
-            lambda k: pos[k, :, 1],
-            np.asarray(groups[:n_frames]),
-            np.asarray(taus[:n_frames]),
-            L,
-            int(pos.shape[1]),
+            lambda k: tr.frame(k, velocities=False).positions[:, 1],
+            np.asarray(tr.sample_groups),
+            np.asarray(tr.taus),
+            float(tr.box_length),
+            int(tr.n),
         )

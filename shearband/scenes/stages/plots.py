@@ -143,11 +143,8 @@ def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) 
 
 
 def _frame_positions(trajectory: Path, frames: Sequence[int]) -> list[np.ndarray]:
-    """Particle positions (d) of the given trajectory frames.
+    """Particle positions (d) of the given trajectory frames."""
+    from ...io import open_trajectory
 
-    (This is the one place the stage reads the DEM trajectory itself.)
-    """
-    from ...dem import read_trajectory
-
-    traj = read_trajectory(trajectory)
-    return [traj.frame(i).position for i in frames]
+    with open_trajectory(trajectory) as traj:
+        return [traj.frame(i, velocities=False).positions for i in frames]
