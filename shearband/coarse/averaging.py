@@ -96,8 +96,8 @@ def average_snapshots(
 
     names = parse_fields(fields)
     kernel = GaussianKernel(width, cutoff)
-    own = not hasattr(trajectory, "frame")
-    traj = open_trajectory(trajectory) if own else trajectory
+    own = not isinstance(trajectory, TrajectoryReader)
+    traj = trajectory if isinstance(trajectory, TrajectoryReader) else open_trajectory(trajectory)
     try:
         L = traj.box_length
         params = traj.parameters

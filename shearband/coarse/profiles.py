@@ -63,13 +63,19 @@ def zeta_grid(n_cells: int, half: bool = False) -> pde.CartesianGrid:
             raise ValueError(
                 f"n_cells = {n_cells} must be even to reflect the cell centres about zeta = 0"
             )
-        return pde.CartesianGrid([[0.0, 1.0]], n_cells // 2, periodic=False)
-    return pde.CartesianGrid([[-1.0, 1.0]], n_cells, periodic=True)
+        return pde.CartesianGrid([(0.0, 1.0)], n_cells // 2, periodic=False)
+    return pde.CartesianGrid([(-1.0, 1.0)], n_cells, periodic=True)
+
+
+def _scalar(field: object) -> pde.ScalarField:
+    if not isinstance(field, pde.ScalarField):
+        raise TypeError(f"expected scalar fields, got {type(field).__name__}")
+    return field
 
 
 def _fields_of(fields: pde.FieldCollection | pde.ScalarField) -> list[pde.ScalarField]:
     if isinstance(fields, pde.FieldCollection):
-        return list(fields)
+        return [_scalar(f) for f in fields]
     if isinstance(fields, pde.ScalarField):
         return [fields]
     raise TypeError(f"fields must be a pde.FieldCollection or ScalarField, got {type(fields)}")
@@ -145,8 +151,8 @@ def symmetrise_collection(
 ) -> pde.FieldCollection:
     """(Anti)symmetrise every profile by its label's parity (:data:`PARITY`)."""
     out = []
-    for f in profiles:
-        if f.label not in parities:
+    for f in _fields_of(profiles):
+        if f.label is None or f.label not in parities:
             raise ValueError(
                 f"no parity known for the field {f.label!r}; known: {', '.join(parities)}"
             )

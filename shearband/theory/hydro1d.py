@@ -68,7 +68,8 @@ class LayeringHydro1D(PDEBase):
             self._ddy = SpectralDerivative(n, self.base.box_length)
         return self._ddy
 
-    def evolution_rate(self, state: FieldCollection, t: float = 0) -> FieldCollection:
+    # py-pde types the state as its generic field type; this PDE needs a FieldCollection
+    def evolution_rate(self, state: FieldCollection, t: float = 0) -> FieldCollection:  # type: ignore[override]
         """``d(nu, u_d, w, theta)/dtau`` (see :func:`~.equations1d.layering_rate`)."""
         data = state.data
         ddy = self._derivative(data.shape[-1])

@@ -80,10 +80,10 @@ def _contour_taylor(func, order: int, rho: float, n_contour: int) -> np.ndarray:
     """Taylor coefficient of ``r^order`` of the array-valued analytic ``func(r)``."""
     j = np.arange(n_contour)
     z = np.exp(2j * np.pi * j / n_contour)
-    acc = 0.0
+    acc: np.ndarray | float = 0.0
     for zj in z:
         acc = acc + func(rho * zj) * zj ** (-order)
-    return acc / (n_contour * rho**order)
+    return np.asarray(acc) / (n_contour * rho**order)
 
 
 def landau_expansion(
