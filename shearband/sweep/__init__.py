@@ -1,5 +1,7 @@
-"""Sweeps: independent scene variants on a local process pool or a Dask cluster."""
+"""Sweeps: independent scene variants (and any independent tasks) on a local process pool
+or a Dask cluster."""
 
+from .pool import map_tasks
 from .runner import plot_sweep, run_sweep, write_table
 from .variants import Variant, check_variants, expand_variants, parse_vary, resolve_key
 
@@ -7,6 +9,7 @@ __all__ = [
     "Variant",
     "check_variants",
     "expand_variants",
+    "map_tasks",
     "parse_vary",
     "plot_sweep",
     "resolve_key",

@@ -2,17 +2,15 @@
 
 Each variant runs in its own sub-directory of the sweep directory with the scene
 runner (:func:`shearband.scenes.run_scene` unless another is given); the variants are
-independent, so they are farmed out with :class:`concurrent.futures.ProcessPoolExecutor`
-locally, or with ``dask.distributed`` when a scheduler address (or a ``Client``) is
-given.  The collected table (``sweep.json``, ``sweep.csv``) has one row per variant:
-its label, overrides, status and the scalar entries of its report.
+independent, so they are farmed out by :func:`~.pool.map_tasks` (a local process pool,
+or ``dask.distributed`` when a scheduler address or a ``Client`` is given).  The collected
+table (``sweep.json``, ``sweep.csv``) has one row per variant: its label, overrides, status
+and the scalar entries of its report.
 """
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import csv
-import importlib
 import logging
 import os
 import time
@@ -21,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from ..io import atomic_output, check_output, write_json
+from .pool import default_workers, map_tasks, require_distributed, resolve_callable
 from .variants import Variant
 
 logger = logging.getLogger(__name__)
@@ -30,13 +29,6 @@ DEFAULT_RUNNER = "shearband.scenes.commands:run_scene_variant"
 
 #: The tables a sweep writes into its directory.
 TABLE_FILES: tuple[str, ...] = ("sweep.json", "sweep.csv")
-
-
-def _resolve(runner: str | Callable) -> Callable:
-    if callable(runner):
-        return runner
-    mod, _, name = runner.partition(":")
-    return getattr(importlib.import_module(mod), name)
 
 
 def _flatten(report: Any, prefix: str = "") -> dict[str, Any]:
@@ -54,7 +46,7 @@ def _run_one(runner: str | Callable, scene: str, variant: Variant, out_dir: str)
     """Run one variant (in a worker); never raises, failures become a row."""
     t0 = time.perf_counter()
     try:
-        report = _resolve(runner)(scene, variant.overrides, out_dir)
+        report = resolve_callable(runner)(scene, variant.overrides, out_dir)
         status, error = "ok", None
     except Exception as exc:  # noqa: BLE001 - a failed variant must not stop the sweep
         report, status, error = {}, "failed", f"{type(exc).__name__}: {exc}"
@@ -128,41 +120,18 @@ def run_sweep(
         check_output(out / name, force=force, option="--out")
     out.mkdir(parents=True, exist_ok=True)
     dirs = [str(out / v.label) for v in variants]
-    from tqdm.auto import tqdm
-
-    bar = tqdm(total=len(variants), desc="sweep", unit="variant", disable=not progress)
-    rows: list[dict | None] = [None] * len(variants)
-    if dask is not None:
-        from distributed import Client, as_completed
-
-        client = dask if isinstance(dask, Client) else Client(dask)
-        try:
-            futs: dict[Any, int] = {
-                client.submit(_run_one, runner, scene, v, d, pure=False): i
-                for i, (v, d) in enumerate(zip(variants, dirs))
-            }
-            for fut in as_completed(futs):
-                rows[futs[fut]] = fut.result()
-                bar.update()
-        finally:
-            if not isinstance(dask, Client):
-                client.close()
-    else:
-        n = min(workers or os.cpu_count() or 1, len(variants))
-        if n < 1:
-            raise ValueError(f"workers = {workers!r} must be >= 1")
-        import multiprocessing
-
-        ctx = multiprocessing.get_context(mp_context)
-        with cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:
-            pool_futs = {
-                pool.submit(_run_one, runner, scene, v, d): i
-                for i, (v, d) in enumerate(zip(variants, dirs))
-            }
-            for pfut in cf.as_completed(pool_futs):
-                rows[pool_futs[pfut]] = pfut.result()
-                bar.update()
-    bar.close()
+    if workers is not None:
+        default_workers(len(variants), workers)  # validates
+    rows = map_tasks(
+        _run_one,
+        [(runner, scene, v, d) for v, d in zip(variants, dirs)],
+        workers=workers,
+        dask=dask,
+        progress=progress,
+        desc="sweep",
+        unit="variant",
+        mp_context=mp_context,
+    )
     table = [r for r in rows if r is not None]
     write_table(table, out)
     failed = [r["label"] for r in table if r["status"] != "ok"]
@@ -236,14 +205,3 @@ def plot_sweep(rows: list[dict], x: str, ys: Sequence[str], path: str | os.PathL
     finally:
         plt.close(fig)
     return p
-
-
-def require_distributed() -> None:
-    """Refuse a Dask sweep, in one line naming the extra, when ``distributed`` is missing."""
-    try:
-        import distributed  # noqa: F401
-    except ImportError:
-        raise ValueError(
-            "--dask needs the 'distributed' package, which is not installed: "
-            "pip install 'shearband[dask]'"
-        ) from None
