@@ -14,337 +14,35 @@ record the theory module writes (``record.to_tdgl_dict()``, see
 round-trips through JSON (complex numbers as ``[re, im]``).
 
 The time-dependent coefficients ``D1(tau)``, ``D2(tau)`` are
-:class:`TimeCoefficient` objects: a constant, a table (linear interpolation,
-constant beyond the ends, as the record convention says), an expression string
-in ``tau`` (parsed by sympy, so it is JSON-safe, numba-compilable and
-integrated in closed form where sympy can) or a Python/numba callable.
+:class:`~shearband.tdgl.time_coefficients.TimeCoefficient` objects (one class per kind, see
+:mod:`shearband.tdgl.time_coefficients`): a constant, a table (linear interpolation,
+constant beyond the ends, as the record convention says), an expression string in ``tau``
+(checked by a whitelist parser, never evaluated as code; JSON-safe and numba-compilable) or
+a Python/numba callable.  Reading a coefficient file runs no code from it.
 """
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 import os
-import tempfile
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
+from ..io import dumps, read_json, write_text_atomic
 from ..params import check_real
+from .time_coefficients import TimeCoefficient
 
 _logger = logging.getLogger(__name__)
 
 __all__ = ["TimeCoefficient", "TDGLCoefficients", "UnboundedEquationError"]
 
-#: Gauss-Legendre nodes/weights on [-1, 1] used to integrate callables over a step.
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(12)
-
 
 class UnboundedEquationError(ValueError):
     """The requested amplitude equation has no bounded solution for these coefficients."""
-
-
-# --------------------------------------------------------------------------------------
-# time-dependent coefficients
-# --------------------------------------------------------------------------------------
-class TimeCoefficient:
-    """A real function of the slow time ``tau`` (units: those of the coefficient).
-
-    Use the constructors :meth:`constant`, :meth:`table`, :meth:`expression`,
-    :meth:`from_callable` or the dispatcher :meth:`from_spec`.
-
-    Attributes
-    ----------
-    kind : str
-        ``"constant"``, ``"table"``, ``"expression"`` or ``"callable"``.
-    """
-
-    def __init__(self, kind: str, **data: Any):
-        self.kind = kind
-        self._data = data
-        if kind == "table":
-            tau = data["tau"]
-            val = data["values"]
-            # cumulative integral at the nodes (exact for the piecewise-linear function)
-            cum = np.zeros_like(tau)
-            if len(tau) > 1:
-                cum[1:] = np.cumsum(0.5 * (val[1:] + val[:-1]) * np.diff(tau))
-            self._cum = cum
-        elif kind == "expression":
-            self._compile_expression(data["text"])
-
-    # ---- constructors ------------------------------------------------------------
-    @classmethod
-    def constant(cls, value: float, name: str = "coefficient") -> TimeCoefficient:
-        """A constant ``value``."""
-        return cls("constant", value=check_real(name, value))
-
-    @classmethod
-    def table(
-        cls, tau: Sequence[float], values: Sequence[float], name: str = "coefficient"
-    ) -> TimeCoefficient:
-        """Tabulated values, interpolated linearly and constant beyond the ends.
-
-        Parameters
-        ----------
-        tau : sequence of float
-            Strictly increasing slow times (units: ``tau = eps^2 t``).
-        values : sequence of float
-            Coefficient values at ``tau`` (same length).
-        """
-        t = np.asarray(tau, dtype=float).ravel()
-        try:
-            v = np.asarray(values, dtype=float).ravel()
-        except TypeError as exc:
-            raise TypeError(f"{name} table must hold real numbers, got {values!r}") from exc
-        if t.size == 0 or t.size != v.size:
-            raise ValueError(
-                f"{name} table: tau_table has {t.size} entries and the value table {v.size};"
-                " they must have the same length >= 1"
-            )
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
-            raise ValueError(f"{name} table holds non-finite values")
-        if t.size > 1 and np.any(np.diff(t) <= 0):
-            raise ValueError(f"{name} table: tau_table must be strictly increasing, got {t}")
-        return cls("table", tau=t, values=v)
-
-    @classmethod
-    def expression(cls, text: str, name: str = "coefficient") -> TimeCoefficient:
-        """An expression in ``tau`` (e.g. ``"0.3*exp(-tau/2)"``), parsed by sympy."""
-        if not isinstance(text, str) or not text.strip():
-            raise TypeError(f"{name} expression must be a non-empty string, got {text!r}")
-        try:
-            return cls("expression", text=text.strip())
-        except (SyntaxError, TypeError, ValueError) as exc:
-            raise ValueError(f"{name} = {text!r} is not a valid expression in tau: {exc}") from exc
-
-    @classmethod
-    def from_callable(
-        cls,
-        func: Callable[[float], float],
-        integral: Callable[[float], float] | None = None,
-        name: str = "coefficient",
-    ) -> TimeCoefficient:
-        """A Python or numba callable ``f(tau) -> float``.
-
-        Parameters
-        ----------
-        func : callable
-            The coefficient as a function of ``tau``.  For the numba right-hand side it
-            must be compilable by :func:`numba.njit` (or already be a numba function).
-        integral : callable, optional
-            An antiderivative ``F(tau)``; without it integrals over a time step use
-            12-point Gauss-Legendre quadrature (error ~ (h f'')^24 terms: exact to
-            round-off for smooth ``f`` on a time step).
-        """
-        if not callable(func):
-            raise TypeError(f"{name} must be callable, got {func!r}")
-        val = func(0.0)
-        check_real(f"{name}(0)", val)
-        return cls("callable", func=func, antiderivative=integral)
-
-    @classmethod
-    def from_spec(cls, spec: Any, name: str = "coefficient") -> TimeCoefficient:
-        """Build from a number, expression string, ``(tau, values)`` pair, dict or callable."""
-        if isinstance(spec, TimeCoefficient):
-            return spec
-        if spec is None:
-            return cls.constant(0.0, name)
-        if isinstance(spec, str):
-            return cls.expression(spec, name)
-        if isinstance(spec, Mapping):
-            if "expression" in spec:
-                return cls.expression(spec["expression"], name)
-            if "tau" in spec and "values" in spec:
-                return cls.table(spec["tau"], spec["values"], name)
-            raise ValueError(
-                f"{name} dict must have keys 'tau' and 'values' or 'expression', got {spec!r}"
-            )
-        if isinstance(spec, (tuple, list)) and len(spec) == 2 and np.ndim(spec[0]) == 1:
-            return cls.table(spec[0], spec[1], name)
-        if callable(spec):
-            return cls.from_callable(spec, name=name)
-        if isinstance(spec, (complex, np.complexfloating)) and complex(spec).imag != 0:
-            raise TypeError(f"{name} must be real, got {spec!r}")
-        return cls.constant(spec, name)
-
-    # ---- expressions -------------------------------------------------------------
-    def _compile_expression(self, text: str) -> None:
-        import sympy
-
-        tau = sympy.Symbol("tau", real=True)
-        expr = sympy.sympify(text, locals={"tau": tau, "t": tau})
-        extra = expr.free_symbols - {tau}
-        if extra:
-            raise ValueError(f"unknown symbols {sorted(map(str, extra))} (only tau allowed)")
-        self._expr = expr
-        self._np_func = sympy.lambdify(tau, expr, modules="numpy")
-        self._math_func = sympy.lambdify(tau, expr, modules="math")
-        try:
-            anti = sympy.integrate(expr, tau)
-        except Exception:  # sympy raises many types for hard integrals
-            anti = None
-        if anti is not None and not anti.has(sympy.Integral):
-            self._anti = sympy.lambdify(tau, anti, modules="math")
-        else:
-            self._anti = None
-        check_real("expression value at tau=0", float(self._np_func(0.0)))
-
-    # ---- evaluation --------------------------------------------------------------
-    def __call__(self, tau: float | np.ndarray) -> float | np.ndarray:
-        """Value at slow time ``tau``."""
-        k = self.kind
-        if k == "constant":
-            return self._data["value"] + 0.0 * np.asarray(tau, dtype=float)
-        if k == "table":
-            return np.interp(tau, self._data["tau"], self._data["values"])
-        if k == "expression":
-            return self._np_func(np.asarray(tau, dtype=float)) + 0.0 * np.asarray(tau)
-        f = self._data["func"]
-        if np.ndim(tau) == 0:
-            return float(f(float(tau)))
-        return np.array([f(float(s)) for s in np.ravel(tau)]).reshape(np.shape(tau))
-
-    def _table_antiderivative(self, t: float) -> float:
-        tau, val, cum = self._data["tau"], self._data["values"], self._cum
-        if t <= tau[0]:
-            return float(val[0] * (t - tau[0]))
-        if t >= tau[-1]:
-            return float(cum[-1] + val[-1] * (t - tau[-1]))
-        i = int(np.searchsorted(tau, t, side="right") - 1)
-        s = (val[i + 1] - val[i]) / (tau[i + 1] - tau[i])
-        d = t - tau[i]
-        return float(cum[i] + val[i] * d + 0.5 * s * d * d)
-
-    def integral(self, t0: float, t1: float) -> float:
-        """Exact (constant, table, closed-form expression) or Gauss-Legendre integral
-        of the coefficient from ``t0`` to ``t1`` (units: coefficient x tau)."""
-        k = self.kind
-        if k == "constant":
-            return self._data["value"] * (t1 - t0)
-        if k == "table":
-            tau = self._data["tau"]
-            if tau.size == 1:
-                return float(self._data["values"][0] * (t1 - t0))
-            return self._table_antiderivative(t1) - self._table_antiderivative(t0)
-        anti = self._anti if k == "expression" else self._data["antiderivative"]
-        if anti is not None:
-            return float(anti(t1) - anti(t0))
-        f = self._math_func if k == "expression" else self._data["func"]
-        mid, half = 0.5 * (t0 + t1), 0.5 * (t1 - t0)
-        return float(half * sum(w * f(mid + half * x) for x, w in zip(_GL_X, _GL_W, strict=False)))
-
-    @property
-    def is_zero(self) -> bool:
-        """True if the coefficient vanishes identically (its term is then not compiled)."""
-        k = self.kind
-        if k == "constant":
-            return self._data["value"] == 0.0
-        if k == "table":
-            return bool(np.all(self._data["values"] == 0.0))
-        if k == "expression":
-            return bool(self._expr == 0)
-        return False
-
-    @property
-    def is_constant(self) -> bool:
-        """True if the coefficient does not depend on ``tau``."""
-        k = self.kind
-        if k == "constant":
-            return True
-        if k == "table":
-            v = self._data["values"]
-            return bool(np.all(v == v[0]))
-        if k == "expression":
-            return not self._expr.free_symbols
-        return False
-
-    def table_nodes(self) -> tuple[np.ndarray, np.ndarray] | None:
-        """``(tau, values)`` of a table (or a constant as one node), else ``None``."""
-        if self.kind == "table":
-            return self._data["tau"], self._data["values"]
-        if self.kind == "constant":
-            return np.zeros(1), np.array([self._data["value"]])
-        return None
-
-    def make_numba(self) -> Callable[[float], float]:
-        """Return a numba-compiled scalar function ``f(tau)`` (cache where possible)."""
-        import numba
-
-        k = self.kind
-        if k in ("constant", "table"):
-            tau, val = self.table_nodes()  # type: ignore[misc]
-            tau = tau.copy()
-            val = val.copy()
-            if tau.size == 1:
-                c = float(val[0])
-
-                @numba.njit(cache=False)
-                def f_const(t):
-                    return c
-
-                return f_const
-
-            @numba.njit(cache=False)
-            def f_table(t):
-                return np.interp(t, tau, val)
-
-            return f_table
-        func = self._math_func if k == "expression" else self._data["func"]
-        if isinstance(func, numba.core.registry.CPUDispatcher):
-            return func
-        try:
-            return numba.njit(func)
-        except Exception as exc:  # pragma: no cover - numba error types vary
-            raise TypeError(
-                f"coefficient callable {func!r} is not numba-compilable: {exc}"
-            ) from exc
-
-    # ---- serialisation -----------------------------------------------------------
-    def to_json(self) -> Any:
-        """JSON-safe form: number, expression string or ``{"tau": [...], "values": [...]}``."""
-        k = self.kind
-        if k == "constant":
-            return float(self._data["value"])
-        if k == "table":
-            return {"tau": self._data["tau"].tolist(), "values": self._data["values"].tolist()}
-        if k == "expression":
-            return self._data["text"]
-        raise ValueError(
-            "a coefficient given as a Python callable cannot be written to JSON; give it as "
-            "an expression string in tau or as a table"
-        )
-
-    def __repr__(self) -> str:
-        k = self.kind
-        if k == "constant":
-            return f"TimeCoefficient.constant({self._data['value']!r})"
-        if k == "table":
-            return f"TimeCoefficient.table(<{self._data['tau'].size} nodes>)"
-        if k == "expression":
-            return f"TimeCoefficient.expression({self._data['text']!r})"
-        return f"TimeCoefficient.from_callable({self._data['func']!r})"
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, TimeCoefficient):
-            return NotImplemented
-        if self.kind != other.kind:
-            return False
-        if self.kind == "table":
-            return bool(
-                np.array_equal(self._data["tau"], other._data["tau"])
-                and np.array_equal(self._data["values"], other._data["values"])
-            )
-        if self.kind == "constant":
-            return self._data["value"] == other._data["value"]
-        if self.kind == "expression":
-            return self._data["text"] == other._data["text"]
-        return self._data["func"] is other._data["func"]
-
-    __hash__ = None  # type: ignore[assignment]
 
 
 # --------------------------------------------------------------------------------------
@@ -605,10 +303,18 @@ class TDGLCoefficients:
         )
 
     @classmethod
-    def from_json(cls, path: str | os.PathLike) -> TDGLCoefficients:
-        """Read the record from a JSON file."""
-        with open(path, encoding="utf-8") as fh:
-            return cls.from_dict(json.load(fh))
+    def from_json(cls, path: str | os.PathLike, what: str = "coefficient file") -> TDGLCoefficients:
+        """Read the record from a JSON file.
+
+        Every failure (missing or unreadable file, invalid JSON, a bad value, an expression
+        outside the whitelist) is one ``ValueError``/``TypeError``/``FileNotFoundError``
+        whose message names the file and the key.  Nothing in the file is run as code.
+        """
+        data = read_json(path, what)
+        try:
+            return cls.from_dict(data)
+        except (ValueError, TypeError) as exc:
+            raise type(exc)(f"{what} {os.fspath(path)}: {exc}") from None
 
     @classmethod
     def from_theory(cls, record: Any) -> TDGLCoefficients:
@@ -665,18 +371,9 @@ class TDGLCoefficients:
 
     def to_json(self, path: str | os.PathLike | None = None) -> str:
         """Return the record as JSON text; also write it atomically to ``path`` if given."""
-        text = json.dumps(self.to_dict(), indent=2, allow_nan=False)
+        text = dumps(self.to_dict(), indent=2)
         if path is not None:
-            path = os.fspath(path)
-            fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(path)), suffix=".tmp")
-            try:
-                with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                    fh.write(text)
-                os.replace(tmp, path)
-            except BaseException:
-                if os.path.exists(tmp):
-                    os.unlink(tmp)
-                raise
+            write_text_atomic(path, text)
         return text
 
     def replace(self, **changes: Any) -> TDGLCoefficients:

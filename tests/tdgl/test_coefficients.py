@@ -104,5 +104,5 @@ def test_bad_records_give_errors_naming_the_parameter():
         TDGLCoefficients(sigma_c=1, D=0.1, beta_bar=-1, D1=0.1, D2=0.5)
     with pytest.raises(ValueError, match="required key 'D'"):
         TDGLCoefficients.from_dict({"sigma_c": 1, "beta_bar": -1})
-    with pytest.raises(ValueError, match="not a valid expression|unknown symbols"):
+    with pytest.raises(ValueError, match="name .x. is not allowed"):
         TimeCoefficient.expression("exp(-x)")
