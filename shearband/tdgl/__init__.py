@@ -3,14 +3,17 @@
 Public names (imported lazily, so ``shearband --help`` does not load py-pde/numba):
 
 - :class:`TDGLCoefficients`, :class:`TimeCoefficient`, :class:`UnboundedEquationError`
-  (:mod:`.coefficients`)
-- :class:`HybridTDGL3`, :class:`HybridTDGL5`, :func:`default_grid`, :func:`check_state`
+  (:mod:`.coefficients`, :mod:`.time_coefficients`); :func:`parse_expression`
+  (:mod:`.expression`, the whitelist parser of coefficient formulas)
+- :func:`default_grid`, :func:`check_state`, :func:`fourier_symbols` (:mod:`.grid`)
+- :class:`HybridTDGL3`, :class:`HybridTDGL5`, :func:`equation_class`
   (:mod:`.pdes`, Eqs. (hybrid_GL3_red), (hybrid_GL5_red); on 1D grids
   Eqs. (red_TDGL3_layer), (GL5_red))
-- :class:`ETDRK4Solver` (py-pde solver ``"etdrk4"``), :func:`etdrk4_weights`,
-  :func:`etdrk4_weights_contour` (:mod:`.spectral`)
+- :class:`ETDRK4Solver` (py-pde solver ``"etdrk4"``, :mod:`.spectral`),
+  :func:`etdrk4_weights`, :func:`etdrk4_weights_contour` (:mod:`.etdrk4`)
 - :class:`AmplitudeStatisticsTracker`, :class:`GuardTracker`, :class:`TDGLInstabilityError`,
   :func:`explicit_stability_limit` (:mod:`.trackers`)
+- :func:`run_tdgl`, :func:`initial_state`, :class:`TDGLRunResult` (:mod:`.run`)
 
 Importing any of them also registers the ``"etdrk4"`` solver with py-pde.
 """
@@ -18,28 +21,35 @@ Importing any of them also registers the ``"etdrk4"`` solver with py-pde.
 from __future__ import annotations
 
 import importlib
+from typing import Any
 
 _EXPORTS = {
     "TDGLCoefficients": "coefficients",
-    "TimeCoefficient": "coefficients",
+    "TimeCoefficient": "time_coefficients",
     "UnboundedEquationError": "coefficients",
+    "parse_expression": "expression",
+    "check_state": "grid",
+    "default_grid": "grid",
+    "fourier_symbols": "grid",
     "HybridTDGL3": "pdes",
     "HybridTDGL5": "pdes",
-    "check_state": "pdes",
-    "default_grid": "pdes",
+    "equation_class": "pdes",
     "ETDRK4Solver": "spectral",
-    "etdrk4_weights": "spectral",
-    "etdrk4_weights_contour": "spectral",
+    "etdrk4_weights": "etdrk4",
+    "etdrk4_weights_contour": "etdrk4",
     "AmplitudeStatisticsTracker": "trackers",
     "GuardTracker": "trackers",
     "TDGLInstabilityError": "trackers",
     "explicit_stability_limit": "trackers",
+    "TDGLRunResult": "run",
+    "initial_state": "run",
+    "run_tdgl": "run",
 }
 
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> Any:
     try:
         module = _EXPORTS[name]
     except KeyError:
@@ -51,5 +61,5 @@ def __getattr__(name: str):
     return value
 
 
-def __dir__():
+def __dir__() -> list[str]:
     return sorted(list(globals()) + __all__)

@@ -1,47 +1,31 @@
-"""Exponential pseudo-spectral time stepper (ETDRK4) registered with py-pde.
+"""The exponential pseudo-spectral solver ``"etdrk4"``, registered with py-pde.
 
-The hybrid TDGL equations split into a linear part that is diagonal in Fourier
-space and a local nonlinearity,
+:class:`ETDRK4Solver` is a py-pde :class:`~pde.solvers.base.AdaptiveSolverBase` (``name =
+"etdrk4"``); one step is :class:`~shearband.tdgl.etdrk4.ETDRK4Stepper` (scheme and accuracy
+there).  It is built on py-pde's own stepping machinery:
 
-    dA_k/dtau = L_k(tau) A_k + N_k(A, tau),
-    L_k(tau) = sigma_c + D1(tau) S_xixi(k) + D2(tau) S_xizeta(k) + D S_zetazeta(k),
+* :meth:`~ETDRK4Solver._make_single_step_fixed_dt` and
+  :meth:`~ETDRK4Solver._make_single_step_error_estimate` give py-pde one step and a
+  step-doubling error estimate; py-pde's :meth:`SolverBase._make_inner_stepper
+  <pde.solvers.base.SolverBase._make_inner_stepper>` and :meth:`AdaptiveSolverBase.
+  _make_inner_stepper <pde.solvers.base.AdaptiveSolverBase._make_inner_stepper>` loop over
+  them, call the PDE's post-step hook after every step (a hook may stop the run with
+  ``StopIteration``; ``info["post_step_data"]`` holds its data) and adapt ``dt`` with
+  py-pde's adjuster (``info["dt_statistics"]``);
+* the backend is selected by py-pde (``"auto"`` picks ``numba``; ``info["backend"]`` is
+  the backend's info dict, ``solver.backend`` the backend); it chooses where the kernels
+  run (see :mod:`.etdrk4`);
+* stochastic equations (``pde.is_sde``) are refused with ``RuntimeError``, as py-pde's
+  deterministic solvers do;
+* defaults are py-pde's: ``tolerance = 1e-4``, ``dt_min = 1e-10``, ``dt_max = 1e10``,
+  ``dt_default = 1e-3``.
 
-with the symbols ``S`` of :meth:`HybridTDGLBase.fourier_symbols` (spectral, or
-those of py-pde's second-order finite differences so that results compare with
-the built-in solvers on the same discretisation).
-
-Scheme
-------
-Cox-Matthews ETDRK4 in the Kassam-Trefethen form.  ``L`` depends on time
-through ``D1``, ``D2``; its exact integral over a step is known
-(:meth:`TimeCoefficient.integral`: exact for constants, tables and closed-form
-expressions, 12-point Gauss-Legendre otherwise).  With
-``Lambda_k(s) = int_t^{t+s} L_k`` and the step average ``Lbar = Lambda(h)/h``
-the substitution ``A(t+s) = G(s) y(s)``, ``G(s) = exp(Lambda(s) - s Lbar)``
-turns the step into ``y' = Lbar y + N(G y)/G`` with constant ``Lbar`` and
-``G(0) = G(h) = 1``, so standard ETDRK4 applies with one extra factor
-``G(h/2)`` at the half-step stages.  The scheme is exact for the linear problem
-(each Fourier mode is multiplied by ``exp(Lambda_k(h))``) and fourth order in
-``h`` otherwise.  For constant ``D1``, ``D2``, ``G = 1`` and this is plain ETDRK4.
-
-The ETDRK4 weights ``f1 = h(phi1 - 3 phi2 + 4 phi3)``, ``f2 = h(phi2 - 2 phi3)``,
-``f3 = h(4 phi3 - phi2)``, ``Q = (h/2) phi1(z/2)`` are computed per mode by a
-cached numba kernel: a 30-term Taylor series for ``|z| < 1`` and the
-Kassam-Trefethen closed forms otherwise (relative error <= 1e-13, checked in
-the tests against 50-digit values and the contour integral
-:func:`etdrk4_weights_contour`).  That is
-cheaper than the contour integral (one exponential per mode instead of 32),
-which matters because time-dependent ``D1``, ``D2`` need new weights every step.
-
-FFTs use :mod:`scipy.fft` (``workers`` threads): numba has no FFT in nopython
-mode (``numpy.fft`` is not supported there; rocket-fft would be an extra
-dependency), and pocketfft through scipy is as fast as it gets without FFTW.
-The stepping loop is Python calling scipy.fft and small cached numba kernels,
-so a second solve in a new process needs no compilation beyond loading the cache.
-
-Adaptive step control (``adaptive=True``) uses step doubling: a step of ``h`` and
-two of ``h/2``; the maximal absolute difference is compared with ``tolerance``
-(as py-pde's own adaptive solvers do) and the two-half-step result is kept.
+Two departures, both for speed and both invisible in the results: py-pde's numba backend
+compiles the whole stepping loop with numba, which cannot call scipy.fft, so the loop always
+runs through py-pde's backend-independent :meth:`BackendBase.make_stepper
+<pde.backends.base.BackendBase.make_stepper>` (as on py-pde's numpy backend); and for fixed
+steps without a post-step hook the state stays in Fourier space between tracker interrupts
+(two FFTs per interrupt instead of two more per step: 25 % of the cost of a step).
 """
 
 from __future__ import annotations
@@ -49,438 +33,199 @@ from __future__ import annotations
 import logging
 from typing import Any
 
-import numba as nb
 import numpy as np
-import scipy.fft
-from pde.solvers.base import SolverBase
+from pde.backends.base import BackendBase
+from pde.solvers.base import AdaptiveSolverBase
 
-from .pdes import HybridTDGLBase, check_state
+from .etdrk4 import (
+    ETDRK4Stepper,
+    SpectralSplitPDE,
+    etdrk4_weights,
+    etdrk4_weights_contour,
+)
+from .grid import SYMBOL_KINDS, check_state
 
 _logger = logging.getLogger(__name__)
 
 __all__ = ["ETDRK4Solver", "etdrk4_weights", "etdrk4_weights_contour"]
 
-_TAYLOR_TERMS = 30
+#: py-pde backends the solver runs on.
+BACKENDS = ("numba", "numpy")
 
 
-@nb.njit(cache=True)
-def _phi123(z):
-    """phi_1, phi_2, phi_3 of a scalar (real or complex) argument."""
-    if abs(z) < 1.0:  # Taylor: phi_k(z) = sum_n z^n / (n+k)!
-        p1 = 0.0 * z
-        p2 = 0.0 * z
-        p3 = 0.0 * z
-        term = 1.0 + 0.0 * z  # z^n
-        fact = 1.0  # n!
-        for n in range(_TAYLOR_TERMS):
-            f1 = fact * (n + 1)
-            f2 = f1 * (n + 2)
-            f3 = f2 * (n + 3)
-            p1 += term / f1
-            p2 += term / f2
-            p3 += term / f3
-            term = term * z
-            fact *= n + 1
-        return p1, p2, p3
-    ez = np.exp(z)
-    p1 = (ez - 1.0) / z
-    p2 = (ez - 1.0 - z) / (z * z)
-    p3 = (ez - 1.0 - z - 0.5 * z * z) / (z * z * z)
-    return p1, p2, p3
-
-
-@nb.njit(cache=True, inline="always")
-def _f123(z, ez, h):
-    """ETDRK4 weights ``f1, f2, f3`` of ``z = h L`` (``ez = exp(z)``).
-
-    ``|z| < 1``: Taylor series of phi_1..phi_3; otherwise the Kassam-Trefethen closed
-    forms, whose numerators do not cancel for large ``|z|`` (unlike phi_2 - 2 phi_3).
-    """
-    if abs(z) < 1.0:
-        p1, p2, p3 = _phi123(z)
-        return h * (p1 - 3.0 * p2 + 4.0 * p3), h * (p2 - 2.0 * p3), h * (4.0 * p3 - p2)
-    z3 = z * z * z
-    return (
-        h * (-4.0 - z + ez * (4.0 - 3.0 * z + z * z)) / z3,
-        h * (2.0 + z + ez * (z - 2.0)) / z3,
-        h * (-4.0 - 3.0 * z - z * z + ez * (4.0 - z)) / z3,
-    )
-
-
-@nb.njit(cache=True)
-def _weights_kernel(zh, h, e, e2, q, f1, f2, f3):
-    """Fill ETDRK4 weights for ``zh = h * L`` (flat arrays; the f's from :func:`_f123`)."""
-    for i in range(zh.size):
-        z = zh[i]
-        ez = np.exp(z)
-        e[i] = ez
-        e2[i] = np.exp(0.5 * z)
-        f1[i], f2[i], f3[i] = _f123(z, ez, h)
-        q1, _, _ = _phi123(0.5 * z)
-        q[i] = 0.5 * h * q1
-
-
-def etdrk4_weights(lin: np.ndarray, h: float) -> tuple[np.ndarray, ...]:
-    """ETDRK4 weights ``(E, E2, Q, f1, f2, f3)`` for the diagonal operator ``lin``.
-
-    Parameters
-    ----------
-    lin : ndarray (real or complex)
-        Eigenvalues ``L_k`` of the linear operator (units ``1/tau``).
-    h : float
-        Time step (units ``tau``).
-    """
-    zh = np.ascontiguousarray(h * lin).ravel()
-    out = [np.empty_like(zh) for _ in range(6)]
-    _weights_kernel(zh, float(h), *out)
-    return tuple(o.reshape(lin.shape) for o in out)
-
-
-def etdrk4_weights_contour(lin: np.ndarray, h: float, m: int = 64) -> tuple[np.ndarray, ...]:
-    """Reference weights from the Kassam-Trefethen contour integral (``m`` points on a
-    unit circle around each ``h L_k``); used to test :func:`etdrk4_weights`."""
-    lin = np.asarray(lin, dtype=complex)
-    r = np.exp(2j * np.pi * (np.arange(1, m + 1) - 0.5) / m)  # full circle: complex L
-    lr = h * lin[..., None] + r
-    lr2 = 0.5 * h * lin[..., None] + r
-    q = 0.5 * h * np.mean((np.exp(lr2) - 1) / lr2, axis=-1)
-    f1 = h * np.mean((-4 - lr + np.exp(lr) * (4 - 3 * lr + lr**2)) / lr**3, axis=-1)
-    f2 = h * np.mean((2 + lr + np.exp(lr) * (-2 + lr)) / lr**3, axis=-1)
-    f3 = h * np.mean((-4 - 3 * lr - lr**2 + np.exp(lr) * (4 - lr)) / lr**3, axis=-1)
-    return np.exp(h * lin), np.exp(0.5 * h * lin), q, f1, f2, f3
-
-
-@nb.njit(cache=True)
-def _step_weights_kernel(base, sxx, sxz, c1, c2, g1, g2, h, e, e2, q, f1, f2, f3, g, ginv):
-    """Weights for the time-dependent operator ``Lbar = base + c1 sxx + c2 sxz`` and the
-    mid-step correction ``G = exp(g1 sxx + g2 sxz)`` in one pass (flat arrays)."""
-    for i in range(base.size):
-        z = h * (base[i] + c1 * sxx[i] + c2 * sxz[i])
-        hz = 0.5 * z
-        eh = np.exp(hz)
-        ez = eh * eh
-        e[i] = ez
-        e2[i] = eh
-        f1[i], f2[i], f3[i] = _f123(z, ez, h)
-        if abs(hz) < 1.0:
-            q1, _, _ = _phi123(hz)
-            q[i] = 0.5 * h * q1
-        else:
-            q[i] = 0.5 * h * (eh - 1.0) / hz
-        lg = g1 * sxx[i] + g2 * sxz[i]
-        gi = np.exp(lg)
-        g[i] = gi
-        ginv[i] = 1.0 / gi
-
-
-@nb.njit(cache=True)
-def _stage_ab(e2, u, q, n, g, out, out_g):
-    """``out = e2 u + q n`` and ``out_g = g out`` (``g`` may be empty: then skipped)."""
-    use_g = g.size > 0
-    for i in range(u.size):
-        v = e2[i] * u[i] + q[i] * n[i]
-        out[i] = v
-        if use_g:
-            out_g[i] = g[i] * v
-
-
-@nb.njit(cache=True)
-def _stage_c(e2, a, q, nb_, n0, out):
-    for i in range(a.size):
-        out[i] = e2[i] * a[i] + q[i] * (2.0 * nb_[i] - n0[i])
-
-
-@nb.njit(cache=True)
-def _scale_inplace(x, g):
-    if g.size > 0:
-        for i in range(x.size):
-            x[i] *= g[i]
-
-
-@nb.njit(cache=True)
-def _final(e, u, f1, n0, f2, na, nb_, f3, nc, out):
-    for i in range(u.size):
-        out[i] = e[i] * u[i] + f1[i] * n0[i] + 2.0 * f2[i] * (na[i] + nb_[i]) + f3[i] * nc[i]
-
-
-@nb.njit(cache=True)
-def _nonlinear_cubic(a, beta, out):
-    for i in range(a.size):
-        x = a[i]
-        out[i] = beta * x * (x.real * x.real + x.imag * x.imag)
-
-
-@nb.njit(cache=True)
-def _nonlinear_quintic(a, beta, g5, out):
-    for i in range(a.size):
-        x = a[i]
-        a2 = x.real * x.real + x.imag * x.imag
-        out[i] = x * a2 * (beta + g5 * a2)
-
-
-class ETDRK4Solver(SolverBase):
+class ETDRK4Solver(AdaptiveSolverBase):
     """Exponential time differencing RK4 pseudo-spectral solver for the hybrid TDGL.
 
     Use through py-pde: ``eq.solve(state, t_range=..., dt=..., solver="etdrk4")``;
-    trackers and storages work as with the built-in solvers.
+    trackers, storages, post-step hooks and the controller work as with py-pde's solvers.
 
     Parameters
     ----------
     pde : HybridTDGL3 or HybridTDGL5
         The equation (the solver needs its linear/nonlinear split).
     backend : str
-        Accepted for py-pde compatibility; FFTs run on scipy.fft, kernels on numba.
-    symbols : {"spectral", "finite-difference"}
-        Fourier symbols of the derivatives (see :meth:`HybridTDGLBase.fourier_symbols`).
+        py-pde backend: ``"auto"`` (numba), ``"numba"`` or ``"numpy"``.
     adaptive : bool
-        Step-doubling step-size control with absolute ``tolerance``.
+        Step-doubling step-size control (py-pde's error estimate and ``dt`` adjuster).
     tolerance : float
-        Error tolerance of the adaptive control (units of ``A``).
-    dt_min, dt_max : float
-        Bounds of the adaptive step (units ``tau``).
+        Absolute error tolerance of the adaptive control (units of ``A``).
+    symbols : {"spectral", "finite-difference"}
+        Fourier symbols of the derivatives (see :func:`~shearband.tdgl.grid.fourier_symbols`).
+    dt_min, dt_max : float, optional
+        Bounds of the adaptive step (units ``tau``; default py-pde's ``1e-10``, ``1e10``).
     workers : int
         Threads used by scipy.fft.
     """
 
     name = "etdrk4"
-    dt_default = 1e-2
 
     def __init__(
         self,
-        pde: HybridTDGLBase,
+        pde: Any,
         *,
-        backend: str = "auto",
-        symbols: str = "spectral",
+        backend: Any = "auto",
         adaptive: bool = False,
-        tolerance: float = 1e-6,
-        dt_min: float = 1e-10,
-        dt_max: float = 1.0,
+        tolerance: float = 1e-4,
+        symbols: str = "spectral",
+        dt_min: float | None = None,
+        dt_max: float | None = None,
         workers: int = 1,
     ):
-        if not isinstance(pde, HybridTDGLBase):
+        if not isinstance(pde, SpectralSplitPDE):
             raise TypeError(
-                f"the etdrk4 solver needs a HybridTDGL3/HybridTDGL5 equation, got "
-                f"{type(pde).__name__}"
+                f"the etdrk4 solver needs a HybridTDGL3/HybridTDGL5 equation (a linear part "
+                f"diagonal in Fourier space and a local nonlinearity), got {type(pde).__name__}"
             )
-        if symbols not in ("spectral", "finite-difference"):
+        if symbols not in SYMBOL_KINDS:
             raise ValueError(f"symbols = {symbols!r} must be 'spectral' or 'finite-difference'")
+        dt_min = self.dt_min if dt_min is None else dt_min
+        dt_max = self.dt_max if dt_max is None else dt_max
         for name, v in (("tolerance", tolerance), ("dt_min", dt_min), ("dt_max", dt_max)):
             if not (np.isfinite(v) and v > 0):
                 raise ValueError(f"{name} = {v!r} is outside the valid range (0, inf)")
         if dt_min >= dt_max:
             raise ValueError(f"dt_min = {dt_min!r} must be < dt_max = {dt_max!r}")
-        super().__init__(pde, backend=backend)
+        if int(workers) < 1:
+            raise ValueError(f"workers = {workers!r} is outside the valid range [1, inf)")
+        super().__init__(pde, backend=backend, adaptive=adaptive, tolerance=float(tolerance))  # type: ignore[arg-type]
         self.symbols = symbols
-        self.adaptive = bool(adaptive)
-        self.tolerance = float(tolerance)
         self.dt_min = float(dt_min)
         self.dt_max = float(dt_max)
         self.workers = int(workers)
+        self._core: ETDRK4Stepper | None = None
 
-    # ---------------------------------------------------------------------------
-    def make_stepper(self, state, dt: float | None = None):
-        """Return ``stepper(state, t_start, t_end) -> t`` advancing ``state`` in place."""
-        check_state(state)
+    # ---- set-up ------------------------------------------------------------------
+    def _select_backend(self, state: Any, *, use_mpi: bool = False) -> None:
+        super()._select_backend(state, use_mpi=use_mpi)
+        if self.backend.name not in BACKENDS:
+            raise NotImplementedError(
+                f"the etdrk4 solver runs on py-pde's numba and numpy backends, not on "
+                f"`{self.backend.name}`"
+            )
+
+    def make_stepper(self, state: Any, dt: float | None = None) -> Any:
+        """Return ``stepper(state, t_start, t_end) -> t`` advancing ``state`` in place.
+
+        The bookkeeping of py-pde's :meth:`SolverBase.make_stepper
+        <pde.solvers.base.SolverBase.make_stepper>` (``info`` entries, backend selection);
+        the stepping function comes from :meth:`BackendBase.make_stepper
+        <pde.backends.base.BackendBase.make_stepper>`, i.e. from :meth:`_make_inner_stepper`
+        (see the module docstring for why not from the numba backend's compiled loop).
+        """
+        check_state(state, finite=True)
         if dt is None:
             dt = self.dt_default
             if not self.adaptive:
-                _logger.warning("etdrk4: no dt given, using dt=%g", dt)
+                self._logger.warning("etdrk4: no dt given, using dt=%g", dt)
         if not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt = {dt!r} is outside the valid range (0, inf)")
         self.info["dt"] = float(dt)
         self.info["steps"] = 0
-        self.info["dt_adaptive"] = self.adaptive
-        self.info["stochastic"] = False
+        self.info["dt_adaptive"] = False
+        self.info["stochastic"] = getattr(self.pde, "is_sde", False)
         self.info["symbols"] = self.symbols
-        self.info["backend"] = "scipy.fft + numba"
         self.info["max_log_correction"] = 0.0
-        if self.adaptive:
-            self.info["rejected_steps"] = 0
-        step = _ETDRK4Step(self.pde, state.grid, self.symbols, self.workers, self.info)
+        self._select_backend(state)
+        self._core = None
+        return BackendBase.make_stepper(self.backend, self, state)
 
-        if not self.adaptive:
-            h = float(dt)
+    def _stepper_core(self, state: Any) -> ETDRK4Stepper:
+        """The ETDRK4 step of this run (built once per :meth:`make_stepper`)."""
+        if self.pde.is_sde:
+            raise RuntimeError("The etdrk4 solver does not support stochastic equations")
+        if self._core is None:
+            self._core = ETDRK4Stepper(
+                self.pde,  # type: ignore[arg-type]
+                state.grid,
+                self.symbols,
+                self.workers,
+                self.info,
+                self.backend.name,
+            )
+        return self._core
 
-            def fixed_stepper(field, t_start: float, t_end: float) -> float:
-                steps = max(1, round((t_end - t_start) / h))
-                u_hat = step.fft(field.data)
-                for i in range(steps):
-                    u_hat = step.advance(u_hat, t_start + i * h, h)
-                field.data[...] = step.ifft(u_hat)
-                self.info["steps"] += steps
-                step.warn_large_correction()
-                return t_start + steps * h
+    def _has_post_step_hook(self, state: Any) -> bool:
+        """Whether py-pde would call a post-step hook of the PDE after every step."""
+        if not self._use_post_step_hook:
+            return False
+        try:
+            self.pde.make_post_step_hook(state, backend=self.backend)
+        except NotImplementedError:
+            return False
+        return True
 
-            return fixed_stepper
+    # ---- py-pde's single-step interface ------------------------------------------
+    def _make_single_step_fixed_dt(self, state: Any, dt: float) -> Any:
+        """One step of ``dt``: ``single_step(state_data, t) -> state_data`` (in place)."""
+        core = self._stepper_core(state)
 
-        tol, dt_min, dt_max = self.tolerance, self.dt_min, self.dt_max
+        def single_step(state_data: np.ndarray, t: float) -> np.ndarray:
+            state_data[...] = core.ifft(core.advance(core.fft(state_data), t, dt))
+            return state_data
 
-        def adaptive_stepper(field, t_start: float, t_end: float) -> float:
-            h_opt = min(self.info["dt"], dt_max)
-            t = t_start
-            u_hat = step.fft(field.data)
-            steps = 0
-            while t < t_end - 1e-12 * max(1.0, abs(t_end)):
-                h = max(min(h_opt, t_end - t), dt_min)
-                big = step.advance(u_hat, t, h)
-                half = step.advance(u_hat, t, 0.5 * h)
-                small = step.advance(half, t + 0.5 * h, 0.5 * h)
-                err = float(np.max(np.abs(step.ifft(big - small)))) / tol
-                if h <= dt_min and not err <= 1.0:
-                    raise RuntimeError(
-                        f"etdrk4: error {err * tol:g} above tolerance {tol:g} at dt_min={dt_min:g}"
-                    )
-                if err <= 1.0:
-                    u_hat = small
-                    t += h
-                    steps += 1
-                else:
-                    self.info["rejected_steps"] += 1
-                if not np.isfinite(err):
-                    h_opt = 0.25 * h
-                elif err < 1e-4:
-                    h_opt = 4.0 * h
-                else:
-                    h_opt = h * min(4.0, max(0.1, 0.9 * err ** (-0.2)))
-                h_opt = min(max(h_opt, dt_min), dt_max)
-            field.data[...] = step.ifft(u_hat)
-            self.info["dt"] = h_opt
+        return single_step
+
+    def _make_single_step_variable_dt(self, state: Any) -> Any:
+        """One step of a given size: ``single_step(state_data, t, dt) -> new data``."""
+        core = self._stepper_core(state)
+
+        def single_step(state_data: np.ndarray, t: float, dt: float) -> np.ndarray:
+            return core.ifft(core.advance(core.fft(state_data), t, dt))
+
+        return single_step
+
+    def _make_single_step_error_estimate(self, state: Any) -> Any:
+        """Step doubling: one step of ``dt`` and two of ``dt/2``; the maximal absolute
+        difference is the error (as py-pde's base estimate); the two half steps are kept."""
+        core = self._stepper_core(state)
+
+        def single_step_error_estimate(
+            state_data: np.ndarray, t: float, dt: float
+        ) -> tuple[np.ndarray, float]:
+            u = core.fft(state_data)
+            big = core.advance(u, t, dt)
+            half = core.advance(u, t, 0.5 * dt)
+            small = core.advance(half, t + 0.5 * dt, 0.5 * dt)
+            error = float(np.max(np.abs(core.ifft(big - small))))
+            return core.ifft(small), error
+
+        return single_step_error_estimate
+
+    def _make_inner_stepper(self, state: Any) -> Any:
+        """py-pde's stepping loops, or the Fourier-space fixed-step loop (no hook)."""
+        core = self._stepper_core(state)
+        if self.adaptive or self._has_post_step_hook(state):
+            return super()._make_inner_stepper(state)
+        self.info["post_step_data"] = None  # as py-pde's loop records an absent hook
+        h = float(self.info["dt"])
+
+        def fixed_stepper(state_data: np.ndarray, t_start: float, t_end: float) -> float:
+            steps = max(1, round((t_end - t_start) / h))
+            u_hat = core.fft(state_data)
+            for i in range(steps):
+                u_hat = core.advance(u_hat, t_start + i * h, h)
+            state_data[...] = core.ifft(u_hat)
             self.info["steps"] += steps
-            return t
+            return t_start + steps * h
 
-        return adaptive_stepper
-
-
-class _ETDRK4Step:
-    """One ETDRK4 step on Fourier coefficients (see the module docstring)."""
-
-    def __init__(self, eq: HybridTDGLBase, grid, symbols: str, workers: int, info: dict):
-        self.eq = eq
-        self.info = info
-        self.workers = workers
-        c = eq.coefficients
-        act = eq.active_terms(grid)
-        s_xx, s_xz, s_zz = eq.fourier_symbols(grid, symbols)
-        self.s_xx = s_xx if act["xi2"] else None
-        self.s_xz = s_xz if act["mixed"] else None
-        base = complex(c.sigma_c) + complex(c.D) * s_zz if act["zeta2"] else complex(c.sigma_c)
-        base = np.broadcast_to(base, grid.shape).copy()
-        if np.all(base.imag == 0):
-            base = np.ascontiguousarray(base.real)
-        self.base = base
-        self.d1, self.d2 = c.D1, c.D2
-        self.time_dependent = (self.s_xx is not None and not c.D1.is_constant) or (
-            self.s_xz is not None and not c.D2.is_constant
-        )
-        self.beta = complex(c.beta_bar)
-        self.g5 = complex(eq.quintic_coefficient)
-        self.has_nonlinear = act["cubic"] or act["quintic"]
-        self._cache_key: Any = None
-        self._const_cache: dict[float, tuple] = {}
-        self._weights: tuple[np.ndarray, ...] = ()
-        self._nl_buf = np.empty(grid.shape, dtype=complex)
-        self.shape = grid.shape
-        self._empty = np.empty(0)
-        zeros = np.zeros(self.base.size)
-        self._sxx_flat = zeros if self.s_xx is None else np.ascontiguousarray(self.s_xx).ravel()
-        self._sxz_flat = zeros if self.s_xz is None else np.ascontiguousarray(self.s_xz).ravel()
-        self._max_sxx = float(np.max(np.abs(self._sxx_flat)))
-        self._max_sxz = float(np.max(np.abs(self._sxz_flat)))
-        if self.time_dependent:  # constant D1/D2 enter the base operator
-            for sym, coef, attr in ((self.s_xx, c.D1, "_sxx_flat"), (self.s_xz, c.D2, "_sxz_flat")):
-                if sym is not None and coef.is_constant:
-                    self.base = self.base + float(coef(0.0)) * sym
-                    setattr(self, attr, zeros)
-            if np.iscomplexobj(self.base):
-                self.base = np.ascontiguousarray(self.base)
-
-    def warn_large_correction(self) -> None:
-        """Log once if ``max |log G(h/2)| > 5`` (D1/D2 vary strongly within a step)."""
-        m = self.info.get("max_log_correction", 0.0)
-        if m > 5.0 and not getattr(self, "_warned", False):
-            self._warned = True
-            _logger.warning(
-                "etdrk4: max |log G(h/2)| = %.3g: D1/D2 change strongly within one step at the "
-                "highest wavenumbers; consider a smaller dt",
-                m,
-            )
-
-    def fft(self, a: np.ndarray) -> np.ndarray:
-        return scipy.fft.fftn(a, workers=self.workers)
-
-    def ifft(self, a: np.ndarray) -> np.ndarray:
-        return scipy.fft.ifftn(a, workers=self.workers)
-
-    def _nonlinear_hat(self, u_hat: np.ndarray) -> np.ndarray:
-        a = np.ascontiguousarray(self.ifft(u_hat))
-        out = self._nl_buf
-        if self.g5 != 0:
-            _nonlinear_quintic(a.ravel(), self.beta, self.g5, out.ravel())
-        else:
-            _nonlinear_cubic(a.ravel(), self.beta, out.ravel())
-        return self.fft(out)
-
-    def weights(self, t: float, h: float):
-        """ETDRK4 weights (flat arrays) for the step ``[t, t + h]``, cached if constant."""
-        if not self.time_dependent and h in self._const_cache:
-            return self._const_cache[h]
-        key = (t, h)
-        if key == self._cache_key:
-            return self._weights
-        n = self.base.size
-        if not self.time_dependent:
-            lbar = self.base.ravel().copy()
-            for sym, coef in ((self.s_xx, self.d1), (self.s_xz, self.d2)):
-                if sym is not None:
-                    lbar = lbar + float(coef(t)) * sym.ravel()
-            w = tuple(x.ravel() for x in etdrk4_weights(lbar, h)) + (self._empty, self._empty)
-        else:
-            c = [0.0, 0.0]
-            gl = [0.0, 0.0]
-            for j, coef in enumerate((self.d1, self.d2)):
-                full = coef.integral(t, t + h)
-                c[j] = full / h
-                gl[j] = coef.integral(t, t + 0.5 * h) - 0.5 * full
-            base = self.base.ravel()
-            dtype = np.result_type(base.dtype, np.float64)
-            w = tuple(np.empty(n, dtype=dtype) for _ in range(8))
-            _step_weights_kernel(
-                base, self._sxx_flat, self._sxz_flat, c[0], c[1], gl[0], gl[1], float(h), *w
-            )
-            m = max(abs(gl[0]) * self._max_sxx, abs(gl[1]) * self._max_sxz)
-            if m > self.info.get("max_log_correction", 0.0):
-                self.info["max_log_correction"] = m
-        if not self.time_dependent:
-            if len(self._const_cache) > 8:
-                self._const_cache.clear()
-            self._const_cache[h] = w
-        self._cache_key, self._weights = key, w
-        return w
-
-    def advance(self, u_hat: np.ndarray, t: float, h: float) -> np.ndarray:
-        """Return the Fourier coefficients one step ``h`` after ``t``."""
-        e, e2, q, f1, f2, f3, g, ginv = self.weights(t, h)
-        shape = u_hat.shape
-        u = np.ascontiguousarray(u_hat).ravel()
-        if not self.has_nonlinear:
-            return (e * u).reshape(shape)
-        n0 = self._nl(u)
-        a = np.empty_like(u)
-        ga = np.empty_like(u) if g.size else a
-        _stage_ab(e2, u, q, n0, g, a, ga)
-        na = self._nl(ga)
-        _scale_inplace(na, ginv)
-        b = np.empty_like(u)
-        gb = np.empty_like(u) if g.size else b
-        _stage_ab(e2, u, q, na, g, b, gb)
-        nb_ = self._nl(gb)
-        _scale_inplace(nb_, ginv)
-        c = np.empty_like(u)
-        _stage_c(e2, a, q, nb_, n0, c)
-        nc = self._nl(c)
-        out = np.empty_like(u)
-        _final(e, u, f1, n0, f2, na, nb_, f3, nc, out)
-        return out.reshape(shape)
-
-    def _nl(self, flat_hat: np.ndarray) -> np.ndarray:
-        return self._nonlinear_hat(flat_hat.reshape(self.shape)).ravel()
+        return fixed_stepper

@@ -1,24 +1,22 @@
 """py-pde trackers for TDGL runs: amplitude statistics and a stability guard.
 
-:class:`AmplitudeStatisticsTracker` records mean ``|A|``, max ``|A|``,
-``<|A|^2>``, the L2 norm, the dominant wavevector and, at requested times, the
-``zeta``-projection of Eq. (Abarbar) (the mean of ``A`` over ``xi``).  Its table
-is a dict of numpy arrays (:attr:`~AmplitudeStatisticsTracker.table`; a pandas
-DataFrame from :meth:`~AmplitudeStatisticsTracker.dataframe` if pandas is
-installed) and can be written as an HDF5 group next to a py-pde FileStorage
+:class:`AmplitudeStatisticsTracker` (a py-pde :class:`~pde.trackers.DataTracker`) records
+mean ``|A|``, max ``|A|``, ``<|A|^2>``, the L2 norm, the dominant wavevector and, at
+requested times, the ``zeta``-projection of Eq. (Abarbar) (the mean of ``A`` over ``xi``).
+Its table is a dict of numpy arrays (:attr:`~AmplitudeStatisticsTracker.table`) and can be
+written as an HDF5 group next to a py-pde FileStorage
 (:meth:`~AmplitudeStatisticsTracker.to_hdf5`).
 
-:class:`GuardTracker` stops a run on NaN/inf, on ``max |A|`` above a bound, or on
-spurious grid-scale growth (the energy fraction in the highest wavenumbers rising
-by a factor per check for several checks).  It raises a ``StopIteration``
+:class:`GuardTracker` stops a run on NaN/inf, on ``max |A|`` above a bound, or on grid-scale
+growth that the equation does not allow (see the class).  It raises a ``StopIteration``
 subclass inside the run, so py-pde finalises trackers and storage normally, and
-:meth:`HybridTDGLBase.solve <shearband.tdgl.pdes.HybridTDGLBase.solve>` then
-raises :class:`TDGLInstabilityError` naming time, cause and a stable ``dt``
-estimate.  Write states through ``guard.storage_tracker(storage, interval)``
-listed after the guard: states that fail the check are then never written, so
-the storage ends with the last clean state (also kept as
-``guard.last_clean_state``).  py-pde hands every tracker the state even after one
-of them stopped the run, so a plain ``storage.tracker`` would store the bad state.
+:meth:`HybridTDGLBase.solve <shearband.tdgl.pdes.HybridTDGLBase.solve>` then raises
+:class:`TDGLInstabilityError` naming time, cause and a stable ``dt`` estimate.  py-pde hands
+every tracker the state even after one of them stopped the run; ``solve`` therefore puts
+the guards first and wraps every other tracker (:func:`arrange_trackers`): a tracker never
+sees a state that failed a guard, and at its own interrupts the state is checked for
+NaN/inf and the bound before it is handed on.  Storage written this way ends with the last
+clean state (also kept as ``guard.last_clean_state``).
 """
 
 from __future__ import annotations
@@ -29,17 +27,21 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from pde.trackers.base import TrackerBase
+from pde.trackers.base import TrackerBase, TrackerCollection
 from pde.trackers.interrupts import InterruptsBase, parse_interrupt
+from pde.trackers.trackers import DataTracker
+
+from .grid import check_state, fourier_symbols, gridscale_mask, wavenumbers
 
 _logger = logging.getLogger(__name__)
 
 __all__ = [
+    "STABILITY_INTERVALS",
     "AmplitudeStatisticsTracker",
     "GuardTracker",
     "TDGLInstabilityError",
+    "arrange_trackers",
     "explicit_stability_limit",
-    "STABILITY_INTERVALS",
 ]
 
 #: Length of the stability interval of each explicit py-pde solver on the negative real
@@ -66,7 +68,7 @@ def explicit_stability_limit(
     """Largest linearly stable ``dt`` of an explicit solver for the TDGL on ``grid``.
 
     Uses the finite-difference Fourier symbols (py-pde's discretisation): ``dt_max =
-    c / max_k(-Re L_k)`` with the solver's real stability interval ``c``
+    c / max_k(-L_k)`` with the solver's real stability interval ``c``
     (:data:`STABILITY_INTERVALS`).  ``amplitude > 0`` adds the nonlinear stiffness
     ``3 |beta_bar| a^2 + 5 eps |gamma_bar| a^4`` (largest Jacobian eigenvalues of the
     nonlinear terms about ``|A| = a``).
@@ -82,7 +84,7 @@ def explicit_stability_limit(
         raise ValueError(
             f"solver = {solver!r}: stability interval known for {sorted(STABILITY_INTERVALS)}"
         ) from None
-    s_xx, s_xz, s_zz = eq.fourier_symbols(grid, "finite-difference")
+    s_xx, s_xz, s_zz = fourier_symbols(grid, "finite-difference")
     sigma, d1, d2, dz = eq.linear_coefficients(t)
     lin = complex(sigma).real + complex(dz).real * s_zz
     if s_xx is not None:
@@ -100,12 +102,12 @@ def explicit_stability_limit(
 class _MergedInterrupts(InterruptsBase):
     """Interrupt at the union of a py-pde interrupt and fixed times."""
 
-    def __init__(self, base: InterruptsBase, times: Sequence[float]):
+    def __init__(self, base: InterruptsBase, times: Sequence[float] | np.ndarray):
         self.base = base
         self.times = np.sort(np.asarray(times, dtype=float))
         self.dt = getattr(base, "dt", 0.0)
 
-    def copy(self):
+    def copy(self) -> _MergedInterrupts:
         return _MergedInterrupts(self.base.copy(), self.times.copy())
 
     def initialize(self, t: float) -> float:
@@ -124,8 +126,8 @@ class _MergedInterrupts(InterruptsBase):
         return self._pick(t + tol, inclusive=False)
 
 
-class AmplitudeStatisticsTracker(TrackerBase):
-    """Record amplitude statistics of a TDGL run.
+class AmplitudeStatisticsTracker(DataTracker):
+    """Record amplitude statistics of a TDGL run (a py-pde ``DataTracker``).
 
     Parameters
     ----------
@@ -134,9 +136,13 @@ class AmplitudeStatisticsTracker(TrackerBase):
     projection_times : sequence of float, optional
         Times at which the zeta-projection ``Abarbar(zeta, tau)`` (mean of ``A`` over
         ``xi``, Eq. (Abarbar)) is stored; the tracker also interrupts there.
+    filename : str, optional
+        Passed to py-pde's ``DataTracker`` (written at the end of the run).
 
     Attributes
     ----------
+    times, data :
+        py-pde's ``DataTracker`` record: the times and one dict of statistics per row.
     table : dict of ndarray
         Columns ``tau, mean_abs, max_abs, mean_abs2, l2_norm, k_xi, k_zeta``.
     projections : dict
@@ -147,32 +153,33 @@ class AmplitudeStatisticsTracker(TrackerBase):
     name = "amplitude_statistics"
     _COLUMNS = ("tau", "mean_abs", "max_abs", "mean_abs2", "l2_norm", "k_xi", "k_zeta")
 
-    def __init__(self, interrupts: Any = 0.1, *, projection_times: Sequence[float] | None = None):
-        super().__init__(interrupts=interrupts)
+    def __init__(
+        self,
+        interrupts: Any = 0.1,
+        *,
+        projection_times: Sequence[float] | None = None,
+        filename: str | None = None,
+    ):
+        super().__init__(self._statistics, interrupts=interrupts, filename=filename)
         self.projection_times = (
             np.sort(np.asarray(projection_times, dtype=float)) if projection_times else np.array([])
         )
         if self.projection_times.size:
             self.interrupt = _MergedInterrupts(parse_interrupt(interrupts), self.projection_times)
-        self._rows: list[tuple[float, ...]] = []
         self._proj: list[tuple[float, float, np.ndarray]] = []
         self._zeta: np.ndarray | None = None
 
-    def initialize(self, field, info=None) -> float:
-        from .pdes import check_state
-
+    def initialize(self, field: Any, info: Any = None) -> float:
         check_state(field)
         grid = field.grid
         self._zeta = grid.axes_coords[-1].copy()
         self._vol = float(np.prod(grid.discretization))
-        self._ks = [
-            2 * np.pi * np.fft.fftfreq(n, d=h)
-            for n, h in zip(grid.shape, grid.discretization, strict=False)
-        ]
+        self._ks = wavenumbers(grid)
         self._pending = list(self.projection_times)
         return super().initialize(field, info)
 
-    def handle(self, field, t: float) -> None:
+    def _statistics(self, field: Any, t: float) -> dict[str, float]:
+        """One row of statistics of ``field`` (the ``DataTracker`` function)."""
         a = field.data
         absa = np.abs(a)
         a2 = absa**2
@@ -182,17 +189,18 @@ class AmplitudeStatisticsTracker(TrackerBase):
             kx, kz = float(self._ks[0][idx[0]]), float(self._ks[1][idx[1]])
         else:
             kx, kz = 0.0, float(self._ks[0][idx[0]])
-        self._rows.append(
-            (
-                float(t),
-                float(absa.mean()),
-                float(absa.max()),
-                float(a2.mean()),
-                float(math.sqrt(a2.sum() * self._vol)),
-                kx,
-                kz,
-            )
-        )
+        return {
+            "mean_abs": float(absa.mean()),
+            "max_abs": float(absa.max()),
+            "mean_abs2": float(a2.mean()),
+            "l2_norm": float(math.sqrt(a2.sum() * self._vol)),
+            "k_xi": kx,
+            "k_zeta": kz,
+        }
+
+    def handle(self, field: Any, t: float) -> None:
+        super().handle(field, float(t))
+        a = field.data
         tol = 1e-9 * (1.0 + abs(t))
         while self._pending and self._pending[0] <= t + tol:
             t_req = self._pending.pop(0)
@@ -201,9 +209,11 @@ class AmplitudeStatisticsTracker(TrackerBase):
 
     @property
     def table(self) -> dict[str, np.ndarray]:
-        """The statistics as a dict of arrays."""
-        arr = np.array(self._rows, dtype=float).reshape(-1, len(self._COLUMNS))
-        return {name: arr[:, i].copy() for i, name in enumerate(self._COLUMNS)}
+        """The statistics as a dict of arrays (``tau`` first)."""
+        out = {"tau": np.asarray(self.times, dtype=float).reshape(-1)}
+        for name in self._COLUMNS[1:]:
+            out[name] = np.array([row[name] for row in self.data], dtype=float)
+        return out
 
     @property
     def projections(self) -> dict[str, np.ndarray]:
@@ -216,8 +226,9 @@ class AmplitudeStatisticsTracker(TrackerBase):
             "abarbar": np.array([p[2] for p in self._proj], dtype=complex).reshape(-1, n),
         }
 
-    def dataframe(self):
-        """The statistics as a pandas DataFrame (raises ImportError without pandas)."""
+    @property
+    def dataframe(self) -> Any:
+        """The statistics as a pandas DataFrame (columns of :attr:`table`; needs pandas)."""
         import pandas as pd
 
         return pd.DataFrame(self.table)
@@ -235,7 +246,7 @@ class AmplitudeStatisticsTracker(TrackerBase):
             },
         }
 
-    def to_hdf5(self, path: str, group: str = "tdgl_statistics") -> None:
+    def to_hdf5(self, path: Any, group: str = "tdgl_statistics") -> None:
         """Write the table and projections as HDF5 group ``group`` of ``path``.
 
         Call after the run (py-pde's FileStorage has closed the file); an existing group
@@ -259,32 +270,52 @@ class AmplitudeStatisticsTracker(TrackerBase):
 
 
 class GuardTracker(TrackerBase):
-    """Stop a run on NaN, on ``max|A| > bound``, or on spurious grid-scale growth.
+    """Stop a run on NaN, on ``max|A| > bound``, or on grid-scale growth the equation forbids.
+
+    The grid-scale check compares the energy in the shell of the highest wavenumbers
+    (``|k_axis| > shell * k_Nyquist`` along any axis, index set ``s``) with what the
+    semi-discrete equation ``dA_k/dtau = L_k(tau) A_k + N_k(A)`` allows between two
+    checks at ``t1 < t2``: by Duhamel's formula
+
+    .. math::
+
+        \\|A_s(t_2)\\| \\le g \\|A_s(t_1)\\|
+            + (t_2 - t_1) \\max(1, g) \\max_{t \\in \\{t_1, t_2\\}} \\|N_s(A(t))\\|,
+        \\qquad g = \\max_{k \\in s} \\exp \\mathrm{Re} \\int_{t_1}^{t_2} L_k \\, d\\tau,
+
+    with the nonlinearity ``N`` of the state on the grid and the Fourier symbols of the
+    discretisation in use.  A numerical instability (an explicit solver above its stability
+    limit) makes the strongly damped shell modes grow, far beyond this bound; a resolved
+    run, with any ``dt``, stays within it (the states at the checks are the same), also
+    when the equation itself moves energy into the shell (no ``xi`` diffusion, harmonics
+    of a growing mode).  The verdict therefore depends on the states only, not on ``dt``.
 
     Parameters
     ----------
     interrupts :
-        Check times (py-pde interrupt spec, units ``tau``).  Checks cost one FFT.
+        Check times (py-pde interrupt spec, units ``tau``).  A check costs two FFTs.
     bound : float
         Largest admissible ``max |A|``.
     shell : float
         Wavenumbers with ``|k_axis| > shell * k_nyquist`` along any axis form the
         "grid-scale" shell.
     floor : float
-        Energy fraction of the shell below which growth is ignored (round-off level).
+        Energy fraction of the shell below which it is not judged (round-off level).
     growth : float
-        Factor by which the shell fraction must grow per check ...
+        Factor by which ``||A_s(t2)||`` must exceed the bound above ...
     patience : int
-        ... for this many consecutive checks to count as grid-scale growth.  An
-        explicit solver at 1.1x its bound grows the shell energy by >= 1.2 per step,
-        so checking every step (or every few) catches it while the shell still holds
-        ~1e-10 of the energy; resolved runs keep the shell at round-off (< floor).
+        ... in this many consecutive checks to count as numerical instability.
     eq : HybridTDGL3 or HybridTDGL5, optional
-        Used for the stable ``dt`` estimate (:func:`explicit_stability_limit`).
+        The equation (for ``L`` and ``N``, and the stable ``dt`` estimate).
+        :meth:`HybridTDGLBase.solve <shearband.tdgl.pdes.HybridTDGLBase.solve>` sets it;
+        without it only NaN/inf and the bound are checked.
     solver : str, optional
-        Name of the explicit solver in use (for the estimate).
+        Name of the explicit solver in use (for the stable ``dt`` estimate).
     dt : float, optional
         The time step in use (reported; fallback estimate ``dt / 2``).
+    symbols : {"spectral", "finite-difference"}, optional
+        Fourier symbols of the discretisation (set by ``solve``: the etdrk4 solver's
+        ``symbols``, finite differences for py-pde's solvers).
     """
 
     name = "tdgl_guard"
@@ -301,6 +332,7 @@ class GuardTracker(TrackerBase):
         eq: Any = None,
         solver: str | None = None,
         dt: float | None = None,
+        symbols: str | None = None,
     ):
         super().__init__(interrupts=interrupts)
         for name, v in (("bound", bound), ("floor", floor)):
@@ -308,105 +340,146 @@ class GuardTracker(TrackerBase):
                 raise ValueError(f"{name} = {v!r} is outside the valid range (0, inf)")
         if not 0 < shell < 1:
             raise ValueError(f"shell = {shell!r} is outside the valid range (0, 1)")
-        if not growth > 1:
+        if not (np.isfinite(growth) and growth > 1):
             raise ValueError(f"growth = {growth!r} is outside the valid range (1, inf)")
         if int(patience) < 1:
             raise ValueError(f"patience = {patience!r} is outside the valid range [1, inf)")
         self.bound, self.shell, self.floor = float(bound), float(shell), float(floor)
         self.growth, self.patience = float(growth), int(patience)
-        self.eq, self.solver, self.dt = eq, solver, dt
+        self.eq, self.solver, self.dt, self.symbols = eq, solver, dt, symbols
         self.failure: dict[str, Any] | None = None
-        self.last_clean_state = None
+        self.last_clean_state: Any = None
         self.last_clean_time: float | None = None
-        self.history: list[tuple[float, float]] = []
+        #: ``(tau, shell energy fraction, ||A_s|| / allowed)`` of every check
+        self.history: list[tuple[float, float, float]] = []
 
-    def initialize(self, field, info=None) -> float:
+    def attach(self, eq: Any, solver: str | None, symbols: str | None) -> None:
+        """Fill in the equation, solver name and symbols where they were not given."""
+        if self.eq is None:
+            self.eq = eq
+        if self.solver is None and solver in STABILITY_INTERVALS:
+            self.solver = solver
+        if self.symbols is None:
+            self.symbols = symbols
+
+    def initialize(self, field: Any, info: Any = None) -> float:
         grid = field.grid
-        masks = []
-        for ax, (n, h) in enumerate(zip(grid.shape, grid.discretization, strict=False)):
-            k = np.abs(np.fft.fftfreq(n, d=h)) * 2 * np.pi
-            m = k > self.shell * np.pi / h
-            shape = [1] * grid.num_axes
-            shape[ax] = n
-            masks.append(m.reshape(shape))
-        mask = masks[0]
-        for m in masks[1:]:
-            mask = mask | m
-        self._mask = np.broadcast_to(mask, grid.shape)
+        self._mask = gridscale_mask(grid, self.shell)
         self.failure = None
         self.history = []
-        self._amp0 = float(np.max(np.abs(field.data)))
-        if info is not None and self.dt is None:
-            self.dt = info.get("solver", {}).get("dt")
+        self._strikes = 0
+        self._prev: tuple[float, float, float] | None = None
+        self.last_clean_state, self.last_clean_time = None, None
+        if self.eq is not None:
+            kind = self.symbols or "finite-difference"
+            sym = fourier_symbols(grid, kind)
+            self._sym: list[np.ndarray | None] = [None if s is None else s[self._mask] for s in sym]
         self._info = info
         return super().initialize(field, info)
 
-    def stable_dt_estimate(self, field, t: float) -> float | None:
+    def _dt_in_use(self) -> float | None:
+        if self.dt is not None:
+            return self.dt
+        if self._info is not None:
+            return self._info.get("solver", {}).get("dt")
+        return None
+
+    def stable_dt_estimate(self, field: Any, t: float) -> float | None:
         """A ``dt`` that should be stable (units ``tau``), or ``None`` if unknown."""
-        dt = self.dt
-        if dt is None and self._info is not None:
-            dt = self._info.get("solver", {}).get("dt")
         if self.eq is not None and self.solver in STABILITY_INTERVALS:
-            amp = (
-                float(np.nanmax(np.abs(field.data)))
-                if self.last_clean_state is None
-                else float(np.max(np.abs(self.last_clean_state.data)))
-            )
+            ref = field.data if self.last_clean_state is None else self.last_clean_state.data
+            amp = float(np.nanmax(np.abs(ref))) if np.isfinite(ref).any() else 0.0
             return explicit_stability_limit(self.eq, field.grid, self.solver, t, amp)
+        dt = self._dt_in_use()
         return None if dt is None else 0.5 * dt
 
-    def _fail(self, field, t: float, cause: str) -> None:
-        est = self.stable_dt_estimate(field, t)
-        dt = self.dt
-        if dt is None and self._info is not None:
-            dt = self._info.get("solver", {}).get("dt")
+    def _fail(self, field: Any, t: float, cause: str, *, hint: bool = True) -> None:
+        est = self.stable_dt_estimate(field, t) if hint else None
+        dt = self._dt_in_use()
         msg = f"TDGL run stopped at tau = {t:.6g}: {cause}"
         if dt is not None:
             msg += f" (dt = {dt:.3g})"
-        msg += "; " + (f"a stable dt estimate is {est:.3g}" if est is not None else "reduce dt")
+        if hint:
+            msg += "; " + (f"a stable dt estimate is {est:.3g}" if est is not None else "reduce dt")
         if self.last_clean_time is not None:
             msg += f"; last clean state at tau = {self.last_clean_time:.6g}"
         self.failure = {"tau": float(t), "cause": cause, "dt": dt, "stable_dt": est, "message": msg}
-        _logger.warning(msg)
+        _logger.info(msg)
         raise _GuardStop(msg)
 
-    def handle(self, field, t: float) -> None:
+    def screen(self, field: Any, t: float) -> None:
+        """The cheap checks (NaN/inf, the bound); stop the run if one fails."""
         a = field.data
         if not np.all(np.isfinite(a)):
             self._fail(field, t, "non-finite values (NaN/inf) in A")
         amax = float(np.max(np.abs(a)))
         if amax > self.bound:
             self._fail(field, t, f"max|A| = {amax:.3g} exceeds the bound {self.bound:g}")
-        p = np.abs(np.fft.fftn(a)) ** 2
-        tot = float(p.sum())
-        frac = float(p[self._mask].sum()) / tot if tot > 0 else 0.0
-        self.history.append((float(t), frac))
-        if frac > self.floor and len(self.history) > self.patience:
-            recent = [h[1] for h in self.history[-self.patience - 1 :]]
-            if all(b > self.growth * a_ for a_, b in zip(recent[:-1], recent[1:], strict=False)):
+
+    def _allowed_growth(self, t1: float, t2: float) -> float:
+        """``g = max_{k in shell} exp Re int_{t1}^{t2} L_k`` (see the class docstring)."""
+        c = self.eq.coefficients
+        h = t2 - t1
+        s_xx, s_xz, s_zz = self._sym
+        assert s_zz is not None
+        lam = complex(c.sigma_c).real * h + complex(c.D).real * h * s_zz
+        if s_xx is not None and s_xz is not None:
+            lam = lam + c.D1.integral(t1, t2) * s_xx + c.D2.integral(t1, t2) * s_xz
+        return float(np.exp(np.max(lam)))
+
+    def handle(self, field: Any, t: float) -> None:
+        self.screen(field, t)
+        t = float(t)
+        if self.eq is not None:
+            a = field.data
+            a_hat = np.fft.fftn(a)
+            p = np.abs(a_hat) ** 2
+            tot = float(p.sum())
+            e_s = float(p[self._mask].sum())
+            frac = e_s / tot if tot > 0 else 0.0
+            with np.errstate(over="ignore", invalid="ignore"):
+                n_hat = np.fft.fftn(self.eq.nonlinear_term(a))
+            n_s = float(np.sqrt(np.sum(np.abs(n_hat[self._mask]) ** 2)))
+            a_s = math.sqrt(e_s)
+            ratio = 0.0
+            if self._prev is not None and t > self._prev[0]:
+                t1, a_s1, n_s1 = self._prev
+                g = self._allowed_growth(t1, t)
+                allowed = g * a_s1 + (t - t1) * max(1.0, g) * max(n_s1, n_s)
+                ratio = a_s / allowed if allowed > 0 else (math.inf if a_s > 0 else 0.0)
+                if frac > self.floor and ratio > self.growth:
+                    self._strikes += 1
+                else:
+                    self._strikes = 0
+            self.history.append((t, frac, ratio))
+            self._prev = (t, a_s, n_s)
+            if self._strikes >= self.patience:
                 self._fail(
                     field,
                     t,
-                    f"spurious grid-scale growth: energy fraction in the highest wavenumbers "
-                    f"rose {recent[0]:.2e} -> {recent[-1]:.2e} over {self.patience} checks "
-                    "(numerical instability; an under-resolved transient if it recurs at the "
-                    "same tau with a smaller dt)",
+                    f"spurious grid-scale growth: the energy fraction {frac:.2e} in the highest "
+                    f"wavenumbers grew faster than the equation allows in {self.patience} "
+                    f"consecutive checks (last: {ratio:.3g}x the largest growth of its linear "
+                    "operator and nonlinear forcing; numerical instability)",
                 )
         self.last_clean_state = field.copy()
-        self.last_clean_time = float(t)
+        self.last_clean_time = t
 
-    def finalize(self, info=None) -> None:
+    def finalize(self, info: Any = None) -> None:
         if info is not None and self.failure is not None:
             info["guard"] = dict(self.failure)
+
+    def guarded(self, tracker: Any) -> TrackerBase:
+        """``tracker`` wrapped so that it sees only states that pass this guard."""
+        return _Guarded([self], TrackerBase.from_data(tracker))
 
     def storage_tracker(self, storage: Any, interrupts: Any = 1) -> TrackerBase:
         """A storage tracker that writes only states passing this guard.
 
-        Use it instead of ``storage.tracker(...)`` so that a state which makes the guard
-        stop the run is never written: the storage then ends with the last clean state.
-        List the guard before it (py-pde handles trackers in list order).
+        ``HybridTDGL*.solve`` wraps plain trackers the same way; this method is for
+        py-pde's ``Controller`` used directly.
         """
-        return _GuardedStorageTracker(self, storage.tracker(interrupts))
+        return self.guarded(storage.tracker(interrupts))
 
     def raise_if_failed(self) -> None:
         """Raise :class:`TDGLInstabilityError` if the guard stopped the run."""
@@ -414,20 +487,67 @@ class GuardTracker(TrackerBase):
             raise TDGLInstabilityError(self.failure["message"])
 
 
-class _GuardedStorageTracker(TrackerBase):
-    """Forward to a storage tracker unless the guard failed or the state is not finite."""
+class _Guarded(TrackerBase):
+    """Forward to ``inner`` only states that passed the guards (checked again here)."""
 
-    def __init__(self, guard: GuardTracker, inner: TrackerBase):
+    def __init__(self, guards: Sequence[GuardTracker], inner: TrackerBase):
         super().__init__(interrupts=1)
-        self.guard, self.inner = guard, inner
+        self.guards, self.inner = list(guards), inner
         self.interrupt = inner.interrupt
 
-    def initialize(self, field, info=None) -> float:
+    def initialize(self, field: Any, info: Any = None) -> float:
         return self.inner.initialize(field, info)
 
-    def handle(self, field, t: float) -> None:
-        if self.guard.failure is None and np.all(np.isfinite(field.data)):
-            self.inner.handle(field, t)
+    def handle(self, field: Any, t: float) -> None:
+        for g in self.guards:
+            if g.failure is not None:
+                return
+            g.screen(field, t)  # raises (stopping the run) before ``inner`` sees the state
+        self.inner.handle(field, t)
 
-    def finalize(self, info=None) -> None:
+    def finalize(self, info: Any = None) -> None:
         self.inner.finalize(info)
+
+
+def arrange_trackers(
+    tracker: Any, *, eq: Any, solver: Any = None, symbols: str | None = None
+) -> tuple[Any, list[GuardTracker]]:
+    """Put the guards of a py-pde tracker spec first and guard every other tracker.
+
+    Parameters
+    ----------
+    tracker :
+        Any py-pde tracker spec (``"auto"``, ``None``, a tracker, a name, a list).
+    eq :
+        The equation being solved (attached to guards that have none).
+    solver :
+        The solver (name, class or instance); gives the guards the solver name and the
+        Fourier symbols of the discretisation.
+    symbols : str, optional
+        The etdrk4 ``symbols`` option, if given.
+
+    Returns
+    -------
+    (tracker spec, guards)
+        The spec unchanged if it holds no :class:`GuardTracker`; otherwise the list
+        ``guards + [others wrapped]``.
+    """
+    if tracker is None:
+        return None, []
+    items = list(TrackerCollection.from_data(tracker).trackers)
+    guards = [tr for tr in items if isinstance(tr, GuardTracker)]
+    if not guards:
+        return tracker, []
+    name = solver if isinstance(solver, str) else getattr(solver, "name", None)
+    if symbols is None:
+        symbols = getattr(solver, "symbols", None)
+    if symbols is None:
+        symbols = "spectral" if name == "etdrk4" else "finite-difference"
+    for g in guards:
+        g.attach(eq, name, symbols)
+    others = [
+        tr if isinstance(tr, _Guarded) else _Guarded(guards, tr)
+        for tr in items
+        if not isinstance(tr, GuardTracker)
+    ]
+    return guards + others, guards

@@ -186,8 +186,54 @@ def test_pypde_trackers_and_storage_work_with_the_solver(coeffs, tmp_path, smoot
     storage = pde.FileStorage(tmp_path / "a.h5")
     stats = AmplitudeStatisticsTracker(0.1, projection_times=[0.25])
     eq.solve(state, t_range=0.5, dt=0.01, solver="etdrk4", tracker=[stats, storage.tracker(0.1)])
-    read = pde.FileStorage(tmp_path / "a.h5", write_mode="read_only")
+    read = pde.FileStorage(tmp_path / "a.h5", write_mode="readonly")
     assert len(read) == 6 and np.iscomplexobj(read[-1].data)
     np.testing.assert_allclose(read.times, np.arange(6) * 0.1, atol=1e-9)
     assert stats.table["tau"].size == 7  # 6 regular + the projection time
     assert stats.projections["tau"] == pytest.approx([0.25], abs=1e-9)
+
+
+def test_solver_follows_pypde_conventions(coeffs, smooth):
+    from pde.solvers import Controller
+
+    from shearband.tdgl import ETDRK4Solver
+
+    state = smooth(default_grid((8, 8)))
+    eq = HybridTDGL3(coeffs)
+    solver = ETDRK4Solver(eq)
+    # py-pde's defaults (issue 15: they were 1e-6 and 1)
+    assert (solver.tolerance, solver.dt_min, solver.dt_max) == (1e-4, 1e-10, 1e10)
+    assert solver.dt_default == 1e-3
+    res = Controller(solver, t_range=0.1, tracker=None).run(state, dt=0.01)
+    # the backend is py-pde's: "auto" picked numba, info holds its info dict
+    assert solver.backend.name == "numba"
+    assert solver.info["backend"] == solver.backend.info and solver.info["post_step_data"] is None
+    assert solver.info["steps"] == 10 and not solver.info["stochastic"]
+    # the numpy backend runs the same arithmetic
+    s_np = ETDRK4Solver(eq, backend="numpy")
+    res_np = Controller(s_np, t_range=0.1, tracker=None).run(state, dt=0.01)
+    assert s_np.info["backend"]["name"] == "numpy"
+    np.testing.assert_allclose(res_np.data, res.data, rtol=0, atol=1e-14)
+    # adaptive runs report py-pde's dt statistics
+    _, info = eq.solve(
+        state, t_range=0.5, dt=0.01, solver="etdrk4", adaptive=True, tracker=None, ret_info=True
+    )
+    assert info["solver"]["dt_adaptive"] and info["solver"]["dt_statistics"]["count"] > 0
+    with pytest.raises(NotImplementedError, match="numba and numpy backends"):
+        Controller(ETDRK4Solver(eq, backend="numba_mpi"), t_range=0.1, tracker=None).run(state)
+
+
+def test_a_post_step_hook_runs_py_pdes_loop_with_the_same_steps(coeffs, smooth):
+    class Hooked(HybridTDGL3):
+        def make_post_step_hook(self, state, backend="numpy"):
+            def hook(state_data, t, n):
+                return state_data, n + 1
+
+            return hook, 0
+
+    state = smooth(default_grid((8, 8)))
+    kw = dict(t_range=0.3, dt=0.01, solver="etdrk4", tracker=None, ret_info=True)
+    plain, _ = HybridTDGL3(coeffs).solve(state, **kw)
+    hooked, info = Hooked(coeffs).solve(state, **kw)
+    assert info["solver"]["post_step_data"] == 30  # called after every step
+    np.testing.assert_allclose(hooked.data, plain.data, rtol=0, atol=1e-14)

@@ -69,10 +69,32 @@ def test_guard_stops_on_nan_and_on_the_amplitude_bound():
     guard = GuardTracker(0.1, bound=100.0)
     with pytest.raises(TDGLInstabilityError, match=r"tau = 0\.1.*exceeds the bound 100"):
         HybridTDGL3(c).solve(state, t_range=1.0, dt=0.01, solver="etdrk4", tracker=[guard])
+    # exp(5000 tau) overflows between tau = 0.1 (1e217) and 0.15 (inf): a storage and
+    # statistics interrupt, not a guard check, where the guard screens the state first
+    fast = TDGLCoefficients(sigma_c=5000.0, D=0.0, beta_bar=0.0)
+    storage = pde.MemoryStorage()
+    stats = AmplitudeStatisticsTracker(0.05)
+    guard = GuardTracker(0.1, bound=1e300)
+    with np.errstate(all="ignore"), pytest.raises(TDGLInstabilityError, match="tau = 0.15: non-f"):
+        HybridTDGL3(fast).solve(
+            state,
+            t_range=1.0,
+            dt=0.01,
+            solver="etdrk4",
+            tracker=[stats, guard, storage.tracker(0.05)],
+        )
+    # nothing after the last clean state was recorded, whatever the order of the trackers
+    assert np.all(np.isfinite(stats.table["max_abs"])) and stats.table["tau"][-1] < 0.11
+    assert len(storage) and np.all(np.isfinite(storage.data)) and storage.times[-1] < 0.11
+
+
+def test_a_nan_start_is_refused_before_anything_runs():
+    c = TDGLCoefficients(sigma_c=1.0, D=0.1, beta_bar=-1.0)
+    state = pde.ScalarField(default_grid((4, 4)), 1.0, dtype=complex)
     state.data[0, 0] = np.nan
-    guard = GuardTracker(0.1)
-    with pytest.raises(TDGLInstabilityError, match="non-finite"):
-        HybridTDGL3(c).solve(state, t_range=1.0, dt=0.01, solver="etdrk4", tracker=[guard])
+    for tracker in (None, [GuardTracker(0.1)]):
+        with pytest.raises(ValueError, match="NaN or infinite values in 1 of 16 cells"):
+            HybridTDGL3(c).solve(state, t_range=1.0, dt=0.01, solver="etdrk4", tracker=tracker)
 
 
 def test_guard_catches_euler_above_its_bound_before_the_stored_output_is_garbage():
@@ -107,6 +129,42 @@ def test_guard_catches_euler_above_its_bound_before_the_stored_output_is_garbage
         symbols="finite-difference",
     )
     assert np.max(np.abs(last.data - ref.data)) < 1e-4  # the stored output is not garbage
+
+
+@pytest.mark.parametrize(
+    ("shape", "until", "dts"), [((16, 16), 1.0, (0.01, 0.001)), ((64, 64), 5.0, (0.01,))]
+)
+def test_guard_verdict_on_a_resolved_run_does_not_depend_on_dt(shape, until, dts):
+    # issue 11 section 5: no xi diffusion, so the cubic term itself feeds the xi grid scale;
+    # the old guard stopped 16x16 at tau = 0.05 and 64x64 at tau = 3.5 for every dt
+    from shearband.bench.tdgl import resolved_run_verdicts
+
+    for rec in resolved_run_verdicts(cases=[(shape, until)], dts=dts):
+        assert rec["stopped"] is None, rec
+        assert rec["final_tau"] == pytest.approx(until)
+        assert rec["max_guard_ratio"] < 1.0  # the bound of the equation holds in every check
+        assert rec["state_difference"] < 1e-12
+
+
+def test_guard_stops_runge_kutta_above_its_bound_by_its_own_criterion():
+    # the ratio to what the equation allows: ~3.8 per check at 1.2x the euler bound, and
+    # below 1.2 at 0.9x (above the floor), so the verdict tells the two apart
+    c = TDGLCoefficients(sigma_c=1.0, D=0.2, beta_bar=-1.0, D1=0.2)
+    eq = HybridTDGL3(c)
+    grid = default_grid((16, 16))
+    rng = np.random.default_rng(1)
+    state = _plane_wave(grid, 0, 1, 0.3)
+    state.data += 1e-6 * (rng.normal(size=grid.shape) + 1j * rng.normal(size=grid.shape))
+    bound = explicit_stability_limit(eq, grid, "runge-kutta")
+    kw = dict(t_range=200 * bound, solver="runge-kutta", backend="numpy", adaptive=False)
+    guard = GuardTracker(0.9 * bound)
+    eq.solve(state, dt=0.9 * bound, tracker=[guard], **kw)
+    above = [h[2] for h in guard.history if h[1] > guard.floor]
+    assert guard.failure is None and (not above or max(above) < 1.2)
+    guard = GuardTracker(1.2 * bound)
+    with pytest.raises(TDGLInstabilityError, match="grew faster than the equation allows"):
+        eq.solve(state, dt=1.2 * bound, tracker=[guard], **kw)
+    assert min(h[2] for h in guard.history[-5:]) > 1.2
 
 
 def test_guard_rejects_bad_parameters():
