@@ -1,79 +1,84 @@
-"""``shearband tdgl``: run the hybrid TDGL equation and store A(xi, zeta, tau)."""
+"""``shearband tdgl``: run the hybrid TDGL equation and store A(xi, zeta, tau).
+
+Every value is checked before anything is written (one-line errors naming the option, its
+value and the valid range); the output is refused if it exists (unless ``--force``) or is
+the coefficient file; it is written under a temporary name and renamed only when the run
+finished.  A run the stability guard stops exits 1 and leaves an existing ``--out`` file as
+it was; its clean states are kept in the partial file the message names.
+"""
 
 from __future__ import annotations
 
 import logging
-import os
-import tempfile
+import math
+from typing import Any
 
 _logger = logging.getLogger(__name__)
 
 
 def _parse_grid(text: str) -> tuple[int, ...]:
+    from .run import check_grid_size
+
     try:
         shape = tuple(int(p) for p in text.lower().split("x"))
     except ValueError:
         raise ValueError(f"--grid {text!r} must look like 128x128 (2D) or 256 (1D)") from None
-    if len(shape) not in (1, 2) or min(shape) < 2:
-        raise ValueError(f"--grid {text!r}: need 1 or 2 sizes >= 2")
-    return shape
+    return check_grid_size(shape, name="--grid")
 
 
-def initial_state(grid, kind: str = "noise", amplitude: float = 0.01, seed: int = 0):
-    """Initial amplitude: ``noise`` (smooth complex noise, wavenumbers |k| <= 4 pi) or
-    ``uniform`` (constant ``amplitude``)."""
-    import numpy as np
-    import pde
-
-    if not amplitude > 0:
-        raise ValueError(f"--amplitude {amplitude!r} is outside the valid range (0, inf)")
-    if kind == "uniform":
-        return pde.ScalarField(grid, amplitude, dtype=complex)
-    if kind != "noise":
-        raise ValueError(f"--init {kind!r} must be 'noise' or 'uniform'")
-    rng = np.random.default_rng(seed)
-    noise = rng.normal(size=grid.shape) + 1j * rng.normal(size=grid.shape)
-    spec = np.fft.fftn(noise)
-    ks = np.meshgrid(
-        *[
-            2 * np.pi * np.fft.fftfreq(n, d=h)
-            for n, h in zip(grid.shape, grid.discretization, strict=True)
-        ],
-        indexing="ij",
-    )
-    k2 = sum(k**2 for k in ks)
-    spec[k2 > (4 * np.pi) ** 2] = 0.0
-    a = np.fft.ifftn(spec)
-    a *= amplitude / np.sqrt(np.mean(np.abs(a) ** 2))
-    return pde.ScalarField(grid, a, dtype=complex)
+def _positive(option: str, value: float | None, *, allow_none: bool = False) -> float | None:
+    if value is None and allow_none:
+        return None
+    if value is None or not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{option} {value!r} is outside the valid range (0, inf)")
+    return value
 
 
-def run_tdgl(args) -> int:
+def _check_args(args: Any) -> None:
+    """Range checks of the numeric options (before any work)."""
+    _positive("--until", args.until)
+    _positive("--dt", args.dt)
+    _positive("--length", args.length)
+    _positive("--amplitude", args.amplitude)
+    _positive("--tolerance", args.tolerance)
+    _positive("--guard-bound", args.guard_bound)
+    _positive("--interval", args.interval, allow_none=True)
+    _positive("--guard-interval", args.guard_interval, allow_none=True)
+    if args.seed < 0:
+        raise ValueError(f"--seed {args.seed} is outside the valid range [0, inf)")
+    for t in args.projection_times or ():
+        if not (math.isfinite(t) and 0 <= t <= args.until):
+            raise ValueError(
+                f"--projection-times {t!r} is outside the valid range [0, --until {args.until:g}]"
+            )
+
+
+def run_tdgl_command(args: Any) -> int:
     """Implementation of ``shearband tdgl``."""
-    import pde
+    from ..io import check_output
+    from .coefficients import TDGLCoefficients
+    from .grid import default_grid
+    from .run import check_solver, initial_state, run_tdgl
 
-    from . import (
-        AmplitudeStatisticsTracker,
-        GuardTracker,
-        HybridTDGL3,
-        HybridTDGL5,
-        TDGLCoefficients,
-        TDGLInstabilityError,
-        default_grid,
-    )
-
-    coeffs = TDGLCoefficients.from_json(args.coeffs)
-    if args.order not in (3, 5):
-        raise ValueError(f"--order {args.order!r} must be 3 or 5")
-    if not args.until > 0:
-        raise ValueError(f"--until {args.until!r} is outside the valid range (0, inf)")
-    if not args.dt > 0:
-        raise ValueError(f"--dt {args.dt!r} is outside the valid range (0, inf)")
-    cls = HybridTDGL3 if args.order == 3 else HybridTDGL5
-    eq = cls(coeffs, allow_unbounded=args.allow_unbounded)
-    grid = default_grid(_parse_grid(args.grid), length=args.length)
+    # everything the command line says is checked before the coefficient file is read
+    _check_args(args)
+    shape = _parse_grid(args.grid)
+    check_solver(args.solver, option="--solver")
+    out = check_output(args.out, inputs=[args.coeffs], force=args.force, option="--out")
+    grid = default_grid(shape, length=args.length)
     state = initial_state(grid, args.init, args.amplitude, args.seed)
-    interval = args.interval if args.interval else args.until / 100
+    amax = float(abs(state.data).max())
+    if amax > args.guard_bound:
+        raise ValueError(
+            f"--amplitude {args.amplitude:g} gives a start state with max|A| = {amax:.3g}, "
+            f"above --guard-bound {args.guard_bound:g}; lower --amplitude or raise --guard-bound"
+        )
+    coeffs = TDGLCoefficients.from_json(args.coeffs, what="--coeffs file")
+    interval = args.interval if args.interval is not None else args.until / 100
+    if grid.num_axes == 2:
+        equation = f"Eq. (hybrid_GL{args.order}_red)"
+    else:
+        equation = "Eq. (red_TDGL3_layer)" if args.order == 3 else "Eq. (GL5_red)"
     info = {
         "coefficients": coeffs.to_dict(),
         "order": args.order,
@@ -84,54 +89,44 @@ def run_tdgl(args) -> int:
         "init": args.init,
         "amplitude": args.amplitude,
         "seed": args.seed,
-        "equation": f"Eq. (hybrid_GL{args.order}_red)"
-        if grid.num_axes == 2
-        else ("Eq. (red_TDGL3_layer)" if args.order == 3 else "Eq. (GL5_red)"),
+        "equation": equation,
         "units": "tau = eps^2 t, (xi, zeta) = eps (x, y), zeta in [-L/2, L/2)",
     }
-    out = os.fspath(args.out)
-    fd, tmp = tempfile.mkstemp(suffix=".h5", dir=os.path.dirname(os.path.abspath(out)) or ".")
-    os.close(fd)
-    try:
-        storage = pde.FileStorage(tmp, info=info, write_mode="truncate")
-        stats = AmplitudeStatisticsTracker(interval, projection_times=args.projection_times)
-        guard = GuardTracker(
-            args.guard_interval or interval,
-            eq=eq,
-            solver=args.solver if args.solver != "etdrk4" else None,
-            dt=args.dt,
-        )
-        trackers = [guard, guard.storage_tracker(storage, interval), stats]
-        if args.progress:
-            trackers.append("progress")
-        kw = {}
-        if args.solver == "etdrk4":
-            kw = {"symbols": args.symbols, "adaptive": args.adaptive, "tolerance": args.tolerance}
-        failure = None
-        try:
-            eq.solve(
-                state, t_range=args.until, dt=args.dt, solver=args.solver, tracker=trackers, **kw
-            )
-        except TDGLInstabilityError as exc:
-            failure = str(exc)
-        stats.to_hdf5(tmp, "tdgl_statistics")
-        os.replace(tmp, out)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    tab = stats.table
-    print(
-        f"wrote {out}: {len(tab['tau'])} statistics rows, final max|A| = "
-        f"{tab['max_abs'][-1]:.4g} at tau = {tab['tau'][-1]:.4g}"
+    opts = {}
+    if args.solver == "etdrk4":
+        opts = {"symbols": args.symbols, "adaptive": args.adaptive, "tolerance": args.tolerance}
+    result = run_tdgl(
+        coeffs,
+        state,
+        t_range=args.until,
+        dt=args.dt,
+        order=args.order,
+        allow_unbounded=args.allow_unbounded,
+        solver=args.solver,
+        solver_options=opts,
+        statistics_interval=interval,
+        projection_times=args.projection_times,
+        storage_interrupts=interval,
+        guard_interval=args.guard_interval or interval,
+        guard_bound=args.guard_bound,
+        out=out,
+        info=info,
+        progress=args.progress,
     )
-    if failure:
-        print(f"shearband tdgl: error: {failure} (the file keeps the clean states)")
-        return 1
+    tab = result.table
+    if result.stopped:
+        raise ValueError(
+            f"{result.stopped}; {out} was not written, the clean states up to tau = "
+            f"{tab['tau'][-1]:.4g} are kept in {result.partial_path}"
+        )
+    print(
+        f"wrote {out}: {len(result.storage)} states, {len(tab['tau'])} statistics rows, "
+        f"final max|A| = {tab['max_abs'][-1]:.4g} at tau = {tab['tau'][-1]:.4g}"
+    )
     return 0
 
 
-def register(subparsers) -> None:
+def register(subparsers: Any) -> None:
     """Add the ``tdgl`` command."""
     p = subparsers.add_parser(
         "tdgl", help="solve the hybrid TDGL equation (scaled units tau, xi, zeta)"
@@ -139,25 +134,28 @@ def register(subparsers) -> None:
     p.add_argument("--coeffs", required=True, help="coefficient record (JSON)")
     p.add_argument("--grid", default="128x128", help="n_xi x n_zeta, or n_zeta for 1D")
     p.add_argument("--length", type=float, default=2.0, help="box length (scaled units)")
-    p.add_argument("--until", type=float, default=20.0, help="final tau")
+    p.add_argument("--until", type=float, default=20.0, help="final tau (> 0)")
     p.add_argument("--dt", type=float, default=0.01, help="time step (initial if adaptive)")
     p.add_argument("--order", type=int, default=3, choices=(3, 5), help="cubic or quintic")
     p.add_argument("--solver", default="etdrk4", help="etdrk4 or any py-pde solver name")
     p.add_argument("--symbols", default="spectral", choices=("spectral", "finite-difference"))
     p.add_argument("--adaptive", action="store_true", help="adaptive etdrk4 steps")
-    p.add_argument("--tolerance", type=float, default=1e-6, help="adaptive tolerance")
-    p.add_argument("--interval", type=float, default=None, help="storage interval (tau)")
+    p.add_argument("--tolerance", type=float, default=1e-6, help="adaptive tolerance (> 0)")
+    p.add_argument("--interval", type=float, default=None, help="storage interval (tau, > 0)")
     p.add_argument("--guard-interval", type=float, default=None, help="guard check interval")
+    p.add_argument(
+        "--guard-bound", type=float, default=1e3, help="largest admissible max|A| (default 1000)"
+    )
     p.add_argument(
         "--projection-times",
         type=float,
         nargs="*",
         default=None,
-        help="taus at which the zeta-projection (Eq. (Abarbar)) is stored",
+        help="taus in [0, --until] at which the zeta-projection (Eq. (Abarbar)) is stored",
     )
     p.add_argument("--init", default="noise", choices=("noise", "uniform"))
     p.add_argument("--amplitude", type=float, default=0.01, help="initial rms amplitude")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0, help="random seed (>= 0)")
     p.add_argument(
         "--allow-unbounded",
         action="store_true",
@@ -165,4 +163,5 @@ def register(subparsers) -> None:
     )
     p.add_argument("--no-progress", dest="progress", action="store_false")
     p.add_argument("--out", required=True, help="output HDF5 file (py-pde FileStorage)")
-    p.set_defaults(func=run_tdgl)
+    p.add_argument("--force", action="store_true", help="replace an existing --out file")
+    p.set_defaults(func=run_tdgl_command)

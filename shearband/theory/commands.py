@@ -2,23 +2,29 @@
 
 from __future__ import annotations
 
-import json
 import logging
 import math
-import os
-import tempfile
+from typing import Any
 
 logger = logging.getLogger(__name__)
 
 PAPER_THRESHOLDS: tuple[float, float] = (0.245, 0.275)
+
+#: Smallest harmonic truncation: the quintic coefficient needs harmonics up to 3.
+MIN_N_HARM = 3
 
 
 def _parse_scan(text: str) -> tuple[float, float, int]:
     parts = text.split(":")
     if len(parts) not in (2, 3):
         raise ValueError(f"--scan = {text!r} must be LO:HI or LO:HI:N")
-    lo, hi = float(parts[0]), float(parts[1])
-    n = int(parts[2]) if len(parts) == 3 else 56
+    try:
+        lo, hi = float(parts[0]), float(parts[1])
+        n = int(parts[2]) if len(parts) == 3 else 56
+    except ValueError:
+        raise ValueError(
+            f"--scan = {text!r} must be LO:HI or LO:HI:N with numbers LO, HI and an integer N"
+        ) from None
     if not (0 < lo < hi < 0.7):
         raise ValueError(f"--scan = {text!r}: need 0 < LO < HI < 0.7")
     if n < 3:
@@ -26,7 +32,7 @@ def _parse_scan(text: str) -> tuple[float, float, int]:
     return lo, hi, n
 
 
-def register(subparsers) -> None:
+def register(subparsers: Any) -> None:
     """Add the ``coeffs`` command."""
     p = subparsers.add_parser(
         "coeffs",
@@ -55,7 +61,12 @@ def register(subparsers) -> None:
         default="discrete",
         help="q_c on the box's q = pi n (default) or the interior maximum over real q",
     )
-    p.add_argument("--n-harm", type=int, default=3, help="harmonic truncation (>= 3)")
+    p.add_argument(
+        "--n-harm",
+        type=int,
+        default=3,
+        help=f"harmonic truncation (>= {MIN_N_HARM}: the quintic coefficient needs it)",
+    )
     p.add_argument("--json", action="store_true", help="print the record as JSON")
     p.add_argument(
         "--scan",
@@ -64,10 +75,11 @@ def register(subparsers) -> None:
         help="scan nu_0 and write a plot of sigma_c, beta_bar, gamma_bar (PNG)",
     )
     p.add_argument("--output", default="coeffs_scan.png", help="plot file for --scan")
+    p.add_argument("--force", action="store_true", help="replace an existing --output file")
     p.set_defaults(func=run_coeffs)
 
 
-def _restitution(args) -> float:
+def _restitution(args: Any) -> float:
     from ..params import ContactLaw
 
     if args.restitution is not None:
@@ -77,7 +89,7 @@ def _restitution(args) -> float:
     return ContactLaw.from_u_units().restitution
 
 
-def _eps(args) -> float:
+def _eps(args: Any) -> float:
     from ..params import check_range
 
     if args.eps is not None:
@@ -86,10 +98,13 @@ def _eps(args) -> float:
     return 2.0 / L
 
 
-def run_coeffs(args) -> int:
+def run_coeffs(args: Any) -> int:
     """Entry point of ``shearband coeffs``."""
+    from ..io import dumps
     from .amplitude import compute_coefficients
 
+    if args.n_harm < MIN_N_HARM:
+        raise ValueError(f"--n-harm {args.n_harm} is outside the valid range [{MIN_N_HARM}, inf)")
     e = _restitution(args)
     eps = _eps(args)
     if args.scan is not None:
@@ -103,13 +118,13 @@ def run_coeffs(args) -> int:
         n_harm=args.n_harm,
     )
     if args.json:
-        print(json.dumps(rec.to_dict(), indent=2))
+        print(dumps(rec.to_dict(), indent=2))
         return 0
     print(format_record(rec))
     return 0
 
 
-def format_record(rec) -> str:
+def format_record(rec: Any) -> str:
     """Human-readable summary of an :class:`~.amplitude.AmplitudeCoefficients`."""
     lines = [
         f"nu0 = {rec.nu0:.6g}, e = {rec.restitution:.6g}, eps = {rec.eps:.6g} "
@@ -151,11 +166,20 @@ def format_record(rec) -> str:
     return "\n".join(lines)
 
 
-def scan_coefficients(nu_values, e: float, eps: float, dissipation: str = "paper") -> dict:
+def scan_coefficients(
+    nu_values: Any, e: float, eps: float, dissipation: str = "paper"
+) -> dict[str, list[Any]]:
     """``sigma_c``, ``q_c``, ``beta_bar``, ``gamma_bar``, regime for each ``nu_0`` (no Kelvin)."""
     from .amplitude import compute_coefficients
 
-    out = {"nu0": [], "sigma_c": [], "q_c": [], "beta_bar": [], "gamma_bar": [], "regime": []}
+    out: dict[str, list[Any]] = {
+        "nu0": [],
+        "sigma_c": [],
+        "q_c": [],
+        "beta_bar": [],
+        "gamma_bar": [],
+        "regime": [],
+    }
     for nu in nu_values:
         r = compute_coefficients(float(nu), e, eps, dissipation=dissipation, kelvin=False)
         out["nu0"].append(float(nu))
@@ -167,7 +191,7 @@ def scan_coefficients(nu_values, e: float, eps: float, dissipation: str = "paper
     return out
 
 
-def regime_boundaries(scan: dict) -> list[tuple[float, str, str]]:
+def regime_boundaries(scan: dict[str, list[Any]]) -> list[tuple[float, str, str]]:
     """Linearly interpolated ``nu_0`` where the regime (or the sign of ``sigma_c``) changes."""
     res = []
     nu = scan["nu0"]
@@ -180,14 +204,17 @@ def regime_boundaries(scan: dict) -> list[tuple[float, str, str]]:
     return sorted(res)
 
 
-def _run_scan(args, e: float, eps: float) -> int:
+def _run_scan(args: Any, e: float, eps: float) -> int:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
 
+    from ..io import atomic_output, check_output, dumps
+
     lo, hi, n = _parse_scan(args.scan)
+    out = check_output(args.output, force=args.force, option="--output").resolve()
     nus = np.linspace(lo, hi, n)
     scan = scan_coefficients(nus, e, eps, args.dissipation)
     colors = {"supercritical": "tab:blue", "subcritical": "tab:orange", "neither": "0.85"}
@@ -212,18 +239,14 @@ def _run_scan(args, e: float, eps: float) -> int:
     )
     axes[-1].set_xlabel("nu_0")
     fig.tight_layout()
-    out = os.path.abspath(args.output)
-    fd, tmp = tempfile.mkstemp(suffix=".png", dir=os.path.dirname(out))
-    os.close(fd)
     try:
-        fig.savefig(tmp, dpi=120)
-        os.replace(tmp, out)
+        with atomic_output(out) as tmp:
+            fig.savefig(tmp, dpi=120)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.remove(tmp)
     if args.json:
-        print(json.dumps({"scan": scan, "boundaries": regime_boundaries(scan), "plot": out}))
+        record = {"scan": scan, "boundaries": regime_boundaries(scan), "plot": out}
+        print(dumps(record, indent=None))
     else:
         for x, key, how in regime_boundaries(scan):
             print(f"{key} changes sign ({how}) at nu0 ~ {x:.4f}")

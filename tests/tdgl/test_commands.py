@@ -5,6 +5,7 @@ import json
 import h5py
 import numpy as np
 import pde
+import pytest
 
 from shearband.cli import main
 from shearband.tdgl import TDGLCoefficients
@@ -49,7 +50,7 @@ def test_tdgl_command_writes_storage_with_coefficients_and_statistics(tmp_path, 
         ]
     )
     assert rc == 0
-    st = pde.FileStorage(out, write_mode="read_only")
+    st = pde.FileStorage(out, write_mode="readonly")
     assert len(st) == 5 and np.iscomplexobj(st[-1].data)
     assert TDGLCoefficients.from_dict(st.info["coefficients"]) == TDGLCoefficients.from_dict(
         _COEFFS
@@ -60,7 +61,59 @@ def test_tdgl_command_writes_storage_with_coefficients_and_statistics(tmp_path, 
         m = fh["tdgl_statistics/max_abs"][:]
         assert m[0] < 0.05 and 0.5 < m[-1] < 1.2
         assert fh["tdgl_statistics/projections/abarbar"].shape == (1, 16)
-    assert not list(tmp_path.glob("*.h5.tmp*")) and len(list(tmp_path.glob("*.h5"))) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.h5", "c.json"]  # no leftovers
+
+
+def _blow_up_args(cpath, out):
+    # A' = A|A|^2 from A = 1 blows up at tau = 1/2: the guard stops it at its bound
+    return [
+        "tdgl", "--coeffs", str(cpath), "--grid", "8", "--until", "1", "--dt", "0.001",
+        "--order", "3", "--init", "uniform", "--amplitude", "1", "--interval", "0.01",
+        "--allow-unbounded", "--no-progress", "--out", str(out),
+    ]  # fmt: skip
+
+
+def test_a_stopped_run_leaves_an_existing_output_as_it_was_and_keeps_its_clean_states(
+    tmp_path, capsys
+):
+    # issue 11 section 2: a failing `tdgl ... --out good.h5` replaced a good file by a
+    # 0-frame one; section 5: the statistics kept the row that triggered the stop
+    cpath = tmp_path / "c.json"
+    cpath.write_text(json.dumps({"sigma_c": 0.0, "D": 0.1, "beta_bar": 1.0, "eps": 0.01}))
+    good = tmp_path / "good.h5"
+    good.write_bytes(b"a good result")
+    rc = main([*_blow_up_args(cpath, good), "--force"])
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert rc == 1
+    assert good.read_bytes() == b"a good result"
+    kept = tmp_path / "good.stopped.h5"
+    assert "TDGL run stopped at tau = 0.5" in err and str(kept) in err and "not written" in err
+    st = pde.FileStorage(kept, write_mode="readonly")
+    assert len(st) > 10 and np.all(np.isfinite(st.data))
+    assert np.max(np.abs(st.data)) < 1000 and st.times[-1] < 0.505
+    with h5py.File(kept) as fh:
+        m = fh["tdgl_statistics/max_abs"][:]
+        tau = fh["tdgl_statistics/tau"][:]
+    assert np.all(np.isfinite(m)) and m.max() < 1000  # no row of the stopping state
+    assert tau[-1] == pytest.approx(st.times[-1])
+    # a second stopped run never replaces the first one's states
+    assert main([*_blow_up_args(cpath, good), "--force"]) == 1
+    assert (tmp_path / "good.stopped-1.h5").exists() and kept.exists()
+
+
+def test_the_command_refuses_an_existing_output_and_an_output_on_its_input(tmp_path, capsys):
+    cpath = tmp_path / "c.json"
+    cpath.write_text(json.dumps(_COEFFS))
+    good = tmp_path / "good.h5"
+    good.write_bytes(b"keep")
+    base = ["tdgl", "--coeffs", str(cpath), "--grid", "8", "--until", "0.1", "--no-progress"]
+    assert main([*base, "--out", str(good)]) == 1
+    assert "exists; pass --force" in capsys.readouterr().err
+    assert main([*base, "--out", str(cpath), "--force"]) == 1
+    assert "is also an input" in capsys.readouterr().err
+    assert good.read_bytes() == b"keep" and json.loads(cpath.read_text()) == _COEFFS
+    assert main([*base, "--out", str(good), "--force"]) == 0
+    assert len(pde.FileStorage(good, write_mode="readonly")) == 11  # every dt = 0.01
 
 
 def test_tdgl_command_refuses_unbounded_coefficients(tmp_path, capsys):

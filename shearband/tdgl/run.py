@@ -1,0 +1,367 @@
+"""One TDGL run, set up the same way for ``shearband tdgl`` and for the scene's TDGL stage.
+
+:func:`run_tdgl` takes the coefficients and a start state and does the rest: the equation
+by order (:func:`~shearband.tdgl.pdes.equation_class`), the statistics tracker with its
+zeta-projections, the stability guard, the storage (py-pde ``MemoryStorage``, or a
+``FileStorage`` written atomically through :func:`shearband.io.atomic_output`), the solve,
+and a typed :class:`TDGLRunResult`.  :func:`initial_state` builds the start states both
+callers use.
+
+Units: ``tau = eps^2 t`` for all times, ``(xi, zeta) = eps (x, y)`` for the box, ``A``
+dimensionless.
+
+A run the guard stops is a result, not an exception: ``result.stopped`` holds the guard's
+message (the state, statistics and storage end with the last clean state).  With a file
+output, the file then does **not** replace ``out`` (an existing good file stays as it was);
+the clean states are kept in a new file ``NAME.stopped.h5`` beside it (``result.partial_path``).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..io import atomic_output
+from .coefficients import TDGLCoefficients
+from .grid import check_state, wavenumbers
+from .pdes import HybridTDGLBase, equation_class
+from .trackers import AmplitudeStatisticsTracker, GuardTracker, TDGLInstabilityError
+
+_logger = logging.getLogger(__name__)
+
+__all__ = [
+    "INITIAL_KINDS",
+    "MAX_CELLS",
+    "TDGLRunResult",
+    "check_grid_size",
+    "check_solver",
+    "initial_state",
+    "stopped_name",
+    "run_tdgl",
+]
+
+#: Start states :func:`initial_state` builds.
+INITIAL_KINDS = ("noise", "white", "uniform")
+
+#: Largest grid (cells) a run accepts: 2048^2, about 1.3 GB of solver memory (the ETDRK4
+#: step holds ~20 complex arrays of the grid's size, 16 bytes per cell each).
+MAX_CELLS = 2**22
+
+
+class _Stopped(Exception):
+    """The guard stopped a run with a file output: keep its states, do not replace ``out``."""
+
+
+def stopped_name(out: Path) -> Path:
+    """A new file name beside ``out`` for the states of a stopped run (``NAME.stopped.h5``,
+    ``NAME.stopped-1.h5``, ...: never an existing file)."""
+    candidate = out.with_name(f"{out.stem}.stopped{out.suffix}")
+    i = 0
+    while candidate.exists():
+        i += 1
+        candidate = out.with_name(f"{out.stem}.stopped-{i}{out.suffix}")
+    return candidate
+
+
+@dataclass(frozen=True)
+class TDGLRunResult:
+    """What a TDGL run produced.
+
+    Attributes
+    ----------
+    equation : HybridTDGL3 or HybridTDGL5
+        The equation that was solved.
+    state : pde.ScalarField
+        The final state (the last state that passed the guard if it stopped the run).
+    statistics : AmplitudeStatisticsTracker
+        The statistics table (``.table``) and zeta-projections (``.projections``).
+    storage : pde storage
+        The stored states (``MemoryStorage``, or the ``FileStorage`` re-opened read-only).
+    stopped : str or None
+        The guard's message if it stopped the run, else ``None``.
+    path : Path or None
+        The output file, if the run wrote one and finished.
+    partial_path : Path or None
+        Where the clean states of a stopped run with a file output are kept.
+    info : dict
+        py-pde's diagnostics of the run (``solver``, ``controller``; ``guard`` if stopped).
+    guard : GuardTracker or None
+        The run's guard (its ``history`` of checks: tau, shell energy fraction, ratio of the
+        shell amplitude to what the equation allows).
+    """
+
+    equation: HybridTDGLBase
+    state: Any
+    statistics: AmplitudeStatisticsTracker
+    storage: Any
+    stopped: str | None = None
+    path: Path | None = None
+    partial_path: Path | None = None
+    info: dict[str, Any] = field(default_factory=dict)
+    guard: GuardTracker | None = None
+
+    @property
+    def ok(self) -> bool:
+        """True if the run reached its end time."""
+        return self.stopped is None
+
+    @property
+    def table(self) -> dict[str, np.ndarray]:
+        """The statistics table (see :attr:`AmplitudeStatisticsTracker.table`)."""
+        return self.statistics.table
+
+    @property
+    def projections(self) -> dict[str, np.ndarray]:
+        """The zeta-projections (see :attr:`AmplitudeStatisticsTracker.projections`)."""
+        return self.statistics.projections
+
+
+def check_grid_size(shape: Sequence[int], name: str = "grid") -> tuple[int, ...]:
+    """Refuse grids of fewer than 1 or more than 2 axes, < 2 cells per axis, or more than
+    :data:`MAX_CELLS` cells in all; return the shape as a tuple."""
+    shape = tuple(int(n) for n in shape)
+    if len(shape) not in (1, 2) or min(shape) < 2:
+        raise ValueError(f"{name} {'x'.join(map(str, shape))}: need 1 or 2 sizes >= 2")
+    cells = math.prod(shape)
+    if cells > MAX_CELLS:
+        raise ValueError(
+            f"{name} {'x'.join(map(str, shape))} has {cells} cells, more than the limit of "
+            f"{MAX_CELLS} (about 1.3 GB of solver memory)"
+        )
+    return shape
+
+
+def check_solver(solver: Any, option: str = "solver") -> None:
+    """Refuse a solver name py-pde does not know (``"etdrk4"`` is registered here)."""
+    if not isinstance(solver, str):
+        return  # a solver class or instance: py-pde checks it
+    from pde.solvers import registered_solvers
+
+    from . import spectral  # noqa: F401  (registers "etdrk4")
+
+    names = sorted(n for n in registered_solvers() if not n.endswith("Solver"))
+    if solver not in names:
+        raise ValueError(f"{option} {solver!r} is not a py-pde solver ({', '.join(names)})")
+
+
+def _positive(name: str, value: Any) -> float:
+    v = float(value)
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name} = {value!r} is outside the valid range (0, inf)")
+    return v
+
+
+def initial_state(
+    grid: Any,
+    kind: str = "noise",
+    amplitude: float = 0.01,
+    seed: int = 0,
+) -> Any:
+    """A start state ``A(xi, zeta, 0)`` on ``grid`` (complex ``pde.ScalarField``).
+
+    Parameters
+    ----------
+    grid : CartesianGrid
+        Periodic 1D or 2D grid (scaled units).
+    kind : {"noise", "white", "uniform"}
+        ``noise``: smooth complex noise (wavenumbers ``|k| <= 4 pi``) of rms ``amplitude``;
+        ``white``: ``amplitude (X + i Y)`` with independent standard normal ``X, Y`` per
+        cell; ``uniform``: the constant ``amplitude``.
+    amplitude : float
+        Size of the state (dimensionless, > 0).
+    seed : int
+        Seed of the random generator (``numpy.random.default_rng``), >= 0.
+    """
+    import pde
+
+    amplitude = _positive("amplitude", amplitude)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed = {seed!r} must be an integer >= 0")
+    if kind == "uniform":
+        return pde.ScalarField(grid, amplitude, dtype=complex)
+    rng = np.random.default_rng(seed)
+    if kind == "white":
+        data = amplitude * (rng.standard_normal(grid.shape) + 1j * rng.standard_normal(grid.shape))
+        return pde.ScalarField(grid, data, dtype=complex)
+    if kind != "noise":
+        raise ValueError(f"kind = {kind!r} must be one of {', '.join(INITIAL_KINDS)}")
+    noise = rng.normal(size=grid.shape) + 1j * rng.normal(size=grid.shape)
+    spec = np.fft.fftn(noise)
+    ks = np.meshgrid(*wavenumbers(grid), indexing="ij")
+    k2 = sum(k**2 for k in ks)
+    spec[k2 > (4 * np.pi) ** 2] = 0.0
+    a = np.fft.ifftn(spec)
+    a *= amplitude / np.sqrt(np.mean(np.abs(a) ** 2))
+    return pde.ScalarField(grid, a, dtype=complex)
+
+
+def _time_range(t_range: Any) -> tuple[float, float]:
+    if isinstance(t_range, (int, float, np.floating, np.integer)):
+        t0, t1 = 0.0, float(t_range)
+    else:
+        try:
+            t0, t1 = (float(v) for v in t_range)
+        except (TypeError, ValueError):
+            raise ValueError(f"t_range = {t_range!r} must be an end time or (start, end)") from None
+    if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
+        raise ValueError(
+            f"t_range = {t_range!r}: need finite start < end (units tau); the end time "
+            "is outside the valid range (start, inf)"
+        )
+    return t0, t1
+
+
+def run_tdgl(
+    coefficients: TDGLCoefficients,
+    state: Any,
+    *,
+    t_range: float | tuple[float, float],
+    dt: float,
+    order: int = 3,
+    allow_unbounded: bool = False,
+    solver: str = "etdrk4",
+    solver_options: Mapping[str, Any] | None = None,
+    statistics_interval: float | None = None,
+    projection_times: Sequence[float] | None = None,
+    storage_interrupts: Any = None,
+    guard_interval: float | None = None,
+    guard_bound: float = 1e3,
+    out: str | os.PathLike | None = None,
+    info: Mapping[str, Any] | None = None,
+    progress: bool = False,
+) -> TDGLRunResult:
+    """Solve the hybrid TDGL from ``state`` and collect statistics, storage and verdict.
+
+    Parameters
+    ----------
+    coefficients : TDGLCoefficients
+        The coefficients (scaled units).
+    state : pde.ScalarField
+        Finite complex start state on a periodic 1D/2D grid (see :func:`initial_state`).
+    t_range : float or (float, float)
+        End time, or ``(start, end)`` (units ``tau``; finite).
+    dt : float
+        Time step (initial step if adaptive), units ``tau``.
+    order : {3, 5}
+        Eq. (hybrid_GL3_red) or Eq. (hybrid_GL5_red).
+    allow_unbounded : bool
+        Run even without a bounded solution (see :meth:`TDGLCoefficients.check_bounded`).
+    solver : str
+        ``"etdrk4"`` or any py-pde solver name.
+    solver_options : mapping, optional
+        Passed to the solver (e.g. ``symbols``, ``adaptive``, ``tolerance``).
+    statistics_interval : float, optional
+        Interval of the statistics rows (default: 1/100 of the run).
+    projection_times : sequence of float, optional
+        Times of the zeta-projections (Eq. (Abarbar)).
+    storage_interrupts : optional
+        When states are stored (py-pde interrupt spec: an interval or a list of times;
+        default the statistics interval).
+    guard_interval : float, optional
+        Interval of the guard's checks (default the statistics interval).
+    guard_bound : float
+        Largest admissible ``max |A|``.
+    out : path, optional
+        Write a py-pde ``FileStorage`` there (atomically; the statistics as the HDF5 group
+        ``tdgl_statistics``); the caller checks that it may be written
+        (:func:`shearband.io.check_output`).  Without it states are kept in memory.
+    info : mapping, optional
+        Extra info of the FileStorage (JSON-safe).
+    progress : bool
+        Show py-pde's progress bar.
+
+    Returns
+    -------
+    TDGLRunResult
+
+    Raises
+    ------
+    ValueError, TypeError
+        Bad input (named), including a start state that already fails the guard (NaN or
+        ``max|A| > guard_bound``): then nothing is written.
+    UnboundedEquationError
+        The equation has no bounded solution and ``allow_unbounded`` is false.
+    """
+    import pde
+
+    eq = equation_class(order)(coefficients, allow_unbounded=allow_unbounded)
+    check_state(state, finite=True)
+    check_grid_size(state.grid.shape)
+    t0, t1 = _time_range(t_range)
+    dt = _positive("dt", dt)
+    interval = (
+        (t1 - t0) / 100
+        if statistics_interval is None
+        else _positive("statistics_interval", statistics_interval)
+    )
+    g_interval = interval if guard_interval is None else _positive("guard_interval", guard_interval)
+    _positive("guard_bound", guard_bound)
+    proj = [float(p) for p in projection_times or ()]
+    if any(not math.isfinite(p) for p in proj):
+        raise ValueError(f"projection_times = {proj!r} must be finite")
+    amax = float(np.max(np.abs(state.data)))
+    if amax > guard_bound:
+        raise ValueError(
+            f"the start state has max|A| = {amax:.3g}, above the guard bound {guard_bound:g}: "
+            "the run would stop at once"
+        )
+    check_solver(solver)
+    opts = dict(solver_options or {})
+    store_at = interval if storage_interrupts is None else storage_interrupts
+
+    def solve(storage: Any) -> tuple[Any, AmplitudeStatisticsTracker, GuardTracker, dict, Any]:
+        stats = AmplitudeStatisticsTracker(interval, projection_times=proj or None)
+        guard = GuardTracker(g_interval, bound=guard_bound, dt=dt)
+        trackers: list[Any] = [guard, storage.tracker(store_at), stats]
+        if progress:
+            trackers.append("progress")
+        stopped = None
+        try:
+            result, diag = eq.solve(
+                state,
+                t_range=(t0, t1),
+                dt=dt,
+                solver=solver,
+                tracker=trackers,
+                ret_info=True,
+                **opts,
+            )
+        except TDGLInstabilityError as exc:
+            stopped = str(exc)
+            result, diag = guard.last_clean_state, dict(eq.diagnostics)
+        return result, stats, guard, diag, stopped
+
+    if out is None:
+        memory = pde.MemoryStorage()
+        final, stats, guard, diag, stopped = solve(memory)
+        return TDGLRunResult(eq, final, stats, memory, stopped, info=diag, guard=guard)
+
+    out = Path(out)
+    outcome: dict[str, Any] = {}
+    try:
+        with atomic_output(out) as tmp:
+            storage: Any = pde.FileStorage(tmp, info=dict(info or {}), write_mode="truncate")
+            final, stats, guard, diag, stopped = solve(storage)
+            storage.close()
+            stats.to_hdf5(tmp, "tdgl_statistics")
+            outcome.update(final=final, stats=stats, diag=diag, stopped=stopped, guard=guard)
+            if stopped is not None:
+                part = stopped_name(out)
+                os.replace(tmp, part)
+                raise _Stopped(stopped)
+    except _Stopped:
+        read = pde.FileStorage(part, write_mode="readonly")
+        o = outcome
+        return TDGLRunResult(
+            eq, o["final"], o["stats"], read, o["stopped"], None, part, o["diag"], o["guard"]
+        )
+    read = pde.FileStorage(out, write_mode="readonly")
+    o = outcome
+    return TDGLRunResult(eq, o["final"], o["stats"], read, None, out, None, o["diag"], o["guard"])
