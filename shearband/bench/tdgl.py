@@ -14,12 +14,13 @@ that stays clean (no NaN, no spurious grid-scale growth seen by the
 below ``1e-10``) is found by bisection on a grid of ``(D1, D, dx)`` and compared
 with the linear bound :func:`~shearband.tdgl.trackers.explicit_stability_limit`;
 then the guard is shown to stop a run at 1.2x that ``dt`` before its stored output
-is garbage.
+is garbage.  Finally :func:`resolved_run_verdicts` runs two resolved ETDRK4 runs that move
+energy into the grid scale by themselves (no ``xi`` diffusion) at two ``dt``: the guard
+must pass both at both ``dt`` (its verdict judges the physics, not the time step).
 """
 
 from __future__ import annotations
 
-import json
 import logging
 import math
 import os
@@ -319,7 +320,7 @@ def stability_stress(
                         )
                     except TDGLInstabilityError as exc:
                         caught, msg = True, str(exc)
-                    last = storage[-1].data if len(storage) else None
+                    last = np.asarray(storage.data[-1]) if len(storage) else None
                     p = np.abs(np.fft.fftn(last)) ** 2 if last is not None else None
                     last_frac = float(p[guard._mask].sum() / p.sum()) if p is not None else None
                     rec = {
@@ -348,6 +349,67 @@ def stability_stress(
     return out
 
 
+#: Coefficients of the resolved runs of :func:`resolved_run_verdicts` (no xi diffusion: the
+#: equation itself feeds the xi grid scale through the cubic term).
+RESOLVED_COEFFS: dict[str, Any] = {
+    "sigma_c": 1.0,
+    "D": 0.01,
+    "beta_bar": -1.0,
+    "gamma_bar": -1.0,
+    "eps": 0.01,
+}
+
+#: ``(grid, tau_end)`` of the resolved runs (``shearband tdgl`` defaults otherwise).
+RESOLVED_CASES: tuple[tuple[tuple[int, int], float], ...] = (((64, 64), 5.0), ((16, 16), 1.0))
+
+
+def resolved_run_verdicts(
+    cases: Any = RESOLVED_CASES, dts: tuple[float, ...] = (0.01, 0.001)
+) -> list[dict[str, Any]]:
+    """The guard's verdict on resolved ETDRK4 runs at several ``dt``.
+
+    Each case is run as ``shearband tdgl --grid NxM --until T --dt DT`` does (smooth noise
+    of rms 0.01, seed 0, statistics and guard every ``T/100``).  Returns one record per
+    case and ``dt`` with ``stopped`` (the guard's message or ``None``), the final max
+    ``|A|``, the largest ratio of the shell amplitude to what the equation allows
+    (``max_guard_ratio``; the guard needs > 1.2 in 5 consecutive checks), and the largest
+    difference of the final state from the run at the first ``dt`` (``state_difference``).
+    """
+    from ..tdgl import TDGLCoefficients, default_grid
+    from ..tdgl.run import initial_state, run_tdgl
+
+    coeffs = TDGLCoefficients.from_dict(RESOLVED_COEFFS)
+    out = []
+    for shape, until in cases:
+        ref = None
+        for dt in dts:
+            grid = default_grid(shape)
+            res = run_tdgl(
+                coeffs,
+                initial_state(grid, "noise", 0.01, 0),
+                t_range=until,
+                dt=dt,
+                statistics_interval=until / 100,
+            )
+            data = res.state.data
+            ref = data if ref is None else ref
+            guard = res.info.get("guard")
+            rec = {
+                "grid": "x".join(map(str, shape)),
+                "until": until,
+                "dt": dt,
+                "stopped": res.stopped,
+                "stopped_at": None if guard is None else guard["tau"],
+                "final_tau": float(res.table["tau"][-1]),
+                "final_max_abs": float(res.table["max_abs"][-1]),
+                "max_guard_ratio": max(h[2] for h in res.guard.history) if res.guard else None,
+                "state_difference": float(np.max(np.abs(data - ref))),
+            }
+            _logger.warning("%s", rec)
+            out.append(rec)
+    return out
+
+
 def _format_table(records: list[dict[str, Any]]) -> str:
     lines = [f"{'solver':<22}{'grid':>9}{'dt':>11}{'error':>11}{'seconds':>10}{'compile':>9}"]
     for r in records:
@@ -361,6 +423,8 @@ def _format_table(records: list[dict[str, Any]]) -> str:
 
 def _plot(records: list[dict[str, Any]], path: str) -> None:
     import matplotlib
+
+    from ..io import atomic_output
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -379,16 +443,24 @@ def _plot(records: list[dict[str, Any]], path: str) -> None:
         ax.set(xlabel="relative L2 error at tau_end", ylabel="solver wall time [s]", title=g)
         ax.legend(fontsize=8)
     fig.tight_layout()
-    tmp = path + ".tmp.png"
-    fig.savefig(tmp, dpi=120)
-    os.replace(tmp, path)
+    try:
+        with atomic_output(path) as tmp:
+            fig.savefig(tmp, dpi=120)
+    finally:
+        plt.close(fig)
 
 
-def _command(args) -> int:
+def _command(args: Any) -> int:
+    from ..io import check_output, dumps, write_json
+
+    for option, path in (("--json", args.json), ("--plot", args.plot)):
+        if path and path != "-":
+            check_output(path, force=args.force, option=option)
     load = os.getloadavg()
     result: dict[str, Any] = {"load_average": load, "cpu_count": os.cpu_count()}
     if args.stability:
         result["stability"] = stability_stress(steps_at_bound=args.steps_at_bound)
+        result["resolved"] = resolved_run_verdicts()
     else:
         grids = tuple(int(g) for g in args.grids.split(","))
         recs = work_precision(
@@ -401,15 +473,10 @@ def _command(args) -> int:
         if args.plot:
             _plot(recs, args.plot)
     result["load_average_end"] = os.getloadavg()
-    if args.json:
-        text = json.dumps(result, indent=1, default=float)
-        if args.json == "-":
-            print(text)
-        else:
-            tmp = args.json + ".tmp"
-            with open(tmp, "w") as fh:
-                fh.write(text)
-            os.replace(tmp, args.json)
+    if args.json == "-":
+        print(dumps(result))
+    elif args.json:
+        write_json(args.json, result)
     if "records" in result:
         print(_format_table(result["records"]))
         for s in result["speedup"]:
@@ -438,6 +505,13 @@ def _command(args) -> int:
             f"at tau={r['guard_tau']} last stored tau={r['last_stored_tau']} "
             f"frac={r['last_stored_gridscale_fraction']:.1e}"
         )
+    for r in result.get("resolved", []):
+        verdict = "clean" if r["stopped"] is None else f"STOPPED at tau = {r['stopped_at']}"
+        print(
+            f"resolved run {r['grid']} until {r['until']:g} dt={r['dt']:g}: guard {verdict}, "
+            f"final max|A| = {r['final_max_abs']:.4g}, state difference from the first dt "
+            f"{r['state_difference']:.1e}"
+        )
     print(f"load average start {load}, end {result['load_average_end']}")
     if "stability" in result:
         print(
@@ -447,10 +521,11 @@ def _command(args) -> int:
     return 0
 
 
-def register(bench_subparsers) -> None:
+def register(bench_subparsers: Any) -> None:
     """Add ``shearband bench tdgl``."""
     p = bench_subparsers.add_parser("tdgl", help="TDGL solver work-precision and stability")
     p.add_argument("--json", metavar="PATH", help="write JSON records ('-' for stdout)")
+    p.add_argument("--force", action="store_true", help="replace existing --json/--plot files")
     p.add_argument("--plot", metavar="PNG", help="write the work-precision plot")
     p.add_argument("--grids", default="128,256", help="comma-separated grid sizes n (n x n)")
     p.add_argument("--tau-end", type=float, default=0.1, help="end time (tau)")
