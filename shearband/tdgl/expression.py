@@ -266,6 +266,7 @@ def parse_expression(text: Any) -> Any:
 
     Examples
     --------
+    >>> from shearband.tdgl.expression import parse_expression
     >>> parse_expression("0.5*exp(-4*tau)")
     0.5*exp(-4*tau)
     >>> parse_expression("__import__('os').system('true')")  # doctest: +IGNORE_EXCEPTION_DETAIL

@@ -26,6 +26,20 @@ from pde import CartesianGrid
 __all__ = ["make_fused_rhs", "make_operator_rhs"]
 
 
+def _constants(
+    eq: Any, grid: CartesianGrid
+) -> tuple[dict[str, bool], complex, complex, complex, complex]:
+    """``(active terms, sigma_c, D, beta_bar, eps gamma_bar)`` of ``eq`` on ``grid``."""
+    c = eq.coefficients
+    return (
+        eq.active_terms(grid),
+        complex(c.sigma_c),
+        complex(c.D),
+        complex(c.beta_bar),
+        complex(eq.quintic_coefficient),
+    )
+
+
 def _label(func: Any, active: dict[str, bool]) -> Any:
     """Attach the names of the compiled terms to a kernel (``func.terms``)."""
     func.terms = tuple(k for k, on in active.items() if on)
@@ -43,11 +57,7 @@ def make_fused_rhs(eq: Any, grid: CartesianGrid) -> Callable:
     import numba as nb
 
     c = eq.coefficients
-    act = eq.active_terms(grid)
-    sigma = complex(c.sigma_c)
-    dz = complex(c.D)
-    beta = complex(c.beta_bar)
-    g5 = complex(eq.quintic_coefficient)
+    act, sigma, dz, beta, g5 = _constants(eq, grid)
     hz = float(grid.discretization[-1])
     inv_hz2 = 1.0 / hz**2
     cubic, quintic = act["cubic"], act["quintic"]
@@ -164,11 +174,7 @@ def make_operator_rhs(eq: Any, grid: CartesianGrid, backend: Any) -> Callable:
     a[i-1,j-1]) / (4 hx hz)`` exactly, so serial and MPI runs agree to round-off.
     """
     c = eq.coefficients
-    act = eq.active_terms(grid)
-    sigma = complex(c.sigma_c)
-    dz = complex(c.D)
-    beta = complex(c.beta_bar)
-    g5 = complex(eq.quintic_coefficient)
+    act, sigma, dz, beta, g5 = _constants(eq, grid)
     cubic, quintic = act["cubic"], act["quintic"]
     # periodic on the full grid; on a node's sub-grid py-pde replaces the sides it
     # shares with other nodes by MPI boundaries

@@ -164,8 +164,14 @@ class TimeCoefficient:
         raise NotImplementedError
 
     def _key(self) -> Any:
-        """What makes two coefficients of the same kind equal."""
-        raise NotImplementedError
+        """What makes two coefficients of the same kind equal (default: the JSON form)."""
+        return self.to_json()
+
+    def __repr__(self) -> str:
+        return f"TimeCoefficient.{self.kind}({self._repr_arg()})"
+
+    def _repr_arg(self) -> str:
+        return repr(self.to_json())
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, TimeCoefficient):
@@ -224,12 +230,6 @@ class ConstantCoefficient(TimeCoefficient):
 
     def to_json(self) -> float:
         return float(self.value)
-
-    def _key(self) -> Any:
-        return self.value
-
-    def __repr__(self) -> str:
-        return f"TimeCoefficient.constant({self.value!r})"
 
 
 class TableCoefficient(TimeCoefficient):
@@ -315,11 +315,8 @@ class TableCoefficient(TimeCoefficient):
     def to_json(self) -> dict[str, list[float]]:
         return {"tau": self.tau.tolist(), "values": self.values.tolist()}
 
-    def _key(self) -> Any:
-        return (self.tau.tolist(), self.values.tolist())
-
-    def __repr__(self) -> str:
-        return f"TimeCoefficient.table(<{self.tau.size} nodes>)"
+    def _repr_arg(self) -> str:
+        return f"<{self.tau.size} nodes>"
 
 
 class ExpressionCoefficient(TimeCoefficient):
@@ -383,12 +380,6 @@ class ExpressionCoefficient(TimeCoefficient):
     def to_json(self) -> str:
         return self.text
 
-    def _key(self) -> Any:
-        return self.text
-
-    def __repr__(self) -> str:
-        return f"TimeCoefficient.expression({self.text!r})"
-
 
 class CallableCoefficient(TimeCoefficient):
     """A Python or numba callable ``f(tau) -> float`` (API only: not JSON-serialisable).
@@ -438,5 +429,5 @@ class CallableCoefficient(TimeCoefficient):
     def _key(self) -> Any:
         return id(self.func)
 
-    def __repr__(self) -> str:
-        return f"TimeCoefficient.from_callable({self.func!r})"
+    def _repr_arg(self) -> str:
+        return repr(self.func)

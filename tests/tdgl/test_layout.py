@@ -1,0 +1,50 @@
+"""The layout of shearband.tdgl: no import cycle between its modules, small modules."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import shearband.tdgl
+
+PACKAGE = Path(shearband.tdgl.__file__).parent
+
+
+def _imports(path: Path) -> set[str]:
+    """Modules of ``shearband.tdgl`` that ``path`` imports anywhere (also inside functions)."""
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom):
+            if node.level == 1:  # from .x import y / from . import x
+                base = node.module
+                names = [base] if base else [a.name for a in node.names]
+            elif node.module and node.module.startswith("shearband.tdgl."):
+                names = [node.module.removeprefix("shearband.tdgl.")]
+            else:
+                continue
+            out.update(n.split(".")[0] for n in names)
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.startswith("shearband.tdgl."):
+                    out.add(a.name.removeprefix("shearband.tdgl.").split(".")[0])
+    return out
+
+
+def test_no_import_cycle_between_the_modules_of_the_tdgl_package():
+    modules = {p.stem for p in PACKAGE.glob("*.py") if p.stem != "__init__"}
+    graph = {m: _imports(PACKAGE / f"{m}.py") & modules for m in modules}
+    assert graph["grid"] == set() and graph["expression"] == set()  # the leaf modules
+    assert "pdes" not in graph["spectral"] | graph["trackers"] | graph["etdrk4"]
+
+    def visit(m, stack):
+        assert m not in stack, f"import cycle: {' -> '.join([*stack, m])}"
+        for n in graph[m]:
+            visit(n, [*stack, m])
+
+    for m in modules:
+        visit(m, [])
+
+
+def test_modules_are_small():
+    for p in PACKAGE.glob("*.py"):
+        assert len(p.read_text().splitlines()) <= 600, p.name
