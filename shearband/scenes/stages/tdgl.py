@@ -93,7 +93,9 @@ class TDGLOutput(StageOutput):
 def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> TDGLOutput:
     """Run the hybrid TDGL with the coefficients of ``cfg["coefficients_stage"]``."""
     from ...compare.amplitude import carrier_mode, density_scale, envelope_to_modes
-    from ...tdgl import HybridTDGL3, HybridTDGL5, default_grid
+    from ...tdgl import default_grid
+    from ...tdgl.pdes import equation_class
+    from ...tdgl.run import run_tdgl
 
     src = inputs[cfg["coefficients_stage"]].value
     record = src.record
@@ -103,9 +105,8 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
         coeffs, record, note = coefficients_of(record)
     except ValueError as exc:
         return TDGLOutput(record, skipped=f"not run: {exc}")
-    cls = HybridTDGL3 if cfg["order"] == 3 else HybridTDGL5
-    try:
-        eq = cls(coeffs, allow_unbounded=cfg["allow_unbounded"])
+    try:  # refuse what cannot run (e.g. an unbounded cubic) as a skipped result
+        equation_class(cfg["order"])(coeffs, allow_unbounded=cfg["allow_unbounded"])
     except ValueError as exc:
         return TDGLOutput(record, skipped=f"not run: {exc}", note=note)
     nxi, nz = cfg["grid"]
@@ -119,8 +120,20 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
     until = cfg["until_tau"]
     proj = np.linspace(tau0, until, cfg["projections"])
     snap_times = [t for t in cfg["snapshot_taus"] if tau0 <= t <= until]
-    stats, storage, stopped = _solve(eq, state, cfg, (tau0, until), list(proj), snap_times)
-    p = stats.projections
+    run = run_tdgl(
+        coeffs,
+        state,
+        t_range=(tau0, until),
+        dt=cfg["dt"],
+        order=cfg["order"],
+        allow_unbounded=cfg["allow_unbounded"],
+        statistics_interval=(until - tau0) / 50,
+        projection_times=list(proj),
+        storage_interrupts=snap_times or until - tau0,
+        guard_interval=cfg["dt"] * 10,
+    )
+    storage, stopped = run.storage, run.stopped
+    p = run.statistics.projections
     abarbar = np.asarray(p["abarbar"]) if len(p.get("tau", [])) else np.zeros((0, nz))
     ptau = np.asarray(p.get("tau", []), float)
     c = (
@@ -151,7 +164,7 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
         times = np.asarray(storage.times, float)
         snapshots = write_fields(
             wd / "snapshots.h5",
-            [storage[k] for k in range(len(storage))],  # type: ignore[misc]
+            [storage[k] for k in range(len(storage))],
             times,
             dict(info, quantity="TDGL amplitude A(xi, zeta) at the compare times", tau=times),
         )
@@ -188,47 +201,10 @@ def _initial_state(
             dem_modes, carrier_mode=carrier_mode, scale=scale, n=nz, zeta0=zeta0
         )
         data = np.broadcast_to(env[None, :], (nxi, nz)).astype(complex)
-    else:
-        rng = np.random.default_rng(cfg["seed"])
-        data = cfg["noise"] * (rng.standard_normal((nxi, nz)) + 1j * rng.standard_normal((nxi, nz)))
-    return pde.ScalarField(grid, data, dtype=complex)
+        return pde.ScalarField(grid, data, dtype=complex)
+    from ...tdgl.run import initial_state
 
-
-def _solve(
-    eq: Any,
-    state: pde.ScalarField,
-    cfg: Mapping[str, Any],
-    t_range: tuple[float, float],
-    projection_times: list[float],
-    snapshot_times: list[float],
-) -> tuple[Any, pde.MemoryStorage, str | None]:
-    """The TDGL run set-up of the stage: trackers, the etdrk4 solve, the guard's verdict.
-
-    Returns the statistics tracker, the snapshots (a py-pde ``MemoryStorage``) and why the
-    guard stopped the run (None if it ran to the end).
-    """
-    import pde
-
-    from ...tdgl import AmplitudeStatisticsTracker, GuardTracker, TDGLInstabilityError
-
-    tau0, until = t_range
-    stats = AmplitudeStatisticsTracker(
-        interrupts=(until - tau0) / 50, projection_times=projection_times
-    )
-    guard = GuardTracker(interrupts=cfg["dt"] * 10, bound=1e3)
-    storage = pde.MemoryStorage()
-    stopped = None
-    try:
-        eq.solve(
-            state,
-            t_range=(tau0, until),
-            dt=cfg["dt"],
-            solver="etdrk4",
-            tracker=[guard, stats, guard.storage_tracker(storage, snapshot_times or until - tau0)],
-        )
-    except TDGLInstabilityError as exc:
-        stopped = str(exc)
-    return stats, storage, stopped
+    return initial_state(grid, "white", cfg["noise"], cfg["seed"])
 
 
 @dataclass(frozen=True)
