@@ -231,6 +231,40 @@ class Engine:
                 f"DEM state at step {self.step} has non-finite or out-of-box positions"
             )
 
+    def pair_list(self) -> tuple[np.ndarray, np.ndarray]:
+        """The listed pairs ``(i, j)`` (rows in the kernels' order): every current contact.
+
+        Read only, for observables.  The engine's own neighbour list when it is valid, else
+        (at the start, after a checkpoint was loaded, after :meth:`state_changed`) a list built
+        for the current positions into temporary arrays, the engine's left untouched.  Either
+        way the order is the canonical one of :mod:`shearband.dem.kernels.forces` (sorted by
+        ``(i, j)`` within its pair classes), so sums over it do not depend on when the list was
+        built.  The pairs are those closer than ``1 + skin``: a superset of the contacts.
+        """
+        if self._meta[kernels.META_BUILD_STEP] >= 0:
+            npairs = int(self._meta[kernels.META_NPAIRS])
+            return self._pair_i[:npairs], self._pair_j[:npairs]
+        lists = (
+            np.zeros(max(64, self.n), dtype=np.int32),
+            np.zeros(max(64, self.n), dtype=np.int32),
+            np.zeros_like(self._cell_count),
+            np.zeros_like(self._cell_members),
+            self._meta.copy(),
+            self._fmeta.copy(),
+        )
+        status, pi, pj = kernels.build_list(
+            (self.x, self.y, self.vx, self.vy),
+            self.step,
+            (self.box.L, self.offset, self.shear_velocity, 1.0 + self.skin),
+            lists,
+        )
+        if status != kernels.STATUS_OK:
+            raise DEMBlowUpError(
+                f"DEM state at step {self.step} has non-finite or out-of-box positions"
+            )
+        npairs = int(lists[4][kernels.META_NPAIRS])
+        return pi[:npairs], pj[:npairs]
+
     def state_changed(self) -> None:
         """Declare that ``x, y, vx, vy`` were modified from outside (forces a list rebuild).
 

@@ -138,3 +138,112 @@ def make_observables(names: Iterable[str]) -> list[ObservableBase]:
             )
         out.append(cls())
     return out
+
+
+# ---------------------------------------------------------------------------------------
+# stress: the pressure tensor (kinetic + contact) and the dashpots' dissipated power
+# ---------------------------------------------------------------------------------------
+class ContactState(DEMState, Protocol):
+    """A :class:`DEMState` that also lists its pairs (:meth:`shearband.dem.Engine.pair_list`)."""
+
+    @property
+    def skin(self) -> float: ...
+
+    def pair_list(self) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+def stress_sums(sim: ContactState) -> np.ndarray:
+    """The sums of :func:`shearband.dem.kernels.stress.pressure_sums` for the current state.
+
+    Kinetic ``sum m V V``, contact ``sum r f`` (not divided by the area), the dissipated power
+    and the contact count, from the full-step velocities of the state.
+    """
+    from .kernels.stress import pressure_sums
+
+    p = sim.particle_arrays()
+    pi, pj = sim.pair_list()
+    c = sim.contact
+    return pressure_sums(
+        p.x,
+        p.y,
+        p.vx,
+        p.vy,
+        p.fx,
+        p.fy,
+        0.5 * sim.dt,
+        1.0 / c.mass,
+        c.mass,
+        pi,
+        pj,
+        pi.size,
+        sim.box.L,
+        sim.offset,
+        sim.shear_velocity,
+        c.k_n,
+        c.eta_n,
+    )
+
+
+def _tensor(xx: float, xy: float, yy: float, area: float) -> np.ndarray:
+    return np.array([[xx, xy], [xy, yy]]) / area
+
+
+class PressureTensor(ObservableBase):
+    """Pressure tensor ``P`` (kinetic + contact), compressive positive (units ``m (U/2)^2/d^2``).
+
+    .. math:: P = \\frac{1}{L^2} \\Big[ \\sum_i m V_i \\otimes V_i
+              + \\sum_{i<j} r_{ij} \\otimes f_{ij} \\Big]
+
+    ``V_i`` the velocity relative to the linear streaming profile (as :class:`Temperature`),
+    ``r_ij`` the Lees-Edwards minimum-image branch vector, ``f_ij`` the spring-dashpot force
+    on ``i`` from ``j`` at the snapshot's positions and full-step velocities
+    (:mod:`shearband.dem.kernels.stress`).  The momentum flux: ``P_xy < 0`` under the box's
+    shear (``du/dy > 0``), ``(P_xx + P_yy)/2`` the pressure; the sign of LAMMPS' ``compute
+    pressure``.  Value shape ``(2, 2)``, symmetric.  Compare with the theory (whose
+    momentum density is ``nu v``): ``P_theory = (pi/4) P``.
+    """
+
+    name = "pressure_tensor"
+    units = "m (U/2)^2 / d^2"
+    description = "pressure tensor (kinetic + contact), compressive positive, (2, 2)"
+
+    def compute(self, sim: ContactState) -> np.ndarray:  # type: ignore[override]
+        """``P`` of the current state, shape ``(2, 2)``."""
+        s = stress_sums(sim)
+        return _tensor(s[0] + s[3], s[1] + s[4], s[2] + s[5], sim.box.L**2)
+
+
+class PressureTensorContact(ObservableBase):
+    """The contact (virial) part of :class:`PressureTensor` alone (units ``m (U/2)^2/d^2``).
+
+    ``(1/L^2) sum_{i<j} r_ij (x) f_ij``; the kinetic part is ``pressure_tensor`` minus this.
+    """
+
+    name = "pressure_tensor_contact"
+    units = "m (U/2)^2 / d^2"
+    description = "contact part of the pressure tensor, (2, 2)"
+
+    def compute(self, sim: ContactState) -> np.ndarray:  # type: ignore[override]
+        """Contact part of ``P`` of the current state, shape ``(2, 2)``."""
+        s = stress_sums(sim)
+        return _tensor(s[3], s[4], s[5], sim.box.L**2)
+
+
+class Dissipation(ObservableBase):
+    """Power dissipated by the dashpots, ``sum_contacts eta_n v_n^2`` (whole box).
+
+    Units ``m (U/2)^2 / (2d/U)`` (energy per time).  In a steady sheared state it balances the
+    shear work: ``<Gamma> = -<P_xy> eps' L^2`` with ``eps' = U_le / L`` (= ``eps`` of the
+    paper); per unit area and in the theory's units, ``chi = (pi/4) Gamma / L^2``.
+    """
+
+    name = "dissipation"
+    units = "m (U/2)^2 / (2d/U)"
+    description = "power dissipated by the dashpots (whole box)"
+
+    def compute(self, sim: ContactState) -> float:  # type: ignore[override]
+        """``Gamma`` of the current state."""
+        return float(stress_sums(sim)[6])
+
+
+__all__ += ["ContactState", "Dissipation", "PressureTensor", "PressureTensorContact", "stress_sums"]

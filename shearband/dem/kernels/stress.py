@@ -1,0 +1,180 @@
+"""Compiled stress measurements: the pressure tensor and the dashpots' dissipated power.
+
+For disks of mass ``m`` in the box of area ``A = L^2`` (paper units: length ``d``, time
+``2d/U``, velocity ``U/2``) the pressure tensor (momentum flux, compressive positive: the
+sign of LAMMPS' ``compute pressure``) is
+
+.. math::
+
+    P = \\frac{1}{A} \\Big[ \\sum_i m V_i \\otimes V_i
+        + \\sum_{\\text{contacts } i<j} r_{ij} \\otimes f_{ij} \\Big]
+
+with ``V_i = v_i - (eps' (y_i - L/2), 0)`` the peculiar velocity relative to the linear
+streaming profile (``eps' = U_le / L``; the same in every Lees-Edwards image), ``r_ij =
+r_i - r_j`` the Lees-Edwards minimum-image branch vector (:func:`.geometry._min_image`) and
+``f_ij`` the spring-dashpot force on ``i`` from ``j`` (:mod:`.forces`): ``f_ij = [k_n delta -
+eta_n (v_ij . n)] n`` with ``n = r_ij / |r_ij|``, ``delta = 1 - |r_ij|``.  A repulsive contact
+has ``r_ij . f_ij > 0``: positive pressure.  Units: ``m (U/2)^2 / d^2``.
+
+The dashpots dissipate the power ``Gamma = sum_contacts eta_n (v_ij . n)^2 >= 0`` (units
+``m (U/2)^2 / (2d/U)``): the work rate of the pair's dashpot forces is ``-eta_n (v_ij .
+n)^2``.  In a steady sheared state the energy balance is ``<-P_xy> eps' A = <Gamma>``.
+
+Velocities: the full-step velocities of a snapshot, ``w = v_half + (dt/2) f / m`` (the
+same floating-point operations as ``Engine.velocities_now``), so that the contact forces here
+are those of a stored frame's positions and velocities.  (The integrator's own dashpot
+force uses the predicted velocity of its corrector, which differs from ``w`` by ``O(dt^2)``.)
+
+Contacts are summed in the order of the pair list, which is canonical (sorted by
+``(i, j)`` within the classes of :mod:`.forces`), so the result does not depend on when the
+list was built: a resumed run records the same bits.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .geometry import _min_image
+
+#: Layout of the array returned by :func:`pressure_sums`.
+STRESS_KXX, STRESS_KXY, STRESS_KYY = 0, 1, 2
+STRESS_CXX, STRESS_CXY, STRESS_CYY = 3, 4, 5
+STRESS_POWER, STRESS_CONTACTS = 6, 7
+STRESS_SIZE = 8
+
+
+@njit(cache=True, inline="always")
+def _contact_terms(wxi, wyi, wxj, wyj, dx, dy, sh, r2, k_n, eta_n):
+    """Force on ``i`` from ``j`` and the normal relative velocity: ``(f_x, f_y, v_n)``.
+
+    ``(dx, dy)`` is the minimum-image branch vector ``r_i - r_j`` with ``r2 < 1``, ``sh`` the
+    velocity shift of ``j``'s image; the formula is that of :mod:`.forces`
+    (``f = (k_n delta - eta_n v_n) n``).
+    """
+    dvx = wxi - wxj + sh
+    dvy = wyi - wyj
+    r = math.sqrt(r2)
+    delta = 1.0 - r
+    vn = (dvx * dx + dvy * dy) / r
+    fn = (k_n * delta - eta_n * vn) / r
+    return fn * dx, fn * dy, vn
+
+
+@njit(cache=True)
+def pressure_sums(x, y, vx, vy, fx, fy, hdt, inv_m, mass, pair_i, pair_j, npairs, L, s, U, kn, en):
+    """Kinetic and contact sums of the pressure tensor and the dissipated power.
+
+    Parameters
+    ----------
+    x, y : ndarray
+        Positions in ``[0, L)`` (``d``).
+    vx, vy, fx, fy : ndarray
+        Half-step velocities (``U/2``) and forces of the engine (full-step velocity
+        ``v + hdt f inv_m``); pass ``fx = fy = 0`` for full-step velocities.
+    hdt, inv_m, mass : float
+        Half the time step (``2d/U``), ``1/m`` and ``m``.
+    pair_i, pair_j : ndarray of int32
+        A pair list holding every contact (the first ``npairs`` entries are read).
+    L, s, U : float
+        Box side, Lees-Edwards offset (``d``) and shear velocity (``U/2``).
+    kn, en : float
+        Spring and dashpot constants (paper units).
+
+    Returns
+    -------
+    ndarray (8,)
+        ``sum m V_x V_x, sum m V_x V_y, sum m V_y V_y`` (not divided by the area), ``sum
+        r_x f_x, sum r_x f_y, sum r_y f_y`` over contacts, the dissipated power ``sum eta_n
+        v_n^2`` and the number of contacts (index constants ``STRESS_*``).
+    """
+    n = x.size
+    eps = U / L
+    half = 0.5 * L
+    out = np.zeros(STRESS_SIZE)
+    kxx = 0.0
+    kxy = 0.0
+    kyy = 0.0
+    for i in range(n):
+        wx = vx[i] + hdt * (fx[i] * inv_m)
+        wy = vy[i] + hdt * (fy[i] * inv_m)
+        dvx = wx - eps * (y[i] - half)
+        kxx += dvx * dvx
+        kxy += dvx * wy
+        kyy += wy * wy
+    out[STRESS_KXX] = mass * kxx
+    out[STRESS_KXY] = mass * kxy
+    out[STRESS_KYY] = mass * kyy
+    cxx = 0.0
+    cxy = 0.0
+    cyy = 0.0
+    power = 0.0
+    count = 0
+    for p in range(npairs):
+        i = pair_i[p]
+        j = pair_j[p]
+        dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
+        r2 = dx * dx + dy * dy
+        if r2 < 1.0:
+            wxi = vx[i] + hdt * (fx[i] * inv_m)
+            wyi = vy[i] + hdt * (fy[i] * inv_m)
+            wxj = vx[j] + hdt * (fx[j] * inv_m)
+            wyj = vy[j] + hdt * (fy[j] * inv_m)
+            cfx, cfy, vn = _contact_terms(wxi, wyi, wxj, wyj, dx, dy, sh, r2, kn, en)
+            cxx += dx * cfx
+            cxy += dx * cfy
+            cyy += dy * cfy
+            power += en * vn * vn
+            count += 1
+    out[STRESS_CXX] = cxx
+    out[STRESS_CXY] = cxy
+    out[STRESS_CYY] = cyy
+    out[STRESS_POWER] = power
+    out[STRESS_CONTACTS] = count
+    return out
+
+
+@njit(cache=True)
+def contact_list(x, y, vx, vy, pair_i, pair_j, npairs, L, s, U, kn, en):
+    """Every contact of a pair list with its branch vector, force and dissipated power.
+
+    Arguments as for :func:`pressure_sums` with full-step velocities ``vx, vy``.
+
+    Returns
+    -------
+    i, j : ndarray of int64
+        The disks of each contact (rows of the input arrays), in the order of the list.
+    geom : ndarray (K, 5)
+        ``r_x, r_y`` (the branch vector ``r_i - r_j``, ``d``), ``f_x, f_y`` (force on ``i``
+        from ``j``, ``m (U/2)^2/d``) and the dissipated power ``eta_n v_n^2``.
+    """
+    half = 0.5 * L
+    count = 0
+    for p in range(npairs):
+        dx, dy, _ = _min_image(
+            x[pair_i[p]] - x[pair_j[p]], y[pair_i[p]] - y[pair_j[p]], 0.0, L, half, s, U
+        )
+        if dx * dx + dy * dy < 1.0:
+            count += 1
+    ci = np.empty(count, dtype=np.int64)
+    cj = np.empty(count, dtype=np.int64)
+    geom = np.empty((count, 5))
+    k = 0
+    for p in range(npairs):
+        i = pair_i[p]
+        j = pair_j[p]
+        dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
+        r2 = dx * dx + dy * dy
+        if r2 < 1.0:
+            cfx, cfy, vn = _contact_terms(vx[i], vy[i], vx[j], vy[j], dx, dy, sh, r2, kn, en)
+            ci[k] = i
+            cj[k] = j
+            geom[k, 0] = dx
+            geom[k, 1] = dy
+            geom[k, 2] = cfx
+            geom[k, 3] = cfy
+            geom[k, 4] = en * vn * vn
+            k += 1
+    return ci, cj, geom
