@@ -182,6 +182,8 @@ class Engine:
         self._meta[kernels.META_BUILD_STEP] = -1
         self._meta[kernels.META_LAST_REORDER] = -1
         self._blown_up = False
+        self._state_version = getattr(self, "_state_version", 0) + 1
+        self._stress_memo: tuple[tuple[int, int], np.ndarray] | None = None
         self.plan = None
         self.progress = None
 
@@ -265,6 +267,33 @@ class Engine:
         npairs = int(lists[4][kernels.META_NPAIRS])
         return pi[:npairs], pj[:npairs]
 
+    def stress_sums(self) -> np.ndarray:
+        """Kinetic and contact sums of the pressure tensor and the dissipated power, now.
+
+        :func:`shearband.dem.kernels.stress.pressure_sums` of the current state (full-step
+        velocities, the contacts of :meth:`pair_list`): ``sum m V V`` (3), ``sum r f`` over
+        contacts (3), the dashpots' power and the contact count.  Read only; evaluated once
+        per step and state (the stress observables share it; :meth:`state_changed` and every
+        step invalidate it).
+        """
+        key = (self.step, self._state_version)
+        memo = self._stress_memo
+        if memo is not None and memo[0] == key:
+            return memo[1]
+        from .kernels.stress import pressure_sums
+
+        pi, pj = self.pair_list()
+        c = self.contact
+        value = pressure_sums(
+            (self.x, self.y, self.vx, self.vy, self.fx, self.fy),
+            (0.5 * self.dt, 1.0 / c.mass, c.mass),
+            (pi, pj, pi.size),
+            (self.box.L, self.offset, self.shear_velocity, c.k_n, c.eta_n),
+        )
+        value.flags.writeable = False
+        self._stress_memo = (key, value)
+        return value
+
     def state_changed(self) -> None:
         """Declare that ``x, y, vx, vy`` were modified from outside (forces a list rebuild).
 
@@ -272,6 +301,8 @@ class Engine:
         """
         self._meta[kernels.META_BUILD_STEP] = -1
         self._blown_up = False
+        self._state_version += 1
+        self._stress_memo = None
 
     # ------------------------------------------------------------ parameters
     # ------------------------------------------------------------ properties

@@ -144,44 +144,16 @@ def make_observables(names: Iterable[str]) -> list[ObservableBase]:
 # stress: the pressure tensor (kinetic + contact) and the dashpots' dissipated power
 # ---------------------------------------------------------------------------------------
 class ContactState(DEMState, Protocol):
-    """A :class:`DEMState` that also lists its pairs (:meth:`shearband.dem.Engine.pair_list`)."""
+    """A :class:`DEMState` that also sums its stress (:meth:`shearband.dem.Engine.stress_sums`)."""
 
-    @property
-    def skin(self) -> float: ...
-
-    def pair_list(self) -> tuple[np.ndarray, np.ndarray]: ...
+    def stress_sums(self) -> np.ndarray: ...
 
 
 def stress_sums(sim: ContactState) -> np.ndarray:
-    """The sums of :func:`shearband.dem.kernels.stress.pressure_sums` for the current state.
-
-    Kinetic ``sum m V V``, contact ``sum r f`` (not divided by the area), the dissipated power
-    and the contact count, from the full-step velocities of the state.
-    """
-    from .kernels.stress import pressure_sums
-
-    p = sim.particle_arrays()
-    pi, pj = sim.pair_list()
-    c = sim.contact
-    return pressure_sums(
-        p.x,
-        p.y,
-        p.vx,
-        p.vy,
-        p.fx,
-        p.fy,
-        0.5 * sim.dt,
-        1.0 / c.mass,
-        c.mass,
-        pi,
-        pj,
-        pi.size,
-        sim.box.L,
-        sim.offset,
-        sim.shear_velocity,
-        c.k_n,
-        c.eta_n,
-    )
+    """``sim.stress_sums()``: kinetic ``sum m V V`` (3), contact ``sum r f`` (3, not divided by
+    the area), the dissipated power and the contact count of the current state
+    (:func:`shearband.dem.kernels.stress.pressure_sums`; evaluated once per step)."""
+    return sim.stress_sums()
 
 
 def _tensor(xx: float, xy: float, yy: float, area: float) -> np.ndarray:

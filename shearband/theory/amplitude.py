@@ -40,6 +40,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .base_state import BaseState, check_eps, check_nu0
+from .closures import Closures
 from .landau import landau_expansion
 from .linear import (
     batched_matrix,
@@ -271,6 +272,7 @@ def compute_coefficients(
     n_grid: int = 32,
     taus=DEFAULT_TAUS,
     kelvin: bool = True,
+    closures: Closures | None = None,
 ) -> AmplitudeCoefficients:
     """Compute the hybrid-TDGL coefficients from the Jenkins-Richman equations.
 
@@ -283,7 +285,7 @@ def compute_coefficients(
     eps : float
         Shear rate ``2d/L`` (> 0).
     dissipation : {"paper", "enskog"}
-        Eq. (chi) as printed, or twice it.
+        Eq. (chi) as printed, or twice it (ignored when ``closures`` is given).
     q_choice : {"discrete", "continuous"}
         ``q_c`` on the box's ``pi n`` or the interior maximum over real ``q``.
     q_grid : array, optional
@@ -297,6 +299,12 @@ def compute_coefficients(
         Output times of the ``D1, D2`` tables.
     kelvin : bool
         Compute the Kelvin-mode tables (set False for fast scans).
+    closures : Closures, optional
+        The constitutive functions, e.g. the DEM's measured ones
+        (:meth:`Closures.from_rheology`); default Table I with ``dissipation``.  When given,
+        ``dissipation`` is taken from them (``"measured"``) and ``restitution`` must equal
+        theirs.  Everything else (base state, spectrum, amplitude and TDGL coefficients)
+        follows from them unchanged.
 
     Returns
     -------
@@ -307,7 +315,11 @@ def compute_coefficients(
     eps = check_eps(eps)
     if q_choice not in Q_CHOICES:
         raise ValueError(f"q_choice = {q_choice!r} is not one of {Q_CHOICES}")
-    base = BaseState(nu0, restitution, eps, dissipation)
+    if closures is not None:
+        if not isinstance(closures, Closures):
+            raise TypeError(f"closures must be a Closures, got {closures!r}")
+        dissipation = closures.dissipation
+    base = BaseState(nu0, restitution, eps, dissipation, closure_model=closures)
     q_cont = s_cont = None
     n_mode = None
     if q_choice == "continuous":

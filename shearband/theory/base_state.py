@@ -8,8 +8,10 @@ collisional dissipation in Eq. (hy4):
     =>  theta_0 = eps^2 T_0,   T_0 = eta(nu_0) / (2 C nu_0^2 g(nu_0)),
 
 with ``C = (1 - e^2)/sqrt(2 pi)`` (Eq. (chi) as printed) or twice that
-(``dissipation="enskog"``).  The heating is ``-P:grad v = eta theta^{1/2} e_xy
-du/dy = eta theta^{1/2} eps^2/2`` because ``e_xy = eps/2``.  ``theta_0/eps^2`` is
+(``dissipation="enskog"``), or the DEM's measured ``eta(nu)`` and ``C(nu)``
+(``closure_model=Closures.from_rheology(path)``, ``dissipation="measured"``).  The heating
+is ``-P:grad v = eta theta^{1/2} e_xy du/dy = eta theta^{1/2} eps^2/2`` because
+``e_xy = eps/2``.  ``theta_0/eps^2`` is
 independent of ``eps`` exactly.
 """
 
@@ -43,33 +45,59 @@ class BaseState:
         Restitution coefficient ``e`` in (0, 1).
     eps : float
         Shear rate ``2d/L`` (> 0).
-    dissipation : {"paper", "enskog"}
-        Dissipation model of :class:`~shearband.theory.closures.Closures`.
+    dissipation : {"paper", "enskog", "measured"}
+        Dissipation model of :class:`~shearband.theory.closures.Closures` ("measured" only
+        with a ``closure_model`` that says so).
+    closure_model : Closures, optional
+        The constitutive functions (e.g. :meth:`Closures.from_rheology`); default Table I
+        for ``restitution`` and ``dissipation``.  Its restitution and dissipation label must
+        match the two parameters; measured closures refuse a ``nu0`` outside their data.
     """
 
     nu0: float
     restitution: float
     eps: float
     dissipation: str = "paper"
+    closure_model: Closures | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "nu0", check_nu0(self.nu0))
         object.__setattr__(self, "eps", check_eps(self.eps))
-        # validates restitution and dissipation
-        object.__setattr__(
-            self, "restitution", Closures(self.restitution, self.dissipation).restitution
-        )
+        model = self.closure_model
+        if model is None:
+            # validates restitution and dissipation
+            object.__setattr__(
+                self, "restitution", Closures(self.restitution, self.dissipation).restitution
+            )
+            return
+        if not isinstance(model, Closures):
+            raise TypeError(f"closure_model must be a Closures, got {model!r}")
+        e = check_range("restitution", self.restitution, 0.0, 1.0, low_open=True, high_open=True)
+        if abs(e - model.restitution) > 1e-9:
+            raise ValueError(
+                f"restitution = {e!r} differs from that of the closures ({model.restitution!r})"
+            )
+        if self.dissipation != model.dissipation:
+            raise ValueError(
+                f"dissipation = {self.dissipation!r} differs from that of the closures "
+                f"({model.dissipation!r})"
+            )
+        object.__setattr__(self, "restitution", model.restitution)
+        model.check_nu0(self.nu0)
 
     @property
     def closures(self) -> Closures:
-        """The constitutive functions for this ``e`` and dissipation model."""
+        """The constitutive functions: ``closure_model`` if given, else Table I for ``e``."""
+        if self.closure_model is not None:
+            return self.closure_model
         return Closures(self.restitution, self.dissipation)
 
     @property
     def T0(self) -> float:  # noqa: N802 - the paper's symbol
         """Reduced temperature ``theta_0 / eps^2 = eta / (2 C nu_0^2 g)``."""
         c = self.closures
-        return float(c.shear_viscosity(self.nu0) / (2.0 * c.chi_theta_coefficient * nu2g(self.nu0)))
+        C = c.cooling_coefficient(self.nu0)
+        return float(c.shear_viscosity(self.nu0) / (2.0 * C * nu2g(self.nu0)))
 
     @property
     def theta0(self) -> float:

@@ -75,7 +75,7 @@ def layering_rate(
     pxy = -0.5 * eta * s * uy
     pyy = p * th - (xi + 0.5 * eta) * s * wy
     qy = -kap * s * ddy(th) - lam * th * s * ddy(nu)
-    chi = c.chi_theta_coefficient * n2g * th * s - c.chi_div_coefficient * n2g * th * wy
+    chi = c.cooling_coefficient(nu) * n2g * th * s - c.chi_div_coefficient * n2g * th * wy
     out = np.empty_like(fields)
     out[0] = -ddy(nu * w)
     out[1] = -w * uy - ddy(pxy) / nu

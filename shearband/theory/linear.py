@@ -65,7 +65,8 @@ def linear_matrix(base: BaseState, kx: float, ky: float) -> np.ndarray:
     * ``nu0 (du' + eps dw) = -i(kx dP_xx + ky dP_xy)``, ``nu0 dw' = -i(kx dP_xy + ky dP_yy)``,
     * ``(nu0/2) dtheta' = -eps dP_xy - p theta_0 D + eta s0 (eps/2) i (ky du + kx dw)
       - k^2 (kappa s0 dtheta + lambda s0^3 dnu) - dchi``,
-    * ``dchi = C [(nu^2 g)' s0^3 dnu + 1.5 nu^2 g s0 dtheta] - C' nu^2 g theta_0 D``.
+    * ``dchi = [(C nu^2 g)' s0^3 dnu + 1.5 C nu^2 g s0 dtheta] - C' nu^2 g theta_0 D``
+      (``C`` a constant for Table I, ``C(nu)`` for measured closures).
     """
     c = base.closures
     nu0, eps, th = base.nu0, base.eps, base.theta0
@@ -76,7 +77,8 @@ def linear_matrix(base: BaseState, kx: float, ky: float) -> np.ndarray:
     kap = c.heat_conductivity(nu0)
     lam = c.density_heat_coefficient(nu0)
     n2g, dn2g = nu2g(nu0), nu2g_derivative(nu0)
-    C, Cd = c.chi_theta_coefficient, c.chi_div_coefficient
+    C, Cd = c.cooling_coefficient(nu0), c.chi_div_coefficient
+    dC = c.cooling_coefficient_derivative(nu0)  # 0 for Table I (then dchi is bit-identical)
     k2 = kx * kx + ky * ky
     i = 1j
     # rows: linear forms in a = (dnu, du, dw, dth)
@@ -97,7 +99,7 @@ def linear_matrix(base: BaseState, kx: float, ky: float) -> np.ndarray:
         - p * th * Dv
         + eta * s0 * eps * exy
         - k2 * np.array([lam * s0**3, 0, 0, kap * s0], dtype=complex)
-        - np.array([C * dn2g * s0**3, 0, 0, 1.5 * C * n2g * s0], dtype=complex)
+        - np.array([(dC * n2g + C * dn2g) * s0**3, 0, 0, 1.5 * C * n2g * s0], dtype=complex)
         + Cd * n2g * th * Dv
     )
     M[3] = heat * 2.0 / nu0

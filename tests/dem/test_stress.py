@@ -144,8 +144,9 @@ def test_contact_part_is_galilean_invariant_and_the_kinetic_part_sees_the_boost(
     c, L, zero = small_sim.contact, small_sim.box.L, np.zeros(small_sim.n)
 
     def sums(wx, wy):
-        args = (small_sim.x, small_sim.y, wx, wy, zero, zero, 0.0, 1.0, 1.0, pi, pj, pi.size)
-        return pressure_sums(*args, L, small_sim.offset, small_sim.shear_velocity, c.k_n, c.eta_n)
+        state = (small_sim.x, small_sim.y, wx, wy, zero, zero)
+        geom = (L, small_sim.offset, small_sim.shear_velocity, c.k_n, c.eta_n)
+        return pressure_sums(state, (0.0, 1.0, 1.0), (pi, pj, pi.size), geom)
 
     a = sums(vx, vy)
     b = sums(vx + 0.2, vy - 0.3)
@@ -184,3 +185,17 @@ def test_run_records_the_stress_series_with_their_shapes(tmp_path):
 
 def test_default_contact_law_is_the_papers(small_sim):
     assert small_sim.contact == ContactLaw()
+
+
+def test_the_stress_sums_are_evaluated_once_per_step_and_state(small_sim):
+    a = small_sim.stress_sums()
+    assert small_sim.stress_sums() is a  # shared by the three stress observables
+    small_sim.advance(1)
+    b = small_sim.stress_sums()
+    assert b is not a
+    small_sim.vy[:] += 0.1  # modified from outside, declared: a fresh evaluation
+    small_sim.state_changed()
+    c = small_sim.stress_sums()
+    assert c is not b and c[2] != b[2]
+    with pytest.raises(ValueError):
+        c[0] = 1.0  # read only

@@ -64,24 +64,21 @@ def _contact_terms(wxi, wyi, wxj, wyj, dx, dy, sh, r2, k_n, eta_n):
 
 
 @njit(cache=True)
-def pressure_sums(x, y, vx, vy, fx, fy, hdt, inv_m, mass, pair_i, pair_j, npairs, L, s, U, kn, en):
+def pressure_sums(state, mass, pairs, geometry):
     """Kinetic and contact sums of the pressure tensor and the dissipated power.
 
-    Parameters
+    Parameters (tuples, to keep the call cheap)
     ----------
-    x, y : ndarray
-        Positions in ``[0, L)`` (``d``).
-    vx, vy, fx, fy : ndarray
-        Half-step velocities (``U/2``) and forces of the engine (full-step velocity
-        ``v + hdt f inv_m``); pass ``fx = fy = 0`` for full-step velocities.
-    hdt, inv_m, mass : float
+    state : (x, y, vx, vy, fx, fy)
+        Positions in ``[0, L)`` (``d``), the engine's half-step velocities (``U/2``) and
+        forces: the full-step velocity is ``v + hdt f inv_m``.  Pass ``fx = fy = 0`` with
+        full-step velocities.
+    mass : (hdt, inv_m, m)
         Half the time step (``2d/U``), ``1/m`` and ``m``.
-    pair_i, pair_j : ndarray of int32
-        A pair list holding every contact (the first ``npairs`` entries are read).
-    L, s, U : float
-        Box side, Lees-Edwards offset (``d``) and shear velocity (``U/2``).
-    kn, en : float
-        Spring and dashpot constants (paper units).
+    pairs : (pair_i, pair_j, npairs)
+        A pair list holding every contact (its first ``npairs`` entries are read).
+    geometry : (L, s, U, k_n, eta_n)
+        Box side, Lees-Edwards offset (``d``), shear velocity (``U/2``), spring and dashpot.
 
     Returns
     -------
@@ -90,6 +87,10 @@ def pressure_sums(x, y, vx, vy, fx, fy, hdt, inv_m, mass, pair_i, pair_j, npairs
         r_x f_x, sum r_x f_y, sum r_y f_y`` over contacts, the dissipated power ``sum eta_n
         v_n^2`` and the number of contacts (index constants ``STRESS_*``).
     """
+    x, y, vx, vy, fx, fy = state
+    hdt, inv_m, mass_ = mass
+    pair_i, pair_j, npairs = pairs
+    L, s, U, kn, en = geometry
     n = x.size
     eps = U / L
     half = 0.5 * L
@@ -104,9 +105,9 @@ def pressure_sums(x, y, vx, vy, fx, fy, hdt, inv_m, mass, pair_i, pair_j, npairs
         kxx += dvx * dvx
         kxy += dvx * wy
         kyy += wy * wy
-    out[STRESS_KXX] = mass * kxx
-    out[STRESS_KXY] = mass * kxy
-    out[STRESS_KYY] = mass * kyy
+    out[STRESS_KXX] = mass_ * kxx
+    out[STRESS_KXY] = mass_ * kxy
+    out[STRESS_KYY] = mass_ * kyy
     cxx = 0.0
     cxy = 0.0
     cyy = 0.0

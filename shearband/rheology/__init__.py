@@ -1,0 +1,1 @@
+"""Steady uniform shear rheology of the DEM (placeholder while being written)."""
