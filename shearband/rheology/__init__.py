@@ -1,1 +1,49 @@
-"""Steady uniform shear rheology of the DEM (placeholder while being written)."""
+"""Steady uniform shear rheology of the DEM, and the closures it measures.
+
+* :mod:`.runs` — one steady-shear run (:class:`ShearPoint`, :func:`run_point`: resumable
+  files, warm-up cut, block means, homogeneity check); it measures only;
+* :mod:`.analysis` — ``p``, ``eta``, ``N1``, ``T``, cooling from the blocks, with jackknife
+  errors, beside the Jenkins-Richman steady state (printed and Enskog dissipation), and the
+  reduced closure functions (:func:`analyse_point`);
+* :mod:`.scan` — a scan over area fractions and seeds through
+  :func:`shearband.sweep.map_tasks` and the rheology document (:func:`plan_scan`,
+  :func:`run_scan`, :func:`assemble`);
+* :mod:`.plots` — its figure; :mod:`.compare` — theory coefficients with the paper's, the
+  Enskog and the measured closures side by side (:func:`coefficients_side_by_side`);
+* :mod:`.commands` — ``shearband rheology``.
+
+The measured closures themselves are :class:`shearband.theory.measured_closures.MeasuredClosures`
+(:meth:`shearband.theory.Closures.from_rheology`).
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_EXPORTS: dict[str, str] = {
+    "ShearPoint": "runs",
+    "run_point": "runs",
+    "analyse_point": "analysis",
+    "DEFAULTS": "scan",
+    "assemble": "scan",
+    "plan_scan": "scan",
+    "run_scan": "scan",
+    "plot_rheology": "plots",
+    "coefficients_side_by_side": "compare",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    mod = _EXPORTS.get(name)
+    if mod is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{mod}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return __all__

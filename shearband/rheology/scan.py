@@ -1,0 +1,228 @@
+"""A rheology scan: steady-shear runs over area fractions and seeds, analysed and fitted.
+
+:func:`plan_scan` lays the runs out (one :class:`~.runs.ShearPoint` per area fraction and
+seed), :func:`run_scan` carries them out through :func:`shearband.sweep.map_tasks` (the
+package's task farm: local processes or Dask; every run resumable from its files in the work
+directory) and :func:`assemble` turns the results into the rheology document written by
+``shearband rheology --json``: per area fraction the DEM's ``p, P_xy, N1, eta, T``, cooling
+and dissipation rates beside Jenkins-Richman with the printed and the Enskog dissipation
+(:mod:`.analysis`), and the measured-closure fits
+(:mod:`shearband.theory.measured_closures`).
+
+Defaults (:data:`DEFAULTS`), chosen so that the 12-point scan of ``0.05:0.60:12`` at
+``e = 0.905`` takes about 6 CPU-minutes (3 wall-minutes on 2 idle cores; 2.4e11 particle
+steps at ~1.7e8 particle-steps per CPU-second with the observables every 50 steps):
+N = 2048, seeds 0, 1, 2, warm-up strain 10 (the runs start with the Enskog temperature, so
+two strain units already bring ``T`` within 1 %), measured strain 60 in 10 blocks per seed.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import os
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from .analysis import QUANTITIES, REDUCED, analyse_point
+from .runs import ShearPoint, run_point
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["DEFAULTS", "assemble", "plan_scan", "run_scan", "scan_cost"]
+
+#: Defaults of ``shearband rheology`` (module docstring).
+DEFAULTS: dict[str, Any] = {
+    "n": 2048,
+    "seeds": (0, 1, 2),
+    "warmup_strain": 10.0,
+    "measure_strain": 60.0,
+    "observables_every": 50,
+    "blocks": 10,
+}
+
+#: Throughput assumed by :func:`scan_cost` (particle-steps per CPU-second, with the stress
+#: observables every 50 steps; measured 1.0e8 at nu = 0.6 and 2.7e8 at nu = 0.05, N = 2048).
+NOMINAL_RATE: float = 1.7e8
+
+
+def initial_noise(area_fraction: float, restitution: float, eps: float) -> float:
+    """Initial velocity noise per component: the Enskog base state's ``sqrt(theta_0 / 2)``.
+
+    Only a starting point (it shortens the warm-up; the warm-up strain is cut anyway).
+    """
+    from ..theory import BaseState
+
+    nu = min(area_fraction, 0.69)
+    return math.sqrt(BaseState(nu, restitution, eps, "enskog").theta0 / 2.0)
+
+
+def plan_scan(
+    restitution: float,
+    area_fractions: Sequence[float],
+    *,
+    n: int = DEFAULTS["n"],
+    seeds: Sequence[int] = DEFAULTS["seeds"],
+    warmup_strain: float = DEFAULTS["warmup_strain"],
+    measure_strain: float = DEFAULTS["measure_strain"],
+    observables_every: int = DEFAULTS["observables_every"],
+    blocks: int = DEFAULTS["blocks"],
+) -> list[ShearPoint]:
+    """One :class:`ShearPoint` per area fraction and seed (validated).
+
+    Raises
+    ------
+    ValueError
+        For an empty or repeated list of area fractions or seeds, or any invalid parameter.
+    """
+    nus = [float(v) for v in area_fractions]
+    if not nus:
+        raise ValueError("area_fractions is empty")
+    if len(set(nus)) != len(nus):
+        raise ValueError(f"area_fractions {nus} repeat a value")
+    seeds = [int(s) for s in seeds]
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise ValueError(f"seeds = {seeds} must be a non-empty list of distinct integers")
+    points = []
+    for nu in nus:
+        probe = ShearPoint(
+            nu, restitution, n, 0, warmup_strain, measure_strain, observables_every, blocks
+        )
+        noise = initial_noise(nu, restitution, probe.box().eps)
+        for s in seeds:
+            points.append(
+                ShearPoint(
+                    nu,
+                    restitution,
+                    n,
+                    s,
+                    warmup_strain,
+                    measure_strain,
+                    observables_every,
+                    blocks,
+                    noise,
+                )
+            )
+    return points
+
+
+def scan_cost(points: Sequence[ShearPoint], rate: float = NOMINAL_RATE) -> dict[str, float]:
+    """Particle-steps of a scan and its predicted CPU seconds at ``rate`` particle-steps/s."""
+    steps = sum(p.cost() for p in points)
+    return {"particle_steps": steps, "predicted_cpu_seconds": steps / rate}
+
+
+def _task(point: dict[str, Any], workdir: str) -> dict[str, Any]:
+    return run_point(point, workdir)
+
+
+def run_scan(
+    points: Sequence[ShearPoint],
+    workdir: str | os.PathLike,
+    *,
+    workers: int | None = None,
+    dask: Any = None,
+    progress: bool = True,
+) -> list[dict[str, Any]]:
+    """Run every point (:func:`~.runs.run_point`) through :func:`shearband.sweep.map_tasks`.
+
+    The most expensive runs go first (better packing on the workers); results come back in
+    the order of ``points``.
+    """
+    from ..sweep import map_tasks
+
+    work = str(Path(workdir).resolve())
+    order = sorted(range(len(points)), key=lambda k: -points[k].cost())
+    tasks = [(points[k].to_dict(), work) for k in order]
+    done = map_tasks(
+        "shearband.rheology.scan:_task",
+        tasks,
+        workers=workers,
+        dask=dask,
+        progress=progress,
+        desc="rheology",
+        unit="run",
+    )
+    out: list[dict[str, Any]] = [{}] * len(points)
+    for k, rec in zip(order, done, strict=True):
+        out[k] = rec
+    return out
+
+
+def assemble(
+    records: Sequence[dict[str, Any]],
+    *,
+    fit_degree: int = 2,
+    wall_seconds: float | None = None,
+) -> dict[str, Any]:
+    """The rheology document of a scan's run records (module docstring).
+
+    Returns
+    -------
+    dict
+        ``kind = "shearband rheology"``, ``units``, ``parameters``, ``points`` (one
+        :func:`~.analysis.analyse_point` per area fraction, ascending), ``closures`` (the
+        measured-closure fits, :meth:`MeasuredClosures.describe`, or the reason they could not
+        be made), ``cost`` (CPU and wall seconds, particle-steps, runs reused).
+    """
+    from .. import __version__
+    from ..theory.measured_closures import measured_closures_from_doc
+
+    if not records:
+        raise ValueError("records is empty: nothing to assemble")
+    by_nu: dict[float, list[dict[str, Any]]] = {}
+    for r in records:
+        by_nu.setdefault(float(r["point"]["area_fraction"]), []).append(r)
+    pts = [analyse_point(by_nu[nu]) for nu in sorted(by_nu)]
+    first = records[0]
+    params = {
+        "restitution": float(first["contact"]["restitution"]),
+        "restitution_requested": float(first["point"]["restitution"]),
+        "k_n": float(first["contact"]["k_n"]),
+        "eta_n": float(first["contact"]["eta_n"]),
+        "dt": float(first["dt"]),
+        **{
+            k: first["point"][k]
+            for k in ("n", "warmup_strain", "measure_strain", "observables_every", "blocks")
+        },
+        "seeds": sorted({int(r["point"]["seed"]) for r in records}),
+        "area_fractions": sorted(by_nu),
+        "fit_degree": int(fit_degree),
+    }
+    doc: dict[str, Any] = {
+        "kind": "shearband rheology",
+        "shearband_version": __version__,
+        "description": (
+            "steady uniform (Lees-Edwards) shear of the DEM at each area fraction: "
+            "DEM measurements with jackknife errors over blocks of all seeds, beside the "
+            "Jenkins-Richman steady state with the printed (jr_paper) and the Enskog "
+            "(jr_enskog) dissipation; reduced: the measured closure functions in theory "
+            "units (theta = <|V|^2> = 2T); closures: polynomial fits to the DEM data"
+        ),
+        "units": {
+            **QUANTITIES,
+            "reduced": REDUCED,
+            "system": "paper units: mass m, length d, time 2d/U, velocity U/2; "
+            "stress compressive positive (LAMMPS' sign); theory stresses are (pi/4) x DEM",
+        },
+        "parameters": params,
+        "points": pts,
+    }
+    try:
+        mc = measured_closures_from_doc(doc, fit_degree, "this file")
+        doc["closures"] = mc.describe()
+    except ValueError as exc:
+        doc["closures"] = {"error": str(exc)}
+    cpu = sum(float(r.get("cpu_seconds", 0.0)) for r in records if not r.get("reused"))
+    doc["cost"] = {
+        "cpu_seconds": cpu,
+        "wall_seconds": wall_seconds,
+        "particle_steps": sum(float(r.get("particle_steps", 0.0)) for r in records),
+        "runs": len(records),
+        "runs_reused": sum(bool(r.get("reused")) for r in records),
+        "load_average_1min": os.getloadavg()[0],
+        "finished": time.strftime("%Y-%m-%d %H:%M:%S"),
+    }
+    return doc

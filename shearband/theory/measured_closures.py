@@ -1,0 +1,379 @@
+"""Measured closures: the DEM's own pressure, shear viscosity and cooling (``shearband rheology``).
+
+Steady uniform shear of the DEM measures, at each area fraction, the functions of Table I
+that it can determine (:mod:`shearband.rheology`): the static pressure ``p(nu)``, the shear
+viscosity ``eta(nu)`` and the cooling coefficient ``C(nu)`` of Eq. (chi).
+:func:`fit_ratio` fits their ratios to Table I (Enskog dissipation for ``C``) by a low-order
+polynomial in ``nu``; :class:`MeasuredClosures` is a :class:`~.closures.Closures` with those
+three replaced (exact derivatives; real or complex ``nu``), everything else theoretical.
+:meth:`Closures.from_rheology(path) <shearband.theory.closures.Closures.from_rheology>` is the
+entry point.  Every fit is labelled as a fit to DEM data and carries its data and residuals.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..params import check_range
+from .closures import _SQ2PI, Closures, nu2g
+
+__all__ = [
+    "MEASURED_FUNCTIONS",
+    "MeasuredClosures",
+    "RatioFit",
+    "fit_ratio",
+    "measured_closures_from_doc",
+    "measured_closures_from_file",
+]
+
+#: Closure functions a steady uniform shear measures (and their reference in Table I).
+MEASURED_FUNCTIONS: tuple[str, ...] = ("pressure", "viscosity", "cooling")
+
+
+@dataclass(frozen=True)
+class RatioFit:
+    """A weighted least-squares polynomial ``r(nu) = sum_k c_k nu^k`` fitted to DEM data.
+
+    Attributes
+    ----------
+    what : str
+        Which ratio (``"pressure"``: ``p_DEM / p_TableI``; ``"viscosity"``: ``eta_DEM /
+        eta_TableI``; ``"cooling"``: ``C_DEM / C_Enskog``).
+    coefficients : tuple of float
+        ``c_0 .. c_degree`` (ascending powers of ``nu``).
+    nu, ratio, error : tuple of float
+        The data fitted: area fractions, measured ratios and their standard errors.
+    chi2 : float
+        ``sum ((ratio - r(nu)) / error)^2``.
+    dof : int
+        Data points minus coefficients.
+    """
+
+    what: str
+    coefficients: tuple[float, ...]
+    nu: tuple[float, ...]
+    ratio: tuple[float, ...]
+    error: tuple[float, ...]
+    chi2: float
+    dof: int
+
+    @property
+    def degree(self) -> int:
+        """Polynomial degree."""
+        return len(self.coefficients) - 1
+
+    @property
+    def nu_range(self) -> tuple[float, float]:
+        """Smallest and largest fitted area fraction."""
+        return min(self.nu), max(self.nu)
+
+    def __call__(self, nu):
+        """``r(nu)`` (Horner; real or complex ``nu``, scalar or array)."""
+        acc = 0.0 * nu + self.coefficients[-1]
+        for c in self.coefficients[-2::-1]:
+            acc = acc * nu + c
+        return acc
+
+    def derivative(self, nu):
+        """``dr/dnu`` (exact)."""
+        n = len(self.coefficients)
+        if n == 1:
+            return 0.0 * nu
+        acc = 0.0 * nu + (n - 1) * self.coefficients[-1]
+        for k in range(n - 2, 0, -1):
+            acc = acc * nu + k * self.coefficients[k]
+        return acc
+
+    @property
+    def residuals(self) -> tuple[float, ...]:
+        """Normalised residuals ``(ratio - r(nu)) / error`` at the data points."""
+        return tuple(
+            float((r - self(x)) / e)
+            for x, r, e in zip(self.nu, self.ratio, self.error, strict=True)
+        )
+
+    def to_dict(self) -> dict:
+        """JSON-safe form (with the residuals)."""
+        return {
+            "what": self.what,
+            "form": "r(nu) = sum_k c_k nu^k (weighted least squares, 1/error^2)",
+            "coefficients": list(self.coefficients),
+            "nu": list(self.nu),
+            "ratio": list(self.ratio),
+            "error": list(self.error),
+            "fitted": [float(self(x)) for x in self.nu],
+            "residuals": list(self.residuals),
+            "chi2": self.chi2,
+            "dof": self.dof,
+        }
+
+
+def fit_ratio(nu, ratio, error, degree: int = 2, what: str = "ratio") -> RatioFit:
+    """Fit ``r(nu) = sum_{k <= degree} c_k nu^k`` to measured ratios, weights ``1/error^2``.
+
+    Parameters
+    ----------
+    nu, ratio, error : array_like
+        Area fractions, measured ratios and their standard errors (> 0).
+    degree : int
+        0 .. 4, at most ``len(nu) - 1``.
+    what : str
+        Label of the ratio.
+
+    Raises
+    ------
+    ValueError
+        For mismatched, non-finite or too few data, non-positive errors, a bad degree.
+    """
+    x = np.asarray(nu, dtype=float)
+    y = np.asarray(ratio, dtype=float)
+    w = np.asarray(error, dtype=float)
+    if not (x.shape == y.shape == w.shape and x.ndim == 1):
+        raise ValueError(f"{what}: nu, ratio and error must be 1D arrays of one length")
+    if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)):
+        raise TypeError(f"degree must be an integer, got {degree!r}")
+    if not 0 <= degree <= 4 or degree > x.size - 1:
+        raise ValueError(
+            f"degree = {degree} is outside the valid range [0, {min(4, x.size - 1)}] for "
+            f"{x.size} data points ({what})"
+        )
+    if not (np.isfinite(x).all() and np.isfinite(y).all() and np.isfinite(w).all()):
+        raise ValueError(f"{what}: the data hold non-finite values")
+    if np.any(w <= 0):
+        raise ValueError(f"{what}: every error must be > 0")
+    A = np.vander(x, degree + 1, increasing=True) / w[:, None]
+    coef, *_ = np.linalg.lstsq(A, y / w, rcond=None)
+    res = (y - np.vander(x, degree + 1, increasing=True) @ coef) / w
+    return RatioFit(
+        what=what,
+        coefficients=tuple(float(c) for c in coef),
+        nu=tuple(float(v) for v in x),
+        ratio=tuple(float(v) for v in y),
+        error=tuple(float(v) for v in w),
+        chi2=float(res @ res),
+        dof=int(x.size - degree - 1),
+    )
+
+
+@dataclass(frozen=True)
+class MeasuredClosures(Closures):
+    """Table I with the pressure, shear viscosity and cooling measured by the DEM.
+
+    Each measured function is Table I times a fitted ratio (:class:`RatioFit`, a
+    polynomial in ``nu``, exact derivatives):
+
+    * ``p(nu) = r_p(nu) p_I(nu)`` (static pressure ``p theta``; measured as the mean normal
+      stress of the sheared DEM over its temperature);
+    * ``eta(nu) = r_eta(nu) eta_I(nu)`` (measured as ``-2 P_xy / (eps theta^{1/2})``);
+    * ``chi = C(nu) nu^2 g theta^{3/2} - C' nu^2 g theta div v`` with
+      ``C(nu) = r_chi(nu) sqrt(2/pi) (1 - e^2)`` (the Enskog value times the measured ratio;
+      measured as the dashpots' dissipated power over ``nu^2 g theta^{3/2}``).
+
+    Not determined by steady simple shear (``div v = 0``, uniform ``theta`` and ``nu``) and
+    kept **theoretical** (Table I / Enskog): the bulk viscosity ``xi``, the heat
+    conductivity ``kappa``, the density-gradient heat coefficient ``lambda`` and the ``div v``
+    term of the cooling ``C' = 2 * 3 (1 - e^2)/8`` (the Enskog value of
+    :class:`Closures`).  The measured normal-stress difference ``N1`` has no place in the
+    Navier-Stokes-level equations (Eq. (stress) gives ``P_xx = P_yy``) and is not used.
+
+    The fits are DEM data, valid only inside the measured range of ``nu``
+    (:meth:`check_nu0` refuses a base state outside it), and at the DEM's contact law: in
+    the hard-disk limit (``k_n`` large) the reduced functions depend on ``nu`` and ``e``
+    only, which is what makes them portable between box sizes.
+
+    Parameters
+    ----------
+    restitution : float
+        The DEM's restitution coefficient.
+    pressure_fit, viscosity_fit, cooling_fit : RatioFit
+        The fitted ratios.
+    source : str
+        Where the data came from (a path), for records.
+    """
+
+    dissipation: str = "measured"
+    pressure_fit: RatioFit | None = None
+    viscosity_fit: RatioFit | None = None
+    cooling_fit: RatioFit | None = None
+    source: str = field(default="", compare=False)
+
+    def __post_init__(self) -> None:
+        e = check_range("restitution", self.restitution, 0.0, 1.0, low_open=True, high_open=True)
+        object.__setattr__(self, "restitution", e)
+        if self.dissipation != "measured":
+            raise ValueError(f"dissipation = {self.dissipation!r} must be 'measured' here")
+        for name in ("pressure_fit", "viscosity_fit", "cooling_fit"):
+            if not isinstance(getattr(self, name), RatioFit):
+                raise TypeError(f"{name} must be a RatioFit, got {getattr(self, name)!r}")
+
+    def _fits(self) -> tuple[RatioFit, RatioFit, RatioFit]:
+        assert self.pressure_fit is not None and self.viscosity_fit is not None
+        assert self.cooling_fit is not None
+        return self.pressure_fit, self.viscosity_fit, self.cooling_fit
+
+    @property
+    def nu_range(self) -> tuple[float, float]:
+        """The area fractions every fit covers."""
+        lo = max(f.nu_range[0] for f in self._fits())
+        hi = min(f.nu_range[1] for f in self._fits())
+        return lo, hi
+
+    def check_nu0(self, nu0: float) -> float:
+        """Refuse a base state outside the measured range of ``nu`` (no extrapolation)."""
+        lo, hi = self.nu_range
+        if not lo <= nu0 <= hi:
+            raise ValueError(
+                f"nu0 = {nu0!r} is outside the measured range [{lo:g}, {hi:g}] of the "
+                f"measured closures ({self.source or 'rheology data'})"
+            )
+        return nu0
+
+    # the Enskog constants: C' stays theoretical; C is nu dependent
+    @property
+    def dissipation_factor(self) -> float:
+        """2: the theoretical ``div v`` term is the Enskog one."""
+        return 2.0
+
+    @property
+    def chi_theta_coefficient(self) -> float:  # type: ignore[override]
+        """Not a constant here: use :meth:`cooling_coefficient`."""
+        raise TypeError(
+            "measured closures have a nu-dependent cooling coefficient: use cooling_coefficient(nu)"
+        )
+
+    @property
+    def enskog_cooling_coefficient(self) -> float:
+        """``sqrt(2/pi) (1 - e^2)``, the reference of the cooling ratio."""
+        e = self.restitution
+        return 2.0 * (1.0 - e * e) / _SQ2PI
+
+    def cooling_coefficient(self, nu):
+        """``C(nu) = r_chi(nu) sqrt(2/pi) (1 - e^2)`` (measured)."""
+        return self._fits()[2](nu) * self.enskog_cooling_coefficient
+
+    def cooling_coefficient_derivative(self, nu):
+        """``dC/dnu`` (exact)."""
+        return self._fits()[2].derivative(nu) * self.enskog_cooling_coefficient
+
+    def pressure(self, nu):
+        """``r_p(nu) p_I(nu)`` (measured)."""
+        return self._fits()[0](nu) * Closures.pressure(self, nu)
+
+    def pressure_derivative(self, nu):
+        """``r_p' p_I + r_p p_I'`` (exact)."""
+        f = self._fits()[0]
+        return f.derivative(nu) * Closures.pressure(self, nu) + f(
+            nu
+        ) * Closures.pressure_derivative(self, nu)
+
+    def shear_viscosity(self, nu):
+        """``r_eta(nu) eta_I(nu)`` (measured)."""
+        return self._fits()[1](nu) * Closures.shear_viscosity(self, nu)
+
+    def shear_viscosity_derivative(self, nu):
+        """``r_eta' eta_I + r_eta eta_I'`` (exact)."""
+        f = self._fits()[1]
+        return f.derivative(nu) * Closures.shear_viscosity(self, nu) + f(
+            nu
+        ) * Closures.shear_viscosity_derivative(self, nu)
+
+    def transport(self, nu):
+        """:meth:`Closures.transport` with the measured ``p`` and ``eta``."""
+        p, xi, eta, kap, lam, n2g = Closures.transport(self, nu)
+        fp, fe, _ = self._fits()
+        return fp(nu) * p, xi, fe(nu) * eta, kap, lam, n2g
+
+    def dissipation_rate(self, nu, theta, div_v=0.0):
+        """``chi`` with the measured ``C(nu)`` (and the theoretical Enskog ``C'``)."""
+        n2g = nu2g(nu)
+        return (
+            self.cooling_coefficient(nu) * n2g * theta**1.5
+            - self.chi_div_coefficient * n2g * theta * div_v
+        )
+
+    def describe(self) -> dict:
+        """The fits (data, coefficients, residuals) and what stays theoretical (JSON-safe)."""
+        return {
+            "dissipation": "measured",
+            "restitution": self.restitution,
+            "source": self.source,
+            "nu_range": list(self.nu_range),
+            "fits": {f.what: f.to_dict() for f in self._fits()},
+            "measured": {
+                "pressure": "p(nu) = r_p(nu) x Table I p(nu)",
+                "viscosity": "eta(nu) = r_eta(nu) x Table I eta(nu)",
+                "cooling": "C(nu) = r_chi(nu) x sqrt(2/pi)(1 - e^2) in chi = C nu^2 g theta^1.5",
+            },
+            "theoretical": {
+                "bulk_viscosity": "Table I xi (div v = 0 in steady simple shear)",
+                "heat_conductivity": "Table I kappa (theta is uniform in steady simple shear)",
+                "density_heat_coefficient": "Table I lambda (nu is uniform)",
+                "cooling_div_v": "Enskog C' = 3(1-e^2)/4 (div v = 0)",
+                "normal_stress_difference": "measured but not used: Eq. (stress) has no N1",
+            },
+        }
+
+
+def measured_closures_from_file(path, degree: int = 2) -> MeasuredClosures:
+    """:meth:`Closures.from_rheology`: read a rheology JSON file and fit the three ratios.
+
+    The file (written by ``shearband rheology --json``) holds, per area fraction, the
+    reduced measured functions ``reduced.p``, ``reduced.eta``, ``reduced.chi_coefficient``
+    as ``[value, standard error]`` (theory units, ``theta = <|V|^2>``).  The ratios to Table I
+    (``p``, ``eta``) and to the Enskog cooling coefficient are fitted by :func:`fit_ratio`.
+
+    Raises
+    ------
+    FileNotFoundError, ValueError
+        For a missing or unreadable file, or one that is not a rheology file (one line
+        naming it).
+    """
+    from ..io import read_json
+
+    doc = read_json(path, "rheology file")
+    return measured_closures_from_doc(doc, degree, os.fspath(path))
+
+
+def measured_closures_from_doc(doc, degree: int = 2, source: str = "") -> MeasuredClosures:
+    """:func:`measured_closures_from_file` of an already loaded rheology document."""
+    where = source or "(in memory)"
+    if not isinstance(doc, dict) or doc.get("kind") != "shearband rheology":
+        raise ValueError(f"rheology file {where} is not a shearband rheology JSON file")
+    try:
+        e = float(doc["parameters"]["restitution"])
+        pts = list(doc["points"])
+        nu = np.array([float(p["area_fraction"]) for p in pts])
+        red = {
+            k: np.array([[float(v) for v in p["reduced"][k]] for p in pts])
+            for k in ("p", "eta", "chi_coefficient")
+        }
+    except (KeyError, TypeError, ValueError, IndexError) as exc:
+        raise ValueError(f"rheology file {where} lacks the reduced closures ({exc})") from None
+    table = Closures(e, "enskog")
+    fits = (
+        fit_ratio(
+            nu,
+            red["p"][:, 0] / table.pressure(nu),
+            red["p"][:, 1] / table.pressure(nu),
+            degree,
+            "pressure",
+        ),
+        fit_ratio(
+            nu,
+            red["eta"][:, 0] / table.shear_viscosity(nu),
+            red["eta"][:, 1] / table.shear_viscosity(nu),
+            degree,
+            "viscosity",
+        ),
+        fit_ratio(
+            nu,
+            red["chi_coefficient"][:, 0] / table.chi_theta_coefficient,
+            red["chi_coefficient"][:, 1] / table.chi_theta_coefficient,
+            degree,
+            "cooling",
+        ),
+    )
+    return MeasuredClosures(e, "measured", *fits, source=source)
