@@ -13,15 +13,17 @@ profiles are kept in memory).
 from __future__ import annotations
 
 import logging
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pde
 
 from ..io import TrajectoryReader, open_trajectory
-from .fields import FIELD_NAMES, coarse_grain, make_grid, parse_fields
+from ..params import ContactLaw
+from .fields import FIELD_NAMES, STRESS_FIELDS, coarse_grain, make_grid, parse_fields
 from .kernel import GaussianKernel
 from .profiles import ProfileStats, sample_average, symmetrise_collection, x_average
 from .selection import select_frames
@@ -56,6 +58,27 @@ class SnapshotAverage:
     profiles: ProfileStats | None
 
 
+def contact_law_of(parameters: Mapping[str, Any], path: Any = None) -> ContactLaw:
+    """The contact law of a trajectory from its ``parameters`` (``k_n``, ``eta_n``, ``mass``).
+
+    Raises
+    ------
+    ValueError
+        If the parameters lack ``k_n`` or ``eta_n`` (naming the file).
+    """
+    try:
+        return ContactLaw(
+            k_n=float(parameters["k_n"]),
+            eta_n=float(parameters["eta_n"]),
+            mass=float(parameters.get("mass", 1.0)),
+        )
+    except KeyError as exc:
+        raise ValueError(
+            f"trajectory {path}: its parameters lack {exc.args[0]!r}, which the stress fields "
+            "need (the contact law)"
+        ) from None
+
+
 def average_snapshots(
     trajectory: str | Path | TrajectoryReader,
     taus: Sequence[float] | None = None,
@@ -68,6 +91,7 @@ def average_snapshots(
     normalisation: str = "grid",
     profiles: bool = True,
     progress: bool = True,
+    kinetic_reference: str = "streaming",
 ) -> list[SnapshotAverage]:
     """Coarse-grain and sample-average a trajectory around each requested time.
 
@@ -86,6 +110,9 @@ def average_snapshots(
         Also compute the paper's profiles with standard errors.
     progress : bool
         Show a tqdm progress bar.
+    kinetic_reference : {"streaming", "local"}
+        Reference velocity of the kinetic stress of the ``sigma_*`` fields (their contact
+        law is the trajectory's ``k_n``, ``eta_n``, ``mass``: :func:`contact_law_of`).
 
     Returns
     -------
@@ -110,6 +137,9 @@ def average_snapshots(
             raise ValueError("taus is empty")
         if samples is None:
             samples = int(params.get("samples", 100))
+        contact = (
+            contact_law_of(params, traj.path) if any(n in STRESS_FIELDS for n in names) else None
+        )
         g = make_grid(L, grid)
         selections = [select_frames(traj, tau, samples) for tau in taus]
         need_v = any(n != "nu" for n in names)
@@ -132,6 +162,8 @@ def average_snapshots(
                         width=kernel.width,
                         cutoff=kernel.cutoff,
                         normalisation=normalisation,
+                        contact=contact,
+                        kinetic_reference=kinetic_reference,
                     )
                     data = np.stack([f.data for f in fc])
                     ok = np.isfinite(data)

@@ -35,7 +35,18 @@ def register(subparsers) -> None:
     )
     p.add_argument("trajectory", type=Path, help="trajectory file (H5MD .h5)")
     p.add_argument(
-        "--fields", default="nu,u,w,theta", help="comma-separated subset of nu,u,w,theta"
+        "--fields",
+        default="nu,u,w,theta",
+        help="comma-separated subset of nu,u,w,theta,theta_bias,sigma_xx,sigma_xy,sigma_yy "
+        "(sigma: the pressure tensor, kinetic + Goldhirsch contact stress, compressive "
+        "positive, m (U/2)^2/d^2, with the trajectory's contact law)",
+    )
+    p.add_argument(
+        "--kinetic-reference",
+        choices=("streaming", "local"),
+        default="streaming",
+        help="reference velocity of the kinetic stress: the linear streaming profile "
+        "(default) or the local coarse-grained velocity (Goldhirsch)",
     )
     p.add_argument(
         "--taus",
@@ -124,6 +135,7 @@ def run_coarse(args: argparse.Namespace) -> int:
             normalisation=args.normalisation,
             profiles=args.profiles is not None,
             progress=not args.no_progress,
+            kinetic_reference=args.kinetic_reference,
         )
         params = dict(traj.parameters)
     finally:
@@ -147,6 +159,13 @@ def run_coarse(args: argparse.Namespace) -> int:
         "box_length": L,
         "parameters": params,
         "theta_convention": "Eq. (cgtm): <|V|^2>/2; hydrodynamic theta = 2 x this",
+        "stress_convention": "sigma_ab: pressure tensor P (kinetic + contact), compressive "
+        "positive, m (U/2)^2/d^2; kinetic part relative to the "
+        + (
+            "linear streaming profile"
+            if args.kinetic_reference == "streaming"
+            else "local coarse-grained velocity"
+        ),
         "units": "lengths d, velocities U/2, theta U^2/4, time tau = eps^2 t",
     }
     # both outputs are complete or neither replaces an existing file: the storage is

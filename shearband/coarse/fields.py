@@ -51,7 +51,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..io import Frame
-from ..params import check_range, check_real
+from ..params import ContactLaw, check_range, check_real
 from ..units import SHEAR_VELOCITY
 from .kernel import NORMALISATIONS, GaussianKernel
 
@@ -63,8 +63,12 @@ logger = logging.getLogger(__name__)
 #: Field labels of the shared convention, in their canonical order.
 FIELD_NAMES: tuple[str, ...] = ("nu", "u", "w", "theta")
 
-#: Optional diagnostic fields (not computed unless asked for).
-EXTRA_FIELD_NAMES: tuple[str, ...] = ("theta_bias",)
+#: Optional fields (not computed unless asked for): the diagnostic ``theta_bias`` and the
+#: pressure-tensor components of :mod:`shearband.coarse.stress`.
+EXTRA_FIELD_NAMES: tuple[str, ...] = ("theta_bias", "sigma_xx", "sigma_xy", "sigma_yy")
+
+#: The stress fields among them (they need the contact law).
+STRESS_FIELDS: tuple[str, ...] = ("sigma_xx", "sigma_xy", "sigma_yy")
 
 #: Relative speed of the Lees-Edwards images, ``U`` in paper units ``U/2``.
 IMAGE_VELOCITY: float = SHEAR_VELOCITY
@@ -261,6 +265,8 @@ def coarse_grain_arrays(
     cutoff: float = 4.0,
     normalisation: str = "grid",
     n_threads: int | None = None,
+    contact: ContactLaw | None = None,
+    kinetic_reference: str = "streaming",
 ) -> tuple[pde.CartesianGrid, dict[str, np.ndarray]]:
     """Coarse-grained fields as plain arrays; see :func:`coarse_grain` for the parameters.
 
@@ -326,6 +332,32 @@ def coarse_grain_arrays(
         raise ValueError(f"n_threads = {n_threads} is outside the valid range [1, inf)")
     check_grid_budget((nx, ny), n_fields=len(names), n_threads=threads)
 
+    data: dict[str, np.ndarray] = {}
+    if any(f in STRESS_FIELDS for f in names):
+        from .stress import KINETIC_REFERENCES, stress_arrays
+
+        if contact is None:
+            raise TypeError(
+                "contact (the frame's ContactLaw) is required for the stress fields "
+                f"{', '.join(f for f in names if f in STRESS_FIELDS)}"
+            )
+        if not isinstance(contact, ContactLaw):
+            raise TypeError(f"contact must be a ContactLaw, got {contact!r}")
+        if kinetic_reference not in KINETIC_REFERENCES:
+            raise ValueError(
+                f"kinetic_reference = {kinetic_reference!r} is not one of "
+                f"{', '.join(KINETIC_REFERENCES)}"
+            )
+        st = stress_arrays(
+            x, y, vx, vy, box_length=L, offset=s, shape=(nx, ny), radius=kernel.radius,
+            width=kernel.width, grid_norm=normalisation == "grid", contact=contact,
+            reference=kinetic_reference, shear_velocity=IMAGE_VELOCITY, n_threads=threads,
+        )  # fmt: skip
+        total = st["kinetic"] + st["contact"]
+        for k, name in enumerate(STRESS_FIELDS):
+            if name in names:
+                data[name] = total[k]
+    names_q = tuple(f for f in names if f not in STRESS_FIELDS)
     cols = [np.ones_like(x)]
     jump = [0.0]
     where: dict[str, int] = {}
@@ -343,6 +375,8 @@ def coarse_grain_arrays(
             cols.append(np.zeros_like(x))
             jump.append(0.0)
     q = np.ascontiguousarray(np.stack(cols, axis=1))
+    if not names_q:
+        return g, {name: data[name] for name in names}
     sums = scatter.scatter(
         x,
         y,
@@ -363,15 +397,14 @@ def coarse_grain_arrays(
         where.get("theta", -1),
         where.get("theta_bias", -1),
     )
-    data: dict[str, np.ndarray] = {}
-    for name in names:
+    for name in names_q:
         if name == "nu":
             data[name] = (math.pi / 4.0) * sums[0]
         else:
             out = np.empty((nx, ny))
             scatter.ratios(sums, 0, where[name], out)
             data[name] = out
-    return g, data
+    return g, {name: data[name] for name in names}
 
 
 def coarse_grain(
@@ -386,6 +419,8 @@ def coarse_grain(
     cutoff: float = 4.0,
     normalisation: str = "grid",
     n_threads: int | None = None,
+    contact: ContactLaw | None = None,
+    kinetic_reference: str = "streaming",
 ) -> pde.FieldCollection:
     """Coarse-grain one snapshot onto a periodic py-pde grid (Eqs. cgdn, cgvv, cgtm).
 
@@ -404,7 +439,9 @@ def coarse_grain(
         ``L``.  Required with arrays (a ``TypeError`` without it: 0 would be right only for a
         frame at ``t = 0``).
     fields : str or iterable of str
-        Any of ``"nu", "u", "w", "theta"`` and the diagnostic ``"theta_bias"``
+        Any of ``"nu", "u", "w", "theta"``, the diagnostic ``"theta_bias"`` and the
+        pressure-tensor components ``"sigma_xx", "sigma_xy", "sigma_yy"`` (kinetic + contact,
+        compressive positive, ``m (U/2)^2/d^2``; :mod:`shearband.coarse.stress`)
         (comma-separated string allowed).  Only what is
         asked for is computed: ``nu`` alone needs no velocities, ``theta`` alone does
         the particle-velocity gather but no ``u``/``w`` grids.
@@ -422,6 +459,14 @@ def coarse_grain(
         ``1/(pi w^2)`` (see :mod:`shearband.coarse.kernel` for the size of the difference).
     n_threads : int, optional
         Private accumulation grids / threads (default: numba's thread count).
+    contact : ContactLaw, optional
+        The contact law of the frame; required for the stress fields (contacts and their
+        forces are found from the positions and velocities).
+    kinetic_reference : {"streaming", "local"}
+        Reference velocity of the kinetic stress (:mod:`shearband.coarse.stress`):
+        the linear streaming profile (default; the grid integral of the stress then equals
+        the DEM's ``pressure_tensor`` times ``L^2``) or Goldhirsch's local coarse-grained
+        velocity.
 
     Raises
     ------
@@ -435,7 +480,8 @@ def coarse_grain(
         ScalarFields labelled as requested: ``nu`` (area fraction), ``u``, ``w``
         (velocity components in ``U/2``), ``theta`` (Eq. (cgtm), ``<|V|^2>/2`` in
         ``U^2/4``; half the hydrodynamic temperature); optionally ``theta_bias``, the
-        expected ratio of ``theta`` to the true thermal temperature (module docstring).
+        expected ratio of ``theta`` to the true thermal temperature (module docstring), and
+        the stress components ``sigma_*``.
     """
     import pde
 
@@ -453,6 +499,8 @@ def coarse_grain(
         cutoff=cutoff,
         normalisation=normalisation,
         n_threads=n_threads,
+        contact=contact,
+        kinetic_reference=kinetic_reference,
     )
     return pde.FieldCollection(
         [pde.ScalarField(g, arr, label=name) for name, arr in data.items()], copy_fields=False

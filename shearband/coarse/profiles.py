@@ -32,7 +32,19 @@ import numpy as np
 import pde
 
 #: Parity of each field under ``zeta -> -zeta``: +1 symmetrised, -1 antisymmetrised.
-PARITY: dict[str, int] = {"nu": 1, "theta": 1, "u": -1, "w": -1, "theta_bias": 1}
+#: The uniform shear state is invariant under the point reflection ``(x, y) -> -(x, y)`` about
+#: the box centre, which maps velocities to their negatives and leaves a rank-2 tensor as it
+#: is: the stress components are all even.
+PARITY: dict[str, int] = {
+    "nu": 1,
+    "theta": 1,
+    "u": -1,
+    "w": -1,
+    "theta_bias": 1,
+    "sigma_xx": 1,
+    "sigma_xy": 1,
+    "sigma_yy": 1,
+}
 
 
 @dataclass(frozen=True)

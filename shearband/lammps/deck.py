@@ -42,6 +42,7 @@ import numpy as np
 from ..io import write_text_atomic
 from ..params import ContactLaw, ShearBox, check_range
 from ..units import SHEAR_VELOCITY
+from .pressure import PRESSURE_NAME, pressure_commands
 
 INPUT_NAME = "in.shear"
 DATA_NAME = "data.shear"
@@ -64,6 +65,8 @@ class LammpsDeck:
     tilt_lead : float
         Lead ``U dt`` of the box tilt over the Lees-Edwards offset (d); pass it to
         :func:`shearband.lammps.read_dump`.
+    pressure_path : pathlib.Path or None
+        Where LAMMPS writes the pressure tensor (:func:`shearband.lammps.read_pressure`).
     """
 
     input_path: Path
@@ -72,6 +75,7 @@ class LammpsDeck:
     n_steps: int
     dt: float
     tilt_lead: float
+    pressure_path: Path | None = None
 
 
 def _data_file(
@@ -124,8 +128,10 @@ def _input_script(
     skin: float,
     thermo_every: int,
     lead: float,
+    pressure_every: int = 0,
 ) -> str:
     L = box.L
+    pressure = pressure_commands(pressure_every) if pressure_every > 0 else []
     dump = (
         [
             f"dump traj all custom {dump_every} {dump_name} id x y vx vy",
@@ -166,6 +172,7 @@ def _input_script(
             f"thermo {thermo_every}",
             "thermo_style custom step time xy ke press",
             *dump,
+            *pressure,
             f"variable total equal {n_steps}",
             "label chunk",
             "# steps left, and steps until the tilt reaches +L/2",
@@ -198,6 +205,7 @@ def write_deck(
     offset: float = 0.0,
     skin: float = 0.3,
     thermo_every: int = 10000,
+    pressure_every: int = 0,
 ) -> LammpsDeck:
     """Write ``in.shear`` and ``data.shear`` running the given state in LAMMPS.
 
@@ -223,6 +231,10 @@ def write_deck(
     offset : float
         Lees-Edwards offset ``s`` of the state (d); the initial tilt is ``s + U dt``
         (the lead explained in the module docstring).
+    pressure_every : int
+        Write the pressure tensor (kinetic part about shearband's streaming profile,
+        virial, and LAMMPS' ``temp/deform`` pressure) every that many steps to
+        ``pressure.txt`` (0: not at all; :mod:`shearband.lammps.pressure`).
 
     Returns
     -------
@@ -234,6 +246,12 @@ def write_deck(
         raise ValueError(f"n_steps = {n_steps!r} must be an integer in [0, inf)")
     if isinstance(dump_every, bool) or not isinstance(dump_every, int) or dump_every < 0:
         raise ValueError(f"dump_every = {dump_every!r} must be an integer in [0, inf)")
+    if (
+        isinstance(pressure_every, bool)
+        or not isinstance(pressure_every, int)
+        or pressure_every < 0
+    ):
+        raise ValueError(f"pressure_every = {pressure_every!r} must be an integer in [0, inf)")
     check_range("skin", skin, 0.0, 1.0, low_open=True)
     out = Path(directory)
     out.mkdir(parents=True, exist_ok=True)
@@ -244,7 +262,9 @@ def write_deck(
     name = dump_name if dump_every > 0 else None
     write_text_atomic(
         input_path,
-        _input_script(box, contact, dt, n_steps, dump_every, name, skin, thermo_every, lead),
+        _input_script(
+            box, contact, dt, n_steps, dump_every, name, skin, thermo_every, lead, pressure_every
+        ),
     )
     return LammpsDeck(
         input_path=input_path,
@@ -253,6 +273,7 @@ def write_deck(
         n_steps=n_steps,
         dt=dt,
         tilt_lead=lead,
+        pressure_path=(out / PRESSURE_NAME) if pressure_every > 0 else None,
     )
 
 
@@ -269,7 +290,8 @@ def parse_deck(path: str | os.PathLike) -> dict:
     dict
         ``commands`` (list of (name, args) in order), and the settings ``k_n``,
         ``eta_n``, ``dt``, ``tilt_velocity``, ``flip``, ``n_steps``, ``units``,
-        ``dimension``, ``damping``, ``dump_every``, ``data_file``, ``tilt_lead``.
+        ``dimension``, ``damping``, ``dump_every``, ``data_file``, ``tilt_lead``,
+        ``pressure_every``.
     """
     commands: list[tuple[str, list[str]]] = []
     for raw in Path(path).read_text().splitlines():
@@ -278,7 +300,7 @@ def parse_deck(path: str | os.PathLike) -> dict:
             continue
         words = shlex.split(line, posix=True)
         commands.append((words[0], words[1:]))
-    out: dict = {"commands": commands, "dump_every": 0}
+    out: dict = {"commands": commands, "dump_every": 0, "pressure_every": 0}
     for name, args in commands:
         if name == "units":
             out["units"] = args[0]
@@ -305,6 +327,8 @@ def parse_deck(path: str | os.PathLike) -> dict:
             out["tilt_lead"] = float(args[2])
         elif name == "dump":
             out["dump_every"] = int(args[3])
+        elif name == "fix" and args[2] == "ave/time" and args[0] == "pressure":
+            out["pressure_every"] = int(args[3])
     return out
 
 

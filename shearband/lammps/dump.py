@@ -177,7 +177,7 @@ class LammpsDumpTrajectory(TrajectoryReader):
         self.path = Path(path)
         deck = self.path.parent / "in.shear"
         settings: dict[str, Any] = {}
-        if (dt is None or tilt_lead is None) and deck.exists():
+        if deck.exists():
             from .deck import parse_deck
 
             settings = parse_deck(deck)
@@ -197,6 +197,9 @@ class LammpsDumpTrajectory(TrajectoryReader):
             "dt": dt,
             "source": "lammps",
         }
+        # the deck's contact law (disks of mass 1): the coarse stress fields need it
+        if "k_n" in settings and "eta_n" in settings:
+            self.parameters.update(k_n=settings["k_n"], eta_n=settings["eta_n"], mass=1.0)
         steps = np.array([f.step for f in self._frames], dtype=np.int64)
         times = steps * dt if dt else np.full(len(self._frames), np.nan)
         self._set_frame_arrays(

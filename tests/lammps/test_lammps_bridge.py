@@ -251,3 +251,57 @@ def test_export_lammps_command_writes_the_scenes_deck(tmp_path, tiny_scene_file)
     assert got["n_steps"] == round(scene.until_tau() / box.eps**2 / scene.time_step())
     L, pos, _ = read_data_file(tmp_path / "deck" / "data.shear")
     assert L == box.L and pos.shape == (box.n, 2)
+
+
+def test_deck_with_pressure_output_parses_and_reader_refuses_bad_files(tmp_path):
+    from shearband.lammps import read_pressure
+
+    box = ShearBox(100, area_fraction=0.2)
+    pos, vel = lattice_state(box)
+    deck = write_deck(tmp_path, box, ContactLaw(), pos, vel, n_steps=100, pressure_every=20)
+    assert parse_deck(deck.input_path)["pressure_every"] == 20
+    assert deck.pressure_path == tmp_path / "pressure.txt"
+    plain = write_deck(tmp_path / "b", box, ContactLaw(), pos, vel, n_steps=100)
+    assert parse_deck(plain.input_path)["pressure_every"] == 0 and plain.pressure_path is None
+    with pytest.raises(ValueError, match="pressure_every = -1"):
+        write_deck(tmp_path, box, ContactLaw(), pos, vel, n_steps=1, pressure_every=-1)
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        read_pressure(tmp_path / "missing.txt")
+    (tmp_path / "bad.txt").write_text("# header\n0 1 2\n")
+    with pytest.raises(ValueError, match="a row has 3 columns, expected 10"):
+        read_pressure(tmp_path / "bad.txt")
+
+
+@needs_lammps
+def test_lammps_pressure_tensor_of_the_same_state_is_ours(tmp_path):
+    """Same sheared state in both codes: the pressure tensors agree at the start to round-off
+    (kinetic part about our profile + LAMMPS' pair virial, compressive positive), and stay
+    close over the first hundred steps; LAMMPS' own temp/deform pressure differs in xx by
+    (N m - 2 sum m V_x) / A (its streaming profile is zero at ylo, ours at L/2)."""
+    from shearband.dem import Simulation
+    from shearband.lammps import read_pressure
+
+    box = ShearBox(256, area_fraction=0.35)
+    sim = Simulation(box, seed=3, noise=0.1)
+    sim.advance(5000)
+    f = sim.frame()
+    deck = write_deck(
+        tmp_path, box, sim.contact, f.positions, f.velocities, dt=sim.dt, n_steps=100,
+        pressure_every=20, offset=f.offset,
+    )  # fmt: skip
+    run_lammps(deck.input_path)
+    pr = read_pressure(deck.pressure_path)
+    assert list(pr["step"]) == [0, 20, 40, 60, 80, 100]
+    A = box.L**2
+    s = sim.stress_sums()
+    ours = np.array([s[0] + s[3], s[1] + s[4], s[2] + s[5]]) / A
+    theirs = np.array([pr["Pxx"][0], pr["Pxy"][0], pr["Pyy"][0]])
+    np.testing.assert_allclose(theirs, ours, rtol=1e-8, atol=1e-12)
+    np.testing.assert_allclose([pr["Cxx"][0], pr["Cyy"][0]], [s[3] / A, s[5] / A], rtol=1e-8)
+    vx = f.velocities[:, 0] - box.eps * (f.positions[:, 1] - box.L / 2)
+    assert pr["Dxx"][0] - pr["Pxx"][0] == pytest.approx((box.n - 2 * vx.sum()) / A, rel=1e-9)
+    assert pr["Dxy"][0] == pytest.approx(pr["Pxy"][0], rel=1e-12)
+    sim.advance(100)
+    s = sim.stress_sums()
+    later = np.array([s[0] + s[3], s[1] + s[4], s[2] + s[5]]) / A
+    np.testing.assert_allclose([pr["Pxx"][-1], pr["Pxy"][-1], pr["Pyy"][-1]], later, rtol=0.05)
