@@ -61,7 +61,7 @@ def pressure_commands(every: int, name: str = PRESSURE_NAME) -> list[str]:
         "variable pxy equal c_kin[2]/v_area+c_vir[4]",
         "variable pyy equal c_kin[3]/v_area+c_vir[2]",
         f"fix pressure all ave/time {every} 1 {every} v_pxx v_pxy v_pyy c_vir[1] c_vir[4] "
-        f"c_vir[2] c_pdef[1] c_pdef[4] c_pdef[2] file {name} format \" %.12g\"",
+        f'c_vir[2] c_pdef[1] c_pdef[4] c_pdef[2] file {name} format " %.12g"',
     ]
 
 

@@ -28,8 +28,10 @@ Eq. (chi) as printed and with the Enskog dissipation: their ``theta_0`` differs,
 quantity does.
 
 Errors: delete-one jackknife over the pooled blocks of all seeds (each block several strain
-units long, module :mod:`.runs`); the seed-to-seed standard error of ``T`` and ``P_xy`` is
-kept beside it as a check that the blocks are independent.
+units long, module :mod:`.runs`), and with three or more seeds the delete-one-*seed*
+jackknife too; the larger is quoted (at low density the blocks are not quite independent:
+at nu = 0.05 the seeds scatter about 2.5 times more than the blocks say).  Both are kept in
+``error_check``.
 """
 
 from __future__ import annotations
@@ -84,6 +86,22 @@ def jackknife(blocks: dict[str, np.ndarray], func: Callable[[dict], float]) -> t
     )
     err = math.sqrt((b - 1) / b * float(np.sum((loo - loo.mean()) ** 2)))
     return value, err
+
+
+def jackknife_groups(
+    groups: Sequence[dict[str, np.ndarray]], func: Callable[[dict], float]
+) -> float:
+    """Delete-one-group jackknife error of ``func`` of the pooled block means (groups: seeds)."""
+    g = len(groups)
+    names = list(groups[0])
+    sums = [{k: float(np.sum(gr[k])) for k in names} for gr in groups]
+    sizes = [len(gr[names[0]]) for gr in groups]
+    loo = []
+    for i in range(g):
+        n = sum(sizes) - sizes[i]
+        loo.append(func({k: sum(sm[k] for j, sm in enumerate(sums) if j != i) / n for k in names}))
+    arr = np.asarray(loo)
+    return math.sqrt((g - 1) / g * float(np.sum((arr - arr.mean()) ** 2)))
 
 
 def _pool(records: Sequence[dict[str, Any]]) -> dict[str, np.ndarray]:
@@ -157,8 +175,21 @@ def analyse_point(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         "N1": lambda m: q4 * (m["Pxx"] - m["Pyy"]) / theta(m),
         "T": lambda m: theta(m) / eps**2,
     }
-    dem = {k: list(jackknife(blocks, f)) for k, f in fdem.items()}
-    reduced = {k: list(jackknife(blocks, f)) for k, f in fred.items()}
+    groups = [_pool([r]) for r in records]
+
+    def estimate(f: Callable[[dict], float]) -> list[float]:
+        value, err_blocks = jackknife(blocks, f)
+        if len(groups) >= 3:  # seeds are independent for sure: never quote less than they say
+            return [value, max(err_blocks, jackknife_groups(groups, f))]
+        return [value, err_blocks]
+
+    dem = {k: estimate(f) for k, f in fdem.items()}
+    reduced = {k: estimate(f) for k, f in fred.items()}
+    error_check = {
+        k: {"blocks": jackknife(blocks, fdem[k])[1],
+            "seeds": jackknife_groups(groups, fdem[k]) if len(groups) >= 3 else None}
+        for k in ("T", "Pxy", "p")
+    }  # fmt: skip
     table = Closures(e, "paper")
     out_theory: dict[str, dict[str, list[float]]] = {}
     for diss in ("paper", "enskog"):
@@ -210,6 +241,7 @@ def analyse_point(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "T_enskog": BaseState(nu, e, eps, "enskog").T0,
         },
         "seed_sem": {"T": _seed_sem(records, "T"), "Pxy": _seed_sem(records, "Pxy")},
+        "error_check": error_check,
         "homogeneity": {
             "layering": max(h.get("layering", float("nan")) for h in hom),
             "profile": max(h.get("profile", float("nan")) for h in hom),

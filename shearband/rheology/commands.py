@@ -21,7 +21,7 @@ def _parse_range(text: str) -> list[float]:
             if k == 1:
                 return [float(lo)]
             a, b = float(lo), float(hi)
-            return [a + (b - a) * i / (k - 1) for i in range(k)]
+            return [round(a + (b - a) * i / (k - 1), 12) for i in range(k)]
         return [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
         raise argparse.ArgumentTypeError(
@@ -90,7 +90,12 @@ def register(subparsers: Any) -> None:
         metavar="STEPS",
         help=f"steps between stress samples (default {d['observables_every']})",
     )
-    p.add_argument("--fit-degree", type=int, default=2, help="degree of the closure fits (2)")
+    p.add_argument(
+        "--fit-degree",
+        default="auto",
+        help="degree 0-4 of the closure fits, or auto (default: per function the lowest "
+        "degree with chi^2 p-value >= 0.05)",
+    )
     p.add_argument("--workers", type=int, help="local worker processes (default: CPU count)")
     p.add_argument("--dask", metavar="ADDRESS", help="run on a Dask scheduler instead")
     p.add_argument("--workdir", type=Path, help="run files (default: OUT.runs beside --json)")
@@ -117,8 +122,14 @@ def run_command(args: argparse.Namespace) -> int:
         plot = check_output(args.plot, inputs=[out], force=args.force, option="--plot")
         if plot.suffix != ".png":
             raise ValueError(f"--plot {args.plot} must end in .png")
-    if not 0 <= args.fit_degree <= 4:
-        raise ValueError(f"--fit-degree {args.fit_degree} is outside the valid range [0, 4]")
+    degree: int | str = args.fit_degree
+    if degree != "auto":
+        try:
+            degree = int(degree)
+        except ValueError:
+            raise ValueError(f"--fit-degree {args.fit_degree!r} is not 0-4 or auto") from None
+        if not 0 <= degree <= 4:
+            raise ValueError(f"--fit-degree {degree} is outside the valid range [0, 4]")
     for name in ("warmup_strain", "measure_strain"):
         if not getattr(args, name) >= (0 if name == "warmup_strain" else 1e-12):
             opt = "--" + name.replace("_", "-")
@@ -137,10 +148,8 @@ def run_command(args: argparse.Namespace) -> int:
         observables_every=args.observables_every,
         blocks=args.blocks,
     )
-    if args.fit_degree > len(args.area_fractions) - 1:
-        raise ValueError(
-            f"--fit-degree {args.fit_degree} needs at least {args.fit_degree + 1} area fractions"
-        )
+    if isinstance(degree, int) and degree > len(args.area_fractions) - 1:
+        raise ValueError(f"--fit-degree {degree} needs at least {degree + 1} area fractions")
     workdir = args.workdir if args.workdir is not None else out.with_suffix(".runs")
     if workdir.exists() and not workdir.is_dir():
         raise ValueError(f"--workdir {workdir} exists and is not a directory")
@@ -158,7 +167,7 @@ def run_command(args: argparse.Namespace) -> int:
     records = run_scan(
         points, workdir, workers=args.workers, dask=args.dask, progress=not args.no_progress
     )
-    doc = assemble(records, fit_degree=args.fit_degree, wall_seconds=time.perf_counter() - w0)
+    doc = assemble(records, fit_degree=degree, wall_seconds=time.perf_counter() - w0)
     write_json(out, doc)
     if plot is not None:
         from .plots import plot_rheology
@@ -194,12 +203,20 @@ def summary(doc: dict[str, Any]) -> str:
             coef = ", ".join(f"{c:+.4g}" for c in f["coefficients"])
             lines.append(
                 f"fit {name:9s} ratio = poly[{coef}](nu), chi2/dof = {f['chi2']:.2f}/{f['dof']}"
+                f" (p = {f['p_value']:.2g})"
+            )
+        for t in cl.get("temperature_check", []):
+            lines.append(
+                f"measured closures: nu {t['area_fraction']:.3f} T_0/T_DEM - 1 = "
+                f"{t['relative_difference']:+.2%} (DEM error {t['dem_error']:.2%})"
             )
     elif "error" in cl:
         lines.append(f"closure fits: {cl['error']}")
     c = doc.get("cost", {})
     lines.append(
-        f"cost: {c.get('cpu_seconds', 0):.0f} CPU-s, {c.get('wall_seconds') or 0:.0f} wall-s, "
-        f"{c.get('particle_steps', 0):.3g} particle-steps, {c.get('runs_reused', 0)} runs reused"
+        f"cost: {c.get('cpu_seconds', 0):.0f} CPU-s and {c.get('wall_seconds') or 0:.0f} wall-s "
+        f"this call ({c.get('runs_reused', 0)} of {c.get('runs', 0)} runs reused); the runs "
+        f"took {c.get('cpu_seconds_runs', 0):.0f} CPU-s, {c.get('particle_steps', 0):.3g} "
+        "particle-steps"
     )
     return "\n".join(lines)

@@ -54,9 +54,13 @@ def plot_rheology(doc: dict[str, Any], path: str | Path) -> Path:
         a.errorbar(nu, v[:, 0], yerr=v[:, 1], fmt="o", ms=4, capsize=2, label=label, **kw)
 
     dem(ax[0], "T")
-    from ..theory import BaseState
+    from ..theory.closures import nu2g
 
-    tg = {d: [BaseState(x, e, 0.01, d).T0 for x in grid] for d in ("paper", "enskog")}
+    # the base state's T_0 = eta / (2 C nu^2 g) (shearband.theory.BaseState.T0), vectorised
+    tg = {
+        d: c.shear_viscosity(grid) / (2.0 * c.chi_theta_coefficient * nu2g(grid))
+        for d, c in (("paper", paper), ("enskog", enskog))
+    }
     ax[0].plot(grid, tg["paper"], "C1--", lw=1, label="JR T_0, printed chi")
     ax[0].plot(grid, tg["enskog"], "C2-", lw=1, label="JR T_0, Enskog chi")
     ax[0].set_yscale("log")
@@ -91,7 +95,8 @@ def plot_rheology(doc: dict[str, Any], path: str | Path) -> Path:
             f["nu"], f["ratio"], yerr=f["error"], fmt="o", ms=4, capsize=2, color=f"C{k}", label=ref
         )
         c = np.asarray(f["coefficients"])
-        ax[5].plot(grid, np.polynomial.polynomial.polyval(grid, c), color=f"C{k}", lw=1)
+        inside = grid[(grid >= min(f["nu"])) & (grid <= max(f["nu"]))]  # no extrapolation
+        ax[5].plot(inside, np.polynomial.polynomial.polyval(inside, c), color=f"C{k}", lw=1)
     ax[5].axhline(1.0, color="k", lw=0.5)
     ax[5].set_ylabel("DEM / theory (fits: measured closures)")
     for a in ax:

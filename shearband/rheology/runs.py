@@ -257,7 +257,20 @@ def start(point: ShearPoint) -> Any:
 
 
 def _same_point(stored: Any, point: ShearPoint) -> bool:
-    return isinstance(stored, dict) and stored.get("point") == point.to_dict()
+    """True if a stored result belongs to ``point`` (floats equal to 1e-9 relative)."""
+    if not isinstance(stored, dict) or not isinstance(stored.get("point"), dict):
+        return False
+    old, new = stored["point"], point.to_dict()
+    if set(old) != set(new):
+        return False
+    for k, v in new.items():
+        w = old[k]
+        if isinstance(v, float):
+            if not isinstance(w, (int, float)) or not math.isclose(w, v, rel_tol=1e-9):
+                return False
+        elif w != v:
+            return False
+    return True
 
 
 def run_point(point: ShearPoint | dict, workdir: str | os.PathLike) -> dict[str, Any]:

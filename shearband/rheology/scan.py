@@ -151,10 +151,40 @@ def run_scan(
     return out
 
 
+def temperature_check(doc: dict[str, Any], closures: Any) -> list[dict[str, float]]:
+    """The base-state temperature with the measured closures against the DEM, per point.
+
+    ``theta_0 = eps^2 eta(nu) / (2 C(nu) nu^2 g)`` at each scanned ``nu`` and the box's
+    ``eps``; the measured ``eta`` and ``C`` come from the same runs, so this matches the DEM's
+    ``theta = 2T`` up to the energy balance of the runs (shear work = dissipation) and the
+    fit residuals: agreement here is by construction, not a prediction.
+    """
+    from ..theory import BaseState
+
+    out = []
+    lo, hi = closures.nu_range
+    for p in doc["points"]:
+        nu = p["area_fraction"]
+        if not lo <= nu <= hi:
+            continue
+        base = BaseState(nu, closures.restitution, p["eps"], "measured", closure_model=closures)
+        t, e = p["dem"]["T"]
+        out.append(
+            {
+                "area_fraction": nu,
+                "T_dem": t,
+                "T_measured_closures": base.theta0 / 2.0,
+                "relative_difference": base.theta0 / 2.0 / t - 1.0,
+                "dem_error": e / t,
+            }
+        )
+    return out
+
+
 def assemble(
     records: Sequence[dict[str, Any]],
     *,
-    fit_degree: int = 2,
+    fit_degree: int | str = "auto",
     wall_seconds: float | None = None,
 ) -> dict[str, Any]:
     """The rheology document of a scan's run records (module docstring).
@@ -189,7 +219,7 @@ def assemble(
         },
         "seeds": sorted({int(r["point"]["seed"]) for r in records}),
         "area_fractions": sorted(by_nu),
-        "fit_degree": int(fit_degree),
+        "fit_degree": fit_degree,
     }
     doc: dict[str, Any] = {
         "kind": "shearband rheology",
@@ -212,12 +242,15 @@ def assemble(
     }
     try:
         mc = measured_closures_from_doc(doc, fit_degree, "this file")
-        doc["closures"] = mc.describe()
     except ValueError as exc:
         doc["closures"] = {"error": str(exc)}
+    else:
+        doc["closures"] = mc.describe()
+        doc["closures"]["temperature_check"] = temperature_check(doc, mc)
     cpu = sum(float(r.get("cpu_seconds", 0.0)) for r in records if not r.get("reused"))
     doc["cost"] = {
         "cpu_seconds": cpu,
+        "cpu_seconds_runs": sum(float(r.get("cpu_seconds", 0.0)) for r in records),
         "wall_seconds": wall_seconds,
         "particle_steps": sum(float(r.get("particle_steps", 0.0)) for r in records),
         "runs": len(records),

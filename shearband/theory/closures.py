@@ -238,7 +238,7 @@ class Closures:
         )
 
     @classmethod
-    def from_rheology(cls, path, degree: int = 2) -> Closures:
+    def from_rheology(cls, path, degree: int | str = "auto") -> Closures:
         """Closures with the pressure, shear viscosity and cooling measured by the DEM.
 
         Reads a ``shearband rheology --json`` file and fits the ratios of the measured
@@ -249,8 +249,10 @@ class Closures:
         ----------
         path : path
             The rheology JSON file.
-        degree : int
-            Degree of the fitted polynomials in ``nu`` (0 .. 4).
+        degree : int or "auto"
+            Degree of the fitted polynomials in ``nu`` (0 .. 4), or ``"auto"``: per function
+            the lowest degree with an acceptable ``chi^2``
+            (:func:`~shearband.theory.measured_closures.fit_ratio`).
 
         Returns
         -------

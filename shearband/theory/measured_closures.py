@@ -88,6 +88,13 @@ class RatioFit:
         return acc
 
     @property
+    def p_value(self) -> float:
+        """Probability of a ``chi^2`` at least this large if the model and errors are right."""
+        from scipy.stats import chi2 as chi2_dist
+
+        return float(chi2_dist.sf(self.chi2, self.dof)) if self.dof > 0 else float("nan")
+
+    @property
     def residuals(self) -> tuple[float, ...]:
         """Normalised residuals ``(ratio - r(nu)) / error`` at the data points."""
         return tuple(
@@ -108,18 +115,30 @@ class RatioFit:
             "residuals": list(self.residuals),
             "chi2": self.chi2,
             "dof": self.dof,
+            "degree": self.degree,
+            "p_value": self.p_value,
+            "label": "fit to DEM data (shearband rheology)",
         }
 
 
-def fit_ratio(nu, ratio, error, degree: int = 2, what: str = "ratio") -> RatioFit:
+#: ``degree="auto"``: the lowest degree whose chi^2 has at least this p-value.
+AUTO_P_VALUE: float = 0.05
+
+#: Highest polynomial degree of a fit.
+MAX_DEGREE: int = 4
+
+
+def fit_ratio(nu, ratio, error, degree: int | str = "auto", what: str = "ratio") -> RatioFit:
     """Fit ``r(nu) = sum_{k <= degree} c_k nu^k`` to measured ratios, weights ``1/error^2``.
 
     Parameters
     ----------
     nu, ratio, error : array_like
         Area fractions, measured ratios and their standard errors (> 0).
-    degree : int
-        0 .. 4, at most ``len(nu) - 1``.
+    degree : int or "auto"
+        0 .. 4, at most ``len(nu) - 1``; ``"auto"``: the lowest degree (at most 4, leaving
+        at least one degree of freedom) whose ``chi^2`` has a p-value of at least
+        :data:`AUTO_P_VALUE` = 0.05 (else the highest tried).
     what : str
         Label of the ratio.
 
@@ -133,11 +152,24 @@ def fit_ratio(nu, ratio, error, degree: int = 2, what: str = "ratio") -> RatioFi
     w = np.asarray(error, dtype=float)
     if not (x.shape == y.shape == w.shape and x.ndim == 1):
         raise ValueError(f"{what}: nu, ratio and error must be 1D arrays of one length")
+    if degree == "auto":
+        from scipy.stats import chi2 as chi2_dist
+
+        top = min(MAX_DEGREE, x.size - 2)
+        if top < 0:
+            raise ValueError(f"{what}: {x.size} data points are too few for a fit")
+        best = None
+        for d in range(top + 1):
+            best = fit_ratio(x, y, w, d, what)
+            if chi2_dist.sf(best.chi2, best.dof) >= AUTO_P_VALUE:
+                break
+        assert best is not None
+        return best
     if isinstance(degree, bool) or not isinstance(degree, (int, np.integer)):
-        raise TypeError(f"degree must be an integer, got {degree!r}")
-    if not 0 <= degree <= 4 or degree > x.size - 1:
+        raise TypeError(f"degree must be an integer or 'auto', got {degree!r}")
+    if not 0 <= degree <= MAX_DEGREE or degree > x.size - 1:
         raise ValueError(
-            f"degree = {degree} is outside the valid range [0, {min(4, x.size - 1)}] for "
+            f"degree = {degree} is outside the valid range [0, {min(MAX_DEGREE, x.size - 1)}] for "
             f"{x.size} data points ({what})"
         )
     if not (np.isfinite(x).all() and np.isfinite(y).all() and np.isfinite(w).all()):
@@ -317,7 +349,7 @@ class MeasuredClosures(Closures):
         }
 
 
-def measured_closures_from_file(path, degree: int = 2) -> MeasuredClosures:
+def measured_closures_from_file(path, degree: int | str = "auto") -> MeasuredClosures:
     """:meth:`Closures.from_rheology`: read a rheology JSON file and fit the three ratios.
 
     The file (written by ``shearband rheology --json``) holds, per area fraction, the
@@ -337,7 +369,9 @@ def measured_closures_from_file(path, degree: int = 2) -> MeasuredClosures:
     return measured_closures_from_doc(doc, degree, os.fspath(path))
 
 
-def measured_closures_from_doc(doc, degree: int = 2, source: str = "") -> MeasuredClosures:
+def measured_closures_from_doc(
+    doc, degree: int | str = "auto", source: str = ""
+) -> MeasuredClosures:
     """:func:`measured_closures_from_file` of an already loaded rheology document."""
     where = source or "(in memory)"
     if not isinstance(doc, dict) or doc.get("kind") != "shearband rheology":
