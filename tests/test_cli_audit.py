@@ -112,6 +112,63 @@ SCENE_CASES: list[tuple[list[str], str]] = [
     (["sweep", "quick", "--seeds", "0", "--out", "s"], r"seeds"),
 ]
 
+# --------------------------------------------------------------------------------------
+# group: rheology, stress (coarse stress fields, the measured closures)
+# --------------------------------------------------------------------------------------
+_RH = ["rheology", "--restitution", "0.905", "--area-fractions", "0.1,0.2", "--no-progress"]
+RHEOLOGY_CASES: list[tuple[list[str], str]] = [
+    ([*_RH[:-1], "--json", "existing.txt"], r"--json existing.txt exists; pass --force"),
+    ([*_RH, "--json", "r.txt"], r"--json r.txt must end in \.json"),
+    ([*_RH, "--json", "r.json", "--plot", "r.jpg"], r"--plot r.jpg must end in \.png"),
+    ([*_RH, "--json", "r.json", "--plot", "r.json"], r"--plot r.json is also an input"),
+    (
+        ["rheology", "--restitution", "0.905", "--area-fractions", "0.1:0.5:x", "--json", "r.json"],
+        r"--area-fractions must be LO:HI:N",
+    ),  # fmt: skip
+    ([*_RH, "--json", "r.json", "--fit-degree", "7"], r"--fit-degree 7 is outside the valid"),
+    ([*_RH, "--json", "r.json", "--fit-degree", "x"], r"--fit-degree 'x' is not 0-4 or auto"),
+    ([*_RH, "--json", "r.json", "--fit-degree", "3"], r"--fit-degree 3 needs at least 4 area"),
+    (
+        ["rheology", "--restitution", "1.5", "--area-fractions", "0.1", "--json", "r.json"],
+        r"restitution = 1.5 is outside the valid range",
+    ),  # fmt: skip
+    (
+        ["rheology", "--restitution", "0.9", "--area-fractions", "0.95", "--json", "r.json"],
+        r"area_fraction = 0.95 is outside the valid range",
+    ),  # fmt: skip
+    ([*_RH, "--json", "r.json", "--n", "8"], r"n = 8 is outside the valid range \[16"),
+    ([*_RH, "--json", "r.json", "--seeds", "1,1"], r"seeds = \[1, 1\] must be"),
+    ([*_RH, "--json", "r.json", "--measure-strain", "0"], r"--measure-strain 0.0 is outside"),
+    ([*_RH, "--json", "r.json", "--workers", "0"], r"--workers 0 is outside the valid range"),
+    (
+        [*_RH, "--json", "r.json", "--workdir", "existing.txt"],
+        r"--workdir existing.txt exists and is not a directory",
+    ),  # fmt: skip
+    (["coarse", "fake.h5", "--out", "o.h5", "--fields", "sigma_xy,nu"], r"fake.h5 is not a"),
+]
+
+
+def test_stress_fields_of_a_trajectory_without_a_contact_law_are_refused(
+    workdir, capsys, monkeypatch
+):
+    """A trajectory whose parameters hold no k_n / eta_n (e.g. written by another code)."""
+    import numpy as np
+
+    from shearband.io import Frame, H5MDWriter
+
+    rng = np.random.default_rng(0)
+    with H5MDWriter(workdir / "nolaw.h5", 16, 10.0, {"n": 16, "box_length": 10.0}) as w:
+        w.append_frame(
+            Frame(positions=rng.uniform(0, 10, (16, 2)), velocities=np.zeros((16, 2)),
+                  box_length=10.0, offset=0.0, tau=0.0, time=0.0, step=0)
+        )  # fmt: skip
+    refused(
+        ["coarse", "nolaw.h5", "--out", "o.h5", "--fields", "sigma_xy", "--taus", "0",
+         "--samples", "1", "--grid", "16", "--no-progress"],
+        r"trajectory .*nolaw.h5: its parameters lack 'k_n'",
+        workdir, capsys, monkeypatch,
+    )  # fmt: skip
+
 
 def test_sweep_refusals_leave_no_sweep_directory(workdir, capsys, monkeypatch):
     """An unknown scene or a bad variant is rejected before any variant runs."""
@@ -199,7 +256,7 @@ def workdir(tmp_path):
 
 @pytest.mark.parametrize(
     ("argv", "expect"),
-    DEM_CASES + TDGL_CASES + SCENE_CASES,
+    DEM_CASES + TDGL_CASES + SCENE_CASES + RHEOLOGY_CASES,
     ids=lambda v: " ".join(v) if isinstance(v, list) else None,
 )
 def test_bad_input_is_refused_with_one_line(argv, expect, workdir, capsys, monkeypatch):

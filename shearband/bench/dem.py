@@ -10,7 +10,9 @@ measured restitution and contact duration against the exact spring-dashpot value
 dt = t_c/10 ... t_c/100 with the run time of each.  ``--observables``: the cost of recording
 the observables (:mod:`shearband.dem.observables`) every 1000, 100 and 10 steps, as the
 throughput of the whole run loop (``Simulation.run`` writing a trajectory) against the same
-run without observables.
+run without observables.  ``--stress``: the same for the four series of a rheology run
+(temperature, pressure tensor, its contact part, dissipation) at N = 8192 and N = 2048
+(:func:`run_stress_bench`).
 """
 
 from __future__ import annotations
@@ -31,6 +33,9 @@ def register(bench_subparsers: Any) -> None:
     p.add_argument("--accuracy", action="store_true", help="restitution/contact time vs dt")
     p.add_argument(
         "--observables", action="store_true", help="cost of recording observables in a run"
+    )
+    p.add_argument(
+        "--stress", action="store_true", help="cost of the stress observables (rheology rows)"
     )
     p.set_defaults(func=run_bench)
 
@@ -169,6 +174,8 @@ def run_bench(args: argparse.Namespace) -> int:
         if not args.json:
             print("every 0: no observables; rel: CPU throughput relative to it (L = 189, N = 8192)")
         return 0
+    if getattr(args, "stress", False):
+        return run_stress_bench(args)
     if args.accuracy:
         from ..dem.collision import accuracy_table
 
@@ -186,4 +193,92 @@ def run_bench(args: argparse.Namespace) -> int:
         if threads <= max_threads()
     ]
     _print(records, _THROUGHPUT_COLUMNS, args.json)
+    return 0
+
+
+# -- the stress observables (pressure tensor, dissipation): shearband rheology's rows ------
+_STRESS_COLUMNS = [
+    ("N", "n", "6d"),
+    ("nu0", "area_fraction", "6.3f"),
+    ("every", "observables_every", "6d"),
+    ("recorded", "recorded", "12s"),
+    ("per cpu-s", "cpu_particle_steps_per_s", "10.3e"),
+    ("us/row", "cpu_us_per_row", "8.1f"),
+    ("cost", "cost_fraction", "7.3f"),
+    ("load", "load_average_1min", "5.2f"),
+]
+
+
+def stress_cost(n: int, area_fraction: float, every: int, names, steps: int, repeat: int = 3):
+    """CPU throughput of ``Simulation.run`` recording ``names`` every ``every`` steps.
+
+    Best (least disturbed) of ``repeat`` runs of ``steps`` steps on one warmed-up, sheared
+    simulation; ``names = ()`` with ``every = 0`` is the reference without observables.
+    """
+    from ..dem import Simulation
+    from ..params import ShearBox
+
+    sim = Simulation(ShearBox(n, area_fraction=area_fraction), seed=0, threads=1, noise=0.05)
+    sim.advance(2000)
+    best = None
+    with tempfile.TemporaryDirectory() as d:
+        for k in range(repeat):
+            c0 = time.process_time()
+            sim.run(
+                until_t=(sim.step + steps) * sim.dt,
+                path=Path(d) / f"s{k}.h5",
+                progress=False,
+                observables_every=every,
+                observables=list(names),
+            )
+            cpu = time.process_time() - c0
+            best = cpu if best is None else min(best, cpu)
+    assert best is not None
+    return {
+        "n": n,
+        "area_fraction": area_fraction,
+        "observables_every": every,
+        "recorded": "+".join(names) if names else "none",
+        "steps": steps,
+        "cpu_seconds": best,
+        "cpu_particle_steps_per_s": n * steps / best,
+        "load_average_1min": os.getloadavg()[0],
+    }
+
+
+def run_stress_bench(args: argparse.Namespace) -> int:
+    """``shearband bench dem --stress``: the cost of recording the stress observables.
+
+    Rows for the paper's box (N = 8192, nu_0 = 0.18) and the rheology's (N = 2048,
+    nu = 0.3): no observables, ``temperature`` alone, and the four series a rheology run
+    records (:data:`shearband.rheology.runs.STRESS_OBSERVABLES`), every 1000, 200 and 50
+    steps (50: the rheology default).  ``cost``: extra CPU time over the run without
+    observables, as a fraction of that run; ``us/row``: the extra CPU per recorded row.
+    """
+    from ..rheology.runs import STRESS_OBSERVABLES
+
+    steps = 4000 if args.quick else 20000
+    rows = []
+    for n, nu in ((8192, 0.18), (2048, 0.3)):
+        ref = stress_cost(n, nu, 0, (), steps)
+        ref["cost_fraction"] = 0.0
+        ref["cpu_us_per_row"] = 0.0
+        rows.append(ref)
+        for every in (1000, 200, 50):
+            for names in (("temperature",), STRESS_OBSERVABLES):
+                r = stress_cost(n, nu, every, names, steps)
+                extra = r["cpu_seconds"] - ref["cpu_seconds"]
+                r["cost_fraction"] = extra / ref["cpu_seconds"]
+                r["cpu_us_per_row"] = 1e6 * extra / (steps / every)
+                rows.append(r)
+    for r in rows:
+        r["recorded"] = {"none": "none", "temperature": "temperature"}.get(
+            r["recorded"], "T+stress(4)"
+        )
+    _print(rows, _STRESS_COLUMNS, args.json)
+    if not args.json:
+        print(
+            "cost: extra CPU over the run without observables (fraction of it); "
+            "T+stress(4): temperature, pressure_tensor, pressure_tensor_contact, dissipation"
+        )
     return 0

@@ -11,7 +11,13 @@ from typing import Any
 
 
 def _parse_range(text: str) -> list[float]:
-    """``LO:HI:N`` (N equally spaced values) or a comma-separated list."""
+    """``LO:HI:N`` (N equally spaced values) or a comma-separated list.
+
+    Raises
+    ------
+    ValueError
+        Naming ``--area-fractions`` and the text.
+    """
     try:
         if ":" in text:
             lo, hi, n = text.split(":")
@@ -24,7 +30,7 @@ def _parse_range(text: str) -> list[float]:
             return [round(a + (b - a) * i / (k - 1), 12) for i in range(k)]
         return [float(v) for v in text.split(",") if v.strip()]
     except ValueError:
-        raise argparse.ArgumentTypeError(
+        raise ValueError(
             f"--area-fractions must be LO:HI:N (N >= 1) or comma-separated numbers, got {text!r}"
         ) from None
 
@@ -33,9 +39,7 @@ def _ints(text: str) -> list[int]:
     try:
         return [int(v) for v in text.split(",") if v.strip()]
     except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"--seeds must be comma-separated integers, got {text!r}"
-        ) from None
+        raise ValueError(f"--seeds must be comma-separated integers, got {text!r}") from None
 
 
 def register(subparsers: Any) -> None:
@@ -56,7 +60,6 @@ def register(subparsers: Any) -> None:
     p.add_argument("--restitution", type=float, required=True, help="restitution e in (0, 1)")
     p.add_argument(
         "--area-fractions",
-        type=_parse_range,
         required=True,
         metavar="LO:HI:N",
         help="area fractions: LO:HI:N equally spaced, or a comma-separated list",
@@ -64,8 +67,7 @@ def register(subparsers: Any) -> None:
     p.add_argument("--n", type=int, default=d["n"], help=f"disks per run (default {d['n']})")
     p.add_argument(
         "--seeds",
-        type=_ints,
-        default=list(d["seeds"]),
+        default=",".join(str(v) for v in d["seeds"]),
         help="seeds, comma-separated (default " + ",".join(str(s) for s in d["seeds"]) + ")",
     )
     p.add_argument(
@@ -114,6 +116,8 @@ def run_command(args: argparse.Namespace) -> int:
     from ..sweep.pool import default_workers, require_distributed
     from .scan import assemble, plan_scan, run_scan, scan_cost
 
+    nus = _parse_range(args.area_fractions)
+    seeds = _ints(args.seeds)
     out = check_output(args.json, force=args.force, option="--json")
     if out.suffix != ".json":
         raise ValueError(f"--json {args.json} must end in .json")
@@ -140,15 +144,15 @@ def run_command(args: argparse.Namespace) -> int:
         require_distributed()
     points = plan_scan(
         args.restitution,
-        args.area_fractions,
+        nus,
         n=args.n,
-        seeds=args.seeds,
+        seeds=seeds,
         warmup_strain=args.warmup_strain,
         measure_strain=args.measure_strain,
         observables_every=args.observables_every,
         blocks=args.blocks,
     )
-    if isinstance(degree, int) and degree > len(args.area_fractions) - 1:
+    if isinstance(degree, int) and degree > len(nus) - 1:
         raise ValueError(f"--fit-degree {degree} needs at least {degree + 1} area fractions")
     workdir = args.workdir if args.workdir is not None else out.with_suffix(".runs")
     if workdir.exists() and not workdir.is_dir():
@@ -156,8 +160,8 @@ def run_command(args: argparse.Namespace) -> int:
     cost = scan_cost(points)
     workers = default_workers(len(points), args.workers)
     print(
-        f"rheology: {len(points)} runs ({len(args.area_fractions)} area fractions x "
-        f"{len(args.seeds)} seeds), N = {args.n}, {cost['particle_steps']:.3g} particle-steps, "
+        f"rheology: {len(points)} runs ({len(nus)} area fractions x "
+        f"{len(seeds)} seeds), N = {args.n}, {cost['particle_steps']:.3g} particle-steps, "
         f"about {cost['predicted_cpu_seconds']:.0f} CPU-s "
         f"({cost['predicted_cpu_seconds'] / workers:.0f} s on {workers} idle workers); "
         f"runs in {workdir}",
