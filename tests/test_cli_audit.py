@@ -145,6 +145,9 @@ RHEOLOGY_CASES: list[tuple[list[str], str]] = [
         r"--workdir existing.txt exists and is not a directory",
     ),  # fmt: skip
     (["coarse", "fake.h5", "--out", "o.h5", "--fields", "sigma_xy,nu"], r"fake.h5 is not a"),
+    (["coeffs", "--closures", "missing.json"], r"rheology file missing.json does not exist"),
+    (["coeffs", "--closures", "not_json.json"], r"not_json.json is not valid JSON|not_json"),
+    (["coeffs", "--closures", "fake.h5", "--scan", "0.1:0.2:3"], r"--closures cannot be given"),
 ]
 
 

@@ -50,6 +50,12 @@ def register(subparsers) -> None:
     p.add_argument("--box-length", type=float, default=189.0, help="L in d (default 189)")
     p.add_argument("--dissipation", choices=("paper", "enskog"), default="paper")
     p.add_argument(
+        "--closures",
+        metavar="RHEOLOGY.json",
+        help="the DEM's measured closures (shearband rheology --json) instead of Table I; "
+        "e defaults to the file's (docs/stress.md)",
+    )
+    p.add_argument(
         "--q-choice",
         choices=("discrete", "continuous"),
         default="discrete",
@@ -92,6 +98,15 @@ def run_coeffs(args) -> int:
 
     e = _restitution(args)
     eps = _eps(args)
+    closures = None
+    if args.closures is not None:
+        if args.scan is not None:
+            raise ValueError("--closures cannot be given with --scan")
+        from .closures import Closures
+
+        closures = Closures.from_rheology(args.closures)
+        if args.restitution is None and args.contact_law is None:
+            e = closures.restitution
     if args.scan is not None:
         return _run_scan(args, e, eps)
     rec = compute_coefficients(
@@ -101,6 +116,7 @@ def run_coeffs(args) -> int:
         dissipation=args.dissipation,
         q_choice=args.q_choice,
         n_harm=args.n_harm,
+        closures=closures,
     )
     if args.json:
         print(json.dumps(rec.to_dict(), indent=2))
