@@ -67,7 +67,10 @@ def _contact_terms(wxi, wyi, wxj, wyj, dx, dy, sh, r2, k_n, eta_n):
 def pressure_sums(state, mass, pairs, geometry):
     """Kinetic and contact sums of the pressure tensor and the dissipated power.
 
-    Parameters (tuples, to keep the call cheap)
+    The arguments are four tuples (fewer to unbox per call: the stress observables are
+    evaluated during runs).
+
+    Parameters
     ----------
     state : (x, y, vx, vy, fx, fy)
         Positions in ``[0, L)`` (``d``), the engine's half-step velocities (``U/2``) and
