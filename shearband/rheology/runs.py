@@ -54,6 +54,9 @@ STRESS_OBSERVABLES: tuple[str, ...] = (
 #: Frames written at the end of a run for the homogeneity check.
 CHECK_FRAMES: int = 5
 
+#: Wall-clock seconds between checkpoints of a run.
+CHECKPOINT_EVERY_S: float = 60.0
+
 
 @dataclass(frozen=True)
 class ShearPoint:
@@ -334,7 +337,7 @@ def run_point(point: ShearPoint | dict, workdir: str | os.PathLike) -> dict[str,
             snapshot_ts=frames,
             path=traj,
             checkpoint_path=ckpt,
-            checkpoint_every_s=60.0,
+            checkpoint_every_s=CHECKPOINT_EVERY_S,
             observables_every=point.observables_every,
             observables=STRESS_OBSERVABLES,
             progress=False,

@@ -270,7 +270,7 @@ class MeasuredClosures(Closures):
         return 2.0
 
     @property
-    def chi_theta_coefficient(self) -> float:  # type: ignore[override]
+    def chi_theta_coefficient(self) -> float:
         """Not a constant here: use :meth:`cooling_coefficient`."""
         raise TypeError(
             "measured closures have a nu-dependent cooling coefficient: use cooling_coefficient(nu)"

@@ -176,3 +176,36 @@ def test_plan_scan_and_its_cost():
         plan_scan(E, [0.1, 0.1])
     with pytest.raises(ValueError, match="seeds"):
         plan_scan(E, [0.1], seeds=[])
+
+
+def test_a_killed_run_is_resumed_from_its_checkpoint_bit_identically(tmp_path, monkeypatch):
+    import shearband.rheology.runs as runs
+    from shearband.dem import ObservableBase
+
+    class Stop(Exception):
+        pass
+
+    class Killer(ObservableBase):
+        name = "test_rheology_killer"
+        armed = True
+
+        def compute(self, sim):
+            if Killer.armed and sim.step >= 3000:
+                Killer.armed = False
+                raise Stop
+            return 0.0
+
+    try:
+        p = ShearPoint(0.3, E, 256, 4, 0.5, 2.0, observables_every=20, blocks=2, noise=0.1)
+        monkeypatch.setattr(runs, "STRESS_OBSERVABLES", (*runs.STRESS_OBSERVABLES, Killer.name))
+        monkeypatch.setattr(runs, "CHECKPOINT_EVERY_S", 0.05)
+        with pytest.raises(Stop):
+            run_point(p, tmp_path / "a")
+        monkeypatch.setattr(runs, "CHECKPOINT_EVERY_S", 60.0)
+        assert (tmp_path / "a" / f"{p.stem}.npz").exists()
+        resumed = run_point(p, tmp_path / "a")  # resumes from the checkpoint
+        ref = run_point(p, tmp_path / "b")
+        assert resumed["blocks"] == ref["blocks"]
+        assert resumed["particle_steps"] == ref["particle_steps"]
+    finally:
+        ObservableBase._registry.pop("test_rheology_killer", None)
