@@ -57,6 +57,13 @@ QUANTITIES: dict[str, str] = {
     "energy_balance": "1",
 }
 
+#: Thresholds of the homogeneity check (:func:`shearband.rheology.runs.homogeneity`) above
+#: which a point is flagged as not uniform: a density mode 10 times its random level, a
+#: slab's mean flow 6 standard errors off the linear profile (the maxima over 3 modes or 8
+#: slabs, 5 frames and the seeds are about 2-4 in a uniform gas).
+UNIFORM_LAYERING: float = 10.0
+UNIFORM_PROFILE: float = 6.0
+
 #: Reduced (theory-unit) measured functions (module docstring).
 REDUCED: dict[str, str] = {
     "p": "Table I p(nu)",
@@ -135,7 +142,8 @@ def analyse_point(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         values with error 0), ``relative_difference`` (DEM / JR - 1 for both), ``reduced``
         (the :data:`REDUCED` functions, ``[value, error]``), ``table_one`` (their Table I /
         Eq. (chi) values), ``seed_sem`` (seed-to-seed errors of ``T`` and ``Pxy``),
-        ``homogeneity`` (the worst over seeds).
+        ``error_check``, ``homogeneity`` (the worst over seeds) and ``uniform`` (both below
+        :data:`UNIFORM_LAYERING`, :data:`UNIFORM_PROFILE`).
     """
     from ..theory import BaseState
     from ..theory.closures import Closures, nu2g
@@ -246,6 +254,10 @@ def analyse_point(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "layering": max(h.get("layering", float("nan")) for h in hom),
             "profile": max(h.get("profile", float("nan")) for h in hom),
         },
+        "uniform": bool(
+            max(h.get("layering", 0.0) for h in hom) < UNIFORM_LAYERING
+            and max(h.get("profile", 0.0) for h in hom) < UNIFORM_PROFILE
+        ),
         "cpu_seconds": float(sum(r.get("cpu_seconds", 0.0) for r in records)),
         "particle_steps": float(sum(r.get("particle_steps", 0.0) for r in records)),
     }

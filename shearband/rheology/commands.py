@@ -201,6 +201,12 @@ def summary(doc: dict[str, Any]) -> str:
             )
         eb = p["dem"]["energy_balance"]
         lines.append(f"{'':5s} {'work/dissip.':13s} {eb[0]:.4f}+-{eb[1]:.4f}")
+        if not p.get("uniform", True):
+            h = p["homogeneity"]
+            lines.append(
+                f"{'':5s} WARNING: not uniform (layering {h['layering']:.3g}, profile "
+                f"{h['profile']:.3g}): the steady shear state is banded or clustered here"
+            )
     cl = doc.get("closures", {})
     if "fits" in cl:
         for name, f in cl["fits"].items():
