@@ -200,85 +200,99 @@ def run_bench(args: argparse.Namespace) -> int:
 _STRESS_COLUMNS = [
     ("N", "n", "6d"),
     ("nu0", "area_fraction", "6.3f"),
-    ("every", "observables_every", "6d"),
     ("recorded", "recorded", "12s"),
-    ("per cpu-s", "cpu_particle_steps_per_s", "10.3e"),
+    ("us/step", "cpu_us_per_step", "8.2f"),
     ("us/row", "cpu_us_per_row", "8.1f"),
-    ("cost", "cost_fraction", "7.3f"),
+    ("1000", "cost_1000", "7.3f"),
+    ("200", "cost_200", "7.3f"),
+    ("100", "cost_100", "7.3f"),
+    ("50", "cost_50", "7.3f"),
     ("load", "load_average_1min", "5.2f"),
 ]
 
 
-def stress_cost(n: int, area_fraction: float, every: int, names, steps: int, repeat: int = 3):
-    """CPU throughput of ``Simulation.run`` recording ``names`` every ``every`` steps.
+def _min_time(func, repeat: int) -> float:
+    best = float("inf")
+    for _ in range(repeat):
+        c0 = time.process_time()
+        func()
+        best = min(best, time.process_time() - c0)
+    return best
 
-    Best (least disturbed) of ``repeat`` runs of ``steps`` steps on one warmed-up, sheared
-    simulation; ``names = ()`` with ``every = 0`` is the reference without observables.
+
+def stress_cost(n: int, area_fraction: float, rows: int = 1000, repeat: int = 5) -> list:
+    """CPU cost per step and per recorded row, for ``temperature`` and the rheology's four.
+
+    Measured in pieces, each the least disturbed (smallest CPU time) of ``repeat``, because
+    on a shared machine the difference of two whole runs is lost in the noise: the CPU per
+    step inside one compiled call (``advance(20 rows)``); per row, what the run loop adds:
+    the end of a compiled call (``advance(1)`` minus a step) and each observable's
+    ``compute`` (after a step, so that the stress sums are evaluated afresh, once for the three
+    stress series).  The cost of recording every ``K`` steps is then ``row / (K step)``.
+    The HDF5 rows are buffered and written at checkpoints (not included).
     """
+    import numpy as np
+
     from ..dem import Simulation
+    from ..dem.observables import make_observables
     from ..params import ShearBox
+    from ..rheology.runs import STRESS_OBSERVABLES
 
     sim = Simulation(ShearBox(n, area_fraction=area_fraction), seed=0, threads=1, noise=0.05)
     sim.advance(2000)
-    best = None
-    with tempfile.TemporaryDirectory() as d:
-        for k in range(repeat):
-            c0 = time.process_time()
-            sim.run(
-                until_t=(sim.step + steps) * sim.dt,
-                path=Path(d) / f"s{k}.h5",
-                progress=False,
-                observables_every=every,
-                observables=list(names),
-            )
-            cpu = time.process_time() - c0
-            best = cpu if best is None else min(best, cpu)
-    assert best is not None
-    return {
-        "n": n,
-        "area_fraction": area_fraction,
-        "observables_every": every,
-        "recorded": "+".join(names) if names else "none",
-        "steps": steps,
-        "cpu_seconds": best,
-        "cpu_particle_steps_per_s": n * steps / best,
-        "load_average_1min": os.getloadavg()[0],
-    }
+    long = 20 * rows
+    step = _min_time(lambda: sim.advance(long), repeat) / long
+
+    def ones():
+        for _ in range(rows):
+            sim.advance(1)
+
+    call = _min_time(ones, repeat) / rows - step
+    out = []
+    for names in (("temperature",), STRESS_OBSERVABLES):
+        obs = make_observables(names)
+        buf: list = []
+
+        def recorded(obs=obs, buf=buf):
+            for _ in range(rows):
+                sim.advance(1)
+                for ob in obs:
+                    buf.append(np.asarray(ob.compute(sim)))
+
+        per_row = _min_time(recorded, repeat) / rows - step
+        rec = {
+            "n": n,
+            "area_fraction": area_fraction,
+            "recorded": "temperature" if len(names) == 1 else "T+stress(4)",
+            "cpu_us_per_step": 1e6 * step,
+            "cpu_us_per_call_end": 1e6 * call,
+            "cpu_us_per_row": 1e6 * per_row,
+            "load_average_1min": os.getloadavg()[0],
+        }
+        for every in (1000, 200, 100, 50):
+            rec[f"cost_{every}"] = per_row / (every * step)
+        out.append(rec)
+    return out
 
 
 def run_stress_bench(args: argparse.Namespace) -> int:
     """``shearband bench dem --stress``: the cost of recording the stress observables.
 
     Rows for the paper's box (N = 8192, nu_0 = 0.18) and the rheology's (N = 2048,
-    nu = 0.3): no observables, ``temperature`` alone, and the four series a rheology run
-    records (:data:`shearband.rheology.runs.STRESS_OBSERVABLES`), every 1000, 200 and 50
-    steps (50: the rheology default).  ``cost``: extra CPU time over the run without
-    observables, as a fraction of that run; ``us/row``: the extra CPU per recorded row.
+    nu = 0.3): ``temperature`` alone, and the four series a rheology run records
+    (:data:`shearband.rheology.runs.STRESS_OBSERVABLES`); the columns 1000 ... 50 are the
+    fraction of a run's CPU time spent recording every that many steps (50: the rheology
+    default), from the per-step and per-row costs of :func:`stress_cost`.
     """
-    from ..rheology.runs import STRESS_OBSERVABLES
-
-    steps = 4000 if args.quick else 20000
     rows = []
     for n, nu in ((8192, 0.18), (2048, 0.3)):
-        ref = stress_cost(n, nu, 0, (), steps)
-        ref["cost_fraction"] = 0.0
-        ref["cpu_us_per_row"] = 0.0
-        rows.append(ref)
-        for every in (1000, 200, 50):
-            for names in (("temperature",), STRESS_OBSERVABLES):
-                r = stress_cost(n, nu, every, names, steps)
-                extra = r["cpu_seconds"] - ref["cpu_seconds"]
-                r["cost_fraction"] = extra / ref["cpu_seconds"]
-                r["cpu_us_per_row"] = 1e6 * extra / (steps / every)
-                rows.append(r)
-    for r in rows:
-        r["recorded"] = {"none": "none", "temperature": "temperature"}.get(
-            r["recorded"], "T+stress(4)"
-        )
+        rows.extend(stress_cost(n, nu, rows=200 if args.quick else 1000))
     _print(rows, _STRESS_COLUMNS, args.json)
     if not args.json:
         print(
-            "cost: extra CPU over the run without observables (fraction of it); "
-            "T+stress(4): temperature, pressure_tensor, pressure_tensor_contact, dissipation"
+            "us/row: CPU the run loop adds per recorded row (end of a compiled call + the "
+            "observables); 1000..50: its fraction of the run when recording every that many "
+            "steps; T+stress(4): temperature, pressure_tensor, pressure_tensor_contact, "
+            "dissipation"
         )
     return 0

@@ -21,6 +21,7 @@ from ..io import Frame
 from ..params import ContactLaw, ShearBox
 from . import kernels
 from .config import SimulationConfig, check_int
+from .kernels.stress import pressure_sums
 from .plan import RunPlan, RunProgress
 
 logger = logging.getLogger(__name__)
@@ -280,8 +281,6 @@ class Engine:
         memo = self._stress_memo
         if memo is not None and memo[0] == key:
             return memo[1]
-        from .kernels.stress import pressure_sums
-
         pi, pj = self.pair_list()
         c = self.contact
         value = pressure_sums(
