@@ -10,10 +10,12 @@ and dissipation rates beside Jenkins-Richman with the printed and the Enskog dis
 (:mod:`shearband.theory.measured_closures`).
 
 Defaults (:data:`DEFAULTS`), chosen so that the 12-point scan of ``0.05:0.60:12`` at
-``e = 0.905`` takes about 6 CPU-minutes (3 wall-minutes on 2 idle cores; 2.4e11 particle
-steps at ~1.7e8 particle-steps per CPU-second with the observables every 50 steps):
-N = 2048, seeds 0, 1, 2, warm-up strain 10 (the runs start with the Enskog temperature, so
-two strain units already bring ``T`` within 1 %), measured strain 60 in 10 blocks per seed.
+``e = 0.905`` takes a few minutes on 2 cores: N = 2048, seeds 0, 1, 2, warm-up strain 10 (the
+runs start with the Enskog temperature, so two strain units already bring ``T`` within 1 %),
+measured strain 60 in 10 blocks per seed, stress samples every 50 steps.  Measured
+2026-12-15: 8.7e10 particle-steps, 436 CPU-s (2.0e8 particle-steps per CPU-second with the
+observables), 12 wall-minutes on the shared machine at load 2-6; about 4 wall-minutes on 2
+idle cores.
 """
 
 from __future__ import annotations
@@ -44,8 +46,9 @@ DEFAULTS: dict[str, Any] = {
 }
 
 #: Throughput assumed by :func:`scan_cost` (particle-steps per CPU-second, with the stress
-#: observables every 50 steps; measured 1.0e8 at nu = 0.6 and 2.7e8 at nu = 0.05, N = 2048).
-NOMINAL_RATE: float = 1.7e8
+#: observables every 50 steps; measured 1.0e8 at nu = 0.6, 2.7e8 at nu = 0.05, 2.0e8 over the
+#: default scan, N = 2048, on a loaded machine).
+NOMINAL_RATE: float = 2.0e8
 
 
 def initial_noise(area_fraction: float, restitution: float, eps: float) -> float:
