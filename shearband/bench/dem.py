@@ -10,7 +10,9 @@ measured restitution and contact duration against the exact spring-dashpot value
 dt = t_c/10 ... t_c/100 with the run time of each.  ``--observables``: the cost of recording
 the observables (:mod:`shearband.dem.observables`) every 1000, 100 and 10 steps, as the
 throughput of the whole run loop (``Simulation.run`` writing a trajectory) against the same
-run without observables.
+run without observables.  ``--stress``: the same for the four series of a rheology run
+(temperature, pressure tensor, its contact part, dissipation) at N = 8192 and N = 2048
+(:func:`run_stress_bench`).
 """
 
 from __future__ import annotations
@@ -31,6 +33,9 @@ def register(bench_subparsers: Any) -> None:
     p.add_argument("--accuracy", action="store_true", help="restitution/contact time vs dt")
     p.add_argument(
         "--observables", action="store_true", help="cost of recording observables in a run"
+    )
+    p.add_argument(
+        "--stress", action="store_true", help="cost of the stress observables (rheology rows)"
     )
     p.set_defaults(func=run_bench)
 
@@ -169,6 +174,8 @@ def run_bench(args: argparse.Namespace) -> int:
         if not args.json:
             print("every 0: no observables; rel: CPU throughput relative to it (L = 189, N = 8192)")
         return 0
+    if getattr(args, "stress", False):
+        return run_stress_bench(args)
     if args.accuracy:
         from ..dem.collision import accuracy_table
 
@@ -186,4 +193,106 @@ def run_bench(args: argparse.Namespace) -> int:
         if threads <= max_threads()
     ]
     _print(records, _THROUGHPUT_COLUMNS, args.json)
+    return 0
+
+
+# -- the stress observables (pressure tensor, dissipation): shearband rheology's rows ------
+_STRESS_COLUMNS = [
+    ("N", "n", "6d"),
+    ("nu0", "area_fraction", "6.3f"),
+    ("recorded", "recorded", "12s"),
+    ("us/step", "cpu_us_per_step", "8.2f"),
+    ("us/row", "cpu_us_per_row", "8.1f"),
+    ("1000", "cost_1000", "7.3f"),
+    ("200", "cost_200", "7.3f"),
+    ("100", "cost_100", "7.3f"),
+    ("50", "cost_50", "7.3f"),
+    ("load", "load_average_1min", "5.2f"),
+]
+
+
+def _min_time(func, repeat: int) -> float:
+    best = float("inf")
+    for _ in range(repeat):
+        c0 = time.process_time()
+        func()
+        best = min(best, time.process_time() - c0)
+    return best
+
+
+def stress_cost(n: int, area_fraction: float, rows: int = 1000, repeat: int = 5) -> list:
+    """CPU cost per step and per recorded row, for ``temperature`` and the rheology's four.
+
+    Measured in pieces, each the least disturbed (smallest CPU time) of ``repeat``, because
+    on a shared machine the difference of two whole runs is lost in the noise: the CPU per
+    step inside one compiled call (``advance(20 rows)``); per row, what the run loop adds:
+    the end of a compiled call (``advance(1)`` minus a step) and each observable's
+    ``compute`` (after a step, so that the stress sums are evaluated afresh, once for the three
+    stress series).  The cost of recording every ``K`` steps is then ``row / (K step)``.
+    The HDF5 rows are buffered and written at checkpoints (not included).
+    """
+    import numpy as np
+
+    from ..dem import Simulation
+    from ..dem.observables import make_observables
+    from ..params import ShearBox
+    from ..rheology.runs import STRESS_OBSERVABLES
+
+    sim = Simulation(ShearBox(n, area_fraction=area_fraction), seed=0, threads=1, noise=0.05)
+    sim.advance(2000)
+    long = 20 * rows
+    step = _min_time(lambda: sim.advance(long), repeat) / long
+
+    def ones():
+        for _ in range(rows):
+            sim.advance(1)
+
+    call = _min_time(ones, repeat) / rows - step
+    out = []
+    for names in (("temperature",), STRESS_OBSERVABLES):
+        obs = make_observables(names)
+        buf: list = []
+
+        def recorded(obs=obs, buf=buf):
+            for _ in range(rows):
+                sim.advance(1)
+                for ob in obs:
+                    buf.append(np.asarray(ob.compute(sim)))
+
+        per_row = _min_time(recorded, repeat) / rows - step
+        rec = {
+            "n": n,
+            "area_fraction": area_fraction,
+            "recorded": "temperature" if len(names) == 1 else "T+stress(4)",
+            "cpu_us_per_step": 1e6 * step,
+            "cpu_us_per_call_end": 1e6 * call,
+            "cpu_us_per_row": 1e6 * per_row,
+            "load_average_1min": os.getloadavg()[0],
+        }
+        for every in (1000, 200, 100, 50):
+            rec[f"cost_{every}"] = per_row / (every * step)
+        out.append(rec)
+    return out
+
+
+def run_stress_bench(args: argparse.Namespace) -> int:
+    """``shearband bench dem --stress``: the cost of recording the stress observables.
+
+    Rows for the paper's box (N = 8192, nu_0 = 0.18) and the rheology's (N = 2048,
+    nu = 0.3): ``temperature`` alone, and the four series a rheology run records
+    (:data:`shearband.rheology.runs.STRESS_OBSERVABLES`); the columns 1000 ... 50 are the
+    fraction of a run's CPU time spent recording every that many steps (50: the rheology
+    default), from the per-step and per-row costs of :func:`stress_cost`.
+    """
+    rows = []
+    for n, nu in ((8192, 0.18), (2048, 0.3)):
+        rows.extend(stress_cost(n, nu, rows=200 if args.quick else 1000))
+    _print(rows, _STRESS_COLUMNS, args.json)
+    if not args.json:
+        print(
+            "us/row: CPU the run loop adds per recorded row (end of a compiled call + the "
+            "observables); 1000..50: its fraction of the run when recording every that many "
+            "steps; T+stress(4): temperature, pressure_tensor, pressure_tensor_contact, "
+            "dissipation"
+        )
     return 0

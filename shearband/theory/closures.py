@@ -213,6 +213,22 @@ class Closures:
         lam = pref * (4.0 / (nu * g) + 3.0 * (1.0 + e)) * dn2g
         return p, xi, eta, kap, lam, n2g
 
+    def cooling_coefficient(self, nu):
+        """``C(nu)`` in ``chi = C(nu) nu^2 g theta^{3/2} - ...``: here the constant ``C``.
+
+        Measured closures (:class:`MeasuredClosures`) make it a function of ``nu``; the base
+        state, the linear matrix and the nonlinear equations read it through this method.
+        """
+        return self.chi_theta_coefficient
+
+    def cooling_coefficient_derivative(self, nu):
+        """``dC/dnu``: 0 for Table I."""
+        return 0.0
+
+    def check_nu0(self, nu0: float) -> float:
+        """Validate a base-state area fraction for these closures (Table I: any in (0, 0.7))."""
+        return nu0
+
     def dissipation_rate(self, nu, theta, div_v=0.0):
         """Energy dissipation rate ``chi``, Eq. (chi) (times 2 for ``"enskog"``)."""
         n2g = nu2g(nu)
@@ -220,3 +236,28 @@ class Closures:
             self.chi_theta_coefficient * n2g * theta**1.5
             - self.chi_div_coefficient * n2g * theta * div_v
         )
+
+    @classmethod
+    def from_rheology(cls, path, degree: int | str = "auto") -> Closures:
+        """Closures with the pressure, shear viscosity and cooling measured by the DEM.
+
+        Reads a ``shearband rheology --json`` file and fits the ratios of the measured
+        functions to Table I (with the Enskog dissipation) by :func:`fit_ratio`; see
+        :class:`MeasuredClosures`.
+
+        Parameters
+        ----------
+        path : path
+            The rheology JSON file.
+        degree : int or "auto"
+            Degree of the fitted polynomials in ``nu`` (0 .. 4), or ``"auto"``: per function
+            the lowest degree with an acceptable ``chi^2``
+            (:func:`~shearband.theory.measured_closures.fit_ratio`).
+
+        Returns
+        -------
+        shearband.theory.measured_closures.MeasuredClosures
+        """
+        from .measured_closures import measured_closures_from_file
+
+        return measured_closures_from_file(path, degree)
