@@ -14,6 +14,10 @@ Public names (imported lazily, so ``shearband --help`` does not load py-pde/numb
 - :class:`AmplitudeStatisticsTracker`, :class:`GuardTracker`, :class:`TDGLInstabilityError`,
   :func:`explicit_stability_limit` (:mod:`.trackers`)
 - :func:`run_tdgl`, :func:`initial_state`, :class:`TDGLRunResult` (:mod:`.run`)
+- :class:`QuadraticKelvinOperator`, :class:`ExactKelvinOperator` (:mod:`.operators`, the
+  Lees-Edwards linear operators in sheared coordinates)
+- :func:`to_lab_frame`, :func:`to_sheared_frame`, :func:`to_slow_grid`, :func:`to_dem_grid`,
+  :func:`resample` (:mod:`.frames`)
 
 Importing any of them also registers the ``"etdrk4"`` solver with py-pde.
 """
@@ -44,6 +48,13 @@ _EXPORTS = {
     "TDGLRunResult": "run",
     "initial_state": "run",
     "run_tdgl": "run",
+    "QuadraticKelvinOperator": "operators",
+    "ExactKelvinOperator": "operators",
+    "to_lab_frame": "frames",
+    "to_sheared_frame": "frames",
+    "to_slow_grid": "frames",
+    "to_dem_grid": "frames",
+    "resample": "frames",
 }
 
 __all__ = sorted(_EXPORTS)

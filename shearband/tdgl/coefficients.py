@@ -38,7 +38,17 @@ from .time_coefficients import TimeCoefficient
 
 _logger = logging.getLogger(__name__)
 
-__all__ = ["TimeCoefficient", "TDGLCoefficients", "UnboundedEquationError"]
+__all__ = ["TAYLOR_REFUSAL", "TimeCoefficient", "TDGLCoefficients", "UnboundedEquationError"]
+
+#: Why the theory's Taylor-matched ``D1(tau)``, ``D2(tau)`` tables are not an operator.
+TAYLOR_REFUSAL = (
+    "the theory's Taylor-matched D1(tau), D2(tau) tables are diagnostics, not an operator: "
+    "matched to the Kelvin growth rate in the lab labels they grow like (tau/eps)^2, are "
+    "indefinite at almost every tau (D2^2 > 4 D1 D) and at the box wavenumbers k_xi = +-pi "
+    "give rates of -200 per tau where the exact Kelvin rate is positive (transient growth); "
+    "use kelvin='quadratic' (the Lees-Edwards form, default) or kelvin='exact' "
+    "(docs/theory.md, section 6)"
+)
 
 
 class UnboundedEquationError(ValueError):
@@ -95,8 +105,16 @@ class TDGLCoefficients:
     eps : float
         ``eps = 2 d / L`` (dimensionless, > 0).
     D1, D2 : TimeCoefficient or spec
-        ``D1(tau)`` (``xi^2/tau``) and ``D2(tau)`` (``xi zeta/tau``); any spec accepted by
-        :meth:`TimeCoefficient.from_spec` (number, expression string, table, callable).
+        ``D1(tau)`` (``xi^2/tau``) and ``D2(tau)`` (``xi zeta/tau``) of the paper's lab-frame
+        form (``kelvin="none"`` only); any spec accepted by :meth:`TimeCoefficient.from_spec`
+        (number, expression string, table, callable).
+    kelvin : {"none", "quadratic", "exact"}
+        The linear operator.  ``"none"``: the paper's form in the lab labels with the given
+        ``D1``, ``D2`` (default of the constructor).  ``"quadratic"``: the Lees-Edwards form
+        ``sigma_c - D (p - k tau/eps)^2`` in sheared coordinates (default of
+        :meth:`from_dict`/:meth:`from_theory`); ``"exact"``: the theory's exact Kelvin
+        amplitude per Fourier label (needs ``nu0``, ``restitution``, ``q_c``).  See
+        :mod:`shearband.tdgl.operators`; both Lees-Edwards forms need ``D1 = D2 = 0``.
     q_c, nu0, restitution, regime, eigenvector, source, dissipation :
         Metadata of the record (see the shared convention); ``eigenvector`` maps the
         field names ``nu, u, w, theta`` to complex numbers.
@@ -124,6 +142,7 @@ class TDGLCoefficients:
     source: str = "user"
     dissipation: str | None = None
     extra: Mapping[str, Any] = field(default_factory=dict)
+    kelvin: str = "none"
 
     def __post_init__(self) -> None:
         s = object.__setattr__
@@ -159,6 +178,18 @@ class TDGLCoefficients:
             }
             s(self, "eigenvector", ev)
         s(self, "extra", dict(self.extra))
+        if self.kelvin == "taylor":
+            raise ValueError(f"kelvin = 'taylor': {TAYLOR_REFUSAL}")
+        from .operators import KELVIN_KINDS
+
+        if self.kelvin not in KELVIN_KINDS:
+            raise ValueError(f"kelvin = {self.kelvin!r} is not one of {', '.join(KELVIN_KINDS)}")
+        if self.kelvin != "none" and not (self.D1.is_zero and self.D2.is_zero):
+            raise ValueError(
+                f"kelvin = {self.kelvin!r} is the Lees-Edwards operator, which replaces the "
+                "paper's D1, D2 (its own are D1 = D tau^2/eps^2, D2 = -2 D tau/eps in sheared "
+                "coordinates); give D1 = D2 = 0 or kelvin = 'none'"
+            )
         self._check_well_posed()
 
     # ---- validation --------------------------------------------------------------
@@ -251,25 +282,67 @@ class TDGLCoefficients:
         "eigenvector",
         "source",
         "dissipation",
+        "kelvin",
     )
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> TDGLCoefficients:
-        """Build from the shared TDGL coefficient record (see COMMON conventions).
+        """Build from the TDGL coefficient record (docs/tdgl.md, "Coefficients").
 
-        ``D1``/``D2`` come from ``tau_table`` with ``D1_table``/``D2_table`` (linear
-        interpolation), or from the optional keys ``D1``/``D2`` (number or expression
-        string); missing means 0.  Unknown keys are kept in :attr:`extra`.
+        ``kelvin`` (the linear operator) is the record's key ``kelvin`` if present; else
+        ``"quadratic"`` (the Lees-Edwards form) for a theory record (``source ==
+        "theory"``) or a record without ``D1``/``D2``, and ``"none"`` (the paper's lab-frame
+        form) for a record that gives its own ``D1``/``D2``.  A theory record's
+        ``D1_table``/``D2_table`` are the Taylor-matched diagnostics: kept in
+        :attr:`extra` (``taylor_*``), never used as the operator (``kelvin="none"`` with
+        them is refused, see :data:`TAYLOR_REFUSAL`).  Otherwise ``D1``/``D2`` come from
+        ``tau_table`` with ``D1_table``/``D2_table`` (linear interpolation), or from the keys
+        ``D1``/``D2`` (number or expression string); missing means 0.  Unknown keys are
+        kept in :attr:`extra`.
         """
         if not isinstance(d, Mapping):
             raise TypeError(f"coefficient record must be a dict, got {type(d).__name__}")
         for key in ("sigma_c", "D", "beta_bar"):
             if key not in d:
                 raise ValueError(f"coefficient record lacks the required key {key!r}")
+        kelvin = d.get("kelvin")
+        if kelvin is not None and not isinstance(kelvin, str):
+            raise TypeError(f"kelvin must be a string, got {kelvin!r}")
+        theory = d.get("source") == "theory"
         tau = d.get("tau_table")
+
+        def given(name: str) -> bool:
+            v = d.get(name)
+            tab = d.get(f"{name}_table")
+            if v is not None and not (isinstance(v, (int, float)) and v == 0):
+                return True
+            return tab is not None and len(tab) > 0 and any(x != 0 for x in tab)
+
+        explicit = given("D1") or given("D2")
+        if kelvin is None:
+            kelvin = "quadratic" if theory or not explicit else "none"
+        extra = {k: v for k, v in d.items() if k not in set(cls._RECORD_KEYS) | {"D1", "D2"}}
+        taylor = theory and explicit
+        if taylor and kelvin in ("none", "taylor"):
+            raise ValueError(
+                f"kelvin = {kelvin!r} with the theory's D1/D2 tables: {TAYLOR_REFUSAL}"
+            )
+        if taylor:  # kept in the record as diagnostics
+            for name in ("D1", "D2"):
+                tab = d.get(f"{name}_table") or []
+                if len(tab) != len(tau or []):
+                    raise ValueError(
+                        f"{name}_table has {len(tab)} entries but tau_table has "
+                        f"{len(tau or [])}; they must be 1D of equal length"
+                    )
+            extra["taylor_tau_table"] = list(tau or [])
+            extra["taylor_D1_table"] = list(d.get("D1_table") or [])
+            extra["taylor_D2_table"] = list(d.get("D2_table") or [])
 
         def tdep(name: str) -> Any:
             tab = d.get(f"{name}_table")
+            if taylor or (kelvin != "none" and not explicit):
+                return 0.0
             if name in d and d[name] is not None:
                 return d[name]
             if tab is None or (hasattr(tab, "__len__") and len(tab) == 0):
@@ -283,7 +356,6 @@ class TDGLCoefficients:
                 )
             return {"tau": tau, "values": tab}
 
-        known = set(cls._RECORD_KEYS) | {"D1", "D2"}
         return cls(
             sigma_c=d["sigma_c"],
             D=d["D"],
@@ -299,7 +371,8 @@ class TDGLCoefficients:
             eigenvector=d.get("eigenvector"),
             source=d.get("source", "user"),
             dissipation=d.get("dissipation"),
-            extra={k: v for k, v in d.items() if k not in known},
+            extra=extra,
+            kelvin=kelvin,
         )
 
     @classmethod
@@ -349,6 +422,7 @@ class TDGLCoefficients:
             "regime": self.regime,
             "source": self.source,
             "dissipation": self.dissipation,
+            "kelvin": self.kelvin,
             "eigenvector": None
             if self.eigenvector is None
             else {k: [v.real, v.imag] for k, v in self.eigenvector.items()},
@@ -383,8 +457,8 @@ class TDGLCoefficients:
     # ---- convenience -------------------------------------------------------------
     @property
     def is_time_dependent(self) -> bool:
-        """True if ``D1`` or ``D2`` depends on ``tau``."""
-        return not (self.D1.is_constant and self.D2.is_constant)
+        """True if the linear operator depends on ``tau`` (``D1``/``D2``, or Lees-Edwards)."""
+        return self.kelvin != "none" or not (self.D1.is_constant and self.D2.is_constant)
 
     def uniform_fixed_points(self, order: int) -> list[float]:
         """``|A|^2`` of the nonzero uniform steady states (real coefficients only)."""

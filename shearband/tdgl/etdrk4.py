@@ -415,6 +415,11 @@ class ETDRK4Stepper:
                     setattr(self, attr, zeros)
             if np.iscomplexobj(self.base):
                 self.base = np.ascontiguousarray(self.base)
+        # the Lees-Edwards operators: exact integrating factor, weights of .kelvin_weights
+        self.kelvin_op = None
+        if getattr(eq, "kelvin", "none") != "none":
+            self.kelvin_op = eq.kelvin_operator(grid, symbols)  # type: ignore[attr-defined]
+            self.time_dependent = True
 
     def fft(self, a: np.ndarray) -> np.ndarray:
         """Fourier coefficients of a state (scipy.fft, unnormalised)."""
@@ -454,6 +459,12 @@ class ETDRK4Stepper:
         if key == self._cache_key:
             return self._weights
         n = self.base.size
+        if self.kelvin_op is not None:
+            from .kelvin_weights import kelvin_step_weights
+
+            w = kelvin_step_weights(self.kelvin_op.kernel_args(), t, h, n)
+            self._cache_key, self._weights = key, w
+            return w
         k = self.kernels
         if not self.time_dependent:
             lbar = self.base.ravel().copy()
@@ -487,7 +498,13 @@ class ETDRK4Stepper:
 
     def advance(self, u_hat: np.ndarray, t: float, h: float) -> np.ndarray:
         """Return the Fourier coefficients one step ``h`` after ``t`` (units ``tau``)."""
-        e, e2, q, f1, f2, f3, g, ginv = self.weights(t, h)
+        w = self.weights(t, h)
+        if len(w) == 8 and self.kelvin_op is not None:
+            e, e2, e3, q, q2, f1, f2, f3 = w
+            g = ginv = self._empty
+        else:
+            e, e2, q, f1, f2, f3, g, ginv = w
+            e3, q2 = e2, q
         k = self.kernels
         shape = u_hat.shape
         u = np.ascontiguousarray(u_hat).ravel()
@@ -505,7 +522,7 @@ class ETDRK4Stepper:
         nb_ = self._nl(gb)
         k.scale_inplace(nb_, ginv)
         c = np.empty_like(u)
-        k.stage_c(e2, a, q, nb_, n0, c)
+        k.stage_c(e3, a, q2, nb_, n0, c)
         nc = self._nl(c)
         out = np.empty_like(u)
         k.final(e, u, f1, n0, f2, na, nb_, f3, nc, out)

@@ -99,8 +99,8 @@ def make_fused_rhs(eq: Any, grid: CartesianGrid) -> Callable:
     nx, nz = grid.shape
     hx = float(grid.discretization[0])
     cz = dz * inv_hz2
-    f_d1 = c.D1.make_numba() if act["xi2"] else None
-    f_d2 = c.D2.make_numba() if act["mixed"] else None
+    f_d1 = eq.d1.make_numba() if act["xi2"] else None
+    f_d2 = eq.d2.make_numba() if act["mixed"] else None
     inv_hx2 = 1.0 / hx**2
     inv_4hxhz = 1.0 / (4 * hx * hz)
 
@@ -197,8 +197,8 @@ def make_operator_rhs(eq: Any, grid: CartesianGrid, backend: Any) -> Callable:
     dx = grid.make_operator("d_dx", **kw)
     dy = grid.make_operator("d_dy", **kw)
     zero = nb.njit(lambda t: 0.0)
-    f_d1 = c.D1.make_numba() if act["xi2"] else zero
-    f_d2 = c.D2.make_numba() if act["mixed"] else zero
+    f_d1 = eq.d1.make_numba() if act["xi2"] else zero
+    f_d2 = eq.d2.make_numba() if act["mixed"] else zero
     with_xi, with_mixed = bool(act["xi2"]), bool(act["mixed"])
     b_cubic = beta if cubic else 0j
     b_quintic = g5 if quintic else 0j

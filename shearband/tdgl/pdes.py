@@ -96,6 +96,69 @@ class HybridTDGLBase(PDEBase):
         self.coefficients = coefficients
         self.allow_unbounded = allow_unbounded
         self.explicit_time_dependence = coefficients.is_time_dependent
+        self.kelvin = coefficients.kelvin
+        self.d1, self.d2 = self._lab_form_coefficients()
+        self.t_end: float | None = None  # set by solve (the exact operator's table horizon)
+        self._operators: dict[Any, Any] = {}
+
+    def _lab_form_coefficients(self) -> tuple[Any, Any]:
+        """``D1(tau)``, ``D2(tau)`` of the real-space right-hand side.
+
+        ``kelvin="none"``: the record's.  ``"quadratic"``: ``D1 = D tau^2/eps^2``,
+        ``D2 = -2 D tau/eps`` (the sheared-coordinate form of ``D (d_zeta - (tau/eps)
+        d_xi)^2``; real ``D`` only).  ``"exact"``: none (no real-space form).
+        """
+        from .time_coefficients import TimeCoefficient
+
+        c = self.coefficients
+        if self.kelvin != "quadratic":
+            return c.D1, c.D2
+        d = complex(c.D)
+        if d.imag != 0:
+            return None, None  # only the spectral solver can run a complex D here
+        a1, a2 = d.real / c.eps**2, -2.0 * d.real / c.eps
+        return (
+            TimeCoefficient.expression(f"{a1!r}*tau**2", "D1"),
+            TimeCoefficient.expression(f"{a2!r}*tau", "D2"),
+        )
+
+    def kelvin_operator(self, grid: CartesianGrid, symbols: str = "spectral") -> Any:
+        """The Lees-Edwards operator on ``grid`` (``None`` for ``kelvin="none"``; cached).
+
+        The exact operator's tables end at :attr:`t_end` (set by :meth:`solve`; 1 if unset).
+        """
+        from .operators import kelvin_operator
+
+        if self.kelvin == "none":
+            return None
+        horizon = float(self.t_end) if self.t_end else 1.0
+        key = (tuple(grid.shape), tuple(map(tuple, grid.axes_bounds)), symbols, horizon)
+        if key not in self._operators:
+            self._operators[key] = kelvin_operator(
+                self.coefficients, grid, horizon=horizon, symbols=symbols
+            )
+        return self._operators[key]
+
+    def log_growth(self, grid: CartesianGrid, t1: float, t2: float, symbols: str) -> np.ndarray:
+        """``Re int_{t1}^{t2} L_k`` of every Fourier mode (the guard's allowed growth)."""
+        op = self.kelvin_operator(grid, symbols) if self.kelvin != "none" else None
+        if op is not None:
+            return np.real(op.log_factor(t1, t2))
+        c = self.coefficients
+        s_xx, s_xz, s_zz = fourier_symbols(grid, symbols)
+        h = t2 - t1
+        lam = complex(c.sigma_c).real * h + complex(c.D).real * h * s_zz
+        if s_xx is not None and s_xz is not None:
+            lam = lam + c.D1.integral(t1, t2) * s_xx + c.D2.integral(t1, t2) * s_xz
+        return np.asarray(lam, dtype=float)
+
+    def _need_real_space(self) -> None:
+        if self.d1 is None:
+            raise NotImplementedError(
+                f"kelvin = {self.kelvin!r} with D = {self.coefficients.D!r} has no real-space "
+                "right-hand side here (the exact Kelvin operator is defined per Fourier label; "
+                "a complex D only spectrally): use solver='etdrk4'"
+            )
 
     # ---- terms -------------------------------------------------------------------
     @property
@@ -107,9 +170,10 @@ class HybridTDGLBase(PDEBase):
         """Which terms are evaluated on ``grid`` (vanishing ones are skipped)."""
         c = self.coefficients
         two_d = grid.num_axes == 2
+        d1, d2 = (c.D1, c.D2) if self.d1 is None else (self.d1, self.d2)
         return {
-            "xi2": two_d and not c.D1.is_zero,
-            "mixed": two_d and not c.D2.is_zero,
+            "xi2": two_d and not d1.is_zero,
+            "mixed": two_d and not d2.is_zero,
             "zeta2": c.D != 0,
             "cubic": c.beta_bar != 0,
             "quintic": self.quintic_coefficient != 0,
@@ -118,7 +182,12 @@ class HybridTDGLBase(PDEBase):
     @property
     def expression(self) -> str:
         """Human-readable right-hand side."""
-        s = "sigma_c A + D1(tau) A_xixi + D2(tau) A_xizeta + D A_zetazeta + beta_bar A|A|^2"
+        if self.kelvin == "quadratic":
+            s = "sigma_c A + D (d_zeta - (tau/eps) d_xi)^2 A + beta_bar A|A|^2 (sheared coords)"
+        elif self.kelvin == "exact":
+            s = "L_k(tau) A_k [exact Kelvin, per label] + beta_bar A|A|^2 (sheared coords)"
+        else:
+            s = "sigma_c A + D1(tau) A_xixi + D2(tau) A_xizeta + D A_zetazeta + beta_bar A|A|^2"
         if self.order == 5:
             s += " + eps gamma_bar A|A|^4"
         return s
@@ -137,9 +206,10 @@ class HybridTDGLBase(PDEBase):
         return out
 
     def linear_coefficients(self, t: float) -> tuple[Any, float, float, Any]:
-        """``(sigma_c, D1(t), D2(t), D)`` at slow time ``t``."""
+        """``(sigma_c, D1(t), D2(t), D)`` of the real-space form at slow time ``t``."""
+        self._need_real_space()
         c = self.coefficients
-        return c.sigma_c, float(c.D1(t)), float(c.D2(t)), c.D
+        return c.sigma_c, float(self.d1(t)), float(self.d2(t)), c.D
 
     def fourier_symbols(
         self, grid: CartesianGrid, kind: str = "spectral"
@@ -153,6 +223,10 @@ class HybridTDGLBase(PDEBase):
         check_state(state)
         a = state.data
         grid = check_grid(state.grid)
+        if self.kelvin == "exact" or self.d1 is None:
+            op = self.kelvin_operator(grid)
+            rhs = np.fft.ifftn(op.rate(float(t)) * np.fft.fftn(a)) + self.nonlinear_term(a)
+            return ScalarField(grid, rhs, label="evolution rate", dtype=complex)
         sigma, d1, d2, dz = self.linear_coefficients(t)
         act = self.active_terms(grid)
         rhs = sigma * a
@@ -181,6 +255,7 @@ class HybridTDGLBase(PDEBase):
         :meth:`evolution_rate` instead; other backends raise ``NotImplementedError``.
         """
         name = getattr(backend, "name", str(backend))
+        self._need_real_space()
         if name == "numba_mpi":
             # a node's sub-grid is not periodic along split axes: its sides are MPI
             # boundaries (the full grid was checked by solve())
@@ -213,6 +288,10 @@ class HybridTDGLBase(PDEBase):
         check_state(state, finite=True)
         if dt is not None and not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt = {dt!r} is outside the valid range (0, inf)")
+        try:
+            self.t_end = float(t_range[1] if np.ndim(t_range) else t_range)
+        except (TypeError, IndexError, ValueError):
+            self.t_end = None
         from . import spectral  # noqa: F401  (registers the "etdrk4" solver with py-pde)
         from .trackers import arrange_trackers
 

@@ -370,10 +370,7 @@ class GuardTracker(TrackerBase):
         self._strikes = 0
         self._prev: tuple[float, float, float] | None = None
         self.last_clean_state, self.last_clean_time = None, None
-        if self.eq is not None:
-            kind = self.symbols or "finite-difference"
-            sym = fourier_symbols(grid, kind)
-            self._sym: list[np.ndarray | None] = [None if s is None else s[self._mask] for s in sym]
+        self._grid = grid
         self._info = info
         return super().initialize(field, info)
 
@@ -418,13 +415,8 @@ class GuardTracker(TrackerBase):
 
     def _allowed_growth(self, t1: float, t2: float) -> float:
         """``g = max_{k in shell} exp Re int_{t1}^{t2} L_k`` (see the class docstring)."""
-        c = self.eq.coefficients
-        h = t2 - t1
-        s_xx, s_xz, s_zz = self._sym
-        assert s_zz is not None
-        lam = complex(c.sigma_c).real * h + complex(c.D).real * h * s_zz
-        if s_xx is not None and s_xz is not None:
-            lam = lam + c.D1.integral(t1, t2) * s_xx + c.D2.integral(t1, t2) * s_xz
+        kind = self.symbols or "finite-difference"
+        lam = self.eq.log_growth(self._grid, t1, t2, kind)[self._mask]
         return float(np.exp(np.max(lam)))
 
     def handle(self, field: Any, t: float) -> None:

@@ -238,6 +238,7 @@ class AmplitudeCoefficients:
             "eigenvector": {k: _cplx(v) for k, v in self.eigenvector.items()},
             "source": self.source,
             "dissipation": self.dissipation,
+            "kelvin": "quadratic",
         }
 
     def to_dict(self) -> dict:

@@ -42,7 +42,28 @@ def test_record_json_round_trip_is_exact_including_complex(tmp_path):
     assert back == c
     d = json.loads(path.read_text())
     assert d["beta_bar"] == [-1.0, 0.25] and d["eigenvector"]["u"] == [0.0, 0.3]
-    assert d["D1_table"] == [0.6, 0.3, 0.1]
+    # a theory record's Taylor tables are diagnostics: the operator is the Lees-Edwards one
+    assert d["kelvin"] == "quadratic" and c.D1.is_zero and c.D2.is_zero
+    assert d["taylor_D1_table"] == [0.6, 0.3, 0.1] and d["D1_table"] == [0.0]
+
+
+def test_user_record_with_tables_keeps_the_paper_form_and_round_trips(tmp_path):
+    rec = dict(_record(), source="user")
+    c = TDGLCoefficients.from_dict(rec)
+    assert c.kelvin == "none" and c.D1(0.5) == pytest.approx(0.3)
+    back = TDGLCoefficients.from_dict(json.loads(c.to_json()))
+    assert back == c and json.loads(c.to_json())["D1_table"] == [0.6, 0.3, 0.1]
+
+
+def test_theory_tables_are_refused_as_the_operator_with_the_reason():
+    with pytest.raises(ValueError, match="indefinite"):
+        TDGLCoefficients.from_dict(dict(_record(), kelvin="none"))
+    with pytest.raises(ValueError, match="Taylor-matched"):
+        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, kelvin="taylor")
+    with pytest.raises(ValueError, match="replaces the paper's D1, D2"):
+        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, D1=0.2, kelvin="quadratic")
+    with pytest.raises(ValueError, match="not one of"):
+        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, kelvin="lab")
 
 
 def test_expression_coefficients_round_trip_through_json():

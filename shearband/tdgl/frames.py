@@ -1,0 +1,219 @@
+"""Frames and grids: sheared (Lees-Edwards) <-> lab coordinates, DEM grid <-> slow grid.
+
+**Sheared <-> lab.**  With a Lees-Edwards operator (``kelvin="quadratic"`` or ``"exact"``)
+the TDGL amplitude is stored in the sheared coordinates ``(xi', zeta)``,
+``xi' = xi - zeta tau/eps``, in which it is exactly doubly periodic; the lab field is
+
+.. math::
+
+    A_{lab}(\\xi, \\zeta, \\tau) = A_{sh}(\\xi - \\zeta\\tau/\\varepsilon, \\zeta, \\tau),
+
+a shift of every ``zeta`` row along ``xi`` by ``zeta tau/eps``, done here exactly as a
+phase ``exp(-i k zeta tau/eps)`` of the row's Fourier coefficients along ``xi`` (round trip
+to round-off).  The lab field obeys the Lees-Edwards condition ``A_lab(xi, zeta + 2) =
+A_lab(xi - 2 tau/eps, zeta)`` of the DEM box (images at ``y +- L`` are offset by ``2 t`` in
+``x``, i.e. ``2 tau/eps`` in ``xi``).  The ``xi``-mean (label ``k = 0``; the projection
+of Eq. (Abarbar)) is the same in both frames.
+
+**DEM grid <-> slow grid.**  Coarse-grained DEM fields live on ``[0, L]^2`` (units ``d``);
+the TDGL on ``[-1, 1)^2`` in ``(xi, zeta) = eps (x - L/2, y - L/2)`` with ``L = 2/eps``.
+Cell centres coincide for equal shapes, so :func:`to_slow_grid` and :func:`to_dem_grid`
+relabel the grid and keep the data (field values keep their units); ``shape=`` resamples
+spectrally (periodic Fourier interpolation) to another number of cells.  Subtracting a TDGL
+field from a DEM field at the same ``tau``::
+
+    lab = to_dem_grid(to_lab_frame(a_tdgl, tau, eps), eps, shape=dem.grid.shape)
+    diff = dem - lab   # both on the DEM grid
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "FRAME_INFO",
+    "lees_edwards_offset",
+    "resample",
+    "to_dem_grid",
+    "to_lab_frame",
+    "to_sheared_frame",
+    "to_slow_grid",
+]
+
+#: What a TDGL storage's info says about its frame.
+FRAME_INFO = {
+    "frame": "sheared",
+    "frame_definition": "A_lab(xi, zeta) = A_sheared(xi - zeta tau/eps, zeta); "
+    "shearband.tdgl.frames.to_lab_frame",
+}
+
+
+def lees_edwards_offset(tau: float, eps: float) -> float:
+    """``xi`` offset of the image one box height (``zeta + 2``) above: ``2 tau/eps``."""
+    return 2.0 * float(tau) / float(eps)
+
+
+def _check_2d(field: Any, what: str) -> Any:
+    from pde import CartesianGrid
+
+    grid = field.grid
+    if not isinstance(grid, CartesianGrid) or grid.num_axes != 2:
+        raise ValueError(f"{what} needs a field on a 2D CartesianGrid (axis 0 xi, axis 1 zeta)")
+    return grid
+
+
+def _shift_rows(field: Any, tau: float, eps: float, sign: float) -> Any:
+    grid = _check_2d(field, "the frame change")
+    if not (np.isfinite(eps) and eps > 0):
+        raise ValueError(f"eps = {eps!r} is outside the valid range (0, inf)")
+    if not np.isfinite(tau):
+        raise ValueError(f"tau = {tau!r} must be finite")
+    n0 = grid.shape[0]
+    k = 2 * np.pi * np.fft.fftfreq(n0, d=grid.discretization[0])
+    zeta = grid.axes_coords[1]
+    phase = np.exp(-1j * sign * np.outer(k, zeta) * tau / eps)  # (n_xi, n_zeta)
+    data = np.asarray(field.data)
+    axis = data.ndim - 2  # the xi axis of the (possibly rank > 0) data
+    spec = np.fft.fft(data, axis=axis) * phase
+    out = np.fft.ifft(spec, axis=axis)
+    if not np.iscomplexobj(data):
+        out = out.real
+    return field.copy(data=out.astype(data.dtype, copy=False))
+
+
+def to_lab_frame(field: Any, tau: float, eps: float) -> Any:
+    """The lab-frame field of a sheared-frame ``field`` at slow time ``tau``.
+
+    Parameters
+    ----------
+    field : pde.ScalarField or pde.DataFieldBase
+        Field on a 2D periodic grid (axis 0 ``xi'``, axis 1 ``zeta``, scaled units).
+    tau : float
+        Slow time ``eps^2 t`` of the field.
+    eps : float
+        Shear rate ``2d/L``.
+
+    Notes
+    -----
+    Real data are shifted by the same Fourier phase and returned real (the shift by a
+    non-integer number of cells is the band-limited interpolation of the row).
+    """
+    return _shift_rows(field, tau, eps, +1.0)
+
+
+def to_sheared_frame(field: Any, tau: float, eps: float) -> Any:
+    """The sheared-frame field of a lab-frame ``field`` (inverse of :func:`to_lab_frame`)."""
+    return _shift_rows(field, tau, eps, -1.0)
+
+
+def resample(field: Any, shape: tuple[int, ...]) -> Any:
+    """``field`` on the same periodic box with ``shape`` cells (Fourier interpolation).
+
+    Modes above the smaller grid's Nyquist wavenumber are dropped; the Nyquist mode of an
+    even grid is split symmetrically.  Exact for band-limited fields.
+    """
+    from pde import CartesianGrid
+
+    grid = field.grid
+    shape = tuple(int(n) for n in shape)
+    if len(shape) != grid.num_axes or min(shape) < 2:
+        raise ValueError(f"shape = {shape!r} must have {grid.num_axes} sizes >= 2")
+    if shape == tuple(grid.shape):
+        return field.copy()
+    data = np.asarray(field.data)
+    lead = data.ndim - grid.num_axes
+    axes = tuple(range(lead, data.ndim))
+    spec = np.fft.fftn(data, axes=axes)
+    for ax, (n_old, n_new) in zip(axes, zip(grid.shape, shape, strict=True), strict=True):
+        spec = _resize_axis(spec, ax, n_old, n_new)
+    factor = np.prod(shape) / np.prod(grid.shape)
+    out = np.fft.ifftn(spec, axes=axes) * factor
+    if not np.iscomplexobj(data):
+        out = out.real
+    new_grid = CartesianGrid(grid.axes_bounds, list(shape), periodic=grid.periodic)
+    return field.__class__(new_grid, data=out, label=field.label)
+
+
+def _resize_axis(spec: np.ndarray, ax: int, n_old: int, n_new: int) -> np.ndarray:
+    """Zero-pad or truncate one axis of an (fft-ordered) spectrum."""
+    m = min(n_old, n_new)
+    half = m // 2
+    shape = list(spec.shape)
+    shape[ax] = n_new
+    out = np.zeros(shape, dtype=complex)
+    idx_old = [slice(None)] * spec.ndim
+    idx_new = [slice(None)] * spec.ndim
+    idx_old[ax] = slice(0, m - half)
+    idx_new[ax] = slice(0, m - half)
+    out[tuple(idx_new)] = spec[tuple(idx_old)]
+    if half:
+        idx_old[ax] = slice(n_old - half, n_old)
+        idx_new[ax] = slice(n_new - half, n_new)
+        out[tuple(idx_new)] = spec[tuple(idx_old)]
+    if m % 2 == 0 and n_old != n_new:  # the Nyquist mode of the smaller grid
+        nyq = [slice(None)] * spec.ndim
+        if n_old < n_new:
+            nyq[ax] = slice(n_new - half, n_new - half + 1)
+            val = out[tuple(nyq)].copy()
+            out[tuple(nyq)] = 0.5 * val
+            nyq2 = list(nyq)
+            nyq2[ax] = slice(half, half + 1)
+            out[tuple(nyq2)] = 0.5 * val
+        else:
+            nyq[ax] = slice(n_old - half, n_old - half + 1)
+            pos = [slice(None)] * spec.ndim
+            pos[ax] = slice(half, half + 1)
+            target = [slice(None)] * spec.ndim
+            target[ax] = slice(n_new - half, n_new - half + 1)
+            out[tuple(target)] = spec[tuple(nyq)] + spec[tuple(pos)]
+    return out
+
+
+def _rebox(field: Any, bounds: list[tuple[float, float]], shape: Any) -> Any:
+    from pde import CartesianGrid, FieldCollection
+
+    if isinstance(field, FieldCollection):
+        return FieldCollection(
+            [_rebox(f, bounds, shape) for f in field], label=getattr(field, "label", None)
+        )
+    grid = field.grid
+    new_grid = CartesianGrid(bounds, list(grid.shape), periodic=grid.periodic)
+    out = field.__class__(new_grid, data=np.array(field.data, copy=True), label=field.label)
+    return out if shape is None else resample(out, tuple(shape))
+
+
+def _box_check(grid: Any, lo: float, hi: float, what: str) -> None:
+    from pde import CartesianGrid
+
+    if not isinstance(grid, CartesianGrid):
+        raise TypeError(f"{what} needs a field on a CartesianGrid, got {type(grid).__name__}")
+    for ax, (a, b) in enumerate(grid.axes_bounds):
+        if not (np.isclose(a, lo, atol=1e-9 * max(1, abs(hi))) and np.isclose(b, hi)):
+            raise ValueError(f"{what}: axis {ax} spans [{a:g}, {b:g}], expected [{lo:g}, {hi:g}]")
+
+
+def to_slow_grid(field: Any, eps: float, *, shape: Any = None) -> Any:
+    """A field on the DEM grid ``[0, L]^d`` (``L = 2/eps``, units ``d``) on the slow grid
+    ``[-1, 1)^d`` of ``(xi, zeta) = eps (x - L/2, y - L/2)`` (same values; ``shape``
+    resamples).  Works for scalar, vector and collection fields."""
+    if not (np.isfinite(eps) and eps > 0):
+        raise ValueError(f"eps = {eps!r} is outside the valid range (0, inf)")
+    from pde import FieldCollection
+
+    g = field[0].grid if isinstance(field, FieldCollection) else field.grid
+    _box_check(g, 0.0, 2.0 / eps, "to_slow_grid")
+    return _rebox(field, [(-1.0, 1.0)] * g.num_axes, shape)
+
+
+def to_dem_grid(field: Any, eps: float, *, shape: Any = None) -> Any:
+    """A field on the slow grid ``[-1, 1)^d`` on the DEM grid ``[0, L]^d``, ``L = 2/eps``
+    (inverse of :func:`to_slow_grid`)."""
+    if not (np.isfinite(eps) and eps > 0):
+        raise ValueError(f"eps = {eps!r} is outside the valid range (0, inf)")
+    from pde import FieldCollection
+
+    g = field[0].grid if isinstance(field, FieldCollection) else field.grid
+    _box_check(g, -1.0, 1.0, "to_dem_grid")
+    return _rebox(field, [(0.0, 2.0 / eps)] * g.num_axes, shape)

@@ -1,0 +1,311 @@
+"""Exact Kelvin (sheared-mode) amplitudes of the linearised hydrodynamics, stiff-safe.
+
+A Fourier label ``(k, q0)`` of the scaled wavevector (``xi``, ``zeta`` units) is sheared by
+the base flow: its lab wavevector is ``(k, q(tau))`` with ``q(tau) = q0 - k tau / eps``
+(``dq_y/dt = -eps q_x`` in the paper's units, ``tau = eps^2 t``).  Its four-component
+amplitude ``a = (dnu, du, dw, dtheta)`` obeys ``da/dtau = M_s(k, q(tau)) a`` with the scaled
+matrix ``M_s = M(eps k, eps q)/eps^2`` of :func:`~shearband.theory.linear.linear_matrix`.
+
+**The Kelvin amplitude** (one definition, used by the TDGL's exact operator, the theory
+curve and the DEM comparison): the mode starts at ``tau = 0`` in the right eigenvector of
+the least-stable branch of ``M_s(k, q0)`` (for a complex pair, the member with
+``Im sigma >= 0``), and its scalar amplitude is the square root of its acoustic energy
+
+.. math::
+
+    A_K(\\tau) = \\sqrt{E(a(\\tau)) / E(a(0))},\\qquad
+    E(a) = \\frac{p'(\\nu_0)\\theta_0}{\\nu_0}|\\delta\\nu|^2
+           + \\nu_0 (|\\delta u|^2 + |\\delta w|^2) + \\frac{\\nu_0}{2\\theta_0}|\\delta\\theta|^2
+
+(:func:`energy_weights`).  ``E`` is positive definite and the evolution is invertible, so
+``A_K > 0`` for all ``tau``: no zero crossing, a finite rate
+``r = d ln A_K/dtau = Re(a^H W M_s a)/(a^H W a)`` everywhere.  In this norm the ideal
+acoustic part of ``M_s`` (pressure gradient against compression) is skew, so a sound wave
+does not make ``A_K`` oscillate; ``E`` changes only by dissipation, conduction and the
+shear coupling (the non-normal transient growth).  A projection on a fixed or instantaneous
+adjoint eigenvector, or a single field component, is not usable: the system is real in the
+variables ``(dnu, -i du, -i dw, dtheta)``, so those projections are real and cross zero
+hundreds of times per unit ``tau`` (measured at ``nu_0 = 0.18``, ``L = 189``).  For
+``k = 0`` the mode is an eigenmode and ``A_K = exp(Re sigma(q0) tau)`` exactly.
+
+**Integration** (:func:`kelvin_log_amplitude`): fourth-order Magnus steps
+``a <- expm(Omega) a`` with two Gauss points per step, ``Omega = h/2 (M_1 + M_2) +
+sqrt(3)/12 h^2 [M_2, M_1]``; the step is chosen so that the label's lab wavenumber moves by
+at most ``dq`` per step.  ``expm`` is exact for a frozen matrix, so the stiff fast branches
+(eigenvalues down to ``-10^7`` per ``tau`` at ``|q| ~ 10^4``) cost nothing in stability;
+after every step ``a`` is renormalised to ``E(a) = 1`` and ``ln A_K`` is accumulated, so
+nothing under- or overflows however far the mode is sheared away (``ln A_K`` reaches
+``-10^3`` and below within ``tau ~ 1`` at ``eps ~ 0.01``; the least-stable rate saturates at
+about ``-650`` per ``tau`` at large ``|q|`` for ``nu_0 = 0.18``, ``L = 189``: the mode is
+sheared away, but at a finite rate, unlike the quadratic form's ``-D q^2``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numba as nb
+import numpy as np
+
+from .base_state import BaseState
+from .linear import matrix_coefficients
+
+__all__ = [
+    "adiabatic_rate",
+    "energy_weights",
+    "kelvin_log_amplitude",
+    "least_stable_mode",
+    "scaled_matrix",
+]
+
+
+def energy_weights(base: BaseState) -> np.ndarray:
+    """Diagonal weights ``W`` of the acoustic energy ``E(a) = a^H W a`` (raw fields).
+
+    ``W = (p'(nu_0) theta_0 / nu_0, nu_0, nu_0, nu_0 / (2 theta_0))`` for
+    ``a = (dnu, du, dw, dtheta)`` (``u, w`` in ``U/2``, ``theta`` in ``U^2/4``).  With these
+    weights the pressure terms of the momentum equations and the compression terms of the
+    density and temperature equations form a skew-Hermitian part of ``W M``.
+    """
+    c = base.closures
+    nu0, th = base.nu0, base.theta0
+    return np.array([c.pressure_derivative(nu0) * th / nu0, nu0, nu0, nu0 / (2.0 * th)])
+
+
+def scaled_matrix(base: BaseState, kxi: Any, q: Any, coef: dict | None = None) -> np.ndarray:
+    """``M_s(k, q) = M(eps k, eps q)/eps^2`` (rates per ``tau``), shape ``k.shape + (4, 4)``.
+
+    Parameters
+    ----------
+    kxi, q : float or arrays (broadcast)
+        Scaled lab wavevector (``xi`` and ``zeta`` units).
+    coef : dict, optional
+        :func:`~shearband.theory.linear.matrix_coefficients` of ``base`` (computed if absent).
+    """
+    c = matrix_coefficients(base) if coef is None else coef
+    eps = base.eps
+    k = np.asarray(kxi, dtype=float)
+    q = np.asarray(q, dtype=float)
+    k, q = np.broadcast_arrays(k, q)
+    k = k[..., None, None]
+    q = q[..., None, None]
+    m = (
+        c["A0"] / eps**2
+        + (k * c["Ax"] + q * c["Ay"]) / eps
+        + k * k * c["Axx"]
+        + k * q * c["Axy"]
+        + q * q * c["Ayy"]
+    )
+    return m
+
+
+def least_stable_mode(base: BaseState, kxi: Any, q: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Least-stable eigenvalue (per ``tau``) and right eigenvector of ``M_s(k, q)``.
+
+    For a complex pair the member with ``Im sigma >= 0``; eigenvectors normalised to
+    ``E(phi) = 1`` (:func:`energy_weights`).  Vectorised over broadcast ``kxi, q``.
+    """
+    m = scaled_matrix(base, kxi, q)
+    ev, vr = np.linalg.eig(m)
+    re = ev.real
+    top = re.max(axis=-1, keepdims=True)
+    tol = 1e-9 * np.maximum(1.0, np.abs(ev).max(axis=-1, keepdims=True))
+    score = np.where(re >= top - tol, ev.imag, -np.inf)
+    j = np.argmax(score, axis=-1)
+    sigma = np.take_along_axis(ev, j[..., None], axis=-1)[..., 0]
+    phi = np.take_along_axis(vr, j[..., None, None], axis=-1)[..., 0]
+    w = energy_weights(base)
+    norm = np.sqrt(np.einsum("...i,i,...i->...", phi.conj(), w, phi).real)
+    return sigma, phi / norm[..., None]
+
+
+def adiabatic_rate(base: BaseState, kxi: Any, q: Any) -> np.ndarray:
+    """``Re sigma`` of the least-stable branch of ``M_s(k, q)`` (per ``tau``, vectorised)."""
+    return least_stable_mode(base, kxi, q)[0].real
+
+
+@nb.njit(cache=True)
+def _expm4(om):
+    """``exp(om)`` of a 4x4 complex matrix: scaling and squaring with a degree-16 Taylor
+    polynomial (relative error ~1e-16 after scaling to norm <= 1/2)."""
+    nrm = 0.0
+    for j in range(4):
+        col = 0.0
+        for i in range(4):
+            col += abs(om[i, j])
+        nrm = max(nrm, col)
+    s = 0
+    if nrm > 0.5:
+        s = int(math.ceil(math.log2(nrm / 0.5)))
+    x = om / (2.0**s)
+    out = np.eye(4, dtype=np.complex128)
+    term = np.eye(4, dtype=np.complex128)
+    for n in range(1, 17):
+        term = (term @ x) / n
+        out = out + term
+    for _ in range(s):
+        out = out @ out
+    return out
+
+
+@nb.njit(cache=True)
+def _scaled(coef, eps, k, q):
+    """``M_s(k, q)`` from the stacked coefficient matrices (A0, Ax, Ay, Axx, Axy, Ayy)."""
+    return (
+        coef[0] / (eps * eps)
+        + (k * coef[1] + q * coef[2]) / eps
+        + k * k * coef[3]
+        + k * q * coef[4]
+        + q * q * coef[5]
+    )
+
+
+@nb.njit(cache=True)
+def _energy_rate(a, w, m):
+    """``Re(a^H W M a)`` for an E-normalised ``a``."""
+    v = m @ a
+    acc = 0.0
+    for i in range(4):
+        acc += w[i] * (a[i].real * v[i].real + a[i].imag * v[i].imag)
+    return acc
+
+
+@nb.njit(cache=True)
+def _magnus_run(coef, eps, kxi, q0, a, t0, h, n, w, lam, out_lam, out_rate):
+    """``n`` Magnus-4 steps of ``h`` from ``t0`` for every label (in place on ``a``, ``lam``);
+    if ``out_lam`` has ``n + 1`` columns the node values are written to columns 1..n."""
+    g = math.sqrt(3.0) / 6.0
+    c12 = math.sqrt(3.0) / 12.0
+    store = out_lam.shape[1] == n + 1
+    for lab in range(kxi.size):
+        k = kxi[lab]
+        av = a[lab].copy()
+        ll = lam[lab]
+        for i in range(n):
+            t = t0 + i * h
+            m1 = _scaled(coef, eps, k, q0[lab] - k * (t + (0.5 - g) * h) / eps)
+            m2 = _scaled(coef, eps, k, q0[lab] - k * (t + (0.5 + g) * h) / eps)
+            om = 0.5 * h * (m1 + m2) + c12 * h * h * (m2 @ m1 - m1 @ m2)
+            av = _expm4(om) @ av
+            e = 0.0
+            for j in range(4):
+                e += w[j] * (av[j].real * av[j].real + av[j].imag * av[j].imag)
+            nrm = math.sqrt(e)
+            ll += math.log(nrm)
+            av = av / nrm
+            if store:
+                out_lam[lab, i + 1] = ll
+                mq = _scaled(coef, eps, k, q0[lab] - k * (t + h) / eps)
+                out_rate[lab, i + 1] = _energy_rate(av, w, mq)
+        a[lab] = av
+        lam[lab] = ll
+
+
+def _stacked(base: BaseState) -> np.ndarray:
+    c = matrix_coefficients(base)
+    return np.ascontiguousarray(
+        np.stack([c[k] for k in ("A0", "Ax", "Ay", "Axx", "Axy", "Ayy")]).astype(complex)
+    )
+
+
+def _rates_now(base, coef, kf, qf, a, t, w):
+    m = scaled_matrix(base, kf, qf - kf * t / base.eps, coef)
+    return np.einsum("ni,i,nij,nj->n", a.conj(), w, m, a).real
+
+
+def kelvin_log_amplitude(
+    base: BaseState,
+    kxi: Any,
+    q0: Any,
+    taus: Any,
+    *,
+    dq: float = 0.1,
+    max_step: float = 2e-3,
+    start: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``ln A_K(tau)`` and the rate ``d ln A_K/dtau`` of Kelvin labels (module docstring).
+
+    Parameters
+    ----------
+    base : BaseState
+    kxi, q0 : float or arrays (broadcast)
+        Scaled wavevector of each label at ``tau = 0`` (``xi``, ``zeta`` units).
+    taus : array
+        Increasing output times, ``taus[0] >= 0`` (units ``tau``).
+    dq : float
+        Largest change of a label's lab wavenumber per Magnus step (``zeta`` units); the
+        step is ``min(max_step, dq eps / max|k|)``.
+    max_step : float
+        Largest step (units ``tau``).
+    start : array (..., 4), optional
+        Start vectors (default: the least-stable eigenvector at ``(k, q0)``).
+
+    Returns
+    -------
+    (lam, rate) : arrays of shape ``broadcast(kxi, q0).shape + (len(taus),)``
+        ``lam = ln A_K`` (``A_K(0) = 1``) and ``d lam/dtau`` (per ``tau``).
+    """
+    if not (math.isfinite(dq) and dq > 0):
+        raise ValueError(f"dq = {dq!r} is outside the valid range (0, inf)")
+    taus = np.asarray(taus, dtype=float)
+    if taus.ndim != 1 or taus.size == 0 or taus[0] < 0 or np.any(np.diff(taus) < 0):
+        raise ValueError("taus must be a non-empty increasing 1D array of times >= 0")
+    k, q = np.broadcast_arrays(np.asarray(kxi, dtype=float), np.asarray(q0, dtype=float))
+    shape = k.shape
+    kf, qf = k.ravel().copy(), q.ravel().copy()
+    w = energy_weights(base)
+    coef = matrix_coefficients(base)
+    stacked = _stacked(base)
+    if start is None:
+        _, a = least_stable_mode(base, kf, qf)
+    else:
+        a = np.broadcast_to(np.asarray(start, dtype=complex), kf.shape + (4,)).copy()
+        a = a / np.sqrt(np.einsum("ni,i,ni->n", a.conj(), w, a).real)[:, None]
+    lam = np.zeros(kf.size)
+    kmax = float(np.max(np.abs(kf))) if kf.size else 0.0
+    hmax = max_step if kmax == 0 else min(max_step, dq * base.eps / kmax)
+    out_l = np.empty((kf.size, taus.size))
+    out_r = np.empty((kf.size, taus.size))
+    a = np.ascontiguousarray(a, dtype=complex)
+    none = np.empty((0, 0))
+    t = 0.0
+    for j, tj in enumerate(taus):
+        if tj > t:
+            n = max(1, math.ceil((tj - t) / hmax))
+            _magnus_run(stacked, base.eps, kf, qf, a, t, (tj - t) / n, n, w, lam, none, none)
+            t = float(tj)
+        out_l[:, j] = lam
+        out_r[:, j] = _rates_now(base, coef, kf, qf, a, t, w)
+    return out_l.reshape(shape + (taus.size,)), out_r.reshape(shape + (taus.size,))
+
+
+def kelvin_node_table(
+    base: BaseState,
+    kxi: float,
+    q0: np.ndarray,
+    t_end: float,
+    *,
+    dq: float = 0.1,
+    max_step: float = 2e-3,
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """``ln A_K`` and its rate on the uniform Magnus grid of one ``k`` row (for the TDGL).
+
+    Returns ``(h, lam, rate)`` with ``lam, rate`` of shape ``(len(q0), n + 1)`` at
+    ``tau = j h``, ``j = 0..n``, ``n h >= t_end``.
+    """
+    q0 = np.asarray(q0, dtype=float).ravel()
+    kf = np.full(q0.size, float(kxi))
+    hmax = max_step if kxi == 0 else min(max_step, dq * base.eps / abs(kxi))
+    n = max(1, math.ceil(t_end / hmax))
+    h = t_end / n
+    w = energy_weights(base)
+    coef = matrix_coefficients(base)
+    _, a = least_stable_mode(base, kf, q0)
+    a = np.ascontiguousarray(a, dtype=complex)
+    lam = np.zeros(q0.size)
+    out_l = np.zeros((q0.size, n + 1))
+    out_r = np.empty((q0.size, n + 1))
+    out_r[:, 0] = _rates_now(base, coef, kf, q0, a, 0.0, w)
+    _magnus_run(_stacked(base), base.eps, kf, q0, a, 0.0, h, n, w, lam, out_l, out_r)
+    return h, out_l, out_r
