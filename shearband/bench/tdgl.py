@@ -352,6 +352,7 @@ def stability_stress(
 #: Coefficients of the resolved runs of :func:`resolved_run_verdicts` (no xi diffusion: the
 #: equation itself feeds the xi grid scale through the cubic term).
 RESOLVED_COEFFS: dict[str, Any] = {
+    "kelvin": "none",  # the lab-frame form of issue 11 (no xi diffusion)
     "sigma_c": 1.0,
     "D": 0.01,
     "beta_bar": -1.0,

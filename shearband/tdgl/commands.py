@@ -74,6 +74,13 @@ def run_tdgl_command(args: Any) -> int:
             f"above --guard-bound {args.guard_bound:g}; lower --amplitude or raise --guard-bound"
         )
     coeffs = TDGLCoefficients.from_json(args.coeffs, what="--coeffs file")
+    if args.kelvin is not None and args.kelvin != coeffs.kelvin:
+        try:
+            coeffs = coeffs.replace(kelvin=args.kelvin)
+        except ValueError as exc:
+            raise ValueError(f"--kelvin {args.kelvin}: {exc}") from None
+    if args.kelvin == "exact" and args.solver != "etdrk4":
+        raise ValueError("--kelvin exact runs with --solver etdrk4 only (no real-space form)")
     interval = args.interval if args.interval is not None else args.until / 100
     if grid.num_axes == 2:
         equation = f"Eq. (hybrid_GL{args.order}_red)"
@@ -90,8 +97,13 @@ def run_tdgl_command(args: Any) -> int:
         "amplitude": args.amplitude,
         "seed": args.seed,
         "equation": equation,
+        "kelvin": coeffs.kelvin,
         "units": "tau = eps^2 t, (xi, zeta) = eps (x, y), zeta in [-L/2, L/2)",
     }
+    if coeffs.kelvin != "none" and grid.num_axes == 2:
+        from .frames import FRAME_INFO
+
+        info.update(FRAME_INFO, eps=coeffs.eps)
     opts = {}
     if args.solver == "etdrk4":
         opts = {"symbols": args.symbols, "adaptive": args.adaptive, "tolerance": args.tolerance}
@@ -152,6 +164,16 @@ def register(subparsers: Any) -> None:
         nargs="*",
         default=None,
         help="taus in [0, --until] at which the zeta-projection (Eq. (Abarbar)) is stored",
+    )
+    p.add_argument(
+        "--kelvin",
+        default=None,
+        choices=("quadratic", "exact", "none"),
+        help="linear operator: the Lees-Edwards quadratic form (default of a theory record "
+        "or a record without D1/D2), the exact Kelvin amplitude per Fourier label, or the "
+        "paper's lab-frame form with the record's own D1/D2 (default of such a record); "
+        "with a Lees-Edwards operator the stored field is in sheared coordinates "
+        "(shearband.tdgl.frames.to_lab_frame)",
     )
     p.add_argument("--init", default="noise", choices=("noise", "uniform"))
     p.add_argument("--amplitude", type=float, default=0.01, help="initial rms amplitude")

@@ -80,7 +80,7 @@ def _shift_rows(field: Any, tau: float, eps: float, sign: float) -> Any:
     out = np.fft.ifft(spec, axis=axis)
     if not np.iscomplexobj(data):
         out = out.real
-    return field.copy(data=out.astype(data.dtype, copy=False))
+    return field.__class__(field.grid, data=out.astype(data.dtype, copy=False), label=field.label)
 
 
 def to_lab_frame(field: Any, tau: float, eps: float) -> Any:

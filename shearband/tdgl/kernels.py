@@ -56,7 +56,6 @@ def make_fused_rhs(eq: Any, grid: CartesianGrid) -> Callable:
     """
     import numba as nb
 
-    c = eq.coefficients
     act, sigma, dz, beta, g5 = _constants(eq, grid)
     hz = float(grid.discretization[-1])
     inv_hz2 = 1.0 / hz**2
@@ -173,7 +172,6 @@ def make_operator_rhs(eq: Any, grid: CartesianGrid, backend: Any) -> Callable:
     equals the fused central stencil ``(a[i+1,j+1] - a[i+1,j-1] - a[i-1,j+1] +
     a[i-1,j-1]) / (4 hx hz)`` exactly, so serial and MPI runs agree to round-off.
     """
-    c = eq.coefficients
     act, sigma, dz, beta, g5 = _constants(eq, grid)
     cubic, quintic = act["cubic"], act["quintic"]
     # periodic on the full grid; on a node's sub-grid py-pde replaces the sides it

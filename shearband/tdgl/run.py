@@ -345,6 +345,11 @@ def run_tdgl(
 
     out = Path(out)
     outcome: dict[str, Any] = {}
+    info = dict(info or {})
+    if coefficients.kelvin != "none" and state.grid.num_axes == 2:
+        from .frames import FRAME_INFO
+
+        info = {**FRAME_INFO, "eps": coefficients.eps, "kelvin": coefficients.kelvin, **info}
     try:
         with atomic_output(out) as tmp:
             storage: Any = pde.FileStorage(tmp, info=dict(info or {}), write_mode="truncate")
