@@ -140,6 +140,7 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
     drift = dict(drift=c.wavenumber_drift, amplitude_scaling=c.amplitude_scaling)
     for src in t.sources:
         deps = (coeff_stage[src],) + (("history",) if t.initial == "dem" else ())
+        deps = deps + (("coarse",) if t.initial == "dem2d" else ())
         name = f"tdgl_{src}"
         st[name] = stage(name, tdgl_stage, deps, coefficients_stage=coeff_stage[src], **tdgl)
         st[f"reconstruction_{src}"] = stage(

@@ -345,9 +345,12 @@ SCHEMA: tuple[Section, ...] = (
                 "initial",
                 "str",
                 "Initial amplitude: 'dem' (demodulated from the DEM profile at the first "
-                "compare time) or 'noise' (random, tdgl.noise).",
+                "compare time, xi-uniform), 'dem2d' (demodulated row by row from the 2D "
+                "coarse-grained DEM density at the first compare time, so streamwise "
+                "structure is carried and sheared away by the Lees-Edwards operator) or "
+                "'noise' (random, tdgl.noise).",
                 default="dem",
-                choices=("dem", "noise"),
+                choices=("dem", "dem2d", "noise"),
             ),
             Key("noise", "float", "Amplitude of the random initial state.", default=1e-3, low=0),
             Key("seed", "int", "Random seed of the TDGL initial state.", default=0, low=0),

@@ -21,8 +21,11 @@ def coefficients_of(
 ) -> tuple[TDGLCoefficients, dict[str, Any], str | None]:
     """The :class:`~shearband.tdgl.TDGLCoefficients` of a record.
 
-    Where the record's ``D1``/``D2`` tables make the hybrid equation ill-posed at this eps,
-    they are dropped (an xi-independent state never feels them).
+    A theory record runs with the Lees-Edwards quadratic operator by default
+    (:meth:`TDGLCoefficients.from_dict`; its Taylor-matched ``D1``/``D2`` tables are kept as
+    diagnostics, never used as the operator).  Only a record with its own ``kelvin="none"``
+    ``D1``/``D2`` tables that are ill-posed at this eps has them dropped (an xi-independent
+    state never feels them).
 
     Returns
     -------

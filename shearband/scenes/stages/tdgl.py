@@ -116,7 +116,21 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
     scale = density_scale(coeffs, cfg["amplitude_scaling"])
     tau0 = 0.0  # the first snapshot group starts at tau = 0 (its K samples follow it)
     dem_modes = inputs["history"].value.history.modes[0] if cfg["initial"] == "dem" else None
-    state = _initial_state(grid, cfg, dem_modes, carrier_mode=mb, scale=scale)
+    dem_field = None
+    if cfg["initial"] == "dem2d":
+        co = inputs["coarse"].value
+        tau0 = float(co.mean_frame_taus[0])
+        dem_field = co.field_series().fields[0][0]  # nu on the DEM grid, first compare time
+    state = _initial_state(
+        grid,
+        cfg,
+        dem_modes,
+        carrier_mode=mb,
+        scale=scale,
+        dem_field=dem_field,
+        coeffs=coeffs,
+        tau0=tau0,
+    )
     until = cfg["until_tau"]
     proj = np.linspace(tau0, until, cfg["projections"])
     snap_times = [t for t in cfg["snapshot_taus"] if tau0 <= t <= until]
@@ -188,13 +202,39 @@ def _initial_state(
     *,
     carrier_mode: int,
     scale: complex,
+    dem_field: Any = None,
+    coeffs: Any = None,
+    tau0: float = 0.0,
 ) -> pde.ScalarField:
-    """The start of the run: the DEM's demodulated band (xi-uniform) or complex noise."""
+    """The start of the run: the DEM's demodulated band, or complex noise.
+
+    ``dem_modes`` (``initial = "dem"``): the x-averaged density modes, an xi-uniform
+    envelope.  ``dem_field`` (``initial = "dem2d"``): the 2D coarse-grained density on the
+    DEM grid ``[0, L]^2`` at ``tau0``; it is put on the slow grid
+    (:func:`~shearband.tdgl.frames.to_slow_grid`, resampled to the TDGL grid), demodulated
+    row by row along zeta (the same :func:`~shearband.compare.amplitude.modes_to_envelope`
+    as for ``"dem"``) and, with a Lees-Edwards operator, mapped to the sheared frame at
+    ``tau0`` (:func:`~shearband.tdgl.frames.to_sheared_frame`).
+    """
     import pde
 
-    from ...compare.amplitude import modes_to_envelope
+    from ...compare.amplitude import modes_to_envelope, profile_modes
 
     nxi, nz = grid.shape
+    if dem_field is not None:
+        from ...tdgl.frames import to_sheared_frame, to_slow_grid
+
+        slow = to_slow_grid(dem_field, coeffs.eps, shape=(nxi, nz))
+        rho = np.asarray(slow.data, dtype=float) / float(coeffs.nu0)
+        zeta = slow.grid.axes_coords[1]
+        c = profile_modes(zeta, rho, cfg["modes"])
+        env = modes_to_envelope(
+            c, carrier_mode=carrier_mode, scale=scale, n=nz, zeta0=float(zeta[0])
+        )
+        state = pde.ScalarField(grid, np.asarray(env, dtype=complex), dtype=complex)
+        if coeffs.kelvin != "none":
+            state = to_sheared_frame(state, tau0, coeffs.eps)
+        return state
     if dem_modes is not None:
         zeta0 = float(grid.axes_coords[1][0])
         env = modes_to_envelope(
