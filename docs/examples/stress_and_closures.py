@@ -24,7 +24,7 @@ from shearband import ShearBox
 from shearband.coarse import coarse_grain_arrays
 from shearband.dem import Simulation, read_trajectory
 from shearband.rheology import assemble, coefficients_side_by_side, plan_scan, run_scan
-from shearband.theory import Closures, compute_coefficients
+from shearband.theory import MeasuredClosures, compute_coefficients
 
 
 def main(out: Path, n: int = 512, strain: float = 30.0) -> dict:
@@ -63,7 +63,7 @@ def main(out: Path, n: int = 512, strain: float = 30.0) -> dict:
     from shearband.io import write_json
 
     write_json(out / "rheology.json", doc)
-    closures = Closures.from_rheology(out / "rheology.json", degree=1)
+    closures = MeasuredClosures.from_rheology(out / "rheology.json", degree=1)
     rec = compute_coefficients(0.3, closures.restitution, 2 / 150, closures=closures)
     side = coefficients_side_by_side(0.3, 150.0, 0.905, closures)
     return {

@@ -13,7 +13,7 @@
 * :mod:`.commands` — ``shearband rheology``.
 
 The measured closures themselves are :class:`shearband.theory.measured_closures.MeasuredClosures`
-(:meth:`shearband.theory.Closures.from_rheology`).
+(:meth:`shearband.theory.MeasuredClosures.from_rheology`).
 """
 
 from __future__ import annotations

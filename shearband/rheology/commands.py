@@ -54,7 +54,7 @@ def register(subparsers: Any) -> None:
         "(several seeds, resumable runs in --workdir, a warm-up strain cut, jackknife errors "
         "over blocks): pressure, shear viscosity, normal-stress difference, temperature and "
         "cooling rate beside the Jenkins-Richman steady state with the printed and the "
-        "Enskog dissipation, and the measured-closure fits (Closures.from_rheology). Paper "
+        "Enskog dissipation, and the measured-closure fits (MeasuredClosures.from_rheology). Paper "
         "units (m, d, 2d/U); stress compressive positive.",
     )
     p.add_argument("--restitution", type=float, required=True, help="restitution e in (0, 1)")

@@ -4,7 +4,7 @@
 laws move the theory's predictions: the base-state temperature, the leading layering growth
 rate ``sigma_c``, ``D``, ``beta_bar``, ``gamma_bar`` and the regime, with Table I and the
 printed Eq. (chi), with the Enskog dissipation, and with the DEM's measured pressure,
-viscosity and cooling (:meth:`shearband.theory.Closures.from_rheology`).
+viscosity and cooling (:meth:`shearband.theory.MeasuredClosures.from_rheology`).
 """
 
 from __future__ import annotations
@@ -83,13 +83,12 @@ def coefficients_side_by_side(
         :data:`RESTITUTION_TOLERANCE`.
     """
     from ..theory import compute_coefficients
-    from ..theory.closures import Closures
     from ..theory.measured_closures import MeasuredClosures
 
     mc = (
         rheology
         if isinstance(rheology, MeasuredClosures)
-        else Closures.from_rheology(rheology, degree)
+        else MeasuredClosures.from_rheology(rheology, degree)
     )
     assert isinstance(mc, MeasuredClosures)
     eps = 2.0 / float(box_length)

@@ -77,7 +77,7 @@ def _shift_rows(field: Any, tau: float, eps: float, sign: float) -> Any:
     data = np.asarray(field.data)
     axis = data.ndim - 2  # the xi axis of the (possibly rank > 0) data
     spec = np.fft.fft(data, axis=axis) * phase
-    out = np.fft.ifft(spec, axis=axis)
+    out: np.ndarray = np.fft.ifft(spec, axis=axis)
     if not np.iscomplexobj(data):
         out = out.real
     return field.__class__(field.grid, data=out.astype(data.dtype, copy=False), label=field.label)

@@ -276,7 +276,7 @@ def kelvin_step_weights(args: tuple, t: float, h: float, n: int) -> tuple[np.nda
     ``[t, t + h]``; ``args`` = ``(kind, fp, ip, tab_lam, tab_rate, ad_c, ad_r)`` of an
     operator (:meth:`~shearband.tdgl.operators.KelvinOperator.kernel_args`)."""
     out = tuple(np.empty(n, dtype=complex) for _ in range(8))
-    _kelvin_weights(float(t), float(h), *args, _GL_X, _GL_W, *out)
+    _kelvin_weights(float(t), float(h), *args, _GL_X, _GL_W, *out)  # type: ignore[call-arg]
     return out
 
 
@@ -289,5 +289,5 @@ def _log_factors(t1, t2, kind, fp, ip, tl, tr, ac, ar, out):
 def log_factors(args: tuple, t1: float, t2: float, n: int) -> np.ndarray:
     """``Lambda_k(t1, t2)`` of every mode (flat complex array)."""
     out = np.empty(n, dtype=complex)
-    _log_factors(float(t1), float(t2), *args, out)
+    _log_factors(float(t1), float(t2), *args, out)  # type: ignore[call-arg]
     return out

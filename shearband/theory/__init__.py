@@ -31,6 +31,7 @@ from .linear import (
     layering_spectrum,
     linear_matrix,
 )
+from .measured_closures import MeasuredClosures
 
 __all__ = [
     "AmplitudeCoefficients",
@@ -38,6 +39,7 @@ __all__ = [
     "Closures",
     "CriticalMode",
     "LandauExpansion",
+    "MeasuredClosures",
     "classify_regime",
     "compute_coefficients",
     "continuous_maximum",

@@ -302,7 +302,7 @@ def compute_coefficients(
         Compute the Kelvin-mode tables (set False for fast scans).
     closures : Closures, optional
         The constitutive functions, e.g. the DEM's measured ones
-        (:meth:`Closures.from_rheology`); default Table I with ``dissipation``.  When given,
+        (:meth:`MeasuredClosures.from_rheology`); default Table I with ``dissipation``.  When given,
         ``dissipation`` is taken from them (``"measured"``) and ``restitution`` must equal
         theirs.  Everything else (base state, spectrum, amplitude and TDGL coefficients)
         follows from them unchanged.

@@ -9,7 +9,7 @@ collisional dissipation in Eq. (hy4):
 
 with ``C = (1 - e^2)/sqrt(2 pi)`` (Eq. (chi) as printed) or twice that
 (``dissipation="enskog"``), or the DEM's measured ``eta(nu)`` and ``C(nu)``
-(``closure_model=Closures.from_rheology(path)``, ``dissipation="measured"``).  The heating
+(``closure_model=MeasuredClosures.from_rheology(path)``, ``dissipation="measured"``).  The heating
 is ``-P:grad v = eta theta^{1/2} e_xy du/dy = eta theta^{1/2} eps^2/2`` because
 ``e_xy = eps/2``.  ``theta_0/eps^2`` is
 independent of ``eps`` exactly.
@@ -49,7 +49,7 @@ class BaseState:
         Dissipation model of :class:`~shearband.theory.closures.Closures` ("measured" only
         with a ``closure_model`` that says so).
     closure_model : Closures, optional
-        The constitutive functions (e.g. :meth:`Closures.from_rheology`); default Table I
+        The constitutive functions (e.g. :meth:`MeasuredClosures.from_rheology`); default Table I
         for ``restitution`` and ``dissipation``.  Its restitution and dissipation label must
         match the two parameters; measured closures refuse a ``nu0`` outside their data.
     """

@@ -236,28 +236,3 @@ class Closures:
             self.chi_theta_coefficient * n2g * theta**1.5
             - self.chi_div_coefficient * n2g * theta * div_v
         )
-
-    @classmethod
-    def from_rheology(cls, path, degree: int | str = "auto") -> Closures:
-        """Closures with the pressure, shear viscosity and cooling measured by the DEM.
-
-        Reads a ``shearband rheology --json`` file and fits the ratios of the measured
-        functions to Table I (with the Enskog dissipation) by :func:`fit_ratio`; see
-        :class:`MeasuredClosures`.
-
-        Parameters
-        ----------
-        path : path
-            The rheology JSON file.
-        degree : int or "auto"
-            Degree of the fitted polynomials in ``nu`` (0 .. 4), or ``"auto"``: per function
-            the lowest degree with an acceptable ``chi^2``
-            (:func:`~shearband.theory.measured_closures.fit_ratio`).
-
-        Returns
-        -------
-        shearband.theory.measured_closures.MeasuredClosures
-        """
-        from .measured_closures import measured_closures_from_file
-
-        return measured_closures_from_file(path, degree)

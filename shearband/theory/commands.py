@@ -117,9 +117,9 @@ def run_coeffs(args: Any) -> int:
     if args.closures is not None:
         if args.scan is not None:
             raise ValueError("--closures cannot be given with --scan")
-        from .closures import Closures
+        from .measured_closures import MeasuredClosures
 
-        closures = Closures.from_rheology(args.closures)
+        closures = MeasuredClosures.from_rheology(args.closures)
         if args.restitution is None and args.contact_law is None:
             e = closures.restitution
     if args.scan is not None:

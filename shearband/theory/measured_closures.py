@@ -6,7 +6,7 @@ viscosity ``eta(nu)`` and the cooling coefficient ``C(nu)`` of Eq. (chi).
 :func:`fit_ratio` fits their ratios to Table I (Enskog dissipation for ``C``) by a low-order
 polynomial in ``nu``; :class:`MeasuredClosures` is a :class:`~.closures.Closures` with those
 three replaced (exact derivatives; real or complex ``nu``), everything else theoretical.
-:meth:`Closures.from_rheology(path) <shearband.theory.closures.Closures.from_rheology>` is the
+:meth:`MeasuredClosures.from_rheology(path) <MeasuredClosures.from_rheology>` is the
 entry point.  Every fit is labelled as a fit to DEM data and carries its data and residuals.
 """
 
@@ -232,6 +232,24 @@ class MeasuredClosures(Closures):
     cooling_fit: RatioFit | None = None
     source: str = field(default="", compare=False)
 
+    @classmethod
+    def from_rheology(cls, path: str | os.PathLike, degree: int | str = "auto") -> MeasuredClosures:
+        """Closures with the pressure, shear viscosity and cooling measured by the DEM.
+
+        Reads a ``shearband rheology --json`` file and fits the ratios of the measured
+        functions to Table I (with the Enskog dissipation) by :func:`fit_ratio`
+        (:func:`measured_closures_from_file`).
+
+        Parameters
+        ----------
+        path : path
+            The rheology JSON file.
+        degree : int or "auto"
+            Degree of the fitted polynomials in ``nu`` (0 .. 4), or ``"auto"``: per function
+            the lowest degree with an acceptable ``chi^2`` (:func:`fit_ratio`).
+        """
+        return measured_closures_from_file(path, degree)
+
     def __post_init__(self) -> None:
         e = check_range("restitution", self.restitution, 0.0, 1.0, low_open=True, high_open=True)
         object.__setattr__(self, "restitution", e)
@@ -350,7 +368,7 @@ class MeasuredClosures(Closures):
 
 
 def measured_closures_from_file(path, degree: int | str = "auto") -> MeasuredClosures:
-    """:meth:`Closures.from_rheology`: read a rheology JSON file and fit the three ratios.
+    """:meth:`MeasuredClosures.from_rheology`: read a rheology JSON file and fit the three ratios.
 
     The file (written by ``shearband rheology --json``) holds, per area fraction, the
     reduced measured functions ``reduced.p``, ``reduced.eta``, ``reduced.chi_coefficient``

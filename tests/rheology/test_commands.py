@@ -9,7 +9,7 @@ import pytest
 from shearband.cli import main
 from shearband.io import write_json
 from shearband.rheology import coefficients_side_by_side
-from shearband.theory import Closures
+from shearband.theory import Closures, MeasuredClosures
 
 E = 0.905
 
@@ -32,7 +32,7 @@ def test_rheology_command_writes_the_document_and_the_figure_and_reuses_runs(tmp
     doc2 = json.loads(out.read_text())
     assert doc2["cost"]["runs_reused"] == 6
     assert doc2["points"][1]["dem"] == doc["points"][1]["dem"]
-    mc = Closures.from_rheology(out, degree=1)
+    mc = MeasuredClosures.from_rheology(out, degree=1)
     assert mc.nu_range == (0.2, 0.4)
 
 

@@ -217,8 +217,28 @@ def test_tdgl_stage_says_why_it_did_not_run(configs, tmp_path):
     assert out.projections_file is None
 
 
-def test_tdgl_stage_drops_ill_posed_hybrid_tables_and_says_so(configs, tmp_path):
+def test_tdgl_stage_runs_a_theory_record_with_the_lees_edwards_operator(configs, tmp_path):
+    # the theory's Taylor-matched D1/D2 tables (ill-posed here: D1 < 0) are diagnostics only;
+    # the run uses the well-posed Lees-Edwards quadratic operator and drops nothing
     bad = dict(RECORD, tau_table=[0.0, 1.0], D1_table=[-0.1, 0.2], D2_table=[0.0, 0.0])
+    cfg = dict(configs["tdgl_theory"], until_tau=0.1, projections=3, initial="noise")
+    out = tdgl_stage(cfg, {"theory": result("theory", theory(tmp_path, bad), tmp_path)}, tmp_path)
+    assert out.skipped is None and out.note is None
+    coeffs = out.coefficients()
+    assert coeffs.kelvin == "quadratic" and coeffs.D1.is_zero and coeffs.D2.is_zero
+
+
+def test_tdgl_stage_drops_ill_posed_user_tables_and_says_so(configs, tmp_path):
+    # a user record that asks for its own lab-frame D1/D2 (kelvin = "none") that are
+    # ill-posed at this eps: the tables are dropped (an xi-uniform start never feels them)
+    bad = dict(
+        RECORD,
+        source="user",
+        kelvin="none",
+        tau_table=[0.0, 1.0],
+        D1_table=[-0.1, 0.2],
+        D2_table=[0.0, 0.0],
+    )
     cfg = dict(configs["tdgl_theory"], until_tau=0.1, projections=3, initial="noise")
     out = tdgl_stage(cfg, {"theory": result("theory", theory(tmp_path, bad), tmp_path)}, tmp_path)
     assert out.skipped is None and "D1/D2 tables dropped" in out.note

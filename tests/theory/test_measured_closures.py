@@ -109,13 +109,13 @@ def test_bad_fits_and_bad_rheology_files_are_refused(tmp_path):
     with pytest.raises(ValueError, match="every error must be > 0"):
         fit_ratio([0.1, 0.2, 0.3], [1, 1, 1], [0.1, 0.0, 0.1], 1)
     with pytest.raises(FileNotFoundError, match="rheology file .* does not exist"):
-        Closures.from_rheology(tmp_path / "missing.json")
+        MeasuredClosures.from_rheology(tmp_path / "missing.json")
     write_json(tmp_path / "other.json", {"kind": "something else"})
     with pytest.raises(ValueError, match="is not a shearband rheology JSON file"):
-        Closures.from_rheology(tmp_path / "other.json")
+        MeasuredClosures.from_rheology(tmp_path / "other.json")
     write_json(tmp_path / "short.json", {"kind": "shearband rheology", "parameters": {}})
     with pytest.raises(ValueError, match="lacks the reduced closures"):
-        Closures.from_rheology(tmp_path / "short.json")
+        MeasuredClosures.from_rheology(tmp_path / "short.json")
 
 
 def _synthetic_doc(ratios, nus=(0.1, 0.2, 0.3, 0.4, 0.5)):
@@ -138,7 +138,7 @@ def _synthetic_doc(ratios, nus=(0.1, 0.2, 0.3, 0.4, 0.5)):
 def test_from_rheology_fits_the_ratios_and_refuses_base_states_outside_the_data(tmp_path):
     ratios = (lambda nu: 1 + 0.1 * nu, lambda nu: 0.9 + 0.2 * nu**2, lambda nu: 1.05 - 0.1 * nu)
     write_json(tmp_path / "r.json", _synthetic_doc(ratios))
-    mc = Closures.from_rheology(tmp_path / "r.json")
+    mc = MeasuredClosures.from_rheology(tmp_path / "r.json")
     assert isinstance(mc, MeasuredClosures) and mc.source.endswith("r.json")
     for nu in (0.12, 0.33, 0.48):
         assert mc.pressure(nu) / Closures(E).pressure(nu) == pytest.approx(ratios[0](nu), rel=1e-9)
