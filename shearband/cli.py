@@ -26,6 +26,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "shearband.scenes.commands",
     "shearband.lammps.commands",
     "shearband.sweep.commands",
+    "shearband.modes.commands",
 )
 
 BENCH_MODULES: tuple[str, ...] = (

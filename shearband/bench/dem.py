@@ -1,11 +1,15 @@
 """``shearband bench dem``: DEM throughput (particle-steps/s) and integrator accuracy.
 
-Throughput: N = 8192 at the paper's two boxes (L = 189 d, nu_0 = 0.18; L = 155 d,
-nu_0 = 0.268), dt = t_c/20, with 1 and 2 threads, after a warm-up (compilation, first
-reordering).  Wall time and process CPU time are both reported because the machine may be
-shared; ``cpu_particle_steps_per_s`` is the rate per CPU-second used (summed over threads).
-On a loaded machine the 2-thread kernel stalls (each step has two parallel regions);
-``OMP_WAIT_POLICY=passive`` softens that.  ``--accuracy``:
+Throughput: N = 8192 at the paper's two area fractions (L = 189 d, nu_0 = 0.18; L = 155 d,
+nu_0 = 0.268) and N = 32768 at the same area fractions (L = 378 d, 310 d), dt = t_c/20, with
+1 and 2 threads, after a warm-up (compilation, first reordering).  ``kernel`` says which
+kernel ran: with 2 threads requested the engine runs the serial kernel below
+:data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` disks (``--raw``: always the parallel
+one, to measure it).  ``ratio`` is the wall throughput over the 1-thread row of the same box.
+Wall time and process CPU time are both reported because the machine may be shared;
+``cpu_particle_steps_per_s`` is the rate per CPU-second used (summed over threads).  The
+parallel kernel has one OpenMP region per step (the drift); with the default
+``OMP_WAIT_POLICY=PASSIVE`` every step pays a thread wake-up.  ``--accuracy``:
 measured restitution and contact duration against the exact spring-dashpot values for
 dt = t_c/10 ... t_c/100 with the run time of each.  ``--observables``: the cost of recording
 the observables (:mod:`shearband.dem.observables`) every 1000, 100 and 10 steps, as the
@@ -16,6 +20,7 @@ run without observables.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import tempfile
 import time
@@ -32,22 +37,40 @@ def register(bench_subparsers: Any) -> None:
     p.add_argument(
         "--observables", action="store_true", help="cost of recording observables in a run"
     )
+    p.add_argument("--raw", action="store_true", help="2 threads always run the parallel kernel")
+    p.add_argument("--sizes", default="8192,32768", help="numbers of disks (default 8192,32768)")
     p.set_defaults(func=run_bench)
 
 
 def throughput(
-    box_length: float, threads: int, steps: int, n: int = 8192, max_seconds: float = 30.0
+    box_length: float,
+    threads: int,
+    steps: int,
+    n: int = 8192,
+    max_seconds: float = 30.0,
+    raw: bool = False,
 ) -> dict[str, Any]:
     """Measure one throughput record (see module docstring).
 
     Runs ``steps`` steps in chunks of 500, stopping early once ``max_seconds`` of wall time
     have passed (a loaded machine can stall the multi-threaded kernel); ``steps`` in the
-    record is the number actually timed.
+    record is the number actually timed.  ``raw``: run the parallel kernel for any
+    ``threads > 1`` (bypassing the engine's choice by size).
     """
     from ..dem import Simulation
+    from ..dem import kernels as dem_kernels
     from ..params import ShearBox
 
     sim = Simulation(ShearBox(n, box_length=box_length), seed=0, threads=threads)
+    parallel = threads > 1 and (raw or dem_kernels.effective_threads(threads, n) > 1)
+    if raw and threads > 1:
+        import numba
+
+        def kernel() -> Any:
+            numba.set_num_threads(threads)
+            return dem_kernels.advance_parallel
+
+        sim._kernel = kernel  # type: ignore[method-assign]
     sim.advance(200)  # warm-up: compile / load the cache, first reorder
     b0 = sim.diagnostics()["n_list_builds"]
     done = 0
@@ -67,6 +90,7 @@ def throughput(
         "particle_steps_per_s": n * done / wall,
         "cpu_particle_steps_per_s": n * done / cpu,
         "list_builds": sim.diagnostics()["n_list_builds"] - b0,
+        "kernel": "parallel" if parallel else "serial",
         "load_average_1min": os.getloadavg()[0],
     }
 
@@ -132,6 +156,8 @@ _THROUGHPUT_COLUMNS = [
     ("p-steps/s", "particle_steps_per_s", "10.3e"),
     ("per cpu-s", "cpu_particle_steps_per_s", "10.3e"),
     ("builds", "list_builds", "6d"),
+    ("kernel", "kernel", "9s"),
+    ("ratio", "ratio", "6.2f"),
     ("load", "load_average_1min", "5.2f"),
 ]
 _OBSERVABLES_COLUMNS = [
@@ -178,12 +204,26 @@ def run_bench(args: argparse.Namespace) -> int:
         return 0
     from ..dem.config import max_threads
 
+    sizes = [int(v) for v in str(args.sizes).split(",") if v.strip()]
     steps = 2000 if args.quick else 20000
-    records = [
-        throughput(L, threads, steps, max_seconds=5.0 if args.quick else 30.0)
-        for L in (189.0, 155.0)
-        for threads in (1, 2)
-        if threads <= max_threads()
-    ]
+    records = []
+    for n in sizes:
+        for nu in (0.18, 8192 * math.pi / 4 / 155.0**2):
+            L = math.sqrt(n * math.pi / 4 / nu)
+            rows = [
+                throughput(
+                    L,
+                    threads,
+                    steps if n <= 8192 else steps // 4,
+                    n=n,
+                    max_seconds=5.0 if args.quick else 30.0,
+                    raw=args.raw,
+                )
+                for threads in (1, 2)
+                if threads <= max_threads()
+            ]
+            for r in rows:
+                r["ratio"] = r["particle_steps_per_s"] / rows[0]["particle_steps_per_s"]
+            records.extend(rows)
     _print(records, _THROUGHPUT_COLUMNS, args.json)
     return 0

@@ -359,7 +359,8 @@ class Engine:
 
     # --------------------------------------------------------------- stepping
     def _kernel(self) -> Any:
-        if self.threads == 1:
+        # below kernels.PARALLEL_MIN_PARTICLES the serial kernel is faster (same bits)
+        if kernels.effective_threads(self.threads, self.n) == 1:
             return kernels.advance_serial
         import numba
 

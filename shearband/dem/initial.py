@@ -16,12 +16,20 @@ i.e. ``nu_0 [1 + a cos(pi m zeta)]`` in the slow variable ``zeta = eps (y - L/2)
 ``a > 0`` the box centre (``zeta = 0``) is dense.  The number of disks in each horizontal
 strip (width about ``2 d``) is fixed to the integral of the target profile (stratified), and
 inside a strip ``y`` follows the profile by rejection.
+
+A *profile* start (:class:`LayerProfile`, :func:`profile_state`; for the mode spectroscopy of
+:mod:`shearband.modes`) prescribes the density, velocity and temperature profiles of one
+layering mode, e.g. those of a theory eigenvector: positions as in the seeded state, then
+velocities drawn around the prescribed mean profile with the prescribed local temperature.
+Such a state is handed to :meth:`shearband.dem.Simulation.from_state`; the random and seeded
+states are unchanged by it.
 """
 
 from __future__ import annotations
 
 import logging
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -198,3 +206,139 @@ def initial_velocities(
     vx = shear_velocity / box_length * (y - 0.5 * box_length) + noise * g[0]
     vy = noise * g[1]
     return vx, vy
+
+
+@dataclass(frozen=True)
+class LayerProfile:
+    """A layered (x-independent) perturbation of the uniform sheared state at mode ``m``.
+
+    With ``zeta = 2 y / L - 1`` and ``E = exp(i pi m zeta)`` the start has
+
+    * density ``nu(y) = nu_0 [1 + Re(density E)]`` (positions by stratified insertion, the
+      ``"seeded"`` state's method, shifted in ``y`` for a complex ``density``),
+    * peculiar velocity ``V = (Re(velocity_x E), Re(velocity_y E)) + noise`` (units
+      ``U/2``) relative to the linear profile ``u(y) = (U/L)(y - L/2)``,
+    * noise of variance ``temperature_base [1 + Re(temperature E)]`` per component, i.e.
+      ``<|V - <V>|^2>/2 = T(y)`` in the Eq. (cgtm) convention (units ``U^2/4``; the
+      hydrodynamic ``theta`` of the theory is ``2 T``).
+
+    Attributes
+    ----------
+    mode : int
+        ``m >= 1``.
+    density, velocity_x, velocity_y, temperature : complex
+        Complex amplitudes (relative for density and temperature).
+    temperature_base : float
+        ``T_0 > 0`` (units ``U^2/4``).
+    """
+
+    mode: int = 1
+    density: complex = 0.0
+    velocity_x: complex = 0.0
+    velocity_y: complex = 0.0
+    temperature: complex = 0.0
+    temperature_base: float = 0.5 * DEFAULT_NOISE**2
+
+    def __post_init__(self) -> None:
+        if isinstance(self.mode, bool) or not isinstance(self.mode, (int, np.integer)):
+            raise TypeError(f"mode must be an integer, got {self.mode!r}")
+        if self.mode < 1:
+            raise ValueError(f"mode = {self.mode} is outside the valid range [1, inf)")
+        for name in ("density", "velocity_x", "velocity_y", "temperature"):
+            v = complex(getattr(self, name))
+            if not (math.isfinite(v.real) and math.isfinite(v.imag)):
+                raise ValueError(f"{name} = {v!r} must be finite")
+            object.__setattr__(self, name, v)
+        if abs(self.density) >= 1.0:
+            raise ValueError(f"|density| = {abs(self.density):.4g} is outside the range [0, 1)")
+        if abs(self.temperature) >= 1.0:
+            raise ValueError(
+                f"|temperature| = {abs(self.temperature):.4g} is outside the range [0, 1)"
+            )
+        if not (self.temperature_base > 0 and math.isfinite(self.temperature_base)):
+            raise ValueError(
+                f"temperature_base = {self.temperature_base!r} is outside the range (0, inf)"
+            )
+
+    def to_dict(self) -> dict[str, object]:
+        """Plain values (complex as ``[re, im]``)."""
+        c = lambda z: [float(z.real), float(z.imag)]  # noqa: E731
+        return {
+            "mode": int(self.mode),
+            "density": c(self.density),
+            "velocity_x": c(self.velocity_x),
+            "velocity_y": c(self.velocity_y),
+            "temperature": c(self.temperature),
+            "temperature_base": float(self.temperature_base),
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> LayerProfile:
+        """Inverse of :meth:`to_dict`."""
+        z = lambda v: complex(v[0], v[1]) if isinstance(v, (list, tuple)) else complex(v)  # noqa: E731
+        return cls(
+            int(d["mode"]),
+            z(d["density"]),
+            z(d["velocity_x"]),
+            z(d["velocity_y"]),
+            z(d["temperature"]),
+            float(d["temperature_base"]),
+        )
+
+
+def profile_state(
+    n: int,
+    box_length: float,
+    seed: int,
+    profile: LayerProfile,
+    shear_velocity: float = 2.0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Positions and full-step lab-frame velocities of a :class:`LayerProfile` start.
+
+    Parameters
+    ----------
+    n : int
+        Number of disks.
+    box_length : float
+        ``L`` (units ``d``).
+    seed : int
+        Seed (positions by :func:`insert_positions`; the velocity noise from an independent
+        stream).
+    profile : LayerProfile
+        The perturbation.
+    shear_velocity : float
+        ``U`` of the Lees-Edwards images (units ``U/2``).  The total peculiar momentum of
+        the disks (equal masses) is removed.
+
+    Returns
+    -------
+    positions, velocities : ndarray (N, 2)
+        Positions in ``[0, L)`` (``d``), velocities in ``U/2``.
+
+    Raises
+    ------
+    ValueError
+        If the density peak is beyond what the insertion reaches
+        (``nu_0 (1 + |density|) > 0.52``).
+    """
+    L = float(box_length)
+    m = profile.mode
+    rho = profile.density
+    x, y = insert_positions(n, L, seed, amplitude=abs(rho), mode=m, stratified=True)
+    if rho != 0:
+        # 1 + |rho| cos(pi m zeta') with zeta' = zeta + phi/(pi m): shift y by -phi L/(2 pi m)
+        y = np.mod(y - np.angle(rho) * L / (2.0 * math.pi * m), L)
+        y = np.where(y >= L, np.nextafter(L, 0.0), y)
+    zeta = 2.0 * y / L - 1.0
+    e = np.exp(1j * math.pi * m * zeta)
+    rng = np.random.default_rng([int(seed), 2])
+    g = rng.standard_normal((2, n))
+    temp = profile.temperature_base * (1.0 + np.real(profile.temperature * e))
+    sd = np.sqrt(temp)
+    vpx = np.real(profile.velocity_x * e) + sd * g[0]
+    vpy = np.real(profile.velocity_y * e) + sd * g[1]
+    vpx -= vpx.mean()  # zero total peculiar momentum (a k = 0 change only)
+    vpy -= vpy.mean()
+    pos = np.stack([x, y], axis=1)
+    vel = np.stack([vpx + shear_velocity / L * (y - 0.5 * L), vpy], axis=1)
+    return pos, vel

@@ -138,3 +138,35 @@ def make_observables(names: Iterable[str]) -> list[ObservableBase]:
             )
         out.append(cls())
     return out
+
+
+class LayeringModes(ObservableBase):
+    """Fourier mode sums of the x-averaged densities, modes ``n = 1..16`` (``modes/layering``).
+
+    Row ``n - 1`` of the ``(16, 4)`` complex value holds, for ``k_n = 2 pi n / L``,
+
+    .. math:: \\frac{1}{N} \\sum_j f_j\\, e^{-i k_n (y_j - L/2)}, \\qquad
+              f_j \\in \\{1,\\; m V_{x,j},\\; m V_{y,j},\\; m |V_j|^2 / 2\\}
+
+    (number, peculiar momenta, peculiar kinetic energy; ``V`` relative to the linear profile
+    ``u(y) = (U/L)(y - L/2)``, the same in every Lees-Edwards image), from the full-step
+    velocities.  Exact per-particle sums, no grid
+    (:func:`shearband.dem.kernels.modes.layering_mode_sums_of_state`; about 0.2 ms at
+    ``N = 8192``).  Read with :func:`shearband.modes.read_mode_series`.
+    """
+
+    name = "modes/layering"
+    units = "1, m U/2, m U/2, m U^2/4 (per particle)"
+    description = "layering-mode sums n = 1..16 of number, peculiar momenta and kinetic energy"
+    #: Number of modes recorded.
+    modes: ClassVar[int] = 16
+
+    def compute(self, sim: DEMState) -> np.ndarray:
+        """``(16, 4)`` complex mode sums of the current state."""
+        from .kernels import layering_mode_sums_of_state
+
+        p, m = sim.particle_arrays(), sim.contact.mass
+        return layering_mode_sums_of_state(
+            p.x, p.y, p.vx, p.vy, p.fx, p.fy, 0.5 * sim.dt, 1.0 / m, m, sim.box.L,
+            sim.shear_velocity, self.modes,
+        )  # fmt: skip

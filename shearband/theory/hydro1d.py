@@ -15,15 +15,32 @@ the grid sizes used here (32-128 points) one evaluation takes ~0.1-0.3 ms, far l
 than the 15-30 s a numba compilation would cost per run.  The equations are stiff
 (temperature relaxes at a rate ``~1/eps`` in ``tau``): use ``solver="scipy"`` with
 an implicit method; :func:`run_layering` does that efficiently.
+
+Additive noise (for validating the spectrum estimators of :mod:`shearband.modes` on a system
+whose eigenvalues are known): ``LayeringHydro1D(base, noise=var)`` adds Gaussian white noise
+of variance ``var`` per unit ``tau`` and unit ``zeta`` to the ``u``, ``w`` and ``theta``
+equations (``nu`` is left noise-free, so mass is conserved), with its spatial mean removed
+(no random walk of the mean momentum: a mean ``w`` would advect the layers) and so is its
+Nyquist component.  py-pde's
+Euler-Maruyama solver takes it (``eq.solve(state, t_range, dt, solver="euler")``), but its
+first-order drift shifts the acoustic rates by ``~ |lambda|^2 dt / 2``;
+:func:`run_noisy_layering` instead kicks the state with the same noise once per output
+interval ``h`` and integrates the deterministic equations exactly in between (fixed-step
+classical Runge-Kutta on many realisations at once), so that in the linear regime the samples
+are exactly ``x_{k+1} = e^{M h} (x_k + xi_k)``: their time correlations decay with the
+PDE's own eigenvalues.
 """
 
 from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
-from pde import CartesianGrid, FieldCollection, PDEBase, ScalarField
+from pde import CartesianGrid, FieldCollection, ScalarField
+from pde.pdes.base import SDEBase
 
 from .base_state import BaseState
 from .equations1d import SpectralDerivative, layering_rate
@@ -40,13 +57,18 @@ def zeta_grid(n: int) -> CartesianGrid:
     return CartesianGrid([(-1.0, 1.0)], [n], periodic=True)
 
 
-class LayeringHydro1D(PDEBase):
+class LayeringHydro1D(SDEBase):
     """Eqs. (hy1)-(hy4) for ``x``-independent (layering) flow on a periodic ``zeta`` grid.
 
     Parameters
     ----------
     base : BaseState
         Uniform shear state (gives ``e``, ``eps``, the dissipation model).
+    noise : float or sequence of 3 floats
+        Variance (per unit ``tau`` and unit ``zeta``) of additive white noise in the ``u``,
+        ``w``, ``theta`` equations, mean-free (module docstring); 0 (default): deterministic.
+    rng : numpy.random.Generator, optional
+        Generator of the noise.
 
     Notes
     -----
@@ -58,10 +80,46 @@ class LayeringHydro1D(PDEBase):
     explicit_time_dependence = False
     complex_valued = False
 
-    def __init__(self, base: BaseState) -> None:
-        super().__init__()
+    def __init__(
+        self, base: BaseState, noise: float | Sequence[float] = 0.0, rng: Any = None
+    ) -> None:
+        var = np.broadcast_to(np.asarray(noise, dtype=float), (3,)).copy()
+        if not np.all(np.isfinite(var)) or np.any(var < 0):
+            raise ValueError(f"noise = {noise!r} is outside the valid range [0, inf)")
+        super().__init__(rng=rng)
         self.base = base
+        self.noise_variance = var
+        # the noise enters through make_noise_realization (mean-free), not a variance
+        self.use_noise_variance = False
+        self.use_noise_realization = bool(np.any(var > 0))
         self._ddy: SpectralDerivative | None = None
+
+    def noise_kick(self, shape: tuple[int, ...], interval: float) -> np.ndarray:
+        """Mean-free noise integrated over ``interval`` (tau), shape ``(4, ..., n)``.
+
+        Per cell of width ``2/n`` the variance is ``var * interval / (2/n)``; ``nu`` gets none;
+        the mean and (for even ``n``) the Nyquist component are removed: the spectral
+        derivative of the Nyquist mode is zero, so ``u`` and ``w`` there would random-walk.
+        """
+        n = shape[-1]
+        scale = np.sqrt(self.noise_variance * interval * n / 2.0)
+        out = np.zeros(shape)
+        g = self.rng.standard_normal((3, *shape[1:]))
+        g -= g.mean(axis=-1, keepdims=True)
+        if n % 2 == 0:  # the Nyquist mode has no derivative: noise there would random-walk
+            alt = (-1.0) ** np.arange(n)
+            g -= (g * alt).mean(axis=-1, keepdims=True) * alt
+        out[1:] = g * scale.reshape((3,) + (1,) * (len(shape) - 1))
+        return out
+
+    def make_noise_realization(self, state: FieldCollection, backend: Any = None) -> Any:  # type: ignore[override]
+        """py-pde's noise hook: a mean-free realization per unit ``sqrt(tau)``."""
+        shape = state.data.shape
+
+        def realization(state_data: np.ndarray, t: float) -> np.ndarray:
+            return self.noise_kick(shape, 1.0)
+
+        return realization
 
     def _derivative(self, n: int) -> SpectralDerivative:
         if self._ddy is None or self._ddy.n != n:
@@ -160,3 +218,71 @@ def run_layering(
         st.data[:] = sol.y[:, i].reshape(4, n)
         states.append(st)
     return sol.t, states
+
+
+def run_noisy_layering(
+    eq: LayeringHydro1D,
+    state: FieldCollection,
+    tau_end: float,
+    interval: float,
+    *,
+    realisations: int = 1,
+    dt: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Noisy layering dynamics sampled every ``interval`` (module docstring).
+
+    Parameters
+    ----------
+    eq : LayeringHydro1D
+        The equation with its ``noise`` (and ``rng``).
+    state : FieldCollection
+        Start of every realisation (e.g. :meth:`LayeringHydro1D.base_state`).
+    tau_end, interval : float
+        Duration and output (kick) interval in ``tau``.
+    realisations : int
+        Independent realisations integrated together.
+    dt : float, optional
+        Runge-Kutta substep (default: ``interval`` divided into steps no longer than
+        ``1.5 / |lambda_max|`` of the grid's fastest linear mode).
+
+    Returns
+    -------
+    (times, data)
+        ``times`` (K,) in ``tau``; ``data`` (realisations, K, 4, n) the fields
+        ``nu, u - zeta, w, theta`` after each kick and interval.
+    """
+    from .linear import layering_spectrum
+
+    base = eq.base
+    n = state.data.shape[-1]
+    ddy = SpectralDerivative(n, base.box_length)
+    clo, eps = base.closures, base.eps
+    if dt is None:
+        q = math.pi * np.arange(1, n // 2 + 1)
+        lam = float(np.max(np.abs(layering_spectrum(base, q)))) + 1e-300
+        dt = 1.5 / lam
+    sub = max(1, int(math.ceil(interval / dt)))
+    h = interval / sub
+    steps = int(round(tau_end / interval))
+    x = np.repeat(state.data[:, None, :], realisations, axis=1)  # (4, R, n)
+
+    def rhs(f: np.ndarray) -> np.ndarray:
+        return layering_rate(f, clo, eps, ddy) / eps**2
+
+    out = np.empty((realisations, steps + 1, 4, n))
+    out[:, 0] = np.moveaxis(x, 1, 0)
+    for k in range(steps):
+        if eq.use_noise_realization:
+            x = x + eq.noise_kick(x.shape, interval)
+        for _ in range(sub):
+            k1 = rhs(x)
+            k2 = rhs(x + 0.5 * h * k1)
+            k3 = rhs(x + 0.5 * h * k2)
+            k4 = rhs(x + h * k3)
+            x = x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        if not np.all(np.isfinite(x)):
+            raise RuntimeError(
+                f"noisy layering integration became non-finite at tau = {k * interval:g}"
+            )
+        out[:, k + 1] = np.moveaxis(x, 1, 0)
+    return interval * np.arange(steps + 1), out

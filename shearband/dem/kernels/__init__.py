@@ -14,7 +14,8 @@ with canonical, resumable arithmetic).
   are bit-reproducible);
 * :mod:`.integrator` — velocity Verlet over many steps per call (:data:`advance_serial`,
   :data:`advance_parallel`);
-* :mod:`.observables` — compiled measurements of the state (streaming temperature).
+* :mod:`.observables` — compiled measurements of the state (streaming temperature);
+* :mod:`.modes` — Fourier mode sums of the densities (layering and sheared Kelvin labels).
 """
 
 from __future__ import annotations
@@ -37,11 +38,13 @@ CACHE_DIR = cache.install(__name__, Path(__file__).parent, __version__)
 from .forces import contact_statistics, pair_forces  # noqa: E402
 from .geometry import cell_grid_size, lees_edwards_offset  # noqa: E402
 from .integrator import (  # noqa: E402
+    PARALLEL_MIN_PARTICLES,
     ListArrays,
     ParticleArrays,
     StepParameters,
     advance_parallel,
     advance_serial,
+    effective_threads,
 )
 from .meta import (  # noqa: E402
     FMETA_BOUND,
@@ -60,6 +63,12 @@ from .meta import (  # noqa: E402
     STATUS_OK,
     STATUS_OVERLAP,
 )
+from .modes import (  # noqa: E402
+    MODE_FIELDS,
+    kelvin_mode_sums,
+    layering_mode_sums,
+    layering_mode_sums_of_state,
+)
 from .neighbours import build_list, build_pair_list, list_still_valid, reorder_by_cell  # noqa: E402
 from .observables import streaming_temperature, streaming_temperature_of_state  # noqa: E402
 
@@ -69,6 +78,7 @@ __all__ = [
     "FMETA_SIZE",
     "FMETA_VCAP",
     "ListArrays",
+    "PARALLEL_MIN_PARTICLES",
     "META_BUILD_STEP",
     "META_FAIL_STEP",
     "META_LAST_REORDER",
@@ -77,6 +87,7 @@ __all__ = [
     "META_SEG1",
     "META_SEG2",
     "META_SIZE",
+    "MODE_FIELDS",
     "ParticleArrays",
     "STATUS_LIST_FULL",
     "STATUS_NONFINITE",
@@ -85,10 +96,14 @@ __all__ = [
     "StepParameters",
     "advance_parallel",
     "advance_serial",
+    "effective_threads",
     "build_list",
     "build_pair_list",
     "cell_grid_size",
     "contact_statistics",
+    "kelvin_mode_sums",
+    "layering_mode_sums",
+    "layering_mode_sums_of_state",
     "lees_edwards_offset",
     "list_still_valid",
     "pair_forces",

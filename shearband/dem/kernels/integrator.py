@@ -318,4 +318,16 @@ def _clone(func, suffix: str):
 
 advance_parallel = njit(cache=True, parallel=True)(_clone(_advance_impl, "_parallel"))
 
+#: Fewest disks for which the parallel kernel is used (below it a thread count > 1 runs the
+#: serial kernel, with the same bits).  Only the drift loop is parallel, one OpenMP region per
+#: step; waking the second thread costs more than half a drift below this size (measured with
+#: ``shearband bench dem``: at N = 8192 two threads were 7x slower than one; docs/dem.md).
+PARALLEL_MIN_PARTICLES: int = 65536
+
+
+def effective_threads(threads: int, n: int) -> int:
+    """Threads the kernel really uses for ``threads`` requested and ``n`` disks."""
+    return 1 if threads <= 1 or n < PARALLEL_MIN_PARTICLES else int(threads)
+
+
 advance_serial = njit(cache=True)(_clone(_advance_impl, "_serial"))

@@ -1,0 +1,339 @@
+"""The measured layering spectrum against the theory's branches, both dissipation options.
+
+The measurement (:mod:`shearband.modes`) is theory-free; this module brings the theory
+(:mod:`shearband.theory`) beside it:
+
+* :func:`theory_branches` — the four eigenvalues of the layering matrix ``M(0, k_n)`` of mode
+  ``n`` (``k_n = 2 pi n / L``), named by the same structural rule as the measured ones
+  (:func:`shearband.modes.branches.name_branches`), in ``1/(2d/U)`` (the theory's ``sigma``
+  times ``eps^2``);
+* :func:`spectrum_records` — the JSON records of ``shearband spectrum`` / ``shearband
+  modes``: one per (mode, branch, method), keys ``mode``, ``k`` (1/d), ``method``,
+  ``branch``, ``rate_re``, ``rate_re_err``, ``rate_im``, ``rate_im_err`` (``1/(2d/U)``;
+  ``rate_re < 0`` decay, ``rate_im >= 0``), ``theory_paper_re``, ``theory_paper_im``,
+  ``theory_enskog_re``, ``theory_enskog_im`` (the theory branch of the same name),
+  ``area_fraction``, ``box_length``, ``restitution``, and ``flags``;
+* :func:`dispersion_table` — the same as a Markdown table with relative differences;
+* :func:`eigenvector_profile` — the density, velocity and temperature profiles of a theory
+  eigenvector as a :class:`shearband.dem.initial.LayerProfile` (a seeded DEM start);
+* :func:`finite_box_onset` — the area fraction at which the theory's mode ``n`` becomes
+  unstable in a box of side ``L``;
+* :func:`amplitude_prediction` — the slow decay rate the cubic/quintic amplitude equation
+  predicts for a decaying layer of given amplitude (the nonlinear test).
+
+Conventions: the theory's ``theta`` is ``<|V|^2>``, the DEM's temperature ``<|V|^2>/2``; the
+DEM box's area fraction is ``N pi / (4 L^2)``.  No coefficient is fitted to the DEM here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from ..modes.branches import name_branches
+from ..modes.fluctuation import BranchEstimate
+
+__all__ = [
+    "DISSIPATIONS",
+    "amplitude_prediction",
+    "dispersion_table",
+    "eigenvector_profile",
+    "finite_box_onset",
+    "slowest_rate",
+    "spectrum_records",
+    "theory_branches",
+    "theory_curves",
+]
+
+#: The theory's two dissipation options, in the order of the records.
+DISSIPATIONS: tuple[str, ...] = ("paper", "enskog")
+
+
+def _base(area_fraction: float, restitution: float, box_length: float, dissipation: str):
+    from ..theory import BaseState
+
+    return BaseState(area_fraction, restitution, 2.0 / box_length, dissipation)
+
+
+def theory_branches(
+    area_fraction: float, restitution: float, box_length: float, mode: int, dissipation: str
+) -> dict[str, complex]:
+    """Named eigenvalues of the layering matrix of mode ``n`` (``1/(2d/U)``).
+
+    ``layering_spectrum(BaseState(nu0, e, 2/L, dissipation), pi n) * eps^2``, named by
+    :func:`shearband.modes.branches.name_branches` (pairs by their ``Im >= 0`` member).
+    """
+    from ..theory import layering_spectrum
+
+    base = _base(area_fraction, restitution, box_length, dissipation)
+    ev = layering_spectrum(base, math.pi * mode) * base.eps**2
+    return name_branches(ev)
+
+
+def theory_curves(
+    area_fraction: float,
+    restitution: float,
+    box_length: float,
+    k_max: float,
+    points: int = 200,
+) -> dict[str, dict[str, tuple[np.ndarray, np.ndarray]]]:
+    """Branches of the layering spectrum on a grid of ``k`` in ``(0, k_max]`` (1/d).
+
+    Returns ``{option: {branch: (k, rates)}}`` with complex rates in ``1/(2d/U)`` (NaN where
+    the structure at that ``k`` lacks the branch), for both dissipation options.
+    """
+    from ..theory import layering_spectrum
+
+    k = np.linspace(k_max / points, k_max, points)
+    out: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = {}
+    for d in DISSIPATIONS:
+        base = _base(area_fraction, restitution, box_length, d)
+        ev = layering_spectrum(base, k / base.eps) * base.eps**2
+        named = [name_branches(row) for row in ev]
+        branches = sorted({b for row in named for b in row})
+        out[d] = {b: (k, np.array([row.get(b, np.nan + 0j) for row in named])) for b in branches}
+    return out
+
+
+def slowest_rate(area_fraction: float, restitution: float, box_length: float) -> float:
+    """The smallest ``|Re|`` of the ``n = 1`` slow branch over both options (``1/(2d/U)``)."""
+    rates = [
+        abs(theory_branches(area_fraction, restitution, box_length, 1, d)["slow"].real)
+        for d in DISSIPATIONS
+    ]
+    return min(rates)
+
+
+def finite_box_onset(
+    restitution: float,
+    box_length: float,
+    dissipation: str,
+    mode: int = 1,
+    nu_range: tuple[float, float] = (0.02, 0.68),
+) -> float | None:
+    """Area fraction where the theory's mode ``n`` first becomes unstable (Re of its
+    leading eigenvalue crosses 0), scanning ``nu_range``; None if it stays stable."""
+    from scipy.optimize import brentq
+
+    from ..theory import layering_spectrum
+
+    def lead(nu: float) -> float:
+        base = _base(nu, restitution, box_length, dissipation)
+        return float(layering_spectrum(base, math.pi * mode)[0].real)
+
+    grid = np.linspace(nu_range[0], nu_range[1], 67)
+    vals = [lead(v) for v in grid]
+    for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
+        if fa < 0 <= fb:
+            return float(brentq(lead, a, b, xtol=1e-6))
+    return None
+
+
+def eigenvector_profile(
+    area_fraction: float,
+    restitution: float,
+    box_length: float,
+    mode: int,
+    branch: str,
+    dissipation: str,
+    amplitude: float,
+    temperature_base: float,
+) -> Any:
+    """The theory eigenvector of ``branch`` at mode ``n`` as a seeded DEM start.
+
+    The eigenvector ``phi`` of the raw fields (``dnu, du, dw, dtheta``) is scaled so that the
+    relative density modulation is ``amplitude`` (``nu/nu_0 = 1 + a cos(pi n zeta)``).  The
+    velocity profile is expressed in units of the thermal speed and the temperature
+    modulation relative to the base temperature, so that the eigenvector's *shape* is kept
+    when the DEM's base temperature ``temperature_base`` (``<|V|^2>/2``, ``U^2/4``) differs
+    from the theory's ``theta_0/2``: velocities are multiplied by
+    ``sqrt(2 temperature_base / theta_0)``.
+
+    Returns
+    -------
+    shearband.dem.initial.LayerProfile
+    """
+    from ..dem.initial import LayerProfile
+    from ..theory.linear import layering_matrix
+
+    base = _base(area_fraction, restitution, box_length, dissipation)
+    ev, vr = np.linalg.eig(layering_matrix(base, math.pi * mode))
+    names = name_branches(ev)
+    if branch not in names:
+        raise ValueError(f"branch = {branch!r} is not one of {', '.join(names)} at mode {mode}")
+    j = int(np.argmin(np.abs(ev - names[branch])))
+    phi = vr[:, j] / vr[0, j]  # dnu = 1
+    scale = amplitude * base.nu0  # 2 A with A = a nu0 / 2
+    speed = math.sqrt(2.0 * temperature_base / base.theta0)
+    return LayerProfile(
+        mode=int(mode),
+        density=complex(amplitude),
+        velocity_x=complex(scale * phi[1] * speed),
+        velocity_y=complex(scale * phi[2] * speed),
+        temperature=complex(scale * phi[3] / base.theta0),
+        temperature_base=float(temperature_base),
+    )
+
+
+def _rel(measured: float, theory: float) -> float:
+    return (measured - theory) / abs(theory) if theory != 0 else math.nan
+
+
+def spectrum_records(
+    estimates: Iterable[tuple[int, BranchEstimate]],
+    area_fraction: float,
+    restitution: float,
+    box_length: float,
+) -> list[dict[str, Any]]:
+    """JSON records of measured branches with the theory beside them (module docstring).
+
+    Parameters
+    ----------
+    estimates : iterable of (mode, BranchEstimate)
+        Measured branches.
+    area_fraction, restitution, box_length : float
+        The DEM box (``nu_0 = N pi / (4 L^2)``, ``e``, ``L`` in ``d``).
+
+    Returns
+    -------
+    list of dict
+        Sorted by mode, method, branch.
+    """
+    cache: dict[tuple[int, str], dict[str, complex]] = {}
+    out = []
+    for mode, est in estimates:
+        rec: dict[str, Any] = {
+            "mode": int(mode),
+            "k": 2.0 * math.pi * mode / box_length,
+            "method": est.method,
+            "branch": est.name,
+            "rate_re": float(est.rate.real),
+            "rate_re_err": float(est.rate_re_err),
+            "rate_im": float(abs(est.rate.imag)),
+            "rate_im_err": float(est.rate_im_err),
+        }
+        for d in DISSIPATIONS:
+            key = (int(mode), d)
+            if key not in cache:
+                cache[key] = theory_branches(area_fraction, restitution, box_length, mode, d)
+            th = cache[key].get(est.name)
+            rec[f"theory_{d}_re"] = None if th is None else float(th.real)
+            rec[f"theory_{d}_im"] = None if th is None else float(abs(th.imag))
+        rec.update(
+            area_fraction=float(area_fraction),
+            box_length=float(box_length),
+            restitution=float(restitution),
+            flags=list(est.flags),
+            lag=est.lag,
+            window=None if est.window is None else [float(w) for w in est.window],
+        )
+        out.append(rec)
+    order = {"fluctuation": 0, "seeded": 1}
+    branch_order = {"slow": 0, "acoustic": 1, "fourth": 2}
+    out.sort(key=lambda r: (r["mode"], order.get(r["method"], 9), branch_order.get(r["branch"], 9)))
+    return out
+
+
+def _fmt(x: float | None, digits: int = 3) -> str:
+    if x is None or not math.isfinite(x):
+        return "—"
+    return f"{x:.{digits}e}"
+
+
+def dispersion_table(records: Sequence[Mapping[str, Any]]) -> str:
+    """Markdown table: measured Re/Im with errors, both theories, relative differences.
+
+    ``rel`` is ``(DEM - theory) / |theory|`` of the real part (and of the imaginary part for
+    the acoustic branch).
+    """
+    head = (
+        "| n | k (1/d) | branch | method | DEM Re ± err | DEM Im ± err | paper Re, Im | "
+        "enskog Re, Im | rel. Re paper / enskog | rel. Im paper / enskog |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n"
+    )
+    rows = []
+    for r in records:
+        osc = r["branch"].startswith(("acoustic", "complex"))
+        im = f"{_fmt(r['rate_im'])} ± {_fmt(r['rate_im_err'], 1)}" if osc else "0"
+        rel_re = " / ".join(
+            f"{_rel(r['rate_re'], r[f'theory_{d}_re']):+.0%}"
+            if r[f"theory_{d}_re"] is not None
+            else "—"
+            for d in DISSIPATIONS
+        )
+        rel_im = (
+            " / ".join(
+                f"{_rel(r['rate_im'], r[f'theory_{d}_im']):+.0%}" if r[f"theory_{d}_im"] else "—"
+                for d in DISSIPATIONS
+            )
+            if osc
+            else ""
+        )
+        th = [
+            f"{_fmt(r[f'theory_{d}_re'])}, {_fmt(r[f'theory_{d}_im']) if osc else 0}"
+            for d in DISSIPATIONS
+        ]
+        flags = f" ({', '.join(r['flags'])})" if r.get("flags") else ""
+        rows.append(
+            f"| {r['mode']} | {r['k']:.4f} | {r['branch']} | {r['method']}{flags} | "
+            f"{_fmt(r['rate_re'])} ± {_fmt(r['rate_re_err'], 1)} | {im} | {th[0]} | {th[1]} | "
+            f"{rel_re} | {rel_im} |"
+        )
+    return head + "\n".join(rows) + "\n"
+
+
+def amplitude_prediction(
+    area_fraction: float,
+    restitution: float,
+    box_length: float,
+    dissipation: str,
+    amplitude0: float,
+    times: np.ndarray,
+    order: int = 5,
+) -> dict[str, float]:
+    """What the amplitude equation predicts for a decaying ``n = 1`` layer.
+
+    The Stuart-Watson equation of the least stable ``n = 1`` mode
+    (:func:`shearband.theory.landau_expansion`, time ``2d/U``)
+
+    .. math:: \\dot A = s A + \\beta_t A |A|^2 + \\gamma_t A |A|^4
+
+    (``gamma_t`` dropped for ``order = 3``), with ``A`` normalised to the density
+    (``delta nu = A e^{i pi zeta} + c.c.``, so ``A = nu_0 c_1`` for the measured relative
+    density mode ``c_1``), is integrated from ``A(times[0]) = amplitude0`` and a single
+    exponential is fitted to it on ``times`` (the window of the measured fit).
+
+    Returns
+    -------
+    dict
+        ``linear_rate`` (``s``), ``fitted_rate`` (the exponential fit), ``shift``
+        (``fitted_rate - s``), ``beta_t``, ``gamma_t`` (``1/(2d/U)``).
+    """
+    from scipy.integrate import solve_ivp
+
+    from ..theory import landau_expansion
+
+    base = _base(area_fraction, restitution, box_length, dissipation)
+    exp = landau_expansion(base, math.pi, n_harm=3)
+    s = float(np.real(exp.s))
+    beta = float(np.real(exp.beta_t))
+    gamma = float(np.real(exp.gamma_t)) if order >= 5 else 0.0
+    t = np.asarray(times, dtype=float)
+
+    def rhs(_t: float, y: np.ndarray) -> np.ndarray:
+        a2 = y * y
+        return y * (s + beta * a2 + gamma * a2 * a2)
+
+    sol = solve_ivp(rhs, (t[0], t[-1]), [float(amplitude0)], t_eval=t, rtol=1e-10, atol=1e-14)
+    y = np.abs(sol.y[0])
+    slope = float(np.polyfit(t - t[0], np.log(y), 1)[0])
+    return {
+        "linear_rate": s,
+        "fitted_rate": slope,
+        "shift": slope - s,
+        "beta_t": beta,
+        "gamma_t": gamma,
+    }

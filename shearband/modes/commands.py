@@ -1,0 +1,427 @@
+"""``shearband spectrum`` and ``shearband modes``: measure the layering spectrum of the DEM.
+
+``spectrum`` runs what it needs (steady runs for the fluctuation estimator, seeded replicas
+for the seeded one, on the task farm) and analyses them; ``modes`` analyses existing
+trajectories.  Both write ``{"records": [...]}`` JSON (:func:`shearband.compare.spectrum.
+spectrum_records`) and print the dispersion table.  This is the one module of
+:mod:`shearband.modes` that uses the theory: to choose run lengths (the default run lengths
+follow the theory's slowest ``n = 1`` rate, the smaller of both dissipation options, so that
+the seeded ``n = 1`` slow rate reaches about 10 % or better) and to put its branches beside
+the measured ones.  Heavy imports are inside the functions.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+logger = logging.getLogger(__name__)
+
+#: Sampling interval of the mode sums (``2d/U``).
+SAMPLE_INTERVAL = 5.0
+#: Seeded run length in slowest theory decay times ``1/|Re lambda_slow|``.
+SEEDED_DECAY_TIMES = 3.0
+#: Length of each of the two steady runs in slowest decay times.
+STEADY_DECAY_TIMES = 15.0
+#: Caps of the run lengths (``2d/U``), for boxes near the theory's onset.
+MAX_SEEDED_T = 40000.0
+MAX_STEADY_T = 200000.0
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from exc
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``spectrum`` and ``modes`` commands."""
+    p = subparsers.add_parser(
+        "spectrum",
+        help="measure the layering spectrum of the DEM against the theory's branches",
+        description="Run steady DEM boxes (fluctuation estimator) and seeded replicas (seeded "
+        "estimator), measure the rates of the layering modes n = 1..M (k_n = 2 pi n / L) "
+        "branch by branch, and put the theory (both dissipation options) beside them. Rates "
+        "in 1/(2d/U); docs/spectrum.md.",
+    )
+    p.add_argument("--area-fraction", type=float, required=True, help="nu_0 (N = nu_0 L^2 4/pi)")
+    p.add_argument("--box-length", type=float, required=True, help="box side L in d")
+    p.add_argument("--restitution", type=float, help="e (default: the paper's contact law)")
+    p.add_argument("--modes", type=int, default=4, help="highest mode M (1..16, default 4)")
+    p.add_argument("--replicas", type=int, default=8, help="seeded replicas per amplitude (8)")
+    p.add_argument(
+        "--method", choices=["fluctuation", "seeded", "both"], default="both", help="estimators"
+    )
+    p.add_argument(
+        "--amplitudes", type=_floats, default=[0.3], help="seeded layer amplitudes a (0.3)"
+    )
+    p.add_argument(
+        "--start",
+        choices=["layer", "eigenvector"],
+        default="layer",
+        help="seeded start: plain density layer (default) or the theory's slow eigenvector "
+        "(density, velocity and temperature profiles; Enskog dissipation)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the first run")
+    p.add_argument(
+        "--seeded-time", type=float, help="seeded run length in 2d/U (default: 3/|rate|)"
+    )
+    p.add_argument("--steady-time", type=float, help="each steady run in 2d/U (default: 15/|rate|)")
+    p.add_argument("--workers", type=int, help="local worker processes (default: cores)")
+    p.add_argument("--dask", help="Dask scheduler address (runs on that cluster)")
+    p.add_argument("--keep-runs", help="directory to keep the trajectories in (default: none)")
+    p.add_argument("--json", required=True, help="output JSON")
+    p.add_argument("--plot", help="dispersion figure (PNG)")
+    p.add_argument("--force", action="store_true", help="replace existing outputs")
+    p.add_argument("--no-progress", action="store_true")
+    p.set_defaults(func=spectrum_command)
+
+    q = subparsers.add_parser(
+        "modes",
+        help="measure the layering spectrum of existing trajectories",
+        description="Mode sums of recorded series (/observables/modes/layering) or frames of "
+        "H5MD or LAMMPS trajectories; one trajectory: fluctuation estimator (a steady run); "
+        "three or more of the same seeded start: seeded estimator.",
+    )
+    q.add_argument("trajectories", nargs="+", help="trajectory files")
+    q.add_argument("--json", required=True, help="output JSON")
+    q.add_argument("--modes", type=int, default=4, help="highest mode (default 4)")
+    q.add_argument("--method", choices=["auto", "fluctuation", "seeded"], default="auto")
+    q.add_argument("--discard", type=float, default=0.0, help="steady: drop t < DISCARD (2d/U)")
+    q.add_argument("--t-min", type=float, default=20.0, help="seeded: fit from t (2d/U)")
+    q.add_argument("--restitution", type=float, help="e if the trajectory does not store it")
+    q.add_argument("--plot", help="dispersion figure (PNG)")
+    q.add_argument("--force", action="store_true", help="replace existing outputs")
+    q.set_defaults(func=modes_command)
+
+
+# ---------------------------------------------------------------------------------- checks
+def _check_spectrum_args(args: argparse.Namespace) -> None:
+    from ..io import check_output
+
+    nu, L = args.area_fraction, args.box_length
+    if not (0 < nu < 0.7):
+        raise ValueError(f"--area-fraction {nu!r} is outside the valid range (0, 0.7)")
+    if not (L >= 10):
+        raise ValueError(f"--box-length {L!r} is outside the valid range [10, inf)")
+    if not (1 <= args.modes <= 16):
+        raise ValueError(f"--modes {args.modes} is outside the valid range [1, 16]")
+    if args.replicas < 3:
+        raise ValueError(f"--replicas {args.replicas} is outside the valid range [3, inf)")
+    if not args.amplitudes:
+        raise ValueError("--amplitudes needs at least one value")
+    for a in args.amplitudes:
+        if not (0 < a < 1) or nu * (1 + a) > 0.52:
+            raise ValueError(
+                f"--amplitudes {a!r} is outside the valid range (0, {min(0.99, 0.52 / nu - 1):.3g}]"
+                " (the insertion reaches a local area fraction of 0.52)"
+            )
+    if args.restitution is not None and not (0 < args.restitution < 1):
+        raise ValueError(f"--restitution {args.restitution!r} is outside the valid range (0, 1)")
+    for opt in ("seeded_time", "steady_time"):
+        v = getattr(args, opt)
+        if v is not None and not (v > 100):
+            raise ValueError(
+                f"--{opt.replace('_', '-')} {v!r} is outside the valid range (100, inf)"
+            )
+    if args.seed < 0:
+        raise ValueError(f"--seed {args.seed} is outside the valid range [0, inf)")
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers {args.workers} is outside the valid range [1, inf)")
+    check_output(args.json, force=args.force, option="--json")
+    if args.plot:
+        check_output(args.plot, inputs=[args.json], force=args.force, option="--plot")
+
+
+# ---------------------------------------------------------------------------------- spectrum
+def plan_runs(args: argparse.Namespace) -> dict[str, Any]:
+    """The runs of ``shearband spectrum`` (lengths from the theory's slowest rate)."""
+    from ..compare.spectrum import slowest_rate
+    from ..params import ContactLaw, ShearBox
+
+    L = float(args.box_length)
+    n = max(2, int(round(args.area_fraction * L * L * 4.0 / math.pi)))
+    box = ShearBox(n, box_length=L)
+    law = ContactLaw.from_restitution(args.restitution) if args.restitution else ContactLaw()
+    gamma = slowest_rate(box.nu0, law.restitution, L)
+    t_seed = args.seeded_time or min(SEEDED_DECAY_TIMES / gamma, MAX_SEEDED_T)
+    t_steady = args.steady_time or min(STEADY_DECAY_TIMES / gamma, MAX_STEADY_T)
+    discard = min(1.0 / gamma, 0.2 * t_steady)
+    dt = law.default_time_step()
+    every = max(1, int(round(SAMPLE_INTERVAL / dt)))
+    return {
+        "n": n,
+        "box": box,
+        "law": law,
+        "slowest_theory_rate": gamma,
+        "seeded_time": float(t_seed),
+        "steady_time": float(t_steady + discard),
+        "discard": float(discard),
+        "observables_every": every,
+        "interval": every * dt,
+        "dt": dt,
+    }
+
+
+def _specs(args: argparse.Namespace, plan: dict[str, Any], rundir: Path, temp: float) -> list:
+    from ..compare.spectrum import eigenvector_profile
+    from ..dem.initial import LayerProfile
+    from .ensemble import RunSpec
+
+    box, law = plan["box"], plan["law"]
+    common = dict(
+        n=box.n, box_length=box.L, k_n=law.k_n, eta_n=law.eta_n,
+        observables_every=plan["observables_every"],
+    )  # fmt: skip
+    specs = []
+    if args.method in ("fluctuation", "both"):
+        for r in range(2):
+            specs.append(
+                RunSpec(
+                    **common,
+                    until_t=plan["steady_time"],
+                    path=str(rundir / f"steady{r}.h5"),
+                    seed=args.seed + 1000 + r,
+                    kind="steady",
+                    group="steady",
+                )  # fmt: skip
+            )
+    if args.method in ("seeded", "both"):
+        for ia, a in enumerate(args.amplitudes):
+            if args.start == "eigenvector":
+                prof = eigenvector_profile(
+                    box.nu0, law.restitution, box.L, 1, "slow", "enskog", a, temp
+                )
+            else:
+                prof = LayerProfile(1, a, 0.0, 0.0, 0.0, temp)
+            for r in range(args.replicas):
+                specs.append(
+                    RunSpec(
+                        **common,
+                        until_t=plan["seeded_time"],
+                        path=str(rundir / f"seeded_a{ia}_r{r}.h5"),
+                        seed=args.seed + 100 * (ia + 1) + r,
+                        profile=prof.to_dict(),
+                        kind="seeded",
+                        group=f"{a:g}",
+                    )  # fmt: skip
+                )
+    return specs
+
+
+def analyse(
+    steady: list[Any],
+    seeded: dict[float, list[Any]],
+    *,
+    modes: int,
+    discard: float,
+    t_min: float = 20.0,
+) -> dict[str, Any]:
+    """Fluctuation estimates of modes 1..M and seeded estimates of mode 1 per amplitude.
+
+    ``steady``: :class:`~.series.ModeSeries` of steady runs; ``seeded``: amplitude -> replica
+    series.  Returns ``estimates`` (list of (mode, BranchEstimate, amplitude or None)),
+    ``fluctuation`` (mode -> FluctuationResult) and ``seeded`` (amplitude -> SeededResult).
+    """
+    import numpy as np
+
+    from .fluctuation import fluctuation_spectrum
+    from .seeded import fit_seeded
+
+    estimates: list[tuple[int, Any, float | None]] = []
+    fluct = {}
+    if steady:
+        interval = steady[0].interval
+        for n in range(1, modes + 1):
+            runs = [s.after(s.time[0] + discard).mode(n) for s in steady]
+            res = fluctuation_spectrum(runs, interval, mode=n)
+            fluct[n] = res
+            for b in res.branches.values():
+                estimates.append((n, b, None))
+    fits = {}
+    for a, reps in seeded.items():
+        m = min(r.values.shape[0] for r in reps)
+        data = np.stack([r.mode(1)[:m] for r in reps])
+        res = fit_seeded(data, reps[0].interval, mode=1, t0=float(reps[0].time[0]), t_min=t_min)
+        fits[a] = res
+        for b in res.branches.values():
+            estimates.append((1, b, a))
+    return {"estimates": estimates, "fluctuation": fluct, "seeded": fits}
+
+
+def _records(
+    estimates: list[tuple[int, Any, float | None]], nu0: float, e: float, L: float
+) -> list[dict[str, Any]]:
+    from ..compare.spectrum import spectrum_records
+
+    out = []
+    for mode, est, amp in estimates:
+        rec = spectrum_records([(mode, est)], nu0, e, L)[0]
+        if amp is not None:
+            rec["amplitude"] = float(amp)
+        out.append(rec)
+    order = {"fluctuation": 0, "seeded": 1}
+    branch_order = {"slow": 0, "acoustic": 1, "fourth": 2}
+    out.sort(
+        key=lambda r: (
+            r["mode"], order.get(r["method"], 9), r.get("amplitude", 0.0),
+            branch_order.get(r["branch"], 9),
+        )
+    )  # fmt: skip
+    return out
+
+
+def agreement(records: list[dict[str, Any]]) -> dict[str, Any] | None:
+    """Fluctuation vs seeded ``n = 1`` slow rate: difference in combined standard errors."""
+    fl = [
+        r
+        for r in records
+        if r["mode"] == 1 and r["branch"] == "slow" and r["method"] == "fluctuation"
+    ]
+    sd = [
+        r for r in records if r["mode"] == 1 and r["branch"] == "slow" and r["method"] == "seeded"
+    ]
+    if not fl or not sd:
+        return None
+    a, b = fl[0], sd[0]
+    err = math.hypot(a["rate_re_err"], b["rate_re_err"])
+    return {
+        "fluctuation": a["rate_re"],
+        "fluctuation_err": a["rate_re_err"],
+        "seeded": b["rate_re"],
+        "seeded_err": b["rate_re_err"],
+        "difference_in_sigma": abs(a["rate_re"] - b["rate_re"]) / err if err > 0 else math.inf,
+        "seeded_relative_error": b["rate_re_err"] / abs(b["rate_re"]) if b["rate_re"] else math.inf,
+    }
+
+
+def _figure(
+    path: str, records: list[dict[str, Any]], nu0: float, e: float, L: float, modes: int
+) -> None:
+    from ..compare.spectrum import theory_curves
+    from ..plots.spectrum import dispersion_figure
+
+    k_max = 2 * math.pi * (modes + 0.5) / L
+    dispersion_figure(
+        path,
+        records,
+        theory_curves(nu0, e, L, k_max),
+        title=f"layering spectrum: nu_0 = {nu0:.4g}, L = {L:g} d, e = {e:.4f}",
+    )
+
+
+def spectrum_command(args: argparse.Namespace) -> int:
+    """Execute ``shearband spectrum``."""
+    from ..compare.spectrum import dispersion_table
+    from ..io import write_json
+    from .ensemble import load_runs, run_ensemble, steady_temperature
+
+    _check_spectrum_args(args)
+    w0, c0 = time.perf_counter(), time.process_time()
+    plan = plan_runs(args)
+    box, law = plan["box"], plan["law"]
+    progress = not args.no_progress
+    with tempfile.TemporaryDirectory(prefix="shearband-spectrum-") as tmp:
+        rundir = Path(args.keep_runs) if args.keep_runs else Path(tmp)
+        rundir.mkdir(parents=True, exist_ok=True)
+        temp = steady_temperature(box.n, box.L, law.k_n, law.eta_n, seed=args.seed + 999)
+        specs = _specs(args, plan, rundir, temp)
+        runs = run_ensemble(specs, workers=args.workers, dask=args.dask, progress=progress)
+        steady = load_runs([s.path for s in specs if s.kind == "steady"], modes=args.modes)
+        seeded: dict[float, list[Any]] = {}
+        for a in args.amplitudes:
+            paths = [s.path for s in specs if s.kind == "seeded" and s.group == f"{a:g}"]
+            if paths:
+                seeded[a] = load_runs(paths, modes=1)
+        result = analyse(steady, seeded, modes=args.modes, discard=plan["discard"])
+    records = _records(result["estimates"], box.nu0, law.restitution, box.L)
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    cpu_runs = sum(r["cpu_seconds"] for r in runs)
+    out = {
+        "records": records,
+        "agreement_n1_slow": agreement(records),
+        "run": {
+            "n": box.n,
+            "area_fraction": box.nu0,
+            "box_length": box.L,
+            "restitution": law.restitution,
+            "base_temperature": temp,
+            "slowest_theory_rate": plan["slowest_theory_rate"],
+            "seeded_time": plan["seeded_time"] if args.method != "fluctuation" else None,
+            "steady_time": plan["steady_time"] if args.method != "seeded" else None,
+            "discard": plan["discard"],
+            "sample_interval": plan["interval"],
+            "replicas": args.replicas,
+            "amplitudes": list(args.amplitudes),
+            "start": args.start,
+            "wall_seconds": wall,
+            "cpu_seconds_runs": cpu_runs,
+            "cpu_seconds_main": cpu,
+            "load_average_1min": os.getloadavg()[0],
+            "units": "rates in 1/(2d/U), k in 1/d",
+        },
+    }
+    write_json(args.json, out)
+    print(dispersion_table(records))
+    ag = out["agreement_n1_slow"]
+    if ag is not None:
+        print(
+            f"n = 1 slow: fluctuation {ag['fluctuation']:.3e} ± {ag['fluctuation_err']:.1e}, "
+            f"seeded {ag['seeded']:.3e} ± {ag['seeded_err']:.1e} "
+            f"({ag['seeded_relative_error']:.1%}); difference {ag['difference_in_sigma']:.2f} sigma"
+        )
+    print(f"wall {wall:.0f} s, CPU of the runs {cpu_runs:.0f} s; wrote {args.json}")
+    if args.plot:
+        _figure(args.plot, records, box.nu0, law.restitution, box.L, args.modes)
+    return 0
+
+
+# ---------------------------------------------------------------------------------- modes
+def modes_command(args: argparse.Namespace) -> int:
+    """Execute ``shearband modes``."""
+    from ..compare.spectrum import dispersion_table
+    from ..io import check_output, write_json
+    from .series import read_mode_series
+
+    paths = [Path(p) for p in args.trajectories]
+    for p in paths:
+        if not p.exists():
+            raise FileNotFoundError(2, "No such file or directory", str(p))
+    if not (1 <= args.modes <= 16):
+        raise ValueError(f"--modes {args.modes} is outside the valid range [1, 16]")
+    if args.discard < 0:
+        raise ValueError(f"--discard {args.discard!r} is outside the valid range [0, inf)")
+    check_output(args.json, inputs=paths, force=args.force, option="--json")
+    if args.plot:
+        check_output(args.plot, inputs=[*paths, Path(args.json)], force=args.force, option="--plot")
+    method = args.method
+    if method == "auto":
+        method = "seeded" if len(paths) >= 3 else "fluctuation"
+    if method == "seeded" and len(paths) < 3:
+        raise ValueError(f"--method seeded needs at least 3 trajectories, got {len(paths)}")
+    series = [read_mode_series(p, modes=args.modes) for p in paths]
+    s0 = series[0]
+    params = s0.parameters
+    e = args.restitution if args.restitution is not None else params.get("restitution")
+    if e is None:
+        raise ValueError(f"{paths[0]} stores no restitution: give --restitution")
+    nu0, L = s0.area_fraction, s0.box_length
+    if method == "fluctuation":
+        result = analyse(series, {}, modes=args.modes, discard=args.discard)
+    else:
+        result = analyse([], {0.0: series}, modes=1, discard=0.0, t_min=args.t_min)
+    estimates = [(m, b, None) for m, b, _ in result["estimates"]]
+    records = _records(estimates, nu0, float(e), L)
+    write_json(args.json, {"records": records, "trajectories": [str(p) for p in paths]})
+    sys.stdout.write(dispersion_table(records))
+    if args.plot:
+        _figure(args.plot, records, nu0, float(e), L, args.modes)
+    return 0

@@ -1,0 +1,199 @@
+"""DEM runs for the mode spectroscopy: steady runs and seeded replicas, on the task farm.
+
+Each run is a plain dict (:class:`RunSpec` ``.to_dict()``) handed to :func:`run_one` through
+:func:`shearband.sweep.map_tasks` (local spawned processes, in-process with ``workers=1``, or
+Dask), one thread per run: two runs use two cores better than one run on two threads at
+these sizes (``shearband bench dem``).  A run writes an H5MD trajectory that holds only the
+recorded mode sums (``/observables/modes/layering``, :class:`shearband.dem.observables.
+LayeringModes`; no particle frames), so :func:`shearband.modes.read_mode_series` and
+``shearband modes TRAJ`` read it like any other trajectory.
+
+* A *steady* run starts from the package's random state (``profile=None``) and the analysis
+  drops its first ``discard`` time units.
+* A *seeded* replica starts from a :class:`shearband.dem.initial.LayerProfile` (density,
+  velocity and temperature profiles of one mode) built by
+  :func:`shearband.dem.initial.profile_state` with its own seed.
+
+Nothing here knows a theory: the profiles and run lengths come from the caller.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .series import SERIES_NAME, ModeSeries, read_mode_series
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["RunSpec", "load_runs", "run_ensemble", "run_one", "steady_temperature"]
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One DEM run of a spectroscopy (paper units).
+
+    Attributes
+    ----------
+    n : int
+        Number of disks.
+    box_length : float
+        ``L`` (``d``).
+    k_n, eta_n : float
+        Contact law (``ContactLaw`` units).
+    until_t : float
+        Length of the run (``2d/U``).
+    observables_every : int
+        Steps between mode-sum samples.
+    path : str
+        Trajectory file to write.
+    seed : int
+        Seed of the start.
+    profile : dict or None
+        ``LayerProfile.to_dict()`` of a seeded start; None: the random start.
+    dt : float or None
+        Time step (``2d/U``; None: ``t_c/20``).
+    kind : str
+        ``"steady"`` or ``"seeded"`` (a label for the analysis).
+    group : str
+        Label of the ensemble the run belongs to (e.g. ``"a=0.30"``).
+    """
+
+    n: int
+    box_length: float
+    k_n: float
+    eta_n: float
+    until_t: float
+    observables_every: int
+    path: str
+    seed: int = 0
+    profile: dict | None = None
+    dt: float | None = None
+    kind: str = "steady"
+    group: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain values (picklable, JSON-able)."""
+        return asdict(self)
+
+
+def _simulation(spec: dict[str, Any]) -> Any:
+    from ..dem import Simulation
+    from ..dem.initial import LayerProfile, profile_state
+    from ..params import ContactLaw, ShearBox
+
+    box = ShearBox(int(spec["n"]), box_length=float(spec["box_length"]))
+    law = ContactLaw(k_n=spec["k_n"], eta_n=spec["eta_n"])
+    if spec.get("profile") is None:
+        return Simulation(box, law, spec.get("dt"), seed=int(spec["seed"]), threads=1)
+    prof = LayerProfile.from_dict(spec["profile"])
+    pos, vel = profile_state(box.n, box.L, int(spec["seed"]), prof)
+    return Simulation.from_state(box, pos, vel, law, spec.get("dt"), threads=1)
+
+
+def run_one(spec: dict[str, Any]) -> dict[str, Any]:
+    """Run one :class:`RunSpec` (as a dict) to its end; the task of :func:`run_ensemble`.
+
+    Returns
+    -------
+    dict
+        ``path``, ``steps``, ``cpu_seconds``, ``wall_seconds``, ``particle_steps_per_s``
+        (wall), ``temperature`` at the end (``<|V|^2>/2``, ``U^2/4``).
+    """
+    w0, c0 = time.perf_counter(), time.process_time()
+    sim = _simulation(spec)
+    path = Path(spec["path"])
+    sim.run(
+        until_t=float(spec["until_t"]),
+        path=path,
+        progress=False,
+        observables_every=int(spec["observables_every"]),
+        observables=[SERIES_NAME],
+    )
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    return {
+        "path": str(path),
+        "steps": int(sim.step),
+        "cpu_seconds": cpu,
+        "wall_seconds": wall,
+        "particle_steps_per_s": sim.n * sim.step / max(wall, 1e-9),
+        "temperature": float(sim.diagnostics()["temperature"]),
+        "kind": spec.get("kind", ""),
+        "group": spec.get("group", ""),
+    }
+
+
+def run_ensemble(
+    specs: Sequence[RunSpec],
+    *,
+    workers: int | None = None,
+    dask: Any = None,
+    progress: bool = True,
+) -> list[dict[str, Any]]:
+    """Run every spec through :func:`shearband.sweep.map_tasks` (longest first); results in
+    the order of ``specs``."""
+    from ..sweep import map_tasks
+
+    order = sorted(range(len(specs)), key=lambda i: -specs[i].until_t * specs[i].n)
+    tasks = [(specs[i].to_dict(),) for i in order]
+    done = map_tasks(
+        "shearband.modes.ensemble:run_one",
+        tasks,
+        workers=workers,
+        dask=dask,
+        progress=progress,
+        desc="DEM runs",
+        unit="run",
+    )
+    out: list[dict[str, Any]] = [{}] * len(specs)
+    for i, r in zip(order, done, strict=True):
+        out[i] = r
+    return out
+
+
+def load_runs(paths: Sequence[str | os.PathLike], modes: int | None = None) -> list[ModeSeries]:
+    """The recorded mode series of trajectories (:func:`~.series.read_mode_series`)."""
+    return [read_mode_series(p, modes=modes, source="recorded") for p in paths]
+
+
+def steady_temperature(
+    n: int,
+    box_length: float,
+    k_n: float,
+    eta_n: float,
+    *,
+    seed: int = 0,
+    until_t: float = 400.0,
+    dt: float | None = None,
+) -> float:
+    """Mean ``<|V|^2>/2`` (``U^2/4``) over the second half of a short random-start run.
+
+    The base temperature of seeded starts is the DEM's own (not a theory's): the sheared
+    granular gas reaches its steady temperature within a few hundred ``2d/U`` at these
+    densities.
+    """
+    from ..dem import Simulation
+    from ..params import ContactLaw, ShearBox
+
+    sim = Simulation(
+        ShearBox(int(n), box_length=float(box_length)),
+        ContactLaw(k_n=k_n, eta_n=eta_n),
+        dt,
+        seed=seed,
+        threads=1,
+    )
+    steps = int(round(until_t / sim.dt))
+    sim.advance(steps // 2)
+    temps = []
+    chunk = max(1, steps // 40)
+    for _ in range(20):
+        sim.advance(chunk)
+        temps.append(sim.diagnostics()["temperature"])
+    return float(np.mean(temps))

@@ -1,0 +1,606 @@
+"""The fluctuation estimator: hydrodynamic rates from the time correlations of a steady run.
+
+For one layering mode ``n`` the 4-vector ``b(t)`` of its densities (symmetric basis,
+:func:`~shearband.modes.series.symmetric_basis`) is, on hydrodynamic time scales, a linear
+Markov process ``db = G b dt + noise``.  Its correlation matrices
+
+.. math:: C(\\tau) = \\langle b(t + \\tau)\\, b(t)^H \\rangle = e^{G \\tau} C(0)
+
+give the generator at every lag, ``G(tau) = log(C(tau) C(0)^{-1}) / tau``; its eigenvalues
+are the branch rates (Re < 0: decay, Im: frequency, in ``1/(2d/U)``).  At short lags the
+non-hydrodynamic (kinetic) parts of the densities make ``G(tau)`` lag dependent, at long lags
+the noise grows: the estimate is read off a *plateau* (``fluctuation_spectrum``), and the
+result says so when there is none.  Standard in molecular dynamics for hydrodynamic modes;
+written here once, without any theory.
+
+Details (each a decision):
+
+* ``C(tau)`` is averaged over every pair of samples ``tau`` apart of every run (several
+  independent steady runs may be pooled); the mean of ``b`` is not subtracted (it is zero
+  for ``n >= 1`` by translation invariance of the sheared box along ``y``).
+* ``symmetrize=True`` (default) takes the real part of ``C`` in the symmetric basis, the
+  exact point-reflection symmetry of the box; it halves the noise of the generator.
+* Eigenvalues: ``lambda = log(mu) / tau`` of the eigenvalues ``mu`` of ``C(tau) C(0)^{-1}``
+  (principal branch); a negative real ``mu`` (an aliased pair, ``|Im lambda| tau ~ pi``) gives
+  no rate at that lag.  Branch names by structure (:mod:`.branches`).
+* Errors: block bootstrap.  Each run is cut into blocks of :attr:`FluctuationResult.block_length`;
+  the products ``b(s + tau) b(s)^H`` are summed per block (a pair belongs to the block of
+  ``s``) and blocks are resampled with replacement; the bootstrap variance is multiplied by
+  ``k/(k - 1)`` (``k`` blocks: the bootstrap variance of a mean of ``k`` blocks is that much
+  too small).  The default block length is three times the slowest decay time found at short
+  lags (three largest lags at least), capped so that there are at least 16 blocks (flagged
+  ``"short_blocks"`` when the cap bites: the errors may then be too small).  The default
+  largest lag is 1.5 slowest decay times, at most a 40th of the shortest run.
+* A lag is usable for a branch if the bootstrap error of ``Re lambda`` times the lag is below
+  ``0.25`` (``|mu|`` known to 25 %).  The plateau is the set of usable lags from the smallest
+  lag ``tau_0`` on whose estimates all agree with the one at ``tau_0`` (at least 3 lags; the
+  largest standardised difference is tested against its bootstrap distribution, which
+  carries the strong correlation between lags, ``p >= 0.01``).  The branch rate is the
+  estimate at ``tau_0`` with its bootstrap error.
+* A reference lag ``tau_0`` (``reference_lag``) generalises the generator to
+  ``log(C(tau_0 + tau) C(tau_0)^{-1}) / tau``: a fast, non-hydrodynamic part of the densities
+  (kinetic fluctuations, decaying within a few collision times) adds to ``C(0)`` and biases
+  the textbook ``tau_0 = 0`` estimate by ``O(1/tau)`` at *every* lag, but drops out of
+  ``C(tau_0)`` once it has decayed.  The default is ``tau_0 = tau``: the generator at lag
+  ``tau`` is ``log(C(2 tau) C(tau)^{-1}) / tau``, whose bias decays with the fast part as the
+  lag grows (measured on the DEM: at ``L = 60``, ``nu_0 = 0.30`` the textbook estimate of the
+  ``n = 3, 4`` fast branch is 3-4 times too slow and has no plateau; docs/spectrum.md).
+* The frequency of a pair is unwrapped (``Im lambda`` is known modulo ``2 pi / tau`` from the
+  principal logarithm) towards its value at the shortest lag.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .branches import is_oscillatory, name_branches
+
+logger = logging.getLogger(__name__)
+
+__all__ = [
+    "BranchEstimate",
+    "FluctuationResult",
+    "correlation_blocks",
+    "default_lags",
+    "fluctuation_spectrum",
+    "lag_eigenvalues",
+]
+
+#: Usable lag: bootstrap error of ``Re lambda`` times the lag below this.
+USABLE_LOG_ERROR = 0.1
+#: Significance level of the plateau test.
+PLATEAU_P = 0.01
+#: Fewest blocks of the bootstrap.
+MIN_BLOCKS = 16
+
+
+@dataclass(frozen=True)
+class BranchEstimate:
+    """The rate of one branch of one mode, with its errors.
+
+    Attributes
+    ----------
+    name : str
+        Branch name (:mod:`.branches`).
+    rate : complex
+        Eigenvalue in ``1/(2d/U)``: ``Re < 0`` decay, ``Im >= 0`` frequency.
+    rate_re_err, rate_im_err : float
+        Standard errors of the real and imaginary parts (0 for ``Im`` of a real branch).
+    method : str
+        ``"fluctuation"`` or ``"seeded"``.
+    lag : float or None
+        Lag of the estimate (fluctuation; ``2d/U``).
+    window : tuple of float or None
+        Plateau lags (fluctuation) or fit window (seeded), ``2d/U``.
+    flags : tuple of str
+        What to mistrust: ``"no_plateau"``, ``"short_blocks"``, ``"unresolved"``, ...
+    """
+
+    name: str
+    rate: complex
+    rate_re_err: float
+    rate_im_err: float
+    method: str
+    lag: float | None = None
+    window: tuple[float, float] | None = None
+    flags: tuple[str, ...] = ()
+
+    @property
+    def relative_error(self) -> float:
+        """``rate_re_err / |Re rate|``."""
+        return abs(self.rate_re_err / self.rate.real) if self.rate.real != 0 else math.inf
+
+    def to_dict(self) -> dict:
+        """Plain values (JSON)."""
+        return {
+            "branch": self.name,
+            "method": self.method,
+            "rate_re": float(self.rate.real),
+            "rate_re_err": float(self.rate_re_err),
+            "rate_im": float(self.rate.imag),
+            "rate_im_err": float(self.rate_im_err),
+            "lag": self.lag,
+            "window": None if self.window is None else [float(w) for w in self.window],
+            "flags": list(self.flags),
+        }
+
+
+@dataclass(frozen=True)
+class FluctuationResult:
+    """The fluctuation estimate of one mode (module docstring).
+
+    Attributes
+    ----------
+    mode : int
+        Mode number ``n`` (0 if unknown).
+    lags : ndarray (L,)
+        Lags (``2d/U``).
+    eigenvalues : dict of str to ndarray (L,) complex
+        Named branch estimates at every lag (NaN where the branch is absent).
+    errors_re, errors_im : dict of str to ndarray (L,)
+        Their bootstrap standard errors.
+    usable : dict of str to ndarray (L,) bool
+        Lags usable for each branch.
+    branches : dict of str to BranchEstimate
+        The plateau estimates.
+    block_length : float
+        Bootstrap block length (``2d/U``).
+    n_blocks : int
+        Number of blocks.
+    duration : float
+        Total length of the series used (``2d/U``).
+    flags : tuple of str
+        ``"short_blocks"``, ``"few_blocks"``.
+    reference_lag : float or None
+        ``tau_0`` of the generator (``2d/U``; None: ``tau_0 = tau``).
+    """
+
+    mode: int
+    lags: np.ndarray
+    eigenvalues: dict[str, np.ndarray]
+    errors_re: dict[str, np.ndarray]
+    errors_im: dict[str, np.ndarray]
+    usable: dict[str, np.ndarray]
+    branches: dict[str, BranchEstimate]
+    block_length: float
+    n_blocks: int
+    duration: float
+    flags: tuple[str, ...] = field(default=())
+    reference_lag: float | None = None
+
+
+def lag_eigenvalues(c0: np.ndarray, ctau: np.ndarray, tau: float) -> np.ndarray:
+    """Rates ``log(mu)/tau`` of the eigenvalues ``mu`` of ``C(tau) C(0)^{-1}`` (batched).
+
+    ``c0, ctau``: ``(..., 4, 4)``.  Returns ``(..., 4)`` complex; NaN for a negative real
+    ``mu`` (aliased), a singular ``C(0)`` or non-finite input.
+    """
+    c0 = np.asarray(c0)
+    ctau = np.asarray(ctau)
+    if np.iscomplexobj(c0) and not np.any(c0.imag) and not np.any(np.imag(ctau)):
+        c0, ctau = c0.real, np.real(ctau)  # a real problem: exact conjugate pairs from LAPACK
+    out = np.full(c0.shape[:-1], np.nan + 0j, dtype=complex)
+    ok = np.all(np.isfinite(c0), axis=(-2, -1)) & np.all(np.isfinite(ctau), axis=(-2, -1))
+    if not np.any(ok):
+        return out
+    # P = C(tau) C(0)^{-1} = (C(0)^{-T} C(tau)^T)^T
+    try:
+        pt = np.linalg.solve(np.swapaxes(c0[ok], -1, -2), np.swapaxes(ctau[ok], -1, -2))
+    except np.linalg.LinAlgError:
+        return out
+    mu = np.linalg.eigvals(pt)  # the eigenvalues of P^T are those of P
+    scale = np.maximum(np.abs(mu), 1e-300)
+    aliased = (np.abs(mu.imag) <= 1e-12 * scale) & (mu.real < 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lam = np.log(mu.astype(complex)) / tau
+    lam[aliased] = np.nan
+    # a real matrix: make conjugate pairs exact and real eigenvalues exactly real
+    realish = np.abs(mu.imag) <= 1e-12 * scale
+    lam[realish] = lam[realish].real
+    out[ok] = lam
+    return out
+
+
+def correlation_blocks(
+    runs: Sequence[np.ndarray], lags: np.ndarray, block: int, symmetrize: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-block sums of ``b(s + tau) b(s)^H`` for every lag.
+
+    Parameters
+    ----------
+    runs : sequence of arrays (T_r, 4)
+        Mode-vector series (symmetric basis), same sampling interval.
+    lags : array of int
+        Lags in samples (``0`` first is added if missing).
+    block : int
+        Block length in samples.
+    symmetrize : bool
+        Keep the real part (module docstring).
+
+    Returns
+    -------
+    sums : ndarray (K, L, 4, 4)
+        Sum over the pairs whose first sample lies in block ``k``.
+    counts : ndarray (K, L)
+        Number of those pairs.
+    """
+    lags = np.asarray(lags, dtype=np.int64)
+    sums_list = []
+    counts_list = []
+    for b in runs:
+        b = np.asarray(b)
+        t = b.shape[0]
+        nblk = t // block
+        if nblk < 1:
+            continue
+        s = np.zeros((nblk, lags.size, 4, 4), dtype=complex)
+        c = np.zeros((nblk, lags.size))
+        for li, lag in enumerate(lags):
+            m = t - lag
+            if m <= 0:
+                continue
+            m_used = min(m, nblk * block)
+            prod = b[lag : lag + m_used, :, None] * np.conj(b[:m_used, None, :])  # (m, 4, 4)
+            starts = np.arange(0, m_used, block)
+            s[: starts.size, li] = np.add.reduceat(prod, starts, axis=0)
+            c[: starts.size, li] = np.diff(np.append(starts, m_used))
+        sums_list.append(s)
+        counts_list.append(c)
+    if not sums_list:
+        raise ValueError(f"every run is shorter than one block of {block} samples")
+    sums = np.concatenate(sums_list)
+    counts = np.concatenate(counts_list)
+    if symmetrize:
+        sums = np.ascontiguousarray(sums.real)
+    return sums, counts
+
+
+def default_lags(max_lag: int, n: int = 24) -> np.ndarray:
+    """``n`` roughly log-spaced integer lags from 1 to ``max_lag`` samples."""
+    max_lag = max(1, int(max_lag))
+    return np.unique(np.rint(np.geomspace(1, max_lag, n)).astype(np.int64))
+
+
+def _named(lam: np.ndarray) -> dict[str, complex]:
+    """Branch names of the finite rates at one lag (an aliased pair member is dropped)."""
+    finite = lam[np.isfinite(lam)]
+    if finite.size < lam.size:  # a pair lost a member to aliasing: keep only complete pairs
+        keep = [z for z in finite if z.imag == 0 or np.any(np.isclose(finite, np.conj(z)))]
+        finite = np.array(keep, dtype=complex)
+    return name_branches(finite)
+
+
+def _plateau(
+    lam: np.ndarray, boot: np.ndarray, usable: np.ndarray, complex_branch: bool
+) -> tuple[int | None, list[int], float]:
+    """Start index, window indices and p-value of the plateau (module docstring).
+
+    The test statistic of a window starting at ``s`` is the largest standardised difference
+    ``max_j |lambda_j - lambda_s| / sd_j`` over the later usable lags (real and, for a
+    complex branch, imaginary parts); its null distribution is that of the same maximum over
+    the centred bootstrap replicates, which carries the strong correlation between lags.
+    """
+    idx = np.flatnonzero(usable)
+    best: tuple[int | None, list[int], float] = (None, [], -1.0)
+    for pos, s in enumerate(idx):
+        window = list(idx[pos:])
+        if len(window) < 3:
+            break
+        rest = window[1:]
+        d = lam[rest] - lam[s]
+        db = boot[:, rest] - boot[:, [s]]
+        dv = np.concatenate([d.real] + ([d.imag] if complex_branch else []))
+        bv = np.concatenate([db.real] + ([db.imag] if complex_branch else []), axis=1)
+        finite = np.isfinite(bv)
+        if np.any(finite.sum(axis=0) < 50):
+            continue
+        sd = np.nanstd(bv, axis=0, ddof=1)
+        sd = np.where(sd > 0, sd, np.inf)
+        z_obs = float(np.max(np.abs(dv) / sd))
+        zb = np.where(finite, np.abs(bv - np.nanmean(bv, axis=0)) / sd, 0.0)
+        z_boot = np.max(zb, axis=1)
+        p = float(np.mean(z_boot >= z_obs))
+        if p >= PLATEAU_P:
+            return s, window, p
+        if p > best[2]:
+            best = (s, window, p)
+    return None, best[1], best[2]
+
+
+def _unwrap(z: complex, omega_ref: float, tau: float, mirror: bool = True) -> complex:
+    """``z`` with ``Im`` moved by a multiple of ``2 pi / tau`` nearest ``omega_ref``.
+
+    The principal logarithm knows a frequency only modulo ``2 pi / tau``; for a member of a
+    conjugate pair (``mirror``) also only up to its sign.
+    """
+    if not np.isfinite(z):
+        return z
+    w = np.array([z.imag, -z.imag] if mirror else [z.imag])
+    j = np.round((omega_ref - w) * tau / (2 * math.pi))
+    cand = w + 2 * math.pi * j / tau
+    return complex(z.real, float(cand[np.argmin(np.abs(cand - omega_ref))]))
+
+
+def _wrapped(z: complex, tau: float) -> complex:
+    """The rate of ``z`` as the principal logarithm returns it at lag ``tau``."""
+    w = (z.imag * tau + math.pi) % (2 * math.pi) - math.pi
+    return complex(z.real, w / tau)
+
+
+def _match_rows(ref: np.ndarray, vals: np.ndarray) -> np.ndarray:
+    """For every row of ``vals`` (B, m) the values assigned to ``ref`` (K <= m), shape (B, K).
+
+    The assignment minimises ``sum_k |v - ref_k| / |ref_k|`` over all injections (brute
+    force over the permutations of at most 4 values, vectorised over the rows; the same
+    optimum :func:`~.branches.match_eigenvalues` finds); non-finite values cost most.
+    """
+    from itertools import permutations
+
+    k, m = ref.size, vals.shape[1]
+    scale = np.abs(ref) + 1e-300 + 1e-12 * float(np.max(np.abs(ref)))
+    cost = np.abs(vals[:, None, :] - ref[None, :, None]) / scale[None, :, None]  # (B, K, m)
+    cost = np.where(np.isfinite(cost), cost, 1e300)
+    perms = np.array(list(permutations(range(m), k)))  # (P, K)
+    total = cost[:, np.arange(k)[None, :], perms].sum(axis=2)  # (B, P)
+    best = perms[np.argmin(total, axis=1)]  # (B, K)
+    return np.take_along_axis(vals, best, axis=1)
+
+
+def _unwrap_rows(z: np.ndarray, omega_ref: float, tau: float, mirror: bool) -> np.ndarray:
+    """:func:`_unwrap` of an array."""
+    w = np.stack([z.imag, -z.imag] if mirror else [z.imag])  # (c, B)
+    j = np.round((omega_ref - w) * tau / (2 * math.pi))
+    cand = w + 2 * math.pi * j / tau
+    pick = np.argmin(np.abs(cand - omega_ref), axis=0)
+    im = np.take_along_axis(cand, pick[None, :], axis=0)[0]
+    return np.where(np.isfinite(z), z.real + 1j * im, z)
+
+
+def _track_branches(
+    point: np.ndarray, boot_lam: np.ndarray, taus: np.ndarray
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Name the rates at the first complete lag by structure, then follow them lag by lag.
+
+    At each later lag the four rates are assigned (:func:`_match_rows`) to
+    the branches of the previous lag, compared as the principal logarithm would return them
+    at this lag (a pair's frequency wrapped by ``2 pi / tau``), and a pair's frequency is then
+    unwrapped towards its previous value.  Following the branches, rather than naming every
+    lag by structure, keeps the labels when a pair passes ``omega tau = 2 pi k`` (where it
+    looks like two real rates).  Bootstrap replicates are matched to the point estimate of
+    their lag the same way.
+    """
+    nl = taus.size
+    n_boot = boot_lam.shape[0]
+    first = next((li for li in range(nl) if np.all(np.isfinite(point[li]))), None)
+    if first is None:
+        return {}, {}
+    names = _named(point[first])
+    order = sorted(names, key=lambda s: (s not in ("slow", "acoustic", "fourth"), s))
+    pairs = {nm for nm in order if nm.startswith("acoustic")}
+    osc = {nm for nm in order if is_oscillatory(nm)}
+    eig = {nm: np.full(nl, np.nan + 0j) for nm in order}
+    boot = {nm: np.full((n_boot, nl), np.nan + 0j) for nm in order}
+    prev = {nm: names[nm] for nm in order}
+
+    def assign(ref: dict[str, complex], vals: np.ndarray, tau: float) -> list[np.ndarray]:
+        """Matched (and unwrapped) rates of every row of ``vals`` (B, 4) to ``ref``."""
+        raw = np.array([_wrapped(ref[nm], tau) if nm in osc else ref[nm] for nm in order])
+        got = _match_rows(raw, vals)  # (B, K); non-finite (aliased) values are matched last
+        out = []
+        for k, nm in enumerate(order):
+            z = got[:, k]
+            if nm in osc:
+                z = _unwrap_rows(z, ref[nm].imag, tau, nm in pairs)
+            out.append(z)
+        return out
+
+    for li in range(first, nl):
+        if li > first:
+            if not np.any(np.isfinite(point[li])):
+                continue
+            now_vals = [z[0] for z in assign(prev, point[li][None, :], taus[li])]
+        else:
+            now_vals = [names[nm] for nm in order]
+        now = dict(zip(order, now_vals, strict=True))
+        for nm, z in now.items():
+            eig[nm][li] = z
+        for nm, z in zip(order, assign(now, boot_lam[:, li], taus[li]), strict=True):
+            boot[nm][:, li] = z
+        prev = {nm: (z if np.isfinite(z) else prev[nm]) for nm, z in now.items()}
+    return eig, boot
+
+
+def fluctuation_spectrum(
+    runs: Sequence[np.ndarray] | np.ndarray,
+    interval: float,
+    *,
+    mode: int = 0,
+    lags: Sequence[int] | None = None,
+    max_lag: float | None = None,
+    block_length: float | None = None,
+    n_boot: int = 400,
+    seed: int = 0,
+    symmetrize: bool = True,
+    reference_lag: float | None = None,
+) -> FluctuationResult:
+    """Branch rates of one mode from steady-state fluctuations (module docstring).
+
+    Parameters
+    ----------
+    runs : array (T, 4) or sequence of them
+        Mode-vector series in the symmetric basis (:meth:`ModeSeries.mode`), one per
+        independent steady run, sampled every ``interval``.
+    interval : float
+        Sampling interval (``2d/U``).
+    mode : int
+        Mode number (recorded in the result).
+    lags : sequence of int, optional
+        Lags in samples (default: :func:`default_lags` up to ``max_lag``).
+    max_lag : float, optional
+        Largest lag (``2d/U``; default: 1.5 slowest decay times found at short lags, at
+        most a 40th of the shortest run).
+    block_length : float, optional
+        Bootstrap block length (``2d/U``; default in the module docstring).
+    n_boot : int
+        Bootstrap replicates.
+    seed : int
+        Seed of the bootstrap.
+    symmetrize : bool
+        Use the point-reflection symmetry (module docstring).
+    reference_lag : float or None
+        ``tau_0`` (``2d/U``, rounded to samples): the generator at lag ``tau`` is
+        ``log(C(tau_0 + tau) C(tau_0)^{-1}) / tau``.  ``0`` is the textbook
+        ``log(C(tau) C(0)^{-1}) / tau``; a fast non-hydrodynamic part of the densities
+        biases that by ``O(1/tau)`` at every lag (through ``C(0)``), a ``tau_0`` beyond its
+        decay removes the bias.  ``None`` (default): ``tau_0 = tau`` at every lag
+        (``log(C(2 tau) C(tau)^{-1}) / tau``), so that the bias decays with the fast part
+        itself as the lag grows and the plateau search finds where it is gone.
+
+    Returns
+    -------
+    FluctuationResult
+
+    Raises
+    ------
+    ValueError
+        For series of the wrong shape or too short for 10 blocks of the smallest block.
+    """
+    if isinstance(runs, np.ndarray) and runs.ndim == 2:
+        runs = [runs]
+    runs = [np.asarray(r, dtype=complex) for r in runs]
+    for r in runs:
+        if r.ndim != 2 or r.shape[1] != 4:
+            raise ValueError(f"each run must be a (T, 4) array, got shape {r.shape}")
+    if not interval > 0:
+        raise ValueError(f"interval = {interval!r} is outside the valid range (0, inf)")
+    t_min = min(r.shape[0] for r in runs)
+    total = sum(r.shape[0] for r in runs)
+    if t_min < 200:
+        raise ValueError(f"runs of {t_min} samples are too short (the valid range is >= 200)")
+    flags: list[str] = []
+
+    # -- a first look at short lags: the slowest decay time fixes max lag and blocks
+    probe = np.array([0, 1, 2, 4, 8], dtype=np.int64)
+    s0, c0 = correlation_blocks(runs, probe, max(t_min // 4, 16), symmetrize)
+    cmean = s0.sum(0) / c0.sum(0)[:, None, None]
+    slow = math.nan
+    for li in range(len(probe) - 1, 0, -1):
+        lam = lag_eigenvalues(cmean[0], cmean[li], probe[li] * interval)
+        names = _named(lam)
+        if "slow" in names and names["slow"].real < 0:
+            slow = -names["slow"].real
+            break
+    t_corr = 1.0 / slow if slow == slow and slow > 0 else t_min * interval / 40.0
+    if lags is None:
+        ml = max_lag if max_lag is not None else min(1.5 * t_corr, t_min * interval / 40.0)
+        lag_samples = default_lags(max(2, int(ml / interval)))
+    else:
+        lag_samples = np.unique(np.asarray(lags, dtype=np.int64))
+        if np.any(lag_samples < 1):
+            raise ValueError("lags must be >= 1 sample")
+    if reference_lag is not None and reference_lag < 0:
+        raise ValueError(f"reference_lag = {reference_lag!r} is outside the valid range [0, inf)")
+    ref = None if reference_lag is None else int(round(reference_lag / interval))
+    reach = 2 * lag_samples if ref is None else ref + lag_samples
+    lag_samples = lag_samples[reach < t_min // 4]
+    if block_length is None:
+        blk = int(max(3.0 * t_corr, 3.0 * lag_samples.max() * interval) / interval)
+    else:
+        blk = int(round(block_length / interval))
+    cap = total // MIN_BLOCKS
+    if blk > cap:
+        if block_length is None:
+            flags.append("short_blocks")
+        blk = cap
+    blk = max(blk, 2 * int(lag_samples.max()))
+    if ref is None:
+        all_lags = np.unique(np.concatenate([lag_samples, 2 * lag_samples]))
+        pos = {int(v): i for i, v in enumerate(all_lags)}
+        i_ref = [pos[int(v)] for v in lag_samples]
+        i_tau = [pos[int(2 * v)] for v in lag_samples]
+    else:
+        all_lags = np.concatenate([[ref], ref + lag_samples])
+        i_ref = [0] * lag_samples.size
+        i_tau = list(range(1, lag_samples.size + 1))
+    sums, counts = correlation_blocks(runs, all_lags, blk, symmetrize)
+    k = sums.shape[0]
+    if k < 2:
+        raise ValueError(
+            f"only {k} bootstrap block(s) of {blk * interval:g} (2d/U): runs too short"
+        )
+    if k < MIN_BLOCKS and "short_blocks" not in flags:
+        flags.append("few_blocks")
+
+    rng = np.random.default_rng(seed)
+    weights = np.vstack([np.ones(k), rng.multinomial(k, np.full(k, 1.0 / k), size=n_boot)])
+    cw = (
+        np.einsum("bk,klij->blij", weights, sums)
+        / np.einsum("bk,kl->bl", weights, counts)[..., None, None]
+    )
+    taus = lag_samples * interval
+    nl = taus.size
+    lam_all = np.empty((n_boot + 1, nl, 4), dtype=complex)
+    for li in range(nl):
+        lam_all[:, li] = lag_eigenvalues(cw[:, i_ref[li]], cw[:, i_tau[li]], taus[li])
+    point = lam_all[0]
+
+    eig, boot = _track_branches(point, lam_all[1:], taus)
+    names_all = list(eig)
+    # the bootstrap variance of a mean of k blocks is (k - 1)/k of the unbiased one
+    corr = math.sqrt(k / (k - 1))
+    err_re = {nm: corr * _nanstd(boot[nm].real) for nm in names_all}
+    err_im = {nm: corr * _nanstd(boot[nm].imag) for nm in names_all}
+    usable = {nm: np.isfinite(eig[nm]) & (err_re[nm] * taus < USABLE_LOG_ERROR) for nm in names_all}
+    branches: dict[str, BranchEstimate] = {}
+    for nm in names_all:
+        is_pair = is_oscillatory(nm)
+        start, window, p = _plateau(eig[nm], boot[nm], usable[nm], is_pair)
+        bflags = [f for f in flags if f in ("short_blocks", "few_blocks")]
+        if start is None:
+            idx = np.flatnonzero(usable[nm])
+            if idx.size == 0:
+                continue  # the data do not resolve this branch at any lag
+            bflags.append("no_plateau")
+            start = int(idx[0])
+            window = [start]
+        z = eig[nm][start]
+        branches[nm] = BranchEstimate(
+            name=nm,
+            rate=complex(z),
+            rate_re_err=float(err_re[nm][start]),
+            rate_im_err=float(err_im[nm][start]) if is_pair else 0.0,
+            method="fluctuation",
+            lag=float(taus[start]),
+            window=(float(taus[window[0]]), float(taus[window[-1]])),
+            flags=tuple(bflags),
+        )
+    return FluctuationResult(
+        mode=int(mode),
+        lags=taus,
+        eigenvalues=eig,
+        errors_re=err_re,
+        errors_im=err_im,
+        usable=usable,
+        branches=branches,
+        block_length=blk * interval,
+        n_blocks=int(k),
+        duration=total * interval,
+        flags=tuple(flags),
+        reference_lag=None if ref is None else ref * interval,
+    )
+
+
+def _nanstd(a: np.ndarray) -> np.ndarray:
+    finite = np.isfinite(a)
+    n = finite.sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.where(finite, a, 0.0).sum(0) / n
+        var = np.where(finite, (a - mean) ** 2, 0.0).sum(0) / np.maximum(n - 1, 1)
+    out = np.sqrt(var)
+    out[n < 10] = np.inf
+    return out

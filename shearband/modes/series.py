@@ -1,0 +1,243 @@
+"""Mode series: the layering-mode sums of a run as a time series, from frames or recorded.
+
+A :class:`ModeSeries` holds ``a_n(t)`` for ``n = 1..M`` and the four densities (number,
+peculiar x- and y-momentum, peculiar kinetic energy; :mod:`shearband.dem.kernels.modes`) at
+uniformly spaced times.  It comes from
+
+* a DEM run that recorded the observable ``modes/layering`` (every ``observables_every``
+  steps, :class:`shearband.dem.observables.LayeringModes`), or
+* the frames of any trajectory :func:`shearband.io.open_trajectory` reads (H5MD or LAMMPS
+  dumps, with velocities), through the same compiled sums (:func:`frame_mode_sums`),
+
+both by :func:`read_mode_series`.  Units: ``t`` in ``2d/U``; the sums per particle in
+``1``, ``m U/2``, ``m U/2``, ``m U^2/4``.
+
+The *symmetric basis*.  The sheared box is invariant under the point reflection about its
+centre (``r -> 2c - r``, ``v -> -v``: the Lees-Edwards images and the shear profile map onto
+themselves).  It maps ``a_n`` onto ``S conj(a_n)`` with ``S = diag(1, -1, -1, 1)``, so the
+vector ``b_n = (a_number, -i a_px, -i a_py, a_energy)`` (:func:`symmetric_basis`) has the
+same statistics as its complex conjugate: its correlation matrices and the ensemble means of
+symmetric starts are real, and the generator in this basis is a real matrix (its eigenvalues
+are real or complex-conjugate pairs).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "MODE_FIELDS",
+    "SERIES_NAME",
+    "ModeSeries",
+    "frame_mode_sums",
+    "read_mode_series",
+    "symmetric_basis",
+]
+
+#: Name of the recorded time series in a trajectory (``/observables/modes/layering``).
+SERIES_NAME = "modes/layering"
+#: The four densities of a mode, in column order.
+MODE_FIELDS: tuple[str, ...] = ("number", "momentum_x", "momentum_y", "energy")
+#: ``b = ROTATION * a`` (elementwise): the symmetric basis (module docstring).
+ROTATION = np.array([1.0, -1j, -1j, 1.0])
+
+
+def symmetric_basis(a: np.ndarray) -> np.ndarray:
+    """``b = (a_0, -i a_1, -i a_2, a_3)`` along the last axis (module docstring)."""
+    a = np.asarray(a)
+    if a.shape[-1] != 4:
+        raise ValueError(f"mode vectors must have 4 components on the last axis, got {a.shape}")
+    return a * ROTATION
+
+
+def frame_mode_sums(frame: Any, modes: int, shear_velocity: float = 2.0, mass: float = 1.0):
+    """Layering-mode sums ``(modes, 4)`` of one :class:`shearband.io.Frame` (with velocities).
+
+    Raises
+    ------
+    ValueError
+        If the frame has no velocities or ``modes < 1``.
+    """
+    from ..dem.kernels.modes import layering_mode_sums
+
+    if frame.velocities is None:
+        raise ValueError("frame_mode_sums needs a frame with velocities")
+    if modes < 1:
+        raise ValueError(f"modes = {modes} is outside the valid range [1, inf)")
+    return layering_mode_sums(
+        frame.positions, frame.velocities, frame.box_length, modes, shear_velocity, mass
+    )
+
+
+@dataclass(frozen=True)
+class ModeSeries:
+    """Layering-mode sums of one run at uniformly spaced times.
+
+    Attributes
+    ----------
+    time : ndarray (T,)
+        Times ``t`` (``2d/U``), uniformly spaced by :attr:`interval`.
+    values : complex ndarray (T, M, 4)
+        ``a_n(t)`` for ``n = 1..M`` (row ``n - 1``), columns :data:`MODE_FIELDS`.
+    box_length : float
+        ``L`` (``d``).
+    n_particles : int
+        ``N``.
+    parameters : dict
+        Run parameters (area fraction, restitution, seed, initial state, ...), as stored.
+    """
+
+    time: np.ndarray
+    values: np.ndarray
+    box_length: float
+    n_particles: int
+    parameters: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.time, dtype=float)
+        v = np.asarray(self.values)
+        if v.ndim != 3 or v.shape[2] != 4 or v.shape[0] != t.size:
+            raise ValueError(
+                f"values must have shape (len(time), M, 4) = ({t.size}, M, 4), got {v.shape}"
+            )
+        if t.size >= 3:
+            dt = np.diff(t)
+            if np.any(dt <= 0) or np.ptp(dt) > 1e-6 * abs(dt.mean()):
+                raise ValueError("mode series times must be uniformly spaced and increasing")
+        object.__setattr__(self, "time", t)
+        object.__setattr__(self, "values", v.astype(np.complex128, copy=False))
+
+    @property
+    def modes(self) -> int:
+        """``M``, the highest mode."""
+        return int(self.values.shape[1])
+
+    @property
+    def interval(self) -> float:
+        """Sampling interval (``2d/U``)."""
+        return float(self.time[1] - self.time[0]) if self.time.size > 1 else math.nan
+
+    @property
+    def area_fraction(self) -> float:
+        """``nu_0 = N pi / (4 L^2)``."""
+        return self.n_particles * math.pi / 4.0 / self.box_length**2
+
+    def wavenumber(self, n: int) -> float:
+        """``k_n = 2 pi n / L`` (``1/d``)."""
+        return 2.0 * math.pi * n / self.box_length
+
+    def mode(self, n: int, symmetric: bool = True) -> np.ndarray:
+        """``(T, 4)`` series of mode ``n`` (in the symmetric basis by default)."""
+        if not 1 <= n <= self.modes:
+            raise ValueError(f"mode n = {n} is outside the valid range [1, {self.modes}]")
+        a = self.values[:, n - 1, :]
+        return symmetric_basis(a) if symmetric else a
+
+    def after(self, t_start: float) -> ModeSeries:
+        """The part at ``t >= t_start``."""
+        keep = self.time >= t_start - 1e-9 * max(1.0, abs(t_start))
+        return ModeSeries(
+            self.time[keep], self.values[keep], self.box_length, self.n_particles, self.parameters
+        )
+
+    # -- files ----------------------------------------------------------------------------
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write an ``.npz`` file atomically (:func:`shearband.io.atomic_output`)."""
+        from ..io import atomic_output, dumps
+
+        path = Path(path)
+        with atomic_output(path) as tmp, open(tmp, "wb") as fh:
+            np.savez_compressed(
+                fh,
+                time=self.time,
+                values=self.values,
+                box_length=self.box_length,
+                n_particles=self.n_particles,
+                parameters=np.array(dumps(self.parameters, indent=None)),
+            )
+        return path
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> ModeSeries:
+        """Read a file written by :meth:`save`."""
+        import json
+
+        with np.load(path, allow_pickle=False) as z:
+            return cls(
+                z["time"],
+                z["values"],
+                float(z["box_length"]),
+                int(z["n_particles"]),
+                json.loads(str(z["parameters"])),
+            )
+
+
+def _shear_velocity(parameters: dict[str, Any]) -> float:
+    from .. import units
+
+    v = parameters.get("shear_velocity", units.SHEAR_VELOCITY)
+    return float(v) if isinstance(v, (int, float)) else units.SHEAR_VELOCITY
+
+
+def read_mode_series(
+    path: str | os.PathLike, modes: int | None = None, source: str = "auto"
+) -> ModeSeries:
+    """The mode series of a trajectory file.
+
+    Parameters
+    ----------
+    path : str or Path
+        A trajectory :func:`shearband.io.open_trajectory` reads.
+    modes : int, optional
+        Highest mode ``M`` (default: all recorded, or 16 from frames).
+    source : {"auto", "recorded", "frames"}
+        ``"recorded"``: the time series ``/observables/modes/layering``; ``"frames"``: the
+        sums of every frame (velocities needed); ``"auto"``: recorded if present.
+
+    Returns
+    -------
+    ModeSeries
+
+    Raises
+    ------
+    ValueError
+        If the file holds neither (or not what ``source`` asks for), more modes are asked for
+        than recorded, or the samples are not uniformly spaced in time.
+    """
+    from ..io import open_trajectory
+
+    if source not in ("auto", "recorded", "frames"):
+        raise ValueError(f"source = {source!r} is not one of 'auto', 'recorded', 'frames'")
+    with open_trajectory(path) as tr:
+        params = dict(tr.parameters)
+        recorded = SERIES_NAME in tr.observable_names
+        if source == "recorded" and not recorded:
+            raise ValueError(f"{path}: no recorded time series {SERIES_NAME}")
+        if recorded and source != "frames":
+            ts = tr.observable(SERIES_NAME)
+            values = np.asarray(ts.value)
+            if modes is not None:
+                if modes > values.shape[1] or modes < 1:
+                    raise ValueError(
+                        f"modes = {modes} is outside the valid range [1, {values.shape[1]}] "
+                        f"recorded in {path}"
+                    )
+                values = values[:, :modes]
+            time = np.asarray(ts.time, dtype=float)
+        else:
+            if len(tr) < 2:
+                raise ValueError(
+                    f"{path}: no recorded {SERIES_NAME} series and fewer than 2 frames"
+                )
+            m = 16 if modes is None else int(modes)
+            U = _shear_velocity(params)
+            mass = float(params.get("mass", 1.0))
+            values = np.stack([frame_mode_sums(tr.frame(k), m, U, mass) for k in range(len(tr))])
+            time = np.asarray(tr.times, dtype=float)
+        return ModeSeries(time, values, float(tr.box_length), int(tr.n), params)
