@@ -188,6 +188,37 @@ def test_run_into_a_directory_in_use_is_refused_naming_the_holder(workdir, capsy
         holder.wait()
 
 
+# --------------------------------------------------------------------------------------
+# group: modes (spectrum, modes)   -- cases: (argv, expect)
+# --------------------------------------------------------------------------------------
+_SPEC = ["spectrum", "--area-fraction", "0.2", "--box-length", "30", "--no-progress"]
+MODES_CASES: list[tuple[list[str], str]] = [
+    ([*_SPEC, "--json", "existing.txt"], r"--json existing.txt exists; pass --force"),
+    ([*_SPEC, "--json", "o.json", "--plot", "existing.txt"], r"--plot existing.txt exists"),
+    ([*_SPEC, "--json", "o.json", "--modes", "17"], r"--modes 17 is outside the valid range"),
+    ([*_SPEC, "--json", "o.json", "--replicas", "2"], r"--replicas 2 is outside the valid range"),
+    ([*_SPEC, "--json", "o.json", "--amplitudes", "0.9,2"], r"--amplitudes 2.0 is outside"),
+    ([*_SPEC, "--json", "o.json", "--restitution", "1.5"], r"--restitution 1.5 is outside"),
+    ([*_SPEC, "--json", "o.json", "--seeded-time", "5"], r"--seeded-time 5.0 is outside"),
+    (
+        ["spectrum", "--area-fraction", "0.8", "--box-length", "30", "--json", "o.json"],
+        r"--area-fraction 0.8 is outside the valid range",
+    ),
+    (
+        ["spectrum", "--area-fraction", "0.2", "--box-length", "3", "--json", "o.json"],
+        r"--box-length 3.0 is outside the valid range",
+    ),
+    (["modes", "missing.h5", "--json", "o.json"], r"missing.h5: No such file"),
+    (["modes", "fake.h5", "--json", "o.json"], r"fake.h5 is not a readable HDF5 file"),
+    (["modes", "fake.h5", "--json", "fake.h5"], r"--json fake.h5 is also an input"),
+    (["modes", "fake.h5", "--json", "o.json", "--modes", "0"], r"--modes 0 is outside"),
+    (
+        ["modes", "fake.h5", "--json", "o.json", "--method", "seeded"],
+        r"--method seeded needs at least 3 trajectories",
+    ),
+]
+
+
 @pytest.fixture
 def workdir(tmp_path):
     """A working directory with a few pre-existing files the cases may name."""
@@ -199,7 +230,7 @@ def workdir(tmp_path):
 
 @pytest.mark.parametrize(
     ("argv", "expect"),
-    DEM_CASES + TDGL_CASES + SCENE_CASES,
+    DEM_CASES + TDGL_CASES + SCENE_CASES + MODES_CASES,
     ids=lambda v: " ".join(v) if isinstance(v, list) else None,
 )
 def test_bad_input_is_refused_with_one_line(argv, expect, workdir, capsys, monkeypatch):
@@ -322,3 +353,24 @@ def test_export_lammps_refuses_an_existing_deck_without_force(workdir, capsys, m
     )
     assert main(["export-lammps", "quick", "--out", "lmp", "--force"]) == 0
     assert "shearband DEM in LAMMPS" in (deck / "in.shear").read_text()
+
+
+# --------------------------------------------------------------------------------------
+# group modes: cases that need set-up
+# --------------------------------------------------------------------------------------
+def test_modes_refuses_a_trajectory_without_mode_sums_or_velocity_frames(
+    workdir, capsys, monkeypatch
+):
+    from shearband import ShearBox
+    from shearband.dem import Simulation
+
+    Simulation(ShearBox(64, area_fraction=0.2)).run(
+        until_t=1.0, snapshot_ts=[1.0], path=workdir / "one.h5", progress=False
+    )
+    refused(
+        ["modes", "one.h5", "--json", "o.json"],
+        r"one.h5: no recorded modes/layering series and fewer than 2 frames",
+        workdir,
+        capsys,
+        monkeypatch,
+    )

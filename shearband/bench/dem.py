@@ -70,7 +70,7 @@ def throughput(
             numba.set_num_threads(threads)
             return dem_kernels.advance_parallel
 
-        sim._kernel = kernel  # type: ignore[method-assign]
+        sim._kernel = kernel
     sim.advance(200)  # warm-up: compile / load the cache, first reorder
     b0 = sim.diagnostics()["n_list_builds"]
     done = 0

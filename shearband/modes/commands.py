@@ -250,9 +250,9 @@ def analyse(
     for a, reps in seeded.items():
         m = min(r.values.shape[0] for r in reps)
         data = np.stack([r.mode(1)[:m] for r in reps])
-        res = fit_seeded(data, reps[0].interval, mode=1, t0=float(reps[0].time[0]), t_min=t_min)
-        fits[a] = res
-        for b in res.branches.values():
+        sres = fit_seeded(data, reps[0].interval, mode=1, t0=float(reps[0].time[0]), t_min=t_min)
+        fits[a] = sres
+        for b in sres.branches.values():
             estimates.append((1, b, a))
     return {"estimates": estimates, "fluctuation": fluct, "seeded": fits}
 
@@ -345,9 +345,10 @@ def spectrum_command(args: argparse.Namespace) -> int:
     records = _records(result["estimates"], box.nu0, law.restitution, box.L)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     cpu_runs = sum(r["cpu_seconds"] for r in runs)
-    out = {
+    ag = agreement(records)
+    out: dict[str, Any] = {
         "records": records,
-        "agreement_n1_slow": agreement(records),
+        "agreement_n1_slow": ag,
         "run": {
             "n": box.n,
             "area_fraction": box.nu0,
@@ -371,7 +372,6 @@ def spectrum_command(args: argparse.Namespace) -> int:
     }
     write_json(args.json, out)
     print(dispersion_table(records))
-    ag = out["agreement_n1_slow"]
     if ag is not None:
         print(
             f"n = 1 slow: fluctuation {ag['fluctuation']:.3e} ± {ag['fluctuation_err']:.1e}, "
@@ -418,7 +418,9 @@ def modes_command(args: argparse.Namespace) -> int:
         result = analyse(series, {}, modes=args.modes, discard=args.discard)
     else:
         result = analyse([], {0.0: series}, modes=1, discard=0.0, t_min=args.t_min)
-    estimates = [(m, b, None) for m, b, _ in result["estimates"]]
+    estimates: list[tuple[int, Any, float | None]] = [
+        (m, b, None) for m, b, _ in result["estimates"]
+    ]
     records = _records(estimates, nu0, float(e), L)
     write_json(args.json, {"records": records, "trajectories": [str(p) for p in paths]})
     sys.stdout.write(dispersion_table(records))

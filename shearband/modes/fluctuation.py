@@ -306,9 +306,9 @@ def _plateau(
         z_boot = np.max(zb, axis=1)
         p = float(np.mean(z_boot >= z_obs))
         if p >= PLATEAU_P:
-            return s, window, p
+            return int(s), [int(v) for v in window], p
         if p > best[2]:
-            best = (s, window, p)
+            best = (int(s), [int(v) for v in window], p)
     return None, best[1], best[2]
 
 
@@ -372,7 +372,9 @@ def _track_branches(
     unwrapped towards its previous value.  Following the branches, rather than naming every
     lag by structure, keeps the labels when a pair passes ``omega tau = 2 pi k`` (where it
     looks like two real rates).  Bootstrap replicates are matched to the point estimate of
-    their lag the same way.
+    their lag the same way.  A pair matched to a real rate (or a real branch to a pair
+    member) at some lag gives no value there: the structure has changed (noise, or
+    ``omega tau`` near a multiple of ``pi``).
     """
     nl = taus.size
     n_boot = boot_lam.shape[0]
@@ -394,6 +396,10 @@ def _track_branches(
         out = []
         for k, nm in enumerate(order):
             z = got[:, k]
+            if nm in pairs:  # a pair matched to a real rate has lost its structure here
+                z = np.where(z.imag == 0, np.nan + 0j, z)
+            elif nm not in osc:  # and a real branch matched to a pair member
+                z = np.where(z.imag != 0, np.nan + 0j, z)
             if nm in osc:
                 z = _unwrap_rows(z, ref[nm].imag, tau, nm in pairs)
             out.append(z)

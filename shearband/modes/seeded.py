@@ -260,11 +260,13 @@ def _starts(
         elif kind == "pair":
             opts[name] = [(z.real, z.imag) for z in pairs[:3]] or [(-10.0 / span, 20.0 / span)]
         elif name == "slow":
-            opts[name] = [(r,) for r in reals[:2]] + [(-1.0 / span,), (-3.0 / span,)]
+            opts[name] = [(float(r),) for r in reals[:2]]
+            opts[name] += [(-1.0 / span,), (-3.0 / span,)]
         else:
             slow = previous.get("slow", complex(-1.0 / span)).real if previous else -1.0 / span
             faster = [r for r in reals if r < 2.0 * slow]
-            opts[name] = [(r,) for r in faster[:3]] + [(30.0 * slow,)]
+            opts[name] = [(float(r),) for r in faster[:3]]
+            opts[name].append((30.0 * slow,))
     starts: list[np.ndarray] = [np.array([], dtype=float)]
     for name, _ in model:
         starts = [np.concatenate([p, o]) for p in starts for o in opts[name]]
@@ -346,8 +348,8 @@ def fit_seeded(
 
     fits: list[SeededFit] = []
     previous: dict[str, complex] | None = None
-    for model in models:
-        model = tuple(tuple(m) for m in model)
+    for model_spec in models:
+        model: tuple[tuple[str, str], ...] = tuple((str(a), str(b)) for a, b in model_spec)
         best = None
         for p0 in _starts(model, cands, span, previous):
             try:
@@ -363,8 +365,8 @@ def fit_seeded(
         p = _order_reals(best[0], model)
         previous = _rates(p, model)
         # jackknife over replicas
-        jk = []
-        jk_amp = []
+        jk_list: list[np.ndarray] = []
+        amp_list: list[np.ndarray] = []
         total = reps.sum(0)
         for i in range(nrep):
             mi = (total - reps[i]) / (nrep - 1)
@@ -374,10 +376,10 @@ def fit_seeded(
                 continue
             pi = _order_reals(pi, model)
             ai, _ = _amplitudes(pi, model, tt, mi * w, w)
-            jk.append(pi)
-            jk_amp.append(_amp_norms(ai, model, w))
-        jk = np.array(jk)
-        jk_amp = np.array(jk_amp)
+            jk_list.append(pi)
+            amp_list.append(_amp_norms(ai, model, w))
+        jk = np.array(jk_list)
+        jk_amp = np.array(amp_list)
         m = jk.shape[0]
         fac = (m - 1) / m if m > 1 else math.nan
         perr = np.sqrt(fac * ((jk - jk.mean(0)) ** 2).sum(0)) if m > 1 else np.full(p.size, np.inf)

@@ -174,13 +174,13 @@ def measured_slow_rate(
         m = min(h[1].shape[0] for h in hist)
         reps = np.stack([h[1][:m] for h in hist])
         res = fit_seeded(reps, dt, mode=mode, t0=float(t0[0]), t_min=t_min, models=MODELS[:1])
-        b = res.fits[0]
-        rate, err = b.rates["slow"].real, b.rate_re_err["slow"]
+        fit = res.fits[0]
+        rate, err = fit.rates["slow"].real, fit.rate_re_err["slow"]
         window, npts, method = res.window, int(res.time.size), "replicas"
     else:
-        t, b = hist[0][0], hist[0][1]
+        t, vec = hist[0][0], hist[0][1]
         keep = t >= t_min - 1e-9
-        t, y = t[keep], b[keep, 0].real
+        t, y = t[keep], vec[keep, 0].real
         if t.size < 5:
             raise ValueError(f"only {t.size} samples at t >= t_min = {t_min:g} (2d/U)")
         sign = 1.0 if y[0] >= 0 else -1.0

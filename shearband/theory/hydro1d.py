@@ -112,7 +112,7 @@ class LayeringHydro1D(SDEBase):
         out[1:] = g * scale.reshape((3,) + (1,) * (len(shape) - 1))
         return out
 
-    def make_noise_realization(self, state: FieldCollection, backend: Any = None) -> Any:  # type: ignore[override]
+    def make_noise_realization(self, state: FieldCollection, backend: Any = None) -> Any:
         """py-pde's noise hook: a mean-free realization per unit ``sqrt(tau)``."""
         shape = state.data.shape
 

@@ -9,7 +9,8 @@ per-particle sums
 .. math::
 
     \\hat a(\\mathbf k) = \\frac{1}{N} \\sum_j f_j\\,
-    e^{-i \\mathbf k \\cdot (\\mathbf r_j - \\mathbf c)}, \\qquad f_j \\in \\{1,\\; m V_{x,j},\\; m V_{y,j},\\; m |V_j|^2 / 2\\}
+    e^{-i \\mathbf k \\cdot (\\mathbf r_j - \\mathbf c)}, \\qquad
+    f_j \\in \\{1,\\; m V_{x,j},\\; m V_{y,j},\\; m |V_j|^2 / 2\\}
 
 (number, peculiar x- and y-momentum, peculiar kinetic energy), ``c = (L/2, L/2)`` the box
 centre (the phase origin of :mod:`shearband.compare.amplitude`: ``e^{-i pi n zeta}`` with

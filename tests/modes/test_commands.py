@@ -1,0 +1,63 @@
+"""``shearband spectrum`` and ``shearband modes`` end to end on tiny boxes."""
+
+import json
+import math
+
+import pytest
+
+from shearband.cli import main
+
+KEYS = {
+    "mode", "k", "method", "rate_re", "rate_re_err", "rate_im", "rate_im_err",
+    "theory_paper_re", "theory_paper_im", "theory_enskog_re", "theory_enskog_im",
+    "area_fraction", "box_length", "restitution",
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def spectrum_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("spec")
+    argv = [
+        "spectrum", "--area-fraction", "0.2", "--box-length", "16", "--replicas", "3",
+        "--modes", "2", "--seeded-time", "400", "--steady-time", "1500", "--workers", "1",
+        "--json", str(d / "s.json"), "--plot", str(d / "s.png"), "--keep-runs", str(d / "runs"),
+        "--no-progress",
+    ]  # fmt: skip
+    assert main(argv) == 0
+    return d
+
+
+def test_spectrum_writes_records_with_the_issue_keys(spectrum_run):
+    out = json.loads((spectrum_run / "s.json").read_text())
+    recs = out["records"]
+    assert recs and all(KEYS <= set(r) for r in recs)
+    assert {r["method"] for r in recs} == {"fluctuation", "seeded"}
+    assert 1 in {r["mode"] for r in recs if r["method"] == "fluctuation"}
+    assert all(r["rate_im"] >= 0 for r in recs)
+    assert out["run"]["n"] == round(0.2 * 16 * 16 * 4 / 3.141592653589793)
+    assert out["agreement_n1_slow"]["difference_in_sigma"] >= 0
+    assert (spectrum_run / "s.png").stat().st_size > 5000
+
+
+def test_modes_reanalyses_the_kept_trajectories(spectrum_run, capsys):
+    runs = spectrum_run / "runs"
+    steady = sorted(runs.glob("steady*.h5"))
+    assert main(["modes", str(steady[0]), "--json", str(spectrum_run / "m.json"), "--modes", "2",
+                 "--discard", "200"]) == 0  # fmt: skip
+    recs = json.loads((spectrum_run / "m.json").read_text())["records"]
+    assert {r["method"] for r in recs} == {"fluctuation"} and "| n |" in capsys.readouterr().out
+    seeded = sorted(runs.glob("seeded*.h5"))
+    assert main(["modes", *map(str, seeded), "--json", str(spectrum_run / "k.json")]) == 0
+    recs = json.loads((spectrum_run / "k.json").read_text())["records"]
+    assert {r["method"] for r in recs} == {"seeded"} and recs[0]["branch"] == "slow"
+
+
+def test_measured_slow_rate_of_replicas_and_of_one_run(spectrum_run):
+    from shearband.modes.slow_rate import measured_slow_rate
+
+    seeded = sorted((spectrum_run / "runs").glob("seeded*.h5"))
+    many = measured_slow_rate(seeded, t_min=20.0)
+    one = measured_slow_rate(seeded[0], t_min=20.0)
+    assert many.method == "replicas" and one.method == "single"
+    assert math.isfinite(many.rate) and many.rate_err > 0 and one.rate_err > 0  # tiny box: noise
+    assert many.rate_per_tau == pytest.approx(many.rate / (2 / 16) ** 2)
