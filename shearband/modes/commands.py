@@ -318,13 +318,16 @@ def _figure(
     )
 
 
-def spectrum_command(args: argparse.Namespace) -> int:
-    """Execute ``shearband spectrum``."""
-    from ..compare.spectrum import dispersion_table
-    from ..io import write_json
+def run_spectrum(args: argparse.Namespace) -> dict[str, Any]:
+    """Plan, run and analyse a spectroscopy (the body of ``shearband spectrum``).
+
+    ``args`` carries the command's options (``area_fraction``, ``box_length``,
+    ``restitution``, ``modes``, ``replicas``, ``method``, ``amplitudes``, ``start``, ``seed``,
+    ``seeded_time``, ``steady_time``, ``workers``, ``dask``, ``keep_runs``, ``no_progress``).
+    Returns the JSON document (``records``, ``agreement_n1_slow``, ``run``).
+    """
     from .ensemble import load_runs, run_ensemble, steady_temperature
 
-    _check_spectrum_args(args)
     w0, c0 = time.perf_counter(), time.process_time()
     plan = plan_runs(args)
     box, law = plan["box"], plan["law"]
@@ -345,10 +348,9 @@ def spectrum_command(args: argparse.Namespace) -> int:
     records = _records(result["estimates"], box.nu0, law.restitution, box.L)
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     cpu_runs = sum(r["cpu_seconds"] for r in runs)
-    ag = agreement(records)
-    out: dict[str, Any] = {
+    return {
         "records": records,
-        "agreement_n1_slow": ag,
+        "agreement_n1_slow": agreement(records),
         "run": {
             "n": box.n,
             "area_fraction": box.nu0,
@@ -370,17 +372,39 @@ def spectrum_command(args: argparse.Namespace) -> int:
             "units": "rates in 1/(2d/U), k in 1/d",
         },
     }
-    write_json(args.json, out)
-    print(dispersion_table(records))
+
+
+def summary_lines(out: dict[str, Any]) -> list[str]:
+    """The agreement and timing lines printed after the table."""
+    lines = []
+    ag = out.get("agreement_n1_slow")
     if ag is not None:
-        print(
+        lines.append(
             f"n = 1 slow: fluctuation {ag['fluctuation']:.3e} ± {ag['fluctuation_err']:.1e}, "
             f"seeded {ag['seeded']:.3e} ± {ag['seeded_err']:.1e} "
             f"({ag['seeded_relative_error']:.1%}); difference {ag['difference_in_sigma']:.2f} sigma"
         )
-    print(f"wall {wall:.0f} s, CPU of the runs {cpu_runs:.0f} s; wrote {args.json}")
+    run = out["run"]
+    lines.append(
+        f"wall {run['wall_seconds']:.0f} s, CPU of the runs {run['cpu_seconds_runs']:.0f} s"
+    )
+    return lines
+
+
+def spectrum_command(args: argparse.Namespace) -> int:
+    """Execute ``shearband spectrum``."""
+    from ..compare.spectrum import dispersion_table
+    from ..io import write_json
+
+    _check_spectrum_args(args)
+    out = run_spectrum(args)
+    write_json(args.json, out)
+    print(dispersion_table(out["records"]))
+    print("\n".join(summary_lines(out)) + f"; wrote {args.json}")
     if args.plot:
-        _figure(args.plot, records, box.nu0, law.restitution, box.L, args.modes)
+        run = out["run"]
+        _figure(args.plot, out["records"], run["area_fraction"], run["restitution"],
+                run["box_length"], args.modes)  # fmt: skip
     return 0
 
 

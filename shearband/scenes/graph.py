@@ -44,6 +44,7 @@ from .stages.compare import compare_stage
 from .stages.dem import dem_stage, history_stage
 from .stages.plots import plots_stage
 from .stages.report import report_stage
+from .stages.spectrum import spectrum_stages
 from .stages.tdgl import reconstruction_stage, tdgl_stage
 from .stages.theory import calibrate_stage, explicit_stage, theory_stage
 
@@ -101,6 +102,8 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
         output = func.__globals__[ann] if isinstance(ann, str) else ann
         return Stage(name, functools.partial(func, ctx=ctx), deps, cfg, output=output)
 
+    if scene.name == "spectrum":  # the layering-spectrum scene has its own three stages
+        return spectrum_stages(scene, stage)
     st: dict[str, Stage] = {}
     dem_keys = ("seed", "initial", "seed_amplitude", "seed_mode", "checkpoint_seconds")
     st["dem"] = stage(

@@ -20,7 +20,7 @@ def write(tmp_path, text, name="s.toml"):
 
 
 def test_packaged_scenes_are_the_four_of_the_issue():
-    assert packaged_scenes() == ["banding", "quick", "subcritical", "supercritical"]
+    assert packaged_scenes() == ["banding", "quick", "spectrum", "subcritical", "supercritical"]
 
 
 def test_paper_setups_match_sec_3a():

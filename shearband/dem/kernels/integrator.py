@@ -321,7 +321,7 @@ advance_parallel = njit(cache=True, parallel=True)(_clone(_advance_impl, "_paral
 #: Fewest disks for which the parallel kernel is used (below it a thread count > 1 runs the
 #: serial kernel, with the same bits).  Only the drift loop is parallel, one OpenMP region per
 #: step; waking the second thread costs more than half a drift below this size (measured with
-#: ``shearband bench dem``: at N = 8192 two threads were 7x slower than one; docs/dem.md).
+#: ``shearband bench dem``: at N = 8192 two threads were 7x slower than one; docs/spectrum.md).
 PARALLEL_MIN_PARTICLES: int = 65536
 
 

@@ -1,0 +1,110 @@
+"""Stages of the packaged ``spectrum`` scene: the layering spectrum of the scene's DEM box.
+
+The scene's ``[dem]`` section gives the box (``n``, ``box_length`` or ``area_fraction``), the
+contact law, the seed and the seeded amplitude; the spectroscopy itself is
+:func:`shearband.modes.commands.run_spectrum` with its defaults (modes 1..4, eight seeded
+replicas, run lengths from the theory's slowest rate).  ``spectrum`` writes
+``spectrum.json``; ``plots`` the dispersion figure; ``report`` a ``report.md`` with the
+dispersion table and ``report.json`` (the same records).  The stages hold no physics.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..results import CTX, Config, Inputs, StageContext, StageOutput
+from .plots import PlotsOutput
+from .report import ReportOutput
+
+__all__ = ["SpectrumOutput", "spectrum_stages"]
+
+#: Modes measured by the scene.
+SCENE_MODES = 4
+#: Seeded replicas of the scene.
+SCENE_REPLICAS = 8
+
+
+@dataclass(frozen=True)
+class SpectrumOutput(StageOutput):
+    """The measured spectrum (``spectrum.json``)."""
+
+    file: Path
+
+
+def spectrum_stage(
+    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+) -> SpectrumOutput:
+    """Run the spectroscopy of the scene's box (module docstring)."""
+    from ...io import write_json
+    from ...modes.commands import run_spectrum
+
+    args = argparse.Namespace(
+        area_fraction=cfg["area_fraction"], box_length=cfg["box_length"],
+        restitution=cfg["restitution"], modes=cfg["modes"], replicas=cfg["replicas"],
+        method="both", amplitudes=[cfg["amplitude"]], start="layer", seed=cfg["seed"],
+        seeded_time=None, steady_time=None, workers=None, dask=None, keep_runs=None,
+        no_progress=not ctx.progress,
+    )  # fmt: skip
+    return SpectrumOutput(write_json(wd / "spectrum.json", run_spectrum(args)))
+
+
+def spectrum_plots_stage(
+    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+) -> PlotsOutput:
+    """The dispersion figure of the measured spectrum."""
+    from ...io import read_json
+    from ...modes.commands import _figure
+
+    out = read_json(inputs["spectrum"].value.file, "spectrum")
+    run = out["run"]
+    (wd / "figures").mkdir(exist_ok=True)
+    _figure(
+        str(wd / "figures" / "dispersion.png"), out["records"], run["area_fraction"],
+        run["restitution"], run["box_length"], cfg["modes"],
+    )  # fmt: skip
+    return PlotsOutput(["figures/dispersion.png"])
+
+
+def spectrum_report_stage(
+    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+) -> ReportOutput:
+    """``report.md`` (dispersion table, agreement, conventions) and ``report.json``."""
+    from ...compare.spectrum import dispersion_table
+    from ...io import read_json, write_json, write_text_atomic
+    from ...modes.commands import summary_lines
+
+    out = read_json(inputs["spectrum"].value.file, "spectrum")
+    run = out["run"]
+    text = [
+        f"# {cfg['scene']}: layering spectrum of the DEM",
+        "",
+        f"N = {run['n']}, L = {run['box_length']:g} d, nu_0 = {run['area_fraction']:.4g}, "
+        f"e = {run['restitution']:.4f}; rates in 1/(2d/U), k in 1/d (docs/spectrum.md).",
+        "",
+        dispersion_table(out["records"]),
+        *summary_lines(out),
+        "",
+        "rel. = (DEM - theory) / |theory|: positive for Re means the DEM decays slower.",
+    ]
+    md = write_text_atomic(wd / "report.md", "\n".join(text) + "\n")
+    js = write_json(wd / "report.json", out)
+    return ReportOutput(md, js)
+
+
+def spectrum_stages(scene: Any, stage: Any) -> dict[str, Any]:
+    """The stage graph of the ``spectrum`` scene; ``stage`` is graph.py's stage factory."""
+    box, law = scene.box(), scene.contact_law()
+    d = scene.dem
+    cfg = dict(
+        area_fraction=box.nu0, box_length=box.L, restitution=law.restitution, seed=d.seed,
+        amplitude=d.seed_amplitude if d.initial == "seeded" else 0.3, modes=SCENE_MODES,
+        replicas=SCENE_REPLICAS,
+    )  # fmt: skip
+    return {
+        "spectrum": stage("spectrum", spectrum_stage, (), **cfg),
+        "plots": stage("plots", spectrum_plots_stage, ("spectrum",), modes=SCENE_MODES),
+        "report": stage("report", spectrum_report_stage, ("spectrum",), scene=scene.name),
+    }
