@@ -190,7 +190,10 @@ def test_observables_leave_the_trajectory_bit_identical(tmp_path):
         assert list(t.step) == list(range(0, b.step + 1, 7))
         np.testing.assert_allclose(t.time, t.step * b.dt, rtol=1e-15)
     assert tb.parameters["observables_every"] == 7
-    assert tb.parameters["observables"] == ["temperature"]
+    # the default is every registered observable
+    from shearband.dem.observables import registered_observables
+
+    assert tb.parameters["observables"] == list(registered_observables())
 
 
 def test_temperature_is_half_the_mean_square_velocity_about_the_linear_profile():
