@@ -77,6 +77,9 @@ def dispersion_figure(
                 mfc=face, ms=6, capsize=3, label=label if first else None,
             )  # fmt: skip
     ax_re.set_yscale("log")
+    decays = [-r["rate_re"] for r in records if r["rate_re"] < 0]
+    if decays:  # the theory curves go to zero at k = 0: show the measured range
+        ax_re.set_ylim(0.2 * min(decays), 5.0 * max(decays))
     ax_re.set_xlabel("k [1/d]")
     ax_re.set_ylabel(r"decay rate $-\mathrm{Re}\,\lambda$ [$(2d/U)^{-1}$]")
     ax_im.set_xlabel("k [1/d]")

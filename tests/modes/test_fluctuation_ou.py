@@ -92,13 +92,13 @@ def test_fluctuation_estimator_recovers_a_complex_generator_without_the_symmetry
 def test_a_reference_lag_removes_the_bias_of_a_fast_non_hydrodynamic_part():
     """Densities = hydrodynamic OU + a fast independent part (like the kinetic part of the
     DEM's mode sums).  It adds to C(0), so log(C(tau) C(0)^-1)/tau is biased at every lag
-    (no plateau within the lag range); with a reference lag past its decay the estimate
-    agrees with the truth."""
+    (no plateau within the lag range); with a reference lag past its decay, or the default
+    tau_0 = tau, the estimate agrees with the truth."""
     x = simulate_ou(G_REAL, np.eye(4) * 1e-3, 5.0, 16000, runs=2, seed=11, real=True)
     fast = simulate_ou(-0.1 * np.eye(4), np.eye(4) * 0.02, 5.0, 16000, runs=2, seed=12, real=True)
     y = list(x + fast)
     lags = [1, 2, 3, 4, 6, 8, 12, 16, 24, 32]
-    naive = fluctuation_spectrum(y, 5.0, lags=lags)
+    naive = fluctuation_spectrum(y, 5.0, lags=lags, reference_lag=0.0)
     b0 = naive.branches["slow"]
     assert "no_plateau" in b0.flags or abs(b0.rate.real - TRUTH["slow"]) > 3 * b0.rate_re_err
     res = fluctuation_spectrum(y, 5.0, lags=lags, reference_lag=60.0)
@@ -106,6 +106,9 @@ def test_a_reference_lag_removes_the_bias_of_a_fast_non_hydrodynamic_part():
     for name, value in TRUTH.items():
         b = res.branches[name]
         assert abs(b.rate.real - value.real) < 3 * b.rate_re_err, name
+    # the default, tau_0 = tau, also recovers the slow rate
+    d = fluctuation_spectrum(y, 5.0, lags=lags).branches["slow"]
+    assert abs(d.rate.real - TRUTH["slow"]) < 3 * d.rate_re_err
 
 
 def test_fluctuation_refuses_bad_input():
