@@ -48,7 +48,7 @@ def _coverage(realisations, runs):
     hits = total = 0
     reported = {k: 0 for k in TRUTH}
     for r in range(realisations):
-        res = fit_seeded(_replicas(100 + r, runs=runs), 5.0, t_min=0.0)
+        res = fit_seeded(_replicas(100 + r, runs=runs, steps=700), 5.0, t_min=0.0)
         for name, value in TRUTH.items():
             b = res.branches.get(name)
             if b is None or b.flags:
