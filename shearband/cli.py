@@ -27,6 +27,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "shearband.lammps.commands",
     "shearband.sweep.commands",
     "shearband.rheology.commands",
+    "shearband.modes.commands",
 )
 
 BENCH_MODULES: tuple[str, ...] = (
