@@ -13,10 +13,13 @@ names the extra to install).
 from __future__ import annotations
 
 import argparse
+import copy
 import importlib
 import logging
+import re
 import sys
-from collections.abc import Sequence
+import textwrap
+from collections.abc import Iterator, Sequence
 
 COMMAND_MODULES: tuple[str, ...] = (
     "shearband.dem.commands",
@@ -35,30 +38,134 @@ BENCH_MODULES: tuple[str, ...] = (
 )
 
 
+#: Marks an option registered without help text (see :meth:`HelpFormatter._format_action`).
+_NO_HELP = "\x00"
+
+#: reST markup of the docstrings that serve as descriptions: ``literal``, :role:`target`.
+_LITERAL = re.compile(r"``([^`]+)``")
+_ROLE = re.compile(r":[a-z]+(?::[a-z]+)?:`~?([^`<]*?)(?:\s*<[^>]*>)?`")
+
+
+def plain_text(text: str) -> str:
+    """``text`` with its reST markup removed: ``x`` -> x, :mod:`a.b` -> a.b, :func:`~a.b` -> b.
+
+    >>> plain_text("see :func:`~shearband.scenes.plan` and ``--out DIR``")
+    'see plan and --out DIR'
+    """
+
+    def role(m: re.Match[str]) -> str:
+        target = m.group(1).strip()
+        return target.rsplit(".", 1)[-1] if m.group(0).count("`~") else target
+
+    return _LITERAL.sub(r"\1", _ROLE.sub(role, text))
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """The one help formatter of every ``shearband`` command.
+
+    Descriptions are plain text (reST markup removed, :func:`plain_text`), their paragraphs
+    re-wrapped to the terminal (indented lines kept as they are); every option that takes a
+    value shows its default (``(default: X)``, or says it is required) unless its help
+    already names one.
+    """
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        paragraphs = re.split(r"\n\s*\n", textwrap.dedent(plain_text(text)).strip())
+        out = []
+        for par in paragraphs:
+            lines = par.splitlines()
+            if any(ln.startswith((" ", "\t", "|", "-", "*")) for ln in lines):
+                out.append("\n".join(indent + ln for ln in lines))  # a list, table or block
+            else:
+                out.append(textwrap.fill(" ".join(lines), width, initial_indent=indent,
+                                         subsequent_indent=indent))  # fmt: skip
+        return "\n\n".join(out)
+
+    def _format_action(self, action: argparse.Action) -> str:
+        if not action.help and action.option_strings and action.nargs != 0:
+            action = copy.copy(action)  # an option without help still shows its default
+            action.help = _NO_HELP
+        return super()._format_action(action)
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = "" if action.help == _NO_HELP else plain_text(action.help or "")
+        if not action.option_strings or action.nargs == 0 or "default" in text.lower():
+            return text
+        if action.default is argparse.SUPPRESS:
+            return text
+        if action.required:
+            note = "required"
+        elif action.default is None or action.default == []:
+            note = "default: not set"
+        else:
+            note = "default: %(default)s"
+        return f"{text} ({note})" if text else f"({note})"
+
+
+def _parsers(parser: argparse.ArgumentParser) -> Iterator[argparse.ArgumentParser]:
+    """``parser`` and every sub-parser below it."""
+    yield parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                yield from _parsers(sub)
+
+
+def _register(module: str, sub: argparse._SubParsersAction) -> None:
+    """Let ``module`` add its commands; one without a description gets a plain one.
+
+    The description is the command module's docstring when the module adds only that
+    command, else the command's one-line help.
+    """
+    before = set(sub.choices)
+    mod = importlib.import_module(module)
+    mod.register(sub)
+    added = [n for n in sub.choices if n not in before]
+    helps = {a.dest: a.help for a in sub._choices_actions}
+    for name in added:
+        parser = sub.choices[name]
+        if parser.description:
+            continue
+        doc = mod.__doc__ if len(added) == 1 and mod.__doc__ else None
+        line = helps.get(name) or ""
+        parser.description = doc or (line[:1].upper() + line[1:] + "." if line else None)
+
+
 def build_parser() -> argparse.ArgumentParser:
-    """Build the full argument parser of the ``shearband`` command."""
+    """Build the full argument parser of the ``shearband`` command.
+
+    Every parser of the tree uses :class:`HelpFormatter` (plain-text descriptions, defaults
+    shown).
+    """
     from . import __version__
 
     parser = argparse.ArgumentParser(
         prog="shearband",
         description="DEM, coarse graining and hybrid TDGL for sheared granular flow "
-        "(paper units: mass m, length d, time 2d/U).",
+        "(paper units: mass m, length d, time 2d/U). Start with `shearband run` (the quick "
+        "scene), `shearband scenes` (the packaged scenes) and `shearband COMMAND --help`.",
     )
     parser.add_argument("--version", action="version", version=f"shearband {__version__}")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name in COMMAND_MODULES:
-        importlib.import_module(name).register(sub)
-    bench = sub.add_parser("bench", help="benchmark programs (run time against error)")
+        _register(name, sub)
+    bench = sub.add_parser(
+        "bench",
+        help="benchmark programs (run time against error)",
+        description="Benchmark programs: `shearband bench NAME --help` for each.",
+    )
     bench_sub = bench.add_subparsers(dest="bench", metavar="NAME")
     for name in BENCH_MODULES:
-        importlib.import_module(name).register(bench_sub)
+        _register(name, bench_sub)
 
     def bench_help(args: argparse.Namespace) -> int:
         bench.print_help()
         return 2
 
     bench.set_defaults(func=bench_help)
+    for p in _parsers(parser):
+        p.formatter_class = HelpFormatter
     return parser
 
 

@@ -95,3 +95,47 @@ def test_version_has_one_source():
         [sys.executable, "-m", "shearband", "--version"], capture_output=True, text=True
     )
     assert r.stdout.strip() == f"shearband {shearband.__version__}"
+
+
+def _all_parsers():
+    from shearband.cli import _parsers, build_parser
+
+    return list(_parsers(build_parser()))
+
+
+def test_every_command_has_a_plain_text_description():
+    """``COMMAND --help`` starts with a description, with no reST markup left in it."""
+    import re
+
+    for p in _all_parsers():
+        text = p.format_help()
+        assert p.description, f"{p.prog} has no description"
+        assert not re.search(r"``|:(func|mod|class|meth|data):`", text), f"{p.prog}:\n{text}"
+
+
+def test_every_option_that_takes_a_value_shows_its_default():
+    import argparse
+
+    for p in _all_parsers():
+        for a in p._actions:
+            if not a.option_strings or a.nargs == 0 or a.default is argparse.SUPPRESS:
+                continue
+            entry = " ".join(p._get_formatter()._format_action(a).split())
+            assert "default" in entry.lower() or "required" in entry, f"{p.prog}: {entry}"
+
+
+def test_json_is_a_flag_printing_to_stdout_in_every_command():
+    """``--json`` means one thing everywhere: a flag (no value), never a path."""
+    found = []
+    for p in _all_parsers():
+        for a in p._actions:
+            if "--json" in a.option_strings:
+                found.append(p.prog)
+                assert a.nargs == 0, f"{p.prog} --json takes a value"
+    assert {"shearband bench tdgl", "shearband bench dem", "shearband coeffs"} <= set(found)
+
+
+def test_plain_text_removes_rest_markup():
+    from shearband.cli import plain_text
+
+    assert plain_text("``a`` :mod:`shearband.x` :func:`~shearband.y.z`") == "a shearband.x z"

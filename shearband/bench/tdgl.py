@@ -453,8 +453,8 @@ def _plot(records: list[dict[str, Any]], path: str) -> None:
 def _command(args: Any) -> int:
     from ..io import check_output, dumps, write_json
 
-    for option, path in (("--json", args.json), ("--plot", args.plot)):
-        if path and path != "-":
+    for option, path in (("--out", args.out), ("--plot", args.plot)):
+        if path:
             check_output(path, force=args.force, option=option)
     load = os.getloadavg()
     result: dict[str, Any] = {"load_average": load, "cpu_count": os.cpu_count()}
@@ -473,10 +473,11 @@ def _command(args: Any) -> int:
         if args.plot:
             _plot(recs, args.plot)
     result["load_average_end"] = os.getloadavg()
-    if args.json == "-":
+    if args.out:
+        write_json(args.out, result)
+    if args.json:
         print(dumps(result))
-    elif args.json:
-        write_json(args.json, result)
+        return 0
     if "records" in result:
         print(_format_table(result["records"]))
         for s in result["speedup"]:
@@ -524,8 +525,9 @@ def _command(args: Any) -> int:
 def register(bench_subparsers: Any) -> None:
     """Add ``shearband bench tdgl``."""
     p = bench_subparsers.add_parser("tdgl", help="TDGL solver work-precision and stability")
-    p.add_argument("--json", metavar="PATH", help="write JSON records ('-' for stdout)")
-    p.add_argument("--force", action="store_true", help="replace existing --json/--plot files")
+    p.add_argument("--json", action="store_true", help="print the JSON records (no table)")
+    p.add_argument("--out", metavar="PATH", help="also write the JSON records to this file")
+    p.add_argument("--force", action="store_true", help="replace existing --out/--plot files")
     p.add_argument("--plot", metavar="PNG", help="write the work-precision plot")
     p.add_argument("--grids", default="128,256", help="comma-separated grid sizes n (n x n)")
     p.add_argument("--tau-end", type=float, default=0.1, help="end time (tau)")

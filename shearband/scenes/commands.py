@@ -53,7 +53,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     force_help = "share an output directory that holds another scene's run"
     p.add_argument("--force", action="store_true", help=force_help)
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
-    p.add_argument("--plan", action="store_true", help="print the planned stages and exit")
+    p.add_argument(
+        "--plan",
+        action="store_true",
+        help="print the planned stages, each cached (in --out) or to run, and exit",
+    )
     p.set_defaults(func=run_command)
     q = subparsers.add_parser("scenes", help="list the packaged scenes or print the reference")
     q.add_argument(
@@ -195,7 +199,7 @@ def run_command(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene, _parse_overrides(args.set))
     out = Path(args.out) if args.out else default_run_dir(scene.name)
     if args.plan:
-        print("\n".join(plan(build_stages(scene), targets(scene))))
+        print(plan_text(build_stages(scene), plan(build_stages(scene), targets(scene)), out))
         return 0
     print(f"shearband run: scene {scene.name!r} -> {out}")
     results = run_scene(scene, out, force=args.force, progress=not args.no_progress)
@@ -205,6 +209,25 @@ def run_command(args: argparse.Namespace) -> int:
         f"report: {out / 'report.md'}"
     )
     return 0
+
+
+def plan_text(stages: Mapping[str, Any], order: list[str], out: Path) -> str:
+    """The planned stages, one per line, each saying whether ``out`` holds it finished.
+
+    A stage is "cached" when ``out`` holds its finished result with the same content hash
+    (it will be reused), "to run" otherwise.
+    """
+    from .planner import stage_dir, stage_hashes
+
+    hashes = stage_hashes(stages)
+    lines = [f"plan of {len(order)} stage(s) in {out}:"]
+    for name in order:
+        marker = stage_dir(out, name, hashes[name]) / "stage.json"
+        state = "cached" if marker.is_file() else "to run"
+        lines.append(f"  {name:28s} {state}  ({hashes[name][:12]})")
+    n_cached = sum(line.split()[1] == "cached" for line in lines[1:])
+    lines.append(f"{n_cached} cached, {len(order) - n_cached} to run")
+    return "\n".join(lines)
 
 
 def run_scene_variant(scene: str, overrides: Mapping[str, Any], out_dir: str) -> dict[str, Any]:
