@@ -8,8 +8,10 @@ Public names::
     relative_error                               (Eq. err)
     density_modes, profile_modes, envelope_to_modes, modes_to_envelope, carrier_mode,
     density_scale, fit_growth_rate, GrowthFit    (band amplitudes)
-    BandHistory, band_history, noise_level       (the DEM's band-mode history)
-    integrate_amplitude, calibrate_amplitude, Calibration   (coefficient calibration)
+    BandHistory, band_history, combine_replicas, noise_level (the DEM's band-mode history)
+    fit_rate, RateFit                            (band rates with replica errors)
+    integrate_amplitude, AmplitudeModel, model_modes   (the 1D amplitude equation)
+    calibrate_amplitude, calibrate_determined, Prior, Profile, Calibration (calibration)
     compare_runs, Comparison, TDGLBand           (a scene's comparison)
     PAPER_FACTORS, PAPER_ERRORS, PAPER_ZETA_STAR, paper_case (the paper's numbers, for display)
     theory_statement, dem_statement, ...         (the report's statements)
@@ -28,7 +30,8 @@ from .amplitude import (
     modes_to_envelope,
     profile_modes,
 )
-from .calibration import Calibration, calibrate_amplitude, integrate_amplitude, model_modes
+from .amplitude_model import AmplitudeModel, integrate_amplitude, model_modes
+from .calibration import Calibration, Prior, Profile, calibrate_amplitude, calibrate_determined
 from .comparison import (
     Comparison,
     TDGLBand,
@@ -37,8 +40,9 @@ from .comparison import (
     tdgl_amplitude_history,
     usable_profiles,
 )
+from .decay import RateFit, fit_rate
 from .error import ERROR_MEANS, relative_error
-from .history import BandHistory, band_history, noise_level
+from .history import BandHistory, band_history, combine_replicas, noise_level
 from .paper import (
     PAPER_ERRORS,
     PAPER_FACTORS,
@@ -58,6 +62,7 @@ from .reconstruction import (
 from .report import REPORT_KEYS, render_markdown, write_report
 from .scaling import ScalingFit, fit_scaling, scaled
 from .statements import (
+    answer,
     calibration_notes,
     convention_notes,
     dem_statement,
@@ -73,18 +78,25 @@ __all__ = [
     "PAPER_SUPERCRITICAL_BELOW",
     "PAPER_ZETA_STAR",
     "REPORT_KEYS",
+    "AmplitudeModel",
     "BandHistory",
     "Calibration",
     "Comparison",
     "GrowthFit",
+    "Prior",
+    "Profile",
     "ProfileModel",
+    "RateFit",
     "ScalingFit",
     "TDGLBand",
     "amplitude_scale",
+    "answer",
     "band_history",
     "calibrate_amplitude",
+    "calibrate_determined",
     "calibration_notes",
     "carrier_mode",
+    "combine_replicas",
     "compare_runs",
     "convention_notes",
     "dem_amplitude_history",
@@ -93,6 +105,7 @@ __all__ = [
     "density_scale",
     "envelope_to_modes",
     "fit_growth_rate",
+    "fit_rate",
     "fit_scaling",
     "integrate_amplitude",
     "mode_vector",

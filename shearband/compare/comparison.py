@@ -2,9 +2,9 @@
 
 :func:`compare_runs` lays every TDGL run (one per coefficient source) beside the DEM:
 
-* the band-mode amplitude histories with exponential rates (:func:`dem_amplitude_history`,
-  :func:`tdgl_amplitude_history`; :func:`~shearband.compare.amplitude.fit_growth_rate`), over
-  the whole history and after the transient (from ``start_tau``);
+* the band-mode amplitude histories with their exponential rates after the transient (from
+  ``start_tau``; :func:`dem_amplitude_history`, :func:`tdgl_amplitude_history`,
+  :func:`~shearband.compare.decay.fit_rate`), the DEM's with its error over the replicas;
 * the scaling fit of Eq. (scaling) of the TDGL profile models to the DEM's profiles
   (:func:`~shearband.compare.scaling.fit_scaling`), first one global set of factors, then the
   per-time ``zeta*`` (the paper's reading) started from it, so the per-time Err cannot come
@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from .amplitude import fit_growth_rate
+from .decay import RateFit, fit_rate
 from .error import relative_error
 from .paper import PAPER_ERRORS, PAPER_FACTORS
 from .scaling import Model, fit_scaling
@@ -60,17 +60,60 @@ def usable_profiles(
 
 
 def dem_amplitude_history(
-    tau: np.ndarray, amplitude: np.ndarray, *, noise: float, start_tau: float
+    tau: np.ndarray,
+    amplitude: np.ndarray,
+    *,
+    noise: float,
+    start_tau: float,
+    projection: np.ndarray | None = None,
 ) -> dict[str, Any]:
-    """The DEM band's history with its rates (points below twice the noise are left out)."""
+    """The DEM band's history with its rate from ``start_tau`` on (:func:`~.decay.fit_rate`).
+
+    Parameters
+    ----------
+    tau : array (G,)
+        Group times.
+    amplitude : array (G,) or (R, G)
+        ``2 |c_m|`` (replica mean, or per replica): shown, and fitted when there is no
+        projection.
+    noise : float
+        ``sqrt(pi / N)``, the amplitude of one random arrangement.
+    start_tau : float
+        Start of the fitted window (end of the transient).
+    projection : array (R, G), optional
+        The signed projection on the seed's phase
+        (:meth:`~shearband.compare.BandHistory.projection`) of every replica: the rate of a
+        seeded band is fitted to it (unbiased near the noise).
+    """
     tau, amplitude = np.asarray(tau), np.asarray(amplitude)
-    out: dict[str, Any] = {"tau": tau.tolist(), "amplitude": amplitude.tolist()}
-    g = fit_growth_rate(tau, amplitude, floor=2 * noise)
-    out.update(rate=g.rate, rate_stderr=g.stderr, n_points=g.n_points)
-    late = tau >= start_tau - 1e-12
-    gl = fit_growth_rate(tau[late], amplitude[late], floor=2 * noise)
-    out.update(late_rate=gl.rate, late_rate_stderr=gl.stderr, late_from=start_tau)
+    shown = amplitude if amplitude.ndim == 1 else amplitude.mean(axis=0)
+    out: dict[str, Any] = {"tau": tau.tolist(), "amplitude": shown.tolist()}
+    if projection is not None:
+        proj = np.atleast_2d(projection)
+        out["projection"] = proj.mean(axis=0).tolist()
+        fit = fit_rate(tau, proj, start_tau=start_tau, noise=noise)
+        out["signal"] = "signed projection on the seed's phase, 2 Re[c_m exp(-i phi_0)]"
+    else:
+        amp = np.atleast_2d(amplitude)
+        # 2 |c_m| does not average below the noise: the threshold is the noise itself
+        fit = fit_rate(tau, amp, start_tau=start_tau, noise=noise * math.sqrt(amp.shape[0]))
+        out["signal"] = "2 |c_m|"
+    out.update(_rate_entries(fit))
     return out
+
+
+def _rate_entries(fit: RateFit) -> dict[str, Any]:
+    return {
+        "rate": fit.rate,
+        "rate_stderr": fit.stderr,
+        "rate_method": fit.method,
+        "rate_from": fit.tau_from,
+        "rate_to": fit.tau_to,
+        "n_points": fit.n_points,
+        "n_replicas": fit.n_replicas,
+        "replica_rates": list(fit.replica_rates),
+        "rate_note": fit.reason,
+    }
 
 
 def tdgl_amplitude_history(
@@ -81,21 +124,14 @@ def tdgl_amplitude_history(
     start_tau: float,
     stopped: str | None = None,
 ) -> dict[str, Any]:
-    """A TDGL band's history with its rates fitted over the DEM's times (``tau <= until``)."""
+    """A TDGL band's history with its rate over the DEM's window (``start_tau``..``until``)."""
     tt, ta = np.asarray(tau), np.asarray(amplitude)
-    inside = tt <= until + 1e-12
-    g = fit_growth_rate(tt[inside], ta[inside])
-    late = inside & (tt >= start_tau - 1e-12)
-    gl = fit_growth_rate(tt[late], ta[late])
-    return {
-        "tau": tt.tolist(),
-        "amplitude": ta.tolist(),
-        "rate": g.rate,
-        "rate_stderr": g.stderr,
-        "late_rate": gl.rate,
-        "late_rate_stderr": gl.stderr,
-        "stopped": stopped,
-    }
+    fit = fit_rate(tt, ta, start_tau=start_tau, end_tau=until)
+    out: dict[str, Any] = {"tau": tt.tolist(), "amplitude": ta.tolist(), "stopped": stopped}
+    out.update(_rate_entries(fit))
+    if fit.fitted:  # a noiseless run: its rate has no statistical error
+        out.update(rate_stderr=math.nan, rate_method="TDGL run (no noise)")
+    return out
 
 
 @dataclass(frozen=True)
@@ -183,7 +219,7 @@ class Comparison:
 
 
 #: Entries of an amplitude history that hold numbers (or lists of numbers).
-_NUMERIC = ("tau", "amplitude", "rate", "rate_stderr", "late_rate", "late_rate_stderr")
+_NUMERIC = ("tau", "amplitude", "projection", "rate", "rate_stderr", "replica_rates")
 
 
 def _floats(v: Any) -> Any:
@@ -207,7 +243,7 @@ def compare_runs(
     start_tau: float,
     per_time: bool = True,
     error_mean: str = "ratio_of_means",
-    max_nfev: int = 120,
+    max_nfev: int | None = None,
 ) -> Comparison:
     """Compare every TDGL run with the DEM.
 
@@ -229,8 +265,9 @@ def compare_runs(
         ``zeta*`` per field and time (the paper) or per field only, for ``err_table``.
     error_mean : str
         The reading of Eq. (err) (:data:`~shearband.compare.error.ERROR_MEANS`).
-    max_nfev : int
-        Cap on the evaluations of each scaling fit.
+    max_nfev : int, optional
+        Cap on the evaluations of each scaling fit (default: that of
+        :func:`~shearband.compare.scaling.fit_scaling`); a fit that hits it is not converged.
     """
     amp: dict[str, dict[str, Any]] = {"DEM": dict(dem_history)}
     hist_tau = np.asarray(dem_history["tau"])

@@ -7,6 +7,11 @@ particle heights, no coarse graining) are averaged; ``2 |c_m|`` is the relative 
 a layer of mode ``m`` (:mod:`shearband.compare.amplitude`), and its standard error is the
 spread over the group's samples.  A random arrangement of N disks has
 ``2 |c_m| ~ sqrt(pi / N)`` (:func:`noise_level`).
+
+Replicas (independent DEM runs of one scene) are combined by :func:`combine_replicas`: the
+modes are averaged over them, and their scatter gives the noise of every mode
+(:meth:`BandHistory.mode_noise`) and the error of a rate
+(:func:`shearband.compare.decay.fit_rate`).
 """
 
 from __future__ import annotations
@@ -22,7 +27,7 @@ import numpy as np
 from ..io import atomic_output
 from .amplitude import density_modes
 
-__all__ = ["BandHistory", "band_history", "noise_level"]
+__all__ = ["BandHistory", "band_history", "combine_replicas", "noise_level"]
 
 
 def noise_level(n: int) -> float:
@@ -43,9 +48,12 @@ class BandHistory:
     amplitude : ndarray (G, M + 1)
         Group mean of ``2 |c_m|`` (the relative layer amplitude of mode m).
     stderr : ndarray (G, M + 1)
-        Standard error of that mean over the group's samples (0 for a one-frame group).
+        Standard error of that mean: over the replicas if there are several, else over the
+        group's samples (0 for a one-frame group).
     n_particles : int
         N, which fixes the noise level ``sqrt(pi / N)``.
+    replica_modes : complex ndarray (R, G, M + 1), optional
+        The group means of every replica (``modes`` is their mean); None for one run.
     """
 
     tau: np.ndarray
@@ -53,6 +61,38 @@ class BandHistory:
     amplitude: np.ndarray
     stderr: np.ndarray
     n_particles: int
+    replica_modes: np.ndarray | None = None
+
+    @property
+    def n_replicas(self) -> int:
+        """Number of independent runs averaged (1 without replicas)."""
+        return 1 if self.replica_modes is None else int(self.replica_modes.shape[0])
+
+    def per_replica(self) -> np.ndarray:
+        """The modes of every replica, (R, G, M + 1) (R = 1 without replicas)."""
+        return self.modes[None] if self.replica_modes is None else self.replica_modes
+
+    def projection(self, mode: int) -> np.ndarray:
+        """``2 Re[c_m exp(-i phi_0)]`` of every replica, (R, G): the signed band amplitude.
+
+        ``phi_0`` is the phase of the (replica-mean) mode in the first group, the seed's
+        phase for a seeded layer.  Its noise has zero mean (``2 |c_m|`` has not).
+        """
+        c = self.per_replica()[:, :, mode]
+        phase = np.exp(-1j * np.angle(self.modes[0, mode]))
+        return 2.0 * (c * phase).real
+
+    def mode_noise(self, first: int = 0) -> np.ndarray | None:
+        """Standard error of the real and imaginary part of each replica-mean mode, (M,).
+
+        The replicas' scatter about their mean, pooled over the groups from ``first`` on
+        and over both parts, divided by ``sqrt(R)``; None with fewer than two replicas.
+        """
+        if self.n_replicas < 2:
+            return None
+        c = self.per_replica()[:, first:, 1:]
+        var = 0.5 * (c.real.var(axis=0, ddof=1) + c.imag.var(axis=0, ddof=1))  # (G, M)
+        return np.sqrt(var.mean(axis=0) / self.n_replicas)
 
     @property
     def noise_level(self) -> float:
@@ -67,6 +107,8 @@ class BandHistory:
         """Write the history to an ``.npz`` file atomically; return its path."""
         arrays: dict[str, Any] = {"tau": self.tau, "modes": self.modes, "amplitude": self.amplitude}
         arrays.update(stderr=self.stderr, n_particles=np.int64(self.n_particles))
+        if self.replica_modes is not None:
+            arrays["replica_modes"] = self.replica_modes
         with atomic_output(path) as tmp, open(tmp, "wb") as fh:
             np.savez(fh, **arrays)
         return Path(path)
@@ -81,6 +123,7 @@ class BandHistory:
                 amplitude=d["amplitude"],
                 stderr=d["stderr"],
                 n_particles=int(d["n_particles"]),
+                replica_modes=d["replica_modes"] if "replica_modes" in d.files else None,
             )
 
 
@@ -133,4 +176,30 @@ def band_history(
         amplitude=np.array(out_a),
         stderr=np.array(out_e),
         n_particles=int(n_particles),
+    )
+
+
+def combine_replicas(histories: list[BandHistory]) -> BandHistory:
+    """One history from independent replicas of a run (same groups, same N).
+
+    ``modes`` and ``amplitude`` are the replica means, ``stderr`` the standard error of the
+    mean amplitude over the replicas, ``tau`` the mean group times; a single history is
+    returned as it is.
+    """
+    if not histories:
+        raise ValueError("no histories to combine")
+    if len(histories) == 1:
+        return histories[0]
+    shapes = {h.modes.shape for h in histories}
+    if len(shapes) != 1 or len({h.n_particles for h in histories}) != 1:
+        raise ValueError(f"replicas differ in groups, modes or N: shapes {sorted(shapes)}")
+    modes = np.stack([h.modes for h in histories])
+    amp = np.stack([h.amplitude for h in histories])
+    return BandHistory(
+        tau=np.mean([h.tau for h in histories], axis=0),
+        modes=modes.mean(axis=0),
+        amplitude=amp.mean(axis=0),
+        stderr=amp.std(axis=0, ddof=1) / np.sqrt(len(histories)),
+        n_particles=histories[0].n_particles,
+        replica_modes=modes,
     )

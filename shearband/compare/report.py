@@ -4,9 +4,11 @@
 and writes both files atomically.  The Markdown states plainly the regime, whether
 the theory-derived TDGL grows a band at this nu_0, whether the DEM band grew or
 decayed, the Err table beside the paper's, the scaling factors beside the paper's,
-the calibrated coefficients with uncertainties, and the stage wall times.  Numbers that do
+the calibrated coefficients with uncertainties, the field files and the stage wall times; its
+first lines state the answer (:func:`shearband.compare.statements.answer`).  Numbers that do
 not exist (NaN) are ``null`` in ``report.json`` (the package's JSON policy,
-:mod:`shearband.io.jsonfile`) and ``-`` in ``report.md``.
+:mod:`shearband.io.jsonfile`) and ``-`` in ``report.md``, where a missing rate says why
+("not fitted: no band above noise"); no table cell is ever ``nan``.
 """
 
 from __future__ import annotations
@@ -23,8 +25,11 @@ REPORT_KEYS: tuple[str, ...] = (
     "scene",
     "description",
     "version",
+    "answer",
+    "summary",
     "system",
     "regime",
+    "theory_by_dissipation",
     "coefficient_sources",
     "coefficients",
     "theory_band_statement",
@@ -36,6 +41,7 @@ REPORT_KEYS: tuple[str, ...] = (
     "error_mean",
     "scaling_factors",
     "paper_factors",
+    "fields",
     "stage_seconds",
     "figures",
     "notes",
@@ -43,158 +49,216 @@ REPORT_KEYS: tuple[str, ...] = (
 
 FIELDS = ("nu", "u", "w", "theta")
 
+#: What a table cell says for a number that does not exist.
+MISSING = "-"
+
 
 def _fmt(v: Any, digits: int = 3) -> str:
+    """A table cell: numbers to ``digits`` significant digits; no number is never "nan"."""
     if v is None:
-        return "-"
-    if isinstance(v, float):
+        return MISSING
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, (int, float)):
         if not math.isfinite(v):
-            return str(v)
+            return MISSING
         return f"{v:.{digits}g}"
-    return str(v)
+    return str(v).replace("|", "\\|")
+
+
+def _row(cells: list[Any]) -> str:
+    return "| " + " | ".join(c if isinstance(c, str) else _fmt(c) for c in cells) + " |"
+
+
+def _table(head: list[str], rows: list[list[Any]]) -> list[str]:
+    return [_row(list(head)), "| " + " | ".join("---" for _ in head) + " |"] + [
+        _row(r) for r in rows
+    ]
+
+
+def _rate_cells(h: Mapping[str, Any]) -> list[str]:
+    """Rate, error, window and error method of an amplitude history (the reason if none)."""
+    rate = h.get("rate")
+    if rate is None or not math.isfinite(rate):
+        return [
+            str(h.get("rate_note") or "not fitted: no band above noise"),
+            MISSING,
+            MISSING,
+            MISSING,
+        ]
+    window = f"{_fmt(h.get('rate_from'))}..{_fmt(h.get('rate_to'))}"
+    n = h.get("n_replicas") or 1
+    method = str(h.get("rate_method") or MISSING)
+    if n > 1:
+        method += f" ({n} replicas)"
+    return [_fmt(rate), _fmt(h.get("rate_stderr"), 2), window, method]
+
+
+def _answer(rep: Mapping[str, Any]) -> list[str]:
+    ans = rep.get("answer") or {}
+    if not ans:
+        return []
+    return [f"**{ans.get('question')}** " + " ".join(ans.get("lines") or []), ""]
+
+
+def _coefficients(rep: Mapping[str, Any]) -> list[str]:
+    coeffs = rep.get("coefficients") or {}
+    if not coeffs:
+        return []
+    eqs = rep.get("equations") or {}
+    names = {3: "cubic, Eq. (hybrid_GL3_red)", 5: "quintic, Eq. (hybrid_GL5_red)"}
+    rows = []
+    for src, c in coeffs.items():
+        if c is None:
+            rows.append([src, "not available (see the notes)"] + [MISSING] * 6)
+            continue
+        ran = names.get(eqs.get(src), "did not run") if src in eqs else MISSING
+        rows.append(
+            [src] + [c.get(k) for k in ("sigma_c", "q_c", "D", "beta_bar", "gamma_bar")]
+            + [str(c.get("regime", MISSING)), ran]
+        )  # fmt: skip
+    head = ["source", "sigma_c", "q_c", "D", "beta_bar", "gamma_bar", "regime", "TDGL equation run"]
+    out = ["## TDGL coefficients used", ""] + _table(head, rows) + [""]
+    both = rep.get("theory_by_dissipation") or {}
+    if len(both) > 1:
+        rows = [
+            [d] + [v.get(k) for k in ("sigma_c", "D", "beta_bar", "gamma_bar", "theta0")]
+            + [str(v.get("regime", MISSING))]
+            for d, v in both.items()
+        ]  # fmt: skip
+        head = ["theory dissipation", "sigma_c", "D", "beta_bar", "gamma_bar", "theta_0", "regime"]
+        out += ["Both dissipation options of the theory:", ""] + _table(head, rows) + [""]
+    return out
+
+
+def _calibration(cal: Mapping[str, Any] | None) -> list[str]:
+    if not cal:
+        return []
+    values = cal.get("values") or {}
+    fitted = set(cal.get("fitted") or [])
+    undetermined = set(cal.get("undetermined") or [])
+    intervals = cal.get("intervals") or {}
+    prior = (cal.get("prior") or {}).get("width") or {}
+    rows = []
+    for k, v in values.items():
+        if k in fitted and cal.get("success"):
+            lo, hi = (intervals.get(k) or [None, None])[:2]
+            rows.append([k, _fmt(v, 4), f"{_fmt(lo, 4)} .. {_fmt(hi, 4)}", prior.get(k), "fitted"])
+        elif k in undetermined or (k in fitted and not cal.get("success")):
+            rows.append(
+                [k, "theory value kept", MISSING, prior.get(k), "not determined by the data"]
+            )
+        elif v is not None:
+            rows.append([k, _fmt(v, 4), MISSING, MISSING, "theory value (not fitted)"])
+    head = ["coefficient", "value", "68 % interval (profile likelihood)", "prior width", "status"]
+    out = ["## Calibrated coefficients (fit to the DEM band-mode history)", ""]
+    out += _table(head, rows)
+    out += [
+        "",
+        f"Residual RMS of the density modes {_fmt(cal.get('rms'))} (noise {_fmt(cal.get('noise'))}"
+        f" per mode part); chi^2 = {_fmt(cal.get('chi2'))} for {cal.get('dof')} degrees of "
+        f"freedom; {'converged' if cal.get('converged') else 'did NOT converge'}.",
+        "",
+    ]
+    return out
+
+
+def _history(rep: Mapping[str, Any]) -> list[str]:
+    hist = rep.get("amplitude_history") or {}
+    if not hist:
+        return []
+    rows = []
+    for label, h in hist.items():
+        amp = h.get("amplitude") or []
+        rows.append([label] + _rate_cells(h) + [amp[0] if amp else None, amp[-1] if amp else None])
+    head = ["run", "rate (per tau)", "std. error", "fitted tau", "error from", "first", "last"]
+    out = ["## Band-mode amplitude history", ""] + _table(head, rows) + [""]
+    dem = hist.get("DEM") or {}
+    if dem.get("signal"):
+        out += [f"DEM rate fitted to the {dem['signal']}; first/last are 2|c_m|.", ""]
+    return out
+
+
+def _errors(rep: Mapping[str, Any]) -> list[str]:
+    err = rep.get("err_table") or {}
+    paper = rep.get("paper_err") or {}
+    if not err and not paper:
+        return []
+    rows = []
+    for key, label in (
+        ("err_table", "per-time factors"),
+        ("err_table_global", "one global set"),
+        ("err_table_other_mean", "per-time, other mean"),
+    ):
+        for src, e in (rep.get(key) or {}).items():
+            rows.append([f"{src} ({label})"] + [(e or {}).get(f) for f in FIELDS])
+    rows += [[f"paper ({src})"] + [e.get(f) for f in FIELDS] for src, e in paper.items()]
+    return (
+        [f"## Err, Eq. (err) ({rep.get('error_mean')})", ""]
+        + _table(["source", *FIELDS], rows)
+        + [""]
+    )
+
+
+def _scaling(rep: Mapping[str, Any]) -> list[str]:
+    sf = rep.get("scaling_factors") or {}
+    pf = rep.get("paper_factors") or {}
+    if not sf and not pf:
+        return []
+    rows = [(f"{k} (per-time)", v) for k, v in sf.items()]
+    rows += [(f"{k} (global)", v) for k, v in (rep.get("global_scaling_factors") or {}).items()]
+    body = [
+        [src, f.get("tau_star")] + [(f.get("a") or {}).get(x) for x in FIELDS]
+        for src, f in rows
+        if f
+    ]
+    if pf:
+        body.append(["paper", pf.get("tau_star")] + [pf.get(f"a_{x}") for x in FIELDS])
+    head = ["source", "tau*", "a*_nu", "a*_u", "a*_w", "a*_theta"]
+    return ["## Scaling factors, Eq. (scaling)", ""] + _table(head, body) + [""]
 
 
 def render_markdown(rep: Mapping[str, Any]) -> str:
-    """The Markdown text of a report dict (see :data:`REPORT_KEYS`)."""
+    """The Markdown text of a report dict (see :data:`REPORT_KEYS`); the answer comes first."""
     lines = [f"# shearband report: scene `{rep['scene']}`", ""]
+    lines += _answer(rep)
     if rep.get("description"):
-        lines += [str(rep["description"]), ""]
-    lines += [f"shearband {rep.get('version')}", ""]
-    sysd = rep.get("system") or {}
-    if sysd:
-        lines += ["## System", "", "| quantity | value |", "| --- | --- |"]
-        lines += [f"| {k} | {_fmt(v, 6)} |" for k, v in sysd.items()]
-        lines.append("")
+        lines += [f"Scene: {rep['description']} (shearband {rep.get('version')})", ""]
     lines += ["## Findings", ""]
     lines += [f"- **Regime (theory):** {rep.get('regime')}"]
     lines += [f"- **Theory-derived TDGL:** {rep.get('theory_band_statement')}"]
     lines += [f"- **DEM band:** {rep.get('dem_band_statement')}", ""]
-    coeffs = rep.get("coefficients") or {}
-    if coeffs:
-        lines += ["## TDGL coefficients used", ""]
-        lines += ["| source | sigma_c | q_c | D | beta_bar | gamma_bar | regime |"]
-        lines += ["| --- | --- | --- | --- | --- | --- | --- |"]
-        for src, c in coeffs.items():
-            if c is None:
-                lines.append(f"| {src} | (not available) | | | | | |")
-                continue
-            lines.append(
-                f"| {src} | {_fmt(c.get('sigma_c'))} | {_fmt(c.get('q_c'))} | "
-                f"{_fmt(c.get('D'))} | {_fmt(c.get('beta_bar'))} | {_fmt(c.get('gamma_bar'))} "
-                f"| {c.get('regime', '-')} |"
-            )
+    sysd = rep.get("system") or {}
+    if sysd:
+        lines += ["## System", ""] + _table(
+            ["quantity", "value"], [[k, _fmt(v, 6)] for k, v in sysd.items()]
+        )
         lines.append("")
-    cal = rep.get("calibration")
-    if cal:
-        lines += ["## Calibrated coefficients (fit to the DEM band-mode history)", ""]
-        lines += ["| coefficient | value | std. error | fitted |", "| --- | --- | --- | --- |"]
-        for k, v in (cal.get("values") or {}).items():
-            fitted = k in (cal.get("fitted") or [])
-            err = (cal.get("stderr") or {}).get(k)
-            lines.append(
-                f"| {k} | {_fmt(v, 4)} | {_fmt(err if fitted else None, 2)} | "
-                f"{'yes' if fitted else 'no (theory)'} |"
-            )
-        lines += [
-            "",
-            f"RMS residual of the density modes: {_fmt(cal.get('rms'))}; {cal.get('message', '')}",
-            "",
-        ]
-    hist = rep.get("amplitude_history") or {}
-    if hist:
-        lines += ["## Band-mode amplitude history", ""]
-        lines += [
-            "| run | fitted rate (per tau) | std. error | rate after the transient | std. error "
-            "| first | last |"
-        ]
-        lines += ["| --- | --- | --- | --- | --- | --- | --- |"]
-        for label, h in hist.items():
-            amp = h.get("amplitude") or []
-            lines.append(
-                f"| {label} | {_fmt(h.get('rate'))} | {_fmt(h.get('rate_stderr'), 2)} | "
-                f"{_fmt(h.get('late_rate'))} | {_fmt(h.get('late_rate_stderr'), 2)} | "
-                f"{_fmt(amp[0] if amp else None)} | {_fmt(amp[-1] if amp else None)} |"
-            )
-        late_from = (hist.get("DEM") or {}).get("late_from")
-        if late_from is not None:
-            lines += [
-                "",
-                f"Rates after the transient: from tau = {_fmt(late_from)} "
-                "(calibration.start_tau) on.",
-            ]
-        if rep.get("coefficients", {}).get("theory"):
-            lines += [
-                "",
-                f"sigma_c from theory: "
-                f"{_fmt(rep['coefficients']['theory'].get('sigma_c'))} per tau.",
-            ]
-        lines.append("")
-    err = rep.get("err_table") or {}
-    paper = rep.get("paper_err") or {}
-    if err or paper:
-        lines += [f"## Err, Eq. (err) ({rep.get('error_mean')})", ""]
-        lines += ["| source | " + " | ".join(FIELDS) + " |", "| --- |" + " --- |" * len(FIELDS)]
-        for src, e in err.items():
-            lines.append(
-                f"| {src} (per-time factors) | "
-                + " | ".join(_fmt((e or {}).get(f)) for f in FIELDS)
-                + " |"
-            )
-        for src, e in (rep.get("err_table_global") or {}).items():
-            lines.append(
-                f"| {src} (one global set) | "
-                + " | ".join(_fmt((e or {}).get(f)) for f in FIELDS)
-                + " |"
-            )
-        for src, e in (rep.get("err_table_other_mean") or {}).items():
-            lines.append(
-                f"| {src} (per-time, other mean) | "
-                + " | ".join(_fmt((e or {}).get(f)) for f in FIELDS)
-                + " |"
-            )
-        for src, e in paper.items():
-            lines.append(f"| paper ({src}) | " + " | ".join(_fmt(e.get(f)) for f in FIELDS) + " |")
-        lines.append("")
-    sf = rep.get("scaling_factors") or {}
-    pf = rep.get("paper_factors") or {}
-    if sf or pf:
-        lines += ["## Scaling factors, Eq. (scaling)", ""]
-        lines += ["| source | tau* | a*_nu | a*_u | a*_w | a*_theta |", "| --- |" + " --- |" * 5]
-        rows = [(f"{k} (per-time)", v) for k, v in sf.items()]
-        rows += [(f"{k} (global)", v) for k, v in (rep.get("global_scaling_factors") or {}).items()]
-        for src, f in rows:
-            if not f:
-                continue
-            a = f.get("a", {})
-            lines.append(
-                f"| {src} | {_fmt(f.get('tau_star'))} | "
-                + " | ".join(_fmt(a.get(x)) for x in FIELDS)
-                + " |"
-            )
-        if pf:
-            lines.append(
-                f"| paper | {_fmt(pf.get('tau_star'))} | "
-                + " | ".join(_fmt(pf.get(f"a_{x}")) for x in FIELDS)
-                + " |"
-            )
+    lines += _history(rep)
+    lines += _coefficients(rep)
+    lines += _calibration(rep.get("calibration"))
+    lines += _errors(rep)
+    lines += _scaling(rep)
+    fields = rep.get("fields") or []
+    if fields:
+        lines += ["## Field files (py-pde FileStorage, `pde.FileStorage(path)`)", ""]
+        lines += _table(
+            ["stage", "name", "path", "holds"],
+            [
+                [f["stage"], f["name"], f"`{f['path']}`", str(f.get("quantity") or MISSING)]
+                for f in fields
+            ],
+        )
         lines.append("")
     st = rep.get("stage_seconds") or {}
     if st:
-        lines += [
-            "## Stage wall times",
-            "",
-            "| stage | seconds | this run |",
-            "| --- | --- | --- |",
-        ]
+        rows = []
         for k, v in st.items():
             if isinstance(v, Mapping):
-                lines.append(
-                    f"| {k} | {_fmt(v.get('seconds'), 4)} | "
-                    f"{'cached' if v.get('cached') else 'ran'} |"
-                )
+                rows.append([k, _fmt(v.get("seconds"), 3), "cached" if v.get("cached") else "ran"])
             else:
-                lines.append(f"| {k} | {_fmt(v, 4)} | |")
-        lines.append("")
+                rows.append([k, _fmt(v, 3), MISSING])
+        lines += ["## Stage wall times", ""] + _table(["stage", "seconds", "this run"], rows) + [""]
     figs = rep.get("figures") or []
     if figs:
         lines += ["## Figures", ""] + [f"![{Path(f).stem}]({f})" for f in figs] + [""]

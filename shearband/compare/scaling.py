@@ -6,10 +6,13 @@ time (``per_time=True``, as in the paper's captions) or per field (``per_time=Fa
 a single global set), and one time factor ``tau*`` common to all fields.  The fit
 minimises the sum of squared differences to the DEM profiles over all fields, times
 and zeta points with ``scipy.optimize.least_squares`` (trust-region reflective, with
-``tau* > 0`` and ``zeta* > 0``), first by variable projection (the ``a*_X`` enter
-linearly and are eliminated in closed form, leaving only ``tau*`` and the ``zeta*``),
-then polishing all parameters together; uncertainties are the square roots of the diagonal
-of ``s^2 (J^T J)^-1``, ``s^2`` the residual variance.  Fields enter with weight
+``tau* > 0`` and ``zeta* > 0``), started from the ``a*_X`` that are optimal for the
+starting ``zeta*``, ``tau*`` (the ``a*_X`` enter linearly: closed form); the Jacobian is
+assembled from three evaluations of the residual blocks (each block, one field at one time,
+depends only on ``tau*``, its ``a*_X`` and its own ``zeta*``), so the fit runs to its
+tolerance instead of stopping on an evaluation cap (``success`` says whether it did);
+uncertainties are the square roots of the diagonal of ``s^2 (J^T J)^-1``, ``s^2`` the
+residual variance.  Fields enter with weight
 ``1 / <X_DEM^2>`` (each field's residuals are divided by its RMS) so the fit is not
 dominated by the field of largest magnitude; pass ``weights`` to change that.
 """
@@ -120,7 +123,7 @@ def fit_scaling(
     xtol : float
         Tolerance (``xtol = ftol = gtol`` of ``least_squares``).
     max_nfev : int, optional
-        Cap on function evaluations (default ``100 (n_parameters + 1)``); a fit that
+        Cap on function evaluations (default ``200 (n_parameters + 1)``); a fit that
         hits it is reported with ``success = False``.
 
     Returns
@@ -184,16 +187,53 @@ def fit_scaling(
                     zs[lab[1]][lab[2]] = v
         return ts, a, zs
 
-    def residuals(x):
-        ts, a, zs = unpack(x)
-        res = []
-        for n in names:
-            for t in taus[n]:
-                z, v = data[n][t]
-                model = scaled(models[n], z, t, a[n], zs[n][t], ts)
-                res.append(w[n] * (model - np.asarray(v, float)))
-        r = np.concatenate(res)
+    # residual blocks: one per (field, time); each depends on tau*, its field's a* and its own
+    # zeta* only, which gives the Jacobian in three block evaluations (below)
+    blocks = [(n, t) for n in names for t in taus[n]]
+    zcol = {}
+    for k, lab in enumerate(labels):
+        if lab[0] == "zeta_star":
+            for t in taus[lab[1]] if lab[2] is None else [lab[2]]:
+                zcol[(lab[1], t)] = k
+    acol = {lab[1]: k for k, lab in enumerate(labels) if lab[0] == "a"}
+
+    def units(ts: float, zs: Mapping[str, Mapping[float, float]]) -> list[np.ndarray]:
+        """The unit-amplitude models ``X(zeta / zeta*, tau / tau*)`` of every block."""
+        return [
+            np.asarray(scaled(models[n], data[n][t][0], t, 1.0, zs[n][t], ts), float)
+            for n, t in blocks
+        ]
+
+    def block_residuals(m: list[np.ndarray], a: Mapping[str, float]) -> np.ndarray:
+        r = np.concatenate(
+            [
+                w[n] * (a[n] * mb - np.asarray(data[n][t][1], float))
+                for (n, t), mb in zip(blocks, m, strict=True)
+            ]
+        )
         return np.where(np.isfinite(r), r, 1e6)
+
+    def residuals(x: np.ndarray) -> np.ndarray:
+        ts, a, zs = unpack(x)
+        return block_residuals(units(ts, zs), a)
+
+    def jacobian(x: np.ndarray) -> np.ndarray:
+        ts, a, zs = unpack(x)
+        m0 = units(ts, zs)
+        rows = np.cumsum([0] + [mb.size for mb in m0])
+        jac = np.zeros((int(rows[-1]), x.size))
+        hz = 1e-7
+        mz = units(ts, {n: {t: z * (1 + hz) for t, z in d.items()} for n, d in zs.items()})
+        if fit_tau_star:
+            ht = 1e-7 * max(abs(ts), 1e-3)
+            mt = units(ts + ht, zs)
+        for b, (n, t) in enumerate(blocks):
+            sl = slice(int(rows[b]), int(rows[b + 1]))
+            jac[sl, acol[n]] = w[n] * m0[b]
+            jac[sl, zcol[(n, t)]] = w[n] * a[n] * (mz[b] - m0[b]) / (hz * zs[n][t])
+            if fit_tau_star:
+                jac[sl, 0] = w[n] * a[n] * (mt[b] - m0[b]) / ht
+        return np.where(np.isfinite(jac), jac, 0.0)
 
     hi = np.full(len(x0), np.inf)
     if fit_tau_star:
@@ -202,46 +242,37 @@ def fit_scaling(
         if not lo[0] < x0[0] < hi[0]:
             x0[0] = lo[0] * 1.01 if np.isinf(hi[0]) else 0.5 * (lo[0] + hi[0])
     x0a, lo_a = np.array(x0, float), np.array(lo, float)
-    a_idx = {lab[1]: k for k, lab in enumerate(labels) if lab[0] == "a"}
     nl = np.array([k for k, lab in enumerate(labels) if lab[0] != "a"])
 
-    def full_x(xn):
+    def full_x(xn: np.ndarray) -> np.ndarray:
         """Variable projection: the a*_X minimising the residual for given zeta*, tau*."""
         x = x0a.copy()
         x[nl] = xn
         ts, _, zs = unpack(x)
+        num = dict.fromkeys(names, 0.0)
+        den = dict.fromkeys(names, 0.0)
+        for (n, t), m in zip(blocks, units(ts, zs), strict=True):
+            ok = np.isfinite(m)
+            num[n] += float(np.dot(m[ok], np.asarray(data[n][t][1], float)[ok]))
+            den[n] += float(np.dot(m[ok], m[ok]))
         for n in names:
-            num = den = 0.0
-            for t in taus[n]:
-                z, v = data[n][t]
-                m = scaled(models[n], z, t, 1.0, zs[n][t], ts)
-                ok = np.isfinite(m)
-                num += float(np.dot(m[ok], np.asarray(v, float)[ok]))
-                den += float(np.dot(m[ok], m[ok]))
-            x[a_idx[n]] = num / den if den > 0 else 0.0
+            x[acol[n]] = num[n] / den[n] if den[n] > 0 else 0.0
         return x
 
-    cap = max_nfev or 100 * (len(x0) + 1)
-    sol_nl = least_squares(
-        lambda xn: residuals(full_x(xn)),
-        x0a[nl],
-        bounds=(lo_a[nl], hi[nl]),
+    cap = max_nfev or 200 * (len(x0) + 1)
+    # start: the a*_X of the starting zeta*, tau* (variable projection), then all together
+    sol = least_squares(
+        residuals,
+        np.clip(full_x(x0a[nl]), lo_a, hi),
+        jac=jacobian,
+        bounds=(lo_a, hi),
+        x_scale="jac",
         xtol=xtol,
         ftol=xtol,
         gtol=xtol,
         max_nfev=cap,
     )
-    # polish all parameters together (also gives the Jacobian for the covariance)
-    sol = least_squares(
-        residuals,
-        full_x(sol_nl.x),
-        bounds=(lo_a, hi),
-        xtol=xtol,
-        ftol=xtol,
-        gtol=xtol,
-        max_nfev=max(10, cap // 4),
-    )
-    sol.success = bool(sol_nl.success)
+    sol.success = bool(sol.status > 0)
     ts, a, zs = unpack(sol.x)
     dof = max(sol.fun.size - sol.x.size, 1)
     s2 = float(sol.fun @ sol.fun) / dof

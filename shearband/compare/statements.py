@@ -16,6 +16,7 @@ if TYPE_CHECKING:
     from ..tdgl.coefficients import TDGLCoefficients
 
 __all__ = [
+    "answer",
     "calibration_notes",
     "convention_notes",
     "dem_statement",
@@ -69,16 +70,36 @@ def theory_statement(
     return txt
 
 
+def _rate_text(entry: Mapping[str, Any]) -> str:
+    """``-0.29 +- 0.03 per tau (tau 0.75..6, replica scatter of 4)`` of an amplitude history."""
+    rate, err = entry.get("rate"), entry.get("rate_stderr")
+    if rate is None or not math.isfinite(rate):
+        return str(entry.get("rate_note") or "not fitted")
+    txt = f"{rate:.3g}"
+    if err is not None and math.isfinite(err):
+        txt += f" +- {err:.2g}"
+    txt += f" per tau (tau {entry.get('rate_from', 0):.3g}..{entry.get('rate_to', 0):.3g}"
+    n = entry.get("n_replicas") or 1
+    if n > 1:
+        txt += f", {n} replicas"
+    method = entry.get("rate_method")
+    if method and method != "none" and err is not None and math.isfinite(err):
+        txt += f"; error from the {method}"
+    return txt + ")"
+
+
 def dem_statement(
     tau: Sequence[float],
     amplitude: Sequence[float],
     *,
     noise: float,
     seeded: bool,
-    rate: float | None = None,
-    rate_stderr: float | None = None,
+    history: Mapping[str, Any] | None = None,
 ) -> str:
-    """Did the DEM band grow or decay?  ``amplitude`` is ``2 |c_m|`` at the times ``tau``."""
+    """Did the DEM band grow or decay?  ``amplitude`` is ``2 |c_m|`` at the times ``tau``.
+
+    ``history`` is the DEM's entry of the comparison's amplitude history (its fitted rate).
+    """
     first, last = amplitude[0], amplitude[-1]
     kind = "seeded band" if seeded else "band mode (random start)"
     if last > 1.5 * first and last > 2 * noise:
@@ -91,12 +112,112 @@ def dem_statement(
         f"the DEM {kind} {verdict}: amplitude 2|c_m| {first:.3g} -> {last:.3g} over tau "
         f"{tau[0]:.3g}..{tau[-1]:.3g} (noise level sqrt(pi/N) = {noise:.3g})"
     )
-    if rate is not None and np.isfinite(rate):
-        err = float("nan") if rate_stderr is None else rate_stderr
-        txt += f"; fitted rate {rate:.3g} +- {err:.2g} per tau"
+    if history is not None:
+        txt += f"; rate {_rate_text(history)}"
     if last < 2 * noise:
         txt += "; it ends at the noise level"
     return txt + "."
+
+
+def answer(
+    dem: Mapping[str, Any],
+    theory: Mapping[str, Mapping[str, Any]],
+    tdgl: Mapping[str, Mapping[str, Any]],
+    *,
+    seeded: bool,
+    scene: str,
+) -> dict[str, Any]:
+    """The report's first lines: does the band decay (or grow) like the theory?
+
+    Parameters
+    ----------
+    dem : mapping
+        The DEM entry of the amplitude history (rate, stderr, window).
+    theory : mapping
+        ``{dissipation: {"sigma_c": ..., ...}}`` for both dissipation options.
+    tdgl : mapping
+        ``{label: amplitude history entry}`` of the TDGL runs that ran.
+    seeded, scene
+        The scene's start and name (for the one-line summary).
+
+    Returns
+    -------
+    dict
+        ``question``, ``lines`` (Markdown sentences), ``summary`` (one plain line for the end
+        of ``shearband run``), ``verdicts`` (per dissipation: rate ratio and the distance in
+        standard errors) and the DEM's ``rate``/``rate_stderr``.
+    """
+    band = "the seeded band" if seeded else "the band mode"
+    question = f"Does {band} {'decay' if seeded else 'evolve'} like the theory?"
+    rate, err = dem.get("rate"), dem.get("rate_stderr")
+    fitted = rate is not None and math.isfinite(rate)
+    order = sorted(theory, key=lambda d: {"paper": 0, "enskog": 1}.get(d, 2))
+    sig = {d: theory[d]["sigma_c"] for d in order if (theory[d] or {}).get("sigma_c") is not None}
+    verdicts: dict[str, dict[str, float | bool]] = {}
+    if not fitted:
+        lines = [
+            f"The DEM gives no rate for {band}: {dem.get('rate_note') or 'not fitted'}; "
+            + ", ".join(f"the theory's sigma_c is {v:.3g} per tau ({d})" for d, v in sig.items())
+            + "."
+        ]
+        summary = f"{scene}: DEM band {dem.get('rate_note') or 'not fitted'}; " + ", ".join(
+            f"theory sigma_c {v:.3g} ({d})" for d, v in sig.items()
+        )
+        return {"question": question, "lines": lines, "summary": summary, "verdicts": {}}
+    moves = "decays" if rate < 0 else "grows"
+    lines = [f"In the DEM {band} {moves} at rate {_rate_text(dem)}."]
+    parts = []
+    for d, s in sig.items():
+        z = abs(rate - s) / err if err and math.isfinite(err) and err > 0 else math.inf
+        agree = z <= 2.0
+        verdicts[d] = {"sigma_c": s, "ratio": rate / s if s else math.inf, "z": z, "agrees": agree}
+        label = {"paper": "the printed dissipation", "enskog": "the Enskog dissipation"}.get(d, d)
+        parts.append(
+            f"{s:.3g} per tau with {label} (DEM/theory {rate / s:.2f}; "
+            + (f"{z:.1f} standard errors apart" if math.isfinite(z) else "no error bar")
+            + (": agrees" if agree else ": disagrees")
+            + ")"
+        )
+    lines.append("The theory's linear rate sigma_c is " + " and ".join(parts) + ".")
+    agreeing = [d for d, v in verdicts.items() if v["agrees"]]
+    if not agreeing:
+        below = [d for d, v in verdicts.items() if rate < v["sigma_c"]]
+        between = 0 < len(below) < len(verdicts)
+        lines.append(
+            f"So {band} does not {'decay' if seeded else 'evolve'} like the theory with either "
+            "dissipation" + (", its rate lies between the two." if between else ".")
+        )
+        verdict = "agrees with neither"
+    else:
+        lines.append(
+            f"So {band} {'decays' if seeded else 'evolves'} like the theory with "
+            + " and ".join(agreeing) + " dissipation (within two standard errors)."
+        )  # fmt: skip
+        verdict = "agrees with " + " and ".join(agreeing)
+    runs = [
+        f"{label} {_rate_text(h).split(' (')[0]}"
+        for label, h in tdgl.items()
+        if h.get("rate") is not None
+    ]
+    if runs:
+        lines.append("Started from the DEM's band, the TDGL runs give: " + "; ".join(runs) + ".")
+    err_txt = f" +- {err:.2g}" if err is not None and math.isfinite(err) else ""
+    n = dem.get("n_replicas") or 1
+    summary = (
+        f"{scene}: DEM band rate {rate:.3g}{err_txt} per tau"
+        + (f" ({n} replicas)" if n > 1 else "")
+        + "; theory sigma_c "
+        + ", ".join(f"{s:.3g} ({d})" for d, s in sig.items())
+        + f": {verdict}"
+    )
+    return {
+        "question": question,
+        "lines": lines,
+        "summary": summary,
+        "verdicts": verdicts,
+        "rate": rate,
+        "rate_stderr": err,
+    }
 
 
 def temperature_statement(
@@ -129,29 +250,32 @@ def temperature_statement(
 
 
 def calibration_notes(calibration: Mapping[str, Any] | None) -> list[str]:
-    """What the reader must know about a calibration (not converged, not determined)."""
+    """What the reader must know about a calibration: what it fitted, what it could not."""
     cal = calibration
     if not cal:
         return []
     notes = []
-    if not cal.get("success", True):
+    if not cal.get("converged", cal.get("success", True)):
         notes.append(
             f"calibration: the least-squares fit did not converge ({cal.get('message')}); "
-            "its values are where it stopped, not a fit result"
+            "it gives no coefficients"
         )
-
-    def determined(k: str) -> bool:
-        err, value = cal["stderr"].get(k), cal["values"].get(k)
-        err = float("nan") if err is None else float(err)  # null in JSON: no error bar
-        return abs(err) < 0.5 * abs(value or 0.0)
-
-    loose = [k for k in cal["fitted"] if not determined(k)]
-    if loose:
+    undetermined = list(cal.get("undetermined") or [])
+    if undetermined:
+        reasons = cal.get("reasons") or {}
+        parts = [f"{k} ({reasons.get(k, 'profile interval not bounded')})" for k in undetermined]
         notes.append(
             "calibration: the DEM history does not determine "
-            + ", ".join(loose)
-            + " (standard error above half the value); read those calibrated values as "
-            "unconstrained"
+            + "; ".join(parts)
+            + "; they keep their theory values in the calibrated TDGL"
+        )
+    if cal.get("prior"):
+        w = cal["prior"].get("width", {})
+        c = cal["prior"].get("centre", {})
+        notes.append(
+            "calibration prior: Gaussian about the theory values, "
+            + ", ".join(f"{k} = {c[k]:.4g} +- {w[k]:.3g}" for k in w if k in c)
+            + "; error bars are 68 % profile-likelihood intervals"
         )
     return notes
 

@@ -127,7 +127,7 @@ def run_scene(
     from .planner import check_run_dir, open_run_dir, plan, run_lock, run_plan
 
     out = Path(out)
-    stages = build_stages(scene, progress=progress)
+    stages = build_stages(scene, progress=progress, say=say)
     order = plan(stages, targets(scene))
     check_run_dir(out, scene.name, force=force)  # before the lock creates anything in it
     with run_lock(out):
@@ -167,22 +167,10 @@ def field_index(out: Path, results: Mapping[str, StageResult]) -> dict[str, Any]
     Each entry names the stage, the file (relative to the run directory) and the quantity
     its info states; ``pde.FileStorage(DIR / path)`` opens it.
     """
-    from .storage import UNITS, read_info
+    from .stages.report import field_entries
+    from .storage import UNITS
 
-    files = []
-    for name, res in results.items():
-        field_files = getattr(res.value, "field_files", None)
-        if field_files is None:
-            continue
-        for key, path in field_files().items():
-            files.append(
-                {
-                    "stage": name,
-                    "name": key,
-                    "path": str(Path(path).relative_to(out)),
-                    "quantity": read_info(path).get("quantity"),
-                }
-            )
+    files = field_entries(results, out)
     return {"units": UNITS, "open_with": "pde.FileStorage(path)", "files": files}
 
 
@@ -202,12 +190,15 @@ def run_command(args: argparse.Namespace) -> int:
         print(plan_text(build_stages(scene), plan(build_stages(scene), targets(scene)), out))
         return 0
     print(f"shearband run: scene {scene.name!r} -> {out}")
+    t0 = time.perf_counter()
     results = run_scene(scene, out, force=args.force, progress=not args.no_progress)
     ran = [k for k, r in results.items() if not r.cached]
     print(
-        f"done: {len(ran)} stage(s) ran, {len(results) - len(ran)} reused; "
-        f"report: {out / 'report.md'}"
+        f"done in {time.perf_counter() - t0:.0f} s: {len(ran)} stage(s) ran, "
+        f"{len(results) - len(ran)} reused; report: {out / 'report.md'}"
     )
+    if "report" in results:
+        print(read_json(results["report"].value.report_json, "report").get("summary", ""))
     return 0
 
 

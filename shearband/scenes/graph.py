@@ -29,7 +29,9 @@ Conventions fixed here (stated in the report too):
 
 from __future__ import annotations
 
+import dataclasses
 import functools
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -82,11 +84,19 @@ def group_taus(scene: Scene) -> list[float]:
     return times
 
 
-def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
+def build_stages(
+    scene: Scene,
+    *,
+    progress: bool = True,
+    say: Callable[[str], object] | None = None,
+    workers: int | None = None,
+) -> dict[str, Stage]:
     """The stage graph of ``scene`` (only the stages its outputs can use).
 
-    ``progress`` switches the per-stage tqdm bars; it is not part of any hash, nor is the
-    scene's name (written into the info of the field files).
+    ``progress`` switches the per-stage tqdm bars, ``say`` receives the stages' one-line
+    announcements (indented under the planner's stage lines), ``workers`` caps the local
+    worker processes; none of them is part of any hash, nor is the scene's name (written into
+    the info of the field files).
     """
     box, law = scene.box(), scene.contact_law()
     d, c, t = scene.dem, scene.compare, scene.tdgl
@@ -94,7 +104,9 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
     seeded = d.initial == "seeded"
     cal = scene.calibration
 
-    ctx = StageContext(progress=progress, scene=scene.name)
+    ctx = StageContext(progress=progress, scene=scene.name, workers=workers)
+    if say is not None:
+        ctx = dataclasses.replace(ctx, say=lambda msg: say(f"      {msg}"))
 
     def stage(name: str, func: Any, deps: tuple[str, ...], **cfg: Any) -> Stage:
         ann = func.__annotations__["return"]  # the stage's output class, by its annotation
@@ -102,7 +114,7 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
         return Stage(name, functools.partial(func, ctx=ctx), deps, cfg, output=output)
 
     st: dict[str, Stage] = {}
-    dem_keys = ("seed", "initial", "seed_amplitude", "seed_mode", "checkpoint_seconds")
+    dem_keys = ("seed", "initial", "seed_amplitude", "seed_mode", "checkpoint_seconds", "replicas")
     st["dem"] = stage(
         "dem",
         dem_stage,
@@ -124,7 +136,7 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
     st["theory"] = stage(
         "theory", theory_stage, (), dissipation=scene.theory.dissipation, **physics
     )
-    cal_keys = ("fit", "start_tau", "modes", "fit_initial")
+    cal_keys = ("fit", "start_tau", "modes", "fit_initial", "prior_width")
     st["calibrate"] = stage(
         "calibrate", calibrate_stage, ("history", "theory"), order=t.order,
         amplitude_scaling=c.amplitude_scaling, **{k: cal[k] for k in cal_keys},
@@ -133,7 +145,7 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
     st["explicit"] = stage("explicit", explicit_stage, (), explicit=explicit, **physics)
     tdgl_until = t.until_tau if t.until_tau is not None else 4.0 * until
     coeff_stage = {"theory": "theory", "calibrated": "calibrate", "explicit": "explicit"}
-    tdgl_keys = ("order", "dt", "initial", "noise", "seed", "projections", "allow_unbounded")
+    tdgl_keys = ("order", "dt", "initial", "noise", "seed", "projections")
     tdgl = {k: t[k] for k in tdgl_keys}
     tdgl.update(grid=list(t.grid), until_tau=tdgl_until, snapshot_taus=list(c.taus))
     tdgl.update(amplitude_scaling=c.amplitude_scaling, band_mode=d.seed_mode, modes=HISTORY_MODES)
@@ -153,7 +165,7 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
         "compare", compare_stage,
         ("coarse", "history", "theory") + tuple(f"tdgl_{s}" for s in t.sources),
         sources=list(t.sources), per_time=c.scaling == "per_time", error_mean=c.error_mean,
-        start_tau=cal.start_tau, **drift,
+        start_tau=cal.start_tau, seeded=seeded, **drift,
     )  # fmt: skip
     figs = list(scene.outputs.figures)
     pdeps: list[str] = []

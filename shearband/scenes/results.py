@@ -15,7 +15,7 @@ import dataclasses
 import math
 import types
 import typing
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
@@ -34,12 +34,26 @@ Inputs = Mapping[str, "StageResult"]
 T = TypeVar("T", bound="StageOutput")
 
 
+def _quiet(message: str) -> None:
+    """The default :attr:`StageContext.say`: to the log only."""
+    import logging
+
+    logging.getLogger("shearband.scenes").info(message)
+
+
 @dataclass(frozen=True)
 class StageContext:
-    """What a stage body may know besides its configuration; part of no hash."""
+    """What a stage body may know besides its configuration; part of no hash.
+
+    ``say`` takes the one-line decisions a stage announces while it runs (a kernel
+    compilation, an equation it refused and what it runs instead); ``workers`` caps the local
+    worker processes of a stage that farms out tasks (None: the machine's cores).
+    """
 
     progress: bool = True  #: show progress bars
     scene: str = ""  #: the scene's name, written into the info of the field files
+    say: Callable[[str], object] = _quiet  #: one-line announcements of the running stage
+    workers: int | None = None  #: local worker processes (None: os.cpu_count())
 
 
 #: The default context (progress bars on, no scene name).

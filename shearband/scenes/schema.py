@@ -205,6 +205,17 @@ SCHEMA: tuple[Section, ...] = (
                 **_POS,
             ),
             Key(
+                "replicas",
+                "int",
+                "Independent DEM runs of the scene (seeds derived from seed; replica 0 has seed "
+                "itself), run in parallel on the local cores: the band history and its rate "
+                "are averaged over them (the rate's error from their scatter); the fields and "
+                "figures come from replica 0.",
+                default=1,
+                low=1,
+                high=64,
+            ),
+            Key(
                 "checkpoint_seconds",
                 "float",
                 "Wall-clock interval between checkpoints in s.",
@@ -367,14 +378,6 @@ SCHEMA: tuple[Section, ...] = (
                 default=201,
                 low=2,
             ),
-            Key(
-                "allow_unbounded",
-                "bool",
-                "Run coefficients whose equation has no bounded solution (cubic with "
-                "betabar > 0, ...) anyway, stopped by a guard if |A| exceeds 1e3; a small "
-                "band can still decay below the threshold sqrt(-sigma_c/betabar).",
-                default=False,
-            ),
         ),
     ),
     Section(
@@ -423,6 +426,16 @@ SCHEMA: tuple[Section, ...] = (
                 "bool",
                 "Also fit the initial envelope (else demodulated from the first DEM time).",
                 default=True,
+            ),
+            Key(
+                "prior_width",
+                "float",
+                "Width of the Gaussian prior about the theory values, relative to each value: "
+                "a fitted coefficient is kept only if the data shrink its profile-likelihood "
+                "interval to at most half the prior's (else it stays at the theory value).",
+                default=1.0,
+                low=0.0,
+                low_open=True,
             ),
             Key(
                 "start_tau",

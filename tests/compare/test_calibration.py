@@ -99,3 +99,114 @@ def test_bad_calibration_input_is_refused():
         calibrate_amplitude(
             [0, 1, 2, 3], np.ones((4, 9), complex), carrier_mode=1, scale=1.0, n_grid=8
         )
+
+
+def _decaying(seed, replicas=4, amp=0.1, noise=0.01):
+    """Replica-mean modes of a small decaying band (the quick scene's situation) and noise."""
+    taus = np.linspace(0, 3, 13)
+    rng = np.random.default_rng(seed)
+    truth = {"sigma_c": -0.3, "D": 0.1, "beta_bar": -1.0, "gamma_bar": None}
+    base = envelope_to_modes(
+        integrate_amplitude(np.full(16, amp, complex), taus, **truth),
+        carrier_mode=1,
+        scale=0.5,
+        modes=3,
+    )
+    reps = np.stack([base.copy() for _ in range(replicas)])
+    reps[:, :, 1:] += noise * (
+        rng.standard_normal(reps[:, :, 1:].shape) + 1j * rng.standard_normal(reps[:, :, 1:].shape)
+    )
+    return taus, reps.mean(axis=0), noise / np.sqrt(replicas), truth
+
+
+PRIOR_CENTRE = {"sigma_c": -0.4, "D": 0.13, "beta_bar": -0.7}
+
+
+def test_a_coefficient_the_data_do_not_see_stays_at_the_theory_value_and_is_flagged():
+    """|Abar|^2 ~ 0.04 makes beta_bar |Abar|^2 invisible in the noise: beta_bar is not
+    determined; sigma_c is, and its interval covers the truth."""
+    from shearband.compare import Prior, calibrate_determined
+
+    taus, data, sigma, truth = _decaying(1)
+    cal = calibrate_determined(
+        taus,
+        data,
+        fit=("sigma_c", "D", "beta_bar"),
+        theory={**PRIOR_CENTRE, "gamma_bar": None},
+        prior=Prior.relative(PRIOR_CENTRE, 1.0),
+        carrier_mode=1,
+        scale=0.5,
+        noise=sigma,
+        n_grid=16,
+        fit_initial=True,
+    )
+    assert cal.success and "beta_bar" in cal.undetermined and "sigma_c" in cal.determined
+    # a uniform envelope (the pure band mode) tells nothing about D: its modulation is noise
+    assert "D" in cal.undetermined and "no modulation above noise" in cal.reasons["D"]
+    assert cal.values["beta_bar"] == PRIOR_CENTRE["beta_bar"]
+    lo, hi = cal.interval("sigma_c")
+    assert lo < truth["sigma_c"] < hi
+    # the screening interval of beta_bar is wider than half the prior's: that is the verdict
+    blo, bhi = cal.screening["beta_bar"]
+    assert not (0.5 * (bhi - blo) <= 0.5 * 0.7)
+
+
+def test_the_calibration_does_not_depend_on_where_it_starts():
+    """With the prior the optimum is unique: two starts give the same numbers (no result
+    depends on where an optimiser happened to stop)."""
+    from shearband.compare import Prior
+
+    taus, data, sigma, _ = _decaying(1)
+    kw = dict(
+        fit=("sigma_c", "D", "beta_bar"),
+        prior=Prior.relative(PRIOR_CENTRE, 1.0),
+        carrier_mode=1,
+        scale=0.5,
+        noise=sigma,
+        n_grid=16,
+        profiles=False,
+    )
+    a = calibrate_amplitude(taus, data, initial={"sigma_c": 0.5, "D": 1.0, "beta_bar": 5.0}, **kw)
+    b = calibrate_amplitude(taus, data, **kw)
+    assert a.converged and b.converged
+    for k in kw["fit"]:
+        assert a.values[k] == pytest.approx(b.values[k], rel=1e-5, abs=1e-9), k
+
+
+def test_a_fit_stopped_by_its_evaluation_cap_is_not_a_result():
+    from shearband.compare import Prior
+
+    taus, data, sigma, _ = _decaying(2)
+    cal = calibrate_amplitude(
+        taus,
+        data,
+        carrier_mode=1,
+        scale=0.5,
+        prior=Prior.relative(PRIOR_CENTRE, 1.0),
+        initial={"sigma_c": 0.5, "D": 1.0, "beta_bar": 5.0},
+        noise=sigma,
+        n_grid=16,
+        max_nfev=2,
+    )
+    assert not cal.converged and not cal.success and cal.determined == ()
+    assert "did not converge" in cal.message
+
+
+def test_profile_likelihood_interval_matches_the_gaussian_one_for_a_linear_problem():
+    """sigma_c of a pure exponential with Gaussian noise: the profile's Delta chi^2 = 1 interval
+    is the parameter's standard error (the profile is a parabola)."""
+    taus, data, sigma, _ = _decaying(4, amp=0.3, noise=0.002)
+    cal = calibrate_amplitude(
+        taus,
+        data,
+        fit=("sigma_c",),
+        fixed={"D": 0.1, "beta_bar": -1.0, "gamma_bar": None},
+        carrier_mode=1,
+        scale=0.5,
+        noise=sigma,
+        n_grid=16,
+        fit_initial=True,
+    )
+    p = cal.profiles["sigma_c"]
+    lo, hi = p.low, p.high
+    assert abs((cal.values["sigma_c"] - lo) - (hi - cal.values["sigma_c"])) < 0.05 * (hi - lo)

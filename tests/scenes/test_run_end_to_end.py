@@ -91,3 +91,18 @@ def test_every_field_file_of_the_run_opens_with_py_pde(first_run):
     assert [f.label for f in fc] == list(scene.coarse.fields)
     assert fc.grid.axes_bounds[0] == (0.0, 1.0)  # the half zeta grid of Eqs. barnu-baruy
     fc.plot(action="close")  # py-pde draws it
+
+
+def test_plan_says_which_stages_are_cached(first_run, tmp_path):
+    from shearband.scenes.commands import plan_text
+    from shearband.scenes.graph import build_stages, targets
+    from shearband.scenes.planner import plan
+
+    scene, out, _ = first_run
+    stages = build_stages(scene, progress=False)
+    order = plan(stages, targets(scene))
+    done = plan_text(stages, order, out).splitlines()
+    assert all(" cached " in ln for ln in done[1:-1]), done
+    fresh = plan_text(stages, order, tmp_path / "new").splitlines()
+    assert all(" to run " in ln for ln in fresh[1:-1]), fresh
+    assert fresh[-1] == f"0 cached, {len(order)} to run"

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from shearband.coarse.profiles import zeta_grid
-from shearband.compare import BandHistory, ProfileModel, calibrate_amplitude, model_modes
+from shearband.compare import BandHistory, ProfileModel, model_modes
 from shearband.compare.history import band_history
 from shearband.io import dumps
 from shearband.scenes import StageResult, load_scene
@@ -144,17 +144,67 @@ def test_calibrate_stage_recovers_the_coefficients_that_made_the_history(configs
     assert json.loads((tmp_path / "coefficients.json").read_text()) == out.record
     assert round_trip(out, tmp_path) == out
     # the stage is a thin adapter: the library's fit with the same data gives the same values
-    lib = calibrate_amplitude(
+    from shearband.compare import Prior, calibrate_determined
+
+    centre = {k: RECORD[k] for k in truth}
+    lib = calibrate_determined(
         taus,
         modes[:, :4],
+        fit=("sigma_c", "D", "beta_bar"),
+        theory=centre,
+        prior=Prior.relative({k: centre[k] for k in ("sigma_c", "D", "beta_bar")}, 1.0),
         carrier_mode=1,
         scale=scale,
-        fixed={k: RECORD[k] for k in truth},
-        initial={"sigma_c": RECORD["sigma_c"], "D": RECORD["D"], "beta_bar": RECORD["beta_bar"]},
         eps=EPS,
         n_grid=16,
+        fit_initial=cfg["fit_initial"],
     )
     assert lib.values["beta_bar"] == pytest.approx(out.record["beta_bar"], rel=1e-8)
+
+
+def test_calibrate_stage_keeps_what_the_data_do_not_determine_at_the_theory_value(
+    configs, tmp_path
+):
+    """A small, noisy, decaying band does not determine beta_bar: the calibrated record keeps
+    the theory's value (the solver is never handed an undetermined coefficient) and says so."""
+    from shearband.compare import carrier_mode, density_scale
+    from shearband.scenes.stages.coefficients import coefficients_of
+
+    coeffs = coefficients_of(RECORD)[0]
+    rng = np.random.default_rng(3)
+    taus = np.linspace(0.0, 3.0, 13)
+    truth = {"sigma_c": -0.3, "D": 0.1, "beta_bar": -1.0, "gamma_bar": None}
+    z = -1 + 2 * np.arange(16) / 16
+    scale = density_scale(coeffs)
+    replicas = []
+    for _ in range(4):
+        m = model_modes(
+            0.1 + 0 * z, taus, truth, carrier_mode=carrier_mode(coeffs), scale=scale, modes=8
+        )
+        m[:, 1:] += 0.01 * (
+            rng.standard_normal(m[:, 1:].shape) + 1j * rng.standard_normal(m[:, 1:].shape)
+        )
+        replicas.append(BandHistory(taus, m, 2 * np.abs(m), np.zeros(m.shape), 1000))
+    from shearband.compare import combine_replicas
+
+    hist = HistoryOutput(combine_replicas(replicas).save(tmp_path / "history.npz"), 1)
+    said = []
+    out = calibrate_stage(
+        dict(configs["calibrate"], start_tau=0.0, modes=3),
+        {
+            "theory": result("theory", theory(tmp_path), tmp_path),
+            "history": result("history", hist, tmp_path),
+        },
+        tmp_path,
+        ctx=StageContext(say=said.append),
+    )
+    assert out.skipped is None
+    assert "beta_bar" in out.calibration["undetermined"]
+    assert out.record["beta_bar"] == RECORD["beta_bar"]
+    assert "sigma_c" in out.calibration["determined"]
+    lo, hi = out.calibration["intervals"]["sigma_c"]
+    assert lo < out.record["sigma_c"] < hi and hi - lo < 0.5
+    assert any("beta_bar" in s and "not determined by the data" in s for s in said)
 
 
 def test_explicit_stage_scales_the_eigenvector_by_sqrt_eps(configs, tmp_path):
@@ -206,15 +256,60 @@ def test_tdgl_stage_follows_the_stuart_landau_solution_from_the_dem_band(tdgl_ru
 
 
 def test_tdgl_stage_says_why_it_did_not_run(configs, tmp_path):
-    cfg = dict(configs["tdgl_theory"], allow_unbounded=False, initial="noise")
+    cfg = dict(configs["tdgl_theory"], initial="noise")
     none = {"theory": result("theory", CoefficientSource(None, "calibration failed: x"), tmp_path)}
     assert tdgl_stage(cfg, none, tmp_path).skipped == "calibration failed: x"
-    unbounded = dict(RECORD, beta_bar=2.0)
+    unbounded = dict(RECORD, beta_bar=2.0, gamma_bar=3.0)
+    said = []
     out = tdgl_stage(
-        cfg, {"theory": result("theory", theory(tmp_path, unbounded), tmp_path)}, tmp_path
+        cfg,
+        {"theory": result("theory", theory(tmp_path, unbounded), tmp_path)},
+        tmp_path,
+        ctx=StageContext(say=said.append),
     )
-    assert out.skipped.startswith("not run:") and "no bounded solution" in out.skipped
+    assert out.skipped.startswith("not run:") and "no bounded equation" in out.skipped
     assert out.projections_file is None
+    assert len(said) == 1 and "does not run" in said[0]
+
+
+def test_tdgl_stage_runs_the_quintic_when_the_cubic_is_unbounded(configs, tmp_path):
+    """beta_bar > 0 (subcritical): the paper's cubic has no bounded solution; the quintic the
+    theory's regime calls for runs instead, labelled as such."""
+    sub = dict(RECORD, beta_bar=0.5, gamma_bar=-20.0, regime="subcritical")
+    cfg = dict(configs["tdgl_theory"], until_tau=0.1, projections=3, initial="noise", order=3)
+    said = []
+    out = tdgl_stage(
+        cfg,
+        {"theory": result("theory", theory(tmp_path, sub), tmp_path)},
+        tmp_path,
+        ctx=StageContext(say=said.append),
+    )
+    assert out.skipped is None and out.stopped is None and out.order == 5
+    assert "quintic" in out.note and "runs instead" in out.note
+    assert any("quintic" in s for s in said)
+    assert out.snapshots().info["equation"] == "Eq. (hybrid_GL5_red)"
+
+
+@pytest.mark.parametrize(
+    "beta, gamma, order, expect",
+    [
+        (-1.0, None, 3, 3),
+        (-1.0, -5.0, 5, 5),
+        (0.5, -5.0, 3, 5),
+        (-1.0, 5.0, 5, 3),
+        (-1.0, None, 5, 3),
+        (0.5, 5.0, 3, None),
+        (0.5, None, 5, None),
+    ],
+)
+def test_bounded_order_runs_only_bounded_equations(beta, gamma, order, expect):
+    from shearband.scenes.stages.tdgl import bounded_order
+    from shearband.tdgl import TDGLCoefficients
+
+    c = TDGLCoefficients(sigma_c=-0.1, D=0.1, beta_bar=beta, gamma_bar=gamma, eps=0.05)
+    got, why = bounded_order(c, order)
+    assert got == expect
+    assert (why is None) == (got == order)
 
 
 def test_tdgl_stage_drops_ill_posed_hybrid_tables_and_says_so(configs, tmp_path):
@@ -364,7 +459,7 @@ def test_plots_and_report_stages_draw_and_state_the_comparison(configs, comparis
     assert data["err_table"] == json.loads(dumps(out.comparison.err_table))
     # three convention notes, then the temperature statement (DEM <|V|^2> = 2 x 0.3)
     assert len(data["notes"]) == 4 and "DEM/theory 1.2" in data["notes"][3]
-    assert "fitted rate -0.4 " in data["dem_band_statement"]
+    assert "rate -0.4 " in data["dem_band_statement"]
     assert "does not grow" in data["theory_band_statement"]
     assert rep.report_md.read_text().startswith("# shearband report")
 

@@ -61,8 +61,13 @@ def compare_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
     theta0 = inputs["theory"].value.theta0
     history = inputs["history"].value
     noise = history.noise_level
+    h = history.history
     dem = dem_amplitude_history(
-        history.history.tau, history.band, noise=noise, start_tau=cfg["start_tau"]
+        h.tau,
+        2.0 * np.abs(h.per_replica()[:, :, history.band_mode]),
+        noise=noise,
+        start_tau=cfg["start_tau"],
+        projection=h.projection(history.band_mode) if cfg.get("seeded", True) else None,
     )
     runs: dict[str, TDGLBand | str] = {}
     for src in cfg["sources"]:

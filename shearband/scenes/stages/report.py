@@ -40,16 +40,24 @@ def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
     if "explicit" in inputs:
         coeffs["explicit"] = inputs["explicit"].value.record
     notes = list(cfg["notes"])
-    for src, why in cmp.skipped.items():
-        notes.append(f"TDGL ({src}): {why}")
-    ah = cmp.amplitude_history
-    for k, v in ah.items():
-        if v.get("stopped"):
-            notes.append(f"{k} was stopped: {v['stopped']}")
+    equations: dict[str, Any] = {}
     for s in cfg["sources"]:
         r = inputs.get(f"tdgl_{s}")
-        if r is not None and r.value.note:
-            notes.append(f"TDGL ({s}): {r.value.note}")
+        if r is None:
+            continue
+        t = r.value
+        equations[s] = t.order
+        if t.skipped:
+            notes.append(f"TDGL ({s}) did not run: {t.skipped}")
+        elif t.note:
+            notes.append(f"TDGL ({s}): {t.note}")
+        if t.stopped:
+            notes.append(f"TDGL ({s}) was stopped: {t.stopped}")
+    for src, why in cmp.skipped.items():
+        r = inputs.get(f"tdgl_{src}")
+        if r is None or not r.value.skipped:  # a run that did not happen is noted above
+            notes.append(f"TDGL ({src}) is not in the profile comparison: {why}")
+    ah = cmp.amplitude_history
     notes.append(
         statements.temperature_statement(
             inputs["dem"].value.diagnostics["temperature"],
@@ -68,22 +76,31 @@ def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
     except ValueError as exc:
         theory_text = f"the theory's coefficients are not usable: {exc}"
     dem = ah["DEM"]
+    by_dissipation = (th.extras or {}).get("by_dissipation") or {
+        (th.extras or {}).get("dissipation") or "paper": th.record
+    }
+    answer = statements.answer(
+        dem,
+        by_dissipation,
+        {k: v for k, v in ah.items() if k != "DEM"},
+        seeded=cfg["seeded"],
+        scene=cfg["scene"],
+    )
     rep = {
         "scene": cfg["scene"],
         "description": cfg["description"],
         "version": __version__,
+        "answer": answer,
+        "summary": answer["summary"],
         "system": cfg["system"],
         "regime": th.record["regime"] if th.record else None,
+        "theory_by_dissipation": by_dissipation,
         "coefficient_sources": list(cfg["sources"]),
         "coefficients": coeffs,
+        "equations": equations,
         "theory_band_statement": theory_text,
         "dem_band_statement": statements.dem_statement(
-            dem["tau"],
-            dem["amplitude"],
-            noise=cmp.noise_level,
-            seeded=cfg["seeded"],
-            rate=dem.get("rate"),
-            rate_stderr=dem.get("rate_stderr"),
+            dem["tau"], dem["amplitude"], noise=cmp.noise_level, seeded=cfg["seeded"], history=dem
         ),
         "amplitude_history": ah,
         "calibration": cal,
@@ -95,9 +112,37 @@ def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
         "scaling_factors": cmp.scaling_factors,
         "global_scaling_factors": cmp.global_scaling_factors,
         "paper_factors": PAPER_FACTORS,
+        "fields": field_entries(inputs, wd.parent.parent),
         "stage_seconds": {k: {"seconds": r.seconds, "cached": r.cached} for k, r in inputs.items()},
         "figures": [f"figures/{n}.png" for n in cfg["figures"]],
         "notes": notes,
     }
     md, js = write_report(wd, rep)
     return ReportOutput(md, js)
+
+
+def field_entries(inputs: Inputs, run_dir: Path) -> list[dict[str, Any]]:
+    """Every py-pde storage file of the stages in ``inputs``: stage, name, path, quantity.
+
+    ``path`` is relative to the run directory ``run_dir``; ``pde.FileStorage(run_dir / path)``
+    opens it.
+    """
+    from ..storage import read_info
+
+    out = []
+    for name, res in inputs.items():
+        files = getattr(res.value, "field_files", None)
+        if files is None:
+            continue
+        for key, path in files().items():
+            p = Path(path)
+            rel = p.relative_to(run_dir) if p.is_relative_to(run_dir) else p
+            out.append(
+                {
+                    "stage": name,
+                    "name": key,
+                    "path": str(rel),
+                    "quantity": read_info(p).get("quantity"),
+                }
+            )
+    return out

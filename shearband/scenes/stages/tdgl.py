@@ -15,7 +15,8 @@ Eq. (cgtm) convention).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+import contextlib
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -31,7 +32,13 @@ if TYPE_CHECKING:
 
     from ...tdgl.coefficients import TDGLCoefficients
 
-__all__ = ["ReconstructionOutput", "TDGLOutput", "reconstruction_stage", "tdgl_stage"]
+__all__ = [
+    "ReconstructionOutput",
+    "TDGLOutput",
+    "bounded_order",
+    "reconstruction_stage",
+    "tdgl_stage",
+]
 
 
 @dataclass(frozen=True)
@@ -42,6 +49,10 @@ class TDGLOutput(StageOutput):
     ----------
     record : dict or None
         The coefficient record the run used (None if its source gave none).
+    order : int or None
+        The equation that ran: 3 (Eq. hybrid_GL3_red) or 5 (Eq. hybrid_GL5_red); it differs
+        from the scene's ``tdgl.order`` when that equation is unbounded for these
+        coefficients and the theory's regime calls for the other (:func:`bounded_order`).
     skipped : str or None
         Why the TDGL did not run.
     stopped : str or None
@@ -57,6 +68,7 @@ class TDGLOutput(StageOutput):
     """
 
     record: dict[str, Any] | None
+    order: int | None = None
     skipped: str | None = None
     stopped: str | None = None
     note: str | None = None
@@ -105,9 +117,17 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
         coeffs, record, note = coefficients_of(record)
     except ValueError as exc:
         return TDGLOutput(record, skipped=f"not run: {exc}")
-    try:  # refuse what cannot run (e.g. an unbounded cubic) as a skipped result
-        equation_class(cfg["order"])(coeffs, allow_unbounded=cfg["allow_unbounded"])
+    order, why = bounded_order(coeffs, cfg["order"])
+    if order is None:
+        ctx.say(f"{why}: this TDGL does not run")
+        return TDGLOutput(record, skipped=f"not run: {why}", note=note)
+    if why:
+        ctx.say(why)
+        note = why if note is None else f"{why}; {note}"
+    try:
+        equation_class(order)(coeffs)
     except ValueError as exc:
+        ctx.say(f"not run: {exc}")
         return TDGLOutput(record, skipped=f"not run: {exc}", note=note)
     nxi, nz = cfg["grid"]
     grid = default_grid((nxi, nz))
@@ -120,19 +140,23 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
     until = cfg["until_tau"]
     proj = np.linspace(tau0, until, cfg["projections"])
     snap_times = [t for t in cfg["snapshot_taus"] if tau0 <= t <= until]
-    run = run_tdgl(
-        coeffs,
-        state,
-        t_range=(tau0, until),
-        dt=cfg["dt"],
-        order=cfg["order"],
-        allow_unbounded=cfg["allow_unbounded"],
-        statistics_interval=(until - tau0) / 50,
-        projection_times=list(proj),
-        storage_interrupts=snap_times or until - tau0,
-        guard_interval=cfg["dt"] * 10,
-    )
+    with _solver_log() as log:
+        run = run_tdgl(
+            coeffs,
+            state,
+            t_range=(tau0, until),
+            dt=cfg["dt"],
+            order=order,
+            statistics_interval=(until - tau0) / 50,
+            projection_times=list(proj),
+            storage_interrupts=snap_times or until - tau0,
+            guard_interval=cfg["dt"] * 10,
+        )
     storage, stopped = run.storage, run.stopped
+    if stopped:
+        ctx.say(f"the TDGL stopped early: {stopped}")
+    elif log:
+        ctx.say("solver: " + "; ".join(log))
     p = run.statistics.projections
     abarbar = np.asarray(p["abarbar"]) if len(p.get("tau", [])) else np.zeros((0, nz))
     ptau = np.asarray(p.get("tau", []), float)
@@ -145,8 +169,8 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
         "scene": ctx.scene,
         "units": UNITS + "; xi = eps x",
         "coefficients": record,
-        "order": cfg["order"],
-        "equation": f"Eq. (hybrid_GL{cfg['order']}_red)",
+        "order": order,
+        "equation": f"Eq. (hybrid_GL{order}_red)",
     }
     projections = None
     if ptau.size:
@@ -171,6 +195,7 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
     band = cfg["band_mode"]
     return TDGLOutput(
         record,
+        order=order,
         stopped=stopped,
         note=note,
         carrier_mode=mb,
@@ -179,6 +204,72 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
         projections_file=projections,
         snapshots_file=snapshots,
     )
+
+
+def bounded_order(coefficients: TDGLCoefficients, order: int) -> tuple[int | None, str | None]:
+    """The equation to run: the scene's ``order`` if bounded, else the regime's, else none.
+
+    The cubic (Eq. hybrid_GL3_red) is bounded for ``beta_bar < 0``; the quintic (Eq.
+    hybrid_GL5_red) for ``gamma_bar < 0``.  With ``beta_bar > 0`` and ``gamma_bar < 0``
+    (subcritical) the quintic runs in place of a requested cubic; with ``beta_bar < 0`` and
+    ``gamma_bar >= 0`` (or none) the cubic runs in place of a requested quintic; with both
+    positive no equation is bounded.
+
+    Returns
+    -------
+    (int or None, str or None)
+        The order and a one-line note when it is not ``order`` (or the reason for None).
+    """
+    beta = complex(coefficients.beta_bar).real
+    g = coefficients.gamma_bar
+    gamma = None if g is None else complex(g).real
+    cubic_ok = beta < 0
+    quintic_ok = gamma is not None and gamma < 0
+    if order == 3 and cubic_ok or order == 5 and quintic_ok:
+        return order, None
+    if order == 3 and quintic_ok:
+        return 5, (
+            f"the cubic (paper's Eq. hybrid_GL3_red) is unbounded with beta_bar = {beta:.4g} > "
+            f"0; the theory's regime (subcritical, gamma_bar = {gamma:.4g} < 0) calls for the "
+            "quintic, Eq. (hybrid_GL5_red), which runs instead"
+        )
+    if order == 5 and cubic_ok:
+        what = "has no gamma_bar" if gamma is None else f"has gamma_bar = {gamma:.4g} >= 0"
+        return 3, (
+            f"the quintic {what}; with beta_bar = {beta:.4g} < 0 (supercritical) the cubic, "
+            "Eq. (hybrid_GL3_red), runs instead"
+        )
+    gtxt = "none" if gamma is None else f"{gamma:.4g}"
+    return None, (
+        f"no bounded equation: beta_bar = {beta:.4g} >= 0 and gamma_bar = {gtxt} (the cubic "
+        "needs beta_bar < 0, the quintic gamma_bar < 0)"
+    )
+
+
+@contextlib.contextmanager
+def _solver_log() -> Iterator[list[str]]:
+    """Collect py-pde's solver warnings (e.g. "Simulation aborted") instead of printing them.
+
+    The stage reports a stopped run itself, in one line and in the report.
+    """
+    import logging
+
+    messages: list[str] = []
+
+    class _Collect(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            messages.append(record.getMessage())
+
+    logger = logging.getLogger("pde.solvers")
+    handler = _Collect(logging.WARNING)
+    old = logger.propagate
+    logger.addHandler(handler)
+    logger.propagate = False
+    try:
+        yield messages
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = old
 
 
 def _initial_state(

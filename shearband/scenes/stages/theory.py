@@ -90,70 +90,115 @@ class TheoryOutput(CoefficientSource):
 
 
 def theory_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> TheoryOutput:
-    """Coefficients, base temperatures and layering spectrum of the stated model."""
+    """Coefficients, base temperatures and layering spectrum of the stated model.
+
+    The record of the scene's dissipation option drives the TDGL; the other option's
+    coefficients are computed too (``extras["by_dissipation"]``), so that the report can
+    lay the DEM beside both.
+    """
     from ...io import atomic_output
     from ...theory.amplitude import compute_coefficients
     from ...theory.base_state import BaseState
     from ...theory.linear import layering_spectrum
 
-    rec = compute_coefficients(
-        cfg["nu0"], cfg["restitution"], cfg["eps"], dissipation=cfg["dissipation"]
-    )
+    own = cfg["dissipation"]
+    other = "enskog" if own == "paper" else "paper"
+    records = {
+        d: compute_coefficients(cfg["nu0"], cfg["restitution"], cfg["eps"], dissipation=d)
+        for d in (own, other)
+    }
+    rec = records[own]
     full = rec.to_dict()
     write_json(wd / "coefficients.json", rec.to_tdgl_dict())
-    base = BaseState(cfg["nu0"], cfg["restitution"], cfg["eps"], cfg["dissipation"])
+    base = BaseState(cfg["nu0"], cfg["restitution"], cfg["eps"], own)
     q = np.linspace(*SPECTRUM_Q)
     with atomic_output(wd / "spectrum.npz") as tmp, open(tmp, "wb") as fh:
         np.savez(fh, q=q, sigma=layering_spectrum(base, q))
-    other = "enskog" if cfg["dissipation"] == "paper" else "paper"
-    theta_other = BaseState(cfg["nu0"], cfg["restitution"], cfg["eps"], other).theta0
     keys = ("theta0", "beta_t", "gamma_t", "mode_number", "sigma_c_imag", "linearly_stable")
     extras = {k: full.get(k) for k in keys}
-    extras[f"theta0_{other}"] = float(theta_other)
-    extras["dissipation"] = cfg["dissipation"]
+    extras[f"theta0_{other}"] = float(records[other].to_dict()["theta0"])
+    extras["dissipation"] = own
+    summary = ("sigma_c", "q_c", "D", "beta_bar", "gamma_bar", "regime")
+    extras["by_dissipation"] = {
+        d: {
+            **{k: r.to_tdgl_dict().get(k) for k in summary},
+            "theta0": float(r.to_dict()["theta0"]),
+        }
+        for d, r in records.items()
+    }
     return TheoryOutput(record=rec.to_tdgl_dict(), extras=extras, spectrum_file=wd / "spectrum.npz")
 
 
 def calibrate_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CoefficientSource:
-    """Fit the TDGL coefficients named in ``cfg["fit"]`` to the DEM band-mode history."""
+    """Fit the TDGL coefficients of ``cfg["fit"]`` that the DEM band-mode history determines.
+
+    :func:`shearband.compare.calibration.calibrate_determined` with a Gaussian prior about the
+    theory values of relative width ``cfg["prior_width"]`` and, with replicas, the noise of
+    every mode from their scatter.  Undetermined coefficients stay at their theory values; a
+    fit that does not converge, or determines nothing, gives no coefficient set (the TDGL of
+    this source does not run, and the stage says why).
+    """
     from ...compare.amplitude import carrier_mode, density_scale
-    from ...compare.calibration import calibrate_amplitude
+    from ...compare.calibration import Prior, calibrate_determined
     from ...theory.amplitude import classify_regime
 
     theory = inputs["theory"].value.record
     history = inputs["history"].value.history
     keep = history.tau >= cfg["start_tau"] - 1e-12
+    first = int(np.argmax(keep))
     taus, modes = history.tau[keep], history.modes[keep, : cfg["modes"] + 1]
-    fixed = {k: theory[k] for k in ("sigma_c", "D", "beta_bar")}
-    fixed["gamma_bar"] = theory["gamma_bar"] if cfg["order"] == 5 else None
-    start = dict(fixed)
-    start["D"] = max(float(start["D"]), 1e-3)
+    noise = history.mode_noise(first)
+    if noise is not None:
+        noise = noise[: cfg["modes"]][None, None, :]
+    names = ("sigma_c", "D", "beta_bar", "gamma_bar")
+    centre = {k: theory[k] for k in names}
+    if cfg["order"] != 5:
+        centre["gamma_bar"] = None
+    fit = [k for k in cfg["fit"] if centre.get(k) is not None]
     try:
         coeffs = coefficients_of(theory)[0]
         mb = carrier_mode(coeffs)
         n_grid = max(16, 2 * (cfg["modes"] + mb) + 2)
-        cal = calibrate_amplitude(
+        cal = calibrate_determined(
             taus,
             modes,
+            fit=fit,
+            theory=centre,
+            prior=Prior.relative({k: centre[k] for k in fit}, cfg["prior_width"]),
             carrier_mode=mb,
             scale=density_scale(coeffs, cfg["amplitude_scaling"]),
-            fit=cfg["fit"],
-            fixed=fixed,
-            initial=start,
+            noise=noise,
             eps=coeffs.eps,
             n_grid=n_grid,
             fit_initial=cfg["fit_initial"],
         )
     except ValueError as exc:
-        return CoefficientSource(None, skipped=f"calibration failed: {exc}")
+        why = f"not calibrated: {exc}"
+        ctx.say(why)
+        return CoefficientSource(None, skipped=why)
+    summary = cal.to_dict()
+    if not cal.success:
+        why = (
+            f"not calibrated: the fit did not converge ({cal.message})"
+            if not cal.converged
+            else "not calibrated: the DEM history determines none of " + ", ".join(fit)
+        )
+        ctx.say(why)
+        return CoefficientSource(None, skipped=why, calibration=summary)
     record = dict(theory)
-    record.update({k: cal.values[k] for k in cfg["fit"]})
+    record.update({k: cal.values[k] for k in cal.fitted})
     record["source"] = "calibrated"
     record["regime"] = classify_regime(record["beta_bar"], record["gamma_bar"])
+    if cal.undetermined:
+        why = "; ".join(f"{k}: {cal.reasons.get(k, 'not determined')}" for k in cal.undetermined)
+        ctx.say(
+            f"calibration: fitted {', '.join(cal.fitted)}; the theory values of "
+            f"{', '.join(cal.undetermined)} are kept, not determined by the data ({why})"
+        )
     write_json(wd / "coefficients.json", record)
-    return CoefficientSource(record, calibration=cal.to_dict())
+    return CoefficientSource(record, calibration=summary)
 
 
 def explicit_stage(

@@ -1,0 +1,157 @@
+"""Rates of a band's amplitude, ``a(tau) = a_0 exp(rate (tau - tau_0))``, with honest errors.
+
+The signal of a seeded band is the signed projection of its density mode on the seed's phase,
+``2 Re[c_m exp(-i phi_0)]`` (:meth:`shearband.compare.BandHistory.projection`): its noise has
+zero mean, unlike ``2 |c_m|``, which never falls below the noise level ``sqrt(pi / N)`` and so
+biases a decay rate toward zero.  The rate is fitted to the amplitude itself (nonlinear least
+squares, ``scipy.optimize.curve_fit``), not to its logarithm, so points near the noise weigh as
+much as their noise and no floor has to cut them out.
+
+Errors.  With three or more independent replicas the standard error is the scatter of the
+per-replica rates over ``sqrt(R)`` (the noise of one history is correlated in time, so the
+fit's own covariance underestimates it; the replicas do not share that correlation).  With
+fewer, it is the fit's covariance (stated as such: ``method = "fit covariance"``).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = ["RateFit", "fit_rate"]
+
+#: Fewest replicas whose scatter gives the standard error.
+MIN_REPLICAS_FOR_SCATTER = 3
+
+
+@dataclass(frozen=True)
+class RateFit:
+    """An exponential rate fit.
+
+    Attributes
+    ----------
+    rate, stderr : float
+        Rate per unit tau and its standard error (NaN when not fitted).
+    amplitude : float
+        ``a_0`` at ``tau_0``.
+    tau_from, tau_to : float
+        The fitted window.
+    n_points, n_replicas : int
+    method : str
+        How ``stderr`` was obtained ("replica scatter" or "fit covariance").
+    replica_rates : list of float
+        The rate of every replica (one entry for a single history).
+    reason : str or None
+        Why there is no fit (too few points, no signal), else None.
+    """
+
+    rate: float
+    stderr: float
+    amplitude: float
+    tau_from: float
+    tau_to: float
+    n_points: int
+    n_replicas: int
+    method: str
+    replica_rates: list[float]
+    reason: str | None = None
+
+    @property
+    def fitted(self) -> bool:
+        """Whether a rate was fitted."""
+        return self.reason is None and math.isfinite(self.rate)
+
+    @property
+    def relative_error(self) -> float:
+        """``stderr / |rate|`` (inf if the rate is 0 or not fitted)."""
+        return abs(self.stderr / self.rate) if self.fitted and self.rate else math.inf
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-safe form (NaN becomes null through the package's JSON policy)."""
+        return asdict(self)
+
+
+def _exp_fit(tau: np.ndarray, y: np.ndarray, t0: float) -> tuple[float, float, float] | None:
+    """``(a_0, rate, stderr_rate)`` of ``y = a_0 exp(rate (tau - t0))`` (None if it fails)."""
+    from scipy.optimize import OptimizeWarning, curve_fit
+
+    def model(t: np.ndarray, a: float, r: float) -> np.ndarray:
+        return a * np.exp(r * (t - t0))
+
+    pos = y[y > 0]
+    start_rate = 0.0
+    if pos.size >= 2 and y[0] > 0:
+        start_rate = float(np.log(max(pos[-1], 1e-12) / y[0]) / max(tau[-1] - tau[0], 1e-12))
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", OptimizeWarning)
+            p, cov = curve_fit(model, tau, y, p0=(float(y[0]), start_rate), maxfev=10_000)
+    except (RuntimeError, ValueError, OptimizeWarning):
+        return None
+    if not np.all(np.isfinite(p)) or not np.all(np.isfinite(cov)):
+        return None
+    return float(p[0]), float(p[1]), float(math.sqrt(max(cov[1, 1], 0.0)))
+
+
+def fit_rate(
+    tau: np.ndarray,
+    amplitude: np.ndarray,
+    *,
+    start_tau: float = 0.0,
+    end_tau: float | None = None,
+    noise: float | None = None,
+) -> RateFit:
+    """Fit ``a_0 exp(rate (tau - start_tau))`` to one history or to replicas of it.
+
+    Parameters
+    ----------
+    tau : array (T,)
+        Times (tau).
+    amplitude : array (T,) or (R, T)
+        The band's amplitude (signed projection, or ``2 |c_m|``), one row per replica; the
+        rate is fitted to the replica mean, its error from the replicas' scatter.
+    start_tau, end_tau : float
+        The window (``end_tau`` None: to the end).
+    noise : float, optional
+        Noise level of one history's amplitude: if the replica mean never rises above twice
+        ``noise / sqrt(R)`` in the window there is no band to fit (``reason`` says so).
+
+    Returns
+    -------
+    RateFit
+    """
+    t = np.asarray(tau, dtype=float)
+    y = np.atleast_2d(np.asarray(amplitude, dtype=float))
+    r = y.shape[0]
+    end = float(t.max()) if end_tau is None else float(end_tau)
+    keep = (t >= start_tau - 1e-12) & (t <= end + 1e-12) & np.all(np.isfinite(y), axis=0)
+    t, y = t[keep], y[:, keep]
+    mean = y.mean(axis=0)
+    nan = float("nan")
+
+    def none(reason: str) -> RateFit:
+        return RateFit(nan, nan, nan, start_tau, end, int(t.size), r, "none", [], reason)
+
+    if t.size < 3:
+        return none(f"not fitted: {t.size} points in tau {start_tau:g}..{end:g}")
+    if noise is not None and not np.any(np.abs(mean) > 2.0 * noise / math.sqrt(r)):
+        return none("not fitted: no band above noise")
+    pooled = _exp_fit(t, mean, start_tau)
+    if pooled is None:
+        return none("not fitted: the exponential fit failed")
+    a0, rate, err = pooled
+    rates = [rate] if r == 1 else []
+    if r > 1:
+        for row in y:
+            f = _exp_fit(t, row, start_tau)
+            rates.append(f[1] if f is not None else nan)
+    finite = [x for x in rates if math.isfinite(x)]
+    if r >= MIN_REPLICAS_FOR_SCATTER and len(finite) == r:
+        err, method = float(np.std(finite, ddof=1) / math.sqrt(r)), "replica scatter"
+    else:
+        method = "fit covariance"
+    return RateFit(rate, err, a0, start_tau, end, int(t.size), r, method, rates)

@@ -1,0 +1,51 @@
+"""Band rates with honest errors: unbiased near the noise, errors from the replicas' scatter."""
+
+import math
+
+import numpy as np
+import pytest
+
+from shearband.compare import fit_rate
+
+
+def replicas(r, rate=-0.3, a0=0.2, noise=0.02, seed=0):
+    taus = np.linspace(0, 6, 25)
+    rng = np.random.default_rng(seed)
+    return taus, a0 * np.exp(rate * taus) + noise * rng.standard_normal((r, taus.size))
+
+
+def test_the_rate_of_an_exact_exponential_is_exact():
+    t = np.linspace(0.5, 6, 12)
+    f = fit_rate(t, 0.3 * np.exp(-0.25 * (t - 0.5)), start_tau=0.5)
+    assert f.rate == pytest.approx(-0.25, rel=1e-9) and f.amplitude == pytest.approx(0.3)
+    assert f.n_replicas == 1 and f.method == "fit covariance"
+
+
+def test_replica_errors_cover_the_truth_at_the_stated_rate():
+    """Over many independent sets of 4 replicas the pull (rate - truth) / stderr has unit RMS
+    (to within its sampling error) and the rate is unbiased although the signal decays into
+    the noise (the log of 2|c| would be biased there)."""
+    pulls, rates = [], []
+    for seed in range(200):
+        t, y = replicas(4, seed=seed)
+        f = fit_rate(t, y, start_tau=0.0)
+        assert f.method == "replica scatter" and f.n_replicas == 4
+        pulls.append((f.rate + 0.3) / f.stderr)
+        rates.append(f.rate)
+    assert abs(np.mean(rates) + 0.3) < 0.01
+    # the t-distribution with 3 dof has RMS sqrt(3); the scatter-based stderr is unbiased in
+    # variance, so the median |pull| is that of t_3 (0.765)
+    assert 0.6 < np.median(np.abs(pulls)) < 0.95
+
+
+def test_no_band_above_noise_is_not_fitted_and_says_so():
+    t = np.linspace(0, 6, 25)
+    y = 0.01 * np.random.default_rng(1).standard_normal((4, t.size))
+    f = fit_rate(t, y, noise=0.05)
+    assert not f.fitted and f.reason == "not fitted: no band above noise"
+    assert math.isnan(f.rate) and f.relative_error == math.inf
+
+
+def test_too_few_points_are_not_fitted():
+    f = fit_rate([0.0, 1.0, 2.0, 3.0], [1.0, 0.5, 0.25, 0.125], start_tau=2.5)
+    assert not f.fitted and "1 points" in f.reason
