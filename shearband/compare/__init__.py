@@ -4,7 +4,7 @@ Public names::
 
     reconstruct_fields, ProfileModel, wavenumber, amplitude_scale, mode_vector,
     project_amplitude                            (Eqs. Abarbar, tdgl_nu ... tdgl_th)
-    fit_scaling, ScalingFit, scaled              (Eq. scaling)
+    fit_scaling, refine_zeta_star, ScalingFit, scaled (Eq. scaling)
     relative_error                               (Eq. err)
     density_modes, profile_modes, envelope_to_modes, modes_to_envelope, carrier_mode,
     density_scale, fit_growth_rate, GrowthFit    (band amplitudes)
@@ -60,7 +60,7 @@ from .reconstruction import (
     wavenumber,
 )
 from .report import REPORT_KEYS, render_markdown, write_report
-from .scaling import ScalingFit, fit_scaling, scaled
+from .scaling import ScalingFit, fit_scaling, refine_zeta_star, scaled
 from .statements import (
     answer,
     calibration_notes,
@@ -116,6 +116,7 @@ __all__ = [
     "profile_modes",
     "project_amplitude",
     "reconstruct_fields",
+    "refine_zeta_star",
     "relative_error",
     "render_markdown",
     "scaled",

@@ -7,8 +7,9 @@
   :func:`~shearband.compare.decay.fit_rate`), the DEM's with its error over the replicas;
 * the scaling fit of Eq. (scaling) of the TDGL profile models to the DEM's profiles
   (:func:`~shearband.compare.scaling.fit_scaling`), first one global set of factors, then the
-  per-time ``zeta*`` (the paper's reading) started from it, so the per-time Err cannot come
-  out worse through a poor start;
+  per-time ``zeta*`` (the paper's reading) refined on top of it
+  (:func:`~shearband.compare.scaling.refine_zeta_star`), so the per-time Err cannot come out
+  worse than the global one;
 * Eq. (err) of both fits (:func:`~shearband.compare.error.relative_error`), in the scene's
   reading of the bar and in the other one.
 
@@ -28,7 +29,7 @@ import numpy as np
 from .decay import RateFit, fit_rate
 from .error import relative_error
 from .paper import PAPER_ERRORS, PAPER_FACTORS
-from .scaling import Model, fit_scaling
+from .scaling import Model, fit_scaling, refine_zeta_star
 
 __all__ = [
     "Comparison",
@@ -288,26 +289,17 @@ def compare_runs(
         bounds = (until_dem / tt.max(), np.inf)
         start: dict[str, Any] = {"tau_star": max(1.0, bounds[0])}
         out.models[src] = {}
-        # the global fit first; the per-time fit starts from it (more freedom, same optimum
-        # basin), so its Err cannot come out worse through a poor start
+        # the global fit (one zeta* per field), then the per-time zeta*_X(tau) refined on top
+        # of it (refine_zeta_star: each converges; its Err is never worse than the global)
+        glob = fit_scaling(
+            models, data, per_time=False, tau_star_bounds=bounds, initial=start, xtol=1e-10,
+            max_nfev=max_nfev,
+        )  # fmt: skip
         for this_per_time, fits, errs in (
             (False, out.global_scaling_factors, out.err_table_global),
             (per_time, out.scaling_factors, out.err_table),
         ):
-            fit = fit_scaling(
-                models,
-                data,
-                per_time=this_per_time,
-                tau_star_bounds=bounds,
-                initial=start,
-                xtol=1e-10,
-                max_nfev=max_nfev,
-            )
-            start = {
-                "tau_star": fit.tau_star,
-                "a": dict(fit.a),
-                "zeta_star": {f: dict(v) for f, v in fit.zeta_star.items()},
-            }
+            fit = refine_zeta_star(glob, data) if this_per_time else glob
             fits[src] = fit.to_dict()
             e1, e2 = {}, {}
             for f in data:

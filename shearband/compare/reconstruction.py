@@ -226,10 +226,11 @@ class ProfileModel:
 
     The model of the scaling fit (Eq. scaling): :func:`reconstruct_fields` with the theta of
     Eq. (cgtm) (halved), its projected amplitude ``Abarbar`` interpolated linearly in tau
-    and periodically in zeta, then (anti)symmetrised about ``zeta = 0`` like the DEM
-    profiles of Eqs. (barnu)-(baruy) (:func:`shearband.coarse.profiles.symmetric_part`
-    with the field's :data:`~shearband.coarse.profiles.PARITY`).  The fit evaluates it
-    thousands of times, so the interpolation works on the stored arrays directly.
+    and periodically in zeta (by index arithmetic on the uniform grid), then (anti)symmetrised
+    about ``zeta = 0`` like the DEM profiles of Eqs. (barnu)-(baruy)
+    (:func:`shearband.coarse.profiles.symmetric_part` with the field's
+    :data:`~shearband.coarse.profiles.PARITY`).  The fit evaluates it thousands of times, so
+    the interpolation works on the stored arrays directly.
 
     Parameters
     ----------
@@ -271,9 +272,9 @@ class ProfileModel:
                 "least two times"
             )
         self.z0 = float(zeta[0])
-        self.zz = np.concatenate([zeta, [zeta[0] + 2.0]])
-        self.Ar = np.concatenate([A.real, A.real[:, :1]], axis=1)
-        self.Ai = np.concatenate([A.imag, A.imag[:, :1]], axis=1)
+        self.n = zeta.size
+        self.dz = 2.0 / zeta.size  # a uniform periodic grid: interpolation by index arithmetic
+        self.A = np.concatenate([A, A[:, :1]], axis=1).astype(complex)
         self.field = field
         self.parity = PARITY[field]
         self.eps = float(coefficients.eps)
@@ -288,20 +289,16 @@ class ProfileModel:
 
     def raw(self, z: np.ndarray, tau: float) -> np.ndarray:
         """The reconstructed field at ``z`` (not symmetrised)."""
-        k = int(np.clip(np.searchsorted(self.tau, tau) - 1, 0, len(self.tau) - 2))
+        k = min(max(int(np.searchsorted(self.tau, tau)) - 1, 0), len(self.tau) - 2)
         t0, t1 = self.tau[k], self.tau[k + 1]
-        w = float(np.clip((tau - t0) / (t1 - t0), 0.0, 1.0))
-        zw = (z - self.z0) % 2.0 + self.z0
-        ar = (1 - w) * np.interp(zw, self.zz, self.Ar[k]) + w * np.interp(
-            zw, self.zz, self.Ar[k + 1]
-        )
-        ai = (1 - w) * np.interp(zw, self.zz, self.Ai[k]) + w * np.interp(
-            zw, self.zz, self.Ai[k + 1]
-        )
+        w = min(max((tau - t0) / (t1 - t0), 0.0), 1.0)
+        row = (1.0 - w) * self.A[k] + w * self.A[k + 1]
+        u = ((z - self.z0) % 2.0) / self.dz
+        i0 = np.minimum(u.astype(int), self.n - 1)
+        f = u - i0
+        a = row[i0] * (1.0 - f) + row[i0 + 1] * f
         q = wavenumber(self.q_c, tau, self.drift, eps=self.eps)
-        return _profile(
-            ar + 1j * ai, z, q, self.c, z if self.base is None else self.base, self.half
-        )
+        return _profile(a, z, q, self.c, z if self.base is None else self.base, self.half)
 
     def __call__(self, z: np.ndarray, tau: float) -> np.ndarray:
         """The (anti)symmetrised field at ``z`` and ``tau``."""

@@ -19,6 +19,7 @@ dominated by the field of largest magnitude; pass ``weights`` to change that.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -291,4 +292,87 @@ def fit_scaling(
         success=bool(sol.success),
         rms=float(np.sqrt(np.mean(sol.fun**2))),
         models=dict(models),
+    )
+
+
+def refine_zeta_star(
+    fit: ScalingFit,
+    data: Mapping[str, Mapping[float, tuple[np.ndarray, np.ndarray]]],
+    *,
+    weights: Mapping[str, float] | None = None,
+    span: float = 10.0,
+    xatol: float = 1e-9,
+) -> ScalingFit:
+    """Per-time ``zeta*_X(tau)`` on top of a global fit: the paper's reading of Eq. (scaling).
+
+    ``tau*`` and the ``a*_X`` stay those of ``fit``; each ``zeta*_X(tau)`` is then fitted
+    alone to its own profile (the residual of one field at one time depends on no other
+    ``zeta*``), a bounded one-dimensional minimisation in ``log zeta*`` within a factor
+    ``span`` of the global value, started there, so the per-time Err is never worse than
+    the global one.  Every such fit converges (Brent's method to ``xatol`` in ``log zeta*``);
+    the joint fit of all of them with ``tau*`` and ``a*`` does not in general, because a
+    field without a TDGL signal (``w``) or with a linear profile (``u``, where only
+    ``a*/zeta*`` matters) leaves directions the data do not fix.
+
+    The standard error of each ``zeta*`` is from the curvature of its residual (the others
+    are those of ``fit``).
+    """
+    from scipy.optimize import minimize_scalar
+
+    names = [n for n in data if n in fit.models]
+    w = {}
+    for n in names:
+        if weights and n in weights:
+            w[n] = float(weights[n])
+        else:
+            allv = np.concatenate([np.asarray(data[n][t][1], float) for t in data[n]])
+            rms = float(np.sqrt(np.mean(allv**2)))
+            w[n] = 1.0 / rms if rms > 0 else 1.0
+    zeta: dict[str, dict[float, float]] = {n: {} for n in names}
+    err: dict[str, dict[float, float]] = {n: {} for n in names}
+    res = []
+    ok = True
+    for n in names:
+        for t in sorted(data[n]):
+            z, v = (np.asarray(a, float) for a in data[n][t])
+            g = float(fit.zeta_star[n][t])
+
+            def cost(
+                lz: float, n: str = n, t: float = t, z: np.ndarray = z, v: np.ndarray = v
+            ) -> float:
+                m = scaled(fit.models[n], z, t, fit.a[n], math.exp(lz), fit.tau_star)
+                r = w[n] * (m - v)
+                return float(np.sum(np.where(np.isfinite(r), r, 1e6) ** 2))
+
+            c0 = cost(math.log(g))
+            sol = minimize_scalar(
+                cost,
+                bounds=(math.log(g / span), math.log(g * span)),
+                method="bounded",
+                options={"xatol": xatol},
+            )
+            best = float(sol.x) if sol.fun <= c0 else math.log(g)
+            ok = ok and bool(sol.success)
+            zeta[n][t] = math.exp(best)
+            h = 1e-4
+            curv = (cost(best + h) - 2 * cost(best) + cost(best - h)) / h**2
+            dof = max(z.size - 1, 1)
+            s2 = cost(best) / dof
+            # d zeta = zeta d log zeta; chi^2 = cost / s2 has curvature curv / s2
+            err[n][t] = float(zeta[n][t] * math.sqrt(2.0 * s2 / curv)) if curv > 0 else math.inf
+            m = scaled(fit.models[n], z, t, fit.a[n], zeta[n][t], fit.tau_star)
+            res.append(w[n] * (m - v))
+    r = np.concatenate(res)
+    return ScalingFit(
+        tau_star=fit.tau_star,
+        a=dict(fit.a),
+        zeta_star=zeta,
+        stderr={
+            "tau_star": fit.stderr.get("tau_star"),
+            "a": dict(fit.stderr.get("a", {})),
+            "zeta_star": err,
+        },
+        success=bool(ok and fit.success),
+        rms=float(np.sqrt(np.mean(r[np.isfinite(r)] ** 2))),
+        models=dict(fit.models),
     )

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import sys
 import time
 from pathlib import Path
 from typing import Any, Protocol
@@ -172,6 +173,7 @@ def _loop(
         dynamic_ncols=True,
     )
     chunk = 200
+    compiling = _compilation_ahead(sim)
     with bar:
         while True:
             k = progress.frames_written
@@ -196,9 +198,17 @@ def _loop(
                 if nxt is not None:
                     target = min(target, nxt)
             n = min(target - sim.step, chunk)
+            if compiling is not None:  # the first call compiles: say so, keep it short
+                n = min(n, 10)
+                _say(bar, show_progress, f"DEM: compiling the kernels ({compiling}) ...")
             t0 = time.perf_counter()
             sim.advance(n)
             elapsed = time.perf_counter() - t0
+            if compiling is not None:
+                _say(bar, show_progress, f"DEM: kernels compiled in {elapsed:.1f} s")
+                compiling = None
+                bar.reset(total=end - sim.step)  # no rate (ETA) from the compilation time
+                continue
             # aim at ~0.5 s per compiled call (progress / checkpoint granularity)
             rate = n / max(elapsed, 1e-6)
             chunk = int(min(max(0.5 * rate, 10), 1_000_000))
@@ -210,6 +220,33 @@ def _loop(
             ):
                 _save(sim, writer, plan, progress)
                 last_ckpt = time.monotonic()
+
+
+def _compilation_ahead(sim: Runnable) -> str | None:
+    """Why the next stepping call will compile ("first run only"), or None if it will not.
+
+    The kernel compiles on its first call in a process unless numba's cache on disk holds it
+    (numba's private cache attributes are read; if they are missing, nothing is announced).
+    """
+    kernel_of = getattr(sim, "_kernel", None)
+    if kernel_of is None:
+        return None
+    kernel = kernel_of()
+    if getattr(kernel, "signatures", None):
+        return None  # compiled in this process already
+    try:
+        index = Path(kernel._cache._cache_file._index_path)
+    except AttributeError:
+        return None
+    return None if index.is_file() else "first run only; cached for later runs"
+
+
+def _say(bar: Any, show_progress: bool, message: str) -> None:
+    """One line above the progress bar (to the log when the bar is off)."""
+    if show_progress:
+        bar.write(message, file=sys.stderr)
+    else:
+        logger.info(message)
 
 
 def execute(sim: Runnable, *, resume: bool, show_progress: bool = True) -> Path | None:

@@ -1,13 +1,35 @@
-"""Shared helpers of the figure functions: Agg backend, array coercion, atomic saving."""
+"""Shared helpers of the figure functions: Agg backend, labels with units, saving, checks.
+
+Every figure of :mod:`shearband.plots` is drawn by a ``draw_*`` function that returns the
+matplotlib ``Figure`` (so that tests can inspect it: :func:`figure_problems`) and written by
+a ``*_figure`` function that saves it as PNG atomically.  Figures use matplotlib's constrained
+layout, which places titles, labels and colour bars without overlaps.
+"""
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..io import atomic_output
+
+#: Axis and colour-bar labels of the fields, with the paper's units (velocities in U/2,
+#: the temperature of Eq. (cgtm) <|V|^2>/2 in (U/2)^2 = U^2/4).
+FIELD_LABELS = {
+    "nu": r"$\nu$ (area fraction)",
+    "u": r"$u$ [$U/2$]",
+    "w": r"$w$ [$U/2$]",
+    "theta": r"$\theta$ [$U^2/4$]",
+}
+
+#: Short symbols of the fields (panel titles).
+FIELD_SYMBOLS = {"nu": r"$\nu$", "u": r"$u$", "w": r"$w$", "theta": r"$\theta$"}
+
+#: The slow coordinates of the box, ``(xi, zeta) = eps (x, y) - 1`` in ``[-1, 1)``.
+XI_LABEL, ZETA_LABEL, TAU_LABEL = r"$\xi$", r"$\zeta$", r"$\tau = \epsilon^2 t$"
 
 
 def pyplot() -> Any:
@@ -20,10 +42,35 @@ def pyplot() -> Any:
     return plt
 
 
+def new_figure(nrows: int = 1, ncols: int = 1, **kwargs: Any) -> tuple[Any, np.ndarray]:
+    """A figure with a grid of axes (always a 2D array) and constrained layout."""
+    plt = pyplot()
+    kwargs.setdefault("layout", "constrained")
+    fig, axes = plt.subplots(nrows, ncols, squeeze=False, **kwargs)
+    return fig, axes
+
+
 def as_array(field: Any) -> np.ndarray:
     """Data of a py-pde field (``.data``) or an array-like, as an ndarray."""
     data = getattr(field, "data", field)
     return np.asarray(data)
+
+
+def symmetric_limits(arrays: list[np.ndarray]) -> tuple[float, float]:
+    """``(-m, m)`` with ``m`` the largest finite ``|value|`` (a diverging colour scale)."""
+    m = max((float(np.nanmax(np.abs(a))) for a in arrays if np.any(np.isfinite(a))), default=1.0)
+    m = m if m > 0 else 1.0
+    return -m, m
+
+
+def limits(arrays: list[np.ndarray]) -> tuple[float, float]:
+    """The finite range of ``arrays`` (a degenerate range is widened slightly)."""
+    lo = min((float(np.nanmin(a)) for a in arrays if np.any(np.isfinite(a))), default=0.0)
+    hi = max((float(np.nanmax(a)) for a in arrays if np.any(np.isfinite(a))), default=1.0)
+    if hi <= lo:
+        pad = 1e-3 * max(abs(lo), 1.0)
+        lo, hi = lo - pad, hi + pad
+    return lo, hi
 
 
 def save(fig: Any, path: str | Path, dpi: int = 110) -> Path:
@@ -31,7 +78,81 @@ def save(fig: Any, path: str | Path, dpi: int = 110) -> Path:
     path = Path(path)
     try:
         with atomic_output(path) as tmp:
-            fig.savefig(tmp, dpi=dpi, format="png", bbox_inches="tight")
+            fig.savefig(tmp, dpi=dpi, format="png")
     finally:
         pyplot().close(fig)
     return path
+
+
+def figure_problems(fig: Any) -> list[str]:
+    """What a reader would object to in ``fig`` (empty: none found).
+
+    Checked: every axes that shows data has x and y labels (an image panel may leave them to
+    its row's and column's outer panels), every labelled line or collection appears in a
+    legend, the layout engine reports no warning when the figure is drawn, and no two titles,
+    axis labels or legends overlap.
+    """
+    problems: list[str] = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        fig.canvas.draw()
+    problems += [f"warning while drawing: {w.message}" for w in caught]
+    renderer = fig.canvas.get_renderer()
+    axes = [ax for ax in fig.axes if ax.get_visible() and ax.get_label() != "<colorbar>"]
+    for ax in axes:
+        shows = ax.lines or ax.collections or ax.images or ax.patches or ax.containers
+        if not shows:
+            continue
+        if not ax.get_xlabel() and not _shared_label(ax, "x"):
+            problems.append(f"axes {ax.get_title()!r}: no x label")
+        if not ax.get_ylabel() and not _shared_label(ax, "y"):
+            problems.append(f"axes {ax.get_title()!r}: no y label")
+        legend = ax.get_legend()
+        names = set()
+        if legend is not None:
+            names = {t.get_text() for t in legend.get_texts()}
+        legends = [lg for lg in fig.legends]
+        for lg in legends:
+            names |= {t.get_text() for t in lg.get_texts()}
+        for art in list(ax.lines) + list(ax.collections):
+            label = art.get_label()
+            if label and not label.startswith("_") and label not in names:
+                problems.append(f"axes {ax.get_title()!r}: line {label!r} not in a legend")
+    texts = []
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        for t in (ax.title, ax.xaxis.label, ax.yaxis.label):
+            if t.get_text() and t.get_visible():
+                texts.append((t.get_text(), t.get_window_extent(renderer)))
+        if ax.get_legend() is not None:
+            texts.append(("legend", ax.get_legend().get_window_extent(renderer)))
+    if getattr(fig, "_suptitle", None) is not None and fig._suptitle.get_text():
+        texts.append((fig._suptitle.get_text(), fig._suptitle.get_window_extent(renderer)))
+    for i, (a, ba) in enumerate(texts):
+        for b, bb in texts[i + 1 :]:
+            if ba.overlaps(bb) and (ba.width * ba.height) > 0 and (bb.width * bb.height) > 0:
+                inter_w = min(ba.x1, bb.x1) - max(ba.x0, bb.x0)
+                inter_h = min(ba.y1, bb.y1) - max(ba.y0, bb.y0)
+                if inter_w > 1 and inter_h > 1:
+                    problems.append(f"{a!r} overlaps {b!r}")
+    return problems
+
+
+def _shared_label(ax: Any, which: str) -> bool:
+    """Whether a panel of an image grid leaves its ``which`` label to an outer panel."""
+    spec = ax.get_subplotspec()
+    if spec is None:
+        return False
+    fig = ax.get_figure()
+    row = spec.rowspan.start
+    col = spec.colspan.start
+    for other in fig.axes:
+        s = other.get_subplotspec()
+        if s is None or other is ax:
+            continue
+        if which == "x" and s.colspan.start == col and other.get_xlabel():
+            return True
+        if which == "y" and s.rowspan.start == row and other.get_ylabel():
+            return True
+    return False

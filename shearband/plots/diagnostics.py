@@ -1,13 +1,123 @@
-"""Diagnostic figures: band amplitude history with fitted rates, and the theory spectrum."""
+"""Diagnostic figures: the band amplitude's history with its rates, and the theory's spectrum.
+
+As in :mod:`shearband.plots.figures`, ``draw_*`` returns the ``Figure`` and ``*_figure``
+writes it (PNG, atomically).
+"""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from ._common import pyplot, save
+from ._common import TAU_LABEL, new_figure, save
+
+__all__ = [
+    "amplitude_history_figure",
+    "draw_amplitude_history",
+    "draw_spectrum",
+    "spectrum_figure",
+]
+
+
+def _rates_by_name(sigma_c: float | Mapping[str, float] | None) -> dict[str, float]:
+    if sigma_c is None:
+        return {}
+    if isinstance(sigma_c, Mapping):
+        return {k: float(v) for k, v in sigma_c.items() if v is not None and np.isfinite(v)}
+    return {"": float(sigma_c)} if np.isfinite(sigma_c) else {}
+
+
+def draw_amplitude_history(
+    series: Mapping[str, tuple[np.ndarray, np.ndarray]],
+    rates: Mapping[str, float | None] | None = None,
+    *,
+    errors: Mapping[str, np.ndarray] | None = None,
+    fits: Mapping[str, tuple[float, float, float]] | None = None,
+    sigma_c: float | Mapping[str, float] | None = None,
+    noise_floor: float | None = None,
+    noise_label: str = "noise level",
+    ylabel: str = r"band amplitude $2|c_1|$",
+) -> Any:
+    """Band-mode amplitude against tau (log scale), DEM and TDGL runs.
+
+    Parameters
+    ----------
+    series : mapping label -> (tau, amplitude)
+        E.g. ``{"DEM": ..., "TDGL (theory)": ..., "TDGL (calibrated)": ...}``.  The first
+        series (symbols) sets the time range; the others (lines) are cut at 1.1 times its
+        last time.  Values <= 0 (a signed amplitude in the noise) are not drawn on the log
+        axis.
+    rates : mapping label -> float or None, optional
+        Fitted exponential rates (per unit tau), shown in the legend.
+    errors : mapping label -> array, optional
+        Error bars of a series (e.g. the replicas' standard error of the DEM).
+    fits : mapping label -> (tau_0, a_0, rate), optional
+        Fitted exponentials ``a_0 exp(rate (tau - tau_0))`` drawn from ``tau_0`` (dashed).
+    sigma_c : float or mapping name -> float, optional
+        Theory growth rates (e.g. ``{"paper": ..., "enskog": ...}``), drawn as slopes from the
+        first fit's start (or the first point).
+    noise_floor : float, optional
+        The amplitude of noise alone, drawn as a horizontal line labelled ``noise_label``.
+    """
+    fig, axes = new_figure(1, 1, figsize=(5.8, 3.8))
+    ax = axes[0, 0]
+    anchor = None
+    t_end = None
+    for i, (label, (t, a)) in enumerate(series.items()):
+        t, a = np.asarray(t, float), np.asarray(a, float)
+        if i == 0 and t.size:
+            t_end = float(np.max(t))
+        elif t_end is not None:
+            keep = t <= 1.1 * t_end
+            t, a = t[keep], a[keep]
+        lab = label
+        rate = (rates or {}).get(label)
+        if rate is not None and np.isfinite(rate):
+            lab += f" (rate {rate:.3g})"
+        color = f"C{i}"
+        if i == 0:
+            err = (errors or {}).get(label)
+            pos = a > 0
+            e = None if err is None else np.asarray(err, float)[pos]
+            ax.errorbar(t[pos], a[pos], yerr=e, fmt="o", ms=3, color=color, lw=0.8, label=lab)
+        else:
+            ax.plot(t, np.where(a > 0, a, np.nan), "-", color=color, lw=1.3, label=lab)
+        if anchor is None and t.size:
+            anchor = (float(t[0]), float(a[0]))
+        fit = (fits or {}).get(label)
+        if fit is not None and all(np.isfinite(fit)):
+            t0, a0, r = fit
+            tt = np.linspace(t0, t_end if t_end is not None else t.max(), 50)
+            ax.plot(tt, a0 * np.exp(r * (tt - t0)), "--", color=color, lw=1, label=f"{label} fit")
+            if len(series) and label == next(iter(series)):
+                anchor = (t0, a0)
+    if anchor is not None and t_end is not None:
+        tt = np.linspace(anchor[0], t_end, 50)
+        for k, (name, s) in enumerate(_rates_by_name(sigma_c).items()):
+            txt = rf"theory $\sigma_c$ = {s:.3g}" + (f" ({name})" if name else "")
+            ax.plot(tt, anchor[1] * np.exp(s * (tt - anchor[0])), ":", color="k", lw=1.2,
+                    alpha=1.0 - 0.45 * k, label=txt)  # fmt: skip
+    if noise_floor is not None and np.isfinite(noise_floor):
+        ax.axhline(noise_floor, color="0.6", lw=0.8, ls="--", label=noise_label)
+    ax.set_yscale("log")
+    if t_end is not None:
+        ax.set_xlim(0, 1.05 * t_end)
+    lows = [
+        v
+        for _, (t, a) in series.items()
+        for tv, v in zip(np.asarray(t, float), np.asarray(a, float), strict=True)
+        if v > 0 and (t_end is None or tv <= 1.05 * t_end)
+    ]
+    if lows:
+        lo = min(min(lows), noise_floor or np.inf)
+        ax.set_ylim(0.5 * lo, 2.0 * max(lows))
+    ax.set_xlabel(TAU_LABEL)
+    ax.set_ylabel(ylabel)
+    ax.legend(fontsize=7, loc="lower left")
+    return fig
 
 
 def amplitude_history_figure(
@@ -15,60 +125,114 @@ def amplitude_history_figure(
     series: Mapping[str, tuple[np.ndarray, np.ndarray]],
     rates: Mapping[str, float | None] | None = None,
     *,
-    sigma_c: float | None = None,
-    noise_floor: float | None = None,
     dpi: int = 110,
+    **kwargs: Any,
 ) -> Path:
-    """Band-mode amplitude against tau (log scale), DEM and TDGL runs.
+    """Write :func:`draw_amplitude_history` to ``path`` (PNG)."""
+    return save(draw_amplitude_history(series, rates, **kwargs), path, dpi)
+
+
+def draw_spectrum(
+    q: np.ndarray,
+    sigma: np.ndarray,
+    *,
+    q_c: float | None = None,
+    sigma_c: float | None = None,
+    allowed: np.ndarray | None = None,
+    other: Mapping[str, np.ndarray] | None = None,
+    label: str = "theory",
+    measured: tuple[float, float, float] | None = None,
+    q_max: float | None = None,
+) -> Any:
+    """Real parts of the layering growth rates against wavenumber, zoomed on the slow branch.
 
     Parameters
     ----------
-    series : mapping label -> (tau, amplitude)
-        E.g. ``{"DEM": ..., "TDGL (theory)": ..., "TDGL (calibrated)": ...}``; the
-        amplitude is the relative layer amplitude ``2 |c_m|``.  The first series sets
-        the time range; the others are cut at 1.1 times its last time.
-    rates : mapping label -> float or None, optional
-        Fitted exponential rates (per unit tau), shown in the legend (None or NaN: none).
-    sigma_c : float, optional
-        Theory growth rate, drawn as a slope from the first DEM point.
-    noise_floor : float, optional
-        Level of a random arrangement (e.g. ``2 / sqrt(N)``), drawn as a line.
+    q : array (n_q,)
+        Wavenumbers (zeta units).
+    sigma : array (n_q,) or (n_q, n_branches)
+        Growth rates per unit tau (complex allowed; real part plotted).
+    q_c, sigma_c : float, optional
+        The critical mode, marked.
+    allowed : array, optional
+        Wavenumbers that fit the box (``pi m``), marked as vertical lines.
+    other : mapping label -> array, optional
+        Further spectra (e.g. the other dissipation option), their least stable branch drawn
+        dashed.
+    label : str
+        Names ``sigma`` in the legend (e.g. ``"theory (paper)"``).
+    measured : (q, rate, stderr), optional
+        A measured rate (the DEM band's), drawn with its error bar.
+    q_max : float, optional
+        Right end of the window (default: the fourth box mode, or the largest q).
+
+    The window shows the least stable branch over ``0 <= q <= q_max`` (the other branches,
+    an order of magnitude faster, leave it through the bottom).
     """
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5.5, 3.6))
-    first = None
-    t_end = None
-    for i, (label, (t, a)) in enumerate(series.items()):
-        if i == 0 and len(t):
-            t_end = float(np.max(t))
-        if t_end is not None and i > 0:
-            keep = np.asarray(t, float) <= 1.1 * t_end
-            t, a = np.asarray(t)[keep], np.asarray(a)[keep]
-        t, a = np.asarray(t, float), np.abs(np.asarray(a))
-        lab = label
-        rate = (rates or {}).get(label)
-        if rate is not None and np.isfinite(rate):
-            lab += f" (rate {rate:.3g})"
-        style = "o" if i == 0 else "-"
-        ax.plot(t, a, style, ms=3, label=lab, color=f"C{i}")
-        if first is None and t.size:
-            first = (t[0], a[0])
-    if sigma_c is not None and first is not None and np.isfinite(sigma_c):
-        tt = np.array(ax.get_xlim())
-        ax.plot(
-            tt,
-            first[1] * np.exp(sigma_c * (tt - first[0])),
-            "k:",
-            lw=1,
-            label=rf"theory $\sigma_c$ = {sigma_c:.3g}",
+    s = np.asarray(sigma)
+    s = s[:, None] if s.ndim == 1 else s
+    q = np.asarray(q, float)
+    if q_max is None:  # the first two box modes (the band's and its neighbour)
+        q_max = float(2.6 * np.pi) if allowed is None else float(np.sort(allowed)[:2][-1] * 1.3)
+    q_max = min(q_max, float(q.max()))
+    win = q <= q_max
+    order = np.argsort(-s[win].real.max(axis=0))  # least stable branch first
+    fig, axes = new_figure(1, 1, figsize=(5.4, 3.7))
+    ax = axes[0, 0]
+    # the window: the least stable branch, the critical mode and the measured rate
+    lo = float(s[win][:, order[0]].real.min())
+    hi = max(float(s[win][:, order[0]].real.max()), 0.0)
+    if q_c is not None and sigma_c is not None:
+        lo = min(lo, float(sigma_c))
+    if measured is not None and all(np.isfinite(measured[:2])):
+        lo = min(lo, measured[1] - (measured[2] if np.isfinite(measured[2]) else 0.0))
+    for so in (other or {}).values():
+        so = np.asarray(so)
+        so = so[:, None] if so.ndim == 1 else so
+        lo = min(lo, float(so[win].real.max(axis=1).min()))
+    pad = 0.15 * (hi - lo if hi > lo else 1.0)
+    ylo, yhi = lo - pad, hi + pad
+    shown: list[np.ndarray] = []
+    for rank, b in enumerate(order):
+        re = s[win][:, b].real
+        if any(np.allclose(re, o, rtol=1e-9, atol=1e-12) for o in shown):
+            continue  # the other member of a complex pair (sound waves): same real part
+        pair = any(
+            np.allclose(re, s[win][:, c].real, rtol=1e-9, atol=1e-12) for c in order if c != b
         )
-    if noise_floor is not None:
-        ax.axhline(noise_floor, color="0.6", lw=0.8, ls="--", label="noise level")
-    ax.set_yscale("log")
-    ax.set_xlabel(r"$\tau$")
-    ax.set_ylabel("band amplitude")
-    ax.legend(fontsize=7)
-    return save(fig, path, dpi)
+        name = f"{label}: least stable branch" if rank == 0 else f"{label}: branch {rank + 1}"
+        name += " (complex pair)" if pair else ""
+        shown.append(re)
+        visible = bool(np.any((re > ylo) & (re < yhi)))
+        ax.plot(q[win], re, lw=1.4 if rank == 0 else 0.9, color=f"C{len(shown) - 1}",
+                label=name if visible else f"_branch{rank}")  # fmt: skip
+    for name, so in (other or {}).items():
+        so = np.asarray(so)
+        so = so[:, None] if so.ndim == 1 else so
+        best = int(np.argmax(so[win].real.max(axis=0)))
+        ax.plot(q[win], so[win][:, best].real, "--", color="0.3", lw=1.1,
+                label=f"{name}: least stable branch")  # fmt: skip
+    ax.axhline(0, color="k", lw=0.6)
+    if allowed is not None:
+        for i, qa in enumerate(np.asarray(allowed)):
+            if qa <= q_max:
+                ax.axvline(
+                    qa, color="0.75", lw=0.6, label=r"box modes $q = \pi m$" if i == 0 else "_"
+                )
+    if q_c is not None and sigma_c is not None:
+        ax.plot(
+            [q_c], [sigma_c], "r*", ms=10, label=rf"$q_c$ = {q_c:.3g}, $\sigma_c$ = {sigma_c:.3g}"
+        )
+    if measured is not None and all(np.isfinite(measured[:2])):
+        qm, rm, em = measured
+        ax.errorbar([qm], [rm], yerr=[em] if np.isfinite(em) else None, fmt="s", color="k",
+                    ms=4, capsize=3, zorder=5, label=f"DEM band rate {rm:.3g}")  # fmt: skip
+    ax.set_xlim(0, q_max)
+    ax.set_ylim(ylo, yhi)
+    ax.set_xlabel(r"$q$ ($\zeta$ units)")
+    ax.set_ylabel(r"Re $\sigma$ (per unit $\tau$)")
+    ax.legend(fontsize=7, loc="lower left")
+    return fig
 
 
 def spectrum_figure(
@@ -76,38 +240,8 @@ def spectrum_figure(
     q: np.ndarray,
     sigma: np.ndarray,
     *,
-    q_c: float | None = None,
-    sigma_c: float | None = None,
-    allowed: np.ndarray | None = None,
     dpi: int = 110,
+    **kwargs: Any,
 ) -> Path:
-    """Real parts of the layering growth rates against wavenumber.
-
-    Parameters
-    ----------
-    q : array (n_q,)
-        Wavenumbers (zeta units).
-    sigma : array (n_q,) or (n_q, n_branches)
-        Growth rates (complex allowed; real part plotted), scaled by eps^2.
-    q_c, sigma_c : float, optional
-        Critical mode, marked.
-    allowed : array, optional
-        Wavenumbers that fit the box (``pi m``), marked.
-    """
-    plt = pyplot()
-    s = np.asarray(sigma)
-    if s.ndim == 1:
-        s = s[:, None]
-    fig, ax = plt.subplots(figsize=(5, 3.4))
-    for b in range(s.shape[1]):
-        ax.plot(q, s[:, b].real, lw=1)
-    ax.axhline(0, color="k", lw=0.6)
-    if q_c is not None and sigma_c is not None:
-        ax.plot([q_c], [sigma_c], "r*", ms=9, label=rf"$q_c$={q_c:.3g}, $\sigma_c$={sigma_c:.3g}")
-        ax.legend(fontsize=7)
-    if allowed is not None:
-        for qa in np.asarray(allowed):
-            ax.axvline(qa, color="0.8", lw=0.5)
-    ax.set_xlabel(r"$q$ ($\zeta$ units)")
-    ax.set_ylabel(r"Re $\sigma$ / $\epsilon^2$")
-    return save(fig, path, dpi)
+    """Write :func:`draw_spectrum` to ``path`` (PNG)."""
+    return save(draw_spectrum(q, sigma, **kwargs), path, dpi)

@@ -1,20 +1,136 @@
 """Figures of the paper (Figs. 1-4 analogues) from plain arrays or py-pde fields.
 
-Every function takes data (numpy arrays, or py-pde fields whose ``.data`` is used),
-writes one PNG atomically and returns its path.  Axes are in the paper's scaled
-units: ``xi, zeta = eps (x, y) - 1`` in ``[-1, 1)``, velocities in ``U/2``, times ``tau``.
+Every figure has a ``draw_*`` function returning the matplotlib ``Figure`` and a ``*_figure``
+function writing it as PNG (atomically) and returning its path.  Axes are in the paper's
+scaled units: ``(xi, zeta) = eps (x, y) - 1`` in ``[-1, 1)``, velocities in ``U/2``, the
+Eq. (cgtm) temperature in ``U^2/4``, times ``tau``; every panel has its labels, every row of
+images one colour bar for its one colour scale, every curve a legend entry.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from ._common import as_array, pyplot, save
+from ._common import (
+    FIELD_LABELS,
+    FIELD_SYMBOLS,
+    XI_LABEL,
+    ZETA_LABEL,
+    as_array,
+    limits,
+    new_figure,
+    save,
+    symmetric_limits,
+)
 
-FIELD_LABELS = {"nu": r"$\nu$", "u": r"$u$", "w": r"$w$", "theta": r"$\theta$"}
+__all__ = [
+    "draw_errors",
+    "draw_fig1_density",
+    "draw_fig2_fields",
+    "draw_profiles",
+    "errors_figure",
+    "fig1_density",
+    "fig2_fields",
+    "profiles_figure",
+]
+
+_EXTENT = (-1.0, 1.0, -1.0, 1.0)
+_CMAPS = {"nu": "viridis", "u": "RdBu_r", "w": "RdBu_r", "theta": "inferno"}
+
+
+def _image_grid(n_rows: int, n_cols: int, panel: float = 2.1) -> tuple[Any, np.ndarray]:
+    fig, axes = new_figure(
+        n_rows,
+        n_cols,
+        figsize=(panel * n_cols + 1.2, panel * n_rows + 0.4),
+        sharex=True,
+        sharey=True,
+    )
+    for ax in axes.ravel():
+        ax.set_xticks([-1, 0, 1])
+        ax.set_yticks([-1, 0, 1])
+        ax.set_aspect("equal")
+    for ax in axes[-1, :]:
+        ax.set_xlabel(XI_LABEL)
+    return fig, axes
+
+
+def _image_row(
+    fig: Any,
+    axes: Sequence[Any],
+    images: Sequence[np.ndarray],
+    *,
+    field: str,
+    label: str,
+    diverging: bool = False,
+) -> None:
+    """One row of images on one colour scale with its colour bar."""
+    arrays = [as_array(a) for a in images]
+    lo, hi = symmetric_limits(arrays) if diverging else limits(arrays)
+    im = None
+    for ax, a in zip(axes, arrays, strict=True):
+        im = ax.imshow(a.T, origin="lower", extent=_EXTENT, vmin=lo, vmax=hi, cmap=_CMAPS[field])
+    axes[0].set_ylabel(f"{label}\n{ZETA_LABEL}")
+    cb = fig.colorbar(im, ax=list(axes), shrink=0.9, pad=0.02)
+    cb.set_label(label)
+
+
+def draw_fig1_density(
+    taus: Sequence[float],
+    positions: Sequence[np.ndarray] | None,
+    box_length: float,
+    nu_dem: Sequence[object],
+    nu_tdgl: Sequence[object] | None = None,
+    *,
+    tdgl_label: str = "TDGL",
+) -> Any:
+    """Fig. 1 analogue: particles (top), ``nu_DEM`` (middle), TDGL density (bottom).
+
+    Parameters
+    ----------
+    taus : sequence of float
+        Times of the columns.
+    positions : sequence of (N, 2) arrays, optional
+        Particle positions (d) per time (top row; omitted if None).
+    box_length : float
+        ``L`` in d.
+    nu_dem : sequence of 2D arrays or ScalarFields
+        Coarse-grained area fraction on an ``(n_x, n_y)`` grid per time.
+    nu_tdgl : sequence of 2D arrays, optional
+        TDGL density ``nu_0 + phi_h`` per time (bottom row, on its own colour scale: its
+        modulation is far weaker than the DEM's noise).
+    tdgl_label : str
+        Names the TDGL row (its coefficient source).
+    """
+    rows = (["particles"] if positions is not None else []) + ["dem"]
+    rows += ["tdgl"] if nu_tdgl is not None else []
+    fig, axes = _image_grid(len(rows), len(taus))
+    for j, tau in enumerate(taus):
+        axes[0, j].set_title(rf"$\tau$ = {tau:g}")
+    r = 0
+    if positions is not None:
+        size = 0.6 * (2.1 * 72 / 2 / box_length * 2) ** 2
+        for j in range(len(taus)):
+            p = np.asarray(positions[j])
+            axes[0, j].scatter(
+                2 * p[:, 0] / box_length - 1,
+                2 * p[:, 1] / box_length - 1,
+                s=size,
+                c="k",
+                linewidths=0,
+            )
+            axes[0, j].set_xlim(-1, 1)
+            axes[0, j].set_ylim(-1, 1)
+        axes[0, 0].set_ylabel(f"DEM particles\n{ZETA_LABEL}")
+        r = 1
+    _image_row(fig, axes[r], list(nu_dem), field="nu", label=r"$\nu_{\rm DEM}$")
+    if nu_tdgl is not None:
+        _image_row(fig, axes[r + 1], list(nu_tdgl), field="nu", label=rf"$\nu$ {tdgl_label}")
+    return fig
 
 
 def fig1_density(
@@ -25,131 +141,69 @@ def fig1_density(
     nu_dem: Sequence[object],
     nu_tdgl: Sequence[object] | None = None,
     *,
+    tdgl_label: str = "TDGL",
     dpi: int = 110,
 ) -> Path:
-    """Fig. 1 analogue: particles (top), ``nu_DEM`` (middle), TDGL density (bottom).
+    """Write :func:`draw_fig1_density` to ``path`` (PNG)."""
+    return save(
+        draw_fig1_density(taus, positions, box_length, nu_dem, nu_tdgl, tdgl_label=tdgl_label),
+        path,
+        dpi,
+    )
 
-    Parameters
-    ----------
-    path : path
-        Output PNG.
-    taus : sequence of float
-        Times of the columns.
-    positions : sequence of (N, 2) arrays, optional
-        Particle positions (d) per time (top row; omitted if None).
-    box_length : float
-        ``L`` in d.
-    nu_dem : sequence of 2D arrays or ScalarFields
-        Coarse-grained area fraction on an ``(n_x, n_y)`` grid per time.
-    nu_tdgl : sequence of 2D arrays, optional
-        TDGL density ``nu_0 + phi_h`` per time (bottom row).
+
+def draw_fig2_fields(
+    taus: Sequence[float],
+    fields: Mapping[str, Sequence[object]],
+    tdgl: Mapping[str, Sequence[object]] | None = None,
+    *,
+    tdgl_label: str = "TDGL",
+) -> Any:
+    """Fig. 2 analogue: ``u``, ``w``, ``theta`` of the DEM, each followed by the TDGL's row.
+
+    ``fields`` (and ``tdgl``) map ``"u"``, ``"w"``, ``"theta"`` (any subset) to one 2D array
+    or ScalarField per time; each row has its own colour scale and bar (diverging about 0 for
+    the velocities).
     """
-    plt = pyplot()
-    rows = [
-        r
-        for r in ("particles", "dem", "tdgl")
-        if not ((r == "particles" and positions is None) or (r == "tdgl" and nu_tdgl is None))
-    ]
-    n = len(taus)
-    fig, axes = plt.subplots(len(rows), n, figsize=(2.6 * n, 2.6 * len(rows)), squeeze=False)
-    ext = [-1, 1, -1, 1]
-    dem = [as_array(f) for f in nu_dem]
-    vmin = min(float(a.min()) for a in dem)
-    vmax = max(float(a.max()) for a in dem)
+    names = [k for k in ("u", "w", "theta") if k in fields]
+    if not names:
+        raise ValueError("fields must contain at least one of u, w, theta")
+    rows: list[tuple[str, str, Sequence[object]]] = []
+    for k in names:
+        rows.append((k, "DEM", fields[k]))
+        if tdgl is not None and k in tdgl:
+            rows.append((k, tdgl_label, tdgl[k]))
+    fig, axes = _image_grid(len(rows), len(taus), panel=1.9)
     for j, tau in enumerate(taus):
-        r = 0
-        if positions is not None:
-            ax = axes[r, j]
-            p = np.asarray(positions[j])
-            ax.scatter(
-                2 * p[:, 0] / box_length - 1,
-                2 * p[:, 1] / box_length - 1,
-                s=0.6 * (2.6 * 72 / box_length) ** 2,
-                c="k",
-                linewidths=0,
-            )
-            ax.set_xlim(-1, 1)
-            ax.set_ylim(-1, 1)
-            ax.set_aspect("equal")
-            ax.set_title(rf"$\tau$ = {tau:g}")
-            r += 1
-        ax = axes[r, j]
-        im = ax.imshow(dem[j].T, origin="lower", extent=ext, vmin=vmin, vmax=vmax, cmap="viridis")
-        if positions is None:
-            ax.set_title(rf"$\tau$ = {tau:g}")
-        r += 1
-        if nu_tdgl is not None:
-            ax = axes[r, j]
-            ax.imshow(
-                as_array(nu_tdgl[j]).T,
-                origin="lower",
-                extent=ext,
-                vmin=vmin,
-                vmax=vmax,
-                cmap="viridis",
-            )
-    for ax in axes.ravel():
-        ax.set_xticks([])
-        ax.set_yticks([])
-    row_labels = {
-        "particles": "DEM particles",
-        "dem": r"$\nu_{\rm DEM}$",
-        "tdgl": r"$\nu_{\rm TDGL}$",
-    }
-    for i, row in enumerate(rows):
-        axes[i, 0].set_ylabel(row_labels[row])
-    fig.colorbar(im, ax=axes[1 if positions is not None else 0, :].tolist(), shrink=0.8)
-    return save(fig, path, dpi)
+        axes[0, j].set_title(rf"$\tau$ = {tau:g}")
+    for i, (k, who, arrays) in enumerate(rows):
+        unit = FIELD_LABELS[k].split(" ", 1)[1] if " " in FIELD_LABELS[k] else ""
+        label = rf"{FIELD_SYMBOLS[k]} {who} {unit}".strip()
+        _image_row(fig, axes[i], list(arrays), field=k, label=label, diverging=k in ("u", "w"))
+    return fig
 
 
 def fig2_fields(
     path: str | Path,
     taus: Sequence[float],
     fields: Mapping[str, Sequence[object]],
+    tdgl: Mapping[str, Sequence[object]] | None = None,
     *,
+    tdgl_label: str = "TDGL",
     dpi: int = 110,
 ) -> Path:
-    """Fig. 2 analogue: ``u``, ``w``, ``theta`` of the DEM (rows) at the times (columns).
-
-    ``fields`` maps ``"u"``, ``"w"``, ``"theta"`` (any subset) to one 2D array or
-    ScalarField per time.
-    """
-    plt = pyplot()
-    names = [k for k in ("u", "w", "theta") if k in fields]
-    if not names:
-        raise ValueError("fields must contain at least one of u, w, theta")
-    n = len(taus)
-    fig, axes = plt.subplots(len(names), n, figsize=(2.6 * n, 2.6 * len(names)), squeeze=False)
-    for i, k in enumerate(names):
-        arrs = [as_array(f) for f in fields[k]]
-        lo = min(float(np.nanmin(a)) for a in arrs)
-        hi = max(float(np.nanmax(a)) for a in arrs)
-        cmap = "RdBu_r" if k in ("u", "w") else "inferno"
-        if k in ("u", "w"):
-            lo, hi = -max(abs(lo), abs(hi)), max(abs(lo), abs(hi))
-        for j, tau in enumerate(taus):
-            ax = axes[i, j]
-            im = ax.imshow(
-                arrs[j].T, origin="lower", extent=[-1, 1, -1, 1], vmin=lo, vmax=hi, cmap=cmap
-            )
-            ax.set_xticks([])
-            ax.set_yticks([])
-            if i == 0:
-                ax.set_title(rf"$\tau$ = {tau:g}")
-        axes[i, 0].set_ylabel(FIELD_LABELS[k] + r"$_{\rm DEM}$")
-        fig.colorbar(im, ax=axes[i, :].tolist(), shrink=0.8)
-    return save(fig, path, dpi)
+    """Write :func:`draw_fig2_fields` to ``path`` (PNG)."""
+    return save(draw_fig2_fields(taus, fields, tdgl, tdgl_label=tdgl_label), path, dpi)
 
 
-def profiles_figure(
-    path: str | Path,
+def draw_profiles(
     dem: Mapping[str, Mapping[float, tuple]],
     model: Mapping[str, Mapping[float, tuple]] | None = None,
     errors: Mapping[str, float] | None = None,
     *,
     title: str = "",
-    dpi: int = 110,
-) -> Path:
+    model_label: str = "TDGL",
+) -> Any:
     """Figs. 3-4 analogue: (anti)symmetrised DEM profiles (symbols) and scaled TDGL (lines).
 
     Parameters
@@ -160,42 +214,80 @@ def profiles_figure(
         Scaled TDGL profiles, Eq. (scaling).
     errors : mapping field -> float, optional
         Err of Eq. (err), shown in the panel titles.
+    title : str
+        The figure's title (e.g. the source and the wavenumber drift used).
+    model_label : str
+        Names the model lines in the legend.
     """
-    plt = pyplot()
     names = [k for k in ("nu", "u", "w", "theta") if k in dem]
     if not names:
         raise ValueError("dem must contain at least one of nu, u, w, theta")
-    fig, axes = plt.subplots(1, len(names), figsize=(3.4 * len(names), 3.0), squeeze=False)
-    markers = "sov^dp"
-    styles = ["-", "--", ":", "-."]
+    fig, axes = new_figure(1, len(names), figsize=(3.1 * len(names), 3.3))
+    markers, styles = "sov^dp", ["-", "--", ":", "-."]
     for i, k in enumerate(names):
         ax = axes[0, i]
         for j, (tau, prof) in enumerate(sorted(dem[k].items())):
             z, v = np.asarray(prof[0]), np.asarray(prof[1])
             err = np.asarray(prof[2]) if len(prof) > 2 and prof[2] is not None else None
             color = f"C{j}"
-            ax.errorbar(
-                z,
-                v,
-                yerr=err,
-                fmt=markers[j % 6],
-                ms=3,
-                color=color,
-                lw=0.6,
-                label=rf"DEM $\tau$={tau:g}",
-            )
+            lab = rf"DEM $\tau$ = {tau:g}" if i == 0 else f"_dem{j}"
+            ax.errorbar(z, v, yerr=err, fmt=markers[j % 6], ms=3, color=color, lw=0.6, label=lab)
             if model is not None and k in model and tau in model[k]:
                 mz, mv = model[k][tau]
-                ax.plot(mz, mv, styles[j % 4], color=color, lw=1.2)
-        t = FIELD_LABELS[k]
-        if errors is not None and k in errors:
+                lab = rf"{model_label} $\tau$ = {tau:g}" if i == 0 else f"_model{j}"
+                ax.plot(mz, mv, styles[j % 4], color=color, lw=1.2, label=lab)
+        t = FIELD_SYMBOLS[k]
+        if errors is not None and errors.get(k) is not None and np.isfinite(errors[k]):
             t += f"   Err = {errors[k]:.3g}"
         ax.set_title(t)
-        ax.set_xlabel(r"$\zeta$")
-    axes[0, 0].legend(fontsize=7)
+        ax.set_xlabel(ZETA_LABEL)
+        ax.set_ylabel(FIELD_LABELS[k])
+        ax.set_xlim(0, 1)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 6), fontsize=8)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def profiles_figure(
+    path: str | Path,
+    dem: Mapping[str, Mapping[float, tuple]],
+    model: Mapping[str, Mapping[float, tuple]] | None = None,
+    errors: Mapping[str, float] | None = None,
+    *,
+    title: str = "",
+    model_label: str = "TDGL",
+    dpi: int = 110,
+) -> Path:
+    """Write :func:`draw_profiles` to ``path`` (PNG)."""
+    fig = draw_profiles(dem, model, errors, title=title, model_label=model_label)
     return save(fig, path, dpi)
+
+
+def draw_errors(
+    ours: Mapping[str, Mapping[str, float]], paper: Mapping[str, float] | None = None
+) -> Any:
+    """Err of Eq. (err) by field: bars for each of our coefficient sources and the paper."""
+    names = ["nu", "u", "w", "theta"]
+    series = dict(ours)
+    if paper is not None:
+        series = {**series, "paper": paper}
+    fig, axes = new_figure(1, 1, figsize=(5.2, 3.3))
+    ax = axes[0, 0]
+    width = 0.8 / max(len(series), 1)
+    x = np.arange(len(names))
+    for i, (label, errs) in enumerate(series.items()):
+        vals = [errs.get(n, np.nan) for n in names]
+        vals = [v if v is not None and np.isfinite(v) else np.nan for v in vals]
+        ax.bar(x + i * width, vals, width, label=label)
+    ax.set_xticks(x + 0.4 - width / 2)
+    ax.set_xticklabels([FIELD_SYMBOLS[n] for n in names])
+    ax.set_xlabel("field")
+    ax.set_ylabel("Err, Eq. (err)")
+    ax.set_yscale("log")
+    ax.legend(fontsize=7, loc="best")
+    return fig
 
 
 def errors_figure(
@@ -205,22 +297,5 @@ def errors_figure(
     *,
     dpi: int = 110,
 ) -> Path:
-    """Err of Eq. (err) by field: bars for each of our coefficient sources and the paper."""
-    plt = pyplot()
-    names = ["nu", "u", "w", "theta"]
-    series = dict(ours)
-    if paper is not None:
-        series = {**series, "paper": paper}
-    fig, ax = plt.subplots(figsize=(5, 3))
-    width = 0.8 / max(len(series), 1)
-    x = np.arange(len(names))
-    for i, (label, errs) in enumerate(series.items()):
-        vals = [errs.get(n, np.nan) for n in names]
-        vals = [v if v is not None and np.isfinite(v) else np.nan for v in vals]
-        ax.bar(x + i * width, vals, width, label=label)
-    ax.set_xticks(x + 0.4 - width / 2)
-    ax.set_xticklabels([FIELD_LABELS[n] for n in names])
-    ax.set_ylabel("Err, Eq. (err)")
-    ax.set_yscale("log")
-    ax.legend(fontsize=7)
-    return save(fig, path, dpi)
+    """Write :func:`draw_errors` to ``path`` (PNG)."""
+    return save(draw_errors(ours, paper), path, dpi)

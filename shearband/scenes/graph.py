@@ -56,12 +56,13 @@ HISTORY_MODES = 8
 
 #: The stages each figure reads.
 FIGURE_INPUTS: dict[str, tuple[str, ...]] = {
-    "fig1_density": ("dem", "coarse", "tdgl"),  # "tdgl": the scene's first source
-    "fig2_fields": ("coarse",),
+    "fig1_density": ("dem", "coarse", "tdgl", "theory"),  # "tdgl": the scene's first source
+    "fig2_fields": ("coarse", "tdgl", "theory"),
     "profiles": ("coarse", "compare"),
     "errors": ("compare",),
-    "amplitude_history": ("compare", "theory"),
-    "spectrum": ("theory",),
+    "amplitude_history": ("compare", "theory", "history"),
+    "spectrum": ("theory", "compare", "history"),
+    "movie": ("dem", "reconstruction"),  # outputs.movie
 }
 
 
@@ -168,15 +169,20 @@ def build_stages(
         start_tau=cal.start_tau, seeded=seeded, **drift,
     )  # fmt: skip
     figs = list(scene.outputs.figures)
+    movie = bool(scene.outputs.movie)
     pdeps: list[str] = []
-    for f in figs:
+    for f in figs + (["movie"] if movie else []):
         for dep in FIGURE_INPUTS[f]:
-            dep = f"tdgl_{t.sources[0]}" if dep == "tdgl" else dep
+            dep = {
+                "tdgl": f"tdgl_{t.sources[0]}",
+                "reconstruction": f"reconstruction_{t.sources[0]}",
+            }.get(dep, dep)
             if dep not in pdeps:
                 pdeps.append(dep)
     st["plots"] = stage(
         "plots", plots_stage, tuple(pdeps), figures=figs, dpi=scene.outputs.dpi,
         primary=t.sources[0], box_length=box.L, paper_case=paper_case(box.nu0),
+        drift=c.wavenumber_drift, movie=movie, nu0=box.nu0,
     )  # fmt: skip
     # the report also waits for the reconstructions: their fields are results of the run
     rdeps = ["compare", "theory", "dem", "history", "coarse"]

@@ -270,9 +270,12 @@ SCHEMA: tuple[Section, ...] = (
             Key(
                 "wavenumber_drift",
                 "str",
-                "q_zeta(tau) of Eq. (Abarbar): 'paper' (q_c - tau, literal) or 'none' (q_c).",
-                default="paper",
-                choices=("paper", "none"),
+                "q_zeta(tau) of Eq. (Abarbar) in the reconstruction: 'none' (q_c: the "
+                "x-averaged layering band has no streamwise wavenumber, so no Kelvin drift) or "
+                "'paper' (q_c - tau as printed, the zeta component of a sheared wavevector of "
+                "streamwise wavenumber eps; its carrier winds up within a few tau).",
+                default="none",
+                choices=("none", "paper"),
             ),
             Key(
                 "amplitude_scaling",
@@ -460,6 +463,13 @@ SCHEMA: tuple[Section, ...] = (
                 choices=FIGURE_NAMES,
             ),
             Key("report", "bool", "Write report.md and report.json.", default=True),
+            Key(
+                "movie",
+                "bool",
+                "Also write figures/movie.gif: the DEM particles and the x-averaged density "
+                "beside the TDGL's at every snapshot time (matplotlib animation through Pillow).",
+                default=False,
+            ),
             Key("dpi", "int", "Figure resolution.", default=110, low=30, high=600),
         ),
     ),

@@ -1,16 +1,11 @@
-"""Figure functions write valid PNGs from synthetic arrays and py-pde fields."""
+"""Figures a reader can use: every figure object has labels with units, a legend naming every
+line, no overlapping text and no layout warning; the files are valid PNGs (and a GIF)."""
 
 import numpy as np
 import pytest
 
-from shearband.plots import (
-    amplitude_history_figure,
-    errors_figure,
-    fig1_density,
-    fig2_fields,
-    profiles_figure,
-    spectrum_figure,
-)
+from shearband import plots
+from shearband.plots import figure_problems
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -24,19 +19,122 @@ def assert_png(path):
     assert np.ptp(img[..., :3]) > 0  # not blank
 
 
+def assert_clean(fig):
+    problems = figure_problems(fig)
+    plots._common.pyplot().close(fig)
+    assert not problems, "\n".join(problems)
+
+
 def fields2d(n=3, shape=(16, 16)):
     x = np.linspace(-1, 1, shape[0])
     return [0.2 + 0.05 * k * np.cos(np.pi * x)[None, :] * np.ones(shape) for k in range(n)]
 
 
-def test_fig1_with_particles_and_tdgl(tmp_path):
+def labels_of(fig):
+    return [(ax.get_xlabel(), ax.get_ylabel()) for ax in fig.axes if ax.get_label() != "<colorbar>"]
+
+
+def test_fig1_is_clean_and_labels_its_rows_and_colour_bars():
     rng = np.random.default_rng(0)
     pos = [rng.uniform(0, 30, (200, 2)) for _ in range(3)]
-    p = fig1_density(tmp_path / "f1.png", [0, 1, 2], pos, 30.0, fields2d(), fields2d(), dpi=40)
-    assert_png(p)
+    fig = plots.draw_fig1_density([0, 1, 2], pos, 30.0, fields2d(), fields2d(), tdgl_label="T")
+    bars = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
+    assert [b.get_ylabel() for b in bars] == [r"$\nu_{\rm DEM}$", r"$\nu$ T"]
+    assert all(r"\xi" in ax.get_xlabel() for ax in fig.axes[6:9])  # the bottom row
+    assert_clean(fig)
 
 
-def test_fig1_accepts_py_pde_fields(tmp_path):
+def test_fig2_has_a_tdgl_row_under_each_dem_field():
+    f = fields2d(2)
+    fig = plots.draw_fig2_fields([0, 1], {"u": f, "w": f, "theta": f}, {"u": f, "w": f, "theta": f})
+    bars = [ax.get_ylabel() for ax in fig.axes if ax.get_label() == "<colorbar>"]
+    assert len(bars) == 6 and "TDGL" in bars[1] and "[$U/2$]" in bars[0] and "U^2/4" in bars[4]
+    assert_clean(fig)
+    with pytest.raises(ValueError, match="at least one"):
+        plots.draw_fig2_fields([0], {"nu": f})
+
+
+def test_profiles_name_every_dem_time_and_tdgl_line_with_units():
+    z = np.linspace(0.05, 0.95, 10)
+    dem = {
+        k: {t: (z, np.cos(z * t), 0.01 * np.ones_like(z)) for t in (4.8, 11.2)}
+        for k in ("nu", "u", "w", "theta")
+    }
+    model = {k: {t: (z, np.cos(z * t) + 0.01) for t in (4.8, 11.2)} for k in dem}
+    fig = plots.draw_profiles(dem, model, {"nu": 0.1}, title="drift none", model_label="TDGL")
+    legend = {t.get_text() for t in fig.legends[0].get_texts()}
+    assert legend == {
+        r"DEM $\tau$ = 4.8",
+        r"DEM $\tau$ = 11.2",
+        r"TDGL $\tau$ = 4.8",
+        r"TDGL $\tau$ = 11.2",
+    }
+    assert [y for _, y in labels_of(fig)][1:] == [
+        r"$u$ [$U/2$]",
+        r"$w$ [$U/2$]",
+        r"$\theta$ [$U^2/4$]",
+    ]
+    assert_clean(fig)
+
+
+def test_errors_figure_is_clean():
+    errs = {"theory": {"nu": 0.1, "u": 0.2, "w": float("nan"), "theta": 0.5}}
+    assert_clean(plots.draw_errors(errs, {"nu": 0.09, "u": 0.07}))
+
+
+def test_amplitude_history_names_the_theory_rates_of_both_dissipations():
+    t = np.linspace(0, 5, 20)
+    series = {"DEM": (t, 0.3 * np.exp(-0.5 * t)), "TDGL": (t, 0.3 * np.exp(-0.4 * t))}
+    fig = plots.draw_amplitude_history(
+        series,
+        {"DEM": -0.5},
+        errors={"DEM": 0.01 * np.ones_like(t)},
+        fits={"DEM": (0.5, 0.23, -0.5)},
+        sigma_c={"paper": -0.43, "enskog": -0.19},
+        noise_floor=0.01,
+    )
+    texts = {t.get_text() for t in fig.axes[0].get_legend().get_texts()}
+    assert r"theory $\sigma_c$ = -0.43 (paper)" in texts and "DEM fit" in texts
+    assert "noise level" in texts
+    assert_clean(fig)
+
+
+def test_spectrum_zooms_on_the_band_modes_and_marks_them():
+    q = np.linspace(0.05, 8 * np.pi, 240)
+    s = np.stack([-0.05 * q**2 + 0j, -2 * q**2 + 1j * q, -2 * q**2 - 1j * q], axis=1)
+    fig = plots.draw_spectrum(
+        q, s, q_c=np.pi, sigma_c=-0.05 * np.pi**2, allowed=np.pi * np.arange(1, 9),
+        other={"enskog": -0.02 * q**2}, measured=(np.pi, -0.3, 0.03),
+    )  # fmt: skip
+    ax = fig.axes[0]
+    lo, hi = ax.get_ylim()
+    assert lo > -5 and hi >= 0  # the slow branch, not the fast ones down to -1000
+    assert ax.get_xlim()[1] < 3 * np.pi
+    texts = {t.get_text() for t in ax.get_legend().get_texts()}
+    assert r"box modes $q = \pi m$" in texts and "DEM band rate -0.3" in texts
+    assert_clean(fig)
+
+
+def test_figure_problems_sees_a_missing_label_and_an_unnamed_line():
+    fig, axes = plots._common.new_figure(1, 1)
+    axes[0, 0].plot([0, 1], [0, 1], label="a line")
+    problems = figure_problems(fig)
+    assert any("no x label" in p for p in problems)
+    assert any("'a line' not in a legend" in p for p in problems)
+
+
+def test_the_figure_files_are_pngs(tmp_path):
+    rng = np.random.default_rng(0)
+    pos = [rng.uniform(0, 30, (200, 2)) for _ in range(2)]
+    assert_png(plots.fig1_density(tmp_path / "f1.png", [0, 1], pos, 30.0, fields2d(2), dpi=40))
+    f = fields2d(2)
+    assert_png(plots.fig2_fields(tmp_path / "f2.png", [0, 1], {"u": f}, dpi=40))
+    t = np.linspace(0, 5, 20)
+    series = {"DEM": (t, 0.3 * np.exp(-0.5 * t))}
+    assert_png(plots.amplitude_history_figure(tmp_path / "a.png", series, dpi=40))
+
+
+def test_fig1_accepts_py_pde_fields():
     import pde  # a dependency of the package, never optional
 
     grid = pde.CartesianGrid([[0, 30], [0, 30]], 16, periodic=True)
@@ -44,45 +142,33 @@ def test_fig1_accepts_py_pde_fields(tmp_path):
         pde.ScalarField.random_uniform(grid, 0.1, 0.3, rng=np.random.default_rng(i))
         for i in range(2)
     ]
-    assert_png(fig1_density(tmp_path / "f1.png", [0, 1], None, 30.0, fs, dpi=40))
+    assert_clean(plots.draw_fig1_density([0, 1], None, 30.0, fs))
 
 
-def test_fig2_fields(tmp_path):
-    f = fields2d(2)
-    assert_png(fig2_fields(tmp_path / "f2.png", [0, 1], {"u": f, "w": f, "theta": f}, dpi=40))
-    with pytest.raises(ValueError, match="at least one"):
-        fig2_fields(tmp_path / "x.png", [0], {"nu": f})
+def test_the_movie_is_an_animated_gif(tmp_path):
+    from PIL import Image
+
+    rng = np.random.default_rng(0)
+    pos = [rng.uniform(0, 20, (100, 2)) for _ in range(3)]
+    z = np.linspace(-1, 1, 16, endpoint=False)
+    tdgl = (np.array([0.0, 1.0, 2.0]), z, 0.3 + 0.05 * np.cos(np.pi * z)[None, :] * np.ones((3, 1)))
+    path = plots.density_movie(tmp_path / "m.gif", [0.0, 1.0, 2.0], pos, 20.0, 0.3, tdgl, dpi=30)
+    with Image.open(path) as im:
+        assert im.format == "GIF" and im.n_frames == 3
+    with pytest.raises(ValueError, match="gif or an .mp4"):
+        plots.density_movie(tmp_path / "m.avi", [0.0], pos[:1], 20.0, 0.3)
 
 
-def test_profiles_and_errors(tmp_path):
-    z = np.linspace(0.05, 0.95, 10)
-    dem = {
-        k: {t: (z, np.cos(z * t), 0.01 * np.ones_like(z)) for t in (4.8, 11.2)}
-        for k in ("nu", "u", "w", "theta")
-    }
-    model = {k: {t: (z, np.cos(z * t) + 0.01) for t in (4.8, 11.2)} for k in dem}
-    assert_png(profiles_figure(tmp_path / "p.png", dem, model, {"nu": 0.1}, title="t", dpi=40))
-    errs = {"theory": {"nu": 0.1, "u": 0.2, "w": float("nan"), "theta": 0.5}}
-    assert_png(errors_figure(tmp_path / "e.png", errs, {"nu": 0.09, "u": 0.07}, dpi=40))
+def test_figure_problems_sees_overlaps_and_layout_warnings():
+    from shearband.plots._common import new_figure
 
-
-def test_diagnostics(tmp_path):
-    t = np.linspace(0, 5, 20)
-    series = {"DEM": (t, 0.3 * np.exp(-0.5 * t)), "TDGL": (t, 0.3 * np.exp(-0.4 * t))}
-    p = amplitude_history_figure(
-        tmp_path / "a.png", series, {"DEM": -0.5}, sigma_c=-0.4, noise_floor=0.01, dpi=40
-    )
-    assert_png(p)
-    q = np.linspace(0.1, 10, 50)
-    s = np.stack([-(q**2) + 1j, -2 * q**2], axis=1)
-    assert_png(
-        spectrum_figure(
-            tmp_path / "s.png",
-            q,
-            s,
-            q_c=0.1,
-            sigma_c=-0.01,
-            allowed=np.pi * np.arange(1, 4),
-            dpi=40,
-        )
-    )
+    fig, ax = new_figure(1, 1, layout=None)
+    ax[0, 0].plot([0, 1], [0, 1])
+    ax[0, 0].set(xlabel="x", ylabel="y", title="A long axes title")
+    fig.suptitle("A suptitle", y=0.9)
+    assert any("overlaps" in p for p in figure_problems(fig))
+    fig, axes = new_figure(1, 2, figsize=(1, 1))
+    for a in axes[0]:
+        a.plot([0, 1], [0, 1])
+        a.set(xlabel="x label", ylabel="a long y label", title="title")
+    assert any("constrained_layout not applied" in p for p in figure_problems(fig))

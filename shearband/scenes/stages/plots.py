@@ -1,22 +1,32 @@
 """The ``plots`` stage: the scene's figures (:mod:`shearband.plots`) from the stored results.
 
-Figures: ``fig1_density`` (particles, DEM and TDGL density), ``fig2_fields`` (u, w, theta),
-``profiles`` (DEM profiles and the scaled TDGL of the scene's first source), ``errors``
-(Eq. err beside the paper's), ``amplitude_history`` (band mode, DEM and TDGL) and
-``spectrum`` (the theory's layering growth rates).
+Figures: ``fig1_density`` (particles, DEM and TDGL density), ``fig2_fields`` (u, w, theta of
+the DEM, each with the TDGL's row), ``profiles`` (DEM profiles and the scaled TDGL of the
+scene's first source, with the wavenumber drift it uses), ``errors`` (Eq. err beside the
+paper's), ``amplitude_history`` (the band, DEM with its replica errors and fit, the TDGL runs,
+the theory's rates of both dissipation options) and ``spectrum`` (the theory's layering
+growth rates with the DEM's band rate); ``movie.gif`` with ``outputs.movie``.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..results import CTX, Config, Inputs, StageContext, StageOutput
 
 __all__ = ["PlotsOutput", "plots_stage"]
+
+#: What the figures say about the wavenumber of the reconstruction (compare.wavenumber_drift).
+DRIFT_TEXT = {
+    "none": r"$q_\zeta = q_c$ (layering band: no drift)",
+    "paper": r"$q_\zeta = q_c - \tau$ (as printed)",
+}
 
 
 @dataclass(frozen=True)
@@ -26,108 +36,98 @@ class PlotsOutput(StageOutput):
     figures: list[str]
 
 
+def _tdgl_rows(tk: Any, taus: Sequence[float], theta0: float, fields: tuple[str, ...]) -> Any:
+    """The TDGL's fields at the compare times (None if a time has no stored snapshot)."""
+    from ...compare.reconstruction import reconstruct_fields
+
+    if tk is None or tk.value.skipped:
+        return None
+    snaps = tk.value.snapshots()
+    if snaps is None:
+        return None
+    coeffs = tk.value.coefficients()
+    st = np.asarray(snaps.times)
+    out: dict[str, list[np.ndarray]] = {f: [] for f in fields}
+    for t in taus:
+        k = int(np.argmin(np.abs(st - t))) if st.size else -1
+        if k < 0 or abs(st[k] - t) > 1e-3 * max(1.0, t):
+            return None
+        A = snaps.fields[k]
+        zeta = A.grid.axes_coords[1]
+        rec = reconstruct_fields(
+            A.data, zeta[None, :], t, coeffs, theta0=theta0, drift="none",
+            theta_convention="cgtm", fields=fields,
+        )  # fmt: skip
+        for f in fields:
+            out[f].append(np.broadcast_to(rec[f], A.data.shape))
+    return out
+
+
 def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> PlotsOutput:
     """Draw the figures listed in ``cfg["figures"]``."""
     from ... import plots
     from ...compare.paper import PAPER_ERRORS
-    from ...compare.reconstruction import reconstruct_fields
 
     figdir = wd / "figures"
     figdir.mkdir(exist_ok=True)
     made = []
     dpi = cfg["dpi"]
     want = cfg["figures"]
+    primary = cfg["primary"]
+    label = f"TDGL ({primary})"
     coarse = inputs["coarse"].value if "coarse" in inputs else None
     ctaus = coarse.taus if coarse is not None else []
     fields = coarse.field_series() if coarse is not None else None
+    tk = inputs.get(f"tdgl_{primary}")
+    theory = inputs["theory"].value if "theory" in inputs else None
+    theta0 = theory.theta0 if theory is not None else 0.0
     if "fig1_density" in want and coarse is not None and fields is not None:
-        tdgl_nu: list[np.ndarray] | None = None
-        tk = inputs.get(f"tdgl_{cfg['primary']}")
-        snaps = tk.value.snapshots() if tk is not None and not tk.value.skipped else None
-        if snaps is not None:
-            coeffs = tk.value.coefficients()  # type: ignore[union-attr]
-            st = list(snaps.times)
-            rows: list[np.ndarray] = []
-            for t in ctaus:
-                k = int(np.argmin(np.abs(np.asarray(st) - t))) if st else None
-                if k is None or abs(st[k] - t) > 1e-3 * max(1.0, t):
-                    break
-                A = snaps.fields[k]
-                zeta = A.grid.axes_coords[1]
-                rec = reconstruct_fields(
-                    A.data, zeta[None, :], t, coeffs, theta0=0.0, drift="none", fields=("nu",)
-                )
-                rows.append(rec["nu"])
-            else:  # every compare time has its TDGL snapshot
-                tdgl_nu = rows
+        rows = _tdgl_rows(tk, ctaus, theta0, ("nu",))
         pos = _frame_positions(inputs["dem"].value.trajectory, coarse.frames)
         nu = [fc["nu"].data for fc in fields.fields]
         made.append(
             plots.fig1_density(
-                figdir / "fig1_density.png", ctaus, pos, cfg["box_length"], nu, tdgl_nu, dpi=dpi
-            )
+                figdir / "fig1_density.png",
+                ctaus,
+                pos,
+                cfg["box_length"],
+                nu,
+                None if rows is None else rows["nu"],
+                tdgl_label=label,
+                dpi=dpi,
+            )  # fmt: skip
         )
     if "fig2_fields" in want and coarse is not None and fields is not None:
         labels = [f.label for f in fields.fields[0]]
-        fl = {f: [fc[f].data for fc in fields.fields] for f in ("u", "w", "theta") if f in labels}
+        names = tuple(f for f in ("u", "w", "theta") if f in labels)
+        fl = {f: [fc[f].data for fc in fields.fields] for f in names}
         if fl:
-            made.append(plots.fig2_fields(figdir / "fig2_fields.png", ctaus, fl, dpi=dpi))
+            rows = _tdgl_rows(tk, ctaus, theta0, names)
+            made.append(
+                plots.fig2_fields(
+                    figdir / "fig2_fields.png", ctaus, fl, rows, tdgl_label=label, dpi=dpi
+                )
+            )
     cmp_out = inputs["compare"].value if "compare" in inputs else None
     cmp = cmp_out.comparison if cmp_out is not None else None
     if "profiles" in want and cmp is not None and coarse is not None:
-        prof, err = coarse.profiles(), coarse.profile_errors()
-        zh = prof.fields[0].grid.axes_coords[0]
-        labels = [f.label for f in prof.fields[0]]
-        dem: dict[str, dict[float, tuple]] = {}
-        for k, t in enumerate(ctaus):
-            if t <= 0:
-                continue
-            for f in ("nu", "u", "w", "theta"):
-                if f in labels:
-                    dem.setdefault(f, {})[t] = (zh, prof.fields[k][f].data, err.fields[k][f].data)
-        model = None
-        ms = cmp_out.model_profiles(cfg["primary"], "per_time")  # type: ignore[union-attr]
-        if ms is not None:
-            mt = [float(t) for t in ms.times]
-            mlabels = [f.label for f in ms.fields[0]]
-            model = {
-                f: {t: (zh, ms.fields[mt.index(t)][f].data) for t in dem[f] if t in mt}
-                for f in dem
-                if f in mlabels
-            }
-        made.append(
-            plots.profiles_figure(
-                figdir / "profiles.png",
-                dem,
-                model,
-                cmp.err_table.get(cfg["primary"]),
-                title=f"DEM vs TDGL ({cfg['primary']})",
-                dpi=dpi,
-            )
-        )
+        made.append(_profiles(cfg, coarse, cmp, cmp_out, figdir, dpi))
     if "errors" in want and cmp is not None:
         ours = {f"{s} (per-time)": e for s, e in cmp.err_table.items()}
         ours.update({f"{s} (global)": e for s, e in cmp.err_table_global.items()})
         paper = PAPER_ERRORS.get(cfg["paper_case"])
         made.append(plots.errors_figure(figdir / "errors.png", ours, paper, dpi=dpi))
     if "amplitude_history" in want and cmp is not None:
-        ah = cmp.amplitude_history
-        series = {k: (np.asarray(v["tau"]), np.asarray(v["amplitude"])) for k, v in ah.items()}
-        rates = {k: v.get("rate") for k, v in ah.items()}
-        sc = inputs["theory"].value.record["sigma_c"] if "theory" in inputs else None
-        made.append(
-            plots.amplitude_history_figure(
-                figdir / "amplitude_history.png",
-                series,
-                rates,
-                sigma_c=sc,
-                noise_floor=cmp.noise_level,
-                dpi=dpi,
-            )
-        )
-    if "spectrum" in want and "theory" in inputs:
-        theory = inputs["theory"].value
+        made.append(_history(cfg, inputs, cmp, theory, figdir, dpi))
+    if "spectrum" in want and theory is not None:
         q, sigma = theory.spectrum()
+        dem = cmp.amplitude_history.get("DEM", {}) if cmp is not None else {}
+        mb = inputs["history"].value.band_mode if "history" in inputs else 1
+        measured = None
+        if dem.get("rate") is not None and math.isfinite(dem["rate"]):
+            err = dem.get("rate_stderr")
+            measured = (np.pi * mb, dem["rate"], math.nan if err is None else err)
+        own = (theory.extras or {}).get("dissipation") or "paper"
         made.append(
             plots.spectrum_figure(
                 figdir / "spectrum.png",
@@ -136,10 +136,120 @@ def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) 
                 q_c=theory.record["q_c"],
                 sigma_c=theory.record["sigma_c"],
                 allowed=np.pi * np.arange(1, 9),
+                other=theory.other_spectra(),
+                label=f"theory ({own})",
+                measured=measured,
                 dpi=dpi,
-            )
+            )  # fmt: skip
         )
+    if cfg.get("movie"):
+        made.append(_movie(cfg, inputs, figdir, label))
     return PlotsOutput([str(Path(p).relative_to(wd)) for p in made])
+
+
+def _profiles(cfg: Config, coarse: Any, cmp: Any, cmp_out: Any, figdir: Path, dpi: int) -> Path:
+    from ... import plots
+
+    prof, err = coarse.profiles(), coarse.profile_errors()
+    zh = prof.fields[0].grid.axes_coords[0]
+    labels = [f.label for f in prof.fields[0]]
+    dem: dict[str, dict[float, tuple]] = {}
+    for k, t in enumerate(coarse.taus):
+        if t <= 0:
+            continue
+        for f in ("nu", "u", "w", "theta"):
+            if f in labels:
+                dem.setdefault(f, {})[t] = (zh, prof.fields[k][f].data, err.fields[k][f].data)
+    model = None
+    primary = cfg["primary"]
+    ms = cmp_out.model_profiles(primary, "per_time")
+    if ms is not None:
+        mt = [float(t) for t in ms.times]
+        mlabels = [f.label for f in ms.fields[0]]
+        model = {
+            f: {t: (zh, ms.fields[mt.index(t)][f].data) for t in dem[f] if t in mt}
+            for f in dem
+            if f in mlabels
+        }
+    drift = DRIFT_TEXT.get(cfg["drift"], cfg["drift"])
+    return plots.profiles_figure(
+        figdir / "profiles.png", dem, model, cmp.err_table.get(primary),
+        title=f"DEM vs scaled TDGL ({primary}), Eq. (scaling); reconstruction with {drift}",
+        model_label=f"TDGL ({primary})", dpi=dpi,
+    )  # fmt: skip
+
+
+def _history(cfg: Config, inputs: Inputs, cmp: Any, theory: Any, figdir: Path, dpi: int) -> Path:
+    from ... import plots
+
+    ah = cmp.amplitude_history
+    dem = ah["DEM"]
+    signed = "projection" in dem
+    series = {}
+    errors = {}
+    tau = np.asarray(dem["tau"])
+    if signed:
+        series["DEM"] = (tau, np.asarray(dem["projection"]))
+        h = inputs["history"].value if "history" in inputs else None
+        if h is not None and h.history.n_replicas > 1:
+            p = h.history.projection(h.band_mode)
+            errors["DEM"] = p.std(axis=0, ddof=1) / np.sqrt(p.shape[0])
+    else:
+        series["DEM"] = (tau, np.asarray(dem["amplitude"]))
+    for k, v in ah.items():
+        if k != "DEM":
+            series[k] = (np.asarray(v["tau"]), np.asarray(v["amplitude"]))
+    rates = {k: v.get("rate") for k, v in ah.items()}
+    fits = {}
+    if dem.get("rate") is not None and math.isfinite(dem["rate"]):
+        # the fitted exponential from the start of its window (its amplitude there)
+        t0 = float(dem.get("rate_from") or 0.0)
+        y = np.asarray(series["DEM"][1])
+        keep = tau >= t0 - 1e-12
+        a0 = float(np.sum(y[keep] * np.exp(dem["rate"] * (tau[keep] - t0))))
+        a0 /= float(np.sum(np.exp(2 * dem["rate"] * (tau[keep] - t0))))
+        fits["DEM"] = (t0, a0, float(dem["rate"]))
+    by = (theory.extras or {}).get("by_dissipation") if theory is not None else None
+    sig = {d: v["sigma_c"] for d, v in (by or {}).items()} or (
+        theory.record["sigma_c"] if theory is not None else None
+    )
+    n_rep = int(dem.get("n_replicas") or 1)
+    noise = cmp.noise_level / math.sqrt(n_rep) if signed else cmp.noise_level
+    noise_label = (
+        r"noise level $\sqrt{\pi/N}$" + (rf"$/\sqrt{{{n_rep}}}$" if n_rep > 1 else "")
+        if signed
+        else r"noise level $\sqrt{\pi/N}$"
+    )
+    ylabel = (
+        r"band amplitude $2\,\mathrm{Re}[c_1 e^{-i\phi_0}]$"
+        if signed
+        else r"band amplitude $2|c_1|$"
+    )
+    return plots.amplitude_history_figure(
+        figdir / "amplitude_history.png", series, rates, errors=errors, fits=fits, sigma_c=sig,
+        noise_floor=noise, noise_label=noise_label, ylabel=ylabel, dpi=dpi,
+    )  # fmt: skip
+
+
+def _movie(cfg: Config, inputs: Inputs, figdir: Path, label: str) -> Path:
+    from ... import plots
+    from ...io import open_trajectory
+
+    with open_trajectory(inputs["dem"].value.trajectory) as tr:
+        groups = np.asarray(tr.sample_groups)
+        first = [int(np.flatnonzero(groups == g)[0]) for g in np.unique(groups)]
+        frames = [tr.frame(k, velocities=False) for k in first]
+    taus = [float(f.tau) for f in frames]
+    tdgl = None
+    rec = inputs.get(f"reconstruction_{cfg['primary']}")
+    if rec is not None and rec.value.file is not None:
+        s = rec.value.fields()
+        zeta = s.fields[0].grid.axes_coords[0]
+        tdgl = (np.asarray(s.times), zeta, np.stack([fc["nu"].data for fc in s.fields]))
+    return plots.density_movie(
+        figdir / "movie.gif", taus, [f.positions for f in frames], cfg["box_length"],
+        cfg["nu0"], tdgl, tdgl_label=label,
+    )  # fmt: skip
 
 
 def _frame_positions(trajectory: Path, frames: Sequence[int]) -> list[np.ndarray]:

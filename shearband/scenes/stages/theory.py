@@ -62,7 +62,8 @@ class TheoryOutput(CoefficientSource):
         ``theta0`` (hydrodynamic ``<|V|^2>`` of the scene's dissipation option),
         ``theta0_<other option>``, ``dissipation`` and other scalars of the analysis.
     spectrum_file : Path or None
-        ``spectrum.npz``: wavenumbers ``q`` and the layering growth rates ``sigma(q)``.
+        ``spectrum.npz``: wavenumbers ``q``, the layering growth rates ``sigma(q)`` and those
+        of the other dissipation option (``sigma_<option>``).
     """
 
     extras: dict[str, Any] | None = None
@@ -80,6 +81,13 @@ class TheoryOutput(CoefficientSource):
         out = {own: ex.get("theta0")}
         out.update({k[7:]: v for k, v in ex.items() if k.startswith("theta0_")})
         return out
+
+    def other_spectra(self) -> dict[str, np.ndarray]:
+        """The layering spectra of the other dissipation option(s), by option (may be empty)."""
+        if self.spectrum_file is None:
+            return {}
+        with np.load(self.spectrum_file) as s:
+            return {k[6:]: s[k] for k in s.files if k.startswith("sigma_")}
 
     def spectrum(self) -> tuple[np.ndarray, np.ndarray]:
         """``(q, sigma)``: the layering spectrum (complex growth rates per branch)."""
@@ -112,8 +120,14 @@ def theory_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
     write_json(wd / "coefficients.json", rec.to_tdgl_dict())
     base = BaseState(cfg["nu0"], cfg["restitution"], cfg["eps"], own)
     q = np.linspace(*SPECTRUM_Q)
+    other_base = BaseState(cfg["nu0"], cfg["restitution"], cfg["eps"], other)
     with atomic_output(wd / "spectrum.npz") as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, q=q, sigma=layering_spectrum(base, q))
+        np.savez(
+            fh,
+            q=q,
+            sigma=layering_spectrum(base, q),
+            **{f"sigma_{other}": layering_spectrum(other_base, q)},
+        )
     keys = ("theta0", "beta_t", "gamma_t", "mode_number", "sigma_c_imag", "linearly_stable")
     extras = {k: full.get(k) for k in keys}
     extras[f"theta0_{other}"] = float(records[other].to_dict()["theta0"])
