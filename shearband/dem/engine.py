@@ -21,6 +21,7 @@ from ..io import Frame
 from ..params import ContactLaw, ShearBox
 from . import kernels
 from .config import SimulationConfig, check_int
+from .kernels.stress import pressure_sums
 from .plan import RunPlan, RunProgress
 
 logger = logging.getLogger(__name__)
@@ -182,6 +183,8 @@ class Engine:
         self._meta[kernels.META_BUILD_STEP] = -1
         self._meta[kernels.META_LAST_REORDER] = -1
         self._blown_up = False
+        self._state_version = getattr(self, "_state_version", 0) + 1
+        self._stress_memo: tuple[tuple[int, int], np.ndarray] | None = None
         self.plan = None
         self.progress = None
 
@@ -231,6 +234,65 @@ class Engine:
                 f"DEM state at step {self.step} has non-finite or out-of-box positions"
             )
 
+    def pair_list(self) -> tuple[np.ndarray, np.ndarray]:
+        """The listed pairs ``(i, j)`` (rows in the kernels' order): every current contact.
+
+        Read only, for observables.  The engine's own neighbour list when it is valid, else
+        (at the start, after a checkpoint was loaded, after :meth:`state_changed`) a list built
+        for the current positions into temporary arrays, the engine's left untouched.  Either
+        way the order is the canonical one of :mod:`shearband.dem.kernels.forces` (sorted by
+        ``(i, j)`` within its pair classes), so sums over it do not depend on when the list was
+        built.  The pairs are those closer than ``1 + skin``: a superset of the contacts.
+        """
+        if self._meta[kernels.META_BUILD_STEP] >= 0:
+            npairs = int(self._meta[kernels.META_NPAIRS])
+            return self._pair_i[:npairs], self._pair_j[:npairs]
+        lists = (
+            np.zeros(max(64, self.n), dtype=np.int32),
+            np.zeros(max(64, self.n), dtype=np.int32),
+            np.zeros_like(self._cell_count),
+            np.zeros_like(self._cell_members),
+            self._meta.copy(),
+            self._fmeta.copy(),
+        )
+        status, pi, pj = kernels.build_list(
+            (self.x, self.y, self.vx, self.vy),
+            self.step,
+            (self.box.L, self.offset, self.shear_velocity, 1.0 + self.skin),
+            lists,
+        )
+        if status != kernels.STATUS_OK:
+            raise DEMBlowUpError(
+                f"DEM state at step {self.step} has non-finite or out-of-box positions"
+            )
+        npairs = int(lists[4][kernels.META_NPAIRS])
+        return pi[:npairs], pj[:npairs]
+
+    def stress_sums(self) -> np.ndarray:
+        """Kinetic and contact sums of the pressure tensor and the dissipated power, now.
+
+        :func:`shearband.dem.kernels.stress.pressure_sums` of the current state (full-step
+        velocities, the contacts of :meth:`pair_list`): ``sum m V V`` (3), ``sum r f`` over
+        contacts (3), the dashpots' power and the contact count.  Read only; evaluated once
+        per step and state (the stress observables share it; :meth:`state_changed` and every
+        step invalidate it).
+        """
+        key = (self.step, self._state_version)
+        memo = self._stress_memo
+        if memo is not None and memo[0] == key:
+            return memo[1]
+        pi, pj = self.pair_list()
+        c = self.contact
+        value = pressure_sums(
+            (self.x, self.y, self.vx, self.vy, self.fx, self.fy),
+            (0.5 * self.dt, 1.0 / c.mass, c.mass),
+            (pi, pj, pi.size),
+            (self.box.L, self.offset, self.shear_velocity, c.k_n, c.eta_n),
+        )
+        value.flags.writeable = False
+        self._stress_memo = (key, value)
+        return value
+
     def state_changed(self) -> None:
         """Declare that ``x, y, vx, vy`` were modified from outside (forces a list rebuild).
 
@@ -238,6 +300,8 @@ class Engine:
         """
         self._meta[kernels.META_BUILD_STEP] = -1
         self._blown_up = False
+        self._state_version += 1
+        self._stress_memo = None
 
     # ------------------------------------------------------------ parameters
     # ------------------------------------------------------------ properties
