@@ -26,7 +26,7 @@ extensions = [
     "numpydoc",
 ]
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
-myst_enable_extensions = ["dollarmath", "colon_fence"]
+myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence"]
 myst_heading_anchors = 3
 exclude_patterns = ["_build", "**/.ipynb_checkpoints"]
 numpydoc_show_class_members = False
@@ -34,6 +34,8 @@ numpydoc_class_members_toctree = False
 autodoc_member_order = "bysource"
 autodoc_typehints = "none"
 html_theme = "alabaster"
+# a wider page: code blocks of up to 88 characters fit without a scroll bar (tests/test_docs.py)
+html_theme_options = {"page_width": "1140px", "sidebar_width": "220px"}
 suppress_warnings = ["myst.header"]
 doctest_global_setup = "import numpy as np\nimport shearband"
 
@@ -52,5 +54,36 @@ def _generate_pages(app):
             fh.write(text)
 
 
+def pipe_paragraphs(doctree):
+    """Paragraphs that start with a table row, ``| ... |``: a Markdown table that did not render.
+
+    (A paragraph starting with an absolute value, ``|A|^2 of ...``, is text, not a table row.)
+    """
+    import re
+
+    from docutils import nodes
+
+    row = re.compile(r"^\|\s.*\|$")
+    return [
+        p
+        for p in doctree.findall(nodes.paragraph)
+        if row.match(p.astext().strip().splitlines()[0].strip() if p.astext().strip() else "")
+    ]
+
+
+def _check_rendering(app, doctree, docname):
+    """Warn (an error under ``-W``) about every paragraph that starts with ``|``."""
+    from sphinx.util import logging
+
+    log = logging.getLogger("shearband.docs")
+    for p in pipe_paragraphs(doctree):
+        log.warning(
+            "a paragraph starts with '|' (a table that did not render): %r",
+            p.astext()[:60],
+            location=(docname, p.line),
+        )
+
+
 def setup(app):
     app.connect("builder-inited", _generate_pages)
+    app.connect("doctree-resolved", _check_rendering)

@@ -17,7 +17,7 @@ def test_default_contact_law_is_the_papers():
 def test_from_restitution_inverts_eq_e():
     for e in (0.3, 0.5, 0.9, 0.99):
         assert ContactLaw.from_restitution(e).restitution == pytest.approx(e, rel=1e-12)
-    # THEORY.md: e = 0.5 with k_n = 500 m U^2/d^2 needs eta_n = 6.81 m U/d
+    # docs/findings.md (section 4): e = 0.5 with k_n = 500 m U^2/d^2 needs eta_n = 6.81 m U/d
     c = ContactLaw.from_restitution(0.5)
     assert c.eta_n / 2.0 == pytest.approx(6.81, abs=0.01)
     assert ContactLaw.from_restitution(1.0).eta_n == 0.0

@@ -9,7 +9,7 @@ For disks at ``z_i`` with velocities ``v_i`` (paper units: ``d``, ``U/2``) and t
 
 with ``V_i = v_i - u_DEM(z_i)``.  ``theta`` is the paper's Eq. (cgtm) literally, i.e.
 ``<|V|^2>/2``; the hydrodynamic temperature of Eqs. (hy4), (chi) and Table I is
-``<|V|^2>``, twice this value (docs/theory, THEORY.md second finding): convert explicitly.
+``<|V|^2>``, twice this value (docs/theory.md, docs/findings.md section 2): convert explicitly.
 
 Choice for ``u_DEM(z_i)``: it is evaluated *exactly at the particle*, by the same kernel
 sum over all particles (self term included) and Lees-Edwards images

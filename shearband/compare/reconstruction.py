@@ -32,7 +32,7 @@ What this module takes, and the alternatives it offers:
   absorb.
 * **theta.**  ``theta_0`` and ``theta_qc`` are the hydrodynamic temperature
   ``<|V|^2>`` of Eqs. (hy4), (chi) and Table I; the DEM's Eq. (cgtm) gives
-  ``<|V|^2>/2`` (THEORY.md, second finding).  :func:`reconstruct_fields` returns the
+  ``<|V|^2>/2`` (docs/findings.md, section 2).  :func:`reconstruct_fields` returns the
   hydrodynamic theta unless ``theta_convention="cgtm"``, which halves it.
 * **Eigenvector form.**  The coefficient record's ``eigenvector`` holds
   ``(nu_qc, u_qc, w_qc, theta_qc)`` of the paper's form (velocity entries multiplied by

@@ -17,7 +17,7 @@ import numpy as np
 from ..io import atomic_output
 
 #: Axis and colour-bar labels of the fields, with the paper's units (velocities in U/2,
-#: the temperature of Eq. (cgtm) <|V|^2>/2 in (U/2)^2 = U^2/4).
+#: the temperature of Eq. (cgtm) ``<|V|^2>/2`` in ``(U/2)^2 = U^2/4``).
 FIELD_LABELS = {
     "nu": r"$\nu$ (area fraction)",
     "u": r"$u$ [$U/2$]",

@@ -6,7 +6,7 @@ Taylor coefficients of the nonlinear equations on a complex contour).  Derivativ
 are exact (hand-differentiated), never finite differences.
 
 Units: the paper's (mass ``m``, length ``d``, time ``2d/U``); ``theta`` is the
-hydrodynamic temperature ``<|V|^2>`` of Eqs. (hy4), (stress), (chi) (see THEORY.md,
+hydrodynamic temperature ``<|V|^2>`` of Eqs. (hy4), (stress), (chi) (see docs/findings.md,
 second finding: it is twice the coarse-grained Eq. (cgtm) value).
 """
 

@@ -5,7 +5,7 @@
 ``zeta in [-1, 1)`` (``zeta = eps (y - L/2)``) in the slow time ``tau = eps^2 t``.
 The fields are the raw ones (``u``, ``w`` in ``U/2``, ``theta = <|V|^2>`` in
 ``U^2/4``), so a state compares directly with x-averaged coarse-grained DEM
-profiles (after ``theta_cg = theta/2``, see THEORY.md).
+profiles (after ``theta_cg = theta/2``, see docs/findings.md).
 
 Implementation choice: the right-hand side is the NumPy function
 :func:`~shearband.theory.equations1d.layering_rate` (``evolution_rate``), not a numba

@@ -1,8 +1,9 @@
 """Slow validation: the paper's sheared steady state against independent DEM codes.
 
-THEORY.md records steady temperatures from LAMMPS and an independent numba code for the
-paper's setup (N = 8192, k_n = 500, eta_n = 1): <|V|^2>/2 = 3.92e-4 U^2 at L = 189 and
-2.7e-4 U^2 at L = 155.  Our diagnostics temperature is <|V|^2>/2 in (U/2)^2, i.e. 4x that.
+docs/findings.md (section 2) records steady temperatures from LAMMPS and an independent numba
+code for the paper's setup (N = 8192, k_n = 500, eta_n = 1): <|V|^2>/2 = 3.92e-4 U^2 at
+L = 189 and 2.7e-4 U^2 at L = 155.  Our diagnostics temperature is <|V|^2>/2 in (U/2)^2, i.e.
+4x that.
 """
 
 import numpy as np

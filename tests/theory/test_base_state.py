@@ -32,7 +32,7 @@ def test_enskog_base_temperature_is_half_the_printed_one():
 
 
 def test_enskog_base_temperature_matches_dem_measurement_of_theory_md():
-    # THEORY.md (second finding): DEM of the L = 189 case gives <|V|^2>/2 = 3.92e-4 U^2
+    # docs/findings.md (section 2): DEM of the L = 189 case gives <|V|^2>/2 = 3.92e-4 U^2
     # +- 0.02e-4, i.e. theta = 8 * 3.92e-4 in paper units; the printed Eq. (chi) is 2x hotter.
     dem = 8 * 3.92e-4
     assert BaseState(0.18, E_DEM, 2 / 189, "enskog").theta0 == pytest.approx(dem, rel=0.05)

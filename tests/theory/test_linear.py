@@ -48,7 +48,7 @@ def test_layering_matrix_is_the_jacobian_of_the_nonlinear_1d_equations(nu0, n, d
 
 
 def test_no_growing_layering_mode_below_nu0_0_32_at_e_0_9():
-    """THEORY.md's warning, verified: the stated model has no layering instability there."""
+    """docs/findings.md, section 1: the stated model has no layering instability there."""
     for nu0 in (0.05, 0.1, 0.18, 0.245, 0.26, 0.275, 0.30, 0.32):
         base = BaseState(nu0, 0.9, 2 / 189)
         q = np.geomspace(1e-3, math.pi / base.eps, 300)

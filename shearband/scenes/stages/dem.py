@@ -6,7 +6,7 @@ farm (:func:`shearband.sweep.map_tasks`), or resumes each from the checkpoint an
 left in the stage directory; it writes one H5MD trajectory per replica (``trajectory.h5``,
 ``trajectory_r1.h5``, ...).  On a first run it says that the kernels are being compiled and, if
 a core is free, compiles the coarse-graining kernels beside the DEM
-(:mod:`shearband.scenes.kernels`).  ``history`` averages the density modes of every snapshot
+(:mod:`shearband.scenes.compilation`).  ``history`` averages the density modes of every snapshot
 group of every replica (:func:`shearband.compare.history.band_history`,
 :func:`~shearband.compare.history.combine_replicas`).
 """
@@ -127,7 +127,7 @@ def run_replica(cfg: Config, wd: str, replica: int, progress: bool) -> dict[str,
 def _task(kind: str, *args: Any) -> Any:
     """One task of the DEM stage's farm: a replica, or the warm-up of a kernel family."""
     if kind == "warm":
-        from ..kernels import warm
+        from ..compilation import warm
 
         return warm(*args)
     return run_replica(*args)
@@ -137,7 +137,7 @@ def dem_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) ->
     """Run (or resume) the scene's DEM replicas; snapshots in groups of ``samples`` frames."""
     from ...sweep import map_tasks
     from ...sweep.pool import default_workers
-    from ..kernels import cold_families
+    from ..compilation import cold_families
 
     n_rep = int(cfg.get("replicas", 1))
     cold = cold_families()
