@@ -61,7 +61,7 @@ FIGURE_INPUTS: dict[str, tuple[str, ...]] = {
     "profiles": ("coarse", "compare"),
     "errors": ("compare",),
     "amplitude_history": ("compare", "theory", "history"),
-    "spectrum": ("theory", "compare", "history"),
+    "spectrum": ("theory",),  # with the DEM's rate when compare is planned for another figure
     "movie": ("dem", "reconstruction"),  # outputs.movie
 }
 

@@ -12,6 +12,7 @@ it is rebuilt from that record by the field types (a ``Path`` is the file in the
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 import types
 import typing
@@ -33,12 +34,12 @@ Inputs = Mapping[str, "StageResult"]
 
 T = TypeVar("T", bound="StageOutput")
 
+logger = logging.getLogger(__name__)
+
 
 def _quiet(message: str) -> None:
     """The default :attr:`StageContext.say`: to the log only."""
-    import logging
-
-    logging.getLogger("shearband.scenes").info(message)
+    logger.info(message)
 
 
 @dataclass(frozen=True)

@@ -10,6 +10,13 @@ from shearband.plots import figure_problems
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.fixture(autouse=True)
+def _close_figures():
+    """No figure of these tests stays open for later tests (py-pde's trackers draw on pyplot)."""
+    yield
+    plots._common.pyplot().close("all")
+
+
 def assert_png(path):
     import matplotlib.image as mpimg
 

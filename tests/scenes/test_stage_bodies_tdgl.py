@@ -330,7 +330,8 @@ def test_reconstruction_stage_gives_eqs_tdgl_nu_to_tdgl_th(configs, tdgl_run, tm
     series = rec.fields()
     tau, zeta, abarbar = out.projections()
     k = 5
-    q = RECORD["q_c"] - tau[k]  # drift "paper": q_zeta = q_c - tau
+    assert cfg["drift"] == "none"  # the default: the x-averaged band has no Kelvin drift
+    q = RECORD["q_c"]  # drift "none": q_zeta = q_c
     A = abarbar[k]
     fc = series.fields[k]
     np.testing.assert_allclose(fc["nu"].data, NU0 + 2 * 0.2 * np.real(A * np.exp(1j * q * zeta)))
@@ -356,6 +357,7 @@ def comparison(configs, tdgl_run, tmp_path_factory):
     zh = half.axes_coords[0]
     tau, zeta, A = tdgl.projections()
     coeffs = tdgl.coefficients()
+    drift = configs["compare"]["drift"]  # the scene's reading of q_zeta(tau)
     import pde
 
     prof = []
@@ -366,7 +368,7 @@ def comparison(configs, tdgl_run, tmp_path_factory):
                     pde.ScalarField(
                         half,
                         a
-                        * ProfileModel(tau, zeta, A, coeffs, theta0=THETA0, field=f, drift="paper")(
+                        * ProfileModel(tau, zeta, A, coeffs, theta0=THETA0, field=f, drift=drift)(
                             zh, t / tau_true
                         ),
                         label=f,

@@ -11,9 +11,13 @@ def test_spectrum_only_scene_plans_theory_and_plots():
     assert plan(build_stages(s), targets(s)) == ["theory", "plots"]
 
 
-def test_field_figure_needs_only_dem_and_coarse():
+def test_field_figure_needs_the_dem_fields_and_the_primary_tdgl_but_no_comparison():
+    """fig2_fields has a TDGL row under each DEM field: the primary source's TDGL, nothing of
+    the comparison or the calibration."""
     s = load_scene("quick", {"outputs.figures": ["fig2_fields"], "outputs.report": False})
-    assert plan(build_stages(s), targets(s)) == ["dem", "coarse", "plots"]
+    order = plan(build_stages(s), targets(s))
+    assert set(order) == {"dem", "coarse", "theory", "history", "tdgl_theory", "plots"}
+    assert order[-1] == "plots"
 
 
 def test_full_scene_plans_every_source():

@@ -260,7 +260,12 @@ def _solver_log() -> Iterator[list[str]]:
         def emit(self, record: logging.LogRecord) -> None:
             messages.append(record.getMessage())
 
-    logger = logging.getLogger("pde.solvers")
+    from pde.solvers import controller
+
+    logger = getattr(controller, "_logger", None)  # py-pde's "pde.solvers.controller"
+    if not isinstance(logger, logging.Logger):  # pragma: no cover - another py-pde layout
+        yield messages
+        return
     handler = _Collect(logging.WARNING)
     old = logger.propagate
     logger.addHandler(handler)
