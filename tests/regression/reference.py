@@ -27,8 +27,9 @@ HERE = Path(__file__).parent
 DEM_COPY = HERE / "dem_reference.npz"
 QUICK_COPY = HERE / "quick_report_reference.json"
 
-#: Keys of report.json that are not results (timings, versions, machine, file names).
-VOLATILE = ("stage_seconds", "version", "system", "figures")
+#: Keys of report.json that are not results (timings, versions, machine, file names; ``fields``
+#: lists the field files by their stage directories, whose names carry code hashes).
+VOLATILE = ("stage_seconds", "version", "system", "figures", "fields")
 
 #: The short DEM run of the stored copy (seeded layer, crosses the Lees-Edwards boundary,
 #: several list rebuilds and one reorder).
