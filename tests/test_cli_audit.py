@@ -191,31 +191,31 @@ SCENE_CASES: list[tuple[list[str], str]] = [
 # --------------------------------------------------------------------------------------
 _RH = ["rheology", "--restitution", "0.905", "--area-fractions", "0.1,0.2", "--no-progress"]
 RHEOLOGY_CASES: list[tuple[list[str], str]] = [
-    ([*_RH[:-1], "--json", "existing.txt"], r"--json existing.txt exists; pass --force"),
-    ([*_RH, "--json", "r.txt"], r"--json r.txt must end in \.json"),
-    ([*_RH, "--json", "r.json", "--plot", "r.jpg"], r"--plot r.jpg must end in \.png"),
-    ([*_RH, "--json", "r.json", "--plot", "r.json"], r"--plot r.json is also an input"),
+    ([*_RH[:-1], "--out", "existing.txt"], r"--out existing.txt exists; pass --force"),
+    ([*_RH, "--out", "r.txt"], r"--out r.txt must end in \.json"),
+    ([*_RH, "--out", "r.json", "--plot", "r.jpg"], r"--plot r.jpg must end in \.png"),
+    ([*_RH, "--out", "r.json", "--plot", "r.json"], r"--plot r.json is also an input"),
     (
-        ["rheology", "--restitution", "0.905", "--area-fractions", "0.1:0.5:x", "--json", "r.json"],
+        ["rheology", "--restitution", "0.905", "--area-fractions", "0.1:0.5:x", "--out", "r.json"],
         r"--area-fractions must be LO:HI:N",
     ),  # fmt: skip
-    ([*_RH, "--json", "r.json", "--fit-degree", "7"], r"--fit-degree 7 is outside the valid"),
-    ([*_RH, "--json", "r.json", "--fit-degree", "x"], r"--fit-degree 'x' is not 0-4 or auto"),
-    ([*_RH, "--json", "r.json", "--fit-degree", "3"], r"--fit-degree 3 needs at least 4 area"),
+    ([*_RH, "--out", "r.json", "--fit-degree", "7"], r"--fit-degree 7 is outside the valid"),
+    ([*_RH, "--out", "r.json", "--fit-degree", "x"], r"--fit-degree 'x' is not 0-4 or auto"),
+    ([*_RH, "--out", "r.json", "--fit-degree", "3"], r"--fit-degree 3 needs at least 4 area"),
     (
-        ["rheology", "--restitution", "1.5", "--area-fractions", "0.1", "--json", "r.json"],
+        ["rheology", "--restitution", "1.5", "--area-fractions", "0.1", "--out", "r.json"],
         r"restitution = 1.5 is outside the valid range",
     ),  # fmt: skip
     (
-        ["rheology", "--restitution", "0.9", "--area-fractions", "0.95", "--json", "r.json"],
+        ["rheology", "--restitution", "0.9", "--area-fractions", "0.95", "--out", "r.json"],
         r"area_fraction = 0.95 is outside the valid range",
     ),  # fmt: skip
-    ([*_RH, "--json", "r.json", "--n", "8"], r"n = 8 is outside the valid range \[16"),
-    ([*_RH, "--json", "r.json", "--seeds", "1,1"], r"seeds = \[1, 1\] must be"),
-    ([*_RH, "--json", "r.json", "--measure-strain", "0"], r"--measure-strain 0.0 is outside"),
-    ([*_RH, "--json", "r.json", "--workers", "0"], r"--workers 0 is outside the valid range"),
+    ([*_RH, "--out", "r.json", "--n", "8"], r"n = 8 is outside the valid range \[16"),
+    ([*_RH, "--out", "r.json", "--seeds", "1,1"], r"seeds = \[1, 1\] must be"),
+    ([*_RH, "--out", "r.json", "--measure-strain", "0"], r"--measure-strain 0.0 is outside"),
+    ([*_RH, "--out", "r.json", "--workers", "0"], r"--workers 0 is outside the valid range"),
     (
-        [*_RH, "--json", "r.json", "--workdir", "existing.txt"],
+        [*_RH, "--out", "r.json", "--workdir", "existing.txt"],
         r"--workdir existing.txt exists and is not a directory",
     ),  # fmt: skip
     (["coarse", "fake.h5", "--out", "o.h5", "--fields", "sigma_xy,nu"], r"fake.h5 is not a"),
@@ -327,27 +327,27 @@ def test_run_into_a_directory_in_use_is_refused_naming_the_holder(workdir, capsy
 # --------------------------------------------------------------------------------------
 _SPEC = ["spectrum", "--area-fraction", "0.2", "--box-length", "30", "--no-progress"]
 MODES_CASES: list[tuple[list[str], str]] = [
-    ([*_SPEC, "--json", "existing.txt"], r"--json existing.txt exists; pass --force"),
-    ([*_SPEC, "--json", "o.json", "--plot", "existing.txt"], r"--plot existing.txt exists"),
-    ([*_SPEC, "--json", "o.json", "--modes", "17"], r"--modes 17 is outside the valid range"),
-    ([*_SPEC, "--json", "o.json", "--replicas", "2"], r"--replicas 2 is outside the valid range"),
-    ([*_SPEC, "--json", "o.json", "--amplitudes", "0.9,2"], r"--amplitudes 2.0 is outside"),
-    ([*_SPEC, "--json", "o.json", "--restitution", "1.5"], r"--restitution 1.5 is outside"),
-    ([*_SPEC, "--json", "o.json", "--seeded-time", "5"], r"--seeded-time 5.0 is outside"),
+    ([*_SPEC, "--out", "existing.txt"], r"--out existing.txt exists; pass --force"),
+    ([*_SPEC, "--out", "o.json", "--plot", "existing.txt"], r"--plot existing.txt exists"),
+    ([*_SPEC, "--out", "o.json", "--modes", "17"], r"--modes 17 is outside the valid range"),
+    ([*_SPEC, "--out", "o.json", "--replicas", "2"], r"--replicas 2 is outside the valid range"),
+    ([*_SPEC, "--out", "o.json", "--amplitudes", "0.9,2"], r"--amplitudes 2.0 is outside"),
+    ([*_SPEC, "--out", "o.json", "--restitution", "1.5"], r"--restitution 1.5 is outside"),
+    ([*_SPEC, "--out", "o.json", "--seeded-time", "5"], r"--seeded-time 5.0 is outside"),
     (
-        ["spectrum", "--area-fraction", "0.8", "--box-length", "30", "--json", "o.json"],
+        ["spectrum", "--area-fraction", "0.8", "--box-length", "30", "--out", "o.json"],
         r"--area-fraction 0.8 is outside the valid range",
     ),
     (
-        ["spectrum", "--area-fraction", "0.2", "--box-length", "3", "--json", "o.json"],
+        ["spectrum", "--area-fraction", "0.2", "--box-length", "3", "--out", "o.json"],
         r"--box-length 3.0 is outside the valid range",
     ),
-    (["modes", "missing.h5", "--json", "o.json"], r"missing.h5: No such file"),
-    (["modes", "fake.h5", "--json", "o.json"], r"fake.h5 is not a readable HDF5 file"),
-    (["modes", "fake.h5", "--json", "fake.h5"], r"--json fake.h5 is also an input"),
-    (["modes", "fake.h5", "--json", "o.json", "--modes", "0"], r"--modes 0 is outside"),
+    (["modes", "missing.h5", "--out", "o.json"], r"missing.h5: No such file"),
+    (["modes", "fake.h5", "--out", "o.json"], r"fake.h5 is not a readable HDF5 file"),
+    (["modes", "fake.h5", "--out", "fake.h5"], r"--out fake.h5 is also an input"),
+    (["modes", "fake.h5", "--out", "o.json", "--modes", "0"], r"--modes 0 is outside"),
     (
-        ["modes", "fake.h5", "--json", "o.json", "--method", "seeded"],
+        ["modes", "fake.h5", "--out", "o.json", "--method", "seeded"],
         r"--method seeded needs at least 3 trajectories",
     ),
 ]
@@ -502,7 +502,7 @@ def test_modes_refuses_a_trajectory_without_mode_sums_or_velocity_frames(
         until_t=1.0, snapshot_ts=[1.0], path=workdir / "one.h5", progress=False
     )
     refused(
-        ["modes", "one.h5", "--json", "o.json"],
+        ["modes", "one.h5", "--out", "o.json"],
         r"one.h5: no recorded modes/layering series and fewer than 2 frames",
         workdir,
         capsys,

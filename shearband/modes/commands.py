@@ -78,7 +78,8 @@ def register(subparsers: Any) -> None:
     p.add_argument("--workers", type=int, help="local worker processes (default: cores)")
     p.add_argument("--dask", help="Dask scheduler address (runs on that cluster)")
     p.add_argument("--keep-runs", help="directory to keep the trajectories in (default: none)")
-    p.add_argument("--json", required=True, help="output JSON")
+    p.add_argument("--out", required=True, metavar="OUT.json", help="output JSON file")
+    p.add_argument("--json", action="store_true", help="print the JSON document to stdout")
     p.add_argument("--plot", help="dispersion figure (PNG)")
     p.add_argument("--force", action="store_true", help="replace existing outputs")
     p.add_argument("--no-progress", action="store_true")
@@ -92,7 +93,8 @@ def register(subparsers: Any) -> None:
         "three or more of the same seeded start: seeded estimator.",
     )
     q.add_argument("trajectories", nargs="+", help="trajectory files")
-    q.add_argument("--json", required=True, help="output JSON")
+    q.add_argument("--out", required=True, metavar="OUT.json", help="output JSON file")
+    q.add_argument("--json", action="store_true", help="print the JSON document to stdout")
     q.add_argument("--modes", type=int, default=4, help="highest mode (default 4)")
     q.add_argument("--method", choices=["auto", "fluctuation", "seeded"], default="auto")
     q.add_argument("--discard", type=float, default=0.0, help="steady: drop t < DISCARD (2d/U)")
@@ -136,9 +138,9 @@ def _check_spectrum_args(args: argparse.Namespace) -> None:
         raise ValueError(f"--seed {args.seed} is outside the valid range [0, inf)")
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers {args.workers} is outside the valid range [1, inf)")
-    check_output(args.json, force=args.force, option="--json")
+    check_output(args.out, force=args.force, option="--out")
     if args.plot:
-        check_output(args.plot, inputs=[args.json], force=args.force, option="--plot")
+        check_output(args.plot, inputs=[args.out], force=args.force, option="--plot")
 
 
 # ---------------------------------------------------------------------------------- spectrum
@@ -394,13 +396,16 @@ def summary_lines(out: dict[str, Any]) -> list[str]:
 def spectrum_command(args: argparse.Namespace) -> int:
     """Execute ``shearband spectrum``."""
     from ..compare.spectrum import dispersion_table
-    from ..io import write_json
+    from ..io import dumps, write_json
 
     _check_spectrum_args(args)
     out = run_spectrum(args)
-    write_json(args.json, out)
-    print(dispersion_table(out["records"]))
-    print("\n".join(summary_lines(out)) + f"; wrote {args.json}")
+    write_json(args.out, out)
+    if args.json:
+        print(dumps(out))
+    else:
+        print(dispersion_table(out["records"]))
+        print("\n".join(summary_lines(out)) + f"; wrote {args.out}")
     if args.plot:
         run = out["run"]
         _figure(args.plot, out["records"], run["area_fraction"], run["restitution"],
@@ -412,7 +417,7 @@ def spectrum_command(args: argparse.Namespace) -> int:
 def modes_command(args: argparse.Namespace) -> int:
     """Execute ``shearband modes``."""
     from ..compare.spectrum import dispersion_table
-    from ..io import check_output, write_json
+    from ..io import check_output, dumps, write_json
     from .series import read_mode_series
 
     paths = [Path(p) for p in args.trajectories]
@@ -423,9 +428,9 @@ def modes_command(args: argparse.Namespace) -> int:
         raise ValueError(f"--modes {args.modes} is outside the valid range [1, 16]")
     if args.discard < 0:
         raise ValueError(f"--discard {args.discard!r} is outside the valid range [0, inf)")
-    check_output(args.json, inputs=paths, force=args.force, option="--json")
+    check_output(args.out, inputs=paths, force=args.force, option="--out")
     if args.plot:
-        check_output(args.plot, inputs=[*paths, Path(args.json)], force=args.force, option="--plot")
+        check_output(args.plot, inputs=[*paths, Path(args.out)], force=args.force, option="--plot")
     method = args.method
     if method == "auto":
         method = "seeded" if len(paths) >= 3 else "fluctuation"
@@ -446,8 +451,12 @@ def modes_command(args: argparse.Namespace) -> int:
         (m, b, None) for m, b, _ in result["estimates"]
     ]
     records = _records(estimates, nu0, float(e), L)
-    write_json(args.json, {"records": records, "trajectories": [str(p) for p in paths]})
-    sys.stdout.write(dispersion_table(records))
+    doc = {"records": records, "trajectories": [str(p) for p in paths]}
+    write_json(args.out, doc)
+    if args.json:
+        print(dumps(doc))
+    else:
+        sys.stdout.write(dispersion_table(records))
     if args.plot:
         _figure(args.plot, records, nu0, float(e), L, args.modes)
     return 0

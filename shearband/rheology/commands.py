@@ -100,10 +100,11 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--workers", type=int, help="local worker processes (default: CPU count)")
     p.add_argument("--dask", metavar="ADDRESS", help="run on a Dask scheduler instead")
-    p.add_argument("--workdir", type=Path, help="run files (default: OUT.runs beside --json)")
-    p.add_argument("--json", type=Path, required=True, metavar="OUT", help="rheology JSON")
+    p.add_argument("--workdir", type=Path, help="run files (default: OUT.runs beside --out)")
+    p.add_argument("--out", type=Path, required=True, metavar="OUT.json", help="rheology JSON file")
+    p.add_argument("--json", action="store_true", help="print the JSON document to stdout")
     p.add_argument("--plot", type=Path, metavar="OUT.png", help="figure of the scan")
-    p.add_argument("--force", action="store_true", help="replace existing --json / --plot")
+    p.add_argument("--force", action="store_true", help="replace existing --out / --plot")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_command)
 
@@ -118,9 +119,9 @@ def run_command(args: argparse.Namespace) -> int:
 
     nus = _parse_range(args.area_fractions)
     seeds = _ints(args.seeds)
-    out = check_output(args.json, force=args.force, option="--json")
+    out = check_output(args.out, force=args.force, option="--out")
     if out.suffix != ".json":
-        raise ValueError(f"--json {args.json} must end in .json")
+        raise ValueError(f"--out {args.out} must end in .json")
     plot = None
     if args.plot is not None:
         plot = check_output(args.plot, inputs=[out], force=args.force, option="--plot")
@@ -177,6 +178,11 @@ def run_command(args: argparse.Namespace) -> int:
         from .plots import plot_rheology
 
         plot_rheology(doc, plot)
+    if args.json:
+        from ..io import dumps
+
+        print(dumps(doc))
+        return 0
     print(summary(doc))
     print(f"wrote {out}" + (f" and {plot}" if plot else ""))
     return 0

@@ -53,7 +53,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     force_help = "share an output directory that holds another scene's run"
     p.add_argument("--force", action="store_true", help=force_help)
     p.add_argument("--no-progress", action="store_true", help="no progress bars")
-    p.add_argument("--plan", action="store_true", help="print the planned stages and exit")
+    p.add_argument(
+        "--plan",
+        action="store_true",
+        help="print the planned stages, each cached (in --out) or to run, and exit",
+    )
     p.set_defaults(func=run_command)
     q = subparsers.add_parser("scenes", help="list the packaged scenes or print the reference")
     q.add_argument(
@@ -123,7 +127,7 @@ def run_scene(
     from .planner import check_run_dir, open_run_dir, plan, run_lock, run_plan
 
     out = Path(out)
-    stages = build_stages(scene, progress=progress)
+    stages = build_stages(scene, progress=progress, say=say)
     order = plan(stages, targets(scene))
     check_run_dir(out, scene.name, force=force)  # before the lock creates anything in it
     with run_lock(out):
@@ -163,22 +167,10 @@ def field_index(out: Path, results: Mapping[str, StageResult]) -> dict[str, Any]
     Each entry names the stage, the file (relative to the run directory) and the quantity
     its info states; ``pde.FileStorage(DIR / path)`` opens it.
     """
-    from .storage import UNITS, read_info
+    from .stages.report import field_entries
+    from .storage import UNITS
 
-    files = []
-    for name, res in results.items():
-        field_files = getattr(res.value, "field_files", None)
-        if field_files is None:
-            continue
-        for key, path in field_files().items():
-            files.append(
-                {
-                    "stage": name,
-                    "name": key,
-                    "path": str(Path(path).relative_to(out)),
-                    "quantity": read_info(path).get("quantity"),
-                }
-            )
+    files = field_entries(results, out)
     return {"units": UNITS, "open_with": "pde.FileStorage(path)", "files": files}
 
 
@@ -195,16 +187,38 @@ def run_command(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene, _parse_overrides(args.set))
     out = Path(args.out) if args.out else default_run_dir(scene.name)
     if args.plan:
-        print("\n".join(plan(build_stages(scene), targets(scene))))
+        print(plan_text(build_stages(scene), plan(build_stages(scene), targets(scene)), out))
         return 0
     print(f"shearband run: scene {scene.name!r} -> {out}")
+    t0 = time.perf_counter()
     results = run_scene(scene, out, force=args.force, progress=not args.no_progress)
     ran = [k for k, r in results.items() if not r.cached]
     print(
-        f"done: {len(ran)} stage(s) ran, {len(results) - len(ran)} reused; "
-        f"report: {out / 'report.md'}"
+        f"done in {time.perf_counter() - t0:.0f} s: {len(ran)} stage(s) ran, "
+        f"{len(results) - len(ran)} reused; report: {out / 'report.md'}"
     )
+    if "report" in results:
+        print(read_json(results["report"].value.report_json, "report").get("summary", ""))
     return 0
+
+
+def plan_text(stages: Mapping[str, Any], order: list[str], out: Path) -> str:
+    """The planned stages, one per line, each saying whether ``out`` holds it finished.
+
+    A stage is "cached" when ``out`` holds its finished result with the same content hash
+    (it will be reused), "to run" otherwise.
+    """
+    from .planner import stage_dir, stage_hashes
+
+    hashes = stage_hashes(stages)
+    lines = [f"plan of {len(order)} stage(s) in {out}:"]
+    for name in order:
+        marker = stage_dir(out, name, hashes[name]) / "stage.json"
+        state = "cached" if marker.is_file() else "to run"
+        lines.append(f"  {name:28s} {state}  ({hashes[name][:12]})")
+    n_cached = sum(line.split()[1] == "cached" for line in lines[1:])
+    lines.append(f"{n_cached} cached, {len(order) - n_cached} to run")
+    return "\n".join(lines)
 
 
 def run_scene_variant(scene: str, overrides: Mapping[str, Any], out_dir: str) -> dict[str, Any]:

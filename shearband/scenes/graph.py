@@ -29,7 +29,9 @@ Conventions fixed here (stated in the report too):
 
 from __future__ import annotations
 
+import dataclasses
 import functools
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -55,12 +57,13 @@ HISTORY_MODES = 8
 
 #: The stages each figure reads.
 FIGURE_INPUTS: dict[str, tuple[str, ...]] = {
-    "fig1_density": ("dem", "coarse", "tdgl"),  # "tdgl": the scene's first source
-    "fig2_fields": ("coarse",),
+    "fig1_density": ("dem", "coarse", "tdgl", "theory"),  # "tdgl": the scene's first source
+    "fig2_fields": ("coarse", "tdgl", "theory"),
     "profiles": ("coarse", "compare"),
     "errors": ("compare",),
-    "amplitude_history": ("compare", "theory"),
-    "spectrum": ("theory",),
+    "amplitude_history": ("compare", "theory", "history"),
+    "spectrum": ("theory",),  # with the DEM's rate when compare is planned for another figure
+    "movie": ("dem", "reconstruction"),  # outputs.movie
 }
 
 
@@ -83,11 +86,19 @@ def group_taus(scene: Scene) -> list[float]:
     return times
 
 
-def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
+def build_stages(
+    scene: Scene,
+    *,
+    progress: bool = True,
+    say: Callable[[str], object] | None = None,
+    workers: int | None = None,
+) -> dict[str, Stage]:
     """The stage graph of ``scene`` (only the stages its outputs can use).
 
-    ``progress`` switches the per-stage tqdm bars; it is not part of any hash, nor is the
-    scene's name (written into the info of the field files).
+    ``progress`` switches the per-stage tqdm bars, ``say`` receives the stages' one-line
+    announcements (indented under the planner's stage lines), ``workers`` caps the local
+    worker processes; none of them is part of any hash, nor is the scene's name (written into
+    the info of the field files).
     """
     box, law = scene.box(), scene.contact_law()
     d, c, t = scene.dem, scene.compare, scene.tdgl
@@ -95,7 +106,9 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
     seeded = d.initial == "seeded"
     cal = scene.calibration
 
-    ctx = StageContext(progress=progress, scene=scene.name)
+    ctx = StageContext(progress=progress, scene=scene.name, workers=workers)
+    if say is not None:
+        ctx = dataclasses.replace(ctx, say=lambda msg: say(f"      {msg}"))
 
     def stage(name: str, func: Any, deps: tuple[str, ...], **cfg: Any) -> Stage:
         ann = func.__annotations__["return"]  # the stage's output class, by its annotation
@@ -105,7 +118,7 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
     if scene.name == "spectrum":  # the layering-spectrum scene has its own three stages
         return spectrum_stages(scene, stage)
     st: dict[str, Stage] = {}
-    dem_keys = ("seed", "initial", "seed_amplitude", "seed_mode", "checkpoint_seconds")
+    dem_keys = ("seed", "initial", "seed_amplitude", "seed_mode", "checkpoint_seconds", "replicas")
     st["dem"] = stage(
         "dem",
         dem_stage,
@@ -127,7 +140,7 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
     st["theory"] = stage(
         "theory", theory_stage, (), dissipation=scene.theory.dissipation, **physics
     )
-    cal_keys = ("fit", "start_tau", "modes", "fit_initial")
+    cal_keys = ("fit", "start_tau", "modes", "fit_initial", "prior_width")
     st["calibrate"] = stage(
         "calibrate", calibrate_stage, ("history", "theory"), order=t.order,
         amplitude_scaling=c.amplitude_scaling, **{k: cal[k] for k in cal_keys},
@@ -136,7 +149,7 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
     st["explicit"] = stage("explicit", explicit_stage, (), explicit=explicit, **physics)
     tdgl_until = t.until_tau if t.until_tau is not None else 4.0 * until
     coeff_stage = {"theory": "theory", "calibrated": "calibrate", "explicit": "explicit"}
-    tdgl_keys = ("order", "dt", "initial", "noise", "seed", "projections", "allow_unbounded")
+    tdgl_keys = ("order", "dt", "initial", "noise", "seed", "projections")
     tdgl = {k: t[k] for k in tdgl_keys}
     tdgl.update(grid=list(t.grid), until_tau=tdgl_until, snapshot_taus=list(c.taus))
     tdgl.update(amplitude_scaling=c.amplitude_scaling, band_mode=d.seed_mode, modes=HISTORY_MODES)
@@ -157,18 +170,23 @@ def build_stages(scene: Scene, *, progress: bool = True) -> dict[str, Stage]:
         "compare", compare_stage,
         ("coarse", "history", "theory") + tuple(f"tdgl_{s}" for s in t.sources),
         sources=list(t.sources), per_time=c.scaling == "per_time", error_mean=c.error_mean,
-        start_tau=cal.start_tau, **drift,
+        start_tau=cal.start_tau, seeded=seeded, **drift,
     )  # fmt: skip
     figs = list(scene.outputs.figures)
+    movie = bool(scene.outputs.movie)
     pdeps: list[str] = []
-    for f in figs:
+    for f in figs + (["movie"] if movie else []):
         for dep in FIGURE_INPUTS[f]:
-            dep = f"tdgl_{t.sources[0]}" if dep == "tdgl" else dep
+            dep = {
+                "tdgl": f"tdgl_{t.sources[0]}",
+                "reconstruction": f"reconstruction_{t.sources[0]}",
+            }.get(dep, dep)
             if dep not in pdeps:
                 pdeps.append(dep)
     st["plots"] = stage(
         "plots", plots_stage, tuple(pdeps), figures=figs, dpi=scene.outputs.dpi,
         primary=t.sources[0], box_length=box.L, paper_case=paper_case(box.nu0),
+        drift=c.wavenumber_drift, movie=movie, nu0=box.nu0,
     )  # fmt: skip
     # the report also waits for the reconstructions: their fields are results of the run
     rdeps = ["compare", "theory", "dem", "history", "coarse"]

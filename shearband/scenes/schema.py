@@ -205,6 +205,17 @@ SCHEMA: tuple[Section, ...] = (
                 **_POS,
             ),
             Key(
+                "replicas",
+                "int",
+                "Independent DEM runs of the scene (seeds derived from seed; replica 0 has seed "
+                "itself), run in parallel on the local cores: the band history and its rate "
+                "are averaged over them (the rate's error from their scatter); the fields and "
+                "figures come from replica 0.",
+                default=1,
+                low=1,
+                high=64,
+            ),
+            Key(
                 "checkpoint_seconds",
                 "float",
                 "Wall-clock interval between checkpoints in s.",
@@ -259,9 +270,12 @@ SCHEMA: tuple[Section, ...] = (
             Key(
                 "wavenumber_drift",
                 "str",
-                "q_zeta(tau) of Eq. (Abarbar): 'paper' (q_c - tau, literal) or 'none' (q_c).",
-                default="paper",
-                choices=("paper", "none"),
+                "q_zeta(tau) of Eq. (Abarbar) in the reconstruction: 'none' (q_c: the "
+                "x-averaged layering band has no streamwise wavenumber, so no Kelvin drift) or "
+                "'paper' (q_c - tau as printed, the zeta component of a sheared wavevector of "
+                "streamwise wavenumber eps; its carrier winds up within a few tau).",
+                default="none",
+                choices=("none", "paper"),
             ),
             Key(
                 "amplitude_scaling",
@@ -370,14 +384,6 @@ SCHEMA: tuple[Section, ...] = (
                 default=201,
                 low=2,
             ),
-            Key(
-                "allow_unbounded",
-                "bool",
-                "Run coefficients whose equation has no bounded solution (cubic with "
-                "betabar > 0, ...) anyway, stopped by a guard if |A| exceeds 1e3; a small "
-                "band can still decay below the threshold sqrt(-sigma_c/betabar).",
-                default=False,
-            ),
         ),
     ),
     Section(
@@ -428,6 +434,16 @@ SCHEMA: tuple[Section, ...] = (
                 default=True,
             ),
             Key(
+                "prior_width",
+                "float",
+                "Width of the Gaussian prior about the theory values, relative to each value: "
+                "a fitted coefficient is kept only if the data shrink its profile-likelihood "
+                "interval to at most half the prior's (else it stays at the theory value).",
+                default=1.0,
+                low=0.0,
+                low_open=True,
+            ),
+            Key(
                 "start_tau",
                 "float",
                 "First DEM time of the fit: a seeded layer is not the critical eigenvector, "
@@ -450,6 +466,13 @@ SCHEMA: tuple[Section, ...] = (
                 choices=FIGURE_NAMES,
             ),
             Key("report", "bool", "Write report.md and report.json.", default=True),
+            Key(
+                "movie",
+                "bool",
+                "Also write figures/movie.gif: the DEM particles and the x-averaged density "
+                "beside the TDGL's at every snapshot time (matplotlib animation through Pillow).",
+                default=False,
+            ),
             Key("dpi", "int", "Figure resolution.", default=110, low=30, high=600),
         ),
     ),

@@ -236,7 +236,7 @@ class MeasuredClosures(Closures):
     def from_rheology(cls, path: str | os.PathLike, degree: int | str = "auto") -> MeasuredClosures:
         """Closures with the pressure, shear viscosity and cooling measured by the DEM.
 
-        Reads a ``shearband rheology --json`` file and fits the ratios of the measured
+        Reads a ``shearband rheology --out`` file and fits the ratios of the measured
         functions to Table I (with the Enskog dissipation) by :func:`fit_ratio`
         (:func:`measured_closures_from_file`).
 
@@ -370,7 +370,7 @@ class MeasuredClosures(Closures):
 def measured_closures_from_file(path, degree: int | str = "auto") -> MeasuredClosures:
     """:meth:`MeasuredClosures.from_rheology`: read a rheology JSON file and fit the three ratios.
 
-    The file (written by ``shearband rheology --json``) holds, per area fraction, the
+    The file (written by ``shearband rheology --out``) holds, per area fraction, the
     reduced measured functions ``reduced.p``, ``reduced.eta``, ``reduced.chi_coefficient``
     as ``[value, standard error]`` (theory units, ``theta = <|V|^2>``).  The ratios to Table I
     (``p``, ``eta``) and to the Enskog cooling coefficient are fitted by :func:`fit_ratio`.

@@ -20,7 +20,7 @@ def spectrum_run(tmp_path_factory):
     argv = [
         "spectrum", "--area-fraction", "0.2", "--box-length", "16", "--replicas", "3",
         "--modes", "2", "--seeded-time", "400", "--steady-time", "1500", "--workers", "1",
-        "--json", str(d / "s.json"), "--plot", str(d / "s.png"), "--keep-runs", str(d / "runs"),
+        "--out", str(d / "s.json"), "--plot", str(d / "s.png"), "--keep-runs", str(d / "runs"),
         "--no-progress",
     ]  # fmt: skip
     assert main(argv) == 0
@@ -42,12 +42,12 @@ def test_spectrum_writes_records_with_the_issue_keys(spectrum_run):
 def test_modes_reanalyses_the_kept_trajectories(spectrum_run, capsys):
     runs = spectrum_run / "runs"
     steady = sorted(runs.glob("steady*.h5"))
-    assert main(["modes", str(steady[0]), "--json", str(spectrum_run / "m.json"), "--modes", "2",
+    assert main(["modes", str(steady[0]), "--out", str(spectrum_run / "m.json"), "--modes", "2",
                  "--discard", "200"]) == 0  # fmt: skip
     recs = json.loads((spectrum_run / "m.json").read_text())["records"]
     assert {r["method"] for r in recs} == {"fluctuation"} and "| n |" in capsys.readouterr().out
     seeded = sorted(runs.glob("seeded*.h5"))
-    assert main(["modes", *map(str, seeded), "--json", str(spectrum_run / "k.json")]) == 0
+    assert main(["modes", *map(str, seeded), "--out", str(spectrum_run / "k.json")]) == 0
     recs = json.loads((spectrum_run / "k.json").read_text())["records"]
     assert {r["method"] for r in recs} == {"seeded"} and recs[0]["branch"] == "slow"
 

@@ -19,7 +19,7 @@ def test_rheology_command_writes_the_document_and_the_figure_and_reuses_runs(tmp
     argv = ["rheology", "--restitution", "0.905", "--area-fractions", "0.2:0.4:3", "--n", "256",
             "--seeds", "0,1", "--warmup-strain", "0.5", "--measure-strain", "2", "--blocks", "2",
             "--observables-every", "20", "--workers", "1", "--fit-degree", "1",
-            "--json", str(out), "--plot", str(tmp_path / "r.png"), "--no-progress"]  # fmt: skip
+            "--out", str(out), "--plot", str(tmp_path / "r.png"), "--no-progress"]  # fmt: skip
     assert main(argv) == 0
     text = capsys.readouterr().out
     assert "JR-printed" in text and "work/dissip." in text
