@@ -49,6 +49,16 @@ def refused(argv: list[str], expect: str, cwd: Path, capsys, monkeypatch) -> str
 # --------------------------------------------------------------------------------------
 _DEM = ["dem", "--area-fraction", "0.2", "--n", "64", "--until-tau", "0.001", "--no-progress"]
 DEM_CASES: list[tuple[list[str], str]] = [
+    (
+        ["dem", "--n", "64", "--area-fraction", "0.2", "--until-tau", "0.01", "--out", "o.h5"]
+        + ["--observables", "temperature"],
+        r"--observables needs --observables-every STEPS",
+    ),
+    (
+        ["dem", "--n", "64", "--area-fraction", "0.2", "--until-tau", "0.01", "--out", "o.h5"]
+        + ["--observables-every", "10", "--observables", "bogus"],
+        r"unknown observable 'bogus'; valid names are",
+    ),
     # a blow-up is one line naming the step, the bound and where the partial output is
     (
         ["dem", "--n", "1024", "--area-fraction", "0.3", "--until-tau", "0.01", "--noise", "1000"]

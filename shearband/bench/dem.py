@@ -244,6 +244,7 @@ _STRESS_COLUMNS = [
     ("us/step", "cpu_us_per_step", "8.2f"),
     ("us/row", "cpu_us_per_row", "8.1f"),
     ("1000", "cost_1000", "7.3f"),
+    ("500", "cost_500", "7.3f"),
     ("200", "cost_200", "7.3f"),
     ("100", "cost_100", "7.3f"),
     ("50", "cost_50", "7.3f"),
@@ -274,7 +275,7 @@ def stress_cost(n: int, area_fraction: float, rows: int = 1000, repeat: int = 5)
     import numpy as np
 
     from ..dem import Simulation
-    from ..dem.observables import make_observables
+    from ..dem.observables import make_observables, registered_observables
     from ..params import ShearBox
     from ..rheology.runs import STRESS_OBSERVABLES
 
@@ -289,7 +290,8 @@ def stress_cost(n: int, area_fraction: float, rows: int = 1000, repeat: int = 5)
 
     call = _min_time(ones, repeat) / rows - step
     out = []
-    for names in (("temperature",), STRESS_OBSERVABLES):
+    labels = {1: "temperature", len(STRESS_OBSERVABLES): "T+stress(4)"}
+    for names in (("temperature",), STRESS_OBSERVABLES, tuple(registered_observables())):
         obs = make_observables(names)
         buf: list = []
 
@@ -303,13 +305,13 @@ def stress_cost(n: int, area_fraction: float, rows: int = 1000, repeat: int = 5)
         rec = {
             "n": n,
             "area_fraction": area_fraction,
-            "recorded": "temperature" if len(names) == 1 else "T+stress(4)",
+            "recorded": labels.get(len(names), f"all({len(names)})"),
             "cpu_us_per_step": 1e6 * step,
             "cpu_us_per_call_end": 1e6 * call,
             "cpu_us_per_row": 1e6 * per_row,
             "load_average_1min": os.getloadavg()[0],
         }
-        for every in (1000, 200, 100, 50):
+        for every in (1000, 500, 200, 100, 50):
             rec[f"cost_{every}"] = per_row / (every * step)
         out.append(rec)
     return out

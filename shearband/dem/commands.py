@@ -17,6 +17,19 @@ def _floats(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from exc
 
 
+#: ``--observables-every`` given without a value (steps); the same number as
+#: :data:`shearband.dem.observables.DEFAULT_OBSERVABLES_EVERY` (a test checks), written
+#: here because the observables module compiles kernels on import.
+DEFAULT_OBSERVABLES_EVERY = 200
+
+
+def _names(text: str) -> list[str]:
+    names = [v.strip() for v in text.split(",") if v.strip()]
+    if not names:
+        raise argparse.ArgumentTypeError(f"expected comma-separated observable names, got {text!r}")
+    return names
+
+
 def register(subparsers: Any) -> None:
     """Add the ``dem`` command."""
     p = subparsers.add_parser(
@@ -40,8 +53,26 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--samples", type=int, default=1, help="frames per snapshot time")
     p.add_argument("--sample-every", type=int, default=1, help="steps between samples")
-    every = "record the observables (temperature) every STEPS steps (default 0: none)"
-    p.add_argument("--observables-every", type=int, default=0, metavar="STEPS", help=every)
+    every = (
+        "record the observables every STEPS steps (default 0: none; the flag alone: "
+        f"every {DEFAULT_OBSERVABLES_EVERY} steps, 2-4 %% of the run)"
+    )
+    p.add_argument(
+        "--observables-every",
+        type=int,
+        nargs="?",
+        const=DEFAULT_OBSERVABLES_EVERY,
+        default=0,
+        metavar="STEPS",
+        help=every,
+    )
+    p.add_argument(
+        "--observables",
+        type=_names,
+        metavar="NAMES",
+        help="comma-separated observables to record (default: every registered one but the "
+        "costly modes/layering; shearband.dem.observables.default_observables)",
+    )
     law = p.add_mutually_exclusive_group()
     law.add_argument("--restitution", type=float, help="restitution e (k_n stays the paper's)")
     law.add_argument("--kn", type=float, help="spring constant in m U^2/d^2 (default 500)")
@@ -99,6 +130,12 @@ def _check_new_run(args: argparse.Namespace) -> None:
         raise ValueError("--out is required (or --resume CHECKPOINT)")
     if args.until_tau is None and not args.snapshots:
         raise ValueError("give --until-tau or --snapshots")
+    if args.observables is not None and not args.observables_every:
+        raise ValueError("--observables needs --observables-every STEPS (> 0)")
+    if args.observables:
+        from .observables import make_observables
+
+        make_observables(args.observables)  # an unknown name: error naming the known ones
     if args.observables_every < 0:
         raise ValueError(
             f"--observables-every {args.observables_every} is outside the valid range [0, inf)"
@@ -143,6 +180,7 @@ def run_command(args: argparse.Namespace) -> int:
                 checkpoint_path=args.checkpoint,
                 checkpoint_every_s=args.checkpoint_every,
                 observables_every=args.observables_every,
+                observables=args.observables,
             )
     except DEMBlowUpError as exc:
         where = "" if sim is None else where_is_the_output(sim)

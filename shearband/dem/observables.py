@@ -28,6 +28,8 @@ __all__ = [
     "Temperature",
     "make_observables",
     "registered_observables",
+    "default_observables",
+    "DEFAULT_OBSERVABLES_EVERY",
 ]
 
 
@@ -76,6 +78,9 @@ class ObservableBase:
     units: ClassVar[str] = ""
     #: One line on what is measured.
     description: ClassVar[str] = ""
+    #: Recorded when a run names no observables (:func:`default_observables`); ``False`` for
+    #: costly ones that a run must ask for by name.
+    default: ClassVar[bool] = True
 
     _registry: ClassVar[dict[str, type[ObservableBase]]] = {}
 
@@ -118,6 +123,22 @@ class Temperature(ObservableBase):
 def registered_observables() -> tuple[str, ...]:
     """Names of every registered observable."""
     return tuple(sorted(ObservableBase._registry))
+
+
+#: The documented default interval of ``shearband dem --observables-every`` given without a
+#: value (steps): recording the :func:`default_observables` there costs 2-4 % of a run
+#: (``shearband bench dem --stress``: 2.4 % at N = 8192, 3.3 % at N = 2048, load 5.5).
+DEFAULT_OBSERVABLES_EVERY = 200
+
+
+def default_observables() -> tuple[str, ...]:
+    """Names of the observables a run records when it names none (``default = True``).
+
+    Every registered observable except the costly ones (``modes/layering``: 16 mode sums of
+    four densities, about 0.5 ms per sample at ``N = 8192``, 30 steps' worth), which a run
+    records only when asked by name (``--observables``, or ``shearband spectrum``).
+    """
+    return tuple(n for n in registered_observables() if ObservableBase._registry[n].default)
 
 
 def make_observables(names: Iterable[str]) -> list[ObservableBase]:
@@ -241,6 +262,8 @@ class LayeringModes(ObservableBase):
     description = "layering-mode sums n = 1..16 of number, peculiar momenta and kinetic energy"
     #: Number of modes recorded.
     modes: ClassVar[int] = 16
+    #: Costly (about 0.5 ms per sample at N = 8192): recorded only when named.
+    default: ClassVar[bool] = False
 
     def compute(self, sim: DEMState) -> np.ndarray:
         """``(16, 4)`` complex mode sums of the current state."""

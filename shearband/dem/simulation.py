@@ -36,7 +36,7 @@ from .config import (
 )
 from .engine import DEMBlowUpError, Engine
 from .initial import DEFAULT_NOISE, initial_velocities, insert_positions
-from .observables import make_observables, registered_observables
+from .observables import default_observables, make_observables
 from .plan import RunPlan, RunProgress
 
 logger = logging.getLogger(__name__)
@@ -246,8 +246,8 @@ class Simulation(Engine):
             Steps between rows of the observables time series (0: none); rows are taken at
             the steps divisible by it.
         observables : sequence of str, keyword-only
-            Observables to record (default: every registered one,
-            :func:`~shearband.dem.observables.registered_observables`).
+            Observables to record (default: every registered one but the costly mode sums,
+            :func:`~shearband.dem.observables.default_observables`).
 
         Returns
         -------
@@ -260,7 +260,7 @@ class Simulation(Engine):
             On a blow-up; the last checkpoint is left untouched and the partial trajectory
             kept (the exception's notes say where).
         """
-        names = registered_observables() if observables is None else tuple(observables)
+        names = default_observables() if observables is None else tuple(observables)
         make_observables(names)  # unknown names are refused before anything runs
         plan = RunPlan.build(
             step=self.step,

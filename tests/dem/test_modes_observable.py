@@ -20,6 +20,35 @@ def test_layering_modes_is_registered_under_modes_layering():
     assert LayeringModes.modes == 16
 
 
+def test_the_costly_mode_sums_are_recorded_only_when_named():
+    from shearband.dem import commands
+    from shearband.dem.observables import DEFAULT_OBSERVABLES_EVERY, default_observables
+
+    assert "modes/layering" not in default_observables()
+    assert set(default_observables()) == set(registered_observables()) - {"modes/layering"}
+    assert commands.DEFAULT_OBSERVABLES_EVERY == DEFAULT_OBSERVABLES_EVERY
+
+
+def test_the_bare_observables_flag_records_every_default_interval(tmp_path):
+    from shearband.cli import main
+    from shearband.dem.observables import DEFAULT_OBSERVABLES_EVERY, default_observables
+
+    out = tmp_path / "d.h5"
+    args = ["dem", "--n", "64", "--area-fraction", "0.2", "--until-tau", "0.02", "--out"]
+    assert main([*args, str(out), "--observables-every", "--no-progress"]) == 0
+    with open_trajectory(out) as tr:
+        assert set(default_observables()) <= set(tr.observable_names)
+        assert "modes/layering" not in tr.observable_names
+        steps = tr.observable("temperature").step
+        assert steps[1] - steps[0] == DEFAULT_OBSERVABLES_EVERY
+    out2 = tmp_path / "m.h5"
+    named = ["--observables-every", "50", "--observables", "modes/layering", "--no-progress"]
+    assert main([*args, str(out2), *named]) == 0
+    with open_trajectory(out2) as tr:
+        assert "modes/layering" in tr.observable_names
+        assert "temperature" not in tr.observable_names
+
+
 def test_recorded_mode_sums_equal_the_sums_of_the_frames_at_the_same_steps(tmp_path):
     sim = _sim()
     ts = [k * 50 * sim.dt for k in range(6)]

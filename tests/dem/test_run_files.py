@@ -13,8 +13,8 @@ from shearband.dem import (
     ObservableBase,
     Simulation,
     read_trajectory,
-    registered_observables,
 )
+from shearband.dem.observables import default_observables
 from shearband.io import ExclusiveLock, LockedError, TrajectoryError
 
 
@@ -197,7 +197,7 @@ def test_observables_leave_the_trajectory_bit_identical(tmp_path):
         np.testing.assert_allclose(t.time, t.step * b.dt, rtol=1e-15)
     assert tb.parameters["observables_every"] == 7
     # the default: every registered observable
-    assert tb.parameters["observables"] == list(registered_observables())
+    assert tb.parameters["observables"] == list(default_observables())
 
 
 def test_temperature_is_half_the_mean_square_velocity_about_the_linear_profile():
