@@ -140,3 +140,25 @@ def test_tdgl_command_refuses_unbounded_coefficients(tmp_path, capsys):
     assert rc == 1
     assert "no bounded solution" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_the_readme_theory_to_tdgl_commands_run_as_written(tmp_path, monkeypatch, capsys):
+    """README's "From the theory to the TDGL" block: the two commands, parsed from the README."""
+    import re
+    import shlex
+    from pathlib import Path
+
+    readme = (Path(__file__).parents[2] / "README.md").read_text()
+    block = re.search(r"## From the theory to the TDGL\s+```bash\n(.*?)```", readme, re.S)
+    assert block, "README lost its theory -> TDGL block"
+    lines = [ln for ln in block.group(1).splitlines() if ln.strip()]
+    assert [ln.split()[:2] for ln in lines] == [["shearband", "coeffs"], ["shearband", "tdgl"]]
+    monkeypatch.chdir(tmp_path)
+    coeffs, target = lines[0].split(">")
+    assert main(shlex.split(coeffs)[1:]) == 0
+    Path(target.strip()).write_text(capsys.readouterr().out)
+    assert main(shlex.split(lines[1])[1:]) == 0
+    out = shlex.split(lines[1])[shlex.split(lines[1]).index("--out") + 1]
+    storage = pde.FileStorage(tmp_path / out, write_mode="readonly")
+    assert len(storage) > 1 and storage.info["kelvin"] == "quadratic"
+    assert np.all(np.isfinite(storage[-1].data))
