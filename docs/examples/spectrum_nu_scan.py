@@ -1,0 +1,168 @@
+"""The nu-scan of the slowest layering rate: DEM (seeded) against the theory's box mode.
+
+Reads the ``shearband spectrum --method seeded`` JSON files in ``DATA`` (default
+``docs/examples/spectrum_scan/``, one file per (nu_0, e) point; the n = 1 slow record of the
+amplitude ``--amplitude``, else of the smallest-error amplitude, is the point), prints the
+Markdown table of docs/spectrum.md §4 and draws ``docs/_static/spectrum_nu_scan.png``:
+``Re`` of the ``n = 1`` slow rate against ``nu_0`` for each restitution, DEM points with
+their jackknife errors, the theory's leading ``n = 1`` rate at ``L = 60`` for both
+dissipation options, and the onsets (finite box: where that rate crosses zero; infinite
+box: the long-wave onset, where ``Re sigma(q) / q^2`` at ``q -> 0`` changes sign).
+
+    python docs/examples/spectrum_nu_scan.py --out docs/_static/spectrum_nu_scan.png
+
+Rates in ``1/(2d/U)``; nothing is fitted to the DEM.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import brentq
+
+from shearband.compare.spectrum import DISSIPATIONS, finite_box_onset
+from shearband.theory import BaseState, layering_spectrum
+
+HERE = Path(__file__).resolve().parent
+
+
+def box_rate(nu: float, e: float, L: float, dissipation: str) -> float:
+    """Leading ``n = 1`` layering rate ``Re lambda`` at ``L`` (``1/(2d/U)``)."""
+    base = BaseState(nu, e, 2.0 / L, dissipation)
+    return float(layering_spectrum(base, math.pi)[0].real) * base.eps**2
+
+
+def longwave_onset(e: float, L: float, dissipation: str, q: float = 1e-3) -> float | None:
+    """Area fraction where ``Re sigma(q)/q^2`` at ``q -> 0`` turns positive (infinite box)."""
+
+    def f(nu: float) -> float:
+        base = BaseState(nu, e, 2.0 / L, dissipation)
+        return float(layering_spectrum(base, q)[0].real) / q**2
+
+    grid = np.linspace(0.05, 0.65, 61)
+    vals = [f(v) for v in grid]
+    for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
+        if fa < 0 <= fb:
+            return float(brentq(f, a, b, xtol=1e-6))
+    return None
+
+
+def load_points(data: Path, amplitude: float) -> list[dict]:
+    """One point per file: the n = 1 slow seeded record (amplitude ``amplitude`` if present)."""
+    points = []
+    for path in sorted(data.glob("*.json")):
+        doc = json.loads(path.read_text())
+        recs = [
+            r
+            for r in doc["records"]
+            if r["mode"] == 1 and r["branch"] == "slow" and r["method"] == "seeded"
+        ]
+        if not recs:
+            continue
+        pick = [r for r in recs if abs(r.get("amplitude", -1) - amplitude) < 1e-9]
+        rec = pick[0] if pick else min(recs, key=lambda r: r["rate_re_err"] / abs(r["rate_re"]))
+        run = doc.get("run", {})
+        points.append({"file": path.name, "rec": rec, "run": run})
+    points.sort(key=lambda p: (-p["rec"]["restitution"], p["rec"]["area_fraction"]))
+    return points
+
+
+def table(points: list[dict], L: float) -> str:
+    head = (
+        "| e | nu_0 | N | a | R | T (2d/U) | DEM Re ± err | paper Re | enskog Re | "
+        "rel. paper / enskog |\n|---|---|---|---|---|---|---|---|---|---|\n"
+    )
+    rows = []
+    for p in points:
+        r, run = p["rec"], p["run"]
+        nu, e = r["area_fraction"], r["restitution"]
+        th = [box_rate(nu, e, L, d) for d in DISSIPATIONS]
+        rel = " / ".join(f"{(r['rate_re'] - t) / abs(t):+.0%}" for t in th)
+        rows.append(
+            f"| {e:.3f} | {nu:.3f} | {run.get('n', '')} | {r.get('amplitude', float('nan')):g} | "
+            f"{run.get('replicas', '')} | {run.get('seeded_time', float('nan')):.0f} | "
+            f"{r['rate_re']:.3e} ± {r['rate_re_err']:.1e} | {th[0]:.3e} | {th[1]:.3e} | {rel} |"
+        )
+    return head + "\n".join(rows) + "\n"
+
+
+def onset_table(es: list[float], L: float) -> tuple[str, dict]:
+    head = "| e | option | finite box L = 60 (n = 1) | infinite box (q -> 0) |\n|---|---|---|---|\n"
+    rows, ons = [], {}
+    for e in es:
+        for d in DISSIPATIONS:
+            fb = finite_box_onset(e, L, d)
+            lw = longwave_onset(e, L, d)
+            ons[(e, d)] = (fb, lw)
+            fbs = "stable up to 0.68" if fb is None else f"{fb:.4f}"
+            lws = "none" if lw is None else f"{lw:.4f}"
+            rows.append(f"| {e:.3f} | {d} | {fbs} | {lws} |")
+    return head + "\n".join(rows) + "\n", ons
+
+
+def figure(path: Path, points: list[dict], es: list[float], ons: dict, L: float) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(es), figsize=(5.2 * len(es), 4.0), squeeze=False)
+    nus = np.linspace(0.06, 0.56, 101)
+    styles = {"paper": ("C0", "--"), "enskog": ("C1", "-")}
+    for ax, e in zip(axes[0], es, strict=True):
+        for d in DISSIPATIONS:
+            c, ls = styles[d]
+            ax.plot(nus, [box_rate(v, e, L, d) for v in nus], ls, color=c, label=f"theory {d}")
+            fb, lw = ons[(e, d)]
+            if fb is not None:
+                ax.axvline(fb, color=c, ls=":", lw=1.2, label=f"onset L = {L:g} ({d})")
+        lw = ons[(e, DISSIPATIONS[0])][1]
+        if lw is not None:
+            ax.axvline(lw, color="0.4", ls="-.", lw=1.0, label="onset infinite box")
+        pts = [p for p in points if abs(p["rec"]["restitution"] - e) < 5e-3]
+        if pts:
+            ax.errorbar(
+                [p["rec"]["area_fraction"] for p in pts],
+                [p["rec"]["rate_re"] for p in pts],
+                yerr=[p["rec"]["rate_re_err"] for p in pts],
+                fmt="ko",
+                ms=4,
+                capsize=3,
+                label="DEM (seeded, n = 1 slow)",
+            )
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_yscale("symlog", linthresh=1e-5)
+        ax.set_xlabel("nu_0")
+        ax.set_ylabel("Re lambda, n = 1 slow (1/(2d/U))")
+        ax.set_title(f"L = {L:g} d, e = {e:.3f}")
+        ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--data", type=Path, default=HERE / "spectrum_scan")
+    p.add_argument("--amplitude", type=float, default=0.3)
+    p.add_argument("--box-length", type=float, default=60.0)
+    p.add_argument("--out", type=Path, help="figure (PNG)")
+    args = p.parse_args()
+    points = load_points(args.data, args.amplitude)
+    es = sorted({round(p["rec"]["restitution"], 4) for p in points}, reverse=True)
+    es = [next(p["rec"]["restitution"] for p in points if round(p["rec"]["restitution"], 4) == e)
+          for e in es]  # fmt: skip
+    print(table(points, args.box_length))
+    text, ons = onset_table(es, args.box_length)
+    print(text)
+    if args.out:
+        figure(args.out, points, es, ons, args.box_length)
+        print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
