@@ -16,9 +16,10 @@ uniform temperature, i.e. the raw-field vector ``x_0 = (nu_0 a / 2, 0, 0, 0)``; 
 amplitude is the adjoint projection ``A_0 = psi^H x_0`` (``psi^H phi = 1``).  The equation is
 integrated from ``A(0) = A_0`` and a single exponential ``c e^{r t}`` is fitted to ``A(t)``
 (least squares in ``A`` with equal weights, as the DEM's seeded fit weighs its samples by a
-stationary noise) on the samples of the DEM's fit window; ``shift`` is that rate minus ``s``, in units of
-``|s|``.  The measured counterpart is ``rate(a) / rate(a_min) - 1`` (sign: negative = faster
-decay at larger amplitude), with the errors of both rates combined.
+stationary noise) on the samples of the DEM's fit window; ``shift`` is that rate minus ``s``,
+in units of ``|s|``.  The measured counterpart is ``rate(a) / rate(a_min) - 1`` (sign:
+negative = faster decay at larger amplitude), with the errors of both rates combined, and a
+weighted fit ``rate = r_0 + c a^2`` over all amplitudes (:func:`amplitude_slope`).
 
     python docs/examples/spectrum_amplitude.py
 
@@ -130,9 +131,8 @@ def report(groups: dict[tuple[float, float], list[dict]], L: float) -> str:
                 p5 = predicted_rate(c, A0, w, dt, 5)
                 p3 = predicted_rate(c, A0, w, dt, 3)
                 preds[d].append(p5)
-                cells.append(
-                    f"{p5:.3e}, {(p5 - c['s']) / abs(c['s']):+.1%} ({(p3 - c['s']) / abs(c['s']):+.1%})"
-                )
+                sh5, sh3 = (p5 - c["s"]) / abs(c["s"]), (p3 - c["s"]) / abs(c["s"])
+                cells.append(f"{p5:.3e}, {sh5:+.1%} ({sh3:+.1%})")
             lines.append(
                 f"| {a:g} | {r['replicas']} | {w[0]:.0f}-{w[1]:.0f} | {' / '.join(a0s)} | "
                 f"{r['rate_re']:.3e} ± {r['rate_re_err']:.1e} | "
