@@ -17,9 +17,10 @@ amplitude is the adjoint projection ``A_0 = psi^H x_0`` (``psi^H phi = 1``).  Th
 integrated from ``A(0) = A_0`` and a single exponential ``c e^{r t}`` is fitted to ``A(t)``
 (least squares in ``A`` with equal weights, as the DEM's seeded fit weighs its samples by a
 stationary noise) on the samples of the DEM's fit window; ``shift`` is that rate minus ``s``,
-in units of ``|s|``.  The measured counterpart is ``rate(a) / rate(a_min) - 1`` (sign:
-negative = faster decay at larger amplitude), with the errors of both rates combined, and a
-weighted fit ``rate = r_0 + c a^2`` over all amplitudes (:func:`amplitude_slope`).
+in units of ``|s|``.  The measured counterpart is ``(rate(a) - r_0) / |r_0|`` with ``r_0`` the
+intercept of a weighted fit ``rate = r_0 + c a^2`` over all amplitudes
+(:func:`amplitude_slope`; with fewer than 3 amplitudes the smallest amplitude's rate);
+negative = faster decay at larger amplitude.
 
     python docs/examples/spectrum_amplitude.py
 
@@ -107,57 +108,64 @@ def report(groups: dict[tuple[float, float], list[dict]], L: float) -> str:
                 f"{c['beta_t']:.3e}, gamma_t = {c['gamma_t']:.3e}, conj(psi_nu) = "
                 f"{c['psi_nu']:.3f}, sqrt|s/beta_t| = {math.sqrt(abs(c['s'] / c['beta_t'])):.4f}"
             )
-        lines.append(
-            "\n| a | R | window (2d/U) | A_0 paper / enskog | DEM Re ± err | DEM rel. to a_min | "
-            "paper: pred. rate, shift/|s| (cubic) | enskog: pred. rate, shift/|s| (cubic) |"
-        )
-        lines.append("|---|---|---|---|---|---|---|---|")
-        r0 = recs[0]
         preds: dict[str, list[float]] = {d: [] for d in DISSIPATIONS}
+        cubic: dict[str, list[float]] = {d: [] for d in DISSIPATIONS}
         for r in recs:
-            a, w, dt = r["amplitude"], tuple(r["window"]), r["sample_interval"]
-            rel = r["rate_re"] / r0["rate_re"] - 1
-            rel_err = abs(r["rate_re"] / r0["rate_re"]) * math.hypot(
-                r["rate_re_err"] / r["rate_re"], r0["rate_re_err"] / r0["rate_re"]
-            ) if r is not r0 else 0.0  # fmt: skip
-            # sign convention of the column: faster decay (more negative) -> negative
-            rel_dec = -rel
-            cells = []
-            a0s = []
+            w, dt = tuple(r["window"]), r["sample_interval"]
             for d in DISSIPATIONS:
-                c = coefs[d]
-                A0 = c["psi_nu"] * nu * a / 2
-                a0s.append(f"{A0:.4f}")
-                p5 = predicted_rate(c, A0, w, dt, 5)
-                p3 = predicted_rate(c, A0, w, dt, 3)
-                preds[d].append(p5)
-                sh5, sh3 = (p5 - c["s"]) / abs(c["s"]), (p3 - c["s"]) / abs(c["s"])
-                cells.append(f"{p5:.3e}, {sh5:+.1%} ({sh3:+.1%})")
-            lines.append(
-                f"| {a:g} | {r['replicas']} | {w[0]:.0f}-{w[1]:.0f} | {' / '.join(a0s)} | "
-                f"{r['rate_re']:.3e} ± {r['rate_re_err']:.1e} | "
-                + ("reference" if r is r0 else f"{rel_dec:+.1%} ± {rel_err:.1%}")
-                + f" | {cells[0]} | {cells[1]} |"
-            )
-        if len({r["amplitude"] for r in recs}) < 3:
-            lines.append("\n(fewer than 3 amplitudes: no slope fitted)\n")
-            continue
+                A0 = coefs[d]["psi_nu"] * nu * r["amplitude"] / 2
+                preds[d].append(predicted_rate(coefs[d], A0, w, dt, 5))
+                cubic[d].append(predicted_rate(coefs[d], A0, w, dt, 3))
         a2 = np.array([r["amplitude"] ** 2 for r in recs])
         y = np.array([r["rate_re"] for r in recs])
         err = np.array([r["rate_re_err"] for r in recs])
-        fit = amplitude_slope(a2, y, err)
+        fit = None
+        if len({r["amplitude"] for r in recs}) >= 3:
+            fit = amplitude_slope(a2, y, err)
+            ref, ref_err, ref_name = fit["r0"], 0.0, "r_0 of the fit"
+        else:
+            k = int(np.argmin(a2))
+            ref, ref_err, ref_name = y[k], err[k], f"the a = {recs[k]['amplitude']:g} rate"
+        lines.append(
+            f"\n| a | R | window (2d/U) | A_0 paper / enskog | DEM Re ± err | DEM shift "
+            f"(rel. to {ref_name}) | paper: pred. rate, shift (cubic) | enskog: pred. rate, "
+            "shift (cubic) |\n|---|---|---|---|---|---|---|---|"
+        )
+        for i, r in enumerate(recs):
+            w = r["window"]
+            shift = (y[i] - ref) / abs(ref)
+            shift_err = math.hypot(err[i], ref_err if abs(y[i] - ref) > 0 else 0.0) / abs(ref)
+            cells, a0s = [], []
+            for d in DISSIPATIONS:
+                c = coefs[d]
+                a0s.append(f"{c['psi_nu'] * nu * r['amplitude'] / 2:.4f}")
+                p5, p3 = preds[d][i], cubic[d][i]
+                cells.append(
+                    f"{p5:.3e}, {(p5 - c['s']) / abs(c['s']):+.1%} "
+                    f"({(p3 - c['s']) / abs(c['s']):+.1%})"
+                )
+            lines.append(
+                f"| {r['amplitude']:g} | {r['replicas']} | {w[0]:.0f}-{w[1]:.0f} | "
+                f"{' / '.join(a0s)} | {y[i]:.3e} ± {err[i]:.1e} | {shift:+.1%} ± {shift_err:.1%} "
+                f"| {cells[0]} | {cells[1]} |"
+            )
+        if fit is None:
+            lines.append("\n(fewer than 3 amplitudes: no slope fitted)\n")
+            continue
+        scale = max(1.0, math.sqrt(fit["chi2_dof"]))
         lines.append(
             f"\nweighted fit rate = r_0 + c a^2 over the {len(recs)} points: r_0 = "
             f"{fit['r0']:.3e} ± {fit['r0_err']:.1e}, c / |r_0| = {fit['rel']:+.3f} ± "
             f"{fit['rel_err']:.3f} ({fit['rel'] / fit['rel_err']:+.1f} sigma from 0; chi2/dof "
-            f"{fit['chi2_dof']:.2f})"
+            f"{fit['chi2_dof']:.2f}; with the errors scaled by sqrt(chi2/dof) = {scale:.2f}: "
+            f"± {scale * fit['rel_err']:.3f}, {fit['rel'] / (scale * fit['rel_err']):+.1f} sigma)"
         )
         for d in DISSIPATIONS:
             pf = amplitude_slope(a2, np.array(preds[d]), err)
             lines.append(
                 f"  predicted ({d}, quintic, same points and weights): c / |r_0| = "
                 f"{pf['rel']:+.3f}; measured - predicted = "
-                f"{(fit['rel'] - pf['rel']) / fit['rel_err']:+.1f} sigma"
+                f"{(fit['rel'] - pf['rel']) / (scale * fit['rel_err']):+.1f} sigma (scaled)"
             )
         lines.append("")
     return "\n".join(lines)

@@ -1,8 +1,9 @@
 """The nu-scan of the slowest layering rate: DEM (seeded) against the theory's box mode.
 
 Reads the ``shearband spectrum --method seeded`` JSON files in ``DATA`` (default
-``docs/examples/spectrum_scan/``, one file per (nu_0, e) point; the n = 1 slow record of the
-amplitude ``--amplitude``, else of the smallest-error amplitude, is the point), prints the
+``docs/examples/spectrum_scan/``, one file per (nu_0, e) point; the n = 1 slow seeded record of
+the amplitude ``--amplitude``, else of the smallest-error amplitude, else the fluctuation
+record, is the point), prints the
 Markdown table of docs/spectrum.md §4 and draws ``docs/_static/spectrum_nu_scan.png``:
 ``Re`` of the ``n = 1`` slow rate against ``nu_0`` for each restitution, DEM points with
 their jackknife errors, the theory's leading ``n = 1`` rate at ``L = 60`` for both
@@ -56,11 +57,8 @@ def load_points(data: Path, amplitude: float) -> list[dict]:
     points = []
     for path in sorted(data.glob("*.json")):
         doc = json.loads(path.read_text())
-        recs = [
-            r
-            for r in doc["records"]
-            if r["mode"] == 1 and r["branch"] == "slow" and r["method"] == "seeded"
-        ]
+        slow = [r for r in doc["records"] if r["mode"] == 1 and r["branch"] == "slow"]
+        recs = [r for r in slow if r["method"] == "seeded"] or slow
         if not recs:
             continue
         pick = [r for r in recs if abs(r.get("amplitude", -1) - amplitude) < 1e-9]
@@ -73,8 +71,8 @@ def load_points(data: Path, amplitude: float) -> list[dict]:
 
 def table(points: list[dict], L: float) -> str:
     head = (
-        "| e | nu_0 | N | a | R | T (2d/U) | DEM Re ± err | paper Re | enskog Re | "
-        "rel. paper / enskog |\n|---|---|---|---|---|---|---|---|---|---|\n"
+        "| e | nu_0 | N | method | a | R | T (2d/U) | DEM Re ± err | paper Re | enskog Re | "
+        "rel. paper / enskog |\n|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
     rows = []
     for p in points:
@@ -82,9 +80,13 @@ def table(points: list[dict], L: float) -> str:
         nu, e = r["area_fraction"], r["restitution"]
         th = [box_rate(nu, e, L, d) for d in DISSIPATIONS]
         rel = " / ".join(f"{(r['rate_re'] - t) / abs(t):+.0%}" for t in th)
+        if r["method"] == "seeded":
+            how = f"seeded | {r['amplitude']:g} | {run['replicas']} | {run['seeded_time']:.0f}"
+        else:
+            how = f"fluctuation | - | 2 steady | {run['steady_time'] - run['discard']:.0f} each"
+        flags = f" ({', '.join(r['flags'])})" if r.get("flags") else ""
         rows.append(
-            f"| {e:.3f} | {nu:.3f} | {run.get('n', '')} | {r.get('amplitude', float('nan')):g} | "
-            f"{run.get('replicas', '')} | {run.get('seeded_time', float('nan')):.0f} | "
+            f"| {e:.3f} | {nu:.3f} | {run.get('n', '')} | {how}{flags} | "
             f"{r['rate_re']:.3e} ± {r['rate_re_err']:.1e} | {th[0]:.3e} | {th[1]:.3e} | {rel} |"
         )
     return head + "\n".join(rows) + "\n"
@@ -132,7 +134,7 @@ def figure(path: Path, points: list[dict], es: list[float], ons: dict, L: float)
                 fmt="ko",
                 ms=4,
                 capsize=3,
-                label="DEM (seeded, n = 1 slow)",
+                label="DEM (n = 1 slow)",
             )
         ax.axhline(0.0, color="k", lw=0.6)
         ax.set_yscale("symlog", linthresh=1e-5)
