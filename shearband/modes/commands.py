@@ -118,7 +118,9 @@ def _check_spectrum_args(args: argparse.Namespace) -> None:
         raise ValueError(f"--replicas {args.replicas} is outside the valid range [3, inf)")
     if not args.amplitudes:
         raise ValueError("--amplitudes needs at least one value")
-    for a in args.amplitudes:
+    # the layer amplitudes only matter for seeded runs: a dense box (nu_0 > 0.4, where no
+    # default a = 0.3 layer fits) can still be measured with --method fluctuation
+    for a in args.amplitudes if args.method != "fluctuation" else []:
         if not (0 < a < 1) or nu * (1 + a) > 0.52:
             raise ValueError(
                 f"--amplitudes {a!r} is outside the valid range (0, {min(0.99, 0.52 / nu - 1):.3g}]"

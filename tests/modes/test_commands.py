@@ -61,3 +61,25 @@ def test_measured_slow_rate_of_replicas_and_of_one_run(spectrum_run):
     assert many.method == "replicas" and one.method == "single"
     assert math.isfinite(many.rate) and many.rate_err > 0 and one.rate_err > 0  # tiny box: noise
     assert many.rate_per_tau == pytest.approx(many.rate / (2 / 16) ** 2)
+
+
+def _spectrum_args(**kw):
+    import argparse
+
+    base = dict(
+        area_fraction=0.5, box_length=60.0, modes=2, replicas=8, method="fluctuation",
+        amplitudes=[0.3], restitution=None, seeded_time=None, steady_time=None, seed=0,
+        workers=None, json="o.json", plot=None, force=False,
+    )  # fmt: skip
+    base.update(kw)
+    return argparse.Namespace(**base)
+
+
+def test_layer_amplitude_is_checked_only_for_seeded_runs(tmp_path, monkeypatch):
+    from shearband.modes.commands import _check_spectrum_args
+
+    monkeypatch.chdir(tmp_path)
+    _check_spectrum_args(_spectrum_args(method="fluctuation"))  # a = 0.3 unused: accepted
+    for method in ("seeded", "both"):
+        with pytest.raises(ValueError, match=r"--amplitudes 0.3 is outside the valid range"):
+            _check_spectrum_args(_spectrum_args(method=method))
