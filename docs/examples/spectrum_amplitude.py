@@ -101,10 +101,10 @@ def report(groups: dict[tuple[float, float], list[dict]], L: float) -> str:
     for (_, _), recs in sorted(groups.items()):
         nu, e = recs[0]["area_fraction"], recs[0]["restitution"]
         coefs = {d: coefficients(nu, e, L, d) for d in DISSIPATIONS}
-        lines.append(f"nu_0 = {nu:.4f}, e = {e:.4f}, L = {L:g}")
+        lines.append(f"**nu_0 = {nu:.4f}, e = {e:.4f}, L = {L:g}**\n")
         for d, c in coefs.items():
             lines.append(
-                f"  {d}: box mode n = {c['mode']:.0f}, s = {c['s']:.3e}, beta_t = "
+                f"* {d}: box mode n = {c['mode']:.0f}, s = {c['s']:.3e}, beta_t = "
                 f"{c['beta_t']:.3e}, gamma_t = {c['gamma_t']:.3e}, conj(psi_nu) = "
                 f"{c['psi_nu']:.3f}, sqrt|s/beta_t| = {math.sqrt(abs(c['s'] / c['beta_t'])):.4f}"
             )
@@ -154,7 +154,7 @@ def report(groups: dict[tuple[float, float], list[dict]], L: float) -> str:
             continue
         scale = max(1.0, math.sqrt(fit["chi2_dof"]))
         lines.append(
-            f"\nweighted fit rate = r_0 + c a^2 over the {len(recs)} points: r_0 = "
+            f"\n* weighted fit rate = r_0 + c a^2 over the {len(recs)} points: r_0 = "
             f"{fit['r0']:.3e} ± {fit['r0_err']:.1e}, c / |r_0| = {fit['rel']:+.3f} ± "
             f"{fit['rel_err']:.3f} ({fit['rel'] / fit['rel_err']:+.1f} sigma from 0; chi2/dof "
             f"{fit['chi2_dof']:.2f}; with the errors scaled by sqrt(chi2/dof) = {scale:.2f}: "
@@ -163,7 +163,7 @@ def report(groups: dict[tuple[float, float], list[dict]], L: float) -> str:
         for d in DISSIPATIONS:
             pf = amplitude_slope(a2, np.array(preds[d]), err)
             lines.append(
-                f"  predicted ({d}, quintic, same points and weights): c / |r_0| = "
+                f"* predicted ({d}, quintic, same points and weights): c / |r_0| = "
                 f"{pf['rel']:+.3f}; measured - predicted = "
                 f"{(fit['rel'] - pf['rel']) / (scale * fit['rel_err']):+.1f} sigma (scaled)"
             )
