@@ -23,12 +23,31 @@ quadratic operator's ``-D (p - k tau/eps)^2`` does: a step-average substitution
 ``tau ~ 1``, ``eps ~ 0.01`` on a 128^2 grid).  The scheme is exact for the linear problem
 (each mode is multiplied by ``E``); its fourth order in ``h`` is measured in the tests.
 
-The integrals are computed per mode by adaptive Gauss-Legendre quadrature (8 nodes) on
+Quadratic operator (kinds 0 and 1 of :func:`_dlam`, the cost that matters): in
+``v = t_end - s`` the exponent of a half step is the cubic
+``Lambda(t_end - v, t_end) = a v + b v^2 + c v^3`` (for the spectral symbols
+``a = sigma_c - D q_e^2``, ``b = -D q_e k/eps``, ``c = -D k^2/(3 eps^2)``, ``q_e`` the lab
+wavenumber at ``t_end``; written about ``t_end`` there is no cancellation of large ``t``,
+unlike ``Lambda(s, t_end)`` evaluated as a difference of times).  Since ``Re L <=
+Re sigma_c``, the kernel is cut at the first ``v`` where ``Re Lambda <= -WINDOW_CUT -
+max(0, Re sigma_c) w`` (found by bisection on the monotone pieces of the real cubic; the
+rest of the half step is below ``e^{-32}`` relative), and the window is integrated by
+Gauss-Legendre with 6, 12 or 24 nodes on 1 or more equal panels chosen from the size of
+the exponent on each panel (:data:`PANEL_A`, :data:`PANEL_B`, :data:`PANEL_C`, measured
+bounds).  Labels with a constant rate (``k = 0``) use the Kassam-Trefethen closed forms.
+With real ``sigma_c`` and ``D`` every exponential is real.  All in one cached numba loop
+without Python objects: 256^2 labels cost ~0.03-0.05 s per step on the shared 2-core
+machine (was 0.3-0.7 s with the adaptive quadrature below), and the weights agree with a
+6x refined quadrature to ~1e-11 of their scale (``|Q|``) (tests).
+
+Exact Kelvin operator (kind 2, tabulated): per mode adaptive Gauss-Legendre quadrature on
 pieces over which ``|Lambda|`` varies by at most :data:`PIECE_VARIATION` (16 nodes, or 6
-where it varies by at most :data:`SMALL_VARIATION`; relative error < 1e-14); pieces whose
-kernel is below ``e^{-40}`` (round-off) at both ends are dropped.  Stiff modes (``|Lambda|
-> 200`` over a half step) whose exponent is linear to within 1/2 over the last ``40/|L|``
-use 20-node Gauss-Laguerre in ``y = |Re L| (t_end - s)`` instead.
+where it varies by at most :data:`SMALL_VARIATION`); pieces whose kernel is below
+``e^{-40}`` (round-off) at both ends are dropped.  Stiff modes (``|Lambda| > 200`` over a
+half step) whose exponent is linear to within 1/2 over the last ``40/|L|`` use 20-node
+Gauss-Laguerre in ``y = |Re L| (t_end - s)`` instead.  (``Lambda(s, t_end)`` is evaluated
+from the two times, which loses digits at late times for stiff labels: for the quadratic
+operator this path was off by up to ~1e-4 relative in ``Q`` at ``tau = 20``.)
 """
 
 from __future__ import annotations
@@ -37,6 +56,8 @@ import math
 
 import numba as nb
 import numpy as np
+
+from .etdrk4 import _f123, _phi123
 
 __all__ = ["PIECE_VARIATION", "kelvin_step_weights"]
 
@@ -271,10 +292,202 @@ def _kelvin_weights(t, h, kind, fp, ip, tl, tr, ac, ar, gx, gw, e, e2, e3, q1, q
         f3[i] = g3 + res[3]
 
 
-def kelvin_step_weights(args: tuple, t: float, h: float, n: int) -> tuple[np.ndarray, ...]:
-    """``(E, E2, E3, Q1, Q2, f1, f2, f3)`` (flat complex arrays of ``n`` modes) for the step
+# --------------------------------------------------------------------------------------
+# the polynomial operators (kinds 0 and 1): windowed Gauss-Legendre, no adaptivity
+# --------------------------------------------------------------------------------------
+#: The kernel is cut where ``Re Lambda(s, t_end) < -WINDOW_CUT - max(0, Re sigma_c) w``: the
+#: rest of the half step contributes below ``e^{-WINDOW_CUT} ~ 5e-15`` relative.
+WINDOW_CUT = 32.0
+#: Largest ``|A|``, ``|B|``, ``|C|`` of an exponent ``A x + B x^2 + C x^3`` (``x`` in
+#: ``[-1, 1]``, any complex phase) that one 24-node Gauss-Legendre panel integrates to a
+#: relative error ~1e-13 (measured); a panel takes ``|A|/PANEL_A + |B|/PANEL_B + |C|/PANEL_C
+#: <= 1`` (12 nodes: 5, 2.5, 1; 6 nodes: 0.8 with ``|B| + |C| <= 0.02``).
+PANEL_A, PANEL_B, PANEL_C = 18.0, 12.0, 8.0
+
+_G12_X, _G12_W = np.polynomial.legendre.leggauss(12)
+_G12_X = np.ascontiguousarray(0.5 * (_G12_X + 1.0))
+_G12_W = np.ascontiguousarray(0.5 * _G12_W)
+_G24_X, _G24_W = np.polynomial.legendre.leggauss(24)
+_G24_X = np.ascontiguousarray(0.5 * (_G24_X + 1.0))
+_G24_W = np.ascontiguousarray(0.5 * _G24_W)
+
+
+@nb.njit(cache=True, inline="always")
+def _cubic(a, b, c, v):
+    return v * (a + v * (b + v * c))
+
+
+@nb.njit(cache=True)
+def _window(ar, br, cr, w, cut):
+    """First ``v`` in ``(0, w]`` where ``ar v + br v^2 + cr v^3 <= -cut`` (``w`` if none).
+
+    The real part is monotone between the roots of its derivative; the crossing is found
+    by bisection on the first monotone piece that reaches ``-cut`` (to within 1/2 in the
+    exponent, which is all the cut needs)."""
+    # the roots of ar + 2 br v + 3 cr v^2 in (0, w)
+    r1 = w
+    r2 = w
+    if cr != 0.0:
+        disc = br * br - 3.0 * ar * cr
+        if disc > 0.0:
+            sq = math.sqrt(disc)
+            x1 = (-br - sq) / (3.0 * cr)
+            x2 = (-br + sq) / (3.0 * cr)
+            if x1 > x2:
+                x1, x2 = x2, x1
+            if 0.0 < x1 < w:
+                r1 = x1
+                r2 = x2 if x2 < w else w
+            elif 0.0 < x2 < w:
+                r1 = x2
+    elif br != 0.0:
+        x1 = -ar / (2.0 * br)
+        if 0.0 < x1 < w:
+            r1 = x1
+    lo = 0.0
+    for seg in range(3):
+        hi = r1 if seg == 0 else (r2 if seg == 1 else w)
+        if hi <= lo:
+            continue
+        if _cubic(ar, br, cr, hi) <= -cut:
+            a = lo
+            b = hi
+            for _ in range(200):
+                m = 0.5 * (a + b)
+                f = _cubic(ar, br, cr, m)
+                if f > -cut:
+                    a = m
+                elif f < -cut - 0.5:
+                    b = m
+                else:
+                    return m
+                if b - a <= 1e-15 * hi:
+                    break
+            return b
+        lo = hi
+    return w
+
+
+@nb.njit(cache=True)
+def _poly_half(a, b, c, grow, w, tb, t, h, refine):
+    """Integrals over the half step ``[tb - w, tb]`` of ``exp(Lambda(s, tb)) g(s)`` for
+    ``g = 1, l1, l2, l3`` (``l_j`` of ``x = (s - t)/h``) with ``Lambda = a v + b v^2 + c v^3``,
+    ``v = tb - s``: Gauss-Legendre (6, 12 or 24 nodes, panels of variation <= 36) on the
+    window where the kernel is above ``e^{-WINDOW_CUT}``."""
+    cut = WINDOW_CUT + max(0.0, grow) * w
+    vs = _window(a.real, b.real, c.real, w, cut)
+    # the exponent on [0, vs] about its midpoint, as A x + B x^2 + C x^3 of x in [-1, 1]
+    hm = 0.5 * vs
+    sa = abs((a + hm * (2.0 * b + 3.0 * c * hm)) * hm)
+    sb = abs((b + 3.0 * c * hm) * hm * hm)
+    sc = abs(c * hm * hm * hm)
+    if refine == 1 and sa / 0.8 + (sb + sc) / 0.02 <= 1.0:
+        gx, gw, panels = _GS_X, _GS_W, 1
+    elif refine == 1 and sa / 5.0 + sb / 2.5 + sc / 1.0 <= 1.0:
+        gx, gw, panels = _G12_X, _G12_W, 1
+    else:
+        r24 = sa / PANEL_A + sb / PANEL_B + sc / PANEL_C
+        gx, gw, panels = _G24_X, _G24_W, refine * max(1, int(math.ceil(r24)))
+    r0 = 0.0 * a
+    r1 = 0.0 * a
+    r2 = 0.0 * a
+    r3 = 0.0 * a
+    pw = vs / panels
+    for m in range(panels):
+        v0 = m * pw
+        for j in range(gx.size):
+            v = v0 + pw * gx[j]
+            ker = np.exp(_cubic(a, b, c, v)) * (pw * gw[j])
+            x = (tb - v - t) / h
+            r0 += ker
+            r1 += ker * ((1.0 - x) * (1.0 - 2.0 * x))
+            r2 += ker * (x * (1.0 - x))
+            r3 += ker * (x * (2.0 * x - 1.0))
+    return r0, r1, r2, r3
+
+
+@nb.njit(cache=True, inline="always")
+def _poly_coefs(i, tb, kind, sig, dd, eps, tl, tr, ac):
+    """``(a, b, c)`` of ``Lambda(tb - v, tb) = a v + b v^2 + c v^3`` of mode ``i``."""
+    if kind == 0:
+        kap = tl[i] / eps
+        qb = tr[i] - kap * tb
+        return sig - dd * (qb * qb), -dd * (qb * kap), -dd * (kap * kap) / 3.0
+    n = ac.size // 3
+    sxx = ac[i]
+    sxz = ac[n + i]
+    szz = ac[2 * n + i]
+    y = tb / eps
+    return (
+        sig + dd * (szz - 2.0 * sxz * y + sxx * y * y),
+        dd * ((sxz - sxx * y) / eps),
+        dd * (sxx / (3.0 * eps * eps)),
+    )
+
+
+@nb.njit(cache=True)
+def _poly_weights(t, h, kind, sig, dd, eps, tl, tr, ac, refine, e, e2, e3, q1, q2, f1, f2, f3):
+    """ETDRK4 weights of the polynomial operators (kinds 0 and 1), one fused loop.
+
+    ``sig, dd`` are real (then every weight is real and only real exponentials are taken)
+    or complex.  Labels with a constant rate (``b = c = 0``: ``k = 0`` for kind 0) get the
+    Kassam-Trefethen closed forms of :mod:`.etdrk4`."""
+    w = 0.5 * h
+    ta = t + w
+    tb = t + h
+    grow = sig.real
+    for i in range(e.size):
+        a1, b1, c1 = _poly_coefs(i, ta, kind, sig, dd, eps, tl, tr, ac)
+        a2, b2, c2 = _poly_coefs(i, tb, kind, sig, dd, eps, tl, tr, ac)
+        if b1 == 0.0 and c1 == 0.0 and b2 == 0.0 and c2 == 0.0:
+            z = h * a2
+            ez = np.exp(z)
+            eh = np.exp(0.5 * z)
+            e[i] = ez
+            e2[i] = eh
+            e3[i] = eh
+            fa, fb, fc = _f123(z, ez, h)
+            f1[i] = fa
+            f2[i] = fb
+            f3[i] = fc
+            p1, _, _ = _phi123(0.5 * z)
+            q1[i] = 0.5 * h * p1
+            q2[i] = 0.5 * h * p1
+            continue
+        lam_a = _cubic(a1, b1, c1, w)  # Lambda(t, t + h/2)
+        lam_b = _cubic(a2, b2, c2, w)  # Lambda(t + h/2, t + h)
+        eb = np.exp(lam_b)
+        e[i] = np.exp(lam_a + lam_b)
+        e2[i] = np.exp(lam_a)
+        e3[i] = eb
+        s0, s1, s2, s3 = _poly_half(a1, b1, c1, grow, w, ta, t, h, refine)
+        q1[i] = s0
+        u0, u1, u2, u3 = _poly_half(a2, b2, c2, grow, w, tb, t, h, refine)
+        q2[i] = u0
+        f1[i] = s1 * eb + u1
+        f2[i] = s2 * eb + u2
+        f3[i] = s3 * eb + u3
+
+
+def kelvin_step_weights(
+    args: tuple, t: float, h: float, n: int, refine: int = 1
+) -> tuple[np.ndarray, ...]:
+    """``(E, E2, E3, Q1, Q2, f1, f2, f3)`` (flat arrays of ``n`` modes) for the step
     ``[t, t + h]``; ``args`` = ``(kind, fp, ip, tab_lam, tab_rate, ad_c, ad_r)`` of an
-    operator (:meth:`~shearband.tdgl.operators.KelvinOperator.kernel_args`)."""
+    operator (:meth:`~shearband.tdgl.operators.KelvinOperator.kernel_args`).
+
+    The arrays are real for the quadratic operator with real ``sigma_c``, ``D``, complex
+    otherwise.  ``refine`` (tests only) multiplies the number of 24-node panels of the
+    quadratic operator's windowed quadrature."""
+    kind, fp = args[0], args[1]
+    if kind in (0, 1):
+        sig, dd = complex(fp[0], fp[1]), complex(fp[2], fp[3])
+        real = sig.imag == 0 and dd.imag == 0
+        out = tuple(np.empty(n, dtype=float if real else complex) for _ in range(8))
+        s_: float | complex = sig.real if real else sig
+        d_: float | complex = dd.real if real else dd
+        _poly_weights(float(t), float(h), kind, s_, d_, float(fp[4]), *args[3:6], int(refine), *out)
+        return out
     out = tuple(np.empty(n, dtype=complex) for _ in range(8))
     _kelvin_weights(float(t), float(h), *args, _GL_X, _GL_W, *out)  # type: ignore[call-arg]
     return out

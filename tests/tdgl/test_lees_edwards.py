@@ -170,6 +170,73 @@ def test_quadratic_weights_match_the_constant_operator_weights_when_nothing_is_s
             assert np.allclose(a, b, rtol=1e-12, atol=1e-15 * h)
 
 
+def _weight_errors(w, ref):
+    """Errors of the weights relative to their natural scales (|E|, |Q|, |Q1 E3| + |Q2|)."""
+    e_scale = [np.abs(ref[j]) for j in range(3)]
+    q1, q2 = np.abs(ref[3]), np.abs(ref[4])
+    f_scale = q1 * np.abs(ref[2]) + q2
+    scales = [*e_scale, q1, q2, f_scale, f_scale, f_scale]
+    out = []
+    for x, y, sc in zip(w, ref, scales, strict=True):
+        ok = sc > 1e-250
+        out.append(float(np.max(np.abs(x - y)[ok] / sc[ok])))
+    return out
+
+
+@pytest.mark.parametrize(
+    ("sigma", "D", "h", "symbols"),
+    [
+        (12.0, 1.0, 0.01, "spectral"),
+        (-0.15, 0.0393, 0.05, "finite-difference"),
+        (0.5 + 0.3j, 0.04 + 0.02j, 0.05, "spectral"),
+    ],
+)
+def test_quadratic_weights_agree_with_a_refined_quadrature_to_1e_10(sigma, D, h, symbols):
+    from shearband.tdgl.kelvin_weights import kelvin_step_weights
+    from shearband.tdgl.operators import QuadraticKelvinOperator
+
+    grid = default_grid((64, 64))
+    op = QuadraticKelvinOperator(sigma, D, 2 / 189, grid, symbols)
+    for t in (0.0, 0.1, 1.0, 20.0):
+        w = kelvin_step_weights(op.kernel_args(), t, h, 64 * 64)
+        ref = kelvin_step_weights(op.kernel_args(), t, h, 64 * 64, refine=6)
+        assert max(_weight_errors(w, ref)) < 1e-10, (t, _weight_errors(w, ref))
+
+
+def test_quadratic_weights_agree_with_scipy_quad_of_the_closed_form_exponent():
+    from scipy.integrate import quad
+
+    from shearband.tdgl.kelvin_weights import kelvin_step_weights
+    from shearband.tdgl.operators import QuadraticKelvinOperator
+
+    sigma, D, eps, h = 12.0, 1.0, 2 / 189, 0.01
+    grid = default_grid((64, 64))
+    op = QuadraticKelvinOperator(sigma, D, eps, grid)
+    rng = np.random.default_rng(3)
+    for t in (0.0, 0.07, 1.0):
+        w = kelvin_step_weights(op.kernel_args(), t, h, 64 * 64)
+        for i in rng.choice(64 * 64, size=12, replace=False):
+            k, p = op.k[i], op.p[i]
+
+            def lam(v, te, k=k, p=p):  # int_{te - v}^{te} (sigma - D (p - k u/eps)^2) du
+                qe, kap = p - k * te / eps, k / eps
+                return (sigma - D * qe**2) * v - D * qe * kap * v**2 - D * kap**2 * v**3 / 3
+
+            def integral(g, te, lam=lam, t=t):  # over [te - h/2, te], in v = te - s
+                pts = np.geomspace(1e-12, h / 2, 30)[:-1]
+                f = lambda v: np.exp(lam(v, te)) * g((te - v - t) / h)  # noqa: E731
+                return quad(f, 0, h / 2, points=pts, limit=500, epsabs=0, epsrel=1e-11)[0]
+
+            one = lambda x: 1.0  # noqa: E731
+            l3 = lambda x: x * (2 * x - 1)  # noqa: E731
+            q1 = integral(one, t + h / 2)
+            q2 = integral(one, t + h)
+            f3 = integral(l3, t + h / 2) * np.exp(lam(h / 2, t + h)) + integral(l3, t + h)
+            assert abs(w[3][i] - q1) < 1e-9 * q1, (t, k, p)
+            assert abs(w[4][i] - q2) < 1e-9 * q2, (t, k, p)
+            assert abs(w[7][i] - f3) < 1e-9 * (q1 + q2), (t, k, p)
+
+
 def test_lab_and_sheared_frames_round_trip_to_roundoff_and_keep_the_xi_mean():
     grid = default_grid((32, 16))
     rng = np.random.default_rng(1)
