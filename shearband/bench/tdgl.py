@@ -352,7 +352,7 @@ def stability_stress(
 #: Coefficients of the resolved runs of :func:`resolved_run_verdicts` (no xi diffusion: the
 #: equation itself feeds the xi grid scale through the cubic term).
 RESOLVED_COEFFS: dict[str, Any] = {
-    "kelvin": "none",  # the lab-frame form of issue 11 (no xi diffusion)
+    "kelvin": "none",  # the lab-frame form of issue 11 (no xi diffusion); also run "quadratic"
     "sigma_c": 1.0,
     "D": 0.01,
     "beta_bar": -1.0,
@@ -364,24 +364,33 @@ RESOLVED_COEFFS: dict[str, Any] = {
 RESOLVED_CASES: tuple[tuple[tuple[int, int], float], ...] = (((64, 64), 5.0), ((16, 16), 1.0))
 
 
+def _judged_max(history: list[tuple[float, float, float]]) -> float:
+    """Largest ratio to the guard's bound over the judged checks (not ``nan``)."""
+    return max((h[2] for h in history if not math.isnan(h[2])), default=0.0)
+
+
 def resolved_run_verdicts(
-    cases: Any = RESOLVED_CASES, dts: tuple[float, ...] = (0.01, 0.001)
+    cases: Any = RESOLVED_CASES,
+    dts: tuple[float, ...] = (0.01, 0.001),
+    kelvins: tuple[str, ...] = ("none", "quadratic"),
 ) -> list[dict[str, Any]]:
     """The guard's verdict on resolved ETDRK4 runs at several ``dt``.
 
     Each case is run as ``shearband tdgl --grid NxM --until T --dt DT`` does (smooth noise
     of rms 0.01, seed 0, statistics and guard every ``T/100``).  Returns one record per
-    case and ``dt`` with ``stopped`` (the guard's message or ``None``), the final max
-    ``|A|``, the largest ratio of the shell amplitude to what the equation allows
-    (``max_guard_ratio``; the guard needs > 1.2 in 5 consecutive checks), and the largest
-    difference of the final state from the run at the first ``dt`` (``state_difference``).
+    case, linear operator (``kelvins``: the lab form of issue 11 and the Lees-Edwards
+    quadratic operator, same coefficients) and ``dt`` with ``stopped`` (the guard's message or
+    ``None``), the final max ``|A|``, the largest ratio of the shell amplitude to what the
+    equation allows over the judged checks (``max_guard_ratio``; the guard needs > 1.2 in 5
+    consecutive checks), and the largest difference of the final state from the run at the
+    first ``dt`` (``state_difference``).
     """
     from ..tdgl import TDGLCoefficients, default_grid
     from ..tdgl.run import initial_state, run_tdgl
 
-    coeffs = TDGLCoefficients.from_dict(RESOLVED_COEFFS)
     out = []
-    for shape, until in cases:
+    for kelvin, (shape, until) in ((k, c) for k in kelvins for c in cases):
+        coeffs = TDGLCoefficients.from_dict({**RESOLVED_COEFFS, "kelvin": kelvin})
         ref = None
         for dt in dts:
             grid = default_grid(shape)
@@ -396,6 +405,7 @@ def resolved_run_verdicts(
             ref = data if ref is None else ref
             guard = res.info.get("guard")
             rec = {
+                "kelvin": kelvin,
                 "grid": "x".join(map(str, shape)),
                 "until": until,
                 "dt": dt,
@@ -403,7 +413,7 @@ def resolved_run_verdicts(
                 "stopped_at": None if guard is None else guard["tau"],
                 "final_tau": float(res.table["tau"][-1]),
                 "final_max_abs": float(res.table["max_abs"][-1]),
-                "max_guard_ratio": max(h[2] for h in res.guard.history) if res.guard else None,
+                "max_guard_ratio": _judged_max(res.guard.history) if res.guard else None,
                 "state_difference": float(np.max(np.abs(data - ref))),
             }
             _logger.warning("%s", rec)
@@ -509,7 +519,8 @@ def _command(args: Any) -> int:
     for r in result.get("resolved", []):
         verdict = "clean" if r["stopped"] is None else f"STOPPED at tau = {r['stopped_at']}"
         print(
-            f"resolved run {r['grid']} until {r['until']:g} dt={r['dt']:g}: guard {verdict}, "
+            f"resolved run {r['kelvin']} {r['grid']} until {r['until']:g} dt={r['dt']:g}: "
+            f"guard {verdict}, largest ratio {r['max_guard_ratio']:.3g}, "
             f"final max|A| = {r['final_max_abs']:.4g}, state difference from the first dt "
             f"{r['state_difference']:.1e}"
         )

@@ -273,22 +273,37 @@ class GuardTracker(TrackerBase):
     """Stop a run on NaN, on ``max|A| > bound``, or on grid-scale growth the equation forbids.
 
     The grid-scale check compares the energy in the shell of the highest wavenumbers
-    (``|k_axis| > shell * k_Nyquist`` along any axis, index set ``s``) with what the
-    semi-discrete equation ``dA_k/dtau = L_k(tau) A_k + N_k(A)`` allows between two
-    checks at ``t1 < t2``: by Duhamel's formula
+    (``|k_axis| > shell * k_Nyquist`` along any axis, index set ``s``; for a Lees-Edwards
+    operator the sheared labels ``(k, p)``) with what the semi-discrete equation
+    ``dA_k/dtau = L_k(tau) A_k + N_k(A)`` allows between two checks at ``t1 < t2``.  ``L`` is
+    diagonal in the labels, so by Duhamel's formula, in exact arithmetic,
 
     .. math::
 
         \\|A_s(t_2)\\| \\le g \\|A_s(t_1)\\|
-            + (t_2 - t_1) \\max(1, g) \\max_{t \\in \\{t_1, t_2\\}} \\|N_s(A(t))\\|,
-        \\qquad g = \\max_{k \\in s} \\exp \\mathrm{Re} \\int_{t_1}^{t_2} L_k \\, d\\tau,
+            + (t_2 - t_1)\\, G \\max_{t \\in \\{t_1, t_2\\}} \\|N_s(A(t))\\|,
+        \\qquad g = \\max_{k \\in s} e^{\\mathrm{Re} \\Lambda_k(t_1, t_2)},
+        \\quad G = \\max_{k \\in s}\\, \\max_{t_1 \\le t \\le t_2} e^{\\mathrm{Re}
+            \\Lambda_k(t, t_2)},
 
-    with the nonlinearity ``N`` of the state on the grid and the Fourier symbols of the
-    discretisation in use.  A numerical instability (an explicit solver above its stability
-    limit) makes the strongly damped shell modes grow, far beyond this bound; a resolved
-    run, with any ``dt``, stays within it (the states at the checks are the same), also
-    when the equation itself moves energy into the shell (no ``xi`` diffusion, harmonics
-    of a growing mode).  The verdict therefore depends on the states only, not on ``dt``.
+    with ``Lambda_k(t, t2) = int_t^{t2} L_k``, the nonlinearity ``N`` of the state on the
+    grid and the Fourier symbols of the discretisation in use.  The first term is exact for
+    a time-dependent operator too (the exact integral of ``L_k``, so transient growth of a
+    Kelvin mode whose lab wavenumber passes through zero is allowed: it is physics).  The
+    second is exact up to using the forcing at the two checks for its maximum in between.
+    ``G >= max(1, g)``: for a time-dependent operator a label may decay early in the interval
+    and grow late (``Lambda(t, t2) > 0 > Lambda(t1, t2)``), so ``G`` is taken over 8
+    sub-intervals (``G <= exp(max(0, Re sigma_c) (t2 - t1))`` for the quadratic operators).
+    A numerical instability (an explicit solver above its stability limit) makes the
+    strongly damped shell modes grow, far beyond this bound; a resolved run, with any ``dt``,
+    stays within it (the states at the checks are the same), also when the equation itself
+    moves energy into the shell (no ``xi`` diffusion, harmonics of a growing mode).  Below
+    ``floor`` (shell energy fraction) the shell holds round-off (the FFTs add ~1e-16
+    relative to every label each step, which no exact-arithmetic bound covers: with the
+    Lees-Edwards operator, whose far-sheared shell labels decay by ``e^{-100}`` and more
+    between checks, the ratio there reaches ~20 at shell fractions ~1e-32); such checks are
+    not judged and their ratio is recorded as ``nan`` in :attr:`history`.  The verdict
+    therefore depends on the states only, not on ``dt``.
 
     Parameters
     ----------
@@ -350,7 +365,8 @@ class GuardTracker(TrackerBase):
         self.failure: dict[str, Any] | None = None
         self.last_clean_state: Any = None
         self.last_clean_time: float | None = None
-        #: ``(tau, shell energy fraction, ||A_s|| / allowed)`` of every check
+        #: ``(tau, shell energy fraction, ||A_s|| / allowed)`` of every check (the ratio is
+        #: ``nan`` where the check is not judged: the first check, fraction below ``floor``)
         self.history: list[tuple[float, float, float]] = []
 
     def attach(self, eq: Any, solver: str | None, symbols: str | None) -> None:
@@ -413,11 +429,15 @@ class GuardTracker(TrackerBase):
         if amax > self.bound:
             self._fail(field, t, f"max|A| = {amax:.3g} exceeds the bound {self.bound:g}")
 
-    def _allowed_growth(self, t1: float, t2: float) -> float:
-        """``g = max_{k in shell} exp Re int_{t1}^{t2} L_k`` (see the class docstring)."""
+    def _allowed_growth(self, t1: float, t2: float) -> tuple[float, float]:
+        """``(g, G)`` of the class docstring (``G`` from the starts ``t1 + j (t2 - t1)/8``)."""
         kind = self.symbols or "finite-difference"
-        lam = self.eq.log_growth(self._grid, t1, t2, kind)[self._mask]
-        return float(np.exp(np.max(lam)))
+        g_log = float(np.max(self.eq.log_growth(self._grid, t1, t2, kind)[self._mask]))
+        big = max(0.0, g_log)
+        for j in range(1, 8):
+            s = t1 + (t2 - t1) * j / 8.0
+            big = max(big, float(np.max(self.eq.log_growth(self._grid, s, t2, kind)[self._mask])))
+        return math.exp(g_log), math.exp(big)
 
     def handle(self, field: Any, t: float) -> None:
         self.screen(field, t)
@@ -436,10 +456,13 @@ class GuardTracker(TrackerBase):
             ratio = 0.0
             if self._prev is not None and t > self._prev[0]:
                 t1, a_s1, n_s1 = self._prev
-                g = self._allowed_growth(t1, t)
-                allowed = g * a_s1 + (t - t1) * max(1.0, g) * max(n_s1, n_s)
-                ratio = a_s / allowed if allowed > 0 else (math.inf if a_s > 0 else 0.0)
-                if frac > self.floor and ratio > self.growth:
+                if frac > self.floor:
+                    g, big = self._allowed_growth(t1, t)
+                    allowed = g * a_s1 + (t - t1) * big * max(n_s1, n_s)
+                    ratio = a_s / allowed if allowed > 0 else (math.inf if a_s > 0 else 0.0)
+                else:
+                    ratio = math.nan  # round-off level: not judged
+                if ratio > self.growth:
                     self._strikes += 1
                 else:
                     self._strikes = 0

@@ -203,6 +203,7 @@ def test_quadratic_weights_agree_with_a_refined_quadrature_to_1e_10(sigma, D, h,
         assert max(_weight_errors(w, ref)) < 1e-10, (t, _weight_errors(w, ref))
 
 
+@pytest.mark.filterwarnings("ignore::scipy.integrate.IntegrationWarning")
 def test_quadratic_weights_agree_with_scipy_quad_of_the_closed_form_exponent():
     from scipy.integrate import quad
 

@@ -172,3 +172,32 @@ def test_guard_rejects_bad_parameters():
         GuardTracker(shell=1.5)
     with pytest.raises(ValueError, match="growth"):
         GuardTracker(growth=1.0)
+
+
+def test_guard_passes_a_resolved_lees_edwards_run_and_stops_an_unstable_dt():
+    # the quadratic Lees-Edwards operator in its real-space form (D1 = D tau^2/eps^2 grows):
+    # runge-kutta below its stability limit at the end of [2, 2.5] is resolved (judged checks
+    # within the bound), 1.2x above the limit at its start it is unstable from the first step
+    c = TDGLCoefficients(sigma_c=1.0, D=0.2, beta_bar=-1.0, eps=1.0, kelvin="quadratic")
+    eq = HybridTDGL3(c)
+    grid = default_grid((16, 16))
+    rng = np.random.default_rng(2)
+    state = _plane_wave(grid, 0, 1, 0.3)
+    state.data += 1e-6 * (rng.normal(size=grid.shape) + 1j * rng.normal(size=grid.shape))
+    span = (2.0, 2.5)
+    kw = dict(t_range=span, solver="runge-kutta", backend="numpy", adaptive=False)
+    low = 0.9 * explicit_stability_limit(eq, grid, "runge-kutta", span[1])
+    guard = GuardTracker(low)
+    eq.solve(state, dt=low, tracker=[guard], **kw)
+    judged = [h[2] for h in guard.history if not np.isnan(h[2])]
+    assert guard.failure is None and judged and max(judged) < 1.2, max(judged)
+    # the same run by etdrk4 (exact integrating factor) is judged clean as well
+    guard = GuardTracker(0.01)
+    eq.solve(state, dt=0.01, t_range=span, solver="etdrk4", tracker=[guard])
+    judged = [h[2] for h in guard.history if not np.isnan(h[2])]
+    assert guard.failure is None and (not judged or max(judged) < 1.2), max(judged)
+    high = 1.2 * explicit_stability_limit(eq, grid, "runge-kutta", span[0])
+    guard = GuardTracker(high)
+    with pytest.raises(TDGLInstabilityError, match="grew faster than the equation allows"):
+        eq.solve(state, dt=high, tracker=[guard], **kw)
+    assert guard.failure["tau"] < span[1]
