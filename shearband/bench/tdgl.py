@@ -60,6 +60,33 @@ def bench_problem(n: int, tau_end: float = 0.1):
     return eq, pde.ScalarField(grid, a, dtype=complex), tau_end
 
 
+#: The Lees-Edwards benchmark: the same growth and saturation, with the quadratic
+#: Lees-Edwards operator ``sigma_c - D (p - k tau/eps)^2`` (sheared coordinates; its
+#: real-space form ``D1 = D tau^2/eps^2``, ``D2 = -2 D tau/eps`` for py-pde's solvers).
+LE_COEFFS: dict[str, Any] = {
+    "sigma_c": 12.0,
+    "D": 1.0,
+    "beta_bar": -12.0,
+    "eps": 2.0 / 189.0,
+    "kelvin": "quadratic",
+    "source": "user",
+}
+#: Its default end time (tau/eps = 1.9 at the end: D1 grows from 0 to 3.6 D; the explicit
+#: limit shrinks 4.6x over the run; 2150 runge-kutta steps at 256^2).
+LE_TAU_END = 0.02
+
+
+def lees_edwards_problem(n: int, tau_end: float = LE_TAU_END):
+    """Equation (``kelvin="quadratic"``), initial state and end time on an ``n x n`` grid."""
+    import pde
+
+    from ..tdgl import HybridTDGL3, TDGLCoefficients, default_grid
+
+    eq = HybridTDGL3(TDGLCoefficients.from_dict(LE_COEFFS))
+    _, state, _ = bench_problem(n, tau_end)
+    return eq, pde.ScalarField(default_grid((n, n)), state.data, dtype=complex), tau_end
+
+
 def _fit_dt(dt: float | None, tau_end: float) -> float | None:
     """Largest dt <= ``dt`` dividing ``tau_end`` (fixed steppers round the step count)."""
     return None if dt is None else tau_end / math.ceil(tau_end / dt - 1e-9)
@@ -93,18 +120,27 @@ def work_precision(
     fractions=(1.0, 0.5),
     quick: bool = False,
     scipy_large: bool = False,
+    problem: str = "lab",
 ) -> list[dict[str, Any]]:
     """Run the work-precision benchmark; return JSON-safe records.
 
-    Records have keys ``solver, grid, dt, error, seconds, compile_seconds`` (plus
-    ``steps``, ``options`` and ``failed`` when a run failed).
+    ``problem``: ``"lab"`` (:data:`BENCH_COEFFS`, the lab-frame ``D1(tau)``, ``D2(tau)``)
+    or ``"lees-edwards"`` (:data:`LE_COEFFS`; py-pde's solvers run its real-space form
+    on the same finite-difference discretisation, their fixed steps at the explicit limit
+    of ``tau_end``, where it is smallest).  Records have keys ``problem, solver, grid, dt,
+    error, seconds, compile_seconds`` (plus ``steps``, ``options`` and ``failed`` when a
+    run failed).
     """
     from ..tdgl import explicit_stability_limit
 
+    if problem not in ("lab", "lees-edwards"):
+        raise ValueError(f"problem = {problem!r} is not one of lab, lees-edwards")
+    le = problem == "lees-edwards"
     records: list[dict[str, Any]] = []
     for n in grids:
-        eq, state, t_end = bench_problem(n, tau_end)
-        ref_dt = t_end / 1024
+        eq, state, t_end = lees_edwards_problem(n, tau_end) if le else bench_problem(n, tau_end)
+        t_lim = t_end if le else 0.0
+        ref_dt = t_end / (256 if le else 1024)
         ref = _run(eq, state, t_end, "etdrk4", ref_dt, symbols="finite-difference")
         ref2 = _run(eq, state, t_end, "etdrk4", 2 * ref_dt, symbols="finite-difference")
         norm = float(np.linalg.norm(ref["data"]))
@@ -112,6 +148,7 @@ def work_precision(
         _logger.warning("grid %d: reference self-check (dt vs 2dt) %.2e", n, ref_err)
         records.append(
             {
+                "problem": problem,
                 "solver": "reference-check",
                 "grid": f"{n}x{n}",
                 "dt": 2 * ref_dt,
@@ -120,8 +157,8 @@ def work_precision(
                 "compile_seconds": 0.0,
             }
         )
-        lim_euler = explicit_stability_limit(eq, state.grid, "euler", 0.0, amplitude=1.0)
-        lim_rk = explicit_stability_limit(eq, state.grid, "runge-kutta", 0.0, amplitude=1.0)
+        lim_euler = explicit_stability_limit(eq, state.grid, "euler", t_lim, amplitude=1.0)
+        lim_rk = explicit_stability_limit(eq, state.grid, "runge-kutta", t_lim, amplitude=1.0)
         runs: list[tuple[str, float | None, dict]] = []
         for f in fractions:
             runs.append(("euler", 0.95 * f * lim_euler, {}))
@@ -134,13 +171,19 @@ def work_precision(
         # shared machine): one tolerance reaching 1e-6, on 256^2 only if asked for
         if n <= 128 or scipy_large:
             runs.append(("scipy", None, {"rtol": 1e-7, "atol": 1e-10}))
-        for m in (5, 10, 20, 40) if not quick else (10, 20):
+        steps = (
+            ((2, 4, 8, 16) if not quick else (4, 8))
+            if le
+            else ((5, 10, 20, 40) if not quick else (10, 20))
+        )
+        for m in steps:
             runs.append(("etdrk4", t_end / m, {"symbols": "finite-difference"}))
         for solver, dt, kw in runs:
             if quick and solver in ("crank-nicolson", "implicit") and n > 128:
                 continue
             r = _run(eq, state, t_end, solver, dt, **kw)
             rec = {
+                "problem": problem,
                 "solver": solver + ("-adaptive" if kw.get("adaptive") else ""),
                 "grid": f"{n}x{n}",
                 "dt": dt,
@@ -161,19 +204,22 @@ def work_precision(
     return records
 
 
-def speedup_at(records: list[dict[str, Any]], grid: str, target: float = 1e-6) -> dict[str, Any]:
+def speedup_at(
+    records: list[dict[str, Any]], grid: str, target: float = 1e-6, problem: str = "lab"
+) -> dict[str, Any]:
     """Fastest ETDRK4 and fastest built-in run reaching ``error <= target`` on ``grid``."""
     ok = [
         r
         for r in records
         if r["grid"] == grid
+        and r.get("problem", "lab") == problem
         and r.get("error") is not None
         and r["error"] <= target
         and r["solver"] != "reference-check"
     ]
     ours = [r for r in ok if r["solver"] == "etdrk4"]
     builtin = [r for r in ok if r["solver"] != "etdrk4"]
-    out: dict[str, Any] = {"grid": grid, "target": target}
+    out: dict[str, Any] = {"problem": problem, "grid": grid, "target": target}
     if ours:
         out["etdrk4"] = min(ours, key=lambda r: r["seconds"])
     if builtin:
@@ -422,13 +468,19 @@ def resolved_run_verdicts(
 
 
 def _format_table(records: list[dict[str, Any]]) -> str:
-    lines = [f"{'solver':<22}{'grid':>9}{'dt':>11}{'error':>11}{'seconds':>10}{'compile':>9}"]
+    lines = [
+        f"{'problem':<14}{'solver':<22}{'grid':>9}{'dt':>11}{'error':>11}{'seconds':>10}"
+        f"{'compile':>9}"
+    ]
     for r in records:
         dt = "auto" if r.get("dt") is None else f"{r['dt']:.3g}"
         err = "FAILED" if r.get("error") is None else f"{r['error']:.2e}"
         sec = "-" if r.get("seconds") is None else f"{r['seconds']:.2f}"
         com = "-" if r.get("compile_seconds") is None else f"{r['compile_seconds']:.2f}"
-        lines.append(f"{r['solver']:<22}{r['grid']:>9}{dt:>11}{err:>11}{sec:>10}{com:>9}")
+        lines.append(
+            f"{r.get('problem', 'lab'):<14}{r['solver']:<22}{r['grid']:>9}{dt:>11}{err:>11}"
+            f"{sec:>10}{com:>9}"
+        )
     return "\n".join(lines)
 
 
@@ -440,18 +492,30 @@ def _plot(records: list[dict[str, Any]], path: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    grids = sorted({r["grid"] for r in records}, key=lambda g: int(g.split("x")[0]))
-    fig, axes = plt.subplots(1, len(grids), figsize=(6 * len(grids), 4.5), squeeze=False)
-    for ax, g in zip(axes[0], grids, strict=True):
+    panels = sorted(
+        {(r.get("problem", "lab"), r["grid"]) for r in records},
+        key=lambda pg: (pg[0], int(pg[1].split("x")[0])),
+    )
+    fig, axes = plt.subplots(1, len(panels), figsize=(6 * len(panels), 4.5), squeeze=False)
+    for ax, (prob, g) in zip(axes[0], panels, strict=True):
         by: dict[str, list] = {}
         for r in records:
-            if r["grid"] == g and r.get("error") and r["solver"] != "reference-check":
+            if (
+                r["grid"] == g
+                and r.get("problem", "lab") == prob
+                and r.get("error")
+                and r["solver"] != "reference-check"
+            ):
                 by.setdefault(r["solver"], []).append((r["error"], r["seconds"]))
         for name, pts in sorted(by.items()):
             pts.sort()
             ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=name)
         ax.axvline(1e-6, color="grey", ls=":")
-        ax.set(xlabel="relative L2 error at tau_end", ylabel="solver wall time [s]", title=g)
+        ax.set(
+            xlabel="relative L2 error at tau_end",
+            ylabel="solver wall time [s]",
+            title=f"{prob} {g}",
+        )
         ax.legend(fontsize=8)
     fig.tight_layout()
     try:
@@ -474,11 +538,20 @@ def _command(args: Any) -> int:
         result["resolved"] = resolved_run_verdicts()
     else:
         grids = tuple(int(g) for g in args.grids.split(","))
-        recs = work_precision(
-            grids, tau_end=args.tau_end, quick=args.quick, scipy_large=args.scipy_large
-        )
+        problems = ("lab", "lees-edwards") if args.problem == "both" else (args.problem,)
+        recs = []
+        for prob in problems:
+            recs += work_precision(
+                grids,
+                tau_end=args.tau_end if prob == "lab" else args.le_tau_end,
+                quick=args.quick,
+                scipy_large=args.scipy_large,
+                problem=prob,
+            )
         result["records"] = recs
-        result["speedup"] = [speedup_at(recs, f"{n}x{n}") for n in grids]
+        result["speedup"] = [
+            speedup_at(recs, f"{n}x{n}", problem=prob) for prob in problems for n in grids
+        ]
         if not args.no_cache_check:
             result["cached_start"] = cached_start_seconds()
         if args.plot:
@@ -493,12 +566,13 @@ def _command(args: Any) -> int:
         for s in result["speedup"]:
             if "speedup" in s:
                 print(
-                    f"{s['grid']}: at error <= 1e-6 etdrk4 {s['etdrk4']['seconds']:.2f} s vs "
+                    f"{s['problem']} {s['grid']}: at error <= 1e-6 etdrk4 "
+                    f"{s['etdrk4']['seconds']:.2f} s vs "
                     f"{s['builtin']['solver']} {s['builtin']['seconds']:.2f} s: "
                     f"speed-up {s['speedup']:.1f}x"
                 )
             else:
-                print(f"{s['grid']}: no comparison possible at 1e-6: {s}")
+                print(f"{s['problem']} {s['grid']}: no comparison possible at 1e-6: {s}")
         for c in result.get("cached_start", []):
             print(
                 f"new process: import {c['import_seconds']:.2f} s, solve() "
@@ -540,7 +614,19 @@ def register(bench_subparsers: Any) -> None:
     p.add_argument("--force", action="store_true", help="replace existing --json/--plot files")
     p.add_argument("--plot", metavar="PNG", help="write the work-precision plot")
     p.add_argument("--grids", default="128,256", help="comma-separated grid sizes n (n x n)")
-    p.add_argument("--tau-end", type=float, default=0.1, help="end time (tau)")
+    p.add_argument("--tau-end", type=float, default=0.1, help="end time (tau), lab problem")
+    p.add_argument(
+        "--problem",
+        choices=("lab", "lees-edwards", "both"),
+        default="both",
+        help="work-precision problem: lab-frame D1/D2, the Lees-Edwards quadratic operator, both",
+    )
+    p.add_argument(
+        "--le-tau-end",
+        type=float,
+        default=LE_TAU_END,
+        help="end time (tau) of the Lees-Edwards problem",
+    )
     p.add_argument("--quick", action="store_true", help="fewer runs")
     p.add_argument(
         "--scipy-large",

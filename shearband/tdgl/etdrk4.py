@@ -34,7 +34,12 @@ need new weights every step.
 Backends (py-pde's names): ``numba`` runs the weights, the nonlinearity and the stage
 combinations in small cached numba kernels; ``numpy`` runs the same arithmetic as numpy
 array expressions and evaluates the nonlinearity with the equation's own
-:meth:`~shearband.tdgl.pdes.HybridTDGLBase.nonlinear_term` (nothing is compiled).  FFTs use
+:meth:`~shearband.tdgl.pdes.HybridTDGLBase.nonlinear_term` (nothing of this module is
+compiled).  Exception on both backends: with a Lees-Edwards operator (``kelvin`` not
+``"none"``) the weights and ``Lambda_k`` come from the cached numba kernels of
+:mod:`.kelvin_weights` (there is no numpy version: a per-mode window and panel count do not
+vectorise, and a numpy loop over modes would cost seconds per step), so the numpy backend
+then loads (or, on a cold cache, compiles) those kernels.  FFTs use
 :mod:`scipy.fft` (``workers`` threads) on both: numba has no FFT in nopython mode
 (``numpy.fft`` is not supported there; rocket-fft would be an extra dependency), and pocketfft
 through scipy is as fast as it gets without FFTW.
@@ -358,7 +363,8 @@ class ETDRK4Stepper:
     info : dict
         The solver's info dict; ``max_log_correction`` is updated in it.
     backend : {"numba", "numpy"}
-        Where the weights, stage combinations and nonlinearity run (see the module docstring).
+        Where the weights, stage combinations and nonlinearity run (see the module docstring;
+        the Lees-Edwards weights are numba on both).
     """
 
     def __init__(

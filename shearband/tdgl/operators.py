@@ -94,7 +94,8 @@ class KelvinOperator:
         return log_factors(self.kernel_args(), t1, t2, self.size).reshape(self.shape)
 
     def rate(self, t: float, dt: float = 1e-7) -> np.ndarray:
-        """``L_k(t)`` (per ``tau``), by a symmetric difference of ``Lambda`` (numpy backend)."""
+        """``L_k(t)`` (per ``tau``), by a symmetric difference of ``Lambda`` (used by the
+        numpy reference right-hand side; ``Lambda`` is the compiled kernel on every backend)."""
         lo = max(0.0, t - dt)
         return self.log_factor(lo, t + dt) / (t + dt - lo)
 

@@ -327,3 +327,16 @@ def test_scene_start_from_a_2d_dem_density_keeps_its_streamwise_structure():
         grid, cfg, None, carrier_mode=1, scale=scale, dem_field=nu, coeffs=c, tau0=0.2
     )
     assert np.allclose(to_lab_frame(st2, 0.2, eps).data, st.data, atol=1e-12)
+
+
+def test_numpy_and_numba_backends_agree_with_the_lees_edwards_operator():
+    # both take the weights from the compiled kelvin_weights kernels (docs/tdgl.md); the
+    # stage arithmetic and the nonlinearity are numpy expressions on the numpy backend
+    c = TDGLCoefficients(sigma_c=2.0, D=0.05, beta_bar=-3.0, gamma_bar=-1.0, eps=0.2)
+    grid = default_grid((16, 16))
+    state = _start(grid)
+    kw = {"t_range": 0.2, "dt": 0.02, "solver": "etdrk4", "tracker": None}
+    eq = HybridTDGL5(c.replace(kelvin="quadratic"))
+    a = eq.solve(state, backend="numba", **kw).data
+    b = eq.solve(state, backend="numpy", **kw).data
+    assert np.max(np.abs(a - b)) < 1e-12
