@@ -24,7 +24,7 @@ def test_resolved_runs_pass_the_guard_at_every_dt():
     # issue 11 section 5: 64x64 until 5 stopped at tau = 3.5 and 16x16 until 1 at 0.05 as
     # "spurious grid-scale growth", although dt = 0.001 gives the same states
     recs = resolved_run_verdicts()
-    assert len(recs) == 4
+    assert len(recs) == 8  # 2 cases x 2 dt x 2 operators (lab form, Lees-Edwards quadratic)
     for rec in recs:
         assert rec["stopped"] is None, rec
         assert rec["final_tau"] == pytest.approx(rec["until"])
