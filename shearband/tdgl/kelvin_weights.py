@@ -34,10 +34,13 @@ max(0, Re sigma_c) w`` (found by bisection on the monotone pieces of the real cu
 rest of the half step is below ``e^{-32}`` relative), and the window is integrated by
 Gauss-Legendre with 6, 12 or 24 nodes on 1 or more equal panels chosen from the size of
 the exponent on each panel (:data:`PANEL_A`, :data:`PANEL_B`, :data:`PANEL_C`, measured
-bounds).  Labels with a constant rate (``k = 0``) use the Kassam-Trefethen closed forms.
-With real ``sigma_c`` and ``D`` every exponential is real.  All in one cached numba loop
-without Python objects: 256^2 labels cost ~0.03-0.05 s per step on the shared 2-core
-machine (was 0.3-0.7 s with the adaptive quadrature below), and the weights agree with a
+bounds).  Stiff, nearly exponential half steps (``-Re a w >= 45`` and ``b``, ``c``,
+``Im a`` small on the scale ``1/|Re a|``; most labels once ``tau/eps`` is large) use
+8-node Gauss-Laguerre in ``y = -Re a v`` instead.  Labels with a constant rate
+(``k = 0``) use the Kassam-Trefethen closed forms.  With real ``sigma_c`` and ``D`` every
+exponential is real.  All in one cached numba loop without Python objects: 256^2 labels
+cost ~0.03-0.05 s per step on the shared 2-core machine at small ``tau``, ~0.02 s later
+(was 0.3-0.7 s with the adaptive quadrature below), and the weights agree with a
 6x refined quadrature to ~1e-11 of their scale (``|Q|``) (tests).
 
 Exact Kelvin operator (kind 2, tabulated): per mode adaptive Gauss-Legendre quadrature on
@@ -307,6 +310,9 @@ PANEL_A, PANEL_B, PANEL_C = 18.0, 12.0, 8.0
 _G12_X, _G12_W = np.polynomial.legendre.leggauss(12)
 _G12_X = np.ascontiguousarray(0.5 * (_G12_X + 1.0))
 _G12_W = np.ascontiguousarray(0.5 * _G12_W)
+_LAG8_X, _LAG8_W = np.polynomial.laguerre.laggauss(8)
+_LAG8_X = np.ascontiguousarray(_LAG8_X)
+_LAG8_W = np.ascontiguousarray(_LAG8_W)
 _G24_X, _G24_W = np.polynomial.legendre.leggauss(24)
 _G24_X = np.ascontiguousarray(0.5 * (_G24_X + 1.0))
 _G24_W = np.ascontiguousarray(0.5 * _G24_W)
@@ -374,6 +380,26 @@ def _poly_half(a, b, c, grow, w, tb, t, h, refine):
     ``g = 1, l1, l2, l3`` (``l_j`` of ``x = (s - t)/h``) with ``Lambda = a v + b v^2 + c v^3``,
     ``v = tb - s``: Gauss-Legendre (6, 12 or 24 nodes, panels of variation <= 36) on the
     window where the kernel is above ``e^{-WINDOW_CUT}``."""
+    lam = -a.real
+    if lam * w >= 45.0:
+        # stiff and nearly exponential: Gauss-Laguerre in y = lam v, exact for the kernel
+        # e^{-y} times the quadratic l_j, accurate while e^{R} (R = b v^2 + c v^3 + i Im(a) v)
+        # stays smooth over the nodes (y <= 23): error ~ 8! (|b|/lam^2)^8 < 1e-17
+        dev = 529.0 * abs(b) / (lam * lam) + 12167.0 * abs(c) / (lam * lam * lam)
+        if dev + 23.0 * abs(a.imag) / lam <= 1.0:
+            r0 = 0.0 * a
+            r1 = 0.0 * a
+            r2 = 0.0 * a
+            r3 = 0.0 * a
+            for j in range(_LAG8_X.size):
+                v = _LAG8_X[j] / lam
+                ker = np.exp(_cubic(a, b, c, v) + lam * v) * (_LAG8_W[j] / lam)
+                x = (tb - v - t) / h
+                r0 += ker
+                r1 += ker * ((1.0 - x) * (1.0 - 2.0 * x))
+                r2 += ker * (x * (1.0 - x))
+                r3 += ker * (x * (2.0 * x - 1.0))
+            return r0, r1, r2, r3
     cut = WINDOW_CUT + max(0.0, grow) * w
     vs = _window(a.real, b.real, c.real, w, cut)
     # the exponent on [0, vs] about its midpoint, as A x + B x^2 + C x^3 of x in [-1, 1]
