@@ -6,7 +6,11 @@ solved to ``tau_end`` by py-pde's euler, runge-kutta (fixed and adaptive),
 crank-nicolson, implicit and scipy solvers and by the ETDRK4 solver with
 finite-difference symbols (the same discretisation).  Each run reports its relative
 L2 error at ``tau_end`` against a converged ETDRK4 reference, the solver wall time
-and the compilation time separately (py-pde's profiler).
+and the compilation time separately (py-pde's profiler).  The Lees-Edwards problem
+(:data:`LE_COEFFS`, ``--problem lees-edwards``) is the same with the quadratic Lees-Edwards
+operator ``sigma_c - D (p - k tau/eps)^2``: ETDRK4 with its exact time-dependent
+integrating factor against py-pde's solvers on its real-space form ``D1 = D tau^2/eps^2``,
+``D2 = -2 D tau/eps`` (same finite differences).
 
 Stability (``--stability``): for each explicit py-pde solver the largest ``dt``
 that stays clean (no NaN, no spurious grid-scale growth seen by the
