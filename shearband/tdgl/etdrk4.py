@@ -54,6 +54,8 @@ import numba as nb
 import numpy as np
 import scipy.fft
 
+from .phi import _TAYLOR_TERMS, _f123, _phi123
+
 _logger = logging.getLogger(__name__)
 
 __all__ = [
@@ -62,52 +64,6 @@ __all__ = [
     "etdrk4_weights",
     "etdrk4_weights_contour",
 ]
-
-_TAYLOR_TERMS = 30
-
-
-@nb.njit(cache=True)
-def _phi123(z):
-    """phi_1, phi_2, phi_3 of a scalar (real or complex) argument."""
-    if abs(z) < 1.0:  # Taylor: phi_k(z) = sum_n z^n / (n+k)!
-        p1 = 0.0 * z
-        p2 = 0.0 * z
-        p3 = 0.0 * z
-        term = 1.0 + 0.0 * z  # z^n
-        fact = 1.0  # n!
-        for n in range(_TAYLOR_TERMS):
-            f1 = fact * (n + 1)
-            f2 = f1 * (n + 2)
-            f3 = f2 * (n + 3)
-            p1 += term / f1
-            p2 += term / f2
-            p3 += term / f3
-            term = term * z
-            fact *= n + 1
-        return p1, p2, p3
-    ez = np.exp(z)
-    p1 = (ez - 1.0) / z
-    p2 = (ez - 1.0 - z) / (z * z)
-    p3 = (ez - 1.0 - z - 0.5 * z * z) / (z * z * z)
-    return p1, p2, p3
-
-
-@nb.njit(cache=True, inline="always")
-def _f123(z, ez, h):
-    """ETDRK4 weights ``f1, f2, f3`` of ``z = h L`` (``ez = exp(z)``).
-
-    ``|z| < 1``: Taylor series of phi_1..phi_3; otherwise the Kassam-Trefethen closed
-    forms, whose numerators do not cancel for large ``|z|`` (unlike phi_2 - 2 phi_3).
-    """
-    if abs(z) < 1.0:
-        p1, p2, p3 = _phi123(z)
-        return h * (p1 - 3.0 * p2 + 4.0 * p3), h * (p2 - 2.0 * p3), h * (4.0 * p3 - p2)
-    z3 = z * z * z
-    return (
-        h * (-4.0 - z + ez * (4.0 - 3.0 * z + z * z)) / z3,
-        h * (2.0 + z + ez * (z - 2.0)) / z3,
-        h * (-4.0 - 3.0 * z - z * z + ez * (4.0 - z)) / z3,
-    )
 
 
 @nb.njit(cache=True)

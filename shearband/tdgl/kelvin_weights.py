@@ -60,7 +60,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .etdrk4 import _f123, _phi123
+from .phi import _f123, _phi123
 
 __all__ = ["PIECE_VARIATION", "kelvin_step_weights"]
 
