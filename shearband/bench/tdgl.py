@@ -19,8 +19,13 @@ below ``1e-10``) is found by bisection on a grid of ``(D1, D, dx)`` and compared
 with the linear bound :func:`~shearband.tdgl.trackers.explicit_stability_limit`;
 then the guard is shown to stop a run at 1.2x that ``dt`` before its stored output
 is garbage.  Finally :func:`resolved_run_verdicts` runs two resolved ETDRK4 runs that move
-energy into the grid scale by themselves (no ``xi`` diffusion) at two ``dt``: the guard
-must pass both at both ``dt`` (its verdict judges the physics, not the time step).
+energy into the grid scale by themselves (no ``xi`` diffusion) at two ``dt``, with the
+lab-frame form and with the Lees-Edwards quadratic operator: the guard must pass all of them
+(its verdict judges the physics, not the time step).
+
+This module is longer than 600 lines because every file of ``shearband/bench`` is one
+``shearband bench`` subcommand (``tests/test_cli.py``): the two work-precision problems, the
+stability stress test and their report code are the one ``bench tdgl`` command.
 """
 
 from __future__ import annotations
