@@ -512,7 +512,9 @@ def kelvin_step_weights(
         out = tuple(np.empty(n, dtype=float if real else complex) for _ in range(8))
         s_: float | complex = sig.real if real else sig
         d_: float | complex = dd.real if real else dd
-        _poly_weights(float(t), float(h), kind, s_, d_, float(fp[4]), *args[3:6], int(refine), *out)
+        _poly_weights(  # type: ignore[call-arg]
+            float(t), float(h), kind, s_, d_, float(fp[4]), *args[3:6], int(refine), *out
+        )
         return out
     out = tuple(np.empty(n, dtype=complex) for _ in range(8))
     _kelvin_weights(float(t), float(h), *args, _GL_X, _GL_W, *out)  # type: ignore[call-arg]
