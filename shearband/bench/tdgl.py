@@ -6,7 +6,11 @@ solved to ``tau_end`` by py-pde's euler, runge-kutta (fixed and adaptive),
 crank-nicolson, implicit and scipy solvers and by the ETDRK4 solver with
 finite-difference symbols (the same discretisation).  Each run reports its relative
 L2 error at ``tau_end`` against a converged ETDRK4 reference, the solver wall time
-and the compilation time separately (py-pde's profiler).
+and the compilation time separately (py-pde's profiler).  The Lees-Edwards problem
+(:data:`LE_COEFFS`, ``--problem lees-edwards``) is the same with the quadratic Lees-Edwards
+operator ``sigma_c - D (p - k tau/eps)^2``: ETDRK4 with its exact time-dependent
+integrating factor against py-pde's solvers on its real-space form ``D1 = D tau^2/eps^2``,
+``D2 = -2 D tau/eps`` (same finite differences).
 
 Stability (``--stability``): for each explicit py-pde solver the largest ``dt``
 that stays clean (no NaN, no spurious grid-scale growth seen by the
@@ -15,8 +19,13 @@ below ``1e-10``) is found by bisection on a grid of ``(D1, D, dx)`` and compared
 with the linear bound :func:`~shearband.tdgl.trackers.explicit_stability_limit`;
 then the guard is shown to stop a run at 1.2x that ``dt`` before its stored output
 is garbage.  Finally :func:`resolved_run_verdicts` runs two resolved ETDRK4 runs that move
-energy into the grid scale by themselves (no ``xi`` diffusion) at two ``dt``: the guard
-must pass both at both ``dt`` (its verdict judges the physics, not the time step).
+energy into the grid scale by themselves (no ``xi`` diffusion) at two ``dt``, with the
+lab-frame form and with the Lees-Edwards quadratic operator: the guard must pass all of them
+(its verdict judges the physics, not the time step).
+
+This module is longer than 600 lines because every file of ``shearband/bench`` is one
+``shearband bench`` subcommand (``tests/test_cli.py``): the two work-precision problems, the
+stability stress test and their report code are the one ``bench tdgl`` command.
 """
 
 from __future__ import annotations
@@ -60,6 +69,33 @@ def bench_problem(n: int, tau_end: float = 0.1):
     return eq, pde.ScalarField(grid, a, dtype=complex), tau_end
 
 
+#: The Lees-Edwards benchmark: the same growth and saturation, with the quadratic
+#: Lees-Edwards operator ``sigma_c - D (p - k tau/eps)^2`` (sheared coordinates; its
+#: real-space form ``D1 = D tau^2/eps^2``, ``D2 = -2 D tau/eps`` for py-pde's solvers).
+LE_COEFFS: dict[str, Any] = {
+    "sigma_c": 12.0,
+    "D": 1.0,
+    "beta_bar": -12.0,
+    "eps": 2.0 / 189.0,
+    "kelvin": "quadratic",
+    "source": "user",
+}
+#: Its default end time (tau/eps = 1.9 at the end: D1 grows from 0 to 3.6 D; the explicit
+#: limit shrinks 4.6x over the run; 2150 runge-kutta steps at 256^2).
+LE_TAU_END = 0.02
+
+
+def lees_edwards_problem(n: int, tau_end: float = LE_TAU_END):
+    """Equation (``kelvin="quadratic"``), initial state and end time on an ``n x n`` grid."""
+    import pde
+
+    from ..tdgl import HybridTDGL3, TDGLCoefficients, default_grid
+
+    eq = HybridTDGL3(TDGLCoefficients.from_dict(LE_COEFFS))
+    _, state, _ = bench_problem(n, tau_end)
+    return eq, pde.ScalarField(default_grid((n, n)), state.data, dtype=complex), tau_end
+
+
 def _fit_dt(dt: float | None, tau_end: float) -> float | None:
     """Largest dt <= ``dt`` dividing ``tau_end`` (fixed steppers round the step count)."""
     return None if dt is None else tau_end / math.ceil(tau_end / dt - 1e-9)
@@ -93,18 +129,27 @@ def work_precision(
     fractions=(1.0, 0.5),
     quick: bool = False,
     scipy_large: bool = False,
+    problem: str = "lab",
 ) -> list[dict[str, Any]]:
     """Run the work-precision benchmark; return JSON-safe records.
 
-    Records have keys ``solver, grid, dt, error, seconds, compile_seconds`` (plus
-    ``steps``, ``options`` and ``failed`` when a run failed).
+    ``problem``: ``"lab"`` (:data:`BENCH_COEFFS`, the lab-frame ``D1(tau)``, ``D2(tau)``)
+    or ``"lees-edwards"`` (:data:`LE_COEFFS`; py-pde's solvers run its real-space form
+    on the same finite-difference discretisation, their fixed steps at the explicit limit
+    of ``tau_end``, where it is smallest).  Records have keys ``problem, solver, grid, dt,
+    error, seconds, compile_seconds`` (plus ``steps``, ``options`` and ``failed`` when a
+    run failed).
     """
     from ..tdgl import explicit_stability_limit
 
+    if problem not in ("lab", "lees-edwards"):
+        raise ValueError(f"problem = {problem!r} is not one of lab, lees-edwards")
+    le = problem == "lees-edwards"
     records: list[dict[str, Any]] = []
     for n in grids:
-        eq, state, t_end = bench_problem(n, tau_end)
-        ref_dt = t_end / 1024
+        eq, state, t_end = lees_edwards_problem(n, tau_end) if le else bench_problem(n, tau_end)
+        t_lim = t_end if le else 0.0
+        ref_dt = t_end / (256 if le else 1024)
         ref = _run(eq, state, t_end, "etdrk4", ref_dt, symbols="finite-difference")
         ref2 = _run(eq, state, t_end, "etdrk4", 2 * ref_dt, symbols="finite-difference")
         norm = float(np.linalg.norm(ref["data"]))
@@ -112,6 +157,7 @@ def work_precision(
         _logger.warning("grid %d: reference self-check (dt vs 2dt) %.2e", n, ref_err)
         records.append(
             {
+                "problem": problem,
                 "solver": "reference-check",
                 "grid": f"{n}x{n}",
                 "dt": 2 * ref_dt,
@@ -120,8 +166,8 @@ def work_precision(
                 "compile_seconds": 0.0,
             }
         )
-        lim_euler = explicit_stability_limit(eq, state.grid, "euler", 0.0, amplitude=1.0)
-        lim_rk = explicit_stability_limit(eq, state.grid, "runge-kutta", 0.0, amplitude=1.0)
+        lim_euler = explicit_stability_limit(eq, state.grid, "euler", t_lim, amplitude=1.0)
+        lim_rk = explicit_stability_limit(eq, state.grid, "runge-kutta", t_lim, amplitude=1.0)
         runs: list[tuple[str, float | None, dict]] = []
         for f in fractions:
             runs.append(("euler", 0.95 * f * lim_euler, {}))
@@ -134,13 +180,19 @@ def work_precision(
         # shared machine): one tolerance reaching 1e-6, on 256^2 only if asked for
         if n <= 128 or scipy_large:
             runs.append(("scipy", None, {"rtol": 1e-7, "atol": 1e-10}))
-        for m in (5, 10, 20, 40) if not quick else (10, 20):
+        steps = (
+            ((2, 4, 8, 16) if not quick else (4, 8))
+            if le
+            else ((5, 10, 20, 40) if not quick else (10, 20))
+        )
+        for m in steps:
             runs.append(("etdrk4", t_end / m, {"symbols": "finite-difference"}))
         for solver, dt, kw in runs:
             if quick and solver in ("crank-nicolson", "implicit") and n > 128:
                 continue
             r = _run(eq, state, t_end, solver, dt, **kw)
             rec = {
+                "problem": problem,
                 "solver": solver + ("-adaptive" if kw.get("adaptive") else ""),
                 "grid": f"{n}x{n}",
                 "dt": dt,
@@ -161,19 +213,22 @@ def work_precision(
     return records
 
 
-def speedup_at(records: list[dict[str, Any]], grid: str, target: float = 1e-6) -> dict[str, Any]:
+def speedup_at(
+    records: list[dict[str, Any]], grid: str, target: float = 1e-6, problem: str = "lab"
+) -> dict[str, Any]:
     """Fastest ETDRK4 and fastest built-in run reaching ``error <= target`` on ``grid``."""
     ok = [
         r
         for r in records
         if r["grid"] == grid
+        and r.get("problem", "lab") == problem
         and r.get("error") is not None
         and r["error"] <= target
         and r["solver"] != "reference-check"
     ]
     ours = [r for r in ok if r["solver"] == "etdrk4"]
     builtin = [r for r in ok if r["solver"] != "etdrk4"]
-    out: dict[str, Any] = {"grid": grid, "target": target}
+    out: dict[str, Any] = {"problem": problem, "grid": grid, "target": target}
     if ours:
         out["etdrk4"] = min(ours, key=lambda r: r["seconds"])
     if builtin:
@@ -352,7 +407,7 @@ def stability_stress(
 #: Coefficients of the resolved runs of :func:`resolved_run_verdicts` (no xi diffusion: the
 #: equation itself feeds the xi grid scale through the cubic term).
 RESOLVED_COEFFS: dict[str, Any] = {
-    "kelvin": "none",  # the lab-frame form of issue 11 (no xi diffusion)
+    "kelvin": "none",  # the lab-frame form of issue 11 (no xi diffusion); also run "quadratic"
     "sigma_c": 1.0,
     "D": 0.01,
     "beta_bar": -1.0,
@@ -364,24 +419,33 @@ RESOLVED_COEFFS: dict[str, Any] = {
 RESOLVED_CASES: tuple[tuple[tuple[int, int], float], ...] = (((64, 64), 5.0), ((16, 16), 1.0))
 
 
+def _judged_max(history: list[tuple[float, float, float]]) -> float:
+    """Largest ratio to the guard's bound over the judged checks (not ``nan``)."""
+    return max((h[2] for h in history if not math.isnan(h[2])), default=0.0)
+
+
 def resolved_run_verdicts(
-    cases: Any = RESOLVED_CASES, dts: tuple[float, ...] = (0.01, 0.001)
+    cases: Any = RESOLVED_CASES,
+    dts: tuple[float, ...] = (0.01, 0.001),
+    kelvins: tuple[str, ...] = ("none", "quadratic"),
 ) -> list[dict[str, Any]]:
     """The guard's verdict on resolved ETDRK4 runs at several ``dt``.
 
     Each case is run as ``shearband tdgl --grid NxM --until T --dt DT`` does (smooth noise
     of rms 0.01, seed 0, statistics and guard every ``T/100``).  Returns one record per
-    case and ``dt`` with ``stopped`` (the guard's message or ``None``), the final max
-    ``|A|``, the largest ratio of the shell amplitude to what the equation allows
-    (``max_guard_ratio``; the guard needs > 1.2 in 5 consecutive checks), and the largest
-    difference of the final state from the run at the first ``dt`` (``state_difference``).
+    case, linear operator (``kelvins``: the lab form of issue 11 and the Lees-Edwards
+    quadratic operator, same coefficients) and ``dt`` with ``stopped`` (the guard's message or
+    ``None``), the final max ``|A|``, the largest ratio of the shell amplitude to what the
+    equation allows over the judged checks (``max_guard_ratio``; the guard needs > 1.2 in 5
+    consecutive checks), and the largest difference of the final state from the run at the
+    first ``dt`` (``state_difference``).
     """
     from ..tdgl import TDGLCoefficients, default_grid
     from ..tdgl.run import initial_state, run_tdgl
 
-    coeffs = TDGLCoefficients.from_dict(RESOLVED_COEFFS)
     out = []
-    for shape, until in cases:
+    for kelvin, (shape, until) in ((k, c) for k in kelvins for c in cases):
+        coeffs = TDGLCoefficients.from_dict({**RESOLVED_COEFFS, "kelvin": kelvin})
         ref = None
         for dt in dts:
             grid = default_grid(shape)
@@ -396,6 +460,7 @@ def resolved_run_verdicts(
             ref = data if ref is None else ref
             guard = res.info.get("guard")
             rec = {
+                "kelvin": kelvin,
                 "grid": "x".join(map(str, shape)),
                 "until": until,
                 "dt": dt,
@@ -403,7 +468,7 @@ def resolved_run_verdicts(
                 "stopped_at": None if guard is None else guard["tau"],
                 "final_tau": float(res.table["tau"][-1]),
                 "final_max_abs": float(res.table["max_abs"][-1]),
-                "max_guard_ratio": max(h[2] for h in res.guard.history) if res.guard else None,
+                "max_guard_ratio": _judged_max(res.guard.history) if res.guard else None,
                 "state_difference": float(np.max(np.abs(data - ref))),
             }
             _logger.warning("%s", rec)
@@ -412,13 +477,19 @@ def resolved_run_verdicts(
 
 
 def _format_table(records: list[dict[str, Any]]) -> str:
-    lines = [f"{'solver':<22}{'grid':>9}{'dt':>11}{'error':>11}{'seconds':>10}{'compile':>9}"]
+    lines = [
+        f"{'problem':<14}{'solver':<22}{'grid':>9}{'dt':>11}{'error':>11}{'seconds':>10}"
+        f"{'compile':>9}"
+    ]
     for r in records:
         dt = "auto" if r.get("dt") is None else f"{r['dt']:.3g}"
         err = "FAILED" if r.get("error") is None else f"{r['error']:.2e}"
         sec = "-" if r.get("seconds") is None else f"{r['seconds']:.2f}"
         com = "-" if r.get("compile_seconds") is None else f"{r['compile_seconds']:.2f}"
-        lines.append(f"{r['solver']:<22}{r['grid']:>9}{dt:>11}{err:>11}{sec:>10}{com:>9}")
+        lines.append(
+            f"{r.get('problem', 'lab'):<14}{r['solver']:<22}{r['grid']:>9}{dt:>11}{err:>11}"
+            f"{sec:>10}{com:>9}"
+        )
     return "\n".join(lines)
 
 
@@ -430,18 +501,30 @@ def _plot(records: list[dict[str, Any]], path: str) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    grids = sorted({r["grid"] for r in records}, key=lambda g: int(g.split("x")[0]))
-    fig, axes = plt.subplots(1, len(grids), figsize=(6 * len(grids), 4.5), squeeze=False)
-    for ax, g in zip(axes[0], grids, strict=True):
+    panels = sorted(
+        {(r.get("problem", "lab"), r["grid"]) for r in records},
+        key=lambda pg: (pg[0], int(pg[1].split("x")[0])),
+    )
+    fig, axes = plt.subplots(1, len(panels), figsize=(6 * len(panels), 4.5), squeeze=False)
+    for ax, (prob, g) in zip(axes[0], panels, strict=True):
         by: dict[str, list] = {}
         for r in records:
-            if r["grid"] == g and r.get("error") and r["solver"] != "reference-check":
+            if (
+                r["grid"] == g
+                and r.get("problem", "lab") == prob
+                and r.get("error")
+                and r["solver"] != "reference-check"
+            ):
                 by.setdefault(r["solver"], []).append((r["error"], r["seconds"]))
         for name, pts in sorted(by.items()):
             pts.sort()
             ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=name)
         ax.axvline(1e-6, color="grey", ls=":")
-        ax.set(xlabel="relative L2 error at tau_end", ylabel="solver wall time [s]", title=g)
+        ax.set(
+            xlabel="relative L2 error at tau_end",
+            ylabel="solver wall time [s]",
+            title=f"{prob} {g}",
+        )
         ax.legend(fontsize=8)
     fig.tight_layout()
     try:
@@ -464,11 +547,20 @@ def _command(args: Any) -> int:
         result["resolved"] = resolved_run_verdicts()
     else:
         grids = tuple(int(g) for g in args.grids.split(","))
-        recs = work_precision(
-            grids, tau_end=args.tau_end, quick=args.quick, scipy_large=args.scipy_large
-        )
+        problems = ("lab", "lees-edwards") if args.problem == "both" else (args.problem,)
+        recs = []
+        for prob in problems:
+            recs += work_precision(
+                grids,
+                tau_end=args.tau_end if prob == "lab" else args.le_tau_end,
+                quick=args.quick,
+                scipy_large=args.scipy_large,
+                problem=prob,
+            )
         result["records"] = recs
-        result["speedup"] = [speedup_at(recs, f"{n}x{n}") for n in grids]
+        result["speedup"] = [
+            speedup_at(recs, f"{n}x{n}", problem=prob) for prob in problems for n in grids
+        ]
         if not args.no_cache_check:
             result["cached_start"] = cached_start_seconds()
         if args.plot:
@@ -484,12 +576,13 @@ def _command(args: Any) -> int:
         for s in result["speedup"]:
             if "speedup" in s:
                 print(
-                    f"{s['grid']}: at error <= 1e-6 etdrk4 {s['etdrk4']['seconds']:.2f} s vs "
+                    f"{s['problem']} {s['grid']}: at error <= 1e-6 etdrk4 "
+                    f"{s['etdrk4']['seconds']:.2f} s vs "
                     f"{s['builtin']['solver']} {s['builtin']['seconds']:.2f} s: "
                     f"speed-up {s['speedup']:.1f}x"
                 )
             else:
-                print(f"{s['grid']}: no comparison possible at 1e-6: {s}")
+                print(f"{s['problem']} {s['grid']}: no comparison possible at 1e-6: {s}")
         for c in result.get("cached_start", []):
             print(
                 f"new process: import {c['import_seconds']:.2f} s, solve() "
@@ -510,7 +603,8 @@ def _command(args: Any) -> int:
     for r in result.get("resolved", []):
         verdict = "clean" if r["stopped"] is None else f"STOPPED at tau = {r['stopped_at']}"
         print(
-            f"resolved run {r['grid']} until {r['until']:g} dt={r['dt']:g}: guard {verdict}, "
+            f"resolved run {r['kelvin']} {r['grid']} until {r['until']:g} dt={r['dt']:g}: "
+            f"guard {verdict}, largest ratio {r['max_guard_ratio']:.3g}, "
             f"final max|A| = {r['final_max_abs']:.4g}, state difference from the first dt "
             f"{r['state_difference']:.1e}"
         )
@@ -531,7 +625,19 @@ def register(bench_subparsers: Any) -> None:
     p.add_argument("--force", action="store_true", help="replace existing --out/--plot files")
     p.add_argument("--plot", metavar="PNG", help="write the work-precision plot")
     p.add_argument("--grids", default="128,256", help="comma-separated grid sizes n (n x n)")
-    p.add_argument("--tau-end", type=float, default=0.1, help="end time (tau)")
+    p.add_argument("--tau-end", type=float, default=0.1, help="end time (tau), lab problem")
+    p.add_argument(
+        "--problem",
+        choices=("lab", "lees-edwards", "both"),
+        default="both",
+        help="work-precision problem: lab-frame D1/D2, the Lees-Edwards quadratic operator, both",
+    )
+    p.add_argument(
+        "--le-tau-end",
+        type=float,
+        default=LE_TAU_END,
+        help="end time (tau) of the Lees-Edwards problem",
+    )
     p.add_argument("--quick", action="store_true", help="fewer runs")
     p.add_argument(
         "--scipy-large",
