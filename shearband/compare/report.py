@@ -4,8 +4,9 @@
 and writes both files atomically.  The Markdown states plainly the regime, whether
 the theory-derived TDGL grows a band at this nu_0, whether the DEM band grew or
 decayed, the Err table beside the paper's, the scaling factors beside the paper's,
-the calibrated coefficients with uncertainties, the field files and the stage wall times; its
-first lines state the answer (:func:`shearband.compare.statements.answer`).  Numbers that do
+the calibrated coefficients with uncertainties, the field files and the stage wall times; the
+DEM's measured slow rate (optional key ``dem_measured_slow_rate``) beside the fitted band rate;
+its first lines state the answer (:func:`shearband.compare.statements.answer`).  Numbers that do
 not exist (NaN) are ``null`` in ``report.json`` (the package's JSON policy,
 :mod:`shearband.io.jsonfile`) and ``-`` in ``report.md``, where a missing rate says why
 ("not fitted: no band above noise"); no table cell is ever ``nan``.
@@ -172,11 +173,67 @@ def _history(rep: Mapping[str, Any]) -> list[str]:
         amp = h.get("amplitude") or []
         rows.append([label] + _rate_cells(h) + [amp[0] if amp else None, amp[-1] if amp else None])
     head = ["run", "rate (per tau)", "std. error", "fitted tau", "error from", "first", "last"]
+    measured = rep.get("dem_measured_slow_rate")
+    if measured:  # theory-free, beside the fitted one (same units, per tau)
+        rows.append(
+            [f"DEM, measured slow rate of mode {measured.get('mode')}"] + _slow_cells(measured)
+        )
     out = ["## Band-mode amplitude history", ""] + _table(head, rows) + [""]
     dem = hist.get("DEM") or {}
     if dem.get("signal"):
         out += [f"DEM rate fitted to the {dem['signal']}; first/last are 2|c_m|.", ""]
+    if measured:
+        out += [
+            "The measured slow rate is theory-free: the slow branch of the layering mode's "
+            "number, momentum and energy sums (`modes/layering`, recorded during the DEM), "
+            "converted from 1/(2d/U) to 1/tau with eps^2.",
+            "",
+        ]
     return out
+
+
+def _slow_cells(m: Mapping[str, Any]) -> list[Any]:
+    """The measured slow rate's cells of the history table (the reason in words if none)."""
+    window = m.get("window_tau") or [None, None]
+    if not m.get("resolved"):
+        return [
+            str(m.get("note") or "not resolved"),
+            MISSING,
+            MISSING,
+            str(m.get("method") or MISSING),
+            MISSING,
+            MISSING,
+        ]
+    return [
+        _fmt(m.get("rate")),
+        _fmt(m.get("stderr"), 2),
+        f"{_fmt(window[0])}..{_fmt(window[1])}",
+        str(m.get("method") or MISSING),
+        MISSING,
+        MISSING,
+    ]
+
+
+def measured_slow_rate_line(rep: Mapping[str, Any]) -> str | None:
+    """The findings line: the measured slow rate beside the fitted band rate (or why not)."""
+    m = rep.get("dem_measured_slow_rate")
+    if not m:
+        return None
+    fitted = (rep.get("amplitude_history") or {}).get("DEM") or {}
+    rate = fitted.get("rate")
+    beside = (
+        f"; the rate fitted to the band amplitude is {_fmt(rate)} +- "
+        f"{_fmt(fitted.get('rate_stderr'), 2)} per tau"
+        if isinstance(rate, (int, float)) and math.isfinite(rate)
+        else ""
+    )
+    if not m.get("resolved"):
+        return f"- **DEM measured slow rate (mode {m.get('mode')}):** {m.get('note')}{beside}"
+    return (
+        f"- **DEM measured slow rate (mode {m.get('mode')}, theory-free):** "
+        f"{_fmt(m.get('rate'))} +- {_fmt(m.get('stderr'), 2)} per tau; {m.get('method')}"
+        f"{beside}"
+    )
 
 
 def _errors(rep: Mapping[str, Any]) -> list[str]:
@@ -227,7 +284,9 @@ def render_markdown(rep: Mapping[str, Any]) -> str:
     lines += ["## Findings", ""]
     lines += [f"- **Regime (theory):** {rep.get('regime')}"]
     lines += [f"- **Theory-derived TDGL:** {rep.get('theory_band_statement')}"]
-    lines += [f"- **DEM band:** {rep.get('dem_band_statement')}", ""]
+    lines += [f"- **DEM band:** {rep.get('dem_band_statement')}"]
+    slow = measured_slow_rate_line(rep)
+    lines += ([slow] if slow else []) + [""]
     sysd = rep.get("system") or {}
     if sysd:
         lines += ["## System", ""] + _table(

@@ -3,6 +3,7 @@
 ::
 
     dem ──► history (band-mode amplitudes of every snapshot group, from the particles)
+     ├────► slow_rate (measured n = 1 slow rate of the recorded layering modes, theory-free)
      └────► coarse (sample-averaged 2D fields and the profiles of Eqs. barnu-baruy)
     theory (coefficient record, spectrum)
      └─► calibrate (fit to the DEM band-mode history; needs history)
@@ -38,12 +39,13 @@ import numpy as np
 
 from ..compare.paper import paper_case
 from ..compare.statements import convention_notes
+from ..modes.series import SERIES_NAME
 from .loader import Scene
 from .planner import Stage
 from .results import StageContext
 from .stages.coarse import coarse_stage
 from .stages.compare import compare_stage
-from .stages.dem import dem_stage, history_stage
+from .stages.dem import dem_stage, history_stage, layering_every, slow_rate_stage
 from .stages.plots import plots_stage
 from .stages.report import report_stage
 from .stages.spectrum import spectrum_stages
@@ -54,6 +56,8 @@ __all__ = ["HISTORY_MODES", "build_stages", "group_taus", "targets"]
 
 #: Highest density mode kept in the band-mode histories (DEM and TDGL).
 HISTORY_MODES = 8
+#: The layering mode whose slow rate the report measures (theory-free, beside the fitted one).
+SLOW_RATE_MODE = 1
 
 #: The stages each figure reads.
 FIGURE_INPUTS: dict[str, tuple[str, ...]] = {
@@ -101,6 +105,7 @@ def build_stages(
     the info of the field files).
     """
     box, law = scene.box(), scene.contact_law()
+    dt = scene.time_step()
     d, c, t = scene.dem, scene.compare, scene.tdgl
     until = scene.until_tau()
     seeded = d.initial == "seeded"
@@ -124,10 +129,15 @@ def build_stages(
         dem_stage,
         (),
         **{k: d[k] for k in dem_keys},
-        **dict(n=box.n, box_length=box.L, k_n=law.k_n, eta_n=law.eta_n, dt=scene.time_step()),
+        **dict(n=box.n, box_length=box.L, k_n=law.k_n, eta_n=law.eta_n, dt=dt),
         **dict(until_tau=until, group_taus=group_taus(scene)),
         **dict(samples=c.samples, sample_every=c.sample_every),
+        **dict(observables=[SERIES_NAME], observables_every=layering_every(until, box.eps, dt)),
     )
+    st["slow_rate"] = stage(
+        "slow_rate", slow_rate_stage, ("dem",), mode=SLOW_RATE_MODE, seeded=seeded,
+        seed_mode=d.seed_mode, eps=box.eps,
+    )  # fmt: skip
     st["history"] = stage(
         "history", history_stage, ("dem",), band_mode=d.seed_mode, modes=HISTORY_MODES
     )
@@ -189,7 +199,7 @@ def build_stages(
         drift=c.wavenumber_drift, movie=movie, nu0=box.nu0,
     )  # fmt: skip
     # the report also waits for the reconstructions: their fields are results of the run
-    rdeps = ["compare", "theory", "dem", "history", "coarse"]
+    rdeps = ["compare", "theory", "dem", "history", "coarse", "slow_rate"]
     rdeps += [f"tdgl_{s}" for s in t.sources] + [f"reconstruction_{s}" for s in t.sources]
     if "calibrated" in t.sources:
         rdeps.append("calibrate")

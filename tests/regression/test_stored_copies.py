@@ -8,6 +8,7 @@ import json
 import math
 
 import numpy as np
+import pytest
 
 from tests.regression import reference
 
@@ -20,12 +21,30 @@ def test_short_dem_trajectory_is_bit_identical_to_the_stored_copy(tmp_path):
             np.testing.assert_array_equal(value, stored[key], err_msg=key)
 
 
-def test_quick_scene_report_numbers_equal_the_stored_copy(tmp_path):
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    """The quick scene's report.json (one run for the tests of this module)."""
+    return reference.quick_report(tmp_path_factory.mktemp("quick"))
+
+
+def test_quick_scene_report_numbers_equal_the_stored_copy(quick):
     stored = json.loads(reference.QUICK_COPY.read_text())
     stored = {k: (float("nan") if v is None else v) for k, v in stored.items()}
-    fresh = reference.flatten(reference.quick_report(tmp_path))
+    fresh = reference.flatten(quick)
     bad = reference.numbers_differ(fresh, stored)
     assert not bad, "\n".join(bad[:40])
+
+
+def test_quick_scene_report_has_the_measured_slow_rate_with_its_error(quick):
+    """The four replicas' seeded estimate of the n = 1 slow rate, per tau, beside the fitted
+    band rate: a finite rate with a finite error, or the reason in words."""
+    m = quick["dem_measured_slow_rate"]
+    assert m["mode"] == 1 and m["n_replicas"] == 4
+    if m["resolved"]:
+        assert math.isfinite(m["rate"]) and math.isfinite(m["stderr"]) and m["stderr"] > 0
+        assert m["method"].startswith("seeded estimator over 4 replicas")
+    else:
+        assert m["note"].startswith("not resolved")
 
 
 def test_the_comparison_would_see_a_changed_number():

@@ -106,3 +106,24 @@ def test_plan_says_which_stages_are_cached(first_run, tmp_path):
     fresh = plan_text(stages, order, tmp_path / "new").splitlines()
     assert all(" to run " in ln for ln in fresh[1:-1]), fresh
     assert fresh[-1] == f"0 cached, {len(order)} to run"
+
+
+def test_report_puts_the_measured_slow_rate_beside_the_fitted_one(first_run):
+    """report.json has the theory-free slow rate of mode 1 (a rate with its error, or the
+    reason in words) and report.md a line with it next to the fitted band rate, never nan."""
+    import math
+
+    scene, out, _ = first_run
+    rep = json.loads((out / "report.json").read_text())
+    m = rep["dem_measured_slow_rate"]
+    assert m["mode"] == 1 and m["units"].startswith("1/tau")
+    if m["resolved"]:
+        assert math.isfinite(m["rate"]) and 0 < m["stderr"] < 0.5 * abs(m["rate"])
+        # per tau = per (2d/U) / eps^2
+        assert m["rate"] == pytest.approx(m["rate_t"] / scene.box().eps ** 2, rel=1e-12)
+        assert m["method"]
+    else:
+        assert m["note"].startswith(("not resolved", "not measured"))
+    md = (out / "report.md").read_text()
+    line = next(s for s in md.splitlines() if s.startswith("- **DEM measured slow rate"))
+    assert "nan" not in line.lower() and "fitted to the band amplitude" in line

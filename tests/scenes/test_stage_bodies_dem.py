@@ -66,6 +66,38 @@ def test_dem_stage_writes_every_snapshot_group_of_its_schedule(tiny, dem_run):
     assert round_trip(out, wd) == out
 
 
+def test_dem_stage_records_the_layering_modes_without_changing_the_frames(tiny, dem_run, tmp_path):
+    """The recorded mode sums leave every frame bit-identical to a run that records none."""
+    import h5py
+
+    from shearband.scenes.stages.dem import LAYERING_MIN_EVERY
+
+    scene, st = tiny
+    out, _ = dem_run
+    cfg = dict(st["dem"].config)
+    assert cfg["observables"] == ["modes/layering"]
+    assert cfg["observables_every"] >= LAYERING_MIN_EVERY
+    bare = {k: v for k, v in cfg.items() if k not in ("observables", "observables_every")}
+    plain = dem_stage(bare, {}, tmp_path, ctx=StageContext(progress=False))
+    with h5py.File(out.trajectory, "r") as a, h5py.File(plain.trajectory, "r") as b:
+        assert "modes/layering" in a["observables"] and "modes/layering" not in b["observables"]
+        for key in ("position", "velocity", "id"):
+            x, y = a[f"particles/all/{key}/value"], b[f"particles/all/{key}/value"]
+            np.testing.assert_array_equal(np.asarray(x), np.asarray(y), err_msg=key)
+        steps = np.asarray(a["observables/modes/layering/step"])
+    assert steps.size >= 2 and np.all(steps % cfg["observables_every"] == 0)
+
+
+def test_layering_rows_are_capped_in_number_and_cost():
+    from shearband.scenes.stages.dem import LAYERING_MIN_EVERY, LAYERING_SAMPLES, layering_every
+
+    eps, dt = 0.04, 0.01
+    short = layering_every(1.0, eps, dt)  # 62500 steps: the cost floor decides
+    long = layering_every(1000.0, eps, dt)  # 6.25e7 steps: the row count decides
+    assert short == LAYERING_MIN_EVERY
+    assert 1000.0 / (eps**2 * dt) / long <= LAYERING_SAMPLES < 1000.0 / (eps**2 * dt) / (long - 1)
+
+
 def test_history_stage_averages_the_density_modes_of_each_group(tiny, dem_run, tmp_path):
     import h5py
 

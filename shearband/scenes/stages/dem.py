@@ -8,7 +8,12 @@ left in the stage directory; it writes one H5MD trajectory per replica (``trajec
 a core is free, compiles the coarse-graining kernels beside the DEM
 (:mod:`shearband.scenes.compilation`).  ``history`` averages the density modes of every snapshot
 group of every replica (:func:`shearband.compare.history.band_history`,
-:func:`~shearband.compare.history.combine_replicas`).
+:func:`~shearband.compare.history.combine_replicas`).  Every replica also records the
+layering-mode sums ``modes/layering`` every :func:`layering_every` steps (a few per cent of
+the run); ``slow_rate`` measures from them, without any theory, the slow decay rate of the
+mode ``n = 1`` (:func:`shearband.modes.slow_rate.measured_slow_rate`: the seeded estimator
+over the replicas, or one exponential with a bootstrap error for a single run), which the
+report puts beside the rate fitted to the band amplitude.
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import logging
+import math
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -33,14 +39,37 @@ __all__ = [
     "DEM_THREADS",
     "DemOutput",
     "HistoryOutput",
+    "LAYERING_MIN_EVERY",
+    "LAYERING_SAMPLES",
+    "SlowRateOutput",
     "dem_stage",
     "history_stage",
+    "layering_every",
     "replica_seed",
+    "slow_rate_stage",
 ]
 
 #: Threads of the DEM kernel: the serial kernel was measured faster than two threads on the
 #: shared 2-core machine (docs/dem.md); results do not depend on it (fixed summation order).
 DEM_THREADS = 1
+
+#: Fewest steps between two rows of ``modes/layering``: one row costs about 30-55 DEM steps
+#: at any N (0.1-0.18 ms at N = 1024 beside 3.3 us per step, measured on the shared 2-core
+#: machine), so rows 2000 steps apart add 1.5-3 % to the DEM.
+LAYERING_MIN_EVERY = 2000
+#: Rows of ``modes/layering`` aimed at over a long run (fewer when the run is short).
+LAYERING_SAMPLES = 2000
+
+
+def layering_every(until_tau: float, eps: float, dt: float) -> int:
+    """Steps between the ``modes/layering`` rows of a DEM run to ``until_tau``.
+
+    ``max(LAYERING_MIN_EVERY, ceil(steps / LAYERING_SAMPLES))`` with ``steps =
+    until_tau / (eps^2 dt)`` (``dt`` in ``2d/U``): at most :data:`LAYERING_SAMPLES` rows, and
+    never more than a few per cent of the run's cost (:data:`LAYERING_MIN_EVERY`).
+    """
+    steps = float(until_tau) / (float(eps) ** 2 * float(dt))
+    return max(LAYERING_MIN_EVERY, math.ceil(steps / LAYERING_SAMPLES))
 
 
 def replica_seed(seed: int, replica: int) -> int:
@@ -120,6 +149,8 @@ def run_replica(cfg: Config, wd: str, replica: int, progress: bool) -> dict[str,
             progress=progress,
             checkpoint_path=ck,
             checkpoint_every_s=cfg["checkpoint_seconds"],
+            observables_every=int(cfg.get("observables_every", 0)),
+            observables=cfg.get("observables"),
         )
     return {k: float(v) for k, v in sim.diagnostics().items()}
 
@@ -166,6 +197,72 @@ def dem_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) ->
     diags = out[len(out) - n_rep :]
     paths = [_replica_files(wd, r)[0] for r in range(n_rep)]
     return DemOutput(paths[0], list(cfg["group_taus"]), diags[0], paths if n_rep > 1 else None)
+
+
+@dataclass(frozen=True)
+class SlowRateOutput(StageOutput):
+    """The measured slow rate of the DEM's layering mode (``report.json``'s
+    ``dem_measured_slow_rate``; :func:`slow_rate_stage`)."""
+
+    measured: dict[str, Any]
+
+
+def slow_rate_stage(
+    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+) -> SlowRateOutput:
+    """The theory-free slow rate of mode ``cfg["mode"]`` of the DEM replicas.
+
+    A resolved rate has a standard error below
+    :data:`~shearband.modes.seeded.RESOLVED_FRACTION` of its size (the seeded estimator's own
+    test).
+
+    The record: ``rate`` and ``stderr`` per unit ``tau`` (the units of the rate fitted to the
+    band amplitude; ``rate_t``, ``stderr_t`` in ``1/(2d/U)``, ``rate = rate_t / eps^2``),
+    ``method``, ``mode``, ``units``, ``window_tau``, ``n_replicas``, ``resolved`` and, when the
+    rate is not resolved or not measured, ``note`` saying why in words.
+    """
+    from ...modes.seeded import RESOLVED_FRACTION
+    from ...modes.slow_rate import measured_slow_rate
+
+    mode = int(cfg["mode"])
+    paths = inputs["dem"].value.trajectories()
+    rec: dict[str, Any] = dict(rate=None, stderr=None, rate_t=None, stderr_t=None, mode=mode)
+    rec.update(units="1/tau (tau = eps^2 t); rate_t, stderr_t in 1/(2d/U)", resolved=False)
+    rec.update(method=None, n_replicas=len(paths), window_tau=None, note=None)
+    if not cfg["seeded"]:
+        rec["note"] = (
+            "not measured: the DEM starts from a random state and the seeded estimator needs "
+            "a seeded layer (`shearband modes TRAJ` gives the fluctuation estimate)"
+        )
+        return SlowRateOutput(rec)
+    if int(cfg["seed_mode"]) != mode:
+        rec["note"] = f"not measured: the DEM seeds mode {cfg['seed_mode']}, not mode {mode}"
+        return SlowRateOutput(rec)
+    try:
+        sr = measured_slow_rate(paths, mode)
+    except ValueError as exc:
+        rec["note"] = f"not resolved: {exc}"
+        return SlowRateOutput(rec)
+    eps2 = float(cfg["eps"]) ** 2
+    rec.update(
+        rate=sr.rate_per_tau, stderr=sr.rate_per_tau_err, rate_t=sr.rate, stderr_t=sr.rate_err
+    )
+    rec["method"] = (
+        f"seeded estimator over {sr.n_replicas} replicas (jackknife error)"
+        if sr.method == "replicas"
+        else "one exponential fit to one run (Ornstein-Uhlenbeck bootstrap error)"
+    )
+    rec["window_tau"] = [w * eps2 for w in sr.window]
+    rec["n_points"] = sr.n_points
+    ok = math.isfinite(sr.rate) and math.isfinite(sr.rate_err)
+    if ok and sr.rate_err < RESOLVED_FRACTION * abs(sr.rate):
+        rec["resolved"] = True
+    else:
+        rec["note"] = (
+            f"not resolved: the standard error is not below {RESOLVED_FRACTION:g} of the rate "
+            f"({sr.n_points} samples, {sr.n_replicas} run(s))"
+        )
+    return SlowRateOutput(rec)
 
 
 @dataclass(frozen=True)

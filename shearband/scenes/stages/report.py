@@ -103,6 +103,9 @@ def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
             dem["tau"], dem["amplitude"], noise=cmp.noise_level, seeded=cfg["seeded"], history=dem
         ),
         "amplitude_history": ah,
+        "dem_measured_slow_rate": (
+            inputs["slow_rate"].value.measured if "slow_rate" in inputs else None
+        ),
         "calibration": cal,
         "err_table": cmp.err_table,
         "err_table_other_mean": cmp.err_table_other_mean,
