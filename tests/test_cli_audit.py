@@ -190,6 +190,10 @@ SCENE_CASES: list[tuple[list[str], str]] = [
     (["run", "no-such-scene", "--out", "r"], "no-such-scene"),
     (["run", "quick", "--out", "existing.txt"], r"--out existing\.txt exists and is not a dir"),
     (["run", "quick", "--set", "dem.n=-5", "--out", "r"], r"dem\.n"),
+    (
+        ["run", "quick", "--set", "theory.rheology=none.json", "--out", "r"],
+        r"theory\.rheology.*none\.json does not exist",
+    ),
     (["sweep", "no-such-scene", "--out", "s", "--no-progress"], "no-such-scene"),
     (["sweep", "quick", "--out", "existing.txt"], r"--out existing\.txt exists and is not a dir"),
     (["sweep", "quick", "--vary", "dem.n=-5,1024", "--out", "s"], r"dem\.n.*-5"),

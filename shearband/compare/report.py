@@ -129,6 +129,41 @@ def _coefficients(rep: Mapping[str, Any]) -> list[str]:
         ]  # fmt: skip
         head = ["theory dissipation", "sigma_c", "D", "beta_bar", "gamma_bar", "theta_0", "regime"]
         out += ["Both dissipation options of the theory:", ""] + _table(head, rows) + [""]
+    return out + _closures(rep)
+
+
+#: Rows of the side-by-side closures table: (key, label).
+CLOSURE_ROWS: tuple[tuple[str, str], ...] = (
+    ("sigma_c", "sigma_c (per tau)"), ("q_c", "q_c"), ("D", "D"), ("beta_bar", "beta_bar"),
+    ("gamma_bar", "gamma_bar"), ("regime", "regime"), ("theta0", "theta_0 ((U/2)^2)"),
+)  # fmt: skip
+CLOSURE_COLUMNS: tuple[str, ...] = ("paper", "enskog", "measured")
+
+
+def _closures(rep: Mapping[str, Any]) -> list[str]:
+    """The theory with the paper, Enskog and measured closures (or how to get the last)."""
+    tc = rep.get("theory_closures")
+    if not tc:
+        return [
+            "Theory with measured closures: not computed; give the scene `theory.rheology = "
+            '"FILE"`, a `shearband rheology --restitution E --area-fractions LO:HI:N --out FILE` '
+            "document covering this nu_0, to add the measured column beside paper and Enskog.",
+            "",
+        ]
+    rows = [
+        [label] + [(tc.get(c) or {}).get(key) for c in CLOSURE_COLUMNS]
+        for key, label in CLOSURE_ROWS
+    ]
+    mc = tc.get("measured_closures") or {}
+    lo, hi = (mc.get("nu_range") or [None, None])[:2]
+    out = ["Theory with three closures (paper: Table I and Eq. (chi) as printed; enskog: "
+           "Enskog dissipation; measured: the DEM's pressure, viscosity and cooling, fitted "
+           f"over nu = {_fmt(lo)}..{_fmt(hi)} from `{tc.get('file')}`):", ""]  # fmt: skip
+    out += _table(["quantity", *CLOSURE_COLUMNS], rows) + [""]
+    theo = mc.get("theoretical") or {}
+    if theo:
+        out += ["Still theoretical in the measured column: " + ", ".join(theo) + ".", ""]
+    out += [f"{n}." for n in tc.get("notes") or []]
     return out
 
 

@@ -6,6 +6,7 @@
      ├────► slow_rate (measured n = 1 slow rate of the recorded layering modes, theory-free)
      └────► coarse (sample-averaged 2D fields and the profiles of Eqs. barnu-baruy)
     theory (coefficient record, spectrum)
+    closures (theory with paper, Enskog and measured closures; if theory.rheology is given)
      └─► calibrate (fit to the DEM band-mode history; needs history)
     explicit (the scene's own coefficients)
     tdgl_<source> (hybrid TDGL run per coefficient source)
@@ -43,6 +44,7 @@ from ..modes.series import SERIES_NAME
 from .loader import Scene
 from .planner import Stage
 from .results import StageContext
+from .stages.closures import closures_stage, file_digest
 from .stages.coarse import coarse_stage
 from .stages.compare import compare_stage
 from .stages.dem import dem_stage, history_stage, layering_every, slow_rate_stage
@@ -150,6 +152,12 @@ def build_stages(
     st["theory"] = stage(
         "theory", theory_stage, (), dissipation=scene.theory.dissipation, **physics
     )
+    rheology = scene.rheology_path()
+    if rheology is not None:  # the theory with paper, Enskog and measured closures
+        st["closures"] = stage(
+            "closures", closures_stage, (), rheology=str(rheology), sha256=file_digest(rheology),
+            nu0=box.nu0, box_length=box.L, restitution=law.restitution,
+        )  # fmt: skip
     cal_keys = ("fit", "start_tau", "modes", "fit_initial", "prior_width")
     st["calibrate"] = stage(
         "calibrate", calibrate_stage, ("history", "theory"), order=t.order,
@@ -205,6 +213,8 @@ def build_stages(
         rdeps.append("calibrate")
     if "explicit" in t.sources:
         rdeps.append("explicit")
+    if "closures" in st:
+        rdeps.append("closures")
     system = dict(n=box.n, L=box.L, nu0=box.nu0, eps=box.eps, restitution=law.restitution)
     system.update(dt=scene.time_step(), until_tau=until, initial=d.initial)
     system.update(seed_amplitude=d.seed_amplitude if seeded else 0.0)

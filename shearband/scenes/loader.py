@@ -132,6 +132,13 @@ class Scene:
         dt = self.data["dem"]["dt"]
         return law.default_time_step() if dt is None else law.check_time_step(dt)
 
+    def rheology_path(self) -> Path | None:
+        """``theory.rheology`` resolved (relative to the scene file's directory), or None."""
+        from .stages.closures import rheology_path
+
+        value = self.data["theory"]["rheology"]
+        return None if value is None else rheology_path(value, self.path)
+
     def until_tau(self) -> float:
         """End of the DEM run in ``tau``."""
         u = self.data["dem"]["until_tau"]
@@ -310,6 +317,17 @@ def validate(raw: Mapping[str, Any], path: str | None = None) -> Scene:
         scene.time_step()
     except (ValueError, TypeError) as exc:
         raise SceneError(str(exc), "dem.dt", path) from None
+    if data["theory"]["rheology"] is not None:
+        from .stages.closures import check_rheology
+
+        where = scene.rheology_path()
+        assert where is not None
+        try:
+            check_rheology(where, scene.box().nu0, scene.contact_law().restitution)
+        except (ValueError, TypeError) as exc:
+            raise SceneError(
+                f"= {data['theory']['rheology']!r}: {exc}", "theory.rheology", path
+            ) from None
     return scene
 
 

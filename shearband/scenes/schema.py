@@ -328,6 +328,15 @@ SCHEMA: tuple[Section, ...] = (
                 default="paper",
                 choices=("paper", "enskog"),
             ),
+            Key(
+                "rheology",
+                "str",
+                "A `shearband rheology --out` JSON file (relative: to the scene file's "
+                "directory): the report then shows the theory with the paper, Enskog and "
+                "measured closures side by side.",
+                nullable=True,
+                default=None,
+            ),
         ),
     ),
     Section(

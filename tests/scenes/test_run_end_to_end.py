@@ -127,3 +127,21 @@ def test_report_puts_the_measured_slow_rate_beside_the_fitted_one(first_run):
     md = (out / "report.md").read_text()
     line = next(s for s in md.splitlines() if s.startswith("- **DEM measured slow rate"))
     assert "nan" not in line.lower() and "fitted to the band amplitude" in line
+    assert "Theory with measured closures: not computed" in md  # no theory.rheology given
+
+
+def test_a_rheology_file_adds_the_measured_closures_and_reruns_only_them(first_run, tmp_path):
+    from tests.scenes.test_closures import enskog_rheology
+
+    scene, out, _ = first_run
+    path = enskog_rheology(tmp_path / "rheo.json")
+    res = run_scene(
+        scene.with_overrides({"theory.rheology": str(path)}), out, progress=False,
+        say=lambda msg: None,
+    )  # fmt: skip
+    assert sorted(k for k, r in res.items() if not r.cached) == ["closures", "report"]
+    rep = json.loads((out / "report.json").read_text())
+    tab = rep["theory_closures"]
+    assert set(tab) >= {"paper", "enskog", "measured", "measured_closures"}
+    assert tab["measured"]["sigma_c"] == pytest.approx(tab["enskog"]["sigma_c"], rel=1e-6)
+    assert "| quantity | paper | enskog | measured |" in (out / "report.md").read_text()

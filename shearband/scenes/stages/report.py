@@ -95,6 +95,7 @@ def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
         "system": cfg["system"],
         "regime": th.record["regime"] if th.record else None,
         "theory_by_dissipation": by_dissipation,
+        "theory_closures": inputs["closures"].value.table if "closures" in inputs else None,
         "coefficient_sources": list(cfg["sources"]),
         "coefficients": coeffs,
         "equations": equations,
