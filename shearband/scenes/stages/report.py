@@ -95,6 +95,7 @@ def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
         "system": cfg["system"],
         "regime": th.record["regime"] if th.record else None,
         "theory_by_dissipation": by_dissipation,
+        "theory_closures": inputs["closures"].value.table if "closures" in inputs else None,
         "coefficient_sources": list(cfg["sources"]),
         "coefficients": coeffs,
         "equations": equations,
@@ -103,6 +104,9 @@ def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
             dem["tau"], dem["amplitude"], noise=cmp.noise_level, seeded=cfg["seeded"], history=dem
         ),
         "amplitude_history": ah,
+        "dem_measured_slow_rate": (
+            inputs["slow_rate"].value.measured if "slow_rate" in inputs else None
+        ),
         "calibration": cal,
         "err_table": cmp.err_table,
         "err_table_other_mean": cmp.err_table_other_mean,
