@@ -136,6 +136,7 @@ def insert_positions(
     stratified : bool
         Fix the number of disks per horizontal strip to the profile's integral (used for the
         seeded state); otherwise every disk is drawn over the whole box (the random state).
+        If the strip quotas jam (dense layers), the start is drawn unstratified instead.
     max_attempts : int
         Attempts per disk before giving up.
 
@@ -184,6 +185,17 @@ def insert_positions(
         int(rng.integers(2**31 - 1)),
         int(max_attempts),
     )
+    if placed < n and stratified:
+        # the strip quotas jam first near the limit (e.g. nu_0 = 0.50, a = 0.03 at L = 60 in
+        # half the seeds); the unstratified draw of the same profile still fills the box.
+        # Starts that succeed stratified keep their bits.
+        logger.info(
+            "stratified insertion placed %d of %d disks (peak %.4g); inserting unstratified",
+            placed, n, peak,
+        )  # fmt: skip
+        return insert_positions(
+            n, box_length, seed, amplitude, mode, stratified=False, max_attempts=max_attempts
+        )
     if placed < n:
         raise ValueError(
             f"random sequential insertion placed only {placed} of n = {n} disks "

@@ -122,11 +122,16 @@ def _check_spectrum_args(args: argparse.Namespace) -> None:
         raise ValueError("--amplitudes needs at least one value")
     # the layer amplitudes only matter for seeded runs: a dense box (nu_0 > 0.4, where no
     # default a = 0.3 layer fits) can still be measured with --method fluctuation
+    from ..dem.initial import MAX_INSERTION_FRACTION as peak_max
+
+    # the realised area fraction of the box (N rounded), as the DEM's insertion checks it
+    nu_box = max(2, round(nu * L * L * 4.0 / math.pi)) * math.pi / 4.0 / L**2
     for a in args.amplitudes if args.method != "fluctuation" else []:
-        if not (0 < a < 1) or nu * (1 + a) > 0.52:
+        if not (0 < a < 1) or nu_box * (1 + a) > peak_max:
             raise ValueError(
-                f"--amplitudes {a!r} is outside the valid range (0, {min(0.99, 0.52 / nu - 1):.3g}]"
-                " (the insertion reaches a local area fraction of 0.52)"
+                f"--amplitudes {a!r} is outside the valid range "
+                f"(0, {min(0.99, peak_max / nu_box - 1):.4g}] (the insertion reaches a local "
+                f"area fraction of {peak_max})"
             )
     if args.restitution is not None and not (0 < args.restitution < 1):
         raise ValueError(f"--restitution {args.restitution!r} is outside the valid range (0, 1)")

@@ -112,3 +112,22 @@ def test_from_state_refuses_bad_states(pos_shape, bad, match):
 def test_given_initial_is_not_a_constructor_option():
     with pytest.raises(ValueError, match="initial"):
         Simulation(ShearBox(64, area_fraction=0.2), initial="given")
+
+
+def test_a_dense_layer_whose_strip_quotas_jam_is_still_inserted_without_overlap():
+    """nu_0 = 0.50, a = 0.03 at L = 60 (peak 0.515 < 0.52): stratified quotas jam for seed 0.
+
+    The insertion falls back to the unstratified draw of the same profile; the result is a
+    valid packing of all disks (no pair closer than one diameter).
+    """
+    from scipy.spatial import cKDTree
+
+    from shearband.dem.initial import insert_positions
+
+    L, a = 60.0, 0.03
+    n = int(round(0.5 * L * L * 4 / np.pi))
+    x, y = insert_positions(n, L, 0, amplitude=a, mode=1, stratified=True)
+    assert x.size == n
+    pts = np.column_stack([x, y])
+    tree = cKDTree(pts, boxsize=L)
+    assert not tree.query_pairs(1.0 - 1e-9)

@@ -83,3 +83,17 @@ def test_layer_amplitude_is_checked_only_for_seeded_runs(tmp_path, monkeypatch):
     for method in ("seeded", "both"):
         with pytest.raises(ValueError, match=r"--amplitudes 0.3 is outside the valid range"):
             _check_spectrum_args(_spectrum_args(method=method))
+
+
+def test_layer_amplitude_is_checked_against_the_realised_area_fraction(tmp_path, monkeypatch):
+    """nu_0 = 0.50, a = 0.04 at L = 60: N rounds to 2292 disks, nu = 0.50007, peak 0.5200 > 0.52.
+
+    The nominal 0.50 * 1.04 = 0.52 passed the old check, and the DEM's insertion then refused
+    the start after the pilot run; the check now uses the box's own area fraction.
+    """
+    from shearband.modes.commands import _check_spectrum_args
+
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(ValueError, match=r"--amplitudes 0.04 is outside the valid range"):
+        _check_spectrum_args(_spectrum_args(method="seeded", amplitudes=[0.04]))
+    _check_spectrum_args(_spectrum_args(method="seeded", amplitudes=[0.03]))
