@@ -19,8 +19,9 @@ Public names (imported lazily, so ``shearband --help`` does not load numba/py-pd
 
 from __future__ import annotations
 
-import importlib
 from typing import Any
+
+from .._lazy import load_export
 
 #: name -> module of this package (or "module:attribute" elsewhere)
 _EXPORTS: dict[str, str] = {
@@ -55,16 +56,7 @@ __all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name: str) -> Any:
-    mod = _EXPORTS.get(name)
-    if mod is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    if ":" in mod:
-        module, attr = mod.split(":")
-        value = getattr(importlib.import_module(module), attr)
-    else:
-        value = getattr(importlib.import_module(f".{mod}", __name__), name)
-    globals()[name] = value
-    return value
+    return load_export(globals(), _EXPORTS, name)
 
 
 def __dir__() -> list[str]:

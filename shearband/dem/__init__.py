@@ -21,9 +21,10 @@ written by :mod:`shearband.io`.
 
 from __future__ import annotations
 
-import importlib
 import os
 from typing import TYPE_CHECKING, Any
+
+from .._lazy import load_export
 
 if TYPE_CHECKING:
     from ..io import TrajectoryReader
@@ -66,17 +67,12 @@ def read_trajectory(path: str | os.PathLike) -> TrajectoryReader:
     return open_trajectory(path)
 
 
-def __getattr__(name: str) -> Any:
-    if name == "Trajectory":  # shearband 0.2's name of the H5MD reader
-        from ..io.h5md import H5MDReader
+#: shearband 0.2's name of the H5MD reader
+_ALIASES = {"Trajectory": "shearband.io.h5md:H5MDReader"}
 
-        value: Any = H5MDReader
-    elif name in _EXPORTS:
-        value = getattr(importlib.import_module(_EXPORTS[name]), name)
-    else:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    globals()[name] = value
-    return value
+
+def __getattr__(name: str) -> Any:
+    return load_export(globals(), {**_EXPORTS, **_ALIASES}, name)
 
 
 def __dir__() -> list[str]:

@@ -16,9 +16,9 @@
 
 from __future__ import annotations
 
-import importlib
 from typing import Any
 
+from .._lazy import load_export
 from .atomic import atomic_output, commit_partial, partial_name, write_text_atomic
 from .frame import Frame
 from .jsonfile import dumps, read_json, to_jsonable, write_json
@@ -63,12 +63,7 @@ __all__ = [
 
 
 def __getattr__(name: str) -> Any:
-    mod = _LAZY.get(name)
-    if mod is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{mod}", __name__), name)
-    globals()[name] = value
-    return value
+    return load_export(globals(), _LAZY, name)
 
 
 def __dir__() -> list[str]:

@@ -18,8 +18,9 @@ The measured closures themselves are :class:`shearband.theory.measured_closures.
 
 from __future__ import annotations
 
-import importlib
 from typing import Any
+
+from .._lazy import load_export
 
 _EXPORTS: dict[str, str] = {
     "ShearPoint": "runs",
@@ -37,12 +38,7 @@ __all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name: str) -> Any:
-    mod = _EXPORTS.get(name)
-    if mod is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{mod}", __name__), name)
-    globals()[name] = value
-    return value
+    return load_export(globals(), _EXPORTS, name)
 
 
 def __dir__() -> list[str]:

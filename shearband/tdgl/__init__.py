@@ -27,6 +27,8 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from .._lazy import load_export
+
 _EXPORTS = {
     "TDGLCoefficients": "coefficients",
     "TimeCoefficient": "time_coefficients",
@@ -61,15 +63,10 @@ __all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name: str) -> Any:
-    try:
-        module = _EXPORTS[name]
-    except KeyError:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
     # the solver must be registered with py-pde whenever the equations are used
-    importlib.import_module(".spectral", __name__)
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
+    if name in _EXPORTS:
+        importlib.import_module(".spectral", __name__)
+    return load_export(globals(), _EXPORTS, name)
 
 
 def __dir__() -> list[str]:
