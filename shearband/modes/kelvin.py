@@ -1,0 +1,138 @@
+"""Time correlations of sheared (Kelvin) mode sums and their linear-response prediction.
+
+A Kelvin label ``(m, n')`` followed from a start ``t0`` keeps the lab wavevector that the
+shear flow advects, ``k(t0 + s) = (2 pi m / L, 2 pi n' / L - 2 pi m gamma(t0 + s) / L)``
+(:func:`shearband.dem.kernels.modes.kelvin_mode_sums`, ``gamma = eps t`` the strain since
+step 0).  At a start the lab ``k_y`` is ``2 pi (n' - m gamma0) / L``; it is fixed modulo
+``2 pi / L`` by the strain (Lees-Edwards periodicity), so a steady run has starts with the
+wavevector ``(2 pi m / L, 2 pi n / L)`` only near the strains where ``m gamma0`` is close to
+an integer: :func:`kelvin_starts` picks them (``n' = n + round(m gamma0)``, residual
+``|n' - m gamma0 - n| <= window``).
+
+For the 4-vector ``b`` of mode sums (number, ``m V_x``, ``m V_y``, ``m |V|^2/2``, divided by
+``N``) linear fluctuating hydrodynamics with white noise gives, for ``s >= 0``,
+
+.. math::
+
+    C(s) = \\langle b(t_0 + s)\\, b(t_0)^H \\rangle = T\\, G(s)\\, T^{-1}\\, C(0),
+
+``G(s)`` the 4x4 propagator of the linearised equations along the sheared label
+(:func:`kelvin_propagator`, from :func:`shearband.theory.kelvin_evolution`) and ``T`` the map
+from the theory's fields ``(dnu, du, dw, dtheta)`` to the sums (:func:`fields_to_sums`,
+docs/spectrum.md section 1).  :func:`start_correlation` is the estimator of ``C(s)``
+(mean over starts, blocks of consecutive starts for the errors).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "fields_to_sums",
+    "kelvin_propagator",
+    "kelvin_starts",
+    "predicted_correlation",
+    "start_correlation",
+]
+
+
+def kelvin_starts(
+    strain: np.ndarray, m: int, n: int, window: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Records usable as starts of the target label ``(m, n)`` (module docstring).
+
+    Parameters
+    ----------
+    strain : array (R,)
+        Strain ``gamma = eps t`` of each record, accumulated since step 0.
+    m, n : int
+        Target label: lab wavevector ``(2 pi m / L, 2 pi n / L)`` at the start (``m >= 1``).
+    window : float
+        Largest ``|delta|``, ``delta = n' - m gamma0 - n`` (in ``2 pi / L``), in ``[0, 0.5]``.
+
+    Returns
+    -------
+    (index, label, delta) : arrays
+        Record index of each start, its kernel label ``n'`` and its residual ``delta`` (the
+        start's lab ``k_y`` is ``2 pi (n + delta) / L``).
+    """
+    if m < 1:
+        raise ValueError(f"m = {m!r} is outside the valid range m >= 1")
+    if not 0.0 <= window <= 0.5:
+        raise ValueError(f"window = {window!r} is outside the valid range [0, 0.5]")
+    g = np.asarray(strain, dtype=float)
+    label = n + np.rint(m * g).astype(np.int64)
+    delta = label - m * g - n
+    idx = np.flatnonzero(np.abs(delta) <= window)
+    return idx, label[idx], delta[idx]
+
+
+def start_correlation(series: np.ndarray, blocks: int) -> tuple[np.ndarray, np.ndarray]:
+    """``C(s) = <b(t0 + s) b(t0)^H>`` over starts, pooled and per block.
+
+    Parameters
+    ----------
+    series : array (S, K, F) complex
+        ``series[i, l]`` = ``b`` of start ``i`` at lag ``l`` (``l = 0`` the start), ``F``
+        components; starts in time order.
+    blocks : int
+        Number of blocks of consecutive starts (``1 <= blocks <= S``).
+
+    Returns
+    -------
+    (pooled, per_block) : arrays (K, F, F) and (blocks, K, F, F)
+        ``C[l, i, j] = mean b_i(t0 + s_l) conj(b_j(t0))``.
+    """
+    b = np.asarray(series)
+    if b.ndim != 3 or b.shape[0] == 0:
+        raise ValueError(f"series must have shape (S, K, F) with S >= 1, got {b.shape}")
+    if not 1 <= blocks <= b.shape[0]:
+        raise ValueError(f"blocks = {blocks!r} is outside the valid range [1, {b.shape[0]}]")
+    prod = np.einsum("slf,sg->slfg", b, b[:, 0].conj())
+    per = np.stack([p.mean(axis=0) for p in np.array_split(prod, blocks)])
+    return prod.mean(axis=0), per
+
+
+def fields_to_sums(nu0: float, theta: float) -> np.ndarray:
+    """The 4x4 ``T`` with ``b = T (dnu, du, dw, dtheta)`` to first order.
+
+    ``b = (dnu/nu0, du, dw, (theta dnu/nu0 + dtheta)/2)`` for unit mass, ``theta =
+    <|V|^2>`` (units ``U^2/4``; the theory's convention), ``du, dw`` in ``U/2``.
+    """
+    T = np.zeros((4, 4))
+    T[0, 0] = 1.0 / nu0
+    T[1, 1] = T[2, 2] = 1.0
+    T[3, 0] = 0.5 * theta / nu0
+    T[3, 3] = 0.5
+    return T
+
+
+def kelvin_propagator(base: Any, kx: float, ky0: float, times: np.ndarray) -> np.ndarray:
+    """The theory's 4x4 propagator ``G(t)`` of the sheared label ``k_y(t) = ky0 - eps kx t``.
+
+    Parameters
+    ----------
+    base : shearband.theory.BaseState
+    kx, ky0 : float
+        Lab wavevector at ``t = 0`` (``1/d``).
+    times : array
+        Increasing times from 0 (``2d/U``).
+
+    Returns
+    -------
+    array (len(times), 4, 4) complex
+        ``a(t) = G(t) a(0)`` for ``a = (dnu, du, dw, dtheta)``.
+    """
+    from ..theory import kelvin_evolution
+
+    t = np.asarray(times, dtype=float)
+    cols = [kelvin_evolution(base, kx, ky0, t, np.eye(4)[j]) for j in range(4)]
+    return np.stack(cols, axis=-1)
+
+
+def predicted_correlation(G: np.ndarray, T: np.ndarray, c0: np.ndarray) -> np.ndarray:
+    """``C(s) = T G(s) T^{-1} C(0)`` (module docstring); ``G`` of shape (K, 4, 4)."""
+    P = np.einsum("ij,ljk,km->lim", T, G, np.linalg.inv(T))
+    return np.einsum("lij,jk->lik", P, c0)
