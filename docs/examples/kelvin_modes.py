@@ -42,10 +42,10 @@ Units: ``t`` in ``2d/U``, ``tau = eps^2 t``, lengths in ``d``.  Nothing is fitte
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import math
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -120,6 +120,230 @@ def run(args: argparse.Namespace) -> None:
     print(json.dumps(meta))
 
 
+def load(path: str) -> dict:
+    """The run's records and an index ``(m, n') -> (first record, offset)`` of its sums."""
+    d = np.load(path)
+    meta = json.loads(str(d["meta"]))
+    rec, m, nl, b = d["rec"], d["m"], d["nl"], d["b"]
+    order = np.lexsort((rec, nl, m))
+    rec, m, nl, b = rec[order], m[order], nl[order], b[order]
+    key = m * 1_000_000 + nl
+    cuts = np.flatnonzero(np.diff(key)) + 1
+    first = np.concatenate([[0], cuts])
+    index = {}
+    for f, e in zip(first, np.concatenate([cuts, [key.size]]), strict=True):
+        assert np.all(np.diff(rec[f:e]) == 1), "a label's records must be consecutive"
+        index[(int(m[f]), int(nl[f]))] = (int(rec[f]), int(f), int(e - f))
+    return {"meta": meta, "t": d["rec_t"], "theta": d["rec_theta"], "b": b, "index": index}
+
+
+def series_of(data: dict, m: int, n: int, window: float, nlag: int) -> tuple:
+    """``b`` of every start of the target ``(m, n)`` at lags ``0..nlag`` (records)."""
+    from shearband.modes.kelvin import kelvin_starts
+
+    eps = 2.0 / data["meta"]["box_length"]
+    strain = eps * data["t"]
+    idx, label, delta = kelvin_starts(strain[: strain.size - nlag], m, n, window)
+    rows = []
+    for i, lab in zip(idx, label, strict=True):
+        r0, off, cnt = data["index"][(m, int(lab))]
+        j = off + (i - r0)
+        assert 0 <= i - r0 and i - r0 + nlag < cnt
+        rows.append(data["b"][j : j + nlag + 1])
+    return np.stack(rows), delta
+
+
+def tdgl_quadratic(coef, m: int, n: float, eps: float, taus: np.ndarray) -> np.ndarray:
+    """``ln`` of the quadratic operator's propagator of the label (dominant of A, conj A).
+
+    The lab ``q(tau) = pi n - pi m tau / eps`` (``zeta`` units); ``L = sigma_c - D (q -
+    q_c)^2`` for the amplitude ``A`` and ``sigma_c - D (-q - q_c)^2`` for the conjugate
+    partner that carries the same physical wave; the integral in closed form.
+    """
+    out = []
+    for sign in (1.0, -1.0):
+        u0 = sign * math.pi * n - coef.q_c
+        u = u0 - sign * math.pi * m * taus / eps
+        out.append(coef.sigma_c * taus - coef.D * (u0**3 - u**3) * eps / (3 * sign * math.pi * m))
+    return np.maximum(out[0], out[1])
+
+
+@functools.cache
+def _coefficients(nu0: float, e: float, eps: float, dissipation: str):
+    from shearband.theory import compute_coefficients
+
+    return compute_coefficients(nu0, e, eps, dissipation, kelvin=False)
+
+
+def models(meta: dict, theta: float, m: int, n: float, lags_t: np.ndarray, c0: np.ndarray):
+    """Predicted ``C_nn(s)`` (not normalised) of the start wavevector ``(2pi m/L, 2pi n/L)``.
+
+    Theory (paper, enskog): ``[T G T^{-1} C(0)]_nn``; TDGL quadratic / exact (coefficients
+    of each dissipation): ``exp(int sigma) C_nn(0)``.
+    """
+    from shearband.modes.kelvin import fields_to_sums, kelvin_propagator, predicted_correlation
+    from shearband.theory import BaseState
+    from shearband.theory.kelvin import kelvin_log_amplitude
+
+    L, nu0, e = meta["box_length"], meta["nu0"], meta["restitution"]
+    eps = 2.0 / L
+    kx, ky0 = 2 * math.pi * m / L, 2 * math.pi * n / L
+    taus = eps**2 * lags_t
+    T = fields_to_sums(nu0, theta)
+    out = {}
+    for d in ("paper", "enskog"):
+        base = BaseState(nu0, e, eps, d)
+        out[f"theory {d}"] = predicted_correlation(kelvin_propagator(base, kx, ky0, lags_t), T, c0)[
+            :, 0, 0
+        ]
+    for d in ("paper", "enskog"):
+        base = BaseState(nu0, e, eps, d)
+        coef = _coefficients(nu0, e, eps, d)
+        out[f"TDGL quadratic {d}"] = np.exp(tdgl_quadratic(coef, m, n, eps, taus)) * c0[0, 0]
+        lam, _ = kelvin_log_amplitude(base, math.pi * m, math.pi * n, taus)
+        out[f"TDGL exact {d}"] = np.exp(lam) * c0[0, 0]
+    return out
+
+
+def binned_models(meta, theta, m, n, lags_t, series, delta, window, bins):
+    """:func:`models` summed over ``bins`` bins of the starts' residual ``delta``.
+
+    Each bin contributes its share of ``C(0)`` propagated at its centre ``n + delta_b``, so
+    the prediction averages over the same spread of start wavevectors as the DEM estimate.
+    Returns the normalised ``C_nn(s)/C_nn(0)`` per model.
+    """
+    edges = np.linspace(-window, window, bins + 1)
+    which = np.clip(np.digitize(delta, edges) - 1, 0, bins - 1)
+    total: dict = {}
+    c00 = 0.0
+    for b in range(bins):
+        sel = which == b
+        if not np.any(sel):
+            continue
+        c0 = np.einsum("sf,sg->fg", series[sel, 0], series[sel, 0].conj()) / series.shape[0]
+        c00 += c0[0, 0].real
+        centre = 0.5 * (edges[b] + edges[b + 1])
+        for name, y in models(meta, theta, m, n + centre, lags_t, c0).items():
+            total[name] = total.get(name, 0.0) + y
+    return {k: v / c00 for k, v in total.items()}
+
+
+def analyse(args: argparse.Namespace) -> None:
+    """Correlations of every target label, the deviation table and the figure."""
+    from shearband.modes.kelvin import start_correlation
+
+    data = load(args.data)
+    meta = data["meta"]
+    L = meta["box_length"]
+    eps = 2.0 / L
+    dt_rec = float(np.median(np.diff(data["t"])))
+    nlag = int(meta["max_strain"] / (eps * dt_rec))
+    lags_t = dt_rec * np.arange(nlag + 1)
+    theta = float(np.mean(data["theta"]))
+    results = []
+    for m, n in LABELS:
+        series, delta = series_of(data, m, n, args.window, nlag)
+        pooled, per = start_correlation(series, args.blocks)
+        dem = pooled[:, 0, 0] / pooled[0, 0, 0]
+        rb = per[:, :, 0, 0] / per[:, :1, 0, 0]
+        err_re = np.std(rb.real, axis=0, ddof=1) / math.sqrt(args.blocks)
+        err_abs = np.std(np.abs(rb), axis=0, ddof=1) / math.sqrt(args.blocks)
+        mod = binned_models(meta, theta, m, n, lags_t, series, delta, args.window, args.bins)
+        below = np.flatnonzero(np.abs(dem) < math.exp(-1.0))
+        ldec = int(below[0]) if below.size else nlag
+        sl = slice(1, ldec + 1)
+        dev = {}
+        for name, r in mod.items():
+            dev[name] = {
+                "re": float(np.sqrt(np.mean(((r.real - dem.real)[sl] / err_re[sl]) ** 2))),
+                "abs": float(np.sqrt(np.mean(((np.abs(r) - np.abs(dem))[sl] / err_abs[sl]) ** 2))),
+            }
+        # binning systematics: half the bins, largest change over the decay, in DEM errors
+        half = binned_models(
+            meta, theta, m, n, lags_t, series, delta, args.window, max(1, args.bins // 2)
+        )
+        syst = max(float(np.max(np.abs(half[k].real - mod[k].real)[sl] / err_re[sl])) for k in mod)
+        results.append(
+            {
+                "m": m,
+                "n": n,
+                "starts": int(series.shape[0]),
+                "decay_strain": float(eps * lags_t[ldec]),
+                "bin_systematic": syst,
+                "dem": dem,
+                "err_re": err_re,
+                "models": mod,
+                "deviation": dev,
+            }
+        )
+    strain = eps * lags_t
+    print(
+        f"N = {meta['n']}, nu0 = {meta['nu0']}, e = {meta['restitution']}, L = {L:.2f}, "
+        f"recorded t = {data['t'][-1] - data['t'][0]:.0f}, <|V|^2> = {theta:.5f}, "
+        f"blocks = {args.blocks}, window = {args.window}"
+    )
+    names = list(results[0]["models"])
+    print("| (m, n) | starts | decay strain | " + " | ".join(names) + " |")
+    print("|---" * (3 + len(names)) + "|")
+    for r in results:
+        cells = [f"{r['deviation'][k]['re']:.1f} / {r['deviation'][k]['abs']:.1f}" for k in names]
+        print(
+            f"| ({r['m']}, {r['n']}) | {r['starts']} | {r['decay_strain']:.2f} | "
+            + " | ".join(cells)
+            + " |"
+        )
+    print(
+        f"binning systematic ({args.bins} vs {max(1, args.bins // 2)} bins of the start "
+        "wavevector, largest change of any model over the decay, in DEM errors):"
+    )
+    print(", ".join(f"({r['m']},{r['n']}): {r['bin_systematic']:.2f}" for r in results))
+    if args.json:
+        from shearband.io import write_json
+
+        write_json(args.json, {"meta": meta, "theta": theta, "strain": strain, "labels": results})
+    if args.figure:
+        figure(results, strain, args.figure)
+
+
+def figure(results: list, strain: np.ndarray, path: str) -> None:
+    """``Re C_nn(s)/C_nn(0)`` against the strain since the start, one panel per label."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ms = sorted({r["m"] for r in results})
+    ns = sorted({r["n"] for r in results})
+    fig, axes = plt.subplots(len(ms), len(ns), figsize=(3.0 * len(ns), 2.6 * len(ms)))
+    style = {
+        "theory paper": ("C0", "-"),
+        "theory enskog": ("C0", "--"),
+        "TDGL quadratic paper": ("C1", "-"),
+        "TDGL quadratic enskog": ("C1", ":"),
+        "TDGL exact paper": ("C2", "-"),
+        "TDGL exact enskog": ("C2", ":"),
+    }
+    for r in results:
+        ax = axes[ms.index(r["m"]), ns.index(r["n"])]
+        d, e = r["dem"].real, r["err_re"]
+        ax.fill_between(strain, d - e, d + e, color="0.6", alpha=0.6, lw=0)
+        ax.plot(strain, d, "k-", lw=1.2, label="DEM")
+        for name, y in r["models"].items():
+            c, ls = style[name]
+            ax.plot(strain, y.real, color=c, ls=ls, lw=1.0, label=name)
+        ax.axhline(0, color="0.8", lw=0.5)
+        ax.set_title(f"(m, n) = ({r['m']}, {r['n']})", fontsize=9)
+        ax.set_ylim(-0.3, 1.8)
+        ax.tick_params(labelsize=7)
+        if r["m"] == ms[-1]:
+            ax.set_xlabel("strain since start", fontsize=8)
+        if r["n"] == ns[0]:
+            ax.set_ylabel("Re C_nn(s) / C_nn(0)", fontsize=8)
+    axes[0, 0].legend(fontsize=6, loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -137,7 +361,8 @@ def main() -> None:
     a.add_argument("--data", required=True)
     a.add_argument("--figure", default=None)
     a.add_argument("--blocks", type=int, default=10)
-    a.add_argument("--window", type=float, default=0.1)
+    a.add_argument("--window", type=float, default=0.1, help="start residual, 2 pi / L")
+    a.add_argument("--bins", type=int, default=6, help="bins of the start residual")
     a.add_argument("--json", default=None)
     args = ap.parse_args()
     if args.cmd == "run":
