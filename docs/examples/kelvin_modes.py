@@ -256,6 +256,7 @@ def analyse(args: argparse.Namespace) -> None:
         for name, r in mod.items():
             dev[name] = {
                 "re": float(np.sqrt(np.mean(((r.real - dem.real)[sl] / err_re[sl]) ** 2))),
+                "re_plain": float(np.sqrt(np.mean((r.real - dem.real)[sl] ** 2))),
                 "abs": float(np.sqrt(np.mean(((np.abs(r) - np.abs(dem))[sl] / err_abs[sl]) ** 2))),
             }
         # binning systematics: half the bins, largest change over the decay, in DEM errors
@@ -292,6 +293,11 @@ def analyse(args: argparse.Namespace) -> None:
             + " | ".join(cells)
             + " |"
         )
+    print("plain rms of Re C_nn/C_nn(0) - DEM over the decay (median DEM error in brackets):")
+    for r in results:
+        med = float(np.median(r["err_re"][1 : int(round(r["decay_strain"] / strain[1])) + 1]))
+        cells = [f"{r['deviation'][k]['re_plain']:.3f}" for k in names]
+        print(f"| ({r['m']}, {r['n']}) | ({med:.4f}) | " + " | ".join(cells) + " |")
     print(
         f"binning systematic ({args.bins} vs {max(1, args.bins // 2)} bins of the start "
         "wavevector, largest change of any model over the decay, in DEM errors):"
