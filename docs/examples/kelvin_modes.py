@@ -30,11 +30,14 @@ the ``exact`` one (the theory's Kelvin amplitude ``A_K`` in the energy norm, lea
 start, :func:`shearband.theory.kelvin.kelvin_log_amplitude`, which the exact operator
 tabulates).  Errors: the scatter of independent blocks of starts (consecutive in ``t0``).
 
-Two steps (the run takes about 3 min of one core at N = 1000):
+Two steps (the run takes about 2 min of one core at N = 1000, 104-108 s CPU):
 
     python docs/examples/kelvin_modes.py run --out /tmp/kelvin_run.npz
     python docs/examples/kelvin_modes.py analyse --data /tmp/kelvin_run.npz \\
-        --figure docs/_static/kelvin_modes.png
+        --figure docs/_static/kelvin_modes.png --json /tmp/kelvin_1.json
+    python docs/examples/kelvin_modes.py compare /tmp/kelvin_1.json /tmp/kelvin_2.json
+
+(the last line checks the errors with a second run, ``run --seed 2``, analysed likewise).
 
 Units: ``t`` in ``2d/U``, ``tau = eps^2 t``, lengths in ``d``.  Nothing is fitted.
 """
@@ -350,6 +353,24 @@ def figure(results: list, strain: np.ndarray, path: str) -> None:
     fig.savefig(path, dpi=90)
 
 
+def compare(args: argparse.Namespace) -> None:
+    """Two independent runs' DEM curves against each other, in their combined errors."""
+    from shearband.io import read_json
+
+    a, b = read_json(args.json[0], "analysis"), read_json(args.json[1], "analysis")
+    strain = np.asarray(a["strain"])
+    print("| (m, n) | rms z | max abs z |  (z = (DEM_1 - DEM_2)/combined error, Re, to the decay)")
+    for ra, rb in zip(a["labels"], b["labels"], strict=True):
+        da = np.array([complex(*x) for x in ra["dem"]]).real
+        db = np.array([complex(*x) for x in rb["dem"]]).real
+        err = np.hypot(ra["err_re"], rb["err_re"])
+        sl = slice(1, int(np.searchsorted(strain, ra["decay_strain"])) + 1)
+        z = (da - db)[sl] / err[sl]
+        print(
+            f"| ({ra['m']}, {ra['n']}) | {np.sqrt(np.mean(z**2)):.2f} | {np.max(np.abs(z)):.2f} |"
+        )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -370,11 +391,10 @@ def main() -> None:
     a.add_argument("--window", type=float, default=0.1, help="start residual, 2 pi / L")
     a.add_argument("--bins", type=int, default=6, help="bins of the start residual")
     a.add_argument("--json", default=None)
+    c = sub.add_parser("compare", help="two runs' analyses (--json files) against each other")
+    c.add_argument("json", nargs=2)
     args = ap.parse_args()
-    if args.cmd == "run":
-        run(args)
-    else:
-        analyse(args)
+    {"run": run, "analyse": analyse, "compare": compare}[args.cmd](args)
 
 
 if __name__ == "__main__":
