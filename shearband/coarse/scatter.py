@@ -23,6 +23,23 @@ from ..units import SHEAR_VELOCITY
 IMAGE_VELOCITY: float = SHEAR_VELOCITY
 
 
+@nb.njit(cache=True)
+def sum_thread_grids(acc: np.ndarray) -> np.ndarray:
+    """Sum the per-thread grids ``acc[t, c, i, j]`` into ``acc[0]`` (returned).
+
+    Serial (memory bound, ~0.1 ms per channel at 256^2): one parallel region per deposit
+    call, since each region costs a thread wake-up on a loaded machine.
+    """
+    out = acc[0]
+    for t in range(1, acc.shape[0]):
+        other = acc[t]
+        for c in range(acc.shape[1]):
+            for ii in range(acc.shape[2]):
+                for jj in range(acc.shape[3]):
+                    out[c, ii, jj] += other[c, ii, jj]
+    return out
+
+
 @nb.njit(cache=True, inline="always")
 def _weights_1d(p, h, radius, width, out):
     """Sampled 1D Gaussian weights of a particle at ``p`` on cells of spacing ``h``.
@@ -198,16 +215,7 @@ def scatter(
                 for c in range(nq):
                     qc[c] = qb[c] - jump[c]
                 _deposit(local, wxi, kxi, cxi, wy, b_hi, cy, ky + b_hi - ny, qc, nq)
-    # serial reduction (memory bound, ~0.1 ms per channel at 256^2): one parallel region
-    # per call, since each region costs a thread wake-up on a loaded machine
-    out = acc[0]
-    for t in range(1, n_threads):
-        other = acc[t]
-        for c in range(nq):
-            for ii in range(nx):
-                for jj in range(ny):
-                    out[c, ii, jj] += other[c, ii, jj]
-    return out
+    return sum_thread_grids(acc)
 
 
 @nb.njit(cache=True)

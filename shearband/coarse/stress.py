@@ -62,7 +62,7 @@ import numba as nb
 import numpy as np
 
 from ..params import ContactLaw
-from .scatter import _deposit, _weights_1d
+from .scatter import _deposit, _weights_1d, sum_thread_grids
 
 __all__ = [
     "KINETIC_REFERENCES",
@@ -220,13 +220,7 @@ def _contact_scatter(xs, ys, geom, L, s, nx, ny, radius, width, grid_norm, n_thr
                     local[0, ii, jj] += wgt * txx
                     local[1, ii, jj] += wgt * txy
                     local[2, ii, jj] += wgt * tyy
-    out = acc[0]
-    for t in range(1, n_threads):
-        for c in range(3):
-            for ii in range(nx):
-                for jj in range(ny):
-                    out[c, ii, jj] += acc[t, c, ii, jj]
-    return out
+    return sum_thread_grids(acc)
 
 
 @nb.njit(cache=True, parallel=True)
@@ -300,13 +294,7 @@ def _kinetic_scatter(x, y, vx, vy, mass, L, s, U, local, nx, ny, radius, width, 
                 qc[4] = mass * wxv * wyv
                 qc[5] = mass * wyv * wyv
                 _deposit(dest, w, kx, cx, wy, r0, r1, row0, qc, 6)
-    out = acc[0]
-    for t in range(1, nt):
-        for c in range(6):
-            for ii in range(nx):
-                for jj in range(ny):
-                    out[c, ii, jj] += acc[t, c, ii, jj]
-    return out
+    return sum_thread_grids(acc)
 
 
 def kinetic_stress(

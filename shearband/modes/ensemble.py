@@ -141,21 +141,16 @@ def run_ensemble(
     the order of ``specs``."""
     from ..sweep import map_tasks
 
-    order = sorted(range(len(specs)), key=lambda i: -specs[i].until_t * specs[i].n)
-    tasks = [(specs[i].to_dict(),) for i in order]
-    done = map_tasks(
+    return map_tasks(
         "shearband.modes.ensemble:run_one",
-        tasks,
+        [(s.to_dict(),) for s in specs],
         workers=workers,
         dask=dask,
         progress=progress,
         desc="DEM runs",
         unit="run",
+        costs=[s.until_t * s.n for s in specs],
     )
-    out: list[dict[str, Any]] = [{}] * len(specs)
-    for i, r in zip(order, done, strict=True):
-        out[i] = r
-    return out
 
 
 def load_runs(paths: Sequence[str | os.PathLike], modes: int | None = None) -> list[ModeSeries]:

@@ -137,21 +137,16 @@ def run_scan(
     from ..sweep import map_tasks
 
     work = str(Path(workdir).resolve())
-    order = sorted(range(len(points)), key=lambda k: -points[k].cost())
-    tasks = [(points[k].to_dict(), work) for k in order]
-    done = map_tasks(
+    return map_tasks(
         "shearband.rheology.scan:_task",
-        tasks,
+        [(p.to_dict(), work) for p in points],
         workers=workers,
         dask=dask,
         progress=progress,
         desc="rheology",
         unit="run",
+        costs=[p.cost() for p in points],
     )
-    out: list[dict[str, Any]] = [{}] * len(points)
-    for k, rec in zip(order, done, strict=True):
-        out[k] = rec
-    return out
 
 
 def temperature_check(doc: dict[str, Any], closures: Any) -> list[dict[str, float]]:

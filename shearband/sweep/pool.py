@@ -64,6 +64,7 @@ def map_tasks(
     desc: str = "tasks",
     unit: str = "task",
     mp_context: str = "spawn",
+    costs: Sequence[float] | None = None,
 ) -> list[Any]:
     """Run ``func(*args)`` for every ``args`` in ``tasks``; results in task order.
 
@@ -86,6 +87,9 @@ def map_tasks(
         Label and unit of the bar.
     mp_context : {"spawn", "forkserver", "fork"}
         Start method of local workers (see the module docstring).
+    costs : sequence of float, optional
+        Expected cost of each task: tasks are started most costly first (the long runs do
+        not end up last on an otherwise idle pool); results stay in task order.
 
     Returns
     -------
@@ -98,6 +102,13 @@ def map_tasks(
     results: list[Any] = [None] * len(tasks)
     if not tasks:
         return results
+    if costs is not None and len(costs) != len(tasks):
+        raise ValueError(f"costs has {len(costs)} entries for {len(tasks)} tasks")
+    order = (
+        sorted(range(len(tasks)), key=lambda i: -costs[i])
+        if costs is not None
+        else range(len(tasks))
+    )
     bar = tqdm(total=len(tasks), desc=desc, unit=unit, disable=not progress)
     try:
         if dask is not None:
@@ -106,9 +117,7 @@ def map_tasks(
 
             client = dask if isinstance(dask, Client) else Client(dask)
             try:
-                futs = {
-                    client.submit(_call, func, args, pure=False): i for i, args in enumerate(tasks)
-                }
+                futs = {client.submit(_call, func, tasks[i], pure=False): i for i in order}
                 for fut in as_completed(futs):
                     results[futs[fut]] = fut.result()
                     bar.update()
@@ -119,15 +128,15 @@ def map_tasks(
         n = default_workers(len(tasks), workers)
         if n == 1:
             f = resolve_callable(func)
-            for i, args in enumerate(tasks):
-                results[i] = f(*args)
+            for i in order:
+                results[i] = f(*tasks[i])
                 bar.update()
             return results
         import multiprocessing
 
         ctx = multiprocessing.get_context(mp_context)
         with cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:
-            pool_futs = {pool.submit(_call, func, args): i for i, args in enumerate(tasks)}
+            pool_futs = {pool.submit(_call, func, tasks[i]): i for i in order}
             for pfut in cf.as_completed(pool_futs):
                 results[pool_futs[pfut]] = pfut.result()
                 bar.update()

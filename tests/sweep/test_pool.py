@@ -25,3 +25,18 @@ def test_worker_counts_are_validated_and_capped_by_the_task_count():
     assert default_workers(0) == 1
     with pytest.raises(ValueError, match="workers = 0"):
         default_workers(3, 0)
+
+
+def test_costly_tasks_start_first_and_results_stay_in_task_order():
+    seen = []
+    tasks = [(1,), (2,), (3,)]
+    out = map_tasks(lambda a: seen.append(a) or a * 2, tasks, workers=1, costs=[1.0, 5.0, 3.0])
+    assert out == [2, 4, 6]
+    assert seen == [2, 3, 1]  # most costly first
+    assert map_tasks("operator:neg", tasks, workers=2, progress=False, costs=[1, 5, 3]) == [
+        -1,
+        -2,
+        -3,
+    ]
+    with pytest.raises(ValueError, match="costs has 2 entries for 3 tasks"):
+        map_tasks("operator:neg", tasks, workers=1, costs=[1, 2])
