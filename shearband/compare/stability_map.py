@@ -1,0 +1,165 @@
+"""The theory beside the measured layering stability map: ``sigma(k)``, ``D_eff``, onsets.
+
+The measurement (:mod:`shearband.modes.stability_map`, :mod:`shearband.modes.dispersion_fit`)
+is theory-free; this module gives the theory's numbers on the same footing:
+
+* :func:`theory_slow_rates` — the slow-branch rate of the layering matrix at the box's
+  modes (``1/(2d/U)``), both dissipation options (``paper``: Eq. (chi) as printed;
+  ``enskog``: twice its cooling);
+* :func:`theory_small_k` — the exact small-``k`` coefficients ``D_eff``, ``B`` of the
+  slow branch (a polynomial in ``k^2`` fitted to ``s(k)/k^2`` at ``k <= 0.03 / d``);
+* :func:`longwave_onset` — the area fraction where the theory's ``D_eff`` changes sign
+  (the infinite-box onset, 0.3225 at ``e = 0.905`` for both options);
+* :func:`theory_map_fit` — the theory's own rates at the map's points, with the map's error
+  target, through the same :func:`~shearband.modes.dispersion_fit.fit_dispersion` as the
+  DEM (what the map could resolve if the DEM were the theory);
+* :func:`base_state` — the theory's steady temperature and pressure in the DEM's units.
+
+Units: ``s(k) = rate / eps`` (the rate in units of the box's shear rate ``eps = 2d/L``;
+the theory's slow rate at fixed ``k`` is exactly proportional to ``eps``, so boxes of
+different sides share one ``s(k)``), ``k`` in ``1/d``, ``D_eff`` in ``d^2`` and ``B`` in
+``d^4`` (times the shear rate).  No coefficient is fitted to the DEM here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..modes.branches import name_branches
+from ..modes.dispersion_fit import DispersionFit, fit_dispersion
+
+__all__ = [
+    "DISSIPATIONS",
+    "base_state",
+    "longwave_onset",
+    "rate_error_target",
+    "theory_map_fit",
+    "theory_slow_rates",
+    "theory_small_k",
+]
+
+#: The theory's dissipation options.
+DISSIPATIONS: tuple[str, ...] = ("paper", "enskog")
+
+#: Reference box for the eps-independent ``s(k)`` (any ``L`` gives the same; ``d``).
+_REF_L = 60.0
+
+
+def rate_error_target(rate: float, floor: float = 3e-6) -> float:
+    """The map's error target of a rate: ``max(10 % of |rate|, floor)`` (``1/(2d/U)``)."""
+    return max(0.1 * abs(rate), floor)
+
+
+def _base(nu: float, e: float, L: float, dissipation: str) -> Any:
+    from ..theory import BaseState
+
+    return BaseState(nu, e, 2.0 / L, dissipation)
+
+
+def _slow(base: Any, k: float) -> float:
+    """Slow-branch rate at ``k`` (1/d) in ``1/(2d/U)``; NaN where no real slow branch."""
+    from ..theory import layering_spectrum
+
+    named = name_branches(layering_spectrum(base, k / base.eps) * base.eps**2)
+    return float(named["slow"].real) if "slow" in named else math.nan
+
+
+def theory_slow_rates(
+    area_fraction: float, restitution: float, box_length: float, modes: Sequence[int]
+) -> dict[str, dict[int, float]]:
+    """``{option: {n: Re lambda_slow(k_n)}}`` at ``k_n = 2 pi n / L`` (``1/(2d/U)``)."""
+    out: dict[str, dict[int, float]] = {}
+    for d in DISSIPATIONS:
+        base = _base(area_fraction, restitution, box_length, d)
+        out[d] = {int(n): _slow(base, 2.0 * math.pi * n / box_length) for n in modes}
+    return out
+
+
+def _s_of_k(area_fraction: float, restitution: float, dissipation: str, k: np.ndarray) -> np.ndarray:
+    base = _base(area_fraction, restitution, _REF_L, dissipation)
+    return np.array([_slow(base, float(kk)) / base.eps for kk in np.atleast_1d(k)])
+
+
+def theory_small_k(
+    area_fraction: float, restitution: float, dissipation: str
+) -> dict[str, float]:
+    """The theory's small-``k`` coefficients of the slow branch, ``s = -D k^2 - B k^4 + ...``.
+
+    A quadratic in ``k^2`` fitted to ``s(k)/k^2`` at 15 points in ``k = 0.002 .. 0.03 / d``
+    (``s`` in units of the shear rate).  Returns ``d_eff`` (``d^2``), ``b4`` (``d^4``) and,
+    for ``D_eff < 0 < B``, ``l_min = 2 pi / sqrt(-D/B)`` (``d``, else None).
+    """
+    k = np.linspace(0.002, 0.03, 15)
+    s = _s_of_k(area_fraction, restitution, dissipation, k)
+    c2, c1, c0 = np.polyfit(k**2, s / k**2, 2)
+    d_eff, b4 = -float(c0), -float(c1)
+    lmin = 2.0 * math.pi / math.sqrt(-d_eff / b4) if d_eff < 0 < b4 else None
+    return {"d_eff": d_eff, "b4": b4, "l_min": lmin}
+
+
+def longwave_onset(
+    restitution: float, dissipation: str, nu_range: tuple[float, float] = (0.05, 0.65)
+) -> float | None:
+    """Area fraction where the theory's ``D_eff`` first turns negative (infinite box).
+
+    Scans ``nu_range`` on 61 points and refines the first sign change with Brent's method;
+    None if ``D_eff`` keeps its sign.
+    """
+    from scipy.optimize import brentq
+
+    def f(nu: float) -> float:
+        return theory_small_k(nu, restitution, dissipation)["d_eff"]
+
+    grid = np.linspace(nu_range[0], nu_range[1], 61)
+    vals = [f(v) for v in grid]
+    for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
+        if fa > 0 >= fb:
+            return float(brentq(f, a, b, xtol=1e-6))
+    return None
+
+
+def theory_map_fit(
+    area_fraction: float,
+    restitution: float,
+    dissipation: str,
+    points: Sequence[tuple[float, int]],
+    *,
+    k_max: float | None = None,
+) -> DispersionFit:
+    """The theory's slow rates at the map's ``(L, n)`` points, fitted as the DEM's are.
+
+    Each rate gets the map's error target (:func:`rate_error_target`), converted to ``s``
+    units; no noise is added, so the result shows the fit's bias at that precision.
+    Points with ``k > k_max`` (1/d) are left out, as in the DEM fit.
+    """
+    k, s, err = [], [], []
+    for L, n in points:
+        kn = 2.0 * math.pi * n / L
+        if k_max is not None and kn > k_max * (1 + 1e-9):
+            continue
+        base = _base(area_fraction, restitution, L, dissipation)
+        r = _slow(base, kn)
+        k.append(kn)
+        s.append(r / base.eps)
+        err.append(rate_error_target(r) / base.eps)
+    return fit_dispersion(k, s, err)
+
+
+def base_state(area_fraction: float, restitution: float, box_length: float) -> dict[str, float]:
+    """The theory's steady temperature and pressure in the DEM's units, both options.
+
+    Returns ``{"temperature_paper", "temperature_enskog"}`` (``<|V|^2>/2``, ``U^2/4``) and
+    ``{"pressure_paper", "pressure_enskog"}`` (``(P_xx + P_yy)/2`` of the DEM's pressure
+    tensor, ``m (U/2)^2 / d^2``; the theory's ``p(nu) theta_0`` divided by ``pi/4``).
+    """
+    out: dict[str, float] = {}
+    for d in DISSIPATIONS:
+        base = _base(area_fraction, restitution, box_length, d)
+        th = base.theta0
+        out[f"temperature_{d}"] = float(0.5 * th)
+        out[f"pressure_{d}"] = float(base.closures.pressure(area_fraction) * th / (math.pi / 4.0))
+    return out
