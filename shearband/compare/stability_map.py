@@ -39,6 +39,7 @@ __all__ = [
     "rate_error_target",
     "theory_map_fit",
     "theory_slow_rates",
+    "theory_d_eff_curves",
     "theory_small_k",
 ]
 
@@ -79,14 +80,14 @@ def theory_slow_rates(
     return out
 
 
-def _s_of_k(area_fraction: float, restitution: float, dissipation: str, k: np.ndarray) -> np.ndarray:
+def _s_of_k(
+    area_fraction: float, restitution: float, dissipation: str, k: np.ndarray
+) -> np.ndarray:
     base = _base(area_fraction, restitution, _REF_L, dissipation)
     return np.array([_slow(base, float(kk)) / base.eps for kk in np.atleast_1d(k)])
 
 
-def theory_small_k(
-    area_fraction: float, restitution: float, dissipation: str
-) -> dict[str, float]:
+def theory_small_k(area_fraction: float, restitution: float, dissipation: str) -> dict[str, float]:
     """The theory's small-``k`` coefficients of the slow branch, ``s = -D k^2 - B k^4 + ...``.
 
     A quadratic in ``k^2`` fitted to ``s(k)/k^2`` at 15 points in ``k = 0.002 .. 0.03 / d``
@@ -163,3 +164,17 @@ def base_state(area_fraction: float, restitution: float, box_length: float) -> d
         out[f"temperature_{d}"] = float(0.5 * th)
         out[f"pressure_{d}"] = float(base.closures.pressure(area_fraction) * th / (math.pi / 4.0))
     return out
+
+
+def theory_d_eff_curves(
+    restitutions: Sequence[float], nu_range: tuple[float, float] = (0.2, 0.65), points: int = 46
+) -> dict[float, dict[str, tuple[np.ndarray, np.ndarray]]]:
+    """``{e: {option: (nu, D_eff)}}``: the theory's small-``k`` ``D_eff`` (``d^2``) on a grid."""
+    nus = np.linspace(nu_range[0], nu_range[1], points)
+    return {
+        float(e): {
+            d: (nus, np.array([theory_small_k(float(v), float(e), d)["d_eff"] for v in nus]))
+            for d in DISSIPATIONS
+        }
+        for e in restitutions
+    }

@@ -48,7 +48,8 @@ __all__ = [
     "triangular_lattice",
 ]
 
-#: Largest area fraction the dense start accepts (the hard-disk fluid freezes near 0.70; at 0.68 the default melt leaves order).
+#: Largest area fraction the dense start accepts (the hard-disk fluid freezes near 0.70; at
+#: 0.68 the default melt leaves order).
 MAX_DENSE_FRACTION: float = 0.65
 #: Default Monte Carlo sweeps of the melt (one sweep: ``N`` attempted single-disk moves).
 DEFAULT_MELT_SWEEPS: int = 2000

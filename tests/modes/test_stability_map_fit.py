@@ -13,7 +13,10 @@ from shearband.modes.dispersion_fit import banding_box, fit_dispersion, zero_cro
 
 #: k of the acceptance grid's boxes (n = 1..4 at L = 60, 1, 2 at L = 120, 1 at L = 240; 1/d)
 MAP_K = np.array(
-    [2 * math.pi * n / L for L, n in [(60, 1), (60, 2), (60, 3), (60, 4), (120, 1), (120, 2), (240, 1)]]
+    [
+        2 * math.pi * n / L
+        for L, n in [(60, 1), (60, 2), (60, 3), (60, 4), (120, 1), (120, 2), (240, 1)]
+    ]
 )
 
 

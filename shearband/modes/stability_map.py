@@ -1,0 +1,484 @@
+"""The layering stability map: slow rates ``sigma(k)`` per (``e``, ``nu_0``, ``L``), resumable.
+
+A *point* of the map is one box (restitution ``e``, area fraction ``nu_0``, side ``L``) and
+the layering modes ``n`` measured in it.  Each point is measured twice, from two independent
+*seed sets* (disjoint seeds), each with the estimator chosen for each mode by the planner
+(``"fluctuation"``: two steady runs, :func:`shearband.modes.fluctuation_spectrum`;
+``"seeded"``: ``R`` replicas of a density layer, :func:`shearband.modes.fit_seeded`, mode 1
+only), analysed by the spectrum workflow (:func:`shearband.modes.commands.analyse`).  The
+rate of a mode is the inverse-variance mean of both sets; their difference in combined
+standard errors is kept beside it (the error-consistency check).
+
+Work directory (``WORK/<point key>/``): every DEM run writes its trajectory (mode sums,
+temperature and pressure tensor; no frames) and, when it has finished, a small JSON beside
+it (written atomically); the analysed point is ``point.json`` (atomic).  A killed map
+re-uses every finished point and every finished run of an unfinished point, so that it
+continues where it stopped.  A point whose ``spec`` changed is measured again.
+
+Starts: the package's random insertion below
+:data:`shearband.dem.initial.MAX_INSERTION_FRACTION`, the melted-lattice start
+(:func:`shearband.dem.dense_start.dense_state`) above it.  The order parameter ``|psi_6|``
+of the last state of every steady run is stored (a melted start must stay fluid).
+
+Nothing here knows a theory: run lengths, modes and methods come from the caller's
+:class:`MapPoint` (``shearband stability-map`` plans them from the theory's rates).
+Units: rates in ``1/(2d/U)``, times in ``2d/U``, ``k`` in ``1/d``, temperatures
+``<|V|^2>/2`` in ``U^2/4``, pressures ``(P_xx + P_yy)/2`` in ``m (U/2)^2/d^2``.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .series import SERIES_NAME
+
+logger = logging.getLogger(__name__)
+
+__all__ = [
+    "MapPoint",
+    "analyse_point",
+    "combine_sets",
+    "measure_points",
+    "point_runs",
+    "run_map_run",
+]
+
+#: Observables every map run records.
+MAP_OBSERVABLES: tuple[str, ...] = (SERIES_NAME, "temperature", "pressure_tensor")
+#: Seeds of set ``s`` start at ``seed + SET_STRIDE * s`` (disjoint for < 10^4 runs).
+SET_STRIDE = 10_000
+
+
+@dataclass(frozen=True)
+class MapPoint:
+    """One box of the map and how to measure it (paper units).
+
+    Attributes
+    ----------
+    restitution, area_fraction, box_length : float
+        ``e``, the realised ``nu_0 = N pi / (4 L^2)`` and ``L`` (``d``).
+    n : int
+        Number of disks.
+    k_n, eta_n : float
+        Contact law.
+    modes : tuple of int
+        Modes measured.
+    methods : dict
+        Mode -> ``"fluctuation"`` or ``"seeded"`` (seeded only for mode 1).
+    steady_time : float
+        Length of each steady run (``2d/U``, the discarded start included); 0: none.
+    discard : float
+        Start of the steady runs dropped (``2d/U``).
+    seeded_time : float
+        Length of each seeded replica (``2d/U``); 0: none.
+    replicas : int
+        Seeded replicas per set.
+    amplitude : float
+        Seeded layer amplitude ``a``.
+    observables_every : int
+        Steps between samples.
+    seed : int
+        First seed (set ``s`` uses ``seed + 10000 s + ...``).
+    sets : int
+        Independent seed sets (2).
+    start : str
+        ``"random"`` or ``"dense"`` (melted lattice) for the steady runs.
+    target_err : dict
+        Mode -> error target (``1/(2d/U)``), stored with the results.
+    plan : dict
+        Free-form planning notes (predicted errors, costs), stored with the results.
+    """
+
+    restitution: float
+    area_fraction: float
+    box_length: float
+    n: int
+    k_n: float
+    eta_n: float
+    modes: tuple[int, ...]
+    methods: dict[int, str]
+    steady_time: float
+    discard: float
+    seeded_time: float
+    replicas: int
+    amplitude: float
+    observables_every: int
+    seed: int = 0
+    sets: int = 2
+    start: str = "random"
+    target_err: dict[int, float] = field(default_factory=dict)
+    plan: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def key(self) -> str:
+        """Directory name of the point: ``e0.9054_nu0.4500_L60``."""
+        return f"e{self.restitution:.4f}_nu{self.area_fraction:.4f}_L{self.box_length:g}"
+
+    def spec(self) -> dict[str, Any]:
+        """What fixes the measurement (compared on resume); JSON values."""
+        d = asdict(self)
+        d.pop("plan")
+        d["modes"] = list(self.modes)
+        d["methods"] = {str(k): v for k, v in self.methods.items()}
+        d["target_err"] = {str(k): v for k, v in self.target_err.items()}
+        return d
+
+    def cost(self) -> float:
+        """Particle-time of all runs, both sets (``N x 2d/U``)."""
+        steady = 2 * self.steady_time if self.steady_time > 0 else 0.0
+        seeded = self.replicas * self.seeded_time if self.seeded_time > 0 else 0.0
+        return self.sets * self.n * (steady + seeded)
+
+
+def point_runs(point: MapPoint, workdir: str | Path) -> list[dict[str, Any]]:
+    """The run specs (dicts for :func:`run_map_run`) of a point, both seed sets."""
+    pdir = Path(workdir) / point.key
+    common = dict(
+        n=point.n, box_length=point.box_length, k_n=point.k_n, eta_n=point.eta_n,
+        observables_every=point.observables_every,
+    )  # fmt: skip
+    runs = []
+    for s in range(point.sets):
+        base = point.seed + SET_STRIDE * s
+        if point.steady_time > 0:
+            for r in range(2):
+                runs.append(
+                    dict(
+                        common,
+                        until_t=point.steady_time,
+                        seed=base + 1000 + r,
+                        path=str(pdir / f"set{s}_steady{r}.h5"),
+                        kind="steady",
+                        set=s,
+                        start=point.start,
+                        profile=None,
+                    )  # fmt: skip
+                )
+        if point.seeded_time > 0:
+            for r in range(point.replicas):
+                runs.append(
+                    dict(
+                        common,
+                        until_t=point.seeded_time,
+                        seed=base + 100 + r,
+                        path=str(pdir / f"set{s}_seeded{r}.h5"),
+                        kind="seeded",
+                        set=s,
+                        start="profile",
+                        profile=None,
+                        amplitude=point.amplitude,
+                    )  # fmt: skip
+                )
+    return runs
+
+
+def _done_path(path: str | Path) -> Path:
+    return Path(str(path) + ".done.json")
+
+
+def _simulation(spec: dict[str, Any]) -> Any:
+    from ..dem import Simulation
+    from ..dem.dense_start import dense_state
+    from ..dem.initial import LayerProfile, profile_state
+    from ..params import ContactLaw, ShearBox
+
+    box = ShearBox(int(spec["n"]), box_length=float(spec["box_length"]))
+    law = ContactLaw(k_n=spec["k_n"], eta_n=spec["eta_n"])
+    start = spec.get("start", "random")
+    if start == "random":
+        return Simulation(box, law, seed=int(spec["seed"]), threads=1)
+    if start == "dense":
+        pos, vel = dense_state(box.n, box.L, int(spec["seed"]))
+    elif start == "profile":
+        prof = LayerProfile.from_dict(spec["profile"])
+        pos, vel = profile_state(box.n, box.L, int(spec["seed"]), prof)
+    else:
+        raise ValueError(f"start = {start!r} is not one of 'random', 'dense', 'profile'")
+    return Simulation.from_state(box, pos, vel, law, threads=1)
+
+
+def run_map_run(spec: dict[str, Any]) -> dict[str, Any]:
+    """Run one map run to its end (the task of :func:`measure_points`), or re-use it.
+
+    A finished run (its ``.done.json`` present) is not run again.  Returns ``path``,
+    ``cpu_seconds``, ``wall_seconds``, ``steps``, ``psi6_end`` (``|psi_6|`` of the last
+    state), ``reused``.
+    """
+    from ..dem.dense_start import hexatic_order
+    from ..io import read_json, write_json
+
+    done = _done_path(spec["path"])
+    if done.exists() and Path(spec["path"]).exists():
+        out = dict(read_json(done, "map run record"))
+        out["reused"] = True
+        return out
+    w0, c0 = time.perf_counter(), time.process_time()
+    sim = _simulation(spec)
+    path = Path(spec["path"])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    if path.exists():
+        path.unlink()  # a run killed before it finished: start it again
+    sim.run(
+        until_t=float(spec["until_t"]),
+        path=path,
+        progress=False,
+        observables_every=int(spec["observables_every"]),
+        observables=list(MAP_OBSERVABLES),
+    )
+    out = {
+        "path": str(path),
+        "kind": spec["kind"],
+        "set": int(spec["set"]),
+        "seed": int(spec["seed"]),
+        "start": spec.get("start", "random"),
+        "steps": int(sim.step),
+        "cpu_seconds": time.process_time() - c0,
+        "wall_seconds": time.perf_counter() - w0,
+        "psi6_end": hexatic_order(sim.frame().positions, float(spec["box_length"])),
+    }
+    write_json(done, out)
+    out["reused"] = False
+    return out
+
+
+def _steady_observables(paths: Sequence[str], discard: float) -> dict[str, float | None]:
+    """Mean temperature and pressure after ``discard``, with the spread of the runs."""
+    from ..io import open_trajectory
+
+    temps, press = [], []
+    for p in paths:
+        with open_trajectory(p) as tr:
+            t = tr.observable("temperature")
+            m = t.time >= t.time[0] + discard
+            temps.append(float(np.mean(t.value[m])))
+            pt = tr.observable("pressure_tensor")
+            mp = pt.time >= pt.time[0] + discard
+            v = np.asarray(pt.value[mp])
+            press.append(float(np.mean(0.5 * (v[:, 0, 0] + v[:, 1, 1]))))
+    if not temps:
+        return {"temperature": None, "temperature_err": None, "pressure": None,
+                "pressure_err": None}  # fmt: skip
+    k = len(temps)
+    se = lambda a: float(np.std(a, ddof=1) / math.sqrt(k)) if k > 1 else None  # noqa: E731
+    return {
+        "temperature": float(np.mean(temps)),
+        "temperature_err": se(temps),
+        "pressure": float(np.mean(press)),
+        "pressure_err": se(press),
+    }
+
+
+def combine_sets(rates: Sequence[float], errs: Sequence[float]) -> dict[str, float]:
+    """Inverse-variance mean of independent estimates and their consistency.
+
+    Returns ``rate``, ``err`` (``1/sqrt(sum w)``), ``chi2`` of the estimates about the mean
+    and, for two, ``difference_sigma = |r_1 - r_2| / sqrt(e_1^2 + e_2^2)``.
+    """
+    r = np.asarray(rates, dtype=float)
+    e = np.asarray(errs, dtype=float)
+    if r.size == 0 or r.shape != e.shape or not (e > 0).all():
+        raise ValueError("rates and errs must be non-empty, of one length, errs > 0")
+    w = 1.0 / e**2
+    mean = float((w * r).sum() / w.sum())
+    out = {"rate": mean, "err": float(1.0 / math.sqrt(w.sum())),
+           "chi2": float((w * (r - mean) ** 2).sum())}  # fmt: skip
+    if r.size == 2:
+        out["difference_sigma"] = float(abs(r[0] - r[1]) / math.hypot(e[0], e[1]))
+    return out
+
+
+def analyse_point(
+    point: MapPoint, runs: Sequence[dict[str, Any]], seeded_temperature: float | None = None
+) -> dict[str, Any]:
+    """Slow-branch rates of every mode of a point from its finished runs (module docstring).
+
+    Returns the point document: ``spec``, ``key``, ``records`` (one per mode: ``mode``,
+    ``k``, ``branch`` ``"slow"``, ``method``, ``rate_re``, ``rate_re_err``, ``set_rates``,
+    ``set_errs``, ``set_difference_sigma``, ``target_err``, ``criterion_met``, ``flags``),
+    ``all_estimates`` (every branch of every set), the measured ``temperature`` and
+    ``pressure``, ``psi6_end`` (largest over the steady runs) and ``cpu_seconds``.
+    """
+    from .commands import analyse
+    from .ensemble import load_runs
+
+    per_set: dict[int, dict[int, Any]] = {}
+    all_est = []
+    refused: list[str] = []
+    for s in range(point.sets):
+        mine = [r for r in runs if r["set"] == s]
+        steady_paths = [r["path"] for r in mine if r["kind"] == "steady"]
+        seeded_paths = [r["path"] for r in mine if r["kind"] == "seeded"]
+        steady = load_runs(steady_paths, modes=max(point.modes)) if steady_paths else []
+        seeded = {point.amplitude: load_runs(seeded_paths, modes=1)} if seeded_paths else {}
+        picked: dict[int, Any] = {}
+        try:
+            res = analyse(steady, seeded, modes=max(point.modes), discard=point.discard)
+        except ValueError as exc:  # too little data for an estimator: recorded, not fatal
+            logger.warning("point %s, set %d: %s", point.key, s, exc)
+            refused.append(f"set {s}: {exc}")
+            res = {"estimates": []}
+        for mode, est, amp in res["estimates"]:
+            method = "seeded" if amp is not None else "fluctuation"
+            all_est.append({
+                "set": s, "mode": int(mode), "method": method, "branch": est.name,
+                "rate_re": float(est.rate.real), "rate_re_err": float(est.rate_re_err),
+                "rate_im": float(abs(est.rate.imag)), "rate_im_err": float(est.rate_im_err),
+                "flags": list(est.flags),
+            })  # fmt: skip
+            if est.name == "slow" and point.methods.get(int(mode)) == method:
+                picked[int(mode)] = est
+        per_set[s] = picked
+    records = []
+    for n in point.modes:
+        ests = [per_set[s].get(n) for s in range(point.sets)]
+        rec: dict[str, Any] = {
+            "restitution": point.restitution,
+            "area_fraction": point.area_fraction,
+            "box_length": point.box_length,
+            "mode": int(n),
+            "k": 2.0 * math.pi * n / point.box_length,
+            "branch": "slow",
+            "method": point.methods[n],
+            "target_err": point.target_err.get(n),
+        }
+        ok = [e for e in ests if e is not None and e.rate_re_err > 0]
+        if not ok:
+            rec.update(rate_re=None, rate_re_err=None, set_rates=[], set_errs=[],
+                       set_difference_sigma=None, criterion_met=False,
+                       flags=["no_slow_branch"])  # fmt: skip
+            records.append(rec)
+            continue
+        comb = combine_sets([e.rate.real for e in ok], [e.rate_re_err for e in ok])
+        flags = sorted({f for e in ok for f in e.flags})
+        if len(ok) < point.sets:
+            flags.append("missing_set")
+        target = point.target_err.get(n)
+        rec.update(
+            rate_re=comb["rate"],
+            rate_re_err=comb["err"],
+            set_rates=[float(e.rate.real) for e in ok],
+            set_errs=[float(e.rate_re_err) for e in ok],
+            set_difference_sigma=comb.get("difference_sigma"),
+            criterion_met=bool(target is not None and comb["err"] <= target),
+            flags=flags,
+        )
+        records.append(rec)
+    steady_paths = [r["path"] for r in runs if r["kind"] == "steady"]
+    obs = _steady_observables(steady_paths, point.discard)
+    psi = [
+        r.get("psi6_end") for r in runs if r["kind"] == "steady" and r.get("psi6_end") is not None
+    ]
+    for rec in records:
+        rec["temperature"] = obs["temperature"]
+        rec["pressure"] = obs["pressure"]
+    return {
+        "key": point.key,
+        "spec": point.spec(),
+        "plan": point.plan,
+        "records": records,
+        "all_estimates": all_est,
+        "refused": refused,
+        **obs,
+        "seeded_base_temperature": seeded_temperature,
+        "psi6_end_max": max(psi) if psi else None,
+        "cpu_seconds": float(sum(r["cpu_seconds"] for r in runs)),
+        "wall_seconds_runs": float(sum(r["wall_seconds"] for r in runs)),
+        "runs": len(runs),
+    }
+
+
+def _pilot_temperature(point: MapPoint, pdir: Path) -> float:
+    """The DEM's own steady temperature for seeded starts (cached in the point's dir)."""
+    from ..io import read_json, write_json
+    from .ensemble import steady_temperature
+
+    path = pdir / "pilot.json"
+    if path.exists():
+        return float(read_json(path, "pilot record")["temperature"])
+    c0 = time.process_time()
+    temp = steady_temperature(point.n, point.box_length, point.k_n, point.eta_n,
+                              seed=point.seed + 999)  # fmt: skip
+    write_json(path, {"temperature": temp, "cpu_seconds": time.process_time() - c0})
+    return temp
+
+
+def measure_points(
+    points: Sequence[MapPoint],
+    workdir: str | Path,
+    *,
+    workers: int | None = None,
+    dask: Any = None,
+    progress: bool = True,
+    report: Any = None,
+) -> list[dict[str, Any]]:
+    """Measure (or re-use) every point; returns the point documents in order.
+
+    Finished points (``WORK/<key>/point.json`` with the same ``spec``) are read back; the
+    runs of every other point go to :func:`shearband.sweep.map_tasks` (longest first), point
+    by point, each re-using its own finished runs; a point's document is stored as soon as
+    its runs have finished.  ``report(doc)`` is called for every point
+    as it is stored (e.g. to print its cost).
+    """
+    from ..dem.initial import LayerProfile
+    from ..io import read_json, write_json
+    from ..sweep import map_tasks
+
+    work = Path(workdir)
+    work.mkdir(parents=True, exist_ok=True)
+    docs: dict[str, dict[str, Any]] = {}
+    todo: list[MapPoint] = []
+    for p in points:
+        f = work / p.key / "point.json"
+        if f.exists():
+            doc = read_json(f, "map point")
+            if doc.get("spec") == p.spec():
+                doc["reused"] = True
+                docs[p.key] = doc
+                if report is not None:
+                    report(doc)
+                continue
+            logger.info("point %s: spec changed, measuring it again", p.key)
+        todo.append(p)
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=len(todo), desc="map points", unit="point", disable=not progress)
+    try:
+        for p in todo:
+            pdir = work / p.key
+            pdir.mkdir(parents=True, exist_ok=True)
+            specs = point_runs(p, work)
+            temp = None
+            if any(s["kind"] == "seeded" for s in specs):
+                temp = _pilot_temperature(p, pdir)
+                prof = LayerProfile(1, p.amplitude, 0.0, 0.0, 0.0, temp).to_dict()
+                for s in specs:
+                    if s["kind"] == "seeded":
+                        s["profile"] = prof
+            runs = map_tasks(
+                "shearband.modes.stability_map:run_map_run",
+                [(s,) for s in specs],
+                workers=workers,
+                dask=dask,
+                progress=progress,
+                desc=f"runs of {p.key}",
+                unit="run",
+                costs=[s["until_t"] * s["n"] for s in specs],
+            )
+            doc = analyse_point(p, runs, temp)
+            write_json(pdir / "point.json", doc)
+            doc["reused"] = False
+            docs[p.key] = doc
+            bar.update()
+            if report is not None:
+                report(doc)
+    finally:
+        bar.close()
+    return [docs[p.key] for p in points]
