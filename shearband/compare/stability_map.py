@@ -87,7 +87,9 @@ def _s_of_k(
     return np.array([_slow(base, float(kk)) / base.eps for kk in np.atleast_1d(k)])
 
 
-def theory_small_k(area_fraction: float, restitution: float, dissipation: str) -> dict[str, float]:
+def theory_small_k(
+    area_fraction: float, restitution: float, dissipation: str
+) -> dict[str, float | None]:
     """The theory's small-``k`` coefficients of the slow branch, ``s = -D k^2 - B k^4 + ...``.
 
     A quadratic in ``k^2`` fitted to ``s(k)/k^2`` at 15 points in ``k = 0.002 .. 0.03 / d``
@@ -113,7 +115,9 @@ def longwave_onset(
     from scipy.optimize import brentq
 
     def f(nu: float) -> float:
-        return theory_small_k(nu, restitution, dissipation)["d_eff"]
+        d = theory_small_k(nu, restitution, dissipation)["d_eff"]
+        assert d is not None
+        return float(d)
 
     grid = np.linspace(nu_range[0], nu_range[1], 61)
     vals = [f(v) for v in grid]
@@ -173,7 +177,7 @@ def theory_d_eff_curves(
     nus = np.linspace(nu_range[0], nu_range[1], points)
     return {
         float(e): {
-            d: (nus, np.array([theory_small_k(float(v), float(e), d)["d_eff"] for v in nus]))
+            d: (nus, np.array([theory_small_k(float(v), float(e), d)["d_eff"] for v in nus], float))
             for d in DISSIPATIONS
         }
         for e in restitutions

@@ -482,7 +482,7 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
     docs = measure_points(points, work, workers=args.workers, dask=args.dask,
                           progress=progress, report=report)  # fmt: skip
     records = map_records(docs)
-    extra = []
+    extra: list[Any] = []
     if args.extend_box and args.extend_box not in args.box_lengths:
         for e, nu in needs_extension(records):
             extra.append(

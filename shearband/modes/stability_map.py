@@ -226,6 +226,8 @@ def run_map_run(spec: dict[str, Any]) -> dict[str, Any]:
     path.parent.mkdir(parents=True, exist_ok=True)
     if path.exists():
         path.unlink()  # a run killed before it finished: start it again
+    for stale in path.parent.glob(f".{path.stem}.partial-*{path.suffix}"):
+        stale.unlink()  # the partial file a killed run left behind
     sim.run(
         until_t=float(spec["until_t"]),
         path=path,
@@ -374,7 +376,9 @@ def analyse_point(
     steady_paths = [r["path"] for r in runs if r["kind"] == "steady"]
     obs = _steady_observables(steady_paths, point.discard)
     psi = [
-        r.get("psi6_end") for r in runs if r["kind"] == "steady" and r.get("psi6_end") is not None
+        float(r["psi6_end"])
+        for r in runs
+        if r["kind"] == "steady" and r.get("psi6_end") is not None
     ]
     for rec in records:
         rec["temperature"] = obs["temperature"]
