@@ -50,9 +50,12 @@ DISSIPATIONS: tuple[str, ...] = ("paper", "enskog")
 _REF_L = 60.0
 
 
-def rate_error_target(rate: float, floor: float = 3e-6) -> float:
-    """The map's error target of a rate: ``max(10 % of |rate|, floor)`` (``1/(2d/U)``)."""
-    return max(0.1 * abs(rate), floor)
+def rate_error_target(rate: float) -> float:
+    """The map's error target of a rate: ``max(10 % of |rate|, 3e-6)`` (``1/(2d/U)``;
+    :func:`shearband.modes.stability_map.error_criterion`)."""
+    from ..modes.stability_map import error_criterion
+
+    return error_criterion(rate)
 
 
 def _base(nu: float, e: float, L: float, dissipation: str) -> Any:

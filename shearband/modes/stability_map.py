@@ -46,6 +46,7 @@ __all__ = [
     "MapPoint",
     "analyse_point",
     "combine_sets",
+    "error_criterion",
     "measure_points",
     "point_runs",
     "run_map_run",
@@ -53,6 +54,15 @@ __all__ = [
 
 #: Observables every map run records.
 MAP_OBSERVABLES: tuple[str, ...] = (SERIES_NAME, "temperature", "pressure_tensor")
+#: Absolute floor of the error criterion (``1/(2d/U)``).
+ERROR_FLOOR = 3e-6
+
+
+def error_criterion(rate: float) -> float:
+    """The error a rate must reach: ``max(10 % of |rate|, 3e-6)`` (``1/(2d/U)``)."""
+    return max(0.1 * abs(rate), ERROR_FLOOR)
+
+
 #: Seeds of set ``s`` start at ``seed + SET_STRIDE * s`` (disjoint for < 10^4 runs).
 SET_STRIDE = 10_000
 
@@ -304,7 +314,8 @@ def analyse_point(
 
     Returns the point document: ``spec``, ``key``, ``records`` (one per mode: ``mode``,
     ``k``, ``branch`` ``"slow"``, ``method``, ``rate_re``, ``rate_re_err``, ``set_rates``,
-    ``set_errs``, ``set_difference_sigma``, ``target_err``, ``criterion_met``, ``flags``),
+    ``set_errs``, ``set_difference_sigma``, ``target_err`` (planned), ``criterion_met``
+    (the combined error within :func:`error_criterion` of the measured rate), ``flags``),
     ``all_estimates`` (every branch of every set), the measured ``temperature`` and
     ``pressure``, ``psi6_end`` (largest over the steady runs) and ``cpu_seconds``.
     """
@@ -362,14 +373,13 @@ def analyse_point(
         flags = sorted({f for e in ok for f in e.flags})
         if len(ok) < point.sets:
             flags.append("missing_set")
-        target = point.target_err.get(n)
         rec.update(
             rate_re=comb["rate"],
             rate_re_err=comb["err"],
             set_rates=[float(e.rate.real) for e in ok],
             set_errs=[float(e.rate_re_err) for e in ok],
             set_difference_sigma=comb.get("difference_sigma"),
-            criterion_met=bool(target is not None and comb["err"] <= target),
+            criterion_met=bool(comb["err"] <= error_criterion(comb["rate"])),
             flags=flags,
         )
         records.append(rec)
