@@ -31,7 +31,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "shearband.sweep.commands",
     "shearband.rheology.commands",
     "shearband.modes.commands",
-    "shearband.modes.map_commands",
+    "shearband.stability.commands",
 )
 
 BENCH_MODULES: tuple[str, ...] = (

@@ -9,16 +9,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shearband.modes.map_commands import (
+from shearband.modes.stability_map import MapPoint, combine_sets, measure_points
+from shearband.params import ContactLaw
+from shearband.stability.commands import parse_range
+from shearband.stability.plan import plan_point
+from shearband.stability.results import (
     map_fits,
     map_onsets,
     map_records,
     needs_extension,
-    parse_range,
-    plan_point,
 )
-from shearband.modes.stability_map import MapPoint, combine_sets, measure_points
-from shearband.params import ContactLaw
 
 RECORD_KEYS = {
     "restitution", "area_fraction", "box_length", "mode", "branch", "method", "rate_re",
