@@ -199,3 +199,28 @@ def test_figure_has_no_problems_and_150_dpi(tmp_path) -> None:
     path = d_eff_figure(tmp_path / "map.png", fits, onsets, theory)
     with Image.open(path) as im:
         assert im.size[0] >= 8 * 150 * 0.9
+
+
+def test_docs_tables_and_figure_come_from_the_committed_results(tmp_path) -> None:
+    import importlib.util
+
+    from shearband.plots import figure_problems
+    from shearband.plots.stability_map import draw_d_eff
+
+    root = Path(__file__).resolve().parents[2] / "docs"
+    spec = importlib.util.spec_from_file_location(
+        "stability_map_example", root / "examples" / "stability_map.py"
+    )
+    mod = importlib.util.module_from_spec(spec)
+    assert spec.loader is not None
+    spec.loader.exec_module(mod)
+    files = sorted((root / "data").glob("stability_map_*.json"))
+    assert files
+    doc = json.loads(files[0].read_text())
+    table = mod.records_table(doc["records"])
+    assert table.count("\n") == 2 + len(doc["records"])
+    assert all(RECORD_KEYS <= set(r) for r in doc["records"])
+    assert {"d_eff", "d_eff_err", "b4", "b4_err", "chi2_dof"} <= set(doc["fits"][0])
+    assert doc["run"]["cpu_seconds_total"] > 0
+    theory = {0.905: {"enskog": (np.array([0.3, 0.5]), np.array([0.01, -0.1]))}}
+    assert figure_problems(draw_d_eff(doc["fits"], doc["onsets"], theory)) == []
