@@ -236,6 +236,7 @@ def stability_map_command(args: argparse.Namespace) -> int:
         points = plan_map(args)
         print(plan_table(points))
         cpu = sum(p.plan["cpu_seconds_estimate"] for p in points)
+        full = sum(p.plan["cpu_seconds_to_target"] for p in points)
         short = sum(not all(p.plan["criterion_expected"].values()) for p in points)
         tail = (
             f"; plus L = {args.extend_box:g} (n = 1) where the largest box's n = 1 rate is "
@@ -246,7 +247,8 @@ def stability_map_command(args: argparse.Namespace) -> int:
         print(
             f"{len(points)} points, estimated {cpu / 3600:.2f} CPU-hours "
             f"({cpu / 3600 / max(1, os.cpu_count() or 1):.2f} h wall on {os.cpu_count()} cores); "
-            f"{short} points where the caps keep an error above its target{tail}",
+            f"{short} points where the caps keep an error above its target (every target "
+            f"with uncapped steady runs: {full / 3600:.0f} CPU-hours){tail}",
             flush=True,
         )
         return 0

@@ -71,8 +71,8 @@ def plan_point(
     instead when it is cheaper and a layer fits under the insertion limit."""
     from ..compare.stability_map import rate_error_target, theory_slow_rates
     from ..dem.initial import MAX_INSERTION_FRACTION
-    from ..params import ContactLaw, ShearBox
     from ..modes.stability_map import MapPoint
+    from ..params import ContactLaw, ShearBox
 
     L = float(box_length)
     n = max(2, int(round(area_fraction * L * L * 4.0 / math.pi)))
@@ -152,8 +152,15 @@ def plan_point(
         start=start,
         target_err={m: float(target[m]) for m in modes},
     )
-    cpu = point.cost() / dt / particle_steps_per_second(box.nu0)
+    speed = particle_steps_per_second(box.nu0)
+    cpu = point.cost() / dt / speed
+    # what reaching every target would cost: uncapped steady runs (fluctuations for all modes)
+    t_full = max(steady_need(m) for m in modes)
+    cpu_full = (
+        point.sets * n * 2 * (t_full + min(1.0 / min(rate.values()), 0.2 * t_full)) / dt / speed
+    )
     plan = {
+        "cpu_seconds_to_target": cpu_full,
         "planned_rate": {str(m): rate[m] for m in modes},
         "predicted_err": {str(m): predicted[m] for m in modes},
         "criterion_expected": {str(m): bool(predicted[m] <= target[m] * 1.0001) for m in modes},
