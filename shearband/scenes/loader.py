@@ -12,13 +12,16 @@ import difflib
 import hashlib
 import json
 import math
+import os
+import re
 import sys
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from .. import workload as wl
 from ..params import ContactLaw, ShearBox
 from .schema import REQUIRED, SCHEMA, Key, Section
 
@@ -144,6 +147,58 @@ class Scene:
         u = self.data["dem"]["until_tau"]
         return max(self.data["compare"]["taus"]) if u is None else u
 
+    def workload(self) -> dict[str, Any]:
+        """Estimated work of a run of the scene (:mod:`shearband.workload`), upper bounds.
+
+        Returns
+        -------
+        dict
+            ``dem_steps`` (steps of one DEM replica: to the end time, plus the samples of a
+            last snapshot group starting there), ``replicas``, ``particle_steps`` (all
+            replicas), ``dem_processes`` (replicas running at once on the local cores),
+            ``dem_memory_bytes`` (all of them), ``frames`` (snapshot frames per replica:
+            compare taus plus history points, ``compare.samples`` each),
+            ``snapshot_bytes`` (all replicas), ``tdgl_runs`` (one per source),
+            ``tdgl_cells``, ``tdgl_until_tau``, ``tdgl_steps`` (per run),
+            ``tdgl_cell_steps`` (all runs), ``tdgl_memory_bytes`` (one run) and
+            ``cpu_seconds`` (DEM and TDGL at the documented throughputs).
+        """
+        d, c, t = self.data["dem"], self.data["compare"], self.data["tdgl"]
+        box = self.box()
+        n = int(box.n)
+        extra = (int(c["samples"]) - 1) * int(c["sample_every"])
+        steps = wl.dem_steps(until_tau=self.until_tau(), eps=box.eps, dt=self.time_step())
+        steps = steps + extra
+        replicas = int(d["replicas"])
+        procs = max(1, min(replicas, os.cpu_count() or 1))
+        frames = (len(c["taus"]) + int(c["history_points"])) * int(c["samples"])
+        cells = math.prod(int(v) for v in t["grid"])
+        t_until = 4.0 * self.until_tau() if t["until_tau"] is None else float(t["until_tau"])
+        t_steps = wl.tdgl_steps(t_until, float(t["dt"]))
+        runs = len(t["sources"])
+        pst = wl.particle_steps(n, steps, replicas)
+        cst = float(cells) * float(t_steps) * runs
+        return {
+            "n": n,
+            "dem_steps": steps,
+            "replicas": replicas,
+            "particle_steps": pst,
+            "dem_processes": procs,
+            "dem_memory_bytes": procs * wl.dem_memory_bytes(n),
+            "frames": frames,
+            "snapshot_bytes": replicas * wl.snapshot_bytes(n, frames),
+            "tdgl_runs": runs,
+            "tdgl_cells": cells,
+            "tdgl_until_tau": t_until,
+            "tdgl_steps": t_steps,
+            "tdgl_cell_steps": cst,
+            "tdgl_memory_bytes": wl.tdgl_memory_bytes(
+                cells, len(c["taus"]), int(t["projections"]) * int(t["grid"][-1])
+            ),
+            "cpu_seconds": pst / wl.PARTICLE_STEPS_PER_CPU_SECOND
+            + cst / wl.TDGL_CELL_STEPS_PER_CPU_SECOND,
+        }
+
     def with_overrides(self, overrides: Mapping[str, Any]) -> Scene:
         """A new validated scene with dotted keys replaced (``{"dem.area_fraction": 0.2}``).
 
@@ -208,6 +263,8 @@ def _check_scalar(k: Key, dotted: str, value: Any, path: str | None, kind: str) 
                 f"= {value!r} is outside the valid range {k.range_text()}", dotted, path
             )
     if kind == "str" and k.choices is not None and value not in k.choices:
+        raise SceneError(f"= {value!r} is not {k.range_text()}", dotted, path)
+    if kind == "str" and k.pattern is not None and not re.fullmatch(k.pattern, value):
         raise SceneError(f"= {value!r} is not {k.range_text()}", dotted, path)
     return value
 
@@ -304,6 +361,7 @@ def validate(raw: Mapping[str, Any], path: str | None = None) -> Scene:
         scene.contact_law()
     except (ValueError, TypeError) as exc:
         raise SceneError(str(exc), "dem", path) from None
+    _check_workload(scene, path, memory_only=True)  # before the checks that follow from N
     spacing = scene.box().L / data["coarse"]["grid"]
     if spacing > 2.0 * data["coarse"]["width"]:
         raise SceneError(
@@ -317,6 +375,7 @@ def validate(raw: Mapping[str, Any], path: str | None = None) -> Scene:
         scene.time_step()
     except (ValueError, TypeError) as exc:
         raise SceneError(str(exc), "dem.dt", path) from None
+    _check_workload(scene, path)
     if data["theory"]["rheology"] is not None:
         from .stages.closures import check_rheology
 
@@ -382,6 +441,109 @@ def _cross_check(data: dict[str, dict[str, Any]], path: str | None) -> None:
             "calibration.fit",
             path,
         )
+
+
+def _check_workload(scene: Scene, path: str | None, memory_only: bool = False) -> None:
+    """Refuse a scene whose :meth:`Scene.workload` is past a limit of
+    :mod:`shearband.workload` (or the machine's memory), naming the keys and the estimate.
+
+    ``memory_only``: only the DEM's memory (it needs only the box, not the time step).
+    """
+    if memory_only:
+        d = scene.data["dem"]
+        n = int(scene.box().n)
+        procs = max(1, min(int(d["replicas"]), os.cpu_count() or 1))
+        try:
+            wl.check_memory(
+                f"dem.n = {n} ({procs} DEM process(es) at once)",
+                procs * wl.dem_memory_bytes(n),
+                "the DEM state",
+            )
+        except wl.WorkloadError as exc:
+            err = SceneError(str(exc), None, path)
+            err.key = "dem.n"
+            raise err from None
+        return
+    w = scene.workload()
+    d, c, t = scene.data["dem"], scene.data["compare"], scene.data["tdgl"]
+    grid = "[" + ", ".join(str(v) for v in t["grid"]) + "]"
+    until = "dem.until_tau" if d["until_tau"] is not None else "tau (the last compare.taus)"
+    checks: list[tuple[str, Callable[[], None]]] = [
+        (
+            "compare",
+            lambda: wl.check_count(
+                f"compare.samples = {c['samples']} per time at {len(c['taus'])} compare.taus "
+                f"and compare.history_points = {c['history_points']}",
+                w["frames"],
+                wl.MAX_SNAPSHOT_FRAMES,
+                "snapshot frames per DEM run",
+            ),
+        ),
+        (
+            "compare",
+            lambda: wl.check_memory(
+                f"{w['frames']} snapshot frames (compare.samples = {c['samples']}, "
+                f"compare.history_points = {c['history_points']}) of dem.n = {w['n']} disks "
+                f"x dem.replicas = {w['replicas']}",
+                w["snapshot_bytes"],
+                "the stored snapshots (disk)",
+                limit=wl.MAX_SNAPSHOT_BYTES,
+            ),
+        ),
+        (
+            "dem",
+            lambda: wl.check_work(
+                f"the DEM of dem.n = {w['n']} disks to {until} = {scene.until_tau():g} "
+                f"({w['dem_steps']:.3g} steps of dt = {scene.time_step():.3g}) x dem.replicas "
+                f"= {w['replicas']}",
+                w["particle_steps"],
+                wl.MAX_PARTICLE_STEPS,
+                "particle-steps",
+                wl.PARTICLE_STEPS_PER_CPU_SECOND,
+            ),
+        ),
+        (
+            "tdgl.grid",
+            lambda: wl.check_count(
+                f"tdgl.grid = {grid}", w["tdgl_cells"], wl.MAX_TDGL_CELLS, "cells"
+            ),
+        ),
+        (
+            "tdgl.grid",
+            lambda: wl.check_memory(
+                f"tdgl.grid = {grid} with tdgl.projections = {t['projections']}",
+                w["tdgl_memory_bytes"],
+                "the TDGL run",
+            ),
+        ),
+        (
+            "tdgl.dt",
+            lambda: wl.check_count(
+                f"tdgl.dt = {t['dt']:g} to tdgl.until_tau = {w['tdgl_until_tau']:g}",
+                w["tdgl_steps"],
+                wl.MAX_TDGL_STEPS,
+                "TDGL steps",
+            ),
+        ),
+        (
+            "tdgl",
+            lambda: wl.check_work(
+                f"tdgl.grid = {grid} x {w['tdgl_steps']:.3g} steps (tdgl.dt = {t['dt']:g} to "
+                f"tdgl.until_tau = {w['tdgl_until_tau']:g}) x {w['tdgl_runs']} tdgl.sources",
+                w["tdgl_cell_steps"],
+                wl.MAX_TDGL_CELL_STEPS,
+                "TDGL cell-steps",
+                wl.TDGL_CELL_STEPS_PER_CPU_SECOND,
+            ),
+        ),
+    ]
+    for key, check in checks:
+        try:
+            check()
+        except wl.WorkloadError as exc:
+            err = SceneError(str(exc), None, path)
+            err.key = key
+            raise err from None
 
 
 def packaged_scenes() -> list[str]:

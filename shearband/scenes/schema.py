@@ -30,6 +30,13 @@ FIGURE_NAMES: tuple[str, ...] = (
     "spectrum",
 )
 
+#: What a scene name may be: it names the run directory (``$SHEARBAND_RUNS/<name>``), so
+#: a plain name, never a path.
+SCENE_NAME_PATTERN: str = r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}"
+SCENE_NAME_RULE: str = (
+    "a plain name of 1 to 64 letters, digits, '.', '_' or '-', starting with a letter or digit"
+)
+
 #: Coefficient sources of a TDGL run.
 COEFFICIENT_SOURCES: tuple[str, ...] = ("theory", "calibrated", "explicit")
 
@@ -60,6 +67,10 @@ class Key:
         Allowed values of strings (of every item for lists).
     min_items, max_items : int, optional
         Length limits of lists.
+    pattern : str, optional
+        Regular expression a string must match in full.
+    pattern_doc : str
+        The rule of ``pattern`` in words (shown in the reference and in messages).
     """
 
     name: str
@@ -74,6 +85,8 @@ class Key:
     choices: tuple[str, ...] | None = None
     min_items: int | None = None
     max_items: int | None = None
+    pattern: str | None = None
+    pattern_doc: str = ""
 
     @property
     def required(self) -> bool:
@@ -95,6 +108,8 @@ class Key:
             n_lo = self.min_items if self.min_items is not None else 0
             n_hi = self.max_items if self.max_items is not None else "inf"
             parts.append(f"{n_lo}..{n_hi} items")
+        if self.pattern is not None:
+            parts.append(self.pattern_doc or f"matching {self.pattern}")
         return "; ".join(parts)
 
 
@@ -126,7 +141,13 @@ SCHEMA: tuple[Section, ...] = (
         "scene",
         "Identity of the scene.",
         (
-            Key("name", "str", "Scene name; names the default output directory."),
+            Key(
+                "name",
+                "str",
+                "Scene name; names the default output directory.",
+                pattern=SCENE_NAME_PATTERN,
+                pattern_doc=SCENE_NAME_RULE,
+            ),
             Key("description", "str", "Free text shown in the report.", default=""),
         ),
     ),

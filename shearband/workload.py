@@ -1,0 +1,247 @@
+"""Work sizes of a run, estimated before it starts, and the limits past which they are refused.
+
+Every command and every scene estimates what it is about to do (DEM particle-steps and
+memory from the number of disks and steps, snapshot frames, TDGL steps and memory from the
+grid and the time step, the number of runs) and refuses, before any work, a size past the
+limits below or past the machine's memory, with the estimate and the limit in one line.
+The limits refuse absurd sizes, not real work: each is far above the packaged scenes (the
+paper's scenes run ``N = 8192`` to ``tau = 20``, about ``7e7`` steps and ``6e11``
+particle-steps; docs/run.md, "Work limits").
+
+Units: times in the paper's ``2d/U`` (``t``) or ``tau = eps^2 t``; memory in bytes.
+
+Examples
+--------
+>>> from shearband.workload import dem_steps, particle_steps
+>>> dem_steps(until_t=100.0, dt=0.0025)
+40000
+>>> particle_steps(1024, 40000, runs=4)
+163840000.0
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+__all__ = [
+    "DEM_BYTES_PER_PARTICLE",
+    "DEM_BYTES_BASE",
+    "FRAME_BYTES_PER_PARTICLE",
+    "MAX_PARTICLE_STEPS",
+    "MAX_RUNS",
+    "MAX_SNAPSHOT_BYTES",
+    "MAX_SNAPSHOT_FRAMES",
+    "MAX_TDGL_CELLS",
+    "MAX_TDGL_STEPS",
+    "MAX_TDGL_CELL_STEPS",
+    "PARTICLE_STEPS_PER_CPU_SECOND",
+    "TDGL_CELL_STEPS_PER_CPU_SECOND",
+    "TDGL_SOLVER_ARRAYS",
+    "WorkloadError",
+    "check_count",
+    "check_memory",
+    "check_work",
+    "dem_memory_bytes",
+    "dem_steps",
+    "format_bytes",
+    "format_seconds",
+    "machine_memory_bytes",
+    "particle_steps",
+    "snapshot_bytes",
+    "tdgl_memory_bytes",
+    "tdgl_steps",
+]
+
+# ------------------------------------------------------------------------------ throughput
+#: DEM throughput assumed by the CPU-time estimates (particle-steps per CPU-second, one
+#: thread, with observables): measured over the default rheology scan (N = 2048,
+#: nu = 0.05-0.60) on the shared 2-core machine; 1.0e8 at nu = 0.6, 2.7e8 at nu = 0.05.
+PARTICLE_STEPS_PER_CPU_SECOND: float = 2.0e8
+
+#: TDGL throughput assumed by the CPU-time estimates (grid cells times steps per CPU-second):
+#: the ``etdrk4`` solver with the statistics tracker of a scene run, measured 2.0e6-2.2e6 on
+#: 64^2, 128^2 and 256^2 grids (one thread, the shared 2-core machine).
+TDGL_CELL_STEPS_PER_CPU_SECOND: float = 2.0e6
+
+# ------------------------------------------------------------------------------ limits
+#: Most DEM particle-steps one command (or one scene, all replicas) may ask for: about
+#: 6 CPU-days at :data:`PARTICLE_STEPS_PER_CPU_SECOND`, 170 times the paper's scenes.
+MAX_PARTICLE_STEPS: float = 1.0e14
+
+#: Most runs one command may lay out (spectrum replicas, rheology points, sweep variants).
+MAX_RUNS: int = 10_000
+
+#: Most snapshot frames one DEM run may store (the packaged scenes store at most 1000).
+MAX_SNAPSHOT_FRAMES: int = 100_000
+
+#: Most bytes of snapshot frames one scene may store (all replicas; on disk).
+MAX_SNAPSHOT_BYTES: int = 256 * 1024**3
+
+#: Largest TDGL grid (cells): 2048^2, about 1.3 GiB of solver memory.
+MAX_TDGL_CELLS: int = 2**22
+
+#: Most time steps of one TDGL run (the packaged scenes take 16 000).
+MAX_TDGL_STEPS: float = 1.0e8
+
+#: Most cells times steps of one TDGL run: about 6 CPU-days at
+#: :data:`TDGL_CELL_STEPS_PER_CPU_SECOND` (the packaged scenes: at most 2.6e8).
+MAX_TDGL_CELL_STEPS: float = 1.0e12
+
+# ------------------------------------------------------------------------------ memory model
+#: DEM memory per disk (bytes): state, forces, neighbour pairs and cell lists of the engine,
+#: the integrator's work arrays and frame buffers (an upper estimate: 0.33 KiB measured at N = 400 000).
+DEM_BYTES_PER_PARTICLE: int = 1024
+
+#: DEM memory independent of N (bytes): interpreter, numba and the compiled kernels.
+DEM_BYTES_BASE: int = 300 * 1024**2
+
+#: Bytes per disk of one stored snapshot frame (position, velocity: 4 float64; id: int64).
+FRAME_BYTES_PER_PARTICLE: int = 40
+
+#: Complex grid-sized arrays held by a TDGL solve (the ETDRK4 step's stages, operators and
+#: py-pde's state copies); 16 bytes per cell each.
+TDGL_SOLVER_ARRAYS: int = 20
+
+
+class WorkloadError(ValueError):
+    """A run would be larger than a limit; the message names the input, the estimate and the
+    limit."""
+
+
+def format_bytes(n: float) -> str:
+    """``n`` bytes as ``"1.5 GiB"`` (binary units)."""
+    n = float(n)
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if abs(n) < 1024.0 or unit == "PiB":
+            return f"{n:.3g} {unit}"
+        n /= 1024.0
+    return f"{n:.3g} PiB"  # pragma: no cover
+
+
+def format_seconds(s: float) -> str:
+    """A duration in s, min, h, days or years (3 significant digits)."""
+    s = float(s)
+    for unit, size in (("years", 365.25 * 86400), ("days", 86400), ("h", 3600), ("min", 60)):
+        if s >= 2 * size:
+            return f"{s / size:.3g} {unit}"
+    return f"{s:.3g} s"
+
+
+def machine_memory_bytes() -> int | None:
+    """Physical memory of the machine (bytes), or None where the system does not say."""
+    try:
+        pages = os.sysconf("SC_PHYS_PAGES")
+        size = os.sysconf("SC_PAGE_SIZE")
+    except (AttributeError, ValueError, OSError):  # pragma: no cover (not POSIX)
+        return None
+    if pages <= 0 or size <= 0:  # pragma: no cover
+        return None
+    return int(pages) * int(size)
+
+
+# ------------------------------------------------------------------------------ estimators
+def dem_steps(
+    *,
+    until_t: float | None = None,
+    dt: float,
+    until_tau: float | None = None,
+    eps: float | None = None,
+) -> int:
+    """Time steps of a DEM run to ``until_t`` (``2d/U``) or to ``until_tau`` at shear rate
+    ``eps`` (``tau = eps^2 t``), with step ``dt`` (``2d/U``): ``round(t / dt)``."""
+    if (until_t is None) == (until_tau is None):
+        raise ValueError("give exactly one of until_t and until_tau")
+    if until_tau is not None:
+        if eps is None:
+            raise ValueError("until_tau needs eps")
+        until_t = float(until_tau) / float(eps) ** 2
+    assert until_t is not None
+    steps = float(until_t) / float(dt)
+    if not math.isfinite(steps):
+        return 2**63 - 1
+    return int(round(steps))
+
+
+def particle_steps(n: int, steps: float, runs: float = 1) -> float:
+    """DEM work: ``n`` disks times ``steps`` steps times ``runs`` runs (particle-steps)."""
+    return float(n) * float(steps) * float(runs)
+
+
+def dem_memory_bytes(n: int) -> int:
+    """Upper estimate of the memory one DEM process with ``n`` disks needs (bytes)."""
+    return DEM_BYTES_BASE + DEM_BYTES_PER_PARTICLE * int(n)
+
+
+def snapshot_bytes(n: int, frames: int) -> int:
+    """Bytes of ``frames`` stored snapshot frames of ``n`` disks (before HDF5 overhead)."""
+    return FRAME_BYTES_PER_PARTICLE * int(n) * int(frames)
+
+
+def tdgl_steps(until_tau: float, dt: float) -> int:
+    """Time steps of a TDGL run to ``until_tau`` with step ``dt`` (both in ``tau``)."""
+    steps = float(until_tau) / float(dt)
+    if not math.isfinite(steps):
+        return 2**63 - 1
+    return int(math.ceil(steps - 1e-9))
+
+
+def tdgl_memory_bytes(cells: int, stored_states: int = 0, projection_values: int = 0) -> int:
+    """Upper estimate of the memory of a TDGL run on ``cells`` cells (bytes).
+
+    The solver's :data:`TDGL_SOLVER_ARRAYS` complex arrays, ``stored_states`` complex states
+    kept in memory (snapshots), and ``projection_values`` complex numbers of the stored
+    zeta-projections (times x zeta cells).
+    """
+    return 16 * (
+        TDGL_SOLVER_ARRAYS * int(cells) + int(stored_states) * int(cells) + int(projection_values)
+    )
+
+
+# ------------------------------------------------------------------------------ checks
+def _num(x: float) -> str:
+    """A count: exact below 10^7, else 3 significant digits."""
+    if float(x).is_integer() and abs(x) < 1e7:
+        return str(int(x))
+    return f"{float(x):.3g}"
+
+
+def check_count(subject: str, count: float, limit: float, what: str) -> None:
+    """Refuse ``count`` items of ``what`` over ``limit``.
+
+    ``subject`` names the input and its value (``"--replicas 100000000"``); the message is
+    ``"{subject} gives {count} {what}, over the limit of {limit}"``.
+    """
+    if not count <= limit:
+        raise WorkloadError(f"{subject} gives {_num(count)} {what}, over the limit of {_num(limit)}")
+
+
+def check_work(
+    subject: str, work: float, limit: float, unit: str, rate: float | None = None
+) -> None:
+    """Refuse ``work`` (``unit``: ``"particle-steps"``, ``"TDGL cell-steps"``) over ``limit``.
+
+    With ``rate`` (work per CPU-second) the message also gives the CPU time it would take.
+    """
+    if work <= limit:
+        return
+    cpu = f" (about {format_seconds(work / rate)} of CPU at {rate:.2g} per CPU-s)" if rate else ""
+    raise WorkloadError(
+        f"{subject} needs {work:.3g} {unit}{cpu}, over the limit of {limit:.3g} {unit}"
+    )
+
+
+def check_memory(subject: str, need: float, what: str, limit: float | None = None) -> None:
+    """Refuse an estimate of ``need`` bytes for ``what`` over ``limit`` (default: the
+    machine's physical memory, :func:`machine_memory_bytes`)."""
+    where = "the limit of"
+    if limit is None:
+        limit = machine_memory_bytes()
+        where = "the machine's memory of"
+        if limit is None:  # pragma: no cover
+            return
+    if need > limit:
+        raise WorkloadError(
+            f"{subject} needs about {format_bytes(need)} of memory for {what}, over {where} "
+            f"{format_bytes(limit)}"
+        )
