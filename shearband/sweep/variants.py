@@ -15,15 +15,38 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from ..workload import (
+    MAX_PARTICLE_STEPS,
+    MAX_RUNS,
+    PARTICLE_STEPS_PER_CPU_SECOND,
+    check_count,
+    check_work,
+)
+
 _RANGE = re.compile(r"^\s*([^:]+):([^:]+):([^:]+)\s*$")
+
+
+#: Characters a variant label (its directory name) may not hold: path separators, NUL.
+_UNSAFE = re.compile(r"[/\\\x00]")
 
 
 @dataclass(frozen=True)
 class Variant:
-    """One scene variant: a label and its dotted-key overrides."""
+    """One scene variant: a label and its dotted-key overrides.
+
+    The label names the variant's directory inside the sweep directory, so it is one plain
+    path component (no separator, not ``.`` or ``..``).
+    """
 
     label: str
     overrides: dict[str, Any]
+
+    def __post_init__(self) -> None:
+        if not self.label or self.label in (".", "..") or _UNSAFE.search(self.label):
+            raise ValueError(
+                f"variant label {self.label!r} is not a plain directory name (no '/', '\\', "
+                "'.' or '..')"
+            )
 
 
 def _number(text: str, spec: str) -> float | int:
@@ -136,6 +159,9 @@ def expand_variants(
     """
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
         raise ValueError(f"seeds = {seeds!r} must be an integer in [1, inf)")
+    count = math.prod(len(v) for _, v in vary) * seeds
+    what = " x ".join([f"{len(v)} {k} values" for k, v in vary] + [f"seeds = {seeds}"])
+    check_count(what, count, MAX_RUNS, "variants")
     keys = [k for k, _ in vary]
     if len(set(keys)) != len(keys):
         raise ValueError(f"--vary keys repeat: {keys}")
@@ -146,18 +172,26 @@ def expand_variants(
             ov = dict(zip(keys, combo))
             if seeds > 1 or seed_key in ov:
                 ov.setdefault(seed_key, s)
-            parts = [f"{k.split('.')[-1]}={v}" for k, v in zip(keys, combo)]
+            parts = [f"{k.split('.')[-1]}={_safe(v)}" for k, v in zip(keys, combo)]
             if seeds > 1:
                 parts.append(f"seed={s}")
             out.append(Variant(label="_".join(parts) or "base", overrides=ov))
     return out
 
 
+def _safe(value: Any) -> str:
+    """A value as it appears in a label: path separators become ``_`` (a path-valued key
+    such as ``theory.rheology`` must not nest or escape the variant's directory)."""
+    return _UNSAFE.sub("_", str(value))
+
+
 def check_variants(scene: str, variants: Sequence[Variant]) -> None:
     """Load ``scene`` with each variant's overrides; the first invalid one raises.
 
-    A sweep calls this before any variant runs, so an unknown scene or an override out of
-    range is one error, not a sweep of failed variants.
+    A sweep calls this before any variant runs, so an unknown scene, an override out of
+    range or a sweep whose DEM work adds up past
+    :data:`~shearband.workload.MAX_PARTICLE_STEPS` is one error, not a sweep of failed
+    variants.
 
     Raises
     ------
@@ -168,5 +202,13 @@ def check_variants(scene: str, variants: Sequence[Variant]) -> None:
     from ..scenes.loader import load_scene
 
     base = load_scene(scene)
+    total = 0.0
     for v in variants:
-        base.with_overrides(v.overrides)
+        total += base.with_overrides(v.overrides).workload()["particle_steps"]
+    check_work(
+        f"the sweep of {len(variants)} variants of scene {scene!r}",
+        total,
+        MAX_PARTICLE_STEPS,
+        "particle-steps",
+        PARTICLE_STEPS_PER_CPU_SECOND,
+    )
