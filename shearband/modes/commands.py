@@ -83,6 +83,9 @@ def register(subparsers: Any) -> None:
     p.add_argument("--plot", help="dispersion figure (PNG)")
     p.add_argument("--force", action="store_true", help="replace existing outputs")
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument(
+        "--plan", action="store_true", help="print the runs and their cost, and exit without running"
+    )
     p.set_defaults(func=spectrum_command)
 
     q = subparsers.add_parser(
@@ -148,6 +151,106 @@ def _check_spectrum_args(args: argparse.Namespace) -> None:
     check_output(args.out, force=args.force, option="--out")
     if args.plot:
         check_output(args.plot, inputs=[args.out], force=args.force, option="--plot")
+
+
+def _box_n(args: argparse.Namespace) -> int:
+    """Disks of the box: ``N = nu_0 L^2 4 / pi`` rounded (at least 2)."""
+    L = float(args.box_length)
+    return max(2, int(round(args.area_fraction * L * L * 4.0 / math.pi)))
+
+
+def _run_counts(args: argparse.Namespace) -> tuple[int, int]:
+    """(steady runs, seeded runs) of the spectroscopy."""
+    steady = 2 if args.method in ("fluctuation", "both") else 0
+    seeded = args.replicas * len(args.amplitudes) if args.method in ("seeded", "both") else 0
+    return steady, seeded
+
+
+def check_spectrum_work(args: argparse.Namespace) -> dict[str, Any]:
+    """Estimate the spectroscopy's work and refuse it past the limits of
+    :mod:`shearband.workload`, before any run; return the estimate.
+
+    Returns
+    -------
+    dict
+        ``plan`` (:func:`plan_runs`), ``steady_runs``, ``seeded_runs``, ``runs``,
+        ``steady_steps`` and ``seeded_steps`` (per run), ``particle_steps`` (all runs),
+        ``cpu_seconds`` (at :data:`~shearband.workload.PARTICLE_STEPS_PER_CPU_SECOND`),
+        ``workers``.
+
+    Raises
+    ------
+    WorkloadError
+        Naming the option, its value, the estimate and the limit.
+    """
+    from .. import workload as wl
+    from ..sweep.pool import default_workers
+
+    n = _box_n(args)
+    subject = f"--box-length {args.box_length:g} at --area-fraction {args.area_fraction:g}"
+    wl.check_memory(f"{subject} (N = {n} disks)", wl.dem_memory_bytes(n), "the DEM state")
+    n_steady, n_seeded = _run_counts(args)
+    wl.check_count(
+        f"--replicas {args.replicas} x {len(args.amplitudes)} --amplitudes",
+        n_steady + n_seeded,
+        wl.MAX_RUNS,
+        "runs",
+    )
+    plan = plan_runs(args)
+    dt = plan["dt"]
+    steady_steps = wl.dem_steps(until_t=plan["steady_time"], dt=dt)
+    seeded_steps = wl.dem_steps(until_t=plan["seeded_time"], dt=dt)
+    work = wl.particle_steps(n, n_steady * steady_steps + n_seeded * seeded_steps)
+    wl.check_work(
+        f"{n_steady} steady runs of {plan['steady_time']:.4g} (2d/U) (--steady-time) and "
+        f"{n_seeded} seeded runs (--replicas {args.replicas}) of {plan['seeded_time']:.4g} "
+        f"(2d/U) (--seeded-time) of N = {n} disks",
+        work,
+        wl.MAX_PARTICLE_STEPS,
+        "particle-steps",
+        wl.PARTICLE_STEPS_PER_CPU_SECOND,
+    )
+    return {
+        "plan": plan,
+        "steady_runs": n_steady,
+        "seeded_runs": n_seeded,
+        "runs": n_steady + n_seeded,
+        "steady_steps": steady_steps,
+        "seeded_steps": seeded_steps,
+        "particle_steps": work,
+        "cpu_seconds": work / wl.PARTICLE_STEPS_PER_CPU_SECOND,
+        "workers": default_workers(max(1, n_steady + n_seeded), args.workers),
+    }
+
+
+def plan_lines(work: dict[str, Any]) -> list[str]:
+    """What ``shearband spectrum --plan`` prints: the runs, their steps and cost."""
+    from ..workload import PARTICLE_STEPS_PER_CPU_SECOND, format_seconds
+
+    plan = work["plan"]
+    box = plan["box"]
+    lines = [
+        f"spectrum plan: N = {box.n} disks, L = {box.L:g} d, nu_0 = {box.nu0:.4g}, "
+        f"e = {plan['law'].restitution:.4g}, dt = {plan['dt']:.4g} (2d/U)"
+    ]
+    if work["steady_runs"]:
+        lines.append(
+            f"  {work['steady_runs']} steady runs of {plan['steady_time']:.4g} (2d/U) = "
+            f"{work['steady_steps']:.3g} steps each (the first {plan['discard']:.4g} discarded)"
+        )
+    if work["seeded_runs"]:
+        lines.append(
+            f"  {work['seeded_runs']} seeded runs of {plan['seeded_time']:.4g} (2d/U) = "
+            f"{work['seeded_steps']:.3g} steps each"
+        )
+    cpu = work["cpu_seconds"]
+    lines.append(
+        f"{work['runs']} runs, {work['particle_steps']:.3g} particle-steps, about "
+        f"{format_seconds(cpu)} of CPU at {PARTICLE_STEPS_PER_CPU_SECOND:.2g} particle-steps "
+        f"per CPU-s ({format_seconds(cpu / work['workers'])} on {work['workers']} idle "
+        "worker(s)); nothing run"
+    )
+    return lines
 
 
 # ---------------------------------------------------------------------------------- spectrum
@@ -406,6 +509,10 @@ def spectrum_command(args: argparse.Namespace) -> int:
     from ..io import dumps, write_json
 
     _check_spectrum_args(args)
+    work = check_spectrum_work(args)
+    if getattr(args, "plan", False):
+        print("\n".join(plan_lines(work)))
+        return 0
     out = run_spectrum(args)
     write_json(args.out, out)
     if args.json:
