@@ -9,6 +9,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from ..workload import MAX_RUNS, WorkloadError
+
 
 def _parse_range(text: str) -> list[float]:
     """``LO:HI:N`` (N equally spaced values) or a comma-separated list.
@@ -24,11 +26,18 @@ def _parse_range(text: str) -> list[float]:
             k = int(n)
             if k < 1:
                 raise ValueError
+            if k > MAX_RUNS:  # before the list is built
+                raise WorkloadError(
+                    f"--area-fractions {text} gives {k} area fractions, over the limit of "
+                    f"{MAX_RUNS} runs"
+                )
             if k == 1:
                 return [float(lo)]
             a, b = float(lo), float(hi)
             return [round(a + (b - a) * i / (k - 1), 12) for i in range(k)]
         return [float(v) for v in text.split(",") if v.strip()]
+    except WorkloadError:
+        raise
     except ValueError:
         raise ValueError(
             f"--area-fractions must be LO:HI:N (N >= 1) or comma-separated numbers, got {text!r}"
@@ -106,6 +115,9 @@ def register(subparsers: Any) -> None:
     p.add_argument("--plot", type=Path, metavar="OUT.png", help="figure of the scan")
     p.add_argument("--force", action="store_true", help="replace existing --out / --plot")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--plan", action="store_true", help="print the runs and their cost, and exit without running"
+    )
     p.set_defaults(func=run_command)
 
 
@@ -143,6 +155,7 @@ def run_command(args: argparse.Namespace) -> int:
         raise ValueError(f"--workers {args.workers} is outside the valid range [1, inf)")
     if args.dask:
         require_distributed()
+    _check_size(args, nus, seeds)
     points = plan_scan(
         args.restitution,
         nus,
@@ -159,6 +172,7 @@ def run_command(args: argparse.Namespace) -> int:
     if workdir.exists() and not workdir.is_dir():
         raise ValueError(f"--workdir {workdir} exists and is not a directory")
     cost = scan_cost(points)
+    _check_cost(args, cost["particle_steps"])
     workers = default_workers(len(points), args.workers)
     print(
         f"rheology: {len(points)} runs ({len(nus)} area fractions x "
@@ -168,6 +182,9 @@ def run_command(args: argparse.Namespace) -> int:
         f"runs in {workdir}",
         flush=True,
     )
+    if args.plan:
+        print("rheology --plan: nothing run")
+        return 0
     w0 = time.perf_counter()
     records = run_scan(
         points, workdir, workers=args.workers, dask=args.dask, progress=not args.no_progress
@@ -186,6 +203,34 @@ def run_command(args: argparse.Namespace) -> int:
     print(summary(doc))
     print(f"wrote {out}" + (f" and {plot}" if plot else ""))
     return 0
+
+
+def _check_size(args: argparse.Namespace, nus: list[float], seeds: list[int]) -> None:
+    """Refuse, before the scan is laid out, more than :data:`~shearband.workload.MAX_RUNS`
+    runs or disks past the machine's memory."""
+    from .. import workload as wl
+
+    wl.check_count(
+        f"--area-fractions {args.area_fractions} x --seeds {args.seeds}",
+        len(nus) * len(seeds),
+        wl.MAX_RUNS,
+        "runs",
+    )
+    wl.check_memory(f"--n {args.n}", wl.dem_memory_bytes(args.n), "the DEM state")
+
+
+def _check_cost(args: argparse.Namespace, particle_steps: float) -> None:
+    """Refuse a scan past :data:`~shearband.workload.MAX_PARTICLE_STEPS`."""
+    from .. import workload as wl
+
+    wl.check_work(
+        f"--n {args.n} x (--warmup-strain {args.warmup_strain:g} + --measure-strain "
+        f"{args.measure_strain:g}) over {args.area_fractions} x --seeds {args.seeds}",
+        particle_steps,
+        wl.MAX_PARTICLE_STEPS,
+        "particle-steps",
+        wl.PARTICLE_STEPS_PER_CPU_SECOND,
+    )
 
 
 def summary(doc: dict[str, Any]) -> str:
