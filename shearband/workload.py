@@ -41,6 +41,7 @@ __all__ = [
     "WorkloadError",
     "check_count",
     "check_memory",
+    "check_tdgl_run",
     "check_work",
     "dem_memory_bytes",
     "dem_steps",
@@ -213,7 +214,9 @@ def check_count(subject: str, count: float, limit: float, what: str) -> None:
     ``"{subject} gives {count} {what}, over the limit of {limit}"``.
     """
     if not count <= limit:
-        raise WorkloadError(f"{subject} gives {_num(count)} {what}, over the limit of {_num(limit)}")
+        raise WorkloadError(
+            f"{subject} gives {_num(count)} {what}, over the limit of {_num(limit)}"
+        )
 
 
 def check_work(
@@ -245,3 +248,72 @@ def check_memory(subject: str, need: float, what: str, limit: float | None = Non
             f"{subject} needs about {format_bytes(need)} of memory for {what}, over {where} "
             f"{format_bytes(limit)}"
         )
+
+
+def check_tdgl_run(
+    shape: tuple[int, ...] | list[int],
+    duration: float,
+    dt: float,
+    *,
+    runs: int = 1,
+    stored_states: int = 0,
+    projection_values: int = 0,
+    grid_name: str = "grid",
+    dt_name: str = "dt",
+    until_name: str = "t_range",
+    runs_name: str = "runs",
+    projections_name: str = "projection_times",
+) -> dict[str, float]:
+    """Estimate a TDGL run's size and refuse it past the limits; return the estimate.
+
+    Parameters
+    ----------
+    shape : sequence of int
+        Grid cells per axis.
+    duration, dt : float
+        Length of the run and time step, in ``tau``.
+    runs : int
+        Runs of that size (their cell-steps add up; they run one after the other).
+    stored_states, projection_values : int
+        States and zeta-projection values kept in memory (:func:`tdgl_memory_bytes`).
+    grid_name, dt_name, until_name, runs_name, projections_name : str
+        How the messages name the grid, the time step, the end time, the runs and the
+        projection times (the option or scene key).
+
+    Returns
+    -------
+    dict
+        ``cells``, ``steps`` (per run), ``cell_steps`` (all runs), ``memory_bytes`` (one
+        run), ``cpu_seconds`` (at :data:`TDGL_CELL_STEPS_PER_CPU_SECOND`).
+
+    Raises
+    ------
+    WorkloadError
+        More than :data:`MAX_TDGL_CELLS` cells, memory past the machine's, more than
+        :data:`MAX_TDGL_STEPS` steps or :data:`MAX_TDGL_CELL_STEPS` cell-steps.
+    """
+    cells = math.prod(int(v) for v in shape)
+    grid = "x".join(str(int(v)) for v in shape)
+    check_count(f"{grid_name} {grid}", cells, MAX_TDGL_CELLS, "cells")
+    memory = tdgl_memory_bytes(cells, stored_states, projection_values)
+    kept = f" and {projections_name} ({projection_values} values)" if projection_values else ""
+    check_memory(f"{grid_name} {grid}{kept}", memory, "the TDGL run")
+    steps = tdgl_steps(duration, dt)
+    over = f"{dt_name} = {dt:g} over {until_name} = {duration:g}"
+    check_count(over, steps, MAX_TDGL_STEPS, "TDGL steps")
+    work = float(cells) * float(steps) * int(runs)
+    each = f" x {runs_name} = {runs}" if runs != 1 else ""
+    check_work(
+        f"{grid_name} {grid} x {steps} steps ({over}){each}",
+        work,
+        MAX_TDGL_CELL_STEPS,
+        "TDGL cell-steps",
+        TDGL_CELL_STEPS_PER_CPU_SECOND,
+    )
+    return {
+        "cells": float(cells),
+        "steps": float(steps),
+        "cell_steps": work,
+        "memory_bytes": float(memory),
+        "cpu_seconds": work / TDGL_CELL_STEPS_PER_CPU_SECOND,
+    }

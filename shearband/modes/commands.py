@@ -84,7 +84,9 @@ def register(subparsers: Any) -> None:
     p.add_argument("--force", action="store_true", help="replace existing outputs")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument(
-        "--plan", action="store_true", help="print the runs and their cost, and exit without running"
+        "--plan",
+        action="store_true",
+        help="print the runs and their cost, and exit without running",
     )
     p.set_defaults(func=spectrum_command)
 

@@ -466,7 +466,6 @@ def _check_workload(scene: Scene, path: str | None, memory_only: bool = False) -
         return
     w = scene.workload()
     d, c, t = scene.data["dem"], scene.data["compare"], scene.data["tdgl"]
-    grid = "[" + ", ".join(str(v) for v in t["grid"]) + "]"
     until = "dem.until_tau" if d["until_tau"] is not None else "tau (the last compare.taus)"
     checks: list[tuple[str, Callable[[], None]]] = [
         (
@@ -503,37 +502,19 @@ def _check_workload(scene: Scene, path: str | None, memory_only: bool = False) -
             ),
         ),
         (
-            "tdgl.grid",
-            lambda: wl.check_count(
-                f"tdgl.grid = {grid}", w["tdgl_cells"], wl.MAX_TDGL_CELLS, "cells"
-            ),
-        ),
-        (
-            "tdgl.grid",
-            lambda: wl.check_memory(
-                f"tdgl.grid = {grid} with tdgl.projections = {t['projections']}",
-                w["tdgl_memory_bytes"],
-                "the TDGL run",
-            ),
-        ),
-        (
-            "tdgl.dt",
-            lambda: wl.check_count(
-                f"tdgl.dt = {t['dt']:g} to tdgl.until_tau = {w['tdgl_until_tau']:g}",
-                w["tdgl_steps"],
-                wl.MAX_TDGL_STEPS,
-                "TDGL steps",
-            ),
-        ),
-        (
             "tdgl",
-            lambda: wl.check_work(
-                f"tdgl.grid = {grid} x {w['tdgl_steps']:.3g} steps (tdgl.dt = {t['dt']:g} to "
-                f"tdgl.until_tau = {w['tdgl_until_tau']:g}) x {w['tdgl_runs']} tdgl.sources",
-                w["tdgl_cell_steps"],
-                wl.MAX_TDGL_CELL_STEPS,
-                "TDGL cell-steps",
-                wl.TDGL_CELL_STEPS_PER_CPU_SECOND,
+            lambda: wl.check_tdgl_run(
+                t["grid"],
+                w["tdgl_until_tau"],
+                t["dt"],
+                runs=w["tdgl_runs"],
+                stored_states=len(c["taus"]),
+                projection_values=int(t["projections"]) * int(t["grid"][-1]),
+                grid_name="tdgl.grid =",
+                dt_name="tdgl.dt",
+                until_name="tdgl.until_tau",
+                runs_name="len(tdgl.sources)",
+                projections_name="tdgl.projections",
             ),
         ),
     ]

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from ..io import atomic_output
+from ..workload import MAX_TDGL_CELLS, check_tdgl_run
 from .coefficients import TDGLCoefficients
 from .grid import check_state, wavenumbers
 from .pdes import HybridTDGLBase, equation_class
@@ -52,7 +53,7 @@ INITIAL_KINDS = ("noise", "white", "uniform")
 
 #: Largest grid (cells) a run accepts: 2048^2, about 1.3 GB of solver memory (the ETDRK4
 #: step holds ~20 complex arrays of the grid's size, 16 bytes per cell each).
-MAX_CELLS = 2**22
+MAX_CELLS = MAX_TDGL_CELLS
 
 
 class _Stopped(Exception):
@@ -306,6 +307,9 @@ def run_tdgl(
     proj = [float(p) for p in projection_times or ()]
     if any(not math.isfinite(p) for p in proj):
         raise ValueError(f"projection_times = {proj!r} must be finite")
+    check_tdgl_run(
+        state.grid.shape, t1 - t0, dt, projection_values=len(proj) * state.grid.shape[-1]
+    )
     amax = float(np.max(np.abs(state.data)))
     if amax > guard_bound:
         raise ValueError(
