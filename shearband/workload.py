@@ -142,6 +142,17 @@ def machine_memory_bytes() -> int | None:
 
 
 # ------------------------------------------------------------------------------ estimators
+#: Step counts are capped here (an int64; any such count is far past every limit).
+_STEPS_CAP = 2**63 - 1
+
+
+def _positive_step(dt: float) -> float:
+    dt = float(dt)
+    if not dt > 0:
+        raise ValueError(f"dt = {dt!r} is outside the valid range (0, inf)")
+    return dt
+
+
 def dem_steps(
     *,
     until_t: float | None = None,
@@ -150,7 +161,8 @@ def dem_steps(
     eps: float | None = None,
 ) -> int:
     """Time steps of a DEM run to ``until_t`` (``2d/U``) or to ``until_tau`` at shear rate
-    ``eps`` (``tau = eps^2 t``), with step ``dt`` (``2d/U``): ``round(t / dt)``."""
+    ``eps`` (``tau = eps^2 t``), with step ``dt`` (``2d/U``): ``round(t / dt)``, at most
+    ``2^63 - 1``."""
     if (until_t is None) == (until_tau is None):
         raise ValueError("give exactly one of until_t and until_tau")
     if until_tau is not None:
@@ -158,9 +170,9 @@ def dem_steps(
             raise ValueError("until_tau needs eps")
         until_t = float(until_tau) / float(eps) ** 2
     assert until_t is not None
-    steps = float(until_t) / float(dt)
-    if not math.isfinite(steps):
-        return 2**63 - 1
+    steps = float(until_t) / _positive_step(dt)
+    if not steps < _STEPS_CAP:
+        return _STEPS_CAP
     return int(round(steps))
 
 
@@ -180,10 +192,11 @@ def snapshot_bytes(n: int, frames: int) -> int:
 
 
 def tdgl_steps(until_tau: float, dt: float) -> int:
-    """Time steps of a TDGL run to ``until_tau`` with step ``dt`` (both in ``tau``)."""
-    steps = float(until_tau) / float(dt)
-    if not math.isfinite(steps):
-        return 2**63 - 1
+    """Time steps of a TDGL run to ``until_tau`` with step ``dt`` (both in ``tau``), at most
+    ``2^63 - 1``."""
+    steps = float(until_tau) / _positive_step(dt)
+    if not steps < _STEPS_CAP:
+        return _STEPS_CAP
     return int(math.ceil(steps - 1e-9))
 
 
