@@ -91,7 +91,8 @@ MAX_TDGL_CELL_STEPS: float = 1.0e12
 
 # ------------------------------------------------------------------------------ memory model
 #: DEM memory per disk (bytes): state, forces, neighbour pairs and cell lists of the engine,
-#: the integrator's work arrays and frame buffers (an upper estimate: 0.33 KiB measured at N = 400 000).
+#: the integrator's work arrays and frame buffers (an upper estimate: the peak resident size
+#: grew by 0.33 KiB per disk at N = 400 000).
 DEM_BYTES_PER_PARTICLE: int = 1024
 
 #: DEM memory independent of N (bytes): interpreter, numba and the compiled kernels.

@@ -14,7 +14,7 @@ import time
 import pytest
 
 from shearband.cli import main
-from tests.test_cli_audit import refused, workdir  # noqa: F401  (workdir: the fixture)
+from tests.test_cli_audit import refused
 
 #: A refusal is up front: well within this many seconds (a started run takes minutes).
 UP_FRONT_SECONDS = 30.0
@@ -129,6 +129,15 @@ COMMAND_CASES: list[tuple[list[str], str]] = [
 ]
 
 
+@pytest.fixture
+def workdir(tmp_path):
+    """The audit's working directory (tests/test_cli_audit.py): files no case may change."""
+    (tmp_path / "existing.txt").write_text("keep me\n")
+    (tmp_path / "not_json.json").write_text("{broken")
+    (tmp_path / "fake.h5").write_bytes(b"not an hdf5 file")
+    return tmp_path
+
+
 @pytest.mark.parametrize(
     ("argv", "expect"),
     SCENE_CASES + COMMAND_CASES,
@@ -176,9 +185,7 @@ def test_a_plain_scene_name_is_accepted(workdir, capsys, monkeypatch):
     assert main(["run", "quick", "--set", 'scene.name="my_scene-2.v1"', "--plan"]) == 0
 
 
-def test_the_tdgl_command_refuses_a_time_step_that_would_never_finish(
-    workdir, capsys, monkeypatch
-):
+def test_the_tdgl_command_refuses_a_time_step_that_would_never_finish(workdir, capsys, monkeypatch):
     coeffs = {"sigma_c": 12.0, "D": 1.0, "beta_bar": -12.0, "eps": 0.01}
     (workdir / "c.json").write_text(json.dumps(coeffs))
     argv = ["tdgl", "--coeffs", "c.json", "--grid", "16", "--until", "200", "--no-progress"]
@@ -222,9 +229,7 @@ def test_spectrum_plan_particle_steps_are_the_runs_steps_times_n(workdir, capsys
     assert w["particle_steps"] == plan["n"] * (2 * w["steady_steps"] + 10 * w["seeded_steps"])
 
 
-def test_rheology_plan_prints_the_cost_and_creates_no_work_directory(
-    workdir, capsys, monkeypatch
-):
+def test_rheology_plan_prints_the_cost_and_creates_no_work_directory(workdir, capsys, monkeypatch):
     monkeypatch.chdir(workdir)
     capsys.readouterr()
     assert main([*_RH, "--area-fractions", "0.05:0.60:12", "--plan"]) == 0

@@ -467,7 +467,7 @@ def _check_workload(scene: Scene, path: str | None, memory_only: bool = False) -
     w = scene.workload()
     d, c, t = scene.data["dem"], scene.data["compare"], scene.data["tdgl"]
     until = "dem.until_tau" if d["until_tau"] is not None else "tau (the last compare.taus)"
-    checks: list[tuple[str, Callable[[], None]]] = [
+    checks: list[tuple[str, Callable[[], object]]] = [
         (
             "compare",
             lambda: wl.check_count(
