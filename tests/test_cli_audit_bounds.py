@@ -65,6 +65,10 @@ SCENE_CASES: list[tuple[list[str], str]] = [
         r"tdgl\.grid = 16x64 and tdgl\.projections .* needs about .* GiB of memory for the "
         r"TDGL run",
     ),
+    (
+        [*_RUN, "--set", "coarse.grid=100000"],
+        r"coarse\.grid = 100000x100000 needs about .* GiB, over the memory budget of 2 GiB",
+    ),
     # the scene name names the run directory: a plain name, never a path
     ([*_RUN, "--set", 'scene.name="../../x"'], r"scene\.name: = '\.\./\.\./x' is not a plain"),
     ([*_RUN, "--set", 'scene.name="/tmp/x"'], r"scene\.name: = '/tmp/x' is not a plain name"),

@@ -464,6 +464,15 @@ def _check_workload(scene: Scene, path: str | None, memory_only: bool = False) -
             err.key = "dem.n"
             raise err from None
         return
+    from ..coarse.fields import check_grid_budget
+
+    g = int(scene.data["coarse"]["grid"])
+    try:  # the coarse stage's own budget, before the DEM it waits for
+        check_grid_budget((g, g), n_fields=len(scene.data["coarse"]["fields"]), name="coarse.grid")
+    except ValueError as exc:
+        grid_err = SceneError(str(exc), None, path)
+        grid_err.key = "coarse.grid"
+        raise grid_err from None
     w = scene.workload()
     d, c, t = scene.data["dem"], scene.data["compare"], scene.data["tdgl"]
     until = "dem.until_tau" if d["until_tau"] is not None else "tau (the last compare.taus)"
