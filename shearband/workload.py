@@ -143,7 +143,7 @@ def machine_memory_bytes() -> int | None:
 
 
 # ------------------------------------------------------------------------------ estimators
-#: Step counts are capped here (an int64; any such count is far past every limit).
+#: The step count of a run whose steps overflow a float (far past every limit).
 _STEPS_CAP = 2**63 - 1
 
 
@@ -162,8 +162,8 @@ def dem_steps(
     eps: float | None = None,
 ) -> int:
     """Time steps of a DEM run to ``until_t`` (``2d/U``) or to ``until_tau`` at shear rate
-    ``eps`` (``tau = eps^2 t``), with step ``dt`` (``2d/U``): ``round(t / dt)``, at most
-    ``2^63 - 1``."""
+    ``eps`` (``tau = eps^2 t``), with step ``dt`` (``2d/U``): ``round(t / dt)``
+    (``2^63 - 1`` if that overflows)."""
     if (until_t is None) == (until_tau is None):
         raise ValueError("give exactly one of until_t and until_tau")
     if until_tau is not None:
@@ -172,7 +172,7 @@ def dem_steps(
         until_t = float(until_tau) / float(eps) ** 2
     assert until_t is not None
     steps = float(until_t) / _positive_step(dt)
-    if not steps < _STEPS_CAP:
+    if not math.isfinite(steps):
         return _STEPS_CAP
     return int(round(steps))
 
@@ -193,10 +193,10 @@ def snapshot_bytes(n: int, frames: int) -> int:
 
 
 def tdgl_steps(until_tau: float, dt: float) -> int:
-    """Time steps of a TDGL run to ``until_tau`` with step ``dt`` (both in ``tau``), at most
-    ``2^63 - 1``."""
+    """Time steps of a TDGL run to ``until_tau`` with step ``dt`` (both in ``tau``)
+    (``2^63 - 1`` if that overflows)."""
     steps = float(until_tau) / _positive_step(dt)
-    if not steps < _STEPS_CAP:
+    if not math.isfinite(steps):
         return _STEPS_CAP
     return int(math.ceil(steps - 1e-9))
 

@@ -65,7 +65,7 @@ def test_every_packaged_scene_is_far_inside_the_limits(name):
 def test_tdgl_steps_round_up_to_reach_the_end():
     assert wl.tdgl_steps(24.0, 0.005) == 4800
     assert wl.tdgl_steps(1.0, 0.3) == 4
-    assert wl.tdgl_steps(1.0, 1e-300) == wl.dem_steps(until_t=1.0, dt=1e-320) == 2**63 - 1
+    assert wl.tdgl_steps(1e10, 1e-300) == wl.dem_steps(until_t=1e10, dt=1e-320) == 2**63 - 1
     with pytest.raises(ValueError, match=r"dt = 0.0 is outside the valid range"):
         wl.dem_steps(until_t=1.0, dt=0.0)
 
