@@ -185,6 +185,29 @@ def _shear_velocity(parameters: dict[str, Any]) -> float:
     return float(v) if isinstance(v, (int, float)) else units.SHEAR_VELOCITY
 
 
+#: How to get a mode series from a DEM run (the message of non-uniform frames).
+HOW_TO_RECORD = (
+    "record the sums during the run (shearband dem ... --observables modes/layering "
+    "--observables-every STEPS), or compute them from frames at uniform times (one "
+    "snapshot group: --snapshots T --samples K --sample-every STEPS)"
+)
+
+
+def _check_frame_times(path: str | os.PathLike, t: np.ndarray) -> None:
+    """Refuse frames that are not a uniform series, saying how to get one."""
+    if t.size < 3:
+        return
+    dt = np.diff(t)
+    if np.all(dt > 0) and np.ptp(dt) <= 1e-6 * abs(dt.mean()):
+        return
+    shown = ", ".join(f"{v:.6g}" for v in t[:6]) + (", ..." if t.size > 6 else "")
+    raise ValueError(
+        f"{path}: no recorded {SERIES_NAME} series, and its {t.size} frames are not "
+        f"uniformly spaced in time (t = {shown}; 2d/U), as the mode analysis needs: "
+        + HOW_TO_RECORD
+    )
+
+
 def read_mode_series(
     path: str | os.PathLike, modes: int | None = None, source: str = "auto"
 ) -> ModeSeries:
@@ -235,6 +258,7 @@ def read_mode_series(
                 raise ValueError(
                     f"{path}: no recorded {SERIES_NAME} series and fewer than 2 frames"
                 )
+            _check_frame_times(path, np.asarray(tr.times, dtype=float))
             m = 16 if modes is None else int(modes)
             U = _shear_velocity(params)
             mass = float(params.get("mass", 1.0))

@@ -38,7 +38,13 @@ from .time_coefficients import TimeCoefficient
 
 _logger = logging.getLogger(__name__)
 
-__all__ = ["TAYLOR_REFUSAL", "TimeCoefficient", "TDGLCoefficients", "UnboundedEquationError"]
+__all__ = [
+    "REGIME_ORDER",
+    "TAYLOR_REFUSAL",
+    "TimeCoefficient",
+    "TDGLCoefficients",
+    "UnboundedEquationError",
+]
 
 #: Why the theory's Taylor-matched ``D1(tau)``, ``D2(tau)`` tables are not an operator.
 TAYLOR_REFUSAL = (
@@ -52,7 +58,25 @@ TAYLOR_REFUSAL = (
 
 
 class UnboundedEquationError(ValueError):
-    """The requested amplitude equation has no bounded solution for these coefficients."""
+    """The requested amplitude equation has no bounded solution for these coefficients.
+
+    Attributes
+    ----------
+    reason : str
+        Why (the coefficients and the equation), without advice on how to proceed: callers
+        that speak another language than Python (the command line) add their own.
+    order : int or None
+        The equation refused (3 or 5), or ``None`` when no order is bounded.
+    """
+
+    def __init__(self, reason: str, hint: str, order: int | None = None):
+        super().__init__(f"{reason}; {hint}")
+        self.reason = reason
+        self.order = order
+
+
+#: The equation each regime of the theory calls for (:meth:`TDGLCoefficients.default_order`).
+REGIME_ORDER: dict[str, int] = {"supercritical": 3, "subcritical": 5}
 
 
 # --------------------------------------------------------------------------------------
@@ -237,12 +261,14 @@ class TDGLCoefficients:
             raise ValueError(f"order = {order!r} must be 3 or 5")
         b = complex(self.beta_bar).real
         msg = None
+        hint = "pass "
         if order == 3 and b > 0:
             msg = (
                 f"the cubic equation (hybrid_GL3_red) with beta_bar = {self.beta_bar!r} > 0 "
                 "has no bounded solution (the paper restricts it to beta_bar < 0, "
-                "supercritical); use the quintic equation with gamma_bar < 0"
+                "supercritical)"
             )
+            hint = "use the quintic equation (order 5) with gamma_bar < 0, or pass "
         if order == 5:
             if self.gamma_bar is None:
                 raise ValueError("order = 5 needs gamma_bar, which is None in these coefficients")
@@ -263,7 +289,49 @@ class TDGLCoefficients:
             if allow_unbounded:
                 _logger.warning("%s (allowed by allow_unbounded=True)", msg)
             else:
-                raise UnboundedEquationError(msg + "; pass allow_unbounded=True to run anyway")
+                raise UnboundedEquationError(
+                    msg, hint + "allow_unbounded=True to run anyway", order=order
+                )
+
+    @property
+    def effective_regime(self) -> str:
+        """The regime: the record's ``regime``, else from the signs of ``beta_bar``,
+        ``gamma_bar`` (real parts): ``"supercritical"`` (``beta_bar < 0``),
+        ``"subcritical"`` (``beta_bar > 0``, ``gamma_bar < 0``), else ``"neither"``."""
+        if self.regime is not None:
+            return self.regime
+        b = complex(self.beta_bar).real
+        if b < 0:
+            return "supercritical"
+        g = None if self.gamma_bar is None else complex(self.gamma_bar).real
+        if b > 0 and g is not None and g < 0:
+            return "subcritical"
+        return "neither"
+
+    def default_order(self) -> int:
+        """The equation the regime calls for (:data:`REGIME_ORDER`).
+
+        3 (Eq. hybrid_GL3_red) for a supercritical record, 5 (Eq. hybrid_GL5_red) for a
+        subcritical one: the default of :func:`~shearband.tdgl.run.run_tdgl` and of
+        ``shearband tdgl`` without ``--order``.
+
+        Raises
+        ------
+        UnboundedEquationError
+            The regime is ``"neither"``: no equation has a bounded solution (choose the
+            order explicitly and allow an unbounded run to solve one anyway).
+        """
+        regime = self.effective_regime
+        if regime in REGIME_ORDER:
+            return REGIME_ORDER[regime]
+        g = "none" if self.gamma_bar is None else f"{complex(self.gamma_bar).real:.4g}"
+        raise UnboundedEquationError(
+            f"the coefficients' regime is 'neither' (beta_bar = "
+            f"{complex(self.beta_bar).real:.4g}, gamma_bar = {g}): neither the cubic "
+            "(hybrid_GL3_red, needs beta_bar < 0) nor the quintic (hybrid_GL5_red, needs "
+            "gamma_bar < 0) has a bounded solution",
+            "pass order=3 or 5 with allow_unbounded=True to run one anyway",
+        )
 
     # ---- constructors ------------------------------------------------------------
     _RECORD_KEYS = (

@@ -53,6 +53,40 @@ def _check_args(args: Any) -> None:
             )
 
 
+def choose_order(coeffs: Any, order: int | None, *, allow_unbounded: bool = False) -> int:
+    """The equation ``shearband tdgl`` solves: ``--order``, else the record's regime's.
+
+    Refusals name the command-line flags (``--order``, ``--allow-unbounded``), not the
+    Python arguments of the library's messages.
+    """
+    from .coefficients import UnboundedEquationError
+
+    if order is None:
+        try:
+            order = int(coeffs.default_order())
+        except UnboundedEquationError as exc:
+            raise ValueError(
+                f"--coeffs file: {exc.reason}; give --order 3 or --order 5 with "
+                "--allow-unbounded to run one anyway"
+            ) from None
+        _logger.info("--order %d: the equation the record's regime calls for", order)
+    try:
+        coeffs.check_bounded(order, allow_unbounded=allow_unbounded)
+    except UnboundedEquationError as exc:
+        other = 5 if order == 3 else 3
+        try:
+            coeffs.check_bounded(other)
+            alt = f"use --order {other} (bounded for these coefficients) or "
+        except ValueError:
+            alt = ""
+        raise ValueError(
+            f"--order {order}: {exc.reason}; {alt}pass --allow-unbounded to run anyway"
+        ) from None
+    except ValueError as exc:  # e.g. the quintic without gamma_bar
+        raise ValueError(f"--order {order}: {exc}") from None
+    return order
+
+
 def run_tdgl_command(args: Any) -> int:
     """Implementation of ``shearband tdgl``."""
     from ..io import check_output
@@ -81,14 +115,15 @@ def run_tdgl_command(args: Any) -> int:
             raise ValueError(f"--kelvin {args.kelvin}: {exc}") from None
     if args.kelvin == "exact" and args.solver != "etdrk4":
         raise ValueError("--kelvin exact runs with --solver etdrk4 only (no real-space form)")
+    order = choose_order(coeffs, args.order, allow_unbounded=args.allow_unbounded)
     interval = args.interval if args.interval is not None else args.until / 100
     if grid.num_axes == 2:
-        equation = f"Eq. (hybrid_GL{args.order}_red)"
+        equation = f"Eq. (hybrid_GL{order}_red)"
     else:
-        equation = "Eq. (red_TDGL3_layer)" if args.order == 3 else "Eq. (GL5_red)"
+        equation = "Eq. (red_TDGL3_layer)" if order == 3 else "Eq. (GL5_red)"
     info = {
         "coefficients": coeffs.to_dict(),
-        "order": args.order,
+        "order": order,
         "solver": args.solver,
         "dt": args.dt,
         "grid": list(grid.shape),
@@ -112,7 +147,7 @@ def run_tdgl_command(args: Any) -> int:
         state,
         t_range=args.until,
         dt=args.dt,
-        order=args.order,
+        order=order,
         allow_unbounded=args.allow_unbounded,
         solver=args.solver,
         solver_options=opts,
@@ -132,7 +167,8 @@ def run_tdgl_command(args: Any) -> int:
             f"{tab['tau'][-1]:.4g} are kept in {result.partial_path}"
         )
     print(
-        f"wrote {out}: {len(result.storage)} states, {len(tab['tau'])} statistics rows, "
+        f"wrote {out} ({equation}): {len(result.storage)} states, "
+        f"{len(tab['tau'])} statistics rows, "
         f"final max|A| = {tab['max_abs'][-1]:.4g} at tau = {tab['tau'][-1]:.4g}"
     )
     return 0
@@ -148,7 +184,14 @@ def register(subparsers: Any) -> None:
     p.add_argument("--length", type=float, default=2.0, help="box length (scaled units)")
     p.add_argument("--until", type=float, default=20.0, help="final tau (> 0)")
     p.add_argument("--dt", type=float, default=0.01, help="time step (initial if adaptive)")
-    p.add_argument("--order", type=int, default=3, choices=(3, 5), help="cubic or quintic")
+    p.add_argument(
+        "--order",
+        type=int,
+        default=None,
+        choices=(3, 5),
+        help="3 (cubic) or 5 (quintic); default the equation the record's regime calls for "
+        "(supercritical: 3, subcritical: 5)",
+    )
     p.add_argument("--solver", default="etdrk4", help="etdrk4 or any py-pde solver name")
     p.add_argument("--symbols", default="spectral", choices=("spectral", "finite-difference"))
     p.add_argument("--adaptive", action="store_true", help="adaptive etdrk4 steps")
@@ -183,7 +226,12 @@ def register(subparsers: Any) -> None:
         action="store_true",
         help="run even if the equation has no bounded solution",
     )
-    p.add_argument("--no-progress", dest="progress", action="store_false")
+    p.add_argument(
+        "--no-progress",
+        dest="progress",
+        action="store_false",
+        help="no progress bar (py-pde's progress tracker)",
+    )
     p.add_argument("--out", required=True, help="output HDF5 file (py-pde FileStorage)")
     p.add_argument("--force", action="store_true", help="replace an existing --out file")
     p.set_defaults(func=run_tdgl_command)

@@ -224,7 +224,7 @@ def run_tdgl(
     *,
     t_range: float | tuple[float, float],
     dt: float,
-    order: int = 3,
+    order: int | None = None,
     allow_unbounded: bool = False,
     solver: str = "etdrk4",
     solver_options: Mapping[str, Any] | None = None,
@@ -249,8 +249,10 @@ def run_tdgl(
         End time, or ``(start, end)`` (units ``tau``; finite).
     dt : float
         Time step (initial step if adaptive), units ``tau``.
-    order : {3, 5}
-        Eq. (hybrid_GL3_red) or Eq. (hybrid_GL5_red).
+    order : {3, 5}, optional
+        Eq. (hybrid_GL3_red) or Eq. (hybrid_GL5_red); default the equation the
+        coefficients' regime calls for (:meth:`TDGLCoefficients.default_order`: 3 if
+        supercritical, 5 if subcritical; a "neither" record needs an explicit order).
     allow_unbounded : bool
         Run even without a bounded solution (see :meth:`TDGLCoefficients.check_bounded`).
     solver : str
@@ -275,7 +277,10 @@ def run_tdgl(
     info : mapping, optional
         Extra info of the FileStorage (JSON-safe).
     progress : bool
-        Show py-pde's progress bar.
+        Show py-pde's progress bar (its ``ProgressTracker``, updated at the statistics
+        times, so that showing it leaves every number of the run unchanged: py-pde's
+        default once-a-second bar would break the fixed steps at wall-clock-dependent
+        times); off by default.
 
     Returns
     -------
@@ -287,10 +292,13 @@ def run_tdgl(
         Bad input (named), including a start state that already fails the guard (NaN or
         ``max|A| > guard_bound``): then nothing is written.
     UnboundedEquationError
-        The equation has no bounded solution and ``allow_unbounded`` is false.
+        The equation has no bounded solution and ``allow_unbounded`` is false, or no order
+        is given and the regime is "neither".
     """
     import pde
 
+    if order is None:  # a non-record is refused by name by the equation class
+        order = coefficients.default_order() if isinstance(coefficients, TDGLCoefficients) else 3
     eq = equation_class(order)(coefficients, allow_unbounded=allow_unbounded)
     check_state(state, finite=True)
     check_grid_size(state.grid.shape)
@@ -320,8 +328,10 @@ def run_tdgl(
         stats = AmplitudeStatisticsTracker(interval, projection_times=proj or None)
         guard = GuardTracker(g_interval, bound=guard_bound, dt=dt)
         trackers: list[Any] = [guard, storage.tracker(store_at), stats]
-        if progress:
-            trackers.append("progress")
+        if progress:  # at the statistics times: a bar never moves the steps' break points
+            from pde.trackers import ProgressTracker
+
+            trackers.append(ProgressTracker(interrupts=interval))
         stopped = None
         try:
             result, diag = eq.solve(

@@ -165,6 +165,7 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
             projection_times=list(proj),
             storage_interrupts=snap_times or until - tau0,
             guard_interval=cfg["dt"] * 10,
+            progress=ctx.progress,
         )
     storage, stopped = run.storage, run.stopped
     if stopped:
