@@ -4,8 +4,15 @@ Layout::
 
     /h5md                           attrs version=[1, 1]; groups author (name), creator
                                     (name="shearband", version)
-    /particles/all/box              attrs dimension=2, boundary=["periodic", "periodic"];
+    /particles/all/box              attrs dimension=2, boundary=["periodic", "periodic"],
+                                    lees_edwards (where the shear boundary is described);
                                     dataset edges = [L, L]
+    /particles/all/lees_edwards     the Lees-Edwards boundary (ESPResSo's H5MD layout):
+                                    attrs shear_velocity (U/2), shear_rate (1/(2d/U)),
+                                    description; datasets direction = 0 (the images move
+                                    along x), normal = 1 (across the y boundary); group
+                                    offset/{value,step,time}: a hard link to
+                                    /observables/lees_edwards_offset (the same data)
     /particles/all/position/{value,step,time}   (n_frames, N, 2), x, y in [0, L) (units d)
     /particles/all/velocity/{value,step,time}   lab-frame velocities (units U/2)
     /particles/all/id/{value,step,time}         (n_frames, N) int64, rows sorted by id
@@ -15,7 +22,23 @@ Layout::
     /observables/NAME/{value,step,time}         further time series (any value shape,
                                                 complex allowed; NAME may hold "/", e.g.
                                                 "modes/nu"), at their own step interval
-    /parameters                     attrs: every run parameter, and run_id
+    /parameters                     attrs: every run parameter, and run_id; with k_n and
+                                    eta_n also k_n_U_units, eta_n_U_units (the paper's
+                                    m U^2/d^2 and m U/d: 500 and 1 where k_n = 2000 and
+                                    eta_n = 2 in the package's units)
+    /parameters/units               attrs: the unit of each dimensional parameter
+
+H5MD's boundary attribute knows only "periodic" and "none" per dimension: both are
+"periodic" (a particle leaving through a face re-enters through the opposite one); that the
+y images are displaced along x by the offset and move at the shear velocity is said by the
+``lees_edwards`` group, where ESPResSo's H5MD writer puts it.
+
+Units: every ``value`` and ``time`` dataset of a dimensional quantity carries H5MD's ``unit``
+attribute, a string of unit factors (symbol and integer power, a leading number for a
+multiple) in the paper's units: ``d`` (length), ``2 d U-1`` (time), ``0.5 U`` (velocity);
+dimensionless data (tau, ids, groups) carry none.  :data:`UNIT_SYMBOLS` names the symbols
+(``/h5md`` attribute ``unit_symbols``).  Files of earlier versions lack the lees_edwards
+group, the unit attributes and the U-unit parameters; they are read as before.
 
 The frame datasets are appended one frame at a time and the file is flushed after each
 frame, so a file whose writer was killed stays readable: the reader uses the smallest
@@ -47,13 +70,51 @@ from .trajectory import TimeSeries, TrajectoryError, TrajectoryReader
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["FRAME_OBSERVABLES", "H5MDReader", "H5MDWriter", "new_run_id"]
+__all__ = [
+    "FRAME_OBSERVABLES",
+    "H5MDReader",
+    "H5MDWriter",
+    "PARAMETER_UNITS",
+    "UNITS",
+    "UNIT_SYMBOLS",
+    "new_run_id",
+]
 
 PARTICLES = "particles/all"
 #: Per-frame particle elements under ``/particles/all``.
 FRAME_ELEMENTS: tuple[str, ...] = ("position", "velocity", "id")
 #: Per-frame time series under ``/observables`` (written with every frame).
 FRAME_OBSERVABLES: tuple[str, ...] = ("tau", "lees_edwards_offset", "sample_group")
+
+#: H5MD ``unit`` strings of the package's units (module docstring).
+UNITS: dict[str, str] = {"length": "d", "time": "2 d U-1", "velocity": "0.5 U"}
+#: What the unit symbols mean (stored as the ``/h5md`` attribute ``unit_symbols``).
+UNIT_SYMBOLS = (
+    "m: disk mass; d: disk diameter; U: relative speed of the Lees-Edwards images "
+    "(the package's units: time 2d/U, velocity U/2)"
+)
+#: The unit of each dimensional run parameter (``/parameters/units``); parameters not
+#: named are dimensionless (counts, fractions, flags, tau values).
+PARAMETER_UNITS: dict[str, str] = {
+    "box_length": "d",
+    "k_n": "0.25 m U2 d-2",
+    "eta_n": "0.5 m U d-1",
+    "k_n_U_units": "m U2 d-2",
+    "eta_n_U_units": "m U d-1",
+    "mass": "m",
+    "contact_time": "2 d U-1",
+    "dt": "2 d U-1",
+    "shear_velocity": "0.5 U",
+    "noise": "0.5 U",
+    "skin": "d",
+    "overlap_bound": "d",
+}
+#: Element paths and their units (``value`` datasets).
+_VALUE_UNITS = {
+    "particles/all/position": UNITS["length"],
+    "particles/all/velocity": UNITS["velocity"],
+    "observables/lees_edwards_offset": UNITS["length"],
+}
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$")
 
@@ -64,7 +125,9 @@ def new_run_id() -> str:
 
 
 def _series(group: h5py.Group, name: str, shape: tuple[int, ...], dtype: Any) -> h5py.Group:
-    """Create the empty, growable ``value``/``step``/``time`` datasets of a time series."""
+    """Create the empty, growable ``value``/``step``/``time`` datasets of a time series
+    (``time`` with its H5MD ``unit``; ``value`` with one where :data:`_VALUE_UNITS` names
+    it)."""
     g = group.create_group(name)
     row = int(np.prod(shape)) * np.dtype(dtype).itemsize if shape else 0
     rows = 256 if not shape else max(1, min(256, (64 * 1024) // max(row, 1)))
@@ -73,6 +136,10 @@ def _series(group: h5py.Group, name: str, shape: tuple[int, ...], dtype: Any) ->
     )
     g.create_dataset("step", shape=(0,), maxshape=(None,), dtype=np.int64, chunks=(256,))
     g.create_dataset("time", shape=(0,), maxshape=(None,), dtype=np.float64, chunks=(256,))
+    g["time"].attrs["unit"] = UNITS["time"]
+    unit = _VALUE_UNITS.get(g.name.lstrip("/"))
+    if unit is not None:
+        g["value"].attrs["unit"] = unit
     return g
 
 
@@ -88,6 +155,17 @@ def _attr_value(v: Any) -> Any:
     if v is None:
         return "none"
     return v
+
+
+def _with_u_units(parameters: dict[str, Any]) -> dict[str, Any]:
+    """The parameters, with the contact law also in the paper's U units (module docstring)."""
+    out = dict(parameters)
+    k, eta = out.get("k_n"), out.get("eta_n")
+    if isinstance(k, (int, float)) and not isinstance(k, bool):
+        out.setdefault("k_n_U_units", units.spring_to_u_units(float(k)))
+    if isinstance(eta, (int, float)) and not isinstance(eta, bool):
+        out.setdefault("eta_n_U_units", units.damping_to_u_units(float(eta)))
+    return out
 
 
 def _python_value(value: Any) -> Any:
@@ -251,19 +329,48 @@ class H5MDWriter:
         box = part.create_group("box")
         box.attrs["dimension"] = 2
         box.attrs["boundary"] = np.array(["periodic", "periodic"], dtype=h5py.string_dtype())
+        box.attrs["lees_edwards"] = f"/{PARTICLES}/lees_edwards"
         box.create_dataset("edges", data=np.array([box_length, box_length], dtype=np.float64))
+        box["edges"].attrs["unit"] = UNITS["length"]
+        h5.attrs["unit_symbols"] = UNIT_SYMBOLS
         n = self.n_particles
         _series(part, "position", (n, 2), np.float64)
         _series(part, "velocity", (n, 2), np.float64)
         _series(part, "id", (n,), np.int64)
         obs = f.create_group("observables")
         _series(obs, "tau", (), np.float64)
-        _series(obs, "lees_edwards_offset", (), np.float64)
+        offset = _series(obs, "lees_edwards_offset", (), np.float64)
         _series(obs, "sample_group", (), np.int64)
+        self._lees_edwards(part, offset, box_length, parameters)
         par = f.create_group("parameters")
-        for k, v in parameters.items():
+        for k, v in _with_u_units(parameters).items():
             par.attrs[k] = _attr_value(v)
         par.attrs["run_id"] = self.run_id
+        punits = par.create_group("units")
+        for k in par.attrs:
+            if k in PARAMETER_UNITS:
+                punits.attrs[k] = PARAMETER_UNITS[k]
+
+    @staticmethod
+    def _lees_edwards(
+        part: h5py.Group, offset: h5py.Group, box_length: float, parameters: dict[str, Any]
+    ) -> None:
+        """The ``lees_edwards`` group (module docstring); its offset is the observable's."""
+        v = parameters.get("shear_velocity", units.SHEAR_VELOCITY)
+        v = float(v) if isinstance(v, (int, float)) else units.SHEAR_VELOCITY
+        le = part.create_group("lees_edwards")
+        le.attrs["description"] = (
+            "Lees-Edwards boundary: the periodic images across y (normal axis 1) are "
+            "displaced along x (direction axis 0) by offset(t) in [0, L) and move at "
+            "+-shear_velocity/2; shear_rate = shear_velocity / L"
+        )
+        le.attrs["shear_velocity"] = v
+        le.attrs["shear_velocity_unit"] = UNITS["velocity"]
+        le.attrs["shear_rate"] = v / box_length
+        le.attrs["shear_rate_unit"] = "0.5 U d-1"
+        le.create_dataset("direction", data=np.int64(0))
+        le.create_dataset("normal", data=np.int64(1))
+        le["offset"] = offset  # a hard link: one dataset, two names
 
     def _frame_groups(self) -> list[h5py.Group]:
         f = self._file
@@ -437,6 +544,21 @@ class H5MDReader(TrajectoryReader):
             if "parameters" in f
             else {}
         )
+        pu = f.get("parameters/units")
+        #: The unit of each dimensional parameter (empty for files without
+        #: ``/parameters/units``: those of shearband 0.2 and earlier).
+        self.parameter_units: dict[str, str] = (
+            {} if pu is None else {k: str(_python_value(v)) for k, v in pu.attrs.items()}
+        )
+        le = part.get("lees_edwards")
+        #: The Lees-Edwards description (``shear_velocity``, ``shear_rate``, ``direction``,
+        #: ``normal``), or None for files without the group (earlier versions).
+        self.lees_edwards: dict[str, Any] | None = None
+        if isinstance(le, h5py.Group):
+            self.lees_edwards = {k: _python_value(v) for k, v in le.attrs.items()}
+            for key in ("direction", "normal"):
+                if key in le:
+                    self.lees_edwards[key] = int(le[key][()])
         lengths = []
         for group in [f"{PARTICLES}/{e}" for e in FRAME_ELEMENTS] + [
             f"observables/{o}" for o in FRAME_OBSERVABLES

@@ -193,3 +193,87 @@ def test_frames_check_their_shapes():
     f = Frame(np.ones((3, 2)), np.zeros((3, 2)), L)
     assert f.position is f.positions and f.velocity is f.velocities  # shearband 0.2 names
     assert list(f.id) == [0, 1, 2]
+
+
+# --------------------------------------------------------------------------------------
+# metadata other tools look for: the Lees-Edwards boundary, units, the paper's U units
+# --------------------------------------------------------------------------------------
+_DEM_PARAMETERS = {"k_n": 2000.0, "eta_n": 2.0, "shear_velocity": 2.0, "dt": 0.0025, "n": 20}
+
+
+def test_the_file_says_lees_edwards_where_h5md_tools_look(tmp_path, frames):
+    path = _write_with(tmp_path / "t.h5", frames, _DEM_PARAMETERS)
+    with h5py.File(path) as f:
+        box = f["particles/all/box"]
+        # H5MD allows only "periodic" or "none" per dimension; the shear is said beside it
+        assert [b.decode() if isinstance(b, bytes) else b for b in box.attrs["boundary"]] == [
+            "periodic",
+            "periodic",
+        ]
+        le = f[box.attrs["lees_edwards"]]
+        assert le.name == "/particles/all/lees_edwards"
+        assert int(le["direction"][()]) == 0 and int(le["normal"][()]) == 1
+        assert le.attrs["shear_velocity"] == 2.0 and le.attrs["shear_rate"] == 2.0 / L
+        # ESPResSo's layout: particles/<group>/lees_edwards/offset/{value,step,time}
+        np.testing.assert_array_equal(le["offset/value"][:], [fr.offset for fr in frames])
+        assert le["offset"] == f["observables/lees_edwards_offset"]  # one object, two names
+        np.testing.assert_array_equal(le["offset/step"][:], [fr.step for fr in frames])
+    with open_trajectory(path) as tr:
+        assert tr.lees_edwards["shear_rate"] == 2.0 / L and tr.lees_edwards["normal"] == 1
+
+
+def test_datasets_carry_h5md_unit_attributes(tmp_path, frames):
+    path = _write_with(tmp_path / "t.h5", frames, _DEM_PARAMETERS)
+    with h5py.File(path) as f:
+        units = {
+            "particles/all/position/value": "d",
+            "particles/all/velocity/value": "0.5 U",
+            "particles/all/position/time": "2 d U-1",
+            "particles/all/box/edges": "d",
+            "observables/lees_edwards_offset/value": "d",
+            "observables/tau/time": "2 d U-1",
+        }
+        for name, unit in units.items():
+            assert f[name].attrs["unit"] == unit, name
+        assert "unit" not in f["observables/tau/value"].attrs  # tau is dimensionless
+        assert "U: relative speed" in f["h5md"].attrs["unit_symbols"]
+
+
+def test_the_contact_law_is_stored_in_the_units_the_docs_quote_too(tmp_path, frames):
+    path = _write_with(tmp_path / "t.h5", frames, _DEM_PARAMETERS)
+    with open_trajectory(path) as tr:
+        p = tr.parameters
+        assert p["k_n"] == 2000.0 and p["k_n_U_units"] == 500.0  # docs: k_n = 500 m U^2/d^2
+        assert p["eta_n"] == 2.0 and p["eta_n_U_units"] == 1.0
+        assert tr.parameter_units["k_n"] == "0.25 m U2 d-2"
+        assert tr.parameter_units["k_n_U_units"] == "m U2 d-2"
+        assert tr.parameter_units["dt"] == "2 d U-1" and "n" not in tr.parameter_units
+
+
+def test_files_without_the_new_metadata_still_read(tmp_path, frames):
+    """A file of the earlier layout: no lees_edwards group, no units, no U-unit parameters."""
+    path = _write_with(tmp_path / "old.h5", frames, _DEM_PARAMETERS)
+    with h5py.File(path, "r+") as f:
+        del f["particles/all/lees_edwards"]
+        del f["parameters/units"]
+        for name in ("k_n_U_units", "eta_n_U_units"):
+            del f["parameters"].attrs[name]
+        del f["particles/all/box"].attrs["lees_edwards"]
+
+        def strip(name, obj):
+            if "unit" in obj.attrs:
+                del obj.attrs["unit"]
+
+        f.visititems(strip)
+    with open_trajectory(path) as tr:
+        assert len(tr) == 5 and tr.lees_edwards is None and tr.parameter_units == {}
+        np.testing.assert_array_equal(tr.offsets, [fr.offset for fr in frames])
+        np.testing.assert_array_equal(tr[3].positions, frames[3].positions)
+        assert tr.parameters["k_n"] == 2000.0 and "k_n_U_units" not in tr.parameters
+
+
+def _write_with(path, frames, parameters):
+    with H5MDWriter(path, frames[0].n, L, parameters) as w:
+        for f in frames:
+            w.append_frame(f)
+    return path
