@@ -16,10 +16,12 @@ A_lab(xi - 2 tau/eps, zeta)`` of the DEM box (images at ``y +- L`` are offset by
 of Eq. (Abarbar)) is the same in both frames.
 
 **DEM grid <-> slow grid.**  Coarse-grained DEM fields live on ``[0, L]^2`` (units ``d``);
-the TDGL on ``[-1, 1)^2`` in ``(xi, zeta) = eps (x - L/2, y - L/2)`` with ``L = 2/eps``.
-Cell centres coincide for equal shapes, so :func:`to_slow_grid` and :func:`to_dem_grid`
-relabel the grid and keep the data (field values keep their units); ``shape=`` resamples
-spectrally (periodic Fourier interpolation) to another number of cells.  Subtracting a TDGL
+the TDGL on ``[-1, 1)^2`` in ``(xi, zeta) = eps (x - L/2, y - L/2)`` with ``L = 2/eps``
+(axes named ``xi``, ``zeta``).  Cell centres coincide for equal shapes, so
+:func:`to_slow_grid` and :func:`to_dem_grid` relabel the grid and keep the data (field
+values keep their units: a density stays a density, it does not become the amplitude ``A``;
+that is :func:`shearband.tdgl.start.start_amplitude`); ``shape=`` resamples spectrally
+(periodic Fourier interpolation) to another number of cells.  Subtracting a TDGL
 field from a DEM field at the same ``tau``::
 
     lab = to_dem_grid(to_lab_frame(a_tdgl, tau, eps), eps, shape=dem.grid.shape)
@@ -112,7 +114,9 @@ def resample(field: Any, shape: tuple[int, ...]) -> Any:
     """``field`` on the same periodic box with ``shape`` cells (Fourier interpolation).
 
     Modes above the smaller grid's Nyquist wavenumber are dropped; the Nyquist mode of an
-    even grid is split symmetrically.  Exact for band-limited fields.
+    even grid is split symmetrically.  The new values are those at the new grid's cell
+    centres (``lo + (k + 1/2) h'``; a phase of ``exp(i k (h' - h)/2)`` per mode moves the
+    first sample from the old centre to the new one).  Exact for band-limited fields.
     """
     from pde import CartesianGrid
 
@@ -126,13 +130,27 @@ def resample(field: Any, shape: tuple[int, ...]) -> Any:
     lead = data.ndim - grid.num_axes
     axes = tuple(range(lead, data.ndim))
     spec = np.fft.fftn(data, axes=axes)
-    for ax, (n_old, n_new) in zip(axes, zip(grid.shape, shape, strict=True), strict=True):
-        spec = _resize_axis(spec, ax, n_old, n_new)
+    sizes = zip(grid.shape, shape, grid.discretization, strict=True)
+    for ax, (n_old, n_new, h_old) in zip(axes, sizes, strict=True):
+        h_new = h_old * n_old / n_new
+
+        def centre(spec: np.ndarray, n: int, h: float, ax: int = ax, h_new: float = h_new):
+            # the shift of the samples, on the finer grid's spectrum (so that the Nyquist
+            # mode of the coarser one is split and folded back consistently)
+            k = 2 * np.pi * np.fft.fftfreq(n, d=h)
+            phase = np.exp(0.5j * k * (h_new - h_old))
+            return spec * phase.reshape([-1 if a == ax else 1 for a in range(spec.ndim)])
+
+        if n_new >= n_old:
+            spec = centre(_resize_axis(spec, ax, n_old, n_new), n_new, h_new)
+        else:
+            spec = _resize_axis(centre(spec, n_old, h_old), ax, n_old, n_new)
     factor = np.prod(shape) / np.prod(grid.shape)
     out = np.fft.ifftn(spec, axes=axes) * factor
     if not np.iscomplexobj(data):
         out = out.real
     new_grid = CartesianGrid(grid.axes_bounds, list(shape), periodic=grid.periodic)
+    new_grid.axes = list(grid.axes)  # the names (xi, zeta on a slow grid) stay
     return field.__class__(new_grid, data=out, label=field.label)
 
 
@@ -178,8 +196,12 @@ def _rebox(field: Any, bounds: list[tuple[float, float]], shape: Any) -> Any:
         return FieldCollection(
             [_rebox(f, bounds, shape) for f in field], label=getattr(field, "label", None)
         )
+    from .grid import label_slow_axes
+
     grid = field.grid
     new_grid = CartesianGrid(bounds, list(grid.shape), periodic=grid.periodic)
+    if bounds[0] == (-1.0, 1.0):
+        label_slow_axes(new_grid)
     out = field.__class__(new_grid, data=np.array(field.data, copy=True), label=field.label)
     return out if shape is None else resample(out, tuple(shape))
 
@@ -196,8 +218,17 @@ def _box_check(grid: Any, lo: float, hi: float, what: str) -> None:
 
 def to_slow_grid(field: Any, eps: float, *, shape: Any = None) -> Any:
     """A field on the DEM grid ``[0, L]^d`` (``L = 2/eps``, units ``d``) on the slow grid
-    ``[-1, 1)^d`` of ``(xi, zeta) = eps (x - L/2, y - L/2)`` (same values; ``shape``
-    resamples).  Works for scalar, vector and collection fields."""
+    ``[-1, 1)^d`` of ``(xi, zeta) = eps (x - L/2, y - L/2)`` (axes named ``xi``, ``zeta``;
+    same values; ``shape`` resamples).  Works for scalar, vector and collection fields.
+
+    .. warning::
+
+       Only the grid changes: ``to_slow_grid(nu, eps)`` (or of ``nu - nu0``) is still the
+       area fraction, **not** the TDGL amplitude ``A`` (no carrier removed, no eigenvector
+       scaling: off by ``1/(2 |c_nu|)``, about 5 for the theory's records).  The TDGL's
+       start amplitude of a DEM frame or density field is
+       :func:`shearband.tdgl.start.start_amplitude`.
+    """
     if not (np.isfinite(eps) and eps > 0):
         raise ValueError(f"eps = {eps!r} is outside the valid range (0, inf)")
     from pde import FieldCollection

@@ -22,6 +22,7 @@ __all__ = [
     "default_grid",
     "fourier_symbols",
     "gridscale_mask",
+    "label_slow_axes",
     "wavenumbers",
 ]
 
@@ -45,7 +46,20 @@ def default_grid(shape: int | tuple[int, ...] = (64, 64), length: float = 2.0) -
     if not (np.isfinite(length) and length > 0):
         raise ValueError(f"length = {length!r} is outside the valid range (0, inf)")
     bounds = [(-0.5 * length, 0.5 * length)] * len(shape)
-    return CartesianGrid(bounds, [int(n) for n in shape], periodic=True)
+    return label_slow_axes(CartesianGrid(bounds, [int(n) for n in shape], periodic=True))
+
+
+#: Axis names of the slow grids: 2D ``(xi, zeta)``, 1D ``zeta``.
+SLOW_AXES: dict[int, list[str]] = {1: ["zeta"], 2: ["xi", "zeta"]}
+
+
+def label_slow_axes(grid: CartesianGrid) -> CartesianGrid:
+    """Name the axes of a slow grid ``xi``, ``zeta`` (py-pde's plots and line/image data
+    use the names; equality, hashing and storage of the grid do not); returns ``grid``."""
+    names = SLOW_AXES.get(grid.num_axes)
+    if names is not None:
+        grid.axes = list(names)
+    return grid
 
 
 def check_grid(grid: Any) -> CartesianGrid:
