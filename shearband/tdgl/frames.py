@@ -133,18 +133,13 @@ def resample(field: Any, shape: tuple[int, ...]) -> Any:
     sizes = zip(grid.shape, shape, grid.discretization, strict=True)
     for ax, (n_old, n_new, h_old) in zip(axes, sizes, strict=True):
         h_new = h_old * n_old / n_new
-
-        def centre(spec: np.ndarray, n: int, h: float, ax: int = ax, h_new: float = h_new):
-            # the shift of the samples, on the finer grid's spectrum (so that the Nyquist
-            # mode of the coarser one is split and folded back consistently)
-            k = 2 * np.pi * np.fft.fftfreq(n, d=h)
-            phase = np.exp(0.5j * k * (h_new - h_old))
-            return spec * phase.reshape([-1 if a == ax else 1 for a in range(spec.ndim)])
-
+        shift = 0.5 * (h_new - h_old)
+        # the shift of the samples is applied on the finer grid's spectrum, so that the
+        # Nyquist mode of the coarser one is split and folded back consistently
         if n_new >= n_old:
-            spec = centre(_resize_axis(spec, ax, n_old, n_new), n_new, h_new)
+            spec = _shift_axis(_resize_axis(spec, ax, n_old, n_new), ax, h_new, shift)
         else:
-            spec = _resize_axis(centre(spec, n_old, h_old), ax, n_old, n_new)
+            spec = _resize_axis(_shift_axis(spec, ax, h_old, shift), ax, n_old, n_new)
     factor = np.prod(shape) / np.prod(grid.shape)
     out = np.fft.ifftn(spec, axes=axes) * factor
     if not np.iscomplexobj(data):
@@ -152,6 +147,15 @@ def resample(field: Any, shape: tuple[int, ...]) -> Any:
     new_grid = CartesianGrid(grid.axes_bounds, list(shape), periodic=grid.periodic)
     new_grid.axes = list(grid.axes)  # the names (xi, zeta on a slow grid) stay
     return field.__class__(new_grid, data=out, label=field.label)
+
+
+def _shift_axis(spec: np.ndarray, ax: int, h: float, shift: float) -> np.ndarray:
+    """The spectrum (fft order, spacing ``h`` along ``ax``) of the field moved by ``-shift``:
+    samples at ``x + shift``."""
+    k = 2 * np.pi * np.fft.fftfreq(spec.shape[ax], d=h)
+    phase = np.exp(1j * k * shift)
+    out: np.ndarray = spec * phase.reshape([-1 if a == ax else 1 for a in range(spec.ndim)])
+    return out
 
 
 def _resize_axis(spec: np.ndarray, ax: int, n_old: int, n_new: int) -> np.ndarray:
