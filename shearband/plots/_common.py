@@ -73,6 +73,51 @@ def limits(arrays: list[np.ndarray]) -> tuple[float, float]:
     return lo, hi
 
 
+#: Percentiles of the pooled data that robust colour scales span.
+ROBUST_PERCENTILES = (0.5, 99.5)
+
+
+def _finite(arrays: list[np.ndarray]) -> np.ndarray:
+    vals = [np.asarray(a, dtype=float).ravel() for a in arrays]
+    pooled = np.concatenate(vals) if vals else np.zeros(0)
+    return pooled[np.isfinite(pooled)]
+
+
+def robust_limits(arrays: list[np.ndarray]) -> tuple[float, float]:
+    """The :data:`ROBUST_PERCENTILES` range of the pooled finite values (a shared colour
+    scale a few outlying cells do not stretch); :func:`limits` if that range is empty."""
+    v = _finite(arrays)
+    if v.size == 0:
+        return limits(arrays)
+    lo, hi = (float(x) for x in np.percentile(v, ROBUST_PERCENTILES))
+    return (lo, hi) if hi > lo else limits(arrays)
+
+
+def robust_symmetric_limits(arrays: list[np.ndarray]) -> tuple[float, float]:
+    """``(-m, m)`` with ``m`` the upper :data:`ROBUST_PERCENTILES` point of ``|value|``."""
+    v = _finite(arrays)
+    m = float(np.percentile(np.abs(v), ROBUST_PERCENTILES[1])) if v.size else 0.0
+    return (-m, m) if m > 0 else symmetric_limits(arrays)
+
+
+def wrap_text(text: str, width: int) -> list[str]:
+    """``text`` in lines of at most ``width`` characters, broken at spaces outside ``$...$``
+    (never inside mathtext; a longer word stays whole)."""
+    words: list[str] = []
+    for tok in text.split(" "):
+        if words and words[-1].count("$") % 2 == 1:
+            words[-1] += " " + tok  # inside math: keep together
+        else:
+            words.append(tok)
+    lines: list[str] = []
+    for w in words:
+        if lines and len(lines[-1]) + 1 + len(w) <= width:
+            lines[-1] += " " + w
+        else:
+            lines.append(w)
+    return lines
+
+
 def save(fig: Any, path: str | Path, dpi: int = 110) -> Path:
     """Save ``fig`` as PNG to ``path`` atomically (:func:`shearband.io.atomic_output`), close it."""
     path = Path(path)
@@ -89,8 +134,8 @@ def figure_problems(fig: Any) -> list[str]:
 
     Checked: every axes that shows data has x and y labels (an image panel may leave them to
     its row's and column's outer panels), every labelled line or collection appears in a
-    legend, the layout engine reports no warning when the figure is drawn, and no two titles,
-    axis labels or legends overlap.
+    legend, the layout engine reports no warning when the figure is drawn, no two titles,
+    axis labels or legends overlap, and none of them reaches outside the figure.
     """
     problems: list[str] = []
     with warnings.catch_warnings(record=True) as caught:
@@ -129,6 +174,12 @@ def figure_problems(fig: Any) -> list[str]:
             texts.append(("legend", ax.get_legend().get_window_extent(renderer)))
     if getattr(fig, "_suptitle", None) is not None and fig._suptitle.get_text():
         texts.append((fig._suptitle.get_text(), fig._suptitle.get_window_extent(renderer)))
+    fb = fig.bbox
+    for name, box in texts:
+        if box.width * box.height > 0 and (
+            box.x0 < fb.x0 - 3 or box.x1 > fb.x1 + 3 or box.y0 < fb.y0 - 3 or box.y1 > fb.y1 + 3
+        ):  # 3 px: a text's box has some padding beyond its glyphs
+            problems.append(f"{name!r} reaches outside the figure")
     for i, (a, ba) in enumerate(texts):
         for b, bb in texts[i + 1 :]:
             if ba.overlaps(bb) and (ba.width * ba.height) > 0 and (bb.width * bb.height) > 0:

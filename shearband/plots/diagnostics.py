@@ -167,7 +167,9 @@ def draw_spectrum(
         Right end of the window (default: the fourth box mode, or the largest q).
 
     The window shows the least stable branch over ``0 <= q <= q_max`` (the other branches,
-    an order of magnitude faster, leave it through the bottom).
+    an order of magnitude faster, leave it through the bottom); a branch that does not enter
+    the range of the data shown (the least stable branch, ``sigma_c``, the measured rate, the
+    other spectra), but at most the margin below it, is neither drawn nor listed.
     """
     s = np.asarray(sigma)
     s = s[:, None] if s.ndim == 1 else s
@@ -203,9 +205,10 @@ def draw_spectrum(
         name = f"{label}: least stable branch" if rank == 0 else f"{label}: branch {rank + 1}"
         name += " (complex pair)" if pair else ""
         shown.append(re)
-        visible = bool(np.any((re > ylo) & (re < yhi)))
+        if rank > 0 and not np.any((re >= lo) & (re <= hi)):
+            continue  # at most in the margin: not a branch of the window
         ax.plot(q[win], re, lw=1.4 if rank == 0 else 0.9, color=f"C{len(shown) - 1}",
-                label=name if visible else f"_branch{rank}")  # fmt: skip
+                label=name)  # fmt: skip
     for name, so in (other or {}).items():
         so = np.asarray(so)
         so = so[:, None] if so.ndim == 1 else so

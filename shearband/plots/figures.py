@@ -4,7 +4,10 @@ Every figure has a ``draw_*`` function returning the matplotlib ``Figure`` and a
 function writing it as PNG (atomically) and returning its path.  Axes are in the paper's
 scaled units: ``(xi, zeta) = eps (x, y) - 1`` in ``[-1, 1)``, velocities in ``U/2``, the
 Eq. (cgtm) temperature in ``U^2/4``, times ``tau``; every panel has its labels, every row of
-images one colour bar for its one colour scale, every curve a legend entry.
+images of one field (the DEM's and the TDGL's rows alike) one shared colour scale and one
+colour bar, so that the rows compare by eye; every curve a legend entry.  Colour scales span
+the 0.5-99.5 percentiles of the pooled data (the bar's arrows mark values beyond), so that
+a few noisy coarse-graining cells do not wash out a band.
 """
 
 from __future__ import annotations
@@ -21,10 +24,11 @@ from ._common import (
     XI_LABEL,
     ZETA_LABEL,
     as_array,
-    limits,
     new_figure,
+    robust_limits,
+    robust_symmetric_limits,
     save,
-    symmetric_limits,
+    wrap_text,
 )
 
 __all__ = [
@@ -59,23 +63,30 @@ def _image_grid(n_rows: int, n_cols: int, panel: float = 2.1) -> tuple[Any, np.n
     return fig, axes
 
 
-def _image_row(
+def _image_rows(
     fig: Any,
-    axes: Sequence[Any],
-    images: Sequence[np.ndarray],
+    rows: Sequence[tuple[Sequence[Any], Sequence[Any], str]],
     *,
     field: str,
     label: str,
     diverging: bool = False,
 ) -> None:
-    """One row of images on one colour scale with its colour bar."""
-    arrays = [as_array(a) for a in images]
-    lo, hi = symmetric_limits(arrays) if diverging else limits(arrays)
+    """Rows of images of one field (``(axes, images, row label)`` each: the DEM's, the
+    TDGL's) on one shared colour scale with one colour bar spanning them."""
+    arrays = [[as_array(a) for a in images] for _, images, _ in rows]
+    pooled = [a for row in arrays for a in row]
+    lo, hi = robust_symmetric_limits(pooled) if diverging else robust_limits(pooled)
     im = None
-    for ax, a in zip(axes, arrays, strict=True):
-        im = ax.imshow(a.T, origin="lower", extent=_EXTENT, vmin=lo, vmax=hi, cmap=_CMAPS[field])
-    axes[0].set_ylabel(f"{label}\n{ZETA_LABEL}")
-    cb = fig.colorbar(im, ax=list(axes), shrink=0.9, pad=0.02)
+    panels = []
+    for (axes, _, name), row in zip(rows, arrays, strict=True):
+        for ax, a in zip(axes, row, strict=True):
+            im = ax.imshow(
+                a.T, origin="lower", extent=_EXTENT, vmin=lo, vmax=hi, cmap=_CMAPS[field]
+            )
+            panels.append(ax)
+        axes[0].set_ylabel(f"{name}\n{ZETA_LABEL}")
+    extend = "both" if any(np.nanmin(a) < lo or np.nanmax(a) > hi for a in pooled) else "neither"
+    cb = fig.colorbar(im, ax=panels, shrink=0.9, pad=0.02, extend=extend)
     cb.set_label(label)
 
 
@@ -101,8 +112,7 @@ def draw_fig1_density(
     nu_dem : sequence of 2D arrays or ScalarFields
         Coarse-grained area fraction on an ``(n_x, n_y)`` grid per time.
     nu_tdgl : sequence of 2D arrays, optional
-        TDGL density ``nu_0 + phi_h`` per time (bottom row, on its own colour scale: its
-        modulation is far weaker than the DEM's noise).
+        TDGL density ``nu_0 + phi_h`` per time (bottom row, on the DEM row's colour scale).
     tdgl_label : str
         Names the TDGL row (its coefficient source).
     """
@@ -127,9 +137,10 @@ def draw_fig1_density(
             axes[0, j].set_ylim(-1, 1)
         axes[0, 0].set_ylabel(f"DEM particles\n{ZETA_LABEL}")
         r = 1
-    _image_row(fig, axes[r], list(nu_dem), field="nu", label=r"$\nu_{\rm DEM}$")
+    shown: list[tuple[Any, Sequence[Any], str]] = [(axes[r], list(nu_dem), r"$\nu_{\rm DEM}$")]
     if nu_tdgl is not None:
-        _image_row(fig, axes[r + 1], list(nu_tdgl), field="nu", label=rf"$\nu$ {tdgl_label}")
+        shown.append((axes[r + 1], list(nu_tdgl), rf"$\nu$ {tdgl_label}"))
+    _image_rows(fig, shown, field="nu", label=FIELD_LABELS["nu"])
     return fig
 
 
@@ -162,24 +173,23 @@ def draw_fig2_fields(
     """Fig. 2 analogue: ``u``, ``w``, ``theta`` of the DEM, each followed by the TDGL's row.
 
     ``fields`` (and ``tdgl``) map ``"u"``, ``"w"``, ``"theta"`` (any subset) to one 2D array
-    or ScalarField per time; each row has its own colour scale and bar (diverging about 0 for
-    the velocities).
+    or ScalarField per time; each field's DEM and TDGL rows share one colour scale and bar
+    (diverging about 0 for the velocities).
     """
     names = [k for k in ("u", "w", "theta") if k in fields]
     if not names:
         raise ValueError("fields must contain at least one of u, w, theta")
-    rows: list[tuple[str, str, Sequence[Any]]] = []
-    for k in names:
-        rows.append((k, "DEM", fields[k]))
-        if tdgl is not None and k in tdgl:
-            rows.append((k, tdgl_label, tdgl[k]))
-    fig, axes = _image_grid(len(rows), len(taus), panel=1.9)
+    n_rows = sum(1 + (tdgl is not None and k in tdgl) for k in names)
+    fig, axes = _image_grid(n_rows, len(taus), panel=1.9)
     for j, tau in enumerate(taus):
         axes[0, j].set_title(rf"$\tau$ = {tau:g}")
-    for i, (k, who, arrays) in enumerate(rows):
-        unit = FIELD_LABELS[k].split(" ", 1)[1] if " " in FIELD_LABELS[k] else ""
-        label = rf"{FIELD_SYMBOLS[k]} {who} {unit}".strip()
-        _image_row(fig, axes[i], list(arrays), field=k, label=label, diverging=k in ("u", "w"))
+    i = 0
+    for k in names:
+        rows = [(axes[i], list(fields[k]), rf"{FIELD_SYMBOLS[k]} DEM")]
+        if tdgl is not None and k in tdgl:
+            rows.append((axes[i + 1], list(tdgl[k]), rf"{FIELD_SYMBOLS[k]} {tdgl_label}"))
+        _image_rows(fig, rows, field=k, label=FIELD_LABELS[k], diverging=k in ("u", "w"))
+        i += len(rows)
     return fig
 
 
@@ -203,6 +213,7 @@ def draw_profiles(
     *,
     title: str = "",
     model_label: str = "TDGL",
+    notes: Mapping[str, str] | None = None,
 ) -> Any:
     """Figs. 3-4 analogue: (anti)symmetrised DEM profiles (symbols) and scaled TDGL (lines).
 
@@ -218,6 +229,9 @@ def draw_profiles(
         The figure's title (e.g. the source and the wavenumber drift used).
     model_label : str
         Names the model lines in the legend.
+    notes : mapping field -> str, optional
+        What a reader must know about a field's values (e.g. why the DEM's theta lies far
+        below the theory's theta_0), one line each under the title, field by field.
     """
     names = [k for k in ("nu", "u", "w", "theta") if k in dem]
     if not names:
@@ -245,8 +259,13 @@ def draw_profiles(
         ax.set_xlim(0, 1)
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside lower center", ncols=min(len(labels), 6), fontsize=8)
-    if title:
-        fig.suptitle(title, fontsize=10)
+    lines = [title] if title else []
+    width = int(fig.get_figwidth() * 72 / (0.6 * 9))  # characters of 9 pt across the figure
+    for k in names:
+        if notes and notes.get(k):
+            lines += wrap_text(f"{FIELD_SYMBOLS[k]}: {notes[k]}", width)
+    if lines:
+        fig.suptitle("\n".join(lines), fontsize=9 if len(lines) > 1 else 10)
     return fig
 
 
@@ -258,10 +277,11 @@ def profiles_figure(
     *,
     title: str = "",
     model_label: str = "TDGL",
+    notes: Mapping[str, str] | None = None,
     dpi: int = 110,
 ) -> Path:
     """Write :func:`draw_profiles` to ``path`` (PNG)."""
-    fig = draw_profiles(dem, model, errors, title=title, model_label=model_label)
+    fig = draw_profiles(dem, model, errors, title=title, model_label=model_label, notes=notes)
     return save(fig, path, dpi)
 
 

@@ -46,8 +46,39 @@ def test_fig1_is_clean_and_labels_its_rows_and_colour_bars():
     pos = [rng.uniform(0, 30, (200, 2)) for _ in range(3)]
     fig = plots.draw_fig1_density([0, 1, 2], pos, 30.0, fields2d(), fields2d(), tdgl_label="T")
     bars = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
-    assert [b.get_ylabel() for b in bars] == [r"$\nu_{\rm DEM}$", r"$\nu$ T"]
+    assert [b.get_ylabel() for b in bars] == [r"$\nu$ (area fraction)"]  # one scale for nu
+    rows = [ax.get_ylabel().split("\n")[0] for ax in fig.axes[:9:3]]
+    assert rows == ["DEM particles", r"$\nu_{\rm DEM}$", r"$\nu$ T"]
     assert all(r"\xi" in ax.get_xlabel() for ax in fig.axes[6:9])  # the bottom row
+    assert_clean(fig)
+
+
+def _scales(fig):
+    return [im.get_clim() for ax in fig.axes for im in ax.images]
+
+
+def test_fig1_and_fig2_show_the_dem_and_tdgl_rows_of_a_field_on_one_colour_scale():
+    """A seeded band of relative amplitude 0.3 in the DEM with its noise, and a TDGL band of
+    0.01: on separate scales both look alike; on one scale the TDGL row is nearly flat."""
+    rng = np.random.default_rng(1)
+    x = np.linspace(-1, 1, 32, endpoint=False)
+    band = np.cos(np.pi * x)[None, :] * np.ones((32, 32))
+    dem = [0.3 * (1 + 0.3 * band) + 0.05 * rng.standard_normal((32, 32)) for _ in range(2)]
+    tdgl = [0.3 * (1 + 0.01 * band) for _ in range(2)]
+    fig = plots.draw_fig1_density([0, 1], None, 30.0, dem, tdgl)
+    (lo, hi), *others = _scales(fig)
+    assert len(others) == 3 and all(c == (lo, hi) for c in others)
+    assert lo < 0.3 * 0.7 and hi > 0.3 * 1.3  # the DEM's band fits in the scale
+    assert_clean(fig)
+    u_dem = [0.5 * band + 0.1 * rng.standard_normal((32, 32)) for _ in range(2)]
+    th_dem = [0.02 * (1 + 0.1 * band) for _ in range(2)]
+    th_tdgl = [0.1 * (1 + 0.1 * band) for _ in range(2)]
+    fig = plots.draw_fig2_fields([0, 1], {"u": u_dem, "theta": th_dem},
+                                 {"u": [0.01 * band] * 2, "theta": th_tdgl})  # fmt: skip
+    scales = _scales(fig)
+    assert len(set(scales[:4])) == 1 and len(set(scales[4:])) == 1  # u rows, theta rows
+    assert scales[0][0] == -scales[0][1]  # diverging about 0
+    assert scales[4][0] < 0.02 and scales[4][1] > 0.1  # both thetas on the one scale
     assert_clean(fig)
 
 
@@ -55,7 +86,9 @@ def test_fig2_has_a_tdgl_row_under_each_dem_field():
     f = fields2d(2)
     fig = plots.draw_fig2_fields([0, 1], {"u": f, "w": f, "theta": f}, {"u": f, "w": f, "theta": f})
     bars = [ax.get_ylabel() for ax in fig.axes if ax.get_label() == "<colorbar>"]
-    assert len(bars) == 6 and "TDGL" in bars[1] and "[$U/2$]" in bars[0] and "U^2/4" in bars[4]
+    assert bars == [r"$u$ [$U/2$]", r"$w$ [$U/2$]", r"$\theta$ [$U^2/4$]"]  # one per field
+    rows = [ax.get_ylabel().split("\n")[0] for ax in fig.axes[:12:2]]
+    assert rows[:2] == ["$u$ DEM", "$u$ TDGL"] and rows[5] == r"$\theta$ TDGL"
     assert_clean(fig)
     with pytest.raises(ValueError, match="at least one"):
         plots.draw_fig2_fields([0], {"nu": f})
@@ -179,3 +212,52 @@ def test_figure_problems_sees_overlaps_and_layout_warnings():
         a.plot([0, 1], [0, 1])
         a.set(xlabel="x label", ylabel="a long y label", title="title")
     assert any("constrained_layout not applied" in p for p in figure_problems(fig))
+
+
+def test_the_spectrum_lists_no_branch_that_only_grazes_the_margin():
+    """A fast branch whose maximum lies below everything the window shows (it would appear
+    only in the margin under the slow branch, behind the legend) is not listed."""
+    q = np.linspace(0.05, 8 * np.pi, 240)
+    slow = -0.1 * q**2 + 0j  # down to about -6.7 at the window's right end
+    graze = -7.0 + 0.3 * np.exp(-((q - 1.5) ** 2)) + 0j  # at best -6.7: only the margin
+    fast = -2 * q**2 + 1j * q  # a pair, in range near q = 0
+    s = np.stack([slow, fast, np.conj(fast), graze], axis=1)
+    fig = plots.draw_spectrum(q, s, q_c=np.pi, sigma_c=-0.1 * np.pi**2, label="theory",
+                              allowed=np.pi * np.arange(1, 9))  # fmt: skip
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    branches = [t for t in texts if t.startswith("theory:")]
+    assert branches == ["theory: least stable branch", "theory: branch 2 (complex pair)"]
+    assert_clean(fig)
+
+
+def test_profiles_say_why_the_dem_theta_lies_below_the_theory():
+    z = np.linspace(0.05, 0.95, 10)
+    dem = {k: {1.0: (z, 0.01 + 0 * z, 0.001 + 0 * z)} for k in ("nu", "theta")}
+    note = "Eq. (cgtm) <|V|^2>/2 of a narrow kernel: biased low; theory theta_0/2 = 0.08"
+    fig = plots.draw_profiles(dem, title="DEM vs TDGL", notes={"theta": note})
+    first, *rest = fig._suptitle.get_text().splitlines()
+    assert first == "DEM vs TDGL" and " ".join(rest) == rf"$\theta$: {note}"  # wrapped
+    assert_clean(fig)
+
+
+def test_the_scene_note_on_theta_states_the_measured_gap_to_the_theory():
+    from shearband.scenes.stages.plots import theta_note
+
+    note = theta_note([np.full(5, 0.01), np.full(5, 0.02)], theta0=0.3)
+    assert "Eq. (cgtm)" in note and "biases it low" in note and "docs/coarse.md" in note
+    assert "DEM mean 0.015" in note and "10 times below" in note and "= 0.15" in note
+    assert theta_note([], 0.3) is None and theta_note([np.ones(3)], float("nan")) is None
+
+
+def test_figure_problems_sees_a_title_running_off_the_figure_and_long_notes_wrap():
+    z = np.linspace(0.05, 0.95, 10)
+    dem = {k: {1.0: (z, 0.01 + 0 * z, 0.001 + 0 * z)} for k in ("nu", "theta")}
+    long = "a long note " * 40 + r"with $\langle|V|^2\rangle/2$ kept whole"
+    fig = plots.draw_profiles(dem, title="t")
+    fig.suptitle(long)
+    assert any("outside the figure" in p for p in figure_problems(fig))
+    plots._common.pyplot().close(fig)
+    fig = plots.draw_profiles(dem, title="t", notes={"theta": long})
+    lines = fig._suptitle.get_text().splitlines()
+    assert len(lines) > 2 and lines[-1].endswith(r"with $\langle|V|^2\rangle/2$ kept whole")
+    assert_clean(fig)

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..results import CTX, Config, Inputs, StageContext, StageOutput
 
-__all__ = ["PlotsOutput", "plots_stage"]
+__all__ = ["PlotsOutput", "plots_stage", "theta_note"]
 
 #: What the figures say about the wavenumber of the reconstruction (compare.wavenumber_drift).
 DRIFT_TEXT = {
@@ -111,7 +111,7 @@ def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) 
     cmp_out = inputs["compare"].value if "compare" in inputs else None
     cmp = cmp_out.comparison if cmp_out is not None else None
     if "profiles" in want and cmp is not None and coarse is not None:
-        made.append(_profiles(cfg, coarse, cmp, cmp_out, figdir, dpi))
+        made.append(_profiles(cfg, coarse, cmp, cmp_out, figdir, dpi, theta0))
     if "errors" in want and cmp is not None:
         ours = {f"{s} (per-time)": e for s, e in cmp.err_table.items()}
         ours.update({f"{s} (global)": e for s, e in cmp.err_table_global.items()})
@@ -147,7 +147,26 @@ def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) 
     return PlotsOutput([str(Path(p).relative_to(wd)) for p in made])
 
 
-def _profiles(cfg: Config, coarse: Any, cmp: Any, cmp_out: Any, figdir: Path, dpi: int) -> Path:
+def theta_note(dem_theta: Sequence[np.ndarray], theta0: float) -> str | None:
+    """Why the DEM's theta profile lies far below the report's ``theta_0`` (None without
+    DEM theta or theory): Eq. (cgtm) is ``<|V|^2>/2``, half the hydrodynamic temperature,
+    and biased low by the narrow coarse-graining kernel (docs/coarse.md)."""
+    vals = [np.asarray(v, dtype=float) for v in dem_theta]
+    vals = [v[np.isfinite(v)] for v in vals]
+    if not vals or not any(v.size for v in vals) or not (theta0 and math.isfinite(theta0)):
+        return None
+    mean = float(np.mean(np.concatenate(vals)))
+    return (
+        r"the DEM's is Eq. (cgtm), $\langle|V|^2\rangle/2$, coarse-grained by a narrow "
+        "kernel, which biases it low (docs/coarse.md): DEM mean "
+        rf"{mean:.3g}, {theta0 / 2 / mean:.2g} times below the theory's $\theta_0/2$ = "
+        rf"{theta0 / 2:.3g} ($\theta_0$ = {theta0:.3g} in the report is $\langle|V|^2\rangle$)"
+    )
+
+
+def _profiles(
+    cfg: Config, coarse: Any, cmp: Any, cmp_out: Any, figdir: Path, dpi: int, theta0: float
+) -> Path:
     from ... import plots
 
     prof, err = coarse.profiles(), coarse.profile_errors()
@@ -172,10 +191,12 @@ def _profiles(cfg: Config, coarse: Any, cmp: Any, cmp_out: Any, figdir: Path, dp
             if f in mlabels
         }
     drift = DRIFT_TEXT.get(cfg["drift"], cfg["drift"])
+    note = theta_note([v[1] for v in dem.get("theta", {}).values()], theta0)
     return plots.profiles_figure(
         figdir / "profiles.png", dem, model, cmp.err_table.get(primary),
         title=f"DEM vs scaled TDGL ({primary}), Eq. (scaling); reconstruction with {drift}",
-        model_label=f"TDGL ({primary})", dpi=dpi,
+        model_label=f"TDGL ({primary})", notes=None if note is None else {"theta": note},
+        dpi=dpi,
     )  # fmt: skip
 
 
