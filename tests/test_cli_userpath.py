@@ -200,3 +200,11 @@ def test_the_scene_tdgl_stage_passes_the_progress_switch_to_the_solver(monkeypat
         with pytest.raises(Seen):
             tdgl_stage(cfg, {"theory": src}, tmp_path, ctx=StageContext(progress=progress))
     assert seen == [False, True]
+
+
+def test_the_readme_time_claim_of_the_default_run_says_idle_cores():
+    """The quick run takes about a minute on two idle cores, several times that under load:
+    a time claim without the machine's state does not hold for a user on a busy machine."""
+    text = " ".join(README.read_text().split())
+    claim = re.search(r"about a minute[^;)]*", text).group(0)
+    assert "idle" in claim and "loaded" in claim, claim
