@@ -327,9 +327,9 @@ class TDGLCoefficients:
         g = "none" if self.gamma_bar is None else f"{complex(self.gamma_bar).real:.4g}"
         raise UnboundedEquationError(
             f"the coefficients' regime is 'neither' (beta_bar = "
-            f"{complex(self.beta_bar).real:.4g}, gamma_bar = {g}): neither the cubic "
-            "(hybrid_GL3_red, needs beta_bar < 0) nor the quintic (hybrid_GL5_red, needs "
-            "gamma_bar < 0) has a bounded solution",
+            f"{complex(self.beta_bar).real:.4g}, gamma_bar = {g}): no bounded solution of "
+            "the cubic (hybrid_GL3_red, needs beta_bar < 0) nor of the quintic "
+            "(hybrid_GL5_red, needs gamma_bar < 0)",
             "pass order=3 or 5 with allow_unbounded=True to run one anyway",
         )
 

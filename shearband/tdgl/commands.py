@@ -53,7 +53,9 @@ def _check_args(args: Any) -> None:
             )
 
 
-def choose_order(coeffs: Any, order: int | None, *, allow_unbounded: bool = False) -> int:
+def choose_order(
+    coeffs: Any, order: int | None, *, allow_unbounded: bool = False, what: str = "--coeffs file"
+) -> int:
     """The equation ``shearband tdgl`` solves: ``--order``, else the record's regime's.
 
     Refusals name the command-line flags (``--order``, ``--allow-unbounded``), not the
@@ -66,7 +68,7 @@ def choose_order(coeffs: Any, order: int | None, *, allow_unbounded: bool = Fals
             order = int(coeffs.default_order())
         except UnboundedEquationError as exc:
             raise ValueError(
-                f"--coeffs file: {exc.reason}; give --order 3 or --order 5 with "
+                f"{what}: {exc.reason}; give --order 3 or --order 5 with "
                 "--allow-unbounded to run one anyway"
             ) from None
         _logger.info("--order %d: the equation the record's regime calls for", order)
@@ -115,7 +117,9 @@ def run_tdgl_command(args: Any) -> int:
             raise ValueError(f"--kelvin {args.kelvin}: {exc}") from None
     if args.kelvin == "exact" and args.solver != "etdrk4":
         raise ValueError("--kelvin exact runs with --solver etdrk4 only (no real-space form)")
-    order = choose_order(coeffs, args.order, allow_unbounded=args.allow_unbounded)
+    order = choose_order(
+        coeffs, args.order, allow_unbounded=args.allow_unbounded, what=f"--coeffs {args.coeffs}"
+    )
     interval = args.interval if args.interval is not None else args.until / 100
     if grid.num_axes == 2:
         equation = f"Eq. (hybrid_GL{order}_red)"
