@@ -7,12 +7,9 @@ Layout::
     /particles/all/box              attrs dimension=2, boundary=["periodic", "periodic"],
                                     lees_edwards (where the shear boundary is described);
                                     dataset edges = [L, L]
-    /particles/all/lees_edwards     the Lees-Edwards boundary (ESPResSo's H5MD layout):
-                                    attrs shear_velocity (U/2), shear_rate (1/(2d/U)),
-                                    description; datasets direction = 0 (the images move
-                                    along x), normal = 1 (across the y boundary); group
-                                    offset/{value,step,time}: a hard link to
-                                    /observables/lees_edwards_offset (the same data)
+    /particles/all/lees_edwards     the Lees-Edwards boundary: direction, normal,
+                                    shear velocity and rate, offset (a hard link to
+                                    /observables/lees_edwards_offset)
     /particles/all/position/{value,step,time}   (n_frames, N, 2), x, y in [0, L) (units d)
     /particles/all/velocity/{value,step,time}   lab-frame velocities (units U/2)
     /particles/all/id/{value,step,time}         (n_frames, N) int64, rows sorted by id
@@ -22,23 +19,12 @@ Layout::
     /observables/NAME/{value,step,time}         further time series (any value shape,
                                                 complex allowed; NAME may hold "/", e.g.
                                                 "modes/nu"), at their own step interval
-    /parameters                     attrs: every run parameter, and run_id; with k_n and
-                                    eta_n also k_n_U_units, eta_n_U_units (the paper's
-                                    m U^2/d^2 and m U/d: 500 and 1 where k_n = 2000 and
-                                    eta_n = 2 in the package's units)
+    /parameters                     attrs: every run parameter, and run_id (k_n, eta_n
+                                    also in U units: k_n_U_units, eta_n_U_units)
     /parameters/units               attrs: the unit of each dimensional parameter
 
-H5MD's boundary attribute knows only "periodic" and "none" per dimension: both are
-"periodic" (a particle leaving through a face re-enters through the opposite one); that the
-y images are displaced along x by the offset and move at the shear velocity is said by the
-``lees_edwards`` group, where ESPResSo's H5MD writer puts it.
-
-Units: every ``value`` and ``time`` dataset of a dimensional quantity carries H5MD's ``unit``
-attribute, a string of unit factors (symbol and integer power, a leading number for a
-multiple) in the paper's units: ``d`` (length), ``2 d U-1`` (time), ``0.5 U`` (velocity);
-dimensionless data (tau, ids, groups) carry none.  :data:`UNIT_SYMBOLS` names the symbols
-(``/h5md`` attribute ``unit_symbols``).  Files of earlier versions lack the lees_edwards
-group, the unit attributes and the U-unit parameters; they are read as before.
+The boundary, unit and U-unit metadata (what other H5MD tools read) are described in
+:mod:`shearband.io.h5md_metadata`; files of earlier versions lack them and read as before.
 
 The frame datasets are appended one frame at a time and the file is flushed after each
 frame, so a file whose writer was killed stays readable: the reader uses the smallest
@@ -66,6 +52,14 @@ import numpy as np
 
 from .. import __version__, units
 from .frame import Frame
+from .h5md_metadata import (
+    _VALUE_UNITS,
+    PARAMETER_UNITS,
+    UNIT_SYMBOLS,
+    UNITS,
+    with_u_units,
+    write_lees_edwards,
+)
 from .trajectory import TimeSeries, TrajectoryError, TrajectoryReader
 
 logger = logging.getLogger(__name__)
@@ -85,36 +79,6 @@ PARTICLES = "particles/all"
 FRAME_ELEMENTS: tuple[str, ...] = ("position", "velocity", "id")
 #: Per-frame time series under ``/observables`` (written with every frame).
 FRAME_OBSERVABLES: tuple[str, ...] = ("tau", "lees_edwards_offset", "sample_group")
-
-#: H5MD ``unit`` strings of the package's units (module docstring).
-UNITS: dict[str, str] = {"length": "d", "time": "2 d U-1", "velocity": "0.5 U"}
-#: What the unit symbols mean (stored as the ``/h5md`` attribute ``unit_symbols``).
-UNIT_SYMBOLS = (
-    "m: disk mass; d: disk diameter; U: relative speed of the Lees-Edwards images "
-    "(the package's units: time 2d/U, velocity U/2)"
-)
-#: The unit of each dimensional run parameter (``/parameters/units``); parameters not
-#: named are dimensionless (counts, fractions, flags, tau values).
-PARAMETER_UNITS: dict[str, str] = {
-    "box_length": "d",
-    "k_n": "0.25 m U2 d-2",
-    "eta_n": "0.5 m U d-1",
-    "k_n_U_units": "m U2 d-2",
-    "eta_n_U_units": "m U d-1",
-    "mass": "m",
-    "contact_time": "2 d U-1",
-    "dt": "2 d U-1",
-    "shear_velocity": "0.5 U",
-    "noise": "0.5 U",
-    "skin": "d",
-    "overlap_bound": "d",
-}
-#: Element paths and their units (``value`` datasets).
-_VALUE_UNITS = {
-    "particles/all/position": UNITS["length"],
-    "particles/all/velocity": UNITS["velocity"],
-    "observables/lees_edwards_offset": UNITS["length"],
-}
 
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$")
 
@@ -155,17 +119,6 @@ def _attr_value(v: Any) -> Any:
     if v is None:
         return "none"
     return v
-
-
-def _with_u_units(parameters: dict[str, Any]) -> dict[str, Any]:
-    """The parameters, with the contact law also in the paper's U units (module docstring)."""
-    out = dict(parameters)
-    k, eta = out.get("k_n"), out.get("eta_n")
-    if isinstance(k, (int, float)) and not isinstance(k, bool):
-        out.setdefault("k_n_U_units", units.spring_to_u_units(float(k)))
-    if isinstance(eta, (int, float)) and not isinstance(eta, bool):
-        out.setdefault("eta_n_U_units", units.damping_to_u_units(float(eta)))
-    return out
 
 
 def _python_value(value: Any) -> Any:
@@ -341,36 +294,15 @@ class H5MDWriter:
         _series(obs, "tau", (), np.float64)
         offset = _series(obs, "lees_edwards_offset", (), np.float64)
         _series(obs, "sample_group", (), np.int64)
-        self._lees_edwards(part, offset, box_length, parameters)
+        write_lees_edwards(part, offset, box_length, parameters)
         par = f.create_group("parameters")
-        for k, v in _with_u_units(parameters).items():
+        for k, v in with_u_units(parameters).items():
             par.attrs[k] = _attr_value(v)
         par.attrs["run_id"] = self.run_id
         punits = par.create_group("units")
         for k in par.attrs:
             if k in PARAMETER_UNITS:
                 punits.attrs[k] = PARAMETER_UNITS[k]
-
-    @staticmethod
-    def _lees_edwards(
-        part: h5py.Group, offset: h5py.Group, box_length: float, parameters: dict[str, Any]
-    ) -> None:
-        """The ``lees_edwards`` group (module docstring); its offset is the observable's."""
-        v = parameters.get("shear_velocity", units.SHEAR_VELOCITY)
-        v = float(v) if isinstance(v, (int, float)) else units.SHEAR_VELOCITY
-        le = part.create_group("lees_edwards")
-        le.attrs["description"] = (
-            "Lees-Edwards boundary: the periodic images across y (normal axis 1) are "
-            "displaced along x (direction axis 0) by offset(t) in [0, L) and move at "
-            "+-shear_velocity/2; shear_rate = shear_velocity / L"
-        )
-        le.attrs["shear_velocity"] = v
-        le.attrs["shear_velocity_unit"] = UNITS["velocity"]
-        le.attrs["shear_rate"] = v / box_length
-        le.attrs["shear_rate_unit"] = "0.5 U d-1"
-        le.create_dataset("direction", data=np.int64(0))
-        le.create_dataset("normal", data=np.int64(1))
-        le["offset"] = offset  # a hard link: one dataset, two names
 
     def _frame_groups(self) -> list[h5py.Group]:
         f = self._file
