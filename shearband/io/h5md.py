@@ -4,8 +4,12 @@ Layout::
 
     /h5md                           attrs version=[1, 1]; groups author (name), creator
                                     (name="shearband", version)
-    /particles/all/box              attrs dimension=2, boundary=["periodic", "periodic"];
+    /particles/all/box              attrs dimension=2, boundary=["periodic", "periodic"],
+                                    lees_edwards (where the shear boundary is described);
                                     dataset edges = [L, L]
+    /particles/all/lees_edwards     the Lees-Edwards boundary: direction, normal,
+                                    shear velocity and rate, offset (a hard link to
+                                    /observables/lees_edwards_offset)
     /particles/all/position/{value,step,time}   (n_frames, N, 2), x, y in [0, L) (units d)
     /particles/all/velocity/{value,step,time}   lab-frame velocities (units U/2)
     /particles/all/id/{value,step,time}         (n_frames, N) int64, rows sorted by id
@@ -15,7 +19,12 @@ Layout::
     /observables/NAME/{value,step,time}         further time series (any value shape,
                                                 complex allowed; NAME may hold "/", e.g.
                                                 "modes/nu"), at their own step interval
-    /parameters                     attrs: every run parameter, and run_id
+    /parameters                     attrs: every run parameter, and run_id (k_n, eta_n
+                                    also in U units: k_n_U_units, eta_n_U_units)
+    /parameters/units               attrs: the unit of each dimensional parameter
+
+The boundary, unit and U-unit metadata (what other H5MD tools read) are described in
+:mod:`shearband.io.h5md_metadata`; files of earlier versions lack them and read as before.
 
 The frame datasets are appended one frame at a time and the file is flushed after each
 frame, so a file whose writer was killed stays readable: the reader uses the smallest
@@ -43,11 +52,27 @@ import numpy as np
 
 from .. import __version__, units
 from .frame import Frame
+from .h5md_metadata import (
+    _VALUE_UNITS,
+    PARAMETER_UNITS,
+    UNIT_SYMBOLS,
+    UNITS,
+    with_u_units,
+    write_lees_edwards,
+)
 from .trajectory import TimeSeries, TrajectoryError, TrajectoryReader
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["FRAME_OBSERVABLES", "H5MDReader", "H5MDWriter", "new_run_id"]
+__all__ = [
+    "FRAME_OBSERVABLES",
+    "H5MDReader",
+    "H5MDWriter",
+    "PARAMETER_UNITS",
+    "UNITS",
+    "UNIT_SYMBOLS",
+    "new_run_id",
+]
 
 PARTICLES = "particles/all"
 #: Per-frame particle elements under ``/particles/all``.
@@ -64,7 +89,9 @@ def new_run_id() -> str:
 
 
 def _series(group: h5py.Group, name: str, shape: tuple[int, ...], dtype: Any) -> h5py.Group:
-    """Create the empty, growable ``value``/``step``/``time`` datasets of a time series."""
+    """Create the empty, growable ``value``/``step``/``time`` datasets of a time series
+    (``time`` with its H5MD ``unit``; ``value`` with one where :data:`_VALUE_UNITS` names
+    it)."""
     g = group.create_group(name)
     row = int(np.prod(shape)) * np.dtype(dtype).itemsize if shape else 0
     rows = 256 if not shape else max(1, min(256, (64 * 1024) // max(row, 1)))
@@ -73,6 +100,10 @@ def _series(group: h5py.Group, name: str, shape: tuple[int, ...], dtype: Any) ->
     )
     g.create_dataset("step", shape=(0,), maxshape=(None,), dtype=np.int64, chunks=(256,))
     g.create_dataset("time", shape=(0,), maxshape=(None,), dtype=np.float64, chunks=(256,))
+    g["time"].attrs["unit"] = UNITS["time"]
+    unit = _VALUE_UNITS.get(g.name.lstrip("/"))
+    if unit is not None:
+        g["value"].attrs["unit"] = unit
     return g
 
 
@@ -251,19 +282,27 @@ class H5MDWriter:
         box = part.create_group("box")
         box.attrs["dimension"] = 2
         box.attrs["boundary"] = np.array(["periodic", "periodic"], dtype=h5py.string_dtype())
+        box.attrs["lees_edwards"] = f"/{PARTICLES}/lees_edwards"
         box.create_dataset("edges", data=np.array([box_length, box_length], dtype=np.float64))
+        box["edges"].attrs["unit"] = UNITS["length"]
+        h5.attrs["unit_symbols"] = UNIT_SYMBOLS
         n = self.n_particles
         _series(part, "position", (n, 2), np.float64)
         _series(part, "velocity", (n, 2), np.float64)
         _series(part, "id", (n,), np.int64)
         obs = f.create_group("observables")
         _series(obs, "tau", (), np.float64)
-        _series(obs, "lees_edwards_offset", (), np.float64)
+        offset = _series(obs, "lees_edwards_offset", (), np.float64)
         _series(obs, "sample_group", (), np.int64)
+        write_lees_edwards(part, offset, box_length, parameters)
         par = f.create_group("parameters")
-        for k, v in parameters.items():
+        for k, v in with_u_units(parameters).items():
             par.attrs[k] = _attr_value(v)
         par.attrs["run_id"] = self.run_id
+        punits = par.create_group("units")
+        for k in par.attrs:
+            if k in PARAMETER_UNITS:
+                punits.attrs[k] = PARAMETER_UNITS[k]
 
     def _frame_groups(self) -> list[h5py.Group]:
         f = self._file
@@ -437,6 +476,21 @@ class H5MDReader(TrajectoryReader):
             if "parameters" in f
             else {}
         )
+        pu = f.get("parameters/units")
+        #: The unit of each dimensional parameter (empty for files without
+        #: ``/parameters/units``: those of shearband 0.2 and earlier).
+        self.parameter_units: dict[str, str] = (
+            {} if pu is None else {k: str(_python_value(v)) for k, v in pu.attrs.items()}
+        )
+        le = part.get("lees_edwards")
+        #: The Lees-Edwards description (``shear_velocity``, ``shear_rate``, ``direction``,
+        #: ``normal``), or None for files without the group (earlier versions).
+        self.lees_edwards: dict[str, Any] | None = None
+        if isinstance(le, h5py.Group):
+            self.lees_edwards = {k: _python_value(v) for k, v in le.attrs.items()}
+            for key in ("direction", "normal"):
+                if key in le:
+                    self.lees_edwards[key] = int(le[key][()])
         lengths = []
         for group in [f"{PARTICLES}/{e}" for e in FRAME_ELEMENTS] + [
             f"observables/{o}" for o in FRAME_OBSERVABLES
