@@ -104,15 +104,6 @@ def t_from_tau(tau: _TimeLike, eps: float) -> _TimeLike:
     return tau / (eps * eps)
 
 
-def temperature_to_u2(theta: float) -> float:
-    """Convert the paper's ``theta`` (units ``U^2/4``) to ``U^2``.
-
-    Note that ``theta`` is the full mean square fluctuation ``<|V|^2>`` (two
-    degrees of freedom), so ``<|V|^2>/2`` in ``U^2`` is ``theta / 8``.
-    """
-    return theta / 4.0
-
-
 def restitution_coefficient(k: float, eta: float, mass: float = 1.0) -> float:
     """Normal restitution coefficient of the linear spring-dashpot law, Eq. (e).
 

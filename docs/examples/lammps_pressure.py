@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from shearband import ContactLaw, ShearBox
-from shearband.dem import Simulation, read_trajectory
+from shearband.dem import Simulation
+from shearband.io import open_trajectory
 from shearband.lammps import read_pressure, run_lammps, write_deck
 
 N, NU, STEPS, EVERY, CUT = 2048, 0.18, 2_000_000, 20, 0.1
@@ -67,7 +68,7 @@ def compare(seed: int, out: Path) -> dict:
         observables_every=EVERY,
         observables=["pressure_tensor", "pressure_tensor_contact"],
     )
-    with read_trajectory(d / "ours.h5") as tr:
+    with open_trajectory(d / "ours.h5") as tr:
         p = tr.observable("pressure_tensor")
         c = tr.observable("pressure_tensor_contact").value
         ours = _summary(p.time, *(p.value[:, i, j] for i, j in ((0, 0), (0, 1), (1, 1))),

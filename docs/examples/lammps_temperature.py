@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from shearband import ContactLaw, ShearBox
-from shearband.dem import Simulation, read_trajectory
+from shearband.dem import Simulation
+from shearband.io import open_trajectory
 from shearband.lammps import read_dump, run_lammps, write_deck
 
 
@@ -41,23 +42,23 @@ def compare(seed: int, divisor: int, out: Path, n: int = 2048, frames: int = 100
     dt = contact.contact_time / divisor
     every = int(round(2_000_000 * (contact.contact_time / 20) / dt / frames))
     sim = Simulation(box, contact, dt, seed=seed)
-    st = sim.state()
+    st = sim.frame()
     d = out / f"seed{seed}_tc{divisor}"
     deck = write_deck(
         d / "lmp",
         box,
         contact,
-        st["position"],
-        st["velocity"],
+        st.positions,
+        st.velocities,
         dt=dt,
         n_steps=every * frames,
         dump_every=every,
-        offset=st["offset"],
+        offset=st.offset,
     )
     ts = [k * every * dt for k in range(frames + 1)]
     sim.run(until_t=ts[-1], snapshot_ts=ts, path=d / "ours.h5", progress=False)
-    tr = read_trajectory(d / "ours.h5")
-    ours = [temperature(box, tr[k].position, tr[k].velocity) for k in range(tr.n_frames)]
+    tr = open_trajectory(d / "ours.h5")
+    ours = [temperature(box, tr[k].positions, tr[k].velocities) for k in range(tr.n_frames)]
     run_lammps(deck.input_path)
     theirs = [
         temperature(box, f.positions, f.velocities)

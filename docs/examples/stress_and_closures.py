@@ -22,7 +22,8 @@ import numpy as np
 
 from shearband import ShearBox
 from shearband.coarse import coarse_grain_arrays
-from shearband.dem import Simulation, read_trajectory
+from shearband.dem import Simulation
+from shearband.io import open_trajectory
 from shearband.rheology import assemble, coefficients_side_by_side, plan_scan, run_scan
 from shearband.theory import MeasuredClosures, compute_coefficients
 
@@ -41,7 +42,7 @@ def main(out: Path, n: int = 512, strain: float = 30.0) -> dict:
         observables_every=50,
         progress=False,
     )
-    with read_trajectory(path) as tr:
+    with open_trajectory(path) as tr:
         p = tr.observable("pressure_tensor")  # (T, 2, 2), m (U/2)^2 / d^2
         gamma = tr.observable("dissipation").value  # whole box, m (U/2)^2 / (2d/U)
         steady = eps * p.time > 10.0  # cut a warm-up of 10 strain units

@@ -16,7 +16,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from shearband import ContactLaw, ShearBox  # noqa: E402
 from shearband.coarse import average_snapshots  # noqa: E402
-from shearband.dem import Simulation, read_trajectory  # noqa: E402
+from shearband.dem import Simulation  # noqa: E402
+from shearband.io import open_trajectory  # noqa: E402
 
 
 def main(out: Path) -> dict:
@@ -37,7 +38,7 @@ def main(out: Path) -> dict:
         progress=False,
     )
     print("diagnostics:", {k: round(v, 6) for k, v in sim.diagnostics().items()})
-    traj = read_trajectory(path)
+    traj = open_trajectory(path)
     print(f"trajectory: {traj.n_frames} frames of {traj.n} disks")
 
     # 3. Coarse-grain each group of frames (Gaussian kernel of width d) and average them.

@@ -2,13 +2,11 @@
 
 Public names (imported lazily, so ``shearband --help`` does not load numba/py-pde):
 
-* :func:`coarse_grain`, :func:`coarse_grain_arrays`, :func:`coarse_grain_snapshot`,
-  :func:`make_grid`, :func:`parse_fields`, :data:`FIELD_NAMES` (:mod:`.fields`)
+* :func:`coarse_grain`, :func:`coarse_grain_arrays`, :func:`make_grid`, :func:`parse_fields`, :data:`FIELD_NAMES` (:mod:`.fields`)
 * :class:`GaussianKernel` (:mod:`.kernel`)
 * :func:`select_frames` (:mod:`.selection`); the trajectory layer's :func:`open_trajectory`,
-  :func:`register_reader`, :class:`TrajectoryReader`, and under their shearband 0.2 names
-  :class:`Snapshot` (:class:`shearband.io.Frame`) and :class:`H5MDTrajectory`
-  (:class:`shearband.io.H5MDReader`), from :mod:`shearband.io`
+  :func:`register_reader`, :class:`TrajectoryReader` and :class:`Frame`, from
+  :mod:`shearband.io`
 * :func:`x_average`, :func:`symmetrise`, :func:`symmetrise_collection`,
   :func:`sample_average`, :func:`paper_profiles`, :class:`ProfileStats`, :data:`PARITY`,
   :func:`zeta_grid` (:mod:`.profiles`)
@@ -28,13 +26,10 @@ _EXPORTS: dict[str, str] = {
     "FIELD_NAMES": "fields",
     "coarse_grain": "fields",
     "coarse_grain_arrays": "fields",
-    "coarse_grain_snapshot": "fields",
     "make_grid": "fields",
     "parse_fields": "fields",
     "GaussianKernel": "kernel",
     "Frame": "shearband.io:Frame",
-    "Snapshot": "shearband.io:Frame",
-    "H5MDTrajectory": "shearband.io:H5MDReader",
     "TrajectoryReader": "shearband.io:TrajectoryReader",
     "open_trajectory": "shearband.io:open_trajectory",
     "register_reader": "shearband.io:register_reader",

@@ -506,10 +506,3 @@ def coarse_grain(
         [pde.ScalarField(g, arr, label=name) for name, arr in data.items()], copy_fields=False
     )
 
-
-def coarse_grain_snapshot(snapshot: Frame, **kwargs: Any) -> pde.FieldCollection:
-    """:func:`coarse_grain` of a :class:`shearband.io.Frame` (same keywords).
-
-    The same as ``coarse_grain(frame, ...)``; kept under its shearband 0.2 name.
-    """
-    return coarse_grain(snapshot, **kwargs)

@@ -358,41 +358,6 @@ def _gather(i, x, y, vx, vy, nc, start, box_length, offset, radius, inv_w2):
     return s0, s1, s2, s3
 
 
-@nb.njit(cache=True, parallel=True)
-def particle_velocity(x, y, vx, vy, box_length, offset, radius, width):
-    """Coarse-grained velocity ``u_DEM(z_i)`` at every particle, Eq. (cgvv) at ``z = z_i``.
-
-    ``u(z_i) = sum_j v_j psi(z_i - z_j) / sum_j psi(z_i - z_j)`` over all particles ``j``
-    (including ``i``) and their Lees-Edwards images, with the same square truncation as
-    the grid kernel (the gather :func:`scatter` fuses with its deposit).  Cell list of
-    :func:`cell_sort`; cost ``O(N n (5 r_c / 2)^2)`` for number density ``n``.  Requires
-    ``r_c < L / 2`` so that at most one image of each ``j`` is in range.
-
-    Returns
-    -------
-    ndarray (N, 4)
-        ``(u, w)`` at each particle in ``U/2``, then ``S1 = sum_j g_ij`` and
-        ``S2 = sum_j g_ij^2`` with ``g_ij = exp(-|z_i - z_j|^2/w^2)`` (``g_ii = 1``), which
-        give the self weight ``a_ii = 1/S1`` and ``sum_j a_ij^2 = S2/S1^2``.
-    """
-    n = x.shape[0]
-    inv_w2 = 1.0 / (width * width)
-    nc, start, order = cell_sort(x, y, box_length, radius)
-    xs = x[order]
-    ys = y[order]
-    vxs = vx[order]
-    vys = vy[order]
-    out = np.empty((n, 4))
-    for m in nb.prange(n):
-        s0, s1, s2, s3 = _gather(m, xs, ys, vxs, vys, nc, start, box_length, offset, radius, inv_w2)
-        i = order[m]
-        out[i, 0] = s1 / s0
-        out[i, 1] = s2 / s0
-        out[i, 2] = s0
-        out[i, 3] = s3
-    return out
-
-
 @nb.njit(cache=True)
 def ratios(sums, mass_col, num_col, out):
     """``out = sums[num_col] / sums[mass_col]``, NaN where the mass is 0."""

@@ -7,7 +7,7 @@ Public names::
     fit_scaling, refine_zeta_star, ScalingFit, scaled (Eq. scaling)
     relative_error                               (Eq. err)
     density_modes, profile_modes, envelope_to_modes, modes_to_envelope, carrier_mode,
-    density_scale, fit_growth_rate, GrowthFit    (band amplitudes)
+    density_scale                                (band amplitudes)
     BandHistory, band_history, combine_replicas, noise_level (the DEM's band-mode history)
     fit_rate, RateFit                            (band rates with replica errors)
     integrate_amplitude, AmplitudeModel, model_modes   (the 1D amplitude equation)
@@ -21,12 +21,10 @@ The (anti)symmetrisation of Eqs. (barnu)-(baruy) is :func:`shearband.coarse.prof
 """
 
 from .amplitude import (
-    GrowthFit,
     carrier_mode,
     density_modes,
     density_scale,
     envelope_to_modes,
-    fit_growth_rate,
     modes_to_envelope,
     profile_modes,
 )
@@ -82,7 +80,6 @@ __all__ = [
     "BandHistory",
     "Calibration",
     "Comparison",
-    "GrowthFit",
     "Prior",
     "Profile",
     "ProfileModel",
@@ -104,7 +101,6 @@ __all__ = [
     "density_modes",
     "density_scale",
     "envelope_to_modes",
-    "fit_growth_rate",
     "fit_rate",
     "fit_scaling",
     "integrate_amplitude",

@@ -1,4 +1,4 @@
-"""Band amplitudes: density Fourier modes of the DEM, (de)modulation, growth-rate fits.
+"""Band amplitudes: density Fourier modes of the DEM, (de)modulation.
 
 Conventions.  ``zeta = eps (y - L/2) = 2 y / L - 1`` in ``[-1, 1)``.  The relative
 density modes are ``c_m = (1/N) sum_j exp(-i pi m zeta_j)`` (exact for point
@@ -18,7 +18,6 @@ signal), so ``alpha_{m - m_b} = nu_0 c_m / (s c_nu)``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -126,33 +125,3 @@ def modes_to_envelope(
             alpha[..., i] = c[..., m] / scale
     alpha = alpha * np.exp(1j * np.pi * j * zeta0)
     return np.fft.ifft(alpha, axis=-1) * n
-
-
-@dataclass(frozen=True)
-class GrowthFit:
-    """Exponential fit ``|amp| ~ exp(rate tau)``: rate (per unit tau) and its std. error."""
-
-    rate: float
-    stderr: float
-    n_points: int
-
-
-def fit_growth_rate(tau: np.ndarray, amplitude: np.ndarray, *, floor: float = 0.0) -> GrowthFit:
-    """Least-squares rate of ``log |amplitude|`` against ``tau``.
-
-    Points with ``|amplitude| <= floor`` (e.g. three times the noise level
-    ``1/sqrt(N)`` of a density mode) are left out.  Returns NaN rates with fewer than
-    three points.
-    """
-    tau = np.asarray(tau, dtype=float)
-    amp = np.abs(np.asarray(amplitude))
-    keep = (amp > floor) & np.isfinite(amp) & (amp > 0)
-    t, la = tau[keep], np.log(amp[keep])
-    if t.size < 3:
-        return GrowthFit(float("nan"), float("nan"), int(t.size))
-    A = np.vstack([t, np.ones_like(t)]).T
-    coef, res, *_ = np.linalg.lstsq(A, la, rcond=None)
-    resid = la - A @ coef
-    s2 = float(resid @ resid) / max(t.size - 2, 1)
-    cov = s2 * np.linalg.inv(A.T @ A)
-    return GrowthFit(float(coef[0]), float(np.sqrt(cov[0, 0])), int(t.size))

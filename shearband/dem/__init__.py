@@ -2,11 +2,12 @@
 
 Public API::
 
-    from shearband.dem import Simulation, read_trajectory
+    from shearband.dem import Simulation
+    from shearband.io import open_trajectory
     sim = Simulation(ShearBox(8192, area_fraction=0.18))
     sim.run(until_tau=20, snapshot_taus=[0, 4.8, 11.2, 20], path="run.h5",
             checkpoint_path="run.npz", observables_every=100)
-    tr = read_trajectory("run.h5")        # frames: tr[k] -> shearband.io.Frame
+    tr = open_trajectory("run.h5")        # frames: tr[k] -> shearband.io.Frame
     tr.observable("temperature")          # time series: value, step, time
 
 Modules: :mod:`.config` (:class:`SimulationConfig`, the parameters), :mod:`.simulation`
@@ -21,13 +22,18 @@ written by :mod:`shearband.io`.
 
 from __future__ import annotations
 
-import os
 from typing import TYPE_CHECKING, Any
 
 from .._lazy import load_export
 
-if TYPE_CHECKING:
-    from ..io import TrajectoryReader
+if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs
+    from ..io import Frame
+    from .checkpoint import CheckpointError
+    from .config import DEFAULT_OVERLAP_BOUND, DEFAULT_SKIN, SimulationConfig
+    from .engine import DEMBlowUpError
+    from .observables import ObservableBase, Temperature, registered_observables
+    from .plan import RunPlan, RunProgress
+    from .simulation import Simulation
 
 #: name -> module it lives in (imported on first use: ``shearband --help`` loads no numba)
 _EXPORTS: dict[str, str] = {
@@ -45,34 +51,11 @@ _EXPORTS: dict[str, str] = {
     "registered_observables": "shearband.dem.observables",
 }
 
-__all__ = sorted([*_EXPORTS, "Trajectory", "read_trajectory"])
-
-
-def read_trajectory(path: str | os.PathLike) -> TrajectoryReader:
-    """Open a trajectory file for reading (:func:`shearband.io.open_trajectory`).
-
-    Parameters
-    ----------
-    path : str or Path
-        An H5MD trajectory (or any format :func:`shearband.io.open_trajectory` reads).
-
-    Returns
-    -------
-    shearband.io.TrajectoryReader
-        Frames ``tr[k]`` (:class:`shearband.io.Frame`), ``len(tr)``, per-frame arrays
-        ``steps, times, taus, offsets, sample_groups``, ``parameters``, observables.
-    """
-    from ..io import open_trajectory
-
-    return open_trajectory(path)
-
-
-#: shearband 0.2's name of the H5MD reader
-_ALIASES = {"Trajectory": "shearband.io.h5md:H5MDReader"}
+__all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name: str) -> Any:
-    return load_export(globals(), {**_EXPORTS, **_ALIASES}, name)
+    return load_export(globals(), _EXPORTS, name)
 
 
 def __dir__() -> list[str]:

@@ -358,26 +358,6 @@ class Engine:
             ids=np.arange(self.n, dtype=np.int64),
         )
 
-    def state(self) -> dict[str, Any]:
-        """The current state as a dict (shearband 0.2's form of :meth:`frame`).
-
-        Returns
-        -------
-        dict
-            ``position`` (N, 2) in ``d``, ``velocity`` (N, 2) lab frame in ``U/2``,
-            ``id`` (N,), and scalars ``step``, ``time``, ``tau``, ``offset``.
-        """
-        f = self.frame()
-        return {
-            "position": f.positions,
-            "velocity": f.velocities,
-            "id": f.id,
-            "step": f.step,
-            "time": f.time,
-            "tau": f.tau,
-            "offset": f.offset,
-        }
-
     def diagnostics(self) -> dict[str, float]:
         """Cheap global diagnostics of the current state.
 

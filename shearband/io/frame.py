@@ -84,17 +84,6 @@ class Frame:
         """Number of particles."""
         return int(np.shape(self.positions)[0])
 
-    # -- the names of shearband 0.2 (``dem.Frame``), kept so that older scripts still run
-    @property
-    def position(self) -> np.ndarray:
-        """Alias of :attr:`positions` (the name of shearband 0.2's DEM frames)."""
-        return self.positions
-
-    @property
-    def velocity(self) -> np.ndarray | None:
-        """Alias of :attr:`velocities` (the name of shearband 0.2's DEM frames)."""
-        return self.velocities
-
     @property
     def id(self) -> np.ndarray:
         """Particle ids of the rows (``0 .. N-1`` if the frame stores none)."""

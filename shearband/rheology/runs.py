@@ -293,7 +293,8 @@ def run_point(point: ShearPoint | dict, workdir: str | os.PathLike) -> dict[str,
         :func:`homogeneity`, and the cost: ``cpu_seconds``, ``wall_seconds``,
         ``particle_steps``, ``reused`` (the result was found on disk).
     """
-    from ..dem import Simulation, read_trajectory
+    from ..dem import Simulation
+    from ..io import open_trajectory
 
     if isinstance(point, dict):
         point = ShearPoint(**point)
@@ -342,7 +343,7 @@ def run_point(point: ShearPoint | dict, workdir: str | os.PathLike) -> dict[str,
             observables=STRESS_OBSERVABLES,
             progress=False,
         )
-    with read_trajectory(traj) as tr:
+    with open_trajectory(traj) as tr:
         series: dict[str, Any] = {"time": tr.observable("temperature").time}
         for name in STRESS_OBSERVABLES:
             series[name] = tr.observable(name).value

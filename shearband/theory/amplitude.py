@@ -214,13 +214,6 @@ class AmplitudeCoefficients:
         """The paper's ``beta = eps beta_bar`` (equal to ``beta_t``)."""
         return self.eps * self.beta_bar
 
-    @property
-    def saturated_amplitude(self) -> float | None:
-        """``|Abar|`` of the stable cubic fixed point ``sqrt(-sigma_c/beta_bar)`` (if any)."""
-        if self.sigma_c > 0 and self.beta_bar < 0:
-            return math.sqrt(-self.sigma_c / self.beta_bar)
-        return None
-
     def to_tdgl_dict(self) -> dict:
         """The theory -> tdgl record (JSON-safe; complex numbers as ``[re, im]``)."""
         return {

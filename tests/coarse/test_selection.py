@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from shearband.coarse import coarse_grain, open_trajectory, select_frames
-from shearband.coarse.fields import coarse_grain_snapshot
 from shearband.io import Frame, TrajectoryError
 
 
@@ -51,10 +50,8 @@ def test_frame_and_arrays_give_the_same_fields(run_file):
     b = coarse_grain(
         frame.positions, frame.velocities, box_length=12.0, offset=frame.offset, grid=24
     )
-    c = coarse_grain_snapshot(frame, grid=24)
-    for fa, fb, fc in zip(a, b, c, strict=True):
+    for fa, fb in zip(a, b, strict=True):
         np.testing.assert_array_equal(fa.data, fb.data)
-        np.testing.assert_array_equal(fa.data, fc.data)
 
 
 def test_a_frame_carries_its_offset_so_it_cannot_be_given_twice(run_file):

@@ -198,7 +198,7 @@ def test_trajectory_averaging_takes_the_contact_law_from_the_file(tmp_path):
     """The sample-averaged CG stress of stored frames equals the run's pressure_tensor
     observable at the same steps (contacts recomputed from positions and velocities)."""
     from shearband.coarse import average_snapshots
-    from shearband.dem import read_trajectory
+    from shearband.io import open_trajectory
 
     sim = Simulation(ShearBox(512, area_fraction=0.4), seed=1, noise=0.1)
     t0 = 1200 * sim.dt
@@ -206,7 +206,7 @@ def test_trajectory_averaging_takes_the_contact_law_from_the_file(tmp_path):
                    path=tmp_path / "t.h5", progress=False, observables_every=10)  # fmt: skip
     (res,) = average_snapshots(path, [sim.box.eps**2 * t0], 3, fields="sigma_xy,nu",
                                grid=64, progress=False)  # fmt: skip
-    with read_trajectory(path) as tr:
+    with open_trajectory(path) as tr:
         obs = tr.observable("pressure_tensor")
         steps = list(tr.steps)
     rows = [k for k, st in enumerate(obs.step) if st in steps]

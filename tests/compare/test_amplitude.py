@@ -1,4 +1,4 @@
-"""Band amplitudes: density modes of particles, (de)modulation, growth-rate fit."""
+"""Band amplitudes: density modes of particles, (de)modulation."""
 
 import numpy as np
 import pytest
@@ -6,7 +6,6 @@ import pytest
 from shearband.compare import (
     density_modes,
     envelope_to_modes,
-    fit_growth_rate,
     modes_to_envelope,
     profile_modes,
 )
@@ -41,15 +40,6 @@ def test_demodulation_inverts_modulation_for_an_analytic_envelope():
     assert np.allclose(back, env, atol=1e-14)
     # the carrier's density mode is s * alpha_0
     assert c[1] == pytest.approx((0.5 + 0.1j) * 0.3)
-
-
-def test_growth_rate_fit_recovers_rate_and_drops_noise_floor():
-    t = np.linspace(0, 5, 30)
-    amp = 0.2 * np.exp(-0.7 * t)
-    amp = np.maximum(amp, 0.01)  # noise floor
-    fit = fit_growth_rate(t, amp, floor=0.015)
-    assert fit.rate == pytest.approx(-0.7, rel=1e-10)
-    assert fit.n_points < 30
 
 
 def test_cell_centred_grid_offset_is_handled():

@@ -5,7 +5,7 @@ import json
 import numpy as np
 
 from shearband.cli import main
-from shearband.dem import read_trajectory
+from shearband.io import open_trajectory
 
 
 def test_dem_command_writes_trajectory_and_resumes(tmp_path, capsys):
@@ -18,7 +18,7 @@ def test_dem_command_writes_trajectory_and_resumes(tmp_path, capsys):
     assert main([*args, "--json"]) == 0
     diag = json.loads(capsys.readouterr().out)
     assert abs(diag["tau"] - 0.05) < 1e-5 and abs(diag["time"] - 5.0) < 1e-2
-    with read_trajectory(out) as tr:
+    with open_trajectory(out) as tr:
         assert len(tr) == 4 and list(tr.sample_groups) == [0, 0, 1, 1]
         assert tr.parameters["n"] == 64 and tr.parameters["seed"] == 3
     # resuming a finished run does nothing and reports the same state
@@ -37,7 +37,7 @@ def test_dem_command_without_snapshots_writes_the_final_frame(tmp_path, capsys):
     args = ["dem", "--box-length", "20", "--n", "64", "--until-tau", "0.01", "--no-progress"]
     assert main([*args, "--out", str(out), "--observables-every", "100"]) == 0
     assert "trajectory" in capsys.readouterr().out
-    with read_trajectory(out) as tr:
+    with open_trajectory(out) as tr:
         assert len(tr) == 1 and tr.steps[0] == int(round(1.0 / tr.parameters["dt"]))
         t = tr.observable("temperature")
         assert list(t.step) == list(range(0, tr.steps[0] + 1, 100))
@@ -50,14 +50,14 @@ def test_dem_command_contact_law_options(tmp_path, capsys):
     args += ["--restitution", "0.7", "--out", str(out), "--no-progress"]
     assert main(args) == 0
     capsys.readouterr()
-    assert abs(read_trajectory(out).parameters["restitution"] - 0.7) < 1e-12
+    assert abs(open_trajectory(out).parameters["restitution"] - 0.7) < 1e-12
     args = ["dem", "--area-fraction", "0.2", "--n", "32", "--until-tau", "0.001"]
     args += ["--kn", "400", "--etan", "0.5", "--out", str(out), "--no-progress"]
     assert main(args) == 1  # the output exists
     assert "pass --force to replace it" in capsys.readouterr().err
     assert main([*args, "--force"]) == 0
     capsys.readouterr()
-    assert read_trajectory(out).parameters["k_n"] == 1600.0
+    assert open_trajectory(out).parameters["k_n"] == 1600.0
 
 
 def test_dem_command_reports_bad_input(tmp_path, capsys):

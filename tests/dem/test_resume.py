@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from shearband import ShearBox
-from shearband.dem import Simulation, read_trajectory
+from shearband.dem import Simulation
+from shearband.io import open_trajectory
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -86,7 +87,7 @@ def test_sigkill_and_resume_equals_uninterrupted_run(tmp_path):
     # the trajectory grows under its partial name: the final name appears only at the end
     assert not traj.exists()
     (partial,) = tmp_path.glob(".killed.partial-*.h5")
-    with read_trajectory(partial) as tr:  # the killed writer's file is readable
+    with open_trajectory(partial) as tr:  # the killed writer's file is readable
         assert 1 <= len(tr) < 12
         assert tr[0].positions.shape == (512, 2)
         assert len(tr.observable("temperature")) >= 1
@@ -101,7 +102,7 @@ def test_sigkill_and_resume_equals_uninterrupted_run(tmp_path):
     assert np.array_equal(a.positions, b.positions)
     assert np.array_equal(a.velocities, b.velocities)
 
-    with read_trajectory(traj) as ta, read_trajectory(ref_path) as tb:
+    with open_trajectory(traj) as ta, open_trajectory(ref_path) as tb:
         assert len(ta) == len(tb) == 12
         assert np.array_equal(ta.steps, tb.steps)
         assert np.array_equal(ta.sample_groups, tb.sample_groups)

@@ -12,10 +12,9 @@ from shearband.dem import (
     CheckpointError,
     ObservableBase,
     Simulation,
-    read_trajectory,
 )
 from shearband.dem.observables import default_observables
-from shearband.io import ExclusiveLock, LockedError, TrajectoryError
+from shearband.io import ExclusiveLock, LockedError, TrajectoryError, open_trajectory
 
 
 def _make(seed=4):
@@ -78,7 +77,7 @@ def test_the_trajectory_grows_under_a_partial_name_and_is_renamed_at_the_end(tmp
     partial = seen[0][1]
     assert partial.endswith(".h5") and "/.run.partial-" in partial
     assert out.exists() and not list(tmp_path.glob(".run.partial-*"))
-    with read_trajectory(out) as tr:
+    with open_trajectory(out) as tr:
         assert len(tr) == 8 and tr.run_id == sim.plan.run_id
         assert list(tr.observable("test_probe").step) == list(range(0, sim.step + 1, 100))
 
@@ -94,7 +93,7 @@ def test_a_stopped_run_keeps_its_partial_trajectory_and_says_where(tmp_path, pro
     assert out.exists() and not partial.exists()
     ref = _make()
     ref.run(**RUN, path=tmp_path / "ref.h5", progress=False, observables_every=10)
-    with read_trajectory(out) as a, read_trajectory(tmp_path / "ref.h5") as b:
+    with open_trajectory(out) as a, open_trajectory(tmp_path / "ref.h5") as b:
         assert len(a) == len(b) == 8
         for k in range(8):
             assert np.array_equal(a[k].positions, b[k].positions)
@@ -117,7 +116,7 @@ def test_a_resume_refuses_a_trajectory_another_run_wrote_meanwhile(tmp_path, pro
         Simulation.resume(ckpt, progress=False)
     assert main(["dem", "--resume", str(ckpt), "--no-progress"]) == 1
     assert out.read_bytes() == before
-    with read_trajectory(out) as tr:
+    with open_trajectory(out) as tr:
         assert tr.run_id == other.plan.run_id
 
 
@@ -188,7 +187,7 @@ def test_observables_leave_the_trajectory_bit_identical(tmp_path):
     a.run(**RUN, path=tmp_path / "a.h5", progress=False)
     b.run(**RUN, path=tmp_path / "b.h5", progress=False, observables_every=7)
     assert np.array_equal(a.frame().positions, b.frame().positions)
-    with read_trajectory(tmp_path / "a.h5") as ta, read_trajectory(tmp_path / "b.h5") as tb:
+    with open_trajectory(tmp_path / "a.h5") as ta, open_trajectory(tmp_path / "b.h5") as tb:
         assert "temperature" not in ta.observable_names
         for k in range(len(ta)):
             assert np.array_equal(ta[k].velocities, tb[k].velocities)

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from shearband import ContactLaw, ShearBox
-from shearband.dem import Simulation, read_trajectory
+from shearband.dem import Simulation
+from shearband.io import open_trajectory
 from shearband.dem.observables import (
     Dissipation,
     PressureTensor,
@@ -172,7 +173,7 @@ def test_run_records_the_stress_series_with_their_shapes(tmp_path):
     assert {"pressure_tensor", "pressure_tensor_contact", "dissipation"} <= set(
         registered_observables()
     )
-    with read_trajectory(path) as tr:
+    with open_trajectory(path) as tr:
         p = tr.observable("pressure_tensor")
         pc = tr.observable("pressure_tensor_contact")
         d = tr.observable("dissipation")

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from shearband import ShearBox
-from shearband.dem import Simulation, read_trajectory
+from shearband.dem import Simulation
+from shearband.io import open_trajectory
 
 
 @pytest.fixture(scope="module")
@@ -55,7 +56,7 @@ def test_file_has_the_h5md_layout_and_parameters(run_file):
 
 def test_frames_are_sorted_by_id_grouped_and_timed(run_file):
     path, sim = run_file
-    tr = read_trajectory(path)
+    tr = open_trajectory(path)
     assert len(tr) == 12
     assert list(tr.sample_groups) == [0] * 4 + [1] * 4 + [2] * 4
     base = [int(round(t / sim.box.eps**2 / sim.dt)) for t in tr.parameters["snapshot_taus"]]
@@ -78,11 +79,11 @@ def test_reader_copes_with_a_writer_killed_mid_frame(run_file, tmp_path):
     with h5py.File(broken, "r+") as f:  # as if killed after writing positions of frame 12
         f["particles/all/velocity/value"].resize(11, axis=0)
         f["observables/tau/value"].resize(10, axis=0)
-    tr = read_trajectory(broken)
+    tr = open_trajectory(broken)
     assert len(tr) == 10
     assert tr[-1].step == tr.steps[9]
 
 
 def test_missing_file_is_a_clear_error(tmp_path):
     with pytest.raises(FileNotFoundError, match="does not exist"):
-        read_trajectory(tmp_path / "none.h5")
+        open_trajectory(tmp_path / "none.h5")

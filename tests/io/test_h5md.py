@@ -191,5 +191,4 @@ def test_frames_check_their_shapes():
     with pytest.raises(ValueError, match="ids must have shape"):
         Frame(np.zeros((3, 2)), None, L, ids=np.arange(4))
     f = Frame(np.ones((3, 2)), np.zeros((3, 2)), L)
-    assert f.position is f.positions and f.velocity is f.velocities  # shearband 0.2 names
     assert list(f.id) == [0, 1, 2]

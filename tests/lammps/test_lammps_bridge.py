@@ -206,7 +206,7 @@ def test_lammps_shear_run_flips_by_hand_and_keeps_lees_edwards_offset(tmp_path):
 
 @needs_lammps
 def test_lammps_dump_coarse_grains_like_our_trajectory_of_the_same_state(tmp_path):
-    from shearband.coarse import coarse_grain_snapshot, open_trajectory
+    from shearband.coarse import coarse_grain, open_trajectory
     from shearband.dem import Simulation
 
     box = ShearBox(300, area_fraction=0.25)
@@ -231,8 +231,8 @@ def test_lammps_dump_coarse_grains_like_our_trajectory_of_the_same_state(tmp_pat
     b = open_trajectory(deck.dump_path)
     sa, sb = a.frame(a.n_frames - 1), b.frame(0)
     assert sb.offset == pytest.approx(sa.offset, abs=1e-12)
-    fa = coarse_grain_snapshot(sa, grid=32)
-    fb = coarse_grain_snapshot(sb, grid=32)
+    fa = coarse_grain(sa, grid=32)
+    fb = coarse_grain(sb, grid=32)
     for name in ("nu", "u", "w", "theta"):
         np.testing.assert_allclose(fb[name].data, fa[name].data, rtol=0, atol=1e-12)
 
