@@ -2,7 +2,8 @@
 
 Public names (imported lazily, so ``shearband --help`` does not load numba/py-pde):
 
-* :func:`coarse_grain`, :func:`coarse_grain_arrays`, :func:`make_grid`, :func:`parse_fields`, :data:`FIELD_NAMES` (:mod:`.fields`)
+* :func:`coarse_grain`, :func:`coarse_grain_arrays`, :func:`make_grid`, :func:`parse_fields`,
+  :data:`FIELD_NAMES` (:mod:`.fields`)
 * :class:`GaussianKernel` (:mod:`.kernel`)
 * :func:`select_frames` (:mod:`.selection`); the trajectory layer's :func:`open_trajectory`,
   :func:`register_reader`, :class:`TrajectoryReader` and :class:`Frame`, from

@@ -505,4 +505,3 @@ def coarse_grain(
     return pde.FieldCollection(
         [pde.ScalarField(g, arr, label=name) for name, arr in data.items()], copy_fields=False
     )
-

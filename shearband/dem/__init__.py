@@ -26,14 +26,19 @@ from typing import TYPE_CHECKING, Any
 
 from .._lazy import load_export
 
-if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs
-    from ..io import Frame
-    from .checkpoint import CheckpointError
-    from .config import DEFAULT_OVERLAP_BOUND, DEFAULT_SKIN, SimulationConfig
-    from .engine import DEMBlowUpError
-    from .observables import ObservableBase, Temperature, registered_observables
-    from .plan import RunPlan, RunProgress
-    from .simulation import Simulation
+if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-export)
+    from ..io import Frame as Frame
+    from .checkpoint import CheckpointError as CheckpointError
+    from .config import DEFAULT_OVERLAP_BOUND as DEFAULT_OVERLAP_BOUND
+    from .config import DEFAULT_SKIN as DEFAULT_SKIN
+    from .config import SimulationConfig as SimulationConfig
+    from .engine import DEMBlowUpError as DEMBlowUpError
+    from .observables import ObservableBase as ObservableBase
+    from .observables import Temperature as Temperature
+    from .observables import registered_observables as registered_observables
+    from .plan import RunPlan as RunPlan
+    from .plan import RunProgress as RunProgress
+    from .simulation import Simulation as Simulation
 
 #: name -> module it lives in (imported on first use: ``shearband --help`` loads no numba)
 _EXPORTS: dict[str, str] = {

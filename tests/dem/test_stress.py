@@ -7,7 +7,6 @@ import pytest
 
 from shearband import ContactLaw, ShearBox
 from shearband.dem import Simulation
-from shearband.io import open_trajectory
 from shearband.dem.observables import (
     Dissipation,
     PressureTensor,
@@ -16,6 +15,7 @@ from shearband.dem.observables import (
     registered_observables,
     stress_sums,
 )
+from shearband.io import open_trajectory
 
 
 def _peculiar(sim):
