@@ -30,7 +30,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "shearband.lammps.commands",
     "shearband.sweep.commands",
     "shearband.rheology.commands",
-    "shearband.modes.commands",
+    "shearband.compare.commands",
 )
 
 BENCH_MODULES: tuple[str, ...] = (

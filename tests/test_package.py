@@ -68,21 +68,25 @@ def test_no_test_module_is_executed_by_another():
                 assert not re.fullmatch(r"test_\w+\.py", node.value), (path, node.value)
 
 
-def _module_graph() -> dict[str, set[str]]:
-    """``module -> modules it imports`` for every module of the package, imports inside
-    functions included (a package's ``__init__`` is the package's own node)."""
-    root = TESTS.parent / "shearband"
+def _module_names() -> dict[str, Path]:
+    """``dotted module name -> file`` of every module of the package (a package's
+    ``__init__`` is the package's own name)."""
     names = {}
-    for path in root.rglob("*.py"):
-        parts = list(path.relative_to(root.parent).with_suffix("").parts)
+    for path in ROOT.rglob("*.py"):
+        parts = list(path.relative_to(ROOT.parent).with_suffix("").parts)
         if parts[-1] == "__init__":
             parts = parts[:-1]
         names[".".join(parts)] = path
-    graph: dict[str, set[str]] = {}
+    return names
+
+
+def _imports(names: dict[str, Path]) -> list[tuple[str, int, str, str | None]]:
+    """Every import of the package's modules, imports inside functions included:
+    ``(importer, line, imported module, imported name or None)``; relative imports resolved,
+    ``from package import submodule`` counted as an import of the submodule."""
+    out = []
     for mod, path in names.items():
-        is_pkg = path.name == "__init__.py"
-        package = mod if is_pkg else mod.rpartition(".")[0]
-        out = set()
+        package = mod if path.name == "__init__.py" else mod.rpartition(".")[0]
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.ImportFrom):
                 if node.level:
@@ -93,11 +97,38 @@ def _module_graph() -> dict[str, set[str]]:
                     target = node.module or ""
                 for a in node.names:
                     sub = f"{target}.{a.name}"
-                    out.add(sub if sub in names else target)
+                    if sub in names:
+                        out.append((mod, node.lineno, sub, None))
+                    else:
+                        out.append((mod, node.lineno, target, a.name))
             elif isinstance(node, ast.Import):
-                out.update(a.name for a in node.names)
-        graph[mod] = {m for m in out if m in names and m != mod}
+                out.extend((mod, node.lineno, a.name, None) for a in node.names)
+    return out
+
+
+def _module_graph() -> dict[str, set[str]]:
+    """``module -> modules of the package it imports``, imports inside functions included."""
+    names = _module_names()
+    graph: dict[str, set[str]] = {m: set() for m in names}
+    for mod, _, target, _ in _imports(names):
+        if target in names and target != mod:
+            graph[mod].add(target)
     return graph
+
+
+def _layer(module: str) -> str:
+    """The subpackage (or top-level module) a module belongs to: ``shearband.tdgl.pdes`` ->
+    ``shearband.tdgl``, ``shearband.farm`` -> ``shearband.farm``."""
+    return ".".join(module.split(".")[:2])
+
+
+def _subpackage_graph(graph: dict[str, set[str]]) -> dict[str, set[str]]:
+    out: dict[str, set[str]] = {}
+    for mod, targets in graph.items():
+        out.setdefault(_layer(mod), set()).update(
+            _layer(t) for t in targets if _layer(t) != _layer(mod)
+        )
+    return out
 
 
 def _find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
@@ -137,3 +168,83 @@ def test_no_module_is_over_600_lines_without_a_stated_reason():
         text = path.read_text()
         if len(text.splitlines()) > 600:
             assert "longer than 600 lines because" in text, path
+
+
+def test_no_subpackage_reaches_itself_through_imports():
+    """The subpackages form layers (imports in functions count): e.g. the measurement
+    (``modes``) below the comparison (``compare``) below the scenes, the task farm below all."""
+    graph = _subpackage_graph(_module_graph())
+    assert {"shearband.modes", "shearband.compare", "shearband.farm"} <= set(graph)
+    assert "shearband.modes" in graph["shearband.compare"]
+    cycle = _find_cycle(graph)
+    assert cycle is None, "subpackage cycle: " + " -> ".join(cycle or [])
+    # the search finds a subpackage cycle where there is one
+    assert _find_cycle(
+        {**graph, "shearband.modes": graph["shearband.modes"] | {"shearband.compare"}}
+    )
+
+
+def _private_imports() -> list[str]:
+    """Imports of a private name (``_x``: a module, or a name in a module) from another
+    subpackage than the one that holds it (``shearband._lazy``, the root package's, is
+    everyone's)."""
+    bad = []
+    for mod, line, target, name in _imports(_module_names()):
+        parts = target.split(".") + ([name] if name else [])
+        if parts[0] != "shearband":
+            continue
+        for i, part in enumerate(parts):
+            if part.startswith("_") and not part.startswith("__"):
+                home = _layer(".".join(parts[:i]))  # the subpackage holding the private part
+                if not (mod == home or mod.startswith(home + ".")):
+                    bad.append(f"{mod}:{line} imports {'.'.join(parts)}")
+                break
+    return bad
+
+
+def test_no_module_imports_a_private_name_of_another_package():
+    bad = _private_imports()
+    assert not bad, bad
+
+
+def test_the_measurements_import_neither_the_theory_nor_the_tdgl():
+    """``shearband.modes`` is theory-free (its comparison with the theory is ``compare``)."""
+    graph = _module_graph()
+    bad = sorted(
+        f"{m} -> {t}"
+        for m, targets in graph.items()
+        if _layer(m) == "shearband.modes"
+        for t in targets
+        if _layer(t) in ("shearband.theory", "shearband.tdgl")
+    )
+    assert not bad, bad
+    assert any(_layer(t) == "shearband.theory" for t in graph["shearband.compare.kelvin"])
+
+
+def test_lazy_exports_are_visible_to_type_checkers():
+    """Every subpackage that exports names lazily (``shearband._lazy``) imports each of them
+    under ``if TYPE_CHECKING:`` too, so mypy and IDEs see what ``__getattr__`` returns."""
+    checked = []
+    for path in ROOT.rglob("__init__.py"):
+        tree = ast.parse(path.read_text())
+        maps = [
+            node.value
+            for node in tree.body
+            if isinstance(node, (ast.Assign, ast.AnnAssign))
+            and isinstance(node.value, ast.Dict)
+            and "load_export" in path.read_text()
+        ]
+        if not maps:
+            continue
+        lazy = {k.value for d in maps for k in d.keys if isinstance(k, ast.Constant)}
+        typed = {
+            a.asname or a.name
+            for node in tree.body
+            if isinstance(node, ast.If) and ast.unparse(node.test) == "TYPE_CHECKING"
+            for imp in node.body
+            if isinstance(imp, ast.ImportFrom)
+            for a in imp.names
+        }
+        assert lazy <= typed, (path, sorted(lazy - typed))
+        checked.append(path.parent.name)
+    assert {"dem", "tdgl", "coarse", "io", "rheology"} <= set(checked)

@@ -184,7 +184,7 @@ def models(meta: dict, theta: float, m: int, n: float, lags_t: np.ndarray, c0: n
     Theory (paper, enskog): ``[T G T^{-1} C(0)]_nn``; TDGL quadratic / exact (coefficients
     of each dissipation): ``exp(int sigma) C_nn(0)``.
     """
-    from shearband.modes.kelvin import fields_to_sums, kelvin_propagator, predicted_correlation
+    from shearband.compare.kelvin import fields_to_sums, kelvin_propagator, predicted_correlation
     from shearband.theory import BaseState
     from shearband.theory.kelvin import kelvin_log_amplitude
 

@@ -18,9 +18,33 @@ Public names (imported lazily, so ``shearband --help`` does not load numba/py-pd
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .._lazy import load_export
+
+if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-export)
+    from ..io import Frame as Frame
+    from ..io import TrajectoryReader as TrajectoryReader
+    from ..io import open_trajectory as open_trajectory
+    from ..io import register_reader as register_reader
+    from .averaging import SnapshotAverage as SnapshotAverage
+    from .averaging import average_snapshots as average_snapshots
+    from .fields import FIELD_NAMES as FIELD_NAMES
+    from .fields import coarse_grain as coarse_grain
+    from .fields import coarse_grain_arrays as coarse_grain_arrays
+    from .fields import make_grid as make_grid
+    from .fields import parse_fields as parse_fields
+    from .kernel import GaussianKernel as GaussianKernel
+    from .profiles import PARITY as PARITY
+    from .profiles import ProfileStats as ProfileStats
+    from .profiles import paper_profiles as paper_profiles
+    from .profiles import sample_average as sample_average
+    from .profiles import symmetrise as symmetrise
+    from .profiles import symmetrise_collection as symmetrise_collection
+    from .profiles import x_average as x_average
+    from .profiles import zeta_grid as zeta_grid
+    from .reference import reference_coarse_grain as reference_coarse_grain
+    from .selection import select_frames as select_frames
 
 #: name -> module of this package (or "module:attribute" elsewhere)
 _EXPORTS: dict[str, str] = {

@@ -14,6 +14,7 @@ The measurement (:mod:`shearband.modes`) is theory-free; this module brings the 
   ``theory_enskog_re``, ``theory_enskog_im`` (the theory branch of the same name),
   ``area_fraction``, ``box_length``, ``restitution``, and ``flags``;
 * :func:`dispersion_table` — the same as a Markdown table with relative differences;
+* :func:`dispersion_plot` — the same as a figure, beside the theory's curves;
 * :func:`eigenvector_profile` — the density, velocity and temperature profiles of a theory
   eigenvector as a :class:`shearband.dem.initial.LayerProfile` (a seeded DEM start);
 * :func:`finite_box_onset` — the area fraction at which the theory's mode ``n`` becomes
@@ -96,6 +97,43 @@ def theory_curves(
         branches = sorted({b for row in named for b in row})
         out[d] = {b: (k, np.array([row.get(b, np.nan + 0j) for row in named])) for b in branches}
     return out
+
+
+def dispersion_plot(
+    path: str,
+    records: list[dict[str, Any]],
+    area_fraction: float,
+    restitution: float,
+    box_length: float,
+    modes: int,
+) -> None:
+    """The dispersion figure (PNG at ``path``): measured ``records`` beside the theory's curves.
+
+    Parameters
+    ----------
+    path : str
+        PNG file to write.
+    records : list of dict
+        Records of :func:`spectrum_records`.
+    area_fraction, restitution : float
+        The DEM's area fraction ``nu_0`` and restitution ``e``.
+    box_length : float
+        Box side ``L`` (``d``).
+    modes : int
+        Highest mode ``n`` shown (the curves run to ``k = 2 pi (modes + 1/2) / L``, 1/d).
+    """
+    from ..plots.spectrum import dispersion_figure
+
+    k_max = 2 * math.pi * (modes + 0.5) / box_length
+    dispersion_figure(
+        path,
+        records,
+        theory_curves(area_fraction, restitution, box_length, k_max),
+        title=(
+            f"layering spectrum: nu_0 = {area_fraction:.4g}, L = {box_length:g} d, "
+            f"e = {restitution:.4f}"
+        ),
+    )
 
 
 def slowest_rate(area_fraction: float, restitution: float, box_length: float) -> float:

@@ -16,7 +16,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .._lazy import load_export
 from .atomic import atomic_output, commit_partial, partial_name, write_text_atomic
@@ -32,6 +32,11 @@ from .trajectory import (
     open_trajectory,
     register_reader,
 )
+
+if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-export)
+    from .h5md import H5MDReader as H5MDReader
+    from .h5md import H5MDWriter as H5MDWriter
+    from .h5md import new_run_id as new_run_id
 
 _LAZY = {"H5MDReader": "h5md", "H5MDWriter": "h5md", "new_run_id": "h5md"}
 

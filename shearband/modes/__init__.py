@@ -11,10 +11,12 @@
 * :mod:`.synthetic` — Ornstein-Uhlenbeck processes with a known generator (validation);
 * :mod:`.ensemble` — the DEM runs (steady and seeded replicas) on the task farm;
 * :mod:`.slow_rate` — the measured ``n = 1`` slow rate of a run, for reports;
-* :mod:`.commands` — ``shearband spectrum`` and ``shearband modes``.
+* :mod:`.kelvin` — time correlations of sheared (Kelvin) mode sums.
 
-Nothing here imports :mod:`shearband.theory` (the comparison is
-:mod:`shearband.compare.spectrum`), except the command module, which glues both.
+Nothing here imports :mod:`shearband.theory` or :mod:`shearband.tdgl`: the comparison with
+the theory is :mod:`shearband.compare` (:mod:`~shearband.compare.spectrum`,
+:mod:`~shearband.compare.kelvin`, and the commands ``shearband spectrum`` and ``shearband
+modes`` in :mod:`~shearband.compare.commands`).
 """
 
 from __future__ import annotations

@@ -139,7 +139,7 @@ def run_ensemble(
 ) -> list[dict[str, Any]]:
     """Run every spec through :func:`shearband.sweep.map_tasks` (longest first); results in
     the order of ``specs``."""
-    from ..sweep import map_tasks
+    from ..farm import map_tasks
 
     return map_tasks(
         "shearband.modes.ensemble:run_one",

@@ -1,4 +1,4 @@
-"""Time correlations of sheared (Kelvin) mode sums and their linear-response prediction.
+"""Time correlations of sheared (Kelvin) mode sums (the measurement; theory-free).
 
 A Kelvin label ``(m, n')`` followed from a start ``t0`` keeps the lab wavevector that the
 shear flow advects, ``k(t0 + s) = (2 pi m / L, 2 pi n' / L - 2 pi m gamma(t0 + s) / L)``
@@ -16,26 +16,17 @@ For the 4-vector ``b`` of mode sums (number, ``m V_x``, ``m V_y``, ``m |V|^2/2``
 
     C(s) = \\langle b(t_0 + s)\\, b(t_0)^H \\rangle = T\\, G(s)\\, T^{-1}\\, C(0),
 
-``G(s)`` the 4x4 propagator of the linearised equations along the sheared label
-(:func:`kelvin_propagator`, from :func:`shearband.theory.kelvin_evolution`) and ``T`` the map
-from the theory's fields ``(dnu, du, dw, dtheta)`` to the sums (:func:`fields_to_sums`,
-docs/spectrum.md section 1).  :func:`start_correlation` is the estimator of ``C(s)``
-(mean over starts, blocks of consecutive starts for the errors).
+``G(s)`` the 4x4 propagator of the linearised equations along the sheared label and ``T`` the
+map from the theory's fields ``(dnu, du, dw, dtheta)`` to the sums (docs/spectrum.md section
+1); that prediction is :mod:`shearband.compare.kelvin`.  :func:`start_correlation` is the
+estimator of ``C(s)`` (mean over starts, blocks of consecutive starts for the errors).
 """
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
-__all__ = [
-    "fields_to_sums",
-    "kelvin_propagator",
-    "kelvin_starts",
-    "predicted_correlation",
-    "start_correlation",
-]
+__all__ = ["kelvin_starts", "start_correlation"]
 
 
 def kelvin_starts(
@@ -93,46 +84,3 @@ def start_correlation(series: np.ndarray, blocks: int) -> tuple[np.ndarray, np.n
     prod = np.einsum("slf,sg->slfg", b, b[:, 0].conj())
     per = np.stack([p.mean(axis=0) for p in np.array_split(prod, blocks)])
     return prod.mean(axis=0), per
-
-
-def fields_to_sums(nu0: float, theta: float) -> np.ndarray:
-    """The 4x4 ``T`` with ``b = T (dnu, du, dw, dtheta)`` to first order.
-
-    ``b = (dnu/nu0, du, dw, (theta dnu/nu0 + dtheta)/2)`` for unit mass, ``theta =
-    <|V|^2>`` (units ``U^2/4``; the theory's convention), ``du, dw`` in ``U/2``.
-    """
-    T = np.zeros((4, 4))
-    T[0, 0] = 1.0 / nu0
-    T[1, 1] = T[2, 2] = 1.0
-    T[3, 0] = 0.5 * theta / nu0
-    T[3, 3] = 0.5
-    return T
-
-
-def kelvin_propagator(base: Any, kx: float, ky0: float, times: np.ndarray) -> np.ndarray:
-    """The theory's 4x4 propagator ``G(t)`` of the sheared label ``k_y(t) = ky0 - eps kx t``.
-
-    Parameters
-    ----------
-    base : shearband.theory.BaseState
-    kx, ky0 : float
-        Lab wavevector at ``t = 0`` (``1/d``).
-    times : array
-        Increasing times from 0 (``2d/U``).
-
-    Returns
-    -------
-    array (len(times), 4, 4) complex
-        ``a(t) = G(t) a(0)`` for ``a = (dnu, du, dw, dtheta)``.
-    """
-    from ..theory import kelvin_evolution
-
-    t = np.asarray(times, dtype=float)
-    cols = [kelvin_evolution(base, kx, ky0, t, np.eye(4)[j]) for j in range(4)]
-    return np.stack(cols, axis=-1)
-
-
-def predicted_correlation(G: np.ndarray, T: np.ndarray, c0: np.ndarray) -> np.ndarray:
-    """``C(s) = T G(s) T^{-1} C(0)`` (module docstring); ``G`` of shape (K, 4, 4)."""
-    P = np.einsum("ij,ljk,km->lim", T, G, np.linalg.inv(T))
-    return np.einsum("lij,jk->lik", P, c0)

@@ -18,9 +18,20 @@ The measured closures themselves are :class:`shearband.theory.measured_closures.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .._lazy import load_export
+
+if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-export)
+    from ..plots.rheology import plot_rheology as plot_rheology
+    from .analysis import analyse_point as analyse_point
+    from .compare import coefficients_side_by_side as coefficients_side_by_side
+    from .runs import ShearPoint as ShearPoint
+    from .runs import run_point as run_point
+    from .scan import DEFAULTS as DEFAULTS
+    from .scan import assemble as assemble
+    from .scan import plan_scan as plan_scan
+    from .scan import run_scan as run_scan
 
 _EXPORTS: dict[str, str] = {
     "ShearPoint": "runs",
@@ -30,7 +41,7 @@ _EXPORTS: dict[str, str] = {
     "assemble": "scan",
     "plan_scan": "scan",
     "run_scan": "scan",
-    "plot_rheology": "plots",
+    "plot_rheology": "shearband.plots.rheology",
     "coefficients_side_by_side": "compare",
 }
 

@@ -113,8 +113,8 @@ def run_command(args: argparse.Namespace) -> int:
     """Execute ``shearband rheology``; returns the exit status."""
     import time
 
+    from ..farm import default_workers, require_distributed
     from ..io import check_output, write_json
-    from ..sweep.pool import default_workers, require_distributed
     from .scan import assemble, plan_scan, run_scan, scan_cost
 
     nus = _parse_range(args.area_fractions)
@@ -175,7 +175,7 @@ def run_command(args: argparse.Namespace) -> int:
     doc = assemble(records, fit_degree=degree, wall_seconds=time.perf_counter() - w0)
     write_json(out, doc)
     if plot is not None:
-        from .plots import plot_rheology
+        from ..plots.rheology import plot_rheology
 
         plot_rheology(doc, plot)
     if args.json:

@@ -134,7 +134,7 @@ def run_scan(
     The most expensive runs go first (better packing on the workers); results come back in
     the order of ``points``.
     """
-    from ..sweep import map_tasks
+    from ..farm import map_tasks
 
     work = str(Path(workdir).resolve())
     return map_tasks(

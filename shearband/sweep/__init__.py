@@ -1,7 +1,7 @@
-"""Sweeps: independent scene variants (and any independent tasks) on a local process pool
-or a Dask cluster."""
+"""Sweeps: independent scene variants on the task farm (:mod:`shearband.farm`, a local
+process pool or a Dask cluster; :func:`map_tasks` is re-exported here)."""
 
-from .pool import map_tasks
+from ..farm import map_tasks
 from .runner import plot_sweep, run_sweep, write_table
 from .variants import Variant, check_variants, expand_variants, parse_vary, resolve_key
 

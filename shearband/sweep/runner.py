@@ -2,7 +2,7 @@
 
 Each variant runs in its own sub-directory of the sweep directory with the scene
 runner (:func:`shearband.scenes.run_scene` unless another is given); the variants are
-independent, so they are farmed out by :func:`~.pool.map_tasks` (a local process pool,
+independent, so they are farmed out by :func:`shearband.farm.map_tasks` (a local process pool,
 or ``dask.distributed`` when a scheduler address or a ``Client`` is given).  The collected
 table (``sweep.json``, ``sweep.csv``) has one row per variant: its label, overrides, status
 and the scalar entries of its report.
@@ -18,8 +18,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from ..farm import default_workers, map_tasks, require_distributed, resolve_callable
 from ..io import atomic_output, check_output, write_json
-from .pool import default_workers, map_tasks, require_distributed, resolve_callable
 from .variants import Variant
 
 logger = logging.getLogger(__name__)

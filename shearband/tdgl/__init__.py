@@ -25,9 +25,38 @@ Importing any of them also registers the ``"etdrk4"`` solver with py-pde.
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .._lazy import load_export
+
+if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-export)
+    from .coefficients import TDGLCoefficients as TDGLCoefficients
+    from .coefficients import UnboundedEquationError as UnboundedEquationError
+    from .etdrk4 import etdrk4_weights as etdrk4_weights
+    from .etdrk4 import etdrk4_weights_contour as etdrk4_weights_contour
+    from .expression import parse_expression as parse_expression
+    from .frames import resample as resample
+    from .frames import to_dem_grid as to_dem_grid
+    from .frames import to_lab_frame as to_lab_frame
+    from .frames import to_sheared_frame as to_sheared_frame
+    from .frames import to_slow_grid as to_slow_grid
+    from .grid import check_state as check_state
+    from .grid import default_grid as default_grid
+    from .grid import fourier_symbols as fourier_symbols
+    from .operators import ExactKelvinOperator as ExactKelvinOperator
+    from .operators import QuadraticKelvinOperator as QuadraticKelvinOperator
+    from .pdes import HybridTDGL3 as HybridTDGL3
+    from .pdes import HybridTDGL5 as HybridTDGL5
+    from .pdes import equation_class as equation_class
+    from .run import TDGLRunResult as TDGLRunResult
+    from .run import initial_state as initial_state
+    from .run import run_tdgl as run_tdgl
+    from .spectral import ETDRK4Solver as ETDRK4Solver
+    from .time_coefficients import TimeCoefficient as TimeCoefficient
+    from .trackers import AmplitudeStatisticsTracker as AmplitudeStatisticsTracker
+    from .trackers import GuardTracker as GuardTracker
+    from .trackers import TDGLInstabilityError as TDGLInstabilityError
+    from .trackers import explicit_stability_limit as explicit_stability_limit
 
 _EXPORTS = {
     "TDGLCoefficients": "coefficients",

@@ -39,6 +39,8 @@ from typing import Any
 
 import numpy as np
 
+from ..theory.base_state import BaseState
+from ..theory.kelvin import adiabatic_rate, kelvin_decay_table, least_stable_mode
 from .grid import fourier_symbols, wavenumbers
 
 __all__ = [
@@ -172,8 +174,6 @@ class ExactKelvinOperator(KelvinOperator):
         dead: float = 150.0,
         dq: float = 0.1,
     ) -> None:
-        from ..theory.kelvin import adiabatic_rate, least_stable_mode
-
         super().__init__(grid)
         if not (math.isfinite(horizon) and horizon > 0):
             raise ValueError(f"horizon = {horizon!r} is outside the valid range (0, inf)")
@@ -205,7 +205,7 @@ class ExactKelvinOperator(KelvinOperator):
             sel = np.flatnonzero(kabs == kr)
             qs = np.sign(k[sel]) * q0[sel]  # start of the mirrored label on the k > 0 row
             uq, inv = np.unique(qs, return_inverse=True)
-            h, lam, rate, ends = _exact_row(base, kr, uq, self.horizon, dq, dead)
+            h, lam, rate, ends = kelvin_decay_table(base, kr, uq, self.horizon, dq, dead)
             base_off = pos
             for c in range(uq.size):
                 m = ends[c]
@@ -259,56 +259,6 @@ class ExactKelvinOperator(KelvinOperator):
         return self._args
 
 
-def _exact_row(
-    base: Any, kr: float, q0: np.ndarray, horizon: float, dq: float, dead: float
-) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
-    """Exact ``ln A_K`` tables of the labels ``(kr, q0)`` on one Magnus grid, each ending
-    once it has decayed below ``e^{-dead}`` (``ends[c]`` = last node index)."""
-    from ..theory.kelvin import (
-        _magnus_run,
-        _rates_now,
-        _stacked,
-        energy_weights,
-        least_stable_mode,
-    )
-    from ..theory.linear import matrix_coefficients
-
-    eps = base.eps
-    hmax = min(2e-3, dq * eps / kr)
-    n = max(1, math.ceil(horizon / hmax))
-    h = horizon / n
-    ncol = q0.size
-    w = energy_weights(base)
-    coef = matrix_coefficients(base)
-    stacked = _stacked(base)
-    kf = np.full(ncol, kr)
-    _, a = least_stable_mode(base, kf, q0)
-    a = np.ascontiguousarray(a, dtype=complex)
-    lam = np.zeros(ncol)
-    out_l = np.zeros((ncol, n + 1))
-    out_r = np.zeros((ncol, n + 1))
-    out_r[:, 0] = _rates_now(base, coef, kf, q0, a, 0.0, w)
-    ends = np.full(ncol, n, dtype=np.int64)
-    alive = np.arange(ncol)
-    chunk = max(1, int(round(0.01 / h)))
-    j = 0
-    while j < n and alive.size:
-        m = min(chunk, n - j)
-        sub_l = np.zeros((alive.size, m + 1))
-        sub_r = np.zeros((alive.size, m + 1))
-        aa = np.ascontiguousarray(a[alive])
-        ll = lam[alive].copy()
-        _magnus_run(stacked, eps, kf[alive], q0[alive], aa, j * h, h, m, w, ll, sub_l, sub_r)
-        out_l[alive, j + 1 : j + m + 1] = sub_l[:, 1:]
-        out_r[alive, j + 1 : j + m + 1] = sub_r[:, 1:]
-        a[alive], lam[alive] = aa, ll
-        j += m
-        gone = ll < -dead
-        ends[alive[gone]] = j
-        alive = alive[~gone]
-    return h, out_l, out_r, ends
-
-
 def kelvin_operator(coefficients: Any, grid: Any, *, horizon: float, symbols: str) -> Any:
     """The Lees-Edwards operator of ``coefficients`` on ``grid`` (``None`` for ``"none"``).
 
@@ -333,8 +283,6 @@ def kelvin_operator(coefficients: Any, grid: Any, *, horizon: float, symbols: st
             f"kelvin='exact' evaluates the theory's Kelvin modes and needs {', '.join(missing)}"
             " in the coefficient record (use the record of `shearband coeffs --json`)"
         )
-    from ..theory.base_state import BaseState
-
     base = BaseState(float(c.nu0), float(c.restitution), float(c.eps), c.dissipation or "paper")
     opts = dict(c.extra.get("kelvin_options", {}) or {})
     return ExactKelvinOperator(base, float(c.q_c), grid, horizon, **opts)

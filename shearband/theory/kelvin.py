@@ -54,6 +54,7 @@ from .linear import matrix_coefficients
 __all__ = [
     "adiabatic_rate",
     "energy_weights",
+    "kelvin_decay_table",
     "kelvin_log_amplitude",
     "least_stable_mode",
     "scaled_matrix",
@@ -309,3 +310,65 @@ def kelvin_node_table(
     out_r[:, 0] = _rates_now(base, coef, kf, q0, a, 0.0, w)
     _magnus_run(_stacked(base), base.eps, kf, q0, a, 0.0, h, n, w, lam, out_l, out_r)
     return h, out_l, out_r
+
+
+def kelvin_decay_table(
+    base: BaseState, kr: float, q0: np.ndarray, horizon: float, dq: float, dead: float
+) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+    """Exact ``ln A_K`` tables of the labels ``(kr, q0)`` on one Magnus grid, each ending
+    once it has decayed below ``e^{-dead}`` (the exact Lees-Edwards operator of the TDGL).
+
+    Parameters
+    ----------
+    base : BaseState
+    kr : float
+        Scaled ``k`` of the row (``xi`` units, ``kr > 0``).
+    q0 : array (C,)
+        Scaled ``q`` of the labels at ``tau = 0`` (``zeta`` units).
+    horizon : float
+        End of the tables (units ``tau``).
+    dq : float
+        Largest change of a label's lab wavenumber per Magnus step (``zeta`` units).
+    dead : float
+        A label's table ends once ``ln A_K < -dead``.
+
+    Returns
+    -------
+    (h, lam, rate, ends)
+        The Magnus step ``h`` (``tau``), ``ln A_K`` and its rate (per ``tau``) at ``tau = j h``
+        (arrays (C, n + 1)), and ``ends[c]``, the last node index of label ``c``.
+    """
+    eps = base.eps
+    hmax = min(2e-3, dq * eps / kr)
+    n = max(1, math.ceil(horizon / hmax))
+    h = horizon / n
+    ncol = q0.size
+    w = energy_weights(base)
+    coef = matrix_coefficients(base)
+    stacked = _stacked(base)
+    kf = np.full(ncol, kr)
+    _, a = least_stable_mode(base, kf, q0)
+    a = np.ascontiguousarray(a, dtype=complex)
+    lam = np.zeros(ncol)
+    out_l = np.zeros((ncol, n + 1))
+    out_r = np.zeros((ncol, n + 1))
+    out_r[:, 0] = _rates_now(base, coef, kf, q0, a, 0.0, w)
+    ends = np.full(ncol, n, dtype=np.int64)
+    alive = np.arange(ncol)
+    chunk = max(1, int(round(0.01 / h)))
+    j = 0
+    while j < n and alive.size:
+        m = min(chunk, n - j)
+        sub_l = np.zeros((alive.size, m + 1))
+        sub_r = np.zeros((alive.size, m + 1))
+        aa = np.ascontiguousarray(a[alive])
+        ll = lam[alive].copy()
+        _magnus_run(stacked, eps, kf[alive], q0[alive], aa, j * h, h, m, w, ll, sub_l, sub_r)
+        out_l[alive, j + 1 : j + m + 1] = sub_l[:, 1:]
+        out_r[alive, j + 1 : j + m + 1] = sub_r[:, 1:]
+        a[alive], lam[alive] = aa, ll
+        j += m
+        gone = ll < -dead
+        ends[alive[gone]] = j
+        alive = alive[~gone]
+    return h, out_l, out_r, ends

@@ -8,13 +8,8 @@ import numpy as np
 import pytest
 from scipy.linalg import expm, solve_continuous_lyapunov
 
-from shearband.modes.kelvin import (
-    fields_to_sums,
-    kelvin_propagator,
-    kelvin_starts,
-    predicted_correlation,
-    start_correlation,
-)
+from shearband.compare.kelvin import fields_to_sums, kelvin_propagator, predicted_correlation
+from shearband.modes.kelvin import kelvin_starts, start_correlation
 from shearband.theory import BaseState, linear_matrix
 
 

@@ -3,9 +3,9 @@
 from dataclasses import dataclass
 from pathlib import Path
 
+from shearband.compare.commands import agreement
 from shearband.compare.spectrum import spectrum_records
 from shearband.io import read_json, write_json
-from shearband.modes.commands import agreement
 from shearband.modes.fluctuation import BranchEstimate
 from shearband.params import ContactLaw
 from shearband.scenes import load_scene

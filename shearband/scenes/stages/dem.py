@@ -166,8 +166,7 @@ def _task(kind: str, *args: Any) -> Any:
 
 def dem_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> DemOutput:
     """Run (or resume) the scene's DEM replicas; snapshots in groups of ``samples`` frames."""
-    from ...sweep import map_tasks
-    from ...sweep.pool import default_workers
+    from ...farm import default_workers, map_tasks
     from ..compilation import cold_families
 
     n_rep = int(cfg.get("replicas", 1))

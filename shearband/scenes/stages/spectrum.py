@@ -2,7 +2,7 @@
 
 The scene's ``[dem]`` section gives the box (``n``, ``box_length`` or ``area_fraction``), the
 contact law, the seed and the seeded amplitude; the spectroscopy itself is
-:func:`shearband.modes.commands.run_spectrum` with its defaults (modes 1..4, eight seeded
+:func:`shearband.compare.commands.run_spectrum` with its defaults (modes 1..4, eight seeded
 replicas, run lengths from the theory's slowest rate).  ``spectrum`` writes
 ``spectrum.json``; ``plots`` the dispersion figure; ``report`` a ``report.md`` with the
 dispersion table and ``report.json`` (the same records).  The stages hold no physics.
@@ -38,8 +38,8 @@ def spectrum_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> SpectrumOutput:
     """Run the spectroscopy of the scene's box (module docstring)."""
+    from ...compare.commands import run_spectrum
     from ...io import write_json
-    from ...modes.commands import run_spectrum
 
     args = argparse.Namespace(
         area_fraction=cfg["area_fraction"], box_length=cfg["box_length"],
@@ -55,13 +55,13 @@ def spectrum_plots_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> PlotsOutput:
     """The dispersion figure of the measured spectrum."""
+    from ...compare.spectrum import dispersion_plot
     from ...io import read_json
-    from ...modes.commands import _figure
 
     out = read_json(inputs["spectrum"].value.file, "spectrum")
     run = out["run"]
     (wd / "figures").mkdir(exist_ok=True)
-    _figure(
+    dispersion_plot(
         str(wd / "figures" / "dispersion.png"), out["records"], run["area_fraction"],
         run["restitution"], run["box_length"], cfg["modes"],
     )  # fmt: skip
@@ -72,9 +72,9 @@ def spectrum_report_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ReportOutput:
     """``report.md`` (dispersion table, agreement, conventions) and ``report.json``."""
+    from ...compare.commands import summary_lines
     from ...compare.spectrum import dispersion_table
     from ...io import read_json, write_json, write_text_atomic
-    from ...modes.commands import summary_lines
 
     out = read_json(inputs["spectrum"].value.file, "spectrum")
     run = out["run"]

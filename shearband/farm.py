@@ -1,7 +1,7 @@
 """Independent tasks on a local process pool or a Dask cluster: the package's one task farm.
 
 :func:`map_tasks` runs ``func(*args)`` for every argument tuple, in worker processes, and
-returns the results in the order of the tasks.  Scene sweeps (:func:`~.runner.run_sweep`),
+returns the results in the order of the tasks.  Scene sweeps (:func:`shearband.sweep.run_sweep`),
 DEM replicas and steady-shear scans all go through it, so that every parallel workload of the
 package uses both cores the same way and can be moved onto a Dask cluster by one argument.
 

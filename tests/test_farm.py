@@ -2,8 +2,7 @@
 
 import pytest
 
-from shearband.sweep import map_tasks
-from shearband.sweep.pool import default_workers, resolve_callable
+from shearband.farm import default_workers, map_tasks, resolve_callable
 
 
 def test_results_come_back_in_task_order_from_two_spawned_workers():

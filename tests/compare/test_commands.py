@@ -76,7 +76,7 @@ def _spectrum_args(**kw):
 
 
 def test_layer_amplitude_is_checked_only_for_seeded_runs(tmp_path, monkeypatch):
-    from shearband.modes.commands import _check_spectrum_args
+    from shearband.compare.commands import _check_spectrum_args
 
     monkeypatch.chdir(tmp_path)
     _check_spectrum_args(_spectrum_args(method="fluctuation"))  # a = 0.3 unused: accepted
@@ -91,7 +91,7 @@ def test_layer_amplitude_is_checked_against_the_realised_area_fraction(tmp_path,
     The nominal 0.50 * 1.04 = 0.52 passed the old check, and the DEM's insertion then refused
     the start after the pilot run; the check now uses the box's own area fraction.
     """
-    from shearband.modes.commands import _check_spectrum_args
+    from shearband.compare.commands import _check_spectrum_args
 
     monkeypatch.chdir(tmp_path)
     with pytest.raises(ValueError, match=r"--amplitudes 0.04 is outside the valid range"):

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ..plots._common import pyplot, save
+from ._common import pyplot, save
 
 __all__ = ["plot_rheology"]
 

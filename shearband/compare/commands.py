@@ -3,8 +3,9 @@
 ``spectrum`` runs what it needs (steady runs for the fluctuation estimator, seeded replicas
 for the seeded one, on the task farm) and analyses them; ``modes`` analyses existing
 trajectories.  Both write ``{"records": [...]}`` JSON (:func:`shearband.compare.spectrum.
-spectrum_records`) and print the dispersion table.  This is the one module of
-:mod:`shearband.modes` that uses the theory: to choose run lengths (the default run lengths
+spectrum_records`) and print the dispersion table.  The measurement (:mod:`shearband.modes`)
+is theory-free; these commands live in :mod:`shearband.compare` because they use the theory
+too: to choose run lengths (the default run lengths
 follow the theory's slowest ``n = 1`` rate, the smaller of both dissipation options, so that
 the seeded ``n = 1`` slow rate reaches about 10 % or better) and to put its branches beside
 the measured ones.  Heavy imports are inside the functions.
@@ -153,8 +154,8 @@ def _check_spectrum_args(args: argparse.Namespace) -> None:
 # ---------------------------------------------------------------------------------- spectrum
 def plan_runs(args: argparse.Namespace) -> dict[str, Any]:
     """The runs of ``shearband spectrum`` (lengths from the theory's slowest rate)."""
-    from ..compare.spectrum import slowest_rate
     from ..params import ContactLaw, ShearBox
+    from .spectrum import slowest_rate
 
     L = float(args.box_length)
     n = max(2, int(round(args.area_fraction * L * L * 4.0 / math.pi)))
@@ -181,9 +182,9 @@ def plan_runs(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _specs(args: argparse.Namespace, plan: dict[str, Any], rundir: Path, temp: float) -> list:
-    from ..compare.spectrum import eigenvector_profile
     from ..dem.initial import LayerProfile
-    from .ensemble import RunSpec
+    from ..modes.ensemble import RunSpec
+    from .spectrum import eigenvector_profile
 
     box, law = plan["box"], plan["law"]
     common = dict(
@@ -242,8 +243,8 @@ def analyse(
     """
     import numpy as np
 
-    from .fluctuation import fluctuation_spectrum
-    from .seeded import fit_seeded
+    from ..modes.fluctuation import fluctuation_spectrum
+    from ..modes.seeded import fit_seeded
 
     estimates: list[tuple[int, Any, float | None]] = []
     fluct = {}
@@ -269,7 +270,7 @@ def analyse(
 def _records(
     estimates: list[tuple[int, Any, float | None]], nu0: float, e: float, L: float
 ) -> list[dict[str, Any]]:
-    from ..compare.spectrum import spectrum_records
+    from .spectrum import spectrum_records
 
     out = []
     for mode, est, amp in estimates:
@@ -312,21 +313,6 @@ def agreement(records: list[dict[str, Any]]) -> dict[str, Any] | None:
     }
 
 
-def _figure(
-    path: str, records: list[dict[str, Any]], nu0: float, e: float, L: float, modes: int
-) -> None:
-    from ..compare.spectrum import theory_curves
-    from ..plots.spectrum import dispersion_figure
-
-    k_max = 2 * math.pi * (modes + 0.5) / L
-    dispersion_figure(
-        path,
-        records,
-        theory_curves(nu0, e, L, k_max),
-        title=f"layering spectrum: nu_0 = {nu0:.4g}, L = {L:g} d, e = {e:.4f}",
-    )
-
-
 def run_spectrum(args: argparse.Namespace) -> dict[str, Any]:
     """Plan, run and analyse a spectroscopy (the body of ``shearband spectrum``).
 
@@ -335,7 +321,7 @@ def run_spectrum(args: argparse.Namespace) -> dict[str, Any]:
     ``seeded_time``, ``steady_time``, ``workers``, ``dask``, ``keep_runs``, ``no_progress``).
     Returns the JSON document (``records``, ``agreement_n1_slow``, ``run``).
     """
-    from .ensemble import load_runs, run_ensemble, steady_temperature
+    from ..modes.ensemble import load_runs, run_ensemble, steady_temperature
 
     w0, c0 = time.perf_counter(), time.process_time()
     plan = plan_runs(args)
@@ -402,8 +388,8 @@ def summary_lines(out: dict[str, Any]) -> list[str]:
 
 def spectrum_command(args: argparse.Namespace) -> int:
     """Execute ``shearband spectrum``."""
-    from ..compare.spectrum import dispersion_table
     from ..io import dumps, write_json
+    from .spectrum import dispersion_plot, dispersion_table
 
     _check_spectrum_args(args)
     out = run_spectrum(args)
@@ -415,7 +401,7 @@ def spectrum_command(args: argparse.Namespace) -> int:
         print("\n".join(summary_lines(out)) + f"; wrote {args.out}")
     if args.plot:
         run = out["run"]
-        _figure(args.plot, out["records"], run["area_fraction"], run["restitution"],
+        dispersion_plot(args.plot, out["records"], run["area_fraction"], run["restitution"],
                 run["box_length"], args.modes)  # fmt: skip
     return 0
 
@@ -423,9 +409,9 @@ def spectrum_command(args: argparse.Namespace) -> int:
 # ---------------------------------------------------------------------------------- modes
 def modes_command(args: argparse.Namespace) -> int:
     """Execute ``shearband modes``."""
-    from ..compare.spectrum import dispersion_table
     from ..io import check_output, dumps, write_json
-    from .series import read_mode_series
+    from ..modes.series import read_mode_series
+    from .spectrum import dispersion_plot, dispersion_table
 
     paths = [Path(p) for p in args.trajectories]
     for p in paths:
@@ -465,5 +451,5 @@ def modes_command(args: argparse.Namespace) -> int:
     else:
         sys.stdout.write(dispersion_table(records))
     if args.plot:
-        _figure(args.plot, records, nu0, float(e), L, args.modes)
+        dispersion_plot(args.plot, records, nu0, float(e), L, args.modes)
     return 0
