@@ -48,19 +48,25 @@ through scipy is as fast as it gets without FFTW.
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 import numba as nb
 import numpy as np
 import scipy.fft
 
+from .kelvin_weights import kelvin_step_weights
 from .phi import _TAYLOR_TERMS, _f123, _phi123
 
 _logger = logging.getLogger(__name__)
 
+#: an absent weight (no mid-step correction)
+_EMPTY = np.empty(0)
+
 __all__ = [
     "ETDRK4Stepper",
     "SpectralSplitPDE",
+    "StepWeights",
     "etdrk4_weights",
     "etdrk4_weights_contour",
 ]
@@ -283,6 +289,76 @@ def etdrk4_weights_contour(lin: np.ndarray, h: float, m: int = 64) -> tuple[np.n
 # --------------------------------------------------------------------------------------
 # one step
 # --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class StepWeights:
+    """The ETDRK4 tableau of one step ``[t, t + h]``: weights per Fourier mode (flat arrays).
+
+    :meth:`ETDRK4Stepper.advance` combines them, on every backend and for every operator,
+    as (``N`` the nonlinearity in Fourier space, ``u`` the coefficients at ``t``)
+
+    .. math::
+
+        a &= E_{1/2} u + Q\\, N(u), \\qquad
+        b = E_{1/2} u + Q\\, N(G a) / G, \\\\
+        c &= E^c_{1/2} a + Q^c \\left(2 N(G b) / G - N(u)\\right), \\\\
+        u(t + h) &= E u + f_1 N(u) + 2 f_2 \\left(N(G a)/G + N(G b)/G\\right)
+                    + f_3 N(c)
+
+    (Cox-Matthews ETDRK4 in the Kassam-Trefethen form; module docstring).  Without a
+    mid-step correction ``g`` and ``g_inv`` are empty (``G = 1``); for the diagonal
+    operators stage ``c`` uses the half-step weights of ``a`` and ``b``, the Lees-Edwards
+    operators give it its own (:func:`~shearband.tdgl.kelvin_weights.kelvin_step_weights`).
+    """
+
+    #: full-step factor ``exp(Lambda(h))``
+    e: np.ndarray
+    #: half-step factor and weight ``(h/2) phi_1`` of stages ``a`` and ``b``
+    e_half: np.ndarray
+    q_half: np.ndarray
+    #: the same for stage ``c``
+    e_half_c: np.ndarray
+    q_half_c: np.ndarray
+    #: final-combination weights ``h (phi_1 - 3 phi_2 + 4 phi_3)``, ``h (phi_2 - 2 phi_3)``,
+    #: ``h (4 phi_3 - phi_2)``
+    f1: np.ndarray
+    f2: np.ndarray
+    f3: np.ndarray
+    #: mid-step correction ``G(h/2)`` and its inverse (empty: none)
+    g: np.ndarray
+    g_inv: np.ndarray
+
+    @classmethod
+    def diagonal(
+        cls,
+        e: np.ndarray,
+        e_half: np.ndarray,
+        q_half: np.ndarray,
+        f1: np.ndarray,
+        f2: np.ndarray,
+        f3: np.ndarray,
+        g: np.ndarray = _EMPTY,
+        g_inv: np.ndarray = _EMPTY,
+    ) -> StepWeights:
+        """Weights of a diagonal operator (stage ``c`` shares the half-step weights)."""
+        return cls(e, e_half, q_half, e_half, q_half, f1, f2, f3, g, g_inv)
+
+    @classmethod
+    def lees_edwards(
+        cls,
+        e: np.ndarray,
+        e_half: np.ndarray,
+        e_half_c: np.ndarray,
+        q_half: np.ndarray,
+        q_half_c: np.ndarray,
+        f1: np.ndarray,
+        f2: np.ndarray,
+        f3: np.ndarray,
+    ) -> StepWeights:
+        """Weights of a Lees-Edwards operator, in the order of
+        :func:`~shearband.tdgl.kelvin_weights.kelvin_step_weights`."""
+        return cls(e, e_half, q_half, e_half_c, q_half_c, f1, f2, f3, _EMPTY, _EMPTY)
+
+
 @runtime_checkable
 class SpectralSplitPDE(Protocol):
     """What the ETDRK4 stepper needs of an equation (the hybrid TDGL classes have it)."""
@@ -359,11 +435,10 @@ class ETDRK4Stepper:
         self.g5 = complex(eq.quintic_coefficient)
         self.has_nonlinear = act["cubic"] or act["quintic"]
         self._cache_key: Any = None
-        self._const_cache: dict[float, tuple] = {}
-        self._weights: tuple[np.ndarray, ...] = ()
+        self._const_cache: dict[float, StepWeights] = {}
+        self._weights: StepWeights | None = None
         self._nl_buf = np.empty(grid.shape, dtype=complex)
         self.shape = grid.shape
-        self._empty = np.empty(0)
         self._warned = False
         zeros = np.zeros(self.base.size)
         self._sxx_flat = zeros if self.s_xx is None else np.ascontiguousarray(self.s_xx).ravel()
@@ -392,7 +467,13 @@ class ETDRK4Stepper:
         return scipy.fft.ifftn(a, workers=self.workers)
 
     def _nonlinear_hat(self, u_hat: np.ndarray) -> np.ndarray:
-        a = np.ascontiguousarray(self.ifft(u_hat))
+        return self._nonlinear_of(np.ascontiguousarray(self.ifft(u_hat)))
+
+    def _nl_of_state(self, state: np.ndarray) -> np.ndarray:
+        return self._nonlinear_of(np.ascontiguousarray(state)).ravel()
+
+    def _nonlinear_of(self, a: np.ndarray) -> np.ndarray:
+        """``fft(N(a))`` of a state ``a`` (the nonlinearity in Fourier space)."""
         if self.backend == "numpy":
             return self.fft(self.eq.nonlinear_term(a))
         out = self._nl_buf
@@ -413,18 +494,19 @@ class ETDRK4Stepper:
                 m,
             )
 
-    def weights(self, t: float, h: float) -> tuple[np.ndarray, ...]:
-        """ETDRK4 weights (flat arrays) for the step ``[t, t + h]``, cached if constant."""
+    def weights(self, t: float, h: float) -> StepWeights:
+        """The ETDRK4 weights for the step ``[t, t + h]``, cached if constant."""
         if not self.time_dependent and h in self._const_cache:
             return self._const_cache[h]
         key = (t, h)
-        if key == self._cache_key:
+        if key == self._cache_key and self._weights is not None:
             return self._weights
         n = self.base.size
+        w: StepWeights
         if self.kelvin_op is not None:
-            from .kelvin_weights import kelvin_step_weights
-
-            w = kelvin_step_weights(self.kelvin_op.kernel_args(), t, h, n)
+            w = StepWeights.lees_edwards(
+                *kelvin_step_weights(self.kelvin_op.kernel_args(), t, h, n)
+            )
             self._cache_key, self._weights = key, w
             return w
         k = self.kernels
@@ -436,7 +518,7 @@ class ETDRK4Stepper:
             zh = np.ascontiguousarray(h * lbar)
             w6 = [np.empty_like(zh) for _ in range(6)]
             k.weights(zh, float(h), *w6)
-            w = (*w6, self._empty, self._empty)
+            w = StepWeights.diagonal(*w6)
         else:
             c = [0.0, 0.0]
             gl = [0.0, 0.0]
@@ -446,10 +528,11 @@ class ETDRK4Stepper:
                 gl[j] = coef.integral(t, t + 0.5 * h) - 0.5 * full
             base = self.base.ravel()
             dtype = np.result_type(base.dtype, np.float64)
-            w = tuple(np.empty(n, dtype=dtype) for _ in range(8))
+            w8 = [np.empty(n, dtype=dtype) for _ in range(8)]
             k.step_weights(
-                base, self._sxx_flat, self._sxz_flat, c[0], c[1], gl[0], gl[1], float(h), *w
+                base, self._sxx_flat, self._sxz_flat, c[0], c[1], gl[0], gl[1], float(h), *w8
             )
+            w = StepWeights.diagonal(*w8)
             self._note_correction(max(abs(gl[0]) * self._max_sxx, abs(gl[1]) * self._max_sxz))
         if not self.time_dependent:
             if len(self._const_cache) > 8:
@@ -458,36 +541,38 @@ class ETDRK4Stepper:
         self._cache_key, self._weights = key, w
         return w
 
-    def advance(self, u_hat: np.ndarray, t: float, h: float) -> np.ndarray:
-        """Return the Fourier coefficients one step ``h`` after ``t`` (units ``tau``)."""
+    def advance(
+        self, u_hat: np.ndarray, t: float, h: float, state: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Return the Fourier coefficients one step ``h`` after ``t`` (units ``tau``).
+
+        ``state``, if given, is ``ifft(u_hat)`` as computed before (the state the previous
+        step wrote): the first nonlinear evaluation then starts from it instead of
+        transforming ``u_hat`` again (the same numbers, one FFT fewer).
+        """
         w = self.weights(t, h)
-        if len(w) == 8 and self.kelvin_op is not None:
-            e, e2, e3, q, q2, f1, f2, f3 = w
-            g = ginv = self._empty
-        else:
-            e, e2, q, f1, f2, f3, g, ginv = w
-            e3, q2 = e2, q
         k = self.kernels
         shape = u_hat.shape
         u = np.ascontiguousarray(u_hat).ravel()
         if not self.has_nonlinear:
-            return (e * u).reshape(shape)
-        n0 = self._nl(u)
+            return (w.e * u).reshape(shape)
+        n0 = self._nl(u) if state is None else self._nl_of_state(state)
+        corrected = w.g.size > 0
         a = np.empty_like(u)
-        ga = np.empty_like(u) if g.size else a
-        k.stage_ab(e2, u, q, n0, g, a, ga)
+        ga = np.empty_like(u) if corrected else a
+        k.stage_ab(w.e_half, u, w.q_half, n0, w.g, a, ga)
         na = self._nl(ga)
-        k.scale_inplace(na, ginv)
+        k.scale_inplace(na, w.g_inv)
         b = np.empty_like(u)
-        gb = np.empty_like(u) if g.size else b
-        k.stage_ab(e2, u, q, na, g, b, gb)
+        gb = np.empty_like(u) if corrected else b
+        k.stage_ab(w.e_half, u, w.q_half, na, w.g, b, gb)
         nb_ = self._nl(gb)
-        k.scale_inplace(nb_, ginv)
+        k.scale_inplace(nb_, w.g_inv)
         c = np.empty_like(u)
-        k.stage_c(e3, a, q2, nb_, n0, c)
+        k.stage_c(w.e_half_c, a, w.q_half_c, nb_, n0, c)
         nc = self._nl(c)
         out = np.empty_like(u)
-        k.final(e, u, f1, n0, f2, na, nb_, f3, nc, out)
+        k.final(w.e, u, w.f1, n0, w.f2, na, nb_, w.f3, nc, out)
         return out.reshape(shape)
 
     def _nl(self, flat_hat: np.ndarray) -> np.ndarray:

@@ -20,12 +20,14 @@ there).  It is built on py-pde's own stepping machinery:
 * defaults are py-pde's: ``tolerance = 1e-4``, ``dt_min = 1e-10``, ``dt_max = 1e10``,
   ``dt_default = 1e-3``.
 
-Two departures, both for speed and both invisible in the results: py-pde's numba backend
-compiles the whole stepping loop with numba, which cannot call scipy.fft, so the loop always
-runs through py-pde's backend-independent :meth:`BackendBase.make_stepper
-<pde.backends.base.BackendBase.make_stepper>` (as on py-pde's numpy backend); and for fixed
-steps without a post-step hook the state stays in Fourier space between tracker interrupts
-(two FFTs per interrupt instead of two more per step: 25 % of the cost of a step).
+One departure: py-pde's numba backend compiles the whole stepping loop with numba, which
+cannot call scipy.fft, so :meth:`~ETDRK4Solver.make_stepper` takes the loop from py-pde's
+backend-independent :meth:`BackendBase.make_stepper
+<pde.backends.base.BackendBase.make_stepper>` on both backends (as py-pde's numpy backend
+does).  Between tracker interrupts a fixed step continues from the Fourier coefficients of
+the state it wrote while nothing changes that state (see
+:meth:`~ETDRK4Solver._make_single_step_fixed_dt`): transforming the state in and out of
+Fourier space every step would add 25 % to a step.
 """
 
 from __future__ import annotations
@@ -164,33 +166,36 @@ class ETDRK4Solver(AdaptiveSolverBase):
             )
         return self._core
 
-    def _has_post_step_hook(self, state: Any) -> bool:
-        """Whether py-pde would call a post-step hook of the PDE after every step."""
-        if not self._use_post_step_hook:
-            return False
-        try:
-            self.pde.make_post_step_hook(state, backend=self.backend)
-        except NotImplementedError:
-            return False
-        return True
-
     # ---- py-pde's single-step interface ------------------------------------------
     def _make_single_step_fixed_dt(self, state: Any, dt: float) -> Any:
-        """One step of ``dt``: ``single_step(state_data, t) -> state_data`` (in place)."""
+        """One step of ``dt``: ``single_step(state_data, t) -> state_data`` (in place).
+
+        Between two interrupts of py-pde's loop (trackers; ``info["steps"]`` is counted up
+        at each) a step continues from the Fourier coefficients of the state the previous
+        step wrote, as long as nothing (e.g. a post-step hook) has changed that state, and
+        its first nonlinear evaluation starts from the state itself (``ifft`` of those
+        coefficients): two FFTs per step fewer than transforming the state in and out.
+        """
         core = self._stepper_core(state)
+        memo: dict[str, Any] = {}
 
         def single_step(state_data: np.ndarray, t: float) -> np.ndarray:
-            state_data[...] = core.ifft(core.advance(core.fft(state_data), t, dt))
+            last = memo.get("state")
+            if (
+                last is not None
+                and memo["steps"] == self.info["steps"]
+                and np.array_equal(last, state_data)
+            ):
+                u_next = core.advance(memo["u_hat"], t, dt, state=state_data)
+            else:
+                u_next = core.advance(core.fft(state_data), t, dt)
+            state_data[...] = core.ifft(u_next)
+            memo["u_hat"], memo["steps"] = u_next, self.info["steps"]
+            if last is None or last.shape != state_data.shape:
+                memo["state"] = state_data.copy()
+            else:
+                np.copyto(last, state_data)
             return state_data
-
-        return single_step
-
-    def _make_single_step_variable_dt(self, state: Any) -> Any:
-        """One step of a given size: ``single_step(state_data, t, dt) -> new data``."""
-        core = self._stepper_core(state)
-
-        def single_step(state_data: np.ndarray, t: float, dt: float) -> np.ndarray:
-            return core.ifft(core.advance(core.fft(state_data), t, dt))
 
         return single_step
 
@@ -210,22 +215,3 @@ class ETDRK4Solver(AdaptiveSolverBase):
             return core.ifft(small), error
 
         return single_step_error_estimate
-
-    def _make_inner_stepper(self, state: Any) -> Any:
-        """py-pde's stepping loops, or the Fourier-space fixed-step loop (no hook)."""
-        core = self._stepper_core(state)
-        if self.adaptive or self._has_post_step_hook(state):
-            return super()._make_inner_stepper(state)
-        self.info["post_step_data"] = None  # as py-pde's loop records an absent hook
-        h = float(self.info["dt"])
-
-        def fixed_stepper(state_data: np.ndarray, t_start: float, t_end: float) -> float:
-            steps = max(1, round((t_end - t_start) / h))
-            u_hat = core.fft(state_data)
-            for i in range(steps):
-                u_hat = core.advance(u_hat, t_start + i * h, h)
-            state_data[...] = core.ifft(u_hat)
-            self.info["steps"] += steps
-            return t_start + steps * h
-
-        return fixed_stepper
