@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import importlib
+import multiprocessing
 import os
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -96,7 +97,7 @@ def map_tasks(
     list
         ``[func(*args) for args in tasks]``.
     """
-    from tqdm.auto import tqdm
+    from tqdm.auto import tqdm  # deferred: tqdm is heavy, loaded on first use
 
     tasks = [tuple(t) for t in tasks]
     results: list[Any] = [None] * len(tasks)
@@ -113,7 +114,10 @@ def map_tasks(
     try:
         if dask is not None:
             require_distributed()
-            from distributed import Client, as_completed
+            from distributed import (  # deferred: optional (the dask extra)
+                Client,
+                as_completed,
+            )
 
             client = dask if isinstance(dask, Client) else Client(dask)
             try:
@@ -132,7 +136,6 @@ def map_tasks(
                 results[i] = f(*tasks[i])
                 bar.update()
             return results
-        import multiprocessing
 
         ctx = multiprocessing.get_context(mp_context)
         with cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:

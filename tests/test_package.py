@@ -248,3 +248,75 @@ def test_lazy_exports_are_visible_to_type_checkers():
         assert lazy <= typed, (path, sorted(lazy - typed))
         checked.append(path.parent.name)
     assert {"dem", "tdgl", "coarse", "io", "rheology"} <= set(checked)
+
+
+#: Modules whose imports inside functions still lack the comment that says what they defer
+#: (command modules, scenes, DEM, bench: to be fixed by their owners; the check below fails
+#: once an entry is clean, so the list only shrinks).
+KNOWN_UNEXPLAINED_FUNCTION_IMPORTS = {
+    "bench/coarse.py",
+    "bench/dem.py",
+    "bench/tdgl.py",
+    "cli.py",
+    "coarse/commands.py",
+    "compare/commands.py",
+    "dem/collision.py",
+    "dem/commands.py",
+    "dem/config.py",
+    "dem/engine.py",
+    "dem/kernels/cache.py",
+    "dem/observables.py",
+    "dem/runner.py",
+    "lammps/commands.py",
+    "lammps/dump.py",
+    "lammps/runner.py",
+    "params.py",
+    "plots/_common.py",
+    "plots/movie.py",
+    "rheology/commands.py",
+    "scenes/commands.py",
+    "scenes/compilation.py",
+    "scenes/loader.py",
+    "scenes/stages/closures.py",
+    "scenes/stages/coarse.py",
+    "scenes/stages/coefficients.py",
+    "scenes/stages/compare.py",
+    "scenes/stages/dem.py",
+    "scenes/stages/plots.py",
+    "scenes/stages/report.py",
+    "scenes/stages/spectrum.py",
+    "scenes/stages/tdgl.py",
+    "scenes/stages/theory.py",
+    "sweep/commands.py",
+    "sweep/runner.py",
+    "sweep/variants.py",
+    "tdgl/commands.py",
+    "tdgl/frames.py",
+    "tdgl/run.py",
+    "theory/commands.py",
+}
+
+
+def _unexplained_function_imports() -> set[str]:
+    """Modules with an import inside a function and no comment on it (same line, last line
+    of the statement, or the line above) saying which heavy or optional dependency it defers."""
+    out = set()
+    for path in ROOT.rglob("*.py"):
+        lines = path.read_text().splitlines()
+        for fn in ast.walk(ast.parse(path.read_text())):
+            if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            for node in ast.walk(fn):
+                if isinstance(node, (ast.Import, ast.ImportFrom)) and not (
+                    "#" in lines[node.lineno - 1]
+                    or "#" in lines[node.end_lineno - 1]  # type: ignore[operator]
+                    or lines[node.lineno - 2].strip().startswith("#")
+                ):
+                    out.add(str(path.relative_to(ROOT)).replace("\\", "/"))
+    return out
+
+
+def test_imports_inside_functions_say_what_they_defer():
+    """An import inside a function defers a heavy or optional dependency and says so
+    (``# deferred: ...``); everything else is imported at the top of the module."""
+    assert _unexplained_function_imports() == KNOWN_UNEXPLAINED_FUNCTION_IMPORTS

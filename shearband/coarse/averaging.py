@@ -119,7 +119,7 @@ def average_snapshots(
     list of SnapshotAverage
         One per requested time, in the given order.
     """
-    from tqdm.auto import tqdm
+    from tqdm.auto import tqdm  # deferred: tqdm is heavy, loaded on first use
 
     names = parse_fields(fields)
     kernel = GaussianKernel(width, cutoff)

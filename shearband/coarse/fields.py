@@ -156,7 +156,7 @@ def make_grid(box_length: float, shape: int | Sequence[int] = 128) -> pde.Cartes
     shape : int or (int, int)
         Cells per axis.
     """
-    import pde
+    import pde  # deferred: py-pde is heavy, loaded on first use
 
     L = check_range("box_length", box_length, 0.0, None, low_open=True)
     if isinstance(shape, (int, np.integer)) and not isinstance(shape, bool):
@@ -174,7 +174,7 @@ def make_grid(box_length: float, shape: int | Sequence[int] = 128) -> pde.Cartes
 
 def _check_grid(grid: Any, box_length: float) -> pde.CartesianGrid:
     """Return a grid matching the box or raise naming ``grid``."""
-    import pde
+    import pde  # deferred: py-pde is heavy, loaded on first use
 
     if not isinstance(grid, pde.CartesianGrid):
         if isinstance(grid, (int, np.integer, tuple, list)) and not isinstance(grid, bool):
@@ -277,9 +277,9 @@ def coarse_grain_arrays(
     data : dict of str to ndarray (nx, ny)
         One array per requested field.
     """
-    import numba
+    import numba  # deferred: numba is heavy, loaded on first use
 
-    from . import scatter
+    from . import scatter  # deferred: compiled kernels (numba)
 
     positions, velocities, box_length, offset = _frame_or_arrays(
         positions, velocities, box_length, offset
@@ -334,7 +334,7 @@ def coarse_grain_arrays(
 
     data: dict[str, np.ndarray] = {}
     if any(f in STRESS_FIELDS for f in names):
-        from .stress import KINETIC_REFERENCES, stress_arrays
+        from .stress import KINETIC_REFERENCES, stress_arrays  # deferred: loads numba, scipy
 
         if contact is None:
             raise TypeError(
@@ -483,7 +483,7 @@ def coarse_grain(
         expected ratio of ``theta`` to the true thermal temperature (module docstring), and
         the stress components ``sigma_*``.
     """
-    import pde
+    import pde  # deferred: py-pde is heavy, loaded on first use
 
     positions, velocities, box_length, offset = _frame_or_arrays(
         positions, velocities, box_length, offset

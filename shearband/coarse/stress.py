@@ -105,8 +105,8 @@ def find_contacts(
         ``r_x, r_y, f_x, f_y, eta_n v_n^2`` (branch vector ``r_i - r_j`` in ``d``, force on
         ``i`` in ``m (U/2)^2 / d``, power).
     """
-    from ..dem.kernels import build_pair_list, cell_grid_size
-    from ..dem.kernels.stress import contact_list
+    from ..dem.kernels import build_pair_list, cell_grid_size  # deferred: loads numba, scipy
+    from ..dem.kernels.stress import contact_list  # deferred: loads numba, scipy
 
     n = x.size
     nc = cell_grid_size(box_length, 1.0)

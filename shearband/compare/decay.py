@@ -77,7 +77,10 @@ class RateFit:
 
 def _exp_fit(tau: np.ndarray, y: np.ndarray, t0: float) -> tuple[float, float, float] | None:
     """``(a_0, rate, stderr_rate)`` of ``y = a_0 exp(rate (tau - t0))`` (None if it fails)."""
-    from scipy.optimize import OptimizeWarning, curve_fit
+    from scipy.optimize import (  # deferred: scipy is heavy, loaded on first use
+        OptimizeWarning,
+        curve_fit,
+    )
 
     def model(t: np.ndarray, a: float, r: float) -> np.ndarray:
         return a * np.exp(r * (t - t0))

@@ -261,7 +261,7 @@ class ProfileModel:
         drift: str = "paper",
         amplitude_scaling: str = "physical",
     ) -> None:
-        from ..coarse.profiles import PARITY
+        from ..coarse.profiles import PARITY  # deferred: loads py-pde, scipy
 
         A = np.asarray(abarbar)
         self.tau = np.asarray(tau, dtype=float)
@@ -302,7 +302,7 @@ class ProfileModel:
 
     def __call__(self, z: np.ndarray, tau: float) -> np.ndarray:
         """The (anti)symmetrised field at ``z`` and ``tau``."""
-        from ..coarse.profiles import symmetric_part
+        from ..coarse.profiles import symmetric_part  # deferred: loads py-pde, scipy
 
         z = np.asarray(z, float)
         return symmetric_part(self.raw(z, tau), self.raw(-z, tau), self.parity)

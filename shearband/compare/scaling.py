@@ -317,7 +317,7 @@ def refine_zeta_star(
     The standard error of each ``zeta*`` is from the curvature of its residual (the others
     are those of ``fit``).
     """
-    from scipy.optimize import minimize_scalar
+    from scipy.optimize import minimize_scalar  # deferred: scipy is heavy, loaded on first use
 
     names = [n for n in data if n in fit.models]
     w = {}

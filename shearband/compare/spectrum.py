@@ -36,6 +36,7 @@ import numpy as np
 
 from ..modes.branches import name_branches
 from ..modes.fluctuation import BranchEstimate
+from ..plots.spectrum import dispersion_figure
 
 __all__ = [
     "DISSIPATIONS",
@@ -54,7 +55,7 @@ DISSIPATIONS: tuple[str, ...] = ("paper", "enskog")
 
 
 def _base(area_fraction: float, restitution: float, box_length: float, dissipation: str):
-    from ..theory import BaseState
+    from ..theory import BaseState  # deferred: loads scipy
 
     return BaseState(area_fraction, restitution, 2.0 / box_length, dissipation)
 
@@ -67,7 +68,7 @@ def theory_branches(
     ``layering_spectrum(BaseState(nu0, e, 2/L, dissipation), pi n) * eps^2``, named by
     :func:`shearband.modes.branches.name_branches` (pairs by their ``Im >= 0`` member).
     """
-    from ..theory import layering_spectrum
+    from ..theory import layering_spectrum  # deferred: loads scipy
 
     base = _base(area_fraction, restitution, box_length, dissipation)
     ev = layering_spectrum(base, math.pi * mode) * base.eps**2
@@ -86,7 +87,7 @@ def theory_curves(
     Returns ``{option: {branch: (k, rates)}}`` with complex rates in ``1/(2d/U)`` (NaN where
     the structure at that ``k`` lacks the branch), for both dissipation options.
     """
-    from ..theory import layering_spectrum
+    from ..theory import layering_spectrum  # deferred: loads scipy
 
     k = np.linspace(k_max / points, k_max, points)
     out: dict[str, dict[str, tuple[np.ndarray, np.ndarray]]] = {}
@@ -122,7 +123,6 @@ def dispersion_plot(
     modes : int
         Highest mode ``n`` shown (the curves run to ``k = 2 pi (modes + 1/2) / L``, 1/d).
     """
-    from ..plots.spectrum import dispersion_figure
 
     k_max = 2 * math.pi * (modes + 0.5) / box_length
     dispersion_figure(
@@ -154,9 +154,9 @@ def finite_box_onset(
 ) -> float | None:
     """Area fraction where the theory's mode ``n`` first becomes unstable (Re of its
     leading eigenvalue crosses 0), scanning ``nu_range``; None if it stays stable."""
-    from scipy.optimize import brentq
+    from scipy.optimize import brentq  # deferred: scipy is heavy, loaded on first use
 
-    from ..theory import layering_spectrum
+    from ..theory import layering_spectrum  # deferred: loads scipy
 
     def lead(nu: float) -> float:
         base = _base(nu, restitution, box_length, dissipation)
@@ -194,8 +194,8 @@ def eigenvector_profile(
     -------
     shearband.dem.initial.LayerProfile
     """
-    from ..dem.initial import LayerProfile
-    from ..theory.linear import layering_matrix
+    from ..dem.initial import LayerProfile  # deferred: loads numba, scipy
+    from ..theory.linear import layering_matrix  # deferred: loads scipy
 
     base = _base(area_fraction, restitution, box_length, dissipation)
     ev, vr = np.linalg.eig(layering_matrix(base, math.pi * mode))
@@ -350,9 +350,9 @@ def amplitude_prediction(
         ``linear_rate`` (``s``), ``fitted_rate`` (the exponential fit), ``shift``
         (``fitted_rate - s``), ``beta_t``, ``gamma_t`` (``1/(2d/U)``).
     """
-    from scipy.integrate import solve_ivp
+    from scipy.integrate import solve_ivp  # deferred: scipy is heavy, loaded on first use
 
-    from ..theory import landau_expansion
+    from ..theory import landau_expansion  # deferred: loads scipy
 
     base = _base(area_fraction, restitution, box_length, dissipation)
     exp = landau_expansion(base, math.pi, n_harm=3)

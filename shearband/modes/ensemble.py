@@ -29,6 +29,8 @@ from typing import Any
 
 import numpy as np
 
+from ..farm import map_tasks
+from ..params import ContactLaw, ShearBox
 from .series import SERIES_NAME, ModeSeries, read_mode_series
 
 logger = logging.getLogger(__name__)
@@ -85,9 +87,8 @@ class RunSpec:
 
 
 def _simulation(spec: dict[str, Any]) -> Any:
-    from ..dem import Simulation
-    from ..dem.initial import LayerProfile, profile_state
-    from ..params import ContactLaw, ShearBox
+    from ..dem import Simulation  # deferred: loads numba
+    from ..dem.initial import LayerProfile, profile_state  # deferred: loads numba, scipy
 
     box = ShearBox(int(spec["n"]), box_length=float(spec["box_length"]))
     law = ContactLaw(k_n=spec["k_n"], eta_n=spec["eta_n"])
@@ -139,7 +140,6 @@ def run_ensemble(
 ) -> list[dict[str, Any]]:
     """Run every spec through :func:`shearband.sweep.map_tasks` (longest first); results in
     the order of ``specs``."""
-    from ..farm import map_tasks
 
     return map_tasks(
         "shearband.modes.ensemble:run_one",
@@ -174,8 +174,7 @@ def steady_temperature(
     granular gas reaches its steady temperature within a few hundred ``2d/U`` at these
     densities.
     """
-    from ..dem import Simulation
-    from ..params import ContactLaw, ShearBox
+    from ..dem import Simulation  # deferred: loads numba
 
     sim = Simulation(
         ShearBox(int(n), box_length=float(box_length)),

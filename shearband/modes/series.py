@@ -23,6 +23,7 @@ are real or complex-conjugate pairs).
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from dataclasses import dataclass, field
@@ -30,6 +31,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .. import units
+from ..io import atomic_output, dumps, open_trajectory
 
 __all__ = [
     "MODE_FIELDS",
@@ -64,7 +68,7 @@ def frame_mode_sums(frame: Any, modes: int, shear_velocity: float = 2.0, mass: f
     ValueError
         If the frame has no velocities or ``modes < 1``.
     """
-    from ..dem.kernels.modes import layering_mode_sums
+    from ..dem.kernels.modes import layering_mode_sums  # deferred: loads numba, scipy
 
     if frame.velocities is None:
         raise ValueError("frame_mode_sums needs a frame with velocities")
@@ -149,7 +153,6 @@ class ModeSeries:
     # -- files ----------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:
         """Write an ``.npz`` file atomically (:func:`shearband.io.atomic_output`)."""
-        from ..io import atomic_output, dumps
 
         path = Path(path)
         with atomic_output(path) as tmp, open(tmp, "wb") as fh:
@@ -166,7 +169,6 @@ class ModeSeries:
     @classmethod
     def load(cls, path: str | os.PathLike) -> ModeSeries:
         """Read a file written by :meth:`save`."""
-        import json
 
         with np.load(path, allow_pickle=False) as z:
             return cls(
@@ -179,7 +181,6 @@ class ModeSeries:
 
 
 def _shear_velocity(parameters: dict[str, Any]) -> float:
-    from .. import units
 
     v = parameters.get("shear_velocity", units.SHEAR_VELOCITY)
     return float(v) if isinstance(v, (int, float)) else units.SHEAR_VELOCITY
@@ -210,7 +211,6 @@ def read_mode_series(
         If the file holds neither (or not what ``source`` asks for), more modes are asked for
         than recorded, or the samples are not uniformly spaced in time.
     """
-    from ..io import open_trajectory
 
     if source not in ("auto", "recorded", "frames"):
         raise ValueError(f"source = {source!r} is not one of 'auto', 'recorded', 'frames'")

@@ -30,6 +30,8 @@ from typing import Any
 import numpy as np
 from scipy.optimize import curve_fit
 
+from ..io import open_trajectory
+
 __all__ = ["SlowRate", "measured_slow_rate", "mode_history"]
 
 
@@ -80,8 +82,7 @@ def mode_history(
     From the recorded ``modes/layering`` series if present, else from every frame (any
     spacing).  Also returns ``L`` and the parameters.
     """
-    from ..io import open_trajectory
-    from .series import SERIES_NAME, frame_mode_sums, symmetric_basis
+    from .series import SERIES_NAME, frame_mode_sums, symmetric_basis  # deferred: loads scipy
 
     with open_trajectory(path) as tr:
         params = dict(tr.parameters)
@@ -167,7 +168,7 @@ def measured_slow_rate(
     if t_min is None:
         t_min = float(t_all[0] + 0.15 * (t_all[-1] - t_all[0]))
     if len(hist) >= 3:
-        from .seeded import MODELS, fit_seeded
+        from .seeded import MODELS, fit_seeded  # deferred: loads scipy
 
         t0 = hist[0][0]
         dt = float(np.median(np.diff(t0)))

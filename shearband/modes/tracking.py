@@ -9,6 +9,7 @@ the pair's frequency), for the point estimate and for every bootstrap replicate.
 from __future__ import annotations
 
 import math
+from itertools import permutations
 
 import numpy as np
 
@@ -53,7 +54,6 @@ def _match_rows(ref: np.ndarray, vals: np.ndarray) -> np.ndarray:
     force over the permutations of at most 4 values, vectorised over the rows; the same
     optimum :func:`~.branches.match_eigenvalues` finds); non-finite values cost most.
     """
-    from itertools import permutations
 
     k, m = ref.size, vals.shape[1]
     scale = np.abs(ref) + 1e-300 + 1e-12 * float(np.max(np.abs(ref)))

@@ -38,7 +38,7 @@ def plot_rheology(doc: dict[str, Any], path: str | Path) -> Path:
     DEM / Table I (``p``, ``eta``) and DEM / Enskog (``C``) with the fits.  Error bars: one
     standard error.
     """
-    from ..theory.closures import Closures
+    from ..theory.closures import Closures  # deferred: loads scipy
 
     plt = pyplot()
     pts = doc["points"]
@@ -54,7 +54,7 @@ def plot_rheology(doc: dict[str, Any], path: str | Path) -> Path:
         a.errorbar(nu, v[:, 0], yerr=v[:, 1], fmt="o", ms=4, capsize=2, label=label, **kw)
 
     dem(ax[0], "T")
-    from ..theory.closures import nu2g
+    from ..theory.closures import nu2g  # deferred: loads scipy
 
     # the base state's T_0 = eta / (2 C nu^2 g) (shearband.theory.BaseState.T0), vectorised
     tg = {

@@ -145,8 +145,8 @@ def analyse_point(records: Sequence[dict[str, Any]]) -> dict[str, Any]:
         ``error_check``, ``homogeneity`` (the worst over seeds) and ``uniform`` (both below
         :data:`UNIFORM_LAYERING`, :data:`UNIFORM_PROFILE`).
     """
-    from ..theory import BaseState
-    from ..theory.closures import Closures, nu2g
+    from ..theory import BaseState  # deferred: loads scipy
+    from ..theory.closures import Closures, nu2g  # deferred: loads scipy
 
     first = records[0]
     pt = first["point"]

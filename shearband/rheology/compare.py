@@ -82,8 +82,8 @@ def coefficients_side_by_side(
         If ``nu0`` is outside the measured range, or the restitutions differ by more than
         :data:`RESTITUTION_TOLERANCE`.
     """
-    from ..theory import compute_coefficients
-    from ..theory.measured_closures import MeasuredClosures
+    from ..theory import compute_coefficients  # deferred: loads scipy
+    from ..theory.measured_closures import MeasuredClosures  # deferred: loads scipy
 
     mc = (
         rheology

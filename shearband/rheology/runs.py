@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from ..dem.config import check_int
-from ..io import read_json, write_json
+from ..io import open_trajectory, read_json, write_json
 from ..params import ContactLaw, ShearBox, check_range
 
 logger = logging.getLogger(__name__)
@@ -237,7 +237,7 @@ def start(point: ShearPoint) -> Any:
     shear melts it within the warm-up.  Velocities: the linear profile plus Gaussian noise of
     standard deviation ``point.noise`` per component.
     """
-    from ..dem import Simulation
+    from ..dem import Simulation  # deferred: loads numba
 
     box, contact = point.box(), point.contact()
     if point.area_fraction <= LATTICE_START_ABOVE:
@@ -293,8 +293,7 @@ def run_point(point: ShearPoint | dict, workdir: str | os.PathLike) -> dict[str,
         :func:`homogeneity`, and the cost: ``cpu_seconds``, ``wall_seconds``,
         ``particle_steps``, ``reused`` (the result was found on disk).
     """
-    from ..dem import Simulation
-    from ..io import open_trajectory
+    from ..dem import Simulation  # deferred: loads numba
 
     if isinstance(point, dict):
         point = ShearPoint(**point)

@@ -28,6 +28,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from .. import __version__
+from ..farm import map_tasks
 from .analysis import QUANTITIES, REDUCED, analyse_point
 from .runs import ShearPoint, run_point
 
@@ -56,7 +58,7 @@ def initial_noise(area_fraction: float, restitution: float, eps: float) -> float
 
     Only a starting point (it shortens the warm-up; the warm-up strain is cut anyway).
     """
-    from ..theory import BaseState
+    from ..theory import BaseState  # deferred: loads scipy
 
     nu = min(area_fraction, 0.69)
     return math.sqrt(BaseState(nu, restitution, eps, "enskog").theta0 / 2.0)
@@ -134,7 +136,6 @@ def run_scan(
     The most expensive runs go first (better packing on the workers); results come back in
     the order of ``points``.
     """
-    from ..farm import map_tasks
 
     work = str(Path(workdir).resolve())
     return map_tasks(
@@ -157,7 +158,7 @@ def temperature_check(doc: dict[str, Any], closures: Any) -> list[dict[str, floa
     ``theta = 2T`` up to the energy balance of the runs (shear work = dissipation) and the
     fit residuals: agreement here is by construction, not a prediction.
     """
-    from ..theory import BaseState
+    from ..theory import BaseState  # deferred: loads scipy
 
     out = []
     lo, hi = closures.nu_range
@@ -195,8 +196,7 @@ def assemble(
         measured-closure fits, :meth:`MeasuredClosures.describe`, or the reason they could not
         be made), ``cost`` (CPU and wall seconds, particle-steps, runs reused).
     """
-    from .. import __version__
-    from ..theory.measured_closures import measured_closures_from_doc
+    from ..theory.measured_closures import measured_closures_from_doc  # deferred: loads scipy
 
     if not records:
         raise ValueError("records is empty: nothing to assemble")

@@ -180,7 +180,7 @@ class TDGLCoefficients:
         s(self, "extra", dict(self.extra))
         if self.kelvin == "taylor":
             raise ValueError(f"kelvin = 'taylor': {TAYLOR_REFUSAL}")
-        from .operators import KELVIN_KINDS
+        from .operators import KELVIN_KINDS  # deferred: loads numba, py-pde, scipy
 
         if self.kelvin not in KELVIN_KINDS:
             raise ValueError(f"kelvin = {self.kelvin!r} is not one of {', '.join(KELVIN_KINDS)}")

@@ -86,7 +86,7 @@ class ExpressionError(ValueError):
 
 def tau_symbol() -> Any:
     """The one sympy symbol of the expressions (real ``tau``)."""
-    import sympy
+    import sympy  # deferred: sympy is heavy, loaded on first use
 
     return sympy.Symbol("tau", real=True)
 
@@ -126,7 +126,7 @@ class _Builder:
     _BINOPS = (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow)
 
     def __init__(self, text: str) -> None:
-        import sympy
+        import sympy  # deferred: sympy is heavy, loaded on first use
 
         self.sympy = sympy
         self.tau = tau_symbol()

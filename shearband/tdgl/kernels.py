@@ -54,7 +54,7 @@ def make_fused_rhs(eq: Any, grid: CartesianGrid) -> Callable:
     index wrap-around on the full array: not MPI-safe (see
     :meth:`~shearband.tdgl.pdes.HybridTDGLBase.make_evolution_rate`).
     """
-    import numba as nb
+    import numba as nb  # deferred: numba is heavy, loaded on first use
 
     act, sigma, dz, beta, g5 = _constants(eq, grid)
     hz = float(grid.discretization[-1])
@@ -188,7 +188,7 @@ def make_operator_rhs(eq: Any, grid: CartesianGrid, backend: Any) -> Callable:
 
         return rhs_1d
 
-    import numba as nb
+    import numba as nb  # deferred: numba is heavy, loaded on first use
 
     d2x = grid.make_operator("d2_dx2", **kw)
     d2y = grid.make_operator("d2_dy2", **kw)

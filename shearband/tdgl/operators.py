@@ -91,7 +91,7 @@ class KelvinOperator:
 
     def log_factor(self, t1: float, t2: float) -> np.ndarray:
         """``Lambda_k(t1, t2)`` of every label (complex array of the grid's shape)."""
-        from .kelvin_weights import log_factors
+        from .kelvin_weights import log_factors  # deferred: loads numba, scipy
 
         return log_factors(self.kernel_args(), t1, t2, self.size).reshape(self.shape)
 

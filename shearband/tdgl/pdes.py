@@ -45,6 +45,7 @@ from pde.pdes.base import PDEBase
 from .coefficients import TDGLCoefficients
 from .grid import check_grid, check_state, default_grid, fourier_symbols
 from .kernels import make_fused_rhs, make_operator_rhs
+from .time_coefficients import TimeCoefficient
 
 _logger = logging.getLogger(__name__)
 
@@ -108,7 +109,6 @@ class HybridTDGLBase(PDEBase):
         ``D2 = -2 D tau/eps`` (the sheared-coordinate form of ``D (d_zeta - (tau/eps)
         d_xi)^2``; real ``D`` only).  ``"exact"``: none (no real-space form).
         """
-        from .time_coefficients import TimeCoefficient
 
         c = self.coefficients
         if self.kelvin != "quadratic":
@@ -127,7 +127,7 @@ class HybridTDGLBase(PDEBase):
 
         The exact operator's tables end at :attr:`t_end` (set by :meth:`solve`; 1 if unset).
         """
-        from .operators import kelvin_operator
+        from .operators import kelvin_operator  # deferred: loads numba, py-pde, scipy
 
         if self.kelvin == "none":
             return None
@@ -181,7 +181,7 @@ class HybridTDGLBase(PDEBase):
 
     @property
     def expression(self) -> str:
-        """Human-readable right-hand side."""
+        """str: the right-hand side of the equation (symbols, as in the class docstring)."""
         if self.kelvin == "quadratic":
             s = "sigma_c A + D (d_zeta - (tau/eps) d_xi)^2 A + beta_bar A|A|^2 (sheared coords)"
         elif self.kelvin == "exact":
@@ -293,7 +293,7 @@ class HybridTDGLBase(PDEBase):
         except (TypeError, IndexError, ValueError):
             self.t_end = None
         from . import spectral  # noqa: F401  (registers the "etdrk4" solver with py-pde)
-        from .trackers import arrange_trackers
+        from .trackers import arrange_trackers  # deferred: loads py-pde, scipy
 
         solver = kwargs.get("solver", "euler")
         trackers, guards = arrange_trackers(
@@ -306,19 +306,38 @@ class HybridTDGLBase(PDEBase):
 
 
 class HybridTDGL3(HybridTDGLBase):
-    """Cubic hybrid TDGL, Eq. (hybrid_GL3_red) (1D grid: Eq. (red_TDGL3_layer)).
+    r"""Cubic hybrid TDGL, Eq. (hybrid_GL3_red) (1D grid: Eq. (red_TDGL3_layer)).
 
-    Refuses ``beta_bar > 0`` (no bounded solution) unless ``allow_unbounded=True``.
+    The mathematical definition is
+
+    .. math::
+        \partial_\tau A = \sigma_c A + D_1(\tau)\, \partial_\xi^2 A
+            + D_2(\tau)\, \partial_\xi \partial_\zeta A + D\, \partial_\zeta^2 A
+            + \bar\beta A |A|^2
+
+    for the complex amplitude :math:`A(\xi, \zeta, \tau)` on the periodic box
+    :math:`(\xi, \zeta) \in [-1, 1)^2` (scaled units :math:`(\xi, \zeta) = \epsilon (x, y)`,
+    :math:`\tau = \epsilon^2 t`); on a 1D grid the :math:`\xi` terms are absent.  With a
+    Lees-Edwards operator (``kelvin`` ``"quadratic"`` or ``"exact"``) the linear part is
+    that of the sheared coordinates (:attr:`expression`).  Refuses :math:`\bar\beta > 0`
+    (no bounded solution) unless ``allow_unbounded=True``.
     """
 
     order = 3
 
 
 class HybridTDGL5(HybridTDGLBase):
-    """Quintic hybrid TDGL, Eq. (hybrid_GL5_red) (1D grid: Eq. (GL5_red)).
+    r"""Quintic hybrid TDGL, Eq. (hybrid_GL5_red) (1D grid: Eq. (GL5_red)).
 
-    The extra term is ``eps * gamma_bar * A |A|^4``.  Refuses ``gamma_bar >= 0`` with
-    ``beta_bar > 0`` (no bounded solution) unless ``allow_unbounded=True``.
+    The mathematical definition is
+
+    .. math::
+        \partial_\tau A = \sigma_c A + D_1(\tau)\, \partial_\xi^2 A
+            + D_2(\tau)\, \partial_\xi \partial_\zeta A + D\, \partial_\zeta^2 A
+            + \bar\beta A |A|^2 + \epsilon \bar\gamma A |A|^4
+
+    (units and grid as :class:`HybridTDGL3`).  Refuses :math:`\bar\gamma \ge 0` with
+    :math:`\bar\beta > 0` (no bounded solution) unless ``allow_unbounded=True``.
     """
 
     order = 5

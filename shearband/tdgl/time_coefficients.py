@@ -50,7 +50,7 @@ __all__ = [
 
 def _quad(f: Callable[[float], float], t0: float, t1: float) -> float:
     """Integral of a smooth scalar function from ``t0`` to ``t1`` (Gauss-Kronrod, QUADPACK)."""
-    from scipy.integrate import quad
+    from scipy.integrate import quad  # deferred: scipy is heavy, loaded on first use
 
     if t0 == t1:
         return 0.0
@@ -182,7 +182,7 @@ class TimeCoefficient:
 
 
 def _njit_scalar(func: Callable[[float], float]) -> Callable[[float], float]:
-    import numba
+    import numba  # deferred: numba is heavy, loaded on first use
 
     if isinstance(func, numba.core.registry.CPUDispatcher):
         return func
@@ -218,7 +218,7 @@ class ConstantCoefficient(TimeCoefficient):
         return np.zeros(1), np.array([self.value])
 
     def make_numba(self) -> Callable[[float], float]:
-        import numba
+        import numba  # deferred: numba is heavy, loaded on first use
 
         c = self.value
 
@@ -300,7 +300,7 @@ class TableCoefficient(TimeCoefficient):
         return self.tau, self.values
 
     def make_numba(self) -> Callable[[float], float]:
-        import numba
+        import numba  # deferred: numba is heavy, loaded on first use
 
         tau, val = self.tau.copy(), self.values.copy()
         if tau.size == 1:
@@ -334,7 +334,7 @@ class ExpressionCoefficient(TimeCoefficient):
     kind = "expression"
 
     def __init__(self, text: str, name: str = "coefficient") -> None:
-        import sympy
+        import sympy  # deferred: sympy is heavy, loaded on first use
 
         if not isinstance(text, str) or not text.strip():
             raise TypeError(f"{name} expression must be a non-empty string, got {text!r}")

@@ -229,7 +229,7 @@ class AmplitudeStatisticsTracker(DataTracker):
     @property
     def dataframe(self) -> Any:
         """The statistics as a pandas DataFrame (columns of :attr:`table`; needs pandas)."""
-        import pandas as pd
+        import pandas as pd  # deferred: pandas is heavy, loaded on first use
 
         return pd.DataFrame(self.table)
 
@@ -252,7 +252,7 @@ class AmplitudeStatisticsTracker(DataTracker):
         Call after the run (py-pde's FileStorage has closed the file); an existing group
         of that name is replaced.
         """
-        import h5py
+        import h5py  # deferred: h5py is heavy, loaded on first use
 
         with h5py.File(path, "a") as fh:
             if group in fh:

@@ -183,7 +183,7 @@ def run_layering(
     (times, states)
         ``n_out + 1`` output times in ``tau`` and copies of the state at those times.
     """
-    from scipy.integrate import solve_ivp
+    from scipy.integrate import solve_ivp  # deferred: scipy is heavy, loaded on first use
 
     n = state.data.shape[-1]
     ddy = SpectralDerivative(n, base.box_length)
@@ -251,7 +251,7 @@ def run_noisy_layering(
         ``times`` (K,) in ``tau``; ``data`` (realisations, K, 4, n) the fields
         ``nu, u - zeta, w, theta`` after each kick and interval.
     """
-    from .linear import layering_spectrum
+    from .linear import layering_spectrum  # deferred: loads scipy
 
     base = eq.base
     n = state.data.shape[-1]

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..io import read_json
 from ..params import check_range
 from .closures import _SQ2PI, Closures, nu2g
 
@@ -90,7 +91,7 @@ class RatioFit:
     @property
     def p_value(self) -> float:
         """Probability of a ``chi^2`` at least this large if the model and errors are right."""
-        from scipy.stats import chi2 as chi2_dist
+        from scipy.stats import chi2 as chi2_dist  # deferred: scipy is heavy, loaded on first use
 
         return float(chi2_dist.sf(self.chi2, self.dof)) if self.dof > 0 else float("nan")
 
@@ -153,7 +154,7 @@ def fit_ratio(nu, ratio, error, degree: int | str = "auto", what: str = "ratio")
     if not (x.shape == y.shape == w.shape and x.ndim == 1):
         raise ValueError(f"{what}: nu, ratio and error must be 1D arrays of one length")
     if degree == "auto":
-        from scipy.stats import chi2 as chi2_dist
+        from scipy.stats import chi2 as chi2_dist  # deferred: scipy is heavy, loaded on first use
 
         top = min(MAX_DEGREE, x.size - 2)
         if top < 0:
@@ -381,7 +382,6 @@ def measured_closures_from_file(path, degree: int | str = "auto") -> MeasuredClo
         For a missing or unreadable file, or one that is not a rheology file (one line
         naming it).
     """
-    from ..io import read_json
 
     doc = read_json(path, "rheology file")
     return measured_closures_from_doc(doc, degree, os.fspath(path))
