@@ -18,9 +18,9 @@ The measured closures themselves are :class:`shearband.theory.measured_closures.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
-from .._lazy import load_export
+from .._lazy import lazy_attributes
 
 if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-export)
     from ..plots.rheology import plot_rheology as plot_rheology
@@ -48,9 +48,4 @@ _EXPORTS: dict[str, str] = {
 __all__ = sorted(_EXPORTS)
 
 
-def __getattr__(name: str) -> Any:
-    return load_export(globals(), _EXPORTS, name)
-
-
-def __dir__() -> list[str]:
-    return __all__
+__getattr__, __dir__ = lazy_attributes(globals(), _EXPORTS, __all__)

@@ -329,15 +329,13 @@ class HybridTDGL3(HybridTDGLBase):
 class HybridTDGL5(HybridTDGLBase):
     r"""Quintic hybrid TDGL, Eq. (hybrid_GL5_red) (1D grid: Eq. (GL5_red)).
 
-    The mathematical definition is
+    The mathematical definition is :class:`HybridTDGL3`'s with the quintic term added,
 
     .. math::
-        \partial_\tau A = \sigma_c A + D_1(\tau)\, \partial_\xi^2 A
-            + D_2(\tau)\, \partial_\xi \partial_\zeta A + D\, \partial_\zeta^2 A
-            + \bar\beta A |A|^2 + \epsilon \bar\gamma A |A|^4
+        \partial_\tau A = \dots + \bar\beta A |A|^2 + \epsilon \bar\gamma A |A|^4
 
-    (units and grid as :class:`HybridTDGL3`).  Refuses :math:`\bar\gamma \ge 0` with
-    :math:`\bar\beta > 0` (no bounded solution) unless ``allow_unbounded=True``.
+    (units and grid as there).  Refuses :math:`\bar\gamma \ge 0` with :math:`\bar\beta > 0`
+    (no bounded solution) unless ``allow_unbounded=True``.
     """
 
     order = 5
