@@ -1,7 +1,7 @@
 """DEM runs for the mode spectroscopy: steady runs and seeded replicas, on the task farm.
 
 Each run is a plain dict (:class:`RunSpec` ``.to_dict()``) handed to :func:`run_one` through
-:func:`shearband.sweep.map_tasks` (local spawned processes, in-process with ``workers=1``, or
+:func:`shearband.farm.map_tasks` (local spawned processes, in-process with ``workers=1``, or
 Dask), one thread per run: two runs use two cores better than one run on two threads at
 these sizes (``shearband bench dem``).  A run writes an H5MD trajectory that holds only the
 recorded mode sums (``/observables/modes/layering``, :class:`shearband.dem.observables.
@@ -138,7 +138,7 @@ def run_ensemble(
     dask: Any = None,
     progress: bool = True,
 ) -> list[dict[str, Any]]:
-    """Run every spec through :func:`shearband.sweep.map_tasks` (longest first); results in
+    """Run every spec through :func:`shearband.farm.map_tasks` (longest first); results in
     the order of ``specs``."""
 
     return map_tasks(

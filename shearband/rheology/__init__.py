@@ -6,10 +6,11 @@
   errors, beside the Jenkins-Richman steady state (printed and Enskog dissipation), and the
   reduced closure functions (:func:`analyse_point`);
 * :mod:`.scan` — a scan over area fractions and seeds through
-  :func:`shearband.sweep.map_tasks` and the rheology document (:func:`plan_scan`,
+  :func:`shearband.farm.map_tasks` and the rheology document (:func:`plan_scan`,
   :func:`run_scan`, :func:`assemble`);
-* :mod:`.plots` — its figure; :mod:`.compare` — theory coefficients with the paper's, the
-  Enskog and the measured closures side by side (:func:`coefficients_side_by_side`);
+* :mod:`shearband.plots.rheology` — its figure; :mod:`.compare` — theory coefficients with
+  the paper's, the Enskog and the measured closures side by side
+  (:func:`coefficients_side_by_side`);
 * :mod:`.commands` — ``shearband rheology``.
 
 The measured closures themselves are :class:`shearband.theory.measured_closures.MeasuredClosures`

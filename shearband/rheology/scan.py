@@ -1,7 +1,7 @@
 """A rheology scan: steady-shear runs over area fractions and seeds, analysed and fitted.
 
 :func:`plan_scan` lays the runs out (one :class:`~.runs.ShearPoint` per area fraction and
-seed), :func:`run_scan` carries them out through :func:`shearband.sweep.map_tasks` (the
+seed), :func:`run_scan` carries them out through :func:`shearband.farm.map_tasks` (the
 package's task farm: local processes or Dask; every run resumable from its files in the work
 directory) and :func:`assemble` turns the results into the rheology document written by
 ``shearband rheology --json``: per area fraction the DEM's ``p, P_xy, N1, eta, T``, cooling
@@ -131,7 +131,7 @@ def run_scan(
     dask: Any = None,
     progress: bool = True,
 ) -> list[dict[str, Any]]:
-    """Run every point (:func:`~.runs.run_point`) through :func:`shearband.sweep.map_tasks`.
+    """Run every point (:func:`~.runs.run_point`) through :func:`shearband.farm.map_tasks`.
 
     The most expensive runs go first (better packing on the workers); results come back in
     the order of ``points``.
