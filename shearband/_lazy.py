@@ -7,10 +7,10 @@ those only on first use keeps ``import shearband.X`` and the CLI's start fast.
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Mapping, MutableMapping, Sequence
+from collections.abc import Mapping, MutableMapping
 from typing import Any
 
-__all__ = ["lazy_attributes", "load_export"]
+__all__ = ["load_export"]
 
 
 def load_export(namespace: MutableMapping[str, Any], exports: Mapping[str, str], name: str) -> Any:
@@ -42,27 +42,3 @@ def load_export(namespace: MutableMapping[str, Any], exports: Mapping[str, str],
     value = getattr(importlib.import_module(module), attribute or name)
     namespace[name] = value
     return value
-
-
-def lazy_attributes(
-    namespace: MutableMapping[str, Any], exports: Mapping[str, str], names: Sequence[str]
-) -> tuple[Callable[[str], Any], Callable[[], list[str]]]:
-    """A package's ``__getattr__`` and ``__dir__`` (PEP 562) over the lazy ``exports``.
-
-    Parameters
-    ----------
-    namespace : dict
-        The package's ``globals()``.
-    exports : mapping
-        Exported name -> where it lives (as in :func:`load_export`).
-    names : sequence of str
-        What ``dir(package)`` lists (the package's ``__all__``).
-    """
-
-    def __getattr__(name: str) -> Any:
-        return load_export(namespace, exports, name)
-
-    def __dir__() -> list[str]:
-        return list(names)
-
-    return __getattr__, __dir__

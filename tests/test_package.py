@@ -232,7 +232,7 @@ def test_lazy_exports_are_visible_to_type_checkers():
             for node in tree.body
             if isinstance(node, (ast.Assign, ast.AnnAssign))
             and isinstance(node.value, ast.Dict)
-            and "_lazy import" in path.read_text()
+            and "load_export" in path.read_text()
         ]
         if not maps:
             continue

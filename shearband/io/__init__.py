@@ -16,9 +16,9 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from .._lazy import lazy_attributes
+from .._lazy import load_export
 from .atomic import atomic_output, commit_partial, partial_name, write_text_atomic
 from .frame import Frame
 from .jsonfile import dumps, read_json, to_jsonable, write_json
@@ -67,4 +67,9 @@ __all__ = [
 ]
 
 
-__getattr__, __dir__ = lazy_attributes(globals(), _LAZY, __all__)
+def __getattr__(name: str) -> Any:
+    return load_export(globals(), _LAZY, name)
+
+
+def __dir__() -> list[str]:
+    return __all__

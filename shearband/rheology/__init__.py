@@ -19,9 +19,9 @@ The measured closures themselves are :class:`shearband.theory.measured_closures.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
-from .._lazy import lazy_attributes
+from .._lazy import load_export
 
 if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-export)
     from ..plots.rheology import plot_rheology as plot_rheology
@@ -49,4 +49,9 @@ _EXPORTS: dict[str, str] = {
 __all__ = sorted(_EXPORTS)
 
 
-__getattr__, __dir__ = lazy_attributes(globals(), _EXPORTS, __all__)
+def __getattr__(name: str) -> Any:
+    return load_export(globals(), _EXPORTS, name)
+
+
+def __dir__() -> list[str]:
+    return __all__
