@@ -2,13 +2,12 @@
 
 Public names (imported lazily, so ``shearband --help`` does not load numba/py-pde):
 
-* :func:`coarse_grain`, :func:`coarse_grain_arrays`, :func:`coarse_grain_snapshot`,
-  :func:`make_grid`, :func:`parse_fields`, :data:`FIELD_NAMES` (:mod:`.fields`)
+* :func:`coarse_grain`, :func:`coarse_grain_arrays`, :func:`make_grid`, :func:`parse_fields`,
+  :data:`FIELD_NAMES` (:mod:`.fields`)
 * :class:`GaussianKernel` (:mod:`.kernel`)
 * :func:`select_frames` (:mod:`.selection`); the trajectory layer's :func:`open_trajectory`,
-  :func:`register_reader`, :class:`TrajectoryReader`, and under their shearband 0.2 names
-  :class:`Snapshot` (:class:`shearband.io.Frame`) and :class:`H5MDTrajectory`
-  (:class:`shearband.io.H5MDReader`), from :mod:`shearband.io`
+  :func:`register_reader`, :class:`TrajectoryReader` and :class:`Frame`, from
+  :mod:`shearband.io`
 * :func:`x_average`, :func:`symmetrise`, :func:`symmetrise_collection`,
   :func:`sample_average`, :func:`paper_profiles`, :class:`ProfileStats`, :data:`PARITY`,
   :func:`zeta_grid` (:mod:`.profiles`)
@@ -19,22 +18,43 @@ Public names (imported lazily, so ``shearband --help`` does not load numba/py-pd
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .._lazy import load_export
+
+if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-export)
+    from ..io import Frame as Frame
+    from ..io import TrajectoryReader as TrajectoryReader
+    from ..io import open_trajectory as open_trajectory
+    from ..io import register_reader as register_reader
+    from .averaging import SnapshotAverage as SnapshotAverage
+    from .averaging import average_snapshots as average_snapshots
+    from .fields import FIELD_NAMES as FIELD_NAMES
+    from .fields import coarse_grain as coarse_grain
+    from .fields import coarse_grain_arrays as coarse_grain_arrays
+    from .fields import make_grid as make_grid
+    from .fields import parse_fields as parse_fields
+    from .kernel import GaussianKernel as GaussianKernel
+    from .profiles import PARITY as PARITY
+    from .profiles import ProfileStats as ProfileStats
+    from .profiles import paper_profiles as paper_profiles
+    from .profiles import sample_average as sample_average
+    from .profiles import symmetrise as symmetrise
+    from .profiles import symmetrise_collection as symmetrise_collection
+    from .profiles import x_average as x_average
+    from .profiles import zeta_grid as zeta_grid
+    from .reference import reference_coarse_grain as reference_coarse_grain
+    from .selection import select_frames as select_frames
 
 #: name -> module of this package (or "module:attribute" elsewhere)
 _EXPORTS: dict[str, str] = {
     "FIELD_NAMES": "fields",
     "coarse_grain": "fields",
     "coarse_grain_arrays": "fields",
-    "coarse_grain_snapshot": "fields",
     "make_grid": "fields",
     "parse_fields": "fields",
     "GaussianKernel": "kernel",
     "Frame": "shearband.io:Frame",
-    "Snapshot": "shearband.io:Frame",
-    "H5MDTrajectory": "shearband.io:H5MDReader",
     "TrajectoryReader": "shearband.io:TrajectoryReader",
     "open_trajectory": "shearband.io:open_trajectory",
     "register_reader": "shearband.io:register_reader",

@@ -1,7 +1,7 @@
 """DEM runs for the mode spectroscopy: steady runs and seeded replicas, on the task farm.
 
 Each run is a plain dict (:class:`RunSpec` ``.to_dict()``) handed to :func:`run_one` through
-:func:`shearband.sweep.map_tasks` (local spawned processes, in-process with ``workers=1``, or
+:func:`shearband.farm.map_tasks` (local spawned processes, in-process with ``workers=1``, or
 Dask), one thread per run: two runs use two cores better than one run on two threads at
 these sizes (``shearband bench dem``).  A run writes an H5MD trajectory that holds only the
 recorded mode sums (``/observables/modes/layering``, :class:`shearband.dem.observables.
@@ -29,6 +29,8 @@ from typing import Any
 
 import numpy as np
 
+from ..farm import map_tasks
+from ..params import ContactLaw, ShearBox
 from .series import SERIES_NAME, ModeSeries, read_mode_series
 
 logger = logging.getLogger(__name__)
@@ -85,9 +87,8 @@ class RunSpec:
 
 
 def _simulation(spec: dict[str, Any]) -> Any:
-    from ..dem import Simulation
-    from ..dem.initial import LayerProfile, profile_state
-    from ..params import ContactLaw, ShearBox
+    from ..dem import Simulation  # deferred: loads numba
+    from ..dem.initial import LayerProfile, profile_state  # deferred: loads numba, scipy
 
     box = ShearBox(int(spec["n"]), box_length=float(spec["box_length"]))
     law = ContactLaw(k_n=spec["k_n"], eta_n=spec["eta_n"])
@@ -137,9 +138,8 @@ def run_ensemble(
     dask: Any = None,
     progress: bool = True,
 ) -> list[dict[str, Any]]:
-    """Run every spec through :func:`shearband.sweep.map_tasks` (longest first); results in
+    """Run every spec through :func:`shearband.farm.map_tasks` (longest first); results in
     the order of ``specs``."""
-    from ..sweep import map_tasks
 
     return map_tasks(
         "shearband.modes.ensemble:run_one",
@@ -174,8 +174,7 @@ def steady_temperature(
     granular gas reaches its steady temperature within a few hundred ``2d/U`` at these
     densities.
     """
-    from ..dem import Simulation
-    from ..params import ContactLaw, ShearBox
+    from ..dem import Simulation  # deferred: loads numba
 
     sim = Simulation(
         ShearBox(int(n), box_length=float(box_length)),

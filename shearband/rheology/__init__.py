@@ -6,10 +6,11 @@
   errors, beside the Jenkins-Richman steady state (printed and Enskog dissipation), and the
   reduced closure functions (:func:`analyse_point`);
 * :mod:`.scan` — a scan over area fractions and seeds through
-  :func:`shearband.sweep.map_tasks` and the rheology document (:func:`plan_scan`,
+  :func:`shearband.farm.map_tasks` and the rheology document (:func:`plan_scan`,
   :func:`run_scan`, :func:`assemble`);
-* :mod:`.plots` — its figure; :mod:`.compare` — theory coefficients with the paper's, the
-  Enskog and the measured closures side by side (:func:`coefficients_side_by_side`);
+* :mod:`shearband.plots.rheology` — its figure; :mod:`.compare` — theory coefficients with
+  the paper's, the Enskog and the measured closures side by side
+  (:func:`coefficients_side_by_side`);
 * :mod:`.commands` — ``shearband rheology``.
 
 The measured closures themselves are :class:`shearband.theory.measured_closures.MeasuredClosures`
@@ -18,9 +19,20 @@ The measured closures themselves are :class:`shearband.theory.measured_closures.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .._lazy import load_export
+
+if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-export)
+    from ..plots.rheology import plot_rheology as plot_rheology
+    from .analysis import analyse_point as analyse_point
+    from .compare import coefficients_side_by_side as coefficients_side_by_side
+    from .runs import ShearPoint as ShearPoint
+    from .runs import run_point as run_point
+    from .scan import DEFAULTS as DEFAULTS
+    from .scan import assemble as assemble
+    from .scan import plan_scan as plan_scan
+    from .scan import run_scan as run_scan
 
 _EXPORTS: dict[str, str] = {
     "ShearPoint": "runs",
@@ -30,7 +42,7 @@ _EXPORTS: dict[str, str] = {
     "assemble": "scan",
     "plan_scan": "scan",
     "run_scan": "scan",
-    "plot_rheology": "plots",
+    "plot_rheology": "shearband.plots.rheology",
     "coefficients_side_by_side": "compare",
 }
 

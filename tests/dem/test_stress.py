@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from shearband import ContactLaw, ShearBox
-from shearband.dem import Simulation, read_trajectory
+from shearband.dem import Simulation
 from shearband.dem.observables import (
     Dissipation,
     PressureTensor,
@@ -15,6 +15,7 @@ from shearband.dem.observables import (
     registered_observables,
     stress_sums,
 )
+from shearband.io import open_trajectory
 
 
 def _peculiar(sim):
@@ -172,7 +173,7 @@ def test_run_records_the_stress_series_with_their_shapes(tmp_path):
     assert {"pressure_tensor", "pressure_tensor_contact", "dissipation"} <= set(
         registered_observables()
     )
-    with read_trajectory(path) as tr:
+    with open_trajectory(path) as tr:
         p = tr.observable("pressure_tensor")
         pc = tr.observable("pressure_tensor_contact")
         d = tr.observable("dissipation")
