@@ -16,6 +16,7 @@ Public names::
     PAPER_FACTORS, PAPER_ERRORS, PAPER_ZETA_STAR, paper_case (the paper's numbers, for display)
     theory_statement, dem_statement, ...         (the report's statements)
     write_report, render_markdown, REPORT_KEYS   (report.md / report.json)
+    start_amplitude                              (the TDGL's start amplitude of a DEM frame)
 
 The (anti)symmetrisation of Eqs. (barnu)-(baruy) is :func:`shearband.coarse.profiles.symmetrise`.
 """
@@ -59,6 +60,7 @@ from .reconstruction import (
 )
 from .report import REPORT_KEYS, render_markdown, write_report
 from .scaling import ScalingFit, fit_scaling, refine_zeta_star, scaled
+from .start import start_amplitude
 from .statements import (
     answer,
     calibration_notes,
@@ -116,6 +118,7 @@ __all__ = [
     "relative_error",
     "render_markdown",
     "scaled",
+    "start_amplitude",
     "tdgl_amplitude_history",
     "temperature_statement",
     "theory_statement",

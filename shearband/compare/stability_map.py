@@ -1,6 +1,6 @@
 """The theory beside the measured layering stability map: ``sigma(k)``, ``D_eff``, onsets.
 
-The measurement (:mod:`shearband.modes.stability_map`, :mod:`shearband.modes.dispersion_fit`)
+The measurement (:mod:`shearband.stability.measure`, :mod:`shearband.modes.dispersion_fit`)
 is theory-free; this module gives the theory's numbers on the same footing:
 
 * :func:`theory_slow_rates` — the slow-branch rate of the layering matrix at the box's
@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from ..modes.branches import name_branches
-from ..modes.dispersion_fit import DispersionFit, fit_dispersion
+from ..modes.dispersion_fit import DispersionFit, error_criterion, fit_dispersion
 
 __all__ = [
     "DISSIPATIONS",
@@ -52,21 +52,19 @@ _REF_L = 60.0
 
 def rate_error_target(rate: float) -> float:
     """The map's error target of a rate: ``max(10 % of |rate|, 3e-6)`` (``1/(2d/U)``;
-    :func:`shearband.modes.stability_map.error_criterion`)."""
-    from ..modes.stability_map import error_criterion
-
+    :func:`shearband.modes.dispersion_fit.error_criterion`)."""
     return error_criterion(rate)
 
 
 def _base(nu: float, e: float, L: float, dissipation: str) -> Any:
-    from ..theory import BaseState
+    from ..theory import BaseState  # deferred: keeps the import of this module light
 
     return BaseState(nu, e, 2.0 / L, dissipation)
 
 
 def _slow(base: Any, k: float) -> float:
     """Slow-branch rate at ``k`` (1/d) in ``1/(2d/U)``; NaN where no real slow branch."""
-    from ..theory import layering_spectrum
+    from ..theory import layering_spectrum  # deferred: keeps the import of this module light
 
     named = name_branches(layering_spectrum(base, k / base.eps) * base.eps**2)
     return float(named["slow"].real) if "slow" in named else math.nan
@@ -115,7 +113,7 @@ def longwave_onset(
     Scans ``nu_range`` on 61 points and refines the first sign change with Brent's method;
     None if ``D_eff`` keeps its sign.
     """
-    from scipy.optimize import brentq
+    from scipy.optimize import brentq  # deferred: keeps the import of this module light
 
     def f(nu: float) -> float:
         d = theory_small_k(nu, restitution, dissipation)["d_eff"]

@@ -320,7 +320,7 @@ def dense_state(
 
 
 def _neighbours(positions: np.ndarray, box_length: float, k: int) -> tuple:
-    from scipy.spatial import cKDTree
+    from scipy.spatial import cKDTree  # deferred: keeps the import of this module light
 
     L = float(box_length)
     pos = np.mod(np.asarray(positions, dtype=float), L)

@@ -32,11 +32,22 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import stats
 
+#: Absolute floor of the error criterion (``1/(2d/U)``).
+ERROR_FLOOR = 3e-6
+
+
+def error_criterion(rate: float) -> float:
+    """The error a rate must reach: ``max(10 % of |rate|, 3e-6)`` (``1/(2d/U)``)."""
+    return max(0.1 * abs(rate), ERROR_FLOOR)
+
+
 __all__ = [
     "BandingBox",
     "Crossing",
+    "ERROR_FLOOR",
     "DispersionFit",
     "banding_box",
+    "error_criterion",
     "fit_dispersion",
     "zero_crossing",
 ]

@@ -4,7 +4,7 @@
 * :mod:`.results` — records with the theory beside them, the ``D_eff`` fits, the onsets;
 * :mod:`.commands` — ``shearband stability-map``.
 
-The measurement itself is :mod:`shearband.modes.stability_map` (theory-free) and
+The measurement itself is :mod:`shearband.stability.measure` (theory-free) and
 :mod:`shearband.modes.dispersion_fit`; the theory's side :mod:`shearband.compare.
 stability_map`.
 """

@@ -1,7 +1,7 @@
 """``shearband stability-map``: the layering stability map ``sigma(k; nu_0, e)`` of the DEM.
 
 Parses the options and calls the library: the planner (:mod:`.plan`), the resumable
-measurement (:func:`shearband.modes.stability_map.measure_points`), the results
+measurement (:func:`shearband.stability.measure.measure_points`), the results
 (:mod:`.results`: records with the theory beside them, the fit ``s(k) = -D_eff k^2 - B k^4``
 per (``nu_0``, ``e``), onsets) and the figure (:func:`shearband.plots.stability_map.
 d_eff_figure`).  Heavy imports are inside the functions.
@@ -103,14 +103,14 @@ def register(subparsers: Any) -> None:
 
 # ------------------------------------------------------------------------------- planning
 def _check_args(args: argparse.Namespace) -> None:
-    from ..io import check_output
+    from ..io import check_output  # deferred: keeps the import of this module light
 
     if not args.restitutions:
         raise ValueError("--restitutions needs at least one value")
     for e in args.restitutions:
         if not (0 < e < 1):
             raise ValueError(f"--restitutions {e!r} is outside the valid range (0, 1)")
-    from ..dem.dense_start import MAX_DENSE_FRACTION
+    from ..dem.dense_start import MAX_DENSE_FRACTION  # deferred
 
     if not args.area_fractions:
         raise ValueError("--area-fractions needs at least one value")
@@ -159,7 +159,7 @@ def _work_dir(args: argparse.Namespace) -> Path:
 
 def run_map(args: argparse.Namespace) -> dict[str, Any]:
     """Plan, measure (resumably), extend and fit the map; returns the JSON document."""
-    from ..modes.stability_map import measure_points
+    from ..stability.measure import measure_points  # deferred
 
     w0 = time.perf_counter()
     work = _work_dir(args)
@@ -229,7 +229,7 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
 
 def stability_map_command(args: argparse.Namespace) -> int:
     """Execute ``shearband stability-map``."""
-    from ..io import write_json
+    from ..io import write_json  # deferred: keeps the import of this module light
 
     _check_args(args)
     if args.plan:
@@ -259,8 +259,8 @@ def stability_map_command(args: argparse.Namespace) -> int:
         f"wrote {args.out}"
     )
     if args.plot:
-        from ..compare.stability_map import theory_d_eff_curves
-        from ..plots.stability_map import d_eff_figure
+        from ..compare.stability_map import theory_d_eff_curves  # deferred
+        from ..plots.stability_map import d_eff_figure  # deferred
 
         d_eff_figure(
             args.plot,

@@ -4,7 +4,7 @@ The planner puts numbers on the issue's criterion (a rate to ``max(10 % of |rate
 per ``2d/U``) before anything runs: the DEM's slow rate is planned from the theory's
 (:func:`shearband.compare.stability_map.theory_slow_rates`, scaled by ``rate_scale``), the
 errors from the calibration constants below, the CPU from the measured DEM speed.  This is
-where the measurement (:mod:`shearband.modes.stability_map`) meets the theory, like the
+where the measurement (:mod:`shearband.stability.measure`) meets the theory, like the
 spectrum command; docs/stability_map.md section 1 states the rules.
 """
 
@@ -48,7 +48,7 @@ def modes_for_box(box_length: float, highest: int | None = None) -> tuple[int, .
 
 def particle_steps_per_second(area_fraction: float) -> float:
     """Planned single-core DEM speed at ``nu_0`` (:data:`SPEED_PSTEPS`)."""
-    import numpy as np
+    import numpy as np  # deferred: keeps the import of this module light
 
     return float(np.interp(area_fraction, SPEED_NU, SPEED_PSTEPS))
 
@@ -65,14 +65,14 @@ def plan_point(
     highest_mode: int | None = None,
     max_replicas: int = MAX_REPLICAS,
 ) -> Any:
-    """The :class:`~shearband.modes.stability_map.MapPoint` of one box, planned (module
+    """The :class:`~shearband.stability.measure.MapPoint` of one box, planned (module
     docstring): for each mode the steady length that reaches the error target
     ``max(10 %, 3e-6)`` with the fluctuation estimator; for ``n = 1`` the seeded ensemble
     instead when it is cheaper and a layer fits under the insertion limit."""
-    from ..compare.stability_map import rate_error_target, theory_slow_rates
-    from ..dem.initial import MAX_INSERTION_FRACTION
-    from ..modes.stability_map import MapPoint
-    from ..params import ContactLaw, ShearBox
+    from ..compare.stability_map import rate_error_target, theory_slow_rates  # deferred
+    from ..dem.initial import MAX_INSERTION_FRACTION  # deferred
+    from ..params import ContactLaw, ShearBox  # deferred: keeps the import of this module light
+    from ..stability.measure import MapPoint  # deferred: keeps the import of this module light
 
     L = float(box_length)
     n = max(2, int(round(area_fraction * L * L * 4.0 / math.pi)))

@@ -1,6 +1,6 @@
 """The map's results: records with the theory beside them, ``D_eff`` fits, onsets.
 
-Plain functions of the point documents of :func:`shearband.modes.stability_map.
+Plain functions of the point documents of :func:`shearband.stability.measure.
 measure_points` (the JSON format is docs/stability_map.md section 3).
 """
 
@@ -11,7 +11,7 @@ from typing import Any
 
 def map_records(docs: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """The map's records: measured slow rates with the theory and the base state beside."""
-    from ..compare.stability_map import base_state, theory_slow_rates
+    from ..compare.stability_map import base_state, theory_slow_rates  # deferred
 
     out = []
     for doc in docs:
@@ -40,8 +40,8 @@ def map_fits(
     records: list[dict[str, Any]], k_max: float, theory_points: bool = True
 ) -> list[dict[str, Any]]:
     """One fit per (``nu_0``, ``e``): the DEM's ``D_eff``, ``B`` with the theory's beside."""
-    from ..compare.stability_map import DISSIPATIONS, theory_map_fit, theory_small_k
-    from ..modes.dispersion_fit import banding_box, fit_dispersion
+    from ..compare.stability_map import DISSIPATIONS, theory_map_fit, theory_small_k  # deferred
+    from ..modes.dispersion_fit import banding_box, fit_dispersion  # deferred
 
     groups: dict[tuple[float, float], list[dict[str, Any]]] = {}
     for r in records:
@@ -92,8 +92,8 @@ def map_fits(
 
 def map_onsets(fits: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Per ``e``: where the DEM's ``D_eff`` crosses zero (or the bound), the theory's onset."""
-    from ..compare.stability_map import DISSIPATIONS, longwave_onset
-    from ..modes.dispersion_fit import zero_crossing
+    from ..compare.stability_map import DISSIPATIONS, longwave_onset  # deferred
+    from ..modes.dispersion_fit import zero_crossing  # deferred
 
     out = []
     for e in sorted({f["restitution"] for f in fits}, reverse=True):

@@ -18,8 +18,8 @@ Public names (imported lazily, so ``shearband --help`` does not load py-pde/numb
   Lees-Edwards linear operators in sheared coordinates)
 - :func:`to_lab_frame`, :func:`to_sheared_frame`, :func:`to_slow_grid`, :func:`to_dem_grid`,
   :func:`resample` (:mod:`.frames`)
-- :func:`start_amplitude` (:mod:`.start`: the TDGL's start amplitude ``A(xi, zeta)`` of a
-  DEM frame or coarse-grained density)
+- the TDGL's start amplitude ``A(xi, zeta)`` of a DEM frame or coarse-grained density is
+  :func:`shearband.compare.start_amplitude` (it needs the DEM-side band modes)
 
 Importing any of them also registers the ``"etdrk4"`` solver with py-pde.
 """
@@ -88,7 +88,6 @@ _EXPORTS = {
     "to_slow_grid": "frames",
     "to_dem_grid": "frames",
     "resample": "frames",
-    "start_amplitude": "start",
 }
 
 __all__ = sorted(_EXPORTS)

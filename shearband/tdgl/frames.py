@@ -20,7 +20,7 @@ the TDGL on ``[-1, 1)^2`` in ``(xi, zeta) = eps (x - L/2, y - L/2)`` with ``L = 
 (axes named ``xi``, ``zeta``).  Cell centres coincide for equal shapes, so
 :func:`to_slow_grid` and :func:`to_dem_grid` relabel the grid and keep the data (field
 values keep their units: a density stays a density, it does not become the amplitude ``A``;
-that is :func:`shearband.tdgl.start.start_amplitude`); ``shape=`` resamples spectrally
+that is :func:`shearband.compare.start.start_amplitude`); ``shape=`` resamples spectrally
 (periodic Fourier interpolation) to another number of cells.  Subtracting a TDGL
 field from a DEM field at the same ``tau``::
 
@@ -231,7 +231,7 @@ def to_slow_grid(field: Any, eps: float, *, shape: Any = None) -> Any:
        area fraction, **not** the TDGL amplitude ``A`` (no carrier removed, no eigenvector
        scaling: off by ``1/(2 |c_nu|)``, about 5 for the theory's records).  The TDGL's
        start amplitude of a DEM frame or density field is
-       :func:`shearband.tdgl.start.start_amplitude`.
+       :func:`shearband.compare.start.start_amplitude`.
     """
     if not (np.isfinite(eps) and eps > 0):
         raise ValueError(f"eps = {eps!r} is outside the valid range (0, inf)")

@@ -5,7 +5,7 @@ the layering modes ``n`` measured in it.  Each point is measured twice, from two
 *seed sets* (disjoint seeds), each with the estimator chosen for each mode by the planner
 (``"fluctuation"``: two steady runs, :func:`shearband.modes.fluctuation_spectrum`;
 ``"seeded"``: ``R`` replicas of a density layer, :func:`shearband.modes.fit_seeded`, mode 1
-only), analysed by the spectrum workflow (:func:`shearband.modes.commands.analyse`).  The
+only), analysed by the spectrum workflow (:func:`shearband.compare.commands.analyse`).  The
 rate of a mode is the inverse-variance mean of both sets; their difference in combined
 standard errors is kept beside it (the error-consistency check).
 
@@ -38,7 +38,8 @@ from typing import Any
 
 import numpy as np
 
-from .series import SERIES_NAME
+from ..modes.dispersion_fit import error_criterion
+from ..modes.series import SERIES_NAME
 
 logger = logging.getLogger(__name__)
 
@@ -54,15 +55,6 @@ __all__ = [
 
 #: Observables every map run records.
 MAP_OBSERVABLES: tuple[str, ...] = (SERIES_NAME, "temperature", "pressure_tensor")
-#: Absolute floor of the error criterion (``1/(2d/U)``).
-ERROR_FLOOR = 3e-6
-
-
-def error_criterion(rate: float) -> float:
-    """The error a rate must reach: ``max(10 % of |rate|, 3e-6)`` (``1/(2d/U)``)."""
-    return max(0.1 * abs(rate), ERROR_FLOOR)
-
-
 #: Seeds of set ``s`` start at ``seed + SET_STRIDE * s`` (disjoint for < 10^4 runs).
 SET_STRIDE = 10_000
 
@@ -195,10 +187,10 @@ def _done_path(path: str | Path) -> Path:
 
 
 def _simulation(spec: dict[str, Any]) -> Any:
-    from ..dem import Simulation
-    from ..dem.dense_start import dense_state
-    from ..dem.initial import LayerProfile, profile_state
-    from ..params import ContactLaw, ShearBox
+    from ..dem import Simulation  # deferred: keeps the import of this module light
+    from ..dem.dense_start import dense_state  # deferred: keeps the import of this module light
+    from ..dem.initial import LayerProfile, profile_state  # deferred
+    from ..params import ContactLaw, ShearBox  # deferred: keeps the import of this module light
 
     box = ShearBox(int(spec["n"]), box_length=float(spec["box_length"]))
     law = ContactLaw(k_n=spec["k_n"], eta_n=spec["eta_n"])
@@ -222,8 +214,8 @@ def run_map_run(spec: dict[str, Any]) -> dict[str, Any]:
     ``cpu_seconds``, ``wall_seconds``, ``steps``, ``psi6_end`` (``|psi_6|`` of the last
     state), ``reused``.
     """
-    from ..dem.dense_start import hexatic_order
-    from ..io import read_json, write_json
+    from ..dem.dense_start import hexatic_order  # deferred: keeps the import of this module light
+    from ..io import read_json, write_json  # deferred: keeps the import of this module light
 
     done = _done_path(spec["path"])
     if done.exists() and Path(spec["path"]).exists():
@@ -263,7 +255,7 @@ def run_map_run(spec: dict[str, Any]) -> dict[str, Any]:
 
 def _steady_observables(paths: Sequence[str], discard: float) -> dict[str, float | None]:
     """Mean temperature and pressure after ``discard``, with the spread of the runs."""
-    from ..io import open_trajectory
+    from ..io import open_trajectory  # deferred: keeps the import of this module light
 
     temps, press = [], []
     for p in paths:
@@ -319,8 +311,8 @@ def analyse_point(
     ``all_estimates`` (every branch of every set), the measured ``temperature`` and
     ``pressure``, ``psi6_end`` (largest over the steady runs) and ``cpu_seconds``.
     """
-    from .commands import analyse
-    from .ensemble import load_runs
+    from ..compare.commands import analyse  # deferred: keeps the import of this module light
+    from ..modes.ensemble import load_runs  # deferred: keeps the import of this module light
 
     per_set: dict[int, dict[int, Any]] = {}
     all_est = []
@@ -411,8 +403,8 @@ def analyse_point(
 
 def _pilot_temperature(point: MapPoint, pdir: Path) -> float:
     """The DEM's own steady temperature for seeded starts (cached in the point's dir)."""
-    from ..io import read_json, write_json
-    from .ensemble import steady_temperature
+    from ..io import read_json, write_json  # deferred: keeps the import of this module light
+    from ..modes.ensemble import steady_temperature  # deferred
 
     path = pdir / "pilot.json"
     if path.exists():
@@ -441,9 +433,9 @@ def measure_points(
     its runs have finished.  ``report(doc)`` is called for every point
     as it is stored (e.g. to print its cost).
     """
-    from ..dem.initial import LayerProfile
-    from ..io import read_json, write_json
-    from ..sweep import map_tasks
+    from ..dem.initial import LayerProfile  # deferred: keeps the import of this module light
+    from ..farm import map_tasks  # deferred: keeps the import of this module light
+    from ..io import read_json, write_json  # deferred: keeps the import of this module light
 
     work = Path(workdir)
     work.mkdir(parents=True, exist_ok=True)
@@ -461,7 +453,7 @@ def measure_points(
                 continue
             logger.info("point %s: spec changed, measuring it again", p.key)
         todo.append(p)
-    from tqdm.auto import tqdm
+    from tqdm.auto import tqdm  # deferred: keeps the import of this module light
 
     bar = tqdm(total=len(todo), desc="map points", unit="point", disable=not progress)
     try:
@@ -477,7 +469,7 @@ def measure_points(
                     if s["kind"] == "seeded":
                         s["profile"] = prof
             runs = map_tasks(
-                "shearband.modes.stability_map:run_map_run",
+                "shearband.stability.measure:run_map_run",
                 [(s,) for s in specs],
                 workers=workers,
                 dask=dask,

@@ -8,11 +8,11 @@ import numpy as np
 import pde
 import pytest
 
+from shearband.compare import start_amplitude
 from shearband.io import Frame
 from shearband.tdgl import (
     TDGLCoefficients,
     default_grid,
-    start_amplitude,
     to_lab_frame,
     to_slow_grid,
 )

@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shearband.modes.stability_map import MapPoint, combine_sets, measure_points
 from shearband.params import ContactLaw
 from shearband.stability.commands import parse_range
+from shearband.stability.measure import MapPoint, combine_sets, measure_points
 from shearband.stability.plan import plan_point
 from shearband.stability.results import (
     map_fits,
@@ -207,7 +207,7 @@ def test_docs_tables_and_figure_come_from_the_committed_results(tmp_path) -> Non
     from shearband.plots import figure_problems
     from shearband.plots.stability_map import draw_d_eff
 
-    root = Path(__file__).resolve().parents[2] / "docs"
+    root = Path(__file__).resolve().parents[1] / "docs"
     spec = importlib.util.spec_from_file_location(
         "stability_map_example", root / "examples" / "stability_map.py"
     )

@@ -45,12 +45,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .grid import default_grid
+from ..tdgl.grid import default_grid
 
 if TYPE_CHECKING:
     import pde
 
-    from .coefficients import TDGLCoefficients
+    from ..tdgl.coefficients import TDGLCoefficients
 
 __all__ = ["DEFAULT_MODES", "start_amplitude"]
 
@@ -59,7 +59,7 @@ DEFAULT_MODES = 4
 
 
 def _needs(coefficients: Any) -> None:
-    from .coefficients import TDGLCoefficients
+    from ..tdgl.coefficients import TDGLCoefficients  # deferred
 
     if not isinstance(coefficients, TDGLCoefficients):
         raise TypeError(f"coefficients must be TDGLCoefficients, got {type(coefficients).__name__}")
@@ -140,11 +140,11 @@ def start_amplitude(
     ValueError, TypeError
         A box that is not ``2/eps``, missing coefficient entries, bad sizes.
     """
-    import pde
+    import pde  # deferred: keeps the import of this module light
 
-    from ..compare.amplitude import carrier_mode, density_scale, modes_to_envelope, profile_modes
-    from ..io import Frame
-    from .frames import to_sheared_frame, to_slow_grid
+    from ..io import Frame  # deferred: keeps the import of this module light
+    from ..tdgl.frames import to_sheared_frame, to_slow_grid  # deferred
+    from .amplitude import carrier_mode, density_scale, modes_to_envelope, profile_modes  # deferred
 
     _needs(coefficients)
     eps, nu0 = float(coefficients.eps), float(coefficients.nu0)  # type: ignore[arg-type]
