@@ -183,11 +183,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     if func is None:
         parser.print_help()
         return 2
+    from .interrupts import SignalLog, exit_status, sigterm_raises
+
+    signals: SignalLog | None = None
     try:
-        status = func(args)
-    except KeyboardInterrupt:
-        print(f"shearband {args.command}: interrupted", file=sys.stderr)
-        return 130
+        with sigterm_raises() as signals:  # SIGTERM stops the run like Ctrl-C
+            status = func(args)
+    except KeyboardInterrupt as exc:
+        code = exit_status(exc, signals)
+        what = "terminated" if code == 143 else "interrupted"
+        detail = str(exc) if type(exc) is KeyboardInterrupt and str(exc) else ""
+        print(f"shearband {args.command}: {what}{f' ({detail})' if detail else ''}", file=sys.stderr)
+        return code
     except USER_ERRORS as exc:
         if args.verbose >= 2:
             raise

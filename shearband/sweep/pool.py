@@ -9,17 +9,35 @@ Local workers are started with ``spawn`` by default: numba's OpenMP threading la
 child forked from a process that has run parallel kernels ("fork() called from a process
 already using GNU OpenMP").  ``func`` must be picklable (a module-level function, or a
 ``"module:function"`` string resolved in the worker).
+
+Interrupts stop the farm: on Ctrl-C or SIGTERM in the calling process (see
+:func:`shearband.interrupts.sigterm_raises`) queued tasks are cancelled and the workers are
+sent SIGTERM, which raises in their task (so its clean-up runs, a nested farm included);
+whatever still lives after :data:`STOP_GRACE` seconds is killed, with its descendants.
+Workers ignore SIGINT themselves (the terminal sends Ctrl-C to the whole process group; the
+caller decides).  Worker interpreters start with ``PYTHONSAFEPATH=1`` so that nothing is
+imported from the working directory (Python >= 3.11).
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import importlib
+import multiprocessing.context
 import os
-from collections.abc import Callable, Sequence
+import signal
+import sys
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from multiprocessing.popen_spawn_posix import Popen as _SpawnPopen
+from pathlib import Path
 from typing import Any
 
-__all__ = ["map_tasks", "require_distributed", "resolve_callable", "default_workers"]
+from ..interrupts import sigterm_raises
+
+__all__ = ["map_tasks", "require_distributed", "resolve_callable", "default_workers", "stop_pool"]
 
 
 def resolve_callable(func: str | Callable) -> Callable:
@@ -34,6 +52,130 @@ def resolve_callable(func: str | Callable) -> Callable:
 
 def _call(func: str | Callable, args: tuple) -> Any:
     return resolve_callable(func)(*args)
+
+
+#: Seconds the workers of an interrupted farm get to clean up after SIGTERM before SIGKILL.
+STOP_GRACE = 5.0
+
+_ENV_LOCK = threading.Lock()
+
+
+@contextlib.contextmanager
+def _safe_path() -> Iterator[None]:
+    """``PYTHONSAFEPATH=1`` in this process's environment while a worker is started."""
+    with _ENV_LOCK:
+        old = os.environ.get("PYTHONSAFEPATH")
+        os.environ["PYTHONSAFEPATH"] = "1"
+        try:
+            yield
+        finally:
+            if old is None:
+                del os.environ["PYTHONSAFEPATH"]
+            else:
+                os.environ["PYTHONSAFEPATH"] = old
+
+
+class _SafeSpawnProcess(multiprocessing.context.SpawnProcess):
+    """A spawned process whose interpreter does not import from the working directory."""
+
+    @staticmethod
+    def _Popen(process_obj: Any) -> Any:
+        with _safe_path():
+            return _SpawnPopen(process_obj)
+
+
+class _SafeSpawnContext(multiprocessing.context.SpawnContext):
+    Process = _SafeSpawnProcess  # type: ignore[assignment]
+
+
+def _context(method: str) -> Any:
+    """The multiprocessing context of the workers (``spawn``: a safe-path one)."""
+    if method == "spawn":
+        return _SafeSpawnContext()
+    return multiprocessing.get_context(method)
+
+
+def _init_worker() -> None:
+    """Pool worker start: leave Ctrl-C to the calling process (it stops the farm)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _call_in_worker(func: str | Callable, args: tuple) -> Any:
+    """Run one task in a pool worker; SIGTERM raises in it and then ends the worker."""
+    try:
+        with sigterm_raises():
+            return _call(func, args)
+    except KeyboardInterrupt:
+        # SIGTERM (workers ignore SIGINT; py-pde re-raises it as a plain KeyboardInterrupt):
+        # the task's clean-up has run and nobody waits for a result
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(Exception):
+                stream.flush()
+        os._exit(128 + int(signal.SIGTERM))
+
+
+def _children(pid: int) -> list[int]:
+    """Child pids of ``pid`` (from ``/proc``; empty where there is none)."""
+    try:
+        text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
+    except OSError:
+        return []
+    return [int(c) for c in text.split()]
+
+
+def _descendants(pids: Sequence[int]) -> list[int]:
+    """Every process below ``pids`` (not ``pids`` themselves)."""
+    out: list[int] = []
+    todo = list(pids)
+    while todo:
+        kids = _children(todo.pop())
+        out += kids
+        todo += kids
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except OSError:
+        return False
+    return True
+
+
+def stop_pool(pool: cf.ProcessPoolExecutor, futures: Sequence[cf.Future] = ()) -> None:
+    """Stop an interrupted pool: cancel ``futures``, SIGTERM the workers, wait at most
+    :data:`STOP_GRACE` seconds, then SIGKILL the workers and their descendants still alive.
+
+    SIGINT and SIGTERM are held off in the calling thread meanwhile (a second Ctrl-C does not
+    leave workers behind).
+    """
+    blocked = {signal.SIGINT, signal.SIGTERM}
+    old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
+    try:
+        for f in futures:
+            f.cancel()
+        procs = list((getattr(pool, "_processes", None) or {}).values())
+        tree = set(_descendants([p.pid for p in procs if p.pid]))
+        for p in procs:
+            with contextlib.suppress(Exception):
+                p.terminate()
+        deadline = time.monotonic() + STOP_GRACE
+        for p in procs:
+            p.join(max(0.0, deadline - time.monotonic()))
+        tree |= set(_descendants([p.pid for p in procs if p.pid and p.is_alive()]))
+        for p in procs:
+            if p.is_alive():
+                with contextlib.suppress(Exception):
+                    p.kill()
+        for pid in tree:
+            if _alive(pid):
+                with contextlib.suppress(OSError):
+                    os.kill(pid, signal.SIGKILL)
+        for p in procs:
+            p.join(1.0)
+        pool.shutdown(wait=True, cancel_futures=True)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
 
 
 def default_workers(n_tasks: int, workers: int | None = None) -> int:
@@ -132,14 +274,23 @@ def map_tasks(
                 results[i] = f(*tasks[i])
                 bar.update()
             return results
-        import multiprocessing
-
-        ctx = multiprocessing.get_context(mp_context)
-        with cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:
-            pool_futs = {pool.submit(_call, func, tasks[i]): i for i in order}
+        pool = cf.ProcessPoolExecutor(
+            max_workers=n, mp_context=_context(mp_context), initializer=_init_worker
+        )
+        pool_futs: dict[cf.Future, int] = {}
+        try:
+            for i in order:
+                pool_futs[pool.submit(_call_in_worker, func, tasks[i])] = i
             for pfut in cf.as_completed(pool_futs):
                 results[pool_futs[pfut]] = pfut.result()
                 bar.update()
+        except Exception:
+            pool.shutdown(wait=True)  # a failed task: the running ones finish
+            raise
+        except BaseException:
+            stop_pool(pool, list(pool_futs))  # Ctrl-C, SIGTERM: stop everything now
+            raise
+        pool.shutdown(wait=True)
         return results
     finally:
         bar.close()

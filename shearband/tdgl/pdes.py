@@ -283,7 +283,9 @@ class HybridTDGLBase(PDEBase):
         handled first at every interrupt and every other tracker only ever sees states
         that passed them (see :func:`~shearband.tdgl.trackers.arrange_trackers`); after
         the run (trackers and storage finalised) :class:`~shearband.tdgl.trackers.
-        TDGLInstabilityError` is raised if a guard stopped it.
+        TDGLInstabilityError` is raised if a guard stopped it.  A run interrupted by Ctrl-C
+        (or SIGTERM, :mod:`shearband.interrupts`) raises ``KeyboardInterrupt`` (py-pde itself
+        would return the state reached as if the run had finished).
         """
         check_state(state, finite=True)
         if dt is not None and not (np.isfinite(dt) and dt > 0):
@@ -300,6 +302,11 @@ class HybridTDGLBase(PDEBase):
             tracker, eq=self, solver=solver, symbols=kwargs.get("symbols")
         )
         result = super().solve(state, t_range, dt, trackers, **kwargs)
+        controller = self.diagnostics.get("controller", {})
+        if controller.get("stop_reason") == "User interrupted simulation":
+            # py-pde's Controller turns Ctrl-C into a normal return: raise it again
+            t, t_end = controller.get("t_final"), controller.get("t_end")
+            raise KeyboardInterrupt(f"the TDGL at tau = {t:g} of {t_end:g}")
         for g in guards:
             g.raise_if_failed()
         return result

@@ -14,6 +14,8 @@ A run the guard stops is a result, not an exception: ``result.stopped`` holds th
 message (the state, statistics and storage end with the last clean state).  With a file
 output, the file then does **not** replace ``out`` (an existing good file stays as it was);
 the clean states are kept in a new file ``NAME.stopped.h5`` beside it (``result.partial_path``).
+An interrupted run (Ctrl-C, SIGTERM) is not a result: ``KeyboardInterrupt`` propagates and no
+file is written.
 """
 
 from __future__ import annotations
@@ -353,8 +355,10 @@ def run_tdgl(
     try:
         with atomic_output(out) as tmp:
             storage: Any = pde.FileStorage(tmp, info=dict(info or {}), write_mode="truncate")
-            final, stats, guard, diag, stopped = solve(storage)
-            storage.close()
+            try:  # an interrupt (KeyboardInterrupt) leaves no file: atomic_output drops tmp
+                final, stats, guard, diag, stopped = solve(storage)
+            finally:
+                storage.close()
             stats.to_hdf5(tmp, "tdgl_statistics")
             outcome.update(final=final, stats=stats, diag=diag, stopped=stopped, guard=guard)
             if stopped is not None:
