@@ -52,7 +52,8 @@ class SignalLog:
 
 @contextlib.contextmanager
 def sigterm_raises() -> Iterator[SignalLog]:
-    """Within the block, SIGTERM raises :class:`Terminated` (once; later ones are logged).
+    """Within the block, every SIGTERM raises :class:`Terminated` (as every Ctrl-C raises
+    ``KeyboardInterrupt``).
 
     Only the main thread can install signal handlers; elsewhere the block runs unchanged.
     The previous handler is restored on exit.
@@ -63,10 +64,8 @@ def sigterm_raises() -> Iterator[SignalLog]:
         return
 
     def handler(signum: int, frame: object) -> None:
-        first = not log.received
         log.received.append(signum)
-        if first:
-            raise Terminated(f"signal {signum} (SIGTERM)")
+        raise Terminated(f"signal {signum} (SIGTERM)")
 
     old = signal.signal(signal.SIGTERM, handler)
     try:

@@ -24,6 +24,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import contextlib
 import importlib
+import logging
 import multiprocessing.context
 import os
 import signal
@@ -35,7 +36,9 @@ from multiprocessing.popen_spawn_posix import Popen as _SpawnPopen
 from pathlib import Path
 from typing import Any
 
-from ..interrupts import sigterm_raises
+from ..interrupts import Terminated
+
+logger = logging.getLogger(__name__)
 
 __all__ = ["map_tasks", "require_distributed", "resolve_callable", "default_workers", "stop_pool"]
 
@@ -95,23 +98,39 @@ def _context(method: str) -> Any:
     return multiprocessing.get_context(method)
 
 
+#: In a pool worker process: a task is running / SIGTERM arrived.
+_IN_TASK = False
+_STOPPING = False
+
+
+def _worker_sigterm(signum: int, frame: object) -> None:
+    """SIGTERM in a pool worker: raise in the task (its clean-up runs and the task fails;
+    tasks already queued to this worker then fail at once), or end an idle worker quietly
+    (``SystemExit``: its exit handlers run)."""
+    global _STOPPING
+    _STOPPING = True
+    if _IN_TASK:
+        raise Terminated(f"signal {signum} (SIGTERM)")
+    raise SystemExit(128 + signum)
+
+
 def _init_worker() -> None:
-    """Pool worker start: leave Ctrl-C to the calling process (it stops the farm)."""
+    """Pool worker start: leave Ctrl-C to the calling process (it stops the farm); SIGTERM
+    as :func:`_worker_sigterm`."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _worker_sigterm)
 
 
 def _call_in_worker(func: str | Callable, args: tuple) -> Any:
-    """Run one task in a pool worker; SIGTERM raises in it and then ends the worker."""
+    """Run one task in a pool worker (see :func:`_worker_sigterm`)."""
+    global _IN_TASK
+    if _STOPPING:
+        raise Terminated("the task farm is stopping")
+    _IN_TASK = True
     try:
-        with sigterm_raises():
-            return _call(func, args)
-    except KeyboardInterrupt:
-        # SIGTERM (workers ignore SIGINT; py-pde re-raises it as a plain KeyboardInterrupt):
-        # the task's clean-up has run and nobody waits for a result
-        for stream in (sys.stdout, sys.stderr):
-            with contextlib.suppress(Exception):
-                stream.flush()
-        os._exit(128 + int(signal.SIGTERM))
+        return _call(func, args)
+    finally:
+        _IN_TASK = False
 
 
 def _children(pid: int) -> list[int]:
@@ -142,8 +161,8 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def stop_pool(pool: cf.ProcessPoolExecutor, futures: Sequence[cf.Future] = ()) -> None:
-    """Stop an interrupted pool: cancel ``futures``, SIGTERM the workers, wait at most
+def stop_pool(pool: cf.ProcessPoolExecutor) -> None:
+    """Stop an interrupted pool: cancel its queued tasks, SIGTERM the workers, wait at most
     :data:`STOP_GRACE` seconds, then SIGKILL the workers and their descendants still alive.
 
     SIGINT and SIGTERM are held off in the calling thread meanwhile (a second Ctrl-C does not
@@ -152,28 +171,36 @@ def stop_pool(pool: cf.ProcessPoolExecutor, futures: Sequence[cf.Future] = ()) -
     blocked = {signal.SIGINT, signal.SIGTERM}
     old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
     try:
-        for f in futures:
-            f.cancel()
-        procs = list((getattr(pool, "_processes", None) or {}).values())
+        procs = list((getattr(pool, "_processes", None) or {}).values())  # before shutdown
+        manager = getattr(pool, "_executor_manager_thread", None)
+        pool.shutdown(wait=False, cancel_futures=True)  # the pool's own thread cancels
         tree = set(_descendants([p.pid for p in procs if p.pid]))
-        for p in procs:
-            with contextlib.suppress(Exception):
-                p.terminate()
         deadline = time.monotonic() + STOP_GRACE
-        for p in procs:
-            p.join(max(0.0, deadline - time.monotonic()))
+        while True:  # SIGTERM again every second: compiled code may have swallowed one
+            for p in procs:
+                if p.is_alive():
+                    with contextlib.suppress(Exception):
+                        p.terminate()
+            again = min(deadline, time.monotonic() + 1.0)
+            for p in procs:
+                p.join(max(0.0, again - time.monotonic()))
+            if time.monotonic() >= deadline or not any(p.is_alive() for p in procs):
+                break
         tree |= set(_descendants([p.pid for p in procs if p.pid and p.is_alive()]))
-        for p in procs:
-            if p.is_alive():
-                with contextlib.suppress(Exception):
-                    p.kill()
+        late = [p for p in procs if p.is_alive()]
+        if late:
+            logger.info("%d worker(s) still busy %.0f s after SIGTERM: killed", len(late), STOP_GRACE)
+        for p in late:
+            with contextlib.suppress(Exception):
+                p.kill()
         for pid in tree:
             if _alive(pid):
                 with contextlib.suppress(OSError):
                     os.kill(pid, signal.SIGKILL)
         for p in procs:
             p.join(1.0)
-        pool.shutdown(wait=True, cancel_futures=True)
+        if manager is not None:
+            manager.join(STOP_GRACE)  # it releases the pool's queues (and their semaphores)
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
 
@@ -288,7 +315,7 @@ def map_tasks(
             pool.shutdown(wait=True)  # a failed task: the running ones finish
             raise
         except BaseException:
-            stop_pool(pool, list(pool_futs))  # Ctrl-C, SIGTERM: stop everything now
+            stop_pool(pool)  # Ctrl-C, SIGTERM: stop everything now
             raise
         pool.shutdown(wait=True)
         return results
