@@ -239,8 +239,15 @@ def speedup_at(
 
 
 def cached_start_seconds() -> list[dict[str, float]]:
-    """Time ``solve()`` (and the whole process) of an ETDRK4 run in two new processes."""
+    """Time ``solve()`` (and the whole process) of an ETDRK4 run in two new processes.
+
+    The children import nothing from the working directory (``PYTHONSAFEPATH``, and the
+    ``''`` entry of ``python -c`` removed from ``sys.path`` for Python 3.10).
+    """
+    from ..interrupts import safe_path_env
+
     code = (
+        "import sys; sys.path[:] = [p for p in sys.path if p != ''];"
         "import time; t0=time.perf_counter();"
         "from shearband.bench.tdgl import bench_problem;"
         "eq, st, _ = bench_problem(256); t1=time.perf_counter();"
@@ -257,6 +264,7 @@ def cached_start_seconds() -> list[dict[str, float]]:
             text=True,
             check=True,
             cwd=os.getcwd(),
+            env=safe_path_env(),
         )
         imp, solve = map(float, r.stdout.split())
         out.append(

@@ -60,12 +60,13 @@ def _call(func: str | Callable, args: tuple) -> Any:
 #: Seconds the workers of an interrupted farm get to clean up after SIGTERM before SIGKILL.
 STOP_GRACE = 5.0
 
-_ENV_LOCK = threading.Lock()
+_ENV_LOCK = threading.RLock()
 
 
 @contextlib.contextmanager
 def _safe_path() -> Iterator[None]:
-    """``PYTHONSAFEPATH=1`` in this process's environment while a worker is started."""
+    """``PYTHONSAFEPATH=1`` in this process's environment while workers (and the resource
+    tracker or forkserver of multiprocessing, which start as ``python -c`` too) are started."""
     with _ENV_LOCK:
         old = os.environ.get("PYTHONSAFEPATH")
         os.environ["PYTHONSAFEPATH"] = "1"
@@ -301,13 +302,15 @@ def map_tasks(
                 results[i] = f(*tasks[i])
                 bar.update()
             return results
-        pool = cf.ProcessPoolExecutor(
-            max_workers=n, mp_context=_context(mp_context), initializer=_init_worker
-        )
         pool_futs: dict[cf.Future, int] = {}
+        with _safe_path():  # the resource tracker, a forkserver and the workers start here
+            pool = cf.ProcessPoolExecutor(
+                max_workers=n, mp_context=_context(mp_context), initializer=_init_worker
+            )
         try:
-            for i in order:
-                pool_futs[pool.submit(_call_in_worker, func, tasks[i])] = i
+            with _safe_path():
+                for i in order:
+                    pool_futs[pool.submit(_call_in_worker, func, tasks[i])] = i
             for pfut in cf.as_completed(pool_futs):
                 results[pool_futs[pfut]] = pfut.result()
                 bar.update()
