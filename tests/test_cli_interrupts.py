@@ -337,3 +337,16 @@ def test_workers_and_timing_children_import_nothing_from_the_working_directory(t
     )
     assert r.returncode == 0, r.stderr
     assert list(marker.iterdir()) == []
+
+
+# --------------------------------------------------------------------------------------
+# lock files
+# --------------------------------------------------------------------------------------
+def test_a_finished_dem_run_leaves_no_lock_files(tmp_path, monkeypatch, capsys):
+    from shearband.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    argv = ["dem", "--area-fraction", "0.2", "--n", "64", "--until-tau", "0.001", "--no-progress"]
+    assert main([*argv, "--out", "t.h5", "--checkpoint", "t.npz"]) == 0
+    assert (tmp_path / "t.h5").is_file()
+    assert not list(tmp_path.glob(".*.lock"))

@@ -52,3 +52,39 @@ def test_killed_holder_leaves_no_stale_lock(tmp_path):
     proc.kill()
     proc.wait()
     assert _try_in_child(tmp_path).startswith("got it")
+
+
+def test_released_lock_leaves_no_lock_file(tmp_path):
+    target = tmp_path / "run.h5"
+    with ExclusiveLock(target):
+        pass
+    with ExclusiveLock(tmp_path, "run directory"):
+        assert (tmp_path / ".lock").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def test_a_lock_file_removed_between_open_and_lock_is_not_taken(tmp_path, monkeypatch):
+    """The race of removing lock files: C opens the lock file, its holder A releases (and
+    removes it), B locks a new file under the name, then C's flock succeeds on the removed
+    file.  C must notice, try again on B's file, and be refused."""
+    import shearband.io.lock as lock_module
+
+    target = tmp_path / "run.h5"
+    a = ExclusiveLock(target).acquire()
+    b = ExclusiveLock(target)
+    real_flock = lock_module.fcntl.flock
+    raced = []
+
+    def flock(fd, op):
+        if not raced and op & lock_module.fcntl.LOCK_EX:
+            raced.append(True)
+            a.release()
+            b.acquire()
+        return real_flock(fd, op)
+
+    monkeypatch.setattr(lock_module.fcntl, "flock", flock)
+    with pytest.raises(LockedError, match=f"pid {os.getpid()}"):
+        ExclusiveLock(target).acquire()
+    assert raced
+    b.release()
+    assert not (tmp_path / ".run.h5.lock").exists()

@@ -44,6 +44,11 @@ def test_report_has_every_key_and_valid_figures(first_run):
         assert np.isfinite(rep["err_table"]["theory"][f])
 
 
+def test_a_finished_run_leaves_no_lock_files(first_run):
+    _, out, _ = first_run
+    assert not list(out.rglob("*.lock"))
+
+
 def test_rerun_does_no_stage_work(first_run):
     scene, out, _ = first_run
     again = run_scene(scene, out, progress=False, say=lambda msg: None)
