@@ -192,8 +192,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt as exc:
         code = exit_status(exc, signals)
         what = "terminated" if code == 143 else "interrupted"
-        detail = str(exc) if type(exc) is KeyboardInterrupt and str(exc) else ""
-        print(f"shearband {args.command}: {what}{f' ({detail})' if detail else ''}", file=sys.stderr)
+        if type(exc) is KeyboardInterrupt and str(exc):  # says where (e.g. the TDGL's tau)
+            what += f" ({exc})"
+        print(f"shearband {args.command}: {what}", file=sys.stderr)
         return code
     except USER_ERRORS as exc:
         if args.verbose >= 2:

@@ -274,10 +274,16 @@ def test_sigterm_to_sweep_leaves_no_process_after_10_s(tmp_path, command):
 # --------------------------------------------------------------------------------------
 # commands that ignored Ctrl-C or took a minute to stop
 # --------------------------------------------------------------------------------------
+def _cpu_seconds(pid: int) -> float:
+    st = _stat(str(pid))
+    return 0.0 if st is None else (int(st[11]) + int(st[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def test_bench_tdgl_stops_at_the_first_ctrl_c(tmp_path, command):
-    c = command(["bench", "tdgl", "--quick", "--grids", "64", "--problem", "lab", "--no-cache-check"])
-    # each finished run logs a record: interrupt in the middle of the runs
-    c.wait_for("a first benchmark record", lambda: "'solver'" in c.stderr, timeout=240)
+    # the stability test steps py-pde's numpy backend (no compilation): a Ctrl-C lands in
+    # py-pde's time loop, which used to swallow it and go on with the next run
+    c = command(["bench", "tdgl", "--stability", "--no-cache-check"])
+    c.wait_for("its runs", lambda: _cpu_seconds(c.proc.pid) > 8.0, timeout=240)
     c.ctrl_c()
     assert c.status_within(10) == 130, c.stderr
     assert c.left_behind() == []

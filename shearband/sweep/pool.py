@@ -28,7 +28,6 @@ import logging
 import multiprocessing.context
 import os
 import signal
-import sys
 import threading
 import time
 from collections.abc import Callable, Iterator, Sequence
@@ -89,7 +88,7 @@ class _SafeSpawnProcess(multiprocessing.context.SpawnProcess):
 
 
 class _SafeSpawnContext(multiprocessing.context.SpawnContext):
-    Process = _SafeSpawnProcess  # type: ignore[assignment]
+    Process = _SafeSpawnProcess
 
 
 def _context(method: str) -> Any:
@@ -190,7 +189,9 @@ def stop_pool(pool: cf.ProcessPoolExecutor) -> None:
         tree |= set(_descendants([p.pid for p in procs if p.pid and p.is_alive()]))
         late = [p for p in procs if p.is_alive()]
         if late:
-            logger.info("%d worker(s) still busy %.0f s after SIGTERM: killed", len(late), STOP_GRACE)
+            logger.info(
+                "%d worker(s) still busy %.0f s after SIGTERM: killed", len(late), STOP_GRACE
+            )
         for p in late:
             with contextlib.suppress(Exception):
                 p.kill()
