@@ -243,8 +243,9 @@ def test_sigterm_to_run_stops_its_dem_workers_and_exits_143(tmp_path, command):
     scene = _scene(tmp_path, dem_until=40.0, replicas=2)
     run = tmp_path / "run"
     c = command(["run", str(scene), "--out", str(run), "--no-progress"])
-    c.wait_for("the DEM replicas", lambda: "DEM replicas on 2 worker" in c.stdout, timeout=120)
-    c.wait_for("the workers", lambda: len(_session_pids(c.sid)) >= 4, timeout=60)
+    c.wait_for("the DEM replicas", lambda: "2 DEM replicas on" in c.stdout, timeout=120)
+    pool = (os.cpu_count() or 1) >= 2  # 2 workers and the resource tracker, else in-process
+    c.wait_for("the workers", lambda: len(_session_pids(c.sid)) >= (4 if pool else 1), 60)
     time.sleep(3.0)
     c.terminate()
     assert c.status_within(15) == 143, c.stderr
@@ -260,8 +261,9 @@ def test_sigterm_to_sweep_leaves_no_process_after_10_s(tmp_path, command):
     c = command(
         ["sweep", str(scene), "--seeds", "2", "--workers", "2", "--out", "sw", "--no-progress"]
     )
-    # two variants, each with its own pool of DEM workers: at least 1 + 2 + 2 x 2 processes
-    c.wait_for("the nested workers", lambda: len(_session_pids(c.sid)) >= 7, timeout=180)
+    # two variants (and the resource tracker), each with its own pool of two DEM workers
+    n = 4 + (4 if (os.cpu_count() or 1) >= 2 else 0)
+    c.wait_for("the nested workers", lambda: len(_session_pids(c.sid)) >= n, timeout=180)
     time.sleep(3.0)
     c.terminate()
     assert c.status_within(20) == 143, c.stderr
