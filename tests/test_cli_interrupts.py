@@ -236,6 +236,22 @@ def test_ctrl_c_in_the_tdgl_stage_of_run_leaves_the_stage_unfinished(tmp_path, c
     assert c.left_behind() == []
 
 
+def test_ctrl_c_in_the_tdgl_stages_of_a_sweep_caches_none_of_them(tmp_path, command):
+    scene = _scene(tmp_path, tdgl_until=5000.0)
+    c = command(
+        ["sweep", str(scene), "--seeds", "2", "--workers", "2", "--out", "sw", "--no-progress"]
+    )
+    sweep = tmp_path / "sw"
+    started = lambda: len(list(sweep.glob("*/stages/tdgl_theory-*"))) == 2  # noqa: E731
+    c.wait_for("both variants' TDGL stages", started, timeout=300)
+    time.sleep(4.0)
+    c.ctrl_c()
+    assert c.status_within(20) == 130, c.stderr
+    assert not list(sweep.glob("*/stages/tdgl_theory-*/stage.json"))
+    assert not (sweep / "sweep.json").exists()
+    assert c.left_behind() == []
+
+
 # --------------------------------------------------------------------------------------
 # SIGTERM: the task farm stops its workers, the stage stays resumable
 # --------------------------------------------------------------------------------------
