@@ -133,21 +133,25 @@ def _call_in_worker(func: str | Callable, args: tuple) -> Any:
         _IN_TASK = False
 
 
-def _children(pid: int) -> list[int]:
-    """Child pids of ``pid`` (from ``/proc``; empty where there is none)."""
+def _descendants(pids: Sequence[int]) -> list[int]:
+    """Every process below ``pids`` (not ``pids`` themselves), from the parent ids in
+    ``/proc/PID/stat`` (Linux; empty where there is no ``/proc``)."""
+    children: dict[int, list[int]] = {}
     try:
-        text = Path(f"/proc/{pid}/task/{pid}/children").read_text()
+        entries = [d for d in os.listdir("/proc") if d.isdigit()]
     except OSError:
         return []
-    return [int(c) for c in text.split()]
-
-
-def _descendants(pids: Sequence[int]) -> list[int]:
-    """Every process below ``pids`` (not ``pids`` themselves)."""
+    for d in entries:
+        try:
+            stat = Path(f"/proc/{d}/stat").read_text()
+        except OSError:
+            continue  # ended meanwhile
+        ppid = int(stat[stat.rindex(")") + 2 :].split()[1])
+        children.setdefault(ppid, []).append(int(d))
     out: list[int] = []
     todo = list(pids)
     while todo:
-        kids = _children(todo.pop())
+        kids = children.get(todo.pop(), [])
         out += kids
         todo += kids
     return out
