@@ -88,6 +88,25 @@ def test_run_writes_a_file_storage_with_the_statistics(coeffs, tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.h5"]
 
 
+def test_an_interrupted_run_raises_and_writes_no_file(coeffs, tmp_path, monkeypatch):
+    """py-pde's Controller turns a KeyboardInterrupt in its time loop into a normal return
+    (the state reached, as if the run had finished); the run must raise it instead."""
+    real = AmplitudeStatisticsTracker.handle
+
+    def handle(self, field, t):  # Ctrl-C arrives while the run is at tau = 0.2
+        if t >= 0.2:
+            raise KeyboardInterrupt
+        return real(self, field, t)
+
+    monkeypatch.setattr(AmplitudeStatisticsTracker, "handle", handle)
+    state = initial_state(default_grid(16), "noise", 0.01, 0)
+    with pytest.raises(KeyboardInterrupt, match=r"tau = 0\.2\d* of 0\.5"):
+        run_tdgl(coeffs, state, t_range=0.5, dt=0.005, out=tmp_path / "a.h5")
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(KeyboardInterrupt):
+        run_tdgl(coeffs, state, t_range=0.5, dt=0.005)
+
+
 def test_run_refuses_bad_input_before_anything_is_written(coeffs, tmp_path):
     grid = default_grid(8)
     ok = initial_state(grid, "noise", 0.01, 0)
