@@ -1,5 +1,10 @@
 """The task farm returns every task's result in task order, locally and in this process."""
 
+import os
+import signal
+import threading
+import time
+
 import pytest
 
 from shearband.sweep import map_tasks
@@ -40,3 +45,35 @@ def test_costly_tasks_start_first_and_results_stay_in_task_order():
     ]
     with pytest.raises(ValueError, match="costs has 2 entries for 3 tasks"):
         map_tasks("operator:neg", tasks, workers=1, costs=[1, 2])
+
+
+def _spawned_workers() -> list[int]:
+    from pathlib import Path
+
+    from shearband.sweep.pool import _descendants
+
+    out = []
+    for pid in _descendants([os.getpid()]):
+        try:
+            cmd = Path(f"/proc/{pid}/cmdline").read_bytes()
+            state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+        except OSError:
+            continue
+        if b"spawn_main" in cmd and state != "Z":
+            out.append(pid)
+    return out
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="lists the workers from /proc")
+def test_sigterm_stops_the_farm_and_its_workers_at_once():
+    from shearband.interrupts import Terminated, sigterm_raises
+
+    timer = threading.Timer(3.0, os.kill, (os.getpid(), signal.SIGTERM))
+    t0 = time.monotonic()
+    with pytest.raises(Terminated), sigterm_raises() as log:
+        timer.start()
+        map_tasks("time:sleep", [(60.0,)] * 4, workers=2, progress=False)
+    timer.join()
+    assert log.terminated
+    assert time.monotonic() - t0 < 10.0  # not the 60 s of a task, nor 120 s of the queue
+    assert _spawned_workers() == []
