@@ -9,18 +9,37 @@ Local workers are started with ``spawn`` by default: numba's OpenMP threading la
 child forked from a process that has run parallel kernels ("fork() called from a process
 already using GNU OpenMP").  ``func`` must be picklable (a module-level function, or a
 ``"module:function"`` string resolved in the worker).
+
+Interrupts stop the farm: on Ctrl-C or SIGTERM in the calling process (see
+:func:`shearband.interrupts.sigterm_raises`) queued tasks are cancelled and the workers are
+sent SIGTERM, which raises in their task (so its clean-up runs, a nested farm included);
+whatever still lives after :data:`STOP_GRACE` seconds is killed, with its descendants.
+Workers ignore SIGINT themselves (the terminal sends Ctrl-C to the whole process group; the
+caller decides).  Worker interpreters start with ``PYTHONSAFEPATH=1`` so that nothing is
+imported from the working directory (Python >= 3.11).
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import importlib
-import multiprocessing
+import logging
+import multiprocessing.context
 import os
-from collections.abc import Callable, Sequence
+import signal
+import threading
+import time
+from collections.abc import Callable, Iterator, Sequence
+from multiprocessing.popen_spawn_posix import Popen as _SpawnPopen
+from pathlib import Path
 from typing import Any
 
-__all__ = ["map_tasks", "require_distributed", "resolve_callable", "default_workers"]
+from .interrupts import Terminated
+
+logger = logging.getLogger(__name__)
+
+__all__ = ["map_tasks", "require_distributed", "resolve_callable", "default_workers", "stop_pool"]
 
 
 def resolve_callable(func: str | Callable) -> Callable:
@@ -35,6 +54,161 @@ def resolve_callable(func: str | Callable) -> Callable:
 
 def _call(func: str | Callable, args: tuple) -> Any:
     return resolve_callable(func)(*args)
+
+
+#: Seconds the workers of an interrupted farm get to clean up after SIGTERM before SIGKILL.
+STOP_GRACE = 5.0
+
+_ENV_LOCK = threading.RLock()
+
+
+@contextlib.contextmanager
+def _safe_path() -> Iterator[None]:
+    """``PYTHONSAFEPATH=1`` in this process's environment while workers (and the resource
+    tracker or forkserver of multiprocessing, which start as ``python -c`` too) are started."""
+    with _ENV_LOCK:
+        old = os.environ.get("PYTHONSAFEPATH")
+        os.environ["PYTHONSAFEPATH"] = "1"
+        try:
+            yield
+        finally:
+            if old is None:
+                del os.environ["PYTHONSAFEPATH"]
+            else:
+                os.environ["PYTHONSAFEPATH"] = old
+
+
+class _SafeSpawnProcess(multiprocessing.context.SpawnProcess):
+    """A spawned process whose interpreter does not import from the working directory."""
+
+    @staticmethod
+    def _Popen(process_obj: Any) -> Any:
+        with _safe_path():
+            return _SpawnPopen(process_obj)
+
+
+class _SafeSpawnContext(multiprocessing.context.SpawnContext):
+    Process = _SafeSpawnProcess
+
+
+def _context(method: str) -> Any:
+    """The multiprocessing context of the workers (``spawn``: a safe-path one)."""
+    if method == "spawn":
+        return _SafeSpawnContext()
+    return multiprocessing.get_context(method)
+
+
+#: In a pool worker process: a task is running / SIGTERM arrived.
+_IN_TASK = False
+_STOPPING = False
+
+
+def _worker_sigterm(signum: int, frame: object) -> None:
+    """SIGTERM in a pool worker: raise in the task (its clean-up runs and the task fails;
+    tasks already queued to this worker then fail at once), or end an idle worker quietly
+    (``SystemExit``: its exit handlers run)."""
+    global _STOPPING
+    _STOPPING = True
+    if _IN_TASK:
+        raise Terminated(f"signal {signum} (SIGTERM)")
+    raise SystemExit(128 + signum)
+
+
+def _init_worker() -> None:
+    """Pool worker start: leave Ctrl-C to the calling process (it stops the farm); SIGTERM
+    as :func:`_worker_sigterm`."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _worker_sigterm)
+
+
+def _call_in_worker(func: str | Callable, args: tuple) -> Any:
+    """Run one task in a pool worker (see :func:`_worker_sigterm`)."""
+    global _IN_TASK
+    if _STOPPING:
+        raise Terminated("the task farm is stopping")
+    _IN_TASK = True
+    try:
+        return _call(func, args)
+    finally:
+        _IN_TASK = False
+
+
+def _descendants(pids: Sequence[int]) -> list[int]:
+    """Every process below ``pids`` (not ``pids`` themselves), from the parent ids in
+    ``/proc/PID/stat`` (Linux; empty where there is no ``/proc``)."""
+    children: dict[int, list[int]] = {}
+    try:
+        entries = [d for d in os.listdir("/proc") if d.isdigit()]
+    except OSError:
+        return []
+    for d in entries:
+        try:
+            stat = Path(f"/proc/{d}/stat").read_text()
+        except OSError:
+            continue  # ended meanwhile
+        ppid = int(stat[stat.rindex(")") + 2 :].split()[1])
+        children.setdefault(ppid, []).append(int(d))
+    out: list[int] = []
+    todo = list(pids)
+    while todo:
+        kids = children.get(todo.pop(), [])
+        out += kids
+        todo += kids
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except OSError:
+        return False
+    return True
+
+
+def stop_pool(pool: cf.ProcessPoolExecutor) -> None:
+    """Stop an interrupted pool: cancel its queued tasks, SIGTERM the workers, wait at most
+    :data:`STOP_GRACE` seconds, then SIGKILL the workers and their descendants still alive.
+
+    SIGINT and SIGTERM are held off in the calling thread meanwhile (a second Ctrl-C does not
+    leave workers behind).
+    """
+    blocked = {signal.SIGINT, signal.SIGTERM}
+    old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
+    try:
+        procs = list((getattr(pool, "_processes", None) or {}).values())  # before shutdown
+        manager = getattr(pool, "_executor_manager_thread", None)
+        pool.shutdown(wait=False, cancel_futures=True)  # the pool's own thread cancels
+        tree = set(_descendants([p.pid for p in procs if p.pid]))
+        deadline = time.monotonic() + STOP_GRACE
+        while True:  # SIGTERM again every second: compiled code may have swallowed one
+            for p in procs:
+                if p.is_alive():
+                    with contextlib.suppress(Exception):
+                        p.terminate()
+            again = min(deadline, time.monotonic() + 1.0)
+            for p in procs:
+                p.join(max(0.0, again - time.monotonic()))
+            if time.monotonic() >= deadline or not any(p.is_alive() for p in procs):
+                break
+        tree |= set(_descendants([p.pid for p in procs if p.pid and p.is_alive()]))
+        late = [p for p in procs if p.is_alive()]
+        if late:
+            logger.info(
+                "%d worker(s) still busy %.0f s after SIGTERM: killed", len(late), STOP_GRACE
+            )
+        for p in late:
+            with contextlib.suppress(Exception):
+                p.kill()
+        for pid in tree:
+            if _alive(pid):
+                with contextlib.suppress(OSError):
+                    os.kill(pid, signal.SIGKILL)
+        for p in procs:
+            p.join(1.0)
+        if manager is not None:
+            manager.join(STOP_GRACE)  # it releases the pool's queues (and their semaphores)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
 
 
 def default_workers(n_tasks: int, workers: int | None = None) -> int:
@@ -136,13 +310,25 @@ def map_tasks(
                 results[i] = f(*tasks[i])
                 bar.update()
             return results
-
-        ctx = multiprocessing.get_context(mp_context)
-        with cf.ProcessPoolExecutor(max_workers=n, mp_context=ctx) as pool:
-            pool_futs = {pool.submit(_call, func, tasks[i]): i for i in order}
+        pool_futs: dict[cf.Future, int] = {}
+        with _safe_path():  # the resource tracker, a forkserver and the workers start here
+            pool = cf.ProcessPoolExecutor(
+                max_workers=n, mp_context=_context(mp_context), initializer=_init_worker
+            )
+        try:
+            with _safe_path():
+                for i in order:
+                    pool_futs[pool.submit(_call_in_worker, func, tasks[i])] = i
             for pfut in cf.as_completed(pool_futs):
                 results[pool_futs[pfut]] = pfut.result()
                 bar.update()
+        except Exception:
+            pool.shutdown(wait=True)  # a failed task: the running ones finish
+            raise
+        except BaseException:
+            stop_pool(pool)  # Ctrl-C, SIGTERM: stop everything now
+            raise
+        pool.shutdown(wait=True)
         return results
     finally:
         bar.close()

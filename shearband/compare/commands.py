@@ -187,7 +187,7 @@ def check_spectrum_work(args: argparse.Namespace) -> dict[str, Any]:
         Naming the option, its value, the estimate and the limit.
     """
     from .. import workload as wl
-    from ..sweep.pool import default_workers
+    from ..farm import default_workers
 
     n = _box_n(args)
     subject = f"--box-length {args.box_length:g} at --area-fraction {args.area_fraction:g}"
