@@ -198,7 +198,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 #: Exceptions that mean "bad input or a refused run", reported as one line on stderr (a
 #: traceback with ``-vv``).  Anything else is a bug in shearband and keeps its traceback.
-USER_ERRORS: tuple[type[BaseException], ...] = (ValueError, TypeError, OSError, MemoryError)
+USER_ERRORS: tuple[type[BaseException], ...] = (ValueError, OSError, MemoryError)
 
 
 def one_line(exc: BaseException) -> str:

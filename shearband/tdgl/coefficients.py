@@ -380,14 +380,16 @@ class TDGLCoefficients:
         """Read the record from a JSON file.
 
         Every failure (missing or unreadable file, invalid JSON, a bad value, an expression
-        outside the whitelist) is one ``ValueError``/``TypeError``/``FileNotFoundError``
-        whose message names the file and the key.  Nothing in the file is run as code.
+        outside the whitelist, a value of the wrong type) is one ``ValueError`` or
+        ``FileNotFoundError`` whose message names the file and the key: what a file holds
+        is the user's input, so a wrong type there is a bad value, not a bug.  Nothing in
+        the file is run as code.
         """
         data = read_json(path, what)
         try:
             return cls.from_dict(data)
         except (ValueError, TypeError) as exc:
-            raise type(exc)(f"{what} {os.fspath(path)}: {exc}") from None
+            raise ValueError(f"{what} {os.fspath(path)}: {exc}") from None
 
     @classmethod
     def from_theory(cls, record: Any) -> TDGLCoefficients:
