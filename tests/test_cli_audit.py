@@ -131,7 +131,7 @@ TDGL_CASES: list[tuple[list[str], str]] = [
     ([*_TDGL, "--seed", "-1"], r"--seed -1 is outside the valid range \[0, inf\)"),
     ([*_TDGL, "--projection-times", "nan"], r"--projection-times nan is outside"),
     ([*_TDGL, "--until", "1", "--projection-times", "2"], r"--projection-times 2\.0 is outside"),
-    ([*_TDGL, "--grid", "0"], r"--grid 0: need 1 or 2 sizes >= 2"),
+    ([*_TDGL, "--grid", "0"], r"--grid 0: need 1 or 2 sizes >= 4"),
     ([*_TDGL, "--grid", "8x8x8"], r"--grid 8x8x8: need 1 or 2 sizes"),
     ([*_TDGL, "--grid", "abc"], r"--grid 'abc' must look like 128x128"),
     ([*_TDGL, "--grid", "100000x100000"], r"--grid 100000x100000 has 10000000000 cells"),

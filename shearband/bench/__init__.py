@@ -1,1 +1,30 @@
 """Benchmark programs behind ``shearband bench ...`` (scripts, not timed tests)."""
+
+from __future__ import annotations
+
+import math
+
+
+def int_list(text: str, option: str, minimum: int = 1) -> tuple[int, ...]:
+    """The comma-separated integers of ``option`` (each ``>= minimum``), or a ValueError.
+
+    >>> int_list("128, 256", "--grids", 2)
+    (128, 256)
+    """
+    try:
+        values = tuple(int(v) for v in str(text).split(",") if v.strip())
+    except ValueError:
+        raise ValueError(f"{option} {text!r} must be comma-separated integers") from None
+    if not values:
+        raise ValueError(f"{option} {text!r} names no value")
+    for v in values:
+        if v < minimum:
+            raise ValueError(f"{option} {v} is outside the valid range [{minimum}, inf)")
+    return values
+
+
+def positive_time(value: float, option: str) -> float:
+    """``value`` if it is a finite positive end time (``tau``), else a ValueError naming it."""
+    if not (0 < value < math.inf):
+        raise ValueError(f"{option} {value!r} is outside the valid range (0, inf)")
+    return float(value)

@@ -57,6 +57,7 @@ def run_bench(args: argparse.Namespace) -> int:
     import numpy as np
 
     from ..coarse import coarse_grain, reference_coarse_grain
+    from . import int_list
     from ..params import ShearBox
 
     if args.threads is not None:
@@ -70,7 +71,7 @@ def run_bench(args: argparse.Namespace) -> int:
     offset = 0.37 * L
     chunk = min(args.reference_particles, args.n)
     records = []
-    for cells in (int(c) for c in args.grids.split(",")):
+    for cells in int_list(args.grids, "--grids", 2):
         for fields in ("nu", "nu,u,w,theta"):
             v = None if fields == "nu" else vel
 

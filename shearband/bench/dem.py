@@ -211,7 +211,9 @@ def run_bench(args: argparse.Namespace) -> int:
         return 0
     from ..dem.config import max_threads
 
-    sizes = [int(v) for v in str(args.sizes).split(",") if v.strip()]
+    from . import int_list
+
+    sizes = int_list(args.sizes, "--sizes", 2)
     steps = 2000 if args.quick else 20000
     records = []
     for n in sizes:

@@ -537,16 +537,25 @@ def _plot(records: list[dict[str, Any]], path: str) -> None:
 def _command(args: Any) -> int:
     from ..io import check_output, dumps, write_json
 
-    for option, path in (("--out", args.out), ("--plot", args.plot)):
-        if path:
-            check_output(path, force=args.force, option=option)
+    from . import int_list, positive_time
+
+    if args.out:
+        check_output(args.out, force=args.force, option="--out")
+    if args.plot:
+        if not args.plot.lower().endswith(".png"):
+            raise ValueError(f"--plot {args.plot} must end in .png")
+        check_output(args.plot, inputs=[args.out], force=args.force, option="--plot")
+    grids = int_list(args.grids, "--grids", 8)
+    positive_time(args.tau_end, "--tau-end")
+    positive_time(args.le_tau_end, "--le-tau-end")
+    if args.steps_at_bound < 1:
+        raise ValueError(f"--steps-at-bound {args.steps_at_bound} is outside the valid range [1, inf)")
     load = os.getloadavg()
     result: dict[str, Any] = {"load_average": load, "cpu_count": os.cpu_count()}
     if args.stability:
         result["stability"] = stability_stress(steps_at_bound=args.steps_at_bound)
         result["resolved"] = resolved_run_verdicts()
     else:
-        grids = tuple(int(g) for g in args.grids.split(","))
         problems = ("lab", "lees-edwards") if args.problem == "both" else (args.problem,)
         recs = []
         for prob in problems:

@@ -429,6 +429,11 @@ class H5MDReader(TrajectoryReader):
             ) from None
         if edges.shape != (2,) or not np.isclose(edges[0], edges[1]):
             raise TrajectoryError(f"trajectory {self.path}: box edges {edges} are not square")
+        if not (math.isfinite(edges[0]) and edges[0] > 0):
+            raise TrajectoryError(
+                f"trajectory {self.path}: box edges {edges} are outside the valid range "
+                "(0, inf) d"
+            )
         self.box_length = float(edges[0])
         self._vel = part.get("velocity/value")
         self._ids = part.get("id/value")

@@ -97,3 +97,5 @@ def read_json(path: str | os.PathLike, what: str = "JSON file") -> Any:
         raise ValueError(
             f"{what} {p} is not valid JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})"
         ) from None
+    except RecursionError:
+        raise ValueError(f"{what} {p} is not a shearband file: its JSON nests too deep") from None

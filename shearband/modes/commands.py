@@ -112,7 +112,7 @@ def _check_spectrum_args(args: argparse.Namespace) -> None:
     nu, L = args.area_fraction, args.box_length
     if not (0 < nu < 0.7):
         raise ValueError(f"--area-fraction {nu!r} is outside the valid range (0, 0.7)")
-    if not (L >= 10):
+    if not (10 <= L < math.inf):
         raise ValueError(f"--box-length {L!r} is outside the valid range [10, inf)")
     if not (1 <= args.modes <= 16):
         raise ValueError(f"--modes {args.modes} is outside the valid range [1, 16]")
@@ -137,7 +137,7 @@ def _check_spectrum_args(args: argparse.Namespace) -> None:
         raise ValueError(f"--restitution {args.restitution!r} is outside the valid range (0, 1)")
     for opt in ("seeded_time", "steady_time"):
         v = getattr(args, opt)
-        if v is not None and not (v > 100):
+        if v is not None and not (100 < v < math.inf):
             raise ValueError(
                 f"--{opt.replace('_', '-')} {v!r} is outside the valid range (100, inf)"
             )
@@ -421,6 +421,19 @@ def spectrum_command(args: argparse.Namespace) -> int:
 
 
 # ---------------------------------------------------------------------------------- modes
+def _refuse_repeated(paths: list[Path]) -> None:
+    """Refuse a trajectory given twice (by name, link or inode): its runs are not independent."""
+    from ..io import same_file
+
+    for i, p in enumerate(paths):
+        for q in paths[:i]:
+            if same_file(p, q):
+                raise ValueError(
+                    f"trajectory {p} is given twice (also as {q}); every trajectory must be a "
+                    "different run"
+                )
+
+
 def modes_command(args: argparse.Namespace) -> int:
     """Execute ``shearband modes``."""
     from ..compare.spectrum import dispersion_table
@@ -431,6 +444,7 @@ def modes_command(args: argparse.Namespace) -> int:
     for p in paths:
         if not p.exists():
             raise FileNotFoundError(2, "No such file or directory", str(p))
+    _refuse_repeated(paths)
     if not (1 <= args.modes <= 16):
         raise ValueError(f"--modes {args.modes} is outside the valid range [1, 16]")
     if args.discard < 0:
@@ -458,6 +472,11 @@ def modes_command(args: argparse.Namespace) -> int:
         (m, b, None) for m, b, _ in result["estimates"]
     ]
     records = _records(estimates, nu0, float(e), L)
+    if not records:
+        raise ValueError(
+            f"no mode could be measured from {', '.join(map(str, paths))} (--method {method}): "
+            "the series are too short or constant"
+        )
     doc = {"records": records, "trajectories": [str(p) for p in paths]}
     write_json(args.out, doc)
     if args.json:

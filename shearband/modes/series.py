@@ -222,6 +222,11 @@ def read_mode_series(
         if recorded and source != "frames":
             ts = tr.observable(SERIES_NAME)
             values = np.asarray(ts.value)
+            if values.ndim != 3 or values.shape[1] < 1 or values.shape[2] != len(MODE_FIELDS):
+                raise ValueError(
+                    f"{path}: the recorded {SERIES_NAME} series has shape {values.shape}, "
+                    f"not (samples, modes, {len(MODE_FIELDS)}): not a shearband mode series"
+                )
             if modes is not None:
                 if modes > values.shape[1] or modes < 1:
                     raise ValueError(
@@ -240,4 +245,13 @@ def read_mode_series(
             mass = float(params.get("mass", 1.0))
             values = np.stack([frame_mode_sums(tr.frame(k), m, U, mass) for k in range(len(tr))])
             time = np.asarray(tr.times, dtype=float)
+        bad = int(np.count_nonzero(~np.isfinite(values))) + int(
+            np.count_nonzero(~np.isfinite(time))
+        )
+        if bad:
+            raise ValueError(
+                f"{path}: the {SERIES_NAME} series holds {bad} non-finite (NaN or inf) "
+                f"value(s) or time(s) among {values.size + time.size}; nothing can be "
+                "measured from it"
+            )
         return ModeSeries(time, values, float(tr.box_length), int(tr.n), params)

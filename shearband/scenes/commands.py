@@ -78,6 +78,8 @@ def _parse_overrides(items: list[str]) -> dict:
             out[key.strip()] = tomllib.loads(f"v = {value}")["v"]
         except tomllib.TOMLDecodeError:
             out[key.strip()] = value
+        except RecursionError:
+            raise ValueError(f"--set {key.strip()}: the value nests too deep") from None
     return out
 
 

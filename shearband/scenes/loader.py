@@ -395,6 +395,8 @@ def _read_toml(text: str, path: str) -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SceneError(f"is not valid TOML: {exc}", None, path) from None
+    except RecursionError:
+        raise SceneError(f"scene file {path}: its tables or arrays nest too deep") from None
 
 
 def load_scene(scene: str | Path, overrides: Mapping[str, Any] | None = None) -> Scene:
@@ -420,9 +422,15 @@ def load_scene(scene: str | Path, overrides: Mapping[str, Any] | None = None) ->
     text_path = str(scene)
     p = Path(text_path)
     if p.suffix == ".toml" or p.exists() or "/" in text_path:
+        if p.is_dir():
+            raise SceneError(f"scene file {text_path} is a directory; give a .toml file")
         if not p.is_file():
             raise FileNotFoundError(f"scene file {text_path} does not exist")
-        raw = _read_toml(p.read_text(), str(p))
+        try:
+            text = p.read_bytes().decode("utf-8")
+        except UnicodeDecodeError:
+            raise SceneError(f"scene file {text_path} is not a text (UTF-8 TOML) file") from None
+        raw = _read_toml(text, str(p))
         result = validate(raw, str(p))
     else:
         names = packaged_scenes()

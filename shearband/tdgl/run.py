@@ -53,6 +53,9 @@ INITIAL_KINDS = ("noise", "white", "uniform")
 #: Largest grid (cells) a run accepts: 2048^2, about 1.3 GB of solver memory (the ETDRK4
 #: step holds ~20 complex arrays of the grid's size, 16 bytes per cell each).
 MAX_CELLS = 2**22
+#: Fewest cells per axis a run accepts (an axis of 2 or 3 cells resolves one wavenumber
+#: besides 0; a run on it finishes and means nothing).
+MIN_CELLS = 4
 
 
 class _Stopped(Exception):
@@ -124,11 +127,14 @@ class TDGLRunResult:
 
 
 def check_grid_size(shape: Sequence[int], name: str = "grid") -> tuple[int, ...]:
-    """Refuse grids of fewer than 1 or more than 2 axes, < 2 cells per axis, or more than
-    :data:`MAX_CELLS` cells in all; return the shape as a tuple."""
+    """Refuse grids of fewer than 1 or more than 2 axes, fewer than :data:`MIN_CELLS` cells
+    per axis, or more than :data:`MAX_CELLS` cells in all; return the shape as a tuple."""
     shape = tuple(int(n) for n in shape)
-    if len(shape) not in (1, 2) or min(shape) < 2:
-        raise ValueError(f"{name} {'x'.join(map(str, shape))}: need 1 or 2 sizes >= 2")
+    if len(shape) not in (1, 2) or min(shape) < MIN_CELLS:
+        raise ValueError(
+            f"{name} {'x'.join(map(str, shape))}: need 1 or 2 sizes >= {MIN_CELLS} (fewer "
+            "cells resolve at most one wavenumber besides 0)"
+        )
     cells = math.prod(shape)
     if cells > MAX_CELLS:
         raise ValueError(
@@ -295,6 +301,8 @@ def run_tdgl(
     check_state(state, finite=True)
     check_grid_size(state.grid.shape)
     t0, t1 = _time_range(t_range)
+    for label in ("D1", "D2"):
+        getattr(coefficients, label).check_range(t0, t1, label)
     dt = _positive("dt", dt)
     interval = (
         (t1 - t0) / 100

@@ -48,6 +48,11 @@ __all__ = [
 ]
 
 
+#: Largest magnitude a coefficient may take during a run (what an expression's constants
+#: are held to, :mod:`shearband.tdgl.expression`).
+_MAX_VALUE = 1e300
+
+
 def _quad(f: Callable[[float], float], t0: float, t1: float) -> float:
     """Integral of a smooth scalar function from ``t0`` to ``t1`` (Gauss-Kronrod, QUADPACK)."""
     from scipy.integrate import quad
@@ -154,6 +159,42 @@ class TimeCoefficient:
     def table_nodes(self) -> tuple[np.ndarray, np.ndarray] | None:
         """``(tau, values)`` of a table (or a constant as one node), else ``None``."""
         return None
+
+    def check_range(
+        self, t0: float, t1: float, name: str = "coefficient", samples: int = 2049
+    ) -> None:
+        """Refuse a coefficient that is not a finite number below ``1e300`` on ``[t0, t1]``.
+
+        Checked before a run (the solver would otherwise overflow part way through): the
+        values at ``samples`` equally spaced times and the integral over ``[t0, t1]``
+        (units: those of the coefficient, times in ``tau``).
+
+        Raises
+        ------
+        ValueError
+            Naming the coefficient, the first bad ``tau`` and the run's range.
+        """
+        if self.is_constant:
+            return
+        taus = np.linspace(float(t0), float(t1), samples)
+        where = f"inside the run's range [{t0:g}, {t1:g}]"
+        with np.errstate(all="ignore"):
+            try:
+                values = np.broadcast_to(np.asarray(self(taus), dtype=float), taus.shape)
+            except (OverflowError, ZeroDivisionError, ValueError, FloatingPointError) as exc:
+                raise ValueError(f"{name} cannot be evaluated {where}: {exc}") from None
+        bad = ~(np.abs(values) < _MAX_VALUE)
+        if bad.any():
+            raise ValueError(
+                f"{name} = {values[bad][0]:g} at tau = {taus[bad][0]:.6g} {where}: it must "
+                f"stay finite and below {_MAX_VALUE:g} in magnitude"
+            )
+        try:
+            total = self.integral(float(t0), float(t1))
+        except (OverflowError, ZeroDivisionError, ValueError) as exc:
+            raise ValueError(f"{name} cannot be integrated {where}: {exc}") from None
+        if not abs(total) < _MAX_VALUE:
+            raise ValueError(f"the integral of {name} {where} is {total:g}, not finite")
 
     def make_numba(self) -> Callable[[float], float]:
         """A numba-compiled scalar function ``f(tau)``."""
@@ -364,7 +405,12 @@ class ExpressionCoefficient(TimeCoefficient):
         return self._np_func(np.asarray(tau, dtype=float)) + 0.0 * np.asarray(tau)
 
     def integral(self, t0: float, t1: float) -> float:
-        return _quad(self._math_func, t0, t1)
+        try:
+            return _quad(self._math_func, t0, t1)
+        except (OverflowError, ZeroDivisionError) as exc:
+            raise ValueError(
+                f"{self.text!r} cannot be integrated over tau in [{t0:g}, {t1:g}]: {exc}"
+            ) from None
 
     @property
     def is_zero(self) -> bool:
