@@ -38,7 +38,13 @@ def _cmd_export(args: argparse.Namespace) -> int:
     )
     start = sim.frame()
     assert start.velocities is not None  # a DEM frame always has them
-    n_steps = int(round(t_from_tau(scene.until_tau(), box.eps) / dt))
+    steps = t_from_tau(scene.until_tau(), box.eps) / dt
+    if not steps <= MAX_STEPS:
+        raise ValueError(
+            f"dem.until_tau = {scene.until_tau():g} of scene {args.scene} is {steps:.3g} DEM "
+            f"steps of dt = {dt:.4g}, more than the {MAX_STEPS} a LAMMPS run counts"
+        )
+    n_steps = int(round(steps))
     dump_every = args.dump_every or max(1, n_steps // 100)
     deck = write_deck(
         directory,
@@ -59,6 +65,10 @@ def _cmd_export(args: argparse.Namespace) -> int:
     )
     print(f"run it with: cd {directory} && mpirun -np 4 lmp -in {INPUT_NAME}")
     return 0
+
+
+#: Most steps a LAMMPS ``run`` counts (its step counter is a signed 64-bit ``bigint``).
+MAX_STEPS = 2**63 - 1
 
 
 def register(subparsers: Any) -> None:

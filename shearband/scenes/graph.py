@@ -166,6 +166,7 @@ def build_stages(
     explicit = dict(scene.section("tdgl.explicit"))
     st["explicit"] = stage("explicit", explicit_stage, (), explicit=explicit, **physics)
     tdgl_until = t.until_tau if t.until_tau is not None else 4.0 * until
+    _check_tdgl_dt(scene, tdgl_until)
     coeff_stage = {"theory": "theory", "calibrated": "calibrate", "explicit": "explicit"}
     tdgl_keys = ("order", "dt", "initial", "noise", "seed", "projections")
     tdgl = {k: t[k] for k in tdgl_keys}
@@ -236,3 +237,19 @@ def targets(scene: Scene) -> list[str]:
     if scene.outputs.report:
         out.append("report")
     return out
+
+
+def _check_tdgl_dt(scene: Scene, until: float) -> None:
+    """Refuse a ``tdgl.dt`` the TDGL stage would step past its recorded times with."""
+    from ..tdgl.run import check_dt_resolves
+    from .loader import SceneError
+    from .stages.tdgl import STATISTICS_ROWS
+
+    t = scene.tdgl
+    try:
+        check_dt_resolves(
+            t.dt, 0.0, until, until / STATISTICS_ROWS, np.linspace(0.0, until, t.projections),
+            name="",
+        )  # fmt: skip
+    except ValueError as exc:
+        raise SceneError(str(exc).lstrip(), "tdgl.dt", scene.path) from None

@@ -51,6 +51,10 @@ def _check_args(args: Any) -> None:
             raise ValueError(
                 f"--projection-times {t!r} is outside the valid range [0, --until {args.until:g}]"
             )
+    from .run import check_dt_resolves
+
+    interval = args.interval if args.interval is not None else args.until / 100
+    check_dt_resolves(args.dt, 0.0, args.until, interval, args.projection_times or (), "--dt")
 
 
 def run_tdgl_command(args: Any) -> int:

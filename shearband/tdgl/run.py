@@ -157,6 +157,33 @@ def check_solver(solver: Any, option: str = "solver") -> None:
         raise ValueError(f"{option} {solver!r} is not a py-pde solver ({', '.join(names)})")
 
 
+def check_dt_resolves(
+    dt: float, t0: float, t1: float, statistics_interval: float,
+    projection_times: Sequence[float] = (), name: str = "dt",
+) -> None:
+    """Refuse a time step longer than the spacing of the times the run records.
+
+    A step of ``dt`` (units ``tau``) above the statistics interval, the spacing of the
+    projection times or the run itself records the same time again and again
+    (``[0, 10, 10, ...]``); it must resolve them.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``, its value and the largest accepted value.
+    """
+    spacings = {"the run's length": t1 - t0, "the statistics interval": statistics_interval}
+    proj = np.sort(np.asarray(projection_times, dtype=float))
+    if proj.size >= 2:
+        spacings["the spacing of the projection times"] = float(np.min(np.diff(proj)))
+    what, finest = min(spacings.items(), key=lambda kv: kv[1])
+    if dt > finest * (1 + 1e-9):
+        raise ValueError(
+            f"{name} = {dt:g} is above {what} ({finest:.4g} tau): the recorded times would "
+            f"repeat; the valid range is (0, {finest:.4g}]"
+        )
+
+
 def _positive(name: str, value: Any) -> float:
     v = float(value)
     if not (math.isfinite(v) and v > 0):
@@ -314,6 +341,7 @@ def run_tdgl(
     proj = [float(p) for p in projection_times or ()]
     if any(not math.isfinite(p) for p in proj):
         raise ValueError(f"projection_times = {proj!r} must be finite")
+    check_dt_resolves(dt, t0, t1, interval, proj)
     amax = float(np.max(np.abs(state.data)))
     if amax > guard_bound:
         raise ValueError(
