@@ -42,6 +42,8 @@ DEFAULT_OVERLAP_BOUND: float = 0.25
 DEFAULT_CORRECTOR: bool = True
 #: Initial states a user can ask for ("given" marks a state set by ``from_state``).
 INITIAL_STATES: tuple[str, ...] = ("random", "seeded")
+#: Largest seed of a DEM run: seeds are stored as 64-bit integers in the trajectory.
+MAX_SEED = 2**63 - 1
 
 
 def check_int(name: str, value: object, low: int, high: int | None = None) -> int:
@@ -144,7 +146,7 @@ class SimulationConfig:
             "dt",
             contact.default_time_step() if self.dt is None else contact.check_time_step(self.dt),
         )
-        put("seed", check_int("seed", self.seed, 0))
+        put("seed", check_int("seed", self.seed, 0, MAX_SEED))
         if self.initial not in (*INITIAL_STATES, "given"):
             raise ValueError(f"initial = {self.initial!r} is not one of 'random', 'seeded'")
         amp = check_range(

@@ -141,8 +141,12 @@ def _check_spectrum_args(args: argparse.Namespace) -> None:
             raise ValueError(
                 f"--{opt.replace('_', '-')} {v!r} is outside the valid range (100, inf)"
             )
-    if args.seed < 0:
-        raise ValueError(f"--seed {args.seed} is outside the valid range [0, inf)")
+    from ..dem.config import MAX_SEED
+
+    # the runs take seeds SEED + 999 .. SEED + 100 (amplitudes + 1) + replicas (_specs)
+    top = MAX_SEED - max(1001, 100 * (len(args.amplitudes) + 1) + args.replicas)
+    if not 0 <= args.seed <= top:
+        raise ValueError(f"--seed {args.seed} is outside the valid range [0, {top}]")
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers {args.workers} is outside the valid range [1, inf)")
     check_output(args.out, force=args.force, option="--out")

@@ -88,6 +88,11 @@ def plan_scan(
     seeds = [int(s) for s in seeds]
     if not seeds or len(set(seeds)) != len(seeds):
         raise ValueError(f"seeds = {seeds} must be a non-empty list of distinct integers")
+    from ..dem.config import MAX_SEED
+
+    for s in seeds:
+        if not 0 <= s <= MAX_SEED:
+            raise ValueError(f"seed {s} is outside the valid range [0, {MAX_SEED}]")
     points = []
     for nu in nus:
         probe = ShearPoint(

@@ -177,7 +177,10 @@ SCHEMA: tuple[Section, ...] = (
                 default=None,
                 **_POS,
             ),
-            Key("seed", "int", "Random seed of the initial state.", default=0, low=0),
+            Key(
+                "seed", "int", "Random seed of the initial state.", default=0, low=0,
+                high=2**63 - 1,
+            ),
             Key(
                 "initial",
                 "str",
