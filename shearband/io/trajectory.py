@@ -301,6 +301,8 @@ def open_trajectory(path: str | os.PathLike) -> TrajectoryReader:
         For an unknown suffix or a file that is not a readable trajectory.
     """
     p = Path(path)
+    if p.is_dir():
+        raise TrajectoryError(f"trajectory {p} is a directory; give a trajectory file")
     factory = reader_for(p)
     if not p.exists():
         raise FileNotFoundError(f"trajectory {p} does not exist")

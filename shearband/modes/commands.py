@@ -152,6 +152,24 @@ def _check_spectrum_args(args: argparse.Namespace) -> None:
     check_output(args.out, force=args.force, option="--out")
     if args.plot:
         check_output(args.plot, inputs=[args.out], force=args.force, option="--plot")
+    if args.keep_runs:
+        keep = check_output(args.keep_runs, directory=True, option="--keep-runs")
+        for name in run_file_names(args):
+            check_output(keep / name, inputs=[args.out, args.plot], force=args.force,
+                         option="--keep-runs")  # fmt: skip
+
+
+def run_file_names(args: argparse.Namespace) -> list[str]:
+    """The trajectory files a spectroscopy writes into its run directory (``--keep-runs``)."""
+    names = []
+    if args.method in ("fluctuation", "both"):
+        names += [f"steady{r}.h5" for r in range(2)]
+    if args.method in ("seeded", "both"):
+        names += [
+            f"seeded_a{ia}_r{r}.h5" for ia in range(len(args.amplitudes))
+            for r in range(args.replicas)
+        ]  # fmt: skip
+    return names
 
 
 # ---------------------------------------------------------------------------------- spectrum

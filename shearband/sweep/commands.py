@@ -16,6 +16,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from .runner import plot_sweep, run_sweep
     from .variants import check_variants, expand_variants, parse_vary, resolve_key
 
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers {args.workers} is outside the valid range [1, inf)")
     sections = _schema_sections()
     vary = []
     for spec in args.vary or []:

@@ -118,10 +118,10 @@ def run_sweep(
     out = check_output(out_dir, directory=True, option="--out")
     for name in TABLE_FILES:
         check_output(out / name, force=force, option="--out")
+    if workers is not None:
+        default_workers(len(variants), workers)  # validates, before --out is made
     out.mkdir(parents=True, exist_ok=True)
     dirs = [str(out / v.label) for v in variants]
-    if workers is not None:
-        default_workers(len(variants), workers)  # validates
     rows = map_tasks(
         _run_one,
         [(runner, scene, v, d) for v, d in zip(variants, dirs)],

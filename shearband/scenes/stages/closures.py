@@ -57,6 +57,8 @@ def check_rheology(path: Path, nu0: float, restitution: float) -> None:
     from ...rheology.compare import RESTITUTION_TOLERANCE
     from ...theory.measured_closures import MeasuredClosures
 
+    if path.is_dir():
+        raise ValueError(f"{path} is a directory, not a rheology file")
     if not path.is_file():
         raise ValueError(
             f"file {path} does not exist (write one with `shearband rheology --restitution E "
