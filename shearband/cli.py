@@ -171,10 +171,44 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _subparser(parser: argparse.ArgumentParser, name: str) -> argparse.ArgumentParser | None:
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            return action.choices.get(name)
+    return None
+
+
+def refuse_unrecognized(
+    parser: argparse.ArgumentParser, args: argparse.Namespace, extras: Sequence[str]
+) -> None:
+    """Exit (status 2) naming the unrecognized arguments with the usage of the command they
+    were given to, and the nearest option of that command ("did you mean ...")."""
+    import difflib
+
+    target = parser
+    for dest in ("command", "bench"):
+        name = getattr(args, dest, None)
+        sub = _subparser(target, name) if name else None
+        if sub is None:
+            break
+        target = sub
+    options = [s for a in target._actions for s in a.option_strings if s.startswith("--")]
+    hints = []
+    for word in extras:
+        if word.startswith("-"):
+            opt = word.split("=", 1)[0]
+            near = difflib.get_close_matches(opt, options, n=1, cutoff=0.6)
+            hints += [f"{opt}: did you mean {near[0]}?"] if near else []
+    text = f"unrecognized arguments: {' '.join(extras)}"
+    target.error(text + (f" ({'; '.join(hints)})" if hints else ""))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``shearband`` command; returns the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, extras = parser.parse_known_args(argv)
+    if extras:
+        refuse_unrecognized(parser, args, extras)
     logging.basicConfig(
         level=logging.WARNING - 10 * min(args.verbose, 2),
         format="%(levelname)s %(name)s: %(message)s",
