@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import argparse
 import copy
+import errno
 import importlib
 import logging
+import os
 import re
 import sys
 import textwrap
@@ -223,16 +225,79 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"shearband {args.command}: interrupted", file=sys.stderr)
         return 130
     except USER_ERRORS as exc:
-        if args.verbose >= 2:
+        if args.verbose >= 2 or not is_user_error(exc):
             raise
         print(f"shearband {args.command}: error: {one_line(exc)}", file=sys.stderr)
+        _exit_if_hdf5_is_wedged(exc)
         return 1
     return int(status or 0)
 
 
-#: Exceptions that mean "bad input or a refused run", reported as one line on stderr (a
-#: traceback with ``-vv``).  Anything else is a bug in shearband and keeps its traceback.
+#: Exceptions that may mean "bad input or a refused run", reported as one line on stderr (a
+#: traceback with ``-vv``) when :func:`is_user_error` says so.  Anything else (``TypeError``,
+#: ``KeyError``, ...) is a bug in shearband and keeps its traceback.
 USER_ERRORS: tuple[type[BaseException], ...] = (ValueError, OSError, MemoryError)
+
+#: The ``OSError`` numbers that are the user's: a missing or wrong path, no permission, a
+#: full or read-only file system (any other ``OSError`` is reported with its traceback).
+USER_ERRNOS: frozenset[int] = frozenset(
+    getattr(errno, name)
+    for name in ("ENOENT", "EACCES", "EPERM", "EEXIST", "EISDIR", "ENOTDIR", "ENOSPC",
+                 "EDQUOT", "EROFS", "ENAMETOOLONG", "ELOOP", "EBUSY")
+    if hasattr(errno, name)
+)  # fmt: skip
+
+
+_USER_OSERRORS = (
+    FileNotFoundError, PermissionError, FileExistsError, IsADirectoryError, NotADirectoryError,
+)  # fmt: skip
+
+
+def is_user_error(exc: BaseException) -> bool:
+    """True if ``exc`` is bad input or a refused run (printed as one line), not a bug.
+
+    ``ValueError`` (validation, and the package's own error types derived from it), a
+    ``MemoryError`` of a refused work size, a missing file, a wrong path or no permission
+    (``FileNotFoundError``, ``PermissionError``, ...), and the other ``OSError`` cases of
+    :data:`USER_ERRNOS` (a full or read-only file system), or one without a number that
+    names its file.
+    """
+    from .io.atomic import is_no_space
+
+    if isinstance(exc, (ValueError, MemoryError)) or is_no_space(exc):
+        return True
+    if isinstance(exc, _USER_OSERRORS):
+        return True
+    if isinstance(exc, OSError):
+        return exc.errno in USER_ERRNOS or (exc.errno is None and bool(exc.filename))
+    return False
+
+
+def _exit_if_hdf5_is_wedged(exc: BaseException) -> None:
+    """After HDF5 itself ran out of space, leave at once with status 1.
+
+    The HDF5 library cannot close a file whose writes failed: at interpreter exit it
+    crashes the process (a segmentation fault, exit 139) after the one-line message.  Only
+    when HDF5 reported the full disk (its message carries ``errno = 28``) and h5py still
+    holds a file open.
+    """
+    from .io.atomic import is_no_space
+
+    h5py = sys.modules.get("h5py")
+    if h5py is None or not is_no_space(exc) or "errno = 28" not in _chain_text(exc):
+        return
+    if h5py.h5f.get_obj_ids(types=h5py.h5f.OBJ_FILE):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(1)
+
+
+def _chain_text(exc: BaseException | None) -> str:
+    parts = []
+    while exc is not None and len(parts) < 8:
+        parts.append(str(exc))
+        exc = exc.__cause__ or exc.__context__
+    return " ".join(parts)
 
 
 def one_line(exc: BaseException) -> str:

@@ -92,7 +92,7 @@ def run_coarse(args: argparse.Namespace) -> int:
     import numpy as np
     import pde
 
-    from ..io import atomic_output, check_output, open_trajectory, write_json
+    from ..io import atomic_output, check_free_space, check_output, open_trajectory, write_json
     from .averaging import average_snapshots
     from .fields import check_grid_budget, parse_fields
     from .kernel import GaussianKernel
@@ -170,6 +170,7 @@ def run_coarse(args: argparse.Namespace) -> int:
     }
     # both outputs are complete or neither replaces an existing file: the storage is
     # renamed onto --out only after the profiles file was written
+    check_free_space(out, sum(r.fields.data.nbytes + 256 for r in results), "the fields")
     with atomic_output(out) as tmp:
         storage = pde.FileStorage(tmp, info=info, write_mode="truncate")
         storage.start_writing(results[0].fields)

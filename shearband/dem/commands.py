@@ -152,6 +152,7 @@ def _check_new_run(args: argparse.Namespace) -> None:
 
 def run_command(args: argparse.Namespace) -> int:
     """Execute ``shearband dem``."""
+    from ..io import NoSpaceError
     from .engine import DEMBlowUpError
     from .runner import where_is_the_output
     from .simulation import Simulation
@@ -185,6 +186,11 @@ def run_command(args: argparse.Namespace) -> int:
     except DEMBlowUpError as exc:
         where = "" if sim is None else where_is_the_output(sim)
         raise ValueError(f"{exc} {where[:1].upper()}{where[1:]}".rstrip()) from exc
+    except NoSpaceError as exc:
+        where = "" if sim is None else where_is_the_output(sim)
+        final = sim.plan.path if sim is not None and sim.plan is not None else None
+        detail = "; ".join(p for p in (exc.detail, where) if p)
+        raise NoSpaceError(final or exc.path, detail) from exc
     except KeyboardInterrupt:
         if sim is not None and sim.plan is not None:
             print(f"shearband dem: {where_is_the_output(sim)}", file=sys.stderr)

@@ -19,7 +19,15 @@ from __future__ import annotations
 from typing import Any
 
 from .._lazy import load_export
-from .atomic import atomic_output, commit_partial, partial_name, write_text_atomic
+from .atomic import (
+    NoSpaceError,
+    atomic_output,
+    check_free_space,
+    commit_partial,
+    is_no_space,
+    partial_name,
+    write_text_atomic,
+)
 from .frame import Frame
 from .jsonfile import dumps, read_json, to_jsonable, write_json
 from .lock import ExclusiveLock, LockedError
@@ -42,14 +50,17 @@ __all__ = [
     "H5MDReader",
     "H5MDWriter",
     "LockedError",
+    "NoSpaceError",
     "OutputError",
     "TimeSeries",
     "TrajectoryError",
     "TrajectoryReader",
     "atomic_output",
+    "check_free_space",
     "check_output",
     "commit_partial",
     "dumps",
+    "is_no_space",
     "new_run_id",
     "open_trajectory",
     "partial_name",

@@ -9,6 +9,12 @@ an existing file of that name exactly as it was; its partial output is removed, 
 named in the error when ``keep_partial=True`` (for long runs whose partial output is worth
 looking at).
 
+A full file system is one error, :class:`NoSpaceError` ("no space left writing FILE"):
+writers that know their size ask :func:`check_free_space` before they start (HDF5 cannot
+recover from a failed write: the library is left in a state that crashes the process at
+exit), and a writer that still runs out of space inside :func:`atomic_output` has its error
+turned into a :class:`NoSpaceError` naming the final file.
+
 Written by hand because the standard library has no atomic-file context manager; the
 rename is :func:`os.replace`, atomic on POSIX within one file system.
 """
@@ -16,14 +22,98 @@ rename is :func:`os.replace`, atomic on POSIX within one file system.
 from __future__ import annotations
 
 import contextlib
+import errno
 import logging
 import os
+import shutil
 from collections.abc import Iterator
 from pathlib import Path
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["atomic_output", "commit_partial", "partial_name", "write_text_atomic"]
+__all__ = [
+    "NoSpaceError",
+    "atomic_output",
+    "check_free_space",
+    "commit_partial",
+    "is_no_space",
+    "partial_name",
+    "write_text_atomic",
+]
+
+#: Space kept free beyond a writer's own estimate (bytes): HDF5 metadata, file-system slack.
+SPACE_MARGIN = 1 << 20
+
+_NO_SPACE_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT})
+
+
+class NoSpaceError(OSError):
+    """The file system holding ``path`` is full (or the user's quota is used up).
+
+    ``str(exc)`` is ``"no space left writing PATH"`` and what is known of the need.
+    """
+
+    def __init__(self, path: str | os.PathLike, detail: str = "") -> None:
+        self.path = os.fspath(path)
+        self.detail = detail
+        text = f"no space left writing {self.path}" + (f" ({detail})" if detail else "")
+        super().__init__(errno.ENOSPC, text)
+
+    def __str__(self) -> str:
+        return str(self.strerror)
+
+    def __reduce__(self) -> tuple:  # picklable across worker processes
+        return (type(self), (self.path, self.detail))
+
+
+def is_no_space(exc: BaseException | None) -> bool:
+    """True if ``exc`` (or what caused it) is a full file system: ``ENOSPC``/``EDQUOT``, also
+    as HDF5 reports it inside a message (``errno = 28``)."""
+    seen = 0
+    while exc is not None and seen < 8:
+        if isinstance(exc, OSError) and exc.errno in _NO_SPACE_ERRNOS:
+            return True
+        text = str(exc)
+        if isinstance(exc, (OSError, RuntimeError)) and (
+            f"errno = {errno.ENOSPC}," in text or "No space left on device" in text
+        ):
+            return True
+        exc = exc.__cause__ or exc.__context__
+        seen += 1
+    return False
+
+
+def _mb(n: float) -> str:
+    return f"{n / 1e6:.3g} MB"
+
+
+def check_free_space(path: str | os.PathLike, nbytes: float, what: str = "") -> None:
+    """Refuse to start writing about ``nbytes`` bytes to ``path`` without room for them.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file to be written (its nearest existing directory is asked).
+    nbytes : float
+        The writer's estimate of what it will add (bytes); :data:`SPACE_MARGIN` is added.
+    what : str
+        What is written, for the message.
+
+    Raises
+    ------
+    NoSpaceError
+        If the file system has less free space than ``nbytes + SPACE_MARGIN``.
+    """
+    d = Path(path).absolute().parent
+    while not d.exists() and d != d.parent:
+        d = d.parent
+    try:
+        free = shutil.disk_usage(d).free
+    except OSError:  # pragma: no cover - a file system that does not say
+        return
+    if free < nbytes + SPACE_MARGIN:
+        need = f"{what} needs about {_mb(nbytes)}" if what else f"about {_mb(nbytes)} needed"
+        raise NoSpaceError(path, f"{need}, {_mb(free)} free on {d}")
 
 
 def partial_name(path: str | os.PathLike, tag: str | None = None) -> Path:
@@ -100,6 +190,8 @@ def atomic_output(path: str | os.PathLike, *, keep_partial: bool = False) -> Ite
                     exc.add_note(msg)
             else:
                 tmp.unlink()
+        if is_no_space(exc) and not isinstance(exc, NoSpaceError):
+            raise NoSpaceError(final) from exc
         raise
 
 

@@ -42,6 +42,7 @@ import h5py
 import numpy as np
 
 from .. import __version__, units
+from .atomic import check_free_space
 from .frame import Frame
 from .trajectory import TimeSeries, TrajectoryError, TrajectoryReader
 
@@ -295,6 +296,8 @@ class H5MDWriter:
                 f"frame has {frame.n} particles, the trajectory {self.path} {self.n_particles}"
             )
         k = self.n_frames
+        size = frame.positions.nbytes + frame.velocities.nbytes + 8 * frame.n + 256
+        check_free_space(self.path, 2 * size, "a trajectory frame")
         values = (
             frame.positions,
             frame.velocities,
@@ -350,6 +353,9 @@ class H5MDWriter:
 
     def flush(self) -> None:
         """Write the buffered time-series rows and flush the file to disk."""
+        size = sum(sum(np.asarray(v).nbytes + 16 for v in rows[0]) for rows in self._pending.values())
+        if size:
+            check_free_space(self.path, 2 * size, "the observables' rows")
         for name, (values, steps, times) in self._pending.items():
             if not steps:
                 continue

@@ -22,7 +22,7 @@ import numpy as np
 import pde
 from pde.fields.base import FieldBase
 
-from ..io import atomic_output, to_jsonable
+from ..io import atomic_output, check_free_space, to_jsonable
 
 __all__ = ["UNITS", "FieldSeries", "read_fields", "read_info", "write_fields"]
 
@@ -82,6 +82,7 @@ def write_fields(
     times = [float(t) for t in times]
     if not fields or len(fields) != len(times):
         raise ValueError(f"{len(fields)} fields for {len(times)} times: need as many, >= 1")
+    check_free_space(path, sum(f.data.nbytes for f in fields) + 64 * len(fields), "the fields")
     with atomic_output(path) as tmp:
         storage = pde.FileStorage(tmp, info=to_jsonable(dict(info)), write_mode="truncate")
         try:

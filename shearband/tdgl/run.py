@@ -28,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from ..io import atomic_output
+from ..io import atomic_output, check_free_space
 from .coefficients import TDGLCoefficients
 from .grid import check_state, wavenumbers
 from .pdes import HybridTDGLBase, equation_class
@@ -380,6 +380,10 @@ def run_tdgl(
         return TDGLRunResult(eq, final, stats, memory, stopped, info=diag, guard=guard)
 
     out = Path(out)
+    stores = len(store_at) if isinstance(store_at, (list, tuple)) else (t1 - t0) / store_at + 1
+    rows = (t1 - t0) / interval + 1 + len(proj)
+    need = stores * state.data.nbytes + rows * (state.data.nbytes // max(1, state.grid.shape[0]))
+    check_free_space(out, need, "the TDGL states")
     outcome: dict[str, Any] = {}
     info = dict(info or {})
     if coefficients.kelvin != "none" and state.grid.num_axes == 2:
