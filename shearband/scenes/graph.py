@@ -243,13 +243,8 @@ def _check_tdgl_dt(scene: Scene, until: float) -> None:
     """Refuse a ``tdgl.dt`` the TDGL stage would step past its recorded times with."""
     from ..tdgl.run import check_dt_resolves
     from .loader import SceneError
-    from .stages.tdgl import STATISTICS_ROWS
-
     t = scene.tdgl
     try:
-        check_dt_resolves(
-            t.dt, 0.0, until, until / STATISTICS_ROWS, np.linspace(0.0, until, t.projections),
-            name="",
-        )  # fmt: skip
+        check_dt_resolves(t.dt, 0.0, until, np.linspace(0.0, until, t.projections), name="")
     except ValueError as exc:
         raise SceneError(str(exc).lstrip(), "tdgl.dt", scene.path) from None

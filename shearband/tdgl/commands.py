@@ -53,8 +53,7 @@ def _check_args(args: Any) -> None:
             )
     from .run import check_dt_resolves
 
-    interval = args.interval if args.interval is not None else args.until / 100
-    check_dt_resolves(args.dt, 0.0, args.until, interval, args.projection_times or (), "--dt")
+    check_dt_resolves(args.dt, 0.0, args.until, args.projection_times or (), "--dt")
 
 
 def run_tdgl_command(args: Any) -> int:

@@ -158,21 +158,21 @@ def check_solver(solver: Any, option: str = "solver") -> None:
 
 
 def check_dt_resolves(
-    dt: float, t0: float, t1: float, statistics_interval: float,
-    projection_times: Sequence[float] = (), name: str = "dt",
+    dt: float, t0: float, t1: float, projection_times: Sequence[float] = (), name: str = "dt"
 ) -> None:
-    """Refuse a time step longer than the spacing of the times the run records.
+    """Refuse a time step longer than the run or the spacing of its projection times.
 
-    A step of ``dt`` (units ``tau``) above the statistics interval, the spacing of the
-    projection times or the run itself records the same time again and again
-    (``[0, 10, 10, ...]``); it must resolve them.
+    The projections are recorded at the first step past each listed time: a step of ``dt``
+    (units ``tau``) above their spacing records one state under several times
+    (``[0, 10, 10, ...]``).  (A constant storage or statistics interval below ``dt`` only
+    records fewer rows, at the steps.)
 
     Raises
     ------
     ValueError
         Naming ``name``, its value and the largest accepted value.
     """
-    spacings = {"the run's length": t1 - t0, "the statistics interval": statistics_interval}
+    spacings = {"the run's length": t1 - t0}
     proj = np.sort(np.asarray(projection_times, dtype=float))
     if proj.size >= 2:
         spacings["the spacing of the projection times"] = float(np.min(np.diff(proj)))
@@ -341,7 +341,7 @@ def run_tdgl(
     proj = [float(p) for p in projection_times or ()]
     if any(not math.isfinite(p) for p in proj):
         raise ValueError(f"projection_times = {proj!r} must be finite")
-    check_dt_resolves(dt, t0, t1, interval, proj)
+    check_dt_resolves(dt, t0, t1, proj)
     amax = float(np.max(np.abs(state.data)))
     if amax > guard_bound:
         raise ValueError(

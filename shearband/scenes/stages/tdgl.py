@@ -102,10 +102,6 @@ class TDGLOutput(StageOutput):
         return {k: v for k, v in files.items() if v is not None}
 
 
-#: Rows of the amplitude statistics table of a TDGL stage (evenly spaced over its run).
-STATISTICS_ROWS = 50
-
-
 def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> TDGLOutput:
     """Run the hybrid TDGL with the coefficients of ``cfg["coefficients_stage"]``."""
     from ...compare.amplitude import carrier_mode, density_scale, envelope_to_modes
@@ -165,7 +161,7 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
             t_range=(tau0, until),
             dt=cfg["dt"],
             order=order,
-            statistics_interval=(until - tau0) / STATISTICS_ROWS,
+            statistics_interval=(until - tau0) / 50,
             projection_times=list(proj),
             storage_interrupts=snap_times or until - tau0,
             guard_interval=cfg["dt"] * 10,
