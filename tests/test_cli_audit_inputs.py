@@ -448,7 +448,7 @@ def _full_disk(monkeypatch, free: int = 1000) -> None:
 )  # fmt: skip
 def test_a_full_disk_is_one_line_and_leaves_no_finished_file(argv, workdir, capsys, monkeypatch):
     _full_disk(monkeypatch)
-    refused(argv, r"no space left writing .*t\.h5 \(.*needs about .* MB free", workdir, capsys,
+    refused(argv, r"no space left writing .*t\.h5 \(about .* MB needed for .* MB free", workdir, capsys,
             monkeypatch)  # fmt: skip
     assert not (workdir / "t.h5").exists()
 
@@ -458,7 +458,7 @@ def test_a_full_disk_in_coarse_is_one_line(mode_run, workdir, capsys, monkeypatc
     _full_disk(monkeypatch)
     refused(
         ["coarse", "steady.h5", "--out", "f.h5", "--grid", "16", "--no-progress"],
-        r"no space left writing f\.h5 \(the fields need", workdir, capsys, monkeypatch,
+        r"no space left writing f\.h5 \(about .* MB needed for the fields, .* MB free", workdir, capsys, monkeypatch,
     )  # fmt: skip
     assert not (workdir / "f.h5").exists()
 

@@ -112,7 +112,7 @@ def check_free_space(path: str | os.PathLike, nbytes: float, what: str = "") -> 
     except OSError:  # pragma: no cover - a file system that does not say
         return
     if free < nbytes + SPACE_MARGIN:
-        need = f"{what} needs about {_mb(nbytes)}" if what else f"about {_mb(nbytes)} needed"
+        need = f"about {_mb(nbytes)} needed" + (f" for {what}" if what else "")
         raise NoSpaceError(path, f"{need}, {_mb(free)} free on {d}")
 
 
