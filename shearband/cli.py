@@ -293,7 +293,7 @@ def _exit_if_hdf5_is_wedged(exc: BaseException) -> None:
 
 
 def _chain_text(exc: BaseException | None) -> str:
-    parts = []
+    parts: list[str] = []
     while exc is not None and len(parts) < 8:
         parts.append(str(exc))
         exc = exc.__cause__ or exc.__context__

@@ -57,8 +57,8 @@ def run_bench(args: argparse.Namespace) -> int:
     import numpy as np
 
     from ..coarse import coarse_grain, reference_coarse_grain
-    from . import int_list
     from ..params import ShearBox
+    from . import int_list
 
     if args.threads is not None:
         numba.set_num_threads(args.threads)

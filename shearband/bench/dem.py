@@ -210,7 +210,6 @@ def run_bench(args: argparse.Namespace) -> int:
             print("loss err: mean oblique-collision energy loss against dt = t_c/400")
         return 0
     from ..dem.config import max_threads
-
     from . import int_list
 
     sizes = int_list(args.sizes, "--sizes", 2)

@@ -536,7 +536,6 @@ def _plot(records: list[dict[str, Any]], path: str) -> None:
 
 def _command(args: Any) -> int:
     from ..io import check_output, dumps, write_json
-
     from . import int_list, positive_time
 
     if args.out:
@@ -549,7 +548,9 @@ def _command(args: Any) -> int:
     positive_time(args.tau_end, "--tau-end")
     positive_time(args.le_tau_end, "--le-tau-end")
     if args.steps_at_bound < 1:
-        raise ValueError(f"--steps-at-bound {args.steps_at_bound} is outside the valid range [1, inf)")
+        raise ValueError(
+            f"--steps-at-bound {args.steps_at_bound} is outside the valid range [1, inf)"
+        )
     load = os.getloadavg()
     result: dict[str, Any] = {"load_average": load, "cpu_count": os.cpu_count()}
     if args.stability:

@@ -353,7 +353,9 @@ class H5MDWriter:
 
     def flush(self) -> None:
         """Write the buffered time-series rows and flush the file to disk."""
-        size = sum(sum(np.asarray(v).nbytes + 16 for v in rows[0]) for rows in self._pending.values())
+        size = sum(
+            sum(np.asarray(v).nbytes + 16 for v in rows[0]) for rows in self._pending.values()
+        )
         if size:
             check_free_space(self.path, 2 * size, "the observables' rows")
         for name, (values, steps, times) in self._pending.items():
@@ -437,8 +439,7 @@ class H5MDReader(TrajectoryReader):
             raise TrajectoryError(f"trajectory {self.path}: box edges {edges} are not square")
         if not (math.isfinite(edges[0]) and edges[0] > 0):
             raise TrajectoryError(
-                f"trajectory {self.path}: box edges {edges} are outside the valid range "
-                "(0, inf) d"
+                f"trajectory {self.path}: box edges {edges} are outside the valid range (0, inf) d"
             )
         self.box_length = float(edges[0])
         self._vel = part.get("velocity/value")

@@ -243,6 +243,7 @@ def _check_tdgl_dt(scene: Scene, until: float) -> None:
     """Refuse a ``tdgl.dt`` the TDGL stage would step past its recorded times with."""
     from ..tdgl.run import check_dt_resolves
     from .loader import SceneError
+
     t = scene.tdgl
     try:
         check_dt_resolves(t.dt, 0.0, until, np.linspace(0.0, until, t.projections), name="")

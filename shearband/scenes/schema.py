@@ -178,7 +178,11 @@ SCHEMA: tuple[Section, ...] = (
                 **_POS,
             ),
             Key(
-                "seed", "int", "Random seed of the initial state.", default=0, low=0,
+                "seed",
+                "int",
+                "Random seed of the initial state.",
+                default=0,
+                low=0,
                 high=2**63 - 1,
             ),
             Key(

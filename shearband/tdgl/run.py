@@ -158,7 +158,11 @@ def check_solver(solver: Any, option: str = "solver") -> None:
 
 
 def check_dt_resolves(
-    dt: float, t0: float, t1: float, projection_times: Sequence[float] = (), name: str = "dt"
+    dt: float,
+    t0: float,
+    t1: float,
+    projection_times: Sequence[float] | np.ndarray = (),
+    name: str = "dt",
 ) -> None:
     """Refuse a time step longer than the run or the spacing of its projection times.
 

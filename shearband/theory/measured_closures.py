@@ -405,7 +405,7 @@ def measured_closures_from_doc(
     except (KeyError, TypeError, ValueError, IndexError) as exc:
         raise ValueError(f"rheology file {where} lacks the reduced closures ({exc})") from None
     if not pts:
-        raise ValueError(f"rheology file {where} holds no points (\"points\": [])")
+        raise ValueError(f'rheology file {where} holds no points ("points": [])')
     for k, v in red.items():
         if v.shape != (len(pts), 2):
             raise ValueError(
