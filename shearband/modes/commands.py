@@ -152,7 +152,7 @@ def _check_spectrum_args(args: argparse.Namespace) -> None:
     check_output(args.out, force=args.force, option="--out")
     if args.plot:
         check_output(args.plot, inputs=[args.out], force=args.force, option="--plot")
-    if args.keep_runs:
+    if getattr(args, "keep_runs", None):
         keep = check_output(args.keep_runs, directory=True, option="--keep-runs")
         for name in run_file_names(args):
             check_output(keep / name, inputs=[args.out, args.plot], force=args.force,

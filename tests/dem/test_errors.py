@@ -21,7 +21,7 @@ TC = ContactLaw().contact_time
         ({"dt": -1e-3}, r"dt = .* outside"),
         ({"dt": math.nan}, r"dt must be finite"),
         ({"dt": math.inf}, r"dt must be finite"),
-        ({"seed": -1}, r"seed = -1 is outside the valid range \[0, inf\)"),
+        ({"seed": -1}, r"seed = -1 is outside the valid range \[0, 9223372036854775807\]"),
         ({"initial": "lattice"}, r"initial = 'lattice' is not one of"),
         ({"seed_amplitude": 0.2}, r"seed_amplitude = 0.2 needs initial='seeded'"),
         ({"initial": "seeded", "seed_amplitude": 1.0}, r"seed_amplitude = 1.0 is outside"),
