@@ -58,6 +58,7 @@ def run_bench(args: argparse.Namespace) -> int:
 
     from ..coarse import coarse_grain, reference_coarse_grain
     from ..params import ShearBox
+    from . import int_list
 
     if args.threads is not None:
         numba.set_num_threads(args.threads)
@@ -70,7 +71,7 @@ def run_bench(args: argparse.Namespace) -> int:
     offset = 0.37 * L
     chunk = min(args.reference_particles, args.n)
     records = []
-    for cells in (int(c) for c in args.grids.split(",")):
+    for cells in int_list(args.grids, "--grids", 2):
         for fields in ("nu", "nu,u,w,theta"):
             v = None if fields == "nu" else vel
 

@@ -210,8 +210,9 @@ def run_bench(args: argparse.Namespace) -> int:
             print("loss err: mean oblique-collision energy loss against dt = t_c/400")
         return 0
     from ..dem.config import max_threads
+    from . import int_list
 
-    sizes = [int(v) for v in str(args.sizes).split(",") if v.strip()]
+    sizes = int_list(args.sizes, "--sizes", 2)
     steps = 2000 if args.quick else 20000
     records = []
     for n in sizes:

@@ -118,7 +118,7 @@ def _check_spectrum_args(args: argparse.Namespace) -> None:
     nu, L = args.area_fraction, args.box_length
     if not (0 < nu < 0.7):
         raise ValueError(f"--area-fraction {nu!r} is outside the valid range (0, 0.7)")
-    if not (L >= 10):
+    if not (10 <= L < math.inf):
         raise ValueError(f"--box-length {L!r} is outside the valid range [10, inf)")
     if not (1 <= args.modes <= 16):
         raise ValueError(f"--modes {args.modes} is outside the valid range [1, 16]")
@@ -143,17 +143,39 @@ def _check_spectrum_args(args: argparse.Namespace) -> None:
         raise ValueError(f"--restitution {args.restitution!r} is outside the valid range (0, 1)")
     for opt in ("seeded_time", "steady_time"):
         v = getattr(args, opt)
-        if v is not None and not (v > 100):
+        if v is not None and not (100 < v < math.inf):
             raise ValueError(
                 f"--{opt.replace('_', '-')} {v!r} is outside the valid range (100, inf)"
             )
-    if args.seed < 0:
-        raise ValueError(f"--seed {args.seed} is outside the valid range [0, inf)")
+    from ..dem.config import MAX_SEED
+
+    # the runs take seeds SEED + 999 .. SEED + 100 (amplitudes + 1) + replicas (_specs)
+    top = MAX_SEED - max(1001, 100 * (len(args.amplitudes) + 1) + args.replicas)
+    if not 0 <= args.seed <= top:
+        raise ValueError(f"--seed {args.seed} is outside the valid range [0, {top}]")
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers {args.workers} is outside the valid range [1, inf)")
     check_output(args.out, force=args.force, option="--out")
     if args.plot:
         check_output(args.plot, inputs=[args.out], force=args.force, option="--plot")
+    if getattr(args, "keep_runs", None):
+        keep = check_output(args.keep_runs, directory=True, option="--keep-runs")
+        for name in run_file_names(args):
+            check_output(keep / name, inputs=[args.out, args.plot], force=args.force,
+                         option="--keep-runs")  # fmt: skip
+
+
+def run_file_names(args: argparse.Namespace) -> list[str]:
+    """The trajectory files a spectroscopy writes into its run directory (``--keep-runs``)."""
+    names = []
+    if args.method in ("fluctuation", "both"):
+        names += [f"steady{r}.h5" for r in range(2)]
+    if args.method in ("seeded", "both"):
+        names += [
+            f"seeded_a{ia}_r{r}.h5" for ia in range(len(args.amplitudes))
+            for r in range(args.replicas)
+        ]  # fmt: skip
+    return names
 
 
 def _box_n(args: argparse.Namespace) -> int:
@@ -516,6 +538,19 @@ def spectrum_command(args: argparse.Namespace) -> int:
 
 
 # ---------------------------------------------------------------------------------- modes
+def _refuse_repeated(paths: list[Path]) -> None:
+    """Refuse a trajectory given twice (by name, link or inode): its runs are not independent."""
+    from ..io import same_file
+
+    for i, p in enumerate(paths):
+        for q in paths[:i]:
+            if same_file(p, q):
+                raise ValueError(
+                    f"trajectory {p} is given twice (also as {q}); every trajectory must be a "
+                    "different run"
+                )
+
+
 def modes_command(args: argparse.Namespace) -> int:
     """Execute ``shearband modes``."""
     from ..io import check_output, dumps, write_json
@@ -526,6 +561,7 @@ def modes_command(args: argparse.Namespace) -> int:
     for p in paths:
         if not p.exists():
             raise FileNotFoundError(2, "No such file or directory", str(p))
+    _refuse_repeated(paths)
     if not (1 <= args.modes <= 16):
         raise ValueError(f"--modes {args.modes} is outside the valid range [1, 16]")
     if args.discard < 0:
@@ -553,6 +589,11 @@ def modes_command(args: argparse.Namespace) -> int:
         (m, b, None) for m, b, _ in result["estimates"]
     ]
     records = _records(estimates, nu0, float(e), L)
+    if not records:
+        raise ValueError(
+            f"no mode could be measured from {', '.join(map(str, paths))} (--method {method}): "
+            "the series are too short or constant"
+        )
     doc = {"records": records, "trajectories": [str(p) for p in paths]}
     write_json(args.out, doc)
     if args.json:

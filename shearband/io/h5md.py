@@ -51,6 +51,7 @@ import h5py
 import numpy as np
 
 from .. import __version__, units
+from .atomic import check_free_space
 from .frame import Frame
 from .h5md_metadata import (
     _VALUE_UNITS,
@@ -334,6 +335,8 @@ class H5MDWriter:
                 f"frame has {frame.n} particles, the trajectory {self.path} {self.n_particles}"
             )
         k = self.n_frames
+        size = frame.positions.nbytes + frame.velocities.nbytes + 8 * frame.n + 256
+        check_free_space(self.path, 2 * size, "a trajectory frame")
         values = (
             frame.positions,
             frame.velocities,
@@ -389,6 +392,11 @@ class H5MDWriter:
 
     def flush(self) -> None:
         """Write the buffered time-series rows and flush the file to disk."""
+        size = sum(
+            sum(np.asarray(v).nbytes + 16 for v in rows[0]) for rows in self._pending.values()
+        )
+        if size:
+            check_free_space(self.path, 2 * size, "the observables' rows")
         for name, (values, steps, times) in self._pending.items():
             if not steps:
                 continue
@@ -468,6 +476,10 @@ class H5MDReader(TrajectoryReader):
             ) from None
         if edges.shape != (2,) or not np.isclose(edges[0], edges[1]):
             raise TrajectoryError(f"trajectory {self.path}: box edges {edges} are not square")
+        if not (math.isfinite(edges[0]) and edges[0] > 0):
+            raise TrajectoryError(
+                f"trajectory {self.path}: box edges {edges} are outside the valid range (0, inf) d"
+            )
         self.box_length = float(edges[0])
         self._vel = part.get("velocity/value")
         self._ids = part.get("id/value")

@@ -51,6 +51,9 @@ def _check_args(args: Any) -> None:
             raise ValueError(
                 f"--projection-times {t!r} is outside the valid range [0, --until {args.until:g}]"
             )
+    from .run import check_dt_resolves
+
+    check_dt_resolves(args.dt, 0.0, args.until, args.projection_times or (), "--dt")
 
 
 def choose_order(

@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from ..io import atomic_output
+from ..io import atomic_output, check_free_space
 from ..workload import MAX_TDGL_CELLS, check_tdgl_run
 from .coefficients import TDGLCoefficients
 from .grid import check_state, wavenumbers
@@ -56,6 +56,9 @@ INITIAL_KINDS = ("noise", "white", "uniform")
 #: Largest grid (cells) a run accepts: 2048^2, about 1.3 GB of solver memory (the ETDRK4
 #: step holds ~20 complex arrays of the grid's size, 16 bytes per cell each).
 MAX_CELLS = MAX_TDGL_CELLS
+#: Fewest cells per axis a run accepts (an axis of 2 or 3 cells resolves one wavenumber
+#: besides 0; a run on it finishes and means nothing).
+MIN_CELLS = 4
 
 
 class _Stopped(Exception):
@@ -127,11 +130,14 @@ class TDGLRunResult:
 
 
 def check_grid_size(shape: Sequence[int], name: str = "grid") -> tuple[int, ...]:
-    """Refuse grids of fewer than 1 or more than 2 axes, < 2 cells per axis, or more than
-    :data:`MAX_CELLS` cells in all; return the shape as a tuple."""
+    """Refuse grids of fewer than 1 or more than 2 axes, fewer than :data:`MIN_CELLS` cells
+    per axis, or more than :data:`MAX_CELLS` cells in all; return the shape as a tuple."""
     shape = tuple(int(n) for n in shape)
-    if len(shape) not in (1, 2) or min(shape) < 2:
-        raise ValueError(f"{name} {'x'.join(map(str, shape))}: need 1 or 2 sizes >= 2")
+    if len(shape) not in (1, 2) or min(shape) < MIN_CELLS:
+        raise ValueError(
+            f"{name} {'x'.join(map(str, shape))}: need 1 or 2 sizes >= {MIN_CELLS} (fewer "
+            "cells resolve at most one wavenumber besides 0)"
+        )
     cells = math.prod(shape)
     if cells > MAX_CELLS:
         raise ValueError(
@@ -152,6 +158,37 @@ def check_solver(solver: Any, option: str = "solver") -> None:
     names = sorted(n for n in registered_solvers() if not n.endswith("Solver"))
     if solver not in names:
         raise ValueError(f"{option} {solver!r} is not a py-pde solver ({', '.join(names)})")
+
+
+def check_dt_resolves(
+    dt: float,
+    t0: float,
+    t1: float,
+    projection_times: Sequence[float] | np.ndarray = (),
+    name: str = "dt",
+) -> None:
+    """Refuse a time step longer than the run or the spacing of its projection times.
+
+    The projections are recorded at the first step past each listed time: a step of ``dt``
+    (units ``tau``) above their spacing records one state under several times
+    (``[0, 10, 10, ...]``).  (A constant storage or statistics interval below ``dt`` only
+    records fewer rows, at the steps.)
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``, its value and the largest accepted value.
+    """
+    spacings = {"the run's length": t1 - t0}
+    proj = np.sort(np.asarray(projection_times, dtype=float))
+    if proj.size >= 2:
+        spacings["the spacing of the projection times"] = float(np.min(np.diff(proj)))
+    what, finest = min(spacings.items(), key=lambda kv: kv[1])
+    if dt > finest * (1 + 1e-9):
+        raise ValueError(
+            f"{name} = {dt:g} is above {what} ({finest:.4g} tau): the recorded times would "
+            f"repeat; the valid range is (0, {finest:.4g}]"
+        )
 
 
 def _positive(name: str, value: Any) -> float:
@@ -306,6 +343,8 @@ def run_tdgl(
     check_state(state, finite=True)
     check_grid_size(state.grid.shape)
     t0, t1 = _time_range(t_range)
+    for label in ("D1", "D2"):
+        getattr(coefficients, label).check_range(t0, t1, label)
     dt = _positive("dt", dt)
     interval = (
         (t1 - t0) / 100
@@ -317,6 +356,7 @@ def run_tdgl(
     proj = [float(p) for p in projection_times or ()]
     if any(not math.isfinite(p) for p in proj):
         raise ValueError(f"projection_times = {proj!r} must be finite")
+    check_dt_resolves(dt, t0, t1, proj)
     check_tdgl_run(
         state.grid.shape, t1 - t0, dt, projection_values=len(proj) * state.grid.shape[-1]
     )
@@ -360,6 +400,10 @@ def run_tdgl(
         return TDGLRunResult(eq, final, stats, memory, stopped, info=diag, guard=guard)
 
     out = Path(out)
+    stores = len(store_at) if isinstance(store_at, (list, tuple)) else (t1 - t0) / store_at + 1
+    rows = (t1 - t0) / interval + 1 + len(proj)
+    need = stores * state.data.nbytes + rows * (state.data.nbytes // max(1, state.grid.shape[0]))
+    check_free_space(out, need, "the TDGL states")
     outcome: dict[str, Any] = {}
     info = dict(info or {})
     if coefficients.kelvin != "none" and state.grid.num_axes == 2:
