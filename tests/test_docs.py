@@ -112,6 +112,7 @@ def test_the_build_check_flags_a_paragraph_starting_with_a_pipe():
     """conf.py's doctree check: a broken table renders as a paragraph of pipes; -W fails it."""
     import sys
 
+    pytest.importorskip("docutils")  # the docs extra (sphinx) brings it
     from docutils import nodes
     from docutils.utils import new_document
 

@@ -219,6 +219,17 @@ def test_solver_follows_pypde_conventions(coeffs, smooth):
         state, t_range=0.5, dt=0.01, solver="etdrk4", adaptive=True, tracker=None, ret_info=True
     )
     assert info["solver"]["dt_adaptive"] and info["solver"]["dt_statistics"]["count"] > 0
+
+
+def test_solver_refuses_pypdes_numba_mpi_backend(coeffs, smooth):
+    """py-pde's numba_mpi backend (the ``mpi`` extra) is refused, naming the two it offers."""
+    pytest.importorskip("numba_mpi")  # py-pde loads its numba_mpi backend from it
+    from pde.solvers import Controller
+
+    from shearband.tdgl import ETDRK4Solver
+
+    state = smooth(default_grid((8, 8)))
+    eq = HybridTDGL3(coeffs)
     with pytest.raises(NotImplementedError, match="numba and numpy backends"):
         Controller(ETDRK4Solver(eq, backend="numba_mpi"), t_range=0.1, tracker=None).run(state)
 
