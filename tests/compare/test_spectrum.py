@@ -79,10 +79,44 @@ def test_eigenvector_profile_has_the_requested_density_and_the_eigenvector_ratio
         eigenvector_profile(0.3, E, 60.0, 1, "nonsense", "enskog", 0.2, 0.005)
 
 
-def test_finite_box_onsets_of_the_first_mode():
-    on = finite_box_onset(E, 60.0, "enskog")
-    assert on == pytest.approx(0.51, abs=0.01)
-    assert finite_box_onset(E, 60.0, "paper") is None  # stable up to 0.68 in this box
+def _mode_one_growth(nu, restitution, box_length, dissipation):
+    """Largest Re of the eigenvalues of mode 1's layering matrix, computed here directly
+    (``numpy.linalg.eigvals`` of ``layering_matrix`` at ``q = pi``, ``eps = 2/L``), not
+    through :func:`finite_box_onset`'s scan."""
+    from shearband.theory import BaseState
+    from shearband.theory.linear import layering_matrix
+
+    base = BaseState(nu, restitution, 2.0 / box_length, dissipation)
+    return float(np.max(np.linalg.eigvals(layering_matrix(base, math.pi)).real))
+
+
+@pytest.mark.parametrize("restitution, dissipation", [(E, "enskog"), (0.7, "paper")])
+def test_finite_box_onset_is_where_mode_one_first_turns_unstable(restitution, dissipation):
+    """Derived check: mode 1 is stable on a fine grid below the onset and unstable just above
+    it, and its leading rate vanishes there (to brentq's xtol = 1e-6 times the slope)."""
+    on = finite_box_onset(restitution, 60.0, dissipation)
+    assert on is not None and 0.02 < on < 0.68
+    below = np.linspace(0.02, on - 1e-4, 200)
+    assert max(_mode_one_growth(v, restitution, 60.0, dissipation) for v in below) < 0
+    assert _mode_one_growth(on + 1e-4, restitution, 60.0, dissipation) > 0
+    slope = (
+        _mode_one_growth(on + 1e-4, restitution, 60.0, dissipation)
+        - _mode_one_growth(on - 1e-4, restitution, 60.0, dissipation)
+    ) / 2e-4
+    assert abs(_mode_one_growth(on, restitution, 60.0, dissipation)) <= 2e-6 * abs(slope)
+
+
+def test_finite_box_onset_is_none_where_mode_one_stays_stable():
+    """Derived check: with the printed dissipation mode 1 is stable over the whole scan."""
+    assert finite_box_onset(E, 60.0, "paper") is None
+    grid = np.linspace(0.02, 0.68, 331)
+    assert max(_mode_one_growth(v, E, 60.0, "paper") for v in grid) < 0
+
+
+def test_finite_box_onsets_of_the_first_mode_are_unchanged():
+    """Change detector, not a derivation: the values the package itself gave when this test
+    was written (a move needs a reason); the two tests above check what an onset is."""
+    assert finite_box_onset(E, 60.0, "enskog") == pytest.approx(0.51, abs=0.01)
     assert finite_box_onset(0.7, 60.0, "paper") == pytest.approx(0.361, abs=0.005)
 
 
