@@ -130,7 +130,7 @@ def reference_coarse_grain(
                 gx += np.exp(-(dx**2) / w**2) * (np.abs(dx) <= r)
             gxs.append(gx)
         if normalisation == "grid":
-            zy = sum(g.sum(axis=1) for g in gys) * hy
+            zy = np.asarray(sum(g.sum(axis=1) for g in gys)) * hy
             zx = [g.sum(axis=1) * hx for g in gxs]
         else:
             zy = np.full(len(idx), cont)

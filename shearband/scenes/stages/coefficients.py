@@ -45,5 +45,5 @@ def coefficients_of(
     except ValueError as exc:
         if not record.get("D1_table") and not record.get("D2_table"):
             raise
-        layering = dict(record, tau_table=[], D1_table=[], D2_table=[])
+        layering: dict[str, Any] = dict(record, tau_table=[], D1_table=[], D2_table=[])
         return TDGLCoefficients.from_dict(layering), layering, f"D1/D2 tables dropped ({exc})"
