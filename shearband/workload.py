@@ -242,9 +242,15 @@ def check_work(
     """
     if work <= limit:
         return
-    cpu = f" (about {format_seconds(work / rate)} of CPU at {rate:.2g} per CPU-s)" if rate else ""
+    if not math.isfinite(work):  # an estimate past the float range (e.g. until_tau = 1e300)
+        shown, cpu = "more than 1e308", ""
+    else:
+        shown = f"{work:.3g}"
+        cpu = (
+            f" (about {format_seconds(work / rate)} of CPU at {rate:.2g} per CPU-s)" if rate else ""
+        )
     raise WorkloadError(
-        f"{subject} needs {work:.3g} {unit}{cpu}, over the limit of {limit:.3g} {unit}"
+        f"{subject} needs {shown} {unit}{cpu}, over the limit of {limit:.3g} {unit}"
     )
 
 

@@ -220,7 +220,7 @@ def test_spectrum_plan_particle_steps_are_the_runs_steps_times_n(workdir, capsys
     """The plan's total is N times the steps of the runs it lists (2 steady + R x A seeded)."""
     import argparse
 
-    from shearband.modes.commands import check_spectrum_work
+    from shearband.compare.commands import check_spectrum_work
 
     args = argparse.Namespace(
         area_fraction=0.3, box_length=60.0, restitution=None, method="both", replicas=5,

@@ -295,7 +295,7 @@ def test_export_lammps_refuses_a_step_count_lammps_cannot_hold(workdir, capsys, 
     (workdir / "huge.toml").write_text(text.replace("until_tau = 6.0", "until_tau = 1e300", 1))
     refused(
         ["export-lammps", "huge.toml", "--out", "lmp"],
-        r"dem\.until_tau = 1e\+300 of scene huge\.toml is 2\.\d+e\+305 DEM steps",
+        r"dem\.until_tau = 1e\+300 \(2\.\d+e\+305 steps.*more than 1e308 particle-steps",
         workdir, capsys, monkeypatch,
     )  # fmt: skip
     assert not (workdir / "lmp").exists()

@@ -9,6 +9,10 @@ too: to choose run lengths (the default run lengths
 follow the theory's slowest ``n = 1`` rate, the smaller of both dissipation options, so that
 the seeded ``n = 1`` slow rate reaches about 10 % or better) and to put its branches beside
 the measured ones.  Heavy imports are inside the functions.
+
+The module is longer than 600 lines because it still holds the spectroscopy workflow (the
+run plan, the work checks, the runs and their analysis) beside the two commands; that
+workflow is to become a library function that the commands and the spectrum stage call.
 """
 
 from __future__ import annotations

@@ -90,7 +90,7 @@ def plan_scan(
     seeds = [int(s) for s in seeds]
     if not seeds or len(set(seeds)) != len(seeds):
         raise ValueError(f"seeds = {seeds} must be a non-empty list of distinct integers")
-    from ..dem.config import MAX_SEED
+    from ..dem.config import MAX_SEED  # deferred: keeps the scan module light
 
     for s in seeds:
         if not 0 <= s <= MAX_SEED:

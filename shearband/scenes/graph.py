@@ -241,8 +241,8 @@ def targets(scene: Scene) -> list[str]:
 
 def _check_tdgl_dt(scene: Scene, until: float) -> None:
     """Refuse a ``tdgl.dt`` the TDGL stage would step past its recorded times with."""
-    from ..tdgl.run import check_dt_resolves
-    from .loader import SceneError
+    from ..tdgl.run import check_dt_resolves  # deferred: py-pde loads on use
+    from .loader import SceneError  # deferred: the loader imports this module
 
     t = scene.tdgl
     try:

@@ -167,8 +167,7 @@ class Scene:
         box = self.box()
         n = int(box.n)
         extra = (int(c["samples"]) - 1) * int(c["sample_every"])
-        steps = wl.dem_steps(until_tau=self.until_tau(), eps=box.eps, dt=self.time_step())
-        steps = steps + extra
+        steps = wl.dem_steps(until_tau=self.until_tau(), eps=box.eps, dt=self.time_step()) + extra
         replicas = int(d["replicas"])
         procs = max(1, min(replicas, os.cpu_count() or 1))
         frames = (len(c["taus"]) + int(c["history_points"])) * int(c["samples"])
