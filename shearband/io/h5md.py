@@ -34,6 +34,10 @@ checkpoint), so a resumed run can cut them back to the rows its checkpoint count
 
 The ``run_id`` attribute (a random hex string, or one the writer is given) names the run
 that wrote the file: a DEM checkpoint records it and a resume refuses a file of another run.
+
+The module is longer than 600 lines because the writer and the reader of one layout stay
+together (each change of the layout touches both); the metadata blocks are in
+:mod:`shearband.io.h5md_metadata`.
 """
 
 from __future__ import annotations
