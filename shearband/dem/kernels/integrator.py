@@ -18,11 +18,12 @@ from __future__ import annotations
 import types
 from typing import NamedTuple
 
+import numba
 import numpy as np
 from numba import njit, prange
 
-from .forces import _correct_contacts, _list_forced, _pair_segment
-from .geometry import lees_edwards_offset
+from .forces import _contact_force, _correct_contacts, _list_forced, _pair_segment, _touch
+from .geometry import _min_image, lees_edwards_offset
 from .meta import (
     FMETA_BOUND,
     FMETA_VCAP,
@@ -35,7 +36,7 @@ from .meta import (
     STATUS_OK,
     STATUS_OVERLAP,
 )
-from .neighbours import build_list, list_still_valid, reorder_by_cell
+from .neighbours import build_list, build_list_chunked, list_still_valid, reorder_by_cell
 
 
 class ParticleArrays(NamedTuple):
@@ -93,11 +94,15 @@ class StepParameters(NamedTuple):
     corrector: bool
 
 
-def _advance_impl(particles, lists, params, step0, nsteps):
+def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
     """Advance the state by ``nsteps`` velocity-Verlet steps starting at step ``step0``.
 
     Arguments: ``particles`` (:class:`ParticleArrays`), ``lists`` (:class:`ListArrays`),
-    ``params`` (:class:`StepParameters`), the step number ``step0`` and ``nsteps``.
+    ``params`` (:class:`StepParameters`), the step number ``step0``, ``nsteps`` and
+    ``nchunks``: 1 evaluates the pair forces in one fused serial pass; more splits the pair
+    list into ``nchunks`` contiguous ranges evaluated concurrently (``prange``), each storing
+    its contacts' forces in pair order, which one serial pass then adds to the disks in list
+    order (see "Parallel forces" in the module docstring: the same bits for any ``nchunks``).
 
     State convention at a step boundary ``n``: ``x, y`` positions, ``vx, vy`` the half-step
     velocities ``v(t_n - dt/2)``, ``fx, fy`` the contact forces at ``t_n``; the velocity at
@@ -153,6 +158,11 @@ def _advance_impl(particles, lists, params, step0, nsteps):
     hy = np.zeros(n)
     cp = np.empty(max(pair_i.size, 1), dtype=np.int64)
     ncp = np.zeros(1, dtype=np.int64)
+    # the chunked (parallel) pair pass: the contact forces in pair order, per chunk
+    cfx = np.empty(max(pair_i.size, 1) if nchunks > 1 else 1)
+    cfy = np.empty_like(cfx)
+    chunk_n = np.zeros(max(nchunks, 1), dtype=np.int64)
+    chunk_o = np.zeros(max(nchunks, 1))
     _list_forced(fo_x, fo_y, flag_o, tl_o, tc_o, split)
     swapped = False
     status = STATUS_OK
@@ -179,12 +189,13 @@ def _advance_impl(particles, lists, params, step0, nsteps):
         force_post = False
         if meta[META_BUILD_STEP] < 0 or not list_still_valid(bound_next, gamma_next, rc):
             s_now = lees_edwards_offset(step, dt, U, L)
-            status, pair_i, pair_j = build_list(
-                state,
-                step,
-                (L, s_now, U, rc),
-                (pair_i, pair_j, cell_count, cell_members, meta, fmeta),
-            )
+            lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
+            if nchunks > 1:
+                status, pair_i, pair_j = build_list_chunked(
+                    state, step, (L, s_now, U, rc), lst, nchunks
+                )
+            else:
+                status, pair_i, pair_j = build_list(state, step, (L, s_now, U, rc), lst)
             if status != STATUS_OK:
                 meta[META_FAIL_STEP] = step
                 break
@@ -235,12 +246,13 @@ def _advance_impl(particles, lists, params, step0, nsteps):
         fmeta[FMETA_BOUND] = bound_next
 
         if over_cap > 0 or force_post:  # the bound does not hold: rebuild at the new positions
-            status, pair_i, pair_j = build_list(
-                state,
-                step,
-                (L, s_new, U, rc),
-                (pair_i, pair_j, cell_count, cell_members, meta, fmeta),
-            )
+            lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
+            if nchunks > 1:
+                status, pair_i, pair_j = build_list_chunked(
+                    state, step, (L, s_new, U, rc), lst, nchunks
+                )
+            else:
+                status, pair_i, pair_j = build_list(state, step, (L, s_new, U, rc), lst)
             if status != STATUS_OK:
                 meta[META_BUILD_STEP] = -1
                 meta[META_FAIL_STEP] = step
@@ -249,6 +261,7 @@ def _advance_impl(particles, lists, params, step0, nsteps):
         # -- contact forces at the new positions: block 0, block 1, then cross-block pairs
         seg1 = meta[META_SEG1]
         seg2 = meta[META_SEG2]
+        npairs = meta[META_NPAIRS]
         tc_n[0] = 0
         tc_n[1] = 0
         ncp[0] = 0
@@ -257,20 +270,99 @@ def _advance_impl(particles, lists, params, step0, nsteps):
         forces = (fo_x, fo_y, fn_x, fn_y)
         touched = (flag_n, tl_n, tc_n, split)
         law = (L, s_new, U, k_n, eta_n, hdt_inv_m)
-        o01 = 0.0
-        for blk in range(2):  # serial: a second parallel region per step costs more
-            p0 = 0 if blk == 0 else seg1
-            p1 = seg1 if blk == 0 else seg2
-            o = _pair_segment(state, forces, touched, (pair_i, pair_j, p0, p1), law, cp, ncp)
-            o01 = max(o01, o)
-        o2 = _pair_segment(
-            state, forces, touched, (pair_i, pair_j, seg2, meta[META_NPAIRS]), law, cp, ncp
-        )
-        omax = max(o01, o2)
+        omax = 0.0
+        if nchunks == 1:
+            o01 = 0.0
+            for blk in range(2):
+                p0 = 0 if blk == 0 else seg1
+                p1 = seg1 if blk == 0 else seg2
+                o = _pair_segment(state, forces, touched, (pair_i, pair_j, p0, p1), law, cp, ncp)
+                o01 = max(o01, o)
+            o2 = _pair_segment(state, forces, touched, (pair_i, pair_j, seg2, npairs), law, cp, ncp)
+            omax = max(o01, o2)
+        else:
+            # the three classes are consecutive in the list: one pass over [0, npairs) in
+            # nchunks contiguous ranges, each recording its contacts (pair index and force on
+            # i) in pair order from its first slot on; read-only on the state, race-free
+            if cfx.size < pair_i.size:
+                cfx = np.empty(pair_i.size)
+                cfy = np.empty(pair_i.size)
+            for t in prange(nchunks):
+                c0 = (npairs * t) // nchunks
+                c1 = (npairs * (t + 1)) // nchunks
+                kq = c0
+                om = 0.0
+                for p in range(c0, c1):
+                    pi_ = pair_i[p]
+                    pj_ = pair_j[p]
+                    ddx, ddy, dsh = _min_image(
+                        x[pi_] - x[pj_], y[pi_] - y[pj_], 0.0, L, half, s_new, U
+                    )
+                    rr2 = ddx * ddx + ddy * ddy
+                    if rr2 < 1.0:
+                        fcx, fcy, dlt = _contact_force(
+                            vx, vy, fo_x, fo_y, pi_, pj_, ddx, ddy, dsh, rr2, k_n, eta_n,
+                            hdt_inv_m,
+                        )  # fmt: skip
+                        cp[kq] = p
+                        cfx[kq] = fcx
+                        cfy[kq] = fcy
+                        kq += 1
+                        if dlt > om:
+                            om = dlt
+                chunk_n[t] = kq - c0
+                chunk_o[t] = om
+            # serial, sparse: add the forces in list order, exactly the fused pass's sums;
+            # compact the contact list for the corrector
+            nq = 0
+            for t in range(nchunks):
+                c0 = (npairs * t) // nchunks
+                for q in range(c0, c0 + chunk_n[t]):
+                    p = cp[q]
+                    i = pair_i[p]
+                    j = pair_j[p]
+                    fn_x[i] += cfx[q]
+                    fn_y[i] += cfy[q]
+                    fn_x[j] -= cfx[q]
+                    fn_y[j] -= cfy[q]
+                    _touch(i, flag_n, tl_n, tc_n, split)
+                    _touch(j, flag_n, tl_n, tc_n, split)
+                    cp[nq] = p
+                    nq += 1
+                omax = max(omax, chunk_o[t])
+            ncp[0] = nq
         # -- corrector: the dashpot again, with the velocities predicted from the new forces
         #    (w = v_half + dt/2 f_pred / m); same contacts (positions unchanged), same order
         if corrector:
-            _correct_contacts(state, (fn_x, fn_y, hx, hy), cp, ncp[0], pair_i, pair_j, law)
+            nq = ncp[0]
+            if nchunks > 1 and nq >= PARALLEL_MIN_CONTACTS:
+                for t in prange(nchunks):
+                    c0 = (nq * t) // nchunks
+                    c1 = (nq * (t + 1)) // nchunks
+                    for q in range(c0, c1):
+                        p = cp[q]
+                        pi_ = pair_i[p]
+                        pj_ = pair_j[p]
+                        ddx, ddy, dsh = _min_image(
+                            x[pi_] - x[pj_], y[pi_] - y[pj_], 0.0, L, half, s_new, U
+                        )
+                        rr2 = ddx * ddx + ddy * ddy
+                        fcx, fcy, _ = _contact_force(
+                            vx, vy, fn_x, fn_y, pi_, pj_, ddx, ddy, dsh, rr2, k_n, eta_n,
+                            hdt_inv_m,
+                        )  # fmt: skip
+                        cfx[q] = fcx
+                        cfy[q] = fcy
+                for q in range(nq):
+                    p = cp[q]
+                    i = pair_i[p]
+                    j = pair_j[p]
+                    hx[i] += cfx[q]
+                    hy[i] += cfy[q]
+                    hx[j] -= cfx[q]
+                    hy[j] -= cfy[q]
+            else:
+                _correct_contacts(state, (fn_x, fn_y, hx, hy), cp, nq, pair_i, pair_j, law)
             for blk in range(2):
                 base = blk * split
                 for q in range(tc_n[blk]):
@@ -316,18 +408,39 @@ def _clone(func, suffix: str):
     return f
 
 
-advance_parallel = njit(cache=True, parallel=True)(_clone(_advance_impl, "_parallel"))
+_advance_parallel_impl = njit(cache=True, parallel=True)(_clone(_advance_impl, "_parallel"))
+_advance_serial_impl = njit(cache=True)(_clone(_advance_impl, "_serial"))
 
-#: Fewest disks for which the parallel kernel is used (below it a thread count > 1 runs the
-#: serial kernel, with the same bits).  Only the drift loop is parallel, one OpenMP region per
-#: step; waking the second thread costs more than half a drift below this size (measured with
-#: ``shearband bench dem``: at N = 8192 two threads were 7x slower than one; docs/spectrum.md).
-PARALLEL_MIN_PARTICLES: int = 65536
+
+@njit(cache=True)
+def advance_serial(particles, lists, params, step0, nsteps):
+    """``nsteps`` velocity-Verlet steps on one thread (:func:`_advance_impl`, fused pair pass).
+
+    Returns ``(status, step, max_overlap, pair_i, pair_j)``.
+    """
+    return _advance_serial_impl(particles, lists, params, step0, nsteps, 1)
+
+
+def advance_parallel(particles, lists, params, step0, nsteps):
+    """``nsteps`` steps on numba's current thread count (``numba.set_num_threads``).
+
+    The drift, the pair pass and (with many contacts) the corrector run in ``prange`` loops,
+    the pair list split into one contiguous range per thread; the result is bit-identical to
+    :func:`advance_serial` for any thread count (module docstring).  Returns as
+    :func:`advance_serial`.
+    """
+    return _advance_parallel_impl(particles, lists, params, step0, nsteps, numba.get_num_threads())
+
+
+#: Fewest contacts for which the parallel kernel evaluates the corrector concurrently (below
+#: it one thread does it: a parallel region costs a few microseconds).
+PARALLEL_MIN_CONTACTS: int = 2048
+
+#: Fewest disks for which a thread count > 1 runs the parallel kernel (below it the serial
+#: kernel runs: the same bits, and two parallel regions per step cost more than they save).
+PARALLEL_MIN_PARTICLES: int = 4096
 
 
 def effective_threads(threads: int, n: int) -> int:
     """Threads the kernel really uses for ``threads`` requested and ``n`` disks."""
     return 1 if threads <= 1 or n < PARALLEL_MIN_PARTICLES else int(threads)
-
-
-advance_serial = njit(cache=True)(_clone(_advance_impl, "_serial"))

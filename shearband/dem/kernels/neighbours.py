@@ -39,7 +39,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from .geometry import cell_grid_size
 from .meta import (
@@ -343,3 +343,284 @@ def list_still_valid(bound: float, gamma: float, rc: float) -> bool:
     """The rebuild rule ``2 B < sigma(gamma) r_c - 1`` (module docstring)."""
     sigma = math.sqrt(1.0 + 0.25 * gamma * gamma) - 0.5 * gamma
     return 2.0 * bound < sigma * rc - 1.0
+
+
+@njit(cache=True, inline="always")
+def _disk_pairs(i, x, y, grid, cells, out, total, cap, work):
+    """Append the listed partners ``j > i`` of disk ``i`` (ascending ``j``) at ``out[total:]``.
+
+    ``grid = (L, s, rc, nc, inv_h)``, ``cells = (cell_count, cell_members)`` (cell starts and
+    members), ``out = (pair_i, pair_j)``, ``work = (lo, hi, ox, oy)`` (six-entry scratch).
+    The same candidates, test and order as :func:`build_pair_list`.  Returns the new total
+    and whether the block was written: if its candidates do not fit below ``cap`` only the
+    count is added (nothing written).
+    """
+    L, s, rc, nc, inv_h = grid
+    cell_count, cell_members = cells
+    pair_i, pair_j = out
+    lo, hi, ox, oy = work
+    rc2 = rc * rc
+    xi = x[i]
+    yi = y[i]
+    cy = min(int(yi * inv_h), nc - 1)
+    cx = min(int(xi * inv_h), nc - 1)
+    nr = 0
+    ncand = 0
+    if 0 < cx < nc - 1 and 0 < cy < nc - 1:
+        c0 = int(math.floor((xi - rc) * inv_h))
+        c1 = int(math.floor((xi + rc) * inv_h))
+        for dyc in range(3):
+            base = (cy - 1 + dyc) * nc
+            lo[nr] = cell_count[base + c0]
+            hi[nr] = cell_count[base + c1 + 1]
+            ox[nr] = 0.0
+            oy[nr] = 0.0
+            ncand += hi[nr] - lo[nr]
+            nr += 1
+    else:
+        for dyc in range(-1, 2):
+            row = cy + dyc
+            shift = 0.0
+            ysh = 0.0
+            if row == nc:
+                row = 0
+                shift = s
+                ysh = L
+            elif row < 0:
+                row = nc - 1
+                shift = -s
+                ysh = -L
+            c0 = int(math.floor((xi - shift - rc) * inv_h))
+            c1 = int(math.floor((xi - shift + rc) * inv_h))
+            c0m = c0
+            kx = 0
+            while c0m < 0:
+                c0m += nc
+                kx -= 1
+            while c0m >= nc:
+                c0m -= nc
+                kx += 1
+            c1m = c0m + (c1 - c0)
+            base = row * nc
+            lo[nr] = cell_count[base + c0m]
+            hi[nr] = cell_count[base + min(c1m, nc - 1) + 1]
+            ox[nr] = shift + kx * L
+            oy[nr] = ysh
+            ncand += hi[nr] - lo[nr]
+            nr += 1
+            if c1m >= nc:
+                lo[nr] = cell_count[base]
+                hi[nr] = cell_count[base + c1m - nc + 1]
+                ox[nr] = shift + (kx + 1) * L
+                oy[nr] = ysh
+                ncand += hi[nr] - lo[nr]
+                nr += 1
+    first = total
+    if total + ncand <= cap:
+        for r in range(nr):
+            xo = xi - ox[r]
+            yo = yi - oy[r]
+            for m in range(lo[r], hi[r]):
+                j = cell_members[m]
+                dx = xo - x[j]
+                dy = yo - y[j]
+                pair_j[total] = j
+                pair_i[total] = i
+                total += (j > i) & (dx * dx + dy * dy < rc2)
+        for p in range(first + 1, total):
+            jj = pair_j[p]
+            q = p
+            while q > first and pair_j[q - 1] > jj:
+                pair_j[q] = pair_j[q - 1]
+                q -= 1
+            pair_j[q] = jj
+        return total, True
+    for r in range(nr):
+        for m in range(lo[r], hi[r]):
+            j = cell_members[m]
+            dx = xi - ox[r] - x[j]
+            dy = yi - oy[r] - y[j]
+            if j > i and dx * dx + dy * dy < rc2:
+                total += 1
+    return total, False
+
+
+@njit(cache=True, parallel=True)
+def build_list_chunked(state, step, geometry, lists, nchunks):
+    """:func:`build_list` by ``nchunks`` threads: the same list, order, ``meta`` and ``fmeta``.
+
+    Arguments as :func:`build_list`, ``nchunks >= 1``.  The disks are split into ``nchunks``
+    contiguous index ranges.  The cell list is a counting sort with one histogram per range
+    (members of a cell stay in ascending index); each range appends its disks' partners
+    (:func:`_disk_pairs`, ascending ``(i, j)``) to its own buffer; the stable partition into
+    the pair classes then writes every range's pairs of a class after those of the ranges
+    before it, which is the serial list exactly.  The speed cap is the serial maximum
+    (combined in range order with the serial rule, non-finite values included).
+
+    Returns
+    -------
+    status : int
+        ``STATUS_OK`` or ``STATUS_NONFINITE``.
+    pair_i, pair_j : ndarray of int32
+    """
+    x, y, vx, vy = state
+    L, s, U, rc = geometry
+    pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
+    n = x.size
+    nc = cell_grid_size(L, rc)
+    inv_h = nc / L
+    ncell = nc * nc
+    # -- cells of the disks; positions outside the box (or non-finite) are a blow-up
+    cell = np.empty(n, dtype=np.int32)
+    bad = 0
+    for i in prange(n):
+        xi = x[i]
+        yi = y[i]
+        if xi >= 0.0 and xi < L and yi >= 0.0 and yi < L:
+            cell[i] = min(int(yi * inv_h), nc - 1) * nc + min(int(xi * inv_h), nc - 1)
+        else:
+            cell[i] = 0
+            bad += 1
+    if bad > 0:
+        return STATUS_NONFINITE, pair_i, pair_j
+    # -- counting sort with one histogram per range of disks
+    hist = np.zeros((nchunks, ncell), dtype=np.int32)
+    for t in prange(nchunks):
+        for i in range((n * t) // nchunks, (n * (t + 1)) // nchunks):
+            hist[t, cell[i]] += 1
+    # cell starts: an exclusive scan of the per-cell totals in nchunks blocks of cells
+    ccount = np.empty(ncell, dtype=np.int64)
+    csum = np.zeros(nchunks + 1, dtype=np.int64)
+    for t in prange(nchunks):
+        acc = 0
+        for c in range((ncell * t) // nchunks, (ncell * (t + 1)) // nchunks):
+            k = 0
+            for u in range(nchunks):
+                k += hist[u, c]
+            ccount[c] = k
+            acc += k
+        csum[t + 1] = acc
+    for t in range(nchunks):
+        csum[t + 1] += csum[t]
+    for t in prange(nchunks):
+        run_t = csum[t]
+        for c in range((ncell * t) // nchunks, (ncell * (t + 1)) // nchunks):
+            cell_count[c] = run_t
+            for u in range(nchunks):  # each range's insertion pointer in cell c
+                h = hist[u, c]
+                hist[u, c] = run_t
+                run_t += h
+    cell_count[ncell] = n
+    for t in prange(nchunks):
+        for i in range((n * t) // nchunks, (n * (t + 1)) // nchunks):
+            c = cell[i]
+            cell_members[hist[t, c]] = i
+            hist[t, c] += 1
+    # -- every range lists its disks' partners into its own buffer
+    cap = max(pair_i.size // nchunks + pair_i.size // (4 * nchunks), 16) + 64
+    counts = np.zeros((nchunks, 4), dtype=np.int64)  # pairs of class 0, 1, 2; total
+    needs = np.zeros(nchunks, dtype=np.int64)
+    while True:
+        bi = np.empty(nchunks * cap, dtype=np.int32)
+        bj = np.empty(nchunks * cap, dtype=np.int32)
+        for t in prange(nchunks):
+            lo = np.empty(6, dtype=np.int64)
+            hi = np.empty(6, dtype=np.int64)
+            ox = np.empty(6)
+            oy = np.empty(6)
+            start = t * cap
+            tot = start
+            limit = start + cap
+            for i in range((n * t) // nchunks, (n * (t + 1)) // nchunks):
+                tot, fits = _disk_pairs(
+                    i, x, y, (L, s, rc, nc, inv_h), (cell_count, cell_members), (bi, bj),
+                    tot, limit, (lo, hi, ox, oy),
+                )  # fmt: skip
+                if not fits:
+                    limit = 0  # out of capacity: count only from here on
+            counts[t, 3] = tot - start
+            needs[t] = tot - start if limit == 0 else 0
+        need = 0
+        for t in range(nchunks):
+            need = max(need, needs[t])
+        if need == 0:
+            break
+        cap = need + need // 4 + 64
+    split = n // 2
+    for t in prange(nchunks):
+        start = t * cap
+        k0 = 0
+        k1 = 0
+        for p in range(start, start + counts[t, 3]):
+            if bj[p] < split:
+                k0 += 1
+            elif bi[p] >= split:
+                k1 += 1
+        counts[t, 0] = k0
+        counts[t, 1] = k1
+        counts[t, 2] = counts[t, 3] - k0 - k1
+    # offsets: class by class, range by range (the serial stable partition)
+    offs = np.zeros((nchunks, 3), dtype=np.int64)
+    run = 0
+    seg = np.zeros(3, dtype=np.int64)
+    for cls in range(3):
+        for t in range(nchunks):
+            offs[t, cls] = run
+            run += counts[t, cls]
+        seg[cls] = run
+    total = run
+    if pair_i.size < total:  # as build_list grows them
+        pair_i = np.empty(total + total // 4 + 64, dtype=np.int32)
+        pair_j = np.empty(total + total // 4 + 64, dtype=np.int32)
+    for t in prange(nchunks):
+        start = t * cap
+        o0 = offs[t, 0]
+        o1 = offs[t, 1]
+        o2 = offs[t, 2]
+        for p in range(start, start + counts[t, 3]):
+            i = bi[p]
+            j = bj[p]
+            if j < split:
+                pair_i[o0] = i
+                pair_j[o0] = j
+                o0 += 1
+            elif i >= split:
+                pair_i[o1] = i
+                pair_j[o1] = j
+                o1 += 1
+            else:
+                pair_i[o2] = i
+                pair_j[o2] = j
+                o2 += 1
+    # -- the speed cap: per range with the serial rule, combined in range order
+    eps = U / L
+    vm = np.zeros(nchunks)
+    vnan = np.zeros(nchunks, dtype=np.bool_)
+    for t in prange(nchunks):
+        a = 0.0
+        seen = False
+        for i in range((n * t) // nchunks, (n * (t + 1)) // nchunks):
+            vxp = vx[i] - eps * (y[i] - 0.5 * L)
+            v2 = vxp * vxp + vy[i] * vy[i]
+            if v2 != v2:
+                seen = True
+            if not (v2 <= a):
+                a = v2
+        vm[t] = a
+        vnan[t] = seen
+    vmax2 = 0.0
+    for t in range(nchunks):
+        if (n * (t + 1)) // nchunks == (n * t) // nchunks:
+            continue
+        if vnan[t] or not (vm[t] <= vmax2):
+            vmax2 = vm[t]
+    if not (vmax2 < 1e300):
+        return STATUS_NONFINITE, pair_i, pair_j
+    meta[META_SEG1] = seg[0]
+    meta[META_SEG2] = seg[1]
+    meta[META_NPAIRS] = total
+    meta[META_BUILD_STEP] = step
+    meta[META_N_BUILDS] += 1
+    fmeta[FMETA_VCAP] = 1.05 * math.sqrt(vmax2) + 0.005
+    fmeta[FMETA_BOUND] = 0.0
+    return STATUS_OK, pair_i, pair_j
