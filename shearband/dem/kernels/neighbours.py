@@ -56,6 +56,41 @@ from .meta import (
 )
 
 
+@njit(cache=True, inline="always")
+def _fill_cells(x, y, L, nc, cell_count, cell_members):
+    """Counting sort of the disks into the ``nc x nc`` cells (members in ascending index).
+
+    Leaves ``cell_count[c]`` the first member slot of cell ``c`` (``cell_count[nc^2] = N``).
+    Returns False (and stops) at a position outside ``[0, L)`` or non-finite.
+    """
+    n = x.size
+    inv_h = nc / L
+    ncell = nc * nc
+    for c in range(ncell + 1):
+        cell_count[c] = 0
+    for i in range(n):
+        xi = x[i]
+        yi = y[i]
+        if not (xi >= 0.0 and xi < L and yi >= 0.0 and yi < L):
+            return False
+        cx = min(int(xi * inv_h), nc - 1)
+        cy = min(int(yi * inv_h), nc - 1)
+        cell_count[cy * nc + cx + 1] += 1
+    for c in range(ncell):
+        cell_count[c + 1] += cell_count[c]
+    # counting sort (cell_count[c] is the insertion pointer, restored afterwards)
+    for i in range(n):
+        cx = min(int(x[i] * inv_h), nc - 1)
+        cy = min(int(y[i] * inv_h), nc - 1)
+        c = cy * nc + cx
+        cell_members[cell_count[c]] = i
+        cell_count[c] += 1
+    for c in range(ncell, 0, -1):
+        cell_count[c] = cell_count[c - 1]
+    cell_count[0] = 0
+    return True
+
+
 @njit(cache=True)
 def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
     """Build the half Verlet list: all pairs ``i < j`` closer than ``rc``, sorted by ``(i, j)``.
@@ -83,30 +118,8 @@ def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
     n = x.size
     nc = cell_grid_size(L, rc)
     inv_h = nc / L
-    ncell = nc * nc
-    for c in range(ncell + 1):
-        cell_count[c] = 0
-    for i in range(n):
-        xi = x[i]
-        yi = y[i]
-        if not (xi >= 0.0 and xi < L and yi >= 0.0 and yi < L):
-            return STATUS_NONFINITE, 0
-        cx = min(int(xi * inv_h), nc - 1)
-        cy = min(int(yi * inv_h), nc - 1)
-        cell_count[cy * nc + cx + 1] += 1
-    for c in range(ncell):
-        cell_count[c + 1] += cell_count[c]
-    # counting sort (cell_count[c] is the insertion pointer, restored afterwards)
-    for i in range(n):
-        cx = min(int(x[i] * inv_h), nc - 1)
-        cy = min(int(y[i] * inv_h), nc - 1)
-        c = cy * nc + cx
-        cell_members[cell_count[c]] = i
-        cell_count[c] += 1
-    for c in range(ncell, 0, -1):
-        cell_count[c] = cell_count[c - 1]
-    cell_count[0] = 0
-
+    if not _fill_cells(x, y, L, nc, cell_count, cell_members):
+        return STATUS_NONFINITE, 0
     rc2 = rc * rc
     cap = pair_i.size
     total = 0
@@ -450,12 +463,12 @@ def build_list_chunked(state, step, geometry, lists, nchunks):
     """:func:`build_list` by ``nchunks`` threads: the same list, order, ``meta`` and ``fmeta``.
 
     Arguments as :func:`build_list`, ``nchunks >= 1``.  The disks are split into ``nchunks``
-    contiguous index ranges.  The cell list is a counting sort with one histogram per range
-    (members of a cell stay in ascending index); each range appends its disks' partners
-    (:func:`_disk_pairs`, ascending ``(i, j)``) to its own buffer; the stable partition into
-    the pair classes then writes every range's pairs of a class after those of the ranges
-    before it, which is the serial list exactly.  The speed cap is the serial maximum
-    (combined in range order with the serial rule, non-finite values included).
+    contiguous index ranges.  The cell list is the serial one (:func:`_fill_cells`); each range
+    appends its disks' partners (:func:`_disk_pairs`, ascending ``(i, j)``) to its own buffer
+    and counts them per pair class; the stable partition into the classes then writes every
+    range's pairs of a class after those of the ranges before it, which is the serial list
+    exactly.  The speed cap is the serial maximum (the ranges' maxima combined in range order
+    with the serial rule, non-finite values included).
 
     Returns
     -------
@@ -469,57 +482,17 @@ def build_list_chunked(state, step, geometry, lists, nchunks):
     n = x.size
     nc = cell_grid_size(L, rc)
     inv_h = nc / L
-    ncell = nc * nc
-    # -- cells of the disks; positions outside the box (or non-finite) are a blow-up
-    cell = np.empty(n, dtype=np.int32)
-    bad = 0
-    for i in prange(n):
-        xi = x[i]
-        yi = y[i]
-        if xi >= 0.0 and xi < L and yi >= 0.0 and yi < L:
-            cell[i] = min(int(yi * inv_h), nc - 1) * nc + min(int(xi * inv_h), nc - 1)
-        else:
-            cell[i] = 0
-            bad += 1
-    if bad > 0:
+    if not _fill_cells(x, y, L, nc, cell_count, cell_members):  # serial: O(N + cells)
         return STATUS_NONFINITE, pair_i, pair_j
-    # -- counting sort with one histogram per range of disks
-    hist = np.zeros((nchunks, ncell), dtype=np.int32)
-    for t in prange(nchunks):
-        for i in range((n * t) // nchunks, (n * (t + 1)) // nchunks):
-            hist[t, cell[i]] += 1
-    # cell starts: an exclusive scan of the per-cell totals in nchunks blocks of cells
-    ccount = np.empty(ncell, dtype=np.int64)
-    csum = np.zeros(nchunks + 1, dtype=np.int64)
-    for t in prange(nchunks):
-        acc = 0
-        for c in range((ncell * t) // nchunks, (ncell * (t + 1)) // nchunks):
-            k = 0
-            for u in range(nchunks):
-                k += hist[u, c]
-            ccount[c] = k
-            acc += k
-        csum[t + 1] = acc
-    for t in range(nchunks):
-        csum[t + 1] += csum[t]
-    for t in prange(nchunks):
-        run_t = csum[t]
-        for c in range((ncell * t) // nchunks, (ncell * (t + 1)) // nchunks):
-            cell_count[c] = run_t
-            for u in range(nchunks):  # each range's insertion pointer in cell c
-                h = hist[u, c]
-                hist[u, c] = run_t
-                run_t += h
-    cell_count[ncell] = n
-    for t in prange(nchunks):
-        for i in range((n * t) // nchunks, (n * (t + 1)) // nchunks):
-            c = cell[i]
-            cell_members[hist[t, c]] = i
-            hist[t, c] += 1
-    # -- every range lists its disks' partners into its own buffer
+    split = n // 2
+    eps = U / L
+    # -- every range lists its disks' partners into its own buffer, counts its pairs per
+    #    class and takes its speed maximum (the serial rule, non-finite values noted)
     cap = max(pair_i.size // nchunks + pair_i.size // (4 * nchunks), 16) + 64
     counts = np.zeros((nchunks, 4), dtype=np.int64)  # pairs of class 0, 1, 2; total
     needs = np.zeros(nchunks, dtype=np.int64)
+    vm = np.zeros(nchunks)
+    vnan = np.zeros(nchunks, dtype=np.bool_)
     while True:
         bi = np.empty(nchunks * cap, dtype=np.int32)
         bj = np.empty(nchunks * cap, dtype=np.int32)
@@ -531,34 +504,43 @@ def build_list_chunked(state, step, geometry, lists, nchunks):
             start = t * cap
             tot = start
             limit = start + cap
+            k0 = 0
+            k1 = 0
+            a = 0.0
+            seen = False
             for i in range((n * t) // nchunks, (n * (t + 1)) // nchunks):
+                first = tot
                 tot, fits = _disk_pairs(
                     i, x, y, (L, s, rc, nc, inv_h), (cell_count, cell_members), (bi, bj),
                     tot, limit, (lo, hi, ox, oy),
                 )  # fmt: skip
                 if not fits:
                     limit = 0  # out of capacity: count only from here on
+                elif i >= split:
+                    k1 += tot - first
+                else:
+                    for p in range(first, tot):
+                        if bj[p] < split:
+                            k0 += 1
+                vxp = vx[i] - eps * (y[i] - 0.5 * L)
+                v2 = vxp * vxp + vy[i] * vy[i]
+                if v2 != v2:
+                    seen = True
+                if not (v2 <= a):
+                    a = v2
+            counts[t, 0] = k0
+            counts[t, 1] = k1
+            counts[t, 2] = tot - start - k0 - k1
             counts[t, 3] = tot - start
             needs[t] = tot - start if limit == 0 else 0
+            vm[t] = a
+            vnan[t] = seen
         need = 0
         for t in range(nchunks):
             need = max(need, needs[t])
         if need == 0:
             break
         cap = need + need // 4 + 64
-    split = n // 2
-    for t in prange(nchunks):
-        start = t * cap
-        k0 = 0
-        k1 = 0
-        for p in range(start, start + counts[t, 3]):
-            if bj[p] < split:
-                k0 += 1
-            elif bi[p] >= split:
-                k1 += 1
-        counts[t, 0] = k0
-        counts[t, 1] = k1
-        counts[t, 2] = counts[t, 3] - k0 - k1
     # offsets: class by class, range by range (the serial stable partition)
     offs = np.zeros((nchunks, 3), dtype=np.int64)
     run = 0
@@ -592,22 +574,7 @@ def build_list_chunked(state, step, geometry, lists, nchunks):
                 pair_i[o2] = i
                 pair_j[o2] = j
                 o2 += 1
-    # -- the speed cap: per range with the serial rule, combined in range order
-    eps = U / L
-    vm = np.zeros(nchunks)
-    vnan = np.zeros(nchunks, dtype=np.bool_)
-    for t in prange(nchunks):
-        a = 0.0
-        seen = False
-        for i in range((n * t) // nchunks, (n * (t + 1)) // nchunks):
-            vxp = vx[i] - eps * (y[i] - 0.5 * L)
-            v2 = vxp * vxp + vy[i] * vy[i]
-            if v2 != v2:
-                seen = True
-            if not (v2 <= a):
-                a = v2
-        vm[t] = a
-        vnan[t] = seen
+    # -- the speed cap: the ranges' maxima combined in range order with the serial rule
     vmax2 = 0.0
     for t in range(nchunks):
         if (n * (t + 1)) // nchunks == (n * t) // nchunks:
