@@ -2,14 +2,17 @@
 
 Throughput: N = 8192 at the paper's two area fractions (L = 189 d, nu_0 = 0.18; L = 155 d,
 nu_0 = 0.268) and N = 32768 at the same area fractions (L = 378 d, 310 d), dt = t_c/20, with
-1 and 2 threads, after a warm-up (compilation, first reordering).  ``kernel`` says which
-kernel ran: with 2 threads requested the engine runs the serial kernel below
-:data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` disks (``--raw``: always the parallel
-one, to measure it).  ``ratio`` is the wall throughput over the 1-thread row of the same box.
-Wall time and process CPU time are both reported because the machine may be shared;
-``cpu_particle_steps_per_s`` is the rate per CPU-second used (summed over threads).  The
-parallel kernel has one OpenMP region per step (the drift); with the default
-``OMP_WAIT_POLICY=PASSIVE`` every step pays a thread wake-up.  ``--accuracy``:
+1 and 2 threads, after a warm-up (compilation, first reordering).  The thread counts of a box
+are measured in alternating rounds on one simulation (:func:`paired_throughput`): ``ratio``
+is the median over the rounds of the 2-thread rate over the 1-thread rate of the same round,
+so a load that changes during the run hits both alike; the last line prints these ratios for
+nu_0 = 0.18.  ``p-steps/s`` is the best round's wall rate, ``median`` the median round's.
+``kernel`` says which kernel ran: with 2 threads requested the engine runs the serial kernel
+below :data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` disks (``--raw``: always the
+parallel one, to measure it; both give the same bits).  Wall time and process CPU time are
+both reported because the machine may be shared; ``cpu_particle_steps_per_s`` is the rate
+per CPU-second used (summed over threads, spinning OpenMP workers included), which only
+means one core's speed for one thread.  ``--accuracy``:
 measured restitution and contact duration against the exact spring-dashpot values for
 dt = t_c/10 ... t_c/100 with the run time of each.  ``--observables``: the cost of recording
 the observables (:mod:`shearband.dem.observables`) every 1000, 100 and 10 steps, as the
@@ -47,6 +50,29 @@ def register(bench_subparsers: Any) -> None:
     p.set_defaults(func=run_bench)
 
 
+def _use_kernel(sim: Any, threads: int, raw: bool) -> str:
+    """Make ``sim`` step with ``threads`` (``raw``: the parallel kernel for any ``threads > 1``).
+
+    Returns the kernel that runs, ``"serial"`` or ``"parallel"``.
+    """
+    import numba
+
+    from ..dem import kernels as dem_kernels
+
+    sim.config = sim.config.replace(threads=threads)
+    if "_kernel" in sim.__dict__:
+        del sim._kernel
+    if raw and threads > 1:
+
+        def kernel() -> Any:
+            numba.set_num_threads(threads)
+            return dem_kernels.advance_parallel
+
+        sim._kernel = kernel
+    parallel = threads > 1 and (raw or dem_kernels.effective_threads(threads, sim.n) > 1)
+    return "parallel" if parallel else "serial"
+
+
 def throughput(
     box_length: float,
     threads: int,
@@ -62,42 +88,84 @@ def throughput(
     record is the number actually timed.  ``raw``: run the parallel kernel for any
     ``threads > 1`` (bypassing the engine's choice by size).
     """
+    return paired_throughput(box_length, (threads,), steps, n, 1, max_seconds, raw)[0]
+
+
+def paired_throughput(
+    box_length: float,
+    thread_counts: tuple[int, ...],
+    steps: int,
+    n: int = 8192,
+    rounds: int = 3,
+    max_seconds: float = 30.0,
+    raw: bool = False,
+) -> list[dict[str, Any]]:
+    """Throughput of one box for each thread count, measured in alternating rounds.
+
+    One simulation (N = ``n`` disks, side ``box_length``) is warmed up, then advanced
+    ``rounds`` times by ``steps // rounds`` steps with each thread count in turn (chunks of
+    500 steps; a thread count's share of a round stops early after ``max_seconds /
+    rounds`` of wall time), so that a change of the machine's load hits all counts alike.
+    Per count: the best round's wall rate (``particle_steps_per_s``), the median
+    (``particle_steps_per_s_median``) and the CPU rate; ``ratio`` is the median over rounds
+    of the per-round ratio to the first count (a paired comparison).
+    """
+    import statistics
+
     from ..dem import Simulation
-    from ..dem import kernels as dem_kernels
     from ..params import ShearBox
 
-    sim = Simulation(ShearBox(n, box_length=box_length), seed=0, threads=threads)
-    parallel = threads > 1 and (raw or dem_kernels.effective_threads(threads, n) > 1)
-    if raw and threads > 1:
-        import numba
-
-        def kernel() -> Any:
-            numba.set_num_threads(threads)
-            return dem_kernels.advance_parallel
-
-        sim._kernel = kernel
-    sim.advance(200)  # warm-up: compile / load the cache, first reorder
-    b0 = sim.diagnostics()["n_list_builds"]
-    done = 0
-    w0, c0 = time.perf_counter(), time.process_time()
-    while done < steps and time.perf_counter() - w0 < max_seconds:
-        k = min(500, steps - done)
-        sim.advance(k)
-        done += k
-    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
-    return {
-        "area_fraction": sim.box.nu0,
-        "box_length": box_length,
-        "n": n,
-        "threads": threads,
-        "dt": sim.dt,
-        "steps": done,
-        "particle_steps_per_s": n * done / wall,
-        "cpu_particle_steps_per_s": n * done / cpu,
-        "list_builds": sim.diagnostics()["n_list_builds"] - b0,
-        "kernel": "parallel" if parallel else "serial",
-        "load_average_1min": os.getloadavg()[0],
-    }
+    sim = Simulation(ShearBox(n, box_length=box_length), seed=0, threads=1)
+    kinds = {}
+    for threads in thread_counts:  # warm-up: compile / load the cache, first reorder
+        kinds[threads] = _use_kernel(sim, threads, raw)
+        sim.advance(100)
+    per_round = max(1, steps // rounds)
+    wall: dict[int, list[float]] = {t: [] for t in thread_counts}
+    cpu: dict[int, list[float]] = {t: [] for t in thread_counts}
+    done_steps = {t: 0 for t in thread_counts}
+    builds = {t: 0 for t in thread_counts}
+    for _ in range(rounds):
+        for threads in thread_counts:
+            _use_kernel(sim, threads, raw)
+            b0 = sim.diagnostics()["n_list_builds"]
+            done = 0
+            w0, c0 = time.perf_counter(), time.process_time()
+            while done < per_round and time.perf_counter() - w0 < max_seconds / rounds:
+                k = min(500, per_round - done)
+                sim.advance(k)
+                done += k
+            w, c = time.perf_counter() - w0, time.process_time() - c0
+            wall[threads].append(n * done / w)
+            cpu[threads].append(n * done / c)
+            done_steps[threads] += done
+            builds[threads] += sim.diagnostics()["n_list_builds"] - b0
+    first = thread_counts[0]
+    records = []
+    for threads in thread_counts:
+        ratios = [a / b for a, b in zip(wall[threads], wall[first])]
+        records.append(
+            {
+                "area_fraction": sim.box.nu0,
+                "box_length": box_length,
+                "n": n,
+                "threads": threads,
+                "dt": sim.dt,
+                "steps": done_steps[threads],
+                "particle_steps_per_s": max(wall[threads]),
+                "particle_steps_per_s_median": statistics.median(wall[threads]),
+                "cpu_particle_steps_per_s": max(cpu[threads]),
+                "list_builds": builds[threads],
+                "list_builds_per_1000_steps": 1000.0
+                * builds[threads]
+                / max(1, done_steps[threads]),
+                "kernel": kinds[threads],
+                "ratio": statistics.median(ratios),
+                "rounds": rounds,
+                "load_average_1min": os.getloadavg()[0],
+            }
+        )
+    return records
 
 
 def observables_cost(
@@ -161,6 +229,7 @@ _THROUGHPUT_COLUMNS = [
     ("p-steps/s", "particle_steps_per_s", "10.3e"),
     ("per cpu-s", "cpu_particle_steps_per_s", "10.3e"),
     ("builds", "list_builds", "6d"),
+    ("median", "particle_steps_per_s_median", "10.3e"),
     ("kernel", "kernel", "9s"),
     ("ratio", "ratio", "6.2f"),
     ("load", "load_average_1min", "5.2f"),
@@ -213,27 +282,38 @@ def run_bench(args: argparse.Namespace) -> int:
 
     sizes = [int(v) for v in str(args.sizes).split(",") if v.strip()]
     steps = 2000 if args.quick else 20000
+    counts = tuple(t for t in (1, 2) if t <= max_threads())
     records = []
     for n in sizes:
         for nu in (0.18, 8192 * math.pi / 4 / 155.0**2):
             L = math.sqrt(n * math.pi / 4 / nu)
-            rows = [
-                throughput(
+            records.extend(
+                paired_throughput(
                     L,
-                    threads,
-                    steps if n <= 8192 else steps // 4,
+                    counts,
+                    steps if n <= 8192 else max(steps // 4, 1500),
                     n=n,
-                    max_seconds=5.0 if args.quick else 30.0,
+                    rounds=3 if args.quick else 5,
+                    max_seconds=10.0 if args.quick else 60.0,
                     raw=args.raw,
                 )
-                for threads in (1, 2)
-                if threads <= max_threads()
-            ]
-            for r in rows:
-                r["ratio"] = r["particle_steps_per_s"] / rows[0]["particle_steps_per_s"]
-            records.extend(rows)
+            )
     _print(records, _THROUGHPUT_COLUMNS, args.json)
+    if not args.json:
+        print(_ratio_summary(records))
     return 0
+
+
+def _ratio_summary(records: list[dict[str, Any]]) -> str:
+    """One line: the paired 2-thread / 1-thread ratios of the nu_0 = 0.18 boxes."""
+    parts = [
+        f"N = {r['n']} {r['ratio']:.2f}"
+        for r in records
+        if r["threads"] == 2 and abs(r["area_fraction"] - 0.18) < 1e-9
+    ]
+    if not parts:
+        return "2 threads / 1 thread: not measured (one thread available)"
+    return "2 threads / 1 thread at nu_0 = 0.18 (median of the paired rounds): " + ", ".join(parts)
 
 
 # -- the stress observables (pressure tensor, dissipation): shearband rheology's rows ------

@@ -437,8 +437,13 @@ def advance_parallel(particles, lists, params, step0, nsteps):
 PARALLEL_MIN_CONTACTS: int = 2048
 
 #: Fewest disks for which a thread count > 1 runs the parallel kernel (below it the serial
-#: kernel runs: the same bits, and two parallel regions per step cost more than they save).
-PARALLEL_MIN_PARTICLES: int = 4096
+#: kernel runs: the same bits).  The parallel kernel opens two OpenMP regions a step (about
+#: 2-4 us each with spinning workers) and its chunked list build and contact bookkeeping cost
+#: ~30 % more work than the serial kernel's on one core; a step of the serial kernel takes
+#: ~2 ns a disk (docs/dem.md, "Where a particle-step goes"), so below a few thousand disks
+#: the overhead eats the gain.  Check on the target machine with ``shearband bench dem
+#: --raw --sizes ...``.
+PARALLEL_MIN_PARTICLES: int = 8192
 
 
 def effective_threads(threads: int, n: int) -> int:
