@@ -12,7 +12,9 @@ below :data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` disks (``--raw``: alw
 parallel one, to measure it; both give the same bits).  Wall time and process CPU time are
 both reported because the machine may be shared; ``cpu_particle_steps_per_s`` is the rate
 per CPU-second used (summed over threads, spinning OpenMP workers included), which only
-means one core's speed for one thread.  ``--accuracy``:
+means one core's speed for one thread.  ``--lammps``: LAMMPS on 2 MPI ranks on the
+same state and deck (:func:`lammps_throughput`) and the ratio of our best rate at N = 8192,
+nu_0 = 0.18 to it.  ``--accuracy``:
 measured restitution and contact duration against the exact spring-dashpot values for
 dt = t_c/10 ... t_c/100 with the run time of each.  ``--observables``: the cost of recording
 the observables (:mod:`shearband.dem.observables`) every 1000, 100 and 10 steps, as the
@@ -46,6 +48,16 @@ def register(bench_subparsers: Any) -> None:
         "--stress", action="store_true", help="cost of the stress observables (rheology rows)"
     )
     p.add_argument("--raw", action="store_true", help="2 threads always run the parallel kernel")
+    p.add_argument(
+        "--scaling",
+        action="store_true",
+        help="N = 1e3 ... 1e6 at nu_0 = 0.18: rates on 1 and 2 threads, list builds, memory",
+    )
+    p.add_argument(
+        "--lammps",
+        action="store_true",
+        help="also time LAMMPS on 2 MPI ranks on the same state (N = 8192, nu_0 = 0.18)",
+    )
     p.add_argument("--sizes", default="8192,32768", help="numbers of disks (default 8192,32768)")
     p.set_defaults(func=run_bench)
 
@@ -105,7 +117,8 @@ def paired_throughput(
     One simulation (N = ``n`` disks, side ``box_length``) is warmed up, then advanced
     ``rounds`` times by ``steps // rounds`` steps with each thread count in turn (chunks of
     500 steps; a thread count's share of a round stops early after ``max_seconds /
-    rounds`` of wall time), so that a change of the machine's load hits all counts alike.
+    rounds`` of wall time), in alternating order, so that a change of the machine's load
+    hits all counts alike.
     Per count: the best round's wall rate (``particle_steps_per_s``), the median
     (``particle_steps_per_s_median``) and the CPU rate; ``ratio`` is the median over rounds
     of the per-round ratio to the first count (a paired comparison).
@@ -125,8 +138,8 @@ def paired_throughput(
     cpu: dict[int, list[float]] = {t: [] for t in thread_counts}
     done_steps = {t: 0 for t in thread_counts}
     builds = {t: 0 for t in thread_counts}
-    for _ in range(rounds):
-        for threads in thread_counts:
+    for k in range(rounds):  # the order alternates too (A B, B A, ...)
+        for threads in thread_counts if k % 2 == 0 else thread_counts[::-1]:
             _use_kernel(sim, threads, raw)
             b0 = sim.diagnostics()["n_list_builds"]
             done = 0
@@ -162,10 +175,61 @@ def paired_throughput(
                 "kernel": kinds[threads],
                 "ratio": statistics.median(ratios),
                 "rounds": rounds,
+                "state_bytes": sim.memory_bytes(),
                 "load_average_1min": os.getloadavg()[0],
             }
         )
     return records
+
+
+def lammps_throughput(
+    box_length: float, n: int = 8192, steps: int = 4000, ranks: int = 2
+) -> dict[str, Any]:
+    """LAMMPS' particle-steps/s on ``ranks`` MPI ranks for the deck of our warmed-up state.
+
+    The deck is :func:`shearband.lammps.write_deck`'s without output (no dump, no pressure,
+    one thermo line), run with ``mpiexec -n RANKS lmp`` of the active environment (the
+    ``lammps`` extra).  The start-up (reading the data file, the first neighbour list) is
+    taken out by timing a 0-step deck of the same state and subtracting.
+    """
+    import shutil
+    import subprocess
+    import sys
+
+    from ..dem import Simulation
+    from ..lammps import write_deck
+    from ..params import ShearBox
+
+    bindir = Path(sys.prefix) / "bin"
+    mpiexec = shutil.which("mpiexec", path=str(bindir)) or shutil.which("mpiexec")
+    lmp = shutil.which("lmp", path=str(bindir)) or shutil.which("lmp")
+    if mpiexec is None or lmp is None:
+        raise RuntimeError("LAMMPS timing needs mpiexec and lmp (pip install -e '.[lammps]')")
+    sim = Simulation(ShearBox(n, box_length=box_length), seed=0, threads=1)
+    sim.advance(200)
+    f = sim.frame()
+    seconds = {}
+    with tempfile.TemporaryDirectory() as d:
+        for k in (0, steps):
+            deck = write_deck(
+                Path(d) / f"steps{k}", sim.box, sim.contact, f.positions, f.velocities,
+                dt=sim.dt, n_steps=k, offset=f.offset, thermo_every=max(k, 1),
+            )  # fmt: skip
+            cmd = [mpiexec, "-n", str(ranks), lmp, "-in", deck.input_path.name]
+            cmd += ["-log", "none", "-screen", "none", "-nocite"]
+            w0 = time.perf_counter()
+            subprocess.run(cmd, cwd=deck.input_path.parent, check=True, timeout=3600)
+            seconds[k] = time.perf_counter() - w0
+    run = max(seconds[steps] - seconds[0], 1e-9)
+    return {
+        "code": f"LAMMPS, {ranks} MPI ranks",
+        "n": n,
+        "box_length": box_length,
+        "steps": steps,
+        "particle_steps_per_s": n * steps / run,
+        "startup_s": seconds[0],
+        "load_average_1min": os.getloadavg()[0],
+    }
 
 
 def observables_cost(
@@ -271,6 +335,8 @@ def run_bench(args: argparse.Namespace) -> int:
         return 0
     if getattr(args, "stress", False):
         return run_stress_bench(args)
+    if getattr(args, "scaling", False):
+        return run_scaling_bench(args)
     if args.accuracy:
         from ..dem.collision import accuracy_table
 
@@ -298,9 +364,27 @@ def run_bench(args: argparse.Namespace) -> int:
                     raw=args.raw,
                 )
             )
-    _print(records, _THROUGHPUT_COLUMNS, args.json)
-    if not args.json:
-        print(_ratio_summary(records))
+    lammps = None
+    if getattr(args, "lammps", False):
+        L = math.sqrt(8192 * math.pi / 4 / 0.18)
+        lammps = lammps_throughput(L, 8192, steps=1000 if args.quick else 8000)
+        ours = [r for r in records if r["n"] == 8192 and abs(r["area_fraction"] - 0.18) < 1e-9]
+        if ours:
+            best = max(r["particle_steps_per_s"] for r in ours)
+            lammps["ours_best_over_lammps"] = best / lammps["particle_steps_per_s"]
+    if args.json:
+        _print(records + ([lammps] if lammps else []), _THROUGHPUT_COLUMNS, True)
+        return 0
+    _print(records, _THROUGHPUT_COLUMNS, False)
+    print(_ratio_summary(records))
+    if lammps is not None:
+        line = (
+            f"{lammps['code']}, N = 8192, nu_0 = 0.18, same state, no output: "
+            f"{lammps['particle_steps_per_s']:.3e} particle-steps/s"
+        )
+        if "ours_best_over_lammps" in lammps:
+            line += f"; best of 1 and 2 threads / LAMMPS = {lammps['ours_best_over_lammps']:.2f}"
+        print(line)
     return 0
 
 
@@ -417,4 +501,64 @@ def run_stress_bench(args: argparse.Namespace) -> int:
             "steps; T+stress(4): temperature, pressure_tensor, pressure_tensor_contact, "
             "dissipation"
         )
+    return 0
+
+
+# -- the scaling table: N = 1e3 ... 1e6 -----------------------------------------------------
+_SCALING_COLUMNS = [
+    ("N", "n", "8d"),
+    ("L", "box_length", "7.0f"),
+    ("steps", "steps", "7d"),
+    ("1 thr", "rate_1", "10.3e"),
+    ("cpu 1 thr", "cpu_rate_1", "10.3e"),
+    ("2 thr", "rate_2", "10.3e"),
+    ("2/1", "ratio", "6.2f"),
+    ("kernel 2", "kernel_2", "9s"),
+    ("builds/1000", "list_builds_per_1000_steps", "11.2f"),
+    ("B/disk", "state_bytes_per_disk", "7.0f"),
+    ("RSS MB", "peak_rss_mb", "8.0f"),
+    ("load", "load_average_1min", "5.2f"),
+]
+
+
+def run_scaling_bench(args: argparse.Namespace) -> int:
+    """``shearband bench dem --scaling``: N = 1e3, 1e4, 1e5, 1e6 disks at nu_0 = 0.18.
+
+    Per size one simulation, 1 and 2 threads in alternating rounds (:func:`paired_throughput`,
+    about 1e8 particle-steps per thread count, at least 100 steps); the wall rates (best
+    round), the 1-thread CPU rate, the paired ratio, the kernel 2 threads ran (the engine's
+    choice by size), list builds per 1000 steps, the engine's arrays in bytes per disk and
+    the process's peak resident memory (sizes ascending, so the peak is the size's).
+    """
+    import resource
+
+    from ..dem.config import max_threads
+
+    counts = tuple(t for t in (1, 2) if t <= max_threads())
+    rows = []
+    budget = 2e7 if args.quick else 1e8
+    for n in (1000, 10000, 100000, 1000000):
+        L = math.sqrt(n * math.pi / 4 / 0.18)
+        recs = paired_throughput(
+            L, counts, int(max(100, budget / n)), n=n, rounds=2, max_seconds=120.0
+        )
+        one = recs[0]
+        two = recs[-1]
+        rows.append(
+            {
+                "n": n,
+                "box_length": L,
+                "steps": one["steps"],
+                "rate_1": one["particle_steps_per_s"],
+                "cpu_rate_1": one["cpu_particle_steps_per_s"],
+                "rate_2": two["particle_steps_per_s"],
+                "ratio": two["ratio"],
+                "kernel_2": two["kernel"],
+                "list_builds_per_1000_steps": one["list_builds_per_1000_steps"],
+                "state_bytes_per_disk": one["state_bytes"] / n,
+                "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                "load_average_1min": os.getloadavg()[0],
+            }
+        )
+    _print(rows, _SCALING_COLUMNS, args.json)
     return 0

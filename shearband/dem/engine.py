@@ -268,6 +268,16 @@ class Engine:
         npairs = int(lists[4][kernels.META_NPAIRS])
         return pi[:npairs], pj[:npairs]
 
+    def memory_bytes(self) -> int:
+        """Bytes of the engine's state arrays (particles, pair list, cell list, bookkeeping).
+
+        The advance kernels allocate about as much again per call for their work arrays
+        (force flags and lists, the corrector's buffer, the contact list).
+        """
+        arrays = (self.x, self.y, self.vx, self.vy, self.fx, self.fy, self._gx, self._gy)
+        arrays += (self.ids, self._pair_i, self._pair_j, self._cell_count, self._cell_members)
+        return int(sum(a.nbytes for a in arrays) + self._meta.nbytes + self._fmeta.nbytes)
+
     def stress_sums(self) -> np.ndarray:
         """Kinetic and contact sums of the pressure tensor and the dissipated power, now.
 
