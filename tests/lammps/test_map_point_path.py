@@ -70,5 +70,7 @@ def test_scene_deck_runs_in_lammps_and_its_dump_goes_through_coarse_and_modes(tm
     records = doc["records"]
     assert {r["mode"] for r in records} == {1, 2}
     for r in records:  # the box and law the dump and the deck carry, a finite rate with error
-        assert r["box_length"] == pytest.approx(L, rel=1e-12) and r["area_fraction"] == 0.4
+        assert r["box_length"] == pytest.approx(L, rel=1e-12) and r[
+            "area_fraction"
+        ] == pytest.approx(0.4, rel=1e-12)
         assert math.isfinite(r["rate_re"]) and r["rate_re_err"] > 0

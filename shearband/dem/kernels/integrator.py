@@ -11,6 +11,16 @@ Velocity Verlet; the dashpot needs the velocity at the new time, which is predic
 ``w = v(t) + dt a(t)`` (equivalently ``v(t + dt/2) + dt/2 a(t)``) and corrected once with the
 predicted forces (``corrector``).  This keeps the restitution error at ``dt = t_c/100``
 below 1e-4 (``shearband bench dem --accuracy``).
+
+Parallel forces
+---------------
+:data:`advance_parallel` runs the same steps with the drift, the pair pass, the corrector
+(from :data:`PARALLEL_MIN_CONTACTS` contacts) and the list build
+(:func:`.neighbours.build_list_chunked`) in ``prange`` loops.  The pair list (its three
+classes are consecutive) is cut into one contiguous range per thread; each range stores the
+force of each of its contacts in pair order, and one serial pass adds them to the disks in
+list order: the serial kernel's additions in the serial order, hence the same bits for any
+thread count.  No thread writes a disk's force, so there is no race and no atomic.
 """
 
 from __future__ import annotations
