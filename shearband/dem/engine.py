@@ -274,8 +274,9 @@ class Engine:
         The advance kernels allocate about as much again per call for their work arrays
         (force flags and lists, the corrector's buffer, the contact list).
         """
-        arrays = (self.x, self.y, self.vx, self.vy, self.fx, self.fy, self._gx, self._gy)
-        arrays += (self.ids, self._pair_i, self._pair_j, self._cell_count, self._cell_members)
+        arrays: list[np.ndarray] = [self.x, self.y, self.vx, self.vy, self.fx, self.fy]
+        arrays += [self._gx, self._gy, self.ids, self._pair_i, self._pair_j]
+        arrays += [self._cell_count, self._cell_members]
         return int(sum(a.nbytes for a in arrays) + self._meta.nbytes + self._fmeta.nbytes)
 
     def stress_sums(self) -> np.ndarray:

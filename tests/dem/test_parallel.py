@@ -128,3 +128,22 @@ def test_engine_runs_the_parallel_kernel_only_from_the_threshold_on(monkeypatch)
     assert small._kernel() is kernels.advance_serial
     monkeypatch.setattr(integrator, "PARALLEL_MIN_PARTICLES", 256)
     assert small._kernel() is kernels.advance_parallel
+
+
+def test_bench_pairs_the_thread_counts_and_prints_their_ratio():
+    from shearband.bench.dem import _ratio_summary, paired_throughput
+
+    counts = (1, 2) if numba.config.NUMBA_NUM_THREADS >= 2 else (1,)
+    L = float(np.sqrt(400 * np.pi / 4 / 0.18))
+    rows = paired_throughput(L, counts, steps=300, n=400, rounds=3)
+    assert [r["threads"] for r in rows] == list(counts)
+    for r in rows:
+        assert r["steps"] == 300 and r["rounds"] == 3 and r["kernel"] == "serial"
+        assert r["particle_steps_per_s"] >= r["particle_steps_per_s_median"] > 0
+        assert r["list_builds"] >= 1 and r["state_bytes"] > 400 * 8 * 9
+    assert rows[0]["ratio"] == 1.0
+    line = _ratio_summary(rows)
+    if len(counts) == 2:
+        assert line.endswith(f"N = 400 {rows[1]['ratio']:.2f}")
+    else:
+        assert "not measured" in line

@@ -380,16 +380,46 @@ def _disk_pairs(i, x, y, grid, cells, out, total, cap, work):
     nr = 0
     ncand = 0
     if 0 < cx < nc - 1 and 0 < cy < nc - 1:
+        # fast path (most disks): three unshifted rows, one column range, no images
         c0 = int(math.floor((xi - rc) * inv_h))
         c1 = int(math.floor((xi + rc) * inv_h))
-        for dyc in range(3):
-            base = (cy - 1 + dyc) * nc
-            lo[nr] = cell_count[base + c0]
-            hi[nr] = cell_count[base + c1 + 1]
-            ox[nr] = 0.0
-            oy[nr] = 0.0
-            ncand += hi[nr] - lo[nr]
-            nr += 1
+        b0 = (cy - 1) * nc
+        ncand = (
+            cell_count[b0 + c1 + 1]
+            - cell_count[b0 + c0]
+            + cell_count[b0 + nc + c1 + 1]
+            - cell_count[b0 + nc + c0]
+            + cell_count[b0 + 2 * nc + c1 + 1]
+            - cell_count[b0 + 2 * nc + c0]
+        )
+        if total + ncand > cap:
+            for r in range(3):
+                base = b0 + r * nc
+                for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
+                    j = cell_members[m]
+                    dx = xi - x[j]
+                    dy = yi - y[j]
+                    if j > i and dx * dx + dy * dy < rc2:
+                        total += 1
+            return total, False
+        first = total
+        for r in range(3):
+            base = b0 + r * nc
+            for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
+                j = cell_members[m]
+                dx = xi - x[j]
+                dy = yi - y[j]
+                pair_j[total] = j
+                pair_i[total] = i
+                total += (j > i) & (dx * dx + dy * dy < rc2)
+        for p in range(first + 1, total):
+            jj = pair_j[p]
+            q = p
+            while q > first and pair_j[q - 1] > jj:
+                pair_j[q] = pair_j[q - 1]
+                q -= 1
+            pair_j[q] = jj
+        return total, True
     else:
         for dyc in range(-1, 2):
             row = cy + dyc
