@@ -32,7 +32,8 @@ samples = 1
 
 
 def test_scene_deck_runs_in_lammps_and_its_dump_goes_through_coarse_and_modes(tmp_path):
-    pde = pytest.importorskip("pde")
+    import pde
+
     from shearband.cli import main
 
     scene = tmp_path / "point.toml"

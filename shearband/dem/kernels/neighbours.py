@@ -32,6 +32,10 @@ non-finite or out-of-box positions as a blow-up.
 
 The list is partitioned into the pair classes of :mod:`.forces` (canonical summation order).
 Particles are reordered (cell order) only at steps ``n`` with ``n % reorder_every == 0``.
+:func:`build_list_chunked` builds the same list, entry for entry, on several threads.
+
+The module is longer than 600 lines because the serial build and the chunked one must give
+the same list: they share the cell list, the candidate search and this proof, side by side.
 """
 
 from __future__ import annotations
