@@ -152,7 +152,7 @@ def paired_throughput(
             wall[threads].append(n * done / w)
             cpu[threads].append(n * done / c)
             done_steps[threads] += done
-            builds[threads] += sim.diagnostics()["n_list_builds"] - b0
+            builds[threads] += int(sim.diagnostics()["n_list_builds"] - b0)
     first = thread_counts[0]
     records = []
     for threads in thread_counts:
@@ -208,6 +208,7 @@ def lammps_throughput(
     sim = Simulation(ShearBox(n, box_length=box_length), seed=0, threads=1)
     sim.advance(200)
     f = sim.frame()
+    assert f.velocities is not None  # a DEM frame always carries velocities
     seconds = {}
     with tempfile.TemporaryDirectory() as d:
         for k in (0, steps):

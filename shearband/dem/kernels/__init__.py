@@ -24,14 +24,12 @@ import os
 from pathlib import Path
 
 # The parallel kernel opens two OpenMP regions per step (drift, pair pass) a few microseconds
-# apart.  GNU OpenMP's workers spin GOMP_SPINCOUNT times (~100000 a millisecond) before they
-# sleep: fully passive workers (no spin) must be woken by the kernel at every region, which
-# costs tens to hundreds of microseconds on a shared machine (measured: 13-150 us a region on
-# 2 loaded cores, against 4 us with a bounded spin); unbounded spinning (OMP_WAIT_POLICY=ACTIVE)
-# keeps burning a core between runs.  A bounded spin of about a millisecond covers the gaps
-# inside a run.  Only a default: OMP_WAIT_POLICY or GOMP_SPINCOUNT set by the user win.
+# apart.  Spinning worker threads (the GNU OpenMP default) stall for whole time slices on a
+# shared machine; passive waiting is the default here.  Neither waiting policy makes the
+# parallel kernel pay on the 2-core reference machine at N <= 32768 (docs/dem.md, "Parallel
+# kernel"); only a default: OMP_WAIT_POLICY or GOMP_SPINCOUNT set by the user win.
 if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
-    os.environ["GOMP_SPINCOUNT"] = "100000"
+    os.environ["OMP_WAIT_POLICY"] = "PASSIVE"
 
 from ... import __version__  # noqa: E402
 from . import cache  # noqa: E402

@@ -451,9 +451,11 @@ PARALLEL_MIN_CONTACTS: int = 2048
 #: 2-4 us each with spinning workers) and its chunked list build and contact bookkeeping cost
 #: ~30 % more work than the serial kernel's on one core; a step of the serial kernel takes
 #: ~2 ns a disk (docs/dem.md, "Where a particle-step goes"), so below a few thousand disks
-#: the overhead eats the gain.  Check on the target machine with ``shearband bench dem
-#: --raw --sizes ...``.
-PARALLEL_MIN_PARTICLES: int = 8192
+#: the overhead eats the gain.  Measured on the idle 2-core reference machine (``shearband
+#: bench dem --quick --raw``): 2 threads ran at 0.30-0.83x one thread at N = 8192 and 32768
+#: with either waiting policy, so the engine keeps the serial kernel up to 65536 disks.  Check
+#: on the target machine with ``shearband bench dem --raw --sizes ...``.
+PARALLEL_MIN_PARTICLES: int = 65536
 
 
 def effective_threads(threads: int, n: int) -> int:
