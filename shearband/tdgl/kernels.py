@@ -190,10 +190,11 @@ def make_operator_rhs(eq: Any, grid: CartesianGrid, backend: Any) -> Callable:
 
     import numba as nb  # deferred: numba is heavy, loaded on first use
 
-    d2x = grid.make_operator("d2_dx2", **kw)
-    d2y = grid.make_operator("d2_dy2", **kw)
-    dx = grid.make_operator("d_dx", **kw)
-    dy = grid.make_operator("d_dy", **kw)
+    ax, az = grid.axes  # py-pde names axis operators by the grid's axis names (xi, zeta)
+    d2x = grid.make_operator(f"d2_d{ax}2", **kw)
+    d2y = grid.make_operator(f"d2_d{az}2", **kw)
+    dx = grid.make_operator(f"d_d{ax}", **kw)
+    dy = grid.make_operator(f"d_d{az}", **kw)
     zero = nb.njit(lambda t: 0.0)
     f_d1 = eq.d1.make_numba() if act["xi2"] else zero
     f_d2 = eq.d2.make_numba() if act["mixed"] else zero
