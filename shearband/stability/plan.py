@@ -26,7 +26,7 @@ SEEDED_DECAYS = 3.0
 MAX_STEADY_T = 200_000.0
 MAX_SEEDED_T = 40_000.0
 MIN_REPLICAS, MAX_REPLICAS = 4, 32
-#: The DEM's slow rates are planned as this fraction of the faster theory option's |rate|
+#: The DEM's slow rates are planned as this fraction of the faster theory option's rate magnitude
 #: (the DEM measured 0.4-0.7 times the printed rate at e = 0.905, nu_0 <= 0.45).
 DEFAULT_RATE_SCALE = 0.5
 #: Largest k (1/d) of the small-k fit (the theory's slow branch follows the two/three-term
