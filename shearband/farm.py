@@ -212,7 +212,25 @@ def stop_pool(pool: cf.ProcessPoolExecutor) -> None:
 
 
 def default_workers(n_tasks: int, workers: int | None = None) -> int:
-    """Worker count: ``workers`` (default ``os.cpu_count()``), at most ``n_tasks``, >= 1."""
+    r"""Worker count: ``workers`` (default ``os.cpu_count()``), at most ``n_tasks``, at least 1.
+
+    Parameters
+    ----------
+    n_tasks : int
+        Number of tasks to run (the count is capped at it).
+    workers : int, optional
+        Requested worker processes (>= 1); ``None`` means ``os.cpu_count()``.
+
+    Returns
+    -------
+    int
+        Worker processes to start, :math:`\max(1, \min(\text{workers}, n_\text{tasks}))`.
+
+    Raises
+    ------
+    ValueError
+        If ``workers`` is given and smaller than 1 (or a bool).
+    """
     if workers is not None and (isinstance(workers, bool) or int(workers) < 1):
         raise ValueError(f"workers = {workers!r} must be >= 1")
     return max(1, min(int(workers or os.cpu_count() or 1), int(n_tasks)))

@@ -75,7 +75,20 @@ def sigterm_raises() -> Iterator[SignalLog]:
 
 
 def exit_status(exc: BaseException, log: SignalLog | None = None) -> int:
-    """The exit status after an interrupt: 143 if SIGTERM ended the run, else 130 (SIGINT)."""
+    """The exit status after an interrupt: 143 if SIGTERM ended the run, else 130 (SIGINT).
+
+    Parameters
+    ----------
+    exc : BaseException
+        The interrupt caught (a :class:`Terminated` means SIGTERM).
+    log : SignalLog, optional
+        The signals seen by :func:`sigterm_raises`; SIGTERM in it also counts.
+
+    Returns
+    -------
+    int
+        128 plus the signal number: 143 (SIGTERM) or 130 (SIGINT).
+    """
     if isinstance(exc, Terminated) or (log is not None and log.terminated):
         return 128 + int(signal.SIGTERM)
     return 128 + int(signal.SIGINT)

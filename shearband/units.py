@@ -1,22 +1,22 @@
-"""The one unit system of shearband and its conversions.
+r"""The one unit system of shearband and its conversions.
 
 Inside the package every quantity is expressed in the paper's units (Sec. II A):
 
-* mass in ``m`` (the disk mass),
-* length in ``d`` (the disk diameter),
-* time in ``2d/U`` (``U`` is the relative speed of the Lees-Edwards images).
+* mass in :math:`m` (the disk mass),
+* length in :math:`d` (the disk diameter),
+* time in :math:`2d/U` (:math:`U` is the relative speed of the Lees-Edwards images).
 
-Consequently velocities are in ``U/2`` (the images move at +-1), forces in
-``m U^2 / (4 d)``, spring constants in ``m U^2 / (4 d^2)``, damping constants in
-``m U / (2 d)`` and the granular temperature ``theta`` in ``U^2/4``.  The shear
-rate is ``eps = 2 d / L``, the slow time ``tau = eps^2 t`` and the slow lengths
-``(xi, zeta) = eps (x, y)``.
+Consequently velocities are in :math:`U/2` (the images move at :math:`\pm 1`), forces in
+:math:`m U^2 / (4 d)`, spring constants in :math:`m U^2 / (4 d^2)`, damping constants in
+:math:`m U / (2 d)` and the granular temperature :math:`\theta` in :math:`U^2/4`.  The shear
+rate is :math:`\varepsilon = 2 d / L`, the slow time :math:`\tau = \varepsilon^2 t` and the slow
+lengths :math:`(\xi, \zeta) = \varepsilon (x, y)`.
 
-The paper quotes its contact law in the "U units" ``m U^2/d^2`` (spring) and
-``m U/d`` (dashpot); :func:`spring_from_u_units` and :func:`damping_from_u_units`
+The paper quotes its contact law in the "U units" :math:`m U^2/d^2` (spring) and
+:math:`m U/d` (dashpot); :func:`spring_from_u_units` and :func:`damping_from_u_units`
 convert once, here.  The restitution coefficient
-``e = exp(-pi / sqrt(2 m k_n / eta_n^2 - 1))`` (Eq. (e)) is invariant under the
-conversion because ``m k_n / eta_n^2`` is dimensionless.
+:math:`e = \exp(-\pi / \sqrt{2 m k_n / \eta_n^2 - 1})` (Eq. (e)) is invariant under the
+conversion because :math:`m k_n / \eta_n^2` is dimensionless.
 """
 
 from __future__ import annotations
@@ -90,25 +90,82 @@ def time_from_d_over_u(t: float) -> float:
 
 
 def shear_rate(box_length: float) -> float:
-    """Dimensionless shear rate ``eps = 2 d / L`` for a box of side ``box_length`` (in ``d``)."""
+    r"""Dimensionless shear rate :math:`\varepsilon = 2 d / L` for a box of side ``box_length``.
+
+    Parameters
+    ----------
+    box_length : float
+        Side :math:`L` of the box, in :math:`d`.
+
+    Returns
+    -------
+    float
+        :math:`\varepsilon = 2/L` (dimensionless).
+    """
     return 2.0 / box_length
 
 
 def tau_from_t(t: _TimeLike, eps: float) -> _TimeLike:
-    """Slow time ``tau = eps^2 t`` (``t`` in ``2d/U``; a number or an array)."""
+    r"""Slow time :math:`\tau = \varepsilon^2 t`.
+
+    Parameters
+    ----------
+    t : float or numpy.ndarray
+        Time(s) in :math:`2d/U`.
+    eps : float
+        Shear rate :math:`\varepsilon = 2d/L` (dimensionless).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        :math:`\tau` (dimensionless slow time), of the type of ``t``.
+    """
     return eps * eps * t
 
 
 def t_from_tau(tau: _TimeLike, eps: float) -> _TimeLike:
-    """Time ``t = tau / eps^2`` in ``2d/U`` for the slow time ``tau`` (a number or an array)."""
+    r"""Time :math:`t = \tau / \varepsilon^2` for the slow time :math:`\tau`.
+
+    Parameters
+    ----------
+    tau : float or numpy.ndarray
+        Slow time(s) :math:`\tau` (dimensionless).
+    eps : float
+        Shear rate :math:`\varepsilon = 2d/L` (dimensionless).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        :math:`t` in :math:`2d/U`, of the type of ``tau``.
+    """
     return tau / (eps * eps)
 
 
 def restitution_coefficient(k: float, eta: float, mass: float = 1.0) -> float:
-    """Normal restitution coefficient of the linear spring-dashpot law, Eq. (e).
+    r"""Normal restitution coefficient of the linear spring-dashpot law, Eq. (e).
 
-    ``e = exp(-pi / sqrt(2 m k / eta^2 - 1))`` for a pair of equal disks of mass
-    ``m`` (reduced mass ``m/2``); valid in any consistent unit system.
+    .. math::
+
+        e = \exp\left(-\frac{\pi}{\sqrt{2 m k / \eta^2 - 1}}\right)
+
+    for a pair of equal disks of mass :math:`m` (reduced mass :math:`m/2`); valid in any
+    consistent unit system.
+
+    Parameters
+    ----------
+    k : float
+        Normal spring constant :math:`k` (paper units :math:`m U^2/(4 d^2)`, or
+        :math:`m U^2/d^2` together with ``eta`` in :math:`m U/d`).
+    eta : float
+        Normal damping constant :math:`\eta` in the matching unit (:math:`m U/(2d)` in paper
+        units); 0 gives :math:`e = 1`.
+    mass : float
+        Disk mass :math:`m`, in :math:`m`.
+
+    Returns
+    -------
+    float
+        The restitution coefficient :math:`e` (dimensionless).
 
     Examples
     --------
@@ -127,8 +184,25 @@ def restitution_coefficient(k: float, eta: float, mass: float = 1.0) -> float:
 
 
 def contact_time(k: float, eta: float, mass: float = 1.0) -> float:
-    """Duration ``t_c = pi / sqrt(2 k / m - (eta / m)^2)`` of a binary contact.
+    r"""Duration of a binary contact of the linear spring-dashpot law.
 
-    In the time unit implied by ``k`` and ``eta`` (paper units if they are).
+    .. math::
+
+        t_c = \frac{\pi}{\sqrt{2 k / m - (\eta / m)^2}}
+
+    Parameters
+    ----------
+    k : float
+        Normal spring constant (paper units :math:`m U^2/(4 d^2)`).
+    eta : float
+        Normal damping constant (paper units :math:`m U/(2d)`).
+    mass : float
+        Disk mass, in :math:`m`.
+
+    Returns
+    -------
+    float
+        :math:`t_c` in the time unit implied by ``k`` and ``eta`` (:math:`2d/U` in paper
+        units).
     """
     return math.pi / math.sqrt(2.0 * k / mass - (eta / mass) ** 2)

@@ -161,9 +161,30 @@ def dem_steps(
     until_tau: float | None = None,
     eps: float | None = None,
 ) -> int:
-    """Time steps of a DEM run to ``until_t`` (``2d/U``) or to ``until_tau`` at shear rate
-    ``eps`` (``tau = eps^2 t``), with step ``dt`` (``2d/U``): ``round(t / dt)``
-    (``2^63 - 1`` if that overflows)."""
+    r"""Time steps of a DEM run to ``until_t`` or to ``until_tau`` at shear rate ``eps``.
+
+    Parameters
+    ----------
+    until_t : float, optional
+        End time in :math:`2d/U` (give it or ``until_tau``).
+    dt : float
+        Time step in :math:`2d/U` (> 0).
+    until_tau : float, optional
+        End time in the slow time :math:`\tau = \varepsilon^2 t`.
+    eps : float, optional
+        Shear rate :math:`\varepsilon = 2d/L` (dimensionless); needed with ``until_tau``.
+
+    Returns
+    -------
+    int
+        :math:`\operatorname{round}(t / \Delta t)`, or :math:`2^{63} - 1` if that overflows.
+
+    Raises
+    ------
+    ValueError
+        If neither or both end times are given, ``until_tau`` comes without ``eps``, or
+        ``dt`` is not positive.
+    """
     if (until_t is None) == (until_tau is None):
         raise ValueError("give exactly one of until_t and until_tau")
     if until_tau is not None:
@@ -178,7 +199,22 @@ def dem_steps(
 
 
 def particle_steps(n: int, steps: float, runs: float = 1) -> float:
-    """DEM work: ``n`` disks times ``steps`` steps times ``runs`` runs (particle-steps)."""
+    r"""DEM work: ``n`` disks times ``steps`` steps times ``runs`` runs (particle-steps).
+
+    Parameters
+    ----------
+    n : int
+        Number of disks.
+    steps : float
+        Time steps per run.
+    runs : float
+        Number of runs.
+
+    Returns
+    -------
+    float
+        The work in particle-steps, :math:`n \cdot n_\text{steps} \cdot n_\text{runs}`.
+    """
     return float(n) * float(steps) * float(runs)
 
 
@@ -188,13 +224,39 @@ def dem_memory_bytes(n: int) -> int:
 
 
 def snapshot_bytes(n: int, frames: int) -> int:
-    """Bytes of ``frames`` stored snapshot frames of ``n`` disks (before HDF5 overhead)."""
+    """Bytes of ``frames`` stored snapshot frames of ``n`` disks (before HDF5 overhead).
+
+    Parameters
+    ----------
+    n : int
+        Number of disks.
+    frames : int
+        Number of stored frames.
+
+    Returns
+    -------
+    int
+        :data:`FRAME_BYTES_PER_PARTICLE` times ``n`` times ``frames`` (bytes).
+    """
     return FRAME_BYTES_PER_PARTICLE * int(n) * int(frames)
 
 
 def tdgl_steps(until_tau: float, dt: float) -> int:
-    """Time steps of a TDGL run to ``until_tau`` with step ``dt`` (both in ``tau``)
-    (``2^63 - 1`` if that overflows)."""
+    r"""Time steps of a TDGL run to ``until_tau`` with step ``dt``.
+
+    Parameters
+    ----------
+    until_tau : float
+        Duration of the run in the slow time :math:`\tau`.
+    dt : float
+        Time step in :math:`\tau` (> 0).
+
+    Returns
+    -------
+    int
+        :math:`\lceil \tau_\text{end} / \Delta\tau \rceil` (up to a rounding margin of
+        :math:`10^{-9}`), or :math:`2^{63} - 1` if that overflows.
+    """
     steps = float(until_tau) / _positive_step(dt)
     if not math.isfinite(steps):
         return _STEPS_CAP
@@ -207,6 +269,20 @@ def tdgl_memory_bytes(cells: int, stored_states: int = 0, projection_values: int
     The solver's :data:`TDGL_SOLVER_ARRAYS` complex arrays, ``stored_states`` complex states
     kept in memory (snapshots), and ``projection_values`` complex numbers of the stored
     zeta-projections (times x zeta cells).
+
+    Parameters
+    ----------
+    cells : int
+        Grid cells of the TDGL state.
+    stored_states : int
+        Complete states kept in memory.
+    projection_values : int
+        Complex values of the stored zeta-projections.
+
+    Returns
+    -------
+    int
+        The estimate in bytes (16 bytes per complex value).
     """
     return 16 * (
         TDGL_SOLVER_ARRAYS * int(cells) + int(stored_states) * int(cells) + int(projection_values)
@@ -224,8 +300,23 @@ def _num(x: float) -> str:
 def check_count(subject: str, count: float, limit: float, what: str) -> None:
     """Refuse ``count`` items of ``what`` over ``limit``.
 
-    ``subject`` names the input and its value (``"--replicas 100000000"``); the message is
-    ``"{subject} gives {count} {what}, over the limit of {limit}"``.
+    The message is ``"{subject} gives {count} {what}, over the limit of {limit}"``.
+
+    Parameters
+    ----------
+    subject : str
+        The input and its value (``"--replicas 100000000"``).
+    count : float
+        The estimated count.
+    limit : float
+        The largest count accepted.
+    what : str
+        What is counted (``"runs"``, ``"cells"``).
+
+    Raises
+    ------
+    WorkloadError
+        If ``count`` exceeds ``limit`` (or is NaN).
     """
     if not count <= limit:
         raise WorkloadError(
@@ -238,7 +329,23 @@ def check_work(
 ) -> None:
     """Refuse ``work`` (``unit``: ``"particle-steps"``, ``"TDGL cell-steps"``) over ``limit``.
 
-    With ``rate`` (work per CPU-second) the message also gives the CPU time it would take.
+    Parameters
+    ----------
+    subject : str
+        The inputs that give the work, with their values.
+    work : float
+        The estimated work, in ``unit``.
+    limit : float
+        The largest work accepted, in ``unit``.
+    unit : str
+        Unit of the work (``"particle-steps"``, ``"TDGL cell-steps"``).
+    rate : float, optional
+        Work per CPU-second: the message then also gives the CPU time it would take.
+
+    Raises
+    ------
+    WorkloadError
+        If ``work`` exceeds ``limit``.
     """
     if work <= limit:
         return
@@ -255,8 +362,25 @@ def check_work(
 
 
 def check_memory(subject: str, need: float, what: str, limit: float | None = None) -> None:
-    """Refuse an estimate of ``need`` bytes for ``what`` over ``limit`` (default: the
-    machine's physical memory, :func:`machine_memory_bytes`)."""
+    """Refuse an estimate of ``need`` bytes for ``what`` over ``limit``.
+
+    Parameters
+    ----------
+    subject : str
+        The inputs that give the estimate, with their values.
+    need : float
+        Estimated memory in bytes.
+    what : str
+        What needs it (``"the TDGL run"``).
+    limit : float, optional
+        Largest memory accepted, in bytes (default: the machine's physical memory,
+        :func:`machine_memory_bytes`; no check where the system does not say).
+
+    Raises
+    ------
+    WorkloadError
+        If ``need`` exceeds the limit.
+    """
     where = "the limit of"
     if limit is None:
         limit = machine_memory_bytes()
