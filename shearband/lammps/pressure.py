@@ -42,7 +42,21 @@ PRESSURE_COLUMNS: tuple[str, ...] = (
 
 
 def pressure_commands(every: int, name: str = PRESSURE_NAME) -> list[str]:
-    """The deck lines writing the pressure tensor every ``every`` steps (module docstring)."""
+    """The deck lines writing the pressure tensor every ``every`` steps (module docstring).
+
+    Parameters
+    ----------
+    every : int
+        Output interval in time steps.
+    name : str
+        File name of the output, relative to the deck's directory.
+
+    Returns
+    -------
+    list of str
+        LAMMPS input lines: the computes and variables of the tensor and a ``fix print`` to
+        ``name`` with the columns :data:`PRESSURE_COLUMNS` (in :math:`m (U/2)^2/d^2`).
+    """
     u = SHEAR_VELOCITY
     return [
         "# pressure tensor (compressive positive): kinetic part about shearband's centred",
