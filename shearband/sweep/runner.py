@@ -141,7 +141,20 @@ def run_sweep(
 
 
 def write_table(rows: list[dict], out_dir: Path) -> tuple[Path, Path]:
-    """Write ``sweep.json`` (full rows) and ``sweep.csv`` (scalar columns) atomically."""
+    """Write ``sweep.json`` (full rows) and ``sweep.csv`` (scalar columns) atomically.
+
+    Parameters
+    ----------
+    rows : list of dict
+        One row per variant (``label``, ``status``, ``seconds``, ``overrides``, ``report``).
+    out_dir : pathlib.Path
+        Directory of the two files.
+
+    Returns
+    -------
+    tuple of pathlib.Path
+        The paths of ``sweep.json`` and ``sweep.csv``.
+    """
     js = write_json(Path(out_dir) / "sweep.json", rows, indent=2)
     flat = []
     for r in rows:

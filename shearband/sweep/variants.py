@@ -193,6 +193,13 @@ def check_variants(scene: str, variants: Sequence[Variant]) -> None:
     :data:`~shearband.workload.MAX_PARTICLE_STEPS` is one error, not a sweep of failed
     variants.
 
+    Parameters
+    ----------
+    scene : str
+        Name of a packaged scene or path of a scene file.
+    variants : sequence of Variant
+        The variants of the sweep, each with its scene-key overrides.
+
     Raises
     ------
     SceneError
