@@ -141,7 +141,20 @@ class MapPoint:
 
 
 def point_runs(point: MapPoint, workdir: str | Path) -> list[dict[str, Any]]:
-    """The run specs (dicts for :func:`run_map_run`) of a point, both seed sets."""
+    """The run specs (dicts for :func:`run_map_run`) of a point, both seed sets.
+
+    Parameters
+    ----------
+    point : MapPoint
+        The planned point.
+    workdir : str or pathlib.Path
+        Work directory of the map (the runs go to ``workdir/<point key>/``).
+
+    Returns
+    -------
+    list of dict
+        One spec per DEM run: the steady pairs and the seeded replicas of every seed set.
+    """
     pdir = Path(workdir) / point.key
     common = dict(
         n=point.n, box_length=point.box_length, k_n=point.k_n, eta_n=point.eta_n,
@@ -281,10 +294,27 @@ def _steady_observables(paths: Sequence[str], discard: float) -> dict[str, float
 
 
 def combine_sets(rates: Sequence[float], errs: Sequence[float]) -> dict[str, float]:
-    """Inverse-variance mean of independent estimates and their consistency.
+    r"""Inverse-variance mean of independent estimates and their consistency.
 
-    Returns ``rate``, ``err`` (``1/sqrt(sum w)``), ``chi2`` of the estimates about the mean
-    and, for two, ``difference_sigma = |r_1 - r_2| / sqrt(e_1^2 + e_2^2)``.
+    Parameters
+    ----------
+    rates : sequence of float
+        The estimates :math:`r_i` (rates in :math:`1/(2d/U)`).
+    errs : sequence of float
+        Their standard errors :math:`e_i > 0`, in the unit of ``rates``.
+
+    Returns
+    -------
+    dict
+        ``rate`` (the mean :math:`\bar r = \sum_i w_i r_i / \sum_i w_i`, :math:`w_i = e_i^{-2}`),
+        ``err`` (:math:`1/\sqrt{\sum_i w_i}`), ``chi2`` (:math:`\sum_i w_i (r_i - \bar r)^2`)
+        and, for two estimates, ``difference_sigma``
+        (:math:`|r_1 - r_2| / \sqrt{e_1^2 + e_2^2}`).
+
+    Raises
+    ------
+    ValueError
+        If the sequences are empty, of different lengths, or an error is not positive.
     """
     r = np.asarray(rates, dtype=float)
     e = np.asarray(errs, dtype=float)
@@ -304,12 +334,22 @@ def analyse_point(
 ) -> dict[str, Any]:
     """Slow-branch rates of every mode of a point from its finished runs (module docstring).
 
-    Returns the point document: ``spec``, ``key``, ``records`` (one per mode: ``mode``,
+    The point document holds ``spec``, ``key``, ``records`` (one per mode: ``mode``,
     ``k``, ``branch`` ``"slow"``, ``method``, ``rate_re``, ``rate_re_err``, ``set_rates``,
     ``set_errs``, ``set_difference_sigma``, ``target_err`` (planned), ``criterion_met``
     (the combined error within :func:`error_criterion` of the measured rate), ``flags``),
     ``all_estimates`` (every branch of every set), the measured ``temperature`` and
     ``pressure``, ``psi6_end`` (largest over the steady runs) and ``cpu_seconds``.
+
+    Parameters
+    ----------
+    point : MapPoint
+        The planned point (modes, methods, seed sets).
+    runs : sequence of dict
+        The records of its finished runs (:func:`run_map_run`: ``set``, ``kind``, ``path``, ...).
+    seeded_temperature : float, optional
+        Temperature :math:`\theta` of the seeded runs' initial layer (the pilot run's), in
+        :math:`U^2/4`; stored in the document as ``seeded_base_temperature``.
     """
     from ..compare.commands import analyse  # deferred: keeps the import of this module light
     from ..modes.ensemble import load_runs  # deferred: keeps the import of this module light
@@ -425,13 +465,33 @@ def measure_points(
     progress: bool = True,
     report: Any = None,
 ) -> list[dict[str, Any]]:
-    """Measure (or re-use) every point; returns the point documents in order.
+    """Measure (or re-use) every point.
 
     Finished points (``WORK/<key>/point.json`` with the same ``spec``) are read back; the
     runs of every other point go to :func:`shearband.sweep.map_tasks` (longest first), point
     by point, each re-using its own finished runs; a point's document is stored as soon as
     its runs have finished.  ``report(doc)`` is called for every point
     as it is stored (e.g. to print its cost).
+
+    Parameters
+    ----------
+    points : sequence of MapPoint
+        The planned points.
+    workdir : str or pathlib.Path
+        Work directory (``WORK/<key>/`` per point, created if missing).
+    workers : int, optional
+        Local worker processes (default: all cores).
+    dask : str or distributed.Client, optional
+        Run the DEM runs on that Dask cluster instead.
+    progress : bool
+        A progress bar over the runs.
+    report : callable, optional
+        Called with every point document as it is stored.
+
+    Returns
+    -------
+    list of dict
+        The point documents (:func:`analyse_point`), in the order of ``points``.
     """
     from ..dem.initial import LayerProfile  # deferred: keeps the import of this module light
     from ..farm import map_tasks  # deferred: keeps the import of this module light

@@ -41,7 +41,22 @@ SAMPLE_INTERVAL = 5.0
 
 
 def modes_for_box(box_length: float, highest: int | None = None) -> tuple[int, ...]:
-    """Modes measured in a box: ``1..min(4, round(240/L))`` (4 at 60, 2 at 120, 1 at 240)."""
+    r"""Modes measured in a box: :math:`n = 1, \dots, \min(4, \operatorname{round}(240/L))`.
+
+    That is 4 modes at :math:`L = 60`, 2 at 120, 1 at 240.
+
+    Parameters
+    ----------
+    box_length : float
+        Side :math:`L` of the box, in :math:`d`.
+    highest : int, optional
+        Highest mode to measure (default: the rule above).
+
+    Returns
+    -------
+    tuple of int
+        The mode numbers :math:`1, \dots, n_\text{max}`.
+    """
     top = highest if highest is not None else max(1, min(4, round(240.0 / box_length)))
     return tuple(range(1, top + 1))
 
@@ -65,10 +80,42 @@ def plan_point(
     highest_mode: int | None = None,
     max_replicas: int = MAX_REPLICAS,
 ) -> Any:
-    """The :class:`~shearband.stability.measure.MapPoint` of one box, planned (module
-    docstring): for each mode the steady length that reaches the error target
-    ``max(10 %, 3e-6)`` with the fluctuation estimator; for ``n = 1`` the seeded ensemble
-    instead when it is cheaper and a layer fits under the insertion limit."""
+    r"""The :class:`~shearband.stability.measure.MapPoint` of one box, planned.
+
+    The rules are in the module docstring.
+
+    For each mode the steady length that reaches the error target
+    :math:`\max(0.1 |\sigma|, 3 \times 10^{-6})` with the fluctuation estimator; for
+    :math:`n = 1` the seeded ensemble instead when it is cheaper and a layer fits under the
+    insertion limit.
+
+    Parameters
+    ----------
+    restitution : float
+        Normal restitution coefficient :math:`e` (dimensionless).
+    area_fraction : float
+        Area fraction :math:`\nu_0` (dimensionless); the disk count is
+        :math:`N = \operatorname{round}(4 \nu_0 L^2 / \pi)`.
+    box_length : float
+        Side :math:`L` of the box, in :math:`d`.
+    seed : int
+        First random seed of the point.
+    rate_scale : float
+        The DEM's slow rate planned as this fraction of the theory's rate magnitude.
+    max_steady_time : float
+        Longest steady run, in :math:`2d/U`.
+    max_seeded_time : float
+        Longest seeded replica, in :math:`2d/U`.
+    highest_mode : int, optional
+        Highest mode measured (default :func:`modes_for_box`).
+    max_replicas : int
+        Most seeded replicas per set.
+
+    Returns
+    -------
+    MapPoint
+        The planned point with its run lengths, methods and cost estimate.
+    """
     from ..compare.stability_map import rate_error_target, theory_slow_rates  # deferred
     from ..dem.initial import MAX_INSERTION_FRACTION  # deferred
     from ..params import ContactLaw, ShearBox  # deferred: keeps the import of this module light
@@ -171,7 +218,22 @@ def plan_point(
 
 
 def plan_map(args: argparse.Namespace, box_lengths: list[float] | None = None) -> list[Any]:
-    """Every point of the map's first stage (the given boxes), in (e, nu_0, L) order."""
+    r"""Every point of the map's first stage (the given boxes).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``shearband stability-map`` (``restitutions``,
+        ``area_fractions``, ``box_lengths``, ``seed``, ``rate_scale``, ``max_steady_time``,
+        ``max_seeded_time``, ``modes``, ``max_replicas``).
+    box_lengths : list of float, optional
+        Box sides :math:`L` in :math:`d` (default ``args.box_lengths``).
+
+    Returns
+    -------
+    list of MapPoint
+        The planned points (:func:`plan_point`), in (:math:`e`, :math:`\nu_0`, :math:`L`) order.
+    """
     points = []
     i = 0
     for e in args.restitutions:

@@ -39,7 +39,26 @@ def map_records(docs: list[dict[str, Any]]) -> list[dict[str, Any]]:
 def map_fits(
     records: list[dict[str, Any]], k_max: float, theory_points: bool = True
 ) -> list[dict[str, Any]]:
-    """One fit per (``nu_0``, ``e``): the DEM's ``D_eff``, ``B`` with the theory's beside."""
+    r"""One fit per (:math:`\nu_0`, :math:`e`): the DEM's :math:`D_\text{eff}` and :math:`B`.
+
+    The theory's values stand beside them.
+
+    Parameters
+    ----------
+    records : list of dict
+        The map's records (:func:`map_records`).
+    k_max : float
+        Largest wavenumber :math:`k` of the small-:math:`k` fit, in :math:`1/d`.
+    theory_points : bool
+        Also fit the theory's rates at the DEM's (:math:`L`, :math:`n`) points.
+
+    Returns
+    -------
+    list of dict
+        One fit per (:math:`\nu_0`, :math:`e`) of :math:`s(k) = \sigma / \varepsilon`:
+        ``d_eff`` in :math:`d^2`, ``b4`` in :math:`d^4`, their errors, ``l_min`` in :math:`d`,
+        and the theory's values beside them.
+    """
     from ..compare.stability_map import DISSIPATIONS, theory_map_fit, theory_small_k  # deferred
     from ..modes.dispersion_fit import banding_box, fit_dispersion  # deferred
 
@@ -120,7 +139,22 @@ def map_onsets(fits: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def needs_extension(records: list[dict[str, Any]], z: float = 2.0) -> list[tuple[float, float]]:
-    """(e, nu_0) whose largest box's ``n = 1`` rate lies within ``z`` errors of zero."""
+    r"""The (:math:`e`, :math:`\nu_0`) whose largest box's rate lies within ``z`` errors of zero.
+
+    The rate is that of mode :math:`n = 1`.
+
+    Parameters
+    ----------
+    records : list of dict
+        The map's records (:func:`map_records`).
+    z : float
+        Number of standard errors.
+
+    Returns
+    -------
+    list of tuple of float
+        The (:math:`e`, :math:`\nu_0`) pairs whose rate is not resolved from zero.
+    """
     best: dict[tuple[float, float], dict[str, Any]] = {}
     for r in records:
         if r["mode"] != 1 or r["rate_re"] is None:
