@@ -63,7 +63,21 @@ DEFAULT_TAUS: tuple[float, ...] = (0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0)
 
 
 def classify_regime(beta_bar: float, gamma_bar: float | None) -> str:
-    """Supercritical (``beta_bar < 0``), subcritical (``beta_bar > 0, gamma_bar < 0``), neither."""
+    r"""The bifurcation regime from the signs of the Landau coefficients.
+
+    Parameters
+    ----------
+    beta_bar : float
+        Reduced cubic Landau coefficient :math:`\bar\beta` (dimensionless).
+    gamma_bar : float or None
+        Reduced quintic coefficient :math:`\bar\gamma` (dimensionless), None if not computed.
+
+    Returns
+    -------
+    str
+        ``"supercritical"`` (:math:`\bar\beta < 0`), ``"subcritical"``
+        (:math:`\bar\beta > 0`, :math:`\bar\gamma < 0`) or ``"neither"``.
+    """
     if beta_bar < 0:
         return "supercritical"
     if gamma_bar is not None and beta_bar > 0 and gamma_bar < 0:
@@ -72,12 +86,31 @@ def classify_regime(beta_bar: float, gamma_bar: float | None) -> str:
 
 
 def eigenvalue_derivatives(base: BaseState, q: float) -> tuple[complex, complex, complex]:
-    """``sigma``, ``dsigma/dq``, ``d^2 sigma/dq^2`` of the leading layering branch (exact).
+    r"""The eigenvalue and its first two :math:`q`-derivatives, leading layering branch (exact).
 
-    The scaled layering matrix is ``M(q) = M0 + q M1 + q^2 M2`` exactly; with the
-    adjoint normalised ``psi^H phi = 1``: ``sigma' = psi^H M' phi``, ``sigma'' =
-    psi^H M'' phi + 2 psi^H M' phi'``, where ``phi'`` solves the bordered system
-    ``(M - sigma) phi' = (sigma' - M') phi``, ``psi^H phi' = 0``.
+    The scaled layering matrix is exactly :math:`M(q) = M_0 + q M_1 + q^2 M_2`; with the
+    adjoint normalised to :math:`\psi^H \phi = 1`,
+
+    .. math::
+
+        \sigma' = \psi^H M' \phi, \qquad
+        \sigma'' = \psi^H M'' \phi + 2 \psi^H M' \phi',
+
+    where :math:`\phi'` solves the bordered system :math:`(M - \sigma) \phi' = (\sigma' - M') \phi`,
+    :math:`\psi^H \phi' = 0`.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    q : float
+        Scaled wavenumber :math:`q = k/\varepsilon` (in :math:`\zeta` units).
+
+    Returns
+    -------
+    tuple of complex
+        :math:`\sigma`, :math:`d\sigma/dq` and :math:`d^2\sigma/dq^2`, with :math:`\sigma`
+        per unit :math:`\tau`.
     """
     m0 = layering_matrix(base, 0.0)
     mp = layering_matrix(base, 1.0)
@@ -102,12 +135,31 @@ def eigenvalue_derivatives(base: BaseState, q: float) -> tuple[complex, complex,
 
 
 def kelvin_rate(base: BaseState, q_c: float, kxi, dq, taus) -> np.ndarray:
-    """Instantaneous growth rate ``d ln(psi^H a)/dtau`` of Kelvin modes (scaled units).
+    r"""Instantaneous growth rate :math:`d \ln(\psi^H a)/d\tau` of Kelvin modes (scaled units).
 
-    Each mode starts at ``tau = 0`` as the critical layering eigenvector with scaled
-    wavevector ``(kxi, q_c + dq)`` and is sheared: ``q_zeta(tau) = q_c + dq - kxi
-    tau/eps``.  ``kxi`` and ``dq`` broadcast; the result has shape
-    ``broadcast(kxi, dq).shape + (len(taus),)``.
+    Each mode starts at :math:`\tau = 0` as the critical layering eigenvector with scaled
+    wavevector :math:`(k_\xi, q_c + \delta q)` and is sheared:
+    :math:`q_\zeta(\tau) = q_c + \delta q - k_\xi \tau/\varepsilon`.  ``kxi`` and ``dq``
+    broadcast.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    q_c : float
+        Critical scaled wavenumber :math:`q_c` (in :math:`\zeta` units).
+    kxi : array_like
+        Scaled streamwise wavenumbers :math:`k_\xi` (in :math:`\xi` units).
+    dq : array_like
+        Offsets :math:`\delta q` of the initial scaled wavenumber from :math:`q_c`.
+    taus : array_like
+        Slow times :math:`\tau` of the output.
+
+    Returns
+    -------
+    numpy.ndarray
+        The complex rates per unit :math:`\tau`, shape
+        ``broadcast(kxi, dq).shape + (len(taus),)``.
     """
     eps = base.eps
     taus = np.asarray(taus, dtype=float)
@@ -127,11 +179,30 @@ def kelvin_rate(base: BaseState, q_c: float, kxi, dq, taus) -> np.ndarray:
 def hybrid_linear_tables(
     base: BaseState, q_c: float, taus=DEFAULT_TAUS, h: float = 2e-3
 ) -> dict[str, np.ndarray]:
-    """Tables of ``D1, D2`` (and ``V1, V2, Dzeta``) against ``tau`` from Kelvin modes.
+    r"""Tables of :math:`D_1, D_2, V_1, V_2, D_\zeta` against :math:`\tau` from Kelvin modes.
 
-    Central second differences in the offset ``(k_xi, dq)`` with steps ``h`` and
-    ``h/2``, Richardson-extrapolated (error ``O(h^4)``); all 17 modes are integrated
-    in one call.
+    Central second differences in the offset :math:`(k_\xi, \delta q)` with steps :math:`h` and
+    :math:`h/2`, Richardson-extrapolated (error :math:`O(h^4)`); all 17 modes are integrated in
+    one call.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    q_c : float
+        Critical scaled wavenumber :math:`q_c` (in :math:`\zeta` units).
+    taus : array_like
+        Slow times :math:`\tau` of the tables.
+    h : float
+        Largest finite-difference step of the offsets (scaled wavenumber units).
+
+    Returns
+    -------
+    dict of numpy.ndarray
+        ``"tau"`` and the coefficient tables against it (``"D1"``, ``"D2"``, ``"V1"``,
+        ``"V2"``, ``"Dzeta"``) and ``"rate"`` (the growth rate at the critical wavevector, per
+        unit :math:`\tau`), in the scaled units of the TDGL (:math:`\tau`, :math:`\xi`,
+        :math:`\zeta`).
     """
     taus = np.asarray(taus, dtype=float)
     ii, jj = np.meshgrid([-1.0, 0.0, 1.0], [-1.0, 0.0, 1.0], indexing="ij")

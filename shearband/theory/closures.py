@@ -230,7 +230,26 @@ class Closures:
         return nu0
 
     def dissipation_rate(self, nu, theta, div_v=0.0):
-        """Energy dissipation rate ``chi``, Eq. (chi) (times 2 for ``"enskog"``)."""
+        r"""Energy dissipation rate :math:`\chi`, Eq. (chi) (times 2 for ``"enskog"``).
+
+        .. math::
+
+            \chi = C \nu^2 g(\nu) \theta^{3/2} - C' \nu^2 g(\nu) \theta \nabla \cdot v
+
+        Parameters
+        ----------
+        nu : float or numpy.ndarray
+            Area fraction :math:`\nu` (dimensionless).
+        theta : float or numpy.ndarray
+            Temperature :math:`\theta = \langle |V|^2 \rangle`, in :math:`U^2/4`.
+        div_v : float or numpy.ndarray
+            Velocity divergence :math:`\nabla \cdot v`, in :math:`1/(2d/U)`.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            :math:`\chi` per unit area, in :math:`m (U/2)^3/d^3`.
+        """
         n2g = nu2g(nu)
         return (
             self.chi_theta_coefficient * n2g * theta**1.5

@@ -95,11 +95,24 @@ class LayeringHydro1D(SDEBase):
         self._ddy: SpectralDerivative | None = None
 
     def noise_kick(self, shape: tuple[int, ...], interval: float) -> np.ndarray:
-        """Mean-free noise integrated over ``interval`` (tau), shape ``(4, ..., n)``.
+        r"""Mean-free noise integrated over ``interval``, shape ``(4, ..., n)``.
 
-        Per cell of width ``2/n`` the variance is ``var * interval / (2/n)``; ``nu`` gets none;
-        the mean and (for even ``n``) the Nyquist component are removed: the spectral
-        derivative of the Nyquist mode is zero, so ``u`` and ``w`` there would random-walk.
+        Per cell of width :math:`2/n` the variance is :math:`\text{var} \cdot \Delta\tau / (2/n)`;
+        :math:`\nu` gets none; the mean and (for even :math:`n`) the Nyquist component are removed:
+        the spectral derivative of the Nyquist mode is zero, so :math:`u` and :math:`w` there would
+        random-walk.
+
+        Parameters
+        ----------
+        shape : tuple of int
+            Shape of the state data, ``(4, ..., n)``.
+        interval : float
+            Integration interval, in :math:`\tau`.
+
+        Returns
+        -------
+        numpy.ndarray
+            The noise increment of every field (zero in :math:`\nu`), of shape ``shape``.
         """
         n = shape[-1]
         scale = np.sqrt(self.noise_variance * interval * n / 2.0)
@@ -113,7 +126,21 @@ class LayeringHydro1D(SDEBase):
         return out
 
     def make_noise_realization(self, state: FieldCollection, backend: Any = None) -> Any:
-        """py-pde's noise hook: a mean-free realization per unit ``sqrt(tau)``."""
+        r"""py-pde's noise hook: a mean-free realization per unit :math:`\sqrt{\tau}`.
+
+        Parameters
+        ----------
+        state : pde.FieldCollection
+            A state of the shape the noise is made for.
+        backend : object, optional
+            py-pde's backend argument (not used: the noise is drawn with NumPy).
+
+        Returns
+        -------
+        callable
+            ``realization(state_data, t)`` giving one noise realization per unit
+            :math:`\sqrt{\tau}`.
+        """
         shape = state.data.shape
 
         def realization(state_data: np.ndarray, t: float) -> np.ndarray:
@@ -128,7 +155,21 @@ class LayeringHydro1D(SDEBase):
 
     # py-pde types the state as its generic field type; this PDE needs a FieldCollection
     def evolution_rate(self, state: FieldCollection, t: float = 0) -> FieldCollection:  # type: ignore[override]
-        """``d(nu, u_d, w, theta)/dtau`` (see :func:`~.equations1d.layering_rate`)."""
+        r""":math:`\partial_\tau (\nu, u_d, w, \theta)` (see :func:`~.equations1d.layering_rate`).
+
+        Parameters
+        ----------
+        state : pde.FieldCollection
+            Fields ``nu``, ``u`` (holding :math:`u - \zeta`), ``w``, ``theta`` on the
+            :math:`\zeta` grid.
+        t : float
+            Slow time :math:`\tau` (the equations do not depend on it).
+
+        Returns
+        -------
+        pde.FieldCollection
+            :math:`\partial_\tau (\nu, u_d, w, \theta)`, per unit :math:`\tau`.
+        """
         data = state.data
         ddy = self._derivative(data.shape[-1])
         rate = layering_rate(data, self.base.closures, self.base.eps, ddy) / self.base.eps**2
@@ -144,7 +185,25 @@ class LayeringHydro1D(SDEBase):
         )
 
     def mode_state(self, grid: CartesianGrid, phi: np.ndarray, n: int, amplitude: float):
-        """Base state plus ``amplitude phi e^{i pi n zeta} + c.c.`` (raw-field eigenvector)."""
+        r"""Base state plus :math:`a \phi e^{i \pi n \zeta} + \text{c.c.}` (raw-field eigenvector).
+
+        Parameters
+        ----------
+        grid : pde.CartesianGrid
+            The periodic :math:`\zeta` grid (:func:`zeta_grid`).
+        phi : numpy.ndarray
+            Eigenvector of the raw fields :math:`(\delta\nu, \delta u, \delta w, \delta\theta)`
+            (velocities in :math:`U/2`, :math:`\theta` in :math:`U^2/4`).
+        n : int
+            Mode number (scaled wavenumber :math:`q = \pi n`).
+        amplitude : float
+            Amplitude :math:`a` (of :math:`\delta\nu`, dimensionless).
+
+        Returns
+        -------
+        pde.FieldCollection
+            The perturbed state.
+        """
         zeta = grid.axes_coords[0]
         wave = np.exp(1j * math.pi * n * zeta)
         state = self.base_state(grid)
@@ -154,7 +213,22 @@ class LayeringHydro1D(SDEBase):
 
 
 def mode_amplitude(state: FieldCollection, n: int, component: int = 0) -> complex:
-    """Complex Fourier amplitude ``a`` of ``a e^{i pi n zeta} + c.c.`` in one field."""
+    r"""Complex amplitude :math:`a` of :math:`a e^{i \pi n \zeta} + \text{c.c.}` in one field.
+
+    Parameters
+    ----------
+    state : pde.FieldCollection
+        A state on the periodic :math:`\zeta` grid.
+    n : int
+        Mode number (scaled wavenumber :math:`q = \pi n`).
+    component : int
+        Index of the field (0: :math:`\nu`, 1: :math:`u`, 2: :math:`w`, 3: :math:`\theta`).
+
+    Returns
+    -------
+    complex
+        :math:`a`, in the unit of the field.
+    """
     grid = state.grid
     zeta = grid.axes_coords[0]
     return complex(np.mean(state.data[component] * np.exp(-1j * math.pi * n * zeta)))
@@ -169,7 +243,7 @@ def run_layering(
     rtol: float = 1e-8,
     atol: float = 1e-12,
 ) -> tuple[np.ndarray, list[FieldCollection]]:
-    """Integrate the layering equations from ``state`` to ``tau_end``.
+    r"""Integrate the layering equations from ``state`` to ``tau_end``.
 
     Uses :func:`scipy.integrate.solve_ivp` (implicit ``BDF`` by default) on
     :meth:`LayeringHydro1D.evolution_rate`'s kernel with ``vectorized=True``, so that
@@ -177,6 +251,21 @@ def run_layering(
     ``ScipySolver`` cannot pass that option through (it reshapes the state), and
     without it the stiff runs are several times slower.  ``LayeringHydro1D`` can of
     course also be run with any py-pde solver (``eq.solve(state, ...)``).
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    state : pde.FieldCollection
+        Initial state (:class:`LayeringHydro1D`'s fields).
+    tau_end : float
+        End time, in :math:`\tau`.
+    n_out : int
+        Number of output intervals.
+    method : str
+        :func:`scipy.integrate.solve_ivp` method.
+    rtol, atol : float
+        Relative and absolute tolerances of the integrator.
 
     Returns
     -------

@@ -102,10 +102,28 @@ def scaled_matrix(base: BaseState, kxi: Any, q: Any, coef: dict | None = None) -
 
 
 def least_stable_mode(base: BaseState, kxi: Any, q: Any) -> tuple[np.ndarray, np.ndarray]:
-    """Least-stable eigenvalue (per ``tau``) and right eigenvector of ``M_s(k, q)``.
+    r"""Least-stable eigenvalue (per :math:`\tau`) and right eigenvector of :math:`M_s(k, q)`.
 
-    For a complex pair the member with ``Im sigma >= 0``; eigenvectors normalised to
-    ``E(phi) = 1`` (:func:`energy_weights`).  Vectorised over broadcast ``kxi, q``.
+    For a complex pair the member with :math:`\operatorname{Im} \sigma \ge 0`; eigenvectors
+    normalised to :math:`E(\phi) = 1` (:func:`energy_weights`).  Vectorised over broadcast
+    ``kxi, q``.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    kxi : array_like
+        Scaled streamwise wavenumbers :math:`k` (in :math:`\xi` units).
+    q : array_like
+        Scaled cross-stream wavenumbers :math:`q` (in :math:`\zeta` units).
+
+    Returns
+    -------
+    sigma : numpy.ndarray
+        Complex eigenvalues per unit :math:`\tau`, of the broadcast shape.
+    phi : numpy.ndarray
+        Right eigenvectors of :math:`(\delta\nu, \delta u, \delta w, \delta\theta)`, shape
+        ``broadcast + (4,)``.
     """
     m = scaled_matrix(base, kxi, q)
     ev, vr = np.linalg.eig(m)
@@ -122,7 +140,25 @@ def least_stable_mode(base: BaseState, kxi: Any, q: Any) -> tuple[np.ndarray, np
 
 
 def adiabatic_rate(base: BaseState, kxi: Any, q: Any) -> np.ndarray:
-    """``Re sigma`` of the least-stable branch of ``M_s(k, q)`` (per ``tau``, vectorised)."""
+    r""":math:`\operatorname{Re} \sigma` of the least-stable branch of :math:`M_s(k, q)`.
+
+    Per unit :math:`\tau`, vectorised.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    kxi : array_like
+        Scaled streamwise wavenumbers :math:`k` (in :math:`\xi` units).
+    q : array_like
+        Scaled cross-stream wavenumbers :math:`q` (in :math:`\zeta` units); broadcasts with
+        ``kxi``.
+
+    Returns
+    -------
+    numpy.ndarray
+        :math:`\operatorname{Re} \sigma` per unit :math:`\tau`, of the broadcast shape.
+    """
     return least_stable_mode(base, kxi, q)[0].real
 
 
@@ -290,10 +326,34 @@ def kelvin_node_table(
     dq: float = 0.1,
     max_step: float = 2e-3,
 ) -> tuple[float, np.ndarray, np.ndarray]:
-    """``ln A_K`` and its rate on the uniform Magnus grid of one ``k`` row (for the TDGL).
+    r""":math:`\ln A_K` and its rate on the uniform Magnus grid of one :math:`k` row (for the TDGL).
 
-    Returns ``(h, lam, rate)`` with ``lam, rate`` of shape ``(len(q0), n + 1)`` at
-    ``tau = j h``, ``j = 0..n``, ``n h >= t_end``.
+    The grid is :math:`\tau = j h`, :math:`j = 0, \dots, n`, with :math:`n h \ge \tau_\text{end}`.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    kxi : float
+        Scaled streamwise wavenumber :math:`k` of the row (in :math:`\xi` units).
+    q0 : numpy.ndarray
+        Initial scaled cross-stream wavenumbers :math:`q_0` (in :math:`\zeta` units).
+    t_end : float
+        End of the table, in :math:`\tau`.
+    dq : float
+        Largest change of :math:`q` per step (limits :math:`h` to
+        :math:`\delta q \, \varepsilon / |k|`).
+    max_step : float
+        Largest step :math:`h`, in :math:`\tau`.
+
+    Returns
+    -------
+    h : float
+        The step, in :math:`\tau`.
+    lam : numpy.ndarray
+        :math:`\ln A_K`, shape ``(len(q0), n + 1)``.
+    rate : numpy.ndarray
+        :math:`d \ln A_K / d\tau` per unit :math:`\tau`, same shape.
     """
     q0 = np.asarray(q0, dtype=float).ravel()
     kf = np.full(q0.size, float(kxi))

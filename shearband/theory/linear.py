@@ -107,9 +107,22 @@ def linear_matrix(base: BaseState, kx: float, ky: float) -> np.ndarray:
 
 
 def layering_matrix(base: BaseState, q: float) -> np.ndarray:
-    """Layering matrix (``k_x = 0``) at scaled wavenumber ``q = k/eps``, in ``tau`` units.
+    r"""Layering matrix (:math:`k_x = 0`) at scaled wavenumber :math:`q = k/\varepsilon`.
 
-    Returns ``M(0, eps q) / eps^2`` (so its eigenvalues are the paper's ``sigma``).
+    In :math:`\tau` units.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    q : float
+        Scaled wavenumber :math:`q = k/\varepsilon` (in :math:`\zeta` units).
+
+    Returns
+    -------
+    numpy.ndarray
+        :math:`M(0, \varepsilon q) / \varepsilon^2`, shape ``(4, 4)`` (its eigenvalues are
+        the paper's :math:`\sigma`, per unit :math:`\tau`).
     """
     return linear_matrix(base, 0.0, base.eps * q) / base.eps**2
 
@@ -137,17 +150,37 @@ def layering_spectrum(base: BaseState, q) -> np.ndarray:
 
 
 def leading_growth_rate(base: BaseState, q: float) -> float:
-    """``max Re sigma(q)`` over the four layering branches."""
+    r""":math:`\max \operatorname{Re} \sigma(q)` over the four layering branches.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    q : float
+        Scaled wavenumber :math:`q = k/\varepsilon` (in :math:`\zeta` units).
+
+    Returns
+    -------
+    float
+        The rate per unit :math:`\tau`.
+    """
     return float(layering_spectrum(base, q)[..., 0].real)
 
 
 def check_q_grid(q_grid: np.ndarray, rates: np.ndarray) -> int:
-    """Index of the maximum of ``rates`` on ``q_grid``; error if it sits on an end.
+    r"""Index of the maximum of ``rates`` on ``q_grid``; error if it sits on an end.
 
-    Raises
-    ------
-    ValueError
-        If the maximum lies at the first or last grid point (the grid misses it).
+    Parameters
+    ----------
+    q_grid : numpy.ndarray
+        Increasing positive scaled wavenumbers :math:`q` (at least 3).
+    rates : numpy.ndarray
+        Growth rates on the grid (per unit :math:`\tau`).
+
+    Returns
+    -------
+    int
+        Index of the maximum.
     """
     q_grid = np.asarray(q_grid, dtype=float)
     if q_grid.ndim != 1 or q_grid.size < 3 or np.any(np.diff(q_grid) <= 0):
@@ -194,10 +227,25 @@ def continuous_maximum(base: BaseState, q_grid: np.ndarray | None = None) -> tup
 
 
 def discrete_maximum(base: BaseState, n_max: int | None = None) -> tuple[float, float, int]:
-    """``q_c = pi n`` maximising ``Re sigma`` over the box's allowed wavenumbers.
+    r""":math:`q_c = \pi n` maximising :math:`\operatorname{Re} \sigma` over the box's wavenumbers.
 
-    Returns ``(q_c, sigma_c, n)``; ``n`` ranges over ``1 .. n_max`` (default ``L/4``:
-    wavelengths down to 4 d).
+    The mode number :math:`n` ranges over :math:`1, \dots, n_\text{max}`.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    n_max : int, optional
+        Highest mode number (default :math:`L/4`: wavelengths down to :math:`4 d`).
+
+    Returns
+    -------
+    q_c : float
+        Scaled wavenumber :math:`\pi n` of the maximum.
+    sigma_c : float
+        Its :math:`\operatorname{Re} \sigma`, per unit :math:`\tau`.
+    n : int
+        Its mode number.
     """
     L = base.box_length
     if n_max is None:
@@ -241,7 +289,21 @@ class CriticalMode:
 
 
 def critical_mode(base: BaseState, q: float) -> CriticalMode:
-    """Leading eigenpair of the layering matrix at ``q`` with the documented normalisation."""
+    r"""Leading eigenpair of the layering matrix at ``q`` with the documented normalisation.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    q : float
+        Scaled wavenumber :math:`q = k/\varepsilon` (in :math:`\zeta` units).
+
+    Returns
+    -------
+    CriticalMode
+        Eigenvalue per unit :math:`\tau`, eigenvector with :math:`\delta\nu = 1` and
+        adjoint with :math:`\psi^H \phi = 1`.
+    """
     M = layering_matrix(base, q)
     ev, vr = np.linalg.eig(M)
     j = int(np.argmax(ev.real))
@@ -275,7 +337,21 @@ def matrix_coefficients(base: BaseState) -> dict[str, np.ndarray]:
 
 
 def batched_matrix(coef: dict[str, np.ndarray], kx, ky) -> np.ndarray:
-    """``M(kx, ky)`` for arrays of wavevectors, shape ``kx.shape + (4, 4)``."""
+    """:math:`M(k_x, k_y)` for arrays of wavevectors, shape ``kx.shape + (4, 4)``.
+
+    Parameters
+    ----------
+    coef : dict of numpy.ndarray
+        The matrix coefficients (``"A0"``, ``"Ax"``, ``"Ay"``, ``"Axx"``, ``"Axy"``, ``"Ayy"``) of
+        :func:`matrix_coefficients`.
+    kx, ky : array_like
+        Wavevector components, in :math:`1/d`; they broadcast.
+
+    Returns
+    -------
+    numpy.ndarray
+        The matrices per unit time :math:`2d/U`, shape ``broadcast(kx, ky).shape + (4, 4)``.
+    """
     kx = np.asarray(kx, dtype=float)[..., None, None]
     ky = np.asarray(ky, dtype=float)[..., None, None]
     return (

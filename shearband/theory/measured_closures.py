@@ -338,7 +338,28 @@ class MeasuredClosures(Closures):
         return fp(nu) * p, xi, fe(nu) * eta, kap, lam, n2g
 
     def dissipation_rate(self, nu, theta, div_v=0.0):
-        """``chi`` with the measured ``C(nu)`` (and the theoretical Enskog ``C'``)."""
+        r"""Dissipation rate :math:`\chi` with the measured :math:`C(\nu)`.
+
+        The divergence coefficient :math:`C'` is the theoretical (Enskog) one.
+
+        .. math::
+
+            \chi = C(\nu) \nu^2 g(\nu) \theta^{3/2} - C' \nu^2 g(\nu) \theta \nabla \cdot v
+
+        Parameters
+        ----------
+        nu : float or numpy.ndarray
+            Area fraction :math:`\nu` (dimensionless).
+        theta : float or numpy.ndarray
+            Temperature :math:`\theta = \langle |V|^2 \rangle`, in :math:`U^2/4`.
+        div_v : float or numpy.ndarray
+            Velocity divergence :math:`\nabla \cdot v`, in :math:`1/(2d/U)`.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            :math:`\chi` per unit area, in :math:`m (U/2)^3/d^3`.
+        """
         n2g = nu2g(nu)
         return (
             self.cooling_coefficient(nu) * n2g * theta**1.5
@@ -369,12 +390,25 @@ class MeasuredClosures(Closures):
 
 
 def measured_closures_from_file(path, degree: int | str = "auto") -> MeasuredClosures:
-    """:meth:`MeasuredClosures.from_rheology`: read a rheology JSON file and fit the three ratios.
+    r""":meth:`MeasuredClosures.from_rheology`: read a rheology JSON file and fit the three ratios.
 
     The file (written by ``shearband rheology --out``) holds, per area fraction, the
     reduced measured functions ``reduced.p``, ``reduced.eta``, ``reduced.chi_coefficient``
-    as ``[value, standard error]`` (theory units, ``theta = <|V|^2>``).  The ratios to Table I
-    (``p``, ``eta``) and to the Enskog cooling coefficient are fitted by :func:`fit_ratio`.
+    as ``[value, standard error]`` (theory units, :math:`\theta = \langle |V|^2 \rangle`).  The
+    ratios to Table I (:math:`p`, :math:`\eta`) and to the Enskog cooling coefficient are fitted
+    by :func:`fit_ratio`.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The rheology JSON file.
+    degree : int or "auto"
+        Polynomial degree of the ratio fits (:func:`fit_ratio`).
+
+    Returns
+    -------
+    MeasuredClosures
+        Table I closures scaled by the fitted ratios.
 
     Raises
     ------
@@ -390,7 +424,27 @@ def measured_closures_from_file(path, degree: int | str = "auto") -> MeasuredClo
 def measured_closures_from_doc(
     doc, degree: int | str = "auto", source: str = ""
 ) -> MeasuredClosures:
-    """:func:`measured_closures_from_file` of an already loaded rheology document."""
+    """:func:`measured_closures_from_file` of an already loaded rheology document.
+
+    Parameters
+    ----------
+    doc : dict
+        The parsed rheology JSON document (``kind`` ``"shearband rheology"``).
+    degree : int or "auto"
+        Polynomial degree of the ratio fits (:func:`fit_ratio`).
+    source : str
+        Where the document came from, for the error messages.
+
+    Returns
+    -------
+    MeasuredClosures
+        Table I closures scaled by the fitted ratios.
+
+    Raises
+    ------
+    ValueError
+        If the document is not a shearband rheology document or misses a field.
+    """
     where = source or "(in memory)"
     if not isinstance(doc, dict) or doc.get("kind") != "shearband rheology":
         raise ValueError(f"rheology file {where} is not a shearband rheology JSON file")
