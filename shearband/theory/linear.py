@@ -181,6 +181,12 @@ def check_q_grid(q_grid: np.ndarray, rates: np.ndarray) -> int:
     -------
     int
         Index of the maximum.
+
+    Raises
+    ------
+    ValueError
+        If ``q_grid`` is not an increasing positive 1D array of at least 3 wavenumbers, or the
+        maximum lies at the first or last grid point (the grid misses it).
     """
     q_grid = np.asarray(q_grid, dtype=float)
     if q_grid.ndim != 1 or q_grid.size < 3 or np.any(np.diff(q_grid) <= 0):
