@@ -63,6 +63,28 @@ def choose_order(
 
     Refusals name the command-line flags (``--order``, ``--allow-unbounded``), not the
     Python arguments of the library's messages.
+
+    Parameters
+    ----------
+    coeffs : TDGLCoefficients
+        The coefficient record (its regime gives the default order).
+    order : {3, 5} or None
+        The ``--order`` option: 3 (cubic) or 5 (quintic); None: the record's regime's.
+    allow_unbounded : bool
+        The ``--allow-unbounded`` option: run an equation whose amplitude is not bounded.
+    what : str
+        How the messages name the record.
+
+    Returns
+    -------
+    int
+        The order, 3 or 5.
+
+    Raises
+    ------
+    ValueError
+        If the record's regime calls for no bounded equation, or the chosen one is unbounded
+        without ``allow_unbounded`` (one line naming the flags).
     """
     from .coefficients import UnboundedEquationError
 

@@ -273,8 +273,26 @@ def etdrk4_weights(lin: np.ndarray, h: float) -> tuple[np.ndarray, ...]:
 
 
 def etdrk4_weights_contour(lin: np.ndarray, h: float, m: int = 64) -> tuple[np.ndarray, ...]:
-    """Reference weights from the Kassam-Trefethen contour integral (``m`` points on a
-    unit circle around each ``h L_k``); used to test :func:`etdrk4_weights`."""
+    r"""Reference weights from the Kassam-Trefethen contour integral.
+
+    The integral takes ``m`` points on a unit circle around each :math:`h L_k`; used to test
+    :func:`etdrk4_weights`.
+
+    Parameters
+    ----------
+    lin : numpy.ndarray
+        The linear rates :math:`L_k` per unit :math:`\tau` (complex).
+    h : float
+        Step length, in :math:`\tau`.
+    m : int
+        Number of contour points.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        :math:`e^{h L}`, :math:`e^{h L/2}`, :math:`Q`, :math:`f_1`, :math:`f_2`, :math:`f_3`, of
+        the shape of ``lin``.
+    """
     lin = np.asarray(lin, dtype=complex)
     r = np.exp(2j * np.pi * (np.arange(1, m + 1) - 0.5) / m)  # full circle: complex L
     lr = h * lin[..., None] + r
@@ -339,7 +357,26 @@ class StepWeights:
         g: np.ndarray = _EMPTY,
         g_inv: np.ndarray = _EMPTY,
     ) -> StepWeights:
-        """Weights of a diagonal operator (stage ``c`` shares the half-step weights)."""
+        r"""Weights of a diagonal operator (stage :math:`c` shares the half-step weights).
+
+        Parameters
+        ----------
+        e : numpy.ndarray
+            Full-step factor :math:`e^{\Lambda(h)}`.
+        e_half : numpy.ndarray
+            Half-step factor :math:`E_{1/2}`.
+        q_half : numpy.ndarray
+            Half-step weight :math:`Q = (h/2) \varphi_1`.
+        f1, f2, f3 : numpy.ndarray
+            Final-combination weights :math:`f_1, f_2, f_3` (in :math:`\tau`).
+        g, g_inv : numpy.ndarray
+            Mid-step correction :math:`G(h/2)` and its inverse (empty: none).
+
+        Returns
+        -------
+        StepWeights
+            The tableau, with stage :math:`c` using the weights of :math:`a` and :math:`b`.
+        """
         return cls(e, e_half, q_half, e_half, q_half, f1, f2, f3, g, g_inv)
 
     @classmethod
@@ -354,8 +391,27 @@ class StepWeights:
         f2: np.ndarray,
         f3: np.ndarray,
     ) -> StepWeights:
-        """Weights of a Lees-Edwards operator, in the order of
-        :func:`~shearband.tdgl.kelvin_weights.kelvin_step_weights`."""
+        r"""Weights of a Lees-Edwards operator.
+
+        The arguments come in the order of
+        :func:`~shearband.tdgl.kelvin_weights.kelvin_step_weights`.
+
+        Parameters
+        ----------
+        e : numpy.ndarray
+            Full-step factor :math:`e^{\Lambda(h)}`.
+        e_half, e_half_c : numpy.ndarray
+            Half-step factors of stages :math:`a, b` and of stage :math:`c`.
+        q_half, q_half_c : numpy.ndarray
+            Half-step weights of stages :math:`a, b` and of stage :math:`c` (in :math:`\tau`).
+        f1, f2, f3 : numpy.ndarray
+            Final-combination weights :math:`f_1, f_2, f_3` (in :math:`\tau`).
+
+        Returns
+        -------
+        StepWeights
+            The tableau, without mid-step correction (:math:`G = 1`).
+        """
         return cls(e, e_half, q_half, e_half_c, q_half_c, f1, f2, f3, _EMPTY, _EMPTY)
 
 
@@ -370,7 +426,22 @@ class SpectralSplitPDE(Protocol):
 
     def active_terms(self, grid: Any) -> dict[str, bool]: ...
 
-    def fourier_symbols(self, grid: Any, kind: str = ...) -> tuple[Any, Any, Any]: ...
+    def fourier_symbols(self, grid: Any, kind: str = ...) -> tuple[Any, Any, Any]:
+        r"""Fourier symbols of the derivatives on ``grid``.
+
+        Parameters
+        ----------
+        grid : pde.CartesianGrid
+            The periodic 1D or 2D grid in :math:`(\xi, \zeta)`.
+        kind : {"spectral", "finite-difference"}
+            Which symbols (:func:`~shearband.tdgl.grid.fourier_symbols`).
+
+        Returns
+        -------
+        tuple
+            :math:`(S_{\xi\xi}, S_{\xi\zeta}, S_{\zeta\zeta})`, of the grid's shape.
+        """
+        ...
 
     def nonlinear_term(self, data: np.ndarray) -> np.ndarray: ...
 
@@ -495,7 +566,20 @@ class ETDRK4Stepper:
             )
 
     def weights(self, t: float, h: float) -> StepWeights:
-        """The ETDRK4 weights for the step ``[t, t + h]``, cached if constant."""
+        r"""The ETDRK4 weights for the step :math:`[t, t + h]`, cached if constant.
+
+        Parameters
+        ----------
+        t : float
+            Start of the step, in :math:`\tau`.
+        h : float
+            Step length, in :math:`\tau`.
+
+        Returns
+        -------
+        StepWeights
+            The weights of every Fourier mode.
+        """
         if not self.time_dependent and h in self._const_cache:
             return self._const_cache[h]
         key = (t, h)
@@ -544,11 +628,27 @@ class ETDRK4Stepper:
     def advance(
         self, u_hat: np.ndarray, t: float, h: float, state: np.ndarray | None = None
     ) -> np.ndarray:
-        """Return the Fourier coefficients one step ``h`` after ``t`` (units ``tau``).
+        r"""Return the Fourier coefficients one step :math:`h` after :math:`t` (units :math:`\tau`).
 
-        ``state``, if given, is ``ifft(u_hat)`` as computed before (the state the previous
-        step wrote): the first nonlinear evaluation then starts from it instead of
-        transforming ``u_hat`` again (the same numbers, one FFT fewer).
+        ``state``, if given, is ``ifft(u_hat)`` as computed before (the state the previous step
+        wrote): the first nonlinear evaluation then starts from it instead of transforming
+        ``u_hat`` again (the same numbers, one FFT fewer).
+
+        Parameters
+        ----------
+        u_hat : numpy.ndarray
+            Fourier coefficients of the amplitude :math:`A` at ``t`` (complex, the grid's shape).
+        t : float
+            Start of the step, in :math:`\tau`.
+        h : float
+            Step length, in :math:`\tau`.
+        state : numpy.ndarray, optional
+            The real-space state ``ifft(u_hat)`` if already known.
+
+        Returns
+        -------
+        numpy.ndarray
+            The Fourier coefficients at :math:`t + h`.
         """
         w = self.weights(t, h)
         k = self.kernels

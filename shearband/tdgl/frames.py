@@ -53,7 +53,20 @@ FRAME_INFO = {
 
 
 def lees_edwards_offset(tau: float, eps: float) -> float:
-    """``xi`` offset of the image one box height (``zeta + 2``) above: ``2 tau/eps``."""
+    r""":math:`\xi` offset of the image one box height (:math:`\zeta + 2`) above.
+
+    Parameters
+    ----------
+    tau : float
+        Slow time :math:`\tau`.
+    eps : float
+        Shear rate :math:`\varepsilon = 2d/L` (dimensionless).
+
+    Returns
+    -------
+    float
+        The offset :math:`2\tau/\varepsilon`, in :math:`\xi` units.
+    """
     return 2.0 * float(tau) / float(eps)
 
 
@@ -86,16 +99,21 @@ def _shift_rows(field: Any, tau: float, eps: float, sign: float) -> Any:
 
 
 def to_lab_frame(field: Any, tau: float, eps: float) -> Any:
-    """The lab-frame field of a sheared-frame ``field`` at slow time ``tau``.
+    r"""The lab-frame field of a sheared-frame ``field`` at slow time ``tau``.
 
     Parameters
     ----------
     field : pde.ScalarField or pde.DataFieldBase
-        Field on a 2D periodic grid (axis 0 ``xi'``, axis 1 ``zeta``, scaled units).
+        Field on a 2D periodic grid (axis 0 :math:`\xi'`, axis 1 :math:`\zeta`, scaled units).
     tau : float
-        Slow time ``eps^2 t`` of the field.
+        Slow time :math:`\tau = \varepsilon^2 t` of the field.
     eps : float
-        Shear rate ``2d/L``.
+        Shear rate :math:`\varepsilon = 2d/L`.
+
+    Returns
+    -------
+    pde.DataFieldBase
+        The field in the lab frame, of the class of ``field``.
 
     Notes
     -----
@@ -106,17 +124,45 @@ def to_lab_frame(field: Any, tau: float, eps: float) -> Any:
 
 
 def to_sheared_frame(field: Any, tau: float, eps: float) -> Any:
-    """The sheared-frame field of a lab-frame ``field`` (inverse of :func:`to_lab_frame`)."""
+    r"""The sheared-frame field of a lab-frame ``field`` (inverse of :func:`to_lab_frame`).
+
+    Parameters
+    ----------
+    field : pde.ScalarField or pde.DataFieldBase
+        Field on a 2D periodic grid (axis 0 :math:`\xi`, axis 1 :math:`\zeta`, scaled units).
+    tau : float
+        Slow time :math:`\tau = \varepsilon^2 t` of the field.
+    eps : float
+        Shear rate :math:`\varepsilon = 2d/L`.
+
+    Returns
+    -------
+    pde.DataFieldBase
+        The field in the sheared frame, of the class of ``field``.
+    """
     return _shift_rows(field, tau, eps, -1.0)
 
 
 def resample(field: Any, shape: tuple[int, ...]) -> Any:
-    """``field`` on the same periodic box with ``shape`` cells (Fourier interpolation).
+    r"""``field`` on the same periodic box with ``shape`` cells (Fourier interpolation).
 
     Modes above the smaller grid's Nyquist wavenumber are dropped; the Nyquist mode of an
     even grid is split symmetrically.  The new values are those at the new grid's cell
-    centres (``lo + (k + 1/2) h'``; a phase of ``exp(i k (h' - h)/2)`` per mode moves the
-    first sample from the old centre to the new one).  Exact for band-limited fields.
+    centres (:math:`x_\text{lo} + (k + 1/2) h'`; a phase of :math:`e^{i k (h' - h)/2}` per mode
+    moves the first sample from the old centre to the new one).  Exact for band-limited
+    fields.
+
+    Parameters
+    ----------
+    field : pde.ScalarField or pde.DataFieldBase
+        A field on a periodic Cartesian grid.
+    shape : tuple of int
+        Cells per axis of the new grid (at least 2 each).
+
+    Returns
+    -------
+    pde.DataFieldBase
+        The resampled field, of the class and label of ``field``.
     """
     from pde import CartesianGrid
 
@@ -221,17 +267,34 @@ def _box_check(grid: Any, lo: float, hi: float, what: str) -> None:
 
 
 def to_slow_grid(field: Any, eps: float, *, shape: Any = None) -> Any:
-    """A field on the DEM grid ``[0, L]^d`` (``L = 2/eps``, units ``d``) on the slow grid
-    ``[-1, 1)^d`` of ``(xi, zeta) = eps (x - L/2, y - L/2)`` (axes named ``xi``, ``zeta``;
-    same values; ``shape`` resamples).  Works for scalar, vector and collection fields.
+    r"""A field on the DEM grid :math:`[0, L]^d` on the slow grid :math:`[-1, 1)^d`.
+
+    :math:`L = 2/\varepsilon` in :math:`d`; the slow coordinates are
+    :math:`(\xi, \zeta) = \varepsilon (x - L/2, y - L/2)` (axes named ``xi``, ``zeta``; same
+    values; ``shape`` resamples).  Works for scalar, vector and collection fields.
 
     .. warning::
 
        Only the grid changes: ``to_slow_grid(nu, eps)`` (or of ``nu - nu0``) is still the
-       area fraction, **not** the TDGL amplitude ``A`` (no carrier removed, no eigenvector
-       scaling: off by ``1/(2 |c_nu|)``, about 5 for the theory's records).  The TDGL's
+       area fraction, **not** the TDGL amplitude :math:`A` (no carrier removed, no eigenvector
+       scaling: off by :math:`1/(2 |c_\nu|)`, about 5 for the theory's records).  The TDGL's
        start amplitude of a DEM frame or density field is
        :func:`shearband.compare.start.start_amplitude`.
+
+    Parameters
+    ----------
+    field : pde.DataFieldBase or pde.FieldCollection
+        A scalar, vector or collection field on the DEM grid :math:`[0, L]^d`, lengths in
+        :math:`d`.
+    eps : float
+        Shear rate :math:`\varepsilon = 2d/L` (> 0).
+    shape : tuple of int, optional
+        Cells per axis of the result (default: those of ``field``).
+
+    Returns
+    -------
+    pde.DataFieldBase or pde.FieldCollection
+        The same values on :math:`[-1, 1)^d`, axes named ``xi`` and ``zeta``.
     """
     if not (np.isfinite(eps) and eps > 0):
         raise ValueError(f"eps = {eps!r} is outside the valid range (0, inf)")
@@ -243,8 +306,24 @@ def to_slow_grid(field: Any, eps: float, *, shape: Any = None) -> Any:
 
 
 def to_dem_grid(field: Any, eps: float, *, shape: Any = None) -> Any:
-    """A field on the slow grid ``[-1, 1)^d`` on the DEM grid ``[0, L]^d``, ``L = 2/eps``
-    (inverse of :func:`to_slow_grid`)."""
+    r"""A field on the slow grid :math:`[-1, 1)^d` on the DEM grid :math:`[0, L]^d`.
+
+    :math:`L = 2/\varepsilon` in :math:`d`; the inverse of :func:`to_slow_grid`.
+
+    Parameters
+    ----------
+    field : pde.DataFieldBase or pde.FieldCollection
+        A field on the slow grid :math:`[-1, 1)^d` (axes :math:`\xi`, :math:`\zeta`).
+    eps : float
+        Shear rate :math:`\varepsilon = 2d/L` (> 0).
+    shape : tuple of int, optional
+        Cells per axis of the result (default: those of ``field``).
+
+    Returns
+    -------
+    pde.DataFieldBase or pde.FieldCollection
+        The same values on :math:`[0, L]^d`, lengths in :math:`d`.
+    """
     if not (np.isfinite(eps) and eps > 0):
         raise ValueError(f"eps = {eps!r} is outside the valid range (0, inf)")
     from pde import FieldCollection

@@ -498,13 +498,30 @@ def _poly_weights(t, h, kind, sig, dd, eps, tl, tr, ac, refine, e, e2, e3, q1, q
 def kelvin_step_weights(
     args: tuple, t: float, h: float, n: int, refine: int = 1
 ) -> tuple[np.ndarray, ...]:
-    """``(E, E2, E3, Q1, Q2, f1, f2, f3)`` (flat arrays of ``n`` modes) for the step
-    ``[t, t + h]``; ``args`` = ``(kind, fp, ip, tab_lam, tab_rate, ad_c, ad_r)`` of an
-    operator (:meth:`~shearband.tdgl.operators.KelvinOperator.kernel_args`).
+    r"""The ETDRK4 weights of a Lees-Edwards operator for the step :math:`[t, t + h]`.
 
-    The arrays are real for the quadratic operator with real ``sigma_c``, ``D``, complex
-    otherwise.  ``refine`` (tests only) multiplies the number of 24-node panels of the
-    quadratic operator's windowed quadrature."""
+    Parameters
+    ----------
+    args : tuple
+        ``(kind, fp, ip, tab_lam, tab_rate, ad_c, ad_r)`` of an operator
+        (:meth:`~shearband.tdgl.operators.KelvinOperator.kernel_args`).
+    t : float
+        Start of the step, in :math:`\tau`.
+    h : float
+        Step length, in :math:`\tau`.
+    n : int
+        Number of Fourier modes.
+    refine : int
+        Multiplier of the number of 24-node panels of the quadratic operator's windowed
+        quadrature (tests only).
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        :math:`E, E_2, E_3, Q_1, Q_2, f_1, f_2, f_3`, flat arrays of ``n`` modes (the
+        :math:`Q` and :math:`f` in :math:`\tau`), real for the quadratic operator with real
+        :math:`\sigma_c`, :math:`D`, complex otherwise.
+    """
     kind, fp = args[0], args[1]
     if kind in (0, 1):
         sig, dd = complex(fp[0], fp[1]), complex(fp[2], fp[3])
@@ -528,7 +545,24 @@ def _log_factors(t1, t2, kind, fp, ip, tl, tr, ac, ar, out):
 
 
 def log_factors(args: tuple, t1: float, t2: float, n: int) -> np.ndarray:
-    """``Lambda_k(t1, t2)`` of every mode (flat complex array)."""
+    r""":math:`\Lambda_k(t_1, t_2)` of every mode (flat complex array).
+
+    Parameters
+    ----------
+    args : tuple
+        ``(kind, fp, ip, tab_lam, tab_rate, ad_c, ad_r)`` of an operator
+        (:meth:`~shearband.tdgl.operators.KelvinOperator.kernel_args`).
+    t1, t2 : float
+        Limits of the integral, in :math:`\tau`.
+    n : int
+        Number of Fourier modes.
+
+    Returns
+    -------
+    numpy.ndarray
+        :math:`\Lambda_k(t_1, t_2) = \int_{t_1}^{t_2} L_k \, d\tau` (dimensionless), flat complex
+        array of ``n`` modes.
+    """
     out = np.empty(n, dtype=complex)
     _log_factors(float(t1), float(t2), *args, out)  # type: ignore[call-arg]
     return out

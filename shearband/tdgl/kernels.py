@@ -47,12 +47,25 @@ def _label(func: Any, active: dict[str, bool]) -> Any:
 
 
 def make_fused_rhs(eq: Any, grid: CartesianGrid) -> Callable:
-    """Build the fused numba right-hand side of ``eq`` on ``grid``.
+    r"""Build the fused numba right-hand side of ``eq`` on ``grid``.
 
     Only the non-vanishing terms enter the generated kernel (the choice is made in
     Python, so absent terms are never compiled).  Periodic neighbours are found by
     index wrap-around on the full array: not MPI-safe (see
     :meth:`~shearband.tdgl.pdes.HybridTDGLBase.make_evolution_rate`).
+
+    Parameters
+    ----------
+    eq : HybridTDGL3 or HybridTDGL5
+        The equation (its coefficients and active terms are read once).
+    grid : pde.CartesianGrid
+        The periodic 1D or 2D grid in :math:`(\xi, \zeta)`.
+
+    Returns
+    -------
+    callable
+        The compiled ``rhs(data, t)``: :math:`\partial_\tau A` (units :math:`A/\tau`) of the
+        complex state data at slow time :math:`\tau`.
     """
     import numba as nb  # deferred: numba is heavy, loaded on first use
 
@@ -160,17 +173,35 @@ def make_fused_rhs(eq: Any, grid: CartesianGrid) -> Callable:
 
 
 def make_operator_rhs(eq: Any, grid: CartesianGrid, backend: Any) -> Callable:
-    """Right-hand side of ``eq`` composed of py-pde's grid operators (MPI-safe).
+    r"""Right-hand side of ``eq`` composed of py-pde's grid operators (MPI-safe).
 
-    Used for py-pde's ``numba_mpi`` backend (the ``explicit_mpi`` solver), where every
-    node holds a sub-domain: each operator call sets its ghost cells, across node
-    boundaries by MPI messages.  Those messages carry the faces of a sub-domain only,
-    not its corners, so the fused mixed-derivative stencil of :func:`make_fused_rhs`
-    (which reads the corner neighbours) is **not** safe under domain decomposition; here
-    the mixed derivative is ``d_dy(d_dx(A))``, two operator calls with a ghost-cell
-    exchange of the intermediate field in between.  On a periodic grid this composition
-    equals the fused central stencil ``(a[i+1,j+1] - a[i+1,j-1] - a[i-1,j+1] +
-    a[i-1,j-1]) / (4 hx hz)`` exactly, so serial and MPI runs agree to round-off.
+    Used for py-pde's ``numba_mpi`` backend (the ``explicit_mpi`` solver), where every node holds
+    a sub-domain: each operator call sets its ghost cells, across node boundaries by MPI
+    messages.  Those messages carry the faces of a sub-domain only, not its corners, so the fused
+    mixed-derivative stencil of :func:`make_fused_rhs` (which reads the corner neighbours) is
+    **not** safe under domain decomposition; here the mixed derivative is ``d_dy(d_dx(A))``, two
+    operator calls with a ghost-cell exchange of the intermediate field in between.  On a
+    periodic grid this composition equals the fused central stencil
+
+    .. math::
+
+        \frac{a_{i+1,j+1} - a_{i+1,j-1} - a_{i-1,j+1} + a_{i-1,j-1}}{4 h_\xi h_\zeta}
+
+    exactly, so serial and MPI runs agree to round-off.
+
+    Parameters
+    ----------
+    eq : HybridTDGL3 or HybridTDGL5
+        The equation (its coefficients and active terms are read once).
+    grid : pde.CartesianGrid
+        The periodic grid in :math:`(\xi, \zeta)` (a node's sub-grid under MPI).
+    backend : object
+        py-pde's backend whose grid operators are used (e.g. ``numba_mpi``).
+
+    Returns
+    -------
+    callable
+        ``rhs(data, t)``: :math:`\partial_\tau A` (units :math:`A/\tau`).
     """
     act, sigma, dz, beta, g5 = _constants(eq, grid)
     cubic, quintic = act["cubic"], act["quintic"]

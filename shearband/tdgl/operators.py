@@ -90,14 +90,41 @@ class KelvinOperator:
         raise NotImplementedError
 
     def log_factor(self, t1: float, t2: float) -> np.ndarray:
-        """``Lambda_k(t1, t2)`` of every label (complex array of the grid's shape)."""
+        r""":math:`\Lambda_k(t_1, t_2)` of every label (complex array of the grid's shape).
+
+        Parameters
+        ----------
+        t1, t2 : float
+            Limits of the integral, in :math:`\tau`.
+
+        Returns
+        -------
+        numpy.ndarray
+            :math:`\Lambda_k(t_1, t_2) = \int_{t_1}^{t_2} L_k \, d\tau` (dimensionless), complex,
+            of the grid's shape.
+        """
         from .kelvin_weights import log_factors  # deferred: loads numba, scipy
 
         return log_factors(self.kernel_args(), t1, t2, self.size).reshape(self.shape)
 
     def rate(self, t: float, dt: float = 1e-7) -> np.ndarray:
-        """``L_k(t)`` (per ``tau``), by a symmetric difference of ``Lambda`` (used by the
-        numpy reference right-hand side; ``Lambda`` is the compiled kernel on every backend)."""
+        r""":math:`L_k(t)` (per :math:`\tau`), by a symmetric difference of :math:`\Lambda`.
+
+        Used by the numpy reference right-hand side; :math:`\Lambda` is the compiled kernel on every
+        backend.
+
+        Parameters
+        ----------
+        t : float
+            Slow time :math:`\tau`.
+        dt : float
+            Half-width of the difference, in :math:`\tau`.
+
+        Returns
+        -------
+        numpy.ndarray
+            :math:`L_k(t)` per unit :math:`\tau`, complex, of the grid's shape.
+        """
         lo = max(0.0, t - dt)
         return self.log_factor(lo, t + dt) / (t + dt - lo)
 
@@ -260,11 +287,34 @@ class ExactKelvinOperator(KelvinOperator):
 
 
 def kelvin_operator(coefficients: Any, grid: Any, *, horizon: float, symbols: str) -> Any:
-    """The Lees-Edwards operator of ``coefficients`` on ``grid`` (``None`` for ``"none"``).
+    r"""The Lees-Edwards operator of ``coefficients`` on ``grid`` (``None`` for ``"none"``).
 
     ``"exact"`` needs the record's ``nu0``, ``restitution``, ``q_c`` and ``dissipation``
     (the theory is evaluated again at set-up; the record's ``sigma_c`` and ``D`` are not
     used by it) and ``symbols="spectral"``.
+
+    Parameters
+    ----------
+    coefficients : TDGLCoefficients
+        The coefficient record (its ``kelvin`` chooses the operator).
+    grid : pde.CartesianGrid
+        The periodic grid in :math:`(\xi, \zeta)`.
+    horizon : float
+        End of the exact operator's tables, in :math:`\tau`.
+    symbols : {"spectral", "finite-difference"}
+        Fourier symbols of the derivatives (:func:`~shearband.tdgl.grid.fourier_symbols`).
+
+    Returns
+    -------
+    KelvinOperator or None
+        :class:`QuadraticKelvinOperator`, :class:`ExactKelvinOperator`, or None for
+        ``kelvin="none"``.
+
+    Raises
+    ------
+    ValueError
+        For ``"exact"`` with other symbols than ``"spectral"`` or a record without ``nu0``,
+        ``restitution`` or ``q_c``.
     """
     c = coefficients
     kind = c.kelvin

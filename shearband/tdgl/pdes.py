@@ -123,9 +123,21 @@ class HybridTDGLBase(PDEBase):
         )
 
     def kelvin_operator(self, grid: CartesianGrid, symbols: str = "spectral") -> Any:
-        """The Lees-Edwards operator on ``grid`` (``None`` for ``kelvin="none"``; cached).
+        r"""The Lees-Edwards operator on ``grid`` (``None`` for ``kelvin="none"``; cached).
 
         The exact operator's tables end at :attr:`t_end` (set by :meth:`solve`; 1 if unset).
+
+        Parameters
+        ----------
+        grid : pde.CartesianGrid
+            The periodic grid in :math:`(\xi, \zeta)`.
+        symbols : {"spectral", "finite-difference"}
+            Fourier symbols of the derivatives.
+
+        Returns
+        -------
+        KelvinOperator or None
+            The operator (:func:`~shearband.tdgl.operators.kelvin_operator`).
         """
         from .operators import kelvin_operator  # deferred: loads numba, py-pde, scipy
 
@@ -140,7 +152,24 @@ class HybridTDGLBase(PDEBase):
         return self._operators[key]
 
     def log_growth(self, grid: CartesianGrid, t1: float, t2: float, symbols: str) -> np.ndarray:
-        """``Re int_{t1}^{t2} L_k`` of every Fourier mode (the guard's allowed growth)."""
+        r""":math:`\operatorname{Re} \int_{t_1}^{t_2} L_k \, d\tau` of every Fourier mode.
+
+        The guard's allowed growth.
+
+        Parameters
+        ----------
+        grid : pde.CartesianGrid
+            The periodic grid in :math:`(\xi, \zeta)`.
+        t1, t2 : float
+            Limits of the integral, in :math:`\tau`.
+        symbols : {"spectral", "finite-difference"}
+            Fourier symbols of the derivatives.
+
+        Returns
+        -------
+        numpy.ndarray
+            The dimensionless log-growth of every mode, of the grid's shape.
+        """
         op = self.kelvin_operator(grid, symbols) if self.kelvin != "none" else None
         if op is not None:
             return np.real(op.log_factor(t1, t2))
@@ -214,12 +243,39 @@ class HybridTDGLBase(PDEBase):
     def fourier_symbols(
         self, grid: CartesianGrid, kind: str = "spectral"
     ) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray]:
-        """Fourier symbols of the derivatives (see :func:`.grid.fourier_symbols`)."""
+        r"""Fourier symbols of the derivatives (see :func:`.grid.fourier_symbols`).
+
+        Parameters
+        ----------
+        grid : pde.CartesianGrid
+            The periodic 1D or 2D grid.
+        kind : {"spectral", "finite-difference"}
+            Which symbols.
+
+        Returns
+        -------
+        tuple
+            :math:`(S_{\xi\xi}, S_{\xi\zeta}, S_{\zeta\zeta})` of the grid's shape (None for the
+            :math:`\xi` terms of a 1D grid).
+        """
         return fourier_symbols(grid, kind)
 
     # ---- numpy reference ---------------------------------------------------------
     def evolution_rate(self, state: ScalarField, t: float = 0) -> ScalarField:  # type: ignore[override]
-        """Numpy reference right-hand side (periodic ``np.roll`` stencils, units ``A/tau``)."""
+        r"""Numpy reference right-hand side (periodic ``np.roll`` stencils, units :math:`A/\tau`).
+
+        Parameters
+        ----------
+        state : pde.ScalarField
+            The complex amplitude :math:`A` on a periodic grid.
+        t : float
+            Slow time :math:`\tau`.
+
+        Returns
+        -------
+        pde.ScalarField
+            :math:`\partial_\tau A`, in :math:`A/\tau`.
+        """
         check_state(state)
         a = state.data
         grid = check_grid(state.grid)
@@ -245,7 +301,7 @@ class HybridTDGLBase(PDEBase):
 
     # ---- compiled right-hand side (py-pde 0.59 API) ------------------------------
     def make_evolution_rate(self, state: ScalarField, backend: Any) -> Callable:
-        """Return the right-hand side ``rhs(data, t)`` for py-pde's ``backend``.
+        r"""Return the right-hand side ``rhs(data, t)`` for py-pde's ``backend``.
 
         ``numba``: the fused loop of :func:`~shearband.tdgl.kernels.make_fused_rhs`, which
         wraps indices periodically on the array it is given and is therefore **not
@@ -253,6 +309,19 @@ class HybridTDGLBase(PDEBase):
         composed of py-pde's grid operators (:func:`~shearband.tdgl.kernels.make_operator_rhs`),
         which exchange ghost cells between the nodes.  py-pde's ``numpy`` backend uses
         :meth:`evolution_rate` instead; other backends raise ``NotImplementedError``.
+
+        Parameters
+        ----------
+        state : pde.ScalarField
+            An example state (its grid fixes the kernel).
+        backend : str or object
+            py-pde's backend (``"numba"``, ``"numba_mpi"``).
+
+        Returns
+        -------
+        callable
+            ``rhs(data, t)``: :math:`\partial_\tau A` (units :math:`A/\tau`) at slow time
+            :math:`\tau`.
         """
         name = getattr(backend, "name", str(backend))
         self._need_real_space()
@@ -276,7 +345,7 @@ class HybridTDGLBase(PDEBase):
         tracker: Any = "auto",
         **kwargs: Any,
     ) -> Any:
-        """Solve the equation (see :meth:`pde.PDEBase.solve`), validating the input first.
+        r"""Solve the equation (see :meth:`pde.PDEBase.solve`), validating the input first.
 
         The start ``state`` must be a finite complex field on a periodic grid.  When the
         trackers include a :class:`~shearband.tdgl.trackers.GuardTracker`, the guards are
@@ -286,6 +355,32 @@ class HybridTDGLBase(PDEBase):
         TDGLInstabilityError` is raised if a guard stopped it.  A run interrupted by Ctrl-C
         (or SIGTERM, :mod:`shearband.interrupts`) raises ``KeyboardInterrupt`` (py-pde itself
         would return the state reached as if the run had finished).
+
+        Parameters
+        ----------
+        state : pde.ScalarField
+            Start amplitude :math:`A` (finite, complex, on a periodic grid).
+        t_range : float or tuple of float
+            End time, or (start, end), in :math:`\tau`.
+        dt : float, optional
+            Time step in :math:`\tau` (> 0; default: the solver's).
+        tracker : str or tracker or sequence, optional
+            py-pde trackers.
+        **kwargs
+            Passed to :meth:`pde.PDEBase.solve` (``solver``, default ``"euler"``; ``backend``;
+            ``symbols`` is also read by the guards).
+
+        Returns
+        -------
+        pde.ScalarField
+            What :meth:`pde.PDEBase.solve` returns: the state at the end of the run.
+
+        Raises
+        ------
+        ValueError
+            For a bad start state or ``dt``.
+        TDGLInstabilityError
+            If a guard stopped the run.
         """
         check_state(state, finite=True)
         if dt is not None and not (np.isfinite(dt) and dt > 0):

@@ -130,8 +130,28 @@ class TDGLRunResult:
 
 
 def check_grid_size(shape: Sequence[int], name: str = "grid") -> tuple[int, ...]:
-    """Refuse grids of fewer than 1 or more than 2 axes, fewer than :data:`MIN_CELLS` cells
-    per axis, or more than :data:`MAX_CELLS` cells in all; return the shape as a tuple."""
+    """Refuse grids of the wrong size; return the shape as a tuple.
+
+    Refused: fewer than 1 or more than 2 axes, fewer than :data:`MIN_CELLS` cells per axis, or
+    more than :data:`MAX_CELLS` cells in all.
+
+    Parameters
+    ----------
+    shape : sequence of int
+        Cells per axis.
+    name : str
+        How the messages name the grid (the option or scene key).
+
+    Returns
+    -------
+    tuple of int
+        The shape.
+
+    Raises
+    ------
+    ValueError
+        For a shape out of those bounds.
+    """
     shape = tuple(int(n) for n in shape)
     if len(shape) not in (1, 2) or min(shape) < MIN_CELLS:
         raise ValueError(
@@ -148,7 +168,20 @@ def check_grid_size(shape: Sequence[int], name: str = "grid") -> tuple[int, ...]
 
 
 def check_solver(solver: Any, option: str = "solver") -> None:
-    """Refuse a solver name py-pde does not know (``"etdrk4"`` is registered here)."""
+    """Refuse a solver name py-pde does not know (``"etdrk4"`` is registered here).
+
+    Parameters
+    ----------
+    solver : str or object
+        A py-pde solver name (a class or instance is left to py-pde).
+    option : str
+        How the message names the option.
+
+    Raises
+    ------
+    ValueError
+        For an unknown solver name.
+    """
     if not isinstance(solver, str):
         return  # a solver class or instance: py-pde checks it
     from pde.solvers import registered_solvers
@@ -167,12 +200,23 @@ def check_dt_resolves(
     projection_times: Sequence[float] | np.ndarray = (),
     name: str = "dt",
 ) -> None:
-    """Refuse a time step longer than the run or the spacing of its projection times.
+    r"""Refuse a time step longer than the run or the spacing of its projection times.
 
     The projections are recorded at the first step past each listed time: a step of ``dt``
     (units ``tau``) above their spacing records one state under several times
     (``[0, 10, 10, ...]``).  (A constant storage or statistics interval below ``dt`` only
     records fewer rows, at the steps.)
+
+    Parameters
+    ----------
+    dt : float
+        Time step, in :math:`\tau`.
+    t0, t1 : float
+        Start and end of the run, in :math:`\tau`.
+    projection_times : sequence of float
+        Times of the recorded projections, in :math:`\tau`.
+    name : str
+        How the message names the time step.
 
     Raises
     ------

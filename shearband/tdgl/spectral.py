@@ -126,13 +126,25 @@ class ETDRK4Solver(AdaptiveSolverBase):
             )
 
     def make_stepper(self, state: Any, dt: float | None = None) -> Any:
-        """Return ``stepper(state, t_start, t_end) -> t`` advancing ``state`` in place.
+        r"""Return ``stepper(state, t_start, t_end) -> t`` advancing ``state`` in place.
 
         The bookkeeping of py-pde's :meth:`SolverBase.make_stepper
         <pde.solvers.base.SolverBase.make_stepper>` (``info`` entries, backend selection);
         the stepping function comes from :meth:`BackendBase.make_stepper
         <pde.backends.base.BackendBase.make_stepper>`, i.e. from :meth:`_make_inner_stepper`
         (see the module docstring for why not from the numba backend's compiled loop).
+
+        Parameters
+        ----------
+        state : pde.ScalarField
+            The start state (finite, complex).
+        dt : float, optional
+            Time step, in :math:`\tau` (default :attr:`dt_default`).
+
+        Returns
+        -------
+        callable
+            ``stepper(state, t_start, t_end) -> t``, times in :math:`\tau`.
         """
         check_state(state, finite=True)
         if dt is None:

@@ -77,19 +77,57 @@ class TimeCoefficient:
     # ---- constructors ------------------------------------------------------------
     @staticmethod
     def constant(value: float, name: str = "coefficient") -> ConstantCoefficient:
-        """A constant ``value``."""
+        r"""A constant ``value``.
+
+        Parameters
+        ----------
+        value : float
+            The value, in the unit of the coefficient (:math:`\xi^2/\tau` for :math:`D_1`).
+        name : str
+            The coefficient's name in error messages (e.g. ``"D1"``).
+
+        Returns
+        -------
+        ConstantCoefficient
+        """
         return ConstantCoefficient(value, name)
 
     @staticmethod
     def table(
         tau: Sequence[float], values: Sequence[float], name: str = "coefficient"
     ) -> TableCoefficient:
-        """Tabulated values, interpolated linearly and constant beyond the ends."""
+        r"""Tabulated values, interpolated linearly and constant beyond the ends.
+
+        Parameters
+        ----------
+        tau : sequence of float
+            Increasing slow times :math:`\tau` of the nodes.
+        values : sequence of float
+            Values at the nodes, in the unit of the coefficient.
+        name : str
+            The coefficient's name in error messages (e.g. ``"D1"``).
+
+        Returns
+        -------
+        TableCoefficient
+        """
         return TableCoefficient(tau, values, name)
 
     @staticmethod
     def expression(text: str, name: str = "coefficient") -> ExpressionCoefficient:
-        """An expression in ``tau`` (e.g. ``"0.3*exp(-tau/2)"``), see :mod:`.expression`."""
+        """An expression in ``tau`` (e.g. ``"0.3*exp(-tau/2)"``), see :mod:`.expression`.
+
+        Parameters
+        ----------
+        text : str
+            The expression, a function of ``tau`` (parsed, never evaluated as Python code).
+        name : str
+            The coefficient's name in error messages (e.g. ``"D1"``).
+
+        Returns
+        -------
+        ExpressionCoefficient
+        """
         return ExpressionCoefficient(text, name)
 
     @staticmethod
@@ -98,7 +136,21 @@ class TimeCoefficient:
         integral: Callable[[float], float] | None = None,
         name: str = "coefficient",
     ) -> CallableCoefficient:
-        """A Python or numba callable ``f(tau) -> float`` (optionally its antiderivative)."""
+        r"""A Python or numba callable :math:`f(\tau)` (optionally with its antiderivative).
+
+        Parameters
+        ----------
+        func : callable
+            :math:`f(\tau)`, real.
+        integral : callable, optional
+            An antiderivative :math:`F(\tau)` of ``func`` (default: adaptive quadrature).
+        name : str
+            The coefficient's name in error messages (e.g. ``"D1"``).
+
+        Returns
+        -------
+        CallableCoefficient
+        """
         return CallableCoefficient(func, integral, name)
 
     @classmethod
@@ -143,7 +195,18 @@ class TimeCoefficient:
         raise NotImplementedError
 
     def integral(self, t0: float, t1: float) -> float:
-        """Integral of the coefficient from ``t0`` to ``t1`` (units: coefficient x tau)."""
+        r"""Integral of the coefficient from ``t0`` to ``t1``.
+
+        Parameters
+        ----------
+        t0, t1 : float
+            Limits, in :math:`\tau`.
+
+        Returns
+        -------
+        float
+            :math:`\int_{t_0}^{t_1} f(\tau) \, d\tau`, in the coefficient's unit times :math:`\tau`.
+        """
         raise NotImplementedError
 
     @property
@@ -163,16 +226,25 @@ class TimeCoefficient:
     def check_range(
         self, t0: float, t1: float, name: str = "coefficient", samples: int = 2049
     ) -> None:
-        """Refuse a coefficient that is not a finite number below ``1e300`` on ``[t0, t1]``.
+        r"""Refuse a coefficient not finite and below :math:`10^{300}` on :math:`[t_0, t_1]`.
 
-        Checked before a run (the solver would otherwise overflow part way through): the
-        values at ``samples`` equally spaced times and the integral over ``[t0, t1]``
-        (units: those of the coefficient, times in ``tau``).
+        Checked before a run (the solver would otherwise overflow part way through): the values at
+        ``samples`` equally spaced times and the integral over :math:`[t_0, t_1]` (units: those of
+        the coefficient, times in :math:`\tau`).
+
+        Parameters
+        ----------
+        t0, t1 : float
+            The run's range, in :math:`\tau`.
+        name : str
+            The coefficient's name in error messages (e.g. ``"D1"``).
+        samples : int
+            Number of equally spaced sample times.
 
         Raises
         ------
         ValueError
-            Naming the coefficient, the first bad ``tau`` and the run's range.
+            Naming the coefficient, the first bad :math:`\tau` and the run's range.
         """
         if self.is_constant:
             return

@@ -65,18 +65,36 @@ class _GuardStop(StopIteration):
 def explicit_stability_limit(
     eq: Any, grid: Any, solver: str = "euler", t: float = 0.0, amplitude: float = 0.0
 ) -> float:
-    """Largest linearly stable ``dt`` of an explicit solver for the TDGL on ``grid``.
+    r"""Largest linearly stable time step of an explicit solver for the TDGL on ``grid``.
 
-    Uses the finite-difference Fourier symbols (py-pde's discretisation): ``dt_max =
-    c / max_k(-L_k)`` with the solver's real stability interval ``c``
-    (:data:`STABILITY_INTERVALS`).  ``amplitude > 0`` adds the nonlinear stiffness
-    ``3 |beta_bar| a^2 + 5 eps |gamma_bar| a^4`` (largest Jacobian eigenvalues of the
-    nonlinear terms about ``|A| = a``).
+    Uses the finite-difference Fourier symbols (py-pde's discretisation):
+    :math:`\Delta\tau_\text{max} = c / \max_k(-L_k)` with the solver's real stability interval
+    :math:`c` (:data:`STABILITY_INTERVALS`).  ``amplitude`` :math:`a > 0` adds the nonlinear
+    stiffness :math:`3 |\bar\beta| a^2 + 5 \varepsilon |\bar\gamma| a^4` (largest Jacobian
+    eigenvalues of the nonlinear terms about :math:`|A| = a`).
+
+    Parameters
+    ----------
+    eq : HybridTDGL3 or HybridTDGL5
+        The equation (its linear coefficients and Landau coefficients).
+    grid : pde.CartesianGrid
+        The periodic grid in :math:`(\xi, \zeta)`.
+    solver : str
+        An explicit py-pde solver with a known stability interval.
+    t : float
+        Slow time :math:`\tau` of the linear coefficients.
+    amplitude : float
+        Amplitude :math:`a = |A|` of the nonlinear stiffness (0: linear only).
 
     Returns
     -------
     float
-        ``dt`` in units of ``tau`` (``inf`` if nothing decays).
+        The time step in units of :math:`\tau` (``inf`` if nothing decays).
+
+    Raises
+    ------
+    ValueError
+        For a solver without a known stability interval.
     """
     try:
         c = STABILITY_INTERVALS[solver]
@@ -170,6 +188,20 @@ class AmplitudeStatisticsTracker(DataTracker):
         self._zeta: np.ndarray | None = None
 
     def initialize(self, field: Any, info: Any = None) -> float:
+        r"""Prepare the tracker for a run on the grid of ``field`` (py-pde's hook).
+
+        Parameters
+        ----------
+        field : pde.ScalarField
+            The start state, the complex amplitude :math:`A`.
+        info : dict, optional
+            py-pde's run information.
+
+        Returns
+        -------
+        float
+            The first time to handle, in :math:`\tau` (py-pde's ``TrackerBase.initialize``).
+        """
         check_state(field)
         grid = field.grid
         self._zeta = grid.axes_coords[-1].copy()
@@ -199,6 +231,15 @@ class AmplitudeStatisticsTracker(DataTracker):
         }
 
     def handle(self, field: Any, t: float) -> None:
+        r"""Record the statistics row and any projection due at ``t`` (py-pde's hook).
+
+        Parameters
+        ----------
+        field : pde.ScalarField
+            The current amplitude :math:`A`.
+        t : float
+            The current time, in :math:`\tau`.
+        """
         super().handle(field, float(t))
         a = field.data
         tol = 1e-9 * (1.0 + abs(t))
@@ -251,6 +292,13 @@ class AmplitudeStatisticsTracker(DataTracker):
 
         Call after the run (py-pde's FileStorage has closed the file); an existing group
         of that name is replaced.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The HDF5 file (opened in append mode).
+        group : str
+            Name of the group.
         """
         import h5py  # deferred: h5py is heavy, loaded on first use
 
@@ -370,7 +418,17 @@ class GuardTracker(TrackerBase):
         self.history: list[tuple[float, float, float]] = []
 
     def attach(self, eq: Any, solver: str | None, symbols: str | None) -> None:
-        """Fill in the equation, solver name and symbols where they were not given."""
+        """Fill in the equation, solver name and symbols where they were not given.
+
+        Parameters
+        ----------
+        eq : HybridTDGL3 or HybridTDGL5
+            The equation being solved.
+        solver : str or None
+            The solver's name (kept only if its stability interval is known).
+        symbols : {"spectral", "finite-difference"} or None
+            Fourier symbols of the discretisation.
+        """
         if self.eq is None:
             self.eq = eq
         if self.solver is None and solver in STABILITY_INTERVALS:
@@ -379,6 +437,20 @@ class GuardTracker(TrackerBase):
             self.symbols = symbols
 
     def initialize(self, field: Any, info: Any = None) -> float:
+        r"""Reset the guard for a run on the grid of ``field`` (py-pde's hook).
+
+        Parameters
+        ----------
+        field : pde.ScalarField
+            The start state, the complex amplitude :math:`A`.
+        info : dict, optional
+            py-pde's run information.
+
+        Returns
+        -------
+        float
+            The first time to handle, in :math:`\tau` (py-pde's ``TrackerBase.initialize``).
+        """
         grid = field.grid
         self._mask = gridscale_mask(grid, self.shell)
         self.failure = None
@@ -398,7 +470,21 @@ class GuardTracker(TrackerBase):
         return None
 
     def stable_dt_estimate(self, field: Any, t: float) -> float | None:
-        """A ``dt`` that should be stable (units ``tau``), or ``None`` if unknown."""
+        r"""A time step that should be stable (units :math:`\tau`), or None if unknown.
+
+        Parameters
+        ----------
+        field : pde.ScalarField
+            The current amplitude :math:`A`.
+        t : float
+            The current time, in :math:`\tau`.
+
+        Returns
+        -------
+        float or None
+            :func:`explicit_stability_limit` when the equation and an explicit solver are known,
+            else half the time step in use, else None.
+        """
         if self.eq is not None and self.solver in STABILITY_INTERVALS:
             ref = field.data if self.last_clean_state is None else self.last_clean_state.data
             amp = float(np.nanmax(np.abs(ref))) if np.isfinite(ref).any() else 0.0
@@ -421,7 +507,15 @@ class GuardTracker(TrackerBase):
         raise _GuardStop(msg)
 
     def screen(self, field: Any, t: float) -> None:
-        """The cheap checks (NaN/inf, the bound); stop the run if one fails."""
+        r"""The cheap checks (NaN/inf, the bound on :math:`|A|`); stop the run if one fails.
+
+        Parameters
+        ----------
+        field : pde.ScalarField
+            The current amplitude :math:`A`.
+        t : float
+            The current time, in :math:`\tau`.
+        """
         a = field.data
         if not np.all(np.isfinite(a)):
             self._fail(field, t, "non-finite values (NaN/inf) in A")
@@ -440,6 +534,17 @@ class GuardTracker(TrackerBase):
         return math.exp(g_log), math.exp(big)
 
     def handle(self, field: Any, t: float) -> None:
+        r"""Screen ``field`` and check the grid-scale growth (class docstring); py-pde's hook.
+
+        A state that passes becomes :attr:`last_clean_state`; a failing check stops the run.
+
+        Parameters
+        ----------
+        field : pde.ScalarField
+            The current amplitude :math:`A`.
+        t : float
+            The current time, in :math:`\tau`.
+        """
         self.screen(field, t)
         t = float(t)
         if self.eq is not None:
@@ -489,10 +594,22 @@ class GuardTracker(TrackerBase):
         return _Guarded([self], TrackerBase.from_data(tracker))
 
     def storage_tracker(self, storage: Any, interrupts: Any = 1) -> TrackerBase:
-        """A storage tracker that writes only states passing this guard.
+        r"""A storage tracker that writes only states passing this guard.
 
         ``HybridTDGL*.solve`` wraps plain trackers the same way; this method is for
         py-pde's ``Controller`` used directly.
+
+        Parameters
+        ----------
+        storage : pde.StorageBase
+            A py-pde storage (e.g. ``FileStorage``).
+        interrupts : float or str or object
+            When to store (any py-pde interrupt spec, in :math:`\tau`).
+
+        Returns
+        -------
+        pde.trackers.base.TrackerBase
+            The guarded storage tracker.
         """
         return self.guarded(storage.tracker(interrupts))
 
