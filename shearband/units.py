@@ -38,54 +38,54 @@ TIME_UNIT_IN_D_OVER_U: float = 2.0
 
 
 def spring_from_u_units(k_n: float) -> float:
-    """Convert a spring constant from ``m U^2/d^2`` to paper units ``m U^2/(4 d^2)``.
+    """Convert a spring constant from :math:`m U^2/d^2` to paper units :math:`m U^2/(4 d^2)`.
 
     Parameters
     ----------
     k_n : float
-        Spring constant in ``m U^2 / d^2`` (paper Sec. III A: 500).
+        Spring constant in :math:`m U^2 / d^2` (paper Sec. III A: 500).
 
     Returns
     -------
     float
-        The same spring constant in ``m / (2d/U)^2`` (i.e. ``4 k_n``).
+        The same spring constant in :math:`m / (2d/U)^2` (i.e. :math:`4 k_n`).
     """
     return 4.0 * k_n
 
 
 def damping_from_u_units(eta_n: float) -> float:
-    """Convert a dashpot constant from ``m U/d`` to paper units ``m U/(2 d)``.
+    r"""Convert a dashpot constant from :math:`m U/d` to paper units :math:`m U/(2 d)`.
 
     Parameters
     ----------
     eta_n : float
-        Damping constant in ``m U / d`` (paper Sec. III A: 1.0).
+        Damping constant in :math:`m U / d` (paper Sec. III A: 1.0).
 
     Returns
     -------
     float
-        The same constant in ``m / (2d/U)`` (i.e. ``2 eta_n``).
+        The same constant in :math:`m / (2d/U)` (i.e. :math:`2 \eta_n`).
     """
     return 2.0 * eta_n
 
 
 def spring_to_u_units(k: float) -> float:
-    """Inverse of :func:`spring_from_u_units` (paper units -> ``m U^2/d^2``)."""
+    """Inverse of :func:`spring_from_u_units` (paper units -> :math:`m U^2/d^2`)."""
     return k / 4.0
 
 
 def damping_to_u_units(eta: float) -> float:
-    """Inverse of :func:`damping_from_u_units` (paper units -> ``m U/d``)."""
+    """Inverse of :func:`damping_from_u_units` (paper units -> :math:`m U/d`)."""
     return eta / 2.0
 
 
 def time_to_d_over_u(t: float) -> float:
-    """Convert a time in paper units ``2d/U`` to ``d/U``."""
+    """Convert a time in paper units :math:`2d/U` to :math:`d/U`."""
     return TIME_UNIT_IN_D_OVER_U * t
 
 
 def time_from_d_over_u(t: float) -> float:
-    """Convert a time in ``d/U`` to paper units ``2d/U``."""
+    """Convert a time in :math:`d/U` to paper units :math:`2d/U`."""
     return t / TIME_UNIT_IN_D_OVER_U
 
 

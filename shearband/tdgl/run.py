@@ -203,7 +203,7 @@ def check_dt_resolves(
     r"""Refuse a time step longer than the run or the spacing of its projection times.
 
     The projections are recorded at the first step past each listed time: a step of ``dt``
-    (units ``tau``) above their spacing records one state under several times
+    (units :math:`\tau`) above their spacing records one state under several times
     (``[0, 10, 10, ...]``).  (A constant storage or statistics interval below ``dt`` only
     records fewer rows, at the steps.)
 

@@ -270,7 +270,7 @@ def run_layering(
     Returns
     -------
     (times, states)
-        ``n_out + 1`` output times in ``tau`` and copies of the state at those times.
+        ``n_out + 1`` output times in :math:`\tau` and copies of the state at those times.
     """
     from scipy.integrate import solve_ivp  # deferred: scipy is heavy, loaded on first use
 
