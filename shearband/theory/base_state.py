@@ -29,22 +29,22 @@ def check_nu0(nu0: float) -> float:
 
 
 def check_eps(eps: float) -> float:
-    """Validate the dimensionless shear rate: ``eps > 0``."""
+    r"""Validate the dimensionless shear rate: :math:`\varepsilon > 0`."""
     return check_range("eps", eps, 0.0, None, low_open=True)
 
 
 @dataclass(frozen=True)
 class BaseState:
-    """Uniform shear state ``phi_0 = (nu_0, eps y, 0, theta_0)`` (paper units).
+    r"""Uniform shear state :math:`\phi_0 = (\nu_0, \varepsilon y, 0, \theta_0)` (paper units).
 
     Parameters
     ----------
     nu0 : float
         Mean area fraction in (0, 0.7).
     restitution : float
-        Restitution coefficient ``e`` in (0, 1).
+        Restitution coefficient :math:`e` in (0, 1).
     eps : float
-        Shear rate ``2d/L`` (> 0).
+        Shear rate :math:`\varepsilon = 2d/L` (> 0).
     dissipation : {"paper", "enskog", "measured"}
         Dissipation model of :class:`~shearband.theory.closures.Closures` ("measured" only
         with a ``closure_model`` that says so).
@@ -94,28 +94,34 @@ class BaseState:
 
     @property
     def T0(self) -> float:  # noqa: N802 - the paper's symbol
-        """Reduced temperature ``theta_0 / eps^2 = eta / (2 C nu_0^2 g)``."""
+        r"""Reduced temperature :math:`T_0 = \theta_0 / \varepsilon^2 = \eta / (2 C \nu_0^2 g)`."""
         c = self.closures
         C = c.cooling_coefficient(self.nu0)
         return float(c.shear_viscosity(self.nu0) / (2.0 * C * nu2g(self.nu0)))
 
     @property
     def theta0(self) -> float:
-        """Base temperature ``theta_0 = eps^2 T_0`` (units ``U^2/4``; ``<|V|^2>``)."""
+        r"""Base temperature :math:`\theta_0 = \varepsilon^2 T_0`.
+
+        In :math:`U^2/4`; the convention :math:`\theta = \langle |V|^2 \rangle`.
+        """
         return self.eps**2 * self.T0
 
     @property
     def theta0_cg(self) -> float:
-        """The same temperature in the convention of Eq. (cgtm), ``<|V|^2>/2 = theta_0/2``."""
+        r"""The same temperature in the convention of Eq. (cgtm).
+
+        That is :math:`\langle |V|^2 \rangle / 2 = \theta_0/2`, in :math:`U^2/4`.
+        """
         return 0.5 * self.theta0
 
     @property
     def box_length(self) -> float:
-        """``L = 2/eps`` in ``d``."""
+        r""":math:`L = 2/\varepsilon` in :math:`d`."""
         return 2.0 / self.eps
 
     def energy_residual(self) -> float:
-        """Relative residual of the energy balance, ``(heating - chi) / heating``."""
+        r"""Relative residual of the energy balance, :math:`(H - \chi) / H` (:math:`H` heating)."""
         c = self.closures
         th = self.theta0
         heating = c.shear_viscosity(self.nu0) * th**0.5 * self.eps**2 / 2.0

@@ -43,53 +43,56 @@ def _check_nu(nu):
 
 
 def radial_distribution(nu):
-    """Radial distribution at contact ``g(nu) = (1 - 7 nu/16) / (1 - nu)^2``, Eq. (radial).
+    r"""Radial distribution at contact :math:`g(\nu) = (1 - 7 \nu/16) / (1 - \nu)^2`, Eq. (radial).
 
     Raises
     ------
     ValueError
-        If ``nu >= 0.7`` (the formula's stated range) or ``nu < 0``.
+        If :math:`\nu \ge 0.7` (the formula's stated range) or :math:`\nu < 0`.
     """
     _check_nu(nu)
     return (1.0 - 7.0 * nu / 16.0) / (1.0 - nu) ** 2
 
 
 def radial_distribution_derivative(nu):
-    """``dg/dnu = (25/16 - 7 nu/16) / (1 - nu)^3`` (exact)."""
+    r""":math:`dg/d\nu = (25/16 - 7 \nu/16) / (1 - \nu)^3` (exact)."""
     _check_nu(nu)
     return (25.0 / 16.0 - 7.0 * nu / 16.0) / (1.0 - nu) ** 3
 
 
 def nu2g(nu):
-    """``nu^2 g(nu)``."""
+    r""":math:`\nu^2 g(\nu)`."""
     return nu * nu * radial_distribution(nu)
 
 
 def nu2g_derivative(nu):
-    """``d(nu^2 g)/dnu = 2 nu g + nu^2 g'`` (exact)."""
+    r""":math:`d(\nu^2 g)/d\nu = 2 \nu g + \nu^2 g'` (exact)."""
     return 2.0 * nu * radial_distribution(nu) + nu * nu * radial_distribution_derivative(nu)
 
 
 @dataclass(frozen=True)
 class Closures:
-    """Table I of the paper for a restitution coefficient ``e``.
+    r"""Table I of the paper for a restitution coefficient :math:`e`.
 
     Parameters
     ----------
     restitution : float
-        Normal restitution coefficient ``e`` in (0, 1).
+        Normal restitution coefficient :math:`e` in (0, 1).
     dissipation : {"paper", "enskog"}
         ``"paper"``: Eq. (chi) as printed.  ``"enskog"``: twice Eq. (chi), both its
-        ``theta^{3/2}`` term and its ``div v`` term (the Enskog cooling rate of
-        inelastic disks with ``theta = <|V|^2>`` is ``sqrt(2/pi)(1-e^2) nu^2 g
-        theta^{3/2}``, twice the printed leading term; we scale the whole of
-        Eq. (chi) so that the ratio of its two terms stays as printed).
+        :math:`\theta^{3/2}` term and its :math:`\nabla \cdot v` term (the Enskog cooling
+        rate of inelastic disks with :math:`\theta = \langle |V|^2 \rangle` is
+        :math:`\sqrt{2/\pi}(1-e^2) \nu^2 g \theta^{3/2}`, twice the printed leading term; we
+        scale the whole of Eq. (chi) so that the ratio of its two terms stays as printed).
 
     Notes
     -----
-    ``chi = C nu^2 g theta^{3/2} - C' nu^2 g theta div(v)`` with
-    ``C = (1-e^2)/sqrt(2 pi)`` and ``C' = 3 (1-e^2)/8`` (paper), both doubled for
-    ``"enskog"``.
+    .. math::
+
+        \chi = C \nu^2 g \theta^{3/2} - C' \nu^2 g \theta \nabla \cdot v
+
+    with :math:`C = (1-e^2)/\sqrt{2 \pi}` and :math:`C' = 3 (1-e^2)/8` (paper), both doubled
+    for ``"enskog"``.
     """
 
     restitution: float
@@ -111,33 +114,33 @@ class Closures:
 
     @property
     def chi_theta_coefficient(self) -> float:
-        """``C`` in ``chi = C nu^2 g theta^{3/2} - ...``."""
+        r""":math:`C` in :math:`\chi = C \nu^2 g \theta^{3/2} - \dots`."""
         e = self.restitution
         return self.dissipation_factor * (1.0 - e * e) / _SQ2PI
 
     @property
     def chi_div_coefficient(self) -> float:
-        """``C'`` in ``chi = ... - C' nu^2 g theta div(v)``."""
+        r""":math:`C'` in :math:`\chi = \dots - C' \nu^2 g \theta \nabla \cdot v`."""
         e = self.restitution
         return self.dissipation_factor * 3.0 * (1.0 - e * e) / 8.0
 
     # ---- Table I ---------------------------------------------------------------
     def pressure(self, nu):
-        """``p(nu) = nu [1 + (1+e) nu g] / 2`` (static pressure ``p theta``)."""
+        r""":math:`p(\nu) = \nu [1 + (1+e) \nu g] / 2` (static pressure :math:`p \theta`)."""
         e = self.restitution
         return 0.5 * nu * (1.0 + (1.0 + e) * nu * radial_distribution(nu))
 
     def pressure_derivative(self, nu):
-        """``dp/dnu = [1 + (1+e) d(nu^2 g)/dnu] / 2``."""
+        r""":math:`dp/d\nu = [1 + (1+e) \, d(\nu^2 g)/d\nu] / 2`."""
         e = self.restitution
         return 0.5 * (1.0 + (1.0 + e) * nu2g_derivative(nu))
 
     def bulk_viscosity(self, nu):
-        """``xi(nu) = (1+e) nu^2 g / sqrt(2 pi)``."""
+        r""":math:`\xi(\nu) = (1+e) \nu^2 g / \sqrt{2 \pi}`."""
         return (1.0 + self.restitution) * nu2g(nu) / _SQ2PI
 
     def bulk_viscosity_derivative(self, nu):
-        """``dxi/dnu``."""
+        r""":math:`d\xi/d\nu`."""
         return (1.0 + self.restitution) * nu2g_derivative(nu) / _SQ2PI
 
     def _eta_coeffs(self):
@@ -148,13 +151,16 @@ class Closures:
         return a, b, c
 
     def shear_viscosity(self, nu):
-        """``eta(nu)`` of Table I (``eta theta^{1/2}`` multiplies ``e_ij`` in Eq. (stress))."""
+        r""":math:`\eta(\nu)` of Table I.
+
+        :math:`\eta \theta^{1/2}` multiplies :math:`e_{ij}` in Eq. (stress).
+        """
         a, b, c = self._eta_coeffs()
         g = radial_distribution(nu)
         return _SQPI2 * (a / g + b * nu + c * nu * nu * g)
 
     def shear_viscosity_derivative(self, nu):
-        """``deta/dnu``."""
+        r""":math:`d\eta/d\nu`."""
         a, b, c = self._eta_coeffs()
         g = radial_distribution(nu)
         gp = radial_distribution_derivative(nu)
@@ -170,32 +176,35 @@ class Closures:
         return a, b, c
 
     def heat_conductivity(self, nu):
-        """``kappa(nu)`` of Table I."""
+        r""":math:`\kappa(\nu)` of Table I."""
         a, b, c = self._kappa_coeffs()
         g = radial_distribution(nu)
         return _SQ2PI * (a / g + b * nu + c * nu * nu * g)
 
     def heat_conductivity_derivative(self, nu):
-        """``dkappa/dnu``."""
+        r""":math:`d\kappa/d\nu`."""
         a, b, c = self._kappa_coeffs()
         g = radial_distribution(nu)
         gp = radial_distribution_derivative(nu)
         return _SQ2PI * (-a * gp / (g * g) + b + c * nu2g_derivative(nu))
 
     def density_heat_coefficient(self, nu):
-        """``lambda(nu)`` of Table I (``q = ... - lambda theta^{3/2} grad nu``)."""
+        r""":math:`\lambda(\nu)` of Table I.
+
+        It enters the heat flux as :math:`q = \dots - \lambda \theta^{3/2} \nabla \nu`.
+        """
         e = self.restitution
         pref = -_SQPI2 * 3.0 * e * (1.0 - e) / (16.0 * (19.0 - 15.0 * e))
         g = radial_distribution(nu)
         return pref * (4.0 / (nu * g) + 3.0 * (1.0 + e)) * nu2g_derivative(nu)
 
     def transport(self, nu):
-        """All of Table I at once, evaluating ``g`` a single time (for hot loops).
+        r"""All of Table I at once, evaluating :math:`g` a single time (for hot loops).
 
         Returns
         -------
         tuple
-            ``(p, xi, eta, kappa, lambda, nu^2 g)`` at ``nu``.
+            :math:`(p, \xi, \eta, \kappa, \lambda, \nu^2 g)` at ``nu``.
         """
         _check_nu(nu)
         e = self.restitution
@@ -214,7 +223,7 @@ class Closures:
         return p, xi, eta, kap, lam, n2g
 
     def cooling_coefficient(self, nu):
-        """``C(nu)`` in ``chi = C(nu) nu^2 g theta^{3/2} - ...``: here the constant ``C``.
+        r""":math:`C(\nu)` in :math:`\chi = C(\nu) \nu^2 g \theta^{3/2} - \dots`: here a constant.
 
         Measured closures (:class:`MeasuredClosures`) make it a function of ``nu``; the base
         state, the linear matrix and the nonlinear equations read it through this method.
@@ -222,7 +231,7 @@ class Closures:
         return self.chi_theta_coefficient
 
     def cooling_coefficient_derivative(self, nu):
-        """``dC/dnu``: 0 for Table I."""
+        r""":math:`dC/d\nu`: 0 for Table I."""
         return 0.0
 
     def check_nu0(self, nu0: float) -> float:
