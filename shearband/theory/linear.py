@@ -40,33 +40,44 @@ FIELDS: tuple[str, ...] = ("nu", "u", "w", "theta")
 
 
 def linear_matrix(base: BaseState, kx: float, ky: float) -> np.ndarray:
-    """The 4x4 matrix of the linearised Eqs. (hy1)-(hy4) at wavevector ``(kx, ky)``.
+    r"""The 4x4 matrix of the linearised Eqs. (hy1)-(hy4) at wavevector :math:`(k_x, k_y)`.
 
     Parameters
     ----------
     base : BaseState
         Uniform shear state.
     kx, ky : float
-        Wavevector in ``1/d`` (unscaled); ``kx = 0`` gives the layering modes.
+        Wavevector in :math:`1/d` (unscaled); :math:`k_x = 0` gives the layering modes.
 
     Returns
     -------
     numpy.ndarray
-        Complex ``(4, 4)`` matrix ``M`` with ``d(dnu, du, dw, dtheta)/dt = M a`` in
-        the streaming frame (time ``2d/U``).
+        Complex ``(4, 4)`` matrix :math:`M` with
+        :math:`d(\delta\nu, \delta u, \delta w, \delta\theta)/dt = M a` in the streaming
+        frame (time :math:`2d/U`).
 
     Notes
     -----
-    With ``D = i(kx du + ky dw)``, ``de_xx = -de_yy = i(kx du - ky dw)/2``,
-    ``de_xy = i(ky du + kx dw)/2`` and ``s0 = theta_0^{1/2}``:
+    With :math:`D = i(k_x \delta u + k_y \delta w)`,
+    :math:`\delta e_{xx} = -\delta e_{yy} = i(k_x \delta u - k_y \delta w)/2`,
+    :math:`\delta e_{xy} = i(k_y \delta u + k_x \delta w)/2` and
+    :math:`s_0 = \theta_0^{1/2}`:
 
-    * ``dP_ii = p' theta_0 dnu + p dtheta - xi s0 D - eta s0 de_ii``,
-    * ``dP_xy = -(eta' s0 dnu + eta dtheta/(2 s0)) eps/2 - eta s0 de_xy``,
-    * ``nu0 (du' + eps dw) = -i(kx dP_xx + ky dP_xy)``, ``nu0 dw' = -i(kx dP_xy + ky dP_yy)``,
-    * ``(nu0/2) dtheta' = -eps dP_xy - p theta_0 D + eta s0 (eps/2) i (ky du + kx dw)
-      - k^2 (kappa s0 dtheta + lambda s0^3 dnu) - dchi``,
-    * ``dchi = [(C nu^2 g)' s0^3 dnu + 1.5 C nu^2 g s0 dtheta] - C' nu^2 g theta_0 D``
-      (``C`` a constant for Table I, ``C(nu)`` for measured closures).
+    .. math::
+
+        \delta P_{ii} &= p' \theta_0 \delta\nu + p \delta\theta - \xi s_0 D
+            - \eta s_0 \delta e_{ii}, \\
+        \delta P_{xy} &= -\left(\eta' s_0 \delta\nu + \frac{\eta \delta\theta}{2 s_0}\right)
+            \frac{\varepsilon}{2} - \eta s_0 \delta e_{xy}, \\
+        \nu_0 (\delta u' + \varepsilon \delta w) &= -i(k_x \delta P_{xx} + k_y \delta P_{xy}),
+        \qquad \nu_0 \delta w' = -i(k_x \delta P_{xy} + k_y \delta P_{yy}), \\
+        \frac{\nu_0}{2} \delta\theta' &= -\varepsilon \delta P_{xy} - p \theta_0 D
+            + \eta s_0 \frac{\varepsilon}{2} i (k_y \delta u + k_x \delta w)
+            - k^2 (\kappa s_0 \delta\theta + \lambda s_0^3 \delta\nu) - \delta\chi, \\
+        \delta\chi &= (C \nu^2 g)' s_0^3 \delta\nu + \tfrac{3}{2} C \nu^2 g s_0 \delta\theta
+            - C' \nu^2 g \theta_0 D
+
+    (:math:`C` a constant for Table I, :math:`C(\nu)` for measured closures).
     """
     c = base.closures
     nu0, eps, th = base.nu0, base.eps, base.theta0
@@ -128,13 +139,13 @@ def layering_matrix(base: BaseState, q: float) -> np.ndarray:
 
 
 def layering_spectrum(base: BaseState, q) -> np.ndarray:
-    """Eigenvalues ``sigma(q)`` (scaled by ``eps^2``) of the layering modes.
+    r"""Eigenvalues :math:`\sigma(q)` (scaled by :math:`\varepsilon^2`) of the layering modes.
 
     Parameters
     ----------
     base : BaseState
     q : float or array
-        Scaled wavenumbers (``zeta`` units); the box allows ``q = pi n``.
+        Scaled wavenumbers (:math:`\zeta` units); the box allows :math:`q = \pi n`.
 
     Returns
     -------
@@ -205,14 +216,17 @@ def check_q_grid(q_grid: np.ndarray, rates: np.ndarray) -> int:
 
 
 def continuous_maximum(base: BaseState, q_grid: np.ndarray | None = None) -> tuple[float, float]:
-    """The wavenumber ``q_c`` maximising ``Re sigma(q)`` and ``sigma_c`` (continuous ``q``).
+    r"""The wavenumber :math:`q_c` maximising :math:`\operatorname{Re} \sigma(q)`.
+
+    Over continuous :math:`q`; also gives :math:`\sigma_c = \sigma(q_c)`.
 
     Parameters
     ----------
     base : BaseState
     q_grid : array, optional
-        Scan grid (default: 400 log-spaced points from ``pi/8`` to ``pi/eps``, i.e.
-        wavelengths from 16 box lengths down to 2 d); the maximum must lie inside.
+        Scan grid (default: 400 log-spaced points from :math:`\pi/8` to
+        :math:`\pi/\varepsilon`, i.e. wavelengths from 16 box lengths down to :math:`2 d`); the
+        maximum must lie inside.
 
     Returns
     -------
@@ -264,18 +278,19 @@ def discrete_maximum(base: BaseState, n_max: int | None = None) -> tuple[float, 
 
 @dataclass(frozen=True)
 class CriticalMode:
-    """Leading layering eigenmode at ``q`` (scaled units).
+    r"""Leading layering eigenmode at :math:`q` (scaled units).
 
     Attributes
     ----------
     q : float
-        Scaled wavenumber (``zeta`` units).
+        Scaled wavenumber (:math:`\zeta` units).
     sigma : complex
-        Eigenvalue scaled by ``eps^2``.
+        Eigenvalue scaled by :math:`\varepsilon^2` (per unit :math:`\tau`).
     phi : numpy.ndarray
-        Right eigenvector of the raw fields ``(dnu, du, dw, dtheta)``, ``dnu = 1``.
+        Right eigenvector of the raw fields :math:`(\delta\nu, \delta u, \delta w, \delta\theta)`,
+        :math:`\delta\nu = 1`.
     psi : numpy.ndarray
-        Adjoint (left) eigenvector with ``psi^H phi = 1``.
+        Adjoint (left) eigenvector with :math:`\psi^H \phi = 1`.
     """
 
     q: float
@@ -327,9 +342,13 @@ def critical_mode(base: BaseState, q: float) -> CriticalMode:
 
 
 def matrix_coefficients(base: BaseState) -> dict[str, np.ndarray]:
-    """Exact polynomial form ``M = A0 + kx Ax + ky Ay + kx^2 Axx + kx ky Axy + ky^2 Ayy``.
+    r"""Exact polynomial form of the linear matrix.
 
-    :func:`linear_matrix` is a polynomial of degree 2 in ``(kx, ky)``; the six
+    .. math::
+
+        M = A_0 + k_x A_x + k_y A_y + k_x^2 A_{xx} + k_x k_y A_{xy} + k_y^2 A_{yy}
+
+    :func:`linear_matrix` is a polynomial of degree 2 in :math:`(k_x, k_y)`; the six
     coefficient matrices follow exactly from its values at six points.
     """
     f = lambda a, b: linear_matrix(base, a, b)  # noqa: E731
@@ -379,17 +398,18 @@ def kelvin_evolution(
     rtol: float = 1e-11,
     atol: float = 1e-15,
 ) -> np.ndarray:
-    """Integrate sheared (Kelvin) modes, ``k_y(t) = ky0 - eps kx t``, all at once.
+    r"""Integrate sheared (Kelvin) modes, :math:`k_y(t) = k_{y0} - \varepsilon k_x t`, all at once.
 
     Parameters
     ----------
     base : BaseState
     kx, ky0 : float or arrays (broadcast)
-        Wavevectors at ``t = 0`` in ``1/d`` (unscaled).
+        Wavevectors at :math:`t = 0` in :math:`1/d` (unscaled).
     t_eval : array
-        Output times in ``2d/U`` (increasing, starting at 0).
+        Output times in :math:`2d/U` (increasing, starting at 0).
     a0 : array (4,)
-        Initial amplitudes ``(dnu, du, dw, dtheta)`` (the same for every mode).
+        Initial amplitudes :math:`(\delta\nu, \delta u, \delta w, \delta\theta)` (the same for
+        every mode).
 
     Returns
     -------
