@@ -62,12 +62,17 @@ __all__ = [
 
 
 def energy_weights(base: BaseState) -> np.ndarray:
-    """Diagonal weights ``W`` of the acoustic energy ``E(a) = a^H W a`` (raw fields).
+    r"""Diagonal weights :math:`W` of the acoustic energy :math:`E(a) = a^H W a` (raw fields).
 
-    ``W = (p'(nu_0) theta_0 / nu_0, nu_0, nu_0, nu_0 / (2 theta_0))`` for
-    ``a = (dnu, du, dw, dtheta)`` (``u, w`` in ``U/2``, ``theta`` in ``U^2/4``).  With these
-    weights the pressure terms of the momentum equations and the compression terms of the
-    density and temperature equations form a skew-Hermitian part of ``W M``.
+    .. math::
+
+        W = \operatorname{diag}\left(\frac{p'(\nu_0) \theta_0}{\nu_0}, \nu_0, \nu_0,
+            \frac{\nu_0}{2 \theta_0}\right)
+
+    for :math:`a = (\delta\nu, \delta u, \delta w, \delta\theta)` (:math:`u, w` in
+    :math:`U/2`, :math:`\theta` in :math:`U^2/4`).  With these weights the pressure terms of
+    the momentum equations and the compression terms of the density and temperature
+    equations form a skew-Hermitian part of :math:`W M`.
     """
     c = base.closures
     nu0, th = base.nu0, base.theta0
@@ -75,12 +80,14 @@ def energy_weights(base: BaseState) -> np.ndarray:
 
 
 def scaled_matrix(base: BaseState, kxi: Any, q: Any, coef: dict | None = None) -> np.ndarray:
-    """``M_s(k, q) = M(eps k, eps q)/eps^2`` (rates per ``tau``), shape ``k.shape + (4, 4)``.
+    r""":math:`M_s(k, q) = M(\varepsilon k, \varepsilon q)/\varepsilon^2` (rates per :math:`\tau`).
+
+    The shape is ``k.shape + (4, 4)``.
 
     Parameters
     ----------
     kxi, q : float or arrays (broadcast)
-        Scaled lab wavevector (``xi`` and ``zeta`` units).
+        Scaled lab wavevector (:math:`\xi` and :math:`\zeta` units).
     coef : dict, optional
         :func:`~shearband.theory.linear.matrix_coefficients` of ``base`` (computed if absent).
     """
@@ -261,27 +268,30 @@ def kelvin_log_amplitude(
     max_step: float = 2e-3,
     start: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``ln A_K(tau)`` and the rate ``d ln A_K/dtau`` of Kelvin labels (module docstring).
+    r""":math:`\ln A_K(\tau)` and the rate :math:`d \ln A_K/d\tau` of Kelvin labels.
+
+    The Kelvin amplitude :math:`A_K` is defined in the module docstring.
 
     Parameters
     ----------
     base : BaseState
     kxi, q0 : float or arrays (broadcast)
-        Scaled wavevector of each label at ``tau = 0`` (``xi``, ``zeta`` units).
+        Scaled wavevector of each label at :math:`\tau = 0` (:math:`\xi`, :math:`\zeta` units).
     taus : array
-        Increasing output times, ``taus[0] >= 0`` (units ``tau``).
+        Increasing output times, ``taus[0] >= 0`` (units :math:`\tau`).
     dq : float
-        Largest change of a label's lab wavenumber per Magnus step (``zeta`` units); the
-        step is ``min(max_step, dq eps / max|k|)``.
+        Largest change of a label's lab wavenumber per Magnus step (:math:`\zeta` units); the
+        step is :math:`\min(h_\text{max}, \delta q \, \varepsilon / \max |k|)`.
     max_step : float
-        Largest step (units ``tau``).
+        Largest step :math:`h_\text{max}` (units :math:`\tau`).
     start : array (..., 4), optional
         Start vectors (default: the least-stable eigenvector at ``(k, q0)``).
 
     Returns
     -------
     (lam, rate) : arrays of shape ``broadcast(kxi, q0).shape + (len(taus),)``
-        ``lam = ln A_K`` (``A_K(0) = 1``) and ``d lam/dtau`` (per ``tau``).
+        :math:`\lambda = \ln A_K` (:math:`A_K(0) = 1`) and :math:`d\lambda/d\tau` (per
+        :math:`\tau`).
     """
     if not (math.isfinite(dq) and dq > 0):
         raise ValueError(f"dq = {dq!r} is outside the valid range (0, inf)")
@@ -375,28 +385,31 @@ def kelvin_node_table(
 def kelvin_decay_table(
     base: BaseState, kr: float, q0: np.ndarray, horizon: float, dq: float, dead: float
 ) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
-    """Exact ``ln A_K`` tables of the labels ``(kr, q0)`` on one Magnus grid, each ending
-    once it has decayed below ``e^{-dead}`` (the exact Lees-Edwards operator of the TDGL).
+    r"""Exact :math:`\ln A_K` tables of the labels ``(kr, q0)`` on one Magnus grid.
+
+    Each table ends once it has decayed below :math:`e^{-\text{dead}}` (the exact Lees-Edwards
+    operator of the TDGL).
 
     Parameters
     ----------
     base : BaseState
     kr : float
-        Scaled ``k`` of the row (``xi`` units, ``kr > 0``).
+        Scaled :math:`k` of the row (:math:`\xi` units, > 0).
     q0 : array (C,)
-        Scaled ``q`` of the labels at ``tau = 0`` (``zeta`` units).
+        Scaled :math:`q` of the labels at :math:`\tau = 0` (:math:`\zeta` units).
     horizon : float
-        End of the tables (units ``tau``).
+        End of the tables (units :math:`\tau`).
     dq : float
-        Largest change of a label's lab wavenumber per Magnus step (``zeta`` units).
+        Largest change of a label's lab wavenumber per Magnus step (:math:`\zeta` units).
     dead : float
-        A label's table ends once ``ln A_K < -dead``.
+        A label's table ends once :math:`\ln A_K < -\text{dead}`.
 
     Returns
     -------
     (h, lam, rate, ends)
-        The Magnus step ``h`` (``tau``), ``ln A_K`` and its rate (per ``tau``) at ``tau = j h``
-        (arrays (C, n + 1)), and ``ends[c]``, the last node index of label ``c``.
+        The Magnus step :math:`h` (in :math:`\tau`), :math:`\ln A_K` and its rate (per
+        :math:`\tau`) at :math:`\tau = j h` (arrays (C, n + 1)), and ``ends[c]``, the last node
+        index of label ``c``.
     """
     eps = base.eps
     hmax = min(2e-3, dq * eps / kr)
