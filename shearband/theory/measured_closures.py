@@ -36,19 +36,21 @@ MEASURED_FUNCTIONS: tuple[str, ...] = ("pressure", "viscosity", "cooling")
 
 @dataclass(frozen=True)
 class RatioFit:
-    """A weighted least-squares polynomial ``r(nu) = sum_k c_k nu^k`` fitted to DEM data.
+    r"""A weighted least-squares polynomial :math:`r(\nu) = \sum_k c_k \nu^k` fitted to DEM data.
 
     Attributes
     ----------
     what : str
-        Which ratio (``"pressure"``: ``p_DEM / p_TableI``; ``"viscosity"``: ``eta_DEM /
-        eta_TableI``; ``"cooling"``: ``C_DEM / C_Enskog``).
+        Which ratio (``"pressure"``: :math:`p_\text{DEM} / p_\text{I}`; ``"viscosity"``:
+        :math:`\eta_\text{DEM} / \eta_\text{I}`; ``"cooling"``:
+        :math:`C_\text{DEM} / C_\text{Enskog}`; I for Table I).
     coefficients : tuple of float
-        ``c_0 .. c_degree`` (ascending powers of ``nu``).
+        :math:`c_0, \dots, c_\text{degree}` (ascending powers of :math:`\nu`).
     nu, ratio, error : tuple of float
         The data fitted: area fractions, measured ratios and their standard errors.
     chi2 : float
-        ``sum ((ratio - r(nu)) / error)^2``.
+        :math:`\chi^2 = \sum_i ((r_i - r(\nu_i)) / \sigma_i)^2` (measured ratios :math:`r_i`,
+        errors :math:`\sigma_i`).
     dof : int
         Data points minus coefficients.
     """
@@ -79,7 +81,7 @@ class RatioFit:
         return acc
 
     def derivative(self, nu):
-        """``dr/dnu`` (exact)."""
+        r""":math:`dr/d\nu` (exact)."""
         n = len(self.coefficients)
         if n == 1:
             return 0.0 * nu
@@ -90,14 +92,14 @@ class RatioFit:
 
     @property
     def p_value(self) -> float:
-        """Probability of a ``chi^2`` at least this large if the model and errors are right."""
+        r"""Probability of a :math:`\chi^2` at least this large if model and errors are right."""
         from scipy.stats import chi2 as chi2_dist  # deferred: scipy is heavy, loaded on first use
 
         return float(chi2_dist.sf(self.chi2, self.dof)) if self.dof > 0 else float("nan")
 
     @property
     def residuals(self) -> tuple[float, ...]:
-        """Normalised residuals ``(ratio - r(nu)) / error`` at the data points."""
+        r"""Normalised residuals :math:`(r_i - r(\nu_i)) / \sigma_i` at the data points."""
         return tuple(
             float((r - self(x)) / e)
             for x, r, e in zip(self.nu, self.ratio, self.error, strict=True)
@@ -130,7 +132,9 @@ MAX_DEGREE: int = 4
 
 
 def fit_ratio(nu, ratio, error, degree: int | str = "auto", what: str = "ratio") -> RatioFit:
-    """Fit ``r(nu) = sum_{k <= degree} c_k nu^k`` to measured ratios, weights ``1/error^2``.
+    r"""Fit :math:`r(\nu) = \sum_{k \le \text{degree}} c_k \nu^k` to measured ratios.
+
+    The weights are :math:`1/\sigma_i^2` (the standard errors :math:`\sigma_i`).
 
     Parameters
     ----------
@@ -193,29 +197,32 @@ def fit_ratio(nu, ratio, error, degree: int | str = "auto", what: str = "ratio")
 
 @dataclass(frozen=True)
 class MeasuredClosures(Closures):
-    """Table I with the pressure, shear viscosity and cooling measured by the DEM.
+    r"""Table I with the pressure, shear viscosity and cooling measured by the DEM.
 
     Each measured function is Table I times a fitted ratio (:class:`RatioFit`, a
-    polynomial in ``nu``, exact derivatives):
+    polynomial in :math:`\nu`, exact derivatives):
 
-    * ``p(nu) = r_p(nu) p_I(nu)`` (static pressure ``p theta``; measured as the mean normal
-      stress of the sheared DEM over its temperature);
-    * ``eta(nu) = r_eta(nu) eta_I(nu)`` (measured as ``-2 P_xy / (eps theta^{1/2})``);
-    * ``chi = C(nu) nu^2 g theta^{3/2} - C' nu^2 g theta div v`` with
-      ``C(nu) = r_chi(nu) sqrt(2/pi) (1 - e^2)`` (the Enskog value times the measured ratio;
-      measured as the dashpots' dissipated power over ``nu^2 g theta^{3/2}``).
+    * :math:`p(\nu) = r_p(\nu) p_I(\nu)` (static pressure :math:`p \theta`; measured as the
+      mean normal stress of the sheared DEM over its temperature);
+    * :math:`\eta(\nu) = r_\eta(\nu) \eta_I(\nu)` (measured as
+      :math:`-2 P_{xy} / (\varepsilon \theta^{1/2})`);
+    * :math:`\chi = C(\nu) \nu^2 g \theta^{3/2} - C' \nu^2 g \theta \nabla \cdot v` with
+      :math:`C(\nu) = r_\chi(\nu) \sqrt{2/\pi} (1 - e^2)` (the Enskog value times the
+      measured ratio; measured as the dashpots' dissipated power over
+      :math:`\nu^2 g \theta^{3/2}`).
 
-    Not determined by steady simple shear (``div v = 0``, uniform ``theta`` and ``nu``) and
-    kept **theoretical** (Table I / Enskog): the bulk viscosity ``xi``, the heat
-    conductivity ``kappa``, the density-gradient heat coefficient ``lambda`` and the ``div v``
-    term of the cooling ``C' = 2 * 3 (1 - e^2)/8`` (the Enskog value of
-    :class:`Closures`).  The measured normal-stress difference ``N1`` has no place in the
-    Navier-Stokes-level equations (Eq. (stress) gives ``P_xx = P_yy``) and is not used.
+    Not determined by steady simple shear (:math:`\nabla \cdot v = 0`, uniform :math:`\theta`
+    and :math:`\nu`) and kept **theoretical** (Table I / Enskog): the bulk viscosity
+    :math:`\xi`, the heat conductivity :math:`\kappa`, the density-gradient heat coefficient
+    :math:`\lambda` and the :math:`\nabla \cdot v` term of the cooling
+    :math:`C' = 2 \cdot 3 (1 - e^2)/8` (the Enskog value of :class:`Closures`).  The measured
+    normal-stress difference :math:`N_1` has no place in the Navier-Stokes-level equations
+    (Eq. (stress) gives :math:`P_{xx} = P_{yy}`) and is not used.
 
-    The fits are DEM data, valid only inside the measured range of ``nu``
+    The fits are DEM data, valid only inside the measured range of :math:`\nu`
     (:meth:`check_nu0` refuses a base state outside it), and at the DEM's contact law: in
-    the hard-disk limit (``k_n`` large) the reduced functions depend on ``nu`` and ``e``
-    only, which is what makes them portable between box sizes.
+    the hard-disk limit (:math:`k_n` large) the reduced functions depend on :math:`\nu` and
+    :math:`e` only, which is what makes them portable between box sizes.
 
     Parameters
     ----------
@@ -297,35 +304,35 @@ class MeasuredClosures(Closures):
 
     @property
     def enskog_cooling_coefficient(self) -> float:
-        """``sqrt(2/pi) (1 - e^2)``, the reference of the cooling ratio."""
+        r""":math:`\sqrt{2/\pi} (1 - e^2)`, the reference of the cooling ratio."""
         e = self.restitution
         return 2.0 * (1.0 - e * e) / _SQ2PI
 
     def cooling_coefficient(self, nu):
-        """``C(nu) = r_chi(nu) sqrt(2/pi) (1 - e^2)`` (measured)."""
+        r""":math:`C(\nu) = r_\chi(\nu) \sqrt{2/\pi} (1 - e^2)` (measured)."""
         return self._fits()[2](nu) * self.enskog_cooling_coefficient
 
     def cooling_coefficient_derivative(self, nu):
-        """``dC/dnu`` (exact)."""
+        r""":math:`dC/d\nu` (exact)."""
         return self._fits()[2].derivative(nu) * self.enskog_cooling_coefficient
 
     def pressure(self, nu):
-        """``r_p(nu) p_I(nu)`` (measured)."""
+        r""":math:`r_p(\nu) p_I(\nu)` (measured)."""
         return self._fits()[0](nu) * Closures.pressure(self, nu)
 
     def pressure_derivative(self, nu):
-        """``r_p' p_I + r_p p_I'`` (exact)."""
+        r""":math:`r_p' p_I + r_p p_I'` (exact)."""
         f = self._fits()[0]
         return f.derivative(nu) * Closures.pressure(self, nu) + f(
             nu
         ) * Closures.pressure_derivative(self, nu)
 
     def shear_viscosity(self, nu):
-        """``r_eta(nu) eta_I(nu)`` (measured)."""
+        r""":math:`r_\eta(\nu) \eta_I(\nu)` (measured)."""
         return self._fits()[1](nu) * Closures.shear_viscosity(self, nu)
 
     def shear_viscosity_derivative(self, nu):
-        """``r_eta' eta_I + r_eta eta_I'`` (exact)."""
+        r""":math:`r_\eta' \eta_I + r_\eta \eta_I'` (exact)."""
         f = self._fits()[1]
         return f.derivative(nu) * Closures.shear_viscosity(self, nu) + f(
             nu
