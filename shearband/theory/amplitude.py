@@ -237,10 +237,11 @@ def _cplx(z: complex) -> list[float]:
 
 @dataclass(frozen=True)
 class AmplitudeCoefficients:
-    """Coefficients of the hybrid TDGL equations derived from the hydrodynamics.
+    r"""Coefficients of the hybrid TDGL equations derived from the hydrodynamics.
 
-    All in the paper's scaled units (``tau = eps^2 t``, ``(xi, zeta) = eps (x, y)``,
-    ``zeta in [-1, 1)``); see the module docstring for every definition.
+    All in the paper's scaled units (:math:`\tau = \varepsilon^2 t`,
+    :math:`(\xi, \zeta) = \varepsilon (x, y)`, :math:`\zeta \in [-1, 1)`); see the module
+    docstring for every definition.
     """
 
     sigma_c: float
@@ -277,12 +278,12 @@ class AmplitudeCoefficients:
 
     @property
     def linearly_stable(self) -> bool:
-        """``sigma_c < 0``: the Landau constants are then formal (least stable mode)."""
+        r""":math:`\sigma_c < 0`: the Landau constants are then formal (least stable mode)."""
         return self.sigma_c < 0
 
     @property
     def beta(self) -> float:
-        """The paper's ``beta = eps beta_bar`` (equal to ``beta_t``)."""
+        r"""The paper's :math:`\beta = \varepsilon \bar\beta` (equal to ``beta_t``)."""
         return self.eps * self.beta_bar
 
     def to_tdgl_dict(self) -> dict:

@@ -53,20 +53,21 @@ logger = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class LandauExpansion:
-    """Result of :func:`landau_expansion` (time ``t`` in ``2d/U``, raw fields).
+    r"""Result of :func:`landau_expansion` (time :math:`t` in :math:`2d/U`, raw fields).
 
     Attributes
     ----------
     s : complex
-        Linear rate ``eps^2 sigma`` of the mode.
+        Linear rate :math:`s = \varepsilon^2 \sigma` of the mode, per unit :math:`2d/U`.
     beta_t, gamma_t : complex
-        Cubic and quintic coefficients of ``dA/dt`` with ``dnu = A e^{iky} + c.c.``
-        at first order.
+        Cubic and quintic coefficients of :math:`dA/dt` with
+        :math:`\delta\nu = A e^{i k y} + \text{c.c.}` at first order.
     h : dict
-        The harmonic corrections ``h_pq`` (4-vectors, ``p >= q``).
+        The harmonic corrections :math:`h_{pq}` (4-vectors, :math:`p \ge q`).
     mean_residual : float
-        Largest residual of the mean-``u``/``w`` dynamics under the invariant
-        constraints (a self-check of the conservation structure; ~0 when ``Re s != 0``).
+        Largest residual of the mean-:math:`u`/:math:`w` dynamics under the invariant
+        constraints (a self-check of the conservation structure; about 0 when
+        :math:`\operatorname{Re} s \ne 0`).
     """
 
     s: complex
@@ -95,25 +96,26 @@ def landau_expansion(
     rho_rel: float = 0.05,
     max_order: int = 5,
 ) -> LandauExpansion:
-    """Stuart-Watson expansion of the layering equations about the mode at ``q``.
+    r"""Stuart-Watson expansion of the layering equations about the mode at ``q``.
 
     Parameters
     ----------
     base : BaseState
         Uniform shear state.
     q : float
-        Scaled wavenumber of the mode (``zeta`` units; the box allows ``pi n``).
+        Scaled wavenumber of the mode (:math:`\zeta` units; the box allows :math:`\pi n`).
     n_harm : int
-        Highest harmonic ``n q`` kept in the expansion (>= 2 for beta, >= 3 for gamma).
+        Highest harmonic :math:`n q` kept in the expansion (>= 2 for :math:`\beta`, >= 3 for
+        :math:`\gamma`).
     n_grid : int
-        Pseudo-spectral points per wavelength ``2 pi/(eps q)``.
+        Pseudo-spectral points per wavelength :math:`2 \pi/(\varepsilon q)`.
     n_contour : int
         Points on the Cauchy circle.
     rho_rel : float
         Radius of the circle relative to the amplitude at which the first-order
-        perturbation would reach ``nu_0``, ``0.7 - nu_0`` or ``theta_0``.
+        perturbation would reach :math:`\nu_0`, :math:`0.7 - \nu_0` or :math:`\theta_0`.
     max_order : int
-        3 (beta only) or 5 (beta and gamma).
+        3 (:math:`\beta` only) or 5 (:math:`\beta` and :math:`\gamma`).
 
     Returns
     -------
