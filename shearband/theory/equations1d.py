@@ -26,7 +26,15 @@ from .closures import Closures
 
 
 class SpectralDerivative:
-    """``d/dy`` on a periodic grid of ``n`` points and period ``length`` (FFT based)."""
+    r""":math:`d/dy` on a periodic grid of ``n`` points and period ``length`` (FFT based).
+
+    Parameters
+    ----------
+    n : int
+        Grid points (at least 4).
+    length : float
+        Period, in the unit of :math:`y` (:math:`d` for the layering equations).
+    """
 
     def __init__(self, n: int, length: float) -> None:
         if n < 4:
@@ -48,23 +56,25 @@ class SpectralDerivative:
 def layering_rate(
     fields: np.ndarray, closures: Closures, eps: float, ddy: SpectralDerivative
 ) -> np.ndarray:
-    """Time derivative of ``(nu, u_d, w, theta)`` for layering (x-independent) flow.
+    r"""Time derivative of :math:`(\nu, u_d, w, \theta)` for layering (:math:`x`-independent) flow.
 
     Parameters
     ----------
     fields : array (4, n)
-        ``nu, u_d, w, theta`` on the periodic grid (real or complex).
+        :math:`\nu, u_d, w, \theta` on the periodic grid (real or complex; velocities in
+        :math:`U/2`, :math:`\theta` in :math:`U^2/4`).
     closures : Closures
-        Table I and Eq. (chi) for the chosen ``e`` and dissipation model.
+        Table I and Eq. (chi) for the chosen :math:`e` and dissipation model.
     eps : float
-        Base shear rate ``2d/L``.
+        Base shear rate :math:`\varepsilon = 2d/L`.
     ddy : SpectralDerivative
-        ``d/dy`` on the grid (``y`` in ``d``).
+        :math:`d/dy` on the grid (:math:`y` in :math:`d`).
 
     Returns
     -------
     numpy.ndarray
-        ``d fields / dt`` (time ``2d/U``), same shape and dtype kind as ``fields``.
+        :math:`\partial_t` of the fields (time :math:`2d/U`), same shape and dtype kind as
+        ``fields``.
     """
     nu, ud, w, th = fields
     c = closures

@@ -318,7 +318,7 @@ def run_noisy_layering(
     realisations: int = 1,
     dt: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Noisy layering dynamics sampled every ``interval`` (module docstring).
+    r"""Noisy layering dynamics sampled every ``interval`` (module docstring).
 
     Parameters
     ----------
@@ -327,18 +327,18 @@ def run_noisy_layering(
     state : FieldCollection
         Start of every realisation (e.g. :meth:`LayeringHydro1D.base_state`).
     tau_end, interval : float
-        Duration and output (kick) interval in ``tau``.
+        Duration and output (kick) interval in :math:`\tau`.
     realisations : int
         Independent realisations integrated together.
     dt : float, optional
         Runge-Kutta substep (default: ``interval`` divided into steps no longer than
-        ``1.5 / |lambda_max|`` of the grid's fastest linear mode).
+        :math:`1.5 / |\lambda_\text{max}|` of the grid's fastest linear mode).
 
     Returns
     -------
     (times, data)
-        ``times`` (K,) in ``tau``; ``data`` (realisations, K, 4, n) the fields
-        ``nu, u - zeta, w, theta`` after each kick and interval.
+        ``times`` (K,) in :math:`\tau`; ``data`` (realisations, K, 4, n) the fields
+        :math:`\nu, u - \zeta, w, \theta` after each kick and interval.
     """
     from .linear import layering_spectrum  # deferred: loads scipy
 
