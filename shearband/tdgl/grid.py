@@ -30,15 +30,20 @@ SYMBOL_KINDS = ("spectral", "finite-difference")
 
 
 def default_grid(shape: int | tuple[int, ...] = (64, 64), length: float = 2.0) -> CartesianGrid:
-    """Periodic Cartesian grid ``[-length/2, length/2)`` per axis (scaled units).
+    r"""Periodic Cartesian grid :math:`[-\ell/2, \ell/2)` per axis (scaled units).
 
     Parameters
     ----------
     shape : int or tuple of int
-        Number of cells; an int or a 1-tuple gives the 1D ``zeta`` grid, a 2-tuple
+        Number of cells; an int or a 1-tuple gives the 1D :math:`\zeta` grid, a 2-tuple
         ``(n_xi, n_zeta)`` the 2D grid.
     length : float
-        Box length in scaled units (2 for ``zeta`` in ``[-1, 1)``).
+        Box length :math:`\ell` in scaled units (2 for :math:`\zeta \in [-1, 1)`).
+
+    Returns
+    -------
+    pde.CartesianGrid
+        The grid, its axes named ``xi``, ``zeta`` (:func:`label_slow_axes`).
     """
     shape = (shape,) if isinstance(shape, (int, np.integer)) else tuple(shape)
     if len(shape) not in (1, 2) or any(int(n) < 2 for n in shape):
@@ -121,25 +126,32 @@ def wavenumbers(grid: CartesianGrid) -> list[np.ndarray]:
 def fourier_symbols(
     grid: CartesianGrid, kind: str = "spectral"
 ) -> tuple[np.ndarray | None, np.ndarray | None, np.ndarray]:
-    """Fourier symbols ``(S_xixi, S_xizeta, S_zetazeta)`` of the derivatives on ``grid``.
+    r"""Fourier symbols :math:`(S_{\xi\xi}, S_{\xi\zeta}, S_{\zeta\zeta})` of the derivatives.
 
     The linear operator of the TDGL in Fourier space is
-    ``L_k(tau) = sigma_c + D1(tau) S_xixi + D2(tau) S_xizeta + D S_zetazeta``.
+
+    .. math::
+
+        L_k(\tau) = \sigma_c + D_1(\tau) S_{\xi\xi} + D_2(\tau) S_{\xi\zeta}
+            + D S_{\zeta\zeta}.
 
     Parameters
     ----------
     grid : CartesianGrid
         Periodic 1D or 2D grid.
     kind : {"spectral", "finite-difference"}
-        ``spectral``: ``-k_xi^2``, ``-k_xi k_zeta``, ``-k_zeta^2`` (the Nyquist mode of the
-        odd first derivative set to zero); ``finite-difference``: the symbols of py-pde's
-        second-order stencils, ``-(4/h^2) sin^2(k h/2)`` and
-        ``-sin(k_xi h_xi) sin(k_zeta h_zeta)/(h_xi h_zeta)``.
+        ``spectral``: :math:`-k_\xi^2`, :math:`-k_\xi k_\zeta`, :math:`-k_\zeta^2` (the Nyquist
+        mode of the odd first derivative set to zero); ``finite-difference``: the symbols of
+        py-pde's second-order stencils, :math:`-(4/h^2) \sin^2(k h/2)` and
+        :math:`-\sin(k_\xi h_\xi) \sin(k_\zeta h_\zeta)/(h_\xi h_\zeta)`.
 
     Returns
     -------
-    Arrays of the grid's shape (``None`` for the ``xi`` terms of a 1D grid), units
-    ``1/xi^2``, ``1/(xi zeta)``, ``1/zeta^2``.
+    s_xixi, s_xizeta : numpy.ndarray or None
+        :math:`S_{\xi\xi}` (units :math:`1/\xi^2`) and :math:`S_{\xi\zeta}` (units
+        :math:`1/(\xi \zeta)`), of the grid's shape; None on a 1D grid.
+    s_zetazeta : numpy.ndarray
+        :math:`S_{\zeta\zeta}`, units :math:`1/\zeta^2`.
     """
     check_grid(grid)
     if kind not in SYMBOL_KINDS:
@@ -170,14 +182,22 @@ def fourier_symbols(
 
 
 def gridscale_mask(grid: CartesianGrid, shell: float = 2.0 / 3.0) -> np.ndarray:
-    """Boolean mask of the "grid-scale" modes: ``|k_axis| > shell * k_Nyquist`` on any axis.
+    r"""Boolean mask of the "grid-scale" modes.
+
+    A mode belongs to it if :math:`|k_\text{axis}| > s \, k_\text{Nyquist}` on any axis.
 
     Parameters
     ----------
     grid : CartesianGrid
         Periodic grid.
     shell : float
-        Fraction of the Nyquist wavenumber ``pi/h`` of each axis, in ``(0, 1)``.
+        The fraction :math:`s` of the Nyquist wavenumber :math:`\pi/h` of each axis, in
+        (0, 1).
+
+    Returns
+    -------
+    numpy.ndarray
+        Boolean array of the grid's shape (FFT order).
     """
     if not 0 < shell < 1:
         raise ValueError(f"shell = {shell!r} is outside the valid range (0, 1)")
