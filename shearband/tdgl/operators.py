@@ -1,35 +1,44 @@
-"""The Lees-Edwards linear operators of the hybrid TDGL (sheared coordinates).
+r"""The Lees-Edwards linear operators of the hybrid TDGL (sheared coordinates).
 
-In the sheared (Rogallo) coordinates ``xi' = xi - zeta tau/eps`` the amplitude is exactly
-doubly periodic in the Lees-Edwards box, and a Fourier label ``(k, p)`` (``k`` along
-``xi'``, ``p`` along ``zeta``, the ``fftfreq`` wavenumbers of the grid) is the lab
-wavevector ``(k, p - k tau/eps)`` of the envelope, i.e. ``(k, q_c + p - k tau/eps)`` of the
-physical perturbation ``A phi e^{i q_c zeta} + c.c.``.  The linear part is diagonal in the
-labels with a time-dependent eigenvalue ``L_k(tau)``; an operator provides its exact
-integral ``Lambda_k(t1, t2) = int_{t1}^{t2} L_k`` (inside the compiled ETDRK4 weights of
-:mod:`.kelvin_weights`, and as numpy arrays for the guard and the tests).
+In the sheared (Rogallo) coordinates :math:`\xi' = \xi - \zeta \tau/\varepsilon` the
+amplitude is exactly doubly periodic in the Lees-Edwards box, and a Fourier label
+:math:`(k, p)` (:math:`k` along :math:`\xi'`, :math:`p` along :math:`\zeta`, the ``fftfreq``
+wavenumbers of the grid) is the lab wavevector :math:`(k, p - k \tau/\varepsilon)` of the
+envelope, i.e. :math:`(k, q_c + p - k \tau/\varepsilon)` of the physical perturbation
+:math:`A \phi e^{i q_c \zeta} + \text{c.c.}`.  The linear part is diagonal in the labels with
+a time-dependent eigenvalue :math:`L_k(\tau)`; an operator provides its exact integral
+:math:`\Lambda_k(t_1, t_2) = \int_{t_1}^{t_2} L_k \, d\tau` (inside the compiled ETDRK4
+weights of :mod:`.kelvin_weights`, and as numpy arrays for the guard and the tests).
 
 * :class:`QuadraticKelvinOperator` (``kelvin="quadratic"``, the default of the theory
-  record): ``L = sigma_c - D (p - k tau/eps)^2``; in lab coordinates this is
-  ``d_tau A + (zeta/eps) d_xi A = sigma_c A + D d_zeta^2 A + ...`` and, written in the
-  sheared labels as the paper's form, ``D1 = D tau^2/eps^2``, ``D2 = -2 D tau/eps``,
-  ``Dzeta = D``: positive semidefinite (``D2^2 = 4 D1 D``), so well-posed.
-  ``Lambda = sigma_c h - D h (q_1^2 + q_1 q_2 + q_2^2)/3`` with ``q_i = p - k t_i/eps``
-  (the closed form ``D[p^2 h - p k (t2^2 - t1^2)/eps + k^2 (t2^3 - t1^3)/(3 eps^2)]``
+  record): :math:`L = \sigma_c - D (p - k \tau/\varepsilon)^2`; in lab coordinates this is
+  :math:`\partial_\tau A + (\zeta/\varepsilon) \partial_\xi A = \sigma_c A + D \partial_\zeta^2 A
+  + \dots` and, written in the sheared labels as the paper's form,
+  :math:`D_1 = D \tau^2/\varepsilon^2`, :math:`D_2 = -2 D \tau/\varepsilon`,
+  :math:`D_\zeta = D`: positive semidefinite (:math:`D_2^2 = 4 D_1 D`), so well-posed.
+
+  .. math::
+
+      \Lambda = \sigma_c h - D h (q_1^2 + q_1 q_2 + q_2^2)/3,
+      \qquad q_i = p - k t_i/\varepsilon
+
+  (the closed form
+  :math:`D[p^2 h - p k (t_2^2 - t_1^2)/\varepsilon + k^2 (t_2^3 - t_1^3)/(3 \varepsilon^2)]`
   without its cancellation).  With ``symbols="finite-difference"`` the same integral of
-  ``sigma_c + D1 S_xx + D2 S_xz + D S_zz`` with py-pde's stencil symbols.
+  :math:`\sigma_c + D_1 S_{xx} + D_2 S_{xz} + D S_{zz}` with py-pde's stencil symbols.
 * :class:`ExactKelvinOperator` (``kelvin="exact"``): each label follows the theory's exact
   Kelvin amplitude (:mod:`shearband.theory.kelvin`: least-stable eigenvector start at
-  ``tau = 0``, acoustic-energy norm): ``k = 0`` labels grow at ``Re sigma(q_c + p)``
-  exactly; the labels of the rows ``0 < |k| <= pi * exact_rows`` carry the exact
-  ``ln A_K`` tabulated on the Magnus grid of their row (cubic Hermite in ``tau``) until
-  ``horizon`` or until they have decayed below ``e^{-dead}`` (their own content is then
-  gone; later, nonlinearly forced content cannot carry the non-normal history of a
+  :math:`\tau = 0`, acoustic-energy norm): :math:`k = 0` labels grow at
+  :math:`\operatorname{Re} \sigma(q_c + p)` exactly; the labels of the rows
+  :math:`0 < |k| \le \pi n_\text{exact}` (``exact_rows``) carry the exact :math:`\ln A_K`
+  tabulated on the Magnus grid of their row (cubic Hermite in :math:`\tau`) until
+  ``horizon`` or until they have decayed below :math:`e^{-\text{dead}}` (their own content is
+  then gone; later, nonlinearly forced content cannot carry the non-normal history of a
   four-component mode in a scalar amplitude anyway); beyond that, and for rows
-  ``|k| > pi * exact_rows``, the rate is the instantaneous least-stable eigenvalue
-  ``Re sigma(k, q(tau))`` (adiabatic), integrated exactly from a per-row table on an
-  ``asinh`` grid of the lab wavenumber (linear beyond its ends, where the rate has reached
-  its large-``q`` plateau).
+  :math:`|k| > \pi n_\text{exact}`, the rate is the instantaneous least-stable eigenvalue
+  :math:`\operatorname{Re} \sigma(k, q(\tau))` (adiabatic), integrated exactly from a per-row
+  table on an :math:`\operatorname{asinh}` grid of the lab wavenumber (linear beyond its
+  ends, where the rate has reached its large-:math:`q` plateau).
 """
 
 from __future__ import annotations
@@ -86,7 +95,7 @@ class KelvinOperator:
         self.size = int(np.prod(self.shape))
 
     def kernel_args(self) -> tuple:
-        """``(kind, fp, ip, tab_lam, tab_rate, ad_c, ad_r)`` of the compiled ``Lambda``."""
+        r"""``(kind, fp, ip, tab_lam, tab_rate, ad_c, ad_r)`` of the compiled :math:`\Lambda`."""
         raise NotImplementedError
 
     def log_factor(self, t1: float, t2: float) -> np.ndarray:
@@ -130,14 +139,14 @@ class KelvinOperator:
 
 
 class QuadraticKelvinOperator(KelvinOperator):
-    """``L = sigma_c - D (p - k tau/eps)^2`` (module docstring).
+    r""":math:`L = \sigma_c - D (p - k \tau/\varepsilon)^2` (module docstring).
 
     Parameters
     ----------
     sigma_c, D : float or complex
-        Growth rate (per ``tau``) and diffusion coefficient (``zeta^2/tau``).
+        Growth rate (per :math:`\tau`) and diffusion coefficient (:math:`\zeta^2/\tau`).
     eps : float
-        Shear rate ``2d/L``.
+        Shear rate :math:`\varepsilon = 2d/L`.
     grid : CartesianGrid
         The periodic grid (its labels).
     symbols : {"spectral", "finite-difference"}
@@ -168,22 +177,24 @@ class QuadraticKelvinOperator(KelvinOperator):
 
 
 class ExactKelvinOperator(KelvinOperator):
-    """The theory's exact Kelvin amplitude per label (module docstring).
+    r"""The theory's exact Kelvin amplitude per label (module docstring).
 
     Parameters
     ----------
     base : shearband.theory.BaseState
-        The uniform shear state (``eps``, closures).
+        The uniform shear state (:math:`\varepsilon`, closures).
     q_c : float
-        The carrier wavenumber (``zeta`` units): label ``(k, p)`` starts at ``q_c + p``.
+        The carrier wavenumber (:math:`\zeta` units): label :math:`(k, p)` starts at
+        :math:`q_c + p`.
     grid : CartesianGrid
         The periodic grid.
     horizon : float
-        End of the exact tables (units ``tau``; the run's end time).
+        End of the exact tables (units :math:`\tau`; the run's end time).
     exact_rows : int
-        Rows ``0 < |k| <= pi exact_rows`` get exact tables (``k`` in units ``pi/(L_xi/2)``).
+        Rows :math:`0 < |k| \le \pi n_\text{exact}` get exact tables (:math:`k` in units
+        :math:`\pi/(L_\xi/2)`).
     dead : float
-        A label's exact table ends once ``ln A_K < -dead``.
+        A label's exact table ends once :math:`\ln A_K < -\text{dead}`.
     dq : float
         Largest change of the lab wavenumber per Magnus step of the tables.
     """
