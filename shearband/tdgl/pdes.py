@@ -192,7 +192,7 @@ class HybridTDGLBase(PDEBase):
     # ---- terms -------------------------------------------------------------------
     @property
     def quintic_coefficient(self) -> complex | float:
-        """``eps * gamma_bar`` (0 for the cubic class)."""
+        r"""The quintic coefficient :math:`\varepsilon \bar\gamma` (0 for the cubic class)."""
         return 0.0
 
     def active_terms(self, grid: CartesianGrid) -> dict[str, bool]:
@@ -225,7 +225,18 @@ class HybridTDGLBase(PDEBase):
         return f"{type(self).__name__}({self.coefficients!r})"
 
     def nonlinear_term(self, data: np.ndarray) -> np.ndarray:
-        """Local nonlinearity ``beta_bar A|A|^2 [+ eps gamma_bar A|A|^4]`` (numpy, ``A/tau``)."""
+        r"""Local nonlinearity :math:`\bar\beta A |A|^2 \; [+ \varepsilon \bar\gamma A |A|^4]`.
+
+        Parameters
+        ----------
+        data : numpy.ndarray
+            The complex amplitude :math:`A` on the grid.
+
+        Returns
+        -------
+        numpy.ndarray
+            The nonlinear part of :math:`\partial_\tau A` (units :math:`A/\tau`).
+        """
         a = np.asarray(data)
         a2 = a.real**2 + a.imag**2
         out = self.coefficients.beta_bar * a * a2
@@ -235,7 +246,11 @@ class HybridTDGLBase(PDEBase):
         return out
 
     def linear_coefficients(self, t: float) -> tuple[Any, float, float, Any]:
-        """``(sigma_c, D1(t), D2(t), D)`` of the real-space form at slow time ``t``."""
+        r""":math:`(\sigma_c, D_1(t), D_2(t), D)` of the real-space form at slow time :math:`t`.
+
+        Rates per :math:`\tau`; :math:`D_1` in :math:`\xi^2/\tau`, :math:`D_2` in
+        :math:`\xi \zeta/\tau`, :math:`D` in :math:`\zeta^2/\tau`.
+        """
         self._need_real_space()
         c = self.coefficients
         return c.sigma_c, float(self.d1(t)), float(self.d2(t)), c.D
@@ -444,12 +459,12 @@ class HybridTDGL5(HybridTDGLBase):
 
     @property
     def quintic_coefficient(self) -> complex | float:
-        """``eps * gamma_bar``."""
+        r"""The quintic coefficient :math:`\varepsilon \bar\gamma`."""
         return self.coefficients.eps * self.coefficients.gamma_bar  # type: ignore[operator]
 
 
 def equation_class(order: int) -> type[HybridTDGLBase]:
-    """:class:`HybridTDGL3` for ``order = 3``, :class:`HybridTDGL5` for ``order = 5``."""
+    """:class:`HybridTDGL3` for ``order=3``, :class:`HybridTDGL5` for ``order=5``."""
     if order == 3:
         return HybridTDGL3
     if order == 5:
