@@ -318,64 +318,69 @@ class AmplitudeStatisticsTracker(DataTracker):
 
 
 class GuardTracker(TrackerBase):
-    """Stop a run on NaN, on ``max|A| > bound``, or on grid-scale growth the equation forbids.
+    r"""Stop a run on NaN, on :math:`\max |A| > \text{bound}`, or on forbidden grid-scale growth.
+
+    Forbidden is growth that the equation does not allow.
 
     The grid-scale check compares the energy in the shell of the highest wavenumbers
-    (``|k_axis| > shell * k_Nyquist`` along any axis, index set ``s``; for a Lees-Edwards
-    operator the sheared labels ``(k, p)``) with what the semi-discrete equation
-    ``dA_k/dtau = L_k(tau) A_k + N_k(A)`` allows between two checks at ``t1 < t2``.  ``L`` is
-    diagonal in the labels, so by Duhamel's formula, in exact arithmetic,
+    (:math:`|k_\text{axis}| > s \, k_\text{Nyquist}` along any axis, index set :math:`S`; for
+    a Lees-Edwards operator the sheared labels :math:`(k, p)`) with what the semi-discrete
+    equation :math:`dA_k/d\tau = L_k(\tau) A_k + N_k(A)` allows between two checks at
+    :math:`t_1 < t_2`.  :math:`L` is diagonal in the labels, so by Duhamel's formula, in exact
+    arithmetic,
 
     .. math::
 
-        \\|A_s(t_2)\\| \\le g \\|A_s(t_1)\\|
-            + (t_2 - t_1)\\, G \\max_{t \\in \\{t_1, t_2\\}} \\|N_s(A(t))\\|,
-        \\qquad g = \\max_{k \\in s} e^{\\mathrm{Re} \\Lambda_k(t_1, t_2)},
-        \\quad G = \\max_{k \\in s}\\, \\max_{t_1 \\le t \\le t_2} e^{\\mathrm{Re}
-            \\Lambda_k(t, t_2)},
+        \|A_S(t_2)\| \le g \|A_S(t_1)\|
+            + (t_2 - t_1)\, G \max_{t \in \{t_1, t_2\}} \|N_S(A(t))\|,
+        \qquad g = \max_{k \in S} e^{\mathrm{Re} \Lambda_k(t_1, t_2)},
+        \quad G = \max_{k \in S}\, \max_{t_1 \le t \le t_2} e^{\mathrm{Re}
+            \Lambda_k(t, t_2)},
 
-    with ``Lambda_k(t, t2) = int_t^{t2} L_k``, the nonlinearity ``N`` of the state on the
-    grid and the Fourier symbols of the discretisation in use.  The first term is exact for
-    a time-dependent operator too (the exact integral of ``L_k``, so transient growth of a
-    Kelvin mode whose lab wavenumber passes through zero is allowed: it is physics).  The
-    second is exact up to using the forcing at the two checks for its maximum in between.
-    ``G >= max(1, g)``: for a time-dependent operator a label may decay early in the interval
-    and grow late (``Lambda(t, t2) > 0 > Lambda(t1, t2)``), so ``G`` is taken over 8
-    sub-intervals (``G <= exp(max(0, Re sigma_c) (t2 - t1))`` for the quadratic operators).
-    A numerical instability (an explicit solver above its stability limit) makes the
-    strongly damped shell modes grow, far beyond this bound; a resolved run, with any ``dt``,
-    stays within it (the states at the checks are the same), also when the equation itself
-    moves energy into the shell (no ``xi`` diffusion, harmonics of a growing mode).  Below
-    ``floor`` (shell energy fraction) the shell holds round-off (the FFTs add ~1e-16
-    relative to every label each step, which no exact-arithmetic bound covers: with the
-    Lees-Edwards operator, whose far-sheared shell labels decay by ``e^{-100}`` and more
-    between checks, the ratio there reaches ~20 at shell fractions ~1e-32); such checks are
-    not judged and their ratio is recorded as ``nan`` in :attr:`history`.  The verdict
-    therefore depends on the states only, not on ``dt``.
+    with :math:`\Lambda_k(t, t_2) = \int_t^{t_2} L_k \, d\tau`, the nonlinearity :math:`N` of
+    the state on the grid and the Fourier symbols of the discretisation in use.  The first
+    term is exact for a time-dependent operator too (the exact integral of :math:`L_k`, so
+    transient growth of a Kelvin mode whose lab wavenumber passes through zero is allowed:
+    it is physics).  The second is exact up to using the forcing at the two checks for its
+    maximum in between.  :math:`G \ge \max(1, g)`: for a time-dependent operator a label may
+    decay early in the interval and grow late
+    (:math:`\Lambda(t, t_2) > 0 > \Lambda(t_1, t_2)`), so :math:`G` is taken over 8
+    sub-intervals (:math:`G \le \exp(\max(0, \operatorname{Re} \sigma_c) (t_2 - t_1))` for the
+    quadratic operators).  A numerical instability (an explicit solver above its stability
+    limit) makes the strongly damped shell modes grow, far beyond this bound; a resolved run,
+    with any ``dt``, stays within it (the states at the checks are the same), also when the
+    equation itself moves energy into the shell (no :math:`\xi` diffusion, harmonics of a
+    growing mode).  Below ``floor`` (shell energy fraction) the shell holds round-off (the
+    FFTs add about :math:`10^{-16}` relative to every label each step, which no
+    exact-arithmetic bound covers: with the Lees-Edwards operator, whose far-sheared shell
+    labels decay by :math:`e^{-100}` and more between checks, the ratio there reaches about 20
+    at shell fractions near :math:`10^{-32}`); such checks are not judged and their ratio is
+    recorded as ``nan`` in :attr:`history`.  The verdict therefore depends on the states
+    only, not on ``dt``.
 
     Parameters
     ----------
     interrupts :
-        Check times (py-pde interrupt spec, units ``tau``).  A check costs two FFTs.
+        Check times (py-pde interrupt spec, units :math:`\tau`).  A check costs two FFTs.
     bound : float
-        Largest admissible ``max |A|``.
+        Largest admissible :math:`\max |A|`.
     shell : float
-        Wavenumbers with ``|k_axis| > shell * k_nyquist`` along any axis form the
-        "grid-scale" shell.
+        Wavenumbers with :math:`|k_\text{axis}| > s \, k_\text{Nyquist}` (:math:`s` = ``shell``)
+        along any axis form the "grid-scale" shell.
     floor : float
         Energy fraction of the shell below which it is not judged (round-off level).
     growth : float
-        Factor by which ``||A_s(t2)||`` must exceed the bound above ...
+        Factor by which :math:`\|A_S(t_2)\|` must exceed the bound above ...
     patience : int
         ... in this many consecutive checks to count as numerical instability.
     eq : HybridTDGL3 or HybridTDGL5, optional
-        The equation (for ``L`` and ``N``, and the stable ``dt`` estimate).
+        The equation (for :math:`L` and :math:`N`, and the stable ``dt`` estimate).
         :meth:`HybridTDGLBase.solve <shearband.tdgl.pdes.HybridTDGLBase.solve>` sets it;
         without it only NaN/inf and the bound are checked.
     solver : str, optional
         Name of the explicit solver in use (for the stable ``dt`` estimate).
     dt : float, optional
-        The time step in use (reported; fallback estimate ``dt / 2``).
+        The time step in use, in :math:`\tau` (reported; fallback estimate ``dt / 2``).
     symbols : {"spectral", "finite-difference"}, optional
         Fourier symbols of the discretisation (set by ``solve``: the etdrk4 solver's
         ``symbols``, finite differences for py-pde's solvers).
