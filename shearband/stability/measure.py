@@ -61,12 +61,12 @@ SET_STRIDE = 10_000
 
 @dataclass(frozen=True)
 class MapPoint:
-    """One box of the map and how to measure it (paper units).
+    r"""One box of the map and how to measure it (paper units).
 
     Attributes
     ----------
     restitution, area_fraction, box_length : float
-        ``e``, the realised ``nu_0 = N pi / (4 L^2)`` and ``L`` (``d``).
+        :math:`e`, the realised :math:`\nu_0 = N \pi / (4 L^2)` and :math:`L` (in :math:`d`).
     n : int
         Number of disks.
     k_n, eta_n : float
@@ -76,15 +76,15 @@ class MapPoint:
     methods : dict
         Mode -> ``"fluctuation"`` or ``"seeded"`` (seeded only for mode 1).
     steady_time : float
-        Length of each steady run (``2d/U``, the discarded start included); 0: none.
+        Length of each steady run (:math:`2d/U`, the discarded start included); 0: none.
     discard : float
-        Start of the steady runs dropped (``2d/U``).
+        Start of the steady runs dropped (:math:`2d/U`).
     seeded_time : float
-        Length of each seeded replica (``2d/U``); 0: none.
+        Length of each seeded replica (:math:`2d/U`); 0: none.
     replicas : int
         Seeded replicas per set.
     amplitude : float
-        Seeded layer amplitude ``a``.
+        Seeded layer amplitude :math:`a` (of :math:`\delta\nu`).
     observables_every : int
         Steps between samples.
     seed : int
@@ -94,7 +94,7 @@ class MapPoint:
     start : str
         ``"random"`` or ``"dense"`` (melted lattice) for the steady runs.
     target_err : dict
-        Mode -> error target (``1/(2d/U)``), stored with the results.
+        Mode -> error target (:math:`1/(2d/U)`), stored with the results.
     plan : dict
         Free-form planning notes (predicted errors, costs), stored with the results.
     """
@@ -134,7 +134,7 @@ class MapPoint:
         return d
 
     def cost(self) -> float:
-        """Particle-time of all runs, both sets (``N x 2d/U``)."""
+        r"""Particle-time of all runs, both sets (:math:`N \times 2d/U`)."""
         steady = 2 * self.steady_time if self.steady_time > 0 else 0.0
         seeded = self.replicas * self.seeded_time if self.seeded_time > 0 else 0.0
         return self.sets * self.n * (steady + seeded)
@@ -332,7 +332,7 @@ def combine_sets(rates: Sequence[float], errs: Sequence[float]) -> dict[str, flo
 def analyse_point(
     point: MapPoint, runs: Sequence[dict[str, Any]], seeded_temperature: float | None = None
 ) -> dict[str, Any]:
-    """Slow-branch rates of every mode of a point from its finished runs (module docstring).
+    r"""Slow-branch rates of every mode of a point from its finished runs (module docstring).
 
     The point document holds ``spec``, ``key``, ``records`` (one per mode: ``mode``,
     ``k``, ``branch`` ``"slow"``, ``method``, ``rate_re``, ``rate_re_err``, ``set_rates``,
