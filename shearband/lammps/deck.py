@@ -50,7 +50,7 @@ DATA_NAME = "data.shear"
 
 @dataclass(frozen=True)
 class LammpsDeck:
-    """Paths and settings of a generated deck.
+    r"""Paths and settings of a generated deck.
 
     Attributes
     ----------
@@ -61,9 +61,9 @@ class LammpsDeck:
     n_steps : int
         Total number of time steps the deck runs.
     dt : float
-        Time step in ``2d/U``.
+        Time step in :math:`2d/U`.
     tilt_lead : float
-        Lead ``U dt`` of the box tilt over the Lees-Edwards offset (d); pass it to
+        Lead :math:`U \Delta t` of the box tilt over the Lees-Edwards offset (:math:`d`); pass it to
         :func:`shearband.lammps.read_dump`.
     pressure_path : pathlib.Path or None
         Where LAMMPS writes the pressure tensor (:func:`shearband.lammps.read_pressure`).
@@ -207,7 +207,7 @@ def write_deck(
     thermo_every: int = 10000,
     pressure_every: int = 0,
 ) -> LammpsDeck:
-    """Write ``in.shear`` and ``data.shear`` running the given state in LAMMPS.
+    r"""Write ``in.shear`` and ``data.shear`` running the given state in LAMMPS.
 
     Parameters
     ----------
@@ -216,10 +216,11 @@ def write_deck(
     box, contact : ShearBox, ContactLaw
         The system (paper units).
     positions, velocities : ndarray, shape (N, 2)
-        Initial state: positions in ``[0, L)`` (d), lab-frame velocities (U/2), with the
-        streaming profile ``u = eps (y - L/2)`` as in :mod:`shearband.dem`.
+        Initial state: positions in :math:`[0, L)` (:math:`d`), lab-frame velocities
+        (:math:`U/2`), with the streaming profile :math:`u = \varepsilon (y - L/2)` as in
+        :mod:`shearband.dem`.
     dt : float, optional
-        Time step in ``2d/U`` (default ``t_c / 20``), validated by the contact law.
+        Time step in :math:`2d/U` (default :math:`t_c / 20`), validated by the contact law.
     n_steps : int
         Number of time steps to run (>= 0).
     dump_every : int
@@ -229,7 +230,8 @@ def write_deck(
     skin : float
         Neighbour skin in d.
     offset : float
-        Lees-Edwards offset ``s`` of the state (d); the initial tilt is ``s + U dt``
+        Lees-Edwards offset :math:`s` of the state (:math:`d`); the initial tilt is
+        :math:`s + U \Delta t`
         (the lead explained in the module docstring).
     pressure_every : int
         Write the pressure tensor (kinetic part about shearband's streaming profile,

@@ -153,16 +153,16 @@ def read_dump(path: str | os.PathLike, tilt_lead: float = 0.0) -> list[Frame]:
 
 
 class LammpsDumpTrajectory(TrajectoryReader):
-    """A LAMMPS custom dump as a :class:`shearband.io.TrajectoryReader` (read at once).
+    r"""A LAMMPS custom dump as a :class:`shearband.io.TrajectoryReader` (read at once).
 
     Parameters
     ----------
     path : path
         The dump file.
     dt : float, optional
-        Time step in ``2d/U``; by default read from the ``in.shear`` deck written by
-        :func:`shearband.lammps.write_deck` next to the dump (needed for ``t`` and
-        ``tau = eps^2 t``; without it they are NaN).
+        Time step in :math:`2d/U`; by default read from the ``in.shear`` deck written by
+        :func:`shearband.lammps.write_deck` next to the dump (needed for :math:`t` and
+        :math:`\tau = \varepsilon^2 t`; without it they are NaN).
     tilt_lead : float, optional
         Lead of the tilt over the Lees-Edwards offset (d, :func:`read_dump`); by default
         read from that deck, else 0.
