@@ -1,42 +1,53 @@
-"""ETDRK4 for the hybrid TDGL: weights, stage kernels and one step on Fourier coefficients.
+r"""ETDRK4 for the hybrid TDGL: weights, stage kernels and one step on Fourier coefficients.
 
 The hybrid TDGL equations split into a linear part that is diagonal in Fourier space and a
 local nonlinearity,
 
-    dA_k/dtau = L_k(tau) A_k + N_k(A, tau),
-    L_k(tau) = sigma_c + D1(tau) S_xixi(k) + D2(tau) S_xizeta(k) + D S_zetazeta(k),
+.. math::
 
-with the symbols ``S`` of :func:`~shearband.tdgl.grid.fourier_symbols` (spectral, or those
-of py-pde's second-order finite differences so that results compare with the built-in
+    \frac{dA_k}{d\tau} &= L_k(\tau) A_k + N_k(A, \tau), \\
+    L_k(\tau) &= \sigma_c + D_1(\tau) S_{\xi\xi}(k) + D_2(\tau) S_{\xi\zeta}(k)
+        + D S_{\zeta\zeta}(k),
+
+with the symbols :math:`S` of :func:`~shearband.tdgl.grid.fourier_symbols` (spectral, or
+those of py-pde's second-order finite differences so that results compare with the built-in
 solvers on the same discretisation).
 
 Scheme
 ------
-Cox-Matthews ETDRK4 in the Kassam-Trefethen form.  ``L`` depends on time through ``D1``,
-``D2``; its integral over a step is :meth:`TimeCoefficient.integral
+Cox-Matthews ETDRK4 in the Kassam-Trefethen form.  :math:`L` depends on time through
+:math:`D_1`, :math:`D_2`; its integral over a step is :meth:`TimeCoefficient.integral
 <shearband.tdgl.time_coefficients.TimeCoefficient.integral>` (exact for constants and
-tables, adaptive quadrature otherwise).  With ``Lambda_k(s) = int_t^{t+s} L_k`` and the step
-average ``Lbar = Lambda(h)/h`` the substitution ``A(t+s) = G(s) y(s)``,
-``G(s) = exp(Lambda(s) - s Lbar)`` turns the step into ``y' = Lbar y + N(G y)/G`` with
-constant ``Lbar`` and ``G(0) = G(h) = 1``, so standard ETDRK4 applies with one extra factor
-``G(h/2)`` at the half-step stages.  The scheme is exact for the linear problem (each
-Fourier mode is multiplied by ``exp(Lambda_k(h))``) and fourth order in ``h`` otherwise.
-For constant ``D1``, ``D2``, ``G = 1`` and this is plain ETDRK4.
+tables, adaptive quadrature otherwise).  With :math:`\Lambda_k(s) = \int_t^{t+s} L_k` and
+the step average :math:`\bar L = \Lambda(h)/h` the substitution :math:`A(t+s) = G(s) y(s)`,
+:math:`G(s) = \exp(\Lambda(s) - s \bar L)` turns the step into
+:math:`y' = \bar L y + N(G y)/G` with constant :math:`\bar L` and :math:`G(0) = G(h) = 1`, so
+standard ETDRK4 applies with one extra factor :math:`G(h/2)` at the half-step stages.  The
+scheme is exact for the linear problem (each Fourier mode is multiplied by
+:math:`\exp(\Lambda_k(h))`) and fourth order in :math:`h` otherwise.  For constant
+:math:`D_1`, :math:`D_2`, :math:`G = 1` and this is plain ETDRK4.
 
-The weights ``f1 = h(phi1 - 3 phi2 + 4 phi3)``, ``f2 = h(phi2 - 2 phi3)``,
-``f3 = h(4 phi3 - phi2)``, ``Q = (h/2) phi1(z/2)`` are computed per mode: a 30-term Taylor
-series for ``|z| < 1`` and the Kassam-Trefethen closed forms otherwise (relative error
-<= 1e-13, checked in the tests against 50-digit values and the contour integral
-:func:`etdrk4_weights_contour`).  That is cheaper than the contour integral (one
-exponential per mode instead of 32), which matters because time-dependent ``D1``, ``D2``
-need new weights every step.
+The weights
+
+.. math::
+
+    f_1 = h(\varphi_1 - 3 \varphi_2 + 4 \varphi_3), \quad
+    f_2 = h(\varphi_2 - 2 \varphi_3), \quad
+    f_3 = h(4 \varphi_3 - \varphi_2), \quad
+    Q = \tfrac{h}{2} \varphi_1(z/2)
+
+are computed per mode: a 30-term Taylor series for :math:`|z| < 1` and the Kassam-Trefethen
+closed forms otherwise (relative error at most :math:`10^{-13}`, checked in the tests
+against 50-digit values and the contour integral :func:`etdrk4_weights_contour`).  That is
+cheaper than the contour integral (one exponential per mode instead of 32), which matters
+because time-dependent :math:`D_1`, :math:`D_2` need new weights every step.
 
 Backends (py-pde's names): ``numba`` runs the weights, the nonlinearity and the stage
 combinations in small cached numba kernels; ``numpy`` runs the same arithmetic as numpy
 array expressions and evaluates the nonlinearity with the equation's own
 :meth:`~shearband.tdgl.pdes.HybridTDGLBase.nonlinear_term` (nothing of this module is
 compiled).  Exception on both backends: with a Lees-Edwards operator (``kelvin`` not
-``"none"``) the weights and ``Lambda_k`` come from the cached numba kernels of
+``"none"``) the weights and :math:`\Lambda_k` come from the cached numba kernels of
 :mod:`.kelvin_weights` (there is no numpy version: a per-mode window and panel count do not
 vectorise, and a numpy loop over modes would cost seconds per step), so the numpy backend
 then loads (or, on a cold cache, compiles) those kernels.  FFTs use
