@@ -1,28 +1,32 @@
-"""Frames and grids: sheared (Lees-Edwards) <-> lab coordinates, DEM grid <-> slow grid.
+r"""Frames and grids: sheared (Lees-Edwards) <-> lab coordinates, DEM grid <-> slow grid.
 
 **Sheared <-> lab.**  With a Lees-Edwards operator (``kelvin="quadratic"`` or ``"exact"``)
-the TDGL amplitude is stored in the sheared coordinates ``(xi', zeta)``,
-``xi' = xi - zeta tau/eps``, in which it is exactly doubly periodic; the lab field is
+the TDGL amplitude is stored in the sheared coordinates :math:`(\xi', \zeta)`,
+:math:`\xi' = \xi - \zeta \tau/\varepsilon`, in which it is exactly doubly periodic; the lab
+field is
 
 .. math::
 
-    A_{lab}(\\xi, \\zeta, \\tau) = A_{sh}(\\xi - \\zeta\\tau/\\varepsilon, \\zeta, \\tau),
+    A_{lab}(\xi, \zeta, \tau) = A_{sh}(\xi - \zeta\tau/\varepsilon, \zeta, \tau),
 
-a shift of every ``zeta`` row along ``xi`` by ``zeta tau/eps``, done here exactly as a
-phase ``exp(-i k zeta tau/eps)`` of the row's Fourier coefficients along ``xi`` (round trip
-to round-off).  The lab field obeys the Lees-Edwards condition ``A_lab(xi, zeta + 2) =
-A_lab(xi - 2 tau/eps, zeta)`` of the DEM box (images at ``y +- L`` are offset by ``2 t`` in
-``x``, i.e. ``2 tau/eps`` in ``xi``).  The ``xi``-mean (label ``k = 0``; the projection
-of Eq. (Abarbar)) is the same in both frames.
+a shift of every :math:`\zeta` row along :math:`\xi` by :math:`\zeta \tau/\varepsilon`, done
+here exactly as a phase :math:`\exp(-i k \zeta \tau/\varepsilon)` of the row's Fourier
+coefficients along :math:`\xi` (round trip to round-off).  The lab field obeys the
+Lees-Edwards condition
+:math:`A_{lab}(\xi, \zeta + 2) = A_{lab}(\xi - 2 \tau/\varepsilon, \zeta)` of the DEM box
+(images at :math:`y \pm L` are offset by :math:`2 t` in :math:`x`, i.e.
+:math:`2 \tau/\varepsilon` in :math:`\xi`).  The :math:`\xi`-mean (label :math:`k = 0`; the
+projection of Eq. (Abarbar)) is the same in both frames.
 
-**DEM grid <-> slow grid.**  Coarse-grained DEM fields live on ``[0, L]^2`` (units ``d``);
-the TDGL on ``[-1, 1)^2`` in ``(xi, zeta) = eps (x - L/2, y - L/2)`` with ``L = 2/eps``
-(axes named ``xi``, ``zeta``).  Cell centres coincide for equal shapes, so
-:func:`to_slow_grid` and :func:`to_dem_grid` relabel the grid and keep the data (field
-values keep their units: a density stays a density, it does not become the amplitude ``A``;
-that is :func:`shearband.compare.start.start_amplitude`); ``shape=`` resamples spectrally
-(periodic Fourier interpolation) to another number of cells.  Subtracting a TDGL
-field from a DEM field at the same ``tau``::
+**DEM grid <-> slow grid.**  Coarse-grained DEM fields live on :math:`[0, L]^2` (units
+:math:`d`); the TDGL on :math:`[-1, 1)^2` in
+:math:`(\xi, \zeta) = \varepsilon (x - L/2, y - L/2)` with :math:`L = 2/\varepsilon` (axes
+named ``xi``, ``zeta``).  Cell centres coincide for equal shapes, so :func:`to_slow_grid`
+and :func:`to_dem_grid` relabel the grid and keep the data (field values keep their units: a
+density stays a density, it does not become the amplitude :math:`A`; that is
+:func:`shearband.compare.start.start_amplitude`); ``shape=`` resamples spectrally (periodic
+Fourier interpolation) to another number of cells.  Subtracting a TDGL field from a DEM
+field at the same :math:`\tau`::
 
     lab = to_dem_grid(to_lab_frame(a_tdgl, tau, eps), eps, shape=dem.grid.shape)
     diff = dem - lab   # both on the DEM grid
