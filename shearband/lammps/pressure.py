@@ -1,24 +1,26 @@
-"""The pressure tensor in a LAMMPS deck, comparable with the DEM's ``pressure_tensor``.
+r"""The pressure tensor in a LAMMPS deck, comparable with the DEM's ``pressure_tensor``.
 
 LAMMPS' ``compute pressure`` adds to the virial the kinetic-energy tensor of a temperature
 compute.  With the shear of our decks (``fix deform ... xy vel 2.0``) the natural one is
-``compute temp/deform``, which subtracts the streaming velocity ``h_rate[5] lamda_y +
-h_ratelo[0] = (dxy/dt) (y - ylo) / ly``: zero at the bottom of the box, ``U`` at the top
-(LAMMPS source ``compute_temp_deform.cpp``).  shearband's profile is centred,
-``u = (U/L)(y - L/2)`` (zero mean momentum in the box), so with our velocities
-``temp/deform``'s thermal velocity is ``V_x - U/2`` and its kinetic ``P_xx`` is too large by
-``sum m (U/2)^2 / A - U sum m V_x / A``, i.e. ``N m / A`` (0.23 at nu = 0.18, a hundred times
-the pressure itself); ``P_xy`` and ``P_yy`` are unaffected (zero mean ``V_y``).  The deck
-therefore takes the kinetic part with an atom-style variable relative to shearband's own
-profile, and LAMMPS' virial alone from ``compute pressure NULL virial`` (the pair forces'
-``r (x) f``, compressive positive: the same definition as ours); ``temp/deform``'s pressure
-is written beside them for the record.
+``compute temp/deform``, which subtracts the streaming velocity
+``h_rate[5] lamda_y + h_ratelo[0]`` :math:`= (dxy/dt) (y - y_\text{lo}) / l_y`: zero at the
+bottom of the box, :math:`U` at the top (LAMMPS source ``compute_temp_deform.cpp``).
+shearband's profile is centred, :math:`u = (U/L)(y - L/2)` (zero mean momentum in the box),
+so with our velocities ``temp/deform``'s thermal velocity is :math:`V_x - U/2` and its
+kinetic :math:`P_{xx}` is too large by :math:`\sum m (U/2)^2 / A - U \sum m V_x / A`, i.e.
+:math:`N m / A` (0.23 at :math:`\nu = 0.18`, a hundred times the pressure itself);
+:math:`P_{xy}` and :math:`P_{yy}` are unaffected (zero mean :math:`V_y`).  The deck therefore
+takes the kinetic part with an atom-style variable relative to shearband's own profile, and
+LAMMPS' virial alone from ``compute pressure NULL virial`` (the pair forces'
+:math:`r \otimes f`, compressive positive: the same definition as ours); ``temp/deform``'s
+pressure is written beside them for the record.
 
 Columns of the output (``pressure.txt``, one row every ``pressure_every`` steps, the
 velocities of the end of the step): ``step``, ``Pxx Pxy Pyy`` (kinetic about our profile +
 virial), ``Cxx Cxy Cyy`` (virial), ``Dxx Dxy Dyy`` (``compute pressure`` with
-``temp/deform``), all in ``m (U/2)^2/d^2``.  LAMMPS' dashpot acts with the half-step
-velocity (docs/lammps.md), which leaves the time averages unchanged to ``O(dt^2)``.
+``temp/deform``), all in :math:`m (U/2)^2/d^2`.  LAMMPS' dashpot acts with the half-step
+velocity (docs/lammps.md), which leaves the time averages unchanged to
+:math:`O(\Delta t^2)`.
 """
 
 from __future__ import annotations
