@@ -1,23 +1,26 @@
-"""Exact linearisation of Eqs. (hy1)-(hy4) about the uniform shear state.
+r"""Exact linearisation of Eqs. (hy1)-(hy4) about the uniform shear state.
 
-A perturbation ``(dnu, du, dw, dtheta) exp(i k_x x + i k_y y)`` of the base state
-``(nu_0, eps y, 0, theta_0)`` obeys, in the frame that streams with the base flow
-(``d/dt = partial_t + eps y partial_x``), ``d a/dt = M(k_x, k_y) a`` with the 4x4
-matrix of :func:`linear_matrix` (paper units, time ``2d/U``).  The streaming makes
-the wavevector of a non-layering mode time dependent, ``k_y(t) = k_y0 - eps k_x t``
-(Kelvin modes, :func:`kelvin_evolution`); layering modes (``k_x = 0``) have a
-constant matrix and an exponential spectrum (:func:`layering_spectrum`).
+A perturbation :math:`(\delta\nu, \delta u, \delta w, \delta\theta) \exp(i k_x x + i k_y y)`
+of the base state :math:`(\nu_0, \varepsilon y, 0, \theta_0)` obeys, in the frame that
+streams with the base flow (:math:`d/dt = \partial_t + \varepsilon y \partial_x`),
+:math:`d a/dt = M(k_x, k_y) a` with the 4x4 matrix of :func:`linear_matrix` (paper units,
+time :math:`2d/U`).  The streaming makes the wavevector of a non-layering mode time
+dependent, :math:`k_y(t) = k_{y0} - \varepsilon k_x t` (Kelvin modes,
+:func:`kelvin_evolution`); layering modes (:math:`k_x = 0`) have a constant matrix and an
+exponential spectrum (:func:`layering_spectrum`).
 
-Scaled quantities follow the paper: ``q = k/eps`` (wavenumber in ``zeta = eps y``),
-``sigma = s/eps^2`` (growth rate in ``tau = eps^2 t``).  In a box of side ``L =
-2/eps`` the periodic layering wavenumbers are ``q = pi n`` (``zeta`` in [-1, 1)).
+Scaled quantities follow the paper: :math:`q = k/\varepsilon` (wavenumber in
+:math:`\zeta = \varepsilon y`), :math:`\sigma = s/\varepsilon^2` (growth rate in
+:math:`\tau = \varepsilon^2 t`).  In a box of side :math:`L = 2/\varepsilon` the periodic
+layering wavenumbers are :math:`q = \pi n` (:math:`\zeta \in [-1, 1)`).
 
 Eigenvector convention (:class:`CriticalMode`): the paper's form
-``phi_qc = (nu_qc, i u_qc, i w_qc, theta_qc)`` in the *raw* fields (``nu``, ``u``
-and ``w`` in ``U/2``, ``theta`` in ``U^2/4``), normalised to ``nu_qc = 1``.  For a
-real critical eigenvalue the reflection symmetry ``y -> -y, u -> -u, w -> -w``
-makes ``nu_qc, u_qc, w_qc, theta_qc`` real.  The adjoint ``psi`` satisfies
-``psi^H M = s psi^H`` and ``psi^H phi = 1``.
+:math:`\phi_{q_c} = (\nu_{q_c}, i u_{q_c}, i w_{q_c}, \theta_{q_c})` in the *raw* fields
+(:math:`\nu`; :math:`u` and :math:`w` in :math:`U/2`, :math:`\theta` in :math:`U^2/4`),
+normalised to :math:`\nu_{q_c} = 1`.  For a real critical eigenvalue the reflection symmetry
+:math:`y \to -y, u \to -u, w \to -w` makes :math:`\nu_{q_c}, u_{q_c}, w_{q_c}, \theta_{q_c}`
+real.  The adjoint :math:`\psi` satisfies :math:`\psi^H M = s \psi^H` and
+:math:`\psi^H \phi = 1`.
 """
 
 from __future__ import annotations
