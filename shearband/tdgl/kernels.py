@@ -1,18 +1,23 @@
-"""Right-hand-side kernel builders of the hybrid TDGL equations (for py-pde's backends).
+r"""Right-hand-side kernel builders of the hybrid TDGL equations (for py-pde's backends).
 
 :func:`make_fused_rhs` builds one fused numba loop over the grid (serial backends);
 :func:`make_operator_rhs` composes py-pde's grid operators (any backend with operators, and
 the only MPI-safe choice).  Both generate code only for the terms that do not vanish: no
-mixed derivative when ``D2`` is identically zero, no quintic term in the cubic equation, no
-``xi`` derivatives on a 1D grid.  The equation object ``eq`` is a
+mixed derivative when :math:`D_2` is identically zero, no quintic term in the cubic
+equation, no :math:`\xi` derivatives on a 1D grid.  The equation object ``eq`` is a
 :class:`~shearband.tdgl.pdes.HybridTDGL3` or :class:`~shearband.tdgl.pdes.HybridTDGL5`
 (only its ``coefficients``, ``active_terms(grid)`` and ``quintic_coefficient`` are read).
 
 Discretisation: py-pde's second-order central differences,
-``d_xi^2 -> (A[i+1] - 2A[i] + A[i-1])/dxi^2``; the mixed derivative is composed of two
-central first derivatives, ``(A[i+1,j+1] - A[i+1,j-1] - A[i-1,j+1] + A[i-1,j-1]) /
-(4 dxi dzeta)`` (py-pde has no mixed-derivative operator).  Units of the returned rate:
-``A/tau``.
+:math:`\partial_\xi^2 A \to (A_{i+1} - 2A_i + A_{i-1})/\Delta\xi^2`; the mixed derivative is
+composed of two central first derivatives,
+
+.. math::
+
+    \partial_\xi \partial_\zeta A \to
+    \frac{A_{i+1,j+1} - A_{i+1,j-1} - A_{i-1,j+1} + A_{i-1,j-1}}{4 \Delta\xi \Delta\zeta}
+
+(py-pde has no mixed-derivative operator).  Units of the returned rate: :math:`A/\tau`.
 """
 
 from __future__ import annotations
