@@ -1,34 +1,55 @@
-"""Amplitude-equation coefficients of the layering mode and the hybrid TDGL record.
+r"""Amplitude-equation coefficients of the layering mode and the hybrid TDGL record.
 
 :func:`compute_coefficients` returns an :class:`AmplitudeCoefficients` record whose
 :meth:`~AmplitudeCoefficients.to_tdgl_dict` is the theory -> tdgl dict of the
 project conventions.  Definitions (all derived in docs/theory.md):
 
-* ``sigma_c``, ``q_c``: the leading layering eigenvalue (real part) and its wavenumber,
-  scaled (``tau = eps^2 t``, ``zeta = eps y``).  ``q_choice="discrete"`` (default)
-  maximises over the box's wavenumbers ``q = pi n``; ``"continuous"`` over real
-  ``q`` (an error if the maximum is not interior: in the linearly stable regime the
-  supremum sits at ``q -> 0``, the conserved long-wave limit).
-* ``D = -sigma''(q_c)/2`` from exact eigenvalue perturbation theory (the layering
-  matrix is exactly quadratic in ``q``).
-* ``beta_bar``, ``gamma_bar``: with the eigenvector normalised to ``nu_qc = 1`` and the
-  Stuart-Watson coefficients ``beta_t``, ``gamma_t`` of ``dA/dt`` (time ``2d/U``,
-  :mod:`~shearband.theory.landau`), the paper's ``A`` obeys ``dA/dtau = sigma_c A +
-  (beta_t/eps^2) A|A|^2 + (gamma_t/eps^2) A|A|^4``.  With ``A = eps^{1/2} Abar``
-  (the paper's ``Abar = eps^{1/2} A_1`` with ``A = eps A_1``):
-  ``dAbar/dtau = sigma_c Abar + beta_bar Abar|Abar|^2 + eps gamma_bar Abar|Abar|^4``,
-  ``beta_bar = beta_t/eps``, ``gamma_bar = gamma_t/eps``; the paper's ``beta =
-  eps beta_bar = beta_t``.  The physical perturbation is ``Abar phi_rec e^{i q zeta}
-  + c.c.`` with the record's eigenvector ``phi_rec = eps^{1/2} (1, i u_q, i w_q,
-  theta_q)`` (raw fields).
-* ``D1(tau)``, ``D2(tau)``: from sheared (Kelvin) modes started at ``tau = 0`` in
-  the critical eigenvector with scaled wavevector ``(k_xi, q_c + dq)``.  Their
-  amplitude ``A_K = psi^H a`` grows at the instantaneous rate
-  ``r(tau) = d ln A_K/dtau``; ``D1 = -(1/2) d^2 Re r/dk_xi^2``, ``D2 = -d^2 Re r/
-  dk_xi d dq`` at zero offset (central differences in the offset with Richardson
-  extrapolation).  The first-order terms ``V1 = d Re r/dk_xi`` and ``V2 = d Re r/d dq``
-  and the ``dq`` curvature ``Dzeta(tau)`` are kept in the record's extras: the
-  paper's hybrid form has no first-order terms and a constant ``D``.
+* ``sigma_c``, ``q_c``: the leading layering eigenvalue :math:`\sigma_c` (real part) and its
+  wavenumber :math:`q_c`, scaled (:math:`\tau = \varepsilon^2 t`,
+  :math:`\zeta = \varepsilon y`).  ``q_choice="discrete"`` (default) maximises over the
+  box's wavenumbers :math:`q = \pi n`; ``"continuous"`` over real :math:`q` (an error if the
+  maximum is not interior: in the linearly stable regime the supremum sits at
+  :math:`q \to 0`, the conserved long-wave limit).
+* ``D``: :math:`D = -\sigma''(q_c)/2` from exact eigenvalue perturbation theory (the
+  layering matrix is exactly quadratic in :math:`q`).
+* ``beta_bar``, ``gamma_bar``: with the eigenvector normalised to :math:`\nu_{q_c} = 1` and
+  the Stuart-Watson coefficients :math:`\tilde\beta`, :math:`\tilde\gamma` (``beta_t``,
+  ``gamma_t``) of :math:`dA/dt` (time :math:`2d/U`, :mod:`~shearband.theory.landau`), the
+  paper's :math:`A` obeys
+
+  .. math::
+
+      \frac{dA}{d\tau} = \sigma_c A + \frac{\tilde\beta}{\varepsilon^2} A|A|^2
+          + \frac{\tilde\gamma}{\varepsilon^2} A|A|^4.
+
+  With :math:`A = \varepsilon^{1/2} \bar A` (the paper's
+  :math:`\bar A = \varepsilon^{1/2} A_1` with :math:`A = \varepsilon A_1`):
+
+  .. math::
+
+      \frac{d\bar A}{d\tau} = \sigma_c \bar A + \bar\beta \bar A|\bar A|^2
+          + \varepsilon \bar\gamma \bar A|\bar A|^4,
+      \qquad \bar\beta = \tilde\beta/\varepsilon, \quad \bar\gamma = \tilde\gamma/\varepsilon;
+
+  the paper's :math:`\beta = \varepsilon \bar\beta = \tilde\beta`.  The physical
+  perturbation is :math:`\bar A \phi_\text{rec} e^{i q \zeta} + \text{c.c.}` with the
+  record's eigenvector
+  :math:`\phi_\text{rec} = \varepsilon^{1/2} (1, i u_q, i w_q, \theta_q)` (raw fields).
+* ``D1(tau)``, ``D2(tau)``: from sheared (Kelvin) modes started at :math:`\tau = 0` in the
+  critical eigenvector with scaled wavevector :math:`(k_\xi, q_c + \delta q)`.  Their
+  amplitude :math:`A_K = \psi^H a` grows at the instantaneous rate
+  :math:`r(\tau) = d \ln A_K/d\tau`;
+
+  .. math::
+
+      D_1 = -\frac{1}{2} \frac{\partial^2 \operatorname{Re} r}{\partial k_\xi^2}, \qquad
+      D_2 = -\frac{\partial^2 \operatorname{Re} r}{\partial k_\xi \, \partial \delta q}
+
+  at zero offset (central differences in the offset with Richardson extrapolation).  The
+  first-order terms :math:`V_1 = \partial \operatorname{Re} r/\partial k_\xi` and
+  :math:`V_2 = \partial \operatorname{Re} r/\partial \delta q` and the :math:`\delta q`
+  curvature :math:`D_\zeta(\tau)` are kept in the record's extras: the paper's hybrid form
+  has no first-order terms and a constant :math:`D`.
 """
 
 from __future__ import annotations
