@@ -127,6 +127,30 @@ def undocumented(module_names: list[str]) -> list[str]:
     return found
 
 
+# characters a docstring never holds on purpose: "\t" of ``:math:`\theta``` in a non-raw
+# string is a tab, "\b" of ``\beta`` a backspace, "\f" of ``\frac`` a form feed, ...
+_CONTROL = re.compile(r"[\x00-\x08\x0b\x0c\x0e-\x1f\t]")
+
+
+def control_characters(module_names: list[str]) -> list[str]:
+    """Module, class and public-callable docstrings holding a control character."""
+    found = []
+    for module_name in module_names:
+        try:
+            module = importlib.import_module(module_name)
+        except ImportError as exc:  # pragma: no cover - an optional extra is missing
+            if exc.name and exc.name.split(".")[0] in _OPTIONAL:
+                continue
+            raise
+        docs = [(module_name, module.__doc__)]
+        for name, obj in vars(module).items():
+            if inspect.isclass(obj) and obj.__module__ == module_name and not name.startswith("_"):
+                docs.append((f"{module_name}.{name}", obj.__doc__))
+        docs += [(q, f.__doc__) for q, f, _ in _callables(module_name)]
+        found += [q for q, d in docs if d and _CONTROL.search(d)]
+    return found
+
+
 _MODULES = _public_modules()
 _ENTRIES = sorted({e for m in _MODULES if (e := _entry(m)) is not None})
 
@@ -136,6 +160,13 @@ def test_checker_finds_a_missing_parameters_section():
     assert _SECTION.search("Do a thing.\n\nParameters\n----------\nx : float\n    A value.\n")
     assert not _SECTION.search("Do a thing; see the Parameters of :func:`f`.\n")
     assert not _SECTION.search("Do a thing.\n\nReturns\n-------\nfloat\n")
+
+
+def test_checker_finds_a_latex_escape_in_a_non_raw_string():
+    """``"\\theta"`` written in a non-raw string holds a tab; in a raw string it does not."""
+    assert _CONTROL.search(":math:`\theta`")
+    assert not _CONTROL.search(r":math:`\theta`")
+    assert not _CONTROL.search("Two lines,\n    indented.\n")
 
 
 @pytest.mark.parametrize("entry", _ENTRIES)
@@ -148,4 +179,20 @@ def test_public_callables_with_two_parameters_have_a_parameters_section(entry: s
     assert not offenders, (
         f"{len(offenders)} public callables of shearband.{entry} with two or more parameters "
         "have no numpydoc 'Parameters' section:\n  " + "\n  ".join(offenders)
+    )
+
+
+@pytest.mark.parametrize("entry", _ENTRIES)
+def test_docstrings_hold_no_control_characters(entry: str):
+    """No docstring of the subpackage holds a tab or another control character.
+
+    Such a character is a LaTeX command in a non-raw string: make that docstring raw.
+    """
+    if entry in PENDING:
+        pytest.skip(f"{entry!r} is in PENDING (not documented yet)")
+    modules = [m for m in _MODULES if _entry(m) == entry and not _is_pending_module(m)]
+    bad = control_characters(modules)
+    assert not bad, (
+        "docstrings with a control character (a LaTeX escape in a non-raw string?):\n  "
+        + "\n  ".join(bad)
     )
