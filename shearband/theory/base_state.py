@@ -1,18 +1,23 @@
-"""The uniform simple-shear state of the Jenkins-Richman equations.
+r"""The uniform simple-shear state of the Jenkins-Richman equations.
 
-``nu = nu_0``, ``u = eps y`` (in the DEM box ``eps (y - L/2)``: a Galilean shift),
-``w = 0`` and a uniform ``theta_0`` fixed by the balance of viscous heating and
-collisional dissipation in Eq. (hy4):
+:math:`\nu = \nu_0`, :math:`u = \varepsilon y` (in the DEM box
+:math:`\varepsilon (y - L/2)`: a Galilean shift), :math:`w = 0` and a uniform
+:math:`\theta_0` fixed by the balance of viscous heating and collisional dissipation in
+Eq. (hy4):
 
-    eta theta^{1/2} eps^2 / 2 = C nu^2 g theta^{3/2}
-    =>  theta_0 = eps^2 T_0,   T_0 = eta(nu_0) / (2 C nu_0^2 g(nu_0)),
+.. math::
 
-with ``C = (1 - e^2)/sqrt(2 pi)`` (Eq. (chi) as printed) or twice that
-(``dissipation="enskog"``), or the DEM's measured ``eta(nu)`` and ``C(nu)``
-(``closure_model=MeasuredClosures.from_rheology(path)``, ``dissipation="measured"``).  The heating
-is ``-P:grad v = eta theta^{1/2} e_xy du/dy = eta theta^{1/2} eps^2/2`` because
-``e_xy = eps/2``.  ``theta_0/eps^2`` is
-independent of ``eps`` exactly.
+    \eta \theta^{1/2} \varepsilon^2 / 2 = C \nu^2 g \theta^{3/2}
+    \quad\Rightarrow\quad
+    \theta_0 = \varepsilon^2 T_0, \qquad T_0 = \frac{\eta(\nu_0)}{2 C \nu_0^2 g(\nu_0)},
+
+with :math:`C = (1 - e^2)/\sqrt{2 \pi}` (Eq. (chi) as printed) or twice that
+(``dissipation="enskog"``), or the DEM's measured :math:`\eta(\nu)` and :math:`C(\nu)`
+(``closure_model=MeasuredClosures.from_rheology(path)``, ``dissipation="measured"``).  The
+heating is
+:math:`-P : \nabla v = \eta \theta^{1/2} e_{xy} \, du/dy = \eta \theta^{1/2} \varepsilon^2/2`
+because :math:`e_{xy} = \varepsilon/2`.  :math:`\theta_0/\varepsilon^2` is independent of
+:math:`\varepsilon` exactly.
 """
 
 from __future__ import annotations

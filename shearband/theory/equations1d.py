@@ -1,16 +1,23 @@
-"""Right-hand side of the 1D layering equations (Eqs. (hy1)-(hy4) with ``d/dx = 0``).
+r"""Right-hand side of the 1D layering equations (Eqs. (hy1)-(hy4) with :math:`d/dx = 0`).
 
 Shared by :mod:`shearband.theory.amplitude` (nonlinear terms of the weakly nonlinear
 expansion, evaluated on complex fields) and :mod:`shearband.theory.hydro1d` (the
-py-pde PDE).  Fields are the raw ones of the paper: ``nu``, ``u_d = u - eps y`` (the
-deviation from the base shear, periodic), ``w`` and ``theta`` (units ``U/2`` and
-``U^2/4``); time ``2d/U``, length ``d``.  With ``u_y = eps + du_d/dy``:
+py-pde PDE).  Fields are the raw ones of the paper: :math:`\nu`,
+:math:`u_d = u - \varepsilon y` (the deviation from the base shear, periodic), :math:`w` and
+:math:`\theta` (units :math:`U/2` and :math:`U^2/4`); time :math:`2d/U`, length :math:`d`.
+With :math:`u_y = \varepsilon + \partial_y u_d`:
 
-* ``d nu/dt = -d(nu w)/dy``                                         Eq. (hy1)
-* ``d u_d/dt = -w u_y - (1/nu) dP_xy/dy``, ``P_xy = -eta theta^{1/2} u_y/2``  Eq. (hy2)
-* ``d w/dt = -w w_y - (1/nu) dP_yy/dy``, ``P_yy = p theta - (xi + eta/2) theta^{1/2} w_y``
-* ``(nu/2)(d theta/dt + w theta_y) = -P_xy u_y - P_yy w_y - dq_y/dy - chi``  Eq. (hy4)
-  with ``q_y = -kappa theta^{1/2} theta_y - lambda theta^{3/2} nu_y``.
+.. math::
+
+    \partial_t \nu &= -\partial_y (\nu w) \qquad \text{Eq. (hy1)} \\
+    \partial_t u_d &= -w u_y - \nu^{-1} \partial_y P_{xy}, \quad
+        P_{xy} = -\eta \theta^{1/2} u_y/2 \qquad \text{Eq. (hy2)} \\
+    \partial_t w &= -w w_y - \nu^{-1} \partial_y P_{yy}, \quad
+        P_{yy} = p \theta - (\xi + \eta/2) \theta^{1/2} w_y \\
+    \tfrac{\nu}{2} (\partial_t \theta + w \theta_y) &= -P_{xy} u_y - P_{yy} w_y
+        - \partial_y q_y - \chi \qquad \text{Eq. (hy4)}
+
+with :math:`q_y = -\kappa \theta^{1/2} \theta_y - \lambda \theta^{3/2} \nu_y`.
 
 Spatial derivatives are spectral (FFT) on a uniform periodic grid: the fields are
 smooth and periodic, spectral accuracy lets the amplitude expansion extract exact

@@ -1,34 +1,35 @@
-"""The 1D layering hydrodynamic equations as a py-pde PDE.
+r"""The 1D layering hydrodynamic equations as a py-pde PDE.
 
-:class:`LayeringHydro1D` evolves the fields ``nu``, ``u - zeta`` (the deviation
-``u_d`` from the base shear; periodic), ``w`` and ``theta`` on a periodic grid
-``zeta in [-1, 1)`` (``zeta = eps (y - L/2)``) in the slow time ``tau = eps^2 t``.
-The fields are the raw ones (``u``, ``w`` in ``U/2``, ``theta = <|V|^2>`` in
-``U^2/4``), so a state compares directly with x-averaged coarse-grained DEM
-profiles (after ``theta_cg = theta/2``, see docs/findings.md).
+:class:`LayeringHydro1D` evolves the fields :math:`\nu`, :math:`u - \zeta` (the deviation
+:math:`u_d` from the base shear; periodic), :math:`w` and :math:`\theta` on a periodic grid
+:math:`\zeta \in [-1, 1)` (:math:`\zeta = \varepsilon (y - L/2)`) in the slow time
+:math:`\tau = \varepsilon^2 t`.  The fields are the raw ones (:math:`u`, :math:`w` in
+:math:`U/2`, :math:`\theta = \langle |V|^2 \rangle` in :math:`U^2/4`), so a state compares
+directly with x-averaged coarse-grained DEM profiles (after
+:math:`\theta_\text{cg} = \theta/2`, see docs/findings.md).
 
 Implementation choice: the right-hand side is the NumPy function
 :func:`~shearband.theory.equations1d.layering_rate` (``evolution_rate``), not a numba
 kernel from ``make_evolution_rate``: it uses FFT (spectral) derivatives, which numba
 cannot compile, and it is shared with the complex-valued amplitude expansion.  At
-the grid sizes used here (32-128 points) one evaluation takes ~0.1-0.3 ms, far less
+the grid sizes used here (32-128 points) one evaluation takes about 0.1-0.3 ms, far less
 than the 15-30 s a numba compilation would cost per run.  The equations are stiff
-(temperature relaxes at a rate ``~1/eps`` in ``tau``): use ``solver="scipy"`` with
-an implicit method; :func:`run_layering` does that efficiently.
+(temperature relaxes at a rate of order :math:`1/\varepsilon` in :math:`\tau`): use
+``solver="scipy"`` with an implicit method; :func:`run_layering` does that efficiently.
 
 Additive noise (for validating the spectrum estimators of :mod:`shearband.modes` on a system
 whose eigenvalues are known): ``LayeringHydro1D(base, noise=var)`` adds Gaussian white noise
-of variance ``var`` per unit ``tau`` and unit ``zeta`` to the ``u``, ``w`` and ``theta``
-equations (``nu`` is left noise-free, so mass is conserved), with its spatial mean removed
-(no random walk of the mean momentum: a mean ``w`` would advect the layers) and so is its
-Nyquist component.  py-pde's
-Euler-Maruyama solver takes it (``eq.solve(state, t_range, dt, solver="euler")``), but its
-first-order drift shifts the acoustic rates by ``~ |lambda|^2 dt / 2``;
-:func:`run_noisy_layering` instead kicks the state with the same noise once per output
-interval ``h`` and integrates the deterministic equations exactly in between (fixed-step
-classical Runge-Kutta on many realisations at once), so that in the linear regime the samples
-are exactly ``x_{k+1} = e^{M h} (x_k + xi_k)``: their time correlations decay with the
-PDE's own eigenvalues.
+of variance ``var`` per unit :math:`\tau` and unit :math:`\zeta` to the :math:`u`, :math:`w`
+and :math:`\theta` equations (:math:`\nu` is left noise-free, so mass is conserved), with its
+spatial mean removed (no random walk of the mean momentum: a mean :math:`w` would advect the
+layers) and so is its Nyquist component.  py-pde's Euler-Maruyama solver takes it
+(``eq.solve(state, t_range, dt, solver="euler")``), but its first-order drift shifts the
+acoustic rates by about :math:`|\lambda|^2 \Delta t / 2`; :func:`run_noisy_layering` instead
+kicks the state with the same noise once per output interval :math:`h` and integrates the
+deterministic equations exactly in between (fixed-step classical Runge-Kutta on many
+realisations at once), so that in the linear regime the samples are exactly
+:math:`x_{k+1} = e^{M h} (x_k + \xi_k)`: their time correlations decay with the PDE's own
+eigenvalues.
 """
 
 from __future__ import annotations
