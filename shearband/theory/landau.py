@@ -1,39 +1,50 @@
-"""Weakly nonlinear (Stuart-Watson / centre-manifold) expansion of the 1D layering equations.
+r"""Weakly nonlinear (Stuart-Watson / centre-manifold) expansion of the 1D layering equations.
 
-The layering solution near the least stable mode ``k = eps q`` is written as a
-power series in the complex amplitude ``A`` (``t`` time, raw fields)::
+The layering solution near the least stable mode :math:`k = \varepsilon q` is written as a
+power series in the complex amplitude :math:`A` (:math:`t` time, raw fields):
 
-    U = U_0 + sum_{p,q} A^p conj(A)^q h_pq exp(i (p - q) k y),   h_10 = phi, h_01 = conj(phi)
-    dA/dt = s A + beta_t A |A|^2 + gamma_t A |A|^4 + ...
+.. math::
 
-with ``phi`` the right eigenvector normalised to ``dnu = 1`` (so ``dnu = A e^{iky} +
-c.c.`` at first order) and ``s = eps^2 sigma``.  Substituting into
-``dU/dt = N(U)`` and collecting ``A^p conj(A)^q`` gives, for each ``(p, q)``::
+    U &= U_0 + \sum_{p,q} A^p \bar A^q h_{pq} e^{i (p - q) k y},
+        \qquad h_{10} = \phi, \quad h_{01} = \bar\phi, \\
+    \frac{dA}{dt} &= s A + \tilde\beta A |A|^2 + \tilde\gamma A |A|^4 + \dots
 
-    [(p s + q conj(s)) - L_n] h_pq = F_pq - sum_{j>=1} [(p-j) c_j + (q-j) conj(c_j)] h_{p-j,q-j}
+with :math:`\phi` the right eigenvector normalised to :math:`\delta\nu = 1` (so
+:math:`\delta\nu = A e^{iky} + \text{c.c.}` at first order), :math:`s = \varepsilon^2 \sigma`
+and :math:`\tilde\beta`, :math:`\tilde\gamma` the attributes ``beta_t``, ``gamma_t`` of
+:class:`LandauExpansion`.  Substituting into :math:`dU/dt = N(U)` and collecting
+:math:`A^p \bar A^q` gives, for each :math:`(p, q)`,
 
-(``n = p - q``, ``L_n`` the linear matrix at wavenumber ``n k``, ``c_0 = s, c_1 =
-beta_t, c_2 = gamma_t``; ``F_pq`` the nonlinear part of ``N`` at that monomial).
-At the resonant harmonic ``n = 1`` the unknown ``c_j`` is fixed by solvability with
-the adjoint ``psi`` under the gauge ``psi^H h_{j+1,j} = 0``: ``beta_t = psi^H F_21``,
-``gamma_t = psi^H F_32``.  This is the amplitude expansion of Stuart and Watson with
-the frequency shifts ``p s + q conj(s)`` kept (exact for the amplitude dynamics at
-the actual parameters; it reduces to the centre-manifold normal form at ``s = 0``).
+.. math::
 
-Mean (``n = 0``) corrections: ``L_0`` is singular (mass, ``x``- and ``y``-momentum are
-conserved), so the ``nu``, ``u``, ``w`` means of ``h_pp`` are fixed by the invariants
-``<nu> = nu_0``, ``<nu w> = 0`` and ``<nu u_d> = 0`` (``d<nu u_d>/dt = -eps <nu w>``),
-the ``theta`` mean by the energy equation.
+    [(p s + q \bar s) - L_n] h_{pq} = F_{pq}
+        - \sum_{j \ge 1} [(p-j) c_j + (q-j) \bar c_j] h_{p-j,q-j}
 
-The nonlinear terms ``F_pq`` are computed numerically, without symbolic algebra:
-with ``A = r`` real the phase of ``A`` is a translation in ``y``, so the monomial
-``A^p conj(A)^q`` is the unique term of order ``r^(p+q)`` in harmonic ``p-q``.  The
-full nonlinear right-hand side (:func:`~shearband.theory.equations1d.layering_rate`)
-is evaluated on a pseudo-spectral grid for complex ``r`` on a circle, and the Taylor
-coefficients in ``r`` are extracted by a discrete Cauchy integral (FFT over the
-circle; aliasing ``O((rho/R)^M)``), then projected on the harmonics by an FFT in ``y``.
-The harmonic truncation ``n_harm`` drops ``h_pq`` with ``p - q > n_harm``: the
-quintic coefficient needs ``n_harm >= 3``; larger values change nothing.
+(:math:`n = p - q`, :math:`L_n` the linear matrix at wavenumber :math:`n k`,
+:math:`c_0 = s`, :math:`c_1 = \tilde\beta`, :math:`c_2 = \tilde\gamma`; :math:`F_{pq}` the
+nonlinear part of :math:`N` at that monomial).  At the resonant harmonic :math:`n = 1` the
+unknown :math:`c_j` is fixed by solvability with the adjoint :math:`\psi` under the gauge
+:math:`\psi^H h_{j+1,j} = 0`: :math:`\tilde\beta = \psi^H F_{21}`,
+:math:`\tilde\gamma = \psi^H F_{32}`.  This is the amplitude expansion of Stuart and Watson
+with the frequency shifts :math:`p s + q \bar s` kept (exact for the amplitude dynamics at
+the actual parameters; it reduces to the centre-manifold normal form at :math:`s = 0`).
+
+Mean (:math:`n = 0`) corrections: :math:`L_0` is singular (mass, :math:`x`- and
+:math:`y`-momentum are conserved), so the :math:`\nu`, :math:`u`, :math:`w` means of
+:math:`h_{pp}` are fixed by the invariants :math:`\langle \nu \rangle = \nu_0`,
+:math:`\langle \nu w \rangle = 0` and :math:`\langle \nu u_d \rangle = 0`
+(:math:`d\langle \nu u_d \rangle/dt = -\varepsilon \langle \nu w \rangle`), the
+:math:`\theta` mean by the energy equation.
+
+The nonlinear terms :math:`F_{pq}` are computed numerically, without symbolic algebra: with
+:math:`A = r` real the phase of :math:`A` is a translation in :math:`y`, so the monomial
+:math:`A^p \bar A^q` is the unique term of order :math:`r^{p+q}` in harmonic :math:`p-q`.
+The full nonlinear right-hand side (:func:`~shearband.theory.equations1d.layering_rate`) is
+evaluated on a pseudo-spectral grid for complex :math:`r` on a circle, and the Taylor
+coefficients in :math:`r` are extracted by a discrete Cauchy integral (FFT over the circle;
+aliasing :math:`O((\rho/R)^M)`), then projected on the harmonics by an FFT in :math:`y`.
+The harmonic truncation ``n_harm`` drops :math:`h_{pq}` with :math:`p - q > n_\text{harm}`:
+the quintic coefficient needs ``n_harm >= 3``; larger values change nothing.
 """
 
 from __future__ import annotations
