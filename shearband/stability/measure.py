@@ -1,13 +1,14 @@
-"""The layering stability map: slow rates ``sigma(k)`` per (``e``, ``nu_0``, ``L``), resumable.
+r"""The layering stability map: slow rates :math:`\sigma(k)` per box, resumable.
 
-A *point* of the map is one box (restitution ``e``, area fraction ``nu_0``, side ``L``) and
-the layering modes ``n`` measured in it.  Each point is measured twice, from two independent
-*seed sets* (disjoint seeds), each with the estimator chosen for each mode by the planner
-(``"fluctuation"``: two steady runs, :func:`shearband.modes.fluctuation_spectrum`;
-``"seeded"``: ``R`` replicas of a density layer, :func:`shearband.modes.fit_seeded`, mode 1
-only), analysed by the spectrum workflow (:func:`shearband.compare.commands.analyse`).  The
-rate of a mode is the inverse-variance mean of both sets; their difference in combined
-standard errors is kept beside it (the error-consistency check).
+A *point* of the map is one box (restitution :math:`e`, area fraction :math:`\nu_0`, side
+:math:`L`) and the layering modes :math:`n` measured in it.  Each point is measured twice,
+from two independent *seed sets* (disjoint seeds), each with the estimator chosen for each
+mode by the planner (``"fluctuation"``: two steady runs,
+:func:`shearband.modes.fluctuation_spectrum`; ``"seeded"``: :math:`R` replicas of a density
+layer, :func:`shearband.modes.fit_seeded`, mode 1 only), analysed by the spectrum workflow
+(:func:`shearband.compare.commands.analyse`).  The rate of a mode is the inverse-variance
+mean of both sets; their difference in combined standard errors is kept beside it (the
+error-consistency check).
 
 Work directory (``WORK/<point key>/``): every DEM run writes its trajectory (mode sums,
 temperature and pressure tensor; no frames) and, when it has finished, a small JSON beside
@@ -17,13 +18,14 @@ continues where it stopped.  A point whose ``spec`` changed is measured again.
 
 Starts: the package's random insertion below
 :data:`shearband.dem.initial.MAX_INSERTION_FRACTION`, the melted-lattice start
-(:func:`shearband.dem.dense_start.dense_state`) above it.  The order parameter ``|psi_6|``
-of the last state of every steady run is stored (a melted start must stay fluid).
+(:func:`shearband.dem.dense_start.dense_state`) above it.  The order parameter
+:math:`|\psi_6|` of the last state of every steady run is stored (a melted start must stay fluid).
 
 Nothing here knows a theory: run lengths, modes and methods come from the caller's
 :class:`MapPoint` (``shearband stability-map`` plans them from the theory's rates).
-Units: rates in ``1/(2d/U)``, times in ``2d/U``, ``k`` in ``1/d``, temperatures
-``<|V|^2>/2`` in ``U^2/4``, pressures ``(P_xx + P_yy)/2`` in ``m (U/2)^2/d^2``.
+Units: rates in :math:`1/(2d/U)`, times in :math:`2d/U`, :math:`k` in :math:`1/d`,
+temperatures :math:`\langle |V|^2 \rangle/2` in :math:`U^2/4`, pressures
+:math:`(P_{xx} + P_{yy})/2` in :math:`m (U/2)^2/d^2`.
 """
 
 from __future__ import annotations
