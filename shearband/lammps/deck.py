@@ -1,27 +1,29 @@
-"""LAMMPS input decks that run the shearband DEM (same contact law, same Lees-Edwards shear).
+r"""LAMMPS input decks that run the shearband DEM (same contact law, same Lees-Edwards shear).
 
-The deck uses LAMMPS ``units lj`` with shearband's paper units (mass m, length d, time
-2d/U), ``atom_style sphere`` disks of diameter 1 and mass 1 in 2D, ``pair_style
-granular`` with the ``hooke`` normal model and ``damping velocity`` (so
-``f_n = k_n delta - eta_n delta_dot`` exactly as in :mod:`shearband.dem`), no tangential
-force, and Lees-Edwards shear as a triclinic box whose ``xy`` tilt grows at speed
-``U = 2`` (``fix deform ... xy vel 2.0 remap v``).
+The deck uses LAMMPS ``units lj`` with shearband's paper units (mass :math:`m`, length
+:math:`d`, time :math:`2d/U`), ``atom_style sphere`` disks of diameter 1 and mass 1 in 2D,
+``pair_style granular`` with the ``hooke`` normal model and ``damping velocity`` (so
+:math:`f_n = k_n \delta - \eta_n \dot\delta` exactly as in :mod:`shearband.dem`), no
+tangential force, and Lees-Edwards shear as a triclinic box whose ``xy`` tilt grows at speed
+:math:`U = 2` (``fix deform ... xy vel 2.0 remap v``).
 
 Why the box is flipped by hand: with ``fix deform ... remap v flip yes`` LAMMPS
 (22 Jul 2025) wraps atoms at a box flip without the Lees-Edwards velocity shift,
 which injects energy (a 13-18 % temperature jump per affected flip).  The deck
 therefore uses ``flip no`` and runs in chunks; between chunks, when the tilt has
-reached +L/2, it changes the tilt by -L (``change_box`` without ``remap``: the same
+reached :math:`+L/2`, it changes the tilt by :math:`-L` (``change_box`` without ``remap``: the same
 periodic lattice, so no atom changes its y image and no velocity shift is owed) and
 the next ``run`` rebuilds the neighbour lists before any force is computed.
 
-Why the initial tilt leads the offset by ``U dt``: ``fix deform`` changes the box at the end
-of each step, so the forces of step ``n`` see the tilt of step ``n - 1``, one step (``U dt``
-= 0.005 d at ``t_c/20``) behind shearband's offset ``s(t_n)``.  That is a valid Lees-Edwards
-system (the offset shifted in time by ``dt``), but not the *same* trajectory: a
-cross-boundary collision then has a different impact parameter (measured: outgoing
-velocities differ by 1.6e-3 at ``t_c/20``).  With the tilt started ``U dt`` ahead they
-differ by 1.8e-4 at ``t_c/20`` and 2.7e-5 at ``t_c/100``, LAMMPS' half-step dashpot
+Why the initial tilt leads the offset by :math:`U \Delta t`: ``fix deform`` changes the box
+at the end of each step, so the forces of step :math:`n` see the tilt of step :math:`n - 1`,
+one step (:math:`U \Delta t = 0.005 d` at :math:`\Delta t = t_c/20`) behind shearband's offset
+:math:`s(t_n)`.  That is a valid Lees-Edwards system (the offset shifted in time by
+:math:`\Delta t`), but not the *same* trajectory: a cross-boundary collision then has a
+different impact parameter (measured: outgoing velocities differ by
+:math:`1.6 \times 10^{-3}` at :math:`t_c/20`).  With the tilt started :math:`U \Delta t` ahead
+they differ by :math:`1.8 \times 10^{-4}` at :math:`t_c/20` and :math:`2.7 \times 10^{-5}` at
+:math:`t_c/100`, LAMMPS' half-step dashpot
 velocity (``tests/lammps``).  The deck records the lead (``variable tilt_lead``);
 :func:`shearband.lammps.read_dump` subtracts it, so a dump's offset is shearband's.
 
