@@ -1,12 +1,12 @@
-"""The periodic box of the TDGL equations: grid, state checks, wavenumbers, Fourier symbols.
+r"""The periodic box of the TDGL equations: grid, state checks, wavenumbers, Fourier symbols.
 
 A leaf module (it imports only numpy and py-pde): the equation classes
 (:mod:`.pdes`), the exponential solver (:mod:`.spectral`), the trackers (:mod:`.trackers`)
 and the run set-up (:mod:`.run`) all use it, and it uses none of them.
 
-Units: the scaled coordinates ``(xi, zeta) = eps (x, y)``; on a 2D grid axis 0 is ``xi``
-and axis 1 is ``zeta``, on a 1D grid the single axis is ``zeta``.  Wavenumbers are in
-``1/xi`` and ``1/zeta``.
+Units: the scaled coordinates :math:`(\xi, \zeta) = \varepsilon (x, y)`; on a 2D grid axis 0
+is :math:`\xi` and axis 1 is :math:`\zeta`, on a 1D grid the single axis is :math:`\zeta`.
+Wavenumbers are in :math:`1/\xi` and :math:`1/\zeta`.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""One TDGL run, set up the same way for ``shearband tdgl`` and for the scene's TDGL stage.
+r"""One TDGL run, set up the same way for ``shearband tdgl`` and for the scene's TDGL stage.
 
 :func:`run_tdgl` takes the coefficients and a start state and does the rest: the equation
 by order (:func:`~shearband.tdgl.pdes.equation_class`), the statistics tracker with its
@@ -7,8 +7,8 @@ zeta-projections, the stability guard, the storage (py-pde ``MemoryStorage``, or
 and a typed :class:`TDGLRunResult`.  :func:`initial_state` builds the start states both
 callers use.
 
-Units: ``tau = eps^2 t`` for all times, ``(xi, zeta) = eps (x, y)`` for the box, ``A``
-dimensionless.
+Units: :math:`\tau = \varepsilon^2 t` for all times, :math:`(\xi, \zeta) = \varepsilon (x, y)`
+for the box, :math:`A` dimensionless.
 
 A run the guard stops is a result, not an exception: ``result.stopped`` holds the guard's
 message (the state, statistics and storage end with the last clean state).  With a file

@@ -1,7 +1,8 @@
-"""Time-dependent coefficients ``D1(tau)``, ``D2(tau)`` of the hybrid TDGL equations.
+r"""Time-dependent coefficients :math:`D_1(\tau)`, :math:`D_2(\tau)` of the hybrid TDGL equations.
 
-A :class:`TimeCoefficient` is a real function of the slow time ``tau = eps^2 t`` (units:
-those of the coefficient, ``xi^2/tau`` for ``D1`` and ``xi zeta/tau`` for ``D2``).  One small
+A :class:`TimeCoefficient` is a real function of the slow time :math:`\tau = \varepsilon^2 t`
+(units: those of the coefficient, :math:`\xi^2/\tau` for :math:`D_1` and
+:math:`\xi \zeta/\tau` for :math:`D_2`).  One small
 class per kind:
 
 =====================  =====================================================  ==============
@@ -17,8 +18,8 @@ CallableCoefficient    a Python or numba function ``f(tau)``                  (n
 
 Each kind gives its value (:meth:`~TimeCoefficient.__call__`), its integral over a time step
 (:meth:`~TimeCoefficient.integral`: exact for constants and tables, adaptive Gauss-Kronrod
-quadrature to ~1e-13 relative otherwise), a numba function for the compiled right-hand
-side (:meth:`~TimeCoefficient.make_numba`) and its JSON form
+quadrature to about :math:`10^{-13}` relative otherwise), a numba function for the compiled
+right-hand side (:meth:`~TimeCoefficient.make_numba`) and its JSON form
 (:meth:`~TimeCoefficient.to_json`).  Build them with :meth:`TimeCoefficient.from_spec` (or
 the named constructors); nothing read from a file is evaluated as code.
 
