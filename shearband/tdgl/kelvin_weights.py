@@ -1,56 +1,70 @@
-"""ETDRK4 weights for a time-dependent diagonal linear operator with an exact integrating factor.
+r"""ETDRK4 weights for a time-dependent diagonal linear operator with an exact integrating factor.
 
-For ``dA_k/dtau = L_k(tau) A_k + N_k`` with ``Lambda_k(t1, t2) = int_{t1}^{t2} L_k`` known
-exactly (the Lees-Edwards operators of :mod:`.operators`), one step ``[t, t + h]`` is the
-Cox-Matthews ETDRK4 scheme with every ``exp(L s)`` replaced by the exact propagator
-``exp(Lambda(t + s1, t + s2))``:
+For :math:`dA_k/d\tau = L_k(\tau) A_k + N_k` with
+:math:`\Lambda_k(t_1, t_2) = \int_{t_1}^{t_2} L_k \, d\tau` known exactly (the Lees-Edwards
+operators of :mod:`.operators`), one step :math:`[t, t + h]` is the Cox-Matthews ETDRK4
+scheme with every :math:`\exp(L s)` replaced by the exact propagator
+:math:`\exp(\Lambda(t + s_1, t + s_2))`:
 
 .. math::
 
-    a &= E_2 u + Q_1 N(u),\\quad b = E_2 u + Q_1 N(a),\\quad
-    c = E_3 a + Q_2 (2 N(b) - N(u)),\\\\
+    a &= E_2 u + Q_1 N(u),\quad b = E_2 u + Q_1 N(a),\quad
+    c = E_3 a + Q_2 (2 N(b) - N(u)),\\
     u(t+h) &= E u + f_1 N(u) + 2 f_2 (N(a) + N(b)) + f_3 N(c),
 
-with ``E = e^{Lambda(0, h)}``, ``E_2 = e^{Lambda(0, h/2)}``, ``E_3 = e^{Lambda(h/2, h)}``,
-``Q_1 = int_0^{h/2} e^{Lambda(s, h/2)} ds``, ``Q_2 = int_{h/2}^h e^{Lambda(s, h)} ds`` and
-``f_j = int_0^h e^{Lambda(s, h)} l_j(s/h) ds`` for the quadratic Lagrange polynomials
-``l_1 = (1 - x)(1 - 2x)``, ``l_2 = x(1 - x)``, ``l_3 = x(2x - 1)`` of the nodes 0, 1/2, 1
-(for a constant ``L`` these are Kassam-Trefethen's weights, and ``E_3 = E_2``,
-``Q_2 = Q_1``).  Every factor is ``exp`` of an integral of ``L`` over a *forward* interval,
-so nothing overflows when ``L`` varies by many orders within a step (the Lees-Edwards
-quadratic operator's ``-D (p - k tau/eps)^2`` does: a step-average substitution
-``A = G y`` as for the lab-frame ``D1(tau)``, ``D2(tau)`` would need ``G ~ e^{380}`` at
-``tau ~ 1``, ``eps ~ 0.01`` on a 128^2 grid).  The scheme is exact for the linear problem
-(each mode is multiplied by ``E``); its fourth order in ``h`` is measured in the tests.
+with :math:`E = e^{\Lambda(0, h)}`, :math:`E_2 = e^{\Lambda(0, h/2)}`,
+:math:`E_3 = e^{\Lambda(h/2, h)}`, :math:`Q_1 = \int_0^{h/2} e^{\Lambda(s, h/2)} ds`,
+:math:`Q_2 = \int_{h/2}^h e^{\Lambda(s, h)} ds` and
+:math:`f_j = \int_0^h e^{\Lambda(s, h)} l_j(s/h) ds` for the quadratic Lagrange polynomials
+:math:`l_1 = (1 - x)(1 - 2x)`, :math:`l_2 = x(1 - x)`, :math:`l_3 = x(2x - 1)` of the nodes
+0, 1/2, 1 (for a constant :math:`L` these are Kassam-Trefethen's weights, and
+:math:`E_3 = E_2`, :math:`Q_2 = Q_1`).  Every factor is :math:`\exp` of an integral of
+:math:`L` over a *forward* interval, so nothing overflows when :math:`L` varies by many
+orders within a step (the Lees-Edwards quadratic operator's
+:math:`-D (p - k \tau/\varepsilon)^2` does: a step-average substitution :math:`A = G y` as
+for the lab-frame :math:`D_1(\tau)`, :math:`D_2(\tau)` would need :math:`G \sim e^{380}` at
+:math:`\tau \sim 1`, :math:`\varepsilon \sim 0.01` on a :math:`128^2` grid).  The scheme is
+exact for the linear problem (each mode is multiplied by :math:`E`); its fourth order in
+:math:`h` is measured in the tests.
 
 Quadratic operator (kinds 0 and 1 of :func:`_dlam`, the cost that matters): in
-``v = t_end - s`` the exponent of a half step is the cubic
-``Lambda(t_end - v, t_end) = a v + b v^2 + c v^3`` (for the spectral symbols
-``a = sigma_c - D q_e^2``, ``b = -D q_e k/eps``, ``c = -D k^2/(3 eps^2)``, ``q_e`` the lab
-wavenumber at ``t_end``; written about ``t_end`` there is no cancellation of large ``t``,
-unlike ``Lambda(s, t_end)`` evaluated as a difference of times).  Since ``Re L <=
-Re sigma_c``, the kernel is cut at the first ``v`` where ``Re Lambda <= -WINDOW_CUT -
-max(0, Re sigma_c) w`` (found by bisection on the monotone pieces of the real cubic; the
-rest of the half step is below ``e^{-32}`` relative), and the window is integrated by
-Gauss-Legendre with 6, 12 or 24 nodes on 1 or more equal panels chosen from the size of
-the exponent on each panel (:data:`PANEL_A`, :data:`PANEL_B`, :data:`PANEL_C`, measured
-bounds).  Stiff, nearly exponential half steps (``-Re a w >= 45`` and ``b``, ``c``,
-``Im a`` small on the scale ``1/|Re a|``; most labels once ``tau/eps`` is large) use
-8-node Gauss-Laguerre in ``y = -Re a v`` instead.  Labels with a constant rate
-(``k = 0``) use the Kassam-Trefethen closed forms.  With real ``sigma_c`` and ``D`` every
-exponential is real.  All in one cached numba loop without Python objects: 256^2 labels
-cost ~0.03-0.05 s per step on the shared 2-core machine at small ``tau``, ~0.02 s later
-(was 0.3-0.7 s with the adaptive quadrature below), and the weights agree with a
-6x refined quadrature to ~1e-11 of their scale (``|Q|``) (tests).
+:math:`v = t_\text{end} - s` the exponent of a half step is the cubic
+
+.. math::
+
+    \Lambda(t_\text{end} - v, t_\text{end}) = a v + b v^2 + c v^3
+
+(for the spectral symbols :math:`a = \sigma_c - D q_e^2`,
+:math:`b = -D q_e k/\varepsilon`, :math:`c = -D k^2/(3 \varepsilon^2)`, :math:`q_e` the lab
+wavenumber at :math:`t_\text{end}`; written about :math:`t_\text{end}` there is no
+cancellation of large :math:`t`, unlike :math:`\Lambda(s, t_\text{end})` evaluated as a
+difference of times).  Since :math:`\operatorname{Re} L \le \operatorname{Re} \sigma_c`, the
+kernel is cut at the first :math:`v` where
+:math:`\operatorname{Re} \Lambda \le -c_\text{cut} - \max(0, \operatorname{Re} \sigma_c) w`
+(:math:`c_\text{cut}` = ``WINDOW_CUT``; found by bisection on the monotone pieces of the
+real cubic; the rest of the half step is below :math:`e^{-32}` relative), and the window is
+integrated by Gauss-Legendre with 6, 12 or 24 nodes on 1 or more equal panels chosen from
+the size of the exponent on each panel (:data:`PANEL_A`, :data:`PANEL_B`, :data:`PANEL_C`,
+measured bounds).  Stiff, nearly exponential half steps
+(:math:`-\operatorname{Re} a \, w \ge 45` and :math:`b`, :math:`c`,
+:math:`\operatorname{Im} a` small on the scale :math:`1/|\operatorname{Re} a|`; most labels
+once :math:`\tau/\varepsilon` is large) use 8-node Gauss-Laguerre in
+:math:`y = -\operatorname{Re} a \, v` instead.  Labels with a constant rate (:math:`k = 0`)
+use the Kassam-Trefethen closed forms.  With real :math:`\sigma_c` and :math:`D` every
+exponential is real.  All in one cached numba loop without Python objects: :math:`256^2`
+labels cost about 0.03-0.05 s per step on the shared 2-core machine at small :math:`\tau`,
+about 0.02 s later (was 0.3-0.7 s with the adaptive quadrature below), and the weights agree
+with a 6x refined quadrature to about :math:`10^{-11}` of their scale (:math:`|Q|`) (tests).
 
 Exact Kelvin operator (kind 2, tabulated): per mode adaptive Gauss-Legendre quadrature on
-pieces over which ``|Lambda|`` varies by at most :data:`PIECE_VARIATION` (16 nodes, or 6
-where it varies by at most :data:`SMALL_VARIATION`); pieces whose kernel is below
-``e^{-40}`` (round-off) at both ends are dropped.  Stiff modes (``|Lambda| > 200`` over a
-half step) whose exponent is linear to within 1/2 over the last ``40/|L|`` use 20-node
-Gauss-Laguerre in ``y = |Re L| (t_end - s)`` instead.  (``Lambda(s, t_end)`` is evaluated
-from the two times, which loses digits at late times for stiff labels: for the quadratic
-operator this path was off by up to ~1e-4 relative in ``Q`` at ``tau = 20``.)
+pieces over which :math:`|\Lambda|` varies by at most :data:`PIECE_VARIATION` (16 nodes, or
+6 where it varies by at most :data:`SMALL_VARIATION`); pieces whose kernel is below
+:math:`e^{-40}` (round-off) at both ends are dropped.  Stiff modes (:math:`|\Lambda| > 200`
+over a half step) whose exponent is linear to within 1/2 over the last :math:`40/|L|` use
+20-node Gauss-Laguerre in :math:`y = |\operatorname{Re} L| (t_\text{end} - s)` instead.
+(:math:`\Lambda(s, t_\text{end})` is evaluated from the two times, which loses digits at
+late times for stiff labels: for the quadratic operator this path was off by up to about
+:math:`10^{-4}` relative in :math:`Q` at :math:`\tau = 20`.)
 """
 
 from __future__ import annotations
