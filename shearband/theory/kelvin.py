@@ -1,43 +1,54 @@
-"""Exact Kelvin (sheared-mode) amplitudes of the linearised hydrodynamics, stiff-safe.
+r"""Exact Kelvin (sheared-mode) amplitudes of the linearised hydrodynamics, stiff-safe.
 
-A Fourier label ``(k, q0)`` of the scaled wavevector (``xi``, ``zeta`` units) is sheared by
-the base flow: its lab wavevector is ``(k, q(tau))`` with ``q(tau) = q0 - k tau / eps``
-(``dq_y/dt = -eps q_x`` in the paper's units, ``tau = eps^2 t``).  Its four-component
-amplitude ``a = (dnu, du, dw, dtheta)`` obeys ``da/dtau = M_s(k, q(tau)) a`` with the scaled
-matrix ``M_s = M(eps k, eps q)/eps^2`` of :func:`~shearband.theory.linear.linear_matrix`.
+A Fourier label :math:`(k, q_0)` of the scaled wavevector (:math:`\xi`, :math:`\zeta` units)
+is sheared by the base flow: its lab wavevector is :math:`(k, q(\tau))` with
+:math:`q(\tau) = q_0 - k \tau / \varepsilon` (:math:`dq_y/dt = -\varepsilon q_x` in the
+paper's units, :math:`\tau = \varepsilon^2 t`).  Its four-component amplitude
+:math:`a = (\delta\nu, \delta u, \delta w, \delta\theta)` obeys
+:math:`da/d\tau = M_s(k, q(\tau)) a` with the scaled matrix
+:math:`M_s = M(\varepsilon k, \varepsilon q)/\varepsilon^2` of
+:func:`~shearband.theory.linear.linear_matrix`.
 
 **The Kelvin amplitude** (one definition, used by the TDGL's exact operator, the theory
-curve and the DEM comparison): the mode starts at ``tau = 0`` in the right eigenvector of
-the least-stable branch of ``M_s(k, q0)`` (for a complex pair, the member with
-``Im sigma >= 0``), and its scalar amplitude is the square root of its acoustic energy
+curve and the DEM comparison): the mode starts at :math:`\tau = 0` in the right eigenvector
+of the least-stable branch of :math:`M_s(k, q_0)` (for a complex pair, the member with
+:math:`\operatorname{Im} \sigma \ge 0`), and its scalar amplitude is the square root of its
+acoustic energy
 
 .. math::
 
-    A_K(\\tau) = \\sqrt{E(a(\\tau)) / E(a(0))},\\qquad
-    E(a) = \\frac{p'(\\nu_0)\\theta_0}{\\nu_0}|\\delta\\nu|^2
-           + \\nu_0 (|\\delta u|^2 + |\\delta w|^2) + \\frac{\\nu_0}{2\\theta_0}|\\delta\\theta|^2
+    A_K(\tau) = \sqrt{E(a(\tau)) / E(a(0))},\qquad
+    E(a) = \frac{p'(\nu_0)\theta_0}{\nu_0}|\delta\nu|^2
+           + \nu_0 (|\delta u|^2 + |\delta w|^2) + \frac{\nu_0}{2\theta_0}|\delta\theta|^2
 
-(:func:`energy_weights`).  ``E`` is positive definite and the evolution is invertible, so
-``A_K > 0`` for all ``tau``: no zero crossing, a finite rate
-``r = d ln A_K/dtau = Re(a^H W M_s a)/(a^H W a)`` everywhere.  In this norm the ideal
-acoustic part of ``M_s`` (pressure gradient against compression) is skew, so a sound wave
-does not make ``A_K`` oscillate; ``E`` changes only by dissipation, conduction and the
-shear coupling (the non-normal transient growth).  A projection on a fixed or instantaneous
-adjoint eigenvector, or a single field component, is not usable: the system is real in the
-variables ``(dnu, -i du, -i dw, dtheta)``, so those projections are real and cross zero
-hundreds of times per unit ``tau`` (measured at ``nu_0 = 0.18``, ``L = 189``).  For
-``k = 0`` the mode is an eigenmode and ``A_K = exp(Re sigma(q0) tau)`` exactly.
+(:func:`energy_weights`).  :math:`E` is positive definite and the evolution is invertible,
+so :math:`A_K > 0` for all :math:`\tau`: no zero crossing, a finite rate
+:math:`r = d \ln A_K/d\tau = \operatorname{Re}(a^H W M_s a)/(a^H W a)` everywhere.  In this
+norm the ideal acoustic part of :math:`M_s` (pressure gradient against compression) is skew,
+so a sound wave does not make :math:`A_K` oscillate; :math:`E` changes only by dissipation,
+conduction and the shear coupling (the non-normal transient growth).  A projection on a
+fixed or instantaneous adjoint eigenvector, or a single field component, is not usable: the
+system is real in the variables :math:`(\delta\nu, -i \delta u, -i \delta w, \delta\theta)`,
+so those projections are real and cross zero hundreds of times per unit :math:`\tau`
+(measured at :math:`\nu_0 = 0.18`, :math:`L = 189`).  For :math:`k = 0` the mode is an
+eigenmode and :math:`A_K = \exp(\operatorname{Re} \sigma(q_0) \tau)` exactly.
 
 **Integration** (:func:`kelvin_log_amplitude`): fourth-order Magnus steps
-``a <- expm(Omega) a`` with two Gauss points per step, ``Omega = h/2 (M_1 + M_2) +
-sqrt(3)/12 h^2 [M_2, M_1]``; the step is chosen so that the label's lab wavenumber moves by
-at most ``dq`` per step.  ``expm`` is exact for a frozen matrix, so the stiff fast branches
-(eigenvalues down to ``-10^7`` per ``tau`` at ``|q| ~ 10^4``) cost nothing in stability;
-after every step ``a`` is renormalised to ``E(a) = 1`` and ``ln A_K`` is accumulated, so
-nothing under- or overflows however far the mode is sheared away (``ln A_K`` reaches
-``-10^3`` and below within ``tau ~ 1`` at ``eps ~ 0.01``; the least-stable rate saturates at
-about ``-650`` per ``tau`` at large ``|q|`` for ``nu_0 = 0.18``, ``L = 189``: the mode is
-sheared away, but at a finite rate, unlike the quadratic form's ``-D q^2``).
+:math:`a \leftarrow \operatorname{expm}(\Omega) a` with two Gauss points per step,
+
+.. math::
+
+    \Omega = \frac{h}{2} (M_1 + M_2) + \frac{\sqrt{3}}{12} h^2 [M_2, M_1];
+
+the step is chosen so that the label's lab wavenumber moves by at most ``dq`` per step.
+:math:`\operatorname{expm}` is exact for a frozen matrix, so the stiff fast branches
+(eigenvalues down to :math:`-10^7` per :math:`\tau` at :math:`|q| \sim 10^4`) cost nothing
+in stability; after every step :math:`a` is renormalised to :math:`E(a) = 1` and
+:math:`\ln A_K` is accumulated, so nothing under- or overflows however far the mode is
+sheared away (:math:`\ln A_K` reaches :math:`-10^3` and below within :math:`\tau \sim 1` at
+:math:`\varepsilon \sim 0.01`; the least-stable rate saturates at about :math:`-650` per
+:math:`\tau` at large :math:`|q|` for :math:`\nu_0 = 0.18`, :math:`L = 189`: the mode is
+sheared away, but at a finite rate, unlike the quadratic form's :math:`-D q^2`).
 """
 
 from __future__ import annotations
