@@ -1,14 +1,15 @@
-"""Work sizes of a run, estimated before it starts, and the limits past which they are refused.
+r"""Work sizes of a run, estimated before it starts, and the limits past which they are refused.
 
 Every command and every scene estimates what it is about to do (DEM particle-steps and
 memory from the number of disks and steps, snapshot frames, TDGL steps and memory from the
 grid and the time step, the number of runs) and refuses, before any work, a size past the
 limits below or past the machine's memory, with the estimate and the limit in one line.
 The limits refuse absurd sizes, not real work: each is far above the packaged scenes (the
-paper's scenes run ``N = 8192`` to ``tau = 20``, about ``7e7`` steps and ``6e11``
-particle-steps; docs/run.md, "Work limits").
+paper's scenes run :math:`N = 8192` to :math:`\tau = 20`, about :math:`7 \times 10^7` steps
+and :math:`6 \times 10^{11}` particle-steps; docs/run.md, "Work limits").
 
-Units: times in the paper's ``2d/U`` (``t``) or ``tau = eps^2 t``; memory in bytes.
+Units: times in the paper's :math:`2d/U` (:math:`t`) or :math:`\tau = \varepsilon^2 t`;
+memory in bytes.
 
 Examples
 --------
