@@ -1,7 +1,8 @@
-"""Planning the layering stability map: modes per box, estimator per mode, run lengths, cost.
+r"""Planning the layering stability map: modes per box, estimator per mode, run lengths, cost.
 
-The planner puts numbers on the issue's criterion (a rate to ``max(10 % of |rate|, 3e-6)``
-per ``2d/U``) before anything runs: the DEM's slow rate is planned from the theory's
+The planner puts numbers on the map's error criterion (a rate to
+:math:`\max(0.1 |\sigma|, 3 \times 10^{-6})` per :math:`2d/U`) before anything runs: the
+DEM's slow rate is planned from the theory's
 (:func:`shearband.compare.stability_map.theory_slow_rates`, scaled by ``rate_scale``), the
 errors from the calibration constants below, the CPU from the measured DEM speed.  This is
 where the measurement (:mod:`shearband.stability.measure`) meets the theory, like the
