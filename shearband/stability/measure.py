@@ -1,13 +1,14 @@
-"""The layering stability map: slow rates ``sigma(k)`` per (``e``, ``nu_0``, ``L``), resumable.
+r"""The layering stability map: slow rates :math:`\sigma(k)` per box, resumable.
 
-A *point* of the map is one box (restitution ``e``, area fraction ``nu_0``, side ``L``) and
-the layering modes ``n`` measured in it.  Each point is measured twice, from two independent
-*seed sets* (disjoint seeds), each with the estimator chosen for each mode by the planner
-(``"fluctuation"``: two steady runs, :func:`shearband.modes.fluctuation_spectrum`;
-``"seeded"``: ``R`` replicas of a density layer, :func:`shearband.modes.fit_seeded`, mode 1
-only), analysed by the spectrum workflow (:func:`shearband.compare.commands.analyse`).  The
-rate of a mode is the inverse-variance mean of both sets; their difference in combined
-standard errors is kept beside it (the error-consistency check).
+A *point* of the map is one box (restitution :math:`e`, area fraction :math:`\nu_0`, side
+:math:`L`) and the layering modes :math:`n` measured in it.  Each point is measured twice,
+from two independent *seed sets* (disjoint seeds), each with the estimator chosen for each
+mode by the planner (``"fluctuation"``: two steady runs,
+:func:`shearband.modes.fluctuation_spectrum`; ``"seeded"``: :math:`R` replicas of a density
+layer, :func:`shearband.modes.fit_seeded`, mode 1 only), analysed by the spectrum workflow
+(:func:`shearband.compare.commands.analyse`).  The rate of a mode is the inverse-variance
+mean of both sets; their difference in combined standard errors is kept beside it (the
+error-consistency check).
 
 Work directory (``WORK/<point key>/``): every DEM run writes its trajectory (mode sums,
 temperature and pressure tensor; no frames) and, when it has finished, a small JSON beside
@@ -17,13 +18,14 @@ continues where it stopped.  A point whose ``spec`` changed is measured again.
 
 Starts: the package's random insertion below
 :data:`shearband.dem.initial.MAX_INSERTION_FRACTION`, the melted-lattice start
-(:func:`shearband.dem.dense_start.dense_state`) above it.  The order parameter ``|psi_6|``
-of the last state of every steady run is stored (a melted start must stay fluid).
+(:func:`shearband.dem.dense_start.dense_state`) above it.  The order parameter
+:math:`|\psi_6|` of the last state of every steady run is stored (a melted start must stay fluid).
 
 Nothing here knows a theory: run lengths, modes and methods come from the caller's
 :class:`MapPoint` (``shearband stability-map`` plans them from the theory's rates).
-Units: rates in ``1/(2d/U)``, times in ``2d/U``, ``k`` in ``1/d``, temperatures
-``<|V|^2>/2`` in ``U^2/4``, pressures ``(P_xx + P_yy)/2`` in ``m (U/2)^2/d^2``.
+Units: rates in :math:`1/(2d/U)`, times in :math:`2d/U`, :math:`k` in :math:`1/d`,
+temperatures :math:`\langle |V|^2 \rangle/2` in :math:`U^2/4`, pressures
+:math:`(P_{xx} + P_{yy})/2` in :math:`m (U/2)^2/d^2`.
 """
 
 from __future__ import annotations
@@ -61,12 +63,12 @@ SET_STRIDE = 10_000
 
 @dataclass(frozen=True)
 class MapPoint:
-    """One box of the map and how to measure it (paper units).
+    r"""One box of the map and how to measure it (paper units).
 
     Attributes
     ----------
     restitution, area_fraction, box_length : float
-        ``e``, the realised ``nu_0 = N pi / (4 L^2)`` and ``L`` (``d``).
+        :math:`e`, the realised :math:`\nu_0 = N \pi / (4 L^2)` and :math:`L` (in :math:`d`).
     n : int
         Number of disks.
     k_n, eta_n : float
@@ -76,15 +78,15 @@ class MapPoint:
     methods : dict
         Mode -> ``"fluctuation"`` or ``"seeded"`` (seeded only for mode 1).
     steady_time : float
-        Length of each steady run (``2d/U``, the discarded start included); 0: none.
+        Length of each steady run (:math:`2d/U`, the discarded start included); 0: none.
     discard : float
-        Start of the steady runs dropped (``2d/U``).
+        Start of the steady runs dropped (:math:`2d/U`).
     seeded_time : float
-        Length of each seeded replica (``2d/U``); 0: none.
+        Length of each seeded replica (:math:`2d/U`); 0: none.
     replicas : int
         Seeded replicas per set.
     amplitude : float
-        Seeded layer amplitude ``a``.
+        Seeded layer amplitude :math:`a` (of :math:`\delta\nu`).
     observables_every : int
         Steps between samples.
     seed : int
@@ -94,7 +96,7 @@ class MapPoint:
     start : str
         ``"random"`` or ``"dense"`` (melted lattice) for the steady runs.
     target_err : dict
-        Mode -> error target (``1/(2d/U)``), stored with the results.
+        Mode -> error target (:math:`1/(2d/U)`), stored with the results.
     plan : dict
         Free-form planning notes (predicted errors, costs), stored with the results.
     """
@@ -134,14 +136,27 @@ class MapPoint:
         return d
 
     def cost(self) -> float:
-        """Particle-time of all runs, both sets (``N x 2d/U``)."""
+        r"""Particle-time of all runs, both sets (:math:`N \times 2d/U`)."""
         steady = 2 * self.steady_time if self.steady_time > 0 else 0.0
         seeded = self.replicas * self.seeded_time if self.seeded_time > 0 else 0.0
         return self.sets * self.n * (steady + seeded)
 
 
 def point_runs(point: MapPoint, workdir: str | Path) -> list[dict[str, Any]]:
-    """The run specs (dicts for :func:`run_map_run`) of a point, both seed sets."""
+    """The run specs (dicts for :func:`run_map_run`) of a point, both seed sets.
+
+    Parameters
+    ----------
+    point : MapPoint
+        The planned point.
+    workdir : str or pathlib.Path
+        Work directory of the map (the runs go to ``workdir/<point key>/``).
+
+    Returns
+    -------
+    list of dict
+        One spec per DEM run: the steady pairs and the seeded replicas of every seed set.
+    """
     pdir = Path(workdir) / point.key
     common = dict(
         n=point.n, box_length=point.box_length, k_n=point.k_n, eta_n=point.eta_n,
@@ -281,10 +296,27 @@ def _steady_observables(paths: Sequence[str], discard: float) -> dict[str, float
 
 
 def combine_sets(rates: Sequence[float], errs: Sequence[float]) -> dict[str, float]:
-    """Inverse-variance mean of independent estimates and their consistency.
+    r"""Inverse-variance mean of independent estimates and their consistency.
 
-    Returns ``rate``, ``err`` (``1/sqrt(sum w)``), ``chi2`` of the estimates about the mean
-    and, for two, ``difference_sigma = |r_1 - r_2| / sqrt(e_1^2 + e_2^2)``.
+    Parameters
+    ----------
+    rates : sequence of float
+        The estimates :math:`r_i` (rates in :math:`1/(2d/U)`).
+    errs : sequence of float
+        Their standard errors :math:`e_i > 0`, in the unit of ``rates``.
+
+    Returns
+    -------
+    dict
+        ``rate`` (the mean :math:`\bar r = \sum_i w_i r_i / \sum_i w_i`, :math:`w_i = e_i^{-2}`),
+        ``err`` (:math:`1/\sqrt{\sum_i w_i}`), ``chi2`` (:math:`\sum_i w_i (r_i - \bar r)^2`)
+        and, for two estimates, ``difference_sigma``
+        (:math:`|r_1 - r_2| / \sqrt{e_1^2 + e_2^2}`).
+
+    Raises
+    ------
+    ValueError
+        If the sequences are empty, of different lengths, or an error is not positive.
     """
     r = np.asarray(rates, dtype=float)
     e = np.asarray(errs, dtype=float)
@@ -302,14 +334,24 @@ def combine_sets(rates: Sequence[float], errs: Sequence[float]) -> dict[str, flo
 def analyse_point(
     point: MapPoint, runs: Sequence[dict[str, Any]], seeded_temperature: float | None = None
 ) -> dict[str, Any]:
-    """Slow-branch rates of every mode of a point from its finished runs (module docstring).
+    r"""Slow-branch rates of every mode of a point from its finished runs (module docstring).
 
-    Returns the point document: ``spec``, ``key``, ``records`` (one per mode: ``mode``,
+    The point document holds ``spec``, ``key``, ``records`` (one per mode: ``mode``,
     ``k``, ``branch`` ``"slow"``, ``method``, ``rate_re``, ``rate_re_err``, ``set_rates``,
     ``set_errs``, ``set_difference_sigma``, ``target_err`` (planned), ``criterion_met``
     (the combined error within :func:`error_criterion` of the measured rate), ``flags``),
     ``all_estimates`` (every branch of every set), the measured ``temperature`` and
     ``pressure``, ``psi6_end`` (largest over the steady runs) and ``cpu_seconds``.
+
+    Parameters
+    ----------
+    point : MapPoint
+        The planned point (modes, methods, seed sets).
+    runs : sequence of dict
+        The records of its finished runs (:func:`run_map_run`: ``set``, ``kind``, ``path``, ...).
+    seeded_temperature : float, optional
+        Temperature :math:`\theta` of the seeded runs' initial layer (the pilot run's), in
+        :math:`U^2/4`; stored in the document as ``seeded_base_temperature``.
     """
     from ..compare.commands import analyse  # deferred: keeps the import of this module light
     from ..modes.ensemble import load_runs  # deferred: keeps the import of this module light
@@ -425,13 +467,33 @@ def measure_points(
     progress: bool = True,
     report: Any = None,
 ) -> list[dict[str, Any]]:
-    """Measure (or re-use) every point; returns the point documents in order.
+    """Measure (or re-use) every point.
 
     Finished points (``WORK/<key>/point.json`` with the same ``spec``) are read back; the
     runs of every other point go to :func:`shearband.sweep.map_tasks` (longest first), point
     by point, each re-using its own finished runs; a point's document is stored as soon as
     its runs have finished.  ``report(doc)`` is called for every point
     as it is stored (e.g. to print its cost).
+
+    Parameters
+    ----------
+    points : sequence of MapPoint
+        The planned points.
+    workdir : str or pathlib.Path
+        Work directory (``WORK/<key>/`` per point, created if missing).
+    workers : int, optional
+        Local worker processes (default: all cores).
+    dask : str or distributed.Client, optional
+        Run the DEM runs on that Dask cluster instead.
+    progress : bool
+        A progress bar over the runs.
+    report : callable, optional
+        Called with every point document as it is stored.
+
+    Returns
+    -------
+    list of dict
+        The point documents (:func:`analyse_point`), in the order of ``points``.
     """
     from ..dem.initial import LayerProfile  # deferred: keeps the import of this module light
     from ..farm import map_tasks  # deferred: keeps the import of this module light

@@ -1,4 +1,4 @@
-"""One TDGL run, set up the same way for ``shearband tdgl`` and for the scene's TDGL stage.
+r"""One TDGL run, set up the same way for ``shearband tdgl`` and for the scene's TDGL stage.
 
 :func:`run_tdgl` takes the coefficients and a start state and does the rest: the equation
 by order (:func:`~shearband.tdgl.pdes.equation_class`), the statistics tracker with its
@@ -7,8 +7,8 @@ zeta-projections, the stability guard, the storage (py-pde ``MemoryStorage``, or
 and a typed :class:`TDGLRunResult`.  :func:`initial_state` builds the start states both
 callers use.
 
-Units: ``tau = eps^2 t`` for all times, ``(xi, zeta) = eps (x, y)`` for the box, ``A``
-dimensionless.
+Units: :math:`\tau = \varepsilon^2 t` for all times, :math:`(\xi, \zeta) = \varepsilon (x, y)`
+for the box, :math:`A` dimensionless.
 
 A run the guard stops is a result, not an exception: ``result.stopped`` holds the guard's
 message (the state, statistics and storage end with the last clean state).  With a file
@@ -130,8 +130,28 @@ class TDGLRunResult:
 
 
 def check_grid_size(shape: Sequence[int], name: str = "grid") -> tuple[int, ...]:
-    """Refuse grids of fewer than 1 or more than 2 axes, fewer than :data:`MIN_CELLS` cells
-    per axis, or more than :data:`MAX_CELLS` cells in all; return the shape as a tuple."""
+    """Refuse grids of the wrong size; return the shape as a tuple.
+
+    Refused: fewer than 1 or more than 2 axes, fewer than :data:`MIN_CELLS` cells per axis, or
+    more than :data:`MAX_CELLS` cells in all.
+
+    Parameters
+    ----------
+    shape : sequence of int
+        Cells per axis.
+    name : str
+        How the messages name the grid (the option or scene key).
+
+    Returns
+    -------
+    tuple of int
+        The shape.
+
+    Raises
+    ------
+    ValueError
+        For a shape out of those bounds.
+    """
     shape = tuple(int(n) for n in shape)
     if len(shape) not in (1, 2) or min(shape) < MIN_CELLS:
         raise ValueError(
@@ -148,7 +168,20 @@ def check_grid_size(shape: Sequence[int], name: str = "grid") -> tuple[int, ...]
 
 
 def check_solver(solver: Any, option: str = "solver") -> None:
-    """Refuse a solver name py-pde does not know (``"etdrk4"`` is registered here)."""
+    """Refuse a solver name py-pde does not know (``"etdrk4"`` is registered here).
+
+    Parameters
+    ----------
+    solver : str or object
+        A py-pde solver name (a class or instance is left to py-pde).
+    option : str
+        How the message names the option.
+
+    Raises
+    ------
+    ValueError
+        For an unknown solver name.
+    """
     if not isinstance(solver, str):
         return  # a solver class or instance: py-pde checks it
     from pde.solvers import registered_solvers
@@ -167,12 +200,23 @@ def check_dt_resolves(
     projection_times: Sequence[float] | np.ndarray = (),
     name: str = "dt",
 ) -> None:
-    """Refuse a time step longer than the run or the spacing of its projection times.
+    r"""Refuse a time step longer than the run or the spacing of its projection times.
 
     The projections are recorded at the first step past each listed time: a step of ``dt``
-    (units ``tau``) above their spacing records one state under several times
+    (units :math:`\tau`) above their spacing records one state under several times
     (``[0, 10, 10, ...]``).  (A constant storage or statistics interval below ``dt`` only
     records fewer rows, at the steps.)
+
+    Parameters
+    ----------
+    dt : float
+        Time step, in :math:`\tau`.
+    t0, t1 : float
+        Start and end of the run, in :math:`\tau`.
+    projection_times : sequence of float
+        Times of the recorded projections, in :math:`\tau`.
+    name : str
+        How the message names the time step.
 
     Raises
     ------

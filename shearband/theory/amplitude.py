@@ -1,34 +1,55 @@
-"""Amplitude-equation coefficients of the layering mode and the hybrid TDGL record.
+r"""Amplitude-equation coefficients of the layering mode and the hybrid TDGL record.
 
 :func:`compute_coefficients` returns an :class:`AmplitudeCoefficients` record whose
 :meth:`~AmplitudeCoefficients.to_tdgl_dict` is the theory -> tdgl dict of the
 project conventions.  Definitions (all derived in docs/theory.md):
 
-* ``sigma_c``, ``q_c``: the leading layering eigenvalue (real part) and its wavenumber,
-  scaled (``tau = eps^2 t``, ``zeta = eps y``).  ``q_choice="discrete"`` (default)
-  maximises over the box's wavenumbers ``q = pi n``; ``"continuous"`` over real
-  ``q`` (an error if the maximum is not interior: in the linearly stable regime the
-  supremum sits at ``q -> 0``, the conserved long-wave limit).
-* ``D = -sigma''(q_c)/2`` from exact eigenvalue perturbation theory (the layering
-  matrix is exactly quadratic in ``q``).
-* ``beta_bar``, ``gamma_bar``: with the eigenvector normalised to ``nu_qc = 1`` and the
-  Stuart-Watson coefficients ``beta_t``, ``gamma_t`` of ``dA/dt`` (time ``2d/U``,
-  :mod:`~shearband.theory.landau`), the paper's ``A`` obeys ``dA/dtau = sigma_c A +
-  (beta_t/eps^2) A|A|^2 + (gamma_t/eps^2) A|A|^4``.  With ``A = eps^{1/2} Abar``
-  (the paper's ``Abar = eps^{1/2} A_1`` with ``A = eps A_1``):
-  ``dAbar/dtau = sigma_c Abar + beta_bar Abar|Abar|^2 + eps gamma_bar Abar|Abar|^4``,
-  ``beta_bar = beta_t/eps``, ``gamma_bar = gamma_t/eps``; the paper's ``beta =
-  eps beta_bar = beta_t``.  The physical perturbation is ``Abar phi_rec e^{i q zeta}
-  + c.c.`` with the record's eigenvector ``phi_rec = eps^{1/2} (1, i u_q, i w_q,
-  theta_q)`` (raw fields).
-* ``D1(tau)``, ``D2(tau)``: from sheared (Kelvin) modes started at ``tau = 0`` in
-  the critical eigenvector with scaled wavevector ``(k_xi, q_c + dq)``.  Their
-  amplitude ``A_K = psi^H a`` grows at the instantaneous rate
-  ``r(tau) = d ln A_K/dtau``; ``D1 = -(1/2) d^2 Re r/dk_xi^2``, ``D2 = -d^2 Re r/
-  dk_xi d dq`` at zero offset (central differences in the offset with Richardson
-  extrapolation).  The first-order terms ``V1 = d Re r/dk_xi`` and ``V2 = d Re r/d dq``
-  and the ``dq`` curvature ``Dzeta(tau)`` are kept in the record's extras: the
-  paper's hybrid form has no first-order terms and a constant ``D``.
+* ``sigma_c``, ``q_c``: the leading layering eigenvalue :math:`\sigma_c` (real part) and its
+  wavenumber :math:`q_c`, scaled (:math:`\tau = \varepsilon^2 t`,
+  :math:`\zeta = \varepsilon y`).  ``q_choice="discrete"`` (default) maximises over the
+  box's wavenumbers :math:`q = \pi n`; ``"continuous"`` over real :math:`q` (an error if the
+  maximum is not interior: in the linearly stable regime the supremum sits at
+  :math:`q \to 0`, the conserved long-wave limit).
+* ``D``: :math:`D = -\sigma''(q_c)/2` from exact eigenvalue perturbation theory (the
+  layering matrix is exactly quadratic in :math:`q`).
+* ``beta_bar``, ``gamma_bar``: with the eigenvector normalised to :math:`\nu_{q_c} = 1` and
+  the Stuart-Watson coefficients :math:`\tilde\beta`, :math:`\tilde\gamma` (``beta_t``,
+  ``gamma_t``) of :math:`dA/dt` (time :math:`2d/U`, :mod:`~shearband.theory.landau`), the
+  paper's :math:`A` obeys
+
+  .. math::
+
+      \frac{dA}{d\tau} = \sigma_c A + \frac{\tilde\beta}{\varepsilon^2} A|A|^2
+          + \frac{\tilde\gamma}{\varepsilon^2} A|A|^4.
+
+  With :math:`A = \varepsilon^{1/2} \bar A` (the paper's
+  :math:`\bar A = \varepsilon^{1/2} A_1` with :math:`A = \varepsilon A_1`):
+
+  .. math::
+
+      \frac{d\bar A}{d\tau} = \sigma_c \bar A + \bar\beta \bar A|\bar A|^2
+          + \varepsilon \bar\gamma \bar A|\bar A|^4,
+      \qquad \bar\beta = \tilde\beta/\varepsilon, \quad \bar\gamma = \tilde\gamma/\varepsilon;
+
+  the paper's :math:`\beta = \varepsilon \bar\beta = \tilde\beta`.  The physical
+  perturbation is :math:`\bar A \phi_\text{rec} e^{i q \zeta} + \text{c.c.}` with the
+  record's eigenvector
+  :math:`\phi_\text{rec} = \varepsilon^{1/2} (1, i u_q, i w_q, \theta_q)` (raw fields).
+* ``D1(tau)``, ``D2(tau)``: from sheared (Kelvin) modes started at :math:`\tau = 0` in the
+  critical eigenvector with scaled wavevector :math:`(k_\xi, q_c + \delta q)`.  Their
+  amplitude :math:`A_K = \psi^H a` grows at the instantaneous rate
+  :math:`r(\tau) = d \ln A_K/d\tau`;
+
+  .. math::
+
+      D_1 = -\frac{1}{2} \frac{\partial^2 \operatorname{Re} r}{\partial k_\xi^2}, \qquad
+      D_2 = -\frac{\partial^2 \operatorname{Re} r}{\partial k_\xi \, \partial \delta q}
+
+  at zero offset (central differences in the offset with Richardson extrapolation).  The
+  first-order terms :math:`V_1 = \partial \operatorname{Re} r/\partial k_\xi` and
+  :math:`V_2 = \partial \operatorname{Re} r/\partial \delta q` and the :math:`\delta q`
+  curvature :math:`D_\zeta(\tau)` are kept in the record's extras: the paper's hybrid form
+  has no first-order terms and a constant :math:`D`.
 """
 
 from __future__ import annotations
@@ -63,7 +84,21 @@ DEFAULT_TAUS: tuple[float, ...] = (0.0, 0.001, 0.003, 0.01, 0.03, 0.1, 0.3, 1.0)
 
 
 def classify_regime(beta_bar: float, gamma_bar: float | None) -> str:
-    """Supercritical (``beta_bar < 0``), subcritical (``beta_bar > 0, gamma_bar < 0``), neither."""
+    r"""The bifurcation regime from the signs of the Landau coefficients.
+
+    Parameters
+    ----------
+    beta_bar : float
+        Reduced cubic Landau coefficient :math:`\bar\beta` (dimensionless).
+    gamma_bar : float or None
+        Reduced quintic coefficient :math:`\bar\gamma` (dimensionless), None if not computed.
+
+    Returns
+    -------
+    str
+        ``"supercritical"`` (:math:`\bar\beta < 0`), ``"subcritical"``
+        (:math:`\bar\beta > 0`, :math:`\bar\gamma < 0`) or ``"neither"``.
+    """
     if beta_bar < 0:
         return "supercritical"
     if gamma_bar is not None and beta_bar > 0 and gamma_bar < 0:
@@ -72,12 +107,31 @@ def classify_regime(beta_bar: float, gamma_bar: float | None) -> str:
 
 
 def eigenvalue_derivatives(base: BaseState, q: float) -> tuple[complex, complex, complex]:
-    """``sigma``, ``dsigma/dq``, ``d^2 sigma/dq^2`` of the leading layering branch (exact).
+    r"""The eigenvalue and its first two :math:`q`-derivatives, leading layering branch (exact).
 
-    The scaled layering matrix is ``M(q) = M0 + q M1 + q^2 M2`` exactly; with the
-    adjoint normalised ``psi^H phi = 1``: ``sigma' = psi^H M' phi``, ``sigma'' =
-    psi^H M'' phi + 2 psi^H M' phi'``, where ``phi'`` solves the bordered system
-    ``(M - sigma) phi' = (sigma' - M') phi``, ``psi^H phi' = 0``.
+    The scaled layering matrix is exactly :math:`M(q) = M_0 + q M_1 + q^2 M_2`; with the
+    adjoint normalised to :math:`\psi^H \phi = 1`,
+
+    .. math::
+
+        \sigma' = \psi^H M' \phi, \qquad
+        \sigma'' = \psi^H M'' \phi + 2 \psi^H M' \phi',
+
+    where :math:`\phi'` solves the bordered system :math:`(M - \sigma) \phi' = (\sigma' - M') \phi`,
+    :math:`\psi^H \phi' = 0`.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    q : float
+        Scaled wavenumber :math:`q = k/\varepsilon` (in :math:`\zeta` units).
+
+    Returns
+    -------
+    tuple of complex
+        :math:`\sigma`, :math:`d\sigma/dq` and :math:`d^2\sigma/dq^2`, with :math:`\sigma`
+        per unit :math:`\tau`.
     """
     m0 = layering_matrix(base, 0.0)
     mp = layering_matrix(base, 1.0)
@@ -102,12 +156,31 @@ def eigenvalue_derivatives(base: BaseState, q: float) -> tuple[complex, complex,
 
 
 def kelvin_rate(base: BaseState, q_c: float, kxi, dq, taus) -> np.ndarray:
-    """Instantaneous growth rate ``d ln(psi^H a)/dtau`` of Kelvin modes (scaled units).
+    r"""Instantaneous growth rate :math:`d \ln(\psi^H a)/d\tau` of Kelvin modes (scaled units).
 
-    Each mode starts at ``tau = 0`` as the critical layering eigenvector with scaled
-    wavevector ``(kxi, q_c + dq)`` and is sheared: ``q_zeta(tau) = q_c + dq - kxi
-    tau/eps``.  ``kxi`` and ``dq`` broadcast; the result has shape
-    ``broadcast(kxi, dq).shape + (len(taus),)``.
+    Each mode starts at :math:`\tau = 0` as the critical layering eigenvector with scaled
+    wavevector :math:`(k_\xi, q_c + \delta q)` and is sheared:
+    :math:`q_\zeta(\tau) = q_c + \delta q - k_\xi \tau/\varepsilon`.  ``kxi`` and ``dq``
+    broadcast.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    q_c : float
+        Critical scaled wavenumber :math:`q_c` (in :math:`\zeta` units).
+    kxi : array_like
+        Scaled streamwise wavenumbers :math:`k_\xi` (in :math:`\xi` units).
+    dq : array_like
+        Offsets :math:`\delta q` of the initial scaled wavenumber from :math:`q_c`.
+    taus : array_like
+        Slow times :math:`\tau` of the output.
+
+    Returns
+    -------
+    numpy.ndarray
+        The complex rates per unit :math:`\tau`, shape
+        ``broadcast(kxi, dq).shape + (len(taus),)``.
     """
     eps = base.eps
     taus = np.asarray(taus, dtype=float)
@@ -127,11 +200,30 @@ def kelvin_rate(base: BaseState, q_c: float, kxi, dq, taus) -> np.ndarray:
 def hybrid_linear_tables(
     base: BaseState, q_c: float, taus=DEFAULT_TAUS, h: float = 2e-3
 ) -> dict[str, np.ndarray]:
-    """Tables of ``D1, D2`` (and ``V1, V2, Dzeta``) against ``tau`` from Kelvin modes.
+    r"""Tables of :math:`D_1, D_2, V_1, V_2, D_\zeta` against :math:`\tau` from Kelvin modes.
 
-    Central second differences in the offset ``(k_xi, dq)`` with steps ``h`` and
-    ``h/2``, Richardson-extrapolated (error ``O(h^4)``); all 17 modes are integrated
-    in one call.
+    Central second differences in the offset :math:`(k_\xi, \delta q)` with steps :math:`h` and
+    :math:`h/2`, Richardson-extrapolated (error :math:`O(h^4)`); all 17 modes are integrated in
+    one call.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    q_c : float
+        Critical scaled wavenumber :math:`q_c` (in :math:`\zeta` units).
+    taus : array_like
+        Slow times :math:`\tau` of the tables.
+    h : float
+        Largest finite-difference step of the offsets (scaled wavenumber units).
+
+    Returns
+    -------
+    dict of numpy.ndarray
+        ``"tau"`` and the coefficient tables against it (``"D1"``, ``"D2"``, ``"V1"``,
+        ``"V2"``, ``"Dzeta"``) and ``"rate"`` (the growth rate at the critical wavevector, per
+        unit :math:`\tau`), in the scaled units of the TDGL (:math:`\tau`, :math:`\xi`,
+        :math:`\zeta`).
     """
     taus = np.asarray(taus, dtype=float)
     ii, jj = np.meshgrid([-1.0, 0.0, 1.0], [-1.0, 0.0, 1.0], indexing="ij")
@@ -166,10 +258,11 @@ def _cplx(z: complex) -> list[float]:
 
 @dataclass(frozen=True)
 class AmplitudeCoefficients:
-    """Coefficients of the hybrid TDGL equations derived from the hydrodynamics.
+    r"""Coefficients of the hybrid TDGL equations derived from the hydrodynamics.
 
-    All in the paper's scaled units (``tau = eps^2 t``, ``(xi, zeta) = eps (x, y)``,
-    ``zeta in [-1, 1)``); see the module docstring for every definition.
+    All in the paper's scaled units (:math:`\tau = \varepsilon^2 t`,
+    :math:`(\xi, \zeta) = \varepsilon (x, y)`, :math:`\zeta \in [-1, 1)`); see the module
+    docstring for every definition.
     """
 
     sigma_c: float
@@ -206,12 +299,12 @@ class AmplitudeCoefficients:
 
     @property
     def linearly_stable(self) -> bool:
-        """``sigma_c < 0``: the Landau constants are then formal (least stable mode)."""
+        r""":math:`\sigma_c < 0`: the Landau constants are then formal (least stable mode)."""
         return self.sigma_c < 0
 
     @property
     def beta(self) -> float:
-        """The paper's ``beta = eps beta_bar`` (equal to ``beta_t``)."""
+        r"""The paper's :math:`\beta = \varepsilon \bar\beta` (equal to ``beta_t``)."""
         return self.eps * self.beta_bar
 
     def to_tdgl_dict(self) -> dict:

@@ -1,34 +1,35 @@
-"""The 1D layering hydrodynamic equations as a py-pde PDE.
+r"""The 1D layering hydrodynamic equations as a py-pde PDE.
 
-:class:`LayeringHydro1D` evolves the fields ``nu``, ``u - zeta`` (the deviation
-``u_d`` from the base shear; periodic), ``w`` and ``theta`` on a periodic grid
-``zeta in [-1, 1)`` (``zeta = eps (y - L/2)``) in the slow time ``tau = eps^2 t``.
-The fields are the raw ones (``u``, ``w`` in ``U/2``, ``theta = <|V|^2>`` in
-``U^2/4``), so a state compares directly with x-averaged coarse-grained DEM
-profiles (after ``theta_cg = theta/2``, see docs/findings.md).
+:class:`LayeringHydro1D` evolves the fields :math:`\nu`, :math:`u - \zeta` (the deviation
+:math:`u_d` from the base shear; periodic), :math:`w` and :math:`\theta` on a periodic grid
+:math:`\zeta \in [-1, 1)` (:math:`\zeta = \varepsilon (y - L/2)`) in the slow time
+:math:`\tau = \varepsilon^2 t`.  The fields are the raw ones (:math:`u`, :math:`w` in
+:math:`U/2`, :math:`\theta = \langle |V|^2 \rangle` in :math:`U^2/4`), so a state compares
+directly with x-averaged coarse-grained DEM profiles (after
+:math:`\theta_\text{cg} = \theta/2`, see docs/findings.md).
 
 Implementation choice: the right-hand side is the NumPy function
 :func:`~shearband.theory.equations1d.layering_rate` (``evolution_rate``), not a numba
 kernel from ``make_evolution_rate``: it uses FFT (spectral) derivatives, which numba
 cannot compile, and it is shared with the complex-valued amplitude expansion.  At
-the grid sizes used here (32-128 points) one evaluation takes ~0.1-0.3 ms, far less
+the grid sizes used here (32-128 points) one evaluation takes about 0.1-0.3 ms, far less
 than the 15-30 s a numba compilation would cost per run.  The equations are stiff
-(temperature relaxes at a rate ``~1/eps`` in ``tau``): use ``solver="scipy"`` with
-an implicit method; :func:`run_layering` does that efficiently.
+(temperature relaxes at a rate of order :math:`1/\varepsilon` in :math:`\tau`): use
+``solver="scipy"`` with an implicit method; :func:`run_layering` does that efficiently.
 
 Additive noise (for validating the spectrum estimators of :mod:`shearband.modes` on a system
 whose eigenvalues are known): ``LayeringHydro1D(base, noise=var)`` adds Gaussian white noise
-of variance ``var`` per unit ``tau`` and unit ``zeta`` to the ``u``, ``w`` and ``theta``
-equations (``nu`` is left noise-free, so mass is conserved), with its spatial mean removed
-(no random walk of the mean momentum: a mean ``w`` would advect the layers) and so is its
-Nyquist component.  py-pde's
-Euler-Maruyama solver takes it (``eq.solve(state, t_range, dt, solver="euler")``), but its
-first-order drift shifts the acoustic rates by ``~ |lambda|^2 dt / 2``;
-:func:`run_noisy_layering` instead kicks the state with the same noise once per output
-interval ``h`` and integrates the deterministic equations exactly in between (fixed-step
-classical Runge-Kutta on many realisations at once), so that in the linear regime the samples
-are exactly ``x_{k+1} = e^{M h} (x_k + xi_k)``: their time correlations decay with the
-PDE's own eigenvalues.
+of variance ``var`` per unit :math:`\tau` and unit :math:`\zeta` to the :math:`u`, :math:`w`
+and :math:`\theta` equations (:math:`\nu` is left noise-free, so mass is conserved), with its
+spatial mean removed (no random walk of the mean momentum: a mean :math:`w` would advect the
+layers) and so is its Nyquist component.  py-pde's Euler-Maruyama solver takes it
+(``eq.solve(state, t_range, dt, solver="euler")``), but its first-order drift shifts the
+acoustic rates by about :math:`|\lambda|^2 \Delta t / 2`; :func:`run_noisy_layering` instead
+kicks the state with the same noise once per output interval :math:`h` and integrates the
+deterministic equations exactly in between (fixed-step classical Runge-Kutta on many
+realisations at once), so that in the linear regime the samples are exactly
+:math:`x_{k+1} = e^{M h} (x_k + \xi_k)`: their time correlations decay with the PDE's own
+eigenvalues.
 """
 
 from __future__ import annotations
@@ -95,11 +96,24 @@ class LayeringHydro1D(SDEBase):
         self._ddy: SpectralDerivative | None = None
 
     def noise_kick(self, shape: tuple[int, ...], interval: float) -> np.ndarray:
-        """Mean-free noise integrated over ``interval`` (tau), shape ``(4, ..., n)``.
+        r"""Mean-free noise integrated over ``interval``, shape ``(4, ..., n)``.
 
-        Per cell of width ``2/n`` the variance is ``var * interval / (2/n)``; ``nu`` gets none;
-        the mean and (for even ``n``) the Nyquist component are removed: the spectral
-        derivative of the Nyquist mode is zero, so ``u`` and ``w`` there would random-walk.
+        Per cell of width :math:`2/n` the variance is :math:`\text{var} \cdot \Delta\tau / (2/n)`;
+        :math:`\nu` gets none; the mean and (for even :math:`n`) the Nyquist component are removed:
+        the spectral derivative of the Nyquist mode is zero, so :math:`u` and :math:`w` there would
+        random-walk.
+
+        Parameters
+        ----------
+        shape : tuple of int
+            Shape of the state data, ``(4, ..., n)``.
+        interval : float
+            Integration interval, in :math:`\tau`.
+
+        Returns
+        -------
+        numpy.ndarray
+            The noise increment of every field (zero in :math:`\nu`), of shape ``shape``.
         """
         n = shape[-1]
         scale = np.sqrt(self.noise_variance * interval * n / 2.0)
@@ -113,7 +127,21 @@ class LayeringHydro1D(SDEBase):
         return out
 
     def make_noise_realization(self, state: FieldCollection, backend: Any = None) -> Any:
-        """py-pde's noise hook: a mean-free realization per unit ``sqrt(tau)``."""
+        r"""py-pde's noise hook: a mean-free realization per unit :math:`\sqrt{\tau}`.
+
+        Parameters
+        ----------
+        state : pde.FieldCollection
+            A state of the shape the noise is made for.
+        backend : object, optional
+            py-pde's backend argument (not used: the noise is drawn with NumPy).
+
+        Returns
+        -------
+        callable
+            ``realization(state_data, t)`` giving one noise realization per unit
+            :math:`\sqrt{\tau}`.
+        """
         shape = state.data.shape
 
         def realization(state_data: np.ndarray, t: float) -> np.ndarray:
@@ -128,7 +156,21 @@ class LayeringHydro1D(SDEBase):
 
     # py-pde types the state as its generic field type; this PDE needs a FieldCollection
     def evolution_rate(self, state: FieldCollection, t: float = 0) -> FieldCollection:  # type: ignore[override]
-        """``d(nu, u_d, w, theta)/dtau`` (see :func:`~.equations1d.layering_rate`)."""
+        r""":math:`\partial_\tau (\nu, u_d, w, \theta)` (see :func:`~.equations1d.layering_rate`).
+
+        Parameters
+        ----------
+        state : pde.FieldCollection
+            Fields ``nu``, ``u`` (holding :math:`u - \zeta`), ``w``, ``theta`` on the
+            :math:`\zeta` grid.
+        t : float
+            Slow time :math:`\tau` (the equations do not depend on it).
+
+        Returns
+        -------
+        pde.FieldCollection
+            :math:`\partial_\tau (\nu, u_d, w, \theta)`, per unit :math:`\tau`.
+        """
         data = state.data
         ddy = self._derivative(data.shape[-1])
         rate = layering_rate(data, self.base.closures, self.base.eps, ddy) / self.base.eps**2
@@ -144,7 +186,25 @@ class LayeringHydro1D(SDEBase):
         )
 
     def mode_state(self, grid: CartesianGrid, phi: np.ndarray, n: int, amplitude: float):
-        """Base state plus ``amplitude phi e^{i pi n zeta} + c.c.`` (raw-field eigenvector)."""
+        r"""Base state plus :math:`a \phi e^{i \pi n \zeta} + \text{c.c.}` (raw-field eigenvector).
+
+        Parameters
+        ----------
+        grid : pde.CartesianGrid
+            The periodic :math:`\zeta` grid (:func:`zeta_grid`).
+        phi : numpy.ndarray
+            Eigenvector of the raw fields :math:`(\delta\nu, \delta u, \delta w, \delta\theta)`
+            (velocities in :math:`U/2`, :math:`\theta` in :math:`U^2/4`).
+        n : int
+            Mode number (scaled wavenumber :math:`q = \pi n`).
+        amplitude : float
+            Amplitude :math:`a` (of :math:`\delta\nu`, dimensionless).
+
+        Returns
+        -------
+        pde.FieldCollection
+            The perturbed state.
+        """
         zeta = grid.axes_coords[0]
         wave = np.exp(1j * math.pi * n * zeta)
         state = self.base_state(grid)
@@ -154,7 +214,22 @@ class LayeringHydro1D(SDEBase):
 
 
 def mode_amplitude(state: FieldCollection, n: int, component: int = 0) -> complex:
-    """Complex Fourier amplitude ``a`` of ``a e^{i pi n zeta} + c.c.`` in one field."""
+    r"""Complex amplitude :math:`a` of :math:`a e^{i \pi n \zeta} + \text{c.c.}` in one field.
+
+    Parameters
+    ----------
+    state : pde.FieldCollection
+        A state on the periodic :math:`\zeta` grid.
+    n : int
+        Mode number (scaled wavenumber :math:`q = \pi n`).
+    component : int
+        Index of the field (0: :math:`\nu`, 1: :math:`u`, 2: :math:`w`, 3: :math:`\theta`).
+
+    Returns
+    -------
+    complex
+        :math:`a`, in the unit of the field.
+    """
     grid = state.grid
     zeta = grid.axes_coords[0]
     return complex(np.mean(state.data[component] * np.exp(-1j * math.pi * n * zeta)))
@@ -169,7 +244,7 @@ def run_layering(
     rtol: float = 1e-8,
     atol: float = 1e-12,
 ) -> tuple[np.ndarray, list[FieldCollection]]:
-    """Integrate the layering equations from ``state`` to ``tau_end``.
+    r"""Integrate the layering equations from ``state`` to ``tau_end``.
 
     Uses :func:`scipy.integrate.solve_ivp` (implicit ``BDF`` by default) on
     :meth:`LayeringHydro1D.evolution_rate`'s kernel with ``vectorized=True``, so that
@@ -178,10 +253,25 @@ def run_layering(
     without it the stiff runs are several times slower.  ``LayeringHydro1D`` can of
     course also be run with any py-pde solver (``eq.solve(state, ...)``).
 
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    state : pde.FieldCollection
+        Initial state (:class:`LayeringHydro1D`'s fields).
+    tau_end : float
+        End time, in :math:`\tau`.
+    n_out : int
+        Number of output intervals.
+    method : str
+        :func:`scipy.integrate.solve_ivp` method.
+    rtol, atol : float
+        Relative and absolute tolerances of the integrator.
+
     Returns
     -------
     (times, states)
-        ``n_out + 1`` output times in ``tau`` and copies of the state at those times.
+        ``n_out + 1`` output times in :math:`\tau` and copies of the state at those times.
     """
     from scipy.integrate import solve_ivp  # deferred: scipy is heavy, loaded on first use
 
@@ -229,7 +319,7 @@ def run_noisy_layering(
     realisations: int = 1,
     dt: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Noisy layering dynamics sampled every ``interval`` (module docstring).
+    r"""Noisy layering dynamics sampled every ``interval`` (module docstring).
 
     Parameters
     ----------
@@ -238,18 +328,18 @@ def run_noisy_layering(
     state : FieldCollection
         Start of every realisation (e.g. :meth:`LayeringHydro1D.base_state`).
     tau_end, interval : float
-        Duration and output (kick) interval in ``tau``.
+        Duration and output (kick) interval in :math:`\tau`.
     realisations : int
         Independent realisations integrated together.
     dt : float, optional
         Runge-Kutta substep (default: ``interval`` divided into steps no longer than
-        ``1.5 / |lambda_max|`` of the grid's fastest linear mode).
+        :math:`1.5 / |\lambda_\text{max}|` of the grid's fastest linear mode).
 
     Returns
     -------
     (times, data)
-        ``times`` (K,) in ``tau``; ``data`` (realisations, K, 4, n) the fields
-        ``nu, u - zeta, w, theta`` after each kick and interval.
+        ``times`` (K,) in :math:`\tau`; ``data`` (realisations, K, 4, n) the fields
+        :math:`\nu, u - \zeta, w, \theta` after each kick and interval.
     """
     from .linear import layering_spectrum  # deferred: loads scipy
 

@@ -1,43 +1,54 @@
-"""Exact Kelvin (sheared-mode) amplitudes of the linearised hydrodynamics, stiff-safe.
+r"""Exact Kelvin (sheared-mode) amplitudes of the linearised hydrodynamics, stiff-safe.
 
-A Fourier label ``(k, q0)`` of the scaled wavevector (``xi``, ``zeta`` units) is sheared by
-the base flow: its lab wavevector is ``(k, q(tau))`` with ``q(tau) = q0 - k tau / eps``
-(``dq_y/dt = -eps q_x`` in the paper's units, ``tau = eps^2 t``).  Its four-component
-amplitude ``a = (dnu, du, dw, dtheta)`` obeys ``da/dtau = M_s(k, q(tau)) a`` with the scaled
-matrix ``M_s = M(eps k, eps q)/eps^2`` of :func:`~shearband.theory.linear.linear_matrix`.
+A Fourier label :math:`(k, q_0)` of the scaled wavevector (:math:`\xi`, :math:`\zeta` units)
+is sheared by the base flow: its lab wavevector is :math:`(k, q(\tau))` with
+:math:`q(\tau) = q_0 - k \tau / \varepsilon` (:math:`dq_y/dt = -\varepsilon q_x` in the
+paper's units, :math:`\tau = \varepsilon^2 t`).  Its four-component amplitude
+:math:`a = (\delta\nu, \delta u, \delta w, \delta\theta)` obeys
+:math:`da/d\tau = M_s(k, q(\tau)) a` with the scaled matrix
+:math:`M_s = M(\varepsilon k, \varepsilon q)/\varepsilon^2` of
+:func:`~shearband.theory.linear.linear_matrix`.
 
 **The Kelvin amplitude** (one definition, used by the TDGL's exact operator, the theory
-curve and the DEM comparison): the mode starts at ``tau = 0`` in the right eigenvector of
-the least-stable branch of ``M_s(k, q0)`` (for a complex pair, the member with
-``Im sigma >= 0``), and its scalar amplitude is the square root of its acoustic energy
+curve and the DEM comparison): the mode starts at :math:`\tau = 0` in the right eigenvector
+of the least-stable branch of :math:`M_s(k, q_0)` (for a complex pair, the member with
+:math:`\operatorname{Im} \sigma \ge 0`), and its scalar amplitude is the square root of its
+acoustic energy
 
 .. math::
 
-    A_K(\\tau) = \\sqrt{E(a(\\tau)) / E(a(0))},\\qquad
-    E(a) = \\frac{p'(\\nu_0)\\theta_0}{\\nu_0}|\\delta\\nu|^2
-           + \\nu_0 (|\\delta u|^2 + |\\delta w|^2) + \\frac{\\nu_0}{2\\theta_0}|\\delta\\theta|^2
+    A_K(\tau) = \sqrt{E(a(\tau)) / E(a(0))},\qquad
+    E(a) = \frac{p'(\nu_0)\theta_0}{\nu_0}|\delta\nu|^2
+           + \nu_0 (|\delta u|^2 + |\delta w|^2) + \frac{\nu_0}{2\theta_0}|\delta\theta|^2
 
-(:func:`energy_weights`).  ``E`` is positive definite and the evolution is invertible, so
-``A_K > 0`` for all ``tau``: no zero crossing, a finite rate
-``r = d ln A_K/dtau = Re(a^H W M_s a)/(a^H W a)`` everywhere.  In this norm the ideal
-acoustic part of ``M_s`` (pressure gradient against compression) is skew, so a sound wave
-does not make ``A_K`` oscillate; ``E`` changes only by dissipation, conduction and the
-shear coupling (the non-normal transient growth).  A projection on a fixed or instantaneous
-adjoint eigenvector, or a single field component, is not usable: the system is real in the
-variables ``(dnu, -i du, -i dw, dtheta)``, so those projections are real and cross zero
-hundreds of times per unit ``tau`` (measured at ``nu_0 = 0.18``, ``L = 189``).  For
-``k = 0`` the mode is an eigenmode and ``A_K = exp(Re sigma(q0) tau)`` exactly.
+(:func:`energy_weights`).  :math:`E` is positive definite and the evolution is invertible,
+so :math:`A_K > 0` for all :math:`\tau`: no zero crossing, a finite rate
+:math:`r = d \ln A_K/d\tau = \operatorname{Re}(a^H W M_s a)/(a^H W a)` everywhere.  In this
+norm the ideal acoustic part of :math:`M_s` (pressure gradient against compression) is skew,
+so a sound wave does not make :math:`A_K` oscillate; :math:`E` changes only by dissipation,
+conduction and the shear coupling (the non-normal transient growth).  A projection on a
+fixed or instantaneous adjoint eigenvector, or a single field component, is not usable: the
+system is real in the variables :math:`(\delta\nu, -i \delta u, -i \delta w, \delta\theta)`,
+so those projections are real and cross zero hundreds of times per unit :math:`\tau`
+(measured at :math:`\nu_0 = 0.18`, :math:`L = 189`).  For :math:`k = 0` the mode is an
+eigenmode and :math:`A_K = \exp(\operatorname{Re} \sigma(q_0) \tau)` exactly.
 
 **Integration** (:func:`kelvin_log_amplitude`): fourth-order Magnus steps
-``a <- expm(Omega) a`` with two Gauss points per step, ``Omega = h/2 (M_1 + M_2) +
-sqrt(3)/12 h^2 [M_2, M_1]``; the step is chosen so that the label's lab wavenumber moves by
-at most ``dq`` per step.  ``expm`` is exact for a frozen matrix, so the stiff fast branches
-(eigenvalues down to ``-10^7`` per ``tau`` at ``|q| ~ 10^4``) cost nothing in stability;
-after every step ``a`` is renormalised to ``E(a) = 1`` and ``ln A_K`` is accumulated, so
-nothing under- or overflows however far the mode is sheared away (``ln A_K`` reaches
-``-10^3`` and below within ``tau ~ 1`` at ``eps ~ 0.01``; the least-stable rate saturates at
-about ``-650`` per ``tau`` at large ``|q|`` for ``nu_0 = 0.18``, ``L = 189``: the mode is
-sheared away, but at a finite rate, unlike the quadratic form's ``-D q^2``).
+:math:`a \leftarrow \operatorname{expm}(\Omega) a` with two Gauss points per step,
+
+.. math::
+
+    \Omega = \frac{h}{2} (M_1 + M_2) + \frac{\sqrt{3}}{12} h^2 [M_2, M_1];
+
+the step is chosen so that the label's lab wavenumber moves by at most ``dq`` per step.
+:math:`\operatorname{expm}` is exact for a frozen matrix, so the stiff fast branches
+(eigenvalues down to :math:`-10^7` per :math:`\tau` at :math:`|q| \sim 10^4`) cost nothing
+in stability; after every step :math:`a` is renormalised to :math:`E(a) = 1` and
+:math:`\ln A_K` is accumulated, so nothing under- or overflows however far the mode is
+sheared away (:math:`\ln A_K` reaches :math:`-10^3` and below within :math:`\tau \sim 1` at
+:math:`\varepsilon \sim 0.01`; the least-stable rate saturates at about :math:`-650` per
+:math:`\tau` at large :math:`|q|` for :math:`\nu_0 = 0.18`, :math:`L = 189`: the mode is
+sheared away, but at a finite rate, unlike the quadratic form's :math:`-D q^2`).
 """
 
 from __future__ import annotations
@@ -62,12 +73,17 @@ __all__ = [
 
 
 def energy_weights(base: BaseState) -> np.ndarray:
-    """Diagonal weights ``W`` of the acoustic energy ``E(a) = a^H W a`` (raw fields).
+    r"""Diagonal weights :math:`W` of the acoustic energy :math:`E(a) = a^H W a` (raw fields).
 
-    ``W = (p'(nu_0) theta_0 / nu_0, nu_0, nu_0, nu_0 / (2 theta_0))`` for
-    ``a = (dnu, du, dw, dtheta)`` (``u, w`` in ``U/2``, ``theta`` in ``U^2/4``).  With these
-    weights the pressure terms of the momentum equations and the compression terms of the
-    density and temperature equations form a skew-Hermitian part of ``W M``.
+    .. math::
+
+        W = \operatorname{diag}\left(\frac{p'(\nu_0) \theta_0}{\nu_0}, \nu_0, \nu_0,
+            \frac{\nu_0}{2 \theta_0}\right)
+
+    for :math:`a = (\delta\nu, \delta u, \delta w, \delta\theta)` (:math:`u, w` in
+    :math:`U/2`, :math:`\theta` in :math:`U^2/4`).  With these weights the pressure terms of
+    the momentum equations and the compression terms of the density and temperature
+    equations form a skew-Hermitian part of :math:`W M`.
     """
     c = base.closures
     nu0, th = base.nu0, base.theta0
@@ -75,12 +91,14 @@ def energy_weights(base: BaseState) -> np.ndarray:
 
 
 def scaled_matrix(base: BaseState, kxi: Any, q: Any, coef: dict | None = None) -> np.ndarray:
-    """``M_s(k, q) = M(eps k, eps q)/eps^2`` (rates per ``tau``), shape ``k.shape + (4, 4)``.
+    r""":math:`M_s(k, q) = M(\varepsilon k, \varepsilon q)/\varepsilon^2` (rates per :math:`\tau`).
+
+    The shape is ``k.shape + (4, 4)``.
 
     Parameters
     ----------
     kxi, q : float or arrays (broadcast)
-        Scaled lab wavevector (``xi`` and ``zeta`` units).
+        Scaled lab wavevector (:math:`\xi` and :math:`\zeta` units).
     coef : dict, optional
         :func:`~shearband.theory.linear.matrix_coefficients` of ``base`` (computed if absent).
     """
@@ -102,10 +120,28 @@ def scaled_matrix(base: BaseState, kxi: Any, q: Any, coef: dict | None = None) -
 
 
 def least_stable_mode(base: BaseState, kxi: Any, q: Any) -> tuple[np.ndarray, np.ndarray]:
-    """Least-stable eigenvalue (per ``tau``) and right eigenvector of ``M_s(k, q)``.
+    r"""Least-stable eigenvalue (per :math:`\tau`) and right eigenvector of :math:`M_s(k, q)`.
 
-    For a complex pair the member with ``Im sigma >= 0``; eigenvectors normalised to
-    ``E(phi) = 1`` (:func:`energy_weights`).  Vectorised over broadcast ``kxi, q``.
+    For a complex pair the member with :math:`\operatorname{Im} \sigma \ge 0`; eigenvectors
+    normalised to :math:`E(\phi) = 1` (:func:`energy_weights`).  Vectorised over broadcast
+    ``kxi, q``.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    kxi : array_like
+        Scaled streamwise wavenumbers :math:`k` (in :math:`\xi` units).
+    q : array_like
+        Scaled cross-stream wavenumbers :math:`q` (in :math:`\zeta` units).
+
+    Returns
+    -------
+    sigma : numpy.ndarray
+        Complex eigenvalues per unit :math:`\tau`, of the broadcast shape.
+    phi : numpy.ndarray
+        Right eigenvectors of :math:`(\delta\nu, \delta u, \delta w, \delta\theta)`, shape
+        ``broadcast + (4,)``.
     """
     m = scaled_matrix(base, kxi, q)
     ev, vr = np.linalg.eig(m)
@@ -122,7 +158,25 @@ def least_stable_mode(base: BaseState, kxi: Any, q: Any) -> tuple[np.ndarray, np
 
 
 def adiabatic_rate(base: BaseState, kxi: Any, q: Any) -> np.ndarray:
-    """``Re sigma`` of the least-stable branch of ``M_s(k, q)`` (per ``tau``, vectorised)."""
+    r""":math:`\operatorname{Re} \sigma` of the least-stable branch of :math:`M_s(k, q)`.
+
+    Per unit :math:`\tau`, vectorised.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    kxi : array_like
+        Scaled streamwise wavenumbers :math:`k` (in :math:`\xi` units).
+    q : array_like
+        Scaled cross-stream wavenumbers :math:`q` (in :math:`\zeta` units); broadcasts with
+        ``kxi``.
+
+    Returns
+    -------
+    numpy.ndarray
+        :math:`\operatorname{Re} \sigma` per unit :math:`\tau`, of the broadcast shape.
+    """
     return least_stable_mode(base, kxi, q)[0].real
 
 
@@ -225,27 +279,30 @@ def kelvin_log_amplitude(
     max_step: float = 2e-3,
     start: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``ln A_K(tau)`` and the rate ``d ln A_K/dtau`` of Kelvin labels (module docstring).
+    r""":math:`\ln A_K(\tau)` and the rate :math:`d \ln A_K/d\tau` of Kelvin labels.
+
+    The Kelvin amplitude :math:`A_K` is defined in the module docstring.
 
     Parameters
     ----------
     base : BaseState
     kxi, q0 : float or arrays (broadcast)
-        Scaled wavevector of each label at ``tau = 0`` (``xi``, ``zeta`` units).
+        Scaled wavevector of each label at :math:`\tau = 0` (:math:`\xi`, :math:`\zeta` units).
     taus : array
-        Increasing output times, ``taus[0] >= 0`` (units ``tau``).
+        Increasing output times, ``taus[0] >= 0`` (units :math:`\tau`).
     dq : float
-        Largest change of a label's lab wavenumber per Magnus step (``zeta`` units); the
-        step is ``min(max_step, dq eps / max|k|)``.
+        Largest change of a label's lab wavenumber per Magnus step (:math:`\zeta` units); the
+        step is :math:`\min(h_\text{max}, \delta q \, \varepsilon / \max |k|)`.
     max_step : float
-        Largest step (units ``tau``).
+        Largest step :math:`h_\text{max}` (units :math:`\tau`).
     start : array (..., 4), optional
         Start vectors (default: the least-stable eigenvector at ``(k, q0)``).
 
     Returns
     -------
     (lam, rate) : arrays of shape ``broadcast(kxi, q0).shape + (len(taus),)``
-        ``lam = ln A_K`` (``A_K(0) = 1``) and ``d lam/dtau`` (per ``tau``).
+        :math:`\lambda = \ln A_K` (:math:`A_K(0) = 1`) and :math:`d\lambda/d\tau` (per
+        :math:`\tau`).
     """
     if not (math.isfinite(dq) and dq > 0):
         raise ValueError(f"dq = {dq!r} is outside the valid range (0, inf)")
@@ -290,10 +347,34 @@ def kelvin_node_table(
     dq: float = 0.1,
     max_step: float = 2e-3,
 ) -> tuple[float, np.ndarray, np.ndarray]:
-    """``ln A_K`` and its rate on the uniform Magnus grid of one ``k`` row (for the TDGL).
+    r""":math:`\ln A_K` and its rate on the uniform Magnus grid of one :math:`k` row (for the TDGL).
 
-    Returns ``(h, lam, rate)`` with ``lam, rate`` of shape ``(len(q0), n + 1)`` at
-    ``tau = j h``, ``j = 0..n``, ``n h >= t_end``.
+    The grid is :math:`\tau = j h`, :math:`j = 0, \dots, n`, with :math:`n h \ge \tau_\text{end}`.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    kxi : float
+        Scaled streamwise wavenumber :math:`k` of the row (in :math:`\xi` units).
+    q0 : numpy.ndarray
+        Initial scaled cross-stream wavenumbers :math:`q_0` (in :math:`\zeta` units).
+    t_end : float
+        End of the table, in :math:`\tau`.
+    dq : float
+        Largest change of :math:`q` per step (limits :math:`h` to
+        :math:`\delta q \, \varepsilon / |k|`).
+    max_step : float
+        Largest step :math:`h`, in :math:`\tau`.
+
+    Returns
+    -------
+    h : float
+        The step, in :math:`\tau`.
+    lam : numpy.ndarray
+        :math:`\ln A_K`, shape ``(len(q0), n + 1)``.
+    rate : numpy.ndarray
+        :math:`d \ln A_K / d\tau` per unit :math:`\tau`, same shape.
     """
     q0 = np.asarray(q0, dtype=float).ravel()
     kf = np.full(q0.size, float(kxi))
@@ -315,28 +396,31 @@ def kelvin_node_table(
 def kelvin_decay_table(
     base: BaseState, kr: float, q0: np.ndarray, horizon: float, dq: float, dead: float
 ) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
-    """Exact ``ln A_K`` tables of the labels ``(kr, q0)`` on one Magnus grid, each ending
-    once it has decayed below ``e^{-dead}`` (the exact Lees-Edwards operator of the TDGL).
+    r"""Exact :math:`\ln A_K` tables of the labels ``(kr, q0)`` on one Magnus grid.
+
+    Each table ends once it has decayed below :math:`e^{-\text{dead}}` (the exact Lees-Edwards
+    operator of the TDGL).
 
     Parameters
     ----------
     base : BaseState
     kr : float
-        Scaled ``k`` of the row (``xi`` units, ``kr > 0``).
+        Scaled :math:`k` of the row (:math:`\xi` units, > 0).
     q0 : array (C,)
-        Scaled ``q`` of the labels at ``tau = 0`` (``zeta`` units).
+        Scaled :math:`q` of the labels at :math:`\tau = 0` (:math:`\zeta` units).
     horizon : float
-        End of the tables (units ``tau``).
+        End of the tables (units :math:`\tau`).
     dq : float
-        Largest change of a label's lab wavenumber per Magnus step (``zeta`` units).
+        Largest change of a label's lab wavenumber per Magnus step (:math:`\zeta` units).
     dead : float
-        A label's table ends once ``ln A_K < -dead``.
+        A label's table ends once :math:`\ln A_K < -\text{dead}`.
 
     Returns
     -------
     (h, lam, rate, ends)
-        The Magnus step ``h`` (``tau``), ``ln A_K`` and its rate (per ``tau``) at ``tau = j h``
-        (arrays (C, n + 1)), and ``ends[c]``, the last node index of label ``c``.
+        The Magnus step :math:`h` (in :math:`\tau`), :math:`\ln A_K` and its rate (per
+        :math:`\tau`) at :math:`\tau = j h` (arrays (C, n + 1)), and ``ends[c]``, the last node
+        index of label ``c``.
     """
     eps = base.eps
     hmax = min(2e-3, dq * eps / kr)

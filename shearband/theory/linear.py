@@ -1,23 +1,26 @@
-"""Exact linearisation of Eqs. (hy1)-(hy4) about the uniform shear state.
+r"""Exact linearisation of Eqs. (hy1)-(hy4) about the uniform shear state.
 
-A perturbation ``(dnu, du, dw, dtheta) exp(i k_x x + i k_y y)`` of the base state
-``(nu_0, eps y, 0, theta_0)`` obeys, in the frame that streams with the base flow
-(``d/dt = partial_t + eps y partial_x``), ``d a/dt = M(k_x, k_y) a`` with the 4x4
-matrix of :func:`linear_matrix` (paper units, time ``2d/U``).  The streaming makes
-the wavevector of a non-layering mode time dependent, ``k_y(t) = k_y0 - eps k_x t``
-(Kelvin modes, :func:`kelvin_evolution`); layering modes (``k_x = 0``) have a
-constant matrix and an exponential spectrum (:func:`layering_spectrum`).
+A perturbation :math:`(\delta\nu, \delta u, \delta w, \delta\theta) \exp(i k_x x + i k_y y)`
+of the base state :math:`(\nu_0, \varepsilon y, 0, \theta_0)` obeys, in the frame that
+streams with the base flow (:math:`d/dt = \partial_t + \varepsilon y \partial_x`),
+:math:`d a/dt = M(k_x, k_y) a` with the 4x4 matrix of :func:`linear_matrix` (paper units,
+time :math:`2d/U`).  The streaming makes the wavevector of a non-layering mode time
+dependent, :math:`k_y(t) = k_{y0} - \varepsilon k_x t` (Kelvin modes,
+:func:`kelvin_evolution`); layering modes (:math:`k_x = 0`) have a constant matrix and an
+exponential spectrum (:func:`layering_spectrum`).
 
-Scaled quantities follow the paper: ``q = k/eps`` (wavenumber in ``zeta = eps y``),
-``sigma = s/eps^2`` (growth rate in ``tau = eps^2 t``).  In a box of side ``L =
-2/eps`` the periodic layering wavenumbers are ``q = pi n`` (``zeta`` in [-1, 1)).
+Scaled quantities follow the paper: :math:`q = k/\varepsilon` (wavenumber in
+:math:`\zeta = \varepsilon y`), :math:`\sigma = s/\varepsilon^2` (growth rate in
+:math:`\tau = \varepsilon^2 t`).  In a box of side :math:`L = 2/\varepsilon` the periodic
+layering wavenumbers are :math:`q = \pi n` (:math:`\zeta \in [-1, 1)`).
 
 Eigenvector convention (:class:`CriticalMode`): the paper's form
-``phi_qc = (nu_qc, i u_qc, i w_qc, theta_qc)`` in the *raw* fields (``nu``, ``u``
-and ``w`` in ``U/2``, ``theta`` in ``U^2/4``), normalised to ``nu_qc = 1``.  For a
-real critical eigenvalue the reflection symmetry ``y -> -y, u -> -u, w -> -w``
-makes ``nu_qc, u_qc, w_qc, theta_qc`` real.  The adjoint ``psi`` satisfies
-``psi^H M = s psi^H`` and ``psi^H phi = 1``.
+:math:`\phi_{q_c} = (\nu_{q_c}, i u_{q_c}, i w_{q_c}, \theta_{q_c})` in the *raw* fields
+(:math:`\nu`; :math:`u` and :math:`w` in :math:`U/2`, :math:`\theta` in :math:`U^2/4`),
+normalised to :math:`\nu_{q_c} = 1`.  For a real critical eigenvalue the reflection symmetry
+:math:`y \to -y, u \to -u, w \to -w` makes :math:`\nu_{q_c}, u_{q_c}, w_{q_c}, \theta_{q_c}`
+real.  The adjoint :math:`\psi` satisfies :math:`\psi^H M = s \psi^H` and
+:math:`\psi^H \phi = 1`.
 """
 
 from __future__ import annotations
@@ -40,33 +43,44 @@ FIELDS: tuple[str, ...] = ("nu", "u", "w", "theta")
 
 
 def linear_matrix(base: BaseState, kx: float, ky: float) -> np.ndarray:
-    """The 4x4 matrix of the linearised Eqs. (hy1)-(hy4) at wavevector ``(kx, ky)``.
+    r"""The 4x4 matrix of the linearised Eqs. (hy1)-(hy4) at wavevector :math:`(k_x, k_y)`.
 
     Parameters
     ----------
     base : BaseState
         Uniform shear state.
     kx, ky : float
-        Wavevector in ``1/d`` (unscaled); ``kx = 0`` gives the layering modes.
+        Wavevector in :math:`1/d` (unscaled); :math:`k_x = 0` gives the layering modes.
 
     Returns
     -------
     numpy.ndarray
-        Complex ``(4, 4)`` matrix ``M`` with ``d(dnu, du, dw, dtheta)/dt = M a`` in
-        the streaming frame (time ``2d/U``).
+        Complex ``(4, 4)`` matrix :math:`M` with
+        :math:`d(\delta\nu, \delta u, \delta w, \delta\theta)/dt = M a` in the streaming
+        frame (time :math:`2d/U`).
 
     Notes
     -----
-    With ``D = i(kx du + ky dw)``, ``de_xx = -de_yy = i(kx du - ky dw)/2``,
-    ``de_xy = i(ky du + kx dw)/2`` and ``s0 = theta_0^{1/2}``:
+    With :math:`D = i(k_x \delta u + k_y \delta w)`,
+    :math:`\delta e_{xx} = -\delta e_{yy} = i(k_x \delta u - k_y \delta w)/2`,
+    :math:`\delta e_{xy} = i(k_y \delta u + k_x \delta w)/2` and
+    :math:`s_0 = \theta_0^{1/2}`:
 
-    * ``dP_ii = p' theta_0 dnu + p dtheta - xi s0 D - eta s0 de_ii``,
-    * ``dP_xy = -(eta' s0 dnu + eta dtheta/(2 s0)) eps/2 - eta s0 de_xy``,
-    * ``nu0 (du' + eps dw) = -i(kx dP_xx + ky dP_xy)``, ``nu0 dw' = -i(kx dP_xy + ky dP_yy)``,
-    * ``(nu0/2) dtheta' = -eps dP_xy - p theta_0 D + eta s0 (eps/2) i (ky du + kx dw)
-      - k^2 (kappa s0 dtheta + lambda s0^3 dnu) - dchi``,
-    * ``dchi = [(C nu^2 g)' s0^3 dnu + 1.5 C nu^2 g s0 dtheta] - C' nu^2 g theta_0 D``
-      (``C`` a constant for Table I, ``C(nu)`` for measured closures).
+    .. math::
+
+        \delta P_{ii} &= p' \theta_0 \delta\nu + p \delta\theta - \xi s_0 D
+            - \eta s_0 \delta e_{ii}, \\
+        \delta P_{xy} &= -\left(\eta' s_0 \delta\nu + \frac{\eta \delta\theta}{2 s_0}\right)
+            \frac{\varepsilon}{2} - \eta s_0 \delta e_{xy}, \\
+        \nu_0 (\delta u' + \varepsilon \delta w) &= -i(k_x \delta P_{xx} + k_y \delta P_{xy}),
+        \qquad \nu_0 \delta w' = -i(k_x \delta P_{xy} + k_y \delta P_{yy}), \\
+        \frac{\nu_0}{2} \delta\theta' &= -\varepsilon \delta P_{xy} - p \theta_0 D
+            + \eta s_0 \frac{\varepsilon}{2} i (k_y \delta u + k_x \delta w)
+            - k^2 (\kappa s_0 \delta\theta + \lambda s_0^3 \delta\nu) - \delta\chi, \\
+        \delta\chi &= (C \nu^2 g)' s_0^3 \delta\nu + \tfrac{3}{2} C \nu^2 g s_0 \delta\theta
+            - C' \nu^2 g \theta_0 D
+
+    (:math:`C` a constant for Table I, :math:`C(\nu)` for measured closures).
     """
     c = base.closures
     nu0, eps, th = base.nu0, base.eps, base.theta0
@@ -107,21 +121,34 @@ def linear_matrix(base: BaseState, kx: float, ky: float) -> np.ndarray:
 
 
 def layering_matrix(base: BaseState, q: float) -> np.ndarray:
-    """Layering matrix (``k_x = 0``) at scaled wavenumber ``q = k/eps``, in ``tau`` units.
+    r"""Layering matrix (:math:`k_x = 0`) at scaled wavenumber :math:`q = k/\varepsilon`.
 
-    Returns ``M(0, eps q) / eps^2`` (so its eigenvalues are the paper's ``sigma``).
+    In :math:`\tau` units.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    q : float
+        Scaled wavenumber :math:`q = k/\varepsilon` (in :math:`\zeta` units).
+
+    Returns
+    -------
+    numpy.ndarray
+        :math:`M(0, \varepsilon q) / \varepsilon^2`, shape ``(4, 4)`` (its eigenvalues are
+        the paper's :math:`\sigma`, per unit :math:`\tau`).
     """
     return linear_matrix(base, 0.0, base.eps * q) / base.eps**2
 
 
 def layering_spectrum(base: BaseState, q) -> np.ndarray:
-    """Eigenvalues ``sigma(q)`` (scaled by ``eps^2``) of the layering modes.
+    r"""Eigenvalues :math:`\sigma(q)` (scaled by :math:`\varepsilon^2`) of the layering modes.
 
     Parameters
     ----------
     base : BaseState
     q : float or array
-        Scaled wavenumbers (``zeta`` units); the box allows ``q = pi n``.
+        Scaled wavenumbers (:math:`\zeta` units); the box allows :math:`q = \pi n`.
 
     Returns
     -------
@@ -137,17 +164,43 @@ def layering_spectrum(base: BaseState, q) -> np.ndarray:
 
 
 def leading_growth_rate(base: BaseState, q: float) -> float:
-    """``max Re sigma(q)`` over the four layering branches."""
+    r""":math:`\max \operatorname{Re} \sigma(q)` over the four layering branches.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    q : float
+        Scaled wavenumber :math:`q = k/\varepsilon` (in :math:`\zeta` units).
+
+    Returns
+    -------
+    float
+        The rate per unit :math:`\tau`.
+    """
     return float(layering_spectrum(base, q)[..., 0].real)
 
 
 def check_q_grid(q_grid: np.ndarray, rates: np.ndarray) -> int:
-    """Index of the maximum of ``rates`` on ``q_grid``; error if it sits on an end.
+    r"""Index of the maximum of ``rates`` on ``q_grid``; error if it sits on an end.
+
+    Parameters
+    ----------
+    q_grid : numpy.ndarray
+        Increasing positive scaled wavenumbers :math:`q` (at least 3).
+    rates : numpy.ndarray
+        Growth rates on the grid (per unit :math:`\tau`).
+
+    Returns
+    -------
+    int
+        Index of the maximum.
 
     Raises
     ------
     ValueError
-        If the maximum lies at the first or last grid point (the grid misses it).
+        If ``q_grid`` is not an increasing positive 1D array of at least 3 wavenumbers, or the
+        maximum lies at the first or last grid point (the grid misses it).
     """
     q_grid = np.asarray(q_grid, dtype=float)
     if q_grid.ndim != 1 or q_grid.size < 3 or np.any(np.diff(q_grid) <= 0):
@@ -166,14 +219,17 @@ def check_q_grid(q_grid: np.ndarray, rates: np.ndarray) -> int:
 
 
 def continuous_maximum(base: BaseState, q_grid: np.ndarray | None = None) -> tuple[float, float]:
-    """The wavenumber ``q_c`` maximising ``Re sigma(q)`` and ``sigma_c`` (continuous ``q``).
+    r"""The wavenumber :math:`q_c` maximising :math:`\operatorname{Re} \sigma(q)`.
+
+    Over continuous :math:`q`; also gives :math:`\sigma_c = \sigma(q_c)`.
 
     Parameters
     ----------
     base : BaseState
     q_grid : array, optional
-        Scan grid (default: 400 log-spaced points from ``pi/8`` to ``pi/eps``, i.e.
-        wavelengths from 16 box lengths down to 2 d); the maximum must lie inside.
+        Scan grid (default: 400 log-spaced points from :math:`\pi/8` to
+        :math:`\pi/\varepsilon`, i.e. wavelengths from 16 box lengths down to :math:`2 d`); the
+        maximum must lie inside.
 
     Returns
     -------
@@ -194,10 +250,25 @@ def continuous_maximum(base: BaseState, q_grid: np.ndarray | None = None) -> tup
 
 
 def discrete_maximum(base: BaseState, n_max: int | None = None) -> tuple[float, float, int]:
-    """``q_c = pi n`` maximising ``Re sigma`` over the box's allowed wavenumbers.
+    r""":math:`q_c = \pi n` maximising :math:`\operatorname{Re} \sigma` over the box's wavenumbers.
 
-    Returns ``(q_c, sigma_c, n)``; ``n`` ranges over ``1 .. n_max`` (default ``L/4``:
-    wavelengths down to 4 d).
+    The mode number :math:`n` ranges over :math:`1, \dots, n_\text{max}`.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    n_max : int, optional
+        Highest mode number (default :math:`L/4`: wavelengths down to :math:`4 d`).
+
+    Returns
+    -------
+    q_c : float
+        Scaled wavenumber :math:`\pi n` of the maximum.
+    sigma_c : float
+        Its :math:`\operatorname{Re} \sigma`, per unit :math:`\tau`.
+    n : int
+        Its mode number.
     """
     L = base.box_length
     if n_max is None:
@@ -210,18 +281,19 @@ def discrete_maximum(base: BaseState, n_max: int | None = None) -> tuple[float, 
 
 @dataclass(frozen=True)
 class CriticalMode:
-    """Leading layering eigenmode at ``q`` (scaled units).
+    r"""Leading layering eigenmode at :math:`q` (scaled units).
 
     Attributes
     ----------
     q : float
-        Scaled wavenumber (``zeta`` units).
+        Scaled wavenumber (:math:`\zeta` units).
     sigma : complex
-        Eigenvalue scaled by ``eps^2``.
+        Eigenvalue scaled by :math:`\varepsilon^2` (per unit :math:`\tau`).
     phi : numpy.ndarray
-        Right eigenvector of the raw fields ``(dnu, du, dw, dtheta)``, ``dnu = 1``.
+        Right eigenvector of the raw fields :math:`(\delta\nu, \delta u, \delta w, \delta\theta)`,
+        :math:`\delta\nu = 1`.
     psi : numpy.ndarray
-        Adjoint (left) eigenvector with ``psi^H phi = 1``.
+        Adjoint (left) eigenvector with :math:`\psi^H \phi = 1`.
     """
 
     q: float
@@ -241,7 +313,21 @@ class CriticalMode:
 
 
 def critical_mode(base: BaseState, q: float) -> CriticalMode:
-    """Leading eigenpair of the layering matrix at ``q`` with the documented normalisation."""
+    r"""Leading eigenpair of the layering matrix at ``q`` with the documented normalisation.
+
+    Parameters
+    ----------
+    base : BaseState
+        Uniform shear state.
+    q : float
+        Scaled wavenumber :math:`q = k/\varepsilon` (in :math:`\zeta` units).
+
+    Returns
+    -------
+    CriticalMode
+        Eigenvalue per unit :math:`\tau`, eigenvector with :math:`\delta\nu = 1` and
+        adjoint with :math:`\psi^H \phi = 1`.
+    """
     M = layering_matrix(base, q)
     ev, vr = np.linalg.eig(M)
     j = int(np.argmax(ev.real))
@@ -259,9 +345,13 @@ def critical_mode(base: BaseState, q: float) -> CriticalMode:
 
 
 def matrix_coefficients(base: BaseState) -> dict[str, np.ndarray]:
-    """Exact polynomial form ``M = A0 + kx Ax + ky Ay + kx^2 Axx + kx ky Axy + ky^2 Ayy``.
+    r"""Exact polynomial form of the linear matrix.
 
-    :func:`linear_matrix` is a polynomial of degree 2 in ``(kx, ky)``; the six
+    .. math::
+
+        M = A_0 + k_x A_x + k_y A_y + k_x^2 A_{xx} + k_x k_y A_{xy} + k_y^2 A_{yy}
+
+    :func:`linear_matrix` is a polynomial of degree 2 in :math:`(k_x, k_y)`; the six
     coefficient matrices follow exactly from its values at six points.
     """
     f = lambda a, b: linear_matrix(base, a, b)  # noqa: E731
@@ -275,7 +365,21 @@ def matrix_coefficients(base: BaseState) -> dict[str, np.ndarray]:
 
 
 def batched_matrix(coef: dict[str, np.ndarray], kx, ky) -> np.ndarray:
-    """``M(kx, ky)`` for arrays of wavevectors, shape ``kx.shape + (4, 4)``."""
+    """:math:`M(k_x, k_y)` for arrays of wavevectors, shape ``kx.shape + (4, 4)``.
+
+    Parameters
+    ----------
+    coef : dict of numpy.ndarray
+        The matrix coefficients (``"A0"``, ``"Ax"``, ``"Ay"``, ``"Axx"``, ``"Axy"``, ``"Ayy"``) of
+        :func:`matrix_coefficients`.
+    kx, ky : array_like
+        Wavevector components, in :math:`1/d`; they broadcast.
+
+    Returns
+    -------
+    numpy.ndarray
+        The matrices per unit time :math:`2d/U`, shape ``broadcast(kx, ky).shape + (4, 4)``.
+    """
     kx = np.asarray(kx, dtype=float)[..., None, None]
     ky = np.asarray(ky, dtype=float)[..., None, None]
     return (
@@ -297,17 +401,18 @@ def kelvin_evolution(
     rtol: float = 1e-11,
     atol: float = 1e-15,
 ) -> np.ndarray:
-    """Integrate sheared (Kelvin) modes, ``k_y(t) = ky0 - eps kx t``, all at once.
+    r"""Integrate sheared (Kelvin) modes, :math:`k_y(t) = k_{y0} - \varepsilon k_x t`, all at once.
 
     Parameters
     ----------
     base : BaseState
     kx, ky0 : float or arrays (broadcast)
-        Wavevectors at ``t = 0`` in ``1/d`` (unscaled).
+        Wavevectors at :math:`t = 0` in :math:`1/d` (unscaled).
     t_eval : array
-        Output times in ``2d/U`` (increasing, starting at 0).
+        Output times in :math:`2d/U` (increasing, starting at 0).
     a0 : array (4,)
-        Initial amplitudes ``(dnu, du, dw, dtheta)`` (the same for every mode).
+        Initial amplitudes :math:`(\delta\nu, \delta u, \delta w, \delta\theta)` (the same for
+        every mode).
 
     Returns
     -------
