@@ -1,63 +1,48 @@
-r"""ETDRK4 for the hybrid TDGL: weights, stage kernels and one step on Fourier coefficients.
+"""ETDRK4 for the hybrid TDGL: weights, stage kernels and one step on Fourier coefficients.
 
 The hybrid TDGL equations split into a linear part that is diagonal in Fourier space and a
 local nonlinearity,
 
-.. math::
+    dA_k/dtau = L_k(tau) A_k + N_k(A, tau),
+    L_k(tau) = sigma_c + D1(tau) S_xixi(k) + D2(tau) S_xizeta(k) + D S_zetazeta(k),
 
-    \frac{dA_k}{d\tau} &= L_k(\tau) A_k + N_k(A, \tau), \\
-    L_k(\tau) &= \sigma_c + D_1(\tau) S_{\xi\xi}(k) + D_2(\tau) S_{\xi\zeta}(k)
-        + D S_{\zeta\zeta}(k),
-
-with the symbols :math:`S` of :func:`~shearband.tdgl.grid.fourier_symbols` (spectral, or
-those of py-pde's second-order finite differences so that results compare with the built-in
+with the symbols ``S`` of :func:`~shearband.tdgl.grid.fourier_symbols` (spectral, or those
+of py-pde's second-order finite differences so that results compare with the built-in
 solvers on the same discretisation).
 
 Scheme
 ------
-Cox-Matthews ETDRK4 in the Kassam-Trefethen form.  :math:`L` depends on time through
-:math:`D_1`, :math:`D_2`; its integral over a step is :meth:`TimeCoefficient.integral
+Cox-Matthews ETDRK4 in the Kassam-Trefethen form.  ``L`` depends on time through ``D1``,
+``D2``; its integral over a step is :meth:`TimeCoefficient.integral
 <shearband.tdgl.time_coefficients.TimeCoefficient.integral>` (exact for constants and
-tables, adaptive quadrature otherwise).  With :math:`\Lambda_k(s) = \int_t^{t+s} L_k` and
-the step average :math:`\bar L = \Lambda(h)/h` the substitution :math:`A(t+s) = G(s) y(s)`,
-:math:`G(s) = \exp(\Lambda(s) - s \bar L)` turns the step into
-:math:`y' = \bar L y + N(G y)/G` with constant :math:`\bar L` and :math:`G(0) = G(h) = 1`, so
-standard ETDRK4 applies with one extra factor :math:`G(h/2)` at the half-step stages.  The
-scheme is exact for the linear problem (each Fourier mode is multiplied by
-:math:`\exp(\Lambda_k(h))`) and fourth order in :math:`h` otherwise.  For constant
-:math:`D_1`, :math:`D_2`, :math:`G = 1` and this is plain ETDRK4.
+tables, adaptive quadrature otherwise).  With ``Lambda_k(s) = int_t^{t+s} L_k`` and the step
+average ``Lbar = Lambda(h)/h`` the substitution ``A(t+s) = G(s) y(s)``,
+``G(s) = exp(Lambda(s) - s Lbar)`` turns the step into ``y' = Lbar y + N(G y)/G`` with
+constant ``Lbar`` and ``G(0) = G(h) = 1``, so standard ETDRK4 applies with one extra factor
+``G(h/2)`` at the half-step stages.  The scheme is exact for the linear problem (each
+Fourier mode is multiplied by ``exp(Lambda_k(h))``) and fourth order in ``h`` otherwise.
+For constant ``D1``, ``D2``, ``G = 1`` and this is plain ETDRK4.
 
-The weights
-
-.. math::
-
-    f_1 = h(\varphi_1 - 3 \varphi_2 + 4 \varphi_3), \quad
-    f_2 = h(\varphi_2 - 2 \varphi_3), \quad
-    f_3 = h(4 \varphi_3 - \varphi_2), \quad
-    Q = \tfrac{h}{2} \varphi_1(z/2)
-
-are computed per mode: a 30-term Taylor series for :math:`|z| < 1` and the Kassam-Trefethen
-closed forms otherwise (relative error at most :math:`10^{-13}`, checked in the tests
-against 50-digit values and the contour integral :func:`etdrk4_weights_contour`).  That is
-cheaper than the contour integral (one exponential per mode instead of 32), which matters
-because time-dependent :math:`D_1`, :math:`D_2` need new weights every step.
+The weights ``f1 = h(phi1 - 3 phi2 + 4 phi3)``, ``f2 = h(phi2 - 2 phi3)``,
+``f3 = h(4 phi3 - phi2)``, ``Q = (h/2) phi1(z/2)`` are computed per mode: a 30-term Taylor
+series for ``|z| < 1`` and the Kassam-Trefethen closed forms otherwise (relative error
+<= 1e-13, checked in the tests against 50-digit values and the contour integral
+:func:`etdrk4_weights_contour`).  That is cheaper than the contour integral (one
+exponential per mode instead of 32), which matters because time-dependent ``D1``, ``D2``
+need new weights every step.
 
 Backends (py-pde's names): ``numba`` runs the weights, the nonlinearity and the stage
 combinations in small cached numba kernels; ``numpy`` runs the same arithmetic as numpy
 array expressions and evaluates the nonlinearity with the equation's own
 :meth:`~shearband.tdgl.pdes.HybridTDGLBase.nonlinear_term` (nothing of this module is
 compiled).  Exception on both backends: with a Lees-Edwards operator (``kelvin`` not
-``"none"``) the weights and :math:`\Lambda_k` come from the cached numba kernels of
+``"none"``) the weights and ``Lambda_k`` come from the cached numba kernels of
 :mod:`.kelvin_weights` (there is no numpy version: a per-mode window and panel count do not
 vectorise, and a numpy loop over modes would cost seconds per step), so the numpy backend
 then loads (or, on a cold cache, compiles) those kernels.  FFTs use
 :mod:`scipy.fft` (``workers`` threads) on both: numba has no FFT in nopython mode
 (``numpy.fft`` is not supported there; rocket-fft would be an extra dependency), and pocketfft
 through scipy is as fast as it gets without FFTW.
-
-The module is longer than 600 lines because of its documentation: about a third of its
-lines are docstrings (the tableau, the weights, every parameter with its unit); the code
-and comments are under 500 lines.
 """
 
 from __future__ import annotations
@@ -288,26 +273,8 @@ def etdrk4_weights(lin: np.ndarray, h: float) -> tuple[np.ndarray, ...]:
 
 
 def etdrk4_weights_contour(lin: np.ndarray, h: float, m: int = 64) -> tuple[np.ndarray, ...]:
-    r"""Reference weights from the Kassam-Trefethen contour integral.
-
-    The integral takes ``m`` points on a unit circle around each :math:`h L_k`; used to test
-    :func:`etdrk4_weights`.
-
-    Parameters
-    ----------
-    lin : numpy.ndarray
-        The linear rates :math:`L_k` per unit :math:`\tau` (complex).
-    h : float
-        Step length, in :math:`\tau`.
-    m : int
-        Number of contour points.
-
-    Returns
-    -------
-    tuple of numpy.ndarray
-        :math:`e^{h L}`, :math:`e^{h L/2}`, :math:`Q`, :math:`f_1`, :math:`f_2`, :math:`f_3`, of
-        the shape of ``lin``.
-    """
+    """Reference weights from the Kassam-Trefethen contour integral (``m`` points on a
+    unit circle around each ``h L_k``); used to test :func:`etdrk4_weights`."""
     lin = np.asarray(lin, dtype=complex)
     r = np.exp(2j * np.pi * (np.arange(1, m + 1) - 0.5) / m)  # full circle: complex L
     lr = h * lin[..., None] + r
@@ -372,26 +339,7 @@ class StepWeights:
         g: np.ndarray = _EMPTY,
         g_inv: np.ndarray = _EMPTY,
     ) -> StepWeights:
-        r"""Weights of a diagonal operator (stage :math:`c` shares the half-step weights).
-
-        Parameters
-        ----------
-        e : numpy.ndarray
-            Full-step factor :math:`e^{\Lambda(h)}`.
-        e_half : numpy.ndarray
-            Half-step factor :math:`E_{1/2}`.
-        q_half : numpy.ndarray
-            Half-step weight :math:`Q = (h/2) \varphi_1`.
-        f1, f2, f3 : numpy.ndarray
-            Final-combination weights :math:`f_1, f_2, f_3` (in :math:`\tau`).
-        g, g_inv : numpy.ndarray
-            Mid-step correction :math:`G(h/2)` and its inverse (empty: none).
-
-        Returns
-        -------
-        StepWeights
-            The tableau, with stage :math:`c` using the weights of :math:`a` and :math:`b`.
-        """
+        """Weights of a diagonal operator (stage ``c`` shares the half-step weights)."""
         return cls(e, e_half, q_half, e_half, q_half, f1, f2, f3, g, g_inv)
 
     @classmethod
@@ -406,27 +354,8 @@ class StepWeights:
         f2: np.ndarray,
         f3: np.ndarray,
     ) -> StepWeights:
-        r"""Weights of a Lees-Edwards operator.
-
-        The arguments come in the order of
-        :func:`~shearband.tdgl.kelvin_weights.kelvin_step_weights`.
-
-        Parameters
-        ----------
-        e : numpy.ndarray
-            Full-step factor :math:`e^{\Lambda(h)}`.
-        e_half, e_half_c : numpy.ndarray
-            Half-step factors of stages :math:`a, b` and of stage :math:`c`.
-        q_half, q_half_c : numpy.ndarray
-            Half-step weights of stages :math:`a, b` and of stage :math:`c` (in :math:`\tau`).
-        f1, f2, f3 : numpy.ndarray
-            Final-combination weights :math:`f_1, f_2, f_3` (in :math:`\tau`).
-
-        Returns
-        -------
-        StepWeights
-            The tableau, without mid-step correction (:math:`G = 1`).
-        """
+        """Weights of a Lees-Edwards operator, in the order of
+        :func:`~shearband.tdgl.kelvin_weights.kelvin_step_weights`."""
         return cls(e, e_half, q_half, e_half_c, q_half_c, f1, f2, f3, _EMPTY, _EMPTY)
 
 
@@ -441,22 +370,7 @@ class SpectralSplitPDE(Protocol):
 
     def active_terms(self, grid: Any) -> dict[str, bool]: ...
 
-    def fourier_symbols(self, grid: Any, kind: str = ...) -> tuple[Any, Any, Any]:
-        r"""Fourier symbols of the derivatives on ``grid``.
-
-        Parameters
-        ----------
-        grid : pde.CartesianGrid
-            The periodic 1D or 2D grid in :math:`(\xi, \zeta)`.
-        kind : {"spectral", "finite-difference"}
-            Which symbols (:func:`~shearband.tdgl.grid.fourier_symbols`).
-
-        Returns
-        -------
-        tuple
-            :math:`(S_{\xi\xi}, S_{\xi\zeta}, S_{\zeta\zeta})`, of the grid's shape.
-        """
-        ...
+    def fourier_symbols(self, grid: Any, kind: str = ...) -> tuple[Any, Any, Any]: ...
 
     def nonlinear_term(self, data: np.ndarray) -> np.ndarray: ...
 
@@ -581,20 +495,7 @@ class ETDRK4Stepper:
             )
 
     def weights(self, t: float, h: float) -> StepWeights:
-        r"""The ETDRK4 weights for the step :math:`[t, t + h]`, cached if constant.
-
-        Parameters
-        ----------
-        t : float
-            Start of the step, in :math:`\tau`.
-        h : float
-            Step length, in :math:`\tau`.
-
-        Returns
-        -------
-        StepWeights
-            The weights of every Fourier mode.
-        """
+        """The ETDRK4 weights for the step ``[t, t + h]``, cached if constant."""
         if not self.time_dependent and h in self._const_cache:
             return self._const_cache[h]
         key = (t, h)
@@ -643,27 +544,11 @@ class ETDRK4Stepper:
     def advance(
         self, u_hat: np.ndarray, t: float, h: float, state: np.ndarray | None = None
     ) -> np.ndarray:
-        r"""Return the Fourier coefficients one step :math:`h` after :math:`t` (units :math:`\tau`).
+        """Return the Fourier coefficients one step ``h`` after ``t`` (units ``tau``).
 
-        ``state``, if given, is ``ifft(u_hat)`` as computed before (the state the previous step
-        wrote): the first nonlinear evaluation then starts from it instead of transforming
-        ``u_hat`` again (the same numbers, one FFT fewer).
-
-        Parameters
-        ----------
-        u_hat : numpy.ndarray
-            Fourier coefficients of the amplitude :math:`A` at ``t`` (complex, the grid's shape).
-        t : float
-            Start of the step, in :math:`\tau`.
-        h : float
-            Step length, in :math:`\tau`.
-        state : numpy.ndarray, optional
-            The real-space state ``ifft(u_hat)`` if already known.
-
-        Returns
-        -------
-        numpy.ndarray
-            The Fourier coefficients at :math:`t + h`.
+        ``state``, if given, is ``ifft(u_hat)`` as computed before (the state the previous
+        step wrote): the first nonlinear evaluation then starts from it instead of
+        transforming ``u_hat`` again (the same numbers, one FFT fewer).
         """
         w = self.weights(t, h)
         k = self.kernels

@@ -17,10 +17,6 @@ the guards first and wraps every other tracker (:func:`arrange_trackers`): a tra
 sees a state that failed a guard, and at its own interrupts the state is checked for
 NaN/inf and the bound before it is handed on.  Storage written this way ends with the last
 clean state (also kept as ``guard.last_clean_state``).
-
-The module is longer than 600 lines because of its documentation: about 40 % of its lines
-are docstrings (the guard's bound, every parameter with its unit); the code and comments
-are under 450 lines.
 """
 
 from __future__ import annotations
@@ -69,36 +65,18 @@ class _GuardStop(StopIteration):
 def explicit_stability_limit(
     eq: Any, grid: Any, solver: str = "euler", t: float = 0.0, amplitude: float = 0.0
 ) -> float:
-    r"""Largest linearly stable time step of an explicit solver for the TDGL on ``grid``.
+    """Largest linearly stable ``dt`` of an explicit solver for the TDGL on ``grid``.
 
-    Uses the finite-difference Fourier symbols (py-pde's discretisation):
-    :math:`\Delta\tau_\text{max} = c / \max_k(-L_k)` with the solver's real stability interval
-    :math:`c` (:data:`STABILITY_INTERVALS`).  ``amplitude`` :math:`a > 0` adds the nonlinear
-    stiffness :math:`3 |\bar\beta| a^2 + 5 \varepsilon |\bar\gamma| a^4` (largest Jacobian
-    eigenvalues of the nonlinear terms about :math:`|A| = a`).
-
-    Parameters
-    ----------
-    eq : HybridTDGL3 or HybridTDGL5
-        The equation (its linear coefficients and Landau coefficients).
-    grid : pde.CartesianGrid
-        The periodic grid in :math:`(\xi, \zeta)`.
-    solver : str
-        An explicit py-pde solver with a known stability interval.
-    t : float
-        Slow time :math:`\tau` of the linear coefficients.
-    amplitude : float
-        Amplitude :math:`a = |A|` of the nonlinear stiffness (0: linear only).
+    Uses the finite-difference Fourier symbols (py-pde's discretisation): ``dt_max =
+    c / max_k(-L_k)`` with the solver's real stability interval ``c``
+    (:data:`STABILITY_INTERVALS`).  ``amplitude > 0`` adds the nonlinear stiffness
+    ``3 |beta_bar| a^2 + 5 eps |gamma_bar| a^4`` (largest Jacobian eigenvalues of the
+    nonlinear terms about ``|A| = a``).
 
     Returns
     -------
     float
-        The time step in units of :math:`\tau` (``inf`` if nothing decays).
-
-    Raises
-    ------
-    ValueError
-        For a solver without a known stability interval.
+        ``dt`` in units of ``tau`` (``inf`` if nothing decays).
     """
     try:
         c = STABILITY_INTERVALS[solver]
@@ -192,20 +170,6 @@ class AmplitudeStatisticsTracker(DataTracker):
         self._zeta: np.ndarray | None = None
 
     def initialize(self, field: Any, info: Any = None) -> float:
-        r"""Prepare the tracker for a run on the grid of ``field`` (py-pde's hook).
-
-        Parameters
-        ----------
-        field : pde.ScalarField
-            The start state, the complex amplitude :math:`A`.
-        info : dict, optional
-            py-pde's run information.
-
-        Returns
-        -------
-        float
-            The first time to handle, in :math:`\tau` (py-pde's ``TrackerBase.initialize``).
-        """
         check_state(field)
         grid = field.grid
         self._zeta = grid.axes_coords[-1].copy()
@@ -235,15 +199,6 @@ class AmplitudeStatisticsTracker(DataTracker):
         }
 
     def handle(self, field: Any, t: float) -> None:
-        r"""Record the statistics row and any projection due at ``t`` (py-pde's hook).
-
-        Parameters
-        ----------
-        field : pde.ScalarField
-            The current amplitude :math:`A`.
-        t : float
-            The current time, in :math:`\tau`.
-        """
         super().handle(field, float(t))
         a = field.data
         tol = 1e-9 * (1.0 + abs(t))
@@ -296,13 +251,6 @@ class AmplitudeStatisticsTracker(DataTracker):
 
         Call after the run (py-pde's FileStorage has closed the file); an existing group
         of that name is replaced.
-
-        Parameters
-        ----------
-        path : str or os.PathLike
-            The HDF5 file (opened in append mode).
-        group : str
-            Name of the group.
         """
         import h5py  # deferred: h5py is heavy, loaded on first use
 
@@ -322,69 +270,64 @@ class AmplitudeStatisticsTracker(DataTracker):
 
 
 class GuardTracker(TrackerBase):
-    r"""Stop a run on NaN, on :math:`\max |A| > \text{bound}`, or on forbidden grid-scale growth.
-
-    Forbidden is growth that the equation does not allow.
+    """Stop a run on NaN, on ``max|A| > bound``, or on grid-scale growth the equation forbids.
 
     The grid-scale check compares the energy in the shell of the highest wavenumbers
-    (:math:`|k_\text{axis}| > s \, k_\text{Nyquist}` along any axis, index set :math:`S`; for
-    a Lees-Edwards operator the sheared labels :math:`(k, p)`) with what the semi-discrete
-    equation :math:`dA_k/d\tau = L_k(\tau) A_k + N_k(A)` allows between two checks at
-    :math:`t_1 < t_2`.  :math:`L` is diagonal in the labels, so by Duhamel's formula, in exact
-    arithmetic,
+    (``|k_axis| > shell * k_Nyquist`` along any axis, index set ``s``; for a Lees-Edwards
+    operator the sheared labels ``(k, p)``) with what the semi-discrete equation
+    ``dA_k/dtau = L_k(tau) A_k + N_k(A)`` allows between two checks at ``t1 < t2``.  ``L`` is
+    diagonal in the labels, so by Duhamel's formula, in exact arithmetic,
 
     .. math::
 
-        \|A_S(t_2)\| \le g \|A_S(t_1)\|
-            + (t_2 - t_1)\, G \max_{t \in \{t_1, t_2\}} \|N_S(A(t))\|,
-        \qquad g = \max_{k \in S} e^{\mathrm{Re} \Lambda_k(t_1, t_2)},
-        \quad G = \max_{k \in S}\, \max_{t_1 \le t \le t_2} e^{\mathrm{Re}
-            \Lambda_k(t, t_2)},
+        \\|A_s(t_2)\\| \\le g \\|A_s(t_1)\\|
+            + (t_2 - t_1)\\, G \\max_{t \\in \\{t_1, t_2\\}} \\|N_s(A(t))\\|,
+        \\qquad g = \\max_{k \\in s} e^{\\mathrm{Re} \\Lambda_k(t_1, t_2)},
+        \\quad G = \\max_{k \\in s}\\, \\max_{t_1 \\le t \\le t_2} e^{\\mathrm{Re}
+            \\Lambda_k(t, t_2)},
 
-    with :math:`\Lambda_k(t, t_2) = \int_t^{t_2} L_k \, d\tau`, the nonlinearity :math:`N` of
-    the state on the grid and the Fourier symbols of the discretisation in use.  The first
-    term is exact for a time-dependent operator too (the exact integral of :math:`L_k`, so
-    transient growth of a Kelvin mode whose lab wavenumber passes through zero is allowed:
-    it is physics).  The second is exact up to using the forcing at the two checks for its
-    maximum in between.  :math:`G \ge \max(1, g)`: for a time-dependent operator a label may
-    decay early in the interval and grow late
-    (:math:`\Lambda(t, t_2) > 0 > \Lambda(t_1, t_2)`), so :math:`G` is taken over 8
-    sub-intervals (:math:`G \le \exp(\max(0, \operatorname{Re} \sigma_c) (t_2 - t_1))` for the
-    quadratic operators).  A numerical instability (an explicit solver above its stability
-    limit) makes the strongly damped shell modes grow, far beyond this bound; a resolved run,
-    with any ``dt``, stays within it (the states at the checks are the same), also when the
-    equation itself moves energy into the shell (no :math:`\xi` diffusion, harmonics of a
-    growing mode).  Below ``floor`` (shell energy fraction) the shell holds round-off (the
-    FFTs add about :math:`10^{-16}` relative to every label each step, which no
-    exact-arithmetic bound covers: with the Lees-Edwards operator, whose far-sheared shell
-    labels decay by :math:`e^{-100}` and more between checks, the ratio there reaches about 20
-    at shell fractions near :math:`10^{-32}`); such checks are not judged and their ratio is
-    recorded as ``nan`` in :attr:`history`.  The verdict therefore depends on the states
-    only, not on ``dt``.
+    with ``Lambda_k(t, t2) = int_t^{t2} L_k``, the nonlinearity ``N`` of the state on the
+    grid and the Fourier symbols of the discretisation in use.  The first term is exact for
+    a time-dependent operator too (the exact integral of ``L_k``, so transient growth of a
+    Kelvin mode whose lab wavenumber passes through zero is allowed: it is physics).  The
+    second is exact up to using the forcing at the two checks for its maximum in between.
+    ``G >= max(1, g)``: for a time-dependent operator a label may decay early in the interval
+    and grow late (``Lambda(t, t2) > 0 > Lambda(t1, t2)``), so ``G`` is taken over 8
+    sub-intervals (``G <= exp(max(0, Re sigma_c) (t2 - t1))`` for the quadratic operators).
+    A numerical instability (an explicit solver above its stability limit) makes the
+    strongly damped shell modes grow, far beyond this bound; a resolved run, with any ``dt``,
+    stays within it (the states at the checks are the same), also when the equation itself
+    moves energy into the shell (no ``xi`` diffusion, harmonics of a growing mode).  Below
+    ``floor`` (shell energy fraction) the shell holds round-off (the FFTs add ~1e-16
+    relative to every label each step, which no exact-arithmetic bound covers: with the
+    Lees-Edwards operator, whose far-sheared shell labels decay by ``e^{-100}`` and more
+    between checks, the ratio there reaches ~20 at shell fractions ~1e-32); such checks are
+    not judged and their ratio is recorded as ``nan`` in :attr:`history`.  The verdict
+    therefore depends on the states only, not on ``dt``.
 
     Parameters
     ----------
     interrupts :
-        Check times (py-pde interrupt spec, units :math:`\tau`).  A check costs two FFTs.
+        Check times (py-pde interrupt spec, units ``tau``).  A check costs two FFTs.
     bound : float
-        Largest admissible :math:`\max |A|`.
+        Largest admissible ``max |A|``.
     shell : float
-        Wavenumbers with :math:`|k_\text{axis}| > s \, k_\text{Nyquist}` (:math:`s` = ``shell``)
-        along any axis form the "grid-scale" shell.
+        Wavenumbers with ``|k_axis| > shell * k_nyquist`` along any axis form the
+        "grid-scale" shell.
     floor : float
         Energy fraction of the shell below which it is not judged (round-off level).
     growth : float
-        Factor by which :math:`\|A_S(t_2)\|` must exceed the bound above ...
+        Factor by which ``||A_s(t2)||`` must exceed the bound above ...
     patience : int
         ... in this many consecutive checks to count as numerical instability.
     eq : HybridTDGL3 or HybridTDGL5, optional
-        The equation (for :math:`L` and :math:`N`, and the stable ``dt`` estimate).
+        The equation (for ``L`` and ``N``, and the stable ``dt`` estimate).
         :meth:`HybridTDGLBase.solve <shearband.tdgl.pdes.HybridTDGLBase.solve>` sets it;
         without it only NaN/inf and the bound are checked.
     solver : str, optional
         Name of the explicit solver in use (for the stable ``dt`` estimate).
     dt : float, optional
-        The time step in use, in :math:`\tau` (reported; fallback estimate ``dt / 2``).
+        The time step in use (reported; fallback estimate ``dt / 2``).
     symbols : {"spectral", "finite-difference"}, optional
         Fourier symbols of the discretisation (set by ``solve``: the etdrk4 solver's
         ``symbols``, finite differences for py-pde's solvers).
@@ -427,17 +370,7 @@ class GuardTracker(TrackerBase):
         self.history: list[tuple[float, float, float]] = []
 
     def attach(self, eq: Any, solver: str | None, symbols: str | None) -> None:
-        """Fill in the equation, solver name and symbols where they were not given.
-
-        Parameters
-        ----------
-        eq : HybridTDGL3 or HybridTDGL5
-            The equation being solved.
-        solver : str or None
-            The solver's name (kept only if its stability interval is known).
-        symbols : {"spectral", "finite-difference"} or None
-            Fourier symbols of the discretisation.
-        """
+        """Fill in the equation, solver name and symbols where they were not given."""
         if self.eq is None:
             self.eq = eq
         if self.solver is None and solver in STABILITY_INTERVALS:
@@ -446,20 +379,6 @@ class GuardTracker(TrackerBase):
             self.symbols = symbols
 
     def initialize(self, field: Any, info: Any = None) -> float:
-        r"""Reset the guard for a run on the grid of ``field`` (py-pde's hook).
-
-        Parameters
-        ----------
-        field : pde.ScalarField
-            The start state, the complex amplitude :math:`A`.
-        info : dict, optional
-            py-pde's run information.
-
-        Returns
-        -------
-        float
-            The first time to handle, in :math:`\tau` (py-pde's ``TrackerBase.initialize``).
-        """
         grid = field.grid
         self._mask = gridscale_mask(grid, self.shell)
         self.failure = None
@@ -479,21 +398,7 @@ class GuardTracker(TrackerBase):
         return None
 
     def stable_dt_estimate(self, field: Any, t: float) -> float | None:
-        r"""A time step that should be stable (units :math:`\tau`), or None if unknown.
-
-        Parameters
-        ----------
-        field : pde.ScalarField
-            The current amplitude :math:`A`.
-        t : float
-            The current time, in :math:`\tau`.
-
-        Returns
-        -------
-        float or None
-            :func:`explicit_stability_limit` when the equation and an explicit solver are known,
-            else half the time step in use, else None.
-        """
+        """A ``dt`` that should be stable (units ``tau``), or ``None`` if unknown."""
         if self.eq is not None and self.solver in STABILITY_INTERVALS:
             ref = field.data if self.last_clean_state is None else self.last_clean_state.data
             amp = float(np.nanmax(np.abs(ref))) if np.isfinite(ref).any() else 0.0
@@ -516,15 +421,7 @@ class GuardTracker(TrackerBase):
         raise _GuardStop(msg)
 
     def screen(self, field: Any, t: float) -> None:
-        r"""The cheap checks (NaN/inf, the bound on :math:`|A|`); stop the run if one fails.
-
-        Parameters
-        ----------
-        field : pde.ScalarField
-            The current amplitude :math:`A`.
-        t : float
-            The current time, in :math:`\tau`.
-        """
+        """The cheap checks (NaN/inf, the bound); stop the run if one fails."""
         a = field.data
         if not np.all(np.isfinite(a)):
             self._fail(field, t, "non-finite values (NaN/inf) in A")
@@ -543,17 +440,6 @@ class GuardTracker(TrackerBase):
         return math.exp(g_log), math.exp(big)
 
     def handle(self, field: Any, t: float) -> None:
-        r"""Screen ``field`` and check the grid-scale growth (class docstring); py-pde's hook.
-
-        A state that passes becomes :attr:`last_clean_state`; a failing check stops the run.
-
-        Parameters
-        ----------
-        field : pde.ScalarField
-            The current amplitude :math:`A`.
-        t : float
-            The current time, in :math:`\tau`.
-        """
         self.screen(field, t)
         t = float(t)
         if self.eq is not None:
@@ -603,22 +489,10 @@ class GuardTracker(TrackerBase):
         return _Guarded([self], TrackerBase.from_data(tracker))
 
     def storage_tracker(self, storage: Any, interrupts: Any = 1) -> TrackerBase:
-        r"""A storage tracker that writes only states passing this guard.
+        """A storage tracker that writes only states passing this guard.
 
         ``HybridTDGL*.solve`` wraps plain trackers the same way; this method is for
         py-pde's ``Controller`` used directly.
-
-        Parameters
-        ----------
-        storage : pde.StorageBase
-            A py-pde storage (e.g. ``FileStorage``).
-        interrupts : float or str or object
-            When to store (any py-pde interrupt spec, in :math:`\tau`).
-
-        Returns
-        -------
-        pde.trackers.base.TrackerBase
-            The guarded storage tracker.
         """
         return self.guarded(storage.tracker(interrupts))
 
