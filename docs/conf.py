@@ -17,27 +17,46 @@ author = "the shearband developers"
 release = shearband.__version__
 version = release
 
+# ------------------------------------------------------------------------------ extensions
 extensions = [
     "myst_parser",
     "sphinx.ext.autodoc",
+    "sphinx.ext.autosummary",
     "sphinx.ext.doctest",
     "sphinx.ext.mathjax",
     "sphinx.ext.viewcode",
     "numpydoc",
+    "sphinx_copybutton",
+    # MathJax from the built pages, not a CDN: copies the MathJax files the package ships into
+    # _build/html/_static/mathjax (tests/test_docs_offline.py checks no page loads the network)
+    "sphinx-mathjax-offline",
 ]
+
+# ---------------------------------------------------------------------------------- sources
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
 myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence"]
 myst_heading_anchors = 3
 exclude_patterns = ["_build", "**/.ipynb_checkpoints"]
+
+# ------------------------------------------------------------------------------- API pages
+autosummary_generate = False  # the API pages (docs/api/*.rst) are written by hand
 numpydoc_show_class_members = False
 numpydoc_class_members_toctree = False
 autodoc_member_order = "bysource"
 autodoc_typehints = "none"
-html_theme = "alabaster"
-# a wider page: code blocks of up to 88 characters fit without a scroll bar (tests/test_docs.py)
-html_theme_options = {"page_width": "1140px", "sidebar_width": "220px"}
 suppress_warnings = ["myst.header"]
 doctest_global_setup = "import numpy as np\nimport shearband"
+
+# ------------------------------------------------------------------------------------ math
+mathjax_path = "mathjax/tex-chtml.js"  # relative: served from _static (sphinx-mathjax-offline)
+
+# ------------------------------------------------------------------------------------ HTML
+html_theme = "furo"
+html_title = f"shearband {release}"
+html_static_path = ["_static"]
+html_css_files = ["shearband.css"]  # a wider text column (tests/test_docs_offline.py)
+copybutton_prompt_text = r">>> |\.\.\. |\$ "
+copybutton_prompt_is_regexp = True
 
 
 def _generate_pages(app):

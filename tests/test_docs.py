@@ -1,4 +1,4 @@
-"""The documentation stays true: every Python block of docs/*.md runs, the API page lists what
+"""The documentation stays true: every Python block of docs/*.md runs, the API pages list what
 the tutorials and examples use, and the pages are free of what breaks their rendering.
 
 The Python blocks of one page run in order, in one namespace, in a fresh working directory
@@ -59,8 +59,8 @@ def _imports(source: str) -> list[tuple[str, str]]:
 
 
 def _documented() -> dict[str, set[str] | None]:
-    """``{module: members}`` of api.rst's automodule directives (None: all members)."""
-    text = (DOCS / "api.rst").read_text()
+    """``{module: members}`` of the API pages' automodule directives (None: all members)."""
+    text = "\n".join(p.read_text() for p in sorted((DOCS / "api").glob("*.rst")))
     out: dict[str, set[str] | None] = {}
     for m in re.finditer(r"\.\. automodule:: (\S+)\n((?:   .*\n|\s*\n)*)", text):
         body = m.group(2)
@@ -72,7 +72,7 @@ def _documented() -> dict[str, set[str] | None]:
     return out
 
 
-def test_the_api_page_lists_everything_the_tutorials_and_examples_use():
+def test_the_api_pages_list_everything_the_tutorials_and_examples_use():
     sources = [p.read_text() for p in (DOCS / "tutorials").glob("*.py")]
     sources += [p.read_text() for p in (DOCS / "examples").glob("*.py")]
     sources += [b for p in PAGES for b in python_blocks(p)]
@@ -87,7 +87,7 @@ def test_the_api_page_lists_everything_the_tutorials_and_examples_use():
             members = documented.get(home, set())
             if members is not None and name not in members:
                 missing.append(f"{module}.{name} (defined in {home})")
-    assert not missing, "api.rst does not document: " + ", ".join(sorted(set(missing)))
+    assert not missing, "docs/api/*.rst do not document: " + ", ".join(sorted(set(missing)))
 
 
 def test_no_page_cites_files_outside_the_repository():
