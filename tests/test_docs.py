@@ -128,8 +128,11 @@ def test_the_build_check_flags_a_paragraph_starting_with_a_pipe():
     assert [p.astext()[:8] for p in conf.pipe_paragraphs(doc)] == ["| a | <|"]
 
 
-#: Longest line of a code block or diagram that fits the page (conf.py's page width).
-MAX_BLOCK_LINE = 88
+#: Longest line of a code block or diagram that fits the text column: furo's column widened by
+#: docs/_static/shearband.css holds 122 monospace characters at 1280 px (measured in headless
+#: Chromium; tests/test_docs_browser.py checks the built pages themselves); 100 leaves room for
+#: a narrower window.
+MAX_BLOCK_LINE = 100
 
 
 def test_code_blocks_and_diagrams_fit_the_page():
