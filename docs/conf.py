@@ -103,6 +103,40 @@ def _check_rendering(app, doctree, docname):
         )
 
 
+#: The paper's equation labels with a row on docs/paper_labels.md (``<span id="eq-...">``).
+PAPER_LABELS_PAGE = "paper_labels"
+
+
+def _label_anchor(label):
+    """The anchor of a label's row on the labels page: ``hybrid_GL3_red`` -> ``eq-hybrid-gl3-red``."""
+    return "eq-" + label.lower().replace("_", "-")
+
+
+def _known_labels(srcdir):
+    """The anchors of the labels page's rows."""
+    import re
+
+    text = open(os.path.join(srcdir, PAPER_LABELS_PAGE + ".md")).read()
+    return set(re.findall(r'<span id="(eq-[a-z0-9-]+)"></span>', text))
+
+
+def peq_role(name, rawtext, text, lineno, inliner, options=None, content=None):
+    """``{peq}`hybrid_GL3_red``` renders "(hybrid_GL3_red)" linked to its row of the labels page;
+    an unknown label is an error."""
+    from docutils import nodes
+
+    env = inliner.document.settings.env
+    anchor = _label_anchor(text)
+    if anchor not in _known_labels(env.srcdir):
+        msg = inliner.reporter.error(
+            f"unknown paper label {text!r}: add it to {PAPER_LABELS_PAGE}.md", line=lineno
+        )
+        return [inliner.problematic(rawtext, rawtext, msg)], [msg]
+    target = "../" * env.docname.count("/") + PAPER_LABELS_PAGE + ".html"
+    return [nodes.reference(rawtext, f"({text})", refuri=f"{target}#{anchor}")], []
+
+
 def setup(app):
+    app.add_role("peq", peq_role)
     app.connect("builder-inited", _generate_pages)
     app.connect("doctree-resolved", _check_rendering)

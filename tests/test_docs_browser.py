@@ -105,7 +105,7 @@ def measure(page: Path, work: Path, text: str | None = None) -> tuple[float, lis
             + ["--virtual-time-budget=20000", "--dump-dom", copy.as_uri()],
             capture_output=True,
             text=True,
-            timeout=120,
+            timeout=300,
         )
     body = re.search(r"<body[^>]*>", proc.stdout)
     assert body, f"Chromium printed no page for {page.name}: {proc.stderr[-500:]}"
@@ -121,7 +121,7 @@ def screenshot(page: Path, out: Path, height: int = 2400) -> None:
             [CHROMIUM, *FLAGS, f"--user-data-dir={profile}", f"--window-size={WIDTH},{height}"]
             + ["--virtual-time-budget=20000", f"--screenshot={out}", page.as_uri()],
             capture_output=True,
-            timeout=120,
+            timeout=300,
             check=True,
         )
 

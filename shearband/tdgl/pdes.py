@@ -324,10 +324,25 @@ class HybridTDGL3(HybridTDGLBase):
 
     for the complex amplitude :math:`A(\xi, \zeta, \tau)` on the periodic box
     :math:`(\xi, \zeta) \in [-1, 1)^2` (scaled units :math:`(\xi, \zeta) = \epsilon (x, y)`,
-    :math:`\tau = \epsilon^2 t`); on a 1D grid the :math:`\xi` terms are absent.  With a
-    Lees-Edwards operator (``kelvin`` ``"quadratic"`` or ``"exact"``) the linear part is
-    that of the sheared coordinates (:attr:`expression`).  Refuses :math:`\bar\beta > 0`
-    (no bounded solution) unless ``allow_unbounded=True``.
+    :math:`\tau = \epsilon^2 t`); on a 1D grid the :math:`\xi` terms are absent.  With the
+    quadratic Lees-Edwards operator (``kelvin = "quadratic"``) the linear part is that of the
+    sheared coordinates,
+
+    .. math::
+        \partial_\tau A = \sigma_c A
+            + D \left(\partial_\zeta - \frac{\tau}{\epsilon} \partial_\xi\right)^2 A
+            + \bar\beta A |A|^2 ,
+
+    and ``kelvin = "exact"`` replaces it by the exact Kelvin-mode rate :math:`L_k(\tau)` of
+    every sheared label :math:`k` (:attr:`expression` states the form in use).  Refuses
+    :math:`\bar\beta > 0` (no bounded solution) unless ``allow_unbounded=True``.
+
+    Examples
+    --------
+    >>> from shearband.tdgl import HybridTDGL3, TDGLCoefficients
+    >>> eq = HybridTDGL3(TDGLCoefficients(sigma_c=0.5, D=0.05, beta_bar=-1.0, eps=0.04))
+    >>> eq.expression
+    'sigma_c A + D1(tau) A_xixi + D2(tau) A_xizeta + D A_zetazeta + beta_bar A|A|^2'
     """
 
     order = 3
@@ -336,13 +351,24 @@ class HybridTDGL3(HybridTDGLBase):
 class HybridTDGL5(HybridTDGLBase):
     r"""Quintic hybrid TDGL, Eq. (hybrid_GL5_red) (1D grid: Eq. (GL5_red)).
 
-    The mathematical definition is :class:`HybridTDGL3`'s with the quintic term added,
+    The mathematical definition is
 
     .. math::
-        \partial_\tau A = \dots + \bar\beta A |A|^2 + \epsilon \bar\gamma A |A|^4
+        \partial_\tau A = \sigma_c A + D_1(\tau)\, \partial_\xi^2 A
+            + D_2(\tau)\, \partial_\xi \partial_\zeta A + D\, \partial_\zeta^2 A
+            + \bar\beta A |A|^2 + \epsilon \bar\gamma A |A|^4
 
-    (units and grid as there).  Refuses :math:`\bar\gamma \ge 0` with :math:`\bar\beta > 0`
-    (no bounded solution) unless ``allow_unbounded=True``.
+    (units, grid and Lees-Edwards operators as for :class:`HybridTDGL3`).  Refuses
+    :math:`\bar\gamma \ge 0` with :math:`\bar\beta > 0` (no bounded solution) unless
+    ``allow_unbounded=True``.
+
+    Examples
+    --------
+    >>> from shearband.tdgl import HybridTDGL5, TDGLCoefficients
+    >>> c = TDGLCoefficients(sigma_c=0.5, D=0.05, beta_bar=1.0, gamma_bar=-20.0, eps=0.04)
+    >>> eq = HybridTDGL5(c)
+    >>> round(eq.quintic_coefficient, 6)
+    -0.8
     """
 
     order = 5

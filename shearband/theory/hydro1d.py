@@ -58,7 +58,37 @@ def zeta_grid(n: int) -> CartesianGrid:
 
 
 class LayeringHydro1D(SDEBase):
-    """Eqs. (hy1)-(hy4) for ``x``-independent (layering) flow on a periodic ``zeta`` grid.
+    r"""Eqs. (hy1)-(hy4) for ``x``-independent (layering) flow on a periodic ``zeta`` grid.
+
+    The mathematical definition is, for :math:`\nu(y, t)`, the deviation
+    :math:`u_d = u - \epsilon y` from the base shear, :math:`w(y, t)` and :math:`\theta(y, t)`
+    (velocities in :math:`U/2`, :math:`\theta = \langle |V|^2 \rangle` in :math:`U^2/4`,
+    time :math:`2d/U`),
+
+    .. math::
+        \partial_t \nu &= -\partial_y (\nu w), \\
+        \partial_t u_d &= -w\, \partial_y u - \nu^{-1} \partial_y P_{xy}, \\
+        \partial_t w &= -w\, \partial_y w - \nu^{-1} \partial_y P_{yy}, \\
+        \partial_t \theta &= -w\, \partial_y \theta
+            + \frac{2}{\nu} \left( -P_{xy}\, \partial_y u - P_{yy}\, \partial_y w
+            - \partial_y q_y - \chi \right),
+
+    with :math:`\partial_y u = \epsilon + \partial_y u_d` and the closures of Eqs.
+    (stress), (heat), (chi) and Table I:
+
+    .. math::
+        P_{xy} = -\tfrac12 \eta(\nu) \theta^{1/2} \partial_y u, \qquad
+        P_{yy} = p(\nu)\, \theta - \left(\xi(\nu) + \tfrac12 \eta(\nu)\right)
+            \theta^{1/2} \partial_y w,
+
+    .. math::
+        q_y = -\kappa(\nu)\, \theta^{1/2} \partial_y \theta
+            - \lambda(\nu)\, \theta^{3/2} \partial_y \nu, \qquad
+        \chi = C \nu^2 g(\nu)\, \theta^{3/2} - C' \nu^2 g(\nu)\, \theta\, \partial_y w .
+
+    The PDE evolves them in the slow time, :math:`\partial_\tau = \epsilon^{-2} \partial_t`,
+    on :math:`\zeta = \epsilon (y - L/2) \in [-1, 1)`; ``noise`` adds white noise to the
+    :math:`u_d, w, \theta` equations.
 
     Parameters
     ----------
