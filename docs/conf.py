@@ -108,7 +108,7 @@ PAPER_LABELS_PAGE = "paper_labels"
 
 
 def _label_anchor(label):
-    """The anchor of a label's row on the labels page: ``hybrid_GL3_red`` -> ``eq-hybrid-gl3-red``."""
+    """A label's anchor on the labels page: ``hybrid_GL3_red`` -> ``eq-hybrid-gl3-red``."""
     return "eq-" + label.lower().replace("_", "-")
 
 
