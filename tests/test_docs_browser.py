@@ -1,5 +1,6 @@
 """The built pages as a reader sees them, in headless Chromium at 1280 px: no table, code block
-or displayed equation is wider than the text column (nothing hides behind a scroll bar).
+or displayed equation is wider than the text column (nothing hides behind a scroll bar), and
+MathJax typesets every formula (no error box).
 
 Needs Debian's ``chromium`` on PATH (not part of any extra: ``apt-get install chromium``) and a
 build in ``docs/_build/html`` (``sphinx-build -b html docs docs/_build/html``); skipped
@@ -65,6 +66,14 @@ MEASURE = """
     art.querySelectorAll("mjx-container[display=true]").forEach(function (e) {
       var w = e.firstElementChild ? e.firstElementChild.getBoundingClientRect().width : 0;
       if (w > column + 1) out.push(["math", Math.round(w), column, label(e)]);
+    });
+    // a formula MathJax could not typeset (unknown macro, unbalanced braces) shows in red
+    document.querySelectorAll("mjx-merror").forEach(function (e) {
+      out.push(["math error", 0, column, e.getAttribute("data-mjx-error") || label(e)]);
+    });
+    // an undefined macro is typeset as its name in red
+    document.querySelectorAll('mjx-assistive-mml mtext[mathcolor="red"]').forEach(function (e) {
+      out.push(["undefined macro", 0, column, e.textContent]);
     });
     document.body.setAttribute("data-column", String(column));
     document.body.setAttribute("data-overflow", JSON.stringify(out));
@@ -141,13 +150,20 @@ needs_browser = pytest.mark.skipif(
 
 
 @needs_browser
-def test_the_measurement_sees_a_wide_table_and_nothing_else_on_the_front_page(work):
+def test_the_measurement_sees_a_wide_table_and_math_errors_and_nothing_else_on_a_page(
+    work,
+):
     row = "<tr>" + "".join(f"<td>column-{k}-wide-cell</td>" for k in range(30)) + "</tr>"
-    text = (BUILD / "index.html").read_text()
-    probe = re.sub(r"(<article[^>]*>)", r"\1<table>" + row + "</table>", text, count=1)
-    column, overflows = measure(BUILD / "index.html", work, text=probe)
+    bad_math = (
+        '<span class="math notranslate nohighlight">\\(\\frac{1}\\)</span>'
+        '<span class="math notranslate nohighlight">\\(\\foo x\\)</span>'
+    )
+    text = (BUILD / "quickstart.html").read_text()  # a page with math (MathJax is loaded)
+    extra = "<table>" + row + "</table>" + bad_math
+    probe = re.sub(r"(<article[^>]*>)", lambda m: m.group(1) + extra, text, count=1)
+    column, overflows = measure(BUILD / "quickstart.html", work, text=probe)
     assert column > 600
-    assert [o[0] for o in overflows] == ["table"]
+    assert sorted(o[0] for o in overflows) == ["math error", "table", "undefined macro"]
 
 
 @needs_browser
@@ -156,10 +172,11 @@ def test_the_measurement_sees_a_wide_table_and_nothing_else_on_the_front_page(wo
     pages(BUILD) if BUILD.is_dir() else [],
     ids=lambda p: str(p.relative_to(BUILD)),
 )
-def test_no_table_code_block_or_equation_is_wider_than_the_text_column(page, work):
+def test_no_table_code_block_or_equation_is_wider_than_the_column_and_all_math_renders(page, work):
     column, overflows = measure(page, work)
-    assert not overflows, f"wider than the {column:.0f} px column at {WIDTH} px: " + "; ".join(
-        f"{kind} {width} px ({first!r})" for kind, width, _room, first in overflows
+    assert not overflows, (
+        f"too wide for the {column:.0f} px column at {WIDTH} px, or math errors: "
+        + "; ".join(f"{kind} {width} px ({first!r})" for kind, width, _room, first in overflows)
     )
 
 
