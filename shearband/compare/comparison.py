@@ -104,16 +104,17 @@ def dem_amplitude_history(
 
 
 def _rate_entries(fit: RateFit) -> dict[str, Any]:
+    d = fit.to_dict()
     return {
-        "rate": fit.rate,
-        "rate_stderr": fit.stderr,
-        "rate_method": fit.method,
-        "rate_from": fit.tau_from,
-        "rate_to": fit.tau_to,
-        "n_points": fit.n_points,
-        "n_replicas": fit.n_replicas,
-        "replica_rates": list(fit.replica_rates),
-        "rate_note": fit.reason,
+        "rate": d["rate"],
+        "rate_stderr": d["stderr"],
+        "rate_method": d["method"],
+        "rate_from": d["tau_from"],
+        "rate_to": d["tau_to"],
+        "n_points": d["n_points"],
+        "n_replicas": d["n_replicas"],
+        "replica_rates": d["replica_rates"],
+        "rate_note": d["reason"],
     }
 
 

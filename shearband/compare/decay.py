@@ -17,10 +17,12 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+
+from ..rates import PER_TAU, Rate
 
 __all__ = ["RateFit", "fit_rate"]
 
@@ -30,49 +32,55 @@ MIN_REPLICAS_FOR_SCATTER = 3
 
 @dataclass(frozen=True)
 class RateFit:
-    """An exponential rate fit.
+    """An exponential fit ``a_0 exp(rate (tau - tau_0))`` of a band amplitude.
 
     Attributes
     ----------
-    rate, stderr : float
-        Rate per unit tau and its standard error (NaN when not fitted).
+    rate : Rate
+        The rate per unit tau (:data:`~shearband.rates.PER_TAU`) with its standard error,
+        the window ``(tau_from, tau_to)`` and the error's estimator (``"replica scatter"``,
+        ``"fit covariance"``, or ``"none"`` when not fitted: value and error NaN).
     amplitude : float
         ``a_0`` at ``tau_0``.
-    tau_from, tau_to : float
-        The fitted window.
-    n_points, n_replicas : int
-    method : str
-        How ``stderr`` was obtained ("replica scatter" or "fit covariance").
     replica_rates : list of float
         The rate of every replica (one entry for a single history).
     reason : str or None
         Why there is no fit (too few points, no signal), else None.
     """
 
-    rate: float
-    stderr: float
+    rate: Rate
     amplitude: float
-    tau_from: float
-    tau_to: float
-    n_points: int
-    n_replicas: int
-    method: str
     replica_rates: list[float]
     reason: str | None = None
 
     @property
     def fitted(self) -> bool:
         """Whether a rate was fitted."""
-        return self.reason is None and math.isfinite(self.rate)
+        return self.reason is None and self.rate.measured
 
     @property
     def relative_error(self) -> float:
-        """``stderr / |rate|`` (inf if the rate is 0 or not fitted)."""
-        return abs(self.stderr / self.rate) if self.fitted and self.rate else math.inf
+        """``err / |rate|`` (inf if the rate is 0 or not fitted)."""
+        return self.rate.relative_error if self.fitted else math.inf
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-safe form (NaN becomes null through the package's JSON policy)."""
-        return asdict(self)
+        """JSON-safe form (NaN becomes null through the package's JSON policy): the keys
+        ``rate``, ``stderr``, ``amplitude``, ``tau_from``, ``tau_to``, ``n_points``,
+        ``n_replicas``, ``method``, ``replica_rates``, ``reason``."""
+        r = self.rate
+        window = r.window if r.window is not None else (math.nan, math.nan)
+        return {
+            "rate": r.value,
+            "stderr": r.err,
+            "amplitude": self.amplitude,
+            "tau_from": window[0],
+            "tau_to": window[1],
+            "n_points": r.n_points,
+            "n_replicas": r.n_replicas,
+            "method": r.estimator,
+            "replica_rates": list(self.replica_rates),
+            "reason": self.reason,
+        }
 
 
 def _exp_fit(tau: np.ndarray, y: np.ndarray, t0: float) -> tuple[float, float, float] | None:
@@ -136,8 +144,11 @@ def fit_rate(
     mean = y.mean(axis=0)
     nan = float("nan")
 
+    def rate_of(value: float, err: float, estimator: str) -> Rate:
+        return Rate(value, err, PER_TAU, estimator, (start_tau, end), int(t.size), r)
+
     def none(reason: str) -> RateFit:
-        return RateFit(nan, nan, nan, start_tau, end, int(t.size), r, "none", [], reason)
+        return RateFit(rate_of(nan, nan, "none"), nan, [], reason)
 
     if t.size < 3:
         return none(f"not fitted: {t.size} points in tau {start_tau:g}..{end:g}")
@@ -157,4 +168,4 @@ def fit_rate(
         err, method = float(np.std(finite, ddof=1) / math.sqrt(r)), "replica scatter"
     else:
         method = "fit covariance"
-    return RateFit(rate, err, a0, start_tau, end, int(t.size), r, method, rates)
+    return RateFit(rate_of(rate, err, method), a0, rates)

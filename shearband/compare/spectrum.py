@@ -246,12 +246,12 @@ def spectrum_records(
         rec: dict[str, Any] = {
             "mode": int(mode),
             "k": 2.0 * math.pi * mode / box_length,
-            "method": est.method,
+            "method": est.rate.estimator,
             "branch": est.name,
-            "rate_re": float(est.rate.real),
-            "rate_re_err": float(est.rate_re_err),
-            "rate_im": float(abs(est.rate.imag)),
-            "rate_im_err": float(est.rate_im_err),
+            "rate_re": float(est.rate.value),
+            "rate_re_err": float(est.rate.err),
+            "rate_im": float(abs(est.frequency.value)),
+            "rate_im_err": float(est.frequency.err),
         }
         for d in DISSIPATIONS:
             key = (int(mode), d)
@@ -266,7 +266,7 @@ def spectrum_records(
             restitution=float(restitution),
             flags=list(est.flags),
             lag=est.lag,
-            window=None if est.window is None else [float(w) for w in est.window],
+            window=None if est.rate.window is None else [float(w) for w in est.rate.window],
         )
         out.append(rec)
     order = {"fluctuation": 0, "seeded": 1}

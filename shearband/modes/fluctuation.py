@@ -58,6 +58,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..rates import PER_T, Rate
 from .branches import is_oscillatory
 from .tracking import named_rates, track_branches
 
@@ -82,51 +83,92 @@ MIN_BLOCKS = 16
 
 @dataclass(frozen=True)
 class BranchEstimate:
-    """The rate of one branch of one mode, with its errors.
+    """The eigenvalue ``lambda`` of one branch of one mode: its decay rate and frequency.
 
     Attributes
     ----------
     name : str
         Branch name (:mod:`.branches`).
-    rate : complex
-        Eigenvalue in ``1/(2d/U)``: ``Re < 0`` decay, ``Im >= 0`` frequency.
-    rate_re_err, rate_im_err : float
-        Standard errors of the real and imaginary parts (0 for ``Im`` of a real branch).
-    method : str
-        ``"fluctuation"`` or ``"seeded"``.
+    rate : Rate
+        ``Re lambda`` (``1/(2d/U)``, negative: decay) with its standard error, estimator
+        (``"fluctuation"`` or ``"seeded"``) and window: the plateau lags (fluctuation) or the
+        fit window (seeded), ``2d/U``.
+    frequency : Rate
+        ``Im lambda >= 0`` (``1/(2d/U)``) with its standard error (value and error 0 for a
+        real branch), same estimator and window.
     lag : float or None
         Lag of the estimate (fluctuation; ``2d/U``).
-    window : tuple of float or None
-        Plateau lags (fluctuation) or fit window (seeded), ``2d/U``.
     flags : tuple of str
         What to mistrust: ``"no_plateau"``, ``"short_blocks"``, ``"unresolved"``, ...
     """
 
     name: str
-    rate: complex
-    rate_re_err: float
-    rate_im_err: float
-    method: str
+    rate: Rate
+    frequency: Rate
     lag: float | None = None
-    window: tuple[float, float] | None = None
     flags: tuple[str, ...] = ()
+
+    @classmethod
+    def from_eigenvalue(
+        cls,
+        name: str,
+        eigenvalue: complex,
+        rate_err: float,
+        frequency_err: float,
+        estimator: str,
+        *,
+        lag: float | None = None,
+        window: tuple[float, float] | None = None,
+        flags: tuple[str, ...] = (),
+        n_points: int | None = None,
+        n_replicas: int | None = None,
+    ) -> BranchEstimate:
+        """The estimate of eigenvalue ``eigenvalue`` (``1/(2d/U)``) with the standard errors
+        of its real and imaginary parts.
+
+        Parameters
+        ----------
+        name : str
+            Branch name.
+        eigenvalue : complex
+            ``lambda`` (``1/(2d/U)``).
+        rate_err, frequency_err : float
+            Standard errors of ``Re lambda`` and ``Im lambda`` (``1/(2d/U)``).
+        estimator : str
+            ``"fluctuation"`` or ``"seeded"``.
+        lag, window, flags, n_points, n_replicas
+            As the attributes (and :class:`~shearband.rates.Rate`).
+        """
+        z = complex(eigenvalue)
+
+        def part(value: float, err: float) -> Rate:
+            return Rate(value, float(err), PER_T, estimator, window, n_points, n_replicas)
+
+        return cls(name, part(z.real, rate_err), part(z.imag, frequency_err), lag, tuple(flags))
+
+    @property
+    def eigenvalue(self) -> complex:
+        """``lambda = rate + i frequency`` (``1/(2d/U)``)."""
+        return complex(self.rate.value, self.frequency.value)
 
     @property
     def relative_error(self) -> float:
-        """``rate_re_err / |Re rate|``."""
-        return abs(self.rate_re_err / self.rate.real) if self.rate.real != 0 else math.inf
+        """``err / |Re lambda|`` of the decay rate."""
+        return abs(self.rate.err / self.rate.value) if self.rate.value != 0 else math.inf
 
     def to_dict(self) -> dict:
-        """Plain values (JSON)."""
+        """Plain values (JSON): ``branch``, ``method``, ``rate_re``, ``rate_re_err``,
+        ``rate_im``, ``rate_im_err``, ``lag``, ``window``, ``flags``."""
+        window = self.rate.window
         return {
             "branch": self.name,
-            "method": self.method,
-            "rate_re": float(self.rate.real),
-            "rate_re_err": float(self.rate_re_err),
-            "rate_im": float(self.rate.imag),
-            "rate_im_err": float(self.rate_im_err),
+            "method": self.rate.estimator,
+            "rate_re": float(self.rate.value),
+            "rate_re_err": float(self.rate.err),
+            "rate_im": float(self.frequency.value),
+            "rate_im_err": float(self.frequency.err),
             "lag": self.lag,
-            "window": None if self.window is None else [float(w) for w in self.window],
+            "window": None if window is None else [float(w) for w in window],
             "flags": list(self.flags),
         }
 
@@ -458,12 +500,12 @@ def fluctuation_spectrum(
             start = int(idx[0])
             window = [start]
         z = eig[nm][start]
-        branches[nm] = BranchEstimate(
-            name=nm,
-            rate=complex(z),
-            rate_re_err=float(err_re[nm][start]),
-            rate_im_err=float(err_im[nm][start]) if is_pair else 0.0,
-            method="fluctuation",
+        branches[nm] = BranchEstimate.from_eigenvalue(
+            nm,
+            complex(z),
+            float(err_re[nm][start]),
+            float(err_im[nm][start]) if is_pair else 0.0,
+            "fluctuation",
             lag=float(taus[start]),
             window=(float(taus[window[0]]), float(taus[window[-1]])),
             flags=tuple(bflags),

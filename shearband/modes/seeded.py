@@ -158,17 +158,36 @@ def _fit_once(
 
 @dataclass(frozen=True)
 class SeededFit:
-    """One model fitted to the replica mean, with jackknife errors."""
+    """One model fitted to the replica mean, with jackknife errors.
+
+    Attributes
+    ----------
+    model : tuple of (str, str)
+        The model's branches (name, kind).
+    branches : dict of str to BranchEstimate
+        Every branch of the model (estimator ``"seeded"``), flagged ``"unresolved"`` where it
+        fails the resolution test (module docstring).
+    amplitudes : dict of str to ndarray
+        Amplitude vectors of each branch (one row for a real branch, two for a pair).
+    amplitude_err : dict of str to float
+        Jackknife error of each branch's weighted amplitude norm.
+    residual_rms : float
+        RMS of the weighted residual.
+    params : ndarray
+        The fitted rate parameters.
+    """
 
     model: tuple[tuple[str, str], ...]
-    rates: dict[str, complex]
-    rate_re_err: dict[str, float]
-    rate_im_err: dict[str, float]
+    branches: dict[str, BranchEstimate]
     amplitudes: dict[str, np.ndarray]
     amplitude_err: dict[str, float]
     residual_rms: float
-    resolved: dict[str, bool]
     params: np.ndarray = field(repr=False)
+
+    @property
+    def resolved(self) -> dict[str, bool]:
+        """Branch name -> whether it passes the resolution test."""
+        return {k: "unresolved" not in b.flags for k, b in self.branches.items()}
 
 
 @dataclass(frozen=True)
@@ -189,7 +208,7 @@ class SeededResult:
         Times of the fitted samples (``2d/U``).
     mean : ndarray (T, 4)
         Replica mean of the mode vector (symmetric basis).
-    stderr : ndarray (T, 4)
+    mean_err : ndarray (T, 4)
         Its standard error (replica spread / sqrt(R)), real and imaginary parts combined.
     n_replicas : int
         ``R``.
@@ -203,7 +222,7 @@ class SeededResult:
     chosen: int
     time: np.ndarray
     mean: np.ndarray
-    stderr: np.ndarray
+    mean_err: np.ndarray
     n_replicas: int
     window: tuple[float, float]
 
@@ -340,7 +359,7 @@ def fit_seeded(
     reps = reps[:, keep]
     mean = reps.mean(0)
     spread = np.sqrt(np.mean(np.abs(reps - mean) ** 2, axis=(0, 1)) * nrep / (nrep - 1))
-    stderr = np.sqrt((np.abs(reps - mean) ** 2).sum(0) / (nrep - 1) / nrep)
+    mean_err = np.sqrt((np.abs(reps - mean) ** 2).sum(0) / (nrep - 1) / nrep)
     w = 1.0 / np.where(spread > 0, spread, 1.0)
     tt = time - time[0]
     span = float(tt[-1])
@@ -391,36 +410,44 @@ def fit_seeded(
         amps, resid = _amplitudes(p, model, tt, mean * w, w)
         norms = _amp_norms(amps, model, w)
         rates = _rates(p, model)
-        rre, rim, amp_by, aerr_by, resolved = {}, {}, {}, {}, {}
+        window = (float(time[0]), float(time[-1]))
+        amp_by, aerr_by, ests = {}, {}, {}
         i = 0
         k = 0
         for bi, (name, kind) in enumerate(model):
             if kind == "real":
-                rre[name], rim[name] = float(perr[i]), 0.0
+                rre, rim = float(perr[i]), 0.0
                 amp_by[name] = amps[k : k + 1]
                 i, k = i + 1, k + 1
             else:
-                rre[name], rim[name] = float(perr[i]), float(perr[i + 1])
+                rre, rim = float(perr[i]), float(perr[i + 1])
                 amp_by[name] = amps[k : k + 2]
                 i, k = i + 2, k + 2
             aerr_by[name] = float(aerr[bi])
             z = rates[name]
-            ok = rre[name] < RESOLVED_FRACTION * abs(z.real) and norms[bi] > (
+            ok = rre < RESOLVED_FRACTION * abs(z.real) and norms[bi] > (
                 RESOLVED_AMPLITUDE * aerr[bi]
             )
             if kind == "pair":
-                ok = ok and rim[name] < RESOLVED_FRACTION * abs(z.imag)
-            resolved[name] = bool(ok)
+                ok = ok and rim < RESOLVED_FRACTION * abs(z.imag)
+            ests[name] = BranchEstimate.from_eigenvalue(
+                name,
+                z,
+                rre,
+                rim,
+                "seeded",
+                window=window,
+                flags=() if ok else ("unresolved",),
+                n_points=int(time.size),
+                n_replicas=nrep,
+            )
         fits.append(
             SeededFit(
                 model=model,
-                rates=rates,
-                rate_re_err=rre,
-                rate_im_err=rim,
+                branches=ests,
                 amplitudes=amp_by,
                 amplitude_err=aerr_by,
                 residual_rms=float(np.sqrt(np.mean(np.abs(resid) ** 2))),
-                resolved=resolved,
                 params=p,
             )
         )
@@ -432,20 +459,8 @@ def fit_seeded(
             chosen = j
     f = fits[chosen]
     window = (float(time[0]), float(time[-1]))
-    branches = {}
-    for name, _ in f.model:
-        if not f.resolved[name] and name != "slow":
-            continue
-        flags = () if f.resolved[name] else ("unresolved",)
-        branches[name] = BranchEstimate(
-            name=name,
-            rate=f.rates[name],
-            rate_re_err=f.rate_re_err[name],
-            rate_im_err=f.rate_im_err[name],
-            method="seeded",
-            window=window,
-            flags=flags,
-        )
+    # the resolved branches of the chosen model (the slow one always, flagged if unresolved)
+    branches = {name: b for name, b in f.branches.items() if name == "slow" or not b.flags}
     return SeededResult(
         mode=int(mode),
         branches=branches,
@@ -453,7 +468,7 @@ def fit_seeded(
         chosen=chosen,
         time=time,
         mean=mean,
-        stderr=stderr,
+        mean_err=mean_err,
         n_replicas=nrep,
         window=window,
     )

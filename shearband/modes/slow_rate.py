@@ -2,14 +2,18 @@
 
 :func:`measured_slow_rate` takes one or several trajectories of the same seeded start (a
 scene's DEM run: snapshot frames at any times, or a recorded ``modes/layering`` series) and
-returns the decay rate of the slow branch of mode ``n`` (``1/(2d/U)``) with a standard error:
+returns the decay rate of the slow branch of mode ``n`` as a :class:`~shearband.rates.Rate`
+(``1/(2d/U)``; :meth:`~shearband.rates.Rate.in_unit` gives it per ``tau``) with a standard
+error:
 
-* several trajectories (replicas): the seeded estimator (:func:`~.seeded.fit_seeded`, slow
-  branch only, on ``t >= t_min``), jackknife over the replicas;
-* one trajectory: a single exponential ``c(t) = A e^{lambda t}`` fitted to the relative
-  density mode (symmetric basis, real part) on ``t >= t_min``.  Its error cannot come from a
-  replica spread; it comes from a parametric bootstrap in which the deviation from the fit
-  is an Ornstein-Uhlenbeck noise with the residuals' variance and the correlation rate
+* three or more trajectories (replicas; estimator ``"seeded"``): the seeded estimator
+  (:func:`~.seeded.fit_seeded`, slow branch only, on ``t >= t_min``), jackknife over the
+  replicas;
+* one or two trajectories (estimator ``"single run"``; the first one is used): a single
+  exponential ``c(t) = A e^{lambda t}`` fitted to the relative density mode (symmetric
+  basis, real part) on ``t >= t_min``.  Its error cannot come from a replica spread; it
+  comes from a parametric bootstrap in which the deviation from the fit is an
+  Ornstein-Uhlenbeck noise with the residuals' variance and the correlation rate
   ``|lambda|`` (the fluctuations of a mode relax with that mode's rates, the slowest of
   which is the fitted one: the conservative choice), resampled at the frames' own times and
   refitted.  This is the honest error of one realisation; it is large when the run is short
@@ -24,54 +28,15 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from scipy.optimize import curve_fit
 
 from ..io import open_trajectory
+from ..rates import PER_T, Rate
 
-__all__ = ["SlowRate", "measured_slow_rate", "mode_history"]
-
-
-@dataclass(frozen=True)
-class SlowRate:
-    """A measured slow rate.
-
-    Attributes
-    ----------
-    rate : float
-        ``Re lambda`` of the slow branch (``1/(2d/U)``; negative: decay).
-    rate_err : float
-        Its standard error.
-    rate_per_tau, rate_per_tau_err : float
-        The same per unit ``tau = eps^2 t`` (the TDGL's ``sigma``), ``eps = 2d/L``.
-    mode : int
-        Mode number.
-    window : tuple of float
-        Fit window (``2d/U``).
-    n_points : int
-        Samples in the window.
-    method : str
-        ``"replicas"`` or ``"single"``.
-    n_replicas : int
-        Trajectories used.
-    """
-
-    rate: float
-    rate_err: float
-    rate_per_tau: float
-    rate_per_tau_err: float
-    mode: int
-    window: tuple[float, float]
-    n_points: int
-    method: str
-    n_replicas: int
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain values (JSON)."""
-        return {k: getattr(self, k) for k in self.__dataclass_fields__}
+__all__ = ["measured_slow_rate", "mode_history"]
 
 
 def mode_history(
@@ -134,7 +99,7 @@ def measured_slow_rate(
     t_min: float | None = None,
     n_boot: int = 200,
     seed: int = 0,
-) -> SlowRate:
+) -> Rate:
     """The slow decay rate of mode ``n`` of a seeded run (module docstring).
 
     Parameters
@@ -152,7 +117,9 @@ def measured_slow_rate(
 
     Returns
     -------
-    SlowRate
+    Rate
+        ``Re lambda`` of the slow branch per ``2d/U`` (negative: decay), its window in
+        ``2d/U``, ``n_points`` samples and ``n_replicas`` trajectories.
 
     Raises
     ------
@@ -162,8 +129,6 @@ def measured_slow_rate(
     if isinstance(paths, (str, os.PathLike)):
         paths = [paths]
     hist = [mode_history(p, mode) for p in paths]
-    L = hist[0][2]
-    eps = 2.0 / L
     t_all = hist[0][0]
     if t_min is None:
         t_min = float(t_all[0] + 0.15 * (t_all[-1] - t_all[0]))
@@ -175,9 +140,9 @@ def measured_slow_rate(
         m = min(h[1].shape[0] for h in hist)
         reps = np.stack([h[1][:m] for h in hist])
         res = fit_seeded(reps, dt, mode=mode, t0=float(t0[0]), t_min=t_min, models=MODELS[:1])
-        fit = res.fits[0]
-        rate, err = fit.rates["slow"].real, fit.rate_re_err["slow"]
-        window, npts, method = res.window, int(res.time.size), "replicas"
+        slow = res.fits[0].branches["slow"]
+        rate, err = slow.rate.value, slow.rate.err
+        window, npts, estimator = res.window, int(res.time.size), "seeded"
     else:
         t, vec = hist[0][0], hist[0][1]
         keep = t >= t_min - 1e-9
@@ -197,15 +162,13 @@ def measured_slow_rate(
             _, lb = _exp_fit(t, clean + _ou_noise(t, sigma, kappa, rng))
             boot.append(lb)
         err = float(np.std(boot, ddof=1))
-        window, npts, method = (float(t[0]), float(t[-1])), int(t.size), "single"
-    return SlowRate(
-        rate=float(rate),
-        rate_err=float(err),
-        rate_per_tau=float(rate / eps**2),
-        rate_per_tau_err=float(err / eps**2),
-        mode=int(mode),
+        window, npts, estimator = (float(t[0]), float(t[-1])), int(t.size), "single run"
+    return Rate(
+        value=float(rate),
+        err=float(err),
+        unit=PER_T,
+        estimator=estimator,
         window=(float(window[0]), float(window[1])),
         n_points=npts,
-        method=method,
         n_replicas=len(hist),
     )

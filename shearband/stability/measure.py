@@ -334,8 +334,8 @@ def analyse_point(
             method = "seeded" if amp is not None else "fluctuation"
             all_est.append({
                 "set": s, "mode": int(mode), "method": method, "branch": est.name,
-                "rate_re": float(est.rate.real), "rate_re_err": float(est.rate_re_err),
-                "rate_im": float(abs(est.rate.imag)), "rate_im_err": float(est.rate_im_err),
+                "rate_re": float(est.rate.value), "rate_re_err": float(est.rate.err),
+                "rate_im": float(abs(est.frequency.value)), "rate_im_err": float(est.frequency.err),
                 "flags": list(est.flags),
             })  # fmt: skip
             if est.name == "slow" and point.methods.get(int(mode)) == method:
@@ -354,22 +354,22 @@ def analyse_point(
             "method": point.methods[n],
             "target_err": point.target_err.get(n),
         }
-        ok = [e for e in ests if e is not None and e.rate_re_err > 0]
+        ok = [e for e in ests if e is not None and e.rate.err > 0]
         if not ok:
             rec.update(rate_re=None, rate_re_err=None, set_rates=[], set_errs=[],
                        set_difference_sigma=None, criterion_met=False,
                        flags=["no_slow_branch"])  # fmt: skip
             records.append(rec)
             continue
-        comb = combine_sets([e.rate.real for e in ok], [e.rate_re_err for e in ok])
+        comb = combine_sets([e.rate.value for e in ok], [e.rate.err for e in ok])
         flags = sorted({f for e in ok for f in e.flags})
         if len(ok) < point.sets:
             flags.append("missing_set")
         rec.update(
             rate_re=comb["rate"],
             rate_re_err=comb["err"],
-            set_rates=[float(e.rate.real) for e in ok],
-            set_errs=[float(e.rate_re_err) for e in ok],
+            set_rates=[float(e.rate.value) for e in ok],
+            set_errs=[float(e.rate.err) for e in ok],
             set_difference_sigma=comb.get("difference_sigma"),
             criterion_met=bool(comb["err"] <= error_criterion(comb["rate"])),
             flags=flags,

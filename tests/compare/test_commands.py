@@ -54,13 +54,17 @@ def test_modes_reanalyses_the_kept_trajectories(spectrum_run, capsys):
 
 def test_measured_slow_rate_of_replicas_and_of_one_run(spectrum_run):
     from shearband.modes.slow_rate import measured_slow_rate
+    from shearband.rates import PER_T, PER_TAU
 
     seeded = sorted((spectrum_run / "runs").glob("seeded*.h5"))
     many = measured_slow_rate(seeded, t_min=20.0)
     one = measured_slow_rate(seeded[0], t_min=20.0)
-    assert many.method == "replicas" and one.method == "single"
-    assert math.isfinite(many.rate) and many.rate_err > 0 and one.rate_err > 0  # tiny box: noise
-    assert many.rate_per_tau == pytest.approx(many.rate / (2 / 16) ** 2)
+    assert many.estimator == "seeded" and one.estimator == "single run"
+    assert many.unit == PER_T and many.n_replicas == len(seeded) and one.n_replicas == 1
+    assert math.isfinite(many.value) and many.err > 0 and one.err > 0  # tiny box: noise
+    per_tau = many.in_unit(PER_TAU, 2 / 16)
+    assert per_tau.value == pytest.approx(many.value / (2 / 16) ** 2)
+    assert per_tau.window == pytest.approx((many.window[0] * (2 / 16) ** 2, many.window[1] / 64))
 
 
 def _spectrum_args(**kw):

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from shearband.compare import fit_rate
+from shearband.rates import PER_TAU
 
 
 def replicas(r, rate=-0.3, a0=0.2, noise=0.02, seed=0):
@@ -17,8 +18,9 @@ def replicas(r, rate=-0.3, a0=0.2, noise=0.02, seed=0):
 def test_the_rate_of_an_exact_exponential_is_exact():
     t = np.linspace(0.5, 6, 12)
     f = fit_rate(t, 0.3 * np.exp(-0.25 * (t - 0.5)), start_tau=0.5)
-    assert f.rate == pytest.approx(-0.25, rel=1e-9) and f.amplitude == pytest.approx(0.3)
-    assert f.n_replicas == 1 and f.method == "fit covariance"
+    assert f.rate.value == pytest.approx(-0.25, rel=1e-9) and f.amplitude == pytest.approx(0.3)
+    assert f.rate.n_replicas == 1 and f.rate.estimator == "fit covariance"
+    assert f.rate.unit == PER_TAU and f.rate.window == (0.5, 6.0)
 
 
 def test_replica_errors_cover_the_truth_at_the_stated_rate():
@@ -29,9 +31,9 @@ def test_replica_errors_cover_the_truth_at_the_stated_rate():
     for seed in range(200):
         t, y = replicas(4, seed=seed)
         f = fit_rate(t, y, start_tau=0.0)
-        assert f.method == "replica scatter" and f.n_replicas == 4
-        pulls.append((f.rate + 0.3) / f.stderr)
-        rates.append(f.rate)
+        assert f.rate.estimator == "replica scatter" and f.rate.n_replicas == 4
+        pulls.append((f.rate.value + 0.3) / f.rate.err)
+        rates.append(f.rate.value)
     assert abs(np.mean(rates) + 0.3) < 0.01
     # the t-distribution with 3 dof has RMS sqrt(3); the scatter-based stderr is unbiased in
     # variance, so the median |pull| is that of t_3 (0.765)
@@ -43,9 +45,19 @@ def test_no_band_above_noise_is_not_fitted_and_says_so():
     y = 0.01 * np.random.default_rng(1).standard_normal((4, t.size))
     f = fit_rate(t, y, noise=0.05)
     assert not f.fitted and f.reason == "not fitted: no band above noise"
-    assert math.isnan(f.rate) and f.relative_error == math.inf
+    assert math.isnan(f.rate.value) and f.relative_error == math.inf
 
 
 def test_too_few_points_are_not_fitted():
     f = fit_rate([0.0, 1.0, 2.0, 3.0], [1.0, 0.5, 0.25, 0.125], start_tau=2.5)
     assert not f.fitted and "1 points" in f.reason
+
+
+def test_the_fit_writes_its_old_keys():
+    t = np.linspace(0.5, 6, 12)
+    d = fit_rate(t, 0.3 * np.exp(-0.25 * (t - 0.5)), start_tau=0.5).to_dict()
+    assert list(d) == [
+        "rate", "stderr", "amplitude", "tau_from", "tau_to", "n_points", "n_replicas",
+        "method", "replica_rates", "reason",
+    ]  # fmt: skip
+    assert d["tau_from"] == 0.5 and d["n_points"] == 12 and d["method"] == "fit covariance"

@@ -46,8 +46,13 @@ def test_slowest_rate_is_the_smaller_slow_rate_of_both_options():
 
 def test_records_carry_the_issue_keys_and_the_matched_theory_branch():
     est = [
-        (1, BranchEstimate("slow", -2e-4 + 0j, 1e-5, 0.0, "seeded")),
-        (2, BranchEstimate("acoustic", -1e-2 + 0.04j, 1e-3, 2e-3, "fluctuation", lag=5.0)),
+        (1, BranchEstimate.from_eigenvalue("slow", -2e-4 + 0j, 1e-5, 0.0, "seeded")),
+        (
+            2,
+            BranchEstimate.from_eigenvalue(
+                "acoustic", -1e-2 + 0.04j, 1e-3, 2e-3, "fluctuation", lag=5.0
+            ),
+        ),
     ]
     recs = spectrum_records(est, 0.3, E, 60.0)
     keys = {

@@ -60,8 +60,8 @@ def _coverage(generator, truth, realisations, steps, symmetrize, real):
         res = fluctuation_spectrum(list(x), 5.0, symmetrize=symmetrize, n_boot=200)
         for name, value in truth.items():
             b = res.branches[name]
-            for part, err in ((b.rate.real - value.real, b.rate_re_err),) + (
-                ((b.rate.imag - value.imag, b.rate_im_err),) if b.rate_im_err > 0 else ()
+            for part, err in ((b.rate.value - value.real, b.rate.err),) + (
+                ((b.frequency.value - value.imag, b.frequency.err),) if b.frequency.err > 0 else ()
             ):
                 z = part / err
                 z_all.append(z)
@@ -80,7 +80,9 @@ def test_fluctuation_estimator_names_the_branches_by_structure():
     x = simulate_ou(G_REAL, np.eye(4) * 1e-3, 5.0, 8000, runs=2, seed=3, real=True)
     res = fluctuation_spectrum(list(x), 5.0)
     assert set(res.branches) == {"slow", "acoustic", "fourth"}
-    assert res.branches["acoustic"].rate.imag > 0 and res.branches["slow"].rate.imag == 0
+    assert (
+        res.branches["acoustic"].frequency.value > 0 and res.branches["slow"].frequency.value == 0
+    )
 
 
 def test_fluctuation_estimator_recovers_a_complex_generator_without_the_symmetry():
@@ -100,15 +102,15 @@ def test_a_reference_lag_removes_the_bias_of_a_fast_non_hydrodynamic_part():
     lags = [1, 2, 3, 4, 6, 8, 12, 16, 24, 32]
     naive = fluctuation_spectrum(y, 5.0, lags=lags, reference_lag=0.0)
     b0 = naive.branches["slow"]
-    assert "no_plateau" in b0.flags or abs(b0.rate.real - TRUTH["slow"]) > 3 * b0.rate_re_err
+    assert "no_plateau" in b0.flags or abs(b0.rate.value - TRUTH["slow"]) > 3 * b0.rate.err
     res = fluctuation_spectrum(y, 5.0, lags=lags, reference_lag=60.0)
     assert res.reference_lag == 60.0
     for name, value in TRUTH.items():
         b = res.branches[name]
-        assert abs(b.rate.real - value.real) < 3 * b.rate_re_err, name
+        assert abs(b.rate.value - value.real) < 3 * b.rate.err, name
     # the default, tau_0 = tau, also recovers the slow rate
     d = fluctuation_spectrum(y, 5.0, lags=lags).branches["slow"]
-    assert abs(d.rate.real - TRUTH["slow"]) < 3 * d.rate_re_err
+    assert abs(d.rate.value - TRUTH["slow"]) < 3 * d.rate.err
 
 
 def test_fluctuation_refuses_bad_input():

@@ -32,9 +32,9 @@ def _z_scores(seed, tau_end, realisations, modes=(1,)):
         res = fluctuation_spectrum([b[200:] for b in symmetric_basis(a)], 0.02)
         theory = name_branches(layering_spectrum(BASE, math.pi * n))
         for name, b in res.branches.items():
-            out[(n, name, "re")] = (b.rate.real - theory[name].real) / b.rate_re_err
-            if b.rate_im_err > 0:
-                out[(n, name, "im")] = (b.rate.imag - theory[name].imag) / b.rate_im_err
+            out[(n, name, "re")] = (b.rate.value - theory[name].real) / b.rate.err
+            if b.frequency.err > 0:
+                out[(n, name, "im")] = (b.frequency.value - theory[name].imag) / b.frequency.err
     return out
 
 

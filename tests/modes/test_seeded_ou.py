@@ -39,9 +39,9 @@ def test_seeded_fit_recovers_every_branch_of_a_clean_replica_mean():
     assert set(res.branches) == {"slow", "acoustic", "fourth"}
     for name, value in TRUTH.items():
         b = res.branches[name]
-        assert abs(b.rate.real - value.real) < 4 * b.rate_re_err, name
+        assert abs(b.rate.value - value.real) < 4 * b.rate.err, name
     assert res.n_replicas == 16 and res.chosen == 2
-    np.testing.assert_allclose(res.model_curve(), res.mean, atol=6 * res.stderr.max())
+    np.testing.assert_allclose(res.model_curve(), res.mean, atol=6 * res.mean_err.max())
 
 
 def _coverage(realisations, runs):
@@ -54,9 +54,9 @@ def _coverage(realisations, runs):
             if b is None or b.flags:
                 continue
             reported[name] += 1
-            parts = [(b.rate.real - value.real, b.rate_re_err)]
-            if b.rate_im_err > 0:
-                parts.append((b.rate.imag - value.imag, b.rate_im_err))
+            parts = [(b.rate.value - value.real, b.rate.err)]
+            if b.frequency.err > 0:
+                parts.append((b.frequency.value - value.imag, b.frequency.err))
             for d, e in parts:
                 hits += abs(d) < 2 * e
                 total += 1
@@ -78,9 +78,7 @@ def test_seeded_estimator_reports_only_the_slow_branch_when_only_it_was_excited(
     reps = simulate_ou(G, D, 5.0, 1000, runs=8, x0=x0, seed=5, real=True)
     res = fit_seeded(reps, 5.0, t_min=0.0)
     assert "slow" in res.branches and "fourth" not in res.branches
-    assert (
-        abs(res.branches["slow"].rate.real - TRUTH["slow"]) < 4 * res.branches["slow"].rate_re_err
-    )
+    assert abs(res.branches["slow"].rate.value - TRUTH["slow"]) < 4 * res.branches["slow"].rate.err
 
 
 def test_seeded_fit_of_the_slow_model_only():

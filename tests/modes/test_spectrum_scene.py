@@ -14,6 +14,7 @@ from shearband.scenes.planner import plan
 from shearband.scenes.stages.spectrum import spectrum_plots_stage, spectrum_report_stage
 
 E = ContactLaw().restitution
+BE = BranchEstimate.from_eigenvalue
 
 
 def test_spectrum_scene_plans_its_three_stages_from_the_dem_section():
@@ -38,9 +39,9 @@ class _Spec:
 def test_spectrum_scene_report_and_plots_from_a_measured_spectrum(tmp_path):
     recs = spectrum_records(
         [
-            (1, BranchEstimate("slow", -3e-4 + 0j, 9e-5, 0.0, "fluctuation", lag=5.0)),
-            (1, BranchEstimate("slow", -2.2e-4 + 0j, 8e-6, 0.0, "seeded")),
-            (1, BranchEstimate("acoustic", -5e-3 + 0.02j, 2e-4, 2e-4, "fluctuation", lag=5.0)),
+            (1, BE("slow", -3e-4 + 0j, 9e-5, 0.0, "fluctuation", lag=5.0)),
+            (1, BE("slow", -2.2e-4 + 0j, 8e-6, 0.0, "seeded")),
+            (1, BE("acoustic", -5e-3 + 0.02j, 2e-4, 2e-4, "fluctuation", lag=5.0)),
         ],
         0.3, E, 60.0,
     )  # fmt: skip

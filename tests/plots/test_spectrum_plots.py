@@ -8,6 +8,7 @@ from shearband.params import ContactLaw
 from shearband.plots.spectrum import amplitude_figure, dispersion_figure, nu_scan_figure
 
 E = ContactLaw().restitution
+BE = BranchEstimate.from_eigenvalue
 
 
 def _png(path):
@@ -18,9 +19,9 @@ def _png(path):
 def test_dispersion_figure_is_written(tmp_path):
     recs = spectrum_records(
         [
-            (1, BranchEstimate("slow", -2e-4 + 0j, 1e-5, 0.0, "seeded")),
-            (1, BranchEstimate("acoustic", -5e-3 + 0.02j, 3e-4, 4e-4, "fluctuation")),
-            (2, BranchEstimate("fourth", -2e-2 + 0j, 1e-3, 0.0, "fluctuation", flags=("x",))),
+            (1, BE("slow", -2e-4 + 0j, 1e-5, 0.0, "seeded")),
+            (1, BE("acoustic", -5e-3 + 0.02j, 3e-4, 4e-4, "fluctuation")),
+            (2, BE("fourth", -2e-2 + 0j, 1e-3, 0.0, "fluctuation", flags=("x",))),
         ],
         0.3, E, 60.0,
     )  # fmt: skip

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from ...compare.history import BandHistory, band_history, combine_replicas
+from ...rates import PER_TAU
 from ..results import CTX, Config, Inputs, StageContext, StageOutput
 
 logger = logging.getLogger(__name__)
@@ -242,19 +243,17 @@ def slow_rate_stage(
     except ValueError as exc:
         rec["note"] = f"not resolved: {exc}"
         return SlowRateOutput(rec)
-    eps2 = float(cfg["eps"]) ** 2
-    rec.update(
-        rate=sr.rate_per_tau, stderr=sr.rate_per_tau_err, rate_t=sr.rate, stderr_t=sr.rate_err
-    )
+    per_tau = sr.in_unit(PER_TAU, float(cfg["eps"]))
+    rec.update(rate=per_tau.value, stderr=per_tau.err, rate_t=sr.value, stderr_t=sr.err)
     rec["method"] = (
         f"seeded estimator over {sr.n_replicas} replicas (jackknife error)"
-        if sr.method == "replicas"
+        if sr.estimator == "seeded"
         else "one exponential fit to one run (Ornstein-Uhlenbeck bootstrap error)"
     )
-    rec["window_tau"] = [w * eps2 for w in sr.window]
+    rec["window_tau"] = list(per_tau.window or ())
     rec["n_points"] = sr.n_points
-    ok = math.isfinite(sr.rate) and math.isfinite(sr.rate_err)
-    if ok and sr.rate_err < RESOLVED_FRACTION * abs(sr.rate):
+    ok = math.isfinite(sr.value) and math.isfinite(sr.err)
+    if ok and sr.err < RESOLVED_FRACTION * abs(sr.value):
         rec["resolved"] = True
     else:
         rec["note"] = (
