@@ -34,6 +34,9 @@ MIN_REPLICAS_FOR_SCATTER = 3
 class RateFit:
     """An exponential fit ``a_0 exp(rate (tau - tau_0))`` of a band amplitude.
 
+    The rate is a :class:`~shearband.rates.Rate`; the fit adds its amplitude, the replicas'
+    own rates and, when there is no fit, the reason.
+
     Attributes
     ----------
     rate : Rate
