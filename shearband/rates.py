@@ -39,6 +39,7 @@ UNITS = (PER_T, PER_TAU)
 #: The estimators and what their error is.
 ESTIMATORS: dict[str, str] = {
     "seeded": "damped exponentials fitted to a seeded replica mean, jackknife over replicas",
+    "seeded, pooled sets": "seeded sets of one point, the per-replica scatter pooled over the sets",
     "fluctuation": "generator of steady-state time correlations, block bootstrap",
     "replica scatter": "exponential fit to the replica mean, scatter of per-replica fits",
     "fit covariance": "exponential fit to the replica mean, the fit's own covariance",

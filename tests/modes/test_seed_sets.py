@@ -1,0 +1,95 @@
+"""Independent seed sets of one point agree within their pooled errors, where the truth is known.
+
+Synthetic seeded ensembles with a known slow rate: replicas of an Ornstein-Uhlenbeck process
+started on its slow eigenvector (fast), and of the noisy 1D layering hydrodynamics started
+from a density layer, as the DEM's seeded runs are (slow).  For ``k`` independent sets the
+chi^2 of their rates about the weighted mean has ``k - 1`` degrees of freedom; the bounds are
+its central 99.8 % interval, so a pooled error too small (or too large) by a third fails.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+from scipy.linalg import solve_continuous_lyapunov
+
+from shearband.modes.seed_sets import pooled_set_rates
+from shearband.modes.seeded import MODELS, fit_seeded
+from shearband.modes.synthetic import hydrodynamic_generator, simulate_ou
+from shearband.rates import PER_T
+
+SLOW = -7e-4
+G = hydrodynamic_generator(SLOW, -6e-3 + 0.037j, -1.1e-2, seed=1)
+D = np.eye(4) * 1e-3
+
+
+def _slow_start() -> np.ndarray:
+    w, v = np.linalg.eig(G)
+    x0 = np.real(v[:, np.argmin(np.abs(w - SLOW))])
+    c = solve_continuous_lyapunov(G, -D)
+    return 3 * x0 * np.sqrt(np.diag(c).real).max() / np.abs(x0).max()
+
+
+def _ou_sets(k: int, replicas: int, seed: int) -> list:
+    reps = simulate_ou(G, D, 5.0, 800, runs=k * replicas, x0=_slow_start(), seed=seed, real=True)
+    return [
+        fit_seeded(reps[i * replicas : (i + 1) * replicas], 5.0, t_min=0.0, models=MODELS[:1])
+        for i in range(k)
+    ]
+
+
+def _chi2_bounds(dof: int) -> tuple[float, float]:
+    return stats.chi2.ppf(0.001, dof) / dof, stats.chi2.ppf(0.999, dof) / dof
+
+
+def test_pooled_errors_of_independent_ou_seed_sets_have_chi2_per_dof_near_one():
+    sets = pooled_set_rates(_ou_sets(12, 8, seed=3))
+    lo, hi = _chi2_bounds(sets.dof)
+    assert sets.dof == 11 and lo < sets.chi2_dof < hi, sets.chi2_dof
+    # the combined rate and most sets cover the truth
+    assert abs(sets.combined.value - SLOW) < 3 * sets.combined.err
+    pulls = np.array([(r.value - SLOW) / r.err for r in sets.sets])
+    assert np.sum(np.abs(pulls) < 2) >= stats.binom.ppf(0.005, pulls.size, 0.95)
+    assert sets.combined.unit == PER_T and sets.combined.n_replicas == 96
+
+
+def test_the_pooled_error_is_the_per_replica_scatter_over_sqrt_r():
+    results = _ou_sets(3, 6, seed=4)
+    sets = pooled_set_rates(results)
+    own = np.array(sets.jackknife_err)
+    np.testing.assert_allclose([r.err for r in sets.sets], math.sqrt(np.mean(own**2)))
+    assert [r.value for r in sets.sets] == [r.branches["slow"].rate.value for r in results]
+    d = sets.to_dict()
+    assert d["dof"] == 2 and d["chi2_dof"] == pytest.approx(sets.chi2 / 2)
+
+
+def test_pooled_sets_refuse_a_single_set():
+    with pytest.raises(ValueError, match="seed set"):
+        pooled_set_rates(_ou_sets(1, 4, seed=5))
+
+
+@pytest.mark.slow
+def test_seed_sets_of_the_noisy_layering_hydrodynamics_agree_and_cover_its_slow_rate():
+    """Eight sets of eight replicas of ``LayeringHydro1D`` (nu_0 = 0.18, L = 60, paper
+    closures, noise 1e-6) from a density layer ``a = 0.05`` at the base temperature, fitted
+    as the DEM's seeded runs are (model choice, window from ``tau = 0.03``, about 27 2d/U);
+    the truth is the slow eigenvalue of the linear layering matrix (per tau)."""
+    from shearband.modes.branches import name_branches
+    from shearband.modes.series import symmetric_basis
+    from shearband.theory import BaseState, layering_spectrum
+    from shearband.theory.hydro1d import LayeringHydro1D, run_noisy_layering, zeta_grid
+
+    base = BaseState(0.18, 0.9054, 2.0 / 60.0, "paper")
+    slow = name_branches(layering_spectrum(base, math.pi))["slow"].real
+    eq = LayeringHydro1D(base, noise=1e-6, rng=np.random.default_rng(11))
+    grid = zeta_grid(8)
+    start = eq.mode_state(grid, np.array([1.0, 0, 0, 0]), 1, base.nu0 * 0.05 / 2)
+    _, data = run_noisy_layering(eq, start, 3.0 / abs(slow), 0.01, realisations=64)
+    modes = symmetric_basis((data * np.exp(-1j * math.pi * grid.axes_coords[0])).mean(-1))
+    sets = pooled_set_rates(
+        [fit_seeded(modes[8 * i : 8 * (i + 1)], 0.01, t_min=0.03) for i in range(8)]
+    )
+    lo, hi = _chi2_bounds(sets.dof)
+    assert lo < sets.chi2_dof < hi, sets.chi2_dof
+    assert abs(sets.combined.value - slow) < 3 * sets.combined.err
