@@ -2,16 +2,14 @@
 
 Every estimator of the package that measures a rate returns (or holds) a :class:`Rate`:
 
-=================================================  ==========================================
-result                                             holds
-=================================================  ==========================================
-:func:`shearband.compare.fit_rate`                 :class:`~shearband.compare.RateFit` ``.rate``
-                                                   (band amplitude, ``1/tau``)
-:func:`shearband.modes.slow_rate.measured_slow_rate`  a :class:`Rate` (``1/(2d/U)``)
-:func:`shearband.modes.fluctuation_spectrum`,      :class:`~shearband.modes.BranchEstimate`
-:func:`shearband.modes.fit_seeded`                 ``.rate`` (``Re lambda``) and ``.frequency``
-                                                   (``Im lambda``), ``1/(2d/U)``
-=================================================  ==========================================
+* :func:`shearband.compare.fit_rate` returns a :class:`~shearband.compare.RateFit` whose
+  ``rate`` is one (the band amplitude's rate, ``1/tau``);
+* :func:`shearband.modes.slow_rate.measured_slow_rate` returns one (``1/(2d/U)``);
+* :func:`shearband.modes.fluctuation_spectrum` and :func:`shearband.modes.fit_seeded` give a
+  :class:`~shearband.modes.BranchEstimate` per branch, holding two: ``rate`` (``Re lambda``)
+  and ``frequency`` (``Im lambda``), ``1/(2d/U)``;
+* :func:`shearband.modes.seed_sets.pooled_set_rates` gives one per seed set and a combined
+  one (``1/(2d/U)``).
 
 The error is always ``err`` (one standard error); the time unit is always stated (``unit``:
 :data:`PER_T`, per ``2d/U``, or :data:`PER_TAU`, per ``tau = eps^2 t``) and the window is in
