@@ -230,6 +230,27 @@ class ShearBox:
                 "(the Lees-Edwards cell list needs at least a few cells)"
             )
 
+    @classmethod
+    def from_area_fraction(cls, area_fraction: float, box_length: float) -> ShearBox:
+        """The box of side ``L`` that holds an area fraction closest to ``nu_0``.
+
+        Parameters
+        ----------
+        area_fraction : float
+            Wanted ``nu_0``; the box holds ``N = round(nu_0 L^2 4 / pi)`` disks (at least 2),
+            so its own area fraction ``N pi / (4 L^2)`` differs from ``nu_0`` by the rounding.
+        box_length : float
+            Side ``L`` in ``d``.
+
+        Returns
+        -------
+        ShearBox
+            ``ShearBox(N, box_length=L)``.
+        """
+        nu = check_real("area_fraction", area_fraction)
+        L = check_real("box_length", box_length)
+        return cls(max(2, int(round(nu * L * L * 4.0 / math.pi))), box_length=L)
+
     @property
     def L(self) -> float:  # noqa: N802 - the paper's symbol
         """Box side ``L`` in ``d``."""

@@ -218,19 +218,18 @@ def test_spectrum_plan_prints_the_runs_and_their_cost_and_runs_nothing(
 
 def test_spectrum_plan_particle_steps_are_the_runs_steps_times_n(workdir, capsys, monkeypatch):
     """The plan's total is N times the steps of the runs it lists (2 steady + R x A seeded)."""
-    import argparse
-
     from shearband.compare.commands import check_spectrum_work
+    from shearband.compare.spectroscopy import SpectrumSpec
 
-    args = argparse.Namespace(
-        area_fraction=0.3, box_length=60.0, restitution=None, method="both", replicas=5,
-        amplitudes=[0.2, 0.3], seeded_time=None, steady_time=None, workers=1,
+    spec = SpectrumSpec(
+        area_fraction=0.3, box_length=60.0, method="both", replicas=5, amplitudes=(0.2, 0.3),
+        workers=1,
     )  # fmt: skip
-    w = check_spectrum_work(args)
+    w = check_spectrum_work(spec)
     assert w["runs"] == 2 + 5 * 2
     plan = w["plan"]
-    assert w["steady_steps"] == round(plan["steady_time"] / plan["dt"])
-    assert w["particle_steps"] == plan["n"] * (2 * w["steady_steps"] + 10 * w["seeded_steps"])
+    assert w["steady_steps"] == round(plan.steady_time / plan.dt)
+    assert w["particle_steps"] == plan.n * (2 * w["steady_steps"] + 10 * w["seeded_steps"])
 
 
 def test_rheology_plan_prints_the_cost_and_creates_no_work_directory(workdir, capsys, monkeypatch):

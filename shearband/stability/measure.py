@@ -5,9 +5,10 @@ the layering modes ``n`` measured in it.  Each point is measured twice, from two
 *seed sets* (disjoint seeds), each with the estimator chosen for each mode by the planner
 (``"fluctuation"``: two steady runs, :func:`shearband.modes.fluctuation_spectrum`;
 ``"seeded"``: ``R`` replicas of a density layer, :func:`shearband.modes.fit_seeded`, mode 1
-only), analysed by the spectrum workflow (:func:`shearband.compare.commands.analyse`).  The
-rate of a mode is the inverse-variance mean of both sets; their difference in combined
-standard errors is kept beside it (the error-consistency check).
+only), analysed by the spectrum workflow
+(:func:`shearband.compare.measured_spectrum.analyse`).  The rate of a mode is the
+inverse-variance mean of both sets; their difference in combined standard errors is kept
+beside it (the error-consistency check).
 
 Work directory (``WORK/<point key>/``): every DEM run writes its trajectory (mode sums,
 temperature and pressure tensor; no frames) and, when it has finished, a small JSON beside
@@ -311,7 +312,7 @@ def analyse_point(
     ``all_estimates`` (every branch of every set), the measured ``temperature`` and
     ``pressure``, ``psi6_end`` (largest over the steady runs) and ``cpu_seconds``.
     """
-    from ..compare.commands import analyse  # deferred: keeps the import of this module light
+    from ..compare.measured_spectrum import analyse  # deferred: loads the theory
     from ..modes.ensemble import load_runs  # deferred: keeps the import of this module light
 
     per_set: dict[int, dict[int, Any]] = {}

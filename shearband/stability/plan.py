@@ -75,8 +75,8 @@ def plan_point(
     from ..stability.measure import MapPoint  # deferred: keeps the import of this module light
 
     L = float(box_length)
-    n = max(2, int(round(area_fraction * L * L * 4.0 / math.pi)))
-    box = ShearBox(n, box_length=L)
+    box = ShearBox.from_area_fraction(area_fraction, L)
+    n = box.n
     law = ContactLaw.from_restitution(restitution)
     modes = modes_for_box(L, highest_mode)
     th = theory_slow_rates(box.nu0, law.restitution, L, modes)

@@ -63,37 +63,50 @@ def test_measured_slow_rate_of_replicas_and_of_one_run(spectrum_run):
     assert many.rate_per_tau == pytest.approx(many.rate / (2 / 16) ** 2)
 
 
-def _spectrum_args(**kw):
-    import argparse
+def _spec(**kw):
+    from shearband.compare.spectroscopy import SpectrumSpec
 
-    base = dict(
-        area_fraction=0.5, box_length=60.0, modes=2, replicas=8, method="fluctuation",
-        amplitudes=[0.3], restitution=None, seeded_time=None, steady_time=None, seed=0,
-        workers=None, out="o.json", json=False, plot=None, force=False,
-    )  # fmt: skip
+    base = dict(area_fraction=0.5, box_length=60.0, modes=2, method="fluctuation")
     base.update(kw)
-    return argparse.Namespace(**base)
+    return SpectrumSpec(**base)
 
 
-def test_layer_amplitude_is_checked_only_for_seeded_runs(tmp_path, monkeypatch):
-    from shearband.compare.commands import _check_spectrum_args
-
-    monkeypatch.chdir(tmp_path)
-    _check_spectrum_args(_spectrum_args(method="fluctuation"))  # a = 0.3 unused: accepted
+def test_layer_amplitude_is_checked_only_for_seeded_runs():
+    _spec(method="fluctuation").check()  # a = 0.3 unused: accepted
     for method in ("seeded", "both"):
-        with pytest.raises(ValueError, match=r"--amplitudes 0.3 is outside the valid range"):
-            _check_spectrum_args(_spectrum_args(method=method))
+        with pytest.raises(ValueError, match=r"amplitudes 0.3 is outside the valid range"):
+            _spec(method=method).check()
 
 
-def test_layer_amplitude_is_checked_against_the_realised_area_fraction(tmp_path, monkeypatch):
+def test_layer_amplitude_is_checked_against_the_realised_area_fraction():
     """nu_0 = 0.50, a = 0.04 at L = 60: N rounds to 2292 disks, nu = 0.50007, peak 0.5200 > 0.52.
 
     The nominal 0.50 * 1.04 = 0.52 passed the old check, and the DEM's insertion then refused
     the start after the pilot run; the check now uses the box's own area fraction.
     """
-    from shearband.compare.commands import _check_spectrum_args
+    assert _spec().box().n == 2292
+    with pytest.raises(ValueError, match=r"amplitudes 0.04 is outside the valid range"):
+        _spec(method="seeded", amplitudes=(0.04,)).check()
+    _spec(method="seeded", amplitudes=(0.03,)).check()
 
-    monkeypatch.chdir(tmp_path)
-    with pytest.raises(ValueError, match=r"--amplitudes 0.04 is outside the valid range"):
-        _check_spectrum_args(_spectrum_args(method="seeded", amplitudes=[0.04]))
-    _check_spectrum_args(_spectrum_args(method="seeded", amplitudes=[0.03]))
+
+def test_the_spec_names_its_parameters_and_the_command_its_options():
+    with pytest.raises(
+        ValueError, match=r"^box_length 3\.0 is outside the valid range \[10, inf\)"
+    ):
+        _spec(box_length=3.0).check()
+    with pytest.raises(ValueError, match=r"^--box-length 3\.0 is outside the valid range"):
+        _spec(box_length=3.0).check(lambda f: "--" + f.replace("_", "-"))
+
+
+def test_run_spectrum_refuses_a_bad_spec_before_any_run(monkeypatch):
+    """The library checks the spec itself (the scene stage calls it without the CLI)."""
+    import shearband.compare.spectroscopy as sp
+
+    def no_run(*a, **k):
+        raise AssertionError("a DEM run was started")
+
+    monkeypatch.setattr(sp, "steady_temperature", no_run)
+    monkeypatch.setattr(sp, "run_ensemble", no_run)
+    with pytest.raises(ValueError, match=r"^replicas 2 is outside the valid range \[3, inf\)"):
+        sp.run_spectrum(_spec(replicas=2))

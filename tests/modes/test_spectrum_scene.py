@@ -3,7 +3,7 @@
 from dataclasses import dataclass
 from pathlib import Path
 
-from shearband.compare.commands import agreement
+from shearband.compare.measured_spectrum import agreement
 from shearband.compare.spectrum import spectrum_records
 from shearband.io import read_json, write_json
 from shearband.modes.fluctuation import BranchEstimate

@@ -2,15 +2,14 @@
 
 The scene's ``[dem]`` section gives the box (``n``, ``box_length`` or ``area_fraction``), the
 contact law, the seed and the seeded amplitude; the spectroscopy itself is
-:func:`shearband.compare.commands.run_spectrum` with its defaults (modes 1..4, eight seeded
-replicas, run lengths from the theory's slowest rate).  ``spectrum`` writes
+:func:`shearband.compare.spectroscopy.run_spectrum` with its defaults (modes 1..4, eight
+seeded replicas, run lengths from the theory's slowest rate).  ``spectrum`` writes
 ``spectrum.json``; ``plots`` the dispersion figure; ``report`` a ``report.md`` with the
 dispersion table and ``report.json`` (the same records).  The stages hold no physics.
 """
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -38,25 +37,24 @@ def spectrum_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> SpectrumOutput:
     """Run the spectroscopy of the scene's box (module docstring)."""
-    from ...compare.commands import run_spectrum
-    from ...io import write_json
+    from ...compare.spectroscopy import SpectrumSpec, run_spectrum  # deferred: loads the theory
+    from ...io import write_json  # deferred: loads h5py
 
-    args = argparse.Namespace(
+    spec = SpectrumSpec(
         area_fraction=cfg["area_fraction"], box_length=cfg["box_length"],
         restitution=cfg["restitution"], modes=cfg["modes"], replicas=cfg["replicas"],
-        method="both", amplitudes=[cfg["amplitude"]], start="layer", seed=cfg["seed"],
-        seeded_time=None, steady_time=None, workers=None, dask=None, keep_runs=None,
-        no_progress=not ctx.progress,
+        method="both", amplitudes=(cfg["amplitude"],), start="layer", seed=cfg["seed"],
+        progress=ctx.progress,
     )  # fmt: skip
-    return SpectrumOutput(write_json(wd / "spectrum.json", run_spectrum(args)))
+    return SpectrumOutput(write_json(wd / "spectrum.json", run_spectrum(spec).to_dict()))
 
 
 def spectrum_plots_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> PlotsOutput:
     """The dispersion figure of the measured spectrum."""
-    from ...compare.spectrum import dispersion_plot
-    from ...io import read_json
+    from ...compare.spectrum import dispersion_plot  # deferred: loads matplotlib
+    from ...io import read_json  # deferred: loads h5py
 
     out = read_json(inputs["spectrum"].value.file, "spectrum")
     run = out["run"]
@@ -72,9 +70,9 @@ def spectrum_report_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ReportOutput:
     """``report.md`` (dispersion table, agreement, conventions) and ``report.json``."""
-    from ...compare.commands import summary_lines
-    from ...compare.spectrum import dispersion_table
-    from ...io import read_json, write_json, write_text_atomic
+    from ...compare.measured_spectrum import summary_lines  # deferred: loads the theory
+    from ...compare.spectrum import dispersion_table  # deferred: loads the theory
+    from ...io import read_json, write_json, write_text_atomic  # deferred: loads h5py
 
     out = read_json(inputs["spectrum"].value.file, "spectrum")
     run = out["run"]
