@@ -1,4 +1,10 @@
-"""``shearband coeffs``: hybrid-TDGL coefficients from the Jenkins-Richman equations."""
+"""``shearband coeffs``: hybrid-TDGL coefficients from the Jenkins-Richman equations.
+
+The command parses its options and calls
+:func:`shearband.theory.amplitude.compute_coefficients` (one area fraction) or
+:func:`shearband.theory.scan.scan_coefficients` and
+:func:`~shearband.theory.scan.regime_boundaries` (``--scan``).
+"""
 
 from __future__ import annotations
 
@@ -7,8 +13,6 @@ import math
 from typing import Any
 
 logger = logging.getLogger(__name__)
-
-PAPER_THRESHOLDS: tuple[float, float] = (0.245, 0.275)
 
 #: Smallest harmonic truncation: the quintic coefficient needs harmonics up to 3.
 MIN_N_HARM = 3
@@ -182,44 +186,6 @@ def format_record(rec: Any) -> str:
     return "\n".join(lines)
 
 
-def scan_coefficients(
-    nu_values: Any, e: float, eps: float, dissipation: str = "paper"
-) -> dict[str, list[Any]]:
-    """``sigma_c``, ``q_c``, ``beta_bar``, ``gamma_bar``, regime for each ``nu_0`` (no Kelvin)."""
-    from .amplitude import compute_coefficients
-
-    out: dict[str, list[Any]] = {
-        "nu0": [],
-        "sigma_c": [],
-        "q_c": [],
-        "beta_bar": [],
-        "gamma_bar": [],
-        "regime": [],
-    }
-    for nu in nu_values:
-        r = compute_coefficients(float(nu), e, eps, dissipation=dissipation, kelvin=False)
-        out["nu0"].append(float(nu))
-        out["sigma_c"].append(r.sigma_c)
-        out["q_c"].append(r.q_c)
-        out["beta_bar"].append(r.beta_bar)
-        out["gamma_bar"].append(r.gamma_bar)
-        out["regime"].append(r.regime)
-    return out
-
-
-def regime_boundaries(scan: dict[str, list[Any]]) -> list[tuple[float, str, str]]:
-    """Linearly interpolated ``nu_0`` where the regime (or the sign of ``sigma_c``) changes."""
-    res = []
-    nu = scan["nu0"]
-    for key in ("sigma_c", "beta_bar", "gamma_bar"):
-        v = scan[key]
-        for i in range(len(nu) - 1):
-            if v[i] == 0 or v[i] * v[i + 1] < 0:
-                x = nu[i] + (nu[i + 1] - nu[i]) * v[i] / (v[i] - v[i + 1])
-                res.append((x, key, "- to +" if v[i + 1] > v[i] else "+ to -"))
-    return sorted(res)
-
-
 def _run_scan(args: Any, e: float, eps: float) -> int:
     import matplotlib
 
@@ -227,7 +193,8 @@ def _run_scan(args: Any, e: float, eps: float) -> int:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from ..io import atomic_output, check_output, dumps
+    from ..io import atomic_output, check_output, dumps  # deferred: loads h5py
+    from .scan import PAPER_THRESHOLDS, SCAN_KEYS, regime_boundaries, scan_coefficients
 
     lo, hi, n = _parse_scan(args.scan)
     out = check_output(args.output, force=args.force, option="--output").resolve()
@@ -235,8 +202,7 @@ def _run_scan(args: Any, e: float, eps: float) -> int:
     scan = scan_coefficients(nus, e, eps, args.dissipation)
     colors = {"supercritical": "tab:blue", "subcritical": "tab:orange", "neither": "0.85"}
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(7, 8))
-    keys = ("sigma_c", "beta_bar", "gamma_bar")
-    for ax, key in zip(axes, keys, strict=True):
+    for ax, key in zip(axes, SCAN_KEYS, strict=True):
         for i in range(n):
             left = nus[i] - 0.5 * (nus[1] - nus[0])
             ax.axvspan(
