@@ -318,3 +318,47 @@ def test_imports_inside_functions_say_what_they_defer():
     """An import inside a function defers a heavy or optional dependency and says so
     (``# deferred: ...``); everything else is imported at the top of the module."""
     assert _unexplained_function_imports() == KNOWN_UNEXPLAINED_FUNCTION_IMPORTS
+
+
+#: Modules that parse a command line (and only they build ``argparse.Namespace``).
+CLI_MODULE_NAMES = ("commands.py", "cli.py")
+
+
+def _namespaces_built(path: Path) -> list[int]:
+    """Lines of ``path`` that build an ``argparse.Namespace`` (``argparse.Namespace(...)``,
+    ``Namespace(...)`` imported from argparse, or under another name)."""
+    tree = ast.parse(path.read_text())
+    names = {"Namespace"} | {
+        a.asname or a.name
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom) and node.module == "argparse"
+        for a in node.names
+        if a.name == "Namespace"
+    }
+    return [
+        node.lineno
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Call)
+        and (
+            (isinstance(node.func, ast.Attribute) and node.func.attr == "Namespace")
+            or (isinstance(node.func, ast.Name) and node.func.id in names)
+        )
+    ]
+
+
+def test_only_cli_modules_build_an_argparse_namespace(tmp_path):
+    """A library function or a stage takes a typed spec, not a hand-built command line."""
+    bad = [
+        f"{path.relative_to(ROOT.parent)}:{line}"
+        for path in _modules()
+        if path.name not in CLI_MODULE_NAMES
+        for line in _namespaces_built(path)
+    ]
+    assert not bad, bad
+    # the walk finds a Namespace where there is one, under any of its names
+    probe = tmp_path / "stage.py"
+    probe.write_text(
+        "import argparse\nfrom argparse import Namespace as NS\n\n\n"
+        "def f():\n    return argparse.Namespace(a=1), NS(b=2)\n"
+    )
+    assert _namespaces_built(probe) == [6, 6]

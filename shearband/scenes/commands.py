@@ -11,17 +11,13 @@ figures (``figures/*.png``) are copied to the top of the output directory.
 from __future__ import annotations
 
 import argparse
-import shutil
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-from ..io import atomic_output, read_json, write_json
-
-if TYPE_CHECKING:
-    from .loader import Scene
-    from .planner import StageResult
+from ..io import read_json
+from .run import default_run_dir, run_scene
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -101,86 +97,6 @@ def scenes_command(args: argparse.Namespace) -> int:
     return 0
 
 
-def default_run_dir(scene_name: str) -> Path:
-    """Default output directory of a scene: ``$SHEARBAND_RUNS/<scene>`` if that variable
-    is set, else ``~/shearband-runs/<scene>``: outside the repository, wherever the
-    command is started."""
-    import os
-
-    base = os.environ.get("SHEARBAND_RUNS")
-    return (Path(base) if base else Path.home() / "shearband-runs") / scene_name
-
-
-def run_scene(
-    scene: Scene,
-    out: str | Path,
-    *,
-    force: bool = False,
-    progress: bool = True,
-    say: Callable[[str], object] = print,
-) -> dict[str, StageResult]:
-    """Run ``scene`` into the run directory ``out``; return ``{stage: StageResult}``.
-
-    The directory is locked for the whole run (:func:`~shearband.scenes.planner.run_lock`):
-    a second process that asks for it is refused at once, naming the holder's pid.
-    ``say`` receives one line per stage (and the notes about the directory).
-    """
-    from .graph import build_stages, targets
-    from .planner import check_run_dir, open_run_dir, plan, run_lock, run_plan
-
-    out = Path(out)
-    stages = build_stages(scene, progress=progress, say=say)
-    order = plan(stages, targets(scene))
-    check_run_dir(out, scene.name, force=force)  # before the lock creates anything in it
-    with run_lock(out):
-        for note in open_run_dir(out, scene.name, scene.to_dict(), force=force):
-            say(f"note: {note}")
-        t0 = time.perf_counter()
-        results = run_plan(stages, order, out, progress=say)
-        total = time.perf_counter() - t0
-        _publish(out, results, scene.name, total)
-    return results
-
-
-def _publish(out: Path, results: Mapping[str, StageResult], scene_name: str, total: float) -> None:
-    """Copy the report and figures to the top of the run directory; write stages.json."""
-    if "plots" in results:
-        for rel in results["plots"].value.figures:
-            _copy(results["plots"].workdir / rel, out / "figures" / Path(rel).name)
-    if "report" in results:
-        rep = results["report"].value
-        for src in (rep.report_md, rep.report_json):
-            _copy(src, out / src.name)
-    summary = {
-        "scene": scene_name,
-        "stages": {
-            k: {"seconds": r.seconds, "cached": r.cached, "hash": r.hash}
-            for k, r in results.items()
-        },
-        "wall_seconds_this_run": total,
-    }
-    write_json(out / "stages.json", summary)
-    write_json(out / "fields.json", field_index(out, results))
-
-
-def field_index(out: Path, results: Mapping[str, StageResult]) -> dict[str, Any]:
-    """The index of the run's field files (``DIR/fields.json``): every py-pde storage file.
-
-    Each entry names the stage, the file (relative to the run directory) and the quantity
-    its info states; ``pde.FileStorage(DIR / path)`` opens it.
-    """
-    from .stages.report import field_entries
-    from .storage import UNITS
-
-    files = field_entries(results, out)
-    return {"units": UNITS, "open_with": "pde.FileStorage(path)", "files": files}
-
-
-def _copy(src: Path, dst: Path) -> None:
-    with atomic_output(dst) as tmp:
-        shutil.copyfile(src, tmp)
-
-
 def run_command(args: argparse.Namespace) -> int:
     from .graph import build_stages, targets
     from .loader import load_scene
@@ -221,18 +137,3 @@ def plan_text(stages: Mapping[str, Any], order: list[str], out: Path) -> str:
     n_cached = sum(line.split()[1] == "cached" for line in lines[1:])
     lines.append(f"{n_cached} cached, {len(order) - n_cached} to run")
     return "\n".join(lines)
-
-
-def run_scene_variant(scene: str, overrides: Mapping[str, Any], out_dir: str) -> dict[str, Any]:
-    """Run one sweep variant: ``scene`` with dotted-key ``overrides`` into ``out_dir``.
-
-    The default runner of :func:`shearband.sweep.run_sweep`; returns the variant's
-    ``report.json`` content (empty if the scene asks for no report).
-    """
-    from .loader import load_scene
-
-    sc = load_scene(scene, overrides)
-    out = Path(out_dir)
-    run_scene(sc, out, progress=False, say=lambda *a, **k: None)
-    rep = out / "report.json"
-    return read_json(rep, "report") if rep.exists() else {}

@@ -1,7 +1,7 @@
 """Run scene variants on a local process pool or a Dask cluster and collect their reports.
 
 Each variant runs in its own sub-directory of the sweep directory with the scene
-runner (:func:`shearband.scenes.run_scene` unless another is given); the variants are
+runner (:func:`shearband.scenes.run.run_scene_variant` unless another is given); the variants are
 independent, so they are farmed out by :func:`shearband.farm.map_tasks` (a local process pool,
 or ``dask.distributed`` when a scheduler address or a ``Client`` is given).  The collected
 table (``sweep.json``, ``sweep.csv``) has one row per variant: its label, overrides, status
@@ -25,7 +25,7 @@ from .variants import Variant
 logger = logging.getLogger(__name__)
 
 #: Default scene runner, ``module:function`` taking (scene, overrides, out_dir).
-DEFAULT_RUNNER = "shearband.scenes.commands:run_scene_variant"
+DEFAULT_RUNNER = "shearband.scenes.run:run_scene_variant"
 
 #: The tables a sweep writes into its directory.
 TABLE_FILES: tuple[str, ...] = ("sweep.json", "sweep.csv")

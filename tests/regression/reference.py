@@ -86,7 +86,7 @@ def flatten(obj, prefix: str = "") -> dict[str, object]:
 def quick_report(tmp: Path) -> dict:
     """Run the packaged quick scene into ``tmp`` and return its report.json."""
     from shearband.scenes import load_scene
-    from shearband.scenes.commands import run_scene
+    from shearband.scenes.run import run_scene
 
     out = tmp / "quick"
     run_scene(load_scene("quick"), out, progress=False, say=lambda *a, **k: None)

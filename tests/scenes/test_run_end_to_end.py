@@ -8,7 +8,7 @@ import pytest
 
 from shearband.compare import REPORT_KEYS
 from shearband.scenes import load_scene
-from shearband.scenes.commands import run_scene
+from shearband.scenes.run import run_scene
 
 TINY_SCENE = Path(__file__).with_name("tiny.toml")
 
