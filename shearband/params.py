@@ -171,11 +171,12 @@ class ContactLaw:
         return self.contact_time / 20.0
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class ShearBox:
     """A square ``L x L`` box of ``n`` disks under Lees-Edwards shear.
 
-    Give exactly one of ``box_length`` and ``area_fraction``.
+    Give exactly one of ``box_length`` and ``area_fraction``; the other follows from
+    ``nu_0 = n pi / (4 L^2)``.
 
     Parameters
     ----------
@@ -188,47 +189,54 @@ class ShearBox:
 
     Attributes
     ----------
+    box_length : float
+        Side ``L`` in ``d`` (also as :attr:`L`, the paper's symbol).
+    area_fraction : float
+        Mean area fraction ``nu_0`` (also as :attr:`nu0`, the paper's symbol).
     eps : float
         Shear rate ``2 d / L`` (paper units).
     """
 
     n: int
-    box_length: float | None = None
-    area_fraction: float | None = None
+    box_length: float
+    area_fraction: float
 
-    def __post_init__(self) -> None:
-        n: object = self.n
-        if isinstance(n, bool) or not isinstance(n, int):
-            if isinstance(n, float) and n.is_integer():
-                object.__setattr__(self, "n", int(n))
+    def __init__(
+        self, n: int, box_length: float | None = None, area_fraction: float | None = None
+    ) -> None:
+        given: object = n
+        if isinstance(given, bool) or not isinstance(given, int):
+            if isinstance(given, float) and given.is_integer():
+                n = int(given)
             else:
-                raise TypeError(f"n must be an integer, got {n!r}")
-        if self.n < 2:
-            raise ValueError(f"n = {self.n} is outside the valid range [2, inf)")
-        if (self.box_length is None) == (self.area_fraction is None):
+                raise TypeError(f"n must be an integer, got {given!r}")
+        if n < 2:
+            raise ValueError(f"n = {n} is outside the valid range [2, inf)")
+        if (box_length is None) == (area_fraction is None):
             raise ValueError("give exactly one of box_length and area_fraction")
-        disk_area = self.n * math.pi / 4.0
-        if self.box_length is not None:
+        disk_area = n * math.pi / 4.0
+        if box_length is not None:
             lmin = math.sqrt(disk_area / MAX_PACKING_FRACTION)
-            L = check_range("box_length", self.box_length, lmin, None, low_open=True)
-            object.__setattr__(self, "box_length", L)
-            object.__setattr__(self, "area_fraction", disk_area / L**2)
+            L = check_range("box_length", box_length, lmin, None, low_open=True)
+            nu = disk_area / L**2
         else:
             nu = check_range(
                 "area_fraction",
-                self.area_fraction,
+                area_fraction,
                 0.0,
                 MAX_PACKING_FRACTION,
                 low_open=True,
                 high_open=True,
             )
-            object.__setattr__(self, "area_fraction", nu)
-            object.__setattr__(self, "box_length", math.sqrt(disk_area / nu))
-        if self.box_length < 4.0:  # type: ignore[operator]
+            L = math.sqrt(disk_area / nu)
+        if L < 4.0:
             raise ValueError(
-                f"box_length = {self.box_length!r} is outside the valid range [4, inf) "
+                f"box_length = {L!r} is outside the valid range [4, inf) "
                 "(the Lees-Edwards cell list needs at least a few cells)"
             )
+        object.__setattr__(self, "n", n)
+        object.__setattr__(self, "box_length", L)
+        object.__setattr__(self, "area_fraction", nu)
 
     @classmethod
     def from_area_fraction(cls, area_fraction: float, box_length: float) -> ShearBox:
@@ -253,18 +261,18 @@ class ShearBox:
 
     @property
     def L(self) -> float:  # noqa: N802 - the paper's symbol
-        """Box side ``L`` in ``d``."""
-        return float(self.box_length)  # type: ignore[arg-type]
+        """The paper's symbol for :attr:`box_length` (``d``)."""
+        return self.box_length
 
     @property
     def nu0(self) -> float:
-        """Mean area fraction ``nu_0``."""
-        return float(self.area_fraction)  # type: ignore[arg-type]
+        """The paper's symbol for :attr:`area_fraction`."""
+        return self.area_fraction
 
     @property
     def eps(self) -> float:
         """Dimensionless shear rate ``eps = 2 d / L``."""
-        return units.shear_rate(self.L)
+        return units.shear_rate(self.box_length)
 
     def check_state(self, positions, velocities):
         """Validate a particle state of this box; return it as float arrays.
@@ -294,6 +302,6 @@ class ShearBox:
             )
         if not (np.isfinite(pos).all() and np.isfinite(vel).all()):
             raise ValueError("positions and velocities must be finite")
-        if pos.min() < 0.0 or pos.max() >= self.L:
-            raise ValueError(f"positions must lie in [0, L) = [0, {self.L!r})")
+        if pos.min() < 0.0 or pos.max() >= self.box_length:
+            raise ValueError(f"positions must lie in [0, L) = [0, {self.box_length!r})")
         return pos, vel

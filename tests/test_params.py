@@ -54,12 +54,25 @@ def test_time_step_must_be_positive_and_below_a_tenth_of_the_contact_time():
 
 def test_box_from_area_fraction_and_length_agree():
     b = ShearBox(8192, area_fraction=0.18)
-    assert b.nu0 == 0.18
-    assert b.L == pytest.approx(math.sqrt(8192 * math.pi / 4 / 0.18))
+    assert b.area_fraction == 0.18
+    assert b.box_length == pytest.approx(math.sqrt(8192 * math.pi / 4 / 0.18))
     b2 = ShearBox(8192, box_length=155.0)
-    assert b2.nu0 == pytest.approx(8192 * math.pi / 4 / 155**2)
-    assert b2.nu0 == pytest.approx(0.268, abs=1e-3)
+    assert b2.area_fraction == pytest.approx(8192 * math.pi / 4 / 155**2)
+    assert b2.area_fraction == pytest.approx(0.268, abs=1e-3)
+    assert (b2.L, b2.nu0) == (b2.box_length, b2.area_fraction)  # the paper's symbols
+
     assert b2.eps == pytest.approx(2 / 155)
+
+
+def test_box_from_area_fraction_rounds_the_number_of_disks():
+    """N = round(nu_0 L^2 4 / pi): 0.2 * 30^2 * 4 / pi = 229.18 -> 229 disks, at least 2."""
+    b = ShearBox.from_area_fraction(0.2, 30.0)
+    assert (b.n, b.box_length) == (229, 30.0)
+    assert b.area_fraction == 229 * math.pi / 4 / 30.0**2
+    assert ShearBox.from_area_fraction(0.2, 30.0 + 1e-9).n == 229
+    assert ShearBox.from_area_fraction(1e-3, 10.0).n == 2
+    with pytest.raises(ValueError, match="box_length"):
+        ShearBox.from_area_fraction(0.2, float("nan"))
 
 
 @pytest.mark.parametrize(

@@ -202,8 +202,8 @@ def plan_lines(work: dict[str, Any]) -> list[str]:
     plan = work["plan"]
     box = plan.box
     lines = [
-        f"spectrum plan: N = {box.n} disks, L = {box.L:g} d, nu_0 = {box.nu0:.4g}, "
-        f"e = {plan.law.restitution:.4g}, dt = {plan.dt:.4g} (2d/U)"
+        f"spectrum plan: N = {box.n} disks, L = {box.box_length:g} d, "
+        f"nu_0 = {box.area_fraction:.4g}, e = {plan.law.restitution:.4g}, dt = {plan.dt:.4g} (2d/U)"
     ]
     if work["steady_runs"]:
         lines.append(

@@ -257,7 +257,7 @@ def plan_runs(spec: SpectrumSpec) -> SpectrumPlan:
     """The runs of ``spec``: their lengths from the theory's slowest rate (module docstring)."""
     box, law = spec.box(), spec.contact_law()
     L = float(spec.box_length)
-    gamma = slowest_rate(box.nu0, law.restitution, L)
+    gamma = slowest_rate(box.area_fraction, law.restitution, L)
     t_seed = spec.seeded_time or min(SEEDED_DECAY_TIMES / gamma, MAX_SEEDED_T)
     t_steady = spec.steady_time or min(STEADY_DECAY_TIMES / gamma, MAX_STEADY_T)
     discard = min(1.0 / gamma, 0.2 * t_steady)
@@ -286,7 +286,7 @@ def run_specs(
 
     box, law = plan.box, plan.law
     common: dict[str, Any] = dict(
-        n=box.n, box_length=box.L, k_n=law.k_n, eta_n=law.eta_n,
+        n=box.n, box_length=box.box_length, k_n=law.k_n, eta_n=law.eta_n,
         observables_every=plan.observables_every,
     )  # fmt: skip
     specs = []
@@ -306,7 +306,14 @@ def run_specs(
         for ia, a in enumerate(spec.amplitudes):
             if spec.start == "eigenvector":
                 prof = eigenvector_profile(
-                    box.nu0, law.restitution, box.L, 1, "slow", "enskog", a, temperature
+                    box.area_fraction,
+                    law.restitution,
+                    box.box_length,
+                    1,
+                    "slow",
+                    "enskog",
+                    a,
+                    temperature,
                 )
             else:
                 prof = LayerProfile(1, a, 0.0, 0.0, 0.0, temperature)
@@ -401,7 +408,7 @@ def run_spectrum(spec: SpectrumSpec) -> Spectrum:
     with tempfile.TemporaryDirectory(prefix="shearband-spectrum-") as tmp:
         rundir = Path(spec.keep_runs) if spec.keep_runs else Path(tmp)
         rundir.mkdir(parents=True, exist_ok=True)
-        temp = steady_temperature(box.n, box.L, law.k_n, law.eta_n, seed=spec.seed + 999)
+        temp = steady_temperature(box.n, box.box_length, law.k_n, law.eta_n, seed=spec.seed + 999)
         specs = run_specs(spec, plan, rundir, temp)
         runs = run_ensemble(specs, workers=spec.workers, dask=spec.dask, progress=spec.progress)
         steady = load_runs([s.path for s in specs if s.kind == "steady"], modes=spec.modes)
@@ -411,12 +418,14 @@ def run_spectrum(spec: SpectrumSpec) -> Spectrum:
             if paths:
                 seeded[a] = load_runs(paths, modes=1)
         result = analyse(steady, seeded, modes=spec.modes, discard=plan.discard)
-    records = estimate_records(result["estimates"], box.nu0, law.restitution, box.L)
+    records = estimate_records(
+        result["estimates"], box.area_fraction, law.restitution, box.box_length
+    )
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     run = SpectrumRun(
         n=box.n,
-        area_fraction=box.nu0,
-        box_length=box.L,
+        area_fraction=box.area_fraction,
+        box_length=box.box_length,
         restitution=law.restitution,
         base_temperature=temp,
         slowest_theory_rate=plan.slowest_theory_rate,

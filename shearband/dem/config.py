@@ -158,15 +158,18 @@ class SimulationConfig:
                 "(the valid range for initial='random' is [0, 0])"
             )
         put("seed_amplitude", amp)
-        put("seed_mode", check_int("seed_mode", self.seed_mode, 1, max(1, int(box.L // 4))))
+        put(
+            "seed_mode", check_int("seed_mode", self.seed_mode, 1, max(1, int(box.box_length // 4)))
+        )
         put("noise", check_range("noise", self.noise, 0.0, None))
         threads = 1 if self.threads is None else self.threads
         put("threads", check_int("threads", threads, 1, max_threads()))
         put("skin", check_range("skin", self.skin, 0.0, 1.0, low_open=True))
-        if cell_grid_size(box.L, 1.0 + self.skin) < 3:
+        if cell_grid_size(box.box_length, 1.0 + self.skin) < 3:
             raise ValueError(
-                f"skin = {self.skin!r} is too large for box_length = {box.L!r}: the valid range "
-                f"is (0, {box.L / 3 - 1:.4g}] (the cell list needs 3 cells of side 1 + skin)"
+                f"skin = {self.skin!r} is too large for box_length = {box.box_length!r}: the "
+                f"valid range is (0, {box.box_length / 3 - 1:.4g}] (the cell list needs 3 cells "
+                "of side 1 + skin)"
             )
         put("reorder_every", check_int("reorder_every", self.reorder_every, 0))
         put("shear_velocity", check_range("shear_velocity", self.shear_velocity, 0.0, None))
@@ -188,7 +191,7 @@ class SimulationConfig:
         c = self.contact
         return {
             "n": self.box.n,
-            "box_length": self.box.L,
+            "box_length": self.box.box_length,
             "k_n": c.k_n,
             "eta_n": c.eta_n,
             "mass": c.mass,
@@ -234,8 +237,8 @@ class SimulationConfig:
         c = self.contact
         return {
             "n": self.box.n,
-            "box_length": self.box.L,
-            "area_fraction": self.box.nu0,
+            "box_length": self.box.box_length,
+            "area_fraction": self.box.area_fraction,
             "eps": self.box.eps,
             "k_n": c.k_n,
             "eta_n": c.eta_n,

@@ -95,7 +95,7 @@ def _simulation(spec: dict[str, Any]) -> Any:
     if spec.get("profile") is None:
         return Simulation(box, law, spec.get("dt"), seed=int(spec["seed"]), threads=1)
     prof = LayerProfile.from_dict(spec["profile"])
-    pos, vel = profile_state(box.n, box.L, int(spec["seed"]), prof)
+    pos, vel = profile_state(box.n, box.box_length, int(spec["seed"]), prof)
     return Simulation.from_state(box, pos, vel, law, spec.get("dt"), threads=1)
 
 

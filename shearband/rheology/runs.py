@@ -206,7 +206,7 @@ def homogeneity(frames: list[Any], box: ShearBox, shear_velocity: float) -> dict
         over 8 slabs in ``y`` and the frames (about 1 when the mean flow is the linear
         profile; >> 1 for shear localisation).
     """
-    L = box.L
+    L = box.box_length
     lay = 0.0
     prof = 0.0
     for f in frames:
@@ -242,7 +242,7 @@ def start(point: ShearPoint) -> Any:
     box, contact = point.box(), point.contact()
     if point.area_fraction <= LATTICE_START_ABOVE:
         return Simulation(box, contact, seed=point.seed, noise=point.noise)
-    L = box.L
+    L = box.box_length
     m = math.ceil(math.sqrt(box.n))
     if L / m <= 1.0:
         raise ValueError(
@@ -349,7 +349,7 @@ def run_point(point: ShearPoint | dict, workdir: str | os.PathLike) -> dict[str,
         frames_ = [tr.frame(k) for k in range(len(tr))]
     record = {
         "point": point.to_dict(),
-        "box_length": box.L,
+        "box_length": box.box_length,
         "eps": eps,
         "dt": sim.dt,
         "contact": {"k_n": contact.k_n, "eta_n": contact.eta_n, "restitution": contact.restitution},

@@ -79,7 +79,7 @@ def plan_point(
     n = box.n
     law = ContactLaw.from_restitution(restitution)
     modes = modes_for_box(L, highest_mode)
-    th = theory_slow_rates(box.nu0, law.restitution, L, modes)
+    th = theory_slow_rates(box.area_fraction, law.restitution, L, modes)
     rate = {m: rate_scale * max(abs(th["paper"][m]), abs(th["enskog"][m]), 1e-9) for m in modes}
     target = {m: rate_error_target(rate[m]) for m in modes}
 
@@ -101,7 +101,7 @@ def plan_point(
     t_f = min(max(steady_need(m) for m in modes), max_steady_time)
     err_f, cost_f = fluct_err(1, t_f), 2 * t_f
     # option S: n = 1 from a seeded ensemble (if a layer fits), the others from steady runs
-    amp = min(0.3, 0.95 * (MAX_INSERTION_FRACTION / box.nu0 - 1.0))
+    amp = min(0.3, 0.95 * (MAX_INSERTION_FRACTION / box.area_fraction - 1.0))
     rest = [steady_need(m) for m in modes if m != 1]
     t_s = min(max(rest), max_steady_time) if rest else 0.0
     use_seeded = False
@@ -132,10 +132,10 @@ def plan_point(
     }
     dt = law.default_time_step()
     every = max(1, int(round(SAMPLE_INTERVAL / dt)))
-    start = "dense" if box.nu0 > MAX_INSERTION_FRACTION else "random"
+    start = "dense" if box.area_fraction > MAX_INSERTION_FRACTION else "random"
     point = MapPoint(
         restitution=float(law.restitution),
-        area_fraction=float(box.nu0),
+        area_fraction=float(box.area_fraction),
         box_length=L,
         n=n,
         k_n=float(law.k_n),
@@ -152,7 +152,7 @@ def plan_point(
         start=start,
         target_err={m: float(target[m]) for m in modes},
     )
-    speed = particle_steps_per_second(box.nu0)
+    speed = particle_steps_per_second(box.area_fraction)
     cpu = point.cost() / dt / speed
     # what reaching every target would cost: uncapped steady runs (fluctuations for all modes)
     t_full = max(steady_need(m) for m in modes)

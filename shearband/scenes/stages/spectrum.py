@@ -97,7 +97,8 @@ def spectrum_stages(scene: Any, stage: Any) -> dict[str, Any]:
     box, law = scene.box(), scene.contact_law()
     d = scene.dem
     cfg = dict(
-        area_fraction=box.nu0, box_length=box.L, restitution=law.restitution, seed=d.seed,
+        area_fraction=box.area_fraction, box_length=box.box_length,
+        restitution=law.restitution, seed=d.seed,
         amplitude=d.seed_amplitude if d.initial == "seeded" else 0.3, modes=SCENE_MODES,
         replicas=SCENE_REPLICAS,
     )  # fmt: skip
