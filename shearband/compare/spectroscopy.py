@@ -282,52 +282,47 @@ def run_specs(
 
     ``temperature`` is the base temperature of the seeded starts (``<|V|^2>/2``, ``U^2/4``).
     """
+    from ..dem.config import SimulationConfig  # deferred: loads numba
     from ..dem.initial import LayerProfile  # deferred: loads numba
 
     box, law = plan.box, plan.law
-    common: dict[str, Any] = dict(
-        n=box.n, box_length=box.box_length, k_n=law.k_n, eta_n=law.eta_n,
-        observables_every=plan.observables_every,
-    )  # fmt: skip
+
+    def config(seed: int) -> SimulationConfig:
+        return SimulationConfig(box, law, seed=seed, threads=1)
+
     specs = []
     if spec.method in ("fluctuation", "both"):
         for r in range(2):
             specs.append(
                 RunSpec(
-                    **common,
+                    config(spec.seed + 1000 + r),
                     until_t=plan.steady_time,
+                    observables_every=plan.observables_every,
                     path=str(rundir / f"steady{r}.h5"),
-                    seed=spec.seed + 1000 + r,
                     kind="steady",
                     group="steady",
-                )  # fmt: skip
+                )
             )
     if spec.method in ("seeded", "both"):
         for ia, a in enumerate(spec.amplitudes):
             if spec.start == "eigenvector":
                 prof = eigenvector_profile(
-                    box.area_fraction,
-                    law.restitution,
-                    box.box_length,
-                    1,
-                    "slow",
-                    "enskog",
-                    a,
+                    box.area_fraction, law.restitution, box.box_length, 1, "slow", "enskog", a,
                     temperature,
-                )
+                )  # fmt: skip
             else:
                 prof = LayerProfile(1, a, 0.0, 0.0, 0.0, temperature)
             for r in range(spec.replicas):
                 specs.append(
                     RunSpec(
-                        **common,
+                        config(spec.seed + 100 * (ia + 1) + r),
                         until_t=plan.seeded_time,
+                        observables_every=plan.observables_every,
                         path=str(rundir / f"seeded_a{ia}_r{r}.h5"),
-                        seed=spec.seed + 100 * (ia + 1) + r,
                         profile=prof.to_dict(),
                         kind="seeded",
                         group=f"{a:g}",
-                    )  # fmt: skip
+                    )
                 )
     return specs
 

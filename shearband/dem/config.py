@@ -9,8 +9,9 @@ contact law, time step, initial state, numerics); the simulation, its checkpoint
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -231,6 +232,50 @@ class SimulationConfig:
             d["overlap_bound"],
             d.get("corrector", False),
         )
+
+    #: The keys :meth:`from_mapping` reads beside the box and the contact law.
+    RUN_KEYS: ClassVar[tuple[str, ...]] = (
+        "dt", "seed", "initial", "seed_amplitude", "seed_mode", "noise", "threads", "skin",
+        "reorder_every", "shear_velocity", "overlap_bound", "corrector",
+    )  # fmt: skip
+
+    @classmethod
+    def from_mapping(cls, m: Mapping[str, Any]) -> SimulationConfig:
+        """A config from plain values, the defaults for what ``m`` leaves out.
+
+        Parameters
+        ----------
+        m : mapping
+            ``n`` and exactly one of ``box_length`` (``d``) and ``area_fraction`` (the box);
+            ``k_n`` and ``eta_n`` (with ``mass``; :class:`~shearband.params.ContactLaw`
+            units) or ``restitution`` (the paper's spring), or neither (the paper's law);
+            any of :attr:`RUN_KEYS` (as in the class).  :meth:`to_dict` gives such a
+            mapping; a scene's ``[dem]`` values are one.
+
+        Raises
+        ------
+        ValueError
+            For a key that is not a parameter (naming it and the valid keys), and for any
+            invalid value.
+        """
+        box_keys = ("n", "box_length", "area_fraction")
+        law_keys = ("k_n", "eta_n", "mass", "restitution")
+        unknown = sorted(set(m) - {*box_keys, *law_keys, *cls.RUN_KEYS})
+        if unknown:
+            valid = ", ".join((*box_keys, *law_keys, *cls.RUN_KEYS))
+            raise ValueError(f"{', '.join(unknown)}: not a DEM parameter (valid: {valid})")
+        if "n" not in m:
+            raise ValueError("n (the number of disks) is missing")
+        box = ShearBox(m["n"], box_length=m.get("box_length"), area_fraction=m.get("area_fraction"))
+        if "restitution" in m:
+            if {"k_n", "eta_n", "mass"} & set(m):
+                raise ValueError("give either restitution or k_n, eta_n (and mass), not both")
+            contact = ContactLaw.from_restitution(m["restitution"])
+        elif "k_n" in m or "eta_n" in m:
+            contact = ContactLaw(k_n=m["k_n"], eta_n=m["eta_n"], mass=m.get("mass", 1.0))
+        else:
+            contact = ContactLaw()
+        return cls(box, contact, **{k: m[k] for k in cls.RUN_KEYS if k in m})
 
     def parameters(self) -> dict[str, Any]:
         """The parameters with the derived ones, as stored in a trajectory's ``/parameters``."""

@@ -121,6 +121,21 @@ class Simulation(Engine):
         self._start(x, y, vx, vy)
 
     @classmethod
+    def from_config(cls, config: SimulationConfig) -> Simulation:
+        """The simulation of ``config``: its ``"random"`` or ``"seeded"`` start at ``t = 0``.
+
+        ``Simulation.from_config(sim.config)`` starts a run equal to ``sim``'s, bit for bit;
+        :meth:`SimulationConfig.replace` varies it (e.g. the seed of a replica).
+        """
+        c = config
+        return cls(
+            c.box, c.contact, c.dt, c.seed, c.initial, c.seed_amplitude, c.seed_mode, c.noise,
+            c.threads, skin=c.skin, reorder_every=c.reorder_every,
+            shear_velocity=c.shear_velocity, overlap_bound=c.overlap_bound,
+            corrector=c.corrector,
+        )  # fmt: skip
+
+    @classmethod
     def from_state(
         cls,
         box: ShearBox,

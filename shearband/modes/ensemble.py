@@ -23,15 +23,18 @@ import logging
 import os
 import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..farm import map_tasks
 from ..params import ContactLaw, ShearBox
 from .series import SERIES_NAME, ModeSeries, read_mode_series
+
+if TYPE_CHECKING:
+    from ..dem.config import SimulationConfig
 
 logger = logging.getLogger(__name__)
 
@@ -44,59 +47,57 @@ class RunSpec:
 
     Attributes
     ----------
-    n : int
-        Number of disks.
-    box_length : float
-        ``L`` (``d``).
-    k_n, eta_n : float
-        Contact law (``ContactLaw`` units).
+    config : SimulationConfig
+        The DEM run (box, contact law, time step, seed of the start, ...); a seeded start's
+        positions and velocities come from ``profile`` and ``config.seed`` instead of
+        ``config.initial``.
     until_t : float
         Length of the run (``2d/U``).
     observables_every : int
         Steps between mode-sum samples.
     path : str
         Trajectory file to write.
-    seed : int
-        Seed of the start.
     profile : dict or None
-        ``LayerProfile.to_dict()`` of a seeded start; None: the random start.
-    dt : float or None
-        Time step (``2d/U``; None: ``t_c/20``).
+        ``LayerProfile.to_dict()`` of a seeded start; None: the config's random start.
     kind : str
         ``"steady"`` or ``"seeded"`` (a label for the analysis).
     group : str
         Label of the ensemble the run belongs to (e.g. ``"a=0.30"``).
     """
 
-    n: int
-    box_length: float
-    k_n: float
-    eta_n: float
+    config: SimulationConfig
     until_t: float
     observables_every: int
     path: str
-    seed: int = 0
     profile: dict | None = None
-    dt: float | None = None
     kind: str = "steady"
     group: str = ""
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain values (picklable, JSON-able)."""
-        return asdict(self)
+        """Plain values (picklable, JSON-able; the config as :meth:`SimulationConfig.to_dict`)."""
+        return {
+            "config": self.config.to_dict(),
+            "until_t": self.until_t,
+            "observables_every": self.observables_every,
+            "path": self.path,
+            "profile": self.profile,
+            "kind": self.kind,
+            "group": self.group,
+        }
 
 
 def _simulation(spec: dict[str, Any]) -> Any:
     from ..dem import Simulation  # deferred: loads numba
+    from ..dem.config import SimulationConfig  # deferred: loads numba
     from ..dem.initial import LayerProfile, profile_state  # deferred: loads numba, scipy
 
-    box = ShearBox(int(spec["n"]), box_length=float(spec["box_length"]))
-    law = ContactLaw(k_n=spec["k_n"], eta_n=spec["eta_n"])
+    config = SimulationConfig.from_dict(spec["config"])
     if spec.get("profile") is None:
-        return Simulation(box, law, spec.get("dt"), seed=int(spec["seed"]), threads=1)
+        return Simulation.from_config(config)
     prof = LayerProfile.from_dict(spec["profile"])
-    pos, vel = profile_state(box.n, box.box_length, int(spec["seed"]), prof)
-    return Simulation.from_state(box, pos, vel, law, spec.get("dt"), threads=1)
+    box = config.box
+    pos, vel = profile_state(box.n, box.box_length, config.seed, prof)
+    return Simulation.from_state(box, pos, vel, config.contact, config.dt, config.threads)
 
 
 def run_one(spec: dict[str, Any]) -> dict[str, Any]:
@@ -149,7 +150,7 @@ def run_ensemble(
         progress=progress,
         desc="DEM runs",
         unit="run",
-        costs=[s.until_t * s.n for s in specs],
+        costs=[s.until_t * s.config.box.n for s in specs],
     )
 
 

@@ -35,7 +35,7 @@ from typing import Any
 
 import numpy as np
 
-from ..dem.config import check_int
+from ..dem.config import SimulationConfig, check_int
 from ..io import open_trajectory, read_json, write_json
 from ..params import ContactLaw, ShearBox, check_range
 
@@ -128,6 +128,11 @@ class ShearPoint:
     def contact(self) -> ContactLaw:
         """The contact law."""
         return ContactLaw.from_restitution(self.restitution)
+
+    def config(self) -> SimulationConfig:
+        """The DEM run of the point (its random start; the lattice start of a dense point
+        takes the box, contact law and seed from here, :func:`start`)."""
+        return SimulationConfig(self.box(), self.contact(), seed=self.seed, noise=self.noise)
 
     @property
     def stem(self) -> str:
@@ -239,9 +244,10 @@ def start(point: ShearPoint) -> Any:
     """
     from ..dem import Simulation  # deferred: loads numba
 
-    box, contact = point.box(), point.contact()
+    config = point.config()
+    box, contact = config.box, config.contact
     if point.area_fraction <= LATTICE_START_ABOVE:
-        return Simulation(box, contact, seed=point.seed, noise=point.noise)
+        return Simulation.from_config(config)
     L = box.box_length
     m = math.ceil(math.sqrt(box.n))
     if L / m <= 1.0:
@@ -314,9 +320,12 @@ def run_point(point: ShearPoint | dict, workdir: str | os.PathLike) -> dict[str,
     if ckpt.exists():
         try:
             old = Simulation.load_checkpoint(ckpt)
+            wanted = point.config()
             same = (
                 old.config
-                == old.config.replace(box=box, contact=contact, seed=point.seed, noise=point.noise)
+                == old.config.replace(
+                    box=wanted.box, contact=wanted.contact, seed=wanted.seed, noise=wanted.noise
+                )
                 and old.plan is not None
                 and old.plan.observables_every == point.observables_every
                 and old.plan.path == str(traj.resolve())
