@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
+from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -106,23 +107,11 @@ def spectrum_spec(args: argparse.Namespace) -> Any:
     options."""
     from .spectroscopy import SpectrumSpec  # deferred: loads the theory
 
-    return SpectrumSpec(
-        area_fraction=args.area_fraction,
-        box_length=args.box_length,
-        restitution=args.restitution,
-        modes=args.modes,
-        replicas=args.replicas,
-        method=args.method,
-        amplitudes=tuple(args.amplitudes),
-        start=args.start,
-        seed=args.seed,
-        seeded_time=args.seeded_time,
-        steady_time=args.steady_time,
-        workers=args.workers,
-        dask=args.dask,
-        keep_runs=args.keep_runs,
-        progress=not args.no_progress,
-    )
+    # the options are named after the spec's fields (--box-length: box_length)
+    names = [f.name for f in fields(SpectrumSpec) if f.name != "progress"]
+    given: dict[str, Any] = {name: getattr(args, name) for name in names}
+    given["amplitudes"] = tuple(args.amplitudes)
+    return SpectrumSpec(**given, progress=not args.no_progress)
 
 
 def _check_outputs(args: argparse.Namespace, spec: Any) -> None:
