@@ -59,6 +59,9 @@ STEADY_DECAY_TIMES = 15.0
 #: Caps of the run lengths (``2d/U``), for boxes near the theory's onset.
 MAX_SEEDED_T = 40000.0
 MAX_STEADY_T = 200000.0
+#: The estimators a spectroscopy runs, and the seeded starts.
+METHODS: tuple[str, ...] = ("fluctuation", "seeded", "both")
+STARTS: tuple[str, ...] = ("layer", "eigenvector")
 
 
 @dataclass(frozen=True)
@@ -144,12 +147,15 @@ class SpectrumSpec:
             raise ValueError(
                 f"{name('replicas')} {self.replicas} is outside the valid range [3, inf)"
             )
+        if self.method not in METHODS:
+            raise ValueError(f"{name('method')} {self.method!r} is not one of {METHODS}")
+        if self.start not in STARTS:
+            raise ValueError(f"{name('start')} {self.start!r} is not one of {STARTS}")
         if not self.amplitudes:
             raise ValueError(f"{name('amplitudes')} needs at least one value")
         # the layer amplitudes only matter for seeded runs: a dense box (nu_0 > 0.4, where no
         # default a = 0.3 layer fits) can still be measured with method "fluctuation"
         nu_box = self.box().area_fraction  # the realised one, as the DEM's insertion checks it
-        assert nu_box is not None
         for a in self.amplitudes if self.method != "fluctuation" else []:
             if not (0 < a < 1) or nu_box * (1 + a) > peak_max:
                 raise ValueError(

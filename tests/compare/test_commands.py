@@ -97,6 +97,8 @@ def test_the_spec_names_its_parameters_and_the_command_its_options():
         _spec(box_length=3.0).check()
     with pytest.raises(ValueError, match=r"^--box-length 3\.0 is outside the valid range"):
         _spec(box_length=3.0).check(lambda f: "--" + f.replace("_", "-"))
+    with pytest.raises(ValueError, match=r"^method 'all' is not one of \('fluctuation'"):
+        _spec(method="all").check()
 
 
 def test_run_spectrum_refuses_a_bad_spec_before_any_run(monkeypatch):
