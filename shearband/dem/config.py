@@ -9,8 +9,9 @@ contact law, time step, initial state, numerics); the simulation, its checkpoint
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -158,15 +159,18 @@ class SimulationConfig:
                 "(the valid range for initial='random' is [0, 0])"
             )
         put("seed_amplitude", amp)
-        put("seed_mode", check_int("seed_mode", self.seed_mode, 1, max(1, int(box.L // 4))))
+        put(
+            "seed_mode", check_int("seed_mode", self.seed_mode, 1, max(1, int(box.box_length // 4)))
+        )
         put("noise", check_range("noise", self.noise, 0.0, None))
         threads = 1 if self.threads is None else self.threads
         put("threads", check_int("threads", threads, 1, max_threads()))
         put("skin", check_range("skin", self.skin, 0.0, 1.0, low_open=True))
-        if cell_grid_size(box.L, 1.0 + self.skin) < 3:
+        if cell_grid_size(box.box_length, 1.0 + self.skin) < 3:
             raise ValueError(
-                f"skin = {self.skin!r} is too large for box_length = {box.L!r}: the valid range "
-                f"is (0, {box.L / 3 - 1:.4g}] (the cell list needs 3 cells of side 1 + skin)"
+                f"skin = {self.skin!r} is too large for box_length = {box.box_length!r}: the "
+                f"valid range is (0, {box.box_length / 3 - 1:.4g}] (the cell list needs 3 cells "
+                "of side 1 + skin)"
             )
         put("reorder_every", check_int("reorder_every", self.reorder_every, 0))
         put("shear_velocity", check_range("shear_velocity", self.shear_velocity, 0.0, None))
@@ -188,7 +192,7 @@ class SimulationConfig:
         c = self.contact
         return {
             "n": self.box.n,
-            "box_length": self.box.L,
+            "box_length": self.box.box_length,
             "k_n": c.k_n,
             "eta_n": c.eta_n,
             "mass": c.mass,
@@ -229,13 +233,57 @@ class SimulationConfig:
             d.get("corrector", False),
         )
 
+    #: The keys :meth:`from_mapping` reads beside the box and the contact law.
+    RUN_KEYS: ClassVar[tuple[str, ...]] = (
+        "dt", "seed", "initial", "seed_amplitude", "seed_mode", "noise", "threads", "skin",
+        "reorder_every", "shear_velocity", "overlap_bound", "corrector",
+    )  # fmt: skip
+
+    @classmethod
+    def from_mapping(cls, m: Mapping[str, Any]) -> SimulationConfig:
+        """A config from plain values, the defaults for what ``m`` leaves out.
+
+        Parameters
+        ----------
+        m : mapping
+            ``n`` and exactly one of ``box_length`` (``d``) and ``area_fraction`` (the box);
+            ``k_n`` and ``eta_n`` (with ``mass``; :class:`~shearband.params.ContactLaw`
+            units) or ``restitution`` (the paper's spring), or neither (the paper's law);
+            any of :attr:`RUN_KEYS` (as in the class).  :meth:`to_dict` gives such a
+            mapping; a scene's ``[dem]`` values are one.
+
+        Raises
+        ------
+        ValueError
+            For a key that is not a parameter (naming it and the valid keys), and for any
+            invalid value.
+        """
+        box_keys = ("n", "box_length", "area_fraction")
+        law_keys = ("k_n", "eta_n", "mass", "restitution")
+        unknown = sorted(set(m) - {*box_keys, *law_keys, *cls.RUN_KEYS})
+        if unknown:
+            valid = ", ".join((*box_keys, *law_keys, *cls.RUN_KEYS))
+            raise ValueError(f"{', '.join(unknown)}: not a DEM parameter (valid: {valid})")
+        if "n" not in m:
+            raise ValueError("n (the number of disks) is missing")
+        box = ShearBox(m["n"], box_length=m.get("box_length"), area_fraction=m.get("area_fraction"))
+        if "restitution" in m:
+            if {"k_n", "eta_n", "mass"} & set(m):
+                raise ValueError("give either restitution or k_n, eta_n (and mass), not both")
+            contact = ContactLaw.from_restitution(m["restitution"])
+        elif "k_n" in m or "eta_n" in m:
+            contact = ContactLaw(k_n=m["k_n"], eta_n=m["eta_n"], mass=m.get("mass", 1.0))
+        else:
+            contact = ContactLaw()
+        return cls(box, contact, **{k: m[k] for k in cls.RUN_KEYS if k in m})
+
     def parameters(self) -> dict[str, Any]:
         """The parameters with the derived ones, as stored in a trajectory's ``/parameters``."""
         c = self.contact
         return {
             "n": self.box.n,
-            "box_length": self.box.L,
-            "area_fraction": self.box.nu0,
+            "box_length": self.box.box_length,
+            "area_fraction": self.box.area_fraction,
             "eps": self.box.eps,
             "k_n": c.k_n,
             "eta_n": c.eta_n,

@@ -6,7 +6,7 @@ from two independent *seed sets* (disjoint seeds), each with the estimator chose
 mode by the planner (``"fluctuation"``: two steady runs,
 :func:`shearband.modes.fluctuation_spectrum`; ``"seeded"``: :math:`R` replicas of a density
 layer, :func:`shearband.modes.fit_seeded`, mode 1 only), analysed by the spectrum workflow
-(:func:`shearband.compare.commands.analyse`).  The rate of a mode is the inverse-variance
+(:func:`shearband.compare.measured_spectrum.analyse`).  The rate of a mode is the inverse-variance
 mean of both sets; their difference in combined standard errors is kept beside it (the
 error-consistency check).
 
@@ -353,7 +353,7 @@ def analyse_point(
         Temperature :math:`\theta` of the seeded runs' initial layer (the pilot run's), in
         :math:`U^2/4`; stored in the document as ``seeded_base_temperature``.
     """
-    from ..compare.commands import analyse  # deferred: keeps the import of this module light
+    from ..compare.measured_spectrum import analyse  # deferred: loads the theory
     from ..modes.ensemble import load_runs  # deferred: keeps the import of this module light
 
     per_set: dict[int, dict[int, Any]] = {}
