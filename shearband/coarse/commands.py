@@ -90,9 +90,9 @@ def register(subparsers) -> None:
 def run_coarse(args: argparse.Namespace) -> int:
     """Execute ``shearband coarse``; returns the exit status."""
     import numpy as np
-    import pde
 
     from ..io import atomic_output, check_free_space, check_output, open_trajectory, write_json
+    from ..io.fields import UNIT_SYSTEM, FieldMetadata, open_field_storage
     from .averaging import average_snapshots
     from .fields import check_grid_budget, parse_fields
     from .kernel import GaussianKernel
@@ -166,13 +166,17 @@ def run_coarse(args: argparse.Namespace) -> int:
             if args.kinetic_reference == "streaming"
             else "local coarse-grained velocity"
         ),
-        "units": "lengths d, velocities U/2, theta U^2/4, time tau = eps^2 t",
     }
+    metadata = FieldMetadata.for_field(
+        results[0].fields,
+        source=f"shearband coarse {args.trajectory}",
+        coordinates="x, y in d on the periodic box [0, L)^2",
+    )
     # both outputs are complete or neither replaces an existing file: the storage is
     # renamed onto --out only after the profiles file was written
     check_free_space(out, sum(r.fields.data.nbytes + 256 for r in results), "the fields")
     with atomic_output(out) as tmp:
-        storage = pde.FileStorage(tmp, info=info, write_mode="truncate")
+        storage = open_field_storage(tmp, metadata, info)
         storage.start_writing(results[0].fields)
         for r in results:
             storage.append(r.fields, time=r.tau)
@@ -186,7 +190,8 @@ def run_coarse(args: argparse.Namespace) -> int:
                     "symmetrised (Eqs. barnu, barth), u, w antisymmetrised (Eqs. barux, "
                     "baruy) about the box centre on 0 < zeta < 1, zeta = eps (y - L/2); "
                     "stderr = std(ddof=1)/sqrt(K) over the K snapshots",
-                    **{k: info[k] for k in ("source", "kernel", "theta_convention", "units")},
+                    **{k: info[k] for k in ("source", "kernel", "theta_convention")},
+                    "units": UNIT_SYSTEM,
                     "profiles": [
                         {
                             "tau": r.tau,

@@ -5,6 +5,9 @@
 * :mod:`.trajectory` — :class:`TrajectoryReader` (base class, registry by file suffix),
   :func:`open_trajectory`, :class:`TimeSeries`, the errors :class:`TrajectoryError` and
   :class:`FrameNotFoundError`;
+* :mod:`.fields` — field files: py-pde ``FileStorage`` with one metadata block
+  (:class:`FieldMetadata`, :func:`write_fields`, :func:`open_field_storage`,
+  :func:`read_fields`, :func:`read_field_metadata`; loaded on first use);
 * :mod:`.h5md` — shearband's H5MD trajectory layout: :class:`H5MDWriter` (frames and
   observables time series) and :class:`H5MDReader` (loaded on first use: it imports h5py);
 * :mod:`.atomic` — atomic outputs (complete under their name, or not at all);
@@ -42,14 +45,34 @@ from .trajectory import (
 )
 
 if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-export)
+    from .fields import UNIT_SYSTEM as UNIT_SYSTEM
+    from .fields import FieldMetadata as FieldMetadata
+    from .fields import FieldSeries as FieldSeries
+    from .fields import open_field_storage as open_field_storage
+    from .fields import read_field_metadata as read_field_metadata
+    from .fields import read_fields as read_fields
+    from .fields import write_fields as write_fields
     from .h5md import H5MDReader as H5MDReader
     from .h5md import H5MDWriter as H5MDWriter
     from .h5md import new_run_id as new_run_id
 
-_LAZY = {"H5MDReader": "h5md", "H5MDWriter": "h5md", "new_run_id": "h5md"}
+_LAZY = {
+    "H5MDReader": "h5md",
+    "H5MDWriter": "h5md",
+    "new_run_id": "h5md",
+    "UNIT_SYSTEM": "fields",
+    "FieldMetadata": "fields",
+    "FieldSeries": "fields",
+    "open_field_storage": "fields",
+    "read_field_metadata": "fields",
+    "read_fields": "fields",
+    "write_fields": "fields",
+}
 
 __all__ = [
     "ExclusiveLock",
+    "FieldMetadata",
+    "FieldSeries",
     "Frame",
     "FrameNotFoundError",
     "H5MDReader",
@@ -60,6 +83,7 @@ __all__ = [
     "TimeSeries",
     "TrajectoryError",
     "TrajectoryReader",
+    "UNIT_SYSTEM",
     "atomic_output",
     "check_free_space",
     "check_output",
@@ -67,12 +91,16 @@ __all__ = [
     "dumps",
     "is_no_space",
     "new_run_id",
+    "open_field_storage",
     "open_trajectory",
     "partial_name",
+    "read_field_metadata",
+    "read_fields",
     "read_json",
     "register_reader",
     "same_file",
     "to_jsonable",
+    "write_fields",
     "write_json",
     "write_text_atomic",
 ]

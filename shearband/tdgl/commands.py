@@ -140,7 +140,7 @@ def run_tdgl_command(args: Any) -> int:
         "seed": args.seed,
         "equation": equation,
         "kelvin": coeffs.kelvin,
-        "units": "tau = eps^2 t, (xi, zeta) = eps (x, y), zeta in [-L/2, L/2)",
+        "source": f"shearband tdgl --coeffs {args.coeffs}",
     }
     if coeffs.kelvin != "none" and grid.num_axes == 2:
         from .frames import FRAME_INFO

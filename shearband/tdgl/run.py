@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from ..io import atomic_output, check_free_space
+from ..io.fields import QUANTITY_UNITS, FieldMetadata, open_field_storage
 from ..workload import MAX_TDGL_CELLS, check_tdgl_run
 from .coefficients import TDGLCoefficients
 from .grid import check_state, wavenumbers
@@ -42,6 +43,7 @@ _logger = logging.getLogger(__name__)
 __all__ = [
     "INITIAL_KINDS",
     "MAX_CELLS",
+    "TDGL_COORDINATES",
     "TDGLRunResult",
     "check_grid_size",
     "check_solver",
@@ -49,6 +51,9 @@ __all__ = [
     "stopped_name",
     "run_tdgl",
 ]
+
+#: The coordinates of a TDGL state's grid (the metadata of its field file).
+TDGL_COORDINATES = "(xi, zeta) = eps (x, y), zeta = 0 at the box centre"
 
 #: Start states :func:`initial_state` builds.
 INITIAL_KINDS = ("noise", "white", "uniform")
@@ -410,9 +415,15 @@ def run_tdgl(
         from .frames import FRAME_INFO
 
         info = {**FRAME_INFO, "eps": coefficients.eps, "kelvin": coefficients.kelvin, **info}
+    metadata = FieldMetadata(
+        ("A",),
+        (QUANTITY_UNITS["A"],),
+        source=str(info.get("source", "shearband.tdgl.run_tdgl")),
+        coordinates=TDGL_COORDINATES,
+    )
     try:
         with atomic_output(out) as tmp:
-            storage: Any = pde.FileStorage(tmp, info=dict(info or {}), write_mode="truncate")
+            storage: Any = open_field_storage(tmp, metadata, info)
             try:  # an interrupt (KeyboardInterrupt) leaves no file: atomic_output drops tmp
                 final, stats, guard, diag, stopped = solve(storage)
             finally:
