@@ -2,8 +2,9 @@
 
 Public names (imported lazily, so ``shearband --help`` does not load numba/py-pde):
 
-* :func:`coarse_grain`, :func:`coarse_grain_arrays`, :func:`make_grid`, :func:`parse_fields`,
-  :data:`FIELD_NAMES` (:mod:`.fields`)
+* :class:`CoarseGrainer` (configured once, ``.compute(frame)`` per frame) and its one-call
+  forms :func:`coarse_grain`, :func:`coarse_grain_arrays` (:mod:`.grainer`);
+  :func:`make_grid`, :func:`parse_fields`, :data:`FIELD_NAMES` (:mod:`.fields`)
 * :class:`GaussianKernel` (:mod:`.kernel`)
 * :func:`select_frames` (:mod:`.selection`); the trajectory layer's :func:`open_trajectory`,
   :func:`register_reader`, :class:`TrajectoryReader` and :class:`Frame`, from
@@ -12,8 +13,8 @@ Public names (imported lazily, so ``shearband --help`` does not load numba/py-pd
   :func:`sample_average`, :func:`paper_profiles`, :class:`ProfileStats`, :data:`PARITY`,
   :func:`zeta_grid` (:mod:`.profiles`)
 * :func:`reference_coarse_grain` (:mod:`.reference`, brute-force numpy check)
-* :func:`average_snapshots`, :class:`SnapshotAverage` (:mod:`.averaging`: trajectory ->
-  sample-averaged fields and profiles per snapshot time)
+* :func:`average_snapshots`, :func:`average_trajectory`, :class:`SnapshotAverage`
+  (:mod:`.averaging`: trajectory -> sample-averaged fields and profiles per snapshot time)
 """
 
 from __future__ import annotations
@@ -29,11 +30,13 @@ if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-e
     from ..io import register_reader as register_reader
     from .averaging import SnapshotAverage as SnapshotAverage
     from .averaging import average_snapshots as average_snapshots
+    from .averaging import average_trajectory as average_trajectory
     from .fields import FIELD_NAMES as FIELD_NAMES
-    from .fields import coarse_grain as coarse_grain
-    from .fields import coarse_grain_arrays as coarse_grain_arrays
     from .fields import make_grid as make_grid
     from .fields import parse_fields as parse_fields
+    from .grainer import CoarseGrainer as CoarseGrainer
+    from .grainer import coarse_grain as coarse_grain
+    from .grainer import coarse_grain_arrays as coarse_grain_arrays
     from .kernel import GaussianKernel as GaussianKernel
     from .profiles import PARITY as PARITY
     from .profiles import ProfileStats as ProfileStats
@@ -49,8 +52,9 @@ if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-e
 #: name -> module of this package (or "module:attribute" elsewhere)
 _EXPORTS: dict[str, str] = {
     "FIELD_NAMES": "fields",
-    "coarse_grain": "fields",
-    "coarse_grain_arrays": "fields",
+    "CoarseGrainer": "grainer",
+    "coarse_grain": "grainer",
+    "coarse_grain_arrays": "grainer",
     "make_grid": "fields",
     "parse_fields": "fields",
     "GaussianKernel": "kernel",
@@ -70,6 +74,7 @@ _EXPORTS: dict[str, str] = {
     "reference_coarse_grain": "reference",
     "SnapshotAverage": "averaging",
     "average_snapshots": "averaging",
+    "average_trajectory": "averaging",
 }
 
 __all__ = sorted(_EXPORTS)

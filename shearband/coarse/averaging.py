@@ -3,11 +3,11 @@
 The paper (Sec. III D) takes, for every time shown, the fields of 100 consecutive time
 steps and averages them.  :func:`average_snapshots` does this for a trajectory file (or an
 open reader): for each requested ``tau`` it selects the frames
-(:func:`shearband.coarse.io.select_frames`), coarse-grains each
-(:func:`shearband.coarse.coarse_grain`), and returns the sample mean of the 2D fields and,
-optionally, the paper's profiles with standard errors
-(:func:`shearband.coarse.profiles.paper_profiles`, computed frame by frame so that only 1D
-profiles are kept in memory).
+(:func:`shearband.coarse.io.select_frames`), coarse-grains each (one
+:class:`shearband.coarse.CoarseGrainer`, configured once; :func:`average_trajectory` takes
+it), and returns the sample mean of the 2D fields and, optionally, the paper's profiles with
+standard errors (:func:`shearband.coarse.profiles.paper_profiles`, computed frame by frame so
+that only 1D profiles are kept in memory).
 """
 
 from __future__ import annotations
@@ -23,7 +23,8 @@ import pde
 
 from ..io import TrajectoryReader, open_trajectory
 from ..params import ContactLaw
-from .fields import FIELD_NAMES, STRESS_FIELDS, coarse_grain, make_grid, parse_fields
+from .fields import FIELD_NAMES, STRESS_FIELDS, _check_grid
+from .grainer import CoarseGrainer
 from .kernel import GaussianKernel
 from .profiles import ProfileStats, sample_average, symmetrise_collection, x_average
 from .selection import select_frames
@@ -119,10 +120,46 @@ def average_snapshots(
     list of SnapshotAverage
         One per requested time, in the given order.
     """
+    grainer = CoarseGrainer(
+        GaussianKernel(width, cutoff),
+        grid,
+        fields,
+        normalisation=normalisation,
+        kinetic_reference=kinetic_reference,
+    )
+    return average_trajectory(
+        grainer, trajectory, taus, samples, profiles=profiles, progress=progress
+    )
+
+
+def average_trajectory(
+    grainer: CoarseGrainer,
+    trajectory: str | Path | TrajectoryReader,
+    taus: Sequence[float] | None = None,
+    samples: int | None = None,
+    *,
+    profiles: bool = True,
+    progress: bool = True,
+) -> list[SnapshotAverage]:
+    """Coarse-grain with ``grainer`` and sample-average a trajectory around each time.
+
+    Parameters
+    ----------
+    grainer : CoarseGrainer
+        The kernel, grid (cells per axis; the grid is made for the trajectory's box), fields
+        and options.  Without a contact law, the stress fields take the trajectory's
+        (``k_n``, ``eta_n``, ``mass``: :func:`contact_law_of`).
+    trajectory, taus, samples, profiles, progress
+        As for :func:`average_snapshots`.
+
+    Returns
+    -------
+    list of SnapshotAverage
+        One per requested time, in the given order.
+    """
     from tqdm.auto import tqdm  # deferred: tqdm is heavy, loaded on first use
 
-    names = parse_fields(fields)
-    kernel = GaussianKernel(width, cutoff)
+    names = grainer.names
     own = not isinstance(trajectory, TrajectoryReader)
     traj = trajectory if isinstance(trajectory, TrajectoryReader) else open_trajectory(trajectory)
     try:
@@ -137,10 +174,11 @@ def average_snapshots(
             raise ValueError("taus is empty")
         if samples is None:
             samples = int(params.get("samples", 100))
-        contact = (
-            contact_law_of(params, traj.path) if any(n in STRESS_FIELDS for n in names) else None
-        )
-        g = make_grid(L, grid)
+        contact = grainer.contact
+        if contact is None and any(n in STRESS_FIELDS for n in names):
+            contact = contact_law_of(params, traj.path)
+        g = _check_grid(grainer.grid_spec, L)
+        grainer = grainer.replace(grid=g, contact=contact)
         selections = [select_frames(traj, tau, samples) for tau in taus]
         need_v = any(n != "nu" for n in names)
         results = []
@@ -152,19 +190,9 @@ def average_snapshots(
                 per_frame = []
                 for i in sel:
                     snap = traj.frame(i, velocities=need_v)
-                    fc = coarse_grain(
-                        snap.positions,
-                        snap.velocities,
-                        box_length=L,
-                        offset=snap.offset,
-                        fields=names,
-                        grid=g,
-                        width=kernel.width,
-                        cutoff=kernel.cutoff,
-                        normalisation=normalisation,
-                        contact=contact,
-                        kinetic_reference=kinetic_reference,
-                    )
+                    fc = grainer.compute(
+                        snap.positions, snap.velocities, box_length=L, offset=snap.offset
+                    ).fields
                     data = np.stack([f.data for f in fc])
                     ok = np.isfinite(data)
                     if acc is None:

@@ -93,8 +93,9 @@ def run_coarse(args: argparse.Namespace) -> int:
 
     from ..io import atomic_output, check_free_space, check_output, open_trajectory, write_json
     from ..io.fields import UNIT_SYSTEM, FieldMetadata, open_field_storage
-    from .averaging import average_snapshots
+    from .averaging import average_trajectory
     from .fields import check_grid_budget, parse_fields
+    from .grainer import CoarseGrainer
     from .kernel import GaussianKernel
 
     names = parse_fields(args.fields)
@@ -124,18 +125,20 @@ def run_coarse(args: argparse.Namespace) -> int:
                 alias,
                 int(np.ceil(L / (kernel.width * 0.7))),
             )
-        results = average_snapshots(
+        grainer = CoarseGrainer(
+            kernel,
+            args.grid,
+            names,
+            normalisation=args.normalisation,
+            kinetic_reference=args.kinetic_reference,
+        )
+        results = average_trajectory(
+            grainer,
             traj,
             args.taus,
             args.samples,
-            fields=names,
-            grid=args.grid,
-            width=kernel.width,
-            cutoff=kernel.cutoff,
-            normalisation=args.normalisation,
             profiles=args.profiles is not None,
             progress=not args.no_progress,
-            kinetic_reference=args.kinetic_reference,
         )
         params = dict(traj.parameters)
     finally:

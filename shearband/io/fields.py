@@ -306,9 +306,7 @@ def write_fields(
         raise ValueError(f"{len(fields)} fields for {len(times)} times: need as many, >= 1")
     if metadata is None:
         src = source if source is not None else str(info.get("scene", "shearband"))
-        metadata = FieldMetadata.for_field(
-            fields[0], src, coordinates=coordinates, strict=False
-        )
+        metadata = FieldMetadata.for_field(fields[0], src, coordinates=coordinates, strict=False)
     check_free_space(path, sum(f.data.nbytes for f in fields) + 64 * len(fields), "the fields")
     with atomic_output(path) as tmp:
         storage = open_field_storage(tmp, metadata, info)
