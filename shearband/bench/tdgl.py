@@ -340,7 +340,9 @@ def stability_stress(
     for n in sizes:
         for d1 in d1_values:
             for d in d_values:
-                c = TDGLCoefficients(sigma_c=1.0, D=d, beta_bar=-1.0, D1=d1, D2=0.0)
+                c = TDGLCoefficients(
+                    sigma_c=1.0, D=d, beta_bar=-1.0, D1=d1, D2=0.0, eps=2.0 / 189.0, kelvin="none"
+                )
                 eq = HybridTDGL3(c)
                 grid = default_grid((n, n))
                 x, z = grid.cell_coords[..., 0], grid.cell_coords[..., 1]

@@ -2,7 +2,8 @@
 
 Public names (imported lazily, so ``shearband --help`` does not load py-pde/numba):
 
-- :class:`TDGLCoefficients`, :class:`TimeCoefficient`, :class:`UnboundedEquationError`
+- :class:`TDGLCoefficients`, :func:`default_kelvin`, :class:`TimeCoefficient`,
+  :class:`UnboundedEquationError`
   (:mod:`.coefficients`, :mod:`.time_coefficients`); :func:`parse_expression`
   (:mod:`.expression`, the whitelist parser of coefficient formulas)
 - :func:`default_grid`, :func:`check_state`, :func:`fourier_symbols` (:mod:`.grid`)
@@ -34,6 +35,7 @@ from .._lazy import load_export
 if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-export)
     from .coefficients import TDGLCoefficients as TDGLCoefficients
     from .coefficients import UnboundedEquationError as UnboundedEquationError
+    from .coefficients import default_kelvin as default_kelvin
     from .etdrk4 import etdrk4_weights as etdrk4_weights
     from .etdrk4 import etdrk4_weights_contour as etdrk4_weights_contour
     from .expression import parse_expression as parse_expression
@@ -64,6 +66,7 @@ _EXPORTS = {
     "TDGLCoefficients": "coefficients",
     "TimeCoefficient": "time_coefficients",
     "UnboundedEquationError": "coefficients",
+    "default_kelvin": "coefficients",
     "parse_expression": "expression",
     "check_state": "grid",
     "default_grid": "grid",

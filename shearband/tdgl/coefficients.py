@@ -39,11 +39,13 @@ from .time_coefficients import TimeCoefficient
 _logger = logging.getLogger(__name__)
 
 __all__ = [
+    "DEFAULT_KELVIN",
     "REGIME_ORDER",
     "TAYLOR_REFUSAL",
     "TimeCoefficient",
     "TDGLCoefficients",
     "UnboundedEquationError",
+    "default_kelvin",
 ]
 
 #: Why the theory's Taylor-matched ``D1(tau)``, ``D2(tau)`` tables are not an operator.
@@ -55,6 +57,41 @@ TAYLOR_REFUSAL = (
     "use kelvin='quadratic' (the Lees-Edwards form, default) or kelvin='exact' "
     "(docs/theory.md, section 6)"
 )
+
+
+#: The default of ``kelvin`` (constructor and :meth:`TDGLCoefficients.from_dict`): resolved
+#: by :func:`default_kelvin`.
+DEFAULT_KELVIN = "auto"
+
+
+def default_kelvin(D1: Any, D2: Any) -> str:
+    """The linear operator when none is named: ``"quadratic"`` unless ``D1``/``D2`` are given.
+
+    Parameters
+    ----------
+    D1, D2 : TimeCoefficient
+        The paper's lab-frame coefficients (``xi^2/tau``, ``xi zeta/tau``).
+
+    Returns
+    -------
+    str
+        ``"quadratic"`` (the Lees-Edwards form) if both are zero, else ``"none"`` (the
+        paper's lab-frame form with them: the Lees-Edwards forms replace them).
+    """
+    return "quadratic" if D1.is_zero and D2.is_zero else "none"
+
+
+def _record_eps(d: Mapping[str, Any]) -> Any:
+    """``eps`` of a coefficient record: its key ``eps``, else ``2 / box_length``."""
+    if d.get("eps") is not None:
+        return d["eps"]
+    L = d.get("box_length")
+    if L is None:
+        return math.nan  # refused by the constructor, after the record's other values
+    L = check_real("box_length", L)
+    if not L > 0:
+        raise ValueError(f"box_length = {L!r} is outside the valid range (0, inf)")
+    return 2.0 / L
 
 
 class UnboundedEquationError(ValueError):
@@ -127,18 +164,21 @@ class TDGLCoefficients:
         Scaled quintic coefficient (enters as ``eps * gamma_bar``); ``None`` if unknown
         (then only the cubic equation is available).
     eps : float
-        ``eps = 2 d / L`` (dimensionless, > 0).
+        ``eps = 2 d / L`` of the box (dimensionless, > 0); required (a ``ValueError`` without
+        it: there is no box-independent default).
     D1, D2 : TimeCoefficient or spec
         ``D1(tau)`` (``xi^2/tau``) and ``D2(tau)`` (``xi zeta/tau``) of the paper's lab-frame
         form (``kelvin="none"`` only); any spec accepted by :meth:`TimeCoefficient.from_spec`
         (number, expression string, table, callable).
-    kelvin : {"none", "quadratic", "exact"}
+    kelvin : {"auto", "none", "quadratic", "exact"}
         The linear operator.  ``"none"``: the paper's form in the lab labels with the given
-        ``D1``, ``D2`` (default of the constructor).  ``"quadratic"``: the Lees-Edwards form
-        ``sigma_c - D (p - k tau/eps)^2`` in sheared coordinates (default of
-        :meth:`from_dict`/:meth:`from_theory`); ``"exact"``: the theory's exact Kelvin
-        amplitude per Fourier label (needs ``nu0``, ``restitution``, ``q_c``).  See
-        :mod:`shearband.tdgl.operators`; both Lees-Edwards forms need ``D1 = D2 = 0``.
+        ``D1``, ``D2``.  ``"quadratic"``: the Lees-Edwards form
+        ``sigma_c - D (p - k tau/eps)^2`` in sheared coordinates; ``"exact"``: the theory's
+        exact Kelvin amplitude per Fourier label (needs ``nu0``, ``restitution``, ``q_c``).
+        See :mod:`shearband.tdgl.operators`; both Lees-Edwards forms need ``D1 = D2 = 0``.
+        ``"auto"`` (the default, here and in :meth:`from_dict`): :func:`default_kelvin`,
+        ``"quadratic"`` unless ``D1`` or ``D2`` is given (not zero), then ``"none"``.  The
+        stored value is always the resolved one.
     q_c, nu0, restitution, regime, eigenvector, source, dissipation :
         Metadata of the record (see the shared convention); ``eigenvector`` maps the
         field names ``nu, u, w, theta`` to complex numbers.
@@ -155,7 +195,7 @@ class TDGLCoefficients:
     D: float | complex
     beta_bar: float | complex
     gamma_bar: float | complex | None = None
-    eps: float = 2.0 / 189.0
+    eps: float = math.nan  # required: NaN marks "not given"
     D1: Any = 0.0
     D2: Any = 0.0
     q_c: float | None = None
@@ -166,7 +206,7 @@ class TDGLCoefficients:
     source: str = "user"
     dissipation: str | None = None
     extra: Mapping[str, Any] = field(default_factory=dict)
-    kelvin: str = "none"
+    kelvin: str = DEFAULT_KELVIN
 
     def __post_init__(self) -> None:
         s = object.__setattr__
@@ -175,12 +215,19 @@ class TDGLCoefficients:
         s(self, "beta_bar", _number("beta_bar", self.beta_bar))
         if self.gamma_bar is not None:
             s(self, "gamma_bar", _number("gamma_bar", self.gamma_bar))
+        s(self, "D1", TimeCoefficient.from_spec(self.D1, "D1"))
+        s(self, "D2", TimeCoefficient.from_spec(self.D2, "D2"))
+        if isinstance(self.eps, float) and math.isnan(self.eps):
+            raise ValueError(
+                "eps is required: eps = 2 d / L of the box (dimensionless, in (0, inf); a "
+                "coefficient record may give box_length, L in d, instead)"
+            )
         eps = check_real("eps", self.eps)
         if not eps > 0:
             raise ValueError(f"eps = {eps!r} is outside the valid range (0, inf)")
         s(self, "eps", eps)
-        s(self, "D1", TimeCoefficient.from_spec(self.D1, "D1"))
-        s(self, "D2", TimeCoefficient.from_spec(self.D2, "D2"))
+        if self.kelvin == DEFAULT_KELVIN:
+            s(self, "kelvin", default_kelvin(self.D1, self.D2))
         for name in ("q_c", "nu0", "restitution"):
             v = getattr(self, name)
             if v is not None:
@@ -358,9 +405,12 @@ class TDGLCoefficients:
         """Build from the TDGL coefficient record (docs/tdgl.md, "Coefficients").
 
         ``kelvin`` (the linear operator) is the record's key ``kelvin`` if present; else
-        ``"quadratic"`` (the Lees-Edwards form) for a theory record (``source ==
-        "theory"``) or a record without ``D1``/``D2``, and ``"none"`` (the paper's lab-frame
-        form) for a record that gives its own ``D1``/``D2``.  A theory record's
+        the constructor's default :func:`default_kelvin`: ``"quadratic"`` (the Lees-Edwards
+        form) for a theory record (``source == "theory"``, whose ``D1``/``D2`` are
+        diagnostics, see below) or a record without ``D1``/``D2``, and ``"none"`` (the
+        paper's lab-frame form) for a record that gives its own ``D1``/``D2``.  ``eps`` is
+        the record's key ``eps``, else ``2 / box_length`` from its key ``box_length``
+        (``d``); a record with neither is refused.  A theory record's
         ``D1_table``/``D2_table`` are the Taylor-matched diagnostics: kept in
         :attr:`extra` (``taylor_*``), never used as the operator (``kelvin="none"`` with
         them is refused, see :data:`TAYLOR_REFUSAL`).  Otherwise ``D1``/``D2`` come from
@@ -387,7 +437,7 @@ class TDGLCoefficients:
             return tab is not None and len(tab) > 0 and any(x != 0 for x in tab)
 
         explicit = given("D1") or given("D2")
-        if kelvin is None:
+        if kelvin is None or kelvin == DEFAULT_KELVIN:
             kelvin = "quadratic" if theory or not explicit else "none"
         extra = {k: v for k, v in d.items() if k not in set(cls._RECORD_KEYS) | {"D1", "D2"}}
         taylor = theory and explicit
@@ -429,7 +479,7 @@ class TDGLCoefficients:
             D=d["D"],
             beta_bar=d["beta_bar"],
             gamma_bar=d.get("gamma_bar"),
-            eps=d.get("eps", 2.0 / 189.0),
+            eps=_record_eps(d),
             D1=tdep("D1"),
             D2=tdep("D2"),
             q_c=d.get("q_c"),

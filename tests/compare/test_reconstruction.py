@@ -20,6 +20,7 @@ REC = TDGLCoefficients(
     eps=0.01,
     nu0=0.18,
     eigenvector={"nu": 0.5, "u": 0.2, "w": 0.1, "theta": 0.3},
+    kelvin="none",
 )
 
 

@@ -124,7 +124,7 @@ def test_start_amplitude_refuses_what_it_cannot_demodulate():
     frame = layer_frame()
     with pytest.raises(ValueError, match="2/eps"):
         start_amplitude(frame, coefficients().replace(eps=0.05), shape=(8, 8))
-    bare = TDGLCoefficients(sigma_c=-0.4, D=0.1, beta_bar=-1.0, eps=EPS)
+    bare = TDGLCoefficients(sigma_c=-0.4, D=0.1, beta_bar=-1.0, eps=EPS, kelvin="none")
     with pytest.raises(ValueError, match="eigenvector, nu0, q_c"):
         start_amplitude(frame, bare)
     with pytest.raises(ValueError, match="xi_modes"):

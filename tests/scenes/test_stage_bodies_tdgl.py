@@ -306,7 +306,9 @@ def test_bounded_order_runs_only_bounded_equations(beta, gamma, order, expect):
     from shearband.scenes.stages.tdgl import bounded_order
     from shearband.tdgl import TDGLCoefficients
 
-    c = TDGLCoefficients(sigma_c=-0.1, D=0.1, beta_bar=beta, gamma_bar=gamma, eps=0.05)
+    c = TDGLCoefficients(
+        sigma_c=-0.1, D=0.1, beta_bar=beta, gamma_bar=gamma, eps=0.05, kelvin="none"
+    )
     got, why = bounded_order(c, order)
     assert got == expect
     assert (why is None) == (got == order)

@@ -18,6 +18,7 @@ def coeffs():
         eps=0.1,
         D1="0.05 + 0.1*exp(-tau)",
         D2={"tau": [0.0, 0.3, 1.0], "values": [0.04, 0.02, 0.01]},
+        kelvin="none",
     )
 
 

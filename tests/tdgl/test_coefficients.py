@@ -59,15 +59,17 @@ def test_theory_tables_are_refused_as_the_operator_with_the_reason():
     with pytest.raises(ValueError, match="indefinite"):
         TDGLCoefficients.from_dict(dict(_record(), kelvin="none"))
     with pytest.raises(ValueError, match="Taylor-matched"):
-        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, kelvin="taylor")
+        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, kelvin="taylor", eps=2.0 / 189.0)
     with pytest.raises(ValueError, match="replaces the paper's D1, D2"):
-        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, D1=0.2, kelvin="quadratic")
+        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, D1=0.2, kelvin="quadratic", eps=2.0 / 189.0)
     with pytest.raises(ValueError, match="not one of"):
-        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, kelvin="lab")
+        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, kelvin="lab", eps=2.0 / 189.0)
 
 
 def test_expression_coefficients_round_trip_through_json():
-    c = TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, D1="0.5*exp(-tau)", D2=0.1)
+    c = TDGLCoefficients(
+        sigma_c=1, D=1, beta_bar=-1, D1="0.5*exp(-tau)", D2=0.1, eps=2.0 / 189.0, kelvin="none"
+    )
     back = TDGLCoefficients.from_dict(json.loads(c.to_json()))
     assert back.D1 == c.D1
     assert back.D2(3.0) == pytest.approx(0.1)
@@ -94,7 +96,7 @@ def test_expression_integral_is_closed_form_and_matches_quadrature():
 
 
 def test_cubic_with_positive_beta_is_refused_unless_allowed():
-    c = TDGLCoefficients(sigma_c=1, D=1, beta_bar=0.5)
+    c = TDGLCoefficients(sigma_c=1, D=1, beta_bar=0.5, eps=2.0 / 189.0, kelvin="none")
     with pytest.raises(UnboundedEquationError, match="beta_bar"):
         c.check_bounded(3)
     c.check_bounded(3, allow_unbounded=True)
@@ -102,12 +104,18 @@ def test_cubic_with_positive_beta_is_refused_unless_allowed():
 
 def test_quintic_with_nonnegative_gamma_and_positive_beta_is_refused():
     for gamma in (0.0, 0.3):
-        c = TDGLCoefficients(sigma_c=1, D=1, beta_bar=0.5, gamma_bar=gamma)
+        c = TDGLCoefficients(
+            sigma_c=1, D=1, beta_bar=0.5, gamma_bar=gamma, eps=2.0 / 189.0, kelvin="none"
+        )
         with pytest.raises(UnboundedEquationError, match="gamma_bar"):
             c.check_bounded(5)
-    TDGLCoefficients(sigma_c=1, D=1, beta_bar=0.5, gamma_bar=-1.0).check_bounded(5)
+    TDGLCoefficients(
+        sigma_c=1, D=1, beta_bar=0.5, gamma_bar=-1.0, eps=2.0 / 189.0, kelvin="none"
+    ).check_bounded(5)
     with pytest.raises(ValueError, match="gamma_bar"):
-        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-0.5).check_bounded(5)
+        TDGLCoefficients(
+            sigma_c=1, D=1, beta_bar=-0.5, eps=2.0 / 189.0, kelvin="none"
+        ).check_bounded(5)
 
 
 def test_bad_records_give_errors_naming_the_parameter():
@@ -116,14 +124,38 @@ def test_bad_records_give_errors_naming_the_parameter():
     with pytest.raises(ValueError, match="D1_table"):
         TDGLCoefficients.from_dict(rec)
     with pytest.raises(ValueError, match="D = -1"):
-        TDGLCoefficients(sigma_c=1, D=-1, beta_bar=-1)
+        TDGLCoefficients(sigma_c=1, D=-1, beta_bar=-1, eps=2.0 / 189.0, kelvin="none")
     with pytest.raises(ValueError, match="eps"):
-        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, eps=0)
+        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, eps=0, kelvin="none")
     with pytest.raises(ValueError, match="strictly increasing"):
         TimeCoefficient.table([0, 0], [1, 2])
     with pytest.raises(ValueError, match="indefinite"):
-        TDGLCoefficients(sigma_c=1, D=0.1, beta_bar=-1, D1=0.1, D2=0.5)
+        TDGLCoefficients(
+            sigma_c=1, D=0.1, beta_bar=-1, D1=0.1, D2=0.5, eps=2.0 / 189.0, kelvin="none"
+        )
     with pytest.raises(ValueError, match="required key 'D'"):
         TDGLCoefficients.from_dict({"sigma_c": 1, "beta_bar": -1})
     with pytest.raises(ValueError, match="name .x. is not allowed"):
         TimeCoefficient.expression("exp(-x)")
+
+
+def test_eps_is_required_or_derived_from_the_box_length():
+    with pytest.raises(ValueError, match="eps is required: eps = 2 d / L"):
+        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, kelvin="none")
+    rec = {"sigma_c": 1, "D": 1, "beta_bar": -1}
+    with pytest.raises(ValueError, match="eps is required.*box_length"):
+        TDGLCoefficients.from_dict(rec)
+    assert TDGLCoefficients.from_dict({**rec, "box_length": 50.0}).eps == 2.0 / 50.0
+    assert TDGLCoefficients.from_dict({**rec, "eps": 0.1, "box_length": 50.0}).eps == 0.1
+    with pytest.raises(ValueError, match="box_length = -2"):
+        TDGLCoefficients.from_dict({**rec, "box_length": -2.0})
+
+
+def test_the_constructor_and_from_dict_resolve_the_default_kelvin_alike():
+    base = {"sigma_c": 1, "D": 1, "beta_bar": -1, "eps": 0.05}
+    for extra, want in (({}, "quadratic"), ({"D1": 0.2}, "none"), ({"D1": 0.2, "D2": 0.1}, "none")):
+        assert TDGLCoefficients(**base, **extra).kelvin == want
+        assert TDGLCoefficients.from_dict({**base, **extra}).kelvin == want
+        assert TDGLCoefficients.from_dict({**base, **extra, "kelvin": "auto"}).kelvin == want
+    c = TDGLCoefficients(**base)
+    assert TDGLCoefficients.from_dict(c.to_dict()) == c

@@ -79,7 +79,7 @@ def test_hostile_expressions_are_refused_by_every_entry_point_and_nothing_runs(
     with pytest.raises(ValueError, match="D2"):
         TimeCoefficient.from_spec({"expression": text}, name="D2")
     with pytest.raises(ValueError, match="D1"):
-        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, D1=text)
+        TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, D1=text, eps=2.0 / 189.0, kelvin="none")
     record = {"sigma_c": 1.0, "D": 0.1, "beta_bar": -1.0, "D2": text}
     with pytest.raises(ValueError, match="D2"):
         TDGLCoefficients.from_dict(record)

@@ -80,7 +80,9 @@ def test_single_kelvin_mode_follows_the_theory_kelvin_amplitude_with_the_exact_o
 
 
 def test_k0_sector_reproduces_the_1d_tdgl_exactly():
-    c = TDGLCoefficients(sigma_c=0.8, D=0.05, beta_bar=-1.0, gamma_bar=-0.5, eps=0.02)
+    c = TDGLCoefficients(
+        sigma_c=0.8, D=0.05, beta_bar=-1.0, gamma_bar=-0.5, eps=0.02, kelvin="none"
+    )
     q = c.replace(kelvin="quadratic")
     g1, g2 = default_grid((32,)), default_grid((8, 32))
     z = g1.axes_coords[0]
@@ -332,7 +334,7 @@ def test_scene_start_from_a_2d_dem_density_keeps_its_streamwise_structure():
 def test_numpy_and_numba_backends_agree_with_the_lees_edwards_operator():
     # both take the weights from the compiled kelvin_weights kernels (docs/tdgl.md); the
     # stage arithmetic and the nonlinearity are numpy expressions on the numpy backend
-    c = TDGLCoefficients(sigma_c=2.0, D=0.05, beta_bar=-3.0, gamma_bar=-1.0, eps=0.2)
+    c = TDGLCoefficients(sigma_c=2.0, D=0.05, beta_bar=-3.0, gamma_bar=-1.0, eps=0.2, kelvin="none")
     grid = default_grid((16, 16))
     state = _start(grid)
     kw = {"t_range": 0.2, "dt": 0.02, "solver": "etdrk4", "tracker": None}

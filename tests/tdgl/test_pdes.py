@@ -36,7 +36,16 @@ def test_one_dimensional_grid_gives_the_layering_equations(coeffs):
 
 
 def test_vanishing_terms_are_not_compiled(state2d):
-    c = TDGLCoefficients(sigma_c=1.0, D=0.1, beta_bar=-1.0, gamma_bar=-1.0, D1=0.2, D2=0.0)
+    c = TDGLCoefficients(
+        sigma_c=1.0,
+        D=0.1,
+        beta_bar=-1.0,
+        gamma_bar=-1.0,
+        D1=0.2,
+        D2=0.0,
+        eps=2.0 / 189.0,
+        kelvin="none",
+    )
     rhs = make_fused_rhs(HybridTDGL3(c), state2d.grid)
     assert rhs.__name__ == "rhs_2d" and rhs.terms == ("xi2", "zeta2", "cubic")
     c2 = c.replace(D2=0.05)
@@ -95,7 +104,13 @@ def test_python_callable_coefficients_are_compiled_for_the_numba_rhs(state2d):
     import math
 
     c = TDGLCoefficients(
-        sigma_c=1.0, D=0.1, beta_bar=-1.0, D1=lambda t: 0.1 + 0.05 * math.exp(-t), D2=0.02
+        sigma_c=1.0,
+        D=0.1,
+        beta_bar=-1.0,
+        D1=lambda t: 0.1 + 0.05 * math.exp(-t),
+        D2=0.02,
+        eps=2.0 / 189.0,
+        kelvin="none",
     )
     eq = HybridTDGL3(c)
     rhs = eq.make_pde_rhs(state2d, backend="numba")

@@ -145,7 +145,9 @@ def test_solvers_time_dependent(solver, adaptive):
 @pytest.mark.parametrize("solver", SOLVERS)
 def test_stochastic_adaptive_solver(solver):
     state = field(default_grid(16), 0.1)
-    s = solver_class(solver)(StochasticTDGL(TDGLCoefficients(1, 1, -1)), adaptive=True)
+    s = solver_class(solver)(
+        StochasticTDGL(TDGLCoefficients(1, 1, -1, eps=2.0 / 189.0, kelvin="none")), adaptive=True
+    )
     with pytest.raises(RuntimeError):
         Controller(s, t_range=1, tracker=None).run(state, dt=1e-2)
 
@@ -153,7 +155,7 @@ def test_stochastic_adaptive_solver(solver):
 @pytest.mark.parametrize("solver", SOLVERS)
 def test_unsupported_stochastic_solvers(solver):
     state = field(default_grid(16), 0.1)
-    eq = StochasticTDGL(TDGLCoefficients(1, 1, -1))
+    eq = StochasticTDGL(TDGLCoefficients(1, 1, -1, eps=2.0 / 189.0, kelvin="none"))
     with pytest.raises(RuntimeError):
         eq.solve(state, 1, dt=1e-3, solver=solver, tracker=None)
 
@@ -171,7 +173,9 @@ def test_adaptive_solver_nan(solver):
                 return np.full_like(data, np.nan)
             return super().nonlinear_term(data)
 
-    eq = MockTDGL(TDGLCoefficients(sigma_c=1.0, D=0.0, beta_bar=-1.0))
+    eq = MockTDGL(
+        TDGLCoefficients(sigma_c=1.0, D=0.0, beta_bar=-1.0, eps=2.0 / 189.0, kelvin="none")
+    )
     state = field(default_grid(2), 0.0)
     with np.errstate(invalid="ignore"):
         sol, info = eq.solve(
@@ -288,7 +292,9 @@ def test_controller_abort(solver):
             return super().nonlinear_term(data)
 
     state = field(default_grid(16), 0.0)
-    eq = ErrorTDGL(TDGLCoefficients(sigma_c=0.0, D=0.0, beta_bar=-1.0))
+    eq = ErrorTDGL(
+        TDGLCoefficients(sigma_c=0.0, D=0.0, beta_bar=-1.0, eps=2.0 / 189.0, kelvin="none")
+    )
     with pytest.raises(ErrorException):
         eq.solve(state, t_range=2, dt=0.2, solver=solver, backend="numpy", tracker=None)
     assert eq.diagnostics["last_tracker_time"] >= 0

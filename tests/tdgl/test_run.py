@@ -20,7 +20,9 @@ from shearband.tdgl import (
 
 @pytest.fixture
 def coeffs():
-    return TDGLCoefficients(sigma_c=12.0, D=1.0, beta_bar=-12.0, gamma_bar=-5.0, eps=0.01)
+    return TDGLCoefficients(
+        sigma_c=12.0, D=1.0, beta_bar=-12.0, gamma_bar=-5.0, eps=0.01, kelvin="none"
+    )
 
 
 def test_white_start_state_is_the_scene_stages_noise():

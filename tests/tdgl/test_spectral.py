@@ -45,6 +45,8 @@ def test_linear_modes_follow_the_exact_time_dependent_exponential():
         beta_bar=0.0,
         D1="0.005 + 0.02*exp(-2*tau)",
         D2={"tau": [0.0, 0.05, 0.15], "values": [0.01, 0.004, 0.0]},
+        eps=2.0 / 189.0,
+        kelvin="none",
     )
     grid = default_grid((16, 12))
     rng = np.random.default_rng(3)
@@ -74,7 +76,9 @@ def test_linear_modes_follow_the_exact_time_dependent_exponential():
 
 def test_uniform_cubic_matches_closed_form_stuart_landau():
     sigma, beta = 1.3, -0.8
-    c = TDGLCoefficients(sigma_c=sigma, D=0.1, beta_bar=beta, D1=0.2, D2=0.05)
+    c = TDGLCoefficients(
+        sigma_c=sigma, D=0.1, beta_bar=beta, D1=0.2, D2=0.05, eps=2.0 / 189.0, kelvin="none"
+    )
     grid = default_grid((4, 4))
     a0 = 0.05 * np.exp(0.4j)
     state = pde.ScalarField(grid, a0, dtype=complex)
@@ -89,7 +93,9 @@ def test_uniform_cubic_matches_closed_form_stuart_landau():
 
 def test_uniform_quintic_matches_high_accuracy_ode_solution():
     sigma, beta, gamma, eps = 0.5, 1.0, -2.0, 0.5  # subcritical: beta > 0, gamma < 0
-    c = TDGLCoefficients(sigma_c=sigma, D=0.1, beta_bar=beta, gamma_bar=gamma, eps=eps)
+    c = TDGLCoefficients(
+        sigma_c=sigma, D=0.1, beta_bar=beta, gamma_bar=gamma, eps=eps, kelvin="none"
+    )
     grid = default_grid(4)
     a0 = 0.1 + 0.05j
     tau = 4.0
@@ -124,7 +130,7 @@ def test_fourth_order_in_dt_on_a_nonlinear_2d_problem(coeffs, smooth):
 
 
 def test_spatial_error_decays_spectrally_for_a_smooth_solution():
-    c = TDGLCoefficients(sigma_c=1.0, D=0.05, beta_bar=-1.0)
+    c = TDGLCoefficients(sigma_c=1.0, D=0.05, beta_bar=-1.0, eps=2.0 / 189.0, kelvin="none")
     kw = dict(t_range=0.5, dt=0.01, solver="etdrk4", tracker=None)
 
     def run(n):

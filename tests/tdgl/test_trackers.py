@@ -22,7 +22,9 @@ def _plane_wave(grid, kx=1, kz=2, amp=0.5):
 
 
 def test_statistics_of_a_plane_wave_are_exact(tmp_path):
-    c = TDGLCoefficients(sigma_c=0.0, D=0.0, beta_bar=0.0)  # A stays put
+    c = TDGLCoefficients(
+        sigma_c=0.0, D=0.0, beta_bar=0.0, eps=2.0 / 189.0, kelvin="none"
+    )  # A stays put
     grid = default_grid((8, 16))
     state = _plane_wave(grid)
     stats = AmplitudeStatisticsTracker(0.5, projection_times=[0.3])
@@ -47,7 +49,7 @@ def test_statistics_of_a_plane_wave_are_exact(tmp_path):
 
 
 def test_projection_is_the_xi_average():
-    c = TDGLCoefficients(sigma_c=0.0, D=0.0, beta_bar=0.0)
+    c = TDGLCoefficients(sigma_c=0.0, D=0.0, beta_bar=0.0, eps=2.0 / 189.0, kelvin="none")
     grid = default_grid((8, 8))
     x, z = grid.cell_coords[..., 0], grid.cell_coords[..., 1]
     a = np.exp(1j * np.pi * z) * (0.7 + 0.2 * np.cos(np.pi * x))
@@ -63,7 +65,9 @@ def test_projection_is_the_xi_average():
 
 
 def test_guard_stops_on_nan_and_on_the_amplitude_bound():
-    c = TDGLCoefficients(sigma_c=50.0, D=0.0, beta_bar=0.0)  # exponential growth, e^50
+    c = TDGLCoefficients(
+        sigma_c=50.0, D=0.0, beta_bar=0.0, eps=2.0 / 189.0, kelvin="none"
+    )  # exponential growth, e^50
     grid = default_grid((4, 4))
     state = pde.ScalarField(grid, 1.0, dtype=complex)
     guard = GuardTracker(0.1, bound=100.0)
@@ -71,7 +75,7 @@ def test_guard_stops_on_nan_and_on_the_amplitude_bound():
         HybridTDGL3(c).solve(state, t_range=1.0, dt=0.01, solver="etdrk4", tracker=[guard])
     # exp(5000 tau) overflows between tau = 0.1 (1e217) and 0.15 (inf): a storage and
     # statistics interrupt, not a guard check, where the guard screens the state first
-    fast = TDGLCoefficients(sigma_c=5000.0, D=0.0, beta_bar=0.0)
+    fast = TDGLCoefficients(sigma_c=5000.0, D=0.0, beta_bar=0.0, eps=2.0 / 189.0, kelvin="none")
     storage = pde.MemoryStorage()
     stats = AmplitudeStatisticsTracker(0.05)
     guard = GuardTracker(0.1, bound=1e300)
@@ -89,7 +93,7 @@ def test_guard_stops_on_nan_and_on_the_amplitude_bound():
 
 
 def test_a_nan_start_is_refused_before_anything_runs():
-    c = TDGLCoefficients(sigma_c=1.0, D=0.1, beta_bar=-1.0)
+    c = TDGLCoefficients(sigma_c=1.0, D=0.1, beta_bar=-1.0, eps=2.0 / 189.0, kelvin="none")
     state = pde.ScalarField(default_grid((4, 4)), 1.0, dtype=complex)
     state.data[0, 0] = np.nan
     for tracker in (None, [GuardTracker(0.1)]):
@@ -98,7 +102,7 @@ def test_a_nan_start_is_refused_before_anything_runs():
 
 
 def test_guard_catches_euler_above_its_bound_before_the_stored_output_is_garbage():
-    c = TDGLCoefficients(sigma_c=1.0, D=0.2, beta_bar=-1.0, D1=0.2)
+    c = TDGLCoefficients(sigma_c=1.0, D=0.2, beta_bar=-1.0, D1=0.2, eps=2.0 / 189.0, kelvin="none")
     eq = HybridTDGL3(c)
     grid = default_grid((16, 16))
     rng = np.random.default_rng(1)
@@ -149,7 +153,7 @@ def test_guard_verdict_on_a_resolved_run_does_not_depend_on_dt(shape, until, dts
 def test_guard_stops_runge_kutta_above_its_bound_by_its_own_criterion():
     # the ratio to what the equation allows: ~3.8 per check at 1.2x the euler bound, and
     # below 1.2 at 0.9x (above the floor), so the verdict tells the two apart
-    c = TDGLCoefficients(sigma_c=1.0, D=0.2, beta_bar=-1.0, D1=0.2)
+    c = TDGLCoefficients(sigma_c=1.0, D=0.2, beta_bar=-1.0, D1=0.2, eps=2.0 / 189.0, kelvin="none")
     eq = HybridTDGL3(c)
     grid = default_grid((16, 16))
     rng = np.random.default_rng(1)
