@@ -7,7 +7,7 @@
   :class:`FrameNotFoundError`;
 * :mod:`.fields` — field files: py-pde ``FileStorage`` with one metadata block
   (:class:`FieldMetadata`, :func:`write_fields`, :func:`open_field_storage`,
-  :func:`read_fields`, :func:`read_field_metadata`; loaded on first use);
+  :func:`read_fields`, :func:`read_field_metadata`; py-pde is loaded on first use);
 * :mod:`.h5md` — shearband's H5MD trajectory layout: :class:`H5MDWriter` (frames and
   observables time series) and :class:`H5MDReader` (loaded on first use: it imports h5py);
 * :mod:`.atomic` — atomic outputs (complete under their name, or not at all);
@@ -31,6 +31,15 @@ from .atomic import (
     partial_name,
     write_text_atomic,
 )
+from .fields import (
+    UNIT_SYSTEM,
+    FieldMetadata,
+    FieldSeries,
+    open_field_storage,
+    read_field_metadata,
+    read_fields,
+    write_fields,
+)
 from .frame import Frame
 from .jsonfile import dumps, read_json, to_jsonable, write_json
 from .lock import ExclusiveLock, LockedError
@@ -45,29 +54,11 @@ from .trajectory import (
 )
 
 if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-export)
-    from .fields import UNIT_SYSTEM as UNIT_SYSTEM
-    from .fields import FieldMetadata as FieldMetadata
-    from .fields import FieldSeries as FieldSeries
-    from .fields import open_field_storage as open_field_storage
-    from .fields import read_field_metadata as read_field_metadata
-    from .fields import read_fields as read_fields
-    from .fields import write_fields as write_fields
     from .h5md import H5MDReader as H5MDReader
     from .h5md import H5MDWriter as H5MDWriter
     from .h5md import new_run_id as new_run_id
 
-_LAZY = {
-    "H5MDReader": "h5md",
-    "H5MDWriter": "h5md",
-    "new_run_id": "h5md",
-    "UNIT_SYSTEM": "fields",
-    "FieldMetadata": "fields",
-    "FieldSeries": "fields",
-    "open_field_storage": "fields",
-    "read_field_metadata": "fields",
-    "read_fields": "fields",
-    "write_fields": "fields",
-}
+_LAZY = {"H5MDReader": "h5md", "H5MDWriter": "h5md", "new_run_id": "h5md"}
 
 __all__ = [
     "ExclusiveLock",
