@@ -48,7 +48,6 @@ This module holds the field names, the grid and the checks; the computation is
 
 from __future__ import annotations
 
-import logging
 import math
 from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING, Any
@@ -61,8 +60,6 @@ from ..units import SHEAR_VELOCITY
 
 if TYPE_CHECKING:
     import pde
-
-logger = logging.getLogger(__name__)
 
 #: Field labels of the shared convention, in their canonical order.
 FIELD_NAMES: tuple[str, ...] = ("nu", "u", "w", "theta")

@@ -39,7 +39,7 @@ from .kernel import NORMALISATIONS, GaussianKernel
 if TYPE_CHECKING:
     import pde
 
-logger = logging.getLogger("shearband.coarse.fields")
+logger = logging.getLogger(__name__)
 
 __all__ = ["CoarseGrainer", "coarse_grain", "coarse_grain_arrays"]
 
