@@ -8,6 +8,7 @@ import pytest
 
 from shearband.cli import main
 from shearband.coarse import coarse_grain, coarse_grain_arrays, paper_profiles
+from shearband.io.fields import QUANTITY_UNITS, UNIT_SYSTEM, read_field_metadata
 
 
 @pytest.fixture
@@ -33,6 +34,9 @@ def test_coarse_command_writes_one_collection_per_tau(run_file, tmp_path):
     assert len(st) == 2 and list(st.times) == [4.8, 11.2]
     assert st.info["kernel"]["width"] == 1.0 and st.info["fields"] == ["nu", "theta"]
     assert st.info["parameters"]["samples"] == 3 and st.info["samples"] == [3, 3]
+    meta = read_field_metadata(out)  # the package's one metadata block
+    assert meta.quantities == ("nu", "theta") and meta.units[1] == QUANTITY_UNITS["theta"]
+    assert meta.source == f"shearband coarse {path}" and st.info["units"] == UNIT_SYSTEM
     fc = st[1]
     assert [f.label for f in fc] == ["nu", "theta"]
     want = np.mean(

@@ -8,6 +8,7 @@ import pde
 import pytest
 
 from shearband.cli import main
+from shearband.io.fields import UNIT_SYSTEM, read_field_metadata
 from shearband.tdgl import TDGLCoefficients
 
 _COEFFS = {
@@ -56,6 +57,9 @@ def test_tdgl_command_writes_storage_with_coefficients_and_statistics(tmp_path, 
         _COEFFS
     )
     assert st.info["equation"] == "Eq. (hybrid_GL5_red)"
+    meta = read_field_metadata(out)  # the package's one metadata block
+    assert meta.quantities == ("A",) and meta.time == "tau" and st.info["units"] == UNIT_SYSTEM
+    assert meta.source.startswith("shearband tdgl --coeffs")
     # the unstable layering mode grew from the noise to the saturated branch
     with h5py.File(out) as fh:
         m = fh["tdgl_statistics/max_abs"][:]
