@@ -18,7 +18,7 @@ def test_calibration_recovers_hybrid_tdgl3_coefficients_to_1_percent():
     )
 
     truth = {"sigma_c": 1.5, "D": 0.06, "beta_bar": -4.0}
-    eq = HybridTDGL3(TDGLCoefficients(eps=0.05, **truth))
+    eq = HybridTDGL3(TDGLCoefficients(eps=0.05, kelvin="none", **truth))
     grid = default_grid((16,))
     z = grid.axes_coords[0]
     env0 = 0.25 + 0.12 * np.exp(1j * np.pi * z) + 0.06 * np.exp(2j * np.pi * z)

@@ -34,7 +34,7 @@ BACKENDS = ["numpy", "numba"]
 
 def tdgl(cls=HybridTDGL3, *, allow_unbounded=False, **coeffs):
     """A hybrid TDGL equation with the given coefficients (zero by default)."""
-    c = {"sigma_c": 0.0, "D": 0.0, "beta_bar": 0.0, **coeffs}
+    c = {"sigma_c": 0.0, "D": 0.0, "beta_bar": 0.0, "eps": 2.0 / 189.0, "kelvin": "none", **coeffs}
     return cls(TDGLCoefficients(**c), allow_unbounded=allow_unbounded)
 
 
@@ -55,7 +55,14 @@ class HookedTDGL(HybridTDGL3):
     """A hybrid TDGL with a post-step hook (``hook(state_data, t, data) -> (state, data)``)."""
 
     def __init__(self, hook, data0, **coeffs):
-        c = {"sigma_c": 0.0, "D": 0.0, "beta_bar": 0.0, **coeffs}
+        c = {
+            "sigma_c": 0.0,
+            "D": 0.0,
+            "beta_bar": 0.0,
+            "eps": 2.0 / 189.0,
+            "kelvin": "none",
+            **coeffs,
+        }
         super().__init__(TDGLCoefficients(**c))
         self._hook, self._data0 = hook, data0
 
