@@ -111,3 +111,16 @@ def trajectory_writer():
 def frame_maker():
     """The :func:`random_frames` helper."""
     return random_frames
+
+
+@pytest.fixture
+def snapshot_file(tmp_path):
+    """``make(seed, n, taus, samples) -> (path, frames)``: a 12 d box of ``n`` random disks
+    with ``samples`` frames around each snapshot time of ``taus`` (stored as parameters)."""
+
+    def make(seed: int, n: int, taus: Sequence[float], samples: int):
+        frames = random_frames(np.random.default_rng(seed), n, 12.0, list(taus), samples)
+        parameters = {"snapshot_taus": np.array(taus), "samples": samples}
+        return write_h5md(tmp_path / "run.h5", 12.0, frames, parameters=parameters), frames
+
+    return make

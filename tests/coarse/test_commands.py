@@ -12,16 +12,8 @@ from shearband.io.fields import QUANTITY_UNITS, UNIT_SYSTEM, read_field_metadata
 
 
 @pytest.fixture
-def run_file(tmp_path, trajectory_writer, frame_maker):
-    rng = np.random.default_rng(5)
-    frames = frame_maker(rng, 50, 12.0, [4.8, 11.2], 3)
-    path = trajectory_writer(
-        tmp_path / "run.h5",
-        12.0,
-        frames,
-        parameters={"snapshot_taus": np.array([4.8, 11.2]), "samples": 3},
-    )
-    return path, frames
+def run_file(snapshot_file):
+    return snapshot_file(5, 50, [4.8, 11.2], 3)
 
 
 def test_coarse_command_writes_one_collection_per_tau(run_file, tmp_path):

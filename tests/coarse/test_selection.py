@@ -10,16 +10,8 @@ from shearband.io import Frame, TrajectoryError
 
 
 @pytest.fixture
-def run_file(tmp_path, trajectory_writer, frame_maker):
-    rng = np.random.default_rng(0)
-    frames = frame_maker(rng, 40, 12.0, [0.5, 1.0], 4)
-    path = trajectory_writer(
-        tmp_path / "run.h5",
-        12.0,
-        frames,
-        parameters={"snapshot_taus": np.array([0.5, 1.0]), "samples": 4},
-    )
-    return path, frames
+def run_file(snapshot_file):
+    return snapshot_file(0, 40, [0.5, 1.0], 4)
 
 
 def test_frame_selection_by_snapshot_group(run_file):
