@@ -39,11 +39,15 @@ NaN`` (undefined).
 The Lees-Edwards offset belongs to the frame: pass a :class:`shearband.io.Frame` and it is
 taken from there; with bare arrays it must be given (``offset=``).  Grids are refused up front
 when their working set would exceed :data:`GRID_MEMORY_BUDGET` (:func:`grid_memory_bytes`).
+
+This module holds the field names, the grid and the checks; the computation is
+:class:`shearband.coarse.grainer.CoarseGrainer` (with the one-call forms
+:func:`~shearband.coarse.grainer.coarse_grain` and
+:func:`~shearband.coarse.grainer.coarse_grain_arrays`).
 """
 
 from __future__ import annotations
 
-import logging
 import math
 from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING, Any
@@ -51,14 +55,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..io import Frame
-from ..params import ContactLaw, check_range, check_real
+from ..params import check_range
 from ..units import SHEAR_VELOCITY
-from .kernel import NORMALISATIONS, GaussianKernel
 
 if TYPE_CHECKING:
     import pde
-
-logger = logging.getLogger(__name__)
 
 #: Field labels of the shared convention, in their canonical order.
 FIELD_NAMES: tuple[str, ...] = ("nu", "u", "w", "theta")
@@ -251,257 +252,3 @@ def _frame_or_arrays(
             "after t = 0; pass offset= or a shearband.io.Frame, which carries it"
         )
     return positions, velocities, box_length, offset
-
-
-def coarse_grain_arrays(
-    positions: np.ndarray | Frame,
-    velocities: np.ndarray | None = None,
-    *,
-    box_length: float | None = None,
-    offset: float | None = None,
-    fields: str | Iterable[str] = FIELD_NAMES,
-    grid: int | Sequence[int] | pde.CartesianGrid = 128,
-    width: float = 1.0,
-    cutoff: float = 4.0,
-    normalisation: str = "grid",
-    n_threads: int | None = None,
-    contact: ContactLaw | None = None,
-    kinetic_reference: str = "streaming",
-) -> tuple[pde.CartesianGrid, dict[str, np.ndarray]]:
-    """Coarse-grained fields as plain arrays; see :func:`coarse_grain` for the parameters.
-
-    Returns
-    -------
-    grid : pde.CartesianGrid
-        The grid the arrays live on.
-    data : dict of str to ndarray (nx, ny)
-        One array per requested field.
-    """
-    import numba  # deferred: numba is heavy, loaded on first use
-
-    from . import scatter  # deferred: compiled kernels (numba)
-
-    positions, velocities, box_length, offset = _frame_or_arrays(
-        positions, velocities, box_length, offset
-    )
-    L = check_range("box_length", box_length, 0.0, None, low_open=True)
-    s = check_real("offset", offset) % L
-    names = parse_fields(fields)
-    kernel = GaussianKernel(width, cutoff)
-    if normalisation not in NORMALISATIONS:
-        raise ValueError(
-            f"normalisation = {normalisation!r} is not one of {', '.join(NORMALISATIONS)}"
-        )
-    if 2.0 * kernel.radius >= L:
-        raise ValueError(
-            f"width = {kernel.width} gives a truncation radius {kernel.radius} (cutoff "
-            f"{kernel.cutoff} w) >= box_length / 2 = {L / 2}; valid range: "
-            f"width < {L / (2 * kernel.cutoff):.6g}"
-        )
-    g = _check_grid(grid, L)
-    nx, ny = g.shape
-    h = max(L / nx, L / ny)
-    if h > kernel.radius / 2:
-        raise ValueError(
-            f"grid spacing {h:.6g} d exceeds half the truncation radius {kernel.radius:.6g} d "
-            f"(width = {kernel.width}): use a grid of at least "
-            f"{math.ceil(2 * L / kernel.radius)} cells per axis"
-        )
-    alias = kernel.aliasing_error(h)
-    if alias > 1e-6:
-        logger.info(
-            "grid spacing %.3g d under-resolves the kernel (width %.3g d): sampled weights vary "
-            "by up to %.2g relative (%s normalisation)",
-            h,
-            kernel.width,
-            alias,
-            normalisation,
-        )
-    need_v = any(f != "nu" for f in names)
-    x, y, vx, vy = _check_particles(positions, velocities, L, need_v)
-    # cell order: needed by the gather, and a cache-friendly order for the deposit (the
-    # sums do not depend on the order)
-    nc, start, order = scatter.cell_sort(x, y, L, kernel.radius)
-    x, y = x[order], y[order]
-    if need_v:
-        vx, vy = vx[order], vy[order]
-    else:
-        vx = vy = np.empty(0)
-    threads = numba.get_num_threads() if n_threads is None else int(n_threads)
-    if threads < 1:
-        raise ValueError(f"n_threads = {n_threads} is outside the valid range [1, inf)")
-    check_grid_budget((nx, ny), n_fields=len(names), n_threads=threads)
-
-    data: dict[str, np.ndarray] = {}
-    if any(f in STRESS_FIELDS for f in names):
-        from .stress import KINETIC_REFERENCES, stress_arrays  # deferred: loads numba, scipy
-
-        if contact is None:
-            raise TypeError(
-                "contact (the frame's ContactLaw) is required for the stress fields "
-                f"{', '.join(f for f in names if f in STRESS_FIELDS)}"
-            )
-        if not isinstance(contact, ContactLaw):
-            raise TypeError(f"contact must be a ContactLaw, got {contact!r}")
-        if kinetic_reference not in KINETIC_REFERENCES:
-            raise ValueError(
-                f"kinetic_reference = {kinetic_reference!r} is not one of "
-                f"{', '.join(KINETIC_REFERENCES)}"
-            )
-        st = stress_arrays(
-            x, y, vx, vy, box_length=L, offset=s, shape=(nx, ny), radius=kernel.radius,
-            width=kernel.width, grid_norm=normalisation == "grid", contact=contact,
-            reference=kinetic_reference, shear_velocity=IMAGE_VELOCITY, n_threads=threads,
-        )  # fmt: skip
-        total = st["kinetic"] + st["contact"]
-        for k, name in enumerate(STRESS_FIELDS):
-            if name in names:
-                data[name] = total[k]
-    names_q = tuple(f for f in names if f not in STRESS_FIELDS)
-    cols = [np.ones_like(x)]
-    jump = [0.0]
-    where: dict[str, int] = {}
-    if "u" in names:
-        where["u"] = len(cols)
-        cols.append(vx)
-        jump.append(IMAGE_VELOCITY)
-    if "w" in names:
-        where["w"] = len(cols)
-        cols.append(vy)
-        jump.append(0.0)
-    for name in ("theta", "theta_bias"):  # filled per particle inside the kernel
-        if name in names:
-            where[name] = len(cols)
-            cols.append(np.zeros_like(x))
-            jump.append(0.0)
-    q = np.ascontiguousarray(np.stack(cols, axis=1))
-    if not names_q:
-        return g, {name: data[name] for name in names}
-    sums = scatter.scatter(
-        x,
-        y,
-        q,
-        np.asarray(jump),
-        L,
-        s,
-        nx,
-        ny,
-        kernel.radius,
-        kernel.width,
-        normalisation == "grid",
-        threads,
-        vx,
-        vy,
-        nc,
-        start,
-        where.get("theta", -1),
-        where.get("theta_bias", -1),
-    )
-    for name in names_q:
-        if name == "nu":
-            data[name] = (math.pi / 4.0) * sums[0]
-        else:
-            out = np.empty((nx, ny))
-            scatter.ratios(sums, 0, where[name], out)
-            data[name] = out
-    return g, {name: data[name] for name in names}
-
-
-def coarse_grain(
-    positions: np.ndarray | Frame,
-    velocities: np.ndarray | None = None,
-    *,
-    box_length: float | None = None,
-    offset: float | None = None,
-    fields: str | Iterable[str] = FIELD_NAMES,
-    grid: int | Sequence[int] | pde.CartesianGrid = 128,
-    width: float = 1.0,
-    cutoff: float = 4.0,
-    normalisation: str = "grid",
-    n_threads: int | None = None,
-    contact: ContactLaw | None = None,
-    kinetic_reference: str = "streaming",
-) -> pde.FieldCollection:
-    """Coarse-grain one snapshot onto a periodic py-pde grid (Eqs. cgdn, cgvv, cgtm).
-
-    Parameters
-    ----------
-    positions : array (N, 2) or Frame
-        Disk centres ``(x, y)`` in ``[0, L)`` (units ``d``), or a
-        :class:`shearband.io.Frame`, whose velocities, box length and Lees-Edwards offset are
-        then used (and must not be given again).
-    velocities : array (N, 2), optional
-        Lab-frame velocities in ``U/2``; required unless ``fields == "nu"``.
-    box_length : float
-        Box side ``L`` in ``d`` (required with arrays).
-    offset : float
-        Lees-Edwards offset ``s`` of the frame (x-shift of the upper image, ``d``); taken mod
-        ``L``.  Required with arrays (a ``TypeError`` without it: 0 would be right only for a
-        frame at ``t = 0``).
-    fields : str or iterable of str
-        Any of ``"nu", "u", "w", "theta"``, the diagnostic ``"theta_bias"`` and the
-        pressure-tensor components ``"sigma_xx", "sigma_xy", "sigma_yy"`` (kinetic + contact,
-        compressive positive, ``m (U/2)^2/d^2``; :mod:`shearband.coarse.stress`)
-        (comma-separated string allowed).  Only what is
-        asked for is computed: ``nu`` alone needs no velocities, ``theta`` alone does
-        the particle-velocity gather but no ``u``/``w`` grids.
-    grid : int, (int, int) or pde.CartesianGrid
-        Cells per axis, or a periodic grid ``[[0, L], [0, L]]``; the spacing must be at
-        most half the truncation radius.
-    width : float
-        Kernel width ``w`` in ``d`` (> 0); the paper's kernel is ``w = 1``.
-    cutoff : float
-        Truncation half-width in units of ``w`` (>= 2); neglected mass
-        ``1 - erf(cutoff)^2`` (``3.1e-8`` at the default 4).
-    normalisation : {"grid", "continuous"}
-        ``"grid"``: every particle's sampled kernel sums to 1 on the grid, so the grid
-        integral of ``nu`` is ``N pi/4`` to round-off; ``"continuous"``: the literal
-        ``1/(pi w^2)`` (see :mod:`shearband.coarse.kernel` for the size of the difference).
-    n_threads : int, optional
-        Private accumulation grids / threads (default: numba's thread count).
-    contact : ContactLaw, optional
-        The contact law of the frame; required for the stress fields (contacts and their
-        forces are found from the positions and velocities).
-    kinetic_reference : {"streaming", "local"}
-        Reference velocity of the kinetic stress (:mod:`shearband.coarse.stress`):
-        the linear streaming profile (default; the grid integral of the stress then equals
-        the DEM's ``pressure_tensor`` times ``L^2``) or Goldhirsch's local coarse-grained
-        velocity.
-
-    Raises
-    ------
-    ValueError
-        For invalid particles, kernel or grid, and for a grid over
-        :data:`GRID_MEMORY_BUDGET` (refused before anything is allocated).
-
-    Returns
-    -------
-    pde.FieldCollection
-        ScalarFields labelled as requested: ``nu`` (area fraction), ``u``, ``w``
-        (velocity components in ``U/2``), ``theta`` (Eq. (cgtm), ``<|V|^2>/2`` in
-        ``U^2/4``; half the hydrodynamic temperature); optionally ``theta_bias``, the
-        expected ratio of ``theta`` to the true thermal temperature (module docstring), and
-        the stress components ``sigma_*``.
-    """
-    import pde  # deferred: py-pde is heavy, loaded on first use
-
-    positions, velocities, box_length, offset = _frame_or_arrays(
-        positions, velocities, box_length, offset
-    )
-    g, data = coarse_grain_arrays(
-        positions,
-        velocities,
-        box_length=box_length,
-        offset=offset,
-        fields=fields,
-        grid=grid,
-        width=width,
-        cutoff=cutoff,
-        normalisation=normalisation,
-        n_threads=n_threads,
-        contact=contact,
-        kinetic_reference=kinetic_reference,
-    )
-    return pde.FieldCollection(
-        [pde.ScalarField(g, arr, label=name) for name, arr in data.items()], copy_fields=False
-    )

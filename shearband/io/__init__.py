@@ -5,6 +5,9 @@
 * :mod:`.trajectory` — :class:`TrajectoryReader` (base class, registry by file suffix),
   :func:`open_trajectory`, :class:`TimeSeries`, the errors :class:`TrajectoryError` and
   :class:`FrameNotFoundError`;
+* :mod:`.fields` — field files: py-pde ``FileStorage`` with one metadata block
+  (:class:`FieldMetadata`, :func:`write_fields`, :func:`open_field_storage`,
+  :func:`read_fields`, :func:`read_field_metadata`; py-pde is loaded on first use);
 * :mod:`.h5md` — shearband's H5MD trajectory layout: :class:`H5MDWriter` (frames and
   observables time series) and :class:`H5MDReader` (loaded on first use: it imports h5py);
 * :mod:`.atomic` — atomic outputs (complete under their name, or not at all);
@@ -28,6 +31,15 @@ from .atomic import (
     partial_name,
     write_text_atomic,
 )
+from .fields import (
+    UNIT_SYSTEM,
+    FieldMetadata,
+    FieldSeries,
+    open_field_storage,
+    read_field_metadata,
+    read_fields,
+    write_fields,
+)
 from .frame import Frame
 from .jsonfile import dumps, read_json, to_jsonable, write_json
 from .lock import ExclusiveLock, LockedError
@@ -50,6 +62,8 @@ _LAZY = {"H5MDReader": "h5md", "H5MDWriter": "h5md", "new_run_id": "h5md"}
 
 __all__ = [
     "ExclusiveLock",
+    "FieldMetadata",
+    "FieldSeries",
     "Frame",
     "FrameNotFoundError",
     "H5MDReader",
@@ -60,6 +74,7 @@ __all__ = [
     "TimeSeries",
     "TrajectoryError",
     "TrajectoryReader",
+    "UNIT_SYSTEM",
     "atomic_output",
     "check_free_space",
     "check_output",
@@ -67,12 +82,16 @@ __all__ = [
     "dumps",
     "is_no_space",
     "new_run_id",
+    "open_field_storage",
     "open_trajectory",
     "partial_name",
+    "read_field_metadata",
+    "read_fields",
     "read_json",
     "register_reader",
     "same_file",
     "to_jsonable",
+    "write_fields",
     "write_json",
     "write_text_atomic",
 ]
