@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -101,37 +102,43 @@ def theory_curves(
 
 
 def dispersion_plot(
-    path: str,
+    path: str | Path,
     records: list[dict[str, Any]],
     area_fraction: float,
     restitution: float,
     box_length: float,
     modes: int,
-) -> None:
-    """The dispersion figure (PNG at ``path``): measured ``records`` beside the theory's curves.
+) -> Path:
+    """The dispersion figure (PNG at ``path``, 150 dpi): measured ``records`` beside the
+    theory's curves (:func:`shearband.plots.spectrum.draw_dispersion`).
 
     Parameters
     ----------
-    path : str
+    path : str or Path
         PNG file to write.
     records : list of dict
         Records of :func:`spectrum_records`.
     area_fraction, restitution : float
         The DEM's area fraction ``nu_0`` and restitution ``e``.
     box_length : float
-        Box side ``L`` (``d``).
+        Box side ``L`` (``d``); the top axis labels the modes ``n`` at ``k_n = 2 pi n / L``.
     modes : int
         Highest mode ``n`` shown (the curves run to ``k = 2 pi (modes + 1/2) / L``, 1/d).
-    """
 
+    Returns
+    -------
+    Path
+        The file written.
+    """
     k_max = 2 * math.pi * (modes + 0.5) / box_length
-    dispersion_figure(
+    return dispersion_figure(
         path,
         records,
         theory_curves(area_fraction, restitution, box_length, k_max),
+        box_length=box_length,
         title=(
-            f"layering spectrum: nu_0 = {area_fraction:.4g}, L = {box_length:g} d, "
-            f"e = {restitution:.4f}"
+            rf"layering spectrum: $\nu_0$ = {area_fraction:.4g}, $L$ = {box_length:g} $d$, "
+            f"$e$ = {restitution:.4f}"
         ),
     )
 

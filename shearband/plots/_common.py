@@ -28,6 +28,9 @@ FIELD_LABELS = {
 #: Short symbols of the fields (panel titles).
 FIELD_SYMBOLS = {"nu": r"$\nu$", "u": r"$u$", "w": r"$w$", "theta": r"$\theta$"}
 
+#: Resolution of the PNG files the figure functions write (dots per inch).
+FIGURE_DPI = 150
+
 #: The slow coordinates of the box, ``(xi, zeta) = eps (x, y) - 1`` in ``[-1, 1)``.
 XI_LABEL, ZETA_LABEL, TAU_LABEL = r"$\xi$", r"$\zeta$", r"$\tau = \epsilon^2 t$"
 
@@ -118,7 +121,7 @@ def wrap_text(text: str, width: int) -> list[str]:
     return lines
 
 
-def save(fig: Any, path: str | Path, dpi: int = 110) -> Path:
+def save(fig: Any, path: str | Path, dpi: int = FIGURE_DPI) -> Path:
     """Save ``fig`` as PNG to ``path`` atomically (:func:`shearband.io.atomic_output`), close it."""
     path = Path(path)
     try:
@@ -135,7 +138,8 @@ def figure_problems(fig: Any) -> list[str]:
     Checked: every axes that shows data has x and y labels (an image panel may leave them to
     its row's and column's outer panels), every labelled line or collection appears in a
     legend, the layout engine reports no warning when the figure is drawn, no two titles,
-    axis labels or legends overlap, and none of them reaches outside the figure.
+    axis labels or legends overlap, none of them reaches outside the figure, and no legend
+    covers a data point or a curve of any axes (:func:`legend_covers_data`).
     """
     problems: list[str] = []
     with warnings.catch_warnings(record=True) as caught:
@@ -187,6 +191,76 @@ def figure_problems(fig: Any) -> list[str]:
                 inter_h = min(ba.y1, bb.y1) - max(ba.y0, bb.y0)
                 if inter_w > 1 and inter_h > 1:
                     problems.append(f"{a!r} overlaps {b!r}")
+    problems += legend_covers_data(fig)
+    return problems
+
+
+def _display_points(ax: Any) -> np.ndarray:
+    """Display coordinates (pixels) of the data an axes shows: the vertices of its curves
+    (densified between neighbours), its markers and the ends of its error bars; reference
+    lines spanning the axes (``axhline``, ``axvline``) are not data."""
+    pts: list[np.ndarray] = []
+    for line in ax.lines:
+        if not line.get_visible() or line.get_transform() != ax.transData:
+            continue  # a blended transform: a line across the axes
+        xy = np.asarray(line.get_xydata(), dtype=float)
+        if xy.size == 0:
+            continue
+        d = ax.transData.transform(xy)
+        pts.append(d)
+        if len(d) > 1 and line.get_linestyle() not in ("None", "", " "):
+            for f in (0.25, 0.5, 0.75):  # points along each segment
+                pts.append(d[:-1] + f * (d[1:] - d[:-1]))
+    for coll in ax.collections:
+        if not coll.get_visible():
+            continue
+        offsets = np.asarray(coll.get_offsets(), dtype=float)
+        if offsets.size and offsets.ndim == 2:
+            pts.append(coll.get_offset_transform().transform(offsets))
+        for path in coll.get_paths():
+            v = np.asarray(path.vertices, dtype=float)
+            if v.size and v.ndim == 2 and len(v) <= 4:  # error-bar segments, not fills
+                pts.append(coll.get_transform().transform(v))
+    if not pts:
+        return np.zeros((0, 2))
+    out = np.concatenate([p for p in pts if p.ndim == 2 and p.shape[1] == 2])
+    box = ax.bbox
+    inside = (
+        np.isfinite(out).all(axis=1)
+        & (out[:, 0] >= box.x0) & (out[:, 0] <= box.x1)
+        & (out[:, 1] >= box.y0) & (out[:, 1] <= box.y1)
+    )  # fmt: skip
+    return out[inside]
+
+
+def legend_covers_data(fig: Any) -> list[str]:
+    """Legends (of an axes or of the figure) that cover data of any axes of ``fig``.
+
+    Data are the curves, markers and error bars (:func:`_display_points`) inside their axes;
+    a legend covers them when one of those points lies inside its frame (1 px in).  Call it
+    on a drawn figure (:func:`figure_problems` draws it first).
+    """
+    renderer = fig.canvas.get_renderer()
+    legends = [(ax.get_title() or "axes", ax.get_legend()) for ax in fig.axes]
+    legends += [("figure", lg) for lg in fig.legends]
+    problems = []
+    for where, lg in legends:
+        if lg is None or not lg.get_visible():
+            continue
+        b = lg.get_window_extent(renderer)
+        for ax in fig.axes:
+            if not ax.get_visible():
+                continue
+            p = _display_points(ax)
+            hit = (
+                (p[:, 0] > b.x0 + 1) & (p[:, 0] < b.x1 - 1)
+                & (p[:, 1] > b.y0 + 1) & (p[:, 1] < b.y1 - 1)
+            )  # fmt: skip
+            if np.any(hit):
+                problems.append(
+                    f"legend of {where!r} covers {int(hit.sum())} data points of axes "
+                    f"{ax.get_title()!r}"
+                )
     return problems
 
 

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from ._common import TAU_LABEL, new_figure, save
+from ._common import FIGURE_DPI, TAU_LABEL, new_figure, save
 
 __all__ = [
     "amplitude_history_figure",
@@ -62,7 +62,7 @@ def draw_amplitude_history(
     noise_floor : float, optional
         The amplitude of noise alone, drawn as a horizontal line labelled ``noise_label``.
     """
-    fig, axes = new_figure(1, 1, figsize=(5.8, 3.8))
+    fig, axes = new_figure(1, 1, figsize=(8.2, 3.8))
     ax = axes[0, 0]
     anchor = None
     t_end = None
@@ -116,7 +116,7 @@ def draw_amplitude_history(
         ax.set_ylim(0.5 * lo, 2.0 * max(lows))
     ax.set_xlabel(TAU_LABEL)
     ax.set_ylabel(ylabel)
-    ax.legend(fontsize=7, loc="lower left")
+    fig.legend(loc="outside right upper", fontsize=7)  # outside the data
     return fig
 
 
@@ -125,7 +125,7 @@ def amplitude_history_figure(
     series: Mapping[str, tuple[np.ndarray, np.ndarray]],
     rates: Mapping[str, float | None] | None = None,
     *,
-    dpi: int = 110,
+    dpi: int = FIGURE_DPI,
     **kwargs: Any,
 ) -> Path:
     """Write :func:`draw_amplitude_history` to ``path`` (PNG)."""
@@ -179,7 +179,7 @@ def draw_spectrum(
     q_max = min(q_max, float(q.max()))
     win = q <= q_max
     order = np.argsort(-s[win].real.max(axis=0))  # least stable branch first
-    fig, axes = new_figure(1, 1, figsize=(5.4, 3.7))
+    fig, axes = new_figure(1, 1, figsize=(8.0, 3.7))
     ax = axes[0, 0]
     # the window: the least stable branch, the critical mode and the measured rate
     lo = float(s[win][:, order[0]].real.min())
@@ -234,7 +234,7 @@ def draw_spectrum(
     ax.set_ylim(ylo, yhi)
     ax.set_xlabel(r"$q$ ($\zeta$ units)")
     ax.set_ylabel(r"Re $\sigma$ (per unit $\tau$)")
-    ax.legend(fontsize=7, loc="lower left")
+    fig.legend(loc="outside right upper", fontsize=7)  # outside the data
     return fig
 
 
@@ -243,7 +243,7 @@ def spectrum_figure(
     q: np.ndarray,
     sigma: np.ndarray,
     *,
-    dpi: int = 110,
+    dpi: int = FIGURE_DPI,
     **kwargs: Any,
 ) -> Path:
     """Write :func:`draw_spectrum` to ``path`` (PNG)."""

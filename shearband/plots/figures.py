@@ -21,6 +21,7 @@ import numpy as np
 from ._common import (
     FIELD_LABELS,
     FIELD_SYMBOLS,
+    FIGURE_DPI,
     XI_LABEL,
     ZETA_LABEL,
     as_array,
@@ -153,7 +154,7 @@ def fig1_density(
     nu_tdgl: Sequence[Any] | None = None,
     *,
     tdgl_label: str = "TDGL",
-    dpi: int = 110,
+    dpi: int = FIGURE_DPI,
 ) -> Path:
     """Write :func:`draw_fig1_density` to ``path`` (PNG)."""
     return save(
@@ -200,7 +201,7 @@ def fig2_fields(
     tdgl: Mapping[str, Sequence[Any]] | None = None,
     *,
     tdgl_label: str = "TDGL",
-    dpi: int = 110,
+    dpi: int = FIGURE_DPI,
 ) -> Path:
     """Write :func:`draw_fig2_fields` to ``path`` (PNG)."""
     return save(draw_fig2_fields(taus, fields, tdgl, tdgl_label=tdgl_label), path, dpi)
@@ -278,7 +279,7 @@ def profiles_figure(
     title: str = "",
     model_label: str = "TDGL",
     notes: Mapping[str, str] | None = None,
-    dpi: int = 110,
+    dpi: int = FIGURE_DPI,
 ) -> Path:
     """Write :func:`draw_profiles` to ``path`` (PNG)."""
     fig = draw_profiles(dem, model, errors, title=title, model_label=model_label, notes=notes)
@@ -293,7 +294,7 @@ def draw_errors(
     series = dict(ours)
     if paper is not None:
         series = {**series, "paper": paper}
-    fig, axes = new_figure(1, 1, figsize=(5.2, 3.3))
+    fig, axes = new_figure(1, 1, figsize=(6.2, 3.3))
     ax = axes[0, 0]
     width = 0.8 / max(len(series), 1)
     x = np.arange(len(names))
@@ -306,7 +307,7 @@ def draw_errors(
     ax.set_xlabel("field")
     ax.set_ylabel("Err, Eq. (err)")
     ax.set_yscale("log")
-    ax.legend(fontsize=7, loc="best")
+    fig.legend(loc="outside right upper", fontsize=7)  # outside the bars
     return fig
 
 
@@ -315,7 +316,7 @@ def errors_figure(
     ours: Mapping[str, Mapping[str, float]],
     paper: Mapping[str, float] | None = None,
     *,
-    dpi: int = 110,
+    dpi: int = FIGURE_DPI,
 ) -> Path:
     """Write :func:`draw_errors` to ``path`` (PNG)."""
     return save(draw_errors(ours, paper), path, dpi)

@@ -133,7 +133,7 @@ def test_amplitude_history_names_the_theory_rates_of_both_dissipations():
         sigma_c={"paper": -0.43, "enskog": -0.19},
         noise_floor=0.01,
     )
-    texts = {t.get_text() for t in fig.axes[0].get_legend().get_texts()}
+    texts = {t.get_text() for t in fig.legends[0].get_texts()}
     assert r"theory $\sigma_c$ = -0.43 (paper)" in texts and "DEM fit" in texts
     assert "noise level" in texts
     assert_clean(fig)
@@ -150,7 +150,7 @@ def test_spectrum_zooms_on_the_band_modes_and_marks_them():
     lo, hi = ax.get_ylim()
     assert lo > -5 and hi >= 0  # the slow branch, not the fast ones down to -1000
     assert ax.get_xlim()[1] < 3 * np.pi
-    texts = {t.get_text() for t in ax.get_legend().get_texts()}
+    texts = {t.get_text() for t in fig.legends[0].get_texts()}
     assert r"box modes $q = \pi m$" in texts and "DEM band rate -0.3" in texts
     assert_clean(fig)
 
@@ -224,7 +224,7 @@ def test_the_spectrum_lists_no_branch_that_only_grazes_the_margin():
     s = np.stack([slow, fast, np.conj(fast), graze], axis=1)
     fig = plots.draw_spectrum(q, s, q_c=np.pi, sigma_c=-0.1 * np.pi**2, label="theory",
                               allowed=np.pi * np.arange(1, 9))  # fmt: skip
-    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    texts = [t.get_text() for t in fig.legends[0].get_texts()]
     branches = [t for t in texts if t.startswith("theory:")]
     assert branches == ["theory: least stable branch", "theory: branch 2 (complex pair)"]
     assert_clean(fig)
