@@ -107,3 +107,44 @@ def test_the_amplitude_figure_is_clean_and_written(tmp_path):
     pred = {"paper": (np.array([0.1, 0.5]), np.array([-2e-4, -2.1e-4]))}
     assert figure_problems(draw_amplitude(pts, pred, title="nu_0 = 0.18")) == []
     _png(amplitude_figure(tmp_path / "a.png", pts, pred))
+
+
+def _rheology_doc():
+    nus = [0.1, 0.2, 0.3, 0.4]
+    red = lambda v: [v, 0.02 * v]  # noqa: E731
+    pts = [
+        dict(area_fraction=nu, reduced=dict(T=red(0.5 / nu), p=red(1 + nu), eta=red(0.3 + nu),
+                                            chi_coefficient=red(0.1), N1=red(0.05)))
+        for nu in nus
+    ]  # fmt: skip
+    fits = {
+        "viscosity": dict(nu=nus, ratio=[1.0, 1.03, 1.05, 1.04], error=[0.01] * 4,
+                          coefficients=[0.98, 0.2]),
+    }  # fmt: skip
+    params = dict(restitution=0.905, n=2048, seeds=[0, 1], warmup_strain=10, measure_strain=60)
+    return dict(points=pts, parameters=params, closures=dict(fits=fits))
+
+
+def test_the_rheology_figure_keeps_every_legend_off_its_panel(tmp_path):
+    from shearband.plots.rheology import draw_rheology, plot_rheology
+
+    assert figure_problems(draw_rheology(_rheology_doc())) == []
+    _png(plot_rheology(_rheology_doc(), tmp_path / "r.png"))
+
+
+def test_the_rheology_ratios_are_drawn_against_enskog_with_the_printed_range_named(tmp_path):
+    from shearband.plots.rheology import draw_rheology_ratios, rheology_ratios_figure
+
+    keys = ("temperature", "pressure", "viscosity", "cooling")
+    pts = []
+    for nu, r in ((0.1, -0.6), (0.3, 0.5), (0.5, -1.5)):
+        p = {"area_fraction": nu}
+        for k in keys:
+            v = "cooling_rate" if k == "cooling" else k
+            p.update({v: 1e-3, f"{v}_err": 1e-5, f"{k}_rel_enskog": r, f"{k}_rel_paper": -50 + r})
+        pts.append(p)
+    fig = draw_rheology_ratios(pts)
+    assert figure_problems(fig) == []
+    assert fig.axes[0].get_title().endswith("vs printed dissipation: -52 to -50 %")
+    assert fig.axes[0].get_xscale() == "linear"
+    _png(rheology_ratios_figure(tmp_path / "q.png", pts))
