@@ -87,3 +87,24 @@ def _check_rendering(app, doctree, docname):
 def setup(app):
     app.connect("builder-inited", _generate_pages)
     app.connect("doctree-resolved", _check_rendering)
+
+
+# --- gallery of example scripts (sphinx-gallery, as py-pde's docs) --------------------------
+# The scripts in examples/ (repository root) run in the HTML build; their figures and
+# outputs go to docs/gallery/ (build output, not committed).  Heavy data are read from
+# docs/data/ (the command that makes them is written in each example).
+extensions.append("sphinx_gallery.gen_gallery")
+sphinx_gallery_conf = {
+    "examples_dirs": "../examples",
+    "gallery_dirs": "gallery",
+    "filename_pattern": r"/plot_",
+    "within_subsection_order": "FileNameSortKey",
+    "download_all_examples": False,
+    "remove_config_comments": True,
+    "matplotlib_animations": False,
+    "image_scrapers": ("matplotlib",),
+    "reset_modules": ("matplotlib",),
+    "abort_on_example_error": True,
+    "show_memory": False,
+    "show_signature": False,
+}
