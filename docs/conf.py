@@ -108,3 +108,7 @@ sphinx_gallery_conf = {
     "show_memory": False,
     "show_signature": False,
 }
+
+# --- quoted numbers: README.md and findings.md filled from docs/data (docs/_ext) -------------
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "_ext"))
+extensions.append("quoted_numbers")
