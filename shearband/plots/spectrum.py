@@ -148,6 +148,8 @@ def draw_dispersion(
     ax_im.set_ylabel(r"frequency $\mathrm{Im}\,\lambda$ [$(2d/U)^{-1}$]")
     ax_re.set_title("decay rates, all branches", fontsize=9)
     ax_im.set_title("frequencies, acoustic pair", fontsize=9)
+    order = list(BRANCH_COLOURS)
+    branches.sort(key=lambda b: order.index(b) if b in order else len(order))
     handles, labels = _encoding_handles(branches, methods, options, flagged_any)
     fig.legend(handles, labels, loc="outside right upper", fontsize=8)
     if title:
