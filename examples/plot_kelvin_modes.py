@@ -36,8 +36,10 @@ labels = doc["labels"]
 for lab in labels:
     dem = np.asarray(lab["dem"])
     k = int(np.argmax(dem))
-    print(f"(m, n) = ({lab['m']}, {lab['n']:2d}): DEM peak {dem[k]:.2f} at strain "
-          f"{strain[k]:.2f}, theory (Enskog) peak {max(lab['models']['theory enskog']):.2f}")  # fmt: skip
+    print(
+        f"(m, n) = ({lab['m']}, {lab['n']:2d}): DEM peak {dem[k]:.2f} at strain "
+        f"{strain[k]:.2f}, theory (Enskog) peak {max(lab['models']['theory enskog']):.2f}"
+    )
 
 # %%
 # Four of the eight labels: two that grow transiently along the shear and two that decay

@@ -106,45 +106,16 @@ def onset_table(es: list[float], L: float) -> tuple[str, dict]:
 
 
 def figure(path: Path, points: list[dict], es: list[float], ons: dict, L: float) -> None:
-    import matplotlib
+    """The figure of docs/spectrum.md (:func:`shearband.plots.spectrum.nu_scan_figure`)."""
+    from shearband.plots.spectrum import nu_scan_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, len(es), figsize=(5.2 * len(es), 4.0), squeeze=False)
-    nus = np.linspace(0.06, 0.56, 101)
-    styles = {"paper": ("C0", "--"), "enskog": ("C1", "-")}
-    for ax, e in zip(axes[0], es, strict=True):
-        for d in DISSIPATIONS:
-            c, ls = styles[d]
-            ax.plot(nus, [box_rate(v, e, L, d) for v in nus], ls, color=c, label=f"theory {d}")
-            fb, lw = ons[(e, d)]
-            if fb is not None:
-                ax.axvline(fb, color=c, ls=":", lw=1.2, label=f"onset L = {L:g} ({d})")
-        lw = ons[(e, DISSIPATIONS[0])][1]
-        if lw is not None:
-            ax.axvline(lw, color="0.4", ls="-.", lw=1.0, label="onset infinite box")
-        pts = [p for p in points if abs(p["rec"]["restitution"] - e) < 5e-3]
-        if pts:
-            ax.errorbar(
-                [p["rec"]["area_fraction"] for p in pts],
-                [p["rec"]["rate_re"] for p in pts],
-                yerr=[p["rec"]["rate_re_err"] for p in pts],
-                fmt="ko",
-                ms=4,
-                capsize=3,
-                label="DEM (n = 1 slow)",
-            )
-        ax.axhline(0.0, color="k", lw=0.6)
-        ax.set_yscale("symlog", linthresh=1e-5)  # linear within +-1e-5
-        ax.set_ylim(-2e-2, 2e-4)
-        ax.set_xlabel("nu_0")
-        ax.set_ylabel("Re lambda, n = 1 slow (1/(2d/U)), symlog")
-        ax.set_title(f"L = {L:g} d, e = {e:.3f}")
-        ax.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
+    nus = np.linspace(0.06, 0.56, 41)
+    theory = {
+        (e, d): (nus, np.array([box_rate(v, e, L, d) for v in nus]))
+        for e in es
+        for d in DISSIPATIONS
+    }
+    nu_scan_figure(path, [p["rec"] for p in points], theory, {k: v[0] for k, v in ons.items()})
 
 
 def main() -> None:
