@@ -315,42 +315,11 @@ def analyse(args: argparse.Namespace) -> None:
 
 
 def figure(results: list, strain: np.ndarray, path: str) -> None:
-    """``Re C_nn(s)/C_nn(0)`` against the strain since the start, one panel per label."""
-    import matplotlib
+    """``Re C_nn(s)/C_nn(0)`` against the strain since the start, four labels with the DEM's
+    error band (:func:`shearband.plots.kelvin.kelvin_modes_figure`)."""
+    from shearband.plots.kelvin import kelvin_modes_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    ms = sorted({r["m"] for r in results})
-    ns = sorted({r["n"] for r in results})
-    fig, axes = plt.subplots(len(ms), len(ns), figsize=(3.0 * len(ns), 2.6 * len(ms)))
-    style = {
-        "theory paper": ("C0", "-"),
-        "theory enskog": ("C0", "--"),
-        "TDGL quadratic paper": ("C1", "-"),
-        "TDGL quadratic enskog": ("C1", ":"),
-        "TDGL exact paper": ("C2", "-"),
-        "TDGL exact enskog": ("C2", ":"),
-    }
-    for r in results:
-        ax = axes[ms.index(r["m"]), ns.index(r["n"])]
-        d, e = r["dem"].real, r["err_re"]
-        ax.fill_between(strain, d - e, d + e, color="0.6", alpha=0.6, lw=0)
-        ax.plot(strain, d, "k-", lw=1.2, label="DEM")
-        for name, y in r["models"].items():
-            c, ls = style[name]
-            ax.plot(strain, y.real, color=c, ls=ls, lw=1.0, label=name)
-        ax.axhline(0, color="0.8", lw=0.5)
-        ax.set_title(f"(m, n) = ({r['m']}, {r['n']})", fontsize=9)
-        ax.set_ylim(-0.3, 1.8)
-        ax.tick_params(labelsize=7)
-        if r["m"] == ms[-1]:
-            ax.set_xlabel("strain since start", fontsize=8)
-        if r["n"] == ns[0]:
-            ax.set_ylabel("Re C_nn(s) / C_nn(0)", fontsize=8)
-    axes[0, 0].legend(fontsize=6, loc="upper right")
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    kelvin_modes_figure(path, strain, results)
 
 
 def compare(args: argparse.Namespace) -> None:
