@@ -125,3 +125,17 @@ def test_the_theory_file_is_what_the_theory_computes():
             assert got[key] is None, key
         else:
             assert math.isclose(got[key], value, rel_tol=1e-6), key
+
+
+def test_the_quoted_kelvin_peaks_are_the_maxima_of_the_committed_curves():
+    peaks = json.loads((qn.DATA / "kelvin_modes_nu030.json").read_text())["peaks"]
+    curves = json.loads((qn.DATA / "kelvin_curves_nu030.json").read_text())
+    by_label = {(lab["m"], lab["n"]): lab for lab in curves["labels"]}
+    for p in peaks:
+        lab = by_label[(p["m"], p["n"])]
+        k = max(range(len(lab["dem"])), key=lab["dem"].__getitem__)
+        half = 0.005 + 1e-4  # half the quoted digit, and the curves' 4-digit rounding
+        assert abs(lab["dem"][k] - p["dem"]) <= half
+        assert abs(curves["strain"][k] - p["strain"]) < 0.1
+        assert abs(max(lab["models"]["theory enskog"]) - p["theory_enskog"]) <= half
+        assert abs(max(lab["models"]["theory paper"]) - p["theory_paper"]) <= half
