@@ -52,7 +52,7 @@ def _mode_axis(ax: Any, modes: Mapping[int, float]) -> None:
 def _encoding_handles(branches: Sequence[str], methods: Sequence[str], options: Sequence[str],
                       flagged: bool) -> tuple[list[Any], list[str]]:  # fmt: skip
     """Legend proxies of the figure's one encoding (colour, marker, line style, open)."""
-    from matplotlib.lines import Line2D
+    from matplotlib.lines import Line2D  # deferred: matplotlib loads only when a figure is drawn
 
     handles: list[Any] = []
     labels: list[str] = []
