@@ -279,7 +279,6 @@ KNOWN_UNEXPLAINED_FUNCTION_IMPORTS = {
     "scenes/loader.py",
     "scenes/stages/closures.py",
     "scenes/stages/coarse.py",
-    "scenes/stages/coefficients.py",
     "scenes/stages/compare.py",
     "scenes/stages/dem.py",
     "scenes/stages/plots.py",

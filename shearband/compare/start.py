@@ -52,7 +52,7 @@ if TYPE_CHECKING:
 
     from ..tdgl.coefficients import TDGLCoefficients
 
-__all__ = ["DEFAULT_MODES", "start_amplitude"]
+__all__ = ["DEFAULT_MODES", "start_amplitude", "start_amplitude_from_modes"]
 
 #: Density modes ``c_1..c_M`` demodulated by default (the carrier and its neighbours).
 DEFAULT_MODES = 4
@@ -192,3 +192,53 @@ def start_amplitude(
         state = to_sheared_frame(state, float(tau), eps)
         state.label = "A"
     return state
+
+
+def start_amplitude_from_modes(
+    modes: np.ndarray,
+    coefficients: TDGLCoefficients,
+    *,
+    shape: tuple[int, int] = (64, 64),
+    amplitude_scaling: str = "physical",
+) -> pde.ScalarField:
+    """The xi-uniform TDGL start amplitude of x-averaged relative density modes.
+
+    The envelope's mode ``m - m_b`` is ``nu_0 c_m / (s c_nu)`` (module docstring; the
+    modes are already relative, so ``nu_0`` drops out), the same on every ``xi`` row: the
+    start of the scene's ``tdgl.initial = "dem"``, demodulated from the density modes of the
+    DEM's first snapshot group (:class:`shearband.compare.history.BandHistory`).
+
+    Parameters
+    ----------
+    modes : array_like
+        Complex relative density modes ``c_0..c_M`` (dimensionless; ``c_0 = 1``).
+    coefficients : TDGLCoefficients
+        The coefficients the TDGL runs with (``q_c`` and ``eigenvector`` are used).
+    shape : (int, int)
+        TDGL grid ``(n_xi, n_zeta)`` on ``[-1, 1)^2``.
+    amplitude_scaling : {"physical", "literal"}
+        ``s`` of the module docstring.
+
+    Returns
+    -------
+    pde.ScalarField
+        Complex, dimensionless, on ``default_grid(shape)``; label ``"A"``.
+    """
+    import pde  # deferred: keeps the import of this module light
+
+    from .amplitude import carrier_mode, density_scale, modes_to_envelope  # deferred: as above
+
+    _needs(coefficients)
+    grid = default_grid(tuple(shape))
+    if grid.num_axes != 2:
+        raise ValueError(f"shape = {shape!r} must be (n_xi, n_zeta)")
+    nxi, nz = grid.shape
+    env = modes_to_envelope(
+        np.asarray(modes),
+        carrier_mode=carrier_mode(coefficients),
+        scale=density_scale(coefficients, amplitude_scaling),
+        n=nz,
+        zeta0=float(grid.axes_coords[1][0]),
+    )
+    data = np.broadcast_to(env[None, :], (nxi, nz)).astype(complex)
+    return pde.ScalarField(grid, data, dtype=complex, label="A")

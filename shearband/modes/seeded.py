@@ -38,7 +38,7 @@ from .fluctuation import BranchEstimate
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["MODELS", "SeededFit", "SeededResult", "fit_seeded", "matrix_pencil"]
+__all__ = ["MODELS", "SeededFit", "SeededResult", "fit_seeded", "matrix_pencil", "rate_resolved"]
 
 #: The nested models, each a tuple of (branch name, kind) with kind "real" or "pair".
 MODELS: tuple[tuple[tuple[str, str], ...], ...] = (
@@ -50,6 +50,14 @@ MODELS: tuple[tuple[tuple[str, str], ...], ...] = (
 RESOLVED_FRACTION = 0.5
 #: ... and amplitude above this many jackknife errors.
 RESOLVED_AMPLITUDE = 3.0
+
+
+def rate_resolved(rate: float, stderr: float) -> bool:
+    """Whether a measured rate is resolved: both finite and ``stderr < RESOLVED_FRACTION |rate|``.
+
+    Units are the caller's (the same for both).
+    """
+    return math.isfinite(rate) and math.isfinite(stderr) and stderr < RESOLVED_FRACTION * abs(rate)
 
 
 def matrix_pencil(y: np.ndarray, interval: float, order: int) -> np.ndarray:

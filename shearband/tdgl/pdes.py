@@ -53,6 +53,7 @@ __all__ = [
     "HybridTDGL3",
     "HybridTDGL5",
     "HybridTDGLBase",
+    "bounded_order",
     "equation_class",
     "check_grid",
     "check_state",
@@ -360,3 +361,43 @@ def equation_class(order: int) -> type[HybridTDGLBase]:
     if order == 5:
         return HybridTDGL5
     raise ValueError(f"order = {order!r} must be 3 (cubic) or 5 (quintic)")
+
+
+def bounded_order(coefficients: TDGLCoefficients, order: int) -> tuple[int | None, str | None]:
+    """The equation to run: the requested ``order`` if bounded, else the regime's, else none.
+
+    The cubic (Eq. hybrid_GL3_red) is bounded for ``beta_bar < 0``; the quintic (Eq.
+    hybrid_GL5_red) for ``gamma_bar < 0``.  With ``beta_bar > 0`` and ``gamma_bar < 0``
+    (subcritical) the quintic runs in place of a requested cubic; with ``beta_bar < 0`` and
+    ``gamma_bar >= 0`` (or none) the cubic runs in place of a requested quintic; with both
+    positive no equation is bounded.
+
+    Returns
+    -------
+    (int or None, str or None)
+        The order and a one-line note when it is not ``order`` (or the reason for None).
+    """
+    beta = complex(coefficients.beta_bar).real
+    g = coefficients.gamma_bar
+    gamma = None if g is None else complex(g).real
+    cubic_ok = beta < 0
+    quintic_ok = gamma is not None and gamma < 0
+    if order == 3 and cubic_ok or order == 5 and quintic_ok:
+        return order, None
+    if order == 3 and quintic_ok:
+        return 5, (
+            f"the cubic (paper's Eq. hybrid_GL3_red) is unbounded with beta_bar = {beta:.4g} > "
+            f"0; the theory's regime (subcritical, gamma_bar = {gamma:.4g} < 0) calls for the "
+            "quintic, Eq. (hybrid_GL5_red), which runs instead"
+        )
+    if order == 5 and cubic_ok:
+        what = "has no gamma_bar" if gamma is None else f"has gamma_bar = {gamma:.4g} >= 0"
+        return 3, (
+            f"the quintic {what}; with beta_bar = {beta:.4g} < 0 (supercritical) the cubic, "
+            "Eq. (hybrid_GL3_red), runs instead"
+        )
+    gtxt = "none" if gamma is None else f"{gamma:.4g}"
+    return None, (
+        f"no bounded equation: beta_bar = {beta:.4g} >= 0 and gamma_bar = {gtxt} (the cubic "
+        "needs beta_bar < 0, the quintic gamma_bar < 0)"
+    )

@@ -20,10 +20,11 @@ file is written.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -42,9 +43,11 @@ _logger = logging.getLogger(__name__)
 __all__ = [
     "INITIAL_KINDS",
     "MAX_CELLS",
+    "SOLVER_LOGGER",
     "TDGLRunResult",
     "check_grid_size",
     "check_solver",
+    "collect_solver_warnings",
     "initial_state",
     "stopped_name",
     "run_tdgl",
@@ -240,6 +243,42 @@ def initial_state(
     a = np.fft.ifftn(spec)
     a *= amplitude / np.sqrt(np.mean(np.abs(a) ** 2))
     return pde.ScalarField(grid, a, dtype=complex)
+
+
+#: The logger py-pde's solver controller writes its warnings to ("Simulation aborted", ...).
+SOLVER_LOGGER = "pde.solvers.controller"
+
+
+@contextlib.contextmanager
+def collect_solver_warnings() -> Iterator[list[str]]:
+    """Collect py-pde's solver warnings instead of printing them.
+
+    Inside the block, the warnings (and worse) of the :data:`SOLVER_LOGGER` logger are
+    appended to the yielded list and not passed on to the root logger's handlers; a caller
+    that reports a stopped run itself (one line, and in its result) shows them its own way.
+    The logger's handlers and propagation are restored on exit.
+    """
+    messages: list[str] = []
+
+    class _Collect(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            messages.append(record.getMessage())
+
+    import pde.solvers.controller  # noqa: F401  # deferred: py-pde loads on use; makes the logger
+
+    logger = logging.Logger.manager.loggerDict.get(SOLVER_LOGGER)  # by its public name
+    if not isinstance(logger, logging.Logger):  # pragma: no cover - another py-pde layout
+        yield messages
+        return
+    handler = _Collect(logging.WARNING)
+    old = logger.propagate
+    logger.addHandler(handler)
+    logger.propagate = False
+    try:
+        yield messages
+    finally:
+        logger.removeHandler(handler)
+        logger.propagate = old
 
 
 def _time_range(t_range: Any) -> tuple[float, float]:

@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import logging
 import math
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -255,6 +256,24 @@ class AmplitudeCoefficients:
         return d
 
 
+def record_eigenvector(unit: Mapping[str, complex], eps: float) -> dict[str, complex]:
+    """The eigenvector of a coefficient record from the unit one: ``eps^(1/2)`` times it.
+
+    With ``A = eps^{1/2} Abar`` (module docstring) the physical perturbation is ``Abar
+    phi_rec e^{i q zeta} + c.c.`` with ``phi_rec = eps^{1/2} phi``, ``phi`` normalised to
+    ``nu_q = 1`` in the paper's form ``(nu, i u, i w, theta)``.
+
+    Parameters
+    ----------
+    unit : mapping of str to complex
+        ``phi`` by field (``nu``, ``u``, ``w``, ``theta``), dimensionless.
+    eps : float
+        Shear rate ``2d/L`` (> 0).
+    """
+    root = math.sqrt(eps)
+    return {k: root * v for k, v in unit.items()}
+
+
 def compute_coefficients(
     nu0: float,
     restitution: float,
@@ -343,7 +362,7 @@ def compute_coefficients(
             s,
         )
     unit = mode.paper_components
-    rec_vec = {k: math.sqrt(eps) * v for k, v in unit.items()}
+    rec_vec = record_eigenvector(unit, eps)
     if kelvin:
         tab = hybrid_linear_tables(base, q_c, taus)
     else:

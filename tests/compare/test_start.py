@@ -9,6 +9,7 @@ import pde
 import pytest
 
 from shearband.compare import start_amplitude
+from shearband.compare.start import start_amplitude_from_modes
 from shearband.io import Frame
 from shearband.tdgl import (
     TDGLCoefficients,
@@ -81,18 +82,21 @@ def test_start_amplitude_of_a_density_field_carries_its_streamwise_envelope():
                                rtol=1e-10)  # fmt: skip
 
 
-def test_start_amplitude_is_the_scene_stages_dem2d_start():
-    from shearband.compare.amplitude import carrier_mode, density_scale
-    from shearband.scenes.stages.tdgl import _initial_state
-
-    c = coefficients(kelvin="quadratic")
-    field = _dem_field(lambda xi: 0.1 * (1 + 0.3 * np.sin(np.pi * xi)), 0.4)
-    grid = default_grid((16, 32))
-    stage = _initial_state(grid, {"modes": 4}, None, carrier_mode=carrier_mode(c),
-                           scale=density_scale(c, "physical"), dem_field=field, coeffs=c,
-                           tau0=0.3)  # fmt: skip
-    ours = start_amplitude(field, c, shape=(16, 32), tau=0.3, modes=4)
-    np.testing.assert_array_equal(ours.data, stage.data)
+def test_start_amplitude_from_modes_puts_the_layer_amplitude_on_every_row():
+    """The x-averaged modes of ``nu = nu0 (1 + a cos(pi zeta + phi))`` (``c_1 = a e^{i phi} /
+    2``) start the TDGL at ``a nu0 e^{i phi} / (2 s c_nu)`` on every xi row: the xi-uniform
+    start of the particles of that layer."""
+    a, phi = 0.2, 0.7
+    modes = np.zeros(5, complex)
+    modes[0], modes[1] = 1.0, 0.5 * a * np.exp(1j * phi)
+    A = start_amplitude_from_modes(modes, coefficients(), shape=(16, 32))
+    assert A.grid == default_grid((16, 32)) and A.label == "A"
+    np.testing.assert_allclose(A.data, expected(a, phi), rtol=1e-12)
+    frame = start_amplitude(layer_frame(a, phi), coefficients(), shape=(16, 32), xi_modes=0)
+    np.testing.assert_allclose(A.data, frame.data, rtol=1e-6)
+    lit = start_amplitude_from_modes(modes, coefficients(), shape=(16, 32),
+                                     amplitude_scaling="literal")  # fmt: skip
+    np.testing.assert_allclose(lit.data, math.sqrt(EPS) * A.data, rtol=1e-12)
 
 
 def test_with_a_lees_edwards_operator_the_start_is_the_lab_envelope_in_sheared_coordinates():

@@ -297,7 +297,7 @@ def test_theory_record_runs_by_default_with_the_lees_edwards_operator(nu0, tmp_p
 
 def test_scene_start_from_a_2d_dem_density_keeps_its_streamwise_structure():
     from shearband.compare.amplitude import density_scale
-    from shearband.scenes.stages.tdgl import _initial_state
+    from shearband.compare.start import start_amplitude
 
     L, nu0, eps = 60.0, 0.3, 2 / 60.0
     c = TDGLCoefficients(
@@ -316,16 +316,13 @@ def test_scene_start_from_a_2d_dem_density_keeps_its_streamwise_structure():
     nu = pde.ScalarField(dem, nu0 * (1 + a * np.cos(2 * np.pi * (y - L / 2) / L)))
     grid = default_grid((16, 16))
     scale = density_scale(c)
-    cfg = {"modes": 4, "noise": 1e-3, "seed": 0}
-    st = _initial_state(grid, cfg, None, carrier_mode=1, scale=scale, dem_field=nu, coeffs=c)
+    st = start_amplitude(nu, c, shape=(16, 16), tau=0.0, modes=4)
     xi = grid.axes_coords[0]
     # envelope magnitude follows the streamwise modulation: |A| ~ a(xi) / (2 |scale|)
     want = 0.1 * (1 - 0.5 * np.cos(np.pi * xi)) / (2 * abs(scale))  # x = L (xi + 1)/2
     assert np.allclose(np.abs(st.data).mean(axis=1), want, rtol=1e-10)
     # at tau0 > 0 the state is the sheared-frame field of the same lab envelope
-    st2 = _initial_state(
-        grid, cfg, None, carrier_mode=1, scale=scale, dem_field=nu, coeffs=c, tau0=0.2
-    )
+    st2 = start_amplitude(nu, c, shape=(16, 16), tau=0.2, modes=4)
     assert np.allclose(to_lab_frame(st2, 0.2, eps).data, st.data, atol=1e-12)
 
 

@@ -220,7 +220,7 @@ def slow_rate_stage(
     ``method``, ``mode``, ``units``, ``window_tau``, ``n_replicas``, ``resolved`` and, when the
     rate is not resolved or not measured, ``note`` saying why in words.
     """
-    from ...modes.seeded import RESOLVED_FRACTION
+    from ...modes.seeded import RESOLVED_FRACTION, rate_resolved
     from ...modes.slow_rate import measured_slow_rate
 
     mode = int(cfg["mode"])
@@ -253,8 +253,7 @@ def slow_rate_stage(
     )
     rec["window_tau"] = [w * eps2 for w in sr.window]
     rec["n_points"] = sr.n_points
-    ok = math.isfinite(sr.rate) and math.isfinite(sr.rate_err)
-    if ok and sr.rate_err < RESOLVED_FRACTION * abs(sr.rate):
+    if rate_resolved(sr.rate, sr.rate_err):
         rec["resolved"] = True
     else:
         rec["note"] = (

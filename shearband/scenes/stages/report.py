@@ -15,7 +15,6 @@ from ...compare import statements
 from ...compare.paper import PAPER_ERRORS, PAPER_FACTORS
 from ...compare.report import write_report
 from ..results import CTX, Config, Inputs, StageContext, StageOutput
-from .coefficients import coefficients_of
 
 __all__ = ["ReportOutput", "report_stage"]
 
@@ -30,6 +29,8 @@ class ReportOutput(StageOutput):
 
 def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> ReportOutput:
     """Write the scene's report from the results of the other stages."""
+    from ...tdgl.coefficients import coefficients_of_record  # deferred: py-pde loads on use
+
     cmp = inputs["compare"].value.comparison
     th = inputs["theory"].value
     coeffs: dict[str, Any] = {"theory": th.record}
@@ -67,7 +68,7 @@ def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
     )
     notes += statements.calibration_notes(cal)
     try:
-        theory_coeffs = coefficients_of(th.record)[0] if th.record is not None else None
+        theory_coeffs = coefficients_of_record(th.record)[0] if th.record is not None else None
         theory_text = statements.theory_statement(
             theory_coeffs,
             cfg["system"]["nu0"],

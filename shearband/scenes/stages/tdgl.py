@@ -15,8 +15,6 @@ Eq. (cgtm) convention).
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -25,17 +23,13 @@ import numpy as np
 
 from ..results import CTX, Config, Inputs, StageContext, StageOutput
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
-from .coefficients import coefficients_of
 
 if TYPE_CHECKING:
-    import pde
-
     from ...tdgl.coefficients import TDGLCoefficients
 
 __all__ = [
     "ReconstructionOutput",
     "TDGLOutput",
-    "bounded_order",
     "reconstruction_stage",
     "tdgl_stage",
 ]
@@ -82,7 +76,9 @@ class TDGLOutput(StageOutput):
         """The coefficients the run used."""
         if self.record is None:
             raise ValueError(f"the TDGL did not run: {self.skipped}")
-        return coefficients_of(self.record)[0]
+        from ...tdgl.coefficients import coefficients_of_record  # deferred: py-pde loads on use
+
+        return coefficients_of_record(self.record)[0]
 
     def projections(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(tau, zeta, abarbar)``: times, zeta grid and ``Abarbar`` (shape (T, n))."""
@@ -105,16 +101,18 @@ class TDGLOutput(StageOutput):
 def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> TDGLOutput:
     """Run the hybrid TDGL with the coefficients of ``cfg["coefficients_stage"]``."""
     from ...compare.amplitude import carrier_mode, density_scale, envelope_to_modes
+    from ...compare.start import start_amplitude, start_amplitude_from_modes
     from ...tdgl import default_grid
-    from ...tdgl.pdes import equation_class
-    from ...tdgl.run import run_tdgl
+    from ...tdgl.coefficients import coefficients_of_record
+    from ...tdgl.pdes import bounded_order, equation_class
+    from ...tdgl.run import collect_solver_warnings, initial_state, run_tdgl
 
     src = inputs[cfg["coefficients_stage"]].value
     record = src.record
     if record is None:
         return TDGLOutput(None, skipped=src.skipped or "no coefficients")
     try:
-        coeffs, record, note = coefficients_of(record)
+        coeffs, record, note = coefficients_of_record(record)
     except ValueError as exc:
         return TDGLOutput(record, skipped=f"not run: {exc}")
     order, why = bounded_order(coeffs, cfg["order"])
@@ -135,26 +133,28 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
     mb = carrier_mode(coeffs)
     scale = density_scale(coeffs, cfg["amplitude_scaling"])
     tau0 = 0.0  # the first snapshot group starts at tau = 0 (its K samples follow it)
-    dem_modes = inputs["history"].value.history.modes[0] if cfg["initial"] == "dem" else None
-    dem_field = None
-    if cfg["initial"] == "dem2d":
+    if cfg["initial"] == "dem":  # the demodulated band of the first snapshot group
+        modes0 = inputs["history"].value.history.modes[0]
+        state = start_amplitude_from_modes(
+            modes0, coeffs, shape=(nxi, nz), amplitude_scaling=cfg["amplitude_scaling"]
+        )
+    elif cfg["initial"] == "dem2d":  # the 2D density of the first compare time, row by row
         co = inputs["coarse"].value
         tau0 = float(co.mean_frame_taus[0])
-        dem_field = co.field_series().fields[0][0]  # nu on the DEM grid, first compare time
-    state = _initial_state(
-        grid,
-        cfg,
-        dem_modes,
-        carrier_mode=mb,
-        scale=scale,
-        dem_field=dem_field,
-        coeffs=coeffs,
-        tau0=tau0,
-    )
+        state = start_amplitude(
+            co.field_series().fields[0][0],  # nu on the DEM grid
+            coeffs,
+            shape=(nxi, nz),
+            tau=tau0,
+            modes=cfg["modes"],
+            amplitude_scaling=cfg["amplitude_scaling"],
+        )
+    else:
+        state = initial_state(grid, "white", cfg["noise"], cfg["seed"])
     until = cfg["until_tau"]
     proj = np.linspace(tau0, until, cfg["projections"])
     snap_times = [t for t in cfg["snapshot_taus"] if tau0 <= t <= until]
-    with _solver_log() as log:
+    with collect_solver_warnings() as log:
         run = run_tdgl(
             coeffs,
             state,
@@ -221,129 +221,6 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
     )
 
 
-def bounded_order(coefficients: TDGLCoefficients, order: int) -> tuple[int | None, str | None]:
-    """The equation to run: the scene's ``order`` if bounded, else the regime's, else none.
-
-    The cubic (Eq. hybrid_GL3_red) is bounded for ``beta_bar < 0``; the quintic (Eq.
-    hybrid_GL5_red) for ``gamma_bar < 0``.  With ``beta_bar > 0`` and ``gamma_bar < 0``
-    (subcritical) the quintic runs in place of a requested cubic; with ``beta_bar < 0`` and
-    ``gamma_bar >= 0`` (or none) the cubic runs in place of a requested quintic; with both
-    positive no equation is bounded.
-
-    Returns
-    -------
-    (int or None, str or None)
-        The order and a one-line note when it is not ``order`` (or the reason for None).
-    """
-    beta = complex(coefficients.beta_bar).real
-    g = coefficients.gamma_bar
-    gamma = None if g is None else complex(g).real
-    cubic_ok = beta < 0
-    quintic_ok = gamma is not None and gamma < 0
-    if order == 3 and cubic_ok or order == 5 and quintic_ok:
-        return order, None
-    if order == 3 and quintic_ok:
-        return 5, (
-            f"the cubic (paper's Eq. hybrid_GL3_red) is unbounded with beta_bar = {beta:.4g} > "
-            f"0; the theory's regime (subcritical, gamma_bar = {gamma:.4g} < 0) calls for the "
-            "quintic, Eq. (hybrid_GL5_red), which runs instead"
-        )
-    if order == 5 and cubic_ok:
-        what = "has no gamma_bar" if gamma is None else f"has gamma_bar = {gamma:.4g} >= 0"
-        return 3, (
-            f"the quintic {what}; with beta_bar = {beta:.4g} < 0 (supercritical) the cubic, "
-            "Eq. (hybrid_GL3_red), runs instead"
-        )
-    gtxt = "none" if gamma is None else f"{gamma:.4g}"
-    return None, (
-        f"no bounded equation: beta_bar = {beta:.4g} >= 0 and gamma_bar = {gtxt} (the cubic "
-        "needs beta_bar < 0, the quintic gamma_bar < 0)"
-    )
-
-
-@contextlib.contextmanager
-def _solver_log() -> Iterator[list[str]]:
-    """Collect py-pde's solver warnings (e.g. "Simulation aborted") instead of printing them.
-
-    The stage reports a stopped run itself, in one line and in the report.
-    """
-    import logging
-
-    messages: list[str] = []
-
-    class _Collect(logging.Handler):
-        def emit(self, record: logging.LogRecord) -> None:
-            messages.append(record.getMessage())
-
-    from pde.solvers import controller
-
-    logger = getattr(controller, "_logger", None)  # py-pde's "pde.solvers.controller"
-    if not isinstance(logger, logging.Logger):  # pragma: no cover - another py-pde layout
-        yield messages
-        return
-    handler = _Collect(logging.WARNING)
-    old = logger.propagate
-    logger.addHandler(handler)
-    logger.propagate = False
-    try:
-        yield messages
-    finally:
-        logger.removeHandler(handler)
-        logger.propagate = old
-
-
-def _initial_state(
-    grid: Any,
-    cfg: Mapping[str, Any],
-    dem_modes: np.ndarray | None,
-    *,
-    carrier_mode: int,
-    scale: complex,
-    dem_field: Any = None,
-    coeffs: Any = None,
-    tau0: float = 0.0,
-) -> pde.ScalarField:
-    """The start of the run: the DEM's demodulated band, or complex noise.
-
-    ``dem_modes`` (``initial = "dem"``): the x-averaged density modes, an xi-uniform
-    envelope.  ``dem_field`` (``initial = "dem2d"``): the 2D coarse-grained density on the
-    DEM grid ``[0, L]^2`` at ``tau0``; it is put on the slow grid
-    (:func:`~shearband.tdgl.frames.to_slow_grid`, resampled to the TDGL grid), demodulated
-    row by row along zeta (the same :func:`~shearband.compare.amplitude.modes_to_envelope`
-    as for ``"dem"``) and, with a Lees-Edwards operator, mapped to the sheared frame at
-    ``tau0`` (:func:`~shearband.tdgl.frames.to_sheared_frame`).
-    """
-    import pde
-
-    from ...compare.amplitude import modes_to_envelope, profile_modes
-
-    nxi, nz = grid.shape
-    if dem_field is not None:
-        from ...tdgl.frames import to_sheared_frame, to_slow_grid
-
-        slow = to_slow_grid(dem_field, coeffs.eps, shape=(nxi, nz))
-        rho = np.asarray(slow.data, dtype=float) / float(coeffs.nu0)
-        zeta = slow.grid.axes_coords[1]
-        c = profile_modes(zeta, rho, cfg["modes"])
-        env = modes_to_envelope(
-            c, carrier_mode=carrier_mode, scale=scale, n=nz, zeta0=float(zeta[0])
-        )
-        state = pde.ScalarField(grid, np.asarray(env, dtype=complex), dtype=complex)
-        if coeffs.kelvin != "none":
-            state = to_sheared_frame(state, tau0, coeffs.eps)
-        return state
-    if dem_modes is not None:
-        zeta0 = float(grid.axes_coords[1][0])
-        env = modes_to_envelope(
-            dem_modes, carrier_mode=carrier_mode, scale=scale, n=nz, zeta0=zeta0
-        )
-        data = np.broadcast_to(env[None, :], (nxi, nz)).astype(complex)
-        return pde.ScalarField(grid, data, dtype=complex)
-    from ...tdgl.run import initial_state
-
-    return initial_state(grid, "white", cfg["noise"], cfg["seed"])
-
-
 @dataclass(frozen=True)
 class ReconstructionOutput(StageOutput):
     """``phi_TDGL(zeta, tau)`` of one TDGL run (or why there is none)."""
@@ -376,7 +253,8 @@ def reconstruction_stage(
         return ReconstructionOutput(None, skipped=t.skipped or "no TDGL projections")
     tau, zeta, abarbar = t.projections()
     coeffs = t.coefficients()
-    theta0 = inputs["theory"].value.theta0
+    theory = inputs["theory"].value
+    theta0 = theory.theta0
     zgrid = read_fields(t.projections_file).fields[0].grid
     out = []
     for k, tk in enumerate(tau):
@@ -404,4 +282,4 @@ def reconstruction_stage(
             "amplitude_scaling": cfg["amplitude_scaling"],
         },
     )
-    return ReconstructionOutput(path, theta0_cgtm=0.5 * theta0)
+    return ReconstructionOutput(path, theta0_cgtm=theory.theta0_cg)

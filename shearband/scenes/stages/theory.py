@@ -21,7 +21,6 @@ import numpy as np
 
 from ...io import write_json
 from ..results import CTX, Config, Inputs, StageContext, StageOutput
-from .coefficients import coefficients_of
 
 __all__ = [
     "CoefficientSource",
@@ -73,6 +72,12 @@ class TheoryOutput(CoefficientSource):
     def theta0(self) -> float:
         """Hydrodynamic base temperature ``<|V|^2>`` of the theory (paper units)."""
         return float((self.extras or {})["theta0"])
+
+    @property
+    def theta0_cg(self) -> float:
+        """The same temperature as Eq. (cgtm), ``<|V|^2>/2``
+        (:attr:`shearband.theory.base_state.BaseState.theta0_cg`)."""
+        return float((self.extras or {})["theta_cgtm"])
 
     def theta0_by_dissipation(self) -> dict[str, float | None]:
         """``theta_0`` of both dissipation options, the scene's first."""
@@ -127,6 +132,7 @@ def theory_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
         np.savez(fh, **arrays)  # type: ignore[arg-type]  # numpy's stub types **kwds loosely
     keys = ("theta0", "beta_t", "gamma_t", "mode_number", "sigma_c_imag", "linearly_stable")
     extras = {k: full.get(k) for k in keys}
+    extras["theta_cgtm"] = base.theta0_cg  # Eq. (cgtm): <|V|^2>/2
     extras[f"theta0_{other}"] = float(records[other].to_dict()["theta0"])
     extras["dissipation"] = own
     summary = ("sigma_c", "q_c", "D", "beta_bar", "gamma_bar", "regime")
@@ -153,6 +159,7 @@ def calibrate_stage(
     """
     from ...compare.amplitude import carrier_mode, density_scale
     from ...compare.calibration import Prior, calibrate_determined
+    from ...tdgl.coefficients import coefficients_of_record
     from ...theory.amplitude import classify_regime
 
     theory = inputs["theory"].value.record
@@ -169,7 +176,7 @@ def calibrate_stage(
         centre["gamma_bar"] = None
     fit = [k for k in cfg["fit"] if centre.get(k) is not None]
     try:
-        coeffs = coefficients_of(theory)[0]
+        coeffs = coefficients_of_record(theory)[0]
         mb = carrier_mode(coeffs)
         n_grid = max(16, 2 * (cfg["modes"] + mb) + 2)
         cal = calibrate_determined(
@@ -216,11 +223,11 @@ def explicit_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CoefficientSource:
     """The scene's own coefficients (``[tdgl.explicit]``) as a record."""
-    from ...theory.amplitude import classify_regime
+    from ...theory.amplitude import classify_regime, record_eigenvector
 
     ex = cfg["explicit"]
     eps = cfg["eps"]
-    vec = ex["eigenvector"] or [1.0, 0.0, 0.0, 0.0]
+    unit = dict(zip(FIELDS, ex["eigenvector"] or [1.0, 0.0, 0.0, 0.0], strict=True))
     record = {
         "sigma_c": ex["sigma_c"],
         "q_c": ex["q_c"],
@@ -234,7 +241,9 @@ def explicit_stage(
         "tau_table": [],
         "D1_table": [],
         "D2_table": [],
-        "eigenvector": {k: [math.sqrt(eps) * v, 0.0] for k, v in zip(FIELDS, vec, strict=True)},
+        "eigenvector": {
+            k: [complex(v).real, 0.0] for k, v in record_eigenvector(unit, eps).items()
+        },
         "source": "user",
         "dissipation": None,
     }
