@@ -7,6 +7,7 @@ example, the mode analysis of a trajectory without a uniform series, the progres
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import re
 import shlex
@@ -190,8 +191,8 @@ def test_the_scene_tdgl_stage_passes_the_progress_switch_to_the_solver(monkeypat
 
     monkeypatch.setattr(run_module, "run_tdgl", spy)
     tiny = Path(__file__).parent / "scenes" / "tiny.toml"
-    cfg = dict(build_stages(load_scene(tiny), progress=False)["tdgl_theory"].config)
-    cfg["initial"] = "noise"
+    cfg = build_stages(load_scene(tiny), progress=False)["tdgl_theory"].config
+    cfg = dataclasses.replace(cfg, initial="noise")
     ev = {"nu": [0.2, 0], "u": [0.1, 0], "w": [0, 0], "theta": [0, 0]}
     record = {"sigma_c": -0.4, "D": 0.1, "beta_bar": -1.0, "eps": 0.04, "nu0": 0.3,
               "regime": "supercritical", "q_c": 3.14159, "eigenvector": ev}  # fmt: skip

@@ -6,7 +6,7 @@
 (8192, 0.18)
 """
 
-from .loader import Scene, SceneError, SceneSection, load_scene, packaged_scenes, validate
+from .loader import Scene, SceneError, load_scene, packaged_scenes, validate
 from .planner import Stage, StageResult, open_run_dir, plan, run_plan, stage_hashes
 from .schema import FIELD_NAMES, FIGURE_NAMES, SCHEMA, Key, Section, scene_reference
 
@@ -17,7 +17,6 @@ __all__ = [
     "Key",
     "Scene",
     "SceneError",
-    "SceneSection",
     "Section",
     "Stage",
     "StageResult",

@@ -96,7 +96,7 @@ def scenes_command(args: argparse.Namespace) -> int:
         print(
             f"{name:14s} N = {b.n:5d}  L = {b.L:7.2f}  nu_0 = {b.nu0:.3f}  "
             f"{s.dem.initial:7s} until tau = {s.until_tau():g}  "
-            f"{s.section('scene').description}"
+            f"{s.scene.description}"
         )
     return 0
 

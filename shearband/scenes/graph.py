@@ -13,9 +13,12 @@
      └─► reconstruction_<source> (phi_TDGL(zeta, tau), Eqs. tdgl_nu-tdgl_th)
     compare (rates, scaling fits, Eq. err) ──► plots (figures), report (report.md/json)
 
-:func:`build_stages` holds no stage body (those are in :mod:`shearband.scenes.stages`): it
-reads the scene and gives each stage exactly the configuration it uses, which is what its
-content hash covers (:mod:`shearband.scenes.planner`).
+:func:`build_stages` holds no stage body and reads no scene key: each stage's module
+(:mod:`shearband.scenes.stages`) has its configuration, a frozen dataclass built by its
+``from_scene`` from the typed scene, which is exactly what the stage uses and what its
+content hash covers (:mod:`shearband.scenes.planner`); the graph only wires the stages.  A
+scene whose ``scene.workflow`` is ``"spectrum"`` has the three stages of
+:mod:`shearband.scenes.stages.spectrum` instead.
 
 Conventions fixed here (stated in the report too):
 
@@ -33,63 +36,84 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import typing
 from collections.abc import Callable
-from typing import Any
+from pathlib import Path
+from typing import Protocol, TypeVar
 
-import numpy as np
-
-from ..compare.paper import paper_case
-from ..compare.statements import convention_notes
-from ..modes.series import SERIES_NAME
 from .loader import Scene
 from .planner import Stage
-from .results import StageContext
-from .stages.closures import closures_stage, file_digest
-from .stages.coarse import coarse_stage
-from .stages.compare import compare_stage
-from .stages.dem import dem_stage, history_stage, layering_every, slow_rate_stage
-from .stages.plots import plots_stage
-from .stages.report import report_stage
+from .results import Inputs, StageContext, StageOutput
+from .stages.closures import ClosuresConfig, closures_stage
+from .stages.coarse import CoarseConfig, coarse_stage
+from .stages.compare import CompareConfig, compare_stage
+from .stages.dem import (
+    DemConfig,
+    HistoryConfig,
+    SlowRateConfig,
+    dem_stage,
+    history_stage,
+    slow_rate_stage,
+)
+from .stages.plots import PlotsConfig, plots_stage
+from .stages.report import ReportConfig, report_stage
 from .stages.spectrum import spectrum_stages
-from .stages.tdgl import reconstruction_stage, tdgl_stage
-from .stages.theory import calibrate_stage, explicit_stage, theory_stage
+from .stages.tdgl import ReconstructionConfig, TDGLConfig, reconstruction_stage, tdgl_stage
+from .stages.theory import (
+    CalibrateConfig,
+    ExplicitConfig,
+    TheoryConfig,
+    calibrate_stage,
+    explicit_stage,
+    theory_stage,
+)
 
-__all__ = ["HISTORY_MODES", "build_stages", "group_taus", "targets"]
+__all__ = ["build_stages", "group_taus", "targets", "typed_stage"]
 
-#: Highest density mode kept in the band-mode histories (DEM and TDGL).
-HISTORY_MODES = 8
-#: The layering mode whose slow rate the report measures (theory-free, beside the fitted one).
-SLOW_RATE_MODE = 1
+C = TypeVar("C", contravariant=True)
+O = TypeVar("O", bound=StageOutput, covariant=True)
 
-#: The stages each figure reads.
-FIGURE_INPUTS: dict[str, tuple[str, ...]] = {
-    "fig1_density": ("dem", "coarse", "tdgl", "theory"),  # "tdgl": the scene's first source
-    "fig2_fields": ("coarse", "tdgl", "theory"),
-    "profiles": ("coarse", "compare"),
-    "errors": ("compare",),
-    "amplitude_history": ("compare", "theory", "history"),
-    "spectrum": ("theory",),  # with the DEM's rate when compare is planned for another figure
-    "movie": ("dem", "reconstruction"),  # outputs.movie
-}
+
+class StageBody(Protocol[C, O]):
+    """A typed stage function: ``func(cfg, inputs, wd, ctx) -> Output``."""
+
+    def __call__(self, cfg: C, inputs: Inputs, wd: Path, ctx: StageContext = ...) -> O:
+        """Run the stage."""
+        ...
 
 
 def group_taus(scene: Scene) -> list[float]:
-    """Snapshot times of the DEM: the compare taus plus the history times.
+    """Snapshot times of the DEM (:meth:`Scene.group_taus`)."""
+    return scene.group_taus()
 
-    History times (``compare.history_points`` evenly spaced from 0 to the DEM's end)
-    closer to an earlier time than two sample spans are dropped, so the K-sample groups
-    never overlap.
+
+def typed_stage(
+    name: str,
+    func: StageBody[C, O],
+    deps: tuple[str, ...],
+    config: C,
+    ctx: StageContext,
+) -> Stage:
+    """A :class:`~shearband.scenes.planner.Stage` of a typed stage function.
+
+    ``func(config, inputs, wd, ctx)`` takes ``config``'s type (checked by mypy here) and
+    returns its annotated output class, which rebuilds the stage's value from its record.
     """
-    c = scene.compare
-    until = scene.until_tau()
-    eps2 = scene.box().eps ** 2
-    span = 2.0 * c.samples * c.sample_every * scene.time_step() * eps2
-    times = sorted(float(t) for t in c.taus)
-    for t in np.linspace(0.0, until, c.history_points):
-        if all(abs(t - s) > span for s in times):
-            times.append(float(t))
-            times.sort()
-    return times
+    output = typing.get_type_hints(func)["return"]
+    return Stage(name, functools.partial(func, ctx=ctx), deps, config, output=output)
+
+
+def _mapping_stage(ctx: StageContext) -> Callable[..., Stage]:
+    """The factory of stages whose configuration is a mapping: ``stage(name, func, deps,
+    **config)`` (the spectrum stages)."""
+
+    def stage(
+        name: str, func: Callable[..., StageOutput], deps: tuple[str, ...], **cfg: object
+    ) -> Stage:
+        output = typing.get_type_hints(func)["return"]
+        return Stage(name, functools.partial(func, ctx=ctx), deps, cfg, output=output)
+
+    return stage
 
 
 def build_stages(
@@ -106,126 +130,39 @@ def build_stages(
     worker processes; none of them is part of any hash, nor is the scene's name (written into
     the info of the field files).
     """
-    box, law = scene.box(), scene.contact_law()
-    dt = scene.time_step()
-    d, c, t = scene.dem, scene.compare, scene.tdgl
-    until = scene.until_tau()
-    seeded = d.initial == "seeded"
-    cal = scene.calibration
-
     ctx = StageContext(progress=progress, scene=scene.name, workers=workers)
     if say is not None:
         ctx = dataclasses.replace(ctx, say=lambda msg: say(f"      {msg}"))
-
-    def stage(name: str, func: Any, deps: tuple[str, ...], **cfg: Any) -> Stage:
-        ann = func.__annotations__["return"]  # the stage's output class, by its annotation
-        output = func.__globals__[ann] if isinstance(ann, str) else ann
-        return Stage(name, functools.partial(func, ctx=ctx), deps, cfg, output=output)
-
-    if scene.name == "spectrum":  # the layering-spectrum scene has its own three stages
-        return spectrum_stages(scene, stage)
+    if scene.scene.workflow == "spectrum":
+        return spectrum_stages(scene, _mapping_stage(ctx))
     st: dict[str, Stage] = {}
-    dem_keys = ("seed", "initial", "seed_amplitude", "seed_mode", "checkpoint_seconds", "replicas")
-    st["dem"] = stage(
-        "dem",
-        dem_stage,
-        (),
-        **{k: d[k] for k in dem_keys},
-        **dict(n=box.n, box_length=box.L, k_n=law.k_n, eta_n=law.eta_n, dt=dt),
-        **dict(until_tau=until, group_taus=group_taus(scene)),
-        **dict(samples=c.samples, sample_every=c.sample_every),
-        **dict(observables=[SERIES_NAME], observables_every=layering_every(until, box.eps, dt)),
-    )
-    st["slow_rate"] = stage(
-        "slow_rate", slow_rate_stage, ("dem",), mode=SLOW_RATE_MODE, seeded=seeded,
-        seed_mode=d.seed_mode, eps=box.eps,
-    )  # fmt: skip
-    st["history"] = stage(
-        "history", history_stage, ("dem",), band_mode=d.seed_mode, modes=HISTORY_MODES
-    )
-    coarse = {k: scene.coarse[k] for k in ("grid", "width")}
-    st["coarse"] = stage(
-        "coarse", coarse_stage, ("dem",), taus=list(c.taus), samples=c.samples,
-        fields=list(scene.coarse.fields), **coarse,
-    )  # fmt: skip
-    physics = dict(nu0=box.nu0, restitution=law.restitution, eps=box.eps)
-    st["theory"] = stage(
-        "theory", theory_stage, (), dissipation=scene.theory.dissipation, **physics
-    )
-    rheology = scene.rheology_path()
-    if rheology is not None:  # the theory with paper, Enskog and measured closures
-        st["closures"] = stage(
-            "closures", closures_stage, (), rheology=str(rheology), sha256=file_digest(rheology),
-            nu0=box.nu0, box_length=box.L, restitution=law.restitution,
-        )  # fmt: skip
-    cal_keys = ("fit", "start_tau", "modes", "fit_initial", "prior_width")
-    st["calibrate"] = stage(
-        "calibrate", calibrate_stage, ("history", "theory"), order=t.order,
-        amplitude_scaling=c.amplitude_scaling, **{k: cal[k] for k in cal_keys},
-    )  # fmt: skip
-    explicit = dict(scene.section("tdgl.explicit"))
-    st["explicit"] = stage("explicit", explicit_stage, (), explicit=explicit, **physics)
-    tdgl_until = t.until_tau if t.until_tau is not None else 4.0 * until
-    _check_tdgl_dt(scene, tdgl_until)
-    coeff_stage = {"theory": "theory", "calibrated": "calibrate", "explicit": "explicit"}
-    tdgl_keys = ("order", "dt", "initial", "noise", "seed", "projections")
-    tdgl = {k: t[k] for k in tdgl_keys}
-    tdgl.update(grid=list(t.grid), until_tau=tdgl_until, snapshot_taus=list(c.taus))
-    tdgl.update(amplitude_scaling=c.amplitude_scaling, band_mode=d.seed_mode, modes=HISTORY_MODES)
-    drift = dict(drift=c.wavenumber_drift, amplitude_scaling=c.amplitude_scaling)
-    for src in t.sources:
-        deps = (coeff_stage[src],) + (("history",) if t.initial == "dem" else ())
-        deps = deps + (("coarse",) if t.initial == "dem2d" else ())
-        name = f"tdgl_{src}"
-        st[name] = stage(name, tdgl_stage, deps, coefficients_stage=coeff_stage[src], **tdgl)
-        st[f"reconstruction_{src}"] = stage(
-            f"reconstruction_{src}",
-            reconstruction_stage,
-            (name, "theory"),
-            tdgl_stage=name,
-            **drift,
-        )
-    st["compare"] = stage(
-        "compare", compare_stage,
-        ("coarse", "history", "theory") + tuple(f"tdgl_{s}" for s in t.sources),
-        sources=list(t.sources), per_time=c.scaling == "per_time", error_mean=c.error_mean,
-        start_tau=cal.start_tau, seeded=seeded, **drift,
-    )  # fmt: skip
-    figs = list(scene.outputs.figures)
-    movie = bool(scene.outputs.movie)
-    pdeps: list[str] = []
-    for f in figs + (["movie"] if movie else []):
-        for dep in FIGURE_INPUTS[f]:
-            dep = {
-                "tdgl": f"tdgl_{t.sources[0]}",
-                "reconstruction": f"reconstruction_{t.sources[0]}",
-            }.get(dep, dep)
-            if dep not in pdeps:
-                pdeps.append(dep)
-    st["plots"] = stage(
-        "plots", plots_stage, tuple(pdeps), figures=figs, dpi=scene.outputs.dpi,
-        primary=t.sources[0], box_length=box.L, paper_case=paper_case(box.nu0),
-        drift=c.wavenumber_drift, movie=movie, nu0=box.nu0,
-    )  # fmt: skip
-    # the report also waits for the reconstructions: their fields are results of the run
-    rdeps = ["compare", "theory", "dem", "history", "coarse", "slow_rate"]
-    rdeps += [f"tdgl_{s}" for s in t.sources] + [f"reconstruction_{s}" for s in t.sources]
-    if "calibrated" in t.sources:
-        rdeps.append("calibrate")
-    if "explicit" in t.sources:
-        rdeps.append("explicit")
-    if "closures" in st:
-        rdeps.append("closures")
-    system = dict(n=box.n, L=box.L, nu0=box.nu0, eps=box.eps, restitution=law.restitution)
-    system.update(dt=scene.time_step(), until_tau=until, initial=d.initial)
-    system.update(seed_amplitude=d.seed_amplitude if seeded else 0.0)
-    notes = convention_notes(c.wavenumber_drift, c.amplitude_scaling, c.error_mean)
-    st["report"] = stage(
-        "report", report_stage, tuple(rdeps), scene=scene.name,
-        description=scene.section("scene").description, system=system,
-        sources=list(t.sources), seeded=seeded, paper_case=paper_case(box.nu0),
-        error_mean=c.error_mean, figures=figs, notes=notes,
-    )  # fmt: skip
+
+    def add(stage: Stage) -> None:
+        st[stage.name] = stage
+
+    add(typed_stage("dem", dem_stage, (), DemConfig.from_scene(scene), ctx))
+    add(typed_stage("slow_rate", slow_rate_stage, ("dem",), SlowRateConfig.from_scene(scene), ctx))
+    add(typed_stage("history", history_stage, ("dem",), HistoryConfig.from_scene(scene), ctx))
+    add(typed_stage("coarse", coarse_stage, ("dem",), CoarseConfig.from_scene(scene), ctx))
+    add(typed_stage("theory", theory_stage, (), TheoryConfig.from_scene(scene), ctx))
+    closures = ClosuresConfig.from_scene(scene)
+    if closures is not None:  # the theory with paper, Enskog and measured closures
+        add(typed_stage("closures", closures_stage, (), closures, ctx))
+    cal = CalibrateConfig.from_scene(scene)
+    add(typed_stage("calibrate", calibrate_stage, ("history", "theory"), cal, ctx))
+    add(typed_stage("explicit", explicit_stage, (), ExplicitConfig.from_scene(scene), ctx))
+    for src in scene.tdgl.sources:
+        run = TDGLConfig.from_scene(scene, src)
+        add(typed_stage(f"tdgl_{src}", tdgl_stage, run.inputs(), run, ctx))
+        rec = ReconstructionConfig.from_scene(scene, src)
+        deps = (rec.tdgl_stage, "theory")
+        add(typed_stage(f"reconstruction_{src}", reconstruction_stage, deps, rec, ctx))
+    cmp = CompareConfig.from_scene(scene)
+    add(typed_stage("compare", compare_stage, cmp.inputs(), cmp, ctx))
+    plots = PlotsConfig.from_scene(scene)
+    add(typed_stage("plots", plots_stage, plots.inputs(), plots, ctx))
+    report = ReportConfig.from_scene(scene)
+    add(typed_stage("report", report_stage, report.inputs(closures is not None), report, ctx))
     return st
 
 
@@ -237,15 +174,3 @@ def targets(scene: Scene) -> list[str]:
     if scene.outputs.report:
         out.append("report")
     return out
-
-
-def _check_tdgl_dt(scene: Scene, until: float) -> None:
-    """Refuse a ``tdgl.dt`` the TDGL stage would step past its recorded times with."""
-    from ..tdgl.run import check_dt_resolves  # deferred: py-pde loads on use
-    from .loader import SceneError  # deferred: the loader imports this module
-
-    t = scene.tdgl
-    try:
-        check_dt_resolves(t.dt, 0.0, until, np.linspace(0.0, until, t.projections), name="")
-    except ValueError as exc:
-        raise SceneError(str(exc).lstrip(), "tdgl.dt", scene.path) from None

@@ -2,28 +2,44 @@
 
 Every error is a :class:`SceneError` (a ``ValueError``) naming the dotted key
 (``dem.area_fraction``) and the file, for unknown keys, wrong types, missing values,
-values outside the valid range and inconsistent combinations.
+values outside the valid range (:mod:`shearband.scenes.values`) and inconsistent
+combinations (here).  The result is a :class:`Scene`, a tree of frozen dataclasses
+(:mod:`shearband.scenes.sections`).
 """
 
 from __future__ import annotations
 
 import copy
-import difflib
 import hashlib
 import json
 import math
 import os
-import re
 import sys
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .. import workload as wl
 from ..params import ContactLaw, ShearBox
-from .schema import REQUIRED, SCHEMA, Key, Section
+from .rheology_file import check_rheology, rheology_path
+from .schema import SCHEMA
+from .sections import (
+    CalibrationSection,
+    CoarseSection,
+    CompareSection,
+    DemSection,
+    IdentitySection,
+    OutputsSection,
+    TDGLSection,
+    TheorySection,
+    build_section,
+    section_values,
+)
+from .values import SceneError, lookup, unknown, validate_section
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -33,119 +49,121 @@ else:  # pragma: no cover
 PACKAGE = "shearband.scenes"
 
 
-class SceneError(ValueError):
-    """A scene file is invalid; ``key`` and ``path`` say where."""
-
-    def __init__(self, message: str, key: str | None = None, path: str | None = None):
-        self.key = key
-        self.path = path
-        where = f" in {path}" if path else ""
-        name = f"{key}: " if key else ""
-        super().__init__(f"{name}{message}{where}")
-
-
-class SceneSection(Mapping):
-    """Read-only view of one validated section; keys are also attributes."""
-
-    def __init__(self, name: str, values: dict[str, Any]):
-        self._name = name
-        self._values = values
-
-    def __getitem__(self, key: str) -> Any:
-        return self._values[key]
-
-    def __iter__(self) -> Iterator[str]:
-        return iter(self._values)
-
-    def __len__(self) -> int:
-        return len(self._values)
-
-    def __getattr__(self, key: str) -> Any:
-        try:
-            return self._values[key]
-        except KeyError:
-            raise AttributeError(f"scene section [{self._name}] has no key {key!r}") from None
-
-    def __repr__(self) -> str:
-        return f"SceneSection({self._name!r}, {self._values!r})"
-
-
 @dataclass(frozen=True)
 class Scene:
-    """A validated scene: every key of :data:`SCHEMA` resolved (defaults filled in).
+    """A validated scene: a frozen dataclass per section, every key resolved (defaults in).
 
-    Sections are attributes (``scene.dem.n``); the sub-table ``[tdgl.explicit]`` is
-    ``scene.section("tdgl.explicit")``.
+    Sections are attributes (``scene.dem.n``, :mod:`shearband.scenes.sections`); the
+    sub-table ``[tdgl.explicit]`` is ``scene.tdgl.explicit``.
 
     Attributes
     ----------
-    data : dict
-        ``{section: {key: value}}`` with dotted section names.
+    scene, dem, compare, coarse, theory, tdgl, calibration, outputs : dataclass
+        The sections.
     path : str or None
         File the scene came from (for messages).
     raw : dict
         The parsed TOML as given (for overrides).
     """
 
-    data: dict[str, dict[str, Any]]
+    scene: IdentitySection
+    dem: DemSection
+    compare: CompareSection
+    coarse: CoarseSection
+    theory: TheorySection
+    tdgl: TDGLSection
+    calibration: CalibrationSection
+    outputs: OutputsSection
     path: str | None = None
     raw: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
-    def section(self, name: str) -> SceneSection:
-        """The validated section ``name`` (dotted for sub-tables)."""
-        return SceneSection(name, self.data[name])
-
-    def __getattr__(self, name: str) -> SceneSection:
-        if name.startswith("_") or name not in self.data:
-            raise AttributeError(name)
-        return self.section(name)
+    @classmethod
+    def from_values(
+        cls, data: Mapping[str, Mapping[str, Any]], path: str | None = None, raw: Any = None
+    ) -> Scene:
+        """The scene of validated ``{section: {key: value}}`` (dotted sub-table names)."""
+        tops = [s.name for s in SCHEMA if "." not in s.name]
+        secs: dict[str, Any] = {}
+        for name in tops:
+            subs = {
+                s.name.split(".", 1)[1]: build_section(s.name, data[s.name])
+                for s in SCHEMA
+                if s.name.startswith(name + ".")
+            }
+            secs[name] = build_section(name, data[name], **subs)
+        return cls(**secs, path=path, raw=dict(raw or {}))
 
     @property
     def name(self) -> str:
         """Scene name (``[scene] name``)."""
-        return self.data["scene"]["name"]
+        return self.scene.name
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
-        """A deep copy of the resolved values (JSON-safe)."""
-        return copy.deepcopy(self.data)
+        """The resolved values ``{section: {key: value}}`` (JSON-safe; dotted sub-tables)."""
+        out: dict[str, dict[str, Any]] = {}
+        for sec in SCHEMA:
+            top, _, sub = sec.name.partition(".")
+            obj = getattr(self, top)
+            out[sec.name] = section_values(getattr(obj, sub) if sub else obj)
+        return out
 
     def content_hash(self) -> str:
         """SHA-256 of the resolved values (canonical JSON), hex."""
-        text = json.dumps(self.data, sort_keys=True, separators=(",", ":"))
+        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()
 
     # -- derived physical objects -------------------------------------------------------
     def box(self) -> ShearBox:
         """The :class:`~shearband.params.ShearBox` of ``[dem]``."""
-        d = self.data["dem"]
-        return ShearBox(n=d["n"], box_length=d["box_length"], area_fraction=d["area_fraction"])
+        d = self.dem
+        return ShearBox(n=d.n, box_length=d.box_length, area_fraction=d.area_fraction)
 
     def contact_law(self) -> ContactLaw:
         """The :class:`~shearband.params.ContactLaw` of ``[dem]`` (paper units inside)."""
-        d = self.data["dem"]
-        law0 = ContactLaw.from_u_units(d["k_n"], 1.0)
-        if d["restitution"] is not None:
-            return ContactLaw.from_restitution(d["restitution"], k_n=law0.k_n)
-        eta = 1.0 if d["eta_n"] is None else d["eta_n"]
-        return ContactLaw.from_u_units(d["k_n"], eta)
+        d = self.dem
+        law0 = ContactLaw.from_u_units(d.k_n, 1.0)
+        if d.restitution is not None:
+            return ContactLaw.from_restitution(d.restitution, k_n=law0.k_n)
+        eta = 1.0 if d.eta_n is None else d.eta_n
+        return ContactLaw.from_u_units(d.k_n, eta)
 
     def time_step(self) -> float:
         """DEM time step in ``2d/U`` (``[dem] dt`` or ``t_c/20``)."""
         law = self.contact_law()
-        dt = self.data["dem"]["dt"]
+        dt = self.dem.dt
         return law.default_time_step() if dt is None else law.check_time_step(dt)
 
     def rheology_path(self) -> Path | None:
         """``theory.rheology`` resolved (relative to the scene file's directory), or None."""
-        from .stages.closures import rheology_path
-
-        value = self.data["theory"]["rheology"]
+        value = self.theory.rheology
         return None if value is None else rheology_path(value, self.path)
 
     def until_tau(self) -> float:
         """End of the DEM run in ``tau``."""
-        u = self.data["dem"]["until_tau"]
-        return max(self.data["compare"]["taus"]) if u is None else u
+        u = self.dem.until_tau
+        return max(self.compare.taus) if u is None else u
+
+    def tdgl_until_tau(self) -> float:
+        """End of the TDGL runs in ``tau`` (``tdgl.until_tau``, default 4 x the DEM's)."""
+        u = self.tdgl.until_tau
+        return 4.0 * self.until_tau() if u is None else float(u)
+
+    def group_taus(self) -> list[float]:
+        """Snapshot times of the DEM: the compare taus plus the history times.
+
+        History times (``compare.history_points`` evenly spaced from 0 to the DEM's end)
+        closer to an earlier time than two sample spans are dropped, so the K-sample groups
+        never overlap.
+        """
+        c = self.compare
+        until = self.until_tau()
+        span = 2.0 * c.samples * c.sample_every * self.time_step() * self.box().eps ** 2
+        times = sorted(float(t) for t in c.taus)
+        for t in np.linspace(0.0, until, c.history_points):
+            if all(abs(t - s) > span for s in times):
+                times.append(float(t))
+                times.sort()
+        return times
 
     def workload(self) -> dict[str, Any]:
         """Estimated work of a run of the scene (:mod:`shearband.workload`), upper bounds.
@@ -163,18 +181,18 @@ class Scene:
             ``tdgl_cell_steps`` (all runs), ``tdgl_memory_bytes`` (one run) and
             ``cpu_seconds`` (DEM and TDGL at the documented throughputs).
         """
-        d, c, t = self.data["dem"], self.data["compare"], self.data["tdgl"]
+        d, c, t = self.dem, self.compare, self.tdgl
         box = self.box()
         n = int(box.n)
-        extra = (int(c["samples"]) - 1) * int(c["sample_every"])
+        extra = (int(c.samples) - 1) * int(c.sample_every)
         steps = wl.dem_steps(until_tau=self.until_tau(), eps=box.eps, dt=self.time_step()) + extra
-        replicas = int(d["replicas"])
+        replicas = int(d.replicas)
         procs = max(1, min(replicas, os.cpu_count() or 1))
-        frames = (len(c["taus"]) + int(c["history_points"])) * int(c["samples"])
-        cells = math.prod(int(v) for v in t["grid"])
-        t_until = 4.0 * self.until_tau() if t["until_tau"] is None else float(t["until_tau"])
-        t_steps = wl.tdgl_steps(t_until, float(t["dt"]))
-        runs = len(t["sources"])
+        frames = (len(c.taus) + int(c.history_points)) * int(c.samples)
+        cells = math.prod(int(v) for v in t.grid)
+        t_until = self.tdgl_until_tau()
+        t_steps = wl.tdgl_steps(t_until, float(t.dt))
+        runs = len(t.sources)
         pst = wl.particle_steps(n, steps, replicas)
         cst = float(cells) * float(t_steps) * runs
         return {
@@ -192,7 +210,7 @@ class Scene:
             "tdgl_steps": t_steps,
             "tdgl_cell_steps": cst,
             "tdgl_memory_bytes": wl.tdgl_memory_bytes(
-                cells, len(c["taus"]), int(t["projections"]) * int(t["grid"][-1])
+                cells, len(c.taus), int(t.projections) * int(t.grid[-1])
             ),
             "cpu_seconds": pst / wl.PARTICLE_STEPS_PER_CPU_SECOND
             + cst / wl.TDGL_CELL_STEPS_PER_CPU_SECOND,
@@ -228,96 +246,6 @@ class Scene:
         return validate(raw, self.path)
 
 
-# ---------------------------------------------------------------------------------------
-def _type_name(value: Any) -> str:
-    return type(value).__name__
-
-
-def _check_scalar(k: Key, dotted: str, value: Any, path: str | None, kind: str) -> Any:
-    if kind == "int":
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise SceneError(
-                f"must be an integer, got {value!r} ({_type_name(value)})", dotted, path
-            )
-    elif kind == "float":
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise SceneError(f"must be a number, got {value!r} ({_type_name(value)})", dotted, path)
-        value = float(value)
-        if not math.isfinite(value):
-            raise SceneError(f"must be finite, got {value!r}", dotted, path)
-    elif kind == "str":
-        if not isinstance(value, str):
-            raise SceneError(f"must be a string, got {value!r} ({_type_name(value)})", dotted, path)
-    elif kind == "bool":
-        if not isinstance(value, bool):
-            raise SceneError(
-                f"must be true or false, got {value!r} ({_type_name(value)})", dotted, path
-            )
-    if kind in ("int", "float"):
-        bad = (k.low is not None and (value < k.low or (k.low_open and value == k.low))) or (
-            k.high is not None and (value > k.high or (k.high_open and value == k.high))
-        )
-        if bad:
-            raise SceneError(
-                f"= {value!r} is outside the valid range {k.range_text()}", dotted, path
-            )
-    if kind == "str" and k.choices is not None and value not in k.choices:
-        raise SceneError(f"= {value!r} is not {k.range_text()}", dotted, path)
-    if kind == "str" and k.pattern is not None and not re.fullmatch(k.pattern, value):
-        raise SceneError(f"= {value!r} is not {k.range_text()}", dotted, path)
-    return value
-
-
-def _check_value(k: Key, dotted: str, value: Any, path: str | None) -> Any:
-    if k.type.startswith("list["):
-        item = k.type[5:-1]
-        if not isinstance(value, list):
-            raise SceneError(
-                f"must be a list of {item}, got {value!r} ({_type_name(value)})", dotted, path
-            )
-        n = len(value)
-        if (k.min_items is not None and n < k.min_items) or (
-            k.max_items is not None and n > k.max_items
-        ):
-            raise SceneError(f"has {n} items, valid: {k.range_text()}", dotted, path)
-        return [_check_scalar(k, f"{dotted}[{i}]", v, path, item) for i, v in enumerate(value)]
-    return _check_scalar(k, dotted, value, path, k.type)
-
-
-def _unknown(dotted: str, known: tuple[str, ...], path: str | None, what: str) -> SceneError:
-    close = difflib.get_close_matches(dotted.rsplit(".", 1)[-1], known, n=1)
-    hint = f" (did you mean {close[0]!r}?)" if close else ""
-    return SceneError(f"unknown {what}{hint}; known: {', '.join(known)}", dotted, path)
-
-
-def _validate_section(sec: Section, table: Any, path: str | None) -> dict[str, Any]:
-    if not isinstance(table, dict):
-        raise SceneError(f"must be a table, got {_type_name(table)}", sec.name, path)
-    sub_tables = tuple(s.name.split(".")[-1] for s in SCHEMA if s.name.startswith(sec.name + "."))
-    out: dict[str, Any] = {}
-    for name, value in table.items():
-        if name in sub_tables:
-            continue
-        if name not in sec.names:
-            raise _unknown(f"{sec.name}.{name}", sec.names + sub_tables, path, "key")
-        out[name] = _check_value(sec.key(name), f"{sec.name}.{name}", value, path)
-    for k in sec.keys:
-        if k.name not in out:
-            if k.required:
-                raise SceneError("is required but missing", f"{sec.name}.{k.name}", path)
-            out[k.name] = None if k.default is REQUIRED else copy.deepcopy(k.default)
-    return out
-
-
-def _lookup(raw: dict, dotted: str) -> Any:
-    table: Any = raw
-    for part in dotted.split("."):
-        if not isinstance(table, dict) or part not in table:
-            return None
-        table = table[part]
-    return table
-
-
 def validate(raw: Mapping[str, Any], path: str | None = None) -> Scene:
     """Validate a parsed scene table and resolve defaults.
 
@@ -342,16 +270,16 @@ def validate(raw: Mapping[str, Any], path: str | None = None) -> Scene:
     top = tuple(s.name for s in SCHEMA if "." not in s.name)
     for name in raw:
         if name not in top:
-            raise _unknown(name, top, path, "section")
+            raise unknown(name, top, path, "section")
     if "scene" not in raw or "dem" not in raw:
         missing = "scene" if "scene" not in raw else "dem"
         raise SceneError("section is required but missing", missing, path)
     data: dict[str, dict[str, Any]] = {}
     for sec in SCHEMA:
-        table = _lookup(raw_table, sec.name)
-        data[sec.name] = _validate_section(sec, {} if table is None else table, path)
+        table = lookup(raw_table, sec.name)
+        data[sec.name] = validate_section(sec, {} if table is None else table, path)
     _cross_check(data, path)
-    scene = Scene(data=data, path=path, raw=raw_table)
+    scene = Scene.from_values(data, path, raw_table)
     try:
         scene.box()
     except (ValueError, TypeError) as exc:
@@ -376,8 +304,6 @@ def validate(raw: Mapping[str, Any], path: str | None = None) -> Scene:
         raise SceneError(str(exc), "dem.dt", path) from None
     _check_workload(scene, path)
     if data["theory"]["rheology"] is not None:
-        from .stages.closures import check_rheology
-
         where = scene.rheology_path()
         assert where is not None
         try:
@@ -449,9 +375,9 @@ def _check_workload(scene: Scene, path: str | None, memory_only: bool = False) -
     ``memory_only``: only the DEM's memory (it needs only the box, not the time step).
     """
     if memory_only:
-        d = scene.data["dem"]
+        d = scene.dem
         n = int(scene.box().n)
-        procs = max(1, min(int(d["replicas"]), os.cpu_count() or 1))
+        procs = max(1, min(int(d.replicas), os.cpu_count() or 1))
         try:
             wl.check_memory(
                 f"dem.n = {n} ({procs} DEM process(es) at once)",
@@ -465,22 +391,22 @@ def _check_workload(scene: Scene, path: str | None, memory_only: bool = False) -
         return
     from ..coarse.fields import check_grid_budget
 
-    g = int(scene.data["coarse"]["grid"])
+    g = int(scene.coarse.grid)
     try:  # the coarse stage's own budget, before the DEM it waits for
-        check_grid_budget((g, g), n_fields=len(scene.data["coarse"]["fields"]), name="coarse.grid")
+        check_grid_budget((g, g), n_fields=len(scene.coarse.fields), name="coarse.grid")
     except ValueError as exc:
         grid_err = SceneError(str(exc), None, path)
         grid_err.key = "coarse.grid"
         raise grid_err from None
     w = scene.workload()
-    d, c, t = scene.data["dem"], scene.data["compare"], scene.data["tdgl"]
-    until = "dem.until_tau" if d["until_tau"] is not None else "tau (the last compare.taus)"
+    d, c, t = scene.dem, scene.compare, scene.tdgl
+    until = "dem.until_tau" if d.until_tau is not None else "tau (the last compare.taus)"
     checks: list[tuple[str, Callable[[], object]]] = [
         (
             "compare",
             lambda: wl.check_count(
-                f"compare.samples = {c['samples']} per time at {len(c['taus'])} compare.taus "
-                f"and compare.history_points = {c['history_points']}",
+                f"compare.samples = {c.samples} per time at {len(c.taus)} compare.taus "
+                f"and compare.history_points = {c.history_points}",
                 w["frames"],
                 wl.MAX_SNAPSHOT_FRAMES,
                 "snapshot frames per DEM run",
@@ -489,8 +415,8 @@ def _check_workload(scene: Scene, path: str | None, memory_only: bool = False) -
         (
             "compare",
             lambda: wl.check_memory(
-                f"{w['frames']} snapshot frames (compare.samples = {c['samples']}, "
-                f"compare.history_points = {c['history_points']}) of dem.n = {w['n']} disks "
+                f"{w['frames']} snapshot frames (compare.samples = {c.samples}, "
+                f"compare.history_points = {c.history_points}) of dem.n = {w['n']} disks "
                 f"x dem.replicas = {w['replicas']}",
                 w["snapshot_bytes"],
                 "the stored snapshots (disk)",
@@ -512,12 +438,12 @@ def _check_workload(scene: Scene, path: str | None, memory_only: bool = False) -
         (
             "tdgl",
             lambda: wl.check_tdgl_run(
-                t["grid"],
+                t.grid,
                 w["tdgl_until_tau"],
-                t["dt"],
+                t.dt,
                 runs=w["tdgl_runs"],
-                stored_states=len(c["taus"]),
-                projection_values=int(t["projections"]) * int(t["grid"][-1]),
+                stored_states=len(c.taus),
+                projection_values=int(t.projections) * int(t.grid[-1]),
                 grid_name="tdgl.grid =",
                 dt_name="tdgl.dt",
                 until_name="tdgl.until_tau",

@@ -13,9 +13,12 @@ never reused.  :func:`plan` keeps only the stages the requested outputs need;
 does no work and changing only a plot option reruns only the plotting stage (and the
 report, which embeds the figures).
 
-A stage's result is a typed object (its :attr:`Stage.output` class, with
-``to_record()`` and ``from_record(record, workdir)``; its fields live in py-pde storage
-files in the stage directory) or, for a stage without an output class, a JSON-safe dict.
+A stage's configuration is a frozen dataclass (the scene's stages,
+:mod:`shearband.scenes.stages`) or a JSON-safe mapping; its JSON form
+(:func:`config_record`) enters the hash.  A stage's result is a typed object (its
+:attr:`Stage.output` class, with ``to_record()`` and ``from_record(record, workdir)``; its
+fields live in py-pde storage files in the stage directory) or, for a stage without an
+output class, a JSON-safe dict.
 A finished stage's value is always rebuilt from its record, so a later stage sees the same
 inputs whether its inputs ran now or were reused.
 
@@ -33,6 +36,7 @@ run directory (:func:`run_lock`).
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import logging
@@ -48,11 +52,12 @@ from .fingerprint import code_fingerprint
 
 logger = logging.getLogger(__name__)
 
-#: A stage function: ``func(config, inputs, workdir) -> value`` (typed output or dict).
-StageFunc = Callable[[Mapping[str, Any], Mapping[str, "StageResult"], Path], Any]
+#: A stage function: ``func(config, inputs, workdir) -> value`` (typed output or dict); the
+#: graph's stages are typed one by one (:func:`shearband.scenes.graph.typed_stage`).
+StageFunc = Callable[[Any, Mapping[str, "StageResult"], Path], Any]
 
 
-class StageOutput(Protocol):
+class RecordedOutput(Protocol):
     """What a typed stage result provides: a JSON-safe record and the way back."""
 
     def to_record(self) -> dict[str, Any]:
@@ -75,8 +80,9 @@ class Stage:
         writes go there).
     deps : tuple of str
         Names of the stages whose results it reads.
-    config : dict
-        JSON-safe configuration; part of the content hash.
+    config : frozen dataclass or dict
+        The stage's configuration (a dict must be JSON-safe); part of the content hash
+        (:func:`config_record`).
     output : class, optional
         The type of the value ``func`` returns: it has ``to_record()`` and a classmethod
         ``from_record(record, workdir)``.  None: ``func`` returns a JSON-safe dict.
@@ -85,8 +91,14 @@ class Stage:
     name: str
     func: StageFunc
     deps: tuple[str, ...] = ()
-    config: Mapping[str, Any] = field(default_factory=dict)
+    config: Any = field(default_factory=dict)
     output: Any = None
+
+    def config_value(self) -> Any:
+        """What ``func`` receives: the dataclass itself, or a fresh dict of a mapping."""
+        if dataclasses.is_dataclass(self.config):
+            return self.config
+        return dict(self.config)
 
     def record_of(self, value: Any) -> dict[str, Any]:
         """The JSON-safe record of a value this stage returned."""
@@ -126,6 +138,13 @@ def _canonical(obj: Any) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), default=str)
 
 
+def config_record(config: Any) -> dict[str, Any]:
+    """The JSON form of a stage configuration (a dataclass's fields, nested ones as dicts)."""
+    if dataclasses.is_dataclass(config) and not isinstance(config, type):
+        return dataclasses.asdict(config)
+    return dict(config)
+
+
 def stage_hashes(stages: Mapping[str, Stage], version: str = __version__) -> dict[str, str]:
     """Content hash of every stage (config, inputs' hashes, version and code identity)."""
     out: dict[str, str] = {}
@@ -140,7 +159,7 @@ def stage_hashes(stages: Mapping[str, Stage], version: str = __version__) -> dic
         st = stages[name]
         dep_hashes = [visit(d, trail + (name,)) for d in st.deps]
         code = code_fingerprint(st.func)
-        text = _canonical([st.name, dict(st.config), dep_hashes, version, code])
+        text = _canonical([st.name, config_record(st.config), dep_hashes, version, code])
         out[name] = hashlib.sha256(text.encode()).hexdigest()
         return out[name]
 
@@ -246,7 +265,7 @@ def run_plan(
         say(f"[{i}/{len(order)}] {name}: {'resuming' if resumed else 'running'} ...")
         t0 = time.perf_counter()
         inputs = {d: results[d] for d in st.deps}
-        record = st.record_of(st.func(dict(st.config), inputs, wd))
+        record = st.record_of(st.func(st.config_value(), inputs, wd))
         seconds = time.perf_counter() - t0
         write_json(
             wd / "stage.json",

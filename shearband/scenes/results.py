@@ -1,12 +1,13 @@
 """What a stage body receives and returns: its context and its typed, recordable result.
 
-A stage body is ``func(cfg, inputs, wd, ctx) -> Output``: ``cfg`` its configuration (the
-part of the scene it reads, hashed), ``inputs`` the finished results of the stages it depends
-on, ``wd`` its own directory, ``ctx`` a :class:`StageContext` (progress bars, the scene's
-name; not hashed).  ``Output`` is a frozen dataclass deriving from :class:`StageOutput`: its
-JSON record (``stage.json``) is its fields, files by their name in the stage directory, and
-it is rebuilt from that record by the field types (a ``Path`` is the file in the directory, a
-``float`` turns the JSON ``null`` back into NaN, a class with ``from_dict`` reads its dict).
+A stage body is ``func(cfg, inputs, wd, ctx) -> Output``: ``cfg`` its configuration (a
+frozen dataclass of the stage's module: the part of the scene it reads, hashed), ``inputs``
+the finished results of the stages it depends on, ``wd`` its own directory, ``ctx`` a
+:class:`StageContext` (progress bars, the scene's name; not hashed).  ``Output`` is a frozen
+dataclass deriving from :class:`StageOutput`: its JSON record (``stage.json``) is its
+fields, files by their name in the stage directory, and it is rebuilt from that record by
+the field types (a ``Path`` is the file in the directory, a ``float`` turns the JSON
+``null`` back into NaN, a class with ``from_dict`` reads its dict).
 """
 
 from __future__ import annotations
@@ -19,18 +20,18 @@ import typing
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import Any, TypeVar
 
-if TYPE_CHECKING:
-    from .planner import StageResult
+from .planner import StageResult
 
 __all__ = ["CTX", "Config", "Inputs", "StageContext", "StageOutput"]
 
-#: A stage's configuration (JSON-safe; its content hash covers it).
+#: A configuration given as a JSON-safe mapping (the stages that have no dataclass of their
+#: own; its content hash covers it).
 Config = Mapping[str, Any]
 
 #: The finished results of a stage's dependencies, by stage name.
-Inputs = Mapping[str, "StageResult"]
+Inputs = Mapping[str, StageResult]
 
 T = TypeVar("T", bound="StageOutput")
 

@@ -149,6 +149,15 @@ SCHEMA: tuple[Section, ...] = (
                 pattern_doc=SCENE_NAME_RULE,
             ),
             Key("description", "str", "Free text shown in the report.", default=""),
+            Key(
+                "workflow",
+                "str",
+                "What the run does: 'compare' (the DEM beside the hybrid TDGL, its figures and "
+                "report; every section below) or 'spectrum' (the layering spectroscopy of the "
+                "[dem] box: the measured dispersion against the theory's branches).",
+                default="compare",
+                choices=("compare", "spectrum"),
+            ),
         ),
     ),
     Section(

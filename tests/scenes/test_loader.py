@@ -29,7 +29,7 @@ def test_paper_setups_match_sec_3a():
     assert (sup.dem.n, sup.box().L) == (8192, 189.0)
     assert (sub.dem.n, sub.box().L) == (8192, 155.0)
     for s in (sup, sub):
-        assert s.compare.taus == [0.0, 4.8, 11.2, 20.0]
+        assert s.compare.taus == (0.0, 4.8, 11.2, 20.0)
         assert s.compare.samples == 100
         assert s.contact_law().restitution == pytest.approx(0.905, abs=1e-3)
     assert sup.tdgl.order == 3 and sub.tdgl.order == 5
@@ -44,8 +44,8 @@ def test_banding_and_quick_are_seeded():
 def test_defaults_fill_every_schema_key(tmp_path):
     s = load_scene(write(tmp_path, GOOD))
     for sec in SCHEMA:
-        assert set(s.data[sec.name]) == set(sec.names)
-    assert s.compare.taus == [0.0, 4.8, 11.2, 20.0]
+        assert set(s.to_dict()[sec.name]) == set(sec.names)
+    assert s.compare.taus == (0.0, 4.8, 11.2, 20.0)
 
 
 @pytest.mark.parametrize(

@@ -1,5 +1,6 @@
 """The DEM-side stage bodies on a CI-sized DEM run: dem, history, coarse (and their records)."""
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -50,16 +51,16 @@ def test_dem_stage_writes_every_snapshot_group_of_its_schedule(tiny, dem_run):
     scene, st = tiny
     out, wd = dem_run
     cfg = st["dem"].config
-    assert out.trajectory == wd / "trajectory.h5" and out.group_taus == cfg["group_taus"]
+    assert out.trajectory == wd / "trajectory.h5" and out.group_taus == list(cfg.group_taus)
     with h5py.File(out.trajectory, "r") as f:
         groups = np.asarray(f["observables/sample_group/value"])
         taus = np.asarray(f["observables/tau/value"])
         n = f["particles/all/position/value"].shape[1]
     assert n == scene.dem.n
     # one group of K = samples frames per scheduled time, starting at the step nearest to it
-    assert np.bincount(groups).tolist() == [cfg["samples"]] * len(cfg["group_taus"])
-    dtau = cfg["dt"] * scene.box().eps ** 2
-    for g, t in enumerate(cfg["group_taus"]):
+    assert np.bincount(groups).tolist() == [cfg.samples] * len(cfg.group_taus)
+    dtau = cfg.dt * scene.box().eps ** 2
+    for g, t in enumerate(cfg.group_taus):
         assert abs(taus[groups == g].min() - t) <= dtau * (1 + 1e-9)
     # the end-of-run temperature is a positive number in U^2/4
     assert out.diagnostics["temperature"] > 0
@@ -74,10 +75,10 @@ def test_dem_stage_records_the_layering_modes_without_changing_the_frames(tiny, 
 
     scene, st = tiny
     out, _ = dem_run
-    cfg = dict(st["dem"].config)
-    assert cfg["observables"] == ["modes/layering"]
-    assert cfg["observables_every"] >= LAYERING_MIN_EVERY
-    bare = {k: v for k, v in cfg.items() if k not in ("observables", "observables_every")}
+    cfg = st["dem"].config
+    assert cfg.observables == ("modes/layering",)
+    assert cfg.observables_every >= LAYERING_MIN_EVERY
+    bare = replace(cfg, observables=(), observables_every=0)
     plain = dem_stage(bare, {}, tmp_path, ctx=StageContext(progress=False))
     with h5py.File(out.trajectory, "r") as a, h5py.File(plain.trajectory, "r") as b:
         assert "modes/layering" in a["observables"] and "modes/layering" not in b["observables"]
@@ -85,7 +86,7 @@ def test_dem_stage_records_the_layering_modes_without_changing_the_frames(tiny, 
             x, y = a[f"particles/all/{key}/value"], b[f"particles/all/{key}/value"]
             np.testing.assert_array_equal(np.asarray(x), np.asarray(y), err_msg=key)
         steps = np.asarray(a["observables/modes/layering/step"])
-    assert steps.size >= 2 and np.all(steps % cfg["observables_every"] == 0)
+    assert steps.size >= 2 and np.all(steps % cfg.observables_every == 0)
 
 
 def test_layering_rows_are_capped_in_number_and_cost():
@@ -106,7 +107,7 @@ def test_history_stage_averages_the_density_modes_of_each_group(tiny, dem_run, t
     out = history_stage(st["history"].config, {"dem": result("dem", dem, dem_wd)}, tmp_path)
     h = out.history
     assert h.tau.size == len(dem.group_taus)
-    assert h.modes.shape == (h.tau.size, st["history"].config["modes"] + 1)
+    assert h.modes.shape == (h.tau.size, st["history"].config.modes + 1)
     assert np.allclose(h.modes[:, 0], 1.0)
     # group 0 by hand: the mean of 2|c_m| over its frames
     with h5py.File(dem.trajectory, "r") as f:

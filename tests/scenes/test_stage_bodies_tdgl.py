@@ -7,6 +7,7 @@ from the TDGL model with known scaling factors gives those factors back.
 
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -96,7 +97,7 @@ def theory(tmp, record=RECORD):
 def BaseStateCg(cfg):  # noqa: N802 - the theory's own Eq. (cgtm) temperature
     from shearband.theory.base_state import BaseState
 
-    return BaseState(cfg["nu0"], cfg["restitution"], cfg["eps"], "paper").theta0_cg
+    return BaseState(cfg.nu0, cfg.restitution, cfg.eps, "paper").theta0_cg
 
 
 def test_theory_stage_writes_the_record_of_the_stated_model(configs, tmp_path):
@@ -104,7 +105,7 @@ def test_theory_stage_writes_the_record_of_the_stated_model(configs, tmp_path):
 
     cfg = configs["theory"]
     out = theory_stage(cfg, {}, tmp_path)
-    rec = compute_coefficients(cfg["nu0"], cfg["restitution"], cfg["eps"], dissipation="paper")
+    rec = compute_coefficients(cfg.nu0, cfg.restitution, cfg.eps, dissipation="paper")
     assert out.record == json.loads(dumps(rec.to_tdgl_dict()))
     assert json.loads((tmp_path / "coefficients.json").read_text()) == out.record
     assert out.theta0 == pytest.approx(rec.theta0)
@@ -115,7 +116,7 @@ def test_theory_stage_writes_the_record_of_the_stated_model(configs, tmp_path):
     from shearband.theory.base_state import BaseState
     from shearband.theory.linear import layering_spectrum
 
-    base = BaseState(cfg["nu0"], cfg["restitution"], cfg["eps"], "paper")
+    base = BaseState(cfg.nu0, cfg.restitution, cfg.eps, "paper")
     assert q.shape == (240,)
     np.testing.assert_array_equal(sigma, layering_spectrum(base, q))
     again = round_trip(out, tmp_path)
@@ -138,7 +139,7 @@ def test_calibrate_stage_recovers_the_coefficients_that_made_the_history(configs
     modes = model_modes(env0, taus, truth, carrier_mode=carrier_mode(coeffs), scale=scale, modes=8)
     h = BandHistory(taus, modes, 2 * np.abs(modes), np.zeros(modes.shape), 1000)
     hist = HistoryOutput(h.save(tmp_path / "history.npz"), 1)
-    cfg = dict(configs["calibrate"], start_tau=0.0, modes=3)
+    cfg = replace(configs["calibrate"], start_tau=0.0, modes=3)
     inputs = {
         "theory": result("theory", theory(tmp_path), tmp_path),
         "history": result("history", hist, tmp_path),
@@ -165,7 +166,7 @@ def test_calibrate_stage_recovers_the_coefficients_that_made_the_history(configs
         scale=scale,
         eps=EPS,
         n_grid=16,
-        fit_initial=cfg["fit_initial"],
+        fit_initial=cfg.fit_initial,
     )
     assert lib.values["beta_bar"] == pytest.approx(out.record["beta_bar"], rel=1e-8)
 
@@ -198,7 +199,7 @@ def test_calibrate_stage_keeps_what_the_data_do_not_determine_at_the_theory_valu
     hist = HistoryOutput(combine_replicas(replicas).save(tmp_path / "history.npz"), 1)
     said = []
     out = calibrate_stage(
-        dict(configs["calibrate"], start_tau=0.0, modes=3),
+        replace(configs["calibrate"], start_tau=0.0, modes=3),
         {
             "theory": result("theory", theory(tmp_path), tmp_path),
             "history": result("history", hist, tmp_path),
@@ -216,25 +217,25 @@ def test_calibrate_stage_keeps_what_the_data_do_not_determine_at_the_theory_valu
 
 
 def test_explicit_stage_scales_the_eigenvector_by_sqrt_eps(configs, tmp_path):
-    cfg = dict(configs["explicit"])
-    cfg["explicit"] = dict(
-        cfg["explicit"],
+    ex = replace(
+        configs["explicit"].explicit,
         sigma_c=0.1,
         q_c=3.0,
         D=0.2,
         beta_bar=-1.0,
-        eigenvector=[1.0, 0.5, 0.0, 0.2],
+        eigenvector=(1.0, 0.5, 0.0, 0.2),
     )
+    cfg = replace(configs["explicit"], explicit=ex)
     out = explicit_stage(cfg, {}, tmp_path)
     assert isinstance(out, CoefficientSource) and out.record["source"] == "user"
-    assert out.record["eigenvector"]["u"] == [pytest.approx(0.5 * math.sqrt(cfg["eps"])), 0.0]
+    assert out.record["eigenvector"]["u"] == [pytest.approx(0.5 * math.sqrt(cfg.eps)), 0.0]
     assert out.record["regime"] == "supercritical"
 
 
 @pytest.fixture(scope="module")
 def tdgl_run(configs, tmp_path_factory):
     wd = tmp_path_factory.mktemp("tdgl")
-    cfg = dict(configs["tdgl_theory"], until_tau=1.0, projections=11, snapshot_taus=[0.0, 0.5])
+    cfg = replace(configs["tdgl_theory"], until_tau=1.0, projections=11, snapshot_taus=[0.0, 0.5])
     inputs = {
         "theory": result("theory", theory(wd), wd),
         "history": result("history", history(wd), wd),
@@ -248,7 +249,7 @@ def test_tdgl_stage_follows_the_stuart_landau_solution_from_the_dem_band(tdgl_ru
     assert out.skipped is None and out.stopped is None and out.carrier_mode == 1
     tau, zeta, abarbar = out.projections()
     np.testing.assert_allclose(tau, np.linspace(0.0, 1.0, 11), atol=1e-9)
-    assert zeta.shape == (cfg["grid"][1],) and np.allclose(np.diff(zeta), 2 / zeta.size)
+    assert zeta.shape == (cfg.grid[1],) and np.allclose(np.diff(zeta), 2 / zeta.size)
     s, b = RECORD["sigma_c"], RECORD["beta_bar"]
     a0 = 0.05 * NU0 / 0.2  # demodulated: alpha_0 = nu_0 c_1 / (s c_nu)
     exact = a0 * np.exp(s * tau) / np.sqrt(1 - b * a0**2 * (np.exp(2 * s * tau) - 1) / s)
@@ -257,14 +258,14 @@ def test_tdgl_stage_follows_the_stuart_landau_solution_from_the_dem_band(tdgl_ru
     np.testing.assert_allclose(out.band_amplitude, 2 * exact * 0.2 / NU0, rtol=1e-6)
     snaps = out.snapshots()
     np.testing.assert_allclose(snaps.times, [0.0, 0.5], atol=1e-9)
-    assert snaps.fields[0].data.shape == tuple(cfg["grid"])
+    assert snaps.fields[0].data.shape == tuple(cfg.grid)
     assert snaps.info["scene"] == "synthetic" and snaps.info["coefficients"]["D"] == RECORD["D"]
     again = round_trip(out, wd)
     assert again.band_amplitude == out.band_amplitude and again.record == out.record
 
 
 def test_tdgl_stage_says_why_it_did_not_run(configs, tmp_path):
-    cfg = dict(configs["tdgl_theory"], initial="noise")
+    cfg = replace(configs["tdgl_theory"], initial="noise")
     none = {"theory": result("theory", CoefficientSource(None, "calibration failed: x"), tmp_path)}
     assert tdgl_stage(cfg, none, tmp_path).skipped == "calibration failed: x"
     unbounded = dict(RECORD, beta_bar=2.0, gamma_bar=3.0)
@@ -284,7 +285,7 @@ def test_tdgl_stage_runs_the_quintic_when_the_cubic_is_unbounded(configs, tmp_pa
     """beta_bar > 0 (subcritical): the paper's cubic has no bounded solution; the quintic the
     theory's regime calls for runs instead, labelled as such."""
     sub = dict(RECORD, beta_bar=0.5, gamma_bar=-20.0, regime="subcritical")
-    cfg = dict(configs["tdgl_theory"], until_tau=0.1, projections=3, initial="noise", order=3)
+    cfg = replace(configs["tdgl_theory"], until_tau=0.1, projections=3, initial="noise", order=3)
     said = []
     out = tdgl_stage(
         cfg,
@@ -302,7 +303,7 @@ def test_tdgl_stage_runs_a_theory_record_with_the_lees_edwards_operator(configs,
     # the theory's Taylor-matched D1/D2 tables (ill-posed here: D1 < 0) are diagnostics only;
     # the run uses the well-posed Lees-Edwards quadratic operator and drops nothing
     bad = dict(RECORD, tau_table=[0.0, 1.0], D1_table=[-0.1, 0.2], D2_table=[0.0, 0.0])
-    cfg = dict(configs["tdgl_theory"], until_tau=0.1, projections=3, initial="noise")
+    cfg = replace(configs["tdgl_theory"], until_tau=0.1, projections=3, initial="noise")
     out = tdgl_stage(cfg, {"theory": result("theory", theory(tmp_path, bad), tmp_path)}, tmp_path)
     assert out.skipped is None and out.note is None
     coeffs = out.coefficients()
@@ -320,7 +321,7 @@ def test_tdgl_stage_drops_ill_posed_user_tables_and_says_so(configs, tmp_path):
         D1_table=[-0.1, 0.2],
         D2_table=[0.0, 0.0],
     )
-    cfg = dict(configs["tdgl_theory"], until_tau=0.1, projections=3, initial="noise")
+    cfg = replace(configs["tdgl_theory"], until_tau=0.1, projections=3, initial="noise")
     out = tdgl_stage(cfg, {"theory": result("theory", theory(tmp_path, bad), tmp_path)}, tmp_path)
     assert out.skipped is None and "D1/D2 tables dropped" in out.note
     assert out.record["D1_table"] == [] and out.coefficients().D1.is_zero
@@ -336,7 +337,7 @@ def test_reconstruction_stage_gives_eqs_tdgl_nu_to_tdgl_th(configs, tdgl_run, tm
     series = rec.fields()
     tau, zeta, abarbar = out.projections()
     k = 5
-    assert cfg["drift"] == "none"  # the default: the x-averaged band has no Kelvin drift
+    assert cfg.drift == "none"  # the default: the x-averaged band has no Kelvin drift
     q = RECORD["q_c"]  # drift "none": q_zeta = q_c
     A = abarbar[k]
     fc = series.fields[k]
@@ -363,7 +364,7 @@ def comparison(configs, tdgl_run, tmp_path_factory):
     zh = half.axes_coords[0]
     tau, zeta, A = tdgl.projections()
     coeffs = tdgl.coefficients()
-    drift = configs["compare"]["drift"]  # the scene's reading of q_zeta(tau)
+    drift = configs["compare"].drift  # the scene's reading of q_zeta(tau)
     import pde
 
     prof = []
@@ -398,7 +399,7 @@ def comparison(configs, tdgl_run, tmp_path_factory):
         write_fields(cwd / "profiles.h5", prof, taus, {"tau": taus}),
         write_fields(cwd / "profiles_stderr.h5", err, taus, {"tau": taus}),
     )
-    cfg = dict(configs["compare"], sources=["theory"])
+    cfg = replace(configs["compare"], sources=["theory"])
     ins = {
         "coarse": result("coarse", coarse, cwd),
         "history": inputs["history"],
@@ -446,19 +447,19 @@ def test_compare_stage_lists_a_tdgl_that_did_not_run(comparison):
 def test_plots_and_report_stages_draw_and_state_the_comparison(configs, comparison, tmp_path):
     cfg, ins, out, a_true, tau_true, cwd = comparison
     ins = dict(ins, compare=result("compare", out, cwd))
-    pcfg = dict(
+    pcfg = replace(
         configs["plots"],
         figures=["fig2_fields", "profiles", "errors", "amplitude_history", "spectrum"],
         primary="theory",
     )
     (tmp_path / "plots").mkdir()  # the planner makes every stage directory
     figs = plots_stage(pcfg, ins, tmp_path / "plots")
-    assert sorted(figs.figures) == sorted(f"figures/{n}.png" for n in pcfg["figures"])
+    assert sorted(figs.figures) == sorted(f"figures/{n}.png" for n in pcfg.figures)
     for rel in figs.figures:
         assert (tmp_path / "plots" / rel).read_bytes()[:4] == b"\x89PNG"
     dem = DemOutput(tmp_path / "none.h5", [0.0], {"temperature": 0.3})
     rins = dict(ins, dem=result("dem", dem, tmp_path))
-    rcfg = dict(configs["report"], sources=["theory"])
+    rcfg = replace(configs["report"], sources=["theory"])
     rep = report_stage(rcfg, rins, tmp_path / "report")
     data = json.loads(rep.report_json.read_text())
     from shearband.compare import REPORT_KEYS

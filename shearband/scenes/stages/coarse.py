@@ -14,12 +14,33 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
-from ..results import CTX, Config, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
 
-__all__ = ["CoarseOutput", "coarse_stage"]
+if TYPE_CHECKING:
+    from ..loader import Scene
+
+__all__ = ["CoarseConfig", "CoarseOutput", "coarse_stage"]
+
+
+@dataclass(frozen=True)
+class CoarseConfig:
+    """The compare times ``taus``, ``samples`` frames each, the fields, the grid (cells per
+    side) and the kernel width (``d``) of :func:`shearband.coarse.average_snapshots`."""
+
+    taus: tuple[float, ...]
+    samples: int
+    fields: tuple[str, ...]
+    grid: int
+    width: float
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> CoarseConfig:
+        """``[coarse]`` at the compare times of ``[compare]``."""
+        c, co = scene.compare, scene.coarse
+        return cls(c.taus, c.samples, co.fields, co.grid, co.width)
 
 
 @dataclass(frozen=True)
@@ -69,25 +90,31 @@ class CoarseOutput(StageOutput):
         }
 
 
-def _pick(cfg: Config, keys: tuple[str, ...]) -> dict[str, Any]:
-    return {k: cfg[k] for k in keys}
-
-
-def coarse_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> CoarseOutput:
+def coarse_stage(
+    cfg: CoarseConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+) -> CoarseOutput:
     """Coarse-grain and sample-average the DEM trajectory around each compare time."""
     from ...coarse.averaging import average_snapshots
 
-    keys = ("taus", "samples", "fields", "grid", "width")
     trajectory = inputs["dem"].value.trajectory
-    res = average_snapshots(trajectory, profiles=True, progress=ctx.progress, **_pick(cfg, keys))
+    res = average_snapshots(
+        trajectory,
+        taus=list(cfg.taus),
+        samples=cfg.samples,
+        fields=list(cfg.fields),
+        grid=cfg.grid,
+        width=cfg.width,
+        profiles=True,
+        progress=ctx.progress,
+    )
     taus = [r.tau for r in res]
     info = {
         "scene": ctx.scene,
         "units": UNITS,
         "tau": taus,
         "mean_frame_tau": [r.mean_frame_tau for r in res],
-        "samples": cfg["samples"],
-        "kernel_width": cfg["width"],
+        "samples": cfg.samples,
+        "kernel_width": cfg.width,
     }
     fields = write_fields(
         wd / "fields.h5",
@@ -116,7 +143,7 @@ def coarse_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
     return CoarseOutput(
         taus=taus,
         mean_frame_taus=[r.mean_frame_tau for r in res],
-        fields=list(cfg["fields"]),
+        fields=list(cfg.fields),
         frames=[int(r.frames[0]) for r in res],
         fields_file=fields,
         profiles_file=prof,

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,10 +25,46 @@ from ...compare.comparison import (
 )
 from ...compare.reconstruction import FIELDS, ProfileModel
 from ...io import write_json
-from ..results import CTX, Config, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
 
-__all__ = ["CompareOutput", "compare_stage"]
+if TYPE_CHECKING:
+    from ..loader import Scene
+
+__all__ = ["CompareConfig", "CompareOutput", "compare_stage"]
+
+
+@dataclass(frozen=True)
+class CompareConfig:
+    """The TDGL sources compared, the fits (``per_time`` or one global zeta*), Eq. (err)'s
+    mean, the first DEM time of the rates, whether the DEM was seeded, and the
+    reconstruction's wavenumber drift and amplitude scaling."""
+
+    sources: tuple[str, ...]
+    per_time: bool
+    error_mean: str
+    start_tau: float
+    seeded: bool
+    drift: str
+    amplitude_scaling: str
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> CompareConfig:
+        """``[compare]`` for the scene's ``tdgl.sources``."""
+        c = scene.compare
+        return cls(
+            sources=scene.tdgl.sources,
+            per_time=c.scaling == "per_time",
+            error_mean=c.error_mean,
+            start_tau=scene.calibration.start_tau,
+            seeded=scene.dem.initial == "seeded",
+            drift=c.wavenumber_drift,
+            amplitude_scaling=c.amplitude_scaling,
+        )
+
+    def inputs(self) -> tuple[str, ...]:
+        """The DEM's profiles and history, the theory and every TDGL run."""
+        return ("coarse", "history", "theory", *(f"tdgl_{s}" for s in self.sources))
 
 
 @dataclass(frozen=True)
@@ -48,7 +84,9 @@ class CompareOutput(StageOutput):
         return {f"model_{s}_{k}": p for s, d in self.model_files.items() for k, p in d.items()}
 
 
-def compare_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> CompareOutput:
+def compare_stage(
+    cfg: CompareConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+) -> CompareOutput:
     """Rates, scaling fits and Eq. (err) of every TDGL source against the DEM."""
     coarse = inputs["coarse"].value
     profiles = coarse.profiles()
@@ -66,11 +104,11 @@ def compare_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
         h.tau,
         2.0 * np.abs(h.per_replica()[:, :, history.band_mode]),
         noise=noise,
-        start_tau=cfg["start_tau"],
-        projection=h.projection(history.band_mode) if cfg.get("seeded", True) else None,
+        start_tau=cfg.start_tau,
+        projection=h.projection(history.band_mode) if cfg.seeded else None,
     )
     runs: dict[str, TDGLBand | str] = {}
-    for src in cfg["sources"]:
+    for src in cfg.sources:
         t = inputs[f"tdgl_{src}"].value
         if t.skipped:
             runs[src] = t.skipped
@@ -87,9 +125,9 @@ def compare_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
         runs,
         noise=noise,
         until_dem=max(coarse.taus),
-        start_tau=cfg["start_tau"],
-        per_time=cfg["per_time"],
-        error_mean=cfg["error_mean"],
+        start_tau=cfg.start_tau,
+        per_time=cfg.per_time,
+        error_mean=cfg.error_mean,
     )
     write_json(wd / "compare.json", comparison.to_dict())
     files: dict[str, dict[str, Path]] = {}
@@ -101,7 +139,7 @@ def compare_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
     return CompareOutput(comparison, files)
 
 
-def _models(t: Any, theta0: float, cfg: Config) -> Any:
+def _models(t: Any, theta0: float, cfg: CompareConfig) -> Any:
     """``field -> ProfileModel`` of one TDGL run (projections read on first use)."""
     cache: dict[str, Any] = {}
 
@@ -117,8 +155,8 @@ def _models(t: Any, theta0: float, cfg: Config) -> Any:
             cache["coeffs"],
             theta0=theta0,
             field=field,
-            drift=cfg["drift"],
-            amplitude_scaling=cfg["amplitude_scaling"],
+            drift=cfg.drift,
+            amplitude_scaling=cfg.amplitude_scaling,
         )
 
     return model

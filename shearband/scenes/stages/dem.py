@@ -26,21 +26,30 @@ import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ...compare.history import BandHistory, band_history, combine_replicas
-from ..results import CTX, Config, Inputs, StageContext, StageOutput
+from ...modes.series import SERIES_NAME
+from ..results import CTX, Inputs, StageContext, StageOutput
+
+if TYPE_CHECKING:
+    from ..loader import Scene
 
 logger = logging.getLogger(__name__)
 
 __all__ = [
     "DEM_THREADS",
+    "HISTORY_MODES",
+    "SLOW_RATE_MODE",
+    "DemConfig",
     "DemOutput",
+    "HistoryConfig",
     "HistoryOutput",
     "LAYERING_MIN_EVERY",
     "LAYERING_SAMPLES",
+    "SlowRateConfig",
     "SlowRateOutput",
     "dem_stage",
     "history_stage",
@@ -59,6 +68,10 @@ DEM_THREADS = 1
 LAYERING_MIN_EVERY = 2000
 #: Rows of ``modes/layering`` aimed at over a long run (fewer when the run is short).
 LAYERING_SAMPLES = 2000
+#: Highest density mode kept in the band-mode histories (DEM and TDGL).
+HISTORY_MODES = 8
+#: The layering mode whose slow rate the report measures (theory-free, beside the fitted one).
+SLOW_RATE_MODE = 1
 
 
 def layering_every(until_tau: float, eps: float, dt: float) -> int:
@@ -82,6 +95,61 @@ def replica_seed(seed: int, replica: int) -> int:
     if replica == 0:
         return int(seed)
     return int(np.random.SeedSequence([int(seed), int(replica)]).generate_state(1)[0])
+
+
+@dataclass(frozen=True)
+class DemConfig:
+    """What the ``dem`` stage runs: the system, its start, its end and its snapshots.
+
+    Units: ``box_length`` in ``d``, ``k_n``, ``eta_n`` in the paper's units
+    (:class:`~shearband.params.ContactLaw`), ``dt`` in ``2d/U``, times in ``tau``;
+    ``checkpoint_seconds`` wall-clock seconds.  ``group_taus`` are the starts of the
+    snapshot groups (``samples`` frames, ``sample_every`` steps apart); ``observables`` are
+    recorded every ``observables_every`` steps.
+    """
+
+    n: int
+    box_length: float
+    k_n: float
+    eta_n: float
+    dt: float
+    seed: int
+    initial: str
+    seed_amplitude: float
+    seed_mode: int
+    checkpoint_seconds: float
+    replicas: int
+    until_tau: float
+    group_taus: tuple[float, ...]
+    samples: int
+    sample_every: int
+    observables: tuple[str, ...] = ()
+    observables_every: int = 0
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> DemConfig:
+        """The DEM of ``scene`` (``[dem]``, the snapshot groups of ``[compare]``)."""
+        box, law, d, c = scene.box(), scene.contact_law(), scene.dem, scene.compare
+        dt, until = scene.time_step(), scene.until_tau()
+        return cls(
+            n=box.n,
+            box_length=box.L,
+            k_n=law.k_n,
+            eta_n=law.eta_n,
+            dt=dt,
+            seed=d.seed,
+            initial=d.initial,
+            seed_amplitude=d.seed_amplitude,
+            seed_mode=d.seed_mode,
+            checkpoint_seconds=d.checkpoint_seconds,
+            replicas=d.replicas,
+            until_tau=until,
+            group_taus=tuple(scene.group_taus()),
+            samples=c.samples,
+            sample_every=c.sample_every,
+            observables=(SERIES_NAME,),
+            observables_every=layering_every(until, box.eps, dt),
+        )
 
 
 @dataclass(frozen=True)
@@ -114,7 +182,7 @@ def _replica_files(wd: Path, replica: int) -> tuple[Path, Path]:
     return wd / f"trajectory{tail}.h5", wd / f"checkpoint{tail}.npz"
 
 
-def run_replica(cfg: Config, wd: str, replica: int, progress: bool) -> dict[str, float]:
+def run_replica(cfg: DemConfig, wd: str, replica: int, progress: bool) -> dict[str, float]:
     """Run (or resume) replica ``replica`` of the scene's DEM; return its diagnostics.
 
     A module-level function, so that the task farm's spawned workers can call it.
@@ -127,30 +195,30 @@ def run_replica(cfg: Config, wd: str, replica: int, progress: bool) -> dict[str,
         logger.info("resuming the DEM from %s", ck)
         sim = Simulation.resume(ck, progress=progress, threads=DEM_THREADS)
     else:
-        box = ShearBox(cfg["n"], box_length=cfg["box_length"])
-        law = ContactLaw(k_n=cfg["k_n"], eta_n=cfg["eta_n"])
-        seeded = cfg["initial"] == "seeded"
+        box = ShearBox(cfg.n, box_length=cfg.box_length)
+        law = ContactLaw(k_n=cfg.k_n, eta_n=cfg.eta_n)
+        seeded = cfg.initial == "seeded"
         sim = Simulation(
             box,
             law,
-            cfg["dt"],
-            seed=replica_seed(cfg["seed"], replica),
-            initial=cfg["initial"],
-            seed_amplitude=cfg["seed_amplitude"] if seeded else 0.0,
-            seed_mode=cfg["seed_mode"],
+            cfg.dt,
+            seed=replica_seed(cfg.seed, replica),
+            initial=cfg.initial,
+            seed_amplitude=cfg.seed_amplitude if seeded else 0.0,
+            seed_mode=cfg.seed_mode,
             threads=DEM_THREADS,
         )
         sim.run(
-            until_tau=cfg["until_tau"],
-            snapshot_taus=cfg["group_taus"],
-            samples=cfg["samples"],
-            sample_every=cfg["sample_every"],
+            until_tau=cfg.until_tau,
+            snapshot_taus=list(cfg.group_taus),
+            samples=cfg.samples,
+            sample_every=cfg.sample_every,
             path=traj,
             progress=progress,
             checkpoint_path=ck,
-            checkpoint_every_s=cfg["checkpoint_seconds"],
-            observables_every=int(cfg.get("observables_every", 0)),
-            observables=cfg.get("observables"),
+            checkpoint_every_s=cfg.checkpoint_seconds,
+            observables_every=cfg.observables_every,
+            observables=list(cfg.observables) or None,
         )
     return {k: float(v) for k, v in sim.diagnostics().items()}
 
@@ -164,12 +232,12 @@ def _task(kind: str, *args: Any) -> Any:
     return run_replica(*args)
 
 
-def dem_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> DemOutput:
+def dem_stage(cfg: DemConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> DemOutput:
     """Run (or resume) the scene's DEM replicas; snapshots in groups of ``samples`` frames."""
     from ...farm import default_workers, map_tasks
     from ..compilation import cold_families
 
-    n_rep = int(cfg.get("replicas", 1))
+    n_rep = cfg.replicas
     cold = cold_families()
     tasks: list[tuple[Any, ...]] = []
     if cold:
@@ -177,9 +245,7 @@ def dem_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) ->
         if "coarse" in cold:  # on its own worker, beside the DEM
             tasks.append(("warm", "coarse"))
     workers = default_workers(n_rep + len(tasks), ctx.workers)
-    tasks += [
-        ("replica", dict(cfg), str(wd), r, ctx.progress and workers == 1) for r in range(n_rep)
-    ]
+    tasks += [("replica", cfg, str(wd), r, ctx.progress and workers == 1) for r in range(n_rep)]
     if n_rep > 1:
         ctx.say(f"{n_rep} DEM replicas on {workers} worker(s)")
     t0 = time.perf_counter()
@@ -195,7 +261,24 @@ def dem_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) ->
         ctx.say(f"kernels compiled and DEM run in {time.perf_counter() - t0:.1f} s")
     diags = out[len(out) - n_rep :]
     paths = [_replica_files(wd, r)[0] for r in range(n_rep)]
-    return DemOutput(paths[0], list(cfg["group_taus"]), diags[0], paths if n_rep > 1 else None)
+    return DemOutput(paths[0], list(cfg.group_taus), diags[0], paths if n_rep > 1 else None)
+
+
+@dataclass(frozen=True)
+class SlowRateConfig:
+    """The layering mode whose slow rate is measured, and how the DEM started."""
+
+    mode: int
+    seeded: bool
+    seed_mode: int
+    eps: float
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> SlowRateConfig:
+        """Mode :data:`SLOW_RATE_MODE` of the scene's DEM."""
+        d = scene.dem
+        eps = scene.box().eps
+        return cls(SLOW_RATE_MODE, d.initial == "seeded", d.seed_mode, eps)
 
 
 @dataclass(frozen=True)
@@ -207,9 +290,9 @@ class SlowRateOutput(StageOutput):
 
 
 def slow_rate_stage(
-    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+    cfg: SlowRateConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> SlowRateOutput:
-    """The theory-free slow rate of mode ``cfg["mode"]`` of the DEM replicas.
+    """The theory-free slow rate of mode ``cfg.mode`` of the DEM replicas.
 
     A resolved rate has a standard error below
     :data:`~shearband.modes.seeded.RESOLVED_FRACTION` of its size (the seeded estimator's own
@@ -223,26 +306,26 @@ def slow_rate_stage(
     from ...modes.seeded import RESOLVED_FRACTION, rate_resolved
     from ...modes.slow_rate import measured_slow_rate
 
-    mode = int(cfg["mode"])
+    mode = int(cfg.mode)
     paths = inputs["dem"].value.trajectories()
     rec: dict[str, Any] = dict(rate=None, stderr=None, rate_t=None, stderr_t=None, mode=mode)
     rec.update(units="1/tau (tau = eps^2 t); rate_t, stderr_t in 1/(2d/U)", resolved=False)
     rec.update(method=None, n_replicas=len(paths), window_tau=None, note=None)
-    if not cfg["seeded"]:
+    if not cfg.seeded:
         rec["note"] = (
             "not measured: the DEM starts from a random state and the seeded estimator needs "
             "a seeded layer (`shearband modes TRAJ` gives the fluctuation estimate)"
         )
         return SlowRateOutput(rec)
-    if int(cfg["seed_mode"]) != mode:
-        rec["note"] = f"not measured: the DEM seeds mode {cfg['seed_mode']}, not mode {mode}"
+    if int(cfg.seed_mode) != mode:
+        rec["note"] = f"not measured: the DEM seeds mode {cfg.seed_mode}, not mode {mode}"
         return SlowRateOutput(rec)
     try:
         sr = measured_slow_rate(paths, mode)
     except ValueError as exc:
         rec["note"] = f"not resolved: {exc}"
         return SlowRateOutput(rec)
-    eps2 = float(cfg["eps"]) ** 2
+    eps2 = float(cfg.eps) ** 2
     rec.update(
         rate=sr.rate_per_tau, stderr=sr.rate_per_tau_err, rate_t=sr.rate, stderr_t=sr.rate_err
     )
@@ -261,6 +344,19 @@ def slow_rate_stage(
             f"({sr.n_points} samples, {sr.n_replicas} run(s))"
         )
     return SlowRateOutput(rec)
+
+
+@dataclass(frozen=True)
+class HistoryConfig:
+    """The band mode ``m`` and the highest density mode kept."""
+
+    band_mode: int
+    modes: int
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> HistoryConfig:
+        """The scene's seeded mode, modes up to :data:`HISTORY_MODES`."""
+        return cls(band_mode=scene.dem.seed_mode, modes=HISTORY_MODES)
 
 
 @dataclass(frozen=True)
@@ -286,16 +382,18 @@ class HistoryOutput(StageOutput):
         return self.history.noise_level
 
 
-def history_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> HistoryOutput:
+def history_stage(
+    cfg: HistoryConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+) -> HistoryOutput:
     """Density modes ``c_0..c_M`` of every snapshot group of every DEM replica."""
     hists = []
     for path in inputs["dem"].value.trajectories():
         with _band_frames(path) as (heights, groups, taus, L, n):
             hists.append(
-                band_history(heights, groups, taus, box_length=L, modes=cfg["modes"], n_particles=n)
+                band_history(heights, groups, taus, box_length=L, modes=cfg.modes, n_particles=n)
             )
     hist = combine_replicas(hists)
-    return HistoryOutput(hist.save(wd / "history.npz"), int(cfg["band_mode"]))
+    return HistoryOutput(hist.save(wd / "history.npz"), int(cfg.band_mode))
 
 
 @contextlib.contextmanager

@@ -14,19 +14,79 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..results import CTX, Config, Inputs, StageContext, StageOutput
+from ...compare.paper import paper_case
+from ..results import CTX, Inputs, StageContext, StageOutput
 
-__all__ = ["PlotsOutput", "plots_stage", "theta_note"]
+if TYPE_CHECKING:
+    from ..loader import Scene
+
+__all__ = ["FIGURE_INPUTS", "PlotsConfig", "PlotsOutput", "plots_stage", "theta_note"]
+
+#: The stages each figure reads ("tdgl", "reconstruction": those of the primary source).
+FIGURE_INPUTS: dict[str, tuple[str, ...]] = {
+    "fig1_density": ("dem", "coarse", "tdgl", "theory"),
+    "fig2_fields": ("coarse", "tdgl", "theory"),
+    "profiles": ("coarse", "compare"),
+    "errors": ("compare",),
+    "amplitude_history": ("compare", "theory", "history"),
+    "spectrum": ("theory",),  # with the DEM's rate when compare is planned for another figure
+    "movie": ("dem", "reconstruction"),  # outputs.movie
+}
 
 #: What the figures say about the wavenumber of the reconstruction (compare.wavenumber_drift).
 DRIFT_TEXT = {
     "none": r"$q_\zeta = q_c$ (layering band: no drift)",
     "paper": r"$q_\zeta = q_c - \tau$ (as printed)",
 }
+
+
+@dataclass(frozen=True)
+class PlotsConfig:
+    """The figures and their options: resolution, the primary coefficient source (whose TDGL
+    the figures show), the box side ``L`` (``d``), ``nu_0``, the paper's Err case, the
+    wavenumber drift of the reconstruction and whether to write the movie."""
+
+    figures: tuple[str, ...]
+    dpi: int
+    primary: str
+    box_length: float
+    paper_case: str
+    drift: str
+    movie: bool
+    nu0: float
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> PlotsConfig:
+        """``[outputs]`` with the scene's first TDGL source as the primary one."""
+        o, box = scene.outputs, scene.box()
+        return cls(
+            figures=o.figures,
+            dpi=o.dpi,
+            primary=scene.tdgl.sources[0],
+            box_length=box.L,
+            paper_case=paper_case(box.nu0),
+            drift=scene.compare.wavenumber_drift,
+            movie=o.movie,
+            nu0=box.nu0,
+        )
+
+    def inputs(self) -> tuple[str, ...]:
+        """The stages the figures read (:data:`FIGURE_INPUTS`), in first-use order."""
+        primary = {
+            "tdgl": f"tdgl_{self.primary}",
+            "reconstruction": f"reconstruction_{self.primary}",
+        }
+        out: list[str] = []
+        for f in (*self.figures, *(("movie",) if self.movie else ())):
+            for dep in FIGURE_INPUTS[f]:
+                dep = primary.get(dep, dep)
+                if dep not in out:
+                    out.append(dep)
+        return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -63,17 +123,17 @@ def _tdgl_rows(tk: Any, taus: Sequence[float], theta0: float, fields: tuple[str,
     return out
 
 
-def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> PlotsOutput:
-    """Draw the figures listed in ``cfg["figures"]``."""
+def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> PlotsOutput:
+    """Draw the figures listed in ``cfg.figures``."""
     from ... import plots
     from ...compare.paper import PAPER_ERRORS
 
     figdir = wd / "figures"
     figdir.mkdir(exist_ok=True)
     made = []
-    dpi = cfg["dpi"]
-    want = cfg["figures"]
-    primary = cfg["primary"]
+    dpi = cfg.dpi
+    want = cfg.figures
+    primary = cfg.primary
     label = f"TDGL ({primary})"
     coarse = inputs["coarse"].value if "coarse" in inputs else None
     ctaus = coarse.taus if coarse is not None else []
@@ -90,7 +150,7 @@ def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) 
                 figdir / "fig1_density.png",
                 ctaus,
                 pos,
-                cfg["box_length"],
+                cfg.box_length,
                 nu,
                 None if rows is None else rows["nu"],
                 tdgl_label=label,
@@ -115,7 +175,7 @@ def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) 
     if "errors" in want and cmp is not None:
         ours = {f"{s} (per-time)": e for s, e in cmp.err_table.items()}
         ours.update({f"{s} (global)": e for s, e in cmp.err_table_global.items()})
-        paper = PAPER_ERRORS.get(cfg["paper_case"])
+        paper = PAPER_ERRORS.get(cfg.paper_case)
         made.append(plots.errors_figure(figdir / "errors.png", ours, paper, dpi=dpi))
     if "amplitude_history" in want and cmp is not None:
         made.append(_history(cfg, inputs, cmp, theory, figdir, dpi))
@@ -142,7 +202,7 @@ def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) 
                 dpi=dpi,
             )  # fmt: skip
         )
-    if cfg.get("movie"):
+    if cfg.movie:
         made.append(_movie(cfg, inputs, figdir, label))
     return PlotsOutput([str(Path(p).relative_to(wd)) for p in made])
 
@@ -165,7 +225,7 @@ def theta_note(dem_theta: Sequence[np.ndarray], theta0: float) -> str | None:
 
 
 def _profiles(
-    cfg: Config, coarse: Any, cmp: Any, cmp_out: Any, figdir: Path, dpi: int, theta0: float
+    cfg: PlotsConfig, coarse: Any, cmp: Any, cmp_out: Any, figdir: Path, dpi: int, theta0: float
 ) -> Path:
     from ... import plots
 
@@ -180,7 +240,7 @@ def _profiles(
             if f in labels:
                 dem.setdefault(f, {})[t] = (zh, prof.fields[k][f].data, err.fields[k][f].data)
     model = None
-    primary = cfg["primary"]
+    primary = cfg.primary
     ms = cmp_out.model_profiles(primary, "per_time")
     if ms is not None:
         mt = [float(t) for t in ms.times]
@@ -190,7 +250,7 @@ def _profiles(
             for f in dem
             if f in mlabels
         }
-    drift = DRIFT_TEXT.get(cfg["drift"], cfg["drift"])
+    drift = DRIFT_TEXT.get(cfg.drift, cfg.drift)
     note = theta_note([v[1] for v in dem.get("theta", {}).values()], theta0)
     return plots.profiles_figure(
         figdir / "profiles.png", dem, model, cmp.err_table.get(primary),
@@ -200,7 +260,9 @@ def _profiles(
     )  # fmt: skip
 
 
-def _history(cfg: Config, inputs: Inputs, cmp: Any, theory: Any, figdir: Path, dpi: int) -> Path:
+def _history(
+    cfg: PlotsConfig, inputs: Inputs, cmp: Any, theory: Any, figdir: Path, dpi: int
+) -> Path:
     from ... import plots
 
     ah = cmp.amplitude_history
@@ -252,7 +314,7 @@ def _history(cfg: Config, inputs: Inputs, cmp: Any, theory: Any, figdir: Path, d
     )  # fmt: skip
 
 
-def _movie(cfg: Config, inputs: Inputs, figdir: Path, label: str) -> Path:
+def _movie(cfg: PlotsConfig, inputs: Inputs, figdir: Path, label: str) -> Path:
     from ... import plots
     from ...io import open_trajectory
 
@@ -262,14 +324,14 @@ def _movie(cfg: Config, inputs: Inputs, figdir: Path, label: str) -> Path:
         frames = [tr.frame(k, velocities=False) for k in first]
     taus = [float(f.tau) for f in frames]
     tdgl = None
-    rec = inputs.get(f"reconstruction_{cfg['primary']}")
+    rec = inputs.get(f"reconstruction_{cfg.primary}")
     if rec is not None and rec.value.file is not None:
         s = rec.value.fields()
         zeta = s.fields[0].grid.axes_coords[0]
         tdgl = (np.asarray(s.times), zeta, np.stack([fc["nu"].data for fc in s.fields]))
     return plots.density_movie(
-        figdir / "movie.gif", taus, [f.positions for f in frames], cfg["box_length"],
-        cfg["nu0"], tdgl, tdgl_label=label,
+        figdir / "movie.gif", taus, [f.positions for f in frames], cfg.box_length,
+        cfg.nu0, tdgl, tdgl_label=label,
     )  # fmt: skip
 
 

@@ -6,17 +6,98 @@ Collects the coefficient records, the comparison and the statements of
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ... import __version__
 from ...compare import statements
-from ...compare.paper import PAPER_ERRORS, PAPER_FACTORS
+from ...compare.paper import PAPER_ERRORS, PAPER_FACTORS, paper_case
 from ...compare.report import write_report
-from ..results import CTX, Config, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput
 
-__all__ = ["ReportOutput", "report_stage"]
+if TYPE_CHECKING:
+    from ..loader import Scene
+
+__all__ = ["ReportConfig", "ReportOutput", "SystemSummary", "report_stage"]
+
+
+@dataclass(frozen=True)
+class SystemSummary:
+    """The report's ``system``: N, L (d), nu_0, eps, e, dt (2d/U), the DEM's end (tau), its
+    start and the seeded amplitude (0 for a random start)."""
+
+    n: int
+    L: float  # noqa: N815 - the paper's symbol, a report key
+    nu0: float
+    eps: float
+    restitution: float
+    dt: float
+    until_tau: float
+    initial: str
+    seed_amplitude: float
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> SystemSummary:
+        """The DEM system of ``scene``."""
+        box, d = scene.box(), scene.dem
+        seeded = d.initial == "seeded"
+        return cls(
+            n=box.n,
+            L=box.L,
+            nu0=box.nu0,
+            eps=box.eps,
+            restitution=scene.contact_law().restitution,
+            dt=scene.time_step(),
+            until_tau=scene.until_tau(),
+            initial=d.initial,
+            seed_amplitude=d.seed_amplitude if seeded else 0.0,
+        )
+
+
+@dataclass(frozen=True)
+class ReportConfig:
+    """What the report states beside the stages' results: the scene, its system, sources,
+    start, the paper's Err case, Eq. (err)'s mean, the figures and the convention notes."""
+
+    scene: str
+    description: str
+    system: SystemSummary
+    sources: tuple[str, ...]
+    seeded: bool
+    paper_case: str
+    error_mean: str
+    figures: tuple[str, ...]
+    notes: tuple[str, ...]
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> ReportConfig:
+        """The report of ``scene`` (:func:`shearband.compare.statements.convention_notes`)."""
+        c = scene.compare
+        notes = statements.convention_notes(c.wavenumber_drift, c.amplitude_scaling, c.error_mean)
+        return cls(
+            scene=scene.name,
+            description=scene.scene.description,
+            system=SystemSummary.from_scene(scene),
+            sources=scene.tdgl.sources,
+            seeded=scene.dem.initial == "seeded",
+            paper_case=paper_case(scene.box().nu0),
+            error_mean=c.error_mean,
+            figures=scene.outputs.figures,
+            notes=tuple(notes),
+        )
+
+    def inputs(self, closures: bool = False) -> tuple[str, ...]:
+        """The stages the report reads (the reconstructions too: their fields are results)."""
+        out = ["compare", "theory", "dem", "history", "coarse", "slow_rate"]
+        out += [f"tdgl_{s}" for s in self.sources] + [f"reconstruction_{s}" for s in self.sources]
+        out += [
+            k
+            for s, k in (("calibrated", "calibrate"), ("explicit", "explicit"))
+            if s in self.sources
+        ]
+        return (*out, *(("closures",) if closures else ()))
 
 
 @dataclass(frozen=True)
@@ -27,7 +108,9 @@ class ReportOutput(StageOutput):
     report_json: Path
 
 
-def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> ReportOutput:
+def report_stage(
+    cfg: ReportConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+) -> ReportOutput:
     """Write the scene's report from the results of the other stages."""
     from ...tdgl.coefficients import coefficients_of_record  # deferred: py-pde loads on use
 
@@ -40,9 +123,9 @@ def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
         cal = inputs["calibrate"].value.calibration
     if "explicit" in inputs:
         coeffs["explicit"] = inputs["explicit"].value.record
-    notes = list(cfg["notes"])
+    notes = list(cfg.notes)
     equations: dict[str, Any] = {}
-    for s in cfg["sources"]:
+    for s in cfg.sources:
         r = inputs.get(f"tdgl_{s}")
         if r is None:
             continue
@@ -71,7 +154,7 @@ def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
         theory_coeffs = coefficients_of_record(th.record)[0] if th.record is not None else None
         theory_text = statements.theory_statement(
             theory_coeffs,
-            cfg["system"]["nu0"],
+            cfg.system.nu0,
             (ah.get("TDGL (theory)") or {}).get("amplitude"),
         )
     except ValueError as exc:
@@ -84,25 +167,25 @@ def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
         dem,
         by_dissipation,
         {k: v for k, v in ah.items() if k != "DEM"},
-        seeded=cfg["seeded"],
-        scene=cfg["scene"],
+        seeded=cfg.seeded,
+        scene=cfg.scene,
     )
     rep = {
-        "scene": cfg["scene"],
-        "description": cfg["description"],
+        "scene": cfg.scene,
+        "description": cfg.description,
         "version": __version__,
         "answer": answer,
         "summary": answer["summary"],
-        "system": cfg["system"],
+        "system": dataclasses.asdict(cfg.system),
         "regime": th.record["regime"] if th.record else None,
         "theory_by_dissipation": by_dissipation,
         "theory_closures": inputs["closures"].value.table if "closures" in inputs else None,
-        "coefficient_sources": list(cfg["sources"]),
+        "coefficient_sources": list(cfg.sources),
         "coefficients": coeffs,
         "equations": equations,
         "theory_band_statement": theory_text,
         "dem_band_statement": statements.dem_statement(
-            dem["tau"], dem["amplitude"], noise=cmp.noise_level, seeded=cfg["seeded"], history=dem
+            dem["tau"], dem["amplitude"], noise=cmp.noise_level, seeded=cfg.seeded, history=dem
         ),
         "amplitude_history": ah,
         "dem_measured_slow_rate": (
@@ -113,13 +196,13 @@ def report_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
         "err_table_other_mean": cmp.err_table_other_mean,
         "err_table_global": cmp.err_table_global,
         "paper_err": PAPER_ERRORS,
-        "error_mean": cfg["error_mean"],
+        "error_mean": cfg.error_mean,
         "scaling_factors": cmp.scaling_factors,
         "global_scaling_factors": cmp.global_scaling_factors,
         "paper_factors": PAPER_FACTORS,
         "fields": field_entries(inputs, wd.parent.parent),
         "stage_seconds": {k: {"seconds": r.seconds, "cached": r.cached} for k, r in inputs.items()},
-        "figures": [f"figures/{n}.png" for n in cfg["figures"]],
+        "figures": [f"figures/{n}.png" for n in cfg.figures],
         "notes": notes,
     }
     md, js = write_report(wd, rep)

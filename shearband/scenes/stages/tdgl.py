@@ -21,18 +21,91 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..results import CTX, Config, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
+from ..values import SceneError
+from .dem import HISTORY_MODES
 
 if TYPE_CHECKING:
     from ...tdgl.coefficients import TDGLCoefficients
+    from ..loader import Scene
 
 __all__ = [
+    "COEFFICIENT_STAGES",
+    "ReconstructionConfig",
     "ReconstructionOutput",
+    "TDGLConfig",
     "TDGLOutput",
     "reconstruction_stage",
     "tdgl_stage",
 ]
+
+
+#: The stage that gives the coefficients of each source (``tdgl.sources``).
+COEFFICIENT_STAGES = {"theory": "theory", "calibrated": "calibrate", "explicit": "explicit"}
+
+
+@dataclass(frozen=True)
+class TDGLConfig:
+    """One TDGL run: its coefficient stage, the equation, grid, steps, start and records.
+
+    ``dt``, ``until_tau`` and ``snapshot_taus`` in ``tau``; ``grid`` the cells
+    ``(n_xi, n_zeta)``; ``projections`` the number of stored ``Abarbar`` times;
+    ``band_mode`` and ``modes`` the band mode and the highest density mode of the TDGL's
+    band history (the DEM's, :class:`~.dem.HistoryConfig`).
+    """
+
+    coefficients_stage: str
+    order: int
+    dt: float
+    initial: str
+    noise: float
+    seed: int
+    projections: int
+    grid: tuple[int, ...]
+    until_tau: float
+    snapshot_taus: tuple[float, ...]
+    amplitude_scaling: str
+    band_mode: int
+    modes: int
+
+    @classmethod
+    def from_scene(cls, scene: Scene, source: str) -> TDGLConfig:
+        """The run of coefficient source ``source`` of ``tdgl.sources``.
+
+        Raises
+        ------
+        SceneError
+            If ``tdgl.dt`` steps past the times the run records.
+        """
+        from ...tdgl.run import check_dt_resolves  # deferred: py-pde loads on use
+
+        t = scene.tdgl
+        until = scene.tdgl_until_tau()
+        try:
+            check_dt_resolves(t.dt, 0.0, until, np.linspace(0.0, until, t.projections), name="")
+        except ValueError as exc:
+            raise SceneError(str(exc).lstrip(), "tdgl.dt", scene.path) from None
+        return cls(
+            coefficients_stage=COEFFICIENT_STAGES[source],
+            order=t.order,
+            dt=t.dt,
+            initial=t.initial,
+            noise=t.noise,
+            seed=t.seed,
+            projections=t.projections,
+            grid=t.grid,
+            until_tau=until,
+            snapshot_taus=scene.compare.taus,
+            amplitude_scaling=scene.compare.amplitude_scaling,
+            band_mode=scene.dem.seed_mode,
+            modes=HISTORY_MODES,
+        )
+
+    def inputs(self) -> tuple[str, ...]:
+        """The stages the run reads: its coefficients and the DEM start it is demodulated from."""
+        start = {"dem": ("history",), "dem2d": ("coarse",)}.get(self.initial, ())
+        return (self.coefficients_stage, *start)
 
 
 @dataclass(frozen=True)
@@ -98,8 +171,8 @@ class TDGLOutput(StageOutput):
         return {k: v for k, v in files.items() if v is not None}
 
 
-def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> TDGLOutput:
-    """Run the hybrid TDGL with the coefficients of ``cfg["coefficients_stage"]``."""
+def tdgl_stage(cfg: TDGLConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> TDGLOutput:
+    """Run the hybrid TDGL with the coefficients of ``cfg.coefficients_stage``."""
     from ...compare.amplitude import carrier_mode, density_scale, envelope_to_modes
     from ...compare.start import start_amplitude, start_amplitude_from_modes
     from ...tdgl import default_grid
@@ -107,7 +180,7 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
     from ...tdgl.pdes import bounded_order, equation_class
     from ...tdgl.run import collect_solver_warnings, initial_state, run_tdgl
 
-    src = inputs[cfg["coefficients_stage"]].value
+    src = inputs[cfg.coefficients_stage].value
     record = src.record
     if record is None:
         return TDGLOutput(None, skipped=src.skipped or "no coefficients")
@@ -115,7 +188,7 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
         coeffs, record, note = coefficients_of_record(record)
     except ValueError as exc:
         return TDGLOutput(record, skipped=f"not run: {exc}")
-    order, why = bounded_order(coeffs, cfg["order"])
+    order, why = bounded_order(coeffs, cfg.order)
     if order is None:
         ctx.say(f"{why}: this TDGL does not run")
         return TDGLOutput(record, skipped=f"not run: {why}", note=note)
@@ -127,18 +200,18 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
     except ValueError as exc:
         ctx.say(f"not run: {exc}")
         return TDGLOutput(record, skipped=f"not run: {exc}", note=note)
-    nxi, nz = cfg["grid"]
+    nxi, nz = cfg.grid
     grid = default_grid((nxi, nz))
     zeta0 = float(grid.axes_coords[1][0])
     mb = carrier_mode(coeffs)
-    scale = density_scale(coeffs, cfg["amplitude_scaling"])
+    scale = density_scale(coeffs, cfg.amplitude_scaling)
     tau0 = 0.0  # the first snapshot group starts at tau = 0 (its K samples follow it)
-    if cfg["initial"] == "dem":  # the demodulated band of the first snapshot group
+    if cfg.initial == "dem":  # the demodulated band of the first snapshot group
         modes0 = inputs["history"].value.history.modes[0]
         state = start_amplitude_from_modes(
-            modes0, coeffs, shape=(nxi, nz), amplitude_scaling=cfg["amplitude_scaling"]
+            modes0, coeffs, shape=(nxi, nz), amplitude_scaling=cfg.amplitude_scaling
         )
-    elif cfg["initial"] == "dem2d":  # the 2D density of the first compare time, row by row
+    elif cfg.initial == "dem2d":  # the 2D density of the first compare time, row by row
         co = inputs["coarse"].value
         tau0 = float(co.mean_frame_taus[0])
         state = start_amplitude(
@@ -146,25 +219,25 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
             coeffs,
             shape=(nxi, nz),
             tau=tau0,
-            modes=cfg["modes"],
-            amplitude_scaling=cfg["amplitude_scaling"],
+            modes=cfg.modes,
+            amplitude_scaling=cfg.amplitude_scaling,
         )
     else:
-        state = initial_state(grid, "white", cfg["noise"], cfg["seed"])
-    until = cfg["until_tau"]
-    proj = np.linspace(tau0, until, cfg["projections"])
-    snap_times = [t for t in cfg["snapshot_taus"] if tau0 <= t <= until]
+        state = initial_state(grid, "white", cfg.noise, cfg.seed)
+    until = cfg.until_tau
+    proj = np.linspace(tau0, until, cfg.projections)
+    snap_times = [t for t in cfg.snapshot_taus if tau0 <= t <= until]
     with collect_solver_warnings() as log:
         run = run_tdgl(
             coeffs,
             state,
             t_range=(tau0, until),
-            dt=cfg["dt"],
+            dt=cfg.dt,
             order=order,
             statistics_interval=(until - tau0) / 50,
             projection_times=list(proj),
             storage_interrupts=snap_times or until - tau0,
-            guard_interval=cfg["dt"] * 10,
+            guard_interval=cfg.dt * 10,
             progress=ctx.progress,
         )
     storage, stopped = run.storage, run.stopped
@@ -176,9 +249,9 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
     abarbar = np.asarray(p["abarbar"]) if len(p.get("tau", [])) else np.zeros((0, nz))
     ptau = np.asarray(p.get("tau", []), float)
     c = (
-        envelope_to_modes(abarbar, carrier_mode=mb, scale=scale, modes=cfg["modes"], zeta0=zeta0)
+        envelope_to_modes(abarbar, carrier_mode=mb, scale=scale, modes=cfg.modes, zeta0=zeta0)
         if abarbar.size
-        else np.zeros((0, cfg["modes"] + 1))
+        else np.zeros((0, cfg.modes + 1))
     )
     info = {
         "scene": ctx.scene,
@@ -207,7 +280,7 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
             times,
             dict(info, quantity="TDGL amplitude A(xi, zeta) at the compare times", tau=times),
         )
-    band = cfg["band_mode"]
+    band = cfg.band_mode
     return TDGLOutput(
         record,
         order=order,
@@ -219,6 +292,21 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
         projections_file=projections,
         snapshots_file=snapshots,
     )
+
+
+@dataclass(frozen=True)
+class ReconstructionConfig:
+    """The TDGL stage reconstructed, the wavenumber drift and the amplitude scaling."""
+
+    tdgl_stage: str
+    drift: str
+    amplitude_scaling: str
+
+    @classmethod
+    def from_scene(cls, scene: Scene, source: str) -> ReconstructionConfig:
+        """The reconstruction of the run of ``source`` (``compare`` conventions)."""
+        c = scene.compare
+        return cls(f"tdgl_{source}", c.wavenumber_drift, c.amplitude_scaling)
 
 
 @dataclass(frozen=True)
@@ -241,14 +329,14 @@ class ReconstructionOutput(StageOutput):
 
 
 def reconstruction_stage(
-    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+    cfg: ReconstructionConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ReconstructionOutput:
     """Eqs. (tdgl_nu)-(tdgl_th) from the TDGL run's projections."""
     import pde
 
     from ...compare.reconstruction import FIELDS, reconstruct_fields
 
-    t: TDGLOutput = inputs[cfg["tdgl_stage"]].value
+    t: TDGLOutput = inputs[cfg.tdgl_stage].value
     if t.skipped or t.projections_file is None:
         return ReconstructionOutput(None, skipped=t.skipped or "no TDGL projections")
     tau, zeta, abarbar = t.projections()
@@ -264,8 +352,8 @@ def reconstruction_stage(
             float(tk),
             coeffs,
             theta0=theta0,
-            drift=cfg["drift"],
-            amplitude_scaling=cfg["amplitude_scaling"],
+            drift=cfg.drift,
+            amplitude_scaling=cfg.amplitude_scaling,
             theta_convention="cgtm",
         )
         out.append(pde.FieldCollection([pde.ScalarField(zgrid, prof[f], label=f) for f in FIELDS]))
@@ -278,8 +366,8 @@ def reconstruction_stage(
             "units": UNITS,
             "quantity": "phi_TDGL(zeta, tau), Eqs. (tdgl_nu)-(tdgl_th); theta as Eq. (cgtm)",
             "tau": tau,
-            "drift": cfg["drift"],
-            "amplitude_scaling": cfg["amplitude_scaling"],
+            "drift": cfg.drift,
+            "amplitude_scaling": cfg.amplitude_scaling,
         },
     )
     return ReconstructionOutput(path, theta0_cgtm=theory.theta0_cg)

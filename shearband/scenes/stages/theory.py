@@ -15,16 +15,23 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ...io import write_json
-from ..results import CTX, Config, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput
+from ..sections import ExplicitSection
+
+if TYPE_CHECKING:
+    from ..loader import Scene
 
 __all__ = [
+    "CalibrateConfig",
     "CoefficientSource",
+    "ExplicitConfig",
     "SPECTRUM_Q",
+    "TheoryConfig",
     "TheoryOutput",
     "calibrate_stage",
     "explicit_stage",
@@ -36,6 +43,66 @@ SPECTRUM_Q = (0.05, 8 * math.pi, 240)
 
 #: Field order of an explicit eigenvector.
 FIELDS = ("nu", "u", "w", "theta")
+
+
+@dataclass(frozen=True)
+class TheoryConfig:
+    """The stated model: dissipation option, ``nu_0``, restitution ``e`` and ``eps = 2d/L``."""
+
+    dissipation: str
+    nu0: float
+    restitution: float
+    eps: float
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> TheoryConfig:
+        """``theory.dissipation`` at the scene's box and contact law."""
+        box = scene.box()
+        return cls(scene.theory.dissipation, box.nu0, scene.contact_law().restitution, box.eps)
+
+
+@dataclass(frozen=True)
+class CalibrateConfig:
+    """The fit of ``[calibration]``, the equation's ``order`` and the amplitude scaling."""
+
+    order: int
+    amplitude_scaling: str
+    fit: tuple[str, ...]
+    start_tau: float
+    modes: int
+    fit_initial: bool
+    prior_width: float
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> CalibrateConfig:
+        """``[calibration]`` with ``tdgl.order`` and ``compare.amplitude_scaling``."""
+        cal = scene.calibration
+        return cls(
+            order=scene.tdgl.order,
+            amplitude_scaling=scene.compare.amplitude_scaling,
+            fit=cal.fit,
+            start_tau=cal.start_tau,
+            modes=cal.modes,
+            fit_initial=cal.fit_initial,
+            prior_width=cal.prior_width,
+        )
+
+
+@dataclass(frozen=True)
+class ExplicitConfig:
+    """The scene's ``[tdgl.explicit]`` and its ``nu_0``, restitution and ``eps``."""
+
+    explicit: ExplicitSection
+    nu0: float
+    restitution: float
+    eps: float
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> ExplicitConfig:
+        """``[tdgl.explicit]`` at the scene's box and contact law."""
+        box = scene.box()
+        e = scene.contact_law().restitution
+        return cls(scene.tdgl.explicit, box.nu0, e, box.eps)
 
 
 @dataclass(frozen=True)
@@ -102,7 +169,9 @@ class TheoryOutput(CoefficientSource):
             return s["q"], s["sigma"]
 
 
-def theory_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> TheoryOutput:
+def theory_stage(
+    cfg: TheoryConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+) -> TheoryOutput:
     """Coefficients, base temperatures and layering spectrum of the stated model.
 
     The record of the scene's dissipation option drives the TDGL; the other option's
@@ -114,18 +183,18 @@ def theory_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
     from ...theory.base_state import BaseState
     from ...theory.linear import layering_spectrum
 
-    own = cfg["dissipation"]
+    own = cfg.dissipation
     other = "enskog" if own == "paper" else "paper"
     records = {
-        d: compute_coefficients(cfg["nu0"], cfg["restitution"], cfg["eps"], dissipation=d)
+        d: compute_coefficients(cfg.nu0, cfg.restitution, cfg.eps, dissipation=d)
         for d in (own, other)
     }
     rec = records[own]
     full = rec.to_dict()
     write_json(wd / "coefficients.json", rec.to_tdgl_dict())
-    base = BaseState(cfg["nu0"], cfg["restitution"], cfg["eps"], own)
+    base = BaseState(cfg.nu0, cfg.restitution, cfg.eps, own)
     q = np.linspace(*SPECTRUM_Q)
-    other_base = BaseState(cfg["nu0"], cfg["restitution"], cfg["eps"], other)
+    other_base = BaseState(cfg.nu0, cfg.restitution, cfg.eps, other)
     with atomic_output(wd / "spectrum.npz") as tmp, open(tmp, "wb") as fh:
         arrays = {"q": q, "sigma": layering_spectrum(base, q)}
         arrays[f"sigma_{other}"] = layering_spectrum(other_base, q)
@@ -147,12 +216,12 @@ def theory_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
 
 
 def calibrate_stage(
-    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+    cfg: CalibrateConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CoefficientSource:
-    """Fit the TDGL coefficients of ``cfg["fit"]`` that the DEM band-mode history determines.
+    """Fit the TDGL coefficients of ``cfg.fit`` that the DEM band-mode history determines.
 
     :func:`shearband.compare.calibration.calibrate_determined` with a Gaussian prior about the
-    theory values of relative width ``cfg["prior_width"]`` and, with replicas, the noise of
+    theory values of relative width ``cfg.prior_width`` and, with replicas, the noise of
     every mode from their scatter.  Undetermined coefficients stay at their theory values; a
     fit that does not converge, or determines nothing, gives no coefficient set (the TDGL of
     this source does not run, and the stage says why).
@@ -164,33 +233,33 @@ def calibrate_stage(
 
     theory = inputs["theory"].value.record
     history = inputs["history"].value.history
-    keep = history.tau >= cfg["start_tau"] - 1e-12
+    keep = history.tau >= cfg.start_tau - 1e-12
     first = int(np.argmax(keep))
-    taus, modes = history.tau[keep], history.modes[keep, : cfg["modes"] + 1]
+    taus, modes = history.tau[keep], history.modes[keep, : cfg.modes + 1]
     noise = history.mode_noise(first)
     if noise is not None:
-        noise = noise[: cfg["modes"]][None, None, :]
+        noise = noise[: cfg.modes][None, None, :]
     names = ("sigma_c", "D", "beta_bar", "gamma_bar")
     centre = {k: theory[k] for k in names}
-    if cfg["order"] != 5:
+    if cfg.order != 5:
         centre["gamma_bar"] = None
-    fit = [k for k in cfg["fit"] if centre.get(k) is not None]
+    fit = [k for k in cfg.fit if centre.get(k) is not None]
     try:
         coeffs = coefficients_of_record(theory)[0]
         mb = carrier_mode(coeffs)
-        n_grid = max(16, 2 * (cfg["modes"] + mb) + 2)
+        n_grid = max(16, 2 * (cfg.modes + mb) + 2)
         cal = calibrate_determined(
             taus,
             modes,
             fit=fit,
             theory=centre,
-            prior=Prior.relative({k: centre[k] for k in fit}, cfg["prior_width"]),
+            prior=Prior.relative({k: centre[k] for k in fit}, cfg.prior_width),
             carrier_mode=mb,
-            scale=density_scale(coeffs, cfg["amplitude_scaling"]),
+            scale=density_scale(coeffs, cfg.amplitude_scaling),
             noise=noise,
             eps=coeffs.eps,
             n_grid=n_grid,
-            fit_initial=cfg["fit_initial"],
+            fit_initial=cfg.fit_initial,
         )
     except ValueError as exc:
         why = f"not calibrated: {exc}"
@@ -220,24 +289,26 @@ def calibrate_stage(
 
 
 def explicit_stage(
-    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+    cfg: ExplicitConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CoefficientSource:
     """The scene's own coefficients (``[tdgl.explicit]``) as a record."""
     from ...theory.amplitude import classify_regime, record_eigenvector
 
-    ex = cfg["explicit"]
-    eps = cfg["eps"]
-    unit = dict(zip(FIELDS, ex["eigenvector"] or [1.0, 0.0, 0.0, 0.0], strict=True))
-    record = {
-        "sigma_c": ex["sigma_c"],
-        "q_c": ex["q_c"],
-        "D": ex["D"],
-        "beta_bar": ex["beta_bar"],
-        "gamma_bar": ex["gamma_bar"],
+    ex = cfg.explicit
+    eps = cfg.eps
+    if ex.beta_bar is None:  # the loader requires it when "explicit" is a source
+        return CoefficientSource(None, skipped="no coefficients in [tdgl.explicit]")
+    unit = dict(zip(FIELDS, ex.eigenvector or [1.0, 0.0, 0.0, 0.0], strict=True))
+    record: dict[str, Any] = {
+        "sigma_c": ex.sigma_c,
+        "q_c": ex.q_c,
+        "D": ex.D,
+        "beta_bar": ex.beta_bar,
+        "gamma_bar": ex.gamma_bar,
         "eps": eps,
-        "nu0": cfg["nu0"],
-        "restitution": cfg["restitution"],
-        "regime": classify_regime(ex["beta_bar"], ex["gamma_bar"]),
+        "nu0": cfg.nu0,
+        "restitution": cfg.restitution,
+        "regime": classify_regime(ex.beta_bar, ex.gamma_bar),
         "tau_table": [],
         "D1_table": [],
         "D2_table": [],
