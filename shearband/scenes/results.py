@@ -24,7 +24,15 @@ from typing import Any, TypeVar
 
 from .planner import StageResult
 
-__all__ = ["CTX", "Config", "Inputs", "StageContext", "StageOutput"]
+__all__ = [
+    "CTX",
+    "Config",
+    "Inputs",
+    "StageContext",
+    "StageOutput",
+    "input_value",
+    "optional_input",
+]
 
 #: A configuration given as a JSON-safe mapping (the stages that have no dataclass of their
 #: own; its content hash covers it).
@@ -118,3 +126,16 @@ def _decode(hint: Any, value: Any, wd: Path) -> Any:
     if isinstance(hint, type) and callable(from_dict):
         return from_dict(value)
     return value
+
+
+def input_value(inputs: Inputs, name: str, kind: type[T]) -> T:
+    """The typed value of dependency ``name`` (a ``TypeError`` if it is not a ``kind``)."""
+    value = inputs[name].value
+    if not isinstance(value, kind):
+        raise TypeError(f"input {name!r} is a {type(value).__name__}, expected {kind.__name__}")
+    return value
+
+
+def optional_input(inputs: Inputs, name: str, kind: type[T]) -> T | None:
+    """:func:`input_value`, or None if ``name`` is not among the inputs."""
+    return input_value(inputs, name, kind) if name in inputs else None

@@ -54,6 +54,13 @@ class FieldSeries:
     def __len__(self) -> int:
         return len(self.fields)
 
+    def collections(self) -> list[pde.FieldCollection]:
+        """The entries of a file of several fields, as collections (``TypeError`` otherwise)."""
+        out = [f for f in self.fields if isinstance(f, pde.FieldCollection)]
+        if len(out) != len(self.fields):
+            raise TypeError("this storage file holds single fields, not collections")
+        return out
+
 
 def write_fields(
     path: str | Path,

@@ -73,3 +73,16 @@ def test_the_stage_set_follows_the_scene_workflow_not_its_name():
 def test_only_the_results_module_defines_a_class_called_stage_output():
     assert not hasattr(planner, "StageOutput")
     assert planner.RecordedOutput is not StageOutput
+
+
+def test_a_stage_reads_its_inputs_as_their_output_classes(tmp_path):
+    from shearband.scenes import StageResult
+    from shearband.scenes.results import input_value, optional_input
+    from shearband.scenes.stages.dem import DemOutput, HistoryOutput
+
+    dem = DemOutput(tmp_path / "t.h5", [0.0], {"temperature": 1.0})
+    inputs = {"dem": StageResult("dem", dem, tmp_path, "0" * 64, 0.0, False)}
+    assert input_value(inputs, "dem", DemOutput) is dem
+    assert optional_input(inputs, "history", HistoryOutput) is None
+    with pytest.raises(TypeError, match="'dem' is a DemOutput, expected HistoryOutput"):
+        input_value(inputs, "dem", HistoryOutput)

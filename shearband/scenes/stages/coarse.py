@@ -16,8 +16,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..results import CTX, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput, input_value
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
+from .dem import DemOutput
 
 if TYPE_CHECKING:
     from ..loader import Scene
@@ -96,7 +97,7 @@ def coarse_stage(
     """Coarse-grain and sample-average the DEM trajectory around each compare time."""
     from ...coarse.averaging import average_snapshots
 
-    trajectory = inputs["dem"].value.trajectory
+    trajectory = input_value(inputs, "dem", DemOutput).trajectory
     res = average_snapshots(
         trajectory,
         taus=list(cfg.taus),

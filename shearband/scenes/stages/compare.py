@@ -9,7 +9,7 @@ no DEM profile at that time).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -25,8 +25,12 @@ from ...compare.comparison import (
 )
 from ...compare.reconstruction import FIELDS, ProfileModel
 from ...io import write_json
-from ..results import CTX, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput, input_value
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
+from .coarse import CoarseOutput
+from .dem import HistoryOutput
+from .tdgl import TDGLOutput
+from .theory import TheoryOutput
 
 if TYPE_CHECKING:
     from ..loader import Scene
@@ -88,16 +92,16 @@ def compare_stage(
     cfg: CompareConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CompareOutput:
     """Rates, scaling fits and Eq. (err) of every TDGL source against the DEM."""
-    coarse = inputs["coarse"].value
+    coarse = input_value(inputs, "coarse", CoarseOutput)
     profiles = coarse.profiles()
     fields = [f for f in FIELDS if f in coarse.fields]
     zgrid = profiles.fields[0].grid
     zh = zgrid.axes_coords[0]
     data = usable_profiles(
-        coarse.taus, zh, {f: [fc[f].data for fc in profiles.fields] for f in fields}
+        coarse.taus, zh, {f: [fc[f].data for fc in profiles.collections()] for f in fields}
     )
-    theta0 = inputs["theory"].value.theta0
-    history = inputs["history"].value
+    theta0 = input_value(inputs, "theory", TheoryOutput).theta0
+    history = input_value(inputs, "history", HistoryOutput)
     noise = history.noise_level
     h = history.history
     dem = dem_amplitude_history(
@@ -109,7 +113,7 @@ def compare_stage(
     )
     runs: dict[str, TDGLBand | str] = {}
     for src in cfg.sources:
-        t = inputs[f"tdgl_{src}"].value
+        t = input_value(inputs, f"tdgl_{src}", TDGLOutput)
         if t.skipped:
             runs[src] = t.skipped
             continue
@@ -139,7 +143,7 @@ def compare_stage(
     return CompareOutput(comparison, files)
 
 
-def _models(t: Any, theta0: float, cfg: CompareConfig) -> Any:
+def _models(t: TDGLOutput, theta0: float, cfg: CompareConfig) -> Callable[[str], ProfileModel]:
     """``field -> ProfileModel`` of one TDGL run (projections read on first use)."""
     cache: dict[str, Any] = {}
 

@@ -32,7 +32,7 @@ import numpy as np
 
 from ...compare.history import BandHistory, band_history, combine_replicas
 from ...modes.series import SERIES_NAME
-from ..results import CTX, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput, input_value
 
 if TYPE_CHECKING:
     from ..loader import Scene
@@ -307,7 +307,7 @@ def slow_rate_stage(
     from ...modes.slow_rate import measured_slow_rate
 
     mode = int(cfg.mode)
-    paths = inputs["dem"].value.trajectories()
+    paths = input_value(inputs, "dem", DemOutput).trajectories()
     rec: dict[str, Any] = dict(rate=None, stderr=None, rate_t=None, stderr_t=None, mode=mode)
     rec.update(units="1/tau (tau = eps^2 t); rate_t, stderr_t in 1/(2d/U)", resolved=False)
     rec.update(method=None, n_replicas=len(paths), window_tau=None, note=None)
@@ -387,7 +387,7 @@ def history_stage(
 ) -> HistoryOutput:
     """Density modes ``c_0..c_M`` of every snapshot group of every DEM replica."""
     hists = []
-    for path in inputs["dem"].value.trajectories():
+    for path in input_value(inputs, "dem", DemOutput).trajectories():
         with _band_frames(path) as (heights, groups, taus, L, n):
             hists.append(
                 band_history(heights, groups, taus, box_length=L, modes=cfg.modes, n_particles=n)

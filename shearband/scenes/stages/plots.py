@@ -18,8 +18,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ...compare.comparison import Comparison
 from ...compare.paper import paper_case
-from ..results import CTX, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput, input_value, optional_input
+from .coarse import CoarseOutput
+from .compare import CompareOutput
+from .dem import DemOutput, HistoryOutput
+from .tdgl import ReconstructionOutput, TDGLOutput
+from .theory import TheoryOutput
 
 if TYPE_CHECKING:
     from ..loader import Scene
@@ -96,16 +102,18 @@ class PlotsOutput(StageOutput):
     figures: list[str]
 
 
-def _tdgl_rows(tk: Any, taus: Sequence[float], theta0: float, fields: tuple[str, ...]) -> Any:
+def _tdgl_rows(
+    tk: TDGLOutput | None, taus: Sequence[float], theta0: float, fields: tuple[str, ...]
+) -> Any:
     """The TDGL's fields at the compare times (None if a time has no stored snapshot)."""
     from ...compare.reconstruction import reconstruct_fields
 
-    if tk is None or tk.value.skipped:
+    if tk is None or tk.skipped:
         return None
-    snaps = tk.value.snapshots()
+    snaps = tk.snapshots()
     if snaps is None:
         return None
-    coeffs = tk.value.coefficients()
+    coeffs = tk.coefficients()
     st = np.asarray(snaps.times)
     out: dict[str, list[np.ndarray]] = {f: [] for f in fields}
     for t in taus:
@@ -135,16 +143,16 @@ def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
     want = cfg.figures
     primary = cfg.primary
     label = f"TDGL ({primary})"
-    coarse = inputs["coarse"].value if "coarse" in inputs else None
+    coarse = optional_input(inputs, "coarse", CoarseOutput)
     ctaus = coarse.taus if coarse is not None else []
-    fields = coarse.field_series() if coarse is not None else None
-    tk = inputs.get(f"tdgl_{primary}")
-    theory = inputs["theory"].value if "theory" in inputs else None
+    fields = coarse.field_series().collections() if coarse is not None else None
+    tk = optional_input(inputs, f"tdgl_{primary}", TDGLOutput)
+    theory = optional_input(inputs, "theory", TheoryOutput)
     theta0 = theory.theta0 if theory is not None else 0.0
     if "fig1_density" in want and coarse is not None and fields is not None:
         rows = _tdgl_rows(tk, ctaus, theta0, ("nu",))
-        pos = _frame_positions(inputs["dem"].value.trajectory, coarse.frames)
-        nu = [fc["nu"].data for fc in fields.fields]
+        pos = _frame_positions(input_value(inputs, "dem", DemOutput).trajectory, coarse.frames)
+        nu = [fc["nu"].data for fc in fields]
         made.append(
             plots.fig1_density(
                 figdir / "fig1_density.png",
@@ -158,9 +166,9 @@ def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
             )  # fmt: skip
         )
     if "fig2_fields" in want and coarse is not None and fields is not None:
-        labels = [f.label for f in fields.fields[0]]
+        labels = [f.label for f in fields[0]]
         names = tuple(f for f in ("u", "w", "theta") if f in labels)
-        fl = {f: [fc[f].data for fc in fields.fields] for f in names}
+        fl: dict[str, list[np.ndarray]] = {f: [fc[f].data for fc in fields] for f in names}
         if fl:
             rows = _tdgl_rows(tk, ctaus, theta0, names)
             made.append(
@@ -168,9 +176,9 @@ def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
                     figdir / "fig2_fields.png", ctaus, fl, rows, tdgl_label=label, dpi=dpi
                 )
             )
-    cmp_out = inputs["compare"].value if "compare" in inputs else None
+    cmp_out = optional_input(inputs, "compare", CompareOutput)
     cmp = cmp_out.comparison if cmp_out is not None else None
-    if "profiles" in want and cmp is not None and coarse is not None:
+    if "profiles" in want and cmp_out is not None and cmp is not None and coarse is not None:
         made.append(_profiles(cfg, coarse, cmp, cmp_out, figdir, dpi, theta0))
     if "errors" in want and cmp is not None:
         ours = {f"{s} (per-time)": e for s, e in cmp.err_table.items()}
@@ -179,10 +187,11 @@ def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
         made.append(plots.errors_figure(figdir / "errors.png", ours, paper, dpi=dpi))
     if "amplitude_history" in want and cmp is not None:
         made.append(_history(cfg, inputs, cmp, theory, figdir, dpi))
-    if "spectrum" in want and theory is not None:
+    if "spectrum" in want and theory is not None and theory.record is not None:
         q, sigma = theory.spectrum()
         dem = cmp.amplitude_history.get("DEM", {}) if cmp is not None else {}
-        mb = inputs["history"].value.band_mode if "history" in inputs else 1
+        hist = optional_input(inputs, "history", HistoryOutput)
+        mb = hist.band_mode if hist is not None else 1
         measured = None
         if dem.get("rate") is not None and math.isfinite(dem["rate"]):
             err = dem.get("rate_stderr")
@@ -225,28 +234,35 @@ def theta_note(dem_theta: Sequence[np.ndarray], theta0: float) -> str | None:
 
 
 def _profiles(
-    cfg: PlotsConfig, coarse: Any, cmp: Any, cmp_out: Any, figdir: Path, dpi: int, theta0: float
+    cfg: PlotsConfig,
+    coarse: CoarseOutput,
+    cmp: Comparison,
+    cmp_out: CompareOutput,
+    figdir: Path,
+    dpi: int,
+    theta0: float,
 ) -> Path:
     from ... import plots
 
-    prof, err = coarse.profiles(), coarse.profile_errors()
-    zh = prof.fields[0].grid.axes_coords[0]
-    labels = [f.label for f in prof.fields[0]]
+    prof, err = coarse.profiles().collections(), coarse.profile_errors().collections()
+    zh = prof[0].grid.axes_coords[0]
+    labels = [f.label for f in prof[0]]
     dem: dict[str, dict[float, tuple]] = {}
     for k, t in enumerate(coarse.taus):
         if t <= 0:
             continue
         for f in ("nu", "u", "w", "theta"):
             if f in labels:
-                dem.setdefault(f, {})[t] = (zh, prof.fields[k][f].data, err.fields[k][f].data)
+                dem.setdefault(f, {})[t] = (zh, prof[k][f].data, err[k][f].data)
     model = None
     primary = cfg.primary
     ms = cmp_out.model_profiles(primary, "per_time")
     if ms is not None:
         mt = [float(t) for t in ms.times]
-        mlabels = [f.label for f in ms.fields[0]]
+        mc = ms.collections()
+        mlabels = [f.label for f in mc[0]]
         model = {
-            f: {t: (zh, ms.fields[mt.index(t)][f].data) for t in dem[f] if t in mt}
+            f: {t: (zh, mc[mt.index(t)][f].data) for t in dem[f] if t in mt}
             for f in dem
             if f in mlabels
         }
@@ -261,7 +277,12 @@ def _profiles(
 
 
 def _history(
-    cfg: PlotsConfig, inputs: Inputs, cmp: Any, theory: Any, figdir: Path, dpi: int
+    cfg: PlotsConfig,
+    inputs: Inputs,
+    cmp: Comparison,
+    theory: TheoryOutput | None,
+    figdir: Path,
+    dpi: int,
 ) -> Path:
     from ... import plots
 
@@ -273,7 +294,7 @@ def _history(
     tau = np.asarray(dem["tau"])
     if signed:
         series["DEM"] = (tau, np.asarray(dem["projection"]))
-        h = inputs["history"].value if "history" in inputs else None
+        h = optional_input(inputs, "history", HistoryOutput)
         if h is not None and h.history.n_replicas > 1:
             p = h.history.projection(h.band_mode)
             errors["DEM"] = p.std(axis=0, ddof=1) / np.sqrt(p.shape[0])
@@ -294,7 +315,7 @@ def _history(
         fits["DEM"] = (t0, a0, float(dem["rate"]))
     by = (theory.extras or {}).get("by_dissipation") if theory is not None else None
     sig = {d: v["sigma_c"] for d, v in (by or {}).items()} or (
-        theory.record["sigma_c"] if theory is not None else None
+        theory.record["sigma_c"] if theory is not None and theory.record is not None else None
     )
     n_rep = int(dem.get("n_replicas") or 1)
     noise = cmp.noise_level / math.sqrt(n_rep) if signed else cmp.noise_level
@@ -318,17 +339,17 @@ def _movie(cfg: PlotsConfig, inputs: Inputs, figdir: Path, label: str) -> Path:
     from ... import plots
     from ...io import open_trajectory
 
-    with open_trajectory(inputs["dem"].value.trajectory) as tr:
+    with open_trajectory(input_value(inputs, "dem", DemOutput).trajectory) as tr:
         groups = np.asarray(tr.sample_groups)
         first = [int(np.flatnonzero(groups == g)[0]) for g in np.unique(groups)]
         frames = [tr.frame(k, velocities=False) for k in first]
     taus = [float(f.tau) for f in frames]
     tdgl = None
-    rec = inputs.get(f"reconstruction_{cfg.primary}")
-    if rec is not None and rec.value.file is not None:
-        s = rec.value.fields()
+    rec = optional_input(inputs, f"reconstruction_{cfg.primary}", ReconstructionOutput)
+    if rec is not None and rec.file is not None:
+        s = rec.fields()
         zeta = s.fields[0].grid.axes_coords[0]
-        tdgl = (np.asarray(s.times), zeta, np.stack([fc["nu"].data for fc in s.fields]))
+        tdgl = (np.asarray(s.times), zeta, np.stack([fc["nu"].data for fc in s.collections()]))
     return plots.density_movie(
         figdir / "movie.gif", taus, [f.positions for f in frames], cfg.box_length,
         cfg.nu0, tdgl, tdgl_label=label,

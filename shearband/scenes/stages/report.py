@@ -15,7 +15,12 @@ from ... import __version__
 from ...compare import statements
 from ...compare.paper import PAPER_ERRORS, PAPER_FACTORS, paper_case
 from ...compare.report import write_report
-from ..results import CTX, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput, input_value, optional_input
+from .closures import ClosuresOutput
+from .compare import CompareOutput
+from .dem import DemOutput, SlowRateOutput
+from .tdgl import TDGLOutput
+from .theory import CoefficientSource, TheoryOutput
 
 if TYPE_CHECKING:
     from ..loader import Scene
@@ -114,22 +119,22 @@ def report_stage(
     """Write the scene's report from the results of the other stages."""
     from ...tdgl.coefficients import coefficients_of_record  # deferred: py-pde loads on use
 
-    cmp = inputs["compare"].value.comparison
-    th = inputs["theory"].value
+    cmp = input_value(inputs, "compare", CompareOutput).comparison
+    th = input_value(inputs, "theory", TheoryOutput)
     coeffs: dict[str, Any] = {"theory": th.record}
     cal = None
     if "calibrate" in inputs:
-        coeffs["calibrated"] = inputs["calibrate"].value.record
-        cal = inputs["calibrate"].value.calibration
+        calibrated = input_value(inputs, "calibrate", CoefficientSource)
+        coeffs["calibrated"] = calibrated.record
+        cal = calibrated.calibration
     if "explicit" in inputs:
-        coeffs["explicit"] = inputs["explicit"].value.record
+        coeffs["explicit"] = input_value(inputs, "explicit", CoefficientSource).record
     notes = list(cfg.notes)
     equations: dict[str, Any] = {}
     for s in cfg.sources:
-        r = inputs.get(f"tdgl_{s}")
-        if r is None:
+        t = optional_input(inputs, f"tdgl_{s}", TDGLOutput)
+        if t is None:
             continue
-        t = r.value
         equations[s] = t.order
         if t.skipped:
             notes.append(f"TDGL ({s}) did not run: {t.skipped}")
@@ -138,13 +143,13 @@ def report_stage(
         if t.stopped:
             notes.append(f"TDGL ({s}) was stopped: {t.stopped}")
     for src, why in cmp.skipped.items():
-        r = inputs.get(f"tdgl_{src}")
-        if r is None or not r.value.skipped:  # a run that did not happen is noted above
+        run = optional_input(inputs, f"tdgl_{src}", TDGLOutput)
+        if run is None or not run.skipped:  # a run that did not happen is noted above
             notes.append(f"TDGL ({src}) is not in the profile comparison: {why}")
     ah = cmp.amplitude_history
     notes.append(
         statements.temperature_statement(
-            inputs["dem"].value.diagnostics["temperature"],
+            input_value(inputs, "dem", DemOutput).diagnostics["temperature"],
             th.theta0_by_dissipation(),
             (th.extras or {}).get("dissipation") or "paper",
         )
@@ -179,7 +184,9 @@ def report_stage(
         "system": dataclasses.asdict(cfg.system),
         "regime": th.record["regime"] if th.record else None,
         "theory_by_dissipation": by_dissipation,
-        "theory_closures": inputs["closures"].value.table if "closures" in inputs else None,
+        "theory_closures": closures.table
+        if (closures := optional_input(inputs, "closures", ClosuresOutput))
+        else None,
         "coefficient_sources": list(cfg.sources),
         "coefficients": coeffs,
         "equations": equations,
@@ -189,7 +196,7 @@ def report_stage(
         ),
         "amplitude_history": ah,
         "dem_measured_slow_rate": (
-            inputs["slow_rate"].value.measured if "slow_rate" in inputs else None
+            slow.measured if (slow := optional_input(inputs, "slow_rate", SlowRateOutput)) else None
         ),
         "calibration": cal,
         "err_table": cmp.err_table,

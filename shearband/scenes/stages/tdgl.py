@@ -21,10 +21,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..results import CTX, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput, input_value
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
 from ..values import SceneError
-from .dem import HISTORY_MODES
+from .coarse import CoarseOutput
+from .dem import HISTORY_MODES, HistoryOutput
+from .theory import CoefficientSource, TheoryOutput
 
 if TYPE_CHECKING:
     from ...tdgl.coefficients import TDGLCoefficients
@@ -180,7 +182,7 @@ def tdgl_stage(cfg: TDGLConfig, inputs: Inputs, wd: Path, ctx: StageContext = CT
     from ...tdgl.pdes import bounded_order, equation_class
     from ...tdgl.run import collect_solver_warnings, initial_state, run_tdgl
 
-    src = inputs[cfg.coefficients_stage].value
+    src = input_value(inputs, cfg.coefficients_stage, CoefficientSource)
     record = src.record
     if record is None:
         return TDGLOutput(None, skipped=src.skipped or "no coefficients")
@@ -207,15 +209,15 @@ def tdgl_stage(cfg: TDGLConfig, inputs: Inputs, wd: Path, ctx: StageContext = CT
     scale = density_scale(coeffs, cfg.amplitude_scaling)
     tau0 = 0.0  # the first snapshot group starts at tau = 0 (its K samples follow it)
     if cfg.initial == "dem":  # the demodulated band of the first snapshot group
-        modes0 = inputs["history"].value.history.modes[0]
+        modes0 = input_value(inputs, "history", HistoryOutput).history.modes[0]
         state = start_amplitude_from_modes(
             modes0, coeffs, shape=(nxi, nz), amplitude_scaling=cfg.amplitude_scaling
         )
     elif cfg.initial == "dem2d":  # the 2D density of the first compare time, row by row
-        co = inputs["coarse"].value
+        co = input_value(inputs, "coarse", CoarseOutput)
         tau0 = float(co.mean_frame_taus[0])
         state = start_amplitude(
-            co.field_series().fields[0][0],  # nu on the DEM grid
+            co.field_series().collections()[0][0],  # nu on the DEM grid
             coeffs,
             shape=(nxi, nz),
             tau=tau0,
@@ -336,12 +338,12 @@ def reconstruction_stage(
 
     from ...compare.reconstruction import FIELDS, reconstruct_fields
 
-    t: TDGLOutput = inputs[cfg.tdgl_stage].value
+    t = input_value(inputs, cfg.tdgl_stage, TDGLOutput)
     if t.skipped or t.projections_file is None:
         return ReconstructionOutput(None, skipped=t.skipped or "no TDGL projections")
     tau, zeta, abarbar = t.projections()
     coeffs = t.coefficients()
-    theory = inputs["theory"].value
+    theory = input_value(inputs, "theory", TheoryOutput)
     theta0 = theory.theta0
     zgrid = read_fields(t.projections_file).fields[0].grid
     out = []

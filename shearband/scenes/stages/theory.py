@@ -15,15 +15,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
 from ...io import write_json
-from ..results import CTX, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput, input_value
 from ..sections import ExplicitSection
+from .dem import HistoryOutput
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from ..loader import Scene
 
 __all__ = [
@@ -231,8 +234,10 @@ def calibrate_stage(
     from ...tdgl.coefficients import coefficients_of_record
     from ...theory.amplitude import classify_regime
 
-    theory = inputs["theory"].value.record
-    history = inputs["history"].value.history
+    theory = input_value(inputs, "theory", TheoryOutput).record
+    if theory is None:
+        raise RuntimeError("the theory stage gave no coefficient record")
+    history = input_value(inputs, "history", HistoryOutput).history
     keep = history.tau >= cfg.start_tau - 1e-12
     first = int(np.argmax(keep))
     taus, modes = history.tau[keep], history.modes[keep, : cfg.modes + 1]
@@ -249,7 +254,7 @@ def calibrate_stage(
         mb = carrier_mode(coeffs)
         n_grid = max(16, 2 * (cfg.modes + mb) + 2)
         cal = calibrate_determined(
-            taus,
+            cast("Sequence[float]", taus),
             modes,
             fit=fit,
             theory=centre,
