@@ -262,6 +262,15 @@ class FieldSeries:
     def __len__(self) -> int:
         return len(self.fields)
 
+    def collections(self) -> list[pde.FieldCollection]:
+        """The entries of a file of several fields, as collections (``TypeError`` otherwise)."""
+        import pde  # deferred: py-pde loads only when a field file is used
+
+        out = [f for f in self.fields if isinstance(f, pde.FieldCollection)]
+        if len(out) != len(self.fields):
+            raise TypeError("this storage file holds single fields, not collections")
+        return out
+
     @property
     def metadata(self) -> FieldMetadata:
         """The file's :class:`FieldMetadata` (``ValueError`` for a file without one)."""

@@ -9,10 +9,10 @@ no DEM profile at that time).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,10 +25,50 @@ from ...compare.comparison import (
 )
 from ...compare.reconstruction import FIELDS, ProfileModel
 from ...io import write_json
-from ..results import CTX, Config, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput, input_value
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
+from .coarse import CoarseOutput
+from .dem import HistoryOutput
+from .tdgl import TDGLOutput
+from .theory import TheoryOutput
 
-__all__ = ["CompareOutput", "compare_stage"]
+if TYPE_CHECKING:
+    from ..loader import Scene
+
+__all__ = ["CompareConfig", "CompareOutput", "compare_stage"]
+
+
+@dataclass(frozen=True)
+class CompareConfig:
+    """The TDGL sources compared, the fits (``per_time`` or one global zeta*), Eq. (err)'s
+    mean, the first DEM time of the rates, whether the DEM was seeded, and the
+    reconstruction's wavenumber drift and amplitude scaling."""
+
+    sources: tuple[str, ...]
+    per_time: bool
+    error_mean: str
+    start_tau: float
+    seeded: bool
+    drift: str
+    amplitude_scaling: str
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> CompareConfig:
+        """``[compare]`` for the scene's ``tdgl.sources``."""
+        c = scene.compare
+        return cls(
+            sources=scene.tdgl.sources,
+            per_time=c.scaling == "per_time",
+            error_mean=c.error_mean,
+            start_tau=scene.calibration.start_tau,
+            seeded=scene.dem.initial == "seeded",
+            drift=c.wavenumber_drift,
+            amplitude_scaling=c.amplitude_scaling,
+        )
+
+    def inputs(self) -> tuple[str, ...]:
+        """The DEM's profiles and history, the theory and every TDGL run."""
+        return ("coarse", "history", "theory", *(f"tdgl_{s}" for s in self.sources))
 
 
 @dataclass(frozen=True)
@@ -48,30 +88,32 @@ class CompareOutput(StageOutput):
         return {f"model_{s}_{k}": p for s, d in self.model_files.items() for k, p in d.items()}
 
 
-def compare_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> CompareOutput:
+def compare_stage(
+    cfg: CompareConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+) -> CompareOutput:
     """Rates, scaling fits and Eq. (err) of every TDGL source against the DEM."""
-    coarse = inputs["coarse"].value
+    coarse = input_value(inputs, "coarse", CoarseOutput)
     profiles = coarse.profiles()
     fields = [f for f in FIELDS if f in coarse.fields]
     zgrid = profiles.fields[0].grid
     zh = zgrid.axes_coords[0]
     data = usable_profiles(
-        coarse.taus, zh, {f: [fc[f].data for fc in profiles.fields] for f in fields}
+        coarse.taus, zh, {f: [fc[f].data for fc in profiles.collections()] for f in fields}
     )
-    theta0 = inputs["theory"].value.theta0
-    history = inputs["history"].value
+    theta0 = input_value(inputs, "theory", TheoryOutput).theta0
+    history = input_value(inputs, "history", HistoryOutput)
     noise = history.noise_level
     h = history.history
     dem = dem_amplitude_history(
         h.tau,
         2.0 * np.abs(h.per_replica()[:, :, history.band_mode]),
         noise=noise,
-        start_tau=cfg["start_tau"],
-        projection=h.projection(history.band_mode) if cfg.get("seeded", True) else None,
+        start_tau=cfg.start_tau,
+        projection=h.projection(history.band_mode) if cfg.seeded else None,
     )
     runs: dict[str, TDGLBand | str] = {}
-    for src in cfg["sources"]:
-        t = inputs[f"tdgl_{src}"].value
+    for src in cfg.sources:
+        t = input_value(inputs, f"tdgl_{src}", TDGLOutput)
         if t.skipped:
             runs[src] = t.skipped
             continue
@@ -87,9 +129,9 @@ def compare_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
         runs,
         noise=noise,
         until_dem=max(coarse.taus),
-        start_tau=cfg["start_tau"],
-        per_time=cfg["per_time"],
-        error_mean=cfg["error_mean"],
+        start_tau=cfg.start_tau,
+        per_time=cfg.per_time,
+        error_mean=cfg.error_mean,
     )
     write_json(wd / "compare.json", comparison.to_dict())
     files: dict[str, dict[str, Path]] = {}
@@ -101,7 +143,7 @@ def compare_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
     return CompareOutput(comparison, files)
 
 
-def _models(t: Any, theta0: float, cfg: Config) -> Any:
+def _models(t: TDGLOutput, theta0: float, cfg: CompareConfig) -> Callable[[str], ProfileModel]:
     """``field -> ProfileModel`` of one TDGL run (projections read on first use)."""
     cache: dict[str, Any] = {}
 
@@ -117,8 +159,8 @@ def _models(t: Any, theta0: float, cfg: Config) -> Any:
             cache["coeffs"],
             theta0=theta0,
             field=field,
-            drift=cfg["drift"],
-            amplitude_scaling=cfg["amplitude_scaling"],
+            drift=cfg.drift,
+            amplitude_scaling=cfg.amplitude_scaling,
         )
 
     return model

@@ -14,13 +14,34 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..results import CTX, Config, Inputs, StageContext, StageOutput
+from ...compare.comparison import Comparison
+from ...compare.paper import paper_case
+from ..results import CTX, Inputs, StageContext, StageOutput, input_value, optional_input
+from .coarse import CoarseOutput
+from .compare import CompareOutput
+from .dem import DemOutput, HistoryOutput
+from .tdgl import ReconstructionOutput, TDGLOutput
+from .theory import TheoryOutput
 
-__all__ = ["PlotsOutput", "plots_stage", "theta_note"]
+if TYPE_CHECKING:
+    from ..loader import Scene
+
+__all__ = ["FIGURE_INPUTS", "PlotsConfig", "PlotsOutput", "plots_stage", "theta_note"]
+
+#: The stages each figure reads ("tdgl", "reconstruction": those of the primary source).
+FIGURE_INPUTS: dict[str, tuple[str, ...]] = {
+    "fig1_density": ("dem", "coarse", "tdgl", "theory"),
+    "fig2_fields": ("coarse", "tdgl", "theory"),
+    "profiles": ("coarse", "compare"),
+    "errors": ("compare",),
+    "amplitude_history": ("compare", "theory", "history"),
+    "spectrum": ("theory",),  # with the DEM's rate when compare is planned for another figure
+    "movie": ("dem", "reconstruction"),  # outputs.movie
+}
 
 #: What the figures say about the wavenumber of the reconstruction (compare.wavenumber_drift).
 DRIFT_TEXT = {
@@ -30,22 +51,69 @@ DRIFT_TEXT = {
 
 
 @dataclass(frozen=True)
+class PlotsConfig:
+    """The figures and their options: resolution, the primary coefficient source (whose TDGL
+    the figures show), the box side ``L`` (``d``), ``nu_0``, the paper's Err case, the
+    wavenumber drift of the reconstruction and whether to write the movie."""
+
+    figures: tuple[str, ...]
+    dpi: int
+    primary: str
+    box_length: float
+    paper_case: str
+    drift: str
+    movie: bool
+    nu0: float
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> PlotsConfig:
+        """``[outputs]`` with the scene's first TDGL source as the primary one."""
+        o, box = scene.outputs, scene.box()
+        return cls(
+            figures=o.figures,
+            dpi=o.dpi,
+            primary=scene.tdgl.sources[0],
+            box_length=box.L,
+            paper_case=paper_case(box.nu0),
+            drift=scene.compare.wavenumber_drift,
+            movie=o.movie,
+            nu0=box.nu0,
+        )
+
+    def inputs(self) -> tuple[str, ...]:
+        """The stages the figures read (:data:`FIGURE_INPUTS`), in first-use order."""
+        primary = {
+            "tdgl": f"tdgl_{self.primary}",
+            "reconstruction": f"reconstruction_{self.primary}",
+        }
+        out: list[str] = []
+        for f in (*self.figures, *(("movie",) if self.movie else ())):
+            for dep in FIGURE_INPUTS[f]:
+                dep = primary.get(dep, dep)
+                if dep not in out:
+                    out.append(dep)
+        return tuple(out)
+
+
+@dataclass(frozen=True)
 class PlotsOutput(StageOutput):
     """The figures written (paths relative to the stage directory)."""
 
     figures: list[str]
 
 
-def _tdgl_rows(tk: Any, taus: Sequence[float], theta0: float, fields: tuple[str, ...]) -> Any:
+def _tdgl_rows(
+    tk: TDGLOutput | None, taus: Sequence[float], theta0: float, fields: tuple[str, ...]
+) -> Any:
     """The TDGL's fields at the compare times (None if a time has no stored snapshot)."""
     from ...compare.reconstruction import reconstruct_fields
 
-    if tk is None or tk.value.skipped:
+    if tk is None or tk.skipped:
         return None
-    snaps = tk.value.snapshots()
+    snaps = tk.snapshots()
     if snaps is None:
         return None
-    coeffs = tk.value.coefficients()
+    coeffs = tk.coefficients()
     st = np.asarray(snaps.times)
     out: dict[str, list[np.ndarray]] = {f: [] for f in fields}
     for t in taus:
@@ -63,34 +131,34 @@ def _tdgl_rows(tk: Any, taus: Sequence[float], theta0: float, fields: tuple[str,
     return out
 
 
-def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> PlotsOutput:
-    """Draw the figures listed in ``cfg["figures"]``."""
+def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> PlotsOutput:
+    """Draw the figures listed in ``cfg.figures``."""
     from ... import plots
     from ...compare.paper import PAPER_ERRORS
 
     figdir = wd / "figures"
     figdir.mkdir(exist_ok=True)
     made = []
-    dpi = cfg["dpi"]
-    want = cfg["figures"]
-    primary = cfg["primary"]
+    dpi = cfg.dpi
+    want = cfg.figures
+    primary = cfg.primary
     label = f"TDGL ({primary})"
-    coarse = inputs["coarse"].value if "coarse" in inputs else None
+    coarse = optional_input(inputs, "coarse", CoarseOutput)
     ctaus = coarse.taus if coarse is not None else []
-    fields = coarse.field_series() if coarse is not None else None
-    tk = inputs.get(f"tdgl_{primary}")
-    theory = inputs["theory"].value if "theory" in inputs else None
+    fields = coarse.field_series().collections() if coarse is not None else None
+    tk = optional_input(inputs, f"tdgl_{primary}", TDGLOutput)
+    theory = optional_input(inputs, "theory", TheoryOutput)
     theta0 = theory.theta0 if theory is not None else 0.0
     if "fig1_density" in want and coarse is not None and fields is not None:
         rows = _tdgl_rows(tk, ctaus, theta0, ("nu",))
-        pos = _frame_positions(inputs["dem"].value.trajectory, coarse.frames)
-        nu = [fc["nu"].data for fc in fields.fields]
+        pos = _frame_positions(input_value(inputs, "dem", DemOutput).trajectory, coarse.frames)
+        nu = [fc["nu"].data for fc in fields]
         made.append(
             plots.fig1_density(
                 figdir / "fig1_density.png",
                 ctaus,
                 pos,
-                cfg["box_length"],
+                cfg.box_length,
                 nu,
                 None if rows is None else rows["nu"],
                 tdgl_label=label,
@@ -98,9 +166,9 @@ def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) 
             )  # fmt: skip
         )
     if "fig2_fields" in want and coarse is not None and fields is not None:
-        labels = [f.label for f in fields.fields[0]]
+        labels = [f.label for f in fields[0]]
         names = tuple(f for f in ("u", "w", "theta") if f in labels)
-        fl = {f: [fc[f].data for fc in fields.fields] for f in names}
+        fl: dict[str, list[np.ndarray]] = {f: [fc[f].data for fc in fields] for f in names}
         if fl:
             rows = _tdgl_rows(tk, ctaus, theta0, names)
             made.append(
@@ -108,21 +176,22 @@ def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) 
                     figdir / "fig2_fields.png", ctaus, fl, rows, tdgl_label=label, dpi=dpi
                 )
             )
-    cmp_out = inputs["compare"].value if "compare" in inputs else None
+    cmp_out = optional_input(inputs, "compare", CompareOutput)
     cmp = cmp_out.comparison if cmp_out is not None else None
-    if "profiles" in want and cmp is not None and coarse is not None:
+    if "profiles" in want and cmp_out is not None and cmp is not None and coarse is not None:
         made.append(_profiles(cfg, coarse, cmp, cmp_out, figdir, dpi, theta0))
     if "errors" in want and cmp is not None:
         ours = {f"{s} (per-time)": e for s, e in cmp.err_table.items()}
         ours.update({f"{s} (global)": e for s, e in cmp.err_table_global.items()})
-        paper = PAPER_ERRORS.get(cfg["paper_case"])
+        paper = PAPER_ERRORS.get(cfg.paper_case)
         made.append(plots.errors_figure(figdir / "errors.png", ours, paper, dpi=dpi))
     if "amplitude_history" in want and cmp is not None:
         made.append(_history(cfg, inputs, cmp, theory, figdir, dpi))
-    if "spectrum" in want and theory is not None:
+    if "spectrum" in want and theory is not None and theory.record is not None:
         q, sigma = theory.spectrum()
         dem = cmp.amplitude_history.get("DEM", {}) if cmp is not None else {}
-        mb = inputs["history"].value.band_mode if "history" in inputs else 1
+        hist = optional_input(inputs, "history", HistoryOutput)
+        mb = hist.band_mode if hist is not None else 1
         measured = None
         if dem.get("rate") is not None and math.isfinite(dem["rate"]):
             err = dem.get("rate_stderr")
@@ -142,7 +211,7 @@ def plots_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) 
                 dpi=dpi,
             )  # fmt: skip
         )
-    if cfg.get("movie"):
+    if cfg.movie:
         made.append(_movie(cfg, inputs, figdir, label))
     return PlotsOutput([str(Path(p).relative_to(wd)) for p in made])
 
@@ -165,32 +234,39 @@ def theta_note(dem_theta: Sequence[np.ndarray], theta0: float) -> str | None:
 
 
 def _profiles(
-    cfg: Config, coarse: Any, cmp: Any, cmp_out: Any, figdir: Path, dpi: int, theta0: float
+    cfg: PlotsConfig,
+    coarse: CoarseOutput,
+    cmp: Comparison,
+    cmp_out: CompareOutput,
+    figdir: Path,
+    dpi: int,
+    theta0: float,
 ) -> Path:
     from ... import plots
 
-    prof, err = coarse.profiles(), coarse.profile_errors()
-    zh = prof.fields[0].grid.axes_coords[0]
-    labels = [f.label for f in prof.fields[0]]
+    prof, err = coarse.profiles().collections(), coarse.profile_errors().collections()
+    zh = prof[0].grid.axes_coords[0]
+    labels = [f.label for f in prof[0]]
     dem: dict[str, dict[float, tuple]] = {}
     for k, t in enumerate(coarse.taus):
         if t <= 0:
             continue
         for f in ("nu", "u", "w", "theta"):
             if f in labels:
-                dem.setdefault(f, {})[t] = (zh, prof.fields[k][f].data, err.fields[k][f].data)
+                dem.setdefault(f, {})[t] = (zh, prof[k][f].data, err[k][f].data)
     model = None
-    primary = cfg["primary"]
+    primary = cfg.primary
     ms = cmp_out.model_profiles(primary, "per_time")
     if ms is not None:
         mt = [float(t) for t in ms.times]
-        mlabels = [f.label for f in ms.fields[0]]
+        mc = ms.collections()
+        mlabels = [f.label for f in mc[0]]
         model = {
-            f: {t: (zh, ms.fields[mt.index(t)][f].data) for t in dem[f] if t in mt}
+            f: {t: (zh, mc[mt.index(t)][f].data) for t in dem[f] if t in mt}
             for f in dem
             if f in mlabels
         }
-    drift = DRIFT_TEXT.get(cfg["drift"], cfg["drift"])
+    drift = DRIFT_TEXT.get(cfg.drift, cfg.drift)
     note = theta_note([v[1] for v in dem.get("theta", {}).values()], theta0)
     return plots.profiles_figure(
         figdir / "profiles.png", dem, model, cmp.err_table.get(primary),
@@ -200,7 +276,14 @@ def _profiles(
     )  # fmt: skip
 
 
-def _history(cfg: Config, inputs: Inputs, cmp: Any, theory: Any, figdir: Path, dpi: int) -> Path:
+def _history(
+    cfg: PlotsConfig,
+    inputs: Inputs,
+    cmp: Comparison,
+    theory: TheoryOutput | None,
+    figdir: Path,
+    dpi: int,
+) -> Path:
     from ... import plots
 
     ah = cmp.amplitude_history
@@ -211,7 +294,7 @@ def _history(cfg: Config, inputs: Inputs, cmp: Any, theory: Any, figdir: Path, d
     tau = np.asarray(dem["tau"])
     if signed:
         series["DEM"] = (tau, np.asarray(dem["projection"]))
-        h = inputs["history"].value if "history" in inputs else None
+        h = optional_input(inputs, "history", HistoryOutput)
         if h is not None and h.history.n_replicas > 1:
             p = h.history.projection(h.band_mode)
             errors["DEM"] = p.std(axis=0, ddof=1) / np.sqrt(p.shape[0])
@@ -232,7 +315,7 @@ def _history(cfg: Config, inputs: Inputs, cmp: Any, theory: Any, figdir: Path, d
         fits["DEM"] = (t0, a0, float(dem["rate"]))
     by = (theory.extras or {}).get("by_dissipation") if theory is not None else None
     sig = {d: v["sigma_c"] for d, v in (by or {}).items()} or (
-        theory.record["sigma_c"] if theory is not None else None
+        theory.record["sigma_c"] if theory is not None and theory.record is not None else None
     )
     n_rep = int(dem.get("n_replicas") or 1)
     noise = cmp.noise_level / math.sqrt(n_rep) if signed else cmp.noise_level
@@ -252,24 +335,24 @@ def _history(cfg: Config, inputs: Inputs, cmp: Any, theory: Any, figdir: Path, d
     )  # fmt: skip
 
 
-def _movie(cfg: Config, inputs: Inputs, figdir: Path, label: str) -> Path:
+def _movie(cfg: PlotsConfig, inputs: Inputs, figdir: Path, label: str) -> Path:
     from ... import plots
     from ...io import open_trajectory
 
-    with open_trajectory(inputs["dem"].value.trajectory) as tr:
+    with open_trajectory(input_value(inputs, "dem", DemOutput).trajectory) as tr:
         groups = np.asarray(tr.sample_groups)
         first = [int(np.flatnonzero(groups == g)[0]) for g in np.unique(groups)]
         frames = [tr.frame(k, velocities=False) for k in first]
     taus = [float(f.tau) for f in frames]
     tdgl = None
-    rec = inputs.get(f"reconstruction_{cfg['primary']}")
-    if rec is not None and rec.value.file is not None:
-        s = rec.value.fields()
+    rec = optional_input(inputs, f"reconstruction_{cfg.primary}", ReconstructionOutput)
+    if rec is not None and rec.file is not None:
+        s = rec.fields()
         zeta = s.fields[0].grid.axes_coords[0]
-        tdgl = (np.asarray(s.times), zeta, np.stack([fc["nu"].data for fc in s.fields]))
+        tdgl = (np.asarray(s.times), zeta, np.stack([fc["nu"].data for fc in s.collections()]))
     return plots.density_movie(
-        figdir / "movie.gif", taus, [f.positions for f in frames], cfg["box_length"],
-        cfg["nu0"], tdgl, tdgl_label=label,
+        figdir / "movie.gif", taus, [f.positions for f in frames], cfg.box_length,
+        cfg.nu0, tdgl, tdgl_label=label,
     )  # fmt: skip
 
 

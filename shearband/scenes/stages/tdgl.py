@@ -15,30 +15,99 @@ Eq. (cgtm) convention).
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..results import CTX, Config, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput, input_value
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
-from .coefficients import coefficients_of
+from ..values import SceneError
+from .coarse import CoarseOutput
+from .dem import HISTORY_MODES, HistoryOutput
+from .theory import CoefficientSource, TheoryOutput
 
 if TYPE_CHECKING:
-    import pde
-
     from ...tdgl.coefficients import TDGLCoefficients
+    from ..loader import Scene
 
 __all__ = [
+    "COEFFICIENT_STAGES",
+    "ReconstructionConfig",
     "ReconstructionOutput",
+    "TDGLConfig",
     "TDGLOutput",
-    "bounded_order",
     "reconstruction_stage",
     "tdgl_stage",
 ]
+
+
+#: The stage that gives the coefficients of each source (``tdgl.sources``).
+COEFFICIENT_STAGES = {"theory": "theory", "calibrated": "calibrate", "explicit": "explicit"}
+
+
+@dataclass(frozen=True)
+class TDGLConfig:
+    """One TDGL run: its coefficient stage, the equation, grid, steps, start and records.
+
+    ``dt``, ``until_tau`` and ``snapshot_taus`` in ``tau``; ``grid`` the cells
+    ``(n_xi, n_zeta)``; ``projections`` the number of stored ``Abarbar`` times;
+    ``band_mode`` and ``modes`` the band mode and the highest density mode of the TDGL's
+    band history (the DEM's, :class:`~.dem.HistoryConfig`).
+    """
+
+    coefficients_stage: str
+    order: int
+    dt: float
+    initial: str
+    noise: float
+    seed: int
+    projections: int
+    grid: tuple[int, ...]
+    until_tau: float
+    snapshot_taus: tuple[float, ...]
+    amplitude_scaling: str
+    band_mode: int
+    modes: int
+
+    @classmethod
+    def from_scene(cls, scene: Scene, source: str) -> TDGLConfig:
+        """The run of coefficient source ``source`` of ``tdgl.sources``.
+
+        Raises
+        ------
+        SceneError
+            If ``tdgl.dt`` steps past the times the run records.
+        """
+        from ...tdgl.run import check_dt_resolves  # deferred: py-pde loads on use
+
+        t = scene.tdgl
+        until = scene.tdgl_until_tau()
+        try:
+            check_dt_resolves(t.dt, 0.0, until, np.linspace(0.0, until, t.projections), name="")
+        except ValueError as exc:
+            raise SceneError(str(exc).lstrip(), "tdgl.dt", scene.path) from None
+        return cls(
+            coefficients_stage=COEFFICIENT_STAGES[source],
+            order=t.order,
+            dt=t.dt,
+            initial=t.initial,
+            noise=t.noise,
+            seed=t.seed,
+            projections=t.projections,
+            grid=t.grid,
+            until_tau=until,
+            snapshot_taus=scene.compare.taus,
+            amplitude_scaling=scene.compare.amplitude_scaling,
+            band_mode=scene.dem.seed_mode,
+            modes=HISTORY_MODES,
+        )
+
+    def inputs(self) -> tuple[str, ...]:
+        """The stages the run reads: its coefficients and the DEM start it is demodulated from."""
+        start = {"dem": ("history",), "dem2d": ("coarse",)}.get(self.initial, ())
+        return (self.coefficients_stage, *start)
 
 
 @dataclass(frozen=True)
@@ -82,7 +151,9 @@ class TDGLOutput(StageOutput):
         """The coefficients the run used."""
         if self.record is None:
             raise ValueError(f"the TDGL did not run: {self.skipped}")
-        return coefficients_of(self.record)[0]
+        from ...tdgl.coefficients import coefficients_of_record  # deferred: py-pde loads on use
+
+        return coefficients_of_record(self.record)[0]
 
     def projections(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(tau, zeta, abarbar)``: times, zeta grid and ``Abarbar`` (shape (T, n))."""
@@ -102,22 +173,24 @@ class TDGLOutput(StageOutput):
         return {k: v for k, v in files.items() if v is not None}
 
 
-def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> TDGLOutput:
-    """Run the hybrid TDGL with the coefficients of ``cfg["coefficients_stage"]``."""
+def tdgl_stage(cfg: TDGLConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> TDGLOutput:
+    """Run the hybrid TDGL with the coefficients of ``cfg.coefficients_stage``."""
     from ...compare.amplitude import carrier_mode, density_scale, envelope_to_modes
+    from ...compare.start import start_amplitude, start_amplitude_from_modes
     from ...tdgl import default_grid
-    from ...tdgl.pdes import equation_class
-    from ...tdgl.run import run_tdgl
+    from ...tdgl.coefficients import coefficients_of_record
+    from ...tdgl.pdes import bounded_order, equation_class
+    from ...tdgl.run import collect_solver_warnings, initial_state, run_tdgl
 
-    src = inputs[cfg["coefficients_stage"]].value
+    src = input_value(inputs, cfg.coefficients_stage, CoefficientSource)
     record = src.record
     if record is None:
         return TDGLOutput(None, skipped=src.skipped or "no coefficients")
     try:
-        coeffs, record, note = coefficients_of(record)
+        coeffs, record, note = coefficients_of_record(record)
     except ValueError as exc:
         return TDGLOutput(record, skipped=f"not run: {exc}")
-    order, why = bounded_order(coeffs, cfg["order"])
+    order, why = bounded_order(coeffs, cfg.order)
     if order is None:
         ctx.say(f"{why}: this TDGL does not run")
         return TDGLOutput(record, skipped=f"not run: {why}", note=note)
@@ -129,42 +202,44 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
     except ValueError as exc:
         ctx.say(f"not run: {exc}")
         return TDGLOutput(record, skipped=f"not run: {exc}", note=note)
-    nxi, nz = cfg["grid"]
+    nxi, nz = cfg.grid
     grid = default_grid((nxi, nz))
     zeta0 = float(grid.axes_coords[1][0])
     mb = carrier_mode(coeffs)
-    scale = density_scale(coeffs, cfg["amplitude_scaling"])
+    scale = density_scale(coeffs, cfg.amplitude_scaling)
     tau0 = 0.0  # the first snapshot group starts at tau = 0 (its K samples follow it)
-    dem_modes = inputs["history"].value.history.modes[0] if cfg["initial"] == "dem" else None
-    dem_field = None
-    if cfg["initial"] == "dem2d":
-        co = inputs["coarse"].value
+    if cfg.initial == "dem":  # the demodulated band of the first snapshot group
+        modes0 = input_value(inputs, "history", HistoryOutput).history.modes[0]
+        state = start_amplitude_from_modes(
+            modes0, coeffs, shape=(nxi, nz), amplitude_scaling=cfg.amplitude_scaling
+        )
+    elif cfg.initial == "dem2d":  # the 2D density of the first compare time, row by row
+        co = input_value(inputs, "coarse", CoarseOutput)
         tau0 = float(co.mean_frame_taus[0])
-        dem_field = co.field_series().fields[0][0]  # nu on the DEM grid, first compare time
-    state = _initial_state(
-        grid,
-        cfg,
-        dem_modes,
-        carrier_mode=mb,
-        scale=scale,
-        dem_field=dem_field,
-        coeffs=coeffs,
-        tau0=tau0,
-    )
-    until = cfg["until_tau"]
-    proj = np.linspace(tau0, until, cfg["projections"])
-    snap_times = [t for t in cfg["snapshot_taus"] if tau0 <= t <= until]
-    with _solver_log() as log:
+        state = start_amplitude(
+            co.field_series().collections()[0][0],  # nu on the DEM grid
+            coeffs,
+            shape=(nxi, nz),
+            tau=tau0,
+            modes=cfg.modes,
+            amplitude_scaling=cfg.amplitude_scaling,
+        )
+    else:
+        state = initial_state(grid, "white", cfg.noise, cfg.seed)
+    until = cfg.until_tau
+    proj = np.linspace(tau0, until, cfg.projections)
+    snap_times = [t for t in cfg.snapshot_taus if tau0 <= t <= until]
+    with collect_solver_warnings() as log:
         run = run_tdgl(
             coeffs,
             state,
             t_range=(tau0, until),
-            dt=cfg["dt"],
+            dt=cfg.dt,
             order=order,
             statistics_interval=(until - tau0) / 50,
             projection_times=list(proj),
             storage_interrupts=snap_times or until - tau0,
-            guard_interval=cfg["dt"] * 10,
+            guard_interval=cfg.dt * 10,
             progress=ctx.progress,
         )
     storage, stopped = run.storage, run.stopped
@@ -176,9 +251,9 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
     abarbar = np.asarray(p["abarbar"]) if len(p.get("tau", [])) else np.zeros((0, nz))
     ptau = np.asarray(p.get("tau", []), float)
     c = (
-        envelope_to_modes(abarbar, carrier_mode=mb, scale=scale, modes=cfg["modes"], zeta0=zeta0)
+        envelope_to_modes(abarbar, carrier_mode=mb, scale=scale, modes=cfg.modes, zeta0=zeta0)
         if abarbar.size
-        else np.zeros((0, cfg["modes"] + 1))
+        else np.zeros((0, cfg.modes + 1))
     )
     info = {
         "scene": ctx.scene,
@@ -207,7 +282,7 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
             times,
             dict(info, quantity="TDGL amplitude A(xi, zeta) at the compare times", tau=times),
         )
-    band = cfg["band_mode"]
+    band = cfg.band_mode
     return TDGLOutput(
         record,
         order=order,
@@ -221,127 +296,19 @@ def tdgl_stage(cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -
     )
 
 
-def bounded_order(coefficients: TDGLCoefficients, order: int) -> tuple[int | None, str | None]:
-    """The equation to run: the scene's ``order`` if bounded, else the regime's, else none.
+@dataclass(frozen=True)
+class ReconstructionConfig:
+    """The TDGL stage reconstructed, the wavenumber drift and the amplitude scaling."""
 
-    The cubic (Eq. hybrid_GL3_red) is bounded for ``beta_bar < 0``; the quintic (Eq.
-    hybrid_GL5_red) for ``gamma_bar < 0``.  With ``beta_bar > 0`` and ``gamma_bar < 0``
-    (subcritical) the quintic runs in place of a requested cubic; with ``beta_bar < 0`` and
-    ``gamma_bar >= 0`` (or none) the cubic runs in place of a requested quintic; with both
-    positive no equation is bounded.
+    tdgl_stage: str
+    drift: str
+    amplitude_scaling: str
 
-    Returns
-    -------
-    (int or None, str or None)
-        The order and a one-line note when it is not ``order`` (or the reason for None).
-    """
-    beta = complex(coefficients.beta_bar).real
-    g = coefficients.gamma_bar
-    gamma = None if g is None else complex(g).real
-    cubic_ok = beta < 0
-    quintic_ok = gamma is not None and gamma < 0
-    if order == 3 and cubic_ok or order == 5 and quintic_ok:
-        return order, None
-    if order == 3 and quintic_ok:
-        return 5, (
-            f"the cubic (paper's Eq. hybrid_GL3_red) is unbounded with beta_bar = {beta:.4g} > "
-            f"0; the theory's regime (subcritical, gamma_bar = {gamma:.4g} < 0) calls for the "
-            "quintic, Eq. (hybrid_GL5_red), which runs instead"
-        )
-    if order == 5 and cubic_ok:
-        what = "has no gamma_bar" if gamma is None else f"has gamma_bar = {gamma:.4g} >= 0"
-        return 3, (
-            f"the quintic {what}; with beta_bar = {beta:.4g} < 0 (supercritical) the cubic, "
-            "Eq. (hybrid_GL3_red), runs instead"
-        )
-    gtxt = "none" if gamma is None else f"{gamma:.4g}"
-    return None, (
-        f"no bounded equation: beta_bar = {beta:.4g} >= 0 and gamma_bar = {gtxt} (the cubic "
-        "needs beta_bar < 0, the quintic gamma_bar < 0)"
-    )
-
-
-@contextlib.contextmanager
-def _solver_log() -> Iterator[list[str]]:
-    """Collect py-pde's solver warnings (e.g. "Simulation aborted") instead of printing them.
-
-    The stage reports a stopped run itself, in one line and in the report.
-    """
-    import logging
-
-    messages: list[str] = []
-
-    class _Collect(logging.Handler):
-        def emit(self, record: logging.LogRecord) -> None:
-            messages.append(record.getMessage())
-
-    from pde.solvers import controller
-
-    logger = getattr(controller, "_logger", None)  # py-pde's "pde.solvers.controller"
-    if not isinstance(logger, logging.Logger):  # pragma: no cover - another py-pde layout
-        yield messages
-        return
-    handler = _Collect(logging.WARNING)
-    old = logger.propagate
-    logger.addHandler(handler)
-    logger.propagate = False
-    try:
-        yield messages
-    finally:
-        logger.removeHandler(handler)
-        logger.propagate = old
-
-
-def _initial_state(
-    grid: Any,
-    cfg: Mapping[str, Any],
-    dem_modes: np.ndarray | None,
-    *,
-    carrier_mode: int,
-    scale: complex,
-    dem_field: Any = None,
-    coeffs: Any = None,
-    tau0: float = 0.0,
-) -> pde.ScalarField:
-    """The start of the run: the DEM's demodulated band, or complex noise.
-
-    ``dem_modes`` (``initial = "dem"``): the x-averaged density modes, an xi-uniform
-    envelope.  ``dem_field`` (``initial = "dem2d"``): the 2D coarse-grained density on the
-    DEM grid ``[0, L]^2`` at ``tau0``; it is put on the slow grid
-    (:func:`~shearband.tdgl.frames.to_slow_grid`, resampled to the TDGL grid), demodulated
-    row by row along zeta (the same :func:`~shearband.compare.amplitude.modes_to_envelope`
-    as for ``"dem"``) and, with a Lees-Edwards operator, mapped to the sheared frame at
-    ``tau0`` (:func:`~shearband.tdgl.frames.to_sheared_frame`).
-    """
-    import pde
-
-    from ...compare.amplitude import modes_to_envelope, profile_modes
-
-    nxi, nz = grid.shape
-    if dem_field is not None:
-        from ...tdgl.frames import to_sheared_frame, to_slow_grid
-
-        slow = to_slow_grid(dem_field, coeffs.eps, shape=(nxi, nz))
-        rho = np.asarray(slow.data, dtype=float) / float(coeffs.nu0)
-        zeta = slow.grid.axes_coords[1]
-        c = profile_modes(zeta, rho, cfg["modes"])
-        env = modes_to_envelope(
-            c, carrier_mode=carrier_mode, scale=scale, n=nz, zeta0=float(zeta[0])
-        )
-        state = pde.ScalarField(grid, np.asarray(env, dtype=complex), dtype=complex)
-        if coeffs.kelvin != "none":
-            state = to_sheared_frame(state, tau0, coeffs.eps)
-        return state
-    if dem_modes is not None:
-        zeta0 = float(grid.axes_coords[1][0])
-        env = modes_to_envelope(
-            dem_modes, carrier_mode=carrier_mode, scale=scale, n=nz, zeta0=zeta0
-        )
-        data = np.broadcast_to(env[None, :], (nxi, nz)).astype(complex)
-        return pde.ScalarField(grid, data, dtype=complex)
-    from ...tdgl.run import initial_state
-
-    return initial_state(grid, "white", cfg["noise"], cfg["seed"])
+    @classmethod
+    def from_scene(cls, scene: Scene, source: str) -> ReconstructionConfig:
+        """The reconstruction of the run of ``source`` (``compare`` conventions)."""
+        c = scene.compare
+        return cls(f"tdgl_{source}", c.wavenumber_drift, c.amplitude_scaling)
 
 
 @dataclass(frozen=True)
@@ -364,19 +331,20 @@ class ReconstructionOutput(StageOutput):
 
 
 def reconstruction_stage(
-    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+    cfg: ReconstructionConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ReconstructionOutput:
     """Eqs. (tdgl_nu)-(tdgl_th) from the TDGL run's projections."""
     import pde
 
     from ...compare.reconstruction import FIELDS, reconstruct_fields
 
-    t: TDGLOutput = inputs[cfg["tdgl_stage"]].value
+    t = input_value(inputs, cfg.tdgl_stage, TDGLOutput)
     if t.skipped or t.projections_file is None:
         return ReconstructionOutput(None, skipped=t.skipped or "no TDGL projections")
     tau, zeta, abarbar = t.projections()
     coeffs = t.coefficients()
-    theta0 = inputs["theory"].value.theta0
+    theory = input_value(inputs, "theory", TheoryOutput)
+    theta0 = theory.theta0
     zgrid = read_fields(t.projections_file).fields[0].grid
     out = []
     for k, tk in enumerate(tau):
@@ -386,8 +354,8 @@ def reconstruction_stage(
             float(tk),
             coeffs,
             theta0=theta0,
-            drift=cfg["drift"],
-            amplitude_scaling=cfg["amplitude_scaling"],
+            drift=cfg.drift,
+            amplitude_scaling=cfg.amplitude_scaling,
             theta_convention="cgtm",
         )
         out.append(pde.FieldCollection([pde.ScalarField(zgrid, prof[f], label=f) for f in FIELDS]))
@@ -400,8 +368,8 @@ def reconstruction_stage(
             "units": UNITS,
             "quantity": "phi_TDGL(zeta, tau), Eqs. (tdgl_nu)-(tdgl_th); theta as Eq. (cgtm)",
             "tau": tau,
-            "drift": cfg["drift"],
-            "amplitude_scaling": cfg["amplitude_scaling"],
+            "drift": cfg.drift,
+            "amplitude_scaling": cfg.amplitude_scaling,
         },
     )
-    return ReconstructionOutput(path, theta0_cgtm=0.5 * theta0)
+    return ReconstructionOutput(path, theta0_cgtm=theory.theta0_cg)
