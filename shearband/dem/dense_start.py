@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from .initial import DEFAULT_NOISE, initial_velocities
+from .initial import DEFAULT_NOISE, initial_velocities, periodic_overlap
 
 logger = logging.getLogger(__name__)
 
@@ -195,17 +195,7 @@ def _mc_melt(x, y, L, sweeps, step, adapt_sweeps, seed):  # pragma: no cover - c
                         j = cells[cc, k]
                         if j == p:
                             continue
-                        dx = xn - x[j]
-                        dy = yn - y[j]
-                        if dx > half:
-                            dx -= L
-                        elif dx < -half:
-                            dx += L
-                        if dy > half:
-                            dy -= L
-                        elif dy < -half:
-                            dy += L
-                        if dx * dx + dy * dy < 1.0:
+                        if periodic_overlap(xn - x[j], yn - y[j], L, half):
                             ok = False
                             break
                     if not ok:

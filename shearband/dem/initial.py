@@ -43,6 +43,24 @@ MAX_INSERTION_FRACTION: float = 0.52
 DEFAULT_NOISE: float = 0.05
 
 
+@njit(cache=True, inline="always")
+def periodic_overlap(dx, dy, L, half):
+    """Whether two unit disks at separation ``(dx, dy)`` overlap in the periodic ``L x L`` box.
+
+    The separation (units ``d``, each component within one box side) is folded once to its
+    minimum image (``half = L / 2``); the disks overlap if it is shorter than ``d``.
+    """
+    if dx > half:
+        dx -= L
+    elif dx < -half:
+        dx += L
+    if dy > half:
+        dy -= L
+    elif dy < -half:
+        dy += L
+    return dx * dx + dy * dy < 1.0
+
+
 @njit(cache=True)
 def _insert_disks(n, L, strip_of_disk, strip_lo, strip_hi, amp, mode, seed, max_attempts):
     """Random sequential insertion of ``n`` unit disks; returns (x, y, number placed)."""
@@ -80,17 +98,7 @@ def _insert_disks(n, L, strip_of_disk, strip_lo, strip_hi, amp, mode, seed, max_
                     col = (cx + ddx) % nc
                     j = head[row * nc + col]
                     while j >= 0:
-                        dx = xi - x[j]
-                        dy = yi - y[j]
-                        if dx > half:
-                            dx -= L
-                        elif dx < -half:
-                            dx += L
-                        if dy > half:
-                            dy -= L
-                        elif dy < -half:
-                            dy += L
-                        if dx * dx + dy * dy < 1.0:
+                        if periodic_overlap(xi - x[j], yi - y[j], L, half):
                             ok = False
                             break
                         j = nxt[j]
