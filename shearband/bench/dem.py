@@ -399,7 +399,29 @@ def _ratio_summary(records: list[dict[str, Any]]) -> str:
     ]
     if not parts:
         return "2 threads / 1 thread: not measured (one thread available)"
-    return "2 threads / 1 thread at nu_0 = 0.18 (median of the paired rounds): " + ", ".join(parts)
+    line = "2 threads / 1 thread at nu_0 = 0.18 (median of the paired rounds): " + ", ".join(parts)
+    pays = parallel_pays_from(records)
+    if pays is not None:
+        line += f"; the parallel kernel paid at every benchmarked N >= {pays}"
+    return line
+
+
+def parallel_pays_from(records: list[dict[str, Any]]) -> int | None:
+    """Smallest benchmarked N from which every 2-thread parallel-kernel ratio is >= 1.
+
+    Only records whose 2-thread row ran the parallel kernel count (``--raw``, or sizes from
+    :data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` on), at every area fraction.  None if
+    no such record exists or the ratio is below 1 at the largest size: the value to set
+    ``PARALLEL_MIN_PARTICLES`` to, as measured on this machine.
+    """
+    rows = [r for r in records if r["threads"] == 2 and r["kernel"] == "parallel"]
+    best: int | None = None
+    for n in sorted({int(r["n"]) for r in rows}, reverse=True):
+        if all(r["ratio"] >= 1.0 for r in rows if r["n"] >= n):
+            best = n
+        else:
+            break
+    return best
 
 
 # -- the stress observables (pressure tensor, dissipation): shearband rheology's rows ------

@@ -83,6 +83,37 @@ def test_switching_kernels_mid_run_changes_no_bit():
     assert _same_state(ref, sim)
 
 
+
+def test_chunked_kernel_redoes_the_fused_pair_pass_when_the_drift_breaks_the_speed_cap():
+    # a speed cap of zero: the next drift breaks it, the list is rebuilt at the drifted
+    # positions and the pair pass fused with the drift must be discarded (recomputed)
+    ref, sim = _dense(seed=4), _dense(seed=4)
+    ref.advance(120)
+    _advance_with(sim, 120, 3)
+    builds = ref.diagnostics()["n_list_builds"]
+    for s in (ref, sim):
+        s._fmeta[kernels.FMETA_VCAP] = 0.0
+    ref.advance(1)
+    _advance_with(sim, 1, 3)
+    assert ref.diagnostics()["n_list_builds"] == builds + 1
+    assert _same_state(ref, sim)
+    np.testing.assert_array_equal(sim.fx, ref.fx)
+    np.testing.assert_array_equal(sim.fy, ref.fy)
+    ref.advance(300)
+    _advance_with(sim, 300, 3)
+    assert _same_state(ref, sim)
+
+
+def test_chunked_kernel_returns_the_positions_in_the_callers_arrays():
+    # the fused drift writes a second buffer: after an odd number of steps the result must
+    # still be in the engine's own arrays
+    ref, sim = _dense(seed=6), _dense(seed=6)
+    x_array = sim.x
+    ref.advance(7)
+    _advance_with(sim, 7, 2)
+    assert sim.x is x_array
+    assert _same_state(ref, sim)
+
 @pytest.mark.parametrize("nchunks", [1, 2, 5])
 @pytest.mark.parametrize("capacity", [1.0, 0.01])
 def test_chunked_list_build_equals_the_serial_build(nchunks, capacity):
@@ -147,3 +178,16 @@ def test_bench_pairs_the_thread_counts_and_prints_their_ratio():
         assert line.endswith(f"N = 400 {rows[1]['ratio']:.2f}")
     else:
         assert "not measured" in line
+
+
+def test_bench_names_the_size_from_which_the_parallel_kernel_paid():
+    from shearband.bench.dem import parallel_pays_from
+
+    def row(n, ratio, kernel="parallel", nu=0.18):
+        return {"n": n, "threads": 2, "ratio": ratio, "kernel": kernel, "area_fraction": nu}
+
+    one = [{"n": n, "threads": 1, "ratio": 1.0, "kernel": "serial"} for n in (8192, 32768)]
+    paid = one + [row(8192, 0.9), row(16384, 1.1), row(32768, 1.4), row(32768, 1.2, nu=0.268)]
+    assert parallel_pays_from(paid) == 16384
+    assert parallel_pays_from(one + [row(8192, 1.2), row(32768, 0.95)]) is None
+    assert parallel_pays_from(one + [row(8192, 1.5, kernel="serial")]) is None

@@ -23,11 +23,10 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-# The parallel kernel opens two OpenMP regions per step (drift, pair pass) a few microseconds
-# apart.  Spinning worker threads (the GNU OpenMP default) stall for whole time slices on a
-# shared machine; passive waiting is the default here.  Neither waiting policy makes the
-# parallel kernel pay on the 2-core reference machine at N <= 32768 (docs/dem.md, "Parallel
-# kernel"); only a default: OMP_WAIT_POLICY or GOMP_SPINCOUNT set by the user win.
+# The parallel kernel opens one OpenMP region a step (drift fused with the pair pass).
+# Spinning worker threads (the GNU OpenMP default) stall for whole time slices on a shared
+# machine; passive waiting is the default here (docs/dem.md, "Parallel kernel"); only a
+# default: OMP_WAIT_POLICY or GOMP_SPINCOUNT set by the user win.
 if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
     os.environ["OMP_WAIT_POLICY"] = "PASSIVE"
 

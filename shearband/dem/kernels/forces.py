@@ -53,8 +53,17 @@ def _contact_force(vx, vy, fo_x, fo_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv
     ``f_n = k_n delta - eta_n delta_dot`` along the centre line (``delta = 1 - r``), the
     dashpot with ``w = v_half + (dt/2) f_o / m``; ``sh`` is the image's velocity shift.
     """
-    dvx = (vx[i] + hdt_inv_m * fo_x[i]) - (vx[j] + hdt_inv_m * fo_x[j]) + sh
-    dvy = (vy[i] + hdt_inv_m * fo_y[i]) - (vy[j] + hdt_inv_m * fo_y[j])
+    return _contact_force_of(
+        (vx[i], vy[i], fo_x[i], fo_y[i]), (vx[j], vy[j], fo_x[j], fo_y[j]),
+        dx, dy, sh, r2, k_n, eta_n, hdt_inv_m,
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def _contact_force_of(a, b, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m):
+    """:func:`_contact_force` of two disks given as ``(vx, vy, fo_x, fo_y)`` tuples ``a, b``."""
+    dvx = (a[0] + hdt_inv_m * a[2]) - (b[0] + hdt_inv_m * b[2]) + sh
+    dvy = (a[1] + hdt_inv_m * a[3]) - (b[1] + hdt_inv_m * b[3])
     r = math.sqrt(r2)
     delta = 1.0 - r
     vn = (dvx * dx + dvy * dy) / r

@@ -14,13 +14,18 @@ below 1e-4 (``shearband bench dem --accuracy``).
 
 Parallel forces
 ---------------
-:data:`advance_parallel` runs the same steps with the drift, the pair pass, the corrector
-(from :data:`PARALLEL_MIN_CONTACTS` contacts) and the list build
-(:func:`.neighbours.build_list_chunked`) in ``prange`` loops.  The pair list (its three
-classes are consecutive) is cut into one contiguous range per thread; each range stores the
-force of each of its contacts in pair order, and one serial pass adds them to the disks in
-list order: the serial kernel's additions in the serial order, hence the same bits for any
-thread count.  No thread writes a disk's force, so there is no race and no atomic.
+:data:`advance_parallel` runs the same steps with one parallel region (``prange``) a step
+for the dense work: each thread drifts a contiguous range of disks into a second position
+buffer (the speed-cap count per range, the boundary crossings listed per range) and tests a
+contiguous range of the pair list on positions it drifts itself with the drift's arithmetic
+(:func:`_drifted`), storing the force of each contact in pair order.  The region only reads
+the state, so there is no race.  Serially after it: the velocity shifts of the disks that
+crossed the sheared boundary, the buffer swap, and one pass adding the stored forces to the
+disks in list order: the serial kernel's additions in the serial order, hence the same bits
+for any thread count.  If the drift broke the speed cap the list is rebuilt at the new
+positions (:func:`.neighbours.build_list_chunked`) and the stored forces are discarded: the
+serial pair pass then runs on the new list (rare: a disk sped past the cap).  The corrector
+runs in a region of its own from :data:`PARALLEL_MIN_CONTACTS` contacts on.
 """
 
 from __future__ import annotations
@@ -32,7 +37,14 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from .forces import _contact_force, _correct_contacts, _list_forced, _pair_segment, _touch
+from .forces import (
+    _contact_force,
+    _contact_force_of,
+    _correct_contacts,
+    _list_forced,
+    _pair_segment,
+    _touch,
+)
 from .geometry import _min_image, lees_edwards_offset
 from .meta import (
     FMETA_BOUND,
@@ -104,6 +116,53 @@ class StepParameters(NamedTuple):
     corrector: bool
 
 
+@njit(cache=True, inline="always")
+def _build(state, step, geometry, lists, nchunks):
+    """The list build, serial (``nchunks == 1``) or chunked: the same list and bookkeeping."""
+    if nchunks > 1:
+        return build_list_chunked(state, step, geometry, lists, nchunks)
+    return build_list(state, step, geometry, lists)
+
+
+@njit(cache=True, inline="always")
+def _fold(xi, yi, u, geo):
+    """The Lees-Edwards boundary map of a drifted disk outside the box.
+
+    ``u = yi / L`` (as the drift computed it), ``geo = (L, inv_L, s_new, y_top)``.  Returns
+    the folded ``(x, y)`` and ``cross`` (+1 left through the top, -1 through the bottom, 0
+    through a side only); the caller shifts ``vx`` by ``-cross U``.
+    """
+    L, inv_L, s_new, y_top = geo
+    cross = np.floor(u)
+    yi -= cross * L
+    xi -= cross * s_new
+    yi = min(max(yi, 0.0), y_top)
+    xi -= L * np.floor(xi * inv_L)
+    xi = min(max(xi, 0.0), y_top)
+    return xi, yi, cross
+
+
+@njit(cache=True, inline="always")
+def _drifted(i, x, y, vx, vy, dt, geo, U):
+    """Disk ``i`` after the drift and boundary map: ``(x, y, vx, outside, cross)``.
+
+    The drift loop's arithmetic exactly (so the same bits), computed from the undrifted
+    state ``x, y, vx, vy`` without writing it; ``geo`` as for :func:`_fold`.
+    """
+    inv_L = geo[1]
+    vxh = vx[i]
+    xi = x[i] + dt * vxh
+    yi = y[i] + dt * vy[i]
+    u = yi * inv_L
+    w = xi * inv_L
+    cross = 0.0
+    outside = not (u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0)
+    if outside:
+        xi, yi, cross = _fold(xi, yi, u, geo)
+        vxh -= cross * U
+    return xi, yi, vxh, outside, cross
+
+
 def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
     """Advance the state by ``nsteps`` velocity-Verlet steps starting at step ``step0``.
 
@@ -173,6 +232,15 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
     cfy = np.empty_like(cfx)
     chunk_n = np.zeros(max(nchunks, 1), dtype=np.int64)
     chunk_o = np.zeros(max(nchunks, 1))
+    # the fused (parallel) drift: drifted positions, boundary crossings and cap counts
+    x0, y0 = x, y
+    xn = np.empty(n if nchunks > 1 else 1)
+    yn = np.empty_like(xn)
+    wrap = np.empty(n if nchunks > 1 else 1, dtype=np.int64)
+    wcross = np.empty(wrap.size)
+    chunk_oc = np.zeros(max(nchunks, 1), dtype=np.int64)
+    chunk_w = np.zeros(max(nchunks, 1), dtype=np.int64)
+    pswap = False
     _list_forced(fo_x, fo_y, flag_o, tl_o, tc_o, split)
     swapped = False
     status = STATUS_OK
@@ -200,12 +268,7 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
         if meta[META_BUILD_STEP] < 0 or not list_still_valid(bound_next, gamma_next, rc):
             s_now = lees_edwards_offset(step, dt, U, L)
             lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
-            if nchunks > 1:
-                status, pair_i, pair_j = build_list_chunked(
-                    state, step, (L, s_now, U, rc), lst, nchunks
-                )
-            else:
-                status, pair_i, pair_j = build_list(state, step, (L, s_now, U, rc), lst)
+            status, pair_i, pair_j = _build(state, step, (L, s_now, U, rc), lst, nchunks)
             if status != STATUS_OK:
                 meta[META_FAIL_STEP] = step
                 break
@@ -220,21 +283,87 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
         s_new = lees_edwards_offset(step + 1, dt, U, L)
         over_cap = 0
         outside = 0
-        for i in prange(n):
-            vxh = vx[i]
-            vyh = vy[i]
-            yi = y[i]
-            vp = vxh - eps * (yi - half)
-            if not (vp * vp + vyh * vyh <= vcap2):
-                over_cap += 1
-            xi = x[i] + dt * vxh
-            yi = yi + dt * vyh
-            u = yi * inv_L
-            w = xi * inv_L
-            if not (u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0):
-                outside += 1
-            x[i] = xi
-            y[i] = yi
+        fused = False
+        if nchunks > 1:
+            # one parallel region a step: each thread drifts a range of disks into (xn, yn)
+            # and runs a range of the pair pass on positions it drifts itself, with the same
+            # arithmetic (:func:`_drifted`); the state is only read, so there is no race.
+            # Discarded (the serial pair pass below runs instead) if the list is rebuilt after it.
+            if cp.size < pair_i.size:
+                cp = np.empty(pair_i.size, dtype=np.int64)
+            if cfx.size < pair_i.size:
+                cfx = np.empty(pair_i.size)
+                cfy = np.empty(pair_i.size)
+            npairs = meta[META_NPAIRS]
+            geo = (L, inv_L, s_new, y_top)
+            for t in prange(nchunks):
+                i0 = (n * t) // nchunks
+                nw = i0
+                oc = 0
+                for i in range(i0, (n * (t + 1)) // nchunks):
+                    vp = vx[i] - eps * (y[i] - half)
+                    if not (vp * vp + vy[i] * vy[i] <= vcap2):
+                        oc += 1
+                    xi, yi, _, out, cross = _drifted(i, x, y, vx, vy, dt, geo, U)
+                    if out:
+                        wrap[nw] = i
+                        wcross[nw] = cross
+                        nw += 1
+                    xn[i] = xi
+                    yn[i] = yi
+                chunk_oc[t] = oc
+                chunk_w[t] = nw - i0
+                c0 = (npairs * t) // nchunks
+                kq = c0
+                om = 0.0
+                for p in range(c0, (npairs * (t + 1)) // nchunks):
+                    pi_ = pair_i[p]
+                    pj_ = pair_j[p]
+                    xa, ya, vxa, _, _ = _drifted(pi_, x, y, vx, vy, dt, geo, U)
+                    xb, yb, vxb, _, _ = _drifted(pj_, x, y, vx, vy, dt, geo, U)
+                    ddx, ddy, dsh = _min_image(xa - xb, ya - yb, 0.0, L, half, s_new, U)
+                    rr2 = ddx * ddx + ddy * ddy
+                    if rr2 < 1.0:
+                        fcx, fcy, dlt = _contact_force_of(
+                            (vxa, vy[pi_], fo_x[pi_], fo_y[pi_]),
+                            (vxb, vy[pj_], fo_x[pj_], fo_y[pj_]),
+                            ddx, ddy, dsh, rr2, k_n, eta_n, hdt_inv_m,
+                        )  # fmt: skip
+                        cp[kq] = p
+                        cfx[kq] = fcx
+                        cfy[kq] = fcy
+                        kq += 1
+                        if dlt > om:
+                            om = dlt
+                chunk_n[t] = kq - c0
+                chunk_o[t] = om
+            # serial: the boundary maps' velocity shifts, then the drifted buffers take over
+            for t in range(nchunks):
+                over_cap += chunk_oc[t]
+                i0 = (n * t) // nchunks
+                for q in range(i0, i0 + chunk_w[t]):
+                    vx[wrap[q]] -= wcross[q] * U
+            x, xn = xn, x
+            y, yn = yn, y
+            state = (x, y, vx, vy)
+            pswap = not pswap
+            fused = True
+        if nchunks == 1:
+            for i in prange(n):
+                vxh = vx[i]
+                vyh = vy[i]
+                yi = y[i]
+                vp = vxh - eps * (yi - half)
+                if not (vp * vp + vyh * vyh <= vcap2):
+                    over_cap += 1
+                xi = x[i] + dt * vxh
+                yi = yi + dt * vyh
+                u = yi * inv_L
+                w = xi * inv_L
+                if not (u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0):
+                    outside += 1
+                x[i] = xi
+                y[i] = yi
         if outside > 0:
             for i in range(n):
                 xi = x[i]
@@ -243,12 +372,7 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
                 w = xi * inv_L
                 if u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0:
                     continue
-                cross = np.floor(u)  # +1 left through the top, -1 through the bottom
-                yi -= cross * L
-                xi -= cross * s_new
-                yi = min(max(yi, 0.0), y_top)
-                xi -= L * np.floor(xi * inv_L)
-                xi = min(max(xi, 0.0), y_top)
+                xi, yi, cross = _fold(xi, yi, u, (L, inv_L, s_new, y_top))
                 x[i] = xi
                 y[i] = yi
                 vx[i] -= cross * U
@@ -257,16 +381,12 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
 
         if over_cap > 0 or force_post:  # the bound does not hold: rebuild at the new positions
             lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
-            if nchunks > 1:
-                status, pair_i, pair_j = build_list_chunked(
-                    state, step, (L, s_new, U, rc), lst, nchunks
-                )
-            else:
-                status, pair_i, pair_j = build_list(state, step, (L, s_new, U, rc), lst)
+            status, pair_i, pair_j = _build(state, step, (L, s_new, U, rc), lst, nchunks)
             if status != STATUS_OK:
                 meta[META_BUILD_STEP] = -1
                 meta[META_FAIL_STEP] = step
                 break
+            fused = False  # the new list's pairs: the pair pass below
 
         # -- contact forces at the new positions: block 0, block 1, then cross-block pairs
         seg1 = meta[META_SEG1]
@@ -281,7 +401,7 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
         touched = (flag_n, tl_n, tc_n, split)
         law = (L, s_new, U, k_n, eta_n, hdt_inv_m)
         omax = 0.0
-        if nchunks == 1:
+        if not fused:  # the serial kernel, or the list was rebuilt after the fused region
             o01 = 0.0
             for blk in range(2):
                 p0 = 0 if blk == 0 else seg1
@@ -291,37 +411,6 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
             o2 = _pair_segment(state, forces, touched, (pair_i, pair_j, seg2, npairs), law, cp, ncp)
             omax = max(o01, o2)
         else:
-            # the three classes are consecutive in the list: one pass over [0, npairs) in
-            # nchunks contiguous ranges, each recording its contacts (pair index and force on
-            # i) in pair order from its first slot on; read-only on the state, race-free
-            if cfx.size < pair_i.size:
-                cfx = np.empty(pair_i.size)
-                cfy = np.empty(pair_i.size)
-            for t in prange(nchunks):
-                c0 = (npairs * t) // nchunks
-                c1 = (npairs * (t + 1)) // nchunks
-                kq = c0
-                om = 0.0
-                for p in range(c0, c1):
-                    pi_ = pair_i[p]
-                    pj_ = pair_j[p]
-                    ddx, ddy, dsh = _min_image(
-                        x[pi_] - x[pj_], y[pi_] - y[pj_], 0.0, L, half, s_new, U
-                    )
-                    rr2 = ddx * ddx + ddy * ddy
-                    if rr2 < 1.0:
-                        fcx, fcy, dlt = _contact_force(
-                            vx, vy, fo_x, fo_y, pi_, pj_, ddx, ddy, dsh, rr2, k_n, eta_n,
-                            hdt_inv_m,
-                        )  # fmt: skip
-                        cp[kq] = p
-                        cfx[kq] = fcx
-                        cfy[kq] = fcy
-                        kq += 1
-                        if dlt > om:
-                            om = dlt
-                chunk_n[t] = kq - c0
-                chunk_o[t] = om
             # serial, sparse: add the forces in list order, exactly the fused pass's sums;
             # compact the contact list for the corrector
             nq = 0
@@ -346,6 +435,9 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
         if corrector:
             nq = ncp[0]
             if nchunks > 1 and nq >= PARALLEL_MIN_CONTACTS:
+                if cfx.size < nq:  # the list grew at a rebuild after the fused region
+                    cfx = np.empty(pair_i.size)
+                    cfy = np.empty(pair_i.size)
                 for t in prange(nchunks):
                     c0 = (nq * t) // nchunks
                     c1 = (nq * (t + 1)) // nchunks
@@ -398,6 +490,9 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
             meta[META_FAIL_STEP] = step
             status = STATUS_OVERLAP
             break
+    if pswap:  # the current positions live in the fused drift's buffers: copy back
+        x0[:] = x
+        y0[:] = y
     if swapped:  # the current forces live in the second buffer: copy back, clear it
         for i in range(n):
             fx[i] = fo_x[i]
@@ -447,14 +542,14 @@ def advance_parallel(particles, lists, params, step0, nsteps):
 PARALLEL_MIN_CONTACTS: int = 2048
 
 #: Fewest disks for which a thread count > 1 runs the parallel kernel (below it the serial
-#: kernel runs: the same bits).  The parallel kernel opens two OpenMP regions a step (about
-#: 2-4 us each with spinning workers) and its chunked list build and contact bookkeeping cost
-#: ~30 % more work than the serial kernel's on one core; a step of the serial kernel takes
-#: ~2 ns a disk (docs/dem.md, "Where a particle-step goes"), so below a few thousand disks
-#: the overhead eats the gain.  Measured on the idle 2-core reference machine (``shearband
-#: bench dem --quick --raw``): 2 threads ran at 0.30-0.83x one thread at N = 8192 and 32768
-#: with either waiting policy, so the engine keeps the serial kernel up to 65536 disks.  Check
-#: on the target machine with ``shearband bench dem --raw --sizes ...``.
+#: kernel runs: the same bits).  The parallel kernel opens one OpenMP region a step (the drift
+#: fused with the pair pass; a second one only after a rebuild forced by the speed cap, and
+#: for the corrector from PARALLEL_MIN_CONTACTS contacts) and its chunked list build and
+#: contact bookkeeping cost more work than the serial kernel's on one core; a step of the
+#: serial kernel takes ~2 ns a disk (docs/dem.md, "Where a particle-step goes"), so below a
+#: few thousand disks the region start eats the gain.  The value is set from a measurement
+#: on an idle machine: ``shearband bench dem --raw --sizes 4096,8192,16384,32768,65536``
+#: prints the smallest size from which 2 threads paid at every larger benchmarked size.
 PARALLEL_MIN_PARTICLES: int = 65536
 
 
