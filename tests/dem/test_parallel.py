@@ -83,7 +83,6 @@ def test_switching_kernels_mid_run_changes_no_bit():
     assert _same_state(ref, sim)
 
 
-
 def test_chunked_kernel_redoes_the_fused_pair_pass_when_the_drift_breaks_the_speed_cap():
     # a speed cap of zero: the next drift breaks it, the list is rebuilt at the drifted
     # positions and the pair pass fused with the drift must be discarded (recomputed)
@@ -113,6 +112,7 @@ def test_chunked_kernel_returns_the_positions_in_the_callers_arrays():
     _advance_with(sim, 7, 2)
     assert sim.x is x_array
     assert _same_state(ref, sim)
+
 
 @pytest.mark.parametrize("nchunks", [1, 2, 5])
 @pytest.mark.parametrize("capacity", [1.0, 0.01])

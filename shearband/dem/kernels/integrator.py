@@ -60,6 +60,9 @@ from .meta import (
 )
 from .neighbours import build_list, build_list_chunked, list_still_valid, reorder_by_cell
 
+#: The parallel (fused) code paths of :func:`_advance_impl` exist (False in the serial kernel).
+_PARALLEL: bool = True
+
 
 class ParticleArrays(NamedTuple):
     """The particle state the kernels change in place (float64, ``ids`` int64, length N).
@@ -117,9 +120,9 @@ class StepParameters(NamedTuple):
 
 
 @njit(cache=True, inline="always")
-def _build(state, step, geometry, lists, nchunks):
-    """The list build, serial (``nchunks == 1``) or chunked: the same list and bookkeeping."""
-    if nchunks > 1:
+def _build(state, step, geometry, lists, par, nchunks):
+    """The list build, serial or (``par``) chunked: the same list and bookkeeping."""
+    if par:
         return build_list_chunked(state, step, geometry, lists, nchunks)
     return build_list(state, step, geometry, lists)
 
@@ -216,6 +219,7 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
     eps = U / L
     step = step0
     omax = 0.0
+    par = _PARALLEL and nchunks > 1  # a constant False in the serial kernel
     fo_x, fo_y, fn_x, fn_y = fx, fy, gx, gy
     flag_o = np.zeros(n, dtype=np.int8)
     flag_n = np.zeros(n, dtype=np.int8)
@@ -228,15 +232,15 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
     cp = np.empty(max(pair_i.size, 1), dtype=np.int64)
     ncp = np.zeros(1, dtype=np.int64)
     # the chunked (parallel) pair pass: the contact forces in pair order, per chunk
-    cfx = np.empty(max(pair_i.size, 1) if nchunks > 1 else 1)
+    cfx = np.empty(max(pair_i.size, 1) if par else 1)
     cfy = np.empty_like(cfx)
     chunk_n = np.zeros(max(nchunks, 1), dtype=np.int64)
     chunk_o = np.zeros(max(nchunks, 1))
     # the fused (parallel) drift: drifted positions, boundary crossings and cap counts
     x0, y0 = x, y
-    xn = np.empty(n if nchunks > 1 else 1)
+    xn = np.empty(n if par else 1)
     yn = np.empty_like(xn)
-    wrap = np.empty(n if nchunks > 1 else 1, dtype=np.int64)
+    wrap = np.empty(n if par else 1, dtype=np.int64)
     wcross = np.empty(wrap.size)
     chunk_oc = np.zeros(max(nchunks, 1), dtype=np.int64)
     chunk_w = np.zeros(max(nchunks, 1), dtype=np.int64)
@@ -268,7 +272,7 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
         if meta[META_BUILD_STEP] < 0 or not list_still_valid(bound_next, gamma_next, rc):
             s_now = lees_edwards_offset(step, dt, U, L)
             lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
-            status, pair_i, pair_j = _build(state, step, (L, s_now, U, rc), lst, nchunks)
+            status, pair_i, pair_j = _build(state, step, (L, s_now, U, rc), lst, par, nchunks)
             if status != STATUS_OK:
                 meta[META_FAIL_STEP] = step
                 break
@@ -284,7 +288,7 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
         over_cap = 0
         outside = 0
         fused = False
-        if nchunks > 1:
+        if par:
             # one parallel region a step: each thread drifts a range of disks into (xn, yn)
             # and runs a range of the pair pass on positions it drifts itself, with the same
             # arithmetic (:func:`_drifted`); the state is only read, so there is no race.
@@ -348,7 +352,7 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
             state = (x, y, vx, vy)
             pswap = not pswap
             fused = True
-        if nchunks == 1:
+        if not par:
             for i in prange(n):
                 vxh = vx[i]
                 vyh = vy[i]
@@ -381,7 +385,7 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
 
         if over_cap > 0 or force_post:  # the bound does not hold: rebuild at the new positions
             lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
-            status, pair_i, pair_j = _build(state, step, (L, s_new, U, rc), lst, nchunks)
+            status, pair_i, pair_j = _build(state, step, (L, s_new, U, rc), lst, par, nchunks)
             if status != STATUS_OK:
                 meta[META_BUILD_STEP] = -1
                 meta[META_FAIL_STEP] = step
@@ -434,7 +438,7 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
         #    (w = v_half + dt/2 f_pred / m); same contacts (positions unchanged), same order
         if corrector:
             nq = ncp[0]
-            if nchunks > 1 and nq >= PARALLEL_MIN_CONTACTS:
+            if par and nq >= PARALLEL_MIN_CONTACTS:
                 if cfx.size < nq:  # the list grew at a rebuild after the fused region
                     cfx = np.empty(pair_i.size)
                     cfy = np.empty(pair_i.size)
@@ -502,21 +506,6 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
     return status, step, omax, pair_i, pair_j
 
 
-def _clone(func, suffix: str):
-    """Copy of ``func`` under another qualified name (so both jit variants get own caches)."""
-    f = types.FunctionType(
-        func.__code__, func.__globals__, func.__name__ + suffix, func.__defaults__
-    )
-    f.__qualname__ = func.__qualname__ + suffix
-    f.__module__ = func.__module__
-    f.__doc__ = func.__doc__
-    return f
-
-
-_advance_parallel_impl = njit(cache=True, parallel=True)(_clone(_advance_impl, "_parallel"))
-_advance_serial_impl = njit(cache=True)(_clone(_advance_impl, "_serial"))
-
-
 @njit(cache=True)
 def advance_serial(particles, lists, params, step0, nsteps):
     """``nsteps`` velocity-Verlet steps on one thread (:func:`_advance_impl`, fused pair pass).
@@ -556,3 +545,22 @@ PARALLEL_MIN_PARTICLES: int = 65536
 def effective_threads(threads: int, n: int) -> int:
     """Threads the kernel really uses for ``threads`` requested and ``n`` disks."""
     return 1 if threads <= 1 or n < PARALLEL_MIN_PARTICLES else int(threads)
+
+
+def _clone(func, suffix: str, **constants: object):
+    """Copy of ``func`` under another qualified name (so both jit variants get own caches).
+
+    ``constants`` replace module globals in the copy (numba freezes globals at compile time,
+    so ``_PARALLEL=False`` removes the parallel code from the serial kernel).
+    """
+    f = types.FunctionType(
+        func.__code__, {**func.__globals__, **constants}, func.__name__ + suffix, func.__defaults__
+    )
+    f.__qualname__ = func.__qualname__ + suffix
+    f.__module__ = func.__module__
+    f.__doc__ = func.__doc__
+    return f
+
+
+_advance_parallel_impl = njit(cache=True, parallel=True)(_clone(_advance_impl, "_parallel"))
+_advance_serial_impl = njit(cache=True)(_clone(_advance_impl, "_serial", _PARALLEL=False))

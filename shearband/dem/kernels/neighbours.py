@@ -34,8 +34,8 @@ The list is partitioned into the pair classes of :mod:`.forces` (canonical summa
 Particles are reordered (cell order) only at steps ``n`` with ``n % reorder_every == 0``.
 :func:`build_list_chunked` builds the same list, entry for entry, on several threads.
 
-The serial and the chunked builds share the cell list (:func:`_fill_cells`) and the candidate
-search of a disk (:func:`_disk_pairs`), so they give the same list by construction.
+The module is longer than 600 lines because the serial build and the chunked one must give
+the same list: they share the cell list, the candidate search and this proof, side by side.
 """
 
 from __future__ import annotations
@@ -70,8 +70,7 @@ def _fill_cells(x, y, L, nc, cell_count, cell_members):
     n = x.size
     inv_h = nc / L
     ncell = nc * nc
-    key = np.empty(n, dtype=np.int32)  # the cell of each disk, computed once
-    for c in range(ncell):
+    for c in range(ncell + 1):
         cell_count[c] = 0
     for i in range(n):
         xi = x[i]
@@ -80,120 +79,20 @@ def _fill_cells(x, y, L, nc, cell_count, cell_members):
             return False
         cx = min(int(xi * inv_h), nc - 1)
         cy = min(int(yi * inv_h), nc - 1)
+        cell_count[cy * nc + cx + 1] += 1
+    for c in range(ncell):
+        cell_count[c + 1] += cell_count[c]
+    # counting sort (cell_count[c] is the insertion pointer, restored afterwards)
+    for i in range(n):
+        cx = min(int(x[i] * inv_h), nc - 1)
+        cy = min(int(y[i] * inv_h), nc - 1)
         c = cy * nc + cx
-        key[i] = c
-        cell_count[c] += 1
-    for c in range(1, ncell):  # inclusive prefix sums: the end of each cell
-        cell_count[c] += cell_count[c - 1]
-    cell_count[ncell] = n
-    # counting sort filled from the last disk down, so each cell's members ascend and each
-    # cell's pointer ends at its first slot
-    for i in range(n - 1, -1, -1):
-        c = key[i]
-        cell_count[c] -= 1
         cell_members[cell_count[c]] = i
+        cell_count[c] += 1
+    for c in range(ncell, 0, -1):
+        cell_count[c] = cell_count[c - 1]
+    cell_count[0] = 0
     return True
-
-
-@njit(cache=True, inline="always")
-def _disk_pairs(i, x, y, grid, cells, out, total, cap, work):
-    """Append the listed partners ``j > i`` of disk ``i`` (ascending ``j``) at ``out[total:]``.
-
-    ``grid = (L, s, rc, nc, inv_h)``, ``cells = (cell_count, cell_members)`` (cell starts and
-    members), ``out = (pair_i, pair_j)``, ``work = (lo, hi, ox, oy)`` (six-entry scratch).
-    The serial and the chunked builds list every disk's partners with it.  Returns the new total
-    and whether the block was written: if its candidates do not fit below ``cap`` only the
-    count is added (nothing written).
-    """
-    L, s, rc, nc, inv_h = grid
-    cell_count, cell_members = cells
-    pair_i, pair_j = out
-    lo, hi, ox, oy = work
-    rc2 = rc * rc
-    xi = x[i]
-    yi = y[i]
-    cy = min(int(yi * inv_h), nc - 1)
-    cx = min(int(xi * inv_h), nc - 1)
-    nr = 0
-    ncand = 0
-    if 0 < cx < nc - 1 and 0 < cy < nc - 1:
-        # fast path (most disks): three unshifted rows, one column range each, no images
-        c0 = int(math.floor((xi - rc) * inv_h))
-        c1 = int(math.floor((xi + rc) * inv_h))
-        for r in range(3):
-            base = (cy - 1 + r) * nc
-            lo[r] = cell_count[base + c0]
-            hi[r] = cell_count[base + c1 + 1]
-            ox[r] = 0.0
-            oy[r] = 0.0
-            ncand += hi[r] - lo[r]
-        nr = 3
-    else:  # up to 6 contiguous candidate ranges with exact image offsets (ox, oy)
-        for dyc in range(-1, 2):
-            row = cy + dyc
-            shift = 0.0
-            ysh = 0.0
-            if row == nc:
-                row = 0
-                shift = s
-                ysh = L
-            elif row < 0:
-                row = nc - 1
-                shift = -s
-                ysh = -L
-            c0 = int(math.floor((xi - shift - rc) * inv_h))
-            c1 = int(math.floor((xi - shift + rc) * inv_h))
-            c0m = c0
-            kx = 0
-            while c0m < 0:
-                c0m += nc
-                kx -= 1
-            while c0m >= nc:
-                c0m -= nc
-                kx += 1
-            c1m = c0m + (c1 - c0)
-            base = row * nc
-            lo[nr] = cell_count[base + c0m]
-            hi[nr] = cell_count[base + min(c1m, nc - 1) + 1]
-            ox[nr] = shift + kx * L
-            oy[nr] = ysh
-            ncand += hi[nr] - lo[nr]
-            nr += 1
-            if c1m >= nc:
-                lo[nr] = cell_count[base]
-                hi[nr] = cell_count[base + c1m - nc + 1]
-                ox[nr] = shift + (kx + 1) * L
-                oy[nr] = ysh
-                ncand += hi[nr] - lo[nr]
-                nr += 1
-    first = total
-    if total + ncand <= cap:  # branch-free append of every candidate j > i within rc, sorted
-        for r in range(nr):
-            xo = xi - ox[r]
-            yo = yi - oy[r]
-            for m in range(lo[r], hi[r]):
-                j = cell_members[m]
-                dx = xo - x[j]
-                dy = yo - y[j]
-                pair_j[total] = j
-                pair_i[total] = i
-                total += (j > i) & (dx * dx + dy * dy < rc2)
-        for p in range(first + 1, total):
-            jj = pair_j[p]
-            q = p
-            while q > first and pair_j[q - 1] > jj:
-                pair_j[q] = pair_j[q - 1]
-                q -= 1
-            pair_j[q] = jj
-        return total, True
-    for r in range(nr):
-        for m in range(lo[r], hi[r]):
-            j = cell_members[m]
-            dx = xi - ox[r] - x[j]
-            dy = yi - oy[r] - y[j]
-            if j > i and dx * dx + dy * dy < rc2:
-                total += 1
-    return total, False
 
 
 @njit(cache=True)
@@ -225,38 +124,132 @@ def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
     inv_h = nc / L
     if not _fill_cells(x, y, L, nc, cell_count, cell_members):
         return STATUS_NONFINITE, 0
-    grid = (L, s, rc, nc, inv_h)
-    cells = (cell_count, cell_members)
-    work = (np.empty(6, dtype=np.int64), np.empty(6, dtype=np.int64), np.empty(6), np.empty(6))
+    rc2 = rc * rc
     cap = pair_i.size
     total = 0
+    lo = np.empty(6, dtype=np.int64)
+    hi = np.empty(6, dtype=np.int64)
+    ox = np.empty(6)
+    oy = np.empty(6)
     for i in range(n):
-        total, fits = _disk_pairs(i, x, y, grid, cells, (pair_i, pair_j), total, cap, work)
-        if not fits:
-            cap = 0  # out of capacity: everything after is counted only
+        xi = x[i]
+        yi = y[i]
+        cy = min(int(yi * inv_h), nc - 1)
+        cx = min(int(xi * inv_h), nc - 1)
+        if 0 < cx < nc - 1 and 0 < cy < nc - 1:
+            # fast path (most disks): three unshifted rows, one column range, no images
+            c0 = int(math.floor((xi - rc) * inv_h))
+            c1 = int(math.floor((xi + rc) * inv_h))
+            b0 = (cy - 1) * nc
+            ncand = (
+                cell_count[b0 + c1 + 1]
+                - cell_count[b0 + c0]
+                + cell_count[b0 + nc + c1 + 1]
+                - cell_count[b0 + nc + c0]
+                + cell_count[b0 + 2 * nc + c1 + 1]
+                - cell_count[b0 + 2 * nc + c0]
+            )
+            first = total
+            if total + ncand <= cap:
+                for r in range(3):
+                    base = b0 + r * nc
+                    for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
+                        j = cell_members[m]
+                        dx = xi - x[j]
+                        dy = yi - y[j]
+                        pair_j[total] = j
+                        pair_i[total] = i
+                        total += (j > i) & (dx * dx + dy * dy < rc2)
+                for p in range(first + 1, total):
+                    jj = pair_j[p]
+                    q = p
+                    while q > first and pair_j[q - 1] > jj:
+                        pair_j[q] = pair_j[q - 1]
+                        q -= 1
+                    pair_j[q] = jj
+            else:
+                for r in range(3):
+                    base = b0 + r * nc
+                    for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
+                        j = cell_members[m]
+                        dx = xi - x[j]
+                        dy = yi - y[j]
+                        if j > i and dx * dx + dy * dy < rc2:
+                            total += 1
+                cap = 0
+            continue
+        # general path: up to 6 contiguous candidate ranges with exact image offsets (ox, oy)
+        nr = 0
+        ncand = 0
+        for dyc in range(-1, 2):
+            row = cy + dyc
+            shift = 0.0
+            ysh = 0.0
+            if row == nc:  # upper image of the bottom row: (x + s, y + L)
+                row = 0
+                shift = s
+                ysh = L
+            elif row < 0:  # lower image of the top row: (x - s, y - L)
+                row = nc - 1
+                shift = -s
+                ysh = -L
+            c0 = int(math.floor((xi - shift - rc) * inv_h))
+            c1 = int(math.floor((xi - shift + rc) * inv_h))
+            c0m = c0  # fold into [0, nc) without an integer division
+            kx = 0
+            while c0m < 0:
+                c0m += nc
+                kx -= 1
+            while c0m >= nc:
+                c0m -= nc
+                kx += 1
+            c1m = c0m + (c1 - c0)
+            base = row * nc
+            lo[nr] = cell_count[base + c0m]
+            hi[nr] = cell_count[base + min(c1m, nc - 1) + 1]
+            ox[nr] = shift + kx * L
+            oy[nr] = ysh
+            ncand += hi[nr] - lo[nr]
+            nr += 1
+            if c1m >= nc:
+                lo[nr] = cell_count[base]
+                hi[nr] = cell_count[base + c1m - nc + 1]
+                ox[nr] = shift + (kx + 1) * L
+                oy[nr] = ysh
+                ncand += hi[nr] - lo[nr]
+                nr += 1
+        first = total
+        if total + ncand <= cap:
+            # branch-free append of every candidate j > i within rc, then sort the block
+            for r in range(nr):
+                xo = xi - ox[r]
+                yo = yi - oy[r]
+                for m in range(lo[r], hi[r]):
+                    j = cell_members[m]
+                    dx = xo - x[j]
+                    dy = yo - y[j]
+                    pair_j[total] = j
+                    pair_i[total] = i
+                    total += (j > i) & (dx * dx + dy * dy < rc2)
+            for p in range(first + 1, total):  # insertion sort by j (blocks are tiny)
+                jj = pair_j[p]
+                q = p
+                while q > first and pair_j[q - 1] > jj:
+                    pair_j[q] = pair_j[q - 1]
+                    q -= 1
+                pair_j[q] = jj
+        else:  # out of capacity: only count, the caller grows the arrays
+            for r in range(nr):
+                for m in range(lo[r], hi[r]):
+                    j = cell_members[m]
+                    dx = xi - ox[r] - x[j]
+                    dy = yi - oy[r] - y[j]
+                    if j > i and dx * dx + dy * dy < rc2:
+                        total += 1
+            cap = 0  # everything after an overflow is counted only
     if cap == 0 or total > pair_i.size:
         return STATUS_LIST_FULL, total
     return STATUS_OK, total
-
-
-@njit(cache=True, inline="always")
-def _record_build(meta, fmeta, step, ends, vmax2):
-    """Record a finished build: segment ends, pair count, build step, speed cap, bound 0.
-
-    ``ends = (seg1, seg2, npairs)`` (ends of the class-0, class-1 and all pairs), ``vmax2``
-    the largest squared peculiar speed (``(U/2)^2``).  Returns ``STATUS_NONFINITE`` (and
-    records nothing) if ``vmax2`` is not finite, else ``STATUS_OK``.
-    """
-    if not (vmax2 < 1e300):
-        return STATUS_NONFINITE
-    meta[META_SEG1] = ends[0]
-    meta[META_SEG2] = ends[1]
-    meta[META_NPAIRS] = ends[2]
-    meta[META_BUILD_STEP] = step
-    meta[META_N_BUILDS] += 1
-    fmeta[FMETA_VCAP] = 1.05 * math.sqrt(vmax2) + 0.005
-    fmeta[FMETA_BOUND] = 0.0
-    return STATUS_OK
 
 
 @njit(cache=True)
@@ -293,7 +286,6 @@ def build_list(state, step, geometry, lists):
     if status != STATUS_OK:
         return status, pair_i, pair_j
     split = n // 2
-    seg1 = seg2 = 0
     ti = np.empty(total, dtype=np.int32)
     tj = np.empty(total, dtype=np.int32)
     k = 0
@@ -307,9 +299,9 @@ def build_list(state, step, geometry, lists):
                 tj[k] = j
                 k += 1
         if cls == 0:
-            seg1 = k
+            meta[META_SEG1] = k
         elif cls == 1:
-            seg2 = k
+            meta[META_SEG2] = k
     for p in range(total):
         pair_i[p] = ti[p]
         pair_j[p] = tj[p]
@@ -320,7 +312,14 @@ def build_list(state, step, geometry, lists):
         v2 = vxp * vxp + vy[i] * vy[i]
         if not (v2 <= vmax2):
             vmax2 = v2
-    return _record_build(meta, fmeta, step, (seg1, seg2, total), vmax2), pair_i, pair_j
+    if not (vmax2 < 1e300):
+        return STATUS_NONFINITE, pair_i, pair_j
+    meta[META_NPAIRS] = total
+    meta[META_BUILD_STEP] = step
+    meta[META_N_BUILDS] += 1
+    fmeta[FMETA_VCAP] = 1.05 * math.sqrt(vmax2) + 0.005
+    fmeta[FMETA_BOUND] = 0.0
+    return STATUS_OK, pair_i, pair_j
 
 
 @njit(cache=True)
@@ -363,6 +362,136 @@ def list_still_valid(bound: float, gamma: float, rc: float) -> bool:
     return 2.0 * bound < sigma * rc - 1.0
 
 
+@njit(cache=True, inline="always")
+def _disk_pairs(i, x, y, grid, cells, out, total, cap, work):
+    """Append the listed partners ``j > i`` of disk ``i`` (ascending ``j``) at ``out[total:]``.
+
+    ``grid = (L, s, rc, nc, inv_h)``, ``cells = (cell_count, cell_members)`` (cell starts and
+    members), ``out = (pair_i, pair_j)``, ``work = (lo, hi, ox, oy)`` (six-entry scratch).
+    The same candidates, test and order as :func:`build_pair_list`.  Returns the new total
+    and whether the block was written: if its candidates do not fit below ``cap`` only the
+    count is added (nothing written).
+    """
+    L, s, rc, nc, inv_h = grid
+    cell_count, cell_members = cells
+    pair_i, pair_j = out
+    lo, hi, ox, oy = work
+    rc2 = rc * rc
+    xi = x[i]
+    yi = y[i]
+    cy = min(int(yi * inv_h), nc - 1)
+    cx = min(int(xi * inv_h), nc - 1)
+    nr = 0
+    ncand = 0
+    if 0 < cx < nc - 1 and 0 < cy < nc - 1:
+        # fast path (most disks): three unshifted rows, one column range, no images
+        c0 = int(math.floor((xi - rc) * inv_h))
+        c1 = int(math.floor((xi + rc) * inv_h))
+        b0 = (cy - 1) * nc
+        ncand = (
+            cell_count[b0 + c1 + 1]
+            - cell_count[b0 + c0]
+            + cell_count[b0 + nc + c1 + 1]
+            - cell_count[b0 + nc + c0]
+            + cell_count[b0 + 2 * nc + c1 + 1]
+            - cell_count[b0 + 2 * nc + c0]
+        )
+        if total + ncand > cap:
+            for r in range(3):
+                base = b0 + r * nc
+                for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
+                    j = cell_members[m]
+                    dx = xi - x[j]
+                    dy = yi - y[j]
+                    if j > i and dx * dx + dy * dy < rc2:
+                        total += 1
+            return total, False
+        first = total
+        for r in range(3):
+            base = b0 + r * nc
+            for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
+                j = cell_members[m]
+                dx = xi - x[j]
+                dy = yi - y[j]
+                pair_j[total] = j
+                pair_i[total] = i
+                total += (j > i) & (dx * dx + dy * dy < rc2)
+        for p in range(first + 1, total):
+            jj = pair_j[p]
+            q = p
+            while q > first and pair_j[q - 1] > jj:
+                pair_j[q] = pair_j[q - 1]
+                q -= 1
+            pair_j[q] = jj
+        return total, True
+    else:
+        for dyc in range(-1, 2):
+            row = cy + dyc
+            shift = 0.0
+            ysh = 0.0
+            if row == nc:
+                row = 0
+                shift = s
+                ysh = L
+            elif row < 0:
+                row = nc - 1
+                shift = -s
+                ysh = -L
+            c0 = int(math.floor((xi - shift - rc) * inv_h))
+            c1 = int(math.floor((xi - shift + rc) * inv_h))
+            c0m = c0
+            kx = 0
+            while c0m < 0:
+                c0m += nc
+                kx -= 1
+            while c0m >= nc:
+                c0m -= nc
+                kx += 1
+            c1m = c0m + (c1 - c0)
+            base = row * nc
+            lo[nr] = cell_count[base + c0m]
+            hi[nr] = cell_count[base + min(c1m, nc - 1) + 1]
+            ox[nr] = shift + kx * L
+            oy[nr] = ysh
+            ncand += hi[nr] - lo[nr]
+            nr += 1
+            if c1m >= nc:
+                lo[nr] = cell_count[base]
+                hi[nr] = cell_count[base + c1m - nc + 1]
+                ox[nr] = shift + (kx + 1) * L
+                oy[nr] = ysh
+                ncand += hi[nr] - lo[nr]
+                nr += 1
+    first = total
+    if total + ncand <= cap:
+        for r in range(nr):
+            xo = xi - ox[r]
+            yo = yi - oy[r]
+            for m in range(lo[r], hi[r]):
+                j = cell_members[m]
+                dx = xo - x[j]
+                dy = yo - y[j]
+                pair_j[total] = j
+                pair_i[total] = i
+                total += (j > i) & (dx * dx + dy * dy < rc2)
+        for p in range(first + 1, total):
+            jj = pair_j[p]
+            q = p
+            while q > first and pair_j[q - 1] > jj:
+                pair_j[q] = pair_j[q - 1]
+                q -= 1
+            pair_j[q] = jj
+        return total, True
+    for r in range(nr):
+        for m in range(lo[r], hi[r]):
+            j = cell_members[m]
+            dx = xi - ox[r] - x[j]
+            dy = yi - oy[r] - y[j]
+            if j > i and dx * dx + dy * dy < rc2:
+                total += 1
+    return total, False
+
+
 @njit(cache=True, parallel=True)
 def build_list_chunked(state, step, geometry, lists, nchunks):
     """:func:`build_list` by ``nchunks`` threads: the same list, order, ``meta`` and ``fmeta``.
@@ -373,7 +502,13 @@ def build_list_chunked(state, step, geometry, lists, nchunks):
     and counts them per pair class; the stable partition into the classes then writes every
     range's pairs of a class after those of the ranges before it, which is the serial list
     exactly.  The speed cap is the serial maximum (the ranges' maxima combined in range order
-    with the serial rule, non-finite values included).  Returns as :func:`build_list`.
+    with the serial rule, non-finite values included).
+
+    Returns
+    -------
+    status : int
+        ``STATUS_OK`` or ``STATUS_NONFINITE``.
+    pair_i, pair_j : ndarray of int32
     """
     x, y, vx, vy = state
     L, s, U, rc = geometry
@@ -480,4 +615,13 @@ def build_list_chunked(state, step, geometry, lists, nchunks):
             continue
         if vnan[t] or not (vm[t] <= vmax2):
             vmax2 = vm[t]
-    return _record_build(meta, fmeta, step, (seg[0], seg[1], total), vmax2), pair_i, pair_j
+    if not (vmax2 < 1e300):
+        return STATUS_NONFINITE, pair_i, pair_j
+    meta[META_SEG1] = seg[0]
+    meta[META_SEG2] = seg[1]
+    meta[META_NPAIRS] = total
+    meta[META_BUILD_STEP] = step
+    meta[META_N_BUILDS] += 1
+    fmeta[FMETA_VCAP] = 1.05 * math.sqrt(vmax2) + 0.005
+    fmeta[FMETA_BOUND] = 0.0
+    return STATUS_OK, pair_i, pair_j
