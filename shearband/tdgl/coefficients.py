@@ -45,7 +45,6 @@ __all__ = [
     "TimeCoefficient",
     "TDGLCoefficients",
     "UnboundedEquationError",
-    "coefficients_of_record",
     "default_kelvin",
 ]
 
@@ -591,39 +590,3 @@ class TDGLCoefficients:
             return self.uniform_fixed_points(3)
         roots = np.roots([g, b, s])
         return sorted(float(r.real) for r in roots if abs(r.imag) < 1e-14 and r.real > 0)
-
-
-def coefficients_of_record(
-    record: Mapping[str, Any],
-) -> tuple[TDGLCoefficients, dict[str, Any], str | None]:
-    """The coefficients of a record, without its ``D1``/``D2`` tables if only they are bad.
-
-    A theory record runs with the Lees-Edwards quadratic operator by default
-    (:meth:`TDGLCoefficients.from_dict`; its Taylor-matched ``D1``/``D2`` tables are kept as
-    diagnostics, never used as the operator).  Only a record with its own ``kelvin="none"``
-    ``D1``/``D2`` tables that are ill-posed at this eps has them dropped: an xi-independent
-    state never feels them.
-
-    Parameters
-    ----------
-    record : mapping
-        A coefficient record (docs/tdgl.md, "Coefficients").
-
-    Returns
-    -------
-    (TDGLCoefficients, dict, str or None)
-        The coefficients, the record they were built from (a copy of ``record``, or one
-        without the tables) and a note saying what was dropped (None if nothing).
-
-    Raises
-    ------
-    ValueError
-        If the record is not valid even without the tables.
-    """
-    try:
-        return TDGLCoefficients.from_dict(record), dict(record), None
-    except ValueError as exc:
-        if not record.get("D1_table") and not record.get("D2_table"):
-            raise
-        layering: dict[str, Any] = dict(record, tau_table=[], D1_table=[], D2_table=[])
-        return TDGLCoefficients.from_dict(layering), layering, f"D1/D2 tables dropped ({exc})"

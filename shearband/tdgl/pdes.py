@@ -500,13 +500,20 @@ def equation_class(order: int) -> type[HybridTDGLBase]:
 
 
 def bounded_order(coefficients: TDGLCoefficients, order: int) -> tuple[int | None, str | None]:
-    """The equation to run: the requested ``order`` if bounded, else the regime's, else none.
+    r"""The equation to run: the requested ``order`` if bounded, else the regime's, else none.
 
-    The cubic (Eq. hybrid_GL3_red) is bounded for ``beta_bar < 0``; the quintic (Eq.
-    hybrid_GL5_red) for ``gamma_bar < 0``.  With ``beta_bar > 0`` and ``gamma_bar < 0``
-    (subcritical) the quintic runs in place of a requested cubic; with ``beta_bar < 0`` and
-    ``gamma_bar >= 0`` (or none) the cubic runs in place of a requested quintic; with both
-    positive no equation is bounded.
+    The cubic (Eq. hybrid_GL3_red) is bounded for :math:`\bar\beta < 0`; the quintic (Eq.
+    hybrid_GL5_red) for :math:`\bar\gamma < 0`.  With :math:`\bar\beta > 0` and
+    :math:`\bar\gamma < 0` (subcritical) the quintic runs in place of a requested cubic; with
+    :math:`\bar\beta < 0` and :math:`\bar\gamma \ge 0` (or none) the cubic runs in place of a
+    requested quintic; with both positive no equation is bounded.
+
+    Parameters
+    ----------
+    coefficients : TDGLCoefficients
+        The run's coefficients (the real parts of ``beta_bar`` and ``gamma_bar`` decide).
+    order : int
+        The requested order, 3 (cubic) or 5 (quintic).
 
     Returns
     -------

@@ -7,8 +7,8 @@ import math
 import pytest
 
 from shearband.tdgl import TDGLCoefficients
-from shearband.tdgl.coefficients import coefficients_of_record
 from shearband.tdgl.pdes import bounded_order
+from shearband.tdgl.records import coefficients_of_record
 from shearband.tdgl.run import SOLVER_LOGGER, collect_solver_warnings
 
 

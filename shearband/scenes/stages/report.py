@@ -117,7 +117,7 @@ def report_stage(
     cfg: ReportConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ReportOutput:
     """Write the scene's report from the results of the other stages."""
-    from ...tdgl.coefficients import coefficients_of_record  # deferred: py-pde loads on use
+    from ...tdgl.records import coefficients_of_record  # deferred: py-pde loads on use
 
     cmp = input_value(inputs, "compare", CompareOutput).comparison
     th = input_value(inputs, "theory", TheoryOutput)

@@ -151,7 +151,7 @@ class TDGLOutput(StageOutput):
         """The coefficients the run used."""
         if self.record is None:
             raise ValueError(f"the TDGL did not run: {self.skipped}")
-        from ...tdgl.coefficients import coefficients_of_record  # deferred: py-pde loads on use
+        from ...tdgl.records import coefficients_of_record  # deferred: py-pde loads on use
 
         return coefficients_of_record(self.record)[0]
 
@@ -178,8 +178,8 @@ def tdgl_stage(cfg: TDGLConfig, inputs: Inputs, wd: Path, ctx: StageContext = CT
     from ...compare.amplitude import carrier_mode, density_scale, envelope_to_modes
     from ...compare.start import start_amplitude, start_amplitude_from_modes
     from ...tdgl import default_grid
-    from ...tdgl.coefficients import coefficients_of_record
     from ...tdgl.pdes import bounded_order, equation_class
+    from ...tdgl.records import coefficients_of_record
     from ...tdgl.run import collect_solver_warnings, initial_state, run_tdgl
 
     src = input_value(inputs, cfg.coefficients_stage, CoefficientSource)

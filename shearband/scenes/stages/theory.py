@@ -231,7 +231,7 @@ def calibrate_stage(
     """
     from ...compare.amplitude import carrier_mode, density_scale
     from ...compare.calibration import Prior, calibrate_determined
-    from ...tdgl.coefficients import coefficients_of_record
+    from ...tdgl.records import coefficients_of_record
     from ...theory.amplitude import classify_regime
 
     theory = input_value(inputs, "theory", TheoryOutput).record
