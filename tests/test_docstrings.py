@@ -40,10 +40,6 @@ PENDING = [
     "cli",
     "theory.commands",
     "tdgl.coefficients",
-    # documented, both go past the 600 lines tests/tdgl/test_layout.py allows a tdgl module:
-    # they need a split (a code change) first
-    "tdgl.etdrk4",
-    "tdgl.trackers",
 ]
 
 # optional extras whose absence makes a module unimportable here (the module is then skipped)

@@ -1,67 +1,80 @@
-"""ETDRK4 for the hybrid TDGL: weights, stage kernels and one step on Fourier coefficients.
+r"""ETDRK4 for the hybrid TDGL: weights, stage kernels and one step on Fourier coefficients.
 
 The hybrid TDGL equations split into a linear part that is diagonal in Fourier space and a
 local nonlinearity,
 
-    dA_k/dtau = L_k(tau) A_k + N_k(A, tau),
-    L_k(tau) = sigma_c + D1(tau) S_xixi(k) + D2(tau) S_xizeta(k) + D S_zetazeta(k),
+.. math::
 
-with the symbols ``S`` of :func:`~shearband.tdgl.grid.fourier_symbols` (spectral, or those
-of py-pde's second-order finite differences so that results compare with the built-in
+    \frac{dA_k}{d\tau} &= L_k(\tau) A_k + N_k(A, \tau), \\
+    L_k(\tau) &= \sigma_c + D_1(\tau) S_{\xi\xi}(k) + D_2(\tau) S_{\xi\zeta}(k)
+        + D S_{\zeta\zeta}(k),
+
+with the symbols :math:`S` of :func:`~shearband.tdgl.grid.fourier_symbols` (spectral, or
+those of py-pde's second-order finite differences so that results compare with the built-in
 solvers on the same discretisation).
 
 Scheme
 ------
-Cox-Matthews ETDRK4 in the Kassam-Trefethen form.  ``L`` depends on time through ``D1``,
-``D2``; its integral over a step is :meth:`TimeCoefficient.integral
+Cox-Matthews ETDRK4 in the Kassam-Trefethen form.  :math:`L` depends on time through
+:math:`D_1`, :math:`D_2`; its integral over a step is :meth:`TimeCoefficient.integral
 <shearband.tdgl.time_coefficients.TimeCoefficient.integral>` (exact for constants and
-tables, adaptive quadrature otherwise).  With ``Lambda_k(s) = int_t^{t+s} L_k`` and the step
-average ``Lbar = Lambda(h)/h`` the substitution ``A(t+s) = G(s) y(s)``,
-``G(s) = exp(Lambda(s) - s Lbar)`` turns the step into ``y' = Lbar y + N(G y)/G`` with
-constant ``Lbar`` and ``G(0) = G(h) = 1``, so standard ETDRK4 applies with one extra factor
-``G(h/2)`` at the half-step stages.  The scheme is exact for the linear problem (each
-Fourier mode is multiplied by ``exp(Lambda_k(h))``) and fourth order in ``h`` otherwise.
-For constant ``D1``, ``D2``, ``G = 1`` and this is plain ETDRK4.
+tables, adaptive quadrature otherwise).  With :math:`\Lambda_k(s) = \int_t^{t+s} L_k` and
+the step average :math:`\bar L = \Lambda(h)/h` the substitution :math:`A(t+s) = G(s) y(s)`,
+:math:`G(s) = \exp(\Lambda(s) - s \bar L)` turns the step into
+:math:`y' = \bar L y + N(G y)/G` with constant :math:`\bar L` and :math:`G(0) = G(h) = 1`, so
+standard ETDRK4 applies with one extra factor :math:`G(h/2)` at the half-step stages.  The
+scheme is exact for the linear problem (each Fourier mode is multiplied by
+:math:`\exp(\Lambda_k(h))`) and fourth order in :math:`h` otherwise.  For constant
+:math:`D_1`, :math:`D_2`, :math:`G = 1` and this is plain ETDRK4.
 
-The weights ``f1 = h(phi1 - 3 phi2 + 4 phi3)``, ``f2 = h(phi2 - 2 phi3)``,
-``f3 = h(4 phi3 - phi2)``, ``Q = (h/2) phi1(z/2)`` are computed per mode: a 30-term Taylor
-series for ``|z| < 1`` and the Kassam-Trefethen closed forms otherwise (relative error
-<= 1e-13, checked in the tests against 50-digit values and the contour integral
-:func:`etdrk4_weights_contour`).  That is cheaper than the contour integral (one
-exponential per mode instead of 32), which matters because time-dependent ``D1``, ``D2``
-need new weights every step.
+The weights
+
+.. math::
+
+    f_1 = h(\varphi_1 - 3 \varphi_2 + 4 \varphi_3), \quad
+    f_2 = h(\varphi_2 - 2 \varphi_3), \quad
+    f_3 = h(4 \varphi_3 - \varphi_2), \quad
+    Q = \tfrac{h}{2} \varphi_1(z/2)
+
+are computed per mode: a 30-term Taylor series for :math:`|z| < 1` and the Kassam-Trefethen
+closed forms otherwise (relative error at most :math:`10^{-13}`, checked in the tests
+against 50-digit values and the contour integral
+:func:`~shearband.tdgl.etdrk4_tableau.etdrk4_weights_contour`).  That is cheaper than the
+contour integral (one exponential per mode instead of 32), which matters because
+time-dependent :math:`D_1`, :math:`D_2` need new weights every step.
 
 Backends (py-pde's names): ``numba`` runs the weights, the nonlinearity and the stage
 combinations in small cached numba kernels; ``numpy`` runs the same arithmetic as numpy
 array expressions and evaluates the nonlinearity with the equation's own
 :meth:`~shearband.tdgl.pdes.HybridTDGLBase.nonlinear_term` (nothing of this module is
 compiled).  Exception on both backends: with a Lees-Edwards operator (``kelvin`` not
-``"none"``) the weights and ``Lambda_k`` come from the cached numba kernels of
+``"none"``) the weights and :math:`\Lambda_k` come from the cached numba kernels of
 :mod:`.kelvin_weights` (there is no numpy version: a per-mode window and panel count do not
 vectorise, and a numpy loop over modes would cost seconds per step), so the numpy backend
 then loads (or, on a cold cache, compiles) those kernels.  FFTs use
 :mod:`scipy.fft` (``workers`` threads) on both: numba has no FFT in nopython mode
 (``numpy.fft`` is not supported there; rocket-fft would be an extra dependency), and pocketfft
 through scipy is as fast as it gets without FFTW.
+
+Layout: the weights and the tableau record :class:`StepWeights` are in
+:mod:`.etdrk4_tableau`, the stage combinations and the nonlinearity (numba kernels and their
+numpy twins) in :mod:`.etdrk4_stages`; this module holds the stepper and re-exports the
+public names of the other two, so ``from shearband.tdgl.etdrk4 import ...`` keeps working.
 """
 
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
-import numba as nb
 import numpy as np
 import scipy.fft
 
+from .etdrk4_stages import _nonlinear_cubic, _nonlinear_quintic, _NumbaKernels, _NumpyKernels
+from .etdrk4_tableau import StepWeights, etdrk4_weights, etdrk4_weights_contour
 from .kelvin_weights import kelvin_step_weights
-from .phi import _TAYLOR_TERMS, _f123, _phi123
 
 _logger = logging.getLogger(__name__)
-
-#: an absent weight (no mid-step correction)
-_EMPTY = np.empty(0)
 
 __all__ = [
     "ETDRK4Stepper",
@@ -70,293 +83,6 @@ __all__ = [
     "etdrk4_weights",
     "etdrk4_weights_contour",
 ]
-
-
-@nb.njit(cache=True)
-def _weights_kernel(zh, h, e, e2, q, f1, f2, f3):
-    """Fill ETDRK4 weights for ``zh = h * L`` (flat arrays; the f's from :func:`_f123`)."""
-    for i in range(zh.size):
-        z = zh[i]
-        ez = np.exp(z)
-        e[i] = ez
-        e2[i] = np.exp(0.5 * z)
-        f1[i], f2[i], f3[i] = _f123(z, ez, h)
-        q1, _, _ = _phi123(0.5 * z)
-        q[i] = 0.5 * h * q1
-
-
-@nb.njit(cache=True)
-def _step_weights_kernel(base, sxx, sxz, c1, c2, g1, g2, h, e, e2, q, f1, f2, f3, g, ginv):
-    """Weights for the time-dependent operator ``Lbar = base + c1 sxx + c2 sxz`` and the
-    mid-step correction ``G = exp(g1 sxx + g2 sxz)`` in one pass (flat arrays)."""
-    for i in range(base.size):
-        z = h * (base[i] + c1 * sxx[i] + c2 * sxz[i])
-        hz = 0.5 * z
-        eh = np.exp(hz)
-        ez = eh * eh
-        e[i] = ez
-        e2[i] = eh
-        f1[i], f2[i], f3[i] = _f123(z, ez, h)
-        if abs(hz) < 1.0:
-            q1, _, _ = _phi123(hz)
-            q[i] = 0.5 * h * q1
-        else:
-            q[i] = 0.5 * h * (eh - 1.0) / hz
-        lg = g1 * sxx[i] + g2 * sxz[i]
-        gi = np.exp(lg)
-        g[i] = gi
-        ginv[i] = 1.0 / gi
-
-
-@nb.njit(cache=True)
-def _stage_ab(e2, u, q, n, g, out, out_g):
-    """``out = e2 u + q n`` and ``out_g = g out`` (``g`` may be empty: then skipped)."""
-    use_g = g.size > 0
-    for i in range(u.size):
-        v = e2[i] * u[i] + q[i] * n[i]
-        out[i] = v
-        if use_g:
-            out_g[i] = g[i] * v
-
-
-@nb.njit(cache=True)
-def _stage_c(e2, a, q, nb_, n0, out):
-    for i in range(a.size):
-        out[i] = e2[i] * a[i] + q[i] * (2.0 * nb_[i] - n0[i])
-
-
-@nb.njit(cache=True)
-def _scale_inplace(x, g):
-    if g.size > 0:
-        for i in range(x.size):
-            x[i] *= g[i]
-
-
-@nb.njit(cache=True)
-def _final(e, u, f1, n0, f2, na, nb_, f3, nc, out):
-    for i in range(u.size):
-        out[i] = e[i] * u[i] + f1[i] * n0[i] + 2.0 * f2[i] * (na[i] + nb_[i]) + f3[i] * nc[i]
-
-
-@nb.njit(cache=True)
-def _nonlinear_cubic(a, beta, out):
-    for i in range(a.size):
-        x = a[i]
-        out[i] = beta * x * (x.real * x.real + x.imag * x.imag)
-
-
-@nb.njit(cache=True)
-def _nonlinear_quintic(a, beta, g5, out):
-    for i in range(a.size):
-        x = a[i]
-        a2 = x.real * x.real + x.imag * x.imag
-        out[i] = x * a2 * (beta + g5 * a2)
-
-
-# --------------------------------------------------------------------------------------
-# the same arithmetic as numpy array expressions (py-pde's numpy backend)
-# --------------------------------------------------------------------------------------
-def _phi123_numpy(z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """phi_1, phi_2, phi_3 of an array (Taylor series for ``|z| < 1``, closed forms else)."""
-    z = np.asarray(z)
-    small = np.abs(z) < 1.0
-    p = [np.zeros_like(z) for _ in range(3)]
-    zs = z[small]
-    if zs.size:
-        acc = [np.zeros_like(zs) for _ in range(3)]
-        term = np.ones_like(zs)
-        fact = 1.0
-        for n in range(_TAYLOR_TERMS):
-            f1 = fact * (n + 1)
-            f2 = f1 * (n + 2)
-            f3 = f2 * (n + 3)
-            acc[0] += term / f1
-            acc[1] += term / f2
-            acc[2] += term / f3
-            term = term * zs
-            fact *= n + 1
-        for k in range(3):
-            p[k][small] = acc[k]
-    zl = z[~small]
-    if zl.size:
-        ez = np.exp(zl)
-        p[0][~small] = (ez - 1.0) / zl
-        p[1][~small] = (ez - 1.0 - zl) / (zl * zl)
-        p[2][~small] = (ez - 1.0 - zl - 0.5 * zl * zl) / (zl * zl * zl)
-    return p[0], p[1], p[2]
-
-
-def _f123_numpy(z: np.ndarray, ez: np.ndarray, h: float) -> tuple[np.ndarray, ...]:
-    """Array version of :func:`_f123`."""
-    small = np.abs(z) < 1.0
-    out = [np.empty_like(z) for _ in range(3)]
-    if small.any():
-        p1, p2, p3 = _phi123_numpy(z[small])
-        out[0][small] = h * (p1 - 3.0 * p2 + 4.0 * p3)
-        out[1][small] = h * (p2 - 2.0 * p3)
-        out[2][small] = h * (4.0 * p3 - p2)
-    big = ~small
-    if big.any():
-        zb, eb = z[big], ez[big]
-        z3 = zb * zb * zb
-        out[0][big] = h * (-4.0 - zb + eb * (4.0 - 3.0 * zb + zb * zb)) / z3
-        out[1][big] = h * (2.0 + zb + eb * (zb - 2.0)) / z3
-        out[2][big] = h * (-4.0 - 3.0 * zb - zb * zb + eb * (4.0 - zb)) / z3
-    return out[0], out[1], out[2]
-
-
-class _NumpyKernels:
-    """The stage kernels as numpy expressions (same signatures as the numba kernels)."""
-
-    @staticmethod
-    def weights(zh, h, e, e2, q, f1, f2, f3):
-        e[:] = np.exp(zh)
-        e2[:] = np.exp(0.5 * zh)
-        f1[:], f2[:], f3[:] = _f123_numpy(zh, e, h)
-        q[:] = 0.5 * h * _phi123_numpy(0.5 * zh)[0]
-
-    @staticmethod
-    def step_weights(base, sxx, sxz, c1, c2, g1, g2, h, e, e2, q, f1, f2, f3, g, ginv):
-        z = h * (base + c1 * sxx + c2 * sxz)
-        e2[:] = np.exp(0.5 * z)
-        e[:] = e2 * e2
-        f1[:], f2[:], f3[:] = _f123_numpy(z, e, h)
-        q[:] = 0.5 * h * _phi123_numpy(0.5 * z)[0]
-        g[:] = np.exp(g1 * sxx + g2 * sxz)
-        ginv[:] = 1.0 / g
-
-    @staticmethod
-    def stage_ab(e2, u, q, n, g, out, out_g):
-        out[:] = e2 * u + q * n
-        if g.size > 0:
-            out_g[:] = g * out
-
-    @staticmethod
-    def stage_c(e2, a, q, nb_, n0, out):
-        out[:] = e2 * a + q * (2.0 * nb_ - n0)
-
-    @staticmethod
-    def scale_inplace(x, g):
-        if g.size > 0:
-            x *= g
-
-    @staticmethod
-    def final(e, u, f1, n0, f2, na, nb_, f3, nc, out):
-        out[:] = e * u + f1 * n0 + 2.0 * f2 * (na + nb_) + f3 * nc
-
-
-class _NumbaKernels:
-    """The cached numba stage kernels of this module."""
-
-    weights = staticmethod(_weights_kernel)
-    step_weights = staticmethod(_step_weights_kernel)
-    stage_ab = staticmethod(_stage_ab)
-    stage_c = staticmethod(_stage_c)
-    scale_inplace = staticmethod(_scale_inplace)
-    final = staticmethod(_final)
-
-
-def etdrk4_weights(lin: np.ndarray, h: float) -> tuple[np.ndarray, ...]:
-    """ETDRK4 weights ``(E, E2, Q, f1, f2, f3)`` for the diagonal operator ``lin``.
-
-    Parameters
-    ----------
-    lin : ndarray (real or complex)
-        Eigenvalues ``L_k`` of the linear operator (units ``1/tau``).
-    h : float
-        Time step (units ``tau``).
-    """
-    zh = np.ascontiguousarray(h * lin).ravel()
-    out = [np.empty_like(zh) for _ in range(6)]
-    _weights_kernel(zh, float(h), *out)
-    return tuple(o.reshape(lin.shape) for o in out)
-
-
-def etdrk4_weights_contour(lin: np.ndarray, h: float, m: int = 64) -> tuple[np.ndarray, ...]:
-    """Reference weights from the Kassam-Trefethen contour integral (``m`` points on a
-    unit circle around each ``h L_k``); used to test :func:`etdrk4_weights`."""
-    lin = np.asarray(lin, dtype=complex)
-    r = np.exp(2j * np.pi * (np.arange(1, m + 1) - 0.5) / m)  # full circle: complex L
-    lr = h * lin[..., None] + r
-    lr2 = 0.5 * h * lin[..., None] + r
-    q = 0.5 * h * np.mean((np.exp(lr2) - 1) / lr2, axis=-1)
-    f1 = h * np.mean((-4 - lr + np.exp(lr) * (4 - 3 * lr + lr**2)) / lr**3, axis=-1)
-    f2 = h * np.mean((2 + lr + np.exp(lr) * (-2 + lr)) / lr**3, axis=-1)
-    f3 = h * np.mean((-4 - 3 * lr - lr**2 + np.exp(lr) * (4 - lr)) / lr**3, axis=-1)
-    return np.exp(h * lin), np.exp(0.5 * h * lin), q, f1, f2, f3
-
-
-# --------------------------------------------------------------------------------------
-# one step
-# --------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class StepWeights:
-    """The ETDRK4 tableau of one step ``[t, t + h]``: weights per Fourier mode (flat arrays).
-
-    :meth:`ETDRK4Stepper.advance` combines them, on every backend and for every operator,
-    as (``N`` the nonlinearity in Fourier space, ``u`` the coefficients at ``t``)
-
-    .. math::
-
-        a &= E_{1/2} u + Q\\, N(u), \\qquad
-        b = E_{1/2} u + Q\\, N(G a) / G, \\\\
-        c &= E^c_{1/2} a + Q^c \\left(2 N(G b) / G - N(u)\\right), \\\\
-        u(t + h) &= E u + f_1 N(u) + 2 f_2 \\left(N(G a)/G + N(G b)/G\\right)
-                    + f_3 N(c)
-
-    (Cox-Matthews ETDRK4 in the Kassam-Trefethen form; module docstring).  Without a
-    mid-step correction ``g`` and ``g_inv`` are empty (``G = 1``); for the diagonal
-    operators stage ``c`` uses the half-step weights of ``a`` and ``b``, the Lees-Edwards
-    operators give it its own (:func:`~shearband.tdgl.kelvin_weights.kelvin_step_weights`).
-    """
-
-    #: full-step factor ``exp(Lambda(h))``
-    e: np.ndarray
-    #: half-step factor and weight ``(h/2) phi_1`` of stages ``a`` and ``b``
-    e_half: np.ndarray
-    q_half: np.ndarray
-    #: the same for stage ``c``
-    e_half_c: np.ndarray
-    q_half_c: np.ndarray
-    #: final-combination weights ``h (phi_1 - 3 phi_2 + 4 phi_3)``, ``h (phi_2 - 2 phi_3)``,
-    #: ``h (4 phi_3 - phi_2)``
-    f1: np.ndarray
-    f2: np.ndarray
-    f3: np.ndarray
-    #: mid-step correction ``G(h/2)`` and its inverse (empty: none)
-    g: np.ndarray
-    g_inv: np.ndarray
-
-    @classmethod
-    def diagonal(
-        cls,
-        e: np.ndarray,
-        e_half: np.ndarray,
-        q_half: np.ndarray,
-        f1: np.ndarray,
-        f2: np.ndarray,
-        f3: np.ndarray,
-        g: np.ndarray = _EMPTY,
-        g_inv: np.ndarray = _EMPTY,
-    ) -> StepWeights:
-        """Weights of a diagonal operator (stage ``c`` shares the half-step weights)."""
-        return cls(e, e_half, q_half, e_half, q_half, f1, f2, f3, g, g_inv)
-
-    @classmethod
-    def lees_edwards(
-        cls,
-        e: np.ndarray,
-        e_half: np.ndarray,
-        e_half_c: np.ndarray,
-        q_half: np.ndarray,
-        q_half_c: np.ndarray,
-        f1: np.ndarray,
-        f2: np.ndarray,
-        f3: np.ndarray,
-    ) -> StepWeights:
-        """Weights of a Lees-Edwards operator, in the order of
-        :func:`~shearband.tdgl.kelvin_weights.kelvin_step_weights`."""
-        return cls(e, e_half, q_half, e_half_c, q_half_c, f1, f2, f3, _EMPTY, _EMPTY)
 
 
 @runtime_checkable
@@ -370,7 +96,22 @@ class SpectralSplitPDE(Protocol):
 
     def active_terms(self, grid: Any) -> dict[str, bool]: ...
 
-    def fourier_symbols(self, grid: Any, kind: str = ...) -> tuple[Any, Any, Any]: ...
+    def fourier_symbols(self, grid: Any, kind: str = ...) -> tuple[Any, Any, Any]:
+        r"""Fourier symbols of the derivatives on ``grid``.
+
+        Parameters
+        ----------
+        grid : pde.CartesianGrid
+            The periodic 1D or 2D grid in :math:`(\xi, \zeta)`.
+        kind : {"spectral", "finite-difference"}
+            Which symbols (:func:`~shearband.tdgl.grid.fourier_symbols`).
+
+        Returns
+        -------
+        tuple
+            :math:`(S_{\xi\xi}, S_{\xi\zeta}, S_{\zeta\zeta})`, of the grid's shape.
+        """
+        ...
 
     def nonlinear_term(self, data: np.ndarray) -> np.ndarray: ...
 
@@ -495,7 +236,20 @@ class ETDRK4Stepper:
             )
 
     def weights(self, t: float, h: float) -> StepWeights:
-        """The ETDRK4 weights for the step ``[t, t + h]``, cached if constant."""
+        r"""The ETDRK4 weights for the step :math:`[t, t + h]`, cached if constant.
+
+        Parameters
+        ----------
+        t : float
+            Start of the step, in :math:`\tau`.
+        h : float
+            Step length, in :math:`\tau`.
+
+        Returns
+        -------
+        StepWeights
+            The weights of every Fourier mode.
+        """
         if not self.time_dependent and h in self._const_cache:
             return self._const_cache[h]
         key = (t, h)
@@ -544,11 +298,27 @@ class ETDRK4Stepper:
     def advance(
         self, u_hat: np.ndarray, t: float, h: float, state: np.ndarray | None = None
     ) -> np.ndarray:
-        """Return the Fourier coefficients one step ``h`` after ``t`` (units ``tau``).
+        r"""Return the Fourier coefficients one step :math:`h` after :math:`t` (units :math:`\tau`).
 
-        ``state``, if given, is ``ifft(u_hat)`` as computed before (the state the previous
-        step wrote): the first nonlinear evaluation then starts from it instead of
-        transforming ``u_hat`` again (the same numbers, one FFT fewer).
+        ``state``, if given, is ``ifft(u_hat)`` as computed before (the state the previous step
+        wrote): the first nonlinear evaluation then starts from it instead of transforming
+        ``u_hat`` again (the same numbers, one FFT fewer).
+
+        Parameters
+        ----------
+        u_hat : numpy.ndarray
+            Fourier coefficients of the amplitude :math:`A` at ``t`` (complex, the grid's shape).
+        t : float
+            Start of the step, in :math:`\tau`.
+        h : float
+            Step length, in :math:`\tau`.
+        state : numpy.ndarray, optional
+            The real-space state ``ifft(u_hat)`` if already known.
+
+        Returns
+        -------
+        numpy.ndarray
+            The Fourier coefficients at :math:`t + h`.
         """
         w = self.weights(t, h)
         k = self.kernels

@@ -34,7 +34,9 @@ def test_no_import_cycle_between_the_modules_of_the_tdgl_package():
     modules = {p.stem for p in PACKAGE.glob("*.py") if p.stem != "__init__"}
     graph = {m: _imports(PACKAGE / f"{m}.py") & modules for m in modules}
     assert graph["grid"] == set() and graph["expression"] == set()  # the leaf modules
-    assert "pdes" not in graph["spectral"] | graph["trackers"] | graph["etdrk4"]
+    solver_side = ("spectral", "etdrk4", "etdrk4_tableau", "etdrk4_stages")
+    tracker_side = ("trackers", "amplitude_statistics", "guard")
+    assert not any("pdes" in graph[m] for m in solver_side + tracker_side)
 
     def visit(m, stack):
         assert m not in stack, f"import cycle: {' -> '.join([*stack, m])}"
