@@ -109,7 +109,7 @@ class _NumpyKernels:
 
 
 class _NumbaKernels:
-    """The cached numba stage kernels of this module."""
+    """The cached numba kernels: the weights of :mod:`.etdrk4_tableau`, the stages here."""
 
     weights = staticmethod(_weights_kernel)
     step_weights = staticmethod(_step_weights_kernel)

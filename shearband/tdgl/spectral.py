@@ -77,6 +77,29 @@ class ETDRK4Solver(AdaptiveSolverBase):
         Bounds of the adaptive step (units ``tau``; default py-pde's ``1e-10``, ``1e10``).
     workers : int
         Threads used by scipy.fft.
+
+    Notes
+    -----
+    The scheme enters through the two step hooks py-pde's own explicit solvers override
+    (``RungeKuttaSolver`` does the same): :meth:`_make_single_step_fixed_dt` and
+    :meth:`_make_single_step_error_estimate`; the fixed-step and adaptive loops, the
+    post-step hook and the ``dt`` adjuster are py-pde's (:meth:`SolverBase.
+    _make_inner_stepper <pde.solvers.base.SolverBase._make_inner_stepper>`,
+    :meth:`AdaptiveSolverBase._make_inner_stepper
+    <pde.solvers.base.AdaptiveSolverBase._make_inner_stepper>`).  Two more methods are
+    overridden, for reasons the documented hooks cannot cover:
+
+    * :meth:`make_stepper`, because py-pde's :meth:`SolverBase.make_stepper
+      <pde.solvers.base.SolverBase.make_stepper>` ends in ``self.backend.make_stepper``, and
+      the numba backend's version ignores :meth:`_make_inner_stepper` and compiles its own
+      loop around the single step with numba, which cannot call scipy.fft.  The override
+      does py-pde's bookkeeping (the same ``info`` entries, plus ``symbols`` and
+      ``max_log_correction``), validates the state and ``dt``, and takes the loop from the
+      backend-independent :meth:`BackendBase.make_stepper
+      <pde.backends.base.BackendBase.make_stepper>` on both backends, which calls py-pde's
+      :meth:`_make_inner_stepper`;
+    * :meth:`_select_backend`, to refuse backends other than numba and numpy with
+      ``NotImplementedError``.
     """
 
     name = "etdrk4"
