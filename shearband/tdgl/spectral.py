@@ -32,7 +32,6 @@ Fourier space every step would add 25 % to a step.
 
 from __future__ import annotations
 
-import logging
 from typing import Any
 
 import numpy as np
@@ -46,8 +45,6 @@ from .etdrk4 import (
     etdrk4_weights_contour,
 )
 from .grid import SYMBOL_KINDS, check_state
-
-_logger = logging.getLogger(__name__)
 
 __all__ = ["ETDRK4Solver", "etdrk4_weights", "etdrk4_weights_contour"]
 
