@@ -50,3 +50,15 @@ def test_no_import_cycle_between_the_modules_of_the_tdgl_package():
 def test_modules_are_small():
     for p in PACKAGE.glob("*.py"):
         assert len(p.read_text().splitlines()) <= 600, p.name
+
+
+def test_the_split_modules_are_re_exported_from_their_old_paths():
+    from shearband.tdgl import amplitude_statistics, etdrk4, etdrk4_tableau, guard, trackers
+
+    for name in etdrk4_tableau.__all__:
+        assert getattr(etdrk4, name) is getattr(etdrk4_tableau, name), name
+        assert name in etdrk4.__all__
+    for module in (amplitude_statistics, guard):
+        for name in module.__all__:
+            assert getattr(trackers, name) is getattr(module, name), name
+            assert name in trackers.__all__
