@@ -34,7 +34,9 @@ def test_no_import_cycle_between_the_modules_of_the_tdgl_package():
     modules = {p.stem for p in PACKAGE.glob("*.py") if p.stem != "__init__"}
     graph = {m: _imports(PACKAGE / f"{m}.py") & modules for m in modules}
     assert graph["grid"] == set() and graph["expression"] == set()  # the leaf modules
-    assert "pdes" not in graph["spectral"] | graph["trackers"] | graph["etdrk4"]
+    solver_side = ("spectral", "etdrk4", "etdrk4_tableau", "etdrk4_stages")
+    tracker_side = ("trackers", "amplitude_statistics", "guard")
+    assert not any("pdes" in graph[m] for m in solver_side + tracker_side)
 
     def visit(m, stack):
         assert m not in stack, f"import cycle: {' -> '.join([*stack, m])}"
@@ -48,3 +50,15 @@ def test_no_import_cycle_between_the_modules_of_the_tdgl_package():
 def test_modules_are_small():
     for p in PACKAGE.glob("*.py"):
         assert len(p.read_text().splitlines()) <= 600, p.name
+
+
+def test_the_split_modules_are_re_exported_from_their_old_paths():
+    from shearband.tdgl import amplitude_statistics, etdrk4, etdrk4_tableau, guard, trackers
+
+    for name in etdrk4_tableau.__all__:
+        assert getattr(etdrk4, name) is getattr(etdrk4_tableau, name), name
+        assert name in etdrk4.__all__
+    for module in (amplitude_statistics, guard):
+        for name in module.__all__:
+            assert getattr(trackers, name) is getattr(module, name), name
+            assert name in trackers.__all__
