@@ -185,7 +185,23 @@ def refuse_unrecognized(
     parser: argparse.ArgumentParser, args: argparse.Namespace, extras: Sequence[str]
 ) -> None:
     """Exit (status 2) naming the unrecognized arguments with the usage of the command they
-    were given to, and the nearest option of that command ("did you mean ...")."""
+    were given to, and the nearest option of that command ("did you mean ...").
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The top-level ``shearband`` parser; the sub-command (and bench program) named in
+        ``args`` is looked up in it, and its usage is printed.
+    args : argparse.Namespace
+        The arguments parsed so far (``command`` and ``bench`` choose the sub-parser).
+    extras : sequence of str
+        The arguments no parser recognized, as ``parse_known_args`` returned them.
+
+    Raises
+    ------
+    SystemExit
+        Always (status 2, through :meth:`argparse.ArgumentParser.error`).
+    """
     import difflib
 
     target = parser

@@ -37,7 +37,6 @@ PENDING = [
     "plots",
     "bench",
     "params",
-    "cli",
     "theory.commands",
     "tdgl.coefficients",
     # documented, both go past the 600 lines tests/tdgl/test_layout.py allows a tdgl module:
