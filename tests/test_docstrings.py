@@ -33,7 +33,6 @@ PENDING = [
     "coarse",
     "io",
     "dem",
-    "rheology",
     "plots",
     "bench",
     "params",

@@ -98,7 +98,24 @@ def jackknife(blocks: dict[str, np.ndarray], func: Callable[[dict], float]) -> t
 def jackknife_groups(
     groups: Sequence[dict[str, np.ndarray]], func: Callable[[dict], float]
 ) -> float:
-    """Delete-one-group jackknife error of ``func`` of the pooled block means (groups: seeds)."""
+    r"""Delete-one-group jackknife error of ``func`` of the pooled block means (groups: seeds).
+
+    Parameters
+    ----------
+    groups : sequence of dict of str to numpy.ndarray
+        One dict per group (seed): per observable name, its block means (in the units of that
+        observable, see the module docstring); every group has the same names.
+    func : callable
+        Maps pooled means (one float per name, the mean over all blocks of the groups kept) to
+        the quantity whose error is wanted.
+
+    Returns
+    -------
+    float
+        The jackknife standard error
+        :math:`\sqrt{\frac{g-1}{g}\sum_i (f_{(i)} - \bar f)^2}` over the :math:`g` groups,
+        :math:`f_{(i)}` being ``func`` with group :math:`i` left out; in the units of ``func``.
+    """
     g = len(groups)
     names = list(groups[0])
     sums = [{k: float(np.sum(gr[k])) for k in names} for gr in groups]

@@ -200,16 +200,27 @@ def block_means(series: dict[str, Any], point: ShearPoint, eps: float) -> dict[s
 
 
 def homogeneity(frames: list[Any], box: ShearBox, shear_velocity: float) -> dict[str, float]:
-    """Is the sheared state uniform?  Layering and velocity-profile checks of a few frames.
+    r"""Is the sheared state uniform?  Layering and velocity-profile checks of a few frames.
+
+    Parameters
+    ----------
+    frames : list
+        Trajectory frames (each with ``positions`` in ``d`` and ``velocities`` in ``U/2``).
+    box : ShearBox
+        The run's box (side ``L`` in ``d``, ``N`` disks).
+    shear_velocity : float
+        The Lees-Edwards image velocity ``U_le`` in ``U/2``; the linear profile
+        :math:`U_{le} (y - L/2) / L` is subtracted from :math:`V_x`.
 
     Returns
     -------
     dict
-        ``layering``: the largest ``|sum_j exp(2 pi i m y_j / L)|^2 / N`` over ``m = 1, 2, 3``
-        and the frames (about 1 for a uniform gas, times its structure factor; >> 1 for
-        layers or a band); ``profile``: the largest ``|<V_x>_slab| / sqrt(<V_x^2>/n_slab)``
-        over 8 slabs in ``y`` and the frames (about 1 when the mean flow is the linear
-        profile; >> 1 for shear localisation).
+        ``layering``: the largest :math:`|\sum_j e^{2\pi i m y_j / L}|^2 / N` over
+        :math:`m = 1, 2, 3` and the frames (about 1 for a uniform gas, times its structure
+        factor; much larger for layers or a band); ``profile``: the largest
+        :math:`|\langle V_x\rangle_\mathrm{slab}| / \sqrt{\langle V_x^2\rangle/n_\mathrm{slab}}`
+        over 8 slabs in :math:`y` and the frames (about 1 when the mean flow is the linear
+        profile; much larger for shear localisation). Both dimensionless.
     """
     L = box.box_length
     lay = 0.0

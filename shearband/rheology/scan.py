@@ -54,9 +54,23 @@ NOMINAL_RATE: float = 2.0e8
 
 
 def initial_noise(area_fraction: float, restitution: float, eps: float) -> float:
-    """Initial velocity noise per component: the Enskog base state's ``sqrt(theta_0 / 2)``.
+    r"""Initial velocity noise per component: the Enskog base state's :math:`\sqrt{\theta_0/2}`.
 
     Only a starting point (it shortens the warm-up; the warm-up strain is cut anyway).
+
+    Parameters
+    ----------
+    area_fraction : float
+        Area fraction :math:`\nu` (dimensionless; capped at 0.69 for the base state).
+    restitution : float
+        Normal restitution :math:`e` in (0, 1).
+    eps : float
+        Shear rate :math:`\epsilon = 2d/L` of the box, in :math:`1/(2d/U)`.
+
+    Returns
+    -------
+    float
+        Standard deviation of the peculiar velocity per component, in :math:`U/2`.
     """
     from ..theory import BaseState  # deferred: loads scipy
 
@@ -75,7 +89,30 @@ def plan_scan(
     observables_every: int = DEFAULTS["observables_every"],
     blocks: int = DEFAULTS["blocks"],
 ) -> list[ShearPoint]:
-    """One :class:`ShearPoint` per area fraction and seed (validated).
+    r"""One :class:`ShearPoint` per area fraction and seed (validated).
+
+    Parameters
+    ----------
+    restitution : float
+        Normal restitution :math:`e` in (0, 1) of every run.
+    area_fractions : sequence of float
+        Distinct area fractions :math:`\nu` (dimensionless).
+    n : int
+        Number of disks per run.
+    seeds : sequence of int
+        Distinct seeds of the initial states (one run per area fraction and seed).
+    warmup_strain, measure_strain : float
+        Strain cut at the start and strain measured after it (dimensionless).
+    observables_every : int
+        Steps between observable rows.
+    blocks : int
+        Blocks the measurement is split into.
+
+    Returns
+    -------
+    list of ShearPoint
+        Area fractions in the given order, seeds inner; each with the Enskog
+        :func:`initial_noise`.
 
     Raises
     ------
@@ -119,7 +156,20 @@ def plan_scan(
 
 
 def scan_cost(points: Sequence[ShearPoint], rate: float = NOMINAL_RATE) -> dict[str, float]:
-    """Particle-steps of a scan and its predicted CPU seconds at ``rate`` particle-steps/s."""
+    """Particle-steps of a scan and its predicted CPU seconds at ``rate`` particle-steps/s.
+
+    Parameters
+    ----------
+    points : sequence of ShearPoint
+        The runs of the scan.
+    rate : float
+        Throughput in particle-steps per CPU-second (default :data:`NOMINAL_RATE`).
+
+    Returns
+    -------
+    dict
+        ``particle_steps`` (the sum of :meth:`ShearPoint.cost`) and ``predicted_cpu_seconds``.
+    """
     steps = sum(p.cost() for p in points)
     return {"particle_steps": steps, "predicted_cpu_seconds": steps / rate}
 
@@ -140,6 +190,25 @@ def run_scan(
 
     The most expensive runs go first (better packing on the workers); results come back in
     the order of ``points``.
+
+    Parameters
+    ----------
+    points : sequence of ShearPoint
+        The runs.
+    workdir : str or os.PathLike
+        Work directory of the run files (``STEM.json``, ``STEM.npz``, ``STEM.h5``); runs found
+        finished there are reused, checkpointed ones resumed.
+    workers : int, optional
+        Local worker processes (None: the farm's default).
+    dask : optional
+        A Dask scheduler address or client to run on instead of local processes.
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    list of dict
+        One run record (:func:`~.runs.run_point`) per point, in the order of ``points``.
     """
 
     work = str(Path(workdir).resolve())
@@ -156,12 +225,29 @@ def run_scan(
 
 
 def temperature_check(doc: dict[str, Any], closures: Any) -> list[dict[str, float]]:
-    """The base-state temperature with the measured closures against the DEM, per point.
+    r"""The base-state temperature with the measured closures against the DEM, per point.
 
-    ``theta_0 = eps^2 eta(nu) / (2 C(nu) nu^2 g)`` at each scanned ``nu`` and the box's
-    ``eps``; the measured ``eta`` and ``C`` come from the same runs, so this matches the DEM's
-    ``theta = 2T`` up to the energy balance of the runs (shear work = dissipation) and the
-    fit residuals: agreement here is by construction, not a prediction.
+    .. math:: \theta_0 = \frac{\epsilon^2 \eta(\nu)}{2 C(\nu) \nu^2 g}
+
+    at each scanned :math:`\nu` and the box's :math:`\epsilon`; the measured :math:`\eta` and
+    :math:`C` come from the same runs, so this matches the DEM's :math:`\theta = 2T` up to the
+    energy balance of the runs (shear work = dissipation) and the fit residuals: agreement
+    here is by construction, not a prediction.
+
+    Parameters
+    ----------
+    doc : dict
+        The rheology document (:func:`assemble`), whose ``points`` give ``area_fraction``,
+        ``eps`` (in :math:`1/(2d/U)`) and the DEM's ``T`` with its error.
+    closures : MeasuredClosures
+        The measured closures; points outside their ``nu_range`` are skipped.
+
+    Returns
+    -------
+    list of dict
+        Per point: ``area_fraction``, ``T_dem`` and ``T_measured_closures`` (in
+        :math:`(U/2)^2`), ``relative_difference`` and ``dem_error`` (the DEM's relative error),
+        both dimensionless.
     """
     from ..theory import BaseState  # deferred: loads scipy
 
@@ -193,7 +279,17 @@ def assemble(
 ) -> dict[str, Any]:
     """The rheology document of a scan's run records (module docstring).
 
+    Parameters
+    ----------
+    records : sequence of dict
+        Run records of :func:`run_scan` (any number of seeds per area fraction).
+    fit_degree : int or "auto"
+        Polynomial degree of the measured-closure fits ("auto": chosen by the fit).
+    wall_seconds : float, optional
+        Wall time of the scan in s, recorded under ``cost``.
+
     Returns
+
     -------
     dict
         ``kind = "shearband rheology"``, ``units``, ``parameters``, ``points`` (one
