@@ -29,7 +29,6 @@ import shearband
 PENDING = [
     "scenes",
     "compare",
-    "modes",
     "coarse",
     "io",
     "dem",

@@ -74,12 +74,26 @@ def is_oscillatory(name: str) -> bool:
 
 
 def match_eigenvalues(reference: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """Reorder ``values`` so that ``values[i]`` is the one nearest ``reference[i]``.
+    r"""Reorder ``values`` so that ``values[i]`` is the one nearest ``reference[i]``.
 
     A minimum-cost assignment (scipy's Hungarian algorithm) of the distances
-    ``|values_j - reference_i| / (|reference_i| + tiny)``; used to carry the branch labels of
-    a point estimate over to its bootstrap replicates.
+    :math:`|v_j - r_i| / (|r_i| + \epsilon)` (:math:`\epsilon` tiny); used to carry the
+    branch labels of a point estimate over to its bootstrap replicates.
+
+    Parameters
+    ----------
+    reference : numpy.ndarray
+        Reference eigenvalues :math:`r_i` (complex, flattened), e.g. rates in
+        :math:`1/(2d/U)`.
+    values : numpy.ndarray
+        The eigenvalues :math:`v_j` to reorder (same size and unit as ``reference``).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``values`` (complex, 1-d) in the order of ``reference``.
     """
+
     ref = np.asarray(reference, dtype=complex).ravel()
     val = np.asarray(values, dtype=complex).ravel()
     tiny = 1e-300 + 1e-12 * float(np.max(np.abs(ref))) if ref.size else 1.0

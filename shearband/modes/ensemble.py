@@ -140,7 +140,24 @@ def run_ensemble(
     progress: bool = True,
 ) -> list[dict[str, Any]]:
     """Run every spec through :func:`shearband.farm.map_tasks` (longest first); results in
-    the order of ``specs``."""
+    the order of ``specs``.
+
+    Parameters
+    ----------
+    specs : sequence of RunSpec
+        The runs (steady or seeded replicas).
+    workers : int, optional
+        Local worker processes (None: the farm's default; 1: in-process).
+    dask : optional
+        A Dask scheduler address or client to run on instead of local processes.
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    list of dict
+        One :func:`run_one` result per spec, in the order of ``specs``.
+    """
 
     return map_tasks(
         "shearband.modes.ensemble:run_one",
@@ -155,7 +172,20 @@ def run_ensemble(
 
 
 def load_runs(paths: Sequence[str | os.PathLike], modes: int | None = None) -> list[ModeSeries]:
-    """The recorded mode series of trajectories (:func:`~.series.read_mode_series`)."""
+    """The recorded mode series of trajectories (:func:`~.series.read_mode_series`).
+
+    Parameters
+    ----------
+    paths : sequence of str or os.PathLike
+        Trajectories that recorded ``modes/layering``.
+    modes : int, optional
+        Number of layering modes to keep (None: all recorded).
+
+    Returns
+    -------
+    list of ModeSeries
+        One series per path (times in :math:`2d/U`).
+    """
     return [read_mode_series(p, modes=modes, source="recorded") for p in paths]
 
 
@@ -169,12 +199,34 @@ def steady_temperature(
     until_t: float = 400.0,
     dt: float | None = None,
 ) -> float:
-    """Mean ``<|V|^2>/2`` (``U^2/4``) over the second half of a short random-start run.
+    r"""Mean :math:`\langle|V|^2\rangle/2` over the second half of a short random-start run.
 
     The base temperature of seeded starts is the DEM's own (not a theory's): the sheared
-    granular gas reaches its steady temperature within a few hundred ``2d/U`` at these
+    granular gas reaches its steady temperature within a few hundred :math:`2d/U` at these
     densities.
+
+    Parameters
+    ----------
+    n : int
+        Number of disks.
+    box_length : float
+        Side :math:`L` of the square box, in :math:`d`.
+    k_n, eta_n : float
+        Normal spring constant and damping of the contact law (:class:`ContactLaw`, in the
+        DEM's units).
+    seed : int
+        Seed of the random start.
+    until_t : float
+        Length of the run, in :math:`2d/U` (the second half is averaged).
+    dt : float, optional
+        Time step in :math:`2d/U` (None: the DEM's default for the contact law).
+
+    Returns
+    -------
+    float
+        The steady temperature, in :math:`U^2/4`.
     """
+
     from ..dem import Simulation  # deferred: loads numba
 
     sim = Simulation(

@@ -218,10 +218,24 @@ class FluctuationResult:
 
 
 def lag_eigenvalues(c0: np.ndarray, ctau: np.ndarray, tau: float) -> np.ndarray:
-    """Rates ``log(mu)/tau`` of the eigenvalues ``mu`` of ``C(tau) C(0)^{-1}`` (batched).
+    r"""Rates :math:`\log(\mu)/\tau` of the eigenvalues :math:`\mu` of
+    :math:`C(\tau) C(0)^{-1}` (batched).
 
-    ``c0, ctau``: ``(..., 4, 4)``.  Returns ``(..., 4)`` complex; NaN for a negative real
-    ``mu`` (aliased), a singular ``C(0)`` or non-finite input.
+    Parameters
+    ----------
+    c0 : numpy.ndarray
+        Equal-time correlation matrices :math:`C(0)`, shape ``(..., 4, 4)``.
+    ctau : numpy.ndarray
+        Lagged correlation matrices :math:`C(\tau)`, same shape.
+    tau : float
+        The lag, in :math:`2d/U` (or the caller's time unit).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(..., 4)``, complex, in :math:`1/(2d/U)` (the inverse of the unit of
+        ``tau``); NaN for a negative real :math:`\mu` (aliased), a singular :math:`C(0)` or
+        non-finite input.
     """
     c0 = np.asarray(c0)
     ctau = np.asarray(ctau)
@@ -304,7 +318,21 @@ def correlation_blocks(
 
 
 def default_lags(max_lag: int, n: int = 24) -> np.ndarray:
-    """``n`` roughly log-spaced integer lags from 1 to ``max_lag`` samples."""
+    """``n`` roughly log-spaced integer lags from 1 to ``max_lag`` samples.
+
+    Parameters
+    ----------
+    max_lag : int
+        Largest lag, in samples (at least 1).
+    n : int
+        Number of log-spaced values before rounding.
+
+    Returns
+    -------
+    numpy.ndarray
+        Distinct ``int64`` lags in samples, ascending (at most ``n``).
+    """
+
     max_lag = max(1, int(max_lag))
     return np.unique(np.rint(np.geomspace(1, max_lag, n)).astype(np.int64))
 

@@ -55,19 +55,50 @@ RESOLVED_AMPLITUDE = 3.0
 def rate_resolved(rate: float, stderr: float) -> bool:
     """Whether a measured rate is resolved: both finite and ``stderr < RESOLVED_FRACTION |rate|``.
 
-    Units are the caller's (the same for both).
+    Parameters
+    ----------
+    rate : float
+        The measured rate (any unit, e.g. :math:`1/(2d/U)`).
+    stderr : float
+        Its standard error, in the unit of ``rate``.
+
+    Returns
+    -------
+    bool
+        True when both are finite and the error is below :data:`RESOLVED_FRACTION` times
+        :math:`|\\mathrm{rate}|`.
     """
     return math.isfinite(rate) and math.isfinite(stderr) and stderr < RESOLVED_FRACTION * abs(rate)
 
 
 def matrix_pencil(y: np.ndarray, interval: float, order: int) -> np.ndarray:
-    """Rates of ``order`` complex exponentials common to the columns of ``y`` (T, C).
+    r"""Rates of ``order`` complex exponentials common to the columns of ``y`` (T, C).
 
     The multi-channel matrix pencil: the block-Hankel matrix of all channels, its ``order``
-    leading right singular vectors ``V`` (eigenvectors of its Gram matrix), and the
-    eigenvalues ``z`` of ``V_0^+ V_1`` (``V`` without its last / first row); rates
-    ``log(z) / interval``.
+    leading right singular vectors :math:`V` (eigenvectors of its Gram matrix), and the
+    eigenvalues :math:`z` of :math:`V_0^+ V_1` (:math:`V` without its last / first row);
+    rates :math:`\log(z) / h`, :math:`h` the sampling interval.
+
+    Parameters
+    ----------
+    y : numpy.ndarray
+        Uniformly sampled series, shape ``(T,)`` or ``(T, C)`` (C channels sharing the rates).
+    interval : float
+        Sampling interval :math:`h`, in :math:`2d/U` (or the caller's time unit).
+    order : int
+        Number of exponentials.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``order`` complex rates, in the inverse unit of ``interval``.
+
+    Raises
+    ------
+    ValueError
+        If ``T`` is too short for a pencil of that order.
     """
+
     y = np.asarray(y, dtype=complex)
     if y.ndim == 1:
         y = y[:, None]
@@ -235,7 +266,21 @@ class SeededResult:
     window: tuple[float, float]
 
     def model_curve(self, t: np.ndarray | None = None, fit: int | None = None) -> np.ndarray:
-        """The fitted ``b(t)`` (T, 4) of model ``fit`` (default: the chosen one)."""
+        """The fitted ``b(t)`` (T, 4) of model ``fit`` (default: the chosen one).
+
+        Parameters
+        ----------
+        t : numpy.ndarray, optional
+            Times in :math:`2d/U` (None: the fitted series' own times, :attr:`time`).
+        fit : int, optional
+            Index into :attr:`fits` (None: :attr:`chosen`).
+
+        Returns
+        -------
+        numpy.ndarray
+            Complex, shape ``(len(t), 4)``: the model mode vector (symmetric basis, in the
+            units of :attr:`mean`).
+        """
         f = self.fits[self.chosen if fit is None else fit]
         t = self.time if t is None else np.asarray(t, dtype=float)
         phi = _basis(f.params, f.model, t - self.window[0])

@@ -63,7 +63,27 @@ def symmetric_basis(a: np.ndarray) -> np.ndarray:
 def frame_mode_sums(frame: Any, modes: int, shear_velocity: float = 2.0, mass: float = 1.0):
     """Layering-mode sums ``(modes, 4)`` of one :class:`shearband.io.Frame` (with velocities).
 
+    Parameters
+    ----------
+    frame : shearband.io.Frame
+        Positions in :math:`d`, velocities in :math:`U/2`, its box length :math:`L` in
+        :math:`d`.
+    modes : int
+        Number of layering modes :math:`n = 1 \\ldots` ``modes``.
+    shear_velocity : float
+        Lees-Edwards image velocity in :math:`U/2` (the linear profile it sets is
+        subtracted to give peculiar velocities; 2 in paper units).
+    mass : float
+        Disk mass in :math:`m`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex, shape ``(modes, 4)``: the sums per particle (number, peculiar x- and
+        y-momentum, peculiar kinetic energy).
+
     Raises
+
     ------
     ValueError
         If the frame has no velocities or ``modes < 1``.
@@ -137,7 +157,27 @@ class ModeSeries:
         return 2.0 * math.pi * n / self.box_length
 
     def mode(self, n: int, symmetric: bool = True) -> np.ndarray:
-        """``(T, 4)`` series of mode ``n`` (in the symmetric basis by default)."""
+        """``(T, 4)`` series of mode ``n`` (in the symmetric basis by default).
+
+        Parameters
+        ----------
+        n : int
+            Layering mode, :math:`1 \\le n \\le` :attr:`modes` (wavenumber
+            :math:`2\\pi n/L`).
+        symmetric : bool
+            Return the symmetric basis (:func:`symmetric_basis`) instead of the raw sums.
+
+        Returns
+        -------
+        numpy.ndarray
+            Complex, shape ``(T, 4)``: number, x- and y-momentum, kinetic energy per particle
+            (in ``1``, ``m U/2``, ``m U/2``, ``m U^2/4``).
+
+        Raises
+        ------
+        ValueError
+            If ``n`` is out of range.
+        """
         if not 1 <= n <= self.modes:
             raise ValueError(f"mode n = {n} is outside the valid range [1, {self.modes}]")
         a = self.values[:, n - 1, :]

@@ -46,7 +46,27 @@ def mode_history(
 
     From the recorded ``modes/layering`` series if present, else from every frame (any
     spacing).  Also returns ``L`` and the parameters.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A trajectory :func:`shearband.io.open_trajectory` reads.
+    mode : int
+        Layering mode :math:`n \\ge 1` (wavenumber :math:`2\\pi n/L`).
+
+    Returns
+    -------
+    time : numpy.ndarray
+        Times in :math:`2d/U`, shape ``(T,)``.
+    vectors : numpy.ndarray
+        Complex mode vectors, shape ``(T, 4)`` (symmetric basis; per particle in ``1``,
+        ``m U/2``, ``m U/2``, ``m U^2/4``).
+    box_length : float
+        :math:`L` in :math:`d`.
+    parameters : dict
+        The trajectory's parameters.
     """
+
     from .series import SERIES_NAME, frame_mode_sums, symmetric_basis  # deferred: loads scipy
 
     with open_trajectory(path) as tr:

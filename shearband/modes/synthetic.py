@@ -25,7 +25,25 @@ def hydrodynamic_generator(
     slow: float, acoustic: complex, fourth: float, seed: int = 0
 ) -> np.ndarray:
     """A real 4x4 generator with eigenvalues ``slow``, ``acoustic``, ``conj(acoustic)``,
-    ``fourth`` and a random well-conditioned eigenbasis (rates in any unit)."""
+    ``fourth`` and a random well-conditioned eigenbasis (rates in any unit).
+
+    Parameters
+    ----------
+    slow : float
+        The slow real eigenvalue (a rate; negative for decay).
+    acoustic : complex
+        One member of the complex pair (its conjugate is the other; the sign of the
+        imaginary part does not matter).
+    fourth : float
+        The further real eigenvalue.
+    seed : int
+        Seed of the random eigenbasis :math:`I + 0.4 X`, :math:`X` standard normal.
+
+    Returns
+    -------
+    numpy.ndarray
+        Real, shape ``(4, 4)``, in the unit of the given rates.
+    """
     rng = np.random.default_rng(seed)
     a, w = float(np.real(acoustic)), float(abs(np.imag(acoustic)))
     block = np.zeros((4, 4))
@@ -39,7 +57,27 @@ def hydrodynamic_generator(
 def ou_discretisation(
     generator: np.ndarray, diffusion: np.ndarray, interval: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``(F, Q)`` of the exact sampling at ``interval`` (module docstring)."""
+    r"""``(F, Q)`` of the exact sampling at ``interval`` (module docstring).
+
+    Parameters
+    ----------
+    generator : numpy.ndarray
+        The drift matrix :math:`G`, shape ``(n, n)`` (a rate, in the inverse unit of
+        ``interval``).
+    diffusion : numpy.ndarray
+        The noise covariance rate :math:`D`, shape ``(n, n)`` (Hermitian).
+    interval : float
+        Sampling interval :math:`h`.
+
+    Returns
+    -------
+    F : numpy.ndarray
+        The propagator :math:`e^{G h}`, shape ``(n, n)``.
+    Q : numpy.ndarray
+        The covariance :math:`\int_0^h e^{G s} D e^{G^H s}\, ds` of the noise of one step
+        (Hermitian, Van Loan's block exponential).
+    """
+
     g = np.asarray(generator, dtype=complex)
     d = np.asarray(diffusion, dtype=complex)
     n = g.shape[0]

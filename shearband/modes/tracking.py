@@ -89,7 +89,27 @@ def track_branches(
     their lag the same way.  A pair matched to a real rate (or a real branch to a pair
     member) at some lag gives no value there: the structure has changed (noise, or
     ``omega tau`` near a multiple of ``pi``).
+
+    Parameters
+    ----------
+    point : numpy.ndarray
+        Complex rates of the point estimate per lag, shape ``(n_lags, 4)``, in
+        :math:`1/(2d/U)` (NaN where a lag gives none).
+    boot_lam : numpy.ndarray
+        Complex rates of the bootstrap replicates, shape ``(n_boot, n_lags, 4)``.
+    taus : numpy.ndarray
+        The lags, in :math:`2d/U`, shape ``(n_lags,)``.
+
+    Returns
+    -------
+    eigenvalues : dict of str to numpy.ndarray
+        Per branch name (:mod:`.branches`), its rate at every lag, shape ``(n_lags,)``
+        (NaN where the branch is not found).
+    bootstrap : dict of str to numpy.ndarray
+        Per branch name, the replicates' rates, shape ``(n_boot, n_lags)``.  Both dicts are
+        empty when no lag has four finite rates.
     """
+
     nl = taus.size
     n_boot = boot_lam.shape[0]
     first = next((li for li in range(nl) if np.all(np.isfinite(point[li]))), None)
