@@ -28,7 +28,6 @@ import shearband
 #: Subpackages (or single modules, ``"package.module"``) not yet documented: skipped.
 PENDING = [
     "scenes",
-    "compare",
     "coarse",
     "io",
     "dem",

@@ -52,7 +52,24 @@ def density_modes(y: np.ndarray, box_length: float, modes: int) -> np.ndarray:
 
 
 def profile_modes(zeta: np.ndarray, rho: np.ndarray, modes: int) -> np.ndarray:
-    """``c_m`` of a relative profile ``rho(zeta)`` on a uniform periodic grid of [-1, 1)."""
+    r"""``c_m`` of a relative profile ``rho(zeta)`` on a uniform periodic grid of [-1, 1).
+
+    Parameters
+    ----------
+    zeta : numpy.ndarray
+        The grid points :math:`\zeta_k` (dimensionless, :math:`\zeta = \epsilon (y - L/2)`),
+        uniform and periodic on :math:`[-1, 1)`, shape ``(n,)``.
+    rho : numpy.ndarray
+        The relative profile :math:`\rho = \nu/\nu_0` on the grid, shape ``(..., n)``.
+    modes : int
+        Highest mode :math:`m` returned.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex, shape ``(..., modes + 1)``:
+        :math:`c_m = \langle \rho(\zeta_k) e^{-i\pi m \zeta_k} \rangle_k` (dimensionless).
+    """
     zeta = np.asarray(zeta, dtype=float)
     rho = np.asarray(rho)
     m = np.arange(modes + 1)
@@ -67,10 +84,27 @@ def carrier_mode(coefficients: TDGLCoefficients) -> int:
 
 
 def density_scale(coefficients: TDGLCoefficients, amplitude_scaling: str = "physical") -> complex:
-    """``s c_nu / nu_0``: the factor that turns the envelope ``Abar`` into ``delta nu / nu_0``.
+    r""":math:`s c_\nu / \nu_0`, the factor turning the envelope into :math:`\delta\nu/\nu_0`.
 
-    ``s`` is :func:`~shearband.compare.reconstruction.amplitude_scale`, ``c_nu`` the density
-    entry of the coefficients' eigenvector (module docstring).
+    :math:`s` is :func:`~shearband.compare.reconstruction.amplitude_scale`, :math:`c_\nu` the
+    density entry of the coefficients' eigenvector (module docstring).
+
+    Parameters
+    ----------
+    coefficients : TDGLCoefficients
+        Coefficients with an ``eigenvector`` and ``nu0``.
+    amplitude_scaling : str
+        ``"physical"`` or ``"literal"`` (:func:`~shearband.compare.reconstruction.amplitude_scale`).
+
+    Returns
+    -------
+    complex
+        The factor (dimensionless).
+
+    Raises
+    ------
+    ValueError
+        If the coefficients have no eigenvector or no ``nu0``.
     """
     if coefficients.eigenvector is None or coefficients.nu0 is None:
         raise ValueError("the coefficients need an eigenvector and nu0 for the density scale")
@@ -81,11 +115,27 @@ def density_scale(coefficients: TDGLCoefficients, amplitude_scaling: str = "phys
 def envelope_to_modes(
     abar: np.ndarray, *, carrier_mode: int, scale: complex, modes: int, zeta0: float = -1.0
 ) -> np.ndarray:
-    """Density modes ``c_m`` (m = 0..modes) of ``delta nu/nu_0`` from an envelope on a grid.
+    r"""Density modes ``c_m`` (m = 0..modes) of ``delta nu/nu_0`` from an envelope on a grid.
 
-    ``abar`` is sampled on the uniform grid ``zeta_k = zeta0 + 2 k / n`` (last axis;
-    ``zeta0 = -1`` for nodes, ``-1 + 1/n`` for the cell centres of py-pde's grid);
-    ``scale = s c_nu / nu_0``.  Returns complex ``(..., modes + 1)`` with ``c_0 = 1``.
+    Parameters
+    ----------
+    abar : numpy.ndarray
+        The envelope sampled on the uniform grid :math:`\zeta_k = \zeta_0 + 2k/n` (last axis,
+        :math:`n` points; dimensionless).
+    carrier_mode : int
+        The carrier's mode :math:`m_b` (carrier :math:`e^{i\pi m_b \zeta}`).
+    scale : complex
+        :math:`s c_\nu / \nu_0` (:func:`density_scale`).
+    modes : int
+        Highest density mode returned.
+    zeta0 : float
+        First grid point: -1 for nodes, :math:`-1 + 1/n` for the cell centres of py-pde's
+        grid.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex, shape ``(..., modes + 1)``, with :math:`c_0 = 1` (dimensionless).
     """
     abar = np.asarray(abar)
     n = abar.shape[-1]
@@ -110,11 +160,30 @@ def envelope_to_modes(
 def modes_to_envelope(
     c: np.ndarray, *, carrier_mode: int, scale: complex, n: int, zeta0: float = -1.0
 ) -> np.ndarray:
-    """Envelope ``Abar`` on the grid ``zeta_k = zeta0 + 2k/n`` from density modes (demodulation).
+    r"""Envelope ``Abar`` on the grid ``zeta_k = zeta0 + 2k/n`` from density modes (demodulation).
 
     Inverse of :func:`envelope_to_modes` under the analytic-signal assumption (see the
     module docstring); envelope modes that no density mode fixes are zero.
+
+    Parameters
+    ----------
+    c : numpy.ndarray
+        Density modes :math:`c_0 \ldots c_M`, shape ``(..., M + 1)`` (dimensionless).
+    carrier_mode : int
+        The carrier's mode :math:`m_b`.
+    scale : complex
+        :math:`s c_\nu / \nu_0` (:func:`density_scale`).
+    n : int
+        Number of grid points of the envelope.
+    zeta0 : float
+        First grid point (-1 for nodes, :math:`-1 + 1/n` for cell centres).
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex envelope on the grid, shape ``(..., n)``.
     """
+
     c = np.asarray(c)
     modes = c.shape[-1] - 1
     j = np.fft.fftfreq(n, 1.0 / n).astype(int)

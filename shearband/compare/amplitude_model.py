@@ -237,9 +237,35 @@ def model_modes(
 ) -> np.ndarray:
     """Density modes ``c_m(tau)`` (m = 0..modes) predicted by the amplitude equation.
 
-    ``abar0`` is the initial envelope on ``zeta_k = -1 + 2 k / n``; integrated with
-    :class:`AmplitudeModel`.  Returns complex ``(len(taus), modes + 1)``.
+    Integrated with :class:`AmplitudeModel`.
+
+    Parameters
+    ----------
+    abar0 : numpy.ndarray
+        The initial envelope on the grid :math:`\\zeta_k = -1 + 2k/n` (complex, shape
+        ``(n,)``).
+    taus : sequence of float
+        Output times, in :math:`\\tau = \\epsilon^2 t`; the first is the start.
+    coeffs : mapping of str to float or None
+        ``sigma_c`` (per :math:`\\tau`), ``D``, ``beta_bar`` and optionally ``gamma_bar``
+        (None: the quintic term is dropped).
+    carrier_mode : int
+        The carrier's mode :math:`m_b`.
+    scale : complex
+        :math:`s c_\\nu / \\nu_0` (:func:`~shearband.compare.amplitude.density_scale`).
+    modes : int
+        Highest density mode returned.
+    eps : float
+        Shear rate :math:`\\epsilon` multiplying ``gamma_bar`` (Eq. GL5_red).
+    h_max : float
+        Largest ETDRK4 step, in :math:`\\tau`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Complex, shape ``(len(taus), modes + 1)`` (dimensionless).
     """
+
     a0 = np.asarray(abar0, dtype=complex)
     gamma = coeffs.get("gamma_bar")
     traj = AmplitudeModel(taus, a0.size, h_max=h_max).run(

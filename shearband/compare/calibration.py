@@ -378,7 +378,30 @@ def calibrate_determined(
     ``theory`` values (``theory`` also gives the coefficients not named in ``fit``).  The
     result's ``undetermined`` names the coefficients left at theory; if none is determined,
     the first fit is returned (``success`` is False: there is no calibrated set to use).
+
+    Parameters
+    ----------
+    taus : sequence of float
+        Times of the data, in :math:`\\tau` (increasing).
+    data_modes : numpy.ndarray
+        Relative density modes, complex ``(T, M + 1)`` or ``(R, T, M + 1)``
+        (:func:`calibrate_amplitude`).
+    fit : sequence of str
+        Names of the coefficients to fit (of :data:`COEFFICIENT_NAMES`).
+    theory : mapping of str to float or None
+        The theory's coefficients: the values of the ones not fitted, and of the ones the
+        data do not determine.
+    prior : Prior
+        The Gaussian prior about the theory values.
+    **kwargs
+        Passed on to :func:`calibrate_amplitude` (``carrier_mode`` and ``scale`` are needed).
+
+    Returns
+    -------
+    Calibration
+        The second fit (or the first, see above), with ``undetermined`` and ``screening``.
     """
+
     fixed = {k: theory.get(k) for k in COEFFICIENT_NAMES}
     first = calibrate_amplitude(taus, data_modes, fit=fit, fixed=fixed, prior=prior, **kwargs)
     first.screening = {n: first.interval(n) for n in first.profiles}

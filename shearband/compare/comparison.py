@@ -52,7 +52,19 @@ def usable_profiles(
 ) -> dict[str, dict[float, tuple[np.ndarray, np.ndarray]]]:
     """The DEM profiles the comparison uses: times ``tau > 0`` with finite values only.
 
-    ``values[field][k]`` is the profile of ``field`` at ``taus[k]`` on the points ``zeta``.
+    Parameters
+    ----------
+    taus : list of float
+        Times of the profiles, in :math:`\\tau = \\epsilon^2 t`.
+    zeta : numpy.ndarray
+        The points :math:`\\zeta` (dimensionless) every profile is given on.
+    values : mapping of str to list of numpy.ndarray
+        ``values[field][k]``: the profile of ``field`` at ``taus[k]`` on the points ``zeta``.
+
+    Returns
+    -------
+    dict
+        ``{field: {tau: (zeta, profile)}}`` for :math:`\\tau > 0` and finite profiles.
     """
     data = {f: {t: (zeta, v[k]) for k, t in enumerate(taus) if t > 0} for f, v in values.items()}
     return {
@@ -126,7 +138,29 @@ def tdgl_amplitude_history(
     start_tau: float,
     stopped: str | None = None,
 ) -> dict[str, Any]:
-    """A TDGL band's history with its rate over the DEM's window (``start_tau``..``until``)."""
+    """A TDGL band's history with its rate over the DEM's window (``start_tau``..``until``).
+
+    Parameters
+    ----------
+    tau : numpy.ndarray
+        Times of the TDGL run, in :math:`\\tau`.
+    amplitude : numpy.ndarray
+        The band amplitude at those times (dimensionless).
+    until : float
+        End of the fit window (the DEM's last time), in :math:`\\tau`.
+    start_tau : float
+        Start of the fit window (after the transient), in :math:`\\tau`.
+    stopped : str, optional
+        Why the TDGL run stopped early, if it did.
+
+    Returns
+    -------
+    dict
+        ``tau``, ``amplitude``, ``stopped`` and the rate entries of
+        :func:`~shearband.compare.decay.fit_rate` (rate per :math:`\\tau`; a fitted noiseless
+        run has ``rate_stderr`` NaN).
+    """
+
     tt, ta = np.asarray(tau), np.asarray(amplitude)
     fit = fit_rate(tt, ta, start_tau=start_tau, end_tau=until)
     out: dict[str, Any] = {"tau": tt.tolist(), "amplitude": ta.tolist(), "stopped": stopped}

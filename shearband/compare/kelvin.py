@@ -27,10 +27,27 @@ __all__ = ["fields_to_sums", "kelvin_propagator", "predicted_correlation"]
 
 
 def fields_to_sums(nu0: float, theta: float) -> np.ndarray:
-    """The 4x4 ``T`` with ``b = T (dnu, du, dw, dtheta)`` to first order.
+    r"""The 4x4 :math:`T` with :math:`b = T (\delta\nu, \delta u, \delta w, \delta\theta)`.
 
-    ``b = (dnu/nu0, du, dw, (theta dnu/nu0 + dtheta)/2)`` for unit mass, ``theta =
-    <|V|^2>`` (units ``U^2/4``; the theory's convention), ``du, dw`` in ``U/2``.
+    To first order:
+
+    .. math:: b = \left(\frac{\delta\nu}{\nu_0}, \delta u, \delta w,
+              \frac{1}{2}\left(\theta \frac{\delta\nu}{\nu_0} + \delta\theta\right)\right)
+
+    for unit mass, :math:`\theta = \langle|V|^2\rangle` (the theory's convention),
+    :math:`\delta u, \delta w` in :math:`U/2`.
+
+    Parameters
+    ----------
+    nu0 : float
+        Base area fraction :math:`\nu_0` (dimensionless).
+    theta : float
+        Base temperature :math:`\theta = \langle|V|^2\rangle`, in :math:`U^2/4`.
+
+    Returns
+    -------
+    numpy.ndarray
+        Real, shape ``(4, 4)``.
     """
     T = np.zeros((4, 4))
     T[0, 0] = 1.0 / nu0
@@ -62,6 +79,22 @@ def kelvin_propagator(base: Any, kx: float, ky0: float, times: np.ndarray) -> np
 
 
 def predicted_correlation(G: np.ndarray, T: np.ndarray, c0: np.ndarray) -> np.ndarray:
-    """``C(s) = T G(s) T^{-1} C(0)`` (module docstring); ``G`` of shape (K, 4, 4)."""
+    r""":math:`C(s) = T G(s) T^{-1} C(0)` (module docstring).
+
+    Parameters
+    ----------
+    G : numpy.ndarray
+        Propagators :math:`G(s)` of the linearised equations at K times, shape ``(K, 4, 4)``.
+    T : numpy.ndarray
+        The map from the fields to the sums (:func:`fields_to_sums`), shape ``(4, 4)``.
+    c0 : numpy.ndarray
+        The equal-time correlation :math:`C(0)` of the sums, shape ``(4, 4)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        :math:`C(s)`, shape ``(K, 4, 4)`` (the units of ``c0``).
+    """
+
     P = np.einsum("ij,ljk,km->lim", T, G, np.linalg.inv(T))
     return np.einsum("lij,jk->lik", P, c0)

@@ -38,7 +38,26 @@ class Prior:
 
     @classmethod
     def relative(cls, theory: Mapping[str, float | None], relative_width: float) -> Prior:
-        """Widths ``relative_width x |theory value|`` (at least :data:`WIDTH_FLOOR`)."""
+        """Widths ``relative_width x |theory value|`` (at least :data:`WIDTH_FLOOR`).
+
+        Parameters
+        ----------
+        theory : mapping of str to float or None
+            Theory values, the centres (None entries are left out).
+        relative_width : float
+            Width relative to :math:`|\\text{theory value}|` (> 0, dimensionless).
+
+        Returns
+        -------
+        Prior
+            Centres the theory values, widths :math:`\\max(r |v|, \\text{floor})`.
+
+        Raises
+        ------
+        ValueError
+            If ``relative_width`` is not a finite positive number.
+        """
+
         if not relative_width > 0 or not math.isfinite(relative_width):
             raise ValueError(f"relative_width = {relative_width} must be > 0")
         centre = {k: float(v) for k, v in theory.items() if v is not None}

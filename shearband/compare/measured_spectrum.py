@@ -108,7 +108,27 @@ def estimate_records(
     estimates: list[tuple[int, Any, float | None]], nu0: float, e: float, L: float
 ) -> list[dict[str, Any]]:
     """The JSON records of :func:`analyse`'s estimates (with the seeded amplitude), sorted
-    by mode, method, amplitude and branch."""
+    by mode, method, amplitude and branch.
+
+    Parameters
+    ----------
+    estimates : list of (int, estimate, float or None)
+        ``(mode, estimate, amplitude)`` per estimate: the mode ``n``, a fluctuation or
+        seeded estimate (rates in :math:`1/(2d/U)`), and the seeded start's relative density
+        amplitude (None for the fluctuation estimator).
+    nu0 : float
+        Base area fraction (dimensionless).
+    e : float
+        Normal restitution.
+    L : float
+        Box side, in :math:`d` (:math:`k_n = 2\\pi n/L`).
+
+    Returns
+    -------
+    list of dict
+        One :func:`~shearband.compare.spectrum.spectrum_records` record per estimate (the
+        theory's branches beside the measured rates), with ``amplitude`` where given.
+    """
     out = []
     for mode, est, amp in estimates:
         rec = spectrum_records([(mode, est)], nu0, e, L)[0]
@@ -207,7 +227,23 @@ def check_trajectories(paths: Sequence[Path]) -> None:
 def check_trajectory_options(
     modes: int, discard: float, name: ParameterName = parameter_name
 ) -> None:
-    """Refuse the options of :func:`measure_trajectories` outside their ranges."""
+    """Refuse the options of :func:`measure_trajectories` outside their ranges.
+
+    Parameters
+    ----------
+    modes : int
+        Number of layering modes, in ``[1, MAX_MODE]``.
+    discard : float
+        Time dropped at the start of each run, in :math:`2d/U` (:math:`\\ge 0`).
+    name : callable
+        Maps a parameter's name to the name the message uses (a CLI passes its option
+        names).
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter, its value and the valid range.
+    """
     if not (1 <= modes <= MAX_MODE):
         raise ValueError(f"{name('modes')} {modes} is outside the valid range [1, {MAX_MODE}]")
     if discard < 0:
@@ -216,7 +252,28 @@ def check_trajectory_options(
 
 def choose_method(n_paths: int, method: str, name: ParameterName = parameter_name) -> str:
     """The estimator for ``n_paths`` trajectories: ``"auto"`` is seeded for three or more,
-    else fluctuation; seeded needs three or more."""
+    else fluctuation; seeded needs three or more.
+
+    Parameters
+    ----------
+    n_paths : int
+        Number of trajectories.
+    method : {"auto", "seeded", "fluctuation"}
+        The requested estimator.
+    name : callable
+        Maps a parameter's name to the name the message uses.
+
+    Returns
+    -------
+    str
+        ``"seeded"`` or ``"fluctuation"`` (or ``method`` itself if it is another name).
+
+    Raises
+    ------
+    ValueError
+        If ``method`` is ``"seeded"`` with fewer than three trajectories.
+    """
+
     if method == "auto":
         method = "seeded" if n_paths >= 3 else "fluctuation"
     if method == "seeded" and n_paths < 3:

@@ -82,7 +82,25 @@ def wavenumber(
 
 
 def amplitude_scale(eps: float, amplitude_scaling: str = "physical") -> float:
-    """Factor ``s`` applied to ``Abarbar`` times the record's eigenvector (module docstring)."""
+    """Factor ``s`` applied to ``Abarbar`` times the record's eigenvector (module docstring).
+
+    Parameters
+    ----------
+    eps : float
+        Shear rate :math:`\\epsilon = 2d/L`, in :math:`1/(2d/U)`.
+    amplitude_scaling : {"physical", "literal"}
+        ``"physical"``: :math:`s = 1`; ``"literal"``: :math:`s = 1/\\sqrt{\\epsilon}`.
+
+    Returns
+    -------
+    float
+        :math:`s` (dimensionless).
+
+    Raises
+    ------
+    ValueError
+        For another ``amplitude_scaling``.
+    """
     if amplitude_scaling == "physical":
         return 1.0
     if amplitude_scaling == "literal":
@@ -105,6 +123,23 @@ def mode_vector(eigenvector: Mapping[str, Any], form: str = "paper") -> dict[str
 
     ``form="paper"``: entries are ``(nu_qc, u_qc, w_qc, theta_qc)`` and
     ``c = (nu_qc, i u_qc, i w_qc, theta_qc)``; ``form="full"``: entries are ``c``.
+
+    Parameters
+    ----------
+    eigenvector : mapping of str
+        Entries ``nu``, ``u``, ``w``, ``theta`` (numbers or ``[re, im]`` pairs).
+    form : {"paper", "full"}
+        How the entries are stored (above).
+
+    Returns
+    -------
+    dict of str to complex
+        :math:`c_X` for ``nu``, ``u``, ``w``, ``theta``.
+
+    Raises
+    ------
+    ValueError
+        For another ``form``.
     """
     if form not in ("paper", "full"):
         raise ValueError(f"eigenvector_form = {form!r} is not 'paper' or 'full'")
@@ -120,7 +155,21 @@ def project_amplitude(A: np.ndarray, xi_axis: int = 0) -> np.ndarray:
 
     The x-average of ``A phi e^{i q.z} + c.c.`` over a period keeps the xi-mean of the
     amplitude of the layering component; that is the projection used here.
+
+    Parameters
+    ----------
+    A : numpy.ndarray
+        The amplitude :math:`A(\\xi, \\zeta)` (2-d), or an already projected 1-d profile
+        (returned as it is).
+    xi_axis : int
+        The axis of :math:`\\xi` in a 2-d ``A``.
+
+    Returns
+    -------
+    numpy.ndarray
+        :math:`\\bar{\\bar A}(\\zeta)`, 1-d.
     """
+
     A = np.asarray(A)
     return A.mean(axis=xi_axis) if A.ndim == 2 else A
 
@@ -288,7 +337,22 @@ class ProfileModel:
         self.half = _half(field, "cgtm")
 
     def raw(self, z: np.ndarray, tau: float) -> np.ndarray:
-        """The reconstructed field at ``z`` (not symmetrised)."""
+        """The reconstructed field at ``z`` (not symmetrised).
+
+        Parameters
+        ----------
+        z : numpy.ndarray
+            Points :math:`\\zeta` (dimensionless; periodic with period 2).
+        tau : float
+            Time in :math:`\\tau` (the amplitude is interpolated linearly between the stored
+            times, held at the ends).
+
+        Returns
+        -------
+        numpy.ndarray
+            The field :math:`X_0 + 2\\,\\mathrm{Re}[s \\bar{\\bar A} c_X e^{i q_\\zeta \\zeta}]`
+            at ``z``, in the field's units (module docstring).
+        """
         k = min(max(int(np.searchsorted(self.tau, tau)) - 1, 0), len(self.tau) - 2)
         t0, t1 = self.tau[k], self.tau[k + 1]
         w = min(max((tau - t0) / (t1 - t0), 0.0), 1.0)

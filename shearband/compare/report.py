@@ -365,7 +365,21 @@ def render_markdown(rep: Mapping[str, Any]) -> str:
 def write_report(out_dir: str | Path, report: Mapping[str, Any]) -> tuple[Path, Path]:
     """Write ``report.md`` and ``report.json`` into ``out_dir``.
 
+    Parameters
+    ----------
+    out_dir : str or pathlib.Path
+        Directory to write into (created if missing).
+    report : mapping of str
+        The report, with every key of :data:`REPORT_KEYS` (numbers in the units its entries
+        name; written with the package's JSON policy, NaN as null).
+
+    Returns
+    -------
+    tuple of pathlib.Path
+        The paths of ``report.md`` and ``report.json``.
+
     Raises
+
     ------
     ValueError
         If a key of :data:`REPORT_KEYS` is missing.

@@ -55,7 +55,22 @@ class ScalingFit:
     models: Mapping[str, Model] = field(default_factory=dict, repr=False)
 
     def evaluate(self, name: str, zeta: np.ndarray, tau: float) -> np.ndarray:
-        """The scaled model ``a* X_TDGL(zeta / zeta*(tau), tau / tau*)``."""
+        r"""The scaled model :math:`a^*_X X_\mathrm{TDGL}(\zeta / \zeta^*_X(\tau), \tau / \tau^*)`.
+
+        Parameters
+        ----------
+        name : str
+            The field (``"nu"``, ``"u"``, ``"w"``, ``"theta"``).
+        zeta : numpy.ndarray
+            Points :math:`\zeta` (dimensionless).
+        tau : float
+            A fitted time, in :math:`\tau` (a key of ``zeta_star[name]``).
+
+        Returns
+        -------
+        numpy.ndarray
+            The scaled profile at ``zeta``, in the field's units.
+        """
         return scaled(
             self.models[name], zeta, tau, self.a[name], self.zeta_star[name][tau], self.tau_star
         )
@@ -84,7 +99,28 @@ class ScalingFit:
 def scaled(
     model: Model, zeta: np.ndarray, tau: float, a: float, zeta_star: float, tau_star: float
 ) -> np.ndarray:
-    """Eq. (scaling): ``a X(zeta / zeta_star, tau / tau_star)``."""
+    r"""Eq. (scaling): :math:`a X(\zeta / \zeta^*, \tau / \tau^*)`.
+
+    Parameters
+    ----------
+    model : callable
+        :math:`X(\zeta, \tau)`, the TDGL profile model of one field.
+    zeta : numpy.ndarray
+        Points :math:`\zeta` (dimensionless).
+    tau : float
+        Time, in :math:`\tau`.
+    a : float
+        Amplitude factor :math:`a` (dimensionless).
+    zeta_star : float
+        Length factor :math:`\zeta^*` (dimensionless).
+    tau_star : float
+        Time factor :math:`\tau^*` (dimensionless).
+
+    Returns
+    -------
+    numpy.ndarray
+        The scaled profile, in the units of ``model``.
+    """
     return a * np.asarray(model(np.asarray(zeta, dtype=float) / zeta_star, tau / tau_star))
 
 
@@ -316,7 +352,28 @@ def refine_zeta_star(
 
     The standard error of each ``zeta*`` is from the curvature of its residual (the others
     are those of ``fit``).
+
+    Parameters
+    ----------
+    fit : ScalingFit
+        The global fit (its ``models``, ``tau_star`` and ``a`` are kept).
+    data : mapping
+        ``{field: {tau: (zeta, profile)}}``: the DEM profiles (:math:`\\tau` and
+        :math:`\\zeta` dimensionless, profiles in the field's units).
+    weights : mapping of str to float, optional
+        Weight of each field (None: :math:`1/\\langle X_\\mathrm{DEM}^2\\rangle`, module
+        docstring).
+    span : float
+        Each :math:`\\zeta^*` is searched within this factor of the global value.
+    xatol : float
+        Tolerance of Brent's method in :math:`\\log \\zeta^*`.
+
+    Returns
+    -------
+    ScalingFit
+        ``fit`` with per-time ``zeta_star`` and their ``stderr``.
     """
+
     from scipy.optimize import minimize_scalar  # deferred: scipy is heavy, loaded on first use
 
     names = [n for n in data if n in fit.models]

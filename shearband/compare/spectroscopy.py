@@ -286,8 +286,24 @@ def run_specs(
 ) -> list[RunSpec]:
     """The :class:`~shearband.modes.ensemble.RunSpec` of every run, steady ones first.
 
-    ``temperature`` is the base temperature of the seeded starts (``<|V|^2>/2``, ``U^2/4``).
+    Parameters
+    ----------
+    spec : SpectrumSpec
+        What to measure (method, modes, replicas, seeds).
+    plan : SpectrumPlan
+        The box, contact law and run lengths (in :math:`2d/U`) of the runs.
+    rundir : pathlib.Path
+        Directory of the trajectories.
+    temperature : float
+        Base temperature of the seeded starts, :math:`\\langle|V|^2\\rangle/2` in
+        :math:`U^2/4`.
+
+    Returns
+    -------
+    list of RunSpec
+        The steady runs, then the seeded replicas.
     """
+
     from ..dem.config import SimulationConfig  # deferred: loads numba
     from ..dem.initial import LayerProfile  # deferred: loads numba
 

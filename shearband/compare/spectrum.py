@@ -64,10 +64,31 @@ def _base(area_fraction: float, restitution: float, box_length: float, dissipati
 def theory_branches(
     area_fraction: float, restitution: float, box_length: float, mode: int, dissipation: str
 ) -> dict[str, complex]:
-    """Named eigenvalues of the layering matrix of mode ``n`` (``1/(2d/U)``).
+    r"""Named eigenvalues of the layering matrix of mode ``n`` (``1/(2d/U)``).
 
-    ``layering_spectrum(BaseState(nu0, e, 2/L, dissipation), pi n) * eps^2``, named by
-    :func:`shearband.modes.branches.name_branches` (pairs by their ``Im >= 0`` member).
+    ``layering_spectrum(BaseState(nu0, e, 2/L, dissipation), pi n)`` times
+    :math:`\epsilon^2` (per :math:`\tau` to per :math:`2d/U`), named by
+    :func:`shearband.modes.branches.name_branches` (pairs by their :math:`\mathrm{Im} \ge 0`
+    member).
+
+    Parameters
+    ----------
+    area_fraction : float
+        Base area fraction :math:`\nu_0` (dimensionless).
+    restitution : float
+        Normal restitution :math:`e`.
+    box_length : float
+        Box side :math:`L`, in :math:`d` (:math:`\epsilon = 2/L`).
+    mode : int
+        Layering mode :math:`n` (wavenumber :math:`\pi n` in :math:`\zeta`, :math:`2\pi n/L`
+        in :math:`1/d`).
+    dissipation : str
+        The dissipation option of the theory (``"paper"`` or ``"enskog"``).
+
+    Returns
+    -------
+    dict of str to complex
+        Branch name to eigenvalue, in :math:`1/(2d/U)`.
     """
     from ..theory import layering_spectrum  # deferred: loads scipy
 
@@ -85,8 +106,25 @@ def theory_curves(
 ) -> dict[str, dict[str, tuple[np.ndarray, np.ndarray]]]:
     """Branches of the layering spectrum on a grid of ``k`` in ``(0, k_max]`` (1/d).
 
-    Returns ``{option: {branch: (k, rates)}}`` with complex rates in ``1/(2d/U)`` (NaN where
-    the structure at that ``k`` lacks the branch), for both dissipation options.
+    Parameters
+    ----------
+    area_fraction : float
+        Base area fraction :math:`\\nu_0`.
+    restitution : float
+        Normal restitution :math:`e`.
+    box_length : float
+        Box side :math:`L`, in :math:`d`.
+    k_max : float
+        Largest wavenumber, in :math:`1/d`.
+    points : int
+        Number of wavenumbers.
+
+    Returns
+    -------
+    dict
+        ``{option: {branch: (k, rates)}}``: ``k`` in :math:`1/d`, complex rates in
+        :math:`1/(2d/U)` (NaN where the structure at that ``k`` lacks the branch), for both
+        dissipation options.
     """
     from ..theory import layering_spectrum  # deferred: loads scipy
 
@@ -144,7 +182,22 @@ def dispersion_plot(
 
 
 def slowest_rate(area_fraction: float, restitution: float, box_length: float) -> float:
-    """The smallest ``|Re|`` of the ``n = 1`` slow branch over both options (``1/(2d/U)``)."""
+    r"""The smallest :math:`|\mathrm{Re}|` of the ``n = 1`` slow branch over both options.
+
+    Parameters
+    ----------
+    area_fraction : float
+        Base area fraction :math:`\nu_0`.
+    restitution : float
+        Normal restitution :math:`e`.
+    box_length : float
+        Box side :math:`L`, in :math:`d`.
+
+    Returns
+    -------
+    float
+        The rate, in :math:`1/(2d/U)`.
+    """
     rates = [
         abs(theory_branches(area_fraction, restitution, box_length, 1, d)["slow"].real)
         for d in DISSIPATIONS
@@ -160,7 +213,26 @@ def finite_box_onset(
     nu_range: tuple[float, float] = (0.02, 0.68),
 ) -> float | None:
     """Area fraction where the theory's mode ``n`` first becomes unstable (Re of its
-    leading eigenvalue crosses 0), scanning ``nu_range``; None if it stays stable."""
+    leading eigenvalue crosses 0), scanning ``nu_range``; None if it stays stable.
+
+    Parameters
+    ----------
+    restitution : float
+        Normal restitution :math:`e`.
+    box_length : float
+        Box side :math:`L`, in :math:`d`.
+    dissipation : str
+        The theory's dissipation option.
+    mode : int
+        Layering mode :math:`n`.
+    nu_range : tuple of float
+        Area fractions scanned (67 points, then Brent's method to :math:`10^{-6}`).
+
+    Returns
+    -------
+    float or None
+        The onset area fraction (dimensionless).
+    """
     from scipy.optimize import brentq  # deferred: scipy is heavy, loaded on first use
 
     from ..theory import layering_spectrum  # deferred: loads scipy
@@ -195,7 +267,26 @@ def eigenvector_profile(
     modulation relative to the base temperature, so that the eigenvector's *shape* is kept
     when the DEM's base temperature ``temperature_base`` (``<|V|^2>/2``, ``U^2/4``) differs
     from the theory's ``theta_0/2``: velocities are multiplied by
-    ``sqrt(2 temperature_base / theta_0)``.
+    :math:`\\sqrt{2 T_\\mathrm{base} / \\theta_0}`.
+
+    Parameters
+    ----------
+    area_fraction : float
+        Base area fraction :math:`\\nu_0`.
+    restitution : float
+        Normal restitution :math:`e`.
+    box_length : float
+        Box side :math:`L`, in :math:`d`.
+    mode : int
+        Layering mode :math:`n`.
+    branch : str
+        Branch name (:mod:`shearband.modes.branches`), e.g. ``"slow"``.
+    dissipation : str
+        The theory's dissipation option.
+    amplitude : float
+        Relative density modulation :math:`a` (dimensionless).
+    temperature_base : float
+        The DEM's base temperature :math:`\\langle|V|^2\\rangle/2`, in :math:`U^2/4`.
 
     Returns
     -------
@@ -351,7 +442,25 @@ def amplitude_prediction(
     density mode ``c_1``), is integrated from ``A(times[0]) = amplitude0`` and a single
     exponential is fitted to it on ``times`` (the window of the measured fit).
 
+    Parameters
+    ----------
+    area_fraction : float
+        Base area fraction :math:`\\nu_0`.
+    restitution : float
+        Normal restitution :math:`e`.
+    box_length : float
+        Box side :math:`L`, in :math:`d`.
+    dissipation : str
+        The theory's dissipation option.
+    amplitude0 : float
+        :math:`A` at ``times[0]`` (density units, :math:`A = \\nu_0 c_1`).
+    times : numpy.ndarray
+        The fit window, in :math:`2d/U`.
+    order : {3, 5}
+        Order of the amplitude equation.
+
     Returns
+
     -------
     dict
         ``linear_rate`` (``s``), ``fitted_rate`` (the exponential fit), ``shift``

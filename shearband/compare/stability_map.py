@@ -73,7 +73,25 @@ def _slow(base: Any, k: float) -> float:
 def theory_slow_rates(
     area_fraction: float, restitution: float, box_length: float, modes: Sequence[int]
 ) -> dict[str, dict[int, float]]:
-    """``{option: {n: Re lambda_slow(k_n)}}`` at ``k_n = 2 pi n / L`` (``1/(2d/U)``)."""
+    r"""``{option: {n: Re lambda_slow(k_n)}}`` at :math:`k_n = 2\pi n / L` (``1/(2d/U)``).
+
+    Parameters
+    ----------
+    area_fraction : float
+        Base area fraction :math:`\nu_0` (dimensionless).
+    restitution : float
+        Normal restitution :math:`e`.
+    box_length : float
+        Box side :math:`L`, in :math:`d`.
+    modes : sequence of int
+        Layering modes :math:`n`.
+
+    Returns
+    -------
+    dict
+        Per dissipation option and mode, :math:`\mathrm{Re}\,\lambda_\mathrm{slow}` in
+        :math:`1/(2d/U)`.
+    """
     out: dict[str, dict[int, float]] = {}
     for d in DISSIPATIONS:
         base = _base(area_fraction, restitution, box_length, d)
@@ -94,8 +112,23 @@ def theory_small_k(
     """The theory's small-``k`` coefficients of the slow branch, ``s = -D k^2 - B k^4 + ...``.
 
     A quadratic in ``k^2`` fitted to ``s(k)/k^2`` at 15 points in ``k = 0.002 .. 0.03 / d``
-    (``s`` in units of the shear rate).  Returns ``d_eff`` (``d^2``), ``b4`` (``d^4``) and,
-    for ``D_eff < 0 < B``, ``l_min = 2 pi / sqrt(-D/B)`` (``d``, else None).
+    (``s`` in units of the shear rate).
+
+    Parameters
+    ----------
+    area_fraction : float
+        Base area fraction :math:`\\nu_0` (dimensionless).
+    restitution : float
+        Normal restitution :math:`e`.
+    dissipation : str
+        The theory's dissipation option.
+
+    Returns
+    -------
+    dict
+        ``d_eff`` in :math:`d^2` and ``b4`` in :math:`d^4` (with :math:`s` in units of the
+        shear rate) and, for :math:`D_\\mathrm{eff} < 0 < B`, ``l_min`` :math:`= 2\\pi /
+        \\sqrt{-D/B}` in :math:`d` (else None).
     """
     k = np.linspace(0.002, 0.03, 15)
     s = _s_of_k(area_fraction, restitution, dissipation, k)
@@ -112,6 +145,20 @@ def longwave_onset(
 
     Scans ``nu_range`` on 61 points and refines the first sign change with Brent's method;
     None if ``D_eff`` keeps its sign.
+
+    Parameters
+    ----------
+    restitution : float
+        Normal restitution :math:`e`.
+    dissipation : str
+        The theory's dissipation option.
+    nu_range : tuple of float
+        Area fractions scanned (dimensionless).
+
+    Returns
+    -------
+    float or None
+        The onset area fraction.
     """
     from scipy.optimize import brentq  # deferred: keeps the import of this module light
 
@@ -141,6 +188,26 @@ def theory_map_fit(
     Each rate gets the map's error target (:func:`rate_error_target`), converted to ``s``
     units; no noise is added, so the result shows the fit's bias at that precision.
     Points with ``k > k_max`` (1/d) are left out, as in the DEM fit.
+
+    Parameters
+    ----------
+    area_fraction : float
+        Base area fraction :math:`\\nu_0`.
+    restitution : float
+        Normal restitution :math:`e`.
+    dissipation : str
+        The theory's dissipation option.
+    points : sequence of (float, int)
+        The map's ``(L, n)``: box side in :math:`d` and mode
+        (:math:`k = 2\\pi n / L` in :math:`1/d`).
+    k_max : float, optional
+        Largest wavenumber used, in :math:`1/d` (None: all).
+
+    Returns
+    -------
+    DispersionFit
+        The fit of :math:`s(k)`, rates in units of the shear rate (:math:`s = \\lambda /
+        \\epsilon`), :math:`k` in :math:`1/d`.
     """
     k, s, err = [], [], []
     for L, n in points:
@@ -158,9 +225,23 @@ def theory_map_fit(
 def base_state(area_fraction: float, restitution: float, box_length: float) -> dict[str, float]:
     """The theory's steady temperature and pressure in the DEM's units, both options.
 
-    Returns ``{"temperature_paper", "temperature_enskog"}`` (``<|V|^2>/2``, ``U^2/4``) and
-    ``{"pressure_paper", "pressure_enskog"}`` (``(P_xx + P_yy)/2`` of the DEM's pressure
-    tensor, ``m (U/2)^2 / d^2``; the theory's ``p(nu) theta_0`` divided by ``pi/4``).
+    Parameters
+    ----------
+    area_fraction : float
+        Area fraction :math:`\\nu` (dimensionless).
+    restitution : float
+        Normal restitution :math:`e`.
+    box_length : float
+        Box side :math:`L`, in :math:`d` (shear rate :math:`\\epsilon = 2/L`).
+
+    Returns
+    -------
+    dict of str to float
+        ``temperature_paper``, ``temperature_enskog``
+        (:math:`\\langle|V|^2\\rangle/2`, in :math:`U^2/4`) and ``pressure_paper``,
+        ``pressure_enskog`` (:math:`(P_{xx} + P_{yy})/2` of the DEM's pressure tensor, in
+        :math:`m (U/2)^2 / d^2`; the theory's :math:`p(\\nu) \\theta_0` divided by
+        :math:`\\pi/4`).
     """
     out: dict[str, float] = {}
     for d in DISSIPATIONS:
@@ -174,7 +255,24 @@ def base_state(area_fraction: float, restitution: float, box_length: float) -> d
 def theory_d_eff_curves(
     restitutions: Sequence[float], nu_range: tuple[float, float] = (0.2, 0.65), points: int = 46
 ) -> dict[float, dict[str, tuple[np.ndarray, np.ndarray]]]:
-    """``{e: {option: (nu, D_eff)}}``: the theory's small-``k`` ``D_eff`` (``d^2``) on a grid."""
+    """``{e: {option: (nu, D_eff)}}``: the theory's small-``k`` ``D_eff`` (``d^2``) on a grid.
+
+    Parameters
+    ----------
+    restitutions : sequence of float
+        Normal restitutions :math:`e`.
+    nu_range : tuple of float
+        First and last area fraction (dimensionless).
+    points : int
+        Number of area fractions.
+
+    Returns
+    -------
+    dict
+        Per restitution and dissipation option, the area fractions and
+        :math:`D_\\mathrm{eff}` (:func:`theory_small_k`, in :math:`d^2`).
+    """
+
     nus = np.linspace(nu_range[0], nu_range[1], points)
     return {
         float(e): {

@@ -96,9 +96,27 @@ def dem_statement(
     seeded: bool,
     history: Mapping[str, Any] | None = None,
 ) -> str:
-    """Did the DEM band grow or decay?  ``amplitude`` is ``2 |c_m|`` at the times ``tau``.
+    r"""Did the DEM band grow or decay?  ``amplitude`` is :math:`2 |c_m|` at the times ``tau``.
 
-    ``history`` is the DEM's entry of the comparison's amplitude history (its fitted rate).
+    Parameters
+    ----------
+    tau : sequence of float
+        Times, in :math:`\tau = \epsilon^2 t`.
+    amplitude : sequence of float
+        The band's relative density amplitude :math:`2 |c_m|` at those times
+        (dimensionless).
+    noise : float
+        The noise level of the amplitude, :math:`\sqrt{\pi/N}` (dimensionless).
+    seeded : bool
+        Whether the DEM started from a seeded band (else a random start).
+    history : mapping, optional
+        The DEM's entry of the comparison's amplitude history (its fitted rate, per
+        :math:`\tau`).
+
+    Returns
+    -------
+    str
+        One sentence: grew, decayed or neither, with the amplitudes and the rate.
     """
     first, last = amplitude[0], amplitude[-1]
     kind = "seeded band" if seeded else "band mode (random start)"
@@ -282,7 +300,23 @@ def calibration_notes(calibration: Mapping[str, Any] | None) -> list[str]:
 
 
 def convention_notes(drift: str, amplitude_scaling: str, error_mean: str) -> list[str]:
-    """The comparison's conventions, stated in every report."""
+    """The comparison's conventions, stated in every report.
+
+    Parameters
+    ----------
+    drift : str
+        The :math:`q_\\zeta(\\tau)` convention of the reconstruction (``"paper"``, ...).
+    amplitude_scaling : str
+        The amplitude scaling (``"physical"`` or ``"literal"``).
+    error_mean : str
+        Which reading of the mean of Eq. (err) the tables use.
+
+    Returns
+    -------
+    list of str
+        One sentence per convention.
+    """
+
     return [
         "theta: the DEM's Eq. (cgtm) gives <|V|^2>/2; the TDGL's theta_0 + 2 theta_qc A cos "
         "is the hydrodynamic <|V|^2> and is halved before comparing (docs/theory.md).",
