@@ -77,7 +77,7 @@ def match_eigenvalues(reference: np.ndarray, values: np.ndarray) -> np.ndarray:
     r"""Reorder ``values`` so that ``values[i]`` is the one nearest ``reference[i]``.
 
     A minimum-cost assignment (scipy's Hungarian algorithm) of the distances
-    :math:`|v_j - r_i| / (|r_i| + \epsilon)` (:math:`\epsilon` tiny); used to carry the
+    :math:`|v_j - r_i| / (|r_i| + \delta)` (:math:`\delta` tiny); used to carry the
     branch labels of a point estimate over to its bootstrap replicates.
 
     Parameters

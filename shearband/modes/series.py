@@ -171,7 +171,8 @@ class ModeSeries:
         -------
         numpy.ndarray
             Complex, shape ``(T, 4)``: number, x- and y-momentum, kinetic energy per particle
-            (in ``1``, ``m U/2``, ``m U/2``, ``m U^2/4``).
+            (in ``1``, ``m U/2``, ``m U/2``, ``m U^2/4``; the momenta times :math:`-i` in the
+            symmetric basis).
 
         Raises
         ------
