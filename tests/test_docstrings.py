@@ -28,16 +28,12 @@ import shearband
 #: Subpackages (or single modules, ``"package.module"``) not yet documented: skipped.
 PENDING = [
     "scenes",
-    "compare",
-    "modes",
     "coarse",
     "io",
     "dem",
-    "rheology",
     "plots",
     "bench",
     "params",
-    "cli",
     "theory.commands",
     "tdgl.coefficients",
 ]
