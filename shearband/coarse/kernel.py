@@ -1,9 +1,12 @@
-"""The Gaussian coarse-graining function of the paper and its truncation.
+r"""The Gaussian coarse-graining function of the paper and its truncation.
 
-The paper (Sec. III B) uses ``psi(z) = exp(-z^2) / pi`` with ``z`` in units of ``d``.
-:class:`GaussianKernel` generalises it to a width ``w`` (in ``d``),
+The paper (Sec. III B) uses :math:`\psi(z) = e^{-z^2} / \pi` with :math:`z` in units of :math:`d`.
+:class:`GaussianKernel` generalises it to a width :math:`w` (in :math:`d`),
 
-    psi_w(z) = exp(-|z|^2 / w^2) / (pi w^2),        int psi_w d^2z = 1,
+.. math::
+
+    \psi_w(\mathbf z) = \frac{e^{-\lvert \mathbf z\rvert^2 / w^2}}{\pi w^2}, \qquad
+    \int \psi_w \, d^2 z = 1,
 
 so ``w = 1`` is the paper's kernel.  The kernel is separable,
 ``psi_w(x, y) = g(x) g(y)`` with ``g(s) = exp(-s^2/w^2) / (sqrt(pi) w)``, and it is

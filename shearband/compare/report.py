@@ -379,7 +379,6 @@ def write_report(out_dir: str | Path, report: Mapping[str, Any]) -> tuple[Path, 
         The paths of ``report.md`` and ``report.json``.
 
     Raises
-
     ------
     ValueError
         If a key of :data:`REPORT_KEYS` is missing.

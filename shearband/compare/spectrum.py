@@ -460,7 +460,6 @@ def amplitude_prediction(
         Order of the amplitude equation.
 
     Returns
-
     -------
     dict
         ``linear_rate`` (``s``), ``fitted_rate`` (the exponential fit), ``shift``

@@ -83,7 +83,6 @@ def frame_mode_sums(frame: Any, modes: int, shear_velocity: float = 2.0, mass: f
         y-momentum, peculiar kinetic energy).
 
     Raises
-
     ------
     ValueError
         If the frame has no velocities or ``modes < 1``.

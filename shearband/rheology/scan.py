@@ -289,7 +289,6 @@ def assemble(
         Wall time of the scan in s, recorded under ``cost``.
 
     Returns
-
     -------
     dict
         ``kind = "shearband rheology"``, ``units``, ``parameters``, ``points`` (one

@@ -2,7 +2,7 @@ r"""The periodic box of the TDGL equations: grid, state checks, wavenumbers, Fou
 
 A leaf module (it imports only numpy and py-pde): the equation classes
 (:mod:`.pdes`), the exponential solver (:mod:`.spectral`), the trackers (:mod:`.trackers`)
-and the run set-up (:mod:`.run`) all use it, and it uses none of them.
+and the run set-up (:mod:`shearband.tdgl.run`) all use it, and it uses none of them.
 
 Units: the scaled coordinates :math:`(\xi, \zeta) = \varepsilon (x, y)`; on a 2D grid axis 0
 is :math:`\xi` and axis 1 is :math:`\zeta`, on a 1D grid the single axis is :math:`\zeta`.
