@@ -30,7 +30,6 @@ PENDING = [
     "scenes",
     "compare",
     "modes",
-    "coarse",
     "io",
     "dem",
     "rheology",

@@ -62,6 +62,18 @@ class SnapshotAverage:
 def contact_law_of(parameters: Mapping[str, Any], path: Any = None) -> ContactLaw:
     """The contact law of a trajectory from its ``parameters`` (``k_n``, ``eta_n``, ``mass``).
 
+    Parameters
+    ----------
+    parameters : Mapping
+        The trajectory's run parameters; ``k_n`` and ``eta_n`` are required, ``mass``
+        defaults to 1 (units of the DEM: ``m``, ``d``, ``U/2``).
+    path : optional
+        The trajectory's file, only to name it in the error message.
+
+    Returns
+    -------
+    ContactLaw
+
     Raises
     ------
     ValueError

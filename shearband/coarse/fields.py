@@ -84,12 +84,38 @@ def grid_memory_bytes(n_cells: int, n_fields: int = 4, n_threads: int = 1) -> in
     Per cell: the private accumulation grids of the scatter (``n_threads`` copies of up to
     ``n_fields + 1`` float64 channels) and the result, the sample sums, counts and mean of
     the averaging (about 8 float64 arrays per field).
+
+    Parameters
+    ----------
+    n_cells : int
+        Number of grid cells (all axes together).
+    n_fields : int
+        Fields coarse-grained at once.
+    n_threads : int
+        Private accumulation grids (threads) of the scatter.
+
+    Returns
+    -------
+    int
+        The estimate in bytes.
     """
     return 8 * int(n_cells) * (int(n_threads) * (int(n_fields) + 1) + 8 * int(n_fields))
 
 
 def max_grid_cells(n_fields: int = 4, n_threads: int = 1) -> int:
-    """Largest number of cells per axis of a square grid within :data:`GRID_MEMORY_BUDGET`."""
+    """Largest number of cells per axis of a square grid within :data:`GRID_MEMORY_BUDGET`.
+
+    Parameters
+    ----------
+    n_fields : int
+        Fields coarse-grained at once.
+    n_threads : int
+        Private accumulation grids (threads) of the scatter.
+
+    Returns
+    -------
+    int
+    """
     per_cell = grid_memory_bytes(1, n_fields, n_threads)
     return int(math.isqrt(GRID_MEMORY_BUDGET // per_cell))
 
@@ -98,6 +124,17 @@ def check_grid_budget(
     shape: Sequence[int], n_fields: int = 4, n_threads: int = 1, name: str = "grid"
 ) -> None:
     """Refuse a grid whose :func:`grid_memory_bytes` exceeds :data:`GRID_MEMORY_BUDGET`.
+
+    Parameters
+    ----------
+    shape : sequence of int
+        Cells per axis of the grid.
+    n_fields : int
+        Fields coarse-grained at once.
+    n_threads : int
+        Private accumulation grids (threads) of the scatter.
+    name : str
+        The name of the grid in the error message (the parameter it came from).
 
     Raises
     ------

@@ -359,7 +359,16 @@ def coarse_grain_arrays(
     contact: ContactLaw | None = None,
     kinetic_reference: str = "streaming",
 ) -> tuple[pde.CartesianGrid, dict[str, np.ndarray]]:
-    """Coarse-grained fields as plain arrays; see :func:`coarse_grain` for the parameters.
+    """Coarse-grained fields as plain arrays (Eqs. cgdn, cgvv, cgtm).
+
+    Parameters
+    ----------
+    positions, velocities, box_length, offset
+        As for :func:`coarse_grain` (lengths in ``d``, velocities in ``U/2``).
+    fields, grid, width, cutoff, normalisation
+        As for :func:`coarse_grain`.
+    n_threads, contact, kinetic_reference
+        As for :func:`coarse_grain`.
 
     Returns
     -------

@@ -65,10 +65,20 @@ class ProfileStats:
 
 
 def zeta_grid(n_cells: int, half: bool = False) -> pde.CartesianGrid:
-    """The 1D grid in ``zeta`` of a box with ``n_cells`` cells in y.
+    r"""The 1D grid in :math:`\zeta` of a box with ``n_cells`` cells in y.
 
-    ``half=False``: the whole box ``[-1, 1]`` (periodic); ``half=True``: ``[0, 1]`` with
-    ``n_cells / 2`` cells (not periodic), the domain of Eqs. (barnu)-(baruy).
+    Parameters
+    ----------
+    n_cells : int
+        Cells of the 2D grid in y.
+    half : bool
+        False: the whole box :math:`[-1, 1]` (periodic); True: :math:`[0, 1]` with
+        ``n_cells / 2`` cells (not periodic), the domain of Eqs. (barnu)-(baruy).
+
+    Returns
+    -------
+    pde.CartesianGrid
+        In the scaled coordinate :math:`\zeta = 2 (y - L/2) / L` (dimensionless).
     """
     if half:
         if n_cells % 2:
@@ -125,11 +135,24 @@ def x_average(fields: pde.FieldCollection | pde.ScalarField) -> pde.FieldCollect
 
 
 def symmetric_part(at_plus: np.ndarray, at_minus: np.ndarray, parity: int) -> np.ndarray:
-    """``[X(zeta) + parity X(-zeta)] / 2`` from the values at ``+zeta`` and ``-zeta``.
+    r""":math:`[X(\zeta) + p\, X(-\zeta)] / 2` from the values at :math:`\pm\zeta`.
 
     The one formula of Eqs. (barnu)-(baruy): :func:`symmetrise` applies it to a profile on
     the zeta grid (by reflecting the cell centres), the TDGL profile model of the comparison
     (:class:`shearband.compare.reconstruction.ProfileModel`) to a function of zeta.
+
+    Parameters
+    ----------
+    at_plus, at_minus : ndarray
+        :math:`X(\zeta)` and :math:`X(-\zeta)` (any units, the same for both).
+    parity : int
+        :math:`p = +1` (symmetric part: ``nu``, ``theta``) or :math:`-1` (antisymmetric
+        part: ``u``, ``w``).
+
+    Returns
+    -------
+    ndarray
+        In the units of ``X``.
     """
     return 0.5 * (at_plus + parity * at_minus)
 
@@ -161,7 +184,25 @@ def symmetrise(field: pde.ScalarField, parity: int) -> pde.ScalarField:
 def symmetrise_collection(
     profiles: pde.FieldCollection, parities: Mapping[str, int] = PARITY
 ) -> pde.FieldCollection:
-    """(Anti)symmetrise every profile by its label's parity (:data:`PARITY`)."""
+    """(Anti)symmetrise every profile by its label's parity (:data:`PARITY`).
+
+    Parameters
+    ----------
+    profiles : pde.FieldCollection
+        Profiles on the zeta grid (:func:`zeta_grid`), labelled by field name.
+    parities : Mapping of str to int
+        Parity (+1 or -1) of each label.
+
+    Returns
+    -------
+    pde.FieldCollection
+        The (anti)symmetrised profiles, in the same units.
+
+    Raises
+    ------
+    ValueError
+        If a profile's label has no parity.
+    """
     out = []
     for f in _fields_of(profiles):
         if f.label is None or f.label not in parities:

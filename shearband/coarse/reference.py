@@ -32,9 +32,31 @@ def reference_particle_velocity(
     rows: np.ndarray | None = None,
     chunk: int = 256,
 ) -> np.ndarray:
-    """``u_DEM(z_i)``, ``S1``, ``S2`` by an all-pairs, all-images sum, shape (len(rows), 4).
+    r"""Particle velocity and kernel sums by an all-pairs, all-images sum.
 
-    ``rows``: indices ``i`` to evaluate (default all); ``chunk`` rows per block.
+    With :math:`g_{ij} = e^{-|z_i - z_j|^2/w^2}` (truncated at the kernel radius) over all
+    particles ``j`` and their Lees-Edwards images: :math:`u_{DEM}(z_i) = \sum_j g_{ij} v_j /
+    S_1`, :math:`S_1 = \sum_j g_{ij}`, :math:`S_2 = \sum_j g_{ij}^2`.
+
+    Parameters
+    ----------
+    positions, velocities : ndarray (N, 2)
+        Disk centres in ``[0, L)`` (``d``) and lab-frame velocities (``U/2``).
+    box_length : float
+        Box side ``L`` in ``d``.
+    offset : float
+        Lees-Edwards offset of the upper image (``d``).
+    kernel : GaussianKernel
+        Width ``w`` and truncation radius.
+    rows : ndarray of int, optional
+        Indices ``i`` to evaluate (default all).
+    chunk : int
+        Rows per broadcast block.
+
+    Returns
+    -------
+    ndarray (len(rows), 4)
+        :math:`u_x, u_y` (``U/2``), :math:`S_1`, :math:`S_2`.
     """
     x, y = positions[:, 0], positions[:, 1]
     L, s, r = box_length, offset, kernel.radius
@@ -77,11 +99,18 @@ def reference_coarse_grain(
 ) -> dict[str, np.ndarray]:
     """Dense numpy evaluation of Eqs. (cgdn), (cgvv), (cgtm) on cell centres.
 
-    Parameters are those of :func:`shearband.coarse.coarse_grain` with arrays (``offset``
-    required, ``shape`` the number of cells per axis) plus ``chunk`` (particles per broadcast
-    block) and ``particles`` (a slice: deposit only these particles, for timing a part of a
-    large system; the particle velocities for ``theta`` are then still computed from all
-    particles).
+    Parameters
+    ----------
+    positions, velocities, box_length, offset, fields, width, cutoff, normalisation
+        As for :func:`shearband.coarse.coarse_grain` with arrays (lengths in ``d``,
+        velocities in ``U/2``; ``offset`` required).
+    shape : (int, int)
+        Cells per axis.
+    chunk : int
+        Particles per broadcast block.
+    particles : slice, optional
+        Deposit only these particles, for timing a part of a large system; the particle
+        velocities for ``theta`` are then still computed from all particles.
 
     Returns
     -------

@@ -257,13 +257,31 @@ GATHER_REACH: int = 2
 
 @nb.njit(cache=True)
 def cell_sort(x, y, box_length, radius):
-    """Cell list of the gather: ``(nc, start, order)``.
+    r"""Cell list of the gather: ``(nc, start, order)``.
 
-    Cells of side ``>= r_c / 2`` (``nc`` per side, row-major in y), so a 5 x 5 stencil
+    Cells of side :math:`\ge r_c / 2` (``nc`` per side, row-major in y), so a 5 x 5 stencil
     covers the kernel support; ``nc = 1`` (all pairs) if the box holds fewer than five.
     ``order`` sorts the particles by cell (also a good spatial order for the deposit:
     consecutive particles touch the same grid rows, and each thread's contiguous block is
     a y-strip); cell ``k`` of the sorted arrays is ``start[k] .. start[k + 1] - 1``.
+
+    Parameters
+    ----------
+    x, y : ndarray (N,)
+        Disk centres in ``[0, L)`` (``d``).
+    box_length : float
+        Box side ``L`` (``d``).
+    radius : float
+        Truncation radius :math:`r_c` of the kernel (``d``).
+
+    Returns
+    -------
+    nc : int
+        Cells per side.
+    start : ndarray of int64 (nc * nc + 1,)
+        First sorted particle of each cell.
+    order : ndarray of int64 (N,)
+        The particles sorted by cell.
     """
     nc = int(box_length / (0.5 * radius))
     if nc < 2 * GATHER_REACH + 1:
@@ -360,7 +378,17 @@ def _gather(i, x, y, vx, vy, nc, start, box_length, offset, radius, inv_w2):
 
 @nb.njit(cache=True)
 def ratios(sums, mass_col, num_col, out):
-    """``out = sums[num_col] / sums[mass_col]``, NaN where the mass is 0."""
+    """``out = sums[num_col] / sums[mass_col]``, NaN where the mass is 0.
+
+    Parameters
+    ----------
+    sums : ndarray (channels, nx, ny)
+        Deposited channels.
+    mass_col, num_col : int
+        Channels of the denominator (mass) and the numerator.
+    out : ndarray (nx, ny)
+        Written in place.
+    """
     nx, ny = out.shape
     for ii in range(nx):
         for jj in range(ny):

@@ -27,6 +27,15 @@ def select_frames(reader: TrajectoryReader, tau: float, samples: int) -> list[in
     are taken.  Without groups the ``samples`` frames nearest in tau are taken.  Fewer
     available frames than ``samples`` give a warning, none an error.
 
+    Parameters
+    ----------
+    reader : TrajectoryReader
+        The open trajectory.
+    tau : float
+        Requested time, in the paper's :math:`\\tau` (the trajectory's frame times).
+    samples : int
+        Frames to average (K; >= 1).
+
     Returns
     -------
     list of int

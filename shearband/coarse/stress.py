@@ -90,12 +90,27 @@ def find_contacts(
     contact: ContactLaw,
     shear_velocity: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every contact of a frame with its branch vector, force and dissipated power.
+    r"""Every contact of a frame with its branch vector, force and dissipated power.
 
     Pairs closer than ``d`` (overlapping disks) from the DEM's own Lees-Edwards cell list
     (:func:`shearband.dem.kernels.build_pair_list`), forces from its contact law
-    (:func:`shearband.dem.kernels.stress.contact_list`: ``f = (k_n delta - eta_n v_n) n``
-    with the frame's velocities).
+    (:func:`shearband.dem.kernels.stress.contact_list`:
+    :math:`f = (k_n \delta - \eta_n v_n)\, n` with the frame's velocities).
+
+    Parameters
+    ----------
+    x, y : ndarray (N,)
+        Disk centres in ``[0, L)`` (``d``).
+    vx, vy : ndarray (N,)
+        Lab-frame velocities (``U/2``).
+    box_length : float
+        Box side ``L`` (``d``).
+    offset : float
+        Lees-Edwards offset (``d``).
+    contact : ContactLaw
+        Stiffness, damping and mass of the trajectory.
+    shear_velocity : float
+        Velocity jump ``U`` of the Lees-Edwards images (``U/2``, i.e. 2).
 
     Returns
     -------
@@ -301,7 +316,32 @@ def kinetic_stress(
     x, y, vx, vy, *, box_length, offset, shape, radius, width, grid_norm, mass=1.0,
     reference="streaming", shear_velocity=2.0, n_threads=1,
 ) -> np.ndarray:  # fmt: skip
-    """Kinetic stress ``(3, nx, ny)`` (xx, xy, yy) in ``m (U/2)^2/d^2`` (module docstring)."""
+    """Kinetic stress ``(3, nx, ny)`` (xx, xy, yy) in ``m (U/2)^2/d^2`` (module docstring).
+
+    Parameters
+    ----------
+    x, y : ndarray (N,)
+        Disk centres in ``[0, L)`` (``d``).
+    vx, vy : ndarray (N,)
+        Lab-frame velocities (``U/2``).
+    box_length, offset, shape, radius, width, grid_norm, n_threads
+        As for :func:`contact_stress`.
+    mass : float
+        Disk mass ``m``.
+    reference : {"streaming", "local"}
+        Reference velocity (module docstring).
+    shear_velocity : float
+        ``U`` in ``U/2`` (i.e. 2).
+
+    Returns
+    -------
+    ndarray (3, nx, ny)
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``reference``.
+    """
     if reference not in KINETIC_REFERENCES:
         raise ValueError(
             f"kinetic_reference = {reference!r} is not one of {', '.join(KINETIC_REFERENCES)}"
@@ -321,7 +361,32 @@ def kinetic_stress(
 def contact_stress(
     x, y, geom, *, box_length, offset, shape, radius, width, grid_norm, n_threads=1
 ) -> np.ndarray:
-    """Contact stress ``(3, nx, ny)`` (xx, xy, yy) of contacts ending at ``(x, y)``."""
+    """Contact stress ``(3, nx, ny)`` (xx, xy, yy) of contacts ending at ``(x, y)``.
+
+    Parameters
+    ----------
+    x, y : ndarray (K,)
+        Position of disk ``j`` of each contact (``d``).
+    geom : ndarray (K, 5)
+        Branch vector, force and power of each contact (:func:`find_contacts`).
+    box_length : float
+        Box side ``L`` (``d``).
+    offset : float
+        Lees-Edwards offset (``d``).
+    shape : (int, int)
+        Cells per axis.
+    radius, width : float
+        Truncation radius and width ``w`` of the kernel (``d``).
+    grid_norm : bool
+        Normalise every sampled kernel to 1 on the grid (``normalisation="grid"``).
+    n_threads : int
+        Private accumulation grids (threads).
+
+    Returns
+    -------
+    ndarray (3, nx, ny)
+        In ``m (U/2)^2 / d^2``, compressive positive.
+    """
     nx, ny = shape
     if geom.shape[0] == 0:
         return np.zeros((3, nx, ny))
@@ -349,6 +414,15 @@ def stress_arrays(
     n_threads: int = 1,
 ) -> dict[str, Any]:
     """Kinetic, contact and total stress fields of one frame, and its contacts.
+
+    Parameters
+    ----------
+    x, y, vx, vy, box_length, offset, shape, radius, width, grid_norm
+        As for :func:`kinetic_stress` and :func:`contact_stress` (``d``, ``U/2``).
+    reference, shear_velocity, n_threads
+        As for :func:`kinetic_stress`.
+    contact : ContactLaw
+        The trajectory's contact law (:func:`find_contacts`).
 
     Returns
     -------
