@@ -30,7 +30,6 @@ PENDING = [
     "scenes",
     "compare",
     "modes",
-    "io",
     "dem",
     "rheology",
     "plots",

@@ -122,6 +122,17 @@ def partial_name(path: str | os.PathLike, tag: str | None = None) -> Path:
     ``.NAME.partial-TAG.SUFFIX`` with ``TAG`` the process id by default (what
     :func:`atomic_output` uses); an output written over several processes (a resumable DEM
     trajectory) passes a tag of its own, e.g. its run id.
+
+    Parameters
+    ----------
+    path : str or Path
+        The final file name.
+    tag : str, optional
+        The ``TAG`` of the name (default: the process id).
+
+    Returns
+    -------
+    Path
     """
     p = Path(path)
     return p.with_name(f".{p.stem}.partial-{os.getpid() if tag is None else tag}{p.suffix}")
@@ -139,7 +150,20 @@ def _fsync_file(path: Path) -> None:
 
 
 def commit_partial(partial: str | os.PathLike, final: str | os.PathLike) -> Path:
-    """Move a complete partial output onto its final name (``fsync``, then ``os.replace``)."""
+    """Move a complete partial output onto its final name (``fsync``, then ``os.replace``).
+
+    Parameters
+    ----------
+    partial : str or Path
+        The complete temporary file (:func:`partial_name`).
+    final : str or Path
+        Its final name, replaced atomically if it exists.
+
+    Returns
+    -------
+    Path
+        ``final``.
+    """
     _fsync_file(Path(partial))
     os.replace(partial, final)
     return Path(final)
@@ -196,7 +220,19 @@ def atomic_output(path: str | os.PathLike, *, keep_partial: bool = False) -> Ite
 
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` atomically; return the path."""
+    """Write ``text`` (UTF-8) to ``path`` atomically; return the path.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file name (its directory is created if missing).
+    text : str
+        The whole content.
+
+    Returns
+    -------
+    Path
+    """
     with atomic_output(path) as tmp:
         with open(tmp, "w", encoding="utf-8") as fh:
             fh.write(text)

@@ -85,7 +85,21 @@ def with_u_units(parameters: dict[str, Any]) -> dict[str, Any]:
 def write_lees_edwards(
     part: h5py.Group, offset: h5py.Group, box_length: float, parameters: dict[str, Any]
 ) -> None:
-    """The ``lees_edwards`` group (module docstring); its offset is the observable's."""
+    """Write the ``lees_edwards`` group (module docstring); its offset is the observable's.
+
+    Parameters
+    ----------
+    part : h5py.Group
+        The particle group (``particles/all``) the group is created in.
+    offset : h5py.Group
+        The H5MD element of the Lees-Edwards offset observable (``d``), linked as the
+        group's offset.
+    box_length : float
+        Box side ``L`` (``d``), for the shear rate.
+    parameters : dict
+        Run parameters; ``shear_velocity`` (``U/2``) defaults to
+        :data:`shearband.units.SHEAR_VELOCITY`.
+    """
     v = parameters.get("shear_velocity", units.SHEAR_VELOCITY)
     v = float(v) if isinstance(v, (int, float)) else units.SHEAR_VELOCITY
     le = part.create_group("lees_edwards")

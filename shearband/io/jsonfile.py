@@ -59,14 +59,40 @@ def to_jsonable(obj: Any) -> Any:
 
 
 def dumps(obj: Any, *, indent: int | None = 1, sort_keys: bool = False) -> str:
-    """JSON text of ``obj`` by the policy of this module."""
+    """JSON text of ``obj`` by the policy of this module.
+
+    Parameters
+    ----------
+    obj : Any
+        A JSON-serialisable object (module docstring).
+    indent : int, optional
+        Indentation (None: one line).
+    sort_keys : bool
+        Sort the keys of mappings.
+
+    Returns
+    -------
+    str
+    """
     return json.dumps(to_jsonable(obj), indent=indent, sort_keys=sort_keys, allow_nan=False)
 
 
 def write_json(
     path: str | os.PathLike, obj: Any, *, indent: int | None = 1, sort_keys: bool = False
 ) -> Path:
-    """Write ``obj`` as JSON to ``path`` atomically (trailing newline); return the path."""
+    """Write ``obj`` as JSON to ``path`` atomically (trailing newline); return the path.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file name.
+    obj, indent, sort_keys
+        As for :func:`dumps`.
+
+    Returns
+    -------
+    Path
+    """
     return write_text_atomic(path, dumps(obj, indent=indent, sort_keys=sort_keys) + "\n")
 
 

@@ -20,7 +20,17 @@ class OutputError(ValueError):
 
 
 def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:
-    """True if ``a`` and ``b`` name the same file (resolved path, or device and inode)."""
+    """True if ``a`` and ``b`` name the same file (resolved path, or device and inode).
+
+    Parameters
+    ----------
+    a, b : str or Path
+        The two names (a missing file is the same only by its resolved path).
+
+    Returns
+    -------
+    bool
+    """
     pa, pb = Path(a), Path(b)
     if pa.resolve() == pb.resolve():
         return True

@@ -242,7 +242,24 @@ class TrajectoryReader:
             yield self.frame(k)
 
     def group(self, group: int, velocities: bool = True) -> list[Frame]:
-        """All frames of snapshot group ``group`` (the samples around one requested time)."""
+        """All frames of snapshot group ``group`` (the samples around one requested time).
+
+        Parameters
+        ----------
+        group : int
+            Index of the sample group (:attr:`sample_groups`).
+        velocities : bool
+            Also read the velocities.
+
+        Returns
+        -------
+        list of Frame
+
+        Raises
+        ------
+        TrajectoryError
+            If the file has no sample groups.
+        """
         groups = self.sample_groups
         if groups is None:
             raise TrajectoryError(f"{self.format} file {self.path} has no sample groups")
@@ -260,6 +277,13 @@ def register_reader(suffixes: Sequence[str], factory: _Factory) -> None:
 
     Subclasses of :class:`TrajectoryReader` register themselves through ``suffixes``; this
     is for readers that are not subclasses.
+
+    Parameters
+    ----------
+    suffixes : sequence of str
+        File suffixes with the dot (``".h5"``), case-insensitive.
+    factory : callable
+        Called with the :class:`~pathlib.Path`; returns a :class:`TrajectoryReader`.
     """
     for suffix in suffixes:
         _REGISTRY[suffix.lower()] = factory
