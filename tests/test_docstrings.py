@@ -30,7 +30,6 @@ PENDING = [
     "scenes",
     "compare",
     "modes",
-    "dem",
     "rheology",
     "plots",
     "bench",

@@ -96,7 +96,14 @@ def head_on_collision(
 def accuracy_table(
     contact: ContactLaw | None = None, divisors: tuple[int, ...] = (10, 20, 50, 100)
 ) -> list[dict]:
-    """Restitution and contact duration against the exact values for ``dt = t_c / k``.
+    """Restitution and contact duration against the exact values for :math:`dt = t_c / k`.
+
+    Parameters
+    ----------
+    contact : ContactLaw, optional
+        The contact law (default: the paper's, :class:`ContactLaw`).
+    divisors : tuple of int
+        The values of :math:`k`; :math:`t_c` is the law's contact time (``2d/U``).
 
     Returns
     -------

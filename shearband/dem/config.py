@@ -48,7 +48,30 @@ MAX_SEED = 2**63 - 1
 
 
 def check_int(name: str, value: object, low: int, high: int | None = None) -> int:
-    """``value`` as an int in ``[low, high]``, or an error naming ``name`` and the range."""
+    """``value`` as an int in ``[low, high]``, or an error naming ``name`` and the range.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name, for the error message.
+    value : object
+        An int (or an integral float).
+    low : int
+        Smallest valid value.
+    high : int, optional
+        Largest valid value (default: no upper bound).
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    TypeError
+        If ``value`` is not an integer.
+    ValueError
+        If it is outside ``[low, high]``.
+    """
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         if isinstance(value, float) and value.is_integer():
             value = int(value)

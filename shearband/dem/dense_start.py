@@ -343,10 +343,23 @@ def hexatic_order(positions: np.ndarray, box_length: float) -> float:
 
 
 def lattice_bragg_peak(positions: np.ndarray, reciprocal: np.ndarray) -> float:
-    """Largest ``S(G)/N = |sum_j exp(i G.r_j)|^2 / N^2`` over the lattice's six first
-    reciprocal vectors ``G`` (rows of ``reciprocal`` and their sum and difference, ``1/d``).
+    r"""Largest :math:`S(G)/N = |\sum_j e^{i G \cdot r_j}|^2 / N^2` over the first shell.
 
-    1 on the perfect lattice (0.9x with vacancies), ``O(1/N)`` in a fluid.
+    The shell is the lattice's six first reciprocal vectors :math:`G` (the three shortest of
+    the rows of ``reciprocal``, their sum and difference, and their negatives, which give the
+    same value).  1 on the perfect lattice (0.9x with vacancies), :math:`O(1/N)` in a fluid.
+
+    Parameters
+    ----------
+    positions : ndarray (N, 2)
+        Disk centres (``d``).
+    reciprocal : ndarray (2, 2)
+        The lattice's reciprocal basis vectors :math:`b_1, b_2` as rows (``1/d``).
+
+    Returns
+    -------
+    float
+        Dimensionless, in :math:`[0, 1]`.
     """
     pos = np.asarray(positions, dtype=float)
     b1, b2 = np.asarray(reciprocal, dtype=float)

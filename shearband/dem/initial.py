@@ -49,6 +49,19 @@ def periodic_overlap(dx, dy, L, half):
 
     The separation (units ``d``, each component within one box side) is folded once to its
     minimum image (``half = L / 2``); the disks overlap if it is shorter than ``d``.
+
+    Parameters
+    ----------
+    dx, dy : float
+        Separation components (``d``).
+    L : float
+        Box side (``d``).
+    half : float
+        ``L / 2``.
+
+    Returns
+    -------
+    bool
     """
     if dx > half:
         dx -= L
@@ -215,10 +228,29 @@ def insert_positions(
 def initial_velocities(
     y: np.ndarray, box_length: float, shear_velocity: float, noise: float, seed: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Linear shear profile plus mean-free Gaussian noise (units ``U/2``).
+    r"""Linear shear profile plus mean-free Gaussian noise (units ``U/2``).
 
-    ``vx = (U/L)(y - L/2) + noise * g_x``, ``vy = noise * g_y`` with standard normal ``g``
-    (mean subtracted), from a stream independent of the position stream.
+    :math:`v_x = (U/L)(y - L/2) + a\, g_x`, :math:`v_y = a\, g_y` with :math:`a` the
+    ``noise`` and standard normal :math:`g` (mean subtracted), from a stream independent of
+    the position stream.
+
+    Parameters
+    ----------
+    y : ndarray (N,)
+        Heights of the disks in ``[0, L)`` (``d``).
+    box_length : float
+        Box side ``L`` (``d``).
+    shear_velocity : float
+        ``U`` (``U/2``; the paper's value is 2).
+    noise : float
+        Standard deviation :math:`a` of each component (``U/2``).
+    seed : int
+        Seed of the random stream.
+
+    Returns
+    -------
+    vx, vy : ndarray (N,)
+        Lab-frame velocities (``U/2``).
     """
     rng = np.random.default_rng([int(seed), 1])
     g = rng.standard_normal((2, y.size))

@@ -116,8 +116,24 @@ class RunPlan:
     ) -> RunPlan:
         """Validate the arguments of :meth:`shearband.dem.Simulation.run` into a plan.
 
-        ``step`` is the current step, ``dt`` the time step (``2d/U``), ``eps`` the shear
-        rate ``2d/L``; the other arguments are those of ``Simulation.run``.
+        Parameters
+        ----------
+        step : int
+            The current step.
+        dt : float
+            The time step (``2d/U``).
+        eps : float
+            The shear rate :math:`\\epsilon = 2d/L` (:math:`\\tau = \\epsilon^2 t`).
+        run_id : str
+            The run's id (tags its partial outputs).
+        until_tau, until_t, snapshot_taus, snapshot_ts, samples, sample_every
+            As for :meth:`shearband.dem.Simulation.run` (``tau``; ``t`` in ``2d/U``).
+        path, checkpoint_path, checkpoint_every_s, observables, observables_every
+            As for :meth:`shearband.dem.Simulation.run`.
+
+        Returns
+        -------
+        RunPlan
 
         Raises
         ------

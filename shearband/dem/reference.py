@@ -21,6 +21,22 @@ def brute_force_forces(x, y, wx, wy, L, s, U, k_n, eta_n):
 
     Sums each disk's contacts in the kernel's canonical order: partners in its own index block
     ascending, then partners in the other block ascending (module docstring).
+
+    Parameters
+    ----------
+    x, y : ndarray (N,)
+        Positions in ``[0, L)`` (``d``).
+    wx, wy : ndarray (N,)
+        The velocities the dashpot uses (``U/2``).
+    L, s, U : float
+        Box side, Lees-Edwards offset (``d``) and shear velocity (``U/2``).
+    k_n, eta_n : float
+        Spring and dashpot of the contact law.
+
+    Returns
+    -------
+    fx, fy : ndarray (N,)
+        Contact forces.
     """
     n = x.size
     half = 0.5 * L

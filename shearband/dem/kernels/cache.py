@@ -29,7 +29,19 @@ __all__ = ["cache_key", "install"]
 
 
 def cache_key(directory: Path, version: str) -> str:
-    """16 hex digits of the SHA-256 of the ``.py`` sources in ``directory`` and the versions."""
+    """16 hex digits of the SHA-256 of the ``.py`` sources in ``directory`` and the versions.
+
+    Parameters
+    ----------
+    directory : Path
+        The directory of the kernel sources (its ``*.py`` files are hashed).
+    version : str
+        The package version (numba's version is added).
+
+    Returns
+    -------
+    str
+    """
     import numba
 
     h = hashlib.sha256(f"shearband {version} numba {numba.__version__}".encode())

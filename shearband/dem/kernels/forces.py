@@ -146,7 +146,30 @@ def _correct_contacts(state, forces, cp, ncp, pair_i, pair_j, law):
 def pair_forces(
     x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, meta, L, s, U, k_n, eta_n, hdt_inv_m
 ):
-    """All contact forces in the canonical order (serial); returns the largest overlap."""
+    """All contact forces in the canonical order (serial); returns the largest overlap.
+
+    Parameters
+    ----------
+    x, y, vx, vy : ndarray (N,)
+        Positions in ``[0, L)`` (``d``) and half-step velocities (``U/2``).
+    fo_x, fo_y : ndarray (N,)
+        The old forces, for the predicted velocities :math:`w = v + (dt/2) f_{old} / m`.
+    fn_x, fn_y : ndarray (N,)
+        The buffer the new forces are summed into.
+    pair_i, pair_j, meta : ndarray
+        The partitioned pair list and its segment ends (:mod:`.meta`).
+    L, s, U : float
+        Box side, Lees-Edwards offset (``d``) and shear velocity (``U/2``).
+    k_n, eta_n : float
+        Spring and dashpot of the contact law.
+    hdt_inv_m : float
+        :math:`(dt/2)/m` (``dt`` in ``2d/U``).
+
+    Returns
+    -------
+    float
+        The largest overlap (``d``).
+    """
     n = x.size
     split = n // 2
     flag = np.zeros(n, dtype=np.int8)
@@ -185,7 +208,24 @@ def _list_forced(fx, fy, flag, tl, tc, split):
 
 @njit(cache=True)
 def contact_statistics(x, y, pair_i, pair_j, npairs, L, s):
-    """Number of contacts (pairs with overlap > 0) and the largest overlap (units ``d``)."""
+    """Number of contacts (pairs with overlap > 0) and the largest overlap (units ``d``).
+
+    Parameters
+    ----------
+    x, y : ndarray (N,)
+        Positions in ``[0, L)`` (``d``).
+    pair_i, pair_j : ndarray of int32
+        A pair list holding every contact.
+    npairs : int
+        Its entries in use.
+    L, s : float
+        Box side and Lees-Edwards offset (``d``).
+
+    Returns
+    -------
+    count : int
+    max_overlap : float
+    """
     half = 0.5 * L
     count = 0
     omax = 0.0

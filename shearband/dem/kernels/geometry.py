@@ -17,7 +17,23 @@ from numba import njit
 
 @njit(cache=True)
 def lees_edwards_offset(step: int, dt: float, shear_velocity: float, box_length: float) -> float:
-    """Offset ``s = (U_le * step * dt) mod L`` of the upper image at a given step (units ``d``)."""
+    r"""Offset :math:`s = (U\, n\, dt) \bmod L` of the upper image at step :math:`n` (``d``).
+
+    Parameters
+    ----------
+    step : int
+        The step :math:`n`.
+    dt : float
+        Time step (``2d/U``).
+    shear_velocity : float
+        Velocity :math:`U` of the upper image (``U/2``).
+    box_length : float
+        ``L`` (``d``).
+
+    Returns
+    -------
+    float
+    """
     v = shear_velocity * (step * dt)
     r = v - box_length * math.floor(v / box_length)
     if r >= box_length:
@@ -55,5 +71,15 @@ def _min_image(dx, dy, dvx, L, half, s, U):
 
 @njit(cache=True)
 def cell_grid_size(box_length: float, cutoff: float) -> int:
-    """Number of cells per side with cell side ``>= cutoff``."""
+    r"""Number of cells per side with cell side :math:`\ge` ``cutoff``.
+
+    Parameters
+    ----------
+    box_length, cutoff : float
+        Box side ``L`` and list cutoff (``d``).
+
+    Returns
+    -------
+    int
+    """
     return int(math.floor(box_length / cutoff))

@@ -510,7 +510,25 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
 def advance_serial(particles, lists, params, step0, nsteps):
     """``nsteps`` velocity-Verlet steps on one thread (:func:`_advance_impl`, fused pair pass).
 
-    Returns ``(status, step, max_overlap, pair_i, pair_j)``.
+    Parameters
+    ----------
+    particles : ParticleArrays
+        The state (``d``, ``U/2``), advanced in place.
+    lists : ListArrays
+        The neighbour list and its bookkeeping, updated in place.
+    params : StepParameters
+        The run's fixed parameters.
+    step0, nsteps : int
+        The current step and the number of steps to run.
+
+    Returns
+    -------
+    status, step : int
+        ``STATUS_OK`` or why the run stopped (:mod:`.meta`), and the step reached.
+    max_overlap : float
+        Largest overlap seen (``d``).
+    pair_i, pair_j : ndarray of int32
+        The pair arrays in use (they may have grown).
     """
     return _advance_serial_impl(particles, lists, params, step0, nsteps, 1)
 
@@ -522,6 +540,11 @@ def advance_parallel(particles, lists, params, step0, nsteps):
     the pair list split into one contiguous range per thread; the result is bit-identical to
     :func:`advance_serial` for any thread count (module docstring).  Returns as
     :func:`advance_serial`.
+
+    Parameters
+    ----------
+    particles, lists, params, step0, nsteps
+        As for :func:`advance_serial`.
     """
     return _advance_parallel_impl(particles, lists, params, step0, nsteps, numba.get_num_threads())
 
@@ -543,7 +566,17 @@ PARALLEL_MIN_PARTICLES: int = 65536
 
 
 def effective_threads(threads: int, n: int) -> int:
-    """Threads the kernel really uses for ``threads`` requested and ``n`` disks."""
+    """Threads the kernel really uses for ``threads`` requested and ``n`` disks.
+
+    Parameters
+    ----------
+    threads, n : int
+        Threads requested, number of disks.
+
+    Returns
+    -------
+    int
+    """
     return 1 if threads <= 1 or n < PARALLEL_MIN_PARTICLES else int(threads)
 
 

@@ -162,8 +162,24 @@ def layering_mode_sums(
 def layering_mode_sums_of_state(x, y, vx, vy, fx, fy, hdt, inv_m, mass, L, U, modes):
     """:func:`layering_mode_sums` of the DEM kernels' state (half-step velocities, forces).
 
-    The full-step velocity is ``v = v_half + hdt f / m`` (``hdt = dt/2``, ``inv_m = 1/m``),
-    as in ``Simulation.velocities_now``; no temporary arrays.  Returns ``(modes, 4)`` complex.
+    The full-step velocity is :math:`v = v_{half} + (dt/2) f / m`, as in
+    ``Simulation.velocities_now``; no temporary arrays.
+
+    Parameters
+    ----------
+    x, y, vx, vy, fx, fy : ndarray (N,)
+        Positions (``d``), half-step velocities (``U/2``) and forces.
+    hdt, inv_m, mass : float
+        :math:`dt/2` (``2d/U``), :math:`1/m` and :math:`m`.
+    L, U : float
+        Box side (``d``) and shear velocity (``U/2``).
+    modes : int
+        Highest mode (>= 1).
+
+    Returns
+    -------
+    ndarray (modes, 4) complex
+        As :func:`layering_mode_sums`.
     """
     return _layering(x, y, vx, vy, fx, fy, hdt * inv_m, mass, L, U, modes)
 

@@ -262,8 +262,19 @@ def build_list(state, step, geometry, lists):
 
     Grows the pair arrays if needed (returned), partitions the pairs into the classes of the
     module docstring (stable, so each class stays sorted by ``(i, j)``), records the segment
-    ends, the build step and the speed cap ``1.05 max|V| + 0.005`` (``V`` the peculiar
-    velocity from ``vx, vy``) in ``meta``/``fmeta``.
+    ends, the build step and the speed cap :math:`1.05 \\max|V| + 0.005` (:math:`V` the
+    peculiar velocity from ``vx, vy``) in ``meta``/``fmeta``.
+
+    Parameters
+    ----------
+    state : (x, y, vx, vy)
+        Positions in ``[0, L)`` (``d``) and velocities (``U/2``).
+    step : int
+        The current step.
+    geometry : (L, s, U, rc)
+        Box side, Lees-Edwards offset (``d``), shear velocity (``U/2``), list cutoff (``d``).
+    lists : tuple
+        ``(pair_i, pair_j, cell_count, cell_members, meta, fmeta)``.
 
     Returns
     -------
@@ -327,6 +338,15 @@ def reorder_by_cell(x, y, vx, vy, fx, fy, ids, L, rc):
     """Permute all particle arrays in place into cell order (row-major cells, stable).
 
     Improves memory locality of the neighbour gathers; changes nothing physical.
+
+    Parameters
+    ----------
+    x, y, vx, vy, fx, fy : ndarray (N,)
+        Positions (``d``), velocities (``U/2``) and forces, permuted in place.
+    ids : ndarray of int64 (N,)
+        Particle ids, permuted along.
+    L, rc : float
+        Box side and list cutoff (``d``; cells have side :math:`\\ge r_c`).
     """
     n = x.size
     nc = cell_grid_size(L, rc)
@@ -357,7 +377,22 @@ def reorder_by_cell(x, y, vx, vy, fx, fy, ids, L, rc):
 
 @njit(cache=True)
 def list_still_valid(bound: float, gamma: float, rc: float) -> bool:
-    """The rebuild rule ``2 B < sigma(gamma) r_c - 1`` (module docstring)."""
+    r"""The rebuild rule :math:`2 B < \sigma(\gamma)\, r_c - 1` (module docstring).
+
+    Parameters
+    ----------
+    bound : float
+        The displacement bound :math:`B` (``d``).
+    gamma : float
+        Strain since the build, :math:`\gamma = \epsilon (t - t_b)`.
+    rc : float
+        List cutoff :math:`r_c` (``d``).
+
+    Returns
+    -------
+    bool
+        True while the list still holds every contact.
+    """
     sigma = math.sqrt(1.0 + 0.25 * gamma * gamma) - 0.5 * gamma
     return 2.0 * bound < sigma * rc - 1.0
 
@@ -503,6 +538,13 @@ def build_list_chunked(state, step, geometry, lists, nchunks):
     range's pairs of a class after those of the ranges before it, which is the serial list
     exactly.  The speed cap is the serial maximum (the ranges' maxima combined in range order
     with the serial rule, non-finite values included).
+
+    Parameters
+    ----------
+    state, step, geometry, lists
+        As for :func:`build_list`.
+    nchunks : int
+        Index ranges (threads), >= 1.
 
     Returns
     -------

@@ -11,10 +11,21 @@ from numba import njit
 
 @njit(cache=True)
 def streaming_temperature(x, y, vx, vy, L, U):
-    """Granular temperature ``<|V|^2>/2`` in the streaming frame (units ``U^2/4``).
+    r"""Granular temperature :math:`\langle |V|^2 \rangle / 2` in the streaming frame (``U^2/4``).
 
-    ``V = v - (u(y), 0)`` with ``u(y) = (U/L) (y - L/2)``: the Eq. (cgtm) normalisation
-    (per degree of freedom); the hydrodynamic theta of Table I is twice this.
+    :math:`V = v - (u(y), 0)` with :math:`u(y) = (U/L) (y - L/2)`: the Eq. (cgtm)
+    normalisation (per degree of freedom); the hydrodynamic theta of Table I is twice this.
+
+    Parameters
+    ----------
+    x, y, vx, vy : ndarray (N,)
+        Positions (``d``) and full-step lab-frame velocities (``U/2``).
+    L, U : float
+        Box side (``d``) and shear velocity (``U/2``).
+
+    Returns
+    -------
+    float
     """
     n = x.size
     eps = U / L
@@ -32,6 +43,20 @@ def streaming_temperature_of_state(x, y, vx, vy, fx, fy, hdt, inv_m, L, U):
     Takes the kernels' half-step velocities and forces directly (no temporary arrays), with
     the same floating-point operations as ``Simulation.velocities_now`` followed by
     :func:`streaming_temperature`, hence the same bits.
+
+    Parameters
+    ----------
+    x, y, vx, vy, fx, fy : ndarray (N,)
+        Positions (``d``), half-step velocities (``U/2``) and forces.
+    hdt, inv_m : float
+        :math:`dt/2` (``2d/U``) and :math:`1/m`.
+    L, U : float
+        Box side (``d``) and shear velocity (``U/2``).
+
+    Returns
+    -------
+    float
+        In ``U^2/4``.
     """
     n = x.size
     eps = U / L

@@ -144,7 +144,18 @@ def pressure_sums(state, mass, pairs, geometry):
 def contact_list(x, y, vx, vy, pair_i, pair_j, npairs, L, s, U, kn, en):
     """Every contact of a pair list with its branch vector, force and dissipated power.
 
-    Arguments as for :func:`pressure_sums` with full-step velocities ``vx, vy``.
+    Parameters
+    ----------
+    x, y, vx, vy : ndarray (N,)
+        Positions in ``[0, L)`` (``d``) and full-step velocities (``U/2``).
+    pair_i, pair_j : ndarray of int32
+        A pair list holding every contact.
+    npairs : int
+        Its entries in use.
+    L, s, U : float
+        Box side, Lees-Edwards offset (``d``) and shear velocity (``U/2``).
+    kn, en : float
+        Spring :math:`k_n` and dashpot :math:`\\eta_n` of the contact law.
 
     Returns
     -------
