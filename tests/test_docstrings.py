@@ -31,7 +31,6 @@ PENDING = [
     "compare",
     "modes",
     "rheology",
-    "plots",
     "bench",
     "params",
     "cli",

@@ -128,7 +128,22 @@ def amplitude_history_figure(
     dpi: int = FIGURE_DPI,
     **kwargs: Any,
 ) -> Path:
-    """Write :func:`draw_amplitude_history` to ``path`` (PNG)."""
+    """Write :func:`draw_amplitude_history` to ``path`` (PNG).
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file (written atomically).
+    series, rates, **kwargs
+        As for :func:`draw_amplitude_history`.
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return save(draw_amplitude_history(series, rates, **kwargs), path, dpi)
 
 
@@ -246,5 +261,20 @@ def spectrum_figure(
     dpi: int = FIGURE_DPI,
     **kwargs: Any,
 ) -> Path:
-    """Write :func:`draw_spectrum` to ``path`` (PNG)."""
+    """Write :func:`draw_spectrum` to ``path`` (PNG).
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file (written atomically).
+    q, sigma, **kwargs
+        As for :func:`draw_spectrum`.
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return save(draw_spectrum(q, sigma, **kwargs), path, dpi)

@@ -156,7 +156,22 @@ def fig1_density(
     tdgl_label: str = "TDGL",
     dpi: int = FIGURE_DPI,
 ) -> Path:
-    """Write :func:`draw_fig1_density` to ``path`` (PNG)."""
+    """Write :func:`draw_fig1_density` to ``path`` (PNG).
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file (written atomically).
+    taus, positions, box_length, nu_dem, nu_tdgl, tdgl_label
+        As for :func:`draw_fig1_density` (lengths in ``d``).
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return save(
         draw_fig1_density(taus, positions, box_length, nu_dem, nu_tdgl, tdgl_label=tdgl_label),
         path,
@@ -173,9 +188,29 @@ def draw_fig2_fields(
 ) -> Any:
     """Fig. 2 analogue: ``u``, ``w``, ``theta`` of the DEM, each followed by the TDGL's row.
 
-    ``fields`` (and ``tdgl``) map ``"u"``, ``"w"``, ``"theta"`` (any subset) to one 2D array
-    or ScalarField per time; each field's DEM and TDGL rows share one colour scale and bar
-    (diverging about 0 for the velocities).
+    Each field's DEM and TDGL rows share one colour scale and bar (diverging about 0 for the
+    velocities).
+
+    Parameters
+    ----------
+    taus : sequence of float
+        Times of the columns (:math:`\\tau`).
+    fields : Mapping of str to sequence
+        ``"u"``, ``"w"`` (``U/2``), ``"theta"`` (``U^2/4``), any non-empty subset, each
+        mapped to one 2D array or ScalarField per time (the DEM rows).
+    tdgl : Mapping of str to sequence, optional
+        The same for the TDGL rows.
+    tdgl_label : str
+        Names the TDGL rows (their coefficient source).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``fields`` holds none of ``u``, ``w``, ``theta``.
     """
     names = [k for k in ("u", "w", "theta") if k in fields]
     if not names:
@@ -203,7 +238,22 @@ def fig2_fields(
     tdgl_label: str = "TDGL",
     dpi: int = FIGURE_DPI,
 ) -> Path:
-    """Write :func:`draw_fig2_fields` to ``path`` (PNG)."""
+    """Write :func:`draw_fig2_fields` to ``path`` (PNG).
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file (written atomically).
+    taus, fields, tdgl, tdgl_label
+        As for :func:`draw_fig2_fields`.
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return save(draw_fig2_fields(taus, fields, tdgl, tdgl_label=tdgl_label), path, dpi)
 
 
@@ -281,7 +331,22 @@ def profiles_figure(
     notes: Mapping[str, str] | None = None,
     dpi: int = FIGURE_DPI,
 ) -> Path:
-    """Write :func:`draw_profiles` to ``path`` (PNG)."""
+    """Write :func:`draw_profiles` to ``path`` (PNG).
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file (written atomically).
+    dem, model, errors, title, model_label, notes
+        As for :func:`draw_profiles`.
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     fig = draw_profiles(dem, model, errors, title=title, model_label=model_label, notes=notes)
     return save(fig, path, dpi)
 
@@ -289,7 +354,20 @@ def profiles_figure(
 def draw_errors(
     ours: Mapping[str, Mapping[str, float]], paper: Mapping[str, float] | None = None
 ) -> Any:
-    """Err of Eq. (err) by field: bars for each of our coefficient sources and the paper."""
+    """Err of Eq. (err) by field: bars for each of our coefficient sources and the paper.
+
+    Parameters
+    ----------
+    ours : Mapping of str to Mapping of str to float
+        Per coefficient source (the bar's label), the Err of each field (``nu``, ``u``,
+        ``w``, ``theta``; dimensionless, a missing or non-finite one is not drawn).
+    paper : Mapping of str to float, optional
+        The paper's Err per field.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     names = ["nu", "u", "w", "theta"]
     series = dict(ours)
     if paper is not None:
@@ -318,5 +396,20 @@ def errors_figure(
     *,
     dpi: int = FIGURE_DPI,
 ) -> Path:
-    """Write :func:`draw_errors` to ``path`` (PNG)."""
+    """Write :func:`draw_errors` to ``path`` (PNG).
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file (written atomically).
+    ours, paper
+        As for :func:`draw_errors`.
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return save(draw_errors(ours, paper), path, dpi)

@@ -106,5 +106,20 @@ def kelvin_modes_figure(
     dpi: int = FIGURE_DPI,
     **kwargs: Any,
 ) -> Path:
-    """Write :func:`draw_kelvin_modes` to ``path`` (PNG, ``dpi`` default 150)."""
+    """Write :func:`draw_kelvin_modes` to ``path`` (PNG, ``dpi`` default 150).
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file (written atomically).
+    strain, labels, **kwargs
+        As for :func:`draw_kelvin_modes`.
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return save(draw_kelvin_modes(strain, labels, **kwargs), path, dpi)

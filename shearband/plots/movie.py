@@ -23,7 +23,24 @@ __all__ = ["density_movie", "draw_density_movie", "movie_writer"]
 
 
 def movie_writer(path: str | Path, fps: int = 5) -> Any:
-    """The writer for ``path``: Pillow for ``.gif``, ffmpeg for ``.mp4`` (if installed)."""
+    """The writer for ``path``: Pillow for ``.gif``, ffmpeg for ``.mp4`` (if installed).
+
+    Parameters
+    ----------
+    path : str or Path
+        The movie file (only its suffix is read).
+    fps : int
+        Frames per second.
+
+    Returns
+    -------
+    matplotlib.animation.MovieWriter
+
+    Raises
+    ------
+    ValueError
+        For another suffix, or ``.mp4`` without ffmpeg.
+    """
     from matplotlib import animation
 
     suffix = Path(path).suffix.lower()
@@ -120,7 +137,24 @@ def density_movie(
     fps: int = 5,
     dpi: int = 80,
 ) -> Path:
-    """Write :func:`draw_density_movie` to ``path`` (``.gif``, or ``.mp4`` with ffmpeg)."""
+    """Write :func:`draw_density_movie` to ``path`` (``.gif``, or ``.mp4`` with ffmpeg).
+
+    Parameters
+    ----------
+    path : str or Path
+        The movie file; its suffix chooses the writer (:func:`movie_writer`).
+    taus, positions, box_length, nu0, tdgl, tdgl_label
+        As for :func:`draw_density_movie` (lengths in ``d``).
+    fps : int
+        Frames per second.
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     writer = movie_writer(path, fps)
     anim = draw_density_movie(taus, positions, box_length, nu0, tdgl, tdgl_label=tdgl_label)
     path = Path(path)

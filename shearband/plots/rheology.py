@@ -30,7 +30,22 @@ def _col(points: list[dict], *keys: str) -> np.ndarray:
 
 
 def plot_rheology(doc: dict[str, Any], path: str | Path, *, dpi: int = FIGURE_DPI) -> Path:
-    """Write :func:`draw_rheology` of ``doc`` to ``path`` (PNG, ``dpi`` default 150)."""
+    """Write :func:`draw_rheology` of ``doc`` to ``path`` (PNG, ``dpi`` default 150).
+
+    Parameters
+    ----------
+    doc : dict
+        A rheology document (``shearband rheology --json``; :func:`draw_rheology`).
+    path : str or Path
+        The PNG file (written atomically).
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return save(draw_rheology(doc), path, dpi)
 
 
@@ -170,5 +185,20 @@ def draw_rheology_ratios(points: list[dict[str, Any]]) -> Any:
 def rheology_ratios_figure(
     path: str | Path, points: list[dict[str, Any]], *, dpi: int = FIGURE_DPI
 ) -> Path:
-    """Write :func:`draw_rheology_ratios` to ``path`` (PNG, ``dpi`` default 150)."""
+    """Write :func:`draw_rheology_ratios` to ``path`` (PNG, ``dpi`` default 150).
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file (written atomically).
+    points : list of dict
+        As for :func:`draw_rheology_ratios`.
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return save(draw_rheology_ratios(points), path, dpi)

@@ -166,7 +166,22 @@ def dispersion_figure(
     title: str | None = None,
     dpi: int = FIGURE_DPI,
 ) -> Path:
-    """Write :func:`draw_dispersion` to ``path`` (PNG, ``dpi`` default 150)."""
+    """Write :func:`draw_dispersion` to ``path`` (PNG, ``dpi`` default 150).
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file (written atomically).
+    records, theory, box_length, title
+        As for :func:`draw_dispersion` (lengths in ``d``).
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return save(draw_dispersion(records, theory, box_length=box_length, title=title), path, dpi)
 
 
@@ -241,7 +256,22 @@ def nu_scan_figure(
     *,
     dpi: int = FIGURE_DPI,
 ) -> Path:
-    """Write :func:`draw_nu_scan` to ``path`` (PNG, ``dpi`` default 150)."""
+    """Write :func:`draw_nu_scan` to ``path`` (PNG, ``dpi`` default 150).
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file (written atomically).
+    scan, theory, onsets
+        As for :func:`draw_nu_scan`.
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return save(draw_nu_scan(scan, theory, onsets), path, dpi)
 
 
@@ -293,5 +323,20 @@ def amplitude_figure(
     title: str | None = None,
     dpi: int = FIGURE_DPI,
 ) -> Path:
-    """Write :func:`draw_amplitude` to ``path`` (PNG, ``dpi`` default 150)."""
+    """Write :func:`draw_amplitude` to ``path`` (PNG, ``dpi`` default 150).
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file (written atomically).
+    points, predictions, title
+        As for :func:`draw_amplitude`.
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return save(draw_amplitude(points, predictions, title=title), path, dpi)

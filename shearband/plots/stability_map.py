@@ -26,9 +26,29 @@ def draw_d_eff(
     onsets: Sequence[Mapping[str, Any]],
     theory: Mapping[float, Mapping[str, tuple[np.ndarray, np.ndarray]]] | None = None,
 ) -> Any:
-    """The figure (returned, not saved): DEM ``D_eff`` with errors, theory curves, the
-    measured onset per ``e`` (vertical line, its error shaded) and the smallest banding
-    box beside each unstable point."""
+    r"""The figure of the long-wave layering coefficient :math:`D_\mathrm{eff}` (not saved).
+
+    The DEM's :math:`D_\mathrm{eff}` with errors, theory curves, the measured onset per
+    restitution :math:`e` (vertical line, its error shaded) and the smallest banding box
+    beside each unstable point; :math:`s(k) = -D_\mathrm{eff} k^2 - B k^4`, so
+    :math:`D_\mathrm{eff}` is in :math:`d^2` times the shear rate.
+
+    Parameters
+    ----------
+    fits : sequence of Mapping
+        One per DEM point: ``restitution``, ``area_fraction``, ``d_eff``, ``d_eff_err`` and
+        optionally ``l_min`` (the smallest banding box, ``d``); points without ``d_eff`` are
+        not drawn.
+    onsets : sequence of Mapping
+        ``restitution``, ``onset`` (area fraction, or None) and ``onset_err``.
+    theory : Mapping, optional
+        Per restitution, per theory option (``"paper"``, ``"enskog"``), the curve
+        ``(nu, D_eff)``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(8.0, 4.5), layout="constrained")
     es = sorted({float(f["restitution"]) for f in fits} | set(theory or {}), reverse=True)
@@ -72,5 +92,20 @@ def d_eff_figure(
     *,
     dpi: int = 150,
 ) -> Path:
-    """Draw :func:`draw_d_eff` and save it as PNG (``dpi`` >= 150)."""
+    """Draw :func:`draw_d_eff` and save it as PNG (``dpi`` >= 150).
+
+    Parameters
+    ----------
+    path : str or Path
+        The PNG file (written atomically).
+    fits, onsets, theory
+        As for :func:`draw_d_eff`.
+    dpi : int
+        Resolution (dots per inch).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return save(draw_d_eff(fits, onsets, theory), path, dpi=dpi)
