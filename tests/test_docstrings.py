@@ -31,7 +31,6 @@ PENDING = [
     "compare",
     "modes",
     "rheology",
-    "bench",
     "params",
     "cli",
     "theory.commands",

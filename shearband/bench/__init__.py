@@ -8,6 +8,21 @@ import math
 def int_list(text: str, option: str, minimum: int = 1) -> tuple[int, ...]:
     """The comma-separated integers of ``option`` (each ``>= minimum``), or a ValueError.
 
+    Parameters
+    ----------
+    text : str
+        The option's value, e.g. ``"128,256"``.
+    option : str
+        The option's name, for the error message.
+    minimum : int
+        Smallest valid integer.
+
+    Returns
+    -------
+    tuple of int
+
+    Examples
+    --------
     >>> int_list("128, 256", "--grids", 2)
     (128, 256)
     """
@@ -24,7 +39,19 @@ def int_list(text: str, option: str, minimum: int = 1) -> tuple[int, ...]:
 
 
 def positive_time(value: float, option: str) -> float:
-    """``value`` if it is a finite positive end time (``tau``), else a ValueError naming it."""
+    """``value`` if it is a finite positive end time (``tau``), else a ValueError naming it.
+
+    Parameters
+    ----------
+    value : float
+        The end time (:math:`\\tau`).
+    option : str
+        The option's name, for the error message.
+
+    Returns
+    -------
+    float
+    """
     if not (0 < value < math.inf):
         raise ValueError(f"{option} {value!r} is outside the valid range (0, inf)")
     return float(value)

@@ -22,6 +22,11 @@ throughput of the whole run loop (``Simulation.run`` writing a trajectory) again
 run without observables.  ``--stress``: the same for the four series of a rheology run
 (temperature, pressure tensor, its contact part, dissipation) at N = 8192 and N = 2048
 (:func:`run_stress_bench`).
+
+This module is longer than 600 lines because every file of ``shearband/bench`` is one
+``shearband bench`` subcommand (``tests/test_cli.py``): the throughput, scaling, accuracy,
+observables, stress and LAMMPS benchmarks and their report code are the one ``bench dem``
+command.
 """
 
 from __future__ import annotations
@@ -97,8 +102,23 @@ def throughput(
 
     Runs ``steps`` steps in chunks of 500, stopping early once ``max_seconds`` of wall time
     have passed (a loaded machine can stall the multi-threaded kernel); ``steps`` in the
-    record is the number actually timed.  ``raw``: run the parallel kernel for any
-    ``threads > 1`` (bypassing the engine's choice by size).
+    record is the number actually timed.
+
+    Parameters
+    ----------
+    box_length : float
+        Box side ``L`` (``d``).
+    threads, steps, n : int
+        Threads, steps to time, disks.
+    max_seconds : float
+        Wall-time limit (s).
+    raw : bool
+        Run the parallel kernel for any ``threads > 1`` (not the engine's choice by size).
+
+    Returns
+    -------
+    dict
+        A record of :func:`paired_throughput`.
     """
     return paired_throughput(box_length, (threads,), steps, n, 1, max_seconds, raw)[0]
 
@@ -122,6 +142,24 @@ def paired_throughput(
     Per count: the best round's wall rate (``particle_steps_per_s``), the median
     (``particle_steps_per_s_median``) and the CPU rate; ``ratio`` is the median over rounds
     of the per-round ratio to the first count (a paired comparison).
+
+    Parameters
+    ----------
+    box_length : float
+        Box side ``L`` (``d``).
+    thread_counts : tuple of int
+        The thread counts compared; the first is the reference of ``ratio``.
+    steps, n, rounds : int
+        Steps per count (all rounds), disks, rounds.
+    max_seconds : float
+        Wall-time limit per count (s).
+    raw : bool
+        Run the parallel kernel for any thread count > 1 (not the engine's choice by size).
+
+    Returns
+    -------
+    list of dict
+        One record per thread count.
     """
     import statistics
 
@@ -191,6 +229,18 @@ def lammps_throughput(
     one thermo line), run with ``mpiexec -n RANKS lmp`` of the active environment (the
     ``lammps`` extra).  The start-up (reading the data file, the first neighbour list) is
     taken out by timing a 0-step deck of the same state and subtracting.
+
+    Parameters
+    ----------
+    box_length : float
+        Box side ``L`` (``d``).
+    n, steps, ranks : int
+        Disks, timed steps and MPI ranks.
+
+    Returns
+    -------
+    dict
+        ``code``, ``n``, ``box_length``, ``steps``, ``particle_steps_per_s``, ``startup_s``, ...
     """
     import shutil
     import subprocess
@@ -240,6 +290,18 @@ def observables_cost(
 
     One warmed-up simulation per call; ``repeat`` runs of ``steps`` steps each, the best
     (least disturbed by other load) is reported with the CPU time it took.
+
+    Parameters
+    ----------
+    box_length : float
+        Box side ``L`` (``d``).
+    every, steps, n, repeat : int
+        Steps between observable rows (0: none), steps a run, disks, runs.
+
+    Returns
+    -------
+    dict
+        ``particle_steps_per_s`` (wall), ``cpu_particle_steps_per_s`` and the arguments.
     """
     from ..dem import Simulation
     from ..params import ShearBox
@@ -457,8 +519,24 @@ def stress_cost(n: int, area_fraction: float, rows: int = 1000, repeat: int = 5)
     step inside one compiled call (``advance(20 rows)``); per row, what the run loop adds:
     the end of a compiled call (``advance(1)`` minus a step) and each observable's
     ``compute`` (after a step, so that the stress sums are evaluated afresh, once for the three
-    stress series).  The cost of recording every ``K`` steps is then ``row / (K step)``.
-    The HDF5 rows are buffered and written at checkpoints (not included).
+    stress series).  The cost of recording every :math:`K` steps is then
+    :math:`t_{row} / (K\\, t_{step})`.  The HDF5 rows are buffered and written at
+    checkpoints (not included).
+
+    Parameters
+    ----------
+    n : int
+        Disks.
+    area_fraction : float
+        :math:`\\nu_0`.
+    rows, repeat : int
+        Rows recorded per measurement, measurements (the least CPU time is kept).
+
+    Returns
+    -------
+    list of dict
+        Per set of observables: ``cpu_us_per_step``, ``cpu_us_per_call_end``,
+        ``cpu_us_per_row`` (microseconds) and ``cost_K``, the relative cost at every ``K``.
     """
     import numpy as np
 

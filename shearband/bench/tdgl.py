@@ -56,7 +56,21 @@ BENCH_COEFFS: dict[str, Any] = {
 
 
 def bench_problem(n: int, tau_end: float = 0.1):
-    """Equation, initial state and end time of the benchmark on an ``n x n`` grid."""
+    """Equation, initial state and end time of the benchmark on an ``n x n`` grid.
+
+    Parameters
+    ----------
+    n : int
+        Cells per axis of the grid over :math:`[-1, 1)^2`.
+    tau_end : float
+        End time (:math:`\\tau`).
+
+    Returns
+    -------
+    eq : HybridTDGL3
+    state : pde.ScalarField
+    tau_end : float
+    """
     import pde
 
     from ..tdgl import HybridTDGL3, TDGLCoefficients, default_grid
@@ -86,7 +100,20 @@ LE_TAU_END = 0.02
 
 
 def lees_edwards_problem(n: int, tau_end: float = LE_TAU_END):
-    """Equation (``kelvin="quadratic"``), initial state and end time on an ``n x n`` grid."""
+    """Equation (``kelvin="quadratic"``), initial state and end time on an ``n x n`` grid.
+
+    Parameters
+    ----------
+    n : int
+        Cells per axis.
+    tau_end : float
+        End time (:math:`\\tau`).
+
+    Returns
+    -------
+    eq, state, tau_end
+        As for :func:`bench_problem`.
+    """
     import pde
 
     from ..tdgl import HybridTDGL3, TDGLCoefficients, default_grid
@@ -136,9 +163,33 @@ def work_precision(
     ``problem``: ``"lab"`` (:data:`BENCH_COEFFS`, the lab-frame ``D1(tau)``, ``D2(tau)``)
     or ``"lees-edwards"`` (:data:`LE_COEFFS`; py-pde's solvers run its real-space form
     on the same finite-difference discretisation, their fixed steps at the explicit limit
-    of ``tau_end``, where it is smallest).  Records have keys ``problem, solver, grid, dt,
-    error, seconds, compile_seconds`` (plus ``steps``, ``options`` and ``failed`` when a
-    run failed).
+    of ``tau_end``, where it is smallest).
+
+    Parameters
+    ----------
+    grids : sequence of int
+        Cells per axis.
+    tau_end : float
+        End time (:math:`\\tau`).
+    fractions : sequence of float
+        Fixed steps of the explicit solvers as fractions of 0.95 times their limit.
+    quick : bool
+        Fewer ETDRK4 steps; no crank-nicolson or implicit runs above 128^2.
+    scipy_large : bool
+        Also run scipy above 128^2 (slow).
+    problem : {"lab", "lees-edwards"}
+        The benchmark problem.
+
+    Returns
+    -------
+    list of dict
+        Keys ``problem, solver, grid, dt, error, seconds, compile_seconds`` (plus ``steps``,
+        ``options`` and ``failed`` when a run failed).
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``problem``.
     """
     from ..tdgl import explicit_stability_limit
 
@@ -216,7 +267,25 @@ def work_precision(
 def speedup_at(
     records: list[dict[str, Any]], grid: str, target: float = 1e-6, problem: str = "lab"
 ) -> dict[str, Any]:
-    """Fastest ETDRK4 and fastest built-in run reaching ``error <= target`` on ``grid``."""
+    """Fastest ETDRK4 and fastest built-in run reaching ``error <= target`` on ``grid``.
+
+    Parameters
+    ----------
+    records : list of dict
+        Records of :func:`work_precision`.
+    grid : str
+        The grid, e.g. ``"256x256"``.
+    target : float
+        Relative L2 error to reach.
+    problem : {"lab", "lees-edwards"}
+        The benchmark problem.
+
+    Returns
+    -------
+    dict
+        ``etdrk4`` and ``builtin`` (the fastest records, where any) and ``speedup`` (the
+        built-in's solver time over ETDRK4's, where both).
+    """
     ok = [
         r
         for r in records
@@ -304,7 +373,31 @@ def _clean_run(eq, state, solver: str, dt: float, t_end: float, guard_every: int
 
 
 def largest_clean_dt(eq, state, solver: str, t_end: float, rel: float = 0.002) -> float:
-    """Bisection for the largest clean ``dt`` (relative resolution ``rel``)."""
+    """Bisection for the largest clean ``dt`` (relative resolution ``rel``).
+
+    Parameters
+    ----------
+    eq : HybridTDGL3
+        The equation.
+    state : pde.ScalarField
+        The initial state.
+    solver : str
+        An explicit py-pde solver (``"euler"``, ``"runge-kutta"``).
+    t_end : float
+        Length of each run (:math:`\\tau`).
+    rel : float
+        Relative resolution of the bisection.
+
+    Returns
+    -------
+    float
+        The largest clean ``dt`` found (:math:`\\tau`).
+
+    Raises
+    ------
+    RuntimeError
+        If the run is not clean even at half the linear bound.
+    """
     from ..tdgl import explicit_stability_limit
 
     lim = explicit_stability_limit(eq, state.grid, solver, 0.0, amplitude=0.0)
@@ -329,6 +422,20 @@ def stability_stress(
     the result depends on it: a marginally unstable dt needs many steps to grow
     from round-off).  Runs use py-pde's numpy backend (same arithmetic as numba, no
     compile time).
+
+    Parameters
+    ----------
+    d1_values, d_values : sequence of float
+        The coefficients :math:`D_1` and :math:`D` of the cases.
+    sizes : sequence of int
+        Cells per axis of the grids.
+    steps_at_bound : int
+        Run length in steps of the linear bound.
+
+    Returns
+    -------
+    list of dict
+        One record per grid, coefficients and solver.
     """
     import pde
 
@@ -442,13 +549,26 @@ def resolved_run_verdicts(
     """The guard's verdict on resolved ETDRK4 runs at several ``dt``.
 
     Each case is run as ``shearband tdgl --grid NxM --until T --dt DT`` does (smooth noise
-    of rms 0.01, seed 0, statistics and guard every ``T/100``).  Returns one record per
-    case, linear operator (``kelvins``: the lab form of issue 11 and the Lees-Edwards
-    quadratic operator, same coefficients) and ``dt`` with ``stopped`` (the guard's message or
-    ``None``), the final max ``|A|``, the largest ratio of the shell amplitude to what the
-    equation allows over the judged checks (``max_guard_ratio``; the guard needs > 1.2 in 5
-    consecutive checks), and the largest difference of the final state from the run at the
-    first ``dt`` (``state_difference``).
+    of rms 0.01, seed 0, statistics and guard every ``T/100``).
+
+    Parameters
+    ----------
+    cases : sequence of ((int, int), float)
+        Grid shape and end time (:math:`\\tau`) of each case.
+    dts : tuple of float
+        Time steps (:math:`\\tau`); the first is the reference of ``state_difference``.
+    kelvins : tuple of str
+        Linear operators: the lab form (``"none"``) and the Lees-Edwards quadratic
+        operator (``"quadratic"``), same coefficients.
+
+    Returns
+    -------
+    list of dict
+        One record per case, operator and ``dt`` with ``stopped`` (the guard's message or
+        None), the final :math:`\\max |A|`, the largest ratio of the shell amplitude to what
+        the equation allows over the judged checks (``max_guard_ratio``; the guard needs
+        more than 1.2 in 5 consecutive checks), and the largest difference of the final state from
+        the run at the first ``dt`` (``state_difference``).
     """
     from ..tdgl import TDGLCoefficients, default_grid
     from ..tdgl.run import initial_state, run_tdgl
