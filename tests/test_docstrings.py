@@ -28,14 +28,7 @@ import shearband
 #: Subpackages (or single modules, ``"package.module"``) not yet documented: skipped.
 PENDING = [
     "scenes",
-    "coarse",
-    "io",
-    "dem",
-    "plots",
-    "bench",
     "params",
-    "theory.commands",
-    "tdgl.coefficients",
 ]
 
 # optional extras whose absence makes a module unimportable here (the module is then skipped)

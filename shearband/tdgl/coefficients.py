@@ -502,6 +502,13 @@ class TDGLCoefficients:
         ``FileNotFoundError`` whose message names the file and the key: what a file holds
         is the user's input, so a wrong type there is a bad value, not a bug.  Nothing in
         the file is run as code.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The JSON record (docs/tdgl.md, "Coefficients").
+        what : str
+            What the file is, for the messages.
         """
         data = read_json(path, what)
         try:
