@@ -453,6 +453,9 @@ class HybridTDGL3(HybridTDGLBase):
     >>> from shearband.tdgl import HybridTDGL3, TDGLCoefficients
     >>> eq = HybridTDGL3(TDGLCoefficients(sigma_c=0.5, D=0.05, beta_bar=-1.0, eps=0.04))
     >>> eq.expression
+    'sigma_c A + D (d_zeta - (tau/eps) d_xi)^2 A + beta_bar A|A|^2 (sheared coords)'
+    >>> lab = TDGLCoefficients(sigma_c=0.5, D=0.05, beta_bar=-1.0, eps=0.04, kelvin="none")
+    >>> HybridTDGL3(lab).expression
     'sigma_c A + D1(tau) A_xixi + D2(tau) A_xizeta + D A_zetazeta + beta_bar A|A|^2'
     """
 
