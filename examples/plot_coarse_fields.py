@@ -25,7 +25,7 @@ from shearband.plots import draw_fig1_density, draw_fig2_fields
 
 box = ShearBox(512, area_fraction=0.30)
 law = ContactLaw.from_u_units(500.0, 1.0)  # k_n = 500 m U^2/d^2, eta_n = 1 m U/d
-print(f"L = {box.L:.2f} d, eps = {box.eps:.4f}, e = {law.restitution:.4f}")
+print(f"L = {box.box_length:.2f} d, eps = {box.eps:.4f}, e = {law.restitution:.4f}")
 
 out = Path(tempfile.mkdtemp())
 sim = Simulation(box, law, seed=3, initial="seeded", seed_amplitude=0.4)
@@ -52,7 +52,7 @@ for a in averages:
 # The particles and the coarse-grained area fraction (the seeded layer, sheared); one colour
 # scale for the row.
 first = [traj.frame(a.frames[0], velocities=False).positions for a in averages]
-fig = draw_fig1_density(taus, first, box.L, [a.fields["nu"] for a in averages])
+fig = draw_fig1_density(taus, first, box.box_length, [a.fields["nu"] for a in averages])
 
 # %%
 # The velocity and temperature fields of the same snapshots: the streamwise velocity is the

@@ -24,7 +24,7 @@ from shearband.tdgl import TDGLCoefficients, default_grid, run_tdgl, to_lab_fram
 from shearband.theory import compute_coefficients
 
 box = ShearBox(1024, area_fraction=0.30)
-record = compute_coefficients(box.nu0, ContactLaw().restitution, box.eps)
+record = compute_coefficients(box.area_fraction, ContactLaw().restitution, box.eps)
 coeffs = TDGLCoefficients.from_theory(record)
 print(f"sigma_c = {coeffs.sigma_c:.3f}, D = {coeffs.D:.3f}, beta_bar = {coeffs.beta_bar:.3f}, "
       f"regime {coeffs.regime}")  # fmt: skip

@@ -190,9 +190,9 @@ class ShearBox:
     Attributes
     ----------
     box_length : float
-        Side ``L`` in ``d`` (also as :attr:`L`, the paper's symbol).
+        Side ``L`` in ``d``.
     area_fraction : float
-        Mean area fraction ``nu_0`` (also as :attr:`nu0`, the paper's symbol).
+        Mean area fraction ``nu_0``.
     eps : float
         Shear rate ``2 d / L`` (paper units).
     """
@@ -258,16 +258,6 @@ class ShearBox:
         nu = check_real("area_fraction", area_fraction)
         L = check_real("box_length", box_length)
         return cls(max(2, int(round(nu * L * L * 4.0 / math.pi))), box_length=L)
-
-    @property
-    def L(self) -> float:  # noqa: N802 - the paper's symbol
-        """The paper's symbol for :attr:`box_length` (``d``)."""
-        return self.box_length
-
-    @property
-    def nu0(self) -> float:
-        """The paper's symbol for :attr:`area_fraction`."""
-        return self.area_fraction
 
     @property
     def eps(self) -> float:

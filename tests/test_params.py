@@ -52,6 +52,11 @@ def test_time_step_must_be_positive_and_below_a_tenth_of_the_contact_time():
         c.check_time_step(float("nan"))
 
 
+def test_box_has_one_name_per_quantity():
+    box = ShearBox(8192, box_length=155.0)
+    assert not hasattr(box, "L") and not hasattr(box, "nu0")
+
+
 def test_box_from_area_fraction_and_length_agree():
     b = ShearBox(8192, area_fraction=0.18)
     assert b.area_fraction == 0.18
@@ -59,8 +64,6 @@ def test_box_from_area_fraction_and_length_agree():
     b2 = ShearBox(8192, box_length=155.0)
     assert b2.area_fraction == pytest.approx(8192 * math.pi / 4 / 155**2)
     assert b2.area_fraction == pytest.approx(0.268, abs=1e-3)
-    assert (b2.L, b2.nu0) == (b2.box_length, b2.area_fraction)  # the paper's symbols
-
     assert b2.eps == pytest.approx(2 / 155)
 
 

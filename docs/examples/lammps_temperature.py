@@ -30,7 +30,7 @@ from shearband.lammps import read_dump, run_lammps, write_deck
 def temperature(box: ShearBox, pos: np.ndarray, vel: np.ndarray) -> float:
     """<|V|^2>/2 in U^2 (velocities are in U/2) about the linear profile, mean removed."""
     v = vel.copy()
-    v[:, 0] -= box.eps * (pos[:, 1] - box.L / 2)
+    v[:, 0] -= box.eps * (pos[:, 1] - box.box_length / 2)
     v -= v.mean(axis=0)
     return 0.5 * float((v**2).sum(axis=1).mean()) / 4.0
 

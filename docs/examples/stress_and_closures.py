@@ -46,15 +46,15 @@ def main(out: Path, n: int = 512, strain: float = 30.0) -> dict:
         p = tr.observable("pressure_tensor")  # (T, 2, 2), m (U/2)^2 / d^2
         gamma = tr.observable("dissipation").value  # whole box, m (U/2)^2 / (2d/U)
         steady = eps * p.time > 10.0  # cut a warm-up of 10 strain units
-        work = -p.value[steady, 0, 1].mean() * eps * sim.box.L**2
+        work = -p.value[steady, 0, 1].mean() * eps * sim.box.box_length**2
         balance = work / gamma[steady].mean()
         frame = tr.frame(-1)
     # 2. coarse-grained stress fields of the last frame (kinetic + Goldhirsch contact stress)
     _, fields = coarse_grain_arrays(
         frame, fields="sigma_xx,sigma_xy,sigma_yy", grid=64, contact=sim.contact
     )
-    h2 = (sim.box.L / 64) ** 2
-    cg_pxy = fields["sigma_xy"].sum() * h2 / sim.box.L**2
+    h2 = (sim.box.box_length / 64) ** 2
+    cg_pxy = fields["sigma_xy"].sum() * h2 / sim.box.box_length**2
     assert p.step[-1] == frame.step
     dem_pxy = p.value[-1, 0, 1]  # the same step: equal to round-off
     # 3. a tiny rheology scan and the theory on the measured closures

@@ -28,7 +28,7 @@ from shearband.theory import compute_coefficients
 def main(out: Path, tau_end: float = 2.0) -> dict:
     box = ShearBox(8192, box_length=189.0)
     e = ContactLaw().restitution
-    record = compute_coefficients(box.nu0, e, box.eps, kelvin=False)
+    record = compute_coefficients(box.area_fraction, e, box.eps, kelvin=False)
     coeffs = TDGLCoefficients.from_theory(record)
     print(
         f"sigma_c = {coeffs.sigma_c:.4g}, D = {coeffs.D:.4g}, beta_bar = {coeffs.beta_bar:.4g}"

@@ -24,7 +24,7 @@ def main(out: Path) -> dict:
     # 1. A small sheared box (N = 1024 at the paper's nu0 = 0.18) with the paper's contact law.
     box = ShearBox(1024, area_fraction=0.18)
     contact = ContactLaw.from_u_units(500.0, 1.0)  # k_n = 500 m U^2/d^2, eta_n = 1 m U/d
-    print(f"L = {box.L:.2f} d, eps = {box.eps:.4f}, e = {contact.restitution:.4f}")
+    print(f"L = {box.box_length:.2f} d, eps = {box.eps:.4f}, e = {contact.restitution:.4f}")
 
     # 2. Run to tau = 0.2, keeping 5 frames (20 steps apart) at tau = 0.1 and 0.2.
     sim = Simulation(box, contact, seed=1)
@@ -45,7 +45,7 @@ def main(out: Path) -> dict:
     averages = average_snapshots(path, grid=64, progress=False)
     last = averages[-1]
     nu = last.fields["nu"]
-    print(f"tau = {last.tau}: mean nu = {nu.average:.4f} (nu0 = {box.nu0:.4f})")
+    print(f"tau = {last.tau}: mean nu = {nu.average:.4f} (nu0 = {box.area_fraction:.4f})")
 
     # 4. The paper's profiles: x-averaged, sample-averaged, (anti)symmetrised on 0 < zeta < 1.
     prof = last.profiles
@@ -59,7 +59,7 @@ def main(out: Path) -> dict:
     fig.tight_layout()
     fig.savefig(out / "profiles.png", dpi=80)
     plt.close(fig)
-    return {"mean_nu": float(nu.average), "nu0": box.nu0, "frames": traj.n_frames}
+    return {"mean_nu": float(nu.average), "nu0": box.area_fraction, "frames": traj.n_frames}
 
 
 if __name__ == "__main__":

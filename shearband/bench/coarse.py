@@ -63,7 +63,7 @@ def run_bench(args: argparse.Namespace) -> int:
     if args.threads is not None:
         numba.set_num_threads(args.threads)
     box = ShearBox(args.n, area_fraction=args.area_fraction)
-    L = box.L
+    L = box.box_length
     rng = np.random.default_rng(2024)
     pos = rng.uniform(0.0, L, (args.n, 2))
     vel = rng.normal(0.0, 0.05, (args.n, 2))

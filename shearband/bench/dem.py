@@ -159,7 +159,7 @@ def paired_throughput(
         ratios = [a / b for a, b in zip(wall[threads], wall[first])]
         records.append(
             {
-                "area_fraction": sim.box.nu0,
+                "area_fraction": sim.box.area_fraction,
                 "box_length": box_length,
                 "n": n,
                 "threads": threads,

@@ -209,8 +209,8 @@ def summary(sim: Any) -> str:
     d = sim.diagnostics()
     c, box = sim.contact, sim.box
     lines = [
-        f"DEM: N = {box.n}, L = {box.L:.6g} d, nu0 = {box.nu0:.4g}, e = {c.restitution:.4f}, "
-        f"dt = {sim.dt:.4g} 2d/U (t_c/{c.contact_time / sim.dt:.3g})",
+        f"DEM: N = {box.n}, L = {box.box_length:.6g} d, nu0 = {box.area_fraction:.4g}, "
+        f"e = {c.restitution:.4f}, dt = {sim.dt:.4g} 2d/U (t_c/{c.contact_time / sim.dt:.3g})",
         f"  reached step {d['step']}, t = {d['time']:.6g} 2d/U, tau = {d['tau']:.6g}",
         f"  temperature <|V|^2>/2 = {d['temperature']:.4e} U^2/4, contacts {d['n_contacts']}, "
         f"max overlap {d['max_overlap']:.3g} d, momentum ({d['momentum_x']:.2e}, "

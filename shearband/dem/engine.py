@@ -114,7 +114,7 @@ class Engine:
             self._pair_i,
             self._pair_j,
             self._meta,
-            self.box.L,
+            self.box.box_length,
             0.0,
             self.shear_velocity,
             self.contact.k_n,
@@ -133,7 +133,7 @@ class Engine:
             return
         i = self._pair_i[:npairs].astype(np.int64)
         j = self._pair_j[:npairs].astype(np.int64)
-        L = self.box.L
+        L = self.box.box_length
         dx = self.x[i] - self.x[j]
         dy = self.y[i] - self.y[j]
         dx -= L * np.round(dx / L)  # offset 0 at the start: a plain periodic minimum image
@@ -173,7 +173,7 @@ class Engine:
         self.step = int(step)
         self._gx = np.zeros(n)
         self._gy = np.zeros(n)
-        nc = kernels.cell_grid_size(self.box.L, 1.0 + self.skin)
+        nc = kernels.cell_grid_size(self.box.box_length, 1.0 + self.skin)
         self._cell_count = np.zeros(nc * nc + 1, dtype=np.int32)
         self._cell_members = np.zeros(n, dtype=np.int32)
         self._pair_i = np.zeros(max(64, n), dtype=np.int32)
@@ -208,7 +208,7 @@ class Engine:
         c = self.contact
         return kernels.StepParameters(
             self.dt,
-            self.box.L,
+            self.box.box_length,
             self.shear_velocity,
             c.k_n,
             c.eta_n,
@@ -226,7 +226,7 @@ class Engine:
         status, self._pair_i, self._pair_j = kernels.build_list(
             (self.x, self.y, self.vx, self.vy),
             self.step,
-            (self.box.L, self.offset, self.shear_velocity, 1.0 + self.skin),
+            (self.box.box_length, self.offset, self.shear_velocity, 1.0 + self.skin),
             tuple(self._lists()),
         )
         if status != kernels.STATUS_OK:
@@ -258,7 +258,7 @@ class Engine:
         status, pi, pj = kernels.build_list(
             (self.x, self.y, self.vx, self.vy),
             self.step,
-            (self.box.L, self.offset, self.shear_velocity, 1.0 + self.skin),
+            (self.box.box_length, self.offset, self.shear_velocity, 1.0 + self.skin),
             lists,
         )
         if status != kernels.STATUS_OK:
@@ -298,7 +298,7 @@ class Engine:
             (self.x, self.y, self.vx, self.vy, self.fx, self.fy),
             (0.5 * self.dt, 1.0 / c.mass, c.mass),
             (pi, pj, pi.size),
-            (self.box.L, self.offset, self.shear_velocity, c.k_n, c.eta_n),
+            (self.box.box_length, self.offset, self.shear_velocity, c.k_n, c.eta_n),
         )
         value.flags.writeable = False
         self._stress_memo = (key, value)
@@ -335,7 +335,9 @@ class Engine:
     def offset(self) -> float:
         """Current Lees-Edwards offset ``s`` in ``[0, L)`` (units ``d``)."""
         return float(
-            kernels.lees_edwards_offset(self.step, self.dt, self.shear_velocity, self.box.L)
+            kernels.lees_edwards_offset(
+                self.step, self.dt, self.shear_velocity, self.box.box_length
+            )
         )
 
     def velocities_now(self) -> tuple[np.ndarray, np.ndarray]:
@@ -360,7 +362,7 @@ class Engine:
         return Frame(
             positions=pos,
             velocities=vel,
-            box_length=self.box.L,
+            box_length=self.box.box_length,
             offset=self.offset,
             tau=self.tau,
             time=self.t,
@@ -385,7 +387,7 @@ class Engine:
         self._ensure_list()
         vx, vy = self.velocities_now()
         m = self.contact.mass
-        L = self.box.L
+        L = self.box.box_length
         u = self.shear_velocity / L * (self.y - 0.5 * L)
         count, omax = kernels.contact_statistics(
             self.x,

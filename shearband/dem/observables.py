@@ -116,7 +116,8 @@ class Temperature(ObservableBase):
     def compute(self, sim: DEMState) -> float:
         """``<|V|^2>/2`` of the current state (units ``U^2/4``)."""
         p, hdt, inv_m = sim.particle_arrays(), 0.5 * sim.dt, 1.0 / sim.contact.mass
-        args = (p.x, p.y, p.vx, p.vy, p.fx, p.fy, hdt, inv_m, sim.box.L, sim.shear_velocity)
+        L = sim.box.box_length
+        args = (p.x, p.y, p.vx, p.vy, p.fx, p.fy, hdt, inv_m, L, sim.shear_velocity)
         return float(streaming_temperature_of_state(*args))
 
 
@@ -203,7 +204,7 @@ class PressureTensor(ObservableBase):
     def compute(self, sim: ContactState) -> np.ndarray:  # type: ignore[override]
         """``P`` of the current state, shape ``(2, 2)``."""
         s = stress_sums(sim)
-        return _tensor(s[0] + s[3], s[1] + s[4], s[2] + s[5], sim.box.L**2)
+        return _tensor(s[0] + s[3], s[1] + s[4], s[2] + s[5], sim.box.box_length**2)
 
 
 class PressureTensorContact(ObservableBase):
@@ -219,7 +220,7 @@ class PressureTensorContact(ObservableBase):
     def compute(self, sim: ContactState) -> np.ndarray:  # type: ignore[override]
         """Contact part of ``P`` of the current state, shape ``(2, 2)``."""
         s = stress_sums(sim)
-        return _tensor(s[3], s[4], s[5], sim.box.L**2)
+        return _tensor(s[3], s[4], s[5], sim.box.box_length**2)
 
 
 class Dissipation(ObservableBase):
@@ -271,7 +272,7 @@ class LayeringModes(ObservableBase):
 
         p, m = sim.particle_arrays(), sim.contact.mass
         return layering_mode_sums_of_state(
-            p.x, p.y, p.vx, p.vy, p.fx, p.fy, 0.5 * sim.dt, 1.0 / m, m, sim.box.L,
+            p.x, p.y, p.vx, p.vy, p.fx, p.fy, 0.5 * sim.dt, 1.0 / m, m, sim.box.box_length,
             sim.shear_velocity, self.modes,
         )  # fmt: skip
 

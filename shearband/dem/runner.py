@@ -107,7 +107,7 @@ def _open_writer(sim: Runnable, plan: RunPlan, progress: RunProgress, resume: bo
     if plan.path is None or plan.partial_path is None:
         return None
     partial = Path(plan.partial_path)
-    n, L = sim.box.n, sim.box.L
+    n, L = sim.box.n, sim.box.box_length
     if resume and partial.exists():
         return H5MDWriter.reopen(
             partial,

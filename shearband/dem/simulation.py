@@ -108,7 +108,7 @@ class Simulation(Engine):
             overlap_bound,
             corrector,
         )
-        L = self.box.L
+        L = self.box.box_length
         x, y = insert_positions(
             self.box.n,
             L,

@@ -59,7 +59,7 @@ def _cmd_export(args: argparse.Namespace) -> int:
     )
     dump = "" if deck.dump_path is None else f" to {deck.dump_path.name}"
     print(
-        f"wrote {deck.input_path} and {deck.data_path}: N = {box.n}, L = {box.L:.6g} d, "
+        f"wrote {deck.input_path} and {deck.data_path}: N = {box.n}, L = {box.box_length:.6g} d, "
         f"e = {contact.restitution:.6f}, dt = {dt:.6g}, {n_steps} steps "
         f"(tau = {scene.until_tau():g}), dump every {dump_every} steps{dump}"
     )

@@ -87,7 +87,7 @@ def _data_file(
     offset: float = 0.0,
     lead: float = 0.0,
 ) -> str:
-    L = box.L
+    L = box.box_length
     # the tilt is the Lees-Edwards offset plus the lead, in LAMMPS' range [-L/2, L/2)
     tilt = (offset + lead + 0.5 * L) % L - 0.5 * L
     n = positions.shape[0]
@@ -132,7 +132,7 @@ def _input_script(
     lead: float,
     pressure_every: int = 0,
 ) -> str:
-    L = box.L
+    L = box.box_length
     pressure = pressure_commands(pressure_every) if pressure_every > 0 else []
     dump = (
         [
@@ -146,7 +146,7 @@ def _input_script(
         [
             "# shearband DEM in LAMMPS: frictionless disks, linear spring-dashpot, Lees-Edwards",
             "# units: LAMMPS lj with m = d = 1 and time unit 2d/U (shearband's paper units)",
-            f"# N = {box.n}, L = {L!r} d, nu0 = {box.nu0!r}, eps = {box.eps!r},"
+            f"# N = {box.n}, L = {L!r} d, nu0 = {box.area_fraction!r}, eps = {box.eps!r},"
             f" e = {contact.restitution!r}",
             "units lj",
             "dimension 2",

@@ -2,7 +2,7 @@
 
 >>> from shearband.scenes import load_scene
 >>> scene = load_scene("supercritical")
->>> scene.dem.n, round(scene.box().nu0, 3)
+>>> scene.dem.n, round(scene.box().area_fraction, 3)
 (8192, 0.18)
 """
 

@@ -90,7 +90,7 @@ def scenes_command(args: argparse.Namespace) -> int:
         s = load_scene(name)
         b = s.box()
         print(
-            f"{name:14s} N = {b.n:5d}  L = {b.L:7.2f}  nu_0 = {b.nu0:.3f}  "
+            f"{name:14s} N = {b.n:5d}  L = {b.box_length:7.2f}  nu_0 = {b.area_fraction:.3f}  "
             f"{s.dem.initial:7s} until tau = {s.until_tau():g}  "
             f"{s.scene.description}"
         )

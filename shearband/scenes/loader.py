@@ -289,12 +289,12 @@ def validate(raw: Mapping[str, Any], path: str | None = None) -> Scene:
     except (ValueError, TypeError) as exc:
         raise SceneError(str(exc), "dem", path) from None
     _check_workload(scene, path, memory_only=True)  # before the checks that follow from N
-    spacing = scene.box().L / data["coarse"]["grid"]
+    spacing = scene.box().box_length / data["coarse"]["grid"]
     if spacing > 2.0 * data["coarse"]["width"]:
         raise SceneError(
             f"= {data['coarse']['grid']} gives a grid spacing {spacing:.4g} d above twice the "
             f"kernel width {data['coarse']['width']} d (half the truncation radius): use at "
-            f"least {math.ceil(scene.box().L / (2.0 * data['coarse']['width']))} cells",
+            f"least {math.ceil(scene.box().box_length / (2.0 * data['coarse']['width']))} cells",
             "coarse.grid",
             path,
         )
@@ -307,7 +307,7 @@ def validate(raw: Mapping[str, Any], path: str | None = None) -> Scene:
         where = scene.rheology_path()
         assert where is not None
         try:
-            check_rheology(where, scene.box().nu0, scene.contact_law().restitution)
+            check_rheology(where, scene.box().area_fraction, scene.contact_law().restitution)
         except (ValueError, TypeError) as exc:
             raise SceneError(
                 f"= {data['theory']['rheology']!r}: {exc}", "theory.rheology", path

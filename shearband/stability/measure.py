@@ -213,10 +213,10 @@ def _simulation(spec: dict[str, Any]) -> Any:
     if start == "random":
         return Simulation(box, law, seed=int(spec["seed"]), threads=1)
     if start == "dense":
-        pos, vel = dense_state(box.n, box.L, int(spec["seed"]))
+        pos, vel = dense_state(box.n, box.box_length, int(spec["seed"]))
     elif start == "profile":
         prof = LayerProfile.from_dict(spec["profile"])
-        pos, vel = profile_state(box.n, box.L, int(spec["seed"]), prof)
+        pos, vel = profile_state(box.n, box.box_length, int(spec["seed"]), prof)
     else:
         raise ValueError(f"start = {start!r} is not one of 'random', 'dense', 'profile'")
     return Simulation.from_state(box, pos, vel, law, threads=1)

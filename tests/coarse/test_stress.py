@@ -34,7 +34,7 @@ def sheared():
     sim = Simulation(ShearBox(1024, area_fraction=0.45), seed=2, noise=0.1)
     sim.advance(12000)
     assert sim.offset > 1.0
-    return sim.frame(), np.array(sim.stress_sums()), sim.box.L
+    return sim.frame(), np.array(sim.stress_sums()), sim.box.box_length
 
 
 def test_grid_integral_of_the_cg_stress_is_the_dem_pressure_tensor_to_round_off(sheared):
@@ -154,7 +154,7 @@ def test_local_kinetic_stress_of_a_rigidly_moving_shear_flow_is_only_the_profile
     the kernel, sum m (eps (y_i - <y>))^2 psi <= rho (eps r_c)^2; sigma_yy = 0."""
     from shearband.dem.initial import insert_positions
 
-    L = ShearBox(400, area_fraction=0.2).L
+    L = ShearBox(400, area_fraction=0.2).box_length
     x, y = insert_positions(400, L, 5)  # non-overlapping for the offset 0
     pos = np.stack([x, y], axis=1)
     vel = np.zeros_like(pos)

@@ -18,7 +18,7 @@ def _two_disks(L=20.0, dt=None):
 @pytest.mark.parametrize("direction", [+1, -1])
 def test_disk_crossing_boundary_gets_offset_shift_and_velocity_jump(direction):
     sim = _two_disks()
-    L = sim.box.L
+    L = sim.box.box_length
     # disk 0 close to the top (bottom) moving out; disk 1 far away
     y0 = L - 0.01 if direction > 0 else 0.01
     sim.x[:] = [3.0, 13.0]
@@ -46,7 +46,7 @@ def test_collision_across_sheared_boundary_conserves_momentum_and_restitution():
 
     c = ContactLaw()
     sim = _two_disks(L=20.0, dt=c.contact_time / 100)
-    L = sim.box.L
+    L = sim.box.box_length
     # A just below the top, B just above the bottom; B's upper image sits at (x_B + s, y_B + L)
     s0 = lees_edwards_offset(0, sim.dt, 2.0, L)
     xa, ya = 5.0, L - 0.05

@@ -23,7 +23,7 @@ def test_random_initial_state_is_non_overlapping_and_reproducible():
     a = Simulation(ShearBox(400, area_fraction=0.4), seed=9, threads=1)
     b = Simulation(ShearBox(400, area_fraction=0.4), seed=9, threads=1)
     c = Simulation(ShearBox(400, area_fraction=0.4), seed=10, threads=1)
-    assert _min_distance(a.x, a.y, a.box.L) >= 1.0
+    assert _min_distance(a.x, a.y, a.box.box_length) >= 1.0
     assert np.array_equal(a.frame().positions, b.frame().positions)
     assert np.array_equal(a.frame().velocities, b.frame().velocities)
     assert not np.array_equal(a.frame().positions, c.frame().positions)
@@ -33,7 +33,7 @@ def test_initial_velocities_are_linear_profile_plus_mean_free_noise():
     sim = Simulation(ShearBox(2000, area_fraction=0.2), seed=1, threads=1, noise=0.05)
     st = sim.frame()
     y = st.positions[:, 1]
-    L = sim.box.L
+    L = sim.box.box_length
     V = st.velocities[:, 0] - 2.0 / L * (y - L / 2)
     assert abs(V.mean()) < 1e-14 and abs(st.velocities[:, 1].mean()) < 1e-14
     assert abs(V.std() / 0.05 - 1) < 0.05
@@ -50,7 +50,7 @@ def test_seeded_state_follows_the_cosine_density_profile():
         seed_amplitude=a,
         seed_mode=m,
     )
-    L = sim.box.L
+    L = sim.box.box_length
     assert _min_distance(sim.x, sim.y, L) >= 1.0
     k = 2 * math.pi * m / L
     # Fourier amplitude of the density: <cos(k (y - L/2))> = a / 2
@@ -104,7 +104,7 @@ def test_from_state_refuses_bad_states(pos_shape, bad, match):
     if bad == "nan":
         vel[0, 0] = np.nan
     elif bad == "outside":
-        pos[0, 1] = box.L
+        pos[0, 1] = box.box_length
     with pytest.raises(ValueError, match=match):
         Simulation.from_state(box, pos, vel)
 

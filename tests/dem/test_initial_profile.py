@@ -39,7 +39,7 @@ def test_profile_start_has_no_net_peculiar_momentum_and_the_base_temperature():
 
 def test_profile_start_runs_in_the_dem_from_its_state():
     box = ShearBox(600, box_length=60.0)
-    pos, vel = profile_state(box.n, box.L, 4, LayerProfile(1, 0.3, 0, 0, -0.3, 0.006))
+    pos, vel = profile_state(box.n, box.box_length, 4, LayerProfile(1, 0.3, 0, 0, -0.3, 0.006))
     sim = Simulation.from_state(box, pos, vel)
     sim.advance(100)
     assert sim.initial == "given"

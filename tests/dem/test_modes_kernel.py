@@ -97,7 +97,7 @@ def test_state_sums_use_the_full_step_velocities(small_sim):
     f = small_sim.frame()
     p, m = small_sim.particle_arrays(), small_sim.contact.mass
     got = layering_mode_sums_of_state(
-        p.x, p.y, p.vx, p.vy, p.fx, p.fy, 0.5 * small_sim.dt, 1 / m, m, small_sim.box.L, 2.0, 5
+        p.x, p.y, p.vx, p.vy, p.fx, p.fy, 0.5 * small_sim.dt, 1 / m, m, f.box_length, 2.0, 5
     )
     ref = layering_mode_sums(f.positions, f.velocities, f.box_length, 5)
     np.testing.assert_allclose(got, ref, atol=1e-13)
@@ -107,7 +107,7 @@ def test_density_mode_of_a_seeded_layer_is_half_its_amplitude():
     sim = Simulation(
         ShearBox(4000, area_fraction=0.2), seed=3, initial="seeded", seed_amplitude=0.4
     )
-    a = layering_mode_sums(sim.frame().positions, sim.frame().velocities, sim.box.L, 3)
+    a = layering_mode_sums(sim.frame().positions, sim.frame().velocities, sim.box.box_length, 3)
     assert a[0, 0].real == pytest.approx(0.2, abs=0.01)  # c_1 = a / 2 (stratified insertion)
     assert abs(a[1, 0]) < 0.02 and abs(a[0, 0].imag) < 0.02
 

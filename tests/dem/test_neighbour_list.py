@@ -85,7 +85,7 @@ def test_pair_list_trajectory_equals_all_pairs_reference_over_1000_sheared_steps
     ref = [a.copy() for a in (sim.x, sim.y, sim.vx, sim.vy, sim.fx, sim.fy)]
     c = sim.contact
     crossings = _brute_force_run(
-        *ref, 1000, 0, sim.dt, sim.box.L, 2.0, c.k_n, c.eta_n, c.mass, corrector
+        *ref, 1000, 0, sim.dt, sim.box.box_length, 2.0, c.k_n, c.eta_n, c.mass, corrector
     )
     sim.advance(1000)
     assert crossings > 0  # contacts across the sheared boundary were exercised

@@ -121,7 +121,7 @@ def test_chunked_list_build_equals_the_serial_build(nchunks, capacity):
     sim.advance(777)  # a non-zero Lees-Edwards offset: image rows are searched
     assert sim.offset > 1.0
     state = (sim.x, sim.y, sim.vx, sim.vy)
-    geometry = (sim.box.L, sim.offset, sim.shear_velocity, 1.0 + sim.skin)
+    geometry = (sim.box.box_length, sim.offset, sim.shear_velocity, 1.0 + sim.skin)
     ref = tuple(a.copy() for a in sim._lists())
     status, ri, rj = kernels.build_list(state, sim.step, geometry, ref)
     assert status == kernels.STATUS_OK
@@ -143,7 +143,7 @@ def test_chunked_list_build_reports_a_position_outside_the_box():
     x = sim.x.copy()
     x[17] = np.nan
     status, _, _ = neighbours.build_list_chunked(
-        (x, sim.y, sim.vx, sim.vy), 0, (sim.box.L, 0.0, 2.0, 1.1), tuple(sim._lists()), 2
+        (x, sim.y, sim.vx, sim.vy), 0, (sim.box.box_length, 0.0, 2.0, 1.1), tuple(sim._lists()), 2
     )
     assert status == kernels.STATUS_NONFINITE
 

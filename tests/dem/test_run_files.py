@@ -203,7 +203,7 @@ def test_temperature_is_half_the_mean_square_velocity_about_the_linear_profile()
     sim = _make()
     sim.advance(2500)  # sheared: disks have crossed the Lees-Edwards boundary
     f = sim.frame()
-    L = sim.box.L
+    L = sim.box.box_length
     V = f.velocities.copy()
     V[:, 0] -= 2.0 / L * (f.positions[:, 1] - L / 2)
     want = 0.5 * np.mean(np.sum(V**2, axis=1))

@@ -21,7 +21,9 @@ from shearband.io import open_trajectory
 def _peculiar(sim):
     f = sim.frame()
     v = f.velocities.copy()
-    v[:, 0] -= sim.shear_velocity / sim.box.L * (f.positions[:, 1] - sim.box.L / 2)
+    v[:, 0] -= (
+        sim.shear_velocity / sim.box.box_length * (f.positions[:, 1] - sim.box.box_length / 2)
+    )
     return f, v
 
 
@@ -76,10 +78,10 @@ def test_kinetic_part_is_the_momentum_flux_about_the_linear_profile(small_sim):
     small_sim.advance(3000)  # sheared, disks have crossed the boundary
     f, v = _peculiar(small_sim)
     kin = PressureTensor().compute(small_sim) - PressureTensorContact().compute(small_sim)
-    want = (v.T @ v) / small_sim.box.L**2
+    want = (v.T @ v) / small_sim.box.box_length**2
     np.testing.assert_allclose(kin, want, rtol=1e-11, atol=1e-16)
     # its trace is the temperature observable: tr(P_kin) A / N = <|V|^2> = 2 T
-    assert np.trace(kin) * small_sim.box.L**2 / small_sim.n == pytest.approx(
+    assert np.trace(kin) * small_sim.box.box_length**2 / small_sim.n == pytest.approx(
         2 * Temperature().compute(small_sim), rel=1e-12
     )
 
@@ -87,7 +89,7 @@ def test_kinetic_part_is_the_momentum_flux_about_the_linear_profile(small_sim):
 def test_contact_part_matches_an_all_pairs_numpy_sum(small_sim):
     small_sim.advance(2500)
     f = small_sim.frame()
-    L, s, c = small_sim.box.L, f.offset, small_sim.contact
+    L, s, c = small_sim.box.box_length, f.offset, small_sim.contact
     x, v = f.positions, f.velocities
     total = np.zeros((2, 2))
     power = 0.0
@@ -116,7 +118,7 @@ def test_contact_part_matches_an_all_pairs_numpy_sum(small_sim):
 def test_shear_work_balances_the_dissipated_power_in_steady_state():
     """Energy balance of a steady sheared gas: <-P_xy> eps' A = <Gamma> within the error."""
     sim = Simulation(ShearBox(512, area_fraction=0.3), seed=3, noise=0.1)
-    eps = sim.shear_velocity / sim.box.L
+    eps = sim.shear_velocity / sim.box.box_length
     per_strain = int(round(1.0 / (eps * sim.dt)))
     sim.advance(15 * per_strain)  # warm-up: 15 strain units
     work, power = [], []
@@ -142,7 +144,7 @@ def test_contact_part_is_galilean_invariant_and_the_kinetic_part_sees_the_boost(
     small_sim.advance(2000)
     vx, vy = small_sim.velocities_now()
     pi, pj = small_sim.pair_list()
-    c, L, zero = small_sim.contact, small_sim.box.L, np.zeros(small_sim.n)
+    c, L, zero = small_sim.contact, small_sim.box.box_length, np.zeros(small_sim.n)
 
     def sums(wx, wy):
         state = (small_sim.x, small_sim.y, wx, wy, zero, zero)

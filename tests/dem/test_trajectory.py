@@ -37,7 +37,7 @@ def test_file_has_the_h5md_layout_and_parameters(run_file):
             "periodic",
             "periodic",
         ]
-        assert np.allclose(box["edges"][()], [sim.box.L, sim.box.L])
+        assert np.allclose(box["edges"][()], [sim.box.box_length, sim.box.box_length])
         assert f["particles/all/position/value"].shape == (12, 128, 2)
         assert f["particles/all/velocity/value"].dtype == np.float64
         assert f["particles/all/id/value"].dtype == np.int64
@@ -63,10 +63,10 @@ def test_frames_are_sorted_by_id_grouped_and_timed(run_file):
     assert list(tr.steps) == [b + 7 * k for b in base for k in range(4)]
     assert np.allclose(tr.times, tr.steps * sim.dt)
     assert np.allclose(tr.taus, sim.box.eps**2 * tr.times)
-    assert np.allclose(tr.offsets, np.mod(2.0 * tr.times, sim.box.L))
+    assert np.allclose(tr.offsets, np.mod(2.0 * tr.times, sim.box.box_length))
     fr = tr[-1]
     assert np.array_equal(fr.ids, np.arange(128))
-    assert np.all((fr.positions >= 0) & (fr.positions < sim.box.L))
+    assert np.all((fr.positions >= 0) & (fr.positions < sim.box.box_length))
     assert len(tr.group(1)) == 4
     # the run went on to until_tau after the last frame
     assert sim.step == int(round(30 / sim.dt)) > fr.step

@@ -16,11 +16,11 @@ needs_lammps = pytest.mark.skipif(not lammps_available(), reason="lammps not ins
 def lattice_state(box, seed=0, noise=0.05):
     rng = np.random.default_rng(seed)
     m = int(np.ceil(np.sqrt(box.n)))
-    a = box.L / m
+    a = box.box_length / m
     grid = (np.array([(i + 0.5, j + 0.5) for i in range(m) for j in range(m)])[: box.n]) * a
     pos = grid + rng.uniform(-0.1, 0.1, grid.shape) * (a - 1.0)
     vel = noise * rng.standard_normal(pos.shape)
-    vel[:, 0] += box.eps * (pos[:, 1] - box.L / 2)
+    vel[:, 0] += box.eps * (pos[:, 1] - box.box_length / 2)
     return pos, vel
 
 
@@ -38,7 +38,7 @@ def test_deck_round_trips_through_our_parser(tmp_path):
     assert got["tilt_velocity"] == 2.0 and got["flip"] == "no" and got["remap"] == "v"
     assert got["n_steps"] == 1234 and got["dump_every"] == 100
     L, p2, v2 = read_data_file(deck.data_path)
-    assert L == box.L
+    assert L == box.box_length
     np.testing.assert_array_equal(p2, pos)
     np.testing.assert_array_equal(v2, vel)
 
@@ -169,7 +169,7 @@ def test_lammps_cross_boundary_collision_matches_our_dem(tmp_path, frac, tol):
             dt=dt,
             n_steps=n,
             dump_every=n,
-            offset=box.L - deck.tilt_lead,
+            offset=box.box_length - deck.tilt_lead,
         )
         run_lammps(lag.input_path)
         lagged = read_dump(lag.dump_path)[-1].velocities
@@ -185,20 +185,20 @@ def test_lammps_shear_run_flips_by_hand_and_keeps_lees_edwards_offset(tmp_path):
     deck = write_deck(tmp_path, box, contact, pos, vel, n_steps=n, dump_every=500)
     out = run_lammps(deck.input_path)
     assert out["step"] == n
-    assert 2.0 * n * deck.dt > box.L / 2
+    assert 2.0 * n * deck.dt > box.box_length / 2
     frames = read_dump(deck.dump_path, deck.tilt_lead)
     assert frames[0].step == 0 and frames[-1].step == n
     np.testing.assert_allclose(frames[0].positions, pos, atol=1e-12)
     for f in frames:
-        assert f.offset == pytest.approx((2.0 * f.step * deck.dt) % box.L, abs=1e-9)
-        assert (f.positions >= 0).all() and (f.positions < box.L).all()
+        assert f.offset == pytest.approx((2.0 * f.step * deck.dt) % box.box_length, abs=1e-9)
+        assert (f.positions >= 0).all() and (f.positions < box.box_length).all()
     # no energy injection at the flips: the fluctuation energy (still heating up towards
     # the sheared steady state) grows smoothly; a 13 % kick at a flip (LAMMPS' own flip)
     # would add ~0.12 to one increment of log T
     temps = []
     for f in frames:
         V = f.velocities.copy()
-        V[:, 0] -= box.eps * (f.positions[:, 1] - box.L / 2)
+        V[:, 0] -= box.eps * (f.positions[:, 1] - box.box_length / 2)
         temps.append((V**2).sum(axis=1).mean())
     increments = np.diff(np.log(temps))
     assert np.abs(np.diff(increments)).max() < 0.06
@@ -250,7 +250,7 @@ def test_export_lammps_command_writes_the_scenes_deck(tmp_path, tiny_scene_file)
     assert got["dt"] == scene.time_step()
     assert got["n_steps"] == round(scene.until_tau() / box.eps**2 / scene.time_step())
     L, pos, _ = read_data_file(tmp_path / "deck" / "data.shear")
-    assert L == box.L and pos.shape == (box.n, 2)
+    assert L == box.box_length and pos.shape == (box.n, 2)
 
 
 def test_deck_with_pressure_output_parses_and_reader_refuses_bad_files(tmp_path):
@@ -292,13 +292,13 @@ def test_lammps_pressure_tensor_of_the_same_state_is_ours(tmp_path):
     run_lammps(deck.input_path)
     pr = read_pressure(deck.pressure_path)
     assert list(pr["step"]) == [0, 20, 40, 60, 80, 100]
-    A = box.L**2
+    A = box.box_length**2
     s = sim.stress_sums()
     ours = np.array([s[0] + s[3], s[1] + s[4], s[2] + s[5]]) / A
     theirs = np.array([pr["Pxx"][0], pr["Pxy"][0], pr["Pyy"][0]])
     np.testing.assert_allclose(theirs, ours, rtol=1e-8, atol=1e-12)
     np.testing.assert_allclose([pr["Cxx"][0], pr["Cyy"][0]], [s[3] / A, s[5] / A], rtol=1e-8)
-    vx = f.velocities[:, 0] - box.eps * (f.positions[:, 1] - box.L / 2)
+    vx = f.velocities[:, 0] - box.eps * (f.positions[:, 1] - box.box_length / 2)
     assert pr["Dxx"][0] - pr["Pxx"][0] == pytest.approx((box.n - 2 * vx.sum()) / A, rel=1e-9)
     assert pr["Dxy"][0] == pytest.approx(pr["Pxy"][0], rel=1e-12)
     sim.advance(100)

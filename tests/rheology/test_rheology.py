@@ -24,7 +24,7 @@ def _record(nu, seed, blocks, n=1024, L=None, eps=None):
     c = ContactLaw.from_restitution(E)
     return {
         "point": ShearPoint(nu, E, n, seed, 1.0, 10.0, 50, len(blocks["T"])).to_dict(),
-        "box_length": box.L if L is None else L,
+        "box_length": box.box_length if L is None else L,
         "eps": box.eps if eps is None else eps,
         "dt": c.default_time_step(),
         "contact": {"k_n": c.k_n, "eta_n": c.eta_n, "restitution": c.restitution},
@@ -48,7 +48,7 @@ def _blocks(rng, nb, T=3e-3, Pxx=3e-3, Pyy=2.9e-3, Pxy=-6e-4, G=0.1, noise=0.01)
 def test_shear_point_validates_and_names_its_files():
     p = ShearPoint(0.3, E, 512, 2, 5.0, 20.0)
     assert p.stem == "nu0.3000_n512_seed2"
-    assert p.box().nu0 == pytest.approx(0.3)
+    assert p.box().area_fraction == pytest.approx(0.3)
     assert p.cost() == pytest.approx(512 * 25 / (p.box().eps * p.contact().default_time_step()))
     with pytest.raises(ValueError, match="area_fraction = 0.9 is outside"):
         ShearPoint(0.9, E, 512, 0, 1.0, 1.0)
@@ -125,7 +125,7 @@ def test_the_scan_document_fits_closures_that_reproduce_the_dem_temperature():
         base = BaseState(nu, E, box.eps, "enskog")
         th, c = base.theta0, base.closures
         pxy = -c.shear_viscosity(nu) * math.sqrt(th) * box.eps / 2 / (math.pi / 4) * 1.03
-        gamma = -pxy * box.eps * box.L**2
+        gamma = -pxy * box.eps * box.box_length**2
         p = c.pressure(nu) * th / (math.pi / 4)
         for s in range(3):
             bl = _blocks(rng, 6, T=th / 2, Pxx=1.01 * p, Pyy=0.99 * p, Pxy=pxy, G=gamma,
@@ -146,7 +146,7 @@ def test_lattice_start_is_used_where_random_insertion_cannot_reach():
     sim = start(p)
     pos = sim.frame().positions
     d = pos[:, None, :] - pos[None, :, :]
-    d -= sim.box.L * np.round(d / sim.box.L)
+    d -= sim.box.box_length * np.round(d / sim.box.box_length)
     r = np.hypot(d[..., 0], d[..., 1]) + 2 * np.eye(400)
     assert r.min() > 1.0
     assert sim.initial == "given"

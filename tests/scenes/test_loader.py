@@ -26,8 +26,8 @@ def test_packaged_scenes_are_the_four_of_the_issue():
 def test_paper_setups_match_sec_3a():
     sup = load_scene("supercritical")
     sub = load_scene("subcritical")
-    assert (sup.dem.n, sup.box().L) == (8192, 189.0)
-    assert (sub.dem.n, sub.box().L) == (8192, 155.0)
+    assert (sup.dem.n, sup.box().box_length) == (8192, 189.0)
+    assert (sub.dem.n, sub.box().box_length) == (8192, 155.0)
     for s in (sup, sub):
         assert s.compare.taus == (0.0, 4.8, 11.2, 20.0)
         assert s.compare.samples == 100
@@ -111,7 +111,7 @@ def test_unknown_packaged_name_lists_the_packaged_ones():
 
 def test_overrides_replace_the_exclusive_partner():
     s = load_scene("supercritical", {"dem.area_fraction": 0.2})
-    assert s.box().nu0 == pytest.approx(0.2)
+    assert s.box().area_fraction == pytest.approx(0.2)
     assert s.dem.box_length is None
     assert s.content_hash() != load_scene("supercritical").content_hash()
 

@@ -113,7 +113,7 @@ def test_history_stage_averages_the_density_modes_of_each_group(tiny, dem_run, t
     with h5py.File(dem.trajectory, "r") as f:
         groups = np.asarray(f["observables/sample_group/value"])
         pos = np.asarray(f["particles/all/position/value"])[groups == 0]
-    c = np.stack([density_modes(p[:, 1], scene.box().L, 8) for p in pos])
+    c = np.stack([density_modes(p[:, 1], scene.box().box_length, 8) for p in pos])
     np.testing.assert_allclose(h.amplitude[0], (2 * np.abs(c)).mean(axis=0), rtol=1e-12)
     # the seeded layer (2|c_1| = 0.3 at the start) stands out of the noise sqrt(pi/N)
     assert out.band_mode == 1 and out.noise_level == pytest.approx(np.sqrt(np.pi / 200))
@@ -132,7 +132,7 @@ def test_coarse_stage_stores_py_pde_fields_that_conserve_the_area_fraction(tiny,
         ctx=StageContext(scene="tiny"),
     )
     assert isinstance(out, CoarseOutput) and out.taus == list(scene.compare.taus)
-    L, n = scene.box().L, scene.dem.n
+    L, n = scene.box().box_length, scene.dem.n
     fields = out.field_series()
     assert len(fields) == len(out.taus)
     np.testing.assert_allclose(fields.times, out.taus)

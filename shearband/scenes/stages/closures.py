@@ -45,7 +45,7 @@ class ClosuresConfig:
             return None
         box = scene.box()
         e = scene.contact_law().restitution
-        return cls(str(path), file_digest(path), box.nu0, box.L, e)
+        return cls(str(path), file_digest(path), box.area_fraction, box.box_length, e)
 
 
 @dataclass(frozen=True)

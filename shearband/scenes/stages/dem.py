@@ -134,7 +134,7 @@ class DemConfig:
         dt, until = scene.time_step(), scene.until_tau()
         return cls(
             n=box.n,
-            box_length=box.L,
+            box_length=box.box_length,
             k_n=law.k_n,
             eta_n=law.eta_n,
             dt=dt,

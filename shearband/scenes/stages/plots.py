@@ -73,11 +73,11 @@ class PlotsConfig:
             figures=o.figures,
             dpi=o.dpi,
             primary=scene.tdgl.sources[0],
-            box_length=box.L,
-            paper_case=paper_case(box.nu0),
+            box_length=box.box_length,
+            paper_case=paper_case(box.area_fraction),
             drift=scene.compare.wavenumber_drift,
             movie=o.movie,
-            nu0=box.nu0,
+            nu0=box.area_fraction,
         )
 
     def inputs(self) -> tuple[str, ...]:

@@ -50,8 +50,8 @@ class SystemSummary:
         seeded = d.initial == "seeded"
         return cls(
             n=box.n,
-            L=box.L,
-            nu0=box.nu0,
+            L=box.box_length,
+            nu0=box.area_fraction,
             eps=box.eps,
             restitution=scene.contact_law().restitution,
             dt=scene.time_step(),
@@ -87,7 +87,7 @@ class ReportConfig:
             system=SystemSummary.from_scene(scene),
             sources=scene.tdgl.sources,
             seeded=scene.dem.initial == "seeded",
-            paper_case=paper_case(scene.box().nu0),
+            paper_case=paper_case(scene.box().area_fraction),
             error_mean=c.error_mean,
             figures=scene.outputs.figures,
             notes=tuple(notes),

@@ -61,7 +61,9 @@ class TheoryConfig:
     def from_scene(cls, scene: Scene) -> TheoryConfig:
         """``theory.dissipation`` at the scene's box and contact law."""
         box = scene.box()
-        return cls(scene.theory.dissipation, box.nu0, scene.contact_law().restitution, box.eps)
+        return cls(
+            scene.theory.dissipation, box.area_fraction, scene.contact_law().restitution, box.eps
+        )
 
 
 @dataclass(frozen=True)
@@ -105,7 +107,7 @@ class ExplicitConfig:
         """``[tdgl.explicit]`` at the scene's box and contact law."""
         box = scene.box()
         e = scene.contact_law().restitution
-        return cls(scene.tdgl.explicit, box.nu0, e, box.eps)
+        return cls(scene.tdgl.explicit, box.area_fraction, e, box.eps)
 
 
 @dataclass(frozen=True)
