@@ -36,6 +36,7 @@ from ...rates import PER_TAU
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value
 
 if TYPE_CHECKING:
+    from ...dem.config import SimulationConfig
     from ..loader import Scene
 
 logger = logging.getLogger(__name__)
@@ -100,24 +101,32 @@ def replica_seed(seed: int, replica: int) -> int:
 
 @dataclass(frozen=True)
 class DemConfig:
-    """What the ``dem`` stage runs: the system, its start, its end and its snapshots.
+    """What the ``dem`` stage runs: the system and its start, its end and its snapshots.
 
-    Units: ``box_length`` in ``d``, ``k_n``, ``eta_n`` in the paper's units
-    (:class:`~shearband.params.ContactLaw`), ``dt`` in ``2d/U``, times in ``tau``;
-    ``checkpoint_seconds`` wall-clock seconds.  ``group_taus`` are the starts of the
-    snapshot groups (``samples`` frames, ``sample_every`` steps apart); ``observables`` are
-    recorded every ``observables_every`` steps.
+    Parameters
+    ----------
+    simulation : SimulationConfig
+        The DEM run of replica 0 (box, contact law, ``dt`` in ``2d/U``, seed, start); the
+        other replicas differ only by their seed (:func:`replica_seed`).
+    checkpoint_seconds : float
+        Wall-clock seconds between two checkpoints.
+    replicas : int
+        Number of independent runs.
+    until_tau : float
+        End of the run, in ``tau``.
+    group_taus : tuple of float
+        Starts of the snapshot groups, in ``tau``.
+    samples : int
+        Frames per snapshot group.
+    sample_every : int
+        Steps between two frames of a group.
+    observables : tuple of str
+        Observables recorded during the run.
+    observables_every : int
+        Steps between two records of the observables.
     """
 
-    n: int
-    box_length: float
-    k_n: float
-    eta_n: float
-    dt: float
-    seed: int
-    initial: str
-    seed_amplitude: float
-    seed_mode: int
+    simulation: SimulationConfig
     checkpoint_seconds: float
     replicas: int
     until_tau: float
@@ -130,18 +139,23 @@ class DemConfig:
     @classmethod
     def from_scene(cls, scene: Scene) -> DemConfig:
         """The DEM of ``scene`` (``[dem]``, the snapshot groups of ``[compare]``)."""
-        box, law, d, c = scene.box(), scene.contact_law(), scene.dem, scene.compare
+        from ...dem.config import SimulationConfig  # defers numba's import to a DEM stage
+        from ...params import ShearBox
+
+        box, d, c = scene.box(), scene.dem, scene.compare
         dt, until = scene.time_step(), scene.until_tau()
-        return cls(
-            n=box.n,
-            box_length=box.box_length,
-            k_n=law.k_n,
-            eta_n=law.eta_n,
-            dt=dt,
+        simulation = SimulationConfig(
+            ShearBox(box.n, box_length=box.box_length),  # the box of its side, as stored
+            scene.contact_law(),
+            dt,
             seed=d.seed,
             initial=d.initial,
-            seed_amplitude=d.seed_amplitude,
+            seed_amplitude=d.seed_amplitude if d.initial == "seeded" else 0.0,
             seed_mode=d.seed_mode,
+            threads=DEM_THREADS,
+        )
+        return cls(
+            simulation=simulation,
             checkpoint_seconds=d.checkpoint_seconds,
             replicas=d.replicas,
             until_tau=until,
@@ -189,25 +203,15 @@ def run_replica(cfg: DemConfig, wd: str, replica: int, progress: bool) -> dict[s
     A module-level function, so that the task farm's spawned workers can call it.
     """
     from ...dem import Simulation
-    from ...params import ContactLaw, ShearBox
 
     traj, ck = _replica_files(Path(wd), replica)
     if ck.exists():
         logger.info("resuming the DEM from %s", ck)
         sim = Simulation.resume(ck, progress=progress, threads=DEM_THREADS)
     else:
-        box = ShearBox(cfg.n, box_length=cfg.box_length)
-        law = ContactLaw(k_n=cfg.k_n, eta_n=cfg.eta_n)
-        seeded = cfg.initial == "seeded"
-        sim = Simulation(
-            box,
-            law,
-            cfg.dt,
-            seed=replica_seed(cfg.seed, replica),
-            initial=cfg.initial,
-            seed_amplitude=cfg.seed_amplitude if seeded else 0.0,
-            seed_mode=cfg.seed_mode,
-            threads=DEM_THREADS,
+        run = cfg.simulation
+        sim = Simulation.from_config(
+            run.replace(seed=replica_seed(run.seed, replica), threads=DEM_THREADS)
         )
         sim.run(
             until_tau=cfg.until_tau,
