@@ -59,7 +59,7 @@ def test_dem_stage_writes_every_snapshot_group_of_its_schedule(tiny, dem_run):
     assert n == scene.dem.n
     # one group of K = samples frames per scheduled time, starting at the step nearest to it
     assert np.bincount(groups).tolist() == [cfg.samples] * len(cfg.group_taus)
-    dtau = cfg.simulation.dt * scene.box().eps ** 2
+    dtau = cfg.simulation["dt"] * scene.box().eps ** 2
     for g, t in enumerate(cfg.group_taus):
         assert abs(taus[groups == g].min() - t) <= dtau * (1 + 1e-9)
     # the end-of-run temperature is a positive number in U^2/4

@@ -36,7 +36,6 @@ from ...rates import PER_TAU
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value
 
 if TYPE_CHECKING:
-    from ...dem.config import SimulationConfig
     from ..loader import Scene
 
 logger = logging.getLogger(__name__)
@@ -77,11 +76,20 @@ SLOW_RATE_MODE = 1
 
 
 def layering_every(until_tau: float, eps: float, dt: float) -> int:
-    """Steps between the ``modes/layering`` rows of a DEM run to ``until_tau``.
+    r"""Steps between the ``modes/layering`` rows of a DEM run to ``until_tau``.
 
     ``max(LAYERING_MIN_EVERY, ceil(steps / LAYERING_SAMPLES))`` with ``steps =
     until_tau / (eps^2 dt)`` (``dt`` in ``2d/U``): at most :data:`LAYERING_SAMPLES` rows, and
     never more than a few per cent of the run's cost (:data:`LAYERING_MIN_EVERY`).
+
+    Parameters
+    ----------
+    until_tau : float
+        End of the run, in :math:`\tau`.
+    eps : float
+        Shear rate :math:`\epsilon = 2d/L`.
+    dt : float
+        DEM time step, in :math:`2d/U`.
     """
     steps = float(until_tau) / (float(eps) ** 2 * float(dt))
     return max(LAYERING_MIN_EVERY, math.ceil(steps / LAYERING_SAMPLES))
@@ -93,6 +101,13 @@ def replica_seed(seed: int, replica: int) -> int:
     Replica 0 keeps the scene's seed; the others get seeds drawn from
     ``numpy.random.SeedSequence([seed, replica])``, so that the replicas of two scenes with
     neighbouring seeds never coincide.
+
+    Parameters
+    ----------
+    seed : int
+        The scene's ``dem.seed``.
+    replica : int
+        The replica's index (0 for the first run).
     """
     if replica == 0:
         return int(seed)
@@ -105,9 +120,12 @@ class DemConfig:
 
     Parameters
     ----------
-    simulation : SimulationConfig
-        The DEM run of replica 0 (box, contact law, ``dt`` in ``2d/U``, seed, start); the
-        other replicas differ only by their seed (:func:`replica_seed`).
+    simulation : dict
+        The DEM run of replica 0 as :meth:`shearband.dem.SimulationConfig.to_dict` gives it
+        (box side in ``d``, contact law, ``dt`` in ``2d/U``, seed, start); the other
+        replicas differ only by their seed (:func:`replica_seed`).  A mapping rather than the
+        object, so that the stage module imports no DEM code and the other stages' code
+        hashes do not follow the DEM's.
     checkpoint_seconds : float
         Wall-clock seconds between two checkpoints.
     replicas : int
@@ -126,7 +144,7 @@ class DemConfig:
         Steps between two records of the observables.
     """
 
-    simulation: SimulationConfig
+    simulation: dict[str, float | int | str | bool]
     checkpoint_seconds: float
     replicas: int
     until_tau: float
@@ -144,7 +162,7 @@ class DemConfig:
 
         box, d, c = scene.box(), scene.dem, scene.compare
         dt, until = scene.time_step(), scene.until_tau()
-        simulation = SimulationConfig(
+        run = SimulationConfig(
             ShearBox(box.n, box_length=box.box_length),  # the box of its side, as stored
             scene.contact_law(),
             dt,
@@ -155,7 +173,7 @@ class DemConfig:
             threads=DEM_THREADS,
         )
         return cls(
-            simulation=simulation,
+            simulation=run.to_dict(),
             checkpoint_seconds=d.checkpoint_seconds,
             replicas=d.replicas,
             until_tau=until,
@@ -201,15 +219,26 @@ def run_replica(cfg: DemConfig, wd: str, replica: int, progress: bool) -> dict[s
     """Run (or resume) replica ``replica`` of the scene's DEM; return its diagnostics.
 
     A module-level function, so that the task farm's spawned workers can call it.
+
+    Parameters
+    ----------
+    cfg : DemConfig
+        The DEM stage's configuration.
+    wd : str
+        The stage directory (trajectory and checkpoint files).
+    replica : int
+        The replica's index (its seed: :func:`replica_seed`).
+    progress : bool
+        Show the run's progress bar.
     """
-    from ...dem import Simulation
+    from ...dem import Simulation, SimulationConfig
 
     traj, ck = _replica_files(Path(wd), replica)
     if ck.exists():
         logger.info("resuming the DEM from %s", ck)
         sim = Simulation.resume(ck, progress=progress, threads=DEM_THREADS)
     else:
-        run = cfg.simulation
+        run = SimulationConfig.from_dict(cfg.simulation)
         sim = Simulation.from_config(
             run.replace(seed=replica_seed(run.seed, replica), threads=DEM_THREADS)
         )
@@ -238,7 +267,20 @@ def _task(kind: str, *args: Any) -> Any:
 
 
 def dem_stage(cfg: DemConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> DemOutput:
-    """Run (or resume) the scene's DEM replicas; snapshots in groups of ``samples`` frames."""
+    r"""Run (or resume) the scene's DEM replicas; snapshots in groups of ``samples`` frames.
+
+    Parameters
+    ----------
+    cfg : DemConfig
+        The run (box side in :math:`d`, :math:`dt` in :math:`2d/U`), its end and its snapshot
+        groups (:math:`\tau`).
+    inputs : Inputs
+        None used (the DEM starts the graph).
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     from ...farm import default_workers, map_tasks
     from ..compilation import cold_families
 
@@ -297,7 +339,7 @@ class SlowRateOutput(StageOutput):
 def slow_rate_stage(
     cfg: SlowRateConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> SlowRateOutput:
-    """The theory-free slow rate of mode ``cfg.mode`` of the DEM replicas.
+    r"""The theory-free slow rate of mode ``cfg.mode`` of the DEM replicas.
 
     A resolved rate has a standard error below
     :data:`~shearband.modes.seeded.RESOLVED_FRACTION` of its size (the seeded estimator's own
@@ -307,6 +349,17 @@ def slow_rate_stage(
     band amplitude; ``rate_t``, ``stderr_t`` in ``1/(2d/U)``, ``rate = rate_t / eps^2``),
     ``method``, ``mode``, ``units``, ``window_tau``, ``n_replicas``, ``resolved`` and, when the
     rate is not resolved or not measured, ``note`` saying why in words.
+
+    Parameters
+    ----------
+    cfg : SlowRateConfig
+        The mode, how the DEM started and :math:`\epsilon`.
+    inputs : Inputs
+        ``dem`` (:class:`DemOutput`).
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
     """
     from ...modes.seeded import RESOLVED_FRACTION, rate_resolved
     from ...modes.slow_rate import measured_slow_rate
@@ -388,7 +441,19 @@ class HistoryOutput(StageOutput):
 def history_stage(
     cfg: HistoryConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> HistoryOutput:
-    """Density modes ``c_0..c_M`` of every snapshot group of every DEM replica."""
+    """Density modes ``c_0..c_M`` of every snapshot group of every DEM replica.
+
+    Parameters
+    ----------
+    cfg : HistoryConfig
+        The band mode and the highest density mode kept.
+    inputs : Inputs
+        ``dem`` (:class:`DemOutput`).
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     hists = []
     for path in input_value(inputs, "dem", DemOutput).trajectories():
         with _band_frames(path) as (heights, groups, taus, L, n):
