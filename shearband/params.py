@@ -22,7 +22,15 @@ PAPER_ETA_N_U_UNITS: float = 1.0
 
 
 def check_real(name: str, value: object) -> float:
-    """Return ``value`` as a finite float or raise naming ``name``."""
+    """Return ``value`` as a finite float or raise naming ``name``.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name used in the error message.
+    value : object
+        Value to check.
+    """
     if (
         isinstance(value, bool)
         or not isinstance(value, (int, float))
@@ -122,7 +130,15 @@ class ContactLaw:
     def from_u_units(
         cls, k_n: float = PAPER_K_N_U_UNITS, eta_n: float = PAPER_ETA_N_U_UNITS
     ) -> ContactLaw:
-        """Build from the paper's quoted units: ``k_n`` in ``m U^2/d^2``, ``eta_n`` in ``m U/d``."""
+        """Build from the paper's quoted units: ``k_n`` in ``m U^2/d^2``, ``eta_n`` in ``m U/d``.
+
+        Parameters
+        ----------
+        k_n : float
+            Spring constant in :math:`m U^2/d^2` (the paper's 500), > 0.
+        eta_n : float
+            Dashpot constant in :math:`m U/d` (the paper's 1.0), >= 0.
+        """
         k = check_range("k_n", k_n, 0.0, None, low_open=True)
         eta = check_range("eta_n", eta_n, 0.0, None)
         return cls(k_n=units.spring_from_u_units(k), eta_n=units.damping_from_u_units(eta))

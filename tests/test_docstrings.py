@@ -27,7 +27,6 @@ import shearband
 
 #: Subpackages (or single modules, ``"package.module"``) not yet documented: skipped.
 PENDING = [
-    "scenes",
     "compare",
     "modes",
     "coarse",
@@ -36,7 +35,6 @@ PENDING = [
     "rheology",
     "plots",
     "bench",
-    "params",
     "cli",
     "theory.commands",
     "tdgl.coefficients",

@@ -125,6 +125,15 @@ def plan_text(stages: Mapping[str, Any], order: list[str], out: Path) -> str:
 
     A stage is "cached" when ``out`` holds its finished result with the same content hash
     (it will be reused), "to run" otherwise.
+
+    Parameters
+    ----------
+    stages : mapping of str to Stage
+        The stage graph (:func:`~shearband.scenes.graph.build_stages`).
+    order : list of str
+        The stages to run, in order (:func:`~shearband.scenes.planner.plan`).
+    out : Path
+        The run directory.
     """
     from .planner import stage_dir, stage_hashes
 

@@ -98,6 +98,19 @@ def typed_stage(
 
     ``func(config, inputs, wd, ctx)`` takes ``config``'s type (checked by mypy here) and
     returns its annotated output class, which rebuilds the stage's value from its record.
+
+    Parameters
+    ----------
+    name : str
+        The stage's name (its directory and its key among the inputs).
+    func : callable
+        The stage body ``func(config, inputs, wd, ctx) -> Output``.
+    deps : tuple of str
+        The stages whose results it reads.
+    config : dataclass
+        Its configuration (part of its content hash).
+    ctx : StageContext
+        What the body may know besides its configuration (part of no hash).
     """
     output = typing.get_type_hints(func)["return"]
     return Stage(name, functools.partial(func, ctx=ctx), deps, config, output=output)
@@ -129,6 +142,17 @@ def build_stages(
     announcements (indented under the planner's stage lines), ``workers`` caps the local
     worker processes; none of them is part of any hash, nor is the scene's name (written into
     the info of the field files).
+
+    Parameters
+    ----------
+    scene : Scene
+        The validated scene.
+    progress : bool
+        Show the per-stage progress bars.
+    say : callable, optional
+        Receives the stages' one-line announcements (None: the log only).
+    workers : int, optional
+        Cap on the local worker processes (None: the machine's cores).
     """
     ctx = StageContext(progress=progress, scene=scene.name, workers=workers)
     if say is not None:

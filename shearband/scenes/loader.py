@@ -81,7 +81,18 @@ class Scene:
     def from_values(
         cls, data: Mapping[str, Mapping[str, Any]], path: str | None = None, raw: Any = None
     ) -> Scene:
-        """The scene of validated ``{section: {key: value}}`` (dotted sub-table names)."""
+        """The scene of validated ``{section: {key: value}}`` (dotted sub-table names).
+
+        Parameters
+        ----------
+        data : mapping
+            The validated values ``{section: {key: value}}``, sub-tables under their dotted
+            names (``"tdgl.explicit"``).
+        path : str, optional
+            The scene file (None for a scene without a file).
+        raw : mapping, optional
+            The scene's table as read (kept for the run directory's record).
+        """
         tops = [s.name for s in SCHEMA if "." not in s.name]
         secs: dict[str, Any] = {}
         for name in tops:

@@ -116,7 +116,15 @@ class Stage:
         return json.loads(dumps(value.to_record()))
 
     def value_of(self, record: Mapping[str, Any], workdir: Path) -> Any:
-        """The stage's value rebuilt from its record."""
+        """The stage's value rebuilt from its record.
+
+        Parameters
+        ----------
+        record : mapping
+            The stage's JSON record (``stage.json``'s value).
+        workdir : Path
+            The stage's directory (its files are read from there).
+        """
         if self.output is None:
             return dict(record)
         return self.output.from_record(record, Path(workdir))
@@ -146,7 +154,15 @@ def config_record(config: Any) -> dict[str, Any]:
 
 
 def stage_hashes(stages: Mapping[str, Stage], version: str = __version__) -> dict[str, str]:
-    """Content hash of every stage (config, inputs' hashes, version and code identity)."""
+    """Content hash of every stage (config, inputs' hashes, version and code identity).
+
+    Parameters
+    ----------
+    stages : mapping of str to Stage
+        The stage graph.
+    version : str
+        The shearband version that enters every hash.
+    """
     out: dict[str, str] = {}
 
     def visit(name: str, trail: tuple[str, ...]) -> str:
@@ -204,12 +220,32 @@ def plan(stages: Mapping[str, Stage], targets: Iterable[str]) -> list[str]:
 
 
 def stage_dir(run_dir: Path, name: str, digest: str) -> Path:
-    """Directory of stage ``name`` with content hash ``digest`` inside ``run_dir``."""
+    """Directory of stage ``name`` with content hash ``digest`` inside ``run_dir``.
+
+    Parameters
+    ----------
+    run_dir : Path
+        The run directory.
+    name : str
+        The stage's name.
+    digest : str
+        Its content hash (:func:`stage_hashes`).
+    """
     return Path(run_dir) / "stages" / f"{name}-{digest[:12]}"
 
 
 def load_finished(run_dir: Path, stage: Stage, digest: str) -> StageResult | None:
-    """The finished result of ``stage`` with this hash, or None."""
+    """The finished result of ``stage`` with this hash, or None.
+
+    Parameters
+    ----------
+    run_dir : Path
+        The run directory.
+    stage : Stage
+        The stage.
+    digest : str
+        Its content hash (:func:`stage_hashes`).
+    """
     wd = stage_dir(run_dir, stage.name, digest)
     marker = wd / "stage.json"
     if not marker.is_file():
@@ -285,6 +321,15 @@ _HOUSEKEEPING = (".lock",)
 def check_run_dir(run_dir: Path, scene_name: str, *, force: bool = False) -> None:
     """Refuse ``run_dir`` if it cannot hold a run of ``scene_name``; writes nothing.
 
+    Parameters
+    ----------
+    run_dir : Path
+        The directory asked for.
+    scene_name : str
+        The scene that would run into it.
+    force : bool
+        Accept a directory that holds a run of another scene.
+
     Raises
     ------
     ValueError
@@ -330,6 +375,19 @@ def open_run_dir(
     """Create or check a run directory; return notes to show the user.
 
     Call it holding :func:`run_lock` of the directory.
+
+    Parameters
+    ----------
+    run_dir : Path
+        The run directory (created if absent).
+    scene_name : str
+        The scene that runs into it.
+    scene_data : mapping
+        The scene's values, recorded in the directory.
+    force : bool
+        Accept a directory that holds a run of another scene.
+    version : str
+        The shearband version recorded with the run.
 
     Raises
     ------

@@ -80,7 +80,15 @@ class StageOutput:
 
     @classmethod
     def from_record(cls: type[T], record: Mapping[str, Any], workdir: Path) -> T:
-        """The result rebuilt from its record; files are in ``workdir``."""
+        """The result rebuilt from its record; files are in ``workdir``.
+
+        Parameters
+        ----------
+        record : mapping
+            The JSON record (:meth:`to_record`).
+        workdir : Path
+            The stage directory that holds the record's files.
+        """
         hints = typing.get_type_hints(cls)
         wd = Path(workdir)
         return cls(
@@ -129,7 +137,17 @@ def _decode(hint: Any, value: Any, wd: Path) -> Any:
 
 
 def input_value(inputs: Inputs, name: str, kind: type[T]) -> T:
-    """The typed value of dependency ``name`` (a ``TypeError`` if it is not a ``kind``)."""
+    """The typed value of dependency ``name`` (a ``TypeError`` if it is not a ``kind``).
+
+    Parameters
+    ----------
+    inputs : Inputs
+        The finished results of a stage's dependencies.
+    name : str
+        The dependency's stage name.
+    kind : type
+        The output class its value must be.
+    """
     value = inputs[name].value
     if not isinstance(value, kind):
         raise TypeError(f"input {name!r} is a {type(value).__name__}, expected {kind.__name__}")
@@ -137,5 +155,15 @@ def input_value(inputs: Inputs, name: str, kind: type[T]) -> T:
 
 
 def optional_input(inputs: Inputs, name: str, kind: type[T]) -> T | None:
-    """:func:`input_value`, or None if ``name`` is not among the inputs."""
+    """:func:`input_value`, or None if ``name`` is not among the inputs.
+
+    Parameters
+    ----------
+    inputs : Inputs
+        The finished results of a stage's dependencies.
+    name : str
+        The dependency's stage name.
+    kind : type
+        The output class its value must be.
+    """
     return input_value(inputs, name, kind) if name in inputs else None

@@ -16,7 +16,15 @@ __all__ = ["check_rheology", "file_digest", "rheology_path"]
 
 def rheology_path(value: str, scene_path: str | None) -> Path:
     """``theory.rheology`` as a path: a relative one is taken from the scene file's directory
-    (from the working directory for a packaged scene or a scene without a file)."""
+    (from the working directory for a packaged scene or a scene without a file).
+
+    Parameters
+    ----------
+    value : str
+        The scene's ``theory.rheology`` value.
+    scene_path : str or None
+        The scene file (None for a packaged scene or none).
+    """
     p = Path(value).expanduser()
     if p.is_absolute() or scene_path is None or not Path(scene_path).is_file():
         return p.resolve()
@@ -29,7 +37,16 @@ def file_digest(path: Path) -> str:
 
 
 def check_rheology(path: Path, nu0: float, restitution: float) -> None:
-    """Refuse a rheology file the ``closures`` stage could not use.
+    r"""Refuse a rheology file the ``closures`` stage could not use.
+
+    Parameters
+    ----------
+    path : Path
+        The rheology file (``shearband rheology`` output).
+    nu0 : float
+        The scene's area fraction :math:`\nu_0`.
+    restitution : float
+        The scene's restitution coefficient :math:`e`.
 
     Raises
     ------

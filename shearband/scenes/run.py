@@ -48,6 +48,19 @@ def run_scene(
     The directory is locked for the whole run (:func:`~shearband.scenes.planner.run_lock`):
     a second process that asks for it is refused at once, naming the holder's pid.
     ``say`` receives one line per stage (and the notes about the directory).
+
+    Parameters
+    ----------
+    scene : Scene
+        The validated scene.
+    out : str or Path
+        The run directory.
+    force : bool
+        Accept a directory that holds a run of another scene.
+    progress : bool
+        Show the per-stage progress bars.
+    say : callable
+        Receives one line per stage and the directory notes.
     """
     from .graph import build_stages, targets  # deferred: the stages load the theory, scipy
 
@@ -91,6 +104,13 @@ def field_index(out: Path, results: Mapping[str, StageResult]) -> dict[str, Any]
 
     Each entry names the stage, the file (relative to the run directory) and the quantity
     its info states; ``pde.FileStorage(DIR / path)`` opens it.
+
+    Parameters
+    ----------
+    out : Path
+        The run directory.
+    results : mapping of str to StageResult
+        The finished stages' results.
     """
     from .stages.report import field_entries  # deferred: loads the stages' libraries
     from .storage import UNITS  # deferred: loads py-pde
@@ -109,6 +129,15 @@ def run_scene_variant(scene: str, overrides: Mapping[str, Any], out_dir: str) ->
 
     The default runner of :func:`shearband.sweep.run_sweep`; returns the variant's
     ``report.json`` content (empty if the scene asks for no report).
+
+    Parameters
+    ----------
+    scene : str
+        A packaged scene's name or a scene file.
+    overrides : mapping
+        Dotted keys and their values (``{"dem.seed": 3}``).
+    out_dir : str
+        The variant's run directory.
     """
     sc = load_scene(scene, overrides)
     out = Path(out_dir)

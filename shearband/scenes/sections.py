@@ -166,7 +166,17 @@ def _thawed(value: Any) -> Any:
 
 
 def build_section(name: str, values: Mapping[str, Any], **sub: Any) -> Any:
-    """The dataclass of section ``name`` from its validated values (lists as tuples)."""
+    """The dataclass of section ``name`` from its validated values (lists as tuples).
+
+    Parameters
+    ----------
+    name : str
+        The section's dotted name (``"dem"``, ``"tdgl.explicit"``).
+    values : mapping
+        Its validated values (:func:`~shearband.scenes.values.validate_section`).
+    **sub
+        Its sub-sections, already built, by their last name part.
+    """
     return section_class(name)(**{k: _frozen(v) for k, v in values.items()}, **sub)
 
 

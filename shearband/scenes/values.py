@@ -86,14 +86,36 @@ def _check_value(k: Key, dotted: str, value: Any, path: str | None) -> Any:
 
 
 def unknown(dotted: str, known: tuple[str, ...], path: str | None, what: str) -> SceneError:
-    """The error of an undeclared key or section, with the closest known name."""
+    """The error of an undeclared key or section, with the closest known name.
+
+    Parameters
+    ----------
+    dotted : str
+        The undeclared dotted name.
+    known : tuple of str
+        The names declared there.
+    path : str or None
+        The scene file.
+    what : str
+        ``"key"`` or ``"section"``.
+    """
     close = difflib.get_close_matches(dotted.rsplit(".", 1)[-1], known, n=1)
     hint = f" (did you mean {close[0]!r}?)" if close else ""
     return SceneError(f"unknown {what}{hint}; known: {', '.join(known)}", dotted, path)
 
 
 def validate_section(sec: Section, table: Any, path: str | None) -> dict[str, Any]:
-    """The checked values of one section's table, defaults filled in."""
+    """The checked values of one section's table, defaults filled in.
+
+    Parameters
+    ----------
+    sec : Section
+        The section's schema.
+    table : object
+        Its table as read (a dict, or an error).
+    path : str or None
+        The scene file (named in the errors).
+    """
     if not isinstance(table, dict):
         raise SceneError(f"must be a table, got {_type_name(table)}", sec.name, path)
     sub_tables = tuple(s.name.split(".")[-1] for s in SCHEMA if s.name.startswith(sec.name + "."))
@@ -113,7 +135,15 @@ def validate_section(sec: Section, table: Any, path: str | None) -> dict[str, An
 
 
 def lookup(raw: dict, dotted: str) -> Any:
-    """The table at dotted name ``dotted`` of ``raw`` (None if absent)."""
+    """The table at dotted name ``dotted`` of ``raw`` (None if absent).
+
+    Parameters
+    ----------
+    raw : dict
+        A scene's table as read.
+    dotted : str
+        A dotted name (``"tdgl.explicit"``).
+    """
     table: Any = raw
     for part in dotted.split("."):
         if not isinstance(table, dict) or part not in table:

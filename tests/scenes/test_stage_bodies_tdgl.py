@@ -306,8 +306,17 @@ def test_tdgl_stage_runs_a_theory_record_with_the_lees_edwards_operator(configs,
     cfg = replace(configs["tdgl_theory"], until_tau=0.1, projections=3, initial="noise")
     out = tdgl_stage(cfg, {"theory": result("theory", theory(tmp_path, bad), tmp_path)}, tmp_path)
     assert out.skipped is None and out.note is None
-    coeffs = out.coefficients()
+    coeffs = out.coefficients
     assert coeffs.kelvin == "quadratic" and coeffs.D1.is_zero and coeffs.D2.is_zero
+
+
+def test_stage_outputs_build_their_coefficients_once_and_record_only_the_dict(tmp_path):
+    from shearband.tdgl.coefficients import TDGLCoefficients
+
+    src = theory(tmp_path, dict(RECORD))
+    assert isinstance(src.coefficients, TDGLCoefficients)
+    assert src.coefficients is src.coefficients
+    assert "coefficients" not in src.to_record() and src.to_record()["record"] == src.record
 
 
 def test_tdgl_stage_drops_ill_posed_user_tables_and_says_so(configs, tmp_path):
@@ -324,7 +333,7 @@ def test_tdgl_stage_drops_ill_posed_user_tables_and_says_so(configs, tmp_path):
     cfg = replace(configs["tdgl_theory"], until_tau=0.1, projections=3, initial="noise")
     out = tdgl_stage(cfg, {"theory": result("theory", theory(tmp_path, bad), tmp_path)}, tmp_path)
     assert out.skipped is None and "D1/D2 tables dropped" in out.note
-    assert out.record["D1_table"] == [] and out.coefficients().D1.is_zero
+    assert out.record["D1_table"] == [] and out.coefficients.D1.is_zero
 
 
 def test_reconstruction_stage_gives_eqs_tdgl_nu_to_tdgl_th(configs, tdgl_run, tmp_path):
@@ -363,7 +372,7 @@ def comparison(configs, tdgl_run, tmp_path_factory):
     half = zeta_grid(16, half=True)
     zh = half.axes_coords[0]
     tau, zeta, A = tdgl.projections()
-    coeffs = tdgl.coefficients()
+    coeffs = tdgl.coefficients
     drift = configs["compare"].drift  # the scene's reading of q_zeta(tau)
     import pde
 

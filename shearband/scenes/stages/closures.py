@@ -58,7 +58,19 @@ class ClosuresOutput(StageOutput):
 def closures_stage(
     cfg: ClosuresConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ClosuresOutput:
-    """The three columns at the scene's ``(nu_0, L, e)`` (module docstring)."""
+    r"""The three columns at the scene's ``(nu_0, L, e)`` (module docstring).
+
+    Parameters
+    ----------
+    cfg : ClosuresConfig
+        The scene's :math:`(\nu_0, L, e)` (:math:`L` in :math:`d`) and rheology file.
+    inputs : Inputs
+        None used (the stage reads only its configuration).
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     from ...rheology import coefficients_side_by_side
 
     path = Path(cfg.rheology)

@@ -94,7 +94,19 @@ class CoarseOutput(StageOutput):
 def coarse_stage(
     cfg: CoarseConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CoarseOutput:
-    """Coarse-grain and sample-average the DEM trajectory around each compare time."""
+    r"""Coarse-grain and sample-average the DEM trajectory around each compare time.
+
+    Parameters
+    ----------
+    cfg : CoarseConfig
+        Grid, kernel width (:math:`d`) and compare times (:math:`\tau`).
+    inputs : Inputs
+        ``dem`` (:class:`~shearband.scenes.stages.dem.DemOutput`).
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     from ...coarse.averaging import average_snapshots
 
     trajectory = input_value(inputs, "dem", DemOutput).trajectory

@@ -79,7 +79,15 @@ class CompareOutput(StageOutput):
     model_files: dict[str, dict[str, Path]]
 
     def model_profiles(self, source: str, kind: str = "per_time") -> FieldSeries | None:
-        """The scaled model profiles of one fit (None if that fit was not made)."""
+        """The scaled model profiles of one fit (None if that fit was not made).
+
+        Parameters
+        ----------
+        source : str
+            The TDGL coefficient source (``"theory"``, ``"calibrate"``, ``"explicit"``).
+        kind : {"per_time", "global"}
+            The scaling fit: one amplitude per compare time, or one for all.
+        """
         path = self.model_files.get(source, {}).get(kind)
         return None if path is None else read_fields(path)
 
@@ -91,7 +99,19 @@ class CompareOutput(StageOutput):
 def compare_stage(
     cfg: CompareConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CompareOutput:
-    """Rates, scaling fits and Eq. (err) of every TDGL source against the DEM."""
+    r"""Rates, scaling fits and Eq. (err) of every TDGL source against the DEM.
+
+    Parameters
+    ----------
+    cfg : CompareConfig
+        The sources, fields, times (:math:`\tau`) and scaling of the comparison.
+    inputs : Inputs
+        ``coarse``, ``theory``, ``history`` and ``tdgl_<source>`` of every source.
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     coarse = input_value(inputs, "coarse", CoarseOutput)
     profiles = coarse.profiles()
     fields = [f for f in FIELDS if f in coarse.fields]
@@ -150,7 +170,7 @@ def _models(t: TDGLOutput, theta0: float, cfg: CompareConfig) -> Callable[[str],
     def model(field: str) -> ProfileModel:
         if not cache:
             cache["proj"] = t.projections()
-            cache["coeffs"] = t.coefficients()
+            cache["coeffs"] = t.coefficients
         tau, zeta, abarbar = cache["proj"]
         return ProfileModel(
             tau,

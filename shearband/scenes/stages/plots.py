@@ -113,7 +113,7 @@ def _tdgl_rows(
     snaps = tk.snapshots()
     if snaps is None:
         return None
-    coeffs = tk.coefficients()
+    coeffs = tk.coefficients
     st = np.asarray(snaps.times)
     out: dict[str, list[np.ndarray]] = {f: [] for f in fields}
     for t in taus:
@@ -132,7 +132,20 @@ def _tdgl_rows(
 
 
 def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> PlotsOutput:
-    """Draw the figures listed in ``cfg.figures``."""
+    r"""Draw the figures listed in ``cfg.figures``.
+
+    Parameters
+    ----------
+    cfg : PlotsConfig
+        The figures and what they show (box side in :math:`d`, times in :math:`\tau`).
+    inputs : Inputs
+        ``dem``, ``coarse``, ``history``, ``theory`` and the TDGL and reconstruction stages the
+        figures use.
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     from ... import plots
     from ...compare.paper import PAPER_ERRORS
 
@@ -217,9 +230,18 @@ def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
 
 
 def theta_note(dem_theta: Sequence[np.ndarray], theta0: float) -> str | None:
-    """Why the DEM's theta profile lies far below the report's ``theta_0`` (None without
+    r"""Why the DEM's theta profile lies far below the report's ``theta_0`` (None without
     DEM theta or theory): Eq. (cgtm) is ``<|V|^2>/2``, half the hydrodynamic temperature,
-    and biased low by the narrow coarse-graining kernel (docs/coarse.md)."""
+    and biased low by the narrow coarse-graining kernel (docs/coarse.md).
+
+    Parameters
+    ----------
+    dem_theta : sequence of ndarray
+        The DEM's :math:`\theta` profiles (Eq. (cgtm), :math:`\langle|V|^2\rangle/2`,
+        :math:`U^2/4`).
+    theta0 : float
+        The theory's hydrodynamic :math:`\theta_0` (:math:`\langle|V|^2\rangle`).
+    """
     vals = [np.asarray(v, dtype=float) for v in dem_theta]
     vals = [v[np.isfinite(v)] for v in vals]
     if not vals or not any(v.size for v in vals) or not (theta0 and math.isfinite(theta0)):

@@ -116,9 +116,19 @@ class ReportOutput(StageOutput):
 def report_stage(
     cfg: ReportConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ReportOutput:
-    """Write the scene's report from the results of the other stages."""
-    from ...tdgl.coefficients import coefficients_of_record  # deferred: py-pde loads on use
+    """Write the scene's report from the results of the other stages.
 
+    Parameters
+    ----------
+    cfg : ReportConfig
+        The scene, its system and what the report states beside the results.
+    inputs : Inputs
+        Every stage the report summarises (``compare``, ``theory``, ``dem``, ...).
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     cmp = input_value(inputs, "compare", CompareOutput).comparison
     th = input_value(inputs, "theory", TheoryOutput)
     coeffs: dict[str, Any] = {"theory": th.record}
@@ -156,7 +166,7 @@ def report_stage(
     )
     notes += statements.calibration_notes(cal)
     try:
-        theory_coeffs = coefficients_of_record(th.record)[0] if th.record is not None else None
+        theory_coeffs = th.coefficients if th.record is not None else None
         theory_text = statements.theory_statement(
             theory_coeffs,
             cfg.system.nu0,
@@ -221,6 +231,13 @@ def field_entries(inputs: Inputs, run_dir: Path) -> list[dict[str, Any]]:
 
     ``path`` is relative to the run directory ``run_dir``; ``pde.FileStorage(run_dir / path)``
     opens it.
+
+    Parameters
+    ----------
+    inputs : Inputs
+        The finished results of the report's dependencies.
+    run_dir : Path
+        The run directory.
     """
     from ..storage import read_info
 

@@ -36,7 +36,20 @@ class SpectrumOutput(StageOutput):
 def spectrum_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> SpectrumOutput:
-    """Run the spectroscopy of the scene's box (module docstring)."""
+    """Run the spectroscopy of the scene's box (module docstring).
+
+    Parameters
+    ----------
+    cfg : mapping
+        ``area_fraction``, ``box_length`` (:math:`d`), ``restitution``, ``seed``, ``amplitude``,
+        ``modes`` and ``replicas`` of the spectroscopy.
+    inputs : Inputs
+        None used.
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     from ...compare.spectroscopy import SpectrumSpec, run_spectrum  # deferred: loads the theory
     from ...io import write_json  # deferred: loads h5py
 
@@ -52,7 +65,19 @@ def spectrum_stage(
 def spectrum_plots_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> PlotsOutput:
-    """The dispersion figure of the measured spectrum."""
+    """The dispersion figure of the measured spectrum.
+
+    Parameters
+    ----------
+    cfg : mapping
+        ``modes``: the highest mode drawn.
+    inputs : Inputs
+        ``spectrum``.
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     from ...compare.spectrum import dispersion_plot  # deferred: loads matplotlib
     from ...io import read_json  # deferred: loads h5py
 
@@ -69,7 +94,19 @@ def spectrum_plots_stage(
 def spectrum_report_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ReportOutput:
-    """``report.md`` (dispersion table, agreement, conventions) and ``report.json``."""
+    """``report.md`` (dispersion table, agreement, conventions) and ``report.json``.
+
+    Parameters
+    ----------
+    cfg : mapping
+        ``scene``: the scene's name.
+    inputs : Inputs
+        ``spectrum``.
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     from ...compare.measured_spectrum import summary_lines  # deferred: loads the theory
     from ...compare.spectrum import dispersion_table  # deferred: loads the theory
     from ...io import read_json, write_json, write_text_atomic  # deferred: loads h5py
@@ -93,7 +130,15 @@ def spectrum_report_stage(
 
 
 def spectrum_stages(scene: Any, stage: Any) -> dict[str, Any]:
-    """The stage graph of the ``spectrum`` scene; ``stage`` is graph.py's stage factory."""
+    """The stage graph of the ``spectrum`` scene; ``stage`` is graph.py's stage factory.
+
+    Parameters
+    ----------
+    scene : Scene
+        The ``spectrum`` scene.
+    stage : callable
+        graph.py's factory of mapping-configured stages.
+    """
     box, law = scene.box(), scene.contact_law()
     d = scene.dem
     cfg = dict(

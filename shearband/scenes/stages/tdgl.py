@@ -15,6 +15,7 @@ Eq. (cgtm) convention).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -74,6 +75,13 @@ class TDGLConfig:
     @classmethod
     def from_scene(cls, scene: Scene, source: str) -> TDGLConfig:
         """The run of coefficient source ``source`` of ``tdgl.sources``.
+
+        Parameters
+        ----------
+        scene : Scene
+            The validated scene.
+        source : str
+            One of ``tdgl.sources``.
 
         Raises
         ------
@@ -147,8 +155,15 @@ class TDGLOutput(StageOutput):
     projections_file: Path | None = None
     snapshots_file: Path | None = None
 
+    @functools.cached_property
     def coefficients(self) -> TDGLCoefficients:
-        """The coefficients the run used."""
+        """The coefficients the run used, built once from :attr:`record`.
+
+        Raises
+        ------
+        ValueError
+            If the TDGL did not run for want of a coefficient record.
+        """
         if self.record is None:
             raise ValueError(f"the TDGL did not run: {self.skipped}")
         from ...tdgl.coefficients import coefficients_of_record  # deferred: py-pde loads on use
@@ -174,7 +189,20 @@ class TDGLOutput(StageOutput):
 
 
 def tdgl_stage(cfg: TDGLConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> TDGLOutput:
-    """Run the hybrid TDGL with the coefficients of ``cfg.coefficients_stage``."""
+    r"""Run the hybrid TDGL with the coefficients of ``cfg.coefficients_stage``.
+
+    Parameters
+    ----------
+    cfg : TDGLConfig
+        The equation, grid, start and run (:math:`dt` and times in :math:`\tau`).
+    inputs : Inputs
+        The coefficient stage ``cfg.coefficients_stage``, and ``history`` or ``coarse`` for a
+        DEM start.
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     from ...compare.amplitude import carrier_mode, density_scale, envelope_to_modes
     from ...compare.start import start_amplitude, start_amplitude_from_modes
     from ...tdgl import default_grid
@@ -306,7 +334,15 @@ class ReconstructionConfig:
 
     @classmethod
     def from_scene(cls, scene: Scene, source: str) -> ReconstructionConfig:
-        """The reconstruction of the run of ``source`` (``compare`` conventions)."""
+        """The reconstruction of the run of ``source`` (``compare`` conventions).
+
+        Parameters
+        ----------
+        scene : Scene
+            The validated scene.
+        source : str
+            The TDGL coefficient source whose run is reconstructed.
+        """
         c = scene.compare
         return cls(f"tdgl_{source}", c.wavenumber_drift, c.amplitude_scaling)
 
@@ -333,7 +369,19 @@ class ReconstructionOutput(StageOutput):
 def reconstruction_stage(
     cfg: ReconstructionConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ReconstructionOutput:
-    """Eqs. (tdgl_nu)-(tdgl_th) from the TDGL run's projections."""
+    """Eqs. (tdgl_nu)-(tdgl_th) from the TDGL run's projections.
+
+    Parameters
+    ----------
+    cfg : ReconstructionConfig
+        The TDGL stage and the compare conventions.
+    inputs : Inputs
+        ``theory`` and the TDGL stage ``cfg.tdgl_stage``.
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     import pde
 
     from ...compare.reconstruction import FIELDS, reconstruct_fields
@@ -342,7 +390,7 @@ def reconstruction_stage(
     if t.skipped or t.projections_file is None:
         return ReconstructionOutput(None, skipped=t.skipped or "no TDGL projections")
     tau, zeta, abarbar = t.projections()
-    coeffs = t.coefficients()
+    coeffs = t.coefficients
     theory = input_value(inputs, "theory", TheoryOutput)
     theta0 = theory.theta0
     zgrid = read_fields(t.projections_file).fields[0].grid

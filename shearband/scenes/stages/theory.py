@@ -12,6 +12,7 @@ Each writes a coefficient record (the JSON form that
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,6 +28,7 @@ from .dem import HistoryOutput
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
+    from ...tdgl.coefficients import TDGLCoefficients
     from ..loader import Scene
 
 __all__ = [
@@ -122,6 +124,22 @@ class CoefficientSource(StageOutput):
     skipped: str | None = None
     calibration: dict[str, Any] | None = None
 
+    @functools.cached_property
+    def coefficients(self) -> TDGLCoefficients:
+        """The coefficients of :attr:`record`, built once
+        (:func:`~shearband.tdgl.coefficients.coefficients_of_record`).
+
+        Raises
+        ------
+        ValueError
+            If the source gave no record, or its record is not valid.
+        """
+        if self.record is None:
+            raise ValueError(f"no coefficient record: {self.skipped}")
+        from ...tdgl.coefficients import coefficients_of_record  # deferred: py-pde loads on use
+
+        return coefficients_of_record(self.record)[0]
+
 
 @dataclass(frozen=True)
 class TheoryOutput(CoefficientSource):
@@ -177,11 +195,22 @@ class TheoryOutput(CoefficientSource):
 def theory_stage(
     cfg: TheoryConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> TheoryOutput:
-    """Coefficients, base temperatures and layering spectrum of the stated model.
+    r"""Coefficients, base temperatures and layering spectrum of the stated model.
 
     The record of the scene's dissipation option drives the TDGL; the other option's
     coefficients are computed too (``extras["by_dissipation"]``), so that the report can
     lay the DEM beside both.
+
+    Parameters
+    ----------
+    cfg : TheoryConfig
+        The dissipation option, :math:`\nu_0`, :math:`e` and :math:`\epsilon`.
+    inputs : Inputs
+        None used.
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
     """
     from ...io import atomic_output
     from ...theory.amplitude import compute_coefficients
@@ -223,20 +252,31 @@ def theory_stage(
 def calibrate_stage(
     cfg: CalibrateConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CoefficientSource:
-    """Fit the TDGL coefficients of ``cfg.fit`` that the DEM band-mode history determines.
+    r"""Fit the TDGL coefficients of ``cfg.fit`` that the DEM band-mode history determines.
 
     :func:`shearband.compare.calibration.calibrate_determined` with a Gaussian prior about the
     theory values of relative width ``cfg.prior_width`` and, with replicas, the noise of
     every mode from their scatter.  Undetermined coefficients stay at their theory values; a
     fit that does not converge, or determines nothing, gives no coefficient set (the TDGL of
     this source does not run, and the stage says why).
+
+    Parameters
+    ----------
+    cfg : CalibrateConfig
+        The fitted coefficients, the prior width and the fit window (:math:`\tau`).
+    inputs : Inputs
+        ``theory`` and ``history``.
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
     """
     from ...compare.amplitude import carrier_mode, density_scale
     from ...compare.calibration import Prior, calibrate_determined
-    from ...tdgl.coefficients import coefficients_of_record
     from ...theory.amplitude import classify_regime
 
-    theory = input_value(inputs, "theory", TheoryOutput).record
+    source = input_value(inputs, "theory", TheoryOutput)
+    theory = source.record
     if theory is None:
         raise RuntimeError("the theory stage gave no coefficient record")
     history = input_value(inputs, "history", HistoryOutput).history
@@ -252,7 +292,7 @@ def calibrate_stage(
         centre["gamma_bar"] = None
     fit = [k for k in cfg.fit if centre.get(k) is not None]
     try:
-        coeffs = coefficients_of_record(theory)[0]
+        coeffs = source.coefficients
         mb = carrier_mode(coeffs)
         n_grid = max(16, 2 * (cfg.modes + mb) + 2)
         cal = calibrate_determined(
@@ -298,7 +338,19 @@ def calibrate_stage(
 def explicit_stage(
     cfg: ExplicitConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CoefficientSource:
-    """The scene's own coefficients (``[tdgl.explicit]``) as a record."""
+    """The scene's own coefficients (``[tdgl.explicit]``) as a record.
+
+    Parameters
+    ----------
+    cfg : ExplicitConfig
+        The scene's ``[tdgl.explicit]`` values.
+    inputs : Inputs
+        None used.
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     from ...theory.amplitude import classify_regime, record_eigenvector
 
     ex = cfg.explicit
