@@ -26,10 +26,7 @@ import pytest
 import shearband
 
 #: Subpackages (or single modules, ``"package.module"``) not yet documented: skipped.
-PENDING = [
-    "scenes",
-    "params",
-]
+PENDING: list[str] = []
 
 # optional extras whose absence makes a module unimportable here (the module is then skipped)
 _OPTIONAL = {"mpi4py", "numba_mpi", "lammps", "dask", "distributed", "docutils"}

@@ -90,7 +90,7 @@ def scenes_command(args: argparse.Namespace) -> int:
         s = load_scene(name)
         b = s.box()
         print(
-            f"{name:14s} N = {b.n:5d}  L = {b.L:7.2f}  nu_0 = {b.nu0:.3f}  "
+            f"{name:14s} N = {b.n:5d}  L = {b.box_length:7.2f}  nu_0 = {b.area_fraction:.3f}  "
             f"{s.dem.initial:7s} until tau = {s.until_tau():g}  "
             f"{s.scene.description}"
         )
@@ -125,6 +125,15 @@ def plan_text(stages: Mapping[str, Any], order: list[str], out: Path) -> str:
 
     A stage is "cached" when ``out`` holds its finished result with the same content hash
     (it will be reused), "to run" otherwise.
+
+    Parameters
+    ----------
+    stages : mapping of str to Stage
+        The stage graph (:func:`~shearband.scenes.graph.build_stages`).
+    order : list of str
+        The stages to run, in order (:func:`~shearband.scenes.planner.plan`).
+    out : Path
+        The run directory.
     """
     from .planner import stage_dir, stage_hashes
 

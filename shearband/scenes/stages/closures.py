@@ -45,7 +45,7 @@ class ClosuresConfig:
             return None
         box = scene.box()
         e = scene.contact_law().restitution
-        return cls(str(path), file_digest(path), box.nu0, box.L, e)
+        return cls(str(path), file_digest(path), box.area_fraction, box.box_length, e)
 
 
 @dataclass(frozen=True)
@@ -58,7 +58,19 @@ class ClosuresOutput(StageOutput):
 def closures_stage(
     cfg: ClosuresConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ClosuresOutput:
-    """The three columns at the scene's ``(nu_0, L, e)`` (module docstring)."""
+    r"""The three columns at the scene's ``(nu_0, L, e)`` (module docstring).
+
+    Parameters
+    ----------
+    cfg : ClosuresConfig
+        The scene's :math:`(\nu_0, L, e)` (:math:`L` in :math:`d`) and rheology file.
+    inputs : Inputs
+        None used (the stage reads only its configuration).
+    wd : Path
+        The stage's own directory (its files are written there).
+    ctx : StageContext
+        Progress bars, announcements and worker cap (part of no hash).
+    """
     from ...rheology import coefficients_side_by_side
 
     path = Path(cfg.rheology)
