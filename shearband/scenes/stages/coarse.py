@@ -16,9 +16,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..results import CTX, Inputs, StageContext, StageOutput, input_value
-from ..storage import UNITS, FieldSeries, read_fields, write_fields
-from .dem import DemOutput
+from ..results import CTX, Inputs, StageContext, input_value
+from ..storage import UNITS, write_fields
+from .outputs import CoarseOutput, DemOutput
 
 if TYPE_CHECKING:
     from ..loader import Scene
@@ -42,53 +42,6 @@ class CoarseConfig:
         """``[coarse]`` at the compare times of ``[compare]``."""
         c, co = scene.compare, scene.coarse
         return cls(c.taus, c.samples, co.fields, co.grid, co.width)
-
-
-@dataclass(frozen=True)
-class CoarseOutput(StageOutput):
-    """The coarse stage's files and the times and frames they hold.
-
-    Attributes
-    ----------
-    taus : list of float
-        The compare times.
-    mean_frame_taus : list of float
-        Mean tau of the K frames averaged at each time.
-    fields : list of str
-        Field names.
-    frames : list of int
-        First trajectory frame of each time (the particles of Fig. 1).
-    fields_file, profiles_file, stderr_file : Path
-        The py-pde storage files (module docstring).
-    """
-
-    taus: list[float]
-    mean_frame_taus: list[float]
-    fields: list[str]
-    frames: list[int]
-    fields_file: Path
-    profiles_file: Path
-    stderr_file: Path
-
-    def field_series(self) -> FieldSeries:
-        """The sample-averaged 2D fields."""
-        return read_fields(self.fields_file)
-
-    def profiles(self) -> FieldSeries:
-        """The profiles of Eqs. (barnu)-(baruy) on ``0 < zeta < 1``."""
-        return read_fields(self.profiles_file)
-
-    def profile_errors(self) -> FieldSeries:
-        """The standard errors of :meth:`profiles`."""
-        return read_fields(self.stderr_file)
-
-    def field_files(self) -> dict[str, Path]:
-        """The py-pde storage files of this result."""
-        return {
-            "fields": self.fields_file,
-            "profiles": self.profiles_file,
-            "profiles_stderr": self.stderr_file,
-        }
 
 
 def coarse_stage(

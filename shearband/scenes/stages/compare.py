@@ -27,8 +27,8 @@ from ...compare.reconstruction import FIELDS, ProfileModel
 from ...io import write_json
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
-from .coarse import CoarseOutput
-from .dem import HistoryOutput
+from .history import HistoryOutput
+from .outputs import CoarseOutput
 from .tdgl import TDGLOutput
 from .theory import TheoryOutput
 

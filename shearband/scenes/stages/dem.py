@@ -19,7 +19,6 @@ report puts beside the rate fitted to the band amplitude.
 from __future__ import annotations
 
 import contextlib
-import functools
 import logging
 import math
 import time
@@ -30,10 +29,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ...compare.history import BandHistory, band_history, combine_replicas
+from ...compare.history import band_history, combine_replicas
 from ...modes.series import SERIES_NAME
 from ...rates import PER_TAU
-from ..results import CTX, Inputs, StageContext, StageOutput, input_value
+from ..results import CTX, Inputs, StageContext, input_value
+from .history import HistoryOutput
+from .outputs import HISTORY_MODES, DemOutput, SlowRateOutput
 
 if TYPE_CHECKING:
     from ..loader import Scene
@@ -69,8 +70,6 @@ DEM_THREADS = 1
 LAYERING_MIN_EVERY = 2000
 #: Rows of ``modes/layering`` aimed at over a long run (fewer when the run is short).
 LAYERING_SAMPLES = 2000
-#: Highest density mode kept in the band-mode histories (DEM and TDGL).
-HISTORY_MODES = 8
 #: The layering mode whose slow rate the report measures (theory-free, beside the fitted one).
 SLOW_RATE_MODE = 1
 
@@ -183,31 +182,6 @@ class DemConfig:
             observables=(SERIES_NAME,),
             observables_every=layering_every(until, box.eps, dt),
         )
-
-
-@dataclass(frozen=True)
-class DemOutput(StageOutput):
-    """The DEM runs: their trajectories (H5MD), snapshot-group times and diagnostics.
-
-    Attributes
-    ----------
-    trajectory : Path
-        Replica 0's trajectory (the fields and the figures are made from it).
-    group_taus : list of float
-    diagnostics : dict
-        Replica 0's end-of-run diagnostics (temperature, ...).
-    replicas : list of Path
-        Every replica's trajectory, replica 0 first.
-    """
-
-    trajectory: Path
-    group_taus: list[float]
-    diagnostics: dict[str, float]
-    replicas: list[Path] | None = None
-
-    def trajectories(self) -> list[Path]:
-        """Every replica's trajectory (just ``trajectory`` for one run)."""
-        return list(self.replicas) if self.replicas else [self.trajectory]
 
 
 def _replica_files(wd: Path, replica: int) -> tuple[Path, Path]:
@@ -328,14 +302,6 @@ class SlowRateConfig:
         return cls(SLOW_RATE_MODE, d.initial == "seeded", d.seed_mode, eps)
 
 
-@dataclass(frozen=True)
-class SlowRateOutput(StageOutput):
-    """The measured slow rate of the DEM's layering mode (``report.json``'s
-    ``dem_measured_slow_rate``; :func:`slow_rate_stage`)."""
-
-    measured: dict[str, Any]
-
-
 def slow_rate_stage(
     cfg: SlowRateConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> SlowRateOutput:
@@ -413,29 +379,6 @@ class HistoryConfig:
     def from_scene(cls, scene: Scene) -> HistoryConfig:
         """The scene's seeded mode, modes up to :data:`HISTORY_MODES`."""
         return cls(band_mode=scene.dem.seed_mode, modes=HISTORY_MODES)
-
-
-@dataclass(frozen=True)
-class HistoryOutput(StageOutput):
-    """The DEM's band-mode history (``history.npz``) and the band mode."""
-
-    file: Path
-    band_mode: int
-
-    @functools.cached_property
-    def history(self) -> BandHistory:
-        """The density modes of every snapshot group (read from the file once)."""
-        return BandHistory.load(self.file)
-
-    @property
-    def band(self) -> np.ndarray:
-        """``2 |c_m|`` of the band mode in every snapshot group."""
-        return self.history.band(self.band_mode)
-
-    @property
-    def noise_level(self) -> float:
-        """``sqrt(pi / N)``."""
-        return self.history.noise_level
 
 
 def history_stage(

@@ -21,9 +21,9 @@ import numpy as np
 from ...compare.comparison import Comparison
 from ...compare.paper import paper_case
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value, optional_input
-from .coarse import CoarseOutput
 from .compare import CompareOutput
-from .dem import DemOutput, HistoryOutput
+from .history import HistoryOutput
+from .outputs import CoarseOutput, DemOutput
 from .tdgl import ReconstructionOutput, TDGLOutput
 from .theory import TheoryOutput
 

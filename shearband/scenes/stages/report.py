@@ -18,7 +18,7 @@ from ...compare.report import write_report
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value, optional_input
 from .closures import ClosuresOutput
 from .compare import CompareOutput
-from .dem import DemOutput, SlowRateOutput
+from .outputs import DemOutput, SlowRateOutput
 from .tdgl import TDGLOutput
 from .theory import CoefficientSource, TheoryOutput
 

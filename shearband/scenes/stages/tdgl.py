@@ -25,8 +25,8 @@ import numpy as np
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
 from ..values import SceneError
-from .coarse import CoarseOutput
-from .dem import HISTORY_MODES, HistoryOutput
+from .history import HistoryOutput
+from .outputs import HISTORY_MODES, CoarseOutput
 from .theory import CoefficientSource, TheoryOutput
 
 if TYPE_CHECKING:

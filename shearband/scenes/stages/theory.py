@@ -23,7 +23,7 @@ import numpy as np
 from ...io import write_json
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value
 from ..sections import ExplicitSection
-from .dem import HistoryOutput
+from .history import HistoryOutput
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
