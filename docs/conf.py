@@ -10,7 +10,7 @@ import sys
 sys.path.insert(0, os.path.abspath(".."))
 os.environ.setdefault("MPLBACKEND", "Agg")
 
-import shearband  # noqa: E402
+import shearband
 
 project = "shearband"
 author = "the shearband developers"
@@ -67,7 +67,10 @@ def _generate_pages(app):
     if not text.lstrip().startswith("#"):
         text = "# Scene-file reference\n\n" + text
     path = os.path.join(app.srcdir, "scenes.md")
-    old = open(path).read() if os.path.exists(path) else None
+    old = None
+    if os.path.exists(path):
+        with open(path) as fh:
+            old = fh.read()
     if old != text:  # rewrite only on change, so Sphinx does not rebuild needlessly
         with open(path, "w") as fh:
             fh.write(text)
@@ -116,7 +119,8 @@ def _known_labels(srcdir):
     """The anchors of the labels page's rows."""
     import re
 
-    text = open(os.path.join(srcdir, PAPER_LABELS_PAGE + ".md")).read()
+    with open(os.path.join(srcdir, PAPER_LABELS_PAGE + ".md")) as fh:
+        text = fh.read()
     return set(re.findall(r'<span id="(eq-[a-z0-9-]+)"></span>', text))
 
 

@@ -8,6 +8,6 @@ paper's throughout (mass m, length d, time 2d/U); see :mod:`shearband.units`.
 
 __version__ = "0.2.0"
 
-from .params import ContactLaw, ShearBox  # noqa: E402
+from .params import ContactLaw, ShearBox
 
 __all__ = ["ContactLaw", "ShearBox", "__version__"]

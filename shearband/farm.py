@@ -39,7 +39,7 @@ from .interrupts import Terminated
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["map_tasks", "require_distributed", "resolve_callable", "default_workers", "stop_pool"]
+__all__ = ["default_workers", "map_tasks", "require_distributed", "resolve_callable", "stop_pool"]
 
 
 def resolve_callable(func: str | Callable) -> Callable:
@@ -65,7 +65,8 @@ _ENV_LOCK = threading.RLock()
 @contextlib.contextmanager
 def _safe_path() -> Iterator[None]:
     """``PYTHONSAFEPATH=1`` in this process's environment while workers (and the resource
-    tracker or forkserver of multiprocessing, which start as ``python -c`` too) are started."""
+    tracker or forkserver of multiprocessing, which start as ``python -c`` too) are started.
+    """
     with _ENV_LOCK:
         old = os.environ.get("PYTHONSAFEPATH")
         os.environ["PYTHONSAFEPATH"] = "1"
@@ -106,7 +107,8 @@ _STOPPING = False
 def _worker_sigterm(signum: int, frame: object) -> None:
     """SIGTERM in a pool worker: raise in the task (its clean-up runs and the task fails;
     tasks already queued to this worker then fail at once), or end an idle worker quietly
-    (``SystemExit``: its exit handlers run)."""
+    (``SystemExit``: its exit handlers run).
+    """
     global _STOPPING
     _STOPPING = True
     if _IN_TASK:
@@ -116,7 +118,8 @@ def _worker_sigterm(signum: int, frame: object) -> None:
 
 def _init_worker() -> None:
     """Pool worker start: leave Ctrl-C to the calling process (it stops the farm); SIGTERM
-    as :func:`_worker_sigterm`."""
+    as :func:`_worker_sigterm`.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, _worker_sigterm)
 
@@ -135,7 +138,8 @@ def _call_in_worker(func: str | Callable, args: tuple) -> Any:
 
 def _descendants(pids: Sequence[int]) -> list[int]:
     """Every process below ``pids`` (not ``pids`` themselves), from the parent ids in
-    ``/proc/PID/stat`` (Linux; empty where there is no ``/proc``)."""
+    ``/proc/PID/stat`` (Linux; empty where there is no ``/proc``).
+    """
     children: dict[int, list[int]] = {}
     try:
         entries = [d for d in os.listdir("/proc") if d.isdigit()]

@@ -24,8 +24,8 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 
 __all__ = [
-    "Terminated",
     "SignalLog",
+    "Terminated",
     "exit_status",
     "safe_path_env",
     "sigterm_raises",
@@ -96,7 +96,8 @@ def exit_status(exc: BaseException, log: SignalLog | None = None) -> int:
 
 def safe_path_env(base: Mapping[str, str] | None = None) -> dict[str, str]:
     """``base`` (default ``os.environ``) with ``PYTHONSAFEPATH=1``: a Python >= 3.11 started
-    with it does not put the working directory (or a script's directory) on ``sys.path``."""
+    with it does not put the working directory (or a script's directory) on ``sys.path``.
+    """
     env = dict(os.environ if base is None else base)
     env["PYTHONSAFEPATH"] = "1"
     return env

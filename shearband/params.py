@@ -31,10 +31,8 @@ def check_real(name: str, value: object) -> float:
     value : object
         Value to check.
     """
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, (int, float))
-        and not hasattr(value, "__float__")
+    if isinstance(value, bool) or (
+        not isinstance(value, (int, float)) and not hasattr(value, "__float__")
     ):
         raise TypeError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
     x = float(value)

@@ -26,16 +26,16 @@ import math
 import os
 
 __all__ = [
-    "DEM_BYTES_PER_PARTICLE",
     "DEM_BYTES_BASE",
+    "DEM_BYTES_PER_PARTICLE",
     "FRAME_BYTES_PER_PARTICLE",
     "MAX_PARTICLE_STEPS",
     "MAX_RUNS",
     "MAX_SNAPSHOT_BYTES",
     "MAX_SNAPSHOT_FRAMES",
     "MAX_TDGL_CELLS",
-    "MAX_TDGL_STEPS",
     "MAX_TDGL_CELL_STEPS",
+    "MAX_TDGL_STEPS",
     "PARTICLE_STEPS_PER_CPU_SECOND",
     "TDGL_CELL_STEPS_PER_CPU_SECOND",
     "TDGL_SOLVER_ARRAYS",
@@ -109,7 +109,8 @@ TDGL_SOLVER_ARRAYS: int = 20
 
 class WorkloadError(ValueError):
     """A run would be larger than a limit; the message names the input, the estimate and the
-    limit."""
+    limit.
+    """
 
 
 def format_bytes(n: float) -> str:

@@ -10,7 +10,7 @@ def test_help_exits_cleanly(capsys):
     try:
         main(["--help"])
     except SystemExit as exc:
-        assert exc.code == 0
+        assert exc.code == 0  # noqa: PT017
     out = capsys.readouterr().out
     assert "bench" in out
 
@@ -19,7 +19,8 @@ def test_module_entry_point_runs():
     r = subprocess.run(
         [sys.executable, "-m", "shearband", "--version"], capture_output=True, text=True
     )
-    assert r.returncode == 0 and "shearband" in r.stdout
+    assert r.returncode == 0
+    assert "shearband" in r.stdout
 
 
 def test_every_command_module_registers_its_commands():
@@ -68,7 +69,7 @@ def test_a_command_module_that_fails_to_import_is_an_error(monkeypatch):
     monkeypatch.setattr(
         cli, "COMMAND_MODULES", cli.COMMAND_MODULES + ("shearband.nothing.commands",)
     )
-    with pytest.raises(ModuleNotFoundError, match="shearband.nothing"):
+    with pytest.raises(ModuleNotFoundError, match=r"shearband.nothing"):
         cli.build_parser()
 
 
@@ -88,7 +89,8 @@ def test_version_has_one_source():
 
     assert importlib.metadata.version("shearband") == shearband.__version__
     project = tomllib.loads((Path(__file__).parents[1] / "pyproject.toml").read_text())
-    assert "version" not in project["project"] and "version" in project["project"]["dynamic"]
+    assert "version" not in project["project"]
+    assert "version" in project["project"]["dynamic"]
     attr = project["tool"]["setuptools"]["dynamic"]["version"]["attr"]
     assert attr == "shearband.__version__"
     r = subprocess.run(

@@ -180,7 +180,8 @@ def test_bad_coefficient_files_are_refused_with_one_line(
     (workdir / "c.json").write_text(json.dumps(record))
     argv = ["tdgl", "--coeffs", "c.json", "--grid", "8", "--until", "0.1", "--no-progress"]
     refused([*argv, *extra, "--out", "a.h5"], expect, workdir, capsys, monkeypatch)
-    assert not (workdir / "a.h5").exists() and not (workdir / "pwned").exists()
+    assert not (workdir / "a.h5").exists()
+    assert not (workdir / "pwned").exists()
 
 
 # --------------------------------------------------------------------------------------
@@ -212,18 +213,18 @@ RHEOLOGY_CASES: list[tuple[list[str], str]] = [
     (
         ["rheology", "--restitution", "0.905", "--area-fractions", "0.1:0.5:x", "--out", "r.json"],
         r"--area-fractions must be LO:HI:N",
-    ),  # fmt: skip
+    ),
     ([*_RH, "--out", "r.json", "--fit-degree", "7"], r"--fit-degree 7 is outside the valid"),
     ([*_RH, "--out", "r.json", "--fit-degree", "x"], r"--fit-degree 'x' is not 0-4 or auto"),
     ([*_RH, "--out", "r.json", "--fit-degree", "3"], r"--fit-degree 3 needs at least 4 area"),
     (
         ["rheology", "--restitution", "1.5", "--area-fractions", "0.1", "--out", "r.json"],
         r"restitution = 1.5 is outside the valid range",
-    ),  # fmt: skip
+    ),
     (
         ["rheology", "--restitution", "0.9", "--area-fractions", "0.95", "--out", "r.json"],
         r"area_fraction = 0.95 is outside the valid range",
-    ),  # fmt: skip
+    ),
     ([*_RH, "--out", "r.json", "--n", "8"], r"n = 8 is outside the valid range \[16"),
     ([*_RH, "--out", "r.json", "--seeds", "1,1"], r"seeds = \[1, 1\] must be"),
     ([*_RH, "--out", "r.json", "--measure-strain", "0"], r"--measure-strain 0.0 is outside"),
@@ -231,7 +232,7 @@ RHEOLOGY_CASES: list[tuple[list[str], str]] = [
     (
         [*_RH, "--out", "r.json", "--workdir", "existing.txt"],
         r"--workdir existing.txt exists and is not a directory",
-    ),  # fmt: skip
+    ),
     (["coarse", "fake.h5", "--out", "o.h5", "--fields", "sigma_xy,nu"], r"fake.h5 is not a"),
     (["coeffs", "--closures", "missing.json"], r"rheology file missing.json does not exist"),
     (["coeffs", "--closures", "not_json.json"], r"not_json.json is not valid JSON|not_json"),

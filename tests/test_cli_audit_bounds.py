@@ -211,9 +211,11 @@ def test_spectrum_plan_prints_the_runs_and_their_cost_and_runs_nothing(
     assert main([*_SPEC, "--out", "o.json", "--plan", "--keep-runs", "kept"]) == 0
     out = capsys.readouterr().out
     assert "N = 229 disks, L = 30 d" in out
-    assert "2 steady runs of" in out and "8 seeded runs of" in out
+    assert "2 steady runs of" in out
+    assert "8 seeded runs of" in out
     assert "10 runs, 6.93e+08 particle-steps, about 3.47 s of CPU at 2e+08" in out
-    assert not (workdir / "o.json").exists() and not (workdir / "kept").exists()
+    assert not (workdir / "o.json").exists()
+    assert not (workdir / "kept").exists()
 
 
 def test_spectrum_plan_particle_steps_are_the_runs_steps_times_n(workdir, capsys, monkeypatch):
@@ -239,4 +241,5 @@ def test_rheology_plan_prints_the_cost_and_creates_no_work_directory(workdir, ca
     out = capsys.readouterr().out
     assert "36 runs (12 area fractions x 3 seeds), N = 2048, 8.71e+10 particle-steps" in out
     assert "nothing run" in out
-    assert not (workdir / "rh.json").exists() and not (workdir / "rh.runs").exists()
+    assert not (workdir / "rh.json").exists()
+    assert not (workdir / "rh.runs").exists()

@@ -394,7 +394,7 @@ def test_an_option_typo_shows_the_sub_command_usage_and_the_nearest_option(
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert err.startswith(usage), err
-    assert "unrecognized arguments" in err and hint in err, err
+    assert "unrecognized arguments" in err and hint in err, err  # noqa: PT018
     assert "usage: shearband [-h]" not in err
 
 
@@ -409,7 +409,7 @@ def test_no_space_inside_an_atomic_output_names_the_final_file(tmp_path):
     from shearband.io import NoSpaceError, atomic_output
 
     target = tmp_path / "out.json"
-    with pytest.raises(NoSpaceError, match=r"^no space left writing .*out\.json$"):
+    with pytest.raises(NoSpaceError, match=r"^no space left writing .*out\.json$"):  # noqa: PT012, SIM117
         with atomic_output(target) as tmp:
             tmp.write_text("part")
             _no_space()
@@ -422,7 +422,8 @@ def test_no_space_error_survives_a_trip_to_a_worker_process():
     from shearband.io import NoSpaceError
 
     exc = pickle.loads(pickle.dumps(NoSpaceError("/x/t.h5", "1 MB needed")))
-    assert str(exc) == "no space left writing /x/t.h5 (1 MB needed)" and exc.errno == errno.ENOSPC
+    assert str(exc) == "no space left writing /x/t.h5 (1 MB needed)"
+    assert exc.errno == errno.ENOSPC
 
 
 def _full_disk(monkeypatch, free: int = 1000) -> None:
@@ -522,8 +523,8 @@ def test_dem_on_a_real_full_disk_exits_1_with_one_line(small_disk):
     )  # fmt: skip
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert r.returncode == 1, r.stderr
-    assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
-    assert "no space left writing" in lines[0] and "t.h5" in lines[0], lines[0]
+    assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr  # noqa: PT018
+    assert "no space left writing" in lines[0] and "t.h5" in lines[0], lines[0]  # noqa: PT018
     assert not (small_disk / "t.h5").exists()
 
 

@@ -9,6 +9,7 @@ is alive 10 s later (read from ``/proc``).  Whatever happens, the session is kil
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import signal
@@ -144,10 +145,8 @@ class Command:
     def kill(self) -> None:
         """Kill the whole session (clean-up of the test, whatever happened)."""
         for pid in _session_pids(self.sid):
-            try:
+            with contextlib.suppress(OSError):
                 os.kill(pid, signal.SIGKILL)
-            except OSError:
-                pass
         if self.proc.poll() is None:
             self.proc.kill()
         self.proc.wait()
@@ -216,7 +215,8 @@ def test_ctrl_c_during_a_tdgl_solve_exits_130_and_writes_no_file(tmp_path, comma
     assert c.status_within(20) == 130, c.stderr
     assert "wrote" not in c.stdout
     assert "interrupted" in c.stderr.splitlines()[-1]
-    assert not list(tmp_path.glob("*.h5")) and not list(tmp_path.glob(".*partial*"))
+    assert not list(tmp_path.glob("*.h5"))
+    assert not list(tmp_path.glob(".*partial*"))
     assert c.left_behind() == []
 
 

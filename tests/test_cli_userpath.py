@@ -56,7 +56,8 @@ def test_tdgl_runs_the_theory_files_with_the_equation_their_regime_calls_for(
     out = tmp_path / "a.h5"
     assert main(_tdgl(cpath, out)) == 0, capsys.readouterr().err
     st = pde.FileStorage(out, write_mode="readonly")
-    assert st.info["order"] == 5 and st.info["equation"] == "Eq. (hybrid_GL5_red)"
+    assert st.info["order"] == 5
+    assert st.info["equation"] == "Eq. (hybrid_GL5_red)"
     assert "hybrid_GL5_red" in capsys.readouterr().out
 
 
@@ -67,8 +68,11 @@ def test_the_cubic_on_a_subcritical_file_is_refused_with_command_line_hints(
     assert main(_tdgl(theory_files["0.18"], out, "--order", "3")) == 1
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1
-    assert "no bounded solution" in err and "--order 5" in err and "--allow-unbounded" in err
-    assert "allow_unbounded=True" not in err and "Traceback" not in err
+    assert "no bounded solution" in err
+    assert "--order 5" in err
+    assert "--allow-unbounded" in err
+    assert "allow_unbounded=True" not in err
+    assert "Traceback" not in err
     assert not out.exists()
 
 
@@ -79,8 +83,11 @@ def test_a_neither_record_is_refused_in_one_line_naming_the_flags(tmp_path, caps
     out = tmp_path / "a.h5"
     assert main(_tdgl(cpath, out)) == 1
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "'neither'" in err
-    assert "--order" in err and "--allow-unbounded" in err and "allow_unbounded=True" not in err
+    assert len(err.splitlines()) == 1
+    assert "'neither'" in err
+    assert "--order" in err
+    assert "--allow-unbounded" in err
+    assert "allow_unbounded=True" not in err
     # with the flags it names, it runs
     assert main(_tdgl(cpath, out, "--order", "5", "--allow-unbounded")) == 0
 
@@ -147,8 +154,10 @@ def test_modes_on_snapshots_says_how_to_record_a_uniform_series(tmp_path, capsys
     traj = _snapshot_trajectory(tmp_path / "run.h5", [0.0, 120.0, 280.0, 500.0])
     assert main(["modes", str(traj), "--out", str(tmp_path / "m.json")]) == 1
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "Traceback" not in err
-    assert "not uniformly spaced" in err and "--observables modes/layering" in err
+    assert len(err.splitlines()) == 1
+    assert "Traceback" not in err
+    assert "not uniformly spaced" in err
+    assert "--observables modes/layering" in err
     assert "--samples" in err  # the other way: frames at uniform times
     assert not (tmp_path / "m.json").exists()
 
@@ -208,4 +217,4 @@ def test_the_readme_time_claim_of_the_default_run_says_idle_cores():
     a time claim without the machine's state does not hold for a user on a busy machine."""
     text = " ".join(README.read_text().split())
     claim = re.search(r"about a minute[^;)]*", text).group(0)
-    assert "idle" in claim and "loaded" in claim, claim
+    assert "idle" in claim and "loaded" in claim, claim  # noqa: PT018

@@ -42,7 +42,8 @@ def test_the_fill_changes_only_the_numbers():
     assert qn.fill(text) == "rate $-0.28$<!-- num quick:answer/rate .2f --> per tau"
     ranged = qn.fill("9<!-- num quick:answer/verdicts/enskog/z .0f -->-9<!-- num "
                      "quick:answer/verdicts/paper/z .0f --> errors")  # fmt: skip
-    assert ranged.startswith("3<!--") and "-->-6<!--" in ranged
+    assert ranged.startswith("3<!--")
+    assert "-->-6<!--" in ranged
 
 
 @pytest.mark.parametrize(
@@ -57,7 +58,7 @@ def test_the_fill_changes_only_the_numbers():
     ],
 )
 def test_a_bad_source_is_refused_by_name(spec):
-    with pytest.raises(ValueError, match="source|key|not a finite|format|unknown"):
+    with pytest.raises(ValueError, match=r"source|key|not a finite|format|unknown"):
         qn.render(spec)
 
 
@@ -74,14 +75,15 @@ def _table_records(page: str, heading: str) -> list[list[str]]:
 
 
 @pytest.mark.parametrize(
-    "name, heading", [("nu018", "### nu_0 = 0.1800"), ("nu030", "### nu_0 = 0.3000")]
+    ("name", "heading"), [("nu018", "### nu_0 = 0.1800"), ("nu030", "### nu_0 = 0.3000")]
 )
 def test_the_spectrum_files_hold_the_rates_of_the_spectrum_page_tables(name, heading):
     doc = json.loads((qn.DATA / f"spectrum_e0905_{name}_L60.json").read_text())
     rows = _table_records("spectrum.md", heading)
     assert len(rows) == len(doc["records"])
     for row, rec in zip(rows, doc["records"], strict=True):
-        assert int(row[0]) == rec["mode"] and row[2] == rec["branch"]
+        assert int(row[0]) == rec["mode"]
+        assert row[2] == rec["branch"]
         assert row[3].startswith(rec["method"])
         assert float(row[4].split("±")[0]) == rec["rate_re"]
         assert float(row[6].split(",")[0]) == rec["theory_paper_re"]

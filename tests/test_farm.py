@@ -69,7 +69,7 @@ def test_sigterm_stops_the_farm_and_its_workers_at_once():
 
     timer = threading.Timer(3.0, os.kill, (os.getpid(), signal.SIGTERM))
     t0 = time.monotonic()
-    with pytest.raises(Terminated), sigterm_raises() as log:
+    with pytest.raises(Terminated), sigterm_raises() as log:  # noqa: PT012
         timer.start()
         map_tasks("time:sleep", [(60.0,)] * 4, workers=2, progress=False)
     timer.join()

@@ -46,7 +46,7 @@ def test_an_example_imports_no_private_name(path):
 def test_an_example_has_a_title_and_reads_only_committed_data(path):
     text = path.read_text()
     doc = ast.get_docstring(ast.parse(text))
-    assert doc and re.search(r"\n=+\n", doc), f"{path.name}: no gallery title"
+    assert doc and re.search(r"\n=+\n", doc), f"{path.name}: no gallery title"  # noqa: PT018
     for parts in re.findall(r'read_json\(ROOT((?: / "[^"]+")+)', text):
         rel = Path(*re.findall(r'"([^"]+)"', parts))
         assert (ROOT / rel).exists(), f"{path.name} reads {rel}, which is not committed"

@@ -9,7 +9,8 @@ from shearband.params import MAX_PACKING_FRACTION, ContactLaw, ShearBox
 
 def test_default_contact_law_is_the_papers():
     c = ContactLaw()
-    assert c.k_n == 2000.0 and c.eta_n == 2.0
+    assert c.k_n == 2000.0
+    assert c.eta_n == 2.0
     assert c.restitution == pytest.approx(math.exp(-math.pi / math.sqrt(999.0)), rel=1e-14)
     assert ContactLaw.from_u_units(500.0, 1.0) == c
 
@@ -54,7 +55,8 @@ def test_time_step_must_be_positive_and_below_a_tenth_of_the_contact_time():
 
 def test_box_has_one_name_per_quantity():
     box = ShearBox(8192, box_length=155.0)
-    assert not hasattr(box, "L") and not hasattr(box, "nu0")
+    assert not hasattr(box, "L")
+    assert not hasattr(box, "nu0")
 
 
 def test_box_from_area_fraction_and_length_agree():

@@ -53,13 +53,18 @@ def test_point_gives_every_mode_from_two_seed_sets(measured) -> None:
     assert [r["mode"] for r in doc["records"]] == [1, 2]
     assert [r["method"] for r in doc["records"]] == ["seeded", "fluctuation"]
     for rec in doc["records"]:
-        assert len(rec["set_rates"]) == 2 and len(rec["set_errs"]) == 2
+        assert len(rec["set_rates"]) == 2
+        assert len(rec["set_errs"]) == 2
         assert rec["set_rates"][0] != rec["set_rates"][1]  # independent seeds
-        assert rec["rate_re"] < 0 and rec["rate_re_err"] > 0
+        assert rec["rate_re"] < 0
+        assert rec["rate_re_err"] > 0
         assert math.isfinite(rec["set_difference_sigma"])
-    assert doc["temperature"] > 0 and doc["pressure"] > 0
+    assert doc["temperature"] > 0
+    assert doc["pressure"] > 0
     assert doc["psi6_end_max"] < 0.3
-    assert reports and reports[0]["cpu_seconds"] > 0 and reports[0]["reused"] is False
+    assert reports
+    assert reports[0]["cpu_seconds"] > 0
+    assert reports[0]["reused"] is False
 
 
 def test_finished_point_is_reused_without_running(measured) -> None:
@@ -98,7 +103,7 @@ def test_map_records_put_theory_and_base_state_beside(measured) -> None:
     _, doc, _ = measured
     recs = map_records([doc])
     for r in recs:
-        assert RECORD_KEYS <= set(r)
+        assert set(r) >= RECORD_KEYS
         assert r["theory_enskog_re"] < 0
     assert recs[0]["temperature_enskog"] == pytest.approx(recs[0]["temperature"], rel=0.3)
 
@@ -151,7 +156,8 @@ def test_extension_goes_where_the_largest_box_is_marginal() -> None:
 def test_plan_uses_the_dense_start_and_fluctuations_where_no_layer_fits() -> None:
     dense = plan_point(0.905, 0.55, 60.0)
     assert dense.start == "dense"
-    assert set(dense.methods.values()) == {"fluctuation"} and dense.seeded_time == 0
+    assert set(dense.methods.values()) == {"fluctuation"}
+    assert dense.seeded_time == 0
     assert dense.modes == (1, 2, 3, 4)
     assert plan_point(0.905, 0.30, 120.0).modes == (1, 2)
     p = plan_point(0.905, 0.30, 60.0)
@@ -174,11 +180,13 @@ def test_cli_plan_prints_the_work_and_refuses_bad_input(tmp_path, capsys) -> Non
     base = ["stability-map", "--restitutions", "0.905", "--box-lengths", "60", "--out", out]
     assert main([*base, "--area-fractions", "0.45,0.55", "--plan"]) == 0
     text = capsys.readouterr().out
-    assert "2 points, estimated" in text and "| dense |" in text
+    assert "2 points, estimated" in text
+    assert "| dense |" in text
     assert not Path(out).exists()
     assert main([*base, "--area-fractions", "0.70"]) == 1
     err = capsys.readouterr().err
-    assert "--area-fractions 0.7 is outside the valid range" in err and err.count("\n") == 1
+    assert "--area-fractions 0.7 is outside the valid range" in err
+    assert err.count("\n") == 1
 
 
 def test_figure_has_no_problems_and_150_dpi(tmp_path) -> None:
@@ -219,7 +227,7 @@ def test_docs_tables_and_figure_come_from_the_committed_results(tmp_path) -> Non
     doc = json.loads(files[0].read_text())
     table = mod.records_table(doc["records"])
     assert table.count("\n") == 2 + len(doc["records"])
-    assert all(RECORD_KEYS <= set(r) for r in doc["records"])
+    assert all(set(r) >= RECORD_KEYS for r in doc["records"])
     assert {"d_eff", "d_eff_err", "b4", "b4_err", "chi2_dof"} <= set(doc["fits"][0])
     assert doc["run"]["cpu_seconds_total"] > 0
     theory = {0.905: {"enskog": (np.array([0.3, 0.5]), np.array([0.01, -0.1]))}}

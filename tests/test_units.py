@@ -12,7 +12,8 @@ def test_restitution_is_invariant_under_unit_conversion():
     e_u = math.exp(-math.pi / math.sqrt(2 * 500 / 1.0**2 - 1))
     k = units.spring_from_u_units(500.0)
     eta = units.damping_from_u_units(1.0)
-    assert k == 2000.0 and eta == 2.0
+    assert k == 2000.0
+    assert eta == 2.0
     assert units.restitution_coefficient(k, eta) == pytest.approx(e_u, rel=1e-14)
     assert e_u == pytest.approx(0.905, abs=1e-3)
 

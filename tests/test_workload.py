@@ -107,7 +107,8 @@ def test_check_memory_defaults_to_the_machines_memory():
 
 def test_check_tdgl_run_names_its_inputs_as_told():
     w = wl.check_tdgl_run((64, 64), 10.0, 0.005, runs=2)
-    assert w["steps"] == 2000 and w["cell_steps"] == 2 * 2000 * 4096
+    assert w["steps"] == 2000
+    assert w["cell_steps"] == 2 * 2000 * 4096
     with pytest.raises(wl.WorkloadError, match=r"^--dt = 1e-09 over --until = 10 gives 1e\+10"):
         wl.check_tdgl_run((8, 8), 10.0, 1e-9, dt_name="--dt", until_name="--until")
 

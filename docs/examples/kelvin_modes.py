@@ -151,7 +151,8 @@ def series_of(data: dict, m: int, n: int, window: float, nlag: int) -> tuple:
     for i, lab in zip(idx, label, strict=True):
         r0, off, cnt = data["index"][(m, int(lab))]
         j = off + (i - r0)
-        assert 0 <= i - r0 and i - r0 + nlag < cnt
+        assert i - r0 >= 0
+        assert i - r0 + nlag < cnt
         rows.append(data["b"][j : j + nlag + 1])
     return np.stack(rows), delta
 

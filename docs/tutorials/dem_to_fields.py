@@ -12,12 +12,12 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-from shearband import ContactLaw, ShearBox  # noqa: E402
-from shearband.coarse import average_snapshots  # noqa: E402
-from shearband.dem import Simulation  # noqa: E402
-from shearband.io import open_trajectory  # noqa: E402
+from shearband import ContactLaw, ShearBox
+from shearband.coarse import average_snapshots
+from shearband.dem import Simulation
+from shearband.io import open_trajectory
 
 
 def main(out: Path) -> dict:

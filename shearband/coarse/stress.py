@@ -298,10 +298,7 @@ def _kinetic_scatter(x, y, vx, vy, mass, L, s, U, local, nx, ny, radius, width, 
                 norm_x = sx * hx if grid_norm else cont
                 for a in range(cx):
                     w[a] /= norm_x
-                if local:
-                    wxv = vx[i] + shift
-                else:
-                    wxv = vx[i] - eps * (y[i] - 0.5 * L)
+                wxv = vx[i] + shift if local else vx[i] - eps * (y[i] - 0.5 * L)
                 qc[0] = mass
                 qc[1] = mass * wxv
                 qc[2] = mass * wyv

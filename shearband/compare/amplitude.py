@@ -183,7 +183,6 @@ def modes_to_envelope(
     numpy.ndarray
         Complex envelope on the grid, shape ``(..., n)``.
     """
-
     c = np.asarray(c)
     modes = c.shape[-1] - 1
     j = np.fft.fftfreq(n, 1.0 / n).astype(int)

@@ -265,7 +265,6 @@ def model_modes(
     numpy.ndarray
         Complex, shape ``(len(taus), modes + 1)`` (dimensionless).
     """
-
     a0 = np.asarray(abar0, dtype=complex)
     gamma = coeffs.get("gamma_bar")
     traj = AmplitudeModel(taus, a0.size, h_max=h_max).run(

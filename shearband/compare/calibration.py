@@ -401,7 +401,6 @@ def calibrate_determined(
     Calibration
         The second fit (or the first, see above), with ``undetermined`` and ``screening``.
     """
-
     fixed = {k: theory.get(k) for k in COEFFICIENT_NAMES}
     first = calibrate_amplitude(taus, data_modes, fit=fit, fixed=fixed, prior=prior, **kwargs)
     first.screening = {n: first.interval(n) for n in first.profiles}

@@ -104,7 +104,8 @@ def register(subparsers: Any) -> None:
 # ---------------------------------------------------------------------------------- spectrum
 def spectrum_spec(args: argparse.Namespace) -> Any:
     """The :class:`~shearband.compare.spectroscopy.SpectrumSpec` of ``shearband spectrum``'s
-    options."""
+    options.
+    """
     from .spectroscopy import SpectrumSpec  # deferred: loads the theory
 
     # the options are named after the spec's fields (--box-length: box_length)

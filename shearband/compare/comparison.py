@@ -160,7 +160,6 @@ def tdgl_amplitude_history(
         :func:`~shearband.compare.decay.fit_rate` (rate per :math:`\\tau`; a fitted noiseless
         run has ``rate_stderr`` NaN).
     """
-
     tt, ta = np.asarray(tau), np.asarray(amplitude)
     fit = fit_rate(tt, ta, start_tau=start_tau, end_tau=until)
     out: dict[str, Any] = {"tau": tt.tolist(), "amplitude": ta.tolist(), "stopped": stopped}

@@ -69,7 +69,8 @@ class RateFit:
     def to_dict(self) -> dict[str, Any]:
         """JSON-safe form (NaN becomes null through the package's JSON policy): the keys
         ``rate``, ``stderr``, ``amplitude``, ``tau_from``, ``tau_to``, ``n_points``,
-        ``n_replicas``, ``method``, ``replica_rates``, ``reason``."""
+        ``n_replicas``, ``method``, ``replica_rates``, ``reason``.
+        """
         r = self.rate
         window = r.window if r.window is not None else (math.nan, math.nan)
         return {

@@ -95,6 +95,5 @@ def predicted_correlation(G: np.ndarray, T: np.ndarray, c0: np.ndarray) -> np.nd
     numpy.ndarray
         :math:`C(s)`, shape ``(K, 4, 4)`` (the units of ``c0``).
     """
-
     P = np.einsum("ij,ljk,km->lim", T, G, np.linalg.inv(T))
     return np.einsum("lij,jk->lik", P, c0)

@@ -57,7 +57,6 @@ class Prior:
         ValueError
             If ``relative_width`` is not a finite positive number.
         """
-
         if not relative_width > 0 or not math.isfinite(relative_width):
             raise ValueError(f"relative_width = {relative_width} must be > 0")
         centre = {k: float(v) for k, v in theory.items() if v is not None}

@@ -172,7 +172,8 @@ def agreement(records: list[dict[str, Any]]) -> dict[str, Any] | None:
 
 def summary_lines(doc: Mapping[str, Any]) -> list[str]:
     """The agreement and timing lines printed after the dispersion table of a spectrum's
-    JSON document (:meth:`Spectrum.to_dict`)."""
+    JSON document (:meth:`Spectrum.to_dict`).
+    """
     lines = []
     ag = doc.get("agreement_n1_slow")
     if ag is not None:
@@ -211,7 +212,8 @@ class MeasuredModes:
 
 def check_trajectories(paths: Sequence[Path]) -> None:
     """Refuse a missing trajectory, or one given twice (by name, link or inode): the runs of
-    a spectrum must be independent."""
+    a spectrum must be independent.
+    """
     for p in paths:
         if not p.exists():
             raise FileNotFoundError(2, "No such file or directory", str(p))
@@ -273,7 +275,6 @@ def choose_method(n_paths: int, method: str, name: ParameterName = parameter_nam
     ValueError
         If ``method`` is ``"seeded"`` with fewer than three trajectories.
     """
-
     if method == "auto":
         method = "seeded" if n_paths >= 3 else "fluctuation"
     if method == "seeded" and n_paths < 3:

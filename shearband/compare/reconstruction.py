@@ -169,7 +169,6 @@ def project_amplitude(A: np.ndarray, xi_axis: int = 0) -> np.ndarray:
     numpy.ndarray
         :math:`\\bar{\\bar A}(\\zeta)`, 1-d.
     """
-
     A = np.asarray(A)
     return A.mean(axis=xi_axis) if A.ndim == 2 else A
 

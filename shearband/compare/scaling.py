@@ -373,7 +373,6 @@ def refine_zeta_star(
     ScalingFit
         ``fit`` with per-time ``zeta_star`` and their ``stderr``.
     """
-
     from scipy.optimize import minimize_scalar  # deferred: scipy is heavy, loaded on first use
 
     names = [n for n in data if n in fit.models]

@@ -303,7 +303,6 @@ def run_specs(
     list of RunSpec
         The steady runs, then the seeded replicas.
     """
-
     from ..dem.config import SimulationConfig  # deferred: loads numba
     from ..dem.initial import LayerProfile  # deferred: loads numba
 
@@ -397,7 +396,8 @@ class Spectrum:
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON document of ``shearband spectrum`` (``records``, ``agreement_n1_slow``,
-        ``run``)."""
+        ``run``).
+        """
         return {
             "records": self.records,
             "agreement_n1_slow": self.agreement,

@@ -37,9 +37,9 @@ __all__ = [
     "base_state",
     "longwave_onset",
     "rate_error_target",
+    "theory_d_eff_curves",
     "theory_map_fit",
     "theory_slow_rates",
-    "theory_d_eff_curves",
     "theory_small_k",
 ]
 
@@ -52,7 +52,8 @@ _REF_L = 60.0
 
 def rate_error_target(rate: float) -> float:
     """The map's error target of a rate: ``max(10 % of |rate|, 3e-6)`` (``1/(2d/U)``;
-    :func:`shearband.modes.dispersion_fit.error_criterion`)."""
+    :func:`shearband.modes.dispersion_fit.error_criterion`).
+    """
     return error_criterion(rate)
 
 
@@ -132,7 +133,7 @@ def theory_small_k(
     """
     k = np.linspace(0.002, 0.03, 15)
     s = _s_of_k(area_fraction, restitution, dissipation, k)
-    c2, c1, c0 = np.polyfit(k**2, s / k**2, 2)
+    _c2, c1, c0 = np.polyfit(k**2, s / k**2, 2)
     d_eff, b4 = -float(c0), -float(c1)
     lmin = 2.0 * math.pi / math.sqrt(-d_eff / b4) if d_eff < 0 < b4 else None
     return {"d_eff": d_eff, "b4": b4, "l_min": lmin}
@@ -272,7 +273,6 @@ def theory_d_eff_curves(
         Per restitution and dissipation option, the area fractions and
         :math:`D_\\mathrm{eff}` (:func:`theory_small_k`, in :math:`d^2`).
     """
-
     nus = np.linspace(nu_range[0], nu_range[1], points)
     return {
         float(e): {

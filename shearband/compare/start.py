@@ -74,7 +74,8 @@ def _needs(coefficients: Any) -> None:
 def _frame_modes(frame: Any, eps: float, n_xi: int, modes: int, xi_modes: int) -> np.ndarray:
     """Per-row density modes ``c_m(xi_k)`` (shape (n_xi, modes + 1)) of a frame's particles:
     exact sums ``(1/N) sum_j exp(-i pi (p xi_j + m zeta_j))`` for ``|p| <= xi_modes``,
-    summed back onto the cell centres ``xi_k``."""
+    summed back onto the cell centres ``xi_k``.
+    """
     pos = np.asarray(frame.positions, dtype=float)
     L = 2.0 / eps
     xi = eps * (pos[:, 0] - L / 2)

@@ -30,7 +30,7 @@ def theory_statement(
     nu0: float,
     tdgl_amplitude: Sequence[float] | None = None,
 ) -> str:
-    """Does the theory-derived TDGL grow a band at this ``nu0``?
+    """Whether the theory-derived TDGL grows a band at this ``nu0``: one sentence.
 
     Parameters
     ----------
@@ -145,7 +145,7 @@ def answer(
     seeded: bool,
     scene: str,
 ) -> dict[str, Any]:
-    """The report's first lines: does the band decay (or grow) like the theory?
+    """The report's first lines: whether the band decays (or grows) like the theory.
 
     Parameters
     ----------
@@ -316,7 +316,6 @@ def convention_notes(drift: str, amplitude_scaling: str, error_mean: str) -> lis
     list of str
         One sentence per convention.
     """
-
     return [
         "theta: the DEM's Eq. (cgtm) gives <|V|^2>/2; the TDGL's theta_0 + 2 theta_qc A cos "
         "is the hydrodynamic <|V|^2> and is halved before comparing (docs/theory.md).",

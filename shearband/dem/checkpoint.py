@@ -33,7 +33,7 @@ from ..io import atomic_output, dumps
 from .config import SimulationConfig
 from .plan import RunPlan, RunProgress
 
-__all__ = ["CHECKPOINT_FORMAT", "ARRAYS", "Checkpoint", "CheckpointError", "read_checkpoint"]
+__all__ = ["ARRAYS", "CHECKPOINT_FORMAT", "Checkpoint", "CheckpointError", "read_checkpoint"]
 
 CHECKPOINT_FORMAT = 2
 #: The particle arrays of a checkpoint.
@@ -154,7 +154,7 @@ def _format_2(doc: dict[str, Any], arrays: dict[str, np.ndarray]) -> Checkpoint:
 
 
 def _format_1(doc: dict[str, Any], arrays: dict[str, np.ndarray]) -> Checkpoint:
-    """shearband 0.2: the configuration at the top level; plan and progress in one dict."""
+    """Shearband 0.2: the configuration at the top level; plan and progress in one dict."""
     config = SimulationConfig.from_dict(doc)
     _check_arrays(config, arrays)
     old = doc.get("plan")

@@ -23,13 +23,13 @@ from ..params import ContactLaw, ShearBox
 from .kernels import ParticleArrays, streaming_temperature_of_state
 
 __all__ = [
+    "DEFAULT_OBSERVABLES_EVERY",
     "DEMState",
     "ObservableBase",
     "Temperature",
+    "default_observables",
     "make_observables",
     "registered_observables",
-    "default_observables",
-    "DEFAULT_OBSERVABLES_EVERY",
 ]
 
 
@@ -174,7 +174,8 @@ class ContactState(DEMState, Protocol):
 def stress_sums(sim: ContactState) -> np.ndarray:
     """``sim.stress_sums()``: kinetic ``sum m V V`` (3), contact ``sum r f`` (3, not divided by
     the area), the dissipated power and the contact count of the current state
-    (:func:`shearband.dem.kernels.stress.pressure_sums`; evaluated once per step)."""
+    (:func:`shearband.dem.kernels.stress.pressure_sums`; evaluated once per step).
+    """
     return sim.stress_sums()
 
 

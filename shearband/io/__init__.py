@@ -61,6 +61,7 @@ if TYPE_CHECKING:  # the lazy exports below, for mypy and IDEs ("X as X": a re-e
 _LAZY = {"H5MDReader": "h5md", "H5MDWriter": "h5md", "new_run_id": "h5md"}
 
 __all__ = [
+    "UNIT_SYSTEM",
     "ExclusiveLock",
     "FieldMetadata",
     "FieldSeries",
@@ -74,7 +75,6 @@ __all__ = [
     "TimeSeries",
     "TrajectoryError",
     "TrajectoryReader",
-    "UNIT_SYSTEM",
     "atomic_output",
     "check_free_space",
     "check_output",

@@ -68,7 +68,8 @@ class NoSpaceError(OSError):
 
 def is_no_space(exc: BaseException | None) -> bool:
     """True if ``exc`` (or what caused it) is a full file system: ``ENOSPC``/``EDQUOT``, also
-    as HDF5 reports it inside a message (``errno = 28``)."""
+    as HDF5 reports it inside a message (``errno = 28``).
+    """
     seen = 0
     while exc is not None and seen < 8:
         if isinstance(exc, OSError) and exc.errno in _NO_SPACE_ERRNOS:
@@ -233,7 +234,6 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
     -------
     Path
     """
-    with atomic_output(path) as tmp:
-        with open(tmp, "w", encoding="utf-8") as fh:
-            fh.write(text)
+    with atomic_output(path) as tmp, open(tmp, "w", encoding="utf-8") as fh:
+        fh.write(text)
     return Path(path)

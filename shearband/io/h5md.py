@@ -71,11 +71,11 @@ logger = logging.getLogger(__name__)
 
 __all__ = [
     "FRAME_OBSERVABLES",
-    "H5MDReader",
-    "H5MDWriter",
     "PARAMETER_UNITS",
     "UNITS",
     "UNIT_SYMBOLS",
+    "H5MDReader",
+    "H5MDWriter",
     "new_run_id",
 ]
 
@@ -96,7 +96,8 @@ def new_run_id() -> str:
 def _series(group: h5py.Group, name: str, shape: tuple[int, ...], dtype: Any) -> h5py.Group:
     """Create the empty, growable ``value``/``step``/``time`` datasets of a time series
     (``time`` with its H5MD ``unit``; ``value`` with one where :data:`_VALUE_UNITS` names
-    it)."""
+    it).
+    """
     g = group.create_group(name)
     row = int(np.prod(shape)) * np.dtype(dtype).itemsize if shape else 0
     rows = 256 if not shape else max(1, min(256, (64 * 1024) // max(row, 1)))
@@ -114,7 +115,8 @@ def _series(group: h5py.Group, name: str, shape: tuple[int, ...], dtype: Any) ->
 
 def _attr_value(v: Any) -> Any:
     """A parameter value as an HDF5 attribute (lists of numbers as float arrays, lists of
-    strings as string arrays, None as "none")."""
+    strings as string arrays, None as "none").
+    """
     if isinstance(v, str):
         return v
     if isinstance(v, (list, tuple)):

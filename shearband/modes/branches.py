@@ -93,7 +93,6 @@ def match_eigenvalues(reference: np.ndarray, values: np.ndarray) -> np.ndarray:
     numpy.ndarray
         ``values`` (complex, 1-d) in the order of ``reference``.
     """
-
     ref = np.asarray(reference, dtype=complex).ravel()
     val = np.asarray(values, dtype=complex).ravel()
     tiny = 1e-300 + 1e-12 * float(np.max(np.abs(ref))) if ref.size else 1.0

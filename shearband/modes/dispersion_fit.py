@@ -42,9 +42,9 @@ def error_criterion(rate: float) -> float:
 
 
 __all__ = [
+    "ERROR_FLOOR",
     "BandingBox",
     "Crossing",
-    "ERROR_FLOOR",
     "DispersionFit",
     "banding_box",
     "error_criterion",
@@ -203,9 +203,8 @@ def fit_dispersion(
         return coef, cov, chi2, kk.size - nt
 
     coef, cov, chi2, dof = fit(need)
-    if terms is None and dof > 0 and np.unique(kk).size >= 4:
-        if stats.chi2.sf(chi2, dof) < p_min:
-            coef, cov, chi2, dof = fit(3)
+    if terms is None and dof > 0 and np.unique(kk).size >= 4 and stats.chi2.sf(chi2, dof) < p_min:
+        coef, cov, chi2, dof = fit(3)
     nt = coef.size
     if kk.size > nt and np.unique(kk).size > nt:
         c1, cov1, _ = _wls(_design(kk, nt, constant=True), s, e)

@@ -158,7 +158,6 @@ def run_ensemble(
     list of dict
         One :func:`run_one` result per spec, in the order of ``specs``.
     """
-
     return map_tasks(
         "shearband.modes.ensemble:run_one",
         [(s.to_dict(),) for s in specs],
@@ -226,7 +225,6 @@ def steady_temperature(
     float
         The steady temperature, in :math:`U^2/4`.
     """
-
     from ..dem import Simulation  # deferred: loads numba
 
     sim = Simulation(

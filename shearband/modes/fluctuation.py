@@ -158,7 +158,8 @@ class BranchEstimate:
 
     def to_dict(self) -> dict:
         """Plain values (JSON): ``branch``, ``method``, ``rate_re``, ``rate_re_err``,
-        ``rate_im``, ``rate_im_err``, ``lag``, ``window``, ``flags``."""
+        ``rate_im``, ``rate_im_err``, ``lag``, ``window``, ``flags``.
+        """
         window = self.rate.window
         return {
             "branch": self.name,
@@ -332,7 +333,6 @@ def default_lags(max_lag: int, n: int = 24) -> np.ndarray:
     numpy.ndarray
         Distinct ``int64`` lags in samples, ascending (at most ``n``).
     """
-
     max_lag = max(1, int(max_lag))
     return np.unique(np.rint(np.geomspace(1, max_lag, n)).astype(np.int64))
 
@@ -518,7 +518,7 @@ def fluctuation_spectrum(
     branches: dict[str, BranchEstimate] = {}
     for nm in names_all:
         is_pair = is_oscillatory(nm)
-        start, window, p = _plateau(eig[nm], boot[nm], usable[nm], is_pair)
+        start, window, _p = _plateau(eig[nm], boot[nm], usable[nm], is_pair)
         bflags = [f for f in flags if f in ("short_blocks", "few_blocks")]
         if start is None:
             idx = np.flatnonzero(usable[nm])

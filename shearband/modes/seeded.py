@@ -98,7 +98,6 @@ def matrix_pencil(y: np.ndarray, interval: float, order: int) -> np.ndarray:
     ValueError
         If ``T`` is too short for a pencil of that order.
     """
-
     y = np.asarray(y, dtype=complex)
     if y.ndim == 1:
         y = y[:, None]
@@ -321,7 +320,8 @@ def _starts(
     previous: dict[str, complex] | None,
 ) -> list[np.ndarray]:
     """Starting parameters of ``model``: the previous (smaller) model's rates plus pencil
-    candidates for the new branch, or pencil candidates and time-scale guesses."""
+    candidates for the new branch, or pencil candidates and time-scale guesses.
+    """
     reals = sorted({round(z.real, 12) for z in cands["real"] if z.real < 0}, reverse=True)
     pairs = sorted(cands["pair"], key=lambda z: -z.real)
     opts: dict[str, list[tuple[float, ...]]] = {}

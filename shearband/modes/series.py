@@ -193,7 +193,6 @@ class ModeSeries:
     # -- files ----------------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> Path:
         """Write an ``.npz`` file atomically (:func:`shearband.io.atomic_output`)."""
-
         path = Path(path)
         with atomic_output(path) as tmp, open(tmp, "wb") as fh:
             np.savez_compressed(
@@ -209,7 +208,6 @@ class ModeSeries:
     @classmethod
     def load(cls, path: str | os.PathLike) -> ModeSeries:
         """Read a file written by :meth:`save`."""
-
         with np.load(path, allow_pickle=False) as z:
             return cls(
                 z["time"],
@@ -274,7 +272,6 @@ def read_mode_series(
         If the file holds neither (or not what ``source`` asks for), more modes are asked for
         than recorded, or the samples are not uniformly spaced in time.
     """
-
     if source not in ("auto", "recorded", "frames"):
         raise ValueError(f"source = {source!r} is not one of 'auto', 'recorded', 'frames'")
     with open_trajectory(path) as tr:

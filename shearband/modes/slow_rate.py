@@ -66,7 +66,6 @@ def mode_history(
     parameters : dict
         The trajectory's parameters.
     """
-
     from .series import SERIES_NAME, frame_mode_sums, symmetric_basis  # deferred: loads scipy
 
     with open_trajectory(path) as tr:

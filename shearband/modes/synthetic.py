@@ -77,7 +77,6 @@ def ou_discretisation(
         The covariance :math:`\int_0^h e^{G s} D e^{G^H s}\, ds` of the noise of one step
         (Hermitian, Van Loan's block exponential).
     """
-
     g = np.asarray(generator, dtype=complex)
     d = np.asarray(diffusion, dtype=complex)
     n = g.shape[0]

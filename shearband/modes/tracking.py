@@ -54,7 +54,6 @@ def _match_rows(ref: np.ndarray, vals: np.ndarray) -> np.ndarray:
     force over the permutations of at most 4 values, vectorised over the rows; the same
     optimum :func:`~.branches.match_eigenvalues` finds); non-finite values cost most.
     """
-
     k, m = ref.size, vals.shape[1]
     scale = np.abs(ref) + 1e-300 + 1e-12 * float(np.max(np.abs(ref)))
     cost = np.abs(vals[:, None, :] - ref[None, :, None]) / scale[None, :, None]  # (B, K, m)
@@ -109,7 +108,6 @@ def track_branches(
         Per branch name, the replicates' rates, shape ``(n_boot, n_lags)``.  Both dicts are
         empty when no lag has four finite rates.
     """
-
     nl = taus.size
     n_boot = boot_lam.shape[0]
     first = next((li for li in range(nl) if np.all(np.isfinite(point[li]))), None)

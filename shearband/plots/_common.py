@@ -88,7 +88,8 @@ def _finite(arrays: list[np.ndarray]) -> np.ndarray:
 
 def robust_limits(arrays: list[np.ndarray]) -> tuple[float, float]:
     """The :data:`ROBUST_PERCENTILES` range of the pooled finite values (a shared colour
-    scale a few outlying cells do not stretch); :func:`limits` if that range is empty."""
+    scale a few outlying cells do not stretch); :func:`limits` if that range is empty.
+    """
     v = _finite(arrays)
     if v.size == 0:
         return limits(arrays)
@@ -105,7 +106,8 @@ def robust_symmetric_limits(arrays: list[np.ndarray]) -> tuple[float, float]:
 
 def wrap_text(text: str, width: int) -> list[str]:
     """``text`` in lines of at most ``width`` characters, broken at spaces outside ``$...$``
-    (never inside mathtext; a longer word stays whole)."""
+    (never inside mathtext; a longer word stays whole).
+    """
     words: list[str] = []
     for tok in text.split(" "):
         if words and words[-1].count("$") % 2 == 1:
@@ -198,7 +200,8 @@ def figure_problems(fig: Any) -> list[str]:
 def _display_points(ax: Any) -> np.ndarray:
     """Display coordinates (pixels) of the data an axes shows: the vertices of its curves
     (densified between neighbours), its markers and the ends of its error bars; reference
-    lines spanning the axes (``axhline``, ``axvline``) are not data."""
+    lines spanning the axes (``axhline``, ``axvline``) are not data.
+    """
     pts: list[np.ndarray] = []
     for line in ax.lines:
         if not line.get_visible() or line.get_transform() != ax.transData:

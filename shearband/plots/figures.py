@@ -73,7 +73,8 @@ def _image_rows(
     diverging: bool = False,
 ) -> None:
     """Rows of images of one field (``(axes, images, row label)`` each: the DEM's, the
-    TDGL's) on one shared colour scale with one colour bar spanning them."""
+    TDGL's) on one shared colour scale with one colour bar spanning them.
+    """
     arrays = [[as_array(a) for a in images] for _, images, _ in rows]
     pooled = [a for row in arrays for a in row]
     lo, hi = robust_symmetric_limits(pooled) if diverging else robust_limits(pooled)

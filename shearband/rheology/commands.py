@@ -209,7 +209,8 @@ def run_command(args: argparse.Namespace) -> int:
 
 def _check_size(args: argparse.Namespace, nus: list[float], seeds: list[int]) -> None:
     """Refuse, before the scan is laid out, more than :data:`~shearband.workload.MAX_RUNS`
-    runs or disks past the machine's memory."""
+    runs or disks past the machine's memory.
+    """
     from .. import workload as wl
 
     wl.check_count(

@@ -131,7 +131,8 @@ class ShearPoint:
 
     def config(self) -> SimulationConfig:
         """The DEM run of the point (its random start; the lattice start of a dense point
-        takes the box, contact law and seed from here, :func:`start`)."""
+        takes the box, contact law and seed from here, :func:`start`).
+        """
         return SimulationConfig(self.box(), self.contact(), seed=self.seed, noise=self.noise)
 
     @property

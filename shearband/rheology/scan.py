@@ -210,7 +210,6 @@ def run_scan(
     list of dict
         One run record (:func:`~.runs.run_point`) per point, in the order of ``points``.
     """
-
     work = str(Path(workdir).resolve())
     return map_tasks(
         "shearband.rheology.scan:_task",

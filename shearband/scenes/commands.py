@@ -80,6 +80,7 @@ def _parse_overrides(items: list[str]) -> dict:
 
 
 def scenes_command(args: argparse.Namespace) -> int:
+    """``shearband scenes``: list the packaged scenes or print the scene-file reference."""
     from .loader import load_scene, packaged_scenes
     from .schema import scene_reference
 
@@ -98,6 +99,7 @@ def scenes_command(args: argparse.Namespace) -> int:
 
 
 def run_command(args: argparse.Namespace) -> int:
+    """``shearband run``: plan and run a scene's stages; returns the exit status."""
     from .graph import build_stages, targets
     from .loader import load_scene
     from .planner import plan

@@ -118,7 +118,8 @@ def typed_stage(
 
 def _mapping_stage(ctx: StageContext) -> Callable[..., Stage]:
     """The factory of stages whose configuration is a mapping: ``stage(name, func, deps,
-    **config)`` (the spectrum stages)."""
+    **config)`` (the spectrum stages).
+    """
 
     def stage(
         name: str, func: Callable[..., StageOutput], deps: tuple[str, ...], **cfg: object

@@ -339,12 +339,15 @@ def check_run_dir(run_dir: Path, scene_name: str, *, force: bool = False) -> Non
     run_dir = Path(run_dir)
     check_output(run_dir, directory=True, option="--out")
     manifest = run_dir / "run.json"
-    if run_dir.is_dir() and not manifest.is_file():
-        if any(p.name not in _HOUSEKEEPING for p in run_dir.iterdir()):
-            raise ValueError(
-                f"--out {run_dir} exists, is not empty and is not a shearband run directory "
-                "(no run.json); choose another directory"
-            )
+    if (
+        run_dir.is_dir()
+        and not manifest.is_file()
+        and any(p.name not in _HOUSEKEEPING for p in run_dir.iterdir())
+    ):
+        raise ValueError(
+            f"--out {run_dir} exists, is not empty and is not a shearband run directory "
+            "(no run.json); choose another directory"
+        )
     if manifest.is_file():
         old = read_json(manifest, "run manifest")
         if old.get("scene") != scene_name and not force:

@@ -30,7 +30,8 @@ __all__ = ["default_run_dir", "field_index", "run_scene", "run_scene_variant"]
 def default_run_dir(scene_name: str) -> Path:
     """Default output directory of a scene: ``$SHEARBAND_RUNS/<scene>`` if that variable
     is set, else ``~/shearband-runs/<scene>``: outside the repository, wherever the
-    command is started."""
+    command is started.
+    """
     base = os.environ.get("SHEARBAND_RUNS")
     return (Path(base) if base else Path.home() / "shearband-runs") / scene_name
 

@@ -21,8 +21,8 @@ __all__ = [
     "CompareSection",
     "DemSection",
     "ExplicitSection",
-    "OutputsSection",
     "IdentitySection",
+    "OutputsSection",
     "TDGLSection",
     "TheorySection",
     "section_class",
@@ -96,7 +96,7 @@ class ExplicitSection:
 
     sigma_c: float | None
     q_c: float | None
-    D: float | None  # noqa: N815 - the paper's symbol, the scene key
+    D: float | None
     beta_bar: float | None
     gamma_bar: float | None
     eigenvector: tuple[float, ...] | None

@@ -49,11 +49,10 @@ def _check_scalar(k: Key, dotted: str, value: Any, path: str | None, kind: str) 
     elif kind == "str":
         if not isinstance(value, str):
             raise SceneError(f"must be a string, got {value!r} ({_type_name(value)})", dotted, path)
-    elif kind == "bool":
-        if not isinstance(value, bool):
-            raise SceneError(
-                f"must be true or false, got {value!r} ({_type_name(value)})", dotted, path
-            )
+    elif kind == "bool" and not isinstance(value, bool):
+        raise SceneError(
+            f"must be true or false, got {value!r} ({_type_name(value)})", dotted, path
+        )
     if kind in ("int", "float"):
         bad = (k.low is not None and (value < k.low or (k.low_open and value == k.low))) or (
             k.high is not None and (value > k.high or (k.high_open and value == k.high))

@@ -190,7 +190,7 @@ def run_map(args: argparse.Namespace) -> dict[str, Any]:
                     max_seeded_time=args.max_seeded_time,
                     highest_mode=1,
                     max_replicas=args.max_replicas,
-                )  # fmt: skip
+                )
             )
         if extra:
             docs += measure_points(extra, work, workers=args.workers, dask=args.dask,

@@ -177,7 +177,7 @@ def point_runs(point: MapPoint, workdir: str | Path) -> list[dict[str, Any]]:
                         set=s,
                         start=point.start,
                         profile=None,
-                    )  # fmt: skip
+                    )
                 )
         if point.seeded_time > 0:
             for r in range(point.replicas):
@@ -192,7 +192,7 @@ def point_runs(point: MapPoint, workdir: str | Path) -> list[dict[str, Any]]:
                         start="profile",
                         profile=None,
                         amplitude=point.amplitude,
-                    )  # fmt: skip
+                    )
                 )
     return runs
 

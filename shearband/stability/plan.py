@@ -251,7 +251,7 @@ def plan_map(args: argparse.Namespace, box_lengths: list[float] | None = None) -
                         max_seeded_time=args.max_seeded_time,
                         highest_mode=args.modes,
                         max_replicas=args.max_replicas,
-                    )  # fmt: skip
+                    )
                 )
                 i += 1
     return points

@@ -1,5 +1,6 @@
 """Sweeps: independent scene variants on the task farm (:mod:`shearband.farm`, a local
-process pool or a Dask cluster; :func:`map_tasks` is re-exported here)."""
+process pool or a Dask cluster; :func:`map_tasks` is re-exported here).
+"""
 
 from ..farm import map_tasks
 from .runner import plot_sweep, run_sweep, write_table

@@ -48,7 +48,7 @@ def _run_one(runner: str | Callable, scene: str, variant: Variant, out_dir: str)
     try:
         report = resolve_callable(runner)(scene, variant.overrides, out_dir)
         status, error = "ok", None
-    except Exception as exc:  # noqa: BLE001 - a failed variant must not stop the sweep
+    except Exception as exc:
         report, status, error = {}, "failed", f"{type(exc).__name__}: {exc}"
     return {
         "label": variant.label,

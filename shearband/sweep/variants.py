@@ -181,7 +181,8 @@ def expand_variants(
 
 def _safe(value: Any) -> str:
     """A value as it appears in a label: path separators become ``_`` (a path-valued key
-    such as ``theory.rheology`` must not nest or escape the variant's directory)."""
+    such as ``theory.rheology`` must not nest or escape the variant's directory).
+    """
     return _UNSAFE.sub("_", str(value))
 
 

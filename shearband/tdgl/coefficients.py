@@ -42,8 +42,8 @@ __all__ = [
     "DEFAULT_KELVIN",
     "REGIME_ORDER",
     "TAYLOR_REFUSAL",
-    "TimeCoefficient",
     "TDGLCoefficients",
+    "TimeCoefficient",
     "UnboundedEquationError",
     "default_kelvin",
 ]
@@ -344,7 +344,8 @@ class TDGLCoefficients:
     def effective_regime(self) -> str:
         """The regime: the record's ``regime``, else from the signs of ``beta_bar``,
         ``gamma_bar`` (real parts): ``"supercritical"`` (``beta_bar < 0``),
-        ``"subcritical"`` (``beta_bar > 0``, ``gamma_bar < 0``), else ``"neither"``."""
+        ``"subcritical"`` (``beta_bar > 0``, ``gamma_bar < 0``), else ``"neither"``.
+        """
         if self.regime is not None:
             return self.regime
         b = complex(self.beta_bar).real

@@ -47,7 +47,8 @@ def _weights_kernel(zh, h, e, e2, q, f1, f2, f3):
 @nb.njit(cache=True)
 def _step_weights_kernel(base, sxx, sxz, c1, c2, g1, g2, h, e, e2, q, f1, f2, f3, g, ginv):
     """Weights for the time-dependent operator ``Lbar = base + c1 sxx + c2 sxz`` and the
-    mid-step correction ``G = exp(g1 sxx + g2 sxz)`` in one pass (flat arrays)."""
+    mid-step correction ``G = exp(g1 sxx + g2 sxz)`` in one pass (flat arrays).
+    """
     for i in range(base.size):
         z = h * (base[i] + c1 * sxx[i] + c2 * sxz[i])
         hz = 0.5 * z

@@ -201,7 +201,8 @@ def resample(field: Any, shape: tuple[int, ...]) -> Any:
 
 def _shift_axis(spec: np.ndarray, ax: int, h: float, shift: float) -> np.ndarray:
     """The spectrum (fft order, spacing ``h`` along ``ax``) of the field moved by ``-shift``:
-    samples at ``x + shift``."""
+    samples at ``x + shift``.
+    """
     k = 2 * np.pi * np.fft.fftfreq(spec.shape[ax], d=h)
     phase = np.exp(1j * k * shift)
     out: np.ndarray = spec * phase.reshape([-1 if a == ax else 1 for a in range(spec.ndim)])

@@ -60,7 +60,8 @@ SLOW_AXES: dict[int, list[str]] = {1: ["zeta"], 2: ["xi", "zeta"]}
 
 def label_slow_axes(grid: CartesianGrid) -> CartesianGrid:
     """Name the axes of a slow grid ``xi``, ``zeta`` (py-pde's plots and line/image data
-    use the names; equality, hashing and storage of the grid do not); returns ``grid``."""
+    use the names; equality, hashing and storage of the grid do not); returns ``grid``.
+    """
     names = SLOW_AXES.get(grid.num_axes)
     if names is not None:
         grid.axes = list(names)

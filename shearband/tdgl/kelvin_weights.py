@@ -216,7 +216,8 @@ def _dlam(i, t1, t2, kind, fp, ip, tab_lam, tab_rate, ad_c, ad_r):
 @nb.njit(cache=True)
 def _half_integrals(i, ta, tb, h, x0, kind, fp, ip, tl, tr, ac, ar, gx, gw, res, stack_a, stack_b):
     """Integrals over ``[ta, tb]`` of ``exp(Lambda(s, tb)) g(s)`` for ``g = 1, l1, l2, l3``
-    (``l_j`` of ``x = (s - x0)/h``), adaptive; results added to ``res[0..3]``."""
+    (``l_j`` of ``x = (s - x0)/h``), adaptive; results added to ``res[0..3]``.
+    """
     whole = _dlam(i, ta, tb, kind, fp, ip, tl, tr, ac, ar)
     if whole.real < -STIFF:
         # stiff: the kernel decays within a small fraction of the interval from tb; if
@@ -343,7 +344,8 @@ def _window(ar, br, cr, w, cut):
 
     The real part is monotone between the roots of its derivative; the crossing is found
     by bisection on the first monotone piece that reaches ``-cut`` (to within 1/2 in the
-    exponent, which is all the cut needs)."""
+    exponent, which is all the cut needs).
+    """
     # the roots of ar + 2 br v + 3 cr v^2 in (0, w)
     r1 = w
     r2 = w
@@ -393,7 +395,8 @@ def _poly_half(a, b, c, grow, w, tb, t, h, refine):
     """Integrals over the half step ``[tb - w, tb]`` of ``exp(Lambda(s, tb)) g(s)`` for
     ``g = 1, l1, l2, l3`` (``l_j`` of ``x = (s - t)/h``) with ``Lambda = a v + b v^2 + c v^3``,
     ``v = tb - s``: Gauss-Legendre (6, 12 or 24 nodes, panels of variation <= 36) on the
-    window where the kernel is above ``e^{-WINDOW_CUT}``."""
+    window where the kernel is above ``e^{-WINDOW_CUT}``.
+    """
     lam = -a.real
     if lam * w >= 45.0:
         # stiff and nearly exponential: Gauss-Laguerre in y = lam v, exact for the kernel
@@ -471,7 +474,8 @@ def _poly_weights(t, h, kind, sig, dd, eps, tl, tr, ac, refine, e, e2, e3, q1, q
 
     ``sig, dd`` are real (then every weight is real and only real exponentials are taken)
     or complex.  Labels with a constant rate (``b = c = 0``: ``k = 0`` for kind 0) get the
-    Kassam-Trefethen closed forms of :mod:`.etdrk4`."""
+    Kassam-Trefethen closed forms of :mod:`.etdrk4`.
+    """
     w = 0.5 * h
     ta = t + w
     tb = t + h

@@ -54,10 +54,10 @@ __all__ = [
     "HybridTDGL5",
     "HybridTDGLBase",
     "bounded_order",
-    "equation_class",
     "check_grid",
     "check_state",
     "default_grid",
+    "equation_class",
     "make_fused_rhs",
     "make_operator_rhs",
 ]
@@ -110,7 +110,6 @@ class HybridTDGLBase(PDEBase):
         ``D2 = -2 D tau/eps`` (the sheared-coordinate form of ``D (d_zeta - (tau/eps)
         d_xi)^2``; real ``D`` only).  ``"exact"``: none (no real-space form).
         """
-
         c = self.coefficients
         if self.kelvin != "quadratic":
             return c.D1, c.D2
@@ -528,7 +527,7 @@ def bounded_order(coefficients: TDGLCoefficients, order: int) -> tuple[int | Non
     gamma = None if g is None else complex(g).real
     cubic_ok = beta < 0
     quintic_ok = gamma is not None and gamma < 0
-    if order == 3 and cubic_ok or order == 5 and quintic_ok:
+    if (order == 3 and cubic_ok) or (order == 5 and quintic_ok):
         return order, None
     if order == 3 and quintic_ok:
         return 5, (

@@ -51,8 +51,8 @@ __all__ = [
     "check_solver",
     "collect_solver_warnings",
     "initial_state",
-    "stopped_name",
     "run_tdgl",
+    "stopped_name",
 ]
 
 #: The coordinates of a TDGL state's grid (the metadata of its field file).
@@ -75,7 +75,8 @@ class _Stopped(Exception):
 
 def stopped_name(out: Path) -> Path:
     """A new file name beside ``out`` for the states of a stopped run (``NAME.stopped.h5``,
-    ``NAME.stopped-1.h5``, ...: never an existing file)."""
+    ``NAME.stopped-1.h5``, ...: never an existing file).
+    """
     candidate = out.with_name(f"{out.stem}.stopped{out.suffix}")
     i = 0
     while candidate.exists():

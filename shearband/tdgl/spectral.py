@@ -233,7 +233,8 @@ class ETDRK4Solver(AdaptiveSolverBase):
 
     def _make_single_step_error_estimate(self, state: Any) -> Any:
         """Step doubling: one step of ``dt`` and two of ``dt/2``; the maximal absolute
-        difference is the error (as py-pde's base estimate); the two half steps are kept."""
+        difference is the error (as py-pde's base estimate); the two half steps are kept.
+        """
         core = self._stepper_core(state)
 
         def single_step_error_estimate(

@@ -98,7 +98,7 @@ class BaseState:
         return Closures(self.restitution, self.dissipation)
 
     @property
-    def T0(self) -> float:  # noqa: N802 - the paper's symbol
+    def T0(self) -> float:
         r"""Reduced temperature :math:`T_0 = \theta_0 / \varepsilon^2 = \eta / (2 C \nu_0^2 g)`."""
         c = self.closures
         C = c.cooling_coefficient(self.nu0)

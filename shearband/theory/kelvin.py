@@ -183,7 +183,8 @@ def adiabatic_rate(base: BaseState, kxi: Any, q: Any) -> np.ndarray:
 @nb.njit(cache=True)
 def _expm4(om):
     """``exp(om)`` of a 4x4 complex matrix: scaling and squaring with a degree-16 Taylor
-    polynomial (relative error ~1e-16 after scaling to norm <= 1/2)."""
+    polynomial (relative error ~1e-16 after scaling to norm <= 1/2).
+    """
     nrm = 0.0
     for j in range(4):
         col = 0.0
@@ -229,7 +230,8 @@ def _energy_rate(a, w, m):
 @nb.njit(cache=True)
 def _magnus_run(coef, eps, kxi, q0, a, t0, h, n, w, lam, out_lam, out_rate):
     """``n`` Magnus-4 steps of ``h`` from ``t0`` for every label (in place on ``a``, ``lam``);
-    if ``out_lam`` has ``n + 1`` columns the node values are written to columns 1..n."""
+    if ``out_lam`` has ``n + 1`` columns the node values are written to columns 1..n.
+    """
     g = math.sqrt(3.0) / 6.0
     c12 = math.sqrt(3.0) / 12.0
     store = out_lam.shape[1] == n + 1

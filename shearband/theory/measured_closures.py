@@ -268,7 +268,8 @@ class MeasuredClosures(Closures):
                 raise TypeError(f"{name} must be a RatioFit, got {getattr(self, name)!r}")
 
     def _fits(self) -> tuple[RatioFit, RatioFit, RatioFit]:
-        assert self.pressure_fit is not None and self.viscosity_fit is not None
+        assert self.pressure_fit is not None
+        assert self.viscosity_fit is not None
         assert self.cooling_fit is not None
         return self.pressure_fit, self.viscosity_fit, self.cooling_fit
 
@@ -423,7 +424,6 @@ def measured_closures_from_file(path, degree: int | str = "auto") -> MeasuredClo
         For a missing or unreadable file, or one that is not a rheology file (one line
         naming it).
     """
-
     doc = read_json(path, "rheology file")
     return measured_closures_from_doc(doc, degree, os.fspath(path))
 

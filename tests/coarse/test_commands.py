@@ -23,12 +23,17 @@ def test_coarse_command_writes_one_collection_per_tau(run_file, tmp_path):
     status = main(["coarse", *argv, "--out", str(out), "--grid", "24", "--no-progress"])
     assert status == 0
     st = pde.FileStorage(out, write_mode="readonly")
-    assert len(st) == 2 and list(st.times) == [4.8, 11.2]
-    assert st.info["kernel"]["width"] == 1.0 and st.info["fields"] == ["nu", "theta"]
-    assert st.info["parameters"]["samples"] == 3 and st.info["samples"] == [3, 3]
+    assert len(st) == 2
+    assert list(st.times) == [4.8, 11.2]
+    assert st.info["kernel"]["width"] == 1.0
+    assert st.info["fields"] == ["nu", "theta"]
+    assert st.info["parameters"]["samples"] == 3
+    assert st.info["samples"] == [3, 3]
     meta = read_field_metadata(out)  # the package's one metadata block
-    assert meta.quantities == ("nu", "theta") and meta.units[1] == QUANTITY_UNITS["theta"]
-    assert meta.source == f"shearband coarse {path}" and st.info["units"] == UNIT_SYSTEM
+    assert meta.quantities == ("nu", "theta")
+    assert meta.units[1] == QUANTITY_UNITS["theta"]
+    assert meta.source == f"shearband coarse {path}"
+    assert st.info["units"] == UNIT_SYSTEM
     fc = st[1]
     assert [f.label for f in fc] == ["nu", "theta"]
     want = np.mean(
@@ -60,7 +65,8 @@ def test_coarse_command_profiles_json_matches_paper_profiles(run_file, tmp_path)
     argv = ["coarse", str(path), "--taus", "11.2", "--out", str(out), "--grid", "24"]
     assert main([*argv, "--profiles", str(prof), "--no-progress"]) == 0
     rec = json.loads(prof.read_text())["profiles"][0]
-    assert rec["tau"] == 11.2 and rec["samples"] == 3
+    assert rec["tau"] == 11.2
+    assert rec["samples"] == 3
     snaps = [
         coarse_grain(
             fr["positions"], fr["velocities"], box_length=12.0, offset=fr["offset"], grid=24
@@ -77,10 +83,12 @@ def test_coarse_command_error_leaves_no_output(run_file, tmp_path, capsys):
     path, _ = run_file
     out = tmp_path / "f.h5"
     status = main(["coarse", str(path), "--taus", "3.0", "--out", str(out), "--no-progress"])
-    assert status == 1 and not out.exists()
+    assert status == 1
+    assert not out.exists()
     assert "taus" in capsys.readouterr().err
     status = main(["coarse", str(path), "--fields", "rho", "--out", str(out)])
-    assert status == 1 and not out.exists()
+    assert status == 1
+    assert not out.exists()
     assert "fields" in capsys.readouterr().err
 
 
@@ -90,7 +98,7 @@ def _pos(n=30, L=12.0):
 
 
 @pytest.mark.parametrize(
-    "kwargs,match",
+    ("kwargs", "match"),
     [
         ({"width": -1.0}, "width"),
         ({"width": 0.0}, "width"),
@@ -132,7 +140,7 @@ def test_bad_particle_arrays_raise_naming_the_argument():
 
 
 def test_profiles_from_command_output_are_consistent(run_file, tmp_path):
-    path, frames = run_file
+    _path, frames = run_file
     snaps = [
         coarse_grain(
             fr["positions"], fr["velocities"], box_length=12.0, offset=fr["offset"], grid=24
@@ -140,7 +148,8 @@ def test_profiles_from_command_output_are_consistent(run_file, tmp_path):
         for fr in frames[:3]
     ]
     stats = paper_profiles(snaps)
-    assert stats.n_samples == 3 and stats.mean["nu"].data.shape == (12,)
+    assert stats.n_samples == 3
+    assert stats.mean["nu"].data.shape == (12,)
 
 
 def test_bench_coarse_json_has_the_documented_keys(capsys):
@@ -153,7 +162,9 @@ def test_bench_coarse_json_has_the_documented_keys(capsys):
     assert [r["fields"] for r in recs] == ["nu", "nu,u,w,theta"]
     for r in recs:
         assert {"grid", "fields", "seconds", "reference_seconds"} <= set(r)
-        assert r["grid"] == 32 and r["seconds"] > 0 and r["reference_seconds"] > 0
+        assert r["grid"] == 32
+        assert r["seconds"] > 0
+        assert r["reference_seconds"] > 0
         assert r["reference_extrapolated_from"] == 20
 
 

@@ -42,7 +42,7 @@ def test_continuous_normalisation_integral_error_within_stated_bound():
     pos, _ = _gas(rng, n, L)
     kernel = GaussianKernel(1.0)
     for cells in (16, 40):
-        g, d = coarse_grain_arrays(
+        _g, d = coarse_grain_arrays(
             pos, box_length=L, offset=1.0, fields="nu", grid=cells, normalisation="continuous"
         )
         total = d["nu"].sum() * (L / cells) ** 2
@@ -154,7 +154,8 @@ def test_fields_continuous_across_sheared_boundary(box_length):
         np.testing.assert_allclose(new[name][:, : cells - m], below, rtol=0, atol=1e-10)
         np.testing.assert_allclose(new[name][:, cells - m :], above, rtol=0, atol=1e-10)
     # the straddling blob really crosses the boundary: substantial density on both rows
-    assert old["nu"][:, -1].mean() > 0.1 and old["nu"][:, 0].mean() > 0.1
+    assert old["nu"][:, -1].mean() > 0.1
+    assert old["nu"][:, 0].mean() > 0.1
 
 
 def test_maxwellian_gas_theta_within_three_standard_errors():
@@ -216,7 +217,9 @@ def test_dense_triangular_lattice_gives_nu0():
 
 
 @pytest.mark.parametrize("normalisation", ["grid", "continuous"])
-@pytest.mark.parametrize("box_length,shape", [(12.0, (24, 20)), (9.0, (18, 18)), (21.0, (30, 36))])
+@pytest.mark.parametrize(
+    ("box_length", "shape"), [(12.0, (24, 20)), (9.0, (18, 18)), (21.0, (30, 36))]
+)
 def test_all_fields_equal_bruteforce_reference(normalisation, box_length, shape):
     rng = np.random.default_rng(11)
     L = box_length

@@ -44,7 +44,8 @@ def test_results_of_one_frame_survive_the_next_compute():
 def test_nu_integrates_to_the_disk_area_on_the_grainers_grid():
     f = _frame(3)
     g = CoarseGrainer(GaussianKernel(0.8), grid=(20, 30), fields="nu").compute(f)
-    assert g.grid.shape == (20, 30) and g.fields[0].label == "nu"
+    assert g.grid.shape == (20, 30)
+    assert g.fields[0].label == "nu"
     assert g.fields["nu"].integral == pytest.approx(len(f.positions) * math.pi / 4, rel=1e-12)
 
 

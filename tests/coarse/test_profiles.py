@@ -61,7 +61,8 @@ def test_symmetrisation_is_exact_on_synthetic_input():
         out = symmetrise(f, PARITY[f.label])
         want = even(zh) if PARITY[f.label] == 1 else odd(zh)
         np.testing.assert_allclose(out.data, want, rtol=0, atol=1e-15)
-        assert np.all(out.grid.axes_coords[0] > 0) and np.all(out.grid.axes_coords[0] < 1)
+        assert np.all(out.grid.axes_coords[0] > 0)
+        assert np.all(out.grid.axes_coords[0] < 1)
 
 
 def test_streaming_profile_survives_antisymmetrisation():
@@ -76,7 +77,7 @@ def test_sample_average_mean_and_standard_error():
     rng = np.random.default_rng(3)
     noise = rng.normal(size=(5, 4, 4, 8))
     fcs = [
-        _synthetic(L, 4, 8, lambda k, x, z, i=i: noise[i, "nu u w theta".split().index(k)])
+        _synthetic(L, 4, 8, lambda k, x, z, i=i: noise[i, ["nu", "u", "w", "theta"].index(k)])
         for i in range(5)
     ]
     stats = sample_average(fcs)
@@ -103,7 +104,8 @@ def test_paper_profiles_of_sheared_gas():
     assert stats.mean["nu"].grid.axes_bounds == ((0.0, 1.0),)
     z_nu = (stats.mean["nu"].data - nu0) / stats.stderr["nu"].data
     z_u = (stats.mean["u"].data - zh) / stats.stderr["u"].data
-    assert np.sqrt(np.mean(z_nu**2)) < 3 and np.sqrt(np.mean(z_u**2)) < 3
+    assert np.sqrt(np.mean(z_nu**2)) < 3
+    assert np.sqrt(np.mean(z_u**2)) < 3
     full = paper_profiles(snaps, symmetric=False)
     assert full.mean["nu"].grid.axes_bounds == ((-1.0, 1.0),)
 
@@ -125,4 +127,6 @@ def test_x_average_skips_undefined_cells():
     fc["u"].data[1, 3] = np.nan
     fc["u"].data[:, 5] = np.nan
     prof = x_average(fc)["u"].data
-    assert prof[3] == 1.0 and np.isnan(prof[5]) and np.all(prof[[0, 1, 2, 4, 6, 7]] == 1.0)
+    assert prof[3] == 1.0
+    assert np.isnan(prof[5])
+    assert np.all(prof[[0, 1, 2, 4, 6, 7]] == 1.0)

@@ -59,7 +59,7 @@ def test_a_frame_carries_its_offset_so_it_cannot_be_given_twice(run_file):
 def test_arrays_without_an_offset_are_refused_because_zero_would_be_wrong():
     rng = np.random.default_rng(5)
     pos = rng.uniform(0, 12.0, (30, 2))
-    with pytest.raises(TypeError, match="offset .* is required"):
+    with pytest.raises(TypeError, match=r"offset .* is required"):
         coarse_grain(pos, box_length=12.0, fields="nu", grid=24)
     # the offset changes the fields of particles near the sheared boundary
     pos[0] = [6.0, 0.2]

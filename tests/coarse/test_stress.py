@@ -84,7 +84,8 @@ def test_static_two_disk_contact_gives_r_f_along_the_branch_vector():
     _, dat = coarse_grain_arrays(_frame(pos, vel, L), fields=SIGMA, grid=grid, contact=LAW)
     got = _integral(dat, L, grid)
     np.testing.assert_allclose(got, [want[0, 0], want[0, 1], want[1, 1]], rtol=1e-12)
-    assert dat["sigma_xx"].min() >= 0.0 and dat["sigma_xx"].max() > 0.0
+    assert dat["sigma_xx"].min() >= 0.0
+    assert dat["sigma_xx"].max() > 0.0
     # symmetric about the contact point: the grid is symmetric about c if c sits on a corner
     _, dat = coarse_grain_arrays(
         _frame(pos, vel, L), fields=SIGMA, grid=grid, contact=LAW, normalisation="continuous"
@@ -187,7 +188,7 @@ def test_stress_profiles_are_symmetrised_even_and_average_to_the_global_value(sh
 
 def test_stress_fields_need_the_contact_law(sheared):
     frame, _, _ = sheared
-    with pytest.raises(TypeError, match="contact .* is required for the stress fields"):
+    with pytest.raises(TypeError, match=r"contact .* is required for the stress fields"):
         coarse_grain_arrays(frame, fields="nu,sigma_xy", grid=64)
     with pytest.raises(ValueError, match="kinetic_reference = 'mean' is not one of"):
         coarse_grain_arrays(frame, fields="sigma_xy", grid=64, contact=LAW,
@@ -213,4 +214,5 @@ def test_trajectory_averaging_takes_the_contact_law_from_the_file(tmp_path):
     assert len(rows) == 3
     want = obs.value[rows, 0, 1].mean()
     assert res.fields["sigma_xy"].data.mean() == pytest.approx(want, rel=1e-10)
-    assert res.profiles is not None and "sigma_xy" in [f.label for f in res.profiles.mean]
+    assert res.profiles is not None
+    assert "sigma_xy" in [f.label for f in res.profiles.mean]

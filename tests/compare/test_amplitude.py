@@ -28,7 +28,8 @@ def test_profile_modes_match_particle_convention():
     z = -1 + 2 * np.arange(n) / n
     rho = 1 + 0.3 * np.cos(np.pi * (z + 1))  # a layer 1 + a cos(2 pi y / L)
     c = profile_modes(z, rho, 2)
-    assert c[1] == pytest.approx(-0.15) and abs(c[2]) < 1e-14
+    assert c[1] == pytest.approx(-0.15)
+    assert abs(c[2]) < 1e-14
 
 
 def test_demodulation_inverts_modulation_for_an_analytic_envelope():
@@ -48,6 +49,7 @@ def test_cell_centred_grid_offset_is_handled():
     env = 0.2 * np.exp(1j * np.pi * z)
     c = envelope_to_modes(env, carrier_mode=1, scale=1.0, modes=4, zeta0=-1 + 1 / n)
     # delta rho = 2 Re[0.2 exp(2 i pi zeta)]: only mode 2, coefficient 0.2
-    assert c[2] == pytest.approx(0.2) and abs(c[1]) < 1e-14
+    assert c[2] == pytest.approx(0.2)
+    assert abs(c[1]) < 1e-14
     back = modes_to_envelope(c, carrier_mode=1, scale=1.0, n=n, zeta0=-1 + 1 / n)
     assert np.allclose(back, env, atol=1e-14)

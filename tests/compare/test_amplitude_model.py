@@ -12,7 +12,7 @@ TAUS = np.array([0.0, 0.3, 0.55, 1.0, 1.7, 2.5, 3.0])
 
 
 @pytest.mark.parametrize(
-    "coeffs, tol",
+    ("coeffs", "tol"),
     [
         ({"sigma_c": -0.43, "D": 0.13, "beta_bar": -0.7, "gamma_bar": None}, 1e-6),
         ({"sigma_c": 1.5, "D": 0.06, "beta_bar": -4.0, "gamma_bar": None}, 1e-4),
@@ -50,7 +50,8 @@ def test_a_batch_is_its_members_run_one_by_one():
 
 def test_a_blow_up_leaves_nan_rows_and_spares_the_other_members():
     out = AmplitudeModel(TAUS, N).run(ENV0, [2.0, -0.4], 0.1, [80.0, -1.0])
-    assert np.isnan(out[0, -1]).all() and np.isfinite(out[0, 0]).all()
+    assert np.isnan(out[0, -1]).all()
+    assert np.isfinite(out[0, 0]).all()
     assert np.isfinite(out[1]).all()
 
 

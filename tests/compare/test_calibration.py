@@ -86,7 +86,7 @@ def test_noisy_calibration_gives_uncertainties_covering_the_truth():
         initial={"sigma_c": 0.5, "D": 0.2, "beta_bar": -1.0},
     )
     for k, v in truth.items():
-        assert 0 < cal.stderr[k]
+        assert cal.stderr[k] > 0
         assert abs(cal.values[k] - v) < 5 * cal.stderr[k]
 
 
@@ -140,9 +140,12 @@ def test_a_coefficient_the_data_do_not_see_stays_at_the_theory_value_and_is_flag
         n_grid=16,
         fit_initial=True,
     )
-    assert cal.success and "beta_bar" in cal.undetermined and "sigma_c" in cal.determined
+    assert cal.success
+    assert "beta_bar" in cal.undetermined
+    assert "sigma_c" in cal.determined
     # a uniform envelope (the pure band mode) tells nothing about D: its modulation is noise
-    assert "D" in cal.undetermined and "no modulation above noise" in cal.reasons["D"]
+    assert "D" in cal.undetermined
+    assert "no modulation above noise" in cal.reasons["D"]
     assert cal.values["beta_bar"] == PRIOR_CENTRE["beta_bar"]
     lo, hi = cal.interval("sigma_c")
     assert lo < truth["sigma_c"] < hi
@@ -168,7 +171,8 @@ def test_the_calibration_does_not_depend_on_where_it_starts():
     )
     a = calibrate_amplitude(taus, data, initial={"sigma_c": 0.5, "D": 1.0, "beta_bar": 5.0}, **kw)
     b = calibrate_amplitude(taus, data, **kw)
-    assert a.converged and b.converged
+    assert a.converged
+    assert b.converged
     for k in kw["fit"]:
         assert a.values[k] == pytest.approx(b.values[k], rel=1e-5, abs=1e-9), k
 
@@ -188,7 +192,9 @@ def test_a_fit_stopped_by_its_evaluation_cap_is_not_a_result():
         n_grid=16,
         max_nfev=2,
     )
-    assert not cal.converged and not cal.success and cal.determined == ()
+    assert not cal.converged
+    assert not cal.success
+    assert cal.determined == ()
     assert "did not converge" in cal.message
 
 

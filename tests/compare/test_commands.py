@@ -30,7 +30,8 @@ def spectrum_run(tmp_path_factory):
 def test_spectrum_writes_records_with_the_issue_keys(spectrum_run):
     out = json.loads((spectrum_run / "s.json").read_text())
     recs = out["records"]
-    assert recs and all(KEYS <= set(r) for r in recs)
+    assert recs
+    assert all(set(r) >= KEYS for r in recs)
     assert {r["method"] for r in recs} == {"fluctuation", "seeded"}
     assert 1 in {r["mode"] for r in recs if r["method"] == "fluctuation"}
     assert all(r["rate_im"] >= 0 for r in recs)
@@ -45,11 +46,13 @@ def test_modes_reanalyses_the_kept_trajectories(spectrum_run, capsys):
     assert main(["modes", str(steady[0]), "--out", str(spectrum_run / "m.json"), "--modes", "2",
                  "--discard", "200"]) == 0  # fmt: skip
     recs = json.loads((spectrum_run / "m.json").read_text())["records"]
-    assert {r["method"] for r in recs} == {"fluctuation"} and "| n |" in capsys.readouterr().out
+    assert {r["method"] for r in recs} == {"fluctuation"}
+    assert "| n |" in capsys.readouterr().out
     seeded = sorted(runs.glob("seeded*.h5"))
     assert main(["modes", *map(str, seeded), "--out", str(spectrum_run / "k.json")]) == 0
     recs = json.loads((spectrum_run / "k.json").read_text())["records"]
-    assert {r["method"] for r in recs} == {"seeded"} and recs[0]["branch"] == "slow"
+    assert {r["method"] for r in recs} == {"seeded"}
+    assert recs[0]["branch"] == "slow"
 
 
 def test_measured_slow_rate_of_replicas_and_of_one_run(spectrum_run):
@@ -59,9 +62,14 @@ def test_measured_slow_rate_of_replicas_and_of_one_run(spectrum_run):
     seeded = sorted((spectrum_run / "runs").glob("seeded*.h5"))
     many = measured_slow_rate(seeded, t_min=20.0)
     one = measured_slow_rate(seeded[0], t_min=20.0)
-    assert many.estimator == "seeded" and one.estimator == "single run"
-    assert many.unit == PER_T and many.n_replicas == len(seeded) and one.n_replicas == 1
-    assert math.isfinite(many.value) and many.err > 0 and one.err > 0  # tiny box: noise
+    assert many.estimator == "seeded"
+    assert one.estimator == "single run"
+    assert many.unit == PER_T
+    assert many.n_replicas == len(seeded)
+    assert one.n_replicas == 1
+    assert math.isfinite(many.value)
+    assert many.err > 0
+    assert one.err > 0
     per_tau = many.in_unit(PER_TAU, 2 / 16)
     assert per_tau.value == pytest.approx(many.value / (2 / 16) ** 2)
     assert per_tau.window == pytest.approx((many.window[0] * (2 / 16) ** 2, many.window[1] / 64))

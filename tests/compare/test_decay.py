@@ -18,9 +18,12 @@ def replicas(r, rate=-0.3, a0=0.2, noise=0.02, seed=0):
 def test_the_rate_of_an_exact_exponential_is_exact():
     t = np.linspace(0.5, 6, 12)
     f = fit_rate(t, 0.3 * np.exp(-0.25 * (t - 0.5)), start_tau=0.5)
-    assert f.rate.value == pytest.approx(-0.25, rel=1e-9) and f.amplitude == pytest.approx(0.3)
-    assert f.rate.n_replicas == 1 and f.rate.estimator == "fit covariance"
-    assert f.rate.unit == PER_TAU and f.rate.window == (0.5, 6.0)
+    assert f.rate.value == pytest.approx(-0.25, rel=1e-9)
+    assert f.amplitude == pytest.approx(0.3)
+    assert f.rate.n_replicas == 1
+    assert f.rate.estimator == "fit covariance"
+    assert f.rate.unit == PER_TAU
+    assert f.rate.window == (0.5, 6.0)
 
 
 def test_replica_errors_cover_the_truth_at_the_stated_rate():
@@ -31,7 +34,8 @@ def test_replica_errors_cover_the_truth_at_the_stated_rate():
     for seed in range(200):
         t, y = replicas(4, seed=seed)
         f = fit_rate(t, y, start_tau=0.0)
-        assert f.rate.estimator == "replica scatter" and f.rate.n_replicas == 4
+        assert f.rate.estimator == "replica scatter"
+        assert f.rate.n_replicas == 4
         pulls.append((f.rate.value + 0.3) / f.rate.err)
         rates.append(f.rate.value)
     assert abs(np.mean(rates) + 0.3) < 0.01
@@ -44,13 +48,16 @@ def test_no_band_above_noise_is_not_fitted_and_says_so():
     t = np.linspace(0, 6, 25)
     y = 0.01 * np.random.default_rng(1).standard_normal((4, t.size))
     f = fit_rate(t, y, noise=0.05)
-    assert not f.fitted and f.reason == "not fitted: no band above noise"
-    assert math.isnan(f.rate.value) and f.relative_error == math.inf
+    assert not f.fitted
+    assert f.reason == "not fitted: no band above noise"
+    assert math.isnan(f.rate.value)
+    assert f.relative_error == math.inf
 
 
 def test_too_few_points_are_not_fitted():
     f = fit_rate([0.0, 1.0, 2.0, 3.0], [1.0, 0.5, 0.25, 0.125], start_tau=2.5)
-    assert not f.fitted and "1 points" in f.reason
+    assert not f.fitted
+    assert "1 points" in f.reason
 
 
 def test_the_fit_writes_its_old_keys():
@@ -60,4 +67,6 @@ def test_the_fit_writes_its_old_keys():
         "rate", "stderr", "amplitude", "tau_from", "tau_to", "n_points", "n_replicas",
         "method", "replica_rates", "reason",
     ]  # fmt: skip
-    assert d["tau_from"] == 0.5 and d["n_points"] == 12 and d["method"] == "fit covariance"
+    assert d["tau_from"] == 0.5
+    assert d["n_points"] == 12
+    assert d["method"] == "fit covariance"

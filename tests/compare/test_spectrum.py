@@ -22,7 +22,7 @@ E = ContactLaw().restitution
 
 
 @pytest.mark.parametrize(
-    "nu, diss, slow, acoustic, fourth",
+    ("nu", "diss", "slow", "acoustic", "fourth"),
     [
         (0.18, "paper", -1.35e-3, -6.0e-3 + 3.68e-2j, -1.08e-2),
         (0.18, "enskog", -7.2e-4, -5.5e-3 + 2.51e-2j, -1.16e-2),
@@ -61,12 +61,14 @@ def test_records_carry_the_issue_keys_and_the_matched_theory_branch():
         "area_fraction", "box_length", "restitution", "branch",
     }  # fmt: skip
     assert keys <= set(recs[0])
-    r2 = [r for r in recs if r["mode"] == 2][0]
+    r2 = next(r for r in recs if r["mode"] == 2)
     assert r2["k"] == pytest.approx(2 * math.pi * 2 / 60)
     th = theory_branches(0.3, E, 60.0, 2, "enskog")["acoustic"]
-    assert r2["theory_enskog_re"] == pytest.approx(th.real) and r2["rate_im"] >= 0
+    assert r2["theory_enskog_re"] == pytest.approx(th.real)
+    assert r2["rate_im"] >= 0
     table = dispersion_table(recs)
-    assert table.count("\n") == 2 + len(recs) and "acoustic" in table
+    assert table.count("\n") == 2 + len(recs)
+    assert "acoustic" in table
 
 
 def test_eigenvector_profile_has_the_requested_density_and_the_eigenvector_ratios():
@@ -95,12 +97,13 @@ def _mode_one_growth(nu, restitution, box_length, dissipation):
     return float(np.max(np.linalg.eigvals(layering_matrix(base, math.pi)).real))
 
 
-@pytest.mark.parametrize("restitution, dissipation", [(E, "enskog"), (0.7, "paper")])
+@pytest.mark.parametrize(("restitution", "dissipation"), [(E, "enskog"), (0.7, "paper")])
 def test_finite_box_onset_is_where_mode_one_first_turns_unstable(restitution, dissipation):
     """Derived check: mode 1 is stable on a fine grid below the onset and unstable just above
     it, and its leading rate vanishes there (to brentq's xtol = 1e-6 times the slope)."""
     on = finite_box_onset(restitution, 60.0, dissipation)
-    assert on is not None and 0.02 < on < 0.68
+    assert on is not None
+    assert 0.02 < on < 0.68
     below = np.linspace(0.02, on - 1e-4, 200)
     assert max(_mode_one_growth(v, restitution, 60.0, dissipation) for v in below) < 0
     assert _mode_one_growth(on + 1e-4, restitution, 60.0, dissipation) > 0
@@ -131,11 +134,13 @@ def test_amplitude_prediction_reduces_to_the_linear_rate_at_small_amplitude():
     assert small["fitted_rate"] == pytest.approx(small["linear_rate"], rel=1e-6)
     big = amplitude_prediction(0.3, E, 60.0, "enskog", 0.09, t)
     # beta_t < 0 here: a large layer decays faster
-    assert big["beta_t"] < 0 and big["shift"] < 0
+    assert big["beta_t"] < 0
+    assert big["shift"] < 0
 
 
 def test_theory_curves_hold_every_branch_on_the_grid():
     cur = theory_curves(0.3, E, 60.0, 0.5, points=20)
     assert set(cur) == {"paper", "enskog"}
     k, lam = cur["enskog"]["slow"]
-    assert k.shape == lam.shape == (20,) and np.all(lam.real < 0)
+    assert k.shape == lam.shape == (20,)
+    assert np.all(lam.real < 0)

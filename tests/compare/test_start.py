@@ -53,7 +53,8 @@ def test_start_amplitude_of_a_particle_layer_is_its_amplitude_with_the_eigenvect
     a, phi = 0.2, 0.7
     frame = layer_frame(a, phi)
     A = start_amplitude(frame, coefficients(), shape=(16, 32), xi_modes=0)
-    assert A.grid == default_grid((16, 32)) and A.grid.axes == ["xi", "zeta"]
+    assert A.grid == default_grid((16, 32))
+    assert A.grid.axes == ["xi", "zeta"]
     np.testing.assert_allclose(A.data, expected(a, phi), rtol=1e-6)
     # every streamwise mode the grid resolves: the layer has none, so the same start
     full = start_amplitude(frame, coefficients(), shape=(16, 32))
@@ -90,7 +91,8 @@ def test_start_amplitude_from_modes_puts_the_layer_amplitude_on_every_row():
     modes = np.zeros(5, complex)
     modes[0], modes[1] = 1.0, 0.5 * a * np.exp(1j * phi)
     A = start_amplitude_from_modes(modes, coefficients(), shape=(16, 32))
-    assert A.grid == default_grid((16, 32)) and A.label == "A"
+    assert A.grid == default_grid((16, 32))
+    assert A.label == "A"
     np.testing.assert_allclose(A.data, expected(a, phi), rtol=1e-12)
     frame = start_amplitude(layer_frame(a, phi), coefficients(), shape=(16, 32), xi_modes=0)
     np.testing.assert_allclose(A.data, frame.data, rtol=1e-6)
@@ -133,11 +135,11 @@ def test_start_amplitude_refuses_what_it_cannot_demodulate():
         start_amplitude(frame, bare)
     with pytest.raises(ValueError, match="xi_modes"):
         start_amplitude(frame, coefficients(), shape=(8, 8), xi_modes=4)
-    with pytest.raises(TypeError, match="Frame or a pde.ScalarField"):
+    with pytest.raises(TypeError, match=r"Frame or a pde.ScalarField"):
         start_amplitude(np.zeros((8, 8)), coefficients())
 
 
-@pytest.mark.parametrize("n_old, n_new", [(64, 32), (12, 40), (33, 16)])
+@pytest.mark.parametrize(("n_old", "n_new"), [(64, 32), (12, 40), (33, 16)])
 def test_resampling_gives_the_values_at_the_new_cell_centres(n_old, n_new):
     """A band-limited field resampled between cell-centred grids of different spacing."""
     from shearband.tdgl import resample
@@ -154,8 +156,10 @@ def test_resampling_gives_the_values_at_the_new_cell_centres(n_old, n_new):
 
 
 def test_the_slow_grids_name_their_axes_xi_and_zeta():
-    assert default_grid((8, 8)).axes == ["xi", "zeta"] and default_grid(8).axes == ["zeta"]
+    assert default_grid((8, 8)).axes == ["xi", "zeta"]
+    assert default_grid(8).axes == ["zeta"]
     dem = pde.CartesianGrid([(0, L), (0, L)], [8, 8], periodic=True)
     slow = to_slow_grid(pde.ScalarField(dem, 1.0), EPS)
-    assert slow.grid.axes == ["xi", "zeta"] and slow.grid == default_grid((8, 8))
+    assert slow.grid.axes == ["xi", "zeta"]
+    assert slow.grid == default_grid((8, 8))
     assert dem.axes == ["x", "y"]  # the DEM grid keeps py-pde's names

@@ -23,7 +23,7 @@ def test_overlap_blow_up_raises_and_keeps_last_checkpoint(tmp_path):
     e = np.array([sim.x[j] - sim.x[0], sim.y[j] - sim.y[0]]) / d[j]
     sim.vx[0], sim.vy[0] = 60 * e
     sim.state_changed()
-    with pytest.raises(DEMBlowUpError, match="overlap of .* exceeds the bound"):
+    with pytest.raises(DEMBlowUpError, match=r"overlap of .* exceeds the bound"):
         sim.advance(200)
     assert ckpt.read_bytes() == good
     restored = Simulation.load_checkpoint(ckpt)

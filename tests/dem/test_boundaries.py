@@ -38,7 +38,8 @@ def test_disk_crossing_boundary_gets_offset_shift_and_velocity_jump(direction):
     vx, vy = sim.velocities_now()
     assert vx[0] == pytest.approx(vx0 - 2.0 * direction, abs=1e-14)
     assert vy[0] == pytest.approx(vy0, abs=1e-14)
-    assert 0 <= sim.x[0] < L and 0 <= sim.y[0] < L
+    assert 0 <= sim.x[0] < L
+    assert 0 <= sim.y[0] < L
 
 
 def test_collision_across_sheared_boundary_conserves_momentum_and_restitution():
@@ -69,7 +70,8 @@ def test_collision_across_sheared_boundary_conserves_momentum_and_restitution():
         return ((vx[1] + 2.0 - vx[0]) * dx + (vy[1] - vy[0]) * dy) / r, r
 
     vn0, r0 = unfolded_normal_velocity()
-    assert r0 > 1.0 and vn0 < 0
+    assert r0 > 1.0
+    assert vn0 < 0
     p0 = np.array(sim.velocities_now()).sum(axis=1)
     touched = False
     for _ in range(400):
@@ -78,7 +80,8 @@ def test_collision_across_sheared_boundary_conserves_momentum_and_restitution():
     assert touched
     vn1, r1 = unfolded_normal_velocity()
     assert r1 > 1.0  # separated again, no disk crossed the boundary
-    assert sim.y[0] > L / 2 and sim.y[1] < L / 2
+    assert sim.y[0] > L / 2
+    assert sim.y[1] < L / 2
     p1 = np.array(sim.velocities_now()).sum(axis=1)
     # pair momentum in the streaming frame: V = v - u(y); without crossings the sum of the
     # lab velocities differs from it by the constant image shift, so it must be conserved

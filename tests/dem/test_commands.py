@@ -17,18 +17,23 @@ def test_dem_command_writes_trajectory_and_resumes(tmp_path, capsys):
     args += ["--out", str(out), "--checkpoint", str(ckpt), "--no-progress", "--seed", "3"]
     assert main([*args, "--json"]) == 0
     diag = json.loads(capsys.readouterr().out)
-    assert abs(diag["tau"] - 0.05) < 1e-5 and abs(diag["time"] - 5.0) < 1e-2
+    assert abs(diag["tau"] - 0.05) < 1e-5
+    assert abs(diag["time"] - 5.0) < 1e-2
     with open_trajectory(out) as tr:
-        assert len(tr) == 4 and list(tr.sample_groups) == [0, 0, 1, 1]
-        assert tr.parameters["n"] == 64 and tr.parameters["seed"] == 3
+        assert len(tr) == 4
+        assert list(tr.sample_groups) == [0, 0, 1, 1]
+        assert tr.parameters["n"] == 64
+        assert tr.parameters["seed"] == 3
     # resuming a finished run does nothing and reports the same state
     assert main(["dem", "--resume", str(ckpt), "--no-progress", "--json"]) == 0
     again = json.loads(capsys.readouterr().out)
-    assert again["step"] == diag["step"] and again["temperature"] == diag["temperature"]
+    assert again["step"] == diag["step"]
+    assert again["temperature"] == diag["temperature"]
     # the default output is a readable summary naming the files
     assert main(["dem", "--resume", str(ckpt), "--no-progress"]) == 0
     text = capsys.readouterr().out
-    assert "reached step 2012" in text and f"trajectory {out}: 4 frame(s)" in text
+    assert "reached step 2012" in text
+    assert f"trajectory {out}: 4 frame(s)" in text
     assert f"checkpoint {ckpt}" in text
 
 
@@ -38,7 +43,8 @@ def test_dem_command_without_snapshots_writes_the_final_frame(tmp_path, capsys):
     assert main([*args, "--out", str(out), "--observables-every", "100"]) == 0
     assert "trajectory" in capsys.readouterr().out
     with open_trajectory(out) as tr:
-        assert len(tr) == 1 and tr.steps[0] == int(round(1.0 / tr.parameters["dt"]))
+        assert len(tr) == 1
+        assert tr.steps[0] == int(round(1.0 / tr.parameters["dt"]))
         t = tr.observable("temperature")
         assert list(t.step) == list(range(0, tr.steps[0] + 1, 100))
         assert np.all(t.value > 0)

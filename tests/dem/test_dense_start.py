@@ -59,7 +59,8 @@ def test_melted_start_has_no_overlap_and_the_exact_area_fraction() -> None:
     pos, vel = dense_state(n, L, 5)
     assert pos.shape == vel.shape == (n, 2)
     assert _min_distance(pos, L) >= 1.0  # hard disks: no overlap at all
-    assert pos.min() >= 0.0 and pos.max() < L
+    assert pos.min() >= 0.0
+    assert pos.max() < L
     assert n * math.pi / 4.0 / L**2 == pytest.approx(nu, rel=1e-15)
     # the random start's velocities: zero peculiar momentum, the shear profile
     assert abs((vel[:, 0] - 2.0 / L * (pos[:, 1] - L / 2)).mean()) < 1e-12

@@ -57,13 +57,13 @@ def test_wrong_parameter_types_are_type_errors(kwargs, exc):
 
 
 def test_skin_too_large_for_a_small_box_is_refused():
-    with pytest.raises(ValueError, match="skin = 0.5 is too large for box_length"):
+    with pytest.raises(ValueError, match=r"skin = 0.5 is too large for box_length"):
         Simulation(ShearBox(4, box_length=4.2), skin=0.5)
 
 
 def test_contact_law_errors_reach_the_simulation():
     for bad in ({"k_n": 0.0}, {"k_n": -1.0}, {"eta_n": -0.1}, {"k_n": 1.0, "eta_n": 2.0}):
-        with pytest.raises(ValueError):
+        with pytest.raises(ValueError):  # noqa: PT011
             Simulation(BOX, ContactLaw(**bad))
 
 

@@ -35,7 +35,8 @@ def test_initial_velocities_are_linear_profile_plus_mean_free_noise():
     y = st.positions[:, 1]
     L = sim.box.box_length
     V = st.velocities[:, 0] - 2.0 / L * (y - L / 2)
-    assert abs(V.mean()) < 1e-14 and abs(st.velocities[:, 1].mean()) < 1e-14
+    assert abs(V.mean()) < 1e-14
+    assert abs(st.velocities[:, 1].mean()) < 1e-14
     assert abs(V.std() / 0.05 - 1) < 0.05
     assert abs(sim.diagnostics()["temperature"] / 0.05**2 - 1) < 0.06
 
@@ -89,7 +90,7 @@ def test_from_state_checkpoint_round_trip(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "pos_shape, bad, match",
+    ("pos_shape", "bad", "match"),
     [
         ((63, 2), None, "shape"),
         ((64, 2), "nan", "finite"),

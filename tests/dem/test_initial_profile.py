@@ -47,7 +47,7 @@ def test_profile_start_runs_in_the_dem_from_its_state():
 
 
 @pytest.mark.parametrize(
-    "kw, match",
+    ("kw", "match"),
     [
         (dict(mode=0), "mode"),
         (dict(density=1.2), "density"),

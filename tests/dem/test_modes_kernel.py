@@ -109,7 +109,8 @@ def test_density_mode_of_a_seeded_layer_is_half_its_amplitude():
     )
     a = layering_mode_sums(sim.frame().positions, sim.frame().velocities, sim.box.box_length, 3)
     assert a[0, 0].real == pytest.approx(0.2, abs=0.01)  # c_1 = a / 2 (stratified insertion)
-    assert abs(a[1, 0]) < 0.02 and abs(a[0, 0].imag) < 0.02
+    assert abs(a[1, 0]) < 0.02
+    assert abs(a[0, 0].imag) < 0.02
 
 
 def test_mode_sums_cost_below_one_millisecond_at_8192_disks():

@@ -58,7 +58,8 @@ def test_recorded_mode_sums_equal_the_sums_of_the_frames_at_the_same_steps(tmp_p
     )  # fmt: skip
     with open_trajectory(path) as tr:
         rec = tr.observable("modes/layering")
-        assert rec.value.shape == (6, 16, 4) and np.iscomplexobj(rec.value)
+        assert rec.value.shape == (6, 16, 4)
+        assert np.iscomplexobj(rec.value)
         for k in range(len(tr)):
             np.testing.assert_allclose(rec.value[k], frame_mode_sums(tr.frame(k), 16), atol=1e-14)
     a = read_mode_series(path, source="recorded")

@@ -169,9 +169,12 @@ def test_bench_pairs_the_thread_counts_and_prints_their_ratio():
     rows = paired_throughput(L, counts, steps=300, n=400, rounds=3)
     assert [r["threads"] for r in rows] == list(counts)
     for r in rows:
-        assert r["steps"] == 300 and r["rounds"] == 3 and r["kernel"] == "serial"
+        assert r["steps"] == 300
+        assert r["rounds"] == 3
+        assert r["kernel"] == "serial"
         assert r["particle_steps_per_s"] >= r["particle_steps_per_s_median"] > 0
-        assert r["list_builds"] >= 1 and r["state_bytes"] > 400 * 8 * 9
+        assert r["list_builds"] >= 1
+        assert r["state_bytes"] > 400 * 8 * 9
     assert rows[0]["ratio"] == 1.0
     line = _ratio_summary(rows)
     if len(counts) == 2:

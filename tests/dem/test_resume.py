@@ -56,7 +56,7 @@ def _checkpoint_step(path: Path) -> int:
     try:
         with np.load(path) as d:
             return int(json.loads(str(d["config"]))["step"])
-    except Exception:  # noqa: BLE001 - being replaced or not yet written
+    except Exception:
         return -1
 
 
@@ -94,7 +94,8 @@ def test_sigkill_and_resume_equals_uninterrupted_run(tmp_path):
 
     resumed = Simulation.resume(ckpt, progress=False)
     assert resumed.step == end_step
-    assert traj.exists() and not partial.exists()
+    assert traj.exists()
+    assert not partial.exists()
 
     reference = _make()
     ref_path = reference.run(**RUN, path=tmp_path / "ref.h5", progress=False)
@@ -110,7 +111,8 @@ def test_sigkill_and_resume_equals_uninterrupted_run(tmp_path):
             assert np.array_equal(ta[k].positions, tb[k].positions)
             assert np.array_equal(ta[k].velocities, tb[k].velocities)
         oa, ob = ta.observable("temperature"), tb.observable("temperature")
-        assert np.array_equal(oa.step, ob.step) and len(oa) == end_step // 50 + 1
+        assert np.array_equal(oa.step, ob.step)
+        assert len(oa) == end_step // 50 + 1
         assert np.array_equal(oa.value, ob.value)
         assert ta.run_id != tb.run_id
 

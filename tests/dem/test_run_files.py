@@ -73,12 +73,16 @@ def test_the_trajectory_grows_under_a_partial_name_and_is_renamed_at_the_end(tmp
     probe.hook = staticmethod(lambda s: seen.append((out.exists(), s.plan.partial_path)))
     sim = _make()
     assert sim.run(**RUN, path=out, progress=False, observables_every=100) == out
-    assert seen and not any(exists for exists, _ in seen)
+    assert seen
+    assert not any(exists for exists, _ in seen)
     partial = seen[0][1]
-    assert partial.endswith(".h5") and "/.run.partial-" in partial
-    assert out.exists() and not list(tmp_path.glob(".run.partial-*"))
+    assert partial.endswith(".h5")
+    assert "/.run.partial-" in partial
+    assert out.exists()
+    assert not list(tmp_path.glob(".run.partial-*"))
     with open_trajectory(out) as tr:
-        assert len(tr) == 8 and tr.run_id == sim.plan.run_id
+        assert len(tr) == 8
+        assert tr.run_id == sim.plan.run_id
         assert list(tr.observable("test_probe").step) == list(range(0, sim.step + 1, 100))
 
 
@@ -88,9 +92,11 @@ def test_a_stopped_run_keeps_its_partial_trajectory_and_says_where(tmp_path, pro
     (partial,) = tmp_path.glob(".run.partial-*.h5")
     assert not out.exists()
     notes = " ".join(getattr(exc, "__notes__", []))
-    assert str(partial) in notes and f"--resume {ckpt}" in notes
+    assert str(partial) in notes
+    assert f"--resume {ckpt}" in notes
     sim = Simulation.resume(ckpt, progress=False)
-    assert out.exists() and not partial.exists()
+    assert out.exists()
+    assert not partial.exists()
     ref = _make()
     ref.run(**RUN, path=tmp_path / "ref.h5", progress=False, observables_every=10)
     with open_trajectory(out) as a, open_trajectory(tmp_path / "ref.h5") as b:
@@ -98,7 +104,8 @@ def test_a_stopped_run_keeps_its_partial_trajectory_and_says_where(tmp_path, pro
         for k in range(8):
             assert np.array_equal(a[k].positions, b[k].positions)
         ta, tb = a.observable("temperature"), b.observable("temperature")
-        assert np.array_equal(ta.step, tb.step) and np.array_equal(ta.value, tb.value)
+        assert np.array_equal(ta.step, tb.step)
+        assert np.array_equal(ta.value, tb.value)
     assert np.array_equal(sim.frame().velocities, ref.frame().velocities)
 
 
@@ -112,7 +119,7 @@ def test_a_resume_refuses_a_trajectory_another_run_wrote_meanwhile(tmp_path, pro
     other = _make(seed=5)
     other.run(**RUN, path=out, progress=False)
     before = out.read_bytes()
-    with pytest.raises(TrajectoryError, match="m.h5 was written after this run started"):
+    with pytest.raises(TrajectoryError, match=r"m.h5 was written after this run started"):
         Simulation.resume(ckpt, progress=False)
     assert main(["dem", "--resume", str(ckpt), "--no-progress"]) == 1
     assert out.read_bytes() == before
@@ -139,7 +146,7 @@ def test_a_resume_whose_partial_trajectory_is_missing_is_a_clear_error(tmp_path,
     _interrupted_run(_make(), probe, out, ckpt, at_step=3000)
     for p in tmp_path.glob(".t.partial-*.h5"):
         p.unlink()
-    with pytest.raises(FileNotFoundError, match="named by checkpoint .* is missing"):
+    with pytest.raises(FileNotFoundError, match=r"named by checkpoint .* is missing"):
         Simulation.resume(ckpt, progress=False)
 
 
@@ -149,30 +156,30 @@ def test_damaged_checkpoints_and_trajectories_are_one_clear_error(tmp_path, prob
     data = ckpt.read_bytes()
     cut = tmp_path / "cut.npz"
     cut.write_bytes(data[: len(data) // 2])
-    with pytest.raises(CheckpointError, match="cut.npz is damaged or not a shearband checkpoint"):
+    with pytest.raises(CheckpointError, match=r"cut.npz is damaged or not a shearband checkpoint"):
         Simulation.resume(cut, progress=False)
     (tmp_path / "junk.npz").write_bytes(b"PK\x03\x04 junk")
-    with pytest.raises(CheckpointError, match="junk.npz is damaged"):
+    with pytest.raises(CheckpointError, match=r"junk.npz is damaged"):
         Simulation.resume(tmp_path / "junk.npz", progress=False)
     np.savez(tmp_path / "other.npz", a=np.zeros(3))
-    with pytest.raises(CheckpointError, match="other.npz is damaged .*config"):
+    with pytest.raises(CheckpointError, match=r"other.npz is damaged .*config"):
         Simulation.load_checkpoint(tmp_path / "other.npz")
     with pytest.raises(FileNotFoundError, match="does not exist"):
         Simulation.resume(tmp_path / "none.npz", progress=False)
     (partial,) = tmp_path.glob(".t.partial-*.h5")
     raw = partial.read_bytes()
     partial.write_bytes(raw[: len(raw) // 3])
-    with pytest.raises(TrajectoryError, match="cannot be reopened .*damaged or truncated"):
+    with pytest.raises(TrajectoryError, match=r"cannot be reopened .*damaged or truncated"):
         Simulation.resume(ckpt, progress=False)
 
 
 def test_a_second_process_on_the_same_output_or_checkpoint_is_refused(tmp_path):
     out, ckpt = tmp_path / "t.h5", tmp_path / "t.npz"
-    with ExclusiveLock(out, "DEM trajectory"):
+    with ExclusiveLock(out, "DEM trajectory"):  # noqa: SIM117
         with pytest.raises(LockedError, match=r"DEM trajectory .*t.h5 is in use .*pid \d+"):
             _make().run(**RUN, path=out, checkpoint_path=ckpt, progress=False)
     assert not ckpt.exists()
-    with ExclusiveLock(ckpt, "DEM checkpoint"):
+    with ExclusiveLock(ckpt, "DEM checkpoint"):  # noqa: SIM117
         with pytest.raises(LockedError, match="DEM checkpoint"):
             _make().run(until_t=1.0, checkpoint_path=ckpt, progress=False)
 
@@ -253,6 +260,8 @@ def test_checkpoints_of_shearband_0_2_still_load_and_resume(tmp_path):
     }
     np.savez(ckpt, **arrays, config=np.array(json.dumps(old)))
     back = Simulation.resume(ckpt, progress=False)
-    assert back.step == sim.step and back.corrector is False  # 0.2 had no corrector key
-    assert back.plan.run_id is None and back.progress.finished
+    assert back.step == sim.step
+    assert back.corrector is False
+    assert back.plan.run_id is None
+    assert back.progress.finished
     assert np.array_equal(back.x, sim.x)

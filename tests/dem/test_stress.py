@@ -76,7 +76,7 @@ def test_dashpot_power_is_eta_times_the_normal_speed_squared_and_adds_to_the_for
 
 def test_kinetic_part_is_the_momentum_flux_about_the_linear_profile(small_sim):
     small_sim.advance(3000)  # sheared, disks have crossed the boundary
-    f, v = _peculiar(small_sim)
+    _f, v = _peculiar(small_sim)
     kin = PressureTensor().compute(small_sim) - PressureTensorContact().compute(small_sim)
     want = (v.T @ v) / small_sim.box.box_length**2
     np.testing.assert_allclose(kin, want, rtol=1e-11, atol=1e-16)
@@ -165,7 +165,8 @@ def test_a_checkpointed_state_records_the_same_pressure_bits(tmp_path, small_sim
     ckpt = small_sim.save_checkpoint(tmp_path / "c.npz")
     back = Simulation.load_checkpoint(ckpt)  # no valid neighbour list: built on the side
     got = [PressureTensor().compute(back), Dissipation().compute(back)]
-    assert np.array_equal(got[0], want[0]) and got[1] == want[1]
+    assert np.array_equal(got[0], want[0])
+    assert got[1] == want[1]
     assert back._meta[0] == -1  # the engine's own list state was not touched
 
 
@@ -179,7 +180,8 @@ def test_run_records_the_stress_series_with_their_shapes(tmp_path):
         p = tr.observable("pressure_tensor")
         pc = tr.observable("pressure_tensor_contact")
         d = tr.observable("dissipation")
-        assert p.value.shape == (len(p), 2, 2) and pc.value.shape == p.value.shape
+        assert p.value.shape == (len(p), 2, 2)
+        assert pc.value.shape == p.value.shape
         assert d.value.shape == (len(p),)
         np.testing.assert_array_equal(p.value[:, 0, 1], p.value[:, 1, 0])
         assert np.all(d.value >= 0)
@@ -199,6 +201,7 @@ def test_the_stress_sums_are_evaluated_once_per_step_and_state(small_sim):
     small_sim.vy[:] += 0.1  # modified from outside, declared: a fresh evaluation
     small_sim.state_changed()
     c = small_sim.stress_sums()
-    assert c is not b and c[2] != b[2]
-    with pytest.raises(ValueError):
+    assert c is not b
+    assert c[2] != b[2]
+    with pytest.raises(ValueError):  # noqa: PT011
         c[0] = 1.0  # read only

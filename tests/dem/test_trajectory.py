@@ -46,12 +46,29 @@ def test_file_has_the_h5md_layout_and_parameters(run_file):
             for ds in ("value", "step", "time"):
                 assert f[f"observables/{obs}/{ds}"].shape == (12,)
         par = f["parameters"].attrs
-        for key in (
-            "n box_length area_fraction eps k_n eta_n mass restitution contact_time dt seed "
-            "shear_velocity snapshot_taus samples sample_every initial shearband_version"
-        ).split():
+        for key in [
+            "n",
+            "box_length",
+            "area_fraction",
+            "eps",
+            "k_n",
+            "eta_n",
+            "mass",
+            "restitution",
+            "contact_time",
+            "dt",
+            "seed",
+            "shear_velocity",
+            "snapshot_taus",
+            "samples",
+            "sample_every",
+            "initial",
+            "shearband_version",
+        ]:
             assert key in par
-        assert par["shear_velocity"] == 2.0 and par["samples"] == 4 and par["sample_every"] == 7
+        assert par["shear_velocity"] == 2.0
+        assert par["samples"] == 4
+        assert par["sample_every"] == 7
 
 
 def test_frames_are_sorted_by_id_grouped_and_timed(run_file):

@@ -8,7 +8,9 @@ from shearband.io import atomic_output, partial_name, write_text_atomic
 def test_success_renames_onto_the_final_name_and_leaves_no_temporary(tmp_path):
     out = tmp_path / "sub" / "a.h5"
     with atomic_output(out) as tmp:
-        assert tmp.parent == out.parent and tmp.suffix == ".h5" and tmp != out
+        assert tmp.parent == out.parent
+        assert tmp.suffix == ".h5"
+        assert tmp != out
         tmp.write_bytes(b"new")
     assert out.read_bytes() == b"new"
     assert [p.name for p in out.parent.iterdir()] == ["a.h5"]
@@ -17,7 +19,7 @@ def test_success_renames_onto_the_final_name_and_leaves_no_temporary(tmp_path):
 def test_a_failing_writer_leaves_the_old_file_unchanged_and_removes_its_partial(tmp_path):
     out = tmp_path / "good.h5"
     out.write_bytes(b"good")
-    with pytest.raises(RuntimeError), atomic_output(out) as tmp:
+    with pytest.raises(RuntimeError), atomic_output(out) as tmp:  # noqa: PT012
         tmp.write_bytes(b"half")
         raise RuntimeError("writer died")
     assert out.read_bytes() == b"good"
@@ -26,10 +28,11 @@ def test_a_failing_writer_leaves_the_old_file_unchanged_and_removes_its_partial(
 
 def test_keep_partial_keeps_the_partial_output_and_names_it(tmp_path):
     out = tmp_path / "run.h5"
-    with pytest.raises(RuntimeError) as info, atomic_output(out, keep_partial=True) as tmp:
+    with pytest.raises(RuntimeError) as info, atomic_output(out, keep_partial=True) as tmp:  # noqa: PT012
         tmp.write_bytes(b"half")
         raise RuntimeError("killed")
-    assert not out.exists() and tmp.read_bytes() == b"half"
+    assert not out.exists()
+    assert tmp.read_bytes() == b"half"
     assert str(tmp) in " ".join(getattr(info.value, "__notes__", [str(tmp)]))
 
 

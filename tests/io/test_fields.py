@@ -37,12 +37,15 @@ def test_written_fields_read_back_with_their_times_info_and_metadata(tmp_path):
     s = read_fields(path)
     np.testing.assert_array_equal(s.times, [0.5, 1.5])
     np.testing.assert_array_equal(s.fields[1][1].data, 6.0)
-    assert s.info["quantity"] == "test" and s.info["units"] == UNIT_SYSTEM
+    assert s.info["quantity"] == "test"
+    assert s.info["units"] == UNIT_SYSTEM
     m = s.metadata
     assert m == read_field_metadata(path)
     assert m.quantities == ("nu", "theta")
     assert m.units == (QUANTITY_UNITS["nu"], QUANTITY_UNITS["theta"])
-    assert m.source == "unit" and m.coordinates == "x, y in d" and m.time == "tau"
+    assert m.source == "unit"
+    assert m.coordinates == "x, y in d"
+    assert m.time == "tau"
 
 
 def test_the_writer_replaces_a_free_text_units_entry_by_the_one_statement(tmp_path):

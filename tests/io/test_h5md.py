@@ -48,7 +48,9 @@ def test_frames_round_trip_bit_for_bit_with_their_times_and_offsets(tmp_path, fr
     path = _write(tmp_path / "t.h5", frames)
     with open_trajectory(path) as tr:
         assert isinstance(tr, H5MDReader)
-        assert len(tr) == 5 and tr.n == 20 and tr.box_length == L
+        assert len(tr) == 5
+        assert tr.n == 20
+        assert tr.box_length == L
         for k, f in enumerate(frames):
             g = tr[k]
             np.testing.assert_array_equal(g.positions, f.positions)
@@ -65,8 +67,10 @@ def test_frames_round_trip_bit_for_bit_with_their_times_and_offsets(tmp_path, fr
         assert [fr.step for fr in tr.group(1)] == [20, 30]
         assert all(fr.velocities is None for fr in tr.group(1, velocities=False))
         assert tr.frame(2, velocities=False).velocities is None
-        assert tr.parameters["samples"] == 2 and tr.parameters["snapshot_taus"] == [0.0, 1.0]
-        assert tr.run_id is not None and len(tr.run_id) == 32
+        assert tr.parameters["samples"] == 2
+        assert tr.parameters["snapshot_taus"] == [0.0, 1.0]
+        assert tr.run_id is not None
+        assert len(tr.run_id) == 32
 
 
 def test_observables_are_time_series_of_any_shape_at_their_own_interval(tmp_path, frames):
@@ -86,11 +90,13 @@ def test_observables_are_time_series_of_any_shape_at_their_own_interval(tmp_path
     with open_trajectory(path) as tr:
         assert {"temperature", "modes/nu", "tau"} <= set(tr.observable_names)
         t = tr.observable("temperature")
-        assert len(t) == 10 and list(t.step) == list(range(0, 50, 5))
+        assert len(t) == 10
+        assert list(t.step) == list(range(0, 50, 5))
         np.testing.assert_allclose(t.time, 0.1 * t.step)
         np.testing.assert_array_equal(t.value, 0.01 * np.arange(0, 50, 5))
         m = tr.observable("modes/nu")
-        assert m.value.shape == (5, 3) and np.iscomplexobj(m.value)
+        assert m.value.shape == (5, 3)
+        assert np.iscomplexobj(m.value)
         assert m.value[2, 1] == 20j
         with pytest.raises(TrajectoryError, match="no observable 'pressure'"):
             tr.observable("pressure")
@@ -136,7 +142,8 @@ def test_a_writer_killed_mid_frame_leaves_its_complete_frames_readable(tmp_path,
         f["particles/all/velocity/value"].resize(4, axis=0)
         f["observables/tau/value"].resize(3, axis=0)
     with open_trajectory(path) as tr:
-        assert len(tr) == 3 and len(tr.taus) == 3
+        assert len(tr) == 3
+        assert len(tr.taus) == 3
         with pytest.raises(FrameNotFoundError):
             tr.frame(3)
 
@@ -146,7 +153,7 @@ def test_a_damaged_file_is_one_clear_error(tmp_path, frames):
     data = path.read_bytes()
     cut = tmp_path / "cut.h5"
     cut.write_bytes(data[: len(data) // 2])
-    with pytest.raises(TrajectoryError, match="cut.h5 is not a readable HDF5 file"):
+    with pytest.raises(TrajectoryError, match=r"cut.h5 is not a readable HDF5 file"):
         open_trajectory(cut)
     junk = tmp_path / "junk.h5"
     junk.write_bytes(b"not hdf5")
@@ -167,14 +174,15 @@ def test_reopen_cuts_back_to_the_counts_and_refuses_another_run(tmp_path, frames
             w.append_frame(f)
         for s in range(7):
             w.append_observable("temperature", float(s), s, 0.0)
-    with pytest.raises(TrajectoryError, match="belongs to another run .*run-a.*expects run-b"):
+    with pytest.raises(TrajectoryError, match=r"belongs to another run .*run-a.*expects run-b"):
         H5MDWriter.reopen(path, run_id="run-b", frames=3)
     with pytest.raises(TrajectoryError, match="fewer than the 6"):
         H5MDWriter.reopen(path, run_id="run-a", frames=6)
     with pytest.raises(TrajectoryError, match="lacks the time series pressure"):
         H5MDWriter.reopen(path, run_id="run-a", frames=3, observables={"pressure": 1})
     with H5MDWriter.reopen(path, run_id="run-a", frames=3, observables={"temperature": 4}) as w:
-        assert w.n_frames == 3 and w.observable_rows == {"temperature": 4}
+        assert w.n_frames == 3
+        assert w.observable_rows == {"temperature": 4}
         w.append_frame(frames[4])
         w.append_observable("temperature", 99.0, 9, 0.0)
     with open_trajectory(path) as tr:
@@ -211,14 +219,17 @@ def test_the_file_says_lees_edwards_where_h5md_tools_look(tmp_path, frames):
         ]
         le = f[box.attrs["lees_edwards"]]
         assert le.name == "/particles/all/lees_edwards"
-        assert int(le["direction"][()]) == 0 and int(le["normal"][()]) == 1
-        assert le.attrs["shear_velocity"] == 2.0 and le.attrs["shear_rate"] == 2.0 / L
+        assert int(le["direction"][()]) == 0
+        assert int(le["normal"][()]) == 1
+        assert le.attrs["shear_velocity"] == 2.0
+        assert le.attrs["shear_rate"] == 2.0 / L
         # ESPResSo's layout: particles/<group>/lees_edwards/offset/{value,step,time}
         np.testing.assert_array_equal(le["offset/value"][:], [fr.offset for fr in frames])
         assert le["offset"] == f["observables/lees_edwards_offset"]  # one object, two names
         np.testing.assert_array_equal(le["offset/step"][:], [fr.step for fr in frames])
     with open_trajectory(path) as tr:
-        assert tr.lees_edwards["shear_rate"] == 2.0 / L and tr.lees_edwards["normal"] == 1
+        assert tr.lees_edwards["shear_rate"] == 2.0 / L
+        assert tr.lees_edwards["normal"] == 1
 
 
 def test_datasets_carry_h5md_unit_attributes(tmp_path, frames):
@@ -242,11 +253,14 @@ def test_the_contact_law_is_stored_in_the_units_the_docs_quote_too(tmp_path, fra
     path = _write_with(tmp_path / "t.h5", frames, _DEM_PARAMETERS)
     with open_trajectory(path) as tr:
         p = tr.parameters
-        assert p["k_n"] == 2000.0 and p["k_n_U_units"] == 500.0  # docs: k_n = 500 m U^2/d^2
-        assert p["eta_n"] == 2.0 and p["eta_n_U_units"] == 1.0
+        assert p["k_n"] == 2000.0
+        assert p["k_n_U_units"] == 500.0
+        assert p["eta_n"] == 2.0
+        assert p["eta_n_U_units"] == 1.0
         assert tr.parameter_units["k_n"] == "0.25 m U2 d-2"
         assert tr.parameter_units["k_n_U_units"] == "m U2 d-2"
-        assert tr.parameter_units["dt"] == "2 d U-1" and "n" not in tr.parameter_units
+        assert tr.parameter_units["dt"] == "2 d U-1"
+        assert "n" not in tr.parameter_units
 
 
 def test_files_without_the_new_metadata_still_read(tmp_path, frames):
@@ -265,10 +279,13 @@ def test_files_without_the_new_metadata_still_read(tmp_path, frames):
 
         f.visititems(strip)
     with open_trajectory(path) as tr:
-        assert len(tr) == 5 and tr.lees_edwards is None and tr.parameter_units == {}
+        assert len(tr) == 5
+        assert tr.lees_edwards is None
+        assert tr.parameter_units == {}
         np.testing.assert_array_equal(tr.offsets, [fr.offset for fr in frames])
         np.testing.assert_array_equal(tr[3].positions, frames[3].positions)
-        assert tr.parameters["k_n"] == 2000.0 and "k_n_U_units" not in tr.parameters
+        assert tr.parameters["k_n"] == 2000.0
+        assert "k_n_U_units" not in tr.parameters
 
 
 def _write_with(path, frames, parameters):

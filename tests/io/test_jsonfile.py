@@ -43,7 +43,7 @@ def test_unknown_objects_are_refused_not_stringified():
 def test_round_trip_and_one_line_errors_naming_the_file(tmp_path):
     p = write_json(tmp_path / "a.json", {"x": 1.5})
     assert read_json(p) == {"x": 1.5}
-    with pytest.raises(FileNotFoundError, match="coeffs file .*missing.json"):
+    with pytest.raises(FileNotFoundError, match=r"coeffs file .*missing.json"):
         read_json(tmp_path / "missing.json", "coeffs file")
     bad = tmp_path / "bad.json"
     bad.write_text("{not json")

@@ -29,7 +29,8 @@ def _try_in_child(target):
 def test_second_process_is_refused_with_the_holders_pid(tmp_path):
     with ExclusiveLock(tmp_path, "run directory"):
         out = _try_in_child(tmp_path)
-    assert out.startswith("refused:") and f"pid {os.getpid()}" in out
+    assert out.startswith("refused:")
+    assert f"pid {os.getpid()}" in out
     assert str(tmp_path) in out
     assert _try_in_child(tmp_path).startswith("got it")  # released on exit
 

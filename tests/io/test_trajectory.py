@@ -37,8 +37,11 @@ def test_a_reader_subclass_is_registered_by_its_suffixes(tmp_path):
     (tmp_path / "a.onefr").write_text("x")
     with open_trajectory(tmp_path / "A.ONEFR".lower()) as r:
         assert isinstance(r, OneFrame)
-        assert r.frame(0).offset == 1.5 and r.n == 3 and list(r.offsets) == [1.5]
-        assert r.sample_groups is None and r.observable_names == ()
+        assert r.frame(0).offset == 1.5
+        assert r.n == 3
+        assert list(r.offsets) == [1.5]
+        assert r.sample_groups is None
+        assert r.observable_names == ()
         with pytest.raises(TrajectoryError, match="no sample groups"):
             r.group(0)
 
@@ -47,13 +50,14 @@ def test_a_factory_can_be_registered_for_a_suffix(tmp_path):
     calls = []
     register_reader([".viafn"], lambda p: calls.append(p) or "reader")
     (tmp_path / "b.viafn").write_text("x")
-    assert open_trajectory(tmp_path / "b.viafn") == "reader" and len(calls) == 1
+    assert open_trajectory(tmp_path / "b.viafn") == "reader"
+    assert len(calls) == 1
 
 
 def test_unknown_and_missing_files_are_clear_errors(tmp_path):
     with pytest.raises(TrajectoryError, match=r"unknown format '\.xyz'; known suffixes .*\.h5"):
         open_trajectory(tmp_path / "x.xyz")
-    with pytest.raises(FileNotFoundError, match="missing.h5 does not exist"):
+    with pytest.raises(FileNotFoundError, match=r"missing.h5 does not exist"):
         open_trajectory(tmp_path / "missing.h5")
 
 

@@ -30,15 +30,20 @@ def test_deck_round_trips_through_our_parser(tmp_path):
     pos, vel = lattice_state(box)
     deck = write_deck(tmp_path, box, contact, pos, vel, n_steps=1234, dump_every=100)
     got = parse_deck(deck.input_path)
-    assert got["units"] == "lj" and got["dimension"] == 2
-    assert got["k_n"] == contact.k_n and got["eta_n"] == contact.eta_n
+    assert got["units"] == "lj"
+    assert got["dimension"] == 2
+    assert got["k_n"] == contact.k_n
+    assert got["eta_n"] == contact.eta_n
     assert got["damping"] == "velocity"
     assert got["dt"] == pytest.approx(contact.contact_time / 20, rel=1e-15)
     # Lees-Edwards: the upper image moves at U = 2 (paper units), LAMMPS' own flip is off
-    assert got["tilt_velocity"] == 2.0 and got["flip"] == "no" and got["remap"] == "v"
-    assert got["n_steps"] == 1234 and got["dump_every"] == 100
+    assert got["tilt_velocity"] == 2.0
+    assert got["flip"] == "no"
+    assert got["remap"] == "v"
+    assert got["n_steps"] == 1234
+    assert got["dump_every"] == 100
     L, p2, v2 = read_data_file(deck.data_path)
-    assert L == box.box_length
+    assert box.box_length == L
     np.testing.assert_array_equal(p2, pos)
     np.testing.assert_array_equal(v2, vel)
 
@@ -89,13 +94,16 @@ def test_dump_reader_undoes_triclinic_bounds_and_wraps_with_lees_edwards(tmp_pat
     write_dump(tmp_path / "d.txt", [(7, L, xy, ids, x, v)])
     (f,) = read_dump(tmp_path / "d.txt")
     s = xy % L
-    assert f.step == 7 and f.box_length == L and f.offset == pytest.approx(s)
+    assert f.step == 7
+    assert f.box_length == L
+    assert f.offset == pytest.approx(s)
     np.testing.assert_array_equal(f.ids, [1, 2, 3])
     # atom 1 leaves through the top: y -= L, x -= s, vx -= 2 (the Lees-Edwards jump)
     np.testing.assert_allclose(f.positions[0], [(9.5 - s) % L, 10.2 - L])
     np.testing.assert_allclose(f.velocities[0], [1.5 - 2.0, 0.2])
     np.testing.assert_allclose(f.positions[1], [-2.5 % L, 5.0])
-    assert (f.positions >= 0).all() and (f.positions < L).all()
+    assert (f.positions >= 0).all()
+    assert (f.positions < L).all()
 
 
 def test_truncated_dump_drops_the_partial_frame(tmp_path):
@@ -138,7 +146,7 @@ def _our_run(box, contact, dt, pos, vel, nsteps):
 
 
 @needs_lammps
-@pytest.mark.parametrize("frac, tol", [(20, 3e-4), (100, 1e-4)])
+@pytest.mark.parametrize(("frac", "tol"), [(20, 3e-4), (100, 1e-4)])
 def test_lammps_cross_boundary_collision_matches_our_dem(tmp_path, frac, tol):
     """A collision through the Lees-Edwards boundary (disk 1 near the top, disk 2's upper
     image moving at +U): LAMMPS and our DEM give the same outgoing velocities.  What is left
@@ -187,11 +195,13 @@ def test_lammps_shear_run_flips_by_hand_and_keeps_lees_edwards_offset(tmp_path):
     assert out["step"] == n
     assert 2.0 * n * deck.dt > box.box_length / 2
     frames = read_dump(deck.dump_path, deck.tilt_lead)
-    assert frames[0].step == 0 and frames[-1].step == n
+    assert frames[0].step == 0
+    assert frames[-1].step == n
     np.testing.assert_allclose(frames[0].positions, pos, atol=1e-12)
     for f in frames:
         assert f.offset == pytest.approx((2.0 * f.step * deck.dt) % box.box_length, abs=1e-9)
-        assert (f.positions >= 0).all() and (f.positions < box.box_length).all()
+        assert (f.positions >= 0).all()
+        assert (f.positions < box.box_length).all()
     # no energy injection at the flips: the fluctuation energy (still heating up towards
     # the sheared steady state) grows smoothly; a 13 % kick at a flip (LAMMPS' own flip)
     # would add ~0.12 to one increment of log T
@@ -246,11 +256,13 @@ def test_export_lammps_command_writes_the_scenes_deck(tmp_path, tiny_scene_file)
     scene = load_scene(scene_path)
     got = parse_deck(tmp_path / "deck" / "in.shear")
     law, box = scene.contact_law(), scene.box()
-    assert got["k_n"] == law.k_n and got["eta_n"] == law.eta_n
+    assert got["k_n"] == law.k_n
+    assert got["eta_n"] == law.eta_n
     assert got["dt"] == scene.time_step()
     assert got["n_steps"] == round(scene.until_tau() / box.eps**2 / scene.time_step())
     L, pos, _ = read_data_file(tmp_path / "deck" / "data.shear")
-    assert L == box.box_length and pos.shape == (box.n, 2)
+    assert box.box_length == L
+    assert pos.shape == (box.n, 2)
 
 
 def test_deck_with_pressure_output_parses_and_reader_refuses_bad_files(tmp_path):
@@ -262,7 +274,8 @@ def test_deck_with_pressure_output_parses_and_reader_refuses_bad_files(tmp_path)
     assert parse_deck(deck.input_path)["pressure_every"] == 20
     assert deck.pressure_path == tmp_path / "pressure.txt"
     plain = write_deck(tmp_path / "b", box, ContactLaw(), pos, vel, n_steps=100)
-    assert parse_deck(plain.input_path)["pressure_every"] == 0 and plain.pressure_path is None
+    assert parse_deck(plain.input_path)["pressure_every"] == 0
+    assert plain.pressure_path is None
     with pytest.raises(ValueError, match="pressure_every = -1"):
         write_deck(tmp_path, box, ContactLaw(), pos, vel, n_steps=1, pressure_every=-1)
     with pytest.raises(FileNotFoundError, match="does not exist"):

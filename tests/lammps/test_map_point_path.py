@@ -49,7 +49,8 @@ def test_scene_deck_runs_in_lammps_and_its_dump_goes_through_coarse_and_modes(tm
     assert len(frames) == got["n_steps"] // 5 + 1
     L = frames[0].box_length
     for f in frames:  # shearband's conventions: in the box, the Lees-Edwards offset of the step
-        assert (f.positions >= 0).all() and (f.positions < L).all()
+        assert (f.positions >= 0).all()
+        assert (f.positions < L).all()
         assert f.offset == pytest.approx((2.0 * f.step * got["dt"]) % L, abs=1e-9)
 
     fields = tmp_path / "fields.h5"
@@ -61,7 +62,8 @@ def test_scene_deck_runs_in_lammps_and_its_dump_goes_through_coarse_and_modes(tm
     for collection in storage:
         nu = collection[0].data  # the area fraction; the grid normalisation keeps the mass
         assert nu.mean() == pytest.approx(nu0, rel=1e-9)
-        assert np.isfinite(collection[3].data).all() and (collection[3].data > 0).all()
+        assert np.isfinite(collection[3].data).all()
+        assert (collection[3].data > 0).all()
 
     modes = tmp_path / "modes.json"
     argv = ["modes", str(dump), "--out", str(modes), "--modes", "2"]
@@ -71,7 +73,7 @@ def test_scene_deck_runs_in_lammps_and_its_dump_goes_through_coarse_and_modes(tm
     records = doc["records"]
     assert {r["mode"] for r in records} == {1, 2}
     for r in records:  # the box and law the dump and the deck carry, a finite rate with error
-        assert r["box_length"] == pytest.approx(L, rel=1e-12) and r[
-            "area_fraction"
-        ] == pytest.approx(0.4, rel=1e-12)
-        assert math.isfinite(r["rate_re"]) and r["rate_re_err"] > 0
+        assert r["box_length"] == pytest.approx(L, rel=1e-12)
+        assert r["area_fraction"] == pytest.approx(0.4, rel=1e-12)
+        assert math.isfinite(r["rate_re"])
+        assert r["rate_re_err"] > 0

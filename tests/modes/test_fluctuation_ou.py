@@ -80,9 +80,8 @@ def test_fluctuation_estimator_names_the_branches_by_structure():
     x = simulate_ou(G_REAL, np.eye(4) * 1e-3, 5.0, 8000, runs=2, seed=3, real=True)
     res = fluctuation_spectrum(list(x), 5.0)
     assert set(res.branches) == {"slow", "acoustic", "fourth"}
-    assert (
-        res.branches["acoustic"].frequency.value > 0 and res.branches["slow"].frequency.value == 0
-    )
+    assert res.branches["acoustic"].frequency.value > 0
+    assert res.branches["slow"].frequency.value == 0
 
 
 def test_fluctuation_estimator_recovers_a_complex_generator_without_the_symmetry():

@@ -45,7 +45,8 @@ def test_start_correlation_of_an_ou_process_follows_its_propagator():
     err = np.std(per[:, :, 0, 0] / per[:, :1, 0, 0], axis=0, ddof=1) / math.sqrt(10)
     assert np.all(np.abs(ratio - expect)[1:] < 4 * err[1:] + 1e-3)
     # the oscillation is resolved: the ratio changes sign (a fit-free check of the phase)
-    assert expect.real.min() < -0.1 and ratio.real.min() < -0.1
+    assert expect.real.min() < -0.1
+    assert ratio.real.min() < -0.1
 
 
 def test_predicted_correlation_is_invariant_under_the_field_map():

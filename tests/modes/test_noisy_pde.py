@@ -45,7 +45,8 @@ def test_noise_is_mean_free_and_leaves_the_density_alone():
     np.testing.assert_allclose(kick.mean(-1), 0, atol=1e-15)
     alt = (-1.0) ** np.arange(8)
     np.testing.assert_allclose((kick * alt).mean(-1), 0, atol=1e-15)  # no Nyquist noise
-    assert eq.is_sde and not LayeringHydro1D(BASE).is_sde
+    assert eq.is_sde
+    assert not LayeringHydro1D(BASE).is_sde
 
 
 def test_noise_refuses_negative_variances():

@@ -46,12 +46,13 @@ def _chi2_bounds(dof: int) -> tuple[float, float]:
 def test_pooled_errors_of_independent_ou_seed_sets_have_chi2_per_dof_near_one():
     sets = pooled_set_rates(_ou_sets(12, 8, seed=3))
     lo, hi = _chi2_bounds(sets.dof)
-    assert sets.dof == 11 and lo < sets.chi2_dof < hi, sets.chi2_dof
+    assert sets.dof == 11 and lo < sets.chi2_dof < hi, sets.chi2_dof  # noqa: PT018
     # the combined rate and most sets cover the truth
     assert abs(sets.combined.value - SLOW) < 3 * sets.combined.err
     pulls = np.array([(r.value - SLOW) / r.err for r in sets.sets])
     assert np.sum(np.abs(pulls) < 2) >= stats.binom.ppf(0.005, pulls.size, 0.95)
-    assert sets.combined.unit == PER_T and sets.combined.n_replicas == 96
+    assert sets.combined.unit == PER_T
+    assert sets.combined.n_replicas == 96
 
 
 def test_the_pooled_error_is_the_per_replica_scatter_over_sqrt_r():
@@ -61,7 +62,8 @@ def test_the_pooled_error_is_the_per_replica_scatter_over_sqrt_r():
     np.testing.assert_allclose([r.err for r in sets.sets], math.sqrt(np.mean(own**2)))
     assert [r.value for r in sets.sets] == [r.branches["slow"].rate.value for r in results]
     d = sets.to_dict()
-    assert d["dof"] == 2 and d["chi2_dof"] == pytest.approx(sets.chi2 / 2)
+    assert d["dof"] == 2
+    assert d["chi2_dof"] == pytest.approx(sets.chi2 / 2)
 
 
 def test_pooled_sets_refuse_a_single_set():

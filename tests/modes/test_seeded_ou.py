@@ -40,7 +40,8 @@ def test_seeded_fit_recovers_every_branch_of_a_clean_replica_mean():
     for name, value in TRUTH.items():
         b = res.branches[name]
         assert abs(b.rate.value - value.real) < 4 * b.rate.err, name
-    assert res.n_replicas == 16 and res.chosen == 2
+    assert res.n_replicas == 16
+    assert res.chosen == 2
     np.testing.assert_allclose(res.model_curve(), res.mean, atol=6 * res.mean_err.max())
 
 
@@ -67,7 +68,8 @@ def test_seeded_estimator_covers_the_truth_within_its_errors():
     hits, total, reported = _coverage(20, 8)
     # the jackknife of 8 replicas has 7 degrees of freedom: 2-sigma coverage ~ 0.92
     assert hits >= stats.binom.ppf(0.005, total, 0.92)
-    assert reported["slow"] == 20 and reported["acoustic"] >= 18
+    assert reported["slow"] == 20
+    assert reported["acoustic"] >= 18
 
 
 def test_seeded_estimator_reports_only_the_slow_branch_when_only_it_was_excited():
@@ -77,13 +79,15 @@ def test_seeded_estimator_reports_only_the_slow_branch_when_only_it_was_excited(
     x0 *= np.sqrt(np.diag(_C).real).max() / np.abs(x0).max()
     reps = simulate_ou(G, D, 5.0, 1000, runs=8, x0=x0, seed=5, real=True)
     res = fit_seeded(reps, 5.0, t_min=0.0)
-    assert "slow" in res.branches and "fourth" not in res.branches
+    assert "slow" in res.branches
+    assert "fourth" not in res.branches
     assert abs(res.branches["slow"].rate.value - TRUTH["slow"]) < 4 * res.branches["slow"].rate.err
 
 
 def test_seeded_fit_of_the_slow_model_only():
     res = fit_seeded(_replicas(3), 5.0, t_min=500.0, models=MODELS[:1])
-    assert list(res.branches) == ["slow"] and res.window[0] == 500.0
+    assert list(res.branches) == ["slow"]
+    assert res.window[0] == 500.0
 
 
 def test_seeded_fit_refuses_bad_input():

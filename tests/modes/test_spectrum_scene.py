@@ -22,8 +22,10 @@ def test_spectrum_scene_plans_its_three_stages_from_the_dem_section():
     st = build_stages(sc)
     assert plan(st, targets(sc)) == ["spectrum", "plots", "report"]
     cfg = st["spectrum"].config
-    assert cfg["box_length"] == 60.0 and abs(cfg["area_fraction"] - 0.30) < 1e-3
-    assert cfg["restitution"] == E and cfg["amplitude"] == 0.3
+    assert cfg["box_length"] == 60.0
+    assert abs(cfg["area_fraction"] - 0.30) < 1e-3
+    assert cfg["restitution"] == E
+    assert cfg["amplitude"] == 0.3
 
 
 @dataclass
@@ -54,7 +56,8 @@ def test_spectrum_scene_report_and_plots_from_a_measured_spectrum(tmp_path):
     inputs = {"spectrum": _Result(_Spec(f))}
     rep = spectrum_report_stage({"scene": "spectrum"}, inputs, tmp_path)
     text = rep.report_md.read_text()
-    assert "| 1 | 0.1047 | slow | seeded |" in text and "difference" in text
+    assert "| 1 | 0.1047 | slow | seeded |" in text
+    assert "difference" in text
     assert read_json(rep.report_json)["records"] == recs
     figs = spectrum_plots_stage({"modes": 2}, inputs, tmp_path)
     assert (tmp_path / figs.figures[0]).stat().st_size > 5000

@@ -66,7 +66,8 @@ def test_chi2_adds_the_k6_term_when_the_data_ask_for_it() -> None:
     s = s_true + err * rng.standard_normal(k.size)
     fit = fit_dispersion(k, s, err)
     assert fit.terms == 3
-    assert fit.c6 is not None and abs(fit.c6 + 400.0) < 3 * fit.c6_err
+    assert fit.c6 is not None
+    assert abs(fit.c6 + 400.0) < 3 * fit.c6_err
     assert fit.p_value > 0.01
     plain = fit_dispersion(k, s_true * (1 + 0.01 * rng.standard_normal(k.size)), err)
     assert plain.terms == 3  # the same truth, another noise: still asks for it
@@ -103,10 +104,14 @@ def test_banding_box_of_a_long_wave_instability() -> None:
 def test_zero_crossing_interpolates_and_states_a_bound() -> None:
     c = zero_crossing([0.4, 0.45, 0.5], [0.02, 0.01, -0.01], [0.001, 0.001, 0.001])
     assert c.x0 == pytest.approx(0.475)
-    assert c.bracket == (0.45, 0.5) and c.significant
-    assert c.x0_err is not None and 0 < c.x0_err < 0.01
+    assert c.bracket == (0.45, 0.5)
+    assert c.significant
+    assert c.x0_err is not None
+    assert 0 < c.x0_err < 0.01
     none = zero_crossing([0.4, 0.5], [0.02, 0.01], [0.001, 0.004])
-    assert none.x0 is None and "no sign change" in none.bound and "0.5" in none.bound
+    assert none.x0 is None
+    assert "no sign change" in none.bound
+    assert "0.5" in none.bound
 
 
 def test_fit_refuses_bad_input() -> None:
@@ -158,5 +163,6 @@ def test_map_fit_of_the_theory_resolves_its_onset_within_its_errors() -> None:
     nus = np.linspace(0.26, 0.40, 8)
     fits = [theory_map_fit(nu, 0.905, "enskog", pts, k_max=0.11) for nu in nus]
     c = zero_crossing(nus, [f.d_eff for f in fits], [f.d_eff_err for f in fits])
-    assert c.x0 is not None and c.x0_err is not None
+    assert c.x0 is not None
+    assert c.x0_err is not None
     assert abs(c.x0 - 0.3225) < 2 * c.x0_err

@@ -22,7 +22,9 @@ def assert_png(path):
 
     assert path.read_bytes()[:8] == PNG_SIGNATURE
     img = mpimg.imread(path)
-    assert img.ndim == 3 and img.shape[0] > 50 and img.shape[1] > 50
+    assert img.ndim == 3
+    assert img.shape[0] > 50
+    assert img.shape[1] > 50
     assert np.ptp(img[..., :3]) > 0  # not blank
 
 
@@ -67,8 +69,10 @@ def test_fig1_and_fig2_show_the_dem_and_tdgl_rows_of_a_field_on_one_colour_scale
     tdgl = [0.3 * (1 + 0.01 * band) for _ in range(2)]
     fig = plots.draw_fig1_density([0, 1], None, 30.0, dem, tdgl)
     (lo, hi), *others = _scales(fig)
-    assert len(others) == 3 and all(c == (lo, hi) for c in others)
-    assert lo < 0.3 * 0.7 and hi > 0.3 * 1.3  # the DEM's band fits in the scale
+    assert len(others) == 3
+    assert all(c == (lo, hi) for c in others)
+    assert lo < 0.3 * 0.7
+    assert hi > 0.3 * 1.3
     assert_clean(fig)
     u_dem = [0.5 * band + 0.1 * rng.standard_normal((32, 32)) for _ in range(2)]
     th_dem = [0.02 * (1 + 0.1 * band) for _ in range(2)]
@@ -76,9 +80,11 @@ def test_fig1_and_fig2_show_the_dem_and_tdgl_rows_of_a_field_on_one_colour_scale
     fig = plots.draw_fig2_fields([0, 1], {"u": u_dem, "theta": th_dem},
                                  {"u": [0.01 * band] * 2, "theta": th_tdgl})  # fmt: skip
     scales = _scales(fig)
-    assert len(set(scales[:4])) == 1 and len(set(scales[4:])) == 1  # u rows, theta rows
+    assert len(set(scales[:4])) == 1
+    assert len(set(scales[4:])) == 1
     assert scales[0][0] == -scales[0][1]  # diverging about 0
-    assert scales[4][0] < 0.02 and scales[4][1] > 0.1  # both thetas on the one scale
+    assert scales[4][0] < 0.02
+    assert scales[4][1] > 0.1
     assert_clean(fig)
 
 
@@ -88,7 +94,8 @@ def test_fig2_has_a_tdgl_row_under_each_dem_field():
     bars = [ax.get_ylabel() for ax in fig.axes if ax.get_label() == "<colorbar>"]
     assert bars == [r"$u$ [$U/2$]", r"$w$ [$U/2$]", r"$\theta$ [$U^2/4$]"]  # one per field
     rows = [ax.get_ylabel().split("\n")[0] for ax in fig.axes[:12:2]]
-    assert rows[:2] == ["$u$ DEM", "$u$ TDGL"] and rows[5] == r"$\theta$ TDGL"
+    assert rows[:2] == ["$u$ DEM", "$u$ TDGL"]
+    assert rows[5] == r"$\theta$ TDGL"
     assert_clean(fig)
     with pytest.raises(ValueError, match="at least one"):
         plots.draw_fig2_fields([0], {"nu": f})
@@ -134,7 +141,8 @@ def test_amplitude_history_names_the_theory_rates_of_both_dissipations():
         noise_floor=0.01,
     )
     texts = {t.get_text() for t in fig.legends[0].get_texts()}
-    assert r"theory $\sigma_c$ = -0.43 (paper)" in texts and "DEM fit" in texts
+    assert r"theory $\sigma_c$ = -0.43 (paper)" in texts
+    assert "DEM fit" in texts
     assert "noise level" in texts
     assert_clean(fig)
 
@@ -148,10 +156,12 @@ def test_spectrum_zooms_on_the_band_modes_and_marks_them():
     )  # fmt: skip
     ax = fig.axes[0]
     lo, hi = ax.get_ylim()
-    assert lo > -5 and hi >= 0  # the slow branch, not the fast ones down to -1000
+    assert lo > -5
+    assert hi >= 0
     assert ax.get_xlim()[1] < 3 * np.pi
     texts = {t.get_text() for t in fig.legends[0].get_texts()}
-    assert r"box modes $q = \pi m$" in texts and "DEM band rate -0.3" in texts
+    assert r"box modes $q = \pi m$" in texts
+    assert "DEM band rate -0.3" in texts
     assert_clean(fig)
 
 
@@ -194,8 +204,9 @@ def test_the_movie_is_an_animated_gif(tmp_path):
     tdgl = (np.array([0.0, 1.0, 2.0]), z, 0.3 + 0.05 * np.cos(np.pi * z)[None, :] * np.ones((3, 1)))
     path = plots.density_movie(tmp_path / "m.gif", [0.0, 1.0, 2.0], pos, 20.0, 0.3, tdgl, dpi=30)
     with Image.open(path) as im:
-        assert im.format == "GIF" and im.n_frames == 3
-    with pytest.raises(ValueError, match="gif or an .mp4"):
+        assert im.format == "GIF"
+        assert im.n_frames == 3
+    with pytest.raises(ValueError, match=r"gif or an .mp4"):
         plots.density_movie(tmp_path / "m.avi", [0.0], pos[:1], 20.0, 0.3)
 
 
@@ -236,7 +247,8 @@ def test_profiles_say_why_the_dem_theta_lies_below_the_theory():
     note = "Eq. (cgtm) <|V|^2>/2 of a narrow kernel: biased low; theory theta_0/2 = 0.08"
     fig = plots.draw_profiles(dem, title="DEM vs TDGL", notes={"theta": note})
     first, *rest = fig._suptitle.get_text().splitlines()
-    assert first == "DEM vs TDGL" and " ".join(rest) == rf"$\theta$: {note}"  # wrapped
+    assert first == "DEM vs TDGL"
+    assert " ".join(rest) == rf"$\theta$: {note}"
     assert_clean(fig)
 
 
@@ -244,9 +256,14 @@ def test_the_scene_note_on_theta_states_the_measured_gap_to_the_theory():
     from shearband.scenes.stages.plots import theta_note
 
     note = theta_note([np.full(5, 0.01), np.full(5, 0.02)], theta0=0.3)
-    assert "Eq. (cgtm)" in note and "biases it low" in note and "docs/coarse.md" in note
-    assert "DEM mean 0.015" in note and "10 times below" in note and "= 0.15" in note
-    assert theta_note([], 0.3) is None and theta_note([np.ones(3)], float("nan")) is None
+    assert "Eq. (cgtm)" in note
+    assert "biases it low" in note
+    assert "docs/coarse.md" in note
+    assert "DEM mean 0.015" in note
+    assert "10 times below" in note
+    assert "= 0.15" in note
+    assert theta_note([], 0.3) is None
+    assert theta_note([np.ones(3)], float("nan")) is None
 
 
 def test_figure_problems_sees_a_title_running_off_the_figure_and_long_notes_wrap():
@@ -259,5 +276,6 @@ def test_figure_problems_sees_a_title_running_off_the_figure_and_long_notes_wrap
     plots._common.pyplot().close(fig)
     fig = plots.draw_profiles(dem, title="t", notes={"theta": long})
     lines = fig._suptitle.get_text().splitlines()
-    assert len(lines) > 2 and lines[-1].endswith(r"with $\langle|V|^2\rangle/2$ kept whole")
+    assert len(lines) > 2
+    assert lines[-1].endswith(r"with $\langle|V|^2\rangle/2$ kept whole")
     assert_clean(fig)

@@ -38,9 +38,11 @@ def test_the_kelvin_figure_shows_four_labels_with_the_dem_error_band_and_a_clean
     for ax in panels:  # the band spans the DEM's error at every lag
         (band,) = ax.collections
         verts = band.get_paths()[0].vertices
-        assert np.ptp(verts[:, 1]) > 0 and len(verts) >= 2 * len(s)
+        assert np.ptp(verts[:, 1]) > 0
+        assert len(verts) >= 2 * len(s)
     names = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert names[0] == "DEM $\\pm$ 1 standard error" and len(names) == 6  # band, DEM, 4 models
+    assert names[0] == "DEM $\\pm$ 1 standard error"
+    assert len(names) == 6
     assert all(ax.get_legend() is None for ax in fig.axes)
 
 

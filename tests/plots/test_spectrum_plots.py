@@ -33,10 +33,12 @@ def _png(path):
     from PIL import Image
 
     data = path.read_bytes()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    assert len(data) > 5000
     assert mpimg.imread(path).ndim == 3
     dpi = Image.open(path).info.get("dpi")
-    assert dpi is not None and round(dpi[0]) >= 150
+    assert dpi is not None
+    assert round(dpi[0]) >= 150
 
 
 def _records(flag_fourth=True):
@@ -57,7 +59,8 @@ def test_dispersion_figure_keeps_its_legend_off_the_data_and_labels_the_modes(tm
     recs = _records()
     fig = draw_dispersion(recs, theory_curves(0.3, E, 60.0, 2 * np.pi * 2.5 / 60), box_length=60)
     assert figure_problems(fig) == []
-    assert fig.legends and all(ax.get_legend() is None for ax in fig.axes)
+    assert fig.legends
+    assert all(ax.get_legend() is None for ax in fig.axes)
     tops = [c for ax in fig.axes[:2] for c in ax.child_axes]
     assert len(tops) == 2
     for top in tops:
@@ -95,7 +98,8 @@ def test_the_nu_scan_draws_decay_rates_on_a_log_axis_without_kinks(tmp_path):
     assert ax.get_yscale() == "log"  # not symlog: no kink at a linear threshold
     (curve,) = [ln for ln in ax.lines if ln.get_label().startswith("theory")]
     y = np.asarray(curve.get_ydata(), float)
-    assert np.all(y[np.isfinite(y)] > 0) and np.isnan(y[-1])  # ends where the mode grows
+    assert np.all(y[np.isfinite(y)] > 0)
+    assert np.isnan(y[-1])
     logs = np.log(y[np.isfinite(y)])
     assert np.all(np.diff(logs) < 0)  # smooth and monotonic on the axis drawn
     labels = [t.get_text() for t in fig.legends[0].get_texts()]

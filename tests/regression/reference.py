@@ -189,7 +189,8 @@ def spread(copies: dict[str, dict[str, object]], reference: dict[str, object]) -
             y = copy.get(k)
             if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (x, y)):
                 continue
-            assert isinstance(x, (int, float)) and isinstance(y, (int, float))
+            assert isinstance(x, (int, float))
+            assert isinstance(y, (int, float))
             if math.isnan(x) and math.isnan(y):
                 continue
             d = abs(x - y)

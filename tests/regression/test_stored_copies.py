@@ -57,10 +57,13 @@ def test_quick_scene_resolves_the_measured_slow_rate_beside_the_band_rate(quick)
     from shearband.modes.seeded import RESOLVED_FRACTION
 
     m = quick["dem_measured_slow_rate"]
-    assert m["mode"] == 1 and m["n_replicas"] == 4
-    assert m["resolved"] is True and m["note"] is None
+    assert m["mode"] == 1
+    assert m["n_replicas"] == 4
+    assert m["resolved"] is True
+    assert m["note"] is None
     assert m["method"] == "seeded estimator over 4 replicas (jackknife error)"
-    assert math.isfinite(m["rate"]) and m["rate"] < 0
+    assert math.isfinite(m["rate"])
+    assert m["rate"] < 0
     assert 0 < m["stderr"] < RESOLVED_FRACTION * abs(m["rate"])
     assert 0 <= m["window_tau"][0] < m["window_tau"][1] <= 6.0  # dem.until_tau of the scene
     band = quick["amplitude_history"]["DEM"]

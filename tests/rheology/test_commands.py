@@ -22,12 +22,14 @@ def test_rheology_command_writes_the_document_and_the_figure_and_reuses_runs(tmp
             "--out", str(out), "--plot", str(tmp_path / "r.png"), "--no-progress"]  # fmt: skip
     assert main(argv) == 0
     text = capsys.readouterr().out
-    assert "JR-printed" in text and "work/dissip." in text
+    assert "JR-printed" in text
+    assert "work/dissip." in text
     doc = json.loads(out.read_text())
     assert [p["area_fraction"] for p in doc["points"]] == [0.2, 0.3, 0.4]
     assert (tmp_path / "r.png").stat().st_size > 1000
     assert (tmp_path / "r.runs").is_dir()
-    assert doc["parameters"]["seeds"] == [0, 1] and doc["cost"]["runs_reused"] == 0
+    assert doc["parameters"]["seeds"] == [0, 1]
+    assert doc["cost"]["runs_reused"] == 0
     assert main([*argv, "--force"]) == 0  # every run is reused from the work directory
     doc2 = json.loads(out.read_text())
     assert doc2["cost"]["runs_reused"] == 6
@@ -54,7 +56,8 @@ def test_side_by_side_columns_with_measured_closures_equal_to_enskog(tmp_path):
     for k in ("theta0", "sigma_c", "D", "beta_bar", "gamma_bar"):
         assert r["measured"][k] == pytest.approx(r["enskog"][k], rel=1e-9), k
     assert r["paper"]["theta0"] == pytest.approx(2 * r["enskog"]["theta0"], rel=1e-12)
-    assert r["measured"]["dissipation"] == "measured" and r["notes"] == []
+    assert r["measured"]["dissipation"] == "measured"
+    assert r["notes"] == []
     with pytest.raises(ValueError, match="differ by more than"):
         coefficients_side_by_side(0.25, 120.0, 0.8, tmp_path / "u.json")
     with pytest.raises(ValueError, match="outside the measured range"):

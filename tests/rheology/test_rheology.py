@@ -50,9 +50,9 @@ def test_shear_point_validates_and_names_its_files():
     assert p.stem == "nu0.3000_n512_seed2"
     assert p.box().area_fraction == pytest.approx(0.3)
     assert p.cost() == pytest.approx(512 * 25 / (p.box().eps * p.contact().default_time_step()))
-    with pytest.raises(ValueError, match="area_fraction = 0.9 is outside"):
+    with pytest.raises(ValueError, match=r"area_fraction = 0.9 is outside"):
         ShearPoint(0.9, E, 512, 0, 1.0, 1.0)
-    with pytest.raises(ValueError, match="measure_strain = 0.0 is outside"):
+    with pytest.raises(ValueError, match=r"measure_strain = 0.0 is outside"):
         ShearPoint(0.3, E, 512, 0, 1.0, 0.0)
     with pytest.raises(ValueError, match="blocks = 1 is outside"):
         ShearPoint(0.3, E, 512, 0, 1.0, 1.0, blocks=1)
@@ -67,8 +67,10 @@ def test_block_means_cut_the_warmup_strain_and_split_the_rest_evenly():
               "pressure_tensor": np.zeros((t.size, 2, 2)) + val[:, None, None],
               "pressure_tensor_contact": np.zeros((t.size, 2, 2))}  # fmt: skip
     b = block_means(series, p, eps)
-    assert b["strain"][0] == pytest.approx(2.0) and b["rows"] == 161
-    assert max(b["T"]) < 11 and len(b["T"]) == 4
+    assert b["strain"][0] == pytest.approx(2.0)
+    assert b["rows"] == 161
+    assert max(b["T"]) < 11
+    assert len(b["T"]) == 4
     np.testing.assert_allclose(np.mean(b["T"]), 6.0, rtol=0.01)
 
 
@@ -76,7 +78,8 @@ def test_jackknife_of_a_mean_is_the_standard_error_and_seed_groups_are_independe
     rng = np.random.default_rng(0)
     x = rng.normal(size=40)
     v, e = jackknife({"x": x}, lambda m: m["x"])
-    assert v == pytest.approx(x.mean()) and e == pytest.approx(x.std(ddof=1) / math.sqrt(40))
+    assert v == pytest.approx(x.mean())
+    assert e == pytest.approx(x.std(ddof=1) / math.sqrt(40))
     groups = [{"x": x[k : k + 10]} for k in range(0, 40, 10)]
     means = np.array([g["x"].mean() for g in groups])
     assert jackknife_groups(groups, lambda m: m["x"]) == pytest.approx(
@@ -157,17 +160,21 @@ def test_lattice_start_is_used_where_random_insertion_cannot_reach():
 def test_run_point_writes_a_result_and_reuses_it(tmp_path):
     p = ShearPoint(0.3, E, 256, 1, 0.5, 2.0, observables_every=20, blocks=2, noise=0.1)
     rec = run_point(p, tmp_path)
-    assert not rec["reused"] and (tmp_path / f"{p.stem}.json").exists()
+    assert not rec["reused"]
+    assert (tmp_path / f"{p.stem}.json").exists()
     assert not (tmp_path / f"{p.stem}.npz").exists()  # the checkpoint is removed at the end
-    assert len(rec["blocks"]["T"]) == 2 and rec["blocks"]["strain"][0] >= 0.5 - 1e-9
+    assert len(rec["blocks"]["T"]) == 2
+    assert rec["blocks"]["strain"][0] >= 0.5 - 1e-9
     again = run_point(p.to_dict(), tmp_path)
-    assert again["reused"] and again["blocks"] == rec["blocks"]
+    assert again["reused"]
+    assert again["blocks"] == rec["blocks"]
     assert read_json(tmp_path / f"{p.stem}.json")["point"] == p.to_dict()
 
 
 def test_plan_scan_and_its_cost():
     pts = plan_scan(E, [0.1, 0.3], n=512, seeds=[0, 1], warmup_strain=1, measure_strain=2)
-    assert len(pts) == 4 and {p.seed for p in pts} == {0, 1}
+    assert len(pts) == 4
+    assert {p.seed for p in pts} == {0, 1}
     assert pts[0].noise == pytest.approx(math.sqrt(BaseState(0.1, E, pts[0].box().eps,
                                                               "enskog").theta0 / 2))  # fmt: skip
     c = scan_cost(pts)

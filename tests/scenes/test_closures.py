@@ -46,7 +46,8 @@ def test_the_measured_column_equals_enskog_for_enskog_data_and_reaches_the_repor
     scene = load_scene(tiny_with(tmp_path, "rheo.json"))  # relative to the scene file
     assert scene.rheology_path() == (tmp_path / "rheo.json").resolve()
     st = build_stages(scene, progress=False)
-    assert "closures" in st["report"].deps and st["closures"].deps == ()
+    assert "closures" in st["report"].deps
+    assert st["closures"].deps == ()
     out = closures_stage(st["closures"].config, {}, tmp_path, ctx=StageContext(progress=False))
     tab = out.table
     for k in ("theta0", "sigma_c", "q_c", "D", "beta_bar", "gamma_bar"):
@@ -59,20 +60,23 @@ def test_the_measured_column_equals_enskog_for_enskog_data_and_reaches_the_repor
     labels = [s.split("|")[1].strip() for s in lines[2:]]
     assert labels == ["sigma_c (per tau)", "q_c", "D", "beta_bar", "gamma_bar", "regime",
                       "theta_0 ((U/2)^2)"]  # fmt: skip
-    assert "nan" not in md.lower() and "heat_conductivity" in md
+    assert "nan" not in md.lower()
+    assert "heat_conductivity" in md
     assert tab["notes"] == []  # the file's restitution is the scene's
 
 
 def test_without_a_rheology_file_the_report_says_how_to_get_the_measured_column():
     st = build_stages(load_scene(TINY), progress=False)
-    assert "closures" not in st and "closures" not in st["report"].deps
+    assert "closures" not in st
+    assert "closures" not in st["report"].deps
     md = render_markdown({"scene": "t", "coefficients": {"theory": None}, "theory_closures": None})
     (line,) = [s for s in md.splitlines() if s.startswith("Theory with measured closures")]
-    assert "theory.rheology" in line and "shearband rheology" in line
+    assert "theory.rheology" in line
+    assert "shearband rheology" in line
 
 
 @pytest.mark.parametrize(
-    "make, expect",
+    ("make", "expect"),
     [
         (lambda p: None, r"theory\.rheology.*does not exist"),
         (lambda p: write_json(p, {"kind": "something else"}), "not a usable rheology document"),
@@ -85,4 +89,5 @@ def test_an_unusable_rheology_file_is_refused_when_the_scene_loads(tmp_path, mak
     make(tmp_path / "rheo.json")
     with pytest.raises(SceneError, match=expect) as err:
         load_scene(tiny_with(tmp_path, "rheo.json"))
-    assert "theory.rheology" in str(err.value) and "\n" not in str(err.value)
+    assert "theory.rheology" in str(err.value)
+    assert "\n" not in str(err.value)

@@ -32,13 +32,15 @@ def test_paper_setups_match_sec_3a():
         assert s.compare.taus == (0.0, 4.8, 11.2, 20.0)
         assert s.compare.samples == 100
         assert s.contact_law().restitution == pytest.approx(0.905, abs=1e-3)
-    assert sup.tdgl.order == 3 and sub.tdgl.order == 5
+    assert sup.tdgl.order == 3
+    assert sub.tdgl.order == 5
 
 
 def test_banding_and_quick_are_seeded():
     for name in ("banding", "quick"):
         s = load_scene(name)
-        assert s.dem.initial == "seeded" and s.dem.seed_amplitude > 0
+        assert s.dem.initial == "seeded"
+        assert s.dem.seed_amplitude > 0
 
 
 def test_defaults_fill_every_schema_key(tmp_path):
@@ -49,7 +51,7 @@ def test_defaults_fill_every_schema_key(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "extra, key",
+    ("extra", "key"),
     [
         ("[dem]\nn = 100\narea_fraction = 0.2\nnn = 3\n", "dem.nn"),
         ("[dem]\nn = 100.5\narea_fraction = 0.2\n", "dem.n"),
@@ -83,7 +85,8 @@ def test_bad_scene_error_names_key_and_file(tmp_path, extra, key):
         load_scene(p)
     assert info.value.key == key
     msg = str(info.value)
-    assert key in msg and str(p) in msg
+    assert key in msg
+    assert str(p) in msg
 
 
 def test_missing_name_is_reported(tmp_path):
@@ -94,7 +97,7 @@ def test_missing_name_is_reported(tmp_path):
 
 def test_invalid_toml_names_file(tmp_path):
     p = write(tmp_path, "[scene\nname=1")
-    with pytest.raises(SceneError, match="s.toml"):
+    with pytest.raises(SceneError, match=r"s.toml"):
         load_scene(p)
 
 

@@ -125,7 +125,8 @@ def test_run_dir_notes_version_and_scene_changes(tmp_path):
     open_run_dir(tmp_path, "quick", {"dem": {"n": 1}}, version="0.0")
     notes = open_run_dir(tmp_path, "quick", {"dem": {"n": 2}}, version="0.1")
     text = " ".join(notes)
-    assert "0.0" in text and "dem.n" in text
+    assert "0.0" in text
+    assert "dem.n" in text
     assert json.loads((tmp_path / "run.json").read_text())["version"] == "0.1"
 
 

@@ -28,12 +28,13 @@ def first_run(tmp_path_factory):
 def test_report_has_every_key_and_valid_figures(first_run):
     import matplotlib.image as mpimg
 
-    scene, out, results = first_run
+    scene, out, _results = first_run
     rep = json.loads((out / "report.json").read_text())
     assert set(REPORT_KEYS) <= set(rep)
     assert rep["scene"] == "tiny"
     assert "DEM" in rep["amplitude_history"]
-    assert rep["theory_band_statement"] and rep["dem_band_statement"]
+    assert rep["theory_band_statement"]
+    assert rep["dem_band_statement"]
     assert set(rep["stage_seconds"]) >= {"dem", "coarse", "theory", "compare"}
     for name in scene.outputs.figures:
         png = out / "figures" / f"{name}.png"
@@ -87,7 +88,8 @@ def test_every_field_file_of_the_run_opens_with_py_pde(first_run):
             first = storage[0]
             assert isinstance(first.grid, pde.CartesianGrid)
             info = storage.info
-            assert info["scene"] == "tiny" and "paper units" in info["units"]
+            assert info["scene"] == "tiny"
+            assert "paper units" in info["units"]
             assert len(info["tau"]) == len(storage)
             np.testing.assert_allclose(np.asarray(storage.times), info["tau"])
     profiles = out / next(e["path"] for e in index["files"] if e["name"] == "profiles")
@@ -121,9 +123,11 @@ def test_report_puts_the_measured_slow_rate_beside_the_fitted_one(first_run):
     scene, out, _ = first_run
     rep = json.loads((out / "report.json").read_text())
     m = rep["dem_measured_slow_rate"]
-    assert m["mode"] == 1 and m["units"].startswith("1/tau")
+    assert m["mode"] == 1
+    assert m["units"].startswith("1/tau")
     if m["resolved"]:
-        assert math.isfinite(m["rate"]) and 0 < m["stderr"] < 0.5 * abs(m["rate"])
+        assert math.isfinite(m["rate"])
+        assert 0 < m["stderr"] < 0.5 * abs(m["rate"])
         # per tau = per (2d/U) / eps^2
         assert m["rate"] == pytest.approx(m["rate_t"] / scene.box().eps ** 2, rel=1e-12)
         assert m["method"]
@@ -131,7 +135,8 @@ def test_report_puts_the_measured_slow_rate_beside_the_fitted_one(first_run):
         assert m["note"].startswith(("not resolved", "not measured"))
     md = (out / "report.md").read_text()
     line = next(s for s in md.splitlines() if s.startswith("- **DEM measured slow rate"))
-    assert "nan" not in line.lower() and "fitted to the band amplitude" in line
+    assert "nan" not in line.lower()
+    assert "fitted to the band amplitude" in line
     assert "Theory with measured closures: not computed" in md  # no theory.rheology given
 
 

@@ -59,7 +59,7 @@ def test_second_run_into_a_live_run_directory_refuses_naming_directory_and_pid(t
         assert "Traceback" not in stderr, stderr
         lines = [ln for ln in stderr.splitlines() if ln.strip()]
         assert len(lines) == 1, stderr
-        assert str(out) in lines[0] and f"pid {first.pid}" in lines[0], lines[0]
+        assert str(out) in lines[0] and f"pid {first.pid}" in lines[0], lines[0]  # noqa: PT018
         assert elapsed < 15.0  # at once: no stage work, only start-up
         assert first.poll() is None, "the refused run disturbed the first one"
     finally:

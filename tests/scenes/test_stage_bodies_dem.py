@@ -39,7 +39,7 @@ def tiny():
 
 @pytest.fixture(scope="module")
 def dem_run(tiny, tmp_path_factory):
-    scene, st = tiny
+    _scene, st = tiny
     wd = tmp_path_factory.mktemp("dem")
     out = dem_stage(st["dem"].config, {}, wd, ctx=StageContext(progress=False))
     return out, wd
@@ -51,7 +51,8 @@ def test_dem_stage_writes_every_snapshot_group_of_its_schedule(tiny, dem_run):
     scene, st = tiny
     out, wd = dem_run
     cfg = st["dem"].config
-    assert out.trajectory == wd / "trajectory.h5" and out.group_taus == list(cfg.group_taus)
+    assert out.trajectory == wd / "trajectory.h5"
+    assert out.group_taus == list(cfg.group_taus)
     with h5py.File(out.trajectory, "r") as f:
         groups = np.asarray(f["observables/sample_group/value"])
         taus = np.asarray(f["observables/tau/value"])
@@ -73,7 +74,7 @@ def test_dem_stage_records_the_layering_modes_without_changing_the_frames(tiny, 
 
     from shearband.scenes.stages.dem import LAYERING_MIN_EVERY
 
-    scene, st = tiny
+    _scene, st = tiny
     out, _ = dem_run
     cfg = st["dem"].config
     assert cfg.observables == ("modes/layering",)
@@ -81,12 +82,14 @@ def test_dem_stage_records_the_layering_modes_without_changing_the_frames(tiny, 
     bare = replace(cfg, observables=(), observables_every=0)
     plain = dem_stage(bare, {}, tmp_path, ctx=StageContext(progress=False))
     with h5py.File(out.trajectory, "r") as a, h5py.File(plain.trajectory, "r") as b:
-        assert "modes/layering" in a["observables"] and "modes/layering" not in b["observables"]
+        assert "modes/layering" in a["observables"]
+        assert "modes/layering" not in b["observables"]
         for key in ("position", "velocity", "id"):
             x, y = a[f"particles/all/{key}/value"], b[f"particles/all/{key}/value"]
             np.testing.assert_array_equal(np.asarray(x), np.asarray(y), err_msg=key)
         steps = np.asarray(a["observables/modes/layering/step"])
-    assert steps.size >= 2 and np.all(steps % cfg.observables_every == 0)
+    assert steps.size >= 2
+    assert np.all(steps % cfg.observables_every == 0)
 
 
 def test_layering_rows_are_capped_in_number_and_cost():
@@ -116,7 +119,8 @@ def test_history_stage_averages_the_density_modes_of_each_group(tiny, dem_run, t
     c = np.stack([density_modes(p[:, 1], scene.box().box_length, 8) for p in pos])
     np.testing.assert_allclose(h.amplitude[0], (2 * np.abs(c)).mean(axis=0), rtol=1e-12)
     # the seeded layer (2|c_1| = 0.3 at the start) stands out of the noise sqrt(pi/N)
-    assert out.band_mode == 1 and out.noise_level == pytest.approx(np.sqrt(np.pi / 200))
+    assert out.band_mode == 1
+    assert out.noise_level == pytest.approx(np.sqrt(np.pi / 200))
     assert abs(out.band[0] - scene.dem.seed_amplitude) < 3 * out.noise_level
     again = round_trip(out, tmp_path)
     np.testing.assert_array_equal(again.history.modes, h.modes)
@@ -131,7 +135,8 @@ def test_coarse_stage_stores_py_pde_fields_that_conserve_the_area_fraction(tiny,
         tmp_path,
         ctx=StageContext(scene="tiny"),
     )
-    assert isinstance(out, CoarseOutput) and out.taus == list(scene.compare.taus)
+    assert isinstance(out, CoarseOutput)
+    assert out.taus == list(scene.compare.taus)
     L, n = scene.box().box_length, scene.dem.n
     fields = out.field_series()
     assert len(fields) == len(out.taus)
@@ -144,7 +149,8 @@ def test_coarse_stage_stores_py_pde_fields_that_conserve_the_area_fraction(tiny,
     assert prof.fields[0].grid.axes_bounds == ((0.0, 1.0),)
     assert [f.label for f in prof.fields[0]] == list(scene.coarse.fields)
     assert np.all(err.fields[1]["nu"].data >= 0)
-    assert prof.info["scene"] == "tiny" and prof.info["tau"] == out.taus
+    assert prof.info["scene"] == "tiny"
+    assert prof.info["tau"] == out.taus
     with pde.FileStorage(out.profiles_file, write_mode="readonly") as s:
         assert len(s) == len(out.taus)
     assert round_trip(out, tmp_path) == out

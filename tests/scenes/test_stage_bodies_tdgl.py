@@ -94,7 +94,7 @@ def theory(tmp, record=RECORD):
     return TheoryOutput(record=dict(record), extras=extras, spectrum_file=path)
 
 
-def BaseStateCg(cfg):  # noqa: N802 - the theory's own Eq. (cgtm) temperature
+def BaseStateCg(cfg):
     from shearband.theory.base_state import BaseState
 
     return BaseState(cfg.nu0, cfg.restitution, cfg.eps, "paper").theta0_cg
@@ -111,7 +111,8 @@ def test_theory_stage_writes_the_record_of_the_stated_model(configs, tmp_path):
     assert out.theta0 == pytest.approx(rec.theta0)
     assert out.theta0_cg == BaseStateCg(cfg) == 0.5 * out.theta0  # Eq. (cgtm): <|V|^2>/2
     both = out.theta0_by_dissipation()
-    assert list(both) == ["paper", "enskog"] and all(v > 0 for v in both.values())
+    assert list(both) == ["paper", "enskog"]
+    assert all(v > 0 for v in both.values())
     q, sigma = out.spectrum()
     from shearband.theory.base_state import BaseState
     from shearband.theory.linear import layering_spectrum
@@ -120,7 +121,8 @@ def test_theory_stage_writes_the_record_of_the_stated_model(configs, tmp_path):
     assert q.shape == (240,)
     np.testing.assert_array_equal(sigma, layering_spectrum(base, q))
     again = round_trip(out, tmp_path)
-    assert again.record == out.record and np.array_equal(again.spectrum()[1], sigma)
+    assert again.record == out.record
+    assert np.array_equal(again.spectrum()[1], sigma)
 
 
 def test_calibrate_stage_recovers_the_coefficients_that_made_the_history(configs, tmp_path):
@@ -145,10 +147,12 @@ def test_calibrate_stage_recovers_the_coefficients_that_made_the_history(configs
         "history": result("history", hist, tmp_path),
     }
     out = calibrate_stage(cfg, inputs, tmp_path)
-    assert out.skipped is None and out.record["source"] == "calibrated"
+    assert out.skipped is None
+    assert out.record["source"] == "calibrated"
     for k in ("sigma_c", "D", "beta_bar"):
         assert out.record[k] == pytest.approx(truth[k], rel=1e-3), k
-    assert out.record["q_c"] == RECORD["q_c"] and out.record["regime"] == "supercritical"
+    assert out.record["q_c"] == RECORD["q_c"]
+    assert out.record["regime"] == "supercritical"
     assert out.calibration["fitted"] == ["sigma_c", "D", "beta_bar"]
     assert json.loads((tmp_path / "coefficients.json").read_text()) == out.record
     assert round_trip(out, tmp_path) == out
@@ -212,7 +216,8 @@ def test_calibrate_stage_keeps_what_the_data_do_not_determine_at_the_theory_valu
     assert out.record["beta_bar"] == RECORD["beta_bar"]
     assert "sigma_c" in out.calibration["determined"]
     lo, hi = out.calibration["intervals"]["sigma_c"]
-    assert lo < out.record["sigma_c"] < hi and hi - lo < 0.5
+    assert lo < out.record["sigma_c"] < hi
+    assert hi - lo < 0.5
     assert any("beta_bar" in s and "not determined by the data" in s for s in said)
 
 
@@ -227,7 +232,8 @@ def test_explicit_stage_scales_the_eigenvector_by_sqrt_eps(configs, tmp_path):
     )
     cfg = replace(configs["explicit"], explicit=ex)
     out = explicit_stage(cfg, {}, tmp_path)
-    assert isinstance(out, CoefficientSource) and out.record["source"] == "user"
+    assert isinstance(out, CoefficientSource)
+    assert out.record["source"] == "user"
     assert out.record["eigenvector"]["u"] == [pytest.approx(0.5 * math.sqrt(cfg.eps)), 0.0]
     assert out.record["regime"] == "supercritical"
 
@@ -245,11 +251,14 @@ def tdgl_run(configs, tmp_path_factory):
 
 def test_tdgl_stage_follows_the_stuart_landau_solution_from_the_dem_band(tdgl_run):
     """Started xi-uniform from the DEM's c_1 = 0.05, |A| obeys dA/dtau = sigma A + beta|A|^2 A."""
-    cfg, inputs, out, wd = tdgl_run
-    assert out.skipped is None and out.stopped is None and out.carrier_mode == 1
+    cfg, _inputs, out, wd = tdgl_run
+    assert out.skipped is None
+    assert out.stopped is None
+    assert out.carrier_mode == 1
     tau, zeta, abarbar = out.projections()
     np.testing.assert_allclose(tau, np.linspace(0.0, 1.0, 11), atol=1e-9)
-    assert zeta.shape == (cfg.grid[1],) and np.allclose(np.diff(zeta), 2 / zeta.size)
+    assert zeta.shape == (cfg.grid[1],)
+    assert np.allclose(np.diff(zeta), 2 / zeta.size)
     s, b = RECORD["sigma_c"], RECORD["beta_bar"]
     a0 = 0.05 * NU0 / 0.2  # demodulated: alpha_0 = nu_0 c_1 / (s c_nu)
     exact = a0 * np.exp(s * tau) / np.sqrt(1 - b * a0**2 * (np.exp(2 * s * tau) - 1) / s)
@@ -259,9 +268,11 @@ def test_tdgl_stage_follows_the_stuart_landau_solution_from_the_dem_band(tdgl_ru
     snaps = out.snapshots()
     np.testing.assert_allclose(snaps.times, [0.0, 0.5], atol=1e-9)
     assert snaps.fields[0].data.shape == tuple(cfg.grid)
-    assert snaps.info["scene"] == "synthetic" and snaps.info["coefficients"]["D"] == RECORD["D"]
+    assert snaps.info["scene"] == "synthetic"
+    assert snaps.info["coefficients"]["D"] == RECORD["D"]
     again = round_trip(out, wd)
-    assert again.band_amplitude == out.band_amplitude and again.record == out.record
+    assert again.band_amplitude == out.band_amplitude
+    assert again.record == out.record
 
 
 def test_tdgl_stage_says_why_it_did_not_run(configs, tmp_path):
@@ -276,9 +287,11 @@ def test_tdgl_stage_says_why_it_did_not_run(configs, tmp_path):
         tmp_path,
         ctx=StageContext(say=said.append),
     )
-    assert out.skipped.startswith("not run:") and "no bounded equation" in out.skipped
+    assert out.skipped.startswith("not run:")
+    assert "no bounded equation" in out.skipped
     assert out.projections_file is None
-    assert len(said) == 1 and "does not run" in said[0]
+    assert len(said) == 1
+    assert "does not run" in said[0]
 
 
 def test_tdgl_stage_runs_the_quintic_when_the_cubic_is_unbounded(configs, tmp_path):
@@ -293,8 +306,11 @@ def test_tdgl_stage_runs_the_quintic_when_the_cubic_is_unbounded(configs, tmp_pa
         tmp_path,
         ctx=StageContext(say=said.append),
     )
-    assert out.skipped is None and out.stopped is None and out.order == 5
-    assert "quintic" in out.note and "runs instead" in out.note
+    assert out.skipped is None
+    assert out.stopped is None
+    assert out.order == 5
+    assert "quintic" in out.note
+    assert "runs instead" in out.note
     assert any("quintic" in s for s in said)
     assert out.snapshots().info["equation"] == "Eq. (hybrid_GL5_red)"
 
@@ -305,9 +321,12 @@ def test_tdgl_stage_runs_a_theory_record_with_the_lees_edwards_operator(configs,
     bad = dict(RECORD, tau_table=[0.0, 1.0], D1_table=[-0.1, 0.2], D2_table=[0.0, 0.0])
     cfg = replace(configs["tdgl_theory"], until_tau=0.1, projections=3, initial="noise")
     out = tdgl_stage(cfg, {"theory": result("theory", theory(tmp_path, bad), tmp_path)}, tmp_path)
-    assert out.skipped is None and out.note is None
+    assert out.skipped is None
+    assert out.note is None
     coeffs = out.coefficients
-    assert coeffs.kelvin == "quadratic" and coeffs.D1.is_zero and coeffs.D2.is_zero
+    assert coeffs.kelvin == "quadratic"
+    assert coeffs.D1.is_zero
+    assert coeffs.D2.is_zero
 
 
 def test_stage_outputs_build_their_coefficients_once_and_record_only_the_dict(tmp_path):
@@ -316,7 +335,8 @@ def test_stage_outputs_build_their_coefficients_once_and_record_only_the_dict(tm
     src = theory(tmp_path, dict(RECORD))
     assert isinstance(src.coefficients, TDGLCoefficients)
     assert src.coefficients is src.coefficients
-    assert "coefficients" not in src.to_record() and src.to_record()["record"] == src.record
+    assert "coefficients" not in src.to_record()
+    assert src.to_record()["record"] == src.record
 
 
 def test_tdgl_stage_drops_ill_posed_user_tables_and_says_so(configs, tmp_path):
@@ -332,19 +352,22 @@ def test_tdgl_stage_drops_ill_posed_user_tables_and_says_so(configs, tmp_path):
     )
     cfg = replace(configs["tdgl_theory"], until_tau=0.1, projections=3, initial="noise")
     out = tdgl_stage(cfg, {"theory": result("theory", theory(tmp_path, bad), tmp_path)}, tmp_path)
-    assert out.skipped is None and "D1/D2 tables dropped" in out.note
-    assert out.record["D1_table"] == [] and out.coefficients.D1.is_zero
+    assert out.skipped is None
+    assert "D1/D2 tables dropped" in out.note
+    assert out.record["D1_table"] == []
+    assert out.coefficients.D1.is_zero
 
 
 def test_reconstruction_stage_gives_eqs_tdgl_nu_to_tdgl_th(configs, tdgl_run, tmp_path):
-    cfg_t, inputs, out, wd = tdgl_run
+    _cfg_t, inputs, out, wd = tdgl_run
     cfg = configs["reconstruction_theory"]
     rec = reconstruction_stage(
         cfg, {"tdgl_theory": result("tdgl_theory", out, wd), "theory": inputs["theory"]}, tmp_path
     )
-    assert isinstance(rec, ReconstructionOutput) and rec.theta0_cgtm == 0.5 * THETA0
+    assert isinstance(rec, ReconstructionOutput)
+    assert rec.theta0_cgtm == 0.5 * THETA0
     series = rec.fields()
-    tau, zeta, abarbar = out.projections()
+    _tau, zeta, abarbar = out.projections()
     k = 5
     assert cfg.drift == "none"  # the default: the x-averaged band has no Kelvin drift
     q = RECORD["q_c"]  # drift "none": q_zeta = q_c
@@ -358,13 +381,14 @@ def test_reconstruction_stage_gives_eqs_tdgl_nu_to_tdgl_th(configs, tdgl_run, tm
     skipped = reconstruction_stage(
         cfg, {"tdgl_theory": result("t", TDGLOutput(None, skipped="no"), wd)}, tmp_path
     )
-    assert skipped.file is None and skipped.skipped == "no"
+    assert skipped.file is None
+    assert skipped.skipped == "no"
 
 
 @pytest.fixture(scope="module")
 def comparison(configs, tdgl_run, tmp_path_factory):
     """DEM profiles made from the TDGL model with a*_X and tau* = 1.2 known."""
-    cfg_t, inputs, tdgl, wd = tdgl_run
+    _cfg_t, inputs, tdgl, wd = tdgl_run
     cwd = tmp_path_factory.mktemp("compare")
     a_true = {"nu": 0.9, "u": 1.1, "w": 2.0, "theta": 0.5}
     tau_true = 1.2
@@ -426,7 +450,7 @@ def comparison(configs, tdgl_run, tmp_path_factory):
 
 
 def test_compare_stage_finds_the_scaling_factors_the_dem_profiles_were_made_with(comparison):
-    cfg, ins, out, a_true, tau_true, cwd = comparison
+    _cfg, _ins, out, a_true, tau_true, cwd = comparison
     c = out.comparison
     assert c.skipped == {}
     for fits in (c.scaling_factors["theory"], c.global_scaling_factors["theory"]):
@@ -443,18 +467,20 @@ def test_compare_stage_finds_the_scaling_factors_the_dem_profiles_were_made_with
         dumps(c.err_table)
     )
     again = round_trip(out, cwd)
-    assert again.comparison.err_table == c.err_table and again.model_files == out.model_files
+    assert again.comparison.err_table == c.err_table
+    assert again.model_files == out.model_files
 
 
 def test_compare_stage_lists_a_tdgl_that_did_not_run(comparison):
-    cfg, ins, out, *_, cwd = comparison
+    cfg, ins, _out, *_, cwd = comparison
     ins = dict(ins, tdgl_theory=result("t", TDGLOutput(None, skipped="not run: unbounded"), cwd))
     got = compare_stage(cfg, ins, cwd / "again")
-    assert got.comparison.skipped == {"theory": "not run: unbounded"} and not got.model_files
+    assert got.comparison.skipped == {"theory": "not run: unbounded"}
+    assert not got.model_files
 
 
 def test_plots_and_report_stages_draw_and_state_the_comparison(configs, comparison, tmp_path):
-    cfg, ins, out, a_true, tau_true, cwd = comparison
+    _cfg, ins, out, _a_true, _tau_true, cwd = comparison
     ins = dict(ins, compare=result("compare", out, cwd))
     pcfg = replace(
         configs["plots"],
@@ -476,7 +502,8 @@ def test_plots_and_report_stages_draw_and_state_the_comparison(configs, comparis
     assert set(REPORT_KEYS) <= set(data)
     assert data["err_table"] == json.loads(dumps(out.comparison.err_table))
     # three convention notes, then the temperature statement (DEM <|V|^2> = 2 x 0.3)
-    assert len(data["notes"]) == 4 and "DEM/theory 1.2" in data["notes"][3]
+    assert len(data["notes"]) == 4
+    assert "DEM/theory 1.2" in data["notes"][3]
     assert "rate -0.4 " in data["dem_band_statement"]
     assert "does not grow" in data["theory_band_statement"]
     assert rep.report_md.read_text().startswith("# shearband report")
@@ -501,4 +528,5 @@ def test_band_history_of_exact_layers_is_their_amplitude():
     assert h.tau.tolist() == pytest.approx([0.05, 0.2])
     assert h.band(m) == pytest.approx([a, a], abs=1e-3)
     assert h.band(1) == pytest.approx([0, 0], abs=1e-3)
-    assert h.stderr[0, m] == 0.0 and h.noise_level == pytest.approx(math.sqrt(math.pi / n))
+    assert h.stderr[0, m] == 0.0
+    assert h.noise_level == pytest.approx(math.sqrt(math.pi / n))

@@ -59,7 +59,9 @@ def test_dem_option_changes_every_dependent_hash():
     a = stage_hashes(build_stages(load_scene("quick")))
     b = stage_hashes(build_stages(load_scene("quick", {"dem.seed": 7})))
     changed = {k for k in a if a[k] != b[k]}
-    assert "dem" in changed and "theory" not in changed and "report" in changed
+    assert "dem" in changed
+    assert "theory" not in changed
+    assert "report" in changed
 
 
 def test_stage_hashes_follow_the_code_each_stage_runs():

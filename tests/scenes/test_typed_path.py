@@ -54,10 +54,11 @@ def test_every_stage_of_a_comparison_scene_has_a_typed_config_and_output():
         for st in build_stages(scene, progress=False).values():
             hints = typing.get_type_hints(st.func.func)
             cfg_type, out_type = hints["cfg"], hints["return"]
-            assert dataclasses.is_dataclass(cfg_type) and cfg_type.__dataclass_params__.frozen
+            assert dataclasses.is_dataclass(cfg_type)
+            assert cfg_type.__dataclass_params__.frozen
             assert isinstance(st.config, cfg_type), st.name
             _no_any(cfg_type, st.name)
-            assert issubclass(out_type, StageOutput) and st.output is out_type, st.name
+            assert issubclass(out_type, StageOutput) and st.output is out_type, st.name  # noqa: PT018
             assert dataclasses.is_dataclass(out_type), st.name
 
 

@@ -41,18 +41,24 @@ def test_record_json_round_trip_is_exact_including_complex(tmp_path):
     back = TDGLCoefficients.from_json(path)
     assert back == c
     d = json.loads(path.read_text())
-    assert d["beta_bar"] == [-1.0, 0.25] and d["eigenvector"]["u"] == [0.0, 0.3]
+    assert d["beta_bar"] == [-1.0, 0.25]
+    assert d["eigenvector"]["u"] == [0.0, 0.3]
     # a theory record's Taylor tables are diagnostics: the operator is the Lees-Edwards one
-    assert d["kelvin"] == "quadratic" and c.D1.is_zero and c.D2.is_zero
-    assert d["taylor_D1_table"] == [0.6, 0.3, 0.1] and d["D1_table"] == [0.0]
+    assert d["kelvin"] == "quadratic"
+    assert c.D1.is_zero
+    assert c.D2.is_zero
+    assert d["taylor_D1_table"] == [0.6, 0.3, 0.1]
+    assert d["D1_table"] == [0.0]
 
 
 def test_user_record_with_tables_keeps_the_paper_form_and_round_trips(tmp_path):
     rec = dict(_record(), source="user")
     c = TDGLCoefficients.from_dict(rec)
-    assert c.kelvin == "none" and c.D1(0.5) == pytest.approx(0.3)
+    assert c.kelvin == "none"
+    assert c.D1(0.5) == pytest.approx(0.3)
     back = TDGLCoefficients.from_dict(json.loads(c.to_json()))
-    assert back == c and json.loads(c.to_json())["D1_table"] == [0.6, 0.3, 0.1]
+    assert back == c
+    assert json.loads(c.to_json())["D1_table"] == [0.6, 0.3, 0.1]
 
 
 def test_theory_tables_are_refused_as_the_operator_with_the_reason():
@@ -79,7 +85,8 @@ def test_table_is_linear_between_nodes_and_constant_beyond_ends():
     f = TimeCoefficient.table([0.0, 1.0, 3.0], [1.0, 3.0, 2.0])
     assert f(0.5) == pytest.approx(2.0)
     assert f(2.0) == pytest.approx(2.5)
-    assert f(-1.0) == 1.0 and f(10.0) == 2.0
+    assert f(-1.0) == 1.0
+    assert f(10.0) == 2.0
     # exact integral of the piecewise-linear function incl. the constant extensions
     assert f.integral(-1.0, 4.0) == pytest.approx(1.0 + 2.0 + 5.0 + 2.0)
     assert f.integral(0.25, 0.75) == pytest.approx(1.0)
@@ -135,7 +142,7 @@ def test_bad_records_give_errors_naming_the_parameter():
         )
     with pytest.raises(ValueError, match="required key 'D'"):
         TDGLCoefficients.from_dict({"sigma_c": 1, "beta_bar": -1})
-    with pytest.raises(ValueError, match="name .x. is not allowed"):
+    with pytest.raises(ValueError, match=r"name .x. is not allowed"):
         TimeCoefficient.expression("exp(-x)")
 
 
@@ -143,7 +150,7 @@ def test_eps_is_required_or_derived_from_the_box_length():
     with pytest.raises(ValueError, match="eps is required: eps = 2 d / L"):
         TDGLCoefficients(sigma_c=1, D=1, beta_bar=-1, kelvin="none")
     rec = {"sigma_c": 1, "D": 1, "beta_bar": -1}
-    with pytest.raises(ValueError, match="eps is required.*box_length"):
+    with pytest.raises(ValueError, match=r"eps is required.*box_length"):
         TDGLCoefficients.from_dict(rec)
     assert TDGLCoefficients.from_dict({**rec, "box_length": 50.0}).eps == 2.0 / 50.0
     assert TDGLCoefficients.from_dict({**rec, "eps": 0.1, "box_length": 50.0}).eps == 0.1

@@ -52,18 +52,22 @@ def test_tdgl_command_writes_storage_with_coefficients_and_statistics(tmp_path, 
     )
     assert rc == 0
     st = pde.FileStorage(out, write_mode="readonly")
-    assert len(st) == 5 and np.iscomplexobj(st[-1].data)
+    assert len(st) == 5
+    assert np.iscomplexobj(st[-1].data)
     assert TDGLCoefficients.from_dict(st.info["coefficients"]) == TDGLCoefficients.from_dict(
         _COEFFS
     )
     assert st.info["equation"] == "Eq. (hybrid_GL5_red)"
     meta = read_field_metadata(out)  # the package's one metadata block
-    assert meta.quantities == ("A",) and meta.time == "tau" and st.info["units"] == UNIT_SYSTEM
+    assert meta.quantities == ("A",)
+    assert meta.time == "tau"
+    assert st.info["units"] == UNIT_SYSTEM
     assert meta.source.startswith("shearband tdgl --coeffs")
     # the unstable layering mode grew from the noise to the saturated branch
     with h5py.File(out) as fh:
         m = fh["tdgl_statistics/max_abs"][:]
-        assert m[0] < 0.05 and 0.5 < m[-1] < 1.2
+        assert m[0] < 0.05
+        assert 0.5 < m[-1] < 1.2
         assert fh["tdgl_statistics/projections/abarbar"].shape == (1, 16)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.h5", "c.json"]  # no leftovers
 
@@ -91,18 +95,24 @@ def test_a_stopped_run_leaves_an_existing_output_as_it_was_and_keeps_its_clean_s
     assert rc == 1
     assert good.read_bytes() == b"a good result"
     kept = tmp_path / "good.stopped.h5"
-    assert "TDGL run stopped at tau = 0.5" in err and str(kept) in err and "not written" in err
+    assert "TDGL run stopped at tau = 0.5" in err
+    assert str(kept) in err
+    assert "not written" in err
     st = pde.FileStorage(kept, write_mode="readonly")
-    assert len(st) > 10 and np.all(np.isfinite(st.data))
-    assert np.max(np.abs(st.data)) < 1000 and st.times[-1] < 0.505
+    assert len(st) > 10
+    assert np.all(np.isfinite(st.data))
+    assert np.max(np.abs(st.data)) < 1000
+    assert st.times[-1] < 0.505
     with h5py.File(kept) as fh:
         m = fh["tdgl_statistics/max_abs"][:]
         tau = fh["tdgl_statistics/tau"][:]
-    assert np.all(np.isfinite(m)) and m.max() < 1000  # no row of the stopping state
+    assert np.all(np.isfinite(m))
+    assert m.max() < 1000
     assert tau[-1] == pytest.approx(st.times[-1])
     # a second stopped run never replaces the first one's states
     assert main([*_blow_up_args(cpath, good), "--force"]) == 1
-    assert (tmp_path / "good.stopped-1.h5").exists() and kept.exists()
+    assert (tmp_path / "good.stopped-1.h5").exists()
+    assert kept.exists()
 
 
 def test_the_command_refuses_an_existing_output_and_an_output_on_its_input(tmp_path, capsys):
@@ -115,7 +125,8 @@ def test_the_command_refuses_an_existing_output_and_an_output_on_its_input(tmp_p
     assert "exists; pass --force" in capsys.readouterr().err
     assert main([*base, "--out", str(cpath), "--force"]) == 1
     assert "is also an input" in capsys.readouterr().err
-    assert good.read_bytes() == b"keep" and json.loads(cpath.read_text()) == _COEFFS
+    assert good.read_bytes() == b"keep"
+    assert json.loads(cpath.read_text()) == _COEFFS
     assert main([*base, "--out", str(good), "--force"]) == 0
     assert len(pde.FileStorage(good, write_mode="readonly")) == 11  # every dt = 0.01
 
@@ -164,5 +175,6 @@ def test_the_readme_theory_to_tdgl_commands_run_as_written(tmp_path, monkeypatch
     assert main(shlex.split(lines[1])[1:]) == 0
     out = shlex.split(lines[1])[shlex.split(lines[1]).index("--out") + 1]
     storage = pde.FileStorage(tmp_path / out, write_mode="readonly")
-    assert len(storage) > 1 and storage.info["kelvin"] == "quadratic"
+    assert len(storage) > 1
+    assert storage.info["kelvin"] == "quadratic"
     assert np.all(np.isfinite(storage[-1].data))

@@ -13,7 +13,7 @@ from shearband.tdgl.run import SOLVER_LOGGER, collect_solver_warnings
 
 
 @pytest.mark.parametrize(
-    "beta, gamma, order, expect",
+    ("beta", "gamma", "order", "expect"),
     [
         (-1.0, None, 3, 3),
         (-1.0, -5.0, 5, 5),
@@ -58,7 +58,9 @@ RECORD = {
 def test_a_valid_record_keeps_its_tables_and_has_no_note():
     ok = dict(RECORD, tau_table=[0.0, 1.0], D1_table=[0.1, 0.2], D2_table=[0.0, 0.0])
     coeffs, rec, note = coefficients_of_record(ok)
-    assert note is None and rec == ok and rec is not ok
+    assert note is None
+    assert rec == ok
+    assert rec is not ok
     assert not coeffs.D1.is_zero
 
 
@@ -67,16 +69,18 @@ def test_ill_posed_lab_frame_tables_are_dropped_with_a_note():
     # tables is a valid layering record (an xi-independent state never feels D1, D2)
     bad = dict(RECORD, kelvin="none", tau_table=[0.0, 1.0], D1_table=[-0.1, 0.2],
                D2_table=[0.0, 0.0])  # fmt: skip
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError):  # noqa: PT011
         TDGLCoefficients.from_dict(bad)
     coeffs, rec, note = coefficients_of_record(bad)
-    assert note is not None and note.startswith("D1/D2 tables dropped")
+    assert note is not None
+    assert note.startswith("D1/D2 tables dropped")
     assert rec["D1_table"] == rec["D2_table"] == rec["tau_table"] == []
-    assert coeffs.D1.is_zero and coeffs.D2.is_zero
+    assert coeffs.D1.is_zero
+    assert coeffs.D2.is_zero
 
 
 def test_a_record_bad_without_its_tables_is_refused():
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError):  # noqa: PT011
         coefficients_of_record(dict(RECORD, D=-1.0))
 
 
@@ -90,4 +94,5 @@ def test_solver_warnings_are_collected_and_not_printed(caplog):
         log.info("a progress line")
     assert got == ["Simulation aborted at t = 1.5"]
     assert not [r for r in caplog.records if r.name == SOLVER_LOGGER]
-    assert log.propagate and not log.handlers  # restored
+    assert log.propagate
+    assert not log.handlers

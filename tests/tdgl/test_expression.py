@@ -101,8 +101,10 @@ def test_hostile_coefficient_file_is_refused_by_the_command_in_one_line(
     argv = ["tdgl", "--coeffs", "c.json", "--grid", "8", "--until", "0.1", "--no-progress"]
     rc = main([*argv, "--out", "a.h5"])
     err = capsys.readouterr().err.strip().splitlines()
-    assert rc == 1 and len(err) == 1, err
-    assert "c.json" in err[0] and "D1" in err[0] and "not allowed" in err[0]
+    assert rc == 1 and len(err) == 1, err  # noqa: PT018
+    assert "c.json" in err[0]
+    assert "D1" in err[0]
+    assert "not allowed" in err[0]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.json"]
 
 

@@ -33,7 +33,8 @@ def _imports(path: Path) -> set[str]:
 def test_no_import_cycle_between_the_modules_of_the_tdgl_package():
     modules = {p.stem for p in PACKAGE.glob("*.py") if p.stem != "__init__"}
     graph = {m: _imports(PACKAGE / f"{m}.py") & modules for m in modules}
-    assert graph["grid"] == set() and graph["expression"] == set()  # the leaf modules
+    assert graph["grid"] == set()
+    assert graph["expression"] == set()
     solver_side = ("spectral", "etdrk4", "etdrk4_tableau", "etdrk4_stages")
     tracker_side = ("trackers", "amplitude_statistics", "guard")
     assert not any("pdes" in graph[m] for m in solver_side + tracker_side)

@@ -144,11 +144,12 @@ def test_far_sheared_modes_give_finite_weights_and_no_nan_late():
         w = kelvin_step_weights(op.kernel_args(), t, 0.05, 32 * 32)
         for x in w:
             assert np.all(np.isfinite(x))
-        e, e2, e3, q1, q2, f1, f2, f3 = (x.reshape(32, 32) for x in w)
+        _e, _e2, _e3, q1, q2, f1, f2, f3 = (x.reshape(32, 32) for x in w)
         # bounded by the weights of an undamped mode (the rates are <= sigma_c)
         bound = 0.05 * np.exp(0.5 * 0.05)
         assert np.all(np.abs(f1) + np.abs(f2) + np.abs(f3) <= 2 * bound)
-        assert np.all(np.abs(q1) <= bound) and np.all(np.abs(q2) <= bound)
+        assert np.all(np.abs(q1) <= bound)
+        assert np.all(np.abs(q2) <= bound)
     # the k = 0 labels keep their layering rate at any tau
     lf = op.log_factor(200.0, 200.05)
     p = 2 * np.pi * np.fft.fftfreq(32, d=2 / 32)
@@ -266,7 +267,8 @@ def test_dem_and_slow_grids_relabel_the_same_cells():
     assert s.grid.axes_bounds == ((-1.0, 1.0), (-1.0, 1.0))
     assert np.allclose(s.grid.axes_coords[0], eps * (dem.axes_coords[0] - L / 2))
     back = to_dem_grid(s, eps)
-    assert np.array_equal(back.data, f.data) and back.grid.axes_bounds == dem.axes_bounds
+    assert np.array_equal(back.data, f.data)
+    assert back.grid.axes_bounds == dem.axes_bounds
     fine = to_dem_grid(s, eps, shape=(24, 24))
     assert np.allclose(to_slow_grid(fine, eps, shape=(12, 12)).data, f.data, atol=1e-12)
     with pytest.raises(ValueError, match="expected"):
@@ -283,7 +285,9 @@ def test_theory_record_runs_by_default_with_the_lees_edwards_operator(nu0, tmp_p
 
     rec = compute_coefficients(nu0, E_DEM, 2 / 189)
     c = TDGLCoefficients.from_theory(rec)
-    assert c.kelvin == "quadratic" and c.D1.is_zero and "taylor_D1_table" in c.extra
+    assert c.kelvin == "quadratic"
+    assert c.D1.is_zero
+    assert "taylor_D1_table" in c.extra
     path = tmp_path / "c.json"
     path.write_text(dumps(rec.to_dict(), indent=2))  # what `shearband coeffs --json` prints
     c2 = TDGLCoefficients.from_json(path)
@@ -291,9 +295,11 @@ def test_theory_record_runs_by_default_with_the_lees_edwards_operator(nu0, tmp_p
     order = 3 if c.beta_bar < 0 else 5
     state = initial_state(default_grid((16, 16)), "noise", 0.01, 0)
     res = run_tdgl(c2, state, t_range=0.5, dt=0.01, order=order, out=tmp_path / "a.h5")
-    assert res.ok and np.all(np.isfinite(res.state.data))
+    assert res.ok
+    assert np.all(np.isfinite(res.state.data))
     info = pde.FileStorage(tmp_path / "a.h5", write_mode="readonly").info
-    assert info["frame"] == "sheared" and info["kelvin"] == "quadratic"
+    assert info["frame"] == "sheared"
+    assert info["kelvin"] == "quadratic"
     json.loads(json.dumps(c2.to_dict()))
 
 

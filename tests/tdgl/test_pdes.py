@@ -47,12 +47,14 @@ def test_vanishing_terms_are_not_compiled(state2d):
         kelvin="none",
     )
     rhs = make_fused_rhs(HybridTDGL3(c), state2d.grid)
-    assert rhs.__name__ == "rhs_2d" and rhs.terms == ("xi2", "zeta2", "cubic")
+    assert rhs.__name__ == "rhs_2d"
+    assert rhs.terms == ("xi2", "zeta2", "cubic")
     c2 = c.replace(D2=0.05)
     assert make_fused_rhs(HybridTDGL3(c2), state2d.grid).terms == ("xi2", "mixed", "zeta2", "cubic")
     assert make_fused_rhs(HybridTDGL5(c2), state2d.grid).terms[-1] == "quintic"
     rhs1 = make_fused_rhs(HybridTDGL3(c2), default_grid(8))
-    assert rhs1.__name__ == "rhs_1d" and rhs1.terms == ("zeta2", "cubic")
+    assert rhs1.__name__ == "rhs_1d"
+    assert rhs1.terms == ("zeta2", "cubic")
     eq3, eq5 = HybridTDGL3(c2), HybridTDGL5(c2)
     assert not eq3.active_terms(state2d.grid)["quintic"]
     assert eq5.active_terms(state2d.grid)["quintic"]

@@ -205,7 +205,8 @@ def test_adaptive_solver_nan(solver):
 # ======================================================================================
 def test_solver_registration():
     solvers = registered_solvers()
-    assert "etdrk4" in solvers and "runge-kutta" in solvers
+    assert "etdrk4" in solvers
+    assert "runge-kutta" in solvers
 
 
 @pytest.mark.parametrize("solver", SOLVERS)

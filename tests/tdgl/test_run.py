@@ -69,7 +69,9 @@ def test_run_equals_the_hand_built_run_of_the_scene_stage(coeffs):
         solver="etdrk4",
         tracker=[guard, stats, guard.storage_tracker(storage, snaps)],
     )
-    assert res.ok and res.stopped is None and res.path is None
+    assert res.ok
+    assert res.stopped is None
+    assert res.path is None
     for key in ("tau", "abarbar"):
         np.testing.assert_array_equal(res.projections[key], stats.projections[key])
     np.testing.assert_array_equal(np.asarray(res.storage.data), np.asarray(storage.data))
@@ -82,9 +84,11 @@ def test_run_writes_a_file_storage_with_the_statistics(coeffs, tmp_path):
     out = tmp_path / "a.h5"
     state = initial_state(default_grid(16), "noise", 0.01, 0)
     res = run_tdgl(coeffs, state, t_range=0.5, dt=0.005, info={"note": "x"}, out=out)
-    assert res.path == out and res.partial_path is None
+    assert res.path == out
+    assert res.partial_path is None
     st = pde.FileStorage(out, write_mode="readonly")
-    assert len(st) == 101 and st.info["note"] == "x"
+    assert len(st) == 101
+    assert st.info["note"] == "x"
     with h5py.File(out) as fh:
         assert fh["tdgl_statistics/tau"].shape == (101,)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.h5"]

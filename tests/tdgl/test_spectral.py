@@ -154,7 +154,7 @@ def test_spatial_error_decays_spectrally_for_a_smooth_solution():
         diff[40 - kmax : 40 + kmax + 1] -= got
         errs.append(np.linalg.norm(diff))
     # exponential convergence: the error exponent doubles with n (algebraic would be 2^-p)
-    assert errs[1] < 1e-2 * errs[0] and errs[2] < 1e-4 * errs[1], errs
+    assert errs[1] < 1e-2 * errs[0] and errs[2] < 1e-4 * errs[1], errs  # noqa: PT018
 
 
 def test_matches_builtin_runge_kutta_on_the_same_discretisation(coeffs, smooth):
@@ -193,7 +193,8 @@ def test_pypde_trackers_and_storage_work_with_the_solver(coeffs, tmp_path, smoot
     stats = AmplitudeStatisticsTracker(0.1, projection_times=[0.25])
     eq.solve(state, t_range=0.5, dt=0.01, solver="etdrk4", tracker=[stats, storage.tracker(0.1)])
     read = pde.FileStorage(tmp_path / "a.h5", write_mode="readonly")
-    assert len(read) == 6 and np.iscomplexobj(read[-1].data)
+    assert len(read) == 6
+    assert np.iscomplexobj(read[-1].data)
     np.testing.assert_allclose(read.times, np.arange(6) * 0.1, atol=1e-9)
     assert stats.table["tau"].size == 7  # 6 regular + the projection time
     assert stats.projections["tau"] == pytest.approx([0.25], abs=1e-9)
@@ -213,8 +214,10 @@ def test_solver_follows_pypde_conventions(coeffs, smooth):
     res = Controller(solver, t_range=0.1, tracker=None).run(state, dt=0.01)
     # the backend is py-pde's: "auto" picked numba, info holds its info dict
     assert solver.backend.name == "numba"
-    assert solver.info["backend"] == solver.backend.info and solver.info["post_step_data"] is None
-    assert solver.info["steps"] == 10 and not solver.info["stochastic"]
+    assert solver.info["backend"] == solver.backend.info
+    assert solver.info["post_step_data"] is None
+    assert solver.info["steps"] == 10
+    assert not solver.info["stochastic"]
     # the numpy backend runs the same arithmetic
     s_np = ETDRK4Solver(eq, backend="numpy")
     res_np = Controller(s_np, t_range=0.1, tracker=None).run(state, dt=0.01)
@@ -224,7 +227,8 @@ def test_solver_follows_pypde_conventions(coeffs, smooth):
     _, info = eq.solve(
         state, t_range=0.5, dt=0.01, solver="etdrk4", adaptive=True, tracker=None, ret_info=True
     )
-    assert info["solver"]["dt_adaptive"] and info["solver"]["dt_statistics"]["count"] > 0
+    assert info["solver"]["dt_adaptive"]
+    assert info["solver"]["dt_statistics"]["count"] > 0
 
 
 def test_solver_refuses_pypdes_numba_mpi_backend(coeffs, smooth):

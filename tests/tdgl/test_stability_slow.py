@@ -16,7 +16,8 @@ def test_largest_clean_dt_lies_between_the_linear_bounds_and_the_guard_catches_1
         # stiffness of the saturated state (|A| = 1)
         assert 0.99 * rec["bound_at_saturation"] <= rec["dt_clean"] <= 1.01 * rec["linear_bound"]
         assert rec["guard_caught_1.2x"]
-        assert rec["last_stored_finite"] and rec["last_stored_gridscale_fraction"] < 1e-9
+        assert rec["last_stored_finite"]
+        assert rec["last_stored_gridscale_fraction"] < 1e-9
 
 
 @pytest.mark.slow

@@ -79,7 +79,7 @@ def test_guard_stops_on_nan_and_on_the_amplitude_bound():
     storage = pde.MemoryStorage()
     stats = AmplitudeStatisticsTracker(0.05)
     guard = GuardTracker(0.1, bound=1e300)
-    with np.errstate(all="ignore"), pytest.raises(TDGLInstabilityError, match="tau = 0.15: non-f"):
+    with np.errstate(all="ignore"), pytest.raises(TDGLInstabilityError, match=r"tau = 0.15: non-f"):
         HybridTDGL3(fast).solve(
             state,
             t_range=1.0,
@@ -88,8 +88,11 @@ def test_guard_stops_on_nan_and_on_the_amplitude_bound():
             tracker=[stats, guard, storage.tracker(0.05)],
         )
     # nothing after the last clean state was recorded, whatever the order of the trackers
-    assert np.all(np.isfinite(stats.table["max_abs"])) and stats.table["tau"][-1] < 0.11
-    assert len(storage) and np.all(np.isfinite(storage.data)) and storage.times[-1] < 0.11
+    assert np.all(np.isfinite(stats.table["max_abs"]))
+    assert stats.table["tau"][-1] < 0.11
+    assert len(storage)
+    assert np.all(np.isfinite(storage.data))
+    assert storage.times[-1] < 0.11
 
 
 def test_a_nan_start_is_refused_before_anything_runs():
@@ -119,7 +122,7 @@ def test_guard_catches_euler_above_its_bound_before_the_stored_output_is_garbage
     dt = 1.2 * bound
     storage = pde.MemoryStorage()
     guard = GuardTracker(dt, eq=eq, solver="euler", dt=dt)
-    with pytest.raises(TDGLInstabilityError, match="grid-scale growth.*stable dt estimate") as e:
+    with pytest.raises(TDGLInstabilityError, match=r"grid-scale growth.*stable dt estimate") as e:
         eq.solve(state, dt=dt, tracker=[guard, guard.storage_tracker(storage, 10 * dt)], **kw)
     assert f"{bound:.3g}" in str(e.value)
     assert guard.failure["tau"] < t_end
@@ -164,7 +167,8 @@ def test_guard_stops_runge_kutta_above_its_bound_by_its_own_criterion():
     guard = GuardTracker(0.9 * bound)
     eq.solve(state, dt=0.9 * bound, tracker=[guard], **kw)
     above = [h[2] for h in guard.history if h[1] > guard.floor]
-    assert guard.failure is None and (not above or max(above) < 1.2)
+    assert guard.failure is None
+    assert not above or max(above) < 1.2
     guard = GuardTracker(1.2 * bound)
     with pytest.raises(TDGLInstabilityError, match="grew faster than the equation allows"):
         eq.solve(state, dt=1.2 * bound, tracker=[guard], **kw)
@@ -194,12 +198,12 @@ def test_guard_passes_a_resolved_lees_edwards_run_and_stops_an_unstable_dt():
     guard = GuardTracker(low)
     eq.solve(state, dt=low, tracker=[guard], **kw)
     judged = [h[2] for h in guard.history if not np.isnan(h[2])]
-    assert guard.failure is None and judged and max(judged) < 1.2, max(judged)
+    assert guard.failure is None and judged and max(judged) < 1.2, max(judged)  # noqa: PT018
     # the same run by etdrk4 (exact integrating factor) is judged clean as well
     guard = GuardTracker(0.01)
     eq.solve(state, dt=0.01, t_range=span, solver="etdrk4", tracker=[guard])
     judged = [h[2] for h in guard.history if not np.isnan(h[2])]
-    assert guard.failure is None and (not judged or max(judged) < 1.2), max(judged)
+    assert guard.failure is None and (not judged or max(judged) < 1.2), max(judged)  # noqa: PT018
     high = 1.2 * explicit_stability_limit(eq, grid, "runge-kutta", span[0])
     guard = GuardTracker(high)
     with pytest.raises(TDGLInstabilityError, match="grew faster than the equation allows"):

@@ -33,8 +33,10 @@ def test_record_has_exactly_the_common_tdgl_layout_and_is_json_safe(paper_case):
     assert set(d) == TDGL_KEYS
     assert set(d["eigenvector"]) == {"nu", "u", "w", "theta"}
     for v in d["eigenvector"].values():
-        assert len(v) == 2 and all(isinstance(x, float) for x in v)
-    assert d["source"] == "theory" and d["dissipation"] == "paper"
+        assert len(v) == 2
+        assert all(isinstance(x, float) for x in v)
+    assert d["source"] == "theory"
+    assert d["dissipation"] == "paper"
     assert len(d["tau_table"]) == len(d["D1_table"]) == len(d["D2_table"])
     json.loads(json.dumps(d))
     json.loads(json.dumps(paper_case.to_dict()))
@@ -64,7 +66,7 @@ def test_scaled_coefficients_follow_the_documented_relations(paper_case):
 def test_D_is_minus_half_the_curvature_of_the_leading_eigenvalue():
     base = BaseState(0.5, E_DEM, 2 / 189)
     q = 4.0
-    s, s1, s2 = eigenvalue_derivatives(base, q)
+    _s, s1, s2 = eigenvalue_derivatives(base, q)
     h = 1e-3
     f = [layering_spectrum(base, q + k * h)[0] for k in (-1, 0, 1)]
     assert s1.real == pytest.approx((f[2] - f[0]).real / (2 * h), rel=1e-6)
@@ -106,9 +108,11 @@ def test_kelvin_growth_matches_hybrid_linear_part_to_second_order_in_the_offset(
         errs.append(np.abs(r - quad - tab["V1"] * k - tab["V2"] * dq))
         errs_paper.append(np.abs(r - quad))
     # at tau = 0 the rate psi^H M(k) phi is exactly quadratic in the offset: remainder ~ 0
-    assert errs[0][0] < 1e-9 and errs[1][0] < 1e-9
+    assert errs[0][0] < 1e-9
+    assert errs[1][0] < 1e-9
     ratio = errs[0][1:] / errs[1][1:]
-    assert np.all(ratio > 6.0) and np.all(ratio < 10.0)  # third order remainder
+    assert np.all(ratio > 6.0)
+    assert np.all(ratio < 10.0)
     # the paper's hybrid form (no first-order terms) misses a first-order part
     assert np.all(errs_paper[0] / errs_paper[1] < 2.5)
 

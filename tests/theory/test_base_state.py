@@ -22,7 +22,7 @@ def test_theta0_over_eps_squared_is_independent_of_eps():
 
 
 def test_dem_restitution_is_about_0_905():
-    assert E_DEM == pytest.approx(math.exp(-math.pi / math.sqrt(999)), rel=1e-14)
+    assert pytest.approx(math.exp(-math.pi / math.sqrt(999)), rel=1e-14) == E_DEM
 
 
 def test_enskog_base_temperature_is_half_the_printed_one():

@@ -23,7 +23,7 @@ def test_radial_distribution_matches_hand_value():
 
 @pytest.mark.parametrize("nu", [0.7, 0.75, -0.1])
 def test_radial_distribution_refuses_nu_outside_validity(nu):
-    with pytest.raises(ValueError, match="0.7"):
+    with pytest.raises(ValueError, match=r"0.7"):
         radial_distribution(nu)
 
 

@@ -28,7 +28,9 @@ def test_coeffs_json_gives_the_documented_keys(capsys):
 def test_coeffs_text_output_flags_linear_stability(capsys):
     assert main(["coeffs", "--area-fraction", "0.26", "--box-length", "155"]) == 0
     out = capsys.readouterr().out
-    assert "LINEARLY STABLE" in out and "beta_bar" in out and "regime" in out
+    assert "LINEARLY STABLE" in out
+    assert "beta_bar" in out
+    assert "regime" in out
 
 
 def test_coeffs_scan_writes_png(tmp_path, capsys):

@@ -1,6 +1,7 @@
 """Direct simulation of the 1D layering equations (py-pde) against the linear and
 weakly nonlinear theory."""
 
+import itertools
 import math
 
 import numpy as np
@@ -90,7 +91,7 @@ def _check_supercritical(points, L, e=E_DEM, n_grid=16):
         assert errs[-1] < 0.05, (nu0, amp, cubic)
         # the quintic Landau polynomial accounts for the remaining difference
         assert amp == pytest.approx(quintic, rel=2e-3)
-    assert all(a > b for a, b in zip(errs, errs[1:], strict=False))
+    assert all(a > b for a, b in itertools.pairwise(errs))
 
 
 def test_saturated_amplitude_matches_sqrt_sigma_over_beta_and_improves_towards_onset():
@@ -121,7 +122,8 @@ def test_subcritical_threshold_amplitude_matches_quintic_equation():
     unstable root of sigma + beta x + gamma x^2 separates decay from growth."""
     base = BaseState(0.36, E_DEM, 2 / 189)
     s, b, g = _landau(base)
-    assert s < 0 < b and g < 0
+    assert s < 0 < b
+    assert g < 0
     assert _threshold_run(base, 0.97, 3000.0) < 0.97
     assert _threshold_run(base, 1.03, 3000.0) > 1.03
 

@@ -38,7 +38,7 @@ def test_kelvin_amplitude_matches_an_independent_dop853_integration(base):
     ks = np.array([np.pi, -np.pi, 2 * np.pi])
     q0 = np.array([np.pi, np.pi, 2 * np.pi])
     taus = np.linspace(0, 0.15, 16)
-    lam, rate = kelvin_log_amplitude(base, ks, q0, taus)
+    lam, _rate = kelvin_log_amplitude(base, ks, q0, taus)
     _, phi = least_stable_mode(base, ks, q0)
     w = energy_weights(base)
     for i in range(3):
@@ -65,7 +65,8 @@ def test_far_sheared_amplitude_stays_finite_and_converges_in_dq(base):
     taus = np.array([0.0, 0.5, 1.0, 3.0])
     lam1, r1 = kelvin_log_amplitude(base, np.pi, np.pi, taus, dq=0.2)
     lam2, _ = kelvin_log_amplitude(base, np.pi, np.pi, taus, dq=0.1)
-    assert np.all(np.isfinite(lam1)) and np.all(np.isfinite(r1))
+    assert np.all(np.isfinite(lam1))
+    assert np.all(np.isfinite(r1))
     assert lam1[-1] < -100  # sheared away
     assert np.max(np.abs(lam1 - lam2)[:3]) < 1e-5
     # far downstream the rate has reached the least-stable plateau (finite, negative)

@@ -39,7 +39,8 @@ def test_unit_ratios_reproduce_table_one_with_the_enskog_dissipation():
     mc = _closures()
     a = compute_coefficients(0.3, E, 2 / 120, closures=mc, kelvin=False)
     b = compute_coefficients(0.3, E, 2 / 120, dissipation="enskog", kelvin=False)
-    assert a.dissipation == "measured" and b.dissipation == "enskog"
+    assert a.dissipation == "measured"
+    assert b.dissipation == "enskog"
     for k in ("sigma_c", "q_c", "D", "beta_bar", "gamma_bar", "theta0"):
         assert getattr(a, k) == pytest.approx(getattr(b, k), rel=1e-12, abs=1e-15), k
     assert a.regime == b.regime
@@ -95,7 +96,8 @@ def test_fit_recovers_a_polynomial_and_its_chi2_counts_the_noise():
     true = 1.0 + 0.3 * nu - 0.5 * nu**2
     f = fit_ratio(nu, true, np.full(12, 1e-3), 2, "pressure")
     np.testing.assert_allclose(f.coefficients, [1.0, 0.3, -0.5], atol=1e-10)
-    assert f.chi2 < 1e-12 and f.dof == 9
+    assert f.chi2 < 1e-12
+    assert f.dof == 9
     rng = np.random.default_rng(1)
     chi2 = [
         fit_ratio(nu, true + rng.normal(0, 1e-3, 12), np.full(12, 1e-3), 2).chi2 for _ in range(200)
@@ -108,7 +110,7 @@ def test_bad_fits_and_bad_rheology_files_are_refused(tmp_path):
         fit_ratio([0.1, 0.2, 0.3], [1, 1, 1], [0.1, 0.1, 0.1], 3)
     with pytest.raises(ValueError, match="every error must be > 0"):
         fit_ratio([0.1, 0.2, 0.3], [1, 1, 1], [0.1, 0.0, 0.1], 1)
-    with pytest.raises(FileNotFoundError, match="rheology file .* does not exist"):
+    with pytest.raises(FileNotFoundError, match=r"rheology file .* does not exist"):
         MeasuredClosures.from_rheology(tmp_path / "missing.json")
     write_json(tmp_path / "other.json", {"kind": "something else"})
     with pytest.raises(ValueError, match="is not a shearband rheology JSON file"):
@@ -139,7 +141,8 @@ def test_from_rheology_fits_the_ratios_and_refuses_base_states_outside_the_data(
     ratios = (lambda nu: 1 + 0.1 * nu, lambda nu: 0.9 + 0.2 * nu**2, lambda nu: 1.05 - 0.1 * nu)
     write_json(tmp_path / "r.json", _synthetic_doc(ratios))
     mc = MeasuredClosures.from_rheology(tmp_path / "r.json")
-    assert isinstance(mc, MeasuredClosures) and mc.source.endswith("r.json")
+    assert isinstance(mc, MeasuredClosures)
+    assert mc.source.endswith("r.json")
     for nu in (0.12, 0.33, 0.48):
         assert mc.pressure(nu) / Closures(E).pressure(nu) == pytest.approx(ratios[0](nu), rel=1e-9)
         assert mc.cooling_coefficient(nu) == pytest.approx(
@@ -150,7 +153,7 @@ def test_from_rheology_fits_the_ratios_and_refuses_base_states_outside_the_data(
     assert "heat_conductivity" in d["theoretical"]
     with pytest.raises(ValueError, match=r"nu0 = 0.6 is outside the measured range \[0.1, 0.5\]"):
         compute_coefficients(0.6, E, 0.01, closures=mc, kelvin=False)
-    with pytest.raises(ValueError, match="restitution = 0.8 differs from that of the closures"):
+    with pytest.raises(ValueError, match=r"restitution = 0.8 differs from that of the closures"):
         compute_coefficients(0.3, 0.8, 0.01, closures=mc, kelvin=False)
     with pytest.raises(TypeError, match="nu-dependent cooling coefficient"):
         _ = mc.chi_theta_coefficient

@@ -24,5 +24,7 @@ def test_scan_holds_the_coefficients_of_each_area_fraction():
     assert scan["nu0"] == [0.18, 0.3]
     for i, nu in enumerate(scan["nu0"]):
         rec = compute_coefficients(nu, e, eps, kelvin=False)
-        assert scan["sigma_c"][i] == rec.sigma_c and scan["beta_bar"][i] == rec.beta_bar
-        assert scan["gamma_bar"][i] == rec.gamma_bar and scan["regime"][i] == rec.regime
+        assert scan["sigma_c"][i] == rec.sigma_c
+        assert scan["beta_bar"][i] == rec.beta_bar
+        assert scan["gamma_bar"][i] == rec.gamma_bar
+        assert scan["regime"][i] == rec.regime

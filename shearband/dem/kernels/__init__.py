@@ -30,8 +30,8 @@ from pathlib import Path
 if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
     os.environ["OMP_WAIT_POLICY"] = "PASSIVE"
 
-from ... import __version__  # noqa: E402
-from . import cache  # noqa: E402
+from ... import __version__
+from . import cache
 
 #: Where numba caches these kernels (None: numba's default locators).
 CACHE_DIR = cache.install(__name__, Path(__file__).parent, __version__)
@@ -78,30 +78,30 @@ __all__ = [
     "FMETA_BOUND",
     "FMETA_SIZE",
     "FMETA_VCAP",
-    "ListArrays",
-    "PARALLEL_MIN_PARTICLES",
     "META_BUILD_STEP",
     "META_FAIL_STEP",
     "META_LAST_REORDER",
-    "META_N_BUILDS",
     "META_NPAIRS",
+    "META_N_BUILDS",
     "META_SEG1",
     "META_SEG2",
     "META_SIZE",
     "MODE_FIELDS",
-    "ParticleArrays",
+    "PARALLEL_MIN_PARTICLES",
     "STATUS_LIST_FULL",
     "STATUS_NONFINITE",
     "STATUS_OK",
     "STATUS_OVERLAP",
+    "ListArrays",
+    "ParticleArrays",
     "StepParameters",
     "advance_parallel",
     "advance_serial",
-    "effective_threads",
     "build_list",
     "build_pair_list",
     "cell_grid_size",
     "contact_statistics",
+    "effective_threads",
     "kelvin_mode_sums",
     "layering_mode_sums",
     "layering_mode_sums_of_state",

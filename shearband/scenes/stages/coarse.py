@@ -29,7 +29,8 @@ __all__ = ["CoarseConfig", "CoarseOutput", "coarse_stage"]
 @dataclass(frozen=True)
 class CoarseConfig:
     """The compare times ``taus``, ``samples`` frames each, the fields, the grid (cells per
-    side) and the kernel width (``d``) of :func:`shearband.coarse.average_snapshots`."""
+    side) and the kernel width (``d``) of :func:`shearband.coarse.average_snapshots`.
+    """
 
     taus: tuple[float, ...]
     samples: int

@@ -42,7 +42,8 @@ __all__ = ["CompareConfig", "CompareOutput", "compare_stage"]
 class CompareConfig:
     """The TDGL sources compared, the fits (``per_time`` or one global zeta*), Eq. (err)'s
     mean, the first DEM time of the rates, whether the DEM was seeded, and the
-    reconstruction's wavenumber drift and amplitude scaling."""
+    reconstruction's wavenumber drift and amplitude scaling.
+    """
 
     sources: tuple[str, ...]
     per_time: bool

@@ -51,7 +51,8 @@ class DemOutput(StageOutput):
 @dataclass(frozen=True)
 class SlowRateOutput(StageOutput):
     """The measured slow rate of the DEM's layering mode (``report.json``'s
-    ``dem_measured_slow_rate``; :func:`slow_rate_stage`)."""
+    ``dem_measured_slow_rate``; :func:`slow_rate_stage`).
+    """
 
     measured: dict[str, Any]
 

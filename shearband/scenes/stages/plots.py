@@ -54,7 +54,8 @@ DRIFT_TEXT = {
 class PlotsConfig:
     """The figures and their options: resolution, the primary coefficient source (whose TDGL
     the figures show), the box side ``L`` (``d``), ``nu_0``, the paper's Err case, the
-    wavenumber drift of the reconstruction and whether to write the movie."""
+    wavenumber drift of the reconstruction and whether to write the movie.
+    """
 
     figures: tuple[str, ...]
     dpi: int
@@ -176,7 +177,7 @@ def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
                 None if rows is None else rows["nu"],
                 tdgl_label=label,
                 dpi=dpi,
-            )  # fmt: skip
+            )
         )
     if "fig2_fields" in want and coarse is not None and fields is not None:
         labels = [f.label for f in fields[0]]
@@ -222,7 +223,7 @@ def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
                 label=f"theory ({own})",
                 measured=measured,
                 dpi=dpi,
-            )  # fmt: skip
+            )
         )
     if cfg.movie:
         made.append(_movie(cfg, inputs, figdir, label))

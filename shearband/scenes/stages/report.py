@@ -31,10 +31,11 @@ __all__ = ["ReportConfig", "ReportOutput", "SystemSummary", "report_stage"]
 @dataclass(frozen=True)
 class SystemSummary:
     """The report's ``system``: N, L (d), nu_0, eps, e, dt (2d/U), the DEM's end (tau), its
-    start and the seeded amplitude (0 for a random start)."""
+    start and the seeded amplitude (0 for a random start).
+    """
 
     n: int
-    L: float  # noqa: N815 - the paper's symbol, a report key
+    L: float
     nu0: float
     eps: float
     restitution: float
@@ -64,7 +65,8 @@ class SystemSummary:
 @dataclass(frozen=True)
 class ReportConfig:
     """What the report states beside the stages' results: the scene, its system, sources,
-    start, the paper's Err case, Eq. (err)'s mean, the figures and the convention notes."""
+    start, the paper's Err case, Eq. (err)'s mean, the figures and the convention notes.
+    """
 
     scene: str
     description: str

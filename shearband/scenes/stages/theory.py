@@ -32,10 +32,10 @@ if TYPE_CHECKING:
     from ..loader import Scene
 
 __all__ = [
+    "SPECTRUM_Q",
     "CalibrateConfig",
     "CoefficientSource",
     "ExplicitConfig",
-    "SPECTRUM_Q",
     "TheoryConfig",
     "TheoryOutput",
     "calibrate_stage",
@@ -166,7 +166,8 @@ class TheoryOutput(CoefficientSource):
     @property
     def theta0_cg(self) -> float:
         """The same temperature as Eq. (cgtm), ``<|V|^2>/2``
-        (:attr:`shearband.theory.base_state.BaseState.theta0_cg`)."""
+        (:attr:`shearband.theory.base_state.BaseState.theta0_cg`).
+        """
         return float((self.extras or {})["theta_cgtm"])
 
     def theta0_by_dissipation(self) -> dict[str, float | None]:
