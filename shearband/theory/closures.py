@@ -70,6 +70,21 @@ def nu2g_derivative(nu):
     return 2.0 * nu * radial_distribution(nu) + nu * nu * radial_distribution_derivative(nu)
 
 
+def _table_form(pref, coeffs, nu):
+    r""":math:`p (a/g + b \nu + c \nu^2 g)`: Table I's form of :math:`\eta`, :math:`\kappa`."""
+    a, b, c = coeffs
+    g = radial_distribution(nu)
+    return pref * (a / g + b * nu + c * nu * nu * g)
+
+
+def _table_form_derivative(pref, coeffs, nu):
+    r""":math:`\nu`-derivative of :func:`_table_form` (exact)."""
+    a, b, c = coeffs
+    g = radial_distribution(nu)
+    gp = radial_distribution_derivative(nu)
+    return pref * (-a * gp / (g * g) + b + c * nu2g_derivative(nu))
+
+
 @dataclass(frozen=True)
 class Closures:
     r"""Table I of the paper for a restitution coefficient :math:`e`.
@@ -155,16 +170,11 @@ class Closures:
 
         :math:`\eta \theta^{1/2}` multiplies :math:`e_{ij}` in Eq. (stress).
         """
-        a, b, c = self._eta_coeffs()
-        g = radial_distribution(nu)
-        return _SQPI2 * (a / g + b * nu + c * nu * nu * g)
+        return _table_form(_SQPI2, self._eta_coeffs(), nu)
 
     def shear_viscosity_derivative(self, nu):
         r""":math:`d\eta/d\nu`."""
-        a, b, c = self._eta_coeffs()
-        g = radial_distribution(nu)
-        gp = radial_distribution_derivative(nu)
-        return _SQPI2 * (-a * gp / (g * g) + b + c * nu2g_derivative(nu))
+        return _table_form_derivative(_SQPI2, self._eta_coeffs(), nu)
 
     def _kappa_coeffs(self):
         e = self.restitution
@@ -177,16 +187,11 @@ class Closures:
 
     def heat_conductivity(self, nu):
         r""":math:`\kappa(\nu)` of Table I."""
-        a, b, c = self._kappa_coeffs()
-        g = radial_distribution(nu)
-        return _SQ2PI * (a / g + b * nu + c * nu * nu * g)
+        return _table_form(_SQ2PI, self._kappa_coeffs(), nu)
 
     def heat_conductivity_derivative(self, nu):
         r""":math:`d\kappa/d\nu`."""
-        a, b, c = self._kappa_coeffs()
-        g = radial_distribution(nu)
-        gp = radial_distribution_derivative(nu)
-        return _SQ2PI * (-a * gp / (g * g) + b + c * nu2g_derivative(nu))
+        return _table_form_derivative(_SQ2PI, self._kappa_coeffs(), nu)
 
     def density_heat_coefficient(self, nu):
         r""":math:`\lambda(\nu)` of Table I.
@@ -243,7 +248,11 @@ class Closures:
 
         .. math::
 
-            \chi = C \nu^2 g(\nu) \theta^{3/2} - C' \nu^2 g(\nu) \theta \nabla \cdot v
+            \chi = C(\nu) \nu^2 g(\nu) \theta^{3/2} - C' \nu^2 g(\nu) \theta \nabla \cdot v
+
+        with :math:`C(\nu)` from :meth:`cooling_coefficient` (a constant for Table I, measured
+        for :class:`MeasuredClosures`); the divergence coefficient :math:`C'` is the
+        theoretical (Enskog) one.
 
         Parameters
         ----------
@@ -261,6 +270,6 @@ class Closures:
         """
         n2g = nu2g(nu)
         return (
-            self.chi_theta_coefficient * n2g * theta**1.5
+            self.cooling_coefficient(nu) * n2g * theta**1.5
             - self.chi_div_coefficient * n2g * theta * div_v
         )

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..io import read_json
 from ..params import check_range
-from .closures import _SQ2PI, Closures, nu2g
+from .closures import _SQ2PI, Closures
 
 __all__ = [
     "MEASURED_FUNCTIONS",
@@ -316,16 +316,18 @@ class MeasuredClosures(Closures):
         r""":math:`dC/d\nu` (exact)."""
         return self._fits()[2].derivative(nu) * self.enskog_cooling_coefficient
 
+    def _ratio_derivative(self, fit: int, value, derivative, nu):
+        """:math:`r' v + r v'` for the ratio ``self._fits()[fit]`` times Table I's ``value``."""
+        f = self._fits()[fit]
+        return f.derivative(nu) * value(self, nu) + f(nu) * derivative(self, nu)
+
     def pressure(self, nu):
         r""":math:`r_p(\nu) p_I(\nu)` (measured)."""
         return self._fits()[0](nu) * Closures.pressure(self, nu)
 
     def pressure_derivative(self, nu):
         r""":math:`r_p' p_I + r_p p_I'` (exact)."""
-        f = self._fits()[0]
-        return f.derivative(nu) * Closures.pressure(self, nu) + f(
-            nu
-        ) * Closures.pressure_derivative(self, nu)
+        return self._ratio_derivative(0, Closures.pressure, Closures.pressure_derivative, nu)
 
     def shear_viscosity(self, nu):
         r""":math:`r_\eta(\nu) \eta_I(\nu)` (measured)."""
@@ -333,45 +335,15 @@ class MeasuredClosures(Closures):
 
     def shear_viscosity_derivative(self, nu):
         r""":math:`r_\eta' \eta_I + r_\eta \eta_I'` (exact)."""
-        f = self._fits()[1]
-        return f.derivative(nu) * Closures.shear_viscosity(self, nu) + f(
-            nu
-        ) * Closures.shear_viscosity_derivative(self, nu)
+        return self._ratio_derivative(
+            1, Closures.shear_viscosity, Closures.shear_viscosity_derivative, nu
+        )
 
     def transport(self, nu):
         """:meth:`Closures.transport` with the measured ``p`` and ``eta``."""
         p, xi, eta, kap, lam, n2g = Closures.transport(self, nu)
         fp, fe, _ = self._fits()
         return fp(nu) * p, xi, fe(nu) * eta, kap, lam, n2g
-
-    def dissipation_rate(self, nu, theta, div_v=0.0):
-        r"""Dissipation rate :math:`\chi` with the measured :math:`C(\nu)`.
-
-        The divergence coefficient :math:`C'` is the theoretical (Enskog) one.
-
-        .. math::
-
-            \chi = C(\nu) \nu^2 g(\nu) \theta^{3/2} - C' \nu^2 g(\nu) \theta \nabla \cdot v
-
-        Parameters
-        ----------
-        nu : float or numpy.ndarray
-            Area fraction :math:`\nu` (dimensionless).
-        theta : float or numpy.ndarray
-            Temperature :math:`\theta = \langle |V|^2 \rangle`, in :math:`U^2/4`.
-        div_v : float or numpy.ndarray
-            Velocity divergence :math:`\nabla \cdot v`, in :math:`1/(2d/U)`.
-
-        Returns
-        -------
-        float or numpy.ndarray
-            :math:`\chi` per unit area, in :math:`m (U/2)^3/d^3`.
-        """
-        n2g = nu2g(nu)
-        return (
-            self.cooling_coefficient(nu) * n2g * theta**1.5
-            - self.chi_div_coefficient * n2g * theta * div_v
-        )
 
     def describe(self) -> dict:
         """The fits (data, coefficients, residuals) and what stays theoretical (JSON-safe)."""
