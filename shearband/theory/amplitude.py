@@ -123,10 +123,8 @@ def eigenvalue_derivatives(base: BaseState, q: float) -> tuple[complex, complex,
 
     Parameters
     ----------
-    base : BaseState
-        Uniform shear state.
-    q : float
-        Scaled wavenumber :math:`q = k/\varepsilon` (in :math:`\zeta` units).
+    base, q
+        As in :func:`~shearband.theory.linear.layering_matrix`.
 
     Returns
     -------
@@ -170,10 +168,9 @@ def kelvin_rate(base: BaseState, q_c: float, kxi, dq, taus) -> np.ndarray:
         Uniform shear state.
     q_c : float
         Critical scaled wavenumber :math:`q_c` (in :math:`\zeta` units).
-    kxi : array_like
-        Scaled streamwise wavenumbers :math:`k_\xi` (in :math:`\xi` units).
-    dq : array_like
-        Offsets :math:`\delta q` of the initial scaled wavenumber from :math:`q_c`.
+    kxi, dq : array_like
+        Scaled streamwise wavenumbers :math:`k_\xi` (in :math:`\xi` units) and offsets
+        :math:`\delta q` of the initial scaled wavenumber from :math:`q_c` (they broadcast).
     taus : array_like
         Slow times :math:`\tau` of the output.
 
@@ -209,10 +206,8 @@ def hybrid_linear_tables(
 
     Parameters
     ----------
-    base : BaseState
-        Uniform shear state.
-    q_c : float
-        Critical scaled wavenumber :math:`q_c` (in :math:`\zeta` units).
+    base, q_c
+        As in :func:`kelvin_rate`.
     taus : array_like
         Slow times :math:`\tau` of the tables.
     h : float

@@ -164,13 +164,8 @@ def adiabatic_rate(base: BaseState, kxi: Any, q: Any) -> np.ndarray:
 
     Parameters
     ----------
-    base : BaseState
-        Uniform shear state.
-    kxi : array_like
-        Scaled streamwise wavenumbers :math:`k` (in :math:`\xi` units).
-    q : array_like
-        Scaled cross-stream wavenumbers :math:`q` (in :math:`\zeta` units); broadcasts with
-        ``kxi``.
+    base, kxi, q
+        As in :func:`least_stable_mode` (``kxi`` and ``q`` broadcast).
 
     Returns
     -------

@@ -168,10 +168,8 @@ def leading_growth_rate(base: BaseState, q: float) -> float:
 
     Parameters
     ----------
-    base : BaseState
-        Uniform shear state.
-    q : float
-        Scaled wavenumber :math:`q = k/\varepsilon` (in :math:`\zeta` units).
+    base, q
+        As in :func:`layering_matrix`.
 
     Returns
     -------
@@ -320,7 +318,7 @@ def critical_mode(base: BaseState, q: float) -> CriticalMode:
     base : BaseState
         Uniform shear state.
     q : float
-        Scaled wavenumber :math:`q = k/\varepsilon` (in :math:`\zeta` units).
+        Scaled wavenumber (as in :func:`layering_matrix`).
 
     Returns
     -------

@@ -410,14 +410,14 @@ def measured_closures_from_doc(
     doc : dict
         The parsed rheology JSON document (``kind`` ``"shearband rheology"``).
     degree : int or "auto"
-        Polynomial degree of the ratio fits (:func:`fit_ratio`).
+        As in :func:`measured_closures_from_file`.
     source : str
         Where the document came from, for the error messages.
 
     Returns
     -------
     MeasuredClosures
-        Table I closures scaled by the fitted ratios.
+        As :func:`measured_closures_from_file` returns it.
 
     Raises
     ------
@@ -446,27 +446,13 @@ def measured_closures_from_doc(
                 f"the {len(pts)} points"
             )
     table = Closures(e, "enskog")
-    fits = (
-        fit_ratio(
-            nu,
-            red["p"][:, 0] / table.pressure(nu),
-            red["p"][:, 1] / table.pressure(nu),
-            degree,
-            "pressure",
-        ),
-        fit_ratio(
-            nu,
-            red["eta"][:, 0] / table.shear_viscosity(nu),
-            red["eta"][:, 1] / table.shear_viscosity(nu),
-            degree,
-            "viscosity",
-        ),
-        fit_ratio(
-            nu,
-            red["chi_coefficient"][:, 0] / table.chi_theta_coefficient,
-            red["chi_coefficient"][:, 1] / table.chi_theta_coefficient,
-            degree,
-            "cooling",
-        ),
+    references = (
+        ("p", table.pressure(nu), "pressure"),
+        ("eta", table.shear_viscosity(nu), "viscosity"),
+        ("chi_coefficient", table.chi_theta_coefficient, "cooling"),
     )
-    return MeasuredClosures(e, "measured", *fits, source=source)
+    p_fit, eta_fit, chi_fit = (
+        fit_ratio(nu, red[k][:, 0] / ref, red[k][:, 1] / ref, degree, name)
+        for k, ref, name in references
+    )
+    return MeasuredClosures(e, "measured", p_fit, eta_fit, chi_fit, source=source)
