@@ -134,10 +134,8 @@ def to_sheared_frame(field: Any, tau: float, eps: float) -> Any:
     ----------
     field : pde.ScalarField or pde.DataFieldBase
         Field on a 2D periodic grid (axis 0 :math:`\xi`, axis 1 :math:`\zeta`, scaled units).
-    tau : float
-        Slow time :math:`\tau = \varepsilon^2 t` of the field.
-    eps : float
-        Shear rate :math:`\varepsilon = 2d/L`.
+    tau, eps : float
+        As in :func:`to_lab_frame`.
 
     Returns
     -------
@@ -270,6 +268,15 @@ def _box_check(grid: Any, lo: float, hi: float, what: str) -> None:
             raise ValueError(f"{what}: axis {ax} spans [{a:g}, {b:g}], expected [{lo:g}, {hi:g}]")
 
 
+def _checked_grid(field: Any, eps: float) -> Any:
+    """The grid of ``field`` (of its first member for a collection), after checking ``eps``."""
+    if not (np.isfinite(eps) and eps > 0):
+        raise ValueError(f"eps = {eps!r} is outside the valid range (0, inf)")
+    from pde import FieldCollection
+
+    return field[0].grid if isinstance(field, FieldCollection) else field.grid
+
+
 def to_slow_grid(field: Any, eps: float, *, shape: Any = None) -> Any:
     r"""A field on the DEM grid :math:`[0, L]^d` on the slow grid :math:`[-1, 1)^d`.
 
@@ -300,11 +307,7 @@ def to_slow_grid(field: Any, eps: float, *, shape: Any = None) -> Any:
     pde.DataFieldBase or pde.FieldCollection
         The same values on :math:`[-1, 1)^d`, axes named ``xi`` and ``zeta``.
     """
-    if not (np.isfinite(eps) and eps > 0):
-        raise ValueError(f"eps = {eps!r} is outside the valid range (0, inf)")
-    from pde import FieldCollection
-
-    g = field[0].grid if isinstance(field, FieldCollection) else field.grid
+    g = _checked_grid(field, eps)
     _box_check(g, 0.0, 2.0 / eps, "to_slow_grid")
     return _rebox(field, [(-1.0, 1.0)] * g.num_axes, shape)
 
@@ -318,20 +321,14 @@ def to_dem_grid(field: Any, eps: float, *, shape: Any = None) -> Any:
     ----------
     field : pde.DataFieldBase or pde.FieldCollection
         A field on the slow grid :math:`[-1, 1)^d` (axes :math:`\xi`, :math:`\zeta`).
-    eps : float
-        Shear rate :math:`\varepsilon = 2d/L` (> 0).
-    shape : tuple of int, optional
-        Cells per axis of the result (default: those of ``field``).
+    eps, shape
+        As in :func:`to_slow_grid`.
 
     Returns
     -------
     pde.DataFieldBase or pde.FieldCollection
         The same values on :math:`[0, L]^d`, lengths in :math:`d`.
     """
-    if not (np.isfinite(eps) and eps > 0):
-        raise ValueError(f"eps = {eps!r} is outside the valid range (0, inf)")
-    from pde import FieldCollection
-
-    g = field[0].grid if isinstance(field, FieldCollection) else field.grid
+    g = _checked_grid(field, eps)
     _box_check(g, -1.0, 1.0, "to_dem_grid")
     return _rebox(field, [(0.0, 2.0 / eps)] * g.num_axes, shape)

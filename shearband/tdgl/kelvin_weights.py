@@ -88,15 +88,22 @@ NEGLIGIBLE = -40.0
 #: ``|Re Lambda|`` over a half step above which a mode is treated as stiff (Gauss-Laguerre).
 STIFF = 200.0
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
-_GL_X = np.ascontiguousarray(0.5 * (_GL_X + 1.0))  # nodes on [0, 1]
-_GL_W = np.ascontiguousarray(0.5 * _GL_W)
-_GS_X, _GS_W = np.polynomial.legendre.leggauss(6)
-_GS_X = np.ascontiguousarray(0.5 * (_GS_X + 1.0))
-_GS_W = np.ascontiguousarray(0.5 * _GS_W)
-_LAG_X, _LAG_W = np.polynomial.laguerre.laggauss(20)
-_LAG_X = np.ascontiguousarray(_LAG_X)
-_LAG_W = np.ascontiguousarray(_LAG_W)
+
+def _legendre_01(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights of the ``n``-point Gauss-Legendre rule on ``[0, 1]`` (contiguous)."""
+    x, w = np.polynomial.legendre.leggauss(n)
+    return np.ascontiguousarray(0.5 * (x + 1.0)), np.ascontiguousarray(0.5 * w)
+
+
+def _laguerre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights of the ``n``-point Gauss-Laguerre rule (contiguous)."""
+    x, w = np.polynomial.laguerre.laggauss(n)
+    return np.ascontiguousarray(x), np.ascontiguousarray(w)
+
+
+_GL_X, _GL_W = _legendre_01(16)
+_GS_X, _GS_W = _legendre_01(6)
+_LAG_X, _LAG_W = _laguerre(20)
 
 
 @nb.njit(cache=True)
@@ -321,20 +328,26 @@ WINDOW_CUT = 32.0
 #: <= 1`` (12 nodes: 5, 2.5, 1; 6 nodes: 0.8 with ``|B| + |C| <= 0.02``).
 PANEL_A, PANEL_B, PANEL_C = 18.0, 12.0, 8.0
 
-_G12_X, _G12_W = np.polynomial.legendre.leggauss(12)
-_G12_X = np.ascontiguousarray(0.5 * (_G12_X + 1.0))
-_G12_W = np.ascontiguousarray(0.5 * _G12_W)
-_LAG8_X, _LAG8_W = np.polynomial.laguerre.laggauss(8)
-_LAG8_X = np.ascontiguousarray(_LAG8_X)
-_LAG8_W = np.ascontiguousarray(_LAG8_W)
-_G24_X, _G24_W = np.polynomial.legendre.leggauss(24)
-_G24_X = np.ascontiguousarray(0.5 * (_G24_X + 1.0))
-_G24_W = np.ascontiguousarray(0.5 * _G24_W)
+_G12_X, _G12_W = _legendre_01(12)
+_LAG8_X, _LAG8_W = _laguerre(8)
+_G24_X, _G24_W = _legendre_01(24)
 
 
 @nb.njit(cache=True, inline="always")
 def _cubic(a, b, c, v):
     return v * (a + v * (b + v * c))
+
+
+@nb.njit(cache=True, inline="always")
+def _add_node(r0, r1, r2, r3, ker, x):
+    """The four half-step integrals plus one node: kernel ``ker`` times the quadratic
+    Lagrange weights at ``x`` (the node's place in the step, in units of ``h``)."""
+    return (
+        r0 + ker,
+        r1 + ker * ((1.0 - x) * (1.0 - 2.0 * x)),
+        r2 + ker * (x * (1.0 - x)),
+        r3 + ker * (x * (2.0 * x - 1.0)),
+    )
 
 
 @nb.njit(cache=True)
@@ -401,18 +414,11 @@ def _poly_half(a, b, c, grow, w, tb, t, h, refine):
         # stays smooth over the nodes (y <= 23): error ~ 8! (|b|/lam^2)^8 < 1e-17
         dev = 529.0 * abs(b) / (lam * lam) + 12167.0 * abs(c) / (lam * lam * lam)
         if dev + 23.0 * abs(a.imag) / lam <= 1.0:
-            r0 = 0.0 * a
-            r1 = 0.0 * a
-            r2 = 0.0 * a
-            r3 = 0.0 * a
+            r0 = r1 = r2 = r3 = 0.0 * a
             for j in range(_LAG8_X.size):
                 v = _LAG8_X[j] / lam
                 ker = np.exp(_cubic(a, b, c, v) + lam * v) * (_LAG8_W[j] / lam)
-                x = (tb - v - t) / h
-                r0 += ker
-                r1 += ker * ((1.0 - x) * (1.0 - 2.0 * x))
-                r2 += ker * (x * (1.0 - x))
-                r3 += ker * (x * (2.0 * x - 1.0))
+                r0, r1, r2, r3 = _add_node(r0, r1, r2, r3, ker, (tb - v - t) / h)
             return r0, r1, r2, r3
     cut = WINDOW_CUT + max(0.0, grow) * w
     vs = _window(a.real, b.real, c.real, w, cut)
@@ -428,21 +434,14 @@ def _poly_half(a, b, c, grow, w, tb, t, h, refine):
     else:
         r24 = sa / PANEL_A + sb / PANEL_B + sc / PANEL_C
         gx, gw, panels = _G24_X, _G24_W, refine * max(1, int(math.ceil(r24)))
-    r0 = 0.0 * a
-    r1 = 0.0 * a
-    r2 = 0.0 * a
-    r3 = 0.0 * a
+    r0 = r1 = r2 = r3 = 0.0 * a
     pw = vs / panels
     for m in range(panels):
         v0 = m * pw
         for j in range(gx.size):
             v = v0 + pw * gx[j]
             ker = np.exp(_cubic(a, b, c, v)) * (pw * gw[j])
-            x = (tb - v - t) / h
-            r0 += ker
-            r1 += ker * ((1.0 - x) * (1.0 - 2.0 * x))
-            r2 += ker * (x * (1.0 - x))
-            r3 += ker * (x * (2.0 * x - 1.0))
+            r0, r1, r2, r3 = _add_node(r0, r1, r2, r3, ker, (tb - v - t) / h)
     return r0, r1, r2, r3
 
 

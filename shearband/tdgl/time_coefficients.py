@@ -106,7 +106,7 @@ class TimeCoefficient:
         values : sequence of float
             Values at the nodes, in the unit of the coefficient.
         name : str
-            The coefficient's name in error messages (e.g. ``"D1"``).
+            As in :meth:`constant`.
 
         Returns
         -------
@@ -123,7 +123,7 @@ class TimeCoefficient:
         text : str
             The expression, a function of ``tau`` (parsed, never evaluated as Python code).
         name : str
-            The coefficient's name in error messages (e.g. ``"D1"``).
+            As in :meth:`constant`.
 
         Returns
         -------
@@ -146,7 +146,7 @@ class TimeCoefficient:
         integral : callable, optional
             An antiderivative :math:`F(\tau)` of ``func`` (default: adaptive quadrature).
         name : str
-            The coefficient's name in error messages (e.g. ``"D1"``).
+            As in :meth:`constant`.
 
         Returns
         -------
@@ -165,7 +165,7 @@ class TimeCoefficient:
             ``{"tau": [...], "values": [...]}``, a pair of sequences, a callable or a
             :class:`TimeCoefficient` (returned as is).
         name : str
-            The coefficient's name in error messages (e.g. ``"D1"``).
+            As in :meth:`constant`.
         """
         if isinstance(spec, TimeCoefficient):
             return spec
@@ -238,7 +238,7 @@ class TimeCoefficient:
         t0, t1 : float
             The run's range, in :math:`\tau`.
         name : str
-            The coefficient's name in error messages (e.g. ``"D1"``).
+            As in :meth:`constant`.
         samples : int
             Number of equally spaced sample times.
 
