@@ -20,7 +20,7 @@ dominated by the field of largest magnitude; pass ``weights`` to change that.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -88,6 +88,27 @@ def scaled(
     return a * np.asarray(model(np.asarray(zeta, dtype=float) / zeta_star, tau / tau_star))
 
 
+def _field_weights(
+    data: Mapping[str, Mapping[float, tuple[np.ndarray, np.ndarray]]],
+    taus: Mapping[str, Sequence[float]],
+    weights: Mapping[str, float] | None,
+) -> dict[str, float]:
+    """Residual weight of each field of ``taus``: ``weights[n]``, else ``1 / RMS(X_DEM)``.
+
+    The RMS is over the profiles of ``data[n]`` at the times ``taus[n]``, in that order
+    (1 where it is 0).
+    """
+    w = {}
+    for n in taus:
+        if weights and n in weights:
+            w[n] = float(weights[n])
+        else:
+            allv = np.concatenate([np.asarray(data[n][t][1], float) for t in taus[n]])
+            rms = float(np.sqrt(np.mean(allv**2)))
+            w[n] = 1.0 / rms if rms > 0 else 1.0
+    return w
+
+
 def fit_scaling(
     models: Mapping[str, Model],
     data: Mapping[str, Mapping[float, tuple[np.ndarray, np.ndarray]]],
@@ -136,14 +157,7 @@ def fit_scaling(
         raise ValueError("no field is in both models and data")
     start: dict[str, Any] = dict(initial or {})
     taus = {n: sorted(data[n]) for n in names}
-    w = {}
-    for n in names:
-        if weights and n in weights:
-            w[n] = float(weights[n])
-        else:
-            allv = np.concatenate([np.asarray(data[n][t][1], float) for t in taus[n]])
-            rms = float(np.sqrt(np.mean(allv**2)))
-            w[n] = 1.0 / rms if rms > 0 else 1.0
+    w = _field_weights(data, taus, weights)
 
     # parameter vector layout
     labels: list[tuple] = []
@@ -320,14 +334,7 @@ def refine_zeta_star(
     from scipy.optimize import minimize_scalar  # deferred: scipy is heavy, loaded on first use
 
     names = [n for n in data if n in fit.models]
-    w = {}
-    for n in names:
-        if weights and n in weights:
-            w[n] = float(weights[n])
-        else:
-            allv = np.concatenate([np.asarray(data[n][t][1], float) for t in data[n]])
-            rms = float(np.sqrt(np.mean(allv**2)))
-            w[n] = 1.0 / rms if rms > 0 else 1.0
+    w = _field_weights(data, {n: list(data[n]) for n in names}, weights)
     zeta: dict[str, dict[float, float]] = {n: {} for n in names}
     err: dict[str, dict[float, float]] = {n: {} for n in names}
     res = []

@@ -38,6 +38,7 @@ import numpy as np
 from ..modes.branches import name_branches
 from ..modes.fluctuation import BranchEstimate
 from ..plots.spectrum import dispersion_figure
+from .stability_map import _first_sign_change
 
 __all__ = [
     "DISSIPATIONS",
@@ -161,20 +162,13 @@ def finite_box_onset(
 ) -> float | None:
     """Area fraction where the theory's mode ``n`` first becomes unstable (Re of its
     leading eigenvalue crosses 0), scanning ``nu_range``; None if it stays stable."""
-    from scipy.optimize import brentq  # deferred: scipy is heavy, loaded on first use
-
     from ..theory import layering_spectrum  # deferred: loads scipy
 
     def lead(nu: float) -> float:
         base = _base(nu, restitution, box_length, dissipation)
         return float(layering_spectrum(base, math.pi * mode)[0].real)
 
-    grid = np.linspace(nu_range[0], nu_range[1], 67)
-    vals = [lead(v) for v in grid]
-    for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
-        if fa < 0 <= fb:
-            return float(brentq(lead, a, b, xtol=1e-6))
-    return None
+    return _first_sign_change(lead, np.linspace(nu_range[0], nu_range[1], 67), rising=True)
 
 
 def eigenvector_profile(

@@ -24,7 +24,7 @@ different sides share one ``s(k)``), ``k`` in ``1/d``, ``D_eff`` in ``d^2`` and 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -105,6 +105,32 @@ def theory_small_k(
     return {"d_eff": d_eff, "b4": b4, "l_min": lmin}
 
 
+def _first_sign_change(f: Callable[[float], float], grid: Any, rising: bool) -> float | None:
+    """The first root of ``f`` on ``grid``, refined with Brent's method (``xtol = 1e-6``).
+
+    Parameters
+    ----------
+    f : callable
+        A real function of one real variable.
+    grid : array_like
+        Increasing points at which ``f`` is evaluated to bracket the root.
+    rising : bool
+        Look for the first step with ``f(a) < 0 <= f(b)`` (else ``f(a) > 0 >= f(b)``).
+
+    Returns
+    -------
+    float or None
+        The root in the first bracketing step, None if ``f`` never changes sign that way.
+    """
+    from scipy.optimize import brentq  # deferred: keeps the import of this module light
+
+    vals = [f(v) for v in grid]
+    for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
+        if (fa < 0 <= fb) if rising else (fa > 0 >= fb):
+            return float(brentq(f, a, b, xtol=1e-6))
+    return None
+
+
 def longwave_onset(
     restitution: float, dissipation: str, nu_range: tuple[float, float] = (0.05, 0.65)
 ) -> float | None:
@@ -113,19 +139,13 @@ def longwave_onset(
     Scans ``nu_range`` on 61 points and refines the first sign change with Brent's method;
     None if ``D_eff`` keeps its sign.
     """
-    from scipy.optimize import brentq  # deferred: keeps the import of this module light
 
     def f(nu: float) -> float:
         d = theory_small_k(nu, restitution, dissipation)["d_eff"]
         assert d is not None
         return float(d)
 
-    grid = np.linspace(nu_range[0], nu_range[1], 61)
-    vals = [f(v) for v in grid]
-    for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:], strict=True):
-        if fa > 0 >= fb:
-            return float(brentq(f, a, b, xtol=1e-6))
-    return None
+    return _first_sign_change(f, np.linspace(nu_range[0], nu_range[1], 61), rising=False)
 
 
 def theory_map_fit(
