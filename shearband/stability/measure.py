@@ -163,37 +163,23 @@ def point_runs(point: MapPoint, workdir: str | Path) -> list[dict[str, Any]]:
         observables_every=point.observables_every,
     )  # fmt: skip
     runs = []
+
+    def add(s: int, kind: str, r: int, until_t: float, seed: int, start: str, **extra: Any):
+        path = str(pdir / f"set{s}_{kind}{r}.h5")
+        spec = dict(common, until_t=until_t, seed=seed, path=path, kind=kind, set=s)
+        runs.append(dict(spec, start=start, profile=None, **extra))
+
     for s in range(point.sets):
         base = point.seed + SET_STRIDE * s
         if point.steady_time > 0:
             for r in range(2):
-                runs.append(
-                    dict(
-                        common,
-                        until_t=point.steady_time,
-                        seed=base + 1000 + r,
-                        path=str(pdir / f"set{s}_steady{r}.h5"),
-                        kind="steady",
-                        set=s,
-                        start=point.start,
-                        profile=None,
-                    )  # fmt: skip
-                )
+                add(s, "steady", r, point.steady_time, base + 1000 + r, point.start)
         if point.seeded_time > 0:
             for r in range(point.replicas):
-                runs.append(
-                    dict(
-                        common,
-                        until_t=point.seeded_time,
-                        seed=base + 100 + r,
-                        path=str(pdir / f"set{s}_seeded{r}.h5"),
-                        kind="seeded",
-                        set=s,
-                        start="profile",
-                        profile=None,
-                        amplitude=point.amplitude,
-                    )  # fmt: skip
-                )
+                add(
+                    s, "seeded", r, point.seeded_time, base + 100 + r, "profile",
+                    amplitude=point.amplitude,
+                )  # fmt: skip
     return runs
 
 
