@@ -155,10 +155,8 @@ def oblique_loss(
 
     Parameters
     ----------
-    contact : ContactLaw
-        Contact law (paper units).
-    dt : float
-        Time step (``2d/U``).
+    contact, dt
+        As in :func:`head_on_collision`.
     samples : int
         Number of collisions (>= 1).
     corrector : bool

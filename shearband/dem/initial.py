@@ -317,10 +317,8 @@ def profile_state(
 
     Parameters
     ----------
-    n : int
-        Number of disks.
-    box_length : float
-        ``L`` (units ``d``).
+    n, box_length
+        As in :func:`insert_positions`.
     seed : int
         Seed (positions by :func:`insert_positions`; the velocity noise from an independent
         stream).
