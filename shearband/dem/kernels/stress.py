@@ -47,6 +47,16 @@ STRESS_SIZE = 8
 
 
 @njit(cache=True, inline="always")
+def _pair_geometry(x, y, pair_i, pair_j, p, L, half, s, U):
+    """Disks ``i, j`` of pair ``p``, the minimum-image branch vector ``r_i - r_j``, its
+    shear image offset and its square."""
+    i = pair_i[p]
+    j = pair_j[p]
+    dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
+    return i, j, dx, dy, sh, dx * dx + dy * dy
+
+
+@njit(cache=True, inline="always")
 def _contact_terms(wxi, wyi, wxj, wyj, dx, dy, sh, r2, k_n, eta_n):
     """Force on ``i`` from ``j`` and the normal relative velocity: ``(f_x, f_y, v_n)``.
 
@@ -117,10 +127,7 @@ def pressure_sums(state, mass, pairs, geometry):
     power = 0.0
     count = 0
     for p in range(npairs):
-        i = pair_i[p]
-        j = pair_j[p]
-        dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
-        r2 = dx * dx + dy * dy
+        i, j, dx, dy, sh, r2 = _pair_geometry(x, y, pair_i, pair_j, p, L, half, s, U)
         if r2 < 1.0:
             wxi = vx[i] + hdt * (fx[i] * inv_m)
             wyi = vy[i] + hdt * (fy[i] * inv_m)
@@ -157,20 +164,14 @@ def contact_list(x, y, vx, vy, pair_i, pair_j, npairs, L, s, U, kn, en):
     half = 0.5 * L
     count = 0
     for p in range(npairs):
-        dx, dy, _ = _min_image(
-            x[pair_i[p]] - x[pair_j[p]], y[pair_i[p]] - y[pair_j[p]], 0.0, L, half, s, U
-        )
-        if dx * dx + dy * dy < 1.0:
+        if _pair_geometry(x, y, pair_i, pair_j, p, L, half, s, U)[5] < 1.0:
             count += 1
     ci = np.empty(count, dtype=np.int64)
     cj = np.empty(count, dtype=np.int64)
     geom = np.empty((count, 5))
     k = 0
     for p in range(npairs):
-        i = pair_i[p]
-        j = pair_j[p]
-        dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
-        r2 = dx * dx + dy * dy
+        i, j, dx, dy, sh, r2 = _pair_geometry(x, y, pair_i, pair_j, p, L, half, s, U)
         if r2 < 1.0:
             cfx, cfy, vn = _contact_terms(vx[i], vy[i], vx[j], vy[j], dx, dy, sh, r2, kn, en)
             ci[k] = i
