@@ -109,6 +109,20 @@ def _layering(x, y, vx, vy, fx, fy, hdt_inv_m, mass, L, U, modes):
     return out
 
 
+def _columns(
+    positions: np.ndarray, velocities: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``x, y, vx, vy`` of ``(N, 2)`` positions and velocities as contiguous float64 arrays."""
+    pos = np.ascontiguousarray(positions, dtype=np.float64)
+    vel = np.ascontiguousarray(velocities, dtype=np.float64)
+    return (
+        np.ascontiguousarray(pos[:, 0]),
+        np.ascontiguousarray(pos[:, 1]),
+        np.ascontiguousarray(vel[:, 0]),
+        np.ascontiguousarray(vel[:, 1]),
+    )
+
+
 def layering_mode_sums(
     positions: np.ndarray,
     velocities: np.ndarray,
@@ -140,22 +154,12 @@ def layering_mode_sums(
         Row ``n - 1``: number, ``m V_x``, ``m V_y`` and ``m |V|^2 / 2`` sums divided by ``N``
         (dimensionless, ``U/2``, ``U/2``, ``U^2/4``; mass ``m``).
     """
-    pos = np.ascontiguousarray(positions, dtype=np.float64)
-    vel = np.ascontiguousarray(velocities, dtype=np.float64)
-    zero = np.zeros(pos.shape[0])
+    x, y, vx, vy = _columns(positions, velocities)
+    zero = np.zeros(x.size)
     return _layering(
-        np.ascontiguousarray(pos[:, 0]),
-        np.ascontiguousarray(pos[:, 1]),
-        np.ascontiguousarray(vel[:, 0]),
-        np.ascontiguousarray(vel[:, 1]),
-        zero,
-        zero,
-        0.0,
-        float(mass),
-        float(box_length),
-        float(shear_velocity),
+        x, y, vx, vy, zero, zero, 0.0, float(mass), float(box_length), float(shear_velocity),
         int(modes),
-    )
+    )  # fmt: skip
 
 
 @njit(cache=True)
@@ -252,13 +256,12 @@ def kelvin_mode_sums(
     lab = np.asarray(labels)
     if lab.ndim != 2 or lab.shape[1] != 2 or not np.issubdtype(lab.dtype, np.integer):
         raise ValueError(f"labels must be an integer array of shape (K, 2), got {lab!r}")
-    pos = np.ascontiguousarray(positions, dtype=np.float64)
-    vel = np.ascontiguousarray(velocities, dtype=np.float64)
+    x, y, vx, vy = _columns(positions, velocities)
     return _kelvin(
-        np.ascontiguousarray(pos[:, 0]),
-        np.ascontiguousarray(pos[:, 1]),
-        np.ascontiguousarray(vel[:, 0]),
-        np.ascontiguousarray(vel[:, 1]),
+        x,
+        y,
+        vx,
+        vy,
         float(mass),
         float(box_length),
         float(shear_velocity),
