@@ -128,6 +128,15 @@ def _build(state, step, geometry, lists, par, nchunks):
 
 
 @njit(cache=True, inline="always")
+def _add_pair_force(ax, ay, i, j, fx, fy):
+    """Add the force ``(fx, fy)`` on disk ``i`` to ``ax, ay`` and its reaction on ``j``."""
+    ax[i] += fx
+    ay[i] += fy
+    ax[j] -= fx
+    ay[j] -= fy
+
+
+@njit(cache=True, inline="always")
 def _fold(xi, yi, u, geo):
     """The Lees-Edwards boundary map of a drifted disk outside the box.
 
@@ -424,10 +433,7 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
                     p = cp[q]
                     i = pair_i[p]
                     j = pair_j[p]
-                    fn_x[i] += cfx[q]
-                    fn_y[i] += cfy[q]
-                    fn_x[j] -= cfx[q]
-                    fn_y[j] -= cfy[q]
+                    _add_pair_force(fn_x, fn_y, i, j, cfx[q], cfy[q])
                     _touch(i, flag_n, tl_n, tc_n, split)
                     _touch(j, flag_n, tl_n, tc_n, split)
                     cp[nq] = p
@@ -461,12 +467,7 @@ def _advance_impl(particles, lists, params, step0, nsteps, nchunks):
                         cfy[q] = fcy
                 for q in range(nq):
                     p = cp[q]
-                    i = pair_i[p]
-                    j = pair_j[p]
-                    hx[i] += cfx[q]
-                    hy[i] += cfy[q]
-                    hx[j] -= cfx[q]
-                    hy[j] -= cfy[q]
+                    _add_pair_force(hx, hy, pair_i[p], pair_j[p], cfx[q], cfy[q])
             else:
                 _correct_contacts(state, (fn_x, fn_y, hx, hy), cp, nq, pair_i, pair_j, law)
             for blk in range(2):
