@@ -340,8 +340,11 @@ def _cubic(a, b, c, v):
 
 @nb.njit(cache=True, inline="always")
 def _add_node(r0, r1, r2, r3, ker, x):
-    """The four half-step integrals plus one node: kernel ``ker`` times the quadratic
-    Lagrange weights at ``x`` (the node's place in the step, in units of ``h``)."""
+    """The four half-step integrals plus one node's kernel ``ker`` (times the Lagrange weights).
+
+    ``x`` is the node's place in the step, in units of ``h``; the weights are the quadratic
+    Lagrange basis at ``x``.
+    """
     return (
         r0 + ker,
         r1 + ker * ((1.0 - x) * (1.0 - 2.0 * x)),

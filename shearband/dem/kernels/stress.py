@@ -48,8 +48,12 @@ STRESS_SIZE = 8
 
 @njit(cache=True, inline="always")
 def _pair_geometry(x, y, pair_i, pair_j, p, L, half, s, U):
-    """Disks ``i, j`` of pair ``p``, the minimum-image branch vector ``r_i - r_j``, its
-    shear image offset and its square."""
+    """Disks ``i, j`` of pair ``p``, their separation, x-velocity shift and squared distance.
+
+    Separation ``r_i - r_j`` (``d``) and the x-velocity difference of the image (``U/2``) are
+    those of :func:`~shearband.dem.kernels.geometry._min_image` (no velocity difference
+    passed in).
+    """
     i = pair_i[p]
     j = pair_j[p]
     dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
