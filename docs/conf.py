@@ -150,7 +150,10 @@ def setup(app):
 # The scripts in examples/ (repository root) run in the HTML build; their figures and
 # outputs go to docs/gallery/ (build output, not committed).  Heavy data are read from
 # docs/data/ (the command that makes them is written in each example).
-extensions.append("sphinx_gallery.gen_gallery")
+# SHEARBAND_DOCS_GALLERY=0 leaves it out (tests/test_docs_offline.py builds a one-page project
+# with this conf.py, where the examples would run for nothing).
+if os.environ.get("SHEARBAND_DOCS_GALLERY", "1") != "0":
+    extensions.append("sphinx_gallery.gen_gallery")
 sphinx_gallery_conf = {
     "examples_dirs": "../examples",
     "gallery_dirs": "gallery",
@@ -164,6 +167,8 @@ sphinx_gallery_conf = {
     "abort_on_example_error": True,
     "show_memory": False,
     "show_signature": False,
+    # the execution-times pages load jQuery and DataTables from a CDN: the docs stay offline
+    "write_computation_times": False,
 }
 
 # --- quoted numbers: README.md and findings.md filled from docs/data (docs/_ext) -------------

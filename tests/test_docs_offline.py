@@ -9,6 +9,7 @@ page holding math, code and a table, and, where ``docs/_build/html`` exists (aft
 
 from __future__ import annotations
 
+import os
 import re
 from html.parser import HTMLParser
 from pathlib import Path
@@ -111,10 +112,18 @@ def small_build(tmp_path_factory) -> Path:
     src = tmp_path_factory.mktemp("src")
     (src / "index.md").write_text(PAGE)
     out = src / "_build"
-    app = sphinx_app.Sphinx(
-        str(src), str(DOCS), str(out), str(src / "_doctrees"), "html", status=None, warning=None
-    )
-    app.build()
+    old = os.environ.get("SHEARBAND_DOCS_GALLERY")
+    os.environ["SHEARBAND_DOCS_GALLERY"] = "0"  # the one page has no gallery
+    try:
+        app = sphinx_app.Sphinx(
+            str(src), str(DOCS), str(out), str(src / "_doctrees"), "html", status=None, warning=None
+        )
+        app.build()
+    finally:
+        if old is None:
+            del os.environ["SHEARBAND_DOCS_GALLERY"]
+        else:
+            os.environ["SHEARBAND_DOCS_GALLERY"] = old
     return out
 
 
