@@ -55,7 +55,7 @@ def coarse_stage(
     cfg : CoarseConfig
         Grid, kernel width (:math:`d`) and compare times (:math:`\tau`).
     inputs : Inputs
-        ``dem`` (:class:`~shearband.scenes.stages.dem.DemOutput`).
+        ``dem`` (:class:`~shearband.scenes.stages.outputs.DemOutput`).
     wd : Path
         The stage's own directory (its files are written there).
     ctx : StageContext
