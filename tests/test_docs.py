@@ -112,9 +112,9 @@ def test_the_build_check_flags_a_paragraph_starting_with_a_pipe():
     """conf.py's doctree check: a broken table renders as a paragraph of pipes; -W fails it."""
     import sys
 
-    pytest.importorskip("docutils")  # the docs extra (sphinx) brings it
-    from docutils import nodes
-    from docutils.utils import new_document
+    # the docs extra (sphinx) brings docutils
+    nodes = pytest.importorskip("docutils.nodes")
+    new_document = pytest.importorskip("docutils.utils").new_document
 
     sys.path.insert(0, str(DOCS))
     try:
