@@ -1,6 +1,6 @@
 """Physical parameters of a sheared granular system, validated on construction.
 
-All values are in the paper's units (mass ``m``, length ``d``, time ``2d/U``;
+All values are in the paper's units (mass ``m``, length ``d``, time :math:`2d/U`;
 see :mod:`shearband.units`).  Every dataclass is frozen; invalid input raises a
 ``ValueError`` (or ``TypeError``) naming the parameter, its value and the valid
 range.
@@ -84,17 +84,18 @@ def check_range(
 
 @dataclass(frozen=True)
 class ContactLaw:
-    """Linear spring-dashpot normal contact ``f_n = k_n delta - eta_n delta_dot``.
+    r"""Linear spring-dashpot normal contact :math:`f_n = k_n \delta - \eta_n
+    \delta_{\mathrm{dot}}`.
 
     Parameters
     ----------
     k_n : float
-        Spring constant in paper units ``m U^2 / (4 d^2)`` (the paper's
-        ``500 m U^2/d^2`` is ``2000``); must be > 0.
+        Spring constant in paper units :math:`m U^2 / (4 d^2)` (the paper's
+        :math:`500 m U^2/d^2` is ``2000``); must be > 0.
     eta_n : float
-        Dashpot constant in paper units ``m U / (2 d)`` (the paper's ``1.0 m U/d``
+        Dashpot constant in paper units :math:`m U / (2 d)` (the paper's :math:`1.0 m U/d`
         is ``2.0``); must be >= 0 and small enough for the contact to rebound
-        (``eta_n^2 < 2 m k_n``).
+        (:math:`\eta_n^2 < 2 m k_n`).
     mass : float
         Disk mass (1 in paper units).
 
@@ -103,7 +104,7 @@ class ContactLaw:
     restitution : float
         Normal restitution coefficient, Eq. (e).
     contact_time : float
-        Duration of a binary collision ``t_c`` in ``2d/U``.
+        Duration of a binary collision ``t_c`` in :math:`2d/U`.
     """
 
     k_n: float = field(default_factory=lambda: units.spring_from_u_units(PAPER_K_N_U_UNITS))
@@ -128,7 +129,8 @@ class ContactLaw:
     def from_u_units(
         cls, k_n: float = PAPER_K_N_U_UNITS, eta_n: float = PAPER_ETA_N_U_UNITS
     ) -> ContactLaw:
-        """Build from the paper's quoted units: ``k_n`` in ``m U^2/d^2``, ``eta_n`` in ``m U/d``.
+        """Build from the paper's quoted units: ``k_n`` in :math:`m U^2/d^2`, ``eta_n`` in :math:`m
+        U/d`.
 
         Parameters
         ----------
@@ -143,13 +145,13 @@ class ContactLaw:
 
     @classmethod
     def from_restitution(cls, restitution: float, k_n: float | None = None) -> ContactLaw:
-        """Contact law with a given restitution coefficient ``e`` in (0, 1].
+        r"""Contact law with a given restitution coefficient ``e`` in (0, 1].
 
         Parameters
         ----------
         restitution : float
-            Target ``e``; the dashpot is ``eta_n = 2 sqrt(m k_n / 2) ln(1/e) /
-            sqrt(pi^2 + ln(e)^2)`` (inverse of Eq. (e)).
+            Target ``e``; the dashpot is :math:`\eta_n = 2 \sqrt{m k_n / 2}
+            \ln(1/e) / \sqrt{\pi^2 + \ln(e)^2}` (inverse of Eq. (e)).
         k_n : float, optional
             Spring constant in paper units (default: the paper's, 2000).
         """
@@ -167,11 +169,11 @@ class ContactLaw:
 
     @property
     def contact_time(self) -> float:
-        """Binary contact duration ``t_c`` in ``2d/U``."""
+        """Binary contact duration ``t_c`` in :math:`2d/U`."""
         return units.contact_time(self.k_n, self.eta_n, self.mass)
 
     def check_time_step(self, dt: float) -> float:
-        """Validate an integration time step: ``0 < dt <= t_c / 10``.
+        r"""Validate an integration time step: :math:`0 < dt \le t_c / 10`.
 
         Returns
         -------
@@ -181,16 +183,16 @@ class ContactLaw:
         return check_range("dt", dt, 0.0, self.contact_time / 10.0, low_open=True)
 
     def default_time_step(self) -> float:
-        """The paper-independent default ``dt = t_c / 20`` (in ``2d/U``)."""
+        """The paper-independent default :math:`dt = t_c / 20` (in :math:`2d/U`)."""
         return self.contact_time / 20.0
 
 
 @dataclass(frozen=True, init=False)
 class ShearBox:
-    """A square ``L x L`` box of ``n`` disks under Lees-Edwards shear.
+    r"""A square ``L x L`` box of ``n`` disks under Lees-Edwards shear.
 
     Give exactly one of ``box_length`` and ``area_fraction``; the other follows from
-    ``nu_0 = n pi / (4 L^2)``.
+    :math:`\nu_0 = n \pi / (4 L^2)`.
 
     Parameters
     ----------
@@ -199,7 +201,7 @@ class ShearBox:
     box_length : float, optional
         Side ``L`` in ``d``.
     area_fraction : float, optional
-        ``nu_0 = n pi / (4 L^2)``, in (0, pi/(2 sqrt 3)).
+        :math:`\nu_0 = n \pi / (4 L^2)`, in (0, pi/(2 sqrt 3)).
 
     Attributes
     ----------
@@ -208,7 +210,16 @@ class ShearBox:
     area_fraction : float
         Mean area fraction ``nu_0``.
     eps : float
-        Shear rate ``2 d / L`` (paper units).
+        Shear rate :math:`2 d / L` (paper units).
+
+    Examples
+    --------
+    >>> from shearband import ShearBox
+    >>> box = ShearBox(1024, area_fraction=0.30)
+    >>> round(box.box_length, 2), round(box.eps, 5)
+    (51.78, 0.03863)
+    >>> ShearBox.from_area_fraction(0.18, box_length=60.0).n
+    825
     """
 
     n: int
@@ -254,13 +265,14 @@ class ShearBox:
 
     @classmethod
     def from_area_fraction(cls, area_fraction: float, box_length: float) -> ShearBox:
-        """The box of side ``L`` that holds an area fraction closest to ``nu_0``.
+        r"""The box of side ``L`` that holds an area fraction closest to ``nu_0``.
 
         Parameters
         ----------
         area_fraction : float
-            Wanted ``nu_0``; the box holds ``N = round(nu_0 L^2 4 / pi)`` disks (at least 2),
-            so its own area fraction ``N pi / (4 L^2)`` differs from ``nu_0`` by the rounding.
+            Wanted ``nu_0``; the box holds :math:`N = \operatorname{round}(\nu_0 L^2 4 / \pi)` disks
+            (at least 2), so its own area fraction :math:`N \pi / (4 L^2)` differs from ``nu_0`` by
+            the rounding.
         box_length : float
             Side ``L`` in ``d``.
 
@@ -275,7 +287,7 @@ class ShearBox:
 
     @property
     def eps(self) -> float:
-        """Dimensionless shear rate ``eps = 2 d / L``."""
+        r"""Dimensionless shear rate :math:`\epsilon = 2 d / L`."""
         return units.shear_rate(self.box_length)
 
     def check_state(self, positions, velocities):

@@ -1,21 +1,22 @@
-"""One rate result: a measured rate with its standard error, time unit, estimator and window.
+r"""One rate result: a measured rate with its standard error, time unit, estimator and window.
 
 Every estimator of the package that measures a rate returns (or holds) a :class:`Rate`:
 
 * :func:`shearband.compare.fit_rate` returns a :class:`~shearband.compare.RateFit` whose
-  ``rate`` is one (the band amplitude's rate, ``1/tau``);
-* :func:`shearband.modes.slow_rate.measured_slow_rate` returns one (``1/(2d/U)``);
+  ``rate`` is one (the band amplitude's rate, :math:`1/\tau`);
+* :func:`shearband.modes.slow_rate.measured_slow_rate` returns one (:math:`1/(2d/U)`);
 * :func:`shearband.modes.fluctuation_spectrum` and :func:`shearband.modes.fit_seeded` give a
-  :class:`~shearband.modes.BranchEstimate` per branch, holding two: ``rate`` (``Re lambda``)
-  and ``frequency`` (``Im lambda``), ``1/(2d/U)``;
+  :class:`~shearband.modes.BranchEstimate` per branch, holding two: ``rate``
+  (:math:`\operatorname{Re} \lambda`) and ``frequency`` (:math:`\operatorname{Im} \lambda`),
+  :math:`1/(2d/U)`;
 * :func:`shearband.modes.seed_sets.pooled_set_rates` gives one per seed set and a combined
-  one (``1/(2d/U)``).
+  one (:math:`1/(2d/U)`).
 
 The error is always ``err`` (one standard error); the time unit is always stated (``unit``:
-:data:`PER_T`, per ``2d/U``, or :data:`PER_TAU`, per ``tau = eps^2 t``) and the window is in
-the same time (``2d/U`` or ``tau``).  :meth:`Rate.in_unit` converts between the two with the
-box's ``eps = 2d/L``.  The files the package writes keep their own keys (``rate_re_err``,
-``rate_stderr``, ``stderr``, ...); the holders' ``to_dict`` methods write them.
+:data:`PER_T`, per :math:`2d/U`, or :data:`PER_TAU`, per :math:`\tau = \epsilon^2 t`) and the window
+is in the same time (:math:`2d/U` or ``tau``).  :meth:`Rate.in_unit` converts between the two with
+the box's :math:`\epsilon = 2d/L`.  The files the package writes keep their own keys
+(``rate_re_err``, ``rate_stderr``, ``stderr``, ...); the holders' ``to_dict`` methods write them.
 
 ``estimator`` names how the value and its error were obtained, one of :data:`ESTIMATORS`.
 """
@@ -49,7 +50,7 @@ ESTIMATORS: dict[str, str] = {
 
 @dataclass(frozen=True)
 class Rate:
-    """A measured rate (module docstring).
+    r"""A measured rate (module docstring).
 
     Attributes
     ----------
@@ -58,11 +59,11 @@ class Rate:
     err : float
         Its standard error, in ``unit`` (NaN when unknown, 0 for an exact value).
     unit : str
-        :data:`PER_T` (``1/(2d/U)``) or :data:`PER_TAU` (``1/tau``).
+        :data:`PER_T` (:math:`1/(2d/U)`) or :data:`PER_TAU` (:math:`1/\tau`).
     estimator : str
         One of :data:`ESTIMATORS`.
     window : tuple of float or None
-        The times (or lags) the estimate used, in ``2d/U`` for :data:`PER_T` and ``tau`` for
+        The times (or lags) the estimate used, in :math:`2d/U` for :data:`PER_T` and ``tau`` for
         :data:`PER_TAU`.
     n_points : int or None
         Samples in the window.
@@ -96,18 +97,18 @@ class Rate:
 
     @property
     def relative_error(self) -> float:
-        """``err / |value|`` (inf if the value is 0 or not finite)."""
+        r""":math:`\text{err} / \lvert \text{value}\rvert` (inf if the value is 0 or not finite)."""
         return abs(self.err / self.value) if self.measured and self.value else math.inf
 
     def in_unit(self, unit: str, eps: float) -> Rate:
-        """The same rate in ``unit`` (window converted too).
+        r"""The same rate in ``unit`` (window converted too).
 
         Parameters
         ----------
         unit : str
             :data:`PER_T` or :data:`PER_TAU`.
         eps : float
-            The box's ``eps = 2d/L`` (``tau = eps^2 t``), > 0.
+            The box's :math:`\epsilon = 2d/L` (:math:`\tau = \epsilon^2 t`), > 0.
 
         Returns
         -------

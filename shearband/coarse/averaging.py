@@ -34,12 +34,12 @@ logger = logging.getLogger(__name__)
 
 @dataclass(frozen=True)
 class SnapshotAverage:
-    """Sample-averaged coarse-grained fields around one snapshot time.
+    r"""Sample-averaged coarse-grained fields around one snapshot time.
 
     Attributes
     ----------
     tau : float
-        Requested time ``tau = eps^2 t``.
+        Requested time :math:`\tau = \epsilon^2 t`.
     mean_frame_tau : float
         Mean ``tau`` of the frames used.
     frames : list of int
@@ -48,7 +48,7 @@ class SnapshotAverage:
         Sample mean of the 2D fields on the box grid (a ratio field's mean at a cell is over
         the samples where it is defined; NaN if none).
     profiles : ProfileStats or None
-        x-averaged, (anti)symmetrised profiles on ``0 < zeta < 1`` with the standard error
+        x-averaged, (anti)symmetrised profiles on :math:`0 < \zeta < 1` with the standard error
         of the sample mean (Eqs. barnu-baruy), if requested.
     """
 

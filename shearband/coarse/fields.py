@@ -1,15 +1,18 @@
-"""Gaussian coarse graining of particle data onto py-pde grids, Eqs. (cgdn), (cgvv), (cgtm).
+r"""Gaussian coarse graining of particle data onto py-pde grids, Eqs. (cgdn), (cgvv), (cgtm).
 
-For disks at ``z_i`` with velocities ``v_i`` (paper units: ``d``, ``U/2``) and the kernel
+For disks at ``z_i`` with velocities ``v_i`` (paper units: ``d``, :math:`U/2`) and the kernel
 ``psi_w`` of :mod:`shearband.coarse.kernel`,
 
-* ``nu(z) = (pi/4) sum_i psi(z - z_i)``                                  Eq. (cgdn)
-* ``(u, w)(z) = sum_i v_i psi(z - z_i) / sum_i psi(z - z_i)``            Eq. (cgvv)
-* ``theta(z) = sum_i |V_i|^2 psi(z - z_i) / (2 sum_i psi(z - z_i))``     Eq. (cgtm)
+* :math:`\nu(z) = (\pi/4) \sum_i \psi(z - z_i)`                                  Eq. (cgdn)
+* :math:`(u, w)(z) = \sum_i v_i \psi(z - z_i) / \sum_i \psi(z - z_i)`            Eq. (cgvv)
+* :math:`\theta(z) = \sum_i \lvert V_i\rvert ^2 \psi(z - z_i) / (2 \sum_i \psi(z - z_i))`     Eq.
+  (cgtm)
 
-with ``V_i = v_i - u_DEM(z_i)``.  ``theta`` is the paper's Eq. (cgtm) literally, i.e.
-``<|V|^2>/2``; the hydrodynamic temperature of Eqs. (hy4), (chi) and Table I is
-``<|V|^2>``, twice this value (docs/theory.md, docs/findings.md section 2): convert explicitly.
+with :math:`V_i = v_i - u_{\mathrm{DEM}}(z_i)`.  ``theta`` is the paper's Eq. (cgtm) literally, i.e.
+:math:`\langle \lvert V\rvert ^2 \rangle /2`; the hydrodynamic temperature of Eqs. (hy4), (chi) and
+Table I is
+:math:`\langle \lvert V\rvert ^2 \rangle`, twice this value (docs/theory.md, docs/findings.md
+section 2): convert explicitly.
 
 Choice for ``u_DEM(z_i)``: it is evaluated *exactly at the particle*, by the same kernel
 sum over all particles (self term included) and Lees-Edwards images
@@ -17,24 +20,24 @@ sum over all particles (self term included) and Lees-Edwards images
 only error is the kernel truncation (relative weight ``<= 3.1e-8`` for ``cutoff = 4``); a
 bilinear interpolation from the grid would instead err by ``~ h^2 |u''| / 8``.
 
-Lees-Edwards images: the kernel of a particle near ``y = L`` reaching over the top is
-deposited at the bottom with the lower image ``(x - s, y - L)``, ``v_x - 2``; near ``y = 0``
-with the upper image ``(x + s, y + L)``, ``v_x + 2``.  The fields are therefore continuous
-across the sheared boundary: ``f(x + s, y + L) = f(x, y)`` (``u`` gains ``+2``).
+Lees-Edwards images: the kernel of a particle near :math:`y = L` reaching over the top is
+deposited at the bottom with the lower image :math:`(x - s, y - L)`, :math:`v_x - 2`; near ``y = 0``
+with the upper image :math:`(x + s, y + L)`, :math:`v_x + 2`.  The fields are therefore continuous
+across the sheared boundary: :math:`f(x + s, y + L) = f(x, y)` (``u`` gains ``+2``).
 
 Bias of Eq. (cgtm): because ``u_DEM(z_i)`` contains particle ``i`` itself and only a few
-neighbours, the estimator is biased low.  For velocities ``v_i = u_0(z_i) + c_i`` with
+neighbours, the estimator is biased low.  For velocities :math:`v_i = u_0(z_i) + c_i` with
 independent thermal parts of variance ``T`` per component (and ``u_0`` smooth),
-``E[theta(z)] = T b(z)`` with ``b(z) = sum_i psi_i(z) b_i / sum_i psi_i(z)`` and
-``b_i = sum_j (delta_ij - a_ij)^2 = 1 - 2 a_ii + sum_j a_ij^2``,
-``a_ij = psi(z_i - z_j) / sum_k psi(z_i - z_k)``.  The optional field ``"theta_bias"``
+``E[theta(z)] = T b(z)`` with :math:`b(z) = \sum_i \psi_i(z) b_i / \sum_i \psi_i(z)` and
+:math:`b_i = \sum_j (\delta_{ij} - a_{ij})^2 = 1 - 2 a_{ii} + \sum_j a_{ij}^2`,
+:math:`a_{ij} = \psi(z_i - z_j) / \sum_k \psi(z_i - z_k)`.  The optional field ``"theta_bias"``
 is this ``b(z)``.  Its grid average for uniformly random positions (N = 8192, 256^2) is
 0.18 at ``nu = 0.18``, 0.27 at 0.26 and 0.46 at 0.5 for ``w = 1`` (0.58 / 0.79 for
-``w = 2 / 3`` at 0.18): the paper's kernel recovers only a fraction of the kinetic
+:math:`w = 2 / 3` at 0.18): the paper's kernel recovers only a fraction of the kinetic
 temperature.
 
-Cells that no particle's truncated kernel reaches have ``nu = 0`` and ``u = w = theta =
-NaN`` (undefined).
+Cells that no particle's truncated kernel reaches have ``nu = 0`` and :math:`u = w = \theta =
+\text{NaN}` (undefined).
 
 The Lees-Edwards offset belongs to the frame: pass a :class:`shearband.io.Frame` and it is
 taken from there; with bare arrays it must be given (``offset=``).  Grids are refused up front

@@ -45,12 +45,12 @@ __all__ = ["CoarseGrainer", "coarse_grain", "coarse_grain_arrays"]
 
 
 class CoarseGrainer:
-    """Gaussian coarse graining of particle frames onto a periodic py-pde grid.
+    r"""Gaussian coarse graining of particle frames onto a periodic py-pde grid.
 
     Parameters
     ----------
     kernel : GaussianKernel, optional
-        The kernel ``psi_w`` (default ``GaussianKernel()``: width ``1 d``, cutoff 4).
+        The kernel ``psi_w`` (default ``GaussianKernel()``: width :math:`1 d`, cutoff 4).
     grid : int, (int, int) or pde.CartesianGrid
         Cells per axis (the grid ``[[0, L], [0, L]]`` is made for each frame's box), or a
         periodic grid ``[[0, L], [0, L]]``; the spacing must be at most half the truncation
@@ -61,7 +61,7 @@ class CoarseGrainer:
         (:func:`coarse_grain` describes them); a comma-separated string is allowed.
     normalisation : {"grid", "continuous"}
         ``"grid"``: every particle's sampled kernel sums to 1 on the grid;
-        ``"continuous"``: the literal ``1/(pi w^2)`` (:mod:`shearband.coarse.kernel`).
+        ``"continuous"``: the literal :math:`1/(\pi w^2)` (:mod:`shearband.coarse.kernel`).
     n_threads : int, optional
         Private accumulation grids / threads (default: numba's thread count).
     contact : ContactLaw, optional
@@ -74,6 +74,25 @@ class CoarseGrainer:
     ValueError
         For unknown fields, kernels or normalisations (at construction) and for invalid
         particles or grids (in :meth:`compute`).
+
+    Examples
+    --------
+    The density and velocity fields of a DEM frame on a :math:`16 \times 16` grid; with the
+    default ``"grid"`` normalisation every disk deposits exactly its area :math:`\pi/4`, so the
+    grid mean of ``nu`` is the area fraction:
+
+    >>> from shearband import ShearBox
+    >>> from shearband.coarse import CoarseGrainer
+    >>> from shearband.dem import Simulation
+    >>> frame = Simulation(ShearBox(64, area_fraction=0.30), seed=1).frame()
+    >>> grainer = CoarseGrainer(grid=16, fields="nu,u")
+    >>> nu = grainer.compute(frame).arrays["nu"]
+    >>> nu.shape
+    (16, 16)
+    >>> round(float(nu.mean()), 6)
+    0.3
+    >>> grainer.fields.labels
+    ['nu', 'u']
     """
 
     def __init__(
@@ -173,7 +192,7 @@ class CoarseGrainer:
             :class:`shearband.io.Frame`, whose velocities, box length and Lees-Edwards
             offset are then used (and must not be given again).
         velocities : array (N, 2), optional
-            Lab-frame velocities in ``U/2``; required unless the fields are ``nu`` alone.
+            Lab-frame velocities in :math:`U/2`; required unless the fields are ``nu`` alone.
         box_length : float
             Box side ``L`` in ``d`` (required with arrays).
         offset : float
@@ -364,7 +383,7 @@ def coarse_grain_arrays(
     Parameters
     ----------
     positions, velocities, box_length, offset
-        As for :func:`coarse_grain` (lengths in ``d``, velocities in ``U/2``).
+        As for :func:`coarse_grain` (lengths in ``d``, velocities in :math:`U/2`).
     fields, grid, width, cutoff, normalisation
         As for :func:`coarse_grain`.
     n_threads, contact, kinetic_reference
@@ -399,7 +418,7 @@ def coarse_grain(
     contact: ContactLaw | None = None,
     kinetic_reference: str = "streaming",
 ) -> pde.FieldCollection:
-    """Coarse-grain one snapshot onto a periodic py-pde grid (Eqs. cgdn, cgvv, cgtm).
+    r"""Coarse-grain one snapshot onto a periodic py-pde grid (Eqs. cgdn, cgvv, cgtm).
 
     Parameters
     ----------
@@ -408,7 +427,7 @@ def coarse_grain(
         :class:`shearband.io.Frame`, whose velocities, box length and Lees-Edwards offset are
         then used (and must not be given again).
     velocities : array (N, 2), optional
-        Lab-frame velocities in ``U/2``; required unless ``fields == "nu"``.
+        Lab-frame velocities in :math:`U/2`; required unless ``fields == "nu"``.
     box_length : float
         Box side ``L`` in ``d`` (required with arrays).
     offset : float
@@ -418,7 +437,7 @@ def coarse_grain(
     fields : str or iterable of str
         Any of ``"nu", "u", "w", "theta"``, the diagnostic ``"theta_bias"`` and the
         pressure-tensor components ``"sigma_xx", "sigma_xy", "sigma_yy"`` (kinetic + contact,
-        compressive positive, ``m (U/2)^2/d^2``; :mod:`shearband.coarse.stress`)
+        compressive positive, :math:`m (U/2)^2/d^2`; :mod:`shearband.coarse.stress`)
         (comma-separated string allowed).  Only what is
         asked for is computed: ``nu`` alone needs no velocities, ``theta`` alone does
         the particle-velocity gather but no ``u``/``w`` grids.
@@ -429,11 +448,11 @@ def coarse_grain(
         Kernel width ``w`` in ``d`` (> 0); the paper's kernel is ``w = 1``.
     cutoff : float
         Truncation half-width in units of ``w`` (>= 2); neglected mass
-        ``1 - erf(cutoff)^2`` (``3.1e-8`` at the default 4).
+        :math:`1 - \operatorname{erf}(\text{cutoff})^2` (``3.1e-8`` at the default 4).
     normalisation : {"grid", "continuous"}
         ``"grid"``: every particle's sampled kernel sums to 1 on the grid, so the grid
-        integral of ``nu`` is ``N pi/4`` to round-off; ``"continuous"``: the literal
-        ``1/(pi w^2)`` (see :mod:`shearband.coarse.kernel` for the size of the difference).
+        integral of ``nu`` is :math:`N \pi/4` to round-off; ``"continuous"``: the literal
+        :math:`1/(\pi w^2)` (see :mod:`shearband.coarse.kernel` for the size of the difference).
     n_threads : int, optional
         Private accumulation grids / threads (default: numba's thread count).
     contact : ContactLaw, optional
@@ -442,7 +461,7 @@ def coarse_grain(
     kinetic_reference : {"streaming", "local"}
         Reference velocity of the kinetic stress (:mod:`shearband.coarse.stress`):
         the linear streaming profile (default; the grid integral of the stress then equals
-        the DEM's ``pressure_tensor`` times ``L^2``) or Goldhirsch's local coarse-grained
+        the DEM's ``pressure_tensor`` times :math:`L^2`) or Goldhirsch's local coarse-grained
         velocity.
 
     Raises
@@ -454,9 +473,10 @@ def coarse_grain(
     Returns
     -------
     pde.FieldCollection
-        ScalarFields labelled as requested: ``nu`` (area fraction), ``u``, ``w``
-        (velocity components in ``U/2``), ``theta`` (Eq. (cgtm), ``<|V|^2>/2`` in
-        ``U^2/4``; half the hydrodynamic temperature); optionally ``theta_bias``, the
+        ScalarFields labelled as requested: ``nu`` (area fraction), ``u``, ``w`` (velocity
+        components in :math:`U/2`), ``theta`` (Eq. (cgtm), :math:`\langle \lvert V\rvert ^2 \rangle
+        /2` in
+        :math:`U^2/4`; half the hydrodynamic temperature); optionally ``theta_bias``, the
         expected ratio of ``theta`` to the true thermal temperature (module docstring), and
         the stress components ``sigma_*``.
     """

@@ -1,25 +1,27 @@
-"""One-dimensional profiles of coarse-grained fields, paper Sec. III D.
+r"""One-dimensional profiles of coarse-grained fields, paper Sec. III D.
 
 The paper averages the fields over the ``xi`` direction, then over K = 100 snapshots
 around each time, and then (anti)symmetrises about the box centre:
 
 * ``nu_bar(zeta) = [nu(zeta) + nu(-zeta)] / 2``           Eq. (barnu), likewise theta, Eq. (barth)
-* ``u_bar(zeta) = [u(zeta) - u(-zeta)] / 2``              Eq. (barux), likewise w, Eq. (baruy)
+* :math:`\bar{u}(\zeta) = [u(\zeta) - u(-\zeta)] / 2`              Eq. (barux), likewise w,
+  Eq. (baruy)
 
-Coordinates: ``zeta = eps (y - L/2)`` with ``eps = 2/L`` is the paper's scaled coordinate,
-so the box is ``-1 <= zeta < 1`` and the streaming profile is ``u = zeta`` (in ``U/2``),
-which is antisymmetric, as Eq. (tdgl_ux) expects (``u_TDGL = zeta - ...``).  The paper's
-range "``0 < zeta < L*/2``" is the half box written in units of ``d`` (``0 < y - L/2 <
-L/2``); in the scaled coordinate it is ``0 < zeta < 1``, the grid used here.
+Coordinates: :math:`\zeta = \epsilon (y - L/2)` with :math:`\epsilon = 2/L` is the paper's scaled
+coordinate, so the box is :math:`-1 \le \zeta < 1` and the streaming profile is :math:`u = \zeta`
+(in :math:`U/2`), which is antisymmetric, as Eq. (tdgl_ux) expects (:math:`u_{\mathrm{TDGL}} = \zeta
+- \ldots`).  The paper's range ":math:`0 < \zeta < L^*/2`" is the half box written in units of ``d``
+(:math:`0 < y - L/2 < L/2`); in the scaled coordinate it is :math:`0 < \zeta < 1`, the grid used
+here.
 
-The 2D grid's cell centres ``y_j = (j + 1/2) h`` map to ``zeta_j = (2j + 1)/n_y - 1``,
-which for even ``n_y`` are symmetric about 0 (``zeta_{n-1-j} = -zeta_j``), so the
+The 2D grid's cell centres :math:`y_j = (j + 1/2) h` map to :math:`\zeta_j = (2j + 1)/n_y - 1`,
+which for even ``n_y`` are symmetric about 0 (:math:`\mathtt{zeta\_}{n-1-j} = -\zeta_j`), so the
 reflection is exact, without interpolation.
 
-Standard errors are ``std(ddof=1) / sqrt(K)`` over the K per-snapshot profiles (each
-snapshot is symmetrised first, so the correlation of ``+-zeta`` is accounted for).
-Consecutive DEM frames are correlated in time; the error then understates the true
-uncertainty of the mean by ``sqrt(2 tau_corr / dt_frame)`` for correlated frames.
+Standard errors are ``std(ddof=1) / sqrt(K)`` over the K per-snapshot profiles (each snapshot is
+symmetrised first, so the correlation of :math:`\pm \zeta` is accounted for). Consecutive DEM frames
+are correlated in time; the error then understates the true uncertainty of the mean by
+:math:`\sqrt{2 \tau_{\mathrm{corr}} / \mathtt{dt\_frame}}` for correlated frames.
 """
 
 from __future__ import annotations
@@ -104,7 +106,7 @@ def _fields_of(fields: pde.FieldCollection | pde.ScalarField) -> list[pde.Scalar
 
 
 def x_average(fields: pde.FieldCollection | pde.ScalarField) -> pde.FieldCollection:
-    """Average 2D fields over x; the result lives on the ``zeta`` grid ``[-1, 1]``.
+    r"""Average 2D fields over x; the result lives on the ``zeta`` grid :math:`[-1, 1]`.
 
     Parameters
     ----------
@@ -114,7 +116,7 @@ def x_average(fields: pde.FieldCollection | pde.ScalarField) -> pde.FieldCollect
     Returns
     -------
     pde.FieldCollection
-        ``<f>_x(zeta)`` with ``zeta = eps (y - L/2)``, labels kept.  Cells where a ratio
+        ``<f>_x(zeta)`` with :math:`\zeta = \epsilon (y - L/2)`, labels kept.  Cells where a ratio
         field is undefined (NaN: no particle within the kernel's reach, i.e. ``nu = 0``
         there) are left out of the average; a row without any defined cell gives NaN.
     """
@@ -158,12 +160,13 @@ def symmetric_part(at_plus: np.ndarray, at_minus: np.ndarray, parity: int) -> np
 
 
 def symmetrise(field: pde.ScalarField, parity: int) -> pde.ScalarField:
-    """``[f(zeta) + parity f(-zeta)] / 2`` on ``0 < zeta < 1``, Eqs. (barnu)-(baruy).
+    r""":math:`[f(\zeta) + \text{parity} f(-\zeta)] / 2` on :math:`0 < \zeta < 1`, Eqs.
+    (barnu)-(baruy).
 
     Parameters
     ----------
     field : ScalarField
-        A profile on the ``zeta`` grid ``[-1, 1]`` with an even number of cells.
+        A profile on the ``zeta`` grid :math:`[-1, 1]` with an even number of cells.
     parity : {+1, -1}
         +1 symmetrises (nu, theta), -1 antisymmetrises (u, w).
     """
@@ -249,7 +252,7 @@ def sample_average(collections: Sequence[pde.FieldCollection]) -> ProfileStats:
 def paper_profiles(
     snapshots: Sequence[pde.FieldCollection], symmetric: bool = True
 ) -> ProfileStats:
-    """The paper's profiles of K coarse-grained snapshots, Eqs. (barnu)-(baruy).
+    r"""The paper's profiles of K coarse-grained snapshots, Eqs. (barnu)-(baruy).
 
     x-average each snapshot, (anti)symmetrise it (if ``symmetric``) and take the sample
     mean with its standard error.
@@ -259,8 +262,8 @@ def paper_profiles(
     snapshots : sequence of FieldCollection
         2D fields of K snapshots (from :func:`shearband.coarse.coarse_grain`).
     symmetric : bool
-        True: results on ``0 < zeta < 1`` (Eqs. barnu-baruy); False: the plain x- and
-        sample-averaged profiles on ``-1 < zeta < 1``.
+        True: results on :math:`0 < \zeta < 1` (Eqs. barnu-baruy); False: the plain x- and
+        sample-averaged profiles on :math:`-1 < \zeta < 1`.
     """
     per_sample = []
     for fc in snapshots:

@@ -21,10 +21,10 @@ __all__ = ["select_frames"]
 def select_frames(reader: TrajectoryReader, tau: float, samples: int) -> list[int]:
     """Frames to average for the requested time ``tau`` (the paper's K = 100 samples).
 
-    With sample groups (the DEM writes K consecutive frames per requested snapshot time),
-    the group whose ``parameters["snapshot_taus"]`` entry is nearest ``tau`` is used and
-    must lie within ``1e-3 max(1, |tau|)``; of its frames the ``samples`` nearest in tau
-    are taken.  Without groups the ``samples`` frames nearest in tau are taken.  Fewer
+    With sample groups (the DEM writes K consecutive frames per requested snapshot time), the group
+    whose ``parameters["snapshot_taus"]`` entry is nearest ``tau`` is used and must lie within
+    :math:`1\\times 10^{-3} \\max(1, \\lvert \\tau\\rvert )`; of its frames the ``samples`` nearest
+    in tau are taken.  Without groups the ``samples`` frames nearest in tau are taken.  Fewer
     available frames than ``samples`` give a warning, none an error.
 
     Parameters

@@ -1,6 +1,6 @@
 """Coarse-grained stress fields: the kinetic stress and Goldhirsch's contact stress.
 
-Fields (paper units, ``m (U/2)^2 / d^2``) of the pressure tensor ``P`` (momentum flux,
+Fields (paper units, :math:`m (U/2)^2 / d^2`) of the pressure tensor ``P`` (momentum flux,
 **compressive positive**: the sign of LAMMPS' ``compute pressure`` and of the DEM's
 ``pressure_tensor`` observable; Goldhirsch's stress ``sigma`` is ``-P``), on the periodic
 Lees-Edwards grid of :mod:`shearband.coarse.fields`, with the truncated Gaussian ``psi`` of
@@ -11,28 +11,28 @@ Lees-Edwards grid of :mod:`shearband.coarse.fields`, with the truncated Gaussian
   .. math:: P^c_{ab}(z) = \\sum_{\\text{contacts}} r_a f_b \\int_0^1
             \\psi(z - z_j - s\\, r)\\, ds,
 
-  ``r = z_i - z_j`` the Lees-Edwards minimum-image branch vector and ``f`` the force on
+  :math:`r = z_i - z_j` the Lees-Edwards minimum-image branch vector and ``f`` the force on
   ``i`` from ``j`` (contacts found from the positions with the trajectory's contact law,
   the dashpot from the velocities: :func:`find_contacts`);
 * kinetic part, with one of two reference velocities:
 
-  - ``"streaming"`` (default): ``P^k(z) = sum_i m V_i V_i psi(z - z_i)`` with ``V_i`` the
-    velocity relative to the linear streaming profile ``u = (U/L)(y - L/2)`` (the DEM
+  - ``"streaming"`` (default): :math:`P^k(z) = \\sum_i m V_i V_i \\psi(z - z_i)` with ``V_i`` the
+    velocity relative to the linear streaming profile :math:`u = (U/L)(y - L/2)` (the DEM
     observable's, LAMMPS' ``temp/deform``'s and the base state's), the same in every
     image;
-  - ``"local"``: Goldhirsch's ``P^k(z) = sum_i m (v_i - V(z))(v_i - V(z)) psi(z - z_i) =
-    S_ab - S_a S_b / S_0`` with ``S = sum_i m (1, v, v v) psi`` over particles and their
-    Lees-Edwards images (``v_x +- U``) and ``V = S_a / S_0`` the coarse-grained velocity at
-    the field point: exact local momentum balance for any mean flow, but like Eq. (cgtm) it
-    is biased low when the kernel holds few disks.
+  - ``"local"``: Goldhirsch's :math:`P^k(z) = \\sum_i m (v_i - V(z))(v_i - V(z)) \\psi(z - z_i) =
+    S_{ab} - S_a S_b / S_0` with :math:`S = \\sum_i m (1, v, v v) \\psi` over particles and their
+    Lees-Edwards images (:math:`v_x \\pm  U`) and :math:`V = S_a / S_0` the coarse-grained velocity
+    at the field point: exact local momentum balance for any mean flow, but like Eq. (cgtm) it is
+    biased low when the kernel holds few disks.
 
-The grid integral of the streaming kinetic part plus the contact part is ``L^2`` times the
+The grid integral of the streaming kinetic part plus the contact part is :math:`L^2` times the
 DEM's pressure tensor of the same frame to round-off (``normalisation="grid"``).
 
 How the line integral is evaluated, and how accurately
 ------------------------------------------------------
-In closed form: with ``p = z - z_j``, ``l = |r|``, ``s0 = p.r / l^2`` and
-``d^2 = |p|^2 - (p.r)^2 / l^2``,
+In closed form: with :math:`p = z - z_j`, :math:`l = \\lvert r\\rvert`, :math:`s_0 = p.r / l^2` and
+:math:`d^2 = \\lvert p\\rvert ^2 - (p.r)^2 / l^2`,
 
 .. math:: \\int_0^1 \\psi(p - s r)\\, ds = \\frac{e^{-d^2/w^2}}{\\pi w^2}
           \\frac{\\sqrt{\\pi}\\, w}{2 l} \\left[\\operatorname{erf}\\frac{l (1 - s0)}{w}
@@ -41,11 +41,11 @@ In closed form: with ``p = z - z_j``, ``l = |r|``, ``s0 = p.r / l^2`` and
 evaluated at every cell centre of the rectangle that holds the segment widened by the
 truncation half-width ``r_c`` on every side (so every point of the segment keeps at least
 its full square support: the truncation error is at most the point kernel's,
-``1 - erf(cutoff)^2``).  ``math.erf`` is accurate to a few ulp; the sum of two erfs loses
-only absolute precision (``~1e-16`` of the peak) far beyond the segment's ends.  With
-``normalisation="grid"`` each contact's sampled weights are divided by their grid sum, so
-its total is exactly ``r (x) f`` (the analogue of the particles' grid normalisation; the
-point values then differ from the continuous kernel by the sampling (aliasing) error of
+:math:`1 - \\operatorname{erf}(\\text{cutoff})^2`).  ``math.erf`` is accurate to a few ulp; the sum
+of two erfs loses only absolute precision (``~1e-16`` of the peak) far beyond the segment's ends.
+With ``normalisation="grid"`` each contact's sampled weights are divided by their grid sum, so its
+total is exactly ``r (x) f`` (the analogue of the particles' grid normalisation; the point values
+then differ from the continuous kernel by the sampling (aliasing) error of
 :meth:`GaussianKernel.aliasing_error`); ``"continuous"`` keeps the closed form.
 
 Lees-Edwards images: rows of a support below the box are deposited at the top with the
@@ -102,7 +102,7 @@ def find_contacts(
     x, y : ndarray (N,)
         Disk centres in ``[0, L)`` (``d``).
     vx, vy : ndarray (N,)
-        Lab-frame velocities (``U/2``).
+        Lab-frame velocities (:math:`U/2`).
     box_length : float
         Box side ``L`` (``d``).
     offset : float
@@ -110,15 +110,15 @@ def find_contacts(
     contact : ContactLaw
         Stiffness, damping and mass of the trajectory.
     shear_velocity : float
-        Velocity jump ``U`` of the Lees-Edwards images (``U/2``, i.e. 2).
+        Velocity jump ``U`` of the Lees-Edwards images (:math:`U/2`, i.e. 2).
 
     Returns
     -------
     i, j : ndarray of int64
         The disks of each contact.
     geom : ndarray (K, 5)
-        ``r_x, r_y, f_x, f_y, eta_n v_n^2`` (branch vector ``r_i - r_j`` in ``d``, force on
-        ``i`` in ``m (U/2)^2 / d``, power).
+        :math:`r_x, r_y, f_x, f_y, \eta_n v_n^2` (branch vector :math:`r_i - r_j` in ``d``, force on
+        ``i`` in :math:`m (U/2)^2 / d`, power).
     """
     from ..dem.kernels import build_pair_list, cell_grid_size  # deferred: loads numba, scipy
     from ..dem.kernels.stress import contact_list  # deferred: loads numba, scipy
@@ -240,9 +240,9 @@ def _contact_scatter(xs, ys, geom, L, s, nx, ny, radius, width, grid_norm, n_thr
 
 @nb.njit(cache=True, parallel=True)
 def _kinetic_scatter(x, y, vx, vy, mass, L, s, U, local, nx, ny, radius, width, grid_norm, nt):
-    """Deposit ``m (1, v_x, v_y, v_x v_x, v_x v_y, v_y v_y)`` per particle and image.
+    r"""Deposit ``m (1, v_x, v_y, v_x v_x, v_x v_y, v_y v_y)`` per particle and image.
 
-    ``local``: lab velocities with the image velocity ``v_x +- U`` (Goldhirsch's field-point
+    ``local``: lab velocities with the image velocity :math:`v_x \pm  U` (Goldhirsch's field-point
     reference follows from the sums); else the velocities relative to the streaming
     profile (image invariant).  Returns ``(6, nx, ny)``.
     """
@@ -313,14 +313,14 @@ def kinetic_stress(
     x, y, vx, vy, *, box_length, offset, shape, radius, width, grid_norm, mass=1.0,
     reference="streaming", shear_velocity=2.0, n_threads=1,
 ) -> np.ndarray:  # fmt: skip
-    """Kinetic stress ``(3, nx, ny)`` (xx, xy, yy) in ``m (U/2)^2/d^2`` (module docstring).
+    """Kinetic stress ``(3, nx, ny)`` (xx, xy, yy) in :math:`m (U/2)^2/d^2` (module docstring).
 
     Parameters
     ----------
     x, y : ndarray (N,)
         Disk centres in ``[0, L)`` (``d``).
     vx, vy : ndarray (N,)
-        Lab-frame velocities (``U/2``).
+        Lab-frame velocities (:math:`U/2`).
     box_length, offset, shape, radius, width, grid_norm, n_threads
         As for :func:`contact_stress`.
     mass : float
@@ -328,7 +328,7 @@ def kinetic_stress(
     reference : {"streaming", "local"}
         Reference velocity (module docstring).
     shear_velocity : float
-        ``U`` in ``U/2`` (i.e. 2).
+        ``U`` in :math:`U/2` (i.e. 2).
 
     Returns
     -------
@@ -382,7 +382,7 @@ def contact_stress(
     Returns
     -------
     ndarray (3, nx, ny)
-        In ``m (U/2)^2 / d^2``, compressive positive.
+        In :math:`m (U/2)^2 / d^2`, compressive positive.
     """
     nx, ny = shape
     if geom.shape[0] == 0:
@@ -415,7 +415,7 @@ def stress_arrays(
     Parameters
     ----------
     x, y, vx, vy, box_length, offset, shape, radius, width, grid_norm
-        As for :func:`kinetic_stress` and :func:`contact_stress` (``d``, ``U/2``).
+        As for :func:`kinetic_stress` and :func:`contact_stress` (``d``, :math:`U/2`).
     reference, shear_velocity, n_threads
         As for :func:`kinetic_stress`.
     contact : ContactLaw

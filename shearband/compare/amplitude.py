@@ -1,18 +1,20 @@
-"""Band amplitudes: density Fourier modes of the DEM, (de)modulation.
+r"""Band amplitudes: density Fourier modes of the DEM, (de)modulation.
 
-Conventions.  ``zeta = eps (y - L/2) = 2 y / L - 1`` in ``[-1, 1)``.  The relative
-density modes are ``c_m = (1/N) sum_j exp(-i pi m zeta_j)`` (exact for point
-particles, no coarse graining), equal to ``(1/2) int rho(zeta) exp(-i pi m zeta)
-dzeta`` of the relative density ``rho = nu / nu_0``; a layer ``nu = nu_0 (1 + a cos(2 pi
-m y / L))`` has ``|c_m| = a / 2``, so ``2 |c_m|`` is its relative amplitude ``a``.
+Conventions.  :math:`\zeta = \epsilon (y - L/2) = 2 y / L - 1` in :math:`[-1, 1)`.  The relative
+density modes are :math:`c_m = (1/N) \sum_j \exp(-i \pi m \zeta_j)` (exact for point particles, no
+coarse graining), equal to :math:`(1/2) \int \rho(\zeta) \exp(-i \pi m \zeta) d\zeta` of the
+relative density :math:`\rho = \nu / \nu_0`; a layer :math:`\nu = \nu_0 (1 + a \cos(2 \pi m y / L))`
+has :math:`\lvert c_m\rvert = a / 2`, so :math:`2 \lvert c_m\rvert` is its relative amplitude ``a``.
 
-The TDGL amplitude ``Abar(zeta)`` is the envelope of the carrier ``exp(i q zeta)``:
-``delta nu / nu_0 = (2 / nu_0) Re[s Abar c_nu exp(i q zeta)]`` (see
+The TDGL amplitude :math:`\operatorname{Abar}(\zeta)` is the envelope of the carrier :math:`\exp(i q
+\zeta)`:
+:math:`\delta \nu / \nu_0 = (2 / \nu_0) \operatorname{Re}[s \bar{A} c_\nu \exp(i q \zeta)]` (see
 :mod:`~shearband.compare.reconstruction` for ``s`` and ``c_nu``).  With
-``Abar = sum_j alpha_j exp(i pi j zeta)`` and the carrier mode ``q = pi m_b`` the
-density mode ``m >= 1`` is ``(s / nu_0) [alpha_{m - m_b} c_nu + conj(alpha_{-m - m_b}
-c_nu)]``; demodulation assumes the envelope has no modes ``j < -m_b`` (the analytic
-signal), so ``alpha_{m - m_b} = nu_0 c_m / (s c_nu)``.
+:math:`\bar{A} = \sum_j \alpha_j \exp(i \pi j \zeta)` and the carrier mode :math:`q = \pi m_b` the
+density mode :math:`m \ge 1` is :math:`(s / \nu_0) [\mathtt{alpha\_}{m - m_b} c_\nu +
+\operatorname{conj}(\mathtt{alpha\_}{-m - m_b} c_\nu)]`; demodulation assumes the envelope has no
+modes :math:`j < -m_b` (the analytic signal), so :math:`\mathtt{alpha\_}{m - m_b} = \nu_0 c_m / (s
+c_\nu)`.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ if TYPE_CHECKING:
 
 
 def density_modes(y: np.ndarray, box_length: float, modes: int) -> np.ndarray:
-    """Relative density modes ``c_m``, ``m = 0..modes``, from particle heights.
+    r"""Relative density modes ``c_m``, :math:`m = 0\ldots \text{modes}`, from particle heights.
 
     Parameters
     ----------
@@ -43,7 +45,7 @@ def density_modes(y: np.ndarray, box_length: float, modes: int) -> np.ndarray:
     Returns
     -------
     ndarray (modes + 1,) or (frames, modes + 1), complex
-        ``c_0 = 1``; ``2 |c_m|`` is the relative layer amplitude of mode m.
+        ``c_0 = 1``; :math:`2 \lvert c_m\rvert` is the relative layer amplitude of mode m.
     """
     y = np.asarray(y, dtype=float)
     zeta = 2.0 * y / box_length - 1.0
@@ -52,7 +54,7 @@ def density_modes(y: np.ndarray, box_length: float, modes: int) -> np.ndarray:
 
 
 def profile_modes(zeta: np.ndarray, rho: np.ndarray, modes: int) -> np.ndarray:
-    r"""``c_m`` of a relative profile ``rho(zeta)`` on a uniform periodic grid of [-1, 1).
+    r"""``c_m`` of a relative profile :math:`\rho(\zeta)` on a uniform periodic grid of [-1, 1).
 
     Parameters
     ----------
@@ -77,7 +79,7 @@ def profile_modes(zeta: np.ndarray, rho: np.ndarray, modes: int) -> np.ndarray:
 
 
 def carrier_mode(coefficients: TDGLCoefficients) -> int:
-    """Box mode ``m_b`` of the TDGL carrier: ``q_c = pi m_b`` rounded, at least 1."""
+    r"""Box mode ``m_b`` of the TDGL carrier: :math:`q_c = \pi m_b` rounded, at least 1."""
     if coefficients.q_c is None:
         raise ValueError("the coefficients have no q_c: the carrier mode is undefined")
     return max(1, int(round(float(coefficients.q_c) / math.pi)))
@@ -115,7 +117,7 @@ def density_scale(coefficients: TDGLCoefficients, amplitude_scaling: str = "phys
 def envelope_to_modes(
     abar: np.ndarray, *, carrier_mode: int, scale: complex, modes: int, zeta0: float = -1.0
 ) -> np.ndarray:
-    r"""Density modes ``c_m`` (m = 0..modes) of ``delta nu/nu_0`` from an envelope on a grid.
+    r"""Density modes ``c_m`` (m = 0..modes) of :math:`\delta \nu/\nu_0` from an envelope on a grid.
 
     Parameters
     ----------
@@ -160,7 +162,8 @@ def envelope_to_modes(
 def modes_to_envelope(
     c: np.ndarray, *, carrier_mode: int, scale: complex, n: int, zeta0: float = -1.0
 ) -> np.ndarray:
-    r"""Envelope ``Abar`` on the grid ``zeta_k = zeta0 + 2k/n`` from density modes (demodulation).
+    r"""Envelope ``Abar`` on the grid :math:`\zeta_k = \zeta_0 + 2k/n` from density modes
+    (demodulation).
 
     Inverse of :func:`envelope_to_modes` under the analytic-signal assumption (see the
     module docstring); envelope modes that no density mode fixes are zero.
@@ -168,7 +171,7 @@ def modes_to_envelope(
     Parameters
     ----------
     c : numpy.ndarray
-        Density modes :math:`c_0 \ldots c_M`, shape ``(..., M + 1)`` (dimensionless).
+        Density modes :math:`c_0 \ldots c_M`, shape :math:`(\ldots, M + 1)` (dimensionless).
     carrier_mode : int
         The carrier's mode :math:`m_b`.
     scale : complex

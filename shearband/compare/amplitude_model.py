@@ -1,21 +1,21 @@
-"""The forward model of the calibration: the 1D amplitude equation on the periodic zeta axis.
+r"""The forward model of the calibration: the 1D amplitude equation on the periodic zeta axis.
 
 Eqs. (red_TDGL3_layer) and (GL5_red) of the paper, for an xi-independent envelope::
 
     d Abar / d tau = sigma_c Abar + D d^2 Abar / d zeta^2 + betabar Abar |Abar|^2
                      + eps gammabar Abar |Abar|^4
 
-on ``zeta in [-1, 1)`` (period 2), pseudo-spectral in zeta (the second derivative exact on the
-Fourier grid, the nonlinear terms pointwise).  Two integrators, written here, small and
-self-contained, so that the calibration does not depend on the 2D hybrid solver and can be
-tested against data it generated itself (the hybrid terms ``D1``, ``D2`` do not act on
-xi-independent data):
+on :math:`\zeta \in [-1, 1)` (period 2), pseudo-spectral in zeta (the second derivative
+exact on the Fourier grid, the nonlinear terms pointwise).  Two integrators, written here, small and
+self-contained, so that the calibration does not depend on the 2D hybrid solver and can be tested
+against data it generated itself (the hybrid terms ``D1``, ``D2`` do not act on xi-independent
+data):
 
 * :func:`integrate_amplitude`: adaptive ``scipy.integrate.solve_ivp`` (DOP853), one coefficient
   set: the reference;
 * :class:`AmplitudeModel`: fixed-step ETDRK4 (Cox & Matthews 2002, with the contour-integral
   coefficients of Kassam & Trefethen 2005) for a whole batch of coefficient sets at once, the
-  linear part ``sigma_c - D k^2`` exact.  A fixed step makes every evaluation the same
+  linear part :math:`\sigma_c - D k^2` exact.  A fixed step makes every evaluation the same
   arithmetic on every machine (no adaptive step sequence), and the batch lets the fit evaluate
   a Jacobian or a profile in one call.  It agrees with the reference to ~1e-9 (tested).
 """
@@ -47,18 +47,19 @@ def integrate_amplitude(
     rtol: float = 1e-9,
     atol: float = 1e-12,
 ) -> np.ndarray:
-    """Integrate the 1D amplitude equation from ``taus[0]`` (adaptive reference integrator).
+    r"""Integrate the 1D amplitude equation from ``taus[0]`` (adaptive reference integrator).
 
     Parameters
     ----------
     abar0 : complex array (n,)
-        ``Abar`` at ``taus[0]`` on the grid ``zeta_k = -1 + 2 k / n``.
+        ``Abar`` at ``taus[0]`` on the grid :math:`\zeta_k = -1 + 2 k / n`.
     taus : sequence of float
         Increasing output times (the first is the initial time).
     sigma_c, D, beta_bar : float
         Coefficients (paper's scaled units).
     gamma_bar : float, optional
-        Quintic coefficient; the quintic term is ``eps gamma_bar Abar |Abar|^4``.
+        Quintic coefficient; the quintic term is :math:`\epsilon \bar{\gamma} \bar{A}
+        \lvert \bar{A}\rvert ^4`.
     eps : float
         Shear rate multiplying the quintic term (Eq. GL5_red).
     rtol, atol : float
@@ -107,14 +108,14 @@ def integrate_amplitude(
 
 
 class AmplitudeModel:
-    """Batched fixed-step ETDRK4 integrator of the 1D amplitude equation (module docstring).
+    r"""Batched fixed-step ETDRK4 integrator of the 1D amplitude equation (module docstring).
 
     Parameters
     ----------
     taus : sequence of float
         Increasing output times (the first is the initial time), in tau.
     n : int
-        Points of the periodic zeta grid ``zeta_k = -1 + 2 k / n``.
+        Points of the periodic zeta grid :math:`\zeta_k = -1 + 2 k / n`.
     h_max : float
         Largest time step; each interval between output times is cut into equal steps no
         longer than this.  At 0.1 the error is ~1e-7 relative for the decaying bands of the
@@ -160,7 +161,7 @@ class AmplitudeModel:
         beta_bar: np.ndarray | float,
         quintic: np.ndarray | float = 0.0,
     ) -> np.ndarray:
-        """``Abar`` at the output times for every coefficient set of the batch.
+        r"""``Abar`` at the output times for every coefficient set of the batch.
 
         Parameters
         ----------
@@ -174,8 +175,8 @@ class AmplitudeModel:
         Returns
         -------
         complex ndarray (B, len(taus), n)
-            Rows of a member that blew up (``max |Abar|`` above 1e6 or not finite) are NaN
-            from the first output time after it.
+            Rows of a member that blew up (:math:`\max \lvert \bar{A}\rvert` above 1e6 or not
+            finite) are NaN from the first output time after it.
         """
         a0 = np.atleast_2d(np.asarray(abar0, dtype=complex))
         coeffs = [
@@ -235,7 +236,7 @@ def model_modes(
     eps: float = 0.0,
     h_max: float = 0.1,
 ) -> np.ndarray:
-    """Density modes ``c_m(tau)`` (m = 0..modes) predicted by the amplitude equation.
+    """Density modes :math:`c_m(\\tau)` (m = 0..modes) predicted by the amplitude equation.
 
     Integrated with :class:`AmplitudeModel`.
 

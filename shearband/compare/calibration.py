@@ -1,28 +1,29 @@
-"""Calibration of TDGL coefficients against a band's density-mode history.
+r"""Calibration of TDGL coefficients against a band's density-mode history.
 
-The data are the relative density modes ``c_m(tau)`` of the DEM (one history, or one per
-replica; :mod:`~shearband.compare.amplitude`), which fix ``s c_nu Abar / nu_0``; the fitted
-``betabar``/``gammabar`` therefore refer to the eigenvector normalisation ``c_nu`` and the
-amplitude scale ``s`` passed in (``scale = s c_nu / nu_0``).  The forward model is the 1D
+The data are the relative density modes :math:`c_m(\tau)` of the DEM (one history, or one per
+replica; :mod:`~shearband.compare.amplitude`), which fix :math:`s c_\nu \bar{A} / \nu_0`; the fitted
+``betabar``/``gammabar`` therefore refer to the eigenvector normalisation ``c_nu`` and the amplitude
+scale ``s`` passed in (:math:`\text{scale} = s c_\nu / \nu_0`).  The forward model is the 1D
 amplitude equation (Eqs. red_TDGL3_layer, GL5_red), integrated from the first data row by the
 fixed-step batched ETDRK4 of :class:`~shearband.compare.amplitude_model.AmplitudeModel`.
 
 What is fitted, and how the answer is judged:
 
-* **Objective.**  ``chi^2 = sum ((model - data) / noise)^2 + sum_p ((theta_p - theory_p) /
-  w_p)^2`` over the real and imaginary parts of ``c_1..c_M`` after the first row: least
-  squares with a Gaussian prior about the theory values of stated width ``w_p`` (a
-  :class:`Prior`; ``w_p = prior_width x |theory_p|``), which keeps directions the data do not
-  see at the theory value instead of letting them wander to where an optimiser stops.
-  ``noise`` is the standard error of each mode (from the replicas' scatter) or, if not given,
-  estimated from the residuals (stated in the message).
-* **Convergence.**  ``scipy.optimize.least_squares`` (trf) to ``xtol = ftol = 1e-10``; a fit that
-  stops on its evaluation cap is ``converged = False`` and is never used as a result.  With a
-  fixed-step model and no adaptive stopping point the result is the same arithmetic on every
-  machine.
-* **Error bars: profile likelihood.**  For every fitted coefficient the penalised ``chi^2`` is
+* **Objective.**  :math:`\chi^2 = \sum ((\text{model} - \text{data}) / \text{noise})^2 + \sum_p
+  ((\theta_p - \mathtt{theory\_p}) / w_p)^2` over the real and imaginary parts of ``c_1..c_M`` after
+  the first row: least squares with a Gaussian prior about the theory values of stated width ``w_p``
+  (a
+  :class:`Prior`; :math:`w_p = \mathtt{prior\_width} \times \lvert \mathtt{theory\_p}\rvert`), which
+  keeps directions the data do not see at the theory value instead of letting them wander to where
+  an optimiser stops. ``noise`` is the standard error of each mode (from the replicas' scatter) or,
+  if not given, estimated from the residuals (stated in the message).
+* **Convergence.**  ``scipy.optimize.least_squares`` (trf) to :math:`\text{xtol} = \text{ftol} =
+  1\times 10^{-10}`; a fit that stops on its evaluation cap is ``converged = False`` and is never
+  used as a result.  With a fixed-step model and no adaptive stopping point the result is the same
+  arithmetic on every machine.
+* **Error bars: profile likelihood.**  For every fitted coefficient the penalised :math:`\chi^2` is
   minimised over the others on a grid of its values; its 68 % interval is where the profile
-  rises by less than 1 (:class:`Profile`).  Unlike the Jacobian's ``(J^T J)^-1``, this stays
+  rises by less than 1 (:class:`Profile`).  Unlike the Jacobian's :math:`(J^T J)^{-1}`, this stays
   right where a direction is flat or the model is nonlinear.
 * **Identifiability.**  A coefficient is *determined* by the data when its profile interval is
   at most half the prior's (``half_width <= IDENTIFY_RATIO w_p``): the data, not the prior, fix
@@ -80,7 +81,7 @@ MODULATION_POWER = 4.0
 
 @dataclass
 class Calibration:
-    """Fitted TDGL coefficients, their profile-likelihood intervals and identifiability.
+    r"""Fitted TDGL coefficients, their profile-likelihood intervals and identifiability.
 
     Attributes
     ----------
@@ -107,7 +108,7 @@ class Calibration:
     rms : float
         RMS residual of the density modes (unscaled).
     chi2 : float
-        Penalised ``chi^2`` at the optimum; ``dof`` the number of data minus fitted values.
+        Penalised :math:`\chi^2` at the optimum; ``dof`` the number of data minus fitted values.
     noise : float
         The RMS noise level per mode the residuals were scaled by.
     message : str
@@ -184,7 +185,7 @@ def calibrate_amplitude(
     profiles: bool = True,
     max_nfev: int | None = None,
 ) -> Calibration:
-    """Fit the amplitude equation's coefficients to density-mode histories (module docstring).
+    r"""Fit the amplitude equation's coefficients to density-mode histories (module docstring).
 
     Parameters
     ----------
@@ -194,9 +195,9 @@ def calibrate_amplitude(
         Relative density modes ``c_m``, m = 0..M (``density_modes``), of one history or of R
         replicas (fitted jointly, each from its own first row).
     carrier_mode : int
-        Mode number ``m_b`` of the band carrier (``q = pi m_b``).
+        Mode number ``m_b`` of the band carrier (:math:`q = \pi m_b`).
     scale : complex
-        ``s c_nu / nu_0`` (amplitude scale times eigenvector density entry over nu_0).
+        :math:`s c_\nu / \nu_0` (amplitude scale times eigenvector density entry over nu_0).
     fit : sequence of str
         Coefficients to fit, among sigma_c, D, beta_bar, gamma_bar.
     fixed : mapping
@@ -223,7 +224,7 @@ def calibrate_amplitude(
         Compute the profile likelihood of every fitted coefficient (else ``stderr`` is the
         Laplace estimate from the Jacobian and nothing is marked determined).
     max_nfev : int, optional
-        Cap on the residual evaluations of each least-squares fit (default ``200 (k + 1)``
+        Cap on the residual evaluations of each least-squares fit (default :math:`200 (k + 1)`
         for k free parameters); a fit that reaches it is not converged and gives no result.
 
     Returns
@@ -384,7 +385,7 @@ def calibrate_determined(
     taus : sequence of float
         Times of the data, in :math:`\\tau` (increasing).
     data_modes : numpy.ndarray
-        Relative density modes, complex ``(T, M + 1)`` or ``(R, T, M + 1)``
+        Relative density modes, complex :math:`(T, M + 1)` or :math:`(R, T, M + 1)`
         (:func:`calibrate_amplitude`).
     fit : sequence of str
         Names of the coefficients to fit (of :data:`COEFFICIENT_NAMES`).

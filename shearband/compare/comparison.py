@@ -50,7 +50,7 @@ ModelProfiles = dict[str, dict[float, np.ndarray]]
 def usable_profiles(
     taus: list[float], zeta: np.ndarray, values: Mapping[str, list[np.ndarray]]
 ) -> dict[str, dict[float, tuple[np.ndarray, np.ndarray]]]:
-    """The DEM profiles the comparison uses: times ``tau > 0`` with finite values only.
+    """The DEM profiles the comparison uses: times :math:`\\tau > 0` with finite values only.
 
     Parameters
     ----------
@@ -80,17 +80,17 @@ def dem_amplitude_history(
     start_tau: float,
     projection: np.ndarray | None = None,
 ) -> dict[str, Any]:
-    """The DEM band's history with its rate from ``start_tau`` on (:func:`~.decay.fit_rate`).
+    r"""The DEM band's history with its rate from ``start_tau`` on (:func:`~.decay.fit_rate`).
 
     Parameters
     ----------
     tau : array (G,)
         Group times.
     amplitude : array (G,) or (R, G)
-        ``2 |c_m|`` (replica mean, or per replica): shown, and fitted when there is no
-        projection.
+        :math:`2 \lvert c_m\rvert` (replica mean, or per replica): shown, and fitted when there is
+        no projection.
     noise : float
-        ``sqrt(pi / N)``, the amplitude of one random arrangement.
+        :math:`\sqrt{\pi / N}`, the amplitude of one random arrangement.
     start_tau : float
         Start of the fitted window (end of the transient).
     projection : array (R, G), optional
@@ -171,16 +171,17 @@ def tdgl_amplitude_history(
 
 @dataclass(frozen=True)
 class TDGLBand:
-    """What the comparison needs of one TDGL run.
+    r"""What the comparison needs of one TDGL run.
 
     Attributes
     ----------
     tau, amplitude : ndarray
-        The band mode's ``2 |c_m|`` of the TDGL (from its projections) and its times.
+        The band mode's :math:`2 \lvert c_m\rvert` of the TDGL (from its projections) and its times.
     model : callable
-        ``model(field)`` is the field's (anti)symmetrised profile model ``X_TDGL(zeta, tau)``
-        (:class:`~shearband.compare.reconstruction.ProfileModel`); called only when the run
-        is long enough to compare.
+        ``model(field)`` is the field's (anti)symmetrised profile model
+        :math:`X_{\mathrm{TDGL}}(\zeta, \tau)`
+        (:class:`~shearband.compare.reconstruction.ProfileModel`); called only when the run is long
+        enough to compare.
     stopped : str or None
         Why the run stopped early (its guard), if it did.
     """
@@ -280,7 +281,7 @@ def compare_runs(
     error_mean: str = "ratio_of_means",
     max_nfev: int | None = None,
 ) -> Comparison:
-    """Compare every TDGL run with the DEM.
+    r"""Compare every TDGL run with the DEM.
 
     Parameters
     ----------
@@ -291,7 +292,7 @@ def compare_runs(
     runs : mapping
         ``{source: TDGLBand}``, or ``{source: reason}`` for a run that did not happen.
     noise : float
-        Noise level of the band amplitude, ``sqrt(pi / N)``.
+        Noise level of the band amplitude, :math:`\sqrt{\pi / N}`.
     until_dem : float
         The last DEM time of the profiles (the TDGL must reach it, up to ``tau*``).
     start_tau : float

@@ -1,14 +1,15 @@
-"""Rates of a band's amplitude, ``a(tau) = a_0 exp(rate (tau - tau_0))``, with honest errors.
+r"""Rates of a band's amplitude, :math:`a(\tau) = a_0 \exp(\text{rate} (\tau - \tau_0))`, with
+honest errors.
 
 The signal of a seeded band is the signed projection of its density mode on the seed's phase,
-``2 Re[c_m exp(-i phi_0)]`` (:meth:`shearband.compare.BandHistory.projection`): its noise has
-zero mean, unlike ``2 |c_m|``, which never falls below the noise level ``sqrt(pi / N)`` and so
-biases a decay rate toward zero.  The rate is fitted to the amplitude itself (nonlinear least
-squares, ``scipy.optimize.curve_fit``), not to its logarithm, so points near the noise weigh as
-much as their noise and no floor has to cut them out.
+:math:`2 \operatorname{Re}[c_m \exp(-i \phi_0)]` (:meth:`shearband.compare.BandHistory.projection`):
+its noise has zero mean, unlike :math:`2 \lvert c_m\rvert`, which never falls below the noise level
+:math:`\sqrt{\pi / N}` and so biases a decay rate toward zero.  The rate is fitted to the amplitude
+itself (nonlinear least squares, ``scipy.optimize.curve_fit``), not to its logarithm, so points near
+the noise weigh as much as their noise and no floor has to cut them out.
 
 Errors.  With three or more independent replicas the standard error is the scatter of the
-per-replica rates over ``sqrt(R)`` (the noise of one history is correlated in time, so the
+per-replica rates over :math:`\sqrt{R}` (the noise of one history is correlated in time, so the
 fit's own covariance underestimates it; the replicas do not share that correlation).  With
 fewer, it is the fit's covariance (stated as such: ``method = "fit covariance"``).
 """
@@ -32,7 +33,7 @@ MIN_REPLICAS_FOR_SCATTER = 3
 
 @dataclass(frozen=True)
 class RateFit:
-    """An exponential fit ``a_0 exp(rate (tau - tau_0))`` of a band amplitude.
+    r"""An exponential fit :math:`a_0 \exp(\text{rate} (\tau - \tau_0))` of a band amplitude.
 
     The rate is a :class:`~shearband.rates.Rate`; the fit adds its amplitude, the replicas'
     own rates and, when there is no fit, the reason.
@@ -63,7 +64,7 @@ class RateFit:
 
     @property
     def relative_error(self) -> float:
-        """``err / |rate|`` (inf if the rate is 0 or not fitted)."""
+        r""":math:`\text{err} / \lvert \text{rate}\rvert` (inf if the rate is 0 or not fitted)."""
         return self.rate.relative_error if self.fitted else math.inf
 
     def to_dict(self) -> dict[str, Any]:
@@ -120,20 +121,21 @@ def fit_rate(
     end_tau: float | None = None,
     noise: float | None = None,
 ) -> RateFit:
-    """Fit ``a_0 exp(rate (tau - start_tau))`` to one history or to replicas of it.
+    r"""Fit :math:`a_0 \exp(\text{rate} (\tau - \mathtt{start\_tau}))` to one history or to replicas
+    of it.
 
     Parameters
     ----------
     tau : array (T,)
         Times (tau).
     amplitude : array (T,) or (R, T)
-        The band's amplitude (signed projection, or ``2 |c_m|``), one row per replica; the
-        rate is fitted to the replica mean, its error from the replicas' scatter.
+        The band's amplitude (signed projection, or :math:`2 \lvert c_m\rvert`), one row per
+        replica; the rate is fitted to the replica mean, its error from the replicas' scatter.
     start_tau, end_tau : float
         The window (``end_tau`` None: to the end).
     noise : float, optional
         Noise level of one history's amplitude: if the replica mean never rises above twice
-        ``noise / sqrt(R)`` in the window there is no band to fit (``reason`` says so).
+        :math:`\text{noise} / \sqrt{R}` in the window there is no band to fit (``reason`` says so).
 
     Returns
     -------

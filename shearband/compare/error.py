@@ -1,19 +1,20 @@
-"""The relative standard deviation of Eq. (err), with the paper's ambiguity resolved.
+r"""The relative standard deviation of Eq. (err), with the paper's ambiguity resolved.
 
-Eq. (err) reads ``Err = sqrt( bar{(X_DEM - X_TDGL)^2} / bar{X_TDGL^2} )`` "where we omit
-the arguments (zeta, tau)" without saying what is averaged.  Two readings:
+Eq. (err) reads :math:`\text{Err} = \sqrt{\bar{(X_{\mathrm{DEM}} - X_{\mathrm{TDGL}})^2} /
+\bar{X_{\mathrm{TDGL}}^2}}` "where we omit the arguments (zeta, tau)" without saying what is
+averaged.  Two readings:
 
 ``"ratio_of_means"`` (default)
-    ``sqrt( <(X_DEM - X_TDGL)^2> / <X_TDGL^2> )``, ``<.>`` the mean over all zeta points
-    and times of the comparison: the relative root-mean-square deviation.  It is
-    finite whenever the model is not identically zero, and it is the reading of the
-    printed formula (one fraction under one square root, the bar on numerator and
-    denominator separately).
+    :math:`\sqrt{\langle (X_{\mathrm{DEM}} - X_{\mathrm{TDGL}})^2 \rangle / \langle
+    X_{\mathrm{TDGL}}^2 \rangle}`, ``<.>`` the mean over all zeta points and times of the
+    comparison: the relative root-mean-square deviation.  It is finite whenever the model is not
+    identically zero, and it is the reading of the printed formula (one fraction under one square
+    root, the bar on numerator and denominator separately).
 ``"mean_of_ratios"``
-    ``sqrt( <(X_DEM - X_TDGL)^2 / X_TDGL^2> )``: the pointwise relative deviation,
-    averaged.  It diverges where ``X_TDGL`` crosses zero, which the antisymmetric
-    velocity profiles (Eqs. barux, baruy) do at ``zeta = 0`` (``w`` everywhere near
-    zero), so it is offered for comparison only.
+    :math:`\sqrt{\langle (X_{\mathrm{DEM}} - X_{\mathrm{TDGL}})^2 / X_{\mathrm{TDGL}}^2 \rangle}`:
+    the pointwise relative deviation, averaged.  It diverges where ``X_TDGL`` crosses zero, which
+    the antisymmetric velocity profiles (Eqs. barux, baruy) do at ``zeta = 0`` (``w`` everywhere
+    near zero), so it is offered for comparison only.
 """
 
 from __future__ import annotations

@@ -1,12 +1,12 @@
-"""Band-mode amplitude history of a DEM run: the density modes of every snapshot group.
+r"""Band-mode amplitude history of a DEM run: the density modes of every snapshot group.
 
 The DEM writes its snapshots in groups (K consecutive samples around each time, see
 :func:`shearband.scenes.graph.group_taus`).  For each group the relative density modes
-``c_m = (1/N) sum_j exp(-i pi m zeta_j)`` of every frame (:func:`density_modes`, from the
-particle heights, no coarse graining) are averaged; ``2 |c_m|`` is the relative amplitude of
-a layer of mode ``m`` (:mod:`shearband.compare.amplitude`), and its standard error is the
-spread over the group's samples.  A random arrangement of N disks has
-``2 |c_m| ~ sqrt(pi / N)`` (:func:`noise_level`).
+:math:`c_m = (1/N) \sum_j \exp(-i \pi m \zeta_j)` of every frame (:func:`density_modes`, from the
+particle heights, no coarse graining) are averaged; :math:`2 \lvert c_m\rvert` is the relative
+amplitude of a layer of mode ``m`` (:mod:`shearband.compare.amplitude`), and its standard error is
+the spread over the group's samples.  A random arrangement of N disks has
+:math:`2 \lvert c_m\rvert \sim \sqrt{\pi / N}` (:func:`noise_level`).
 
 Replicas (independent DEM runs of one scene) are combined by :func:`combine_replicas`: the
 modes are averaged over them, and their scatter gives the noise of every mode
@@ -31,27 +31,27 @@ __all__ = ["BandHistory", "band_history", "combine_replicas", "noise_level"]
 
 
 def noise_level(n: int) -> float:
-    """Expected ``2 |c_m|`` of N uniformly random disks, ``sqrt(pi / N)``."""
+    r"""Expected :math:`2 \lvert c_m\rvert` of N uniformly random disks, :math:`\sqrt{\pi / N}`."""
     return math.sqrt(math.pi / n)
 
 
 @dataclass(frozen=True)
 class BandHistory:
-    """Density modes of the DEM's snapshot groups.
+    r"""Density modes of the DEM's snapshot groups.
 
     Attributes
     ----------
     tau : ndarray (G,)
-        Mean slow time ``tau = eps^2 t`` of each group's frames.
+        Mean slow time :math:`\tau = \epsilon^2 t` of each group's frames.
     modes : complex ndarray (G, M + 1)
-        Group mean of the relative density modes ``c_m``, ``m = 0..M``.
+        Group mean of the relative density modes ``c_m``, :math:`m = 0\ldots M`.
     amplitude : ndarray (G, M + 1)
-        Group mean of ``2 |c_m|`` (the relative layer amplitude of mode m).
+        Group mean of :math:`2 \lvert c_m\rvert` (the relative layer amplitude of mode m).
     stderr : ndarray (G, M + 1)
         Standard error of that mean: over the replicas if there are several, else over the
         group's samples (0 for a one-frame group).
     n_particles : int
-        N, which fixes the noise level ``sqrt(pi / N)``.
+        N, which fixes the noise level :math:`\sqrt{\pi / N}`.
     replica_modes : complex ndarray (R, G, M + 1), optional
         The group means of every replica (``modes`` is their mean); None for one run.
     """
@@ -73,20 +73,21 @@ class BandHistory:
         return self.modes[None] if self.replica_modes is None else self.replica_modes
 
     def projection(self, mode: int) -> np.ndarray:
-        """``2 Re[c_m exp(-i phi_0)]`` of every replica, (R, G): the signed band amplitude.
+        r""":math:`2 \operatorname{Re}[c_m \exp(-i \phi_0)]` of every replica, (R, G): the signed
+        band amplitude.
 
         ``phi_0`` is the phase of the (replica-mean) mode in the first group, the seed's
-        phase for a seeded layer.  Its noise has zero mean (``2 |c_m|`` has not).
+        phase for a seeded layer.  Its noise has zero mean (:math:`2 \lvert c_m\rvert` has not).
         """
         c = self.per_replica()[:, :, mode]
         phase = np.exp(-1j * np.angle(self.modes[0, mode]))
         return 2.0 * (c * phase).real
 
     def mode_noise(self, first: int = 0) -> np.ndarray | None:
-        """Standard error of the real and imaginary part of each replica-mean mode, (M,).
+        r"""Standard error of the real and imaginary part of each replica-mean mode, (M,).
 
         The replicas' scatter about their mean, pooled over the groups from ``first`` on
-        and over both parts, divided by ``sqrt(R)``; None with fewer than two replicas.
+        and over both parts, divided by :math:`\sqrt{R}`; None with fewer than two replicas.
         """
         if self.n_replicas < 2:
             return None
@@ -96,11 +97,11 @@ class BandHistory:
 
     @property
     def noise_level(self) -> float:
-        """``sqrt(pi / N)``: ``2 |c_m|`` of a random arrangement."""
+        r""":math:`\sqrt{\pi / N}`: :math:`2 \lvert c_m\rvert` of a random arrangement."""
         return noise_level(self.n_particles)
 
     def band(self, mode: int) -> np.ndarray:
-        """``2 |c_m|`` of mode ``m`` in every group (shape (G,))."""
+        r""":math:`2 \lvert c_m\rvert` of mode ``m`` in every group (shape (G,))."""
         return self.amplitude[:, mode]
 
     def save(self, path: str | Path) -> Path:

@@ -1,8 +1,8 @@
 """The linear-response prediction of the Kelvin-mode correlations the DEM measures.
 
 The measurement is :func:`shearband.modes.kelvin.start_correlation` (the correlation
-``C(s) = <b(t0 + s) b(t0)^H>`` of the four mode sums ``b`` of a sheared label, module
-docstring of :mod:`shearband.modes.kelvin`); linear fluctuating hydrodynamics with white
+:math:`C(s) = \\langle b(t_0 + s) b(t_0)^H \\rangle` of the four mode sums ``b`` of a sheared label,
+module docstring of :mod:`shearband.modes.kelvin`); linear fluctuating hydrodynamics with white
 noise predicts
 
 .. math::
@@ -11,7 +11,7 @@ noise predicts
 
 ``G(s)`` the 4x4 propagator of the linearised equations along the sheared label
 (:func:`kelvin_propagator`, from :func:`shearband.theory.kelvin_evolution`) and ``T`` the map
-from the theory's fields ``(dnu, du, dw, dtheta)`` to the sums (:func:`fields_to_sums`,
+from the theory's fields :math:`(d\\nu, du, dw, d\\theta)` to the sums (:func:`fields_to_sums`,
 docs/spectrum.md section 1).
 """
 
@@ -58,20 +58,21 @@ def fields_to_sums(nu0: float, theta: float) -> np.ndarray:
 
 
 def kelvin_propagator(base: Any, kx: float, ky0: float, times: np.ndarray) -> np.ndarray:
-    """The theory's 4x4 propagator ``G(t)`` of the sheared label ``k_y(t) = ky0 - eps kx t``.
+    r"""The theory's 4x4 propagator ``G(t)`` of the sheared label :math:`k_y(t) = \text{ky0} -
+    \epsilon kx t`.
 
     Parameters
     ----------
     base : shearband.theory.BaseState
     kx, ky0 : float
-        Lab wavevector at ``t = 0`` (``1/d``).
+        Lab wavevector at ``t = 0`` (:math:`1/d`).
     times : array
-        Increasing times from 0 (``2d/U``).
+        Increasing times from 0 (:math:`2d/U`).
 
     Returns
     -------
     array (len(times), 4, 4) complex
-        ``a(t) = G(t) a(0)`` for ``a = (dnu, du, dw, dtheta)``.
+        :math:`a(t) = G(t) a(0)` for :math:`a = (d\nu, du, dw, d\theta)`.
     """
     t = np.asarray(times, dtype=float)
     cols = [kelvin_evolution(base, kx, ky0, t, np.eye(4)[j]) for j in range(4)]

@@ -31,14 +31,15 @@ WIDTH_FLOOR = {"sigma_c": 0.05, "D": 0.01, "beta_bar": 0.1, "gamma_bar": 1.0}
 
 @dataclass(frozen=True)
 class Prior:
-    """Gaussian prior about the theory values: ``theta_p ~ N(centre_p, width_p^2)``."""
+    r"""Gaussian prior about the theory values: :math:`\theta_p \sim N(c_p, w_p^2)`."""
 
     centre: dict[str, float]
     width: dict[str, float]
 
     @classmethod
     def relative(cls, theory: Mapping[str, float | None], relative_width: float) -> Prior:
-        """Widths ``relative_width x |theory value|`` (at least :data:`WIDTH_FLOOR`).
+        r"""Widths ``relative_width`` :math:`\times \lvert \text{theory value} \rvert` (at least
+        :data:`WIDTH_FLOOR`).
 
         Parameters
         ----------
@@ -77,14 +78,15 @@ class Prior:
 
 @dataclass(frozen=True)
 class Profile:
-    """The profile of the penalised ``chi^2`` of one coefficient.
+    r"""The profile of the penalised :math:`\chi^2` of one coefficient.
 
     Attributes
     ----------
     values, delta_chi2 : ndarray
-        Grid of the coefficient and ``chi^2_min(value) - chi^2_min`` (the others re-fitted).
+        Grid of the coefficient and :math:`\chi^2_\mathrm{min}(\text{value}) - \chi^2_\mathrm{min}`
+        (the others re-fitted).
     low, high : float
-        The 68 % interval (``delta_chi2 <= 1``); ``-inf``/``inf`` where the profile stays
+        The 68 % interval (:math:`\Delta\chi^2 \le 1`); ``-inf``/``inf`` where the profile stays
         below 1 to the end of the scanned range (not bounded by the data).
     """
 

@@ -7,7 +7,7 @@ one (replicas of a seeded start, mode 1) on recorded mode series
 into the JSON records of :func:`shearband.compare.spectrum.spectrum_records` (the theory's
 branches beside them); :func:`measure_trajectories` does both for trajectory files (the body
 of ``shearband modes``).  :mod:`shearband.compare.spectroscopy` plans and runs the DEM runs
-these analyse.  Rates are in ``1/(2d/U)``, times in ``2d/U``.
+these analyse.  Rates are in :math:`1/(2d/U)`, times in :math:`2d/U`.
 """
 
 from __future__ import annotations
@@ -73,9 +73,9 @@ def analyse(
     modes : int
         Highest mode of the fluctuation estimator.
     discard : float
-        Start of each steady run to drop (``2d/U``).
+        Start of each steady run to drop (:math:`2d/U`).
     t_min : float
-        Seeded fits start at this time (``2d/U``).
+        Seeded fits start at this time (:math:`2d/U`).
 
     Returns
     -------
@@ -304,9 +304,9 @@ def measure_trajectories(
     method : {"auto", "fluctuation", "seeded"}
         ``"auto"``: seeded for three or more trajectories, else fluctuation.
     discard : float
-        Steady runs: drop ``t < discard`` (``2d/U``).
+        Steady runs: drop ``t < discard`` (:math:`2d/U`).
     t_min : float
-        Seeded runs: fit from ``t`` (``2d/U``).
+        Seeded runs: fit from ``t`` (:math:`2d/U`).
     restitution : float, optional
         ``e`` when the trajectory does not store it.
     name : callable

@@ -1,9 +1,9 @@
-"""Fields reconstructed from the TDGL amplitude, Eqs. (Abarbar) and (tdgl_nu)-(tdgl_th).
+r"""Fields reconstructed from the TDGL amplitude, Eqs. (Abarbar) and (tdgl_nu)-(tdgl_th).
 
 The paper projects the hybrid solution on the zeta axis,
-``phi_h(zeta, tau) ~ Abarbar(zeta, tau) phi_qc exp(i q_zeta(tau) zeta) + c.c.``
-(Eq. Abarbar) with ``phi_qc = (nu_qc, i u_qc, i w_qc, theta_qc)``, so that for real
-``Abarbar`` and real coefficients
+:math:`\phi_h(\zeta, \tau) \sim \operatorname{Abarbar}(\zeta, \tau) \phi_{qc} \exp(i q_\zeta(\tau)
+\zeta) + \text{c.c.}` (Eq. Abarbar) with :math:`\phi_{qc} = (\nu_{qc}, i u_{qc}, i w_{qc},
+\theta_{qc})`, so that for real ``Abarbar`` and real coefficients
 
     nu    = nu_0    + 2 nu_qc    Abarbar cos(q_zeta zeta)      (tdgl_nu)
     u     = zeta    - 2 u_qc     Abarbar sin(q_zeta zeta)      (tdgl_ux)
@@ -12,31 +12,32 @@ The paper projects the hybrid solution on the zeta axis,
 
 What this module takes, and the alternatives it offers:
 
-* **General form.**  ``X = X_0 + 2 Re[s Abarbar c_X exp(i q_zeta zeta)]`` with
-  ``c = (nu_qc, i u_qc, i w_qc, theta_qc)``; it reduces to the four equations above
+* **General form.**  :math:`X = X_0 + 2 \operatorname{Re}[s \bar{A} c_X \exp(i q_\zeta \zeta)]` with
+  :math:`c = (\nu_{qc}, i u_{qc}, i w_{qc}, \theta_{qc})`; it reduces to the four equations above
   for real amplitude and coefficients and keeps the phase otherwise.
-* **q_zeta(tau).**  ``drift="paper"``: ``q_zeta = q_c - tau`` exactly as printed (the
+* **q_zeta(tau).**  ``drift="paper"``: :math:`q_\zeta = q_c - \tau` exactly as printed (the
   paper's footnote [qzeta] calls it the zeta component of the sheared wavevector
-  ``q(tau)``).  A Kelvin mode of streamwise wavenumber ``q_xi`` (in xi units) has
-  ``q_zeta(tau) = q_c - q_xi tau / eps`` (``dq_y/dt = -eps q_x`` in the paper's units);
-  the printed form is that with ``q_xi = eps``; the zeta-projection of a layering band
-  (``q_xi = 0``) has no drift, ``drift="none"``: ``q_zeta = q_c``.  ``drift="kelvin"``
-  takes ``q_xi`` explicitly.
-* **Amplitude scale s.**  ``A = eps A_1 + ...`` and ``Abar_1 = eps^(1/2) A_1``, so the
-  physical perturbation is ``eps^(1/2) Abar`` times the unit-normalised eigenvector
-  (``nu_qc = 1``).  The coefficient record's ``eigenvector`` already carries that
-  factor (:mod:`shearband.theory.amplitude`: ``phi_rec = eps^(1/2) (1, i u_q, i w_q,
-  theta_q)``), so ``amplitude_scaling="physical"`` (default) uses ``s = 1`` with the
-  record; Eqs. (tdgl_nu)-(tdgl_th) as printed put ``Abarbar`` times the unit eigenvector
-  (``"literal"``, ``s = eps^(-1/2)`` with the record), a factor the paper's ``a*_X`` may
-  absorb.
+  :math:`q(\tau)`).  A Kelvin mode of streamwise wavenumber ``q_xi`` (in xi units) has
+  :math:`q_\zeta(\tau) = q_c - q_\xi \tau / \epsilon` (:math:`\mathtt{dq\_y}/dt = -\epsilon q_x` in
+  the paper's units); the printed form is that with :math:`q_\xi = \epsilon`; the zeta-projection of
+  a layering band (``q_xi = 0``) has no drift, ``drift="none"``: :math:`q_\zeta = q_c`.
+  ``drift="kelvin"`` takes ``q_xi`` explicitly.
+* **Amplitude scale s.**  :math:`A = \epsilon A_1 + \ldots` and :math:`\bar{A}_1 = \epsilon^{1/2}
+  A_1`, so the physical perturbation is :math:`\epsilon^{1/2} \bar{A}` times the unit-normalised
+  eigenvector (``nu_qc = 1``).  The coefficient record's ``eigenvector`` already carries that factor
+  (:mod:`shearband.theory.amplitude`: :math:`\phi_{\mathrm{rec}} = \epsilon^{1/2} (1, i u_q, i w_q,
+  \theta_q)`), so ``amplitude_scaling="physical"`` (default) uses ``s = 1`` with the record; Eqs.
+  (tdgl_nu)-(tdgl_th) as printed put ``Abarbar`` times the unit eigenvector (``"literal"``, :math:`s
+  = \epsilon^{-1/2}` with the record), a factor the paper's ``a*_X`` may absorb.
 * **theta.**  ``theta_0`` and ``theta_qc`` are the hydrodynamic temperature
-  ``<|V|^2>`` of Eqs. (hy4), (chi) and Table I; the DEM's Eq. (cgtm) gives
-  ``<|V|^2>/2`` (docs/findings.md, section 2).  :func:`reconstruct_fields` returns the
-  hydrodynamic theta unless ``theta_convention="cgtm"``, which halves it.
+  :math:`\langle \lvert V\rvert ^2 \rangle` of Eqs. (hy4), (chi) and Table I; the DEM's Eq. (cgtm)
+  gives
+  :math:`\langle \lvert V\rvert ^2 \rangle /2` (docs/findings.md, section 2).
+  :func:`reconstruct_fields` returns the hydrodynamic theta unless ``theta_convention="cgtm"``,
+  which halves it.
 * **Eigenvector form.**  The coefficient record's ``eigenvector`` holds
-  ``(nu_qc, u_qc, w_qc, theta_qc)`` of the paper's form (velocity entries multiplied by
-  ``i`` here); ``eigenvector_form="full"`` takes the entries as the full components.
+  :math:`(\nu_{qc}, u_{qc}, w_{qc}, \theta_{qc})` of the paper's form (velocity entries multiplied
+  by ``i`` here); ``eigenvector_form="full"`` takes the entries as the full components.
 """
 
 from __future__ import annotations
@@ -57,7 +58,7 @@ AMPLITUDE_SCALINGS = ("physical", "literal")
 def wavenumber(
     q_c: float, tau: float, drift: str = "paper", *, q_xi: float = 0.0, eps: float | None = None
 ) -> float:
-    """``q_zeta(tau)`` of Eq. (Abarbar) (zeta units).
+    r""":math:`q_\zeta(\tau)` of Eq. (Abarbar) (zeta units).
 
     Parameters
     ----------
@@ -66,7 +67,7 @@ def wavenumber(
     tau : float
         Slow time.
     drift : {"paper", "none", "kelvin"}
-        ``q_c - tau`` (printed), ``q_c``, or ``q_c - q_xi tau / eps``.
+        :math:`q_c - \tau` (printed), ``q_c``, or :math:`q_c - q_\xi \tau / \epsilon`.
     q_xi, eps : float
         Streamwise wavenumber (xi units) and shear rate, for ``"kelvin"``.
     """
@@ -119,10 +120,10 @@ def _complex(v: Any) -> complex:
 
 
 def mode_vector(eigenvector: Mapping[str, Any], form: str = "paper") -> dict[str, complex]:
-    """The full complex mode ``c_X`` of each field from a record's ``eigenvector``.
+    r"""The full complex mode ``c_X`` of each field from a record's ``eigenvector``.
 
-    ``form="paper"``: entries are ``(nu_qc, u_qc, w_qc, theta_qc)`` and
-    ``c = (nu_qc, i u_qc, i w_qc, theta_qc)``; ``form="full"``: entries are ``c``.
+    ``form="paper"``: entries are :math:`(\nu_{qc}, u_{qc}, w_{qc}, \theta_{qc})` and
+    :math:`c = (\nu_{qc}, i u_{qc}, i w_{qc}, \theta_{qc})`; ``form="full"``: entries are ``c``.
 
     Parameters
     ----------
@@ -151,9 +152,10 @@ def mode_vector(eigenvector: Mapping[str, Any], form: str = "paper") -> dict[str
 
 
 def project_amplitude(A: np.ndarray, xi_axis: int = 0) -> np.ndarray:
-    """Zeta-projection ``Abarbar(zeta)`` of a hybrid amplitude ``A(xi, zeta)``: its xi-mean.
+    """Zeta-projection :math:`\\operatorname{Abarbar}(\\zeta)` of a hybrid amplitude :math:`A(\\xi,
+    \\zeta)`: its xi-mean.
 
-    The x-average of ``A phi e^{i q.z} + c.c.`` over a period keeps the xi-mean of the
+    The x-average of :math:`A \\phi e^{i q.z} + \\text{c.c.}` over a period keeps the xi-mean of the
     amplitude of the layering component; that is the projection used here.
 
     Parameters
@@ -215,33 +217,35 @@ def reconstruct_fields(
     q_xi: float = 0.0,
     fields: tuple[str, ...] = FIELDS,
 ) -> dict[str, np.ndarray]:
-    """``phi_TDGL(zeta, tau) = phi_0 + phi_h``, Eqs. (tdgl_nu)-(tdgl_th).
+    r""":math:`\phi_{\mathrm{TDGL}}(\zeta, \tau) = \phi_0 + \phi_h`, Eqs. (tdgl_nu)-(tdgl_th).
 
     Parameters
     ----------
     abarbar : array (complex or real)
-        Projected amplitude ``Abarbar(zeta, tau)`` at ``zeta`` (or a scalar).
+        Projected amplitude :math:`\operatorname{Abarbar}(\zeta, \tau)` at ``zeta`` (or a scalar).
     zeta : array
-        Points in ``[-1, 1)`` (zeta = eps (y - L/2)).
+        Points in :math:`[-1, 1)` (zeta = eps (y - L/2)).
     tau : float
-        Slow time (enters ``q_zeta(tau)``).
+        Slow time (enters :math:`q_\zeta(\tau)`).
     coefficients : TDGLCoefficients
         The TDGL's coefficients (uses ``q_c``, ``eps``, ``nu0`` and ``eigenvector``).
     theta0 : float
-        Base temperature in the hydrodynamic convention ``<|V|^2>`` (paper units).
+        Base temperature in the hydrodynamic convention :math:`\langle \lvert V\rvert ^2 \rangle`
+        (paper units).
     nu0 : float, optional
         Base area fraction (default ``coefficients.nu0``).
     drift, amplitude_scaling, eigenvector_form, q_xi
         See the module docstring.
     theta_convention : {"hydro", "cgtm"}
-        Return theta as ``<|V|^2>`` or as Eq. (cgtm)'s ``<|V|^2>/2``.
+        Return theta as :math:`\langle \lvert V\rvert ^2 \rangle` or as Eq. (cgtm)'s :math:`\langle
+        \lvert V\rvert ^2 \rangle /2`.
     fields : tuple of str
         Fields to return.
 
     Returns
     -------
     dict of str to ndarray
-        Real profiles, velocities in ``U/2`` (``u`` includes the base ``zeta``).
+        Real profiles, velocities in :math:`U/2` (``u`` includes the base ``zeta``).
     """
     zeta = np.asarray(zeta, dtype=float)
     eps = float(coefficients.eps)
@@ -270,7 +274,8 @@ def _eigenvector(coefficients: TDGLCoefficients) -> Mapping[str, Any]:
 
 
 class ProfileModel:
-    """``X_TDGL(zeta, tau)`` of one field from the stored projections, (anti)symmetrised.
+    r""":math:`X_{\mathrm{TDGL}}(\zeta, \tau)` of one field from the stored projections,
+    (anti)symmetrised.
 
     The model of the scaling fit (Eq. scaling): :func:`reconstruct_fields` with the theta of
     Eq. (cgtm) (halved), its projected amplitude ``Abarbar`` interpolated linearly in tau
@@ -287,11 +292,11 @@ class ProfileModel:
     zeta : array (n,)
         The uniform periodic zeta grid of the projections (cell centres on [-1, 1)).
     abarbar : complex array (T, n)
-        ``Abarbar(zeta, tau)``.
+        :math:`\operatorname{Abarbar}(\zeta, \tau)`.
     coefficients : TDGLCoefficients
         The coefficients the TDGL ran with.
     theta0 : float
-        Hydrodynamic base temperature ``<|V|^2>``.
+        Hydrodynamic base temperature :math:`\langle \lvert V\rvert ^2 \rangle`.
     field : {"nu", "u", "w", "theta"}
     drift, amplitude_scaling
         See the module docstring.

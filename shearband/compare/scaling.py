@@ -1,20 +1,19 @@
-"""Least-squares fit of the scaling functions of Eq. (scaling).
+r"""Least-squares fit of the scaling functions of Eq. (scaling).
 
-``Xbar_TDGL(zeta, tau) = a*_X X_TDGL(zeta / zeta*_X(tau), tau / tau*)`` with one
-amplitude factor ``a*_X`` per field, one length factor ``zeta*_X(tau)`` per field and
-time (``per_time=True``, as in the paper's captions) or per field (``per_time=False``,
-a single global set), and one time factor ``tau*`` common to all fields.  The fit
-minimises the sum of squared differences to the DEM profiles over all fields, times
-and zeta points with ``scipy.optimize.least_squares`` (trust-region reflective, with
-``tau* > 0`` and ``zeta* > 0``), started from the ``a*_X`` that are optimal for the
-starting ``zeta*``, ``tau*`` (the ``a*_X`` enter linearly: closed form); the Jacobian is
-assembled from three evaluations of the residual blocks (each block, one field at one time,
-depends only on ``tau*``, its ``a*_X`` and its own ``zeta*``), so the fit runs to its
-tolerance instead of stopping on an evaluation cap (``success`` says whether it did);
-uncertainties are the square roots of the diagonal of ``s^2 (J^T J)^-1``, ``s^2`` the
-residual variance.  Fields enter with weight
-``1 / <X_DEM^2>`` (each field's residuals are divided by its RMS) so the fit is not
-dominated by the field of largest magnitude; pass ``weights`` to change that.
+:math:`\bar{X}_{\mathrm{TDGL}}(\zeta, \tau) = a \cdot _X X_{\mathrm{TDGL}}(\zeta / \zeta \cdot
+_X(\tau), \tau / \tau^*)` with one amplitude factor ``a*_X`` per field, one length factor
+``zeta*_X(tau)`` per field and time (``per_time=True``, as in the paper's captions) or per field
+(``per_time=False``, a single global set), and one time factor ``tau*`` common to all fields.  The
+fit minimises the sum of squared differences to the DEM profiles over all fields, times and zeta
+points with ``scipy.optimize.least_squares`` (trust-region reflective, with ``tau* > 0`` and ``zeta*
+> 0``), started from the ``a*_X`` that are optimal for the starting ``zeta*``, ``tau*`` (the
+``a*_X`` enter linearly: closed form); the Jacobian is assembled from three evaluations of the
+residual blocks (each block, one field at one time, depends only on ``tau*``, its ``a*_X`` and its
+own ``zeta*``), so the fit runs to its tolerance instead of stopping on an evaluation cap
+(``success`` says whether it did); uncertainties are the square roots of the diagonal of :math:`s^2
+(J^T J)^{-1}`, :math:`s^2` the residual variance.  Fields enter with weight
+:math:`1 / \langle X_{\mathrm{DEM}}^2 \rangle` (each field's residuals are divided by its RMS) so
+the fit is not dominated by the field of largest magnitude; pass ``weights`` to change that.
 """
 
 from __future__ import annotations
@@ -157,12 +156,12 @@ def fit_scaling(
     xtol: float = 1e-12,
     max_nfev: int | None = None,
 ) -> ScalingFit:
-    """Fit ``a*_X``, ``zeta*_X(tau)`` and ``tau*`` of Eq. (scaling) to DEM profiles.
+    r"""Fit ``a*_X``, ``zeta*_X(tau)`` and ``tau*`` of Eq. (scaling) to DEM profiles.
 
     Parameters
     ----------
     models : mapping field -> callable
-        ``X_TDGL(zeta, tau)`` for each field (e.g. an interpolant of the
+        :math:`X_{\mathrm{TDGL}}(\zeta, \tau)` for each field (e.g. an interpolant of the
         reconstructed TDGL profiles, :mod:`shearband.compare.reconstruction`).
     data : mapping field -> {tau: (zeta, X_DEM)}
         The (anti)symmetrised DEM profiles.
@@ -179,7 +178,7 @@ def fit_scaling(
         Range of ``tau*`` (e.g. ``tau*`` >= last DEM time / end of the TDGL run, so
         that ``X_TDGL`` is never evaluated beyond the computed times).
     xtol : float
-        Tolerance (``xtol = ftol = gtol`` of ``least_squares``).
+        Tolerance (:math:`\text{xtol} = \text{ftol} = \text{gtol}` of ``least_squares``).
     max_nfev : int, optional
         Cap on function evaluations (default ``200 (n_parameters + 1)``); a fit that
         hits it is reported with ``success = False``.
@@ -355,14 +354,14 @@ def refine_zeta_star(
 ) -> ScalingFit:
     """Per-time ``zeta*_X(tau)`` on top of a global fit: the paper's reading of Eq. (scaling).
 
-    ``tau*`` and the ``a*_X`` stay those of ``fit``; each ``zeta*_X(tau)`` is then fitted
-    alone to its own profile (the residual of one field at one time depends on no other
-    ``zeta*``), a bounded one-dimensional minimisation in ``log zeta*`` within a factor
-    ``span`` of the global value, started there, so the per-time Err is never worse than
-    the global one.  Every such fit converges (Brent's method to ``xatol`` in ``log zeta*``);
-    the joint fit of all of them with ``tau*`` and ``a*`` does not in general, because a
-    field without a TDGL signal (``w``) or with a linear profile (``u``, where only
-    ``a*/zeta*`` matters) leaves directions the data do not fix.
+    ``tau*`` and the ``a*_X`` stay those of ``fit``; each ``zeta*_X(tau)`` is then fitted alone to
+    its own profile (the residual of one field at one time depends on no other ``zeta*``), a bounded
+    one-dimensional minimisation in :math:`\\log \\zeta^*` within a factor ``span`` of the global
+    value, started there, so the per-time Err is never worse than the global one.  Every such fit
+    converges (Brent's method to ``xatol`` in :math:`\\log \\zeta^*`); the joint fit of all of them
+    with ``tau*`` and ``a*`` does not in general, because a field without a TDGL signal (``w``) or
+    with a linear profile (``u``, where only
+    :math:`a^*/\\zeta^*` matters) leaves directions the data do not fix.
 
     The standard error of each ``zeta*`` is from the curvature of its residual (the others
     are those of ``fit``).

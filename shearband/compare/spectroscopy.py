@@ -1,10 +1,10 @@
-"""The spectroscopy of the layering modes: plan, run and analyse DEM runs against the theory.
+r"""The spectroscopy of the layering modes: plan, run and analyse DEM runs against the theory.
 
 :func:`run_spectrum` takes a :class:`SpectrumSpec` (the box, the contact law, the modes, the
 estimators and their runs) and returns a :class:`Spectrum`: steady runs for the fluctuation
 estimator and seeded replicas for the seeded one (on the task farm,
 :func:`shearband.modes.ensemble.run_ensemble`), the measured rates of the modes
-``n = 1..M`` (``k_n = 2 pi n / L``) branch by branch, and the theory's branches (both
+:math:`n = 1\ldots M` (:math:`k_n = 2 \pi n / L`) branch by branch, and the theory's branches (both
 dissipation options) beside them (:func:`shearband.compare.spectrum.spectrum_records`).
 :func:`shearband.compare.measured_spectrum.measure_trajectories` analyses trajectories that
 exist already.  ``shearband
@@ -14,8 +14,8 @@ The measurement (:mod:`shearband.modes`) is theory-free; this module lives in
 :mod:`shearband.compare` because it uses the theory too: to choose run lengths (the default
 run lengths follow the theory's slowest ``n = 1`` rate, the smaller of both dissipation
 options, so that the seeded ``n = 1`` slow rate reaches about 10 % or better) and to put its
-branches beside the measured ones.  Rates are in ``1/(2d/U)``, lengths in ``d``, times in
-``2d/U``.
+branches beside the measured ones.  Rates are in :math:`1/(2d/U)`, lengths in ``d``, times in
+:math:`2d/U`.
 """
 
 from __future__ import annotations
@@ -66,13 +66,13 @@ STARTS: tuple[str, ...] = ("layer", "eigenvector")
 
 @dataclass(frozen=True)
 class SpectrumSpec:
-    """What a spectroscopy measures and how (the options of ``shearband spectrum``).
+    r"""What a spectroscopy measures and how (the options of ``shearband spectrum``).
 
     Parameters
     ----------
     area_fraction : float
-        Wanted ``nu_0`` in (0, 0.7); the box holds ``N = round(nu_0 L^2 4 / pi)`` disks
-        (:meth:`shearband.params.ShearBox.from_area_fraction`).
+        Wanted ``nu_0`` in (0, 0.7); the box holds :math:`N = \operatorname{round}(\nu_0 L^2 4 /
+        \pi)` disks (:meth:`shearband.params.ShearBox.from_area_fraction`).
     box_length : float
         Side ``L`` in ``d``, at least 10.
     restitution : float, optional
@@ -91,7 +91,7 @@ class SpectrumSpec:
     seed : int
         Seed of the first run; the runs take ``seed + 100 .. seed + 1001``.
     seeded_time, steady_time : float, optional
-        Run lengths in ``2d/U`` (default: 3 and 15 slowest theory decay times, capped).
+        Run lengths in :math:`2d/U` (default: 3 and 15 slowest theory decay times, capped).
     workers : int, optional
         Local worker processes (default: the cores).
     dask : str, optional
@@ -181,7 +181,7 @@ class SpectrumSpec:
             )
 
     def box(self) -> ShearBox:
-        """The DEM box: ``N = round(nu_0 L^2 4 / pi)`` disks in ``L x L``."""
+        r"""The DEM box: :math:`N = \operatorname{round}(\nu_0 L^2 4 / \pi)` disks in ``L x L``."""
         return ShearBox.from_area_fraction(self.area_fraction, self.box_length)
 
     def contact_law(self) -> ContactLaw:
@@ -211,7 +211,7 @@ class SpectrumSpec:
 
 @dataclass(frozen=True)
 class SpectrumPlan:
-    """The runs of a spectroscopy (lengths from the theory's slowest rate).
+    r"""The runs of a spectroscopy (lengths from the theory's slowest rate).
 
     Attributes
     ----------
@@ -220,17 +220,18 @@ class SpectrumPlan:
     law : ContactLaw
         The contact law.
     slowest_theory_rate : float
-        The theory's slowest ``n = 1`` decay rate ``|Re lambda|`` (``1/(2d/U)``).
+        The theory's slowest ``n = 1`` decay rate :math:`\lvert \operatorname{Re} \lambda\rvert`
+        (:math:`1/(2d/U)`).
     seeded_time : float
-        Length of each seeded run (``2d/U``).
+        Length of each seeded run (:math:`2d/U`).
     steady_time : float
-        Length of each steady run, the discarded start included (``2d/U``).
+        Length of each steady run, the discarded start included (:math:`2d/U`).
     discard : float
-        Start of the steady runs the analysis drops (``2d/U``).
+        Start of the steady runs the analysis drops (:math:`2d/U`).
     observables_every : int
         Steps between mode-sum samples.
     dt : float
-        Time step (``2d/U``).
+        Time step (:math:`2d/U`).
     """
 
     box: ShearBox
@@ -249,11 +250,11 @@ class SpectrumPlan:
 
     @property
     def interval(self) -> float:
-        """Sampling interval of the mode sums (``2d/U``)."""
+        """Sampling interval of the mode sums (:math:`2d/U`)."""
         return self.observables_every * self.dt
 
     def steps(self, until_t: float) -> int:
-        """Time steps of a run of length ``until_t`` (``2d/U``)."""
+        """Time steps of a run of length ``until_t`` (:math:`2d/U`)."""
         from ..workload import dem_steps  # deferred: keeps the import of this module light
 
         return dem_steps(until_t=until_t, dt=self.dt)
@@ -350,10 +351,11 @@ def run_specs(
 
 @dataclass(frozen=True)
 class SpectrumRun:
-    """How a spectrum was measured (the ``run`` block of ``spectrum.json``).
+    r"""How a spectrum was measured (the ``run`` block of ``spectrum.json``).
 
-    Lengths in ``d``, times in ``2d/U``, rates in ``1/(2d/U)``, temperatures ``<|V|^2>/2`` in
-    ``U^2/4``; ``seeded_time`` (``steady_time``) is None without seeded (steady) runs.
+    Lengths in ``d``, times in :math:`2d/U`, rates in :math:`1/(2d/U)`, temperatures :math:`\langle
+    \lvert V\rvert ^2 \rangle /2` in
+    :math:`U^2/4`; ``seeded_time`` (``steady_time``) is None without seeded (steady) runs.
     """
 
     n: int
@@ -417,6 +419,21 @@ def run_spectrum(spec: SpectrumSpec) -> Spectrum:
     -------
     Spectrum
         The records, the agreement of both estimators and the run's description.
+
+    Examples
+    --------
+    The plan (what ``shearband spectrum --plan`` prints) comes from the theory alone; the
+    spectroscopy itself runs the DEM ensemble, minutes to hours of CPU, so its call is not run
+    here:
+
+    >>> from shearband.compare.spectroscopy import SpectrumSpec, plan_runs, run_spectrum
+    >>> spec = SpectrumSpec(area_fraction=0.18, box_length=60.0)
+    >>> plan = plan_runs(spec)
+    >>> plan.box.n
+    825
+    >>> bool(plan.steady_time > plan.seeded_time > 0)  # lengths in 2d/U
+    True
+    >>> spectrum = run_spectrum(spec)  # doctest: +SKIP
     """
     spec.check()
     w0, c0 = time.perf_counter(), time.process_time()

@@ -1,15 +1,15 @@
-"""The measured layering spectrum against the theory's branches, both dissipation options.
+r"""The measured layering spectrum against the theory's branches, both dissipation options.
 
 The measurement (:mod:`shearband.modes`) is theory-free; this module brings the theory
 (:mod:`shearband.theory`) beside it:
 
 * :func:`theory_branches` — the four eigenvalues of the layering matrix ``M(0, k_n)`` of mode
-  ``n`` (``k_n = 2 pi n / L``), named by the same structural rule as the measured ones
-  (:func:`shearband.modes.branches.name_branches`), in ``1/(2d/U)`` (the theory's ``sigma``
-  times ``eps^2``);
+  ``n`` (:math:`k_n = 2 \pi n / L`), named by the same structural rule as the measured ones
+  (:func:`shearband.modes.branches.name_branches`), in :math:`1/(2d/U)` (the theory's ``sigma``
+  times :math:`\epsilon^2`);
 * :func:`spectrum_records` — the JSON records of ``shearband spectrum`` / ``shearband
   modes``: one per (mode, branch, method), keys ``mode``, ``k`` (1/d), ``method``,
-  ``branch``, ``rate_re``, ``rate_re_err``, ``rate_im``, ``rate_im_err`` (``1/(2d/U)``;
+  ``branch``, ``rate_re``, ``rate_re_err``, ``rate_im``, ``rate_im_err`` (:math:`1/(2d/U)`;
   ``rate_re < 0`` decay, ``rate_im >= 0``), ``theory_paper_re``, ``theory_paper_im``,
   ``theory_enskog_re``, ``theory_enskog_im`` (the theory branch of the same name),
   ``area_fraction``, ``box_length``, ``restitution``, and ``flags``;
@@ -22,8 +22,9 @@ The measurement (:mod:`shearband.modes`) is theory-free; this module brings the 
 * :func:`amplitude_prediction` — the slow decay rate the cubic/quintic amplitude equation
   predicts for a decaying layer of given amplitude (the nonlinear test).
 
-Conventions: the theory's ``theta`` is ``<|V|^2>``, the DEM's temperature ``<|V|^2>/2``; the
-DEM box's area fraction is ``N pi / (4 L^2)``.  No coefficient is fitted to the DEM here.
+Conventions: the theory's ``theta`` is :math:`\langle \lvert V\rvert ^2 \rangle`, the DEM's
+temperature :math:`\langle \lvert V\rvert ^2 \rangle /2`; the DEM box's area fraction is :math:`N
+\pi / (4 L^2)`.  No coefficient is fitted to the DEM here.
 """
 
 from __future__ import annotations
@@ -65,7 +66,7 @@ def _base(area_fraction: float, restitution: float, box_length: float, dissipati
 def theory_branches(
     area_fraction: float, restitution: float, box_length: float, mode: int, dissipation: str
 ) -> dict[str, complex]:
-    r"""Named eigenvalues of the layering matrix of mode ``n`` (``1/(2d/U)``).
+    r"""Named eigenvalues of the layering matrix of mode ``n`` (:math:`1/(2d/U)`).
 
     ``layering_spectrum(BaseState(nu0, e, 2/L, dissipation), pi n)`` times
     :math:`\epsilon^2` (per :math:`\tau` to per :math:`2d/U`), named by
@@ -148,7 +149,7 @@ def dispersion_plot(
     box_length: float,
     modes: int,
 ) -> Path:
-    """The dispersion figure (PNG at ``path``, 150 dpi): measured ``records`` beside the
+    r"""The dispersion figure (PNG at ``path``, 150 dpi): measured ``records`` beside the
     theory's curves (:func:`shearband.plots.spectrum.draw_dispersion`).
 
     Parameters
@@ -160,7 +161,7 @@ def dispersion_plot(
     area_fraction, restitution : float
         The DEM's area fraction ``nu_0`` and restitution ``e``.
     box_length : float
-        Box side ``L`` (``d``); the top axis labels the modes ``n`` at ``k_n = 2 pi n / L``.
+        Box side ``L`` (``d``); the top axis labels the modes ``n`` at :math:`k_n = 2 \pi n / L`.
     modes : int
         Highest mode ``n`` shown (the curves run to ``k = 2 pi (modes + 1/2) / L``, 1/d).
 
@@ -255,12 +256,12 @@ def eigenvector_profile(
 ) -> Any:
     """The theory eigenvector of ``branch`` at mode ``n`` as a seeded DEM start.
 
-    The eigenvector ``phi`` of the raw fields (``dnu, du, dw, dtheta``) is scaled so that the
-    relative density modulation is ``amplitude`` (``nu/nu_0 = 1 + a cos(pi n zeta)``).  The
-    velocity profile is expressed in units of the thermal speed and the temperature
-    modulation relative to the base temperature, so that the eigenvector's *shape* is kept
-    when the DEM's base temperature ``temperature_base`` (``<|V|^2>/2``, ``U^2/4``) differs
-    from the theory's ``theta_0/2``: velocities are multiplied by
+    The eigenvector ``phi`` of the raw fields (:math:`d\\nu, du, dw, d\\theta`) is scaled so that
+    the relative density modulation is ``amplitude`` (:math:`\\nu/\\nu_0 = 1 + a \\cos(\\pi n
+    \\zeta)`).  The velocity profile is expressed in units of the thermal speed and the temperature
+    modulation relative to the base temperature, so that the eigenvector's *shape* is kept when the
+    DEM's base temperature ``temperature_base`` (:math:`\\langle \\lvert V\\rvert ^2 \\rangle /2`,
+    :math:`U^2/4`) differs from the theory's :math:`\\theta_0/2`: velocities are multiplied by
     :math:`\\sqrt{2 T_\\mathrm{base} / \\theta_0}`.
 
     Parameters
@@ -318,14 +319,14 @@ def spectrum_records(
     restitution: float,
     box_length: float,
 ) -> list[dict[str, Any]]:
-    """JSON records of measured branches with the theory beside them (module docstring).
+    r"""JSON records of measured branches with the theory beside them (module docstring).
 
     Parameters
     ----------
     estimates : iterable of (mode, BranchEstimate)
         Measured branches.
     area_fraction, restitution, box_length : float
-        The DEM box (``nu_0 = N pi / (4 L^2)``, ``e``, ``L`` in ``d``).
+        The DEM box (:math:`\nu_0 = N \pi / (4 L^2)`, ``e``, ``L`` in ``d``).
 
     Returns
     -------
@@ -374,10 +375,10 @@ def _fmt(x: float | None, digits: int = 3) -> str:
 
 
 def dispersion_table(records: Sequence[Mapping[str, Any]]) -> str:
-    """Markdown table: measured Re/Im with errors, both theories, relative differences.
+    r"""Markdown table: measured Re/Im with errors, both theories, relative differences.
 
-    ``rel`` is ``(DEM - theory) / |theory|`` of the real part (and of the imaginary part for
-    the acoustic branch).
+    ``rel`` is :math:`(\mathrm{DEM} - \text{theory}) / \lvert \text{theory}\rvert` of the real part
+    (and of the imaginary part for the acoustic branch).
     """
     head = (
         "| n | k (1/d) | branch | method | DEM Re ± err | DEM Im ± err | paper Re, Im | "
@@ -427,14 +428,14 @@ def amplitude_prediction(
     """What the amplitude equation predicts for a decaying ``n = 1`` layer.
 
     The Stuart-Watson equation of the least stable ``n = 1`` mode
-    (:func:`shearband.theory.landau_expansion`, time ``2d/U``)
+    (:func:`shearband.theory.landau_expansion`, time :math:`2d/U`)
 
     .. math:: \\dot A = s A + \\beta_t A |A|^2 + \\gamma_t A |A|^4
 
-    (``gamma_t`` dropped for ``order = 3``), with ``A`` normalised to the density
-    (``delta nu = A e^{i pi zeta} + c.c.``, so ``A = nu_0 c_1`` for the measured relative
-    density mode ``c_1``), is integrated from ``A(times[0]) = amplitude0`` and a single
-    exponential is fitted to it on ``times`` (the window of the measured fit).
+    (``gamma_t`` dropped for ``order = 3``), with ``A`` normalised to the density (:math:`\\delta
+    \\nu = A e^{i \\pi \\zeta} + \\text{c.c.}`, so :math:`A = \\nu_0 c_1` for the measured relative
+    density mode ``c_1``), is integrated from ``A(times[0]) = amplitude0`` and a single exponential
+    is fitted to it on ``times`` (the window of the measured fit).
 
     Parameters
     ----------
@@ -457,7 +458,7 @@ def amplitude_prediction(
     -------
     dict
         ``linear_rate`` (``s``), ``fitted_rate`` (the exponential fit), ``shift``
-        (``fitted_rate - s``), ``beta_t``, ``gamma_t`` (``1/(2d/U)``).
+        (``fitted_rate - s``), ``beta_t``, ``gamma_t`` (:math:`1/(2d/U)`).
     """
     from scipy.integrate import solve_ivp  # deferred: scipy is heavy, loaded on first use
 

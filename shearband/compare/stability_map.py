@@ -1,13 +1,13 @@
-"""The theory beside the measured layering stability map: ``sigma(k)``, ``D_eff``, onsets.
+r"""The theory beside the measured layering stability map: :math:`\sigma(k)`, ``D_eff``, onsets.
 
 The measurement (:mod:`shearband.stability.measure`, :mod:`shearband.modes.dispersion_fit`)
 is theory-free; this module gives the theory's numbers on the same footing:
 
 * :func:`theory_slow_rates` — the slow-branch rate of the layering matrix at the box's
-  modes (``1/(2d/U)``), both dissipation options (``paper``: Eq. (chi) as printed;
+  modes (:math:`1/(2d/U)`), both dissipation options (``paper``: Eq. (chi) as printed;
   ``enskog``: twice its cooling);
 * :func:`theory_small_k` — the exact small-``k`` coefficients ``D_eff``, ``B`` of the
-  slow branch (a polynomial in ``k^2`` fitted to ``s(k)/k^2`` at ``k <= 0.03 / d``);
+  slow branch (a polynomial in :math:`k^2` fitted to :math:`s(k)/k^2` at :math:`k \le 0.03 / d`);
 * :func:`longwave_onset` — the area fraction where the theory's ``D_eff`` changes sign
   (the infinite-box onset, 0.3225 at ``e = 0.905`` for both options);
 * :func:`theory_map_fit` — the theory's own rates at the map's points, with the map's error
@@ -15,10 +15,11 @@ is theory-free; this module gives the theory's numbers on the same footing:
   DEM (what the map could resolve if the DEM were the theory);
 * :func:`base_state` — the theory's steady temperature and pressure in the DEM's units.
 
-Units: ``s(k) = rate / eps`` (the rate in units of the box's shear rate ``eps = 2d/L``;
-the theory's slow rate at fixed ``k`` is exactly proportional to ``eps``, so boxes of
-different sides share one ``s(k)``), ``k`` in ``1/d``, ``D_eff`` in ``d^2`` and ``B`` in
-``d^4`` (times the shear rate).  No coefficient is fitted to the DEM here.
+Units: :math:`s(k) = \text{rate} / \epsilon` (the rate in units of the box's shear rate
+:math:`\epsilon = 2d/L`; the theory's slow rate at fixed ``k`` is exactly proportional to ``eps``,
+so boxes of different sides share one ``s(k)``), ``k`` in :math:`1/d`, ``D_eff`` in :math:`d^2` and
+``B`` in
+:math:`d^4` (times the shear rate).  No coefficient is fitted to the DEM here.
 """
 
 from __future__ import annotations
@@ -51,7 +52,8 @@ _REF_L = 60.0
 
 
 def rate_error_target(rate: float) -> float:
-    """The map's error target of a rate: ``max(10 % of |rate|, 3e-6)`` (``1/(2d/U)``;
+    r"""The map's error target of a rate: :math:`\max(10 \% \text{ of } \lvert \text{rate}\rvert ,
+    3\times 10^{-6})` (:math:`1/(2d/U)`;
     :func:`shearband.modes.dispersion_fit.error_criterion`).
     """
     return error_criterion(rate)
@@ -64,7 +66,7 @@ def _base(nu: float, e: float, L: float, dissipation: str) -> Any:
 
 
 def _slow(base: Any, k: float) -> float:
-    """Slow-branch rate at ``k`` (1/d) in ``1/(2d/U)``; NaN where no real slow branch."""
+    """Slow-branch rate at ``k`` (1/d) in :math:`1/(2d/U)`; NaN where no real slow branch."""
     from ..theory import layering_spectrum  # deferred: keeps the import of this module light
 
     named = name_branches(layering_spectrum(base, k / base.eps) * base.eps**2)
@@ -74,7 +76,8 @@ def _slow(base: Any, k: float) -> float:
 def theory_slow_rates(
     area_fraction: float, restitution: float, box_length: float, modes: Sequence[int]
 ) -> dict[str, dict[int, float]]:
-    r"""``{option: {n: Re lambda_slow(k_n)}}`` at :math:`k_n = 2\pi n / L` (``1/(2d/U)``).
+    r""":math:`{\text{option}: {n: \operatorname{Re} \lambda_{\mathrm{slow}}(k_n)}}` at :math:`k_n =
+    2\pi n / L` (:math:`1/(2d/U)`).
 
     Parameters
     ----------
@@ -110,10 +113,11 @@ def _s_of_k(
 def theory_small_k(
     area_fraction: float, restitution: float, dissipation: str
 ) -> dict[str, float | None]:
-    """The theory's small-``k`` coefficients of the slow branch, ``s = -D k^2 - B k^4 + ...``.
+    """The theory's small-``k`` coefficients of the slow branch, :math:`s = -D k^2 - B k^4 +
+    \\ldots`.
 
-    A quadratic in ``k^2`` fitted to ``s(k)/k^2`` at 15 points in ``k = 0.002 .. 0.03 / d``
-    (``s`` in units of the shear rate).
+    A quadratic in :math:`k^2` fitted to :math:`s(k)/k^2` at 15 points in :math:`k = 0.002 \\ldots
+    0.03 / d` (``s`` in units of the shear rate).
 
     Parameters
     ----------
@@ -276,7 +280,7 @@ def base_state(area_fraction: float, restitution: float, box_length: float) -> d
 def theory_d_eff_curves(
     restitutions: Sequence[float], nu_range: tuple[float, float] = (0.2, 0.65), points: int = 46
 ) -> dict[float, dict[str, tuple[np.ndarray, np.ndarray]]]:
-    """``{e: {option: (nu, D_eff)}}``: the theory's small-``k`` ``D_eff`` (``d^2``) on a grid.
+    """``{e: {option: (nu, D_eff)}}``: the theory's small-``k`` ``D_eff`` (:math:`d^2`) on a grid.
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
-"""The TDGL's start amplitude ``A(xi, zeta)`` from a DEM frame or density field.
+"""The TDGL's start amplitude :math:`A(\\xi, \\zeta)` from a DEM frame or density field.
 
-The amplitude is the envelope of the carrier ``exp(i q_c zeta)`` in the density,
+The amplitude is the envelope of the carrier :math:`\\exp(i q_c \\zeta)` in the density,
 
 .. math::
 
@@ -9,33 +9,33 @@ The amplitude is the envelope of the carrier ``exp(i q_c zeta)`` in the density,
       e^{i \\pi m_b \\zeta}\\big],
 
 with ``c_nu`` the density entry of the coefficient record's eigenvector (which carries the
-factor ``eps^(1/2)`` of the weakly nonlinear expansion), ``s`` the amplitude scaling
-(``"physical"``: ``s = 1``; ``"literal"``: ``s = eps^(-1/2)``, Eqs. (tdgl_nu)-(tdgl_th) as
-printed; :func:`shearband.compare.reconstruction.amplitude_scale`) and ``q_c = pi m_b`` the
+factor :math:`\\epsilon^{1/2}` of the weakly nonlinear expansion), ``s`` the amplitude scaling
+(``"physical"``: ``s = 1``; ``"literal"``: :math:`s = \\epsilon^{-1/2}`, Eqs. (tdgl_nu)-(tdgl_th) as
+printed; :func:`shearband.compare.reconstruction.amplitude_scale`) and :math:`q_c = \\pi m_b` the
 carrier rounded to a box mode (:func:`shearband.compare.amplitude.carrier_mode`).  A layer
-``nu = nu_0 (1 + a cos(pi m_b zeta + phi))`` therefore starts the TDGL at
+:math:`\\nu = \\nu_0 (1 + a \\cos(\\pi m_b \\zeta + \\phi))` therefore starts the TDGL at
 
 .. math::
 
     A = \\frac{a\\,\\nu_0\\,e^{i\\phi}}{2\\,s\\,c_\\nu},
 
-dimensionless.  :func:`start_amplitude` demodulates: it takes the relative density modes
-``c_m`` (``m = 1..modes``; exact sums over the particles of a frame, or the Fourier
-coefficients of a coarse-grained ``nu`` field along ``zeta``, row by row in ``xi``) and sets
-the envelope's mode ``m - m_b`` to ``nu_0 c_m / (s c_nu)``
-(:func:`shearband.compare.amplitude.modes_to_envelope`; the analytic-signal assumption).
-With a Lees-Edwards operator (``coefficients.kelvin != "none"``) the TDGL runs in sheared
-coordinates and the lab-frame envelope is mapped there at the frame's ``tau``
+dimensionless.  :func:`start_amplitude` demodulates: it takes the relative density modes ``c_m``
+(:math:`m = 1\\ldots \\text{modes}`; exact sums over the particles of a frame, or the Fourier
+coefficients of a coarse-grained ``nu`` field along ``zeta``, row by row in ``xi``) and sets the
+envelope's mode :math:`m - m_b` to :math:`\\nu_0 c_m / (s c_\\nu)`
+(:func:`shearband.compare.amplitude.modes_to_envelope`; the analytic-signal assumption). With a
+Lees-Edwards operator (``coefficients.kelvin != "none"``) the TDGL runs in sheared coordinates and
+the lab-frame envelope is mapped there at the frame's ``tau``
 (:func:`~shearband.tdgl.frames.to_sheared_frame`).
 
-Coordinates: ``(xi, zeta) = eps (x - L/2, y - L/2)`` in ``[-1, 1)^2``, ``L = 2/eps``; the
-returned field's grid is :func:`~shearband.tdgl.grid.default_grid` with its axes labelled
-``xi``, ``zeta``.
+Coordinates: :math:`(\\xi, \\zeta) = \\epsilon (x - L/2, y - L/2)` in :math:`[-1, 1)^2`, :math:`L =
+2/\\epsilon`; the returned field's grid is :func:`~shearband.tdgl.grid.default_grid` with its axes
+labelled ``xi``, ``zeta``.
 
 Not a start amplitude: :func:`~shearband.tdgl.frames.to_slow_grid` of ``nu`` (or of
-``nu - nu_0``) only relabels the grid; its values stay an area fraction, which still
-oscillates with the carrier and is off the amplitude by ``1/(2 |s c_nu|)`` (about 5 for the
-theory's records at L = 189, where ``c_nu = eps^(1/2) = 0.103``).
+:math:`\\nu - \\nu_0`) only relabels the grid; its values stay an area fraction, which still
+oscillates with the carrier and is off the amplitude by :math:`1/(2 \\lvert s c_\\nu\\rvert )`
+(about 5 for the theory's records at L = 189, where :math:`c_\\nu = \\epsilon^{1/2} = 0.103`).
 """
 
 from __future__ import annotations
@@ -100,31 +100,31 @@ def start_amplitude(
     xi_modes: int | None = None,
     amplitude_scaling: str = "physical",
 ) -> pde.ScalarField:
-    """The TDGL start amplitude ``A(xi, zeta)`` of a DEM frame or coarse-grained density.
+    r"""The TDGL start amplitude :math:`A(\xi, \zeta)` of a DEM frame or coarse-grained density.
 
     Parameters
     ----------
     source : shearband.io.Frame or pde.ScalarField
-        A trajectory frame (particle positions in ``[0, L)^2``, units ``d``) or the
-        coarse-grained area fraction ``nu`` on the DEM grid ``[0, L]^2`` (e.g. the ``nu``
+        A trajectory frame (particle positions in :math:`[0, L)^2`, units ``d``) or the
+        coarse-grained area fraction ``nu`` on the DEM grid :math:`[0, L]^2` (e.g. the ``nu``
         of :class:`shearband.coarse.CoarseGrainer`; dimensionless).  ``L`` must be
-        ``2/eps`` of the coefficients.
+        :math:`2/\epsilon` of the coefficients.
     coefficients : TDGLCoefficients
         The coefficients the TDGL runs with; ``eps``, ``nu0``, ``q_c`` and ``eigenvector``
         are used (a theory record has them).
     shape : (int, int)
-        TDGL grid ``(n_xi, n_zeta)`` on ``[-1, 1)^2``.
+        TDGL grid :math:`(n_\xi, n_\zeta)` on :math:`[-1, 1)^2`.
     tau : float, optional
-        Slow time ``eps^2 t`` of the source, where a Lees-Edwards operator maps the
+        Slow time :math:`\epsilon^2 t` of the source, where a Lees-Edwards operator maps the
         lab-frame envelope to sheared coordinates; default a frame's own ``tau``.  Needed
         for a field when ``coefficients.kelvin != "none"``.
     modes : int
-        Highest density mode ``M`` demodulated (``1 <= M``; modes beyond the grid's
+        Highest density mode ``M`` demodulated (:math:`1 \le M`; modes beyond the grid's
         ``zeta`` resolution are dropped).
     xi_modes : int, optional
-        Frames only: highest streamwise mode ``|p|`` of the particle sums (0: the
+        Frames only: highest streamwise mode :math:`\lvert p\rvert` of the particle sums (0: the
         xi-uniform envelope of the x-averaged density, as the scene's ``initial = "dem"``);
-        default all that ``n_xi`` resolves (``n_xi/2 - 1``).  A field keeps the streamwise
+        default all that ``n_xi`` resolves (:math:`n_\xi/2 - 1`).  A field keeps the streamwise
         structure it has, resampled to ``n_xi``.
     amplitude_scaling : {"physical", "literal"}
         ``s`` of the module docstring.
@@ -139,7 +139,7 @@ def start_amplitude(
     Raises
     ------
     ValueError, TypeError
-        A box that is not ``2/eps``, missing coefficient entries, bad sizes.
+        A box that is not :math:`2/\epsilon`, missing coefficient entries, bad sizes.
     """
     import pde  # deferred: keeps the import of this module light
 
@@ -202,9 +202,9 @@ def start_amplitude_from_modes(
     shape: tuple[int, int] = (64, 64),
     amplitude_scaling: str = "physical",
 ) -> pde.ScalarField:
-    """The xi-uniform TDGL start amplitude of x-averaged relative density modes.
+    r"""The xi-uniform TDGL start amplitude of x-averaged relative density modes.
 
-    The envelope's mode ``m - m_b`` is ``nu_0 c_m / (s c_nu)`` (module docstring; the
+    The envelope's mode :math:`m - m_b` is :math:`\nu_0 c_m / (s c_\nu)` (module docstring; the
     modes are already relative, so ``nu_0`` drops out), the same on every ``xi`` row: the
     start of the scene's ``tdgl.initial = "dem"``, demodulated from the density modes of the
     DEM's first snapshot group (:class:`shearband.compare.history.BandHistory`).
@@ -216,7 +216,7 @@ def start_amplitude_from_modes(
     coefficients : TDGLCoefficients
         The coefficients the TDGL runs with (``q_c`` and ``eigenvector`` are used).
     shape : (int, int)
-        TDGL grid ``(n_xi, n_zeta)`` on ``[-1, 1)^2``.
+        TDGL grid :math:`(n_\xi, n_\zeta)` on :math:`[-1, 1)^2`.
     amplitude_scaling : {"physical", "literal"}
         ``s`` of the module docstring.
 

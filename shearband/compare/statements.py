@@ -30,7 +30,7 @@ def theory_statement(
     nu0: float,
     tdgl_amplitude: Sequence[float] | None = None,
 ) -> str:
-    """Whether the theory-derived TDGL grows a band at this ``nu0``: one sentence.
+    r"""Whether the theory-derived TDGL grows a band at this ``nu0``: one sentence.
 
     Parameters
     ----------
@@ -39,7 +39,7 @@ def theory_statement(
     nu0 : float
         Base area fraction.
     tdgl_amplitude : sequence of float, optional
-        Band amplitude ``2 |c_m|`` of the theory TDGL started from the DEM's band.
+        Band amplitude :math:`2 \lvert c_m\rvert` of the theory TDGL started from the DEM's band.
     """
     if coefficients is None:
         return "no theory coefficients"
@@ -242,13 +242,14 @@ def answer(
 def temperature_statement(
     dem_temperature: float, theta0: Mapping[str, float | None], dissipation: str
 ) -> str:
-    """The DEM's base-state temperature beside the theory's ``theta_0``.
+    r"""The DEM's base-state temperature beside the theory's ``theta_0``.
 
     Parameters
     ----------
     dem_temperature : float
-        The DEM's Eq. (cgtm) temperature ``<|V|^2>/2`` about the linear profile at the end
-        of the run (paper units); it is doubled to the hydrodynamic ``<|V|^2>``.
+        The DEM's Eq. (cgtm) temperature :math:`\langle \lvert V\rvert ^2 \rangle /2` about the
+        linear profile at the end of the run (paper units); it is doubled to the hydrodynamic
+        :math:`\langle \lvert V\rvert ^2 \rangle`.
     theta0 : mapping
         ``theta_0`` of the theory by dissipation option (``{"paper": ..., "enskog": ...}``).
     dissipation : str

@@ -93,30 +93,30 @@ def max_threads() -> int:
 
 @dataclass(frozen=True)
 class SimulationConfig:
-    """Every parameter of a DEM run (paper Sec. III A), validated on construction.
+    r"""Every parameter of a DEM run (paper Sec. III A), validated on construction.
 
     Parameters
     ----------
     box : ShearBox
         Number of disks and box side (``L`` in ``d``).
     contact : ContactLaw
-        Normal contact law (paper units; default: the paper's ``k_n = 500 m U^2/d^2``,
-        ``eta_n = 1 m U/d``, ``e = 0.905``).
+        Normal contact law (paper units; default: the paper's :math:`k_n = 500 m U^2/d^2`,
+        :math:`\eta_n = 1 m U/d`, ``e = 0.905``).
     dt : float, optional
-        Time step in ``2d/U``; default ``t_c / 20``; must satisfy ``0 < dt <= t_c/10``.
+        Time step in :math:`2d/U`; default :math:`t_c / 20`; must satisfy :math:`0 < dt \le t_c/10`.
     seed : int
         Seed of the initial state (bit-reproducible for a given seed), >= 0.
     initial : {"random", "seeded", "given"}
         ``"random"``: uniformly random non-overlapping positions (the paper's start);
-        ``"seeded"``: positions drawn from ``nu(y) = nu_0 [1 + a cos(2 pi m (y - L/2)/L)]``
+        ``"seeded"``: positions drawn from :math:`\nu(y) = \nu_0 [1 + a \cos(2 \pi m (y - L/2)/L)]`
         (:mod:`shearband.dem.initial`); ``"given"``: a state handed to
         :meth:`shearband.dem.Simulation.from_state`.
     seed_amplitude : float
-        ``a`` of the seeded profile, in ``(-1, 1)``; must be 0 for ``"random"``.
+        ``a`` of the seeded profile, in :math:`(-1, 1)`; must be 0 for ``"random"``.
     seed_mode : int
-        ``m`` of the seeded profile, in ``[1, L/4]``.
+        ``m`` of the seeded profile, in :math:`[1, L/4]`.
     noise : float
-        Standard deviation of the initial velocity noise per component (units ``U/2``).
+        Standard deviation of the initial velocity noise per component (units :math:`U/2`).
     threads : int
         Number of threads (1: the serial kernel); results are bit-identical for any count.
     skin : float
@@ -124,7 +124,7 @@ class SimulationConfig:
     reorder_every : int
         Steps between memory-locality reorderings (0: never).
     shear_velocity : float
-        Speed of the upper Lees-Edwards image in ``U/2`` (default
+        Speed of the upper Lees-Edwards image in :math:`U/2` (default
         :data:`shearband.units.SHEAR_VELOCITY` = 2, i.e. ``U``; 0 gives a plain periodic
         box, used for tests).
     overlap_bound : float
@@ -132,7 +132,7 @@ class SimulationConfig:
     corrector : bool
         Evaluate the dashpot twice per step, the second time with the velocities predicted
         from the first pass's forces (docs/dem.md: the collision loss error drops from
-        +1.0 % to -0.1 % at ``t_c/20`` for about 10 % more run time).
+        +1.0 % to -0.1 % at :math:`t_c/20` for about 10 % more run time).
 
     Raises
     ------

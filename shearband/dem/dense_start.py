@@ -1,15 +1,15 @@
-"""Dense starts above the random-insertion limit: a melted triangular lattice.
+r"""Dense starts above the random-insertion limit: a melted triangular lattice.
 
 Random sequential insertion (:func:`shearband.dem.initial.insert_positions`) jams near an
 area fraction of 0.547 and the package refuses it above ``MAX_INSERTION_FRACTION`` (0.52).
 Denser boxes start here instead:
 
-1. *Lattice.*  ``n_x x n_y`` sites of a (slightly stretched) triangular lattice fill the
-   periodic ``L x L`` box exactly (``n_y`` even; rows ``a_y = L/n_y`` apart, odd rows shifted
-   by ``a_x/2``, ``a_x = L/n_x``), the pair ``(n_x, n_y)`` with ``n_x n_y >= N`` chosen to
-   make the nearest-neighbour distance largest; ``n_x n_y - N`` sites, drawn at random, stay
+1. *Lattice.*  ``n_x x n_y`` sites of a (slightly stretched) triangular lattice fill the periodic
+   ``L x L`` box exactly (``n_y`` even; rows :math:`a_y = L/n_y` apart, odd rows shifted by
+   :math:`a_x/2`, :math:`a_x = L/n_x`), the pair ``(n_x, n_y)`` with :math:`n_x n_y \ge N` chosen to
+   make the nearest-neighbour distance largest; :math:`n_x n_y - N` sites, drawn at random, stay
    empty (vacancies).  The box side and ``N`` are the caller's, so the area fraction
-   ``N pi / (4 L^2)`` is exact.
+   :math:`N \pi / (4 L^2)` is exact.
 2. *Melt.*  Hard-disk Metropolis Monte Carlo at fixed ``N`` and ``L`` (random displacements
    of single disks, rejected if they would overlap any other disk; step size adapted towards
    an acceptance of about 0.4 during the first fifth of the sweeps): the equilibrium
@@ -18,10 +18,10 @@ Denser boxes start here instead:
 3. *Velocities* as in the random start: the linear shear profile plus mean-free Gaussian
    noise (:func:`shearband.dem.initial.initial_velocities`).
 
-The order left is measured by :func:`hexatic_order` (``|psi_6|`` of the whole box, six
-nearest neighbours per disk) and :func:`lattice_bragg_peak` (the static structure factor at
-the lattice's reciprocal vectors, ``S(G)/N``: 1 on the perfect lattice, ``O(1/N)`` in a
-fluid).  Units: lengths in ``d``, velocities in ``U/2``.
+The order left is measured by :func:`hexatic_order` (:math:`\lvert \psi_6\rvert` of the whole box,
+six nearest neighbours per disk) and :func:`lattice_bragg_peak` (the static structure factor at the
+lattice's reciprocal vectors, :math:`S(G)/N`: 1 on the perfect lattice, :math:`O(1/N)` in a fluid).
+Units: lengths in ``d``, velocities in :math:`U/2`.
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ class DenseStart:
     lattice_shape : tuple of int
         ``(n_x, n_y)`` of the lattice melted.
     reciprocal : ndarray (2, 2)
-        Primitive reciprocal vectors of the lattice (rows, ``1/d``).
+        Primitive reciprocal vectors of the lattice (rows, :math:`1/d`).
     acceptance : float
         Fraction of accepted Monte Carlo moves over the melt.
     step : float
@@ -239,14 +239,14 @@ def melt_lattice(
     seed: int,
     sweeps: int = DEFAULT_MELT_SWEEPS,
 ) -> DenseStart:
-    """Positions of ``n`` unit disks from a triangular lattice melted by hard-disk MC.
+    r"""Positions of ``n`` unit disks from a triangular lattice melted by hard-disk MC.
 
     Parameters
     ----------
     n : int
         Number of disks.
     box_length : float
-        ``L`` (``d``); the area fraction ``n pi / (4 L^2)`` must be at most
+        ``L`` (``d``); the area fraction :math:`n \pi / (4 L^2)` must be at most
         :data:`MAX_DENSE_FRACTION`.
     seed : int
         Seed of the vacancies and of the Monte Carlo stream (bit-reproducible).
@@ -294,9 +294,9 @@ def dense_state(
     n, box_length, seed, sweeps
         As in :func:`melt_lattice`.
     noise : float
-        Standard deviation of the velocity noise per component (``U/2``).
+        Standard deviation of the velocity noise per component (:math:`U/2`).
     shear_velocity : float
-        ``U`` of the Lees-Edwards images (``U/2``).
+        ``U`` of the Lees-Edwards images (:math:`U/2`).
 
     Returns
     -------
@@ -320,10 +320,11 @@ def _neighbours(positions: np.ndarray, box_length: float, k: int) -> tuple:
 
 
 def hexatic_order(positions: np.ndarray, box_length: float) -> float:
-    """``|psi_6|`` of the whole box: ``|N^-1 sum_j 6^-1 sum_k exp(6 i theta_jk)|``.
+    r""":math:`\lvert \psi_6\rvert` of the whole box: :math:`\lvert N^{-1} \sum_j 6^{-1} \sum_k
+    \exp(6 i \theta_{jk})\rvert`.
 
     ``theta_jk`` is the angle of the bond from disk ``j`` to each of its six nearest
-    neighbours (periodic minimum image).  About 1 on a triangular lattice, ``O(N^-1/2)``
+    neighbours (periodic minimum image).  About 1 on a triangular lattice, :math:`O(N^{-1/2})`
     (times the hexatic correlation length in ``d``) in a fluid.
 
     Parameters
@@ -354,7 +355,7 @@ def lattice_bragg_peak(positions: np.ndarray, reciprocal: np.ndarray) -> float:
     positions : ndarray (N, 2)
         Disk centres (``d``).
     reciprocal : ndarray (2, 2)
-        The lattice's reciprocal basis vectors :math:`b_1, b_2` as rows (``1/d``).
+        The lattice's reciprocal basis vectors :math:`b_1, b_2` as rows (:math:`1/d`).
 
     Returns
     -------

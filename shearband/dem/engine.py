@@ -6,7 +6,7 @@ bookkeeping); the parameters are one frozen :class:`~shearband.dem.config.Simula
 (each also readable as an attribute: ``engine.dt``, ``engine.box``, ...).  :class:`Engine`
 advances the state, hands it out (:meth:`Engine.frame`) and diagnoses it; running with
 files (trajectory, checkpoints, resume) is :class:`shearband.dem.Simulation`'s part.
-Units: length ``d``, time ``2d/U``, velocity ``U/2``.
+Units: length ``d``, time :math:`2d/U`, velocity :math:`U/2`.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ class _FromConfig(Generic[T]):
 
 
 class Engine:
-    """The state of a sheared DEM box and its time stepping (module docstring).
+    r"""The state of a sheared DEM box and its time stepping (module docstring).
 
     Not built directly: :class:`shearband.dem.Simulation` (its subclass) sets the
     configuration and the initial state.
@@ -65,10 +65,10 @@ class Engine:
     config : SimulationConfig
         All parameters.
     step : int
-        The current step (time ``t = step * dt``).
+        The current step (time :math:`t = \text{step} \cdot dt`).
     x, y, vx, vy, fx, fy, ids : ndarray
         The state in the kernels' particle order: positions (``d``), half-step velocities
-        (``U/2``), forces, particle ids (use :meth:`frame` for the state sorted by id).
+        (:math:`U/2`), forces, particle ids (use :meth:`frame` for the state sorted by id).
     plan, progress : RunPlan, RunProgress or None
         The run under way or last run (set by ``Simulation.run``).
     """
@@ -280,13 +280,13 @@ class Engine:
         return int(sum(a.nbytes for a in arrays) + self._meta.nbytes + self._fmeta.nbytes)
 
     def stress_sums(self) -> np.ndarray:
-        """Kinetic and contact sums of the pressure tensor and the dissipated power, now.
+        r"""Kinetic and contact sums of the pressure tensor and the dissipated power, now.
 
         :func:`shearband.dem.kernels.stress.pressure_sums` of the current state (full-step
-        velocities, the contacts of :meth:`pair_list`): ``sum m V V`` (3), ``sum r f`` over
-        contacts (3), the dashpots' power and the contact count.  Read only; evaluated once
-        per step and state (the stress observables share it; :meth:`state_changed` and every
-        step invalidate it).
+        velocities, the contacts of :meth:`pair_list`): :math:`\sum m V V` (3), :math:`\sum r f`
+        over contacts (3), the dashpots' power and the contact count.  Read only; evaluated once per
+        step and state (the stress observables share it; :meth:`state_changed` and every step
+        invalidate it).
         """
         key = (self.step, self._state_version)
         memo = self._stress_memo
@@ -323,12 +323,12 @@ class Engine:
 
     @property
     def t(self) -> float:
-        """Current time ``t = step * dt`` in ``2d/U``."""
+        r"""Current time :math:`t = \text{step} \cdot dt` in :math:`2d/U`."""
         return self.step * self.dt
 
     @property
     def tau(self) -> float:
-        """Current slow time ``tau = eps^2 t``."""
+        r"""Current slow time :math:`\tau = \epsilon^2 t`."""
         return units.tau_from_t(self.t, self.box.eps)
 
     @property
@@ -341,7 +341,9 @@ class Engine:
         )
 
     def velocities_now(self) -> tuple[np.ndarray, np.ndarray]:
-        """Full-step lab-frame velocities ``v = v_half + (dt/2) f / m`` in internal order."""
+        r"""Full-step lab-frame velocities :math:`v = v_{\mathrm{half}} + (dt/2) f / m` in internal
+        order.
+        """
         hdt = 0.5 * self.dt
         inv_m = 1.0 / self.contact.mass
         return self.vx + hdt * (self.fx * inv_m), self.vy + hdt * (self.fy * inv_m)
@@ -349,7 +351,7 @@ class Engine:
     def frame(self, sample_group: int = -1) -> Frame:
         """The current state as a :class:`shearband.io.Frame`, rows sorted by particle id.
 
-        Positions in ``[0, L)`` (``d``), full-step lab-frame velocities (``U/2``), the
+        Positions in ``[0, L)`` (``d``), full-step lab-frame velocities (:math:`U/2`), the
         Lees-Edwards offset, step, ``t``, ``tau``; ``sample_group`` as given.
         """
         vx, vy = self.velocities_now()
@@ -372,16 +374,17 @@ class Engine:
         )
 
     def diagnostics(self) -> dict[str, float]:
-        """Cheap global diagnostics of the current state.
+        r"""Cheap global diagnostics of the current state.
 
         Returns
         -------
         dict
-            ``step``, ``time`` (``2d/U``), ``tau``; ``temperature``: ``<|V|^2>/2`` in the
-            streaming frame ``V = v - (eps' (y - L/2), 0)``, ``eps' = U_le/L`` (units
-            ``U^2/4``; the Eq. (cgtm) normalisation, half the hydrodynamic theta; the
+            ``step``, ``time`` (:math:`2d/U`), ``tau``; ``temperature``: :math:`\langle \lvert
+            V\rvert ^2 \rangle /2` in the streaming frame :math:`V = v - (\epsilon' (y - L/2), 0)`,
+            :math:`\epsilon' = U_{le}/L` (units
+            :math:`U^2/4`; the Eq. (cgtm) normalisation, half the hydrodynamic theta; the
             observable :class:`~shearband.dem.observables.Temperature`);
-            ``momentum_x``, ``momentum_y`` (lab frame, ``m U/2``); ``peculiar_momentum_x``
+            ``momentum_x``, ``momentum_y`` (lab frame, :math:`m U/2`); ``peculiar_momentum_x``
             (streaming frame); ``kinetic_energy``; ``n_contacts``; ``max_overlap`` (``d``).
         """
         self._ensure_list()

@@ -1,4 +1,4 @@
-"""Initial states: random (paper Sec. III A) and density-seeded non-overlapping disks.
+r"""Initial states: random (paper Sec. III A) and density-seeded non-overlapping disks.
 
 Positions come from cell-accelerated random sequential insertion (RSA) of unit disks into
 the periodic ``L x L`` box (the Lees-Edwards offset is 0 at ``t = 0``).  RSA jams near an
@@ -7,14 +7,15 @@ under a second.  Beyond what it can reach (``MAX_INSERTION_FRACTION``) the inser
 with a ``ValueError``.  It is hand-written (numba) because no library offers periodic
 hard-disk RSA with a prescribed density profile.
 
-Velocities are the linear shear profile ``u(y) = (U/L) (y - L/2)`` (in ``U/2``) plus Gaussian
-noise of standard deviation ``noise`` per component, with the noise's mean removed so the
+Velocities are the linear shear profile :math:`u(y) = (U/L) (y - L/2)` (in :math:`U/2`) plus
+Gaussian noise of standard deviation ``noise`` per component, with the noise's mean removed so the
 peculiar momentum is exactly zero up to round-off.
 
-The *seeded* state samples positions from ``nu(y) = nu_0 [1 + a cos(2 pi m (y - L/2) / L)]``,
-i.e. ``nu_0 [1 + a cos(pi m zeta)]`` in the slow variable ``zeta = eps (y - L/2)``: for
-``a > 0`` the box centre (``zeta = 0``) is dense.  The number of disks in each horizontal
-strip (width about ``2 d``) is fixed to the integral of the target profile (stratified), and
+The *seeded* state samples positions from :math:`\nu(y) = \nu_0 [1 + a \cos(2 \pi m (y - L/2) /
+L)]`, i.e. :math:`\nu_0 [1 + a \cos(\pi m \zeta)]` in the slow variable :math:`\zeta = \epsilon (y -
+L/2)`: for
+:math:`a > 0` the box centre (``zeta = 0``) is dense.  The number of disks in each horizontal
+strip (width about :math:`2 d`) is fixed to the integral of the target profile (stratified), and
 inside a strip ``y`` follows the profile by rejection.
 
 A *profile* start (:class:`LayerProfile`, :func:`profile_state`; for the mode spectroscopy of
@@ -45,10 +46,10 @@ DEFAULT_NOISE: float = 0.05
 
 @njit(cache=True, inline="always")
 def periodic_overlap(dx, dy, L, half):
-    """Whether two unit disks at separation ``(dx, dy)`` overlap in the periodic ``L x L`` box.
+    r"""Whether two unit disks at separation ``(dx, dy)`` overlap in the periodic ``L x L`` box.
 
     The separation (units ``d``, each component within one box side) is folded once to its
-    minimum image (``half = L / 2``); the disks overlap if it is shorter than ``d``.
+    minimum image (:math:`\text{half} = L / 2`); the disks overlap if it is shorter than ``d``.
 
     Parameters
     ----------
@@ -57,7 +58,7 @@ def periodic_overlap(dx, dy, L, half):
     L : float
         Box side (``d``).
     half : float
-        ``L / 2``.
+        :math:`L / 2`.
 
     Returns
     -------
@@ -141,7 +142,7 @@ def insert_positions(
     stratified: bool = False,
     max_attempts: int = 2_000_000,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Non-overlapping random positions of ``n`` unit disks in ``[0, L)^2``.
+    """Non-overlapping random positions of ``n`` unit disks in :math:`[0, L)^2`.
 
     Parameters
     ----------
@@ -228,7 +229,7 @@ def insert_positions(
 def initial_velocities(
     y: np.ndarray, box_length: float, shear_velocity: float, noise: float, seed: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    r"""Linear shear profile plus mean-free Gaussian noise (units ``U/2``).
+    r"""Linear shear profile plus mean-free Gaussian noise (units :math:`U/2`).
 
     :math:`v_x = (U/L)(y - L/2) + a\, g_x`, :math:`v_y = a\, g_y` with :math:`a` the
     ``noise`` and standard normal :math:`g` (mean subtracted), from a stream independent of
@@ -241,16 +242,16 @@ def initial_velocities(
     box_length : float
         Box side ``L`` (``d``).
     shear_velocity : float
-        ``U`` (``U/2``; the paper's value is 2).
+        ``U`` (:math:`U/2`; the paper's value is 2).
     noise : float
-        Standard deviation :math:`a` of each component (``U/2``).
+        Standard deviation :math:`a` of each component (:math:`U/2`).
     seed : int
         Seed of the random stream.
 
     Returns
     -------
     vx, vy : ndarray (N,)
-        Lab-frame velocities (``U/2``).
+        Lab-frame velocities (:math:`U/2`).
     """
     rng = np.random.default_rng([int(seed), 1])
     g = rng.standard_normal((2, y.size))
@@ -262,26 +263,29 @@ def initial_velocities(
 
 @dataclass(frozen=True)
 class LayerProfile:
-    """A layered (x-independent) perturbation of the uniform sheared state at mode ``m``.
+    r"""A layered (x-independent) perturbation of the uniform sheared state at mode ``m``.
 
-    With ``zeta = 2 y / L - 1`` and ``E = exp(i pi m zeta)`` the start has
+    With :math:`\zeta = 2 y / L - 1` and :math:`E = \exp(i \pi m \zeta)` the start has
 
-    * density ``nu(y) = nu_0 [1 + Re(density E)]`` (positions by stratified insertion, the
-      ``"seeded"`` state's method, shifted in ``y`` for a complex ``density``),
-    * peculiar velocity ``V = (Re(velocity_x E), Re(velocity_y E)) + noise`` (units
-      ``U/2``) relative to the linear profile ``u(y) = (U/L)(y - L/2)``,
-    * noise of variance ``temperature_base [1 + Re(temperature E)]`` per component, i.e.
-      ``<|V - <V>|^2>/2 = T(y)`` in the Eq. (cgtm) convention (units ``U^2/4``; the
-      hydrodynamic ``theta`` of the theory is ``2 T``).
+    * density :math:`\nu(y) = \nu_0 [1 + \operatorname{Re}(\text{density} E)]` (positions by
+      stratified insertion, the ``"seeded"`` state's method, shifted in ``y`` for a complex
+      ``density``),
+    * peculiar velocity :math:`V = (\operatorname{Re}(\mathtt{velocity\_x} E),
+      \operatorname{Re}(\mathtt{velocity\_y} E)) + \text{noise}` (units
+      :math:`U/2`) relative to the linear profile :math:`u(y) = (U/L)(y - L/2)`,
+    * noise of variance :math:`\mathtt{temperature\_base} [1 + \operatorname{Re}(\text{temperature}
+      E)]` per component, i.e.
+      :math:`\langle \lvert V - \langle V \rangle \rvert ^2\rangle /2 = T(y)` in the Eq. (cgtm)
+      convention (units :math:`U^2/4`; the hydrodynamic ``theta`` of the theory is :math:`2 T`).
 
     Attributes
     ----------
     mode : int
-        ``m >= 1``.
+        :math:`m \ge 1`.
     density, velocity_x, velocity_y, temperature : complex
         Complex amplitudes (relative for density and temperature).
     temperature_base : float
-        ``T_0 > 0`` (units ``U^2/4``).
+        :math:`T_0 > 0` (units :math:`U^2/4`).
     """
 
     mode: int = 1
@@ -345,7 +349,7 @@ def profile_state(
     profile: LayerProfile,
     shear_velocity: float = 2.0,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Positions and full-step lab-frame velocities of a :class:`LayerProfile` start.
+    r"""Positions and full-step lab-frame velocities of a :class:`LayerProfile` start.
 
     Parameters
     ----------
@@ -357,19 +361,19 @@ def profile_state(
     profile : LayerProfile
         The perturbation.
     shear_velocity : float
-        ``U`` of the Lees-Edwards images (units ``U/2``).  The total peculiar momentum of
+        ``U`` of the Lees-Edwards images (units :math:`U/2`).  The total peculiar momentum of
         the disks (equal masses) is removed.
 
     Returns
     -------
     positions, velocities : ndarray (N, 2)
-        Positions in ``[0, L)`` (``d``), velocities in ``U/2``.
+        Positions in ``[0, L)`` (``d``), velocities in :math:`U/2`.
 
     Raises
     ------
     ValueError
         If the density peak is beyond what the insertion reaches
-        (``nu_0 (1 + |density|) > 0.52``).
+        (:math:`\nu_0 (1 + \lvert \text{density}\rvert ) > 0.52`).
     """
     L = float(box_length)
     m = profile.mode

@@ -97,16 +97,17 @@ class ObservableBase:
 
 
 class Temperature(ObservableBase):
-    """Granular temperature ``<|V|^2>/2`` per particle (units ``U^2/4``).
+    """Granular temperature :math:`\\langle \\lvert V\\rvert ^2 \\rangle /2` per particle (units
+    :math:`U^2/4`).
 
     .. math:: T = \\frac{1}{2N} \\sum_i |v_i - u(y_i) e_x|^2, \\qquad
               u(y) = \\frac{U}{L} \\left(y - \\frac{L}{2}\\right)
 
-    with the full-step lab-frame velocities ``v_i`` and the linear streaming profile ``u``
-    (not the measured mean flow).  ``V_i`` is the same in every Lees-Edwards image (an image
-    at ``y + L`` moves at ``+U``, which is ``u(y + L) - u(y)``), so the positions folded into
-    ``[0, L)`` give it directly.  The Eq. (cgtm) normalisation: the hydrodynamic ``theta``
-    of Table I is twice this.  The same number as ``Simulation.diagnostics()["temperature"]``.
+    with the full-step lab-frame velocities ``v_i`` and the linear streaming profile ``u`` (not the
+    measured mean flow).  ``V_i`` is the same in every Lees-Edwards image (an image at :math:`y + L`
+    moves at ``+U``, which is :math:`u(y + L) - u(y)`), so the positions folded into ``[0, L)`` give
+    it directly.  The Eq. (cgtm) normalisation: the hydrodynamic ``theta`` of Table I is twice this.
+    The same number as ``Simulation.diagnostics()["temperature"]``.
     """
 
     name = "temperature"
@@ -114,7 +115,9 @@ class Temperature(ObservableBase):
     description = "<|V|^2>/2 per particle, V the velocity relative to the linear shear profile"
 
     def compute(self, sim: DEMState) -> float:
-        """``<|V|^2>/2`` of the current state (units ``U^2/4``)."""
+        r""":math:`\langle \lvert V\rvert ^2 \rangle /2` of the current state (units
+        :math:`U^2/4`).
+        """
         p, hdt, inv_m = sim.particle_arrays(), 0.5 * sim.dt, 1.0 / sim.contact.mass
         L = sim.box.box_length
         args = (p.x, p.y, p.vx, p.vy, p.fx, p.fy, hdt, inv_m, L, sim.shear_velocity)
@@ -172,8 +175,8 @@ class ContactState(DEMState, Protocol):
 
 
 def stress_sums(sim: ContactState) -> np.ndarray:
-    """``sim.stress_sums()``: kinetic ``sum m V V`` (3), contact ``sum r f`` (3, not divided by
-    the area), the dissipated power and the contact count of the current state
+    r"""``sim.stress_sums()``: kinetic :math:`\sum m V V` (3), contact :math:`\sum r f` (3, not
+    divided by the area), the dissipated power and the contact count of the current state
     (:func:`shearband.dem.kernels.stress.pressure_sums`; evaluated once per step).
     """
     return sim.stress_sums()
@@ -184,18 +187,19 @@ def _tensor(xx: float, xy: float, yy: float, area: float) -> np.ndarray:
 
 
 class PressureTensor(ObservableBase):
-    """Pressure tensor ``P`` (kinetic + contact), compressive positive (units ``m (U/2)^2/d^2``).
+    """Pressure tensor ``P`` (kinetic + contact), compressive positive (units :math:`m
+    (U/2)^2/d^2`).
 
     .. math:: P = \\frac{1}{L^2} \\Big[ \\sum_i m V_i \\otimes V_i
               + \\sum_{i<j} r_{ij} \\otimes f_{ij} \\Big]
 
     ``V_i`` the velocity relative to the linear streaming profile (as :class:`Temperature`),
-    ``r_ij`` the Lees-Edwards minimum-image branch vector, ``f_ij`` the spring-dashpot force
-    on ``i`` from ``j`` at the snapshot's positions and full-step velocities
-    (:mod:`shearband.dem.kernels.stress`).  The momentum flux: ``P_xy < 0`` under the box's
-    shear (``du/dy > 0``), ``(P_xx + P_yy)/2`` the pressure; the sign of LAMMPS' ``compute
-    pressure``.  Value shape ``(2, 2)``, symmetric.  Compare with the theory (whose
-    momentum density is ``nu v``): ``P_theory = (pi/4) P``.
+    ``r_ij`` the Lees-Edwards minimum-image branch vector, ``f_ij`` the spring-dashpot force on
+    ``i`` from ``j`` at the snapshot's positions and full-step velocities
+    (:mod:`shearband.dem.kernels.stress`).  The momentum flux: :math:`P_{xy} < 0` under the box's
+    shear (:math:`du/dy > 0`), :math:`(P_{xx} + P_{yy})/2` the pressure; the sign of LAMMPS'
+    ``compute pressure``.  Value shape ``(2, 2)``, symmetric.  Compare with the theory (whose
+    momentum density is :math:`\\nu v`): :math:`P_{\\mathrm{theory}} = (\\pi/4) P`.
     """
 
     name = "pressure_tensor"
@@ -209,9 +213,10 @@ class PressureTensor(ObservableBase):
 
 
 class PressureTensorContact(ObservableBase):
-    """The contact (virial) part of :class:`PressureTensor` alone (units ``m (U/2)^2/d^2``).
+    r"""The contact (virial) part of :class:`PressureTensor` alone (units :math:`m (U/2)^2/d^2`).
 
-    ``(1/L^2) sum_{i<j} r_ij (x) f_ij``; the kinetic part is ``pressure_tensor`` minus this.
+    :math:`(1/L^2) \sum_{i<j} r_{ij} (x) f_{ij}`; the kinetic part is ``pressure_tensor`` minus
+    this.
     """
 
     name = "pressure_tensor_contact"
@@ -225,11 +230,12 @@ class PressureTensorContact(ObservableBase):
 
 
 class Dissipation(ObservableBase):
-    """Power dissipated by the dashpots, ``sum_contacts eta_n v_n^2`` (whole box).
+    r"""Power dissipated by the dashpots, :math:`\sum_{\mathrm{contacts}} \eta_n v_n^2` (whole box).
 
-    Units ``m (U/2)^2 / (2d/U)`` (energy per time).  In a steady sheared state it balances the
-    shear work: ``<Gamma> = -<P_xy> eps' L^2`` with ``eps' = U_le / L`` (= ``eps`` of the
-    paper); per unit area and in the theory's units, ``chi = (pi/4) Gamma / L^2``.
+    Units :math:`m (U/2)^2 / (2d/U)` (energy per time).  In a steady sheared state it balances the
+    shear work: :math:`\langle \Gamma \rangle = - \langle P_{xy} \rangle \epsilon' L^2` with
+    :math:`\epsilon' = U_{le} / L` (= ``eps`` of the paper); per unit area and in the theory's
+    units, :math:`\chi = (\pi/4) \Gamma / L^2`.
     """
 
     name = "dissipation"
@@ -247,13 +253,13 @@ __all__ += ["ContactState", "Dissipation", "PressureTensor", "PressureTensorCont
 class LayeringModes(ObservableBase):
     """Fourier mode sums of the x-averaged densities, modes ``n = 1..16`` (``modes/layering``).
 
-    Row ``n - 1`` of the ``(16, 4)`` complex value holds, for ``k_n = 2 pi n / L``,
+    Row :math:`n - 1` of the ``(16, 4)`` complex value holds, for :math:`k_n = 2 \\pi n / L`,
 
     .. math:: \\frac{1}{N} \\sum_j f_j\\, e^{-i k_n (y_j - L/2)}, \\qquad
               f_j \\in \\{1,\\; m V_{x,j},\\; m V_{y,j},\\; m |V_j|^2 / 2\\}
 
     (number, peculiar momenta, peculiar kinetic energy; ``V`` relative to the linear profile
-    ``u(y) = (U/L)(y - L/2)``, the same in every Lees-Edwards image), from the full-step
+    :math:`u(y) = (U/L)(y - L/2)`, the same in every Lees-Edwards image), from the full-step
     velocities.  Exact per-particle sums, no grid
     (:func:`shearband.dem.kernels.modes.layering_mode_sums_of_state`; about 0.2 ms at
     ``N = 8192``).  Read with :func:`shearband.modes.read_mode_series`.

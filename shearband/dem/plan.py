@@ -1,12 +1,14 @@
-"""The schedule of a DEM run: final step, snapshot frames, observables, output files.
+r"""The schedule of a DEM run: final step, snapshot frames, observables, output files.
 
-Times are in the paper's unit ``2d/U`` (``t``) or the slow time ``tau = eps^2 t`` with
-``eps = 2d/L``; a time is turned into a step number by ``round(t / dt)``.
+Times are in the paper's unit :math:`2d/U` (``t``) or the slow time :math:`\tau = \epsilon^2 t` with
+:math:`\epsilon = 2d/L`; a time is turned into a step number by :math:`\operatorname{round}(t /
+dt)`.
 
 Snapshot sampling: every requested time ``t_g`` gets ``samples`` frames at the steps
-``round(t_g / dt) + k * sample_every`` for ``k = 0 .. samples - 1``, i.e. the group *starts*
-at the requested time (so ``tau = 0`` works); the run is extended past ``until`` if the last
-group needs it.  All frames of group ``g`` carry ``sample_group = g``.
+:math:`\operatorname{round}(t_g / dt) + k \cdot \mathtt{sample\_every}` for :math:`k = 0 \ldots
+\text{samples} - 1`, i.e. the group *starts* at the requested time (so ``tau = 0`` works); the run
+is extended past ``until`` if the last group needs it.  All frames of group ``g`` carry
+:math:`\mathtt{sample\_group} = g`.
 
 Observables (:mod:`shearband.dem.observables`) are evaluated at every step that is a multiple
 of ``observables_every`` from the start of the run to its end, independently of the frames.
@@ -121,13 +123,13 @@ class RunPlan:
         step : int
             The current step.
         dt : float
-            The time step (``2d/U``).
+            The time step (:math:`2d/U`).
         eps : float
             The shear rate :math:`\\epsilon = 2d/L` (:math:`\\tau = \\epsilon^2 t`).
         run_id : str
             The run's id (tags its partial outputs).
         until_tau, until_t, snapshot_taus, snapshot_ts, samples, sample_every
-            As for :meth:`shearband.dem.Simulation.run` (``tau``; ``t`` in ``2d/U``).
+            As for :meth:`shearband.dem.Simulation.run` (``tau``; ``t`` in :math:`2d/U`).
         path, checkpoint_path, checkpoint_every_s, observables, observables_every
             As for :meth:`shearband.dem.Simulation.run`.
 

@@ -1,12 +1,12 @@
-"""The :class:`Simulation` API: set up, run (frames, observables, checkpoints), resume.
+r"""The :class:`Simulation` API: set up, run (frames, observables, checkpoints), resume.
 
 The state, its stepping and diagnostics are :class:`~shearband.dem.engine.Engine`'s (the
 base class); the parameters are one frozen :class:`~shearband.dem.config.SimulationConfig`;
 :meth:`Simulation.run` turns its arguments into a :class:`~shearband.dem.plan.RunPlan` which
 :mod:`shearband.dem.runner` carries out (frames, observables, checkpoints, locks, the
 trajectory under its partial name); checkpoints are :mod:`shearband.dem.checkpoint` files.
-Times are in the paper's unit ``2d/U`` (``t``) or the slow time ``tau = eps^2 t`` with
-``eps = 2d/L``.  No random numbers are drawn after the initial state, and the arithmetic is
+Times are in the paper's unit :math:`2d/U` (``t``) or the slow time :math:`\tau = \epsilon^2 t` with
+:math:`\epsilon = 2d/L`.  No random numbers are drawn after the initial state, and the arithmetic is
 canonical, so a resumed run continues bit-identically.
 """
 
@@ -70,6 +70,21 @@ class Simulation(Engine):
     ------
     ValueError, TypeError
         For any invalid parameter (naming it, its value and the valid range).
+
+    Examples
+    --------
+    A small box at the quick scene's area fraction, advanced by 200 steps of the default
+    time step :math:`t_c/20`:
+
+    >>> from shearband import ShearBox
+    >>> from shearband.dem import Simulation
+    >>> sim = Simulation(ShearBox(64, area_fraction=0.30), seed=1)
+    >>> sim.advance(200)
+    >>> frame = sim.frame()
+    >>> frame.positions.shape
+    (64, 2)
+    >>> bool(abs(frame.time - 200 * sim.dt) < 1e-9)  # time in 2d/U
+    True
     """
 
     def __init__(
@@ -126,6 +141,20 @@ class Simulation(Engine):
 
         ``Simulation.from_config(sim.config)`` starts a run equal to ``sim``'s, bit for bit;
         :meth:`SimulationConfig.replace` varies it (e.g. the seed of a replica).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from shearband import ShearBox
+        >>> from shearband.dem import Simulation
+        >>> sim = Simulation(ShearBox(64, area_fraction=0.30), seed=1)
+        >>> twin = Simulation.from_config(sim.config)
+        >>> sim.advance(100)
+        >>> twin.advance(100)
+        >>> bool(np.array_equal(sim.frame().positions, twin.frame().positions))
+        True
+        >>> Simulation.from_config(sim.config.replace(seed=2)).seed
+        2
         """
         c = config
         return cls(
@@ -229,7 +258,7 @@ class Simulation(Engine):
         observables_every: int = 0,
         observables: Sequence[str] | None = None,
     ) -> Path | None:
-        """Run to a final time, writing snapshot frames, observables and checkpoints.
+        r"""Run to a final time, writing snapshot frames, observables and checkpoints.
 
         The schedule is a :class:`~shearband.dem.plan.RunPlan` (see
         :mod:`shearband.dem.plan` for how times become steps and snapshot groups), carried
@@ -240,8 +269,8 @@ class Simulation(Engine):
         Parameters
         ----------
         until_tau, until_t : float, optional
-            Final time as ``tau = eps^2 t`` or as ``t`` (``2d/U``), absolute (from step 0);
-            give at most one.  Default: the last snapshot frame.
+            Final time as :math:`\tau = \epsilon^2 t` or as ``t`` (:math:`2d/U`), absolute (from
+            step 0); give at most one.  Default: the last snapshot frame.
         snapshot_taus, snapshot_ts : sequence of float
             Requested snapshot times (absolute) in ``tau`` or in ``t``; give at most one kind.
         samples : int

@@ -308,6 +308,25 @@ def write_fields(
     Returns
     -------
     Path
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from pathlib import Path
+    >>> import pde
+    >>> from shearband.io import read_fields, write_fields
+    >>> grid = pde.CartesianGrid([[-1, 1]], 8, periodic=True)
+    >>> nu = pde.ScalarField.from_expression(grid, "0.3 + 0.1 * cos(pi * x)", label="nu")
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = write_fields(Path(tmp) / "nu.h5", [nu, nu], [0.0, 1.5], {"quantity": "nu"})
+    ...     series = read_fields(path)
+    >>> len(series), series.times.tolist()
+    (2, [0.0, 1.5])
+    >>> series.metadata.quantities, series.metadata.time
+    (('nu',), 'tau')
+    >>> bool(np.array_equal(series.fields[1].data, nu.data))
+    True
     """
     fields = list(fields)
     times = [float(t) for t in times]
@@ -349,7 +368,27 @@ def read_field_metadata(path: str | Path) -> FieldMetadata:
 
 
 def read_fields(path: str | Path) -> FieldSeries:
-    """Read a file written by :func:`write_fields` (or any py-pde ``FileStorage``)."""
+    """Read a file written by :func:`write_fields` (or any py-pde ``FileStorage``).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from pathlib import Path
+    >>> import pde
+    >>> from shearband.io import read_fields, write_fields
+    >>> grid = pde.CartesianGrid([[-1, 1]], 8, periodic=True)
+    >>> nu = pde.ScalarField.from_expression(grid, "0.3 + 0.1 * cos(pi * x)", label="nu")
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     path = write_fields(Path(tmp) / "nu.h5", [nu, nu], [0.0, 1.5], {"quantity": "nu"})
+    ...     series = read_fields(path)
+    >>> len(series), series.times.tolist()
+    (2, [0.0, 1.5])
+    >>> series.metadata.quantities, series.metadata.time
+    (('nu',), 'tau')
+    >>> bool(np.array_equal(series.fields[1].data, nu.data))
+    True
+    """
     import pde  # deferred: py-pde is heavy, loaded on first use
 
     with pde.FileStorage(path, write_mode="readonly") as storage:

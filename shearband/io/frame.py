@@ -18,29 +18,29 @@ __all__ = ["Frame"]
 
 @dataclass(frozen=True)
 class Frame:
-    """One frame of particle data (paper units), rows in a fixed particle order.
+    r"""One frame of particle data (paper units), rows in a fixed particle order.
 
     Parameters
     ----------
     positions : ndarray, shape (N, 2)
         Disk centres ``(x, y)`` in ``[0, L)`` (units ``d``).
     velocities : ndarray, shape (N, 2) or None
-        Lab-frame velocities (units ``U/2``, streaming profile included); ``None`` if not
+        Lab-frame velocities (units :math:`U/2`, streaming profile included); ``None`` if not
         read.
     box_length : float
         Box side ``L`` (units ``d``).
     offset : float
         Lees-Edwards offset ``s`` in ``[0, L)``: the x-shift of the upper image (units ``d``).
     tau : float
-        Slow time ``tau = eps^2 t`` (NaN if unknown).
+        Slow time :math:`\tau = \epsilon^2 t` (NaN if unknown).
     time : float
-        Time ``t`` in ``2d/U`` (NaN if unknown).
+        Time ``t`` in :math:`2d/U` (NaN if unknown).
     step : int
         Integration step (-1 if unknown).
     sample_group : int
         Index of the requested snapshot time the frame belongs to (-1 if none).
     ids : ndarray of int64, shape (N,), optional
-        Particle ids of the rows (``None``: the rows are ids ``0 .. N-1``).
+        Particle ids of the rows (``None``: the rows are ids :math:`0 \ldots N-1`).
 
     Raises
     ------
@@ -86,7 +86,7 @@ class Frame:
 
     @property
     def id(self) -> np.ndarray:
-        """Particle ids of the rows (``0 .. N-1`` if the frame stores none)."""
+        r"""Particle ids of the rows (:math:`0 \ldots N-1` if the frame stores none)."""
         if self.ids is None:
             return np.arange(self.n, dtype=np.int64)
         return self.ids

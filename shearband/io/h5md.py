@@ -373,7 +373,7 @@ class H5MDWriter:
         step : int
             Integration step.
         time : float
-            Time ``t`` (``2d/U``).
+            Time ``t`` (:math:`2d/U`).
         """
         if name not in self._rows:
             if not isinstance(name, str) or not _NAME.match(name) or name in FRAME_OBSERVABLES:

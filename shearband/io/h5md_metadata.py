@@ -5,21 +5,21 @@
 dimension: both are ``"periodic"`` (a particle leaving through a face re-enters through the
 opposite one).  That the y images are displaced along x by the offset and move at the shear
 velocity is said in ``/particles/all/lees_edwards``, where ESPResSo's H5MD writer puts it
-(the box attribute ``lees_edwards`` names the group): attributes ``shear_velocity`` (``U/2``),
-``shear_rate`` (``shear_velocity / L``, ``1/(2d/U)``) and ``description``; datasets
+(the box attribute ``lees_edwards`` names the group): attributes ``shear_velocity`` (:math:`U/2`),
+``shear_rate`` (``shear_velocity / L``, :math:`1/(2d/U)`) and ``description``; datasets
 ``direction = 0`` (the images move along x) and ``normal = 1`` (across the y boundary); the
 group ``offset/{value,step,time}``, a hard link to ``/observables/lees_edwards_offset`` (one
 dataset, two names).
 
 **Units.**  Every ``value`` and ``time`` dataset of a dimensional quantity carries H5MD's
 ``unit`` attribute, a string of unit factors (symbol and integer power, a leading number for
-a multiple) in the package's units: ``d`` (length), ``2 d U-1`` (time), ``0.5 U``
+a multiple) in the package's units: ``d`` (length), :math:`2 d U^{-1}` (time), :math:`0.5 U`
 (velocity); dimensionless data (tau, ids, groups) carry none.  :data:`UNIT_SYMBOLS` names the
 symbols (the ``/h5md`` attribute ``unit_symbols``).
 
 **Parameters.**  ``/parameters`` holds the contact law in the package's units (``k_n = 2000``,
-``eta_n = 2`` for the paper's law) and, as ``k_n_U_units``, ``eta_n_U_units``, in the paper's
-U units (500 ``m U^2/d^2``, 1 ``m U/d``, as the docs quote them); ``/parameters/units`` names
+``eta_n = 2`` for the paper's law) and, as ``k_n_U_units``, ``eta_n_U_units``, in the paper's U
+units (500 :math:`m U^2/d^2`, 1 :math:`m U/d`, as the docs quote them); ``/parameters/units`` names
 the unit of every dimensional parameter (:data:`PARAMETER_UNITS`).
 """
 
@@ -97,7 +97,7 @@ def write_lees_edwards(
     box_length : float
         Box side ``L`` (``d``), for the shear rate.
     parameters : dict
-        Run parameters; ``shear_velocity`` (``U/2``) defaults to
+        Run parameters; ``shear_velocity`` (:math:`U/2`) defaults to
         :data:`shearband.units.SHEAR_VELOCITY`.
     """
     v = parameters.get("shear_velocity", units.SHEAR_VELOCITY)

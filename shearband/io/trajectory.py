@@ -62,7 +62,7 @@ class TimeSeries:
     step : ndarray of int64, shape (n,)
         Integration step of each row.
     time : ndarray of float64, shape (n,)
-        Time ``t`` of each row (``2d/U``).
+        Time ``t`` of each row (:math:`2d/U`).
     """
 
     value: np.ndarray
@@ -158,12 +158,12 @@ class TrajectoryReader:
 
     @property
     def times(self) -> np.ndarray:
-        """Time ``t`` (``2d/U``) of every complete frame (NaN if unknown)."""
+        """Time ``t`` (:math:`2d/U`) of every complete frame (NaN if unknown)."""
         return np.full(self.n_frames, np.nan) if self._times is None else self._times
 
     @property
     def taus(self) -> np.ndarray:
-        """Slow time ``tau = eps^2 t`` of every complete frame (NaN if unknown)."""
+        r"""Slow time :math:`\tau = \epsilon^2 t` of every complete frame (NaN if unknown)."""
         return np.full(self.n_frames, np.nan) if self._taus is None else self._taus
 
     @property

@@ -1,16 +1,16 @@
-"""Reader for LAMMPS custom dump files (``id x y vx vy``) of a sheared triclinic box.
+r"""Reader for LAMMPS custom dump files (``id x y vx vy``) of a sheared triclinic box.
 
 Hand-written because the format is a few lines of text per frame and no maintained
 reader (e.g. MDAnalysis, ovito) is a dependency of shearband.  It depends only on
 :mod:`shearband.io` (and this package's deck parser) and converts each frame to a
-:class:`shearband.io.Frame` in shearband's conventions: positions in ``[0, L)^2``, the
-Lees-Edwards offset ``s = (xy - lead) mod L`` (the tilt of the triclinic box is the x-shift
-of the upper image), lab-frame velocities in ``U/2``.
+:class:`shearband.io.Frame` in shearband's conventions: positions in :math:`[0, L)^2`, the
+Lees-Edwards offset :math:`s = (xy - \text{lead}) \text{mod} L` (the tilt of the triclinic box is
+the x-shift of the upper image), lab-frame velocities in :math:`U/2`.
 
 The tilt lead: ``fix deform`` changes the box at the end of a step, so the tilt that a dump
 written at step ``n`` shows is one step ahead of the one the forces of step ``n`` used
 (:mod:`shearband.lammps.deck`).  A deck written by :func:`shearband.lammps.write_deck`
-starts its tilt ``lead = U dt`` ahead of the shearband offset (so that LAMMPS' forces see
+starts its tilt :math:`\text{lead} = U dt` ahead of the shearband offset (so that LAMMPS' forces see
 shearband's offset) and records ``lead``; subtracting it gives back the offset of the
 shearband trajectory at that step.
 """

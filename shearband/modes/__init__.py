@@ -1,14 +1,14 @@
-"""Hydrodynamic-mode spectroscopy of the DEM: a theory-free measurement of layering rates.
+r"""Hydrodynamic-mode spectroscopy of the DEM: a theory-free measurement of layering rates.
 
 * :mod:`.series` — :class:`ModeSeries`, mode sums of the x-averaged densities (number,
   peculiar momenta, kinetic energy) of a run, recorded or from frames
   (:func:`read_mode_series`); the symmetric basis;
 * :mod:`.fluctuation` — rates from steady-state time correlations (generator
-  ``log(C(tau) C(0)^-1)/tau``, plateau, block bootstrap; :func:`fluctuation_spectrum`);
+  :math:`\log(C(\tau) C(0)^{-1})/\tau`, plateau, block bootstrap; :func:`fluctuation_spectrum`);
 * :mod:`.seeded` — rates from seeded ensembles (damped exponentials/cosines fitted to the
   replica mean, jackknife errors; :func:`fit_seeded`);
 * :mod:`.seed_sets` — independent seed sets of one point: rates with the replica scatter
-  pooled over the sets, and their ``chi^2`` (:func:`~.seed_sets.pooled_set_rates`);
+  pooled over the sets, and their :math:`\chi^2` (:func:`~.seed_sets.pooled_set_rates`);
 * :mod:`.branches` — branch names by spectral structure;
 * :mod:`.synthetic` — Ornstein-Uhlenbeck processes with a known generator (validation);
 * :mod:`.ensemble` — the DEM runs (steady and seeded replicas) on the task farm;

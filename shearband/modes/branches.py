@@ -28,14 +28,15 @@ REAL_NAMES: tuple[str, ...] = ("slow", "fourth", "real3", "real4")
 
 
 def name_branches(eigenvalues: np.ndarray, real_tol: float = 1e-9) -> dict[str, complex]:
-    """``{name: eigenvalue}`` for the eigenvalues of a real 4x4 generator (module docstring).
+    r"""``{name: eigenvalue}`` for the eigenvalues of a real 4x4 generator (module docstring).
 
     Parameters
     ----------
     eigenvalues : array (4,) complex
         Eigenvalues (rates, any unit).
     real_tol : float
-        ``|Im| <= real_tol * max(1, |lambda|)`` counts as real.
+        :math:`\lvert \operatorname{Im}\rvert \le \mathtt{real\_tol} \cdot \max(1, \lvert
+        \lambda\rvert )` counts as real.
 
     Returns
     -------

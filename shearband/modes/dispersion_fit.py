@@ -4,23 +4,24 @@ A density (conserved) mode relaxes at a rate that vanishes as ``k -> 0``:
 
 .. math:: s(k) = -D_\\mathrm{eff} k^2 - B k^4 \\; [- C k^6]
 
-:func:`fit_dispersion` fits it to rates with errors by weighted linear least squares (the
-model is linear in its coefficients), with the standard covariance ``(X^T W X)^{-1}`` of the
-stated errors (not rescaled by ``chi^2``: the ``chi^2/dof`` is reported beside it).  The
-``k^6`` term is added when the two-term fit is rejected (``chi^2`` p-value below
+:func:`fit_dispersion` fits it to rates with errors by weighted linear least squares (the model is
+linear in its coefficients), with the standard covariance :math:`(X^T W X)^{-1}` of the stated
+errors (not rescaled by :math:`\\chi^2`: the :math:`\\chi^2/\\text{dof}` is reported beside it).
+The
+:math:`k^6` term is added when the two-term fit is rejected (:math:`\\chi^2` p-value below
 ``p_min``) and a third coefficient can be determined.  A separate fit with a free constant
 ``s_0`` tests the conserved form (``s_0`` within its errors of zero).
 
-A long-wave instability is ``D_eff < 0``: with ``B > 0`` every wavenumber below
-``k_c = sqrt(-D_eff / B)`` grows, so a periodic box of side ``L`` has a growing layer if its
-first mode ``2 pi / L < k_c``; the smallest such box is ``L_min = 2 pi / k_c``
-(:func:`banding_box`).  The onset along a parameter (the area fraction) is where ``D_eff``
-crosses zero (:func:`zero_crossing`).
+A long-wave instability is ``D_eff < 0``: with :math:`B > 0` every wavenumber below
+:math:`k_c = \\sqrt{-D_{\\mathrm{eff}} / B}` grows, so a periodic box of side ``L`` has a growing
+layer if its first mode :math:`2 \\pi / L < k_c`; the smallest such box is :math:`L_{\\mathrm{min}}
+= 2 \\pi / k_c` (:func:`banding_box`).  The onset along a parameter (the area fraction) is where
+``D_eff`` crosses zero (:func:`zero_crossing`).
 
-Units: whatever the caller uses consistently.  The stability map passes ``k`` in ``1/d`` and
-rates in units of the shear rate (``rate / eps``, ``eps = 2d/L`` the box's shear rate in
-``1/(2d/U)``), so that boxes of different sides share one ``s(k)``; ``D_eff`` is then in
-``d^2`` times the shear rate.  Nothing here knows a theory.
+Units: whatever the caller uses consistently.  The stability map passes ``k`` in :math:`1/d` and
+rates in units of the shear rate (``rate / eps``, :math:`\\epsilon = 2d/L` the box's shear rate in
+:math:`1/(2d/U)`), so that boxes of different sides share one ``s(k)``; ``D_eff`` is then in
+:math:`d^2` times the shear rate.  Nothing here knows a theory.
 """
 
 from __future__ import annotations
@@ -37,7 +38,9 @@ ERROR_FLOOR = 3e-6
 
 
 def error_criterion(rate: float) -> float:
-    """The error a rate must reach: ``max(10 % of |rate|, 3e-6)`` (``1/(2d/U)``)."""
+    r"""The error a rate must reach: :math:`\max(10 \% \text{ of } \lvert \text{rate}\rvert ,
+    3\times 10^{-6})` (:math:`1/(2d/U)`).
+    """
     return max(0.1 * abs(rate), ERROR_FLOOR)
 
 
@@ -55,22 +58,22 @@ __all__ = [
 
 @dataclass(frozen=True)
 class DispersionFit:
-    """Result of :func:`fit_dispersion`.
+    r"""Result of :func:`fit_dispersion`.
 
     Attributes
     ----------
     d_eff, d_eff_err : float
-        ``D_eff`` and its standard error (``[s] [k]^-2``).
+        ``D_eff`` and its standard error (:math:`[s] [k]^{-2}`).
     b4, b4_err : float
-        ``B`` and its standard error (``[s] [k]^-4``).
+        ``B`` and its standard error (:math:`[s] [k]^{-4}`).
     c6, c6_err : float or None
-        ``C`` of the ``k^6`` term, when it was added.
+        ``C`` of the :math:`k^6` term, when it was added.
     covariance : ndarray
         Covariance of the coefficients ``(D_eff, B[, C])``.
     chi2, dof : float, int
-        ``chi^2`` of the kept model and its degrees of freedom.
+        :math:`\chi^2` of the kept model and its degrees of freedom.
     p_value : float
-        ``P(chi^2_dof >= chi2)``.
+        :math:`P(\chi^2_\text{dof} \ge \chi^2)`.
     offset, offset_err : float
         ``s_0`` of the fit with a free constant (the conserved-mode check), NaN if too few
         points.
@@ -96,7 +99,7 @@ class DispersionFit:
 
     @property
     def chi2_dof(self) -> float:
-        """``chi^2 / dof`` (NaN for ``dof = 0``)."""
+        r""":math:`\chi^2 / \text{dof}` (NaN for ``dof = 0``)."""
         return self.chi2 / self.dof if self.dof > 0 else math.nan
 
     def predict(self, k: np.ndarray | float) -> np.ndarray:
@@ -154,7 +157,7 @@ def fit_dispersion(
     terms: int | None = None,
     p_min: float = 0.01,
 ) -> DispersionFit:
-    """Weighted fit of ``s(k) = -D_eff k^2 - B k^4 [- C k^6]`` (module docstring).
+    r"""Weighted fit of :math:`s(k) = -D_{\mathrm{eff}} k^2 - B k^4 [- C k^6]` (module docstring).
 
     Parameters
     ----------
@@ -163,10 +166,10 @@ def fit_dispersion(
     rate, rate_err : array
         Rates and their standard errors (``> 0``), same units.
     terms : {2, 3}, optional
-        Force the model; default: 2, or 3 when the 2-term fit has a ``chi^2`` p-value below
+        Force the model; default: 2, or 3 when the 2-term fit has a :math:`\chi^2` p-value below
         ``p_min`` and there are at least 4 points.
     p_min : float
-        Threshold of the ``chi^2`` test that adds the ``k^6`` term.
+        Threshold of the :math:`\chi^2` test that adds the :math:`k^6` term.
 
     Returns
     -------
@@ -233,14 +236,14 @@ def fit_dispersion(
 
 @dataclass(frozen=True)
 class BandingBox:
-    """The long-wave instability of a fit with ``D_eff < 0 < B``.
+    r"""The long-wave instability of a fit with :math:`D_{\mathrm{eff}} < 0 < B`.
 
     Attributes
     ----------
     k_c, k_c_err : float
-        Largest growing wavenumber ``sqrt(-D_eff / B)`` and its error (``[k]``).
+        Largest growing wavenumber :math:`\sqrt{-D_{\mathrm{eff}} / B}` and its error (``[k]``).
     l_min, l_min_err : float
-        Smallest periodic box with a growing layer, ``2 pi / k_c`` (``1/[k]``).
+        Smallest periodic box with a growing layer, :math:`2 \pi / k_c` (``1/[k]``).
     """
 
     k_c: float
@@ -252,7 +255,7 @@ class BandingBox:
 def banding_box(fit: DispersionFit) -> BandingBox | None:
     """``k_c`` and the smallest banding box of a long-wave unstable fit, else None.
 
-    Errors by linear propagation of the covariance of ``(D_eff, B)``; ``k^6`` term ignored
+    Errors by linear propagation of the covariance of ``(D_eff, B)``; :math:`k^6` term ignored
     (``k_c`` then solves the two-term form).
     """
     d, b = fit.d_eff, fit.b4

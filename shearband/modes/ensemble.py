@@ -52,7 +52,7 @@ class RunSpec:
         positions and velocities come from ``profile`` and ``config.seed`` instead of
         ``config.initial``.
     until_t : float
-        Length of the run (``2d/U``).
+        Length of the run (:math:`2d/U`).
     observables_every : int
         Steps between mode-sum samples.
     path : str
@@ -101,13 +101,13 @@ def _simulation(spec: dict[str, Any]) -> Any:
 
 
 def run_one(spec: dict[str, Any]) -> dict[str, Any]:
-    """Run one :class:`RunSpec` (as a dict) to its end; the task of :func:`run_ensemble`.
+    r"""Run one :class:`RunSpec` (as a dict) to its end; the task of :func:`run_ensemble`.
 
     Returns
     -------
     dict
-        ``path``, ``steps``, ``cpu_seconds``, ``wall_seconds``, ``particle_steps_per_s``
-        (wall), ``temperature`` at the end (``<|V|^2>/2``, ``U^2/4``).
+        ``path``, ``steps``, ``cpu_seconds``, ``wall_seconds``, ``particle_steps_per_s`` (wall),
+        ``temperature`` at the end (:math:`\langle \lvert V\rvert ^2 \rangle /2`, :math:`U^2/4`).
     """
     w0, c0 = time.perf_counter(), time.process_time()
     sim = _simulation(spec)

@@ -2,51 +2,52 @@
 
 For one layering mode ``n`` the 4-vector ``b(t)`` of its densities (symmetric basis,
 :func:`~shearband.modes.series.symmetric_basis`) is, on hydrodynamic time scales, a linear
-Markov process ``db = G b dt + noise``.  Its correlation matrices
+Markov process :math:`db = G b dt + \\text{noise}`.  Its correlation matrices
 
 .. math:: C(\\tau) = \\langle b(t + \\tau)\\, b(t)^H \\rangle = e^{G \\tau} C(0)
 
-give the generator at every lag, ``G(tau) = log(C(tau) C(0)^{-1}) / tau``; its eigenvalues
-are the branch rates (Re < 0: decay, Im: frequency, in ``1/(2d/U)``).  At short lags the
-non-hydrodynamic (kinetic) parts of the densities make ``G(tau)`` lag dependent, at long lags
-the noise grows: the estimate is read off a *plateau* (``fluctuation_spectrum``), and the
-result says so when there is none.  Standard in molecular dynamics for hydrodynamic modes;
-written here once, without any theory.
+give the generator at every lag, :math:`G(\\tau) = \\log(C(\\tau) C(0)^{-1}) / \\tau`; its
+eigenvalues are the branch rates (Re < 0: decay, Im: frequency, in :math:`1/(2d/U)`).  At short lags
+the non-hydrodynamic (kinetic) parts of the densities make :math:`G(\\tau)` lag dependent, at long
+lags the noise grows: the estimate is read off a *plateau* (``fluctuation_spectrum``), and the
+result says so when there is none.  Standard in molecular dynamics for hydrodynamic modes; written
+here once, without any theory.
 
 Details (each a decision):
 
-* ``C(tau)`` is averaged over every pair of samples ``tau`` apart of every run (several
+* :math:`C(\\tau)` is averaged over every pair of samples ``tau`` apart of every run (several
   independent steady runs may be pooled); the mean of ``b`` is not subtracted (it is zero
-  for ``n >= 1`` by translation invariance of the sheared box along ``y``).
+  for :math:`n \\ge 1` by translation invariance of the sheared box along ``y``).
 * ``symmetrize=True`` (default) takes the real part of ``C`` in the symmetric basis, the
   exact point-reflection symmetry of the box; it halves the noise of the generator.
-* Eigenvalues: ``lambda = log(mu) / tau`` of the eigenvalues ``mu`` of ``C(tau) C(0)^{-1}``
-  (principal branch); a negative real ``mu`` (an aliased pair, ``|Im lambda| tau ~ pi``) gives
-  no rate at that lag.  Branch names by structure (:mod:`.branches`).
+* Eigenvalues: :math:`\\lambda = \\log(\\mu) / \\tau` of the eigenvalues ``mu`` of :math:`C(\\tau)
+  C(0)^{-1}` (principal branch); a negative real ``mu`` (an aliased pair, :math:`\\lvert
+  \\operatorname{Im} \\lambda\\rvert \\tau \\sim \\pi`) gives no rate at that lag.  Branch names by
+  structure (:mod:`.branches`).
 * Errors: block bootstrap.  Each run is cut into blocks of :attr:`FluctuationResult.block_length`;
-  the products ``b(s + tau) b(s)^H`` are summed per block (a pair belongs to the block of
+  the products :math:`b(s + \\tau) b(s)^H` are summed per block (a pair belongs to the block of
   ``s``) and blocks are resampled with replacement; the bootstrap variance is multiplied by
-  ``k/(k - 1)`` (``k`` blocks: the bootstrap variance of a mean of ``k`` blocks is that much
+  :math:`k/(k - 1)` (``k`` blocks: the bootstrap variance of a mean of ``k`` blocks is that much
   too small).  The default block length is three times the slowest decay time found at short
   lags (three largest lags at least), capped so that there are at least 16 blocks (flagged
   ``"short_blocks"`` when the cap bites: the errors may then be too small).  The default
   largest lag is 1.5 slowest decay times, at most a 40th of the shortest run.
-* A lag is usable for a branch if the bootstrap error of ``Re lambda`` times the lag is below
-  ``0.25`` (``|mu|`` known to 25 %).  The plateau is the set of usable lags from the smallest
-  lag ``tau_0`` on whose estimates all agree with the one at ``tau_0`` (at least 3 lags; the
-  largest standardised difference is tested against its bootstrap distribution, which
-  carries the strong correlation between lags, ``p >= 0.01``).  The branch rate is the
-  estimate at ``tau_0`` with its bootstrap error.
+* A lag is usable for a branch if the bootstrap error of :math:`\\operatorname{Re} \\lambda` times
+  the lag is below ``0.25`` (:math:`\\lvert \\mu\\rvert` known to 25 %).  The plateau is the set of
+  usable lags from the smallest lag ``tau_0`` on whose estimates all agree with the one at ``tau_0``
+  (at least 3 lags; the largest standardised difference is tested against its bootstrap
+  distribution, which carries the strong correlation between lags, :math:`p \\ge 0.01`).  The branch
+  rate is the estimate at ``tau_0`` with its bootstrap error.
 * A reference lag ``tau_0`` (``reference_lag``) generalises the generator to
-  ``log(C(tau_0 + tau) C(tau_0)^{-1}) / tau``: a fast, non-hydrodynamic part of the densities
-  (kinetic fluctuations, decaying within a few collision times) adds to ``C(0)`` and biases
-  the textbook ``tau_0 = 0`` estimate by ``O(1/tau)`` at *every* lag, but drops out of
-  ``C(tau_0)`` once it has decayed.  The default is ``tau_0 = tau``: the generator at lag
-  ``tau`` is ``log(C(2 tau) C(tau)^{-1}) / tau``, whose bias decays with the fast part as the
-  lag grows (measured on the DEM: at ``L = 60``, ``nu_0 = 0.30`` the textbook estimate of the
-  ``n = 3, 4`` fast branch is 3-4 times too slow and has no plateau; docs/spectrum.md).
-* The frequency of a pair is unwrapped (``Im lambda`` is known modulo ``2 pi / tau`` from the
-  principal logarithm) towards its value at the shortest lag.
+  :math:`\\log(C(\\tau_0 + \\tau) C(\\tau_0)^{-1}) / \\tau`: a fast, non-hydrodynamic part of the
+  densities (kinetic fluctuations, decaying within a few collision times) adds to ``C(0)`` and
+  biases the textbook ``tau_0 = 0`` estimate by :math:`O(1/\\tau)` at *every* lag, but drops out of
+  :math:`C(\\tau_0)` once it has decayed.  The default is :math:`\\tau_0 = \\tau`: the generator at
+  lag ``tau`` is :math:`\\log(C(2 \\tau) C(\\tau)^{-1}) / \\tau`, whose bias decays with the fast
+  part as the lag grows (measured on the DEM: at ``L = 60``, ``nu_0 = 0.30`` the textbook estimate
+  of the ``n = 3, 4`` fast branch is 3-4 times too slow and has no plateau; docs/spectrum.md).
+* The frequency of a pair is unwrapped (:math:`\\operatorname{Im} \\lambda` is known modulo :math:`2
+  \\pi / \\tau` from the principal logarithm) towards its value at the shortest lag.
 """
 
 from __future__ import annotations
@@ -83,21 +84,21 @@ MIN_BLOCKS = 16
 
 @dataclass(frozen=True)
 class BranchEstimate:
-    """The eigenvalue ``lambda`` of one branch of one mode: its decay rate and frequency.
+    r"""The eigenvalue ``lambda`` of one branch of one mode: its decay rate and frequency.
 
     Attributes
     ----------
     name : str
         Branch name (:mod:`.branches`).
     rate : Rate
-        ``Re lambda`` (``1/(2d/U)``, negative: decay) with its standard error, estimator
-        (``"fluctuation"`` or ``"seeded"``) and window: the plateau lags (fluctuation) or the
-        fit window (seeded), ``2d/U``.
+        :math:`\operatorname{Re} \lambda` (:math:`1/(2d/U)`, negative: decay) with its standard
+        error, estimator (``"fluctuation"`` or ``"seeded"``) and window: the plateau lags
+        (fluctuation) or the fit window (seeded), :math:`2d/U`.
     frequency : Rate
-        ``Im lambda >= 0`` (``1/(2d/U)``) with its standard error (value and error 0 for a
-        real branch), same estimator and window.
+        :math:`\operatorname{Im} \lambda \ge 0` (:math:`1/(2d/U)`) with its standard error (value
+        and error 0 for a real branch), same estimator and window.
     lag : float or None
-        Lag of the estimate (fluctuation; ``2d/U``).
+        Lag of the estimate (fluctuation; :math:`2d/U`).
     flags : tuple of str
         What to mistrust: ``"no_plateau"``, ``"short_blocks"``, ``"unresolved"``, ...
     """
@@ -123,7 +124,7 @@ class BranchEstimate:
         n_points: int | None = None,
         n_replicas: int | None = None,
     ) -> BranchEstimate:
-        """The estimate of eigenvalue ``eigenvalue`` (``1/(2d/U)``) with the standard errors
+        r"""The estimate of eigenvalue ``eigenvalue`` (:math:`1/(2d/U)`) with the standard errors
         of its real and imaginary parts.
 
         Parameters
@@ -131,9 +132,10 @@ class BranchEstimate:
         name : str
             Branch name.
         eigenvalue : complex
-            ``lambda`` (``1/(2d/U)``).
+            ``lambda`` (:math:`1/(2d/U)`).
         rate_err, frequency_err : float
-            Standard errors of ``Re lambda`` and ``Im lambda`` (``1/(2d/U)``).
+            Standard errors of :math:`\operatorname{Re} \lambda` and :math:`\operatorname{Im}
+            \lambda` (:math:`1/(2d/U)`).
         estimator : str
             ``"fluctuation"`` or ``"seeded"``.
         lag, window, flags, n_points, n_replicas
@@ -148,12 +150,12 @@ class BranchEstimate:
 
     @property
     def eigenvalue(self) -> complex:
-        """``lambda = rate + i frequency`` (``1/(2d/U)``)."""
+        r""":math:`\lambda = \text{rate} + i \text{frequency}` (:math:`1/(2d/U)`)."""
         return complex(self.rate.value, self.frequency.value)
 
     @property
     def relative_error(self) -> float:
-        """``err / |Re lambda|`` of the decay rate."""
+        r""":math:`\text{err} / \lvert \operatorname{Re} \lambda\rvert` of the decay rate."""
         return abs(self.rate.err / self.rate.value) if self.rate.value != 0 else math.inf
 
     def to_dict(self) -> dict:
@@ -176,14 +178,14 @@ class BranchEstimate:
 
 @dataclass(frozen=True)
 class FluctuationResult:
-    """The fluctuation estimate of one mode (module docstring).
+    r"""The fluctuation estimate of one mode (module docstring).
 
     Attributes
     ----------
     mode : int
         Mode number ``n`` (0 if unknown).
     lags : ndarray (L,)
-        Lags (``2d/U``).
+        Lags (:math:`2d/U`).
     eigenvalues : dict of str to ndarray (L,) complex
         Named branch estimates at every lag (NaN where the branch is absent).
     errors_re, errors_im : dict of str to ndarray (L,)
@@ -193,15 +195,15 @@ class FluctuationResult:
     branches : dict of str to BranchEstimate
         The plateau estimates.
     block_length : float
-        Bootstrap block length (``2d/U``).
+        Bootstrap block length (:math:`2d/U`).
     n_blocks : int
         Number of blocks.
     duration : float
-        Total length of the series used (``2d/U``).
+        Total length of the series used (:math:`2d/U`).
     flags : tuple of str
         ``"short_blocks"``, ``"few_blocks"``.
     reference_lag : float or None
-        ``tau_0`` of the generator (``2d/U``; None: ``tau_0 = tau``).
+        ``tau_0`` of the generator (:math:`2d/U`; None: :math:`\tau_0 = \tau`).
     """
 
     mode: int
@@ -267,7 +269,7 @@ def lag_eigenvalues(c0: np.ndarray, ctau: np.ndarray, tau: float) -> np.ndarray:
 def correlation_blocks(
     runs: Sequence[np.ndarray], lags: np.ndarray, block: int, symmetrize: bool = True
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Per-block sums of ``b(s + tau) b(s)^H`` for every lag.
+    r"""Per-block sums of :math:`b(s + \tau) b(s)^H` for every lag.
 
     Parameters
     ----------
@@ -387,7 +389,7 @@ def fluctuation_spectrum(
     symmetrize: bool = True,
     reference_lag: float | None = None,
 ) -> FluctuationResult:
-    """Branch rates of one mode from steady-state fluctuations (module docstring).
+    r"""Branch rates of one mode from steady-state fluctuations (module docstring).
 
     Parameters
     ----------
@@ -395,16 +397,16 @@ def fluctuation_spectrum(
         Mode-vector series in the symmetric basis (:meth:`ModeSeries.mode`), one per
         independent steady run, sampled every ``interval``.
     interval : float
-        Sampling interval (``2d/U``).
+        Sampling interval (:math:`2d/U`).
     mode : int
         Mode number (recorded in the result).
     lags : sequence of int, optional
         Lags in samples (default: :func:`default_lags` up to ``max_lag``).
     max_lag : float, optional
-        Largest lag (``2d/U``; default: 1.5 slowest decay times found at short lags, at
+        Largest lag (:math:`2d/U`; default: 1.5 slowest decay times found at short lags, at
         most a 40th of the shortest run).
     block_length : float, optional
-        Bootstrap block length (``2d/U``; default in the module docstring).
+        Bootstrap block length (:math:`2d/U`; default in the module docstring).
     n_boot : int
         Bootstrap replicates.
     seed : int
@@ -412,12 +414,12 @@ def fluctuation_spectrum(
     symmetrize : bool
         Use the point-reflection symmetry (module docstring).
     reference_lag : float or None
-        ``tau_0`` (``2d/U``, rounded to samples): the generator at lag ``tau`` is
-        ``log(C(tau_0 + tau) C(tau_0)^{-1}) / tau``.  ``0`` is the textbook
-        ``log(C(tau) C(0)^{-1}) / tau``; a fast non-hydrodynamic part of the densities
-        biases that by ``O(1/tau)`` at every lag (through ``C(0)``), a ``tau_0`` beyond its
-        decay removes the bias.  ``None`` (default): ``tau_0 = tau`` at every lag
-        (``log(C(2 tau) C(tau)^{-1}) / tau``), so that the bias decays with the fast part
+        ``tau_0`` (:math:`2d/U`, rounded to samples): the generator at lag ``tau`` is
+        :math:`\log(C(\tau_0 + \tau) C(\tau_0)^{-1}) / \tau`.  ``0`` is the textbook
+        :math:`\log(C(\tau) C(0)^{-1}) / \tau`; a fast non-hydrodynamic part of the densities
+        biases that by :math:`O(1/\tau)` at every lag (through ``C(0)``), a ``tau_0`` beyond its
+        decay removes the bias.  ``None`` (default): :math:`\tau_0 = \tau` at every lag
+        (:math:`\log(C(2 \tau) C(\tau)^{-1}) / \tau`), so that the bias decays with the fast part
         itself as the lag grows and the plateau search finds where it is gone.
 
     Returns

@@ -1,23 +1,25 @@
 """Time correlations of sheared (Kelvin) mode sums (the measurement; theory-free).
 
-A Kelvin label ``(m, n')`` followed from a start ``t0`` keeps the lab wavevector that the
-shear flow advects, ``k(t0 + s) = (2 pi m / L, 2 pi n' / L - 2 pi m gamma(t0 + s) / L)``
-(:func:`shearband.dem.kernels.modes.kelvin_mode_sums`, ``gamma = eps t`` the strain since
-step 0).  At a start the lab ``k_y`` is ``2 pi (n' - m gamma0) / L``; it is fixed modulo
-``2 pi / L`` by the strain (Lees-Edwards periodicity), so a steady run has starts with the
-wavevector ``(2 pi m / L, 2 pi n / L)`` only near the strains where ``m gamma0`` is close to
-an integer: :func:`kelvin_starts` picks them (``n' = n + round(m gamma0)``, residual
-``|n' - m gamma0 - n| <= window``).
+A Kelvin label ``(m, n')`` followed from a start ``t0`` keeps the lab wavevector that the shear flow
+advects, :math:`k(t_0 + s) = (2 \\pi m / L, 2 \\pi n' / L - 2 \\pi m \\gamma(t_0 + s) / L)`
+(:func:`shearband.dem.kernels.modes.kelvin_mode_sums`, :math:`\\gamma = \\epsilon t` the strain
+since step 0).  At a start the lab ``k_y`` is :math:`2 \\pi (n' - m \\gamma_0) / L`; it is fixed
+modulo
+:math:`2 \\pi / L` by the strain (Lees-Edwards periodicity), so a steady run has starts with the
+wavevector :math:`(2 \\pi m / L, 2 \\pi n / L)` only near the strains where :math:`m \\gamma_0` is
+close to an integer: :func:`kelvin_starts` picks them (:math:`n' = n + \\operatorname{round}(m
+\\gamma_0)`, residual
+:math:`\\lvert n' - m \\gamma_0 - n\\rvert \\le \\text{window}`).
 
-For the 4-vector ``b`` of mode sums (number, ``m V_x``, ``m V_y``, ``m |V|^2/2``, divided by
-``N``) linear fluctuating hydrodynamics with white noise gives, for ``s >= 0``,
+For the 4-vector ``b`` of mode sums (number, ``m V_x``, ``m V_y``, :math:`m \\lvert V\\rvert ^2/2`,
+divided by ``N``) linear fluctuating hydrodynamics with white noise gives, for :math:`s \\ge 0`,
 
 .. math::
 
     C(s) = \\langle b(t_0 + s)\\, b(t_0)^H \\rangle = T\\, G(s)\\, T^{-1}\\, C(0),
 
 ``G(s)`` the 4x4 propagator of the linearised equations along the sheared label and ``T`` the
-map from the theory's fields ``(dnu, du, dw, dtheta)`` to the sums (docs/spectrum.md section
+map from the theory's fields :math:`(d\\nu, du, dw, d\\theta)` to the sums (docs/spectrum.md section
 1); that prediction is :mod:`shearband.compare.kelvin`.  :func:`start_correlation` is the
 estimator of ``C(s)`` (mean over starts, blocks of consecutive starts for the errors).
 """
@@ -32,22 +34,24 @@ __all__ = ["kelvin_starts", "start_correlation"]
 def kelvin_starts(
     strain: np.ndarray, m: int, n: int, window: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Records usable as starts of the target label ``(m, n)`` (module docstring).
+    r"""Records usable as starts of the target label ``(m, n)`` (module docstring).
 
     Parameters
     ----------
     strain : array (R,)
-        Strain ``gamma = eps t`` of each record, accumulated since step 0.
+        Strain :math:`\gamma = \epsilon t` of each record, accumulated since step 0.
     m, n : int
-        Target label: lab wavevector ``(2 pi m / L, 2 pi n / L)`` at the start (``m >= 1``).
+        Target label: lab wavevector :math:`(2 \pi m / L, 2 \pi n / L)` at the start (:math:`m \ge
+        1`).
     window : float
-        Largest ``|delta|``, ``delta = n' - m gamma0 - n`` (in ``2 pi / L``), in ``[0, 0.5]``.
+        Largest :math:`\lvert \delta\rvert`, :math:`\delta = n' - m \gamma_0 - n` (in :math:`2 \pi /
+        L`), in ``[0, 0.5]``.
 
     Returns
     -------
     (index, label, delta) : arrays
         Record index of each start, its kernel label ``n'`` and its residual ``delta`` (the
-        start's lab ``k_y`` is ``2 pi (n + delta) / L``).
+        start's lab ``k_y`` is :math:`2 \pi (n + \delta) / L`).
     """
     if m < 1:
         raise ValueError(f"m = {m!r} is outside the valid range m >= 1")
@@ -61,7 +65,7 @@ def kelvin_starts(
 
 
 def start_correlation(series: np.ndarray, blocks: int) -> tuple[np.ndarray, np.ndarray]:
-    """``C(s) = <b(t0 + s) b(t0)^H>`` over starts, pooled and per block.
+    r""":math:`C(s) = \langle b(t_0 + s) b(t_0)^H \rangle` over starts, pooled and per block.
 
     Parameters
     ----------

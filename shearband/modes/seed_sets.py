@@ -1,8 +1,8 @@
 """Independent seed sets of one point: rates with a pooled replica error, and their agreement.
 
 A seeded rate (:func:`~.seeded.fit_seeded`) carries a delete-one jackknife error over its
-``R`` replicas.  That error is itself an estimate with ``R - 1`` degrees of freedom: at
-``R = 8`` its relative scatter is about ``1/sqrt(2 (R - 1)) = 27 %`` (more when the
+``R`` replicas.  That error is itself an estimate with :math:`R - 1` degrees of freedom: at
+``R = 8`` its relative scatter is about :math:`1/\\sqrt{2 (R - 1)} = 27 \\%` (more when the
 per-replica rates are not Gaussian, as in the DEM), and a set whose replicas happen to agree
 gets an error several times too small.  Weighted by their own errors, independent sets then
 scatter beyond them (a chi^2/dof of 2 to 6 from six DEM sets of 8 replicas at
@@ -18,10 +18,10 @@ not of the set: :func:`pooled_set_rates` pools it over every replica of every se
           \\sigma_i = \\sqrt{v / R_i},
 
 (``V_i`` the jackknife variance of set ``i``), so that each set's error has
-``sum_i (R_i - 1)`` degrees of freedom instead of ``R_i - 1``, and reports the sets'
-``chi^2`` about their weighted mean (``k - 1`` degrees of freedom for ``k`` sets; for
-consistent errors ``chi^2/dof`` is 1 with a standard deviation ``sqrt(2/(k - 1))``).  The
-combined rate is the weighted mean with the pooled errors.
+:math:`\\sum_i (R_i - 1)` degrees of freedom instead of :math:`R_i - 1`, and reports the sets'
+:math:`\\chi^2` about their weighted mean (:math:`k - 1` degrees of freedom for ``k`` sets; for
+consistent errors :math:`\\chi^2/\\text{dof}` is 1 with a standard deviation :math:`\\sqrt{2/(k -
+1)}`).  The combined rate is the weighted mean with the pooled errors.
 """
 
 from __future__ import annotations
@@ -40,23 +40,23 @@ __all__ = ["SeedSets", "pooled_set_rates"]
 
 @dataclass(frozen=True)
 class SeedSets:
-    """Independent seed sets of one point (module docstring).
+    r"""Independent seed sets of one point (module docstring).
 
     Attributes
     ----------
     branch : str
         The branch compared (``"slow"``).
     sets : list of Rate
-        Each set's rate (``Re lambda``, ``1/(2d/U)``) with its pooled error (estimator
-        ``"seeded, pooled sets"``).
+        Each set's rate (:math:`\operatorname{Re} \lambda`, :math:`1/(2d/U)`) with its pooled error
+        (estimator ``"seeded, pooled sets"``).
     jackknife_err : list of float
-        Each set's own jackknife error (``1/(2d/U)``).
+        Each set's own jackknife error (:math:`1/(2d/U)`).
     combined : Rate
         The weighted mean of the sets with its error.
     chi2 : float
-        ``sum_i (r_i - mean)^2 / sigma_i^2`` with the pooled errors.
+        :math:`\sum_i (r_i - \operatorname{mean})^2 / \sigma_i^2` with the pooled errors.
     dof : int
-        ``k - 1``.
+        :math:`k - 1`.
     chi2_own : float
         The same with each set's own jackknife error (the check the pooled errors pass and
         the own errors may fail).
@@ -81,7 +81,7 @@ class SeedSets:
         return self.chi2_own / self.dof
 
     def to_dict(self) -> dict:
-        """Plain values (JSON; rates in ``1/(2d/U)``)."""
+        """Plain values (JSON; rates in :math:`1/(2d/U)`)."""
         return {
             "branch": self.branch,
             "units": PER_T,

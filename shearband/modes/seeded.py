@@ -7,7 +7,7 @@ regime, as a sum over branches
 
 .. math:: \\bar b(t) = \\sum_{\\text{branches}} r_\\beta\\, e^{\\lambda_\\beta t},
 
-a real branch contributing one exponential, an oscillatory branch (``lambda = -g +- i w``)
+a real branch contributing one exponential, an oscillatory branch (:math:`\\lambda = -g \\pm  i w`)
 a damped cosine (two conjugate exponentials).  :func:`fit_seeded` fits the rates of all four
 components at once by variable projection: for given rates the amplitude vectors ``r`` are a
 linear least-squares solution, and the rates minimise the remaining residual
@@ -53,7 +53,8 @@ RESOLVED_AMPLITUDE = 3.0
 
 
 def rate_resolved(rate: float, stderr: float) -> bool:
-    """Whether a measured rate is resolved: both finite and ``stderr < RESOLVED_FRACTION |rate|``.
+    """Whether a measured rate is resolved: both finite and :math:`\\text{stderr} <
+    \\mathtt{RESOLVED\\_FRACTION} \\lvert \\text{rate}\\rvert`.
 
     Parameters
     ----------
@@ -243,7 +244,7 @@ class SeededResult:
     chosen : int
         Index of the chosen model in :attr:`fits`.
     time : ndarray
-        Times of the fitted samples (``2d/U``).
+        Times of the fitted samples (:math:`2d/U`).
     mean : ndarray (T, 4)
         Replica mean of the mode vector (symmetric basis).
     mean_err : ndarray (T, 4)
@@ -251,7 +252,7 @@ class SeededResult:
     n_replicas : int
         ``R``.
     window : tuple of float
-        Fit window (``2d/U``).
+        Fit window (:math:`2d/U`).
     """
 
     mode: int
@@ -371,21 +372,22 @@ def fit_seeded(
     t_max: float | None = None,
     models: Sequence[Sequence[tuple[str, str]]] = MODELS,
 ) -> SeededResult:
-    """Fit damped exponentials/cosines to the replica mean of one mode (module docstring).
+    r"""Fit damped exponentials/cosines to the replica mean of one mode (module docstring).
 
     Parameters
     ----------
     replicas : array (R, T, 4) or sequence of (T, 4) arrays
-        Mode vectors (symmetric basis) of each replica at times ``t0 + k * interval``.
+        Mode vectors (symmetric basis) of each replica at times :math:`t_0 + k \cdot
+        \text{interval}`.
     interval : float
-        Sampling interval (``2d/U``).
+        Sampling interval (:math:`2d/U`).
     mode : int
         Mode number (recorded).
     t0 : float
-        Time of the first sample (``2d/U``; the start of the perturbation is ``t = 0``).
+        Time of the first sample (:math:`2d/U`; the start of the perturbation is ``t = 0``).
     t_min, t_max : float
-        Fit window (``2d/U``): the kinetic transient of a constructed start is skipped
-        (default: the first 20 ``2d/U``); ``t_max`` default the end.
+        Fit window (:math:`2d/U`): the kinetic transient of a constructed start is skipped
+        (default: the first 20 :math:`2d/U`); ``t_max`` default the end.
     models : sequence
         Nested models to try (default :data:`MODELS`).
 

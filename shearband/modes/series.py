@@ -1,6 +1,6 @@
-"""Mode series: the layering-mode sums of a run as a time series, from frames or recorded.
+r"""Mode series: the layering-mode sums of a run as a time series, from frames or recorded.
 
-A :class:`ModeSeries` holds ``a_n(t)`` for ``n = 1..M`` and the four densities (number,
+A :class:`ModeSeries` holds ``a_n(t)`` for :math:`n = 1\ldots M` and the four densities (number,
 peculiar x- and y-momentum, peculiar kinetic energy; :mod:`shearband.dem.kernels.modes`) at
 uniformly spaced times.  It comes from
 
@@ -9,16 +9,16 @@ uniformly spaced times.  It comes from
 * the frames of any trajectory :func:`shearband.io.open_trajectory` reads (H5MD or LAMMPS
   dumps, with velocities), through the same compiled sums (:func:`frame_mode_sums`),
 
-both by :func:`read_mode_series`.  Units: ``t`` in ``2d/U``; the sums per particle in
-``1``, ``m U/2``, ``m U/2``, ``m U^2/4``.
+both by :func:`read_mode_series`.  Units: ``t`` in :math:`2d/U`; the sums per particle in
+``1``, :math:`m U/2`, :math:`m U/2`, :math:`m U^2/4`.
 
-The *symmetric basis*.  The sheared box is invariant under the point reflection about its
-centre (``r -> 2c - r``, ``v -> -v``: the Lees-Edwards images and the shear profile map onto
-themselves).  It maps ``a_n`` onto ``S conj(a_n)`` with ``S = diag(1, -1, -1, 1)``, so the
-vector ``b_n = (a_number, -i a_px, -i a_py, a_energy)`` (:func:`symmetric_basis`) has the
-same statistics as its complex conjugate: its correlation matrices and the ensemble means of
-symmetric starts are real, and the generator in this basis is a real matrix (its eigenvalues
-are real or complex-conjugate pairs).
+The *symmetric basis*.  The sheared box is invariant under the point reflection about its centre
+(:math:`r -> 2c - r`, :math:`v -> -v`: the Lees-Edwards images and the shear profile map onto
+themselves).  It maps ``a_n`` onto ``S conj(a_n)`` with :math:`S = \operatorname{diag}(1, -1, -1,
+1)`, so the vector :math:`b_n = (a_{\mathrm{number}}, -i a_{px}, -i a_{py}, a_{\mathrm{energy}})`
+(:func:`symmetric_basis`) has the same statistics as its complex conjugate: its correlation matrices
+and the ensemble means of symmetric starts are real, and the generator in this basis is a real
+matrix (its eigenvalues are real or complex-conjugate pairs).
 """
 
 from __future__ import annotations
@@ -53,7 +53,7 @@ ROTATION = np.array([1.0, -1j, -1j, 1.0])
 
 
 def symmetric_basis(a: np.ndarray) -> np.ndarray:
-    """``b = (a_0, -i a_1, -i a_2, a_3)`` along the last axis (module docstring)."""
+    """:math:`b = (a_0, -i a_1, -i a_2, a_3)` along the last axis (module docstring)."""
     a = np.asarray(a)
     if a.shape[-1] != 4:
         raise ValueError(f"mode vectors must have 4 components on the last axis, got {a.shape}")
@@ -100,14 +100,14 @@ def frame_mode_sums(frame: Any, modes: int, shear_velocity: float = 2.0, mass: f
 
 @dataclass(frozen=True)
 class ModeSeries:
-    """Layering-mode sums of one run at uniformly spaced times.
+    r"""Layering-mode sums of one run at uniformly spaced times.
 
     Attributes
     ----------
     time : ndarray (T,)
-        Times ``t`` (``2d/U``), uniformly spaced by :attr:`interval`.
+        Times ``t`` (:math:`2d/U`), uniformly spaced by :attr:`interval`.
     values : complex ndarray (T, M, 4)
-        ``a_n(t)`` for ``n = 1..M`` (row ``n - 1``), columns :data:`MODE_FIELDS`.
+        ``a_n(t)`` for :math:`n = 1\ldots M` (row :math:`n - 1`), columns :data:`MODE_FIELDS`.
     box_length : float
         ``L`` (``d``).
     n_particles : int
@@ -143,16 +143,16 @@ class ModeSeries:
 
     @property
     def interval(self) -> float:
-        """Sampling interval (``2d/U``)."""
+        """Sampling interval (:math:`2d/U`)."""
         return float(self.time[1] - self.time[0]) if self.time.size > 1 else math.nan
 
     @property
     def area_fraction(self) -> float:
-        """``nu_0 = N pi / (4 L^2)``."""
+        r""":math:`\nu_0 = N \pi / (4 L^2)`."""
         return self.n_particles * math.pi / 4.0 / self.box_length**2
 
     def wavenumber(self, n: int) -> float:
-        """``k_n = 2 pi n / L`` (``1/d``)."""
+        r""":math:`k_n = 2 \pi n / L` (:math:`1/d`)."""
         return 2.0 * math.pi * n / self.box_length
 
     def mode(self, n: int, symmetric: bool = True) -> np.ndarray:
@@ -169,9 +169,9 @@ class ModeSeries:
         Returns
         -------
         numpy.ndarray
-            Complex, shape ``(T, 4)``: number, x- and y-momentum, kinetic energy per particle
-            (in ``1``, ``m U/2``, ``m U/2``, ``m U^2/4``; the momenta times :math:`-i` in the
-            symmetric basis).
+            Complex, shape ``(T, 4)``: number, x- and y-momentum, kinetic energy per particle (in
+            ``1``, :math:`m U/2`, :math:`m U/2`, :math:`m U^2/4`; the momenta times :math:`-i` in
+            the symmetric basis).
 
         Raises
         ------

@@ -1,26 +1,26 @@
-"""The measured ``n = 1`` slow rate of a seeded DEM run, with its error, for reports.
+r"""The measured ``n = 1`` slow rate of a seeded DEM run, with its error, for reports.
 
 :func:`measured_slow_rate` takes one or several trajectories of the same seeded start (a
 scene's DEM run: snapshot frames at any times, or a recorded ``modes/layering`` series) and
 returns the decay rate of the slow branch of mode ``n`` as a :class:`~shearband.rates.Rate`
-(``1/(2d/U)``; :meth:`~shearband.rates.Rate.in_unit` gives it per ``tau``) with a standard
+(:math:`1/(2d/U)`; :meth:`~shearband.rates.Rate.in_unit` gives it per ``tau``) with a standard
 error:
 
 * three or more trajectories (replicas; estimator ``"seeded"``): the seeded estimator
   (:func:`~.seeded.fit_seeded`, slow branch only, on ``t >= t_min``), jackknife over the
   replicas;
 * one or two trajectories (estimator ``"single run"``; the first one is used): a single
-  exponential ``c(t) = A e^{lambda t}`` fitted to the relative density mode (symmetric
+  exponential :math:`c(t) = A e^{\lambda t}` fitted to the relative density mode (symmetric
   basis, real part) on ``t >= t_min``.  Its error cannot come from a replica spread; it
   comes from a parametric bootstrap in which the deviation from the fit is an
   Ornstein-Uhlenbeck noise with the residuals' variance and the correlation rate
-  ``|lambda|`` (the fluctuations of a mode relax with that mode's rates, the slowest of
-  which is the fitted one: the conservative choice), resampled at the frames' own times and
-  refitted.  This is the honest error of one realisation; it is large when the run is short
-  compared with the decay time.
+  :math:`\lvert \lambda\rvert` (the fluctuations of a mode relax with that mode's rates, the slowest
+  of which is the fitted one: the conservative choice), resampled at the frames' own times and
+  refitted.  This is the honest error of one realisation; it is large when the run is short compared
+  with the decay time.
 
 ``t_min`` (default: 15 % of the run) skips the acoustic sloshing and the fast branch, which
-decay within a few hundred ``2d/U`` at the paper's densities.
+decay within a few hundred :math:`2d/U` at the paper's densities.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ __all__ = ["measured_slow_rate", "mode_history"]
 def mode_history(
     path: str | os.PathLike, mode: int = 1
 ) -> tuple[np.ndarray, np.ndarray, float, dict[str, Any]]:
-    """Times (``2d/U``) and mode vectors ``(T, 4)`` (symmetric basis) of a trajectory.
+    """Times (:math:`2d/U`) and mode vectors ``(T, 4)`` (symmetric basis) of a trajectory.
 
     From the recorded ``modes/layering`` series if present, else from every frame (any
     spacing).  Also returns ``L`` and the parameters.
@@ -119,7 +119,7 @@ def measured_slow_rate(
     n_boot: int = 200,
     seed: int = 0,
 ) -> Rate:
-    """The slow decay rate of mode ``n`` of a seeded run (module docstring).
+    r"""The slow decay rate of mode ``n`` of a seeded run (module docstring).
 
     Parameters
     ----------
@@ -128,7 +128,7 @@ def measured_slow_rate(
     mode : int
         Mode number (the seeded one, usually 1).
     t_min : float, optional
-        Start of the fit window (``2d/U``; default 15 % of the run).
+        Start of the fit window (:math:`2d/U`; default 15 % of the run).
     n_boot : int
         Bootstrap replicates (single trajectory).
     seed : int
@@ -137,8 +137,9 @@ def measured_slow_rate(
     Returns
     -------
     Rate
-        ``Re lambda`` of the slow branch per ``2d/U`` (negative: decay), its window in
-        ``2d/U``, ``n_points`` samples and ``n_replicas`` trajectories.
+        :math:`\operatorname{Re} \lambda` of the slow branch per :math:`2d/U` (negative: decay), its
+        window in
+        :math:`2d/U`, ``n_points`` samples and ``n_replicas`` trajectories.
 
     Raises
     ------

@@ -1,12 +1,13 @@
 """Synthetic data with a known answer: a linear Ornstein-Uhlenbeck process in C^4.
 
-``dx = G x dt + dW``, ``<dW dW^H> = D dt``, sampled exactly at interval ``h``:
+:math:`dx = G x dt + dW`, :math:`\\langle dW dW^H \\rangle = D dt`, sampled exactly at interval
+``h``:
 
 .. math:: x_{k+1} = F x_k + w_k, \\qquad F = e^{G h}, \\qquad
           \\langle w w^H \\rangle = Q = \\int_0^h e^{G s} D e^{G^H s}\\, ds
 
 (``Q`` by Van Loan's block-matrix exponential), started in the stationary law
-``N(0, C)``, ``G C + C G^H + D = 0`` (steady runs), or at a given ``x_0`` (seeded ensembles).
+``N(0, C)``, :math:`G C + C G^H + D = 0` (steady runs), or at a given ``x_0`` (seeded ensembles).
 The eigenvalues of ``G`` are what the estimators of :mod:`.fluctuation` and :mod:`.seeded`
 must recover.  :func:`hydrodynamic_generator` builds a real generator with the structure of
 the layering modes (a slow real rate, a damped pair, a fast real rate) from given

@@ -41,7 +41,7 @@ def draw_amplitude_history(
     noise_label: str = "noise level",
     ylabel: str = r"band amplitude $2|c_1|$",
 ) -> Any:
-    """Band-mode amplitude against tau (log scale), DEM and TDGL runs.
+    r"""Band-mode amplitude against tau (log scale), DEM and TDGL runs.
 
     Parameters
     ----------
@@ -55,7 +55,8 @@ def draw_amplitude_history(
     errors : mapping label -> array, optional
         Error bars of a series (e.g. the replicas' standard error of the DEM).
     fits : mapping label -> (tau_0, a_0, rate), optional
-        Fitted exponentials ``a_0 exp(rate (tau - tau_0))`` drawn from ``tau_0`` (dashed).
+        Fitted exponentials :math:`a_0 \exp(\text{rate} (\tau - \tau_0))` drawn from ``tau_0``
+        (dashed).
     sigma_c : float or mapping name -> float, optional
         Theory growth rates (e.g. ``{"paper": ..., "enskog": ...}``), drawn as slopes from the
         first fit's start (or the first point).
@@ -159,7 +160,7 @@ def draw_spectrum(
     measured: tuple[float, float, float] | None = None,
     q_max: float | None = None,
 ) -> Any:
-    """Real parts of the layering growth rates against wavenumber, zoomed on the slow branch.
+    r"""Real parts of the layering growth rates against wavenumber, zoomed on the slow branch.
 
     Parameters
     ----------
@@ -170,7 +171,7 @@ def draw_spectrum(
     q_c, sigma_c : float, optional
         The critical mode, marked.
     allowed : array, optional
-        Wavenumbers that fit the box (``pi m``), marked as vertical lines.
+        Wavenumbers that fit the box (:math:`\pi m`), marked as vertical lines.
     other : mapping label -> array, optional
         Further spectra (e.g. the other dissipation option), their least stable branch drawn
         dashed.
@@ -181,9 +182,9 @@ def draw_spectrum(
     q_max : float, optional
         Right end of the window (default: the fourth box mode, or the largest q).
 
-    The window shows the least stable branch over ``0 <= q <= q_max`` (the other branches,
-    an order of magnitude faster, leave it through the bottom); a branch that does not enter
-    the range of the data shown (the least stable branch, ``sigma_c``, the measured rate, the
+    The window shows the least stable branch over :math:`0 \le q \le q_{\mathrm{max}}` (the other
+    branches, an order of magnitude faster, leave it through the bottom); a branch that does not
+    enter the range of the data shown (the least stable branch, ``sigma_c``, the measured rate, the
     other spectra), but at most the margin below it, is neither drawn nor listed.
     """
     s = np.asarray(sigma)

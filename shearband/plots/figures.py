@@ -1,13 +1,13 @@
-"""Figures of the paper (Figs. 1-4 analogues) from plain arrays or py-pde fields.
+r"""Figures of the paper (Figs. 1-4 analogues) from plain arrays or py-pde fields.
 
 Every figure has a ``draw_*`` function returning the matplotlib ``Figure`` and a ``*_figure``
-function writing it as PNG (atomically) and returning its path.  Axes are in the paper's
-scaled units: ``(xi, zeta) = eps (x, y) - 1`` in ``[-1, 1)``, velocities in ``U/2``, the
-Eq. (cgtm) temperature in ``U^2/4``, times ``tau``; every panel has its labels, every row of
-images of one field (the DEM's and the TDGL's rows alike) one shared colour scale and one
-colour bar, so that the rows compare by eye; every curve a legend entry.  Colour scales span
-the 0.5-99.5 percentiles of the pooled data (the bar's arrows mark values beyond), so that
-a few noisy coarse-graining cells do not wash out a band.
+function writing it as PNG (atomically) and returning its path.  Axes are in the paper's scaled
+units: :math:`(\xi, \zeta) = \epsilon (x, y) - 1` in :math:`[-1, 1)`, velocities in :math:`U/2`, the
+Eq. (cgtm) temperature in :math:`U^2/4`, times ``tau``; every panel has its labels, every row of
+images of one field (the DEM's and the TDGL's rows alike) one shared colour scale and one colour
+bar, so that the rows compare by eye; every curve a legend entry.  Colour scales span the 0.5-99.5
+percentiles of the pooled data (the bar's arrows mark values beyond), so that a few noisy
+coarse-graining cells do not wash out a band.
 """
 
 from __future__ import annotations
@@ -101,7 +101,7 @@ def draw_fig1_density(
     *,
     tdgl_label: str = "TDGL",
 ) -> Any:
-    """Fig. 1 analogue: particles (top), ``nu_DEM`` (middle), TDGL density (bottom).
+    r"""Fig. 1 analogue: particles (top), ``nu_DEM`` (middle), TDGL density (bottom).
 
     Parameters
     ----------
@@ -114,7 +114,7 @@ def draw_fig1_density(
     nu_dem : sequence of 2D arrays or ScalarFields
         Coarse-grained area fraction on an ``(n_x, n_y)`` grid per time.
     nu_tdgl : sequence of 2D arrays, optional
-        TDGL density ``nu_0 + phi_h`` per time (bottom row, on the DEM row's colour scale).
+        TDGL density :math:`\nu_0 + \phi_h` per time (bottom row, on the DEM row's colour scale).
     tdgl_label : str
         Names the TDGL row (its coefficient source).
     """
@@ -197,7 +197,7 @@ def draw_fig2_fields(
     taus : sequence of float
         Times of the columns (:math:`\\tau`).
     fields : Mapping of str to sequence
-        ``"u"``, ``"w"`` (``U/2``), ``"theta"`` (``U^2/4``), any non-empty subset, each
+        ``"u"``, ``"w"`` (:math:`U/2`), ``"theta"`` (:math:`U^2/4`), any non-empty subset, each
         mapped to one 2D array or ScalarField per time (the DEM rows).
     tdgl : Mapping of str to sequence, optional
         The same for the TDGL rows.
@@ -267,12 +267,12 @@ def draw_profiles(
     model_label: str = "TDGL",
     notes: Mapping[str, str] | None = None,
 ) -> Any:
-    """Figs. 3-4 analogue: (anti)symmetrised DEM profiles (symbols) and scaled TDGL (lines).
+    r"""Figs. 3-4 analogue: (anti)symmetrised DEM profiles (symbols) and scaled TDGL (lines).
 
     Parameters
     ----------
     dem : mapping field -> {tau: (zeta, values[, stderr])}
-        Eqs. (barnu)-(baruy) on ``0 < zeta < 1``.
+        Eqs. (barnu)-(baruy) on :math:`0 < \zeta < 1`.
     model : mapping field -> {tau: (zeta, values)}, optional
         Scaled TDGL profiles, Eq. (scaling).
     errors : mapping field -> float, optional

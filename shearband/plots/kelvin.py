@@ -1,9 +1,9 @@
-"""Figure of the Kelvin-mode density correlations: DEM with its error band, theory, TDGL.
+r"""Figure of the Kelvin-mode density correlations: DEM with its error band, theory, TDGL.
 
 Plain data in (the ``labels`` of ``docs/examples/kelvin_modes.py analyse --json``: per
-sheared label ``(m, n)`` the DEM's ``C_nn(s)/C_nn(0)`` against the strain ``s`` since the
+sheared label ``(m, n)`` the DEM's :math:`C_{nn}(s)/C_{nn}(0)` against the strain ``s`` since the
 start, its standard error and the models' predictions), so no physics here.  Strain is
-dimensionless (``eps t``), the correlation normalised.
+dimensionless (:math:`\epsilon t`), the correlation normalised.
 """
 
 from __future__ import annotations
@@ -41,14 +41,15 @@ def draw_kelvin_modes(
     models: Sequence[str] = ("theory enskog", "theory paper", "TDGL quadratic enskog",
                              "TDGL exact enskog"),
 ) -> Any:  # fmt: skip
-    """``Re C_nn(s)/C_nn(0)`` against the strain since the start, one panel per label.
+    r""":math:`\operatorname{Re} C_{nn}(s)/C_{nn}(0)` against the strain since the start, one panel
+    per label.
 
     Parameters
     ----------
     strain : array (n_lags,)
         Strain ``s`` since the start of each lag (dimensionless).
     labels : sequence of dict
-        Per label: ``m``, ``n``, ``dem`` (complex or real array, ``C_nn(s)/C_nn(0)``),
+        Per label: ``m``, ``n``, ``dem`` (complex or real array, :math:`C_{nn}(s)/C_{nn}(0)`),
         ``err_re`` (standard error of its real part) and ``models`` (name -> array).
     show : sequence of (m, n)
         The labels drawn (those present in ``labels``), in order; a grid of two columns.

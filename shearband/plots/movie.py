@@ -1,10 +1,10 @@
-"""An animated figure of a run: the DEM particles and the x-averaged density beside the TDGL.
+r"""An animated figure of a run: the DEM particles and the x-averaged density beside the TDGL.
 
-:func:`density_movie` writes one frame per DEM snapshot time: the particles in the slow
-coordinates ``(xi, zeta)`` (left) and the x-averaged area fraction ``nu(zeta)`` of the DEM (a
-histogram of the particle heights) with the TDGL's reconstructed ``nu_TDGL(zeta, tau)`` at the
-nearest stored time (right).  It is written with matplotlib's animation writers: GIF through
-Pillow (a dependency of matplotlib, always there), MP4 only if ``ffmpeg`` is on the PATH.
+:func:`density_movie` writes one frame per DEM snapshot time: the particles in the slow coordinates
+:math:`(\xi, \zeta)` (left) and the x-averaged area fraction :math:`\nu(\zeta)` of the DEM (a
+histogram of the particle heights) with the TDGL's reconstructed :math:`\nu_{\mathrm{TDGL}}(\zeta,
+\tau)` at the nearest stored time (right).  It is written with matplotlib's animation writers: GIF
+through Pillow (a dependency of matplotlib, always there), MP4 only if ``ffmpeg`` is on the PATH.
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
-"""Figures of a rheology scan: each measured function against ``nu``, beside Jenkins-Richman.
+r"""Figures of a rheology scan: each measured function against ``nu``, beside Jenkins-Richman.
 
-Reduced (theory) units, in which the functions depend on ``nu`` alone in the hard-disk limit
-(the DEM's raw stresses also depend on the box's shear rate, which changes with ``nu`` at
-fixed N): ``T_0 = theta/eps^2``, Table I's ``p(nu)`` and ``eta(nu)``, Eq. (chi)'s ``C``,
-``N1 / (p theta)``-like ``N1_red``, and the ratios to Table I / Enskog with the fitted
+Reduced (theory) units, in which the functions depend on ``nu`` alone in the hard-disk limit (the
+DEM's raw stresses also depend on the box's shear rate, which changes with ``nu`` at fixed N):
+:math:`T_0 = \theta/\epsilon^2`, Table I's :math:`p(\nu)` and :math:`\eta(\nu)`, Eq. (chi)'s ``C``,
+:math:`N_1 / (p \theta)`-like ``N1_red``, and the ratios to Table I / Enskog with the fitted
 polynomials of the measured closures.
 """
 
@@ -50,14 +50,13 @@ def plot_rheology(doc: dict[str, Any], path: str | Path, *, dpi: int = FIGURE_DP
 
 
 def draw_rheology(doc: dict[str, Any]) -> Any:
-    """The 2 x 3 panel figure of a rheology document (``shearband rheology --json``).
+    r"""The 2 x 3 panel figure of a rheology document (``shearband rheology --json``).
 
-    Panels: (a) ``theta/eps^2`` with the base-state ``T_0`` (printed and Enskog
-    dissipation); (b) ``p(nu)``; (c) ``eta(nu)``; (d) the cooling coefficient ``C`` (printed,
-    Enskog); (e) the normal-stress difference ``N1_red`` (0 in the theory); (f) the ratios
-    DEM / Table I (``p``, ``eta``) and DEM / Enskog (``C``) with the fits.  Error bars: one
-    standard error.  Each panel's legend sits under it, off the data; the area fraction
-    axis is linear.
+    Panels: (a) :math:`\theta/\epsilon^2` with the base-state ``T_0`` (printed and Enskog
+    dissipation); (b) :math:`p(\nu)`; (c) :math:`\eta(\nu)`; (d) the cooling coefficient ``C``
+    (printed, Enskog); (e) the normal-stress difference ``N1_red`` (0 in the theory); (f) the ratios
+    DEM / Table I (``p``, ``eta``) and DEM / Enskog (``C``) with the fits.  Error bars: one standard
+    error.  Each panel's legend sits under it, off the data; the area fraction axis is linear.
     """
     from ..theory.closures import Closures  # deferred: loads scipy
 

@@ -2,7 +2,7 @@
 
 The functions take plain data (records of :func:`shearband.compare.spectrum.spectrum_records`
 and theory curves of :func:`shearband.compare.spectrum.theory_curves`), so they hold no
-physics.  Rates are in ``1/(2d/U)``, wavenumbers in ``1/d``.  One encoding throughout:
+physics.  Rates are in :math:`1/(2d/U)`, wavenumbers in :math:`1/d`.  One encoding throughout:
 colour = branch (slow C0, acoustic C1, fourth C2), marker = DEM method (fluctuation circles,
 seeded squares), line style = theory option (paper dissipation solid, Enskog dashed), and an
 *open* marker means one thing only: an estimate its method flagged (e.g. no plateau).  The
@@ -78,7 +78,8 @@ def draw_dispersion(
     box_length: float | None = None,
     title: str | None = None,
 ) -> Any:
-    """Decay rate ``-Re lambda`` and frequency ``Im lambda`` against ``k`` (the figure).
+    r"""Decay rate ``-Re lambda`` and frequency :math:`\operatorname{Im} \lambda` against ``k`` (the
+    figure).
 
     Parameters
     ----------
@@ -89,7 +90,7 @@ def draw_dispersion(
         Theory curves (complex rates [1/(2d/U)], ``Im >= 0`` for pairs; NaN where a branch is
         absent).
     box_length : float, optional
-        Box side ``L`` [d]; labels the modes ``n`` at ``k_n = 2 pi n / L`` (default: the
+        Box side ``L`` [d]; labels the modes ``n`` at :math:`k_n = 2 \pi n / L` (default: the
         records' own ``mode`` and ``k``).
     title : str, optional
         Figure title (e.g. the area fraction and box).
@@ -190,13 +191,13 @@ def draw_nu_scan(
     theory: Mapping[tuple[float, str], tuple[np.ndarray, np.ndarray]] | None = None,
     onsets: Mapping[tuple[float, str], float | None] | None = None,
 ) -> Any:
-    """The slowest measured decay rate (``n = 1`` slow branch) against the area fraction.
+    r"""The slowest measured decay rate (``n = 1`` slow branch) against the area fraction.
 
-    The decay rate ``-Re lambda`` is drawn on a log axis (it spans two decades and is
-    positive wherever the mode decays), so the theory curves stay smooth; where a theory
-    curve's mode grows (``Re lambda > 0``) the curve ends, and its onset is the vertical line
-    of the same style.  A measured point compatible with zero growth is drawn at its upper
-    error as a downward arrow (an upper bound of the decay rate).
+    The decay rate ``-Re lambda`` is drawn on a log axis (it spans two decades and is positive
+    wherever the mode decays), so the theory curves stay smooth; where a theory curve's mode grows
+    (:math:`\operatorname{Re} \lambda > 0`) the curve ends, and its onset is the vertical line of
+    the same style.  A measured point compatible with zero growth is drawn at its upper error as a
+    downward arrow (an upper bound of the decay rate).
 
     Parameters
     ----------

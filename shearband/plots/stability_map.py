@@ -1,9 +1,9 @@
-"""Figure of the layering stability map: ``D_eff`` against ``nu_0`` per restitution.
+r"""Figure of the layering stability map: ``D_eff`` against ``nu_0`` per restitution.
 
-Plain data in (the ``fits`` and ``onsets`` of ``shearband stability-map``'s JSON and the
-theory's ``D_eff(nu_0)`` curves of :func:`shearband.compare.stability_map.
-theory_d_eff_curves`), so no physics here.  ``D_eff`` is in ``d^2`` times the shear rate
-(``s(k) = rate/eps = -D_eff k^2 - B k^4``); ``D_eff < 0`` is a long-wave instability.
+Plain data in (the ``fits`` and ``onsets`` of ``shearband stability-map``'s JSON and the theory's
+``D_eff(nu_0)`` curves of :func:`shearband.compare.stability_map. theory_d_eff_curves`), so no
+physics here.  ``D_eff`` is in :math:`d^2` times the shear rate (:math:`s(k) = \text{rate}/\epsilon
+= -D_{\mathrm{eff}} k^2 - B k^4`); ``D_eff < 0`` is a long-wave instability.
 """
 
 from __future__ import annotations

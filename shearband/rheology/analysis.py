@@ -1,26 +1,31 @@
-"""From block averages to the rheology: p, eta, N1, T, cooling, beside Jenkins-Richman.
+r"""From block averages to the rheology: p, eta, N1, T, cooling, beside Jenkins-Richman.
 
-Units (the DEM's, paper units: mass ``m``, length ``d``, time ``2d/U``, velocity ``U/2``):
+Units (the DEM's, paper units: mass ``m``, length ``d``, time :math:`2d/U`, velocity :math:`U/2`):
 
-* stresses ``P_ab`` (compressive positive), ``p = (P_xx + P_yy)/2``, ``N1 = P_xx - P_yy`` in
-  ``m (U/2)^2 / d^2``;
-* the shear viscosity ``eta = -P_xy / eps'`` in ``m (U/2) / d`` (``eps' = U_le/L`` the shear
-  rate, the paper's ``eps``);
-* ``T = <|V|^2>/2`` in ``(U/2)^2`` (Eq. (cgtm)'s convention; the theory's ``theta = 2T``);
-* the cooling rate ``zeta = Gamma / E`` (dissipated power over the kinetic energy ``E = N m
-  T``) in ``1/(2d/U)``, and the dissipation rate per area ``Gamma / A``.
+* stresses ``P_ab`` (compressive positive), :math:`p = (P_{xx} + P_{yy})/2`, :math:`N_1 = P_{xx} -
+  P_{yy}` in
+  :math:`m (U/2)^2 / d^2`;
+* the shear viscosity :math:`\eta = -P_{xy} / \epsilon'` in :math:`m (U/2) / d` (:math:`\epsilon' =
+  U_{le}/L` the shear rate, the paper's ``eps``);
+* :math:`T = \langle \lvert V\rvert ^2 \rangle /2` in :math:`(U/2)^2` (Eq. (cgtm)'s convention; the
+  theory's :math:`\theta = 2T`);
+* the cooling rate :math:`\zeta = \Gamma / E` (dissipated power over the kinetic energy :math:`E = N
+  m T`) in :math:`1/(2d/U)`, and the dissipation rate per area :math:`\Gamma / A`.
 
-The theory (Table I, Eqs. (stress), (chi)) writes the momentum density as ``nu v`` (mass per
-area ``4 m / (pi d^2)`` per unit ``nu``), so its stresses are ``(pi/4)`` times the DEM's and
-its ``chi`` is ``(pi/4) Gamma / A``.  The *reduced* measured functions, comparable with Table I
-and independent of the shear rate in the hard-disk limit, are
+The theory (Table I, Eqs. (stress), (chi)) writes the momentum density as :math:`\nu v` (mass per
+area :math:`4 m / (\pi d^2)` per unit ``nu``), so its stresses are :math:`(\pi/4)` times the DEM's
+and its ``chi`` is :math:`(\pi/4) \Gamma / A`.  The *reduced* measured functions, comparable with
+Table I and independent of the shear rate in the hard-disk limit, are
 
-* ``p_red = (pi/4) p / theta``                          (Table I ``p(nu)``)
-* ``eta_red = (pi/4) (-P_xy) 2 / (eps' theta^{1/2})``  (Table I ``eta(nu)``; ``e_xy = eps'/2``)
-* ``chi_coefficient = (pi/4) (Gamma/A) / (nu^2 g theta^{3/2})`` (Eq. (chi)'s ``C``:
-  ``(1-e^2)/sqrt(2 pi)`` printed, twice that for Enskog)
-* ``N1_red = (pi/4) N1 / theta``                       (0 in Eq. (stress))
-* ``T_red = theta / eps'^2``                            (the base state's ``T_0``).
+* :math:`p_{\mathrm{red}} = (\pi/4) p / \theta`                          (Table I :math:`p(\nu)`)
+* :math:`\eta_{\mathrm{red}} = (\pi/4) (-P_{xy}) 2 / (\epsilon' \theta^{1/2})`  (Table I
+  :math:`\eta(\nu)`; :math:`e_{xy} = \epsilon'/2`)
+* :math:`\chi_{\mathrm{coefficient}} = (\pi/4) (\Gamma/A) / (\nu^2 g \theta^{3/2})` (Eq. (chi)'s
+  ``C``:
+  :math:`(1-e^2)/\sqrt{2 \pi}` printed, twice that for Enskog)
+* :math:`N_{1,\mathrm{red}} = (\pi/4) N_1 / \theta`                       (0 in Eq. (stress))
+* :math:`T_{\mathrm{red}} = \theta / \epsilon'^2`                            (the base state's
+  ``T_0``).
 
 Two theoretical columns: ``jr_paper`` and ``jr_enskog`` are the steady uniform shear of the
 Jenkins-Richman equations at the DEM's ``nu`` and ``eps'`` (:class:`BaseState`), with

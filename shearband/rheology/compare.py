@@ -51,14 +51,14 @@ def coefficients_side_by_side(
     degree: int | str = "auto",
     kelvin: bool = False,
 ) -> dict[str, Any]:
-    """Theory coefficients at ``(nu0, L, e)`` with the printed, Enskog and measured closures.
+    r"""Theory coefficients at :math:`(\nu_0, L, e)` with the printed, Enskog and measured closures.
 
     Parameters
     ----------
     nu0 : float
         Mean area fraction of the scene.
     box_length : float
-        Box side ``L`` in ``d`` (``eps = 2/L``).
+        Box side ``L`` in ``d`` (:math:`\epsilon = 2/L`).
     restitution : float
         The scene's restitution coefficient (columns "paper" and "enskog").
     rheology : path or MeasuredClosures
@@ -71,10 +71,10 @@ def coefficients_side_by_side(
     Returns
     -------
     dict
-        ``nu0``, ``box_length``, ``eps``, and the columns ``paper``, ``enskog``,
-        ``measured`` (each: :data:`COLUMNS`; ``theta0`` is ``<|V|^2>`` in ``(U/2)^2``,
-        ``T0 = theta0/eps^2``), ``measured_closures`` (the fits and what stays theoretical),
-        ``notes`` (e.g. the restitution used by the measured column).
+        ``nu0``, ``box_length``, ``eps``, and the columns ``paper``, ``enskog``, ``measured`` (each:
+        :data:`COLUMNS`; ``theta0`` is :math:`\langle \lvert V\rvert ^2 \rangle` in :math:`(U/2)^2`,
+        :math:`T_0 = \theta_0/\epsilon^2`), ``measured_closures`` (the fits and what stays
+        theoretical), ``notes`` (e.g. the restitution used by the measured column).
 
     Raises
     ------

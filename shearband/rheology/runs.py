@@ -1,4 +1,4 @@
-"""One steady uniform-shear DEM run: its specification, its files, its block averages.
+r"""One steady uniform-shear DEM run: its specification, its files, its block averages.
 
 A :class:`ShearPoint` fixes a run completely (area fraction, restitution, N, seed, strains,
 sampling).  :func:`run_point` carries it out with :class:`shearband.dem.Simulation` in a work
@@ -13,12 +13,12 @@ The trajectory ``STEM.h5`` holds the observables ``temperature``, ``pressure_ten
 ``pressure_tensor_contact`` and ``dissipation`` every ``observables_every`` steps
 (:mod:`shearband.dem.observables`) and a few frames at the end (the homogeneity check).
 
-Strain: the box is sheared at ``eps' = U_le / L`` (``2/L`` in ``1/(2d/U)``, the paper's
-``eps``), so a strain ``gamma`` takes the time ``t = gamma / eps'``.  The first
-``warmup_strain`` is cut; the rest is split into ``blocks`` consecutive blocks of equal
-length whose means are the result (block means are nearly independent when a block spans
-several strain units, the stress correlation time being below one strain unit; the analysis
-checks this by comparing errors from blocks and from seeds).
+Strain: the box is sheared at :math:`\epsilon' = U_{le} / L` (:math:`2/L` in :math:`1/(2d/U)`, the
+paper's ``eps``), so a strain ``gamma`` takes the time :math:`t = \gamma / \epsilon'`.  The first
+``warmup_strain`` is cut; the rest is split into ``blocks`` consecutive blocks of equal length whose
+means are the result (block means are nearly independent when a block spans several strain units,
+the stress correlation time being below one strain unit; the analysis checks this by comparing
+errors from blocks and from seeds).
 
 This module measures only (it imports no theory).
 """
@@ -60,7 +60,7 @@ CHECKPOINT_EVERY_S: float = 60.0
 
 @dataclass(frozen=True)
 class ShearPoint:
-    """One steady-shear run (paper units: length ``d``, time ``2d/U``, velocity ``U/2``).
+    """One steady-shear run (paper units: length ``d``, time :math:`2d/U`, velocity :math:`U/2`).
 
     Parameters
     ----------
@@ -80,7 +80,7 @@ class ShearPoint:
     blocks : int
         Blocks the measurement is split into (>= 2).
     noise : float
-        Standard deviation of the initial peculiar velocity per component (``U/2``, > 0);
+        Standard deviation of the initial peculiar velocity per component (:math:`U/2`, > 0);
         a value near the steady state shortens the warm-up.
     """
 
@@ -122,7 +122,7 @@ class ShearPoint:
 
     # -- derived --------------------------------------------------------------------------
     def box(self) -> ShearBox:
-        """The box (``L = sqrt(N pi / (4 nu))``)."""
+        r"""The box (:math:`L = \sqrt{N \pi / (4 \nu)}`)."""
         return ShearBox(self.n, area_fraction=self.area_fraction)
 
     def contact(self) -> ContactLaw:
@@ -152,22 +152,22 @@ class ShearPoint:
 
 
 def block_means(series: dict[str, Any], point: ShearPoint, eps: float) -> dict[str, Any]:
-    """Means of the measured part of the series in ``point.blocks`` equal blocks.
+    r"""Means of the measured part of the series in ``point.blocks`` equal blocks.
 
     Parameters
     ----------
     series : dict
-        ``time`` (``2d/U``) and the values of :data:`STRESS_OBSERVABLES` by name (rows).
+        ``time`` (:math:`2d/U`) and the values of :data:`STRESS_OBSERVABLES` by name (rows).
     point : ShearPoint
     eps : float
-        Shear rate ``U_le / L`` (``1/(2d/U)``).
+        Shear rate :math:`U_{le} / L` (:math:`1/(2d/U)`).
 
     Returns
     -------
     dict
-        ``rows`` used, ``strain`` range, and per block (lists of length ``blocks``): ``Pxx,
-        Pxy, Pyy`` (total), ``Cxx, Cxy, Cyy`` (contact), ``T`` (``<|V|^2>/2``) and
-        ``Gamma`` (dissipated power).
+        ``rows`` used, ``strain`` range, and per block (lists of length ``blocks``): ``Pxx, Pxy,
+        Pyy`` (total), ``Cxx, Cxy, Cyy`` (contact), ``T`` (:math:`\langle \lvert V\rvert ^2 \rangle
+        /2`) and ``Gamma`` (dissipated power).
     """
     strain = eps * np.asarray(series["time"], dtype=float)
     keep = strain >= point.warmup_strain - 1e-12
@@ -206,11 +206,11 @@ def homogeneity(frames: list[Any], box: ShearBox, shear_velocity: float) -> dict
     Parameters
     ----------
     frames : list
-        Trajectory frames (each with ``positions`` in ``d`` and ``velocities`` in ``U/2``).
+        Trajectory frames (each with ``positions`` in ``d`` and ``velocities`` in :math:`U/2`).
     box : ShearBox
         The run's box (side ``L`` in ``d``, ``N`` disks).
     shear_velocity : float
-        The Lees-Edwards image velocity ``U_le`` in ``U/2``; the linear profile
+        The Lees-Edwards image velocity ``U_le`` in :math:`U/2`; the linear profile
         :math:`U_{le} (y - L/2) / L` is subtracted from :math:`V_x`.
 
     Returns
@@ -245,14 +245,14 @@ LATTICE_START_ABOVE: float = 0.5
 
 
 def start(point: ShearPoint) -> Any:
-    """The initial :class:`~shearband.dem.Simulation` of a run.
+    r"""The initial :class:`~shearband.dem.Simulation` of a run.
 
     Up to :data:`LATTICE_START_ABOVE`: random non-overlapping positions (the DEM's ``random``
     start, seeded by ``point.seed``).  Above it, where random insertion cannot reach the
     density: the disks on ``N`` randomly chosen sites (``point.seed``) of a square lattice of
-    ``ceil(sqrt(N))^2`` sites, spacing ``L / ceil(sqrt(N)) > 1`` up to ``nu = pi/4``; the
-    shear melts it within the warm-up.  Velocities: the linear profile plus Gaussian noise of
-    standard deviation ``point.noise`` per component.
+    :math:`\operatorname{ceil}(\sqrt{N})^2` sites, spacing :math:`L / \operatorname{ceil}(\sqrt{N})
+    > 1` up to :math:`\nu = \pi/4`; the shear melts it within the warm-up.  Velocities: the linear
+    profile plus Gaussian noise of standard deviation ``point.noise`` per component.
     """
     from ..dem import Simulation  # deferred: loads numba
 

@@ -1,10 +1,10 @@
-"""A rheology scan: steady-shear runs over area fractions and seeds, analysed and fitted.
+r"""A rheology scan: steady-shear runs over area fractions and seeds, analysed and fitted.
 
 :func:`plan_scan` lays the runs out (one :class:`~.runs.ShearPoint` per area fraction and
 seed), :func:`run_scan` carries them out through :func:`shearband.farm.map_tasks` (the
 package's task farm: local processes or Dask; every run resumable from its files in the work
 directory) and :func:`assemble` turns the results into the rheology document written by
-``shearband rheology --json``: per area fraction the DEM's ``p, P_xy, N1, eta, T``, cooling
+``shearband rheology --json``: per area fraction the DEM's :math:`p, P_{xy}, N_1, \eta, T`, cooling
 and dissipation rates beside Jenkins-Richman with the printed and the Enskog dissipation
 (:mod:`.analysis`), and the measured-closure fits
 (:mod:`shearband.theory.measured_closures`).

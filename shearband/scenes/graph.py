@@ -1,4 +1,4 @@
-"""The stage graph of a scene: which stages, their dependencies and configurations.
+r"""The stage graph of a scene: which stages, their dependencies and configurations.
 
 ::
 
@@ -22,13 +22,13 @@ scene whose ``scene.workflow`` is ``"spectrum"`` has the three stages of
 
 Conventions fixed here (stated in the report too):
 
-* The DEM's ``theta`` is Eq. (cgtm), ``<|V|^2>/2``; the theory's ``theta_0`` and
-  eigenvector are the hydrodynamic ``<|V|^2>``; the TDGL temperature is halved before it
-  is compared.
+* The DEM's ``theta`` is Eq. (cgtm), :math:`\langle \lvert V\rvert ^2 \rangle /2`; the theory's
+  ``theta_0`` and eigenvector are the hydrodynamic :math:`\langle \lvert V\rvert ^2 \rangle`; the
+  TDGL temperature is halved before it is compared.
 * The band mode is ``dem.seed_mode`` (default 1, the box-scale band); its amplitude is
-  ``2 |c_m|``, the relative layer amplitude (:mod:`shearband.compare.amplitude`);
-  a random arrangement of N disks has ``2 |c_m| ~ sqrt(pi / N)``.
-* The TDGL carrier is the theory's ``q_c`` (a box mode ``pi m_c``); the DEM initial
+  :math:`2 \lvert c_m\rvert`, the relative layer amplitude (:mod:`shearband.compare.amplitude`);
+  a random arrangement of N disks has :math:`2 \lvert c_m\rvert \sim \sqrt{\pi / N}`.
+* The TDGL carrier is the theory's ``q_c`` (a box mode :math:`\pi m_c`); the DEM initial
   envelope is demodulated from the density modes of the first snapshot group.
 """
 

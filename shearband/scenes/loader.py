@@ -139,7 +139,7 @@ class Scene:
         return ContactLaw.from_u_units(d.k_n, eta)
 
     def time_step(self) -> float:
-        """DEM time step in ``2d/U`` (``[dem] dt`` or ``t_c/20``)."""
+        """DEM time step in :math:`2d/U` (``[dem] dt`` or :math:`t_c/20`)."""
         law = self.contact_law()
         dt = self.dem.dt
         return law.default_time_step() if dt is None else law.check_time_step(dt)

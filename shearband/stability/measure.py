@@ -90,7 +90,7 @@ class MapPoint:
     observables_every : int
         Steps between samples.
     seed : int
-        First seed (set ``s`` uses ``seed + 10000 s + ...``).
+        First seed (set ``s`` uses :math:`\text{seed} + 10000 s + \ldots`).
     sets : int
         Independent seed sets (2).
     start : str
@@ -209,11 +209,11 @@ def _simulation(spec: dict[str, Any]) -> Any:
 
 
 def run_map_run(spec: dict[str, Any]) -> dict[str, Any]:
-    """Run one map run to its end (the task of :func:`measure_points`), or re-use it.
+    r"""Run one map run to its end (the task of :func:`measure_points`), or re-use it.
 
     A finished run (its ``.done.json`` present) is not run again.  Returns ``path``,
-    ``cpu_seconds``, ``wall_seconds``, ``steps``, ``psi6_end`` (``|psi_6|`` of the last
-    state), ``reused``.
+    ``cpu_seconds``, ``wall_seconds``, ``steps``, ``psi6_end`` (:math:`\lvert \psi_6\rvert` of the
+    last state), ``reused``.
     """
     from ..dem.dense_start import hexatic_order  # deferred: keeps the import of this module light
     from ..io import read_json, write_json  # deferred: keeps the import of this module light

@@ -1,4 +1,4 @@
-"""Hybrid TDGL amplitude equations on py-pde: coefficients, PDE classes, solver, trackers.
+r"""Hybrid TDGL amplitude equations on py-pde: coefficients, PDE classes, solver, trackers.
 
 Public names (imported lazily, so ``shearband --help`` does not load py-pde/numba):
 
@@ -19,7 +19,7 @@ Public names (imported lazily, so ``shearband --help`` does not load py-pde/numb
   Lees-Edwards linear operators in sheared coordinates)
 - :func:`to_lab_frame`, :func:`to_sheared_frame`, :func:`to_slow_grid`, :func:`to_dem_grid`,
   :func:`resample` (:mod:`.frames`)
-- the TDGL's start amplitude ``A(xi, zeta)`` of a DEM frame or coarse-grained density is
+- the TDGL's start amplitude :math:`A(\xi, \zeta)` of a DEM frame or coarse-grained density is
   :func:`shearband.compare.start_amplitude` (it needs the DEM-side band modes)
 
 Importing any of them also registers the ``"etdrk4"`` solver with py-pde.

@@ -50,15 +50,15 @@ class _MergedInterrupts(InterruptsBase):
 
 
 class AmplitudeStatisticsTracker(DataTracker):
-    """Record amplitude statistics of a TDGL run (a py-pde ``DataTracker``).
+    r"""Record amplitude statistics of a TDGL run (a py-pde ``DataTracker``).
 
     Parameters
     ----------
     interrupts :
         When to record statistics (any py-pde interrupt spec, units ``tau``).
     projection_times : sequence of float, optional
-        Times at which the zeta-projection ``Abarbar(zeta, tau)`` (mean of ``A`` over
-        ``xi``, Eq. (Abarbar)) is stored; the tracker also interrupts there.
+        Times at which the zeta-projection :math:`\operatorname{Abarbar}(\zeta, \tau)` (mean of
+        ``A`` over ``xi``, Eq. (Abarbar)) is stored; the tracker also interrupts there.
     filename : str, optional
         Passed to py-pde's ``DataTracker`` (written at the end of the run).
 

@@ -1,9 +1,9 @@
-"""Coefficients of the hybrid TDGL amplitude equations.
+r"""Coefficients of the hybrid TDGL amplitude equations.
 
 The equations (paper Eqs. (hybrid_GL3_red), (hybrid_GL5_red); on a 1D grid
 Eqs. (red_TDGL3_layer), (GL5_red)) read, in the scaled units
-``tau = eps^2 t`` and ``(xi, zeta) = eps (x, y)`` with the periodic ``zeta``
-domain ``[-1, 1)`` (length 2)::
+:math:`\tau = \epsilon^2 t` and :math:`(\xi, \zeta) = \epsilon (x, y)` with the periodic ``zeta``
+domain :math:`[-1, 1)` (length 2)::
 
     dA/dtau = sigma_c A + D1(tau) d_xi^2 A + D2(tau) d_xi d_zeta A + D d_zeta^2 A
               + beta_bar A |A|^2  [+ eps gamma_bar A |A|^4]
@@ -13,7 +13,7 @@ record the theory module writes (``record.to_tdgl_dict()``, see
 :meth:`TDGLCoefficients.from_theory`), from a dict or from a JSON file, and
 round-trips through JSON (complex numbers as ``[re, im]``).
 
-The time-dependent coefficients ``D1(tau)``, ``D2(tau)`` are
+The time-dependent coefficients :math:`D_1(\tau)`, :math:`D_2(\tau)` are
 :class:`~shearband.tdgl.time_coefficients.TimeCoefficient` objects (one class per kind, see
 :mod:`shearband.tdgl.time_coefficients`): a constant, a table (linear interpolation,
 constant beyond the ends, as the record convention says), an expression string in ``tau``
@@ -65,12 +65,12 @@ DEFAULT_KELVIN = "auto"
 
 
 def default_kelvin(D1: Any, D2: Any) -> str:
-    """The linear operator when none is named: ``"quadratic"`` unless ``D1``/``D2`` are given.
+    r"""The linear operator when none is named: ``"quadratic"`` unless ``D1``/``D2`` are given.
 
     Parameters
     ----------
     D1, D2 : TimeCoefficient
-        The paper's lab-frame coefficients (``xi^2/tau``, ``xi zeta/tau``).
+        The paper's lab-frame coefficients (:math:`\xi^2/\tau`, :math:`\xi \zeta/\tau`).
 
     Returns
     -------
@@ -149,46 +149,59 @@ def _to_json_number(value: float | complex | None) -> Any:
 # --------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class TDGLCoefficients:
-    """Coefficients of Eqs. (hybrid_GL3_red)/(hybrid_GL5_red), paper's scaled units.
+    r"""Coefficients of Eqs. (hybrid_GL3_red)/(hybrid_GL5_red), paper's scaled units.
 
     Parameters
     ----------
     sigma_c : float or complex
-        Growth rate of the critical mode scaled by ``eps^2`` (units ``1/tau``).
+        Growth rate of the critical mode scaled by :math:`\epsilon^2` (units :math:`1/\tau`).
     D : float or complex
-        Scaled diffusion coefficient along ``zeta`` (``D = Dbar``), units
-        ``zeta^2/tau``.  Must have ``Re D >= 0``.
+        Scaled diffusion coefficient along ``zeta`` (:math:`D = \bar{D}`), units
+        :math:`\zeta^2/\tau`.  Must have :math:`\operatorname{Re} D \ge 0`.
     beta_bar : float or complex
-        Scaled cubic coefficient (``beta = eps * beta_bar``).  Supercritical: ``< 0``.
+        Scaled cubic coefficient (:math:`\beta = \epsilon \cdot \bar{\beta}`).
+        Supercritical: ``< 0``.
     gamma_bar : float or complex or None
         Scaled quintic coefficient (enters as ``eps * gamma_bar``); ``None`` if unknown
         (then only the cubic equation is available).
     eps : float
-        ``eps = 2 d / L`` of the box (dimensionless, > 0); required (a ``ValueError`` without
-        it: there is no box-independent default).
+        :math:`\epsilon = 2 d / L` of the box (dimensionless, > 0); required (a ``ValueError``
+        without it: there is no box-independent default).
     D1, D2 : TimeCoefficient or spec
-        ``D1(tau)`` (``xi^2/tau``) and ``D2(tau)`` (``xi zeta/tau``) of the paper's lab-frame
-        form (``kelvin="none"`` only); any spec accepted by :meth:`TimeCoefficient.from_spec`
-        (number, expression string, table, callable).
+        :math:`D_1(\tau)` (:math:`\xi^2/\tau`) and :math:`D_2(\tau)` (:math:`\xi \zeta/\tau`) of the
+        paper's lab-frame form (``kelvin="none"`` only); any spec accepted by
+        :meth:`TimeCoefficient.from_spec` (number, expression string, table, callable).
     kelvin : {"auto", "none", "quadratic", "exact"}
         The linear operator.  ``"none"``: the paper's form in the lab labels with the given
         ``D1``, ``D2``.  ``"quadratic"``: the Lees-Edwards form
-        ``sigma_c - D (p - k tau/eps)^2`` in sheared coordinates; ``"exact"``: the theory's
-        exact Kelvin amplitude per Fourier label (needs ``nu0``, ``restitution``, ``q_c``).
-        See :mod:`shearband.tdgl.operators`; both Lees-Edwards forms need ``D1 = D2 = 0``.
+        :math:`\sigma_c - D (p - k \tau/\epsilon)^2` in sheared coordinates; ``"exact"``: the
+        theory's exact Kelvin amplitude per Fourier label (needs ``nu0``, ``restitution``, ``q_c``).
+        See :mod:`shearband.tdgl.operators`; both Lees-Edwards forms need :math:`D_1 = D_2 = 0`.
         ``"auto"`` (the default, here and in :meth:`from_dict`): :func:`default_kelvin`,
-        ``"quadratic"`` unless ``D1`` or ``D2`` is given (not zero), then ``"none"``.  The
-        stored value is always the resolved one.
+        ``"quadratic"`` unless ``D1`` or ``D2`` is given (not zero), then ``"none"``.  The stored
+        value is always the resolved one.
     q_c, nu0, restitution, regime, eigenvector, source, dissipation :
         Metadata of the record (see the shared convention); ``eigenvector`` maps the
-        field names ``nu, u, w, theta`` to complex numbers.
+        field names :math:`\nu, u, w, \theta` to complex numbers.
 
     Notes
     -----
-    Construction checks well-posedness (``Re D >= 0``; for tables and constants
-    ``D1 >= 0`` and ``D2^2 <= 4 D1 D`` at every node, which is sufficient because
-    ``D1 D - D2^2/4`` is concave between nodes).  Boundedness is checked by
+    Construction checks well-posedness (:math:`\operatorname{Re} D \ge 0`; for tables and constants
+    :math:`D_1 \ge 0` and :math:`D_2^2 \le 4 D_1 D` at every node, which is sufficient because
+    :math:`D_1 D - D_2^2/4` is concave between nodes).  Boundedness is checked by
     :meth:`check_bounded`, which the PDE classes call.
+
+    Examples
+    --------
+    >>> from shearband.tdgl import TDGLCoefficients
+    >>> c = TDGLCoefficients(sigma_c=-0.15, D=0.05, beta_bar=-1.0, eps=2 / 189)
+    >>> c.kelvin  # resolved from "auto": the Lees-Edwards form in sheared coordinates
+    'quadratic'
+    >>> TDGLCoefficients.from_dict(c.to_dict()) == c
+    True
+    >>> TDGLCoefficients(sigma_c=-0.15, D=-0.05, beta_bar=-1.0, eps=2 / 189)
+    Traceback (most recent call last):
+    ValueError: ...
     """
 
     sigma_c: float | complex
@@ -288,7 +301,7 @@ class TDGLCoefficients:
             )
 
     def check_bounded(self, order: int, *, allow_unbounded: bool = False) -> None:
-        """Refuse coefficients for which the amplitude equation has no bounded solution.
+        r"""Refuse coefficients for which the amplitude equation has no bounded solution.
 
         Parameters
         ----------
@@ -300,9 +313,10 @@ class TDGLCoefficients:
         Raises
         ------
         UnboundedEquationError
-            Cubic with ``Re beta_bar > 0``; quintic with ``Re gamma_bar >= 0`` and
-            ``Re beta_bar > 0`` (every nonzero uniform solution then blows up in finite
-            time); quintic without ``gamma_bar``.
+            Cubic with :math:`\operatorname{Re} \bar{\beta} > 0`; quintic with
+            :math:`\operatorname{Re} \bar{\gamma} \ge 0` and
+            :math:`\operatorname{Re} \bar{\beta} > 0` (every nonzero uniform solution then
+            blows up in finite time); quintic without ``gamma_bar``.
         """
         if order not in (3, 5):
             raise ValueError(f"order = {order!r} must be 3 or 5")
@@ -589,7 +603,9 @@ class TDGLCoefficients:
         return self.kelvin != "none" or not (self.D1.is_constant and self.D2.is_constant)
 
     def uniform_fixed_points(self, order: int) -> list[float]:
-        """``|A|^2`` of the nonzero uniform steady states (real coefficients only)."""
+        r""":math:`\lvert A\rvert ^2` of the nonzero uniform steady states (real coefficients
+        only).
+        """
         s, b = complex(self.sigma_c).real, complex(self.beta_bar).real
         if order == 3:
             return [-s / b] if b != 0 and -s / b > 0 else []

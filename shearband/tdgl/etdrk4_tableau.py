@@ -118,12 +118,12 @@ def _f123_numpy(z: np.ndarray, ez: np.ndarray, h: float) -> tuple[np.ndarray, ..
 
 
 def etdrk4_weights(lin: np.ndarray, h: float) -> tuple[np.ndarray, ...]:
-    """ETDRK4 weights ``(E, E2, Q, f1, f2, f3)`` for the diagonal operator ``lin``.
+    r"""ETDRK4 weights ``(E, E2, Q, f1, f2, f3)`` for the diagonal operator ``lin``.
 
     Parameters
     ----------
     lin : ndarray (real or complex)
-        Eigenvalues ``L_k`` of the linear operator (units ``1/tau``).
+        Eigenvalues ``L_k`` of the linear operator (units :math:`1/\tau`).
     h : float
         Time step (units ``tau``).
     """
@@ -167,7 +167,7 @@ def etdrk4_weights_contour(lin: np.ndarray, h: float, m: int = 64) -> tuple[np.n
 
 @dataclass(frozen=True)
 class StepWeights:
-    """The ETDRK4 tableau of one step ``[t, t + h]``: weights per Fourier mode (flat arrays).
+    """The ETDRK4 tableau of one step :math:`[t, t + h]`: weights per Fourier mode (flat arrays).
 
     :meth:`ETDRK4Stepper.advance <shearband.tdgl.etdrk4.ETDRK4Stepper.advance>` combines
     them, on every backend and for every operator,

@@ -1,15 +1,15 @@
-"""A whitelist parser for coefficient expressions in ``tau`` (nothing read is ever run).
+r"""A whitelist parser for coefficient expressions in ``tau`` (nothing read is ever run).
 
-Coefficient files (``--coeffs`` JSON, FileStorage info) may give ``D1(tau)``, ``D2(tau)``
-as expression strings such as ``"0.5 + 0.5*exp(-4*tau)"``.  Such text must never reach
-``eval``, ``exec``, ``sympy.sympify`` or ``sympy.parse_expr`` (``sympify`` evaluates its
-input: ``"__import__('os').system('...') or tau"`` runs a shell command).  This module
-parses the text with :func:`ast.parse` (which only builds a syntax tree, it runs nothing),
-walks the whole tree and accepts only
+Coefficient files (``--coeffs`` JSON, FileStorage info) may give :math:`D_1(\tau)`,
+:math:`D_2(\tau)` as expression strings such as ``"0.5 + 0.5*exp(-4*tau)"``.  Such text must never
+reach ``eval``, ``exec``, ``sympy.sympify`` or ``sympy.parse_expr`` (``sympify`` evaluates its
+input: ``"__import__('os').system('...') or tau"`` runs a shell command).  This module parses the
+text with :func:`ast.parse` (which only builds a syntax tree, it runs nothing), walks the whole tree
+and accepts only
 
 * numbers: integer and floating-point literals (finite, magnitude below ``1e300``);
   no complex literals, no strings, no booleans;
-* the names ``tau`` (the slow time ``tau = eps^2 t``) and ``t`` (an alias of ``tau``);
+* the names ``tau`` (the slow time :math:`\tau = \epsilon^2 t`) and ``t`` (an alias of ``tau``);
 * the operators ``+ - * / **`` and unary ``-`` / ``+``;
 * calls of the functions in :data:`FUNCTIONS` by their bare name, with a fixed number of
   positional arguments (no keywords, no ``*args``).
@@ -17,7 +17,7 @@ walks the whole tree and accepts only
 Everything else is refused with a :class:`ExpressionError` (a ``ValueError``) naming what
 was found: attribute access (``a.b``), any other name (``__import__``, ``os``, ``pi``), any
 other call (``(lambda: 0)()``, ``exp.__call__(1)``), lambdas, subscripts, comprehensions,
-conditionals, comparisons, f-strings, ``^`` (use ``**``).  Input longer than
+conditionals, comparisons, f-strings, :math:`^` (use ``**``).  Input longer than
 :data:`MAX_LENGTH` characters, with more than :data:`MAX_NODES` syntax-tree nodes or nested
 deeper than :data:`MAX_DEPTH` is refused before or while walking (bounded work).
 

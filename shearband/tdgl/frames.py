@@ -287,7 +287,7 @@ def to_slow_grid(field: Any, eps: float, *, shape: Any = None) -> Any:
 
     .. warning::
 
-       Only the grid changes: ``to_slow_grid(nu, eps)`` (or of ``nu - nu0``) is still the
+       Only the grid changes: ``to_slow_grid(nu, eps)`` (or of :math:`\nu - \nu_0`) is still the
        area fraction, **not** the TDGL amplitude :math:`A` (no carrier removed, no eigenvector
        scaling: off by :math:`1/(2 |c_\nu|)`, about 5 for the theory's records).  The TDGL's
        start amplitude of a DEM frame or density field is

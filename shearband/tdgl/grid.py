@@ -36,7 +36,7 @@ def default_grid(shape: int | tuple[int, ...] = (64, 64), length: float = 2.0) -
     ----------
     shape : int or tuple of int
         Number of cells; an int or a 1-tuple gives the 1D :math:`\zeta` grid, a 2-tuple
-        ``(n_xi, n_zeta)`` the 2D grid.
+        :math:`(n_\xi, n_\zeta)` the 2D grid.
     length : float
         Box length :math:`\ell` in scaled units (2 for :math:`\zeta \in [-1, 1)`).
 

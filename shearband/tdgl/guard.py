@@ -166,7 +166,7 @@ class GuardTracker(TrackerBase):
     solver : str, optional
         Name of the explicit solver in use (for the stable ``dt`` estimate).
     dt : float, optional
-        The time step in use, in :math:`\tau` (reported; fallback estimate ``dt / 2``).
+        The time step in use, in :math:`\tau` (reported; fallback estimate :math:`dt / 2`).
     symbols : {"spectral", "finite-difference"}, optional
         Fourier symbols of the discretisation (set by ``solve``: the etdrk4 solver's
         ``symbols``, finite differences for py-pde's solvers).

@@ -1,17 +1,17 @@
-"""The hybrid TDGL amplitude equations as py-pde PDE classes.
+r"""The hybrid TDGL amplitude equations as py-pde PDE classes.
 
 :class:`HybridTDGL3` is Eq. (hybrid_GL3_red)::
 
     dA/dtau = sigma_c A + D1(tau) d_xi^2 A + D2(tau) d_xi d_zeta A + D d_zeta^2 A
               + beta_bar A |A|^2
 
-and :class:`HybridTDGL5` adds ``eps gamma_bar A |A|^4`` (Eq. (hybrid_GL5_red)).
-On a 1D grid (the single axis is ``zeta``) the same classes are the layering
+and :class:`HybridTDGL5` adds :math:`\epsilon \bar{\gamma} A \lvert A\rvert ^4` (Eq.
+(hybrid_GL5_red)). On a 1D grid (the single axis is ``zeta``) the same classes are the layering
 equations (red_TDGL3_layer) and (GL5_red): the ``xi`` terms are then absent.
 
 The state is a complex :class:`pde.ScalarField` on a fully periodic
 :class:`pde.CartesianGrid` (default: :func:`~shearband.tdgl.grid.default_grid`,
-``[-1, 1)`` along both axes in the scaled units ``(xi, zeta) = eps (x, y)``).
+:math:`[-1, 1)` along both axes in the scaled units :math:`(\xi, \zeta) = \epsilon (x, y)`).
 
 Right-hand sides, one per py-pde backend (discretisation: py-pde's second-order central
 differences, see :mod:`.kernels`; their Fourier symbols come from

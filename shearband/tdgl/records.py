@@ -1,9 +1,9 @@
-"""Coefficient records as runs use them: a record whose only fault is its ``D1``/``D2`` tables.
+r"""Coefficient records as runs use them: a record whose only fault is its ``D1``/``D2`` tables.
 
-A theory record carries the Taylor-matched ``D1(tau)``, ``D2(tau)`` tables as diagnostics; a
-record that asks for them as its operator (``kelvin="none"``) may be ill-posed at its
-``eps``. :func:`coefficients_of_record` builds the coefficients, dropping only those tables
-when they alone make the record invalid (an xi-independent state never feels them).
+A theory record carries the Taylor-matched :math:`D_1(\tau)`, :math:`D_2(\tau)` tables as
+diagnostics; a record that asks for them as its operator (``kelvin="none"``) may be ill-posed at its
+``eps``. :func:`coefficients_of_record` builds the coefficients, dropping only those tables when
+they alone make the record invalid (an xi-independent state never feels them).
 """
 
 from __future__ import annotations

@@ -257,16 +257,16 @@ def initial_state(
     amplitude: float = 0.01,
     seed: int = 0,
 ) -> Any:
-    """A start state ``A(xi, zeta, 0)`` on ``grid`` (complex ``pde.ScalarField``).
+    r"""A start state :math:`A(\xi, \zeta, 0)` on ``grid`` (complex ``pde.ScalarField``).
 
     Parameters
     ----------
     grid : CartesianGrid
         Periodic 1D or 2D grid (scaled units).
     kind : {"noise", "white", "uniform"}
-        ``noise``: smooth complex noise (wavenumbers ``|k| <= 4 pi``) of rms ``amplitude``;
-        ``white``: ``amplitude (X + i Y)`` with independent standard normal ``X, Y`` per
-        cell; ``uniform``: the constant ``amplitude``.
+        ``noise``: smooth complex noise (wavenumbers :math:`\lvert k\rvert \le 4 \pi`) of rms
+        ``amplitude``; ``white``: :math:`\text{amplitude} (X + i Y)` with independent standard
+        normal ``X, Y`` per cell; ``uniform``: the constant ``amplitude``.
     amplitude : float
         Size of the state (dimensionless, > 0).
     seed : int
@@ -366,7 +366,7 @@ def run_tdgl(
     info: Mapping[str, Any] | None = None,
     progress: bool = False,
 ) -> TDGLRunResult:
-    """Solve the hybrid TDGL from ``state`` and collect statistics, storage and verdict.
+    r"""Solve the hybrid TDGL from ``state`` and collect statistics, storage and verdict.
 
     Parameters
     ----------
@@ -398,7 +398,7 @@ def run_tdgl(
     guard_interval : float, optional
         Interval of the guard's checks (default the statistics interval).
     guard_bound : float
-        Largest admissible ``max |A|``.
+        Largest admissible :math:`\max \lvert A\rvert`.
     out : path, optional
         Write a py-pde ``FileStorage`` there (atomically; the statistics as the HDF5 group
         ``tdgl_statistics``); the caller checks that it may be written
@@ -419,7 +419,7 @@ def run_tdgl(
     ------
     ValueError, TypeError
         Bad input (named), including a start state that already fails the guard (NaN or
-        ``max|A| > guard_bound``): then nothing is written.
+        :math:`\max\rvert A\rvert > \mathtt{guard\_bound}`): then nothing is written.
     UnboundedEquationError
         The equation has no bounded solution and ``allow_unbounded`` is false, or no order
         is given and the regime is "neither".

@@ -9,11 +9,11 @@ class per kind:
 class                  what it holds                                          JSON form
 =====================  =====================================================  ==============
 ConstantCoefficient    a number                                               number
-TableCoefficient       nodes ``(tau_i, f_i)``, linear between them, constant  ``{"tau": [..],
-                       beyond the ends (the record convention)                "values": [..]}``
+TableCoefficient       nodes :math:`(\tau_i, f_i)`, linear between them,      ``{"tau": [..],
+                       constant beyond the ends (the record convention)       "values": [..]}``
 ExpressionCoefficient  a formula in ``tau`` checked by the whitelist parser   string
                        :func:`~shearband.tdgl.expression.parse_expression`
-CallableCoefficient    a Python or numba function ``f(tau)``                  (none)
+CallableCoefficient    a Python or numba function :math:`f(\tau)`             (none)
 =====================  =====================================================  ==============
 
 Each kind gives its value (:meth:`~TimeCoefficient.__call__`), its integral over a time step
@@ -270,7 +270,7 @@ class TimeCoefficient:
             raise ValueError(f"the integral of {name} {where} is {total:g}, not finite")
 
     def make_numba(self) -> Callable[[float], float]:
-        """A numba-compiled scalar function ``f(tau)``."""
+        r"""A numba-compiled scalar function :math:`f(\tau)`."""
         raise NotImplementedError
 
     def to_json(self) -> Any:
@@ -307,7 +307,7 @@ def _njit_scalar(func: Callable[[float], float]) -> Callable[[float], float]:
 
 
 class ConstantCoefficient(TimeCoefficient):
-    """A constant coefficient ``f(tau) = value``."""
+    r"""A constant coefficient :math:`f(\tau) = \text{value}`."""
 
     kind = "constant"
 
@@ -501,7 +501,7 @@ class ExpressionCoefficient(TimeCoefficient):
 
 
 class CallableCoefficient(TimeCoefficient):
-    """A Python or numba callable ``f(tau) -> float`` (API only: not JSON-serialisable).
+    r"""A Python or numba callable ``f(tau) -> float`` (API only: not JSON-serialisable).
 
     Parameters
     ----------
@@ -509,7 +509,7 @@ class CallableCoefficient(TimeCoefficient):
         The coefficient as a function of ``tau``.  For the numba right-hand side it must be
         compilable by :func:`numba.njit` (or already be a numba function).
     antiderivative : callable, optional
-        ``F(tau)`` with ``F' = f``; without it, integrals use adaptive quadrature.
+        :math:`F(\tau)` with :math:`F' = f`; without it, integrals use adaptive quadrature.
     """
 
     kind = "callable"

@@ -1,15 +1,15 @@
-"""py-pde trackers for TDGL runs: amplitude statistics and a stability guard.
+r"""py-pde trackers for TDGL runs: amplitude statistics and a stability guard.
 
-The statistics tracker :class:`~.amplitude_statistics.AmplitudeStatisticsTracker` (a
-py-pde :class:`~pde.trackers.DataTracker`) records mean ``|A|``, max ``|A|``, ``<|A|^2>``,
-the L2 norm, the dominant wavevector and, at requested times, the ``zeta``-projection of
-Eq. (Abarbar) (the mean of ``A`` over ``xi``).  Its table is a dict of numpy arrays
-(:attr:`~.amplitude_statistics.AmplitudeStatisticsTracker.table`) and can be written as an
-HDF5 group next to a py-pde FileStorage
+The statistics tracker :class:`~.amplitude_statistics.AmplitudeStatisticsTracker` (a py-pde
+:class:`~pde.trackers.DataTracker`) records mean :math:`\lvert A\rvert`, max :math:`\lvert A\rvert`,
+:math:`\langle \lvert A\rvert ^2 \rangle`, the L2 norm, the dominant wavevector and, at requested
+times, the ``zeta``-projection of Eq. (Abarbar) (the mean of ``A`` over ``xi``).  Its table is a
+dict of numpy arrays (:attr:`~.amplitude_statistics.AmplitudeStatisticsTracker.table`) and can be
+written as an HDF5 group next to a py-pde FileStorage
 (:meth:`~.amplitude_statistics.AmplitudeStatisticsTracker.to_hdf5`).
 
-:class:`GuardTracker` stops a run on NaN/inf, on ``max |A|`` above a bound, or on grid-scale
-growth that the equation does not allow (see the class).  It raises a ``StopIteration``
+:class:`GuardTracker` stops a run on NaN/inf, on :math:`\max \lvert A\rvert` above a bound, or on
+grid-scale growth that the equation does not allow (see the class).  It raises a ``StopIteration``
 subclass inside the run, so py-pde finalises trackers and storage normally, and
 :meth:`HybridTDGLBase.solve <shearband.tdgl.pdes.HybridTDGLBase.solve>` then raises
 :class:`TDGLInstabilityError` naming time, cause and a stable ``dt`` estimate.  py-pde hands

@@ -1,7 +1,7 @@
-"""Jenkins-Richman hydrodynamics of the paper (Sec. II) and the amplitude-equation coefficients.
+r"""Jenkins-Richman hydrodynamics of the paper (Sec. II) and the amplitude-equation coefficients.
 
 * :mod:`.closures` - Table I, Eqs. (radial), (stress), (heat), (chi);
-* :mod:`.base_state` - uniform shear state, ``theta_0 = eps^2 T_0``;
+* :mod:`.base_state` - uniform shear state, :math:`\theta_0 = \epsilon^2 T_0`;
 * :mod:`.linear` - exact linearisation: layering spectrum, critical mode, Kelvin modes;
 * :mod:`.landau` - Stuart-Watson expansion to quintic order (beta, gamma);
 * :mod:`.amplitude` - :class:`AmplitudeCoefficients` record (``to_tdgl_dict``),

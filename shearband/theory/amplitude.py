@@ -35,9 +35,9 @@ project conventions.  Definitions (all derived in docs/theory.md):
   perturbation is :math:`\bar A \phi_\text{rec} e^{i q \zeta} + \text{c.c.}` with the
   record's eigenvector
   :math:`\phi_\text{rec} = \varepsilon^{1/2} (1, i u_q, i w_q, \theta_q)` (raw fields).
-* ``D1(tau)``, ``D2(tau)``: from sheared (Kelvin) modes started at :math:`\tau = 0` in the
-  critical eigenvector with scaled wavevector :math:`(k_\xi, q_c + \delta q)`.  Their
-  amplitude :math:`A_K = \psi^H a` grows at the instantaneous rate
+* :math:`D_1(\tau)`, :math:`D_2(\tau)`: from sheared (Kelvin) modes started at :math:`\tau = 0` in
+  the critical eigenvector with scaled wavevector :math:`(k_\xi, q_c + \delta q)`.  Their amplitude
+  :math:`A_K = \psi^H a` grows at the instantaneous rate
   :math:`r(\tau) = d \ln A_K/d\tau`;
 
   .. math::
@@ -345,18 +345,19 @@ class AmplitudeCoefficients:
 
 
 def record_eigenvector(unit: Mapping[str, complex], eps: float) -> dict[str, complex]:
-    """The eigenvector of a coefficient record from the unit one: ``eps^(1/2)`` times it.
+    r"""The eigenvector of a coefficient record from the unit one: :math:`\epsilon^{1/2}` times it.
 
-    With ``A = eps^{1/2} Abar`` (module docstring) the physical perturbation is ``Abar
-    phi_rec e^{i q zeta} + c.c.`` with ``phi_rec = eps^{1/2} phi``, ``phi`` normalised to
-    ``nu_q = 1`` in the paper's form ``(nu, i u, i w, theta)``.
+    With :math:`A = \epsilon^{1/2} \bar{A}` (module docstring) the physical perturbation is
+    :math:`\bar{A} \phi_{\mathrm{rec}} e^{i q \zeta} + \text{c.c.}` with :math:`\phi_{\mathrm{rec}}
+    = \epsilon^{1/2} \phi`, ``phi`` normalised to ``nu_q = 1`` in the paper's form :math:`(\nu, i u,
+    i w, \theta)`.
 
     Parameters
     ----------
     unit : mapping of str to complex
         ``phi`` by field (``nu``, ``u``, ``w``, ``theta``), dimensionless.
     eps : float
-        Shear rate ``2d/L`` (> 0).
+        Shear rate :math:`2d/L` (> 0).
     """
     root = math.sqrt(eps)
     return {k: root * v for k, v in unit.items()}
@@ -375,7 +376,7 @@ def compute_coefficients(
     kelvin: bool = True,
     closures: Closures | None = None,
 ) -> AmplitudeCoefficients:
-    """Compute the hybrid-TDGL coefficients from the Jenkins-Richman equations.
+    r"""Compute the hybrid-TDGL coefficients from the Jenkins-Richman equations.
 
     Parameters
     ----------
@@ -384,11 +385,11 @@ def compute_coefficients(
     restitution : float
         Restitution coefficient ``e`` in (0, 1).
     eps : float
-        Shear rate ``2d/L`` (> 0).
+        Shear rate :math:`2d/L` (> 0).
     dissipation : {"paper", "enskog"}
         Eq. (chi) as printed, or twice it (ignored when ``closures`` is given).
     q_choice : {"discrete", "continuous"}
-        ``q_c`` on the box's ``pi n`` or the interior maximum over real ``q``.
+        ``q_c`` on the box's :math:`\pi n` or the interior maximum over real ``q``.
     q_grid : array, optional
         Scan grid for the continuous maximum (must contain it in its interior).
     n_harm : int

@@ -29,7 +29,7 @@ from .closures import NU_MAX, Closures, nu2g
 
 
 def check_nu0(nu0: float) -> float:
-    """Validate a mean area fraction: ``0 < nu0 < 0.7`` (Eq. (radial))."""
+    r"""Validate a mean area fraction: :math:`0 < \nu_0 < 0.7` (Eq. (radial))."""
     return check_range("nu0", nu0, 0.0, NU_MAX, low_open=True, high_open=True)
 
 
@@ -57,6 +57,18 @@ class BaseState:
         The constitutive functions (e.g. :meth:`MeasuredClosures.from_rheology`); default Table I
         for ``restitution`` and ``dissipation``.  Its restitution and dissipation label must
         match the two parameters; measured closures refuse a ``nu0`` outside their data.
+
+    Examples
+    --------
+    The paper's dilute setup, :math:`\nu_0 = 0.18` in a box of :math:`L = 189\,d`:
+
+    >>> from shearband.params import ContactLaw
+    >>> from shearband.theory import BaseState
+    >>> base = BaseState(0.18, ContactLaw().restitution, eps=2 / 189)
+    >>> round(base.T0, 2), base.box_length
+    (54.91, 189.0)
+    >>> abs(base.energy_residual()) < 1e-12  # heating balances the collisional cooling
+    True
     """
 
     nu0: float

@@ -1,13 +1,13 @@
-"""Constitutive functions of the Jenkins-Richman hydrodynamics (Table I of the paper).
+r"""Constitutive functions of the Jenkins-Richman hydrodynamics (Table I of the paper).
 
 All functions are vectorised: they accept floats or NumPy arrays (real or complex;
 complex arguments are needed by :mod:`shearband.theory.amplitude`, which extracts
 Taylor coefficients of the nonlinear equations on a complex contour).  Derivatives
 are exact (hand-differentiated), never finite differences.
 
-Units: the paper's (mass ``m``, length ``d``, time ``2d/U``); ``theta`` is the
-hydrodynamic temperature ``<|V|^2>`` of Eqs. (hy4), (stress), (chi) (see docs/findings.md,
-second finding: it is twice the coarse-grained Eq. (cgtm) value).
+Units: the paper's (mass ``m``, length ``d``, time :math:`2d/U`); ``theta`` is the hydrodynamic
+temperature :math:`\langle \lvert V\rvert ^2 \rangle` of Eqs. (hy4), (stress), (chi) (see
+docs/findings.md, second finding: it is twice the coarse-grained Eq. (cgtm) value).
 """
 
 from __future__ import annotations

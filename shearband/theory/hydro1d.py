@@ -52,7 +52,7 @@ LABELS: tuple[str, ...] = ("nu", "u", "w", "theta")
 
 
 def zeta_grid(n: int) -> CartesianGrid:
-    """Periodic grid ``zeta in [-1, 1)`` with ``n`` cells."""
+    r"""Periodic grid :math:`\zeta \in [-1, 1)` with ``n`` cells."""
     if n < 8:
         raise ValueError(f"n = {n} is outside the valid range [8, inf)")
     return CartesianGrid([(-1.0, 1.0)], [n], periodic=True)
@@ -104,8 +104,23 @@ class LayeringHydro1D(SDEBase):
     Notes
     -----
     State: a FieldCollection of ScalarFields labelled ``nu``, ``u`` (holding
-    ``u - zeta``), ``w``, ``theta``.  Rates are ``d/dtau = eps^{-2} d/dt``; the
-    derivative ``d/dy = eps d/dzeta`` is spectral on the uniform periodic grid.
+    :math:`u - \zeta`), ``w``, ``theta``.  Rates are :math:`d/d\tau = \epsilon^{-2} d/dt`; the
+    derivative :math:`d/dy = \epsilon d/d\zeta` is spectral on the uniform periodic grid.
+
+    Examples
+    --------
+    The uniform shear state is a stationary solution of the equations:
+
+    >>> import numpy as np
+    >>> from shearband.params import ContactLaw
+    >>> from shearband.theory import BaseState
+    >>> from shearband.theory.hydro1d import LayeringHydro1D, zeta_grid
+    >>> eq = LayeringHydro1D(BaseState(0.30, ContactLaw().restitution, eps=2 / 51.8))
+    >>> state = eq.base_state(zeta_grid(32))
+    >>> state.labels
+    ['nu', 'u', 'w', 'theta']
+    >>> float(np.abs(eq.evolution_rate(state).data).max())
+    0.0
     """
 
     explicit_time_dependence = False
@@ -209,7 +224,7 @@ class LayeringHydro1D(SDEBase):
         return out
 
     def base_state(self, grid: CartesianGrid) -> FieldCollection:
-        """The uniform shear state ``(nu_0, 0, 0, theta_0)`` on ``grid``."""
+        r"""The uniform shear state :math:`(\nu_0, 0, 0, \theta_0)` on ``grid``."""
         vals = (self.base.nu0, 0.0, 0.0, self.base.theta0)
         return FieldCollection(
             [ScalarField(grid, v, label=lab) for v, lab in zip(vals, LABELS, strict=True)]

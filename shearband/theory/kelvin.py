@@ -369,7 +369,7 @@ def kelvin_node_table(
     h : float
         The step, in :math:`\tau`.
     lam : numpy.ndarray
-        :math:`\ln A_K`, shape ``(len(q0), n + 1)``.
+        :math:`\ln A_K`, shape :math:`(\operatorname{len}(q_0), n + 1)`.
     rate : numpy.ndarray
         :math:`d \ln A_K / d\tau` per unit :math:`\tau`, same shape.
     """

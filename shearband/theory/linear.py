@@ -267,6 +267,20 @@ def discrete_maximum(base: BaseState, n_max: int | None = None) -> tuple[float, 
         Its :math:`\operatorname{Re} \sigma`, per unit :math:`\tau`.
     n : int
         Its mode number.
+
+    Examples
+    --------
+    The linear stability of the paper's dilute setup (:math:`\nu_0 = 0.18`, :math:`L = 189\,d`):
+    the box mode :math:`n = 1` is the least stable and it decays, with either dissipation:
+
+    >>> from shearband.params import ContactLaw
+    >>> from shearband.theory import BaseState, discrete_maximum
+    >>> e = ContactLaw().restitution
+    >>> for dissipation in ("paper", "enskog"):
+    ...     q_c, sigma_c, n = discrete_maximum(BaseState(0.18, e, 2 / 189, dissipation))
+    ...     print(dissipation, n, f"{sigma_c:.3f}")
+    paper 1 -0.150
+    enskog 1 -0.086
     """
     L = base.box_length
     if n_max is None:
@@ -301,7 +315,9 @@ class CriticalMode:
 
     @property
     def paper_components(self) -> dict[str, complex]:
-        """``(nu_qc, u_qc, w_qc, theta_qc)`` with ``phi = (nu_qc, i u_qc, i w_qc, theta_qc)``."""
+        r""":math:`(\nu_{qc}, u_{qc}, w_{qc}, \theta_{qc})` with :math:`\phi = (\nu_{qc}, i u_{qc},
+        i w_{qc}, \theta_{qc})`.
+        """
         return {
             "nu": complex(self.phi[0]),
             "u": complex(self.phi[1] / 1j),
@@ -445,5 +461,5 @@ def kelvin_evolution(
 
 
 def check_restitution(e: float) -> float:
-    """Validate ``0 < e < 1``."""
+    """Validate :math:`0 < e < 1`."""
     return check_range("restitution", e, 0.0, 1.0, low_open=True, high_open=True)

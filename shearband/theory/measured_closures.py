@@ -1,8 +1,8 @@
-"""Measured closures: the DEM's own pressure, shear viscosity and cooling (``shearband rheology``).
+r"""Measured closures: the DEM's own pressure, shear viscosity and cooling (``shearband rheology``).
 
 Steady uniform shear of the DEM measures, at each area fraction, the functions of Table I
-that it can determine (:mod:`shearband.rheology`): the static pressure ``p(nu)``, the shear
-viscosity ``eta(nu)`` and the cooling coefficient ``C(nu)`` of Eq. (chi).
+that it can determine (:mod:`shearband.rheology`): the static pressure :math:`p(\nu)`, the shear
+viscosity :math:`\eta(\nu)` and the cooling coefficient :math:`C(\nu)` of Eq. (chi).
 :func:`fit_ratio` fits their ratios to Table I (Enskog dissipation for ``C``) by a low-order
 polynomial in ``nu``; :class:`MeasuredClosures` is a :class:`~.closures.Closures` with those
 three replaced (exact derivatives; real or complex ``nu``), everything else theoretical.
@@ -141,8 +141,8 @@ def fit_ratio(nu, ratio, error, degree: int | str = "auto", what: str = "ratio")
     nu, ratio, error : array_like
         Area fractions, measured ratios and their standard errors (> 0).
     degree : int or "auto"
-        0 .. 4, at most ``len(nu) - 1``; ``"auto"``: the lowest degree (at most 4, leaving
-        at least one degree of freedom) whose ``chi^2`` has a p-value of at least
+        0 .. 4, at most :math:`\operatorname{len}(\nu) - 1`; ``"auto"``: the lowest degree (at most
+        4, leaving at least one degree of freedom) whose :math:`\chi^2` has a p-value of at least
         :data:`AUTO_P_VALUE` = 0.05 (else the highest tried).
     what : str
         Label of the ratio.
@@ -242,7 +242,7 @@ class MeasuredClosures(Closures):
 
     @classmethod
     def from_rheology(cls, path: str | os.PathLike, degree: int | str = "auto") -> MeasuredClosures:
-        """Closures with the pressure, shear viscosity and cooling measured by the DEM.
+        r"""Closures with the pressure, shear viscosity and cooling measured by the DEM.
 
         Reads a ``shearband rheology --out`` file and fits the ratios of the measured
         functions to Table I (with the Enskog dissipation) by :func:`fit_ratio`
@@ -254,7 +254,7 @@ class MeasuredClosures(Closures):
             The rheology JSON file.
         degree : int or "auto"
             Degree of the fitted polynomials in ``nu`` (0 .. 4), or ``"auto"``: per function
-            the lowest degree with an acceptable ``chi^2`` (:func:`fit_ratio`).
+            the lowest degree with an acceptable :math:`\chi^2` (:func:`fit_ratio`).
         """
         return measured_closures_from_file(path, degree)
 

@@ -1,11 +1,11 @@
-"""The amplitude-equation coefficients along a range of area fractions, and where the
+r"""The amplitude-equation coefficients along a range of area fractions, and where the
 regime changes.
 
 :func:`scan_coefficients` evaluates :func:`shearband.theory.amplitude.compute_coefficients`
 (without the Kelvin tables) at each ``nu_0``; :func:`regime_boundaries` interpolates where
 ``sigma_c``, ``beta_bar`` or ``gamma_bar`` change sign (the boundaries of the super- and
 subcritical regimes).  ``shearband coeffs --scan`` prints and plots both.  Coefficients are
-in the scaled units of :mod:`shearband.theory.amplitude` (``tau = eps^2 t``).
+in the scaled units of :mod:`shearband.theory.amplitude` (:math:`\tau = \epsilon^2 t`).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ SCAN_KEYS: tuple[str, ...] = ("sigma_c", "beta_bar", "gamma_bar")
 def scan_coefficients(
     nu_values: Iterable[float], e: float, eps: float, dissipation: str = "paper"
 ) -> dict[str, list[Any]]:
-    """The critical growth rate, wavenumber, Landau constants and regime at each ``nu_0``.
+    r"""The critical growth rate, wavenumber, Landau constants and regime at each ``nu_0``.
 
     Parameters
     ----------
@@ -37,14 +37,14 @@ def scan_coefficients(
     e : float
         Restitution coefficient in (0, 1).
     eps : float
-        Shear rate ``2 d / L``.
+        Shear rate :math:`2 d / L`.
     dissipation : {"paper", "enskog"}
         Dissipation option of the closures.
 
     Returns
     -------
     dict
-        Lists ``nu0``, ``sigma_c`` (scaled by ``eps^2``), ``q_c``, ``beta_bar``,
+        Lists ``nu0``, ``sigma_c`` (scaled by :math:`\epsilon^2`), ``q_c``, ``beta_bar``,
         ``gamma_bar`` and ``regime`` (``"supercritical"``, ``"subcritical"`` or
         ``"neither"``), one entry per ``nu_0`` (no Kelvin tables).
     """

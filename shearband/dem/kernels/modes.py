@@ -1,10 +1,10 @@
 """Compiled Fourier mode sums of the particle densities (no grid, no coarse-graining kernel).
 
-For ``N`` disks of mass ``m`` with positions ``(x_j, y_j)`` in ``[0, L)`` and full-step
-lab-frame velocities ``v_j``, the *peculiar* velocity is ``V_j = v_j - eps' (y_j - L/2) e_x``
-with ``eps' = U / L`` (``U`` the speed of the upper Lees-Edwards image in ``U/2``, so
-``eps' = eps = 2 d / L`` for the paper's ``U = 2``).  The four densities of a mode are the
-per-particle sums
+For ``N`` disks of mass ``m`` with positions ``(x_j, y_j)`` in ``[0, L)`` and full-step lab-frame
+velocities ``v_j``, the *peculiar* velocity is :math:`V_j = v_j - \\epsilon' (y_j - L/2) e_x` with
+:math:`\\epsilon' = U / L` (``U`` the speed of the upper Lees-Edwards image in :math:`U/2`, so
+:math:`\\epsilon' = \\epsilon = 2 d / L` for the paper's ``U = 2``).  The four densities of a mode
+are the per-particle sums
 
 .. math::
 
@@ -12,17 +12,17 @@ per-particle sums
     e^{-i \\mathbf k \\cdot (\\mathbf r_j - \\mathbf c)}, \\qquad
     f_j \\in \\{1,\\; m V_{x,j},\\; m V_{y,j},\\; m |V_j|^2 / 2\\}
 
-(number, peculiar x- and y-momentum, peculiar kinetic energy), ``c = (L/2, L/2)`` the box
-centre (the phase origin of :mod:`shearband.compare.amplitude`: ``e^{-i pi n zeta}`` with
-``zeta = 2 y / L - 1``).
+(number, peculiar x- and y-momentum, peculiar kinetic energy), :math:`c = (L/2, L/2)` the box
+centre (the phase origin of :mod:`shearband.compare.amplitude`: :math:`e^{-i \\pi n \\zeta}` with
+:math:`\\zeta = 2 y / L - 1`).
 
-Layering modes (:func:`layering_mode_sums`): ``k = (0, 2 pi n / L)``, ``n = 1..M``.  These are
-the x-averaged densities; they are periodic under the Lees-Edwards image map (which shifts
-``x`` only) and ``V`` is the same in every image, so positions folded into ``[0, L)`` give
-them exactly.
+Layering modes (:func:`layering_mode_sums`): :math:`k = (0, 2 \\pi n / L)`, :math:`n = 1\\ldots M`.
+These are the x-averaged densities; they are periodic under the Lees-Edwards image map (which shifts
+``x`` only) and ``V`` is the same in every image, so positions folded into ``[0, L)`` give them
+exactly.
 
 Sheared (Kelvin) labels (:func:`kelvin_mode_sums`): a label ``(m, n)`` at strain
-``gamma = eps' t`` (accumulated since ``t = 0``, *not* reduced modulo 1) is the lab
+:math:`\\gamma = \\epsilon' t` (accumulated since ``t = 0``, *not* reduced modulo 1) is the lab
 wavevector
 
 .. math::
@@ -30,14 +30,14 @@ wavevector
     \\mathbf k = \\left(\\frac{2\\pi m}{L},\\;
     \\frac{2\\pi n}{L} - \\frac{2\\pi m}{L}\\,\\gamma\\right),
 
-the wavevector that the shear flow advects out of ``(2 pi m / L, 2 pi n / L)`` at ``t = 0``.
+the wavevector that the shear flow advects out of :math:`(2 \\pi m / L, 2 \\pi n / L)` at ``t = 0``.
 Why it is Lees-Edwards periodic: the image of a disk above the box is at
-``(x + s, y + L)`` with the offset ``s = U t - j L = gamma L - j L`` for some integer ``j``
-(``s`` is kept in ``[0, L)``); its phase changes by
-``k_x s + k_y L = (2 pi m / L)(gamma L - j L) + 2 pi n - 2 pi m gamma = 2 pi (n - m j)``, a
-multiple of ``2 pi``; an image to the side (``x + L``) changes it by ``2 pi m``.  So every
-image of a disk contributes the same term, and the sum over the folded positions is the sum
-over any images.  ``m = 0`` gives the layering modes.
+:math:`(x + s, y + L)` with the offset :math:`s = U t - j L = \\gamma L - j L` for some integer
+``j`` (``s`` is kept in ``[0, L)``); its phase changes by
+:math:`k_x s + k_y L = (2 \\pi m / L)(\\gamma L - j L) + 2 \\pi n - 2 \\pi m \\gamma = 2 \\pi (n - m
+j)`, a multiple of :math:`2 \\pi`; an image to the side (:math:`x + L`) changes it by :math:`2 \\pi
+m`.  So every image of a disk contributes the same term, and the sum over the folded positions is
+the sum over any images.  ``m = 0`` gives the layering modes.
 
 All sums run serially in particle order (deterministic bits); the phase of mode ``n`` is built
 by complex multiplication from that of mode 1 (one ``exp`` per disk and label family).
@@ -131,28 +131,29 @@ def layering_mode_sums(
     shear_velocity: float = 2.0,
     mass: float = 1.0,
 ) -> np.ndarray:
-    """Layering-mode sums ``a_n``, ``n = 1..modes``, of one frame (module docstring).
+    r"""Layering-mode sums ``a_n``, :math:`n = 1\ldots \text{modes}`, of one frame (module
+    docstring).
 
     Parameters
     ----------
     positions : ndarray (N, 2)
         Disk centres in ``[0, L)`` (units ``d``).
     velocities : ndarray (N, 2)
-        Full-step lab-frame velocities (units ``U/2``, streaming profile included).
+        Full-step lab-frame velocities (units :math:`U/2`, streaming profile included).
     box_length : float
         ``L`` (units ``d``).
     modes : int
         Highest mode ``M`` (>= 1).
     shear_velocity : float
-        Speed of the upper image ``U`` (units ``U/2``; the paper's value is 2).
+        Speed of the upper image ``U`` (units :math:`U/2`; the paper's value is 2).
     mass : float
         Disk mass (units ``m``).
 
     Returns
     -------
     ndarray (modes, 4) complex
-        Row ``n - 1``: number, ``m V_x``, ``m V_y`` and ``m |V|^2 / 2`` sums divided by ``N``
-        (dimensionless, ``U/2``, ``U/2``, ``U^2/4``; mass ``m``).
+        Row :math:`n - 1`: number, ``m V_x``, ``m V_y`` and :math:`m \lvert V\rvert ^2 / 2` sums
+        divided by ``N`` (dimensionless, :math:`U/2`, :math:`U/2`, :math:`U^2/4`; mass ``m``).
     """
     x, y, vx, vy = _columns(positions, velocities)
     zero = np.zeros(x.size)
@@ -172,11 +173,11 @@ def layering_mode_sums_of_state(x, y, vx, vy, fx, fy, hdt, inv_m, mass, L, U, mo
     Parameters
     ----------
     x, y, vx, vy, fx, fy : ndarray (N,)
-        Positions (``d``), half-step velocities (``U/2``) and forces.
+        Positions (``d``), half-step velocities (:math:`U/2`) and forces.
     hdt, inv_m, mass : float
-        :math:`dt/2` (``2d/U``), :math:`1/m` and :math:`m`.
+        :math:`dt/2` (:math:`2d/U`), :math:`1/m` and :math:`m`.
     L, U : float
-        Box side (``d``) and shear velocity (``U/2``).
+        Box side (``d``) and shear velocity (:math:`U/2`).
     modes : int
         Highest mode (>= 1).
 
@@ -241,7 +242,7 @@ def kelvin_mode_sums(
     shear_velocity: float = 2.0,
     mass: float = 1.0,
 ) -> np.ndarray:
-    """Mode sums at sheared (Kelvin) labels ``(m, n)`` and strain ``gamma`` (module docstring).
+    r"""Mode sums at sheared (Kelvin) labels ``(m, n)`` and strain ``gamma`` (module docstring).
 
     Parameters
     ----------
@@ -251,18 +252,18 @@ def kelvin_mode_sums(
     box_length : float
         ``L`` (units ``d``).
     labels : array of int, shape (K, 2)
-        ``(m, n)`` per row: lab wavevector ``(2 pi m / L, 2 pi n / L - 2 pi m gamma / L)``.
+        ``(m, n)`` per row: lab wavevector :math:`(2 \pi m / L, 2 \pi n / L - 2 \pi m \gamma / L)`.
     strain : float
-        ``gamma = eps' t`` accumulated since ``t = 0`` (``eps' = U / L``; ``t`` in ``2d/U``);
-        the Lees-Edwards offset of the frame is ``(gamma L) mod L``.
+        :math:`\gamma = \epsilon' t` accumulated since ``t = 0`` (:math:`\epsilon' = U / L`; ``t``
+        in :math:`2d/U`); the Lees-Edwards offset of the frame is ``(gamma L) mod L``.
     shear_velocity, mass : float
         As in :func:`layering_mode_sums`.
 
     Returns
     -------
     ndarray (K, 4) complex
-        Number, ``m V_x``, ``m V_y``, ``m |V|^2/2`` sums divided by ``N`` per label; labels
-        ``(0, n)`` equal row ``n - 1`` of :func:`layering_mode_sums`.
+        Number, ``m V_x``, ``m V_y``, :math:`m \lvert V\rvert ^2/2` sums divided by ``N`` per label;
+        labels ``(0, n)`` equal row :math:`n - 1` of :func:`layering_mode_sums`.
 
     Raises
     ------

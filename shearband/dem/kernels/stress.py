@@ -1,7 +1,7 @@
 """Compiled stress measurements: the pressure tensor and the dashpots' dissipated power.
 
-For disks of mass ``m`` in the box of area ``A = L^2`` (paper units: length ``d``, time
-``2d/U``, velocity ``U/2``) the pressure tensor (momentum flux, compressive positive: the
+For disks of mass ``m`` in the box of area :math:`A = L^2` (paper units: length ``d``, time
+:math:`2d/U`, velocity :math:`U/2`) the pressure tensor (momentum flux, compressive positive: the
 sign of LAMMPS' ``compute pressure``) is
 
 .. math::
@@ -9,21 +9,24 @@ sign of LAMMPS' ``compute pressure``) is
     P = \\frac{1}{A} \\Big[ \\sum_i m V_i \\otimes V_i
         + \\sum_{\\text{contacts } i<j} r_{ij} \\otimes f_{ij} \\Big]
 
-with ``V_i = v_i - (eps' (y_i - L/2), 0)`` the peculiar velocity relative to the linear
-streaming profile (``eps' = U_le / L``; the same in every Lees-Edwards image), ``r_ij =
-r_i - r_j`` the Lees-Edwards minimum-image branch vector (:func:`.geometry._min_image`) and
-``f_ij`` the spring-dashpot force on ``i`` from ``j`` (:mod:`.forces`): ``f_ij = [k_n delta -
-eta_n (v_ij . n)] n`` with ``n = r_ij / |r_ij|``, ``delta = 1 - |r_ij|``.  A repulsive contact
-has ``r_ij . f_ij > 0``: positive pressure.  Units: ``m (U/2)^2 / d^2``.
+with :math:`V_i = v_i - (\\epsilon' (y_i - L/2), 0)` the peculiar velocity relative to the linear
+streaming profile (:math:`\\epsilon' = U_{le} / L`; the same in every Lees-Edwards image),
+:math:`r_{ij} = r_i - r_j` the Lees-Edwards minimum-image branch vector
+(:func:`.geometry._min_image`) and ``f_ij`` the spring-dashpot force on ``i`` from ``j``
+(:mod:`.forces`): :math:`f_{ij} = [k_n \\delta - \\eta_n (v_{ij} . n)] n` with :math:`n = r_{ij} /
+\\lvert r_{ij}\\rvert`, :math:`\\delta = 1 - \\lvert r_{ij}\\rvert`.  A repulsive contact has
+:math:`r_{ij} . f_{ij} > 0`: positive pressure.  Units: :math:`m (U/2)^2 / d^2`.
 
-The dashpots dissipate the power ``Gamma = sum_contacts eta_n (v_ij . n)^2 >= 0`` (units
-``m (U/2)^2 / (2d/U)``): the work rate of the pair's dashpot forces is ``-eta_n (v_ij .
-n)^2``.  In a steady sheared state the energy balance is ``<-P_xy> eps' A = <Gamma>``.
+The dashpots dissipate the power :math:`\\Gamma = \\sum_{\\mathrm{contacts}} \\eta_n (v_{ij} . n)^2
+\\ge 0` (units
+:math:`m (U/2)^2 / (2d/U)`): the work rate of the pair's dashpot forces is ``-eta_n (v_ij . n)^2``.
+In a steady sheared state the energy balance is :math:`\\langle -P_{xy} \\rangle \\epsilon' A =
+\\langle \\Gamma \\rangle`.
 
-Velocities: the full-step velocities of a snapshot, ``w = v_half + (dt/2) f / m`` (the
-same floating-point operations as ``Engine.velocities_now``), so that the contact forces here
-are those of a stored frame's positions and velocities.  (The integrator's own dashpot
-force uses the predicted velocity of its corrector, which differs from ``w`` by ``O(dt^2)``.)
+Velocities: the full-step velocities of a snapshot, :math:`w = v_{\\mathrm{half}} + (dt/2) f / m`
+(the same floating-point operations as ``Engine.velocities_now``), so that the contact forces here
+are those of a stored frame's positions and velocities.  (The integrator's own dashpot force uses
+the predicted velocity of its corrector, which differs from ``w`` by :math:`O(dt^2)`.)
 
 Contacts are summed in the order of the pair list, which is canonical (sorted by
 ``(i, j)`` within the classes of :mod:`.forces`), so the result does not depend on when the
@@ -50,9 +53,9 @@ STRESS_SIZE = 8
 def _pair_geometry(x, y, pair_i, pair_j, p, L, half, s, U):
     """Disks ``i, j`` of pair ``p``, their separation, x-velocity shift and squared distance.
 
-    Separation ``r_i - r_j`` (``d``) and the x-velocity difference of the image (``U/2``) are
-    those of :func:`~shearband.dem.kernels.geometry._min_image` (no velocity difference
-    passed in).
+    Separation :math:`r_i - r_j` (``d``) and the x-velocity difference of the image (:math:`U/2`)
+    are those of :func:`~shearband.dem.kernels.geometry._min_image` (no velocity difference passed
+    in).
     """
     i = pair_i[p]
     j = pair_j[p]
@@ -64,7 +67,7 @@ def _pair_geometry(x, y, pair_i, pair_j, p, L, half, s, U):
 def _contact_terms(wxi, wyi, wxj, wyj, dx, dy, sh, r2, k_n, eta_n):
     """Force on ``i`` from ``j`` and the normal relative velocity: ``(f_x, f_y, v_n)``.
 
-    ``(dx, dy)`` is the minimum-image branch vector ``r_i - r_j`` with ``r2 < 1``, ``sh`` the
+    ``(dx, dy)`` is the minimum-image branch vector :math:`r_i - r_j` with ``r2 < 1``, ``sh`` the
     velocity shift of ``j``'s image; the formula is that of :mod:`.forces`
     (``f = (k_n delta - eta_n v_n) n``).
     """
@@ -79,7 +82,7 @@ def _contact_terms(wxi, wyi, wxj, wyj, dx, dy, sh, r2, k_n, eta_n):
 
 @njit(cache=True)
 def pressure_sums(state, mass, pairs, geometry):
-    """Kinetic and contact sums of the pressure tensor and the dissipated power.
+    r"""Kinetic and contact sums of the pressure tensor and the dissipated power.
 
     The arguments are four tuples (fewer to unbox per call: the stress observables are
     evaluated during runs).
@@ -87,22 +90,22 @@ def pressure_sums(state, mass, pairs, geometry):
     Parameters
     ----------
     state : (x, y, vx, vy, fx, fy)
-        Positions in ``[0, L)`` (``d``), the engine's half-step velocities (``U/2``) and
-        forces: the full-step velocity is ``v + hdt f inv_m``.  Pass ``fx = fy = 0`` with
+        Positions in ``[0, L)`` (``d``), the engine's half-step velocities (:math:`U/2`) and
+        forces: the full-step velocity is ``v + hdt f inv_m``.  Pass :math:`fx = fy = 0` with
         full-step velocities.
     mass : (hdt, inv_m, m)
-        Half the time step (``2d/U``), ``1/m`` and ``m``.
+        Half the time step (:math:`2d/U`), :math:`1/m` and ``m``.
     pairs : (pair_i, pair_j, npairs)
         A pair list holding every contact (its first ``npairs`` entries are read).
     geometry : (L, s, U, k_n, eta_n)
-        Box side, Lees-Edwards offset (``d``), shear velocity (``U/2``), spring and dashpot.
+        Box side, Lees-Edwards offset (``d``), shear velocity (:math:`U/2`), spring and dashpot.
 
     Returns
     -------
     ndarray (8,)
-        ``sum m V_x V_x, sum m V_x V_y, sum m V_y V_y`` (not divided by the area), ``sum
-        r_x f_x, sum r_x f_y, sum r_y f_y`` over contacts, the dissipated power ``sum eta_n
-        v_n^2`` and the number of contacts (index constants ``STRESS_*``).
+        :math:`\sum m V_x V_x, \sum m V_x V_y, \sum m V_y V_y` (not divided by the area),
+        :math:`\sum r_x f_x, \sum r_x f_y, \sum r_y f_y` over contacts, the dissipated power
+        :math:`\sum \eta_n v_n^2` and the number of contacts (index constants ``STRESS_*``).
     """
     x, y, vx, vy, fx, fy = state
     hdt, inv_m, mass_ = mass
@@ -158,13 +161,13 @@ def contact_list(x, y, vx, vy, pair_i, pair_j, npairs, L, s, U, kn, en):
     Parameters
     ----------
     x, y, vx, vy : ndarray (N,)
-        Positions in ``[0, L)`` (``d``) and full-step velocities (``U/2``).
+        Positions in ``[0, L)`` (``d``) and full-step velocities (:math:`U/2`).
     pair_i, pair_j : ndarray of int32
         A pair list holding every contact.
     npairs : int
         Its entries in use.
     L, s, U : float
-        Box side, Lees-Edwards offset (``d``) and shear velocity (``U/2``).
+        Box side, Lees-Edwards offset (``d``) and shear velocity (:math:`U/2`).
     kn, en : float
         Spring :math:`k_n` and dashpot :math:`\\eta_n` of the contact law.
 
@@ -173,8 +176,8 @@ def contact_list(x, y, vx, vy, pair_i, pair_j, npairs, L, s, U, kn, en):
     i, j : ndarray of int64
         The disks of each contact (rows of the input arrays), in the order of the list.
     geom : ndarray (K, 5)
-        ``r_x, r_y`` (the branch vector ``r_i - r_j``, ``d``), ``f_x, f_y`` (force on ``i``
-        from ``j``, ``m (U/2)^2/d``) and the dissipated power ``eta_n v_n^2``.
+        ``r_x, r_y`` (the branch vector :math:`r_i - r_j`, ``d``), ``f_x, f_y`` (force on ``i``
+        from ``j``, :math:`m (U/2)^2/d`) and the dissipated power :math:`\\eta_n v_n^2`.
     """
     half = 0.5 * L
     count = 0

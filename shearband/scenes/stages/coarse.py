@@ -4,7 +4,7 @@ Calls :func:`shearband.coarse.average_snapshots` on the DEM trajectory and store
 py-pde storage files (one entry per compare time ``tau``):
 
 * ``fields.h5``: the sample mean of the 2D fields (``FieldCollection`` nu, u, w, theta on
-  the box grid ``[0, L]^2`` in d);
+  the box grid :math:`[0, L]^2` in d);
 * ``profiles.h5``: the x-averaged, (anti)symmetrised profiles of Eqs. (barnu)-(baruy) on the
   half zeta grid ``[0, 1]``;
 * ``profiles_stderr.h5``: their standard errors over the K samples.

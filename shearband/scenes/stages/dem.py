@@ -78,7 +78,7 @@ def layering_every(until_tau: float, eps: float, dt: float) -> int:
     r"""Steps between the ``modes/layering`` rows of a DEM run to ``until_tau``.
 
     ``max(LAYERING_MIN_EVERY, ceil(steps / LAYERING_SAMPLES))`` with ``steps =
-    until_tau / (eps^2 dt)`` (``dt`` in ``2d/U``): at most :data:`LAYERING_SAMPLES` rows, and
+    until_tau / (eps^2 dt)`` (``dt`` in :math:`2d/U`): at most :data:`LAYERING_SAMPLES` rows, and
     never more than a few per cent of the run's cost (:data:`LAYERING_MIN_EVERY`).
 
     Parameters
@@ -121,7 +121,7 @@ class DemConfig:
     ----------
     simulation : dict
         The DEM run of replica 0 as :meth:`shearband.dem.SimulationConfig.to_dict` gives it
-        (box side in ``d``, contact law, ``dt`` in ``2d/U``, seed, start); the other
+        (box side in ``d``, contact law, ``dt`` in :math:`2d/U`, seed, start); the other
         replicas differ only by their seed (:func:`replica_seed`).  A mapping rather than the
         object, so that the stage module imports no DEM code and the other stages' code
         hashes do not follow the DEM's.

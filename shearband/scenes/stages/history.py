@@ -34,10 +34,10 @@ class HistoryOutput(StageOutput):
 
     @property
     def band(self) -> np.ndarray:
-        """``2 |c_m|`` of the band mode in every snapshot group."""
+        r""":math:`2 \lvert c_m\rvert` of the band mode in every snapshot group."""
         return self.history.band(self.band_mode)
 
     @property
     def noise_level(self) -> float:
-        """``sqrt(pi / N)``."""
+        r""":math:`\sqrt{\pi / N}`."""
         return self.history.noise_level

@@ -88,7 +88,7 @@ class CoarseOutput(StageOutput):
         return read_fields(self.fields_file)
 
     def profiles(self) -> FieldSeries:
-        """The profiles of Eqs. (barnu)-(baruy) on ``0 < zeta < 1``."""
+        r"""The profiles of Eqs. (barnu)-(baruy) on :math:`0 < \zeta < 1`."""
         return read_fields(self.profiles_file)
 
     def profile_errors(self) -> FieldSeries:

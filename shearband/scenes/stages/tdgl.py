@@ -1,16 +1,16 @@
-"""The TDGL stages: ``tdgl_<source>`` (the hybrid TDGL run) and ``reconstruction_<source>``.
+r"""The TDGL stages: ``tdgl_<source>`` (the hybrid TDGL run) and ``reconstruction_<source>``.
 
 ``tdgl_<source>`` runs Eq. (hybrid_GL3_red) or (hybrid_GL5_red) with the coefficients of one
 source, started from the DEM's band (demodulated from the density modes of its first snapshot
 group) or from noise, and stores two py-pde storage files:
 
-* ``projections.h5``: ``Abarbar(zeta, tau)`` (Eq. Abarbar, the xi-mean of the amplitude), a
-  complex ``ScalarField`` on the zeta grid ``[-1, 1)`` at ``projections`` times;
-* ``snapshots.h5``: the amplitude ``A(xi, zeta)`` at the compare times.
+* ``projections.h5``: :math:`\operatorname{Abarbar}(\zeta, \tau)` (Eq. Abarbar, the xi-mean of the
+  amplitude), a complex ``ScalarField`` on the zeta grid :math:`[-1, 1)` at ``projections`` times;
+* ``snapshots.h5``: the amplitude :math:`A(\xi, \zeta)` at the compare times.
 
-``reconstruction_<source>`` turns the projections into ``phi_TDGL(zeta, tau)``, Eqs.
-(tdgl_nu)-(tdgl_th) (``reconstruction.h5``: nu, u, w, theta on the zeta grid, theta in the
-Eq. (cgtm) convention).
+``reconstruction_<source>`` turns the projections into :math:`\phi_{\mathrm{TDGL}}(\zeta, \tau)`,
+Eqs. (tdgl_nu)-(tdgl_th) (``reconstruction.h5``: nu, u, w, theta on the zeta grid, theta in the Eq.
+(cgtm) convention).
 """
 
 from __future__ import annotations
@@ -50,10 +50,10 @@ COEFFICIENT_STAGES = {"theory": "theory", "calibrated": "calibrate", "explicit":
 
 @dataclass(frozen=True)
 class TDGLConfig:
-    """One TDGL run: its coefficient stage, the equation, grid, steps, start and records.
+    r"""One TDGL run: its coefficient stage, the equation, grid, steps, start and records.
 
     ``dt``, ``until_tau`` and ``snapshot_taus`` in ``tau``; ``grid`` the cells
-    ``(n_xi, n_zeta)``; ``projections`` the number of stored ``Abarbar`` times;
+    :math:`(n_\xi, n_\zeta)`; ``projections`` the number of stored ``Abarbar`` times;
     ``band_mode`` and ``modes`` the band mode and the highest density mode of the TDGL's
     band history (the DEM's, :class:`~.dem.HistoryConfig`).
     """
@@ -120,7 +120,7 @@ class TDGLConfig:
 
 @dataclass(frozen=True)
 class TDGLOutput(StageOutput):
-    """One TDGL run (or why it did not run).
+    r"""One TDGL run (or why it did not run).
 
     Attributes
     ----------
@@ -137,9 +137,9 @@ class TDGLOutput(StageOutput):
     note : str or None
         What was changed to run it (e.g. ill-posed D1/D2 tables dropped).
     carrier_mode : int or None
-        ``m_b`` of the carrier ``exp(i pi m_b zeta)``.
+        ``m_b`` of the carrier :math:`\exp(i \pi m_b \zeta)`.
     band_tau, band_amplitude : list of float
-        The band mode's ``2 |c_m|`` at the projection times.
+        The band mode's :math:`2 \lvert c_m\rvert` at the projection times.
     projections_file, snapshots_file : Path or None
         The storage files of the module docstring (None where there is nothing to store).
     """
@@ -171,7 +171,7 @@ class TDGLOutput(StageOutput):
         return coefficients_of_record(self.record)[0]
 
     def projections(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(tau, zeta, abarbar)``: times, zeta grid and ``Abarbar`` (shape (T, n))."""
+        r""":math:`(\tau, \zeta, \bar{a})`: times, zeta grid and ``Abarbar`` (shape (T, n))."""
         if self.projections_file is None:
             raise ValueError("this TDGL run stored no projections")
         s = read_fields(self.projections_file)
@@ -179,7 +179,7 @@ class TDGLOutput(StageOutput):
         return s.times, zeta, np.stack([f.data for f in s.fields])
 
     def snapshots(self) -> FieldSeries | None:
-        """The stored amplitudes ``A(xi, zeta)`` (None if none were stored)."""
+        r"""The stored amplitudes :math:`A(\xi, \zeta)` (None if none were stored)."""
         return None if self.snapshots_file is None else read_fields(self.snapshots_file)
 
     def field_files(self) -> dict[str, Path]:
@@ -349,7 +349,7 @@ class ReconstructionConfig:
 
 @dataclass(frozen=True)
 class ReconstructionOutput(StageOutput):
-    """``phi_TDGL(zeta, tau)`` of one TDGL run (or why there is none)."""
+    r""":math:`\phi_{\mathrm{TDGL}}(\zeta, \tau)` of one TDGL run (or why there is none)."""
 
     file: Path | None
     theta0_cgtm: float | None = None

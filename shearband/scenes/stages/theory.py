@@ -52,7 +52,9 @@ FIELDS = ("nu", "u", "w", "theta")
 
 @dataclass(frozen=True)
 class TheoryConfig:
-    """The stated model: dissipation option, ``nu_0``, restitution ``e`` and ``eps = 2d/L``."""
+    r"""The stated model: dissipation option, ``nu_0``, restitution ``e`` and :math:`\epsilon =
+    2d/L`.
+    """
 
     dissipation: str
     nu0: float
@@ -143,15 +145,16 @@ class CoefficientSource(StageOutput):
 
 @dataclass(frozen=True)
 class TheoryOutput(CoefficientSource):
-    """The theory's coefficient record, its extras (base temperatures...) and spectrum.
+    r"""The theory's coefficient record, its extras (base temperatures...) and spectrum.
 
     Attributes
     ----------
     extras : dict
-        ``theta0`` (hydrodynamic ``<|V|^2>`` of the scene's dissipation option),
-        ``theta0_<other option>``, ``dissipation`` and other scalars of the analysis.
+        ``theta0`` (hydrodynamic :math:`\langle \lvert V\rvert ^2 \rangle` of the scene's
+        dissipation option), ``theta0_<other option>``, ``dissipation`` and other scalars of the
+        analysis.
     spectrum_file : Path or None
-        ``spectrum.npz``: wavenumbers ``q``, the layering growth rates ``sigma(q)`` and those
+        ``spectrum.npz``: wavenumbers ``q``, the layering growth rates :math:`\sigma(q)` and those
         of the other dissipation option (``sigma_<option>``).
     """
 
@@ -160,12 +163,14 @@ class TheoryOutput(CoefficientSource):
 
     @property
     def theta0(self) -> float:
-        """Hydrodynamic base temperature ``<|V|^2>`` of the theory (paper units)."""
+        r"""Hydrodynamic base temperature :math:`\langle \lvert V\rvert ^2 \rangle` of the theory
+        (paper units).
+        """
         return float((self.extras or {})["theta0"])
 
     @property
     def theta0_cg(self) -> float:
-        """The same temperature as Eq. (cgtm), ``<|V|^2>/2``
+        r"""The same temperature as Eq. (cgtm), :math:`\langle \lvert V\rvert ^2 \rangle /2`
         (:attr:`shearband.theory.base_state.BaseState.theta0_cg`).
         """
         return float((self.extras or {})["theta_cgtm"])
@@ -186,7 +191,7 @@ class TheoryOutput(CoefficientSource):
             return {k[6:]: s[k] for k in s.files if k.startswith("sigma_")}
 
     def spectrum(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(q, sigma)``: the layering spectrum (complex growth rates per branch)."""
+        r""":math:`(q, \sigma)`: the layering spectrum (complex growth rates per branch)."""
         if self.spectrum_file is None:
             raise ValueError("this theory result has no spectrum")
         with np.load(self.spectrum_file) as s:
