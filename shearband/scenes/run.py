@@ -62,6 +62,23 @@ def run_scene(
         Show the per-stage progress bars.
     say : callable
         Receives one line per stage and the directory notes.
+
+    Examples
+    --------
+    The stages a scene runs, in order (what ``shearband run --plan`` lists).  The run itself
+    takes minutes even for the quick scene (a DEM of 1024 disks, four replicas, then the
+    TDGL runs), so it is not run here:
+
+    >>> from shearband.scenes import load_scene
+    >>> from shearband.scenes.graph import build_stages, targets
+    >>> from shearband.scenes.planner import plan
+    >>> from shearband.scenes.run import run_scene
+    >>> scene = load_scene("quick")
+    >>> plan(build_stages(scene, progress=False), targets(scene))[:4]
+    ['dem', 'coarse', 'theory', 'history']
+    >>> results = run_scene(scene, "quick-run", progress=False)  # doctest: +SKIP
+    >>> sorted(results)[:3]  # doctest: +SKIP
+    ['calibrate', 'coarse', 'compare']
     """
     from .graph import build_stages, targets  # deferred: the stages load the theory, scipy
 
