@@ -6,7 +6,7 @@ coarse graining), equal to :math:`(1/2) \int \rho(\zeta) \exp(-i \pi m \zeta) d\
 relative density :math:`\rho = \nu / \nu_0`; a layer :math:`\nu = \nu_0 (1 + a \cos(2 \pi m y / L))`
 has :math:`\lvert c_m\rvert = a / 2`, so :math:`2 \lvert c_m\rvert` is its relative amplitude ``a``.
 
-The TDGL amplitude :math:`\operatorname{Abar}(\zeta)` is the envelope of the carrier :math:`\exp(i q
+The TDGL amplitude :math:`\bar{A}(\zeta)` is the envelope of the carrier :math:`\exp(i q
 \zeta)`:
 :math:`\delta \nu / \nu_0 = (2 / \nu_0) \operatorname{Re}[s \bar{A} c_\nu \exp(i q \zeta)]` (see
 :mod:`~shearband.compare.reconstruction` for ``s`` and ``c_nu``).  With

@@ -1,7 +1,7 @@
 r"""Fields reconstructed from the TDGL amplitude, Eqs. (Abarbar) and (tdgl_nu)-(tdgl_th).
 
 The paper projects the hybrid solution on the zeta axis,
-:math:`\phi_h(\zeta, \tau) \sim \operatorname{Abarbar}(\zeta, \tau) \phi_{qc} \exp(i q_\zeta(\tau)
+:math:`\phi_h(\zeta, \tau) \sim \bar{\bar{A}}(\zeta, \tau) \phi_{qc} \exp(i q_\zeta(\tau)
 \zeta) + \text{c.c.}` (Eq. Abarbar) with :math:`\phi_{qc} = (\nu_{qc}, i u_{qc}, i w_{qc},
 \theta_{qc})`, so that for real ``Abarbar`` and real coefficients
 
@@ -152,7 +152,7 @@ def mode_vector(eigenvector: Mapping[str, Any], form: str = "paper") -> dict[str
 
 
 def project_amplitude(A: np.ndarray, xi_axis: int = 0) -> np.ndarray:
-    """Zeta-projection :math:`\\operatorname{Abarbar}(\\zeta)` of a hybrid amplitude :math:`A(\\xi,
+    """Zeta-projection :math:`\\bar{\\bar{A}}(\\zeta)` of a hybrid amplitude :math:`A(\\xi,
     \\zeta)`: its xi-mean.
 
     The x-average of :math:`A \\phi e^{i q.z} + \\text{c.c.}` over a period keeps the xi-mean of the
@@ -222,7 +222,7 @@ def reconstruct_fields(
     Parameters
     ----------
     abarbar : array (complex or real)
-        Projected amplitude :math:`\operatorname{Abarbar}(\zeta, \tau)` at ``zeta`` (or a scalar).
+        Projected amplitude :math:`\bar{\bar{A}}(\zeta, \tau)` at ``zeta`` (or a scalar).
     zeta : array
         Points in :math:`[-1, 1)` (zeta = eps (y - L/2)).
     tau : float
@@ -292,7 +292,7 @@ class ProfileModel:
     zeta : array (n,)
         The uniform periodic zeta grid of the projections (cell centres on [-1, 1)).
     abarbar : complex array (T, n)
-        :math:`\operatorname{Abarbar}(\zeta, \tau)`.
+        :math:`\bar{\bar{A}}(\zeta, \tau)`.
     coefficients : TDGLCoefficients
         The coefficients the TDGL ran with.
     theta0 : float

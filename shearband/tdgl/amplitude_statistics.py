@@ -57,7 +57,7 @@ class AmplitudeStatisticsTracker(DataTracker):
     interrupts :
         When to record statistics (any py-pde interrupt spec, units ``tau``).
     projection_times : sequence of float, optional
-        Times at which the zeta-projection :math:`\operatorname{Abarbar}(\zeta, \tau)` (mean of
+        Times at which the zeta-projection :math:`\bar{\bar{A}}(\zeta, \tau)` (mean of
         ``A`` over ``xi``, Eq. (Abarbar)) is stored; the tracker also interrupts there.
     filename : str, optional
         Passed to py-pde's ``DataTracker`` (written at the end of the run).

@@ -4,7 +4,7 @@ r"""The TDGL stages: ``tdgl_<source>`` (the hybrid TDGL run) and ``reconstructio
 source, started from the DEM's band (demodulated from the density modes of its first snapshot
 group) or from noise, and stores two py-pde storage files:
 
-* ``projections.h5``: :math:`\operatorname{Abarbar}(\zeta, \tau)` (Eq. Abarbar, the xi-mean of the
+* ``projections.h5``: :math:`\bar{\bar{A}}(\zeta, \tau)` (Eq. Abarbar, the xi-mean of the
   amplitude), a complex ``ScalarField`` on the zeta grid :math:`[-1, 1)` at ``projections`` times;
 * ``snapshots.h5``: the amplitude :math:`A(\xi, \zeta)` at the compare times.
 
