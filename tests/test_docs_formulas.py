@@ -15,7 +15,7 @@ The rule (:func:`formula_reasons`), in two steps
        ``shearband``, ``python``, ``pip``, ``mpirun`` ...), an option (``--out``, ``-n 0``), a
        path (every ``/``-separated part a name of three or more characters: ``DIR/run.json``,
        ``modes/layering``), Python (a string literal, a keyword argument ``name=value``,
-       ``a.b`` attribute access, ``x[...]`` indexing, a call ``f()`` with no argument or of a
+       ``a.b`` attribute access, an operator character alone (``^``), ``x[...]`` indexing, a call ``f()`` with no argument or of a
        snake_case name ``open_trajectory(path)``), a setting ``name = literal``
        (``tolerance = 1e-4``, ``initial = "random"``), or a lone name (``sigma_c``, ``chi``,
        ``tau_end``: a lone name is an identifier, whatever it spells).
@@ -112,6 +112,8 @@ def _hard_code(s: str) -> bool:
         return True
     if "**" in s:  # Python's power
         return True
+    if re.fullmatch(r"[^\w\s]+", s):  # an operator character alone, ``^``: the character itself
+        return True
     return bool(re.search(rf"{_NAME}=[^=\s]", s) and not re.search(r"[<>!]=", s))
 
 
@@ -196,7 +198,6 @@ ALLOWED: dict[tuple[str, str], str] = {
     ("docs/tdgl.md", "exp log sqrt sin cos tan sinh cosh tanh asin acos atan abs erf min max"): (
         "the function names an expression string may call, as the user types them"
     ),
-    ("docs/tdgl.md", "^"): "the character an expression string may not hold (Python's ** is used)",
 }
 
 
@@ -367,6 +368,7 @@ NOT_FORMULAS = [
     "3e-9",
     'pip install -e ".[mpi]"',
     "shearband tdgl --order 3\\|5",
+    "^",
 ]
 
 

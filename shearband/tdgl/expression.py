@@ -17,7 +17,7 @@ and accepts only
 Everything else is refused with a :class:`ExpressionError` (a ``ValueError``) naming what
 was found: attribute access (``a.b``), any other name (``__import__``, ``os``, ``pi``), any
 other call (``(lambda: 0)()``, ``exp.__call__(1)``), lambdas, subscripts, comprehensions,
-conditionals, comparisons, f-strings, :math:`^` (use ``**``).  Input longer than
+conditionals, comparisons, f-strings, ``^`` (use ``**``).  Input longer than
 :data:`MAX_LENGTH` characters, with more than :data:`MAX_NODES` syntax-tree nodes or nested
 deeper than :data:`MAX_DEPTH` is refused before or while walking (bounded work).
 
