@@ -15,8 +15,9 @@ The rule (:func:`formula_reasons`), in two steps
        ``shearband``, ``python``, ``pip``, ``mpirun`` ...), an option (``--out``, ``-n 0``), a
        path (every ``/``-separated part a name of three or more characters: ``DIR/run.json``,
        ``modes/layering``), Python (a string literal, a keyword argument ``name=value``,
-       ``a.b`` attribute access, an operator character alone (``^``), ``x[...]`` indexing, a call ``f()`` with no argument or of a
-       snake_case name ``open_trajectory(path)``), a setting ``name = literal``
+       ``a.b`` attribute access, an operator character alone (``^``), ``x[...]`` indexing,
+       a call ``f()`` with no argument or of a snake_case name ``open_trajectory(path)``),
+       a setting ``name = literal``
        (``tolerance = 1e-4``, ``initial = "random"``), or a lone name (``sigma_c``, ``chi``,
        ``tau_end``: a lone name is an identifier, whatever it spells).
     2. Of the rest, a span is a formula if it holds any of: a power ``^``; an absolute value
