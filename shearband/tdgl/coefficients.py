@@ -18,7 +18,9 @@ The time-dependent coefficients :math:`D_1(\tau)`, :math:`D_2(\tau)` are
 :mod:`shearband.tdgl.time_coefficients`): a constant, a table (linear interpolation,
 constant beyond the ends, as the record convention says), an expression string in ``tau``
 (checked by a whitelist parser, never evaluated as code; JSON-safe and numba-compilable) or
-a Python/numba callable.  Reading a coefficient file runs no code from it.
+a Python/numba callable.  Reading a coefficient file runs no code from it.  The module is
+longer than 600 lines because the record's checks, conversions and their documentation stay
+with the one class they describe.
 """
 
 from __future__ import annotations
@@ -159,8 +161,7 @@ class TDGLCoefficients:
         Scaled diffusion coefficient along ``zeta`` (:math:`D = \bar{D}`), units
         :math:`\zeta^2/\tau`.  Must have :math:`\operatorname{Re} D \ge 0`.
     beta_bar : float or complex
-        Scaled cubic coefficient (:math:`\beta = \epsilon \cdot \bar{\beta}`).
-        Supercritical: ``< 0``.
+        Scaled cubic coefficient (:math:`\beta = \epsilon \bar{\beta}`).  Supercritical: ``< 0``.
     gamma_bar : float or complex or None
         Scaled quintic coefficient (enters as ``eps * gamma_bar``); ``None`` if unknown
         (then only the cubic equation is available).
@@ -195,10 +196,8 @@ class TDGLCoefficients:
     --------
     >>> from shearband.tdgl import TDGLCoefficients
     >>> c = TDGLCoefficients(sigma_c=-0.15, D=0.05, beta_bar=-1.0, eps=2 / 189)
-    >>> c.kelvin  # resolved from "auto": the Lees-Edwards form in sheared coordinates
-    'quadratic'
-    >>> TDGLCoefficients.from_dict(c.to_dict()) == c
-    True
+    >>> c.kelvin, TDGLCoefficients.from_dict(c.to_dict()) == c  # kelvin resolved from "auto"
+    ('quadratic', True)
     >>> TDGLCoefficients(sigma_c=-0.15, D=-0.05, beta_bar=-1.0, eps=2 / 189)
     Traceback (most recent call last):
     ValueError: ...
@@ -603,9 +602,7 @@ class TDGLCoefficients:
         return self.kelvin != "none" or not (self.D1.is_constant and self.D2.is_constant)
 
     def uniform_fixed_points(self, order: int) -> list[float]:
-        r""":math:`\lvert A\rvert ^2` of the nonzero uniform steady states (real coefficients
-        only).
-        """
+        r""":math:`|A|^2` of the nonzero uniform steady states (real coefficients only)."""
         s, b = complex(self.sigma_c).real, complex(self.beta_bar).real
         if order == 3:
             return [-s / b] if b != 0 and -s / b > 0 else []
