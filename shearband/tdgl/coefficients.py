@@ -18,9 +18,7 @@ The time-dependent coefficients :math:`D_1(\tau)`, :math:`D_2(\tau)` are
 :mod:`shearband.tdgl.time_coefficients`): a constant, a table (linear interpolation,
 constant beyond the ends, as the record convention says), an expression string in ``tau``
 (checked by a whitelist parser, never evaluated as code; JSON-safe and numba-compilable) or
-a Python/numba callable.  Reading a coefficient file runs no code from it.  The module is
-longer than 600 lines because the record's checks, conversions and their documentation stay
-with the one class they describe.
+a Python/numba callable.  Reading a coefficient file runs no code from it.
 """
 
 from __future__ import annotations
@@ -36,6 +34,8 @@ import numpy as np
 
 from ..io import dumps, read_json, write_text_atomic
 from ..params import check_real
+from .json_numbers import parse_number as _number
+from .json_numbers import to_json_number as _to_json_number
 from .time_coefficients import TimeCoefficient
 
 _logger = logging.getLogger(__name__)
@@ -116,34 +116,6 @@ class UnboundedEquationError(ValueError):
 
 #: The equation each regime of the theory calls for (:meth:`TDGLCoefficients.default_order`).
 REGIME_ORDER: dict[str, int] = {"supercritical": 3, "subcritical": 5}
-
-
-# --------------------------------------------------------------------------------------
-# JSON helpers
-# --------------------------------------------------------------------------------------
-def _number(name: str, value: Any, *, allow_complex: bool = True) -> float | complex:
-    """Parse a JSON number or ``[re, im]`` pair; return float if the imaginary part is 0."""
-    if isinstance(value, (list, tuple)) and len(value) == 2:
-        re, im = check_real(f"{name}[0]", value[0]), check_real(f"{name}[1]", value[1])
-        value = complex(re, im)
-    if isinstance(value, (complex, np.complexfloating)):
-        z = complex(value)
-        if not (math.isfinite(z.real) and math.isfinite(z.imag)):
-            raise ValueError(f"{name} must be finite, got {z!r}")
-        if z.imag == 0:
-            return z.real
-        if not allow_complex:
-            raise TypeError(f"{name} must be real, got {z!r}")
-        return z
-    return check_real(name, value)
-
-
-def _to_json_number(value: float | complex | None) -> Any:
-    if value is None:
-        return None
-    if isinstance(value, complex):
-        return [value.real, value.imag]
-    return float(value)
 
 
 # --------------------------------------------------------------------------------------
