@@ -138,6 +138,8 @@ class ETDRK4Stepper:
     backend : {"numba", "numpy"}
         Where the weights, stage combinations and nonlinearity run (see the module docstring;
         the Lees-Edwards weights are numba on both).
+    horizon : float
+        End of the exact Kelvin operator's tables, in :math:`\tau` (the run's end time).
     """
 
     def __init__(
@@ -148,6 +150,8 @@ class ETDRK4Stepper:
         workers: int,
         info: dict[str, Any],
         backend: str = "numba",
+        *,
+        horizon: float = 1.0,
     ) -> None:
         if backend not in ("numba", "numpy"):
             raise NotImplementedError(
@@ -196,7 +200,7 @@ class ETDRK4Stepper:
         # the Lees-Edwards operators: exact integrating factor, weights of .kelvin_weights
         self.kelvin_op = None
         if getattr(eq, "kelvin", "none") != "none":
-            self.kelvin_op = eq.kelvin_operator(grid, symbols)  # type: ignore[attr-defined]
+            self.kelvin_op = eq.kelvin_operator(grid, symbols, horizon=horizon)  # type: ignore[attr-defined]
             self.time_dependent = True
 
     def fft(self, a: np.ndarray) -> np.ndarray:

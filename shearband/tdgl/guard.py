@@ -19,6 +19,7 @@ import numpy as np
 from pde.trackers.base import TrackerBase, TrackerCollection
 
 from .grid import fourier_symbols, gridscale_mask
+from .operators import run_horizon
 
 _logger = logging.getLogger(__name__)
 
@@ -251,6 +252,9 @@ class GuardTracker(TrackerBase):
         self.last_clean_state, self.last_clean_time = None, None
         self._grid = grid
         self._info = info
+        # the run's Lees-Edwards operator, built at the first check with the run's horizon
+        self._horizon = run_horizon((info or {}).get("controller", {}).get("t_end"))
+        self._operator: Any = None
         return super().initialize(field, info)
 
     def _dt_in_use(self) -> float | None:
@@ -317,11 +321,17 @@ class GuardTracker(TrackerBase):
     def _allowed_growth(self, t1: float, t2: float) -> tuple[float, float]:
         """``(g, G)`` of the class docstring (``G`` from the starts ``t1 + j (t2 - t1)/8``)."""
         kind = self.symbols or "finite-difference"
-        g_log = float(np.max(self.eq.log_growth(self._grid, t1, t2, kind)[self._mask]))
+        if self._operator is None and self.eq.kelvin != "none":
+            self._operator = self.eq.kelvin_operator(self._grid, kind, horizon=self._horizon)
+
+        def most(s: float) -> float:
+            growth = self.eq.log_growth(self._grid, s, t2, kind, self._operator)
+            return float(np.max(growth[self._mask]))
+
+        g_log = most(t1)
         big = max(0.0, g_log)
         for j in range(1, 8):
-            s = t1 + (t2 - t1) * j / 8.0
-            big = max(big, float(np.max(self.eq.log_growth(self._grid, s, t2, kind)[self._mask])))
+            big = max(big, most(t1 + (t2 - t1) * j / 8.0))
         return math.exp(g_log), math.exp(big)
 
     def handle(self, field: Any, t: float) -> None:

@@ -58,6 +58,7 @@ __all__ = [
     "KelvinOperator",
     "QuadraticKelvinOperator",
     "kelvin_operator",
+    "run_horizon",
 ]
 
 #: Values of ``TDGLCoefficients.kelvin``: the Lees-Edwards operators and the lab-frame form.
@@ -295,6 +296,31 @@ class ExactKelvinOperator(KelvinOperator):
 
     def kernel_args(self) -> tuple:
         return self._args
+
+
+def run_horizon(t_range: Any) -> float:
+    r"""The exact operator's table horizon of a run over ``t_range`` (units :math:`\tau`).
+
+    Parameters
+    ----------
+    t_range : float or (float, float) or None
+        py-pde's time range of the run: its end, or ``(start, end)``.
+
+    Returns
+    -------
+    float
+        The end time; 1 if it is zero, missing or not a number.
+
+    Examples
+    --------
+    >>> run_horizon((0.5, 4)), run_horizon(2.5), run_horizon(None)
+    (4.0, 2.5, 1.0)
+    """
+    try:
+        t_end = float(t_range[1] if np.ndim(t_range) else t_range)
+    except (TypeError, IndexError, ValueError):
+        return 1.0
+    return t_end if t_end else 1.0
 
 
 def kelvin_operator(coefficients: Any, grid: Any, *, horizon: float, symbols: str) -> Any:

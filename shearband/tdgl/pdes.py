@@ -28,8 +28,10 @@ discretisation):
 * ``numba_mpi``: :func:`~shearband.tdgl.kernels.make_operator_rhs`, py-pde's grid operators
   (the only MPI-safe choice, see there).
 
-Nothing is cached on the instance (py-pde 0.59 deprecated the ``cache_rhs`` and
-``check_implementation`` flags; each solve builds its right-hand side).
+Nothing is kept on the instance from one solve to the next (py-pde 0.59 deprecated the
+``cache_rhs`` and ``check_implementation`` flags; each solve builds its right-hand side, and the
+run's horizon, the end of the exact Kelvin operator's tables, is the solver's: :meth:`solve`
+hands it to the etdrk4 solver, the guard reads it from py-pde's controller).
 """
 
 from __future__ import annotations
@@ -100,8 +102,6 @@ class HybridTDGLBase(PDEBase):
         self.explicit_time_dependence = coefficients.is_time_dependent
         self.kelvin = coefficients.kelvin
         self.d1, self.d2 = self._lab_form_coefficients()
-        self.t_end: float | None = None  # set by solve (the exact operator's table horizon)
-        self._operators: dict[Any, Any] = {}
 
     def _lab_form_coefficients(self) -> tuple[Any, Any]:
         """``D1(tau)``, ``D2(tau)`` of the real-space right-hand side.
@@ -122,10 +122,13 @@ class HybridTDGLBase(PDEBase):
             TimeCoefficient.expression(f"{a2!r}*tau", "D2"),
         )
 
-    def kelvin_operator(self, grid: CartesianGrid, symbols: str = "spectral") -> Any:
-        r"""The Lees-Edwards operator on ``grid`` (``None`` for ``kelvin="none"``; cached).
+    def kelvin_operator(
+        self, grid: CartesianGrid, symbols: str = "spectral", *, horizon: float = 1.0
+    ) -> Any:
+        r"""A new Lees-Edwards operator on ``grid`` (``None`` for ``kelvin="none"``).
 
-        The exact operator's tables end at :attr:`t_end` (set by :meth:`solve`; 1 if unset).
+        Nothing is kept on the equation: whoever runs a solve builds the operator once, with
+        that run's horizon (the etdrk4 stepper, the guard).
 
         Parameters
         ----------
@@ -133,6 +136,10 @@ class HybridTDGLBase(PDEBase):
             The periodic grid in :math:`(\xi, \zeta)`.
         symbols : {"spectral", "finite-difference"}
             Fourier symbols of the derivatives.
+        horizon : float
+            End of the exact operator's tables, in :math:`\tau` (the run's end time, see
+            :func:`~shearband.tdgl.operators.run_horizon`; the quadratic operator has no
+            tables and ignores it).
 
         Returns
         -------
@@ -143,15 +150,16 @@ class HybridTDGLBase(PDEBase):
 
         if self.kelvin == "none":
             return None
-        horizon = float(self.t_end) if self.t_end else 1.0
-        key = (tuple(grid.shape), tuple(map(tuple, grid.axes_bounds)), symbols, horizon)
-        if key not in self._operators:
-            self._operators[key] = kelvin_operator(
-                self.coefficients, grid, horizon=horizon, symbols=symbols
-            )
-        return self._operators[key]
+        return kelvin_operator(self.coefficients, grid, horizon=float(horizon), symbols=symbols)
 
-    def log_growth(self, grid: CartesianGrid, t1: float, t2: float, symbols: str) -> np.ndarray:
+    def log_growth(
+        self,
+        grid: CartesianGrid,
+        t1: float,
+        t2: float,
+        symbols: str,
+        operator: Any = None,
+    ) -> np.ndarray:
         r""":math:`\operatorname{Re} \int_{t_1}^{t_2} L_k \, d\tau` of every Fourier mode.
 
         The guard's allowed growth.
@@ -164,15 +172,27 @@ class HybridTDGLBase(PDEBase):
             Limits of the integral, in :math:`\tau`.
         symbols : {"spectral", "finite-difference"}
             Fourier symbols of the derivatives.
+        operator : KelvinOperator, optional
+            The run's Lees-Edwards operator (:meth:`kelvin_operator`); required unless
+            ``kelvin="none"``.
 
         Returns
         -------
         numpy.ndarray
             The dimensionless log-growth of every mode, of the grid's shape.
+
+        Raises
+        ------
+        ValueError
+            If ``kelvin`` is not ``"none"`` and no ``operator`` is given.
         """
-        op = self.kelvin_operator(grid, symbols) if self.kelvin != "none" else None
-        if op is not None:
-            return np.real(op.log_factor(t1, t2))
+        if self.kelvin != "none":
+            if operator is None:
+                raise ValueError(
+                    f"operator = None: kelvin = {self.kelvin!r} needs the run's Lees-Edwards "
+                    "operator (kelvin_operator(grid, symbols, horizon=...))"
+                )
+            return np.real(operator.log_factor(t1, t2))
         c = self.coefficients
         s_xx, s_xz, s_zz = fourier_symbols(grid, symbols)
         h = t2 - t1
@@ -294,7 +314,12 @@ class HybridTDGLBase(PDEBase):
         check_state(state)
         a = state.data
         grid = check_grid(state.grid)
-        if self.kelvin == "exact" or self.d1 is None:
+        if self.kelvin == "exact":
+            raise NotImplementedError(
+                "kelvin = 'exact' has no right-hand side at a single time: its tables end at "
+                "the run's horizon, which only the solver knows; use solver='etdrk4'"
+            )
+        if self.d1 is None:  # the quadratic operator with a complex D (it has no tables)
             op = self.kelvin_operator(grid)
             rhs = np.fft.ifftn(op.rate(float(t)) * np.fft.fftn(a)) + self.nonlinear_term(a)
             return ScalarField(grid, rhs, label="evolution rate", dtype=complex)
@@ -400,14 +425,13 @@ class HybridTDGLBase(PDEBase):
         check_state(state, finite=True)
         if dt is not None and not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt = {dt!r} is outside the valid range (0, inf)")
-        try:
-            self.t_end = float(t_range[1] if np.ndim(t_range) else t_range)
-        except (TypeError, IndexError, ValueError):
-            self.t_end = None
-        from . import spectral  # noqa: F401  (registers the "etdrk4" solver with py-pde)
+        from .operators import run_horizon
+        from .spectral import ETDRK4Solver  # registers the "etdrk4" solver with py-pde
         from .trackers import arrange_trackers  # deferred: loads py-pde, scipy
 
         solver = kwargs.get("solver", "euler")
+        if solver == "etdrk4" or (isinstance(solver, type) and issubclass(solver, ETDRK4Solver)):
+            kwargs.setdefault("horizon", run_horizon(t_range))
         trackers, guards = arrange_trackers(
             tracker, eq=self, solver=solver, symbols=kwargs.get("symbols")
         )

@@ -74,6 +74,10 @@ class ETDRK4Solver(AdaptiveSolverBase):
         Bounds of the adaptive step (units ``tau``; default py-pde's ``1e-10``, ``1e10``).
     workers : int
         Threads used by scipy.fft.
+    horizon : float, optional
+        End of the exact Kelvin operator's tables (``kelvin="exact"``), in :math:`\tau`:
+        :meth:`HybridTDGLBase.solve <shearband.tdgl.pdes.HybridTDGLBase.solve>` passes the run's
+        end time (:func:`~shearband.tdgl.operators.run_horizon`); default 1.
 
     Notes
     -----
@@ -112,6 +116,7 @@ class ETDRK4Solver(AdaptiveSolverBase):
         dt_min: float | None = None,
         dt_max: float | None = None,
         workers: int = 1,
+        horizon: float | None = None,
     ):
         if not isinstance(pde, SpectralSplitPDE):
             raise TypeError(
@@ -134,6 +139,7 @@ class ETDRK4Solver(AdaptiveSolverBase):
         self.dt_min = float(dt_min)
         self.dt_max = float(dt_max)
         self.workers = int(workers)
+        self.horizon = 1.0 if horizon is None else float(horizon)  # the operator checks it
         self._core: ETDRK4Stepper | None = None
 
     # ---- set-up ------------------------------------------------------------------
@@ -195,6 +201,7 @@ class ETDRK4Solver(AdaptiveSolverBase):
                 self.workers,
                 self.info,
                 self.backend.name,
+                horizon=self.horizon,
             )
         return self._core
 

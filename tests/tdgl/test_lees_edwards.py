@@ -345,3 +345,50 @@ def test_numpy_and_numba_backends_agree_with_the_lees_edwards_operator():
     a = eq.solve(state, backend="numba", **kw).data
     b = eq.solve(state, backend="numpy", **kw).data
     assert np.max(np.abs(a - b)) < 1e-12
+
+
+def _exact_problem():
+    from shearband.theory import compute_coefficients
+
+    rec = compute_coefficients(0.30, E_DEM, 2 / 60, kelvin=False)
+    c = TDGLCoefficients.from_theory(rec).replace(kelvin="exact", beta_bar=-20.0)
+    return c, _start(default_grid((8, 8)))
+
+
+def test_one_equation_solved_twice_gives_what_two_fresh_equations_give():
+    from shearband.tdgl import GuardTracker
+
+    c, state = _exact_problem()
+
+    def run(eq, t_end):
+        guard = GuardTracker(interrupts=0.02)
+        kw = {"dt": 0.01, "solver": "etdrk4", "tracker": [guard]}
+        return eq.solve(state, t_range=t_end, **kw).data, guard.history
+
+    eq = HybridTDGL3(c)
+    attrs = {k: v for k, v in vars(eq).items() if k != "diagnostics"}  # py-pde's own record
+    long_run, short_run = run(eq, 0.16), run(eq, 0.08)
+    for got, t_end in ((long_run, 0.16), (short_run, 0.08)):
+        fresh = run(HybridTDGL3(c), t_end)
+        assert np.array_equal(got[0], fresh[0])
+        assert got[1] == fresh[1]  # the guard's checks (its allowed growth) too
+    assert {k: v for k, v in vars(eq).items() if k != "diagnostics"} == attrs
+
+
+def test_the_exact_operators_tables_end_at_the_horizon_the_solve_passes():
+    from shearband.tdgl.spectral import ETDRK4Solver
+
+    c, state = _exact_problem()
+    eq = HybridTDGL3(c)
+    kw = {"t_range": 0.08, "dt": 0.01, "tracker": None}
+    by_name = eq.solve(state, solver="etdrk4", **kw).data
+    explicit = eq.solve(state, solver=ETDRK4Solver, horizon=0.08, **kw).data
+    assert np.array_equal(by_name, explicit)
+    longer = eq.solve(state, solver=ETDRK4Solver, horizon=0.5, **kw).data
+    assert not np.array_equal(by_name, longer)  # the horizon is seen (tables of other steps)
+    # the operator is built for the horizon it is given, nothing else
+    grid = state.grid
+    assert eq.kelvin_operator(grid, horizon=0.08).horizon == 0.08
+    assert np.max(eq.kelvin_operator(grid, horizon=0.5).table_horizon) > 0.08
+    with pytest.raises(NotImplementedError, match="etdrk4"):
+        eq.evolution_rate(state, 0.0)
