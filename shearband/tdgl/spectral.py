@@ -92,8 +92,14 @@ class ETDRK4Solver(AdaptiveSolverBase):
 
     * :meth:`make_stepper`, because py-pde's :meth:`SolverBase.make_stepper
       <pde.solvers.base.SolverBase.make_stepper>` ends in ``self.backend.make_stepper``, and
-      the numba backend's version ignores :meth:`_make_inner_stepper` and compiles its own
-      loop around the single step with numba, which cannot call scipy.fft.  The override
+      in py-pde 0.59 the numba backend's version (``pde.backends.numba.backend.NumbaBackend.
+      make_stepper``) calls ``pde.backends.numba._solvers.make_inner_stepper``, which never
+      calls :meth:`_make_inner_stepper`: it compiles the function of
+      :meth:`_make_single_step_fixed_dt` (or :meth:`_make_single_step_error_estimate`) and
+      its own loop around it with numba, and numba cannot call scipy.fft (nor hold the
+      stepper object).  No documented hook is left to the solver on that backend
+      (``tests/tdgl/test_spectral.py::test_py_pdes_numba_backend_bypasses_the_inner_stepper_hook``
+      fails once py-pde calls the hook there, and the override can go).  The override
       does py-pde's bookkeeping (the same ``info`` entries, plus ``symbols`` and
       ``max_log_correction``), validates the state and ``dt``, and takes the loop from the
       backend-independent :meth:`BackendBase.make_stepper

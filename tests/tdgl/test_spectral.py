@@ -258,3 +258,28 @@ def test_a_post_step_hook_runs_py_pdes_loop_with_the_same_steps(coeffs, smooth):
     hooked, info = Hooked(coeffs).solve(state, **kw)
     assert info["solver"]["post_step_data"] == 30  # called after every step
     np.testing.assert_allclose(hooked.data, plain.data, rtol=0, atol=1e-14)
+
+
+class _InnerStepperProbe(pde.solvers.EulerSolver):
+    """py-pde's Euler solver that records the backends its ``_make_inner_stepper`` ran on."""
+
+    name = "_inner_stepper_probe"
+
+    def _make_inner_stepper(self, state):
+        self.calls = [*getattr(self, "calls", []), self.backend.name]
+        return super()._make_inner_stepper(state)
+
+
+@pytest.mark.parametrize(("backend", "hook_called"), [("numba", False), ("numpy", True)])
+def test_py_pdes_numba_backend_bypasses_the_inner_stepper_hook(backend, hook_called):
+    """Why ``ETDRK4Solver.make_stepper`` is overridden (its docstring): py-pde's numba backend
+    compiles its own loop around ``_make_single_step_fixed_dt`` and never calls
+    ``_make_inner_stepper``.  If this fails for numba, py-pde now calls the hook there: drop the
+    override and let py-pde's ``SolverBase.make_stepper`` run.
+    """
+    state = pde.ScalarField.random_uniform(pde.CartesianGrid([[0, 1]], 8, periodic=True), rng=1)
+    solver = _InnerStepperProbe(pde.DiffusionPDE(), backend=backend, adaptive=False)
+    solver.make_stepper(state, dt=1e-3)(state, 0.0, 1e-3)
+    assert solver.backend.name == backend
+    calls = getattr(solver, "calls", [])
+    assert bool(calls) is hook_called, (pde.__version__, calls)
