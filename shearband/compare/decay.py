@@ -24,7 +24,7 @@ import numpy as np
 
 from ..rates import PER_TAU, Rate
 
-__all__ = ["RateFit", "fit_rate"]
+__all__ = ["RateFit", "amplitude_at_rate", "fit_rate"]
 
 #: Fewest replicas whose scatter gives the standard error.
 MIN_REPLICAS_FOR_SCATTER = 3
@@ -173,3 +173,47 @@ def fit_rate(
     else:
         method = "fit covariance"
     return RateFit(rate_of(rate, err, method), a0, rates)
+
+
+def amplitude_at_rate(tau: Any, y: Any, rate: float, t0: float) -> float:
+    r"""The least-squares amplitude :math:`a_0` of ``y`` for a given rate, from ``t0`` on.
+
+    With the rate :math:`r` fixed, :math:`y \approx a_0 e^{r (\tau - \tau_0)}` over the points
+    :math:`\tau_i \ge \tau_0` is linear in :math:`a_0`, and its least-squares solution is
+
+    .. math::
+
+        a_0 = \frac{\sum_i y_i \, e^{r (\tau_i - \tau_0)}}{\sum_i e^{2 r (\tau_i - \tau_0)}} .
+
+    This is the amplitude a fitted rate's exponential starts from (the figure's fit line).
+
+    Parameters
+    ----------
+    tau : array_like
+        Times, in :math:`\tau`.
+    y : array_like
+        The amplitude at ``tau`` (units of the amplitude).
+    rate : float
+        The rate :math:`r`, per :math:`\tau`.
+    t0 : float
+        Start of the window, in :math:`\tau` (points from ``t0 - 1e-12`` on count).
+
+    Returns
+    -------
+    float
+        :math:`a_0`, in the units of ``y`` (NaN if no point is in the window).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> tau = np.linspace(0.0, 2.0, 9)
+    >>> round(amplitude_at_rate(tau, 0.3 * np.exp(-1.5 * (tau - 0.5)), -1.5, 0.5), 12)
+    0.3
+    """
+    tau, y = np.asarray(tau, dtype=float), np.asarray(y, dtype=float)
+    keep = tau >= t0 - 1e-12
+    if not keep.any():
+        return math.nan
+    a0 = float(np.sum(y[keep] * np.exp(rate * (tau[keep] - t0))))
+    a0 /= float(np.sum(np.exp(2 * rate * (tau[keep] - t0))))
+    return a0

@@ -70,3 +70,26 @@ def test_the_fit_writes_its_old_keys():
     assert d["tau_from"] == 0.5
     assert d["n_points"] == 12
     assert d["method"] == "fit covariance"
+
+
+def test_amplitude_at_rate_recovers_the_amplitude_of_an_exact_exponential():
+    from shearband.compare.decay import amplitude_at_rate
+
+    tau = np.linspace(0.0, 3.0, 31)
+    for a0, rate, t0 in ((0.42, -1.3, 0.5), (2e-3, 0.8, 0.0), (-0.1, -0.2, 1.7)):
+        y = a0 * np.exp(rate * (tau - t0))
+        y[tau < t0 - 0.05] = 1e3  # points before the window do not count
+        assert amplitude_at_rate(tau, y, rate, t0) == pytest.approx(a0, rel=1e-13)
+
+
+def test_amplitude_at_rate_is_the_least_squares_solution_for_the_fixed_rate():
+    from shearband.compare.decay import amplitude_at_rate
+
+    rng = np.random.default_rng(3)
+    tau = np.linspace(0.0, 2.0, 41)
+    y = 0.3 * np.exp(-0.9 * tau) + 0.02 * rng.standard_normal(tau.size)
+    keep = tau >= 0.4
+    basis = np.exp(-0.9 * (tau[keep] - 0.4))[:, None]
+    (ref,), *_ = np.linalg.lstsq(basis, y[keep], rcond=None)
+    assert amplitude_at_rate(tau, y, -0.9, 0.4) == pytest.approx(ref, rel=1e-12)
+    assert np.isnan(amplitude_at_rate(tau, y, -0.9, 5.0))  # no point in the window

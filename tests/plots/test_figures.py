@@ -254,16 +254,19 @@ def test_profiles_say_why_the_dem_theta_lies_below_the_theory():
 
 def test_the_scene_note_on_theta_states_the_measured_gap_to_the_theory():
     from shearband.scenes.stages.plots import theta_note
+    from shearband.theory import BaseState
 
-    note = theta_note([np.full(5, 0.01), np.full(5, 0.02)], theta0=0.3)
+    base = BaseState(0.3, 0.9, 0.02)
+    t0, cg = base.theta0, base.theta0_cg
+    note = theta_note([np.full(5, t0 / 20), np.full(5, t0 / 10)], theta0=t0, theta0_cg=cg)
     assert "Eq. (cgtm)" in note
     assert "biases it low" in note
     assert "docs/coarse.md" in note
-    assert "DEM mean 0.015" in note
-    assert "10 times below" in note
-    assert "= 0.15" in note
-    assert theta_note([], 0.3) is None
-    assert theta_note([np.ones(3)], float("nan")) is None
+    assert f"DEM mean {0.075 * t0:.3g}" in note
+    assert "6.7 times below" in note  # (t0 / 2) / (0.075 t0): the Eq. (cgtm) convention
+    assert f"= {t0 / 2:.3g} (" in note
+    assert theta_note([], 0.3, 0.15) is None
+    assert theta_note([np.ones(3)], float("nan"), float("nan")) is None
 
 
 def test_figure_problems_sees_a_title_running_off_the_figure_and_long_notes_wrap():

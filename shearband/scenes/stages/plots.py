@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ...compare.comparison import Comparison
+from ...compare.decay import amplitude_at_rate
 from ...compare.paper import paper_case
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value, optional_input
 from .compare import CompareOutput
@@ -163,6 +164,7 @@ def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
     tk = optional_input(inputs, f"tdgl_{primary}", TDGLOutput)
     theory = optional_input(inputs, "theory", TheoryOutput)
     theta0 = theory.theta0 if theory is not None else 0.0
+    theta0_cg = theory.theta0_cg if theory is not None else 0.0
     if "fig1_density" in want and coarse is not None and fields is not None:
         rows = _tdgl_rows(tk, ctaus, theta0, ("nu",))
         pos = _frame_positions(input_value(inputs, "dem", DemOutput).trajectory, coarse.frames)
@@ -193,7 +195,7 @@ def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
     cmp_out = optional_input(inputs, "compare", CompareOutput)
     cmp = cmp_out.comparison if cmp_out is not None else None
     if "profiles" in want and cmp_out is not None and cmp is not None and coarse is not None:
-        made.append(_profiles(cfg, coarse, cmp, cmp_out, figdir, dpi, theta0))
+        made.append(_profiles(cfg, coarse, cmp, cmp_out, figdir, dpi, theta0, theta0_cg))
     if "errors" in want and cmp is not None:
         ours = {f"{s} (per-time)": e for s, e in cmp.err_table.items()}
         ours.update({f"{s} (global)": e for s, e in cmp.err_table_global.items()})
@@ -230,7 +232,7 @@ def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
     return PlotsOutput([str(Path(p).relative_to(wd)) for p in made])
 
 
-def theta_note(dem_theta: Sequence[np.ndarray], theta0: float) -> str | None:
+def theta_note(dem_theta: Sequence[np.ndarray], theta0: float, theta0_cg: float) -> str | None:
     r"""Why the DEM's theta profile lies far below the report's ``theta_0`` (None without
     DEM theta or theory): Eq. (cgtm) is ``<|V|^2>/2``, half the hydrodynamic temperature,
     and biased low by the narrow coarse-graining kernel (docs/coarse.md).
@@ -241,7 +243,10 @@ def theta_note(dem_theta: Sequence[np.ndarray], theta0: float) -> str | None:
         The DEM's :math:`\theta` profiles (Eq. (cgtm), :math:`\langle|V|^2\rangle/2`,
         :math:`U^2/4`).
     theta0 : float
-        The theory's hydrodynamic :math:`\theta_0` (:math:`\langle|V|^2\rangle`).
+        The theory's hydrodynamic :math:`\theta_0` (:math:`\langle|V|^2\rangle`, :math:`U^2/4`).
+    theta0_cg : float
+        The same temperature in the convention of Eq. (cgtm)
+        (:attr:`shearband.theory.base_state.BaseState.theta0_cg`, :math:`U^2/4`).
     """
     vals = [np.asarray(v, dtype=float) for v in dem_theta]
     vals = [v[np.isfinite(v)] for v in vals]
@@ -251,8 +256,8 @@ def theta_note(dem_theta: Sequence[np.ndarray], theta0: float) -> str | None:
     return (
         r"the DEM's is Eq. (cgtm), $\langle|V|^2\rangle/2$, coarse-grained by a narrow "
         "kernel, which biases it low (docs/coarse.md): DEM mean "
-        rf"{mean:.3g}, {theta0 / 2 / mean:.2g} times below the theory's $\theta_0/2$ = "
-        rf"{theta0 / 2:.3g} ($\theta_0$ = {theta0:.3g} in the report is $\langle|V|^2\rangle$)"
+        rf"{mean:.3g}, {theta0_cg / mean:.2g} times below the theory's $\theta_0/2$ = "
+        rf"{theta0_cg:.3g} ($\theta_0$ = {theta0:.3g} in the report is $\langle|V|^2\rangle$)"
     )
 
 
@@ -264,6 +269,7 @@ def _profiles(
     figdir: Path,
     dpi: int,
     theta0: float,
+    theta0_cg: float,
 ) -> Path:
     from ... import plots
 
@@ -290,7 +296,7 @@ def _profiles(
             if f in mlabels
         }
     drift = DRIFT_TEXT.get(cfg.drift, cfg.drift)
-    note = theta_note([v[1] for v in dem.get("theta", {}).values()], theta0)
+    note = theta_note([v[1] for v in dem.get("theta", {}).values()], theta0, theta0_cg)
     return plots.profiles_figure(
         figdir / "profiles.png", dem, model, cmp.err_table.get(primary),
         title=f"DEM vs scaled TDGL ({primary}), Eq. (scaling); reconstruction with {drift}",
@@ -331,10 +337,7 @@ def _history(
     if dem.get("rate") is not None and math.isfinite(dem["rate"]):
         # the fitted exponential from the start of its window (its amplitude there)
         t0 = float(dem.get("rate_from") or 0.0)
-        y = np.asarray(series["DEM"][1])
-        keep = tau >= t0 - 1e-12
-        a0 = float(np.sum(y[keep] * np.exp(dem["rate"] * (tau[keep] - t0))))
-        a0 /= float(np.sum(np.exp(2 * dem["rate"] * (tau[keep] - t0))))
+        a0 = amplitude_at_rate(tau, series["DEM"][1], dem["rate"], t0)
         fits["DEM"] = (t0, a0, float(dem["rate"]))
     by = (theory.extras or {}).get("by_dissipation") if theory is not None else None
     sig = {d: v["sigma_c"] for d, v in (by or {}).items()} or (
