@@ -18,7 +18,7 @@ signal), so ``alpha_{m - m_b} = nu_0 c_m / (s c_nu)``.
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -26,6 +26,50 @@ from .reconstruction import amplitude_scale, mode_vector
 
 if TYPE_CHECKING:
     from ..tdgl.coefficients import TDGLCoefficients
+
+
+def layer_amplitude(modes: Any) -> np.ndarray:
+    r"""The relative layer amplitude :math:`2 |c_m|` of density modes :math:`c_m`.
+
+    Parameters
+    ----------
+    modes : array_like
+        Complex relative density modes :math:`c_m` (any shape; dimensionless).
+
+    Returns
+    -------
+    numpy.ndarray
+        :math:`2 |c_m|`, of the same shape (dimensionless).
+
+    Examples
+    --------
+    >>> layer_amplitude([0.3j, -0.1]).tolist()
+    [0.6, 0.2]
+    """
+    return 2 * np.abs(modes)
+
+
+def mode_wavenumber(mode: Any) -> Any:
+    r"""The wavenumber :math:`q = \pi m` of layering mode :math:`m` (:math:`\zeta` units).
+
+    On the periodic box :math:`\zeta \in [-1, 1)` mode :math:`m` has :math:`m` layers.
+
+    Parameters
+    ----------
+    mode : int or array_like of int
+        The mode number(s) :math:`m`.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        :math:`\pi m`, per unit :math:`\zeta`.
+
+    Examples
+    --------
+    >>> round(mode_wavenumber(2), 6)
+    6.283185
+    """
+    return np.pi * np.asarray(mode) if np.ndim(mode) else np.pi * mode
 
 
 def density_modes(y: np.ndarray, box_length: float, modes: int) -> np.ndarray:

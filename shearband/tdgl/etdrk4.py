@@ -121,7 +121,7 @@ LARGE_CORRECTION = 5.0
 
 
 class ETDRK4Stepper:
-    """ETDRK4 steps of ``eq`` on Fourier coefficients of states on ``grid``.
+    r"""ETDRK4 steps of ``eq`` on Fourier coefficients of states on ``grid``.
 
     Parameters
     ----------

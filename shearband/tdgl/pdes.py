@@ -425,8 +425,8 @@ class HybridTDGLBase(PDEBase):
         check_state(state, finite=True)
         if dt is not None and not (np.isfinite(dt) and dt > 0):
             raise ValueError(f"dt = {dt!r} is outside the valid range (0, inf)")
-        from .operators import run_horizon
-        from .spectral import ETDRK4Solver  # registers the "etdrk4" solver with py-pde
+        from .operators import run_horizon  # deferred: loads numba, py-pde, scipy
+        from .spectral import ETDRK4Solver  # deferred: loads scipy; registers "etdrk4" with py-pde
         from .trackers import arrange_trackers  # deferred: loads py-pde, scipy
 
         solver = kwargs.get("solver", "euler")

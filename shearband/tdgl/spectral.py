@@ -53,7 +53,7 @@ BACKENDS = ("numba", "numpy")
 
 
 class ETDRK4Solver(AdaptiveSolverBase):
-    """Exponential time differencing RK4 pseudo-spectral solver for the hybrid TDGL.
+    r"""Exponential time differencing RK4 pseudo-spectral solver for the hybrid TDGL.
 
     Use through py-pde: ``eq.solve(state, t_range=..., dt=..., solver="etdrk4")``;
     trackers, storages, post-step hooks and the controller work as with py-pde's solvers.

@@ -18,8 +18,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ...compare.amplitude import mode_wavenumber
 from ...compare.comparison import Comparison
 from ...compare.decay import amplitude_at_rate
+from ...compare.history import replica_mean_noise
 from ...compare.paper import paper_case
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value, optional_input
 from .compare import CompareOutput
@@ -211,7 +213,7 @@ def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
         measured = None
         if dem.get("rate") is not None and math.isfinite(dem["rate"]):
             err = dem.get("rate_stderr")
-            measured = (np.pi * mb, dem["rate"], math.nan if err is None else err)
+            measured = (mode_wavenumber(mb), dem["rate"], math.nan if err is None else err)
         own = (theory.extras or {}).get("dissipation") or "paper"
         made.append(
             plots.spectrum_figure(
@@ -220,7 +222,7 @@ def plots_stage(cfg: PlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
                 sigma,
                 q_c=theory.record["q_c"],
                 sigma_c=theory.record["sigma_c"],
-                allowed=np.pi * np.arange(1, 9),
+                allowed=mode_wavenumber(np.arange(1, 9)),
                 other=theory.other_spectra(),
                 label=f"theory ({own})",
                 measured=measured,
@@ -325,8 +327,7 @@ def _history(
         series["DEM"] = (tau, np.asarray(dem["projection"]))
         h = optional_input(inputs, "history", HistoryOutput)
         if h is not None and h.history.n_replicas > 1:
-            p = h.history.projection(h.band_mode)
-            errors["DEM"] = p.std(axis=0, ddof=1) / np.sqrt(p.shape[0])
+            errors["DEM"] = h.history.projection_stderr(h.band_mode)
     else:
         series["DEM"] = (tau, np.asarray(dem["amplitude"]))
     for k, v in ah.items():
@@ -344,7 +345,7 @@ def _history(
         theory.record["sigma_c"] if theory is not None and theory.record is not None else None
     )
     n_rep = int(dem.get("n_replicas") or 1)
-    noise = cmp.noise_level / math.sqrt(n_rep) if signed else cmp.noise_level
+    noise = replica_mean_noise(cmp.noise_level, n_rep) if signed else cmp.noise_level
     noise_label = (
         r"noise level $\sqrt{\pi/N}$" + (rf"$/\sqrt{{{n_rep}}}$" if n_rep > 1 else "")
         if signed

@@ -203,7 +203,12 @@ def tdgl_stage(cfg: TDGLConfig, inputs: Inputs, wd: Path, ctx: StageContext = CT
     ctx : StageContext
         Progress bars, announcements and worker cap (part of no hash).
     """
-    from ...compare.amplitude import carrier_mode, density_scale, envelope_to_modes
+    from ...compare.amplitude import (
+        carrier_mode,
+        density_scale,
+        envelope_to_modes,
+        layer_amplitude,
+    )
     from ...compare.start import start_amplitude, start_amplitude_from_modes
     from ...tdgl import default_grid
     from ...tdgl.pdes import bounded_order, equation_class
@@ -318,7 +323,7 @@ def tdgl_stage(cfg: TDGLConfig, inputs: Inputs, wd: Path, ctx: StageContext = CT
         note=note,
         carrier_mode=mb,
         band_tau=ptau.tolist(),
-        band_amplitude=(2 * np.abs(c[:, band])).tolist() if c.size else [],
+        band_amplitude=layer_amplitude(c[:, band]).tolist() if c.size else [],
         projections_file=projections,
         snapshots_file=snapshots,
     )
