@@ -28,50 +28,6 @@ if TYPE_CHECKING:
     from ..tdgl.coefficients import TDGLCoefficients
 
 
-def layer_amplitude(modes: Any) -> np.ndarray:
-    r"""The relative layer amplitude :math:`2 |c_m|` of density modes :math:`c_m`.
-
-    Parameters
-    ----------
-    modes : array_like
-        Complex relative density modes :math:`c_m` (any shape; dimensionless).
-
-    Returns
-    -------
-    numpy.ndarray
-        :math:`2 |c_m|`, of the same shape (dimensionless).
-
-    Examples
-    --------
-    >>> layer_amplitude([0.3j, -0.1]).tolist()
-    [0.6, 0.2]
-    """
-    return 2 * np.abs(modes)
-
-
-def mode_wavenumber(mode: Any) -> Any:
-    r"""The wavenumber :math:`q = \pi m` of layering mode :math:`m` (:math:`\zeta` units).
-
-    On the periodic box :math:`\zeta \in [-1, 1)` mode :math:`m` has :math:`m` layers.
-
-    Parameters
-    ----------
-    mode : int or array_like of int
-        The mode number(s) :math:`m`.
-
-    Returns
-    -------
-    float or numpy.ndarray
-        :math:`\pi m`, per unit :math:`\zeta`.
-
-    Examples
-    --------
-    >>> round(mode_wavenumber(2), 6)
-    6.283185
-    """
-    return np.pi * np.asarray(mode) if np.ndim(mode) else np.pi * mode
-
-
 def density_modes(y: np.ndarray, box_length: float, modes: int) -> np.ndarray:
     """Relative density modes ``c_m``, ``m = 0..modes``, from particle heights.
 
@@ -237,3 +193,47 @@ def modes_to_envelope(
             alpha[..., i] = c[..., m] / scale
     alpha = alpha * np.exp(1j * np.pi * j * zeta0)
     return np.fft.ifft(alpha, axis=-1) * n
+
+
+def layer_amplitude(modes: Any) -> np.ndarray:
+    r"""The relative layer amplitude :math:`2 |c_m|` of density modes :math:`c_m`.
+
+    Parameters
+    ----------
+    modes : array_like
+        Complex relative density modes :math:`c_m` (any shape; dimensionless).
+
+    Returns
+    -------
+    numpy.ndarray
+        :math:`2 |c_m|`, of the same shape (dimensionless).
+
+    Examples
+    --------
+    >>> layer_amplitude([0.3j, -0.1]).tolist()
+    [0.6, 0.2]
+    """
+    return 2 * np.abs(modes)
+
+
+def mode_wavenumber(mode: Any) -> Any:
+    r"""The wavenumber :math:`q = \pi m` of layering mode :math:`m` (:math:`\zeta` units).
+
+    On the periodic box :math:`\zeta \in [-1, 1)` mode :math:`m` has :math:`m` layers.
+
+    Parameters
+    ----------
+    mode : int or array_like of int
+        The mode number(s) :math:`m`.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        :math:`\pi m`, per unit :math:`\zeta`.
+
+    Examples
+    --------
+    >>> round(mode_wavenumber(2), 6)
+    6.283185
+    """
+    return np.pi * np.asarray(mode) if np.ndim(mode) else np.pi * mode

@@ -27,45 +27,12 @@ import numpy as np
 from ..io import atomic_output
 from .amplitude import density_modes, layer_amplitude
 
-__all__ = [
-    "BandHistory",
-    "band_history",
-    "combine_replicas",
-    "noise_level",
-    "replica_mean_noise",
-]
+__all__ = ["BandHistory", "band_history", "combine_replicas", "noise_level", "replica_mean_noise"]
 
 
 def noise_level(n: int) -> float:
     """Expected ``2 |c_m|`` of N uniformly random disks, ``sqrt(pi / N)``."""
     return math.sqrt(math.pi / n)
-
-
-def replica_mean_noise(level: float, replicas: int) -> float:
-    r"""The noise of the mean of ``replicas`` independent histories of noise ``level``.
-
-    .. math:: \sigma_R = \sigma_1 / \sqrt{R}
-
-    Parameters
-    ----------
-    level : float
-        The noise of one history (units of the amplitude, e.g. :func:`noise_level`).
-    replicas : int
-        Number :math:`R` of independent replicas averaged (>= 1).
-
-    Returns
-    -------
-    float
-        :math:`\sigma_R`, in the units of ``level``.
-
-    Raises
-    ------
-    ValueError
-        If ``replicas < 1``.
-    """
-    if int(replicas) < 1:
-        raise ValueError(f"replicas = {replicas!r} is outside the valid range [1, inf)")
-    return level / math.sqrt(replicas)
 
 
 @dataclass(frozen=True)
@@ -115,26 +82,6 @@ class BandHistory:
         phase = np.exp(-1j * np.angle(self.modes[0, mode]))
         return 2.0 * (c * phase).real
 
-    def projection_stderr(self, mode: int) -> np.ndarray:
-        r"""Standard error of the replica mean of :meth:`projection`, (G,).
-
-        .. math:: s_g = \operatorname{std}_{ddof=1}(p_{r g}) / \sqrt{R}
-
-        Parameters
-        ----------
-        mode : int
-            The mode number :math:`m`.
-
-        Returns
-        -------
-        numpy.ndarray
-            :math:`s_g` of every group (units of the relative amplitude); NaN for one replica.
-        """
-        p = self.projection(mode)
-        if p.shape[0] < 2:
-            return np.full(p.shape[1], math.nan)
-        return p.std(axis=0, ddof=1) / np.sqrt(p.shape[0])
-
     def mode_noise(self, first: int = 0) -> np.ndarray | None:
         """Standard error of the real and imaginary part of each replica-mean mode, (M,).
 
@@ -178,6 +125,26 @@ class BandHistory:
                 n_particles=int(d["n_particles"]),
                 replica_modes=d["replica_modes"] if "replica_modes" in d.files else None,
             )
+
+    def projection_stderr(self, mode: int) -> np.ndarray:
+        r"""Standard error of the replica mean of :meth:`projection`, (G,).
+
+        .. math:: s_g = \operatorname{std}_{ddof=1}(p_{r g}) / \sqrt{R}
+
+        Parameters
+        ----------
+        mode : int
+            The mode number :math:`m`.
+
+        Returns
+        -------
+        numpy.ndarray
+            :math:`s_g` of every group (units of the relative amplitude); NaN for one replica.
+        """
+        p = self.projection(mode)
+        if p.shape[0] < 2:
+            return np.full(p.shape[1], math.nan)
+        return p.std(axis=0, ddof=1) / np.sqrt(p.shape[0])
 
 
 def band_history(
@@ -256,3 +223,30 @@ def combine_replicas(histories: list[BandHistory]) -> BandHistory:
         n_particles=histories[0].n_particles,
         replica_modes=modes,
     )
+
+
+def replica_mean_noise(level: float, replicas: int) -> float:
+    r"""The noise of the mean of ``replicas`` independent histories of noise ``level``.
+
+    .. math:: \sigma_R = \sigma_1 / \sqrt{R}
+
+    Parameters
+    ----------
+    level : float
+        The noise of one history (units of the amplitude, e.g. :func:`noise_level`).
+    replicas : int
+        Number :math:`R` of independent replicas averaged (>= 1).
+
+    Returns
+    -------
+    float
+        :math:`\sigma_R`, in the units of ``level``.
+
+    Raises
+    ------
+    ValueError
+        If ``replicas < 1``.
+    """
+    if int(replicas) < 1:
+        raise ValueError(f"replicas = {replicas!r} is outside the valid range [1, inf)")
+    return level / math.sqrt(replicas)
