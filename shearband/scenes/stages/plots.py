@@ -14,7 +14,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -108,7 +108,7 @@ class PlotsOutput(StageOutput):
 
 def _tdgl_rows(
     tk: TDGLOutput | None, taus: Sequence[float], theta0: float, fields: tuple[str, ...]
-) -> Any:
+) -> dict[str, list[np.ndarray]] | None:
     """The TDGL's fields at the compare times (None if a time has no stored snapshot)."""
     from ...compare.reconstruction import reconstruct_fields
 

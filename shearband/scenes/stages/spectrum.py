@@ -10,13 +10,18 @@ dispersion table and ``report.json`` (the same records).  The stages hold no phy
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from ..results import CTX, Config, Inputs, StageContext, StageOutput
 from .plots import PlotsOutput
 from .report import ReportOutput
+
+if TYPE_CHECKING:
+    from ..loader import Scene
+    from ..planner import Stage
 
 __all__ = ["SpectrumOutput", "spectrum_stages"]
 
@@ -129,7 +134,7 @@ def spectrum_report_stage(
     return ReportOutput(md, js)
 
 
-def spectrum_stages(scene: Any, stage: Any) -> dict[str, Any]:
+def spectrum_stages(scene: Scene, stage: Callable[..., Stage]) -> dict[str, Stage]:
     """The stage graph of the ``spectrum`` scene; ``stage`` is graph.py's stage factory.
 
     Parameters
