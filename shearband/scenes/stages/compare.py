@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ...compare.amplitude import layer_amplitude
 from ...compare.comparison import (
     Comparison,
     TDGLBand,
@@ -127,7 +128,7 @@ def compare_stage(
     h = history.history
     dem = dem_amplitude_history(
         h.tau,
-        2.0 * np.abs(h.per_replica()[:, :, history.band_mode]),
+        layer_amplitude(h.per_replica()[:, :, history.band_mode]),
         noise=noise,
         start_tau=cfg.start_tau,
         projection=h.projection(history.band_mode) if cfg.seeded else None,
