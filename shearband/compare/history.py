@@ -25,9 +25,9 @@ from typing import Any
 import numpy as np
 
 from ..io import atomic_output
-from .amplitude import density_modes
+from .amplitude import density_modes, layer_amplitude
 
-__all__ = ["BandHistory", "band_history", "combine_replicas", "noise_level"]
+__all__ = ["BandHistory", "band_history", "combine_replicas", "noise_level", "replica_mean_noise"]
 
 
 def noise_level(n: int) -> float:
@@ -127,6 +127,26 @@ class BandHistory:
                 replica_modes=d["replica_modes"] if "replica_modes" in d.files else None,
             )
 
+    def projection_stderr(self, mode: int) -> np.ndarray:
+        r"""Standard error of the replica mean of :meth:`projection`, (G,).
+
+        .. math:: s_g = \operatorname{std}_{ddof=1}(p_{r g}) / \sqrt{R}
+
+        Parameters
+        ----------
+        mode : int
+            The mode number :math:`m`.
+
+        Returns
+        -------
+        numpy.ndarray
+            :math:`s_g` of every group (units of the relative amplitude); NaN for one replica.
+        """
+        p = self.projection(mode)
+        if p.shape[0] < 2:
+            return np.full(p.shape[1], math.nan)
+        return p.std(axis=0, ddof=1) / np.sqrt(p.shape[0])
+
 
 def band_history(
     heights: Callable[[int], np.ndarray],
@@ -168,7 +188,7 @@ def band_history(
         c = np.stack([density_modes(heights(int(k)), box_length, modes) for k in idx])
         out_t.append(float(taus[idx].mean()))
         out_c.append(c.mean(axis=0))
-        a = 2 * np.abs(c)
+        a = layer_amplitude(c)
         out_a.append(a.mean(axis=0))
         out_e.append(a.std(axis=0, ddof=1) / np.sqrt(len(idx)) if len(idx) > 1 else a[0] * 0)
     return BandHistory(
@@ -204,3 +224,30 @@ def combine_replicas(histories: list[BandHistory]) -> BandHistory:
         n_particles=histories[0].n_particles,
         replica_modes=modes,
     )
+
+
+def replica_mean_noise(level: float, replicas: int) -> float:
+    r"""The noise of the mean of ``replicas`` independent histories of noise ``level``.
+
+    .. math:: \sigma_R = \sigma_1 / \sqrt{R}
+
+    Parameters
+    ----------
+    level : float
+        The noise of one history (units of the amplitude, e.g. :func:`noise_level`).
+    replicas : int
+        Number :math:`R` of independent replicas averaged (>= 1).
+
+    Returns
+    -------
+    float
+        :math:`\sigma_R`, in the units of ``level``.
+
+    Raises
+    ------
+    ValueError
+        If ``replicas < 1``.
+    """
+    if int(replicas) < 1:
+        raise ValueError(f"replicas = {replicas!r} is outside the valid range [1, inf)")
+    return level / math.sqrt(replicas)

@@ -53,7 +53,7 @@ BACKENDS = ("numba", "numpy")
 
 
 class ETDRK4Solver(AdaptiveSolverBase):
-    """Exponential time differencing RK4 pseudo-spectral solver for the hybrid TDGL.
+    r"""Exponential time differencing RK4 pseudo-spectral solver for the hybrid TDGL.
 
     Use through py-pde: ``eq.solve(state, t_range=..., dt=..., solver="etdrk4")``;
     trackers, storages, post-step hooks and the controller work as with py-pde's solvers.
@@ -74,6 +74,10 @@ class ETDRK4Solver(AdaptiveSolverBase):
         Bounds of the adaptive step (units ``tau``; default py-pde's ``1e-10``, ``1e10``).
     workers : int
         Threads used by scipy.fft.
+    horizon : float, optional
+        End of the exact Kelvin operator's tables (``kelvin="exact"``), in :math:`\tau`:
+        :meth:`HybridTDGLBase.solve <shearband.tdgl.pdes.HybridTDGLBase.solve>` passes the run's
+        end time (:func:`~shearband.tdgl.operators.run_horizon`); default 1.
 
     Notes
     -----
@@ -88,8 +92,14 @@ class ETDRK4Solver(AdaptiveSolverBase):
 
     * :meth:`make_stepper`, because py-pde's :meth:`SolverBase.make_stepper
       <pde.solvers.base.SolverBase.make_stepper>` ends in ``self.backend.make_stepper``, and
-      the numba backend's version ignores :meth:`_make_inner_stepper` and compiles its own
-      loop around the single step with numba, which cannot call scipy.fft.  The override
+      in py-pde 0.59 the numba backend's version (``pde.backends.numba.backend.NumbaBackend.
+      make_stepper``) calls ``pde.backends.numba._solvers.make_inner_stepper``, which never
+      calls :meth:`_make_inner_stepper`: it compiles the function of
+      :meth:`_make_single_step_fixed_dt` (or :meth:`_make_single_step_error_estimate`) and
+      its own loop around it with numba, and numba cannot call scipy.fft (nor hold the
+      stepper object).  No documented hook is left to the solver on that backend
+      (``tests/tdgl/test_spectral.py::test_py_pdes_numba_backend_bypasses_the_inner_stepper_hook``
+      fails once py-pde calls the hook there, and the override can go).  The override
       does py-pde's bookkeeping (the same ``info`` entries, plus ``symbols`` and
       ``max_log_correction``), validates the state and ``dt``, and takes the loop from the
       backend-independent :meth:`BackendBase.make_stepper
@@ -112,6 +122,7 @@ class ETDRK4Solver(AdaptiveSolverBase):
         dt_min: float | None = None,
         dt_max: float | None = None,
         workers: int = 1,
+        horizon: float | None = None,
     ):
         if not isinstance(pde, SpectralSplitPDE):
             raise TypeError(
@@ -134,6 +145,7 @@ class ETDRK4Solver(AdaptiveSolverBase):
         self.dt_min = float(dt_min)
         self.dt_max = float(dt_max)
         self.workers = int(workers)
+        self.horizon = 1.0 if horizon is None else float(horizon)  # the operator checks it
         self._core: ETDRK4Stepper | None = None
 
     # ---- set-up ------------------------------------------------------------------
@@ -195,6 +207,7 @@ class ETDRK4Solver(AdaptiveSolverBase):
                 self.workers,
                 self.info,
                 self.backend.name,
+                horizon=self.horizon,
             )
         return self._core
 
