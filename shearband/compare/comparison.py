@@ -196,7 +196,9 @@ class Comparison:
     """Result of :func:`compare_runs` (the keys of ``report.json`` it fills).
 
     ``scaling_factors``/``err_table`` are the fits with the scene's ``zeta*`` choice
-    (per time or global), ``global_*`` the single global set; ``models`` holds the scaled
+    (per time or global), ``global_*`` the single global set; ``hydro`` the 1D
+    hydrodynamics beside them (:func:`shearband.compare.hydro.compare_hydro`, empty without
+    it); ``models`` holds the scaled
     model profiles of every fit, ``{source: {"global" | "per_time": ModelProfiles}}``.
     """
 
@@ -209,6 +211,7 @@ class Comparison:
     err_table_global: dict[str, dict[str, float]] = field(default_factory=dict)
     skipped: dict[str, str] = field(default_factory=dict)
     profile_taus: list[float] = field(default_factory=list)
+    hydro: dict[str, Any] = field(default_factory=dict)
     models: dict[str, dict[str, ModelProfiles]] = field(default_factory=dict, repr=False)
 
     def to_dict(self) -> dict[str, Any]:
@@ -225,6 +228,7 @@ class Comparison:
             "paper_err": PAPER_ERRORS,
             "paper_factors": PAPER_FACTORS,
             "profile_taus": self.profile_taus,
+            "hydro": self.hydro,
         }
 
     @classmethod
@@ -241,7 +245,7 @@ class Comparison:
             "skipped",
             "profile_taus",
         )
-        out = cls(**{k: d[k] for k in keys})
+        out = cls(**{k: d[k] for k in keys}, hydro=dict(d.get("hydro") or {}))
         # JSON holds no NaN (null instead): give the numbers back their float form
         out.amplitude_history = {
             label: {k: _floats(v) if k in _NUMERIC else v for k, v in h.items()}

@@ -204,7 +204,8 @@ def _history(rep: Mapping[str, Any]) -> list[str]:
     if not hist:
         return []
     rows = []
-    for label, h in hist.items():
+    hydro = (rep.get("hydro") or {}).get("amplitude_history") or {}
+    for label, h in {**hist, **hydro}.items():
         amp = h.get("amplitude") or []
         rows.append([label] + _rate_cells(h) + [amp[0] if amp else None, amp[-1] if amp else None])
     head = ["run", "rate (per tau)", "std. error", "fitted tau", "error from", "first", "last"]
@@ -224,6 +225,75 @@ def _history(rep: Mapping[str, Any]) -> list[str]:
             "converted from 1/(2d/U) to 1/tau with eps^2.",
             "",
         ]
+    return out
+
+
+def _pm(value: Any, error: Any, digits: int = 3) -> str:
+    """``value +- error`` (just the value where the error does not exist)."""
+    if error is None or not isinstance(error, (int, float)) or not math.isfinite(error):
+        return _fmt(value, digits)
+    return f"{_fmt(value, digits)} +- {_fmt(error, 2)}"
+
+
+def _every(n: int, rows: int = 13) -> list[int]:
+    """At most ``rows`` indices of ``range(n)``, evenly spread, the last included."""
+    step = max(1, math.ceil(n / rows))
+    idx = list(range(0, n, step))
+    return idx + ([n - 1] if n and idx[-1] != n - 1 else [])
+
+
+def hydro_lines(rep: Mapping[str, Any]) -> list[str]:
+    """The hydrodynamics beside the DEM and the TDGL: band history, its deviations, modes."""
+    hy = rep.get("hydro") or {}
+    if not hy:
+        return []
+    out = ["## Band history: DEM, TDGL and hydrodynamics", ""]
+    dem = (rep.get("amplitude_history") or {}).get("DEM") or {}
+    dev = hy.get("band_history_error") or {}
+    modes = hy.get("modes") or {}
+    signed = "projection" in dem
+    band = hy.get("band_history") or {}
+    tau = band.get("tau") or []
+    if tau:
+        labels = [k for k in band if k not in ("tau", "DEM", "DEM_stderr")]
+        rows = [
+            [_fmt(tau[i]), _pm(band["DEM"][i], (band.get("DEM_stderr") or [None] * len(tau))[i])]
+            + [band[k][i] for k in labels]
+            for i in _every(len(tau))
+        ]
+        what = "2 Re[c_m exp(-i phi_0)]" if signed else "2|c_m|"
+        out += [f"Band amplitude against tau (DEM: {what}, replica mean +- its standard error; "
+                "the models: 2|c_m|):", ""]  # fmt: skip
+        out += _table(["tau", "DEM", *labels], rows) + [""]
+    if dev:
+        rows = [
+            [label, d.get("chi2_per_point"), d.get("threshold"), d.get("follows"), d.get("err"),
+             f"{_fmt(d.get('from'))}..{_fmt(d.get('to'))}", d.get("n_points")]
+            for label, d in dev.items()
+        ]  # fmt: skip
+        head = ["model", "chi^2/n", "follows if <=", "follows the DEM", "Err of the history",
+                "tau", "n"]  # fmt: skip
+        out += ["Band history against the DEM's replica errors:", ""] + _table(head, rows) + [""]
+    sentence = (hy.get("placement") or {}).get("sentence")
+    if sentence:
+        out += [sentence, ""]
+    tau = modes.get("tau") or []
+    if tau and modes.get("modes"):
+        labels = [k for k in modes if k not in ("tau", "modes", "DEM", "DEM_stderr")]
+        ms = [str(m) for m in modes["modes"]]
+        head = ["tau"] + [f"DEM n={m}" for m in ms]
+        head += [f"{k} n={m}" for k in labels for m in ms]
+        rows = [
+            [_fmt(tau[i])]
+            + [_pm(modes["DEM"][m][i], modes["DEM_stderr"][m][i]) for m in ms]
+            + [modes[k][m][i] for k in labels for m in ms]
+            for i in _every(len(tau))
+        ]
+        out += ["Density modes 2|c_n| against tau, mode by mode (DEM: replica mean +- its "
+                "standard error):", ""]  # fmt: skip
+        out += _table(head, rows) + [""]
+    for closure, why in (hy.get("skipped") or {}).items():
+        out += [f"Hydrodynamics ({closure}) not run: {why}.", ""]
     return out
 
 
@@ -284,6 +354,11 @@ def _errors(rep: Mapping[str, Any]) -> list[str]:
     ):
         for src, e in (rep.get(key) or {}).items():
             rows.append([f"{src} ({label})"] + [(e or {}).get(f) for f in FIELDS])
+    hy = rep.get("hydro") or {}
+    for closure, e in (hy.get("err_table") or {}).items():
+        se = (hy.get("err_stderr") or {}).get(closure) or {}
+        cells: list[Any] = [_pm((e or {}).get(f), se.get(f)) for f in FIELDS]
+        rows.append([f"hydro ({closure}) (no fitted factors)", *cells])
     rows += [[f"paper ({src})"] + [e.get(f) for f in FIELDS] for src, e in paper.items()]
     return (
         [f"## Err, Eq. (err) ({rep.get('error_mean')})", ""]
@@ -321,7 +396,9 @@ def render_markdown(rep: Mapping[str, Any]) -> str:
     lines += [f"- **Theory-derived TDGL:** {rep.get('theory_band_statement')}"]
     lines += [f"- **DEM band:** {rep.get('dem_band_statement')}"]
     slow = measured_slow_rate_line(rep)
-    lines += ([slow] if slow else []) + [""]
+    lines += [slow] if slow else []
+    place = ((rep.get("hydro") or {}).get("placement") or {}).get("sentence")
+    lines += ([f"- **DEM, TDGL and hydrodynamics:** {place}"] if place else []) + [""]
     sysd = rep.get("system") or {}
     if sysd:
         lines += ["## System", ""] + _table(
@@ -329,6 +406,7 @@ def render_markdown(rep: Mapping[str, Any]) -> str:
         )
         lines.append("")
     lines += _history(rep)
+    lines += hydro_lines(rep)
     lines += _coefficients(rep)
     lines += _calibration(rep.get("calibration"))
     lines += _errors(rep)

@@ -9,6 +9,7 @@
     closures (theory with paper, Enskog and measured closures; if theory.rheology is given)
      └─► calibrate (fit to the DEM band-mode history; needs history)
     explicit (the scene's own coefficients)
+    hydro (the 1D nonlinear hydrodynamics from the seeded band, per closure)
     tdgl_<source> (hybrid TDGL run per coefficient source)
      └─► reconstruction_<source> (phi_TDGL(zeta, tau), Eqs. tdgl_nu-tdgl_th)
     compare (rates, scaling fits, Eq. err) ──► plots (figures), report (report.md/json)
@@ -55,6 +56,7 @@ from .stages.dem import (
     history_stage,
     slow_rate_stage,
 )
+from .stages.hydro import HydroConfig, hydro_stage
 from .stages.plots import PlotsConfig, plots_stage
 from .stages.report import ReportConfig, report_stage
 from .stages.spectrum import spectrum_stages
@@ -182,12 +184,16 @@ def build_stages(
         rec = ReconstructionConfig.from_scene(scene, src)
         deps = (rec.tdgl_stage, "theory")
         add(typed_stage(f"reconstruction_{src}", reconstruction_stage, deps, rec, ctx))
+    hydro = HydroConfig.from_scene(scene)
+    if hydro is not None:  # the 1D hydrodynamics from the seeded band, per closure
+        add(typed_stage("hydro", hydro_stage, (), hydro, ctx))
     cmp = CompareConfig.from_scene(scene)
     add(typed_stage("compare", compare_stage, cmp.inputs(), cmp, ctx))
     plots = PlotsConfig.from_scene(scene)
     add(typed_stage("plots", plots_stage, plots.inputs(), plots, ctx))
     report = ReportConfig.from_scene(scene)
-    add(typed_stage("report", report_stage, report.inputs(closures is not None), report, ctx))
+    needs = report.inputs(closures is not None) + (("hydro",) if hydro is not None else ())
+    add(typed_stage("report", report_stage, needs, report, ctx))
     return st
 
 

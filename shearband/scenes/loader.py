@@ -32,6 +32,7 @@ from .sections import (
     CoarseSection,
     CompareSection,
     DemSection,
+    HydroSection,
     IdentitySection,
     OutputsSection,
     TDGLSection,
@@ -58,7 +59,7 @@ class Scene:
 
     Attributes
     ----------
-    scene, dem, compare, coarse, theory, tdgl, calibration, outputs : dataclass
+    scene, dem, compare, coarse, theory, tdgl, calibration, hydro, outputs : dataclass
         The sections.
     path : str or None
         File the scene came from (for messages).
@@ -73,6 +74,7 @@ class Scene:
     theory: TheorySection
     tdgl: TDGLSection
     calibration: CalibrationSection
+    hydro: HydroSection
     outputs: OutputsSection
     path: str | None = None
     raw: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)

@@ -501,6 +501,42 @@ SCHEMA: tuple[Section, ...] = (
         ),
     ),
     Section(
+        "hydro",
+        "The 1D nonlinear hydrodynamics of the layering mode (shearband.theory.hydro1d, Eqs. "
+        "hy1-hy4 without x dependence) as a third model beside the DEM and the TDGL: started "
+        "from the DEM's seeded band, run to the DEM's end, compared without fitted factors.",
+        (
+            Key(
+                "closures",
+                "list[str]",
+                "Closures of the runs: 'paper' (Table I and Eq. (chi) as printed), 'enskog' "
+                "(Enskog dissipation), 'measured' (the DEM's pressure, viscosity and cooling of "
+                "theory.rheology; left out when the scene names no rheology file); an empty "
+                "list runs no hydrodynamics.",
+                default=["paper", "enskog", "measured"],
+                choices=("paper", "enskog", "measured"),
+            ),
+            Key(
+                "grid",
+                "int",
+                "Cells of the periodic zeta grid [-1, 1) (spectral derivatives); the profiles "
+                "are compared at the DEM's points by trigonometric interpolation.",
+                default=32,
+                low=8,
+                high=512,
+            ),
+            Key(
+                "points",
+                "int",
+                "Stored times, evenly spaced in tau from 0 to the DEM's end (the compare "
+                "times are stored too).",
+                default=121,
+                low=2,
+                high=100000,
+            ),
+        ),
+    ),
+    Section(
         "outputs",
         "What the run produces.",
         (

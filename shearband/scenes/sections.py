@@ -21,6 +21,7 @@ __all__ = [
     "CompareSection",
     "DemSection",
     "ExplicitSection",
+    "HydroSection",
     "IdentitySection",
     "OutputsSection",
     "TDGLSection",
@@ -130,6 +131,15 @@ class CalibrationSection:
 
 
 @dataclass(frozen=True)
+class HydroSection:
+    """``[hydro]``: the 1D nonlinear hydrodynamics beside the DEM and the TDGL."""
+
+    closures: tuple[str, ...]
+    grid: int
+    points: int
+
+
+@dataclass(frozen=True)
 class OutputsSection:
     """``[outputs]``: what the run produces."""
 
@@ -148,6 +158,7 @@ _CLASSES: dict[str, type] = {
     "tdgl": TDGLSection,
     "tdgl.explicit": ExplicitSection,
     "calibration": CalibrationSection,
+    "hydro": HydroSection,
     "outputs": OutputsSection,
 }
 

@@ -243,6 +243,52 @@ class LayeringHydro1D(SDEBase):
         return state
 
 
+def seeded_band_state(
+    eq: LayeringHydro1D,
+    grid: CartesianGrid,
+    amplitude: float,
+    mode: int,
+    theta: float | None = None,
+) -> FieldCollection:
+    r"""The DEM's seeded layer on the base state: :math:`\nu = \nu_0 [1 + a \cos(\pi m \zeta)]`.
+
+    The same density profile as the DEM's ``initial = "seeded"`` start
+    (:mod:`shearband.dem.initial`), with :math:`u_d = w = 0` and a uniform temperature
+    (default the base-state :math:`\theta_0` of ``eq``'s closures).
+
+    Parameters
+    ----------
+    eq : LayeringHydro1D
+        The equation (its base state gives :math:`\nu_0` and :math:`\theta_0`).
+    grid : pde.CartesianGrid
+        The periodic :math:`\zeta` grid (:func:`zeta_grid`).
+    amplitude : float
+        Relative amplitude :math:`a` of the layer, in ``[0, 1)``.
+    mode : int
+        Mode number :math:`m \ge 1` (wavelength :math:`L/m`).
+    theta : float, optional
+        The uniform start temperature :math:`\langle |V|^2 \rangle` in :math:`U^2/4`
+        (> 0; default :math:`\theta_0`).
+
+    Returns
+    -------
+    pde.FieldCollection
+        The start state.
+    """
+    if not 0.0 <= amplitude < 1.0:
+        raise ValueError(f"amplitude = {amplitude!r} is outside the valid range [0, 1)")
+    if mode < 1:
+        raise ValueError(f"mode = {mode!r} is outside the valid range [1, inf)")
+    state = eq.base_state(grid)
+    zeta = grid.axes_coords[0]
+    state.data[0] = eq.base.nu0 * (1.0 + amplitude * np.cos(math.pi * mode * zeta))
+    if theta is not None:
+        if not theta > 0.0:
+            raise ValueError(f"theta = {theta!r} is outside the valid range (0, inf)")
+        state.data[3] = theta
+    return state
+
+
 def mode_amplitude(state: FieldCollection, n: int, component: int = 0) -> complex:
     r"""Complex amplitude :math:`a` of :math:`a e^{i \pi n \zeta} + \text{c.c.}` in one field.
 
@@ -273,6 +319,7 @@ def run_layering(
     method: str = "BDF",
     rtol: float = 1e-8,
     atol: float = 1e-12,
+    times: Sequence[float] | np.ndarray | None = None,
 ) -> tuple[np.ndarray, list[FieldCollection]]:
     r"""Integrate the layering equations from ``state`` to ``tau_end``.
 
@@ -297,11 +344,14 @@ def run_layering(
         :func:`scipy.integrate.solve_ivp` method.
     rtol, atol : float
         Relative and absolute tolerances of the integrator.
+    times : sequence of float, optional
+        The output times in :math:`\tau` (increasing, from 0 to ``tau_end``) instead of the
+        ``n_out + 1`` evenly spaced ones.
 
     Returns
     -------
     (times, states)
-        ``n_out + 1`` output times in :math:`\tau` and copies of the state at those times.
+        The output times in :math:`\tau` and copies of the state at those times.
     """
     from scipy.integrate import solve_ivp  # deferred: scipy is heavy, loaded on first use
 
@@ -319,7 +369,7 @@ def run_layering(
             return np.moveaxis(r, 1, -1).reshape(4 * n, -1)
         return r.ravel()
 
-    t_eval = np.linspace(0.0, tau_end, n_out + 1)
+    t_eval = np.linspace(0.0, tau_end, n_out + 1) if times is None else np.asarray(times, float)
     sol = solve_ivp(
         rhs,
         (0.0, tau_end),

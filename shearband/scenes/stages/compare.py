@@ -25,9 +25,10 @@ from ...compare.comparison import (
 )
 from ...compare.reconstruction import FIELDS, ProfileModel
 from ...io import write_json
-from ..results import CTX, Inputs, StageContext, StageOutput, input_value
+from ..results import CTX, Inputs, StageContext, StageOutput, input_value, optional_input
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
 from .history import HistoryOutput
+from .hydro import HydroConfig, HydroOutput
 from .outputs import CoarseOutput
 from .tdgl import TDGLOutput
 from .theory import TheoryOutput
@@ -52,6 +53,8 @@ class CompareConfig:
     seeded: bool
     drift: str
     amplitude_scaling: str
+    hydro: bool = False
+    own_closure: str = "paper"
 
     @classmethod
     def from_scene(cls, scene: Scene) -> CompareConfig:
@@ -65,11 +68,14 @@ class CompareConfig:
             seeded=scene.dem.initial == "seeded",
             drift=c.wavenumber_drift,
             amplitude_scaling=c.amplitude_scaling,
+            hydro=HydroConfig.from_scene(scene) is not None,
+            own_closure=scene.theory.dissipation,
         )
 
     def inputs(self) -> tuple[str, ...]:
-        """The DEM's profiles and history, the theory and every TDGL run."""
-        return ("coarse", "history", "theory", *(f"tdgl_{s}" for s in self.sources))
+        """The DEM's profiles and history, the theory, every TDGL run and the hydrodynamics."""
+        runs = (*(f"tdgl_{s}" for s in self.sources), *(("hydro",) if self.hydro else ()))
+        return ("coarse", "history", "theory", *runs)
 
 
 @dataclass(frozen=True)
@@ -154,6 +160,9 @@ def compare_stage(
         per_time=cfg.per_time,
         error_mean=cfg.error_mean,
     )
+    hydro = optional_input(inputs, "hydro", HydroOutput)
+    if hydro is not None:
+        comparison.hydro = _hydro(cfg, hydro, data, coarse, history, comparison, dem)
     write_json(wd / "compare.json", comparison.to_dict())
     files: dict[str, dict[str, Path]] = {}
     for src, fits in comparison.models.items():
@@ -162,6 +171,54 @@ def compare_stage(
                 wd / f"model_{src}_{kind}.h5", prof, zgrid, ctx.scene, src, kind
             )
     return CompareOutput(comparison, files)
+
+
+def _hydro(
+    cfg: CompareConfig,
+    hydro: HydroOutput,
+    data: Mapping[str, Mapping[float, tuple[np.ndarray, np.ndarray]]],
+    coarse: CoarseOutput,
+    history: HistoryOutput,
+    comparison: Comparison,
+    dem: Mapping[str, Any],
+) -> dict[str, Any]:
+    """The hydrodynamics block (:func:`shearband.compare.hydro.compare_hydro`)."""
+    from ...compare.hydro import compare_hydro
+
+    runs = {}
+    for closure in hydro.files:
+        s = hydro.profiles(closure)
+        zeta = s.fields[0].grid.axes_coords[0]
+        fields = {f: np.stack([fc[f].data for fc in s.collections()]) for f in FIELDS}
+        runs[closure] = (s.times, zeta, fields)
+    errors = coarse.profile_errors().collections()
+    stderr = {
+        f: {t: errors[k][f].data for k, t in enumerate(coarse.taus) if t in data.get(f, {})}
+        for f in data
+    }
+    h = history.history
+    signal = (
+        h.projection(history.band_mode)
+        if cfg.seeded
+        else 2.0 * np.abs(h.per_replica()[:, :, history.band_mode])
+    )
+    tdgl = {k: v for k, v in comparison.amplitude_history.items() if k.startswith("TDGL")}
+    return compare_hydro(
+        runs,
+        nu0=hydro.nu0,
+        band_mode=history.band_mode,
+        data=data,
+        stderr=stderr,
+        dem_tau=h.tau,
+        dem_signal=signal,
+        dem_modes=h.per_replica(),
+        tdgl_histories=tdgl,
+        own_closure=cfg.own_closure,
+        start_tau=cfg.start_tau,
+        until=float(np.max(dem["tau"])),
+        error_mean=cfg.error_mean,
+        skipped=hydro.skipped,
+    )
 
 
 def _models(t: TDGLOutput, theta0: float, cfg: CompareConfig) -> Callable[[str], ProfileModel]:

@@ -326,7 +326,9 @@ def _history(
     for k, v in ah.items():
         if k != "DEM":
             series[k] = (np.asarray(v["tau"]), np.asarray(v["amplitude"]))
-    rates = {k: v.get("rate") for k, v in ah.items()}
+    hydro = cmp.hydro.get("amplitude_history") or {}  # the 1D hydrodynamics runs, per closure
+    series.update({k: (np.asarray(v["tau"]), np.asarray(v["amplitude"])) for k, v in hydro.items()})
+    rates = {k: v.get("rate") for k, v in {**ah, **hydro}.items()}
     fits = {}
     if dem.get("rate") is not None and math.isfinite(dem["rate"]):
         # the fitted exponential from the start of its window (its amplitude there)

@@ -214,6 +214,7 @@ def report_stage(
         "err_table": cmp.err_table,
         "err_table_other_mean": cmp.err_table_other_mean,
         "err_table_global": cmp.err_table_global,
+        "hydro": cmp.hydro or None,
         "paper_err": PAPER_ERRORS,
         "error_mean": cfg.error_mean,
         "scaling_factors": cmp.scaling_factors,
