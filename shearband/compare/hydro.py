@@ -11,9 +11,9 @@ and the TDGL:
   reduction.
 
 A model *follows* the DEM when its band history (the band mode's amplitude against
-:math:`\tau`, from ``start_tau`` on) lies within the DEM's replica errors:
-:math:`\chi^2/n \le 1 + 2\sqrt{2/n}` over the :math:`n` DEM times, the two-sigma upper bound
-of :math:`\chi^2/n` for a model that is right (:func:`band_history_deviation`).
+:math:`\tau`, from ``start_tau`` on) lies within the DEM's replica errors: :math:`\chi^2/n`
+over the :math:`n` DEM times at most two standard deviations above its mean for a model that
+is right (:func:`band_history_deviation`).
 
 The hydrodynamics is compared without fitted factors (no :math:`\tau^*`, :math:`a^*`,
 :math:`\zeta^*` of Eq. (scaling)): its fields are the raw ones, in the DEM's units.
@@ -243,11 +243,12 @@ def band_history_deviation(
 
     Over the DEM times :math:`\tau \ge` ``start_tau`` that the model covers (up to 1 % of
     its span past its last time, where it is held at its last value): the DEM signal's
-    replica mean :math:`\bar A` and standard error :math:`s` (replica scatter / :math:`\sqrt R`),
-    the model :math:`A_m` interpolated linearly in :math:`\tau`;
-    :math:`\chi^2 = \sum (\bar A - A_m)^2 / s^2`, Eq. (err) of the history
+    replica mean :math:`\bar A` and its standard error :math:`s` (the replicas' variance pooled
+    over those times, divided by :math:`R`), the model :math:`A_m` interpolated linearly in
+    :math:`\tau`; :math:`\chi^2 = \sum (\bar A - A_m)^2 / s^2`, Eq. (err) of the history
     (:func:`~shearband.compare.error.relative_error`) and the verdict ``follows``:
-    :math:`\chi^2/n \le 1 + 2\sqrt{2/n}`.
+    :math:`\chi^2/n \le 1 + 2\sqrt{2/n + 2/(n (R - 1))}`, two standard deviations above the
+    mean of :math:`\chi^2/n` (an :math:`F(n, n(R-1))` variable) for a model that is right.
 
     Parameters
     ----------
@@ -285,9 +286,14 @@ def band_history_deviation(
     out["err"] = relative_error(mean, model, error_mean)
     if sig.shape[0] < 2:
         return out
-    se = sig[:, keep].std(axis=0, ddof=1) / math.sqrt(sig.shape[0])
+    r = sig.shape[0]
+    # the replicas' variance pooled over the compared times (n (R - 1) degrees of freedom):
+    # the noise of a band mode, about sqrt(pi / N), does not follow its amplitude, and a
+    # per-time variance of a few replicas would make chi^2 heavy-tailed (3 for a right model
+    # with R = 4, not 1)
+    se = math.sqrt(float(np.mean(sig[:, keep].var(axis=0, ddof=1))) / r)
     chi2 = float(np.sum(((mean - model) / se) ** 2))
-    threshold = 1.0 + 2.0 * math.sqrt(2.0 / n)
+    threshold = 1.0 + 2.0 * math.sqrt(2.0 / n + 2.0 / (n * (r - 1)))
     out.update(chi2=chi2, chi2_per_point=chi2 / n, threshold=threshold)
     out["follows"] = bool(chi2 / n <= threshold)
     return out
