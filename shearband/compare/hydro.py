@@ -152,19 +152,27 @@ def symmetrised_profiles(
 
     :math:`\bar X(\zeta) = [X(\zeta) + p_X X(-\zeta)]/2` with the parity :math:`p_X` (+1 for
     :math:`\nu, \theta`, -1 for :math:`u, w`), from the trigonometric interpolant of each
-    field (:func:`trigonometric_interpolation`), as the DEM's profiles are made.
+    field (:func:`trigonometric_interpolation`), as the DEM's profiles are made.  The full
+    streamwise velocity ``u`` is not periodic (it holds the shear :math:`\zeta`): its periodic
+    deviation :math:`u - \zeta` is interpolated and :math:`\zeta` added back.
 
     Parameters
     ----------
     fields : mapping of str to numpy.ndarray (..., n)
-        The fields on the cell centres of ``[-1, 1)``.
+        The fields on the cell centres of ``[-1, 1)`` (``u`` the full velocity, in
+        :math:`U/2`).
     points : numpy.ndarray (k,)
         The DEM's profile points.
     """
     z = np.asarray(points, float)
+    both = np.concatenate([z, -z])
     out = {}
     for name, v in fields.items():
-        at = trigonometric_interpolation(v, np.concatenate([z, -z]))
+        v = np.asarray(v, float)
+        shear = name == "u"
+        if shear:
+            v = v - (-1.0 + (2 * np.arange(v.shape[-1]) + 1) / v.shape[-1])
+        at = trigonometric_interpolation(v, both) + (both if shear else 0.0)
         out[name] = 0.5 * (at[..., : z.size] + PARITY[name] * at[..., z.size :])
     return out
 

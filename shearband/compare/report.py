@@ -360,11 +360,15 @@ def _errors(rep: Mapping[str, Any]) -> list[str]:
         cells: list[Any] = [_pm((e or {}).get(f), se.get(f)) for f in FIELDS]
         rows.append([f"hydro ({closure}) (no fitted factors)", *cells])
     rows += [[f"paper ({src})"] + [e.get(f) for f in FIELDS] for src, e in paper.items()]
-    return (
-        [f"## Err, Eq. (err) ({rep.get('error_mean')})", ""]
-        + _table(["source", *FIELDS], rows)
-        + [""]
-    )
+    out = [f"## Err, Eq. (err) ({rep.get('error_mean')})", ""] + _table(["source", *FIELDS], rows)
+    if hy.get("err_table"):
+        out += [
+            "",
+            "The hydrodynamics is compared as it is, with no fitted factor (the TDGL rows fit "
+            "tau*, a*_X, zeta*_X of Eq. (scaling)); its error is propagated from the DEM "
+            "profiles' standard errors.",
+        ]
+    return out + [""]
 
 
 def _scaling(rep: Mapping[str, Any]) -> list[str]:

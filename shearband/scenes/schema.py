@@ -7,6 +7,9 @@ renders the scene-file reference (Markdown) from it, so the docs are never writt
 twice.  Units are the paper's (mass ``m``, length ``d``, time ``2d/U``, slow time
 ``tau = eps^2 t``) except where a key says otherwise (the contact law is quoted in
 the paper's ``m U^2/d^2`` and ``m U/d``, like Sec. III A).
+
+The module is longer than 600 lines because it is one declarative table: every key of every
+section with its type, range and documentation, read (and reviewed) in one place.
 """
 
 from __future__ import annotations

@@ -35,11 +35,14 @@ def test_symmetrised_profiles_keep_the_even_and_odd_parts():
     z, half = cells(32), cells(64)[32:]
     fields = {
         "nu": 0.3 + 0.1 * np.cos(np.pi * z) + 0.05 * np.sin(np.pi * z),
-        "u": z * 0 + np.sin(np.pi * z) + 0.2,
+        "w": np.sin(np.pi * z) + 0.2,
     }
     sym = symmetrised_profiles(fields, half)
     np.testing.assert_allclose(sym["nu"], 0.3 + 0.1 * np.cos(np.pi * half), atol=1e-12)
-    np.testing.assert_allclose(sym["u"], np.sin(np.pi * half), atol=1e-12)
+    np.testing.assert_allclose(sym["w"], np.sin(np.pi * half), atol=1e-12)
+    # the full u holds the (non-periodic) shear zeta: it is kept, not smeared by the series
+    shear = symmetrised_profiles({"u": z + 0.1 * np.sin(np.pi * z)}, half)["u"]
+    np.testing.assert_allclose(shear, half + 0.1 * np.sin(np.pi * half), atol=1e-12)
 
 
 def test_density_modes_give_the_relative_layer_amplitude():

@@ -11,7 +11,8 @@ module            stages
 :mod:`.coarse`    ``coarse`` (sample-averaged fields and the profiles of Eqs. barnu-baruy)
 :mod:`.theory`    ``theory``, ``calibrate``, ``explicit`` (the TDGL coefficient sources)
 :mod:`.tdgl`      ``tdgl_<source>`` (the hybrid TDGL), ``reconstruction_<source>``
-:mod:`.compare`   ``compare`` (rates, scaling fits, Eq. err)
+:mod:`.hydro`     ``hydro`` (the 1D nonlinear hydrodynamics from the seeded band, per closure)
+:mod:`.compare`   ``compare`` (rates, scaling fits, Eq. err, the hydrodynamics beside them)
 :mod:`.plots`     ``plots`` (the figures)
 :mod:`.report`    ``report`` (report.md, report.json)
 ================  ==========================================================================

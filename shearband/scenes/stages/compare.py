@@ -23,6 +23,7 @@ from ...compare.comparison import (
     dem_amplitude_history,
     usable_profiles,
 )
+from ...compare.hydro import compare_hydro
 from ...compare.reconstruction import FIELDS, ProfileModel
 from ...io import write_json
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value, optional_input
@@ -183,8 +184,6 @@ def _hydro(
     dem: Mapping[str, Any],
 ) -> dict[str, Any]:
     """The hydrodynamics block (:func:`shearband.compare.hydro.compare_hydro`)."""
-    from ...compare.hydro import compare_hydro
-
     runs = {}
     for closure in hydro.files:
         s = hydro.profiles(closure)

@@ -168,9 +168,14 @@ def hydro_stage(cfg: HydroConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
     ctx : StageContext
         Progress bars, announcements and worker cap (part of no hash).
     """
-    import pde
+    import pde  # deferred: py-pde loads on use
 
-    from ...theory.hydro1d import LayeringHydro1D, run_layering, seeded_band_state, zeta_grid
+    from ...theory.hydro1d import (  # deferred: loads py-pde and scipy
+        LayeringHydro1D,
+        run_layering,
+        seeded_band_state,
+        zeta_grid,
+    )
 
     files: dict[str, Path] = {}
     theta0: dict[str, float] = {}
