@@ -105,6 +105,7 @@ PROSE = (
     "theory_band_statement",
     "calibration/message",
     "calibration/reasons/*",
+    "hydro/placement/sentence",
 )
 
 #: ``(pattern, rtol, atol)`` of the numbers, first match wins: ``|x - y| <= rtol |y| + atol``.
