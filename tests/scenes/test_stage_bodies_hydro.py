@@ -91,3 +91,24 @@ def test_random_start_runs_the_hydrodynamics_from_the_noise_level(tiny):
     scene = load_scene(TINY, {"dem.initial": "random", "dem.seed_amplitude": 0.0})
     cfg = HydroConfig.from_scene(scene)
     assert cfg.amplitude == pytest.approx(math.sqrt(math.pi / scene.dem.n))
+
+
+def test_measured_closures_of_enskog_data_run_the_enskog_hydrodynamics(tmp_path):
+    """With ``theory.rheology`` the measured closures run too; a rheology document whose
+    measured functions are Table I with the Enskog dissipation gives the Enskog profiles."""
+    from tests.scenes.test_closures import enskog_rheology, tiny_with
+
+    enskog_rheology(tmp_path / "rheo.json")
+    scene = load_scene(
+        tiny_with(tmp_path, "rheo.json"),
+        {"hydro.grid": 16, "hydro.points": 6, "hydro.closures": ["enskog", "measured"]},
+    )
+    cfg = HydroConfig.from_scene(scene)
+    assert cfg.closures == ("enskog", "measured")
+    assert cfg.left_out == ()
+    out = hydro_stage(cfg, {}, tmp_path, ctx=StageContext(progress=False))
+    assert out.skipped == {}
+    assert out.theta0["measured"] == pytest.approx(out.theta0["enskog"], rel=1e-6)
+    ens, mea = out.profiles("enskog"), out.profiles("measured")
+    for a, b in zip(ens.collections(), mea.collections(), strict=True):
+        np.testing.assert_allclose(b.data, a.data, rtol=1e-4, atol=1e-9)
