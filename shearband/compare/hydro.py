@@ -409,6 +409,7 @@ def compare_hydro(
     until: float,
     error_mean: str,
     skipped: Mapping[str, str] | None = None,
+    tdgl_modes: Mapping[str, tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> dict[str, Any]:
     """The hydrodynamics block of a comparison (``report.json``'s ``hydro``).
 
@@ -440,6 +441,9 @@ def compare_hydro(
         The reading of Eq. (err).
     skipped : mapping, optional
         ``{closure: reason}`` of closures that did not run.
+    tdgl_modes : mapping, optional
+        ``{label: (tau, c)}``: the TDGL runs' complex density modes :math:`c_n` of
+        :data:`HYDRO_MODES` (shape (T, 2)) at their times, for the mode table.
 
     Returns
     -------
@@ -454,7 +458,7 @@ def compare_hydro(
     hist: dict[str, Any] = {}
     errs: dict[str, dict[str, dict[str, float]]] = {"err": {}, "err_other_mean": {}}
     errs["err_stderr"] = {}
-    mode_runs = {}
+    mode_runs = dict(tdgl_modes or {})
     for closure, (tau, zeta, fields) in runs.items():
         label = hydro_label(closure)
         wanted = sorted({*HYDRO_MODES, band_mode})

@@ -138,6 +138,7 @@ def test_compare_hydro_places_a_hydrodynamics_that_follows_the_dem():
         {"paper": (tau, z, fields)}, nu0=0.3, band_mode=1, data=data, stderr=None,
         dem_tau=gtau, dem_signal=signal, dem_modes=modes, tdgl_histories=tdgl,
         own_closure="paper", start_tau=0.75, until=6.0, error_mean="ratio_of_means",
+        tdgl_modes={"TDGL (theory)": (gtau, np.stack([signal.mean(0) / 2, 0 * gtau], 1))},
     )  # fmt: skip
     assert out["placement"]["verdict"] == "amplitude reduction"
     assert out["amplitude_history"]["hydro (paper)"]["rate"] == pytest.approx(-0.3, rel=1e-3)
@@ -151,3 +152,5 @@ def test_compare_hydro_places_a_hydrodynamics_that_follows_the_dem():
     }
     assert out["modes"]["modes"] == [1, 2]
     np.testing.assert_allclose(out["modes"]["hydro (paper)"]["1"], truth, rtol=1e-2)
+    np.testing.assert_allclose(out["modes"]["TDGL (theory)"]["1"], signal.mean(0), rtol=1e-12)
+    assert list(out["modes"])[-2:] == ["TDGL (theory)", "hydro (paper)"]

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ...compare.amplitude import density_scale, envelope_to_modes
 from ...compare.comparison import (
     Comparison,
     TDGLBand,
@@ -23,7 +24,7 @@ from ...compare.comparison import (
     dem_amplitude_history,
     usable_profiles,
 )
-from ...compare.hydro import compare_hydro
+from ...compare.hydro import HYDRO_MODES, compare_hydro
 from ...compare.reconstruction import FIELDS, ProfileModel
 from ...io import write_json
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value, optional_input
@@ -140,11 +141,13 @@ def compare_stage(
         projection=h.projection(history.band_mode) if cfg.seeded else None,
     )
     runs: dict[str, TDGLBand | str] = {}
+    ran: dict[str, TDGLOutput] = {}
     for src in cfg.sources:
         t = input_value(inputs, f"tdgl_{src}", TDGLOutput)
         if t.skipped:
             runs[src] = t.skipped
             continue
+        ran[src] = t
         runs[src] = TDGLBand(
             tau=np.asarray(t.band_tau),
             amplitude=np.asarray(t.band_amplitude),
@@ -163,7 +166,7 @@ def compare_stage(
     )
     hydro = optional_input(inputs, "hydro", HydroOutput)
     if hydro is not None:
-        comparison.hydro = _hydro(cfg, hydro, data, coarse, history, comparison, dem)
+        comparison.hydro = _hydro(cfg, hydro, data, coarse, history, comparison, dem, ran)
     write_json(wd / "compare.json", comparison.to_dict())
     files: dict[str, dict[str, Path]] = {}
     for src, fits in comparison.models.items():
@@ -182,8 +185,24 @@ def _hydro(
     history: HistoryOutput,
     comparison: Comparison,
     dem: Mapping[str, Any],
+    tdgl_runs: Mapping[str, TDGLOutput],
 ) -> dict[str, Any]:
-    """The hydrodynamics block (:func:`shearband.compare.hydro.compare_hydro`)."""
+    """The hydrodynamics block (:func:`shearband.compare.hydro.compare_hydro`), with the
+    density modes n = 1, 2 of every TDGL run that stored projections.
+    """
+    tdgl_modes = {}
+    for src, t in tdgl_runs.items():
+        if t.projections_file is None or t.carrier_mode is None:
+            continue
+        ptau, pzeta, abarbar = t.projections()
+        c = envelope_to_modes(
+            abarbar,
+            carrier_mode=t.carrier_mode,
+            scale=density_scale(t.coefficients, cfg.amplitude_scaling),
+            modes=max(HYDRO_MODES),
+            zeta0=float(pzeta[0]),
+        )
+        tdgl_modes[f"TDGL ({src})"] = (ptau, c[:, list(HYDRO_MODES)])
     runs = {}
     for closure in hydro.files:
         s = hydro.profiles(closure)
@@ -217,6 +236,7 @@ def _hydro(
         until=float(np.max(dem["tau"])),
         error_mean=cfg.error_mean,
         skipped=hydro.skipped,
+        tdgl_modes=tdgl_modes,
     )
 
 
