@@ -149,8 +149,12 @@ def test_a_rheology_file_adds_the_measured_closures_and_reruns_only_them(first_r
         scene.with_overrides({"theory.rheology": str(path)}), out, progress=False,
         say=lambda msg: None,
     )  # fmt: skip
-    assert sorted(k for k, r in res.items() if not r.cached) == ["closures", "report"]
+    # the closures table, and the hydrodynamics gains its measured run: it, the comparison
+    # that reads it and what shows the comparison rerun; the DEM, theory and TDGL do not
+    rerun = sorted(k for k, r in res.items() if not r.cached)
+    assert rerun == ["closures", "compare", "hydro", "plots", "report"]
     rep = json.loads((out / "report.json").read_text())
+    assert rep["hydro"]["closures"] == ["enskog", "measured", "paper"]
     tab = rep["theory_closures"]
     assert set(tab) >= {"paper", "enskog", "measured", "measured_closures"}
     assert tab["measured"]["sigma_c"] == pytest.approx(tab["enskog"]["sigma_c"], rel=1e-6)
