@@ -154,7 +154,7 @@ def test_a_rheology_file_adds_the_measured_closures_and_reruns_only_them(first_r
     rerun = sorted(k for k, r in res.items() if not r.cached)
     assert rerun == ["closures", "compare", "hydro", "plots", "report"]
     rep = json.loads((out / "report.json").read_text())
-    assert rep["hydro"]["closures"] == ["enskog", "measured", "paper"]
+    assert rep["hydro"]["closures"] == ["paper", "enskog", "measured"]  # hydro.closures
     tab = rep["theory_closures"]
     assert set(tab) >= {"paper", "enskog", "measured", "measured_closures"}
     assert tab["measured"]["sigma_c"] == pytest.approx(tab["enskog"]["sigma_c"], rel=1e-6)

@@ -72,8 +72,9 @@ def test_hydro_stage_stores_profiles_that_conserve_mass_at_every_time(tiny, run)
 
 def test_hydro_output_round_trips_through_its_record(run):
     _cfg, out, wd = run
-    back = HydroOutput.from_record(json.loads(dumps(out.to_record())), Path(wd))
+    back = HydroOutput.from_record(json.loads(dumps(out.to_record(), sort_keys=True)), Path(wd))
     assert back == out
+    assert back.closures == ["paper", "enskog"]  # the scene's order survives sorted keys
     assert set(out.field_files()) == {"profiles_paper", "profiles_enskog"}
 
 

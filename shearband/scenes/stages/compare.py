@@ -204,7 +204,7 @@ def _hydro(
         )
         tdgl_modes[f"TDGL ({src})"] = (ptau, c[:, list(HYDRO_MODES)])
     runs = {}
-    for closure in hydro.files:
+    for closure in hydro.closures:  # the scene's order, fresh or rebuilt from the record
         s = hydro.profiles(closure)
         zeta = s.fields[0].grid.axes_coords[0]
         fields = {f: np.stack([fc[f].data for fc in s.collections()]) for f in FIELDS}

@@ -137,12 +137,16 @@ class HydroOutput(StageOutput):
         Closures that did not run, with the reason.
     nu0 : float
         The mean area fraction of the runs.
+    closures : list of str
+        The closures that ran, in the scene's order (``hydro.closures``; a record's
+        mappings come back with their keys sorted).
     """
 
     files: dict[str, Path]
     theta0: dict[str, float]
     skipped: dict[str, str]
     nu0: float
+    closures: list[str]
 
     def profiles(self, closure: str) -> FieldSeries:
         """The stored profiles of one closure (``nu, u, w, theta`` against :math:`\\tau`)."""
@@ -219,4 +223,4 @@ def hydro_stage(cfg: HydroConfig, inputs: Inputs, wd: Path, ctx: StageContext = 
             coordinates="zeta = eps (y - L/2) on [-1, 1)",
         )
         theta0[closure] = float(base.theta0_cg)
-    return HydroOutput(files, theta0, skipped, cfg.nu0)
+    return HydroOutput(files, theta0, skipped, cfg.nu0, list(files))
