@@ -11,7 +11,8 @@ from shearband.io import dumps, read_field_metadata
 from shearband.scenes import load_scene
 from shearband.scenes.graph import build_stages
 from shearband.scenes.results import StageContext
-from shearband.scenes.stages.hydro import HydroConfig, HydroOutput, hydro_stage
+from shearband.scenes.stages.hydro import HydroConfig, hydro_stage
+from shearband.scenes.stages.outputs import HydroOutput
 
 TINY = Path(__file__).with_name("tiny.toml")
 

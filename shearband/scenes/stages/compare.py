@@ -30,8 +30,7 @@ from ...io import write_json
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value, optional_input
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
 from .history import HistoryOutput
-from .hydro import HydroConfig, HydroOutput
-from .outputs import CoarseOutput
+from .outputs import CoarseOutput, HydroOutput, hydro_closures
 from .tdgl import TDGLOutput
 from .theory import TheoryOutput
 
@@ -70,7 +69,7 @@ class CompareConfig:
             seeded=scene.dem.initial == "seeded",
             drift=c.wavenumber_drift,
             amplitude_scaling=c.amplitude_scaling,
-            hydro=HydroConfig.from_scene(scene) is not None,
+            hydro=bool(hydro_closures(scene)[0]),
             own_closure=scene.theory.dissipation,
         )
 

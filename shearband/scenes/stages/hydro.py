@@ -23,15 +23,16 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..results import CTX, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext
 from ..rheology_file import file_digest
-from ..storage import UNITS, FieldSeries, read_fields, write_fields
+from ..storage import UNITS, write_fields
+from .outputs import HydroOutput, hydro_closures
 
 if TYPE_CHECKING:
     from ...theory.base_state import BaseState
     from ..loader import Scene
 
-__all__ = ["HydroConfig", "HydroOutput", "hydro_stage"]
+__all__ = ["HydroConfig", "hydro_stage"]
 
 #: Relative and absolute tolerances of the implicit integration.
 RTOL, ATOL = 1e-6, 1e-10
@@ -75,13 +76,7 @@ class HydroConfig:
 
         h = scene.hydro
         path = scene.rheology_path()
-        left = []
-        closures = []
-        for c in h.closures:
-            if c == "measured" and path is None:
-                left.append((c, "the scene names no theory.rheology file"))
-            else:
-                closures.append(c)
+        closures, left = hydro_closures(scene)
         if not closures:
             return None
         box = scene.box()
@@ -120,41 +115,6 @@ class HydroConfig:
             raise ValueError(f"{path} changed after the scene was planned: run the scene again")
         mc = MeasuredClosures.from_rheology(path)
         return BaseState(self.nu0, mc.restitution, self.eps, mc.dissipation, closure_model=mc)
-
-
-@dataclass(frozen=True)
-class HydroOutput(StageOutput):
-    """The hydrodynamics runs: one storage file per closure, and what did not run.
-
-    Attributes
-    ----------
-    files : dict of str to Path
-        ``profiles_<closure>.h5`` of every closure that ran.
-    theta0 : dict of str to float
-        The closures' base temperature as Eq. (cgtm), :math:`\\theta_0/2`, in
-        :math:`U^2/4`.
-    skipped : dict of str to str
-        Closures that did not run, with the reason.
-    nu0 : float
-        The mean area fraction of the runs.
-    closures : list of str
-        The closures that ran, in the scene's order (``hydro.closures``; a record's
-        mappings come back with their keys sorted).
-    """
-
-    files: dict[str, Path]
-    theta0: dict[str, float]
-    skipped: dict[str, str]
-    nu0: float
-    closures: list[str]
-
-    def profiles(self, closure: str) -> FieldSeries:
-        """The stored profiles of one closure (``nu, u, w, theta`` against :math:`\\tau`)."""
-        return read_fields(self.files[closure])
-
-    def field_files(self) -> dict[str, Path]:
-        """The py-pde storage files of this result."""
-        return {f"profiles_{c}": p for c, p in self.files.items()}
 
 
 def hydro_stage(cfg: HydroConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> HydroOutput:

@@ -1,6 +1,7 @@
 """The particle stages' results: what the other stages read from the DEM runs and their
-coarse graining (:mod:`shearband.scenes.stages.dem`, :mod:`shearband.scenes.stages.coarse`);
-the band history is in :mod:`shearband.scenes.stages.history`.
+coarse graining (:mod:`shearband.scenes.stages.dem`, :mod:`shearband.scenes.stages.coarse`)
+and the hydrodynamics runs (:mod:`shearband.scenes.stages.hydro`); the band history is in
+:mod:`shearband.scenes.stages.history`.
 
 Kept apart from the stages that make them, so that a stage reading these results (theory,
 TDGL, comparison, figures, report) does not carry the DEM engine's or the coarse graining's
@@ -12,12 +13,22 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..results import StageOutput
 from ..storage import FieldSeries, read_fields
 
-__all__ = ["HISTORY_MODES", "CoarseOutput", "DemOutput", "SlowRateOutput"]
+if TYPE_CHECKING:
+    from ..loader import Scene
+
+__all__ = [
+    "HISTORY_MODES",
+    "CoarseOutput",
+    "DemOutput",
+    "HydroOutput",
+    "SlowRateOutput",
+    "hydro_closures",
+]
 
 #: Highest density mode kept in the band-mode histories (DEM and TDGL).
 HISTORY_MODES = 8
@@ -102,3 +113,58 @@ class CoarseOutput(StageOutput):
             "profiles": self.profiles_file,
             "profiles_stderr": self.stderr_file,
         }
+
+
+def hydro_closures(scene: Scene) -> tuple[list[str], list[tuple[str, str]]]:
+    """The closures of ``hydro.closures`` that run, and those left out with the reason.
+
+    ``"measured"`` needs the scene's ``theory.rheology`` file.
+
+    Parameters
+    ----------
+    scene : Scene
+        The validated scene.
+    """
+    path = scene.rheology_path()
+    run, left = [], []
+    for c in scene.hydro.closures:
+        if c == "measured" and path is None:
+            left.append((c, "the scene names no theory.rheology file"))
+        else:
+            run.append(c)
+    return run, left
+
+
+@dataclass(frozen=True)
+class HydroOutput(StageOutput):
+    """The hydrodynamics runs: one storage file per closure, and what did not run.
+
+    Attributes
+    ----------
+    files : dict of str to Path
+        ``profiles_<closure>.h5`` of every closure that ran.
+    theta0 : dict of str to float
+        The closures' base temperature as Eq. (cgtm), :math:`\\theta_0/2`, in
+        :math:`U^2/4`.
+    skipped : dict of str to str
+        Closures that did not run, with the reason.
+    nu0 : float
+        The mean area fraction of the runs.
+    closures : list of str
+        The closures that ran, in the scene's order (``hydro.closures``; a record's
+        mappings come back with their keys sorted).
+    """
+
+    files: dict[str, Path]
+    theta0: dict[str, float]
+    skipped: dict[str, str]
+    nu0: float
+    closures: list[str]
+
+    def profiles(self, closure: str) -> FieldSeries:
+        """The stored profiles of one closure (``nu, u, w, theta`` against :math:`\\tau`)."""
+        return read_fields(self.files[closure])
+
+    def field_files(self) -> dict[str, Path]:
+        """The py-pde storage files of this result."""
+        return {f"profiles_{c}": p for c, p in self.files.items()}
