@@ -7,6 +7,9 @@ renders the scene-file reference (Markdown) from it, so the docs are never writt
 twice.  Units are the paper's (mass ``m``, length ``d``, time ``2d/U``, slow time
 ``tau = eps^2 t``) except where a key says otherwise (the contact law is quoted in
 the paper's ``m U^2/d^2`` and ``m U/d``, like Sec. III A).
+
+The module is longer than 600 lines because it is one declarative table: every key of every
+section with its type, range and documentation, read (and reviewed) in one place.
 """
 
 from __future__ import annotations
@@ -497,6 +500,42 @@ SCHEMA: tuple[Section, ...] = (
                 "equation does not describe; later rates are also reported from this time.",
                 default=0.0,
                 low=0.0,
+            ),
+        ),
+    ),
+    Section(
+        "hydro",
+        "The 1D nonlinear hydrodynamics of the layering mode (shearband.theory.hydro1d, Eqs. "
+        "hy1-hy4 without x dependence) as a third model beside the DEM and the TDGL: started "
+        "from the DEM's seeded band, run to the DEM's end, compared without fitted factors.",
+        (
+            Key(
+                "closures",
+                "list[str]",
+                "Closures of the runs: 'paper' (Table I and Eq. (chi) as printed), 'enskog' "
+                "(Enskog dissipation), 'measured' (the DEM's pressure, viscosity and cooling of "
+                "theory.rheology; left out when the scene names no rheology file); an empty "
+                "list runs no hydrodynamics.",
+                default=["paper", "enskog", "measured"],
+                choices=("paper", "enskog", "measured"),
+            ),
+            Key(
+                "grid",
+                "int",
+                "Cells of the periodic zeta grid [-1, 1) (spectral derivatives); the profiles "
+                "are compared at the DEM's points by trigonometric interpolation.",
+                default=32,
+                low=8,
+                high=512,
+            ),
+            Key(
+                "points",
+                "int",
+                "Stored times, evenly spaced in tau from 0 to the DEM's end (the compare "
+                "times are stored too).",
+                default=121,
+                low=2,
+                high=100000,
             ),
         ),
     ),

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ...compare.amplitude import layer_amplitude
+from ...compare.amplitude import density_scale, envelope_to_modes, layer_amplitude
 from ...compare.comparison import (
     Comparison,
     TDGLBand,
@@ -24,12 +24,13 @@ from ...compare.comparison import (
     dem_amplitude_history,
     usable_profiles,
 )
+from ...compare.hydro import HYDRO_MODES, compare_hydro
 from ...compare.reconstruction import FIELDS, ProfileModel
 from ...io import write_json
-from ..results import CTX, Inputs, StageContext, StageOutput, input_value
+from ..results import CTX, Inputs, StageContext, StageOutput, input_value, optional_input
 from ..storage import UNITS, FieldSeries, read_fields, write_fields
 from .history import HistoryOutput
-from .outputs import CoarseOutput
+from .outputs import CoarseOutput, HydroOutput, hydro_closures
 from .tdgl import TDGLOutput
 from .theory import TheoryOutput
 
@@ -53,6 +54,8 @@ class CompareConfig:
     seeded: bool
     drift: str
     amplitude_scaling: str
+    hydro: bool = False
+    own_closure: str = "paper"
 
     @classmethod
     def from_scene(cls, scene: Scene) -> CompareConfig:
@@ -66,11 +69,14 @@ class CompareConfig:
             seeded=scene.dem.initial == "seeded",
             drift=c.wavenumber_drift,
             amplitude_scaling=c.amplitude_scaling,
+            hydro=bool(hydro_closures(scene)[0]),
+            own_closure=scene.theory.dissipation,
         )
 
     def inputs(self) -> tuple[str, ...]:
-        """The DEM's profiles and history, the theory and every TDGL run."""
-        return ("coarse", "history", "theory", *(f"tdgl_{s}" for s in self.sources))
+        """The DEM's profiles and history, the theory, every TDGL run and the hydrodynamics."""
+        runs = (*(f"tdgl_{s}" for s in self.sources), *(("hydro",) if self.hydro else ()))
+        return ("coarse", "history", "theory", *runs)
 
 
 @dataclass(frozen=True)
@@ -134,11 +140,13 @@ def compare_stage(
         projection=h.projection(history.band_mode) if cfg.seeded else None,
     )
     runs: dict[str, TDGLBand | str] = {}
+    ran: dict[str, TDGLOutput] = {}
     for src in cfg.sources:
         t = input_value(inputs, f"tdgl_{src}", TDGLOutput)
         if t.skipped:
             runs[src] = t.skipped
             continue
+        ran[src] = t
         runs[src] = TDGLBand(
             tau=np.asarray(t.band_tau),
             amplitude=np.asarray(t.band_amplitude),
@@ -155,6 +163,9 @@ def compare_stage(
         per_time=cfg.per_time,
         error_mean=cfg.error_mean,
     )
+    hydro = optional_input(inputs, "hydro", HydroOutput)
+    if hydro is not None:
+        comparison.hydro = _hydro(cfg, hydro, data, coarse, history, comparison, dem, ran)
     write_json(wd / "compare.json", comparison.to_dict())
     files: dict[str, dict[str, Path]] = {}
     for src, fits in comparison.models.items():
@@ -163,6 +174,69 @@ def compare_stage(
                 wd / f"model_{src}_{kind}.h5", prof, zgrid, ctx.scene, src, kind
             )
     return CompareOutput(comparison, files)
+
+
+def _hydro(
+    cfg: CompareConfig,
+    hydro: HydroOutput,
+    data: Mapping[str, Mapping[float, tuple[np.ndarray, np.ndarray]]],
+    coarse: CoarseOutput,
+    history: HistoryOutput,
+    comparison: Comparison,
+    dem: Mapping[str, Any],
+    tdgl_runs: Mapping[str, TDGLOutput],
+) -> dict[str, Any]:
+    """The hydrodynamics block (:func:`shearband.compare.hydro.compare_hydro`), with the
+    density modes n = 1, 2 of every TDGL run that stored projections.
+    """
+    tdgl_modes = {}
+    for src, t in tdgl_runs.items():
+        if t.projections_file is None or t.carrier_mode is None:
+            continue
+        ptau, pzeta, abarbar = t.projections()
+        c = envelope_to_modes(
+            abarbar,
+            carrier_mode=t.carrier_mode,
+            scale=density_scale(t.coefficients, cfg.amplitude_scaling),
+            modes=max(HYDRO_MODES),
+            zeta0=float(pzeta[0]),
+        )
+        tdgl_modes[f"TDGL ({src})"] = (ptau, c[:, list(HYDRO_MODES)])
+    runs = {}
+    for closure in hydro.closures:  # the scene's order, fresh or rebuilt from the record
+        s = hydro.profiles(closure)
+        zeta = s.fields[0].grid.axes_coords[0]
+        fields = {f: np.stack([fc[f].data for fc in s.collections()]) for f in FIELDS}
+        runs[closure] = (s.times, zeta, fields)
+    errors = coarse.profile_errors().collections()
+    stderr = {
+        f: {t: errors[k][f].data for k, t in enumerate(coarse.taus) if t in data.get(f, {})}
+        for f in data
+    }
+    h = history.history
+    signal = (
+        h.projection(history.band_mode)
+        if cfg.seeded
+        else layer_amplitude(h.per_replica()[:, :, history.band_mode])
+    )
+    tdgl = {k: v for k, v in comparison.amplitude_history.items() if k.startswith("TDGL")}
+    return compare_hydro(
+        runs,
+        nu0=hydro.nu0,
+        band_mode=history.band_mode,
+        data=data,
+        stderr=stderr,
+        dem_tau=h.tau,
+        dem_signal=signal,
+        dem_modes=h.per_replica(),
+        tdgl_histories=tdgl,
+        own_closure=cfg.own_closure,
+        start_tau=cfg.start_tau,
+        until=float(np.max(dem["tau"])),
+        error_mean=cfg.error_mean,
+        skipped=hydro.skipped,
+        tdgl_modes=tdgl_modes,
+    )
 
 
 def _models(t: TDGLOutput, theta0: float, cfg: CompareConfig) -> Callable[[str], ProfileModel]:
