@@ -116,7 +116,7 @@ def hydro_amplitude_history(
 
 
 def trigonometric_interpolation(values: np.ndarray, points: np.ndarray) -> np.ndarray:
-    r"""The trigonometric interpolant of values on the cell centres of ``[-1, 1)``, at ``points``.
+    r"""The trigonometric interpolant of values on the cell centres of :math:`[-1, 1)`, at ``points``.
 
     ``values[..., j]`` is given at :math:`\zeta_j = -1 + (2j + 1)/n` (the cell centres of
     :func:`shearband.theory.hydro1d.zeta_grid`); the interpolant is the Fourier series of the
@@ -159,7 +159,7 @@ def symmetrised_profiles(
     Parameters
     ----------
     fields : mapping of str to numpy.ndarray (..., n)
-        The fields on the cell centres of ``[-1, 1)`` (``u`` the full velocity, in
+        The fields on the cell centres of :math:`[-1, 1)` (``u`` the full velocity, in
         :math:`U/2`).
     points : numpy.ndarray (k,)
         The DEM's profile points.
@@ -417,7 +417,7 @@ def compare_hydro(
     ----------
     runs : mapping
         ``{closure: (tau, zeta, fields)}``: the stored times (:math:`\\tau`), the periodic
-        grid on ``[-1, 1)`` and the fields ``nu, u, w, theta`` (arrays (T, n), the DEM's
+        grid on :math:`[-1, 1)` and the fields :math:`\\nu, u, w, \\theta` (arrays (T, n), the DEM's
         conventions: full ``u``, ``theta`` as Eq. (cgtm)).
     nu0 : float
         Mean area fraction.
