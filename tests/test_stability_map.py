@@ -115,6 +115,59 @@ def test_combine_sets_is_the_inverse_variance_mean() -> None:
     assert c["difference_sigma"] == pytest.approx(2 / math.sqrt(2))
 
 
+def _synthetic_sets(rng, sets: int, replicas: int, truth: float, sd: float):
+    """``sets`` seed sets of ``replicas`` Gaussian per-replica rates: means and jackknife errors."""
+    x = rng.normal(truth, sd, (sets, replicas))
+    return x.mean(axis=1), x.std(axis=1, ddof=1) / math.sqrt(replicas)
+
+
+def test_combine_sets_with_pooled_errors_covers_the_truth_as_a_t_interval_does() -> None:
+    # two sets of 8 replicas: the pooled error has 14 degrees of freedom, so the combined
+    # rate is within one error of the truth with the t_14 probability 0.6657; the sets' own
+    # errors weight the set whose replicas happened to agree and cover less often
+    rng = np.random.default_rng(21)
+    truth, trials, hits, hits_own = -7e-4, 4000, 0, 0
+    for _ in range(trials):
+        r, e = _synthetic_sets(rng, 2, 8, truth, 1.75e-4)
+        c = combine_sets(r, e, [8, 8])
+        hits += abs(c["rate"] - truth) < c["err"]
+        w = 1.0 / e**2
+        hits_own += abs((w * r).sum() / w.sum() - truth) < 1.0 / math.sqrt(w.sum())
+    sd = math.sqrt(0.6657 * 0.3343 / trials)
+    assert abs(hits / trials - 0.6657) < 3 * sd
+    assert hits_own / trials < 0.6657 - 3 * sd
+
+
+def test_combine_sets_pooled_chi2_per_dof_of_six_sets_averages_one() -> None:
+    # six sets of 8: chi2/dof with pooled errors is F(5, 42)-like, mean 42/40 = 1.05;
+    # with the own errors its mean is larger
+    rng = np.random.default_rng(22)
+    pooled, own = [], []
+    for _ in range(1500):
+        r, e = _synthetic_sets(rng, 6, 8, -7e-4, 1.75e-4)
+        c = combine_sets(r, e, [8] * 6)
+        pooled.append(c["chi2"] / 5)
+        own.append(c["chi2_own"] / 5)
+    # sd of chi2/dof is about 0.68, of the mean of 1500 about 0.018
+    assert abs(np.mean(pooled) - 1.05) < 0.06
+    assert np.mean(own) > 1.15
+
+
+def test_combine_sets_pools_replica_variance_weighted_by_degrees_of_freedom() -> None:
+    c = combine_sets([1.0, 2.0], [0.5, 1.0], [4, 9])
+    v = (3 * 4 * 0.25 + 8 * 9 * 1.0) / 11
+    assert c["set_errs_pooled"] == pytest.approx([math.sqrt(v / 4), math.sqrt(v / 9)])
+    same = combine_sets([1.0, 2.0, 4.0], [1.0, 2.0, 2.0])  # same design: rms of the errors
+    assert same["set_errs_pooled"] == pytest.approx([math.sqrt(3.0)] * 3)
+
+
+def test_combine_sets_refuses_a_set_of_one_replica() -> None:
+    with pytest.raises(ValueError, match="replicas"):
+        combine_sets([1.0, 2.0], [0.5, 1.0], [1, 8])
+    with pytest.raises(ValueError, match="replicas"):
+        combine_sets([1.0, 2.0], [0.5, 1.0], [8])
+
+
 def _synthetic_records(e: float, nu: float, d: float, b: float, err_rel: float = 0.05):
     recs = []
     for L, n in [(60, 1), (60, 2), (120, 1), (120, 2)]:

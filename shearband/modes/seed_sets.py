@@ -35,7 +35,7 @@ import numpy as np
 from ..rates import PER_T, Rate
 from .seeded import SeededResult
 
-__all__ = ["SeedSets", "pooled_set_rates"]
+__all__ = ["SeedSets", "pooled_errors", "pooled_set_rates"]
 
 
 @dataclass(frozen=True)
@@ -99,6 +99,48 @@ class SeedSets:
         }
 
 
+def pooled_errors(
+    errs: Sequence[float] | np.ndarray, replicas: Sequence[int] | None = None
+) -> np.ndarray:
+    r"""Each set's error from the per-replica variance pooled over all sets.
+
+    Parameters
+    ----------
+    errs : sequence of float
+        Each set's own standard error :math:`e_i > 0` (any unit).
+    replicas : sequence of int, optional
+        Each set's replica count :math:`R_i \ge 2`.  Without it the sets are taken to have
+        the same design (equal replica counts, or estimators such as the fluctuation one
+        whose error is not a replica scatter): the pooled error of every set is then
+        :math:`\sqrt{\overline{e_i^2}}`.
+
+    Returns
+    -------
+    numpy.ndarray
+        :math:`\sigma_i = \sqrt{v / R_i}` with
+        :math:`v = \sum_i (R_i - 1) R_i e_i^2 / \sum_i (R_i - 1)` (module docstring), in the
+        unit of ``errs``.
+
+    Raises
+    ------
+    ValueError
+        If ``errs`` is empty, an error is not finite and positive, ``replicas`` has another
+        length, or a replica count is below 2.
+    """
+    e = np.asarray(errs, dtype=float)
+    if e.ndim != 1 or e.size == 0 or not (np.isfinite(e).all() and (e > 0).all()):
+        raise ValueError(f"errs = {list(e.ravel())!r} must be non-empty, finite and > 0")
+    if replicas is None:
+        return np.full(e.size, math.sqrt(float(np.mean(e**2))))
+    n = np.asarray(replicas, dtype=float)
+    if n.shape != e.shape:
+        raise ValueError(f"replicas has {n.size} entries, errs {e.size} (they must match)")
+    if not (n >= 2).all():
+        raise ValueError(f"replicas = {list(replicas)!r}: each must be >= 2")
+    per_replica = float(((n - 1.0) * n * e**2).sum() / (n - 1.0).sum())
+    return np.sqrt(per_replica / n)
+
+
 def _chi2(r: np.ndarray, e: np.ndarray) -> tuple[float, float, float]:
     w = 1.0 / e**2
     mean = float((w * r).sum() / w.sum())
@@ -139,8 +181,7 @@ def pooled_set_rates(results: Sequence[SeededResult], branch: str = "slow") -> S
     r = np.array([e.rate.value for e, _ in ests])
     own = np.array([e.rate.err for e, _ in ests])
     n = np.array([float(k) for _, k in ests])
-    per_replica = float(((n - 1.0) * n * own**2).sum() / (n - 1.0).sum())
-    pooled = np.sqrt(per_replica / n)
+    pooled = pooled_errors(own, [int(k) for k in n])
     chi2, mean, err = _chi2(r, pooled)
     chi2_own, _, _ = _chi2(r, own)
     sets = [

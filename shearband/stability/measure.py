@@ -7,8 +7,8 @@ mode by the planner (``"fluctuation"``: two steady runs,
 :func:`shearband.modes.fluctuation_spectrum`; ``"seeded"``: :math:`R` replicas of a density
 layer, :func:`shearband.modes.fit_seeded`, mode 1 only), analysed by the spectrum workflow
 (:func:`shearband.compare.measured_spectrum.analyse`).  The rate of a mode is the inverse-variance
-mean of both sets; their difference in combined standard errors is kept beside it (the
-error-consistency check).
+mean of both sets with the per-replica scatter pooled over them (:func:`combine_sets`); their
+difference in combined standard errors is kept beside it (the error-consistency check).
 
 Work directory (``WORK/<point key>/``): every DEM run writes its trajectory (mode sums,
 temperature and pressure tensor; no frames) and, when it has finished, a small JSON beside
@@ -281,39 +281,64 @@ def _steady_observables(paths: Sequence[str], discard: float) -> dict[str, float
     }
 
 
-def combine_sets(rates: Sequence[float], errs: Sequence[float]) -> dict[str, float]:
-    r"""Inverse-variance mean of independent estimates and their consistency.
+def combine_sets(
+    rates: Sequence[float], errs: Sequence[float], replicas: Sequence[int] | None = None
+) -> dict[str, Any]:
+    r"""Mean of independent seed sets with the per-replica scatter pooled, and their agreement.
+
+    One set's error is an estimate with few degrees of freedom (a jackknife over :math:`R`
+    replicas has :math:`R - 1`): a set whose replicas happen to agree gets an error several
+    times too small and dominates an inverse-variance mean.  The scatter per replica belongs
+    to the point, not to the set, so it is pooled over the sets
+    (:func:`shearband.modes.seed_sets.pooled_errors`) and the sets are combined and compared
+    with the pooled errors :math:`\sigma_i`.
 
     Parameters
     ----------
     rates : sequence of float
         The estimates :math:`r_i` (rates in :math:`1/(2d/U)`).
     errs : sequence of float
-        Their standard errors :math:`e_i > 0`, in the unit of ``rates``.
+        Their own standard errors :math:`e_i > 0`, in the unit of ``rates``.
+    replicas : sequence of int, optional
+        Replicas per set (:math:`R_i \ge 2`, seeded sets); without it the sets are taken to
+        have the same design and :math:`\sigma_i = \sqrt{\overline{e_i^2}}`.
 
     Returns
     -------
     dict
-        ``rate`` (the mean :math:`\bar r = \sum_i w_i r_i / \sum_i w_i`, :math:`w_i = e_i^{-2}`),
-        ``err`` (:math:`1/\sqrt{\sum_i w_i}`), ``chi2`` (:math:`\sum_i w_i (r_i - \bar r)^2`)
-        and, for two estimates, ``difference_sigma``
-        (:math:`|r_1 - r_2| / \sqrt{e_1^2 + e_2^2}`).
+        ``rate`` (:math:`\bar r = \sum_i w_i r_i / \sum_i w_i`, :math:`w_i = \sigma_i^{-2}`),
+        ``err`` (:math:`1/\sqrt{\sum_i w_i}`), ``chi2`` (:math:`\sum_i w_i (r_i - \bar r)^2`),
+        ``set_errs_pooled`` (the :math:`\sigma_i`), ``chi2_own`` (the same :math:`\chi^2`
+        with the own errors :math:`e_i`) and, for two sets, ``difference_sigma``
+        (:math:`|r_1 - r_2| / \sqrt{\sigma_1^2 + \sigma_2^2}`) and ``difference_sigma_own``
+        (with the :math:`e_i`).
 
     Raises
     ------
     ValueError
-        If the sequences are empty, of different lengths, or an error is not positive.
+        If the sequences are empty, of different lengths, an error is not positive, or a
+        replica count is below 2.
     """
+    from ..modes.seed_sets import pooled_errors  # deferred: keeps the import of this module light
+
     r = np.asarray(rates, dtype=float)
     e = np.asarray(errs, dtype=float)
     if r.size == 0 or r.shape != e.shape or not (e > 0).all():
         raise ValueError("rates and errs must be non-empty, of one length, errs > 0")
-    w = 1.0 / e**2
-    mean = float((w * r).sum() / w.sum())
-    out = {"rate": mean, "err": float(1.0 / math.sqrt(w.sum())),
-           "chi2": float((w * (r - mean) ** 2).sum())}  # fmt: skip
+    p = pooled_errors(e, replicas)
+
+    def mean_chi2(sig: np.ndarray) -> tuple[float, float, float]:
+        w = 1.0 / sig**2
+        mean = float((w * r).sum() / w.sum())
+        return mean, float(1.0 / math.sqrt(w.sum())), float((w * (r - mean) ** 2).sum())
+
+    mean, err, chi2 = mean_chi2(p)
+    out: dict[str, Any] = {"rate": mean, "err": err, "chi2": chi2,
+                           "set_errs_pooled": [float(x) for x in p],
+                           "chi2_own": mean_chi2(e)[2]}  # fmt: skip
     if r.size == 2:
-        out["difference_sigma"] = float(abs(r[0] - r[1]) / math.hypot(e[0], e[1]))
+        out["difference_sigma"] = float(abs(r[0] - r[1]) / math.hypot(p[0], p[1]))
+        out["difference_sigma_own"] = float(abs(r[0] - r[1]) / math.hypot(e[0], e[1]))
     return out
 
 
@@ -324,7 +349,9 @@ def analyse_point(
 
     The point document holds ``spec``, ``key``, ``records`` (one per mode: ``mode``,
     ``k``, ``branch`` ``"slow"``, ``method``, ``rate_re``, ``rate_re_err``, ``set_rates``,
-    ``set_errs``, ``set_difference_sigma``, ``target_err`` (planned), ``criterion_met``
+    ``set_errs`` (each set's own error), ``set_errs_pooled`` and ``set_difference_sigma``
+    (:func:`combine_sets`: the per-replica scatter pooled over the sets),
+    ``set_difference_sigma_own``, ``target_err`` (planned), ``criterion_met``
     (the combined error within :func:`error_criterion` of the measured rate), ``flags``),
     ``all_estimates`` (every branch of every set), the measured ``temperature`` and
     ``pressure``, ``psi6_end`` (largest over the steady runs) and ``cpu_seconds``.
@@ -385,11 +412,14 @@ def analyse_point(
         ok = [e for e in ests if e is not None and e.rate.err > 0]
         if not ok:
             rec.update(rate_re=None, rate_re_err=None, set_rates=[], set_errs=[],
-                       set_difference_sigma=None, criterion_met=False,
+                       set_errs_pooled=[], set_difference_sigma=None,
+                       set_difference_sigma_own=None, criterion_met=False,
                        flags=["no_slow_branch"])  # fmt: skip
             records.append(rec)
             continue
-        comb = combine_sets([e.rate.value for e in ok], [e.rate.err for e in ok])
+        reps = [e.rate.n_replicas for e in ok]
+        seeded_reps = None if point.methods[n] != "seeded" or None in reps else reps
+        comb = combine_sets([e.rate.value for e in ok], [e.rate.err for e in ok], seeded_reps)
         flags = sorted({f for e in ok for f in e.flags})
         if len(ok) < point.sets:
             flags.append("missing_set")
@@ -398,7 +428,9 @@ def analyse_point(
             rate_re_err=comb["err"],
             set_rates=[float(e.rate.value) for e in ok],
             set_errs=[float(e.rate.err) for e in ok],
+            set_errs_pooled=comb["set_errs_pooled"],
             set_difference_sigma=comb.get("difference_sigma"),
+            set_difference_sigma_own=comb.get("difference_sigma_own"),
             criterion_met=bool(comb["err"] <= error_criterion(comb["rate"])),
             flags=flags,
         )
