@@ -9,6 +9,8 @@
   replica mean, jackknife errors; :func:`fit_seeded`);
 * :mod:`.seed_sets` — independent seed sets of one point: rates with the replica scatter
   pooled over the sets, and their ``chi^2`` (:func:`~.seed_sets.pooled_set_rates`);
+* :mod:`.power` — power of a seeded design before running it (noise power, Fisher errors,
+  replicas for 5 sigma; the second-harmonic ratio);
 * :mod:`.branches` — branch names by spectral structure;
 * :mod:`.synthetic` — Ornstein-Uhlenbeck processes with a known generator (validation);
 * :mod:`.ensemble` — the DEM runs (steady and seeded replicas) on the task farm;
