@@ -1,4 +1,4 @@
-"""Every number README.md and docs/findings.md quote from a results file equals its source.
+"""Every number README.md and the docs pages quote from a results file equals its source.
 
 The quoted numbers carry their source (``<!-- num FILE:PATH FMT -->``, docs/_ext/
 quoted_numbers.py); the sources are the committed results files (docs/data/*.json and the

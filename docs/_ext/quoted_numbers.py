@@ -1,4 +1,4 @@
-"""Numbers quoted in README.md and docs/findings.md, filled from the committed results files.
+"""Numbers quoted in README.md and the docs pages of :data:`PAGES`, filled from the results files.
 
 A quoted number carries its source in an HTML comment right after it (invisible on GitHub and
 in the built pages)::
@@ -18,7 +18,7 @@ The number may be followed by up to two characters (``$``, ``%``, ``)``, ``*``, 
 the comment, so that ``$\\sigma_c = -0.150$<!-- num ... -->`` works inside math.  Nothing read
 from a file is evaluated: paths are looked up, formats validated against a pattern.
 
-``python docs/_ext/quoted_numbers.py`` fills README.md and docs/findings.md in place (and
+``python docs/_ext/quoted_numbers.py`` fills the pages of :data:`PAGES` in place (and
 ``--check`` only reports stale numbers); the Sphinx build does the same on ``builder-inited``
 (this module is a Sphinx extension), and ``tests/test_docs_numbers.py`` checks that every
 quoted number equals its source.
@@ -38,7 +38,12 @@ ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "docs" / "data"
 QUICK = ROOT / "tests" / "regression" / "quick_report_reference.json"
 #: The files whose quoted numbers are filled and checked.
-PAGES = (ROOT / "README.md", ROOT / "docs" / "findings.md")
+PAGES = (
+    ROOT / "README.md",
+    ROOT / "docs" / "findings.md",
+    ROOT / "docs" / "spectrum.md",
+    ROOT / "docs" / "nonlinear.md",
+)
 
 #: A number; a sign right after a digit or a comment (``2<!-- ... -->-7``: a range) is a dash.
 NUMBER = r"(?:(?<![\d>])[-+\u2212])?\d+(?:\.\d+)?(?:e[-+]?\d+)?"
