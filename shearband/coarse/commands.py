@@ -9,16 +9,9 @@ import argparse
 import logging
 from pathlib import Path
 
+from ..cli_types import comma_floats
+
 logger = logging.getLogger(__name__)
-
-
-def _float_list(text: str) -> list[float]:
-    try:
-        return [float(t) for t in text.split(",") if t.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"--taus must be comma-separated numbers, got {text!r}"
-        ) from None
 
 
 def register(subparsers) -> None:
@@ -50,7 +43,7 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--taus",
-        type=_float_list,
+        type=comma_floats,
         default=None,
         help="snapshot times tau = eps^2 t (default: the file's snapshot_taus)",
     )

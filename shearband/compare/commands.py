@@ -18,19 +18,14 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
+from ..cli_types import comma_floats
+
 logger = logging.getLogger(__name__)
 
 
 def _option(name: str) -> str:
     """The command-line option of a spec field (``box_length`` -> ``--box-length``)."""
     return "--" + name.replace("_", "-")
-
-
-def _floats(text: str) -> list[float]:
-    try:
-        return [float(v) for v in text.split(",") if v.strip()]
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from exc
 
 
 def register(subparsers: Any) -> None:
@@ -52,7 +47,7 @@ def register(subparsers: Any) -> None:
         "--method", choices=["fluctuation", "seeded", "both"], default="both", help="estimators"
     )
     p.add_argument(
-        "--amplitudes", type=_floats, default=[0.3], help="seeded layer amplitudes a (0.3)"
+        "--amplitudes", type=comma_floats, default=[0.3], help="seeded layer amplitudes a (0.3)"
     )
     p.add_argument(
         "--start",

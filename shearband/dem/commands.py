@@ -7,14 +7,9 @@ import logging
 import sys
 from typing import Any
 
+from ..cli_types import comma_floats
+
 logger = logging.getLogger(__name__)
-
-
-def _floats(text: str) -> list[float]:
-    try:
-        return [float(v) for v in text.split(",") if v.strip()]
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from exc
 
 
 #: ``--observables-every`` given without a value (steps); the same number as
@@ -47,7 +42,7 @@ def register(subparsers: Any) -> None:
     p.add_argument("--until-tau", type=float, help="final tau (default: last snapshot)")
     p.add_argument(
         "--snapshots",
-        type=_floats,
+        type=comma_floats,
         default=[],
         help="snapshot taus, e.g. 0,4.8 (default: one frame at --until-tau)",
     )

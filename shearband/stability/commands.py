@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from ..cli_types import comma_floats
 from .plan import (
     DEFAULT_FIT_K_MAX,
     DEFAULT_RATE_SCALE,
@@ -32,13 +33,6 @@ from .results import map_fits, map_onsets, map_records, needs_extension
 logger = logging.getLogger(__name__)
 
 
-def _floats(text: str) -> list[float]:
-    try:
-        return [float(v) for v in text.split(",") if v.strip()]
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from exc
-
-
 def parse_range(text: str) -> list[float]:
     """``"0.40:0.60:5"`` (start:stop:count, both ends included) or ``"0.4,0.5"``."""
     if ":" in text:
@@ -52,7 +46,7 @@ def parse_range(text: str) -> list[float]:
         if n < 1:
             raise argparse.ArgumentTypeError(f"COUNT {n} is outside the valid range [1, inf)")
         return [a] if n == 1 else [a + (b - a) * i / (n - 1) for i in range(n)]
-    return _floats(text)
+    return comma_floats(text)
 
 
 def register(subparsers: Any) -> None:
@@ -67,12 +61,14 @@ def register(subparsers: Any) -> None:
         "the theory beside every number. Resumable: finished points and runs in --work "
         "are re-used. Rates in 1/(2d/U); docs/stability_map.md.",
     )
-    p.add_argument("--restitutions", type=_floats, required=True, help="e values, e.g. 0.905,0.8")
+    p.add_argument(
+        "--restitutions", type=comma_floats, required=True, help="e values, e.g. 0.905,0.8"
+    )
     p.add_argument(
         "--area-fractions", type=parse_range, required=True,
         help="nu_0 values: START:STOP:COUNT or a comma list",
     )  # fmt: skip
-    p.add_argument("--box-lengths", type=_floats, default=[60.0, 120.0], help="L values (d)")
+    p.add_argument("--box-lengths", type=comma_floats, default=[60.0, 120.0], help="L values (d)")
     p.add_argument(
         "--extend-box", type=float, default=240.0,
         help="box added at a (nu_0, e) whose largest box's n = 1 rate is within two errors "
