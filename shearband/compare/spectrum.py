@@ -38,7 +38,7 @@ import numpy as np
 from ..modes.branches import name_branches
 from ..modes.fluctuation import BranchEstimate
 from ..plots.spectrum import dispersion_figure
-from .stability_map import _first_sign_change
+from .stability_map import DISSIPATIONS, _base, _first_sign_change
 
 __all__ = [
     "DISSIPATIONS",
@@ -51,15 +51,6 @@ __all__ = [
     "theory_branches",
     "theory_curves",
 ]
-
-#: The theory's two dissipation options, in the order of the records.
-DISSIPATIONS: tuple[str, ...] = ("paper", "enskog")
-
-
-def _base(area_fraction: float, restitution: float, box_length: float, dissipation: str):
-    from ..theory import BaseState  # deferred: loads scipy
-
-    return BaseState(area_fraction, restitution, 2.0 / box_length, dissipation)
 
 
 def theory_branches(

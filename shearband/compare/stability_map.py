@@ -43,7 +43,7 @@ __all__ = [
     "theory_small_k",
 ]
 
-#: The theory's dissipation options.
+#: The theory's two dissipation options, in the order of the records.
 DISSIPATIONS: tuple[str, ...] = ("paper", "enskog")
 
 #: Reference box for the eps-independent ``s(k)`` (any ``L`` gives the same; ``d``).
@@ -58,6 +58,24 @@ def rate_error_target(rate: float) -> float:
 
 
 def _base(nu: float, e: float, L: float, dissipation: str) -> Any:
+    """The theory's base state of the box: ``BaseState(nu, e, 2 / L, dissipation)``.
+
+    Parameters
+    ----------
+    nu : float
+        Base area fraction :math:`\\nu_0` (dimensionless).
+    e : float
+        Normal restitution.
+    L : float
+        Box side, in :math:`d` (shear rate :math:`\\epsilon = 2/L`).
+    dissipation : str
+        The theory's dissipation option (one of :data:`DISSIPATIONS`).
+
+    Returns
+    -------
+    shearband.theory.BaseState
+        The uniform shear state of the theory for that box.
+    """
     from ..theory import BaseState  # deferred: keeps the import of this module light
 
     return BaseState(nu, e, 2.0 / L, dissipation)
