@@ -626,7 +626,7 @@ def _format_table(records: list[dict[str, Any]]) -> str:
 def _plot(records: list[dict[str, Any]], path: str) -> None:
     import matplotlib
 
-    from ..io import atomic_output
+    from ..io import save_figure
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -657,11 +657,7 @@ def _plot(records: list[dict[str, Any]], path: str) -> None:
         )
         ax.legend(fontsize=8)
     fig.tight_layout()
-    try:
-        with atomic_output(path) as tmp:
-            fig.savefig(tmp, dpi=120)
-    finally:
-        plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
 
 def _command(args: Any) -> int:

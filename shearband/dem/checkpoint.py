@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
-from ..io import atomic_output, dumps
+from ..io import atomic_output, check_input, dumps
 from .config import SimulationConfig
 from .plan import RunPlan, RunProgress
 
@@ -101,11 +101,7 @@ def read_checkpoint(path: str | os.PathLike) -> Checkpoint:
         If it is damaged (e.g. truncated), not a checkpoint, or of an unknown format: one
         line naming the file.
     """
-    p = Path(path)
-    if not p.exists():
-        raise FileNotFoundError(f"checkpoint {p} does not exist")
-    if not p.is_file():
-        raise CheckpointError(f"checkpoint {p} is not a file")
+    p = check_input(path, "checkpoint", error=CheckpointError)
     try:
         with np.load(p, allow_pickle=False) as data:
             doc = json.loads(str(data["config"]))

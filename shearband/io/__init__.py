@@ -13,7 +13,8 @@
 * :mod:`.atomic` — atomic outputs (complete under their name, or not at all);
 * :mod:`.jsonfile` — the package's one JSON convention (complex as ``[re, im]``, non-finite
   as ``null``);
-* :mod:`.outputs` — output guards (no silent overwrite, never an output on an input);
+* :mod:`.outputs` — path guards (no silent overwrite, never an output on an input; an input
+  is an existing file);
 * :mod:`.lock` — exclusive locks (one process per run directory).
 """
 
@@ -29,6 +30,7 @@ from .atomic import (
     commit_partial,
     is_no_space,
     partial_name,
+    save_figure,
     write_text_atomic,
 )
 from .fields import (
@@ -43,7 +45,7 @@ from .fields import (
 from .frame import Frame
 from .jsonfile import dumps, read_json, to_jsonable, write_json
 from .lock import ExclusiveLock, LockedError
-from .outputs import OutputError, check_output, same_file
+from .outputs import OutputError, check_input, check_output, same_file
 from .trajectory import (
     FrameNotFoundError,
     TimeSeries,
@@ -77,6 +79,7 @@ __all__ = [
     "TrajectoryReader",
     "atomic_output",
     "check_free_space",
+    "check_input",
     "check_output",
     "commit_partial",
     "dumps",
@@ -90,6 +93,7 @@ __all__ = [
     "read_json",
     "register_reader",
     "same_file",
+    "save_figure",
     "to_jsonable",
     "write_fields",
     "write_json",

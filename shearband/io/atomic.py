@@ -28,6 +28,7 @@ import os
 import shutil
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 logger = logging.getLogger(__name__)
 
@@ -38,6 +39,7 @@ __all__ = [
     "commit_partial",
     "is_no_space",
     "partial_name",
+    "save_figure",
     "write_text_atomic",
 ]
 
@@ -236,4 +238,34 @@ def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
     """
     with atomic_output(path) as tmp, open(tmp, "w", encoding="utf-8") as fh:
         fh.write(text)
+    return Path(path)
+
+
+def save_figure(fig: Any, path: str | os.PathLike, *, dpi: int, format: str | None = None) -> Path:
+    """Save the matplotlib figure ``fig`` to ``path`` atomically, then close it; return the path.
+
+    The figure is closed (released by pyplot) whether or not the save succeeds.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure (made through pyplot).
+    path : str or Path
+        The file name (its directory is created if missing).
+    dpi : int
+        Resolution (dots per inch).
+    format : str, optional
+        The file format (``"png"``); by default matplotlib's choice for the name's suffix.
+
+    Returns
+    -------
+    Path
+    """
+    import matplotlib.pyplot as plt  # deferred: loads matplotlib
+
+    try:
+        with atomic_output(path) as tmp:
+            fig.savefig(tmp, dpi=dpi, format=format)
+    finally:
+        plt.close(fig)
     return Path(path)

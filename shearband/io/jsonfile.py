@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from .atomic import write_text_atomic
+from .outputs import check_input
 
 __all__ = ["dumps", "read_json", "to_jsonable", "write_json"]
 
@@ -106,11 +107,7 @@ def read_json(path: str | os.PathLike, what: str = "JSON file") -> Any:
     what : str
         What the file is, for the message (e.g. ``"--coeffs file"``).
     """
-    p = Path(path)
-    if not p.exists():
-        raise FileNotFoundError(f"{what} {p} does not exist")
-    if not p.is_file():
-        raise ValueError(f"{what} {p} is not a file")
+    p = check_input(path, what)
     try:
         text = p.read_text(encoding="utf-8")
     except UnicodeDecodeError:

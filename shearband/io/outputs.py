@@ -1,9 +1,12 @@
-"""Output guards: nothing is overwritten silently, and no output ever lands on an input.
+"""Path guards: nothing is overwritten silently, no output ever lands on an input, and an input
+is a file that exists.
 
 Every command calls :func:`check_output` for each file it is about to write, before it does
 any work: an existing output is refused unless the user passed ``--force``; an output that is
 one of the command's inputs (same resolved path, or same file by device and inode, e.g. a
 hard link) is refused always, ``--force`` or not.  The error names the option and the path.
+A reader calls :func:`check_input` before it opens a file: a missing file or a directory is
+one error naming what the file is and its path.
 """
 
 from __future__ import annotations
@@ -12,11 +15,43 @@ import os
 from collections.abc import Iterable
 from pathlib import Path
 
-__all__ = ["OutputError", "check_output", "same_file"]
+__all__ = ["OutputError", "check_input", "check_output", "same_file"]
 
 
 class OutputError(ValueError):
     """An output path that must not be written (exists, is an input, or is a directory)."""
+
+
+def check_input(path: str | os.PathLike, what: str, *, error: type[Exception] = ValueError) -> Path:
+    """``path`` as a Path, if it names an existing file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file a reader is about to open.
+    what : str
+        What the file is, for the messages (e.g. ``"checkpoint"``, ``"--coeffs file"``).
+    error : exception type
+        Raised (with a one-line message) where ``path`` exists but is not a file.
+
+    Returns
+    -------
+    Path
+        ``Path(path)``, unresolved.
+
+    Raises
+    ------
+    FileNotFoundError
+        ``"{what} {path} does not exist"``.
+    error
+        ``"{what} {path} is not a file"`` (e.g. a directory).
+    """
+    p = Path(path)
+    if not p.exists():
+        raise FileNotFoundError(f"{what} {p} does not exist")
+    if not p.is_file():
+        raise error(f"{what} {p} is not a file")
+    return p
 
 
 def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:

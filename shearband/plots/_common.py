@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from ..io import atomic_output
+from ..io import save_figure
 
 #: Axis and colour-bar labels of the fields, with the paper's units (velocities in U/2,
 #: the temperature of Eq. (cgtm) ``<|V|^2>/2`` in ``(U/2)^2 = U^2/4``).
@@ -124,14 +124,8 @@ def wrap_text(text: str, width: int) -> list[str]:
 
 
 def save(fig: Any, path: str | Path, dpi: int = FIGURE_DPI) -> Path:
-    """Save ``fig`` as PNG to ``path`` atomically (:func:`shearband.io.atomic_output`), close it."""
-    path = Path(path)
-    try:
-        with atomic_output(path) as tmp:
-            fig.savefig(tmp, dpi=dpi, format="png")
-    finally:
-        pyplot().close(fig)
-    return path
+    """Save ``fig`` as PNG to ``path`` atomically (:func:`shearband.io.save_figure`), close it."""
+    return save_figure(fig, path, dpi=dpi, format="png")
 
 
 def figure_problems(fig: Any) -> list[str]:

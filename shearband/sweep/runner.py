@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from ..farm import default_workers, map_tasks, require_distributed, resolve_callable
-from ..io import atomic_output, check_output, write_json
+from ..io import atomic_output, check_output, save_figure, write_json
 from .variants import Variant
 
 logger = logging.getLogger(__name__)
@@ -211,10 +211,4 @@ def plot_sweep(rows: list[dict], x: str, ys: Sequence[str], path: str | os.PathL
     ax.set_xlabel(x)
     ax.legend(fontsize=7)
     fig.tight_layout()
-    p = Path(path)
-    try:
-        with atomic_output(p) as tmp:
-            fig.savefig(tmp, dpi=100)
-    finally:
-        plt.close(fig)
-    return p
+    return save_figure(fig, path, dpi=100)

@@ -193,7 +193,7 @@ def _run_scan(args: Any, e: float, eps: float) -> int:
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from ..io import atomic_output, check_output, dumps  # deferred: loads h5py
+    from ..io import check_output, dumps, save_figure  # deferred: loads h5py
     from .scan import PAPER_THRESHOLDS, SCAN_KEYS, regime_boundaries, scan_coefficients
 
     lo, hi, n = _parse_scan(args.scan)
@@ -221,11 +221,7 @@ def _run_scan(args: Any, e: float, eps: float) -> int:
     )
     axes[-1].set_xlabel("nu_0")
     fig.tight_layout()
-    try:
-        with atomic_output(out) as tmp:
-            fig.savefig(tmp, dpi=120)
-    finally:
-        plt.close(fig)
+    save_figure(fig, out, dpi=120)
     if args.json:
         record = {"scan": scan, "boundaries": regime_boundaries(scan), "plot": out}
         print(dumps(record, indent=None))

@@ -2,7 +2,7 @@
 
 import pytest
 
-from shearband.io import atomic_output, partial_name, write_text_atomic
+from shearband.io import atomic_output, partial_name, save_figure, write_text_atomic
 
 
 def test_success_renames_onto_the_final_name_and_leaves_no_temporary(tmp_path):
@@ -45,3 +45,29 @@ def test_text_helper_and_partial_name(tmp_path):
     write_text_atomic(tmp_path / "t.md", "hello")
     assert (tmp_path / "t.md").read_text() == "hello"
     assert partial_name(tmp_path / "t.md").name.startswith(".t.partial-")
+
+
+def _figure():
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [1, 0])
+    return plt, fig
+
+
+def test_save_figure_writes_the_suffix_format_and_closes_the_figure(tmp_path):
+    plt, fig = _figure()
+    out = save_figure(fig, str(tmp_path / "sub" / "a.svg"), dpi=72)
+    assert out == tmp_path / "sub" / "a.svg"
+    assert out.read_text().lstrip().startswith("<?xml")
+    assert not plt.fignum_exists(fig.number)
+    assert list(out.parent.iterdir()) == [out]  # no partial left beside it
+
+
+def test_save_figure_with_a_format_writes_it_under_any_name(tmp_path):
+    _plt, fig = _figure()
+    out = save_figure(fig, tmp_path / "a.svg", dpi=72, format="png")
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -4,7 +4,7 @@ import os
 
 import pytest
 
-from shearband.io import OutputError, check_output, same_file
+from shearband.io import OutputError, check_input, check_output, same_file
 
 
 def test_existing_output_needs_force(tmp_path):
@@ -37,3 +37,18 @@ def test_directories(tmp_path):
     with pytest.raises(OutputError, match="not a directory"):
         check_output(f, directory=True)
     assert check_output(tmp_path / "new", directory=True) == tmp_path / "new"
+
+
+def test_check_input_returns_an_existing_file_as_a_path(tmp_path):
+    f = tmp_path / "a.json"
+    f.write_text("{}")
+    assert check_input(str(f), "JSON file") == f
+
+
+def test_check_input_names_a_missing_file_and_refuses_a_directory(tmp_path):
+    with pytest.raises(FileNotFoundError, match=r"^checkpoint .*nope\.npz does not exist$"):
+        check_input(tmp_path / "nope.npz", "checkpoint")
+    with pytest.raises(ValueError, match=r"^--coeffs file .* is not a file$"):
+        check_input(tmp_path, "--coeffs file")
+    with pytest.raises(OutputError, match="is not a file"):
+        check_input(tmp_path, "x", error=OutputError)
