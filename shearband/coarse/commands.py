@@ -9,23 +9,22 @@ import argparse
 import logging
 from pathlib import Path
 
-from ..cli_types import comma_floats
+from ..cli_types import add_command, comma_floats
 
 logger = logging.getLogger(__name__)
 
 
+_COARSE_TEXT = """coarse-grain a DEM trajectory into fields (py-pde FileStorage)
+
+Gaussian coarse graining (paper Eqs. cgdn, cgvv, cgtm) of the K frames around each requested
+tau, averaged over the samples; one FieldCollection per tau (storage time = tau). theta is Eq.
+(cgtm), <|V|^2>/2: half the hydrodynamic temperature of Eqs. (hy4)/(chi).
+"""
+
+
 def register(subparsers) -> None:
     """Add the ``coarse`` command."""
-    p = subparsers.add_parser(
-        "coarse",
-        help="coarse-grain a DEM trajectory into fields (py-pde FileStorage)",
-        description=(
-            "Gaussian coarse graining (paper Eqs. cgdn, cgvv, cgtm) of the K frames around "
-            "each requested tau, averaged over the samples; one FieldCollection per tau "
-            "(storage time = tau). theta is Eq. (cgtm), <|V|^2>/2: half the hydrodynamic "
-            "temperature of Eqs. (hy4)/(chi)."
-        ),
-    )
+    p = add_command(subparsers, "coarse", _COARSE_TEXT)
     p.add_argument("trajectory", type=Path, help="trajectory file (H5MD .h5)")
     p.add_argument(
         "--fields",

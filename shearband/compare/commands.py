@@ -18,7 +18,7 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
-from ..cli_types import comma_floats
+from ..cli_types import add_command, comma_floats
 
 logger = logging.getLogger(__name__)
 
@@ -28,16 +28,24 @@ def _option(name: str) -> str:
     return "--" + name.replace("_", "-")
 
 
+_SPECTRUM_TEXT = """measure the layering spectrum of the DEM against the theory's branches
+
+Run steady DEM boxes (fluctuation estimator) and seeded replicas (seeded estimator), measure the
+rates of the layering modes n = 1..M (k_n = 2 pi n / L) branch by branch, and put the theory
+(both dissipation options) beside them. Rates in 1/(2d/U); docs/spectrum.md.
+"""
+
+_MODES_TEXT = """measure the layering spectrum of existing trajectories
+
+Mode sums of recorded series (/observables/modes/layering) or frames of H5MD or LAMMPS
+trajectories; one trajectory: fluctuation estimator (a steady run); three or more of the same
+seeded start: seeded estimator.
+"""
+
+
 def register(subparsers: Any) -> None:
     """Add the ``spectrum`` and ``modes`` commands."""
-    p = subparsers.add_parser(
-        "spectrum",
-        help="measure the layering spectrum of the DEM against the theory's branches",
-        description="Run steady DEM boxes (fluctuation estimator) and seeded replicas (seeded "
-        "estimator), measure the rates of the layering modes n = 1..M (k_n = 2 pi n / L) "
-        "branch by branch, and put the theory (both dissipation options) beside them. Rates "
-        "in 1/(2d/U); docs/spectrum.md.",
-    )
+    p = add_command(subparsers, "spectrum", _SPECTRUM_TEXT)
     p.add_argument("--area-fraction", type=float, required=True, help="nu_0 (N = nu_0 L^2 4/pi)")
     p.add_argument("--box-length", type=float, required=True, help="box side L in d")
     p.add_argument("--restitution", type=float, help="e (default: the paper's contact law)")
@@ -76,13 +84,7 @@ def register(subparsers: Any) -> None:
     )
     p.set_defaults(func=spectrum_command)
 
-    q = subparsers.add_parser(
-        "modes",
-        help="measure the layering spectrum of existing trajectories",
-        description="Mode sums of recorded series (/observables/modes/layering) or frames of "
-        "H5MD or LAMMPS trajectories; one trajectory: fluctuation estimator (a steady run); "
-        "three or more of the same seeded start: seeded estimator.",
-    )
+    q = add_command(subparsers, "modes", _MODES_TEXT)
     q.add_argument("trajectories", nargs="+", help="trajectory files")
     q.add_argument("--out", required=True, metavar="OUT.json", help="output JSON file")
     q.add_argument("--json", action="store_true", help="print the JSON document to stdout")

@@ -7,7 +7,7 @@ import logging
 import sys
 from typing import Any
 
-from ..cli_types import comma_floats
+from ..cli_types import add_command, comma_floats
 
 logger = logging.getLogger(__name__)
 
@@ -25,16 +25,18 @@ def _names(text: str) -> list[str]:
     return names
 
 
+_DEM_TEXT = """run a sheared DEM simulation and write an H5MD trajectory
+
+Frictionless spring-dashpot disks under Lees-Edwards shear (paper Sec. III A). Times in tau =
+eps^2 t (eps = 2d/L), t in 2d/U; contact law in the paper's U units (k_n in m U^2/d^2, eta_n in
+m U/d). The trajectory is written as .NAME.partial-RUNID.h5 beside --out and renamed onto --out
+when the run ends.
+"""
+
+
 def register(subparsers: Any) -> None:
     """Add the ``dem`` command."""
-    p = subparsers.add_parser(
-        "dem",
-        help="run a sheared DEM simulation and write an H5MD trajectory",
-        description="Frictionless spring-dashpot disks under Lees-Edwards shear (paper "
-        "Sec. III A). Times in tau = eps^2 t (eps = 2d/L), t in 2d/U; contact law in the "
-        "paper's U units (k_n in m U^2/d^2, eta_n in m U/d). The trajectory is written as "
-        ".NAME.partial-RUNID.h5 beside --out and renamed onto --out when the run ends.",
-    )
+    p = add_command(subparsers, "dem", _DEM_TEXT)
     size = p.add_mutually_exclusive_group()
     size.add_argument("--area-fraction", type=float, help="nu_0 = N pi / (4 L^2)")
     size.add_argument("--box-length", type=float, help="box side L in d")

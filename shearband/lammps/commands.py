@@ -6,6 +6,8 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from ..cli_types import add_command
+
 
 def _cmd_export(args: argparse.Namespace) -> int:
     from ..dem import Simulation
@@ -71,15 +73,16 @@ def _cmd_export(args: argparse.Namespace) -> int:
 MAX_STEPS = 2**63 - 1
 
 
+_EXPORT_LAMMPS_TEXT = """write a LAMMPS input deck running a scene's DEM
+
+Write in.shear and data.shear that run the scene's DEM (same initial state, contact law and
+Lees-Edwards shear) in LAMMPS; read the dump back with `shearband coarse DIR/dump.lammpstrj`.
+"""
+
+
 def register(subparsers: Any) -> None:
     """Add ``shearband export-lammps``."""
-    p = subparsers.add_parser(
-        "export-lammps",
-        help="write a LAMMPS input deck running a scene's DEM",
-        description="Write in.shear and data.shear that run the scene's DEM (same initial "
-        "state, contact law and Lees-Edwards shear) in LAMMPS; read the dump back with "
-        "`shearband coarse DIR/dump.lammpstrj`.",
-    )
+    p = add_command(subparsers, "export-lammps", _EXPORT_LAMMPS_TEXT)
     p.add_argument("scene", help="packaged scene name or scene file")
     p.add_argument("--out", default="lammps/in.shear", help="deck path or directory")
     p.add_argument("--dump-every", type=int, default=0, help="dump interval in steps")

@@ -9,6 +9,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
+from ..cli_types import add_command
 from ..workload import MAX_RUNS, WorkloadError
 
 
@@ -51,21 +52,22 @@ def _ints(text: str) -> list[int]:
         raise ValueError(f"--seeds must be comma-separated integers, got {text!r}") from None
 
 
+_RHEOLOGY_TEXT = """steady-shear rheology of the DEM (p, eta, N1, T, cooling vs nu) beside JR
+
+Steady uniform Lees-Edwards shear of the DEM at each area fraction (several seeds, resumable
+runs in --workdir, a warm-up strain cut, jackknife errors over blocks): pressure, shear
+viscosity, normal-stress difference, temperature and cooling rate beside the Jenkins-Richman
+steady state with the printed and the Enskog dissipation, and the measured-closure fits
+(MeasuredClosures.from_rheology). Paper units (m, d, 2d/U); stress compressive positive.
+"""
+
+
 def register(subparsers: Any) -> None:
     """Add the ``rheology`` command."""
     from .scan import DEFAULTS
 
     d = DEFAULTS
-    p = subparsers.add_parser(
-        "rheology",
-        help="steady-shear rheology of the DEM (p, eta, N1, T, cooling vs nu) beside JR",
-        description="Steady uniform Lees-Edwards shear of the DEM at each area fraction "
-        "(several seeds, resumable runs in --workdir, a warm-up strain cut, jackknife errors "
-        "over blocks): pressure, shear viscosity, normal-stress difference, temperature and "
-        "cooling rate beside the Jenkins-Richman steady state with the printed and the "
-        "Enskog dissipation, and the measured-closure fits (MeasuredClosures.from_rheology). Paper "
-        "units (m, d, 2d/U); stress compressive positive.",
-    )
+    p = add_command(subparsers, "rheology", _RHEOLOGY_TEXT)
     p.add_argument("--restitution", type=float, required=True, help="restitution e in (0, 1)")
     p.add_argument(
         "--area-fractions",

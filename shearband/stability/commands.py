@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ..cli_types import comma_floats
+from ..cli_types import add_command, comma_floats
 from .plan import (
     DEFAULT_FIT_K_MAX,
     DEFAULT_RATE_SCALE,
@@ -49,18 +49,19 @@ def parse_range(text: str) -> list[float]:
     return comma_floats(text)
 
 
+_STABILITY_MAP_TEXT = """measure the DEM's layering stability map sigma(k; nu_0, e) and D_eff
+
+Per (e, nu_0, L): the slow-branch rates of the layering modes (n = 1..4 at L = 60, 1..2 at L =
+120, 1 at L = 240), each from two independent seed sets with the cheaper estimator; then the fit
+s(k) = -D_eff k^2 - B k^4 per (nu_0, e), the onset where D_eff crosses zero and the smallest
+banding box, with the theory beside every number. Resumable: finished points and runs in --work
+are re-used. Rates in 1/(2d/U); docs/stability_map.md.
+"""
+
+
 def register(subparsers: Any) -> None:
     """Add the ``stability-map`` command."""
-    p = subparsers.add_parser(
-        "stability-map",
-        help="measure the DEM's layering stability map sigma(k; nu_0, e) and D_eff",
-        description="Per (e, nu_0, L): the slow-branch rates of the layering modes "
-        "(n = 1..4 at L = 60, 1..2 at L = 120, 1 at L = 240), each from two independent "
-        "seed sets with the cheaper estimator; then the fit s(k) = -D_eff k^2 - B k^4 per "
-        "(nu_0, e), the onset where D_eff crosses zero and the smallest banding box, with "
-        "the theory beside every number. Resumable: finished points and runs in --work "
-        "are re-used. Rates in 1/(2d/U); docs/stability_map.md.",
-    )
+    p = add_command(subparsers, "stability-map", _STABILITY_MAP_TEXT)
     p.add_argument(
         "--restitutions", type=comma_floats, required=True, help="e values, e.g. 0.905,0.8"
     )

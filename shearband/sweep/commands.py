@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from ..cli_types import add_command
+
 
 def _schema_sections() -> dict[str, tuple[str, ...]]:
     from shearband.scenes.schema import SCHEMA
@@ -49,15 +51,16 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0 if all(r["status"] == "ok" for r in rows) else 1
 
 
+_SWEEP_TEXT = """run scene variants in parallel and collect their reports
+
+Run independent variants of a scene (Cartesian product of --vary values and --seeds) on a local
+process pool or a Dask cluster; writes sweep.json, sweep.csv and an optional plot in --out.
+"""
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add ``shearband sweep``."""
-    p = subparsers.add_parser(
-        "sweep",
-        help="run scene variants in parallel and collect their reports",
-        description="Run independent variants of a scene (Cartesian product of --vary values "
-        "and --seeds) on a local process pool or a Dask cluster; writes sweep.json, "
-        "sweep.csv and an optional plot in --out.",
-    )
+    p = add_command(subparsers, "sweep", _SWEEP_TEXT)
     p.add_argument("scene", help="packaged scene name or scene file")
     p.add_argument(
         "--vary",

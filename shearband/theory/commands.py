@@ -12,6 +12,8 @@ import logging
 import math
 from typing import Any
 
+from ..cli_types import add_command
+
 logger = logging.getLogger(__name__)
 
 #: Smallest harmonic truncation: the quintic coefficient needs harmonics up to 3.
@@ -36,15 +38,17 @@ def _parse_scan(text: str) -> tuple[float, float, int]:
     return lo, hi, n
 
 
+_COEFFS_TEXT = """linear stability and amplitude-equation coefficients of the layering mode
+
+Compute sigma_c, q_c, D, beta_bar, gamma_bar, D1(tau), D2(tau) and the critical eigenvector from
+the Jenkins-Richman equations of the paper (scaled units: tau = eps^2 t, zeta = eps y in [-1,
+1)). Definitions: docs/theory.md.
+"""
+
+
 def register(subparsers: Any) -> None:
     """Add the ``coeffs`` command."""
-    p = subparsers.add_parser(
-        "coeffs",
-        help="linear stability and amplitude-equation coefficients of the layering mode",
-        description="Compute sigma_c, q_c, D, beta_bar, gamma_bar, D1(tau), D2(tau) and the "
-        "critical eigenvector from the Jenkins-Richman equations of the paper (scaled "
-        "units: tau = eps^2 t, zeta = eps y in [-1, 1)). Definitions: docs/theory.md.",
-    )
+    p = add_command(subparsers, "coeffs", _COEFFS_TEXT)
     p.add_argument("--area-fraction", type=float, default=0.18, help="nu_0 in (0, 0.7)")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--restitution", type=float, default=None, help="e in (0, 1)")
