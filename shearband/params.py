@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass, field
 
 from . import units
+from .docstrings import fill_in_docstring
 
 #: Densest packing of equal disks (hexagonal), ``pi / (2 sqrt 3)``.
 MAX_PACKING_FRACTION: float = math.pi / (2.0 * math.sqrt(3.0))
@@ -186,6 +187,7 @@ class ContactLaw:
 
 
 @dataclass(frozen=True, init=False)
+@fill_in_docstring
 class ShearBox:
     """A square ``L x L`` box of ``n`` disks under Lees-Edwards shear.
 
@@ -204,7 +206,7 @@ class ShearBox:
     Attributes
     ----------
     box_length : float
-        Side ``L`` in ``d``.
+        {ARG_BOX_LENGTH}
     area_fraction : float
         Mean area fraction ``nu_0``.
     eps : float
@@ -253,6 +255,7 @@ class ShearBox:
         object.__setattr__(self, "area_fraction", nu)
 
     @classmethod
+    @fill_in_docstring
     def from_area_fraction(cls, area_fraction: float, box_length: float) -> ShearBox:
         """The box of side ``L`` that holds an area fraction closest to ``nu_0``.
 
@@ -262,7 +265,7 @@ class ShearBox:
             Wanted ``nu_0``; the box holds ``N = round(nu_0 L^2 4 / pi)`` disks (at least 2),
             so its own area fraction ``N pi / (4 L^2)`` differs from ``nu_0`` by the rounding.
         box_length : float
-            Side ``L`` in ``d``.
+            {ARG_BOX_LENGTH}
 
         Returns
         -------

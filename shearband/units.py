@@ -24,6 +24,8 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, TypeVar
 
+from .docstrings import fill_in_docstring
+
 if TYPE_CHECKING:  # numpy only for the annotations: importing shearband stays light
     import numpy as np
 
@@ -89,13 +91,14 @@ def time_from_d_over_u(t: float) -> float:
     return t / TIME_UNIT_IN_D_OVER_U
 
 
+@fill_in_docstring
 def shear_rate(box_length: float) -> float:
     r"""Dimensionless shear rate :math:`\varepsilon = 2 d / L` for a box of side ``box_length``.
 
     Parameters
     ----------
     box_length : float
-        Side :math:`L` of the box, in :math:`d`.
+        {ARG_BOX_LENGTH}
 
     Returns
     -------

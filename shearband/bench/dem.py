@@ -39,6 +39,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+from ..docstrings import fill_in_docstring
+
 
 def register(bench_subparsers: Any) -> None:
     """Add ``shearband bench dem``."""
@@ -90,6 +92,7 @@ def _use_kernel(sim: Any, threads: int, raw: bool) -> str:
     return "parallel" if parallel else "serial"
 
 
+@fill_in_docstring
 def throughput(
     box_length: float,
     threads: int,
@@ -107,7 +110,7 @@ def throughput(
     Parameters
     ----------
     box_length : float
-        Box side ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     threads, steps, n : int
         Threads, steps to time, disks.
     max_seconds : float
@@ -123,6 +126,7 @@ def throughput(
     return paired_throughput(box_length, (threads,), steps, n, 1, max_seconds, raw)[0]
 
 
+@fill_in_docstring
 def paired_throughput(
     box_length: float,
     thread_counts: tuple[int, ...],
@@ -146,7 +150,7 @@ def paired_throughput(
     Parameters
     ----------
     box_length : float
-        Box side ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     thread_counts : tuple of int
         The thread counts compared; the first is the reference of ``ratio``.
     steps, n, rounds : int
@@ -220,6 +224,7 @@ def paired_throughput(
     return records
 
 
+@fill_in_docstring
 def lammps_throughput(
     box_length: float, n: int = 8192, steps: int = 4000, ranks: int = 2
 ) -> dict[str, Any]:
@@ -233,7 +238,7 @@ def lammps_throughput(
     Parameters
     ----------
     box_length : float
-        Box side ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     n, steps, ranks : int
         Disks, timed steps and MPI ranks.
 
@@ -283,6 +288,7 @@ def lammps_throughput(
     }
 
 
+@fill_in_docstring
 def observables_cost(
     box_length: float, every: int, steps: int, n: int = 8192, repeat: int = 3
 ) -> dict[str, Any]:
@@ -294,7 +300,7 @@ def observables_cost(
     Parameters
     ----------
     box_length : float
-        Box side ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     every, steps, n, repeat : int
         Steps between observable rows (0: none), steps a run, disks, runs.
 

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import pde
 
+from ..docstrings import fill_in_docstring
 from ..io import TrajectoryReader, open_trajectory
 from ..params import ContactLaw
 from .fields import FIELD_NAMES, STRESS_FIELDS, _check_grid
@@ -92,6 +93,7 @@ def contact_law_of(parameters: Mapping[str, Any], path: Any = None) -> ContactLa
         ) from None
 
 
+@fill_in_docstring
 def average_snapshots(
     trajectory: str | Path | TrajectoryReader,
     taus: Sequence[float] | None = None,
@@ -122,7 +124,7 @@ def average_snapshots(
     profiles : bool
         Also compute the paper's profiles with standard errors.
     progress : bool
-        Show a tqdm progress bar.
+        {ARG_PROGRESS}
     kinetic_reference : {"streaming", "local"}
         Reference velocity of the kinetic stress of the ``sigma_*`` fields (their contact
         law is the trajectory's ``k_n``, ``eta_n``, ``mass``: :func:`contact_law_of`).

@@ -54,6 +54,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ..io import Frame
 from ..params import check_range
 from ..units import SHEAR_VELOCITY
@@ -184,13 +185,14 @@ def parse_fields(fields: str | Iterable[str]) -> tuple[str, ...]:
     return tuple(out)
 
 
+@fill_in_docstring
 def make_grid(box_length: float, shape: int | Sequence[int] = 128) -> pde.CartesianGrid:
     """The periodic py-pde grid ``[[0, L], [0, L]]`` of the shear box.
 
     Parameters
     ----------
     box_length : float
-        ``L`` in ``d``.
+        {ARG_BOX_LENGTH}
     shape : int or (int, int)
         Cells per axis.
     """

@@ -17,6 +17,7 @@ import math
 import numba as nb
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ..units import SHEAR_VELOCITY
 
 #: Velocity jump of the Lees-Edwards images (``U`` in ``U/2``; a compile-time constant).
@@ -256,6 +257,7 @@ GATHER_REACH: int = 2
 
 
 @nb.njit(cache=True)
+@fill_in_docstring
 def cell_sort(x, y, box_length, radius):
     r"""Cell list of the gather: ``(nc, start, order)``.
 
@@ -270,7 +272,7 @@ def cell_sort(x, y, box_length, radius):
     x, y : ndarray (N,)
         Disk centres in ``[0, L)`` (``d``).
     box_length : float
-        Box side ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     radius : float
         Truncation radius :math:`r_c` of the kernel (``d``).
 

@@ -61,6 +61,7 @@ from typing import Any
 import numba as nb
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ..params import ContactLaw
 from .scatter import _deposit, _weights_1d, sum_thread_grids
 
@@ -80,6 +81,7 @@ STRESS_FIELD_NAMES: tuple[str, ...] = ("sigma_xx", "sigma_xy", "sigma_yy")
 KINETIC_REFERENCES: tuple[str, ...] = ("streaming", "local")
 
 
+@fill_in_docstring
 def find_contacts(
     x: np.ndarray,
     y: np.ndarray,
@@ -104,7 +106,7 @@ def find_contacts(
     vx, vy : ndarray (N,)
         Lab-frame velocities (``U/2``).
     box_length : float
-        Box side ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     offset : float
         Lees-Edwards offset (``d``).
     contact : ContactLaw
@@ -355,6 +357,7 @@ def kinetic_stress(
     return np.stack([S[3] - S[1] * S[1] * inv, S[4] - S[1] * S[2] * inv, S[5] - S[2] * S[2] * inv])
 
 
+@fill_in_docstring
 def contact_stress(
     x, y, geom, *, box_length, offset, shape, radius, width, grid_norm, n_threads=1
 ) -> np.ndarray:
@@ -367,7 +370,7 @@ def contact_stress(
     geom : ndarray (K, 5)
         Branch vector, force and power of each contact (:func:`find_contacts`).
     box_length : float
-        Box side ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     offset : float
         Lees-Edwards offset (``d``).
     shape : (int, int)

@@ -22,12 +22,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from .reconstruction import amplitude_scale, mode_vector
 
 if TYPE_CHECKING:
     from ..tdgl.coefficients import TDGLCoefficients
 
 
+@fill_in_docstring
 def density_modes(y: np.ndarray, box_length: float, modes: int) -> np.ndarray:
     """Relative density modes ``c_m``, ``m = 0..modes``, from particle heights.
 
@@ -36,7 +38,7 @@ def density_modes(y: np.ndarray, box_length: float, modes: int) -> np.ndarray:
     y : array (N,) or (frames, N)
         Particle y in ``[0, L)`` (d).
     box_length : float
-        ``L`` in d.
+        {ARG_BOX_LENGTH}
     modes : int
         Highest mode.
 

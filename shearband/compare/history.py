@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ..io import atomic_output
 from .amplitude import density_modes
 
@@ -127,6 +128,7 @@ class BandHistory:
             )
 
 
+@fill_in_docstring
 def band_history(
     heights: Callable[[int], np.ndarray],
     groups: np.ndarray,
@@ -148,7 +150,7 @@ def band_history(
     taus : array (F,)
         Slow time of every frame.
     box_length : float
-        ``L`` in d.
+        {ARG_BOX_LENGTH}
     modes : int
         Highest mode M.
     n_particles : int

@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ..modes.branches import name_branches
 from ..modes.fluctuation import BranchEstimate
 from ..plots.spectrum import dispersion_figure
@@ -53,6 +54,7 @@ __all__ = [
 ]
 
 
+@fill_in_docstring
 def theory_branches(
     area_fraction: float, restitution: float, box_length: float, mode: int, dissipation: str
 ) -> dict[str, complex]:
@@ -66,9 +68,9 @@ def theory_branches(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\nu_0` (dimensionless).
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
         Box side :math:`L`, in :math:`d` (:math:`\epsilon = 2/L`).
     mode : int
@@ -89,6 +91,7 @@ def theory_branches(
     return name_branches(ev)
 
 
+@fill_in_docstring
 def theory_curves(
     area_fraction: float,
     restitution: float,
@@ -101,11 +104,11 @@ def theory_curves(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\\nu_0`.
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
-        Box side :math:`L`, in :math:`d`.
+        {ARG_BOX_LENGTH}
     k_max : float
         Largest wavenumber, in :math:`1/d`.
     points : int
@@ -173,17 +176,18 @@ def dispersion_plot(
     )
 
 
+@fill_in_docstring
 def slowest_rate(area_fraction: float, restitution: float, box_length: float) -> float:
     r"""The smallest :math:`|\mathrm{Re}|` of the ``n = 1`` slow branch over both options.
 
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\nu_0`.
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
-        Box side :math:`L`, in :math:`d`.
+        {ARG_BOX_LENGTH}
 
     Returns
     -------
@@ -197,6 +201,7 @@ def slowest_rate(area_fraction: float, restitution: float, box_length: float) ->
     return min(rates)
 
 
+@fill_in_docstring
 def finite_box_onset(
     restitution: float,
     box_length: float,
@@ -210,9 +215,9 @@ def finite_box_onset(
     Parameters
     ----------
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
-        Box side :math:`L`, in :math:`d`.
+        {ARG_BOX_LENGTH}
     dissipation : str
         The theory's dissipation option.
     mode : int
@@ -234,6 +239,7 @@ def finite_box_onset(
     return _first_sign_change(lead, np.linspace(nu_range[0], nu_range[1], 67), rising=True)
 
 
+@fill_in_docstring
 def eigenvector_profile(
     area_fraction: float,
     restitution: float,
@@ -257,11 +263,11 @@ def eigenvector_profile(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\\nu_0`.
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
-        Box side :math:`L`, in :math:`d`.
+        {ARG_BOX_LENGTH}
     mode : int
         Layering mode :math:`n`.
     branch : str
@@ -406,6 +412,7 @@ def dispersion_table(records: Sequence[Mapping[str, Any]]) -> str:
     return head + "\n".join(rows) + "\n"
 
 
+@fill_in_docstring
 def amplitude_prediction(
     area_fraction: float,
     restitution: float,
@@ -430,11 +437,11 @@ def amplitude_prediction(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\\nu_0`.
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
-        Box side :math:`L`, in :math:`d`.
+        {ARG_BOX_LENGTH}
     dissipation : str
         The theory's dissipation option.
     amplitude0 : float

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ..modes.branches import name_branches
 from ..modes.dispersion_fit import DispersionFit, error_criterion, fit_dispersion
 
@@ -89,6 +90,7 @@ def _slow(base: Any, k: float) -> float:
     return float(named["slow"].real) if "slow" in named else math.nan
 
 
+@fill_in_docstring
 def theory_slow_rates(
     area_fraction: float, restitution: float, box_length: float, modes: Sequence[int]
 ) -> dict[str, dict[int, float]]:
@@ -97,11 +99,11 @@ def theory_slow_rates(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\nu_0` (dimensionless).
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
-        Box side :math:`L`, in :math:`d`.
+        {ARG_BOX_LENGTH}
     modes : sequence of int
         Layering modes :math:`n`.
 
@@ -125,6 +127,7 @@ def _s_of_k(
     return np.array([_slow(base, float(kk)) / base.eps for kk in np.atleast_1d(k)])
 
 
+@fill_in_docstring
 def theory_small_k(
     area_fraction: float, restitution: float, dissipation: str
 ) -> dict[str, float | None]:
@@ -136,9 +139,9 @@ def theory_small_k(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\\nu_0` (dimensionless).
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     dissipation : str
         The theory's dissipation option.
 
@@ -183,6 +186,7 @@ def _first_sign_change(f: Callable[[float], float], grid: Any, rising: bool) -> 
     return None
 
 
+@fill_in_docstring
 def longwave_onset(
     restitution: float, dissipation: str, nu_range: tuple[float, float] = (0.05, 0.65)
 ) -> float | None:
@@ -194,7 +198,7 @@ def longwave_onset(
     Parameters
     ----------
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     dissipation : str
         The theory's dissipation option.
     nu_range : tuple of float
@@ -214,6 +218,7 @@ def longwave_onset(
     return _first_sign_change(f, np.linspace(nu_range[0], nu_range[1], 61), rising=False)
 
 
+@fill_in_docstring
 def theory_map_fit(
     area_fraction: float,
     restitution: float,
@@ -231,9 +236,9 @@ def theory_map_fit(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\\nu_0`.
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     dissipation : str
         The theory's dissipation option.
     points : sequence of (float, int)
@@ -261,6 +266,7 @@ def theory_map_fit(
     return fit_dispersion(k, s, err)
 
 
+@fill_in_docstring
 def base_state(area_fraction: float, restitution: float, box_length: float) -> dict[str, float]:
     """The theory's steady temperature and pressure in the DEM's units, both options.
 
@@ -269,7 +275,7 @@ def base_state(area_fraction: float, restitution: float, box_length: float) -> d
     area_fraction : float
         Area fraction :math:`\\nu` (dimensionless).
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
         Box side :math:`L`, in :math:`d` (shear rate :math:`\\epsilon = 2/L`).
 

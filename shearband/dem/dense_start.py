@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..docstrings import fill_in_docstring
 from .initial import DEFAULT_NOISE, initial_velocities, periodic_overlap
 
 logger = logging.getLogger(__name__)
@@ -100,6 +101,7 @@ def _check_box(n: int, box_length: float) -> tuple[int, float, float]:
     return int(n), L, nu
 
 
+@fill_in_docstring
 def triangular_lattice(n: int, box_length: float) -> tuple[np.ndarray, tuple[int, int]]:
     """All sites of the periodic triangular lattice used for ``n`` disks in an ``L x L`` box.
 
@@ -108,7 +110,7 @@ def triangular_lattice(n: int, box_length: float) -> tuple[np.ndarray, tuple[int
     n : int
         Number of disks to place (the lattice has at least ``n`` sites).
     box_length : float
-        ``L`` (``d``).
+        {ARG_BOX_LENGTH}
 
     Returns
     -------
@@ -319,6 +321,7 @@ def _neighbours(positions: np.ndarray, box_length: float, k: int) -> tuple:
     return pos, idx[:, 1:]
 
 
+@fill_in_docstring
 def hexatic_order(positions: np.ndarray, box_length: float) -> float:
     """``|psi_6|`` of the whole box: ``|N^-1 sum_j 6^-1 sum_k exp(6 i theta_jk)|``.
 
@@ -331,7 +334,7 @@ def hexatic_order(positions: np.ndarray, box_length: float) -> float:
     positions : ndarray (N, 2)
         Disk centres (``d``).
     box_length : float
-        ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     """
     L = float(box_length)
     pos, idx = _neighbours(positions, L, 6)

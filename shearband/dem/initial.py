@@ -34,6 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ..docstrings import fill_in_docstring
+
 logger = logging.getLogger(__name__)
 
 #: Largest local area fraction the insertion is guaranteed to reach (RSA jams at ~0.547).
@@ -132,6 +134,7 @@ def _insert_disks(n, L, strip_of_disk, strip_lo, strip_hi, amp, mode, seed, max_
     return x, y, n
 
 
+@fill_in_docstring
 def insert_positions(
     n: int,
     box_length: float,
@@ -148,7 +151,7 @@ def insert_positions(
     n : int
         Number of disks.
     box_length : float
-        Box side ``L`` (units ``d``).
+        {ARG_BOX_LENGTH}
     seed : int
         Seed of the insertion's random stream (bit-reproducible for a given seed).
     amplitude, mode : float, int
@@ -225,6 +228,7 @@ def insert_positions(
     return x, y
 
 
+@fill_in_docstring
 def initial_velocities(
     y: np.ndarray, box_length: float, shear_velocity: float, noise: float, seed: int
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -239,7 +243,7 @@ def initial_velocities(
     y : ndarray (N,)
         Heights of the disks in ``[0, L)`` (``d``).
     box_length : float
-        Box side ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     shear_velocity : float
         ``U`` (``U/2``; the paper's value is 2).
     noise : float

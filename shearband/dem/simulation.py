@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from .. import units
+from ..docstrings import fill_in_docstring
 from ..io import new_run_id
 from ..params import ContactLaw, ShearBox
 from . import kernels, runner
@@ -213,6 +214,7 @@ class Simulation(Engine):
         return sim
 
     # ------------------------------------------------------------------ setup
+    @fill_in_docstring
     def run(
         self,
         until_tau: float | None = None,
@@ -251,7 +253,7 @@ class Simulation(Engine):
         path : str or Path, optional
             Trajectory file (H5MD); required if there are snapshots or observables.
         progress : bool
-            Show a tqdm progress bar.
+            {ARG_PROGRESS}
         checkpoint_path : str or Path, optional
             Checkpoint file (``.npz``), written at the start, every ``checkpoint_every_s``
             seconds of wall time (at a step boundary) and at the end.

@@ -13,10 +13,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
+
 __all__ = ["Frame"]
 
 
 @dataclass(frozen=True)
+@fill_in_docstring
 class Frame:
     """One frame of particle data (paper units), rows in a fixed particle order.
 
@@ -28,7 +31,7 @@ class Frame:
         Lab-frame velocities (units ``U/2``, streaming profile included); ``None`` if not
         read.
     box_length : float
-        Box side ``L`` (units ``d``).
+        {ARG_BOX_LENGTH}
     offset : float
         Lees-Edwards offset ``s`` in ``[0, L)``: the x-shift of the upper image (units ``d``).
     tau : float

@@ -55,6 +55,7 @@ import h5py
 import numpy as np
 
 from .. import __version__, units
+from ..docstrings import fill_in_docstring
 from .atomic import check_free_space
 from .frame import Frame
 from .h5md_metadata import (
@@ -160,6 +161,7 @@ def _series_length(g: h5py.Group) -> int:
     return int(min(g[d].shape[0] for d in ("value", "step", "time") if d in g))
 
 
+@fill_in_docstring
 class H5MDWriter:
     """Append-only writer of a trajectory file (module docstring), open until :meth:`close`.
 
@@ -171,7 +173,7 @@ class H5MDWriter:
     n_particles : int
         Number of particles ``N``.
     box_length : float
-        Box side ``L`` (units ``d``).
+        {ARG_BOX_LENGTH}
     parameters : mapping, optional
         Stored as ``/parameters`` attributes.
     run_id : str, optional

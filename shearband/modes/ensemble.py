@@ -29,6 +29,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ..farm import map_tasks
 from ..params import ContactLaw, ShearBox
 from .series import SERIES_NAME, ModeSeries, read_mode_series
@@ -132,6 +133,7 @@ def run_one(spec: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+@fill_in_docstring
 def run_ensemble(
     specs: Sequence[RunSpec],
     *,
@@ -151,7 +153,7 @@ def run_ensemble(
     dask : optional
         A Dask scheduler address or client to run on instead of local processes.
     progress : bool
-        Show a progress bar.
+        {ARG_PROGRESS}
 
     Returns
     -------
@@ -188,6 +190,7 @@ def load_runs(paths: Sequence[str | os.PathLike], modes: int | None = None) -> l
     return [read_mode_series(p, modes=modes, source="recorded") for p in paths]
 
 
+@fill_in_docstring
 def steady_temperature(
     n: int,
     box_length: float,
@@ -209,7 +212,7 @@ def steady_temperature(
     n : int
         Number of disks.
     box_length : float
-        Side :math:`L` of the square box, in :math:`d`.
+        {ARG_BOX_LENGTH}
     k_n, eta_n : float
         Normal spring constant and damping of the contact law (:class:`ContactLaw`, in the
         DEM's units).

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from .. import units
+from ..docstrings import fill_in_docstring
 from ..io import atomic_output, dumps, open_trajectory
 
 __all__ = [
@@ -99,6 +100,7 @@ def frame_mode_sums(frame: Any, modes: int, shear_velocity: float = 2.0, mass: f
 
 
 @dataclass(frozen=True)
+@fill_in_docstring
 class ModeSeries:
     """Layering-mode sums of one run at uniformly spaced times.
 
@@ -109,7 +111,7 @@ class ModeSeries:
     values : complex ndarray (T, M, 4)
         ``a_n(t)`` for ``n = 1..M`` (row ``n - 1``), columns :data:`MODE_FIELDS`.
     box_length : float
-        ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     n_particles : int
         ``N``.
     parameters : dict

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ._common import (
     FIELD_LABELS,
     FIELD_SYMBOLS,
@@ -92,6 +93,7 @@ def _image_rows(
     cb.set_label(label)
 
 
+@fill_in_docstring
 def draw_fig1_density(
     taus: Sequence[float],
     positions: Sequence[np.ndarray] | None,
@@ -110,7 +112,7 @@ def draw_fig1_density(
     positions : sequence of (N, 2) arrays, optional
         Particle positions (d) per time (top row; omitted if None).
     box_length : float
-        ``L`` in d.
+        {ARG_BOX_LENGTH}
     nu_dem : sequence of 2D arrays or ScalarFields
         Coarse-grained area fraction on an ``(n_x, n_y)`` grid per time.
     nu_tdgl : sequence of 2D arrays, optional

@@ -29,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
+from ..docstrings import fill_in_docstring
 from ..farm import map_tasks
 from .analysis import QUANTITIES, REDUCED, analyse_point
 from .runs import ShearPoint, run_point
@@ -178,6 +179,7 @@ def _task(point: dict[str, Any], workdir: str) -> dict[str, Any]:
     return run_point(point, workdir)
 
 
+@fill_in_docstring
 def run_scan(
     points: Sequence[ShearPoint],
     workdir: str | os.PathLike,
@@ -203,7 +205,7 @@ def run_scan(
     dask : optional
         A Dask scheduler address or client to run on instead of local processes.
     progress : bool
-        Show a progress bar.
+        {ARG_PROGRESS}
 
     Returns
     -------

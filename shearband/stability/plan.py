@@ -15,6 +15,8 @@ import argparse
 import math
 from typing import Any
 
+from ..docstrings import fill_in_docstring
+
 #: Relative error of a fluctuation estimate times sqrt(decay times of both steady runs),
 #: and of a seeded one (a = 0.3, all replicas pooled): from the runs of docs/spectrum.md
 #: (n = 1 slow at nu_0 = 0.18 and 0.30: 1.37-1.47 and 0.22-0.38).
@@ -41,6 +43,7 @@ SPEED_PSTEPS = (3.4e8, 2.2e8, 1.4e8)
 SAMPLE_INTERVAL = 5.0
 
 
+@fill_in_docstring
 def modes_for_box(box_length: float, highest: int | None = None) -> tuple[int, ...]:
     r"""Modes measured in a box: :math:`n = 1, \dots, \min(4, \operatorname{round}(240/L))`.
 
@@ -49,7 +52,7 @@ def modes_for_box(box_length: float, highest: int | None = None) -> tuple[int, .
     Parameters
     ----------
     box_length : float
-        Side :math:`L` of the box, in :math:`d`.
+        {ARG_BOX_LENGTH}
     highest : int, optional
         Highest mode to measure (default: the rule above).
 
@@ -69,6 +72,7 @@ def particle_steps_per_second(area_fraction: float) -> float:
     return float(np.interp(area_fraction, SPEED_NU, SPEED_PSTEPS))
 
 
+@fill_in_docstring
 def plan_point(
     restitution: float,
     area_fraction: float,
@@ -98,7 +102,7 @@ def plan_point(
         Area fraction :math:`\nu_0` (dimensionless); the disk count is
         :math:`N = \operatorname{round}(4 \nu_0 L^2 / \pi)`.
     box_length : float
-        Side :math:`L` of the box, in :math:`d`.
+        {ARG_BOX_LENGTH}
     seed : int
         First random seed of the point.
     rate_scale : float
