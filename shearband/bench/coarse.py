@@ -17,11 +17,15 @@ import argparse
 import os
 import time
 
+from ..cli_types import add_command
+
 
 def register(bench_subparsers) -> None:
     """Add ``shearband bench coarse``."""
-    p = bench_subparsers.add_parser(
-        "coarse", help="coarse-graining wall time (N = 8192; 128^2, 256^2) vs numpy reference"
+    p = add_command(
+        bench_subparsers,
+        "coarse",
+        "coarse-graining wall time (N = 8192; 128^2, 256^2) vs numpy reference",
     )
     p.add_argument("--json", action="store_true", help="print JSON records")
     p.add_argument("--repeat", type=int, default=20, help="timed repetitions (best is reported)")

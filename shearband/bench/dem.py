@@ -39,12 +39,13 @@ import time
 from pathlib import Path
 from typing import Any
 
+from ..cli_types import add_command
 from ..docstrings import fill_in_docstring
 
 
 def register(bench_subparsers: Any) -> None:
     """Add ``shearband bench dem``."""
-    p = bench_subparsers.add_parser("dem", help="DEM particle-steps per second / accuracy")
+    p = add_command(bench_subparsers, "dem", "DEM particle-steps per second / accuracy")
     p.add_argument("--quick", action="store_true", help="short timing runs")
     p.add_argument("--json", action="store_true", help="print a JSON list of records")
     p.add_argument("--accuracy", action="store_true", help="restitution/contact time vs dt")

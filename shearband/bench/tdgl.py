@@ -40,6 +40,8 @@ from typing import Any
 
 import numpy as np
 
+from ..cli_types import add_command
+
 _logger = logging.getLogger(__name__)
 
 #: Coefficients of the benchmark problem (scaled units): the layering mode q = (0, pi)
@@ -755,7 +757,7 @@ def _command(args: Any) -> int:
 
 def register(bench_subparsers: Any) -> None:
     """Add ``shearband bench tdgl``."""
-    p = bench_subparsers.add_parser("tdgl", help="TDGL solver work-precision and stability")
+    p = add_command(bench_subparsers, "tdgl", "TDGL solver work-precision and stability")
     p.add_argument("--json", action="store_true", help="print the JSON records (no table)")
     p.add_argument("--out", metavar="PATH", help="also write the JSON records to this file")
     p.add_argument("--force", action="store_true", help="replace existing --out/--plot files")

@@ -16,17 +16,18 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from ..cli_types import add_command
 from ..io import read_json
 from .run import default_run_dir, run_scene
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the ``run`` and ``scenes`` commands."""
-    p = subparsers.add_parser(
+    p = add_command(
+        subparsers,
         "run",
-        help="run a scene end to end (DEM, coarse graining, theory, TDGL, comparison, report)",
-        description=__doc__,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        "run a scene end to end (DEM, coarse graining, theory, TDGL, comparison, report)\n\n"
+        + (__doc__ or ""),
     )
     p.add_argument(
         "scene",
@@ -55,7 +56,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="print the planned stages, each cached (in --out) or to run, and exit",
     )
     p.set_defaults(func=run_command)
-    q = subparsers.add_parser("scenes", help="list the packaged scenes or print the reference")
+    q = add_command(subparsers, "scenes", "list the packaged scenes or print the reference")
     q.add_argument(
         "--reference", action="store_true", help="print the scene-file reference (Markdown)"
     )
