@@ -39,6 +39,9 @@ DOCSTRING_REPLACEMENTS: dict[str, str] = {
     "ARG_RESTITUTION": "Normal restitution :math:`e` (dimensionless).",
     "ARG_BOX_LENGTH": "Side :math:`L` of the square box, in :math:`d`.",
     "ARG_PROGRESS": "Show a progress bar (tqdm).",
+    "ARG_PNG_PATH": "The PNG file (written atomically).",
+    "ARG_STAGE_DIR": "The stage's own directory (its files are written there).",
+    "ARG_STAGE_CONTEXT": "Progress bars, announcements and worker cap (part of no hash).",
 }
 
 #: A placeholder: a line holding only ``{NAME}`` (upper-case letters, digits, underscores).

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ._common import FIGURE_DPI, TAU_LABEL, new_figure, save
 
 __all__ = [
@@ -120,6 +121,7 @@ def draw_amplitude_history(
     return fig
 
 
+@fill_in_docstring
 def amplitude_history_figure(
     path: str | Path,
     series: Mapping[str, tuple[np.ndarray, np.ndarray]],
@@ -133,7 +135,7 @@ def amplitude_history_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     series, rates, **kwargs
         As for :func:`draw_amplitude_history`.
     dpi : int
@@ -253,6 +255,7 @@ def draw_spectrum(
     return fig
 
 
+@fill_in_docstring
 def spectrum_figure(
     path: str | Path,
     q: np.ndarray,
@@ -266,7 +269,7 @@ def spectrum_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     q, sigma, **kwargs
         As for :func:`draw_spectrum`.
     dpi : int

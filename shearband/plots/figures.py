@@ -148,6 +148,7 @@ def draw_fig1_density(
     return fig
 
 
+@fill_in_docstring
 def fig1_density(
     path: str | Path,
     taus: Sequence[float],
@@ -164,7 +165,7 @@ def fig1_density(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     taus, positions, box_length, nu_dem, nu_tdgl, tdgl_label
         As for :func:`draw_fig1_density` (lengths in ``d``).
     dpi : int
@@ -232,6 +233,7 @@ def draw_fig2_fields(
     return fig
 
 
+@fill_in_docstring
 def fig2_fields(
     path: str | Path,
     taus: Sequence[float],
@@ -246,7 +248,7 @@ def fig2_fields(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     taus, fields, tdgl, tdgl_label
         As for :func:`draw_fig2_fields`.
     dpi : int
@@ -323,6 +325,7 @@ def draw_profiles(
     return fig
 
 
+@fill_in_docstring
 def profiles_figure(
     path: str | Path,
     dem: Mapping[str, Mapping[float, tuple]],
@@ -339,7 +342,7 @@ def profiles_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     dem, model, errors, title, model_label, notes
         As for :func:`draw_profiles`.
     dpi : int
@@ -392,6 +395,7 @@ def draw_errors(
     return fig
 
 
+@fill_in_docstring
 def errors_figure(
     path: str | Path,
     ours: Mapping[str, Mapping[str, float]],
@@ -404,7 +408,7 @@ def errors_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     ours, paper
         As for :func:`draw_errors`.
     dpi : int

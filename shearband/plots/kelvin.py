@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ._common import FIGURE_DPI, new_figure, save
 
 __all__ = ["DEFAULT_KELVIN_LABELS", "draw_kelvin_modes", "kelvin_modes_figure"]
@@ -98,6 +99,7 @@ def draw_kelvin_modes(
     return fig
 
 
+@fill_in_docstring
 def kelvin_modes_figure(
     path: str | Path,
     strain: np.ndarray,
@@ -111,7 +113,7 @@ def kelvin_modes_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     strain, labels, **kwargs
         As for :func:`draw_kelvin_modes`.
     dpi : int

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ._common import FIGURE_DPI, new_figure, save
 
 __all__ = ["draw_rheology", "draw_rheology_ratios", "plot_rheology", "rheology_ratios_figure"]
@@ -29,6 +30,7 @@ def _col(points: list[dict], *keys: str) -> np.ndarray:
     return np.asarray(out, dtype=float)
 
 
+@fill_in_docstring
 def plot_rheology(doc: dict[str, Any], path: str | Path, *, dpi: int = FIGURE_DPI) -> Path:
     """Write :func:`draw_rheology` of ``doc`` to ``path`` (PNG, ``dpi`` default 150).
 
@@ -37,7 +39,7 @@ def plot_rheology(doc: dict[str, Any], path: str | Path, *, dpi: int = FIGURE_DP
     doc : dict
         A rheology document (``shearband rheology --json``; :func:`draw_rheology`).
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     dpi : int
         Resolution (dots per inch).
 
@@ -182,6 +184,7 @@ def draw_rheology_ratios(points: list[dict[str, Any]]) -> Any:
     return fig
 
 
+@fill_in_docstring
 def rheology_ratios_figure(
     path: str | Path, points: list[dict[str, Any]], *, dpi: int = FIGURE_DPI
 ) -> Path:
@@ -190,7 +193,7 @@ def rheology_ratios_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     points : list of dict
         As for :func:`draw_rheology_ratios`.
     dpi : int

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ._common import FIGURE_DPI, new_figure, save
 
 __all__ = [
@@ -157,6 +158,7 @@ def draw_dispersion(
     return fig
 
 
+@fill_in_docstring
 def dispersion_figure(
     path: str | Path,
     records: Sequence[Mapping[str, Any]],
@@ -171,7 +173,7 @@ def dispersion_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     records, theory, box_length, title
         As for :func:`draw_dispersion` (lengths in ``d``).
     dpi : int
@@ -248,6 +250,7 @@ def draw_nu_scan(
     return fig
 
 
+@fill_in_docstring
 def nu_scan_figure(
     path: str | Path,
     scan: Sequence[Mapping[str, Any]],
@@ -261,7 +264,7 @@ def nu_scan_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     scan, theory, onsets
         As for :func:`draw_nu_scan`.
     dpi : int
@@ -315,6 +318,7 @@ def draw_amplitude(
     return fig
 
 
+@fill_in_docstring
 def amplitude_figure(
     path: str | Path,
     points: Sequence[Mapping[str, Any]],
@@ -328,7 +332,7 @@ def amplitude_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     points, predictions, title
         As for :func:`draw_amplitude`.
     dpi : int

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ._common import pyplot, save
 
 __all__ = ["d_eff_figure", "draw_d_eff"]
@@ -84,6 +85,7 @@ def draw_d_eff(
     return fig
 
 
+@fill_in_docstring
 def d_eff_figure(
     path: str | Path,
     fits: Sequence[Mapping[str, Any]],
@@ -97,7 +99,7 @@ def d_eff_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     fits, onsets, theory
         As for :func:`draw_d_eff`.
     dpi : int

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ...docstrings import fill_in_docstring
 from ..results import CTX, Inputs, StageContext, StageOutput
 from ..rheology_file import file_digest
 
@@ -55,6 +56,7 @@ class ClosuresOutput(StageOutput):
     table: dict[str, Any]
 
 
+@fill_in_docstring
 def closures_stage(
     cfg: ClosuresConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ClosuresOutput:
@@ -67,9 +69,9 @@ def closures_stage(
     inputs : Inputs
         None used (the stage reads only its configuration).
     wd : Path
-        The stage's own directory (its files are written there).
+        {ARG_STAGE_DIR}
     ctx : StageContext
-        Progress bars, announcements and worker cap (part of no hash).
+        {ARG_STAGE_CONTEXT}
     """
     from ...rheology import coefficients_side_by_side
 

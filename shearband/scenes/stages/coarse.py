@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ...docstrings import fill_in_docstring
 from ..results import CTX, Inputs, StageContext, input_value
 from ..storage import UNITS, write_fields
 from .outputs import CoarseOutput, DemOutput
@@ -45,6 +46,7 @@ class CoarseConfig:
         return cls(c.taus, c.samples, co.fields, co.grid, co.width)
 
 
+@fill_in_docstring
 def coarse_stage(
     cfg: CoarseConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CoarseOutput:
@@ -57,9 +59,9 @@ def coarse_stage(
     inputs : Inputs
         ``dem`` (:class:`~shearband.scenes.stages.outputs.DemOutput`).
     wd : Path
-        The stage's own directory (its files are written there).
+        {ARG_STAGE_DIR}
     ctx : StageContext
-        Progress bars, announcements and worker cap (part of no hash).
+        {ARG_STAGE_CONTEXT}
     """
     from ...coarse.averaging import average_snapshots
 

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ...compare.history import band_history, combine_replicas
+from ...docstrings import fill_in_docstring
 from ...modes.series import SERIES_NAME
 from ...rates import PER_TAU
 from ..results import CTX, Inputs, StageContext, input_value
@@ -240,6 +241,7 @@ def _task(kind: str, *args: Any) -> Any:
     return run_replica(*args)
 
 
+@fill_in_docstring
 def dem_stage(cfg: DemConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX) -> DemOutput:
     r"""Run (or resume) the scene's DEM replicas; snapshots in groups of ``samples`` frames.
 
@@ -251,9 +253,9 @@ def dem_stage(cfg: DemConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX)
     inputs : Inputs
         None used (the DEM starts the graph).
     wd : Path
-        The stage's own directory (its files are written there).
+        {ARG_STAGE_DIR}
     ctx : StageContext
-        Progress bars, announcements and worker cap (part of no hash).
+        {ARG_STAGE_CONTEXT}
     """
     from ...farm import default_workers, map_tasks
     from ..compilation import cold_families
@@ -302,6 +304,7 @@ class SlowRateConfig:
         return cls(SLOW_RATE_MODE, d.initial == "seeded", d.seed_mode, eps)
 
 
+@fill_in_docstring
 def slow_rate_stage(
     cfg: SlowRateConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> SlowRateOutput:
@@ -323,9 +326,9 @@ def slow_rate_stage(
     inputs : Inputs
         ``dem`` (:class:`DemOutput`).
     wd : Path
-        The stage's own directory (its files are written there).
+        {ARG_STAGE_DIR}
     ctx : StageContext
-        Progress bars, announcements and worker cap (part of no hash).
+        {ARG_STAGE_CONTEXT}
     """
     from ...modes.seeded import RESOLVED_FRACTION, rate_resolved
     from ...modes.slow_rate import measured_slow_rate
@@ -381,6 +384,7 @@ class HistoryConfig:
         return cls(band_mode=scene.dem.seed_mode, modes=HISTORY_MODES)
 
 
+@fill_in_docstring
 def history_stage(
     cfg: HistoryConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> HistoryOutput:
@@ -393,9 +397,9 @@ def history_stage(
     inputs : Inputs
         ``dem`` (:class:`DemOutput`).
     wd : Path
-        The stage's own directory (its files are written there).
+        {ARG_STAGE_DIR}
     ctx : StageContext
-        Progress bars, announcements and worker cap (part of no hash).
+        {ARG_STAGE_CONTEXT}
     """
     hists = []
     for path in input_value(inputs, "dem", DemOutput).trajectories():

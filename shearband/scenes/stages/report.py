@@ -15,6 +15,7 @@ from ... import __version__
 from ...compare import statements
 from ...compare.paper import PAPER_ERRORS, PAPER_FACTORS, paper_case
 from ...compare.report import write_report
+from ...docstrings import fill_in_docstring
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value, optional_input
 from .closures import ClosuresOutput
 from .compare import CompareOutput
@@ -115,6 +116,7 @@ class ReportOutput(StageOutput):
     report_json: Path
 
 
+@fill_in_docstring
 def report_stage(
     cfg: ReportConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ReportOutput:
@@ -127,9 +129,9 @@ def report_stage(
     inputs : Inputs
         Every stage the report summarises (``compare``, ``theory``, ``dem``, ...).
     wd : Path
-        The stage's own directory (its files are written there).
+        {ARG_STAGE_DIR}
     ctx : StageContext
-        Progress bars, announcements and worker cap (part of no hash).
+        {ARG_STAGE_CONTEXT}
     """
     cmp = input_value(inputs, "compare", CompareOutput).comparison
     th = input_value(inputs, "theory", TheoryOutput)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ...docstrings import fill_in_docstring
 from ..results import CTX, Config, Inputs, StageContext, StageOutput
 from .plots import PlotsOutput
 from .report import ReportOutput
@@ -33,6 +34,7 @@ class SpectrumOutput(StageOutput):
     file: Path
 
 
+@fill_in_docstring
 def spectrum_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> SpectrumOutput:
@@ -46,9 +48,9 @@ def spectrum_stage(
     inputs : Inputs
         None used.
     wd : Path
-        The stage's own directory (its files are written there).
+        {ARG_STAGE_DIR}
     ctx : StageContext
-        Progress bars, announcements and worker cap (part of no hash).
+        {ARG_STAGE_CONTEXT}
     """
     from ...compare.spectroscopy import SpectrumSpec, run_spectrum  # deferred: loads the theory
     from ...io import write_json  # deferred: loads h5py
@@ -62,6 +64,7 @@ def spectrum_stage(
     return SpectrumOutput(write_json(wd / "spectrum.json", run_spectrum(spec).to_dict()))
 
 
+@fill_in_docstring
 def spectrum_plots_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> PlotsOutput:
@@ -74,9 +77,9 @@ def spectrum_plots_stage(
     inputs : Inputs
         ``spectrum``.
     wd : Path
-        The stage's own directory (its files are written there).
+        {ARG_STAGE_DIR}
     ctx : StageContext
-        Progress bars, announcements and worker cap (part of no hash).
+        {ARG_STAGE_CONTEXT}
     """
     from ...compare.spectrum import dispersion_plot  # deferred: loads matplotlib
     from ...io import read_json  # deferred: loads h5py
@@ -91,6 +94,7 @@ def spectrum_plots_stage(
     return PlotsOutput(["figures/dispersion.png"])
 
 
+@fill_in_docstring
 def spectrum_report_stage(
     cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ReportOutput:
@@ -103,9 +107,9 @@ def spectrum_report_stage(
     inputs : Inputs
         ``spectrum``.
     wd : Path
-        The stage's own directory (its files are written there).
+        {ARG_STAGE_DIR}
     ctx : StageContext
-        Progress bars, announcements and worker cap (part of no hash).
+        {ARG_STAGE_CONTEXT}
     """
     from ...compare.measured_spectrum import summary_lines  # deferred: loads the theory
     from ...compare.spectrum import dispersion_table  # deferred: loads the theory

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
+from ...docstrings import fill_in_docstring
 from ...io import write_json
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value
 from ..sections import ExplicitSection
@@ -193,6 +194,7 @@ class TheoryOutput(CoefficientSource):
             return s["q"], s["sigma"]
 
 
+@fill_in_docstring
 def theory_stage(
     cfg: TheoryConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> TheoryOutput:
@@ -209,9 +211,9 @@ def theory_stage(
     inputs : Inputs
         None used.
     wd : Path
-        The stage's own directory (its files are written there).
+        {ARG_STAGE_DIR}
     ctx : StageContext
-        Progress bars, announcements and worker cap (part of no hash).
+        {ARG_STAGE_CONTEXT}
     """
     from ...io import atomic_output
     from ...theory.amplitude import compute_coefficients
@@ -250,6 +252,7 @@ def theory_stage(
     return TheoryOutput(record=rec.to_tdgl_dict(), extras=extras, spectrum_file=wd / "spectrum.npz")
 
 
+@fill_in_docstring
 def calibrate_stage(
     cfg: CalibrateConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CoefficientSource:
@@ -268,9 +271,9 @@ def calibrate_stage(
     inputs : Inputs
         ``theory`` and ``history``.
     wd : Path
-        The stage's own directory (its files are written there).
+        {ARG_STAGE_DIR}
     ctx : StageContext
-        Progress bars, announcements and worker cap (part of no hash).
+        {ARG_STAGE_CONTEXT}
     """
     from ...compare.amplitude import carrier_mode, density_scale
     from ...compare.calibration import Prior, calibrate_determined
@@ -336,6 +339,7 @@ def calibrate_stage(
     return CoefficientSource(record, calibration=summary)
 
 
+@fill_in_docstring
 def explicit_stage(
     cfg: ExplicitConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> CoefficientSource:
@@ -348,9 +352,9 @@ def explicit_stage(
     inputs : Inputs
         None used.
     wd : Path
-        The stage's own directory (its files are written there).
+        {ARG_STAGE_DIR}
     ctx : StageContext
-        Progress bars, announcements and worker cap (part of no hash).
+        {ARG_STAGE_CONTEXT}
     """
     from ...theory.amplitude import classify_regime, record_eigenvector
 
