@@ -77,7 +77,8 @@ def test_an_unknown_placeholder_raises_naming_it():
 
 def test_every_shared_description_is_a_sentence_and_a_quantity_states_its_units():
     for name, text in DOCSTRING_REPLACEMENTS.items():
-        assert text[0].isupper() and text.endswith("."), name
+        assert text[0].isupper(), name
+        assert text.endswith("."), name
     for name in ("ARG_AREA_FRACTION", "ARG_RESTITUTION", "ARG_BOX_LENGTH"):
         text = DOCSTRING_REPLACEMENTS[name]
         assert "in :math:`d`" in text or "(dimensionless)" in text, name
