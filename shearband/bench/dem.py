@@ -39,10 +39,13 @@ import time
 from pathlib import Path
 from typing import Any
 
+from ..cli_types import add_command
+from ..docstrings import fill_in_docstring
+
 
 def register(bench_subparsers: Any) -> None:
     """Add ``shearband bench dem``."""
-    p = bench_subparsers.add_parser("dem", help="DEM particle-steps per second / accuracy")
+    p = add_command(bench_subparsers, "dem", "DEM particle-steps per second / accuracy")
     p.add_argument("--quick", action="store_true", help="short timing runs")
     p.add_argument("--json", action="store_true", help="print a JSON list of records")
     p.add_argument("--accuracy", action="store_true", help="restitution/contact time vs dt")
@@ -90,6 +93,7 @@ def _use_kernel(sim: Any, threads: int, raw: bool) -> str:
     return "parallel" if parallel else "serial"
 
 
+@fill_in_docstring
 def throughput(
     box_length: float,
     threads: int,
@@ -107,7 +111,7 @@ def throughput(
     Parameters
     ----------
     box_length : float
-        Box side ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     threads, steps, n : int
         Threads, steps to time, disks.
     max_seconds : float
@@ -123,6 +127,7 @@ def throughput(
     return paired_throughput(box_length, (threads,), steps, n, 1, max_seconds, raw)[0]
 
 
+@fill_in_docstring
 def paired_throughput(
     box_length: float,
     thread_counts: tuple[int, ...],
@@ -146,7 +151,7 @@ def paired_throughput(
     Parameters
     ----------
     box_length : float
-        Box side ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     thread_counts : tuple of int
         The thread counts compared; the first is the reference of ``ratio``.
     steps, n, rounds : int
@@ -220,6 +225,7 @@ def paired_throughput(
     return records
 
 
+@fill_in_docstring
 def lammps_throughput(
     box_length: float, n: int = 8192, steps: int = 4000, ranks: int = 2
 ) -> dict[str, Any]:
@@ -233,7 +239,7 @@ def lammps_throughput(
     Parameters
     ----------
     box_length : float
-        Box side ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     n, steps, ranks : int
         Disks, timed steps and MPI ranks.
 
@@ -283,6 +289,7 @@ def lammps_throughput(
     }
 
 
+@fill_in_docstring
 def observables_cost(
     box_length: float, every: int, steps: int, n: int = 8192, repeat: int = 3
 ) -> dict[str, Any]:
@@ -294,7 +301,7 @@ def observables_cost(
     Parameters
     ----------
     box_length : float
-        Box side ``L`` (``d``).
+        {ARG_BOX_LENGTH}
     every, steps, n, repeat : int
         Steps between observable rows (0: none), steps a run, disks, runs.
 

@@ -9,30 +9,22 @@ import argparse
 import logging
 from pathlib import Path
 
+from ..cli_types import add_command, comma_floats
+
 logger = logging.getLogger(__name__)
 
 
-def _float_list(text: str) -> list[float]:
-    try:
-        return [float(t) for t in text.split(",") if t.strip()]
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"--taus must be comma-separated numbers, got {text!r}"
-        ) from None
+_COARSE_TEXT = """coarse-grain a DEM trajectory into fields (py-pde FileStorage)
+
+Gaussian coarse graining (paper Eqs. cgdn, cgvv, cgtm) of the K frames around each requested
+tau, averaged over the samples; one FieldCollection per tau (storage time = tau). theta is Eq.
+(cgtm), <|V|^2>/2: half the hydrodynamic temperature of Eqs. (hy4)/(chi).
+"""
 
 
 def register(subparsers) -> None:
     """Add the ``coarse`` command."""
-    p = subparsers.add_parser(
-        "coarse",
-        help="coarse-grain a DEM trajectory into fields (py-pde FileStorage)",
-        description=(
-            "Gaussian coarse graining (paper Eqs. cgdn, cgvv, cgtm) of the K frames around "
-            "each requested tau, averaged over the samples; one FieldCollection per tau "
-            "(storage time = tau). theta is Eq. (cgtm), <|V|^2>/2: half the hydrodynamic "
-            "temperature of Eqs. (hy4)/(chi)."
-        ),
-    )
+    p = add_command(subparsers, "coarse", _COARSE_TEXT)
     p.add_argument("trajectory", type=Path, help="trajectory file (H5MD .h5)")
     p.add_argument(
         "--fields",
@@ -50,7 +42,7 @@ def register(subparsers) -> None:
     )
     p.add_argument(
         "--taus",
-        type=_float_list,
+        type=comma_floats,
         default=None,
         help="snapshot times tau = eps^2 t (default: the file's snapshot_taus)",
     )

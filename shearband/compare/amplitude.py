@@ -24,12 +24,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from .reconstruction import amplitude_scale, mode_vector
 
 if TYPE_CHECKING:
     from ..tdgl.coefficients import TDGLCoefficients
 
 
+@fill_in_docstring
 def density_modes(y: np.ndarray, box_length: float, modes: int) -> np.ndarray:
     r"""Relative density modes ``c_m``, :math:`m = 0\ldots \text{modes}`, from particle heights.
 
@@ -38,7 +40,7 @@ def density_modes(y: np.ndarray, box_length: float, modes: int) -> np.ndarray:
     y : array (N,) or (frames, N)
         Particle y in ``[0, L)`` (d).
     box_length : float
-        ``L`` in d.
+        {ARG_BOX_LENGTH}
     modes : int
         Highest mode.
 

@@ -36,10 +36,11 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ..modes.branches import name_branches
 from ..modes.fluctuation import BranchEstimate
 from ..plots.spectrum import dispersion_figure
-from .stability_map import _first_sign_change
+from .stability_map import DISSIPATIONS, _base, _first_sign_change
 
 __all__ = [
     "DISSIPATIONS",
@@ -53,16 +54,8 @@ __all__ = [
     "theory_curves",
 ]
 
-#: The theory's two dissipation options, in the order of the records.
-DISSIPATIONS: tuple[str, ...] = ("paper", "enskog")
 
-
-def _base(area_fraction: float, restitution: float, box_length: float, dissipation: str):
-    from ..theory import BaseState  # deferred: loads scipy
-
-    return BaseState(area_fraction, restitution, 2.0 / box_length, dissipation)
-
-
+@fill_in_docstring
 def theory_branches(
     area_fraction: float, restitution: float, box_length: float, mode: int, dissipation: str
 ) -> dict[str, complex]:
@@ -76,9 +69,9 @@ def theory_branches(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\nu_0` (dimensionless).
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
         Box side :math:`L`, in :math:`d` (:math:`\epsilon = 2/L`).
     mode : int
@@ -99,6 +92,7 @@ def theory_branches(
     return name_branches(ev)
 
 
+@fill_in_docstring
 def theory_curves(
     area_fraction: float,
     restitution: float,
@@ -111,11 +105,11 @@ def theory_curves(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\\nu_0`.
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
-        Box side :math:`L`, in :math:`d`.
+        {ARG_BOX_LENGTH}
     k_max : float
         Largest wavenumber, in :math:`1/d`.
     points : int
@@ -183,17 +177,18 @@ def dispersion_plot(
     )
 
 
+@fill_in_docstring
 def slowest_rate(area_fraction: float, restitution: float, box_length: float) -> float:
     r"""The smallest :math:`|\mathrm{Re}|` of the ``n = 1`` slow branch over both options.
 
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\nu_0`.
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
-        Box side :math:`L`, in :math:`d`.
+        {ARG_BOX_LENGTH}
 
     Returns
     -------
@@ -207,6 +202,7 @@ def slowest_rate(area_fraction: float, restitution: float, box_length: float) ->
     return min(rates)
 
 
+@fill_in_docstring
 def finite_box_onset(
     restitution: float,
     box_length: float,
@@ -220,9 +216,9 @@ def finite_box_onset(
     Parameters
     ----------
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
-        Box side :math:`L`, in :math:`d`.
+        {ARG_BOX_LENGTH}
     dissipation : str
         The theory's dissipation option.
     mode : int
@@ -244,6 +240,7 @@ def finite_box_onset(
     return _first_sign_change(lead, np.linspace(nu_range[0], nu_range[1], 67), rising=True)
 
 
+@fill_in_docstring
 def eigenvector_profile(
     area_fraction: float,
     restitution: float,
@@ -267,11 +264,11 @@ def eigenvector_profile(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\\nu_0`.
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
-        Box side :math:`L`, in :math:`d`.
+        {ARG_BOX_LENGTH}
     mode : int
         Layering mode :math:`n`.
     branch : str
@@ -416,6 +413,7 @@ def dispersion_table(records: Sequence[Mapping[str, Any]]) -> str:
     return head + "\n".join(rows) + "\n"
 
 
+@fill_in_docstring
 def amplitude_prediction(
     area_fraction: float,
     restitution: float,
@@ -440,11 +438,11 @@ def amplitude_prediction(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\\nu_0`.
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
-        Box side :math:`L`, in :math:`d`.
+        {ARG_BOX_LENGTH}
     dissipation : str
         The theory's dissipation option.
     amplitude0 : float

@@ -30,6 +30,7 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ..modes.branches import name_branches
 from ..modes.dispersion_fit import DispersionFit, error_criterion, fit_dispersion
 
@@ -44,7 +45,7 @@ __all__ = [
     "theory_small_k",
 ]
 
-#: The theory's dissipation options.
+#: The theory's two dissipation options, in the order of the records.
 DISSIPATIONS: tuple[str, ...] = ("paper", "enskog")
 
 #: Reference box for the eps-independent ``s(k)`` (any ``L`` gives the same; ``d``).
@@ -60,6 +61,24 @@ def rate_error_target(rate: float) -> float:
 
 
 def _base(nu: float, e: float, L: float, dissipation: str) -> Any:
+    """The theory's base state of the box: ``BaseState(nu, e, 2 / L, dissipation)``.
+
+    Parameters
+    ----------
+    nu : float
+        Base area fraction :math:`\\nu_0` (dimensionless).
+    e : float
+        Normal restitution.
+    L : float
+        Box side, in :math:`d` (shear rate :math:`\\epsilon = 2/L`).
+    dissipation : str
+        The theory's dissipation option (one of :data:`DISSIPATIONS`).
+
+    Returns
+    -------
+    shearband.theory.BaseState
+        The uniform shear state of the theory for that box.
+    """
     from ..theory import BaseState  # deferred: keeps the import of this module light
 
     return BaseState(nu, e, 2.0 / L, dissipation)
@@ -73,6 +92,7 @@ def _slow(base: Any, k: float) -> float:
     return float(named["slow"].real) if "slow" in named else math.nan
 
 
+@fill_in_docstring
 def theory_slow_rates(
     area_fraction: float, restitution: float, box_length: float, modes: Sequence[int]
 ) -> dict[str, dict[int, float]]:
@@ -82,11 +102,11 @@ def theory_slow_rates(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\nu_0` (dimensionless).
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
-        Box side :math:`L`, in :math:`d`.
+        {ARG_BOX_LENGTH}
     modes : sequence of int
         Layering modes :math:`n`.
 
@@ -110,6 +130,7 @@ def _s_of_k(
     return np.array([_slow(base, float(kk)) / base.eps for kk in np.atleast_1d(k)])
 
 
+@fill_in_docstring
 def theory_small_k(
     area_fraction: float, restitution: float, dissipation: str
 ) -> dict[str, float | None]:
@@ -122,9 +143,9 @@ def theory_small_k(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\\nu_0` (dimensionless).
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     dissipation : str
         The theory's dissipation option.
 
@@ -169,6 +190,7 @@ def _first_sign_change(f: Callable[[float], float], grid: Any, rising: bool) -> 
     return None
 
 
+@fill_in_docstring
 def longwave_onset(
     restitution: float, dissipation: str, nu_range: tuple[float, float] = (0.05, 0.65)
 ) -> float | None:
@@ -180,7 +202,7 @@ def longwave_onset(
     Parameters
     ----------
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     dissipation : str
         The theory's dissipation option.
     nu_range : tuple of float
@@ -200,6 +222,7 @@ def longwave_onset(
     return _first_sign_change(f, np.linspace(nu_range[0], nu_range[1], 61), rising=False)
 
 
+@fill_in_docstring
 def theory_map_fit(
     area_fraction: float,
     restitution: float,
@@ -217,9 +240,9 @@ def theory_map_fit(
     Parameters
     ----------
     area_fraction : float
-        Base area fraction :math:`\\nu_0`.
+        {ARG_AREA_FRACTION}
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     dissipation : str
         The theory's dissipation option.
     points : sequence of (float, int)
@@ -247,6 +270,7 @@ def theory_map_fit(
     return fit_dispersion(k, s, err)
 
 
+@fill_in_docstring
 def base_state(area_fraction: float, restitution: float, box_length: float) -> dict[str, float]:
     """The theory's steady temperature and pressure in the DEM's units, both options.
 
@@ -255,7 +279,7 @@ def base_state(area_fraction: float, restitution: float, box_length: float) -> d
     area_fraction : float
         Area fraction :math:`\\nu` (dimensionless).
     restitution : float
-        Normal restitution :math:`e`.
+        {ARG_RESTITUTION}
     box_length : float
         Box side :math:`L`, in :math:`d` (shear rate :math:`\\epsilon = 2/L`).
 

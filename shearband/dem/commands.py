@@ -7,14 +7,9 @@ import logging
 import sys
 from typing import Any
 
+from ..cli_types import add_command, comma_floats
+
 logger = logging.getLogger(__name__)
-
-
-def _floats(text: str) -> list[float]:
-    try:
-        return [float(v) for v in text.split(",") if v.strip()]
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from exc
 
 
 #: ``--observables-every`` given without a value (steps); the same number as
@@ -30,16 +25,18 @@ def _names(text: str) -> list[str]:
     return names
 
 
+_DEM_TEXT = """run a sheared DEM simulation and write an H5MD trajectory
+
+Frictionless spring-dashpot disks under Lees-Edwards shear (paper Sec. III A). Times in tau =
+eps^2 t (eps = 2d/L), t in 2d/U; contact law in the paper's U units (k_n in m U^2/d^2, eta_n in
+m U/d). The trajectory is written as .NAME.partial-RUNID.h5 beside --out and renamed onto --out
+when the run ends.
+"""
+
+
 def register(subparsers: Any) -> None:
     """Add the ``dem`` command."""
-    p = subparsers.add_parser(
-        "dem",
-        help="run a sheared DEM simulation and write an H5MD trajectory",
-        description="Frictionless spring-dashpot disks under Lees-Edwards shear (paper "
-        "Sec. III A). Times in tau = eps^2 t (eps = 2d/L), t in 2d/U; contact law in the "
-        "paper's U units (k_n in m U^2/d^2, eta_n in m U/d). The trajectory is written as "
-        ".NAME.partial-RUNID.h5 beside --out and renamed onto --out when the run ends.",
-    )
+    p = add_command(subparsers, "dem", _DEM_TEXT)
     size = p.add_mutually_exclusive_group()
     size.add_argument("--area-fraction", type=float, help="nu_0 = N pi / (4 L^2)")
     size.add_argument("--box-length", type=float, help="box side L in d")
@@ -47,7 +44,7 @@ def register(subparsers: Any) -> None:
     p.add_argument("--until-tau", type=float, help="final tau (default: last snapshot)")
     p.add_argument(
         "--snapshots",
-        type=_floats,
+        type=comma_floats,
         default=[],
         help="snapshot taus, e.g. 0,4.8 (default: one frame at --until-tau)",
     )

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ._common import FIGURE_DPI, TAU_LABEL, new_figure, save
 
 __all__ = [
@@ -121,6 +122,7 @@ def draw_amplitude_history(
     return fig
 
 
+@fill_in_docstring
 def amplitude_history_figure(
     path: str | Path,
     series: Mapping[str, tuple[np.ndarray, np.ndarray]],
@@ -134,7 +136,7 @@ def amplitude_history_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     series, rates, **kwargs
         As for :func:`draw_amplitude_history`.
     dpi : int
@@ -254,6 +256,7 @@ def draw_spectrum(
     return fig
 
 
+@fill_in_docstring
 def spectrum_figure(
     path: str | Path,
     q: np.ndarray,
@@ -267,7 +270,7 @@ def spectrum_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     q, sigma, **kwargs
         As for :func:`draw_spectrum`.
     dpi : int

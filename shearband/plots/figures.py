@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ._common import (
     FIELD_LABELS,
     FIELD_SYMBOLS,
@@ -92,6 +93,7 @@ def _image_rows(
     cb.set_label(label)
 
 
+@fill_in_docstring
 def draw_fig1_density(
     taus: Sequence[float],
     positions: Sequence[np.ndarray] | None,
@@ -110,7 +112,7 @@ def draw_fig1_density(
     positions : sequence of (N, 2) arrays, optional
         Particle positions (d) per time (top row; omitted if None).
     box_length : float
-        ``L`` in d.
+        {ARG_BOX_LENGTH}
     nu_dem : sequence of 2D arrays or ScalarFields
         Coarse-grained area fraction on an ``(n_x, n_y)`` grid per time.
     nu_tdgl : sequence of 2D arrays, optional
@@ -146,6 +148,7 @@ def draw_fig1_density(
     return fig
 
 
+@fill_in_docstring
 def fig1_density(
     path: str | Path,
     taus: Sequence[float],
@@ -162,7 +165,7 @@ def fig1_density(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     taus, positions, box_length, nu_dem, nu_tdgl, tdgl_label
         As for :func:`draw_fig1_density` (lengths in ``d``).
     dpi : int
@@ -230,6 +233,7 @@ def draw_fig2_fields(
     return fig
 
 
+@fill_in_docstring
 def fig2_fields(
     path: str | Path,
     taus: Sequence[float],
@@ -244,7 +248,7 @@ def fig2_fields(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     taus, fields, tdgl, tdgl_label
         As for :func:`draw_fig2_fields`.
     dpi : int
@@ -321,6 +325,7 @@ def draw_profiles(
     return fig
 
 
+@fill_in_docstring
 def profiles_figure(
     path: str | Path,
     dem: Mapping[str, Mapping[float, tuple]],
@@ -337,7 +342,7 @@ def profiles_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     dem, model, errors, title, model_label, notes
         As for :func:`draw_profiles`.
     dpi : int
@@ -390,6 +395,7 @@ def draw_errors(
     return fig
 
 
+@fill_in_docstring
 def errors_figure(
     path: str | Path,
     ours: Mapping[str, Mapping[str, float]],
@@ -402,7 +408,7 @@ def errors_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     ours, paper
         As for :func:`draw_errors`.
     dpi : int

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ..docstrings import fill_in_docstring
 from ._common import FIGURE_DPI, new_figure, save
 
 __all__ = [
@@ -158,6 +159,7 @@ def draw_dispersion(
     return fig
 
 
+@fill_in_docstring
 def dispersion_figure(
     path: str | Path,
     records: Sequence[Mapping[str, Any]],
@@ -172,7 +174,7 @@ def dispersion_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     records, theory, box_length, title
         As for :func:`draw_dispersion` (lengths in ``d``).
     dpi : int
@@ -249,6 +251,7 @@ def draw_nu_scan(
     return fig
 
 
+@fill_in_docstring
 def nu_scan_figure(
     path: str | Path,
     scan: Sequence[Mapping[str, Any]],
@@ -262,7 +265,7 @@ def nu_scan_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     scan, theory, onsets
         As for :func:`draw_nu_scan`.
     dpi : int
@@ -316,6 +319,7 @@ def draw_amplitude(
     return fig
 
 
+@fill_in_docstring
 def amplitude_figure(
     path: str | Path,
     points: Sequence[Mapping[str, Any]],
@@ -329,7 +333,7 @@ def amplitude_figure(
     Parameters
     ----------
     path : str or Path
-        The PNG file (written atomically).
+        {ARG_PNG_PATH}
     points, predictions, title
         As for :func:`draw_amplitude`.
     dpi : int
