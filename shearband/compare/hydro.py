@@ -116,7 +116,7 @@ def hydro_amplitude_history(
 
 
 def trigonometric_interpolation(values: np.ndarray, points: np.ndarray) -> np.ndarray:
-    r"""The trigonometric interpolant at ``points`` of values on the cell centres of :math:`[-1, 1)`.
+    r"""The trigonometric interpolant at ``points`` of values on the cells of :math:`[-1, 1)`.
 
     ``values[..., j]`` is given at :math:`\zeta_j = -1 + (2j + 1)/n` (the cell centres of
     :func:`shearband.theory.hydro1d.zeta_grid`); the interpolant is the Fourier series of the
