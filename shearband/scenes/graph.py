@@ -59,7 +59,15 @@ from .stages.dem import (
 from .stages.hydro import HydroConfig, hydro_stage
 from .stages.plots import PlotsConfig, plots_stage
 from .stages.report import ReportConfig, report_stage
-from .stages.spectrum import spectrum_stages
+from .stages.spectrum import (
+    SCENE_MODES,
+    SpectrumConfig,
+    SpectrumPlotsConfig,
+    SpectrumReportConfig,
+    spectrum_plots_stage,
+    spectrum_report_stage,
+    spectrum_stage,
+)
 from .stages.tdgl import ReconstructionConfig, TDGLConfig, reconstruction_stage, tdgl_stage
 from .stages.theory import (
     CalibrateConfig,
@@ -118,20 +126,6 @@ def typed_stage(
     return Stage(name, functools.partial(func, ctx=ctx), deps, config, output=output)
 
 
-def _mapping_stage(ctx: StageContext) -> Callable[..., Stage]:
-    """The factory of stages whose configuration is a mapping: ``stage(name, func, deps,
-    **config)`` (the spectrum stages).
-    """
-
-    def stage(
-        name: str, func: Callable[..., StageOutput], deps: tuple[str, ...], **cfg: object
-    ) -> Stage:
-        output = typing.get_type_hints(func)["return"]
-        return Stage(name, functools.partial(func, ctx=ctx), deps, cfg, output=output)
-
-    return stage
-
-
 def build_stages(
     scene: Scene,
     *,
@@ -161,7 +155,21 @@ def build_stages(
     if say is not None:
         ctx = dataclasses.replace(ctx, say=lambda msg: say(f"      {msg}"))
     if scene.scene.workflow == "spectrum":
-        return spectrum_stages(scene, _mapping_stage(ctx))
+        return {
+            "spectrum": typed_stage(
+                "spectrum", spectrum_stage, (), SpectrumConfig.from_scene(scene), ctx
+            ),
+            "plots": typed_stage(
+                "plots", spectrum_plots_stage, ("spectrum",), SpectrumPlotsConfig(SCENE_MODES), ctx
+            ),
+            "report": typed_stage(
+                "report",
+                spectrum_report_stage,
+                ("spectrum",),
+                SpectrumReportConfig(scene.name),
+                ctx,
+            ),
+        }
     st: dict[str, Stage] = {}
 
     def add(stage: Stage) -> None:

@@ -26,17 +26,12 @@ from .planner import StageResult
 
 __all__ = [
     "CTX",
-    "Config",
     "Inputs",
     "StageContext",
     "StageOutput",
     "input_value",
     "optional_input",
 ]
-
-#: A configuration given as a JSON-safe mapping (the stages that have no dataclass of their
-#: own; its content hash covers it).
-Config = Mapping[str, Any]
 
 #: The finished results of a stage's dependencies, by stage name.
 Inputs = Mapping[str, StageResult]

@@ -11,7 +11,12 @@ from shearband.params import ContactLaw
 from shearband.scenes import load_scene
 from shearband.scenes.graph import build_stages, targets
 from shearband.scenes.planner import plan
-from shearband.scenes.stages.spectrum import spectrum_plots_stage, spectrum_report_stage
+from shearband.scenes.stages.spectrum import (
+    SpectrumPlotsConfig,
+    SpectrumReportConfig,
+    spectrum_plots_stage,
+    spectrum_report_stage,
+)
 
 E = ContactLaw().restitution
 BE = BranchEstimate.from_eigenvalue
@@ -22,10 +27,10 @@ def test_spectrum_scene_plans_its_three_stages_from_the_dem_section():
     st = build_stages(sc)
     assert plan(st, targets(sc)) == ["spectrum", "plots", "report"]
     cfg = st["spectrum"].config
-    assert cfg["box_length"] == 60.0
-    assert abs(cfg["area_fraction"] - 0.30) < 1e-3
-    assert cfg["restitution"] == E
-    assert cfg["amplitude"] == 0.3
+    assert cfg.box_length == 60.0
+    assert abs(cfg.area_fraction - 0.30) < 1e-3
+    assert cfg.restitution == E
+    assert cfg.amplitude == 0.3
 
 
 @dataclass
@@ -54,10 +59,10 @@ def test_spectrum_scene_report_and_plots_from_a_measured_spectrum(tmp_path):
         {"records": recs, "agreement_n1_slow": agreement(recs), "run": run},
     )
     inputs = {"spectrum": _Result(_Spec(f))}
-    rep = spectrum_report_stage({"scene": "spectrum"}, inputs, tmp_path)
+    rep = spectrum_report_stage(SpectrumReportConfig("spectrum"), inputs, tmp_path)
     text = rep.report_md.read_text()
     assert "| 1 | 0.1047 | slow | seeded |" in text
     assert "difference" in text
     assert read_json(rep.report_json)["records"] == recs
-    figs = spectrum_plots_stage({"modes": 2}, inputs, tmp_path)
+    figs = spectrum_plots_stage(SpectrumPlotsConfig(2), inputs, tmp_path)
     assert (tmp_path / figs.figures[0]).stat().st_size > 5000

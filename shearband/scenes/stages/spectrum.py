@@ -10,26 +10,74 @@ dispersion table and ``report.json`` (the same records).  The stages hold no phy
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ...docstrings import fill_in_docstring
-from ..results import CTX, Config, Inputs, StageContext, StageOutput
+from ..results import CTX, Inputs, StageContext, StageOutput
 from .plots import PlotsOutput
 from .report import ReportOutput
 
 if TYPE_CHECKING:
     from ..loader import Scene
-    from ..planner import Stage
 
-__all__ = ["SpectrumOutput", "spectrum_stages"]
+__all__ = [
+    "SpectrumConfig",
+    "SpectrumOutput",
+    "SpectrumPlotsConfig",
+    "SpectrumReportConfig",
+    "spectrum_plots_stage",
+    "spectrum_report_stage",
+    "spectrum_stage",
+]
 
 #: Modes measured by the scene.
 SCENE_MODES = 4
 #: Seeded replicas of the scene.
 SCENE_REPLICAS = 8
+
+
+@dataclass(frozen=True)
+class SpectrumConfig:
+    """The spectroscopy of the scene's box: area fraction, box side (:math:`d`), restitution,
+    seed, seeded amplitude, modes and replicas.
+    """
+
+    area_fraction: float
+    box_length: float
+    restitution: float
+    seed: int
+    amplitude: float
+    modes: int
+    replicas: int
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> SpectrumConfig:
+        """The ``[dem]`` box, contact law and seed; the seeded amplitude (0.3 unless the scene
+        seeds its own), :data:`SCENE_MODES` and :data:`SCENE_REPLICAS`.
+        """
+        box, law, d = scene.box(), scene.contact_law(), scene.dem
+        return cls(
+            area_fraction=box.area_fraction, box_length=box.box_length,
+            restitution=law.restitution, seed=d.seed,
+            amplitude=d.seed_amplitude if d.initial == "seeded" else 0.3, modes=SCENE_MODES,
+            replicas=SCENE_REPLICAS,
+        )  # fmt: skip
+
+
+@dataclass(frozen=True)
+class SpectrumPlotsConfig:
+    """The highest mode the dispersion figure draws."""
+
+    modes: int
+
+
+@dataclass(frozen=True)
+class SpectrumReportConfig:
+    """The scene's name (the report's title)."""
+
+    scene: str
 
 
 @dataclass(frozen=True)
@@ -41,15 +89,14 @@ class SpectrumOutput(StageOutput):
 
 @fill_in_docstring
 def spectrum_stage(
-    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+    cfg: SpectrumConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> SpectrumOutput:
     """Run the spectroscopy of the scene's box (module docstring).
 
     Parameters
     ----------
-    cfg : mapping
-        ``area_fraction``, ``box_length`` (:math:`d`), ``restitution``, ``seed``, ``amplitude``,
-        ``modes`` and ``replicas`` of the spectroscopy.
+    cfg : SpectrumConfig
+        The spectroscopy's box, contact law, seed, amplitude, modes and replicas.
     inputs : Inputs
         None used.
     wd : Path
@@ -61,9 +108,9 @@ def spectrum_stage(
     from ...io import write_json  # deferred: loads h5py
 
     spec = SpectrumSpec(
-        area_fraction=cfg["area_fraction"], box_length=cfg["box_length"],
-        restitution=cfg["restitution"], modes=cfg["modes"], replicas=cfg["replicas"],
-        method="both", amplitudes=(cfg["amplitude"],), start="layer", seed=cfg["seed"],
+        area_fraction=cfg.area_fraction, box_length=cfg.box_length,
+        restitution=cfg.restitution, modes=cfg.modes, replicas=cfg.replicas,
+        method="both", amplitudes=(cfg.amplitude,), start="layer", seed=cfg.seed,
         progress=ctx.progress,
     )  # fmt: skip
     return SpectrumOutput(write_json(wd / "spectrum.json", run_spectrum(spec).to_dict()))
@@ -71,14 +118,14 @@ def spectrum_stage(
 
 @fill_in_docstring
 def spectrum_plots_stage(
-    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+    cfg: SpectrumPlotsConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> PlotsOutput:
     """The dispersion figure of the measured spectrum.
 
     Parameters
     ----------
-    cfg : mapping
-        ``modes``: the highest mode drawn.
+    cfg : SpectrumPlotsConfig
+        The highest mode drawn.
     inputs : Inputs
         ``spectrum``.
     wd : Path
@@ -94,21 +141,21 @@ def spectrum_plots_stage(
     (wd / "figures").mkdir(exist_ok=True)
     dispersion_plot(
         str(wd / "figures" / "dispersion.png"), out["records"], run["area_fraction"],
-        run["restitution"], run["box_length"], cfg["modes"],
+        run["restitution"], run["box_length"], cfg.modes,
     )  # fmt: skip
     return PlotsOutput(["figures/dispersion.png"])
 
 
 @fill_in_docstring
 def spectrum_report_stage(
-    cfg: Config, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+    cfg: SpectrumReportConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
 ) -> ReportOutput:
     """``report.md`` (dispersion table, agreement, conventions) and ``report.json``.
 
     Parameters
     ----------
-    cfg : mapping
-        ``scene``: the scene's name.
+    cfg : SpectrumReportConfig
+        The scene's name.
     inputs : Inputs
         ``spectrum``.
     wd : Path
@@ -123,7 +170,7 @@ def spectrum_report_stage(
     out = read_json(inputs["spectrum"].value.file, "spectrum")
     run = out["run"]
     text = [
-        f"# {cfg['scene']}: layering spectrum of the DEM",
+        f"# {cfg.scene}: layering spectrum of the DEM",
         "",
         f"N = {run['n']}, L = {run['box_length']:g} d, nu_0 = {run['area_fraction']:.4g}, "
         f"e = {run['restitution']:.4f}; rates in 1/(2d/U), k in 1/d (docs/spectrum.md).",
@@ -136,28 +183,3 @@ def spectrum_report_stage(
     md = write_text_atomic(wd / "report.md", "\n".join(text) + "\n")
     js = write_json(wd / "report.json", out)
     return ReportOutput(md, js)
-
-
-def spectrum_stages(scene: Scene, stage: Callable[..., Stage]) -> dict[str, Stage]:
-    """The stage graph of the ``spectrum`` scene; ``stage`` is graph.py's stage factory.
-
-    Parameters
-    ----------
-    scene : Scene
-        The ``spectrum`` scene.
-    stage : callable
-        graph.py's factory of mapping-configured stages.
-    """
-    box, law = scene.box(), scene.contact_law()
-    d = scene.dem
-    cfg = dict(
-        area_fraction=box.area_fraction, box_length=box.box_length,
-        restitution=law.restitution, seed=d.seed,
-        amplitude=d.seed_amplitude if d.initial == "seeded" else 0.3, modes=SCENE_MODES,
-        replicas=SCENE_REPLICAS,
-    )  # fmt: skip
-    return {
-        "spectrum": stage("spectrum", spectrum_stage, (), **cfg),
-        "plots": stage("plots", spectrum_plots_stage, ("spectrum",), modes=SCENE_MODES),
-        "report": stage("report", spectrum_report_stage, ("spectrum",), scene=scene.name),
-    }
