@@ -2,17 +2,9 @@
 
 A parameter that many public functions take (the box side, the area fraction, the
 restitution, ...) is described once, in :data:`DOCSTRING_REPLACEMENTS`; a docstring names the
-parameter and its type as usual and puts the description's placeholder on the line below::
-
-    @fill_in_docstring
-    def f(area_fraction: float) -> float:
-        \"\"\"...
-
-Parameters
-----------
-        area_fraction : float
-            {ARG_AREA_FRACTION}
-        \"\"\"
+parameter and its type as usual and puts the description's placeholder on the line below,
+indented as a description is: in the Parameters section of ``f(area_fraction: float)`` the
+line ``area_fraction : float`` is followed by the line ``{ARG_AREA_FRACTION}``.
 
 :func:`fill_in_docstring` replaces each placeholder (a line holding only ``{NAME}``) by its
 text, indented as the placeholder was, when the module is imported; the rendered ``__doc__``
