@@ -215,6 +215,7 @@ def layer_amplitude(modes: Any) -> np.ndarray:
 
     Examples
     --------
+    >>> from shearband.compare.amplitude import layer_amplitude
     >>> layer_amplitude([0.3j, -0.1]).tolist()
     [0.6, 0.2]
     """
@@ -238,6 +239,7 @@ def mode_wavenumber(mode: Any) -> Any:
 
     Examples
     --------
+    >>> from shearband.compare.amplitude import mode_wavenumber
     >>> round(mode_wavenumber(2), 6)
     6.283185
     """

@@ -207,6 +207,7 @@ def amplitude_at_rate(tau: Any, y: Any, rate: float, t0: float) -> float:
 
     Examples
     --------
+    >>> from shearband.compare.decay import amplitude_at_rate
     >>> import numpy as np
     >>> tau = np.linspace(0.0, 2.0, 9)
     >>> round(amplitude_at_rate(tau, 0.3 * np.exp(-1.5 * (tau - 0.5)), -1.5, 0.5), 12)

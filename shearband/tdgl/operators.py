@@ -313,6 +313,7 @@ def run_horizon(t_range: Any) -> float:
 
     Examples
     --------
+    >>> from shearband.tdgl.operators import run_horizon
     >>> run_horizon((0.5, 4)), run_horizon(2.5), run_horizon(None)
     (4.0, 2.5, 1.0)
     """
