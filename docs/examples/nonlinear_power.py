@@ -8,7 +8,8 @@ replica (:mod:`shearband.modes.power`: the DEM's noise power, measured on the ke
 runs, and the Fisher matrix of the design, calibrated by the measured per-replica scatter of
 the slow rate of the seed-set data), the replicas for a 5-sigma result and their CPU time
 (from the measured cost of the seeded runs).  Where runs of a design are given it measures
-it (the second-harmonic ratio).  Times in ``2d/U``, rates in ``1/(2d/U)``::
+it (the second-harmonic ratio, :mod:`shearband.compare.nonlinear`).  Times in ``2d/U``,
+rates in ``1/(2d/U)``::
 
     python docs/examples/nonlinear_power.py \\
         --runs 0.18 0.3 runs_1000 ... --runs 0.30 0.3 runs030_1000 ... \\
@@ -29,103 +30,25 @@ from pathlib import Path
 
 import numpy as np
 
-from shearband.modes.ensemble import load_runs
+from shearband.compare.nonlinear import (
+    harmonic_sets,
+    harmonic_shape,
+    hydro_ratio,
+    load_mode_sums,
+    theory_values,
+)
 from shearband.modes.power import (
     cubic_amplitude,
     fisher_covariance,
-    harmonic_ratio,
     noise_power,
     replicas_needed,
     template_error,
 )
-from shearband.modes.seed_sets import pooled_errors
-from shearband.theory.base_state import BaseState
-from shearband.theory.hydro1d import LayeringHydro1D, mode_amplitude, run_layering, zeta_grid
-from shearband.theory.landau import landau_expansion
-from shearband.theory.linear import critical_mode, layering_spectrum
 
 E = 0.9054
 CLOSURES = ("paper", "enskog")
 N_SIGMA = 5.0
 A_LOW, A_HIGH = 0.3, 0.9  # amplitudes of the rate designs (a < 1: the density stays > 0)
-
-
-def theory(nu: float, box: float, closures: str) -> dict:
-    """Linear rate, cubic coefficient, slaved harmonic and slow projection of a layer."""
-    base = BaseState(nu, E, 2.0 / box, closures)
-    le = landau_expansion(base, math.pi, n_harm=3, max_order=3)
-    mode = critical_mode(base, math.pi)
-    lam = layering_spectrum(base, math.pi) * base.eps**2
-    return {
-        "s": float(le.s.real),
-        "beta": float(le.beta_t.real),  # dA/dt = s A + beta A |A|^2, A of delta nu
-        "harmonic_ratio": float((nu * le.h[(2, 0)][0]).real),  # a_2 = H a_1^2 (mode sums)
-        "slow_fraction": float(np.conj(mode.psi[0]).real),  # slow share of a density layer
-        "acoustic_time": float(3.0 / abs(lam[1].real)),  # the fast branches decay by e^-3
-    }
-
-
-def hydro_ratio(nu: float, box: float, closures: str, t_end: float, amplitude: float = 0.3):
-    """``(t, a_2 / a_1^2)`` of the layering hydrodynamics from the DEM's density layer."""
-    base = BaseState(nu, E, 2.0 / box, closures)
-    eq = LayeringHydro1D(base)
-    grid = zeta_grid(32)
-    state = eq.base_state(grid)
-    state.data[0] = nu * (1.0 + amplitude * np.cos(math.pi * grid.axes_coords[0]))
-    tau, states = run_layering(base, state, t_end * base.eps**2, n_out=200)
-    m1 = np.array([mode_amplitude(s, 1) for s in states])
-    m2 = np.array([mode_amplitude(s, 2) for s in states])
-    return tau / base.eps**2, (nu * m2 / m1**2).real
-
-
-def load_point(folders: list[Path]) -> dict:
-    """Number mode sums a_1, a_2 of every replica of the folders and the runs' CPU time."""
-    reps, cpu, pt, sets = [], 0.0, 0.0, []
-    for i, f in enumerate(folders):
-        these = load_runs(sorted(f.glob("seeded*.h5")), modes=2)
-        reps += these
-        sets += [i] * len(these)
-        doc = f.parent / f"set_{f.name.split('_', 1)[1]}.json"
-        if doc.exists():
-            run = json.loads(doc.read_text())["run"]
-            cpu += run["cpu_seconds_runs"]
-            pt += run["n"] * run["seeded_time"] * len(these)
-    m = min(r.values.shape[0] for r in reps)
-    return {
-        "t": reps[0].time[:m] - reps[0].time[0],
-        "dt": float(reps[0].interval),
-        "m1": np.array([r.mode(1)[:m, 0] for r in reps]),
-        "m2": np.array([r.mode(2)[:m, 0] for r in reps]),
-        "cpu_per_particle_time": cpu / pt if pt > 0 else None,
-        "sets": np.array(sets),
-    }
-
-
-def harmonic_sets(d: dict, shape: np.ndarray, after: float) -> dict:
-    """The harmonic ratio of all replicas, set by set (pooled errors), and after ``after``."""
-    k = min(d["m1"].shape[1], shape.size)
-    m1, m2 = d["m1"][:, :k], d["m2"][:, :k]
-    h = harmonic_ratio(m1, m2, shape[:k])
-    per = np.array(h["per_replica"])
-    out = {key: h[key] for key in ("value", "err", "quadrature", "quadrature_err",
-                                   "sd_per_replica", "replicas")}  # fmt: skip
-    out["template"] = h["template"]
-    labels = d["sets"]
-    if len(set(labels.tolist())) >= 2:
-        vals = [float(per[labels == i].mean()) for i in sorted(set(labels.tolist()))]
-        own = [float(per[labels == i].std(ddof=1) / math.sqrt((labels == i).sum()))
-               for i in sorted(set(labels.tolist()))]  # fmt: skip
-        reps = [int((labels == i).sum()) for i in sorted(set(labels.tolist()))]
-        sig = pooled_errors(own, reps)
-        w = 1.0 / sig**2
-        mean = float((w * vals).sum() / w.sum())
-        out["sets"] = {"values": vals, "errs_pooled": sig.tolist(), "errs_own": own,
-                       "chi2_dof": float((w * (np.array(vals) - mean) ** 2).sum()
-                                         / (len(vals) - 1))}  # fmt: skip
-    late = d["t"][:k] >= after
-    hl = harmonic_ratio(m1[:, late], m2[:, late])
-    out["after_acoustic"] = {"t_min": after, "value": hl["value"], "err": hl["err"]}
-    return out
 
 
 def rate_design_error(t, dt, s, beta_m, m0s, power, beta_free=True):
@@ -188,9 +111,9 @@ def main() -> None:
     records, points = [], []
     for nu in sorted({k[0] for k in runs}):
         box, n = 60.0, int(round(nu * 60.0**2 * 4 / math.pi))
-        th = {c: theory(nu, box, c) for c in CLOSURES}
-        th120 = {c: theory(nu, 120.0, c) for c in CLOSURES}
-        data = load_point(runs[(nu, A_LOW)])
+        th = {c: theory_values(nu, box, E, c) for c in CLOSURES}
+        th120 = {c: theory_values(nu, 120.0, E, c) for c in CLOSURES}
+        data = load_mode_sums(runs[(nu, A_LOW)])
         t, dt = data["t"], data["dt"]
         c_pt = data["cpu_per_particle_time"]
         sc = scatter[round(nu, 2)]
@@ -212,11 +135,11 @@ def main() -> None:
         kappa = sc["sd_per_replica"] / pred_s
         set_fisher = set_rate_errors(data, t_ac, (w0, w1), s_dem, m0)
         # --- second harmonic: measured and predicted ---
-        tr = {c: hydro_ratio(nu, box, c, t_run) for c in CLOSURES}
-        shape = np.interp(t, tr["enskog"][0], tr["enskog"][1] / tr["enskog"][1][-1])
+        tr = {c: hydro_ratio(nu, box, E, c, t_run) for c in CLOSURES}
+        shape = harmonic_shape(t, tr["enskog"])
         harm_sets = {}
         for amp in sorted(a for (nu_, a) in runs if nu_ == nu):
-            d = data if amp == A_LOW else load_point(runs[(nu, amp)])
+            d = data if amp == A_LOW else load_mode_sums(runs[(nu, amp)])
             harm_sets[amp] = (harmonic_sets(d, shape, t_ac), d)
         h_low = harm_sets[A_LOW][0]
         err_h = template_error(np.abs(h_low["template"]), dt, s2["power"])
