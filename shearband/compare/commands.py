@@ -1,4 +1,5 @@
-"""``shearband spectrum`` and ``shearband modes``: measure the layering spectrum of the DEM.
+"""``shearband spectrum``, ``shearband modes`` and ``shearband nonlinear``: measure the layering
+spectrum of the DEM and its second harmonic.
 
 ``spectrum`` runs what it needs (steady runs for the fluctuation estimator, seeded replicas
 for the seeded one, on the task farm) and analyses them; ``modes`` analyses existing
@@ -6,7 +7,9 @@ trajectories.  Both write ``{"records": [...]}`` JSON and print the dispersion t
 commands parse their options, build a :class:`~shearband.compare.spectroscopy.SpectrumSpec`
 and call :func:`shearband.compare.spectroscopy.run_spectrum` (or
 :func:`~shearband.compare.spectroscopy.measure_trajectories`); the workflow and its defaults
-are documented there.  Heavy imports are inside the functions.
+are documented there.  ``nonlinear`` runs seeded replicas the same way (or reads kept ones)
+and measures the second-harmonic ratio (:mod:`~shearband.compare.nonlinear`).  Heavy imports
+are inside the functions.
 """
 
 from __future__ import annotations
@@ -42,9 +45,17 @@ trajectories; one trajectory: fluctuation estimator (a steady run); three or mor
 seeded start: seeded estimator.
 """
 
+_NONLINEAR_TEXT = """measure the second-harmonic ratio H of seeded DEM layers against the theory's
+
+Run seeded n = 1 density layers (amplitude a) as shearband spectrum --method seeded does, or
+read kept ones (--from-runs), and measure the n = 2 response a_2 = H a_1^2 (number mode sums
+per particle; H dimensionless), beside the amplitude expansion and the 1D layering
+hydrodynamics (paper and Enskog dissipation). docs/nonlinear.md.
+"""
+
 
 def register(subparsers: Any) -> None:
-    """Add the ``spectrum`` and ``modes`` commands."""
+    """Add the ``spectrum``, ``modes`` and ``nonlinear`` commands."""
     p = add_command(subparsers, "spectrum", _SPECTRUM_TEXT)
     p.add_argument("--area-fraction", type=float, required=True, help="nu_0 (N = nu_0 L^2 4/pi)")
     p.add_argument("--box-length", type=float, required=True, help="box side L in d")
@@ -96,6 +107,30 @@ def register(subparsers: Any) -> None:
     q.add_argument("--plot", help="dispersion figure (PNG)")
     q.add_argument("--force", action="store_true", help="replace existing outputs")
     q.set_defaults(func=modes_command)
+
+    r = add_command(subparsers, "nonlinear", _NONLINEAR_TEXT)
+    r.add_argument("--area-fraction", type=float, required=True, help="nu_0 (N = nu_0 L^2 4/pi)")
+    r.add_argument("--box-length", type=float, required=True, help="box side L in d")
+    r.add_argument("--out", required=True, metavar="OUT.json", help="output JSON file")
+    r.add_argument("--amplitude", type=float, default=0.6, help="seeded layer amplitude a (0.6)")
+    r.add_argument("--replicas", type=int, default=8, help="seeded replicas (8)")
+    r.add_argument("--seed", type=int, default=0, help="seed of the first run")
+    r.add_argument("--restitution", type=float, help="e (default: the paper's contact law)")
+    r.add_argument(
+        "--seeded-time", type=float, help="seeded run length in 2d/U (default: 3/|rate|)"
+    )
+    r.add_argument("--workers", type=int, help="local worker processes (default: cores)")
+    r.add_argument("--keep-runs", help="directory to keep the trajectories in (default: none)")
+    r.add_argument(
+        "--from-runs",
+        nargs="+",
+        metavar="DIR",
+        help="analyse the seeded*.h5 runs of these folders (one seed set each); run nothing",
+    )
+    r.add_argument("--json", action="store_true", help="print the JSON document to stdout")
+    r.add_argument("--force", action="store_true", help="replace existing outputs")
+    r.add_argument("--no-progress", action="store_true")
+    r.set_defaults(func=nonlinear_command)
 
 
 # ---------------------------------------------------------------------------------- spectrum
@@ -272,4 +307,66 @@ def modes_command(args: argparse.Namespace) -> int:
     if args.plot:
         dispersion_plot(args.plot, m.records, m.area_fraction, m.restitution, m.box_length,
                         args.modes)  # fmt: skip
+    return 0
+
+
+# ---------------------------------------------------------------------------------- nonlinear
+def nonlinear_command(args: argparse.Namespace) -> int:
+    """Execute ``shearband nonlinear``."""
+    import time
+
+    from ..io import check_output, dumps, write_json  # deferred: loads h5py
+    from .nonlinear import UNITS, NonlinearSpec, measure_nonlinear, run_nonlinear
+
+    spec = NonlinearSpec(
+        area_fraction=args.area_fraction, box_length=args.box_length, amplitude=args.amplitude,
+        replicas=args.replicas, seed=args.seed, restitution=args.restitution,
+        seeded_time=args.seeded_time, workers=args.workers, keep_runs=args.keep_runs,
+        progress=not args.no_progress,
+    )  # fmt: skip
+    if args.from_runs:
+        if args.keep_runs:
+            raise ValueError("--keep-runs and --from-runs exclude each other (nothing is run)")
+        folders = [Path(f) for f in args.from_runs]
+        for f in folders:
+            if not f.is_dir():
+                raise ValueError(f"--from-runs {str(f)!r} is not a directory")
+        inputs = [p for f in folders for p in sorted(f.glob("seeded*.h5"))]
+        check_output(args.out, inputs=inputs, force=args.force, option="--out")
+        c0 = time.process_time()
+        rec = measure_nonlinear(
+            folders, args.area_fraction, args.box_length, args.restitution, args.amplitude,
+            name=_option,
+        )  # fmt: skip
+        doc = {
+            "records": [rec],
+            "units": dict(UNITS),
+            "run": {
+                "options": {"area_fraction": args.area_fraction, "box_length": args.box_length,
+                            "amplitude": args.amplitude, "restitution": args.restitution},
+                "from_runs": [str(f) for f in folders],
+                "cpu_seconds_main": time.process_time() - c0,
+            },
+        }  # fmt: skip
+    else:
+        spec.check(_option)
+        check_output(args.out, force=args.force, option="--out")
+        if args.keep_runs:
+            keep = check_output(args.keep_runs, directory=True, option="--keep-runs")
+            for name in spec.spectrum_spec().run_file_names():
+                check_output(keep / name, inputs=[args.out], force=args.force,
+                             option="--keep-runs")  # fmt: skip
+        check_spectrum_work(spec.spectrum_spec())
+        doc = run_nonlinear(spec)
+    write_json(args.out, doc)
+    if args.json:
+        print(dumps(doc))
+    else:
+        r = doc["records"][0]
+        print(
+            f"H = {r['value']:.4g} +- {r['err']:.2g} ({r['sigma_from_zero']:.1f} sigma from 0, "
+            f"{r['replicas']} replicas); theory {r['theory_paper']:.4g} (paper), "
+            f"{r['theory_enskog']:.4g} (Enskog); hydro {r['hydro_paper']:.4g} (paper), "
+            f"{r['hydro_enskog']:.4g} (Enskog); wrote {args.out}"
+        )
     return 0

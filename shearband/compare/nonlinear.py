@@ -178,7 +178,8 @@ def load_mode_sums(folders: Sequence[str | os.PathLike]) -> dict[str, Any]:
         ``t`` (from the first sample, :math:`2d/U`), ``dt`` (sampling interval), ``m1``,
         ``m2`` (``(R, T)`` complex), ``cpu_per_particle_time`` (CPU seconds per particle and
         :math:`2d/U`, or None), ``sets`` (the folder index of every replica), ``parameters``
-        (of the first run, as stored).
+        (of the first run, as stored), ``box_length`` (``d``) and ``n_particles`` of the first
+        run.
 
     Raises
     ------
@@ -208,6 +209,8 @@ def load_mode_sums(folders: Sequence[str | os.PathLike]) -> dict[str, Any]:
         "cpu_per_particle_time": cpu / pt if pt > 0 else None,
         "sets": np.array(sets),
         "parameters": dict(reps[0].parameters),
+        "box_length": float(reps[0].box_length),
+        "n_particles": int(reps[0].n_particles),
     }
 
 
@@ -231,7 +234,8 @@ def harmonic_sets(data: dict[str, Any], shape: np.ndarray, after: float) -> dict
         ``value``, ``err``, ``quadrature``, ``quadrature_err``, ``sd_per_replica``,
         ``replicas``, ``template`` (:func:`shearband.modes.power.harmonic_ratio`);
         ``sets`` (with two or more folders: the sets' values, their pooled and own errors and
-        :math:`\chi^2/\mathrm{dof}`); ``after_acoustic`` (``t_min``, ``value``, ``err``).
+        :math:`\chi^2/\mathrm{dof}`); ``after_acoustic`` (``t_min``, ``value``, ``err``; None
+        where the runs end before ``after``).
     """
     k = min(data["m1"].shape[1], shape.size)
     m1, m2 = data["m1"][:, :k], data["m2"][:, :k]
@@ -253,8 +257,11 @@ def harmonic_sets(data: dict[str, Any], shape: np.ndarray, after: float) -> dict
                        "chi2_dof": float((w * (np.array(vals) - mean) ** 2).sum()
                                          / (len(vals) - 1))}  # fmt: skip
     late = data["t"][:k] >= after
-    hl = harmonic_ratio(m1[:, late], m2[:, late])
-    out["after_acoustic"] = {"t_min": after, "value": hl["value"], "err": hl["err"]}
+    if late.sum() >= 2:
+        hl = harmonic_ratio(m1[:, late], m2[:, late])
+        out["after_acoustic"] = {"t_min": after, "value": hl["value"], "err": hl["err"]}
+    else:  # the runs end before the acoustic transient does
+        out["after_acoustic"] = {"t_min": after, "value": None, "err": None}
     return out
 
 
@@ -264,6 +271,7 @@ def measure_nonlinear(
     box_length: float,
     restitution: float | None = None,
     amplitude: float = TEMPLATE_AMPLITUDE,
+    name: Any = None,
 ) -> dict[str, Any]:
     r"""The harmonic-ratio record of kept seeded runs, beside the theory's values.
 
@@ -280,6 +288,8 @@ def measure_nonlinear(
     amplitude : float
         The seeded layer amplitude ``a`` in (0, 1) (recorded; the template's hydrodynamics
         starts from it).
+    name : callable, optional
+        How a message names a parameter (by its own name by default).
 
     Returns
     -------
@@ -295,10 +305,22 @@ def measure_nonlinear(
     ValueError
         Naming a parameter outside its range, or a folder without runs.
     """
-    check_point(area_fraction, box_length, restitution, amplitude)
+    check_point(area_fraction, box_length, restitution, amplitude, name)
     data = load_mode_sums(folders)
     if data["m1"].shape[0] < 2:
         raise ValueError(f"the runs folders hold {data['m1'].shape[0]} replica; at least 2")
+    nm = name or (lambda s: s)
+    if abs(data["box_length"] - box_length) > 1e-9 * box_length:
+        raise ValueError(
+            f"{nm('box_length')} {box_length!r} is not the runs' box length {data['box_length']!r}"
+        )
+    n_wanted = area_fraction * box_length**2 * 4.0 / math.pi
+    if abs(data["n_particles"] - n_wanted) > 1.0:
+        raise ValueError(
+            f"{nm('area_fraction')} {area_fraction!r} is not the runs' "
+            f"({data['n_particles']} disks in L = {data['box_length']!r}: "
+            f"{data['n_particles'] * math.pi / 4.0 / data['box_length'] ** 2:.4g})"
+        )
     e = restitution
     if e is None:
         stored = data["parameters"].get("restitution")
