@@ -2,6 +2,7 @@
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -37,7 +38,8 @@ def test_harmonic_sets_recover_a_known_ratio_within_its_error():
         assert h["err"] > 0
         assert abs(h["value"] - 0.8) < 3.5 * h["err"]
         assert abs(h["quadrature"]) < 3.5 * h["quadrature_err"]  # a real ratio
-        assert len(h["sets"]["values"]) == 3 and h["sets"]["chi2_dof"] >= 0
+        assert len(h["sets"]["values"]) == 3
+        assert h["sets"]["chi2_dof"] >= 0
         late = h["after_acoustic"]
         assert abs(late["value"] - 0.8) < 3.5 * late["err"]
 
@@ -74,7 +76,8 @@ def synthetic_runs(tmp_path, monkeypatch):
 def test_measure_nonlinear_writes_the_record_keys_beside_the_theory(synthetic_runs):
     rec = nonlinear.measure_nonlinear([synthetic_runs], NU, L, amplitude=0.3)
     assert set(rec) >= KEYS
-    assert rec["quantity"] == "harmonic_ratio" and rec["replicas"] == 8
+    assert rec["quantity"] == "harmonic_ratio"
+    assert rec["replicas"] == 8
     assert rec["restitution"] == 0.9054  # the runs' stored one
     assert rec["sigma_from_zero"] == pytest.approx(abs(rec["value"]) / rec["err"])
     th = nonlinear.theory_values(NU, L, 0.9054, "enskog")
@@ -116,14 +119,14 @@ def test_nonlinear_command_names_a_bad_option_and_its_range(
     assert main(argv) != 0
     err = capsys.readouterr().err
     assert len(err.strip().splitlines()) == 1
-    assert __import__("re").search(message, err), err
+    assert re.search(message, err), err
     assert not (tmp_path / "x.json").exists()
 
 
 def test_from_runs_refuses_runs_of_another_box(synthetic_runs):
-    with pytest.raises(ValueError, match="box_length 30.0 is not the runs' box length 60.0"):
+    with pytest.raises(ValueError, match=r"box_length 30\.0 is not the runs' box length 60\.0"):
         nonlinear.measure_nonlinear([synthetic_runs], NU, 30.0)
-    with pytest.raises(ValueError, match="area_fraction 0.3 is not the runs'"):
+    with pytest.raises(ValueError, match=r"area_fraction 0\.3 is not the runs'"):
         nonlinear.measure_nonlinear([synthetic_runs], 0.3, L)
 
 
@@ -133,5 +136,5 @@ def test_from_runs_refuses_a_folder_without_runs(tmp_path):
 
 
 def test_spec_refuses_an_amplitude_past_the_insertion_limit():
-    with pytest.raises(ValueError, match="amplitudes 0.9 is outside the valid range"):
+    with pytest.raises(ValueError, match=r"amplitudes 0\.9 is outside the valid range"):
         nonlinear.NonlinearSpec(0.3, 20.0, amplitude=0.9).check()
