@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
+import time
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
@@ -313,9 +314,9 @@ def modes_command(args: argparse.Namespace) -> int:
 # ---------------------------------------------------------------------------------- nonlinear
 def nonlinear_command(args: argparse.Namespace) -> int:
     """Execute ``shearband nonlinear``."""
-    import time
-
     from ..io import check_output, dumps, write_json  # deferred: loads h5py
+
+    # deferred: loads h5py and the theory
     from .nonlinear import UNITS, NonlinearSpec, measure_nonlinear, run_nonlinear
 
     spec = NonlinearSpec(
@@ -338,7 +339,7 @@ def nonlinear_command(args: argparse.Namespace) -> int:
             folders, args.area_fraction, args.box_length, args.restitution, args.amplitude,
             name=_option,
         )  # fmt: skip
-        doc = {
+        doc: dict[str, Any] = {
             "records": [rec],
             "units": dict(UNITS),
             "run": {

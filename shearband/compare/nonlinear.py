@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from ..modes.ensemble import load_runs
+from ..modes.ensemble import load_runs, run_ensemble, steady_temperature
 from ..modes.power import harmonic_ratio
 from ..modes.seed_sets import pooled_errors
 from ..params import ContactLaw
@@ -88,8 +88,8 @@ def theory_values(nu: float, box: float, restitution: float, closures: str) -> d
         ``acoustic_time`` (the fast branches decay by :math:`e^{-3}`, :math:`2d/U`).
     """
     from ..theory.base_state import BaseState  # deferred: loads the theory
-    from ..theory.landau import landau_expansion
-    from ..theory.linear import critical_mode, layering_spectrum
+    from ..theory.landau import landau_expansion  # deferred: loads the theory
+    from ..theory.linear import critical_mode, layering_spectrum  # deferred: loads the theory
 
     base = BaseState(nu, restitution, 2.0 / box, closures)
     le = landau_expansion(base, math.pi, n_harm=3, max_order=3)
@@ -129,6 +129,8 @@ def hydro_ratio(
         Times (:math:`2d/U`) and the ratio (dimensionless).
     """
     from ..theory.base_state import BaseState  # deferred: loads the theory
+
+    # deferred: loads py-pde
     from ..theory.hydro1d import LayeringHydro1D, mode_amplitude, run_layering, zeta_grid
 
     base = BaseState(nu, restitution, 2.0 / box, closures)
@@ -481,8 +483,7 @@ def run_nonlinear(spec: NonlinearSpec) -> dict[str, Any]:
         options, the run length in :math:`2d/U`, CPU seconds of the runs and of the analysis,
         wall seconds).
     """
-    from ..modes.ensemble import run_ensemble, steady_temperature
-    from .spectroscopy import plan_runs, run_specs
+    from .spectroscopy import plan_runs, run_specs  # deferred: loads the theory
 
     spec.check()
     w0, c0 = time.perf_counter(), time.process_time()
