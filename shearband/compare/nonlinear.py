@@ -181,7 +181,7 @@ def load_mode_sums(folders: Sequence[str | os.PathLike]) -> dict[str, Any]:
         ``m2`` (``(R, T)`` complex), ``cpu_per_particle_time`` (CPU seconds per particle and
         :math:`2d/U`, or None), ``sets`` (the folder index of every replica), ``parameters``
         (of the first run, as stored), ``box_length`` (``d``) and ``n_particles`` of the first
-        run.
+        run, ``samples`` (the samples of every file; the series are cut to the shortest).
 
     Raises
     ------
@@ -189,13 +189,14 @@ def load_mode_sums(folders: Sequence[str | os.PathLike]) -> dict[str, Any]:
         Naming a folder without ``seeded*.h5`` files.
     """
     reps: list[Any] = []
-    cpu, pt, sets = 0.0, 0.0, []
+    cpu, pt, sets, files = 0.0, 0.0, [], []
     for i, f in enumerate(Path(x) for x in folders):
         paths = sorted(f.glob("seeded*.h5"))
         if not paths:
             raise ValueError(f"runs folder {str(f)!r} holds no seeded*.h5 file")
         these = load_runs(paths, modes=2)
         reps += these
+        files += [str(p) for p in paths]
         sets += [i] * len(these)
         doc = f.parent / f"set_{f.name.split('_', 1)[-1]}.json"
         if "_" in f.name and doc.exists():
@@ -213,6 +214,7 @@ def load_mode_sums(folders: Sequence[str | os.PathLike]) -> dict[str, Any]:
         "parameters": dict(reps[0].parameters),
         "box_length": float(reps[0].box_length),
         "n_particles": int(reps[0].n_particles),
+        "samples": {f: int(r.values.shape[0]) for f, r in zip(files, reps, strict=True)},
     }
 
 
@@ -309,6 +311,13 @@ def measure_nonlinear(
     """
     check_point(area_fraction, box_length, restitution, amplitude, name)
     data = load_mode_sums(folders)
+    lengths = data["samples"]
+    if len(set(lengths.values())) > 1:
+        short = min(lengths, key=lambda f: lengths[f])
+        raise ValueError(
+            f"the runs differ in length: {short!r} has {lengths[short]} samples, others up to "
+            f"{max(lengths.values())} (a run that did not finish?)"
+        )
     if data["m1"].shape[0] < 2:
         raise ValueError(f"the runs folders hold {data['m1'].shape[0]} replica; at least 2")
     nm = name or (lambda s: s)

@@ -138,3 +138,17 @@ def test_from_runs_refuses_a_folder_without_runs(tmp_path):
 def test_spec_refuses_an_amplitude_past_the_insertion_limit():
     with pytest.raises(ValueError, match=r"amplitudes 0\.9 is outside the valid range"):
         nonlinear.NonlinearSpec(0.3, 20.0, amplitude=0.9).check()
+
+
+def test_from_runs_refuses_replicas_of_different_lengths(synthetic_runs, monkeypatch):
+    loader = nonlinear.load_runs
+
+    def one_short(paths, modes=None):
+        runs = loader(paths, modes)
+        r = runs[-1]
+        runs[-1] = ModeSeries(r.time[:-5], r.values[:-5], r.box_length, r.n_particles)
+        return runs
+
+    monkeypatch.setattr(nonlinear, "load_runs", one_short)
+    with pytest.raises(ValueError, match=r"seeded_a0_r7\.h5' has 75 samples, others up to 80"):
+        nonlinear.measure_nonlinear([synthetic_runs], NU, L)
