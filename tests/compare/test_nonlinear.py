@@ -152,3 +152,22 @@ def test_from_runs_refuses_replicas_of_different_lengths(synthetic_runs, monkeyp
     monkeypatch.setattr(nonlinear, "load_runs", one_short)
     with pytest.raises(ValueError, match=r"seeded_a0_r7\.h5' has 75 samples, others up to 80"):
         nonlinear.measure_nonlinear([synthetic_runs], NU, L)
+
+
+@pytest.mark.slow
+def test_nonlinear_command_runs_seeded_layers_and_from_runs_repeats_its_analysis(tmp_path):
+    common = ["nonlinear", "--area-fraction", "0.18", "--box-length", "12", "--amplitude",
+              "0.3", "--no-progress"]  # fmt: skip
+    run = [*common, "--replicas", "2", "--seeded-time", "101", "--workers", "1",
+           "--keep-runs", str(tmp_path / "runs"), "--out", str(tmp_path / "a.json")]  # fmt: skip
+    assert main(run) == 0
+    a = json.loads((tmp_path / "a.json").read_text())
+    assert set(a["records"][0]) >= KEYS
+    assert a["records"][0]["replicas"] == 2
+    assert a["run"]["cpu_seconds_runs"] > 0
+    assert a["run"]["options"]["replicas"] == 2
+    again = [*common, "--from-runs", str(tmp_path / "runs"), "--out", str(tmp_path / "b.json")]
+    assert main(again) == 0
+    b = json.loads((tmp_path / "b.json").read_text())
+    for key in KEYS:
+        assert b["records"][0][key] == a["records"][0][key]
