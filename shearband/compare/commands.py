@@ -113,10 +113,14 @@ def register(subparsers: Any) -> None:
     r.add_argument("--area-fraction", type=float, required=True, help="nu_0 (N = nu_0 L^2 4/pi)")
     r.add_argument("--box-length", type=float, required=True, help="box side L in d")
     r.add_argument("--out", required=True, metavar="OUT.json", help="output JSON file")
-    r.add_argument("--amplitude", type=float, default=0.6, help="seeded layer amplitude a (0.6)")
-    r.add_argument("--replicas", type=int, default=8, help="seeded replicas (8)")
+    r.add_argument("--amplitude", type=float, default=0.6, help="seeded layer amplitude a")
+    r.add_argument("--replicas", type=int, default=8, help="seeded replicas")
     r.add_argument("--seed", type=int, default=0, help="seed of the first run")
-    r.add_argument("--restitution", type=float, help="e (default: the paper's contact law)")
+    r.add_argument(
+        "--restitution",
+        type=float,
+        help="e (default: the runs' stored one with --from-runs, else the paper's contact law)",
+    )
     r.add_argument(
         "--seeded-time", type=float, help="seeded run length in 2d/U (default: 3/|rate|)"
     )
