@@ -75,8 +75,6 @@ def _use_kernel(sim: Any, threads: int, raw: bool) -> str:
 
     Returns the kernel that runs, ``"serial"`` or ``"parallel"``.
     """
-    import numba
-
     from ..dem import kernels as dem_kernels
 
     sim.config = sim.config.replace(threads=threads)
@@ -85,8 +83,7 @@ def _use_kernel(sim: Any, threads: int, raw: bool) -> str:
     if raw and threads > 1:
 
         def kernel() -> Any:
-            numba.set_num_threads(threads)
-            return dem_kernels.advance_parallel
+            return dem_kernels.advance_team
 
         sim._kernel = kernel
     parallel = threads > 1 and (raw or dem_kernels.effective_threads(threads, sim.n) > 1)

@@ -422,10 +422,7 @@ class Engine:
         # below kernels.PARALLEL_MIN_PARTICLES the serial kernel is faster (same bits)
         if kernels.effective_threads(self.threads, self.n) == 1:
             return kernels.advance_serial
-        import numba
-
-        numba.set_num_threads(self.threads)
-        return kernels.advance_parallel
+        return kernels.advance_team
 
     def advance(self, nsteps: int) -> None:
         """Advance by ``nsteps`` steps (no output).

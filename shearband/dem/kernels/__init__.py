@@ -12,8 +12,9 @@ with canonical, resumable arithmetic).
   the locality reordering;
 * :mod:`.forces` — spring-dashpot contact forces in the canonical summation order (why runs
   are bit-reproducible);
-* :mod:`.integrator` — velocity Verlet over many steps per call (:data:`advance_serial`,
-  :data:`advance_parallel`);
+* :mod:`.integrator` — velocity Verlet over many steps per call (:func:`advance_serial`);
+* :mod:`.team`, :mod:`.team_build`, :mod:`.sync` — the same steps on two threads meeting at
+  a spinning barrier (:func:`advance_team`, the same bits);
 * :mod:`.observables` — compiled measurements of the state (streaming temperature);
 * :mod:`.modes` — Fourier mode sums of the densities (layering and sheared Kelvin labels).
 """
@@ -23,10 +24,10 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-# The parallel kernel opens one OpenMP region a step (drift fused with the pair pass).
-# Spinning worker threads (the GNU OpenMP default) stall for whole time slices on a shared
-# machine; passive waiting is the default here (docs/dem.md, "Parallel kernel"); only a
-# default: OMP_WAIT_POLICY or GOMP_SPINCOUNT set by the user win.
+# numba's OpenMP regions (the coarse-graining kernels; the DEM's two-thread kernel uses no
+# OpenMP): spinning worker threads (the GNU OpenMP default) stall for whole time slices on a
+# shared machine, so passive waiting is the default here; only a default: OMP_WAIT_POLICY or
+# GOMP_SPINCOUNT set by the user win.
 if "OMP_WAIT_POLICY" not in os.environ and "GOMP_SPINCOUNT" not in os.environ:
     os.environ["OMP_WAIT_POLICY"] = "PASSIVE"
 
@@ -43,7 +44,6 @@ from .integrator import (  # noqa: E402
     ListArrays,
     ParticleArrays,
     StepParameters,
-    advance_parallel,
     advance_serial,
     effective_threads,
 )
@@ -72,6 +72,7 @@ from .modes import (  # noqa: E402
 )
 from .neighbours import build_list, build_pair_list, list_still_valid, reorder_by_cell  # noqa: E402
 from .observables import streaming_temperature, streaming_temperature_of_state  # noqa: E402
+from .team import advance_team  # noqa: E402
 
 __all__ = [
     "CACHE_DIR",
@@ -95,8 +96,8 @@ __all__ = [
     "ListArrays",
     "ParticleArrays",
     "StepParameters",
-    "advance_parallel",
     "advance_serial",
+    "advance_team",
     "build_list",
     "build_pair_list",
     "cell_grid_size",

@@ -43,7 +43,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .geometry import cell_grid_size
 from .meta import (
@@ -95,43 +95,47 @@ def _fill_cells(x, y, L, nc, cell_count, cell_members):
     return True
 
 
-@njit(cache=True)
-def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
-    """Build the half Verlet list: all pairs ``i < j`` closer than ``rc``, sorted by ``(i, j)``.
+@njit(cache=True, nogil=True)
+def range_pairs(x, y, L, s, rc, lo, hi, pair_i, pair_j, cell_count, cell_members):
+    """Append the listed partners ``j > i`` of the disks ``lo <= i < hi`` to the pair arrays.
+
+    The cell list (``cell_count``, ``cell_members``) must be filled for the current
+    positions (:func:`_fill_cells`).  Pairs are written from entry 0 on, ascending in
+    ``(i, j)``.  The arguments are plain arrays and scalars (no tuples built in the loop: in
+    a threaded caller each tuple of arrays would cost atomic reference counts on arrays both
+    threads share).
 
     Parameters
     ----------
     x, y : ndarray
         Positions in ``[0, L)`` (units ``d``).
-    L, s : float
-        Box side and current Lees-Edwards offset (units ``d``).
-    rc : float
-        List cutoff ``1 + skin`` (units ``d``); the cell side is ``>= rc``.
+    L, s, rc : float
+        Box side, Lees-Edwards offset and list cutoff (units ``d``).
+    lo, hi : int
+        The disks whose partners are listed.
     pair_i, pair_j : ndarray of int32
-        Output pair arrays (capacity ``len(pair_i)``).
+        Output arrays; their size is the capacity.
     cell_count, cell_members : ndarray of int32
-        Work arrays of sizes ``nc * nc + 1`` and ``N``.
+        The filled cell list.
 
     Returns
     -------
-    status : int
-        ``STATUS_OK``, ``STATUS_LIST_FULL`` (capacity exceeded) or ``STATUS_NONFINITE``.
     total : int
-        Number of pairs (the required capacity if full).
+        Number of pairs found (the capacity needed if they did not fit).
+    full : bool
+        True if they did not fit (only counted from the first block that did not fit on).
     """
-    n = x.size
     nc = cell_grid_size(L, rc)
     inv_h = nc / L
-    if not _fill_cells(x, y, L, nc, cell_count, cell_members):
-        return STATUS_NONFINITE, 0
     rc2 = rc * rc
     cap = pair_i.size
     total = 0
-    lo = np.empty(6, dtype=np.int64)
-    hi = np.empty(6, dtype=np.int64)
+    lo6 = np.empty(6, dtype=np.int64)
+    hi6 = np.empty(6, dtype=np.int64)
     ox = np.empty(6)
     oy = np.empty(6)
-    for i in range(n):
+    lo = max(lo, 0)
+    for i in range(lo, hi):
         xi = x[i]
         yi = y[i]
         cy = min(int(yi * inv_h), nc - 1)
@@ -205,18 +209,18 @@ def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
                 kx += 1
             c1m = c0m + (c1 - c0)
             base = row * nc
-            lo[nr] = cell_count[base + c0m]
-            hi[nr] = cell_count[base + min(c1m, nc - 1) + 1]
+            lo6[nr] = cell_count[base + c0m]
+            hi6[nr] = cell_count[base + min(c1m, nc - 1) + 1]
             ox[nr] = shift + kx * L
             oy[nr] = ysh
-            ncand += hi[nr] - lo[nr]
+            ncand += hi6[nr] - lo6[nr]
             nr += 1
             if c1m >= nc:
-                lo[nr] = cell_count[base]
-                hi[nr] = cell_count[base + c1m - nc + 1]
+                lo6[nr] = cell_count[base]
+                hi6[nr] = cell_count[base + c1m - nc + 1]
                 ox[nr] = shift + (kx + 1) * L
                 oy[nr] = ysh
-                ncand += hi[nr] - lo[nr]
+                ncand += hi6[nr] - lo6[nr]
                 nr += 1
         first = total
         if total + ncand <= cap:
@@ -224,7 +228,7 @@ def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
             for r in range(nr):
                 xo = xi - ox[r]
                 yo = yi - oy[r]
-                for m in range(lo[r], hi[r]):
+                for m in range(lo6[r], hi6[r]):
                     j = cell_members[m]
                     dx = xo - x[j]
                     dy = yo - y[j]
@@ -240,14 +244,46 @@ def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
                 pair_j[q] = jj
         else:  # out of capacity: only count, the caller grows the arrays
             for r in range(nr):
-                for m in range(lo[r], hi[r]):
+                for m in range(lo6[r], hi6[r]):
                     j = cell_members[m]
                     dx = xi - ox[r] - x[j]
                     dy = yi - oy[r] - y[j]
                     if j > i and dx * dx + dy * dy < rc2:
                         total += 1
             cap = 0  # everything after an overflow is counted only
-    if cap == 0 or total > pair_i.size:
+    return total, cap == 0 or total > pair_i.size
+
+
+@njit(cache=True)
+def build_pair_list(x, y, L, s, rc, pair_i, pair_j, cell_count, cell_members):
+    """Build the half Verlet list: all pairs ``i < j`` closer than ``rc``, sorted by ``(i, j)``.
+
+    Parameters
+    ----------
+    x, y : ndarray
+        Positions in ``[0, L)`` (units ``d``).
+    L, s : float
+        Box side and current Lees-Edwards offset (units ``d``).
+    rc : float
+        List cutoff ``1 + skin`` (units ``d``); the cell side is ``>= rc``.
+    pair_i, pair_j : ndarray of int32
+        Output pair arrays (capacity ``len(pair_i)``).
+    cell_count, cell_members : ndarray of int32
+        Work arrays of sizes ``nc * nc + 1`` and ``N``.
+
+    Returns
+    -------
+    status : int
+        ``STATUS_OK``, ``STATUS_LIST_FULL`` (capacity exceeded) or ``STATUS_NONFINITE``.
+    total : int
+        Number of pairs (the required capacity if full).
+    """
+    n = x.size
+    nc = cell_grid_size(L, rc)
+    if not _fill_cells(x, y, L, nc, cell_count, cell_members):
+        return STATUS_NONFINITE, 0
+    total, full = range_pairs(x, y, L, s, rc, 0, n, pair_i, pair_j, cell_count, cell_members)
+    if full:
         return STATUS_LIST_FULL, total
     return STATUS_OK, total
 
@@ -395,275 +431,3 @@ def list_still_valid(bound: float, gamma: float, rc: float) -> bool:
     """
     sigma = math.sqrt(1.0 + 0.25 * gamma * gamma) - 0.5 * gamma
     return 2.0 * bound < sigma * rc - 1.0
-
-
-@njit(cache=True, inline="always")
-def _disk_pairs(i, x, y, grid, cells, out, total, cap, work):
-    """Append the listed partners ``j > i`` of disk ``i`` (ascending ``j``) at ``out[total:]``.
-
-    ``grid = (L, s, rc, nc, inv_h)``, ``cells = (cell_count, cell_members)`` (cell starts and
-    members), ``out = (pair_i, pair_j)``, ``work = (lo, hi, ox, oy)`` (six-entry scratch).
-    The same candidates, test and order as :func:`build_pair_list`.  Returns the new total
-    and whether the block was written: if its candidates do not fit below ``cap`` only the
-    count is added (nothing written).
-    """
-    L, s, rc, nc, inv_h = grid
-    cell_count, cell_members = cells
-    pair_i, pair_j = out
-    lo, hi, ox, oy = work
-    rc2 = rc * rc
-    xi = x[i]
-    yi = y[i]
-    cy = min(int(yi * inv_h), nc - 1)
-    cx = min(int(xi * inv_h), nc - 1)
-    nr = 0
-    ncand = 0
-    if 0 < cx < nc - 1 and 0 < cy < nc - 1:
-        # fast path (most disks): three unshifted rows, one column range, no images
-        c0 = int(math.floor((xi - rc) * inv_h))
-        c1 = int(math.floor((xi + rc) * inv_h))
-        b0 = (cy - 1) * nc
-        ncand = (
-            cell_count[b0 + c1 + 1]
-            - cell_count[b0 + c0]
-            + cell_count[b0 + nc + c1 + 1]
-            - cell_count[b0 + nc + c0]
-            + cell_count[b0 + 2 * nc + c1 + 1]
-            - cell_count[b0 + 2 * nc + c0]
-        )
-        if total + ncand > cap:
-            for r in range(3):
-                base = b0 + r * nc
-                for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
-                    j = cell_members[m]
-                    dx = xi - x[j]
-                    dy = yi - y[j]
-                    if j > i and dx * dx + dy * dy < rc2:
-                        total += 1
-            return total, False
-        first = total
-        for r in range(3):
-            base = b0 + r * nc
-            for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
-                j = cell_members[m]
-                dx = xi - x[j]
-                dy = yi - y[j]
-                pair_j[total] = j
-                pair_i[total] = i
-                total += (j > i) & (dx * dx + dy * dy < rc2)
-        for p in range(first + 1, total):
-            jj = pair_j[p]
-            q = p
-            while q > first and pair_j[q - 1] > jj:
-                pair_j[q] = pair_j[q - 1]
-                q -= 1
-            pair_j[q] = jj
-        return total, True
-    else:
-        for dyc in range(-1, 2):
-            row = cy + dyc
-            shift = 0.0
-            ysh = 0.0
-            if row == nc:
-                row = 0
-                shift = s
-                ysh = L
-            elif row < 0:
-                row = nc - 1
-                shift = -s
-                ysh = -L
-            c0 = int(math.floor((xi - shift - rc) * inv_h))
-            c1 = int(math.floor((xi - shift + rc) * inv_h))
-            c0m = c0
-            kx = 0
-            while c0m < 0:
-                c0m += nc
-                kx -= 1
-            while c0m >= nc:
-                c0m -= nc
-                kx += 1
-            c1m = c0m + (c1 - c0)
-            base = row * nc
-            lo[nr] = cell_count[base + c0m]
-            hi[nr] = cell_count[base + min(c1m, nc - 1) + 1]
-            ox[nr] = shift + kx * L
-            oy[nr] = ysh
-            ncand += hi[nr] - lo[nr]
-            nr += 1
-            if c1m >= nc:
-                lo[nr] = cell_count[base]
-                hi[nr] = cell_count[base + c1m - nc + 1]
-                ox[nr] = shift + (kx + 1) * L
-                oy[nr] = ysh
-                ncand += hi[nr] - lo[nr]
-                nr += 1
-    first = total
-    if total + ncand <= cap:
-        for r in range(nr):
-            xo = xi - ox[r]
-            yo = yi - oy[r]
-            for m in range(lo[r], hi[r]):
-                j = cell_members[m]
-                dx = xo - x[j]
-                dy = yo - y[j]
-                pair_j[total] = j
-                pair_i[total] = i
-                total += (j > i) & (dx * dx + dy * dy < rc2)
-        for p in range(first + 1, total):
-            jj = pair_j[p]
-            q = p
-            while q > first and pair_j[q - 1] > jj:
-                pair_j[q] = pair_j[q - 1]
-                q -= 1
-            pair_j[q] = jj
-        return total, True
-    for r in range(nr):
-        for m in range(lo[r], hi[r]):
-            j = cell_members[m]
-            dx = xi - ox[r] - x[j]
-            dy = yi - oy[r] - y[j]
-            if j > i and dx * dx + dy * dy < rc2:
-                total += 1
-    return total, False
-
-
-@njit(cache=True, parallel=True)
-def build_list_chunked(state, step, geometry, lists, nchunks):
-    """:func:`build_list` by ``nchunks`` threads: the same list, order, ``meta`` and ``fmeta``.
-
-    Arguments as :func:`build_list`, ``nchunks >= 1``.  The disks are split into ``nchunks``
-    contiguous index ranges.  The cell list is the serial one (:func:`_fill_cells`); each range
-    appends its disks' partners (:func:`_disk_pairs`, ascending ``(i, j)``) to its own buffer
-    and counts them per pair class; the stable partition into the classes then writes every
-    range's pairs of a class after those of the ranges before it, which is the serial list
-    exactly.  The speed cap is the serial maximum (the ranges' maxima combined in range order
-    with the serial rule, non-finite values included).
-
-    Parameters
-    ----------
-    state, step, geometry, lists
-        As for :func:`build_list`.
-    nchunks : int
-        Index ranges (threads), >= 1.
-
-    Returns
-    -------
-    status : int
-        ``STATUS_OK`` or ``STATUS_NONFINITE``.
-    pair_i, pair_j : ndarray of int32
-    """
-    x, y, vx, vy = state
-    L, s, U, rc = geometry
-    pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
-    n = x.size
-    nc = cell_grid_size(L, rc)
-    inv_h = nc / L
-    if not _fill_cells(x, y, L, nc, cell_count, cell_members):  # serial: O(N + cells)
-        return STATUS_NONFINITE, pair_i, pair_j
-    split = n // 2
-    eps = U / L
-    # -- every range lists its disks' partners into its own buffer, counts its pairs per
-    #    class and takes its speed maximum (the serial rule, non-finite values noted)
-    cap = max(pair_i.size // nchunks + pair_i.size // (4 * nchunks), 16) + 64
-    counts = np.zeros((nchunks, 4), dtype=np.int64)  # pairs of class 0, 1, 2; total
-    needs = np.zeros(nchunks, dtype=np.int64)
-    vm = np.zeros(nchunks)
-    vnan = np.zeros(nchunks, dtype=np.bool_)
-    while True:
-        bi = np.empty(nchunks * cap, dtype=np.int32)
-        bj = np.empty(nchunks * cap, dtype=np.int32)
-        for t in prange(nchunks):
-            lo = np.empty(6, dtype=np.int64)
-            hi = np.empty(6, dtype=np.int64)
-            ox = np.empty(6)
-            oy = np.empty(6)
-            start = t * cap
-            tot = start
-            limit = start + cap
-            k0 = 0
-            k1 = 0
-            a = 0.0
-            seen = False
-            for i in range((n * t) // nchunks, (n * (t + 1)) // nchunks):
-                first = tot
-                tot, fits = _disk_pairs(
-                    i, x, y, (L, s, rc, nc, inv_h), (cell_count, cell_members), (bi, bj),
-                    tot, limit, (lo, hi, ox, oy),
-                )  # fmt: skip
-                if not fits:
-                    limit = 0  # out of capacity: count only from here on
-                elif i >= split:
-                    k1 += tot - first
-                else:
-                    for p in range(first, tot):
-                        if bj[p] < split:
-                            k0 += 1
-                vxp = vx[i] - eps * (y[i] - 0.5 * L)
-                v2 = vxp * vxp + vy[i] * vy[i]
-                if v2 != v2:
-                    seen = True
-                if not (v2 <= a):
-                    a = v2
-            counts[t, 0] = k0
-            counts[t, 1] = k1
-            counts[t, 2] = tot - start - k0 - k1
-            counts[t, 3] = tot - start
-            needs[t] = tot - start if limit == 0 else 0
-            vm[t] = a
-            vnan[t] = seen
-        need = 0
-        for t in range(nchunks):
-            need = max(need, needs[t])
-        if need == 0:
-            break
-        cap = need + need // 4 + 64
-    # offsets: class by class, range by range (the serial stable partition)
-    offs = np.zeros((nchunks, 3), dtype=np.int64)
-    run = 0
-    seg = np.zeros(3, dtype=np.int64)
-    for cls in range(3):
-        for t in range(nchunks):
-            offs[t, cls] = run
-            run += counts[t, cls]
-        seg[cls] = run
-    total = run
-    if pair_i.size < total:  # as build_list grows them
-        pair_i = np.empty(total + total // 4 + 64, dtype=np.int32)
-        pair_j = np.empty(total + total // 4 + 64, dtype=np.int32)
-    for t in prange(nchunks):
-        start = t * cap
-        o0 = offs[t, 0]
-        o1 = offs[t, 1]
-        o2 = offs[t, 2]
-        for p in range(start, start + counts[t, 3]):
-            i = bi[p]
-            j = bj[p]
-            if j < split:
-                pair_i[o0] = i
-                pair_j[o0] = j
-                o0 += 1
-            elif i >= split:
-                pair_i[o1] = i
-                pair_j[o1] = j
-                o1 += 1
-            else:
-                pair_i[o2] = i
-                pair_j[o2] = j
-                o2 += 1
-    # -- the speed cap: the ranges' maxima combined in range order with the serial rule
-    vmax2 = 0.0
-    for t in range(nchunks):
-        if (n * (t + 1)) // nchunks == (n * t) // nchunks:
-            continue
-        if vnan[t] or not (vm[t] <= vmax2):
-            vmax2 = vm[t]
-    if not (vmax2 < 1e300):
-        return STATUS_NONFINITE, pair_i, pair_j
-    meta[META_SEG1] = seg[0]
-    meta[META_SEG2] = seg[1]
-    meta[META_NPAIRS] = total
-    meta[META_BUILD_STEP] = step
-    meta[META_N_BUILDS] += 1
-    fmeta[FMETA_VCAP] = 1.05 * math.sqrt(vmax2) + 0.005
-    fmeta[FMETA_BOUND] = 0.0
-    return STATUS_OK, pair_i, pair_j

@@ -1,0 +1,588 @@
+r"""The two-thread DEM kernel: the serial kernel's steps on two threads, the same bits.
+
+:func:`advance_team` runs ``nsteps`` steps of :func:`.integrator.advance_serial` with the
+work of each step split between two threads that run the whole step loop concurrently
+(:func:`team_steps`, compiled ``nogil``; thread 0 is the calling thread, thread 1 a worker
+thread of :mod:`concurrent.futures`) and meet at a spinning barrier (:mod:`.sync`) two or
+three times a step instead of opening a parallel region.
+
+Why the result is the serial kernel's, bit for bit
+--------------------------------------------------
+The serial kernel already splits the disks into two index blocks ``[0, N/2)`` and
+``[N/2, N)`` and sums the forces in a canonical order (:mod:`.forces`): for a disk, its
+contacts inside its block in list order, then its contacts across the blocks in list order.
+Thread ``b`` owns block ``b`` and is the only one to write any of its disks' entries:
+
+* it kicks, drifts and folds its own disks (the serial arithmetic, disk by disk);
+* it evaluates the pairs inside its block (pair class ``b``), and then *every* cross-block
+  pair (class 2, where ``i`` is in block 0 and ``j`` in block 1): both threads compute the
+  same contact force from the same inputs, thread 0 adds it to ``i`` and thread 1 subtracts
+  it from ``j``.  Each disk therefore receives exactly the serial kernel's additions in the
+  serial order;
+* its sparse lists (disks with a force, contacts for the corrector) are the serial
+  kernel's per-block lists;
+* decisions (rebuild, reorder, blow-up) depend only on values both threads compute
+  identically, or on the two threads' partial results exchanged at a barrier (speed-cap
+  breaches, largest overlap) and combined in a fixed order.
+
+Barriers a step: after the drift (the pair pass reads every position), after the
+predictor pass when a cross-block contact exists (the corrector reads the other block's
+predicted force), and after the corrector (before a thread overwrites its forces and
+positions, which the other one may still read).  A reorder (thread 0 permutes every array)
+and a list build (:mod:`.team_build`) add their own.  If the list outgrows its arrays, thread
+1 leaves and thread 0 finishes the call alone, which is the serial kernel.
+
+Reproducibility rule: for two threads the result is bit-identical to the serial kernel (and
+so to any mix of the two kernels over a run; ``tests/dem/test_team.py``).
+"""
+
+from __future__ import annotations
+
+import atexit
+from concurrent.futures import ThreadPoolExecutor
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from .forces import _contact_force, _pair_segment, _touch
+from .geometry import _min_image, lees_edwards_offset
+from .meta import (
+    FMETA_BOUND,
+    FMETA_VCAP,
+    META_BUILD_STEP,
+    META_FAIL_STEP,
+    META_LAST_REORDER,
+    META_NPAIRS,
+    META_SEG1,
+    META_SEG2,
+    STATUS_OK,
+    STATUS_OVERLAP,
+)
+from .neighbours import build_list, list_still_valid, reorder_by_cell
+from .sync import barrier, raise_abort, sync_size
+from .team_build import (
+    _F_OMAX,
+    _X_OVER_CAP,
+    EXCHANGE_SIZE,
+    TEAM_ABORTED,
+    TEAM_GROW,
+    slot,
+    team_build,
+)
+
+
+class TeamWork(NamedTuple):
+    """The arrays the two threads of a call share besides the state (one call's scratch).
+
+    ``sync`` (:func:`.sync.sync_size`), ``xi`` / ``xf`` the int64 / float64 exchange arrays,
+    ``flag_a, flag_b`` (int8, N), ``tl_a, tl_b`` (int32, N) and ``tc_a, tc_b`` (int64, 2) the
+    sparse lists of disks with a force (old and new), ``hx, hy`` the corrector's buffer (N,
+    zero), ``cps`` (int64, ``(2, capacity)``) and ``ncps`` (int64) each block's contacts,
+    ``bi, bj`` (int32, ``(2, capacity)``) each thread's build buffer.
+    """
+
+    sync: np.ndarray
+    xi: np.ndarray
+    xf: np.ndarray
+    flag_a: np.ndarray
+    flag_b: np.ndarray
+    tl_a: np.ndarray
+    tl_b: np.ndarray
+    tc_a: np.ndarray
+    tc_b: np.ndarray
+    hx: np.ndarray
+    hy: np.ndarray
+    cps: np.ndarray
+    ncps: np.ndarray
+    bi: np.ndarray
+    bj: np.ndarray
+
+
+def team_work(n: int, capacity: int) -> TeamWork:
+    """Fresh scratch arrays for a call on ``n`` disks and a pair list of ``capacity`` entries.
+
+    Parameters
+    ----------
+    n : int
+        Number of disks.
+    capacity : int
+        Size of the pair arrays.
+
+    Returns
+    -------
+    TeamWork
+    """
+    cap = max(int(capacity), 1)
+    return TeamWork(
+        sync=np.zeros(sync_size(2), dtype=np.int64),
+        xi=np.zeros(EXCHANGE_SIZE, dtype=np.int64),
+        xf=np.zeros(EXCHANGE_SIZE),
+        flag_a=np.zeros(n, dtype=np.int8),
+        flag_b=np.zeros(n, dtype=np.int8),
+        tl_a=np.empty(n, dtype=np.int32),
+        tl_b=np.empty(n, dtype=np.int32),
+        tc_a=np.zeros(2, dtype=np.int64),
+        tc_b=np.zeros(2, dtype=np.int64),
+        hx=np.zeros(n),
+        hy=np.zeros(n),
+        cps=np.empty((2, cap), dtype=np.int64),
+        ncps=np.zeros(2 * 16, dtype=np.int64),
+        bi=np.empty((2, cap), dtype=np.int32),
+        bj=np.empty((2, cap), dtype=np.int32),
+    )
+
+
+@njit(cache=True, inline="always")
+def _block_range(b, n):
+    """Index range ``[lo, hi)`` of block ``b`` of ``n`` disks."""
+    split = n // 2
+    return (0, split) if b == 0 else (split, n)
+
+
+@njit(cache=True, inline="always")
+def _cross_side(state, forces, touched, pairs, law, cp, nq, side):
+    """The cross-block pairs ``p0 .. p1-1``: their contact forces added to one side only.
+
+    As :func:`.forces._pair_segment`, but ``side`` 0 adds the force to ``i`` (block 0) and 1
+    subtracts it from ``j`` (block 1); the contacts are appended to ``cp`` from ``nq`` on.
+    Returns the new ``nq``, the largest overlap and the number of contacts.
+    """
+    x, y, vx, vy = state
+    fo_x, fo_y, fn_x, fn_y = forces
+    flag, tl, tc, split = touched
+    pair_i, pair_j, p0, p1 = pairs
+    L, s, U, k_n, eta_n, hdt_inv_m = law
+    half = 0.5 * L
+    omax = 0.0
+    ncontacts = 0
+    for p in range(p0, p1):
+        i = pair_i[p]
+        j = pair_j[p]
+        dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
+        r2 = dx * dx + dy * dy
+        if r2 < 1.0:
+            cx, cy, delta = _contact_force(
+                vx, vy, fo_x, fo_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m
+            )
+            if side == 0:
+                fn_x[i] += cx
+                fn_y[i] += cy
+                _touch(i, flag, tl, tc, split)
+            else:
+                fn_x[j] -= cx
+                fn_y[j] -= cy
+                _touch(j, flag, tl, tc, split)
+            cp[nq] = p
+            nq += 1
+            ncontacts += 1
+            if delta > omax:
+                omax = delta
+    return nq, omax, ncontacts
+
+
+@njit(cache=True, inline="always")
+def _correct_block(state, forces, cp, nq, pairs, law, side):
+    """The corrector on block ``side``'s contacts ``cp[:nq]``, added to its own disks only.
+
+    ``forces = (fp_x, fp_y, fc_x, fc_y)`` (predicted forces, corrected buffer); ``pairs =
+    (pair_i, pair_j, seg2)``: contacts from ``seg2`` on are cross-block pairs, of which only
+    this block's disk is updated (:func:`.forces._correct_contacts` otherwise).
+    """
+    x, y, vx, vy = state
+    fp_x, fp_y, fc_x, fc_y = forces
+    pair_i, pair_j, seg2 = pairs
+    L, s, U, k_n, eta_n, hdt_inv_m = law
+    half = 0.5 * L
+    for q in range(nq):
+        p = cp[q]
+        i = pair_i[p]
+        j = pair_j[p]
+        dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
+        r2 = dx * dx + dy * dy
+        cx, cy, _ = _contact_force(vx, vy, fp_x, fp_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m)
+        if p < seg2 or side == 0:
+            fc_x[i] += cx
+            fc_y[i] += cy
+        if p < seg2 or side == 1:
+            fc_x[j] -= cx
+            fc_y[j] -= cy
+
+
+@njit(cache=True, nogil=True)
+def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
+    """Thread ``tid``'s part of ``nsteps`` steps of the serial kernel (module docstring).
+
+    Both threads call it with the same state at the same time (:func:`advance_team`).
+
+    Parameters
+    ----------
+    particles : ParticleArrays
+        The shared state (``d``, ``U/2``), advanced in place.
+    lists : ListArrays
+        The shared neighbour list and bookkeeping; thread 0 alone writes ``meta``/``fmeta``.
+    params : StepParameters
+        The run's fixed parameters.
+    step0, nsteps : int
+        The current step and the number of steps to run.
+    tid : int
+        0 or 1.
+    nthreads : int
+        2, or 1: thread 0 runs both blocks without barriers (the serial kernel's steps).
+    work : TeamWork
+        The call's shared scratch (:func:`team_work`).
+
+    Returns
+    -------
+    status : int
+        As :func:`.integrator.advance_serial`, or :data:`.team_build.TEAM_ABORTED`; thread 1
+        returns :data:`.team_build.TEAM_GROW` when it left a call that thread 0 finished.
+    step : int
+        The step reached.
+    max_overlap : float
+        Largest overlap at the last force evaluation (``d``).
+    pair_i, pair_j : ndarray of int32
+        The pair arrays in use (thread 0's are authoritative).
+    """
+    x, y, vx, vy, fx, fy, gx, gy, ids = particles
+    pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
+    dt, L, U, k_n, eta_n, mass, rc, overlap_bound, reorder_every, corrector = params
+    sync, xi, xf, flag_o, flag_n, tl_o, tl_n, tc_o, tc_n, hx, hy, cps, ncps, bi, bj = work
+    state = (x, y, vx, vy)
+    n = x.size
+    split = n // 2
+    half = 0.5 * L
+    hdt = 0.5 * dt
+    inv_m = 1.0 / mass
+    hdt_inv_m = hdt * inv_m
+    inv_L = 1.0 / L
+    y_top = np.nextafter(L, 0.0)
+    eps = U / L
+    team = (tid, sync, xi, xf)
+    # the bookkeeping, read once; from here on thread 0 alone writes meta and fmeta
+    build_step = meta[META_BUILD_STEP]
+    last_reorder = meta[META_LAST_REORDER]
+    seg1 = meta[META_SEG1]
+    seg2 = meta[META_SEG2]
+    npairs = meta[META_NPAIRS]
+    vcap = fmeta[FMETA_VCAP]
+    bound = fmeta[FMETA_BOUND]
+    fail_step = -1
+    gen = 1
+    solo = nthreads == 1  # thread 0 alone (or thread 1 left): both blocks on this thread
+    if not solo and not barrier(sync, tid, 2, gen):
+        return TEAM_ABORTED, step0, 0.0, pair_i, pair_j
+    b_lo = 0 if solo else tid
+    b_hi = 2 if solo else tid + 1
+    fo_x, fo_y, fn_x, fn_y = fx, fy, gx, gy
+    for b in range(b_lo, b_hi):
+        lo, hi = _block_range(b, n)
+        tc_o[b] = 0
+        for i in range(lo, hi):
+            flag_o[i] = 0
+            if fo_x[i] != 0.0 or fo_y[i] != 0.0:
+                _touch(i, flag_o, tl_o, tc_o, split)
+    step = step0
+    omax = 0.0
+    swapped = False
+    status = STATUS_OK
+    for _it in range(nsteps):
+        # -- step-count-determined reordering: thread 0 permutes, between two barriers
+        if reorder_every > 0 and step % reorder_every == 0 and last_reorder != step:
+            if not solo:
+                gen += 1
+                if not barrier(sync, tid, 2, gen):
+                    status = TEAM_ABORTED
+                    break
+            if tid == 0:
+                reorder_by_cell(x, y, vx, vy, fo_x, fo_y, ids, L, rc)
+            if not solo:
+                gen += 1
+                if not barrier(sync, tid, 2, gen):
+                    status = TEAM_ABORTED
+                    break
+            for b in range(b_lo, b_hi):
+                lo, hi = _block_range(b, n)
+                tc_o[b] = 0
+                for i in range(lo, hi):
+                    flag_o[i] = 0
+                    if fo_x[i] != 0.0 or fo_y[i] != 0.0:
+                        _touch(i, flag_o, tl_o, tc_o, split)
+            last_reorder = step
+            build_step = -1
+        # -- sparse kicks of this thread's disks with a force
+        for b in range(b_lo, b_hi):
+            base = b * split
+            for q in range(tc_o[b]):
+                i = tl_o[base + q]
+                axi = fo_x[i] * inv_m
+                ayi = fo_y[i] * inv_m
+                vx[i] = (vx[i] + hdt * axi) + hdt * axi
+                vy[i] = (vy[i] + hdt * ayi) + hdt * ayi
+        # -- rebuild if the bound after this step could break the rule (or no list)
+        bound_next = bound + dt * (vcap + eps * bound)
+        gamma_next = eps * ((step + 1 - build_step) * dt)
+        force_post = False
+        if build_step < 0 or not list_still_valid(bound_next, gamma_next, rc):
+            geometry = (L, lees_edwards_offset(step, dt, U, L), U, rc)
+            lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
+            if not solo:
+                st, gen, seg1, seg2, npairs, vcap = team_build(
+                    state, step, geometry, lst, team, (bi, bj), gen
+                )
+                if st == TEAM_GROW:
+                    if tid == 1:
+                        return TEAM_GROW, step, 0.0, pair_i, pair_j
+                    solo = True
+                    b_lo = 0
+                    b_hi = 2
+            if solo:
+                st, pair_i, pair_j = build_list(state, step, geometry, lst)
+                seg1 = meta[META_SEG1]
+                seg2 = meta[META_SEG2]
+                npairs = meta[META_NPAIRS]
+                vcap = fmeta[FMETA_VCAP]
+            if st != STATUS_OK:
+                status = st
+                if st != TEAM_ABORTED:
+                    fail_step = step
+                break
+            build_step = step
+            bound_next = dt * vcap
+            # a disk so fast that even a fresh list cannot cover one step: rebuild after it
+            force_post = not list_still_valid(bound_next, eps * dt, rc)
+        vcap2 = vcap * vcap
+        # -- drift of this thread's disks, speed-cap check, boundary maps
+        s_new = lees_edwards_offset(step + 1, dt, U, L)
+        over_cap = 0
+        lo = 0 if b_lo == 0 else split
+        hi = split if b_hi == 1 else n
+        # slices: a loop index known to be >= 0 lets the loop vectorise (no wraparound test)
+        xs = x[lo:hi]
+        ys = y[lo:hi]
+        vxs = vx[lo:hi]
+        vys = vy[lo:hi]
+        outside = 0
+        for k in range(hi - lo):
+            vxh = vxs[k]
+            vyh = vys[k]
+            yi = ys[k]
+            vp = vxh - eps * (yi - half)
+            if not (vp * vp + vyh * vyh <= vcap2):
+                over_cap += 1
+            xi_ = xs[k] + dt * vxh
+            yi = yi + dt * vyh
+            u = yi * inv_L
+            w = xi_ * inv_L
+            if not (u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0):
+                outside += 1
+            xs[k] = xi_
+            ys[k] = yi
+        if outside > 0:
+            for i in range(lo, hi):
+                xi_ = x[i]
+                yi = y[i]
+                u = yi * inv_L
+                w = xi_ * inv_L
+                if u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0:
+                    continue
+                cross = np.floor(u)
+                yi -= cross * L
+                xi_ -= cross * s_new
+                yi = min(max(yi, 0.0), y_top)
+                xi_ -= L * np.floor(xi_ * inv_L)
+                xi_ = min(max(xi_, 0.0), y_top)
+                x[i] = xi_
+                y[i] = yi
+                vx[i] -= cross * U
+        if not solo:
+            xi[slot(_X_OVER_CAP, tid)] = over_cap
+            gen += 1
+            if not barrier(sync, tid, 2, gen):
+                status = TEAM_ABORTED
+                break
+            over_cap = xi[slot(_X_OVER_CAP, 0)] + xi[slot(_X_OVER_CAP, 1)]
+        step += 1
+        bound = bound_next
+
+        if over_cap > 0 or force_post:  # the bound does not hold: rebuild at the new positions
+            geometry = (L, s_new, U, rc)
+            lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
+            if not solo:
+                st, gen, seg1, seg2, npairs, vcap = team_build(
+                    state, step, geometry, lst, team, (bi, bj), gen
+                )
+                if st == TEAM_GROW:
+                    if tid == 1:
+                        return TEAM_GROW, step, 0.0, pair_i, pair_j
+                    solo = True
+                    b_lo = 0
+                    b_hi = 2
+            if solo:
+                st, pair_i, pair_j = build_list(state, step, geometry, lst)
+                seg1 = meta[META_SEG1]
+                seg2 = meta[META_SEG2]
+                npairs = meta[META_NPAIRS]
+                vcap = fmeta[FMETA_VCAP]
+            if st != STATUS_OK:
+                status = st
+                if st != TEAM_ABORTED:
+                    fail_step = step
+                    build_step = -1
+                break
+            build_step = step
+            bound = 0.0
+            if not solo:  # the other block's pairs must be in the list before the pair pass
+                gen += 1
+                if not barrier(sync, tid, 2, gen):
+                    status = TEAM_ABORTED
+                    break
+
+        # -- predictor: this block's pairs, then its side of every cross-block pair
+        forces = (fo_x, fo_y, fn_x, fn_y)
+        touched = (flag_n, tl_n, tc_n, split)
+        law = (L, s_new, U, k_n, eta_n, hdt_inv_m)
+        if cps.shape[1] < pair_i.size:  # solo after the list grew
+            cps = np.empty((2, pair_i.size), dtype=np.int64)
+        omax = 0.0
+        ncross = 0
+        for b in range(b_lo, b_hi):
+            tc_n[b] = 0
+            ncps[16 * b] = 0
+        for b in range(b_lo, b_hi):
+            p0 = 0 if b == 0 else seg1
+            p1 = seg1 if b == 0 else seg2
+            cnt = ncps[16 * b : 16 * b + 1]
+            o = _pair_segment(state, forces, touched, (pair_i, pair_j, p0, p1), law, cps[b], cnt)
+            omax = max(omax, o)
+        for b in range(b_lo, b_hi):
+            nq, o, nc_ = _cross_side(
+                state, forces, touched, (pair_i, pair_j, seg2, npairs), law, cps[b],
+                ncps[16 * b], b,
+            )  # fmt: skip
+            ncps[16 * b] = nq
+            omax = max(omax, o)
+            ncross = nc_
+        # -- corrector: the dashpot again with w = v_half + dt/2 f_pred / m, own disks only
+        if corrector:
+            if ncross > 0 and not solo:  # a cross contact reads the other block's f_pred
+                gen += 1
+                if not barrier(sync, tid, 2, gen):
+                    status = TEAM_ABORTED
+                    break
+            for b in range(b_lo, b_hi):
+                _correct_block(
+                    state, (fn_x, fn_y, hx, hy), cps[b], ncps[16 * b], (pair_i, pair_j, seg2),
+                    law, b,
+                )  # fmt: skip
+        if not solo:  # every read of the other block's forces and positions is done
+            xf[slot(_F_OMAX, tid)] = omax
+            gen += 1
+            if not barrier(sync, tid, 2, gen):
+                status = TEAM_ABORTED
+                break
+            omax = max(xf[slot(_F_OMAX, 0)], xf[slot(_F_OMAX, 1)])
+        for b in range(b_lo, b_hi):
+            base = b * split
+            if corrector:
+                for q in range(tc_n[b]):
+                    i = tl_n[base + q]
+                    fn_x[i] = hx[i]
+                    fn_y[i] = hy[i]
+                    hx[i] = 0.0
+                    hy[i] = 0.0
+            # -- clear the old buffer sparsely
+            for q in range(tc_o[b]):
+                i = tl_o[base + q]
+                fo_x[i] = 0.0
+                fo_y[i] = 0.0
+                flag_o[i] = 0
+        fo_x, fo_y, fn_x, fn_y = fn_x, fn_y, fo_x, fo_y
+        flag_o, flag_n = flag_n, flag_o
+        tl_o, tl_n = tl_n, tl_o
+        tc_o, tc_n = tc_n, tc_o
+        swapped = not swapped
+        if not (omax <= overlap_bound):
+            fail_step = step
+            status = STATUS_OVERLAP
+            break
+    if swapped and status != TEAM_ABORTED:
+        lo = 0 if b_lo == 0 else split
+        hi = split if b_hi == 1 else n
+        for i in range(lo, hi):
+            fx[i] = fo_x[i]
+            fy[i] = fo_y[i]
+            fo_x[i] = 0.0
+            fo_y[i] = 0.0
+    if tid == 0 and status != TEAM_ABORTED:
+        meta[META_LAST_REORDER] = last_reorder
+        meta[META_BUILD_STEP] = build_step
+        fmeta[FMETA_BOUND] = bound
+        if fail_step >= 0:
+            meta[META_FAIL_STEP] = fail_step
+    return status, step, omax, pair_i, pair_j
+
+
+_POOL: list[ThreadPoolExecutor] = []
+
+
+def _worker() -> ThreadPoolExecutor:
+    if not _POOL:
+        pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="shearband-dem")
+        atexit.register(pool.shutdown, wait=False)
+        _POOL.append(pool)
+    return _POOL[0]
+
+
+def advance_team(particles, lists, params, step0: int, nsteps: int):
+    """``nsteps`` steps of :func:`.integrator.advance_serial` on two threads, the same bits.
+
+    Parameters
+    ----------
+    particles : ParticleArrays
+        The state (``d``, ``U/2``), advanced in place.
+    lists : ListArrays
+        The neighbour list and its bookkeeping, updated in place.
+    params : StepParameters
+        The run's fixed parameters.
+    step0, nsteps : int
+        The current step and the number of steps to run.
+
+    Returns
+    -------
+    tuple
+        As :func:`.integrator.advance_serial`: status, step, largest overlap, pair arrays.
+    """
+    work = team_work(particles.x.size, lists.pair_i.size)
+    future = _worker().submit(team_steps, particles, lists, params, step0, nsteps, 1, 2, work)
+    try:
+        result = team_steps(particles, lists, params, step0, nsteps, 0, 2, work)
+    except BaseException:
+        raise_abort(work.sync)
+        future.exception()
+        raise
+    try:
+        other = future.result()
+    except BaseException:
+        raise_abort(work.sync)
+        raise
+    if result[0] == TEAM_ABORTED or other[0] == TEAM_ABORTED:  # pragma: no cover - defensive
+        raise RuntimeError("the two-thread DEM kernel was aborted by its other thread")
+    return result
+
+
+def advance_team_solo(particles, lists, params, step0: int, nsteps: int):
+    """:func:`team_steps` on one thread (both blocks, no barrier): the serial kernel's bits.
+
+    Parameters
+    ----------
+    particles, lists, params, step0, nsteps
+        As for :func:`advance_team`.
+
+    Returns
+    -------
+    tuple
+        As :func:`advance_team`.
+    """
+    work = team_work(particles.x.size, lists.pair_i.size)
+    return team_steps(particles, lists, params, step0, nsteps, 0, 1, work)

@@ -1,0 +1,194 @@
+"""The neighbour-list build of the two-thread kernel (:mod:`.team`): the serial list, exactly.
+
+Each thread of the team calls :func:`team_build` at the same step.  Thread 0 sorts the disks
+into the cells (:func:`.neighbours._fill_cells`, the serial counting sort) while thread 1
+waits; then each thread lists the partners of its own block of disks (``[0, N/2)`` or
+``[N/2, N)``) with the serial build's own search (:func:`.neighbours.range_pairs`) into its
+own buffer, counts them per pair class and takes its speed maximum; after a second barrier
+both compute the same class offsets (block 0's pairs of a class before block 1's: the serial
+stable partition) and write their pairs into the shared list.  The list, the segment ends
+and the speed cap are those of :func:`.neighbours.build_list`, entry for entry.
+
+If the list does not fit its arrays the build reports :data:`TEAM_GROW` to both threads
+without writing anything; the team kernel then finishes the call on thread 0 alone, with the
+serial build (which grows the arrays).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from .geometry import cell_grid_size
+from .meta import (
+    FMETA_BOUND,
+    FMETA_VCAP,
+    META_BUILD_STEP,
+    META_N_BUILDS,
+    META_NPAIRS,
+    META_SEG1,
+    META_SEG2,
+    STATUS_NONFINITE,
+    STATUS_OK,
+)
+from .neighbours import _fill_cells, range_pairs
+from .sync import SYNC_STRIDE, barrier
+
+#: Build status: the list outgrew its arrays (nothing written; finish on one thread).
+TEAM_GROW: int = -2
+#: Status of a call ended by the abort flag (the other thread raised).
+TEAM_ABORTED: int = -1
+
+# slots of the int64 exchange array (thread t's slot k at SYNC_STRIDE * (2 * k + t))
+_X_FILL_OK = 0
+_X_K0 = 1
+_X_K1 = 2
+_X_TOTAL = 3
+_X_NEED = 4
+_X_OVER_CAP = 5
+_X_NAN = 6
+# slots of the float64 exchange array
+_F_VMAX2 = 0
+_F_OMAX = 1
+
+
+@njit(cache=True, inline="always")
+def slot(k, t):
+    """Index of thread ``t``'s slot ``k`` in an exchange array (one cache line pair each)."""
+    return SYNC_STRIDE * (2 * k + t)
+
+
+#: Length of the exchange arrays (seven slots of two threads).
+EXCHANGE_SIZE: int = SYNC_STRIDE * 2 * 7
+
+
+@njit(cache=True, nogil=True)
+def team_build(state, step, geometry, lists, team, buffers, generation):
+    """Build the block-partitioned half list on a team of two threads (module docstring).
+
+    Parameters
+    ----------
+    state : (x, y, vx, vy)
+        Positions in ``[0, L)`` (``d``) and velocities (``U/2``), shared.
+    step : int
+        The current step.
+    geometry : (L, s, U, rc)
+        Box side, Lees-Edwards offset (``d``), shear velocity (``U/2``), list cutoff (``d``).
+    lists : tuple
+        ``(pair_i, pair_j, cell_count, cell_members, meta, fmeta)``, shared; thread 0 alone
+        writes ``meta`` and ``fmeta``.
+    team : (tid, sync, xi, xf)
+        This thread's index, the sync array and the int64 / float64 exchange arrays.
+    buffers : (bi, bj)
+        int32 arrays of shape ``(2, capacity)``: each thread's own pair buffer.
+    generation : int
+        The last barrier number passed.
+
+    Returns
+    -------
+    status : int
+        ``STATUS_OK``, ``STATUS_NONFINITE``, :data:`TEAM_GROW` or :data:`TEAM_ABORTED`.
+    generation : int
+        The last barrier number passed.
+    seg1, seg2, npairs : int
+        The segment ends and the number of pairs.
+    vcap : float
+        The new speed cap (``U/2``).
+    """
+    x, y, vx, vy = state
+    L, s, U, rc = geometry
+    pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
+    tid, sync, xi, xf = team
+    bi, bj = buffers
+    n = x.size
+    split = n // 2
+    nc = cell_grid_size(L, rc)
+    if tid == 0:
+        ok = _fill_cells(x, y, L, nc, cell_count, cell_members)
+        xi[slot(_X_FILL_OK, 0)] = 1 if ok else 0
+    generation += 1
+    if not barrier(sync, tid, 2, generation):
+        return TEAM_ABORTED, generation, 0, 0, 0, 0.0
+    if xi[slot(_X_FILL_OK, 0)] == 0:
+        return STATUS_NONFINITE, generation, 0, 0, 0, 0.0
+    eps = U / L
+    # -- this thread's block: partners, counts per class, speed maximum (the serial rule)
+    out_i = bi[tid]
+    out_j = bj[tid]
+    i0 = 0 if tid == 0 else split
+    i1 = split if tid == 0 else n
+    tot, full = range_pairs(x, y, L, s, rc, i0, i1, out_i, out_j, cell_count, cell_members)
+    k0 = 0
+    k1 = 0
+    if not full:
+        for p in range(tot):
+            if out_i[p] >= split:
+                k1 += 1
+            elif out_j[p] < split:
+                k0 += 1
+    a = 0.0
+    seen = False
+    for i in range(i0, i1):
+        vxp = vx[i] - eps * (y[i] - 0.5 * L)
+        v2 = vxp * vxp + vy[i] * vy[i]
+        if v2 != v2:
+            seen = True
+        if not (v2 <= a):
+            a = v2
+    xi[slot(_X_K0, tid)] = k0
+    xi[slot(_X_K1, tid)] = k1
+    xi[slot(_X_TOTAL, tid)] = tot
+    xi[slot(_X_NEED, tid)] = tot if full else 0
+    xi[slot(_X_NAN, tid)] = 1 if seen else 0
+    xf[slot(_F_VMAX2, tid)] = a
+    generation += 1
+    if not barrier(sync, tid, 2, generation):
+        return TEAM_ABORTED, generation, 0, 0, 0, 0.0
+    # -- both threads: the same offsets (class by class, block by block)
+    total = xi[slot(_X_TOTAL, 0)] + xi[slot(_X_TOTAL, 1)]
+    if xi[slot(_X_NEED, 0)] > 0 or xi[slot(_X_NEED, 1)] > 0 or total > pair_i.size:
+        return TEAM_GROW, generation, 0, 0, 0, 0.0
+    c0 = (xi[slot(_X_K0, 0)], xi[slot(_X_K0, 1)])
+    c1 = (xi[slot(_X_K1, 0)], xi[slot(_X_K1, 1)])
+    t0 = (xi[slot(_X_TOTAL, 0)], xi[slot(_X_TOTAL, 1)])
+    seg1 = c0[0] + c0[1]
+    seg2 = seg1 + c1[0] + c1[1]
+    o0 = 0 if tid == 0 else c0[0]
+    o1 = seg1 + (0 if tid == 0 else c1[0])
+    o2 = seg2 + (0 if tid == 0 else t0[0] - c0[0] - c1[0])
+    for p in range(tot):
+        i = out_i[p]
+        j = out_j[p]
+        if j < split:
+            pair_i[o0] = i
+            pair_j[o0] = j
+            o0 += 1
+        elif i >= split:
+            pair_i[o1] = i
+            pair_j[o1] = j
+            o1 += 1
+        else:
+            pair_i[o2] = i
+            pair_j[o2] = j
+            o2 += 1
+    # -- the speed cap: the blocks' maxima combined in block order with the serial rule
+    vmax2 = 0.0
+    for t in range(2):
+        if (t == 0 and split == 0) or (t == 1 and n == split):
+            continue
+        vm = xf[slot(_F_VMAX2, t)]
+        if xi[slot(_X_NAN, t)] != 0 or not (vm <= vmax2):
+            vmax2 = vm
+    if not (vmax2 < 1e300):
+        return STATUS_NONFINITE, generation, 0, 0, 0, 0.0
+    vcap = 1.05 * math.sqrt(vmax2) + 0.005
+    if tid == 0:
+        meta[META_SEG1] = seg1
+        meta[META_SEG2] = seg2
+        meta[META_NPAIRS] = total
+        meta[META_BUILD_STEP] = step
+        meta[META_N_BUILDS] += 1
+        fmeta[FMETA_VCAP] = vcap
+        fmeta[FMETA_BOUND] = 0.0
+    return STATUS_OK, generation, seg1, seg2, total, vcap

@@ -1,0 +1,303 @@
+"""The two-thread kernel (both threads run the step loop, meeting at a spinning barrier) gives
+the serial kernel's bits, survives list growth and a failing partner, and the engine picks it
+only from PARALLEL_MIN_PARTICLES disks on."""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+import pytest
+from numba import njit
+
+from shearband.dem import DEMBlowUpError, Simulation, kernels
+from shearband.dem.kernels import integrator, sync, team, team_build
+from shearband.params import ShearBox
+
+
+def _dense(seed=3):
+    # dense enough for many contacts, cross-block contacts and list growth, sheared across
+    # the boundary, with reorders every 150 steps
+    return Simulation(
+        ShearBox(600, area_fraction=0.45), seed=seed, noise=0.3, threads=1, reorder_every=150
+    )
+
+
+def _same_state(a, b):
+    fa, fb = a.frame(), b.frame()
+    return (
+        np.array_equal(fa.positions, fb.positions)
+        and np.array_equal(fa.velocities, fb.velocities)
+        and np.array_equal(a.ids, b.ids)
+        and np.array_equal(a.fx, b.fx)
+        and np.array_equal(a.fy, b.fy)
+        and np.array_equal(a._meta, b._meta)
+        and np.array_equal(a._fmeta, b._fmeta)
+    )
+
+
+def _use(sim, kernel):
+    sim._kernel = lambda: kernel
+
+
+def _run_pair(particles, lists, params, step0, nsteps):
+    """advance_team, returning both threads' results."""
+    work = team.team_work(particles.x.size, lists.pair_i.size)
+    out = {}
+
+    def other():
+        out[1] = team.team_steps(particles, lists, params, step0, nsteps, 1, 2, work)
+
+    t = threading.Thread(target=other)
+    t.start()
+    out[0] = team.team_steps(particles, lists, params, step0, nsteps, 0, 2, work)
+    t.join()
+    return out[0], out[1]
+
+
+def test_team_kernel_gives_the_serial_bits_through_reorders_and_contacts():
+    ref = _dense()
+    ref.advance(300)
+    ref.advance(400)
+    sim = _dense()
+    _use(sim, team.advance_team)
+    sim.advance(300)
+    sim.advance(400)  # two calls: the state kept between calls is the same too
+    assert ref.diagnostics()["n_contacts"] > 20  # the pair pass had contacts to add
+    assert ref._meta[kernels.META_NPAIRS] > ref._meta[kernels.META_SEG2]  # cross-block pairs
+    assert _same_state(ref, sim)
+
+
+def test_team_kernel_on_one_thread_gives_the_serial_bits():
+    ref, sim = _dense(seed=5), _dense(seed=5)
+    ref.advance(500)
+
+    def solo(particles, lists, params, step0, nsteps):
+        work = team.team_work(particles.x.size, lists.pair_i.size)
+        return team.team_steps(particles, lists, params, step0, nsteps, 0, 1, work)
+
+    _use(sim, solo)
+    sim.advance(200)
+    sim.advance(300)
+    assert _same_state(ref, sim)
+
+
+def test_switching_kernels_mid_run_changes_no_bit():
+    ref = _dense(seed=8)
+    ref.advance(600)
+    sim = _dense(seed=8)
+    sim.advance(150)
+    _use(sim, team.advance_team)
+    sim.advance(251)  # odd: the current forces end in the second buffer inside the call
+    del sim._kernel
+    sim.advance(199)
+    assert _same_state(ref, sim)
+
+
+def test_team_kernel_rebuilds_when_the_drift_breaks_the_speed_cap():
+    # a speed cap of zero: the next drift breaks it and the list is rebuilt at the drifted
+    # positions, on both threads, before the pair pass
+    ref, sim = _dense(seed=4), _dense(seed=4)
+    ref.advance(120)
+    _use(sim, team.advance_team)
+    sim.advance(120)
+    builds = ref.diagnostics()["n_list_builds"]
+    for s in (ref, sim):
+        s._fmeta[kernels.FMETA_VCAP] = 0.0
+    ref.advance(1)
+    sim.advance(1)
+    assert ref.diagnostics()["n_list_builds"] == builds + 1
+    assert _same_state(ref, sim)
+    ref.advance(300)
+    sim.advance(300)
+    assert _same_state(ref, sim)
+
+
+def test_team_kernel_finishes_on_one_thread_when_the_list_outgrows_its_arrays():
+    ref, sim = _dense(seed=6), _dense(seed=6)
+    for s in (ref, sim):
+        s.advance(50)
+        s._pair_i = np.empty(3, dtype=np.int32)  # far too small: the next build must grow
+        s._pair_j = np.empty(3, dtype=np.int32)
+        s._meta[kernels.META_BUILD_STEP] = -1
+    ref.advance(200)
+    first, second = _run_pair(sim.particle_arrays(), sim._lists(), sim._step_parameters(), 50, 200)
+    assert second[0] == team_build.TEAM_GROW  # thread 1 left at the first build
+    assert first[0] == kernels.STATUS_OK
+    assert first[1] == 250
+    sim.step = 250
+    sim._pair_i, sim._pair_j = first[3], first[4]
+    assert sim._pair_i.size > 3
+    assert _same_state(ref, sim)
+
+
+def test_team_kernel_reports_an_overlap_blow_up_like_the_serial_kernel():
+    ref, sim = _dense(seed=9), _dense(seed=9)
+    _use(sim, team.advance_team)
+    for s in (ref, sim):
+        s.advance(100)
+        s.overlap_bound = 1e-9  # every contact now exceeds the bound
+        s.config = s.config.replace(overlap_bound=1e-9)
+    errors = []
+    for s in (ref, sim):
+        with pytest.raises(DEMBlowUpError, match="overlap") as info:
+            s.advance(500)
+        errors.append(str(info.value))
+    assert errors[0] == errors[1]
+    assert ref.step == sim.step
+    assert ref._meta[kernels.META_FAIL_STEP] == sim._meta[kernels.META_FAIL_STEP]
+
+
+def test_a_thread_waiting_for_a_partner_that_never_comes_leaves_on_abort():
+    sim = _dense(seed=2)
+    work = team.team_work(sim.n, sim._pair_i.size)
+    out = {}
+
+    def lonely():
+        out["r"] = team.team_steps(
+            sim.particle_arrays(), sim._lists(), sim._step_parameters(), 0, 10, 0, 2, work
+        )
+
+    t = threading.Thread(target=lonely)
+    t.start()
+    t.join(0.3)
+    assert t.is_alive()  # waiting at the first barrier
+    sync.raise_abort(work.sync)
+    t.join(10.0)
+    assert not t.is_alive()
+    assert out["r"][0] == team_build.TEAM_ABORTED
+
+
+@njit(nogil=True)
+def _ping(data, flags, tid, rounds):
+    # thread 0 writes round r before barrier 2r-1; thread 1 reads it after: it must see it
+    bad = 0
+    gen = 0
+    for r in range(1, rounds + 1):
+        if tid == 0:
+            data[0] = r
+        gen += 1
+        sync.barrier(flags, tid, 2, gen)
+        if tid == 1 and data[0] != r:
+            bad += 1
+        gen += 1
+        sync.barrier(flags, tid, 2, gen)
+    return bad
+
+
+def test_the_barrier_makes_every_store_before_it_visible_after_it():
+    data = np.zeros(1, dtype=np.int64)
+    flags = np.zeros(sync.sync_size(2), dtype=np.int64)
+    out = {}
+    t = threading.Thread(target=lambda: out.setdefault(1, _ping(data, flags, 1, 20000)))
+    t.start()
+    out[0] = _ping(data, flags, 0, 20000)
+    t.join()
+    assert out[1] == 0
+    assert flags[sync.SYNC_STRIDE] == flags[2 * sync.SYNC_STRIDE] == 40000
+
+
+@pytest.mark.parametrize("capacity", [1.0, 0.5])
+def test_team_list_build_equals_the_serial_build(capacity):
+    sim = Simulation(ShearBox(3000, area_fraction=0.3), seed=2, noise=0.2, threads=1)
+    sim.advance(777)  # a non-zero Lees-Edwards offset: image rows are searched
+    assert sim.offset > 1.0
+    state = (sim.x, sim.y, sim.vx, sim.vy)
+    geometry = (sim.box.box_length, sim.offset, sim.shear_velocity, 1.0 + sim.skin)
+    ref = tuple(a.copy() for a in sim._lists())
+    status, ri, rj = kernels.build_list(state, sim.step, geometry, ref)
+    assert status == kernels.STATUS_OK
+    npairs = int(ref[4][kernels.META_NPAIRS])
+    assert npairs > 100
+    lists = [a.copy() for a in sim._lists()]
+    size = max(1, int(npairs * capacity))  # 0.5: too small, the build must say so
+    lists[0], lists[1] = np.empty(size, np.int32), np.empty(size, np.int32)
+    work = team.team_work(sim.n, size)
+    out = {}
+
+    def build(tid):
+        team_ = (tid, work.sync, work.xi, work.xf)
+        out[tid] = team_build.team_build(
+            state, sim.step, geometry, tuple(lists), team_, (work.bi, work.bj), 0
+        )
+
+    t = threading.Thread(target=build, args=(1,))
+    t.start()
+    build(0)
+    t.join()
+    if capacity < 1.0:
+        assert out[0][0] == out[1][0] == team_build.TEAM_GROW
+        return
+    assert out[0][0] == out[1][0] == kernels.STATUS_OK
+    assert out[0][2:] == out[1][2:]
+    np.testing.assert_array_equal(lists[0][:npairs], ri[:npairs])
+    np.testing.assert_array_equal(lists[1][:npairs], rj[:npairs])
+    for got, want in zip(lists[2:], ref[2:]):  # cells, meta (segments, counts), speed cap
+        np.testing.assert_array_equal(got, want)
+
+
+def test_team_list_build_reports_a_position_outside_the_box():
+    sim = Simulation(ShearBox(500, area_fraction=0.3), seed=1, threads=1)
+    x = sim.x.copy()
+    x[17] = np.nan
+    work = team.team_work(sim.n, sim._pair_i.size)
+    out = {}
+
+    def build(tid):
+        out[tid] = team_build.team_build(
+            (x, sim.y, sim.vx, sim.vy), 0, (sim.box.box_length, 0.0, 2.0, 1.1),
+            tuple(sim._lists()), (tid, work.sync, work.xi, work.xf), (work.bi, work.bj), 0,
+        )  # fmt: skip
+
+    t = threading.Thread(target=build, args=(1,))
+    t.start()
+    build(0)
+    t.join()
+    assert out[0][0] == out[1][0] == kernels.STATUS_NONFINITE
+
+
+def test_engine_runs_the_team_kernel_only_from_the_threshold_on(monkeypatch):
+    t = kernels.PARALLEL_MIN_PARTICLES
+    assert kernels.effective_threads(1, 10 * t) == 1
+    assert kernels.effective_threads(2, t - 1) == 1
+    assert kernels.effective_threads(2, t) == 2
+    assert kernels.effective_threads(16, t) == 2  # two index blocks: two threads at most
+    small = Simulation(ShearBox(256, area_fraction=0.3), seed=0, threads=2)
+    assert small._kernel() is kernels.advance_serial
+    monkeypatch.setattr(integrator, "PARALLEL_MIN_PARTICLES", 256)
+    assert small._kernel() is kernels.advance_team
+
+
+def test_bench_pairs_the_thread_counts_and_prints_their_ratio():
+    from shearband.bench.dem import _ratio_summary, paired_throughput
+
+    counts = (1, 2)
+    L = float(np.sqrt(400 * np.pi / 4 / 0.18))
+    rows = paired_throughput(L, counts, steps=300, n=400, rounds=3)
+    assert [r["threads"] for r in rows] == list(counts)
+    for r in rows:
+        assert r["steps"] == 300
+        assert r["rounds"] == 3
+        assert r["kernel"] == "serial"
+        assert r["particle_steps_per_s"] >= r["particle_steps_per_s_median"] > 0
+        assert r["list_builds"] >= 1
+        assert r["state_bytes"] > 400 * 8 * 9
+    assert rows[0]["ratio"] == 1.0
+    line = _ratio_summary(rows)
+    if len(counts) == 2:
+        assert line.endswith(f"N = 400 {rows[1]['ratio']:.2f}")
+    else:
+        assert "not measured" in line
+
+
+def test_bench_names_the_size_from_which_the_parallel_kernel_paid():
+    from shearband.bench.dem import parallel_pays_from
+
+    def row(n, ratio, kernel="parallel", nu=0.18):
+        return {"n": n, "threads": 2, "ratio": ratio, "kernel": kernel, "area_fraction": nu}
+
+    one = [{"n": n, "threads": 1, "ratio": 1.0, "kernel": "serial"} for n in (8192, 32768)]
+    paid = one + [row(8192, 0.9), row(16384, 1.1), row(32768, 1.4), row(32768, 1.2, nu=0.268)]
+    assert parallel_pays_from(paid) == 16384
+    assert parallel_pays_from(one + [row(8192, 1.2), row(32768, 0.95)]) is None
+    assert parallel_pays_from(one + [row(8192, 1.5, kernel="serial")]) is None
