@@ -9,9 +9,9 @@ so a load that changes during the run hits both alike; the last line prints thes
 nu_0 = 0.18.  ``p-steps/s`` is the best round's wall rate, ``median`` the median round's.
 ``kernel`` says which kernel ran: with 2 threads requested the engine runs the serial kernel
 below :data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` disks (``--raw``: always the
-parallel one, to measure it; both give the same bits).  Wall time and process CPU time are
+two-thread one, "parallel" in the table, to measure it; both give the same bits).  Wall time and process CPU time are
 both reported because the machine may be shared; ``cpu_particle_steps_per_s`` is the rate
-per CPU-second used (summed over threads, spinning OpenMP workers included), which only
+per CPU-second used (summed over threads, a thread spinning at a barrier included), which only
 means one core's speed for one thread.  ``--lammps``: LAMMPS on 2 MPI ranks on the
 same state and deck (:func:`lammps_throughput`) and the ratio of our best rate at N = 8192,
 nu_0 = 0.18 to it.  ``--accuracy``:
@@ -55,7 +55,7 @@ def register(bench_subparsers: Any) -> None:
     p.add_argument(
         "--stress", action="store_true", help="cost of the stress observables (rheology rows)"
     )
-    p.add_argument("--raw", action="store_true", help="2 threads always run the parallel kernel")
+    p.add_argument("--raw", action="store_true", help="2 threads always run the two-thread kernel")
     p.add_argument(
         "--scaling",
         action="store_true",
@@ -71,7 +71,7 @@ def register(bench_subparsers: Any) -> None:
 
 
 def _use_kernel(sim: Any, threads: int, raw: bool) -> str:
-    """Make ``sim`` step with ``threads`` (``raw``: the parallel kernel for any ``threads > 1``).
+    """Make ``sim`` step with ``threads`` (``raw``: the two-thread kernel for any ``threads > 1``).
 
     Returns the kernel that runs, ``"serial"`` or ``"parallel"``.
     """
@@ -114,7 +114,7 @@ def throughput(
     max_seconds : float
         Wall-time limit (s).
     raw : bool
-        Run the parallel kernel for any ``threads > 1`` (not the engine's choice by size).
+        Run the two-thread kernel for any ``threads > 1`` (not the engine's choice by size).
 
     Returns
     -------
@@ -156,7 +156,7 @@ def paired_throughput(
     max_seconds : float
         Wall-time limit per count (s).
     raw : bool
-        Run the parallel kernel for any thread count > 1 (not the engine's choice by size).
+        Run the two-thread kernel for any thread count > 1 (not the engine's choice by size).
 
     Returns
     -------
@@ -468,14 +468,14 @@ def _ratio_summary(records: list[dict[str, Any]]) -> str:
     line = "2 threads / 1 thread at nu_0 = 0.18 (median of the paired rounds): " + ", ".join(parts)
     pays = parallel_pays_from(records)
     if pays is not None:
-        line += f"; the parallel kernel paid at every benchmarked N >= {pays}"
+        line += f"; two threads paid at every benchmarked N >= {pays}"
     return line
 
 
 def parallel_pays_from(records: list[dict[str, Any]]) -> int | None:
-    """Smallest benchmarked N from which every 2-thread parallel-kernel ratio is >= 1.
+    """Smallest benchmarked N from which every 2-thread ratio of the two-thread kernel is >= 1.
 
-    Only records whose 2-thread row ran the parallel kernel count (``--raw``, or sizes from
+    Only records whose 2-thread row ran the two-thread kernel ("parallel") count (``--raw``, or sizes from
     :data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` on), at every area fraction.  None if
     no such record exists or the ratio is below 1 at the largest size: the value to set
     ``PARALLEL_MIN_PARTICLES`` to, as measured on this machine.
