@@ -411,7 +411,9 @@ class Engine:
             "momentum_x": float(m * vx.sum()),
             "momentum_y": float(m * vy.sum()),
             "peculiar_momentum_x": float(m * (vx - u).sum()),
-            "kinetic_energy": float(0.5 * m * (vx @ vx + vy @ vy)),
+            # no BLAS dot: OpenBLAS threads a long dot product and its worker then spins
+            # for ~0.1 s, taking a core from the two-thread kernel
+            "kinetic_energy": float(0.5 * m * (np.square(vx).sum() + np.square(vy).sum())),
             "n_contacts": int(count),
             "max_overlap": float(omax),
             "n_list_builds": int(self._meta[kernels.META_N_BUILDS]),
