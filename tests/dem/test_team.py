@@ -301,3 +301,21 @@ def test_bench_names_the_size_from_which_the_parallel_kernel_paid():
     assert parallel_pays_from(paid) == 16384
     assert parallel_pays_from(one + [row(8192, 1.2), row(32768, 0.95)]) is None
     assert parallel_pays_from(one + [row(8192, 1.5, kernel="serial")]) is None
+
+
+def test_a_failing_second_thread_releases_the_first(monkeypatch):
+    sim = _dense(seed=2)
+    calls = []
+
+    def broken(*args):
+        if args[5] == 1:  # thread 1 fails before its first barrier
+            calls.append(1)
+            raise RuntimeError("thread 1 broke")
+        return original(*args)
+
+    original = team.team_steps
+    monkeypatch.setattr(team, "team_steps", broken)
+    _use(sim, team.advance_team)
+    with pytest.raises(RuntimeError, match="thread 1 broke"):
+        sim.advance(10)
+    assert calls == [1]

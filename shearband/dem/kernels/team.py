@@ -534,6 +534,15 @@ def _worker() -> ThreadPoolExecutor:
     return _POOL[0]
 
 
+def _second_thread(particles, lists, params, step0: int, nsteps: int, work: TeamWork):
+    """Thread 1's part; any failure (even before its first barrier) releases thread 0."""
+    try:
+        return team_steps(particles, lists, params, step0, nsteps, 1, 2, work)
+    except BaseException:
+        raise_abort(work.sync)
+        raise
+
+
 def advance_team(particles, lists, params, step0: int, nsteps: int):
     """``nsteps`` steps of :func:`.integrator.advance_serial` on two threads, the same bits.
 
@@ -554,7 +563,7 @@ def advance_team(particles, lists, params, step0: int, nsteps: int):
         As :func:`.integrator.advance_serial`: status, step, largest overlap, pair arrays.
     """
     work = team_work(particles.x.size, lists.pair_i.size)
-    future = _worker().submit(team_steps, particles, lists, params, step0, nsteps, 1, 2, work)
+    future = _worker().submit(_second_thread, particles, lists, params, step0, nsteps, work)
     try:
         result = team_steps(particles, lists, params, step0, nsteps, 0, 2, work)
     except BaseException:
