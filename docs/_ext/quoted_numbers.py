@@ -43,6 +43,7 @@ PAGES = (
     ROOT / "docs" / "findings.md",
     ROOT / "docs" / "spectrum.md",
     ROOT / "docs" / "nonlinear.md",
+    ROOT / "docs" / "dem.md",
 )
 
 #: A number; a sign right after a digit or a comment (``2<!-- ... -->-7``: a range) is a dash.
