@@ -42,7 +42,7 @@ def _use(sim, kernel):
 
 def _run_pair(particles, lists, params, step0, nsteps):
     """advance_team, returning both threads' results."""
-    work = team.team_work(particles.x.size, lists.pair_i.size)
+    work = team.team_work(particles.x.size, lists.pair_i.size, lists.cell_count.size - 1)
     out = {}
 
     def other():
@@ -73,7 +73,7 @@ def test_team_kernel_on_one_thread_gives_the_serial_bits():
     ref.advance(500)
 
     def solo(particles, lists, params, step0, nsteps):
-        work = team.team_work(particles.x.size, lists.pair_i.size)
+        work = team.team_work(particles.x.size, lists.pair_i.size, lists.cell_count.size - 1)
         return team.team_steps(particles, lists, params, step0, nsteps, 0, 1, work)
 
     _use(sim, solo)
@@ -150,7 +150,7 @@ def test_team_kernel_reports_an_overlap_blow_up_like_the_serial_kernel():
 
 def test_a_thread_waiting_for_a_partner_that_never_comes_leaves_on_abort():
     sim = _dense(seed=2)
-    work = team.team_work(sim.n, sim._pair_i.size)
+    work = team.team_work(sim.n, sim._pair_i.size, sim._lists().cell_count.size - 1)
     out = {}
 
     def lonely():
@@ -212,13 +212,19 @@ def test_team_list_build_equals_the_serial_build(capacity):
     lists = [a.copy() for a in sim._lists()]
     size = max(1, int(npairs * capacity))  # 0.5: too small, the build must say so
     lists[0], lists[1] = np.empty(size, np.int32), np.empty(size, np.int32)
-    work = team.team_work(sim.n, size)
+    work = team.team_work(sim.n, size, lists[2].size - 1)
     out = {}
 
     def build(tid):
         team_ = (tid, work.sync, work.xi, work.xf)
         out[tid] = team_build.team_build(
-            state, sim.step, geometry, tuple(lists), team_, (work.bi, work.bj), 0
+            state,
+            sim.step,
+            geometry,
+            tuple(lists),
+            team_,
+            (work.bi, work.bj, work.count1, work.key),
+            0,
         )
 
     t = threading.Thread(target=build, args=(1,))
@@ -240,13 +246,14 @@ def test_team_list_build_reports_a_position_outside_the_box():
     sim = Simulation(ShearBox(500, area_fraction=0.3), seed=1, threads=1)
     x = sim.x.copy()
     x[17] = np.nan
-    work = team.team_work(sim.n, sim._pair_i.size)
+    work = team.team_work(sim.n, sim._pair_i.size, sim._lists().cell_count.size - 1)
     out = {}
 
     def build(tid):
         out[tid] = team_build.team_build(
             (x, sim.y, sim.vx, sim.vy), 0, (sim.box.box_length, 0.0, 2.0, 1.1),
-            tuple(sim._lists()), (tid, work.sync, work.xi, work.xf), (work.bi, work.bj), 0,
+            tuple(sim._lists()), (tid, work.sync, work.xi, work.xf),
+            (work.bi, work.bj, work.count1, work.key), 0,
         )  # fmt: skip
 
     t = threading.Thread(target=build, args=(1,))

@@ -79,7 +79,8 @@ class TeamWork(NamedTuple):
     ``flag_a, flag_b`` (int8, N), ``tl_a, tl_b`` (int32, N) and ``tc_a, tc_b`` (int64, 2) the
     sparse lists of disks with a force (old and new), ``hx, hy`` the corrector's buffer (N,
     zero), ``cps`` (int64, ``(2, capacity)``) and ``ncps`` (int64) each block's contacts,
-    ``bi, bj`` (int32, ``(2, capacity)``) each thread's build buffer.
+    ``bi, bj`` (int32, ``(2, capacity)``) each thread's build buffer, ``count1`` (int32, cells
+    + 1) and ``key`` (int32, N) the cell sort's scratch.
     """
 
     sync: np.ndarray
@@ -97,9 +98,11 @@ class TeamWork(NamedTuple):
     ncps: np.ndarray
     bi: np.ndarray
     bj: np.ndarray
+    count1: np.ndarray
+    key: np.ndarray
 
 
-def team_work(n: int, capacity: int) -> TeamWork:
+def team_work(n: int, capacity: int, cells: int) -> TeamWork:
     """Fresh scratch arrays for a call on ``n`` disks and a pair list of ``capacity`` entries.
 
     Parameters
@@ -108,6 +111,8 @@ def team_work(n: int, capacity: int) -> TeamWork:
         Number of disks.
     capacity : int
         Size of the pair arrays.
+    cells : int
+        Number of cells of the cell list (``cell_count`` has one more entry).
 
     Returns
     -------
@@ -130,6 +135,8 @@ def team_work(n: int, capacity: int) -> TeamWork:
         ncps=np.zeros(2 * 16, dtype=np.int64),
         bi=np.empty((2, cap), dtype=np.int32),
         bj=np.empty((2, cap), dtype=np.int32),
+        count1=np.empty(int(cells) + 1, dtype=np.int32),
+        key=np.empty(n, dtype=np.int32),
     )
 
 
@@ -247,7 +254,9 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     x, y, vx, vy, fx, fy, gx, gy, ids = particles
     pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
     dt, L, U, k_n, eta_n, mass, rc, overlap_bound, reorder_every, corrector = params
-    sync, xi, xf, flag_o, flag_n, tl_o, tl_n, tc_o, tc_n, hx, hy, cps, ncps, bi, bj = work
+    sync, xi, xf, flag_o, flag_n, tl_o, tl_n, tc_o, tc_n, hx, hy, cps, ncps, bi, bj, count1, key = (
+        work
+    )
     state = (x, y, vx, vy)
     n = x.size
     split = n // 2
@@ -328,7 +337,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
             lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
             if not solo:
                 st, gen, seg1, seg2, npairs, vcap = team_build(
-                    state, step, geometry, lst, team, (bi, bj), gen
+                    state, step, geometry, lst, team, (bi, bj, count1, key), gen
                 )
                 if st == TEAM_GROW:
                     if tid == 1:
@@ -410,7 +419,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
             lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
             if not solo:
                 st, gen, seg1, seg2, npairs, vcap = team_build(
-                    state, step, geometry, lst, team, (bi, bj), gen
+                    state, step, geometry, lst, team, (bi, bj, count1, key), gen
                 )
                 if st == TEAM_GROW:
                     if tid == 1:
@@ -562,7 +571,7 @@ def advance_team(particles, lists, params, step0: int, nsteps: int):
     tuple
         As :func:`.integrator.advance_serial`: status, step, largest overlap, pair arrays.
     """
-    work = team_work(particles.x.size, lists.pair_i.size)
+    work = team_work(particles.x.size, lists.pair_i.size, lists.cell_count.size - 1)
     future = _worker().submit(_second_thread, particles, lists, params, step0, nsteps, work)
     try:
         result = team_steps(particles, lists, params, step0, nsteps, 0, 2, work)
@@ -593,5 +602,5 @@ def advance_team_solo(particles, lists, params, step0: int, nsteps: int):
     tuple
         As :func:`advance_team`.
     """
-    work = team_work(particles.x.size, lists.pair_i.size)
+    work = team_work(particles.x.size, lists.pair_i.size, lists.cell_count.size - 1)
     return team_steps(particles, lists, params, step0, nsteps, 0, 1, work)

@@ -1,8 +1,8 @@
 """The neighbour-list build of the two-thread kernel (:mod:`.team`): the serial list, exactly.
 
-Each thread of the team calls :func:`team_build` at the same step.  Thread 0 sorts the disks
-into the cells (:func:`.neighbours._fill_cells`, the serial counting sort) while thread 1
-waits; then each thread lists the partners of its own block of disks (``[0, N/2)`` or
+Each thread of the team calls :func:`team_build` at the same step.  Both sort the disks into
+the cells (:func:`team_fill`: the serial counting sort's cell list, built from two halves);
+then each thread lists the partners of its own block of disks (``[0, N/2)`` or
 ``[N/2, N)``) with the serial build's own search (:func:`.neighbours.range_pairs`) into its
 own buffer, counts them per pair class and takes its speed maximum; after a second barrier
 both compute the same class offsets (block 0's pairs of a class before block 1's: the serial
@@ -32,7 +32,7 @@ from .meta import (
     STATUS_NONFINITE,
     STATUS_OK,
 )
-from .neighbours import _fill_cells, range_pairs
+from .neighbours import range_pairs
 from .sync import SYNC_STRIDE, barrier
 
 #: Build status: the list outgrew its arrays (nothing written; finish on one thread).
@@ -48,6 +48,7 @@ _X_TOTAL = 3
 _X_NEED = 4
 _X_OVER_CAP = 5
 _X_NAN = 6
+_X_CELLS = 7
 # slots of the float64 exchange array
 _F_VMAX2 = 0
 _F_OMAX = 1
@@ -59,8 +60,114 @@ def slot(k, t):
     return SYNC_STRIDE * (2 * k + t)
 
 
-#: Length of the exchange arrays (seven slots of two threads).
-EXCHANGE_SIZE: int = SYNC_STRIDE * 2 * 7
+#: Length of the exchange arrays (eight slots of two threads).
+EXCHANGE_SIZE: int = SYNC_STRIDE * 2 * 8
+
+
+@njit(cache=True, nogil=True)
+def team_fill(x, y, L, nc, cells, team, generation):
+    """The serial cell list (:func:`.neighbours._fill_cells`) built by both threads.
+
+    Thread ``t`` counts the disks of its block per cell (thread 0 into ``cell_count``, thread 1
+    into ``count1``), noting each disk's cell in ``key``; each thread turns the counts of half
+    the cells into insertion points (thread 0's disks of a cell first, then thread 1's: the
+    ascending order of the serial sort) and scatters its own disks; the cell starts are then
+    thread 1's end points of the cell before.  ``cell_count`` and ``cell_members`` end as the
+    serial ones, entry for entry.
+
+    Parameters
+    ----------
+    x, y : ndarray
+        Positions (``d``).
+    L : float
+        Box side (``d``).
+    nc : int
+        Cells per side.
+    cells : (cell_count, cell_members, count1, key)
+        The shared cell list (int32, ``nc^2 + 1`` and N) and the team's scratch (int32,
+        ``nc^2 + 1`` and N).
+    team : (tid, sync, xi, xf)
+        As for :func:`team_build`.
+    generation : int
+        The last barrier number passed.
+
+    Returns
+    -------
+    status : int
+        ``STATUS_OK``, ``STATUS_NONFINITE`` (a position outside ``[0, L)`` or non-finite) or
+        :data:`TEAM_ABORTED`.
+    generation : int
+        The last barrier number passed.
+    """
+    cell_count, cell_members, count1, key = cells
+    tid, sync, xi, _ = team
+    n = x.size
+    split = n // 2
+    inv_h = nc / L
+    ncell = nc * nc
+    own = cell_count if tid == 0 else count1
+    for c in range(ncell + 1):
+        own[c] = 0
+    i0 = 0 if tid == 0 else split
+    i1 = split if tid == 0 else n
+    ok = True
+    for i in range(i0, i1):
+        xi_ = x[i]
+        yi_ = y[i]
+        if not (xi_ >= 0.0 and xi_ < L and yi_ >= 0.0 and yi_ < L):
+            ok = False
+            break
+        cx = min(int(xi_ * inv_h), nc - 1)
+        cy = min(int(yi_ * inv_h), nc - 1)
+        c = cy * nc + cx
+        key[i] = c
+        own[c] += 1
+    xi[slot(_X_FILL_OK, tid)] = 1 if ok else 0
+    generation += 1
+    if not barrier(sync, tid, 2, generation):
+        return TEAM_ABORTED, generation
+    if xi[slot(_X_FILL_OK, 0)] == 0 or xi[slot(_X_FILL_OK, 1)] == 0:
+        return STATUS_NONFINITE, generation
+    # -- insertion points: each thread half the cells, after the disks of the cells before
+    half = ncell // 2
+    c0 = 0 if tid == 0 else half
+    c1 = half if tid == 0 else ncell
+    total = 0
+    for c in range(c0, c1):
+        total += cell_count[c] + count1[c]
+    xi[slot(_X_CELLS, tid)] = total
+    generation += 1
+    if not barrier(sync, tid, 2, generation):
+        return TEAM_ABORTED, generation
+    run = 0 if tid == 0 else xi[slot(_X_CELLS, 0)]
+    for c in range(c0, c1):
+        a = cell_count[c]
+        b = count1[c]
+        cell_count[c] = run
+        count1[c] = run + a
+        run += a + b
+    generation += 1
+    if not barrier(sync, tid, 2, generation):
+        return TEAM_ABORTED, generation
+    # -- scatter this block's disks (ascending), then the cell starts
+    for i in range(i0, i1):
+        c = key[i]
+        m = own[c]
+        cell_members[m] = i
+        own[c] = m + 1
+    generation += 1
+    if not barrier(sync, tid, 2, generation):
+        return TEAM_ABORTED, generation
+    for c in range(max(c0, 1), c1):
+        cell_count[c] = count1[c - 1]
+    if tid == 0:
+        cell_count[0] = 0
+    else:
+        cell_count[ncell] = n
+    generation += 1
+    if not barrier(sync, tid, 2, generation):
+        return TEAM_ABORTED, generation
+    return STATUS_OK, generation
 
 
 @njit(cache=True, nogil=True)
@@ -80,8 +187,9 @@ def team_build(state, step, geometry, lists, team, buffers, generation):
         writes ``meta`` and ``fmeta``.
     team : (tid, sync, xi, xf)
         This thread's index, the sync array and the int64 / float64 exchange arrays.
-    buffers : (bi, bj)
-        int32 arrays of shape ``(2, capacity)``: each thread's own pair buffer.
+    buffers : (bi, bj, count1, key)
+        int32 arrays of shape ``(2, capacity)``: each thread's own pair buffer; the cell
+        sort's scratch (:func:`team_fill`).
     generation : int
         The last barrier number passed.
 
@@ -100,18 +208,15 @@ def team_build(state, step, geometry, lists, team, buffers, generation):
     L, s, U, rc = geometry
     pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
     tid, sync, xi, xf = team
-    bi, bj = buffers
+    bi, bj, count1, key = buffers
     n = x.size
     split = n // 2
     nc = cell_grid_size(L, rc)
-    if tid == 0:
-        ok = _fill_cells(x, y, L, nc, cell_count, cell_members)
-        xi[slot(_X_FILL_OK, 0)] = 1 if ok else 0
-    generation += 1
-    if not barrier(sync, tid, 2, generation):
-        return TEAM_ABORTED, generation, 0, 0, 0, 0.0
-    if xi[slot(_X_FILL_OK, 0)] == 0:
-        return STATUS_NONFINITE, generation, 0, 0, 0, 0.0
+    st, generation = team_fill(
+        x, y, L, nc, (cell_count, cell_members, count1, key), team, generation
+    )
+    if st != STATUS_OK:
+        return st, generation, 0, 0, 0, 0.0
     eps = U / L
     # -- this thread's block: partners, counts per class, speed maximum (the serial rule)
     out_i = bi[tid]
