@@ -262,7 +262,6 @@ KNOWN_UNEXPLAINED_FUNCTION_IMPORTS = {
     "dem/collision.py",
     "dem/commands.py",
     "dem/config.py",
-    "dem/engine.py",
     "dem/kernels/cache.py",
     "dem/observables.py",
     "dem/runner.py",

@@ -9,12 +9,12 @@ so a load that changes during the run hits both alike; the last line prints thes
 nu_0 = 0.18.  ``p-steps/s`` is the best round's wall rate, ``median`` the median round's.
 ``kernel`` says which kernel ran: with 2 threads requested the engine runs the serial kernel
 below :data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` disks (``--raw``: always the
-two-thread one, "parallel" in the table, to measure it; both give the same bits).  Wall time and process CPU time are
-both reported because the machine may be shared; ``cpu_particle_steps_per_s`` is the rate
-per CPU-second used (summed over threads, a thread spinning at a barrier included), which only
-means one core's speed for one thread.  ``--lammps``: LAMMPS on 2 MPI ranks on the
-same state and deck (:func:`lammps_throughput`) and the ratio of our best rate at N = 8192,
-nu_0 = 0.18 to it.  ``--accuracy``:
+two-thread one, "parallel" in the table, to measure it; both give the same bits).  Wall
+time and process CPU time are both reported because the machine may be shared;
+``cpu_particle_steps_per_s`` is the rate per CPU-second used (summed over threads, a thread
+spinning at a barrier included), which only means one core's speed for one thread.
+``--lammps``: LAMMPS on 2 MPI ranks on the same state and deck (:func:`lammps_throughput`)
+and the ratio of our best rate at N = 8192, nu_0 = 0.18 to it.  ``--accuracy``:
 measured restitution and contact duration against the exact spring-dashpot values for
 dt = t_c/10 ... t_c/100 with the run time of each.  ``--observables``: the cost of recording
 the observables (:mod:`shearband.dem.observables`) every 1000, 100 and 10 steps, as the
@@ -475,8 +475,9 @@ def _ratio_summary(records: list[dict[str, Any]]) -> str:
 def parallel_pays_from(records: list[dict[str, Any]]) -> int | None:
     """Smallest benchmarked N from which every 2-thread ratio of the two-thread kernel is >= 1.
 
-    Only records whose 2-thread row ran the two-thread kernel ("parallel") count (``--raw``, or sizes from
-    :data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` on), at every area fraction.  None if
+    Only records whose 2-thread row ran the two-thread kernel ("parallel") count (``--raw``,
+    or sizes from :data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` on), at every area
+    fraction.  None if
     no such record exists or the ratio is below 1 at the largest size: the value to set
     ``PARALLEL_MIN_PARTICLES`` to, as measured on this machine.
     """

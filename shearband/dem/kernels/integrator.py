@@ -39,6 +39,7 @@ from .meta import (
     STATUS_OVERLAP,
 )
 from .neighbours import build_list, list_still_valid, reorder_by_cell
+from .steps import _clear_block, _drift_range, _fold_range, _kick_block, _take_corrected_block
 
 
 class ParticleArrays(NamedTuple):
@@ -94,24 +95,6 @@ class StepParameters(NamedTuple):
     overlap_bound: float
     reorder_every: int
     corrector: bool
-
-
-@njit(cache=True, inline="always")
-def _fold(xi, yi, u, geo):
-    """The Lees-Edwards boundary map of a drifted disk outside the box.
-
-    ``u = yi / L`` (as the drift computed it), ``geo = (L, inv_L, s_new, y_top)``.  Returns
-    the folded ``(x, y)`` and ``cross`` (+1 left through the top, -1 through the bottom, 0
-    through a side only); the caller shifts ``vx`` by ``-cross U``.
-    """
-    L, inv_L, s_new, y_top = geo
-    cross = np.floor(u)
-    yi -= cross * L
-    xi -= cross * s_new
-    yi = min(max(yi, 0.0), y_top)
-    xi -= L * np.floor(xi * inv_L)
-    xi = min(max(xi, 0.0), y_top)
-    return xi, yi, cross
 
 
 @njit(cache=True)
@@ -195,13 +178,7 @@ def advance_serial(particles, lists, params, step0, nsteps):
             meta[META_BUILD_STEP] = -1
         # -- sparse kicks of the disks with a force: v(n+1/2) = (v(n-1/2) + dt/2 a) + dt/2 a
         for blk in range(2):
-            base = blk * split
-            for q in range(tc_o[blk]):
-                i = tl_o[base + q]
-                axi = fo_x[i] * inv_m
-                ayi = fo_y[i] * inv_m
-                vx[i] = (vx[i] + hdt * axi) + hdt * axi
-                vy[i] = (vy[i] + hdt * ayi) + hdt * ayi
+            _kick_block(blk, (tl_o, tc_o, split), fo_x, fo_y, vx, vy, hdt, inv_m)
         # -- rebuild if the bound after this step could break the rule (or no list)
         vcap = fmeta[FMETA_VCAP]
         bound_next = fmeta[FMETA_BOUND] + dt * (vcap + eps * fmeta[FMETA_BOUND])
@@ -223,35 +200,9 @@ def advance_serial(particles, lists, params, step0, nsteps):
         # -- dense drift + speed-cap check + out-of-box count (vectorised), then a rare
         #    serial pass applying the boundary maps to the disks that left the box
         s_new = lees_edwards_offset(step + 1, dt, U, L)
-        over_cap = 0
-        outside = 0
-        for i in range(n):
-            vxh = vx[i]
-            vyh = vy[i]
-            yi = y[i]
-            vp = vxh - eps * (yi - half)
-            if not (vp * vp + vyh * vyh <= vcap2):
-                over_cap += 1
-            xi = x[i] + dt * vxh
-            yi = yi + dt * vyh
-            u = yi * inv_L
-            w = xi * inv_L
-            if not (u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0):
-                outside += 1
-            x[i] = xi
-            y[i] = yi
+        over_cap, outside = _drift_range(state, 0, n, dt, (eps, half, inv_L), vcap2)
         if outside > 0:
-            for i in range(n):
-                xi = x[i]
-                yi = y[i]
-                u = yi * inv_L
-                w = xi * inv_L
-                if u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0:
-                    continue
-                xi, yi, cross = _fold(xi, yi, u, (L, inv_L, s_new, y_top))
-                x[i] = xi
-                y[i] = yi
-                vx[i] -= cross * U
+            _fold_range(state, 0, n, (L, inv_L, s_new, y_top), U)
         step += 1
         fmeta[FMETA_BOUND] = bound_next
 
@@ -288,21 +239,10 @@ def advance_serial(particles, lists, params, step0, nsteps):
         if corrector:
             _correct_contacts(state, (fn_x, fn_y, hx, hy), cp, ncp[0], pair_i, pair_j, law)
             for blk in range(2):
-                base = blk * split
-                for q in range(tc_n[blk]):
-                    i = tl_n[base + q]
-                    fn_x[i] = hx[i]
-                    fn_y[i] = hy[i]
-                    hx[i] = 0.0
-                    hy[i] = 0.0
+                _take_corrected_block(blk, (tl_n, tc_n, split), fn_x, fn_y, hx, hy)
         # -- clear the old buffer sparsely, then swap old and new
         for blk in range(2):
-            base = blk * split
-            for q in range(tc_o[blk]):
-                i = tl_o[base + q]
-                fo_x[i] = 0.0
-                fo_y[i] = 0.0
-                flag_o[i] = 0
+            _clear_block(blk, (tl_o, tc_o, split), fo_x, fo_y, flag_o)
         fo_x, fo_y, fn_x, fn_y = fn_x, fn_y, fo_x, fo_y
         flag_o, flag_n = flag_n, flag_o
         tl_o, tl_n = tl_n, tl_o

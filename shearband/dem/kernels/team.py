@@ -60,6 +60,14 @@ from .meta import (
     STATUS_OVERLAP,
 )
 from .neighbours import build_list, list_still_valid, reorder_by_cell
+from .steps import (
+    _clear_block,
+    _drift_range,
+    _fold_range,
+    _kick_block,
+    _list_forced_block,
+    _take_corrected_block,
+)
 from .sync import barrier, raise_abort, sync_size
 from .team_build import (
     _F_OMAX,
@@ -141,13 +149,6 @@ def team_work(n: int, capacity: int, cells: int) -> TeamWork:
 
 
 @njit(cache=True, inline="always")
-def _block_range(b, n):
-    """Index range ``[lo, hi)`` of block ``b`` of ``n`` disks."""
-    split = n // 2
-    return (0, split) if b == 0 else (split, n)
-
-
-@njit(cache=True, inline="always")
 def _cross_side(state, forces, touched, pairs, law, cp, nq, side):
     """The cross-block pairs ``p0 .. p1-1``: their contact forces added to one side only.
 
@@ -214,6 +215,33 @@ def _correct_block(state, forces, cp, nq, pairs, law, side):
         if p < seg2 or side == 1:
             fc_x[j] -= cx
             fc_y[j] -= cy
+
+
+@njit(cache=True, inline="always")
+def _build(state, step, geometry, lists, team, buffers, generation, solo):
+    """The list build of a step: on both threads, or on thread 0 alone (``solo``).
+
+    A team build that outgrows the arrays (:data:`.team_build.TEAM_GROW`) sends thread 1 away
+    (the caller returns) and makes thread 0 ``solo``, which then builds with the serial
+    build (growing the arrays).  Returns ``(status, generation, pair_i, pair_j, (seg1, seg2,
+    npairs, vcap), solo)``.
+    """
+    pair_i, pair_j, _, _, meta, fmeta = lists
+    st = STATUS_OK
+    built = (0, 0, 0, 0.0)
+    if not solo:
+        st, generation, seg1, seg2, npairs, vcap = team_build(
+            state, step, geometry, lists, team, buffers, generation
+        )
+        built = (seg1, seg2, npairs, vcap)
+        if st == TEAM_GROW:
+            if team[0] == 1:
+                return st, generation, pair_i, pair_j, built, solo
+            solo = True
+    if solo:
+        st, pair_i, pair_j = build_list(state, step, geometry, lists)
+        built = (meta[META_SEG1], meta[META_SEG2], meta[META_NPAIRS], fmeta[FMETA_VCAP])
+    return st, generation, pair_i, pair_j, built, solo
 
 
 @njit(cache=True, nogil=True)
@@ -285,12 +313,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     b_hi = 2 if solo else tid + 1
     fo_x, fo_y, fn_x, fn_y = fx, fy, gx, gy
     for b in range(b_lo, b_hi):
-        lo, hi = _block_range(b, n)
-        tc_o[b] = 0
-        for i in range(lo, hi):
-            flag_o[i] = 0
-            if fo_x[i] != 0.0 or fo_y[i] != 0.0:
-                _touch(i, flag_o, tl_o, tc_o, split)
+        _list_forced_block(b, fo_x, fo_y, flag_o, tl_o, tc_o)
     step = step0
     omax = 0.0
     swapped = False
@@ -311,23 +334,12 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                     status = TEAM_ABORTED
                     break
             for b in range(b_lo, b_hi):
-                lo, hi = _block_range(b, n)
-                tc_o[b] = 0
-                for i in range(lo, hi):
-                    flag_o[i] = 0
-                    if fo_x[i] != 0.0 or fo_y[i] != 0.0:
-                        _touch(i, flag_o, tl_o, tc_o, split)
+                _list_forced_block(b, fo_x, fo_y, flag_o, tl_o, tc_o)
             last_reorder = step
             build_step = -1
         # -- sparse kicks of this thread's disks with a force
         for b in range(b_lo, b_hi):
-            base = b * split
-            for q in range(tc_o[b]):
-                i = tl_o[base + q]
-                axi = fo_x[i] * inv_m
-                ayi = fo_y[i] * inv_m
-                vx[i] = (vx[i] + hdt * axi) + hdt * axi
-                vy[i] = (vy[i] + hdt * ayi) + hdt * ayi
+            _kick_block(b, (tl_o, tc_o, split), fo_x, fo_y, vx, vy, hdt, inv_m)
         # -- rebuild if the bound after this step could break the rule (or no list)
         bound_next = bound + dt * (vcap + eps * bound)
         gamma_next = eps * ((step + 1 - build_step) * dt)
@@ -335,22 +347,14 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         if build_step < 0 or not list_still_valid(bound_next, gamma_next, rc):
             geometry = (L, lees_edwards_offset(step, dt, U, L), U, rc)
             lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
-            if not solo:
-                st, gen, seg1, seg2, npairs, vcap = team_build(
-                    state, step, geometry, lst, team, (bi, bj, count1, key), gen
-                )
-                if st == TEAM_GROW:
-                    if tid == 1:
-                        return TEAM_GROW, step, 0.0, pair_i, pair_j
-                    solo = True
-                    b_lo = 0
-                    b_hi = 2
-            if solo:
-                st, pair_i, pair_j = build_list(state, step, geometry, lst)
-                seg1 = meta[META_SEG1]
-                seg2 = meta[META_SEG2]
-                npairs = meta[META_NPAIRS]
-                vcap = fmeta[FMETA_VCAP]
+            st, gen, pair_i, pair_j, built, solo = _build(
+                state, step, geometry, lst, team, (bi, bj, count1, key), gen, solo
+            )
+            if st == TEAM_GROW:  # thread 1 leaves; thread 0 went on alone
+                return TEAM_GROW, step, 0.0, pair_i, pair_j
+            seg1, seg2, npairs, vcap = built
+            b_lo = 0 if solo else tid
+            b_hi = 2 if solo else tid + 1
             if st != STATUS_OK:
                 status = st
                 if st != TEAM_ABORTED:
@@ -363,47 +367,11 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         vcap2 = vcap * vcap
         # -- drift of this thread's disks, speed-cap check, boundary maps
         s_new = lees_edwards_offset(step + 1, dt, U, L)
-        over_cap = 0
         lo = 0 if b_lo == 0 else split
         hi = split if b_hi == 1 else n
-        # slices: a loop index known to be >= 0 lets the loop vectorise (no wraparound test)
-        xs = x[lo:hi]
-        ys = y[lo:hi]
-        vxs = vx[lo:hi]
-        vys = vy[lo:hi]
-        outside = 0
-        for k in range(hi - lo):
-            vxh = vxs[k]
-            vyh = vys[k]
-            yi = ys[k]
-            vp = vxh - eps * (yi - half)
-            if not (vp * vp + vyh * vyh <= vcap2):
-                over_cap += 1
-            xi_ = xs[k] + dt * vxh
-            yi = yi + dt * vyh
-            u = yi * inv_L
-            w = xi_ * inv_L
-            if not (u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0):
-                outside += 1
-            xs[k] = xi_
-            ys[k] = yi
+        over_cap, outside = _drift_range(state, lo, hi, dt, (eps, half, inv_L), vcap2)
         if outside > 0:
-            for i in range(lo, hi):
-                xi_ = x[i]
-                yi = y[i]
-                u = yi * inv_L
-                w = xi_ * inv_L
-                if u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0:
-                    continue
-                cross = np.floor(u)
-                yi -= cross * L
-                xi_ -= cross * s_new
-                yi = min(max(yi, 0.0), y_top)
-                xi_ -= L * np.floor(xi_ * inv_L)
-                xi_ = min(max(xi_, 0.0), y_top)
-                x[i] = xi_
-                y[i] = yi
-                vx[i] -= cross * U
+            _fold_range(state, lo, hi, (L, inv_L, s_new, y_top), U)
         if not solo:
             xi[slot(_X_OVER_CAP, tid)] = over_cap
             gen += 1
@@ -417,22 +385,14 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         if over_cap > 0 or force_post:  # the bound does not hold: rebuild at the new positions
             geometry = (L, s_new, U, rc)
             lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
-            if not solo:
-                st, gen, seg1, seg2, npairs, vcap = team_build(
-                    state, step, geometry, lst, team, (bi, bj, count1, key), gen
-                )
-                if st == TEAM_GROW:
-                    if tid == 1:
-                        return TEAM_GROW, step, 0.0, pair_i, pair_j
-                    solo = True
-                    b_lo = 0
-                    b_hi = 2
-            if solo:
-                st, pair_i, pair_j = build_list(state, step, geometry, lst)
-                seg1 = meta[META_SEG1]
-                seg2 = meta[META_SEG2]
-                npairs = meta[META_NPAIRS]
-                vcap = fmeta[FMETA_VCAP]
+            st, gen, pair_i, pair_j, built, solo = _build(
+                state, step, geometry, lst, team, (bi, bj, count1, key), gen, solo
+            )
+            if st == TEAM_GROW:  # thread 1 leaves; thread 0 went on alone
+                return TEAM_GROW, step, 0.0, pair_i, pair_j
+            seg1, seg2, npairs, vcap = built
+            b_lo = 0 if solo else tid
+            b_hi = 2 if solo else tid + 1
             if st != STATUS_OK:
                 status = st
                 if st != TEAM_ABORTED:
@@ -492,20 +452,9 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                 break
             omax = max(xf[slot(_F_OMAX, 0)], xf[slot(_F_OMAX, 1)])
         for b in range(b_lo, b_hi):
-            base = b * split
             if corrector:
-                for q in range(tc_n[b]):
-                    i = tl_n[base + q]
-                    fn_x[i] = hx[i]
-                    fn_y[i] = hy[i]
-                    hx[i] = 0.0
-                    hy[i] = 0.0
-            # -- clear the old buffer sparsely
-            for q in range(tc_o[b]):
-                i = tl_o[base + q]
-                fo_x[i] = 0.0
-                fo_y[i] = 0.0
-                flag_o[i] = 0
+                _take_corrected_block(b, (tl_n, tc_n, split), fn_x, fn_y, hx, hy)
+            _clear_block(b, (tl_o, tc_o, split), fo_x, fo_y, flag_o)  # the old buffer
         fo_x, fo_y, fn_x, fn_y = fn_x, fn_y, fo_x, fo_y
         flag_o, flag_n = flag_n, flag_o
         tl_o, tl_n = tl_n, tl_o

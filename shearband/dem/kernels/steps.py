@@ -1,0 +1,147 @@
+"""The per-disk parts of a velocity-Verlet step, shared by the serial and the two-thread kernel.
+
+Each helper works on one index block of disks (``[0, N/2)`` or ``[N/2, N)``, the blocks of
+the canonical summation order of :mod:`.forces`) or one index range, with exactly the
+arithmetic of the serial step, so that :func:`.integrator.advance_serial` and
+:func:`.team.advance_team` run the same operations in the same order on every disk (the same
+bits).  All are inlined into the kernels.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .forces import _touch
+
+
+@njit(cache=True, inline="always")
+def _block_range(b, n):
+    """Index range ``[lo, hi)`` of block ``b`` of ``n`` disks."""
+    split = n // 2
+    return (0, split) if b == 0 else (split, n)
+
+
+@njit(cache=True, inline="always")
+def _list_forced_block(b, fx, fy, flag, tl, tc):
+    """Rebuild block ``b``'s sparse list of disks with a non-zero force (ascending)."""
+    n = fx.size
+    lo, hi = _block_range(b, n)
+    tc[b] = 0
+    for i in range(lo, hi):
+        flag[i] = 0
+        if fx[i] != 0.0 or fy[i] != 0.0:
+            _touch(i, flag, tl, tc, n // 2)
+
+
+@njit(cache=True, inline="always")
+def _kick_block(b, forced, fx, fy, vx, vy, hdt, inv_m):
+    """The two half kicks of block ``b``'s disks with a force: ``v += dt/2 a + dt/2 a``.
+
+    ``forced = (tl, tc, split)``: the sparse list of disks with a force.
+    """
+    tl, tc, split = forced
+    base = b * split
+    for q in range(tc[b]):
+        i = tl[base + q]
+        axi = fx[i] * inv_m
+        ayi = fy[i] * inv_m
+        vx[i] = (vx[i] + hdt * axi) + hdt * axi
+        vy[i] = (vy[i] + hdt * ayi) + hdt * ayi
+
+
+@njit(cache=True, inline="always")
+def _take_corrected_block(b, forced, fx, fy, hx, hy):
+    """Block ``b``'s corrected forces ``hx, hy`` into ``fx, fy`` (the touched disks), cleared."""
+    tl, tc, split = forced
+    base = b * split
+    for q in range(tc[b]):
+        i = tl[base + q]
+        fx[i] = hx[i]
+        fy[i] = hy[i]
+        hx[i] = 0.0
+        hy[i] = 0.0
+
+
+@njit(cache=True, inline="always")
+def _clear_block(b, forced, fx, fy, flag):
+    """Clear block ``b``'s entries of a force buffer and its flags (sparsely)."""
+    tl, tc, split = forced
+    base = b * split
+    for q in range(tc[b]):
+        i = tl[base + q]
+        fx[i] = 0.0
+        fy[i] = 0.0
+        flag[i] = 0
+
+
+@njit(cache=True, inline="always")
+def _fold(xi, yi, u, geo):
+    """The Lees-Edwards boundary map of a drifted disk outside the box.
+
+    ``u = yi / L`` (as the drift computed it), ``geo = (L, inv_L, s_new, y_top)``.  Returns
+    the folded ``(x, y)`` and ``cross`` (+1 left through the top, -1 through the bottom, 0
+    through a side only); the caller shifts ``vx`` by ``-cross U``.
+    """
+    L, inv_L, s_new, y_top = geo
+    cross = np.floor(u)
+    yi -= cross * L
+    xi -= cross * s_new
+    yi = min(max(yi, 0.0), y_top)
+    xi -= L * np.floor(xi * inv_L)
+    xi = min(max(xi, 0.0), y_top)
+    return xi, yi, cross
+
+
+@njit(cache=True, inline="always")
+def _drift_range(state, lo, hi, dt, flow, vcap2):
+    """Drift disks ``lo .. hi-1`` by ``dt v``, counting speed-cap breaches and box exits.
+
+    ``state = (x, y, vx, vy)``, ``flow = (eps, half, inv_L)`` (shear rate, ``L/2``,
+    ``1/L``).  The loop runs over slices, so its index is known to be >= 0 and the loop
+    vectorises (over an index range numba's negative-index test would stop it).  Returns
+    ``(over_cap, outside)``: disks whose peculiar speed exceeds ``sqrt(vcap2)`` (or is not
+    finite) and disks that left ``[0, L)^2``.
+    """
+    x, y, vx, vy = state
+    eps, half, inv_L = flow
+    xs = x[lo:hi]
+    ys = y[lo:hi]
+    vxs = vx[lo:hi]
+    vys = vy[lo:hi]
+    over_cap = 0
+    outside = 0
+    for k in range(hi - lo):
+        vxh = vxs[k]
+        vyh = vys[k]
+        yi = ys[k]
+        vp = vxh - eps * (yi - half)
+        if not (vp * vp + vyh * vyh <= vcap2):
+            over_cap += 1
+        xi = xs[k] + dt * vxh
+        yi = yi + dt * vyh
+        u = yi * inv_L
+        w = xi * inv_L
+        if not (u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0):
+            outside += 1
+        xs[k] = xi
+        ys[k] = yi
+    return over_cap, outside
+
+
+@njit(cache=True, inline="always")
+def _fold_range(state, lo, hi, geo, U):
+    """Apply the boundary maps (:func:`_fold`) to the disks ``lo .. hi-1`` outside the box."""
+    x, y, vx, _ = state
+    inv_L = geo[1]
+    for i in range(lo, hi):
+        xi = x[i]
+        yi = y[i]
+        u = yi * inv_L
+        w = xi * inv_L
+        if u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0:
+            continue
+        xi, yi, cross = _fold(xi, yi, u, geo)
+        x[i] = xi
+        y[i] = yi
+        vx[i] -= cross * U
