@@ -75,7 +75,7 @@ from .team_build import (
     EXCHANGE_SIZE,
     TEAM_ABORTED,
     TEAM_GROW,
-    slot,
+    _slot,
     team_build,
 )
 
@@ -373,12 +373,12 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         if outside > 0:
             _fold_range(state, lo, hi, (L, inv_L, s_new, y_top), U)
         if not solo:
-            xi[slot(_X_OVER_CAP, tid)] = over_cap
+            xi[_slot(_X_OVER_CAP, tid)] = over_cap
             gen += 1
             if not barrier(sync, tid, 2, gen):
                 status = TEAM_ABORTED
                 break
-            over_cap = xi[slot(_X_OVER_CAP, 0)] + xi[slot(_X_OVER_CAP, 1)]
+            over_cap = xi[_slot(_X_OVER_CAP, 0)] + xi[_slot(_X_OVER_CAP, 1)]
         step += 1
         bound = bound_next
 
@@ -445,12 +445,12 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                     law, b,
                 )  # fmt: skip
         if not solo:  # every read of the other block's forces and positions is done
-            xf[slot(_F_OMAX, tid)] = omax
+            xf[_slot(_F_OMAX, tid)] = omax
             gen += 1
             if not barrier(sync, tid, 2, gen):
                 status = TEAM_ABORTED
                 break
-            omax = max(xf[slot(_F_OMAX, 0)], xf[slot(_F_OMAX, 1)])
+            omax = max(xf[_slot(_F_OMAX, 0)], xf[_slot(_F_OMAX, 1)])
         for b in range(b_lo, b_hi):
             if corrector:
                 _take_corrected_block(b, (tl_n, tc_n, split), fn_x, fn_y, hx, hy)

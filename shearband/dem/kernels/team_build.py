@@ -55,7 +55,7 @@ _F_OMAX = 1
 
 
 @njit(cache=True, inline="always")
-def slot(k, t):
+def _slot(k, t):
     """Index of thread ``t``'s slot ``k`` in an exchange array (one cache line pair each)."""
     return SYNC_STRIDE * (2 * k + t)
 
@@ -122,11 +122,11 @@ def team_fill(x, y, L, nc, cells, team, generation):
         c = cy * nc + cx
         key[i] = c
         own[c] += 1
-    xi[slot(_X_FILL_OK, tid)] = 1 if ok else 0
+    xi[_slot(_X_FILL_OK, tid)] = 1 if ok else 0
     generation += 1
     if not barrier(sync, tid, 2, generation):
         return TEAM_ABORTED, generation
-    if xi[slot(_X_FILL_OK, 0)] == 0 or xi[slot(_X_FILL_OK, 1)] == 0:
+    if xi[_slot(_X_FILL_OK, 0)] == 0 or xi[_slot(_X_FILL_OK, 1)] == 0:
         return STATUS_NONFINITE, generation
     # -- insertion points: each thread half the cells, after the disks of the cells before
     half = ncell // 2
@@ -135,11 +135,11 @@ def team_fill(x, y, L, nc, cells, team, generation):
     total = 0
     for c in range(c0, c1):
         total += cell_count[c] + count1[c]
-    xi[slot(_X_CELLS, tid)] = total
+    xi[_slot(_X_CELLS, tid)] = total
     generation += 1
     if not barrier(sync, tid, 2, generation):
         return TEAM_ABORTED, generation
-    run = 0 if tid == 0 else xi[slot(_X_CELLS, 0)]
+    run = 0 if tid == 0 else xi[_slot(_X_CELLS, 0)]
     for c in range(c0, c1):
         a = cell_count[c]
         b = count1[c]
@@ -241,22 +241,22 @@ def team_build(state, step, geometry, lists, team, buffers, generation):
             seen = True
         if not (v2 <= a):
             a = v2
-    xi[slot(_X_K0, tid)] = k0
-    xi[slot(_X_K1, tid)] = k1
-    xi[slot(_X_TOTAL, tid)] = tot
-    xi[slot(_X_NEED, tid)] = tot if full else 0
-    xi[slot(_X_NAN, tid)] = 1 if seen else 0
-    xf[slot(_F_VMAX2, tid)] = a
+    xi[_slot(_X_K0, tid)] = k0
+    xi[_slot(_X_K1, tid)] = k1
+    xi[_slot(_X_TOTAL, tid)] = tot
+    xi[_slot(_X_NEED, tid)] = tot if full else 0
+    xi[_slot(_X_NAN, tid)] = 1 if seen else 0
+    xf[_slot(_F_VMAX2, tid)] = a
     generation += 1
     if not barrier(sync, tid, 2, generation):
         return TEAM_ABORTED, generation, 0, 0, 0, 0.0
     # -- both threads: the same offsets (class by class, block by block)
-    total = xi[slot(_X_TOTAL, 0)] + xi[slot(_X_TOTAL, 1)]
-    if xi[slot(_X_NEED, 0)] > 0 or xi[slot(_X_NEED, 1)] > 0 or total > pair_i.size:
+    total = xi[_slot(_X_TOTAL, 0)] + xi[_slot(_X_TOTAL, 1)]
+    if xi[_slot(_X_NEED, 0)] > 0 or xi[_slot(_X_NEED, 1)] > 0 or total > pair_i.size:
         return TEAM_GROW, generation, 0, 0, 0, 0.0
-    c0 = (xi[slot(_X_K0, 0)], xi[slot(_X_K0, 1)])
-    c1 = (xi[slot(_X_K1, 0)], xi[slot(_X_K1, 1)])
-    t0 = (xi[slot(_X_TOTAL, 0)], xi[slot(_X_TOTAL, 1)])
+    c0 = (xi[_slot(_X_K0, 0)], xi[_slot(_X_K0, 1)])
+    c1 = (xi[_slot(_X_K1, 0)], xi[_slot(_X_K1, 1)])
+    t0 = (xi[_slot(_X_TOTAL, 0)], xi[_slot(_X_TOTAL, 1)])
     seg1 = c0[0] + c0[1]
     seg2 = seg1 + c1[0] + c1[1]
     o0 = 0 if tid == 0 else c0[0]
@@ -282,8 +282,8 @@ def team_build(state, step, geometry, lists, team, buffers, generation):
     for t in range(2):
         if (t == 0 and split == 0) or (t == 1 and n == split):
             continue
-        vm = xf[slot(_F_VMAX2, t)]
-        if xi[slot(_X_NAN, t)] != 0 or not (vm <= vmax2):
+        vm = xf[_slot(_F_VMAX2, t)]
+        if xi[_slot(_X_NAN, t)] != 0 or not (vm <= vmax2):
             vmax2 = vm
     if not (vmax2 < 1e300):
         return STATUS_NONFINITE, generation, 0, 0, 0, 0.0
