@@ -32,10 +32,9 @@ non-finite or out-of-box positions as a blow-up.
 
 The list is partitioned into the pair classes of :mod:`.forces` (canonical summation order).
 Particles are reordered (cell order) only at steps ``n`` with ``n % reorder_every == 0``.
-:func:`build_list_chunked` builds the same list, entry for entry, on several threads.
+:func:`range_pairs` is the search for a range of disks: the serial build runs it over all
+disks, the two-thread build (:mod:`.team_build`) over each thread's block.
 
-The module is longer than 600 lines because the serial build and the chunked one must give
-the same list: they share the cell list, the candidate search and this proof, side by side.
 """
 
 from __future__ import annotations
