@@ -8,10 +8,10 @@ Canonical arithmetic (bit reproducibility)
 The particles are split by index into two blocks ``[0, N/2)`` and ``[N/2, N)``.  The half
 list holds pairs ``i < j``, sorted by ``(i, j)`` and partitioned into (0) pairs inside block 0,
 (1) pairs inside block 1, (2) pairs across the blocks; classes 0 and 1 touch disjoint disks
-(so they can run concurrently, race-free), class 2 runs after them.  At the paper's densities
-the pair loop is ~10 % of a step and a second parallel region per step costs more than it
-saves (measured), so all classes currently run serially; the partition keeps that option
-open without changing any bit.  Only contacting pairs contribute.  So the force on a disk is
+(so they can run concurrently, race-free), class 2 runs after them: the serial kernel runs
+the classes one after the other, the two-thread kernel (:mod:`.team`) classes 0 and 1
+concurrently and class 2 on both threads, each adding only to its own block's disk.  Only
+contacting pairs contribute.  So the force on a disk is
 its within-block contacts in increasing partner index followed by its cross-block contacts in
 increasing partner index: an order fixed by the indices alone, independent of when the list
 was built and of the number of threads.  Hence a run split into arbitrary chunks, or resumed
