@@ -106,6 +106,7 @@ def landau_expansion(
     n_contour: int = 32,
     rho_rel: float = 0.05,
     max_order: int = 5,
+    h20_scale: float = 1.0,
 ) -> LandauExpansion:
     r"""Stuart-Watson expansion of the layering equations about the mode at ``q``.
 
@@ -127,6 +128,11 @@ def landau_expansion(
         perturbation would reach :math:`\nu_0`, :math:`0.7 - \nu_0` or :math:`\theta_0`.
     max_order : int
         3 (:math:`\beta` only) or 5 (:math:`\beta` and :math:`\gamma`).
+    h20_scale : float
+        Factor on the second harmonic :math:`h_{20}` before the higher orders are solved
+        (1: the expansion itself).  :math:`\tilde\beta` is linear in :math:`h_{20}`, so this
+        gives the cubic coefficient of a layer whose second harmonic is measured to be
+        ``h20_scale`` times the expansion's (:mod:`shearband.compare.measured_coefficients`).
 
     Returns
     -------
@@ -222,6 +228,8 @@ def landau_expansion(
         if m == max_order:
             break
         h.update(new)
+        if m == 2 and h20_scale != 1.0 and (2, 0) in h:
+            h[(2, 0)] = h20_scale * h[(2, 0)]
     beta = c.get(1, np.nan)
     gamma = c.get(2, np.nan) if max_order >= 5 else np.nan
     return LandauExpansion(
