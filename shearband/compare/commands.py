@@ -56,7 +56,12 @@ hydrodynamics (paper and Enskog dissipation). docs/nonlinear.md.
 
 
 def register(subparsers: Any) -> None:
-    """Add the ``spectrum``, ``modes`` and ``nonlinear`` commands."""
+    """Add the ``spectrum``, ``modes`` and ``nonlinear`` commands, and ``--from-dem`` to
+    ``coeffs`` (:mod:`shearband.compare.measured_command`).
+    """
+    from .measured_command import extend_coeffs
+
+    extend_coeffs(subparsers)
     p = add_command(subparsers, "spectrum", _SPECTRUM_TEXT)
     p.add_argument("--area-fraction", type=float, required=True, help="nu_0 (N = nu_0 L^2 4/pi)")
     p.add_argument("--box-length", type=float, required=True, help="box side L in d")

@@ -212,3 +212,23 @@ def test_bad_inputs_are_refused_with_a_message(tmp_path):
         read_measured(path)
     with pytest.raises(FileNotFoundError):
         measured_coefficients(tmp_path / "missing.json")
+
+
+def test_coeffs_from_dem_prints_value_err_source_per_entry(tmp_path, capsys):
+    from shearband.cli import main
+
+    spec = tmp_path / "spectrum.json"
+    spec.write_text(json.dumps(theory_spectrum(60.0, [1, 2])))
+    out = tmp_path / "measured.json"
+    args = ["coeffs", "--from-dem", str(spec), "--dissipation", "enskog", "--json"]
+    assert main([*args, "--out", str(out)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["kind"] == KIND
+    assert set(doc["entries"]) == {"sigma_c", "D", "beta_bar", "gamma_bar", "q_c", "eps"}
+    for e in doc["entries"].values():
+        assert {"value", "err", "source"} <= set(e)
+    assert doc["entries"]["sigma_c"]["value"] == pytest.approx(theory_record(60.0).sigma_c)
+    assert read_measured(out).entries["D"].value == doc["entries"]["D"]["value"]
+    assert main(["coeffs", "--from-dem", str(spec), str(spec), str(spec)]) == 1
+    assert "--from-dem takes SPECTRUM.json [NONLINEAR.json]" in capsys.readouterr().err
+    assert main(["coeffs", "--from-dem", str(spec), "--out", str(out)]) == 1  # exists
