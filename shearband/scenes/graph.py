@@ -72,9 +72,11 @@ from .stages.tdgl import ReconstructionConfig, TDGLConfig, reconstruction_stage,
 from .stages.theory import (
     CalibrateConfig,
     ExplicitConfig,
+    MeasuredConfig,
     TheoryConfig,
     calibrate_stage,
     explicit_stage,
+    measured_stage,
     theory_stage,
 )
 
@@ -186,6 +188,9 @@ def build_stages(
     cal = CalibrateConfig.from_scene(scene)
     add(typed_stage("calibrate", calibrate_stage, ("history", "theory"), cal, ctx))
     add(typed_stage("explicit", explicit_stage, (), ExplicitConfig.from_scene(scene), ctx))
+    measured = MeasuredConfig.from_scene(scene)
+    if measured is not None:  # the TDGL coefficients measured in the DEM (tdgl.measured)
+        add(typed_stage("measured", measured_stage, (), measured, ctx))
     for src in scene.tdgl.sources:
         run = TDGLConfig.from_scene(scene, src)
         add(typed_stage(f"tdgl_{src}", tdgl_stage, run.inputs(), run, ctx))

@@ -25,7 +25,7 @@ import numpy as np
 
 from .. import workload as wl
 from ..params import ContactLaw, ShearBox
-from .rheology_file import check_rheology, rheology_path
+from .rheology_file import check_measured, check_rheology, rheology_path
 from .schema import SCHEMA
 from .sections import (
     CalibrationSection,
@@ -145,6 +145,11 @@ class Scene:
         law = self.contact_law()
         dt = self.dem.dt
         return law.default_time_step() if dt is None else law.check_time_step(dt)
+
+    def measured_path(self) -> Path | None:
+        """``tdgl.measured`` resolved (relative to the scene file's directory), or None."""
+        value = self.tdgl.measured
+        return None if value is None else rheology_path(value, self.path)
 
     def rheology_path(self) -> Path | None:
         """``theory.rheology`` resolved (relative to the scene file's directory), or None."""
@@ -316,6 +321,15 @@ def validate(raw: Mapping[str, Any], path: str | None = None) -> Scene:
     except (ValueError, TypeError) as exc:
         raise SceneError(str(exc), "dem.dt", path) from None
     _check_workload(scene, path)
+    if data["tdgl"]["measured"] is not None:
+        where = scene.measured_path()
+        assert where is not None
+        try:
+            check_measured(where, scene.box().area_fraction, scene.box().eps)
+        except (ValueError, TypeError, OSError) as exc:
+            raise SceneError(
+                f"= {data['tdgl']['measured']!r}: {exc}", "tdgl.measured", path
+            ) from None
     if data["theory"]["rheology"] is not None:
         where = scene.rheology_path()
         assert where is not None
@@ -363,6 +377,15 @@ def _cross_check(data: dict[str, dict[str, Any]], path: str | None) -> None:
     sources = data["tdgl"]["sources"]
     if len(set(sources)) != len(sources):
         raise SceneError(f"lists a source twice: {sources}", "tdgl.sources", path)
+    if data["tdgl"]["measured"] is not None and "measured" not in sources:
+        data["tdgl"]["sources"] = sources = [*sources, "measured"]
+    if "measured" in sources and data["tdgl"]["measured"] is None:
+        raise SceneError(
+            "names 'measured', which needs tdgl.measured (a `shearband coeffs --from-dem "
+            "--out` file)",
+            "tdgl.sources",
+            path,
+        )
     if "explicit" in sources:
         ex = data["tdgl.explicit"]
         need = ["sigma_c", "q_c", "D", "beta_bar"] + (

@@ -11,7 +11,7 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
-__all__ = ["check_rheology", "file_digest", "rheology_path"]
+__all__ = ["check_measured", "check_rheology", "file_digest", "rheology_path"]
 
 
 def rheology_path(value: str, scene_path: str | None) -> Path:
@@ -74,4 +74,40 @@ def check_rheology(path: Path, nu0: float, restitution: float) -> None:
         raise ValueError(
             f"{path} was measured at restitution {mc.restitution:.6g}, the scene has "
             f"{restitution:.6g} (more than {RESTITUTION_TOLERANCE:g} apart)"
+        )
+
+
+def check_measured(path: Path, nu0: float, eps: float) -> None:
+    r"""Refuse a measured-coefficients file (``tdgl.measured``) the scene could not use.
+
+    Parameters
+    ----------
+    path : Path
+        The file (``shearband coeffs --from-dem ... --out``).
+    nu0 : float
+        The scene's area fraction :math:`\nu_0`.
+    eps : float
+        The scene's :math:`\epsilon = 2d/L`.
+
+    Raises
+    ------
+    ValueError
+        Naming the file and what is wrong: missing, not a measured-coefficients file, or
+        coefficients of another area fraction (by more than 1e-3) or box (by more than
+        0.1 % in :math:`\epsilon`).
+    """
+    from ..compare.measured_coefficients import read_measured  # deferred: loads the TDGL
+
+    if not path.is_file():
+        raise ValueError(
+            f"file {path} does not exist (write one with `shearband coeffs --from-dem "
+            "SPECTRUM.json [NONLINEAR.json] --for-box-length L --out FILE`)"
+        )
+    c = read_measured(path).coefficients
+    if c.nu0 is None or abs(c.nu0 - nu0) > 1e-3:
+        raise ValueError(f"{path} is for nu_0 = {c.nu0}, the scene has {nu0:.6g}")
+    if abs(c.eps / eps - 1.0) > 1e-3:
+        raise ValueError(
+            f"{path} is for eps = {c.eps:.6g} (L = {2 / c.eps:.6g} d), the scene has "
+            f"{eps:.6g} (L = {2 / eps:.6g} d): give --for-box-length to shearband coeffs"
         )

@@ -41,7 +41,7 @@ SCENE_NAME_RULE: str = (
 )
 
 #: Coefficient sources of a TDGL run.
-COEFFICIENT_SOURCES: tuple[str, ...] = ("theory", "calibrated", "explicit")
+COEFFICIENT_SOURCES: tuple[str, ...] = ("theory", "calibrated", "explicit", "measured")
 
 
 @dataclass(frozen=True)
@@ -399,7 +399,7 @@ SCHEMA: tuple[Section, ...] = (
                 "list[str]",
                 "Coefficient sources, the first is the primary one of the figures and Err "
                 "table: 'theory', 'calibrated' (fitted to this scene's DEM), 'explicit' "
-                "([tdgl.explicit]).",
+                "([tdgl.explicit]), 'measured' (tdgl.measured; added when that is given).",
                 default=["theory", "calibrated"],
                 choices=COEFFICIENT_SOURCES,
                 min_items=1,
@@ -432,6 +432,16 @@ SCHEMA: tuple[Section, ...] = (
                 "Times (evenly spaced) at which the zeta-projection Abarbar is stored.",
                 default=201,
                 low=2,
+            ),
+            Key(
+                "measured",
+                "str",
+                "A `shearband coeffs --from-dem ... --out` JSON file (relative: to the scene "
+                "file's directory), TDGL coefficients measured in the DEM: a TDGL run with "
+                "them (source 'measured') beside the theory's, and a 'TDGL (measured)' row "
+                "in the report.",
+                nullable=True,
+                default=None,
             ),
         ),
     ),

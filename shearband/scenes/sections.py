@@ -116,6 +116,7 @@ class TDGLSection:
     seed: int
     until_tau: float | None
     projections: int
+    measured: str | None
     explicit: ExplicitSection
 
 

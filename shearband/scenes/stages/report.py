@@ -102,7 +102,11 @@ class ReportConfig:
         out += [f"tdgl_{s}" for s in self.sources] + [f"reconstruction_{s}" for s in self.sources]
         out += [
             k
-            for s, k in (("calibrated", "calibrate"), ("explicit", "explicit"))
+            for s, k in (
+                ("calibrated", "calibrate"),
+                ("explicit", "explicit"),
+                ("measured", "measured"),
+            )
             if s in self.sources
         ]
         return (*out, *(("closures",) if closures else ()))
@@ -143,6 +147,8 @@ def report_stage(
         cal = calibrated.calibration
     if "explicit" in inputs:
         coeffs["explicit"] = input_value(inputs, "explicit", CoefficientSource).record
+    if "measured" in inputs:
+        coeffs["measured"] = input_value(inputs, "measured", CoefficientSource).record
     notes = list(cfg.notes)
     equations: dict[str, Any] = {}
     for s in cfg.sources:

@@ -45,7 +45,12 @@ __all__ = [
 
 
 #: The stage that gives the coefficients of each source (``tdgl.sources``).
-COEFFICIENT_STAGES = {"theory": "theory", "calibrated": "calibrate", "explicit": "explicit"}
+COEFFICIENT_STAGES = {
+    "theory": "theory",
+    "calibrated": "calibrate",
+    "explicit": "explicit",
+    "measured": "measured",
+}
 
 
 @dataclass(frozen=True)

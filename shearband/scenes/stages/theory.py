@@ -37,10 +37,12 @@ __all__ = [
     "CalibrateConfig",
     "CoefficientSource",
     "ExplicitConfig",
+    "MeasuredConfig",
     "TheoryConfig",
     "TheoryOutput",
     "calibrate_stage",
     "explicit_stage",
+    "measured_stage",
     "theory_stage",
 ]
 
@@ -387,4 +389,52 @@ def explicit_stage(
         "source": "user",
         "dissipation": None,
     }
+    return CoefficientSource(record)
+
+
+@dataclass(frozen=True)
+class MeasuredConfig:
+    """The scene's ``tdgl.measured`` file: its path and SHA-256 (an edited file reruns)."""
+
+    path: str
+    sha256: str
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> MeasuredConfig | None:
+        """The measured coefficients of the scene (None: it names none)."""
+        from ..rheology_file import file_digest
+
+        path = scene.measured_path()
+        if path is None:
+            return None
+        return cls(str(path), file_digest(path))
+
+
+@fill_in_docstring
+def measured_stage(
+    cfg: MeasuredConfig, inputs: Inputs, wd: Path, ctx: StageContext = CTX
+) -> CoefficientSource:
+    """The TDGL coefficients measured in the DEM (``tdgl.measured``) as a record.
+
+    The file (``shearband coeffs --from-dem ... --out``,
+    :mod:`shearband.compare.measured_coefficients`) was checked by the loader; its record
+    is used as it is, and its entries (value, error, source) are kept beside it.
+
+    Parameters
+    ----------
+    cfg : MeasuredConfig
+        The file and its digest.
+    inputs : Inputs
+        None used.
+    wd : Path
+        {ARG_STAGE_DIR}
+    ctx : StageContext
+        {ARG_STAGE_CONTEXT}
+    """
+    from ...compare.measured_coefficients import read_measured  # deferred: loads the TDGL
+
+    m = read_measured(cfg.path)
+    record = m.coefficients.to_dict()
+    record["entries"] = {k: e.to_dict() for k, e in m.entries.items()}
+    write_json(wd / "coefficients.json", record)
     return CoefficientSource(record)
