@@ -1,0 +1,104 @@
+"""Collect the prediction runs of docs/findings.md ("Predicting what was not fitted").
+
+Each case is a scene run (``shearband run CASE.toml --out DIR``) of seeded-band replicas no
+measurement used, with ``tdgl.measured`` naming a measured-coefficients file
+(``shearband coeffs --from-dem ...``).  This script reads the runs' ``report.json`` and
+writes the small results table: per case the DEM's band rate (replica scatter), the rates of
+the TDGL with measured and with theory coefficients and of the hydrodynamics, the band
+history's chi^2/n against the DEM's replica errors, Eq. (err) per field and the coefficients
+with their sources.  Usage::
+
+    python docs/examples/predict_unfitted.py --case NAME DIR MEASURED.json [...] --out OUT.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+
+def key(name: str) -> str:
+    """A plain key of a run's name (``"TDGL (measured)"`` -> ``"tdgl_measured"``)."""
+    return name.lower().replace(" (", "_").replace(")", "").replace(" ", "_")
+
+
+def _keyed(table: dict[str, Any]) -> dict[str, Any]:
+    return {key(k): v for k, v in table.items()}
+
+
+def _rate(h: dict[str, Any]) -> dict[str, Any]:
+    err = h.get("rate_stderr")
+    ok = err is not None and not (isinstance(err, float) and math.isnan(err))
+    return {"rate": h["rate"], "err": err if ok else None, "window": [h["rate_from"], h["rate_to"]]}
+
+
+def case_table(run_dir: Path, measured: Path) -> dict[str, Any]:
+    """The results of one case from its report.json and its measured-coefficients file."""
+    rep = json.loads((run_dir / "report.json").read_text())
+    hist = rep["amplitude_history"]
+    hy = rep["hydro"]
+    rates = {name: _rate(h) for name, h in hist.items()}
+    rates.update({name: _rate(h) for name, h in hy["amplitude_history"].items()})
+    err = {f"TDGL ({s})": v for s, v in rep["err_table"].items()}
+    err.update({f"hydro ({c})": v for c, v in hy["err_table"].items()})
+    err_err = {f"hydro ({c})": v for c, v in hy["err_stderr"].items()}
+    meas = json.loads(measured.read_text())
+    dem = rates["DEM"]
+    rel = {
+        name: (
+            r["rate"] / dem["rate"] - 1.0,
+            abs(r["rate"] / dem["rate"]) * dem["err"] / abs(dem["rate"]),
+        )
+        for name, r in rates.items()
+        if name != "DEM"
+    }
+    return {
+        "system": rep["system"],
+        "replicas": hist["DEM"]["n_replicas"],
+        "rates_per_tau": _keyed(rates),
+        "rate_relative_to_dem": {key(k): {"value": v, "err": e} for k, (v, e) in rel.items()},
+        "dem_measured_slow_rate": {
+            "rate": rep["dem_measured_slow_rate"]["rate"],
+            "err": rep["dem_measured_slow_rate"]["stderr"],
+        },
+        "band_history": _keyed(rep["hydro"]["band_history_error"]),
+        "err_eq": _keyed(err),
+        "err_eq_stderr": _keyed(err_err),
+        "coefficients": {
+            "measured": meas["entries"],
+            "theory": {
+                k: rep["coefficients"]["theory"].get(k)
+                for k in ("sigma_c", "D", "beta_bar", "gamma_bar")
+            },
+            "theory_dissipation": rep["coefficients"]["theory"].get("dissipation"),
+        },
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument(
+        "--case", nargs=3, action="append", metavar=("NAME", "DIR", "MEASURED"), required=True
+    )
+    ap.add_argument("--out", required=True)
+    args = ap.parse_args()
+    doc = {
+        "description": (
+            "Seeded-band histories no measurement used, DEM vs the TDGL with measured "
+            "coefficients (shearband coeffs --from-dem), the TDGL with the theory's and the 1D "
+            "hydrodynamics (scene reports; docs/findings.md)."
+        ),
+        "units": {"rate": "1/tau (tau = eps^2 t)", "err_eq": "Eq. (err), dimensionless"},
+        "command": (
+            "python docs/examples/predict_unfitted.py --case NAME DIR MEASURED.json ... --out OUT"
+        ),
+        "cases": {name: case_table(Path(d), Path(m)) for name, d, m in args.case},
+    }
+    Path(args.out).write_text(json.dumps(doc, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
