@@ -8,7 +8,8 @@ the TDGL with measured and with theory coefficients and of the hydrodynamics, th
 history's chi^2/n against the DEM's replica errors, Eq. (err) per field and the coefficients
 with their sources.  Usage::
 
-    python docs/examples/predict_unfitted.py --case NAME DIR MEASURED.json [...] --out OUT.json
+    python docs/examples/predict_unfitted.py \\
+        --case NAME REPORT.json MEASURED.json [ENSKOG_REPORT.json] ... --out OUT.json
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from typing import Any
 
 def key(name: str) -> str:
     """A plain key of a run's name (``"TDGL (measured)"`` -> ``"tdgl_measured"``)."""
-    return name.lower().replace(" (", "_").replace(")", "").replace(" ", "_")
+    return name.lower().replace(" (", "_").replace(")", "").replace(", ", "_").replace(" ", "_")
 
 
 def _keyed(table: dict[str, Any]) -> dict[str, Any]:
@@ -35,9 +36,13 @@ def _rate(h: dict[str, Any]) -> dict[str, Any]:
     return {"rate": h["rate"], "err": err if ok else None, "window": [h["rate_from"], h["rate_to"]]}
 
 
-def case_table(run_dir: Path, measured: Path) -> dict[str, Any]:
-    """The results of one case from its report.json and its measured-coefficients file."""
-    rep = json.loads((run_dir / "report.json").read_text())
+def case_table(report: Path, measured: Path, enskog: Path | None = None) -> dict[str, Any]:
+    """The results of one case from its report.json and its measured-coefficients file.
+
+    ``enskog``: the report of the same run with ``theory.dissipation = "enskog"``, whose
+    theory TDGL is added as ``tdgl_theory_enskog``.
+    """
+    rep = json.loads(report.read_text())
     hist = rep["amplitude_history"]
     hy = rep["hydro"]
     rates = {name: _rate(h) for name, h in hist.items()}
@@ -45,6 +50,13 @@ def case_table(run_dir: Path, measured: Path) -> dict[str, Any]:
     err = {f"TDGL ({s})": v for s, v in rep["err_table"].items()}
     err.update({f"hydro ({c})": v for c, v in hy["err_table"].items()})
     err_err = {f"hydro ({c})": v for c, v in hy["err_stderr"].items()}
+    bands = _keyed(rep["hydro"]["band_history_error"])
+    if enskog is not None:
+        other = json.loads(enskog.read_text())
+        rates["TDGL (theory, enskog)"] = _rate(other["amplitude_history"]["TDGL (theory)"])
+        err["TDGL (theory, enskog)"] = other["err_table"]["theory"]
+        bands["tdgl_theory_enskog"] = other["hydro"]["band_history_error"]["TDGL (theory)"]
+        assert other["amplitude_history"]["DEM"] == hist["DEM"], "not the same DEM runs"
     meas = json.loads(measured.read_text())
     dem = rates["DEM"]
     rel = {
@@ -55,20 +67,48 @@ def case_table(run_dir: Path, measured: Path) -> dict[str, Any]:
         for name, r in rates.items()
         if name != "DEM"
     }
+    # the measured TDGL's rate against the DEM's, with both errors: the DEM's replica scatter
+    # and the measured sigma_c's (which shifts the TDGL's band rate one to one); positive
+    # percentages: a faster decay than the DEM's
+    diff = rates["TDGL (measured)"]["rate"] - dem["rate"]
+    err_c = meas["entries"]["sigma_c"]["err"]
+    both = math.hypot(dem["err"], err_c)
+    versus = {
+        "difference": diff,
+        "err_dem": dem["err"],
+        "err_coefficients": err_c,
+        "err": both,
+        "sigma": (diff / dem["rate"]) / (both / abs(dem["rate"])),
+        "percent": 100 * diff / dem["rate"],
+        "percent_err": 100 * both / abs(dem["rate"]),
+    }
+    fit = meas["inputs"].get("dispersion_fit")
+    measured_fit = {
+        "chi2_dof": None if fit is None else fit["chi2_dof"],
+        "error_scale": meas["inputs"].get("error_scale"),
+        "sigma_c_err_percent": 100
+        * meas["entries"]["sigma_c"]["err"]
+        / abs(meas["entries"]["sigma_c"]["value"]),
+    }
     return {
         "system": rep["system"],
+        "measured_tdgl_vs_dem": versus,
+        "measured_fit": measured_fit,
         "replicas": hist["DEM"]["n_replicas"],
         "rates_per_tau": _keyed(rates),
-        "rate_relative_to_dem": {key(k): {"value": v, "err": e} for k, (v, e) in rel.items()},
+        "rate_relative_to_dem_percent": {
+            key(k): {"value": 100 * v, "err": 100 * e} for k, (v, e) in rel.items()
+        },
         "dem_measured_slow_rate": {
             "rate": rep["dem_measured_slow_rate"]["rate"],
             "err": rep["dem_measured_slow_rate"]["stderr"],
         },
-        "band_history": _keyed(rep["hydro"]["band_history_error"]),
+        "band_history": bands,
         "err_eq": _keyed(err),
         "err_eq_stderr": _keyed(err_err),
         "coefficients": {
             "measured": meas["entries"],
+            "theory_enskog": {k: meas["inputs"]["theory"][k] for k in ("sigma_c", "D", "beta_bar")},
             "theory": {
                 k: rep["coefficients"]["theory"].get(k)
                 for k in ("sigma_c", "D", "beta_bar", "gamma_bar")
@@ -81,7 +121,7 @@ def case_table(run_dir: Path, measured: Path) -> dict[str, Any]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument(
-        "--case", nargs=3, action="append", metavar=("NAME", "DIR", "MEASURED"), required=True
+        "--case", nargs="+", action="append", metavar="NAME REPORT MEASURED [ENSKOG]", required=True
     )
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
@@ -93,9 +133,13 @@ def main() -> None:
         ),
         "units": {"rate": "1/tau (tau = eps^2 t)", "err_eq": "Eq. (err), dimensionless"},
         "command": (
-            "python docs/examples/predict_unfitted.py --case NAME DIR MEASURED.json ... --out OUT"
+            "python docs/examples/predict_unfitted.py --case NAME REPORT MEASURED [ENSKOG] ... "
+            "--out OUT"
         ),
-        "cases": {name: case_table(Path(d), Path(m)) for name, d, m in args.case},
+        "cases": {
+            c[0]: case_table(Path(c[1]), Path(c[2]), Path(c[3]) if len(c) > 3 else None)
+            for c in args.case
+        },
     }
     Path(args.out).write_text(json.dumps(doc, indent=1) + "\n")
 
