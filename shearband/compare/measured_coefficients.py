@@ -238,6 +238,8 @@ def _assemble(
     lam: tuple[float, float, str] | None,
     inputs: dict[str, Any],
 ) -> MeasuredCoefficients:
+    from ..theory.amplitude import classify_regime  # deferred: loads the theory
+
     nu, box, e = point
     th = _theory_parts(nu, e, box, n_c, dissipation)
     rec, eps = th["record"], th["eps"]
@@ -275,6 +277,7 @@ def _assemble(
         q_c=th["q_c"],
         nu0=nu,
         restitution=e,
+        regime=classify_regime(beta.value, gamma),
         eigenvector=rec.eigenvector,
         source="measured",
         dissipation=dissipation,
