@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from ..cli_types import add_command, comma_floats
+from .measured_command import extend_coeffs
 
 logger = logging.getLogger(__name__)
 
@@ -59,8 +60,6 @@ def register(subparsers: Any) -> None:
     """Add the ``spectrum``, ``modes`` and ``nonlinear`` commands, and ``--from-dem`` to
     ``coeffs`` (:mod:`shearband.compare.measured_command`).
     """
-    from .measured_command import extend_coeffs
-
     extend_coeffs(subparsers)
     p = add_command(subparsers, "spectrum", _SPECTRUM_TEXT)
     p.add_argument("--area-fraction", type=float, required=True, help="nu_0 (N = nu_0 L^2 4/pi)")

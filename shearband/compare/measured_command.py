@@ -25,8 +25,8 @@ def extend_coeffs(subparsers: Any) -> None:
         The sub-commands, ``coeffs`` among them.
     """
     p = subparsers.choices.get("coeffs")
-    if p is None:
-        raise RuntimeError("the coeffs command must be registered before its --from-dem options")
+    if p is None:  # a parser without the theory's commands (the full CLI registers them first;
+        return  # tests/compare/test_measured_coefficients.py runs --from-dem through it)
     g = p.add_argument_group(
         "measured in the DEM",
         "--from-dem SPECTRUM.json [NONLINEAR.json]: sigma_c and D from the spectrum's slow "

@@ -23,6 +23,7 @@ import numpy as np
 from ...docstrings import fill_in_docstring
 from ...io import write_json
 from ..results import CTX, Inputs, StageContext, StageOutput, input_value
+from ..rheology_file import file_digest
 from ..sections import ExplicitSection
 from .history import HistoryOutput
 
@@ -402,8 +403,6 @@ class MeasuredConfig:
     @classmethod
     def from_scene(cls, scene: Scene) -> MeasuredConfig | None:
         """The measured coefficients of the scene (None: it names none)."""
-        from ..rheology_file import file_digest
-
         path = scene.measured_path()
         if path is None:
             return None
