@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from ..cli_types import add_command, comma_floats
+from .measured_command import extend_coeffs
 
 logger = logging.getLogger(__name__)
 
@@ -56,7 +57,10 @@ hydrodynamics (paper and Enskog dissipation). docs/nonlinear.md.
 
 
 def register(subparsers: Any) -> None:
-    """Add the ``spectrum``, ``modes`` and ``nonlinear`` commands."""
+    """Add the ``spectrum``, ``modes`` and ``nonlinear`` commands, and ``--from-dem`` to
+    ``coeffs`` (:mod:`shearband.compare.measured_command`).
+    """
+    extend_coeffs(subparsers)
     p = add_command(subparsers, "spectrum", _SPECTRUM_TEXT)
     p.add_argument("--area-fraction", type=float, required=True, help="nu_0 (N = nu_0 L^2 4/pi)")
     p.add_argument("--box-length", type=float, required=True, help="box side L in d")
