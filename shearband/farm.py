@@ -39,7 +39,15 @@ from .interrupts import Terminated
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["default_workers", "map_tasks", "require_distributed", "resolve_callable", "stop_pool"]
+__all__ = [
+    "default_workers",
+    "makespan",
+    "map_tasks",
+    "require_distributed",
+    "resolve_callable",
+    "start_order",
+    "stop_pool",
+]
 
 
 def resolve_callable(func: str | Callable) -> Callable:
@@ -240,6 +248,80 @@ def default_workers(n_tasks: int, workers: int | None = None) -> int:
     return max(1, min(int(workers or os.cpu_count() or 1), int(n_tasks)))
 
 
+def start_order(n_tasks: int, costs: Sequence[float] | None = None) -> list[int]:
+    """The order in which :func:`map_tasks` starts its tasks: most costly first.
+
+    Parameters
+    ----------
+    n_tasks : int
+        Number of tasks.
+    costs : sequence of float, optional
+        Expected cost of each task (any unit); None keeps the task order.
+
+    Returns
+    -------
+    list of int
+        Task indices in start order (ties keep the task order).
+
+    Raises
+    ------
+    ValueError
+        If ``costs`` does not have ``n_tasks`` entries.
+    """
+    if costs is None:
+        return list(range(n_tasks))
+    if len(costs) != n_tasks:
+        raise ValueError(f"costs has {len(costs)} entries for {n_tasks} tasks")
+    return sorted(range(n_tasks), key=lambda i: -costs[i])
+
+
+def makespan(durations: Sequence[float], workers: int, order: Sequence[int] | None = None) -> float:
+    """Time a farm of ``workers`` idle workers needs for tasks of known durations.
+
+    The tasks start in ``order``, each on the first worker that is free (what
+    :func:`map_tasks` does with its pool): from the tasks' CPU times this is the wall time
+    the same farm would take on ``workers`` otherwise idle cores.
+
+    Parameters
+    ----------
+    durations : sequence of float
+        Duration of each task (s), e.g. its CPU time.
+    workers : int
+        Worker processes (>= 1).
+    order : sequence of int, optional
+        Start order of the tasks (default: the task order; :func:`start_order` gives the
+        farm's).
+
+    Returns
+    -------
+    float
+        The time at which the last task ends (s; 0 without tasks).
+
+    Raises
+    ------
+    ValueError
+        If ``workers`` is smaller than 1.
+
+    Examples
+    --------
+    One long run and five short ones on two workers, longest first:
+
+    >>> from shearband.farm import makespan, start_order
+    >>> cpu = [40.0] * 5 + [200.0]
+    >>> makespan(cpu, 2, start_order(6, cpu))
+    200.0
+    >>> makespan(cpu, 2)  # short ones first: the long one ends alone
+    280.0
+    """
+    if workers < 1:
+        raise ValueError(f"workers = {workers!r} must be >= 1")
+    free = [0.0] * int(workers)
+    for i in range(len(durations)) if order is None else order:
+        k = free.index(min(free))
+        free[k] += float(durations[i])
+    return max(free)
+
+
 def require_distributed() -> None:
     """Refuse a Dask run, in one line naming the extra, when ``distributed`` is missing."""
     try:
@@ -299,13 +381,7 @@ def map_tasks(
     results: list[Any] = [None] * len(tasks)
     if not tasks:
         return results
-    if costs is not None and len(costs) != len(tasks):
-        raise ValueError(f"costs has {len(costs)} entries for {len(tasks)} tasks")
-    order = (
-        sorted(range(len(tasks)), key=lambda i: -costs[i])
-        if costs is not None
-        else range(len(tasks))
-    )
+    order = start_order(len(tasks), costs)
     bar = tqdm(total=len(tasks), desc=desc, unit=unit, disable=not progress)
     try:
         if dask is not None:

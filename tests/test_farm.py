@@ -7,7 +7,7 @@ import time
 
 import pytest
 
-from shearband.farm import default_workers, map_tasks, resolve_callable
+from shearband.farm import default_workers, makespan, map_tasks, resolve_callable, start_order
 
 
 def test_results_come_back_in_task_order_from_two_spawned_workers():
@@ -44,6 +44,23 @@ def test_costly_tasks_start_first_and_results_stay_in_task_order():
     ]
     with pytest.raises(ValueError, match="costs has 2 entries for 3 tasks"):
         map_tasks("operator:neg", tasks, workers=1, costs=[1, 2])
+
+
+def test_makespan_is_the_end_of_the_last_task_started_on_the_first_free_worker():
+    cpu = [3.0, 1.0, 1.0, 2.0, 5.0]
+    order = start_order(len(cpu), cpu)
+    assert order == [4, 0, 3, 1, 2]  # most costly first, ties in task order
+    # worker A: 5; worker B: 3 + 2 = 5; then the two 1s: A 6, B 6
+    assert makespan(cpu, 2, order) == 6.0
+    # in task order: A 3, B 1 -> B 2 -> B 4 (the 2) -> A 8 (the 5)
+    assert makespan(cpu, 2) == 8.0
+    assert makespan(cpu, 1) == sum(cpu)
+    assert makespan(cpu, 9) == 5.0
+    assert makespan([], 2) == 0.0
+    with pytest.raises(ValueError, match="workers = 0"):
+        makespan(cpu, 0)
+    with pytest.raises(ValueError, match="costs has 1 entries for 2 tasks"):
+        start_order(2, [1.0])
 
 
 def _spawned_workers() -> list[int]:

@@ -183,9 +183,12 @@ def summary_lines(doc: Mapping[str, Any]) -> list[str]:
             f"({ag['seeded_relative_error']:.1%}); difference {ag['difference_in_sigma']:.2f} sigma"
         )
     run = doc["run"]
-    lines.append(
-        f"wall {run['wall_seconds']:.0f} s, CPU of the runs {run['cpu_seconds_runs']:.0f} s"
-    )
+    line = f"wall {run['wall_seconds']:.0f} s, CPU of the runs {run['cpu_seconds_runs']:.0f} s"
+    if run.get("idle_wall_seconds") is not None:
+        line += (
+            f" (about {run['idle_wall_seconds']:.0f} s of wall on {run['workers']} idle core(s))"
+        )
+    lines.append(line)
     return lines
 
 

@@ -24,11 +24,18 @@ import math
 import os
 import tempfile
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
-from ..modes.ensemble import RunSpec, load_runs, run_ensemble, steady_temperature
+from ..farm import default_workers, makespan, start_order
+from ..modes.ensemble import (
+    RunSpec,
+    ensemble_costs,
+    load_runs,
+    run_ensemble,
+    steady_temperature,
+)
 from ..params import ContactLaw, ShearBox
 from .measured_spectrum import (
     MAX_MODE,
@@ -356,6 +363,15 @@ class SpectrumRun:
     Lengths in ``d``, times in :math:`2d/U`, rates in :math:`1/(2d/U)`, temperatures :math:`\langle
     \lvert V\rvert ^2 \rangle /2` in
     :math:`U^2/4`; ``seeded_time`` (``steady_time``) is None without seeded (steady) runs.
+
+    Costs in seconds: ``wall_seconds`` and ``cpu_seconds_main`` (this process: the pilot
+    run, reading and analysing the runs) from the start of :func:`run_spectrum` to its end,
+    ``cpu_seconds_runs`` the sum over the DEM runs, ``runs`` each run's ``kind``, ``group``,
+    ``steps``, ``cpu_seconds`` and ``wall_seconds``.  ``idle_wall_seconds`` estimates the
+    wall time on ``workers`` otherwise idle cores from the CPU times alone (valid on a loaded
+    machine too): ``cpu_seconds_main`` plus the makespan of the runs' CPU times on the
+    workers, started as the farm starts them (:func:`shearband.farm.makespan`; with one
+    worker the runs are in this process's CPU time); None for a Dask run.
     """
 
     n: int
@@ -375,6 +391,9 @@ class SpectrumRun:
     cpu_seconds_runs: float
     cpu_seconds_main: float
     load_average_1min: float
+    workers: int | None = None
+    idle_wall_seconds: float | None = None
+    runs: list[dict[str, Any]] = field(default_factory=list)
     units: str = "rates in 1/(2d/U), k in 1/d"
 
 
@@ -445,6 +464,7 @@ def run_spectrum(spec: SpectrumSpec) -> Spectrum:
         temp = steady_temperature(box.n, box.box_length, law.k_n, law.eta_n, seed=spec.seed + 999)
         specs = run_specs(spec, plan, rundir, temp)
         runs = run_ensemble(specs, workers=spec.workers, dask=spec.dask, progress=spec.progress)
+        run_cpu = [float(r["cpu_seconds"]) for r in runs]
         steady = load_runs([s.path for s in specs if s.kind == "steady"], modes=spec.modes)
         seeded: dict[float, list[Any]] = {}
         for a in spec.amplitudes:
@@ -456,6 +476,13 @@ def run_spectrum(spec: SpectrumSpec) -> Spectrum:
         result["estimates"], box.area_fraction, law.restitution, box.box_length
     )
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    workers = None if spec.dask else default_workers(len(specs), spec.workers)
+    idle_wall = None
+    if workers == 1:  # the runs ran in this process: its CPU time holds them
+        idle_wall = cpu
+    elif workers is not None:
+        order = start_order(len(specs), ensemble_costs(specs))
+        idle_wall = cpu + makespan(run_cpu, workers, order)
     run = SpectrumRun(
         n=box.n,
         area_fraction=box.area_fraction,
@@ -471,8 +498,14 @@ def run_spectrum(spec: SpectrumSpec) -> Spectrum:
         amplitudes=list(spec.amplitudes),
         start=spec.start,
         wall_seconds=wall,
-        cpu_seconds_runs=sum(r["cpu_seconds"] for r in runs),
+        cpu_seconds_runs=sum(run_cpu),
         cpu_seconds_main=cpu,
         load_average_1min=os.getloadavg()[0],
+        workers=workers,
+        idle_wall_seconds=idle_wall,
+        runs=[
+            {k: r[k] for k in ("kind", "group", "steps", "cpu_seconds", "wall_seconds")}
+            for r in runs
+        ],
     )
     return Spectrum(records, agreement(records), run)

@@ -39,7 +39,14 @@ if TYPE_CHECKING:
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["RunSpec", "load_runs", "run_ensemble", "run_one", "steady_temperature"]
+__all__ = [
+    "RunSpec",
+    "ensemble_costs",
+    "load_runs",
+    "run_ensemble",
+    "run_one",
+    "steady_temperature",
+]
 
 
 @dataclass(frozen=True)
@@ -168,8 +175,16 @@ def run_ensemble(
         progress=progress,
         desc="DEM runs",
         unit="run",
-        costs=[s.until_t * s.config.box.n for s in specs],
+        costs=ensemble_costs(specs),
     )
+
+
+def ensemble_costs(specs: Sequence[RunSpec]) -> list[float]:
+    """Expected cost of each run, its particle-steps up to a constant: ``until_t * N``.
+
+    :func:`run_ensemble` starts the runs most costly first with these.
+    """
+    return [s.until_t * s.config.box.n for s in specs]
 
 
 def load_runs(paths: Sequence[str | os.PathLike], modes: int | None = None) -> list[ModeSeries]:

@@ -40,6 +40,16 @@ def test_spectrum_writes_records_with_the_issue_keys(spectrum_run):
     assert (spectrum_run / "s.png").stat().st_size > 5000
 
 
+def test_spectrum_run_block_times_every_run_and_estimates_the_idle_wall(spectrum_run):
+    run = json.loads((spectrum_run / "s.json").read_text())["run"]
+    assert [r["kind"] for r in run["runs"]] == ["steady"] * 2 + ["seeded"] * 3
+    assert all(r["steps"] > 0 and r["cpu_seconds"] > 0 for r in run["runs"])
+    assert run["cpu_seconds_runs"] == pytest.approx(sum(r["cpu_seconds"] for r in run["runs"]))
+    # one worker: the runs ran in this process, whose CPU time already holds them
+    assert run["workers"] == 1
+    assert run["idle_wall_seconds"] == run["cpu_seconds_main"] >= run["cpu_seconds_runs"]
+
+
 def test_modes_reanalyses_the_kept_trajectories(spectrum_run, capsys):
     runs = spectrum_run / "runs"
     steady = sorted(runs.glob("steady*.h5"))
