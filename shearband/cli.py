@@ -40,6 +40,7 @@ BENCH_MODULES: tuple[str, ...] = (
     "shearband.bench.dem",
     "shearband.bench.coarse",
     "shearband.bench.tdgl",
+    "shearband.bench.spectrum",
 )
 
 

@@ -45,6 +45,7 @@ __all__ = [
     "load_runs",
     "run_ensemble",
     "run_one",
+    "start_run",
     "steady_temperature",
 ]
 
@@ -94,7 +95,12 @@ class RunSpec:
         }
 
 
-def _simulation(spec: dict[str, Any]) -> Any:
+def start_run(spec: dict[str, Any]) -> Any:
+    """The :class:`shearband.dem.Simulation` of one run at ``t = 0`` (``RunSpec.to_dict()``).
+
+    A steady run starts from its config's random state, a seeded one from its ``profile``
+    (:func:`shearband.dem.initial.profile_state` with the config's seed).
+    """
     from ..dem import Simulation  # deferred: loads numba
     from ..dem.config import SimulationConfig  # deferred: loads numba
     from ..dem.initial import LayerProfile, profile_state  # deferred: loads numba, scipy
@@ -118,7 +124,7 @@ def run_one(spec: dict[str, Any]) -> dict[str, Any]:
         ``temperature`` at the end (:math:`\langle \lvert V\rvert ^2 \rangle /2`, :math:`U^2/4`).
     """
     w0, c0 = time.perf_counter(), time.process_time()
-    sim = _simulation(spec)
+    sim = start_run(spec)
     path = Path(spec["path"])
     sim.run(
         until_t=float(spec["until_t"]),

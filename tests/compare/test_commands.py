@@ -50,6 +50,28 @@ def test_spectrum_run_block_times_every_run_and_estimates_the_idle_wall(spectrum
     assert run["idle_wall_seconds"] == run["cpu_seconds_main"] >= run["cpu_seconds_runs"]
 
 
+def test_bench_spectrum_predicts_every_run_of_the_spectroscopy_from_samples(capsys):
+    argv = ["bench", "spectrum", "--area-fraction", "0.2", "--box-length", "16", "--replicas",
+            "3", "--workers", "2", "--warmup-t", "20", "--sample-t", "100", "--json"]  # fmt: skip
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    from shearband.compare.spectroscopy import SpectrumSpec, plan_runs
+
+    plan = plan_runs(SpectrumSpec(area_fraction=0.2, box_length=16.0))
+    kinds = {k["kind"]: k for k in out["runs"]}
+    assert kinds["steady"]["count"] == 2
+    assert kinds["seeded"]["count"] == 3
+    assert kinds["steady"]["steps"] == plan.steps(plan.steady_time)
+    assert kinds["seeded"]["steps"] == plan.steps(plan.seeded_time)
+    assert out["particle_steps"] == out["n"] * (
+        2 * plan.steps(plan.steady_time) + 3 * plan.steps(plan.seeded_time)
+    )
+    assert all(k["particle_steps_per_cpu_s"] > 0 for k in out["runs"])
+    # two workers: at least half the runs' CPU, at most all of it, after the pilot
+    cpu, pilot = out["cpu_seconds_runs"], out["pilot_cpu_seconds"]
+    assert pilot + cpu / 2 <= out["idle_wall_seconds"] <= pilot + cpu + 1e-9
+
+
 def test_modes_reanalyses_the_kept_trajectories(spectrum_run, capsys):
     runs = spectrum_run / "runs"
     steady = sorted(runs.glob("steady*.h5"))
