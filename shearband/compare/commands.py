@@ -175,7 +175,9 @@ def check_spectrum_work(spec: Any) -> dict[str, Any]:
         ``plan`` (:class:`~shearband.compare.spectroscopy.SpectrumPlan`), ``steady_runs``,
         ``seeded_runs``, ``runs``, ``steady_steps`` and ``seeded_steps`` (per run),
         ``particle_steps`` (all runs), ``cpu_seconds`` (at
-        :data:`~shearband.workload.PARTICLE_STEPS_PER_CPU_SECOND`), ``workers``.
+        :data:`~shearband.workload.PARTICLE_STEPS_PER_CPU_SECOND`), ``workers``,
+        ``idle_seconds`` (the wall time on ``workers`` idle cores at that rate: the makespan
+        of the runs started most costly first, :func:`shearband.farm.makespan`).
 
     Raises
     ------
@@ -183,7 +185,7 @@ def check_spectrum_work(spec: Any) -> dict[str, Any]:
         Naming the option, its value, the estimate and the limit.
     """
     from .. import workload as wl  # deferred: keeps the parser light
-    from ..farm import default_workers  # deferred: keeps the parser light
+    from ..farm import default_workers, makespan, start_order  # deferred: keeps the parser light
     from .spectroscopy import plan_runs  # deferred: loads the theory
 
     n = spec.box().n
@@ -209,6 +211,11 @@ def check_spectrum_work(spec: Any) -> dict[str, Any]:
         "particle-steps",
         wl.PARTICLE_STEPS_PER_CPU_SECOND,
     )
+    workers = default_workers(max(1, n_steady + n_seeded), spec.workers)
+    # the farm starts the runs most costly first, each on the first free worker
+    cpu = [n * steady_steps / wl.PARTICLE_STEPS_PER_CPU_SECOND] * n_steady + [
+        n * seeded_steps / wl.PARTICLE_STEPS_PER_CPU_SECOND
+    ] * n_seeded
     return {
         "plan": plan,
         "steady_runs": n_steady,
@@ -218,7 +225,8 @@ def check_spectrum_work(spec: Any) -> dict[str, Any]:
         "seeded_steps": seeded_steps,
         "particle_steps": work,
         "cpu_seconds": work / wl.PARTICLE_STEPS_PER_CPU_SECOND,
-        "workers": default_workers(max(1, n_steady + n_seeded), spec.workers),
+        "workers": workers,
+        "idle_seconds": makespan(cpu, workers, start_order(len(cpu), cpu)),
     }
 
 
@@ -246,7 +254,7 @@ def plan_lines(work: dict[str, Any]) -> list[str]:
     lines.append(
         f"{work['runs']} runs, {work['particle_steps']:.3g} particle-steps, about "
         f"{format_seconds(cpu)} of CPU at {PARTICLE_STEPS_PER_CPU_SECOND:.2g} particle-steps "
-        f"per CPU-s ({format_seconds(cpu / work['workers'])} on {work['workers']} idle "
+        f"per CPU-s ({format_seconds(work['idle_seconds'])} on {work['workers']} idle "
         "worker(s)); nothing run"
     )
     return lines
