@@ -17,7 +17,8 @@ cores: the pilot's CPU plus the makespan of the runs started as the farm starts 
 (:func:`shearband.farm.makespan`); the analysis at the end (a few CPU-seconds) is not in it.
 A spectroscopy that ran records the same estimate from its measured CPU times (the run
 block's ``idle_wall_seconds``).  A seeded run's cost falls as its layer relaxes, so its
-sample at the start reads high.
+sample at the start reads high.  The recording share is the difference of two short CPU
+timings: a few percent of noise on a busy machine (a longer ``--sample-t`` narrows it).
 """
 
 from __future__ import annotations
