@@ -39,7 +39,15 @@ if TYPE_CHECKING:
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["RunSpec", "load_runs", "run_ensemble", "run_one", "steady_temperature"]
+__all__ = [
+    "RunSpec",
+    "ensemble_costs",
+    "load_runs",
+    "run_ensemble",
+    "run_one",
+    "start_run",
+    "steady_temperature",
+]
 
 
 @dataclass(frozen=True)
@@ -87,7 +95,12 @@ class RunSpec:
         }
 
 
-def _simulation(spec: dict[str, Any]) -> Any:
+def start_run(spec: dict[str, Any]) -> Any:
+    """The :class:`shearband.dem.Simulation` of one run at ``t = 0`` (``RunSpec.to_dict()``).
+
+    A steady run starts from its config's random state, a seeded one from its ``profile``
+    (:func:`shearband.dem.initial.profile_state` with the config's seed).
+    """
     from ..dem import Simulation  # deferred: loads numba
     from ..dem.config import SimulationConfig  # deferred: loads numba
     from ..dem.initial import LayerProfile, profile_state  # deferred: loads numba, scipy
@@ -111,7 +124,7 @@ def run_one(spec: dict[str, Any]) -> dict[str, Any]:
         ``temperature`` at the end (:math:`\langle \lvert V\rvert ^2 \rangle /2`, :math:`U^2/4`).
     """
     w0, c0 = time.perf_counter(), time.process_time()
-    sim = _simulation(spec)
+    sim = start_run(spec)
     path = Path(spec["path"])
     sim.run(
         until_t=float(spec["until_t"]),
@@ -168,8 +181,16 @@ def run_ensemble(
         progress=progress,
         desc="DEM runs",
         unit="run",
-        costs=[s.until_t * s.config.box.n for s in specs],
+        costs=ensemble_costs(specs),
     )
+
+
+def ensemble_costs(specs: Sequence[RunSpec]) -> list[float]:
+    """Expected cost of each run, its particle-steps up to a constant: ``until_t * N``.
+
+    :func:`run_ensemble` starts the runs most costly first with these.
+    """
+    return [s.until_t * s.config.box.n for s in specs]
 
 
 def load_runs(paths: Sequence[str | os.PathLike], modes: int | None = None) -> list[ModeSeries]:
