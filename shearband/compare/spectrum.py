@@ -343,6 +343,9 @@ def spectrum_records(
             "rate_im": float(abs(est.frequency.value)),
             "rate_im_err": float(est.frequency.err),
         }
+        for part, re_err, im_err in getattr(est, "error_parts", ()):
+            rec[f"rate_re_err_{part}"] = float(re_err)  # the parts of a seeded error
+            rec[f"rate_im_err_{part}"] = float(im_err)
         for d in DISSIPATIONS:
             key = (int(mode), d)
             if key not in cache:

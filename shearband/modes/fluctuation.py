@@ -101,6 +101,10 @@ class BranchEstimate:
         Lag of the estimate (fluctuation; :math:`2d/U`).
     flags : tuple of str
         What to mistrust: ``"no_plateau"``, ``"short_blocks"``, ``"unresolved"``, ...
+    error_parts : tuple of (str, float, float)
+        The error estimates the printed ones were made of, ``(name, rate_err,
+        frequency_err)`` in :math:`1/(2d/U)` (seeded: ``"jackknife"`` and ``"fisher"``,
+        :mod:`.seeded`); empty for the fluctuation estimator.
     """
 
     name: str
@@ -108,6 +112,7 @@ class BranchEstimate:
     frequency: Rate
     lag: float | None = None
     flags: tuple[str, ...] = ()
+    error_parts: tuple[tuple[str, float, float], ...] = ()
 
     @classmethod
     def from_eigenvalue(
@@ -123,6 +128,7 @@ class BranchEstimate:
         flags: tuple[str, ...] = (),
         n_points: int | None = None,
         n_replicas: int | None = None,
+        error_parts: tuple[tuple[str, float, float], ...] = (),
     ) -> BranchEstimate:
         r"""The estimate of eigenvalue ``eigenvalue`` (:math:`1/(2d/U)`) with the standard errors
         of its real and imaginary parts.
@@ -138,7 +144,7 @@ class BranchEstimate:
             \lambda` (:math:`1/(2d/U)`).
         estimator : str
             ``"fluctuation"`` or ``"seeded"``.
-        lag, window, flags, n_points, n_replicas
+        lag, window, flags, n_points, n_replicas, error_parts
             As the attributes (and :class:`~shearband.rates.Rate`).
         """
         z = complex(eigenvalue)
@@ -146,7 +152,10 @@ class BranchEstimate:
         def part(value: float, err: float) -> Rate:
             return Rate(value, float(err), PER_T, estimator, window, n_points, n_replicas)
 
-        return cls(name, part(z.real, rate_err), part(z.imag, frequency_err), lag, tuple(flags))
+        parts = tuple((str(k), float(a), float(b)) for k, a, b in error_parts)
+        return cls(
+            name, part(z.real, rate_err), part(z.imag, frequency_err), lag, tuple(flags), parts
+        )
 
     @property
     def eigenvalue(self) -> complex:
@@ -160,10 +169,11 @@ class BranchEstimate:
 
     def to_dict(self) -> dict:
         """Plain values (JSON): ``branch``, ``method``, ``rate_re``, ``rate_re_err``,
-        ``rate_im``, ``rate_im_err``, ``lag``, ``window``, ``flags``.
+        ``rate_im``, ``rate_im_err``, ``lag``, ``window``, ``flags`` and, per entry of
+        :attr:`error_parts`, ``rate_re_err_NAME`` and ``rate_im_err_NAME``.
         """
         window = self.rate.window
-        return {
+        out = {
             "branch": self.name,
             "method": self.rate.estimator,
             "rate_re": float(self.rate.value),
@@ -174,6 +184,10 @@ class BranchEstimate:
             "window": None if window is None else [float(w) for w in window],
             "flags": list(self.flags),
         }
+        for key, re_err, im_err in self.error_parts:
+            out[f"rate_re_err_{key}"] = float(re_err)
+            out[f"rate_im_err_{key}"] = float(im_err)
+        return out
 
 
 @dataclass(frozen=True)

@@ -60,6 +60,11 @@ class SeedSets:
     chi2_own : float
         The same with each set's own jackknife error (the check the pooled errors pass and
         the own errors may fail).
+    printed_err : list of float
+        Each set's printed error (:func:`~.seeded.fit_seeded`: the jackknife floored at
+        ``FISHER_FACTOR`` times the Fisher error), :math:`1/(2d/U)`.
+    chi2_printed : float
+        The :math:`\chi^2` with the printed errors (the check of one set's error).
     """
 
     branch: str
@@ -69,6 +74,8 @@ class SeedSets:
     chi2: float
     dof: int
     chi2_own: float
+    printed_err: list[float]
+    chi2_printed: float
 
     @property
     def chi2_dof(self) -> float:
@@ -79,6 +86,11 @@ class SeedSets:
     def chi2_dof_own(self) -> float:
         """``chi2_own / dof`` (each set's own error)."""
         return self.chi2_own / self.dof
+
+    @property
+    def chi2_dof_printed(self) -> float:
+        """``chi2_printed / dof`` (each set's printed error)."""
+        return self.chi2_printed / self.dof
 
     def to_dict(self) -> dict:
         """Plain values (JSON; rates in :math:`1/(2d/U)`)."""
@@ -96,6 +108,8 @@ class SeedSets:
             "chi2_dof": self.chi2_dof,
             "chi2_dof_sd": math.sqrt(2.0 / self.dof),
             "chi2_dof_own_errors": self.chi2_dof_own,
+            "set_errs_printed": list(self.printed_err),
+            "chi2_dof_printed_errors": self.chi2_dof_printed,
         }
 
 
@@ -175,15 +189,19 @@ def pooled_set_rates(results: Sequence[SeededResult], branch: str = "slow") -> S
         if branch not in res.branches:
             raise ValueError(f"seed set {i} has no {branch!r} branch")
         est = res.branches[branch]
-        if not (math.isfinite(est.rate.err) and est.rate.err > 0):
+        jk = dict((k, a) for k, a, _ in est.error_parts).get("jackknife", est.rate.err)
+        if not (math.isfinite(jk) and jk > 0 and est.rate.err > 0):
             raise ValueError(f"seed set {i}: the {branch} rate error {est.rate.err!r} is not > 0")
         ests.append((est, res.n_replicas))
     r = np.array([e.rate.value for e, _ in ests])
-    own = np.array([e.rate.err for e, _ in ests])
+    printed = np.array([e.rate.err for e, _ in ests])
+    own = np.array([dict((k, a) for k, a, _ in e.error_parts).get("jackknife", e.rate.err)
+                    for e, _ in ests])  # fmt: skip
     n = np.array([float(k) for _, k in ests])
     pooled = pooled_errors(own, [int(k) for k in n])
     chi2, mean, err = _chi2(r, pooled)
     chi2_own, _, _ = _chi2(r, own)
+    chi2_printed, _, _ = _chi2(r, printed)
     sets = [
         Rate(
             float(e.rate.value),
@@ -206,4 +224,6 @@ def pooled_set_rates(results: Sequence[SeededResult], branch: str = "slow") -> S
         chi2=chi2,
         dof=len(results) - 1,
         chi2_own=chi2_own,
+        printed_err=[float(x) for x in printed],
+        chi2_printed=chi2_printed,
     )

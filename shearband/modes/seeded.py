@@ -17,6 +17,26 @@ the early, finely sampled part (fast branches) and on the whole, decimated serie
 branch).  Errors: delete-one jackknife over the replicas (each refit starts at the full fit),
 which carries the time correlation of the noise within a replica.
 
+The printed error of one set: a jackknife over :math:`R` replicas is itself an estimate with
+:math:`R - 1` degrees of freedom, and a set whose replicas happen to agree gets an error
+several times too small (one DEM set of eight in six came out three times below the others).
+The fit's noise-model (Fisher) error :math:`\\sigma_F` (:func:`fisher_errors`: the model's
+Fisher matrix with the low-frequency noise power of the replicas' deviations from their
+mean, :func:`noise_powers`, pooled over every replica and time) scatters much less from set to
+set but misses the slow, long-correlated part of the noise (the autocovariance is summed to
+its first zero): the jackknife is on average :math:`\\kappa \\approx 2.1` times larger
+(rms of :math:`\\sigma_\\text{jk} / \\sigma_F` over twelve DEM seed sets at
+:math:`\\nu_0 = 0.18` and :math:`0.30`, :math:`L = 60`; 2.3 for the noisy layering
+hydrodynamics).  The printed error is
+
+.. math:: \\sigma = \\max(\\sigma_\\text{jk},\\; c\\, \\sigma_F), \\qquad c = 2.1
+          \\ (\\mathtt{FISHER\\_FACTOR}),
+
+so that an unlucky small jackknife cannot fall below the noise model's estimate of the
+same error; both parts are kept (``error_parts``: ``"jackknife"``, ``"fisher"``, the
+latter without :math:`c`).  The check (independent sets' :math:`\\chi^2` with the printed
+errors, coverage of a known truth) is in docs/spectrum.md and tests/modes/test_seed_sets.py.
+
 Model choice: the nested models ``slow``; ``slow + acoustic``; ``slow + acoustic + fourth``
 are fitted and the largest one whose every branch is *resolved* is kept: the jackknife error
 of its decay rate (and of its frequency, for a pair) below half the value, and its amplitude
@@ -35,6 +55,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from .fluctuation import BranchEstimate
+from .power import noise_power
 
 logger = logging.getLogger(__name__)
 
@@ -50,6 +71,9 @@ MODELS: tuple[tuple[tuple[str, str], ...], ...] = (
 RESOLVED_FRACTION = 0.5
 #: ... and amplitude above this many jackknife errors.
 RESOLVED_AMPLITUDE = 3.0
+#: The floor of a printed seeded error in units of the fit's noise-model (Fisher) error:
+#: calibrated on independent DEM seed sets (module docstring, docs/spectrum.md).
+FISHER_FACTOR = 2.1
 
 
 def rate_resolved(rate: float, stderr: float) -> bool:
@@ -193,6 +217,112 @@ def _fit_once(
         resid, p0, bounds=(lo, hi), x_scale=scale, method="trf", max_nfev=200 * len(p0)
     )
     return res.x, float(np.sum(res.fun**2))
+
+
+def noise_powers(reps: np.ndarray, w: np.ndarray, interval: float) -> np.ndarray:
+    r"""Low-frequency noise power of each real channel of the weighted replica deviations.
+
+    Parameters
+    ----------
+    reps : numpy.ndarray
+        ``(R, T, 4)`` complex mode vectors of :math:`R \ge 2` replicas.
+    w : numpy.ndarray
+        ``(4,)`` weights of the components (the fit's, 1 / replica spread).
+    interval : float
+        Sampling interval (:math:`2d/U`).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(8,)``: :math:`S` (:func:`~.power.noise_power`) of the real and then the imaginary
+        parts of the four weighted components, each from the replicas' deviations from their
+        mean, times :math:`R/(R-1)` (a deviation from the mean of :math:`R` has
+        :math:`(R-1)/R` of a replica's variance); in (weighted unit):math:`^2 \cdot 2d/U`.
+    """
+    nrep = reps.shape[0]
+    dev = (reps - reps.mean(axis=0)) * w
+    chans = [dev[:, :, c].real for c in range(4)] + [dev[:, :, c].imag for c in range(4)]
+    out = np.empty(8)
+    for k, x in enumerate(chans):
+        out[k] = noise_power(x, interval)["power"] if np.any(x) else 0.0
+    return out * nrep / (nrep - 1)
+
+
+def fisher_errors(
+    params: np.ndarray,
+    model: Sequence[tuple[str, str]],
+    t: np.ndarray,
+    amplitudes: np.ndarray,
+    w: np.ndarray,
+    power: np.ndarray,
+    interval: float,
+    n_replicas: int,
+) -> np.ndarray:
+    r"""Noise-model (Fisher) errors of the rate parameters of a seeded fit.
+
+    The fitted replica mean :math:`\bar b(t) = \sum_k r_k e^{\lambda_k t}` is taken as
+    the model with stationary noise of low-frequency power :math:`S_c / R` in each weighted
+    real channel :math:`c` (:func:`noise_powers`); its Fisher covariance over the rates and
+    the (complex) amplitudes is :math:`(\sum_c \Delta t\, J_c^T J_c R / S_c)^{-1}`
+    (:func:`~.power.fisher_covariance`, :math:`J_c` the derivatives of channel :math:`c`),
+    the amplitudes marginalised.
+
+    Parameters
+    ----------
+    params : numpy.ndarray
+        The rate parameters of ``model`` (:math:`1/(2d/U)`).
+    model : sequence of (str, str)
+        The model's branches (:data:`MODELS`).
+    t : numpy.ndarray
+        Sample times from the start of the window (:math:`2d/U`).
+    amplitudes : numpy.ndarray
+        ``(K, 4)`` complex amplitudes of the model's exponentials (unweighted).
+    w : numpy.ndarray
+        ``(4,)`` component weights.
+    power : numpy.ndarray
+        ``(8,)`` per-replica noise powers of the weighted channels (:func:`noise_powers`).
+    interval : float
+        Sampling interval (:math:`2d/U`).
+    n_replicas : int
+        :math:`R`.
+
+    Returns
+    -------
+    numpy.ndarray
+        One error per rate parameter (``params.size``), :math:`1/(2d/U)`; ``inf`` where the
+        information matrix is singular, NaN without a noisy channel.
+    """
+    aw = np.asarray(amplitudes) * w
+    ok = np.asarray(power) > 0
+    if not ok.any():
+        return np.full(params.size, math.nan)
+    cols = []
+    for i in range(params.size):
+        h = 1e-6 * max(abs(float(params[i])), 1e-12)
+        up, dn = np.array(params, dtype=float), np.array(params, dtype=float)
+        up[i] += h
+        dn[i] -= h
+        cols.append((_basis(up, model, t) @ aw - _basis(dn, model, t) @ aw) / (2.0 * h))
+    phi = _basis(params, model, t)
+    for k in range(phi.shape[1]):
+        for c in range(4):
+            col = np.zeros((t.size, 4), dtype=complex)
+            col[:, c] = phi[:, k]
+            cols.append(col)
+            cols.append(1j * col)
+    jac = np.stack(cols, axis=-1)  # (T, 4, P)
+    chans = np.concatenate([jac.real, jac.imag], axis=1)  # (T, 8, P)
+    weight = np.where(ok, n_replicas * interval / np.where(ok, power, 1.0), 0.0)
+    info = np.einsum("tcp,c,tcq->pq", chans, weight, chans)
+    d = np.sqrt(np.abs(np.diag(info)))
+    if not np.all(d > 0):
+        return np.full(params.size, math.inf)
+    try:
+        cov = np.linalg.inv(info / np.outer(d, d)) / np.outer(d, d)
+    except np.linalg.LinAlgError:
+        return np.full(params.size, math.inf)
+    var = np.diag(cov)[: params.size]
+    return np.where(var > 0, np.sqrt(np.abs(var)), math.inf)
 
 
 @dataclass(frozen=True)
@@ -371,6 +501,7 @@ def fit_seeded(
     t_min: float = 20.0,
     t_max: float | None = None,
     models: Sequence[Sequence[tuple[str, str]]] = MODELS,
+    fisher_factor: float = FISHER_FACTOR,
 ) -> SeededResult:
     r"""Fit damped exponentials/cosines to the replica mean of one mode (module docstring).
 
@@ -390,6 +521,11 @@ def fit_seeded(
         (default: the first 20 :math:`2d/U`); ``t_max`` default the end.
     models : sequence
         Nested models to try (default :data:`MODELS`).
+    fisher_factor : float
+        The printed error of every rate and frequency is
+        :math:`\max(\sigma_\text{jackknife}, c\, \sigma_\text{Fisher})` with this :math:`c`
+        (default :data:`FISHER_FACTOR`; 0: the jackknife alone); both parts are kept in each
+        branch's ``error_parts``.  The model choice uses the jackknife error.
 
     Returns
     -------
@@ -398,8 +534,11 @@ def fit_seeded(
     Raises
     ------
     ValueError
-        For fewer than 3 replicas, unequal lengths, or fewer than 20 samples in the window.
+        For fewer than 3 replicas, unequal lengths, fewer than 20 samples in the window, or
+        a negative ``fisher_factor``.
     """
+    if not (math.isfinite(fisher_factor) and fisher_factor >= 0):
+        raise ValueError(f"fisher_factor = {fisher_factor!r} is outside the valid range [0, inf)")
     reps = np.asarray(replicas, dtype=complex)
     if reps.ndim != 3 or reps.shape[2] != 4:
         raise ValueError(f"replicas must have shape (R, T, 4), got {reps.shape}")
@@ -419,6 +558,7 @@ def fit_seeded(
     tt = time - time[0]
     span = float(tt[-1])
     cands = _initial_guesses(tt, mean, w, interval)
+    power = noise_powers(reps, w, interval)
 
     fits: list[SeededFit] = []
     previous: dict[str, complex] | None = None
@@ -464,6 +604,10 @@ def fit_seeded(
         )
         amps, resid = _amplitudes(p, model, tt, mean * w, w)
         norms = _amp_norms(amps, model, w)
+        ferr = fisher_errors(p, model, tt, amps, w, power, interval, nrep)
+        # the printed error: the jackknife, floored at FISHER_FACTOR times the Fisher error
+        floor = fisher_factor * np.where(np.isfinite(ferr), ferr, 0.0)
+        shown = np.fmax(perr, floor)
         rates = _rates(p, model)
         window = (float(time[0]), float(time[-1]))
         amp_by, aerr_by, ests = {}, {}, {}
@@ -472,10 +616,17 @@ def fit_seeded(
         for bi, (name, kind) in enumerate(model):
             if kind == "real":
                 rre, rim = float(perr[i]), 0.0
+                parts = (("jackknife", rre, 0.0), ("fisher", float(ferr[i]), 0.0))
+                sre, sim = float(shown[i]), 0.0
                 amp_by[name] = amps[k : k + 1]
                 i, k = i + 1, k + 1
             else:
                 rre, rim = float(perr[i]), float(perr[i + 1])
+                parts = (
+                    ("jackknife", rre, rim),
+                    ("fisher", float(ferr[i]), float(ferr[i + 1])),
+                )
+                sre, sim = float(shown[i]), float(shown[i + 1])
                 amp_by[name] = amps[k : k + 2]
                 i, k = i + 2, k + 2
             aerr_by[name] = float(aerr[bi])
@@ -488,13 +639,14 @@ def fit_seeded(
             ests[name] = BranchEstimate.from_eigenvalue(
                 name,
                 z,
-                rre,
-                rim,
+                sre,
+                sim,
                 "seeded",
                 window=window,
                 flags=() if ok else ("unresolved",),
                 n_points=int(time.size),
                 n_replicas=nrep,
+                error_parts=parts,
             )
         fits.append(
             SeededFit(

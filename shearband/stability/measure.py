@@ -349,7 +349,9 @@ def analyse_point(
 
     The point document holds ``spec``, ``key``, ``records`` (one per mode: ``mode``,
     ``k``, ``branch`` ``"slow"``, ``method``, ``rate_re``, ``rate_re_err``, ``set_rates``,
-    ``set_errs`` (each set's own error), ``set_errs_pooled`` and ``set_difference_sigma``
+    ``set_errs`` (each set's own printed error; seeded: the jackknife floored at the Fisher
+    error, :func:`shearband.modes.fit_seeded`), ``set_errs_jackknife`` (the jackknife alone;
+    the fluctuation estimator's own error), ``set_errs_pooled`` and ``set_difference_sigma``
     (:func:`combine_sets`: the per-replica scatter pooled over the sets),
     ``set_difference_sigma_own``, ``target_err`` (planned), ``criterion_met``
     (the combined error within :func:`error_criterion` of the measured rate), ``flags``),
@@ -392,6 +394,7 @@ def analyse_point(
                 "rate_re": float(est.rate.value), "rate_re_err": float(est.rate.err),
                 "rate_im": float(abs(est.frequency.value)), "rate_im_err": float(est.frequency.err),
                 "flags": list(est.flags),
+                **{f"rate_re_err_{k}": float(a) for k, a, _ in est.error_parts},
             })  # fmt: skip
             if est.name == "slow" and point.methods.get(int(mode)) == method:
                 picked[int(mode)] = est
@@ -412,7 +415,7 @@ def analyse_point(
         ok = [e for e in ests if e is not None and e.rate.err > 0]
         if not ok:
             rec.update(rate_re=None, rate_re_err=None, set_rates=[], set_errs=[],
-                       set_errs_pooled=[], set_difference_sigma=None,
+                       set_errs_pooled=[], set_errs_jackknife=[], set_difference_sigma=None,
                        set_difference_sigma_own=None, criterion_met=False,
                        flags=["no_slow_branch"])  # fmt: skip
             records.append(rec)
@@ -428,6 +431,10 @@ def analyse_point(
             rate_re_err=comb["err"],
             set_rates=[float(e.rate.value) for e in ok],
             set_errs=[float(e.rate.err) for e in ok],
+            set_errs_jackknife=[
+                float(dict((k, a) for k, a, _ in e.error_parts).get("jackknife", e.rate.err))
+                for e in ok
+            ],
             set_errs_pooled=comb["set_errs_pooled"],
             set_difference_sigma=comb.get("difference_sigma"),
             set_difference_sigma_own=comb.get("difference_sigma_own"),
