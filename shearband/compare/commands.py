@@ -362,7 +362,7 @@ def nonlinear_command(args: argparse.Namespace) -> int:
                 check_output(keep / name, inputs=[args.out], force=args.force,
                              option="--keep-runs")  # fmt: skip
         check_spectrum_work(spec.spectrum_spec())
-        doc = run_nonlinear(spec)
+        doc = run_nonlinear(spec, _option)
     write_json(args.out, doc)
     if args.json:
         print(dumps(doc))

@@ -46,6 +46,7 @@ __all__ = [
     "harmonic_shape",
     "hydro_ratio",
     "load_mode_sums",
+    "settled_hydro_ratio",
     "measure_nonlinear",
     "run_nonlinear",
     "theory_values",
@@ -63,6 +64,10 @@ UNITS: dict[str, str] = {
 }
 #: The layer amplitude of the hydrodynamic runs of the template (as in the power calculation).
 TEMPLATE_AMPLITUDE = 0.3
+#: The hydrodynamic ratio is kept while :math:`|a_1|` stays above this fraction of its start.
+HYDRO_MIN_SIGNAL = 0.01
+#: ... and it is settled when it varies by at most this fraction over the last quarter kept.
+HYDRO_SETTLED = 0.1
 
 
 def theory_values(nu: float, box: float, restitution: float, closures: str) -> dict[str, float]:
@@ -126,7 +131,10 @@ def hydro_ratio(
     Returns
     -------
     (numpy.ndarray, numpy.ndarray)
-        Times (:math:`2d/U`) and the ratio (dimensionless).
+        Times (:math:`2d/U`) and the ratio (dimensionless) while the :math:`n = 1` signal is
+        well above zero: up to the first sample where :math:`|a_1|` falls below
+        :data:`HYDRO_MIN_SIGNAL` of its start or :math:`\operatorname{Re}(a_1 / a_1(0))`
+        changes sign (past it the ratio divides by a vanishing mode sum).
     """
     from ..theory.base_state import BaseState  # deferred: loads the theory
 
@@ -141,7 +149,63 @@ def hydro_ratio(
     tau, states = run_layering(base, state, t_end * base.eps**2, n_out=200)
     m1 = np.array([mode_amplitude(s, 1) for s in states])
     m2 = np.array([mode_amplitude(s, 2) for s in states])
-    return tau / base.eps**2, (nu * m2 / m1**2).real
+    low = (np.abs(m1) < HYDRO_MIN_SIGNAL * abs(m1[0])) | ((m1 / m1[0]).real <= 0)
+    stop = int(np.argmax(low)) if low.any() else m1.size
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return tau[:stop] / base.eps**2, (nu * m2[:stop] / m1[:stop] ** 2).real
+
+
+def settled_hydro_ratio(
+    hydro: tuple[np.ndarray, np.ndarray], t_end: float, box_length: float, name: Any = None
+) -> float:
+    """The hydrodynamic harmonic ratio of a run, taken where the :math:`n = 1` signal holds.
+
+    Parameters
+    ----------
+    hydro : (numpy.ndarray, numpy.ndarray)
+        :func:`hydro_ratio`: times (:math:`2d/U`) and the ratio (dimensionless), cut where
+        the :math:`n = 1` mode sum comes near zero.
+    t_end : float
+        The length of the run asked of :func:`hydro_ratio` (:math:`2d/U`).
+    box_length : float
+        The box side ``L`` (``d``; named in the message).
+    name : callable, optional
+        How a message names a parameter (by its own name by default).
+
+    Returns
+    -------
+    float
+        The ratio at the end of the run or, where :func:`hydro_ratio` cut it, at the last
+        sample kept, provided it has settled there (it varies by at most
+        :data:`HYDRO_SETTLED` over the last quarter of at least 8 samples kept).
+
+    Raises
+    ------
+    ValueError
+        Naming ``box_length`` when the run was cut before its end and the ratio had not
+        settled: the :math:`n = 1` mode sum comes near zero before the :math:`n = 2`
+        response is slaved to it (in small boxes the acoustic part of the layer swings it
+        through zero).
+    """
+    nm = name or (lambda s: s)
+    t, r = np.asarray(hydro[0], dtype=float), np.asarray(hydro[1], dtype=float)
+    if r.size >= 2 and t[-1] >= t_end * (1.0 - 1e-6) and math.isfinite(r[-1]):
+        return float(r[-1])
+    spread = math.inf
+    if r.size >= 8 and np.isfinite(r).all() and r[-1] != 0:
+        tail = r[-max(2, r.size // 4) :]
+        spread = float(np.max(np.abs(tail - r[-1])) / abs(r[-1]))
+        if spread <= HYDRO_SETTLED:
+            return float(r[-1])
+    why = f"it varies by {100 * spread:.0f} % over the last quarter before" if r.size >= 8 else (
+        f"only {r.size} samples before")  # fmt: skip
+    cut = t[-1] if t.size else 0.0
+    raise ValueError(
+        f"{nm('box_length')} {box_length!r}: the layering hydrodynamics' n = 1 mode sum comes "
+        f"near zero at t = {cut:.3g} of the run's {t_end:.3g} 2d/U before its ratio a_2/a_1^2 "
+        f"settles ({why}); the n = 2 response is not slaved to the layer in this box, no "
+        "hydrodynamic ratio can be given (use a larger box)"
+    )
 
 
 def harmonic_shape(t: np.ndarray, hydro: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
@@ -340,6 +404,7 @@ def measure_nonlinear(
     th = {c: theory_values(nu, box, e, c) for c in CLOSURES}
     t_run = float(data["t"][-1])
     tr = {c: hydro_ratio(nu, box, e, c, t_run, amplitude) for c in CLOSURES}
+    hv = {c: settled_hydro_ratio(tr[c], t_run, box, nm) for c in CLOSURES}
     h = harmonic_sets(data, harmonic_shape(data["t"], tr["enskog"]), th["enskog"]["acoustic_time"])
     rec: dict[str, Any] = {
         "quantity": "harmonic_ratio",
@@ -351,8 +416,8 @@ def measure_nonlinear(
         "err": h["err"],
         "theory_paper": th["paper"]["harmonic_ratio"],
         "theory_enskog": th["enskog"]["harmonic_ratio"],
-        "hydro_paper": float(tr["paper"][1][-1]),
-        "hydro_enskog": float(tr["enskog"][1][-1]),
+        "hydro_paper": hv["paper"],
+        "hydro_enskog": hv["enskog"],
         "sigma_from_zero": abs(h["value"]) / h["err"] if h["err"] > 0 else math.inf,
         "quadrature": h["quadrature"],
         "quadrature_err": h["quadrature_err"],
@@ -474,7 +539,7 @@ class NonlinearSpec:
         replace(self.spectrum_spec(), replicas=max(3, self.replicas)).check(nm)
 
 
-def run_nonlinear(spec: NonlinearSpec) -> dict[str, Any]:
+def run_nonlinear(spec: NonlinearSpec, name: Any = None) -> dict[str, Any]:
     """Run the seeded replicas of ``spec`` and measure their harmonic ratio.
 
     The runs are those of ``shearband spectrum --method seeded`` (the plan, base temperature
@@ -483,7 +548,11 @@ def run_nonlinear(spec: NonlinearSpec) -> dict[str, Any]:
     Parameters
     ----------
     spec : NonlinearSpec
-        What to run; checked first.
+        What to run; checked first, and refused before any run when the layering
+        hydrodynamics' ratio does not settle over the planned run length
+        (:func:`settled_hydro_ratio`).
+    name : callable, optional
+        How a message names a parameter (by its own name by default).
 
     Returns
     -------
@@ -494,11 +563,16 @@ def run_nonlinear(spec: NonlinearSpec) -> dict[str, Any]:
     """
     from .spectroscopy import plan_runs, run_specs  # deferred: loads the theory
 
-    spec.check()
+    spec.check(name)
     w0, c0 = time.perf_counter(), time.process_time()
     sspec = spec.spectrum_spec()
     plan = plan_runs(sspec)
     box, law = plan.box, plan.law
+    for c in CLOSURES:  # the hydrodynamic ratio must be measurable in this box: refuse first
+        t_end = float(plan.seeded_time)
+        hydro = hydro_ratio(spec.area_fraction, spec.box_length, law.restitution, c, t_end,
+                            spec.amplitude)  # fmt: skip
+        settled_hydro_ratio(hydro, t_end, spec.box_length, name)
     with tempfile.TemporaryDirectory(prefix="shearband-nonlinear-") as tmp:
         rundir = Path(spec.keep_runs) if spec.keep_runs else Path(tmp)
         rundir.mkdir(parents=True, exist_ok=True)

@@ -154,9 +154,48 @@ def test_from_runs_refuses_replicas_of_different_lengths(synthetic_runs, monkeyp
         nonlinear.measure_nonlinear([synthetic_runs], NU, L)
 
 
+def test_settled_hydro_ratio_takes_the_end_of_a_full_run_or_a_settled_cut_one():
+    t = np.linspace(0.0, 100.0, 51)
+    rising = 1.3 * (1.0 - np.exp(-t / 60.0))  # still building up at the end: a full run's value
+    assert nonlinear.settled_hydro_ratio((t, rising), 100.0, 60.0) == rising[-1]
+    settled = 1.3 * (1.0 - np.exp(-t / 5.0))  # cut at t = 100 of 400, settled long before
+    assert nonlinear.settled_hydro_ratio((t, settled), 400.0, 60.0) == pytest.approx(1.3)
+    with pytest.raises(ValueError, match=r"box_length 60\.0: .* comes near zero at t = 100 of"):
+        nonlinear.settled_hydro_ratio((t, rising), 400.0, 60.0)
+
+
+def test_the_hydro_ratio_of_a_tiny_box_is_refused_where_its_n1_sum_passes_zero():
+    """At L = 12 the layer's n = 1 sum swings through zero (the acoustic part) within the
+    run: the ratio is cut there, has not settled, and no hydro value is given."""
+    from shearband.compare.spectroscopy import slowest_rate
+
+    t_end = 3.0 / slowest_rate(0.18, 0.9054, 12.0)  # the run length of shearband nonlinear
+    for closures in nonlinear.CLOSURES:
+        t, ratio = nonlinear.hydro_ratio(0.18, 12.0, 0.9054, closures, t_end, 0.3)
+        assert t[-1] < 0.5 * t_end
+        assert np.isfinite(ratio).all()
+        with pytest.raises(ValueError, match=r"box_length 12\.0: .*not slaved"):
+            nonlinear.settled_hydro_ratio((t, ratio), t_end, 12.0)
+
+
+def test_nonlinear_command_refuses_a_tiny_box_before_running(tmp_path, capsys, monkeypatch):
+    def no_runs(*args, **kwargs):
+        raise AssertionError("the DEM ran")
+
+    monkeypatch.setattr(nonlinear, "run_ensemble", no_runs)
+    monkeypatch.setattr(nonlinear, "steady_temperature", no_runs)
+    argv = ["nonlinear", "--area-fraction", "0.18", "--box-length", "12", "--replicas", "2",
+            "--amplitude", "0.3", "--no-progress", "--out", str(tmp_path / "x.json")]  # fmt: skip
+    assert main(argv) != 0
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1
+    assert re.search(r"--box-length 12\.0: the layering hydrodynamics' n = 1 mode sum", err), err
+    assert not (tmp_path / "x.json").exists()
+
+
 @pytest.mark.slow
 def test_nonlinear_command_runs_seeded_layers_and_from_runs_repeats_its_analysis(tmp_path):
-    common = ["nonlinear", "--area-fraction", "0.18", "--box-length", "12", "--amplitude",
+    common = ["nonlinear", "--area-fraction", "0.18", "--box-length", "30", "--amplitude",
               "0.3", "--no-progress"]  # fmt: skip
     run = [*common, "--replicas", "2", "--seeded-time", "101", "--workers", "1",
            "--keep-runs", str(tmp_path / "runs"), "--out", str(tmp_path / "a.json")]  # fmt: skip
