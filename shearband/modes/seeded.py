@@ -315,13 +315,19 @@ def fisher_errors(
     weight = np.where(ok, n_replicas * interval / np.where(ok, power, 1.0), 0.0)
     info = np.einsum("tcp,c,tcq->pq", chans, weight, chans)
     d = np.sqrt(np.abs(np.diag(info)))
-    if not np.all(d > 0):
-        return np.full(params.size, math.inf)
-    try:
-        cov = np.linalg.inv(info / np.outer(d, d)) / np.outer(d, d)
+    # parameters the data say nothing about (the imaginary amplitudes of real data) drop out
+    keep = d > 0
+    out = np.full(params.size, math.inf)
+    if not keep[: params.size].any():
+        return out
+    sub = info[np.ix_(keep, keep)] / np.outer(d[keep], d[keep])
+    try:  # a pseudo-inverse: for real data a pair's conjugate amplitudes are degenerate
+        cov = np.linalg.pinv(sub, rcond=1e-10, hermitian=True) / np.outer(d[keep], d[keep])
     except np.linalg.LinAlgError:
-        return np.full(params.size, math.inf)
-    var = np.diag(cov)[: params.size]
+        return out
+    var = np.full(keep.size, -1.0)
+    var[keep] = np.diag(cov)
+    var = var[: params.size]
     return np.where(var > 0, np.sqrt(np.abs(var)), math.inf)
 
 
