@@ -13,8 +13,9 @@ CPU seconds per particle and unit time).  It also fits the harmonic on the kept 
 themselves, and with ``--measured NONLINEAR.json`` (a ``shearband nonlinear --out`` file of
 the design) it adds that measurement.  Times in ``2d/U``::
 
-    python docs/examples/nonlinear_dense.py --runs map/runs_0 map/runs_1 --amplitude 0.14 \\
-        --kept-amplitude 0.14759 --cpu-seconds 128.75 [--measured nonlinear_nu045.json] --out docs/data/nonlinear_dense.json
+    python docs/examples/nonlinear_dense.py --runs map/runs_0 map/runs_1 --amplitude 0.147 \\
+        --kept-amplitude 0.14759 --cpu-seconds 128.75 [--measured nonlinear_nu045.json] \\
+        --out docs/data/nonlinear_dense_nu045.json
 """
 
 from __future__ import annotations
@@ -44,10 +45,15 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--runs", nargs="+", type=Path, required=True, help="kept seeded-run folders")
     p.add_argument("--amplitude", type=float, required=True, help="the design's layer amplitude")
-    p.add_argument("--kept-amplitude", type=float, required=True,
-                   help="the kept runs' layer amplitude")  # fmt: skip
-    p.add_argument("--cpu-seconds", type=float, required=True,
-                   help="CPU seconds of the kept runs (their .done.json files)")  # fmt: skip
+    p.add_argument(
+        "--kept-amplitude", type=float, required=True, help="the kept runs' layer amplitude"
+    )
+    p.add_argument(
+        "--cpu-seconds",
+        type=float,
+        required=True,
+        help="CPU seconds of the kept runs (their .done.json files)",
+    )
     p.add_argument("--power-json", type=Path, default=Path("docs/data/nonlinear_power.json"))
     p.add_argument("--measured", type=Path, help="a shearband nonlinear --out file of the design")
     p.add_argument("--out", type=Path)
@@ -67,7 +73,8 @@ def main() -> None:
     err_kept = template_error(np.abs(h["template"]), dt, s2["power"])
     pw = json.loads(args.power_json.read_text())
     r030 = pw["records"][6]
-    assert r030["area_fraction"] == 0.3 and r030["amplitudes"] == [0.3]
+    if r030["area_fraction"] != 0.3 or r030["amplitudes"] != [0.3]:
+        raise ValueError("records.6 of the power file is not the nu_0 = 0.30, a = 0.3 harmonic")
     correction = r030["measured"]["sd_per_replica"] / r030["error_per_replica"]
     # the template u = w mean(a_1)^2 scales with a^2: the error of H with (a_kept / a)^2
     amp_kept = args.kept_amplitude
@@ -76,17 +83,30 @@ def main() -> None:
     cpu_pt = args.cpu_seconds / (n * t_run * data["m1"].shape[0])
     cost_rep = cpu_pt * n * t_run
     out = {
-        "description": ("Power of the second-harmonic measurement at a dense point (shearband."
-                        "modes.power), from the stability map's kept seeded runs, and the "
-                        "measurement where given. H dimensionless (a_2 = H a_1^2, number mode "
-                        "sums per particle)."),  # fmt: skip
-        "units": {"time": "2d/U", "harmonic_ratio": "1", "noise power": "(mode sum)^2 2d/U",
-                  "cpu": "CPU seconds"},  # fmt: skip
-        "area_fraction": nu, "box_length": box, "n": n, "restitution": E,
+        "description": (
+            "Power of the second-harmonic measurement at a dense point (shearband."
+            "modes.power), from the stability map's kept seeded runs, and the "
+            "measurement where given. H dimensionless (a_2 = H a_1^2, number mode "
+            "sums per particle)."
+        ),
+        "units": {
+            "time": "2d/U",
+            "harmonic_ratio": "1",
+            "noise power": "(mode sum)^2 2d/U",
+            "cpu": "CPU seconds",
+        },
+        "area_fraction": nu,
+        "box_length": box,
+        "n": n,
+        "restitution": E,
         "insertion_limit": 0.95 * (0.52 / nu - 1.0),
-        "kept_runs": {"replicas": int(data["m1"].shape[0]), "run_length": t_run,
-                      "layer_amplitude": amp_kept, "a1_start": float(np.abs(data["m1"][:, 0].mean())),
-                      "cpu_seconds": args.cpu_seconds},  # fmt: skip
+        "kept_runs": {
+            "replicas": int(data["m1"].shape[0]),
+            "run_length": t_run,
+            "layer_amplitude": amp_kept,
+            "a1_start": float(np.abs(data["m1"][:, 0].mean())),
+            "cpu_seconds": args.cpu_seconds,
+        },
         "noise_n2": s2,
         "design_amplitude": args.amplitude,
         "signal": {c: th[c]["harmonic_ratio"] for c in CLOSURES},
@@ -95,15 +115,19 @@ def main() -> None:
         "error_per_replica_predicted": err_design,
         "noise_correction": correction,
         "error_per_replica": err_corrected,
-        "replicas_5sigma": {c: replicas_needed(th[c]["harmonic_ratio"], err_corrected)
-                            for c in CLOSURES},  # fmt: skip
+        "replicas_5sigma": {
+            c: replicas_needed(th[c]["harmonic_ratio"], err_corrected) for c in CLOSURES
+        },
         "cpu_seconds_per_replica": cost_rep,
-        "kept_runs_measured": {k: h[k] for k in ("value", "err", "quadrature", "quadrature_err",
-                                                 "replicas", "sd_per_replica")},  # fmt: skip
+        "kept_runs_measured": {
+            k: h[k]
+            for k in ("value", "err", "quadrature", "quadrature_err", "replicas", "sd_per_replica")
+        },
     }
     out["kept_runs_measured"]["after_acoustic"] = h["after_acoustic"]
-    out["kept_runs_measured"]["sd_per_replica_at_design"] = h["sd_per_replica"] * (
-        amp_kept / args.amplitude) ** 2
+    out["kept_runs_measured"]["sd_per_replica_at_design"] = (
+        h["sd_per_replica"] * (amp_kept / args.amplitude) ** 2
+    )
     out["cpu_minutes_5sigma"] = {c: r * cost_rep / 60.0 for c, r in out["replicas_5sigma"].items()}
     if args.measured:
         rec = json.loads(args.measured.read_text())

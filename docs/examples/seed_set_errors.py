@@ -5,8 +5,8 @@ over the replicas floored at ``c = FISHER_FACTOR`` times the fit's noise-model e
 :mod:`shearband.modes.seeded`).  This script refits the kept seed sets of two points (one
 ``--keep-runs`` folder per set, as ``docs/examples/seed_sets.py`` reads them) and writes, per
 point, each set's rate with its jackknife, Fisher and printed errors, the ratio
-:math:`\\kappa` (rms of :math:`\\sigma_\\text{jk} / \\sigma_F`) and the sets' :math:`\\chi^2/\\text{dof}`
-about their weighted mean with either error (and its p-value: the chance of a larger
+:math:`\\kappa` (rms of :math:`\\sigma_\\text{jk} / \\sigma_F`) and the sets'
+:math:`\\chi^2/\\text{dof}` about their weighted mean with either error (and its p-value: the chance of a larger
 :math:`\\chi^2` for consistent errors), also with :math:`c` taken from the other point alone;
 and the coverage of the known slow rate by the printed errors of 64 sets of 8 replicas of the
 noisy layering hydrodynamics (rates in ``1/(2d/U)``, hydrodynamics in ``1/tau``)::
@@ -42,8 +42,13 @@ def _chi2(r: np.ndarray, e: np.ndarray) -> dict:
     mean = float((w * r).sum() / w.sum())
     chi2 = float((w * (r - mean) ** 2).sum())
     dof = r.size - 1
-    return {"chi2_dof": chi2 / dof, "dof": dof, "p_value": float(stats.chi2.sf(chi2, dof)),
-            "mean": mean, "err": float(1.0 / math.sqrt(w.sum()))}  # fmt: skip
+    return {
+        "chi2_dof": chi2 / dof,
+        "dof": dof,
+        "p_value": float(stats.chi2.sf(chi2, dof)),
+        "mean": mean,
+        "err": float(1.0 / math.sqrt(w.sum())),
+    }
 
 
 def dem_point(folders: list[Path]) -> dict:
@@ -90,14 +95,19 @@ def hydro_coverage() -> dict:
 
     def cover(e: np.ndarray) -> dict:
         pull = np.abs(r - truth) / e
-        return {"within_1": float(np.mean(pull < 1)), "within_2": float(np.mean(pull < 2)),
-                "mean_pull2": float(np.mean(pull**2))}  # fmt: skip
+        return {
+            "within_1": float(np.mean(pull < 1)),
+            "within_2": float(np.mean(pull < 2)),
+            "mean_pull2": float(np.mean(pull**2)),
+        }
 
     return {
-        "system": (f"LayeringHydro1D(BaseState(0.18, 0.9054, 2/60, 'paper'), noise="
-                   f"{HYDRO['noise']:g}), 8 grid points, density layer a = {HYDRO['amplitude']}, "
-                   f"{k} sets of {n} replicas (rng seed {HYDRO['seed']}), fit_seeded(t_min=0.03 "
-                   "tau) with model choice"),  # fmt: skip
+        "system": (
+            f"LayeringHydro1D(BaseState(0.18, 0.9054, 2/60, 'paper'), noise="
+            f"{HYDRO['noise']:g}), 8 grid points, density layer a = {HYDRO['amplitude']}, "
+            f"{k} sets of {n} replicas (rng seed {HYDRO['seed']}), fit_seeded(t_min=0.03 "
+            "tau) with model choice"
+        ),
         "units": "1/tau",
         "truth": truth,
         "kappa": float(np.sqrt(np.mean((jk / fi) ** 2))),
@@ -112,30 +122,44 @@ def hydro_coverage() -> dict:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--point", nargs="+", action="append", required=True, metavar="NU FOLDER",
-                   help="nu_0 and its kept-run folders (one per seed set)")  # fmt: skip
+    p.add_argument(
+        "--point",
+        nargs="+",
+        action="append",
+        required=True,
+        metavar="NU FOLDER",
+        help="nu_0 and its kept-run folders (one per seed set)",
+    )
     p.add_argument("--out", type=Path, help="write the JSON here (default: stdout)")
     args = p.parse_args()
-    points = {f"{float(x[0]):.2f}": dem_point([Path(f) for f in x[1:]]) for x in args.point}
+    points = {
+        f"nu{round(100 * float(x[0])):03d}": dem_point([Path(f) for f in x[1:]]) for x in args.point
+    }  # keys nu018, nu030
     for key, pt in points.items():  # c from the other point(s) alone
         others = [q for k, q in points.items() if k != key]
         if not others:
             continue
-        ratios = np.concatenate([np.array(q["set_errs_jackknife"]) / q["set_errs_fisher"]
-                                 for q in others])  # fmt: skip
+        ratios = np.concatenate(
+            [np.array(q["set_errs_jackknife"]) / q["set_errs_fisher"] for q in others]
+        )
         c = float(np.sqrt(np.mean(ratios**2)))
         e = np.fmax(pt["set_errs_jackknife"], c * np.array(pt["set_errs_fisher"]))
         pt["c_from_other_points"] = {"c": c, **_chi2(np.array(pt["set_rates"]), e)}
-    all_ratios = np.concatenate([np.array(q["set_errs_jackknife"]) / q["set_errs_fisher"]
-                                 for q in points.values()])  # fmt: skip
+    all_ratios = np.concatenate(
+        [np.array(q["set_errs_jackknife"]) / q["set_errs_fisher"] for q in points.values()]
+    )
     doc = {
-        "description": ("The printed error of one seeded set, max(jackknife, c x Fisher) "
-                        "(shearband.modes.seeded), checked: independent DEM seed sets of the "
-                        "n = 1 slow rate (L = 60, e = 0.9054, a = 0.3, 8 replicas per set) and "
-                        "the coverage of a known rate (noisy layering hydrodynamics). p_value: "
-                        "the chance of a larger chi^2 for consistent errors."),  # fmt: skip
-        "command": ("python docs/examples/seed_set_errors.py --point 0.18 nu018/runs_* "
-                    "--point 0.30 nu030/runs_* --out docs/data/seed_set_errors.json"),
+        "description": (
+            "The printed error of one seeded set, max(jackknife, c x Fisher) "
+            "(shearband.modes.seeded), checked: independent DEM seed sets of the "
+            "n = 1 slow rate (L = 60, e = 0.9054, a = 0.3, 8 replicas per set) and "
+            "the coverage of a known rate (noisy layering hydrodynamics). p_value: "
+            "the chance of a larger chi^2 for consistent errors."
+        ),
+        "command": (
+            "python docs/examples/seed_set_errors.py --point 0.18 nu018/runs_* "
+            "--point 0.30 nu030/runs_* --out docs/data/seed_set_errors.json"
+        ),
         "units": "1/(2d/U) (hydro: 1/tau)",
         "fisher_factor": FISHER_FACTOR,
         "kappa_all_dem_sets": float(np.sqrt(np.mean(all_ratios**2))),

@@ -46,9 +46,9 @@ __all__ = [
     "harmonic_shape",
     "hydro_ratio",
     "load_mode_sums",
-    "settled_hydro_ratio",
     "measure_nonlinear",
     "run_nonlinear",
+    "settled_hydro_ratio",
     "theory_values",
 ]
 

@@ -76,9 +76,7 @@ def test_the_printed_seeded_error_is_the_jackknife_floored_at_c_times_the_fisher
             parts = {k: (re, im) for k, re, im in b.error_parts}
             assert set(parts) == {"jackknife", "fisher"}
             assert b.rate.err == max(parts["jackknife"][0], FISHER_FACTOR * parts["fisher"][0])
-            assert b.frequency.err == max(
-                parts["jackknife"][1], FISHER_FACTOR * parts["fisher"][1]
-            )
+            assert b.frequency.err == max(parts["jackknife"][1], FISHER_FACTOR * parts["fisher"][1])
             assert fit0.branches[name].rate.err == parts["jackknife"][0]
             d = b.to_dict()
             assert d["rate_re_err"] == b.rate.err
@@ -166,8 +164,7 @@ def test_printed_errors_of_single_hydrodynamic_sets_cover_the_known_slow_rate():
     _, data = run_noisy_layering(eq, start, 3.0 / abs(slow), 0.01, realisations=256)
     modes = symmetric_basis((data * np.exp(-1j * math.pi * grid.axes_coords[0])).mean(-1))
     ests = [
-        fit_seeded(modes[8 * i : 8 * (i + 1)], 0.01, t_min=0.03).branches["slow"]
-        for i in range(32)
+        fit_seeded(modes[8 * i : 8 * (i + 1)], 0.01, t_min=0.03).branches["slow"] for i in range(32)
     ]
     pull = np.array([abs(b.rate.value - slow) / b.rate.err for b in ests])
     within1, within2 = int(np.sum(pull < 1)), int(np.sum(pull < 2))
