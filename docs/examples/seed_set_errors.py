@@ -6,9 +6,10 @@ over the replicas floored at ``c = FISHER_FACTOR`` times the fit's noise-model e
 ``--keep-runs`` folder per set, as ``docs/examples/seed_sets.py`` reads them) and writes, per
 point, each set's rate with its jackknife, Fisher and printed errors, the ratio
 :math:`\\kappa` (rms of :math:`\\sigma_\\text{jk} / \\sigma_F`) and the sets'
-:math:`\\chi^2/\\text{dof}` about their weighted mean with either error (and its p-value: the chance of a larger
-:math:`\\chi^2` for consistent errors), also with :math:`c` taken from the other point alone;
-and the coverage of the known slow rate by the printed errors of 64 sets of 8 replicas of the
+:math:`\\chi^2/\\text{dof}` about their weighted mean with either error (and its p-value:
+the chance of a larger :math:`\\chi^2` for consistent errors), also with :math:`c` taken
+from the other point alone; and the coverage of the known slow rate by the printed errors
+of 64 sets of 8 replicas of the
 noisy layering hydrodynamics (rates in ``1/(2d/U)``, hydrodynamics in ``1/tau``)::
 
     python docs/examples/seed_set_errors.py --point 0.18 nu018/runs_* --point 0.30 nu030/runs_* \\
