@@ -64,10 +64,9 @@ UNITS: dict[str, str] = {
 }
 #: The layer amplitude of the hydrodynamic runs of the template (as in the power calculation).
 TEMPLATE_AMPLITUDE = 0.3
-#: The hydrodynamic ratio is kept while :math:`|a_1|` stays above this fraction of its start.
+#: The hydrodynamic ratio is kept while :math:`|a_1|` stays above this fraction of its start,
 HYDRO_MIN_SIGNAL = 0.01
-#: ... and it is settled when it varies by at most this fraction over the last quarter kept.
-HYDRO_SETTLED = 0.1
+HYDRO_SETTLED = 0.1  #: and it is settled within this fraction (:func:`settled_hydro_ratio`)
 
 
 def theory_values(nu: float, box: float, restitution: float, closures: str) -> dict[str, float]:
@@ -131,10 +130,9 @@ def hydro_ratio(
     Returns
     -------
     (numpy.ndarray, numpy.ndarray)
-        Times (:math:`2d/U`) and the ratio (dimensionless) while the :math:`n = 1` signal is
-        well above zero: up to the first sample where :math:`|a_1|` falls below
-        :data:`HYDRO_MIN_SIGNAL` of its start or :math:`\operatorname{Re}(a_1 / a_1(0))`
-        changes sign (past it the ratio divides by a vanishing mode sum).
+        Times (:math:`2d/U`) and the ratio (dimensionless) up to the first sample where
+        :math:`|a_1|` falls below :data:`HYDRO_MIN_SIGNAL` of its start or
+        :math:`\operatorname{Re}(a_1 / a_1(0))` changes sign (the signal near zero).
     """
     from ..theory.base_state import BaseState  # deferred: loads the theory
 
@@ -163,8 +161,7 @@ def settled_hydro_ratio(
     Parameters
     ----------
     hydro : (numpy.ndarray, numpy.ndarray)
-        :func:`hydro_ratio`: times (:math:`2d/U`) and the ratio (dimensionless), cut where
-        the :math:`n = 1` mode sum comes near zero.
+        :func:`hydro_ratio`: times (:math:`2d/U`) and the ratio (dimensionless).
     t_end : float
         The length of the run asked of :func:`hydro_ratio` (:math:`2d/U`).
     box_length : float
@@ -176,33 +173,28 @@ def settled_hydro_ratio(
     -------
     float
         The ratio at the end of the run or, where :func:`hydro_ratio` cut it, at the last
-        sample kept, provided it has settled there (it varies by at most
-        :data:`HYDRO_SETTLED` over the last quarter of at least 8 samples kept).
+        sample kept if it has settled (within :data:`HYDRO_SETTLED` over the last quarter).
 
     Raises
     ------
     ValueError
-        Naming ``box_length`` when the run was cut before its end and the ratio had not
-        settled: the :math:`n = 1` mode sum comes near zero before the :math:`n = 2`
-        response is slaved to it (in small boxes the acoustic part of the layer swings it
-        through zero).
+        Naming ``box_length`` when the run was cut and the ratio had not settled: in small
+        boxes the acoustic part of the layer swings the :math:`n = 1` sum through zero.
     """
     nm = name or (lambda s: s)
     t, r = np.asarray(hydro[0], dtype=float), np.asarray(hydro[1], dtype=float)
     if r.size >= 2 and t[-1] >= t_end * (1.0 - 1e-6) and math.isfinite(r[-1]):
         return float(r[-1])
-    spread = math.inf
+    spread = math.inf  # settled: within HYDRO_SETTLED over the last quarter of >= 8 samples
     if r.size >= 8 and np.isfinite(r).all() and r[-1] != 0:
         tail = r[-max(2, r.size // 4) :]
         spread = float(np.max(np.abs(tail - r[-1])) / abs(r[-1]))
         if spread <= HYDRO_SETTLED:
             return float(r[-1])
-    why = f"it varies by {100 * spread:.0f} % over the last quarter before" if r.size >= 8 else (
-        f"only {r.size} samples before")  # fmt: skip
-    cut = t[-1] if t.size else 0.0
+    why = f"it varies by {100 * spread:.0f} % over the last quarter before"
     raise ValueError(
         f"{nm('box_length')} {box_length!r}: the layering hydrodynamics' n = 1 mode sum comes "
-        f"near zero at t = {cut:.3g} of the run's {t_end:.3g} 2d/U before its ratio a_2/a_1^2 "
+        f"near zero at t = {t[-1]:.3g} of the run's {t_end:.3g} 2d/U before its ratio a_2/a_1^2 "
         f"settles ({why}); the n = 2 response is not slaved to the layer in this box, no "
         "hydrodynamic ratio can be given (use a larger box)"
     )

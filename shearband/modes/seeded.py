@@ -20,14 +20,13 @@ which carries the time correlation of the noise within a replica.
 The printed error of one set: a jackknife over :math:`R` replicas is itself an estimate with
 :math:`R - 1` degrees of freedom, and a set whose replicas happen to agree gets an error
 several times too small (one DEM set of eight in six came out three times below the others).
-The fit's noise-model (Fisher) error :math:`\\sigma_F` (:func:`fisher_errors`: the model's
-Fisher matrix with the low-frequency noise power of the replicas' deviations from their
-mean, :func:`noise_powers`, pooled over every replica and time) scatters much less from set to
-set but misses the slow, long-correlated part of the noise (the autocovariance is summed to
-its first zero): the jackknife is on average :math:`\\kappa \\approx 2.1` times larger
-(rms of :math:`\\sigma_\\text{jk} / \\sigma_F` over twelve DEM seed sets at
-:math:`\\nu_0 = 0.18` and :math:`0.30`, :math:`L = 60`; 2.3 for the noisy layering
-hydrodynamics).  The printed error is
+The fit's noise-model (Fisher) error :math:`\\sigma_F` (:mod:`.noise_model`: the model's Fisher
+matrix with the low-frequency noise power of the replicas' deviations from their mean, pooled
+over every replica and time) scatters much less from set to set but misses the slow,
+long-correlated part of the noise (the autocovariance is summed to its first zero): the
+jackknife is on average :math:`\\kappa \\approx 2.1` times larger (rms of
+:math:`\\sigma_\\text{jk} / \\sigma_F` over twelve DEM seed sets at :math:`\\nu_0 = 0.18` and
+:math:`0.30`, :math:`L = 60`; 2.3 for the noisy layering hydrodynamics). The printed error is
 
 .. math:: \\sigma = \\max(\\sigma_\\text{jk},\\; c\\, \\sigma_F), \\qquad c = 2.1
           \\ (\\mathtt{FISHER\\_FACTOR}),
@@ -50,12 +49,13 @@ import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from .fluctuation import BranchEstimate
-from .power import noise_power
+from .noise_model import fisher_errors, noise_powers
 
 logger = logging.getLogger(__name__)
 
@@ -217,118 +217,6 @@ def _fit_once(
         resid, p0, bounds=(lo, hi), x_scale=scale, method="trf", max_nfev=200 * len(p0)
     )
     return res.x, float(np.sum(res.fun**2))
-
-
-def noise_powers(reps: np.ndarray, w: np.ndarray, interval: float) -> np.ndarray:
-    r"""Low-frequency noise power of each real channel of the weighted replica deviations.
-
-    Parameters
-    ----------
-    reps : numpy.ndarray
-        ``(R, T, 4)`` complex mode vectors of :math:`R \ge 2` replicas.
-    w : numpy.ndarray
-        ``(4,)`` weights of the components (the fit's, 1 / replica spread).
-    interval : float
-        Sampling interval (:math:`2d/U`).
-
-    Returns
-    -------
-    numpy.ndarray
-        ``(8,)``: :math:`S` (:func:`~.power.noise_power`) of the real and then the imaginary
-        parts of the four weighted components, each from the replicas' deviations from their
-        mean, times :math:`R/(R-1)` (a deviation from the mean of :math:`R` has
-        :math:`(R-1)/R` of a replica's variance); in (weighted unit):math:`^2 \cdot 2d/U`.
-    """
-    nrep = reps.shape[0]
-    dev = (reps - reps.mean(axis=0)) * w
-    chans = [dev[:, :, c].real for c in range(4)] + [dev[:, :, c].imag for c in range(4)]
-    out = np.empty(8)
-    for k, x in enumerate(chans):
-        out[k] = noise_power(x, interval)["power"] if np.any(x) else 0.0
-    return out * nrep / (nrep - 1)
-
-
-def fisher_errors(
-    params: np.ndarray,
-    model: Sequence[tuple[str, str]],
-    t: np.ndarray,
-    amplitudes: np.ndarray,
-    w: np.ndarray,
-    power: np.ndarray,
-    interval: float,
-    n_replicas: int,
-) -> np.ndarray:
-    r"""Noise-model (Fisher) errors of the rate parameters of a seeded fit.
-
-    The fitted replica mean :math:`\bar b(t) = \sum_k r_k e^{\lambda_k t}` is taken as
-    the model with stationary noise of low-frequency power :math:`S_c / R` in each weighted
-    real channel :math:`c` (:func:`noise_powers`); its Fisher covariance over the rates and
-    the (complex) amplitudes is :math:`(\sum_c \Delta t\, J_c^T J_c R / S_c)^{-1}`
-    (:func:`~.power.fisher_covariance`, :math:`J_c` the derivatives of channel :math:`c`),
-    the amplitudes marginalised.
-
-    Parameters
-    ----------
-    params : numpy.ndarray
-        The rate parameters of ``model`` (:math:`1/(2d/U)`).
-    model : sequence of (str, str)
-        The model's branches (:data:`MODELS`).
-    t : numpy.ndarray
-        Sample times from the start of the window (:math:`2d/U`).
-    amplitudes : numpy.ndarray
-        ``(K, 4)`` complex amplitudes of the model's exponentials (unweighted).
-    w : numpy.ndarray
-        ``(4,)`` component weights.
-    power : numpy.ndarray
-        ``(8,)`` per-replica noise powers of the weighted channels (:func:`noise_powers`).
-    interval : float
-        Sampling interval (:math:`2d/U`).
-    n_replicas : int
-        :math:`R`.
-
-    Returns
-    -------
-    numpy.ndarray
-        One error per rate parameter (``params.size``), :math:`1/(2d/U)`; ``inf`` where the
-        information matrix is singular, NaN without a noisy channel.
-    """
-    aw = np.asarray(amplitudes) * w
-    ok = np.asarray(power) > 0
-    if not ok.any():
-        return np.full(params.size, math.nan)
-    cols = []
-    for i in range(params.size):
-        h = 1e-6 * max(abs(float(params[i])), 1e-12)
-        up, dn = np.array(params, dtype=float), np.array(params, dtype=float)
-        up[i] += h
-        dn[i] -= h
-        cols.append((_basis(up, model, t) @ aw - _basis(dn, model, t) @ aw) / (2.0 * h))
-    phi = _basis(params, model, t)
-    for k in range(phi.shape[1]):
-        for c in range(4):
-            col = np.zeros((t.size, 4), dtype=complex)
-            col[:, c] = phi[:, k]
-            cols.append(col)
-            cols.append(1j * col)
-    jac = np.stack(cols, axis=-1)  # (T, 4, P)
-    chans = np.concatenate([jac.real, jac.imag], axis=1)  # (T, 8, P)
-    weight = np.where(ok, n_replicas * interval / np.where(ok, power, 1.0), 0.0)
-    info = np.einsum("tcp,c,tcq->pq", chans, weight, chans)
-    d = np.sqrt(np.abs(np.diag(info)))
-    # parameters the data say nothing about (the imaginary amplitudes of real data) drop out
-    keep = d > 0
-    out = np.full(params.size, math.inf)
-    if not keep[: params.size].any():
-        return out
-    sub = info[np.ix_(keep, keep)] / np.outer(d[keep], d[keep])
-    try:  # a pseudo-inverse: for real data a pair's conjugate amplitudes are degenerate
-        cov = np.linalg.pinv(sub, rcond=1e-10, hermitian=True) / np.outer(d[keep], d[keep])
-    except np.linalg.LinAlgError:
-        return out
-    var = np.full(keep.size, -1.0)
-    var[keep] = np.diag(cov)
-    var = var[: params.size]
-    return np.where(var > 0, np.sqrt(np.abs(var)), math.inf)
 
 
 @dataclass(frozen=True)
@@ -610,7 +498,7 @@ def fit_seeded(
         )
         amps, resid = _amplitudes(p, model, tt, mean * w, w)
         norms = _amp_norms(amps, model, w)
-        ferr = fisher_errors(p, model, tt, amps, w, power, interval, nrep)
+        ferr = fisher_errors(p, partial(_basis, model=model, t=tt), amps, w, power, interval, nrep)
         # the printed error: the jackknife, floored at FISHER_FACTOR times the Fisher error
         floor = fisher_factor * np.where(np.isfinite(ferr), ferr, 0.0)
         shown = np.fmax(perr, floor)
