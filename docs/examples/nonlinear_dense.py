@@ -112,6 +112,7 @@ def main() -> None:
         "signal": {c: th[c]["harmonic_ratio"] for c in CLOSURES},
         "hydro": hv,
         "error_per_replica_kept_amplitude": err_kept,
+        "error_per_replica_kept_amplitude_corrected": err_kept * correction,
         "error_per_replica_predicted": err_design,
         "noise_correction": correction,
         "error_per_replica": err_corrected,
