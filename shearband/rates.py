@@ -37,7 +37,10 @@ UNITS = (PER_T, PER_TAU)
 
 #: The estimators and what their error is.
 ESTIMATORS: dict[str, str] = {
-    "seeded": "damped exponentials fitted to a seeded replica mean, jackknife over replicas",
+    "seeded": (
+        "damped exponentials fitted to a seeded replica mean, jackknife over replicas floored "
+        "at FISHER_FACTOR x the fit's noise-model (Fisher) error (shearband.modes.seeded)"
+    ),
     "seeded, pooled sets": "seeded sets of one point, the per-replica scatter pooled over the sets",
     "fluctuation": "generator of steady-state time correlations, block bootstrap",
     "replica scatter": "exponential fit to the replica mean, scatter of per-replica fits",
