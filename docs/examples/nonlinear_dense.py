@@ -14,7 +14,8 @@ themselves, and with ``--measured NONLINEAR.json`` (a ``shearband nonlinear --ou
 the design) it adds that measurement.  Times in ``2d/U``::
 
     python docs/examples/nonlinear_dense.py --runs map/runs_0 map/runs_1 --amplitude 0.147 \\
-        --kept-amplitude 0.14759 --cpu-seconds 128.75 [--measured nonlinear_nu045.json] \\
+        --kept-amplitude 0.14759 --cpu-seconds 128.75 \\
+        [--measured nonlinear_nu045.json --set-files set_*.json] \\
         --out docs/data/nonlinear_dense_nu045.json
 """
 
@@ -56,6 +57,13 @@ def main() -> None:
     )
     p.add_argument("--power-json", type=Path, default=Path("docs/data/nonlinear_power.json"))
     p.add_argument("--measured", type=Path, help="a shearband nonlinear --out file of the design")
+    p.add_argument(
+        "--set-files",
+        nargs="*",
+        type=Path,
+        default=[],
+        help="the shearband nonlinear --out files of the measured sets (CPU time)",
+    )
     p.add_argument("--out", type=Path)
     args = p.parse_args()
     data = load_mode_sums(args.runs)
@@ -132,7 +140,20 @@ def main() -> None:
     out["cpu_minutes_5sigma"] = {c: r * cost_rep / 60.0 for c, r in out["replicas_5sigma"].items()}
     if args.measured:
         rec = json.loads(args.measured.read_text())
-        out["measured"] = {"records": rec["records"], "run": rec["run"]}
+        m = rec["records"][0]
+        cpu = sum(json.loads(f.read_text())["run"]["cpu_seconds_runs"] for f in args.set_files)
+        out["measured"] = {
+            "records": rec["records"],
+            "run": rec["run"],
+            "from_paper_sigma": (th["paper"]["harmonic_ratio"] - m["value"]) / m["err"],
+            "from_enskog_sigma": (th["enskog"]["harmonic_ratio"] - m["value"]) / m["err"],
+            "replicas_5sigma_measured": replicas_needed(m["value"], m["sd_per_replica"]),
+            "cpu_minutes_5sigma_measured": replicas_needed(m["value"], m["sd_per_replica"])
+            * cost_rep
+            / 60.0,
+            "cpu_minutes_runs": cpu / 60.0,
+            "set_files": [str(f) for f in args.set_files],
+        }
     text = json.dumps(out, indent=1)
     if args.out:
         args.out.write_text(text + "\n")
