@@ -152,7 +152,7 @@ def main() -> None:
             * cost_rep
             / 60.0,
             "cpu_minutes_runs": cpu / 60.0,
-            "set_files": [str(f) for f in args.set_files],
+            "set_files": [f.name for f in args.set_files],
         }
     text = json.dumps(out, indent=1)
     if args.out:
