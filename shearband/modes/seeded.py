@@ -59,7 +59,15 @@ from .noise_model import fisher_errors, noise_powers
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["MODELS", "SeededFit", "SeededResult", "fit_seeded", "matrix_pencil", "rate_resolved"]
+__all__ = [
+    "FISHER_FACTOR",
+    "MODELS",
+    "SeededFit",
+    "SeededResult",
+    "fit_seeded",
+    "matrix_pencil",
+    "rate_resolved",
+]
 
 #: The nested models, each a tuple of (branch name, kind) with kind "real" or "pair".
 MODELS: tuple[tuple[tuple[str, str], ...], ...] = (
