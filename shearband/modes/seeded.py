@@ -17,6 +17,25 @@ the early, finely sampled part (fast branches) and on the whole, decimated serie
 branch).  Errors: delete-one jackknife over the replicas (each refit starts at the full fit),
 which carries the time correlation of the noise within a replica.
 
+The printed error of one set: a jackknife over :math:`R` replicas is itself an estimate with
+:math:`R - 1` degrees of freedom, and a set whose replicas happen to agree gets an error
+several times too small (one DEM set of eight in six came out three times below the others).
+The fit's noise-model (Fisher) error :math:`\\sigma_F` (:mod:`.noise_model`: the model's Fisher
+matrix with the low-frequency noise power of the replicas' deviations from their mean, pooled
+over every replica and time) scatters much less from set to set but misses the slow,
+long-correlated part of the noise (the autocovariance is summed to its first zero): the
+jackknife is on average :math:`\\kappa \\approx 2.1` times larger (rms of
+:math:`\\sigma_\\text{jk} / \\sigma_F` over twelve DEM seed sets at :math:`\\nu_0 = 0.18` and
+:math:`0.30`, :math:`L = 60`; 2.3 for the noisy layering hydrodynamics). The printed error is
+
+.. math:: \\sigma = \\max(\\sigma_\\text{jk},\\; c\\, \\sigma_F), \\qquad c = 2.1
+          \\ (\\mathtt{FISHER\\_FACTOR}),
+
+so that an unlucky small jackknife cannot fall below the noise model's estimate of the
+same error; both parts are kept (``error_parts``: ``"jackknife"``, ``"fisher"``, the
+latter without :math:`c`).  The check (independent sets' :math:`\\chi^2` with the printed
+errors, coverage of a known truth) is in docs/spectrum.md and tests/modes/test_seed_sets.py.
+
 Model choice: the nested models ``slow``; ``slow + acoustic``; ``slow + acoustic + fourth``
 are fitted and the largest one whose every branch is *resolved* is kept: the jackknife error
 of its decay rate (and of its frequency, for a pair) below half the value, and its amplitude
@@ -30,15 +49,25 @@ import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 from scipy.optimize import least_squares
 
 from .fluctuation import BranchEstimate
+from .noise_model import fisher_errors, noise_powers
 
 logger = logging.getLogger(__name__)
 
-__all__ = ["MODELS", "SeededFit", "SeededResult", "fit_seeded", "matrix_pencil", "rate_resolved"]
+__all__ = [
+    "FISHER_FACTOR",
+    "MODELS",
+    "SeededFit",
+    "SeededResult",
+    "fit_seeded",
+    "matrix_pencil",
+    "rate_resolved",
+]
 
 #: The nested models, each a tuple of (branch name, kind) with kind "real" or "pair".
 MODELS: tuple[tuple[tuple[str, str], ...], ...] = (
@@ -50,6 +79,9 @@ MODELS: tuple[tuple[tuple[str, str], ...], ...] = (
 RESOLVED_FRACTION = 0.5
 #: ... and amplitude above this many jackknife errors.
 RESOLVED_AMPLITUDE = 3.0
+#: The floor of a printed seeded error in units of the fit's noise-model (Fisher) error:
+#: calibrated on independent DEM seed sets (module docstring, docs/spectrum.md).
+FISHER_FACTOR = 2.1
 
 
 def rate_resolved(rate: float, stderr: float) -> bool:
@@ -371,6 +403,7 @@ def fit_seeded(
     t_min: float = 20.0,
     t_max: float | None = None,
     models: Sequence[Sequence[tuple[str, str]]] = MODELS,
+    fisher_factor: float = FISHER_FACTOR,
 ) -> SeededResult:
     r"""Fit damped exponentials/cosines to the replica mean of one mode (module docstring).
 
@@ -390,6 +423,11 @@ def fit_seeded(
         (default: the first 20 :math:`2d/U`); ``t_max`` default the end.
     models : sequence
         Nested models to try (default :data:`MODELS`).
+    fisher_factor : float
+        The printed error of every rate and frequency is
+        :math:`\max(\sigma_\text{jackknife}, c\, \sigma_\text{Fisher})` with this :math:`c`
+        (default :data:`FISHER_FACTOR`; 0: the jackknife alone); both parts are kept in each
+        branch's ``error_parts``.  The model choice uses the jackknife error.
 
     Returns
     -------
@@ -398,8 +436,11 @@ def fit_seeded(
     Raises
     ------
     ValueError
-        For fewer than 3 replicas, unequal lengths, or fewer than 20 samples in the window.
+        For fewer than 3 replicas, unequal lengths, fewer than 20 samples in the window, or
+        a negative ``fisher_factor``.
     """
+    if not (math.isfinite(fisher_factor) and fisher_factor >= 0):
+        raise ValueError(f"fisher_factor = {fisher_factor!r} is outside the valid range [0, inf)")
     reps = np.asarray(replicas, dtype=complex)
     if reps.ndim != 3 or reps.shape[2] != 4:
         raise ValueError(f"replicas must have shape (R, T, 4), got {reps.shape}")
@@ -419,6 +460,7 @@ def fit_seeded(
     tt = time - time[0]
     span = float(tt[-1])
     cands = _initial_guesses(tt, mean, w, interval)
+    power = noise_powers(reps, w, interval)
 
     fits: list[SeededFit] = []
     previous: dict[str, complex] | None = None
@@ -464,6 +506,10 @@ def fit_seeded(
         )
         amps, resid = _amplitudes(p, model, tt, mean * w, w)
         norms = _amp_norms(amps, model, w)
+        ferr = fisher_errors(p, partial(_basis, model=model, t=tt), amps, w, power, interval, nrep)
+        # the printed error: the jackknife, floored at FISHER_FACTOR times the Fisher error
+        floor = fisher_factor * np.where(np.isfinite(ferr), ferr, 0.0)
+        shown = np.fmax(perr, floor)
         rates = _rates(p, model)
         window = (float(time[0]), float(time[-1]))
         amp_by, aerr_by, ests = {}, {}, {}
@@ -472,10 +518,17 @@ def fit_seeded(
         for bi, (name, kind) in enumerate(model):
             if kind == "real":
                 rre, rim = float(perr[i]), 0.0
+                parts = (("jackknife", rre, 0.0), ("fisher", float(ferr[i]), 0.0))
+                sre, sim = float(shown[i]), 0.0
                 amp_by[name] = amps[k : k + 1]
                 i, k = i + 1, k + 1
             else:
                 rre, rim = float(perr[i]), float(perr[i + 1])
+                parts = (
+                    ("jackknife", rre, rim),
+                    ("fisher", float(ferr[i]), float(ferr[i + 1])),
+                )
+                sre, sim = float(shown[i]), float(shown[i + 1])
                 amp_by[name] = amps[k : k + 2]
                 i, k = i + 2, k + 2
             aerr_by[name] = float(aerr[bi])
@@ -488,13 +541,14 @@ def fit_seeded(
             ests[name] = BranchEstimate.from_eigenvalue(
                 name,
                 z,
-                rre,
-                rim,
+                sre,
+                sim,
                 "seeded",
                 window=window,
                 flags=() if ok else ("unresolved",),
                 n_points=int(time.size),
                 n_replicas=nrep,
+                error_parts=parts,
             )
         fits.append(
             SeededFit(
