@@ -118,15 +118,19 @@ def _pair_segment(state, forces, touched, pairs, law, cp, ncp):
 
 
 @njit(cache=True, inline="always")
-def _correct_contacts(state, forces, cp, ncp, pair_i, pair_j, law):
+def _correct_contacts(state, forces, cp, ncp, pairs, law, side):
     """Corrector pass: the contacts ``cp[:ncp]`` again, with ``w = v_half + (dt/2) f_pred / m``.
 
     ``state``, ``law`` as for :func:`_pair_segment`, ``forces = (fp_x, fp_y, fc_x, fc_y)``:
     the predicted forces and the buffer the corrected ones go to.  Same pairs in the same
     (canonical) order as the predictor pass, so the sums per disk keep their order.
+    ``pairs = (pair_i, pair_j, seg2)``: a contact ``p < seg2`` updates both disks; from
+    ``seg2`` on (the cross-block pairs of the two-thread kernel) only disk ``i`` (``side``
+    0) or ``j`` (``side`` 1).  The serial kernel passes ``seg2`` past every pair.
     """
     x, y, vx, vy = state
     fp_x, fp_y, fc_x, fc_y = forces
+    pair_i, pair_j, seg2 = pairs
     L, s, U, k_n, eta_n, hdt_inv_m = law
     half = 0.5 * L
     for q in range(ncp):
@@ -136,10 +140,12 @@ def _correct_contacts(state, forces, cp, ncp, pair_i, pair_j, law):
         dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
         r2 = dx * dx + dy * dy
         cx, cy, _ = _contact_force(vx, vy, fp_x, fp_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m)
-        fc_x[i] += cx
-        fc_y[i] += cy
-        fc_x[j] -= cx
-        fc_y[j] -= cy
+        if p < seg2 or side == 0:
+            fc_x[i] += cx
+            fc_y[i] += cy
+        if p < seg2 or side == 1:
+            fc_x[j] -= cx
+            fc_y[j] -= cy
 
 
 @njit(cache=True)

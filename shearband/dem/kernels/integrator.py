@@ -237,7 +237,9 @@ def advance_serial(particles, lists, params, step0, nsteps):
         # -- corrector: the dashpot again, with the velocities predicted from the new forces
         #    (w = v_half + dt/2 f_pred / m); same contacts (positions unchanged), same order
         if corrector:
-            _correct_contacts(state, (fn_x, fn_y, hx, hy), cp, ncp[0], pair_i, pair_j, law)
+            _correct_contacts(
+                state, (fn_x, fn_y, hx, hy), cp, ncp[0], (pair_i, pair_j, npairs), law, 0
+            )
             for blk in range(2):
                 _take_corrected_block(blk, (tl_n, tc_n, split), fn_x, fn_y, hx, hy)
         # -- clear the old buffer sparsely, then swap old and new

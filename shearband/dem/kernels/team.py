@@ -45,7 +45,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .forces import _contact_force, _pair_segment, _touch
+from .forces import _contact_force, _correct_contacts, _pair_segment, _touch
 from .geometry import _min_image, lees_edwards_offset
 from .meta import (
     FMETA_BOUND,
@@ -187,34 +187,6 @@ def _cross_side(state, forces, touched, pairs, law, cp, nq, side):
             if delta > omax:
                 omax = delta
     return nq, omax, ncontacts
-
-
-@njit(cache=True, inline="always")
-def _correct_block(state, forces, cp, nq, pairs, law, side):
-    """The corrector on block ``side``'s contacts ``cp[:nq]``, added to its own disks only.
-
-    ``forces = (fp_x, fp_y, fc_x, fc_y)`` (predicted forces, corrected buffer); ``pairs =
-    (pair_i, pair_j, seg2)``: contacts from ``seg2`` on are cross-block pairs, of which only
-    this block's disk is updated (:func:`.forces._correct_contacts` otherwise).
-    """
-    x, y, vx, vy = state
-    fp_x, fp_y, fc_x, fc_y = forces
-    pair_i, pair_j, seg2 = pairs
-    L, s, U, k_n, eta_n, hdt_inv_m = law
-    half = 0.5 * L
-    for q in range(nq):
-        p = cp[q]
-        i = pair_i[p]
-        j = pair_j[p]
-        dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
-        r2 = dx * dx + dy * dy
-        cx, cy, _ = _contact_force(vx, vy, fp_x, fp_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m)
-        if p < seg2 or side == 0:
-            fc_x[i] += cx
-            fc_y[i] += cy
-        if p < seg2 or side == 1:
-            fc_x[j] -= cx
-            fc_y[j] -= cy
 
 
 @njit(cache=True, inline="always")
@@ -440,7 +412,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                     status = TEAM_ABORTED
                     break
             for b in range(b_lo, b_hi):
-                _correct_block(
+                _correct_contacts(
                     state, (fn_x, fn_y, hx, hy), cps[b], ncps[16 * b], (pair_i, pair_j, seg2),
                     law, b,
                 )  # fmt: skip
