@@ -32,6 +32,11 @@ from numba import njit
 from .geometry import _min_image
 from .meta import META_NPAIRS, META_SEG1
 
+#: Stride of the per-block counts of disks with a force: block ``b``'s count is
+#: ``tc[b * TC_STRIDE]``, each on its own 128-byte line pair, since the two threads of the
+#: team kernel write one each (a shared line would move between the cores at every write).
+TC_STRIDE: int = 16
+
 
 @njit(cache=True, inline="always")
 def _touch(i, flag, tl, tc, split):
@@ -42,8 +47,8 @@ def _touch(i, flag, tl, tc, split):
             tl[tc[0]] = i
             tc[0] += 1
         else:
-            tl[split + tc[1]] = i
-            tc[1] += 1
+            tl[split + tc[TC_STRIDE]] = i
+            tc[TC_STRIDE] += 1
 
 
 @njit(cache=True, inline="always")
@@ -180,7 +185,7 @@ def pair_forces(
     split = n // 2
     flag = np.zeros(n, dtype=np.int8)
     tl = np.empty(n, dtype=np.int32)
-    tc = np.zeros(2, dtype=np.int64)
+    tc = np.zeros(2 * TC_STRIDE, dtype=np.int64)
     cp = np.empty(max(pair_i.size, 1), dtype=np.int64)
     ncp = np.zeros(1, dtype=np.int64)
     omax = 0.0
@@ -205,7 +210,7 @@ def _list_forced(fx, fy, flag, tl, tc, split):
     """Rebuild the sparse list of disks with a non-zero force (ascending, per block)."""
     n = fx.size
     tc[0] = 0
-    tc[1] = 0
+    tc[TC_STRIDE] = 0
     for i in range(n):
         flag[i] = 0
         if fx[i] != 0.0 or fy[i] != 0.0:

@@ -24,7 +24,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .forces import _correct_contacts, _list_forced, _pair_segment
+from .forces import TC_STRIDE, _correct_contacts, _list_forced, _pair_segment
 from .geometry import lees_edwards_offset
 from .meta import (
     FMETA_BOUND,
@@ -160,8 +160,8 @@ def advance_serial(particles, lists, params, step0, nsteps):
     flag_n = np.zeros(n, dtype=np.int8)
     tl_o = np.empty(n, dtype=np.int32)
     tl_n = np.empty(n, dtype=np.int32)
-    tc_o = np.zeros(2, dtype=np.int64)
-    tc_n = np.zeros(2, dtype=np.int64)
+    tc_o = np.zeros(2 * TC_STRIDE, dtype=np.int64)
+    tc_n = np.zeros(2 * TC_STRIDE, dtype=np.int64)
     hx = np.zeros(n)
     hy = np.zeros(n)
     cp = np.empty(max(pair_i.size, 1), dtype=np.int64)
@@ -219,7 +219,7 @@ def advance_serial(particles, lists, params, step0, nsteps):
         seg2 = meta[META_SEG2]
         npairs = meta[META_NPAIRS]
         tc_n[0] = 0
-        tc_n[1] = 0
+        tc_n[TC_STRIDE] = 0
         ncp[0] = 0
         if cp.size < pair_i.size:  # the list grew at a rebuild
             cp = np.empty(pair_i.size, dtype=np.int64)

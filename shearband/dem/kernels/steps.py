@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .forces import _touch
+from .forces import TC_STRIDE, _touch
 
 
 @njit(cache=True, inline="always")
@@ -27,7 +27,7 @@ def _list_forced_block(b, fx, fy, flag, tl, tc):
     """Rebuild block ``b``'s sparse list of disks with a non-zero force (ascending)."""
     n = fx.size
     lo, hi = _block_range(b, n)
-    tc[b] = 0
+    tc[b * TC_STRIDE] = 0
     for i in range(lo, hi):
         flag[i] = 0
         if fx[i] != 0.0 or fy[i] != 0.0:
@@ -42,7 +42,7 @@ def _kick_block(b, forced, fx, fy, vx, vy, hdt, inv_m):
     """
     tl, tc, split = forced
     base = b * split
-    for q in range(tc[b]):
+    for q in range(tc[b * TC_STRIDE]):
         i = tl[base + q]
         axi = fx[i] * inv_m
         ayi = fy[i] * inv_m
@@ -55,7 +55,7 @@ def _take_corrected_block(b, forced, fx, fy, hx, hy):
     """Block ``b``'s corrected forces ``hx, hy`` into ``fx, fy`` (the touched disks), cleared."""
     tl, tc, split = forced
     base = b * split
-    for q in range(tc[b]):
+    for q in range(tc[b * TC_STRIDE]):
         i = tl[base + q]
         fx[i] = hx[i]
         fy[i] = hy[i]
@@ -68,7 +68,7 @@ def _clear_block(b, forced, fx, fy, flag):
     """Clear block ``b``'s entries of a force buffer and its flags (sparsely)."""
     tl, tc, split = forced
     base = b * split
-    for q in range(tc[b]):
+    for q in range(tc[b * TC_STRIDE]):
         i = tl[base + q]
         fx[i] = 0.0
         fy[i] = 0.0

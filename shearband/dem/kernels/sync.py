@@ -25,6 +25,7 @@ from llvmlite import ir
 from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
+from numba.np.arrayobj import populate_array
 
 #: Stride (int64 entries) between the slots of the sync array: one slot a 128-byte line pair.
 SYNC_STRIDE: int = 16
@@ -109,6 +110,34 @@ def yield_cpu(typingctx):
             fn = cgutils.get_or_insert_function(builder.module, fnty, "sched_yield")
             builder.call(fn, [])
         return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def unmanaged(typingctx, arr):
+    """A view of ``arr`` (same data, shape, strides) that numba does not reference-count.
+
+    numba counts the references of every array it passes around (a tuple built, a slice
+    taken, a variable reassigned) with an atomic add on the array's memory record.  On an
+    array both threads of a team use, every such add moves that record's cache line between
+    the cores (~0.1-0.2 us each), dozens of times a step.  The view has no memory record, so
+    its counting does nothing; the caller keeps the original alive (and hands the original,
+    never the view, back to Python).
+    """
+    if not isinstance(arr, types.Array):
+        return None
+    sig = arr(arr)
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        src = context.make_array(aryty)(context, builder, args[0])
+        dst = context.make_array(signature.return_type)(context, builder)
+        populate_array(
+            dst, data=src.data, shape=src.shape, strides=src.strides, itemsize=src.itemsize,
+            meminfo=None,
+        )  # fmt: skip
+        return dst._getvalue()
 
     return sig, codegen
 

@@ -45,7 +45,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .forces import _contact_force, _correct_contacts, _pair_segment, _touch
+from .forces import TC_STRIDE, _contact_force, _correct_contacts, _pair_segment, _touch
 from .geometry import _min_image, lees_edwards_offset
 from .meta import (
     FMETA_BOUND,
@@ -68,7 +68,7 @@ from .steps import (
     _list_forced_block,
     _take_corrected_block,
 )
-from .sync import barrier, raise_abort, sync_size
+from .sync import barrier, raise_abort, sync_size, unmanaged
 from .team_build import (
     _F_OMAX,
     _X_OVER_CAP,
@@ -84,7 +84,7 @@ class TeamWork(NamedTuple):
     """The arrays the two threads of a call share besides the state (one call's scratch).
 
     ``sync`` (:func:`.sync.sync_size`), ``xi`` / ``xf`` the int64 / float64 exchange arrays,
-    ``flag_a, flag_b`` (int8, N), ``tl_a, tl_b`` (int32, N) and ``tc_a, tc_b`` (int64, 2) the
+    ``flag_a, flag_b`` (int8, N), ``tl_a, tl_b`` (int32, N) and ``tc_a, tc_b`` (int64, ``2 TC_STRIDE``) the
     sparse lists of disks with a force (old and new), ``hx, hy`` the corrector's buffer (N,
     zero), ``cps`` (int64, ``(2, capacity)``) and ``ncps`` (int64) each block's contacts,
     ``bi, bj`` (int32, ``(2, capacity)``) each thread's build buffer, ``count1`` (int32, cells
@@ -135,8 +135,8 @@ def team_work(n: int, capacity: int, cells: int) -> TeamWork:
         flag_b=np.zeros(n, dtype=np.int8),
         tl_a=np.empty(n, dtype=np.int32),
         tl_b=np.empty(n, dtype=np.int32),
-        tc_a=np.zeros(2, dtype=np.int64),
-        tc_b=np.zeros(2, dtype=np.int64),
+        tc_a=np.zeros(2 * TC_STRIDE, dtype=np.int64),
+        tc_b=np.zeros(2 * TC_STRIDE, dtype=np.int64),
         hx=np.zeros(n),
         hy=np.zeros(n),
         cps=np.empty((2, cap), dtype=np.int64),
@@ -257,6 +257,19 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     sync, xi, xf, flag_o, flag_n, tl_o, tl_n, tc_o, tc_n, hx, hy, cps, ncps, bi, bj, count1, key = (
         work
     )
+    # every array both threads touch, as views without reference counting (sync.unmanaged):
+    # the step loop's tuples, slices and swaps then move no shared cache line
+    pair_i_own, pair_j_own = pair_i, pair_j  # handed back unless the list grew
+    x, y, vx, vy = unmanaged(x), unmanaged(y), unmanaged(vx), unmanaged(vy)
+    fx, fy, gx, gy, ids = unmanaged(fx), unmanaged(fy), unmanaged(gx), unmanaged(gy), unmanaged(ids)
+    pair_i, pair_j = unmanaged(pair_i), unmanaged(pair_j)
+    cell_count, cell_members = unmanaged(cell_count), unmanaged(cell_members)
+    meta, fmeta = unmanaged(meta), unmanaged(fmeta)
+    sync, xi, xf = unmanaged(sync), unmanaged(xi), unmanaged(xf)
+    flag_o, flag_n, tl_o, tl_n = unmanaged(flag_o), unmanaged(flag_n), unmanaged(tl_o), unmanaged(tl_n)
+    tc_o, tc_n, hx, hy = unmanaged(tc_o), unmanaged(tc_n), unmanaged(hx), unmanaged(hy)
+    cps, ncps, bi, bj = unmanaged(cps), unmanaged(ncps), unmanaged(bi), unmanaged(bj)
+    count1, key = unmanaged(count1), unmanaged(key)
     state = (x, y, vx, vy)
     n = x.size
     split = n // 2
@@ -280,7 +293,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     gen = 1
     solo = nthreads == 1  # thread 0 alone (or thread 1 left): both blocks on this thread
     if not solo and not barrier(sync, tid, 2, gen):
-        return TEAM_ABORTED, step0, 0.0, pair_i, pair_j
+        return TEAM_ABORTED, step0, 0.0, pair_i_own, pair_j_own
     b_lo = 0 if solo else tid
     b_hi = 2 if solo else tid + 1
     fo_x, fo_y, fn_x, fn_y = fx, fy, gx, gy
@@ -323,7 +336,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                 state, step, geometry, lst, team, (bi, bj, count1, key), gen, solo
             )
             if st == TEAM_GROW:  # thread 1 leaves; thread 0 went on alone
-                return TEAM_GROW, step, 0.0, pair_i, pair_j
+                return TEAM_GROW, step, 0.0, pair_i_own, pair_j_own
             seg1, seg2, npairs, vcap = built
             b_lo = 0 if solo else tid
             b_hi = 2 if solo else tid + 1
@@ -361,7 +374,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                 state, step, geometry, lst, team, (bi, bj, count1, key), gen, solo
             )
             if st == TEAM_GROW:  # thread 1 leaves; thread 0 went on alone
-                return TEAM_GROW, step, 0.0, pair_i, pair_j
+                return TEAM_GROW, step, 0.0, pair_i_own, pair_j_own
             seg1, seg2, npairs, vcap = built
             b_lo = 0 if solo else tid
             b_hi = 2 if solo else tid + 1
@@ -388,7 +401,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         omax = 0.0
         ncross = 0
         for b in range(b_lo, b_hi):
-            tc_n[b] = 0
+            tc_n[b * TC_STRIDE] = 0
             ncps[16 * b] = 0
         for b in range(b_lo, b_hi):
             p0 = 0 if b == 0 else seg1
@@ -450,6 +463,8 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         fmeta[FMETA_BOUND] = bound
         if fail_step >= 0:
             meta[META_FAIL_STEP] = fail_step
+    if pair_i.size == pair_i_own.size:  # not grown: the views of the caller's arrays
+        return status, step, omax, pair_i_own, pair_j_own
     return status, step, omax, pair_i, pair_j
 
 
