@@ -3,7 +3,9 @@
 Throughput: N = 8192 at the paper's two area fractions (L = 189 d, nu_0 = 0.18; L = 155 d,
 nu_0 = 0.268) and N = 32768 at the same area fractions (L = 378 d, 310 d), dt = t_c/20, with
 1 and 2 threads, after a warm-up (compilation, first reordering).  The thread counts of a box
-are measured in alternating rounds on one simulation (:func:`paired_throughput`): ``ratio``
+are measured in alternating rounds on one simulation (:func:`paired_throughput`; seven
+rounds of 200 000 / 7 steps at N = 8192 and a quarter of that at 32768, about half a
+second each; ``--quick``: three rounds of a tenth of that): ``ratio``
 is the median over the rounds of the 2-thread rate over the 1-thread rate of the same round,
 so a load that changes during the run hits both alike; the last line prints these ratios for
 nu_0 = 0.18.  ``p-steps/s`` is the best round's wall rate, ``median`` the median round's.
@@ -415,7 +417,10 @@ def run_bench(args: argparse.Namespace) -> int:
     from . import int_list
 
     sizes = int_list(args.sizes, "--sizes", 2)
-    steps = 2000 if args.quick else 20000
+    # rounds of about half a second at the default (a tenth with --quick): the latency
+    # between the two cores of a virtual machine changes on a scale of seconds (the host
+    # moves its virtual CPUs), and a 2-thread step pays it at every barrier
+    steps = 2000 if args.quick else 200000
     counts = tuple(t for t in (1, 2) if t <= max_threads())
     records = []
     for n in sizes:
@@ -427,7 +432,7 @@ def run_bench(args: argparse.Namespace) -> int:
                     counts,
                     steps if n <= 8192 else max(steps // 4, 1500),
                     n=n,
-                    rounds=3 if args.quick else 5,
+                    rounds=3 if args.quick else 7,
                     max_seconds=10.0 if args.quick else 60.0,
                     raw=args.raw,
                 )

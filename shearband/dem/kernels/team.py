@@ -68,27 +68,30 @@ from .steps import (
     _list_forced_block,
     _take_corrected_block,
 )
-from .sync import barrier, raise_abort, sync_size, unmanaged
+from .sync import SYNC_STRIDE, barrier, raise_abort, sync_size, unmanaged
 from .team_build import (
-    _F_OMAX,
-    _X_OVER_CAP,
     EXCHANGE_SIZE,
     TEAM_ABORTED,
     TEAM_GROW,
-    _slot,
     team_build,
 )
+
+# values a thread posts on its own barrier line (sync[SYNC_STRIDE * (tid + 1) + k]) before a
+# barrier, read by the other after it: the barrier's cache-line transfer carries them along.
+# Each slot is written once a step, and another barrier lies between two writes of a slot.
+_V_OVER_CAP = 1  # speed-cap breaches of the drift (int)
+_V_OMAX = 2  # largest overlap of the pair pass (float, through a float64 view)
 
 
 class TeamWork(NamedTuple):
     """The arrays the two threads of a call share besides the state (one call's scratch).
 
     ``sync`` (:func:`.sync.sync_size`), ``xi`` / ``xf`` the int64 / float64 exchange arrays,
-    ``flag_a, flag_b`` (int8, N), ``tl_a, tl_b`` (int32, N) and ``tc_a, tc_b`` (int64, ``2 TC_STRIDE``) the
-    sparse lists of disks with a force (old and new), ``hx, hy`` the corrector's buffer (N,
-    zero), ``cps`` (int64, ``(2, capacity)``) and ``ncps`` (int64) each block's contacts,
-    ``bi, bj`` (int32, ``(2, capacity)``) each thread's build buffer, ``count1`` (int32, cells
-    + 1) and ``key`` (int32, N) the cell sort's scratch.
+    ``flag_a, flag_b`` (int8, N), ``tl_a, tl_b`` (int32, N) and ``tc_a, tc_b`` (int64,
+    ``2 TC_STRIDE``) the sparse lists of disks with a force (old and new), ``hx, hy`` the
+    corrector's buffer (N, zero), ``cps`` (int64, ``(2, capacity)``) and ``ncps`` (int64) each
+    block's contacts, ``bi, bj`` (int32, ``(2, capacity)``) each thread's build buffer,
+    ``count1`` (int32, cells + 1) and ``key`` (int32, N) the cell sort's scratch.
     """
 
     sync: np.ndarray
@@ -266,10 +269,12 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     cell_count, cell_members = unmanaged(cell_count), unmanaged(cell_members)
     meta, fmeta = unmanaged(meta), unmanaged(fmeta)
     sync, xi, xf = unmanaged(sync), unmanaged(xi), unmanaged(xf)
-    flag_o, flag_n, tl_o, tl_n = unmanaged(flag_o), unmanaged(flag_n), unmanaged(tl_o), unmanaged(tl_n)
+    flag_o, flag_n = unmanaged(flag_o), unmanaged(flag_n)
+    tl_o, tl_n = unmanaged(tl_o), unmanaged(tl_n)
     tc_o, tc_n, hx, hy = unmanaged(tc_o), unmanaged(tc_n), unmanaged(hx), unmanaged(hy)
     cps, ncps, bi, bj = unmanaged(cps), unmanaged(ncps), unmanaged(bi), unmanaged(bj)
     count1, key = unmanaged(count1), unmanaged(key)
+    syncf = sync.view(np.float64)  # the float values posted on the barrier lines
     state = (x, y, vx, vy)
     n = x.size
     split = n // 2
@@ -358,12 +363,12 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         if outside > 0:
             _fold_range(state, lo, hi, (L, inv_L, s_new, y_top), U)
         if not solo:
-            xi[_slot(_X_OVER_CAP, tid)] = over_cap
+            sync[SYNC_STRIDE * (tid + 1) + _V_OVER_CAP] = over_cap  # on the barrier's line
             gen += 1
             if not barrier(sync, tid, 2, gen):
                 status = TEAM_ABORTED
                 break
-            over_cap = xi[_slot(_X_OVER_CAP, 0)] + xi[_slot(_X_OVER_CAP, 1)]
+            over_cap = sync[SYNC_STRIDE + _V_OVER_CAP] + sync[2 * SYNC_STRIDE + _V_OVER_CAP]
         step += 1
         bound = bound_next
 
@@ -430,12 +435,12 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                     law, b,
                 )  # fmt: skip
         if not solo:  # every read of the other block's forces and positions is done
-            xf[_slot(_F_OMAX, tid)] = omax
+            syncf[SYNC_STRIDE * (tid + 1) + _V_OMAX] = omax
             gen += 1
             if not barrier(sync, tid, 2, gen):
                 status = TEAM_ABORTED
                 break
-            omax = max(xf[_slot(_F_OMAX, 0)], xf[_slot(_F_OMAX, 1)])
+            omax = max(syncf[SYNC_STRIDE + _V_OMAX], syncf[2 * SYNC_STRIDE + _V_OMAX])
         for b in range(b_lo, b_hi):
             if corrector:
                 _take_corrected_block(b, (tl_n, tc_n, split), fn_x, fn_y, hx, hy)

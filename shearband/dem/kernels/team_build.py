@@ -46,12 +46,10 @@ _X_K0 = 1
 _X_K1 = 2
 _X_TOTAL = 3
 _X_NEED = 4
-_X_OVER_CAP = 5
 _X_NAN = 6
 _X_CELLS = 7
 # slots of the float64 exchange array
 _F_VMAX2 = 0
-_F_OMAX = 1
 
 
 @njit(cache=True, inline="always")
