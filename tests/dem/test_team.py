@@ -326,3 +326,34 @@ def test_a_failing_second_thread_releases_the_first(monkeypatch):
     with pytest.raises(RuntimeError, match="thread 1 broke"):
         sim.advance(10)
     assert calls == [1]
+
+
+@njit(cache=True)
+def _write_through_view(a):
+    v = sync.unmanaged(a)
+    w = v[1:]  # a slice of the view: still the caller's memory
+    w[0] = 7.0
+    return v.shape[0], v.strides[0]
+
+
+def test_an_unmanaged_view_is_the_callers_memory():
+    # the kernels' views without reference counting must alias the caller's arrays exactly
+    a = np.zeros(5)
+    shape, stride = _write_through_view(a)
+    assert (shape, stride) == (5, 8)
+    assert a[1] == 7.0 and a.sum() == 7.0
+
+
+@pytest.mark.parametrize("kernel", ["serial", "team"])
+def test_the_kernels_hand_back_the_callers_pair_arrays(kernel):
+    # the step loops work on views without reference counting; what they return to Python
+    # must be the caller's own arrays (a view's memory would have no owner), unless grown
+    sim = _dense(seed=8)
+    sim.advance(20)
+    args = (sim.particle_arrays(), sim._lists(), sim._step_parameters(), sim.step, 50)
+    if kernel == "serial":
+        out = integrator.advance_serial(*args)
+    else:
+        out = team.advance_team(*args)
+    assert out[0] == kernels.STATUS_OK
+    assert out[3] is sim._pair_i and out[4] is sim._pair_j

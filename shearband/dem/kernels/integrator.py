@@ -40,6 +40,7 @@ from .meta import (
 )
 from .neighbours import build_list, list_still_valid, reorder_by_cell
 from .steps import _clear_block, _drift_range, _fold_range, _kick_block, _take_corrected_block
+from .sync import unmanaged
 
 
 class ParticleArrays(NamedTuple):
@@ -143,6 +144,14 @@ def advance_serial(particles, lists, params, step0, nsteps):
     x, y, vx, vy, fx, fy, gx, gy, ids = particles
     pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
     dt, L, U, k_n, eta_n, mass, rc, overlap_bound, reorder_every, corrector = params
+    # views without reference counting (sync.unmanaged): the step loop's tuples, slices and
+    # buffer swaps then cost no atomic counter updates
+    pair_i_own, pair_j_own = pair_i, pair_j  # handed back unless the list grew
+    x, y, vx, vy = unmanaged(x), unmanaged(y), unmanaged(vx), unmanaged(vy)
+    fx, fy, gx, gy, ids = unmanaged(fx), unmanaged(fy), unmanaged(gx), unmanaged(gy), unmanaged(ids)
+    pair_i, pair_j = unmanaged(pair_i), unmanaged(pair_j)
+    cell_count, cell_members = unmanaged(cell_count), unmanaged(cell_members)
+    meta, fmeta = unmanaged(meta), unmanaged(fmeta)
     state = (x, y, vx, vy)
     n = x.size
     split = n // 2
@@ -260,6 +269,8 @@ def advance_serial(particles, lists, params, step0, nsteps):
             fy[i] = fo_y[i]
             fo_x[i] = 0.0
             fo_y[i] = 0.0
+    if pair_i.size == pair_i_own.size:  # not grown: the caller's arrays, not the views
+        return status, step, omax, pair_i_own, pair_j_own
     return status, step, omax, pair_i, pair_j
 
 
