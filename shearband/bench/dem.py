@@ -637,7 +637,8 @@ def run_scaling_bench(args: argparse.Namespace) -> int:
     """``shearband bench dem --scaling``: N = 1e3, 1e4, 1e5, 1e6 disks at nu_0 = 0.18.
 
     Per size one simulation, 1 and 2 threads in alternating rounds (:func:`paired_throughput`,
-    about 1e8 particle-steps per thread count, at least 100 steps); the wall rates (best
+    about 5e8 particle-steps per thread count in five rounds, at least 100 steps); the wall
+    rates (best
     round), the 1-thread CPU rate, the paired ratio, the kernel 2 threads ran (the engine's
     choice by size), list builds per 1000 steps, the engine's arrays in bytes per disk and
     the process's peak resident memory (sizes ascending, so the peak is the size's).
@@ -648,12 +649,13 @@ def run_scaling_bench(args: argparse.Namespace) -> int:
 
     counts = tuple(t for t in (1, 2) if t <= max_threads())
     rows = []
-    budget = 2e7 if args.quick else 1e8
+    budget = 2e7 if args.quick else 5e8
     for n in (1000, 10000, 100000, 1000000):
         L = math.sqrt(n * math.pi / 4 / 0.18)
         recs = paired_throughput(
-            L, counts, int(max(100, budget / n)), n=n, rounds=2, max_seconds=120.0
-        )
+            L, counts, int(max(100, budget / n)), n=n, rounds=2 if args.quick else 5,
+            max_seconds=120.0,
+        )  # fmt: skip
         one = recs[0]
         two = recs[-1]
         rows.append(
