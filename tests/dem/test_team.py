@@ -94,8 +94,8 @@ def test_switching_kernels_mid_run_changes_no_bit():
     assert _same_state(ref, sim)
 
 
-def test_team_kernel_rebuilds_when_the_drift_breaks_the_speed_cap():
-    # a speed cap of zero: the next drift breaks it and the list is rebuilt at the drifted
+def test_team_kernel_rebuilds_when_a_kick_breaks_the_speed_cap():
+    # a speed cap of zero: the next kick breaks it and the list is rebuilt at the drifted
     # positions, on both threads, before the pair pass
     ref, sim = _dense(seed=4), _dense(seed=4)
     ref.advance(120)

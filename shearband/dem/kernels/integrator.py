@@ -185,12 +185,19 @@ def advance_serial(particles, lists, params, step0, nsteps):
             _list_forced(fo_x, fo_y, flag_o, tl_o, tc_o, split)
             meta[META_LAST_REORDER] = step
             meta[META_BUILD_STEP] = -1
-        # -- sparse kicks of the disks with a force: v(n+1/2) = (v(n-1/2) + dt/2 a) + dt/2 a
-        for blk in range(2):
-            _kick_block(blk, (tl_o, tc_o, split), fo_x, fo_y, vx, vy, hdt, inv_m)
-        # -- rebuild if the bound after this step could break the rule (or no list)
+        # -- sparse kicks of the disks with a force: v(n+1/2) = (v(n-1/2) + dt/2 a) + dt/2 a,
+        #    each kicked disk tested against the speed cap less the shear term (neighbours)
         vcap = fmeta[FMETA_VCAP]
-        bound_next = fmeta[FMETA_BOUND] + dt * (vcap + eps * fmeta[FMETA_BOUND])
+        bound = fmeta[FMETA_BOUND]
+        lim = vcap - eps * bound
+        lim2 = lim * lim if lim > 0.0 else -1.0
+        over_cap = 0
+        for blk in range(2):
+            over_cap += _kick_block(
+                blk, (tl_o, tc_o, split), fo_x, fo_y, vx, vy, hdt, inv_m, (y, eps, half, lim2)
+            )
+        # -- rebuild if the bound after this step could break the rule (or no list)
+        bound_next = bound + dt * vcap
         gamma_next = eps * ((step + 1 - meta[META_BUILD_STEP]) * dt)
         force_post = False
         if meta[META_BUILD_STEP] < 0 or not list_still_valid(bound_next, gamma_next, rc):
@@ -202,14 +209,14 @@ def advance_serial(particles, lists, params, step0, nsteps):
                 break
             vcap = fmeta[FMETA_VCAP]
             bound_next = dt * vcap
+            over_cap = 0  # the fresh cap holds every speed after the kicks
             # a disk so fast that even a fresh list cannot cover one step: rebuild after it
             force_post = not list_still_valid(bound_next, eps * dt, rc)
-        vcap2 = vcap * vcap
 
-        # -- dense drift + speed-cap check + out-of-box count (vectorised), then a rare
-        #    serial pass applying the boundary maps to the disks that left the box
+        # -- dense drift + out-of-box count (vectorised), then a rare serial pass applying
+        #    the boundary maps to the disks that left the box
         s_new = lees_edwards_offset(step + 1, dt, U, L)
-        over_cap, outside = _drift_range(state, 0, n, dt, (eps, half, inv_L), vcap2)
+        outside = _drift_range(state, 0, n, dt, inv_L)
         if outside > 0:
             _fold_range(state, 0, n, (L, inv_L, s_new, y_top), U)
         step += 1

@@ -17,17 +17,21 @@ the ``gamma sep_y`` term.  ``|M v| >= sigma(gamma) |v|`` with the smallest singu
 every image, hence ``|sep(t)| >= sigma r_c - 2 max_i |A_i|``: the list holds every contact
 (``|sep| < 1``) while ``2 max|A| < sigma(gamma) r_c - 1``.
 
-``max|A|`` is bounded without storing reference positions: a drift moves disk ``i`` by
-``dt v_i`` (unfolded), and ``v_i - (eps (y_i(t_b) - L/2), 0) = V_i + (eps A_y,i, 0)`` with the
-peculiar (streaming-frame) velocity ``V_i = v_i - (eps (y_i - L/2), 0)``, which is the same in
-every image.  Hence ``|A_i(k+1)| <= |A_i(k)| + dt (|V_i| + eps |A_i(k)|)``.  At a build the
-kernel fixes a speed cap ``V_cap`` (``1.05 max|V| + 0.005``) and advances the scalar bound
-``B <- B + dt (V_cap + eps B)``, ``B = 0`` at the build, so ``max|A| <= B`` as long as every
-``|V_i| <= V_cap``.  It rebuilds before a step whose bound would violate the rule, and
-immediately when any drifted disk exceeds the cap (counted in the fused drift loop of
-:mod:`.integrator`; a non-finite speed counts too), or when even a fresh list cannot cover one
-step (``2 dt V_cap`` above the margin).  So the rule is ``2 B + (1 - sigma(gamma)) r_c < skin``,
-the sheared-boundary term being ``(1 - sigma) r_c ~ gamma r_c / 2``.  The build reports
+``max|A|`` is bounded without storing reference positions.  A drift moves disk ``i`` by
+``dt v_i`` (unfolded), so ``A_i`` grows by ``dt W_i`` with ``W_i = v_i - (eps (y_i(t_b) -
+L/2), 0)``, the velocity relative to the streaming velocity at the disk's height *at the
+build* (a boundary map changes ``v_x`` and that height by the same ``U_le``, so ``W_i`` is the
+same in every image).  In a free flight ``v_i``, hence ``W_i``, is constant: only a kick
+changes it.  With the peculiar (streaming-frame) velocity ``V_i = v_i - (eps (y_i - L/2), 0)``
+at the kick, ``W_i = V_i + (eps A_y,i, 0)``, so ``|W_i| <= |V_i| + eps B`` with ``B`` the
+bound at that time.  At a build the kernel fixes a speed cap ``V_cap`` (``1.05 max|V| +
+0.005``; there ``W = V``) and then advances the scalar bound ``B <- B + dt V_cap``, ``B = 0``
+at the build, so ``max|A| <= B`` as long as every kicked disk passed ``|V_i| + eps B <=
+V_cap`` (tested in the kick, :func:`.steps._kick_block`; a non-finite speed fails).  It
+rebuilds before a step whose bound would violate the rule, and immediately after the drift
+when a kicked disk failed the test, or when even a fresh list cannot cover one step (``2 dt
+V_cap`` above the margin).  So the rule is ``2 B + (1 - sigma(gamma)) r_c < skin``, the
+sheared-boundary term being ``(1 - sigma) r_c ~ gamma r_c / 2``.  The build reports
 non-finite or out-of-box positions as a blow-up.
 
 The list is partitioned into the pair classes of :mod:`.forces` (canonical summation order).

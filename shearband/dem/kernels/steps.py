@@ -35,19 +35,31 @@ def _list_forced_block(b, fx, fy, flag, tl, tc):
 
 
 @njit(cache=True, inline="always")
-def _kick_block(b, forced, fx, fy, vx, vy, hdt, inv_m):
-    """The two half kicks of block ``b``'s disks with a force: ``v += dt/2 a + dt/2 a``.
+def _kick_block(b, forced, fx, fy, vx, vy, hdt, inv_m, check):
+    r"""The two half kicks of block ``b``'s disks with a force: ``v += dt/2 a + dt/2 a``.
 
-    ``forced = (tl, tc, split)``: the sparse list of disks with a force.
+    ``forced = (tl, tc, split)``: the sparse list of disks with a force; ``check = (y, eps,
+    half, lim2)``.  Returns the number of kicked disks whose peculiar speed
+    :math:`\lvert v - (\epsilon (y - L/2), 0)\rvert` exceeds ``sqrt(lim2)`` (or is not
+    finite): the speed-cap test of the rebuild rule (:mod:`.neighbours`), which only a kick
+    can break.
     """
     tl, tc, split = forced
+    y, eps, half, lim2 = check
     base = b * split
+    over = 0
     for q in range(tc[b * TC_STRIDE]):
         i = tl[base + q]
         axi = fx[i] * inv_m
         ayi = fy[i] * inv_m
-        vx[i] = (vx[i] + hdt * axi) + hdt * axi
-        vy[i] = (vy[i] + hdt * ayi) + hdt * ayi
+        vxi = (vx[i] + hdt * axi) + hdt * axi
+        vyi = (vy[i] + hdt * ayi) + hdt * ayi
+        vx[i] = vxi
+        vy[i] = vyi
+        vp = vxi - eps * (y[i] - half)
+        if not (vp * vp + vyi * vyi <= lim2):
+            over += 1
+    return over
 
 
 @njit(cache=True, inline="always")
@@ -94,39 +106,30 @@ def _fold(xi, yi, u, geo):
 
 
 @njit(cache=True, inline="always")
-def _drift_range(state, lo, hi, dt, flow, vcap2):
-    """Drift disks ``lo .. hi-1`` by ``dt v``, counting speed-cap breaches and box exits.
+def _drift_range(state, lo, hi, dt, inv_L):
+    """Drift disks ``lo .. hi-1`` by ``dt v``; returns the number that left ``[0, L)^2``.
 
-    ``state = (x, y, vx, vy)``, ``flow = (eps, half, inv_L)`` (shear rate, ``L/2``,
-    ``1/L``).  The loop runs over slices, so its index is known to be >= 0 and the loop
-    vectorises (over an index range numba's negative-index test would stop it).  Returns
-    ``(over_cap, outside)``: disks whose peculiar speed exceeds ``sqrt(vcap2)`` (or is not
-    finite) and disks that left ``[0, L)^2``.
+    ``state = (x, y, vx, vy)``.  The loop runs over slices, so its index is known to be >= 0
+    and the loop vectorises (over an index range numba's negative-index test would stop it).
+    No speed test here: a free flight does not change the quantity the rebuild rule caps
+    (:func:`_kick_block` tests the kicked disks).
     """
     x, y, vx, vy = state
-    eps, half, inv_L = flow
     xs = x[lo:hi]
     ys = y[lo:hi]
     vxs = vx[lo:hi]
     vys = vy[lo:hi]
-    over_cap = 0
     outside = 0
     for k in range(hi - lo):
-        vxh = vxs[k]
-        vyh = vys[k]
-        yi = ys[k]
-        vp = vxh - eps * (yi - half)
-        if not (vp * vp + vyh * vyh <= vcap2):
-            over_cap += 1
-        xi = xs[k] + dt * vxh
-        yi = yi + dt * vyh
+        xi = xs[k] + dt * vxs[k]
+        yi = ys[k] + dt * vys[k]
         u = yi * inv_L
         w = xi * inv_L
         if not (u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0):
             outside += 1
         xs[k] = xi
         ys[k] = yi
-    return over_cap, outside
+    return outside
 
 
 @njit(cache=True, inline="always")

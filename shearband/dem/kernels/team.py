@@ -327,11 +327,16 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                 _list_forced_block(b, fo_x, fo_y, flag_o, tl_o, tc_o)
             last_reorder = step
             build_step = -1
-        # -- sparse kicks of this thread's disks with a force
+        # -- sparse kicks of this thread's disks with a force, tested against the speed cap
+        lim = vcap - eps * bound
+        lim2 = lim * lim if lim > 0.0 else -1.0
+        over_cap = 0
         for b in range(b_lo, b_hi):
-            _kick_block(b, (tl_o, tc_o, split), fo_x, fo_y, vx, vy, hdt, inv_m)
+            over_cap += _kick_block(
+                b, (tl_o, tc_o, split), fo_x, fo_y, vx, vy, hdt, inv_m, (y, eps, half, lim2)
+            )
         # -- rebuild if the bound after this step could break the rule (or no list)
-        bound_next = bound + dt * (vcap + eps * bound)
+        bound_next = bound + dt * vcap
         gamma_next = eps * ((step + 1 - build_step) * dt)
         force_post = False
         if build_step < 0 or not list_still_valid(bound_next, gamma_next, rc):
@@ -352,14 +357,14 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                 break
             build_step = step
             bound_next = dt * vcap
+            over_cap = 0  # the fresh cap holds every speed after the kicks
             # a disk so fast that even a fresh list cannot cover one step: rebuild after it
             force_post = not list_still_valid(bound_next, eps * dt, rc)
-        vcap2 = vcap * vcap
-        # -- drift of this thread's disks, speed-cap check, boundary maps
+        # -- drift of this thread's disks, boundary maps
         s_new = lees_edwards_offset(step + 1, dt, U, L)
         lo = 0 if b_lo == 0 else split
         hi = split if b_hi == 1 else n
-        over_cap, outside = _drift_range(state, lo, hi, dt, (eps, half, inv_L), vcap2)
+        outside = _drift_range(state, lo, hi, dt, inv_L)
         if outside > 0:
             _fold_range(state, lo, hi, (L, inv_L, s_new, y_top), U)
         if not solo:
