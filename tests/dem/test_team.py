@@ -341,7 +341,8 @@ def test_an_unmanaged_view_is_the_callers_memory():
     a = np.zeros(5)
     shape, stride = _write_through_view(a)
     assert (shape, stride) == (5, 8)
-    assert a[1] == 7.0 and a.sum() == 7.0
+    assert a[1] == 7.0
+    assert a.sum() == 7.0
 
 
 @pytest.mark.parametrize("kernel", ["serial", "team"])
@@ -351,9 +352,7 @@ def test_the_kernels_hand_back_the_callers_pair_arrays(kernel):
     sim = _dense(seed=8)
     sim.advance(20)
     args = (sim.particle_arrays(), sim._lists(), sim._step_parameters(), sim.step, 50)
-    if kernel == "serial":
-        out = integrator.advance_serial(*args)
-    else:
-        out = team.advance_team(*args)
+    out = integrator.advance_serial(*args) if kernel == "serial" else team.advance_team(*args)
     assert out[0] == kernels.STATUS_OK
-    assert out[3] is sim._pair_i and out[4] is sim._pair_j
+    assert out[3] is sim._pair_i
+    assert out[4] is sim._pair_j
