@@ -94,8 +94,8 @@ def test_switching_kernels_mid_run_changes_no_bit():
     assert _same_state(ref, sim)
 
 
-def test_team_kernel_rebuilds_when_the_drift_breaks_the_speed_cap():
-    # a speed cap of zero: the next drift breaks it and the list is rebuilt at the drifted
+def test_team_kernel_rebuilds_when_a_kick_breaks_the_speed_cap():
+    # a speed cap of zero: the next kick breaks it and the list is rebuilt at the drifted
     # positions, on both threads, before the pair pass
     ref, sim = _dense(seed=4), _dense(seed=4)
     ref.advance(120)
@@ -326,3 +326,33 @@ def test_a_failing_second_thread_releases_the_first(monkeypatch):
     with pytest.raises(RuntimeError, match="thread 1 broke"):
         sim.advance(10)
     assert calls == [1]
+
+
+@njit(cache=True)
+def _write_through_view(a):
+    v = sync.unmanaged(a)
+    w = v[1:]  # a slice of the view: still the caller's memory
+    w[0] = 7.0
+    return v.shape[0], v.strides[0]
+
+
+def test_an_unmanaged_view_is_the_callers_memory():
+    # the kernels' views without reference counting must alias the caller's arrays exactly
+    a = np.zeros(5)
+    shape, stride = _write_through_view(a)
+    assert (shape, stride) == (5, 8)
+    assert a[1] == 7.0
+    assert a.sum() == 7.0
+
+
+@pytest.mark.parametrize("kernel", ["serial", "team"])
+def test_the_kernels_hand_back_the_callers_pair_arrays(kernel):
+    # the step loops work on views without reference counting; what they return to Python
+    # must be the caller's own arrays (a view's memory would have no owner), unless grown
+    sim = _dense(seed=8)
+    sim.advance(20)
+    args = (sim.particle_arrays(), sim._lists(), sim._step_parameters(), sim.step, 50)
+    out = integrator.advance_serial(*args) if kernel == "serial" else team.advance_team(*args)
+    assert out[0] == kernels.STATUS_OK
+    assert out[3] is sim._pair_i
+    assert out[4] is sim._pair_j

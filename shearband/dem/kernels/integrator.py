@@ -24,7 +24,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .forces import _correct_contacts, _list_forced, _pair_segment
+from .forces import TC_STRIDE, _correct_contacts, _list_forced, _pair_segment
 from .geometry import lees_edwards_offset
 from .meta import (
     FMETA_BOUND,
@@ -40,6 +40,7 @@ from .meta import (
 )
 from .neighbours import build_list, list_still_valid, reorder_by_cell
 from .steps import _clear_block, _drift_range, _fold_range, _kick_block, _take_corrected_block
+from .sync import unmanaged
 
 
 class ParticleArrays(NamedTuple):
@@ -143,6 +144,14 @@ def advance_serial(particles, lists, params, step0, nsteps):
     x, y, vx, vy, fx, fy, gx, gy, ids = particles
     pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
     dt, L, U, k_n, eta_n, mass, rc, overlap_bound, reorder_every, corrector = params
+    # views without reference counting (sync.unmanaged): the step loop's tuples, slices and
+    # buffer swaps then cost no atomic counter updates
+    pair_i_own, pair_j_own = pair_i, pair_j  # handed back unless the list grew
+    x, y, vx, vy = unmanaged(x), unmanaged(y), unmanaged(vx), unmanaged(vy)
+    fx, fy, gx, gy, ids = unmanaged(fx), unmanaged(fy), unmanaged(gx), unmanaged(gy), unmanaged(ids)
+    pair_i, pair_j = unmanaged(pair_i), unmanaged(pair_j)
+    cell_count, cell_members = unmanaged(cell_count), unmanaged(cell_members)
+    meta, fmeta = unmanaged(meta), unmanaged(fmeta)
     state = (x, y, vx, vy)
     n = x.size
     split = n // 2
@@ -160,8 +169,8 @@ def advance_serial(particles, lists, params, step0, nsteps):
     flag_n = np.zeros(n, dtype=np.int8)
     tl_o = np.empty(n, dtype=np.int32)
     tl_n = np.empty(n, dtype=np.int32)
-    tc_o = np.zeros(2, dtype=np.int64)
-    tc_n = np.zeros(2, dtype=np.int64)
+    tc_o = np.zeros(2 * TC_STRIDE, dtype=np.int64)
+    tc_n = np.zeros(2 * TC_STRIDE, dtype=np.int64)
     hx = np.zeros(n)
     hy = np.zeros(n)
     cp = np.empty(max(pair_i.size, 1), dtype=np.int64)
@@ -176,12 +185,19 @@ def advance_serial(particles, lists, params, step0, nsteps):
             _list_forced(fo_x, fo_y, flag_o, tl_o, tc_o, split)
             meta[META_LAST_REORDER] = step
             meta[META_BUILD_STEP] = -1
-        # -- sparse kicks of the disks with a force: v(n+1/2) = (v(n-1/2) + dt/2 a) + dt/2 a
-        for blk in range(2):
-            _kick_block(blk, (tl_o, tc_o, split), fo_x, fo_y, vx, vy, hdt, inv_m)
-        # -- rebuild if the bound after this step could break the rule (or no list)
+        # -- sparse kicks of the disks with a force: v(n+1/2) = (v(n-1/2) + dt/2 a) + dt/2 a,
+        #    each kicked disk tested against the speed cap less the shear term (neighbours)
         vcap = fmeta[FMETA_VCAP]
-        bound_next = fmeta[FMETA_BOUND] + dt * (vcap + eps * fmeta[FMETA_BOUND])
+        bound = fmeta[FMETA_BOUND]
+        lim = vcap - eps * bound
+        lim2 = lim * lim if lim > 0.0 else -1.0
+        over_cap = 0
+        for blk in range(2):
+            over_cap += _kick_block(
+                blk, (tl_o, tc_o, split), fo_x, fo_y, vx, vy, hdt, inv_m, (y, eps, half, lim2)
+            )
+        # -- rebuild if the bound after this step could break the rule (or no list)
+        bound_next = bound + dt * vcap
         gamma_next = eps * ((step + 1 - meta[META_BUILD_STEP]) * dt)
         force_post = False
         if meta[META_BUILD_STEP] < 0 or not list_still_valid(bound_next, gamma_next, rc):
@@ -193,14 +209,14 @@ def advance_serial(particles, lists, params, step0, nsteps):
                 break
             vcap = fmeta[FMETA_VCAP]
             bound_next = dt * vcap
+            over_cap = 0  # the fresh cap holds every speed after the kicks
             # a disk so fast that even a fresh list cannot cover one step: rebuild after it
             force_post = not list_still_valid(bound_next, eps * dt, rc)
-        vcap2 = vcap * vcap
 
-        # -- dense drift + speed-cap check + out-of-box count (vectorised), then a rare
-        #    serial pass applying the boundary maps to the disks that left the box
+        # -- dense drift + out-of-box count (vectorised), then a rare serial pass applying
+        #    the boundary maps to the disks that left the box
         s_new = lees_edwards_offset(step + 1, dt, U, L)
-        over_cap, outside = _drift_range(state, 0, n, dt, (eps, half, inv_L), vcap2)
+        outside = _drift_range(state, 0, n, dt, inv_L)
         if outside > 0:
             _fold_range(state, 0, n, (L, inv_L, s_new, y_top), U)
         step += 1
@@ -219,7 +235,7 @@ def advance_serial(particles, lists, params, step0, nsteps):
         seg2 = meta[META_SEG2]
         npairs = meta[META_NPAIRS]
         tc_n[0] = 0
-        tc_n[1] = 0
+        tc_n[TC_STRIDE] = 0
         ncp[0] = 0
         if cp.size < pair_i.size:  # the list grew at a rebuild
             cp = np.empty(pair_i.size, dtype=np.int64)
@@ -260,6 +276,8 @@ def advance_serial(particles, lists, params, step0, nsteps):
             fy[i] = fo_y[i]
             fo_x[i] = 0.0
             fo_y[i] = 0.0
+    if pair_i.size == pair_i_own.size:  # not grown: the caller's arrays, not the views
+        return status, step, omax, pair_i_own, pair_j_own
     return status, step, omax, pair_i, pair_j
 
 

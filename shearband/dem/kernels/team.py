@@ -45,7 +45,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .forces import _contact_force, _correct_contacts, _pair_segment, _touch
+from .forces import TC_STRIDE, _contact_force, _correct_contacts, _pair_segment, _touch
 from .geometry import _min_image, lees_edwards_offset
 from .meta import (
     FMETA_BOUND,
@@ -68,27 +68,30 @@ from .steps import (
     _list_forced_block,
     _take_corrected_block,
 )
-from .sync import barrier, raise_abort, sync_size
+from .sync import SYNC_STRIDE, barrier, raise_abort, sync_size, unmanaged
 from .team_build import (
-    _F_OMAX,
-    _X_OVER_CAP,
     EXCHANGE_SIZE,
     TEAM_ABORTED,
     TEAM_GROW,
-    _slot,
     team_build,
 )
+
+# values a thread posts on its own barrier line (sync[SYNC_STRIDE * (tid + 1) + k]) before a
+# barrier, read by the other after it: the barrier's cache-line transfer carries them along.
+# Each slot is written once a step, and another barrier lies between two writes of a slot.
+_V_OVER_CAP = 1  # speed-cap breaches of the drift (int)
+_V_OMAX = 2  # largest overlap of the pair pass (float, through a float64 view)
 
 
 class TeamWork(NamedTuple):
     """The arrays the two threads of a call share besides the state (one call's scratch).
 
     ``sync`` (:func:`.sync.sync_size`), ``xi`` / ``xf`` the int64 / float64 exchange arrays,
-    ``flag_a, flag_b`` (int8, N), ``tl_a, tl_b`` (int32, N) and ``tc_a, tc_b`` (int64, 2) the
-    sparse lists of disks with a force (old and new), ``hx, hy`` the corrector's buffer (N,
-    zero), ``cps`` (int64, ``(2, capacity)``) and ``ncps`` (int64) each block's contacts,
-    ``bi, bj`` (int32, ``(2, capacity)``) each thread's build buffer, ``count1`` (int32, cells
-    + 1) and ``key`` (int32, N) the cell sort's scratch.
+    ``flag_a, flag_b`` (int8, N), ``tl_a, tl_b`` (int32, N) and ``tc_a, tc_b`` (int64,
+    ``2 TC_STRIDE``) the sparse lists of disks with a force (old and new), ``hx, hy`` the
+    corrector's buffer (N, zero), ``cps`` (int64, ``(2, capacity)``) and ``ncps`` (int64) each
+    block's contacts, ``bi, bj`` (int32, ``(2, capacity)``) each thread's build buffer,
+    ``count1`` (int32, cells + 1) and ``key`` (int32, N) the cell sort's scratch.
     """
 
     sync: np.ndarray
@@ -135,8 +138,8 @@ def team_work(n: int, capacity: int, cells: int) -> TeamWork:
         flag_b=np.zeros(n, dtype=np.int8),
         tl_a=np.empty(n, dtype=np.int32),
         tl_b=np.empty(n, dtype=np.int32),
-        tc_a=np.zeros(2, dtype=np.int64),
-        tc_b=np.zeros(2, dtype=np.int64),
+        tc_a=np.zeros(2 * TC_STRIDE, dtype=np.int64),
+        tc_b=np.zeros(2 * TC_STRIDE, dtype=np.int64),
         hx=np.zeros(n),
         hy=np.zeros(n),
         cps=np.empty((2, cap), dtype=np.int64),
@@ -257,6 +260,21 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     sync, xi, xf, flag_o, flag_n, tl_o, tl_n, tc_o, tc_n, hx, hy, cps, ncps, bi, bj, count1, key = (
         work
     )
+    # every array both threads touch, as views without reference counting (sync.unmanaged):
+    # the step loop's tuples, slices and swaps then move no shared cache line
+    pair_i_own, pair_j_own = pair_i, pair_j  # handed back unless the list grew
+    x, y, vx, vy = unmanaged(x), unmanaged(y), unmanaged(vx), unmanaged(vy)
+    fx, fy, gx, gy, ids = unmanaged(fx), unmanaged(fy), unmanaged(gx), unmanaged(gy), unmanaged(ids)
+    pair_i, pair_j = unmanaged(pair_i), unmanaged(pair_j)
+    cell_count, cell_members = unmanaged(cell_count), unmanaged(cell_members)
+    meta, fmeta = unmanaged(meta), unmanaged(fmeta)
+    sync, xi, xf = unmanaged(sync), unmanaged(xi), unmanaged(xf)
+    flag_o, flag_n = unmanaged(flag_o), unmanaged(flag_n)
+    tl_o, tl_n = unmanaged(tl_o), unmanaged(tl_n)
+    tc_o, tc_n, hx, hy = unmanaged(tc_o), unmanaged(tc_n), unmanaged(hx), unmanaged(hy)
+    cps, ncps, bi, bj = unmanaged(cps), unmanaged(ncps), unmanaged(bi), unmanaged(bj)
+    count1, key = unmanaged(count1), unmanaged(key)
+    syncf = sync.view(np.float64)  # the float values posted on the barrier lines
     state = (x, y, vx, vy)
     n = x.size
     split = n // 2
@@ -280,7 +298,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     gen = 1
     solo = nthreads == 1  # thread 0 alone (or thread 1 left): both blocks on this thread
     if not solo and not barrier(sync, tid, 2, gen):
-        return TEAM_ABORTED, step0, 0.0, pair_i, pair_j
+        return TEAM_ABORTED, step0, 0.0, pair_i_own, pair_j_own
     b_lo = 0 if solo else tid
     b_hi = 2 if solo else tid + 1
     fo_x, fo_y, fn_x, fn_y = fx, fy, gx, gy
@@ -309,11 +327,16 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                 _list_forced_block(b, fo_x, fo_y, flag_o, tl_o, tc_o)
             last_reorder = step
             build_step = -1
-        # -- sparse kicks of this thread's disks with a force
+        # -- sparse kicks of this thread's disks with a force, tested against the speed cap
+        lim = vcap - eps * bound
+        lim2 = lim * lim if lim > 0.0 else -1.0
+        over_cap = 0
         for b in range(b_lo, b_hi):
-            _kick_block(b, (tl_o, tc_o, split), fo_x, fo_y, vx, vy, hdt, inv_m)
+            over_cap += _kick_block(
+                b, (tl_o, tc_o, split), fo_x, fo_y, vx, vy, hdt, inv_m, (y, eps, half, lim2)
+            )
         # -- rebuild if the bound after this step could break the rule (or no list)
-        bound_next = bound + dt * (vcap + eps * bound)
+        bound_next = bound + dt * vcap
         gamma_next = eps * ((step + 1 - build_step) * dt)
         force_post = False
         if build_step < 0 or not list_still_valid(bound_next, gamma_next, rc):
@@ -323,7 +346,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                 state, step, geometry, lst, team, (bi, bj, count1, key), gen, solo
             )
             if st == TEAM_GROW:  # thread 1 leaves; thread 0 went on alone
-                return TEAM_GROW, step, 0.0, pair_i, pair_j
+                return TEAM_GROW, step, 0.0, pair_i_own, pair_j_own
             seg1, seg2, npairs, vcap = built
             b_lo = 0 if solo else tid
             b_hi = 2 if solo else tid + 1
@@ -334,23 +357,23 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                 break
             build_step = step
             bound_next = dt * vcap
+            over_cap = 0  # the fresh cap holds every speed after the kicks
             # a disk so fast that even a fresh list cannot cover one step: rebuild after it
             force_post = not list_still_valid(bound_next, eps * dt, rc)
-        vcap2 = vcap * vcap
-        # -- drift of this thread's disks, speed-cap check, boundary maps
+        # -- drift of this thread's disks, boundary maps
         s_new = lees_edwards_offset(step + 1, dt, U, L)
         lo = 0 if b_lo == 0 else split
         hi = split if b_hi == 1 else n
-        over_cap, outside = _drift_range(state, lo, hi, dt, (eps, half, inv_L), vcap2)
+        outside = _drift_range(state, lo, hi, dt, inv_L)
         if outside > 0:
             _fold_range(state, lo, hi, (L, inv_L, s_new, y_top), U)
         if not solo:
-            xi[_slot(_X_OVER_CAP, tid)] = over_cap
+            sync[SYNC_STRIDE * (tid + 1) + _V_OVER_CAP] = over_cap  # on the barrier's line
             gen += 1
             if not barrier(sync, tid, 2, gen):
                 status = TEAM_ABORTED
                 break
-            over_cap = xi[_slot(_X_OVER_CAP, 0)] + xi[_slot(_X_OVER_CAP, 1)]
+            over_cap = sync[SYNC_STRIDE + _V_OVER_CAP] + sync[2 * SYNC_STRIDE + _V_OVER_CAP]
         step += 1
         bound = bound_next
 
@@ -361,7 +384,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                 state, step, geometry, lst, team, (bi, bj, count1, key), gen, solo
             )
             if st == TEAM_GROW:  # thread 1 leaves; thread 0 went on alone
-                return TEAM_GROW, step, 0.0, pair_i, pair_j
+                return TEAM_GROW, step, 0.0, pair_i_own, pair_j_own
             seg1, seg2, npairs, vcap = built
             b_lo = 0 if solo else tid
             b_hi = 2 if solo else tid + 1
@@ -388,7 +411,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         omax = 0.0
         ncross = 0
         for b in range(b_lo, b_hi):
-            tc_n[b] = 0
+            tc_n[b * TC_STRIDE] = 0
             ncps[16 * b] = 0
         for b in range(b_lo, b_hi):
             p0 = 0 if b == 0 else seg1
@@ -417,12 +440,12 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                     law, b,
                 )  # fmt: skip
         if not solo:  # every read of the other block's forces and positions is done
-            xf[_slot(_F_OMAX, tid)] = omax
+            syncf[SYNC_STRIDE * (tid + 1) + _V_OMAX] = omax
             gen += 1
             if not barrier(sync, tid, 2, gen):
                 status = TEAM_ABORTED
                 break
-            omax = max(xf[_slot(_F_OMAX, 0)], xf[_slot(_F_OMAX, 1)])
+            omax = max(syncf[SYNC_STRIDE + _V_OMAX], syncf[2 * SYNC_STRIDE + _V_OMAX])
         for b in range(b_lo, b_hi):
             if corrector:
                 _take_corrected_block(b, (tl_n, tc_n, split), fn_x, fn_y, hx, hy)
@@ -450,6 +473,8 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         fmeta[FMETA_BOUND] = bound
         if fail_step >= 0:
             meta[META_FAIL_STEP] = fail_step
+    if pair_i.size == pair_i_own.size:  # not grown: the views of the caller's arrays
+        return status, step, omax, pair_i_own, pair_j_own
     return status, step, omax, pair_i, pair_j
 
 
