@@ -39,8 +39,14 @@ from .meta import (
     STATUS_OVERLAP,
 )
 from .neighbours import build_list, list_still_valid, reorder_by_cell
-from .steps import _clear_block, _drift_range, _fold_range, _kick_block, _take_corrected_block
-from .sync import unmanaged
+from .steps import (
+    _clear_block,
+    _drift_range,
+    _fold_range,
+    _kick_block,
+    _take_corrected_block,
+    _unmanaged_arrays,
+)
 
 
 class ParticleArrays(NamedTuple):
@@ -141,17 +147,11 @@ def advance_serial(particles, lists, params, step0, nsteps):
     pair_i, pair_j : ndarray of int32
         The pair arrays (new, larger ones if the list outgrew the old ones).
     """
-    x, y, vx, vy, fx, fy, gx, gy, ids = particles
-    pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
     dt, L, U, k_n, eta_n, mass, rc, overlap_bound, reorder_every, corrector = params
-    # views without reference counting (sync.unmanaged): the step loop's tuples, slices and
-    # buffer swaps then cost no atomic counter updates
-    pair_i_own, pair_j_own = pair_i, pair_j  # handed back unless the list grew
-    x, y, vx, vy = unmanaged(x), unmanaged(y), unmanaged(vx), unmanaged(vy)
-    fx, fy, gx, gy, ids = unmanaged(fx), unmanaged(fy), unmanaged(gx), unmanaged(gy), unmanaged(ids)
-    pair_i, pair_j = unmanaged(pair_i), unmanaged(pair_j)
-    cell_count, cell_members = unmanaged(cell_count), unmanaged(cell_members)
-    meta, fmeta = unmanaged(meta), unmanaged(fmeta)
+    pair_i_own, pair_j_own = lists.pair_i, lists.pair_j  # handed back unless the list grew
+    views, list_views = _unmanaged_arrays(particles, lists)  # no reference counting
+    x, y, vx, vy, fx, fy, gx, gy, ids = views
+    pair_i, pair_j, cell_count, cell_members, meta, fmeta = list_views
     state = (x, y, vx, vy)
     n = x.size
     split = n // 2

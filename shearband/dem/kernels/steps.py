@@ -13,6 +13,31 @@ import numpy as np
 from numba import njit
 
 from .forces import TC_STRIDE, _touch
+from .sync import unmanaged
+
+
+@njit(cache=True, inline="always")
+def _unmanaged_arrays(particles, lists):
+    """The arrays of ``particles`` and ``lists`` as views without reference counting.
+
+    Two tuples in the order of :class:`.integrator.ParticleArrays` and
+    :class:`.integrator.ListArrays` (:func:`.sync.unmanaged`): the step loops' tuples,
+    slices and buffer swaps then cost no atomic counter updates, each of which, on an array
+    both threads of the team kernel use, moves a cache line between the cores.  The caller
+    keeps the originals (and hands those, never a view, back to Python).
+    """
+    x, y, vx, vy, fx, fy, gx, gy, ids = particles
+    pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
+    return (
+        (
+            unmanaged(x), unmanaged(y), unmanaged(vx), unmanaged(vy), unmanaged(fx),
+            unmanaged(fy), unmanaged(gx), unmanaged(gy), unmanaged(ids),
+        ),
+        (
+            unmanaged(pair_i), unmanaged(pair_j), unmanaged(cell_count),
+            unmanaged(cell_members), unmanaged(meta), unmanaged(fmeta),
+        ),
+    )  # fmt: skip
 
 
 @njit(cache=True, inline="always")

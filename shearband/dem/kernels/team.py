@@ -67,6 +67,7 @@ from .steps import (
     _kick_block,
     _list_forced_block,
     _take_corrected_block,
+    _unmanaged_arrays,
 )
 from .sync import SYNC_STRIDE, barrier, raise_abort, sync_size, unmanaged
 from .team_build import (
@@ -254,20 +255,16 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     pair_i, pair_j : ndarray of int32
         The pair arrays in use (thread 0's are authoritative).
     """
-    x, y, vx, vy, fx, fy, gx, gy, ids = particles
-    pair_i, pair_j, cell_count, cell_members, meta, fmeta = lists
     dt, L, U, k_n, eta_n, mass, rc, overlap_bound, reorder_every, corrector = params
     sync, xi, xf, flag_o, flag_n, tl_o, tl_n, tc_o, tc_n, hx, hy, cps, ncps, bi, bj, count1, key = (
         work
     )
     # every array both threads touch, as views without reference counting (sync.unmanaged):
     # the step loop's tuples, slices and swaps then move no shared cache line
-    pair_i_own, pair_j_own = pair_i, pair_j  # handed back unless the list grew
-    x, y, vx, vy = unmanaged(x), unmanaged(y), unmanaged(vx), unmanaged(vy)
-    fx, fy, gx, gy, ids = unmanaged(fx), unmanaged(fy), unmanaged(gx), unmanaged(gy), unmanaged(ids)
-    pair_i, pair_j = unmanaged(pair_i), unmanaged(pair_j)
-    cell_count, cell_members = unmanaged(cell_count), unmanaged(cell_members)
-    meta, fmeta = unmanaged(meta), unmanaged(fmeta)
+    pair_i_own, pair_j_own = lists.pair_i, lists.pair_j  # handed back unless the list grew
+    views, list_views = _unmanaged_arrays(particles, lists)
+    x, y, vx, vy, fx, fy, gx, gy, ids = views
+    pair_i, pair_j, cell_count, cell_members, meta, fmeta = list_views
     sync, xi, xf = unmanaged(sync), unmanaged(xi), unmanaged(xf)
     flag_o, flag_n = unmanaged(flag_o), unmanaged(flag_n)
     tl_o, tl_n = unmanaged(tl_o), unmanaged(tl_n)
