@@ -21,7 +21,8 @@ measured restitution and contact duration against the exact spring-dashpot value
 dt = t_c/10 ... t_c/100 with the run time of each.  ``--observables``: the cost of recording
 the observables (:mod:`shearband.dem.observables`) every 1000, 100 and 10 steps, as the
 throughput of the whole run loop (``Simulation.run`` writing a trajectory) against the same
-run without observables.  ``--stress``: the same for the four series of a rheology run
+run without observables.  ``--profile``: where one thread's particle-step goes
+(:func:`step_profile`).  ``--stress``: the same for the four series of a rheology run
 (temperature, pressure tensor, its contact part, dissipation) at N = 8192 and N = 2048
 (:func:`run_stress_bench`).
 
@@ -67,6 +68,11 @@ def register(bench_subparsers: Any) -> None:
         "--lammps",
         action="store_true",
         help="also time LAMMPS on 2 MPI ranks on the same state (N = 8192, nu_0 = 0.18)",
+    )
+    p.add_argument(
+        "--profile",
+        action="store_true",
+        help="one thread's CPU time a particle-step: the whole step, list build, drift, rest",
     )
     p.add_argument("--sizes", default="8192,32768", help="numbers of disks (default 8192,32768)")
     p.set_defaults(func=run_bench)
@@ -406,6 +412,8 @@ def run_bench(args: argparse.Namespace) -> int:
         return run_stress_bench(args)
     if getattr(args, "scaling", False):
         return run_scaling_bench(args)
+    if getattr(args, "profile", False):
+        return run_profile_bench(args)
     if args.accuracy:
         from ..dem.collision import accuracy_table
 
@@ -675,4 +683,133 @@ def run_scaling_bench(args: argparse.Namespace) -> int:
             }
         )
     _print(rows, _SCALING_COLUMNS, args.json)
+    return 0
+
+
+#: The boxes of ``--profile``: (N, nu_0); the last is the spectrum's default box.
+PROFILE_BOXES: tuple[tuple[int, float], ...] = (
+    (8192, 0.18),
+    (8192, 0.268),
+    (32768, 0.18),
+    (1375, 0.30),
+)
+
+
+def _least_cpu(f: Any, reps: int = 5) -> float:
+    """The least CPU time (s) of ``reps`` calls of ``f``."""
+    best = math.inf
+    for _ in range(reps):
+        t = time.process_time()
+        f()
+        best = min(best, time.process_time() - t)
+    return best
+
+
+def step_profile(n: int, area_fraction: float, budget: float = 4e7) -> dict[str, Any]:
+    """Where a particle-step of the serial kernel goes, in ns of CPU (one box).
+
+    A simulation (the paper's contact law, dt = t_c/20, skin 0.1) runs 4000 steps from its
+    random start; then the least of five CPU timings of: the whole step
+    (``Simulation.advance`` over ``budget`` particle-steps), one list build
+    (``kernels.build_list`` on that state; times the builds per step of a further stretch
+    of the run), the dense drift loop alone (``kernels.steps._drift_range``).  ``rest_ns``
+    is the step minus these: the pair pass, the corrector, the sparse kicks, bookkeeping.
+
+    Parameters
+    ----------
+    n : int
+        Disks.
+    area_fraction : float
+        {ARG_AREA_FRACTION}
+    budget : float
+        Particle-steps of each timing.
+
+    Returns
+    -------
+    dict
+        ``step_ns``, ``build_ns``, ``build_ns_per_disk``, ``builds_per_1000_steps``,
+        ``drift_ns``, ``rest_ns``, ``pairs_per_disk``, ``particle_steps_per_s``.
+    """
+    from numba import njit
+
+    from ..dem import Simulation, kernels
+    from ..dem.kernels.steps import _drift_range
+    from ..params import ShearBox
+
+    @njit
+    def drift_many(x: Any, y: Any, vx: Any, vy: Any, dt: float, inv_L: float, m: int) -> int:
+        state = (x, y, vx, vy)
+        outside = 0
+        for _ in range(m):
+            outside += _drift_range(state, 0, x.size, dt, inv_L)
+            dt = -dt  # back and forth: the disks stay in the box
+        return outside
+
+    L = math.sqrt(n * math.pi / 4 / area_fraction)
+    sim = Simulation(ShearBox(n, box_length=L), seed=0, threads=1)
+    sim.advance(4000)
+    steps = max(100, int(budget / n))
+    step = _least_cpu(lambda: sim.advance(steps)) / steps
+    b0, s0 = sim.diagnostics()["n_list_builds"], sim.step
+    sim.advance(2 * steps)
+    rate = (sim.diagnostics()["n_list_builds"] - b0) / (sim.step - s0)
+    x, y, vx, vy = (a.copy() for a in (sim.x, sim.y, sim.vx, sim.vy))
+    drift_many(x, y, vx, vy, sim.dt, 1.0 / L, 2)  # compile
+    drift = _least_cpu(lambda: drift_many(x, y, vx, vy, sim.dt, 1.0 / L, steps)) / steps
+    lists = tuple(sim._lists())
+    nb = max(20, int(budget / 20 / n))
+
+    def build() -> None:
+        state = (sim.x, sim.y, sim.vx, sim.vy)
+        for _ in range(nb):
+            kernels.build_list(state, sim.step, (L, sim.offset, 2.0, 1 + sim.skin), lists)
+
+    per_build = _least_cpu(build) / nb
+    ns = 1e9 / n
+    out: dict[str, Any] = {
+        "n": n,
+        "area_fraction": area_fraction,
+        "box_length": L,
+        "step_ns": step * ns,
+        "build_ns": per_build * rate * ns,
+        "build_ns_per_disk": per_build * ns,
+        "builds_per_1000_steps": 1000.0 * rate,
+        "drift_ns": drift * ns,
+        "pairs_per_disk": float(sim._meta[kernels.META_NPAIRS]) / n,
+    }
+    out["rest_ns"] = out["step_ns"] - out["build_ns"] - out["drift_ns"]
+    out["particle_steps_per_s"] = 1e9 / out["step_ns"]
+    return out
+
+
+_PROFILE_COLUMNS = [
+    ("N", "n", "6d"),
+    ("nu0", "area_fraction", "6.3f"),
+    ("step ns", "step_ns", "8.2f"),
+    ("build ns", "build_ns", "9.2f"),
+    ("ns/disk/build", "build_ns_per_disk", "14.1f"),
+    ("builds/1000", "builds_per_1000_steps", "12.1f"),
+    ("drift ns", "drift_ns", "9.2f"),
+    ("rest ns", "rest_ns", "8.2f"),
+    ("pairs/disk", "pairs_per_disk", "11.3f"),
+]
+
+
+def run_profile_bench(args: argparse.Namespace) -> int:
+    """``shearband bench dem --profile``: :func:`step_profile` of :data:`PROFILE_BOXES`.
+
+    Five repeats a box (one with ``--quick``, with a tenth of the particle-steps), the
+    median of each column.
+    """
+    import statistics
+
+    repeats = 1 if args.quick else 5
+    budget = 4e6 if args.quick else 4e7
+    rows = []
+    for n, nu in PROFILE_BOXES:
+        reps = [step_profile(n, nu, budget) for _ in range(repeats)]
+        row = {k: statistics.median(r[k] for r in reps) for k in reps[0]}
+        row["repeats"] = repeats
+        rows.append(row)
+    _print(rows, _PROFILE_COLUMNS, args.json)
     return 0

@@ -160,12 +160,13 @@ def range_pairs(x, y, L, s, rc, lo, hi, pair_i, pair_j, cell_count, cell_members
             if total + ncand <= cap:
                 for r in range(3):
                     base = b0 + r * nc
-                    for m in range(cell_count[base + c0], cell_count[base + c1 + 1]):
-                        j = cell_members[m]
-                        dx = xi - x[j]
-                        dy = yi - y[j]
-                        pair_j[total] = j
-                        pair_i[total] = i
+                    m0 = np.uint64(cell_count[base + c0])
+                    for m in range(cell_count[base + c1 + 1] - cell_count[base + c0]):
+                        j = cell_members[m0 + np.uint64(m)]  # unsigned: no negative-index test
+                        dx = xi - x[np.uint64(j)]
+                        dy = yi - y[np.uint64(j)]
+                        pair_j[np.uint64(total)] = j
+                        pair_i[np.uint64(total)] = i
                         total += (j > i) & (dx * dx + dy * dy < rc2)
                 for p in range(first + 1, total):
                     jj = pair_j[p]

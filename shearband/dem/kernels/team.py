@@ -45,7 +45,14 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .forces import TC_STRIDE, _contact_force, _correct_contacts, _pair_segment, _touch
+from .forces import (
+    TC_STRIDE,
+    _contact_force,
+    _correct_contacts,
+    _pair_segment,
+    _touch,
+    find_contacts,
+)
 from .geometry import _min_image, lees_edwards_offset
 from .meta import (
     FMETA_BOUND,
@@ -166,30 +173,29 @@ def _cross_side(state, forces, touched, pairs, law, cp, nq, side):
     pair_i, pair_j, p0, p1 = pairs
     L, s, U, k_n, eta_n, hdt_inv_m = law
     half = 0.5 * L
+    q0 = nq
+    nq = find_contacts(x, y, pair_i, pair_j, p0, p1, L, s, cp, q0)
     omax = 0.0
-    ncontacts = 0
-    for p in range(p0, p1):
+    for q in range(nq - q0):  # the contacts in list order
+        p = cp[q0 + q]
         i = pair_i[p]
         j = pair_j[p]
         dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
         r2 = dx * dx + dy * dy
-        if r2 < 1.0:
-            cx, cy, delta = _contact_force(
-                vx, vy, fo_x, fo_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m
-            )
-            if side == 0:
-                fn_x[i] += cx
-                fn_y[i] += cy
-                _touch(i, flag, tl, tc, split)
-            else:
-                fn_x[j] -= cx
-                fn_y[j] -= cy
-                _touch(j, flag, tl, tc, split)
-            cp[nq] = p
-            nq += 1
-            ncontacts += 1
-            if delta > omax:
-                omax = delta
+        cx, cy, delta = _contact_force(
+            vx, vy, fo_x, fo_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m
+        )
+        if side == 0:
+            fn_x[i] += cx
+            fn_y[i] += cy
+            _touch(i, flag, tl, tc, split)
+        else:
+            fn_x[j] -= cx
+            fn_y[j] -= cy
+            _touch(j, flag, tl, tc, split)
+        if delta > omax:
+            omax = delta
+    ncontacts = nq - q0
     return nq, omax, ncontacts
 
 
