@@ -705,6 +705,7 @@ def _least_cpu(f: Any, reps: int = 5) -> float:
     return best
 
 
+@fill_in_docstring
 def step_profile(n: int, area_fraction: float, budget: float = 4e7) -> dict[str, Any]:
     """Where a particle-step of the serial kernel goes, in ns of CPU (one box).
 
@@ -712,7 +713,7 @@ def step_profile(n: int, area_fraction: float, budget: float = 4e7) -> dict[str,
     random start; then the least of five CPU timings of: the whole step
     (``Simulation.advance`` over ``budget`` particle-steps), one list build
     (``kernels.build_list`` on that state; times the builds per step of a further stretch
-    of the run), the dense drift loop alone (``kernels.steps._drift_range``).  ``rest_ns``
+    of the run), the dense drift loop alone (``kernels.steps.drift_back_and_forth``).  ``rest_ns``
     is the step minus these: the pair pass, the corrector, the sparse kicks, bookkeeping.
 
     Parameters
@@ -730,20 +731,9 @@ def step_profile(n: int, area_fraction: float, budget: float = 4e7) -> dict[str,
         ``step_ns``, ``build_ns``, ``build_ns_per_disk``, ``builds_per_1000_steps``,
         ``drift_ns``, ``rest_ns``, ``pairs_per_disk``, ``particle_steps_per_s``.
     """
-    from numba import njit
-
     from ..dem import Simulation, kernels
-    from ..dem.kernels.steps import _drift_range
+    from ..dem.kernels.steps import drift_back_and_forth as drift_many
     from ..params import ShearBox
-
-    @njit
-    def drift_many(x: Any, y: Any, vx: Any, vy: Any, dt: float, inv_L: float, m: int) -> int:
-        state = (x, y, vx, vy)
-        outside = 0
-        for _ in range(m):
-            outside += _drift_range(state, 0, x.size, dt, inv_L)
-            dt = -dt  # back and forth: the disks stay in the box
-        return outside
 
     L = math.sqrt(n * math.pi / 4 / area_fraction)
     sim = Simulation(ShearBox(n, box_length=L), seed=0, threads=1)

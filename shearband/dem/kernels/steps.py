@@ -157,6 +157,37 @@ def _drift_range(state, lo, hi, dt, inv_L):
     return outside
 
 
+@njit(cache=True)
+def drift_back_and_forth(x, y, vx, vy, dt, inv_L, m):
+    """``m`` drifts of every disk by the kernels' drift loop, ``dt`` alternating in sign.
+
+    For timing the drift alone (``shearband bench dem --profile``): the disks go back and
+    forth, so they stay where they are (to rounding) and in the box.
+
+    Parameters
+    ----------
+    x, y, vx, vy : ndarray
+        Positions (``d``; changed in place) and velocities (``U/2``).
+    dt : float
+        Time step (``2d/U``).
+    inv_L : float
+        ``1 / L`` (``1/d``).
+    m : int
+        Drifts.
+
+    Returns
+    -------
+    int
+        Box exits counted over the drifts.
+    """
+    state = (x, y, vx, vy)
+    outside = 0
+    for _ in range(m):
+        outside += _drift_range(state, 0, x.size, dt, inv_L)
+        dt = -dt
+    return outside
+
+
 @njit(cache=True, inline="always")
 def _fold_range(state, lo, hi, geo, U):
     """Apply the boundary maps (:func:`_fold`) to the disks ``lo .. hi-1`` outside the box."""
