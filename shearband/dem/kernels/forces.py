@@ -119,7 +119,7 @@ def find_contacts(x, y, pair_i, pair_j, p0, p1, L, s, cp, nq):
 
 
 @njit(cache=True, inline="always")
-def _pair_segment(state, forces, touched, pairs, law, cp, ncp):
+def _pair_segment(state, forces, touched, pairs, law, cp, ncp, side):
     """Contact forces of pairs ``p0 .. p1-1`` added to ``fn``; returns the largest overlap.
 
     Arguments (tuples, unpacked at once): ``state = (x, y, vx, vy)``, ``forces = (fo_x, fo_y,
@@ -132,6 +132,8 @@ def _pair_segment(state, forces, touched, pairs, law, cp, ncp):
     Sec. III A) with the predicted velocities ``w = v_half + (dt/2) f_old / m``.  Disks that
     get a force are recorded (``flag``, ``tl``, ``tc``) so kicks and clearing stay sparse;
     the contacting pairs are appended to ``cp`` (count ``ncp[0]``) for the corrector.
+    ``side``: -1 adds each force to both disks; 0 only to ``i``, 1 only (negated) to ``j``
+    (the cross-block pairs of the two-thread kernel, each thread its own block's disk).
     """
     x, y, vx, vy = state
     fo_x, fo_y, fn_x, fn_y = forces
@@ -152,12 +154,14 @@ def _pair_segment(state, forces, touched, pairs, law, cp, ncp):
         cx, cy, delta = _contact_force(
             vx, vy, fo_x, fo_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m
         )
-        fn_x[i] += cx
-        fn_y[i] += cy
-        fn_x[j] -= cx
-        fn_y[j] -= cy
-        _touch(i, flag, tl, tc, split)
-        _touch(j, flag, tl, tc, split)
+        if side != 1:
+            fn_x[i] += cx
+            fn_y[i] += cy
+            _touch(i, flag, tl, tc, split)
+        if side != 0:
+            fn_x[j] -= cx
+            fn_y[j] -= cy
+            _touch(j, flag, tl, tc, split)
         if delta > omax:
             omax = delta
     return omax
@@ -241,6 +245,7 @@ def pair_forces(
             (L, s, U, k_n, eta_n, hdt_inv_m),
             cp,
             ncp,
+            -1,
         )
         omax = max(omax, o)
     return omax

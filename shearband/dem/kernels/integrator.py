@@ -246,9 +246,9 @@ def advance_serial(particles, lists, params, step0, nsteps):
         for blk in range(2):
             p0 = 0 if blk == 0 else seg1
             p1 = seg1 if blk == 0 else seg2
-            o = _pair_segment(state, forces, touched, (pair_i, pair_j, p0, p1), law, cp, ncp)
+            o = _pair_segment(state, forces, touched, (pair_i, pair_j, p0, p1), law, cp, ncp, -1)
             o01 = max(o01, o)
-        o2 = _pair_segment(state, forces, touched, (pair_i, pair_j, seg2, npairs), law, cp, ncp)
+        o2 = _pair_segment(state, forces, touched, (pair_i, pair_j, seg2, npairs), law, cp, ncp, -1)
         omax = max(o01, o2)
         # -- corrector: the dashpot again, with the velocities predicted from the new forces
         #    (w = v_half + dt/2 f_pred / m); same contacts (positions unchanged), same order

@@ -47,13 +47,10 @@ from numba import njit
 
 from .forces import (
     TC_STRIDE,
-    _contact_force,
     _correct_contacts,
     _pair_segment,
-    _touch,
-    find_contacts,
 )
-from .geometry import _min_image, lees_edwards_offset
+from .geometry import lees_edwards_offset
 from .meta import (
     FMETA_BOUND,
     FMETA_VCAP,
@@ -157,46 +154,6 @@ def team_work(n: int, capacity: int, cells: int) -> TeamWork:
         count1=np.empty(int(cells) + 1, dtype=np.int32),
         key=np.empty(n, dtype=np.int32),
     )
-
-
-@njit(cache=True, inline="always")
-def _cross_side(state, forces, touched, pairs, law, cp, nq, side):
-    """The cross-block pairs ``p0 .. p1-1``: their contact forces added to one side only.
-
-    As :func:`.forces._pair_segment`, but ``side`` 0 adds the force to ``i`` (block 0) and 1
-    subtracts it from ``j`` (block 1); the contacts are appended to ``cp`` from ``nq`` on.
-    Returns the new ``nq``, the largest overlap and the number of contacts.
-    """
-    x, y, vx, vy = state
-    fo_x, fo_y, fn_x, fn_y = forces
-    flag, tl, tc, split = touched
-    pair_i, pair_j, p0, p1 = pairs
-    L, s, U, k_n, eta_n, hdt_inv_m = law
-    half = 0.5 * L
-    q0 = nq
-    nq = find_contacts(x, y, pair_i, pair_j, p0, p1, L, s, cp, q0)
-    omax = 0.0
-    for q in range(nq - q0):  # the contacts in list order
-        p = cp[q0 + q]
-        i = pair_i[p]
-        j = pair_j[p]
-        dx, dy, sh = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, U)
-        r2 = dx * dx + dy * dy
-        cx, cy, delta = _contact_force(
-            vx, vy, fo_x, fo_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m
-        )
-        if side == 0:
-            fn_x[i] += cx
-            fn_y[i] += cy
-            _touch(i, flag, tl, tc, split)
-        else:
-            fn_x[j] -= cx
-            fn_y[j] -= cy
-            _touch(j, flag, tl, tc, split)
-        if delta > omax:
-            omax = delta
-    ncontacts = nq - q0
-    return nq, omax, ncontacts
 
 
 @njit(cache=True, inline="always")
@@ -420,16 +377,18 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
             p0 = 0 if b == 0 else seg1
             p1 = seg1 if b == 0 else seg2
             cnt = ncps[16 * b : 16 * b + 1]
-            o = _pair_segment(state, forces, touched, (pair_i, pair_j, p0, p1), law, cps[b], cnt)
+            o = _pair_segment(
+                state, forces, touched, (pair_i, pair_j, p0, p1), law, cps[b], cnt, -1
+            )
             omax = max(omax, o)
-        for b in range(b_lo, b_hi):
-            nq, o, nc_ = _cross_side(
-                state, forces, touched, (pair_i, pair_j, seg2, npairs), law, cps[b],
-                ncps[16 * b], b,
-            )  # fmt: skip
-            ncps[16 * b] = nq
+        for b in range(b_lo, b_hi):  # every cross-block pair, the force on this block's disk
+            cnt = ncps[16 * b : 16 * b + 1]
+            q0 = cnt[0]
+            o = _pair_segment(
+                state, forces, touched, (pair_i, pair_j, seg2, npairs), law, cps[b], cnt, b
+            )
             omax = max(omax, o)
-            ncross = nc_
+            ncross = cnt[0] - q0
         # -- corrector: the dashpot again with w = v_half + dt/2 f_pred / m, own disks only
         if corrector:
             if ncross > 0 and not solo:  # a cross contact reads the other block's f_pred
