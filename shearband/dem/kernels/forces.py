@@ -19,7 +19,9 @@ from a checkpoint (positions, half-step velocities, forces and the particle orde
 boundary), is bit-identical to an uninterrupted one.
 
 Contacts are rare in a granular gas, so the disks that get a force are recorded in sparse
-per-block lists (``flag``, ``tl``, ``tc``) for the kicks and the clearing of the buffers.
+per-block lists (``flag``, ``tl``, ``tc``) for the kicks and the clearing of the buffers, and
+the kernels search each class through its near list (:mod:`.near`, :func:`_near_segment`):
+the same contacts in the same order as a search of the whole class.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from numba import njit
 
 from .geometry import _min_image
 from .meta import META_NPAIRS, META_SEG1
+from .near import filter_contacts, near_contacts
 
 #: Stride of the per-block counts of disks with a force: block ``b``'s count is
 #: ``tc[b * TC_STRIDE]``, each on its own 128-byte line pair, since the two threads of the
@@ -126,24 +129,60 @@ def _pair_segment(state, forces, touched, pairs, law, cp, ncp, side):
     fn_x, fn_y)`` (the old forces, for the predicted velocities, and the buffer summed into),
     ``touched = (flag, tl, tc, split)`` (the sparse list of disks with a force),
     ``pairs = (pair_i, pair_j, p0, p1)``, ``law = (L, s, U, k_n, eta_n, hdt_inv_m)``; ``cp``
-    and ``ncp`` collect the contacting pairs.
+    and ``ncp`` collect the contacting pairs.  The search is :func:`find_contacts`, the
+    forces :func:`_segment_forces`.
+    """
+    x, y, _, _ = state
+    pair_i, pair_j, p0, p1 = pairs
+    L, s = law[0], law[1]
+    q0 = ncp[0]
+    nq = find_contacts(x, y, pair_i, pair_j, p0, p1, L, s, cp, q0)
+    ncp[0] = nq
+    return _segment_forces(state, forces, touched, (pair_i, pair_j), law, (cp, q0, nq), side)
+
+
+@njit(cache=True, inline="always")
+def _near_segment(state, forces, touched, pairs, near_list, law, cp, ncp, side):
+    """:func:`_pair_segment` through the near list (:mod:`.near`): the same contacts.
+
+    ``near_list = (near, ends, c, refresh, rn2)``: the near pairs of class ``c`` (pairs
+    ``p0 .. p1-1``) are ``near[p0:ends[c]]``; with ``refresh`` they are filtered anew from the
+    class's pairs (:func:`.near.filter_contacts`, radius ``sqrt(rn2)``), else searched
+    (:func:`.near.near_contacts`).
+    """
+    x, y, _, _ = state
+    pair_i, pair_j, p0, p1 = pairs
+    near, ends, c, refresh, rn2 = near_list
+    L, s = law[0], law[1]
+    q0 = ncp[0]
+    if refresh:
+        nq, ends[c] = filter_contacts(x, y, pair_i, pair_j, p0, p1, L, s, cp, q0, near, rn2)
+    else:
+        nq = near_contacts(x, y, pair_i, pair_j, near, p0, ends[c], L, s, cp, q0)
+    ncp[0] = nq
+    return _segment_forces(state, forces, touched, (pair_i, pair_j), law, (cp, q0, nq), side)
+
+
+@njit(cache=True, inline="always")
+def _segment_forces(state, forces, touched, pairs, law, contacts, side):
+    """The contact forces of the contacts ``cp[q0:nq]`` (pair indices) added to ``fn``.
+
+    ``pairs = (pair_i, pair_j)``, ``contacts = (cp, q0, nq)``; the other arguments as for
+    :func:`_pair_segment`.  Returns the largest overlap.
 
     ``f_n = k_n delta - eta_n delta_dot`` along the centre line (``delta = 1 - r``, paper
     Sec. III A) with the predicted velocities ``w = v_half + (dt/2) f_old / m``.  Disks that
-    get a force are recorded (``flag``, ``tl``, ``tc``) so kicks and clearing stay sparse;
-    the contacting pairs are appended to ``cp`` (count ``ncp[0]``) for the corrector.
+    get a force are recorded (``flag``, ``tl``, ``tc``) so kicks and clearing stay sparse.
     ``side``: -1 adds each force to both disks; 0 only to ``i``, 1 only (negated) to ``j``
     (the cross-block pairs of the two-thread kernel, each thread its own block's disk).
     """
     x, y, vx, vy = state
     fo_x, fo_y, fn_x, fn_y = forces
     flag, tl, tc, split = touched
-    pair_i, pair_j, p0, p1 = pairs
+    pair_i, pair_j = pairs
+    cp, q0, nq = contacts
     L, s, U, k_n, eta_n, hdt_inv_m = law
     half = 0.5 * L
-    q0 = ncp[0]
-    nq = find_contacts(x, y, pair_i, pair_j, p0, p1, L, s, cp, q0)
-    ncp[0] = nq
     omax = 0.0
     for q in range(nq - q0):  # the contacts in list order: the sums of the fused loop
         p = cp[q0 + q]

@@ -24,7 +24,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .forces import TC_STRIDE, _correct_contacts, _list_forced, _pair_segment
+from .forces import TC_STRIDE, _correct_contacts, _list_forced, _near_segment
 from .geometry import lees_edwards_offset
 from .meta import (
     FMETA_BOUND,
@@ -38,6 +38,7 @@ from .meta import (
     STATUS_OK,
     STATUS_OVERLAP,
 )
+from .near import NEAR_SKIN_FRACTION, near_list_valid
 from .neighbours import build_list, list_still_valid, reorder_by_cell
 from .steps import (
     _clear_block,
@@ -175,6 +176,13 @@ def advance_serial(particles, lists, params, step0, nsteps):
     hy = np.zeros(n)
     cp = np.empty(max(pair_i.size, 1), dtype=np.int64)
     ncp = np.zeros(1, dtype=np.int64)
+    # the near list (.near): refreshed at this call's first pair pass
+    rn = 1.0 + NEAR_SKIN_FRACTION * (rc - 1.0)
+    near = np.empty(max(pair_i.size, 1), dtype=np.int32)
+    near_ends = np.zeros(3, dtype=np.int64)
+    near_stale = True  # no near list for the current Verlet list yet
+    near_step = 0
+    near_bound = 0.0
     _list_forced(fo_x, fo_y, flag_o, tl_o, tc_o, split)
     swapped = False
     status = STATUS_OK
@@ -207,6 +215,7 @@ def advance_serial(particles, lists, params, step0, nsteps):
             if status != STATUS_OK:
                 meta[META_FAIL_STEP] = step
                 break
+            near_stale = True
             vcap = fmeta[FMETA_VCAP]
             bound_next = dt * vcap
             over_cap = 0  # the fresh cap holds every speed after the kicks
@@ -229,6 +238,7 @@ def advance_serial(particles, lists, params, step0, nsteps):
                 meta[META_BUILD_STEP] = -1
                 meta[META_FAIL_STEP] = step
                 break
+            near_stale = True
 
         # -- contact forces at the new positions: block 0, block 1, then cross-block pairs
         seg1 = meta[META_SEG1]
@@ -239,17 +249,26 @@ def advance_serial(particles, lists, params, step0, nsteps):
         ncp[0] = 0
         if cp.size < pair_i.size:  # the list grew at a rebuild
             cp = np.empty(pair_i.size, dtype=np.int64)
+            near = np.empty(pair_i.size, dtype=np.int32)
+        bound_now = fmeta[FMETA_BOUND]
+        gamma_near = eps * ((step - near_step) * dt)
+        refresh = near_stale or not near_list_valid(bound_now, near_bound, gamma_near, rn)
+        if refresh:
+            near_stale = False
+            near_step = step
+            near_bound = bound_now
         forces = (fo_x, fo_y, fn_x, fn_y)
         touched = (flag_n, tl_n, tc_n, split)
         law = (L, s_new, U, k_n, eta_n, hdt_inv_m)
-        o01 = 0.0
-        for blk in range(2):
-            p0 = 0 if blk == 0 else seg1
-            p1 = seg1 if blk == 0 else seg2
-            o = _pair_segment(state, forces, touched, (pair_i, pair_j, p0, p1), law, cp, ncp, -1)
-            o01 = max(o01, o)
-        o2 = _pair_segment(state, forces, touched, (pair_i, pair_j, seg2, npairs), law, cp, ncp, -1)
-        omax = max(o01, o2)
+        omax = 0.0
+        for c in range(3):
+            p0 = 0 if c == 0 else (seg1 if c == 1 else seg2)
+            p1 = seg1 if c == 0 else (seg2 if c == 1 else npairs)
+            o = _near_segment(
+                state, forces, touched, (pair_i, pair_j, p0, p1),
+                (near, near_ends, c, refresh, rn * rn), law, cp, ncp, -1,
+            )  # fmt: skip
+            omax = max(omax, o)
         # -- corrector: the dashpot again, with the velocities predicted from the new forces
         #    (w = v_half + dt/2 f_pred / m); same contacts (positions unchanged), same order
         if corrector:

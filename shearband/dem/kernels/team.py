@@ -48,7 +48,7 @@ from numba import njit
 from .forces import (
     TC_STRIDE,
     _correct_contacts,
-    _pair_segment,
+    _near_segment,
 )
 from .geometry import lees_edwards_offset
 from .meta import (
@@ -63,6 +63,7 @@ from .meta import (
     STATUS_OK,
     STATUS_OVERLAP,
 )
+from .near import NEAR_SKIN_FRACTION, near_list_valid
 from .neighbours import build_list, list_still_valid, reorder_by_cell
 from .steps import (
     _clear_block,
@@ -255,6 +256,13 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     vcap = fmeta[FMETA_VCAP]
     bound = fmeta[FMETA_BOUND]
     fail_step = -1
+    # this thread's own near list (.near), refreshed at the first pair pass
+    rn = 1.0 + NEAR_SKIN_FRACTION * (rc - 1.0)
+    near = np.empty(max(pair_i.size, 1), dtype=np.int32)  # private: reference counts stay local
+    near_ends = np.zeros(3, dtype=np.int64)
+    near_stale = True
+    near_step = 0
+    near_bound = 0.0
     gen = 1
     solo = nthreads == 1  # thread 0 alone (or thread 1 left): both blocks on this thread
     if not solo and not barrier(sync, tid, 2, gen):
@@ -316,6 +324,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                     fail_step = step
                 break
             build_step = step
+            near_stale = True
             bound_next = dt * vcap
             over_cap = 0  # the fresh cap holds every speed after the kicks
             # a disk so fast that even a fresh list cannot cover one step: rebuild after it
@@ -355,6 +364,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                     build_step = -1
                 break
             build_step = step
+            near_stale = True
             bound = 0.0
             if not solo:  # the other block's pairs must be in the list before the pair pass
                 gen += 1
@@ -368,6 +378,14 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         law = (L, s_new, U, k_n, eta_n, hdt_inv_m)
         if cps.shape[1] < pair_i.size:  # solo after the list grew
             cps = np.empty((2, pair_i.size), dtype=np.int64)
+        if near.size < pair_i.size:  # the list grew
+            near = np.empty(pair_i.size, dtype=np.int32)
+        gamma_near = eps * ((step - near_step) * dt)
+        refresh = near_stale or not near_list_valid(bound, near_bound, gamma_near, rn)
+        if refresh:
+            near_stale = False
+            near_step = step
+            near_bound = bound
         omax = 0.0
         ncross = 0
         for b in range(b_lo, b_hi):
@@ -377,16 +395,18 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
             p0 = 0 if b == 0 else seg1
             p1 = seg1 if b == 0 else seg2
             cnt = ncps[16 * b : 16 * b + 1]
-            o = _pair_segment(
-                state, forces, touched, (pair_i, pair_j, p0, p1), law, cps[b], cnt, -1
-            )
+            o = _near_segment(
+                state, forces, touched, (pair_i, pair_j, p0, p1),
+                (near, near_ends, b, refresh, rn * rn), law, cps[b], cnt, -1,
+            )  # fmt: skip
             omax = max(omax, o)
         for b in range(b_lo, b_hi):  # every cross-block pair, the force on this block's disk
             cnt = ncps[16 * b : 16 * b + 1]
             q0 = cnt[0]
-            o = _pair_segment(
-                state, forces, touched, (pair_i, pair_j, seg2, npairs), law, cps[b], cnt, b
-            )
+            o = _near_segment(
+                state, forces, touched, (pair_i, pair_j, seg2, npairs),
+                (near, near_ends, 2, refresh, rn * rn), law, cps[b], cnt, b,
+            )  # fmt: skip
             omax = max(omax, o)
             ncross = cnt[0] - q0
         # -- corrector: the dashpot again with w = v_half + dt/2 f_pred / m, own disks only

@@ -1,0 +1,181 @@
+r"""The near list: the listed pairs that can touch before its next refresh.
+
+The Verlet list (:mod:`.neighbours`) holds every pair closer than :math:`r_c = 1 + s` at its
+build and stays valid for tens of steps; each step the pair pass tests every listed pair, of
+which a few in a hundred touch.  The near list is the subsequence of listed pairs closer
+than :math:`r_n = 1 + f s` (:data:`NEAR_SKIN_FRACTION` :math:`= f`) at its refresh, a
+filtering pass over the Verlet list (:func:`filter_contacts`, which finds the contacts of
+that step too); the steps until the next refresh test only the near pairs
+(:func:`near_contacts`).  The contacts found, and their order (the list order), are those of
+a pass over the whole list, so the forces keep their bits (:mod:`.forces`).
+
+Refresh rule (proof that no contact is missed)
+----------------------------------------------
+With the notation of :mod:`.neighbours` (non-affine displacements :math:`A_i` since the
+Verlet build at :math:`t_b`, their bound :math:`B(t)`, growing by :math:`dt\, V_{cap}` a step,
+strain :math:`\gamma = \epsilon (t - t_b)`, :math:`M(\gamma) = [[1, \gamma], [0, 1]]`), a
+pair's separation in a fixed image is :math:`r(t) = M(\gamma) r(t_b) + \Delta A(t)`,
+:math:`\Delta A = A_i - A_j`.  Writing the same at the refresh :math:`t_n` and eliminating
+:math:`r(t_b)` (:math:`M(a) M(-b) = M(a - b)`):
+
+.. math::
+
+    r(t) = M(\gamma') r(t_n) + [\Delta A(t) - \Delta A(t_n)] - \gamma' \Delta A_y(t_n)\,
+    \hat x, \qquad \gamma' = \epsilon (t - t_n),
+
+and :math:`\lvert \Delta A(t) - \Delta A(t_n)\rvert \le 2 (B(t) - B(t_n))` (each disk's
+:math:`A` moves by at most :math:`dt\, V_{cap}` a step), :math:`\lvert \Delta A_y(t_n)\rvert
+\le 2 B(t_n)`.  A listed pair left out of the near list has :math:`\lvert r(t_n)\rvert \ge
+r_n` in every image (the minimum image is the only one within :math:`L/2`), so with
+:math:`\lvert M(\gamma') v\rvert \ge \sigma(\gamma') \lvert v\rvert`
+(:func:`.neighbours.list_still_valid`) it is not in contact while
+
+.. math::
+
+    2 \left[ B(t) - B(t_n) + \gamma' B(t_n) \right] < \sigma(\gamma')\, r_n - 1
+
+(:func:`near_list_valid`); a pair not in the Verlet list is not in contact by the Verlet
+rule.  The near list is refreshed whenever the rule would fail at the step's contact test,
+after every Verlet build (a new :math:`t_b`, :math:`B` and :math:`V_{cap}`), and at the
+first step of every kernel call (it is not kept between calls: a pure speed-up, with no
+state of its own in checkpoints).
+
+Cost
+----
+A step tests the near pairs, a refresh every listed pair; with :math:`f` the pair count
+falls to about :math:`f` of the list and refreshes come about :math:`f` as often as builds,
+so :math:`f \approx 1/\sqrt{\text{steps between builds}}` balances the two (about 50 steps
+between builds in the default boxes: :math:`f \approx 0.15`; ``shearband bench dem
+--profile`` times the step).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .geometry import _min_image
+
+#: Near radius :math:`r_n = 1 + f\,s` as the fraction :math:`f` of the list skin :math:`s`
+#: (module docstring: cost; the contacts, hence the bits, do not depend on it).
+NEAR_SKIN_FRACTION: float = 0.15
+
+
+@njit(cache=True)
+def near_list_valid(bound: float, near_bound: float, gamma: float, rn: float) -> bool:
+    r"""The refresh rule :math:`2 [B - B_n + \gamma' B_n] < \sigma(\gamma')\, r_n - 1`.
+
+    Parameters
+    ----------
+    bound : float
+        The displacement bound :math:`B` now (``d``, :mod:`.neighbours`).
+    near_bound : float
+        The bound :math:`B_n` at the near list's refresh (``d``).
+    gamma : float
+        Strain since the refresh, :math:`\gamma' = \epsilon (t - t_n)`.
+    rn : float
+        Near radius :math:`r_n` (``d``).
+
+    Returns
+    -------
+    bool
+        True while the near list holds every contact (module docstring).
+    """
+    sigma = math.sqrt(1.0 + 0.25 * gamma * gamma) - 0.5 * gamma
+    return 2.0 * ((bound - near_bound) + gamma * near_bound) < sigma * rn - 1.0
+
+
+@njit(cache=True, nogil=True)
+def filter_contacts(x, y, pair_i, pair_j, p0, p1, L, s, cp, nq, near, rn2):
+    """Refresh: the pairs ``p0 .. p1-1`` within ``sqrt(rn2)`` into ``near``, contacts into ``cp``.
+
+    ``near`` receives the indices of the near pairs from entry ``p0`` on (ascending; it has
+    room, as at most ``p1 - p0`` are written); the contacts (``r < 1``) are appended to ``cp``
+    from entry ``nq`` on, as :func:`.forces.find_contacts` does.
+
+    Parameters
+    ----------
+    x, y : ndarray
+        Positions in ``[0, L)`` (``d``).
+    pair_i, pair_j : ndarray of int32
+        The Verlet list.
+    p0, p1 : int
+        The pairs filtered (one class of :mod:`.forces`).
+    L, s : float
+        Box side and Lees-Edwards offset (``d``).
+    cp : ndarray of int64
+        Output: the contacting pairs' indices (room for ``nq + p1 - p0`` entries: the
+        appends are branch-free).
+    nq : int
+        Entries of ``cp`` already in use.
+    near : ndarray of int32
+        Output: the near pairs' indices, from entry ``p0`` on.
+    rn2 : float
+        Squared near radius :math:`r_n^2` (``d^2``).
+
+    Returns
+    -------
+    nq : int
+        Entries of ``cp`` in use.
+    nn : int
+        End of the near pairs in ``near`` (they are ``near[p0:nn]``).
+    """
+    half = 0.5 * L
+    pis = pair_i[p0:p1]
+    pjs = pair_j[p0:p1]
+    out = near[p0:p1]
+    m = 0
+    for k in range(p1 - p0):
+        i = np.uint64(pis[k])
+        j = np.uint64(pjs[k])
+        dx, dy, _ = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, 0.0)
+        r2 = dx * dx + dy * dy
+        out[np.uint64(m)] = p0 + k
+        m += r2 < rn2  # branch-free appends (contacts are few, their branch mispredicts)
+        cp[np.uint64(nq)] = p0 + k
+        nq += r2 < 1.0
+    return nq, p0 + m
+
+
+@njit(cache=True, nogil=True)
+def near_contacts(x, y, pair_i, pair_j, near, n0, n1, L, s, cp, nq):
+    """Append the near pairs ``near[n0:n1]`` in contact (``r < 1``) to ``cp`` from entry ``nq`` on.
+
+    The step's contact search between refreshes (:func:`.forces.find_contacts` over the near
+    pairs only; the same minimum image).
+
+    Parameters
+    ----------
+    x, y : ndarray
+        Positions in ``[0, L)`` (``d``).
+    pair_i, pair_j : ndarray of int32
+        The Verlet list.
+    near : ndarray of int32
+        Indices into it of the near pairs (ascending).
+    n0, n1 : int
+        The near entries searched.
+    L, s : float
+        Box side and Lees-Edwards offset (``d``).
+    cp : ndarray of int64
+        Output: the contacting pairs' indices, ascending (room for ``nq + n1 - n0`` entries:
+        the appends are branch-free).
+    nq : int
+        Entries of ``cp`` already in use.
+
+    Returns
+    -------
+    int
+        Entries of ``cp`` in use.
+    """
+    half = 0.5 * L
+    ps = near[n0:n1]
+    for k in range(n1 - n0):
+        p = np.uint64(ps[k])
+        i = np.uint64(pair_i[p])
+        j = np.uint64(pair_j[p])
+        dx, dy, _ = _min_image(x[i] - x[j], y[i] - y[j], 0.0, L, half, s, 0.0)
+        cp[np.uint64(nq)] = p
+        nq += dx * dx + dy * dy < 1.0  # branch-free append
+    return nq
