@@ -128,27 +128,36 @@ def _pair_segment(state, forces, touched, pairs, law, cp, ncp, side):
     Arguments (tuples, unpacked at once): ``state = (x, y, vx, vy)``, ``forces = (fo_x, fo_y,
     fn_x, fn_y)`` (the old forces, for the predicted velocities, and the buffer summed into),
     ``touched = (flag, tl, tc, split)`` (the sparse list of disks with a force),
-    ``pairs = (pair_i, pair_j, p0, p1)``, ``law = (L, s, U, k_n, eta_n, hdt_inv_m)``; ``cp``
-    and ``ncp`` collect the contacting pairs.  The search is :func:`find_contacts`, the
-    forces :func:`_segment_forces`.
+    ``pairs = (pair_i, pair_j, p0, p1, c)`` (the pairs of class ``c``), ``law = (L, s, U,
+    k_n, eta_n, hdt_inv_m)``; ``cp`` and ``ncp`` collect the contacting pairs.  The search is
+    :func:`find_contacts`, the forces :func:`_segment_forces`.
     """
     x, y, _, _ = state
-    pair_i, pair_j, p0, p1 = pairs
+    pair_i, pair_j, p0, p1, c = pairs
     L, s = law[0], law[1]
     q0 = ncp[0]
     nq = find_contacts(x, y, pair_i, pair_j, p0, p1, L, s, cp, q0)
     ncp[0] = nq
-    return _segment_forces(state, forces, touched, (pair_i, pair_j), law, (cp, q0, nq), side)
+    return _segment_forces(
+        state, forces, _class_blocks(touched, c), (pair_i, pair_j), law, (cp, q0, nq), side
+    )
+
+
+@njit(cache=True, inline="always")
+def _class_blocks(touched, c):
+    """``touched = (flag, tl, tc, split)`` with the blocks of class ``c``'s disks ``i, j``."""
+    flag, tl, tc, split = touched
+    return (flag, tl, tc, split, 1 if c == 1 else 0, 0 if c == 0 else 1)
 
 
 @njit(cache=True, inline="always")
 def _near_segment(state, forces, touched, pairs, near_list, law, cp, ncp, side):
     """:func:`_pair_segment` through the near list (:mod:`.near`): the same contacts.
 
-    ``near_list = (near, ends, c, refresh, rn2)``: the near pairs of class ``c`` (pairs
-    ``p0 .. p1-1``) are ``near[p0:ends[c]]``; with ``refresh`` they are filtered anew from the
-    class's pairs (:func:`.near.filter_contacts`, radius ``sqrt(rn2)``), else searched
-    (:func:`.near.near_contacts`).
+    ``pairs = (pair_i, pair_j, p0, p1)``, ``near_list = (near, ends, c, refresh, rn2)``: the
+    near pairs of class ``c`` (pairs ``p0 .. p1-1``) are ``near[p0:ends[c]]``; with
+    ``refresh`` they are filtered anew from the class's pairs (:func:`.near.filter_contacts`,
+    radius ``sqrt(rn2)``), else searched (:func:`.near.near_contacts`).
     """
     x, y, _, _ = state
     pair_i, pair_j, p0, p1 = pairs
@@ -160,7 +169,9 @@ def _near_segment(state, forces, touched, pairs, near_list, law, cp, ncp, side):
     else:
         nq = near_contacts(x, y, pair_i, pair_j, near, p0, ends[c], L, s, cp, q0)
     ncp[0] = nq
-    return _segment_forces(state, forces, touched, (pair_i, pair_j), law, (cp, q0, nq), side)
+    return _segment_forces(
+        state, forces, _class_blocks(touched, c), (pair_i, pair_j), law, (cp, q0, nq), side
+    )
 
 
 @njit(cache=True, inline="always")
@@ -168,21 +179,30 @@ def _segment_forces(state, forces, touched, pairs, law, contacts, side):
     """The contact forces of the contacts ``cp[q0:nq]`` (pair indices) added to ``fn``.
 
     ``pairs = (pair_i, pair_j)``, ``contacts = (cp, q0, nq)``; the other arguments as for
-    :func:`_pair_segment`.  Returns the largest overlap.
+    :func:`_pair_segment`, but ``touched = (flag, tl, tc, split, bi, bj)`` names the blocks
+    of the pairs' disks ``i`` and ``j`` (the class: ``(c, c)`` for class ``c < 2``, ``(0, 1)``
+    for the cross-block class).  Returns the largest overlap.
 
     ``f_n = k_n delta - eta_n delta_dot`` along the centre line (``delta = 1 - r``, paper
     Sec. III A) with the predicted velocities ``w = v_half + (dt/2) f_old / m``.  Disks that
-    get a force are recorded (``flag``, ``tl``, ``tc``) so kicks and clearing stay sparse.
+    get a force are recorded (``flag``, ``tl``, ``tc``) so kicks and clearing stay sparse;
+    the blocks' counts live in registers during the loop (a count in memory, read after each
+    write, chains the contacts' iterations), and ``side`` names the counts written back.
     ``side``: -1 adds each force to both disks; 0 only to ``i``, 1 only (negated) to ``j``
     (the cross-block pairs of the two-thread kernel, each thread its own block's disk).
     """
     x, y, vx, vy = state
     fo_x, fo_y, fn_x, fn_y = forces
-    flag, tl, tc, split = touched
+    flag, tl, tc, split, bi, bj = touched
     pair_i, pair_j = pairs
     cp, q0, nq = contacts
     L, s, U, k_n, eta_n, hdt_inv_m = law
     half = 0.5 * L
+    same = bi == bj
+    base_i = bi * split
+    base_j = bj * split
+    ti = tc[bi * TC_STRIDE]
+    tj = tc[bj * TC_STRIDE]
     omax = 0.0
     for q in range(nq - q0):  # the contacts in list order: the sums of the fused loop
         p = cp[q0 + q]
@@ -196,13 +216,27 @@ def _segment_forces(state, forces, touched, pairs, law, contacts, side):
         if side != 1:
             fn_x[i] += cx
             fn_y[i] += cy
-            _touch(i, flag, tl, tc, split)
+            if flag[i] == 0:
+                flag[i] = 1
+                tl[base_i + ti] = i
+                ti += 1
+                if same:
+                    tj = ti
         if side != 0:
             fn_x[j] -= cx
             fn_y[j] -= cy
-            _touch(j, flag, tl, tc, split)
+            if flag[j] == 0:
+                flag[j] = 1
+                tl[base_j + tj] = j
+                tj += 1
+                if same:
+                    ti = tj
         if delta > omax:
             omax = delta
+    if side != 1:
+        tc[bi * TC_STRIDE] = ti
+    if side != 0:
+        tc[bj * TC_STRIDE] = tj
     return omax
 
 
@@ -280,7 +314,7 @@ def pair_forces(
             (x, y, vx, vy),
             (fo_x, fo_y, fn_x, fn_y),
             (flag, tl, tc, split),
-            (pair_i, pair_j, p0, p1),
+            (pair_i, pair_j, p0, p1, seg),
             (L, s, U, k_n, eta_n, hdt_inv_m),
             cp,
             ncp,

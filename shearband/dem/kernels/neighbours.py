@@ -148,26 +148,26 @@ def range_pairs(x, y, L, s, rc, lo, hi, pair_i, pair_j, cell_count, cell_members
             c0 = int(math.floor((xi - rc) * inv_h))
             c1 = int(math.floor((xi + rc) * inv_h))
             b0 = (cy - 1) * nc
-            ncand = (
-                cell_count[b0 + c1 + 1]
-                - cell_count[b0 + c0]
-                + cell_count[b0 + nc + c1 + 1]
-                - cell_count[b0 + nc + c0]
-                + cell_count[b0 + 2 * nc + c1 + 1]
-                - cell_count[b0 + 2 * nc + c0]
-            )
+            s0 = cell_count[b0 + c0]
+            s1 = cell_count[b0 + nc + c0]
+            s2 = cell_count[b0 + 2 * nc + c0]
+            n0 = cell_count[b0 + c1 + 1] - s0
+            n01 = n0 + cell_count[b0 + nc + c1 + 1] - s1
+            ncand = n01 + cell_count[b0 + 2 * nc + c1 + 1] - s2
             first = total
             if total + ncand <= cap:
-                for r in range(3):
-                    base = b0 + r * nc
-                    m0 = np.uint64(cell_count[base + c0])
-                    for m in range(cell_count[base + c1 + 1] - cell_count[base + c0]):
-                        j = cell_members[m0 + np.uint64(m)]  # unsigned: no negative-index test
-                        dx = xi - x[np.uint64(j)]
-                        dy = yi - y[np.uint64(j)]
-                        pair_j[np.uint64(total)] = j
-                        pair_i[np.uint64(total)] = i
-                        total += (j > i) & (dx * dx + dy * dy < rc2)
+                # the three rows' candidate ranges as one loop (one loop exit to mispredict,
+                # not three), each candidate's slot chosen without a branch
+                d1 = s1 - s0 - n0
+                d2 = s2 - s1 - (n01 - n0)
+                for m in range(ncand):
+                    k = s0 + m + (m >= n0) * d1 + (m >= n01) * d2
+                    j = cell_members[np.uint64(k)]  # unsigned: no negative-index test
+                    dx = xi - x[np.uint64(j)]
+                    dy = yi - y[np.uint64(j)]
+                    pair_j[np.uint64(total)] = j
+                    pair_i[np.uint64(total)] = i
+                    total += (j > i) & (dx * dx + dy * dy < rc2)
                 for p in range(first + 1, total):
                     jj = pair_j[p]
                     q = p
