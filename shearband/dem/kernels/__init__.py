@@ -10,6 +10,8 @@ with canonical, resumable arithmetic).
 * :mod:`.geometry` — Lees-Edwards offset and minimum image (the package's convention);
 * :mod:`.neighbours` — half Verlet list from a cell list, the rebuild rule and its proof,
   the locality reordering;
+* :mod:`.edges` — the edge list: the disks that can leave the box before its next refresh
+  (the drift's boundary test; its refresh rule and proof);
 * :mod:`.near` — the near list: the listed pairs that can touch before its next refresh
   (the pair pass's search; its refresh rule and proof);
 * :mod:`.forces` — spring-dashpot contact forces in the canonical summation order (why runs

@@ -24,6 +24,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .edges import EDGE_BAND_SKINS, edge_disks, edge_list_valid
 from .forces import TC_STRIDE, _correct_contacts, _list_forced, _near_segment
 from .geometry import lees_edwards_offset
 from .meta import (
@@ -41,8 +42,10 @@ from .meta import (
 from .near import NEAR_SKIN_FRACTION, near_list_valid
 from .neighbours import build_list, list_still_valid, reorder_by_cell
 from .steps import (
+    _advect_range,
     _clear_block,
     _drift_range,
+    _fold_edges,
     _fold_range,
     _kick_block,
     _take_corrected_block,
@@ -181,6 +184,14 @@ def advance_serial(particles, lists, params, step0, nsteps):
     near = np.empty(max(pair_i.size, 1), dtype=np.int32)
     near_ends = np.zeros(3, dtype=np.int64)
     near_stale = True  # no near list for the current Verlet list yet
+    # the edge list (.edges): refreshed at this call's first drift
+    edge_band = EDGE_BAND_SKINS * (rc - 1.0)
+    half_U = 0.5 * U
+    edge = np.empty(n, dtype=np.int32)
+    edge_end = 0
+    edge_stale = True
+    edge_step = 0
+    edge_bound = 0.0
     near_step = 0
     near_bound = 0.0
     _list_forced(fo_x, fo_y, flag_o, tl_o, tc_o, split)
@@ -216,18 +227,33 @@ def advance_serial(particles, lists, params, step0, nsteps):
                 meta[META_FAIL_STEP] = step
                 break
             near_stale = True
+            edge_stale = True
             vcap = fmeta[FMETA_VCAP]
+            bound = 0.0
             bound_next = dt * vcap
             over_cap = 0  # the fresh cap holds every speed after the kicks
             # a disk so fast that even a fresh list cannot cover one step: rebuild after it
             force_post = not list_still_valid(bound_next, eps * dt, rc)
 
-        # -- dense drift + out-of-box count (vectorised), then a rare serial pass applying
-        #    the boundary maps to the disks that left the box
+        # -- dense drift (vectorised), then the boundary maps of the disks that left the box:
+        #    the edge list's disks (.edges), or every disk after a speed-cap breach
         s_new = lees_edwards_offset(step + 1, dt, U, L)
-        outside = _drift_range(state, 0, n, dt, inv_L)
-        if outside > 0:
-            _fold_range(state, 0, n, (L, inv_L, s_new, y_top), U)
+        geo = (L, inv_L, s_new, y_top)
+        if over_cap > 0:
+            edge_stale = True
+            if _drift_range(state, 0, n, dt, inv_L) > 0:
+                _fold_range(state, 0, n, geo, U)
+        else:
+            if edge_stale or not edge_list_valid(
+                bound_next, edge_bound, (step + 1 - edge_step) * dt, half_U + eps * bound_next,
+                edge_band,
+            ):  # fmt: skip
+                edge_end = edge_disks(x, y, 0, n, L, edge_band, edge)
+                edge_stale = False
+                edge_step = step
+                edge_bound = bound
+            _advect_range(state, 0, n, dt)
+            _fold_edges(state, edge, 0, edge_end, geo, U)
         step += 1
         fmeta[FMETA_BOUND] = bound_next
 
@@ -239,6 +265,7 @@ def advance_serial(particles, lists, params, step0, nsteps):
                 meta[META_FAIL_STEP] = step
                 break
             near_stale = True
+            edge_stale = True
 
         # -- contact forces at the new positions: block 0, block 1, then cross-block pairs
         seg1 = meta[META_SEG1]

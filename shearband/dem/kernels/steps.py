@@ -157,6 +157,41 @@ def _drift_range(state, lo, hi, dt, inv_L):
     return outside
 
 
+@njit(cache=True, inline="always")
+def _advect_range(state, lo, hi, dt):
+    """Drift disks ``lo .. hi-1`` by ``dt v`` without a box test (:mod:`.edges`).
+
+    ``state = (x, y, vx, vy)``; over slices, so the loop vectorises.
+    """
+    x, y, vx, vy = state
+    xs = x[lo:hi]
+    ys = y[lo:hi]
+    vxs = vx[lo:hi]
+    vys = vy[lo:hi]
+    for k in range(hi - lo):
+        xs[k] = xs[k] + dt * vxs[k]
+        ys[k] = ys[k] + dt * vys[k]
+
+
+@njit(cache=True, inline="always")
+def _fold_edges(state, edge, e0, e1, geo, U):
+    """Apply the boundary maps (:func:`_fold`) to the disks ``edge[e0:e1]`` outside the box."""
+    x, y, vx, _ = state
+    inv_L = geo[1]
+    for q in range(e1 - e0):
+        i = edge[e0 + q]
+        xi = x[i]
+        yi = y[i]
+        u = yi * inv_L
+        w = xi * inv_L
+        if u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0:
+            continue
+        xi, yi, cross = _fold(xi, yi, u, geo)
+        x[i] = xi
+        y[i] = yi
+        vx[i] -= cross * U
+
+
 @njit(cache=True)
 def drift_back_and_forth(x, y, vx, vy, dt, inv_L, m):
     """``m`` drifts of every disk by the kernels' drift loop, ``dt`` alternating in sign.

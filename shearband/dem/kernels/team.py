@@ -45,6 +45,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .edges import EDGE_BAND_SKINS, edge_disks, edge_list_valid
 from .forces import (
     TC_STRIDE,
     _correct_contacts,
@@ -66,8 +67,10 @@ from .meta import (
 from .near import NEAR_SKIN_FRACTION, near_list_valid
 from .neighbours import build_list, list_still_valid, reorder_by_cell
 from .steps import (
+    _advect_range,
     _clear_block,
     _drift_range,
+    _fold_edges,
     _fold_range,
     _kick_block,
     _list_forced_block,
@@ -263,6 +266,14 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     near_stale = True
     near_step = 0
     near_bound = 0.0
+    # this thread's own edge list (.edges), refreshed at the first drift
+    edge_band = EDGE_BAND_SKINS * (rc - 1.0)
+    half_U = 0.5 * U
+    edge = np.empty(n, dtype=np.int32)  # private: reference counts stay local
+    edge_end = 0
+    edge_stale = True
+    edge_step = 0
+    edge_bound = 0.0
     gen = 1
     solo = nthreads == 1  # thread 0 alone (or thread 1 left): both blocks on this thread
     if not solo and not barrier(sync, tid, 2, gen):
@@ -325,6 +336,8 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                 break
             build_step = step
             near_stale = True
+            edge_stale = True
+            bound = 0.0
             bound_next = dt * vcap
             over_cap = 0  # the fresh cap holds every speed after the kicks
             # a disk so fast that even a fresh list cannot cover one step: rebuild after it
@@ -333,9 +346,22 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         s_new = lees_edwards_offset(step + 1, dt, U, L)
         lo = 0 if b_lo == 0 else split
         hi = split if b_hi == 1 else n
-        outside = _drift_range(state, lo, hi, dt, inv_L)
-        if outside > 0:
-            _fold_range(state, lo, hi, (L, inv_L, s_new, y_top), U)
+        geo = (L, inv_L, s_new, y_top)
+        if over_cap > 0:  # this thread's disks broke the speed cap: test them all
+            edge_stale = True
+            if _drift_range(state, lo, hi, dt, inv_L) > 0:
+                _fold_range(state, lo, hi, geo, U)
+        else:
+            if edge_stale or not edge_list_valid(
+                bound_next, edge_bound, (step + 1 - edge_step) * dt, half_U + eps * bound_next,
+                edge_band,
+            ):  # fmt: skip
+                edge_end = edge_disks(x, y, lo, hi, L, edge_band, edge)
+                edge_stale = False
+                edge_step = step
+                edge_bound = bound
+            _advect_range(state, lo, hi, dt)
+            _fold_edges(state, edge, lo, edge_end, geo, U)
         if not solo:
             sync[SYNC_STRIDE * (tid + 1) + _V_OVER_CAP] = over_cap  # on the barrier's line
             gen += 1
@@ -365,6 +391,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                 break
             build_step = step
             near_stale = True
+            edge_stale = True
             bound = 0.0
             if not solo:  # the other block's pairs must be in the list before the pair pass
                 gen += 1
