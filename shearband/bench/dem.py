@@ -744,8 +744,8 @@ def step_profile(n: int, area_fraction: float, budget: float = 4e7) -> dict[str,
     sim.advance(2 * steps)
     rate = (sim.diagnostics()["n_list_builds"] - b0) / (sim.step - s0)
     x, y, vx, vy = (a.copy() for a in (sim.x, sim.y, sim.vx, sim.vy))
-    drift_many(x, y, vx, vy, sim.dt, 1.0 / L, 2)  # compile
-    drift = _least_cpu(lambda: drift_many(x, y, vx, vy, sim.dt, 1.0 / L, steps)) / steps
+    drift_many(x, y, vx, vy, sim.dt, 2)  # compile
+    drift = _least_cpu(lambda: drift_many(x, y, vx, vy, sim.dt, steps)) / steps
     lists = tuple(sim._lists())
     nb = max(20, int(budget / 20 / n))
 

@@ -31,7 +31,7 @@ __all__ = [
 ]
 
 #: Default Verlet skin (units ``d``): list cutoff ``1 + skin``.
-DEFAULT_SKIN: float = 0.1
+DEFAULT_SKIN: float = 0.3
 #: Default interval (steps) of the memory-locality reordering.
 DEFAULT_REORDER_EVERY: int = 2000
 #: Blow-up bound on the overlap (units ``d``).  A head-on collision at the largest

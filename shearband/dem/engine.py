@@ -438,6 +438,12 @@ class Engine:
         if nsteps == 0:
             return
         c = self.contact
+        meta, fmeta = self._meta, self._fmeta
+        if meta[kernels.META_BUILD_STEP] >= 0 and not kernels.speeds_within_cap(
+            self.y, self.vx, self.vy, self.box.box_length, self.shear_velocity,
+            fmeta[kernels.FMETA_VCAP], fmeta[kernels.FMETA_BOUND],
+        ):  # fmt: skip
+            meta[kernels.META_BUILD_STEP] = -1  # a velocity changed outside the kernels
         status, step, omax, self._pair_i, self._pair_j = self._kernel()(
             self.particle_arrays(), self._lists(), self._step_parameters(), self.step, nsteps
         )

@@ -138,3 +138,13 @@ def test_disk_faster_than_the_skin_per_step_still_collides():
     e = sim.contact.restitution
     assert vx[1] == pytest.approx(10.0 * (1 + e) / 2, rel=0.02)
     assert vx[0] == pytest.approx(10.0 * (1 - e) / 2, rel=0.1)
+
+
+def test_a_velocity_changed_by_hand_beyond_the_speed_cap_has_the_list_rebuilt():
+    """The rule trusts only the kernels' kicks: a velocity written between calls is checked."""
+    sim = Simulation(ShearBox(300, area_fraction=0.2), seed=2, threads=1)
+    sim.advance(50)
+    builds = sim.diagnostics()["n_list_builds"]
+    sim.vx[3] += 5.0  # far beyond the cap of the list in use
+    sim.advance(1)
+    assert sim.diagnostics()["n_list_builds"] == builds + 1

@@ -251,7 +251,7 @@ def test_team_list_build_reports_a_position_outside_the_box():
 
     def build(tid):
         out[tid] = team_build.team_build(
-            (x, sim.y, sim.vx, sim.vy), 0, (sim.box.box_length, 0.0, 2.0, 1.1),
+            (x, sim.y, sim.vx, sim.vy), 0, (sim.box.box_length, 0.0, 2.0, 1.0 + sim.skin),
             tuple(sim._lists()), (tid, work.sync, work.xi, work.xf),
             (work.bi, work.bj, work.count1, work.key), 0,
         )  # fmt: skip
@@ -280,10 +280,10 @@ def test_bench_pairs_the_thread_counts_and_prints_their_ratio():
 
     counts = (1, 2)
     L = float(np.sqrt(400 * np.pi / 4 / 0.18))
-    rows = paired_throughput(L, counts, steps=300, n=400, rounds=3)
+    rows = paired_throughput(L, counts, steps=1500, n=400, rounds=3)
     assert [r["threads"] for r in rows] == list(counts)
     for r in rows:
-        assert r["steps"] == 300
+        assert r["steps"] == 1500
         assert r["rounds"] == 3
         assert r["kernel"] == "serial"
         assert r["particle_steps_per_s"] >= r["particle_steps_per_s_median"] > 0

@@ -74,7 +74,13 @@ from .modes import (  # noqa: E402
     layering_mode_sums,
     layering_mode_sums_of_state,
 )
-from .neighbours import build_list, build_pair_list, list_still_valid, reorder_by_cell  # noqa: E402
+from .neighbours import (  # noqa: E402
+    build_list,
+    build_pair_list,
+    list_still_valid,
+    reorder_by_cell,
+    speeds_within_cap,
+)
 from .observables import streaming_temperature, streaming_temperature_of_state  # noqa: E402
 from .team import advance_team  # noqa: E402
 
@@ -114,6 +120,7 @@ __all__ = [
     "list_still_valid",
     "pair_forces",
     "reorder_by_cell",
+    "speeds_within_cap",
     "streaming_temperature",
     "streaming_temperature_of_state",
 ]

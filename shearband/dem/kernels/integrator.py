@@ -39,7 +39,7 @@ from .meta import (
     STATUS_OK,
     STATUS_OVERLAP,
 )
-from .near import NEAR_SKIN_FRACTION, near_list_valid
+from .near import near_list_valid, near_radius
 from .neighbours import build_list, list_still_valid, reorder_by_cell
 from .steps import (
     _advect_range,
@@ -180,7 +180,7 @@ def advance_serial(particles, lists, params, step0, nsteps):
     cp = np.empty(max(pair_i.size, 1), dtype=np.int64)
     ncp = np.zeros(1, dtype=np.int64)
     # the near list (.near): refreshed at this call's first pair pass
-    rn = 1.0 + NEAR_SKIN_FRACTION * (rc - 1.0)
+    rn = rc
     near = np.empty(max(pair_i.size, 1), dtype=np.int32)
     near_ends = np.zeros(3, dtype=np.int64)
     near_stale = True  # no near list for the current Verlet list yet
@@ -284,6 +284,7 @@ def advance_serial(particles, lists, params, step0, nsteps):
             near_stale = False
             near_step = step
             near_bound = bound_now
+            rn = near_radius(rc, dt, fmeta[FMETA_VCAP], eps)
         forces = (fo_x, fo_y, fn_x, fn_y)
         touched = (flag_n, tl_n, tc_n, split)
         law = (L, s_new, U, k_n, eta_n, hdt_inv_m)

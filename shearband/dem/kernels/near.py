@@ -3,7 +3,7 @@ r"""The near list: the listed pairs that can touch before its next refresh.
 The Verlet list (:mod:`.neighbours`) holds every pair closer than :math:`r_c = 1 + s` at its
 build and stays valid for tens of steps; each step the pair pass tests every listed pair, of
 which a few in a hundred touch.  The near list is the subsequence of listed pairs closer
-than :math:`r_n = 1 + f s` (:data:`NEAR_SKIN_FRACTION` :math:`= f`) at its refresh, a
+than :math:`r_n` (:func:`near_radius`) at its refresh, a
 filtering pass over the Verlet list (:func:`filter_contacts`, which finds the contacts of
 that step too); the steps until the next refresh test only the near pairs
 (:func:`near_contacts`).  The contacts found, and their order (the list order), are those of
@@ -42,11 +42,11 @@ state of its own in checkpoints).
 
 Cost
 ----
-A step tests the near pairs, a refresh every listed pair; with :math:`f` the pair count
-falls to about :math:`f` of the list and refreshes come about :math:`f` as often as builds,
-so :math:`f \approx 1/\sqrt{\text{steps between builds}}` balances the two (about 50 steps
-between builds in the default boxes: :math:`f \approx 0.15`; ``shearband bench dem
---profile`` times the step).
+A step tests the near pairs, a refresh every listed pair.  The near radius is set at each
+refresh so that the list lasts about :data:`NEAR_STEPS` steps (:func:`near_radius`): the near
+pairs are then a few in a hundred listed pairs beyond the contacts, and a refresh every ten
+steps costs a tenth of a pass over the list a step; ``shearband bench dem --profile`` times
+the step.
 """
 
 from __future__ import annotations
@@ -58,9 +58,38 @@ from numba import njit
 
 from .geometry import _min_image
 
-#: Near radius :math:`r_n = 1 + f\,s` as the fraction :math:`f` of the list skin :math:`s`
-#: (module docstring: cost; the contacts, hence the bits, do not depend on it).
-NEAR_SKIN_FRACTION: float = 0.15
+#: Steps :math:`K` a near list is meant to last: its radius (:func:`near_radius`) is what
+#: the cap speed and the shear use up in :math:`K` steps (module docstring: cost; the
+#: contacts, hence the bits, do not depend on it).
+NEAR_STEPS: int = 10
+
+
+@njit(cache=True)
+def near_radius(rc: float, dt: float, vcap: float, eps: float) -> float:
+    r"""Near radius :math:`r_n = 1 + \min(s, K\, dt\, (2 V_{cap} + \epsilon))`.
+
+    :math:`K` = :data:`NEAR_STEPS`: two disks at the cap speed close :math:`2 K dt V_{cap}`
+    in :math:`K` steps and the shear uses about :math:`K dt \epsilon r_n / 2` of the margin,
+    so a list with this radius lasts about :math:`K` steps; never beyond the list skin
+    :math:`s = r_c - 1`.
+
+    Parameters
+    ----------
+    rc : float
+        List cutoff :math:`r_c = 1 + s` (``d``).
+    dt : float
+        Time step (``2d/U``).
+    vcap : float
+        The speed cap :math:`V_{cap}` of the Verlet list (``U/2``, :mod:`.neighbours`).
+    eps : float
+        Shear rate :math:`\epsilon = U/L` (``U/(2d)``).
+
+    Returns
+    -------
+    float
+        :math:`r_n` (``d``).
+    """
+    return 1.0 + min(rc - 1.0, NEAR_STEPS * dt * (2.0 * vcap + eps))
 
 
 @njit(cache=True)

@@ -435,3 +435,37 @@ def list_still_valid(bound: float, gamma: float, rc: float) -> bool:
     """
     sigma = math.sqrt(1.0 + 0.25 * gamma * gamma) - 0.5 * gamma
     return 2.0 * bound < sigma * rc - 1.0
+
+
+@njit(cache=True)
+def speeds_within_cap(y, vx, vy, L, U, vcap, bound):
+    r"""Whether every disk passes the kick's speed test :math:`|V_i| + \epsilon B \le V_{cap}`.
+
+    The rebuild rule (module docstring) tests only kicked disks, which holds for velocities
+    that only the kernels change; a state changed between kernel calls (a velocity written
+    by hand) is checked here once a call: if a disk fails (or a speed is not finite) the
+    engine has the list rebuilt at the call's first step, where the build reports a
+    non-finite state.
+
+    Parameters
+    ----------
+    y, vx, vy : ndarray
+        Heights (``d``) and half-step velocities (``U/2``).
+    L, U : float
+        Box side (``d``) and shear velocity (``U/2``).
+    vcap, bound : float
+        The list's speed cap (``U/2``) and displacement bound (``d``).
+
+    Returns
+    -------
+    bool
+    """
+    eps = U / L
+    half = 0.5 * L
+    lim = vcap - eps * bound
+    lim2 = lim * lim if lim > 0.0 else -1.0
+    ok = True
+    for i in range(y.size):
+        vp = vx[i] - eps * (y[i] - half)
+        ok &= vp * vp + vy[i] * vy[i] <= lim2
+    return ok

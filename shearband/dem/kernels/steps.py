@@ -193,11 +193,13 @@ def _fold_edges(state, edge, e0, e1, geo, U):
 
 
 @njit(cache=True)
-def drift_back_and_forth(x, y, vx, vy, dt, inv_L, m):
+def drift_back_and_forth(x, y, vx, vy, dt, m):
     """``m`` drifts of every disk by the kernels' drift loop, ``dt`` alternating in sign.
 
     For timing the drift alone (``shearband bench dem --profile``): the disks go back and
-    forth, so they stay where they are (to rounding) and in the box.
+    forth, so they stay where they are (to rounding).  The loop is the kernels' dense one
+    (:func:`_advect_range`); the boundary test of the few edge disks (:mod:`.edges`) is not
+    in it.
 
     Parameters
     ----------
@@ -205,22 +207,13 @@ def drift_back_and_forth(x, y, vx, vy, dt, inv_L, m):
         Positions (``d``; changed in place) and velocities (``U/2``).
     dt : float
         Time step (``2d/U``).
-    inv_L : float
-        ``1 / L`` (``1/d``).
     m : int
         Drifts.
-
-    Returns
-    -------
-    int
-        Box exits counted over the drifts.
     """
     state = (x, y, vx, vy)
-    outside = 0
     for _ in range(m):
-        outside += _drift_range(state, 0, x.size, dt, inv_L)
+        _advect_range(state, 0, x.size, dt)
         dt = -dt
-    return outside
 
 
 @njit(cache=True, inline="always")

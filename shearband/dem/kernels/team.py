@@ -64,7 +64,7 @@ from .meta import (
     STATUS_OK,
     STATUS_OVERLAP,
 )
-from .near import NEAR_SKIN_FRACTION, near_list_valid
+from .near import near_list_valid, near_radius
 from .neighbours import build_list, list_still_valid, reorder_by_cell
 from .steps import (
     _advect_range,
@@ -260,7 +260,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     bound = fmeta[FMETA_BOUND]
     fail_step = -1
     # this thread's own near list (.near), refreshed at the first pair pass
-    rn = 1.0 + NEAR_SKIN_FRACTION * (rc - 1.0)
+    rn = rc
     near = np.empty(max(pair_i.size, 1), dtype=np.int32)  # private: reference counts stay local
     near_ends = np.zeros(3, dtype=np.int64)
     near_stale = True
@@ -413,6 +413,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
             near_stale = False
             near_step = step
             near_bound = bound
+            rn = near_radius(rc, dt, vcap, eps)
         omax = 0.0
         ncross = 0
         for b in range(b_lo, b_hi):
