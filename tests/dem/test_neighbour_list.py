@@ -148,3 +148,13 @@ def test_a_velocity_changed_by_hand_beyond_the_speed_cap_has_the_list_rebuilt():
     sim.vx[3] += 5.0  # far beyond the cap of the list in use
     sim.advance(1)
     assert sim.diagnostics()["n_list_builds"] == builds + 1
+
+
+def test_the_row_order_after_a_reordering_does_not_depend_on_the_skin():
+    """The summation order on a disk with three contacts follows the rows: skin-free too."""
+    a = _dense_sheared(reorder_every=100, skin=0.02)
+    b = _dense_sheared(reorder_every=100, skin=0.6)
+    a.advance(250)
+    b.advance(250)
+    assert not np.array_equal(a.ids, np.arange(a.n))  # reordered
+    assert np.array_equal(a.ids, b.ids)

@@ -40,7 +40,7 @@ from .meta import (
     STATUS_OVERLAP,
 )
 from .near import near_list_valid, near_radius
-from .neighbours import build_list, list_still_valid, reorder_by_cell
+from .neighbours import REORDER_CELL, build_list, list_still_valid, reorder_by_cell
 from .steps import (
     _advect_range,
     _clear_block,
@@ -200,7 +200,7 @@ def advance_serial(particles, lists, params, step0, nsteps):
     for _it in range(nsteps):
         # -- step-count-determined reordering (canonical, hence reproducible)
         if reorder_every > 0 and step % reorder_every == 0 and meta[META_LAST_REORDER] != step:
-            reorder_by_cell(x, y, vx, vy, fo_x, fo_y, ids, L, rc)
+            reorder_by_cell(x, y, vx, vy, fo_x, fo_y, ids, L, REORDER_CELL)
             _list_forced(fo_x, fo_y, flag_o, tl_o, tc_o, split)
             meta[META_LAST_REORDER] = step
             meta[META_BUILD_STEP] = -1

@@ -373,6 +373,12 @@ def build_list(state, step, geometry, lists):
     return STATUS_OK, pair_i, pair_j
 
 
+#: Cell side of the locality reordering (``d``; the cells are the smallest of side >= it):
+#: fixed, not the list cutoff, so the row order, hence the summation order of the forces
+#: on a disk with three or more contacts, does not depend on the skin.
+REORDER_CELL: float = 1.1
+
+
 @njit(cache=True)
 def reorder_by_cell(x, y, vx, vy, fx, fy, ids, L, rc):
     """Permute all particle arrays in place into cell order (row-major cells, stable).

@@ -65,7 +65,7 @@ from .meta import (
     STATUS_OVERLAP,
 )
 from .near import near_list_valid, near_radius
-from .neighbours import build_list, list_still_valid, reorder_by_cell
+from .neighbours import REORDER_CELL, build_list, list_still_valid, reorder_by_cell
 from .steps import (
     _advect_range,
     _clear_block,
@@ -296,7 +296,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                     status = TEAM_ABORTED
                     break
             if tid == 0:
-                reorder_by_cell(x, y, vx, vy, fo_x, fo_y, ids, L, rc)
+                reorder_by_cell(x, y, vx, vy, fo_x, fo_y, ids, L, REORDER_CELL)
             if not solo:
                 gen += 1
                 if not barrier(sync, tid, 2, gen):
