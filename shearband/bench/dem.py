@@ -709,7 +709,7 @@ def _least_cpu(f: Any, reps: int = 5) -> float:
 def step_profile(n: int, area_fraction: float, budget: float = 4e7) -> dict[str, Any]:
     """Where a particle-step of the serial kernel goes, in ns of CPU (one box).
 
-    A simulation (the paper's contact law, dt = t_c/20, skin 0.1) runs 4000 steps from its
+    A simulation (the paper's contact law, dt = t_c/20, the default skin) runs 4000 steps from its
     random start; then the least of five CPU timings of: the whole step
     (``Simulation.advance`` over ``budget`` particle-steps), one list build
     (``kernels.build_list`` on that state; times the builds per step of a further stretch
