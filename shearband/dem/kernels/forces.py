@@ -55,6 +55,16 @@ def _touch(i, flag, tl, tc, split):
 
 
 @njit(cache=True, inline="always")
+def _touch_at(i, flag, tl, base, count):
+    """:func:`_touch` with the block's list at ``tl[base:]`` and its count held by the caller."""
+    if flag[i] == 0:
+        flag[i] = 1
+        tl[base + count] = i
+        return count + 1
+    return count
+
+
+@njit(cache=True, inline="always")
 def _contact_force(vx, vy, fo_x, fo_y, i, j, dx, dy, sh, r2, k_n, eta_n, hdt_inv_m):
     """Force on ``i`` from ``j`` in contact (``r2 < 1``): ``(f_x, f_y, delta)``.
 
@@ -216,21 +226,15 @@ def _segment_forces(state, forces, touched, pairs, law, contacts, side):
         if side != 1:
             fn_x[i] += cx
             fn_y[i] += cy
-            if flag[i] == 0:
-                flag[i] = 1
-                tl[base_i + ti] = i
-                ti += 1
-                if same:
-                    tj = ti
+            ti = _touch_at(i, flag, tl, base_i, ti)
+            if same:
+                tj = ti
         if side != 0:
             fn_x[j] -= cx
             fn_y[j] -= cy
-            if flag[j] == 0:
-                flag[j] = 1
-                tl[base_j + tj] = j
-                tj += 1
-                if same:
-                    ti = tj
+            tj = _touch_at(j, flag, tl, base_j, tj)
+            if same:
+                ti = tj
         if delta > omax:
             omax = delta
     if side != 1:

@@ -131,6 +131,22 @@ def _fold(xi, yi, u, geo):
 
 
 @njit(cache=True, inline="always")
+def _fold_disk(state, i, geo, U):
+    """Apply the boundary map (:func:`_fold`) to disk ``i`` if it is outside the box."""
+    x, y, vx, _ = state
+    xi = x[i]
+    yi = y[i]
+    u = yi * geo[1]
+    w = xi * geo[1]
+    if u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0:
+        return
+    xi, yi, cross = _fold(xi, yi, u, geo)
+    x[i] = xi
+    y[i] = yi
+    vx[i] -= cross * U
+
+
+@njit(cache=True, inline="always")
 def _drift_range(state, lo, hi, dt, inv_L):
     """Drift disks ``lo .. hi-1`` by ``dt v``; returns the number that left ``[0, L)^2``.
 
@@ -176,20 +192,8 @@ def _advect_range(state, lo, hi, dt):
 @njit(cache=True, inline="always")
 def _fold_edges(state, edge, e0, e1, geo, U):
     """Apply the boundary maps (:func:`_fold`) to the disks ``edge[e0:e1]`` outside the box."""
-    x, y, vx, _ = state
-    inv_L = geo[1]
     for q in range(e1 - e0):
-        i = edge[e0 + q]
-        xi = x[i]
-        yi = y[i]
-        u = yi * inv_L
-        w = xi * inv_L
-        if u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0:
-            continue
-        xi, yi, cross = _fold(xi, yi, u, geo)
-        x[i] = xi
-        y[i] = yi
-        vx[i] -= cross * U
+        _fold_disk(state, edge[e0 + q], geo, U)
 
 
 @njit(cache=True)
@@ -219,16 +223,5 @@ def drift_back_and_forth(x, y, vx, vy, dt, m):
 @njit(cache=True, inline="always")
 def _fold_range(state, lo, hi, geo, U):
     """Apply the boundary maps (:func:`_fold`) to the disks ``lo .. hi-1`` outside the box."""
-    x, y, vx, _ = state
-    inv_L = geo[1]
     for i in range(lo, hi):
-        xi = x[i]
-        yi = y[i]
-        u = yi * inv_L
-        w = xi * inv_L
-        if u >= 0.0 and u < 1.0 and w >= 0.0 and w < 1.0:
-            continue
-        xi, yi, cross = _fold(xi, yi, u, geo)
-        x[i] = xi
-        y[i] = yi
-        vx[i] -= cross * U
+        _fold_disk(state, i, geo, U)
