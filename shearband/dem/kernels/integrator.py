@@ -24,7 +24,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .edges import EDGE_BAND_SKINS, edge_disks, edge_list_valid
+from .edges import EDGE_BAND_SKINS
 from .forces import TC_STRIDE, _correct_contacts, _list_forced, _near_segment
 from .geometry import lees_edwards_offset
 from .meta import (
@@ -39,14 +39,11 @@ from .meta import (
     STATUS_OK,
     STATUS_OVERLAP,
 )
-from .near import near_list_valid, near_radius
+from .near import _near_refresh
 from .neighbours import REORDER_CELL, build_list, list_still_valid, reorder_by_cell
 from .steps import (
-    _advect_range,
     _clear_block,
-    _drift_range,
-    _fold_edges,
-    _fold_range,
+    _drift_with_maps,
     _kick_block,
     _take_corrected_block,
     _unmanaged_arrays,
@@ -179,21 +176,15 @@ def advance_serial(particles, lists, params, step0, nsteps):
     hy = np.zeros(n)
     cp = np.empty(max(pair_i.size, 1), dtype=np.int64)
     ncp = np.zeros(1, dtype=np.int64)
-    # the near list (.near): refreshed at this call's first pair pass
-    rn = rc
+    # the near list (.near; step, bound, radius at its refresh), refreshed at the first pair
+    # pass, and the edge list (.edges; end, stale, step, bound), refreshed at the first drift
     near = np.empty(max(pair_i.size, 1), dtype=np.int32)
     near_ends = np.zeros(3, dtype=np.int64)
-    near_stale = True  # no near list for the current Verlet list yet
-    # the edge list (.edges): refreshed at this call's first drift
+    near_state = (0, 0.0, rc)
+    near_stale = True
     edge_band = EDGE_BAND_SKINS * (rc - 1.0)
-    half_U = 0.5 * U
     edge = np.empty(n, dtype=np.int32)
-    edge_end = 0
-    edge_stale = True
-    edge_step = 0
-    edge_bound = 0.0
-    near_step = 0
-    near_bound = 0.0
+    edges = (0, True, 0, 0.0)
     _list_forced(fo_x, fo_y, flag_o, tl_o, tc_o, split)
     swapped = False
     status = STATUS_OK
@@ -227,7 +218,7 @@ def advance_serial(particles, lists, params, step0, nsteps):
                 meta[META_FAIL_STEP] = step
                 break
             near_stale = True
-            edge_stale = True
+            edges = (edges[0], True, edges[2], edges[3])
             vcap = fmeta[FMETA_VCAP]
             bound = 0.0
             bound_next = dt * vcap
@@ -239,21 +230,10 @@ def advance_serial(particles, lists, params, step0, nsteps):
         #    the edge list's disks (.edges), or every disk after a speed-cap breach
         s_new = lees_edwards_offset(step + 1, dt, U, L)
         geo = (L, inv_L, s_new, y_top)
-        if over_cap > 0:
-            edge_stale = True
-            if _drift_range(state, 0, n, dt, inv_L) > 0:
-                _fold_range(state, 0, n, geo, U)
-        else:
-            if edge_stale or not edge_list_valid(
-                bound_next, edge_bound, (step + 1 - edge_step) * dt, half_U + eps * bound_next,
-                edge_band,
-            ):  # fmt: skip
-                edge_end = edge_disks(x, y, 0, n, L, edge_band, edge)
-                edge_stale = False
-                edge_step = step
-                edge_bound = bound
-            _advect_range(state, 0, n, dt)
-            _fold_edges(state, edge, 0, edge_end, geo, U)
+        edges = _drift_with_maps(
+            state, 0, n, dt, geo, U, over_cap, edge, edges,
+            (bound, bound_next, step, eps, edge_band),
+        )  # fmt: skip
         step += 1
         fmeta[FMETA_BOUND] = bound_next
 
@@ -265,7 +245,7 @@ def advance_serial(particles, lists, params, step0, nsteps):
                 meta[META_FAIL_STEP] = step
                 break
             near_stale = True
-            edge_stale = True
+            edges = (edges[0], True, edges[2], edges[3])
 
         # -- contact forces at the new positions: block 0, block 1, then cross-block pairs
         seg1 = meta[META_SEG1]
@@ -277,14 +257,11 @@ def advance_serial(particles, lists, params, step0, nsteps):
         if cp.size < pair_i.size:  # the list grew at a rebuild
             cp = np.empty(pair_i.size, dtype=np.int64)
             near = np.empty(pair_i.size, dtype=np.int32)
-        bound_now = fmeta[FMETA_BOUND]
-        gamma_near = eps * ((step - near_step) * dt)
-        refresh = near_stale or not near_list_valid(bound_now, near_bound, gamma_near, rn)
-        if refresh:
-            near_stale = False
-            near_step = step
-            near_bound = bound_now
-            rn = near_radius(rc, dt, fmeta[FMETA_VCAP], eps)
+        refresh, near_state = _near_refresh(
+            near_state, near_stale, fmeta[FMETA_BOUND], step, dt, eps, rc, fmeta[FMETA_VCAP]
+        )
+        near_stale = False
+        rn = near_state[2]
         forces = (fo_x, fo_y, fn_x, fn_y)
         touched = (flag_n, tl_n, tc_n, split)
         law = (L, s_new, U, k_n, eta_n, hdt_inv_m)

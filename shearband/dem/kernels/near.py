@@ -116,6 +116,20 @@ def near_list_valid(bound: float, near_bound: float, gamma: float, rn: float) ->
     return 2.0 * ((bound - near_bound) + gamma * near_bound) < sigma * rn - 1.0
 
 
+@njit(cache=True, inline="always")
+def _near_refresh(near, stale, bound, step, dt, eps, rc, vcap):
+    """Whether the pair pass at ``step`` refreshes the near list, and the list's new state.
+
+    ``near = (step, bound, rn)`` at the last refresh, ``stale`` true after a Verlet build (or
+    before the first refresh); ``bound`` the displacement bound now, ``vcap`` the Verlet
+    list's speed cap.  Returns ``(refresh, (step, bound, rn))``.
+    """
+    n_step, n_bound, rn = near
+    if stale or not near_list_valid(bound, n_bound, eps * ((step - n_step) * dt), rn):
+        return True, (step, bound, near_radius(rc, dt, vcap, eps))
+    return False, near
+
+
 @njit(cache=True, nogil=True)
 def filter_contacts(x, y, pair_i, pair_j, p0, p1, L, s, cp, nq, near, rn2):
     """Refresh: the pairs ``p0 .. p1-1`` within ``sqrt(rn2)`` into ``near``, contacts into ``cp``.

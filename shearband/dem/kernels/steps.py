@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .edges import edge_disks, edge_list_valid
 from .forces import TC_STRIDE, _touch
 from .sync import unmanaged
 
@@ -194,6 +195,33 @@ def _fold_edges(state, edge, e0, e1, geo, U):
     """Apply the boundary maps (:func:`_fold`) to the disks ``edge[e0:e1]`` outside the box."""
     for q in range(e1 - e0):
         _fold_disk(state, edge[e0 + q], geo, U)
+
+
+@njit(cache=True, inline="always")
+def _drift_with_maps(state, lo, hi, dt, geo, U, over_cap, edge, edges, bounds):
+    """The drift of disks ``lo .. hi-1`` and the boundary maps of those that left the box.
+
+    The edge list's disks are tested (:mod:`.edges`; refreshed first when stale or when its
+    rule would fail after this drift), or every disk after a speed-cap breach
+    (``over_cap > 0``).  ``edges = (end, stale, step, bound)`` is the edge list's state (its
+    entries are ``edge[lo:end]``), ``bounds = (B, B_next, step, eps, band)`` the bound now and
+    after this drift, the current step, the shear rate and the band.  Returns the new
+    ``edges``.
+    """
+    end, stale, e_step, e_bound = edges
+    bound, bound_next, step, eps, band = bounds
+    if over_cap > 0:
+        if _drift_range(state, lo, hi, dt, geo[1]) > 0:
+            _fold_range(state, lo, hi, geo, U)
+        return end, True, e_step, e_bound
+    elapsed = (step + 1 - e_step) * dt
+    if stale or not edge_list_valid(bound_next, e_bound, elapsed, 0.5 * U + eps * bound_next, band):
+        end = edge_disks(state[0], state[1], lo, hi, geo[0], band, edge)
+        e_step = step
+        e_bound = bound
+    _advect_range(state, lo, hi, dt)
+    _fold_edges(state, edge, lo, end, geo, U)
+    return end, False, e_step, e_bound
 
 
 @njit(cache=True)

@@ -45,7 +45,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .edges import EDGE_BAND_SKINS, edge_disks, edge_list_valid
+from .edges import EDGE_BAND_SKINS
 from .forces import (
     TC_STRIDE,
     _correct_contacts,
@@ -64,14 +64,11 @@ from .meta import (
     STATUS_OK,
     STATUS_OVERLAP,
 )
-from .near import near_list_valid, near_radius
+from .near import _near_refresh
 from .neighbours import REORDER_CELL, build_list, list_still_valid, reorder_by_cell
 from .steps import (
-    _advect_range,
     _clear_block,
-    _drift_range,
-    _fold_edges,
-    _fold_range,
+    _drift_with_maps,
     _kick_block,
     _list_forced_block,
     _take_corrected_block,
@@ -259,21 +256,15 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     vcap = fmeta[FMETA_VCAP]
     bound = fmeta[FMETA_BOUND]
     fail_step = -1
-    # this thread's own near list (.near), refreshed at the first pair pass
-    rn = rc
-    near = np.empty(max(pair_i.size, 1), dtype=np.int32)  # private: reference counts stay local
+    # this thread's own near list (.near) and edge list (.edges), as in the serial kernel;
+    # private arrays: their reference counts stay on this core
+    near = np.empty(max(pair_i.size, 1), dtype=np.int32)
     near_ends = np.zeros(3, dtype=np.int64)
+    near_state = (0, 0.0, rc)
     near_stale = True
-    near_step = 0
-    near_bound = 0.0
-    # this thread's own edge list (.edges), refreshed at the first drift
     edge_band = EDGE_BAND_SKINS * (rc - 1.0)
-    half_U = 0.5 * U
-    edge = np.empty(n, dtype=np.int32)  # private: reference counts stay local
-    edge_end = 0
-    edge_stale = True
-    edge_step = 0
-    edge_bound = 0.0
+    edge = np.empty(n, dtype=np.int32)
+    edges = (0, True, 0, 0.0)
     gen = 1
     solo = nthreads == 1  # thread 0 alone (or thread 1 left): both blocks on this thread
     if not solo and not barrier(sync, tid, 2, gen):
@@ -336,7 +327,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                 break
             build_step = step
             near_stale = True
-            edge_stale = True
+            edges = (edges[0], True, edges[2], edges[3])
             bound = 0.0
             bound_next = dt * vcap
             over_cap = 0  # the fresh cap holds every speed after the kicks
@@ -347,21 +338,10 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         lo = 0 if b_lo == 0 else split
         hi = split if b_hi == 1 else n
         geo = (L, inv_L, s_new, y_top)
-        if over_cap > 0:  # this thread's disks broke the speed cap: test them all
-            edge_stale = True
-            if _drift_range(state, lo, hi, dt, inv_L) > 0:
-                _fold_range(state, lo, hi, geo, U)
-        else:
-            if edge_stale or not edge_list_valid(
-                bound_next, edge_bound, (step + 1 - edge_step) * dt, half_U + eps * bound_next,
-                edge_band,
-            ):  # fmt: skip
-                edge_end = edge_disks(x, y, lo, hi, L, edge_band, edge)
-                edge_stale = False
-                edge_step = step
-                edge_bound = bound
-            _advect_range(state, lo, hi, dt)
-            _fold_edges(state, edge, lo, edge_end, geo, U)
+        edges = _drift_with_maps(
+            state, lo, hi, dt, geo, U, over_cap, edge, edges,
+            (bound, bound_next, step, eps, edge_band),
+        )  # fmt: skip
         if not solo:
             sync[SYNC_STRIDE * (tid + 1) + _V_OVER_CAP] = over_cap  # on the barrier's line
             gen += 1
@@ -391,7 +371,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                 break
             build_step = step
             near_stale = True
-            edge_stale = True
+            edges = (edges[0], True, edges[2], edges[3])
             bound = 0.0
             if not solo:  # the other block's pairs must be in the list before the pair pass
                 gen += 1
@@ -407,13 +387,9 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
             cps = np.empty((2, pair_i.size), dtype=np.int64)
         if near.size < pair_i.size:  # the list grew
             near = np.empty(pair_i.size, dtype=np.int32)
-        gamma_near = eps * ((step - near_step) * dt)
-        refresh = near_stale or not near_list_valid(bound, near_bound, gamma_near, rn)
-        if refresh:
-            near_stale = False
-            near_step = step
-            near_bound = bound
-            rn = near_radius(rc, dt, vcap, eps)
+        refresh, near_state = _near_refresh(near_state, near_stale, bound, step, dt, eps, rc, vcap)
+        near_stale = False
+        rn = near_state[2]
         omax = 0.0
         ncross = 0
         for b in range(b_lo, b_hi):
