@@ -8,7 +8,11 @@ rounds of 200 000 / 7 steps at N = 8192 and a quarter of that at 32768, about ha
 second each; ``--quick``: three rounds of a tenth of that): ``ratio``
 is the median over the rounds of the 2-thread rate over the 1-thread rate of the same round,
 so a load that changes during the run hits both alike; the last line prints these ratios for
-nu_0 = 0.18.  ``p-steps/s`` is the best round's wall rate, ``median`` the median round's.
+nu_0 = 0.18.  Each round also runs two independent copies of the box at once, one per thread
+(the serial kernel on each, :func:`replica_rounds`): ``2 jobs`` is the median over rounds of
+their summed rate over the 1-thread rate, the most two threads of this machine gave two
+jobs that share nothing at that moment, and ``eff`` the median of the 2-thread rate over
+theirs (how much of that the two-thread kernel gets).  ``p-steps/s`` is the best round's wall rate, ``median`` the median round's.
 ``kernel`` says which kernel ran: with 2 threads requested the engine runs the serial kernel
 below :data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` disks (``--raw``: always the
 two-thread one, "parallel" in the table, to measure it; both give the same bits).  Wall
@@ -141,6 +145,7 @@ def paired_throughput(
     rounds: int = 3,
     max_seconds: float = 30.0,
     raw: bool = False,
+    replicas: bool = False,
 ) -> list[dict[str, Any]]:
     """Throughput of one box for each thread count, measured in alternating rounds.
 
@@ -152,6 +157,12 @@ def paired_throughput(
     Per count: the best round's wall rate (``particle_steps_per_s``), the median
     (``particle_steps_per_s_median``) and the CPU rate; ``ratio`` is the median over rounds
     of the per-round ratio to the first count (a paired comparison).
+
+    With ``replicas`` each round also runs two independent copies of the box at once, one
+    on each of two threads (the serial kernel on each; :func:`replica_rounds`): the rate the
+    machine gives two jobs that share nothing, the ceiling of any two-thread kernel there.
+    The 2-thread record then carries ``replica_ratio`` (median over rounds of that rate over
+    the 1-thread rate) and ``efficiency`` (median over rounds of the 2-thread rate over it).
 
     Parameters
     ----------
@@ -165,6 +176,9 @@ def paired_throughput(
         Wall-time limit per count (s).
     raw : bool
         Run the two-thread kernel for any thread count > 1 (not the engine's choice by size).
+    replicas : bool
+        Also time two independent copies on two threads (needs 1 and 2 in
+        ``thread_counts``).
 
     Returns
     -------
@@ -181,7 +195,12 @@ def paired_throughput(
     for threads in thread_counts:  # warm-up: compile / load the cache, first reorder
         kinds[threads] = _use_kernel(sim, threads, raw)
         sim.advance(100)
+    twin = None
+    if replicas and 1 in thread_counts and 2 in thread_counts:
+        twin = Simulation.from_config(sim.config.replace(seed=1, threads=1))
+        twin.advance(100)
     per_round = max(1, steps // rounds)
+    pair_wall: list[float] = []
     wall: dict[int, list[float]] = {t: [] for t in thread_counts}
     cpu: dict[int, list[float]] = {t: [] for t in thread_counts}
     done_steps = {t: 0 for t in thread_counts}
@@ -201,6 +220,9 @@ def paired_throughput(
             cpu[threads].append(n * done / c)
             done_steps[threads] += done
             builds[threads] += int(sim.diagnostics()["n_list_builds"] - b0)
+        if twin is not None:
+            _use_kernel(sim, 1, raw)
+            pair_wall.append(replica_rounds((sim, twin), per_round, max_seconds / rounds))
     first = thread_counts[0]
     records = []
     for threads in thread_counts:
@@ -227,7 +249,55 @@ def paired_throughput(
                 "load_average_1min": os.getloadavg()[0],
             }
         )
+        if pair_wall and threads == 2:
+            records[-1]["replica_particle_steps_per_s"] = max(pair_wall)
+            records[-1]["replica_ratio"] = statistics.median(
+                [a / b for a, b in zip(pair_wall, wall[1])]
+            )
+            records[-1]["efficiency"] = statistics.median(
+                [a / b for a, b in zip(wall[2], pair_wall)]
+            )
     return records
+
+
+def replica_rounds(sims: tuple[Any, Any], steps: int, max_seconds: float) -> float:
+    """Wall rate (particle-steps/s) of two simulations advanced at once, one per thread.
+
+    Both advance ``steps`` steps in chunks of 500 (the second on a worker thread: the serial
+    kernel releases the GIL), each stopping after ``max_seconds``; the rate counts
+    the steps of both over the wall time until both are done.
+
+    Parameters
+    ----------
+    sims : (Simulation, Simulation)
+        Two independent simulations, each stepping with one thread.
+    steps : int
+        Steps for each.
+    max_seconds : float
+        Wall-time limit of each (s).
+
+    Returns
+    -------
+    float
+    """
+    import threading
+
+    done = [0, 0]
+
+    def run(k: int) -> None:
+        t0 = time.perf_counter()
+        while done[k] < steps and time.perf_counter() - t0 < max_seconds:
+            m = min(500, steps - done[k])
+            sims[k].advance(m)
+            done[k] += m
+
+    worker = threading.Thread(target=run, args=(1,), name="shearband-bench-replica")
+    w0 = time.perf_counter()
+    worker.start()
+    run(0)
+    worker.join()
+    w = time.perf_counter() - w0
+    return sims[0].n * (done[0] + done[1]) / w
 
 
 @fill_in_docstring
@@ -371,6 +441,8 @@ _THROUGHPUT_COLUMNS = [
     ("median", "particle_steps_per_s_median", "10.3e"),
     ("kernel", "kernel", "9s"),
     ("ratio", "ratio", "6.2f"),
+    ("2 jobs", "replica_ratio", "6.2f"),
+    ("eff", "efficiency", "5.2f"),
     ("load", "load_average_1min", "5.2f"),
 ]
 _OBSERVABLES_COLUMNS = [
@@ -392,7 +464,14 @@ def _print(rows: list[dict[str, Any]], columns: list[tuple[str, str, str]], json
         return
     print(" ".join(f"{head:>{fmt.split('.')[0].rstrip('dfe')}}" for head, _, fmt in columns))
     for r in rows:
-        print(" ".join(f"{r[key]:{fmt}}" for _, key, fmt in columns))
+        print(" ".join(_cell(r.get(key), fmt) for _, key, fmt in columns))
+
+
+def _cell(value: Any, fmt: str) -> str:
+    """``value`` in ``fmt``, or a dash of the column's width if it was not measured."""
+    if value is None:
+        return f"{'-':>{fmt.split('.')[0].rstrip('dfes')}}"
+    return f"{value:{fmt}}"
 
 
 def run_bench(args: argparse.Namespace) -> int:
@@ -443,6 +522,7 @@ def run_bench(args: argparse.Namespace) -> int:
                     rounds=3 if args.quick else 7,
                     max_seconds=10.0 if args.quick else 60.0,
                     raw=args.raw,
+                    replicas=len(counts) == 2,
                 )
             )
     lammps = None
@@ -471,14 +551,14 @@ def run_bench(args: argparse.Namespace) -> int:
 
 def _ratio_summary(records: list[dict[str, Any]]) -> str:
     """One line: the paired 2-thread / 1-thread ratios of the nu_0 = 0.18 boxes."""
-    parts = [
-        f"N = {r['n']} {r['ratio']:.2f}"
-        for r in records
-        if r["threads"] == 2 and abs(r["area_fraction"] - 0.18) < 1e-9
-    ]
+    rows = [r for r in records if r["threads"] == 2 and abs(r["area_fraction"] - 0.18) < 1e-9]
+    parts = [f"N = {r['n']} {r['ratio']:.2f}" for r in rows]
     if not parts:
         return "2 threads / 1 thread: not measured (one thread available)"
     line = "2 threads / 1 thread at nu_0 = 0.18 (median of the paired rounds): " + ", ".join(parts)
+    jobs = [f"N = {r['n']} {r['replica_ratio']:.2f}" for r in rows if "replica_ratio" in r]
+    if jobs:
+        line += "; two independent jobs / one: " + ", ".join(jobs)
     pays = parallel_pays_from(records)
     if pays is not None:
         line += f"; two threads paid at every benchmarked N >= {pays}"

@@ -297,6 +297,40 @@ def test_bench_pairs_the_thread_counts_and_prints_their_ratio():
         assert "not measured" in line
 
 
+def test_bench_times_two_independent_jobs_as_the_ceiling_of_two_threads(capsys):
+    from shearband.bench.dem import _THROUGHPUT_COLUMNS, _print, _ratio_summary, paired_throughput
+
+    L = float(np.sqrt(400 * np.pi / 4 / 0.18))
+    rows = paired_throughput(L, (1, 2), steps=1500, n=400, rounds=3, replicas=True)
+    one, two = rows
+    assert "replica_ratio" not in one
+    assert two["replica_particle_steps_per_s"] > 0
+    assert two["replica_ratio"] > 0
+    assert two["efficiency"] > 0
+    assert "two independent jobs / one: N = 400" in _ratio_summary(rows)
+    _print(rows, _THROUGHPUT_COLUMNS, False)
+    head, first, second = capsys.readouterr().out.splitlines()
+    assert "2 jobs" in head
+    assert first.split()[-3:-1] == ["-", "-"]  # not measured with one thread
+    assert second.split()[-3] == f"{two['replica_ratio']:.2f}"
+
+
+def test_two_serial_kernels_at_once_give_the_bits_of_one_after_the_other():
+    # the bench's two-job ceiling runs two serial kernels at once (the kernel releases the
+    # GIL): they share no scratch, so each gives the bits it gives alone
+    from shearband.bench.dem import replica_rounds
+
+    alone = [_dense(seed=2), _dense(seed=3)]
+    for s in alone:
+        s.advance(600)
+    together = [_dense(seed=2), _dense(seed=3)]
+    rate = replica_rounds((together[0], together[1]), 600, 60.0)
+    assert rate > 0
+    for a, b in zip(alone, together):
+        assert a.step == b.step == 600
+        assert _same_state(a, b)
+
+
 def test_bench_names_the_size_from_which_the_parallel_kernel_paid():
     from shearband.bench.dem import parallel_pays_from
 

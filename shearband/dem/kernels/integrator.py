@@ -105,7 +105,7 @@ class StepParameters(NamedTuple):
     corrector: bool
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def advance_serial(particles, lists, params, step0, nsteps):
     """Advance the state by ``nsteps`` velocity-Verlet steps on one thread.
 
