@@ -357,7 +357,7 @@ NOT_FORMULAS = [
     'kelvin="quadratic"',
     'initial = "random"',
     "tolerance = 1e-4",
-    "PARALLEL_MIN_PARTICLES = 4096",
+    "PARALLEL_MIN_PARTICLES = 8192",
     "np.roll",
     'info["backend"]',
     "open_trajectory(path)",

@@ -12,7 +12,8 @@ nu_0 = 0.18.  Each round also runs two independent copies of the box at once, on
 (the serial kernel on each, :func:`replica_rounds`): ``2 jobs`` is the median over rounds of
 their summed rate over the 1-thread rate, the most two threads of this machine gave two
 jobs that share nothing at that moment, and ``eff`` the median of the 2-thread rate over
-theirs (how much of that the two-thread kernel gets).  ``p-steps/s`` is the best round's wall rate, ``median`` the median round's.
+theirs (how much of that the two-thread kernel gets).  ``p-steps/s`` is the best round's
+wall rate, ``median`` the median round's.
 ``kernel`` says which kernel ran: with 2 threads requested the engine runs the serial kernel
 below :data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` disks (``--raw``: always the
 two-thread one, "parallel" in the table, to measure it; both give the same bits).  Wall

@@ -309,7 +309,7 @@ def advance_serial(particles, lists, params, step0, nsteps):
 #: (:func:`.team.advance_team`; below it the serial kernel runs: the same bits).  Set from a
 #: measurement on an idle machine: ``shearband bench dem --raw --sizes ...`` prints the
 #: smallest size from which two threads paid at every larger benchmarked size.
-PARALLEL_MIN_PARTICLES: int = 4096
+PARALLEL_MIN_PARTICLES: int = 8192
 
 
 def effective_threads(threads: int, n: int) -> int:
