@@ -1,7 +1,8 @@
 """The neighbour-list build of the two-thread kernel (:mod:`.team`): the serial list, exactly.
 
 Each thread of the team calls :func:`team_build` at the same step.  Both sort the disks into
-the cells (:func:`team_fill`: the serial counting sort's cell list, built from two halves);
+the cells (:func:`team_fill`: the serial counting sort's cell list, each thread sorting the
+disks of its half of the cells);
 then each thread lists the partners of its own block of disks (``[0, N/2)`` or
 ``[N/2, N)``) with the serial build's own search (:func:`.neighbours.range_pairs`) into its
 own buffer, counts them per pair class and takes its speed maximum; after a second barrier
@@ -47,7 +48,6 @@ _X_K1 = 2
 _X_TOTAL = 3
 _X_NEED = 4
 _X_NAN = 6
-_X_CELLS = 7
 # slots of the float64 exchange array
 _F_VMAX2 = 0
 
@@ -66,12 +66,13 @@ EXCHANGE_SIZE: int = SYNC_STRIDE * 2 * 8
 def team_fill(x, y, L, nc, cells, team, generation):
     """The serial cell list (:func:`.neighbours._fill_cells`) built by both threads.
 
-    Thread ``t`` counts the disks of its block per cell (thread 0 into ``cell_count``, thread 1
-    into ``count1``), noting each disk's cell in ``key``; each thread turns the counts of half
-    the cells into insertion points (thread 0's disks of a cell first, then thread 1's: the
-    ascending order of the serial sort) and scatters its own disks; the cell starts are then
-    thread 1's end points of the cell before.  ``cell_count`` and ``cell_members`` end as the
-    serial ones, entry for entry.
+    Thread ``t`` notes the cell of each disk of its block in ``key``; after a barrier each
+    thread sorts every disk whose cell lies in its half of the cells (thread 0 cells
+    ``[0, C/2)``, thread 1 the rest): it counts them per cell, turns the counts into the
+    cells' first member slots (thread 1 after the disks of thread 0's cells, which it counts
+    too), and places them, scanning the disks in ascending index.  So each thread writes
+    only its own cells' entries of ``cell_count`` and ``cell_members`` (no count or slot
+    array moves between the cores), and both end as the serial ones, entry for entry.
 
     Parameters
     ----------
@@ -83,7 +84,7 @@ def team_fill(x, y, L, nc, cells, team, generation):
         Cells per side.
     cells : (cell_count, cell_members, count1, key)
         The shared cell list (int32, ``nc^2 + 1`` and N) and the team's scratch (int32,
-        ``nc^2 + 1`` and N).
+        ``nc^2 + 1``: each thread's insertion points for its cells; N: the disks' cells).
     team : (tid, sync, xi, xf)
         As for :func:`team_build`.
     generation : int
@@ -103,9 +104,6 @@ def team_fill(x, y, L, nc, cells, team, generation):
     split = n // 2
     inv_h = nc / L
     ncell = nc * nc
-    own = cell_count if tid == 0 else count1
-    for c in range(ncell + 1):
-        own[c] = 0
     i0 = 0 if tid == 0 else split
     i1 = split if tid == 0 else n
     ok = True
@@ -117,50 +115,39 @@ def team_fill(x, y, L, nc, cells, team, generation):
             break
         cx = min(int(xi_ * inv_h), nc - 1)
         cy = min(int(yi_ * inv_h), nc - 1)
-        c = cy * nc + cx
-        key[i] = c
-        own[c] += 1
+        key[i] = cy * nc + cx
     xi[_slot(_X_FILL_OK, tid)] = 1 if ok else 0
     generation += 1
     if not barrier(sync, tid, 2, generation):
         return TEAM_ABORTED, generation
     if xi[_slot(_X_FILL_OK, 0)] == 0 or xi[_slot(_X_FILL_OK, 1)] == 0:
         return STATUS_NONFINITE, generation
-    # -- insertion points: each thread half the cells, after the disks of the cells before
+    # -- this thread's cells [c0, c1): counts, first member slots, members
     half = ncell // 2
     c0 = 0 if tid == 0 else half
     c1 = half if tid == 0 else ncell
-    total = 0
     for c in range(c0, c1):
-        total += cell_count[c] + count1[c]
-    xi[_slot(_X_CELLS, tid)] = total
-    generation += 1
-    if not barrier(sync, tid, 2, generation):
-        return TEAM_ABORTED, generation
-    run = 0 if tid == 0 else xi[_slot(_X_CELLS, 0)]
+        cell_count[c] = 0
+    keys = key[:n]
+    below = 0  # disks in the cells before c0 (thread 0's, for thread 1)
+    for k in range(n):
+        c = keys[k]
+        if c < c0:
+            below += 1
+        elif c < c1:
+            cell_count[c] += 1
+    run = below
     for c in range(c0, c1):
-        a = cell_count[c]
-        b = count1[c]
+        m = cell_count[c]
         cell_count[c] = run
-        count1[c] = run + a
-        run += a + b
-    generation += 1
-    if not barrier(sync, tid, 2, generation):
-        return TEAM_ABORTED, generation
-    # -- scatter this block's disks (ascending), then the cell starts
-    for i in range(i0, i1):
-        c = key[i]
-        m = own[c]
-        cell_members[m] = i
-        own[c] = m + 1
-    generation += 1
-    if not barrier(sync, tid, 2, generation):
-        return TEAM_ABORTED, generation
-    for c in range(max(c0, 1), c1):
-        cell_count[c] = count1[c - 1]
-    if tid == 0:
-        cell_count[0] = 0
-    else:
+        count1[c] = run
+        run += m
+    for k in range(n):
+        c = keys[k]
+        if c >= c0 and c < c1:
+            cell_members[count1[c]] = k
+            count1[c] += 1
+    if tid == 1:
         cell_count[ncell] = n
     generation += 1
     if not barrier(sync, tid, 2, generation):
