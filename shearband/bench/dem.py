@@ -550,6 +550,10 @@ def run_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Two independent jobs at less than this times one job: the machine did not give two cores.
+TWO_CORES_MIN: float = 1.5
+
+
 def _ratio_summary(records: list[dict[str, Any]]) -> str:
     """One line: the paired 2-thread / 1-thread ratios of the nu_0 = 0.18 boxes."""
     rows = [r for r in records if r["threads"] == 2 and abs(r["area_fraction"] - 0.18) < 1e-9]
@@ -560,6 +564,13 @@ def _ratio_summary(records: list[dict[str, Any]]) -> str:
     jobs = [f"N = {r['n']} {r['replica_ratio']:.2f}" for r in rows if "replica_ratio" in r]
     if jobs:
         line += "; two independent jobs / one: " + ", ".join(jobs)
+    short = [str(r["n"]) for r in rows if r.get("replica_ratio", TWO_CORES_MIN) < TWO_CORES_MIN]
+    if short:
+        line += (
+            f" (below {TWO_CORES_MIN:g} at N = {', '.join(short)}: the two threads were not two "
+            "whole cores in this run, and no two-thread kernel can beat two jobs that share "
+            "nothing)"
+        )
     pays = parallel_pays_from(records)
     if pays is not None:
         line += f"; two threads paid at every benchmarked N >= {pays}"

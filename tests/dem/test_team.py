@@ -308,6 +308,9 @@ def test_bench_times_two_independent_jobs_as_the_ceiling_of_two_threads(capsys):
     assert two["replica_ratio"] > 0
     assert two["efficiency"] > 0
     assert "two independent jobs / one: N = 400" in _ratio_summary(rows)
+    starved = [one, {**two, "replica_ratio": 1.2}]
+    assert "were not two whole cores in this run" in _ratio_summary(starved)
+    assert "were not two whole cores" not in _ratio_summary([one, {**two, "replica_ratio": 1.9}])
     _print(rows, _THROUGHPUT_COLUMNS, False)
     head, first, second = capsys.readouterr().out.splitlines()
     assert "2 jobs" in head
