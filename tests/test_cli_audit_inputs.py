@@ -101,6 +101,8 @@ TRACEBACK_CASES: list[tuple[list[str], str]] = [
     ([*_BENCH, "--grids", "x"], r"--grids 'x' must be comma-separated integers"),
     ([*_BENCH, "--steps-at-bound", "0"], r"--steps-at-bound 0 is outside"),
     (["bench", "dem", "--quick", "--sizes", "-5"], r"--sizes -5 is outside the valid range"),
+    (["bench", "dem", "--quick", "--area-fractions", "0.95"], r"--area-fractions 0\.95 is outside"),
+    (["bench", "dem", "--quick", "--area-fractions", "x"], r"--area-fractions 'x' must be comma"),
     (["bench", "coarse", "--grids", "x"], r"--grids 'x' must be comma-separated integers"),
 ]
 

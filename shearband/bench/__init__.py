@@ -38,6 +38,39 @@ def int_list(text: str, option: str, minimum: int = 1) -> tuple[int, ...]:
     return values
 
 
+def float_list(text: str, option: str, low: float, high: float) -> tuple[float, ...]:
+    """The comma-separated numbers of ``option`` (each in the open range ``(low, high)``).
+
+    Parameters
+    ----------
+    text : str
+        The option's value, e.g. ``"0.4,0.5"``.
+    option : str
+        The option's name, for the error message.
+    low, high : float
+        The open range of valid values.
+
+    Returns
+    -------
+    tuple of float
+
+    Examples
+    --------
+    >>> float_list("0.4, 0.5", "--area-fractions", 0.0, 0.9)
+    (0.4, 0.5)
+    """
+    try:
+        values = tuple(float(v) for v in str(text).split(",") if v.strip())
+    except ValueError:
+        raise ValueError(f"{option} {text!r} must be comma-separated numbers") from None
+    if not values:
+        raise ValueError(f"{option} {text!r} names no value")
+    for v in values:
+        if not (low < v < high):
+            raise ValueError(f"{option} {v:g} is outside the valid range ({low:g}, {high:g})")
+    return values
+
+
 def positive_time(value: float, option: str) -> float:
     """``value`` if it is a finite positive end time (``tau``), else a ValueError naming it.
 

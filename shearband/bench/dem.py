@@ -80,6 +80,12 @@ def register(bench_subparsers: Any) -> None:
         help="one thread's CPU time a particle-step: the whole step, list build, drift, rest",
     )
     p.add_argument("--sizes", default="8192,32768", help="numbers of disks (default 8192,32768)")
+    p.add_argument(
+        "--area-fractions",
+        default=None,
+        help="area fractions of the throughput boxes (default: the paper's 0.18 and 0.268, "
+        "the boxes of L = 189 d and 155 d at N = 8192)",
+    )
     p.set_defaults(func=run_bench)
 
 
@@ -202,6 +208,7 @@ def paired_throughput(
         twin.advance(100)
     per_round = max(1, steps // rounds)
     pair_wall: list[float] = []
+    pair_secs: list[float] = []
     wall: dict[int, list[float]] = {t: [] for t in thread_counts}
     cpu: dict[int, list[float]] = {t: [] for t in thread_counts}
     done_steps = {t: 0 for t in thread_counts}
@@ -223,7 +230,9 @@ def paired_throughput(
             builds[threads] += int(sim.diagnostics()["n_list_builds"] - b0)
         if twin is not None:
             _use_kernel(sim, 1, raw)
+            w0 = time.perf_counter()
             pair_wall.append(replica_rounds((sim, twin), per_round, max_seconds / rounds))
+            pair_secs.append(time.perf_counter() - w0)
     first = thread_counts[0]
     records = []
     for threads in thread_counts:
@@ -258,6 +267,7 @@ def paired_throughput(
             records[-1]["efficiency"] = statistics.median(
                 [a / b for a, b in zip(wall[2], pair_wall)]
             )
+            records[-1]["replica_round_seconds"] = statistics.median(pair_secs)
     return records
 
 
@@ -502,9 +512,13 @@ def run_bench(args: argparse.Namespace) -> int:
             print("loss err: mean oblique-collision energy loss against dt = t_c/400")
         return 0
     from ..dem.config import max_threads
-    from . import int_list
+    from ..params import MAX_PACKING_FRACTION
+    from . import float_list, int_list
 
     sizes = int_list(args.sizes, "--sizes", 2)
+    fractions = PAPER_AREA_FRACTIONS
+    if getattr(args, "area_fractions", None) is not None:
+        fractions = float_list(args.area_fractions, "--area-fractions", 0.0, MAX_PACKING_FRACTION)
     # rounds of about half a second at the default (a tenth with --quick): the latency
     # between the two cores of a virtual machine changes on a scale of seconds (the host
     # moves its virtual CPUs), and a 2-thread step pays it at every barrier
@@ -512,7 +526,7 @@ def run_bench(args: argparse.Namespace) -> int:
     counts = tuple(t for t in (1, 2) if t <= max_threads())
     records = []
     for n in sizes:
-        for nu in (0.18, 8192 * math.pi / 4 / 155.0**2):
+        for nu in fractions:
             L = math.sqrt(n * math.pi / 4 / nu)
             records.extend(
                 paired_throughput(
@@ -538,7 +552,7 @@ def run_bench(args: argparse.Namespace) -> int:
         _print(records + ([lammps] if lammps else []), _THROUGHPUT_COLUMNS, True)
         return 0
     _print(records, _THROUGHPUT_COLUMNS, False)
-    print(_ratio_summary(records))
+    print(_ratio_summary(records, 0.18 if 0.18 in fractions else fractions[0]))
     if lammps is not None:
         line = (
             f"{lammps['code']}, N = 8192, nu_0 = 0.18, same state, no output: "
@@ -552,19 +566,35 @@ def run_bench(args: argparse.Namespace) -> int:
 
 #: Two independent jobs at less than this times one job: the machine did not give two cores.
 TWO_CORES_MIN: float = 1.5
+#: ... judged only from rounds of two jobs at least this long (s): in shorter ones starting
+#: the second thread and the calls' fixed costs weigh.
+TWO_CORES_MIN_SECONDS: float = 0.05
+#: The default throughput boxes' area fractions: the paper's 0.18 and its "0.26" (L = 155 d
+#: at N = 8192).
+PAPER_AREA_FRACTIONS: tuple[float, ...] = (0.18, 8192 * math.pi / 4 / 155.0**2)
 
 
-def _ratio_summary(records: list[dict[str, Any]]) -> str:
-    """One line: the paired 2-thread / 1-thread ratios of the nu_0 = 0.18 boxes."""
-    rows = [r for r in records if r["threads"] == 2 and abs(r["area_fraction"] - 0.18) < 1e-9]
+def _ratio_summary(records: list[dict[str, Any]], area_fraction: float = 0.18) -> str:
+    """One line: the paired 2-thread / 1-thread ratios of the boxes at ``area_fraction``."""
+    rows = [
+        r for r in records if r["threads"] == 2 and abs(r["area_fraction"] - area_fraction) < 1e-9
+    ]
     parts = [f"N = {r['n']} {r['ratio']:.2f}" for r in rows]
     if not parts:
         return "2 threads / 1 thread: not measured (one thread available)"
-    line = "2 threads / 1 thread at nu_0 = 0.18 (median of the paired rounds): " + ", ".join(parts)
+    line = (
+        f"2 threads / 1 thread at nu_0 = {area_fraction:g} (median of the paired rounds): "
+        + ", ".join(parts)
+    )
     jobs = [f"N = {r['n']} {r['replica_ratio']:.2f}" for r in rows if "replica_ratio" in r]
     if jobs:
         line += "; two independent jobs / one: " + ", ".join(jobs)
-    short = [str(r["n"]) for r in rows if r.get("replica_ratio", TWO_CORES_MIN) < TWO_CORES_MIN]
+    short = [
+        str(r["n"])
+        for r in rows
+        if r.get("replica_ratio", TWO_CORES_MIN) < TWO_CORES_MIN
+        and r.get("replica_round_seconds", 0.0) >= TWO_CORES_MIN_SECONDS
+    ]
     if short:
         line += (
             f" (below {TWO_CORES_MIN:g} at N = {', '.join(short)}: the two threads were not two "

@@ -308,9 +308,13 @@ def test_bench_times_two_independent_jobs_as_the_ceiling_of_two_threads(capsys):
     assert two["replica_ratio"] > 0
     assert two["efficiency"] > 0
     assert "two independent jobs / one: N = 400" in _ratio_summary(rows)
-    starved = [one, {**two, "replica_ratio": 1.2}]
+    assert two["replica_round_seconds"] > 0
+    starved = [one, {**two, "replica_ratio": 1.2, "replica_round_seconds": 0.3}]
     assert "were not two whole cores in this run" in _ratio_summary(starved)
-    assert "were not two whole cores" not in _ratio_summary([one, {**two, "replica_ratio": 1.9}])
+    fine = [one, {**two, "replica_ratio": 1.9, "replica_round_seconds": 0.3}]
+    assert "were not two whole cores" not in _ratio_summary(fine)
+    short = [one, {**two, "replica_ratio": 1.2, "replica_round_seconds": 0.001}]
+    assert "were not two whole cores" not in _ratio_summary(short)  # too short to tell
     _print(rows, _THROUGHPUT_COLUMNS, False)
     head, first, second = capsys.readouterr().out.splitlines()
     assert "2 jobs" in head
