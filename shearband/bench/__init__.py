@@ -3,6 +3,22 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
+
+
+def _numbers(text: str, option: str, convert: Callable[[str], Any], kind: str) -> tuple:
+    """The comma-separated values of ``option`` through ``convert``, or a ValueError.
+
+    ``kind`` names them in the message ("integers", "numbers").
+    """
+    try:
+        values = tuple(convert(v) for v in str(text).split(",") if v.strip())
+    except ValueError:
+        raise ValueError(f"{option} {text!r} must be comma-separated {kind}") from None
+    if not values:
+        raise ValueError(f"{option} {text!r} names no value")
+    return values
 
 
 def int_list(text: str, option: str, minimum: int = 1) -> tuple[int, ...]:
@@ -26,12 +42,7 @@ def int_list(text: str, option: str, minimum: int = 1) -> tuple[int, ...]:
     >>> int_list("128, 256", "--grids", 2)
     (128, 256)
     """
-    try:
-        values = tuple(int(v) for v in str(text).split(",") if v.strip())
-    except ValueError:
-        raise ValueError(f"{option} {text!r} must be comma-separated integers") from None
-    if not values:
-        raise ValueError(f"{option} {text!r} names no value")
+    values = _numbers(text, option, int, "integers")
     for v in values:
         if v < minimum:
             raise ValueError(f"{option} {v} is outside the valid range [{minimum}, inf)")
@@ -59,12 +70,7 @@ def float_list(text: str, option: str, low: float, high: float) -> tuple[float, 
     >>> float_list("0.4, 0.5", "--area-fractions", 0.0, 0.9)
     (0.4, 0.5)
     """
-    try:
-        values = tuple(float(v) for v in str(text).split(",") if v.strip())
-    except ValueError:
-        raise ValueError(f"{option} {text!r} must be comma-separated numbers") from None
-    if not values:
-        raise ValueError(f"{option} {text!r} names no value")
+    values = _numbers(text, option, float, "numbers")
     for v in values:
         if not (low < v < high):
             raise ValueError(f"{option} {v:g} is outside the valid range ({low:g}, {high:g})")

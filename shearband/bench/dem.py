@@ -439,6 +439,16 @@ _ACCURACY_COLUMNS = [
     ("(no corr)", "oblique_loss_rel_error_no_corrector", "10.2e"),
     ("s", "seconds", "7.3f"),
 ]
+#: Two independent jobs at less than this times one job: the machine did not give two cores.
+TWO_CORES_MIN: float = 1.5
+#: ... judged only from rounds of two jobs at least this long (s): in shorter ones starting
+#: the second thread and the calls' fixed costs weigh.
+TWO_CORES_MIN_SECONDS: float = 0.05
+#: The default throughput boxes' area fractions: the paper's 0.18 and its "0.26" (L = 155 d
+#: at N = 8192).
+PAPER_AREA_FRACTIONS: tuple[float, ...] = (0.18, 8192 * math.pi / 4 / 155.0**2)
+
+
 _THROUGHPUT_COLUMNS = [
     ("L", "box_length", "6.0f"),
     ("nu0", "area_fraction", "6.3f"),
@@ -562,16 +572,6 @@ def run_bench(args: argparse.Namespace) -> int:
             line += f"; best of 1 and 2 threads / LAMMPS = {lammps['ours_best_over_lammps']:.2f}"
         print(line)
     return 0
-
-
-#: Two independent jobs at less than this times one job: the machine did not give two cores.
-TWO_CORES_MIN: float = 1.5
-#: ... judged only from rounds of two jobs at least this long (s): in shorter ones starting
-#: the second thread and the calls' fixed costs weigh.
-TWO_CORES_MIN_SECONDS: float = 0.05
-#: The default throughput boxes' area fractions: the paper's 0.18 and its "0.26" (L = 155 d
-#: at N = 8192).
-PAPER_AREA_FRACTIONS: tuple[float, ...] = (0.18, 8192 * math.pi / 4 / 155.0**2)
 
 
 def _ratio_summary(records: list[dict[str, Any]], area_fraction: float = 0.18) -> str:
