@@ -12,8 +12,12 @@ nu_0 = 0.18.  Each round also runs two independent copies of the box at once, on
 (the serial kernel on each, :func:`replica_rounds`): ``2 jobs`` is the median over rounds of
 their summed rate over the 1-thread rate, the most two threads of this machine gave two
 jobs that share nothing at that moment, and ``eff`` the median of the 2-thread rate over
-theirs (how much of that the two-thread kernel gets).  ``p-steps/s`` is the best round's
-wall rate, ``median`` the median round's.
+theirs (how much of that the two-thread kernel gets).  Where the two-thread kernel runs,
+each round also times it with its split between the threads fixed at N/2: ``bal`` is the
+median over rounds of the balanced kernel's rate over that one's (what the balancing of
+:mod:`shearband.dem.kernels.balance` gives at that moment), ``split`` the share of the disks
+the balanced kernel's thread 0 owned at the end of a round (median; 0.5 is even).
+``p-steps/s`` is the best round's wall rate, ``median`` the median round's.
 ``kernel`` says which kernel ran: with 2 threads requested the engine runs the serial kernel
 below :data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` disks (``--raw``: always the
 two-thread one, "parallel" in the table, to measure it; both give the same bits).  Wall
@@ -89,20 +93,25 @@ def register(bench_subparsers: Any) -> None:
     p.set_defaults(func=run_bench)
 
 
-def _use_kernel(sim: Any, threads: int, raw: bool) -> str:
+def _use_kernel(sim: Any, threads: int, raw: bool, balance: bool = True) -> str:
     """Make ``sim`` step with ``threads`` (``raw``: the two-thread kernel for any ``threads > 1``).
 
-    Returns the kernel that runs, ``"serial"`` or ``"parallel"``.
+    ``balance=False`` runs the two-thread kernel with its split fixed at N/2 (no balancing,
+    :mod:`shearband.dem.kernels.balance`).  Returns the kernel that runs, ``"serial"`` or
+    ``"parallel"``.
     """
+    import functools
+
     from ..dem import kernels as dem_kernels
 
     sim.config = sim.config.replace(threads=threads)
     if "_kernel" in sim.__dict__:
         del sim._kernel
-    if raw and threads > 1:
+    if (raw or not balance) and threads > 1:
+        team = functools.partial(dem_kernels.advance_team, balance=balance)
 
         def kernel() -> Any:
-            return dem_kernels.advance_team
+            return team
 
         sim._kernel = kernel
     parallel = threads > 1 and (raw or dem_kernels.effective_threads(threads, sim.n) > 1)
@@ -170,6 +179,11 @@ def paired_throughput(
     machine gives two jobs that share nothing, the ceiling of any two-thread kernel there.
     The 2-thread record then carries ``replica_ratio`` (median over rounds of that rate over
     the 1-thread rate) and ``efficiency`` (median over rounds of the 2-thread rate over it).
+    Where two threads run the two-thread kernel, each round also runs it with its split
+    fixed at N/2 (:mod:`shearband.dem.kernels.balance`), next to the balanced run: the
+    2-thread record carries ``balance_gain``, the median over rounds of the balanced rate
+    over the fixed one, and ``split_fraction``, the median over rounds of the balanced
+    kernel's split (the share of the disks thread 0 owned at the round's end).
 
     Parameters
     ----------
@@ -195,6 +209,7 @@ def paired_throughput(
     import statistics
 
     from ..dem import Simulation
+    from ..dem import kernels as dem_kernels
     from ..params import ShearBox
 
     sim = Simulation(ShearBox(n, box_length=box_length), seed=0, threads=1)
@@ -207,6 +222,11 @@ def paired_throughput(
         twin = Simulation.from_config(sim.config.replace(seed=1, threads=1))
         twin.advance(100)
     per_round = max(1, steps // rounds)
+    # the two-thread kernel with its split fixed at N/2, timed beside the balanced one
+    fixed = 2 in thread_counts and kinds[2] == "parallel"
+    variants = [(t, True) for t in thread_counts] + ([(2, False)] if fixed else [])
+    fixed_wall: list[float] = []
+    splits: list[float] = []
     pair_wall: list[float] = []
     pair_secs: list[float] = []
     wall: dict[int, list[float]] = {t: [] for t in thread_counts}
@@ -214,16 +234,21 @@ def paired_throughput(
     done_steps = {t: 0 for t in thread_counts}
     builds = {t: 0 for t in thread_counts}
     for k in range(rounds):  # the order alternates too (A B, B A, ...)
-        for threads in thread_counts if k % 2 == 0 else thread_counts[::-1]:
-            _use_kernel(sim, threads, raw)
+        for threads, balance in variants if k % 2 == 0 else variants[::-1]:
+            _use_kernel(sim, threads, raw, balance)
             b0 = sim.diagnostics()["n_list_builds"]
             done = 0
             w0, c0 = time.perf_counter(), time.process_time()
             while done < per_round and time.perf_counter() - w0 < max_seconds / rounds:
-                k = min(500, per_round - done)
-                sim.advance(k)
-                done += k
+                chunk = min(500, per_round - done)
+                sim.advance(chunk)
+                done += chunk
             w, c = time.perf_counter() - w0, time.process_time() - c0
+            if not balance:
+                fixed_wall.append(n * done / w)
+                continue
+            if fixed and threads == 2:
+                splits.append(sim._meta[dem_kernels.META_SPLIT] / n)
             wall[threads].append(n * done / w)
             cpu[threads].append(n * done / c)
             done_steps[threads] += done
@@ -268,6 +293,12 @@ def paired_throughput(
                 [a / b for a, b in zip(wall[2], pair_wall)]
             )
             records[-1]["replica_round_seconds"] = statistics.median(pair_secs)
+        if fixed_wall and threads == 2:
+            records[-1]["fixed_split_particle_steps_per_s"] = max(fixed_wall)
+            records[-1]["balance_gain"] = statistics.median(
+                [a / b for a, b in zip(wall[2], fixed_wall)]
+            )
+            records[-1]["split_fraction"] = statistics.median(splits)
     return records
 
 
@@ -464,6 +495,8 @@ _THROUGHPUT_COLUMNS = [
     ("ratio", "ratio", "6.2f"),
     ("2 jobs", "replica_ratio", "6.2f"),
     ("eff", "efficiency", "5.2f"),
+    ("bal", "balance_gain", "5.2f"),
+    ("split", "split_fraction", "5.2f"),
     ("load", "load_average_1min", "5.2f"),
 ]
 _OBSERVABLES_COLUMNS = [

@@ -11,7 +11,7 @@ import pytest
 from numba import njit
 
 from shearband.dem import DEMBlowUpError, Simulation, kernels
-from shearband.dem.kernels import integrator, sync, team, team_build
+from shearband.dem.kernels import balance, integrator, sync, team, team_build
 from shearband.params import ShearBox
 
 
@@ -23,17 +23,38 @@ def _dense(seed=3):
     )
 
 
+# the list's partition (its class ends and split) follows the team's balancing, which follows
+# the threads' measured speeds; everything else is the state, bit for bit
+_PARTITION = (kernels.META_SEG1, kernels.META_SEG2, kernels.META_SPLIT)
+
+
 def _same_state(a, b):
     fa, fb = a.frame(), b.frame()
+    kept = [k for k in range(kernels.META_SIZE) if k not in _PARTITION]
     return (
         np.array_equal(fa.positions, fb.positions)
         and np.array_equal(fa.velocities, fb.velocities)
         and np.array_equal(a.ids, b.ids)
         and np.array_equal(a.fx, b.fx)
         and np.array_equal(a.fy, b.fy)
-        and np.array_equal(a._meta, b._meta)
+        and np.array_equal(a._meta[kept], b._meta[kept])
         and np.array_equal(a._fmeta, b._fmeta)
     )
+
+
+def _repartition(sim, split):
+    """Partition ``sim``'s pair list at ``split`` (classes 0, 1, 2, each in list order)."""
+    meta = sim._meta
+    n = int(meta[kernels.META_NPAIRS])
+    pi, pj = sim._pair_i[:n].copy(), sim._pair_j[:n].copy()
+    order = np.lexsort((pj, pi))  # the sorted half list, whatever its partition was
+    pi, pj = pi[order], pj[order]
+    cls = np.where(pj < split, 0, np.where(pi >= split, 1, 2))
+    keep = np.argsort(cls, kind="stable")
+    sim._pair_i[:n], sim._pair_j[:n] = pi[keep], pj[keep]
+    meta[kernels.META_SEG1] = np.count_nonzero(cls == 0)
+    meta[kernels.META_SEG2] = np.count_nonzero(cls <= 1)
+    meta[kernels.META_SPLIT] = split
 
 
 def _use(sim, kernel):
@@ -66,6 +87,93 @@ def test_team_kernel_gives_the_serial_bits_through_reorders_and_contacts():
     assert ref.diagnostics()["n_contacts"] > 20  # the pair pass had contacts to add
     assert ref._meta[kernels.META_NPAIRS] > ref._meta[kernels.META_SEG2]  # cross-block pairs
     assert _same_state(ref, sim)
+
+
+def test_forces_do_not_depend_on_where_the_list_is_split():
+    # every disk sums its contacts in increasing partner index (classes 0, 2, 1), so the
+    # split of the pair classes changes no bit of any force; a compressed triangular
+    # lattice in random index order gives every disk six contacts across any split
+    sim = Simulation(ShearBox(600, area_fraction=0.5), seed=6, threads=1)
+    rng = np.random.default_rng(0)
+    a, b = np.meshgrid(np.arange(25), np.arange(24))
+    px = 0.97 * (a + 0.5 * (b % 2)) + 2.0
+    py = 0.97 * np.sqrt(3) / 2 * b + 2.0
+    order = rng.permutation(600)
+    sim.x[:], sim.y[:] = px.ravel()[order], py.ravel()[order]
+    for arr in (sim.vx, sim.vy, sim.fx, sim.fy):
+        arr[:] = rng.normal(size=600)
+    sim._meta[kernels.META_BUILD_STEP] = -1
+    sim._ensure_list()
+    L = sim.box.box_length
+    s = kernels.lees_edwards_offset(sim.step, sim.dt, sim.shear_velocity, L)
+    forces = []
+    for split in (sim.n // 2, 7, 160, 431, sim.n - 3):
+        _repartition(sim, split)
+        fx, fy = np.zeros(sim.n), np.zeros(sim.n)
+        kernels.pair_forces(
+            sim.x, sim.y, sim.vx, sim.vy, sim.fx, sim.fy, fx, fy, sim._pair_i, sim._pair_j,
+            sim._meta, L, s, sim.shear_velocity, sim.contact.k_n,
+            sim.contact.eta_n, 0.5 * sim.dt / sim.contact.mass,
+        )  # fmt: skip
+        forces.append((fx, fy))
+    assert np.count_nonzero(forces[0][0]) > 500
+    for fx, fy in forces[1:]:
+        assert np.array_equal(fx, forces[0][0])
+        assert np.array_equal(fy, forces[0][1])
+    # and the test can tell: the same contacts in reverse list order (one class) differ
+    _repartition(sim, sim.n)
+    n = int(sim._meta[kernels.META_NPAIRS])
+    sim._pair_i[:n], sim._pair_j[:n] = sim._pair_i[:n][::-1].copy(), sim._pair_j[:n][::-1].copy()
+    fx, fy = np.zeros(sim.n), np.zeros(sim.n)
+    kernels.pair_forces(
+        sim.x, sim.y, sim.vx, sim.vy, sim.fx, sim.fy, fx, fy, sim._pair_i, sim._pair_j,
+        sim._meta, L, s, sim.shear_velocity, sim.contact.k_n,
+        sim.contact.eta_n, 0.5 * sim.dt / sim.contact.mass,
+    )  # fmt: skip
+    assert np.allclose(fx, forces[0][0], rtol=1e-12, atol=1e-9)
+    assert np.count_nonzero(fx != forces[0][0]) > 10
+
+
+@pytest.mark.parametrize("fraction", [0.31, 0.5, 0.69])
+def test_team_kernel_on_a_moved_split_gives_the_serial_bits(fraction):
+    # the team's threads own the disks below and above the split, wherever it lies
+    ref, sim = _dense(seed=7), _dense(seed=7)
+    for s in (ref, sim):
+        s.advance(120)
+    split = int(fraction * sim.n) // 8 * 8
+    _repartition(sim, split)
+    _use(sim, team.advance_team)
+    ref.advance(25)  # no reorder and at most a build or two in between
+    sim.advance(25)
+    assert _same_state(ref, sim)
+    ref.advance(400)
+    sim.advance(400)
+    assert _same_state(ref, sim)
+
+
+def test_the_balancing_moves_the_split_towards_the_faster_thread():
+    n = 8192
+    half = n // 2
+    assert balance.balanced_split(half, n, 1000, 1000) == half  # even: stays
+    assert balance.balanced_split(half, n, 0, 1000) == half  # no measurement: stays
+    # thread 0 twice as slow a disk: the balance is N/3, reached half-way per build
+    s1 = balance.balanced_split(half, n, 2000, 1000)
+    assert s1 % balance.SPLIT_GRAIN == 0
+    assert abs(s1 - (half + n / 3) / 2) <= balance.SPLIT_GRAIN
+    s2 = balance.balanced_split(s1, n, 2 * s1, n - s1)  # the same costs on the new split
+    assert n / 3 - balance.SPLIT_GRAIN <= s2 < s1
+    # thread 1 far slower: never below 30 % of the disks for thread 1
+    assert balance.balanced_split(half, n, 1, 10**9) == int(0.7 * n) // 8 * 8
+
+
+def test_the_docs_quote_the_balancing_constants_of_the_code():
+    from pathlib import Path
+
+    text = " ".join((Path(__file__).parents[2] / "docs" / "dem.md").read_text().split())
+    lo, hi = balance.SPLIT_RANGE
+    assert f"Every {balance.BALANCE_EVERY}th step" in text
+    assert f"within {lo} N to {hi} N" in text
+    assert f"more than {balance.SPLIT_DEAD_BAND} N away" in text
 
 
 def test_team_kernel_on_one_thread_gives_the_serial_bits():
@@ -197,8 +305,8 @@ def test_the_barrier_makes_every_store_before_it_visible_after_it():
     assert flags[sync.SYNC_STRIDE] == flags[2 * sync.SYNC_STRIDE] == 40000
 
 
-@pytest.mark.parametrize("capacity", [1.0, 0.5])
-def test_team_list_build_equals_the_serial_build(capacity):
+@pytest.mark.parametrize(("capacity", "split"), [(1.0, 1500), (0.5, 1500), (1.0, 1096)])
+def test_team_list_build_equals_the_serial_build(capacity, split):
     sim = Simulation(ShearBox(3000, area_fraction=0.3), seed=2, noise=0.2, threads=1)
     sim.advance(777)  # a non-zero Lees-Edwards offset: image rows are searched
     assert sim.offset > 1.0
@@ -225,6 +333,7 @@ def test_team_list_build_equals_the_serial_build(capacity):
             team_,
             (work.bi, work.bj, work.count1, work.key),
             0,
+            split,
         )
 
     t = threading.Thread(target=build, args=(1,))
@@ -236,6 +345,17 @@ def test_team_list_build_equals_the_serial_build(capacity):
         return
     assert out[0][0] == out[1][0] == kernels.STATUS_OK
     assert out[0][2:] == out[1][2:]
+    if split != sim.n // 2:  # the serial list, partitioned at the split
+        ri, rj = ri[:npairs].copy(), rj[:npairs].copy()
+        order = np.lexsort((rj, ri))
+        ri, rj = ri[order], rj[order]
+        cls = np.where(rj < split, 0, np.where(ri >= split, 1, 2))
+        keep = np.argsort(cls, kind="stable")
+        ri, rj = ri[keep], rj[keep]
+        meta = ref[4]
+        meta[kernels.META_SEG1] = np.count_nonzero(cls == 0)
+        meta[kernels.META_SEG2] = np.count_nonzero(cls <= 1)
+        meta[kernels.META_SPLIT] = split
     np.testing.assert_array_equal(lists[0][:npairs], ri[:npairs])
     np.testing.assert_array_equal(lists[1][:npairs], rj[:npairs])
     for got, want in zip(lists[2:], ref[2:]):  # cells, meta (segments, counts), speed cap
@@ -253,7 +373,7 @@ def test_team_list_build_reports_a_position_outside_the_box():
         out[tid] = team_build.team_build(
             (x, sim.y, sim.vx, sim.vy), 0, (sim.box.box_length, 0.0, 2.0, 1.0 + sim.skin),
             tuple(sim._lists()), (tid, work.sync, work.xi, work.xf),
-            (work.bi, work.bj, work.count1, work.key), 0,
+            (work.bi, work.bj, work.count1, work.key), 0, sim.n // 2,
         )  # fmt: skip
 
     t = threading.Thread(target=build, args=(1,))
@@ -318,8 +438,21 @@ def test_bench_times_two_independent_jobs_as_the_ceiling_of_two_threads(capsys):
     _print(rows, _THROUGHPUT_COLUMNS, False)
     head, first, second = capsys.readouterr().out.splitlines()
     assert "2 jobs" in head
-    assert first.split()[-3:-1] == ["-", "-"]  # not measured with one thread
-    assert second.split()[-3] == f"{two['replica_ratio']:.2f}"
+    # columns from the end: 2 jobs, eff, bal, split, load
+    assert first.split()[-5:-3] == ["-", "-"]  # not measured with one thread
+    assert second.split()[-5] == f"{two['replica_ratio']:.2f}"
+    assert second.split()[-3:-1] == ["-", "-"]  # the serial kernel ran: nothing to balance
+
+
+def test_bench_times_the_balanced_team_kernel_beside_the_fixed_split():
+    from shearband.bench.dem import paired_throughput
+
+    L = float(np.sqrt(400 * np.pi / 4 / 0.18))
+    one, two = paired_throughput(L, (1, 2), steps=1500, n=400, rounds=3, raw=True)
+    assert "balance_gain" not in one
+    assert two["balance_gain"] > 0
+    assert two["fixed_split_particle_steps_per_s"] > 0
+    assert balance.SPLIT_RANGE[0] <= two["split_fraction"] <= balance.SPLIT_RANGE[1]
 
 
 def test_two_serial_kernels_at_once_give_the_bits_of_one_after_the_other():

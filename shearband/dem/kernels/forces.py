@@ -5,18 +5,23 @@ Sec. III A), frictionless.
 
 Canonical arithmetic (bit reproducibility)
 ------------------------------------------
-The particles are split by index into two blocks ``[0, N/2)`` and ``[N/2, N)``.  The half
-list holds pairs ``i < j``, sorted by ``(i, j)`` and partitioned into (0) pairs inside block 0,
-(1) pairs inside block 1, (2) pairs across the blocks; classes 0 and 1 touch disjoint disks
-(so they can run concurrently, race-free), class 2 runs after them: the serial kernel runs
-the classes one after the other, the two-thread kernel (:mod:`.team`) classes 0 and 1
-concurrently and class 2 on both threads, each adding only to its own block's disk.  Only
-contacting pairs contribute.  So the force on a disk is
-its within-block contacts in increasing partner index followed by its cross-block contacts in
-increasing partner index: an order fixed by the indices alone, independent of when the list
-was built and of the number of threads.  Hence a run split into arbitrary chunks, or resumed
-from a checkpoint (positions, half-step velocities, forces and the particle order at a step
-boundary), is bit-identical to an uninterrupted one.
+The force on a disk is the sum of its contact forces in increasing partner index: an order
+fixed by the indices alone, independent of when the list was built, of how it is split and of
+the number of threads.  Hence a run split into arbitrary chunks, or resumed from a checkpoint
+(positions, half-step velocities, forces and the particle order at a step boundary), is
+bit-identical to an uninterrupted one.
+
+The half list holds pairs ``i < j``, sorted by ``(i, j)``, and is partitioned at a *split*
+index ``S`` (``meta[META_SPLIT]``) into (0) pairs with both disks below ``S``, (1) pairs with
+both at or above ``S``, (2) pairs across (``i < S <= j``), each class in list order.  The
+kernels run class 0, class 2, class 1: a disk below ``S`` then gets its partners below ``S``
+(class 0) before those above (class 2), a disk at or above ``S`` its partners below ``S``
+(class 2) before those above (class 1), each in increasing index; the order of a single pass
+over the sorted list, whatever ``S`` is.  The serial kernel splits at ``N/2``; the two-thread
+kernel (:mod:`.team`) moves ``S`` at its list builds to balance its threads' work: thread 0
+owns the disks below ``S`` (classes 0 and 2), thread 1 the others (classes 2 and 1), and each
+adds only to its own disks, so classes 0 and 1 run concurrently and class 2 on both
+threads.  Only contacting pairs contribute.
 
 Contacts are rare in a granular gas, so the disks that get a force are recorded in sparse
 per-block lists (``flag``, ``tl``, ``tc``) for the kicks and the clearing of the buffers, and
@@ -32,25 +37,54 @@ import numpy as np
 from numba import njit
 
 from .geometry import _min_image
-from .meta import META_NPAIRS, META_SEG1
+from .meta import META_NPAIRS, META_SEG1, META_SEG2
 from .near import filter_contacts, near_contacts
 
 #: Stride of the per-block counts of disks with a force: block ``b``'s count is
 #: ``tc[b * TC_STRIDE]``, each on its own 128-byte line pair, since the two threads of the
 #: team kernel write one each (a shared line would move between the cores at every write).
+#: Block ``b``'s list itself is ``tl[b N:]`` (``tl`` holds ``2 N`` entries, so either block
+#: may hold any number of disks, wherever the split lies).
 TC_STRIDE: int = 16
 
 
 @njit(cache=True, inline="always")
+def class_range(meta, c):
+    """The pairs ``[p0, p1)`` of pair class ``c`` of the list described by ``meta``.
+
+    Parameters
+    ----------
+    meta : ndarray of int64
+        The list's bookkeeping (:mod:`.meta`: the class ends and the number of pairs).
+    c : int
+        0, 1 or 2.
+
+    Returns
+    -------
+    p0, p1 : int
+    """
+    seg1 = meta[META_SEG1]
+    seg2 = meta[META_SEG2]
+    if c == 0:
+        return 0, seg1
+    if c == 1:
+        return seg1, seg2
+    return seg2, meta[META_NPAIRS]
+
+
+@njit(cache=True, inline="always")
 def _touch(i, flag, tl, tc, split):
-    """Record disk ``i`` in its block's list of disks with contact forces (once)."""
+    """Record disk ``i`` in its block's list of disks with contact forces (once).
+
+    Block 0 holds the disks below ``split``; block 1's list starts at ``tl[N]``.
+    """
     if flag[i] == 0:
         flag[i] = 1
         if i < split:
             tl[tc[0]] = i
             tc[0] += 1
         else:
-            tl[split + tc[TC_STRIDE]] = i
+            tl[flag.size + tc[TC_STRIDE]] = i
             tc[TC_STRIDE] += 1
 
 
@@ -137,7 +171,8 @@ def _pair_segment(state, forces, touched, pairs, law, cp, ncp, side):
 
     Arguments (tuples, unpacked at once): ``state = (x, y, vx, vy)``, ``forces = (fo_x, fo_y,
     fn_x, fn_y)`` (the old forces, for the predicted velocities, and the buffer summed into),
-    ``touched = (flag, tl, tc, split)`` (the sparse list of disks with a force),
+    ``touched = (flag, tl, tc, stride)`` (the sparse lists of disks with a force, block
+    ``b``'s at ``tl[b stride:]``),
     ``pairs = (pair_i, pair_j, p0, p1, c)`` (the pairs of class ``c``), ``law = (L, s, U,
     k_n, eta_n, hdt_inv_m)``; ``cp`` and ``ncp`` collect the contacting pairs.  The search is
     :func:`find_contacts`, the forces :func:`_segment_forces`.
@@ -155,9 +190,9 @@ def _pair_segment(state, forces, touched, pairs, law, cp, ncp, side):
 
 @njit(cache=True, inline="always")
 def _class_blocks(touched, c):
-    """``touched = (flag, tl, tc, split)`` with the blocks of class ``c``'s disks ``i, j``."""
-    flag, tl, tc, split = touched
-    return (flag, tl, tc, split, 1 if c == 1 else 0, 0 if c == 0 else 1)
+    """``touched = (flag, tl, tc, stride)`` with the blocks of class ``c``'s disks ``i, j``."""
+    flag, tl, tc, stride = touched
+    return (flag, tl, tc, stride, 1 if c == 1 else 0, 0 if c == 0 else 1)
 
 
 @njit(cache=True, inline="always")
@@ -189,7 +224,7 @@ def _segment_forces(state, forces, touched, pairs, law, contacts, side):
     """The contact forces of the contacts ``cp[q0:nq]`` (pair indices) added to ``fn``.
 
     ``pairs = (pair_i, pair_j)``, ``contacts = (cp, q0, nq)``; the other arguments as for
-    :func:`_pair_segment`, but ``touched = (flag, tl, tc, split, bi, bj)`` names the blocks
+    :func:`_pair_segment`, but ``touched = (flag, tl, tc, stride, bi, bj)`` names the blocks
     of the pairs' disks ``i`` and ``j`` (the class: ``(c, c)`` for class ``c < 2``, ``(0, 1)``
     for the cross-block class).  Returns the largest overlap.
 
@@ -203,14 +238,14 @@ def _segment_forces(state, forces, touched, pairs, law, contacts, side):
     """
     x, y, vx, vy = state
     fo_x, fo_y, fn_x, fn_y = forces
-    flag, tl, tc, split, bi, bj = touched
+    flag, tl, tc, stride, bi, bj = touched
     pair_i, pair_j = pairs
     cp, q0, nq = contacts
     L, s, U, k_n, eta_n, hdt_inv_m = law
     half = 0.5 * L
     same = bi == bj
-    base_i = bi * split
-    base_j = bj * split
+    base_i = bi * stride
+    base_j = bj * stride
     ti = tc[bi * TC_STRIDE]
     tj = tc[bj * TC_STRIDE]
     omax = 0.0
@@ -279,7 +314,7 @@ def _correct_contacts(state, forces, cp, ncp, pairs, law, side):
 def pair_forces(
     x, y, vx, vy, fo_x, fo_y, fn_x, fn_y, pair_i, pair_j, meta, L, s, U, k_n, eta_n, hdt_inv_m
 ):
-    """All contact forces in the canonical order (serial); returns the largest overlap.
+    """All contact forces in the canonical order (serial; classes 0, 2, 1); the largest overlap.
 
     Parameters
     ----------
@@ -304,20 +339,18 @@ def pair_forces(
         The largest overlap (``d``).
     """
     n = x.size
-    split = n // 2
     flag = np.zeros(n, dtype=np.int8)
-    tl = np.empty(n, dtype=np.int32)
+    tl = np.empty(2 * n, dtype=np.int32)
     tc = np.zeros(2 * TC_STRIDE, dtype=np.int64)
     cp = np.empty(max(pair_i.size, 1), dtype=np.int64)
     ncp = np.zeros(1, dtype=np.int64)
     omax = 0.0
-    for seg in range(3):
-        p0 = 0 if seg == 0 else meta[META_SEG1 + seg - 1]
-        p1 = meta[META_SEG1 + seg] if seg < 2 else meta[META_NPAIRS]
+    for seg in (0, 2, 1):
+        p0, p1 = class_range(meta, seg)
         o = _pair_segment(
             (x, y, vx, vy),
             (fo_x, fo_y, fn_x, fn_y),
-            (flag, tl, tc, split),
+            (flag, tl, tc, n),
             (pair_i, pair_j, p0, p1, seg),
             (L, s, U, k_n, eta_n, hdt_inv_m),
             cp,

@@ -25,7 +25,7 @@ import numpy as np
 from numba import njit
 
 from .edges import EDGE_BAND_SKINS
-from .forces import TC_STRIDE, _correct_contacts, _list_forced, _near_segment
+from .forces import TC_STRIDE, _correct_contacts, _list_forced, _near_segment, class_range
 from .geometry import lees_edwards_offset
 from .meta import (
     FMETA_BOUND,
@@ -34,8 +34,6 @@ from .meta import (
     META_FAIL_STEP,
     META_LAST_REORDER,
     META_NPAIRS,
-    META_SEG1,
-    META_SEG2,
     STATUS_OK,
     STATUS_OVERLAP,
 )
@@ -168,8 +166,8 @@ def advance_serial(particles, lists, params, step0, nsteps):
     fo_x, fo_y, fn_x, fn_y = fx, fy, gx, gy
     flag_o = np.zeros(n, dtype=np.int8)
     flag_n = np.zeros(n, dtype=np.int8)
-    tl_o = np.empty(n, dtype=np.int32)
-    tl_n = np.empty(n, dtype=np.int32)
+    tl_o = np.empty(2 * n, dtype=np.int32)
+    tl_n = np.empty(2 * n, dtype=np.int32)
     tc_o = np.zeros(2 * TC_STRIDE, dtype=np.int64)
     tc_n = np.zeros(2 * TC_STRIDE, dtype=np.int64)
     hx = np.zeros(n)
@@ -204,7 +202,7 @@ def advance_serial(particles, lists, params, step0, nsteps):
         over_cap = 0
         for blk in range(2):
             over_cap += _kick_block(
-                blk, (tl_o, tc_o, split), fo_x, fo_y, vx, vy, hdt, inv_m, (y, eps, half, lim2)
+                blk, (tl_o, tc_o, n), fo_x, fo_y, vx, vy, hdt, inv_m, (y, eps, half, lim2)
             )
         # -- rebuild if the bound after this step could break the rule (or no list)
         bound_next = bound + dt * vcap
@@ -247,9 +245,8 @@ def advance_serial(particles, lists, params, step0, nsteps):
             near_stale = True
             edges = (edges[0], True, edges[2], edges[3])
 
-        # -- contact forces at the new positions: block 0, block 1, then cross-block pairs
-        seg1 = meta[META_SEG1]
-        seg2 = meta[META_SEG2]
+        # -- contact forces at the new positions, classes 0, 2, 1 (.forces: every disk's
+        #    contacts in increasing partner index)
         npairs = meta[META_NPAIRS]
         tc_n[0] = 0
         tc_n[TC_STRIDE] = 0
@@ -263,12 +260,11 @@ def advance_serial(particles, lists, params, step0, nsteps):
         near_stale = False
         rn = near_state[2]
         forces = (fo_x, fo_y, fn_x, fn_y)
-        touched = (flag_n, tl_n, tc_n, split)
+        touched = (flag_n, tl_n, tc_n, n)
         law = (L, s_new, U, k_n, eta_n, hdt_inv_m)
         omax = 0.0
-        for c in range(3):
-            p0 = 0 if c == 0 else (seg1 if c == 1 else seg2)
-            p1 = seg1 if c == 0 else (seg2 if c == 1 else npairs)
+        for c in (0, 2, 1):
+            p0, p1 = class_range(meta, c)
             o = _near_segment(
                 state, forces, touched, (pair_i, pair_j, p0, p1),
                 (near, near_ends, c, refresh, rn * rn), law, cp, ncp, -1,
@@ -281,10 +277,10 @@ def advance_serial(particles, lists, params, step0, nsteps):
                 state, (fn_x, fn_y, hx, hy), cp, ncp[0], (pair_i, pair_j, npairs), law, 0
             )
             for blk in range(2):
-                _take_corrected_block(blk, (tl_n, tc_n, split), fn_x, fn_y, hx, hy)
+                _take_corrected_block(blk, (tl_n, tc_n, n), fn_x, fn_y, hx, hy)
         # -- clear the old buffer sparsely, then swap old and new
         for blk in range(2):
-            _clear_block(blk, (tl_o, tc_o, split), fo_x, fo_y, flag_o)
+            _clear_block(blk, (tl_o, tc_o, n), fo_x, fo_y, flag_o)
         fo_x, fo_y, fn_x, fn_y = fn_x, fn_y, fo_x, fo_y
         flag_o, flag_n = flag_n, flag_o
         tl_o, tl_n = tl_n, tl_o

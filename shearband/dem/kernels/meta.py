@@ -20,9 +20,10 @@ META_LAST_REORDER = 1  # step at which the last reorder happened (-1: none)
 META_N_BUILDS = 2  # number of list builds (diagnostics)
 META_FAIL_STEP = 3  # step at which a blow-up was detected
 META_NPAIRS = 4  # number of listed pairs
-META_SEG1 = 5  # end of the block-0 pairs
-META_SEG2 = 6  # end of the block-1 pairs (cross-block pairs follow)
-META_SIZE = 7
+META_SEG1 = 5  # end of the class-0 pairs (both disks below the split)
+META_SEG2 = 6  # end of the class-1 pairs (both at or above it; the cross pairs follow)
+META_SPLIT = 7  # the split index of the pair classes (.forces)
+META_SIZE = 8
 
 # indices into the float64 ``fmeta`` array
 FMETA_VCAP = 0  # speed cap V_cap fixed at the last build (units U/2)

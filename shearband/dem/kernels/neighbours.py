@@ -57,6 +57,7 @@ from .meta import (
     META_NPAIRS,
     META_SEG1,
     META_SEG2,
+    META_SPLIT,
     STATUS_LIST_FULL,
     STATUS_NONFINITE,
     STATUS_OK,
@@ -366,6 +367,7 @@ def build_list(state, step, geometry, lists):
     if not (vmax2 < 1e300):
         return STATUS_NONFINITE, pair_i, pair_j
     meta[META_NPAIRS] = total
+    meta[META_SPLIT] = split
     meta[META_BUILD_STEP] = step
     meta[META_N_BUILDS] += 1
     fmeta[FMETA_VCAP] = 1.05 * math.sqrt(vmax2) + 0.005

@@ -1,7 +1,7 @@
 """The per-disk parts of a velocity-Verlet step, shared by the serial and the two-thread kernel.
 
-Each helper works on one index block of disks (``[0, N/2)`` or ``[N/2, N)``, the blocks of
-the canonical summation order of :mod:`.forces`) or one index range, with exactly the
+Each helper works on one index block of disks (``[0, S)`` or ``[S, N)`` for the list's split
+``S``, the blocks of the pair classes of :mod:`.forces`) or one index range, with exactly the
 arithmetic of the serial step, so that :func:`.integrator.advance_serial` and
 :func:`.team.advance_team` run the same operations in the same order on every disk (the same
 bits).  All are inlined into the kernels.
@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from .edges import edge_disks, edge_list_valid
-from .forces import TC_STRIDE, _touch
+from .forces import TC_STRIDE, _touch_at
 from .sync import unmanaged
 
 
@@ -42,37 +42,37 @@ def _unmanaged_arrays(particles, lists):
 
 
 @njit(cache=True, inline="always")
-def _block_range(b, n):
-    """Index range ``[lo, hi)`` of block ``b`` of ``n`` disks."""
-    split = n // 2
-    return (0, split) if b == 0 else (split, n)
+def _list_forced_block(b, split, fx, fy, flag, tl, tc):
+    """Rebuild block ``b``'s sparse list of disks with a non-zero force (ascending).
 
-
-@njit(cache=True, inline="always")
-def _list_forced_block(b, fx, fy, flag, tl, tc):
-    """Rebuild block ``b``'s sparse list of disks with a non-zero force (ascending)."""
+    Block 0 is ``[0, split)``, block 1 ``[split, N)``; the list is ``tl[b N:]``.
+    """
     n = fx.size
-    lo, hi = _block_range(b, n)
-    tc[b * TC_STRIDE] = 0
+    lo = 0 if b == 0 else split
+    hi = split if b == 0 else n
+    base = b * n
+    count = 0
     for i in range(lo, hi):
         flag[i] = 0
         if fx[i] != 0.0 or fy[i] != 0.0:
-            _touch(i, flag, tl, tc, n // 2)
+            count = _touch_at(i, flag, tl, base, count)
+    tc[b * TC_STRIDE] = count
 
 
 @njit(cache=True, inline="always")
 def _kick_block(b, forced, fx, fy, vx, vy, hdt, inv_m, check):
     r"""The two half kicks of block ``b``'s disks with a force: ``v += dt/2 a + dt/2 a``.
 
-    ``forced = (tl, tc, split)``: the sparse list of disks with a force; ``check = (y, eps,
+    ``forced = (tl, tc, stride)``: the sparse lists of disks with a force (block ``b``'s at
+    ``tl[b stride:]``); ``check = (y, eps,
     half, lim2)``.  Returns the number of kicked disks whose peculiar speed
     :math:`\lvert v - (\epsilon (y - L/2), 0)\rvert` exceeds ``sqrt(lim2)`` (or is not
     finite): the speed-cap test of the rebuild rule (:mod:`.neighbours`), which only a kick
     can break.
     """
-    tl, tc, split = forced
+    tl, tc, stride = forced
     y, eps, half, lim2 = check
-    base = b * split
+    base = b * stride
     over = 0
     for q in range(tc[b * TC_STRIDE]):
         i = tl[base + q]
@@ -91,8 +91,8 @@ def _kick_block(b, forced, fx, fy, vx, vy, hdt, inv_m, check):
 @njit(cache=True, inline="always")
 def _take_corrected_block(b, forced, fx, fy, hx, hy):
     """Block ``b``'s corrected forces ``hx, hy`` into ``fx, fy`` (the touched disks), cleared."""
-    tl, tc, split = forced
-    base = b * split
+    tl, tc, stride = forced
+    base = b * stride
     for q in range(tc[b * TC_STRIDE]):
         i = tl[base + q]
         fx[i] = hx[i]
@@ -104,8 +104,8 @@ def _take_corrected_block(b, forced, fx, fy, hx, hy):
 @njit(cache=True, inline="always")
 def _clear_block(b, forced, fx, fy, flag):
     """Clear block ``b``'s entries of a force buffer and its flags (sparsely)."""
-    tl, tc, split = forced
-    base = b * split
+    tl, tc, stride = forced
+    base = b * stride
     for q in range(tc[b * TC_STRIDE]):
         i = tl[base + q]
         fx[i] = 0.0

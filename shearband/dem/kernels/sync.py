@@ -115,6 +115,23 @@ def yield_cpu(typingctx):
 
 
 @intrinsic
+def cycle_count(typingctx):
+    """The CPU's cycle counter (``llvm.readcyclecounter``: the TSC on x86; 0 where none).
+
+    For the team kernel's measure of each thread's work time (:mod:`.team`), which sets only
+    how the work is split, never a result.
+    """
+    sig = types.int64()
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(ir.IntType(64), [])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.readcyclecounter")
+        return builder.call(fn, [])
+
+    return sig, codegen
+
+
+@intrinsic
 def unmanaged(typingctx, arr):
     """A view of ``arr`` (same data, shape, strides) that numba does not reference-count.
 

@@ -45,6 +45,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from .balance import BALANCE_EVERY, balanced_split
 from .edges import EDGE_BAND_SKINS
 from .forces import (
     TC_STRIDE,
@@ -61,6 +62,7 @@ from .meta import (
     META_NPAIRS,
     META_SEG1,
     META_SEG2,
+    META_SPLIT,
     STATUS_OK,
     STATUS_OVERLAP,
 )
@@ -74,7 +76,7 @@ from .steps import (
     _take_corrected_block,
     _unmanaged_arrays,
 )
-from .sync import SYNC_STRIDE, barrier, raise_abort, sync_size, unmanaged
+from .sync import SYNC_STRIDE, barrier, cycle_count, raise_abort, sync_size, unmanaged
 from .team_build import (
     EXCHANGE_SIZE,
     TEAM_ABORTED,
@@ -87,13 +89,14 @@ from .team_build import (
 # Each slot is written once a step, and another barrier lies between two writes of a slot.
 _V_OVER_CAP = 1  # speed-cap breaches of the drift (int)
 _V_OMAX = 2  # largest overlap of the pair pass (float, through a float64 view)
+_V_BUSY = 3  # cycles of measured work since the last balancing (int)
 
 
 class TeamWork(NamedTuple):
     """The arrays the two threads of a call share besides the state (one call's scratch).
 
     ``sync`` (:func:`.sync.sync_size`), ``xi`` / ``xf`` the int64 / float64 exchange arrays,
-    ``flag_a, flag_b`` (int8, N), ``tl_a, tl_b`` (int32, N) and ``tc_a, tc_b`` (int64,
+    ``flag_a, flag_b`` (int8, N), ``tl_a, tl_b`` (int32, 2N) and ``tc_a, tc_b`` (int64,
     ``2 TC_STRIDE``) the sparse lists of disks with a force (old and new), ``hx, hy`` the
     corrector's buffer (N, zero), ``cps`` (int64, ``(2, capacity)``) and ``ncps`` (int64) each
     block's contacts, ``bi, bj`` (int32, ``(2, capacity)``) each thread's build buffer,
@@ -142,8 +145,8 @@ def team_work(n: int, capacity: int, cells: int) -> TeamWork:
         xf=np.zeros(EXCHANGE_SIZE),
         flag_a=np.zeros(n, dtype=np.int8),
         flag_b=np.zeros(n, dtype=np.int8),
-        tl_a=np.empty(n, dtype=np.int32),
-        tl_b=np.empty(n, dtype=np.int32),
+        tl_a=np.empty(2 * n, dtype=np.int32),
+        tl_b=np.empty(2 * n, dtype=np.int32),
         tc_a=np.zeros(2 * TC_STRIDE, dtype=np.int64),
         tc_b=np.zeros(2 * TC_STRIDE, dtype=np.int64),
         hx=np.zeros(n),
@@ -158,34 +161,35 @@ def team_work(n: int, capacity: int, cells: int) -> TeamWork:
 
 
 @njit(cache=True, inline="always")
-def _build(state, step, geometry, lists, team, buffers, generation, solo):
+def _build(state, step, geometry, lists, team, buffers, generation, solo, split):
     """The list build of a step: on both threads, or on thread 0 alone (``solo``).
 
     A team build that outgrows the arrays (:data:`.team_build.TEAM_GROW`) sends thread 1 away
     (the caller returns) and makes thread 0 ``solo``, which then builds with the serial
-    build (growing the arrays).  Returns ``(status, generation, pair_i, pair_j, (seg1, seg2,
-    npairs, vcap), solo)``.
+    build (growing the arrays; split at ``N/2``).  Returns ``(status, generation, pair_i,
+    pair_j, (seg1, seg2, npairs, vcap), solo, split)``.
     """
     pair_i, pair_j, _, _, meta, fmeta = lists
     st = STATUS_OK
     built = (0, 0, 0, 0.0)
     if not solo:
         st, generation, seg1, seg2, npairs, vcap = team_build(
-            state, step, geometry, lists, team, buffers, generation
+            state, step, geometry, lists, team, buffers, generation, split
         )
         built = (seg1, seg2, npairs, vcap)
         if st == TEAM_GROW:
             if team[0] == 1:
-                return st, generation, pair_i, pair_j, built, solo
+                return st, generation, pair_i, pair_j, built, solo, split
             solo = True
     if solo:
         st, pair_i, pair_j = build_list(state, step, geometry, lists)
         built = (meta[META_SEG1], meta[META_SEG2], meta[META_NPAIRS], fmeta[FMETA_VCAP])
-    return st, generation, pair_i, pair_j, built, solo
+        split = meta[META_SPLIT]
+    return st, generation, pair_i, pair_j, built, solo, split
 
 
 @njit(cache=True, nogil=True)
-def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
+def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work, balance=True):
     """Thread ``tid``'s part of ``nsteps`` steps of the serial kernel (module docstring).
 
     Both threads call it with the same state at the same time (:func:`advance_team`).
@@ -206,6 +210,9 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         2, or 1: thread 0 runs both blocks without barriers (the serial kernel's steps).
     work : TeamWork
         The call's shared scratch (:func:`team_work`).
+    balance : bool
+        Move the split at each list build to even out the threads' measured work
+        (:mod:`.balance`); False: split at ``N/2`` (the same bits either way).
 
     Returns
     -------
@@ -238,7 +245,6 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     syncf = sync.view(np.float64)  # the float values posted on the barrier lines
     state = (x, y, vx, vy)
     n = x.size
-    split = n // 2
     half = 0.5 * L
     hdt = 0.5 * dt
     inv_m = 1.0 / mass
@@ -255,6 +261,11 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     npairs = meta[META_NPAIRS]
     vcap = fmeta[FMETA_VCAP]
     bound = fmeta[FMETA_BOUND]
+    # the split of the list's pair classes (.forces): thread 0 owns the disks below it
+    split = meta[META_SPLIT]
+    if build_step < 0 or split <= 0 or split >= n:
+        split = n // 2
+    busy = 0  # cycles of measured work since the last balancing (BALANCE_EVERY)
     fail_step = -1
     # this thread's own near list (.near) and edge list (.edges), as in the serial kernel;
     # private arrays: their reference counts stay on this core
@@ -273,7 +284,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
     b_hi = 2 if solo else tid + 1
     fo_x, fo_y, fn_x, fn_y = fx, fy, gx, gy
     for b in range(b_lo, b_hi):
-        _list_forced_block(b, fo_x, fo_y, flag_o, tl_o, tc_o)
+        _list_forced_block(b, split, fo_x, fo_y, flag_o, tl_o, tc_o)
     step = step0
     omax = 0.0
     swapped = False
@@ -294,7 +305,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
                     status = TEAM_ABORTED
                     break
             for b in range(b_lo, b_hi):
-                _list_forced_block(b, fo_x, fo_y, flag_o, tl_o, tc_o)
+                _list_forced_block(b, split, fo_x, fo_y, flag_o, tl_o, tc_o)
             last_reorder = step
             build_step = -1
         # -- sparse kicks of this thread's disks with a force, tested against the speed cap
@@ -303,17 +314,28 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         over_cap = 0
         for b in range(b_lo, b_hi):
             over_cap += _kick_block(
-                b, (tl_o, tc_o, split), fo_x, fo_y, vx, vy, hdt, inv_m, (y, eps, half, lim2)
+                b, (tl_o, tc_o, n), fo_x, fo_y, vx, vy, hdt, inv_m, (y, eps, half, lim2)
             )
         # -- rebuild if the bound after this step could break the rule (or no list)
         bound_next = bound + dt * vcap
         gamma_next = eps * ((step + 1 - build_step) * dt)
         force_post = False
         if build_step < 0 or not list_still_valid(bound_next, gamma_next, rc):
+            old_split = split
+            if not solo:  # balance: the split that evens out the threads' measured work
+                sync[SYNC_STRIDE * (tid + 1) + _V_BUSY] = busy  # on the barrier's line
+                gen += 1
+                if not barrier(sync, tid, 2, gen):
+                    status = TEAM_ABORTED
+                    break
+                b0 = sync[SYNC_STRIDE + _V_BUSY]
+                b1 = sync[2 * SYNC_STRIDE + _V_BUSY]
+                split = balanced_split(split, n, b0, b1) if balance else n // 2
+                busy = 0
             geometry = (L, lees_edwards_offset(step, dt, U, L), U, rc)
             lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
-            st, gen, pair_i, pair_j, built, solo = _build(
-                state, step, geometry, lst, team, (bi, bj, count1, key), gen, solo
+            st, gen, pair_i, pair_j, built, solo, split = _build(
+                state, step, geometry, lst, team, (bi, bj, count1, key), gen, solo, split
             )
             if st == TEAM_GROW:  # thread 1 leaves; thread 0 went on alone
                 return TEAM_GROW, step, 0.0, pair_i_own, pair_j_own
@@ -328,12 +350,17 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
             build_step = step
             near_stale = True
             edges = (edges[0], True, edges[2], edges[3])
+            if split != old_split:  # this thread's disks changed: list their old forces
+                for b in range(b_lo, b_hi):
+                    _list_forced_block(b, split, fo_x, fo_y, flag_o, tl_o, tc_o)
             bound = 0.0
             bound_next = dt * vcap
             over_cap = 0  # the fresh cap holds every speed after the kicks
             # a disk so fast that even a fresh list cannot cover one step: rebuild after it
             force_post = not list_still_valid(bound_next, eps * dt, rc)
         # -- drift of this thread's disks, boundary maps
+        measure = not solo and step % BALANCE_EVERY == 0
+        t_start = cycle_count() if measure else 0
         s_new = lees_edwards_offset(step + 1, dt, U, L)
         lo = 0 if b_lo == 0 else split
         hi = split if b_hi == 1 else n
@@ -343,6 +370,8 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
             (bound, bound_next, step, eps, edge_band),
         )  # fmt: skip
         if not solo:
+            if measure:
+                busy += cycle_count() - t_start
             sync[SYNC_STRIDE * (tid + 1) + _V_OVER_CAP] = over_cap  # on the barrier's line
             gen += 1
             if not barrier(sync, tid, 2, gen):
@@ -351,12 +380,14 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
             over_cap = sync[SYNC_STRIDE + _V_OVER_CAP] + sync[2 * SYNC_STRIDE + _V_OVER_CAP]
         step += 1
         bound = bound_next
+        post_built = over_cap > 0 or force_post
+        t_mid = cycle_count() if measure else 0
 
-        if over_cap > 0 or force_post:  # the bound does not hold: rebuild at the new positions
+        if post_built:  # the bound does not hold: rebuild at the new positions
             geometry = (L, s_new, U, rc)
             lst = (pair_i, pair_j, cell_count, cell_members, meta, fmeta)
-            st, gen, pair_i, pair_j, built, solo = _build(
-                state, step, geometry, lst, team, (bi, bj, count1, key), gen, solo
+            st, gen, pair_i, pair_j, built, solo, split = _build(
+                state, step, geometry, lst, team, (bi, bj, count1, key), gen, solo, split
             )
             if st == TEAM_GROW:  # thread 1 leaves; thread 0 went on alone
                 return TEAM_GROW, step, 0.0, pair_i_own, pair_j_own
@@ -381,7 +412,7 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
 
         # -- predictor: this block's pairs, then its side of every cross-block pair
         forces = (fo_x, fo_y, fn_x, fn_y)
-        touched = (flag_n, tl_n, tc_n, split)
+        touched = (flag_n, tl_n, tc_n, n)
         law = (L, s_new, U, k_n, eta_n, hdt_inv_m)
         if cps.shape[1] < pair_i.size:  # solo after the list grew
             cps = np.empty((2, pair_i.size), dtype=np.int64)
@@ -394,37 +425,42 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
         ncross = 0
         for b in range(b_lo, b_hi):
             tc_n[b * TC_STRIDE] = 0
-            ncps[16 * b] = 0
-        for b in range(b_lo, b_hi):
-            p0 = 0 if b == 0 else seg1
-            p1 = seg1 if b == 0 else seg2
-            cnt = ncps[16 * b : 16 * b + 1]
-            o = _near_segment(
-                state, forces, touched, (pair_i, pair_j, p0, p1),
-                (near, near_ends, b, refresh, rn * rn), law, cps[b], cnt, -1,
-            )  # fmt: skip
-            omax = max(omax, o)
-        for b in range(b_lo, b_hi):  # every cross-block pair, the force on this block's disk
-            cnt = ncps[16 * b : 16 * b + 1]
+        own = 0 if solo else tid  # the contacts go to cps[own]
+        cnt = ncps[16 * own : 16 * own + 1]
+        cnt[0] = 0
+        # the classes in the canonical order (.forces): solo 0, 2, 1 (each pair to both
+        # disks); thread 0 classes 0 and 2, thread 1 classes 2 and 1, the cross pairs of
+        # class 2 on both threads, each adding to its own disk
+        for k in range(3 if solo else 2):
+            c = (0 if k == 0 else 2 if k == 1 else 1) if solo else 2 * k if tid == 0 else 2 - k
+            side = -1 if solo or c != 2 else tid
+            p0 = 0 if c == 0 else (seg1 if c == 1 else seg2)
+            p1 = seg1 if c == 0 else (seg2 if c == 1 else npairs)
             q0 = cnt[0]
             o = _near_segment(
-                state, forces, touched, (pair_i, pair_j, seg2, npairs),
-                (near, near_ends, 2, refresh, rn * rn), law, cps[b], cnt, b,
+                state, forces, touched, (pair_i, pair_j, p0, p1),
+                (near, near_ends, c, refresh, rn * rn), law, cps[own], cnt, side,
             )  # fmt: skip
             omax = max(omax, o)
-            ncross = cnt[0] - q0
+            if c == 2:
+                ncross = cnt[0] - q0
         # -- corrector: the dashpot again with w = v_half + dt/2 f_pred / m, own disks only
         if corrector:
             if ncross > 0 and not solo:  # a cross contact reads the other block's f_pred
+                if measure and not post_built:  # the wait is not this thread's work
+                    busy += cycle_count() - t_mid
                 gen += 1
                 if not barrier(sync, tid, 2, gen):
                     status = TEAM_ABORTED
                     break
-            for b in range(b_lo, b_hi):
-                _correct_contacts(
-                    state, (fn_x, fn_y, hx, hy), cps[b], ncps[16 * b], (pair_i, pair_j, seg2),
-                    law, b,
-                )  # fmt: skip
+                t_mid = cycle_count() if measure else 0
+            # a contact before ``mine`` adds to both disks, one after it to this thread's
+            mine = npairs if solo else seg2
+            _correct_contacts(
+                state, (fn_x, fn_y, hx, hy), cps[own], cnt[0], (pair_i, pair_j, mine), law, own
+            )
+        if measure and not post_built:
+            busy += cycle_count() - t_mid
         if not solo:  # every read of the other block's forces and positions is done
             syncf[SYNC_STRIDE * (tid + 1) + _V_OMAX] = omax
             gen += 1
@@ -434,8 +470,8 @@ def team_steps(particles, lists, params, step0, nsteps, tid, nthreads, work):
             omax = max(syncf[SYNC_STRIDE + _V_OMAX], syncf[2 * SYNC_STRIDE + _V_OMAX])
         for b in range(b_lo, b_hi):
             if corrector:
-                _take_corrected_block(b, (tl_n, tc_n, split), fn_x, fn_y, hx, hy)
-            _clear_block(b, (tl_o, tc_o, split), fo_x, fo_y, flag_o)  # the old buffer
+                _take_corrected_block(b, (tl_n, tc_n, n), fn_x, fn_y, hx, hy)
+            _clear_block(b, (tl_o, tc_o, n), fo_x, fo_y, flag_o)  # the old buffer
         fo_x, fo_y, fn_x, fn_y = fn_x, fn_y, fo_x, fo_y
         flag_o, flag_n = flag_n, flag_o
         tl_o, tl_n = tl_n, tl_o
@@ -475,16 +511,18 @@ def _worker() -> ThreadPoolExecutor:
     return _POOL[0]
 
 
-def _second_thread(particles, lists, params, step0: int, nsteps: int, work: TeamWork):
+def _second_thread(
+    particles, lists, params, step0: int, nsteps: int, work: TeamWork, balance: bool
+):
     """Thread 1's part; any failure (even before its first barrier) releases thread 0."""
     try:
-        return team_steps(particles, lists, params, step0, nsteps, 1, 2, work)
+        return team_steps(particles, lists, params, step0, nsteps, 1, 2, work, balance)
     except BaseException:
         raise_abort(work.sync)
         raise
 
 
-def advance_team(particles, lists, params, step0: int, nsteps: int):
+def advance_team(particles, lists, params, step0: int, nsteps: int, balance: bool = True):
     """``nsteps`` steps of :func:`.integrator.advance_serial` on two threads, the same bits.
 
     Parameters
@@ -497,6 +535,9 @@ def advance_team(particles, lists, params, step0: int, nsteps: int):
         The run's fixed parameters.
     step0, nsteps : int
         The current step and the number of steps to run.
+    balance : bool
+        Balance the threads' work by moving the split (:mod:`.balance`); False keeps it at
+        ``N/2`` (for measuring what the balancing gives; the same bits).
 
     Returns
     -------
@@ -504,9 +545,12 @@ def advance_team(particles, lists, params, step0: int, nsteps: int):
         As :func:`.integrator.advance_serial`: status, step, largest overlap, pair arrays.
     """
     work = team_work(particles.x.size, lists.pair_i.size, lists.cell_count.size - 1)
-    future = _worker().submit(_second_thread, particles, lists, params, step0, nsteps, work)
+    balance = bool(balance)
+    future = _worker().submit(
+        _second_thread, particles, lists, params, step0, nsteps, work, balance
+    )
     try:
-        result = team_steps(particles, lists, params, step0, nsteps, 0, 2, work)
+        result = team_steps(particles, lists, params, step0, nsteps, 0, 2, work, balance)
     except BaseException:
         raise_abort(work.sync)
         future.exception()

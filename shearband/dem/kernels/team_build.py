@@ -2,13 +2,14 @@
 
 Each thread of the team calls :func:`team_build` at the same step.  Both sort the disks into
 the cells (:func:`team_fill`: the serial counting sort's cell list, each thread sorting the
-disks of its half of the cells);
-then each thread lists the partners of its own block of disks (``[0, N/2)`` or
-``[N/2, N)``) with the serial build's own search (:func:`.neighbours.range_pairs`) into its
-own buffer, counts them per pair class and takes its speed maximum; after a second barrier
-both compute the same class offsets (block 0's pairs of a class before block 1's: the serial
-stable partition) and write their pairs into the shared list.  The list, the segment ends
-and the speed cap are those of :func:`.neighbours.build_list`, entry for entry.
+disks of its half of the cells); then each thread lists the partners of its own block of
+disks (``[0, S)`` or ``[S, N)`` for the split ``S`` the team chose, :mod:`.forces`) with the
+serial build's own search (:func:`.neighbours.range_pairs`) into its own buffer, counts them
+per pair class and takes its speed maximum; after a second barrier both compute the same
+class offsets (block 0's pairs of a class before block 1's: the serial stable partition) and
+write their pairs into the shared list.  At ``S = N/2`` the list, the segment ends and the
+speed cap are those of :func:`.neighbours.build_list`, entry for entry; at any ``S``, the
+list is the serial one partitioned at ``S``.
 
 If the list does not fit its arrays the build reports :data:`TEAM_GROW` to both threads
 without writing anything; the team kernel then finishes the call on thread 0 alone, with the
@@ -30,6 +31,7 @@ from .meta import (
     META_NPAIRS,
     META_SEG1,
     META_SEG2,
+    META_SPLIT,
     STATUS_NONFINITE,
     STATUS_OK,
 )
@@ -156,7 +158,7 @@ def team_fill(x, y, L, nc, cells, team, generation):
 
 
 @njit(cache=True, nogil=True)
-def team_build(state, step, geometry, lists, team, buffers, generation):
+def team_build(state, step, geometry, lists, team, buffers, generation, split):
     """Build the block-partitioned half list on a team of two threads (module docstring).
 
     Parameters
@@ -177,6 +179,9 @@ def team_build(state, step, geometry, lists, team, buffers, generation):
         sort's scratch (:func:`team_fill`).
     generation : int
         The last barrier number passed.
+    split : int
+        The split of the pair classes (:mod:`.forces`; ``0 < split < N``): thread 0 lists
+        the partners of the disks below it, thread 1 the others.
 
     Returns
     -------
@@ -195,7 +200,6 @@ def team_build(state, step, geometry, lists, team, buffers, generation):
     tid, sync, xi, xf = team
     bi, bj, count1, key = buffers
     n = x.size
-    split = n // 2
     nc = cell_grid_size(L, rc)
     st, generation = team_fill(
         x, y, L, nc, (cell_count, cell_members, count1, key), team, generation
@@ -277,6 +281,7 @@ def team_build(state, step, geometry, lists, team, buffers, generation):
         meta[META_SEG1] = seg1
         meta[META_SEG2] = seg2
         meta[META_NPAIRS] = total
+        meta[META_SPLIT] = split
         meta[META_BUILD_STEP] = step
         meta[META_N_BUILDS] += 1
         fmeta[FMETA_VCAP] = vcap
