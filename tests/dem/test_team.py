@@ -89,6 +89,19 @@ def test_team_kernel_gives_the_serial_bits_through_reorders_and_contacts():
     assert _same_state(ref, sim)
 
 
+def _pair_forces(sim):
+    """The contact forces of ``sim``'s state through its pair list (the serial pair pass)."""
+    L = sim.box.box_length
+    s = kernels.lees_edwards_offset(sim.step, sim.dt, sim.shear_velocity, L)
+    fx, fy = np.zeros(sim.n), np.zeros(sim.n)
+    kernels.pair_forces(
+        sim.x, sim.y, sim.vx, sim.vy, sim.fx, sim.fy, fx, fy, sim._pair_i, sim._pair_j,
+        sim._meta, L, s, sim.shear_velocity, sim.contact.k_n,
+        sim.contact.eta_n, 0.5 * sim.dt / sim.contact.mass,
+    )  # fmt: skip
+    return fx, fy
+
+
 def test_forces_do_not_depend_on_where_the_list_is_split():
     # every disk sums its contacts in increasing partner index (classes 0, 2, 1), so the
     # split of the pair classes changes no bit of any force; a compressed triangular
@@ -104,18 +117,10 @@ def test_forces_do_not_depend_on_where_the_list_is_split():
         arr[:] = rng.normal(size=600)
     sim._meta[kernels.META_BUILD_STEP] = -1
     sim._ensure_list()
-    L = sim.box.box_length
-    s = kernels.lees_edwards_offset(sim.step, sim.dt, sim.shear_velocity, L)
     forces = []
     for split in (sim.n // 2, 7, 160, 431, sim.n - 3):
         _repartition(sim, split)
-        fx, fy = np.zeros(sim.n), np.zeros(sim.n)
-        kernels.pair_forces(
-            sim.x, sim.y, sim.vx, sim.vy, sim.fx, sim.fy, fx, fy, sim._pair_i, sim._pair_j,
-            sim._meta, L, s, sim.shear_velocity, sim.contact.k_n,
-            sim.contact.eta_n, 0.5 * sim.dt / sim.contact.mass,
-        )  # fmt: skip
-        forces.append((fx, fy))
+        forces.append(_pair_forces(sim))
     assert np.count_nonzero(forces[0][0]) > 500
     for fx, fy in forces[1:]:
         assert np.array_equal(fx, forces[0][0])
@@ -124,12 +129,7 @@ def test_forces_do_not_depend_on_where_the_list_is_split():
     _repartition(sim, sim.n)
     n = int(sim._meta[kernels.META_NPAIRS])
     sim._pair_i[:n], sim._pair_j[:n] = sim._pair_i[:n][::-1].copy(), sim._pair_j[:n][::-1].copy()
-    fx, fy = np.zeros(sim.n), np.zeros(sim.n)
-    kernels.pair_forces(
-        sim.x, sim.y, sim.vx, sim.vy, sim.fx, sim.fy, fx, fy, sim._pair_i, sim._pair_j,
-        sim._meta, L, s, sim.shear_velocity, sim.contact.k_n,
-        sim.contact.eta_n, 0.5 * sim.dt / sim.contact.mass,
-    )  # fmt: skip
+    fx, _ = _pair_forces(sim)
     assert np.allclose(fx, forces[0][0], rtol=1e-12, atol=1e-9)
     assert np.count_nonzero(fx != forces[0][0]) > 10
 
