@@ -634,6 +634,9 @@ def _ratio_summary(records: list[dict[str, Any]], area_fraction: float = 0.18) -
             "whole cores in this run, and no two-thread kernel can beat two jobs that share "
             "nothing)"
         )
+    gains = [f"N = {r['n']} {r['balance_gain']:.2f}" for r in rows if "balance_gain" in r]
+    if gains:
+        line += "; balanced split / split fixed at N/2: " + ", ".join(gains)
     pays = parallel_pays_from(records)
     if pays is not None:
         line += f"; two threads paid at every benchmarked N >= {pays}"

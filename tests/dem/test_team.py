@@ -445,7 +445,7 @@ def test_bench_times_two_independent_jobs_as_the_ceiling_of_two_threads(capsys):
 
 
 def test_bench_times_the_balanced_team_kernel_beside_the_fixed_split():
-    from shearband.bench.dem import paired_throughput
+    from shearband.bench.dem import _ratio_summary, paired_throughput
 
     L = float(np.sqrt(400 * np.pi / 4 / 0.18))
     one, two = paired_throughput(L, (1, 2), steps=1500, n=400, rounds=3, raw=True)
@@ -453,6 +453,7 @@ def test_bench_times_the_balanced_team_kernel_beside_the_fixed_split():
     assert two["balance_gain"] > 0
     assert two["fixed_split_particle_steps_per_s"] > 0
     assert balance.SPLIT_RANGE[0] <= two["split_fraction"] <= balance.SPLIT_RANGE[1]
+    assert "balanced split / split fixed at N/2: N = 400" in _ratio_summary([one, two])
 
 
 def test_two_serial_kernels_at_once_give_the_bits_of_one_after_the_other():
