@@ -42,19 +42,24 @@ def _same_state(a, b):
     )
 
 
-def _repartition(sim, split):
-    """Partition ``sim``'s pair list at ``split`` (classes 0, 1, 2, each in list order)."""
-    meta = sim._meta
-    n = int(meta[kernels.META_NPAIRS])
-    pi, pj = sim._pair_i[:n].copy(), sim._pair_j[:n].copy()
+def _partition(pair_i, pair_j, npairs, meta, split):
+    """Partition the first ``npairs`` pairs at ``split`` in place (classes 0, 1, 2, each in
+    list order), with their class ends and split in ``meta``."""
+    pi, pj = pair_i[:npairs].copy(), pair_j[:npairs].copy()
     order = np.lexsort((pj, pi))  # the sorted half list, whatever its partition was
     pi, pj = pi[order], pj[order]
     cls = np.where(pj < split, 0, np.where(pi >= split, 1, 2))
     keep = np.argsort(cls, kind="stable")
-    sim._pair_i[:n], sim._pair_j[:n] = pi[keep], pj[keep]
+    pair_i[:npairs], pair_j[:npairs] = pi[keep], pj[keep]
     meta[kernels.META_SEG1] = np.count_nonzero(cls == 0)
     meta[kernels.META_SEG2] = np.count_nonzero(cls <= 1)
     meta[kernels.META_SPLIT] = split
+
+
+def _repartition(sim, split):
+    """Partition ``sim``'s pair list at ``split``."""
+    n = int(sim._meta[kernels.META_NPAIRS])
+    _partition(sim._pair_i, sim._pair_j, n, sim._meta, split)
 
 
 def _use(sim, kernel):
@@ -346,16 +351,7 @@ def test_team_list_build_equals_the_serial_build(capacity, split):
     assert out[0][0] == out[1][0] == kernels.STATUS_OK
     assert out[0][2:] == out[1][2:]
     if split != sim.n // 2:  # the serial list, partitioned at the split
-        ri, rj = ri[:npairs].copy(), rj[:npairs].copy()
-        order = np.lexsort((rj, ri))
-        ri, rj = ri[order], rj[order]
-        cls = np.where(rj < split, 0, np.where(ri >= split, 1, 2))
-        keep = np.argsort(cls, kind="stable")
-        ri, rj = ri[keep], rj[keep]
-        meta = ref[4]
-        meta[kernels.META_SEG1] = np.count_nonzero(cls == 0)
-        meta[kernels.META_SEG2] = np.count_nonzero(cls <= 1)
-        meta[kernels.META_SPLIT] = split
+        _partition(ri, rj, npairs, ref[4], split)
     np.testing.assert_array_equal(lists[0][:npairs], ri[:npairs])
     np.testing.assert_array_equal(lists[1][:npairs], rj[:npairs])
     for got, want in zip(lists[2:], ref[2:]):  # cells, meta (segments, counts), speed cap
