@@ -2,28 +2,29 @@
 
 Throughput: N = 8192 at the paper's two area fractions (L = 189 d, nu_0 = 0.18; L = 155 d,
 nu_0 = 0.268) and N = 32768 at the same area fractions (L = 378 d, 310 d), dt = t_c/20, with
-1 and 2 threads, after a warm-up (compilation, first reordering).  The thread counts of a box
-are measured in alternating rounds on one simulation (:func:`paired_throughput`; seven
-rounds of 200 000 / 7 steps at N = 8192 and a quarter of that at 32768, about half a
-second each; ``--quick``: three rounds of a tenth of that): ``ratio``
+1 and 2 threads, after a warm-up (compilation, first reordering). The thread counts of a box
+are measured in rounds on one simulation (:func:`paired_throughput`; seven rounds of 200 000
+/ 7 steps at N = 8192 and a quarter of that at 32768, about half a second each; ``--quick``:
+three rounds of a tenth of that), and within a round in slices (:data:`SLICES_PER_ROUND`)
+that take turns, so that every rate of a round is measured over the same moments: ``ratio``
 is the median over the rounds of the 2-thread rate over the 1-thread rate of the same round,
 so a load that changes during the run hits both alike; the last line prints these ratios for
-nu_0 = 0.18.  Each round also runs two independent copies of the box at once, one per thread
+nu_0 = 0.18. Each round also runs two independent copies of the box at once, one per thread
 (the serial kernel on each, :func:`replica_rounds`): ``2 jobs`` is the median over rounds of
-their summed rate over the 1-thread rate, the most two threads of this machine gave two
-jobs that share nothing at that moment, and ``eff`` the median of the 2-thread rate over
-theirs (how much of that the two-thread kernel gets).  Where the two-thread kernel runs,
-each round also times it with its split between the threads fixed at N/2: ``bal`` is the
-median over rounds of the balanced kernel's rate over that one's (what the balancing of
+their summed rate over the 1-thread rate, the most two threads of this machine gave two jobs
+that share nothing at those moments, and ``eff`` the median of the 2-thread rate over theirs
+(how much of that the two-thread kernel gets). Where the two-thread kernel runs, each round
+also times it with its split between the threads fixed at N/2: ``bal`` is the median over
+rounds of the balanced kernel's rate over that one's (what the balancing of
 :mod:`shearband.dem.kernels.balance` gives at that moment), ``split`` the share of the disks
 the balanced kernel's thread 0 owned at the end of a round (median; 0.5 is even).
-``p-steps/s`` is the best round's wall rate, ``median`` the median round's.
-``kernel`` says which kernel ran: with 2 threads requested the engine runs the serial kernel
-below :data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` disks (``--raw``: always the
-two-thread one, "parallel" in the table, to measure it; both give the same bits).  Wall
-time and process CPU time are both reported because the machine may be shared;
-``cpu_particle_steps_per_s`` is the rate per CPU-second used (summed over threads, a thread
-spinning at a barrier included), which only means one core's speed for one thread.
+``p-steps/s`` is the best round's wall rate, ``median`` the median round's. ``kernel`` says
+which kernel ran: with 2 threads requested the engine runs the serial kernel below
+:data:`shearband.dem.kernels.PARALLEL_MIN_PARTICLES` disks (``--raw``: always the two-thread
+one, "parallel" in the table, to measure it; both give the same bits). Wall time and process
+CPU time are both reported because the machine may be shared; ``cpu_particle_steps_per_s``
+is the rate per CPU-second used (summed over threads, a thread spinning at a barrier
+included), which only means one core's speed for one thread.
 ``--lammps``: LAMMPS on 2 MPI ranks on the same state and deck (:func:`lammps_throughput`)
 and the ratio of our best rate at N = 8192, nu_0 = 0.18 to it.  ``--accuracy``:
 measured restitution and contact duration against the exact spring-dashpot values for
@@ -48,6 +49,7 @@ import math
 import os
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -166,10 +168,13 @@ def paired_throughput(
     """Throughput of one box for each thread count, measured in alternating rounds.
 
     One simulation (N = ``n`` disks, side ``box_length``) is warmed up, then advanced
-    ``rounds`` times by ``steps // rounds`` steps with each thread count in turn (chunks of
-    500 steps; a thread count's share of a round stops early after ``max_seconds /
-    rounds`` of wall time), in alternating order, so that a change of the machine's load
-    hits all counts alike.
+    ``rounds`` times by ``steps // rounds`` steps with each thread count (a thread count's
+    share of a round stops early after ``max_seconds / rounds`` of wall time).  A round is
+    cut into :data:`SLICES_PER_ROUND` slices: every timed variant (each thread count, the
+    fixed split and the two jobs below) runs one slice in turn (chunks of 500 steps), in an
+    order reversed from slice to slice, so that a change of the machine's load hits all of
+    them alike (the two threads of a virtual machine are two whole cores in one tenth of a
+    second and share one in the next).
     Per count: the best round's wall rate (``particle_steps_per_s``), the median
     (``particle_steps_per_s_median``) and the CPU rate; ``ratio`` is the median over rounds
     of the per-round ratio to the first count (a paired comparison).
@@ -222,9 +227,12 @@ def paired_throughput(
         twin = Simulation.from_config(sim.config.replace(seed=1, threads=1))
         twin.advance(100)
     per_round = max(1, steps // rounds)
+    per_slice = max(1, -(-per_round // SLICES_PER_ROUND))
+    limit = max_seconds / rounds
     # the two-thread kernel with its split fixed at N/2, timed beside the balanced one
     fixed = 2 in thread_counts and kinds[2] == "parallel"
     variants = [(t, True) for t in thread_counts] + ([(2, False)] if fixed else [])
+    tasks: list[Any] = variants + (["jobs"] if twin is not None else [])
     fixed_wall: list[float] = []
     splits: list[float] = []
     pair_wall: list[float] = []
@@ -233,31 +241,57 @@ def paired_throughput(
     cpu: dict[int, list[float]] = {t: [] for t in thread_counts}
     done_steps = {t: 0 for t in thread_counts}
     builds = {t: 0 for t in thread_counts}
-    for k in range(rounds):  # the order alternates too (A B, B A, ...)
-        for threads, balance in variants if k % 2 == 0 else variants[::-1]:
-            _use_kernel(sim, threads, raw, balance)
-            b0 = sim.diagnostics()["n_list_builds"]
-            done = 0
-            w0, c0 = time.perf_counter(), time.process_time()
-            while done < per_round and time.perf_counter() - w0 < max_seconds / rounds:
-                chunk = min(500, per_round - done)
-                sim.advance(chunk)
-                done += chunk
-            w, c = time.perf_counter() - w0, time.process_time() - c0
-            if not balance:
-                fixed_wall.append(n * done / w)
-                continue
-            if fixed and threads == 2:
-                splits.append(sim._meta[dem_kernels.META_SPLIT] / n)
-            wall[threads].append(n * done / w)
-            cpu[threads].append(n * done / c)
-            done_steps[threads] += done
-            builds[threads] += int(sim.diagnostics()["n_list_builds"] - b0)
-        if twin is not None:
-            _use_kernel(sim, 1, raw)
-            w0 = time.perf_counter()
-            pair_wall.append(replica_rounds((sim, twin), per_round, max_seconds / rounds))
-            pair_secs.append(time.perf_counter() - w0)
+    jobs_pool = ThreadPoolExecutor(max_workers=1) if twin is not None else None
+    try:
+        for k in range(rounds):
+            # a round: each task runs per_slice steps in turn, in alternating order (A B C,
+            # C B A, ...), until each has run per_round steps or used its time
+            r_steps = dict.fromkeys(tasks, 0)
+            r_wall = dict.fromkeys(tasks, 0.0)
+            r_cpu = dict.fromkeys(tasks, 0.0)
+            r_builds = dict.fromkeys(tasks, 0)
+            split = 0.5
+            pair_steps = 0.0  # particle-steps of the two jobs
+            s = 0
+            while True:
+                active = [v for v in tasks if r_steps[v] < per_round and r_wall[v] < limit]
+                if not active:
+                    break
+                for v in active if (k + s) % 2 == 0 else active[::-1]:
+                    m = min(per_slice, per_round - r_steps[v])
+                    _use_kernel(sim, *((1, raw) if v == "jobs" else (v[0], raw, v[1])))
+                    w0, c0 = time.perf_counter(), time.process_time()
+                    if v == "jobs":
+                        rate = replica_rounds((sim, twin), m, limit, jobs_pool)
+                        pair_steps += rate * (time.perf_counter() - w0)
+                    else:
+                        b0 = sim.diagnostics()["n_list_builds"]
+                        for c in range(0, m, 500):
+                            sim.advance(min(500, m - c))
+                        r_builds[v] += int(sim.diagnostics()["n_list_builds"] - b0)
+                    r_wall[v] += time.perf_counter() - w0
+                    r_cpu[v] += time.process_time() - c0
+                    r_steps[v] += m
+                    if fixed and v == (2, True):
+                        split = sim._meta[dem_kernels.META_SPLIT] / n
+                s += 1
+            for v in variants:
+                threads, balance = v
+                if not balance:
+                    fixed_wall.append(n * r_steps[v] / r_wall[v])
+                    continue
+                if fixed and threads == 2:
+                    splits.append(split)
+                wall[threads].append(n * r_steps[v] / r_wall[v])
+                cpu[threads].append(n * r_steps[v] / max(r_cpu[v], 1e-9))
+                done_steps[threads] += r_steps[v]
+                builds[threads] += r_builds[v]
+            if twin is not None:
+                pair_wall.append(pair_steps / r_wall["jobs"])
+                pair_secs.append(r_wall["jobs"])
+    finally:
+        if jobs_pool is not None:
+            jobs_pool.shutdown()
     first = thread_counts[0]
     records = []
     for threads in thread_counts:
@@ -302,7 +336,9 @@ def paired_throughput(
     return records
 
 
-def replica_rounds(sims: tuple[Any, Any], steps: int, max_seconds: float) -> float:
+def replica_rounds(
+    sims: tuple[Any, Any], steps: int, max_seconds: float, pool: Any = None
+) -> float:
     """Wall rate (particle-steps/s) of two simulations advanced at once, one per thread.
 
     Both advance ``steps`` steps in chunks of 500 (the second on a worker thread: the serial
@@ -317,6 +353,9 @@ def replica_rounds(sims: tuple[Any, Any], steps: int, max_seconds: float) -> flo
         Steps for each.
     max_seconds : float
         Wall-time limit of each (s).
+    pool : concurrent.futures.ThreadPoolExecutor, optional
+        Runs the second simulation on its worker thread (kept between calls, as the
+        two-thread kernel keeps its worker); default: a thread started for the call.
 
     Returns
     -------
@@ -333,11 +372,16 @@ def replica_rounds(sims: tuple[Any, Any], steps: int, max_seconds: float) -> flo
             sims[k].advance(m)
             done[k] += m
 
-    worker = threading.Thread(target=run, args=(1,), name="shearband-bench-replica")
     w0 = time.perf_counter()
-    worker.start()
-    run(0)
-    worker.join()
+    if pool is not None:
+        future = pool.submit(run, 1)
+        run(0)
+        future.result()
+    else:
+        worker = threading.Thread(target=run, args=(1,), name="shearband-bench-replica")
+        worker.start()
+        run(0)
+        worker.join()
     w = time.perf_counter() - w0
     return sims[0].n * (done[0] + done[1]) / w
 
@@ -470,6 +514,10 @@ _ACCURACY_COLUMNS = [
     ("(no corr)", "oblique_loss_rel_error_no_corrector", "10.2e"),
     ("s", "seconds", "7.3f"),
 ]
+#: Slices of a paired round: each thread count, the fixed split and the two jobs run one
+#: slice of the round's steps in turn, so all of them see the machine at the same moments
+#: (its two-thread capacity changes from one tenth of a second to the next).
+SLICES_PER_ROUND: int = 7
 #: Two independent jobs at less than this times one job: the machine did not give two cores.
 TWO_CORES_MIN: float = 1.5
 #: ... judged only from rounds of two jobs at least this long (s): in shorter ones starting

@@ -452,6 +452,35 @@ def test_bench_times_the_balanced_team_kernel_beside_the_fixed_split():
     assert "balanced split / split fixed at N/2: N = 400" in _ratio_summary([one, two])
 
 
+def test_bench_rounds_interleave_every_timed_variant_slice_by_slice(monkeypatch):
+    # the machine's two-thread capacity changes within a second: a round cuts each
+    # variant's steps into SLICES_PER_ROUND slices and runs them in turn (order reversed
+    # every slice), so the 1-thread, 2-thread, fixed-split and two-job rates of a round
+    # are measured over the same moments
+    from shearband.bench import dem as bench_dem
+
+    seen = []
+    real = bench_dem._use_kernel
+
+    def spy(sim, threads, raw, balance=True):
+        seen.append((threads, balance))
+        return real(sim, threads, raw, balance)
+
+    monkeypatch.setattr(bench_dem, "_use_kernel", spy)
+    L = float(np.sqrt(400 * np.pi / 4 / 0.18))
+    slices = bench_dem.SLICES_PER_ROUND
+    one, two = bench_dem.paired_throughput(
+        L, (1, 2), steps=70 * slices, n=400, rounds=1, raw=True, replicas=True
+    )
+    timed = seen[2:]  # after the warm-up of each count
+    # per slice: 1 thread, 2 threads, the fixed split, then the jobs (on the serial kernel)
+    order = [(1, True), (2, True), (2, False), (1, True)]
+    assert len(timed) == 4 * slices
+    for k in range(slices):
+        assert timed[4 * k : 4 * k + 4] == (order if k % 2 == 0 else order[::-1])
+    assert one["steps"] == two["steps"] == 70 * slices
+
+
 def test_two_serial_kernels_at_once_give_the_bits_of_one_after_the_other():
     # the bench's two-job ceiling runs two serial kernels at once (the kernel releases the
     # GIL): they share no scratch, so each gives the bits it gives alone
@@ -465,6 +494,16 @@ def test_two_serial_kernels_at_once_give_the_bits_of_one_after_the_other():
     assert rate > 0
     for a, b in zip(alone, together):
         assert a.step == b.step == 600
+        assert _same_state(a, b)
+    # the same on a kept worker thread (the bench's rounds reuse one)
+    from concurrent.futures import ThreadPoolExecutor
+
+    pooled = [_dense(seed=2), _dense(seed=3)]
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        for _ in range(2):
+            assert replica_rounds((pooled[0], pooled[1]), 300, 60.0, pool) > 0
+    for a, b in zip(alone, pooled):
+        assert b.step == 600
         assert _same_state(a, b)
 
 
