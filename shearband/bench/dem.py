@@ -259,7 +259,8 @@ def paired_throughput(
                     break
                 for v in active if (k + s) % 2 == 0 else active[::-1]:
                     m = min(per_slice, per_round - r_steps[v])
-                    _use_kernel(sim, *((1, raw) if v == "jobs" else (v[0], raw, v[1])))
+                    threads, balance = (1, True) if v == "jobs" else v
+                    _use_kernel(sim, threads, raw, balance)
                     w0, c0 = time.perf_counter(), time.process_time()
                     if v == "jobs":
                         rate = replica_rounds((sim, twin), m, limit, jobs_pool)
@@ -355,14 +356,12 @@ def replica_rounds(
         Wall-time limit of each (s).
     pool : concurrent.futures.ThreadPoolExecutor, optional
         Runs the second simulation on its worker thread (kept between calls, as the
-        two-thread kernel keeps its worker); default: a thread started for the call.
+        two-thread kernel keeps its worker); default: a worker started for the call.
 
     Returns
     -------
     float
     """
-    import threading
-
     done = [0, 0]
 
     def run(k: int) -> None:
@@ -372,17 +371,18 @@ def replica_rounds(
             sims[k].advance(m)
             done[k] += m
 
-    w0 = time.perf_counter()
-    if pool is not None:
+    own = pool is None
+    if own:
+        pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="shearband-bench-replica")
+    try:
+        w0 = time.perf_counter()
         future = pool.submit(run, 1)
         run(0)
         future.result()
-    else:
-        worker = threading.Thread(target=run, args=(1,), name="shearband-bench-replica")
-        worker.start()
-        run(0)
-        worker.join()
-    w = time.perf_counter() - w0
+        w = time.perf_counter() - w0
+    finally:
+        if own:
+            pool.shutdown()
     return sims[0].n * (done[0] + done[1]) / w
 
 
